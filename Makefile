@@ -1,0 +1,144 @@
+# Breakshot — build, test, demo and benchmarks.  `make help` lists the targets.
+#
+# Two build flavours in separate folders: $(BUILD) (optimised, -O2) and $(BUILD)/asan
+# (-fsanitize=address,undefined).  Programs land in $(BUILD)/bin.  Every source file found under
+# common/, sim/, render/ and tools/ is built; a file named main.c or main.cpp is a program's entry
+# and is kept out of the libraries the tests link.
+
+BUILD   ?= build
+OUT     ?= out
+VERSION := 0.1.0
+
+CC      ?= cc
+CXX     ?= c++
+ifeq ($(origin CC),default)
+CC      := gcc
+endif
+ifeq ($(origin CXX),default)
+CXX     := g++
+endif
+
+# Debian packages the project needs.  `make deps` installs whichever are missing.
+DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libfyaml-dev \
+            libcriterion-dev libopencv-dev gnuplot-nox fonts-dejavu-core
+
+WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wstrict-prototypes \
+            -Wmissing-prototypes -Wno-unused-parameter
+CXXWARN  := -Wall -Wextra -Wno-unused-parameter
+# -ffp-contract=off: no fused multiply-add contraction, so results do not depend on how the
+# compiler schedules arithmetic (bit-identical output across builds of the same source).
+OPT      := -O2 -g -ffp-contract=off -fno-math-errno
+DEFS     := -DBREAKSHOT_VERSION=\"$(VERSION)\" -D_POSIX_C_SOURCE=200809L
+
+PKGS_C   := libfyaml
+PKG_CFLAGS  = $(shell pkg-config --cflags $(PKGS_C) 2>/dev/null)
+PKG_LIBS    = $(shell pkg-config --libs $(PKGS_C) 2>/dev/null)
+OIIO_CFLAGS = $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
+OIIO_LIBS   = $(shell pkg-config --libs OpenImageIO 2>/dev/null)
+CV_CFLAGS   = $(shell pkg-config --cflags opencv4 2>/dev/null)
+CV_LIBS     = $(shell pkg-config --libs opencv4 2>/dev/null)
+CRIT_LIBS   = $(shell pkg-config --libs criterion 2>/dev/null)
+
+CFLAGS   ?=
+CXXFLAGS ?=
+ALL_CFLAGS   = -std=c17 $(OPT) $(WARN) $(DEFS) -fopenmp -Icommon -Isim -Irender $(PKG_CFLAGS) $(SAN) $(CFLAGS)
+ALL_CXXFLAGS = -std=c++17 $(OPT) $(CXXWARN) $(DEFS) -fopenmp -Icommon -Isim -Irender -Itools \
+               $(OIIO_CFLAGS) $(CV_CFLAGS) $(SAN) $(CXXFLAGS)
+LDLIBS_BASE  = $(PKG_LIBS) -lm -fopenmp $(SAN)
+
+# ---- sources -------------------------------------------------------------------------------
+COMMON_C   := $(wildcard common/*.c)
+COMMON_CXX := $(wildcard common/*.cpp)
+SIM_C      := $(filter-out sim/main.c,$(wildcard sim/*.c))
+RENDER_C   := $(filter-out render/main.c,$(wildcard render/*.c))
+RENDER_CXX := $(filter-out render/main.cpp,$(wildcard render/*.cpp))
+TOOLS_CXX  := $(filter-out tools/streak/main.cpp,$(wildcard tools/streak/*.cpp))
+TEST_C     := $(wildcard tests/test_*.c)
+
+# objects of a flavour: $(call objs,DIR,SOURCES)
+objs = $(patsubst %.c,$(1)/obj/%.o,$(filter %.c,$(2))) $(patsubst %.cpp,$(1)/obj/%.o,$(filter %.cpp,$(2)))
+
+define flavour
+# $(1): build dir, $(2): extra sanitizer flags
+$(1)/obj/%.o: %.c
+	@mkdir -p $$(@D)
+	$$(CC) $$(ALL_CFLAGS) -MMD -MP -c $$< -o $$@
+$(1)/obj/%.o: %.cpp
+	@mkdir -p $$(@D)
+	$$(CXX) $$(ALL_CXXFLAGS) -MMD -MP -c $$< -o $$@
+
+$(1)/lib/libbreakshot_common.a: $$(call objs,$(1),$$(COMMON_C))
+	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+$(1)/lib/libbreakshot_image.a: $$(call objs,$(1),$$(COMMON_CXX))
+	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+$(1)/lib/libbreakshot_sim.a: $$(call objs,$(1),$$(SIM_C))
+	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+$(1)/lib/libbreakshot_render.a: $$(call objs,$(1),$$(RENDER_C) $$(RENDER_CXX))
+	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+$(1)/lib/libbreakshot_streak.a: $$(call objs,$(1),$$(TOOLS_CXX))
+	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+
+$(1)/bin/breakshot-sim: $(1)/obj/sim/main.o $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_common.a
+	@mkdir -p $$(@D)
+	$$(CC) $$^ -o $$@ $$(LDLIBS_BASE)
+$(1)/bin/breakshot-render: $(1)/obj/render/main.o $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+	@mkdir -p $$(@D)
+	$$(CXX) $$^ -o $$@ $$(OIIO_LIBS) $$(LDLIBS_BASE)
+$(1)/bin/breakshot-streak: $(1)/obj/tools/streak/main.o $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+	@mkdir -p $$(@D)
+	$$(CXX) $$^ -o $$@ $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
+$(1)/bin/breakshot-tests: $$(call objs,$(1),$$(TEST_C)) $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+	@mkdir -p $$(@D)
+	$$(CXX) $$^ -o $$@ $$(CRIT_LIBS) $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
+endef
+
+PROGRAMS := breakshot-sim breakshot-render breakshot-streak
+
+$(eval $(call flavour,$(BUILD)))
+$(eval $(call flavour,$(BUILD)/asan))
+
+$(BUILD)/asan/%: SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+
+.PHONY: all help deps build asan test test-release test-asan demo bench clean format
+all: build
+
+help:
+	@echo "make deps    install the Debian packages the project needs (idempotent; needs root)"
+	@echo "make build   build the programs into $(BUILD)/bin"
+	@echo "make test    install what is missing, build, run every test (optimised and sanitized)"
+	@echo "make demo    install what is missing, build, simulate and render the default scenes into $(OUT)/"
+	@echo "make bench   run the benchmarks; figures go to docs/benchmarks.md"
+	@echo "make clean   remove $(BUILD)/ and $(OUT)/"
+
+deps:
+	@bash tools/deps.sh $(DEB_PKGS)
+
+build: $(addprefix $(BUILD)/bin/,$(PROGRAMS))
+
+asan: $(addprefix $(BUILD)/asan/bin/,$(PROGRAMS) breakshot-tests)
+
+# The tests find the programs through BREAKSHOT_BIN and the scenes relative to the top folder.
+test: deps
+	@$(MAKE) --no-print-directory test-release
+	@$(MAKE) --no-print-directory test-asan
+
+test-release: build $(BUILD)/bin/breakshot-tests
+	BREAKSHOT_BIN=$(CURDIR)/$(BUILD)/bin BREAKSHOT_TOP=$(CURDIR) $(BUILD)/bin/breakshot-tests
+
+test-asan: asan
+	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	BREAKSHOT_BIN=$(CURDIR)/$(BUILD)/asan/bin BREAKSHOT_TOP=$(CURDIR) BREAKSHOT_ASAN=1 \
+	  $(BUILD)/asan/bin/breakshot-tests
+
+demo: deps
+	@$(MAKE) --no-print-directory build
+	@bash tools/demo.sh $(BUILD)/bin $(OUT)
+
+bench: deps
+	@$(MAKE) --no-print-directory build
+	@bash tools/bench.sh $(BUILD)/bin docs/benchmarks.md
+
+clean:
+	rm -rf $(BUILD) $(OUT)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

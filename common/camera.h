@@ -1,0 +1,56 @@
+/* camera.h — the pinhole camera model, shared by the renderer (rays) and the streak analyser
+ * (projection), so that both agree to the last bit on where a point lands.
+ *
+ * Image coordinates are continuous pixels: x to the right, y down, the top-left corner of the
+ * image at (0, 0) and the centre of pixel (i, j) at (i + 0.5, j + 0.5). The vertical field of view
+ * spans the image height; pixels are square.
+ */
+#ifndef BREAKSHOT_CAMERA_H
+#define BREAKSHOT_CAMERA_H
+
+#include "scene.h"
+#include "vec.h"
+
+typedef struct {
+    vec3 eye;
+    vec3 forward, right, down; /* unit; right x down = forward */
+    double focal;              /* pixels: distance of the image plane from the eye */
+    double cx, cy;             /* principal point, pixels */
+    int width, height;
+} camera_model;
+
+static inline camera_model camera_make(const scene_camera *c)
+{
+    camera_model m;
+    m.eye = c->eye;
+    m.forward = v3_norm(v3_sub(c->look_at, c->eye));
+    m.right = v3_norm(v3_cross(m.forward, c->up));
+    m.down = v3_cross(m.forward, m.right);
+    m.width = c->width;
+    m.height = c->height;
+    m.cx = 0.5 * c->width;
+    m.cy = 0.5 * c->height;
+    m.focal = 0.5 * c->height / tan(0.5 * c->fov);
+    return m;
+}
+
+/* Unnormalised direction of the ray through image point (x, y). */
+static inline vec3 camera_dir(const camera_model *m, double x, double y)
+{
+    vec3 d = v3_scale(m->forward, m->focal);
+    d = v3_add(d, v3_scale(m->right, x - m->cx));
+    return v3_add(d, v3_scale(m->down, y - m->cy));
+}
+
+/* Project world point p; returns 0 if p is not in front of the camera. */
+static inline int camera_project(const camera_model *m, vec3 p, double *x, double *y)
+{
+    vec3 r = v3_sub(p, m->eye);
+    double z = v3_dot(r, m->forward);
+    if (z <= 0.0) return 0;
+    *x = m->cx + m->focal * v3_dot(r, m->right) / z;
+    *y = m->cy + m->focal * v3_dot(r, m->down) / z;
+    return 1;
+}
+
+#endif

@@ -1,0 +1,130 @@
+/* fileio.c — atomic output files (see fileio.h). */
+#include "fileio.h"
+
+#include <errno.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* Registered temporary files, removed by the signal handler. Fixed size: a program has a handful
+ * of outputs at most. Access from the handler is read-only. */
+#define FILEIO_MAX_TEMPS 32
+static char *volatile g_temps[FILEIO_MAX_TEMPS];
+
+static void fileio_register(char *tmp)
+{
+    for (int i = 0; i < FILEIO_MAX_TEMPS; i++)
+        if (!g_temps[i]) {
+            g_temps[i] = tmp;
+            return;
+        }
+}
+
+static void fileio_forget(const char *tmp)
+{
+    for (int i = 0; i < FILEIO_MAX_TEMPS; i++)
+        if (g_temps[i] == tmp) g_temps[i] = NULL;
+}
+
+static void fileio_on_signal(int sig)
+{
+    for (int i = 0; i < FILEIO_MAX_TEMPS; i++)
+        if (g_temps[i]) unlink(g_temps[i]);
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+void fileio_install_signal_cleanup(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = fileio_on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+}
+
+const char *fileio_ext(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    const char *base = slash ? slash + 1 : path;
+    const char *dot = strrchr(base, '.');
+    return (dot && dot != base) ? dot + 1 : "";
+}
+
+char *fileio_temp_name(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    size_t dirlen = slash ? (size_t)(slash - path + 1) : 0;
+    const char *base = path + dirlen;
+    const char *ext = fileio_ext(path);
+    size_t stem = strlen(base) - (ext[0] ? strlen(ext) + 1 : 0);
+    size_t n = strlen(path) + 64;
+    char *tmp = malloc(n);
+    if (!tmp) return NULL;
+    snprintf(tmp, n, "%.*s.%.*s.tmp-%ld%s%s", (int)dirlen, path, (int)stem, base, (long)getpid(),
+             ext[0] ? "." : "", ext);
+    fileio_register(tmp);
+    return tmp;
+}
+
+int fileio_commit(const char *tmp, const char *path, char *err, size_t errlen)
+{
+    if (rename(tmp, path) != 0) {
+        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        unlink(tmp);
+        fileio_forget(tmp);
+        return -1;
+    }
+    fileio_forget(tmp);
+    return 0;
+}
+
+void fileio_discard(const char *tmp)
+{
+    if (!tmp) return;
+    unlink(tmp);
+    fileio_forget(tmp);
+}
+
+int fileio_atomic_open(fileio_atomic *f, const char *path, char *err, size_t errlen)
+{
+    f->path = path;
+    f->tmp = fileio_temp_name(path);
+    f->fp = f->tmp ? fopen(f->tmp, "w") : NULL;
+    if (!f->fp) {
+        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+        if (f->tmp) fileio_forget(f->tmp);
+        free(f->tmp);
+        f->tmp = NULL;
+        return -1;
+    }
+    return 0;
+}
+
+int fileio_atomic_commit(fileio_atomic *f, char *err, size_t errlen)
+{
+    int bad = ferror(f->fp);
+    if (fclose(f->fp) != 0 || bad) {
+        snprintf(err, errlen, "%s: write failed: %s", f->path, strerror(errno));
+        fileio_discard(f->tmp);
+        free(f->tmp);
+        f->tmp = NULL;
+        return -1;
+    }
+    int rc = fileio_commit(f->tmp, f->path, err, errlen);
+    free(f->tmp);
+    f->tmp = NULL;
+    return rc;
+}
+
+void fileio_atomic_abort(fileio_atomic *f)
+{
+    if (f->fp) fclose(f->fp);
+    fileio_discard(f->tmp);
+    free(f->tmp);
+    f->tmp = NULL;
+    f->fp = NULL;
+}

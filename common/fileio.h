@@ -1,0 +1,42 @@
+/* fileio.h — atomic output files and small I/O helpers.
+ *
+ * Every program writes its outputs through these: the data goes to a temporary file in the same
+ * folder (keeping the extension, so that format-by-extension writers such as OpenImageIO still
+ * work), and only a complete file is renamed over the destination. A failed or interrupted run
+ * therefore never leaves a half-written file and never destroys the file the user had. Temporary
+ * files are registered so that SIGINT/SIGTERM remove them before the program dies.
+ */
+#ifndef BREAKSHOT_FILEIO_H
+#define BREAKSHOT_FILEIO_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+/* Name of a temporary sibling of `path` ("dir/.name.tmp-PID.ext"); malloc'd, caller frees.
+ * It is registered for removal on SIGINT/SIGTERM until fileio_release() or commit. */
+char *fileio_temp_name(const char *path);
+
+/* Rename tmp over path (atomic on POSIX); returns 0 or -1 with a message in err. */
+int fileio_commit(const char *tmp, const char *path, char *err, size_t errlen);
+
+/* Remove tmp (if it exists) and forget it. */
+void fileio_discard(const char *tmp);
+
+/* Install the SIGINT/SIGTERM handler that removes registered temporary files. */
+void fileio_install_signal_cleanup(void);
+
+/* A stdio stream to a temporary sibling of path; commit or discard it with the two calls below. */
+typedef struct {
+    FILE *fp;
+    char *tmp;
+    const char *path;
+} fileio_atomic;
+
+int fileio_atomic_open(fileio_atomic *f, const char *path, char *err, size_t errlen);
+int fileio_atomic_commit(fileio_atomic *f, char *err, size_t errlen); /* fclose + rename */
+void fileio_atomic_abort(fileio_atomic *f);
+
+/* Lower-case extension of path without the dot ("" if none); points into path. */
+const char *fileio_ext(const char *path);
+
+#endif

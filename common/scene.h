@@ -1,0 +1,161 @@
+/* scene.h — the scene file, parsed into plain structs that every stage reads.
+ *
+ * A scene is a YAML file (docs/scene-format.md). This module turns it into the plain entities
+ * below and nothing else: it checks every key, type and range and reports the first problem as
+ * "FILE:LINE:COL: what is wrong". It knows no physics and no rendering; the simulator reads the
+ * table, physics, shot and balls, the renderer reads the camera, lights, table and balls.
+ *
+ * Units are SI throughout: metres, seconds, kilograms; angles are degrees in the file and radians
+ * in these structs unless the field says otherwise. z is up, the bed is the plane z = 0, the table
+ * is centred at the origin with its long axis along x (head at -x, foot at +x).
+ *
+ * Invariants after a successful scene_load():
+ *   - every ball has a number 0..15, unique in the scene, and radius > 0;
+ *   - every ball has nkeys >= 1 keyframes with strictly increasing times, finite values and unit
+ *     quaternions; a ball placed with `at:` has exactly one key;
+ *   - no two balls overlap at their first keyframe (centre distance >= r_a + r_b - 1e-9 m);
+ *   - a rack has been expanded into balls (so `balls` lists every ball in the scene).
+ */
+#ifndef BREAKSHOT_SCENE_H
+#define BREAKSHOT_SCENE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "vec.h"
+
+#define SCENE_MAX_BALLS 16
+#define SCENE_MAX_LIGHTS 8
+#define SCENE_BALL_RADIUS 0.028575 /* m, WPA 2 1/4 in ball (REFERENCE.md) */
+
+/* A place in the scene file, 1-based, for messages about values checked after parsing. */
+typedef struct {
+    int line, col;
+} scene_pos;
+
+typedef struct {
+    double t; /* s */
+    vec3 p;   /* centre, m */
+    quat q;   /* orientation, ball frame -> world */
+} scene_key;
+
+typedef struct {
+    int number;      /* 0..15, 0 is the cue ball */
+    double radius;   /* m */
+    int nkeys;       /* >= 1 */
+    scene_key *keys; /* owned by the scene */
+    scene_pos pos;   /* where the ball is defined */
+} scene_ball;
+
+typedef struct {
+    vec3 eye, look_at, up; /* m */
+    double fov;            /* vertical field of view, radians */
+    int width, height;     /* pixels */
+    double shutter_open;   /* s, time the shutter opens */
+    double shutter;        /* s, how long it stays open (0: a single instant) */
+    int spp;               /* samples per pixel */
+} scene_camera;
+
+/* A rectangular area light facing down (-z), centred at `center`, sides along x and y. */
+typedef struct {
+    vec3 center;  /* m */
+    double size_x, size_y; /* m */
+    vec3 radiance; /* linear RGB, W sr^-1 m^-2 (arbitrary scale) */
+} scene_light;
+
+typedef enum {
+    SCENE_TABLE_POOL = 0, /* bed, cushions, pockets, rails */
+    SCENE_TABLE_CLOTH = 1 /* an endless plain cloth: no cushions, no pockets */
+} scene_table_kind;
+
+typedef struct {
+    scene_table_kind kind;
+    double length, width;     /* playing surface between cushion noses, m (9 ft: 2.54 x 1.27) */
+    double corner_mouth;      /* m, WPA 4.5-4.625 in */
+    double side_mouth;        /* m, WPA 5-5.125 in */
+    double corner_angle;      /* mouth cut angle, radians (WPA 142 deg) */
+    double side_angle;        /* radians (WPA 104 deg) */
+    double cushion_height;    /* nose height above the bed, m */
+    double cushion_width;     /* nose to rail, m (for drawing and jaws) */
+    double rail_width;        /* wooden rail, m (drawing only) */
+    double pocket_depth;      /* how far a pocketed ball drops below the bed, m */
+    vec3 cloth_color;         /* linear RGB albedo */
+    vec3 rail_color;          /* linear RGB albedo */
+} scene_table;
+
+/* Physical constants; defaults from ../shared/REFERENCE.md, all overridable in `physics:`. */
+typedef struct {
+    double g;               /* m s^-2 */
+    double mass;            /* kg */
+    double mu_slide;        /* ball-cloth sliding friction */
+    double mu_roll;         /* rolling resistance (deceleration mu_roll * g) */
+    double spin_decel;      /* decay of spin about the vertical, rad s^-2 */
+    double e_ball;          /* ball-ball restitution */
+    double mu_ball;         /* ball-ball friction */
+    double e_cushion;       /* ball-cushion restitution */
+    double mu_cushion;      /* ball-cushion friction */
+    double e_table;         /* ball-table restitution */
+} scene_physics;
+
+typedef enum { SCENE_RACK_NONE = 0, SCENE_RACK_EIGHT, SCENE_RACK_NINE } scene_rack_kind;
+
+typedef struct {
+    scene_rack_kind kind;
+    double spot_x, spot_y; /* apex ball centre, m (default: the foot spot, x = +length/4) */
+    double gap;            /* m between neighbouring balls, >= 0 (0: frozen) */
+    double jitter;         /* m, max random displacement of each ball, >= 0 */
+    uint64_t seed;         /* seed of the jitter */
+    scene_pos pos;
+} scene_rack;
+
+typedef struct {
+    int present;
+    int ball;          /* number of the struck ball, default 0 */
+    double t;          /* s, time of the strike */
+    double speed;      /* m/s, cue ball speed just after the strike */
+    double aim;        /* radians, direction in the xy-plane, from +x counter-clockwise */
+    double side;       /* tip offset right of centre, fraction of R (-1..1) */
+    double follow;     /* tip offset above centre (>0 follow, <0 draw), fraction of R */
+    double elevation;  /* cue elevation above horizontal, radians */
+    scene_pos pos;
+} scene_shot;
+
+/* Simulation options a scene may set (command-line flags override them). */
+typedef struct {
+    double until;              /* s, simulate at most until this time */
+    double keyframe_tolerance; /* m */
+} scene_sim;
+
+typedef struct {
+    char *path; /* the file it came from */
+    scene_camera camera;
+    int nlights;
+    scene_light lights[SCENE_MAX_LIGHTS];
+    vec3 environment; /* radiance of rays that leave the scene, linear RGB */
+    scene_table table;
+    scene_physics physics;
+    scene_rack rack;
+    scene_shot shot;
+    scene_sim sim;
+    int nballs;
+    scene_ball balls[SCENE_MAX_BALLS];
+} scene;
+
+/* Fill `s` with the defaults of every field (no balls, default camera, light and table). */
+void scene_defaults(scene *s);
+
+/* Load and check a scene file. Returns 0, or -1 with a message "FILE:LINE:COL: ..." in err
+ * (errlen bytes). On failure `s` holds nothing to free. */
+int scene_load(const char *path, scene *s, char *err, size_t errlen);
+
+/* Free what scene_load() allocated. */
+void scene_free(scene *s);
+
+/* Index of the ball numbered `number`, or -1. */
+int scene_find_ball(const scene *s, int number);
+
+/* Ball centre and orientation at time t: linear interpolation of the centre and slerp of the
+ * orientation between keyframes, held at the first key before it and at the last after it. */
+void scene_ball_pose(const scene_ball *b, double t, vec3 *p, quat *q);
+
+#endif
