@@ -20,7 +20,7 @@ endif
 
 # Debian packages the project needs.  `make deps` installs whichever are missing.
 DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libfyaml-dev \
-            libcriterion-dev libopencv-dev gnuplot-nox fonts-dejavu-core
+            libcriterion-dev libopencv-dev nlohmann-json3-dev gnuplot-nox fonts-dejavu-core
 
 WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wstrict-prototypes \
             -Wmissing-prototypes -Wno-unused-parameter
@@ -41,7 +41,7 @@ CRIT_LIBS   = $(shell pkg-config --libs criterion 2>/dev/null)
 
 CFLAGS   ?=
 CXXFLAGS ?=
-ALL_CFLAGS   = -std=c17 $(OPT) $(WARN) $(DEFS) -fopenmp -Icommon -Isim -Irender $(PKG_CFLAGS) $(SAN) $(CFLAGS)
+ALL_CFLAGS   = -std=c17 $(OPT) $(WARN) $(DEFS) -fopenmp -Icommon -Isim -Irender -Itools $(PKG_CFLAGS) $(SAN) $(CFLAGS)
 ALL_CXXFLAGS = -std=c++17 $(OPT) $(CXXWARN) $(DEFS) -fopenmp -Icommon -Isim -Irender -Itools \
                $(OIIO_CFLAGS) $(CV_CFLAGS) $(SAN) $(CXXFLAGS)
 LDLIBS_BASE  = $(PKG_LIBS) -lm -fopenmp $(SAN)
@@ -53,7 +53,9 @@ SIM_C      := $(filter-out sim/main.c,$(wildcard sim/*.c))
 RENDER_C   := $(filter-out render/main.c,$(wildcard render/*.c))
 RENDER_CXX := $(filter-out render/main.cpp,$(wildcard render/*.cpp))
 TOOLS_CXX  := $(filter-out tools/streak/main.cpp,$(wildcard tools/streak/*.cpp))
-TEST_C     := $(wildcard tests/test_*.c)
+TEST_C     := $(wildcard tests/test_*.c) $(wildcard tests/test_*.cpp)
+BENCH_C    := $(wildcard tools/bench/*.c)
+BENCHES    := $(patsubst tools/bench/%.c,bench-%,$(BENCH_C))
 
 # objects of a flavour: $(call objs,DIR,SOURCES)
 objs = $(patsubst %.c,$(1)/obj/%.o,$(filter %.c,$(2))) $(patsubst %.cpp,$(1)/obj/%.o,$(filter %.cpp,$(2)))
@@ -87,12 +89,17 @@ $(1)/bin/breakshot-render: $(1)/obj/render/main.o $(1)/lib/libbreakshot_render.a
 $(1)/bin/breakshot-streak: $(1)/obj/tools/streak/main.o $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
+$(1)/bin/bench-%: $(1)/obj/tools/bench/%.o $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+	@mkdir -p $$(@D)
+	$$(CXX) $$^ -o $$@ $$(OIIO_LIBS) $$(LDLIBS_BASE)
 $(1)/bin/breakshot-tests: $$(call objs,$(1),$$(TEST_C)) $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(CRIT_LIBS) $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
 endef
 
-PROGRAMS := breakshot-sim breakshot-render breakshot-streak
+# A program is built once its entry file exists.
+PROGRAMS := $(if $(wildcard sim/main.c),breakshot-sim) $(if $(wildcard render/main.c),breakshot-render) \
+            $(if $(wildcard tools/streak/main.cpp),breakshot-streak)
 
 $(eval $(call flavour,$(BUILD)))
 $(eval $(call flavour,$(BUILD)/asan))
@@ -113,7 +120,7 @@ help:
 deps:
 	@bash tools/deps.sh $(DEB_PKGS)
 
-build: $(addprefix $(BUILD)/bin/,$(PROGRAMS))
+build: $(addprefix $(BUILD)/bin/,$(PROGRAMS) $(BENCHES))
 
 asan: $(addprefix $(BUILD)/asan/bin/,$(PROGRAMS) breakshot-tests)
 
