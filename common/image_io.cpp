@@ -1,0 +1,310 @@
+/* image_io.cpp — OpenImageIO adapter behind common/image_io.h (see there for the contract).
+ *
+ * Invariants: every buffer an image_io_image owns comes from malloc/calloc so that C callers can
+ * rely on image_io_free(); no OpenImageIO type crosses the header; a write touches the
+ * destination path only through fileio_commit(), after the temporary file was closed cleanly.
+ */
+#include "image_io.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+
+extern "C" {
+#include "fileio.h"
+}
+
+namespace {
+
+void set_err(char *err, size_t errlen, const std::string &msg)
+{
+    if (err && errlen) snprintf(err, errlen, "%s", msg.c_str());
+}
+
+/* OIIO messages sometimes end with a newline or are empty. */
+std::string tidy(std::string s)
+{
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    return s.empty() ? std::string("unknown error") : s;
+}
+
+std::string lower_ext(const char *path)
+{
+    std::string e = fileio_ext(path);
+    for (auto &c : e) c = (char)tolower((unsigned char)c);
+    return e;
+}
+
+uint8_t encode8(float lin)
+{
+    if (!(lin > 0.0f)) return 0; /* also NaN */
+    if (lin >= 1.0f) return 255;
+    float s = image_io_linear_to_srgb(lin);
+    return (uint8_t)std::lround(s * 255.0f);
+}
+
+} // namespace
+
+extern "C" float image_io_srgb_to_linear(float v)
+{
+    /* IEC 61966-2-1: linear segment below 0.04045, else ((v + 0.055) / 1.055)^2.4 */
+    if (v <= 0.04045f) return v / 12.92f;
+    return (float)std::pow((v + 0.055) / 1.055, 2.4);
+}
+
+extern "C" float image_io_linear_to_srgb(float v)
+{
+    if (v <= 0.0031308f) return v * 12.92f;
+    return (float)(1.055 * std::pow((double)v, 1.0 / 2.4) - 0.055);
+}
+
+extern "C" int image_io_alloc(image_io_image *img, int width, int height, int with_alpha,
+                              char *err, size_t errlen)
+{
+    memset(img, 0, sizeof *img);
+    if (width <= 0 || height <= 0 || (size_t)width * (size_t)height > ((size_t)1 << 31)) {
+        set_err(err, errlen, "image_io_alloc: bad size " + std::to_string(width) + "x" +
+                                 std::to_string(height));
+        return -1;
+    }
+    size_t n = (size_t)width * (size_t)height;
+    img->rgb = (float *)calloc(3 * n, sizeof(float));
+    img->alpha = with_alpha ? (float *)calloc(n, sizeof(float)) : nullptr;
+    if (!img->rgb || (with_alpha && !img->alpha)) {
+        image_io_free(img);
+        set_err(err, errlen, "image_io_alloc: out of memory");
+        return -1;
+    }
+    img->width = width;
+    img->height = height;
+    return 0;
+}
+
+extern "C" float *image_io_add_channel(image_io_image *img, const char *name)
+{
+    if (!name || !name[0] || strlen(name) >= IMAGE_IO_NAME_MAX) return nullptr;
+    if (image_io_find_channel(img, name)) return nullptr;
+    size_t n = (size_t)img->width * (size_t)img->height;
+    float *plane = (float *)calloc(n ? n : 1, sizeof(float));
+    if (!plane) return nullptr;
+    auto *ex = (image_io_channel *)realloc(img->extra, (size_t)(img->nextra + 1) * sizeof(image_io_channel));
+    if (!ex) {
+        free(plane);
+        return nullptr;
+    }
+    img->extra = ex;
+    image_io_channel *c = &img->extra[img->nextra++];
+    memset(c->name, 0, sizeof c->name);
+    memcpy(c->name, name, strlen(name));
+    c->data = plane;
+    return plane;
+}
+
+extern "C" const float *image_io_find_channel(const image_io_image *img, const char *name)
+{
+    for (int i = 0; i < img->nextra; i++)
+        if (strcmp(img->extra[i].name, name) == 0) return img->extra[i].data;
+    return nullptr;
+}
+
+extern "C" void image_io_free(image_io_image *img)
+{
+    if (!img) return;
+    free(img->rgb);
+    free(img->alpha);
+    for (int i = 0; i < img->nextra; i++) free(img->extra[i].data);
+    free(img->extra);
+    memset(img, 0, sizeof *img);
+}
+
+extern "C" int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen)
+{
+    memset(img, 0, sizeof *img);
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1); /* keep 8-bit colour as stored */
+    auto in = OIIO::ImageInput::open(path, &config);
+    if (!in) {
+        set_err(err, errlen, std::string(path) + ": cannot read image: " + tidy(OIIO::geterror()));
+        return -1;
+    }
+    const OIIO::ImageSpec spec = in->spec();
+    const int w = spec.width, h = spec.height, nc = spec.nchannels;
+    if (w <= 0 || h <= 0 || nc <= 0 || spec.depth > 1) {
+        set_err(err, errlen, std::string(path) + ": unsupported image layout");
+        return -1;
+    }
+    const bool linear = spec.format.is_floating_point();
+    const bool as_u8 = !linear && spec.format.basesize() == 1;
+
+    /* Which file channel goes where. */
+    int ch_r = -1, ch_g = -1, ch_b = -1, ch_a = -1, ch_y = -1;
+    for (int c = 0; c < nc; c++) {
+        const std::string &n = spec.channelnames[(size_t)c];
+        if (n == "R") ch_r = c;
+        else if (n == "G") ch_g = c;
+        else if (n == "B") ch_b = c;
+        else if (n == "A") ch_a = c;
+        else if (n == "Y") ch_y = c;
+    }
+    if (ch_r < 0 || ch_g < 0 || ch_b < 0) {
+        if (ch_y < 0 && (nc == 1 || (nc == 2 && ch_a == 1))) ch_y = 0;
+        if (ch_y < 0) {
+            set_err(err, errlen, std::string(path) + ": image has no R, G, B or grey channel");
+            return -1;
+        }
+        ch_r = ch_g = ch_b = ch_y;
+    }
+
+    size_t npix = (size_t)w * (size_t)h;
+    std::vector<float> buf;
+    std::vector<uint8_t> buf8;
+    bool ok;
+    if (as_u8) {
+        buf8.resize(npix * (size_t)nc);
+        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, buf8.data());
+    } else {
+        buf.resize(npix * (size_t)nc);
+        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, buf.data());
+    }
+    if (!ok) {
+        set_err(err, errlen, std::string(path) + ": cannot read pixels: " + tidy(in->geterror()));
+        return -1;
+    }
+    in->close();
+
+    if (image_io_alloc(img, w, h, ch_a >= 0, err, errlen) != 0) return -1;
+    float lut[256];
+    for (int i = 0; i < 256; i++) lut[i] = image_io_srgb_to_linear((float)i / 255.0f);
+    auto colour = [&](size_t p, int c) -> float {
+        size_t k = p * (size_t)nc + (size_t)c;
+        if (as_u8) return lut[buf8[k]];
+        return linear ? buf[k] : image_io_srgb_to_linear(buf[k]);
+    };
+    auto raw = [&](size_t p, int c) -> float {
+        size_t k = p * (size_t)nc + (size_t)c;
+        return as_u8 ? (float)buf8[k] / 255.0f : buf[k];
+    };
+    for (size_t p = 0; p < npix; p++) {
+        img->rgb[3 * p + 0] = colour(p, ch_r);
+        img->rgb[3 * p + 1] = colour(p, ch_g);
+        img->rgb[3 * p + 2] = colour(p, ch_b);
+        if (ch_a >= 0) img->alpha[p] = raw(p, ch_a);
+    }
+    for (int c = 0; c < nc; c++) {
+        if (c == ch_r || c == ch_g || c == ch_b || c == ch_a || c == ch_y) continue;
+        const std::string &n = spec.channelnames[(size_t)c];
+        float *plane = image_io_add_channel(img, n.c_str());
+        if (!plane) {
+            image_io_free(img);
+            set_err(err, errlen, std::string(path) + ": bad or duplicate channel name '" + n + "'");
+            return -1;
+        }
+        for (size_t p = 0; p < npix; p++) plane[p] = raw(p, c);
+    }
+    return 0;
+}
+
+extern "C" int image_io_write(const char *path, const image_io_image *img, char *err,
+                              size_t errlen)
+{
+    const std::string ext = lower_ext(path);
+    const bool exr = ext == "exr";
+    const bool png = ext == "png";
+    const bool jpg = ext == "jpg" || ext == "jpeg";
+    const bool ppm = ext == "ppm";
+    if (!exr && !png && !jpg && !ppm) {
+        set_err(err, errlen, std::string(path) + ": unknown image format '." + ext +
+                                 "' (use .exr, .png, .jpg or .ppm)");
+        return -1;
+    }
+    if (!img || !img->rgb || img->width <= 0 || img->height <= 0) {
+        set_err(err, errlen, std::string(path) + ": nothing to write (empty image)");
+        return -1;
+    }
+    const int w = img->width, h = img->height;
+    const size_t npix = (size_t)w * (size_t)h;
+    const bool alpha = img->alpha && (exr || png);
+    const int nextra = exr ? img->nextra : 0;
+    const int nc = 3 + (alpha ? 1 : 0) + nextra;
+
+    OIIO::ImageSpec spec(w, h, nc, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    spec.channelnames.clear();
+    spec.channelnames.push_back("R");
+    spec.channelnames.push_back("G");
+    spec.channelnames.push_back("B");
+    if (alpha) {
+        spec.channelnames.push_back("A");
+        spec.alpha_channel = 3;
+    } else {
+        spec.alpha_channel = -1;
+    }
+    for (int i = 0; i < nextra; i++) spec.channelnames.push_back(img->extra[i].name);
+    if (exr) {
+        spec.attribute("compression", "zip");
+        spec.attribute("oiio:ColorSpace", "Linear");
+    } else {
+        spec.attribute("oiio:ColorSpace", "sRGB");
+        spec.attribute("oiio:UnassociatedAlpha", 1);
+        if (jpg) spec.attribute("Compression", "jpeg:95");
+        if (ppm) spec.attribute("pnm:binary", 1);
+    }
+
+    std::vector<float> fbuf;
+    std::vector<uint8_t> bbuf;
+    if (exr) {
+        fbuf.resize(npix * (size_t)nc);
+        for (size_t p = 0; p < npix; p++) {
+            float *o = &fbuf[p * (size_t)nc];
+            o[0] = img->rgb[3 * p];
+            o[1] = img->rgb[3 * p + 1];
+            o[2] = img->rgb[3 * p + 2];
+            int k = 3;
+            if (alpha) o[k++] = img->alpha[p];
+            for (int i = 0; i < nextra; i++) o[k++] = img->extra[i].data[p];
+        }
+    } else {
+        bbuf.resize(npix * (size_t)nc);
+        for (size_t p = 0; p < npix; p++) {
+            uint8_t *o = &bbuf[p * (size_t)nc];
+            o[0] = encode8(img->rgb[3 * p]);
+            o[1] = encode8(img->rgb[3 * p + 1]);
+            o[2] = encode8(img->rgb[3 * p + 2]);
+            if (alpha) {
+                float a = img->alpha[p];
+                o[3] = !(a > 0.0f) ? 0 : a >= 1.0f ? 255 : (uint8_t)std::lround(a * 255.0f);
+            }
+        }
+    }
+
+    char *tmp = fileio_temp_name(path);
+    if (!tmp) {
+        set_err(err, errlen, std::string(path) + ": out of memory");
+        return -1;
+    }
+    auto fail = [&](const std::string &msg) {
+        fileio_discard(tmp);
+        free(tmp);
+        set_err(err, errlen, std::string(path) + ": cannot write image: " + tidy(msg));
+        return -1;
+    };
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) return fail(OIIO::geterror());
+    if (!out->open(tmp, spec)) return fail(out->geterror());
+    bool ok = exr ? out->write_image(OIIO::TypeDesc::FLOAT, fbuf.data())
+                  : out->write_image(OIIO::TypeDesc::UINT8, bbuf.data());
+    if (!ok) {
+        std::string m = out->geterror();
+        out->close();
+        return fail(m);
+    }
+    if (!out->close()) return fail(out->geterror());
+    out.reset();
+    int rc = fileio_commit(tmp, path, err, errlen);
+    free(tmp);
+    return rc;
+}

@@ -1,0 +1,79 @@
+/* image_io.h — the one place images are read and written (OpenImageIO behind a C interface).
+ *
+ * In memory an image is always LINEAR float: interleaved RGB, an optional alpha plane and any
+ * number of named extra planes (for example the renderer's per-ball coverage mattes `cov.N`).
+ * Row 0 is the top of the image, pixel (i, j) is at rgb[3 * (j * width + i)].
+ *
+ * Encoding rule on read: a file whose pixels are floating point (EXR, float TIFF, HDR) is taken
+ * as linear and kept as it is; a file with integer pixels (PNG, JPEG, PPM, 8/16-bit TIFF) is
+ * taken as sRGB-encoded and decoded to linear with the exact sRGB curve (IEC 61966-2-1). Alpha is
+ * never curve-coded. A grey file is replicated into R, G and B.
+ *
+ * On write the format follows the extension (case-insensitive):
+ *   .exr           32-bit float RGB(A) plus every extra plane as a float channel of that name;
+ *   .png           sRGB 8-bit RGB(A) (alpha stored as given, not un-premultiplied);
+ *   .jpg / .jpeg   sRGB 8-bit RGB, quality 95, alpha and extras dropped;
+ *   .ppm           sRGB 8-bit binary P6, alpha and extras dropped.
+ * Every write goes to a temporary sibling (common/fileio.h) that is renamed over the destination
+ * only once it is complete, so a failed write leaves no partial file and keeps the old one.
+ *
+ * Errors: functions return 0 on success or -1 with a message naming the file in err (errlen
+ * bytes; err may be NULL). On failure of image_io_read the image holds nothing to free.
+ */
+#ifndef BREAKSHOT_IMAGE_IO_H
+#define BREAKSHOT_IMAGE_IO_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define IMAGE_IO_NAME_MAX 64
+
+typedef struct {
+    char name[IMAGE_IO_NAME_MAX]; /* e.g. "cov.3" */
+    float *data;                  /* width * height floats, row-major, row 0 at the top */
+} image_io_channel;
+
+typedef struct {
+    int width, height;       /* pixels */
+    float *rgb;              /* 3 * width * height, interleaved linear RGB */
+    float *alpha;            /* width * height, or NULL when there is no alpha */
+    int nextra;              /* number of extra planes */
+    image_io_channel *extra; /* nextra named planes */
+} image_io_image;
+
+/* Allocate a zero-filled image (with an alpha plane if with_alpha). Free with image_io_free(). */
+int image_io_alloc(image_io_image *img, int width, int height, int with_alpha, char *err,
+                   size_t errlen);
+
+/* Add a zero-filled extra plane called name to an image from image_io_alloc/image_io_read;
+ * returns the plane (owned by img) or NULL if out of memory, name is empty, too long or taken. */
+float *image_io_add_channel(image_io_image *img, const char *name);
+
+/* The extra plane called name, or NULL. */
+const float *image_io_find_channel(const image_io_image *img, const char *name);
+
+/* Read any file OpenImageIO can read (first subimage) into linear float, see the rule above.
+ * Channels named R, G, B, A (or Y for grey) fill rgb/alpha; every other channel becomes an
+ * extra plane under its file name. */
+int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen);
+
+/* Write img atomically, format from the extension of path (see above). img is only read, so
+ * its buffers may belong to the caller (a struct pointing at a renderer's framebuffer works).
+ * Non-finite values are written as 0 to 8-bit files; 8-bit values are rounded to nearest. */
+int image_io_write(const char *path, const image_io_image *img, char *err, size_t errlen);
+
+/* Free what image_io_alloc / image_io_read / image_io_add_channel allocated; img is zeroed. */
+void image_io_free(image_io_image *img);
+
+/* The sRGB transfer curve (IEC 61966-2-1), for values in [0, 1]. */
+float image_io_srgb_to_linear(float v);
+float image_io_linear_to_srgb(float v);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

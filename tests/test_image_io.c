@@ -1,0 +1,307 @@
+/* test_image_io.c — common/image_io.h: formats, the sRGB rule, extra channels, atomic writes.
+ *
+ * Expected values come from the sRGB standard worked by hand (e.g. linear 0.5 encodes to 8-bit
+ * 188) and from files whose bytes the test writes or parses itself (PPM/PGM), never from an
+ * earlier run of the code under test.
+ */
+#include <criterion/criterion.h>
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "image_io.h"
+
+static char g_dir[256];
+
+static void make_dir(void)
+{
+    snprintf(g_dir, sizeof g_dir, "/tmp/breakshot-image-io-XXXXXX");
+    cr_assert_not_null(mkdtemp(g_dir));
+}
+
+static void remove_dir(void)
+{
+    DIR *d = opendir(g_dir);
+    if (!d) return;
+    struct dirent *e;
+    char p[512];
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) {
+            snprintf(p, sizeof p, "%s/%s", g_dir, e->d_name);
+            unlink(p);
+        }
+    closedir(d);
+    rmdir(g_dir);
+}
+
+static const char *in_dir(const char *name)
+{
+    static char p[4][512];
+    static int k;
+    k = (k + 1) % 4;
+    snprintf(p[k], sizeof p[k], "%s/%s", g_dir, name);
+    return p[k];
+}
+
+static int count_files(void)
+{
+    DIR *d = opendir(g_dir);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
+    closedir(d);
+    return n;
+}
+
+static double srgb_decode_ref(int code)
+{
+    double v = code / 255.0;
+    return v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4);
+}
+
+TestSuite(image_io_, .init = make_dir, .fini = remove_dir);
+
+Test(image_io_, srgb_curve_known_values)
+{
+    cr_assert_float_eq(image_io_srgb_to_linear(0.0f), 0.0f, 1e-9);
+    cr_assert_float_eq(image_io_srgb_to_linear(1.0f), 1.0f, 1e-6);
+    cr_assert_float_eq(image_io_srgb_to_linear(0.5f), 0.2140411f, 1e-6);
+    cr_assert_float_eq(image_io_linear_to_srgb(0.5f), 0.7353570f, 1e-6);
+    /* the two pieces meet at the threshold */
+    cr_assert_float_eq(image_io_srgb_to_linear(0.04045f), 0.04045f / 12.92f, 1e-7);
+    cr_assert_float_eq(image_io_linear_to_srgb(0.0031308f), 0.0031308f * 12.92f, 1e-6);
+    for (int c = 0; c < 256; c++) {
+        float lin = image_io_srgb_to_linear((float)c / 255.0f);
+        cr_assert_float_eq(image_io_linear_to_srgb(lin) * 255.0f, (float)c, 1e-3, "code %d", c);
+    }
+}
+
+Test(image_io_, exr_round_trip_is_exact_with_alpha_and_extras)
+{
+    image_io_image a, b;
+    cr_assert_eq(image_io_alloc(&a, 7, 5, 1, NULL, 0), 0);
+    float *c0 = image_io_add_channel(&a, "cov.0");
+    float *c15 = image_io_add_channel(&a, "cov.15");
+    cr_assert(c0 && c15);
+    for (int p = 0; p < 35; p++) {
+        a.rgb[3 * p] = (float)p * 0.1f - 1.0f; /* negative and > 1 survive in EXR */
+        a.rgb[3 * p + 1] = (float)p * 1e-3f;
+        a.rgb[3 * p + 2] = 100.0f + (float)p;
+        a.alpha[p] = (float)p / 34.0f;
+        c0[p] = (float)(p % 7) / 6.0f;
+        c15[p] = 1.0f / (float)(p + 1);
+    }
+    char err[512];
+    const char *path = in_dir("a.exr");
+    cr_assert_eq(image_io_write(path, &a, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(image_io_read(path, &b, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(b.width, 7);
+    cr_assert_eq(b.height, 5);
+    cr_assert_not_null(b.alpha);
+    cr_assert_eq(b.nextra, 2);
+    const float *r0 = image_io_find_channel(&b, "cov.0");
+    const float *r15 = image_io_find_channel(&b, "cov.15");
+    cr_assert(r0 && r15);
+    cr_assert_null(image_io_find_channel(&b, "cov.1"));
+    cr_assert_eq(memcmp(a.rgb, b.rgb, 3 * 35 * sizeof(float)), 0);
+    cr_assert_eq(memcmp(a.alpha, b.alpha, 35 * sizeof(float)), 0);
+    cr_assert_eq(memcmp(c0, r0, 35 * sizeof(float)), 0);
+    cr_assert_eq(memcmp(c15, r15, 35 * sizeof(float)), 0);
+    cr_assert_eq(count_files(), 1, "a temporary file was left behind");
+    image_io_free(&a);
+    image_io_free(&b);
+}
+
+Test(image_io_, exr_without_alpha_reads_without_alpha)
+{
+    image_io_image a, b;
+    cr_assert_eq(image_io_alloc(&a, 3, 2, 0, NULL, 0), 0);
+    a.rgb[4] = 0.25f;
+    char err[512];
+    cr_assert_eq(image_io_write(in_dir("b.exr"), &a, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(image_io_read(in_dir("b.exr"), &b, err, sizeof err), 0, "%s", err);
+    cr_assert_null(b.alpha);
+    cr_assert_eq(b.nextra, 0);
+    cr_assert_eq(b.rgb[4], 0.25f);
+    image_io_free(&a);
+    image_io_free(&b);
+}
+
+/* The PPM writer's bytes are checked against codes worked out from the sRGB formula by hand. */
+Test(image_io_, ppm_bytes_are_srgb_encoded_and_decode_back_to_linear)
+{
+    const float lin[6] = {0.0f, 1.0f, 0.5f, 0.18f, 0.05f, 0.001f};
+    const int code[6] = {0, 255, 188, 118, 63, 3};
+    image_io_image a, b;
+    cr_assert_eq(image_io_alloc(&a, 2, 1, 0, NULL, 0), 0);
+    for (int k = 0; k < 6; k++) a.rgb[k] = lin[k];
+    char err[512];
+    const char *path = in_dir("c.ppm");
+    cr_assert_eq(image_io_write(path, &a, err, sizeof err), 0, "%s", err);
+
+    FILE *f = fopen(path, "rb");
+    cr_assert_not_null(f);
+    int w, h, maxv;
+    cr_assert_eq(fscanf(f, "P6 %d %d %d", &w, &h, &maxv), 3);
+    fgetc(f); /* the single whitespace after maxval */
+    unsigned char px[6];
+    cr_assert_eq(fread(px, 1, 6, f), 6u);
+    fclose(f);
+    cr_assert_eq(w, 2);
+    cr_assert_eq(h, 1);
+    cr_assert_eq(maxv, 255);
+    for (int k = 0; k < 6; k++) cr_assert_eq(px[k], code[k], "value %g: byte %d", (double)lin[k], px[k]);
+
+    cr_assert_eq(image_io_read(path, &b, err, sizeof err), 0, "%s", err);
+    for (int k = 0; k < 6; k++)
+        cr_assert_float_eq(b.rgb[k], srgb_decode_ref(code[k]), 1e-6, "k=%d", k);
+    image_io_free(&a);
+    image_io_free(&b);
+}
+
+Test(image_io_, png_round_trip_with_alpha)
+{
+    image_io_image a, b;
+    cr_assert_eq(image_io_alloc(&a, 4, 3, 1, NULL, 0), 0);
+    image_io_add_channel(&a, "cov.2"); /* dropped in PNG */
+    for (int p = 0; p < 12; p++) {
+        for (int c = 0; c < 3; c++) a.rgb[3 * p + c] = (float)srgb_decode_ref(20 * p + c);
+        a.alpha[p] = (float)p / 11.0f;
+    }
+    char err[512];
+    const char *path = in_dir("d.png");
+    cr_assert_eq(image_io_write(path, &a, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(image_io_read(path, &b, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(b.width, 4);
+    cr_assert_eq(b.height, 3);
+    cr_assert_not_null(b.alpha);
+    cr_assert_eq(b.nextra, 0);
+    for (int p = 0; p < 12; p++) {
+        for (int c = 0; c < 3; c++)
+            cr_assert_float_eq(b.rgb[3 * p + c], a.rgb[3 * p + c], 1e-6, "p=%d c=%d", p, c);
+        /* alpha is stored as is: round(255 a) / 255 */
+        cr_assert_float_eq(b.alpha[p], roundf(a.alpha[p] * 255.0f) / 255.0f, 1e-6);
+    }
+    image_io_free(&a);
+    image_io_free(&b);
+}
+
+Test(image_io_, jpeg_flat_colour_survives)
+{
+    image_io_image a, b;
+    cr_assert_eq(image_io_alloc(&a, 16, 16, 1, NULL, 0), 0);
+    for (int p = 0; p < 256; p++) {
+        a.rgb[3 * p] = 0.5f;
+        a.rgb[3 * p + 1] = 0.18f;
+        a.rgb[3 * p + 2] = 0.05f;
+    }
+    char err[512];
+    cr_assert_eq(image_io_write(in_dir("e.jpg"), &a, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(image_io_read(in_dir("e.jpg"), &b, err, sizeof err), 0, "%s", err);
+    cr_assert_null(b.alpha);
+    /* within two 8-bit codes of the encoded value */
+    cr_assert_float_eq(b.rgb[3 * 100], srgb_decode_ref(188), 0.01);
+    cr_assert_float_eq(b.rgb[3 * 100 + 1], srgb_decode_ref(118), 0.006);
+    cr_assert_float_eq(b.rgb[3 * 100 + 2], srgb_decode_ref(63), 0.003);
+    image_io_free(&a);
+    image_io_free(&b);
+}
+
+/* A grey file (bytes written here) is replicated into R, G and B and decoded from sRGB. */
+Test(image_io_, grey_pgm_is_replicated)
+{
+    const char *path = in_dir("g.pgm");
+    FILE *f = fopen(path, "wb");
+    fprintf(f, "P5\n3 1\n255\n");
+    unsigned char px[3] = {0, 188, 255};
+    fwrite(px, 1, 3, f);
+    fclose(f);
+    image_io_image b;
+    char err[512];
+    cr_assert_eq(image_io_read(path, &b, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(b.width, 3);
+    for (int i = 0; i < 3; i++)
+        for (int c = 0; c < 3; c++)
+            cr_assert_float_eq(b.rgb[3 * i + c], srgb_decode_ref(px[i]), 1e-6);
+    image_io_free(&b);
+}
+
+Test(image_io_, missing_and_garbage_files_are_errors_naming_the_file)
+{
+    image_io_image b;
+    char err[512];
+    const char *missing = in_dir("nope.exr");
+    cr_assert_eq(image_io_read(missing, &b, err, sizeof err), -1);
+    cr_assert_not_null(strstr(err, missing), "%s", err);
+    cr_assert_null(b.rgb);
+
+    const char *junk = in_dir("junk.exr");
+    FILE *f = fopen(junk, "w");
+    fprintf(f, "this is not an image\n");
+    fclose(f);
+    cr_assert_eq(image_io_read(junk, &b, err, sizeof err), -1);
+    cr_assert_not_null(strstr(err, junk), "%s", err);
+    cr_assert_null(b.rgb);
+}
+
+Test(image_io_, failed_writes_leave_nothing_and_keep_the_old_file)
+{
+    image_io_image a;
+    char err[512];
+    cr_assert_eq(image_io_alloc(&a, 2, 2, 0, NULL, 0), 0);
+
+    cr_assert_eq(image_io_write(in_dir("x.bmpx"), &a, err, sizeof err), -1);
+    cr_assert_not_null(strstr(err, "x.bmpx"), "%s", err);
+    cr_assert_eq(count_files(), 0);
+
+    cr_assert_eq(image_io_write(in_dir("no/such/dir/x.png"), &a, err, sizeof err), -1);
+    cr_assert_eq(count_files(), 0);
+
+    /* an existing file survives a failed write over it */
+    const char *old = in_dir("old.png");
+    FILE *f = fopen(old, "w");
+    fprintf(f, "precious");
+    fclose(f);
+    image_io_image empty;
+    memset(&empty, 0, sizeof empty);
+    cr_assert_eq(image_io_write(old, &empty, err, sizeof err), -1);
+    char buf[16] = {0};
+    f = fopen(old, "r");
+    cr_assert_eq(fread(buf, 1, sizeof buf - 1, f), 8u);
+    fclose(f);
+    cr_assert_str_eq(buf, "precious");
+    cr_assert_eq(count_files(), 1);
+
+    /* and a successful write replaces it completely */
+    cr_assert_eq(image_io_write(old, &a, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(count_files(), 1);
+    image_io_image b;
+    cr_assert_eq(image_io_read(old, &b, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(b.width, 2);
+    image_io_free(&b);
+    image_io_free(&a);
+}
+
+Test(image_io_, channel_names_are_checked)
+{
+    image_io_image a;
+    cr_assert_eq(image_io_alloc(&a, 2, 2, 0, NULL, 0), 0);
+    cr_assert_not_null(image_io_add_channel(&a, "cov.1"));
+    cr_assert_null(image_io_add_channel(&a, "cov.1"));
+    cr_assert_null(image_io_add_channel(&a, ""));
+    char longname[IMAGE_IO_NAME_MAX + 8];
+    memset(longname, 'x', sizeof longname - 1);
+    longname[sizeof longname - 1] = 0;
+    cr_assert_null(image_io_add_channel(&a, longname));
+    cr_assert_eq(a.nextra, 1);
+    image_io_free(&a);
+    char err[128];
+    image_io_image z;
+    cr_assert_eq(image_io_alloc(&z, 0, 3, 0, err, sizeof err), -1);
+    cr_assert_null(z.rgb);
+}
