@@ -28,7 +28,7 @@ CXXWARN  := -Wall -Wextra -Wno-unused-parameter
 # -ffp-contract=off: no fused multiply-add contraction, so results do not depend on how the
 # compiler schedules arithmetic (bit-identical output across builds of the same source).
 OPT      := -O2 -g -ffp-contract=off -fno-math-errno
-DEFS     := -DBREAKSHOT_VERSION=\"$(VERSION)\" -D_POSIX_C_SOURCE=200809L
+DEFS     := -DBREAKSHOT_VERSION=\"$(VERSION)\" -D_XOPEN_SOURCE=700
 
 PKGS_C   := libfyaml
 PKG_CFLAGS  = $(shell pkg-config --cflags $(PKGS_C) 2>/dev/null)

@@ -1,0 +1,910 @@
+/* scene.c — scene file parser and checker (libfyaml document API).
+ *
+ * The YAML document is read whole with libfyaml, then walked section by section. Every mapping
+ * is checked against the keys its section allows, so a typo is an error and never silently does
+ * nothing. Every value is checked for type, finiteness and range where it is read, and the first
+ * problem aborts the load with "FILE:LINE:COL: message". Checks that need the whole scene
+ * (overlapping balls, unique numbers) run after the walk and point at the ball they concern.
+ *
+ * libfyaml 0.7 gives positions for scalar tokens only; a mapping or sequence is located by its
+ * first scalar, and an empty one by the key that introduced it.
+ */
+#include "scene.h"
+
+#include <errno.h>
+#include <libfyaml.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+
+#define DEG (M_PI / 180.0)
+
+typedef struct {
+    const char *path;
+    char *err;
+    size_t errlen;
+    bool failed;
+} parse_ctx;
+
+/* ---- positions and messages ---------------------------------------------------------------- */
+
+static scene_pos node_pos(struct fy_node *n, scene_pos fallback)
+{
+    if (!n) return fallback;
+    switch (fy_node_get_type(n)) {
+    case FYNT_SCALAR: {
+        struct fy_token *t = fy_node_get_scalar_token(n);
+        const struct fy_mark *m = t ? fy_token_start_mark(t) : NULL;
+        if (m) return (scene_pos){m->line + 1, m->column + 1};
+        return fallback;
+    }
+    case FYNT_MAPPING: {
+        void *it = NULL;
+        struct fy_node_pair *p = fy_node_mapping_iterate(n, &it);
+        return p ? node_pos(fy_node_pair_key(p), fallback) : fallback;
+    }
+    case FYNT_SEQUENCE: {
+        void *it = NULL;
+        struct fy_node *c = fy_node_sequence_iterate(n, &it);
+        return c ? node_pos(c, fallback) : fallback;
+    }
+    }
+    return fallback;
+}
+
+static void fail_at(parse_ctx *c, scene_pos p, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void fail_at(parse_ctx *c, scene_pos p, const char *fmt, ...)
+{
+    if (c->failed) return;
+    c->failed = true;
+    int n = snprintf(c->err, c->errlen, "%s:%d:%d: ", c->path, p.line, p.col);
+    if (n < 0 || (size_t)n >= c->errlen) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(c->err + n, c->errlen - (size_t)n, fmt, ap);
+    va_end(ap);
+}
+
+/* ---- typed values --------------------------------------------------------------------------- */
+
+/* A value node together with the key that introduced it (for positions and messages). */
+typedef struct {
+    struct fy_node *node;
+    const char *name; /* "camera.fov" */
+    scene_pos pos;    /* of the value, or of the key when the value has none */
+} field;
+
+static const char *scalar_text(struct fy_node *n, size_t *len)
+{
+    if (!n || fy_node_get_type(n) != FYNT_SCALAR) return NULL;
+    return fy_node_get_scalar(n, len);
+}
+
+static bool parse_number(parse_ctx *c, struct fy_node *n, const char *name, scene_pos pos, double *out)
+{
+    size_t len = 0;
+    const char *s = scalar_text(n, &len);
+    if (!s) {
+        fail_at(c, pos, "%s: expected a number", name);
+        return false;
+    }
+    char buf[128];
+    if (len == 0 || len >= sizeof buf) {
+        fail_at(c, pos, "%s: expected a number, got '%.*s'", name, (int)(len < 40 ? len : 40), s);
+        return false;
+    }
+    memcpy(buf, s, len);
+    buf[len] = 0;
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(buf, &end);
+    if (end == buf || *end != 0) {
+        fail_at(c, pos, "%s: expected a number, got '%s'", name, buf);
+        return false;
+    }
+    if (!isfinite(v) || errno == ERANGE) {
+        fail_at(c, pos, "%s: '%s' is not a finite number", name, buf);
+        return false;
+    }
+    *out = v;
+    return true;
+}
+
+/* Range check flags. */
+enum { R_ANY = 0, R_POS = 1, R_NONNEG = 2 };
+
+static bool get_num(parse_ctx *c, field f, double *out, int range)
+{
+    double v;
+    if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
+    if (range == R_POS && !(v > 0.0)) {
+        fail_at(c, f.pos, "%s: must be greater than 0, got %g", f.name, v);
+        return false;
+    }
+    if (range == R_NONNEG && v < 0.0) {
+        fail_at(c, f.pos, "%s: must not be negative, got %g", f.name, v);
+        return false;
+    }
+    *out = v;
+    return true;
+}
+
+static bool get_num_in(parse_ctx *c, field f, double *out, double lo, double hi, bool lo_open, bool hi_open)
+{
+    double v;
+    if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
+    if (v < lo || v > hi || (lo_open && v == lo) || (hi_open && v == hi)) {
+        fail_at(c, f.pos, "%s: must be in %c%g, %g%c, got %g", f.name, lo_open ? '(' : '[', lo, hi,
+                hi_open ? ')' : ']', v);
+        return false;
+    }
+    *out = v;
+    return true;
+}
+
+static bool get_int(parse_ctx *c, field f, int *out, long lo, long hi)
+{
+    double v;
+    if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
+    if (v != floor(v)) {
+        fail_at(c, f.pos, "%s: expected a whole number, got %g", f.name, v);
+        return false;
+    }
+    if (v < (double)lo || v > (double)hi) {
+        fail_at(c, f.pos, "%s: must be in [%ld, %ld], got %g", f.name, lo, hi, v);
+        return false;
+    }
+    *out = (int)v;
+    return true;
+}
+
+/* A sequence of n numbers (n2 accepted as an alternative length, 0 for none). Returns count. */
+static int get_vec(parse_ctx *c, field f, double *out, int n, int n2)
+{
+    if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
+        fail_at(c, f.pos, "%s: expected a list of %d numbers", f.name, n);
+        return 0;
+    }
+    int count = fy_node_sequence_item_count(f.node);
+    if (count != n && (n2 == 0 || count != n2)) {
+        if (n2)
+            fail_at(c, f.pos, "%s: expected %d or %d numbers, got %d", f.name, n2, n, count);
+        else
+            fail_at(c, f.pos, "%s: expected %d numbers, got %d", f.name, n, count);
+        return 0;
+    }
+    void *it = NULL;
+    struct fy_node *item;
+    int i = 0;
+    while ((item = fy_node_sequence_iterate(f.node, &it)) != NULL) {
+        if (!parse_number(c, item, f.name, node_pos(item, f.pos), &out[i])) return 0;
+        i++;
+    }
+    return count;
+}
+
+static bool get_vec3(parse_ctx *c, field f, vec3 *out)
+{
+    double v[3];
+    if (get_vec(c, f, v, 3, 0) != 3) return false;
+    *out = v3(v[0], v[1], v[2]);
+    return true;
+}
+
+static bool get_color(parse_ctx *c, field f, vec3 *out)
+{
+    if (!get_vec3(c, f, out)) return false;
+    if (out->x < 0 || out->y < 0 || out->z < 0) {
+        fail_at(c, f.pos, "%s: colour components must not be negative", f.name);
+        return false;
+    }
+    return true;
+}
+
+static bool get_albedo(parse_ctx *c, field f, vec3 *out)
+{
+    if (!get_color(c, f, out)) return false;
+    if (out->x > 1 || out->y > 1 || out->z > 1) {
+        fail_at(c, f.pos, "%s: albedo components must be in [0, 1]", f.name);
+        return false;
+    }
+    return true;
+}
+
+static bool get_word(parse_ctx *c, field f, const char *const *words, int *out)
+{
+    size_t len = 0;
+    const char *s = scalar_text(f.node, &len);
+    if (s) {
+        for (int i = 0; words[i]; i++)
+            if (strlen(words[i]) == len && memcmp(words[i], s, len) == 0) {
+                *out = i;
+                return true;
+            }
+    }
+    char list[160] = "";
+    for (int i = 0; words[i]; i++) {
+        strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
+        strncat(list, words[i], sizeof list - strlen(list) - 1);
+    }
+    fail_at(c, f.pos, "%s: expected one of %s, got '%.*s'", f.name, list, s ? (int)(len < 40 ? len : 40) : 0,
+            s ? s : "");
+    return false;
+}
+
+/* ---- mappings ------------------------------------------------------------------------------- */
+
+/* Iterate the pairs of a mapping, checking keys against `allowed` (NULL-terminated). Calls
+ * handle(ctx, section, key index, field, user) for each; returns false on the first error. */
+typedef bool (*pair_fn)(parse_ctx *c, int key, field f, void *user);
+
+static bool walk_map(parse_ctx *c, struct fy_node *map, const char *section, scene_pos pos,
+                     const char *const *allowed, pair_fn fn, void *user)
+{
+    if (!map || fy_node_get_type(map) != FYNT_MAPPING) {
+        fail_at(c, node_pos(map, pos), "%s: expected a mapping of keys", section);
+        return false;
+    }
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(map, &it)) != NULL) {
+        struct fy_node *k = fy_node_pair_key(p);
+        struct fy_node *v = fy_node_pair_value(p);
+        scene_pos kpos = node_pos(k, pos);
+        size_t len = 0;
+        const char *ks = scalar_text(k, &len);
+        if (!ks) {
+            fail_at(c, kpos, "%s: keys must be plain words", section);
+            return false;
+        }
+        int idx = -1;
+        for (int i = 0; allowed[i]; i++)
+            if (strlen(allowed[i]) == len && memcmp(allowed[i], ks, len) == 0) idx = i;
+        if (idx < 0) {
+            char list[400] = "";
+            for (int i = 0; allowed[i]; i++) {
+                strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
+                strncat(list, allowed[i], sizeof list - strlen(list) - 1);
+            }
+            fail_at(c, kpos, "unknown key '%.*s' in %s (known: %s)", (int)(len < 60 ? len : 60), ks, section,
+                    list);
+            return false;
+        }
+        char name[96];
+        snprintf(name, sizeof name, "%s%s%s", section[0] == '(' ? "" : section, section[0] == '(' ? "" : ".",
+                 allowed[idx]);
+        field f = {v, name, node_pos(v, kpos)};
+        if (v && fy_node_get_type(v) != FYNT_SCALAR) f.pos = node_pos(v, kpos);
+        if (!v || (fy_node_get_type(v) == FYNT_SCALAR && fy_node_is_null(v))) {
+            /* "key:" with nothing after it */
+            if (!(v && fy_node_get_type(v) == FYNT_SCALAR && scalar_text(v, &len) && len > 0)) {
+                fail_at(c, kpos, "%s: missing value", name);
+                return false;
+            }
+        }
+        if (!fn(c, idx, f, user)) return false;
+    }
+    return true;
+}
+
+/* ---- sections ------------------------------------------------------------------------------- */
+
+static const char *const camera_keys[] = {"eye", "look_at", "up", "fov", "width", "height",
+                                          "shutter_open", "shutter", "spp", NULL};
+
+static bool camera_pair(parse_ctx *c, int key, field f, void *user)
+{
+    scene_camera *cam = user;
+    double deg;
+    switch (key) {
+    case 0: return get_vec3(c, f, &cam->eye);
+    case 1: return get_vec3(c, f, &cam->look_at);
+    case 2: return get_vec3(c, f, &cam->up);
+    case 3:
+        if (!get_num_in(c, f, &deg, 0.0, 180.0, true, true)) return false;
+        cam->fov = deg * DEG;
+        return true;
+    case 4: return get_int(c, f, &cam->width, 1, 65536);
+    case 5: return get_int(c, f, &cam->height, 1, 65536);
+    case 6: return get_num(c, f, &cam->shutter_open, R_ANY);
+    case 7: return get_num(c, f, &cam->shutter, R_NONNEG);
+    case 8: return get_int(c, f, &cam->spp, 1, 1 << 20);
+    }
+    return false;
+}
+
+static const char *const light_keys[] = {"center", "size", "radiance", NULL};
+
+static bool light_pair(parse_ctx *c, int key, field f, void *user)
+{
+    scene_light *l = user;
+    double v[2];
+    switch (key) {
+    case 0: return get_vec3(c, f, &l->center);
+    case 1:
+        if (get_vec(c, f, v, 2, 0) != 2) return false;
+        if (!(v[0] > 0 && v[1] > 0)) {
+            fail_at(c, f.pos, "%s: both sides must be greater than 0", f.name);
+            return false;
+        }
+        l->size_x = v[0];
+        l->size_y = v[1];
+        return true;
+    case 2: return get_color(c, f, &l->radiance);
+    }
+    return false;
+}
+
+static const char *const table_keys[] = {"kind", "length", "width", "corner_mouth", "side_mouth",
+                                         "corner_angle", "side_angle", "cushion_height", "cushion_width",
+                                         "rail_width", "pocket_depth", "cloth_color", "rail_color", NULL};
+static const char *const table_kinds[] = {"pool", "cloth", NULL};
+
+static bool table_pair(parse_ctx *c, int key, field f, void *user)
+{
+    scene_table *t = user;
+    int k;
+    double deg;
+    switch (key) {
+    case 0:
+        if (!get_word(c, f, table_kinds, &k)) return false;
+        t->kind = (scene_table_kind)k;
+        return true;
+    case 1: return get_num(c, f, &t->length, R_POS);
+    case 2: return get_num(c, f, &t->width, R_POS);
+    case 3: return get_num(c, f, &t->corner_mouth, R_POS);
+    case 4: return get_num(c, f, &t->side_mouth, R_POS);
+    case 5:
+        if (!get_num_in(c, f, &deg, 90.0, 180.0, true, true)) return false;
+        t->corner_angle = deg * DEG;
+        return true;
+    case 6:
+        if (!get_num_in(c, f, &deg, 90.0, 180.0, true, true)) return false;
+        t->side_angle = deg * DEG;
+        return true;
+    case 7: return get_num(c, f, &t->cushion_height, R_POS);
+    case 8: return get_num(c, f, &t->cushion_width, R_POS);
+    case 9: return get_num(c, f, &t->rail_width, R_POS);
+    case 10: return get_num(c, f, &t->pocket_depth, R_POS);
+    case 11: return get_albedo(c, f, &t->cloth_color);
+    case 12: return get_albedo(c, f, &t->rail_color);
+    }
+    return false;
+}
+
+static const char *const physics_keys[] = {"g", "mass", "mu_slide", "mu_roll", "spin_decel", "e_ball",
+                                           "mu_ball", "e_cushion", "mu_cushion", "e_table", NULL};
+
+static bool physics_pair(parse_ctx *c, int key, field f, void *user)
+{
+    scene_physics *p = user;
+    switch (key) {
+    case 0: return get_num(c, f, &p->g, R_POS);
+    case 1: return get_num(c, f, &p->mass, R_POS);
+    case 2: return get_num(c, f, &p->mu_slide, R_NONNEG);
+    case 3: return get_num(c, f, &p->mu_roll, R_NONNEG);
+    case 4: return get_num(c, f, &p->spin_decel, R_NONNEG);
+    case 5: return get_num_in(c, f, &p->e_ball, 0.0, 1.0, false, false);
+    case 6: return get_num(c, f, &p->mu_ball, R_NONNEG);
+    case 7: return get_num_in(c, f, &p->e_cushion, 0.0, 1.0, false, false);
+    case 8: return get_num(c, f, &p->mu_cushion, R_NONNEG);
+    case 9: return get_num_in(c, f, &p->e_table, 0.0, 1.0, false, false);
+    }
+    return false;
+}
+
+static const char *const rack_keys[] = {"kind", "spot", "gap", "jitter", "seed", NULL};
+static const char *const rack_kinds[] = {"none", "eight", "nine", NULL};
+
+typedef struct {
+    scene_rack *rack;
+    bool spot_given;
+} rack_user;
+
+static bool rack_pair(parse_ctx *c, int key, field f, void *user)
+{
+    rack_user *u = user;
+    scene_rack *r = u->rack;
+    int k;
+    double v[2], seed;
+    switch (key) {
+    case 0:
+        if (!get_word(c, f, rack_kinds, &k)) return false;
+        r->kind = (scene_rack_kind)k;
+        return true;
+    case 1:
+        if (get_vec(c, f, v, 2, 0) != 2) return false;
+        r->spot_x = v[0];
+        r->spot_y = v[1];
+        u->spot_given = true;
+        return true;
+    case 2: return get_num(c, f, &r->gap, R_NONNEG);
+    case 3: return get_num(c, f, &r->jitter, R_NONNEG);
+    case 4:
+        if (!get_num_in(c, f, &seed, 0.0, 9007199254740992.0, false, false)) return false;
+        if (seed != floor(seed)) {
+            fail_at(c, f.pos, "%s: expected a whole number", f.name);
+            return false;
+        }
+        r->seed = (uint64_t)seed;
+        return true;
+    }
+    return false;
+}
+
+static const char *const shot_keys[] = {"ball", "t", "speed", "aim", "side", "follow", "elevation", NULL};
+
+static bool shot_pair(parse_ctx *c, int key, field f, void *user)
+{
+    scene_shot *s = user;
+    double deg;
+    switch (key) {
+    case 0: return get_int(c, f, &s->ball, 0, 15);
+    case 1: return get_num(c, f, &s->t, R_ANY);
+    case 2: return get_num(c, f, &s->speed, R_NONNEG);
+    case 3:
+        if (!get_num(c, f, &deg, R_ANY)) return false;
+        s->aim = deg * DEG;
+        return true;
+    case 4: return get_num_in(c, f, &s->side, -1.0, 1.0, false, false);
+    case 5: return get_num_in(c, f, &s->follow, -1.0, 1.0, false, false);
+    case 6:
+        if (!get_num_in(c, f, &deg, 0.0, 90.0, false, true)) return false;
+        s->elevation = deg * DEG;
+        return true;
+    }
+    return false;
+}
+
+static const char *const sim_keys[] = {"until", "keyframe_tolerance", NULL};
+
+static bool sim_pair(parse_ctx *c, int key, field f, void *user)
+{
+    scene_sim *s = user;
+    switch (key) {
+    case 0: return get_num(c, f, &s->until, R_NONNEG);
+    case 1: return get_num(c, f, &s->keyframe_tolerance, R_POS);
+    }
+    return false;
+}
+
+/* orientation: {axis: [x, y, z], angle: degrees} */
+static const char *const orient_keys[] = {"axis", "angle", NULL};
+
+typedef struct {
+    vec3 axis;
+    double angle;
+    bool has_axis;
+    scene_pos axis_pos;
+} orient_user;
+
+static bool orient_pair(parse_ctx *c, int key, field f, void *user)
+{
+    orient_user *o = user;
+    switch (key) {
+    case 0:
+        if (!get_vec3(c, f, &o->axis)) return false;
+        o->has_axis = true;
+        o->axis_pos = f.pos;
+        return true;
+    case 1: return get_num(c, f, &o->angle, R_ANY);
+    }
+    return false;
+}
+
+static bool get_orientation(parse_ctx *c, field f, quat *q)
+{
+    orient_user o = {v3(0, 0, 1), 0.0, false, f.pos};
+    if (!walk_map(c, f.node, f.name, f.pos, orient_keys, orient_pair, &o)) return false;
+    if (o.has_axis && v3_len(o.axis) < 1e-12) {
+        fail_at(c, o.axis_pos, "%s.axis: must not be the zero vector", f.name);
+        return false;
+    }
+    *q = q_axis_angle(v3_norm(o.axis), o.angle * DEG);
+    return true;
+}
+
+/* A centre: [x, y] (resting on the bed: z = radius, filled in later) or [x, y, z]. */
+typedef struct {
+    vec3 p;
+    bool has_z;
+} centre;
+
+static bool get_centre(parse_ctx *c, field f, centre *out)
+{
+    double v[3];
+    int n = get_vec(c, f, v, 3, 2);
+    if (!n) return false;
+    out->p = v3(v[0], v[1], n == 3 ? v[2] : 0.0);
+    out->has_z = n == 3;
+    return true;
+}
+
+static const char *const key_keys[] = {"t", "at", "orientation", NULL};
+
+typedef struct {
+    scene_key key;
+    centre at;
+    bool has_t, has_at, has_q;
+} key_user;
+
+static bool key_pair(parse_ctx *c, int key, field f, void *user)
+{
+    key_user *k = user;
+    switch (key) {
+    case 0:
+        k->has_t = true;
+        return get_num(c, f, &k->key.t, R_ANY);
+    case 1:
+        k->has_at = true;
+        return get_centre(c, f, &k->at);
+    case 2:
+        k->has_q = true;
+        return get_orientation(c, f, &k->key.q);
+    }
+    return false;
+}
+
+static const char *const ball_keys[] = {"number", "radius", "at", "orientation", "keyframes", NULL};
+
+typedef struct {
+    scene_ball *ball;
+    bool has_number, has_at, has_keys, has_q;
+    centre at;
+    quat q;
+    scene_pos keys_pos;
+    struct fy_node *keys;
+    const char *keys_name;
+} ball_user;
+
+static bool ball_pair(parse_ctx *c, int key, field f, void *user)
+{
+    ball_user *b = user;
+    switch (key) {
+    case 0:
+        b->has_number = true;
+        return get_int(c, f, &b->ball->number, 0, 15);
+    case 1: return get_num(c, f, &b->ball->radius, R_POS);
+    case 2:
+        b->has_at = true;
+        return get_centre(c, f, &b->at);
+    case 3:
+        b->has_q = true;
+        return get_orientation(c, f, &b->q);
+    case 4:
+        if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE || fy_node_sequence_item_count(f.node) < 1) {
+            fail_at(c, f.pos, "%s: expected a list of at least one {t, at} keyframe", f.name);
+            return false;
+        }
+        b->has_keys = true;
+        b->keys = f.node;
+        b->keys_pos = f.pos;
+        return true;
+    }
+    return false;
+}
+
+static bool parse_ball(parse_ctx *c, struct fy_node *n, scene_pos pos, scene_ball *ball)
+{
+    ball_user u = {.ball = ball, .q = q_identity()};
+    ball->radius = SCENE_BALL_RADIUS;
+    ball->number = -1;
+    ball->pos = node_pos(n, pos);
+    if (!walk_map(c, n, "(ball)", pos, ball_keys, ball_pair, &u)) return false;
+    if (!u.has_number) {
+        fail_at(c, ball->pos, "ball: missing 'number' (0-15)");
+        return false;
+    }
+    if (u.has_at == u.has_keys) {
+        fail_at(c, ball->pos, "ball %d: give either 'at' or 'keyframes'", ball->number);
+        return false;
+    }
+    if (u.has_at) {
+        ball->nkeys = 1;
+        ball->keys = calloc(1, sizeof *ball->keys);
+        if (!ball->keys) return false;
+        ball->keys[0] = (scene_key){0.0, u.at.p, u.q};
+        if (!u.at.has_z) ball->keys[0].p.z = ball->radius;
+        return true;
+    }
+    int nk = fy_node_sequence_item_count(u.keys);
+    ball->keys = calloc((size_t)nk, sizeof *ball->keys);
+    if (!ball->keys) return false;
+    ball->nkeys = nk;
+    void *it = NULL;
+    struct fy_node *kn;
+    int i = 0;
+    while ((kn = fy_node_sequence_iterate(u.keys, &it)) != NULL) {
+        scene_pos kpos = node_pos(kn, u.keys_pos);
+        key_user k = {.key = {.q = u.q}};
+        char name[48];
+        snprintf(name, sizeof name, "ball %d keyframe %d", ball->number, i + 1);
+        if (!walk_map(c, kn, name, kpos, key_keys, key_pair, &k)) return false;
+        if (!k.has_t || !k.has_at) {
+            fail_at(c, kpos, "%s: needs both 't' and 'at'", name);
+            return false;
+        }
+        k.key.p = k.at.p;
+        if (!k.at.has_z) k.key.p.z = ball->radius;
+        if (i > 0 && !(k.key.t > ball->keys[i - 1].t)) {
+            fail_at(c, kpos, "%s: time %g does not come after the previous keyframe's %g", name, k.key.t,
+                    ball->keys[i - 1].t);
+            return false;
+        }
+        ball->keys[i++] = k.key;
+    }
+    return true;
+}
+
+/* ---- the document --------------------------------------------------------------------------- */
+
+static const char *const top_keys[] = {"camera", "lights", "environment", "table", "physics", "rack",
+                                       "shot", "sim", "balls", NULL};
+
+typedef struct {
+    scene *s;
+    bool lights_given;
+    rack_user rack;
+} top_user;
+
+static bool top_pair(parse_ctx *c, int key, field f, void *user)
+{
+    top_user *u = user;
+    scene *s = u->s;
+    switch (key) {
+    case 0: return walk_map(c, f.node, "camera", f.pos, camera_keys, camera_pair, &s->camera);
+    case 1: {
+        if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
+            fail_at(c, f.pos, "lights: expected a list of lights");
+            return false;
+        }
+        int n = fy_node_sequence_item_count(f.node);
+        if (n > SCENE_MAX_LIGHTS) {
+            fail_at(c, f.pos, "lights: at most %d lights, got %d", SCENE_MAX_LIGHTS, n);
+            return false;
+        }
+        s->nlights = 0;
+        void *it = NULL;
+        struct fy_node *ln;
+        while ((ln = fy_node_sequence_iterate(f.node, &it)) != NULL) {
+            scene_light *l = &s->lights[s->nlights];
+            *l = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(6, 6, 6)};
+            if (!walk_map(c, ln, "light", node_pos(ln, f.pos), light_keys, light_pair, l)) return false;
+            s->nlights++;
+        }
+        u->lights_given = true;
+        return true;
+    }
+    case 2: return get_color(c, f, &s->environment);
+    case 3: return walk_map(c, f.node, "table", f.pos, table_keys, table_pair, &s->table);
+    case 4: return walk_map(c, f.node, "physics", f.pos, physics_keys, physics_pair, &s->physics);
+    case 5:
+        s->rack.pos = f.pos;
+        u->rack.rack = &s->rack;
+        return walk_map(c, f.node, "rack", f.pos, rack_keys, rack_pair, &u->rack);
+    case 6:
+        s->shot.present = 1;
+        s->shot.pos = f.pos;
+        return walk_map(c, f.node, "shot", f.pos, shot_keys, shot_pair, &s->shot);
+    case 7: return walk_map(c, f.node, "sim", f.pos, sim_keys, sim_pair, &s->sim);
+    case 8: {
+        if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
+            fail_at(c, f.pos, "balls: expected a list of balls");
+            return false;
+        }
+        void *it = NULL;
+        struct fy_node *bn;
+        while ((bn = fy_node_sequence_iterate(f.node, &it)) != NULL) {
+            scene_pos bpos = node_pos(bn, f.pos);
+            if (s->nballs >= SCENE_MAX_BALLS) {
+                fail_at(c, bpos, "balls: at most %d balls", SCENE_MAX_BALLS);
+                return false;
+            }
+            scene_ball *b = &s->balls[s->nballs++];
+            memset(b, 0, sizeof *b);
+            if (!parse_ball(c, bn, bpos, b)) return false;
+        }
+        return true;
+    }
+    }
+    return false;
+}
+
+void scene_defaults(scene *s)
+{
+    memset(s, 0, sizeof *s);
+    s->camera = (scene_camera){
+        .eye = v3(0, -1.1, 0.55),
+        .look_at = v3(0, 0.15, 0),
+        .up = v3(0, 0, 1),
+        .fov = 28.0 * DEG,
+        .width = 450,
+        .height = 300,
+        .shutter_open = 0.0,
+        .shutter = 0.5,
+        .spp = 144,
+    };
+    s->nlights = 1;
+    s->lights[0] = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(6, 6, 6)};
+    s->environment = v3(0.05, 0.05, 0.06);
+    s->table = (scene_table){
+        .kind = SCENE_TABLE_POOL,
+        .length = 2.54,
+        .width = 1.27,
+        .corner_mouth = 0.116, /* 4.5625 in, WPA corner 4.5-4.625 in */
+        .side_mouth = 0.129,   /* 5.0625 in, WPA side 5-5.125 in */
+        .corner_angle = 142.0 * DEG,
+        .side_angle = 104.0 * DEG,
+        .cushion_height = 0.635 * 2.0 * SCENE_BALL_RADIUS, /* WPA: 62.5-64.5 % of the ball diameter */
+        .cushion_width = 0.05,
+        .rail_width = 0.10,
+        .pocket_depth = 0.10,
+        .cloth_color = v3(0.03, 0.25, 0.09),
+        .rail_color = v3(0.22, 0.08, 0.03),
+    };
+    /* REFERENCE.md: typical values */
+    s->physics = (scene_physics){
+        .g = 9.81,
+        .mass = 0.170097,
+        .mu_slide = 0.2,
+        .mu_roll = 0.01,
+        .spin_decel = 10.0,
+        .e_ball = 0.95,
+        .mu_ball = 0.06,
+        .e_cushion = 0.85,
+        .mu_cushion = 0.2,
+        .e_table = 0.5,
+    };
+    s->rack = (scene_rack){.kind = SCENE_RACK_NONE, .seed = 1};
+    s->shot = (scene_shot){.present = 0};
+    s->sim = (scene_sim){.until = 60.0, .keyframe_tolerance = 1e-4};
+}
+
+void scene_free(scene *s)
+{
+    for (int i = 0; i < s->nballs; i++) {
+        free(s->balls[i].keys);
+        s->balls[i].keys = NULL;
+    }
+    s->nballs = 0;
+    free(s->path);
+    s->path = NULL;
+}
+
+int scene_find_ball(const scene *s, int number)
+{
+    for (int i = 0; i < s->nballs; i++)
+        if (s->balls[i].number == number) return i;
+    return -1;
+}
+
+void scene_ball_pose(const scene_ball *b, double t, vec3 *p, quat *q)
+{
+    const scene_key *k = b->keys;
+    int n = b->nkeys;
+    if (n == 1 || t <= k[0].t) {
+        *p = k[0].p;
+        *q = k[0].q;
+        return;
+    }
+    if (t >= k[n - 1].t) {
+        *p = k[n - 1].p;
+        *q = k[n - 1].q;
+        return;
+    }
+    /* k[lo].t <= t < k[hi].t */
+    int lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (k[mid].t <= t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double s = (t - k[lo].t) / (k[hi].t - k[lo].t);
+    *p = v3_lerp(k[lo].p, k[hi].p, s);
+    *q = q_slerp(k[lo].q, k[hi].q, s);
+}
+
+/* Checks that need the whole scene. */
+static bool check_scene(parse_ctx *c, scene *s)
+{
+    for (int i = 0; i < s->nballs; i++)
+        for (int j = 0; j < i; j++)
+            if (s->balls[i].number == s->balls[j].number) {
+                fail_at(c, s->balls[i].pos, "ball %d: number already used by the ball at line %d",
+                        s->balls[i].number, s->balls[j].pos.line);
+                return false;
+            }
+    for (int i = 0; i < s->nballs; i++)
+        for (int j = 0; j < i; j++) {
+            const scene_ball *a = &s->balls[i], *b = &s->balls[j];
+            double d = v3_len(v3_sub(a->keys[0].p, b->keys[0].p));
+            if (d < a->radius + b->radius - 1e-9) {
+                fail_at(c, a->pos, "ball %d overlaps ball %d (centres %.6g m apart, radii sum %.6g m)", a->number,
+                        b->number, d, a->radius + b->radius);
+                return false;
+            }
+        }
+    if (s->shot.present && scene_find_ball(s, s->shot.ball) < 0) {
+        fail_at(c, s->shot.pos, "shot.ball: the scene has no ball %d", s->shot.ball);
+        return false;
+    }
+    return true;
+}
+
+static bool expand_rack(parse_ctx *c, scene *s, bool spot_given)
+{
+    if (s->rack.kind == SCENE_RACK_NONE) return true;
+    if (!spot_given) {
+        s->rack.spot_x = 0.25 * s->table.length;
+        s->rack.spot_y = 0.0;
+    }
+    /* Rack geometry comes with the table module (physics issue). */
+    fail_at(c, s->rack.pos, "rack: racks are not available in this build yet");
+    return false;
+}
+
+/* libfyaml diagnostics → our message format. */
+static bool report_yaml_errors(parse_ctx *c, struct fy_diag *diag)
+{
+    void *it = NULL;
+    struct fy_diag_error *e;
+    while ((e = fy_diag_errors_iterate(diag, &it)) != NULL) {
+        if (e->type >= FYET_ERROR) {
+            fail_at(c, (scene_pos){e->line + 1, e->column + 1}, "YAML syntax: %s", e->msg);
+            return true;
+        }
+    }
+    return false;
+}
+
+int scene_load(const char *path, scene *s, char *err, size_t errlen)
+{
+    parse_ctx c = {path, err, errlen, false};
+    scene_defaults(s);
+    FILE *probe = fopen(path, "r");
+    if (!probe) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    fclose(probe);
+
+    struct fy_diag_cfg dcfg;
+    fy_diag_cfg_default(&dcfg);
+    dcfg.fp = NULL;
+    dcfg.output_fn = NULL;
+    dcfg.colorize = false;
+    struct fy_diag *diag = fy_diag_create(&dcfg);
+    if (diag) fy_diag_set_collect_errors(diag, true);
+    struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET | FYPCF_COLLECT_DIAG, .diag = diag};
+    struct fy_document *doc = fy_document_build_from_file(&cfg, path);
+    if (!doc) {
+        if (!diag || !report_yaml_errors(&c, diag)) snprintf(err, errlen, "%s: not a valid YAML file", path);
+        if (diag) fy_diag_destroy(diag);
+        return -1;
+    }
+    struct fy_node *root = fy_document_root(doc);
+    top_user u = {.s = s};
+    bool ok;
+    if (!root) {
+        ok = true; /* an empty file is a scene of defaults */
+    } else {
+        ok = walk_map(&c, root, "scene", (scene_pos){1, 1}, top_keys, top_pair, &u);
+    }
+    if (ok) ok = expand_rack(&c, s, u.rack.spot_given);
+    if (ok) ok = check_scene(&c, s);
+    fy_document_destroy(doc);
+    if (diag) fy_diag_destroy(diag);
+    if (!ok) {
+        if (!c.failed) snprintf(err, errlen, "%s: out of memory", path);
+        scene_free(s);
+        return -1;
+    }
+    s->path = strdup(path);
+    return 0;
+}

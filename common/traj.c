@@ -1,0 +1,213 @@
+/* traj.c — trajectory CSV reader and writer (format in traj.h).
+ *
+ * The reader is strict: the header's first nine names must match exactly, every row needs at
+ * least those nine fields, numbers must parse completely and be finite, ball numbers 0..15,
+ * times strictly increasing per ball, quaternions of unit length to 1e-3 (then renormalised).
+ * Errors name the file, line and column of the offending field.
+ */
+#include "traj.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fileio.h"
+
+static const char *const traj_columns[9] = {"ball", "t", "x", "y", "z", "qw", "qx", "qy", "qz"};
+
+static int traj_fail(char *err, size_t errlen, const char *path, int line, int col, const char *fmt, ...)
+    __attribute__((format(printf, 6, 7)));
+static int traj_fail(char *err, size_t errlen, const char *path, int line, int col, const char *fmt, ...)
+{
+    int n = snprintf(err, errlen, "%s:%d:%d: ", path, line, col);
+    if (n >= 0 && (size_t)n < errlen) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
+        va_end(ap);
+    }
+    return -1;
+}
+
+void traj_free(traj *t)
+{
+    for (int i = 0; i < t->nballs; i++) free(t->balls[i].keys);
+    memset(t, 0, sizeof *t);
+}
+
+static traj_ball *traj_ball_for(traj *t, int number)
+{
+    for (int i = 0; i < t->nballs; i++)
+        if (t->balls[i].number == number) return &t->balls[i];
+    if (t->nballs >= SCENE_MAX_BALLS) return NULL;
+    traj_ball *b = &t->balls[t->nballs++];
+    memset(b, 0, sizeof *b);
+    b->number = number;
+    return b;
+}
+
+static int traj_push(traj_ball *b, int *cap, scene_key k)
+{
+    if (b->nkeys == *cap) {
+        int nc = *cap ? 2 * *cap : 64;
+        scene_key *nk = realloc(b->keys, (size_t)nc * sizeof *nk);
+        if (!nk) return -1;
+        b->keys = nk;
+        *cap = nc;
+    }
+    b->keys[b->nkeys++] = k;
+    return 0;
+}
+
+int traj_read(const char *path, traj *t, char *err, size_t errlen)
+{
+    memset(t, 0, sizeof *t);
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    int lineno = 0, rc = 0;
+    int caps[SCENE_MAX_BALLS] = {0};
+    bool header = false;
+    while ((len = getline(&line, &cap, fp)) >= 0) {
+        lineno++;
+        while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r')) line[--len] = 0;
+        if (len == 0) continue;
+        if (!header) {
+            char *p = line;
+            for (int i = 0; i < 9; i++) {
+                size_t n = strcspn(p, ",");
+                if (n != strlen(traj_columns[i]) || strncmp(p, traj_columns[i], n) != 0) {
+                    rc = traj_fail(err, errlen, path, lineno, (int)(p - line) + 1,
+                                   "header: expected column %d to be '%s' (the columns must start with "
+                                   "ball,t,x,y,z,qw,qx,qy,qz)",
+                                   i + 1, traj_columns[i]);
+                    goto done;
+                }
+                p += n;
+                if (i < 8) {
+                    if (*p != ',') {
+                        rc = traj_fail(err, errlen, path, lineno, (int)(p - line) + 1,
+                                       "header: missing column '%s'", traj_columns[i + 1]);
+                        goto done;
+                    }
+                    p++;
+                }
+            }
+            header = true;
+            continue;
+        }
+        double v[9];
+        char *p = line;
+        for (int i = 0; i < 9; i++) {
+            int col = (int)(p - line) + 1;
+            size_t n = strcspn(p, ",");
+            if (n == 0) {
+                rc = traj_fail(err, errlen, path, lineno, col, "missing value for '%s'", traj_columns[i]);
+                goto done;
+            }
+            char save = p[n];
+            p[n] = 0;
+            char *end;
+            errno = 0;
+            v[i] = strtod(p, &end);
+            if (end == p || *end != 0) {
+                rc = traj_fail(err, errlen, path, lineno, col, "'%s': '%s' is not a number", traj_columns[i], p);
+                goto done;
+            }
+            if (!isfinite(v[i])) {
+                rc = traj_fail(err, errlen, path, lineno, col, "'%s': '%s' is not finite", traj_columns[i], p);
+                goto done;
+            }
+            p[n] = save;
+            p += n;
+            if (i < 8) {
+                if (*p != ',') {
+                    rc = traj_fail(err, errlen, path, lineno, (int)(p - line) + 1, "missing column '%s'",
+                                   traj_columns[i + 1]);
+                    goto done;
+                }
+                p++;
+            }
+        }
+        if (v[0] != floor(v[0]) || v[0] < 0 || v[0] > 15) {
+            rc = traj_fail(err, errlen, path, lineno, 1, "ball: expected a ball number 0-15, got %g", v[0]);
+            goto done;
+        }
+        quat q = {v[5], v[6], v[7], v[8]};
+        double qn = sqrt(q_dot(q, q));
+        if (fabs(qn - 1.0) > 1e-3) {
+            rc = traj_fail(err, errlen, path, lineno, 1, "orientation (qw,qx,qy,qz) has length %g, not 1", qn);
+            goto done;
+        }
+        traj_ball *b = traj_ball_for(t, (int)v[0]);
+        if (!b) {
+            rc = traj_fail(err, errlen, path, lineno, 1, "more than %d balls", SCENE_MAX_BALLS);
+            goto done;
+        }
+        if (b->nkeys > 0 && !(v[1] > b->keys[b->nkeys - 1].t)) {
+            rc = traj_fail(err, errlen, path, lineno, (int)(strchr(line, ',') - line) + 2,
+                           "ball %d: time %.17g does not come after its previous keyframe's %.17g", b->number,
+                           v[1], b->keys[b->nkeys - 1].t);
+            goto done;
+        }
+        scene_key k = {v[1], v3(v[2], v[3], v[4]), q_normalize(q)};
+        if (traj_push(b, &caps[b - t->balls], k) != 0) {
+            snprintf(err, errlen, "%s: out of memory", path);
+            rc = -1;
+            goto done;
+        }
+    }
+    if (!header) rc = traj_fail(err, errlen, path, 1, 1, "empty file: expected the header ball,t,x,y,z,qw,qx,qy,qz");
+done:
+    free(line);
+    fclose(fp);
+    if (rc != 0) traj_free(t);
+    return rc;
+}
+
+int traj_write(const char *path, const traj *t, char *err, size_t errlen)
+{
+    fileio_atomic f;
+    if (fileio_atomic_open(&f, path, err, errlen) != 0) return -1;
+    fprintf(f.fp, "ball,t,x,y,z,qw,qx,qy,qz\n");
+    for (int i = 0; i < t->nballs; i++) {
+        const traj_ball *b = &t->balls[i];
+        for (int k = 0; k < b->nkeys; k++) {
+            const scene_key *s = &b->keys[k];
+            fprintf(f.fp, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", b->number, s->t, s->p.x, s->p.y,
+                    s->p.z, s->q.w, s->q.x, s->q.y, s->q.z);
+        }
+    }
+    return fileio_atomic_commit(&f, err, errlen);
+}
+
+int traj_apply(scene *s, const traj *t, const char *path, char *err, size_t errlen)
+{
+    for (int i = 0; i < t->nballs; i++) {
+        const traj_ball *tb = &t->balls[i];
+        int bi = scene_find_ball(s, tb->number);
+        if (bi < 0) {
+            snprintf(err, errlen, "%s: ball %d is not in the scene %s", path, tb->number, s->path ? s->path : "");
+            return -1;
+        }
+        scene_key *keys = malloc((size_t)tb->nkeys * sizeof *keys);
+        if (!keys) {
+            snprintf(err, errlen, "%s: out of memory", path);
+            return -1;
+        }
+        memcpy(keys, tb->keys, (size_t)tb->nkeys * sizeof *keys);
+        free(s->balls[bi].keys);
+        s->balls[bi].keys = keys;
+        s->balls[bi].nkeys = tb->nkeys;
+    }
+    return 0;
+}
