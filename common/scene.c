@@ -672,7 +672,7 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
         struct fy_node *ln;
         while ((ln = fy_node_sequence_iterate(f.node, &it)) != NULL) {
             scene_light *l = &s->lights[s->nlights];
-            *l = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(6, 6, 6)};
+            *l = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(12, 12, 11.5)};
             if (!walk_map(c, ln, "light", node_pos(ln, f.pos), light_keys, light_pair, l)) return false;
             s->nlights++;
         }
@@ -729,8 +729,8 @@ void scene_defaults(scene *s)
         .spp = 144,
     };
     s->nlights = 1;
-    s->lights[0] = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(6, 6, 6)};
-    s->environment = v3(0.05, 0.05, 0.06);
+    s->lights[0] = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(12, 12, 11.5)};
+    s->environment = v3(0.08, 0.08, 0.09);
     s->table = (scene_table){
         .kind = SCENE_TABLE_POOL,
         .length = 2.54,

@@ -1,0 +1,138 @@
+/* balls.c — pool balls for the tracer: shutter-window preparation and the ball textures.
+ *
+ * Texture layout, in the ball's own frame (see docs/scene-format.md): the two number discs are
+ * centred on -y and +y, a stripe ball's band runs round the equator of z. A number reads the right
+ * way round from outside on both discs: looking at the -y disc (from -y, z up) the reader's right
+ * is +x; looking at the +y disc it is -x. Getting this mirror right is what the seed's 13 ball
+ * did not.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "rt.h"
+
+#define DISC_ANGLE (27.0 * M_PI / 180.0) /* angular radius of a number disc */
+#define BAND_ANGLE (35.0 * M_PI / 180.0) /* half-height of a stripe's band, as latitude */
+
+double rt_srgb_to_linear(double c)
+{
+    return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
+}
+
+/* Ball colours 1-8 (9-15 use n - 8), sRGB 0-255 (REFERENCE.md: standard colours). */
+static const unsigned char ball_srgb[9][3] = {
+    {244, 242, 232}, /* white (cue ball, stripes, discs) */
+    {252, 196, 12},  /* 1 yellow */
+    {22, 58, 178},   /* 2 blue */
+    {212, 28, 30},   /* 3 red */
+    {92, 36, 138},   /* 4 purple */
+    {246, 106, 16},  /* 5 orange */
+    {12, 118, 58},   /* 6 green */
+    {122, 22, 30},   /* 7 maroon */
+    {16, 16, 18},    /* 8 black */
+};
+
+static vec3 srgb_colour(int i)
+{
+    return v3(rt_srgb_to_linear(ball_srgb[i][0] / 255.0), rt_srgb_to_linear(ball_srgb[i][1] / 255.0),
+              rt_srgb_to_linear(ball_srgb[i][2] / 255.0));
+}
+
+void rt_balls_prepare(const scene *s, double t0, double t1, rt_ball *out)
+{
+    for (int i = 0; i < s->nballs; i++) {
+        const scene_ball *sb = &s->balls[i];
+        rt_ball *b = &out[i];
+        memset(b, 0, sizeof *b);
+        b->number = sb->number;
+        b->r = sb->radius;
+        b->r2 = sb->radius * sb->radius;
+        /* keys bracketing the window: k[lo].t <= t0 (or lo = 0), k[hi].t >= t1 (or hi = n-1) */
+        int n = sb->nkeys, lo = 0, hi = n - 1;
+        while (lo + 1 < n && sb->keys[lo + 1].t <= t0) lo++;
+        while (hi - 1 >= 0 && sb->keys[hi - 1].t >= t1) hi--;
+        if (hi < lo) hi = lo;
+        b->k = sb->keys + lo;
+        b->nk = hi - lo + 1;
+        for (int j = 1; j < b->nk; j++) {
+            const scene_key *a = &b->k[j - 1], *c = &b->k[j];
+            if (a->p.x != c->p.x || a->p.y != c->p.y || a->p.z != c->p.z) b->moving = 1;
+            if (a->q.w != c->q.w || a->q.x != c->q.x || a->q.y != c->q.y || a->q.z != c->q.z) b->turning = 1;
+        }
+        if (b->nk == 1 || (t0 >= b->k[b->nk - 1].t)) {
+            const scene_key *k = t0 >= b->k[b->nk - 1].t ? &b->k[b->nk - 1] : &b->k[0];
+            b->moving = b->turning = 0;
+            b->c0 = k->p;
+            b->q0 = k->q;
+        } else if (t1 <= b->k[0].t) {
+            b->moving = b->turning = 0;
+            b->c0 = b->k[0].p;
+            b->q0 = b->k[0].q;
+        } else {
+            b->c0 = rt_ball_centre(&(rt_ball){.moving = 1, .nk = b->nk, .k = b->k}, t0, &b->q0);
+        }
+        /* swept bounds: the centre path inside the window is the polyline through the centre at
+         * t0, the keys strictly inside the window and the centre at t1 */
+        vec3 lo_p = b->c0, hi_p = b->c0;
+        if (b->moving) {
+            vec3 pts[2];
+            pts[0] = rt_ball_centre(b, t0, NULL);
+            pts[1] = rt_ball_centre(b, t1, NULL);
+            lo_p = hi_p = pts[0];
+            for (int j = 0; j < b->nk + 1; j++) {
+                vec3 p = j < b->nk ? b->k[j].p : pts[1];
+                if (j < b->nk && (b->k[j].t <= t0 || b->k[j].t >= t1)) continue;
+                lo_p = v3(fmin(lo_p.x, p.x), fmin(lo_p.y, p.y), fmin(lo_p.z, p.z));
+                hi_p = v3(fmax(hi_p.x, p.x), fmax(hi_p.y, p.y), fmax(hi_p.z, p.z));
+            }
+        }
+        b->bmin = v3_sub(lo_p, v3(b->r, b->r, b->r));
+        b->bmax = v3_add(hi_p, v3(b->r, b->r, b->r));
+        b->bc = v3_scale(v3_add(lo_p, hi_p), 0.5);
+        double br = v3_len(v3_sub(hi_p, lo_p)) * 0.5 + b->r;
+        b->br2 = br * br * (1.0 + 1e-12);
+        int n8 = b->number == 0 ? 0 : (b->number > 8 ? b->number - 8 : b->number);
+        b->stripe = b->number > 8;
+        b->albedo_base = srgb_colour(b->stripe ? 0 : n8);
+        b->albedo_band = srgb_colour(n8);
+    }
+}
+
+static double glyph_lookup(const rt_glyphs *g, int number, double u, double v)
+{
+    /* u, v in [-1, 1] across the disc, v up; texel centres at (i + 0.5) / size */
+    const float *m = g->mask[number];
+    if (!m) return 0.0;
+    int n = g->size;
+    double x = (0.5 + 0.5 * u) * n - 0.5, y = (0.5 - 0.5 * v) * n - 0.5;
+    int ix = (int)floor(x), iy = (int)floor(y);
+    double fx = x - ix, fy = y - iy;
+    double acc = 0.0;
+    for (int dy = 0; dy < 2; dy++)
+        for (int dx = 0; dx < 2; dx++) {
+            int xx = ix + dx, yy = iy + dy;
+            if (xx < 0 || yy < 0 || xx >= n || yy >= n) continue;
+            double w = (dx ? fx : 1.0 - fx) * (dy ? fy : 1.0 - fy);
+            acc += w * (double)m[yy * n + xx];
+        }
+    return acc;
+}
+
+vec3 rt_ball_albedo(const rt_ball *b, const rt_glyphs *g, vec3 d)
+{
+    static const double cos_disc = 0.89100652418836786; /* cos 27° */
+    static const double sin_disc = 0.45399049973954675; /* sin 27° */
+    static const double sin_band = 0.57357643635104609; /* sin 35° */
+    (void)DISC_ANGLE;
+    (void)BAND_ANGLE;
+    if (b->number == 0) return b->albedo_base;
+    if (fabs(d.y) > cos_disc) {
+        double u = d.y < 0.0 ? d.x : -d.x; /* the reader's right, see the file comment */
+        double ink = glyph_lookup(g, b->number, u / sin_disc, d.z / sin_disc);
+        vec3 white = srgb_colour(0);
+        vec3 black = v3(0.004, 0.004, 0.004);
+        return v3_lerp(white, black, ink > 1.0 ? 1.0 : ink);
+    }
+    if (b->stripe) return fabs(d.z) < sin_band ? b->albedo_band : b->albedo_base;
+    return b->albedo_base;
+}

@@ -1,0 +1,75 @@
+// glyphs.cpp — thin C++ adapter: OpenImageIO's text rendering (FreeType) makes the number masks.
+#include "glyphs.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+const char *font_path()
+{
+    static const char *candidates[] = {
+        "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf",
+        "/usr/share/fonts/truetype/dejavu/DejaVuSansCondensed-Bold.ttf",
+    };
+    for (const char *c : candidates)
+        if (access(c, R_OK) == 0) return c;
+    return nullptr;
+}
+
+} // namespace
+
+extern "C" int rt_glyphs_make(rt_glyphs *g, char *err, size_t errlen)
+{
+    std::memset(g, 0, sizeof *g);
+    g->size = RT_GLYPH_SIZE;
+    const char *font = font_path();
+    if (!font) {
+        std::snprintf(err, errlen, "no font found for the ball numbers (install fonts-dejavu-core)");
+        return -1;
+    }
+    const int n = RT_GLYPH_SIZE;
+    for (int num = 1; num <= 15; num++) {
+        OIIO::ImageSpec spec(n, n, 1, OIIO::TypeDesc::FLOAT);
+        OIIO::ImageBuf buf(spec);
+        OIIO::ImageBufAlgo::zero(buf);
+        std::string text = std::to_string(num);
+        int fontsize = num < 10 ? 66 : 54;
+        float white = 1.0f;
+        bool ok = OIIO::ImageBufAlgo::render_text(buf, n / 2, n / 2, text, fontsize, font, white,
+                                                  OIIO::ImageBufAlgo::TextAlignX::Center,
+                                                  OIIO::ImageBufAlgo::TextAlignY::Center);
+        if (!ok) {
+            std::snprintf(err, errlen, "cannot draw ball number %d with font %s: %s", num, font,
+                          buf.geterror().c_str());
+            rt_glyphs_free(g);
+            return -1;
+        }
+        if (num == 6 || num == 9) { // the underline that tells 6 from 9
+            OIIO::ROI bar(n / 2 - 16, n / 2 + 16, n / 2 + 27, n / 2 + 33, 0, 1, 0, 1);
+            OIIO::ImageBufAlgo::fill(buf, white, bar);
+        }
+        g->mask[num] = static_cast<float *>(std::malloc(sizeof(float) * n * n));
+        if (!g->mask[num]) {
+            std::snprintf(err, errlen, "out of memory");
+            rt_glyphs_free(g);
+            return -1;
+        }
+        buf.get_pixels(OIIO::ROI(0, n, 0, n, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, g->mask[num]);
+    }
+    return 0;
+}
+
+extern "C" void rt_glyphs_free(rt_glyphs *g)
+{
+    for (float *&m : g->mask) {
+        std::free(m);
+        m = nullptr;
+    }
+}

@@ -1,0 +1,223 @@
+/* breakshot-render — render a scene with motion blur.
+ *
+ * Exit status: 0 success, 1 failure while rendering or writing, 2 bad usage or bad input (the
+ * output is then never created and an existing file is left as it was).
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "fileio.h"
+#include "image_io.h"
+#include "render.h"
+#include "scene.h"
+#include "traj.h"
+
+#define PROG "breakshot-render"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: " PROG " SCENE -o OUT [options]\n"
+            "\n"
+            "Ray-trace SCENE (a YAML scene file) with motion blur into OUT. Every camera sample gets a\n"
+            "time in [open, open + shutter); each ball is posed where its keyframes put it at that time.\n"
+            "The format follows OUT's extension: .exr (linear float), .png or .jpg (sRGB 8-bit), .ppm.\n"
+            "\n"
+            "options:\n"
+            "  -o, --output OUT     image to write (required)\n"
+            "      --traj CSV       pose the balls from a trajectory written by breakshot-sim\n"
+            "      --open T         time the shutter opens, s (default: the scene's)\n"
+            "      --shutter S      how long the shutter stays open, s; 0 renders the instant --open\n"
+            "      --spp N          samples per pixel (default: the scene's, 144 if unset)\n"
+            "      --size WxH       image size in pixels (default: the scene's)\n"
+            "      --threads N      worker threads (default: all cores); the image does not depend on it\n"
+            "      --seed N         sampling seed (default 1)\n"
+            "      --aov coverage   also write per-ball coverage channels cov.N (needs an .exr output)\n"
+            "  -q, --quiet          no progress on the terminal\n"
+            "  -h, --help           this help\n"
+            "  -V, --version        the version\n"
+            "\n"
+            "Exit status: 0 success, 1 render or write failure, 2 bad usage or bad input.\n");
+}
+
+static int bad_usage(const char *fmt, const char *arg)
+{
+    fprintf(stderr, PROG ": ");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, "\n(see " PROG " --help)\n");
+    return 2;
+}
+
+static int parse_double(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end || !isfinite(v) || errno == ERANGE) return -1;
+    *out = v;
+    return 0;
+}
+
+static int parse_long(const char *s, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end || errno == ERANGE || v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"output", required_argument, 0, 'o'}, {"traj", required_argument, 0, 't'},
+        {"open", required_argument, 0, 'O'},   {"shutter", required_argument, 0, 'S'},
+        {"spp", required_argument, 0, 'n'},    {"size", required_argument, 0, 'z'},
+        {"threads", required_argument, 0, 'j'}, {"seed", required_argument, 0, 's'},
+        {"aov", required_argument, 0, 'a'},    {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
+        {0, 0, 0, 0},
+    };
+    const char *out = NULL, *traj_path = NULL;
+    double open = NAN, shutter = NAN;
+    long spp = 0, threads = 0, seed = 1, w = 0, h = 0;
+    int coverage = 0, quiet = 0;
+    int c;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, ":o:qhV", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': out = optarg; break;
+        case 't': traj_path = optarg; break;
+        case 'O':
+            if (parse_double(optarg, &open)) return bad_usage("--open: expected a time in seconds, got '%s'", optarg);
+            break;
+        case 'S':
+            if (parse_double(optarg, &shutter) || shutter < 0)
+                return bad_usage("--shutter: expected a length of time >= 0 in seconds, got '%s'", optarg);
+            break;
+        case 'n':
+            if (parse_long(optarg, 1, 1 << 20, &spp))
+                return bad_usage("--spp: expected a whole number from 1 to 1048576, got '%s'", optarg);
+            break;
+        case 'z': {
+            char *x = strchr(optarg, 'x');
+            char buf[64];
+            if (!x || strlen(optarg) >= sizeof buf) return bad_usage("--size: expected WxH, got '%s'", optarg);
+            snprintf(buf, sizeof buf, "%.*s", (int)(x - optarg), optarg);
+            if (parse_long(buf, 1, 65536, &w) || parse_long(x + 1, 1, 65536, &h))
+                return bad_usage("--size: expected WxH with W and H from 1 to 65536, got '%s'", optarg);
+            break;
+        }
+        case 'j':
+            if (parse_long(optarg, 1, 1024, &threads))
+                return bad_usage("--threads: expected a whole number from 1 to 1024, got '%s'", optarg);
+            break;
+        case 's':
+            if (parse_long(optarg, 0, 2147483647L, &seed))
+                return bad_usage("--seed: expected a whole number >= 0, got '%s'", optarg);
+            break;
+        case 'a':
+            if (strcmp(optarg, "coverage") != 0) return bad_usage("--aov: the only output is 'coverage', got '%s'", optarg);
+            coverage = 1;
+            break;
+        case 'q': quiet = 1; break;
+        case 'h': usage(stdout); return 0;
+        case 'V': printf(PROG " %s\n", BREAKSHOT_VERSION); return 0;
+        case ':': return bad_usage("option %s needs a value", argv[optind - 1]);
+        default: return bad_usage("unknown option '%s'", argv[optind - 1]);
+        }
+    }
+    if (optind >= argc) return bad_usage("%s", "missing SCENE");
+    if (optind + 1 < argc) return bad_usage("unexpected argument '%s'", argv[optind + 1]);
+    if (!out) return bad_usage("%s", "missing -o OUT");
+    const char *scene_path = argv[optind];
+    const char *ext = fileio_ext(out);
+    if (strcasecmp(ext, "exr") && strcasecmp(ext, "png") && strcasecmp(ext, "jpg") && strcasecmp(ext, "jpeg") &&
+        strcasecmp(ext, "ppm"))
+        return bad_usage("%s: the output must end in .exr, .png, .jpg or .ppm", out);
+    if (coverage && strcasecmp(ext, "exr"))
+        return bad_usage("%s: --aov coverage needs an .exr output", out);
+
+    char err[1024];
+    scene s;
+    if (scene_load(scene_path, &s, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
+    if (traj_path) {
+        traj t;
+        if (traj_read(traj_path, &t, err, sizeof err) != 0 || traj_apply(&s, &t, traj_path, err, sizeof err) != 0) {
+            fprintf(stderr, "%s\n", err);
+            traj_free(&t);
+            scene_free(&s);
+            return 2;
+        }
+        traj_free(&t);
+    }
+    render_opts o = render_default_opts(&s);
+    if (!isnan(open)) o.open = open;
+    if (!isnan(shutter)) o.shutter = shutter;
+    if (spp) o.spp = (int)spp;
+    if (w) {
+        o.width = (int)w;
+        o.height = (int)h;
+    }
+    o.threads = (int)threads;
+    o.seed = (uint64_t)seed;
+    o.coverage = coverage;
+    o.progress = !quiet && isatty(STDERR_FILENO);
+    if (!isfinite(o.open + o.shutter)) {
+        fprintf(stderr, PROG ": --open + --shutter is not a finite time\n");
+        scene_free(&s);
+        return 2;
+    }
+    fileio_install_signal_cleanup();
+
+    struct timespec a, b;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    render_image img;
+    if (render_scene(&s, &o, &img, err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", err);
+        scene_free(&s);
+        return 1;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    image_io_image io = {.width = img.width, .height = img.height, .rgb = img.rgb};
+    image_io_channel chans[SCENE_MAX_BALLS];
+    float *planes = NULL;
+    if (img.ncov) {
+        /* the renderer keeps coverage interleaved per pixel; the file wants one plane per ball */
+        size_t npix = (size_t)img.width * (size_t)img.height;
+        planes = malloc(npix * (size_t)img.ncov * sizeof *planes);
+        if (!planes) {
+            fprintf(stderr, PROG ": out of memory\n");
+            render_image_free(&img);
+            scene_free(&s);
+            return 1;
+        }
+        for (int k = 0; k < img.ncov; k++) {
+            snprintf(chans[k].name, sizeof chans[k].name, "cov.%d", img.cov_ball[k]);
+            chans[k].data = planes + npix * (size_t)k;
+            for (size_t p = 0; p < npix; p++) chans[k].data[p] = img.cov[p * (size_t)img.ncov + (size_t)k];
+        }
+        io.nextra = img.ncov;
+        io.extra = chans;
+    }
+    int rc = image_io_write(out, &io, err, sizeof err);
+    if (rc != 0) fprintf(stderr, PROG ": %s\n", err);
+    else if (o.progress)
+        fprintf(stderr, "wrote %s (%dx%d, %d spp, shutter %g s at %g s) in %.2f s\n", out, o.width, o.height, o.spp,
+                o.shutter, o.open, (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec));
+    free(planes);
+    render_image_free(&img);
+    scene_free(&s);
+    return rc == 0 ? 0 : 1;
+}

@@ -1,0 +1,47 @@
+/* render.h — the motion-blur ray tracer's public interface.
+ *
+ * render_scene() traces a scene whose balls are posed from their keyframes (scene_ball_pose
+ * semantics: linear centre, slerped orientation, held outside the keys). Every camera sample gets
+ * a time in [open, open + shutter); shadow and reflection rays keep it. The result depends only on
+ * the scene, the options and the seed — never on the thread count.
+ */
+#ifndef BREAKSHOT_RENDER_H
+#define BREAKSHOT_RENDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "scene.h"
+
+typedef enum {
+    RENDER_SAMPLER_STRATIFIED = 0, /* jittered n x n pixel strata, time strata shuffled against them */
+} render_sampler;
+
+typedef struct {
+    int width, height;     /* pixels */
+    int spp;               /* samples per pixel */
+    double open, shutter;  /* s */
+    uint64_t seed;
+    int threads;           /* 0: OpenMP's default */
+    int coverage;          /* also compute per-ball coverage (the `cov.N` EXR channels) */
+    int progress;          /* print progress on stderr */
+    render_sampler sampler;
+} render_opts;
+
+/* Options from the scene's camera, seed 1, default threads, no extras. */
+render_opts render_default_opts(const scene *s);
+
+typedef struct {
+    int width, height;
+    float *rgb;        /* width*height*3 linear radiance, row-major from the top */
+    int ncov;          /* number of coverage channels (0 unless asked for) */
+    int cov_ball[SCENE_MAX_BALLS]; /* ball number of each coverage channel */
+    float *cov;        /* width*height*ncov, fraction of camera samples hitting the ball first */
+} render_image;
+
+/* Render; returns 0 or -1 with a message in err. The image's buffers are malloc'd. */
+int render_scene(const scene *s, const render_opts *o, render_image *img, char *err, size_t errlen);
+
+void render_image_free(render_image *img);
+
+#endif

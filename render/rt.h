@@ -1,0 +1,96 @@
+/* rt.h — internals of the ray tracer shared by its files (not a public interface).
+ *
+ * Balls are prepared once per render for the shutter window [t0, t1]: a ball keeps only the
+ * keyframes that bracket the window, a ball whose pose does not change inside it is marked static
+ * (its pose is then a constant and costs no interpolation), and every ball gets a bounding box and
+ * a bounding sphere of everything it sweeps during the window. Camera rays are culled per image
+ * tile with these bounds, shadow rays from the cloth per tile as well.
+ */
+#ifndef BREAKSHOT_RT_H
+#define BREAKSHOT_RT_H
+
+#include <stdint.h>
+
+#include "camera.h"
+#include "glyphs.h"
+#include "render.h"
+#include "scene.h"
+#include "vec.h"
+
+/* ---- balls ---------------------------------------------------------------------------------- */
+
+typedef struct {
+    int number;
+    double r, r2;      /* m, m^2 */
+    int moving;        /* centre changes inside the window */
+    int turning;       /* orientation changes inside the window */
+    vec3 c0;           /* centre when not moving */
+    quat q0;           /* orientation when not turning */
+    int nk;            /* keys in the window (>= 1) */
+    const scene_key *k;
+    vec3 bmin, bmax;   /* box around the swept ball */
+    vec3 bc;           /* bounding sphere of the swept ball */
+    double br2;
+    vec3 albedo_base;  /* linear colour of the ball's solid part */
+    vec3 albedo_band;  /* colour of a stripe ball's band */
+    int stripe;
+} rt_ball;
+
+/* Centre and, when q != NULL, orientation of ball b at time t (scene_ball_pose semantics). */
+static inline vec3 rt_ball_centre(const rt_ball *b, double t, quat *q)
+{
+    if (!b->moving && (!q || !b->turning)) {
+        if (q) *q = b->q0;
+        return b->c0;
+    }
+    const scene_key *k = b->k;
+    int n = b->nk;
+    if (n == 1 || t <= k[0].t) {
+        if (q) *q = k[0].q;
+        return k[0].p;
+    }
+    if (t >= k[n - 1].t) {
+        if (q) *q = k[n - 1].q;
+        return k[n - 1].p;
+    }
+    int lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (k[mid].t <= t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double s = (t - k[lo].t) / (k[hi].t - k[lo].t);
+    if (q) *q = q_slerp(k[lo].q, k[hi].q, s);
+    return v3_lerp(k[lo].p, k[hi].p, s);
+}
+
+/* Prepare the balls of s for the window [t0, t1]. */
+void rt_balls_prepare(const scene *s, double t0, double t1, rt_ball *out);
+
+/* Linear albedo of ball b at unit direction d given in the ball's own frame. */
+vec3 rt_ball_albedo(const rt_ball *b, const rt_glyphs *g, vec3 d);
+
+/* sRGB-encoded component to linear. */
+double rt_srgb_to_linear(double c);
+
+/* ---- sampling ------------------------------------------------------------------------------- */
+
+typedef struct {
+    uint64_t state, inc;
+} rt_rng;
+
+void rt_rng_seed(rt_rng *r, uint64_t seed, uint64_t stream);
+uint32_t rt_rng_u32(rt_rng *r);
+static inline double rt_rng_01(rt_rng *r) { return rt_rng_u32(r) * (1.0 / 4294967296.0); }
+
+/* One camera sample: position inside the pixel, time and light sample, all in [0, 1). */
+typedef struct {
+    double px, py, t, lu, lv;
+} rt_sample;
+
+/* Fill out[0..n-1] with the samples of one pixel (scratch: 2n ints). */
+void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch);
+
+#endif

@@ -1,0 +1,484 @@
+/* trace.c — intersection, shading and the pixel loop.
+ *
+ * Light transport, per camera sample (one ray time t for everything it spawns):
+ *   - the cloth is Lambertian: direct light from the area lights (one stratified point per light
+ *     and sample, with a shadow ray) plus a constant ambient term albedo * environment;
+ *   - a ball is a smooth dielectric coat (index 1.55) over a Lambertian base: the base, weighted
+ *     by 1 - F, is shaded like the cloth; the coat adds F times the radiance along the mirror
+ *     direction, traced recursively (up to RT_MAX_DEPTH bounces) — this is what shows the lights'
+ *     highlights and the neighbouring balls in each ball;
+ *   - rays that leave the scene see the area lights (from below) or the environment.
+ * F is the exact unpolarised Fresnel reflectance of a dielectric interface.
+ *
+ * Culling: the image is cut into RT_TILE x RT_TILE tiles. Each tile keeps a bit mask of the balls
+ * whose swept bounds project onto it (camera rays test only these) and a mask of the balls that
+ * can shadow the cloth seen in it (shadow rays from the cloth test only these). Rays from balls
+ * test all balls, through each ball's swept bounding sphere first.
+ *
+ * Invariants: a pixel's value depends only on (scene, options, seed, pixel); tiles are
+ * independent, so any thread schedule gives the same bits.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <omp.h>
+
+#include "rt.h"
+
+#define RT_TILE 16
+#define RT_MAX_DEPTH 3
+#define RT_EPS 1e-7 /* m, offset of secondary ray origins along the normal */
+#define BALL_IOR 1.55
+
+typedef enum { HIT_NONE = 0, HIT_CLOTH, HIT_BALL, HIT_LIGHT } hit_kind;
+
+typedef struct {
+    double s;     /* ray parameter (distance, d is unit) */
+    hit_kind kind;
+    int ball;     /* index when kind == HIT_BALL */
+    vec3 centre;  /* ball centre at the ray's time */
+    int light;
+} rt_hit;
+
+typedef struct {
+    const scene *s;
+    camera_model cam;
+    int nballs;
+    rt_ball balls[SCENE_MAX_BALLS];
+    uint32_t all_mask;
+    rt_glyphs glyphs;
+    int tiles_x, tiles_y;
+    uint32_t *tile_cam;    /* per tile: balls that camera rays must test */
+    uint32_t *tile_shadow; /* per tile: balls that can shadow the cloth seen in the tile */
+    vec3 cloth_albedo;
+    double light_zmin;
+} rt_ctx;
+
+/* ---- intersection --------------------------------------------------------------------------- */
+
+/* Nearest hit s in (smin, smax) of the unit ray o + s d with the sphere (c, r2); 0 if none.
+ * Uses the perpendicular-offset form of the discriminant (r^2 - |h|^2, h the offset of the centre
+ * from the ray), which stays accurate when the ray starts far away (Haines et al., "Precision
+ * Improvements for Ray/Sphere Intersection", Ray Tracing Gems, 2019). */
+static inline int sphere_hit(vec3 o, vec3 d, vec3 c, double r2, double smin, double smax, double *s)
+{
+    vec3 oc = v3_sub(c, o);
+    double b = v3_dot(oc, d);
+    vec3 h = v3_sub(oc, v3_scale(d, b));
+    double disc = r2 - v3_dot(h, h);
+    if (disc < 0.0) return 0;
+    double q = sqrt(disc);
+    double s0 = b - q;
+    if (s0 > smin && s0 < smax) {
+        *s = s0;
+        return 1;
+    }
+    double s1 = b + q;
+    if (s1 > smin && s1 < smax) {
+        *s = s1;
+        return 1;
+    }
+    return 0;
+}
+
+/* Does the unit ray come within the swept bounding sphere of ball b before smax? */
+static inline int bound_hit(const rt_ball *b, vec3 o, vec3 d, double smax)
+{
+    vec3 oc = v3_sub(b->bc, o);
+    double bb = v3_dot(oc, d);
+    vec3 h = v3_sub(oc, v3_scale(d, bb));
+    double disc = b->br2 - v3_dot(h, h);
+    if (disc < 0.0) return 0;
+    double q = sqrt(disc);
+    return bb + q > 0.0 && bb - q < smax;
+}
+
+static int light_hit(const rt_ctx *c, vec3 o, vec3 d, double smax, double *s, int *which)
+{
+    int found = 0;
+    for (int i = 0; i < c->s->nlights; i++) {
+        const scene_light *l = &c->s->lights[i];
+        if (d.z <= 0.0) continue; /* lights face down: seen from below only */
+        double sl = (l->center.z - o.z) / d.z;
+        if (!(sl > 0.0 && sl < smax)) continue;
+        double x = o.x + d.x * sl - l->center.x, y = o.y + d.y * sl - l->center.y;
+        if (fabs(x) <= 0.5 * l->size_x && fabs(y) <= 0.5 * l->size_y) {
+            smax = sl;
+            *s = sl;
+            *which = i;
+            found = 1;
+        }
+    }
+    return found;
+}
+
+static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, rt_hit *hit)
+{
+    double smax = INFINITY;
+    hit->kind = HIT_NONE;
+    hit->ball = hit->light = 0;
+    hit->centre = v3(0, 0, 0);
+    /* cloth: the bed plane z = 0, seen from above */
+    if (d.z < 0.0 && o.z > 0.0) {
+        double s = -o.z / d.z;
+        smax = s;
+        hit->s = s;
+        hit->kind = HIT_CLOTH;
+    }
+    while (mask) {
+        int i = __builtin_ctz(mask);
+        mask &= mask - 1;
+        const rt_ball *b = &c->balls[i];
+        if (b->moving && !bound_hit(b, o, d, smax)) continue;
+        vec3 centre = rt_ball_centre(b, t, NULL);
+        double s;
+        if (sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) {
+            smax = s;
+            hit->s = s;
+            hit->kind = HIT_BALL;
+            hit->ball = i;
+            hit->centre = centre;
+        }
+    }
+    double sl;
+    int which;
+    if (light_hit(c, o, d, smax, &sl, &which)) {
+        hit->s = sl;
+        hit->kind = HIT_LIGHT;
+        hit->light = which;
+    }
+}
+
+/* Is the segment o + s d, s in (0, smax), blocked by a ball? */
+static int occluded(const rt_ctx *c, vec3 o, vec3 d, double smax, double t, uint32_t mask)
+{
+    while (mask) {
+        int i = __builtin_ctz(mask);
+        mask &= mask - 1;
+        const rt_ball *b = &c->balls[i];
+        if (b->moving && !bound_hit(b, o, d, smax)) continue;
+        vec3 centre = rt_ball_centre(b, t, NULL);
+        double s;
+        if (sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) return 1;
+    }
+    return 0;
+}
+
+/* ---- shading -------------------------------------------------------------------------------- */
+
+/* Exact Fresnel reflectance for unpolarised light entering a dielectric of index eta from air. */
+static double fresnel_dielectric(double cos_i, double eta)
+{
+    if (cos_i > 1.0) cos_i = 1.0;
+    double sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    double cos_t = sqrt(1.0 - sin2_t);
+    double rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    double rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    return 0.5 * (rs * rs + rp * rp);
+}
+
+/* Irradiance / π at p with normal n from every area light (one point each at (lu, lv)). */
+static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, double lv, uint32_t mask)
+{
+    vec3 sum = v3(0, 0, 0);
+    for (int i = 0; i < c->s->nlights; i++) {
+        const scene_light *l = &c->s->lights[i];
+        vec3 lp = v3(l->center.x + (lu - 0.5) * l->size_x, l->center.y + (lv - 0.5) * l->size_y, l->center.z);
+        vec3 w = v3_sub(lp, p);
+        double d2 = v3_dot(w, w);
+        double dist = sqrt(d2);
+        w = v3_scale(w, 1.0 / dist);
+        double cs = v3_dot(n, w);
+        double cl = w.z; /* the light's normal is -z */
+        if (cs <= 0.0 || cl <= 0.0) continue;
+        vec3 o = v3_add(p, v3_scale(n, RT_EPS));
+        if (occluded(c, o, w, dist, t, mask)) continue;
+        double g = cs * cl * l->size_x * l->size_y / (d2 * M_PI);
+        sum = v3_add(sum, v3_scale(l->radiance, g));
+    }
+    return sum;
+}
+
+static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample *smp, uint32_t cam_mask,
+                     uint32_t shadow_mask, int depth, int *first_ball)
+{
+    rt_hit h;
+    intersect(c, o, d, t, cam_mask, &h);
+    if (first_ball) *first_ball = h.kind == HIT_BALL ? h.ball : -1;
+    switch (h.kind) {
+    case HIT_NONE: return c->s->environment;
+    case HIT_LIGHT: return c->s->lights[h.light].radiance;
+    case HIT_CLOTH: {
+        vec3 p = v3_add(o, v3_scale(d, h.s));
+        p.z = 0.0;
+        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, shadow_mask);
+        return v3_mul(c->cloth_albedo, v3_add(e, c->s->environment));
+    }
+    case HIT_BALL: {
+        const rt_ball *b = &c->balls[h.ball];
+        vec3 p = v3_add(o, v3_scale(d, h.s));
+        vec3 n = v3_scale(v3_sub(p, h.centre), 1.0 / b->r);
+        double cos_o = -v3_dot(n, d);
+        if (cos_o < 0.0) { /* inside the ball (a camera placed in it): see nothing but the ball */
+            n = v3_scale(n, -1.0);
+            cos_o = -cos_o;
+        }
+        quat q;
+        rt_ball_centre(b, t, &q);
+        vec3 local = q_rotate(q_conj(q), n);
+        vec3 albedo = rt_ball_albedo(b, &c->glyphs, local);
+        double F = fresnel_dielectric(cos_o, BALL_IOR);
+        vec3 e = direct_light(c, p, n, t, smp->lu, smp->lv, c->all_mask);
+        vec3 col = v3_scale(v3_mul(albedo, v3_add(e, c->s->environment)), 1.0 - F);
+        if (depth < RT_MAX_DEPTH) {
+            vec3 r = v3_add(d, v3_scale(n, 2.0 * cos_o));
+            vec3 ro = v3_add(p, v3_scale(n, RT_EPS));
+            vec3 lr = radiance(c, ro, r, t, smp, c->all_mask, c->all_mask, depth + 1, NULL);
+            col = v3_add(col, v3_scale(lr, F));
+        } else {
+            col = v3_add(col, v3_scale(c->s->environment, F));
+        }
+        return col;
+    }
+    }
+    return v3(0, 0, 0);
+}
+
+/* ---- culling -------------------------------------------------------------------------------- */
+
+static void build_tiles(rt_ctx *c)
+{
+    int nt = c->tiles_x * c->tiles_y;
+    /* camera masks from the projected swept boxes */
+    for (int t = 0; t < nt; t++) c->tile_cam[t] = 0;
+    for (int i = 0; i < c->nballs; i++) {
+        const rt_ball *b = &c->balls[i];
+        double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+        int behind = 0;
+        for (int k = 0; k < 8; k++) {
+            vec3 p = v3(k & 1 ? b->bmax.x : b->bmin.x, k & 2 ? b->bmax.y : b->bmin.y, k & 4 ? b->bmax.z : b->bmin.z);
+            double x, y;
+            if (!camera_project(&c->cam, p, &x, &y)) {
+                behind = 1;
+                break;
+            }
+            x0 = fmin(x0, x);
+            x1 = fmax(x1, x);
+            y0 = fmin(y0, y);
+            y1 = fmax(y1, y);
+        }
+        int tx0 = 0, ty0 = 0, tx1 = c->tiles_x - 1, ty1 = c->tiles_y - 1;
+        if (!behind) {
+            tx0 = (int)fmax(0.0, floor((x0 - 1.0) / RT_TILE));
+            ty0 = (int)fmax(0.0, floor((y0 - 1.0) / RT_TILE));
+            tx1 = (int)fmin((double)(c->tiles_x - 1), floor((x1 + 1.0) / RT_TILE));
+            ty1 = (int)fmin((double)(c->tiles_y - 1), floor((y1 + 1.0) / RT_TILE));
+        }
+        for (int ty = ty0; ty <= ty1; ty++)
+            for (int tx = tx0; tx <= tx1; tx++) c->tile_cam[ty * c->tiles_x + tx] |= 1u << i;
+    }
+    /* shadow masks: a ball can shadow a cloth point P only where the segment from P to a light
+     * point passes below the ball's top; those segment points lie within the cloth region's box
+     * moved towards the lights' box by at most (ball top / light height). */
+    double lx0 = INFINITY, ly0 = INFINITY, lx1 = -INFINITY, ly1 = -INFINITY;
+    for (int i = 0; i < c->s->nlights; i++) {
+        const scene_light *l = &c->s->lights[i];
+        lx0 = fmin(lx0, l->center.x - 0.5 * l->size_x);
+        lx1 = fmax(lx1, l->center.x + 0.5 * l->size_x);
+        ly0 = fmin(ly0, l->center.y - 0.5 * l->size_y);
+        ly1 = fmax(ly1, l->center.y + 0.5 * l->size_y);
+    }
+    for (int ty = 0; ty < c->tiles_y; ty++)
+        for (int tx = 0; tx < c->tiles_x; tx++) {
+            uint32_t m = 0;
+            double ax0 = INFINITY, ay0 = INFINITY, ax1 = -INFINITY, ay1 = -INFINITY;
+            int open = 0; /* the tile sees past the horizon: no bound */
+            for (int k = 0; k < 4; k++) {
+                double px = (double)((tx + (k & 1)) * RT_TILE), py = (double)((ty + (k >> 1)) * RT_TILE);
+                vec3 d = camera_dir(&c->cam, px, py);
+                if (!(d.z < 0.0) || !(c->cam.eye.z > 0.0)) {
+                    open = 1;
+                    break;
+                }
+                double s = -c->cam.eye.z / d.z;
+                double x = c->cam.eye.x + d.x * s, y = c->cam.eye.y + d.y * s;
+                ax0 = fmin(ax0, x);
+                ax1 = fmax(ax1, x);
+                ay0 = fmin(ay0, y);
+                ay1 = fmax(ay1, y);
+            }
+            for (int i = 0; i < c->nballs; i++) {
+                const rt_ball *b = &c->balls[i];
+                if (open || c->s->nlights == 0 || !(c->light_zmin > b->bmax.z)) {
+                    m |= 1u << i;
+                    continue;
+                }
+                double f = fmax(0.0, b->bmax.z) / c->light_zmin;
+                double bx0 = fmin(ax0, ax0 + (lx0 - ax0) * f), bx1 = fmax(ax1, ax1 + (lx1 - ax1) * f);
+                double by0 = fmin(ay0, ay0 + (ly0 - ay0) * f), by1 = fmax(ay1, ay1 + (ly1 - ay1) * f);
+                double pad = 1e-6;
+                if (b->bmax.x >= bx0 - pad && b->bmin.x <= bx1 + pad && b->bmax.y >= by0 - pad &&
+                    b->bmin.y <= by1 + pad)
+                    m |= 1u << i;
+            }
+            c->tile_shadow[ty * c->tiles_x + tx] = m;
+        }
+}
+
+/* ---- the image ------------------------------------------------------------------------------ */
+
+render_opts render_default_opts(const scene *s)
+{
+    render_opts o;
+    memset(&o, 0, sizeof o);
+    o.width = s->camera.width;
+    o.height = s->camera.height;
+    o.spp = s->camera.spp;
+    o.open = s->camera.shutter_open;
+    o.shutter = s->camera.shutter;
+    o.seed = 1;
+    return o;
+}
+
+void render_image_free(render_image *img)
+{
+    free(img->rgb);
+    free(img->cov);
+    memset(img, 0, sizeof *img);
+}
+
+int render_scene(const scene *s, const render_opts *o, render_image *img, char *err, size_t errlen)
+{
+    memset(img, 0, sizeof *img);
+    if (o->width < 1 || o->height < 1 || o->spp < 1) {
+        snprintf(err, errlen, "image size and samples per pixel must be at least 1");
+        return -1;
+    }
+    if (s->nballs > 32) {
+        snprintf(err, errlen, "at most 32 balls can be rendered");
+        return -1;
+    }
+    rt_ctx *c = calloc(1, sizeof *c);
+    if (!c) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    c->s = s;
+    scene_camera cam = s->camera;
+    cam.width = o->width;
+    cam.height = o->height;
+    c->cam = camera_make(&cam);
+    if (!(v3_len(v3_cross(v3_sub(cam.look_at, cam.eye), cam.up)) > 0.0)) {
+        snprintf(err, errlen, "%s: camera: eye, look_at and up must not be in line", s->path ? s->path : "scene");
+        free(c);
+        return -1;
+    }
+    c->nballs = s->nballs;
+    c->all_mask = c->nballs ? (uint32_t)((1ull << c->nballs) - 1) : 0;
+    double t0 = o->open, t1 = o->open + o->shutter;
+    rt_balls_prepare(s, t0, t1, c->balls);
+    c->cloth_albedo = s->table.cloth_color;
+    c->light_zmin = INFINITY;
+    for (int i = 0; i < s->nlights; i++) c->light_zmin = fmin(c->light_zmin, s->lights[i].center.z);
+    if (rt_glyphs_make(&c->glyphs, err, errlen) != 0) {
+        free(c);
+        return -1;
+    }
+    c->tiles_x = (o->width + RT_TILE - 1) / RT_TILE;
+    c->tiles_y = (o->height + RT_TILE - 1) / RT_TILE;
+    size_t nt = (size_t)c->tiles_x * (size_t)c->tiles_y;
+    size_t npix = (size_t)o->width * (size_t)o->height;
+    c->tile_cam = malloc(nt * sizeof *c->tile_cam);
+    c->tile_shadow = malloc(nt * sizeof *c->tile_shadow);
+    img->width = o->width;
+    img->height = o->height;
+    img->rgb = malloc(npix * 3 * sizeof *img->rgb);
+    if (o->coverage) {
+        img->ncov = c->nballs;
+        for (int i = 0; i < c->nballs; i++) img->cov_ball[i] = c->balls[i].number;
+        img->cov = calloc(npix * (size_t)(img->ncov ? img->ncov : 1), sizeof *img->cov);
+    }
+    if (!c->tile_cam || !c->tile_shadow || !img->rgb || (o->coverage && !img->cov)) {
+        snprintf(err, errlen, "out of memory for a %dx%d image", o->width, o->height);
+        free(c->tile_cam);
+        free(c->tile_shadow);
+        rt_glyphs_free(&c->glyphs);
+        free(c);
+        render_image_free(img);
+        return -1;
+    }
+    build_tiles(c);
+
+    int threads = o->threads > 0 ? o->threads : omp_get_max_threads();
+    int done = 0, shown = -1;
+    int alloc_fail = 0;
+    const int spp = o->spp;
+#pragma omp parallel num_threads(threads)
+    {
+        rt_sample *smp = malloc((size_t)spp * sizeof *smp);
+        int *scratch = malloc((size_t)spp * 2 * sizeof *scratch);
+        if (!smp || !scratch) {
+#pragma omp atomic write
+            alloc_fail = 1;
+        }
+#pragma omp for schedule(dynamic, 1)
+        for (long tile = 0; tile < (long)nt; tile++) {
+            if (!smp || !scratch) continue;
+            int tx = (int)(tile % c->tiles_x), ty = (int)(tile / c->tiles_x);
+            uint32_t cam_mask = c->tile_cam[tile], shadow_mask = c->tile_shadow[tile];
+            for (int j = ty * RT_TILE; j < (ty + 1) * RT_TILE && j < o->height; j++)
+                for (int i = tx * RT_TILE; i < (tx + 1) * RT_TILE && i < o->width; i++) {
+                    size_t pix = (size_t)j * (size_t)o->width + (size_t)i;
+                    rt_rng rng;
+                    rt_rng_seed(&rng, o->seed, (uint64_t)pix);
+                    rt_pixel_samples(o->sampler, spp, &rng, smp, scratch);
+                    double acc[3] = {0, 0, 0};
+                    int hits[32] = {0};
+                    for (int k = 0; k < spp; k++) {
+                        double x = i + smp[k].px, y = j + smp[k].py;
+                        vec3 d = v3_norm(camera_dir(&c->cam, x, y));
+                        double t = t0 + smp[k].t * o->shutter;
+                        int first = -1;
+                        vec3 L = radiance(c, c->cam.eye, d, t, &smp[k], cam_mask, shadow_mask, 0, &first);
+                        acc[0] += L.x;
+                        acc[1] += L.y;
+                        acc[2] += L.z;
+                        if (first >= 0) hits[first]++;
+                    }
+                    img->rgb[3 * pix + 0] = (float)(acc[0] / spp);
+                    img->rgb[3 * pix + 1] = (float)(acc[1] / spp);
+                    img->rgb[3 * pix + 2] = (float)(acc[2] / spp);
+                    if (o->coverage)
+                        for (int b = 0; b < img->ncov; b++)
+                            img->cov[pix * (size_t)img->ncov + (size_t)b] = (float)((double)hits[b] / spp);
+                }
+            if (o->progress) {
+                int d;
+#pragma omp atomic capture
+                d = ++done;
+                int pct = (int)(100.0 * d / (double)nt);
+                if (omp_get_thread_num() == 0 && pct != shown) {
+                    shown = pct;
+                    fprintf(stderr, "\rrender: %3d%%", pct);
+                    fflush(stderr);
+                }
+            }
+        }
+        free(smp);
+        free(scratch);
+    }
+    if (o->progress) fprintf(stderr, "\rrender: 100%%\n");
+    free(c->tile_cam);
+    free(c->tile_shadow);
+    rt_glyphs_free(&c->glyphs);
+    free(c);
+    if (alloc_fail) {
+        snprintf(err, errlen, "out of memory for the samples");
+        render_image_free(img);
+        return -1;
+    }
+    return 0;
+}
