@@ -41,9 +41,13 @@ void fileio_install_signal_cleanup(void)
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = fileio_on_signal;
     sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGHUP, &sa, NULL);
+    /* SIGINT and SIGHUP stay ignored where the caller ignores them (a background job, nohup) */
+    int sigs[] = {SIGINT, SIGHUP, SIGTERM};
+    for (int i = 0; i < 3; i++) {
+        struct sigaction old;
+        if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler == SIG_IGN && sigs[i] != SIGTERM) continue;
+        sigaction(sigs[i], &sa, NULL);
+    }
 }
 
 const char *fileio_ext(const char *path)

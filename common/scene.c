@@ -19,6 +19,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 
 #define DEG (M_PI / 180.0)
@@ -99,6 +100,12 @@ static bool parse_number(parse_ctx *c, struct fy_node *n, const char *name, scen
     }
     memcpy(buf, s, len);
     buf[len] = 0;
+    /* YAML's special floats are numbers, just not finite ones */
+    const char *sp = buf + (buf[0] == '+' || buf[0] == '-');
+    if (!strcasecmp(sp, ".nan") || !strcasecmp(sp, ".inf")) {
+        fail_at(c, pos, "%s: '%s' is not a finite number", name, buf);
+        return false;
+    }
     char *end = NULL;
     errno = 0;
     double v = strtod(buf, &end);
@@ -594,7 +601,7 @@ static bool parse_ball(parse_ctx *c, struct fy_node *n, scene_pos pos, scene_bal
     ball->radius = SCENE_BALL_RADIUS;
     ball->number = -1;
     ball->pos = node_pos(n, pos);
-    if (!walk_map(c, n, "(ball)", pos, ball_keys, ball_pair, &u)) return false;
+    if (!walk_map(c, n, "ball", pos, ball_keys, ball_pair, &u)) return false;
     if (!u.has_number) {
         fail_at(c, ball->pos, "ball: missing 'number' (0-15)");
         return false;
@@ -872,7 +879,12 @@ int scene_load(const char *path, scene *s, char *err, size_t errlen)
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
+    int first = fgetc(probe);
     fclose(probe);
+    if (first == EOF) { /* an empty file is a scene of defaults */
+        s->path = strdup(path);
+        return 0;
+    }
 
     struct fy_diag_cfg dcfg;
     fy_diag_cfg_default(&dcfg);

@@ -31,7 +31,7 @@ static void usage(FILE *f)
             "The format follows OUT's extension: .exr (linear float), .png or .jpg (sRGB 8-bit), .ppm.\n"
             "\n"
             "options:\n"
-            "  -o, --output OUT     image to write (required)\n"
+            "  -o, --output OUT     image to write (required; repeat it to write several formats)\n"
             "      --traj CSV       pose the balls from a trajectory written by breakshot-sim\n"
             "      --open T         time the shutter opens, s (default: the scene's)\n"
             "      --shutter S      how long the shutter stays open, s; 0 renders the instant --open\n"
@@ -86,7 +86,11 @@ int main(int argc, char **argv)
         {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
-    const char *out = NULL, *traj_path = NULL;
+    fileio_install_signal_cleanup();
+#define MAX_OUT 8
+    const char *outs[MAX_OUT];
+    int nout = 0;
+    const char *traj_path = NULL;
     double open = NAN, shutter = NAN;
     long spp = 0, threads = 0, seed = 1, w = 0, h = 0;
     int coverage = 0, quiet = 0;
@@ -94,7 +98,10 @@ int main(int argc, char **argv)
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":o:qhV", longopts, NULL)) != -1) {
         switch (c) {
-        case 'o': out = optarg; break;
+        case 'o':
+            if (nout == MAX_OUT) return bad_usage("at most %s outputs", "8");
+            outs[nout++] = optarg;
+            break;
         case 't': traj_path = optarg; break;
         case 'O':
             if (parse_double(optarg, &open)) return bad_usage("--open: expected a time in seconds, got '%s'", optarg);
@@ -137,14 +144,17 @@ int main(int argc, char **argv)
     }
     if (optind >= argc) return bad_usage("%s", "missing SCENE");
     if (optind + 1 < argc) return bad_usage("unexpected argument '%s'", argv[optind + 1]);
-    if (!out) return bad_usage("%s", "missing -o OUT");
+    if (!nout) return bad_usage("%s", "missing -o OUT");
     const char *scene_path = argv[optind];
-    const char *ext = fileio_ext(out);
-    if (strcasecmp(ext, "exr") && strcasecmp(ext, "png") && strcasecmp(ext, "jpg") && strcasecmp(ext, "jpeg") &&
-        strcasecmp(ext, "ppm"))
-        return bad_usage("%s: the output must end in .exr, .png, .jpg or .ppm", out);
-    if (coverage && strcasecmp(ext, "exr"))
-        return bad_usage("%s: --aov coverage needs an .exr output", out);
+    int any_exr = 0;
+    for (int i = 0; i < nout; i++) {
+        const char *ext = fileio_ext(outs[i]);
+        if (strcasecmp(ext, "exr") && strcasecmp(ext, "png") && strcasecmp(ext, "jpg") && strcasecmp(ext, "jpeg") &&
+            strcasecmp(ext, "ppm"))
+            return bad_usage("%s: the output must end in .exr, .png, .jpg or .ppm", outs[i]);
+        any_exr |= !strcasecmp(ext, "exr");
+    }
+    if (coverage && !any_exr) return bad_usage("%s: --aov coverage needs an .exr output", outs[0]);
 
     char err[1024];
     scene s;
@@ -179,8 +189,6 @@ int main(int argc, char **argv)
         scene_free(&s);
         return 2;
     }
-    fileio_install_signal_cleanup();
-
     struct timespec a, b;
     clock_gettime(CLOCK_MONOTONIC, &a);
     render_image img;
@@ -211,11 +219,14 @@ int main(int argc, char **argv)
         io.nextra = img.ncov;
         io.extra = chans;
     }
-    int rc = image_io_write(out, &io, err, sizeof err);
-    if (rc != 0) fprintf(stderr, PROG ": %s\n", err);
-    else if (o.progress)
-        fprintf(stderr, "wrote %s (%dx%d, %d spp, shutter %g s at %g s) in %.2f s\n", out, o.width, o.height, o.spp,
-                o.shutter, o.open, (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec));
+    int rc = 0;
+    for (int i = 0; i < nout && rc == 0; i++) {
+        rc = image_io_write(outs[i], &io, err, sizeof err);
+        if (rc != 0) fprintf(stderr, PROG ": %s\n", err);
+        else if (o.progress)
+            fprintf(stderr, "wrote %s (%dx%d, %d spp, shutter %g s at %g s) in %.2f s\n", outs[i], o.width, o.height,
+                    o.spp, o.shutter, o.open, (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec));
+    }
     free(planes);
     render_image_free(&img);
     scene_free(&s);

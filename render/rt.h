@@ -66,6 +66,31 @@ static inline vec3 rt_ball_centre(const rt_ball *b, double t, quat *q)
     return v3_lerp(k[lo].p, k[hi].p, s);
 }
 
+/* Nearest hit s in (smin, smax) of the unit ray o + s d with the sphere (c, r2); 0 if none.
+ * Uses the perpendicular-offset form of the discriminant (r^2 - |h|^2, h the offset of the centre
+ * from the ray), which stays accurate when the ray starts far away (Haines et al., "Precision
+ * Improvements for Ray/Sphere Intersection", Ray Tracing Gems, 2019). */
+static inline int rt_sphere_hit(vec3 o, vec3 d, vec3 c, double r2, double smin, double smax, double *s)
+{
+    vec3 oc = v3_sub(c, o);
+    double b = v3_dot(oc, d);
+    vec3 h = v3_sub(oc, v3_scale(d, b));
+    double disc = r2 - v3_dot(h, h);
+    if (disc < 0.0) return 0;
+    double q = sqrt(disc);
+    double s0 = b - q;
+    if (s0 > smin && s0 < smax) {
+        *s = s0;
+        return 1;
+    }
+    double s1 = b + q;
+    if (s1 > smin && s1 < smax) {
+        *s = s1;
+        return 1;
+    }
+    return 0;
+}
+
 /* Prepare the balls of s for the window [t0, t1]. */
 void rt_balls_prepare(const scene *s, double t0, double t1, rt_ball *out);
 

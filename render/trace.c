@@ -59,31 +59,6 @@ typedef struct {
 
 /* ---- intersection --------------------------------------------------------------------------- */
 
-/* Nearest hit s in (smin, smax) of the unit ray o + s d with the sphere (c, r2); 0 if none.
- * Uses the perpendicular-offset form of the discriminant (r^2 - |h|^2, h the offset of the centre
- * from the ray), which stays accurate when the ray starts far away (Haines et al., "Precision
- * Improvements for Ray/Sphere Intersection", Ray Tracing Gems, 2019). */
-static inline int sphere_hit(vec3 o, vec3 d, vec3 c, double r2, double smin, double smax, double *s)
-{
-    vec3 oc = v3_sub(c, o);
-    double b = v3_dot(oc, d);
-    vec3 h = v3_sub(oc, v3_scale(d, b));
-    double disc = r2 - v3_dot(h, h);
-    if (disc < 0.0) return 0;
-    double q = sqrt(disc);
-    double s0 = b - q;
-    if (s0 > smin && s0 < smax) {
-        *s = s0;
-        return 1;
-    }
-    double s1 = b + q;
-    if (s1 > smin && s1 < smax) {
-        *s = s1;
-        return 1;
-    }
-    return 0;
-}
-
 /* Does the unit ray come within the swept bounding sphere of ball b before smax? */
 static inline int bound_hit(const rt_ball *b, vec3 o, vec3 d, double smax)
 {
@@ -135,7 +110,7 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
         if (b->moving && !bound_hit(b, o, d, smax)) continue;
         vec3 centre = rt_ball_centre(b, t, NULL);
         double s;
-        if (sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) {
+        if (rt_sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) {
             smax = s;
             hit->s = s;
             hit->kind = HIT_BALL;
@@ -162,7 +137,7 @@ static int occluded(const rt_ctx *c, vec3 o, vec3 d, double smax, double t, uint
         if (b->moving && !bound_hit(b, o, d, smax)) continue;
         vec3 centre = rt_ball_centre(b, t, NULL);
         double s;
-        if (sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) return 1;
+        if (rt_sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) return 1;
     }
     return 0;
 }

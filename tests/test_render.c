@@ -1,0 +1,412 @@
+/* test_render.c — the tracer: intersections, posing at ray times, images against geometry. */
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "camera.h"
+#include "render.h"
+#include "rt.h"
+#include "testutil.h"
+
+#define R SCENE_BALL_RADIUS
+
+/* ---- ray-sphere ----------------------------------------------------------------------------- */
+
+Test(render_geom, sphere_hit_from_outside)
+{
+    double s;
+    cr_assert(rt_sphere_hit(v3(0, -5, 0), v3(0, 1, 0), v3(0, 0, 0), 1.0, 0.0, INFINITY, &s));
+    cr_expect_float_eq(s, 4.0, 1e-14);
+    /* beyond smax: no hit */
+    cr_expect(!rt_sphere_hit(v3(0, -5, 0), v3(0, 1, 0), v3(0, 0, 0), 1.0, 0.0, 3.9, &s));
+    /* behind the origin: no hit */
+    cr_expect(!rt_sphere_hit(v3(0, 5, 0), v3(0, 1, 0), v3(0, 0, 0), 1.0, 0.0, INFINITY, &s));
+}
+
+Test(render_geom, sphere_hit_grazing)
+{
+    double s;
+    /* a ray passing at distance exactly r touches the sphere at its tangent point */
+    cr_expect(rt_sphere_hit(v3(1, -5, 0), v3(0, 1, 0), v3(0, 0, 0), 1.0, 0.0, INFINITY, &s));
+    cr_expect_float_eq(s, 5.0, 1e-12);
+    /* 1e-9 outside misses, 1e-9 inside hits near the tangent point (s = 5 - sqrt(2e-9)) */
+    cr_expect(!rt_sphere_hit(v3(1 + 1e-9, -5, 0), v3(0, 1, 0), v3(0, 0, 0), 1.0, 0.0, INFINITY, &s));
+    cr_assert(rt_sphere_hit(v3(1 - 1e-9, -5, 0), v3(0, 1, 0), v3(0, 0, 0), 1.0, 0.0, INFINITY, &s));
+    cr_expect_float_eq(s, 5.0 - sqrt(2e-9 - 1e-18), 1e-9);
+}
+
+Test(render_geom, sphere_hit_from_inside)
+{
+    double s;
+    vec3 d = v3_norm(v3(1, 2, 3));
+    cr_assert(rt_sphere_hit(v3(0.1, 0.2, -0.1), d, v3(0.1, 0.2, -0.1), 0.25, 0.0, INFINITY, &s));
+    cr_expect_float_eq(s, 0.5, 1e-14); /* from the centre the exit is one radius away */
+}
+
+Test(render_geom, sphere_hit_far_camera)
+{
+    /* 10^4 m away, a ball of radius R: the hit point lies on the sphere to ~1e-12 relative */
+    double s;
+    vec3 o = v3(0, -1e4, 0), d = v3_norm(v3(0.5 * R / 1e4, 1, 0));
+    cr_assert(rt_sphere_hit(o, d, v3(0, 0, 0), R * R, 0.0, INFINITY, &s));
+    vec3 p = v3_add(o, v3_scale(d, s));
+    cr_expect_float_eq(v3_len(p), R, 1e-9);
+}
+
+/* ---- poses at ray times --------------------------------------------------------------------- */
+
+Test(render_pose, window_pose_equals_scene_pose)
+{
+    scene_key k[4] = {{0.1, {0, 0, R}, {1, 0, 0, 0}},
+                      {0.3, {0.2, 0.1, R}, {1, 0, 0, 0}},
+                      {0.35, {0.25, 0.3, R}, {1, 0, 0, 0}},
+                      {0.9, {0.5, 0.3, R}, {1, 0, 0, 0}}};
+    k[2].q = q_axis_angle(v3(1, 0, 0), 1.0);
+    k[3].q = q_axis_angle(v3(0, 1, 0), 2.0);
+    scene s;
+    scene_defaults(&s);
+    s.nballs = 1;
+    s.balls[0] = (scene_ball){.number = 3, .radius = R, .nkeys = 4, .keys = k};
+    double windows[][2] = {{0.0, 1.0}, {0.2, 0.32}, {0.3, 0.35}, {0.95, 2.0}, {-1.0, 0.05}, {0.3, 0.3}};
+    for (size_t w = 0; w < sizeof windows / sizeof windows[0]; w++) {
+        rt_ball b;
+        rt_balls_prepare(&s, windows[w][0], windows[w][1], &b);
+        for (int i = 0; i <= 100; i++) {
+            double t = windows[w][0] + (windows[w][1] - windows[w][0]) * i / 100.0;
+            vec3 p0, p1;
+            quat q0, q1;
+            scene_ball_pose(&s.balls[0], t, &p0, &q0);
+            p1 = rt_ball_centre(&b, t, &q1);
+            cr_expect(p0.x == p1.x && p0.y == p1.y && p0.z == p1.z, "window %zu t=%.17g", w, t);
+            cr_expect(q0.w == q1.w && q0.x == q1.x && q0.y == q1.y && q0.z == q1.z, "window %zu t=%.17g", w, t);
+            /* the swept box holds the ball */
+            cr_expect(p1.x - R >= b.bmin.x && p1.x + R <= b.bmax.x && p1.y - R >= b.bmin.y && p1.y + R <= b.bmax.y);
+        }
+        /* ray times exactly on the key times */
+        for (int j = 0; j < 4; j++) {
+            vec3 p1 = rt_ball_centre(&b, k[j].t, NULL);
+            if (k[j].t >= windows[w][0] && k[j].t <= windows[w][1])
+                cr_expect(p1.x == k[j].p.x && p1.y == k[j].p.y, "key %d in window %zu", j, w);
+        }
+    }
+}
+
+Test(render_pose, rest_outside_the_window_costs_no_interpolation)
+{
+    scene s;
+    tu_scene(&s, 8, 8, 1);
+    tu_ball_linear(&s, 1, 1.0, v3(0, 0, R), 2.0, v3(1, 0, R));
+    rt_ball b;
+    rt_balls_prepare(&s, 0.0, 0.5, &b); /* before it moves */
+    cr_expect(!b.moving && !b.turning);
+    cr_expect(b.c0.x == 0.0);
+    rt_balls_prepare(&s, 2.5, 3.0, &b); /* after it stopped */
+    cr_expect(!b.moving && b.c0.x == 1.0);
+    rt_balls_prepare(&s, 0.5, 1.5, &b);
+    cr_expect(b.moving);
+    scene_free(&s);
+}
+
+/* ---- images --------------------------------------------------------------------------------- */
+
+static render_image render_or_die(const scene *s, render_opts o)
+{
+    render_image img;
+    char err[512];
+    cr_assert_eq(render_scene(s, &o, &img, err, sizeof err), 0, "%s", err);
+    return img;
+}
+
+static double coverage_sum(const render_image *img, int channel, double *cx, double *cy)
+{
+    double sum = 0, sx = 0, sy = 0;
+    for (int j = 0; j < img->height; j++)
+        for (int i = 0; i < img->width; i++) {
+            double a = img->cov[((size_t)j * img->width + i) * img->ncov + channel];
+            sum += a;
+            sx += a * (i + 0.5);
+            sy += a * (j + 0.5);
+        }
+    if (cx) *cx = sx / sum;
+    if (cy) *cy = sy / sum;
+    return sum;
+}
+
+/* A moving ball rendered with shutter 0 at time t is the ball placed statically where it is at
+ * t: the same bits. */
+Test(render_image, shutter_zero_equals_static_ball)
+{
+    scene a, b;
+    tu_scene(&a, 64, 48, 16);
+    tu_scene(&b, 64, 48, 16);
+    a.camera.eye = b.camera.eye = v3(0, -0.5, 0.25);
+    a.camera.look_at = b.camera.look_at = v3(0, 0, 0.02);
+    tu_ball_linear(&a, 9, 0.0, v3(-0.2, 0, R), 1.0, v3(0.2, 0, R));
+    tu_ball_static(&b, 9, v3(0.0, 0, R)); /* -0.2 + 0.4 * 0.5 is exactly 0 */
+    render_opts o = render_default_opts(&a);
+    o.open = 0.5;
+    o.shutter = 0.0;
+    render_image ia = render_or_die(&a, o), ib = render_or_die(&b, o);
+    cr_expect(memcmp(ia.rgb, ib.rgb, sizeof(float) * 3 * 64 * 48) == 0);
+    /* and the ball is really in the picture: the centre pixel differs from the empty cloth */
+    scene e;
+    tu_scene(&e, 64, 48, 16);
+    e.camera = a.camera;
+    render_image ie = render_or_die(&e, o);
+    double x = 0, y = 0;
+    camera_model m = camera_make(&a.camera);
+    cr_assert(camera_project(&m, v3(0, 0, R), &x, &y));
+    size_t p = (size_t)floor(y) * 64 + (size_t)floor(x);
+    cr_expect(fabsf(ia.rgb[3 * p + 1] - ie.rgb[3 * p + 1]) > 0.01f);
+    render_image_free(&ia);
+    render_image_free(&ib);
+    render_image_free(&ie);
+    scene_free(&a);
+    scene_free(&b);
+    scene_free(&e);
+}
+
+/* Top-down camera: the static ball's coverage is the area of its silhouette, pi (f r / D)^2 to
+ * first order (the exact perspective silhouette of a sphere is a circle of radius
+ * f tan(asin(r / D)) on the axis), and blur spreads that area along the streak without changing
+ * it. */
+Test(render_image, blur_conserves_coverage)
+{
+    const double H = 1.0; /* eye height above the ball centre */
+    scene s;
+    tu_scene(&s, 96, 64, 64);
+    s.camera.eye = v3(0, 0, H + R);
+    s.camera.look_at = v3(0, 0, R);
+    s.camera.up = v3(0, 1, 0);
+    s.camera.fov = 12.0 * M_PI / 180.0;
+    tu_ball_static(&s, 2, v3(0, 0, R));
+    render_opts o = render_default_opts(&s);
+    o.coverage = 1;
+    o.shutter = 0.0;
+    render_image st = render_or_die(&s, o);
+    double f = 0.5 * 64 / tan(0.5 * s.camera.fov);
+    double rpx = f * tan(asin(R / H));
+    double area = M_PI * rpx * rpx;
+    double a0 = coverage_sum(&st, 0, NULL, NULL);
+    cr_expect(fabs(a0 - area) < 0.01 * area, "static coverage %g px^2, silhouette %g px^2", a0, area);
+
+    /* the same ball moving 0.12 m sideways during the exposure (a streak of ~ 2 diameters) */
+    scene m;
+    tu_scene(&m, 96, 64, 64);
+    m.camera = s.camera;
+    tu_ball_linear(&m, 2, 0.0, v3(-0.06, 0, R), 1.0, v3(0.06, 0, R));
+    render_opts om = render_default_opts(&m);
+    om.coverage = 1;
+    om.shutter = 1.0;
+    render_image mv = render_or_die(&m, om);
+    double cx, cy;
+    double a1 = coverage_sum(&mv, 0, &cx, &cy);
+    cr_expect(fabs(a1 - a0) < 0.01 * a0, "moving coverage %g px^2, static %g px^2", a1, a0);
+    /* the coverage-weighted centroid is the time-averaged centre: the image centre */
+    cr_expect(fabs(cx - 48.0) < 0.05 && fabs(cy - 32.0) < 0.05, "centroid (%g, %g)", cx, cy);
+    /* and it is a streak: the pixel 1.5 radii right of the centre is covered while the centre
+     * is within one radius of it, (x - r, 0.06] out of [-0.06, 0.06] (x in metres on the ball's
+     * plane, a pixel spanning H / f m) */
+    int ipx = 48 + (int)floor(rpx * 1.5);
+    double x = (ipx + 0.5 - 48.0) * H / f;
+    double want = (0.06 - (x - R)) / 0.12;
+    double edge = 0.5 * ((double)mv.cov[31 * 96 + ipx] + (double)mv.cov[32 * 96 + ipx]);
+    cr_expect(fabs(edge - want) < 0.04, "coverage at 1.5 radii along the streak: %g, expected %g", edge, want);
+    render_image_free(&st);
+    render_image_free(&mv);
+    scene_free(&s);
+    scene_free(&m);
+}
+
+/* Pinhole geometry worked out by hand: eye at (0, 0, 1) looking along +y, z up, 90 degree
+ * vertical field of view on a 200 x 100 image: focal length 50 px, principal point (100, 50).
+ * A point (X, Y, Z) lands at x = 100 + 50 X / Y, y = 50 - 50 (Z - 1) / Y. */
+Test(render_image, projected_centre_lands_where_the_pinhole_says)
+{
+    const double pts[][3] = {{0.5, 2.0, 1.25}, {-0.79, 2.5, 0.72}, {0.1, 3.0, 0.95}};
+    for (int k = 0; k < 3; k++) {
+        scene s;
+        tu_scene(&s, 200, 100, 256);
+        s.camera.eye = v3(0, 0, 1);
+        s.camera.look_at = v3(0, 1, 1);
+        s.camera.up = v3(0, 0, 1);
+        s.camera.fov = M_PI / 2;
+        tu_ball_static(&s, 5, v3(pts[k][0], pts[k][1], pts[k][2]));
+        s.balls[0].radius = 0.1;
+        render_opts o = render_default_opts(&s);
+        o.coverage = 1;
+        o.shutter = 0;
+        render_image img = render_or_die(&s, o);
+        double cx, cy;
+        coverage_sum(&img, 0, &cx, &cy);
+        double ex = 100.0 + 50.0 * pts[k][0] / pts[k][1];
+        double ey = 50.0 - 50.0 * (pts[k][2] - 1.0) / pts[k][1];
+        /* The silhouette of a sphere is the section of its tangent cone (half-angle
+         * a = asin(r / D)) by the image plane: an ellipse whose extremes along the radial
+         * direction sit at f tan(th -/+ a), th the angle of the centre off the axis. Its centroid
+         * is its centre, f (tan(th + a) + tan(th - a)) / 2 from the principal point. */
+        double dx = ex - 100.0, dy = ey - 50.0, dpx = hypot(dx, dy);
+        double D = v3_len(v3_sub(v3(pts[k][0], pts[k][1], pts[k][2]), s.camera.eye));
+        double th = atan(dpx / 50.0), a = asin(0.1 / D);
+        double rad = 25.0 * (tan(th + a) + tan(th - a));
+        double gx = dpx > 0 ? 100.0 + dx / dpx * rad : 100.0, gy = dpx > 0 ? 50.0 + dy / dpx * rad : 50.0;
+        cr_expect(fabs(cx - gx) < 0.02 && fabs(cy - gy) < 0.02, "point %d: centroid (%g, %g), expected (%g, %g)", k,
+                  cx, cy, gx, gy);
+        cr_expect_eq((int)floor(cx), (int)floor(ex));
+        cr_expect_eq((int)floor(cy), (int)floor(ey));
+        render_image_free(&img);
+        scene_free(&s);
+    }
+}
+
+Test(render_image, bit_identical_across_thread_counts)
+{
+    scene s;
+    char err[1024];
+    char *path = tu_top("scenes/seed-motion-blur.yaml");
+    cr_assert_eq(scene_load(path, &s, err, sizeof err), 0, "%s", err);
+    render_opts o = render_default_opts(&s);
+    o.width = 90;
+    o.height = 60;
+    o.spp = 9;
+    o.coverage = 1;
+    o.seed = 7;
+    render_image ref;
+    for (int threads = 1; threads <= 3; threads++) {
+        o.threads = threads;
+        render_image img = render_or_die(&s, o);
+        if (threads == 1) {
+            ref = img;
+            continue;
+        }
+        cr_expect(memcmp(ref.rgb, img.rgb, sizeof(float) * 3 * 90 * 60) == 0, "%d threads", threads);
+        cr_expect(memcmp(ref.cov, img.cov, sizeof(float) * 90 * 60 * (size_t)img.ncov) == 0, "%d threads", threads);
+        render_image_free(&img);
+    }
+    /* a different seed gives a different image (the seed is really used) */
+    o.seed = 8;
+    render_image other = render_or_die(&s, o);
+    cr_expect(memcmp(ref.rgb, other.rgb, sizeof(float) * 3 * 90 * 60) != 0);
+    render_image_free(&other);
+    render_image_free(&ref);
+    scene_free(&s);
+    free(path);
+}
+
+/* ---- numbers -------------------------------------------------------------------------------- */
+
+/* Correlation of two equally long arrays. */
+static double correlation(const double *a, const double *b, int n)
+{
+    double ma = 0, mb = 0;
+    for (int i = 0; i < n; i++) {
+        ma += a[i];
+        mb += b[i];
+    }
+    ma /= n;
+    mb /= n;
+    double sab = 0, saa = 0, sbb = 0;
+    for (int i = 0; i < n; i++) {
+        sab += (a[i] - ma) * (b[i] - mb);
+        saa += (a[i] - ma) * (a[i] - ma);
+        sbb += (b[i] - mb) * (b[i] - mb);
+    }
+    return sab / sqrt(saa * sbb);
+}
+
+static double mask_at(const rt_glyphs *g, int number, double u, double v)
+{
+    /* nearest texel of the glyph at disc coordinates (u right, v up) in [-1, 1] */
+    int n = g->size;
+    int x = (int)floor((0.5 + 0.5 * u) * n), y = (int)floor((0.5 - 0.5 * v) * n);
+    if (x < 0 || y < 0 || x >= n || y >= n) return 0.0;
+    return g->mask[number][y * n + x];
+}
+
+/* Render ball 13 face-on from the front (-y) and from the back (+y) through a long lens, and
+ * check that the dark ink in the picture matches the glyph as a reader sees it — not its mirror
+ * image (the seed's 13 ball was wrong). Geometry by hand: with the camera on the disc's axis at
+ * distance D and focal length f px, a point of the ball at lateral offset (a, b) (a to the
+ * viewer's right, b up) lands at (cx + f a / D, cy - f b / D) to within (r/D) ~ 1 %; on the disc,
+ * a = r sin(27°) u and b = r sin(27°) v for disc coordinates (u, v). */
+Test(render_texture, numbers_read_the_right_way_round_on_both_sides)
+{
+    rt_glyphs g;
+    char err[256];
+    cr_assert_eq(rt_glyphs_make(&g, err, sizeof err), 0, "%s", err);
+    const int W = 128;
+    const double D = 3.0, sin_disc = sin(27.0 * M_PI / 180.0);
+    for (int side = 0; side < 2; side++) {
+        scene s;
+        tu_scene(&s, W, W, 16);
+        double y = side == 0 ? -D : D;
+        s.camera.eye = v3(0, y, R);
+        s.camera.look_at = v3(0, 0, R);
+        s.camera.up = v3(0, 0, 1);
+        double f = 60.0 * D / R; /* the ball's radius spans 60 px */
+        s.camera.fov = 2.0 * atan(0.5 * W / f);
+        s.environment = v3(0.5, 0.5, 0.5);
+        s.nlights = 1;
+        s.lights[0] = (scene_light){v3(0, y * 0.5, 2.0), 0.5, 0.5, v3(40, 40, 40)};
+        tu_ball_static(&s, 13, v3(0, 0, R));
+        render_opts o = render_default_opts(&s);
+        o.shutter = 0;
+        render_image img = render_or_die(&s, o);
+        double *ink = malloc(sizeof(double) * W * W), *want = malloc(sizeof(double) * W * W),
+               *mirror = malloc(sizeof(double) * W * W);
+        int n = 0;
+        for (int j = 0; j < W; j++)
+            for (int i = 0; i < W; i++) {
+                double a = (i + 0.5 - 0.5 * W) * D / f, b = -(j + 0.5 - 0.5 * W) * D / f;
+                double u = a / (R * sin_disc), v = b / (R * sin_disc);
+                if (u * u + v * v > 0.8) continue; /* inside the white disc only */
+                const float *px = &img.rgb[3 * (j * W + i)];
+                ink[n] = -(px[0] + px[1] + px[2]);
+                want[n] = mask_at(&g, 13, u, v);
+                mirror[n] = mask_at(&g, 13, -u, v);
+                n++;
+            }
+        cr_assert(n > 1000, "disc pixels: %d", n);
+        double c_ok = correlation(ink, want, n), c_mirror = correlation(ink, mirror, n);
+        cr_expect(c_ok > 0.8, "side %d: correlation with the glyph %g", side, c_ok);
+        cr_expect(c_ok - c_mirror > 0.3, "side %d: glyph %g vs mirror image %g", side, c_ok, c_mirror);
+        free(ink);
+        free(want);
+        free(mirror);
+        render_image_free(&img);
+        scene_free(&s);
+    }
+    rt_glyphs_free(&g);
+}
+
+/* Stripe balls are white at the poles and coloured on the band; solids are coloured all over
+ * but for the discs; the cue ball is plain white. */
+Test(render_texture, solids_stripes_and_cue_ball)
+{
+    rt_glyphs g;
+    char err[256];
+    cr_assert_eq(rt_glyphs_make(&g, err, sizeof err), 0, "%s", err);
+    scene s;
+    tu_scene(&s, 8, 8, 1);
+    tu_ball_static(&s, 0, v3(0, 0, R));
+    tu_ball_static(&s, 3, v3(0.1, 0, R));
+    tu_ball_static(&s, 11, v3(0.2, 0, R));
+    rt_ball b[3];
+    rt_balls_prepare(&s, 0, 0, b);
+    vec3 pole = v3(0, 0, 1), band = v3(1, 0, 0), disc = v3(0, -1, 0);
+    vec3 cue = rt_ball_albedo(&b[0], &g, band);
+    cr_expect(cue.x > 0.8 && cue.y > 0.8 && cue.z > 0.7);
+    vec3 red_pole = rt_ball_albedo(&b[1], &g, pole), red_band = rt_ball_albedo(&b[1], &g, band);
+    cr_expect(red_pole.x > 0.5 && red_pole.y < 0.05 && red_band.x > 0.5 && red_band.y < 0.05);
+    vec3 st_pole = rt_ball_albedo(&b[2], &g, pole), st_band = rt_ball_albedo(&b[2], &g, band);
+    cr_expect(st_pole.x > 0.8 && st_pole.y > 0.8, "stripe pole is white");
+    cr_expect(st_band.x > 0.5 && st_band.y < 0.05, "11's band is red like the 3");
+    /* the disc centre of 3 sits between the strokes of the digit: white */
+    vec3 d = rt_ball_albedo(&b[1], &g, v3_norm(v3(0.0, -1, 0.0)));
+    (void)disc;
+    cr_expect(d.y > 0.5 || d.y < 0.05, "disc is white paper or black ink, got %g", d.y);
+    scene_free(&s);
+    rt_glyphs_free(&g);
+}

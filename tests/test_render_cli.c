@@ -1,0 +1,160 @@
+/* test_render_cli.c — breakshot-render as a user runs it: usage, bad input, atomic output. */
+#include <criterion/criterion.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "testutil.h"
+
+static char *dir;
+static char *prog;
+
+static void setup(void)
+{
+    dir = tu_tempdir();
+    prog = tu_program("breakshot-render");
+}
+
+static void teardown(void)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    tu_run(cmd, NULL);
+    free(dir);
+    free(prog);
+}
+
+static const char *small_ok = "camera: {width: 24, height: 16, spp: 4}\ntable: {kind: cloth}\n"
+                              "balls:\n  - {number: 1, at: [0, 0]}\n";
+
+/* Run the renderer on a scene text; expect exit 2, `want` in the message and no output. */
+static void expect_bad_scene(const char *name, const char *text, const char *want)
+{
+    char *scene_path = tu_write_file(dir, name, text);
+    char out[600], cmd[2000];
+    snprintf(out, sizeof out, "%s/%s.png", dir, name);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' -o '%s' -q", prog, scene_path, out);
+    char *msg;
+    int rc = tu_run(cmd, &msg);
+    cr_expect_eq(rc, 2, "%s: exit %d, output: %s", name, rc, msg);
+    char where[700];
+    snprintf(where, sizeof where, "%s:", scene_path);
+    cr_expect(strstr(msg, where) != NULL, "%s: the message names the file: %s", name, msg);
+    cr_expect(strstr(msg, want) != NULL, "%s: expected '%s' in: %s", name, want, msg);
+    cr_expect(!tu_exists(out), "%s: no output file", name);
+    free(msg);
+    free(scene_path);
+}
+
+Test(render_cli, bad_scenes_each_get_their_own_message, .init = setup, .fini = teardown)
+{
+    expect_bad_scene("unknown", "camera: {fovy: 30}\n", ":1:10: unknown key 'fovy' in camera");
+    expect_bad_scene("type", "camera: {spp: many}\n", ":1:15: camera.spp: expected a number");
+    expect_bad_scene("radius", "balls:\n  - {number: 1, radius: -1, at: [0, 0]}\n", ":2:25: ball.radius: must be greater than 0");
+    expect_bad_scene("size", "camera: {height: 0}\n", ":1:18: camera.height: must be in [1, 65536]");
+    expect_bad_scene("nonfinite", "lights:\n  - {center: [0, 0, .inf]}\n", ":2:21: light.center: '.inf' is not a finite number");
+    expect_bad_scene("overlap", "balls:\n  - {number: 1, at: [0, 0]}\n  - {number: 2, at: [0.03, 0.03]}\n",
+                     ":3:6: ball 2 overlaps ball 1");
+    expect_bad_scene("order",
+                     "balls:\n  - number: 1\n    keyframes:\n      - {t: 1, at: [0, 0]}\n      - {t: 0.5, at: [1, 0]}\n",
+                     ":5:10: ball 1 keyframe 2: time 0.5 does not come after");
+}
+
+Test(render_cli, bad_usage_exits_2, .init = setup, .fini = teardown)
+{
+    char *scene_path = tu_write_file(dir, "ok.yaml", small_ok);
+    const char *args[] = {"",          "-o x.png",          "--bogus -o %s/a.png", "--spp 0 -o %s/a.png",
+                          "--size 10 -o %s/a.png", "--shutter -1 -o %s/a.png", "-o %s/a.tiff", "--aov coverage -o %s/a.png"};
+    for (size_t i = 0; i < sizeof args / sizeof args[0]; i++) {
+        char a[400], cmd[1200];
+        snprintf(a, sizeof a, args[i], dir);
+        if (i == 1)
+            snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s", dir, prog, a); /* no scene */
+        else
+            snprintf(cmd, sizeof cmd, "'%s' '%s' %s", prog, scene_path, a);
+        char *msg;
+        cr_expect_eq(tu_run(cmd, &msg), 2, "args '%s': %s", a, msg);
+        cr_expect(strstr(msg, "breakshot-render") != NULL, "args '%s': %s", a, msg);
+        free(msg);
+    }
+    char a[600];
+    snprintf(a, sizeof a, "%s/a.png", dir);
+    cr_expect(!tu_exists(a));
+    free(scene_path);
+}
+
+Test(render_cli, help_and_version, .init = setup)
+{
+    char cmd[600], *msg;
+    snprintf(cmd, sizeof cmd, "'%s' --help", prog);
+    cr_expect_eq(tu_run(cmd, &msg), 0);
+    cr_expect(strstr(msg, "usage: breakshot-render SCENE -o OUT") != NULL);
+    free(msg);
+    snprintf(cmd, sizeof cmd, "'%s' --version", prog);
+    cr_expect_eq(tu_run(cmd, &msg), 0);
+    cr_expect(strstr(msg, "breakshot-render ") == msg);
+    free(msg);
+    free(dir);
+    free(prog);
+}
+
+Test(render_cli, writes_every_format_and_keeps_files_on_failure, .init = setup, .fini = teardown)
+{
+    char *scene_path = tu_write_file(dir, "ok.yaml", small_ok);
+    const char *exts[] = {"png", "exr", "jpg", "ppm"};
+    for (int i = 0; i < 4; i++) {
+        char cmd[1200], out[600];
+        snprintf(out, sizeof out, "%s/img.%s", dir, exts[i]);
+        snprintf(cmd, sizeof cmd, "'%s' '%s' -o '%s' -q", prog, scene_path, out);
+        cr_expect_eq(tu_run(cmd, NULL), 0, "%s", exts[i]);
+        cr_expect(tu_exists(out), "%s", exts[i]);
+    }
+    /* a failing run leaves the existing image exactly as it was */
+    char *precious = tu_write_file(dir, "keep.png", "not really a png, but mine");
+    char *bad = tu_write_file(dir, "bad.yaml", "camera: {width: -3}\n");
+    char cmd[1500];
+    snprintf(cmd, sizeof cmd, "'%s' '%s' -o '%s' -q", prog, bad, precious);
+    cr_expect_eq(tu_run(cmd, NULL), 2);
+    FILE *f = fopen(precious, "r");
+    char buf[64] = {0};
+    cr_assert(f);
+    cr_expect(fgets(buf, sizeof buf, f) != NULL);
+    fclose(f);
+    cr_expect_str_eq(buf, "not really a png, but mine");
+    /* and no temporary file is left in the folder */
+    snprintf(cmd, sizeof cmd, "ls -a '%s' | grep -c tmp", dir);
+    char *count;
+    tu_run(cmd, &count);
+    cr_expect_eq(atoi(count), 0, "temporary files left: %s", count);
+    free(count);
+    free(precious);
+    free(bad);
+    free(scene_path);
+}
+
+/* Interrupted while rendering: no output, no temporary file, the old file intact. */
+Test(render_cli, interrupted_render_leaves_nothing, .init = setup, .fini = teardown)
+{
+    char *scene_path = tu_write_file(dir, "big.yaml", "camera: {width: 1200, height: 800, spp: 400}\ntable: {kind: cloth}\n"
+                                                 "balls:\n  - {number: 1, at: [0, 0]}\n");
+    char *old = tu_write_file(dir, "out.png", "old");
+    char cmd[1500];
+    snprintf(cmd, sizeof cmd,
+             "timeout 60 '%s' '%s' -o '%s' -q --threads 1 & p=$!; sleep 1.5; kill -TERM $p; wait $p; echo rc=$?; ls -a '%s'", prog,
+             scene_path, old, dir);
+    char *msg;
+    tu_run(cmd, &msg);
+    cr_expect(strstr(msg, "rc=0") == NULL, "the render was not interrupted: %s", msg);
+    cr_expect(strstr(msg, ".tmp") == NULL, "temporary file left: %s", msg);
+    FILE *f = fopen(old, "r");
+    char buf[16] = {0};
+    cr_assert(f);
+    cr_expect(fgets(buf, sizeof buf, f) != NULL);
+    fclose(f);
+    cr_expect_str_eq(buf, "old");
+    free(msg);
+    free(old);
+    free(scene_path);
+}

@@ -1,0 +1,115 @@
+/* test_util.c — implementation of testutil.h (no tests here). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "testutil.h"
+
+char *tu_tempdir(void)
+{
+    char tmpl[] = "/tmp/breakshot-test-XXXXXX";
+    char *d = mkdtemp(tmpl);
+    return d ? strdup(d) : NULL;
+}
+
+char *tu_write_file(const char *dir, const char *name, const char *text)
+{
+    size_t n = strlen(dir) + strlen(name) + 2;
+    char *p = malloc(n);
+    snprintf(p, n, "%s/%s", dir, name);
+    FILE *f = fopen(p, "w");
+    if (f) {
+        fputs(text, f);
+        fclose(f);
+    }
+    return p;
+}
+
+char *tu_program(const char *name)
+{
+    const char *bin = getenv("BREAKSHOT_BIN");
+    if (!bin) bin = "build/bin";
+    size_t n = strlen(bin) + strlen(name) + 2;
+    char *p = malloc(n);
+    snprintf(p, n, "%s/%s", bin, name);
+    return p;
+}
+
+char *tu_top(const char *rel)
+{
+    const char *top = getenv("BREAKSHOT_TOP");
+    if (!top) top = ".";
+    size_t n = strlen(top) + strlen(rel) + 2;
+    char *p = malloc(n);
+    snprintf(p, n, "%s/%s", top, rel);
+    return p;
+}
+
+int tu_run(const char *cmd, char **output)
+{
+    size_t n = strlen(cmd) + 16;
+    char *full = malloc(n);
+    snprintf(full, n, "(%s) 2>&1", cmd);
+    FILE *p = popen(full, "r");
+    free(full);
+    if (!p) return -1;
+    size_t cap = 4096, len = 0;
+    char *buf = malloc(cap);
+    size_t r;
+    while ((r = fread(buf + len, 1, cap - len - 1, p)) > 0) {
+        len += r;
+        if (cap - len < 2) buf = realloc(buf, cap *= 2);
+    }
+    buf[len] = 0;
+    int st = pclose(p);
+    if (output)
+        *output = buf;
+    else
+        free(buf);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+int tu_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+void tu_scene(scene *s, int width, int height, int spp)
+{
+    scene_defaults(s);
+    s->table.kind = SCENE_TABLE_CLOTH;
+    s->camera.width = width;
+    s->camera.height = height;
+    s->camera.spp = spp;
+}
+
+static scene_ball *tu_add(scene *s, int number, int nkeys)
+{
+    scene_ball *b = &s->balls[s->nballs++];
+    memset(b, 0, sizeof *b);
+    b->number = number;
+    b->radius = SCENE_BALL_RADIUS;
+    b->nkeys = nkeys;
+    b->keys = calloc((size_t)nkeys, sizeof *b->keys);
+    for (int i = 0; i < nkeys; i++) b->keys[i].q = q_identity();
+    return b;
+}
+
+void tu_ball_static(scene *s, int number, vec3 p)
+{
+    scene_ball *b = tu_add(s, number, 1);
+    b->keys[0].p = p;
+}
+
+void tu_ball_linear(scene *s, int number, double t0, vec3 p0, double t1, vec3 p1)
+{
+    scene_ball *b = tu_add(s, number, 2);
+    b->keys[0].t = t0;
+    b->keys[0].p = p0;
+    b->keys[1].t = t1;
+    b->keys[1].p = p1;
+}
