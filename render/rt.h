@@ -108,6 +108,7 @@ typedef struct {
 
 void rt_rng_seed(rt_rng *r, uint64_t seed, uint64_t stream);
 uint32_t rt_rng_u32(rt_rng *r);
+uint64_t rt_rng_u64(rt_rng *r);
 static inline double rt_rng_01(rt_rng *r) { return rt_rng_u32(r) * (1.0 / 4294967296.0); }
 
 /* One camera sample: position inside the pixel, time and light sample, all in [0, 1). */

@@ -3,11 +3,9 @@
  * The stratified sampler jitters the pixel position in n x n strata (n = sqrt(spp) when spp is a
  * square, else spp x spp "rooks" strata, one per row and column) and stratifies time and the light
  * sample in spp strata each, shuffled against the pixel strata so that no dimension is
- * correlated with another. Each pixel draws from its own PCG32 stream seeded by (seed, pixel), so
+ * correlated with another. Each pixel draws from its own SplitMix64 stream seeded by (seed, pixel), so
  * the image is the same whatever the number of threads.
  *
- * PCG32: M. E. O'Neill, "PCG: A family of simple fast space-efficient statistically good
- * algorithms for random number generation", 2014 (XSH-RR output, 64-bit LCG state).
  */
 #include <math.h>
 
@@ -23,46 +21,45 @@ static uint64_t splitmix64(uint64_t x)
 
 void rt_rng_seed(rt_rng *r, uint64_t seed, uint64_t stream)
 {
-    r->state = 0;
-    r->inc = (splitmix64(stream ^ 0x5851f42d4c957f2dULL) << 1) | 1u;
-    rt_rng_u32(r);
-    r->state += splitmix64(seed ^ splitmix64(stream));
-    rt_rng_u32(r);
+    r->state = splitmix64(seed ^ splitmix64(stream + 0x632be59bd9b4e019ULL));
+    r->inc = 0;
 }
 
-uint32_t rt_rng_u32(rt_rng *r)
+/* SplitMix64 (Steele, Lea & Flood, "Fast splittable pseudorandom number generators", OOPSLA
+ * 2014): a Weyl sequence through a 64-bit finaliser; each call yields two 32-bit draws. */
+uint64_t rt_rng_u64(rt_rng *r)
 {
-    uint64_t old = r->state;
-    r->state = old * 6364136223846793005ULL + r->inc;
-    uint32_t xorshifted = (uint32_t)(((old >> 18) ^ old) >> 27);
-    uint32_t rot = (uint32_t)(old >> 59);
-    return (xorshifted >> rot) | (xorshifted << ((-rot) & 31u));
+    r->state += 0x9e3779b97f4a7c15ULL;
+    uint64_t z = r->state;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
 }
 
-/* Uniform integer in [0, n) without modulo bias (Lemire's method). */
-static uint32_t rng_below(rt_rng *r, uint32_t n)
-{
-    uint64_t m = (uint64_t)rt_rng_u32(r) * n;
-    uint32_t l = (uint32_t)m;
-    if (l < n) {
-        uint32_t t = (uint32_t)(-n) % n;
-        while (l < t) {
-            m = (uint64_t)rt_rng_u32(r) * n;
-            l = (uint32_t)m;
-        }
-    }
-    return (uint32_t)(m >> 32);
-}
+uint32_t rt_rng_u32(rt_rng *r) { return (uint32_t)(rt_rng_u64(r) >> 32); }
 
+/* Random permutation of 0..n-1 (Fisher-Yates). Each index is drawn by multiply-shift from one
+ * 32-bit half of a 64-bit output; the bias, below n / 2^32, is far under sampling noise. */
 static void shuffle(int *a, int n, rt_rng *r)
 {
     for (int i = 0; i < n; i++) a[i] = i;
-    for (int i = n - 1; i > 0; i--) {
-        int j = (int)rng_below(r, (uint32_t)(i + 1));
+    uint64_t bits = 0;
+    for (int i = n - 1, half = 0; i > 0; i--, half ^= 1) {
+        if (!half) bits = rt_rng_u64(r);
+        uint32_t u = half ? (uint32_t)bits : (uint32_t)(bits >> 32);
+        int j = (int)(((uint64_t)u * (uint64_t)(i + 1)) >> 32);
         int t = a[i];
         a[i] = a[j];
         a[j] = t;
     }
+}
+
+/* Two uniforms in [0, 1) from one 64-bit draw (32 bits of resolution each). */
+static inline void two_01(rt_rng *r, double *a, double *b)
+{
+    uint64_t v = rt_rng_u64(r);
+    *a = (double)(uint32_t)(v >> 32) * (1.0 / 4294967296.0);
+    *b = (double)(uint32_t)v * (1.0 / 4294967296.0);
 }
 
 void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch)
@@ -73,9 +70,12 @@ void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, i
     int *perm_a = scratch, *perm_b = scratch + n;
     /* pixel position */
     if (square) {
+        double inv = 1.0 / side;
         for (int k = 0; k < n; k++) {
-            out[k].px = ((k % side) + rt_rng_01(rng)) / side;
-            out[k].py = ((k / side) + rt_rng_01(rng)) / side;
+            double a, b;
+            two_01(rng, &a, &b);
+            out[k].px = ((k % side) + a) * inv;
+            out[k].py = ((k / side) + b) * inv;
         }
     } else {
         shuffle(perm_a, n, rng);
@@ -86,14 +86,18 @@ void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, i
     }
     /* time: n strata, shuffled against the pixel strata */
     shuffle(perm_a, n, rng);
-    for (int k = 0; k < n; k++) out[k].t = (perm_a[k] + rt_rng_01(rng)) / n;
+    double invn = 1.0 / n;
+    for (int k = 0; k < n; k++) out[k].t = (perm_a[k] + rt_rng_01(rng)) * invn;
     /* light: 2D strata like the pixel's, shuffled against both */
     shuffle(perm_a, n, rng);
     if (square) {
+        double inv = 1.0 / side;
         for (int k = 0; k < n; k++) {
             int p = perm_a[k];
-            out[k].lu = ((p % side) + rt_rng_01(rng)) / side;
-            out[k].lv = ((p / side) + rt_rng_01(rng)) / side;
+            double a, b;
+            two_01(rng, &a, &b);
+            out[k].lu = ((p % side) + a) * inv;
+            out[k].lv = ((p / side) + b) * inv;
         }
     } else {
         shuffle(perm_b, n, rng);

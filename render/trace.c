@@ -127,17 +127,36 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
     }
 }
 
-/* Is the segment o + s d, s in (0, smax), blocked by a ball? */
-static int occluded(const rt_ctx *c, vec3 o, vec3 d, double smax, double t, uint32_t mask)
+/* Is the segment o + s w, s in (0, 1), blocked by a ball? w need not be unit (ww = w.w): the
+ * shadow test needs no square root unless the segment comes near a ball. */
+static int segment_blocked(const rt_ctx *c, vec3 o, vec3 w, double ww, double t, uint32_t mask)
 {
+    double inv = 1.0 / ww;
     while (mask) {
         int i = __builtin_ctz(mask);
         mask &= mask - 1;
         const rt_ball *b = &c->balls[i];
-        if (b->moving && !bound_hit(b, o, d, smax)) continue;
-        vec3 centre = rt_ball_centre(b, t, NULL);
-        double s;
-        if (rt_sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) return 1;
+        vec3 centre;
+        if (b->moving) {
+            /* the swept bounding sphere first */
+            vec3 oc = v3_sub(b->bc, o);
+            double sb = v3_dot(oc, w) * inv;
+            if (sb < 0.0) sb = 0.0;
+            if (sb > 1.0) sb = 1.0;
+            vec3 h = v3_sub(oc, v3_scale(w, sb));
+            if (v3_dot(h, h) > b->br2) continue;
+            centre = rt_ball_centre(b, t, NULL);
+        } else {
+            centre = b->c0;
+        }
+        vec3 oc = v3_sub(centre, o);
+        double sc = v3_dot(oc, w) * inv;            /* closest approach along the segment */
+        vec3 h = v3_sub(oc, v3_scale(w, sc));
+        double disc = b->r2 - v3_dot(h, h);        /* squared half-chord, in m^2 */
+        if (disc < 0.0) continue;
+        double half = sqrt(disc * inv);            /* half-chord in units of the segment */
+        double s0 = sc - half, s1 = sc + half;
+        if ((s0 > 1e-9 && s0 < 1.0) || (s1 > 1e-9 && s1 < 1.0)) return 1;
     }
     return 0;
 }
@@ -155,23 +174,25 @@ static double fresnel_dielectric(double cos_i, double eta)
     return 0.5 * (rs * rs + rp * rp);
 }
 
-/* Irradiance / π at p with normal n from every area light (one point each at (lu, lv)). */
+/* Irradiance / π at p with normal n from every area light (one point each at (lu, lv)).
+ * For a light point at offset w (d2 = |w|^2) the geometry term is
+ * cos_surface cos_light / d2 = (n.w)(w.z) / d2^2 — no square root needed. */
 static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, double lv, uint32_t mask)
 {
     vec3 sum = v3(0, 0, 0);
+    vec3 o = v3_add(p, v3_scale(n, RT_EPS));
     for (int i = 0; i < c->s->nlights; i++) {
         const scene_light *l = &c->s->lights[i];
         vec3 lp = v3(l->center.x + (lu - 0.5) * l->size_x, l->center.y + (lv - 0.5) * l->size_y, l->center.z);
         vec3 w = v3_sub(lp, p);
-        double d2 = v3_dot(w, w);
-        double dist = sqrt(d2);
-        w = v3_scale(w, 1.0 / dist);
-        double cs = v3_dot(n, w);
-        double cl = w.z; /* the light's normal is -z */
+        double cs = v3_dot(n, w), cl = w.z; /* the light's normal is -z */
         if (cs <= 0.0 || cl <= 0.0) continue;
-        vec3 o = v3_add(p, v3_scale(n, RT_EPS));
-        if (occluded(c, o, w, dist, t, mask)) continue;
-        double g = cs * cl * l->size_x * l->size_y / (d2 * M_PI);
+        double d2 = v3_dot(w, w);
+        if (mask) {
+            vec3 wo = v3_sub(lp, o);
+            if (segment_blocked(c, o, wo, v3_dot(wo, wo), t, mask)) continue;
+        }
+        double g = cs * cl * l->size_x * l->size_y / (d2 * d2 * M_PI);
         sum = v3_add(sum, v3_scale(l->radiance, g));
     }
     return sum;
