@@ -1,0 +1,230 @@
+/* table.c — table geometry and rack layouts (see table.h).
+ *
+ * Pockets are built in one local frame and mirrored: a corner pocket at (sx·L/2, sy·W/2) and a side
+ * pocket at (0, sy·W/2), sx, sy = ±1. For the corner pocket at (+, +) the points are
+ *   J1 = (L/2 − s, W/2) on the long rail and J2 = (L/2, W/2 − s) on the end rail, s = mouth / √2,
+ * so |J1 − J2| = mouth. The jaw from J1 leaves the nose line at the cut angle α measured through the
+ * cushion from the nose direction back towards the table (−x), i.e. along (−cos α, sin α): α = 135°
+ * would be parallel to the pocket axis, WPA's 142° makes the throat narrow behind the mouth. The
+ * jaw from J2 is its mirror image about the diagonal. Side pockets likewise with β = 104°.
+ * Every value is a closed-form function of the scene_table fields, so the geometry is the same
+ * bit for bit wherever it is built.
+ */
+#include "table.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#define TABLE_PI 3.14159265358979323846
+#define TABLE_DEG (TABLE_PI / 180.0)
+
+void table_defaults(scene_table *t)
+{
+    /* docs/scene-format.md; WPA specifications via ../shared/REFERENCE.md */
+    *t = (scene_table){
+        .kind = SCENE_TABLE_POOL,
+        .length = 2.54,
+        .width = 1.27,
+        .corner_mouth = 0.116,
+        .side_mouth = 0.129,
+        .corner_angle = 142.0 * TABLE_DEG,
+        .side_angle = 104.0 * TABLE_DEG,
+        .cushion_height = 0.635 * 2.0 * SCENE_BALL_RADIUS,
+        .cushion_width = 0.05,
+        .rail_width = 0.10,
+        .pocket_depth = 0.10,
+        .cloth_color = {0.03, 0.25, 0.09},
+        .rail_color = {0.22, 0.08, 0.03},
+    };
+}
+
+static vec3 bed(double x, double y) { return v3(x, y, 0.0); }
+
+static void add_segment(table_geometry *g, vec3 a, vec3 b, vec3 inside_point, table_segment_kind kind, int pocket)
+{
+    table_segment *s = &g->segments[g->nsegments++];
+    s->a = a;
+    s->b = b;
+    vec3 d = v3_sub(b, a);
+    s->len = v3_len(d);
+    s->t = v3_scale(d, 1.0 / s->len);
+    s->n = v3(-s->t.y, s->t.x, 0.0);
+    if (v3_dot(v3_sub(inside_point, a), s->n) < 0.0) s->n = v3_scale(s->n, -1.0);
+    s->kind = kind;
+    s->pocket = pocket;
+}
+
+static int finite_pos(double x) { return isfinite(x) && x > 0.0; }
+
+int table_build(const scene_table *t, table_geometry *g, char *err, size_t errlen)
+{
+    *g = (table_geometry){0};
+    g->kind = t->kind;
+    if (!finite_pos(t->length) || !finite_pos(t->width)) {
+        snprintf(err, errlen, "table: length and width must be positive and finite");
+        return -1;
+    }
+    g->half_length = 0.5 * t->length;
+    g->half_width = 0.5 * t->width;
+    g->cushion_height = t->cushion_height;
+    if (t->kind == SCENE_TABLE_CLOTH) return 0;
+    if (t->kind != SCENE_TABLE_POOL) {
+        snprintf(err, errlen, "table: unknown kind %d", (int)t->kind);
+        return -1;
+    }
+    if (!finite_pos(t->corner_mouth) || !finite_pos(t->side_mouth) || !finite_pos(t->cushion_width) ||
+        !finite_pos(t->cushion_height)) {
+        snprintf(err, errlen, "table: pocket mouths and cushion sizes must be positive and finite");
+        return -1;
+    }
+    if (!(t->corner_angle > 90.0 * TABLE_DEG && t->corner_angle < 180.0 * TABLE_DEG) ||
+        !(t->side_angle > 90.0 * TABLE_DEG && t->side_angle < 180.0 * TABLE_DEG)) {
+        snprintf(err, errlen, "table: pocket cut angles must lie strictly between 90 and 180 degrees");
+        return -1;
+    }
+    double L2 = g->half_length, W2 = g->half_width;
+    double s = t->corner_mouth / sqrt(2.0); /* distance of the corner points from the nose corner */
+    double w2 = 0.5 * t->side_mouth;
+    if (s >= W2 || s + w2 >= L2) {
+        snprintf(err, errlen, "table: pockets (corner mouth %.4g m, side mouth %.4g m) do not fit a %.4g x %.4g m bed",
+                 t->corner_mouth, t->side_mouth, t->length, t->width);
+        return -1;
+    }
+    vec3 origin = bed(0.0, 0.0);
+
+    /* Rails: bottom (-y) left and right, top (+y) left and right, ends -x and +x. */
+    add_segment(g, bed(-L2 + s, -W2), bed(-w2, -W2), origin, TABLE_SEG_RAIL, -1);
+    add_segment(g, bed(w2, -W2), bed(L2 - s, -W2), origin, TABLE_SEG_RAIL, -1);
+    add_segment(g, bed(-L2 + s, W2), bed(-w2, W2), origin, TABLE_SEG_RAIL, -1);
+    add_segment(g, bed(w2, W2), bed(L2 - s, W2), origin, TABLE_SEG_RAIL, -1);
+    add_segment(g, bed(-L2, -W2 + s), bed(-L2, W2 - s), origin, TABLE_SEG_RAIL, -1);
+    add_segment(g, bed(L2, -W2 + s), bed(L2, W2 - s), origin, TABLE_SEG_RAIL, -1);
+
+    double ca = cos(t->corner_angle), sa = sin(t->corner_angle);
+    double cb = cos(t->side_angle), sb = sin(t->side_angle);
+    double cw = t->cushion_width;
+    for (int iy = 0; iy < 2; iy++) {
+        double sy = iy ? 1.0 : -1.0;
+        for (int ix = 0; ix < 3; ix++) {
+            table_pocket *p = &g->pockets[g->npockets];
+            int k = g->npockets++;
+            if (ix == 1) { /* side pocket at (0, sy W/2) */
+                vec3 ja = bed(-w2, sy * W2), jb = bed(w2, sy * W2);
+                double len = cw / sb;
+                vec3 da = bed(-cb * len, sy * sb * len); /* (−cos β, sin β) mirrored in y */
+                vec3 db = bed(cb * len, sy * sb * len);
+                vec3 mid = bed(0.0, sy * W2);
+                add_segment(g, ja, v3_add(ja, da), mid, TABLE_SEG_JAW, k);
+                add_segment(g, jb, v3_add(jb, db), mid, TABLE_SEG_JAW, k);
+                p->corner = 0;
+                p->point_a = ja;
+                p->point_b = jb;
+                p->centre = bed(0.0, sy * (W2 + w2));
+                p->radius = v3_len(v3_sub(ja, p->centre));
+            } else { /* corner pocket at (sx L/2, sy W/2) */
+                double sx = ix ? 1.0 : -1.0;
+                vec3 j1 = bed(sx * (L2 - s), sy * W2); /* on the long rail */
+                vec3 j2 = bed(sx * L2, sy * (W2 - s)); /* on the end rail */
+                double len = cw / sa;
+                vec3 d1 = bed(sx * -ca * len, sy * sa * len);
+                vec3 d2 = bed(sx * sa * len, sy * -ca * len);
+                vec3 mid = v3_lerp(j1, j2, 0.5);
+                add_segment(g, j1, v3_add(j1, d1), mid, TABLE_SEG_JAW, k);
+                add_segment(g, j2, v3_add(j2, d2), mid, TABLE_SEG_JAW, k);
+                p->corner = 1;
+                p->point_a = j1;
+                p->point_b = j2;
+                p->centre = bed(sx * L2, sy * W2);
+                p->radius = s;
+            }
+            g->vertices[g->nvertices++] = (table_vertex){p->point_a, k};
+            g->vertices[g->nvertices++] = (table_vertex){p->point_b, k};
+        }
+    }
+    return 0;
+}
+
+int table_inside(const table_geometry *g, vec3 p, double margin)
+{
+    if (g->kind == SCENE_TABLE_CLOTH) return 1;
+    return fabs(p.x) <= g->half_length + margin && fabs(p.y) <= g->half_width + margin;
+}
+
+int table_pocket_at(const table_geometry *g, vec3 p)
+{
+    for (int k = 0; k < g->npockets; k++) {
+        double dx = p.x - g->pockets[k].centre.x, dy = p.y - g->pockets[k].centre.y;
+        if (dx * dx + dy * dy < g->pockets[k].radius * g->pockets[k].radius) return k;
+    }
+    return -1;
+}
+
+/* splitmix64 (Steele, Lea & Flood 2014): a tiny, well-mixed, portable stream. */
+static uint64_t splitmix64(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+static double uniform01(uint64_t *s) { return (double)(splitmix64(s) >> 11) * 0x1.0p-53; }
+
+int table_rack_positions(const scene_table *t, const scene_rack *r, double radius, int numbers[16],
+                         vec3 centres[16])
+{
+    (void)t;
+    /* Row-major from the apex: rows of 1..5 balls (eight) or 1,2,3,2,1 (nine). */
+    static const int eight[15] = {1, 9, 2, 10, 8, 3, 11, 7, 14, 4, 5, 13, 15, 6, 12};
+    static const int eight_rows[5] = {1, 2, 3, 4, 5};
+    static const int nine[9] = {1, 2, 3, 4, 9, 5, 6, 7, 8};
+    static const int nine_rows[5] = {1, 2, 3, 2, 1};
+    const int *nums, *rows;
+    if (r->kind == SCENE_RACK_NONE) return 0;
+    if (r->kind == SCENE_RACK_EIGHT) {
+        nums = eight;
+        rows = eight_rows;
+    } else if (r->kind == SCENE_RACK_NINE) {
+        nums = nine;
+        rows = nine_rows;
+    } else {
+        return -1;
+    }
+    if (!(radius > 0.0) || !isfinite(radius)) return -1;
+    double pitch = 2.0 * radius + (r->gap > 0.0 ? r->gap : 0.0); /* centre distance of neighbours */
+    double row_dx = pitch * sqrt(3.0) * 0.5;
+    int n = 0;
+    for (int row = 0; row < 5; row++) {
+        /* the widest row is the third: rows 3 and 4 of the diamond shrink again */
+        int k = rows[row];
+        for (int j = 0; j < k; j++) {
+            double y = ((double)j - 0.5 * (double)(k - 1)) * pitch;
+            numbers[n] = nums[n];
+            centres[n] = v3(r->spot_x + row * row_dx, r->spot_y + y, radius);
+            n++;
+        }
+    }
+    if (r->jitter > 0.0) {
+        uint64_t state = r->seed;
+        double min_d2 = 4.0 * radius * radius;
+        for (int i = 0; i < n; i++) {
+            for (int attempt = 0; attempt < 64; attempt++) {
+                double rad = r->jitter * sqrt(uniform01(&state));
+                double ang = 2.0 * 3.14159265358979323846 * uniform01(&state);
+                vec3 c = v3(centres[i].x + rad * cos(ang), centres[i].y + rad * sin(ang), radius);
+                int ok = 1;
+                for (int j = 0; j < n && ok; j++) {
+                    if (j == i) continue;
+                    double dx = c.x - centres[j].x, dy = c.y - centres[j].y;
+                    if (dx * dx + dy * dy < min_d2) ok = 0;
+                }
+                if (ok) {
+                    centres[i] = c;
+                    break;
+                }
+            }
+        }
+    }
+    return n;
+}

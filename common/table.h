@@ -1,0 +1,104 @@
+/* table.h — the geometry of the table, derived from `scene_table`: shared by the physics (what a
+ * ball can hit and where it falls) and the renderer (what to draw), so that both agree exactly.
+ *
+ * Frame: z up, the bed is the plane z = 0, the table is centred at the origin with its long axis
+ * along x (head end at -x, foot end at +x). `length` x `width` is the playing surface measured
+ * between the cushion noses, so the nose lines are x = ±length/2 and y = ±width/2.
+ *
+ * The cushion is described by its nose line (the line the rubber's nose follows, at height
+ * cushion_height above the bed), split into straight segments by the six pockets:
+ *   - six rail segments (two per long rail, one per end rail), normals pointing into the table;
+ *   - twelve jaw segments: at every pocket the nose turns into the pocket at the mouth cut angle
+ *     (WPA: corner 142 deg, side 104 deg, the angle between the nose and the jaw measured through
+ *     the cushion) and runs back `cushion_width` to the rail; normals point into the pocket throat;
+ *   - twelve convex vertices where a rail segment meets a jaw (the "points" of the pocket).
+ * The mouth width is the distance between the two points of a pocket (corner: along the diagonal,
+ * side: along the rail). Each pocket has a capture circle (centre and radius on the bed): the circle
+ * through its two points, centred at the nose-line corner (corner pockets) or half a mouth behind
+ * the nose line (side pockets). It covers the whole mouth, so a ball can only leave the rectangle of
+ * the nose lines through a capture circle.
+ *
+ * A `SCENE_TABLE_CLOTH` table has no segments, vertices or pockets at all.
+ *
+ * This module knows no physics: the physics decides how far from the nose a ball's centre is at
+ * contact (that depends on the ball radius and the nose height).
+ */
+#ifndef BREAKSHOT_TABLE_H
+#define BREAKSHOT_TABLE_H
+
+#include <stddef.h>
+
+#include "scene.h"
+#include "vec.h"
+
+#define TABLE_MAX_SEGMENTS 18
+#define TABLE_MAX_VERTICES 12
+#define TABLE_MAX_POCKETS 6
+
+typedef enum { TABLE_SEG_RAIL = 0, TABLE_SEG_JAW = 1 } table_segment_kind;
+
+/* A straight piece of cushion nose, on the bed plane (z = 0). */
+typedef struct {
+    vec3 a, b;   /* endpoints, m */
+    vec3 t;      /* unit tangent, (b - a) / len */
+    vec3 n;      /* unit normal, pointing to the side a ball comes from */
+    double len;  /* m */
+    table_segment_kind kind;
+    int pocket;  /* the pocket a jaw belongs to, -1 for a rail segment */
+} table_segment;
+
+/* A convex corner of the nose: where a rail segment meets a jaw. */
+typedef struct {
+    vec3 p;     /* m, on the bed plane */
+    int pocket; /* the pocket it belongs to */
+} table_vertex;
+
+typedef struct {
+    vec3 centre;        /* m, centre of the capture circle on the bed plane */
+    double radius;      /* m, capture radius: a ball whose centre enters this circle falls */
+    vec3 point_a;       /* the two points (jaw vertices) of the mouth */
+    vec3 point_b;
+    int corner;         /* 1 for a corner pocket, 0 for a side pocket */
+} table_pocket;
+
+typedef struct {
+    scene_table_kind kind;
+    double half_length, half_width; /* m, the nose lines are x = ±half_length, y = ±half_width */
+    double cushion_height;          /* m, nose height above the bed */
+    int nsegments;
+    table_segment segments[TABLE_MAX_SEGMENTS]; /* rails first (0..5), then jaws */
+    int nvertices;
+    table_vertex vertices[TABLE_MAX_VERTICES];
+    int npockets;
+    table_pocket pockets[TABLE_MAX_POCKETS]; /* order: (-x,-y) (0,-y) (+x,-y) (-x,+y) (0,+y) (+x,+y) */
+} table_geometry;
+
+/* Fill t with the defaults of docs/scene-format.md (9-ft pool table, WPA pockets). */
+void table_defaults(scene_table *t);
+
+/* Derive the geometry of t. Returns 0, or -1 with a message in err if the dimensions do not
+ * make a table (non-positive or non-finite sizes, pockets wider than the rails, cut angles outside
+ * (90, 180) degrees). */
+int table_build(const scene_table *t, table_geometry *g, char *err, size_t errlen);
+
+/* 1 if the bed point p (x, y; z ignored) lies within the rectangle of the nose lines, grown by
+ * margin (m); always 1 for a cloth. */
+int table_inside(const table_geometry *g, vec3 p, double margin);
+
+/* Index of the pocket whose capture circle contains the bed point p, or -1. */
+int table_pocket_at(const table_geometry *g, vec3 p);
+
+/* Ball centres of a rack (r->kind eight: the 15-ball triangle, nine: the 9-ball diamond), resting
+ * on the bed (z = radius). The apex ball (number 1) sits on (spot_x, spot_y) and the rack extends
+ * towards +x (the apex points to the head end). 8-ball: the 8 in the centre of the third row, a
+ * solid and a stripe in the back corners. 9-ball: the 9 in the centre. Neighbours are 2 radius +
+ * gap apart. Every ball is then displaced uniformly in a disc of radius r->jitter (a splitmix64
+ * stream seeded by r->seed, the same on every machine); a displacement that would make two balls
+ * overlap is redrawn, and after 64 rejected draws the ball keeps its place, so the rack never
+ * overlaps. Returns the number of balls written to numbers[] and centres[] (15 or 9; 0 for
+ * SCENE_RACK_NONE, -1 for an unknown kind or radius <= 0). The table is not used yet beyond its
+ * kind but is passed so that racks can depend on it later. */
+int table_rack_positions(const scene_table *t, const scene_rack *r, double radius, int numbers[16],
+                         vec3 centres[16]);
+
+#endif

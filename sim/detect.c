@@ -1,0 +1,149 @@
+/* detect.c — when is the next event? Contact times as roots of polynomials in τ = t − now.
+ *
+ * Every moving ball's centre is a quadratic in τ within its segment: r(τ) = C + B τ + A τ² with
+ * A = a/2. So:
+ *   - ball–ball: |r_i − r_j|² − D² is a quartic (Leckie & Greenspan 2005 §3.1), D the horizontal
+ *     centre distance at contact (R_i + R_j for equal radii);
+ *   - ball–cushion segment: n·(r − a) − r_eff is a quadratic; the contact counts only if the centre
+ *     then projects inside the segment (the ends are covered by the points below);
+ *   - ball–point (the convex jaw vertices): |r − p|² − r_eff² is a quartic;
+ *   - pocket capture: |r − c|² − r_capture² is a quartic.
+ * Every one is handed to sim_first_contact() (roots.c), which applies the contact policy: a contact
+ * is an event only when the bodies approach (f decreasing), a touching pair (within SIM_TOUCH) that
+ * approaches is an event now, a touching pair that separates is no event. That policy is what makes
+ * frozen racks and Newton's-cradle chains work: after a collision the pair separates, the next pair
+ * in the chain approaches at τ = 0, and so on.
+ *
+ * Cheap exclusion first (most pairs are far apart): a bound on how far the two centres can move in
+ * the window, then a Bernstein-coefficient test (all Bernstein coefficients of f on [0, T] positive
+ * means f > 0 on [0, T]: Farouki & Rajan 1987, the convex hull property), which rejects most close
+ * but non-colliding pairs without a root search.
+ */
+#include <math.h>
+
+#include "internal.h"
+
+static int moving(const sim_body *b) { return b->state == SIM_SLIDING || b->state == SIM_ROLLING; }
+
+/* f > 0 on [0, T] certified by the Bernstein coefficients of the quartic c on [0, T]. */
+static int bernstein_positive(const double *c, double T)
+{
+    double c1 = c[1] * T, c2 = c[2] * T * T, c3 = c[3] * T * T * T, c4 = c[4] * T * T * T * T;
+    double b0 = c[0];
+    double b1 = b0 + 0.25 * c1;
+    double b2 = b0 + 0.5 * c1 + c2 / 6.0;
+    double b3 = b0 + 0.75 * c1 + 0.5 * c2 + 0.25 * c3;
+    double b4 = b0 + c1 + c2 + c3 + c4;
+    return b0 > 0.0 && b1 > 0.0 && b2 > 0.0 && b3 > 0.0 && b4 > 0.0;
+}
+
+/* Coefficients of |C + B τ + A τ²|² − D², ascending. */
+static void distance_quartic(vec3 C, vec3 B, vec3 A, double D2, double *c)
+{
+    c[0] = (C.x * C.x + C.y * C.y) - D2;
+    c[1] = 2.0 * (B.x * C.x + B.y * C.y);
+    c[2] = (B.x * B.x + B.y * B.y) + 2.0 * (A.x * C.x + A.y * C.y);
+    c[3] = 2.0 * (A.x * B.x + A.y * B.y);
+    c[4] = A.x * A.x + A.y * A.y;
+}
+
+double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max)
+{
+    const sim_body *bi = &w->body[i], *bj = &w->body[j];
+    if (bi->state == SIM_POCKETED || bj->state == SIM_POCKETED) return SIM_INF;
+    int mi = moving(bi), mj = moving(bj);
+    if (!mi && !mj) return SIM_INF;
+    double T = t_max - t;
+    if (!(T >= 0.0)) return SIM_INF;
+    vec3 ri = sim_body_pos(bi, t), rj = sim_body_pos(bj, t);
+    vec3 vi = sim_body_vel(bi, t), vj = sim_body_vel(bj, t);
+    vec3 ai = mi ? bi->a : v3(0, 0, 0), aj = mj ? bj->a : v3(0, 0, 0);
+    double Ri = w->param[i].radius, Rj = w->param[j].radius;
+    double D2 = (Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj); /* horizontal, centres at z = R */
+    double D = sqrt(D2);
+    vec3 C = v3(ri.x - rj.x, ri.y - rj.y, 0.0);
+    double dist = hypot(C.x, C.y);
+    if (isfinite(T)) {
+        double sweep = (v3_len(vi) + v3_len(vj)) * T + 0.5 * (v3_len(ai) + v3_len(aj)) * T * T;
+        double reach = 2.0 * (bi->reach + bj->reach);
+        if (reach < sweep) sweep = reach;
+        if (dist - D > sweep + SIM_TOUCH) return SIM_INF;
+    } else if (dist - D > 2.0 * (bi->reach + bj->reach) + SIM_TOUCH) {
+        return SIM_INF;
+    }
+    vec3 B = v3(vi.x - vj.x, vi.y - vj.y, 0.0);
+    vec3 A = v3(0.5 * (ai.x - aj.x), 0.5 * (ai.y - aj.y), 0.0);
+    double c[5];
+    distance_quartic(C, B, A, D2, c);
+    double tol = 2.0 * D * SIM_TOUCH;
+    if (!isfinite(T)) {
+        /* one ball without an end (no friction): bound the window by when the gap could close */
+        T = bi->t_end < bj->t_end ? bi->t_end - t : bj->t_end - t;
+        if (!isfinite(T)) {
+            double s = v3_len(B);
+            T = s > 0.0 ? (dist + D) / s * 2.0 + 1.0 : 0.0;
+        }
+    }
+    if (c[0] > tol && bernstein_positive(c, T)) return SIM_INF;
+    ((sim_world *)w)->stats.predictions++;
+    double tau = sim_first_contact(c, 4, T, tol);
+    return isfinite(tau) ? t + tau : SIM_INF;
+}
+
+sim_next sim_predict_own(const sim_world *w, int i, double t)
+{
+    const sim_body *b = &w->body[i];
+    sim_next best = {SIM_INF, SIM_EV_ROLL, i, -1};
+    if (b->state == SIM_POCKETED || b->state == SIM_STATIONARY) return best;
+    best.t = b->t_end;
+    if (!moving(b) || w->table.kind == SCENE_TABLE_CLOTH) return best;
+    const sim_param *pa = &w->param[i];
+    double T = b->t_end - t;
+    vec3 r = sim_body_pos(b, t), v = sim_body_vel(b, t), a = b->a;
+    double sv = v3_len(v), sa = v3_len(a);
+    double sweep = isfinite(T) ? sv * T + 0.5 * sa * T * T : SIM_INF;
+    if (!isfinite(T)) T = 1e9; /* frictionless: a far horizon; the table is finite */
+    const table_geometry *g = &w->table;
+    for (int s = 0; s < g->nsegments; s++) {
+        const table_segment *sg = &g->segments[s];
+        double d0 = sg->n.x * (r.x - sg->a.x) + sg->n.y * (r.y - sg->a.y) - pa->r_eff;
+        double d1 = sg->n.x * v.x + sg->n.y * v.y;
+        double d2 = 0.5 * (sg->n.x * a.x + sg->n.y * a.y);
+        if (d0 < -pa->radius) continue;         /* behind the segment (the other side of a jaw) */
+        if (d0 - SIM_TOUCH > sweep) continue;   /* too far to reach it */
+        double c[3] = {d0, d1, d2};
+        double tau = sim_first_contact(c, 2, T, SIM_TOUCH);
+        if (!isfinite(tau) || t + tau > best.t) continue;
+        vec3 rc = sim_body_pos(b, t + tau);
+        double along = sg->t.x * (rc.x - sg->a.x) + sg->t.y * (rc.y - sg->a.y);
+        if (along < 0.0 || along > sg->len) continue;
+        sim_next e = {t + tau, SIM_EV_CUSHION, i, s};
+        if (sim_next_less(&e, &best)) best = e;
+    }
+    vec3 B = v, A = v3_scale(a, 0.5);
+    for (int k = 0; k < g->nvertices; k++) {
+        vec3 C = v3(r.x - g->vertices[k].p.x, r.y - g->vertices[k].p.y, 0.0);
+        if (hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > sweep) continue;
+        double c[5];
+        distance_quartic(C, B, A, pa->r_eff * pa->r_eff, c);
+        double tol = 2.0 * pa->r_eff * SIM_TOUCH;
+        if (c[0] > tol && bernstein_positive(c, T)) continue;
+        double tau = sim_first_contact(c, 4, T, tol);
+        if (!isfinite(tau)) continue;
+        sim_next e = {t + tau, SIM_EV_POINT, i, k};
+        if (sim_next_less(&e, &best)) best = e;
+    }
+    for (int k = 0; k < g->npockets; k++) {
+        const table_pocket *p = &g->pockets[k];
+        vec3 C = v3(r.x - p->centre.x, r.y - p->centre.y, 0.0);
+        if (hypot(C.x, C.y) - p->radius > sweep) continue;
+        double c[5];
+        distance_quartic(C, B, A, p->radius * p->radius, c);
+        if (c[0] > 0.0 && bernstein_positive(c, T)) continue;
+        double tau = sim_first_contact(c, 4, T, 0.0);
+        if (!isfinite(tau)) continue;
+        sim_next e = {t + tau, SIM_EV_POCKET, i, k};
+        if (sim_next_less(&e, &best)) best = e;
+    }
+    return best;
+}

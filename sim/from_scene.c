@@ -1,0 +1,86 @@
+/* from_scene.c — a world from a loaded scene (common/scene.h), and the whole scene run.
+ *
+ * The scene parser has checked syntax, ranges, unique numbers and overlaps; what only the physics
+ * knows is checked here, with the scene file and the ball's line:col in the message: a ball must
+ * rest on the bed (z = radius), lie on the bed inside the cushions and outside the pockets.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "internal.h"
+
+int sim_def_from_scene(const scene *s, sim_world_def *def, sim_ball_def *balls, char *err, size_t errlen)
+{
+    const char *path = s->path ? s->path : "scene";
+    *def = sim_default_world_def();
+    def->table = s->table;
+    def->physics = s->physics;
+    def->keyframe_tolerance = s->sim.keyframe_tolerance;
+    def->nballs = s->nballs;
+    def->balls = balls;
+    char msg[512];
+    for (int i = 0; i < s->nballs; i++) {
+        const scene_ball *sb = &s->balls[i];
+        sim_ball_def *b = &balls[i];
+        memset(b, 0, sizeof *b);
+        b->number = sb->number;
+        b->radius = sb->radius;
+        b->p = sb->keys[0].p;
+        b->q = sb->keys[0].q;
+        if (fabs(sb->keys[0].p.z - sb->radius) > 1e-9) {
+            snprintf(err, errlen, "%s:%d:%d: ball %d: the simulator needs balls resting on the bed (z = radius = %.6g m, not %.6g m)",
+                     path, sb->pos.line, sb->pos.col, sb->number, sb->radius, sb->keys[0].p.z);
+            return SIM_BAD_INPUT;
+        }
+        /* the per-ball checks of sim_check_def, one ball at a time, to name its place */
+        sim_world_def one = *def;
+        one.nballs = 1;
+        one.balls = b;
+        if (sim_check_def(&one, msg, sizeof msg) != SIM_OK) {
+            if (strncmp(msg, "ball ", 5) == 0)
+                snprintf(err, errlen, "%s:%d:%d: %s", path, sb->pos.line, sb->pos.col, msg);
+            else
+                snprintf(err, errlen, "%s: %s", path, msg);
+            return SIM_BAD_INPUT;
+        }
+    }
+    if (sim_check_def(def, msg, sizeof msg) != SIM_OK) {
+        snprintf(err, errlen, "%s: %s", path, msg);
+        return SIM_BAD_INPUT;
+    }
+    return SIM_OK;
+}
+
+sim_status sim_run_scene(const scene *s, sim_integrator integ, double dt, double until, double tolerance,
+                         sim_world **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    sim_ball_def balls[SCENE_MAX_BALLS];
+    sim_world_def def;
+    if (sim_def_from_scene(s, &def, balls, err, errlen) != SIM_OK) return SIM_BAD_INPUT;
+    if (tolerance > 0.0) def.keyframe_tolerance = tolerance;
+    if (!(until >= 0.0)) until = s->sim.until;
+    if (integ == SIM_INTEGRATOR_STEP && !(dt > 0.0 && isfinite(dt))) {
+        snprintf(err, errlen, "the step integrator needs a time step dt > 0");
+        return SIM_BAD_INPUT;
+    }
+    sim_world *w = sim_create(&def, err, errlen);
+    if (!w) return SIM_BAD_INPUT;
+    const char *path = s->path ? s->path : "scene";
+    sim_status st = SIM_OK;
+    if (s->shot.present && s->shot.t <= until) {
+        int k = scene_find_ball(s, s->shot.ball);
+        st = integ == SIM_INTEGRATOR_STEP ? sim_run_step(w, s->shot.t, dt) : sim_run(w, s->shot.t);
+        char msg[400];
+        if (st == SIM_OK && sim_strike(w, k, s->shot.speed, s->shot.aim, s->shot.side, s->shot.follow,
+                                       s->shot.elevation, msg, sizeof msg) != SIM_OK) {
+            snprintf(err, errlen, "%s:%d:%d: %s", path, s->shot.pos.line, s->shot.pos.col, msg);
+            sim_destroy(w);
+            return SIM_BAD_INPUT;
+        }
+    }
+    if (st == SIM_OK) st = integ == SIM_INTEGRATOR_STEP ? sim_run_step(w, until, dt) : sim_run(w, until);
+    *out = w;
+    return st;
+}

@@ -1,0 +1,145 @@
+/* internal.h — the simulator's private data layout, shared by the files of sim/.
+ *
+ * Layout (hot and cold apart, after Box2D v3):
+ *   - sim_body (hot): the motion segment of a ball, everything an event touches: its start time
+ *     t0, centre r, velocity v, spin w at t0, the constant accelerations of the segment, its state
+ *     and the time its closed form ends (the next transition). A ball's position at any t in
+ *     [t0, t_end] is r + v·τ + ½·a·τ², τ = t − t0 (motion.c). Bodies are updated lazily: only the
+ *     balls involved in an event are re-based to the event time.
+ *   - sim_param (cold): radius, number, mass-derived constants.
+ *   - the event cache: for every ball its own next event (transition, cushion, point, pocket) and
+ *     for every pair the time of its next contact (an n×n matrix of absolute times), plus every
+ *     ball's best event (the minimum of its own and its row of the matrix). world.c keeps these
+ *     consistent: after an event only the rows of the balls involved are recomputed.
+ *   - the recorder (keys.c): per-ball keyframe arrays and the orientation at the last key.
+ *
+ * Invariant of the cache: for every ball i, own[i] is the earliest own event of i's current
+ * segment, pair[i][j] is the earliest contact of i and j within min(own[i].t, own[j].t) (INFINITY
+ * if none: a later contact is found again when either ball's own event re-predicts its row), and
+ * best[i] is the smallest of own[i] and pair[i][*] under the order (t, type, lower index, higher
+ * index).
+ */
+#ifndef BREAKSHOT_SIM_INTERNAL_H
+#define BREAKSHOT_SIM_INTERNAL_H
+
+#include <math.h>
+#include <stdint.h>
+
+#include "sim.h"
+
+#define SIM_PI 3.14159265358979323846
+#define SIM_INF ((double)INFINITY)
+
+/* Below these a slip speed / speed / spin counts as zero (the state is snapped). */
+#define SIM_EPS_SLIP 1e-9  /* m/s */
+#define SIM_EPS_SPEED 1e-12 /* m/s */
+#define SIM_EPS_SPIN 1e-9  /* rad/s */
+/* Two surfaces closer than this count as touching (root policy, docs/physics.md). */
+#define SIM_TOUCH 1e-9 /* m */
+
+typedef struct {
+    double t0;     /* s, start of the segment */
+    double t_end;  /* s, end of the closed form (next transition), INFINITY if none */
+    vec3 r;        /* m, centre at t0 (z = radius) */
+    vec3 v;        /* m/s, at t0 (z = 0) */
+    vec3 w;        /* rad/s, at t0 */
+    vec3 a;        /* m/s², constant acceleration of the centre */
+    vec3 alpha;    /* rad/s², constant angular acceleration of w.x, w.y */
+    double wz_decel; /* rad/s², deceleration of |w.z| (w.z stops at 0) */
+    double reach;  /* m, an upper bound of |r(t) - r| over the segment (INFINITY if unbounded) */
+    int state;     /* sim_state */
+    int pocket;    /* pocket index while pocketed, else -1 */
+} sim_body;
+
+typedef struct {
+    double radius; /* m */
+    double r_eff;  /* m, distance of the centre from the nose line at cushion contact */
+    double sin_th, cos_th; /* contact angle θ of the cushion nose above the centre (Han 2005) */
+    int number;
+} sim_param;
+
+typedef struct {
+    double t;   /* s, absolute */
+    int type;   /* sim_event_type (SIM_EV_ROLL stands for any transition in the cache) */
+    int a, b;   /* ball index; other ball index / segment / vertex / pocket, or -1 */
+} sim_next;
+
+typedef struct {
+    sim_key *keys;
+    long n, cap;
+    quat q;         /* orientation at the last key */
+    double t_last;  /* time of the last key */
+} sim_track;
+
+struct sim_world {
+    int n;
+    double t;               /* s, current time */
+    scene_physics ph;
+    table_geometry table;
+    double tolerance;       /* m, keyframe tolerance */
+    long max_events;
+    int record_keys, record_events, check;
+    double depth;           /* m, pocket depth below the bed */
+
+    sim_body *body;         /* n, hot */
+    sim_param *param;       /* n, cold */
+    sim_next *own;          /* n */
+    sim_next *best;         /* n */
+    double *pair;           /* n * n, absolute contact times */
+    int *dirty;             /* n, scratch: rows whose best must be rescanned */
+
+    sim_track *track;       /* n, with record_keys */
+    sim_event *log;         /* with record_events */
+    long nlog, caplog;
+
+    sim_stats stats;
+};
+
+/* motion.c */
+void sim_body_set(const sim_world *w, int i, sim_body *b, double t, vec3 r, vec3 v, vec3 om);
+vec3 sim_body_pos(const sim_body *b, double t);
+vec3 sim_body_vel(const sim_body *b, double t);
+vec3 sim_body_spin(const sim_body *b, double t);
+/* Θ(t) − Θ(t0) = ∫ w dt from the segment start, rad */
+vec3 sim_body_turn(const sim_body *b, double t);
+double sim_body_energy(const sim_world *w, const sim_body *b, double t);
+void sim_pocket_fall(const sim_world *w, const sim_body *b, double t, vec3 *p);
+double sim_fall_time(const sim_world *w, const sim_body *b); /* s, capture to the pocket bottom */
+
+/* detect.c */
+double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max);
+sim_next sim_predict_own(const sim_world *w, int i, double t);
+
+/* resolve.c */
+void sim_resolve_balls(const sim_world *w, int i, int j, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj);
+void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om);
+void sim_cue_strike(double radius, double speed, double aim, double side, double follow, double elevation,
+                    vec3 *v, vec3 *om);
+
+/* keys.c */
+int sim_track_init(sim_world *w);
+void sim_track_free(sim_world *w);
+/* Emit the keys of ball i's current segment up to time t; with force also a key at t. */
+void sim_track_close(sim_world *w, int i, double t, int force);
+/* A key at t with the body's state, replacing a key at the same time. */
+void sim_track_key(sim_world *w, int i, double t, vec3 p);
+void sim_log(sim_world *w, double t, int type, int a, int b);
+
+/* step.c */
+sim_status sim_step_advance(sim_world *w, double until, double dt);
+
+/* world.c, shared with step.c */
+void sim_set_body(sim_world *w, int i, double t, vec3 r, vec3 v, vec3 om);
+void sim_check_now(sim_world *w, double t);
+void sim_cache_init(sim_world *w); /* predict everything afresh at the current time */
+
+/* The order of events: time, then type, then ball index a, then b (pair events keep a < b). */
+static inline int sim_next_less(const sim_next *x, const sim_next *y)
+{
+    if (x->t != y->t) return x->t < y->t;
+    if (x->type != y->type) return x->type < y->type;
+    if (x->a != y->a) return x->a < y->a;
+    return x->b < y->b;
+}
+
+#endif

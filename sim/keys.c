@@ -1,0 +1,127 @@
+/* keys.c — keyframes: the exact motion, sampled so that a renderer's interpolation reproduces it.
+ *
+ * A reader interpolates centres linearly and orientations by slerp (traj.h). Keys are placed:
+ *   - at every event of a ball (so velocity jumps fall exactly on keys), and at its first time;
+ *   - between events, uniformly over the segment at the largest spacing h that keeps
+ *       (1) the chord error of the centre within the tolerance: on a quadratic path with constant
+ *           acceleration a the linear interpolant is off by |a|·h²/8 at most (at mid-chord), so
+ *           h_pos = sqrt(8·tol / |a|);
+ *       (2) every key-to-key rotation below 90° (slerp takes the short arc, so < 180° would be
+ *           unambiguous; 90° is the brief): |w(t)| is convex on a segment (each component is
+ *           linear, or linear then clamped at 0 for w_z), so max |w| is at an end, and a step of
+ *           h_rot = 0.9·(π/2) / max|w| turns at most 81°;
+ *   - a pocketed ball falls along z = R − ½ g τ² (chord error g·h²/8) to z = −pocket_depth;
+ *   - a ball at rest gets no keys until something moves it.
+ * Orientation is integrated here (the physics never needs it): from key to key it is turned by the
+ * rotation vector ΔΘ = ∫ w dt over that step, q ← exp(ΔΘ/2) ⊗ q (world-frame angular velocity,
+ * dq/dt = ½ w ⊗ q). This is exact when w keeps its direction (a ball rolling straight turns by
+ * distance / R about a fixed axis) and second order in the step otherwise.
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include "internal.h"
+
+static int push_key(sim_track *tr, sim_key k)
+{
+    if (tr->n == tr->cap) {
+        long cap = tr->cap ? 2 * tr->cap : 16;
+        sim_key *nk = realloc(tr->keys, (size_t)cap * sizeof *nk);
+        if (!nk) return -1;
+        tr->keys = nk;
+        tr->cap = cap;
+    }
+    tr->keys[tr->n++] = k;
+    tr->t_last = k.t;
+    tr->q = k.q;
+    return 0;
+}
+
+int sim_track_init(sim_world *w)
+{
+    w->track = calloc((size_t)(w->n > 0 ? w->n : 1), sizeof *w->track);
+    return w->track ? 0 : -1;
+}
+
+void sim_track_free(sim_world *w)
+{
+    if (!w->track) return;
+    for (int i = 0; i < w->n; i++) free(w->track[i].keys);
+    free(w->track);
+    w->track = NULL;
+}
+
+void sim_track_key(sim_world *w, int i, double t, vec3 p)
+{
+    if (!w->record_keys) return;
+    sim_track *tr = &w->track[i];
+    const sim_body *b = &w->body[i];
+    if (tr->n > 0 && tr->keys[tr->n - 1].t == t) {
+        tr->keys[tr->n - 1].p = p;
+        tr->keys[tr->n - 1].state = b->state;
+        return;
+    }
+    push_key(tr, (sim_key){t, p, tr->q, b->state});
+}
+
+void sim_track_close(sim_world *w, int i, double t1, int force)
+{
+    (void)force;
+    if (!w->record_keys) return;
+    sim_track *tr = &w->track[i];
+    const sim_body *b = &w->body[i];
+    double ts = tr->t_last;
+    if (!(t1 > ts)) return;
+    double tol = w->tolerance;
+    if (b->state == SIM_POCKETED) {
+        double te = b->t0 + sim_fall_time(w, b);
+        if (te > t1) te = t1;
+        if (!(te > ts)) return;
+        double h = w->ph.g > 0.0 ? sqrt(8.0 * tol / w->ph.g) : SIM_INF;
+        double nf = ceil((te - ts) / h);
+        long n = nf < 1.0 ? 1 : (nf > 1e6 ? 1000000 : (long)nf);
+        for (long k = 1; k <= n; k++) {
+            double tk = k == n ? te : ts + (te - ts) * (double)k / (double)n;
+            vec3 p;
+            sim_pocket_fall(w, b, tk, &p);
+            push_key(tr, (sim_key){tk, p, tr->q, SIM_POCKETED});
+        }
+        return;
+    }
+    if (b->state == SIM_STATIONARY) return;
+    double te = t1 < b->t_end ? t1 : b->t_end;
+    if (!(te > ts)) return;
+    double la = v3_len(b->a);
+    double h_pos = la > 0.0 ? sqrt(8.0 * tol / la) : SIM_INF;
+    double w0 = v3_len(sim_body_spin(b, ts)), w1 = v3_len(sim_body_spin(b, te));
+    double wmax = w0 > w1 ? w0 : w1;
+    double h_rot = wmax > 0.0 ? 0.9 * (0.5 * SIM_PI) / wmax : SIM_INF;
+    double h = h_pos < h_rot ? h_pos : h_rot;
+    double nf = ceil((te - ts) / h);
+    long n = nf < 1.0 ? 1 : (nf > 1e7 ? 10000000 : (long)nf);
+    vec3 th_prev = sim_body_turn(b, ts);
+    quat q = tr->q;
+    for (long k = 1; k <= n; k++) {
+        double tk = k == n ? te : ts + (te - ts) * (double)k / (double)n;
+        vec3 th = sim_body_turn(b, tk);
+        q = q_normalize(q_mul(q_from_rotvec(v3_sub(th, th_prev)), q));
+        th_prev = th;
+        push_key(tr, (sim_key){tk, sim_body_pos(b, tk), q, b->state});
+    }
+}
+
+void sim_log(sim_world *w, double t, int type, int a, int b)
+{
+    if (!w->record_events) return;
+    if (w->nlog == w->caplog) {
+        long cap = w->caplog ? 2 * w->caplog : 256;
+        sim_event *nl = realloc(w->log, (size_t)cap * sizeof *nl);
+        if (!nl) return; /* the log is best effort; the simulation does not depend on it */
+        w->log = nl;
+        w->caplog = cap;
+    }
+    int na = a >= 0 ? w->param[a].number : -1;
+    int nb = b;
+    if (type == SIM_EV_BALL && b >= 0) nb = w->param[b].number;
+    w->log[w->nlog++] = (sim_event){t, (sim_event_type)type, na, nb};
+}

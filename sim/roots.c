@@ -1,0 +1,174 @@
+/* roots.c — real roots of polynomials of degree <= 4 on an interval, and the contact policy.
+ *
+ * Why not Ferrari / Algorithm 1010? A closed-form quartic (even the careful one of Orellana & De
+ * Michele, ACM TOMS 46(2), 2020, Algorithm 1010) returns all complex roots, and its accuracy in the
+ * near-degenerate cases that pool produces (two balls rolling side by side: a double root; a shot
+ * parallel to a rail: vanishing leading coefficients; touching balls: a root at 0) depends on
+ * delicate case analysis. The event finder only needs the *real roots inside a known interval
+ * [lo, hi]*, and for that interval isolation by the derivative chain is exact in logic and cannot
+ * miss a sign change:
+ *   - the real roots of p' split [lo, hi] into pieces on which p is monotone (recursively: the
+ *     roots of p' come from p'', down to a quadratic solved in closed form, Numerical Recipes §5.6
+ *     stable form q = -(b + sgn(b)·sqrt(b² - 4ac))/2, x = q/a, c/q);
+ *   - a monotone piece holds a root iff p changes sign over it, and that root is found by a
+ *     safeguarded Newton iteration that keeps a sign-changing bracket (Newton steps that leave the
+ *     bracket or stall are replaced by bisection), run until the bracket cannot shrink in double
+ *     precision. The bracket *is* the residual check: the result is a point where p changes sign.
+ * Nothing divides by a leading coefficient except the closed-form quadratic, where a tiny leading
+ * coefficient only throws the far root out of the interval; an exactly zero one drops the degree
+ * (linear and constant cases handled explicitly). Cost: a handful of Horner evaluations per piece.
+ *
+ * Determinism: only +, -, *, / and sqrt, evaluated in a fixed order (-ffp-contract=off).
+ */
+#include <math.h>
+
+#include "internal.h"
+
+static inline double horner(const double *c, int deg, double x)
+{
+    double r = c[deg];
+    for (int k = deg - 1; k >= 0; k--) r = r * x + c[k];
+    return r;
+}
+
+static inline double horner_d(const double *c, int deg, double x)
+{
+    double r = 0.0;
+    for (int k = deg; k >= 1; k--) r = r * x + (double)k * c[k];
+    return r;
+}
+
+/* Root of the monotone p on [a, b] with p(a), p(b) of opposite signs (or one zero). Returns the
+ * end of the final bracket on the side of a, so that p has a's sign (or is 0) there. */
+static double bracket_solve(const double *c, int deg, double a, double b, double fa)
+{
+    double x = 0.5 * (a + b);
+    int sa = fa > 0.0 ? 1 : -1;
+    double width = b - a;
+    for (int it = 0; it < 200; it++) {
+        double fx = horner(c, deg, x);
+        if (fx == 0.0) return x;
+        if ((fx > 0.0) == (sa > 0)) a = x;
+        else b = x;
+        double mid = 0.5 * (a + b);
+        if (mid <= a || mid >= b) break; /* a and b are adjacent doubles */
+        double d = horner_d(c, deg, x);
+        double xn = d != 0.0 ? x - fx / d : mid;
+        /* Newton if it stays strictly inside and the bracket has been halving, else bisection */
+        if (!(xn > a && xn < b) || (b - a) > 0.5 * width) xn = mid;
+        width = b - a;
+        x = xn;
+    }
+    return a;
+}
+
+/* Real roots of the quadratic c0 + c1 x + c2 x² in [lo, hi], ascending. */
+static int quad_roots(double c0, double c1, double c2, double lo, double hi, double *r)
+{
+    int n = 0;
+    double x[2];
+    if (c2 == 0.0) {
+        if (c1 == 0.0) return 0;
+        x[n++] = -c0 / c1;
+    } else {
+        double disc = c1 * c1 - 4.0 * c2 * c0;
+        if (disc < 0.0) return 0;
+        double sq = sqrt(disc);
+        double q = -0.5 * (c1 + (c1 >= 0.0 ? sq : -sq));
+        if (q == 0.0) {
+            x[n++] = 0.0; /* c0 = c1 = 0: a double root at 0 */
+        } else {
+            double x1 = q / c2, x2 = c0 / q;
+            if (x1 > x2) {
+                double t = x1;
+                x1 = x2;
+                x2 = t;
+            }
+            x[n++] = x1;
+            if (x2 != x1) x[n++] = x2;
+        }
+    }
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (x[i] >= lo && x[i] <= hi) r[m++] = x[i];
+    return m;
+}
+
+/* Breakpoints: lo, the real roots of p' strictly inside (lo, hi), hi. Returns their count. */
+static int monotone_pieces(const double *c, int deg, double lo, double hi, double *bp)
+{
+    double d[4];
+    for (int k = 1; k <= deg; k++) d[k - 1] = (double)k * c[k];
+    double cr[4];
+    int nc = sim_poly_roots(d, deg - 1, lo, hi, cr);
+    int n = 0;
+    bp[n++] = lo;
+    for (int i = 0; i < nc; i++)
+        if (cr[i] > bp[n - 1] && cr[i] < hi) bp[n++] = cr[i];
+    bp[n++] = hi;
+    return n;
+}
+
+int sim_poly_roots(const double *c, int deg, double lo, double hi, double *roots)
+{
+    while (deg > 0 && c[deg] == 0.0) deg--;
+    if (deg <= 0 || !(lo <= hi)) return 0;
+    if (deg <= 2) return quad_roots(c[0], c[1], deg == 2 ? c[2] : 0.0, lo, hi, roots);
+    double bp[6];
+    int nb = monotone_pieces(c, deg, lo, hi, bp);
+    int n = 0;
+    double fa = horner(c, deg, bp[0]);
+    for (int i = 0; i + 1 < nb; i++) {
+        double a = bp[i], b = bp[i + 1];
+        double fb = horner(c, deg, b);
+        double x;
+        int found = 0;
+        if (fa == 0.0) {
+            x = a;
+            found = 1;
+        } else if (fb == 0.0) {
+            x = b;
+            found = i + 2 == nb; /* an interior breakpoint root is reported by the next piece */
+        } else if ((fa > 0.0) != (fb > 0.0)) {
+            x = bracket_solve(c, deg, a, b, fa);
+            found = 1;
+        }
+        if (found && (n == 0 || x > roots[n - 1])) roots[n++] = x;
+        fa = fb;
+    }
+    return n;
+}
+
+double sim_first_contact(const double *c, int deg, double hi, double tol)
+{
+    while (deg > 0 && c[deg] == 0.0) deg--;
+    if (deg == 0 || !(hi >= 0.0)) return SIM_INF;
+    if (c[0] <= tol && c[1] < 0.0) return 0.0; /* touching and approaching now */
+    double bp[6];
+    int nb = deg == 1 ? 2 : monotone_pieces(c, deg, 0.0, hi, bp);
+    if (deg == 1) {
+        bp[0] = 0.0;
+        bp[1] = hi;
+    }
+    double fa = horner(c, deg, 0.0);
+    for (int i = 0; i + 1 < nb; i++) {
+        double a = bp[i], b = bp[i + 1];
+        double fb = horner(c, deg, b);
+        if (fb < fa) { /* decreasing: the bodies approach */
+            if (fa <= tol) {
+                /* touching but only starting to approach (f' = 0 at a): wait for f to fall by tol */
+                double target = fa - tol;
+                if (fb <= target) {
+                    double s[5];
+                    for (int k = 0; k <= deg; k++) s[k] = c[k];
+                    s[0] -= target;
+                    return bracket_solve(s, deg, a, b, fa - target);
+                }
+            } else if (fb <= 0.0) {
+                return bracket_solve(c, deg, a, b, fa);
+            }
+        }
+        fa = fb;
+    }
+    return SIM_INF;
+}

@@ -1,0 +1,204 @@
+/* sim.h — Breakshot's pool physics: an event-based simulator (and a fixed-step one for comparison).
+ *
+ * Usage (Box2D style: a def with defaults, then only what differs):
+ *
+ *     sim_world_def def = sim_default_world_def();   // 9-ft table, REFERENCE.md physics
+ *     def.nballs = n; def.balls = balls;              // any number of balls, copied
+ *     sim_world *w = sim_create(&def, err, sizeof err);
+ *     sim_strike(w, 0, 11.0, 0.0, 0.0, 0.0, 0.0);     // cue ball: 11 m/s towards +x
+ *     sim_run(w, 60.0);                              // events up to t = 60 s or until all rest
+ *     sim_write_traj(w, "traj.csv", err, sizeof err);
+ *     sim_destroy(w);
+ *
+ * Between events every ball moves by the closed form of its motion state (sliding, rolling,
+ * spinning in place, stationary, pocketed); events (ball–ball and ball–cushion contacts, pocket
+ * captures, state transitions) are roots of polynomials in time, found earliest first
+ * (docs/physics.md). Units are SI: m, s, kg, rad; z is up, the bed is z = 0.
+ *
+ * Errors: functions that can fail on bad input return a status (0 = success) and write a message
+ * to err; misuse (a NULL world, a ball index out of range) is a programmer error and asserts.
+ * Nothing here prints or exits.
+ */
+#ifndef BREAKSHOT_SIM_H
+#define BREAKSHOT_SIM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "scene.h"
+#include "table.h"
+#include "vec.h"
+
+typedef enum {
+    SIM_STATIONARY = 0, /* at rest */
+    SIM_SPINNING = 1,   /* at rest but spinning about the vertical */
+    SIM_SLIDING = 2,    /* the contact point slips on the cloth */
+    SIM_ROLLING = 3,    /* rolling without slipping */
+    SIM_POCKETED = 4    /* fallen into a pocket (out of play) */
+} sim_state;
+
+/* Event types. The order is the tie-break rule for events at the same time (then ball indices). */
+typedef enum {
+    SIM_EV_BALL = 0,    /* ball–ball collision: a, b = ball numbers */
+    SIM_EV_CUSHION = 1, /* ball–cushion segment: b = segment index (table.h) */
+    SIM_EV_POINT = 2,   /* ball hits a pocket point (jaw vertex): b = vertex index */
+    SIM_EV_POCKET = 3,  /* capture: b = pocket index */
+    SIM_EV_ROLL = 4,    /* sliding -> rolling */
+    SIM_EV_SPIN = 5,    /* rolling -> spinning in place */
+    SIM_EV_STOP = 6,    /* -> stationary */
+    SIM_EV_STRIKE = 7   /* the cue strikes ball a */
+} sim_event_type;
+
+typedef enum {
+    SIM_OK = 0,
+    SIM_EVENT_CAP = 1,  /* the event cap was reached; the world stopped at sim_time() */
+    SIM_BAD_INPUT = 2   /* a bad argument (message in err where there is one) */
+} sim_status;
+
+typedef enum { SIM_INTEGRATOR_EVENT = 0, SIM_INTEGRATOR_STEP = 1 } sim_integrator;
+
+typedef struct {
+    int number;    /* label in the output files (0 is the cue ball in scenes; any int here) */
+    double radius; /* m */
+    vec3 p;        /* centre, m; z is ignored: a ball rests on the bed at z = radius */
+    vec3 v;        /* initial velocity, m/s (z ignored) */
+    vec3 w;        /* initial angular velocity, rad/s */
+    quat q;        /* initial orientation, ball frame -> world */
+} sim_ball_def;
+
+typedef struct {
+    double t;          /* s */
+    sim_event_type type;
+    int a, b;          /* ball number; other ball number, segment, vertex or pocket index, or -1 */
+} sim_event;
+
+typedef struct {
+    double t;   /* s */
+    vec3 p;     /* centre, m */
+    quat q;     /* orientation, ball frame -> world */
+    int state;  /* sim_state of the motion that starts at this key */
+} sim_key;
+
+/* What sim_ball() reports at the current time. */
+typedef struct {
+    int number;
+    double radius; /* m */
+    vec3 p;        /* m */
+    vec3 v;        /* m/s */
+    vec3 w;        /* rad/s */
+    sim_state state;
+    int pocket;    /* pocket index if pocketed, else -1 */
+} sim_ball_info;
+
+typedef struct {
+    scene_table table;          /* geometry (kind cloth: no cushions and no pockets) */
+    scene_physics physics;      /* constants */
+    int nballs;                 /* any number >= 0 */
+    const sim_ball_def *balls;  /* nballs entries, copied by sim_create */
+    double t0;                  /* s, start time */
+    long max_events;            /* event cap; 0: automatic (100000 + 5000 per ball) */
+    int record_keys;            /* keep keyframes (needed for sim_write_traj) */
+    int record_events;          /* keep the event log (needed for sim_write_events) */
+    double keyframe_tolerance;  /* m, max distance of the linearly interpolated path from the exact one */
+    int check_invariants;       /* count invariant failures as events are processed (tests, bench) */
+} sim_world_def;
+
+typedef struct sim_world sim_world;
+
+/* Counters of a world, for benchmarks and tests. */
+typedef struct {
+    long events;              /* events processed (collisions, captures, transitions, strikes) */
+    long collisions;          /* ball–ball */
+    long cushion_hits;        /* segments and points */
+    long pocketed;            /* captures */
+    long predictions;         /* pair predictions that reached the polynomial solver */
+    long invariant_failures;  /* with check_invariants: NaN, overlap > 1 µm, a ball off the table */
+    long energy_increases;    /* with check_invariants: collisions that raised the kinetic energy */
+    double max_overlap;       /* m, with check_invariants */
+} sim_stats;
+
+/* Defaults: the 9-ft table and REFERENCE.md physics (the same values as scene_defaults()). */
+void sim_default_physics(scene_physics *p);
+sim_world_def sim_default_world_def(void);
+
+/* Check a def: finite values in range, balls resting on the table (not in a cushion or a pocket)
+ * and not overlapping. Returns 0, or SIM_BAD_INPUT with a message naming the ball (by number). */
+int sim_check_def(const sim_world_def *def, char *err, size_t errlen);
+
+/* Create a world from def (checked with sim_check_def). NULL with a message on bad input or if
+ * memory runs out. */
+sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen);
+void sim_destroy(sim_world *w);
+
+/* Strike ball index i at the current time with the cue: horizontal speed after the strike (m/s),
+ * aim (rad, from +x counter-clockwise), tip offset side (right, fraction of R) and follow (up,
+ * fraction of R), with side² + follow² < 1, and cue elevation (rad, [0, π/2)). Returns 0 or
+ * SIM_BAD_INPUT. */
+int sim_strike(sim_world *w, int i, double speed, double aim, double side, double follow, double elevation,
+               char *err, size_t errlen);
+
+/* Give ball i velocity v and angular velocity w at the current time (tests, custom shots). */
+void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega);
+
+/* Advance by events to time until (or until every ball is at rest, which leaves the clock at
+ * until as well). Returns SIM_OK, or SIM_EVENT_CAP if the cap stopped it early (sim_time() says
+ * where). */
+sim_status sim_run(sim_world *w, double until);
+
+/* Advance with the fixed-step integrator (semi-implicit Euler, step dt s) over the same force
+ * and collision models. Returns SIM_OK or SIM_BAD_INPUT for dt <= 0. */
+sim_status sim_run_step(sim_world *w, double until, double dt);
+
+double sim_time(const sim_world *w);
+int sim_ball_count(const sim_world *w);
+sim_ball_info sim_ball(const sim_world *w, int i);
+/* 1 if every ball is at rest or pocketed */
+int sim_at_rest(const sim_world *w);
+sim_stats sim_get_stats(const sim_world *w);
+const table_geometry *sim_table(const sim_world *w);
+
+/* The event log (record_events) and the keyframes of ball i (record_keys; closed at the current
+ * time first). Pointers stay valid until the world advances or is destroyed. */
+const sim_event *sim_events(const sim_world *w, long *n);
+const sim_key *sim_keys(sim_world *w, int i, long *n);
+
+/* FNV-1a hash of every ball's number, state, position, velocity and spin at the current time:
+ * the bits of the result, for determinism tests. */
+uint64_t sim_state_hash(const sim_world *w);
+
+/* Name of an event type or a state as written in the CSV files ("ball", "rolling", ...). */
+const char *sim_event_name(sim_event_type t);
+const char *sim_state_name(sim_state s);
+
+/* Write the keyframes (ball,t,x,y,z,qw,qx,qy,qz,state) or the events (t,type,a,b) atomically.
+ * Return 0, or -1 with a message in err (the destination is then untouched). */
+int sim_write_traj(sim_world *w, const char *path, char *err, size_t errlen);
+int sim_write_events(const sim_world *w, const char *path, char *err, size_t errlen);
+
+/* ---- building a world from a scene --------------------------------------------------------- */
+
+/* Fill def (and balls[], room for s->nballs) from a loaded scene: table, physics, balls at their
+ * first keyframe, keyframe tolerance. Checks the result like sim_check_def, naming the scene file
+ * and the ball's line:col. Returns 0 or SIM_BAD_INPUT. */
+int sim_def_from_scene(const scene *s, sim_world_def *def, sim_ball_def *balls, char *err, size_t errlen);
+
+/* Simulate a loaded scene: create the world, run to the shot, strike, run to `until` with the
+ * chosen integrator (dt for the step integrator). On success *out is the world (caller destroys)
+ * and the status is SIM_OK or SIM_EVENT_CAP; on bad input *out is NULL and the status
+ * SIM_BAD_INPUT. */
+sim_status sim_run_scene(const scene *s, sim_integrator integ, double dt, double until, double tolerance,
+                         sim_world **out, char *err, size_t errlen);
+
+/* ---- polynomial roots (exposed for tests) ----------------------------------------------------- */
+
+/* Real roots of c[0] + c[1] x + ... + c[deg] x^deg (deg <= 4) in [lo, hi], ascending, a multiple
+ * root once. Leading coefficients may vanish. Returns the count (<= 4). */
+int sim_poly_roots(const double *c, int deg, double lo, double hi, double *roots);
+
+/* The contact policy of the event finder, for f(x) = c[0] + ... + c[deg] x^deg on [0, hi], where
+ * f <= 0 means contact: the earliest x at which contact begins with the bodies approaching
+ * (f decreasing), or INFINITY. With f(0) <= tol (touching) contact is now (0) only if f'(0) < 0;
+ * a touching pair that is not approaching is given an event only once f has fallen by tol more. */
+double sim_first_contact(const double *c, int deg, double hi, double tol);
+
+#endif

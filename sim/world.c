@@ -1,0 +1,594 @@
+/* world.c — the world and the event loop.
+ *
+ * The loop (classic event-driven molecular dynamics, Alder & Wainwright 1959; for pool Leckie &
+ * Greenspan 2005): take the earliest event, advance only the balls it involves to its time,
+ * resolve it, re-predict only what those balls can do next, repeat. Each ball caches its own next
+ * event and the n×n matrix caches every pair's next contact (invariants in internal.h), so an
+ * event costs O(n) predictions, most of them rejected by a bound before any root search, and balls
+ * at rest cost nothing until something comes their way.
+ *
+ * Determinism and ties: events are ordered by (time, type, lower ball index, higher index);
+ * events at the very same floating-point time (frozen racks, Newton's cradles, a ball touching two
+ * cushions) are therefore processed one by one in that fixed order, each re-predicting the next,
+ * and a contact at τ = 0 is an event only while the pair approaches (roots.c). The cap on the
+ * number of events (def.max_events) turns a collapse into a reported SIM_EVENT_CAP, never a hang.
+ *
+ * Invariants checked (def.check_invariants) after every event, for the balls involved: finite
+ * state, no overlap deeper than 1 µm with any ball, the centre inside the nose rectangle unless
+ * pocketed, kinetic energy not increased by a collision.
+ */
+#include <assert.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+void sim_default_physics(scene_physics *p)
+{
+    /* ../shared/REFERENCE.md typical values, as docs/scene-format.md */
+    *p = (scene_physics){
+        .g = 9.81,
+        .mass = 0.170097, /* pooltool's ball mass */
+        .mu_slide = 0.2,
+        .mu_roll = 0.01,
+        .spin_decel = 10.0,
+        .e_ball = 0.95,
+        .mu_ball = 0.06,
+        .e_cushion = 0.85,
+        .mu_cushion = 0.2,
+        .e_table = 0.5,
+    };
+}
+
+sim_world_def sim_default_world_def(void)
+{
+    sim_world_def d;
+    memset(&d, 0, sizeof d);
+    table_defaults(&d.table);
+    sim_default_physics(&d.physics);
+    d.keyframe_tolerance = 1e-4;
+    d.record_keys = 1;
+    d.record_events = 1;
+    return d;
+}
+
+static int fin(double x) { return isfinite(x); }
+static int fin3(vec3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
+
+/* Where a ball's centre sits from the nose line at contact, from the nose height (Han 2005). */
+static void cushion_contact(const scene_table *t, double R, double *sin_th, double *cos_th, double *r_eff)
+{
+    if (t->kind == SCENE_TABLE_CLOTH) {
+        *sin_th = 0.0;
+        *cos_th = 1.0;
+        *r_eff = R;
+        return;
+    }
+    double s = (t->cushion_height - R) / R;
+    *sin_th = s;
+    *cos_th = sqrt(1.0 - s * s);
+    *r_eff = R * *cos_th;
+}
+
+int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
+{
+    const scene_physics *p = &def->physics;
+    if (!(fin(p->g) && p->g > 0.0) || !(fin(p->mass) && p->mass > 0.0)) {
+        snprintf(err, errlen, "physics: g and mass must be positive and finite");
+        return SIM_BAD_INPUT;
+    }
+    if (!(fin(p->mu_slide) && p->mu_slide >= 0.0) || !(fin(p->mu_roll) && p->mu_roll >= 0.0) ||
+        !(fin(p->spin_decel) && p->spin_decel >= 0.0) || !(fin(p->mu_ball) && p->mu_ball >= 0.0) ||
+        !(fin(p->mu_cushion) && p->mu_cushion >= 0.0)) {
+        snprintf(err, errlen, "physics: friction coefficients and spin_decel must be finite and >= 0");
+        return SIM_BAD_INPUT;
+    }
+    if (!(p->e_ball >= 0.0 && p->e_ball <= 1.0) || !(p->e_cushion >= 0.0 && p->e_cushion <= 1.0) ||
+        !(p->e_table >= 0.0 && p->e_table <= 1.0)) {
+        snprintf(err, errlen, "physics: restitution coefficients must lie in [0, 1]");
+        return SIM_BAD_INPUT;
+    }
+    if (!(fin(def->keyframe_tolerance) && def->keyframe_tolerance > 0.0)) {
+        snprintf(err, errlen, "keyframe tolerance must be positive and finite");
+        return SIM_BAD_INPUT;
+    }
+    if (!fin(def->t0) || def->nballs < 0 || (def->nballs > 0 && !def->balls) || def->max_events < 0) {
+        snprintf(err, errlen, "bad world definition (t0, nballs, balls or max_events)");
+        return SIM_BAD_INPUT;
+    }
+    table_geometry g;
+    if (table_build(&def->table, &g, err, errlen) != 0) return SIM_BAD_INPUT;
+    if (def->table.kind == SCENE_TABLE_POOL && !(fin(def->table.pocket_depth) && def->table.pocket_depth >= 0.0)) {
+        snprintf(err, errlen, "table: pocket_depth must be finite and >= 0");
+        return SIM_BAD_INPUT;
+    }
+    for (int i = 0; i < def->nballs; i++) {
+        const sim_ball_def *b = &def->balls[i];
+        if (!(fin(b->radius) && b->radius > 0.0)) {
+            snprintf(err, errlen, "ball %d: radius must be positive and finite", b->number);
+            return SIM_BAD_INPUT;
+        }
+        if (!fin3(b->p) || !fin3(b->v) || !fin3(b->w) || !fin(b->q.w) || !fin(b->q.x) || !fin(b->q.y) ||
+            !fin(b->q.z)) {
+            snprintf(err, errlen, "ball %d: position, velocity, spin and orientation must be finite", b->number);
+            return SIM_BAD_INPUT;
+        }
+        if (def->table.kind == SCENE_TABLE_POOL) {
+            double h = def->table.cushion_height;
+            if (!(h > 0.0 && h < 2.0 * b->radius)) {
+                snprintf(err, errlen, "ball %d: the cushion nose (%.4g m) must be above the bed and below the top of the ball (%.4g m)",
+                         b->number, h, 2.0 * b->radius);
+                return SIM_BAD_INPUT;
+            }
+            double s, c, re;
+            cushion_contact(&def->table, b->radius, &s, &c, &re);
+            if (fabs(b->p.x) > g.half_length - re + 1e-9 || fabs(b->p.y) > g.half_width - re + 1e-9) {
+                snprintf(err, errlen, "ball %d at (%.6g, %.6g) is off the table or inside a cushion (the bed is %.6g x %.6g m)",
+                         b->number, b->p.x, b->p.y, 2.0 * g.half_length, 2.0 * g.half_width);
+                return SIM_BAD_INPUT;
+            }
+            int k = table_pocket_at(&g, b->p);
+            if (k >= 0) {
+                snprintf(err, errlen, "ball %d at (%.6g, %.6g) is inside pocket %d", b->number, b->p.x, b->p.y, k);
+                return SIM_BAD_INPUT;
+            }
+        }
+    }
+    for (int i = 0; i < def->nballs; i++)
+        for (int j = 0; j < i; j++) {
+            const sim_ball_def *a = &def->balls[i], *b = &def->balls[j];
+            double dx = a->p.x - b->p.x, dy = a->p.y - b->p.y, dz = a->radius - b->radius;
+            double d = sqrt(dx * dx + dy * dy + dz * dz);
+            if (d < a->radius + b->radius - 1e-9) {
+                snprintf(err, errlen, "ball %d overlaps ball %d (centres %.6g m apart, radii sum %.6g m)", a->number,
+                         b->number, d, a->radius + b->radius);
+                return SIM_BAD_INPUT;
+            }
+        }
+    return SIM_OK;
+}
+
+/* ---- the event cache ------------------------------------------------------------------------- */
+
+static sim_next pair_next(const sim_world *w, int i, int k)
+{
+    sim_next e = {w->pair[(size_t)i * (size_t)w->n + (size_t)k], SIM_EV_BALL, i < k ? i : k, i < k ? k : i};
+    return e;
+}
+
+static void rescan(sim_world *w, int i)
+{
+    sim_next best = w->own[i];
+    const double *row = w->pair + (size_t)i * (size_t)w->n;
+    for (int k = 0; k < w->n; k++) {
+        if (k == i || !(row[k] <= best.t)) continue;
+        sim_next e = pair_next(w, i, k);
+        if (sim_next_less(&e, &best)) best = e;
+    }
+    w->best[i] = best;
+}
+
+/* Re-predict everything of the balls inv[0..ninv) after they changed at time t. */
+static void repredict(sim_world *w, const int *inv, int ninv, double t)
+{
+    int n = w->n;
+    for (int m = 0; m < ninv; m++) w->own[inv[m]] = sim_predict_own(w, inv[m], t);
+    for (int m = 0; m < ninv; m++) {
+        int x = inv[m];
+        for (int k = 0; k < n; k++) {
+            if (k == x) continue;
+            int done = 0;
+            for (int q = 0; q < m; q++)
+                if (inv[q] == k) done = 1;
+            if (done) continue;
+            double tmax = w->own[x].t < w->own[k].t ? w->own[x].t : w->own[k].t;
+            double tp = sim_predict_pair(w, x, k, t, tmax);
+            w->pair[(size_t)x * (size_t)n + (size_t)k] = tp;
+            w->pair[(size_t)k * (size_t)n + (size_t)x] = tp;
+            sim_next *bk = &w->best[k];
+            if (bk->type == SIM_EV_BALL && (bk->a == x || bk->b == x)) {
+                w->dirty[k] = 1;
+            } else if (tp <= bk->t) {
+                sim_next e = pair_next(w, x, k);
+                if (sim_next_less(&e, bk)) *bk = e;
+            }
+        }
+    }
+    for (int m = 0; m < ninv; m++) {
+        rescan(w, inv[m]);
+        w->dirty[inv[m]] = 0;
+    }
+    for (int k = 0; k < n; k++)
+        if (w->dirty[k]) {
+            rescan(w, k);
+            w->dirty[k] = 0;
+        }
+}
+
+void sim_cache_init(sim_world *w)
+{
+    int n = w->n;
+    for (int i = 0; i < n; i++) w->own[i] = sim_predict_own(w, i, w->t);
+    for (int i = 0; i < n; i++) {
+        w->pair[(size_t)i * (size_t)n + (size_t)i] = SIM_INF;
+        for (int k = i + 1; k < n; k++) {
+            double tmax = w->own[i].t < w->own[k].t ? w->own[i].t : w->own[k].t;
+            double tp = sim_predict_pair(w, i, k, w->t, tmax);
+            w->pair[(size_t)i * (size_t)n + (size_t)k] = tp;
+            w->pair[(size_t)k * (size_t)n + (size_t)i] = tp;
+        }
+    }
+    for (int i = 0; i < n; i++) rescan(w, i);
+}
+
+/* ---- creation ---------------------------------------------------------------------------------- */
+
+void sim_set_body(sim_world *w, int i, double t, vec3 r, vec3 v, vec3 om)
+{
+    sim_body_set(w, i, &w->body[i], t, r, v, om);
+}
+
+sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
+{
+    if (sim_check_def(def, err, errlen) != SIM_OK) return NULL;
+    sim_world *w = calloc(1, sizeof *w);
+    if (!w) goto oom;
+    int n = def->nballs;
+    w->n = n;
+    w->t = def->t0;
+    w->ph = def->physics;
+    table_build(&def->table, &w->table, err, errlen);
+    w->depth = def->table.pocket_depth;
+    w->tolerance = def->keyframe_tolerance;
+    w->max_events = def->max_events > 0 ? def->max_events : 100000 + 5000L * n;
+    w->record_keys = def->record_keys;
+    w->record_events = def->record_events;
+    w->check = def->check_invariants;
+    size_t nn = n > 0 ? (size_t)n : 1;
+    w->body = calloc(nn, sizeof *w->body);
+    w->param = calloc(nn, sizeof *w->param);
+    w->own = calloc(nn, sizeof *w->own);
+    w->best = calloc(nn, sizeof *w->best);
+    w->dirty = calloc(nn, sizeof *w->dirty);
+    w->pair = malloc(nn * nn * sizeof *w->pair);
+    if (!w->body || !w->param || !w->own || !w->best || !w->dirty || !w->pair) goto oom;
+    if (w->record_keys && sim_track_init(w) != 0) goto oom;
+    for (int i = 0; i < n; i++) {
+        const sim_ball_def *b = &def->balls[i];
+        sim_param *pa = &w->param[i];
+        pa->radius = b->radius;
+        pa->number = b->number;
+        cushion_contact(&def->table, b->radius, &pa->sin_th, &pa->cos_th, &pa->r_eff);
+        sim_set_body(w, i, w->t, b->p, b->v, b->w);
+        if (w->record_keys) {
+            quat q = b->q;
+            if (q.w == 0.0 && q.x == 0.0 && q.y == 0.0 && q.z == 0.0) q = q_identity();
+            w->track[i].q = q_normalize(q);
+            w->track[i].t_last = -SIM_INF;
+            sim_track_key(w, i, w->t, w->body[i].r);
+        }
+    }
+    sim_cache_init(w);
+    return w;
+oom:
+    snprintf(err, errlen, "out of memory for a world of %d balls", def->nballs);
+    sim_destroy(w);
+    return NULL;
+}
+
+void sim_destroy(sim_world *w)
+{
+    if (!w) return;
+    sim_track_free(w);
+    free(w->body);
+    free(w->param);
+    free(w->own);
+    free(w->best);
+    free(w->dirty);
+    free(w->pair);
+    free(w->log);
+    free(w);
+}
+
+/* ---- invariants -------------------------------------------------------------------------------- */
+
+static void check_ball(sim_world *w, int i, double t)
+{
+    const sim_body *b = &w->body[i];
+    if (b->state == SIM_POCKETED) return;
+    vec3 p = sim_body_pos(b, t), v = sim_body_vel(b, t), om = sim_body_spin(b, t);
+    if (!fin3(p) || !fin3(v) || !fin3(om)) {
+        w->stats.invariant_failures++;
+        return;
+    }
+    if (!table_inside(&w->table, p, 1e-6)) w->stats.invariant_failures++;
+    for (int k = 0; k < w->n; k++) {
+        if (k == i || w->body[k].state == SIM_POCKETED) continue;
+        vec3 q = sim_body_pos(&w->body[k], t);
+        double d = hypot(p.x - q.x, p.y - q.y);
+        double ov = w->param[i].radius + w->param[k].radius - d;
+        if (ov > w->stats.max_overlap) w->stats.max_overlap = ov;
+        if (ov > 1e-6) w->stats.invariant_failures++;
+    }
+}
+
+void sim_check_now(sim_world *w, double t)
+{
+    for (int i = 0; i < w->n; i++) check_ball(w, i, t);
+}
+
+/* ---- events ------------------------------------------------------------------------------------ */
+
+static void process(sim_world *w, sim_next e)
+{
+    double t = e.t;
+    int inv[2] = {e.a, e.b};
+    int ninv = 1;
+    w->t = t;
+    w->stats.events++;
+    int i = e.a;
+    sim_body *b = &w->body[i];
+    vec3 r = sim_body_pos(b, t), v = sim_body_vel(b, t), om = sim_body_spin(b, t);
+    switch (e.type) {
+    case SIM_EV_BALL: {
+        int j = e.b;
+        sim_body *bj = &w->body[j];
+        vec3 rj = sim_body_pos(bj, t), vj = sim_body_vel(bj, t), wj = sim_body_spin(bj, t);
+        double e0 = w->check ? sim_body_energy(w, b, t) + sim_body_energy(w, bj, t) : 0.0;
+        sim_track_close(w, i, t, 1);
+        sim_track_close(w, j, t, 1);
+        sim_resolve_balls(w, i, j, r, rj, &v, &om, &vj, &wj);
+        sim_set_body(w, i, t, r, v, om);
+        sim_set_body(w, j, t, rj, vj, wj);
+        sim_track_key(w, i, t, r);
+        sim_track_key(w, j, t, rj);
+        sim_log(w, t, SIM_EV_BALL, i, j);
+        w->stats.collisions++;
+        ninv = 2;
+        if (w->check) {
+            double e1 = sim_body_energy(w, b, t) + sim_body_energy(w, bj, t);
+            if (e1 > e0 * (1.0 + 1e-9) + 1e-12) w->stats.energy_increases++;
+        }
+        break;
+    }
+    case SIM_EV_CUSHION:
+    case SIM_EV_POINT: {
+        vec3 n;
+        if (e.type == SIM_EV_CUSHION) {
+            n = w->table.segments[e.b].n;
+        } else {
+            vec3 p = w->table.vertices[e.b].p;
+            n = v3(r.x - p.x, r.y - p.y, 0.0);
+            double l = hypot(n.x, n.y);
+            n = v3(n.x / l, n.y / l, 0.0);
+        }
+        double e0 = w->check ? sim_body_energy(w, b, t) : 0.0;
+        sim_track_close(w, i, t, 1);
+        sim_resolve_cushion(w, i, n, &v, &om);
+        sim_set_body(w, i, t, r, v, om);
+        sim_track_key(w, i, t, r);
+        sim_log(w, t, e.type, i, e.b);
+        w->stats.cushion_hits++;
+        if (w->check && sim_body_energy(w, b, t) > e0 * (1.0 + 1e-9) + 1e-12) w->stats.energy_increases++;
+        break;
+    }
+    case SIM_EV_POCKET:
+        sim_track_close(w, i, t, 1);
+        b->state = SIM_POCKETED;
+        b->pocket = e.b;
+        b->t0 = t;
+        b->r = r;
+        b->v = v;
+        b->w = om;
+        b->a = v3(0, 0, 0);
+        b->alpha = v3(0, 0, 0);
+        b->reach = 0.0;
+        b->t_end = SIM_INF;
+        sim_track_key(w, i, t, r);
+        sim_log(w, t, SIM_EV_POCKET, i, e.b);
+        w->stats.pocketed++;
+        break;
+    default: { /* the end of the current closed form: the next state */
+        sim_track_close(w, i, t, 1);
+        double R = w->param[i].radius;
+        int old = b->state;
+        if (old == SIM_SLIDING) { /* the slip has vanished: roll (snap the constraint exactly) */
+            om.x = -v.y / R;
+            om.y = v.x / R;
+        } else if (old == SIM_ROLLING) {
+            v = v3(0, 0, 0);
+            om.x = om.y = 0.0;
+        } else {
+            om = v3(0, 0, 0);
+            v = v3(0, 0, 0);
+        }
+        sim_set_body(w, i, t, r, v, om);
+        sim_track_key(w, i, t, r);
+        int ty = b->state == SIM_ROLLING ? SIM_EV_ROLL : b->state == SIM_SPINNING ? SIM_EV_SPIN : SIM_EV_STOP;
+        if (b->state == SIM_SLIDING) ty = SIM_EV_ROLL; /* unreachable: u = 0 was just imposed */
+        sim_log(w, t, ty, i, -1);
+        break;
+    }
+    }
+    repredict(w, inv, ninv, t);
+    if (w->check)
+        for (int m = 0; m < ninv; m++) check_ball(w, inv[m], t);
+}
+
+static int next_event(const sim_world *w, sim_next *out)
+{
+    int k = -1;
+    for (int i = 0; i < w->n; i++)
+        if (k < 0 || sim_next_less(&w->best[i], &w->best[k])) k = i;
+    if (k < 0) return 0;
+    *out = w->best[k];
+    return isfinite(out->t);
+}
+
+sim_status sim_run(sim_world *w, double until)
+{
+    assert(w);
+    sim_next e;
+    while (next_event(w, &e) && e.t <= until) {
+        if (w->stats.events >= w->max_events) return SIM_EVENT_CAP;
+        process(w, e);
+    }
+    if (isfinite(until) && until > w->t) w->t = until;
+    return SIM_OK;
+}
+
+sim_status sim_run_step(sim_world *w, double until, double dt)
+{
+    assert(w);
+    if (!(dt > 0.0) || !isfinite(dt)) return SIM_BAD_INPUT;
+    return sim_step_advance(w, until, dt);
+}
+
+/* ---- shots and queries ------------------------------------------------------------------------- */
+
+void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega)
+{
+    assert(w && i >= 0 && i < w->n);
+    double t = w->t;
+    sim_body *b = &w->body[i];
+    if (b->state == SIM_POCKETED) return;
+    vec3 r = sim_body_pos(b, t);
+    sim_track_close(w, i, t, 1);
+    sim_set_body(w, i, t, r, v, omega);
+    sim_track_key(w, i, t, r);
+    int inv[1] = {i};
+    repredict(w, inv, 1, t);
+}
+
+int sim_strike(sim_world *w, int i, double speed, double aim, double side, double follow, double elevation,
+               char *err, size_t errlen)
+{
+    assert(w && i >= 0 && i < w->n);
+    if (!fin(speed) || speed < 0.0 || !fin(aim) || !fin(side) || !fin(follow) || !fin(elevation)) {
+        snprintf(err, errlen, "shot: speed, aim, side, follow and elevation must be finite, speed >= 0");
+        return SIM_BAD_INPUT;
+    }
+    if (!(side * side + follow * follow < 1.0)) {
+        snprintf(err, errlen, "shot: the tip offset (side %.3g, follow %.3g) must lie inside the ball (side² + follow² < 1)",
+                 side, follow);
+        return SIM_BAD_INPUT;
+    }
+    if (!(elevation >= 0.0 && elevation < 0.5 * SIM_PI)) {
+        snprintf(err, errlen, "shot: elevation must lie in [0, 90) degrees");
+        return SIM_BAD_INPUT;
+    }
+    if (w->body[i].state == SIM_POCKETED) {
+        snprintf(err, errlen, "shot: ball %d is in a pocket", w->param[i].number);
+        return SIM_BAD_INPUT;
+    }
+    vec3 v, om;
+    sim_cue_strike(w->param[i].radius, speed, aim, side, follow, elevation, &v, &om);
+    sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
+    w->stats.events++;
+    sim_set_motion(w, i, v, om);
+    return SIM_OK;
+}
+
+double sim_time(const sim_world *w) { return w->t; }
+int sim_ball_count(const sim_world *w) { return w->n; }
+sim_stats sim_get_stats(const sim_world *w) { return w->stats; }
+const table_geometry *sim_table(const sim_world *w) { return &w->table; }
+
+sim_ball_info sim_ball(const sim_world *w, int i)
+{
+    assert(w && i >= 0 && i < w->n);
+    const sim_body *b = &w->body[i];
+    sim_ball_info o;
+    o.number = w->param[i].number;
+    o.radius = w->param[i].radius;
+    o.state = (sim_state)b->state;
+    o.pocket = b->pocket;
+    if (b->state == SIM_POCKETED) {
+        sim_pocket_fall(w, b, w->t, &o.p);
+        o.v = v3(0, 0, 0);
+        o.w = v3(0, 0, 0);
+    } else {
+        o.p = sim_body_pos(b, w->t);
+        o.v = sim_body_vel(b, w->t);
+        o.w = sim_body_spin(b, w->t);
+    }
+    return o;
+}
+
+int sim_at_rest(const sim_world *w)
+{
+    for (int i = 0; i < w->n; i++)
+        if (w->body[i].state != SIM_STATIONARY && w->body[i].state != SIM_POCKETED) return 0;
+    return 1;
+}
+
+const sim_event *sim_events(const sim_world *w, long *n)
+{
+    *n = w->nlog;
+    return w->log;
+}
+
+const sim_key *sim_keys(sim_world *w, int i, long *n)
+{
+    assert(w && i >= 0 && i < w->n);
+    if (!w->record_keys) {
+        *n = 0;
+        return NULL;
+    }
+    sim_track_close(w, i, w->t, 0);
+    *n = w->track[i].n;
+    return w->track[i].keys;
+}
+
+static uint64_t fnv(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *c = p;
+    for (size_t k = 0; k < n; k++) {
+        h ^= c[k];
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+
+uint64_t sim_state_hash(const sim_world *w)
+{
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (int i = 0; i < w->n; i++) {
+        sim_ball_info b = sim_ball(w, i);
+        int st = (int)b.state;
+        double d[9] = {b.p.x, b.p.y, b.p.z, b.v.x, b.v.y, b.v.z, b.w.x, b.w.y, b.w.z};
+        h = fnv(h, &b.number, sizeof b.number);
+        h = fnv(h, &st, sizeof st);
+        h = fnv(h, d, sizeof d);
+    }
+    return h;
+}
+
+const char *sim_event_name(sim_event_type t)
+{
+    switch (t) {
+    case SIM_EV_BALL: return "ball";
+    case SIM_EV_CUSHION: return "cushion";
+    case SIM_EV_POINT: return "point";
+    case SIM_EV_POCKET: return "pocket";
+    case SIM_EV_ROLL: return "roll";
+    case SIM_EV_SPIN: return "spin";
+    case SIM_EV_STOP: return "stop";
+    case SIM_EV_STRIKE: return "strike";
+    }
+    return "?";
+}
+
+const char *sim_state_name(sim_state s)
+{
+    switch (s) {
+    case SIM_STATIONARY: return "stationary";
+    case SIM_SPINNING: return "spinning";
+    case SIM_SLIDING: return "sliding";
+    case SIM_ROLLING: return "rolling";
+    case SIM_POCKETED: return "pocketed";
+    }
+    return "?";
+}
