@@ -1,0 +1,240 @@
+/* test_streak_core.c — the streak analyser against geometry it does not compute itself.
+ *
+ * Truth comes from (a) closed forms (the on-axis silhouette radius f R / sqrt(D^2 - R^2)),
+ * (b) camera_project of keyframe positions, and (c) coverage images rasterised by brute-force
+ * ray-sphere sampling (test_streak_synth.c), which knows nothing of ellipses or moments.
+ */
+#include <criterion/criterion.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "streak/streak.h"
+#include "test_streak_synth.h"
+
+static streak_report *analyse(const scene *s, const image_io_image *img, double shutter)
+{
+    streak_options o = streak_default_options();
+    o.open = 0.0;
+    o.shutter = shutter;
+    streak_report *r = malloc(sizeof *r);
+    char err[256];
+    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
+    return r;
+}
+
+TestSuite(streak_core);
+
+Test(streak_core, silhouette_on_axis_is_the_tangent_cone_circle)
+{
+    scene s;
+    scene_defaults(&s);
+    camera_model cam = camera_make(&s.camera);
+    double D = 1.3, R = SCENE_BALL_RADIUS;
+    vec3 P = v3_add(cam.eye, v3_scale(cam.forward, D));
+    double p[3] = {P.x, P.y, P.z}, m[2], q[3], area;
+    cr_assert_eq(streak_silhouette(&cam, p, R, m, q, &area), 0);
+    double r = cam.focal * R / sqrt(D * D - R * R);
+    cr_assert_float_eq(m[0], cam.cx, 1e-9);
+    cr_assert_float_eq(m[1], cam.cy, 1e-9);
+    cr_assert_float_eq(q[0], r * r, 1e-9 * r * r);
+    cr_assert_float_eq(q[1], 0.0, 1e-9);
+    cr_assert_float_eq(area, M_PI * r * r, 1e-9 * r * r);
+    /* a sphere reaching behind the eye plane has no ellipse */
+    P = v3_add(cam.eye, v3_scale(cam.forward, 0.5 * R));
+    double p2[3] = {P.x, P.y, P.z};
+    cr_assert_eq(streak_silhouette(&cam, p2, R, m, q, &area), -1);
+}
+
+/* Off-axis the ellipse is shifted outward and stretched; brute-force coverage agrees. */
+Test(streak_core, silhouette_off_axis_matches_ray_sampling)
+{
+    scene s;
+    scene_defaults(&s);
+    s.camera.width = 120;
+    s.camera.height = 90;
+    s.camera.fov = 60.0 * M_PI / 180.0;
+    camera_model cam = camera_make(&s.camera);
+    /* a ball near the top-left corner of the view */
+    vec3 P = v3_add(cam.eye, v3_add(v3_scale(cam.forward, 0.5),
+                                    v3_add(v3_scale(cam.right, -0.3), v3_scale(cam.down, -0.2))));
+    double t = 0.0;
+    synth_add_ball(&s, 3, 1, &t, &P.x, &P.y);
+    s.balls[0].keys[0].p = P;
+    image_io_image img;
+    synth_coverage(&s, 0.0, 0.0, 16, 7, &img);
+    const float *c = image_io_find_channel(&img, "cov.3");
+    double m0 = 0, mx = 0, my = 0;
+    for (int j = 0; j < 90; j++)
+        for (int i = 0; i < 120; i++) {
+            double a = c[j * 120 + i];
+            m0 += a;
+            mx += a * (i + 0.5);
+            my += a * (j + 0.5);
+        }
+    mx /= m0;
+    my /= m0;
+    double p[3] = {P.x, P.y, P.z}, m[2], q[3], area, pc[2];
+    cr_assert_eq(streak_silhouette(&cam, p, SCENE_BALL_RADIUS, m, q, &area), 0);
+    camera_project(&cam, P, &pc[0], &pc[1]);
+    cr_assert_float_eq(m0, area, 0.003 * area, "area %g vs %g", m0, area);
+    cr_assert_float_eq(mx, m[0], 0.02, "centroid x %g vs %g", mx, m[0]);
+    cr_assert_float_eq(my, m[1], 0.02, "centroid y %g vs %g", my, m[1]);
+    /* outward of the projected centre, i.e. further from the principal point */
+    cr_assert_lt(m[0], pc[0] - 0.1);
+    cr_assert_lt(m[1], pc[1] - 0.1);
+    /* stretched along the radial direction: larger extent in the radial than tangential */
+    double rad[2] = {m[0] - cam.cx, m[1] - cam.cy}, l = hypot(rad[0], rad[1]);
+    rad[0] /= l;
+    rad[1] /= l;
+    double er = rad[0] * rad[0] * q[0] + 2 * rad[0] * rad[1] * q[1] + rad[1] * rad[1] * q[2];
+    double et = rad[1] * rad[1] * q[0] - 2 * rad[0] * rad[1] * q[1] + rad[0] * rad[0] * q[2];
+    cr_assert_gt(er, et * 1.05);
+    image_io_free(&img);
+    scene_free(&s);
+}
+
+Test(streak_core, prediction_follows_the_keyframes)
+{
+    scene s;
+    synth_seed_scene(&s);
+    camera_model cam = camera_make(&s.camera);
+    streak_options o = streak_default_options();
+    o.open = 0.0;
+    o.shutter = 0.5;
+    streak_prediction *p = malloc(sizeof *p);
+    char err[256];
+    /* 1 ball: at rest until 0.2 s, then (0,0,R) -> (1.5,0,R) over 1.1 s */
+    cr_assert_eq(streak_predict(&s, 1, &o, p, err, sizeof err), 0, "%s", err);
+    double x0, y0, x1, y1;
+    camera_project(&cam, v3(0, 0, SCENE_BALL_RADIUS), &x0, &y0);
+    camera_project(&cam, v3(1.5 * 0.3 / 1.1, 0, SCENE_BALL_RADIUS), &x1, &y1);
+    cr_assert_float_eq(p->geom.start[0], x0, 1e-9);
+    cr_assert_float_eq(p->geom.start[1], y0, 1e-9);
+    cr_assert_float_eq(p->geom.end[0], x1, 1e-9);
+    cr_assert_float_eq(p->geom.end[1], y1, 1e-9);
+    cr_assert_float_eq(p->geom.length, hypot(x1 - x0, y1 - y0), 1e-9);
+    cr_assert_float_eq(p->moving_fraction, 0.6, 1e-9);
+    cr_assert_eq(p->clipped, 0);
+    cr_assert_lt(p->max_deviation, 1e-6);
+    /* a static ball */
+    cr_assert_eq(streak_predict(&s, 5, &o, p, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(p->moving_fraction, 0.0);
+    cr_assert_eq(p->geom.length, 0.0);
+    /* the cue ball enters from the left edge of the frame */
+    cr_assert_eq(streak_predict(&s, 0, &o, p, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(p->clipped, 1);
+    cr_assert_gt(p->t0, 0.0);
+    free(p);
+    scene_free(&s);
+}
+
+/* The seed scene at a shutter of 0.25 s, 64 samples per pixel: the 1 ball is at rest for 80% of
+ * the exposure, the cue ball enters from the edge; every conclusive streak within 0.5 px. */
+Test(streak_core, seed_scene_streaks_within_half_a_pixel, .timeout = 60)
+{
+    scene s;
+    synth_seed_scene(&s);
+    image_io_image img;
+    synth_coverage(&s, 0.0, 0.25, 8, 1, &img);
+    streak_report *r = analyse(&s, &img, 0.25);
+    cr_assert_eq(streak_report_status(r), 0);
+    int conclusive = 0;
+    for (int i = 0; i < r->nballs; i++) {
+        const streak_result *b = &r->balls[i];
+        if (b->verdict != STREAK_INCONCLUSIVE) {
+            conclusive++;
+            cr_assert_lt(b->error_px, 0.5, "ball %d: %s", b->ball, b->reason);
+        }
+    }
+    const streak_result *one = &r->balls[1];
+    cr_assert_eq(one->verdict, STREAK_PASS, "1 ball: %s", one->reason);
+    cr_assert_str_eq(one->method, "moments");
+    cr_assert(one->flags & STREAK_FLAG_PARTLY_AT_REST);
+    cr_assert_float_eq(one->measured.length, one->expected.length, 0.5);
+    /* the cue ball enters from the edge: its start at the moment it is wholly in frame is known
+     * only through the plateau height (photometry), so it may be inconclusive but never fails */
+    cr_assert_neq(r->balls[0].verdict, STREAK_FAIL, "cue ball: %s", r->balls[0].reason);
+    cr_assert_str_eq(r->balls[0].method, "profile");
+    cr_assert_geq(conclusive, 1);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+}
+
+/* A ball moving wholly inside the frame at constant velocity, longer than itself: the
+ * 50%-of-plateau crossings apply and agree with the moments. */
+Test(streak_core, constant_velocity_streak_by_crossings, .timeout = 60)
+{
+    scene s;
+    scene_defaults(&s); /* the seed camera, no balls */
+    const double t[2] = {0.0, 0.5}, x[2] = {-0.25, 0.15}, y[2] = {0.05, -0.02};
+    synth_add_ball(&s, 0, 2, t, x, y);
+    image_io_image img;
+    synth_coverage(&s, 0.0, 0.5, 8, 3, &img);
+    streak_report *r = analyse(&s, &img, 0.5);
+    const streak_result *b = &r->balls[0];
+    cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
+    cr_assert_str_eq(b->method, "crossings");
+    cr_assert(b->crossings.applicable && b->moments.applicable);
+    cr_assert_lt(b->crossings.error, 0.5);
+    cr_assert_lt(b->moments.error, 0.5);
+    cr_assert_gt(b->expected.length, 100.0);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+}
+
+/* The verifier can fail: a 0.5 s exposure checked as if it were 0.25 s, and a trajectory
+ * that puts the 1 ball's end 10 cm further. */
+Test(streak_core, wrong_shutter_and_wrong_trajectory_fail, .timeout = 60)
+{
+    scene s;
+    synth_seed_scene(&s);
+    image_io_image img;
+    synth_coverage(&s, 0.0, 0.5, 6, 2, &img);
+    streak_report *r = analyse(&s, &img, 0.5);
+    cr_assert_eq(streak_report_status(r), 0, "1 ball: %s", r->balls[1].reason);
+    free(r);
+
+    r = analyse(&s, &img, 0.25);
+    cr_assert_eq(streak_report_status(r), 1);
+    cr_assert_eq(r->balls[1].verdict, STREAK_FAIL);
+    free(r);
+
+    s.balls[1].keys[1].p.x = 1.6;
+    r = analyse(&s, &img, 0.5);
+    cr_assert_eq(streak_report_status(r), 1);
+    cr_assert_eq(r->balls[1].verdict, STREAK_FAIL, "%s", r->balls[1].reason);
+    cr_assert_gt(r->balls[1].error_px, 5.0);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+}
+
+Test(streak_core, bad_input_is_reported)
+{
+    scene s;
+    synth_seed_scene(&s);
+    image_io_image img;
+    cr_assert_eq(image_io_alloc(&img, 100, 80, 0, NULL, 0), 0);
+    streak_options o = streak_default_options();
+    streak_report *r = malloc(sizeof *r);
+    char err[256];
+    cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), -1);
+    cr_assert_not_null(strstr(err, "100x80"), "%s", err);
+    image_io_free(&img);
+
+    /* no coverage channel and no plate: every ball inconclusive, nothing fails */
+    cr_assert_eq(image_io_alloc(&img, 450, 300, 0, NULL, 0), 0);
+    cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    for (int i = 0; i < r->nballs; i++) {
+        cr_assert_eq(r->balls[i].verdict, STREAK_INCONCLUSIVE);
+        cr_assert(r->balls[i].flags & STREAK_FLAG_NOT_FOUND);
+    }
+    cr_assert_eq(streak_report_status(r), 0);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+}

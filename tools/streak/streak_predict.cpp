@@ -1,0 +1,206 @@
+/* streak_predict.cpp — what the streak of a ball should look like, from geometry alone.
+ *
+ * The silhouette of a sphere under a pinhole camera is the image of the cone from the eye
+ * tangent to the sphere. In camera coordinates (right, down, forward) let W = (X, Y, Z) be the
+ * centre relative to the eye and K = |W|^2 - R^2. An image offset u = (x - cx, y - cy) is inside
+ * the silhouette iff its ray v = (u, f) satisfies (v.W)^2 >= K |v|^2, a conic
+ *     u^T C u + 2 b^T u + c >= 0,  C = [[X^2-K, XY], [XY, Y^2-K]],  b = f Z (X, Y),
+ *     c = f^2 (Z^2 - K).
+ * C is negative definite exactly when Z > R (the whole sphere in front of the eye plane); then
+ * the ellipse centre is m = -C^-1 b and (u-m)^T N (u-m) <= s with N = -C, s = c + m^T N m, i.e.
+ * shape Q = s N^-1 (area pi sqrt(det Q), second moment Q/4). Its centre lies outward of the
+ * projected ball centre, and it grows and stretches off-axis.
+ *
+ * Over the shutter the ball is sampled at the midpoints of nsamples equal sub-intervals; the
+ * time-averaged coverage has area mean(A), centroid sum(A m)/sum(A) and covariance
+ * sum(A (Q/4 + m m^T))/sum(A) - centroid centroid^T. Between keyframes the centre moves on a
+ * straight line, whose image is a straight line, so the path length is exact from the key
+ * times alone.
+ */
+#include "streak.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+namespace {
+
+vec3 pose_at(const scene_ball *b, double t)
+{
+    vec3 p;
+    quat q;
+    scene_ball_pose(b, t, &p, &q);
+    return p;
+}
+
+bool project(const camera_model *cam, vec3 p, double out[2])
+{
+    return camera_project(cam, p, &out[0], &out[1]) != 0;
+}
+
+} // namespace
+
+extern "C" int streak_silhouette(const camera_model *cam, const double p[3], double r,
+                                 double m[2], double q[3], double *area)
+{
+    vec3 w = v3_sub(v3(p[0], p[1], p[2]), cam->eye);
+    double X = v3_dot(w, cam->right), Y = v3_dot(w, cam->down), Z = v3_dot(w, cam->forward);
+    if (!(Z > r)) return -1;
+    double f = cam->focal;
+    double K = X * X + Y * Y + Z * Z - r * r;
+    /* N = -C */
+    double n00 = K - X * X, n01 = -X * Y, n11 = K - Y * Y;
+    double det = n00 * n11 - n01 * n01; /* = K (K - X^2 - Y^2) = K (Z^2 - r^2) > 0 */
+    double b0 = f * Z * X, b1 = f * Z * Y;
+    /* m = -C^-1 b = N^-1 b */
+    double i00 = n11 / det, i01 = -n01 / det, i11 = n00 / det;
+    double mu0 = i00 * b0 + i01 * b1, mu1 = i01 * b0 + i11 * b1;
+    double c = f * f * (Z * Z - K);
+    double s = c + mu0 * (n00 * mu0 + n01 * mu1) + mu1 * (n01 * mu0 + n11 * mu1);
+    if (!(s > 0.0)) return -1;
+    m[0] = cam->cx + mu0;
+    m[1] = cam->cy + mu1;
+    q[0] = s * i00;
+    q[1] = s * i01;
+    q[2] = s * i11;
+    *area = M_PI * std::sqrt(q[0] * q[2] - q[1] * q[1]);
+    return 0;
+}
+
+extern "C" streak_options streak_default_options(void)
+{
+    streak_options o;
+    o.open = 0.0;
+    o.shutter = 0.5;
+    o.tolerance = 0.5;
+    o.nsamples = 1024;
+    o.plate = nullptr;
+    return o;
+}
+
+extern "C" int streak_predict(const scene *s, int index, const streak_options *opt,
+                              streak_prediction *p, char *err, size_t errlen)
+{
+    const scene_ball *b = &s->balls[index];
+    const camera_model cam = camera_make(&s->camera);
+    const double t_open = opt->open, S = opt->shutter > 0.0 ? opt->shutter : 0.0;
+    int n = S > 0.0 ? std::clamp(opt->nsamples, 1, STREAK_MAX_SAMPLES) : 1;
+    p->ball = b->number;
+    p->nsamples = n;
+
+    double sw = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0;
+    double bb[4] = {1e300, 1e300, -1e300, -1e300};
+    int first_in = -1, last_in = -1;
+    p->clipped = 0;
+    for (int k = 0; k < n; k++) {
+        double t = S > 0.0 ? t_open + (k + 0.5) * S / n : t_open;
+        vec3 P = pose_at(b, t);
+        double pc[3] = {P.x, P.y, P.z};
+        double A;
+        if (!project(&cam, P, p->c[k]) ||
+            streak_silhouette(&cam, pc, b->radius, p->m[k], p->q[k], &A) != 0) {
+            snprintf(err, errlen, "ball %d is not in front of the camera at t = %g s", b->number, t);
+            return -1;
+        }
+        p->t[k] = t;
+        p->area[k] = A;
+        p->depth[k] = v3_len(v3_sub(P, cam.eye));
+        const double *m = p->m[k], *q = p->q[k];
+        sw += A;
+        sx += A * m[0];
+        sy += A * m[1];
+        sxx += A * (0.25 * q[0] + m[0] * m[0]);
+        sxy += A * (0.25 * q[1] + m[0] * m[1]);
+        syy += A * (0.25 * q[2] + m[1] * m[1]);
+        double hx = std::sqrt(q[0]), hy = std::sqrt(q[2]);
+        double e[4] = {m[0] - hx, m[1] - hy, m[0] + hx, m[1] + hy};
+        bb[0] = std::min(bb[0], e[0]);
+        bb[1] = std::min(bb[1], e[1]);
+        bb[2] = std::max(bb[2], e[2]);
+        bb[3] = std::max(bb[3], e[3]);
+        bool inside = e[0] >= 0.5 && e[1] >= 0.5 && e[2] <= cam.width - 0.5 && e[3] <= cam.height - 0.5;
+        if (e[0] < 0.0 || e[1] < 0.0 || e[2] > cam.width || e[3] > cam.height) p->clipped = 1;
+        if (inside) {
+            if (first_in < 0) first_in = k;
+            last_in = k;
+        }
+    }
+    streak_geom *g = &p->geom;
+    g->area = sw / n;
+    g->centroid[0] = sx / sw;
+    g->centroid[1] = sy / sw;
+    g->cov[0] = sxx / sw - g->centroid[0] * g->centroid[0];
+    g->cov[1] = sxy / sw - g->centroid[0] * g->centroid[1];
+    g->cov[2] = syy / sw - g->centroid[1] * g->centroid[1];
+    for (int i = 0; i < 4; i++) g->bbox[i] = bb[i];
+
+    /* The interval the start/end refer to: the whole shutter, or the part of it in which the
+     * silhouette lies wholly inside the image. */
+    double t0 = t_open, t1 = t_open + S;
+    if (p->clipped) {
+        if (first_in < 0) {
+            t0 = t1 = p->t[0];
+        } else {
+            t0 = first_in == 0 ? t_open : p->t[first_in];
+            t1 = last_in == n - 1 ? t_open + S : p->t[last_in];
+        }
+    }
+    p->t0 = t0;
+    p->t1 = t1;
+    project(&cam, pose_at(b, t0), g->start);
+    project(&cam, pose_at(b, t1), g->end);
+
+    /* Exact path length and moving time: straight image segments between key times. */
+    std::vector<double> ts{t0};
+    for (int i = 0; i < b->nkeys; i++)
+        if (b->keys[i].t > t0 && b->keys[i].t < t1) ts.push_back(b->keys[i].t);
+    ts.push_back(t1);
+    double len = 0.0, moving = 0.0;
+    for (size_t i = 0; i + 1 < ts.size(); i++) {
+        double a[2], c2[2];
+        vec3 pa = pose_at(b, ts[i]), pb = pose_at(b, ts[i + 1]);
+        project(&cam, pa, a);
+        project(&cam, pb, c2);
+        len += std::hypot(c2[0] - a[0], c2[1] - a[1]);
+        if (v3_len(v3_sub(pb, pa)) > 1e-12) moving += ts[i + 1] - ts[i];
+    }
+    g->length = len;
+    p->moving_fraction = t1 > t0 ? moving / (t1 - t0) : 0.0;
+
+    /* Axis, deviation from the chord, speed variation. */
+    double dx = g->end[0] - g->start[0], dy = g->end[1] - g->start[1];
+    double chord = std::hypot(dx, dy);
+    if (chord > 1e-9) {
+        p->axis[0] = dx / chord;
+        p->axis[1] = dy / chord;
+    } else {
+        p->axis[0] = 1.0;
+        p->axis[1] = 0.0;
+    }
+    double dev = 0.0, vmin = 1e300, vmax = 0.0, diam = 0.0;
+    for (int k = 0; k < n; k++) {
+        double ox = p->c[k][0] - g->start[0], oy = p->c[k][1] - g->start[1];
+        if (p->t[k] >= t0 && p->t[k] <= t1)
+            dev = std::max(dev, chord > 1e-9 ? std::fabs(ox * p->axis[1] - oy * p->axis[0])
+                                             : std::hypot(ox, oy));
+        const double *q = p->q[k];
+        const double *a = p->axis;
+        diam += 2.0 * std::sqrt(a[0] * a[0] * q[0] + 2.0 * a[0] * a[1] * q[1] + a[1] * a[1] * q[2]);
+        if (S > 0.0 && p->t[k] >= t0 && p->t[k] <= t1) {
+            double h = 0.25 * S / n, u[2], w[2];
+            vec3 pa = pose_at(b, p->t[k] - h), pb = pose_at(b, p->t[k] + h);
+            if (v3_len(v3_sub(pb, pa)) > 1e-12) {
+                project(&cam, pa, u);
+                project(&cam, pb, w);
+                double v = std::hypot(w[0] - u[0], w[1] - u[1]) / (2.0 * h);
+                vmin = std::min(vmin, v);
+                vmax = std::max(vmax, v);
+            }
+        }
+    }
+    p->max_deviation = dev;
+    p->diameter = diam / n;
+    p->speed_ratio = vmax > 0.0 && vmin > 0.0 ? vmax / vmin : 1.0;
+    return 0;
+}
