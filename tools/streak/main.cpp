@@ -1,0 +1,160 @@
+/* main.cpp — breakshot-streak: measure every ball's motion-blur streak in an image and verify
+ * it against the scene's trajectory. Exit 0: every conclusive streak within tolerance; 1: some
+ * streak is not; 2: bad usage or bad input (nothing is written then).
+ */
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <getopt.h>
+#include <memory>
+#include <string>
+
+#include "streak.h"
+
+extern "C" {
+#include "fileio.h"
+#include "traj.h"
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: breakshot-streak IMAGE --scene SCENE [options]\n"
+            "Measure each ball's motion-blur streak in IMAGE (EXR with cov.N channels from\n"
+            "`breakshot-render --aov coverage`, or any image with --plate) and verify it against\n"
+            "the trajectory the scene (or --traj) gives.\n\n"
+            "  --scene SCENE      scene YAML (camera, balls, keyframes)\n"
+            "  --traj TRAJ.csv    keyframes from the simulator, replacing the scene's\n"
+            "  --open T           shutter open time, s (default: the scene's)\n"
+            "  --shutter S        exposure length, s (default: the scene's)\n"
+            "  --plate PLATE      clean plate (same view without the moving balls), when the\n"
+            "                     image has no coverage channels\n"
+            "  --json FILE        JSON report\n"
+            "  --csv FILE         CSV, a row per ball\n"
+            "  --overlay FILE     picture of predicted and measured streaks (.png)\n"
+            "  --tolerance PX     largest error that passes (default 0.5)\n"
+            "  --quiet            no table on stdout\n"
+            "  --help, --version\n"
+            "exit status: 0 all conclusive streaks pass, 1 some fail, 2 bad usage or input\n");
+}
+
+static int bad(const char *fmt, const char *a, const char *b = "")
+{
+    fprintf(stderr, "breakshot-streak: ");
+    fprintf(stderr, fmt, a, b);
+    fprintf(stderr, "\n");
+    return 2;
+}
+
+static bool parse_num(const char *s, double *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtod(s, &end);
+    return end != s && *end == 0 && errno == 0 && std::isfinite(*v);
+}
+
+int main(int argc, char **argv)
+{
+    const char *scene_path = nullptr, *traj_path = nullptr, *json = nullptr, *csv = nullptr,
+               *overlay = nullptr, *plate_path = nullptr;
+    double open = NAN, shutter = NAN, tol = 0.5;
+    bool quiet = false;
+    static const option longopts[] = {{"scene", required_argument, 0, 's'},
+                                      {"traj", required_argument, 0, 't'},
+                                      {"open", required_argument, 0, 'o'},
+                                      {"shutter", required_argument, 0, 'S'},
+                                      {"plate", required_argument, 0, 'p'},
+                                      {"json", required_argument, 0, 'j'},
+                                      {"csv", required_argument, 0, 'c'},
+                                      {"overlay", required_argument, 0, 'O'},
+                                      {"tolerance", required_argument, 0, 'T'},
+                                      {"quiet", no_argument, 0, 'q'},
+                                      {"help", no_argument, 0, 'h'},
+                                      {"version", no_argument, 0, 'V'},
+                                      {0, 0, 0, 0}};
+    int c;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "", longopts, nullptr)) != -1) {
+        double v;
+        switch (c) {
+        case 's': scene_path = optarg; break;
+        case 't': traj_path = optarg; break;
+        case 'p': plate_path = optarg; break;
+        case 'j': json = optarg; break;
+        case 'c': csv = optarg; break;
+        case 'O': overlay = optarg; break;
+        case 'q': quiet = true; break;
+        case 'o':
+            if (!parse_num(optarg, &open)) return bad("--open: not a number: '%s'", optarg);
+            break;
+        case 'S':
+            if (!parse_num(optarg, &shutter) || shutter < 0)
+                return bad("--shutter: not a length of time >= 0: '%s'", optarg);
+            break;
+        case 'T':
+            if (!parse_num(optarg, &v) || v <= 0) return bad("--tolerance: not a positive number: '%s'", optarg);
+            tol = v;
+            break;
+        case 'h': usage(stdout); return 0;
+        case 'V': printf("breakshot-streak %s\n", BREAKSHOT_VERSION); return 0;
+        default:
+            fprintf(stderr, "breakshot-streak: unknown or incomplete option '%s'\n", argv[optind - 1]);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (optind != argc - 1) {
+        fprintf(stderr, "breakshot-streak: expected exactly one IMAGE\n");
+        usage(stderr);
+        return 2;
+    }
+    if (!scene_path) return bad("%s: --scene SCENE is required", argv[optind]);
+    const char *image_path = argv[optind];
+    fileio_install_signal_cleanup();
+
+    char err[1024];
+    scene s;
+    if (scene_load(scene_path, &s, err, sizeof err) != 0) return bad("%s", err);
+    std::unique_ptr<scene, void (*)(scene *)> sguard(&s, scene_free);
+    if (traj_path) {
+        traj t;
+        if (traj_read(traj_path, &t, err, sizeof err) != 0) return bad("%s", err);
+        int rc = traj_apply(&s, &t, traj_path, err, sizeof err);
+        traj_free(&t);
+        if (rc != 0) return bad("%s", err);
+    }
+    image_io_image img, plate;
+    memset(&plate, 0, sizeof plate);
+    if (image_io_read(image_path, &img, err, sizeof err) != 0) return bad("%s", err);
+    std::unique_ptr<image_io_image, void (*)(image_io_image *)> iguard(&img, image_io_free);
+    std::unique_ptr<image_io_image, void (*)(image_io_image *)> pguard(&plate, image_io_free);
+    if (plate_path && image_io_read(plate_path, &plate, err, sizeof err) != 0) return bad("%s", err);
+    /* every coverage channel must name a ball of the scene */
+    for (int i = 0; i < img.nextra; i++) {
+        const char *n = img.extra[i].name;
+        if (strncmp(n, "cov.", 4) != 0) continue;
+        char *end;
+        long num = strtol(n + 4, &end, 10);
+        if (end == n + 4 || *end || scene_find_ball(&s, (int)num) < 0)
+            return bad("%s: channel '%s' names a ball the scene does not have", image_path, n);
+    }
+
+    streak_options opt = streak_default_options();
+    opt.open = std::isnan(open) ? s.camera.shutter_open : open;
+    opt.shutter = std::isnan(shutter) ? s.camera.shutter : shutter;
+    opt.tolerance = tol;
+    opt.plate = plate_path ? &plate : nullptr;
+    std::unique_ptr<streak_report> rep(new streak_report);
+    if (streak_analyse(&s, &img, &opt, rep.get(), err, sizeof err) != 0)
+        return bad("%s: %s", image_path, err);
+
+    if (json && streak_write_json(json, rep.get(), image_path, scene_path, err, sizeof err) != 0)
+        return bad("%s", err);
+    if (csv && streak_write_csv(csv, rep.get(), err, sizeof err) != 0) return bad("%s", err);
+    if (overlay && streak_write_overlay(overlay, &s, &img, &opt, rep.get(), err, sizeof err) != 0)
+        return bad("%s", err);
+    if (!quiet) streak_print_table(stdout, rep.get());
+    return streak_report_status(rep.get());
+}

@@ -1,0 +1,258 @@
+/* streak_report.cpp — the analyser's outputs: JSON report, CSV rows, a text table and the
+ * overlay picture. Every file is written atomically (common/fileio.h; the overlay through
+ * common/image_io.h), so a failed run leaves no partial output.
+ */
+#include "streak.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+extern "C" {
+#include "fileio.h"
+}
+
+namespace {
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json pt(const double p[2]) { return nlohmann::json::array({num(p[0]), num(p[1])}); }
+
+std::vector<std::string> flag_list(unsigned flags)
+{
+    std::vector<std::string> v;
+    for (unsigned b = 1; b; b <<= 1)
+        if ((flags & b) && streak_flag_name(b)) v.push_back(streak_flag_name(b));
+    return v;
+}
+
+nlohmann::json geom_json(const streak_geom &g)
+{
+    return {{"start_px", pt(g.start)},
+            {"end_px", pt(g.end)},
+            {"length_px", num(g.length)},
+            {"area_px2", num(g.area)},
+            {"centroid_px", pt(g.centroid)},
+            {"cov_px2", {num(g.cov[0]), num(g.cov[1]), num(g.cov[2])}},
+            {"bbox_px", {num(g.bbox[0]), num(g.bbox[1]), num(g.bbox[2]), num(g.bbox[3])}}};
+}
+
+int write_text(const char *path, const std::string &text, char *err, size_t errlen)
+{
+    fileio_atomic f;
+    if (fileio_atomic_open(&f, path, err, errlen) != 0) return -1;
+    fwrite(text.data(), 1, text.size(), f.fp);
+    return fileio_atomic_commit(&f, err, errlen);
+}
+
+} // namespace
+
+extern "C" int streak_write_json(const char *path, const streak_report *rep, const char *image_path,
+                                 const char *scene_path, char *err, size_t errlen)
+{
+    nlohmann::json j;
+    j["image"] = image_path ? image_path : "";
+    j["scene"] = scene_path ? scene_path : "";
+    j["version"] = BREAKSHOT_VERSION;
+    j["width"] = rep->width;
+    j["height"] = rep->height;
+    j["shutter_open_s"] = rep->open;
+    j["shutter_s"] = rep->shutter;
+    j["tolerance_px"] = rep->tolerance;
+    j["status"] = streak_report_status(rep) ? "fail" : "pass";
+    nlohmann::json balls = nlohmann::json::array();
+    for (int i = 0; i < rep->nballs; i++) {
+        const streak_result &r = rep->balls[i];
+        nlohmann::json b;
+        b["ball"] = r.ball;
+        b["expected"] = geom_json(r.expected);
+        b["measured"] = geom_json(r.measured);
+        b["method"] = r.method ? r.method : "none";
+        b["error_px"] = num(r.error_px);
+        b["uncertainty_px"] = num(r.sigma_px);
+        b["verdict"] = streak_verdict_name(r.verdict);
+        b["reason"] = r.reason;
+        b["flags"] = flag_list(r.flags);
+        b["interval_s"] = {num(r.t0), num(r.t1)};
+        b["axis"] = pt(r.axis);
+        nlohmann::json methods = nlohmann::json::object();
+        const char *names[3] = {"crossings", "moments", "profile"};
+        const streak_method *ms[3] = {&r.crossings, &r.moments, &r.profile};
+        for (int k = 0; k < 3; k++)
+            if (ms[k]->applicable)
+                methods[names[k]] = {{"start_px", pt(ms[k]->start)},
+                                     {"end_px", pt(ms[k]->end)},
+                                     {"length_px", num(ms[k]->length)},
+                                     {"error_px", num(ms[k]->error)},
+                                     {"uncertainty_px", num(ms[k]->sigma)}};
+        b["methods"] = methods;
+        balls.push_back(b);
+    }
+    j["balls"] = balls;
+    return write_text(path, j.dump(2) + "\n", err, errlen);
+}
+
+extern "C" int streak_write_csv(const char *path, const streak_report *rep, char *err, size_t errlen)
+{
+    std::string s = "ball,verdict,method,error_px,uncertainty_px,exp_start_x,exp_start_y,exp_end_x,"
+                    "exp_end_y,exp_length_px,meas_start_x,meas_start_y,meas_end_x,meas_end_y,"
+                    "meas_length_px,flags,reason\n";
+    char line[1024];
+    for (int i = 0; i < rep->nballs; i++) {
+        const streak_result &r = rep->balls[i];
+        std::string fl;
+        for (auto &f : flag_list(r.flags)) fl += (fl.empty() ? "" : ";") + f;
+        std::string reason = r.reason;
+        for (auto &c : reason)
+            if (c == '"') c = '\'';
+        snprintf(line, sizeof line,
+                 "%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,\"%s\"\n",
+                 r.ball, streak_verdict_name(r.verdict), r.method ? r.method : "none", r.error_px,
+                 r.sigma_px, r.expected.start[0], r.expected.start[1], r.expected.end[0],
+                 r.expected.end[1], r.expected.length, r.measured.start[0], r.measured.start[1],
+                 r.measured.end[0], r.measured.end[1], r.measured.length, fl.c_str(), reason.c_str());
+        s += line;
+    }
+    return write_text(path, s, err, errlen);
+}
+
+extern "C" void streak_print_table(void *fp, const streak_report *rep)
+{
+    FILE *f = (FILE *)fp;
+    fprintf(f, "ball  verdict       method     expected_px  measured_px  error_px  reason\n");
+    for (int i = 0; i < rep->nballs; i++) {
+        const streak_result &r = rep->balls[i];
+        fprintf(f, "%4d  %-12s  %-9s  %11.2f  %11.2f  %8.3f  %s\n", r.ball,
+                streak_verdict_name(r.verdict), r.method ? r.method : "none", r.expected.length,
+                r.measured.length, r.error_px, r.reason);
+    }
+}
+
+extern "C" int streak_write_overlay(const char *path, const scene *s, const image_io_image *img,
+                                    const streak_options *opt, const streak_report *rep, char *err,
+                                    size_t errlen)
+{
+    const int Z = 2; /* drawing scale */
+    const int W = img->width, H = img->height;
+    cv::Mat base(H, W, CV_8UC3);
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            const float *p = &img->rgb[3 * ((size_t)j * W + i)];
+            for (int c = 0; c < 3; c++) { /* BGR for OpenCV drawing; darkened for contrast */
+                float v = image_io_linear_to_srgb(std::min(1.0f, std::max(0.0f, p[c]))) * 0.7f;
+                base.at<cv::Vec3b>(j, i)[2 - c] = (uint8_t)std::lround(v * 255.0f);
+            }
+        }
+    std::vector<const streak_result *> rows;
+    for (int i = 0; i < rep->nballs; i++)
+        if (!(rep->balls[i].flags & STREAK_FLAG_AT_REST) || rep->balls[i].verdict == STREAK_FAIL)
+            rows.push_back(&rep->balls[i]);
+    const int row_h = 22, panel = 30 + row_h * (int)rows.size();
+    cv::Mat canvas(H * Z + panel, W * Z, CV_8UC3, cv::Scalar(30, 30, 30));
+    cv::Mat top = canvas(cv::Rect(0, 0, W * Z, H * Z));
+    cv::resize(base, top, top.size(), 0, 0, cv::INTER_NEAREST);
+    const int SH = 4; /* sub-pixel bits for drawing */
+    auto P = [&](double x, double y) { return cv::Point((int)std::lround(x * Z * (1 << SH)), (int)std::lround(y * Z * (1 << SH))); };
+    const cv::Scalar c_pred(255, 200, 0), c_meas(0, 255, 255), c_fail(60, 60, 255), c_pass(100, 255, 100),
+        c_inc(200, 200, 200);
+
+    std::unique_ptr<streak_prediction> pr(new streak_prediction);
+    for (int bi = 0; bi < rep->nballs; bi++) {
+        const streak_result &r = rep->balls[bi];
+        int idx = scene_find_ball(s, r.ball);
+        if (idx < 0) continue;
+        char e2[128];
+        if (streak_predict(s, idx, opt, pr.get(), e2, sizeof e2) != 0) continue;
+        bool at_rest = (r.flags & STREAK_FLAG_AT_REST) != 0;
+        /* measured contour of the coverage (alpha > 0.05) */
+        char chan[32];
+        snprintf(chan, sizeof chan, "cov.%d", r.ball);
+        if (const float *cov = image_io_find_channel(img, chan)) {
+            cv::Mat a(H, W, CV_32F, const_cast<float *>(cov));
+            cv::Mat m = a > 0.05f, mz;
+            cv::resize(m, mz, cv::Size(W * Z, H * Z), 0, 0, cv::INTER_NEAREST);
+            std::vector<std::vector<cv::Point>> cs;
+            cv::findContours(mz, cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+            cv::drawContours(top, cs, -1, at_rest ? cv::Scalar(0, 140, 140) : c_meas, 1, cv::LINE_AA);
+        }
+        /* predicted outlines at the two ends of the interval and the centre path */
+        for (int e = 0; e < 2; e++) {
+            int k = e == 0 ? 0 : pr->nsamples - 1;
+            for (int kk = 0; kk < pr->nsamples; kk++)
+                if ((e == 0 && pr->t[kk] >= r.t0) || (e == 1 && pr->t[kk] <= r.t1)) {
+                    k = kk;
+                    if (e == 0) break;
+                }
+            const double *q = pr->q[k];
+            double tr = q[0] + q[2], d = std::sqrt(std::max(0.0, 0.25 * (q[0] - q[2]) * (q[0] - q[2]) + q[1] * q[1]));
+            double l1 = 0.5 * tr + d, l2 = 0.5 * tr - d;
+            double ang = 0.5 * std::atan2(2 * q[1], q[0] - q[2]) * 180.0 / M_PI;
+            cv::ellipse(top, P(pr->m[k][0], pr->m[k][1]),
+                        cv::Size((int)std::lround(std::sqrt(l1) * Z * (1 << SH)), (int)std::lround(std::sqrt(std::max(0.0, l2)) * Z * (1 << SH))),
+                        ang, 0, 360, c_pred, 1, cv::LINE_AA, SH);
+            if (at_rest) break;
+        }
+        if (!at_rest) {
+            cv::line(top, P(r.expected.start[0], r.expected.start[1]), P(r.expected.end[0], r.expected.end[1]), c_pred, 1, cv::LINE_AA, SH);
+            cv::circle(top, P(r.expected.start[0], r.expected.start[1]), 3 << SH, c_pred, 1, cv::LINE_AA, SH);
+            cv::circle(top, P(r.expected.end[0], r.expected.end[1]), 3 << SH, c_pred, cv::FILLED, cv::LINE_AA, SH);
+            if (r.method && std::string(r.method) != "none") {
+                /* measured axis through the centroid, measured start/end marks */
+                double L = 0.5 * (r.measured.bbox[2] - r.measured.bbox[0] + r.measured.bbox[3] - r.measured.bbox[1]);
+                const double *c = r.measured.centroid, *a = r.axis;
+                cv::line(top, P(c[0] - a[0] * L, c[1] - a[1] * L), P(c[0] + a[0] * L, c[1] + a[1] * L), c_meas, 1, cv::LINE_AA, SH);
+                for (const double *x : {r.measured.start, r.measured.end})
+                    cv::drawMarker(top, cv::Point((int)std::lround(x[0] * Z), (int)std::lround(x[1] * Z)), c_meas, cv::MARKER_CROSS, 9, 1);
+            }
+            if (r.crossings.applicable)
+                for (int e = 0; e < 2; e++) {
+                    const double *x = r.cross_pos[e], *a = r.axis;
+                    double t = 8.0;
+                    cv::line(top, P(x[0] - a[1] * t, x[1] + a[0] * t), P(x[0] + a[1] * t, x[1] - a[0] * t), c_meas, 2, cv::LINE_AA, SH);
+                }
+        }
+        /* label */
+        cv::Scalar vc = r.verdict == STREAK_PASS ? c_pass : r.verdict == STREAK_FAIL ? c_fail : c_inc;
+        double lx = at_rest ? r.expected.centroid[0] : r.expected.end[0];
+        double ly = r.expected.bbox[1] - 4;
+        std::string lab = std::to_string(r.ball);
+        cv::putText(top, lab, cv::Point((int)(lx * Z) - 6, std::max(14, (int)(ly * Z))), cv::FONT_HERSHEY_SIMPLEX, 0.5, vc, 1, cv::LINE_AA);
+    }
+    /* the panel of numbers */
+    int y = H * Z + 20;
+    char line[256];
+    snprintf(line, sizeof line, "shutter %.3g s from %.3g s, tolerance %.2f px     ball  verdict  method  expected  measured  error",
+             rep->shutter, rep->open, rep->tolerance);
+    cv::putText(canvas, line, cv::Point(8, y), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    for (const streak_result *r : rows) {
+        y += row_h;
+        cv::Scalar vc = r->verdict == STREAK_PASS ? c_pass : r->verdict == STREAK_FAIL ? c_fail : c_inc;
+        snprintf(line, sizeof line, "ball %2d  %-12s %-9s  L exp %7.2f px  meas %7.2f px  err %.3f px  %s", r->ball,
+                 streak_verdict_name(r->verdict), r->method ? r->method : "none", r->expected.length,
+                 r->measured.length, r->error_px, r->reason);
+        cv::putText(canvas, line, cv::Point(8, y), cv::FONT_HERSHEY_SIMPLEX, 0.45, vc, 1, cv::LINE_AA);
+    }
+    /* through image_io: back to linear float, written as sRGB 8-bit */
+    image_io_image out;
+    if (image_io_alloc(&out, canvas.cols, canvas.rows, 0, err, errlen) != 0) return -1;
+    float lut[256];
+    for (int i = 0; i < 256; i++) lut[i] = image_io_srgb_to_linear((float)i / 255.0f);
+    for (int j = 0; j < canvas.rows; j++)
+        for (int i = 0; i < canvas.cols; i++) {
+            const cv::Vec3b &v = canvas.at<cv::Vec3b>(j, i);
+            float *o = &out.rgb[3 * ((size_t)j * canvas.cols + i)];
+            o[0] = lut[v[2]];
+            o[1] = lut[v[1]];
+            o[2] = lut[v[0]];
+        }
+    int rc = image_io_write(path, &out, err, errlen);
+    image_io_free(&out);
+    return rc;
+}
