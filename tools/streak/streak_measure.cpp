@@ -463,7 +463,10 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         for (int bj = 0; bj < s->nballs; bj++) {
             if (bj == bi) continue;
             const streak_prediction &o = *balls[(size_t)bj].pred;
-            for (int k = 0; k < p.nsamples && k < o.nsamples; k++) {
+            /* two balls at rest look the same at every instant: one check is enough */
+            int kmax = std::min(p.nsamples, o.nsamples);
+            if (p.moving_fraction <= 0.0 && o.moving_fraction <= 0.0) kmax = std::min(kmax, 1);
+            for (int k = 0; k < kmax; k++) {
                 if (o.depth[k] >= p.depth[k]) continue;
                 double ri = std::sqrt(std::max(p.q[k][0], p.q[k][2])) * 1.5;
                 double rj = std::sqrt(std::max(o.q[k][0], o.q[k][2])) * 1.5;
