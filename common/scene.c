@@ -21,6 +21,8 @@
 #include <string.h>
 #include <strings.h>
 
+#include "table.h"
+
 
 #define DEG (M_PI / 180.0)
 
@@ -738,21 +740,7 @@ void scene_defaults(scene *s)
     s->nlights = 1;
     s->lights[0] = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(12, 12, 11.5)};
     s->environment = v3(0.08, 0.08, 0.09);
-    s->table = (scene_table){
-        .kind = SCENE_TABLE_POOL,
-        .length = 2.54,
-        .width = 1.27,
-        .corner_mouth = 0.116, /* 4.5625 in, WPA corner 4.5-4.625 in */
-        .side_mouth = 0.129,   /* 5.0625 in, WPA side 5-5.125 in */
-        .corner_angle = 142.0 * DEG,
-        .side_angle = 104.0 * DEG,
-        .cushion_height = 0.635 * 2.0 * SCENE_BALL_RADIUS, /* WPA: 62.5-64.5 % of the ball diameter */
-        .cushion_width = 0.05,
-        .rail_width = 0.10,
-        .pocket_depth = 0.10,
-        .cloth_color = v3(0.03, 0.25, 0.09),
-        .rail_color = v3(0.22, 0.08, 0.03),
-    };
+    table_defaults(&s->table);
     /* REFERENCE.md: typical values */
     s->physics = (scene_physics){
         .g = 9.81,
@@ -851,9 +839,29 @@ static bool expand_rack(parse_ctx *c, scene *s, bool spot_given)
         s->rack.spot_x = 0.25 * s->table.length;
         s->rack.spot_y = 0.0;
     }
-    /* Rack geometry comes with the table module (physics issue). */
-    fail_at(c, s->rack.pos, "rack: racks are not available in this build yet");
-    return false;
+    int numbers[16];
+    vec3 centres[16];
+    int n = table_rack_positions(&s->table, &s->rack, SCENE_BALL_RADIUS, numbers, centres);
+    if (n < 0) {
+        fail_at(c, s->rack.pos, "rack: cannot build this rack");
+        return false;
+    }
+    for (int i = 0; i < n; i++) {
+        if (scene_find_ball(s, numbers[i]) >= 0) {
+            fail_at(c, s->rack.pos, "rack: ball %d is both racked and listed in balls", numbers[i]);
+            return false;
+        }
+        if (s->nballs >= SCENE_MAX_BALLS) {
+            fail_at(c, s->rack.pos, "rack: too many balls with those listed (at most %d)", SCENE_MAX_BALLS);
+            return false;
+        }
+        scene_ball *b = &s->balls[s->nballs++];
+        *b = (scene_ball){.number = numbers[i], .radius = SCENE_BALL_RADIUS, .nkeys = 1, .pos = s->rack.pos};
+        b->keys = calloc(1, sizeof *b->keys);
+        if (!b->keys) return false;
+        b->keys[0] = (scene_key){0.0, centres[i], q_identity()};
+    }
+    return true;
 }
 
 /* libfyaml diagnostics → our message format. */

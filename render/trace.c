@@ -27,17 +27,34 @@
 #include <omp.h>
 
 #include "rt.h"
+#include "table.h"
 
 #define RT_TILE 16
 #define RT_MAX_DEPTH 3
 #define RT_EPS 1e-7 /* m, offset of secondary ray origins along the normal */
 #define BALL_IOR 1.55
 
-typedef enum { HIT_NONE = 0, HIT_CLOTH, HIT_BALL, HIT_LIGHT } hit_kind;
+typedef enum { HIT_NONE = 0, HIT_CLOTH, HIT_BALL, HIT_LIGHT, HIT_PRISM, HIT_POCKET, HIT_FLOOR } hit_kind;
+
+#define RT_MAX_PRISMS 16
+#define RT_FLOOR_Z (-0.78) /* m, the room's floor under a pool table */
+
+/* A vertical prism over a convex polygon: the cushions and the wooden rails of a pool table.
+ * Inside: nx[e] x + ny[e] y <= d[e] for every edge e, and z0 <= z <= z1. */
+typedef struct {
+    int n;
+    double nx[6], ny[6], d[6];
+    double z0, z1;
+    vec3 albedo;
+    int holes; /* pocket circles cut through its top */
+    vec3 bmin, bmax;
+} rt_prism;
 
 typedef struct {
     double s;     /* ray parameter (distance, d is unit) */
     hit_kind kind;
+    vec3 n;       /* normal of a prism hit */
+    int prism;
     int ball;     /* index when kind == HIT_BALL */
     vec3 centre;  /* ball centre at the ray's time */
     int light;
@@ -55,6 +72,13 @@ typedef struct {
     uint32_t *tile_shadow; /* per tile: balls that can shadow the cloth seen in the tile */
     vec3 cloth_albedo;
     double light_zmin;
+    int pool;                /* a pool table: bed with pockets, cushions, rails, floor */
+    table_geometry tg;
+    double bed_x, bed_y;     /* half extents of the bed (under the cushions, to the rails) */
+    int nprisms;
+    rt_prism prisms[RT_MAX_PRISMS];
+    uint32_t all_prisms;
+    uint32_t *tile_prism;    /* per tile: prisms that camera rays must test */
 } rt_ctx;
 
 /* ---- intersection --------------------------------------------------------------------------- */
@@ -90,18 +114,111 @@ static int light_hit(const rt_ctx *c, vec3 o, vec3 d, double smax, double *s, in
     return found;
 }
 
-static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, rt_hit *hit)
+/* Entry of the unit ray into prism p within (RT_EPS, smax); sets *s and the entry normal. */
+static int prism_hit(const rt_prism *p, vec3 o, vec3 d, double smax, double *s, vec3 *n)
+{
+    double t0 = RT_EPS, t1 = smax;
+    vec3 nin = v3(0, 0, 0);
+    if (d.z != 0.0) {
+        double a = (p->z0 - o.z) / d.z, b = (p->z1 - o.z) / d.z;
+        if (a > b) {
+            double tmp = a;
+            a = b;
+            b = tmp;
+        }
+        if (a > t0) {
+            t0 = a;
+            nin = v3(0, 0, d.z < 0.0 ? 1.0 : -1.0);
+        }
+        if (b < t1) t1 = b;
+    } else if (o.z < p->z0 || o.z > p->z1) {
+        return 0;
+    }
+    for (int e = 0; e < p->n && t0 < t1; e++) {
+        double num = p->d[e] - (p->nx[e] * o.x + p->ny[e] * o.y);
+        double den = p->nx[e] * d.x + p->ny[e] * d.y;
+        if (den == 0.0) {
+            if (num < 0.0) return 0;
+        } else if (den > 0.0) {
+            double t = num / den;
+            if (t < t1) t1 = t;
+        } else {
+            double t = num / den;
+            if (t > t0) {
+                t0 = t;
+                nin = v3(p->nx[e], p->ny[e], 0.0);
+            }
+        }
+    }
+    if (!(t0 < t1) || (nin.x == 0.0 && nin.y == 0.0 && nin.z == 0.0)) return 0;
+    *s = t0;
+    *n = nin;
+    return 1;
+}
+
+/* Is bed point (x, y) in a pocket's hole: inside its capture circle and beyond its mouth (the
+ * line through its two points, seen from the table's centre)? */
+static int in_pocket(const rt_ctx *c, double x, double y)
+{
+    int k = table_pocket_at(&c->tg, v3(x, y, 0.0));
+    if (k < 0) return 0;
+    const table_pocket *p = &c->tg.pockets[k];
+    double mx = -(p->point_b.y - p->point_a.y), my = p->point_b.x - p->point_a.x; /* mouth normal */
+    if (mx * (-p->point_a.x) + my * (-p->point_a.y) > 0.0) { /* make it point away from the centre */
+        mx = -mx;
+        my = -my;
+    }
+    return mx * (x - p->point_a.x) + my * (y - p->point_a.y) > 0.0;
+}
+
+static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, uint32_t pmask, rt_hit *hit)
 {
     double smax = INFINITY;
     hit->kind = HIT_NONE;
-    hit->ball = hit->light = 0;
-    hit->centre = v3(0, 0, 0);
-    /* cloth: the bed plane z = 0, seen from above */
+    hit->ball = hit->light = hit->prism = 0;
+    hit->s = 0.0;
+    hit->centre = hit->n = v3(0, 0, 0);
+    int hole = 0;
+    /* the bed plane z = 0, seen from above */
     if (d.z < 0.0 && o.z > 0.0) {
         double s = -o.z / d.z;
+        if (!c->pool) {
+            smax = s;
+            hit->s = s;
+            hit->kind = HIT_CLOTH;
+        } else {
+            double x = o.x + d.x * s, y = o.y + d.y * s;
+            if (fabs(x) <= c->bed_x && fabs(y) <= c->bed_y) {
+                if (in_pocket(c, x, y)) {
+                    hole = 1; /* through the pocket's mouth: whatever is in it, else darkness */
+                } else {
+                    smax = s;
+                    hit->s = s;
+                    hit->kind = HIT_CLOTH;
+                }
+            }
+        }
+    }
+    if (c->pool && hit->kind == HIT_NONE && !hole && d.z < 0.0 && o.z > RT_FLOOR_Z) {
+        double s = (RT_FLOOR_Z - o.z) / d.z;
         smax = s;
         hit->s = s;
-        hit->kind = HIT_CLOTH;
+        hit->kind = HIT_FLOOR;
+    }
+    while (pmask) {
+        int i = __builtin_ctz(pmask);
+        pmask &= pmask - 1;
+        const rt_prism *p = &c->prisms[i];
+        double s;
+        vec3 n;
+        if (prism_hit(p, o, d, smax, &s, &n)) {
+            if (p->holes && n.z > 0.0 && in_pocket(c, o.x + d.x * s, o.y + d.y * s)) continue;
+            smax = s;
+            hit->s = s;
+            hit->kind = HIT_PRISM;
+            hit->prism = i;
+            hit->n = n;
+        }
     }
     while (mask) {
         int i = __builtin_ctz(mask);
@@ -117,6 +234,10 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
             hit->ball = i;
             hit->centre = centre;
         }
+    }
+    if (hole && hit->kind == HIT_NONE) {
+        hit->kind = HIT_POCKET;
+        return;
     }
     double sl;
     int which;
@@ -199,14 +320,25 @@ static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, d
 }
 
 static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample *smp, uint32_t cam_mask,
-                     uint32_t shadow_mask, int depth, int *first_ball)
+                     uint32_t prism_mask, uint32_t shadow_mask, int depth, int *first_ball)
 {
     rt_hit h;
-    intersect(c, o, d, t, cam_mask, &h);
+    intersect(c, o, d, t, cam_mask, prism_mask, &h);
     if (first_ball) *first_ball = h.kind == HIT_BALL ? h.ball : -1;
     switch (h.kind) {
     case HIT_NONE: return c->s->environment;
     case HIT_LIGHT: return c->s->lights[h.light].radiance;
+    case HIT_POCKET: return v3(0.0, 0.0, 0.0);
+    case HIT_FLOOR: {
+        vec3 p = v3_add(o, v3_scale(d, h.s));
+        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, 0);
+        return v3_mul(v3(0.05, 0.045, 0.04), v3_add(e, c->s->environment));
+    }
+    case HIT_PRISM: {
+        vec3 p = v3_add(o, v3_scale(d, h.s));
+        vec3 e = direct_light(c, p, h.n, t, smp->lu, smp->lv, c->all_mask);
+        return v3_mul(c->prisms[h.prism].albedo, v3_add(e, c->s->environment));
+    }
     case HIT_CLOTH: {
         vec3 p = v3_add(o, v3_scale(d, h.s));
         p.z = 0.0;
@@ -232,7 +364,7 @@ static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample 
         if (depth < RT_MAX_DEPTH) {
             vec3 r = v3_add(d, v3_scale(n, 2.0 * cos_o));
             vec3 ro = v3_add(p, v3_scale(n, RT_EPS));
-            vec3 lr = radiance(c, ro, r, t, smp, c->all_mask, c->all_mask, depth + 1, NULL);
+            vec3 lr = radiance(c, ro, r, t, smp, c->all_mask, c->all_prisms, c->all_mask, depth + 1, NULL);
             col = v3_add(col, v3_scale(lr, F));
         } else {
             col = v3_add(col, v3_scale(c->s->environment, F));
@@ -245,37 +377,42 @@ static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample 
 
 /* ---- culling -------------------------------------------------------------------------------- */
 
+/* Set `bit` in masks[] of every tile onto which the box (lo, hi) may project. */
+static void mark_box_tiles(const rt_ctx *c, vec3 lo, vec3 hi, uint32_t *masks, uint32_t bit)
+{
+    double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+    int behind = 0;
+    for (int k = 0; k < 8; k++) {
+        vec3 p = v3(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z);
+        double x, y;
+        if (!camera_project(&c->cam, p, &x, &y)) {
+            behind = 1; /* a corner behind the eye: no bound on the screen */
+            break;
+        }
+        x0 = fmin(x0, x);
+        x1 = fmax(x1, x);
+        y0 = fmin(y0, y);
+        y1 = fmax(y1, y);
+    }
+    int tx0 = 0, ty0 = 0, tx1 = c->tiles_x - 1, ty1 = c->tiles_y - 1;
+    if (!behind) {
+        tx0 = (int)fmax(0.0, floor((x0 - 1.0) / RT_TILE));
+        ty0 = (int)fmax(0.0, floor((y0 - 1.0) / RT_TILE));
+        tx1 = (int)fmin((double)(c->tiles_x - 1), floor((x1 + 1.0) / RT_TILE));
+        ty1 = (int)fmin((double)(c->tiles_y - 1), floor((y1 + 1.0) / RT_TILE));
+    }
+    for (int ty = ty0; ty <= ty1; ty++)
+        for (int tx = tx0; tx <= tx1; tx++) masks[ty * c->tiles_x + tx] |= bit;
+}
+
 static void build_tiles(rt_ctx *c)
 {
     int nt = c->tiles_x * c->tiles_y;
     /* camera masks from the projected swept boxes */
-    for (int t = 0; t < nt; t++) c->tile_cam[t] = 0;
-    for (int i = 0; i < c->nballs; i++) {
-        const rt_ball *b = &c->balls[i];
-        double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-        int behind = 0;
-        for (int k = 0; k < 8; k++) {
-            vec3 p = v3(k & 1 ? b->bmax.x : b->bmin.x, k & 2 ? b->bmax.y : b->bmin.y, k & 4 ? b->bmax.z : b->bmin.z);
-            double x, y;
-            if (!camera_project(&c->cam, p, &x, &y)) {
-                behind = 1;
-                break;
-            }
-            x0 = fmin(x0, x);
-            x1 = fmax(x1, x);
-            y0 = fmin(y0, y);
-            y1 = fmax(y1, y);
-        }
-        int tx0 = 0, ty0 = 0, tx1 = c->tiles_x - 1, ty1 = c->tiles_y - 1;
-        if (!behind) {
-            tx0 = (int)fmax(0.0, floor((x0 - 1.0) / RT_TILE));
-            ty0 = (int)fmax(0.0, floor((y0 - 1.0) / RT_TILE));
-            tx1 = (int)fmin((double)(c->tiles_x - 1), floor((x1 + 1.0) / RT_TILE));
-            ty1 = (int)fmin((double)(c->tiles_y - 1), floor((y1 + 1.0) / RT_TILE));
-        }
-        for (int ty = ty0; ty <= ty1; ty++)
-            for (int tx = tx0; tx <= tx1; tx++) c->tile_cam[ty * c->tiles_x + tx] |= 1u << i;
-    }
+    for (int t = 0; t < nt; t++) c->tile_cam[t] = c->tile_prism[t] = 0;
+    for (int i = 0; i < c->nballs; i++) mark_box_tiles(c, c->balls[i].bmin, c->balls[i].bmax, c->tile_cam, 1u << i);
+    for (int i = 0; i < c->nprisms; i++)
+        mark_box_tiles(c, c->prisms[i].bmin, c->prisms[i].bmax, c->tile_prism, 1u << i);
     /* shadow masks: a ball can shadow a cloth point P only where the segment from P to a light
      * point passes below the ball's top; those segment points lie within the cloth region's box
      * moved towards the lights' box by at most (ball top / light height). */
@@ -322,6 +459,90 @@ static void build_tiles(rt_ctx *c)
             }
             c->tile_shadow[ty * c->tiles_x + tx] = m;
         }
+}
+
+/* ---- the pool table ------------------------------------------------------------------------ */
+
+/* A prism over the convex polygon v[0..n-1] (either winding). */
+static void add_prism(rt_ctx *c, const vec3 *v, int n, double z0, double z1, vec3 albedo, int holes)
+{
+    rt_prism *p = &c->prisms[c->nprisms++];
+    memset(p, 0, sizeof *p);
+    p->n = n;
+    vec3 centroid = v3(0, 0, 0);
+    for (int i = 0; i < n; i++) centroid = v3_add(centroid, v3_scale(v[i], 1.0 / n));
+    p->bmin = v3(INFINITY, INFINITY, z0);
+    p->bmax = v3(-INFINITY, -INFINITY, z1);
+    for (int i = 0; i < n; i++) {
+        vec3 a = v[i], b = v[(i + 1) % n];
+        double nx = b.y - a.y, ny = -(b.x - a.x), l = hypot(nx, ny);
+        nx /= l;
+        ny /= l;
+        if (nx * (centroid.x - a.x) + ny * (centroid.y - a.y) > 0.0) { /* outward */
+            nx = -nx;
+            ny = -ny;
+        }
+        p->nx[i] = nx;
+        p->ny[i] = ny;
+        p->d[i] = nx * a.x + ny * a.y;
+        p->bmin.x = fmin(p->bmin.x, a.x);
+        p->bmin.y = fmin(p->bmin.y, a.y);
+        p->bmax.x = fmax(p->bmax.x, a.x);
+        p->bmax.y = fmax(p->bmax.y, a.y);
+    }
+    p->z0 = z0;
+    p->z1 = z1;
+    p->albedo = albedo;
+    p->holes = holes;
+}
+
+/* The jaw segment starting at bed point a, or NULL. */
+static const table_segment *jaw_at(const table_geometry *g, vec3 a)
+{
+    for (int i = 0; i < g->nsegments; i++) {
+        const table_segment *s = &g->segments[i];
+        if (s->kind == TABLE_SEG_JAW && fabs(s->a.x - a.x) < 1e-12 && fabs(s->a.y - a.y) < 1e-12) return s;
+    }
+    return NULL;
+}
+
+/* Cushions (cloth-covered, from the nose line back to the rail, with the pocket jaws as their
+ * ends) and the wooden rails around them, from the same geometry the physics uses. The cushion
+ * top is drawn a little above the nose height (the nose is the rubber's furthest point; the top
+ * slopes up behind it). */
+static int build_table(rt_ctx *c, char *err, size_t errlen)
+{
+    const scene_table *t = &c->s->table;
+    c->pool = t->kind == SCENE_TABLE_POOL;
+    if (!c->pool) return 0;
+    if (table_build(t, &c->tg, err, errlen) != 0) return -1;
+    const table_geometry *g = &c->tg;
+    double L2 = g->half_length, W2 = g->half_width, cw = t->cushion_width, rw = t->rail_width;
+    double top = t->cushion_height * 1.15;
+    vec3 cushion = v3_scale(t->cloth_color, 0.85);
+    for (int i = 0; i < g->nsegments; i++) {
+        const table_segment *s = &g->segments[i];
+        if (s->kind != TABLE_SEG_RAIL) continue;
+        const table_segment *ja = jaw_at(g, s->a), *jb = jaw_at(g, s->b);
+        if (!ja || !jb) continue;
+        vec3 quad[4] = {s->a, s->b, jb->b, ja->b};
+        add_prism(c, quad, 4, 0.0, top, cushion, 0);
+    }
+    /* the rails: a frame of four boxes outside the cushions, cut by the pocket circles */
+    double X = L2 + cw, Y = W2 + cw, rtop = top + 0.004;
+    vec3 wood = t->rail_color;
+    vec3 b0[4] = {v3(-X - rw, -Y - rw, 0), v3(X + rw, -Y - rw, 0), v3(X + rw, -Y, 0), v3(-X - rw, -Y, 0)};
+    vec3 b1[4] = {v3(-X - rw, Y, 0), v3(X + rw, Y, 0), v3(X + rw, Y + rw, 0), v3(-X - rw, Y + rw, 0)};
+    vec3 b2[4] = {v3(-X - rw, -Y, 0), v3(-X, -Y, 0), v3(-X, Y, 0), v3(-X - rw, Y, 0)};
+    vec3 b3[4] = {v3(X, -Y, 0), v3(X + rw, -Y, 0), v3(X + rw, Y, 0), v3(X, Y, 0)};
+    add_prism(c, b0, 4, -0.25, rtop, wood, 1);
+    add_prism(c, b1, 4, -0.25, rtop, wood, 1);
+    add_prism(c, b2, 4, -0.25, rtop, wood, 1);
+    add_prism(c, b3, 4, -0.25, rtop, wood, 1);
+    c->bed_x = X;
+    c->bed_y = Y;
+    c->all_prisms = c->nprisms ? (uint32_t)((1ull << c->nprisms) - 1) : 0;
+    return 0;
 }
 
 /* ---- the image ------------------------------------------------------------------------------ */
@@ -379,7 +600,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     c->cloth_albedo = s->table.cloth_color;
     c->light_zmin = INFINITY;
     for (int i = 0; i < s->nlights; i++) c->light_zmin = fmin(c->light_zmin, s->lights[i].center.z);
-    if (rt_glyphs_make(&c->glyphs, err, errlen) != 0) {
+    if (build_table(c, err, errlen) != 0 || rt_glyphs_make(&c->glyphs, err, errlen) != 0) {
         free(c);
         return -1;
     }
@@ -389,6 +610,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     size_t npix = (size_t)o->width * (size_t)o->height;
     c->tile_cam = malloc(nt * sizeof *c->tile_cam);
     c->tile_shadow = malloc(nt * sizeof *c->tile_shadow);
+    c->tile_prism = malloc(nt * sizeof *c->tile_prism);
     img->width = o->width;
     img->height = o->height;
     img->rgb = malloc(npix * 3 * sizeof *img->rgb);
@@ -397,10 +619,11 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
         for (int i = 0; i < c->nballs; i++) img->cov_ball[i] = c->balls[i].number;
         img->cov = calloc(npix * (size_t)(img->ncov ? img->ncov : 1), sizeof *img->cov);
     }
-    if (!c->tile_cam || !c->tile_shadow || !img->rgb || (o->coverage && !img->cov)) {
+    if (!c->tile_cam || !c->tile_shadow || !c->tile_prism || !img->rgb || (o->coverage && !img->cov)) {
         snprintf(err, errlen, "out of memory for a %dx%d image", o->width, o->height);
         free(c->tile_cam);
         free(c->tile_shadow);
+        free(c->tile_prism);
         rt_glyphs_free(&c->glyphs);
         free(c);
         render_image_free(img);
@@ -425,6 +648,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
             if (!smp || !scratch) continue;
             int tx = (int)(tile % c->tiles_x), ty = (int)(tile / c->tiles_x);
             uint32_t cam_mask = c->tile_cam[tile], shadow_mask = c->tile_shadow[tile];
+            uint32_t prism_mask = c->tile_prism[tile];
             for (int j = ty * RT_TILE; j < (ty + 1) * RT_TILE && j < o->height; j++)
                 for (int i = tx * RT_TILE; i < (tx + 1) * RT_TILE && i < o->width; i++) {
                     size_t pix = (size_t)j * (size_t)o->width + (size_t)i;
@@ -438,7 +662,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
                         vec3 d = v3_norm(camera_dir(&c->cam, x, y));
                         double t = t0 + smp[k].t * o->shutter;
                         int first = -1;
-                        vec3 L = radiance(c, c->cam.eye, d, t, &smp[k], cam_mask, shadow_mask, 0, &first);
+                        vec3 L = radiance(c, c->cam.eye, d, t, &smp[k], cam_mask, prism_mask, shadow_mask, 0, &first);
                         acc[0] += L.x;
                         acc[1] += L.y;
                         acc[2] += L.z;
@@ -469,6 +693,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     if (o->progress) fprintf(stderr, "\rrender: 100%%\n");
     free(c->tile_cam);
     free(c->tile_shadow);
+    free(c->tile_prism);
     rt_glyphs_free(&c->glyphs);
     free(c);
     if (alloc_fail) {
