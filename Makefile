@@ -106,7 +106,7 @@ $(eval $(call flavour,$(BUILD)/asan))
 
 $(BUILD)/asan/%: SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 
-.PHONY: all help deps build asan test test-release test-asan demo bench clean format
+.PHONY: all help deps build asan test test-release test-asan demo bench sweep tradeoffs clean format
 all: build
 
 help:
@@ -115,6 +115,9 @@ help:
 	@echo "make test    install what is missing, build, run every test (optimised and sanitized)"
 	@echo "make demo    install what is missing, build, simulate and render the default scenes into $(OUT)/"
 	@echo "make bench   run the benchmarks; figures go to docs/benchmarks.md"
+	@echo "make sweep   render a scene at several shutter times, verify the streaks, plot them"
+	@echo "             (SCENE=... SHUTTERS=\"0.1 0.25 ...\" OUT=...)"
+	@echo "make tradeoffs  measure speed against accuracy into docs/tradeoffs.md"
 	@echo "make clean   remove $(BUILD)/ and $(OUT)/"
 
 deps:
@@ -144,6 +147,16 @@ demo: deps
 bench: deps
 	@$(MAKE) --no-print-directory build
 	@bash tools/bench.sh $(BUILD)/bin docs/benchmarks.md
+
+SCENE    ?= scenes/seed-motion-blur.yaml
+SHUTTERS ?= 0.1 0.25 0.5 0.75 1.5
+sweep: deps
+	@$(MAKE) --no-print-directory build
+	@bash tools/sweep.sh $(BUILD)/bin $(SCENE) $(OUT)/sweep "$(SHUTTERS)"
+
+tradeoffs: deps
+	@$(MAKE) --no-print-directory build
+	@bash tools/tradeoffs.sh $(BUILD)/bin docs/tradeoffs.md
 
 clean:
 	rm -rf $(BUILD) $(OUT)
