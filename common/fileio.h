@@ -12,6 +12,10 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Name of a temporary sibling of `path` ("dir/.name.tmp-PID.ext"); malloc'd, caller frees.
  * It is registered for removal on SIGINT/SIGTERM until fileio_release() or commit. */
 char *fileio_temp_name(const char *path);
@@ -38,5 +42,9 @@ void fileio_atomic_abort(fileio_atomic *f);
 
 /* Lower-case extension of path without the dot ("" if none); points into path. */
 const char *fileio_ext(const char *path);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -24,6 +24,10 @@
 
 #include "vec.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define SCENE_MAX_BALLS 16
 #define SCENE_MAX_LIGHTS 8
 #define SCENE_BALL_RADIUS 0.028575 /* m, WPA 2 1/4 in ball (REFERENCE.md) */
@@ -157,5 +161,9 @@ int scene_find_ball(const scene *s, int number);
 /* Ball centre and orientation at time t: linear interpolation of the centre and slerp of the
  * orientation between keyframes, held at the first key before it and at the last after it. */
 void scene_ball_pose(const scene_ball *b, double t, vec3 *p, quat *q);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -14,6 +14,10 @@
 
 #include "scene.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     int number;
     int nkeys;
@@ -36,5 +40,9 @@ void traj_free(traj *t);
 /* Give every ball of the scene the keyframes the trajectory has for it. A trajectory ball the
  * scene does not have is an error; a scene ball the trajectory lacks keeps its own keys. */
 int traj_apply(scene *s, const traj *t, const char *path, char *err, size_t errlen);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
