@@ -40,6 +40,9 @@ static void usage(FILE *f)
             "      --threads N      worker threads (default: all cores); the image does not depend on it\n"
             "      --seed N         sampling seed (default 1)\n"
             "      --aov coverage   also write per-ball coverage channels cov.N (needs an .exr output)\n"
+            "      --sampler KIND   stratified (default: 12x12 jittered pixel strata for 144 spp, time\n"
+            "                       strata shuffled against them) or sobol (Owen-scrambled Sobol over\n"
+            "                       pixel position and time jointly: less noise on moving edges)\n"
             "  -q, --quiet          no progress on the terminal\n"
             "  -h, --help           this help\n"
             "  -V, --version        the version\n"
@@ -83,6 +86,7 @@ int main(int argc, char **argv)
         {"spp", required_argument, 0, 'n'},    {"size", required_argument, 0, 'z'},
         {"threads", required_argument, 0, 'j'}, {"seed", required_argument, 0, 's'},
         {"aov", required_argument, 0, 'a'},    {"quiet", no_argument, 0, 'q'},
+        {"sampler", required_argument, 0, 'm'},
         {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
@@ -94,6 +98,7 @@ int main(int argc, char **argv)
     double open = NAN, shutter = NAN;
     long spp = 0, threads = 0, seed = 1, w = 0, h = 0;
     int coverage = 0, quiet = 0;
+    render_sampler sampler = RENDER_SAMPLER_STRATIFIED;
     int c;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":o:qhV", longopts, NULL)) != -1) {
@@ -134,6 +139,14 @@ int main(int argc, char **argv)
         case 'a':
             if (strcmp(optarg, "coverage") != 0) return bad_usage("--aov: the only output is 'coverage', got '%s'", optarg);
             coverage = 1;
+            break;
+        case 'm':
+            if (!strcmp(optarg, "stratified"))
+                sampler = RENDER_SAMPLER_STRATIFIED;
+            else if (!strcmp(optarg, "sobol"))
+                sampler = RENDER_SAMPLER_SOBOL;
+            else
+                return bad_usage("--sampler: expected stratified or sobol, got '%s'", optarg);
             break;
         case 'q': quiet = 1; break;
         case 'h': usage(stdout); return 0;
@@ -183,6 +196,7 @@ int main(int argc, char **argv)
     o.threads = (int)threads;
     o.seed = (uint64_t)seed;
     o.coverage = coverage;
+    o.sampler = sampler;
     o.progress = !quiet && isatty(STDERR_FILENO);
     if (!isfinite(o.open + o.shutter)) {
         fprintf(stderr, PROG ": --open + --shutter is not a finite time\n");

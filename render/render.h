@@ -15,6 +15,7 @@
 
 typedef enum {
     RENDER_SAMPLER_STRATIFIED = 0, /* jittered n x n pixel strata, time strata shuffled against them */
+    RENDER_SAMPLER_SOBOL = 1,      /* Owen-scrambled Sobol over (x, y, t) jointly */
 } render_sampler;
 
 typedef struct {

@@ -62,9 +62,110 @@ static inline void two_01(rt_rng *r, double *a, double *b)
     *b = (double)(uint32_t)v * (1.0 / 4294967296.0);
 }
 
+/* ---- Owen-scrambled Sobol -------------------------------------------------------------------- */
+
+static uint32_t reverse_bits(uint32_t x)
+{
+    x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+    x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+    x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+    x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+    return (x >> 16) | (x << 16);
+}
+
+/* Burley 2020, listing 4: a hash that permutes only towards higher bits (Laine-Karras style);
+ * applied to the bit-reversed value it is a nested uniform (Owen) scramble. */
+static uint32_t laine_karras(uint32_t x, uint32_t seed)
+{
+    x += seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return x;
+}
+
+static uint32_t owen_scramble(uint32_t x, uint32_t seed)
+{
+    return reverse_bits(laine_karras(reverse_bits(x), seed));
+}
+
+static uint32_t hash32(uint32_t x)
+{
+    /* a 32-bit integer finaliser (the "lowbias32" constants of C. Wellons' hash prospector) */
+    x ^= x >> 16;
+    x *= 0x7feb352du;
+    x ^= x >> 15;
+    x *= 0x846ca68bu;
+    x ^= x >> 16;
+    return x;
+}
+
+/* Direction numbers of Sobol dimensions 0..2 (32 bits each), built once. */
+static uint32_t sobol_v[3][32];
+
+static void sobol_init(void)
+{
+    for (int i = 0; i < 32; i++) sobol_v[0][i] = 1u << (31 - i); /* van der Corput */
+    /* dimensions 1 and 2 from (s, a, m) = (1, 0, {1}) and (2, 1, {1, 3}) */
+    static const int S[2] = {1, 2}, A[2] = {0, 1};
+    static const uint32_t M[2][2] = {{1, 0}, {1, 3}};
+    for (int d = 0; d < 2; d++) {
+        uint32_t *v = sobol_v[d + 1];
+        int sd = S[d];
+        for (int i = 0; i < sd; i++) v[i] = M[d][i] << (31 - i);
+        for (int i = sd; i < 32; i++) {
+            uint32_t x = v[i - sd] ^ (v[i - sd] >> sd);
+            for (int k = 1; k < sd; k++)
+                if ((A[d] >> (sd - 1 - k)) & 1) x ^= v[i - k];
+            v[i] = x;
+        }
+    }
+}
+
+static uint32_t sobol(uint32_t index, int dim)
+{
+    uint32_t x = 0;
+    for (int i = 0; index; index >>= 1, i++)
+        if (index & 1) x ^= sobol_v[dim][i];
+    return x;
+}
+
+static double u32_01(uint32_t x) { return (double)x * (1.0 / 4294967296.0); }
+
+static void sobol_samples(int n, rt_rng *rng, rt_sample *out)
+{
+    static int ready;
+    if (!ready) {
+#pragma omp critical(breakshot_sobol_init)
+        {
+            if (!ready) {
+                sobol_init();
+                ready = 1;
+            }
+        }
+    }
+    uint64_t seeds = rt_rng_u64(rng), seeds2 = rt_rng_u64(rng);
+    uint32_t shuf_a = (uint32_t)seeds, shuf_b = (uint32_t)(seeds >> 32);
+    uint32_t sx = (uint32_t)seeds2, sy = hash32(sx ^ 0x9e3779b9u), st = hash32(sy ^ 0x85ebca6bu);
+    uint32_t su = (uint32_t)(seeds2 >> 32), sv = hash32(su ^ 0xc2b2ae35u);
+    for (int k = 0; k < n; k++) {
+        uint32_t ia = owen_scramble((uint32_t)k, shuf_a); /* shuffled order: any prefix is a good set */
+        out[k].px = u32_01(owen_scramble(sobol(ia, 0), sx));
+        out[k].py = u32_01(owen_scramble(sobol(ia, 1), sy));
+        out[k].t = u32_01(owen_scramble(sobol(ia, 2), st));
+        uint32_t ib = owen_scramble((uint32_t)k, shuf_b);
+        out[k].lu = u32_01(owen_scramble(sobol(ib, 0), su));
+        out[k].lv = u32_01(owen_scramble(sobol(ib, 1), sv));
+    }
+}
+
 void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch)
 {
-    (void)kind;
+    if (kind == RENDER_SAMPLER_SOBOL) {
+        sobol_samples(n, rng, out);
+        return;
+    }
     int side = (int)floor(sqrt((double)n) + 0.5);
     int square = side * side == n;
     int *perm_a = scratch, *perm_b = scratch + n;

@@ -410,3 +410,56 @@ Test(render_texture, solids_stripes_and_cue_ball)
     scene_free(&s);
     rt_glyphs_free(&g);
 }
+
+/* ---- samplers ------------------------------------------------------------------------------- */
+
+/* Stratified, 144 spp: one pixel sample in each of the 12 x 12 cells, one time in each of the 144
+ * time strata, one light sample in each 12 x 12 light cell. */
+Test(render_sampler, stratified_fills_every_stratum_once)
+{
+    rt_sample smp[144];
+    int scratch[288];
+    for (uint64_t pix = 0; pix < 20; pix++) {
+        rt_rng rng;
+        rt_rng_seed(&rng, 1, pix);
+        rt_pixel_samples(RENDER_SAMPLER_STRATIFIED, 144, &rng, smp, scratch);
+        int cell[144] = {0}, tcell[144] = {0}, lcell[144] = {0};
+        for (int k = 0; k < 144; k++) {
+            cr_assert(smp[k].px >= 0 && smp[k].px < 1 && smp[k].t >= 0 && smp[k].t < 1);
+            cell[(int)(smp[k].py * 12) * 12 + (int)(smp[k].px * 12)]++;
+            tcell[(int)(smp[k].t * 144)]++;
+            lcell[(int)(smp[k].lv * 12) * 12 + (int)(smp[k].lu * 12)]++;
+        }
+        for (int c = 0; c < 144; c++) cr_assert(cell[c] == 1 && tcell[c] == 1 && lcell[c] == 1, "pixel %d cell %d", (int)pix, c);
+    }
+}
+
+/* Sobol, 64 spp: (x, y) is a (0, 6, 2)-net — every elementary box of area 1/64 holds one point —
+ * and so is the light pair; t alone has one point in each of the 64 strata. Owen scrambling keeps
+ * these properties (Owen 1995), so they hold for every pixel. */
+Test(render_sampler, sobol_points_are_a_net)
+{
+    rt_sample smp[64];
+    int scratch[128];
+    for (uint64_t pix = 0; pix < 20; pix++) {
+        rt_rng rng;
+        rt_rng_seed(&rng, 3, pix);
+        rt_pixel_samples(RENDER_SAMPLER_SOBOL, 64, &rng, smp, scratch);
+        for (int a = 0; a <= 6; a++) {
+            int nx = 1 << a, ny = 1 << (6 - a);
+            int box[64] = {0}, lbox[64] = {0};
+            for (int k = 0; k < 64; k++) {
+                box[(int)(smp[k].py * ny) * nx + (int)(smp[k].px * nx)]++;
+                lbox[(int)(smp[k].lv * ny) * nx + (int)(smp[k].lu * nx)]++;
+            }
+            for (int c = 0; c < 64; c++) cr_assert(box[c] == 1 && lbox[c] == 1, "pixel %d, %dx%d boxes", (int)pix, nx, ny);
+        }
+        int tbox[64] = {0};
+        for (int k = 0; k < 64; k++) tbox[(int)(smp[k].t * 64)]++;
+        for (int c = 0; c < 64; c++) cr_assert(tbox[c] == 1);
+        /* and (x, t) is stratified jointly too: 8 x 8 boxes hold one point each */
+        int xt[64] = {0};
+        for (int k = 0; k < 64; k++) xt[(int)(smp[k].t * 8) * 8 + (int)(smp[k].px * 8)]++;
+        for (int c = 0; c < 64; c++) cr_assert(xt[c] == 1, "pixel %d (x, t) box %d", (int)pix, c);
+    }
+}
