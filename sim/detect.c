@@ -86,7 +86,7 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
     }
     if (c[0] > tol && bernstein_positive(c, T)) return SIM_INF;
     ((sim_world *)w)->stats.predictions++;
-    double tau = sim_first_contact(c, 4, T, tol);
+    double tau = sim_first_contact(c, 4, T, tol, 2.0 * D * SIM_V_APPROACH);
     return isfinite(tau) ? t + tau : SIM_INF;
 }
 
@@ -112,7 +112,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         if (d0 < -pa->radius) continue;         /* behind the segment (the other side of a jaw) */
         if (d0 - SIM_TOUCH > sweep) continue;   /* too far to reach it */
         double c[3] = {d0, d1, d2};
-        double tau = sim_first_contact(c, 2, T, SIM_TOUCH);
+        double tau = sim_first_contact(c, 2, T, SIM_TOUCH, SIM_V_APPROACH);
         if (!isfinite(tau) || t + tau > best.t) continue;
         vec3 rc = sim_body_pos(b, t + tau);
         double along = sg->t.x * (rc.x - sg->a.x) + sg->t.y * (rc.y - sg->a.y);
@@ -128,7 +128,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         distance_quartic(C, B, A, pa->r_eff * pa->r_eff, c);
         double tol = 2.0 * pa->r_eff * SIM_TOUCH;
         if (c[0] > tol && bernstein_positive(c, T)) continue;
-        double tau = sim_first_contact(c, 4, T, tol);
+        double tau = sim_first_contact(c, 4, T, tol, 2.0 * pa->r_eff * SIM_V_APPROACH);
         if (!isfinite(tau)) continue;
         sim_next e = {t + tau, SIM_EV_POINT, i, k};
         if (sim_next_less(&e, &best)) best = e;
@@ -140,7 +140,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         double c[5];
         distance_quartic(C, B, A, p->radius * p->radius, c);
         if (c[0] > 0.0 && bernstein_positive(c, T)) continue;
-        double tau = sim_first_contact(c, 4, T, 0.0);
+        double tau = sim_first_contact(c, 4, T, 0.0, 0.0);
         if (!isfinite(tau)) continue;
         sim_next e = {t + tau, SIM_EV_POCKET, i, k};
         if (sim_next_less(&e, &best)) best = e;

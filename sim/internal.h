@@ -36,6 +36,19 @@
 #define SIM_EPS_SPIN 1e-9  /* rad/s */
 /* Two surfaces closer than this count as touching (root policy, docs/physics.md). */
 #define SIM_TOUCH 1e-9 /* m */
+/* Touching bodies collide at once only if they approach faster than this; slower, they collide
+ * once they overlap by SIM_TOUCH more. It keeps every impulse far above the rounding of the
+ * velocities, so a resolved contact always separates (no Zeno loop of zero-time collisions). */
+#define SIM_V_APPROACH 1e-9 /* m/s */
+/* At a contact event, bodies closer than this (by rounding: positions come from separate closed
+ * forms) are moved apart to this gap, so that rounding can never accumulate into an overlap. */
+#define SIM_SEPARATE 1e-12 /* m */
+/* Chatter: a pair that collides again within SIM_CHATTER_DT at a normal speed below
+ * SIM_CHATTER_V is being pressed together by cloth friction (a sliding ball pushing another, or a
+ * cluster). world.c then completes the slide of both balls at once (docs/physics.md). */
+#define SIM_CHATTER_DT 1e-3 /* s */
+#define SIM_CHATTER_V 1e-2  /* m/s */
+#define SIM_CHATTER_MAX 8   /* chatter collisions of a pair in a row before both balls are stopped */
 
 typedef struct {
     double t0;     /* s, start of the segment */
@@ -86,11 +99,16 @@ struct sim_world {
     sim_next *own;          /* n */
     sim_next *best;         /* n */
     double *pair;           /* n * n, absolute contact times */
+    double *pair_last;      /* n * n, time of the pair's last collision (chatter detection) */
+    int *pair_chatter;      /* n * n, chatter collisions of the pair in a row */
     int *dirty;             /* n, scratch: rows whose best must be rescanned */
 
     sim_track *track;       /* n, with record_keys */
     sim_event *log;         /* with record_events */
     long nlog, caplog;
+
+    int *ext2int;           /* n: def index -> internal index (internal order: by number, then def index) */
+    int *int2ext;           /* n */
 
     sim_stats stats;
 };
@@ -111,7 +129,7 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
 sim_next sim_predict_own(const sim_world *w, int i, double t);
 
 /* resolve.c */
-void sim_resolve_balls(const sim_world *w, int i, int j, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj);
+void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj);
 void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om);
 void sim_cue_strike(double radius, double speed, double aim, double side, double follow, double elevation,
                     vec3 *v, vec3 *om);
@@ -130,6 +148,8 @@ sim_status sim_step_advance(sim_world *w, double until, double dt);
 
 /* world.c, shared with step.c */
 void sim_set_body(sim_world *w, int i, double t, vec3 r, vec3 v, vec3 om);
+/* Apply the cloth's sticking impulse -2m/7·u to a ball: its slip u becomes 0. */
+void sim_complete_slide(const sim_world *w, int i, vec3 *v, vec3 *om);
 void sim_check_now(sim_world *w, double t);
 void sim_cache_init(sim_world *w); /* predict everything afresh at the current time */
 

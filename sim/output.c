@@ -18,9 +18,9 @@ int sim_write_traj(sim_world *w, const char *path, char *err, size_t errlen)
     fileio_atomic f;
     if (fileio_atomic_open(&f, path, err, errlen) != 0) return -1;
     fprintf(f.fp, "ball,t,x,y,z,qw,qx,qy,qz,state\n");
-    for (int i = 0; i < w->n; i++) {
+    for (int i = 0; i < w->n; i++) { /* internal order: by ball number */
         long n;
-        const sim_key *k = sim_keys(w, i, &n);
+        const sim_key *k = sim_keys(w, w->int2ext[i], &n);
         for (long m = 0; m < n; m++)
             fprintf(f.fp, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n", w->param[i].number, k[m].t,
                     k[m].p.x, k[m].p.y, k[m].p.z, k[m].q.w, k[m].q.x, k[m].q.y, k[m].q.z,

@@ -37,16 +37,19 @@
 
 #include "internal.h"
 
-void sim_resolve_balls(const sim_world *w, int i, int j, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj)
+void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj)
 {
-    const double m = w->ph.mass, e = w->ph.e_ball, mu = w->ph.mu_ball;
+    const double m = w->ph.mass, mu = w->ph.mu_ball;
     const double Ri = w->param[i].radius, Rj = w->param[j].radius;
     vec3 d = v3(rj.x - ri.x, rj.y - ri.y, 0.0);
     double ld = hypot(d.x, d.y);
     if (!(ld > 0.0)) return;
     vec3 n = v3(d.x / ld, d.y / ld, 0.0); /* from i to j */
-    double vn = (vi->x - vj->x) * n.x + (vi->y - vj->y) * n.y;
-    if (!(vn > 0.0)) return; /* not approaching: no impulse */
+    /* approach rate with the very operations of the event finder (detect.c), so that the two can
+     * never disagree on whether the balls approach */
+    double dot = (vi->x - vj->x) * (ri.x - rj.x) + (vi->y - vj->y) * (ri.y - rj.y);
+    if (!(dot < 0.0)) return; /* not approaching: no impulse */
+    double vn = -dot / ld;
     double Pn = 0.5 * m * (1.0 + e) * vn;
     /* slip of i's contact point relative to j's */
     vec3 ui = v3_add(*vi, v3_cross(*wi, v3_scale(n, Ri)));

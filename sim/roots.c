@@ -139,11 +139,11 @@ int sim_poly_roots(const double *c, int deg, double lo, double hi, double *roots
     return n;
 }
 
-double sim_first_contact(const double *c, int deg, double hi, double tol)
+double sim_first_contact(const double *c, int deg, double hi, double tol, double tol_rate)
 {
     while (deg > 0 && c[deg] == 0.0) deg--;
     if (deg == 0 || !(hi >= 0.0)) return SIM_INF;
-    if (c[0] <= tol && c[1] < 0.0) return 0.0; /* touching and approaching now */
+    if (c[0] <= tol && c[1] < -tol_rate) return 0.0; /* touching and approaching now */
     double bp[6];
     int nb = deg == 1 ? 2 : monotone_pieces(c, deg, 0.0, hi, bp);
     if (deg == 1) {
@@ -155,8 +155,11 @@ double sim_first_contact(const double *c, int deg, double hi, double tol)
         double a = bp[i], b = bp[i + 1];
         double fb = horner(c, deg, b);
         if (fb < fa) { /* decreasing: the bodies approach */
-            if (fa <= tol) {
-                /* touching but only starting to approach (f' = 0 at a): wait for f to fall by tol */
+            if (fa > 0.0) {
+                if (fb <= 0.0) return bracket_solve(c, deg, a, b, fa);
+            } else {
+                /* overlapping (by rounding) where they start to approach, with f' = 0 there: an
+                 * event at a would change nothing and come back; wait until f has fallen by tol */
                 double target = fa - tol;
                 if (fb <= target) {
                     double s[5];
@@ -164,8 +167,6 @@ double sim_first_contact(const double *c, int deg, double hi, double tol)
                     s[0] -= target;
                     return bracket_solve(s, deg, a, b, fa - target);
                 }
-            } else if (fb <= 0.0) {
-                return bracket_solve(c, deg, a, b, fa);
             }
         }
         fa = fb;

@@ -111,6 +111,8 @@ typedef struct {
     long collisions;          /* ball–ball */
     long cushion_hits;        /* segments and points */
     long pocketed;            /* captures */
+    long chatter;             /* collisions resolved as chatter (slides completed at once) */
+    long chatter_stops;       /* pairs stopped after SIM_CHATTER_MAX chatter collisions in a row */
     long predictions;         /* pair predictions that reached the polynomial solver */
     long invariant_failures;  /* with check_invariants: NaN, overlap > 1 µm, a ball off the table */
     long energy_increases;    /* with check_invariants: collisions that raised the kinetic energy */
@@ -197,8 +199,11 @@ int sim_poly_roots(const double *c, int deg, double lo, double hi, double *roots
 
 /* The contact policy of the event finder, for f(x) = c[0] + ... + c[deg] x^deg on [0, hi], where
  * f <= 0 means contact: the earliest x at which contact begins with the bodies approaching
- * (f decreasing), or INFINITY. With f(0) <= tol (touching) contact is now (0) only if f'(0) < 0;
- * a touching pair that is not approaching is given an event only once f has fallen by tol more. */
-double sim_first_contact(const double *c, int deg, double hi, double tol);
+ * (f decreasing), or INFINITY. Touching now (f(0) <= tol) and approaching faster than tol_rate
+ * (f'(0) < -tol_rate): contact now (0). Otherwise the first decreasing crossing of f = 0, except
+ * where f is already <= 0 at the start of a decreasing stretch (overlapping by rounding): there the
+ * contact is when f has fallen by tol more. So a touching pair that separates is never given an
+ * event, and an event always changes something. */
+double sim_first_contact(const double *c, int deg, double hi, double tol, double tol_rate);
 
 #endif

@@ -116,7 +116,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
                 double nx = dx / d, ny = dy / d;
                 if ((bi->v.x - bj->v.x) * nx + (bi->v.y - bj->v.y) * ny <= 0.0) continue;
                 vec3 vi = bi->v, wi = bi->w, vj = bj->v, wj = bj->w;
-                sim_resolve_balls(w, i, j, bi->r, bj->r, &vi, &wi, &vj, &wj);
+                sim_resolve_balls(w, i, j, w->ph.e_ball, bi->r, bj->r, &vi, &wi, &vj, &wj);
                 double push = 0.5 * (D - d);
                 vec3 ri = v3(bi->r.x - nx * push, bi->r.y - ny * push, 0.0);
                 vec3 rj = v3(bj->r.x + nx * push, bj->r.y + ny * push, 0.0);

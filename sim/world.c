@@ -225,6 +225,16 @@ void sim_cache_init(sim_world *w)
 
 /* ---- creation ---------------------------------------------------------------------------------- */
 
+void sim_complete_slide(const sim_world *w, int i, vec3 *v, vec3 *om)
+{
+    double R = w->param[i].radius;
+    double ux = v->x - R * om->y, uy = v->y + R * om->x;
+    v->x -= 2.0 / 7.0 * ux;
+    v->y -= 2.0 / 7.0 * uy;
+    om->x += 5.0 / (7.0 * R) * -uy;
+    om->y += 5.0 / (7.0 * R) * ux;
+}
+
 void sim_set_body(sim_world *w, int i, double t, vec3 r, vec3 v, vec3 om)
 {
     sim_body_set(w, i, &w->body[i], t, r, v, om);
@@ -253,10 +263,29 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->best = calloc(nn, sizeof *w->best);
     w->dirty = calloc(nn, sizeof *w->dirty);
     w->pair = malloc(nn * nn * sizeof *w->pair);
-    if (!w->body || !w->param || !w->own || !w->best || !w->dirty || !w->pair) goto oom;
+    w->pair_last = malloc(nn * nn * sizeof *w->pair_last);
+    if (!w->body || !w->param || !w->own || !w->best || !w->dirty || !w->pair || !w->pair_last) goto oom;
+    for (size_t k = 0; k < nn * nn; k++) w->pair_last[k] = -SIM_INF;
+    w->pair_chatter = calloc(nn * nn, sizeof *w->pair_chatter);
+    if (!w->pair_chatter) goto oom;
+    w->ext2int = calloc(nn, sizeof *w->ext2int);
+    w->int2ext = calloc(nn, sizeof *w->int2ext);
+    if (!w->ext2int || !w->int2ext) goto oom;
     if (w->record_keys && sim_track_init(w) != 0) goto oom;
+    /* Internal order: by ball number, then by position in def. Ties between simultaneous events
+     * are broken by internal index, so the result does not depend on the order balls are listed. */
+    for (int i = 0; i < n; i++) w->int2ext[i] = i;
+    for (int i = 1; i < n; i++)
+        for (int j = i; j > 0; j--) {
+            int a = w->int2ext[j - 1], b = w->int2ext[j];
+            if (def->balls[a].number < def->balls[b].number) break;
+            if (def->balls[a].number == def->balls[b].number && a < b) break;
+            w->int2ext[j - 1] = b;
+            w->int2ext[j] = a;
+        }
+    for (int i = 0; i < n; i++) w->ext2int[w->int2ext[i]] = i;
     for (int i = 0; i < n; i++) {
-        const sim_ball_def *b = &def->balls[i];
+        const sim_ball_def *b = &def->balls[w->int2ext[i]];
         sim_param *pa = &w->param[i];
         pa->radius = b->radius;
         pa->number = b->number;
@@ -288,7 +317,11 @@ void sim_destroy(sim_world *w)
     free(w->best);
     free(w->dirty);
     free(w->pair);
+    free(w->pair_last);
+    free(w->pair_chatter);
     free(w->log);
+    free(w->ext2int);
+    free(w->int2ext);
     free(w);
 }
 
@@ -336,10 +369,49 @@ static void process(sim_world *w, sim_next e)
         int j = e.b;
         sim_body *bj = &w->body[j];
         vec3 rj = sim_body_pos(bj, t), vj = sim_body_vel(bj, t), wj = sim_body_spin(bj, t);
+        {
+            double Ri = w->param[i].radius, Rj = w->param[j].radius;
+            double Dh = sqrt((Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj));
+            double dx = rj.x - r.x, dy = rj.y - r.y, d = hypot(dx, dy);
+            if (d > 0.0 && d < Dh + SIM_SEPARATE) {
+                double s = 0.5 * (Dh + SIM_SEPARATE - d) / d;
+                r.x -= dx * s;
+                r.y -= dy * s;
+                rj.x += dx * s;
+                rj.y += dy * s;
+            }
+        }
         double e0 = w->check ? sim_body_energy(w, b, t) + sim_body_energy(w, bj, t) : 0.0;
         sim_track_close(w, i, t, 1);
         sim_track_close(w, j, t, 1);
-        sim_resolve_balls(w, i, j, r, rj, &v, &om, &vj, &wj);
+        double dot = (v.x - vj.x) * (r.x - rj.x) + (v.y - vj.y) * (r.y - rj.y);
+        int slow = -dot < SIM_CHATTER_V * 2.0 * w->param[i].radius;
+        sim_resolve_balls(w, i, j, w->ph.e_ball, r, rj, &v, &om, &vj, &wj);
+        size_t ij = (size_t)i * (size_t)w->n + (size_t)j;
+        double *last = &w->pair_last[ij];
+        int *chat = &w->pair_chatter[ij];
+        if (!(t - *last < SIM_CHATTER_DT && slow)) {
+            *chat = 0;
+        } else if (++*chat >= SIM_CHATTER_MAX) {
+            /* sustained pressing contact, which impulses can only approximate by ever more
+             * collisions (inelastic collapse, McNamara & Young 1994): the pair is at rest
+             * relative to the cloth to within SIM_CHATTER_V, so stop both (their spin about the
+             * vertical stays: it moves nothing). Dissipative; moves a ball's final position by
+             * less than SIM_CHATTER_V²/(2 μr g) ≈ 0.5 mm. */
+            v = vj = v3(0, 0, 0);
+            om.x = om.y = wj.x = wj.y = 0.0;
+            *chat = 0;
+            w->stats.chatter_stops++;
+        } else {
+            /* chatter: the cloth's friction keeps pressing the pair together; give each sliding
+             * ball at once the impulse its slide would have received in total, -2m/7·u (the
+             * sticking impulse at the contact point, mobility 7/(2m)), which ends the slide and
+             * the push: dissipative, and the same end state as the slide without the chatter */
+            sim_complete_slide(w, i, &v, &om);
+            sim_complete_slide(w, j, &vj, &wj);
+            w->stats.chatter++;
+        }
+        *last = t;
         sim_set_body(w, i, t, r, v, om);
         sim_set_body(w, j, t, rj, vj, wj);
         sim_track_key(w, i, t, r);
@@ -356,13 +428,21 @@ static void process(sim_world *w, sim_next e)
     case SIM_EV_CUSHION:
     case SIM_EV_POINT: {
         vec3 n;
+        double re = w->param[i].r_eff, gap;
         if (e.type == SIM_EV_CUSHION) {
-            n = w->table.segments[e.b].n;
+            const table_segment *sg = &w->table.segments[e.b];
+            n = sg->n;
+            gap = n.x * (r.x - sg->a.x) + n.y * (r.y - sg->a.y) - re;
         } else {
             vec3 p = w->table.vertices[e.b].p;
             n = v3(r.x - p.x, r.y - p.y, 0.0);
             double l = hypot(n.x, n.y);
             n = v3(n.x / l, n.y / l, 0.0);
+            gap = l - re;
+        }
+        if (gap < SIM_SEPARATE) {
+            r.x += n.x * (SIM_SEPARATE - gap);
+            r.y += n.y * (SIM_SEPARATE - gap);
         }
         double e0 = w->check ? sim_body_energy(w, b, t) : 0.0;
         sim_track_close(w, i, t, 1);
@@ -448,9 +528,8 @@ sim_status sim_run_step(sim_world *w, double until, double dt)
 
 /* ---- shots and queries ------------------------------------------------------------------------- */
 
-void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega)
+static void set_motion(sim_world *w, int i, vec3 v, vec3 omega)
 {
-    assert(w && i >= 0 && i < w->n);
     double t = w->t;
     sim_body *b = &w->body[i];
     if (b->state == SIM_POCKETED) return;
@@ -462,10 +541,17 @@ void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega)
     repredict(w, inv, 1, t);
 }
 
+void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega)
+{
+    assert(w && i >= 0 && i < w->n);
+    set_motion(w, w->ext2int[i], v, omega);
+}
+
 int sim_strike(sim_world *w, int i, double speed, double aim, double side, double follow, double elevation,
                char *err, size_t errlen)
 {
     assert(w && i >= 0 && i < w->n);
+    i = w->ext2int[i];
     if (!fin(speed) || speed < 0.0 || !fin(aim) || !fin(side) || !fin(follow) || !fin(elevation)) {
         snprintf(err, errlen, "shot: speed, aim, side, follow and elevation must be finite, speed >= 0");
         return SIM_BAD_INPUT;
@@ -487,7 +573,7 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
     sim_cue_strike(w->param[i].radius, speed, aim, side, follow, elevation, &v, &om);
     sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
     w->stats.events++;
-    sim_set_motion(w, i, v, om);
+    set_motion(w, i, v, om);
     return SIM_OK;
 }
 
@@ -496,9 +582,8 @@ int sim_ball_count(const sim_world *w) { return w->n; }
 sim_stats sim_get_stats(const sim_world *w) { return w->stats; }
 const table_geometry *sim_table(const sim_world *w) { return &w->table; }
 
-sim_ball_info sim_ball(const sim_world *w, int i)
+static sim_ball_info ball_info(const sim_world *w, int i)
 {
-    assert(w && i >= 0 && i < w->n);
     const sim_body *b = &w->body[i];
     sim_ball_info o;
     o.number = w->param[i].number;
@@ -517,6 +602,12 @@ sim_ball_info sim_ball(const sim_world *w, int i)
     return o;
 }
 
+sim_ball_info sim_ball(const sim_world *w, int i)
+{
+    assert(w && i >= 0 && i < w->n);
+    return ball_info(w, w->ext2int[i]);
+}
+
 int sim_at_rest(const sim_world *w)
 {
     for (int i = 0; i < w->n; i++)
@@ -533,6 +624,7 @@ const sim_event *sim_events(const sim_world *w, long *n)
 const sim_key *sim_keys(sim_world *w, int i, long *n)
 {
     assert(w && i >= 0 && i < w->n);
+    i = w->ext2int[i];
     if (!w->record_keys) {
         *n = 0;
         return NULL;
@@ -556,7 +648,7 @@ uint64_t sim_state_hash(const sim_world *w)
 {
     uint64_t h = 0xcbf29ce484222325ull;
     for (int i = 0; i < w->n; i++) {
-        sim_ball_info b = sim_ball(w, i);
+        sim_ball_info b = ball_info(w, i); /* internal order: by number */
         int st = (int)b.state;
         double d[9] = {b.p.x, b.p.y, b.p.z, b.v.x, b.v.y, b.v.z, b.w.x, b.w.y, b.w.z};
         h = fnv(h, &b.number, sizeof b.number);

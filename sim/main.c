@@ -1,0 +1,140 @@
+/* main.c — breakshot-sim: simulate a scene, write its keyframes (and events).
+ *
+ * Exit status: 0 success; 1 the event cap stopped the simulation early (outputs are written up to
+ * that point and the message says so); 2 bad usage or bad input (the message names the file and,
+ * where there is one, line:col; no output is written and an existing file is left untouched).
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "fileio.h"
+#include "scene.h"
+#include "sim.h"
+
+#ifndef BREAKSHOT_VERSION
+#define BREAKSHOT_VERSION "unknown"
+#endif
+
+static void usage(FILE *fp)
+{
+    fprintf(fp,
+            "usage: breakshot-sim SCENE -o TRAJ.csv [--events EVENTS.csv] [--integrator event|step]\n"
+            "                     [--dt S] [--keyframe-tolerance M] [--until T]\n"
+            "\n"
+            "Simulate the balls of SCENE (YAML, docs/scene-format.md) and write their keyframes as CSV\n"
+            "(ball,t,x,y,z,qw,qx,qy,qz,state).\n"
+            "\n"
+            "  -o, --output FILE          trajectory CSV to write (required)\n"
+            "  --events FILE              also write the events (t,type,a,b)\n"
+            "  --integrator event|step    exact event-based simulation (default) or fixed steps\n"
+            "  --dt S                     step of the fixed-step integrator, s (default 1e-4)\n"
+            "  --keyframe-tolerance M     max distance of the interpolated path from the exact one, m\n"
+            "                             (default: the scene's sim.keyframe_tolerance, 1e-4)\n"
+            "  --until T                  simulate at most until T s (default: the scene's sim.until, 60)\n"
+            "  -h, --help                 this help\n"
+            "  --version                  print the version\n"
+            "\n"
+            "Exit status: 0 success, 1 event cap reached (outputs written up to there), 2 bad usage or input.\n");
+}
+
+static int bad_usage(const char *fmt, const char *arg)
+{
+    fprintf(stderr, "breakshot-sim: ");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, "\n(breakshot-sim --help lists the options)\n");
+    return 2;
+}
+
+/* A finite number, the whole argument; positive unless zero_ok. */
+static int parse_num(const char *s, double *out, int zero_ok)
+{
+    char *end;
+    errno = 0;
+    double x = strtod(s, &end);
+    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(x)) return -1;
+    if (zero_ok ? x < 0.0 : x <= 0.0) return -1;
+    *out = x;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *scene_path = NULL, *out = NULL, *events = NULL;
+    sim_integrator integ = SIM_INTEGRATOR_EVENT;
+    double dt = 1e-4, tol = -1.0, until = -1.0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--version")) {
+            printf("breakshot-sim %s\n", BREAKSHOT_VERSION);
+            return 0;
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--output") || !strcmp(a, "--events") ||
+                   !strcmp(a, "--integrator") || !strcmp(a, "--dt") || !strcmp(a, "--keyframe-tolerance") ||
+                   !strcmp(a, "--until")) {
+            if (!val) return bad_usage("option %s needs a value", a);
+            i++;
+            if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+                out = val;
+            } else if (!strcmp(a, "--events")) {
+                events = val;
+            } else if (!strcmp(a, "--integrator")) {
+                if (!strcmp(val, "event")) integ = SIM_INTEGRATOR_EVENT;
+                else if (!strcmp(val, "step")) integ = SIM_INTEGRATOR_STEP;
+                else return bad_usage("--integrator: '%s' is neither 'event' nor 'step'", val);
+            } else if (!strcmp(a, "--dt")) {
+                if (parse_num(val, &dt, 0)) return bad_usage("--dt: '%s' is not a positive number of seconds", val);
+            } else if (!strcmp(a, "--keyframe-tolerance")) {
+                if (parse_num(val, &tol, 0)) return bad_usage("--keyframe-tolerance: '%s' is not a positive length in m", val);
+            } else {
+                if (parse_num(val, &until, 1)) return bad_usage("--until: '%s' is not a time >= 0 in s", val);
+            }
+        } else if (a[0] == '-' && a[1] != '\0') {
+            return bad_usage("unknown option %s", a);
+        } else if (!scene_path) {
+            scene_path = a;
+        } else {
+            return bad_usage("more than one scene given ('%s')", a);
+        }
+    }
+    if (!scene_path) return bad_usage("%s", "no scene given");
+    if (!out) return bad_usage("%s", "no output given (-o TRAJ.csv)");
+    fileio_install_signal_cleanup();
+
+    char err[1024];
+    scene s;
+    if (scene_load(scene_path, &s, err, sizeof err) != 0) {
+        fprintf(stderr, "breakshot-sim: %s\n", err);
+        return 2;
+    }
+    sim_world *w = NULL;
+    sim_status st = sim_run_scene(&s, integ, dt, until, tol, &w, err, sizeof err);
+    if (st == SIM_BAD_INPUT) {
+        fprintf(stderr, "breakshot-sim: %s\n", err);
+        scene_free(&s);
+        return 2;
+    }
+    int rc = 0;
+    sim_stats stats = sim_get_stats(w);
+    if (st == SIM_EVENT_CAP) {
+        fprintf(stderr, "breakshot-sim: %s: the event cap of %ld events was reached at t = %.9g s; the trajectory stops there\n",
+                scene_path, stats.events, sim_time(w));
+        rc = 1;
+    }
+    if (sim_write_traj(w, out, err, sizeof err) != 0 || (events && sim_write_events(w, events, err, sizeof err) != 0)) {
+        fprintf(stderr, "breakshot-sim: %s\n", err);
+        rc = 2;
+    } else if (isatty(STDERR_FILENO)) {
+        fprintf(stderr, "breakshot-sim: %s: %ld events (%ld ball, %ld cushion, %ld pocketed) up to t = %.4g s -> %s\n",
+                scene_path, stats.events, stats.collisions, stats.cushion_hits, stats.pocketed, sim_time(w), out);
+    }
+    sim_destroy(w);
+    scene_free(&s);
+    return rc;
+}

@@ -1,0 +1,221 @@
+/* test_sim_break.c — invariants over many random breaks, keyframe rules on a break, determinism. */
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "sim.h"
+#include "test_sim_util.h"
+
+#define PI 3.14159265358979323846
+
+typedef struct {
+    double speed, aim, side, follow, elev, gap, jitter, cx, cy;
+    uint64_t seed;
+} break_params;
+
+static break_params random_break(uint64_t *s)
+{
+    break_params p;
+    p.speed = 16.0 * tu_rand(s);
+    p.cx = -0.64 - 0.5 * tu_rand(s);
+    p.cy = 0.5 * tu_rand(s) - 0.25;
+    /* aim at the head ball, give or take a ball's width */
+    p.aim = atan2(-p.cy + (2 * tu_rand(s) - 1) * 2 * T_R, 0.635 - p.cx);
+    double r = 0.5 * sqrt(tu_rand(s)), a = 2 * PI * tu_rand(s);
+    p.side = r * cos(a);
+    p.follow = r * sin(a);
+    p.elev = tu_rand(s) < 0.2 ? 0.5 * tu_rand(s) : 0.0;
+    p.gap = tu_rand(s) < 0.5 ? 0.0 : 0.002 * tu_rand(s);
+    p.jitter = tu_rand(s) < 0.5 ? 0.0 : 0.0005 * tu_rand(s);
+    p.seed = (uint64_t)(tu_rand(s) * 1e9) + 1;
+    return p;
+}
+
+static sim_world *make_break(const break_params *p, int keys)
+{
+    char err[256];
+    sim_world_def def = sim_default_world_def();
+    sim_ball_def b[16];
+    def.nballs = tu_break_balls(&def.table, p->gap, p->jitter, p->seed, p->cx, p->cy, b);
+    def.balls = b;
+    def.record_keys = keys;
+    def.record_events = keys;
+    def.check_invariants = 1;
+    sim_world *w = sim_create(&def, err, sizeof err);
+    cr_assert_not_null(w, "%s", err);
+    cr_assert_eq(sim_strike(w, 0, p->speed, p->aim, p->side, p->follow, p->elev, err, sizeof err), 0, "%s", err);
+    return w;
+}
+
+static void check_world_now(sim_world *w, const char *what)
+{
+    int n = sim_ball_count(w);
+    const table_geometry *g = sim_table(w);
+    for (int i = 0; i < n; i++) {
+        sim_ball_info a = sim_ball(w, i);
+        cr_assert(isfinite(a.p.x) && isfinite(a.p.y) && isfinite(a.v.x) && isfinite(a.w.z), "%s: NaN", what);
+        if (a.state == SIM_POCKETED) continue;
+        cr_assert(table_inside(g, a.p, 1e-6), "%s: ball %d off the table at (%g, %g)", what, a.number, a.p.x, a.p.y);
+        for (int j = 0; j < i; j++) {
+            sim_ball_info b = sim_ball(w, j);
+            if (b.state == SIM_POCKETED) continue;
+            double d = hypot(a.p.x - b.p.x, a.p.y - b.p.y);
+            cr_assert_geq(d, a.radius + b.radius - 1e-6, "%s: balls %d and %d overlap by %g m", what, a.number,
+                          b.number, a.radius + b.radius - d);
+        }
+    }
+}
+
+Test(sim_break, invariants_over_random_breaks, .timeout = 120)
+{
+    int nbreaks = tu_asan() ? 300 : 3000;
+    uint64_t s = 2024;
+    long events = 0, pocketed = 0;
+    for (int k = 0; k < nbreaks; k++) {
+        break_params p = random_break(&s);
+        sim_world *w = make_break(&p, 0);
+        char what[160];
+        snprintf(what, sizeof what, "break %d (speed %.3f, gap %.4g, jitter %.4g)", k, p.speed, p.gap, p.jitter);
+        if (k % 50 == 0) { /* also look between events: every 2 ms of the first 3 s */
+            for (double t = 0.002; t < 3.0 && !sim_at_rest(w); t += 0.002) {
+                cr_assert_eq(sim_run(w, t), SIM_OK, "%s", what);
+                check_world_now(w, what);
+            }
+        }
+        cr_assert_eq(sim_run(w, 300.0), SIM_OK, "%s: event cap", what);
+        sim_stats st = sim_get_stats(w);
+        cr_assert_eq(st.invariant_failures, 0, "%s: %ld invariant failures (max overlap %g m)", what,
+                     st.invariant_failures, st.max_overlap);
+        cr_assert_eq(st.energy_increases, 0, "%s: a collision added energy", what);
+        cr_assert(sim_at_rest(w), "%s: not at rest after 300 s", what);
+        check_world_now(w, what);
+        events += st.events;
+        pocketed += st.pocketed;
+        sim_destroy(w);
+    }
+    cr_log_info("%d breaks, %ld events, %ld balls pocketed", nbreaks, events, pocketed);
+    cr_assert_gt(pocketed, nbreaks / 4); /* balls do fall (the pockets work) */
+}
+
+Test(sim_break, keys_of_a_break_follow_the_rules)
+{
+    break_params p = {.speed = 11.0, .aim = 0.0, .cx = -0.9, .cy = 0.0, .gap = 0.0, .seed = 1};
+    sim_world *w = make_break(&p, 1);
+    sim_run(w, 60.0);
+    cr_assert(sim_at_rest(w));
+    int pocketed = 0;
+    for (int i = 0; i < sim_ball_count(w); i++) {
+        long n;
+        const sim_key *k = sim_keys(w, i, &n);
+        cr_assert_geq(n, 1);
+        for (long m = 1; m < n; m++) {
+            cr_assert_gt(k[m].t, k[m - 1].t, "ball %d key %ld", i, m);
+            cr_assert_lt(q_angle_between(k[m - 1].q, k[m].q), 0.5 * PI, "ball %d key %ld", i, m);
+            cr_assert_float_eq(k[m].q.w * k[m].q.w + k[m].q.x * k[m].q.x + k[m].q.y * k[m].q.y + k[m].q.z * k[m].q.z,
+                               1.0, 1e-12);
+        }
+        if (sim_ball(w, i).state == SIM_POCKETED) {
+            pocketed++;
+            cr_assert_float_eq(k[n - 1].p.z, -0.10, 1e-12, "a pocketed ball ends below the bed");
+        } else {
+            cr_assert_float_eq(k[n - 1].p.z, T_R, 0);
+        }
+    }
+    /* every event of a ball has a key at its time */
+    long ne;
+    const sim_event *e = sim_events(w, &ne);
+    for (long m = 0; m < ne; m++) {
+        int idx = -1;
+        for (int i = 0; i < sim_ball_count(w); i++)
+            if (sim_ball(w, i).number == e[m].a) idx = i;
+        long n;
+        const sim_key *k = sim_keys(w, idx, &n);
+        int found = 0;
+        for (long q = 0; q < n && !found; q++) found = k[q].t == e[m].t;
+        cr_assert(found, "event %ld (%s at %.17g) has no key", m, sim_event_name(e[m].type), e[m].t);
+    }
+    sim_destroy(w);
+}
+
+Test(sim_break, cloth_table_has_no_cushion_or_pocket_events)
+{
+    char err[256];
+    sim_world_def def = sim_default_world_def();
+    sim_ball_def b[16];
+    def.nballs = tu_break_balls(&def.table, 0.0, 0.0, 1, -0.9, 0.0, b);
+    def.table.kind = SCENE_TABLE_CLOTH;
+    def.balls = b;
+    sim_world *w = sim_create(&def, err, sizeof err);
+    sim_strike(w, 0, 11.0, 0.0, 0.0, 0.0, 0.0, err, sizeof err);
+    sim_run(w, 100.0);
+    sim_stats st = sim_get_stats(w);
+    cr_assert_eq(st.cushion_hits, 0);
+    cr_assert_eq(st.pocketed, 0);
+    cr_assert_gt(st.collisions, 15);
+    cr_assert(sim_at_rest(w));
+    sim_destroy(w);
+}
+
+Test(sim_break, newtons_cradle_passes_the_speed_along)
+{
+    /* five frozen balls in a line, hit head-on, e = 1, no friction anywhere: the last ball leaves
+     * with the cue ball's speed and every other ball is at rest (a chain of τ = 0 collisions) */
+    scene_physics ph;
+    sim_default_physics(&ph);
+    ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
+    ph.e_ball = 1.0;
+    sim_ball_def b[6];
+    b[0] = tu_ball(0, -0.5, 0.0);
+    b[0].v = v3(2.0, 0, 0);
+    for (int i = 1; i < 6; i++) b[i] = tu_ball(i, 2 * T_R * (i - 1), 0.0);
+    sim_world *w = tu_cloth_world(b, 6, &ph);
+    sim_run(w, 1.0);
+    cr_assert_eq(sim_get_stats(w).collisions, 5);
+    for (int i = 0; i < 5; i++) cr_assert_float_eq(sim_ball(w, i).v.x, 0.0, 1e-12, "ball %d", i);
+    cr_assert_float_eq(sim_ball(w, 5).v.x, 2.0, 1e-12);
+    sim_destroy(w);
+}
+
+Test(sim_break, deterministic_and_pinned)
+{
+    /* Regression pin: the hash of the final state of the default break (the same set-up as
+     * scenes/break.yaml). It only says "nothing changed"; the physical tests carry correctness.
+     * Re-record it (and say why in the commit) whenever the physics deliberately changes. */
+    const uint64_t pinned = 0xc93da7ebffad5929ull;
+    break_params p = {.speed = 11.0, .aim = 0.0, .cx = -0.9, .cy = 0.0, .gap = 0.0, .seed = 1};
+    uint64_t h[2];
+    for (int k = 0; k < 2; k++) {
+        sim_world *w = make_break(&p, k);
+        sim_run(w, 60.0);
+        h[k] = sim_state_hash(w);
+        sim_destroy(w);
+    }
+    cr_assert_eq(h[0], h[1], "recording keys must not change the physics");
+    cr_log_info("break hash 0x%016llx", (unsigned long long)h[0]);
+    cr_assert_eq(h[0], pinned, "break hash 0x%016llxull != pinned 0x%016llxull", (unsigned long long)h[0],
+                 (unsigned long long)pinned);
+}
+
+Test(sim_break, break_scene_loads_and_matches_the_c_set_up)
+{
+    const char *top = getenv("BREAKSHOT_TOP");
+    char path[1024], err[1024];
+    snprintf(path, sizeof path, "%s/scenes/break.yaml", top ? top : ".");
+    scene s;
+    if (scene_load(path, &s, err, sizeof err) != 0) {
+        if (strstr(err, "racks are not available")) cr_skip_test("the scene parser does not expand racks yet");
+        cr_assert_fail("%s", err);
+    }
+    sim_world *w = NULL;
+    sim_status st = sim_run_scene(&s, SIM_INTEGRATOR_EVENT, 0.0, -1.0, -1.0, &w, err, sizeof err);
+    cr_assert_eq(st, SIM_OK, "%s", err);
+    cr_assert(sim_at_rest(w));
+    break_params p = {.speed = 11.0, .aim = 0.0, .cx = -0.9, .cy = 0.0, .gap = 0.0, .seed = 1};
+    sim_world *c = make_break(&p, 0);
+    sim_run(c, 60.0);
+    cr_assert_eq(sim_state_hash(w), sim_state_hash(c), "scenes/break.yaml and the C break differ");
+    sim_destroy(c);
+    sim_destroy(w);
+    scene_free(&s);
+}

@@ -1,0 +1,180 @@
+/* test_sim_collide.c — collisions against closed forms: the head-on stun, the 90° rule, momentum
+ * and energy at every collision, the cushion rebound of Han 2005 written out component-wise. */
+#include <criterion/criterion.h>
+#include <math.h>
+
+#include "internal.h"
+#include "test_sim_util.h"
+
+#define PI 3.14159265358979323846
+
+/* Frictionless cloth: balls keep their velocities and spins between collisions. */
+static scene_physics frictionless(double e, double mu_ball)
+{
+    scene_physics ph;
+    sim_default_physics(&ph);
+    ph.mu_slide = ph.mu_roll = ph.spin_decel = 0.0;
+    ph.e_ball = e;
+    ph.mu_ball = mu_ball;
+    return ph;
+}
+
+Test(sim_collide, head_on_stun_leaves_one_plus_e_over_two)
+{
+    double es[3] = {0.92, 0.95, 1.0}, mus[2] = {0.0, 0.06};
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 2; b++) {
+            scene_physics ph = frictionless(es[a], mus[b]);
+            sim_ball_def bl[2] = {tu_ball(0, -0.5, 0.1), tu_ball(1, 0.0, 0.1)};
+            double v = 3.0;
+            bl[0].v = v3(v, 0, 0); /* stun: no spin at impact */
+            sim_world *w = tu_cloth_world(bl, 2, &ph);
+            sim_run(w, 1.0);
+            cr_assert_eq(sim_get_stats(w).collisions, 1);
+            sim_ball_info c = sim_ball(w, 0), o = sim_ball(w, 1);
+            cr_assert_float_eq(o.v.x, 0.5 * (1 + es[a]) * v, 1e-13);
+            cr_assert_float_eq(c.v.x, 0.5 * (1 - es[a]) * v, 1e-13);
+            cr_assert_float_eq(o.v.y, 0.0, 1e-15); /* no throw head-on */
+            cr_assert_float_eq(v3_len(o.w), 0.0, 1e-12);
+            sim_destroy(w);
+        }
+}
+
+Test(sim_collide, stun_cut_shots_separate_at_90_degrees)
+{
+    scene_physics ph = frictionless(1.0, 0.0);
+    for (int k = 1; k < 18; k++) {
+        double cut = k * 5.0 * PI / 180.0; /* 5 … 85 degrees */
+        double b_off = 2 * T_R * sin(cut);  /* offset of the object ball from the cue ball's line */
+        sim_ball_def bl[2] = {tu_ball(0, -0.4, 0.0), tu_ball(1, 0.0, b_off)};
+        bl[0].v = v3(2.0, 0, 0);
+        sim_world *w = tu_cloth_world(bl, 2, &ph);
+        sim_run(w, 1.0);
+        cr_assert_eq(sim_get_stats(w).collisions, 1);
+        sim_ball_info c = sim_ball(w, 0), o = sim_ball(w, 1);
+        cr_assert_float_eq(v3_dot(c.v, o.v) / 4.0, 0.0, 1e-12, "cut %d deg", k * 5);
+        /* the object ball leaves along the line of centres at v·cos(cut) */
+        cr_assert_float_eq(v3_len(o.v), 2.0 * cos(cut), 1e-9);
+        cr_assert_float_eq(atan2(o.v.y, o.v.x), cut, 1e-9);
+        sim_destroy(w);
+    }
+}
+
+Test(sim_collide, cut_induced_throw_pushes_the_object_ball_along_the_cue_ball_motion)
+{
+    /* half-ball stun cut with friction: the object ball is thrown towards the cue ball's path, by
+     * atan(min(μ·(1+e)/2·v_n·…)) — here only the sign and the size bound μ are checked */
+    scene_physics ph = frictionless(0.95, 0.06);
+    double cut = 30.0 * PI / 180.0;
+    sim_ball_def bl[2] = {tu_ball(0, -0.4, 0.0), tu_ball(1, 0.0, 2 * T_R * sin(cut))};
+    bl[0].v = v3(2.0, 0, 0);
+    sim_world *w = tu_cloth_world(bl, 2, &ph);
+    sim_run(w, 1.0);
+    sim_ball_info o = sim_ball(w, 1);
+    double dir = atan2(o.v.y, o.v.x); /* the line of centres points at +cut */
+    double throw_ang = cut - dir;
+    cr_assert_gt(throw_ang, 0.0);
+    cr_assert_lt(tan(throw_ang), 0.06 + 1e-12);
+    sim_destroy(w);
+}
+
+static double energy(double m, double R, vec3 v, vec3 w) { return 0.5 * m * v3_dot(v, v) + 0.2 * m * R * R * v3_dot(w, w); }
+
+Test(sim_collide, momentum_conserved_energy_never_increases)
+{
+    /* random approaching pairs with random spins, resolved directly */
+    char err[256];
+    sim_ball_def bl[2] = {tu_ball(0, 0.0, 0.0), tu_ball(1, 0.5, 0.0)};
+    sim_world_def def = sim_default_world_def();
+    def.table.kind = SCENE_TABLE_CLOTH;
+    def.nballs = 2;
+    def.balls = bl;
+    sim_world *w = sim_create(&def, err, sizeof err);
+    uint64_t s = 99;
+    double m = def.physics.mass;
+    for (int k = 0; k < 20000; k++) {
+        double a = 2 * PI * tu_rand(&s);
+        vec3 ri = v3(0, 0, T_R), rj = v3(2 * T_R * cos(a), 2 * T_R * sin(a), T_R);
+        vec3 vi = v3(8 * tu_rand(&s) - 4, 8 * tu_rand(&s) - 4, 0), vj = v3(4 * tu_rand(&s) - 2, 4 * tu_rand(&s) - 2, 0);
+        vec3 wi = v3(400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200);
+        vec3 wj = v3(400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200);
+        w->ph.mu_ball = 0.2 * tu_rand(&s);
+        w->ph.e_ball = 0.5 + 0.5 * tu_rand(&s);
+        vec3 p0 = v3_add(vi, vj);
+        double e0 = energy(m, T_R, vi, wi) + energy(m, T_R, vj, wj);
+        double vn = v3_dot(v3_sub(vi, vj), v3_norm(v3_sub(rj, ri)));
+        sim_resolve_balls(w, 0, 1, w->ph.e_ball, ri, rj, &vi, &wi, &vj, &wj);
+        vec3 p1 = v3_add(vi, vj);
+        double e1 = energy(m, T_R, vi, wi) + energy(m, T_R, vj, wj);
+        cr_assert_float_eq(p1.x, p0.x, 1e-12);
+        cr_assert_float_eq(p1.y, p0.y, 1e-12);
+        cr_assert_leq(e1, e0 * (1 + 1e-12), "case %d: %.17g > %.17g", k, e1, e0);
+        if (vn > 0) /* separating afterwards */
+            cr_assert_leq(v3_dot(v3_sub(vi, vj), v3_norm(v3_sub(rj, ri))), 1e-12);
+    }
+    sim_destroy(w);
+}
+
+/* Han 2005 in the cushion frame, component-wise as in the paper (x into the cushion, y along it,
+ * z up; θ the contact angle): slip s_x = v_x sinθ + R w_y, s_y = −v_y − R w_z cosθ + R w_x sinθ,
+ * c = v_x cosθ; stick impulse |s|·2m/7, normal impulse (1+e)·m·c. Returns v after the impact. */
+static void han(double vx, double vy, double wx, double wy, double wz, double e, double mu, double th, double m,
+                double *vxo, double *vyo)
+{
+    double sx = vx * sin(th) + T_R * wy;
+    double sy = -vy - T_R * wz * cos(th) + T_R * wx * sin(th);
+    double c = vx * cos(th);
+    double PN = (1 + e) * m * c;
+    double PS = hypot(sx, sy) * 2.0 * m / 7.0;
+    double PX, PY;
+    if (PS <= mu * PN) { /* stick */
+        PX = -sx * 2.0 * m / 7.0 * sin(th) - PN * cos(th);
+        PY = sy * 2.0 * m / 7.0;
+    } else {
+        double ph = atan2(sy, sx);
+        PX = -mu * PN * cos(ph) * sin(th) - PN * cos(th);
+        PY = mu * PN * sin(ph);
+    }
+    *vxo = vx + PX / m;
+    *vyo = vy + PY / m;
+}
+
+Test(sim_collide, cushion_rebound_follows_han_2005)
+{
+    scene_table t;
+    table_defaults(&t);
+    double th = asin((t.cushion_height - T_R) / T_R);
+    double mus[2] = {0.2, 0.02}; /* stick and slide regimes */
+    for (int a = 0; a < 2; a++)
+        for (int k = 0; k < 6; k++) {
+            double inc = k * 10.0 * PI / 180.0; /* angle of incidence from the normal */
+            scene_physics ph = frictionless(0.95, 0.0);
+            ph.mu_cushion = mus[a];
+            ph.e_cushion = 0.85;
+            char err[256];
+            sim_ball_def b[1] = {tu_ball(0, 0.6, -0.35)};
+            double v = 2.0;
+            b[0].v = v3(v * cos(inc), v * sin(inc), 0); /* towards the +x end rail (x into the cushion) */
+            sim_world_def def = sim_default_world_def();
+            def.physics = ph;
+            def.nballs = 1;
+            def.balls = b;
+            sim_world *w = sim_create(&def, err, sizeof err);
+            cr_assert_not_null(w, "%s", err);
+            double t_hit = (1.27 - T_R * cos(th) - 0.6) / (v * cos(inc));
+            sim_run(w, t_hit + 1e-3);
+            long n;
+            const sim_event *e = sim_events(w, &n);
+            cr_assert_eq(e[n - 1].type, SIM_EV_CUSHION);
+            cr_assert_float_eq(e[n - 1].t, t_hit, 1e-12);
+            double vxo, vyo;
+            /* in the cushion frame of the +x rail: y along the rail is the world's -y... the frame is
+             * right-handed with x into the cushion and z up, so y_c = y_world */
+            han(v * cos(inc), v * sin(inc), 0, 0, 0, 0.85, mus[a], th, ph.mass, &vxo, &vyo);
+            sim_ball_info bi = sim_ball(w, 0);
+            cr_assert_float_eq(bi.v.x, vxo, 1e-12, "mu %g inc %d: %.17g vs %.17g", mus[a], k * 10, bi.v.x, vxo);
+            cr_assert_float_eq(bi.v.y, vyo, 1e-12, "mu %g inc %d: %.17g vs %.17g", mus[a], k * 10, bi.v.y, vyo);
+            cr_assert_lt(bi.v.x, 0.0);
+            sim_destroy(w);
+        }
+}

@@ -1,0 +1,221 @@
+/* test_sim_motion.c — single-ball motion against the closed forms of REFERENCE.md (uniform sphere,
+ * I = 2/5 m R², sliding friction μs·g, rolling resistance μr·g), the cue strike formulas, and the
+ * keyframes against the exact path. Expected values are written from the formulas here, never
+ * taken from the simulator's output. */
+#include <criterion/criterion.h>
+#include <math.h>
+
+#include "sim.h"
+#include "test_sim_util.h"
+
+static const sim_event *find_event(sim_world *w, sim_event_type type, int a, int nth)
+{
+    long n;
+    const sim_event *e = sim_events(w, &n);
+    for (long i = 0; i < n; i++)
+        if (e[i].type == type && e[i].a == a && nth-- == 0) return &e[i];
+    return NULL;
+}
+
+Test(sim_motion, stun_shot_slides_then_rolls_at_five_sevenths)
+{
+    scene_physics ph;
+    sim_default_physics(&ph);
+    double g = ph.g, mus = ph.mu_slide, mur = ph.mu_roll;
+    for (double v0 = 0.5; v0 <= 12.0; v0 *= 2.0) {
+        sim_ball_def b[1] = {tu_ball(0, -1.0, 0.2)};
+        b[0].v = v3(v0 * 0.6, v0 * 0.8, 0); /* struck centrally: no spin */
+        sim_world *w = tu_cloth_world(b, 1, NULL);
+        cr_assert_eq(sim_ball(w, 0).state, SIM_SLIDING);
+        double t_roll = 2.0 * v0 / (7.0 * mus * g);
+        double d_roll = 12.0 * v0 * v0 / (49.0 * mus * g);
+        sim_run(w, t_roll);
+        const sim_event *e = find_event(w, SIM_EV_ROLL, 0, 0);
+        cr_assert_not_null(e);
+        cr_assert_float_eq(e->t, t_roll, 1e-12 * t_roll);
+        sim_ball_info bi = sim_ball(w, 0);
+        cr_assert_eq(bi.state, SIM_ROLLING);
+        cr_assert_float_eq(hypot(bi.p.x + 1.0, bi.p.y - 0.2), d_roll, 1e-12 * d_roll);
+        cr_assert_float_eq(v3_len(bi.v), 5.0 / 7.0 * v0, 1e-12 * v0);
+        /* then it rolls v²/(2 μr g) further and stops after v/(μr g) */
+        double v1 = 5.0 / 7.0 * v0;
+        sim_run(w, 1e3);
+        e = find_event(w, SIM_EV_STOP, 0, 0);
+        cr_assert_not_null(e);
+        cr_assert_float_eq(e->t, t_roll + v1 / (mur * g), 1e-10 * e->t);
+        bi = sim_ball(w, 0);
+        cr_assert_eq(bi.state, SIM_STATIONARY);
+        cr_assert_float_eq(hypot(bi.p.x + 1.0, bi.p.y - 0.2), d_roll + v1 * v1 / (2.0 * mur * g), 1e-10);
+        sim_destroy(w);
+    }
+}
+
+Test(sim_motion, rolling_ball_stops_after_v2_over_2_mur_g)
+{
+    scene_physics ph;
+    sim_default_physics(&ph);
+    for (double v = 0.1; v < 8.0; v *= 1.7) {
+        sim_ball_def b[1] = {tu_ball(0, 0.0, 0.0)};
+        b[0].v = v3(0, -v, 0);
+        b[0].w = v3(v / T_R, 0, 0); /* rolling: w = ẑ × v / R */
+        sim_world *w = tu_cloth_world(b, 1, NULL);
+        cr_assert_eq(sim_ball(w, 0).state, SIM_ROLLING);
+        sim_run(w, 1e4);
+        cr_assert_null(find_event(w, SIM_EV_ROLL, 0, 0)); /* never slid */
+        sim_ball_info bi = sim_ball(w, 0);
+        cr_assert_eq(bi.state, SIM_STATIONARY);
+        cr_assert_float_eq(-bi.p.y, v * v / (2.0 * ph.mu_roll * ph.g), 1e-11 * (1 + v * v));
+        sim_destroy(w);
+    }
+}
+
+Test(sim_motion, spin_in_place_decays_at_spin_decel)
+{
+    scene_physics ph;
+    sim_default_physics(&ph);
+    sim_ball_def b[1] = {tu_ball(0, 0.0, 0.0)};
+    b[0].w = v3(0, 0, -25.0);
+    sim_world *w = tu_cloth_world(b, 1, NULL);
+    cr_assert_eq(sim_ball(w, 0).state, SIM_SPINNING);
+    sim_run(w, 1.0);
+    cr_assert_float_eq(sim_ball(w, 0).w.z, -25.0 + ph.spin_decel * 1.0, 1e-12);
+    sim_run(w, 100.0);
+    const sim_event *e = find_event(w, SIM_EV_STOP, 0, 0);
+    cr_assert_not_null(e);
+    cr_assert_float_eq(e->t, 25.0 / ph.spin_decel, 1e-12);
+    cr_assert_float_eq(sim_ball(w, 0).p.x, 0.0, 0);
+    sim_destroy(w);
+}
+
+Test(sim_motion, cue_strike_offsets_give_the_textbook_spins)
+{
+    /* impulse J = m v at Q = R(a ŝ + b û − c d): w = Q × J / I = (5 v / 2R²)·(Q × d) */
+    sim_ball_def b[1] = {tu_ball(0, 0.0, 0.0)};
+    char err[256];
+    double v = 2.0;
+    struct {
+        double side, follow;
+        vec3 w_expect; /* for aim = 0 (d = +x, ŝ = −y, û = +z) */
+    } cases[] = {
+        {0.0, 0.4, {0, 2.5 * v * 0.4 / T_R, 0}},  /* follow 2/5 R: natural roll, w_y = v/R */
+        {0.0, -0.5, {0, -2.5 * v * 0.5 / T_R, 0}}, /* draw */
+        {0.3, 0.0, {0, 0, 2.5 * v * 0.3 / T_R}},  /* right side: w_z > 0 (counter-clockwise from above) */
+    };
+    for (int k = 0; k < 3; k++) {
+        sim_world *w = tu_cloth_world(b, 1, NULL);
+        cr_assert_eq(sim_strike(w, 0, v, 0.0, cases[k].side, cases[k].follow, 0.0, err, sizeof err), 0, "%s", err);
+        sim_ball_info bi = sim_ball(w, 0);
+        cr_assert_float_eq(bi.v.x, v, 1e-15);
+        cr_assert_float_eq(bi.w.x, cases[k].w_expect.x, 1e-12);
+        cr_assert_float_eq(bi.w.y, cases[k].w_expect.y, 1e-12);
+        cr_assert_float_eq(bi.w.z, cases[k].w_expect.z, 1e-12);
+        if (k == 0) cr_assert_eq(bi.state, SIM_ROLLING, "natural roll needs no slide");
+        sim_destroy(w);
+    }
+    /* a rotated aim rotates the same spin */
+    sim_world *w = tu_cloth_world(b, 1, NULL);
+    sim_strike(w, 0, v, 0.5 * 3.14159265358979323846, 0.0, 0.4, 0.0, err, sizeof err);
+    sim_ball_info bi = sim_ball(w, 0);
+    cr_assert_float_eq(bi.v.y, v, 1e-15);
+    cr_assert_float_eq(bi.w.x, -v / T_R, 1e-12);
+    sim_destroy(w);
+    /* bad offsets are refused */
+    w = tu_cloth_world(b, 1, NULL);
+    cr_assert_eq(sim_strike(w, 0, v, 0.0, 0.9, 0.9, 0.0, err, sizeof err), SIM_BAD_INPUT);
+    cr_assert_eq(sim_strike(w, 0, -1.0, 0.0, 0.0, 0.0, 0.0, err, sizeof err), SIM_BAD_INPUT);
+    cr_assert_eq(sim_strike(w, 0, 1.0, 0.0, 0.0, 0.0, 1.6, err, sizeof err), SIM_BAD_INPUT);
+    sim_destroy(w);
+}
+
+Test(sim_motion, rolling_ball_turns_by_distance_over_r)
+{
+    double v = 10.0; /* 350 rad/s */
+    sim_ball_def b[1] = {tu_ball(0, 0.0, 0.0)};
+    b[0].v = v3(v, 0, 0);
+    b[0].w = v3(0, v / T_R, 0);
+    sim_world *w = tu_cloth_world(b, 1, NULL);
+    sim_run(w, 2.0);
+    long n;
+    const sim_key *k = sim_keys(w, 0, &n);
+    cr_assert_gt(n, 2);
+    double total = 0.0;
+    for (long i = 1; i < n; i++) {
+        double dist = v3_len(v3_sub(k[i].p, k[i - 1].p));
+        double ang = q_angle_between(k[i - 1].q, k[i].q);
+        cr_assert_lt(ang, 0.5 * 3.14159265358979323846, "key %ld turns %g rad", i, ang);
+        cr_assert_float_eq(ang, dist / T_R, 1e-9, "key %ld", i);
+        /* about the rolling axis ẑ × v̂ = +y */
+        quat d = q_mul(k[i].q, q_conj(k[i - 1].q));
+        if (d.w < 0) d = (quat){-d.w, -d.x, -d.y, -d.z};
+        if (ang > 1e-6) cr_assert_gt(d.y / sin(0.5 * ang), 1.0 - 1e-9);
+        total += ang;
+    }
+    cr_assert_float_eq(total, (k[n - 1].p.x - k[0].p.x) / T_R, 1e-9 * total);
+    sim_destroy(w);
+}
+
+/* The exact centre of a ball struck at (0, 0) with velocity v0 along +x and spin w0y = s (no side
+ * spin), written from the closed forms: slide with u = v − R w_y, then roll. */
+static double exact_x(double v0, double s, double t, const scene_physics *ph)
+{
+    double u0 = v0 - T_R * s, mus = ph->mu_slide * ph->g, mur = ph->mu_roll * ph->g;
+    double sg = u0 > 0 ? 1.0 : -1.0;
+    double ts = 2.0 * fabs(u0) / (7.0 * mus);
+    if (t <= ts) return v0 * t - 0.5 * mus * sg * t * t;
+    double x1 = v0 * ts - 0.5 * mus * sg * ts * ts, v1 = v0 - mus * sg * ts;
+    double tr = fabs(v1) / mur, tau = fmin(t - ts, tr);
+    double sv = v1 > 0 ? 1.0 : -1.0;
+    return x1 + v1 * tau - 0.5 * mur * sv * tau * tau;
+}
+
+Test(sim_motion, keyframes_interpolate_within_tolerance)
+{
+    scene_physics ph;
+    sim_default_physics(&ph);
+    double tols[3] = {1e-4, 1e-5, 1e-3};
+    double spins[3] = {0.0, -200.0, 150.0}; /* stun, draw, follow (rad/s about +y) */
+    for (int a = 0; a < 3; a++)
+        for (int c = 0; c < 3; c++) {
+            char err[256];
+            sim_ball_def b[1] = {tu_ball(0, 0.0, 0.0)};
+            b[0].v = v3(6.0, 0, 0);
+            b[0].w = v3(0, spins[c], 0);
+            sim_world_def def = sim_default_world_def();
+            def.table.kind = SCENE_TABLE_CLOTH;
+            def.nballs = 1;
+            def.balls = b;
+            def.keyframe_tolerance = tols[a];
+            sim_world *w = sim_create(&def, err, sizeof err);
+            sim_run(w, 100.0);
+            long n;
+            const sim_key *k = sim_keys(w, 0, &n);
+            double worst = 0.0;
+            for (long i = 0; i + 1 < n; i++) {
+                cr_assert_gt(k[i + 1].t, k[i].t);
+                cr_assert_float_eq(k[i].p.x, exact_x(6.0, spins[c], k[i].t, &ph), 1e-9); /* keys on the path */
+                cr_assert_lt(q_angle_between(k[i].q, k[i + 1].q), 0.5 * 3.14159265358979323846);
+                for (int m = 1; m < 16; m++) {
+                    double s = m / 16.0, t = k[i].t + s * (k[i + 1].t - k[i].t);
+                    double xi = k[i].p.x + s * (k[i + 1].p.x - k[i].p.x);
+                    worst = fmax(worst, fabs(xi - exact_x(6.0, spins[c], t, &ph)));
+                }
+            }
+            cr_assert_leq(worst, tols[a] * (1.0 + 1e-6), "tol %g spin %g: %g", tols[a], spins[c], worst);
+            sim_destroy(w);
+        }
+}
+
+Test(sim_motion, a_ball_at_rest_has_one_key)
+{
+    sim_ball_def b[2] = {tu_ball(0, 0.0, 0.0), tu_ball(3, 0.5, 0.5)};
+    b[0].v = v3(1, 0, 0);
+    sim_world *w = tu_cloth_world(b, 2, NULL);
+    sim_run(w, 60.0);
+    long n;
+    sim_keys(w, 1, &n);
+    cr_assert_eq(n, 1);
+    const sim_key *k = sim_keys(w, 0, &n);
+    cr_assert_gt(n, 2);
+    cr_assert_eq(k[n - 1].state, SIM_STATIONARY);
+    sim_destroy(w);
+}
