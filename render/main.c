@@ -40,6 +40,9 @@ static void usage(FILE *f)
             "      --threads N      worker threads (default: all cores); the image does not depend on it\n"
             "      --seed N         sampling seed (default 1)\n"
             "      --aov coverage   also write per-ball coverage channels cov.N (needs an .exr output)\n"
+            "      --frames N       render N frames, frame i with the shutter opening at open + i / fps;\n"
+            "                       each OUT must then hold a frame-number field such as %%04d\n"
+            "      --fps F          frames per second for --frames (default 60)\n"
             "      --sampler KIND   stratified (default: 12x12 jittered pixel strata for 144 spp, time\n"
             "                       strata shuffled against them) or sobol (Owen-scrambled Sobol over\n"
             "                       pixel position and time jointly: less noise on moving edges)\n"
@@ -78,6 +81,78 @@ static int parse_long(const char *s, long lo, long hi, long *out)
     return 0;
 }
 
+/* Render one image with options o and write it to every name; 0, or 1 on failure (reported). */
+static int render_and_write(const scene *s, const render_opts *o, const char *const *names, int nout)
+{
+    char err[1024];
+    struct timespec a, b;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    render_image img;
+    if (render_scene(s, o, &img, err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", err);
+        return 1;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    image_io_image io = {.width = img.width, .height = img.height, .rgb = img.rgb};
+    image_io_channel chans[SCENE_MAX_BALLS];
+    float *planes = NULL;
+    if (img.ncov) {
+        /* the renderer keeps coverage interleaved per pixel; the file wants one plane per ball */
+        size_t npix = (size_t)img.width * (size_t)img.height;
+        planes = malloc(npix * (size_t)img.ncov * sizeof *planes);
+        if (!planes) {
+            fprintf(stderr, PROG ": out of memory\n");
+            render_image_free(&img);
+            return 1;
+        }
+        for (int k = 0; k < img.ncov; k++) {
+            snprintf(chans[k].name, sizeof chans[k].name, "cov.%d", img.cov_ball[k]);
+            chans[k].data = planes + npix * (size_t)k;
+            for (size_t p = 0; p < npix; p++) chans[k].data[p] = img.cov[p * (size_t)img.ncov + (size_t)k];
+        }
+        io.nextra = img.ncov;
+        io.extra = chans;
+    }
+    int rc = 0;
+    for (int i = 0; i < nout && rc == 0; i++) {
+        rc = image_io_write(names[i], &io, err, sizeof err);
+        if (rc != 0)
+            fprintf(stderr, PROG ": %s\n", err);
+        else if (o->progress)
+            fprintf(stderr, "wrote %s (%dx%d, %d spp, shutter %g s at %g s) in %.2f s\n", names[i], o->width,
+                    o->height, o->spp, o->shutter, o->open,
+                    (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec));
+    }
+    free(planes);
+    render_image_free(&img);
+    return rc == 0 ? 0 : 1;
+}
+
+/* Does pattern hold exactly one frame-number field "%d" or "%0Nd" and no other '%'? */
+static int frame_pattern_ok(const char *pattern)
+{
+    int fields = 0;
+    for (const char *p = pattern; *p; p++) {
+        if (*p != '%') continue;
+        p++;
+        while (*p >= '0' && *p <= '9') p++;
+        if (*p != 'd') return 0;
+        fields++;
+    }
+    return fields == 1;
+}
+
+/* pattern with its frame field replaced by f (the user's text is never a printf format). */
+static void frame_name(const char *pattern, long f, char *out, size_t n)
+{
+    const char *pc = strchr(pattern, '%');
+    const char *q = pc + 1;
+    int width = 0;
+    while (*q >= '0' && *q <= '9') width = width * 10 + (*q++ - '0');
+    if (width > 12) width = 12;
+    snprintf(out, n, "%.*s%0*ld%s", (int)(pc - pattern), pattern, width, f, q + 1);
+}
+
 int main(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -86,7 +161,8 @@ int main(int argc, char **argv)
         {"spp", required_argument, 0, 'n'},    {"size", required_argument, 0, 'z'},
         {"threads", required_argument, 0, 'j'}, {"seed", required_argument, 0, 's'},
         {"aov", required_argument, 0, 'a'},    {"quiet", no_argument, 0, 'q'},
-        {"sampler", required_argument, 0, 'm'},
+        {"sampler", required_argument, 0, 'm'}, {"frames", required_argument, 0, 'F'},
+        {"fps", required_argument, 0, 'R'},
         {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
@@ -99,6 +175,9 @@ int main(int argc, char **argv)
     long spp = 0, threads = 0, seed = 1, w = 0, h = 0;
     int coverage = 0, quiet = 0;
     render_sampler sampler = RENDER_SAMPLER_STRATIFIED;
+    long frames = 1;
+    int frames_given = 0;
+    double fps = 60.0;
     int c;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":o:qhV", longopts, NULL)) != -1) {
@@ -148,6 +227,15 @@ int main(int argc, char **argv)
             else
                 return bad_usage("--sampler: expected stratified or sobol, got '%s'", optarg);
             break;
+        case 'F':
+            if (parse_long(optarg, 1, 1000000, &frames))
+                return bad_usage("--frames: expected a whole number from 1 to 1000000, got '%s'", optarg);
+            frames_given = 1;
+            break;
+        case 'R':
+            if (parse_double(optarg, &fps) || !(fps > 0))
+                return bad_usage("--fps: expected a frame rate > 0, got '%s'", optarg);
+            break;
         case 'q': quiet = 1; break;
         case 'h': usage(stdout); return 0;
         case 'V': printf(PROG " %s\n", BREAKSHOT_VERSION); return 0;
@@ -168,6 +256,12 @@ int main(int argc, char **argv)
         any_exr |= !strcasecmp(ext, "exr");
     }
     if (coverage && !any_exr) return bad_usage("%s: --aov coverage needs an .exr output", outs[0]);
+    for (int i = 0; i < nout; i++) {
+        if (frames_given && !frame_pattern_ok(outs[i]))
+            return bad_usage("%s: with --frames the output needs one frame-number field such as %%04d", outs[i]);
+        if (!frames_given && strchr(outs[i], '%'))
+            return bad_usage("%s: a frame-number field needs --frames", outs[i]);
+    }
 
     char err[1024];
     scene s;
@@ -203,46 +297,25 @@ int main(int argc, char **argv)
         scene_free(&s);
         return 2;
     }
-    struct timespec a, b;
-    clock_gettime(CLOCK_MONOTONIC, &a);
-    render_image img;
-    if (render_scene(&s, &o, &img, err, sizeof err) != 0) {
-        fprintf(stderr, PROG ": %s\n", err);
-        scene_free(&s);
-        return 1;
-    }
-    clock_gettime(CLOCK_MONOTONIC, &b);
-    image_io_image io = {.width = img.width, .height = img.height, .rgb = img.rgb};
-    image_io_channel chans[SCENE_MAX_BALLS];
-    float *planes = NULL;
-    if (img.ncov) {
-        /* the renderer keeps coverage interleaved per pixel; the file wants one plane per ball */
-        size_t npix = (size_t)img.width * (size_t)img.height;
-        planes = malloc(npix * (size_t)img.ncov * sizeof *planes);
-        if (!planes) {
-            fprintf(stderr, PROG ": out of memory\n");
-            render_image_free(&img);
-            scene_free(&s);
-            return 1;
-        }
-        for (int k = 0; k < img.ncov; k++) {
-            snprintf(chans[k].name, sizeof chans[k].name, "cov.%d", img.cov_ball[k]);
-            chans[k].data = planes + npix * (size_t)k;
-            for (size_t p = 0; p < npix; p++) chans[k].data[p] = img.cov[p * (size_t)img.ncov + (size_t)k];
-        }
-        io.nextra = img.ncov;
-        io.extra = chans;
-    }
     int rc = 0;
-    for (int i = 0; i < nout && rc == 0; i++) {
-        rc = image_io_write(outs[i], &io, err, sizeof err);
-        if (rc != 0) fprintf(stderr, PROG ": %s\n", err);
-        else if (o.progress)
-            fprintf(stderr, "wrote %s (%dx%d, %d spp, shutter %g s at %g s) in %.2f s\n", outs[i], o.width, o.height,
-                    o.spp, o.shutter, o.open, (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec));
+    for (long f = 0; f < frames && rc == 0; f++) {
+        render_opts of = o;
+        const char *names[MAX_OUT];
+        char storage[MAX_OUT][4096];
+        for (int i = 0; i < nout; i++) {
+            if (frames_given) {
+                frame_name(outs[i], f, storage[i], sizeof storage[i]);
+                names[i] = storage[i];
+            } else {
+                names[i] = outs[i];
+            }
+        }
+        if (frames_given) {
+            of.open = o.open + (double)f / fps;
+            if (o.progress) fprintf(stderr, "frame %ld/%ld (t = %.4f s)\n", f + 1, frames, of.open);
+        }
+        rc = render_and_write(&s, &of, names, nout);
     }
-    free(planes);
-    render_image_free(&img);
     scene_free(&s);
-    return rc == 0 ? 0 : 1;
+    return rc;
 }
