@@ -212,10 +212,11 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
         double s;
         vec3 n;
         if (prism_hit(p, o, d, smax, &s, &n)) {
-            if (p->holes && n.z > 0.0 && in_pocket(c, o.x + d.x * s, o.y + d.y * s)) continue;
             smax = s;
             hit->s = s;
             hit->kind = HIT_PRISM;
+            /* the pocket's opening through the rail: its dark inside */
+            if (p->holes && n.z > 0.0 && in_pocket(c, o.x + d.x * s, o.y + d.y * s)) hit->kind = HIT_POCKET;
             hit->prism = i;
             hit->n = n;
         }
@@ -235,7 +236,7 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
             hit->centre = centre;
         }
     }
-    if (hole && hit->kind == HIT_NONE) {
+    if (hole && (hit->kind == HIT_NONE || hit->kind == HIT_FLOOR)) {
         hit->kind = HIT_POCKET;
         return;
     }

@@ -463,3 +463,53 @@ Test(render_sampler, sobol_points_are_a_net)
         for (int c = 0; c < 64; c++) cr_assert(xt[c] == 1, "pixel %d (x, t) box %d", (int)pix, c);
     }
 }
+
+/* ---- the pool table ------------------------------------------------------------------------- */
+
+#include "table.h"
+
+/* Looking straight down at the (+x, +y) corner pocket of the default table: the pixels over the
+ * pocket's hole (inside the capture circle, beyond the mouth) are black, the bed is lit cloth, and
+ * the cushion between the nose line and the rail shows above the bed, all where the shared table
+ * geometry puts them. */
+Test(render_table, pocket_cushion_and_bed_where_the_geometry_says)
+{
+    scene s;
+    tu_scene(&s, 160, 160, 4);
+    s.table.kind = SCENE_TABLE_POOL;
+    table_geometry g;
+    char err[256];
+    cr_assert_eq(table_build(&s.table, &g, err, sizeof err), 0, "%s", err);
+    const table_pocket *p = &g.pockets[5]; /* (+x, +y) */
+    cr_assert(p->corner && p->centre.x > 0 && p->centre.y > 0);
+    s.camera.eye = v3(p->centre.x - 0.1, p->centre.y - 0.1, 2.0);
+    s.camera.look_at = v3(p->centre.x - 0.1, p->centre.y - 0.1, 0.0);
+    s.camera.up = v3(0, 1, 0);
+    s.camera.fov = 12.0 * M_PI / 180.0;
+    s.nlights = 1;
+    s.lights[0] = (scene_light){v3(p->centre.x - 0.3, p->centre.y - 0.3, 1.0), 0.4, 0.4, v3(10, 10, 10)};
+    render_opts o = render_default_opts(&s);
+    o.shutter = 0;
+    render_image img = render_or_die(&s, o);
+    camera_model m = camera_make(&s.camera);
+    double x, y;
+    /* 1. beyond the mouth, deep in the capture circle: the hole */
+    vec3 hole = v3(p->centre.x + 0.3 * p->radius * 0.7071, p->centre.y + 0.3 * p->radius * 0.7071, 0.0);
+    cr_assert(camera_project(&m, hole, &x, &y));
+    const float *px = &img.rgb[3 * ((int)y * 160 + (int)x)];
+    cr_expect(px[0] + px[1] + px[2] < 0.01f, "pocket hole is dark: %g %g %g", (double)px[0], (double)px[1], (double)px[2]);
+    /* 2. the bed 0.15 m in from the corner along the diagonal: cloth, green */
+    cr_assert(camera_project(&m, v3(p->centre.x - 0.15, p->centre.y - 0.15, 0.0), &x, &y));
+    px = &img.rgb[3 * ((int)y * 160 + (int)x)];
+    cr_expect(px[1] > 2.0f * px[0] && px[1] > 2.0f * px[2] && px[1] > 0.05f, "bed is green cloth: %g %g %g",
+              (double)px[0], (double)px[1], (double)px[2]);
+    /* 3. behind the long rail's nose, half a cushion width in, 0.2 m from the corner: cushion top,
+     *    which is lit cloth of the cushion's colour, not a hole and not the floor */
+    vec3 cush = v3(p->centre.x - 0.25, g.half_width + 0.5 * s.table.cushion_width, s.table.cushion_height);
+    cr_assert(camera_project(&m, cush, &x, &y));
+    px = &img.rgb[3 * ((int)y * 160 + (int)x)];
+    cr_expect(px[1] > 1.5f * px[0] && px[1] > 0.03f, "cushion is cloth: %g %g %g", (double)px[0], (double)px[1],
+              (double)px[2]);
+    render_image_free(&img);
+    scene_free(&s);
+}
