@@ -247,6 +247,9 @@ extern "C" int image_io_write(const char *path, const image_io_image *img, char 
     if (exr) {
         spec.attribute("compression", "zip");
         spec.attribute("oiio:ColorSpace", "Linear");
+        // OpenImageIO stamps EXR files with the current time unless a DateTime is given; an
+        // empty one keeps the same pixels in the same bytes on every run.
+        spec.attribute("DateTime", "");
     } else {
         spec.attribute("oiio:ColorSpace", "sRGB");
         spec.attribute("oiio:UnassociatedAlpha", 1);

@@ -158,3 +158,21 @@ Test(render_cli, interrupted_render_leaves_nothing, .init = setup, .fini = teard
     free(old);
     free(scene_path);
 }
+
+/* Same input, same output: the files themselves are byte-identical across runs and thread
+ * counts (no time stamps in them). */
+Test(render_cli, files_are_byte_identical_across_runs_and_threads, .init = setup, .fini = teardown)
+{
+    char *scene_path = tu_write_file(dir, "ok.yaml", "camera: {width: 40, height: 30, spp: 9, shutter: 0.5}\n"
+                                                      "table: {kind: cloth}\nballs:\n"
+                                                      "  - number: 3\n    keyframes: [{t: 0, at: [-0.1, 0]}, {t: 1, at: [0.1, 0]}]\n");
+    char cmd[2000];
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && '%s' ok.yaml -o a.exr -o a.png --aov coverage --threads 1 -q && sleep 1.1 && "
+             "'%s' ok.yaml -o b.exr -o b.png --aov coverage --threads 3 -q && cmp a.exr b.exr && cmp a.png b.png",
+             dir, prog, prog);
+    char *msg;
+    cr_expect_eq(tu_run(cmd, &msg), 0, "%s", msg);
+    free(msg);
+    free(scene_path);
+}
