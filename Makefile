@@ -128,7 +128,9 @@ build: $(addprefix $(BUILD)/bin/,$(PROGRAMS) $(BENCHES))
 asan: $(addprefix $(BUILD)/asan/bin/,$(PROGRAMS) breakshot-tests)
 
 # The tests find the programs through BREAKSHOT_BIN and the scenes relative to the top folder.
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 test: deps
+	@$(MAKE) --no-print-directory -j$(JOBS) build $(BUILD)/bin/breakshot-tests asan
 	@$(MAKE) --no-print-directory test-release
 	@$(MAKE) --no-print-directory test-asan
 
@@ -141,11 +143,11 @@ test-asan: asan
 	  $(BUILD)/asan/bin/breakshot-tests
 
 demo: deps
-	@$(MAKE) --no-print-directory build
+	@$(MAKE) --no-print-directory -j$(JOBS) build
 	@bash tools/demo.sh $(BUILD)/bin $(OUT)
 
 bench: deps
-	@$(MAKE) --no-print-directory build
+	@$(MAKE) --no-print-directory -j$(JOBS) build
 	@bash tools/bench.sh $(BUILD)/bin docs/benchmarks.md
 
 SCENE    ?= scenes/seed-motion-blur.yaml
