@@ -62,15 +62,15 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
     double D2 = (Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj); /* horizontal, centres at z = R */
     double D = sqrt(D2);
     vec3 C = v3(ri.x - rj.x, ri.y - rj.y, 0.0);
-    double dist = hypot(C.x, C.y);
+    double dist2 = C.x * C.x + C.y * C.y;
+    double sweep = 2.0 * (bi->reach + bj->reach);
     if (isfinite(T)) {
-        double sweep = (v3_len(vi) + v3_len(vj)) * T + 0.5 * (v3_len(ai) + v3_len(aj)) * T * T;
-        double reach = 2.0 * (bi->reach + bj->reach);
-        if (reach < sweep) sweep = reach;
-        if (dist - D > sweep + SIM_TOUCH) return SIM_INF;
-    } else if (dist - D > 2.0 * (bi->reach + bj->reach) + SIM_TOUCH) {
-        return SIM_INF;
+        double s = (v3_len(vi) + v3_len(vj)) * T + 0.5 * (v3_len(ai) + v3_len(aj)) * T * T;
+        if (s < sweep) sweep = s;
     }
+    double lim = D + sweep + SIM_TOUCH;
+    if (dist2 > lim * lim) return SIM_INF;
+    double dist = sqrt(dist2);
     vec3 B = v3(vi.x - vj.x, vi.y - vj.y, 0.0);
     vec3 A = v3(0.5 * (ai.x - aj.x), 0.5 * (ai.y - aj.y), 0.0);
     double c[5];
@@ -123,7 +123,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
     vec3 B = v, A = v3_scale(a, 0.5);
     for (int k = 0; k < g->nvertices; k++) {
         vec3 C = v3(r.x - g->vertices[k].p.x, r.y - g->vertices[k].p.y, 0.0);
-        if (hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > sweep) continue;
+        if (sim_hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > sweep) continue;
         double c[5];
         distance_quartic(C, B, A, pa->r_eff * pa->r_eff, c);
         double tol = 2.0 * pa->r_eff * SIM_TOUCH;
@@ -136,7 +136,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
     for (int k = 0; k < g->npockets; k++) {
         const table_pocket *p = &g->pockets[k];
         vec3 C = v3(r.x - p->centre.x, r.y - p->centre.y, 0.0);
-        if (hypot(C.x, C.y) - p->radius > sweep) continue;
+        if (sim_hypot(C.x, C.y) - p->radius > sweep) continue;
         double c[5];
         distance_quartic(C, B, A, p->radius * p->radius, c);
         if (c[0] > 0.0 && bernstein_positive(c, T)) continue;

@@ -153,6 +153,10 @@ void sim_complete_slide(const sim_world *w, int i, vec3 *v, vec3 *om);
 void sim_check_now(sim_world *w, double t);
 void sim_cache_init(sim_world *w); /* predict everything afresh at the current time */
 
+/* |(x, y)| without hypot's overflow care (our lengths are metres and m/s): faster, same result
+ * on every machine with IEEE sqrt. */
+static inline double sim_hypot(double x, double y) { return sqrt(x * x + y * y); }
+
 /* The order of events: time, then type, then ball index a, then b (pair events keep a < b). */
 static inline int sim_next_less(const sim_next *x, const sim_next *y)
 {

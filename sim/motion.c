@@ -38,7 +38,7 @@ void sim_body_set(const sim_world *w, int i, sim_body *b, double t, vec3 r, vec3
     b->alpha = v3(0, 0, 0);
     b->wz_decel = ph->spin_decel;
     vec3 u = v3(v.x - R * om.y, v.y + R * om.x, 0.0);
-    double lu = hypot(u.x, u.y), lv = hypot(v.x, v.y);
+    double lu = sim_hypot(u.x, u.y), lv = sim_hypot(v.x, v.y);
     double T;
     if (lu > SIM_EPS_SLIP) {
         b->state = SIM_SLIDING;

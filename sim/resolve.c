@@ -42,7 +42,7 @@ void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3
     const double m = w->ph.mass, mu = w->ph.mu_ball;
     const double Ri = w->param[i].radius, Rj = w->param[j].radius;
     vec3 d = v3(rj.x - ri.x, rj.y - ri.y, 0.0);
-    double ld = hypot(d.x, d.y);
+    double ld = sim_hypot(d.x, d.y);
     if (!(ld > 0.0)) return;
     vec3 n = v3(d.x / ld, d.y / ld, 0.0); /* from i to j */
     /* approach rate with the very operations of the event finder (detect.c), so that the two can

@@ -38,28 +38,37 @@ static inline double horner_d(const double *c, int deg, double x)
     return r;
 }
 
-/* Root of the monotone p on [a, b] with p(a), p(b) of opposite signs (or one zero). Returns the
- * end of the final bracket on the side of a, so that p has a's sign (or is 0) there. */
+/* Root of the monotone p on [a, b] with p(a), p(b) of opposite signs (or one zero): Newton's
+ * method kept inside a shrinking sign-changing bracket (a step that would leave it is replaced
+ * by bisection), from the regula falsi point, until the step is below 2 ulp. The result is then
+ * moved, ulp by ulp, to the side of a (p has a's sign or is 0 there), so that a contact time
+ * never lies past the contact. */
 static double bracket_solve(const double *c, int deg, double a, double b, double fa)
 {
-    double x = 0.5 * (a + b);
-    int sa = fa > 0.0 ? 1 : -1;
-    double width = b - a;
-    for (int it = 0; it < 200; it++) {
+    const double a0 = a;
+    double fb = horner(c, deg, b);
+    int pos = fa > 0.0;
+    double x = fb != fa ? a - fa * (b - a) / (fb - fa) : 0.5 * (a + b);
+    if (!(x > a && x < b)) x = 0.5 * (a + b);
+    for (int it = 0; it < 100; it++) {
         double fx = horner(c, deg, x);
         if (fx == 0.0) return x;
-        if ((fx > 0.0) == (sa > 0)) a = x;
+        if ((fx > 0.0) == pos) a = x;
         else b = x;
-        double mid = 0.5 * (a + b);
-        if (mid <= a || mid >= b) break; /* a and b are adjacent doubles */
         double d = horner_d(c, deg, x);
-        double xn = d != 0.0 ? x - fx / d : mid;
-        /* Newton if it stays strictly inside and the bracket has been halving, else bisection */
-        if (!(xn > a && xn < b) || (b - a) > 0.5 * width) xn = mid;
-        width = b - a;
+        double xn = d != 0.0 ? x - fx / d : 0.5 * (a + b);
+        if (!(xn > a && xn < b)) xn = 0.5 * (a + b);
+        double step = fabs(xn - x);
         x = xn;
+        if (step <= 4e-16 * fabs(x) + 1e-300 || !(0.5 * (a + b) > a && 0.5 * (a + b) < b)) break;
     }
-    return a;
+    /* to the side of a */
+    for (int k = 0; k < 64; k++) {
+        double fx = horner(c, deg, x);
+        if (fx == 0.0 || (fx > 0.0) == pos || x <= a0) break;
+        x = nextafter(x, a0);
+    }
+    return x < a0 ? a0 : x;
 }
 
 /* Real roots of the quadratic c0 + c1 x + c2 x² in [lo, hi], ascending. */

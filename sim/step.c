@@ -68,7 +68,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
             int st = b->state;
             if (st == SIM_SLIDING) {
                 vec3 u = v3(v.x - R * om.y, v.y + R * om.x, 0.0);
-                double lu = hypot(u.x, u.y), f = ph->mu_slide * ph->g;
+                double lu = sim_hypot(u.x, u.y), f = ph->mu_slide * ph->g;
                 if (lu <= 3.5 * f * h) {
                     om.x = -v.y / R;
                     om.y = v.x / R;
@@ -81,7 +81,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
                 }
             }
             if (st == SIM_ROLLING) {
-                double lv = hypot(v.x, v.y), f = ph->mu_roll * ph->g;
+                double lv = sim_hypot(v.x, v.y), f = ph->mu_roll * ph->g;
                 if (lv <= f * h) {
                     v = v3(0, 0, 0);
                 } else {
@@ -111,7 +111,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
                 double D = w->param[i].radius + w->param[j].radius;
                 double dx = bj->r.x - bi->r.x, dy = bj->r.y - bi->r.y;
                 if (fabs(dx) >= D || fabs(dy) >= D) continue;
-                double d = hypot(dx, dy);
+                double d = sim_hypot(dx, dy);
                 if (d >= D || d == 0.0) continue;
                 double nx = dx / d, ny = dy / d;
                 if ((bi->v.x - bj->v.x) * nx + (bi->v.y - bj->v.y) * ny <= 0.0) continue;
@@ -164,7 +164,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
             }
             for (int k2 = 0; k2 < g->nvertices; k2++) {
                 vec3 p = g->vertices[k2].p;
-                double dx = b->r.x - p.x, dy = b->r.y - p.y, d = hypot(dx, dy);
+                double dx = b->r.x - p.x, dy = b->r.y - p.y, d = sim_hypot(dx, dy);
                 if (d >= re || d == 0.0) continue;
                 vec3 nn = v3(dx / d, dy / d, 0.0);
                 if (nn.x * b->v.x + nn.y * b->v.y >= 0.0) continue;

@@ -340,7 +340,7 @@ static void check_ball(sim_world *w, int i, double t)
     for (int k = 0; k < w->n; k++) {
         if (k == i || w->body[k].state == SIM_POCKETED) continue;
         vec3 q = sim_body_pos(&w->body[k], t);
-        double d = hypot(p.x - q.x, p.y - q.y);
+        double d = sim_hypot(p.x - q.x, p.y - q.y);
         double ov = w->param[i].radius + w->param[k].radius - d;
         if (ov > w->stats.max_overlap) w->stats.max_overlap = ov;
         if (ov > 1e-6) w->stats.invariant_failures++;
@@ -372,7 +372,7 @@ static void process(sim_world *w, sim_next e)
         {
             double Ri = w->param[i].radius, Rj = w->param[j].radius;
             double Dh = sqrt((Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj));
-            double dx = rj.x - r.x, dy = rj.y - r.y, d = hypot(dx, dy);
+            double dx = rj.x - r.x, dy = rj.y - r.y, d = sim_hypot(dx, dy);
             if (d > 0.0 && d < Dh + SIM_SEPARATE) {
                 double s = 0.5 * (Dh + SIM_SEPARATE - d) / d;
                 r.x -= dx * s;
@@ -436,7 +436,7 @@ static void process(sim_world *w, sim_next e)
         } else {
             vec3 p = w->table.vertices[e.b].p;
             n = v3(r.x - p.x, r.y - p.y, 0.0);
-            double l = hypot(n.x, n.y);
+            double l = sim_hypot(n.x, n.y);
             n = v3(n.x / l, n.y / l, 0.0);
             gap = l - re;
         }

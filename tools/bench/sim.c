@@ -1,0 +1,209 @@
+/* bench-sim — benchmarks of the event-based simulator; a markdown report on stdout.
+ *
+ *   bench-sim [--breaks N] [--repeat K]
+ *
+ * 1. The 15-ball break of scenes/break.yaml (frozen rack, cue ball at (-0.9, 0), 11 m/s), K runs
+ *    with slightly varied racks (jitter up to 10 µm, a new seed each run): median wall time per
+ *    break and events per second (keyframes off: the physics alone).
+ * 2. N random breaks (speed 0-16 m/s, random aim, tip offset and elevation, frozen or gapped,
+ *    jittered or not) with the invariant checks on: NaN, overlap > 1 µm, a ball off the table,
+ *    energy added by a collision, the event cap, a ball still moving after 300 s. Runs on all
+ *    OpenMP threads; each break is independent and deterministic.
+ * 3. Cost against ball count: n balls on a grid on a pool table scaled to keep the density of a
+ *    break, random velocities up to 3 m/s, until rest.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "sim.h"
+
+#define PI 3.14159265358979323846
+#define R SCENE_BALL_RADIUS
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double urand(uint64_t *s)
+{
+    *s ^= *s >> 12;
+    *s ^= *s << 25;
+    *s ^= *s >> 27;
+    return (double)((*s * 0x2545F4914F6CDD1Dull) >> 11) * 0x1.0p-53;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static int rack(const scene_table *t, double gap, double jitter, uint64_t seed, double cx, double cy, sim_ball_def *b)
+{
+    scene_rack r = {.kind = SCENE_RACK_EIGHT, .spot_x = 0.25 * t->length, .gap = gap, .jitter = jitter, .seed = seed};
+    int num[16];
+    vec3 c[16];
+    int n = table_rack_positions(t, &r, R, num, c);
+    b[0] = (sim_ball_def){.number = 0, .radius = R, .p = {cx, cy, R}, .q = {1, 0, 0, 0}};
+    for (int i = 0; i < n; i++) b[i + 1] = (sim_ball_def){.number = num[i], .radius = R, .p = c[i], .q = {1, 0, 0, 0}};
+    return n + 1;
+}
+
+typedef struct {
+    long events, failures, overlaps, energy, caps, moving;
+    double time;
+} tally;
+
+static void one_random_break(uint64_t k, tally *out)
+{
+    uint64_t s = 0x9E3779B97F4A7C15ull * (k + 1);
+    for (int i = 0; i < 4; i++) urand(&s);
+    double speed = 16.0 * urand(&s);
+    double cx = -0.64 - 0.5 * urand(&s), cy = 0.5 * urand(&s) - 0.25;
+    double aim = atan2(-cy + (2 * urand(&s) - 1) * 2 * R, 0.635 - cx);
+    double rr = 0.5 * sqrt(urand(&s)), a = 2 * PI * urand(&s);
+    double elev = urand(&s) < 0.2 ? 0.5 * urand(&s) : 0.0;
+    double gap = urand(&s) < 0.5 ? 0.0 : 0.002 * urand(&s);
+    double jit = urand(&s) < 0.5 ? 0.0 : 0.0005 * urand(&s);
+    uint64_t seed = (uint64_t)(urand(&s) * 1e9) + 1;
+    char err[256];
+    sim_world_def def = sim_default_world_def();
+    sim_ball_def b[16];
+    def.nballs = rack(&def.table, gap, jit, seed, cx, cy, b);
+    def.balls = b;
+    def.record_keys = def.record_events = 0;
+    def.check_invariants = 1;
+    sim_world *w = sim_create(&def, err, sizeof err);
+    if (!w) {
+        out->failures++;
+        return;
+    }
+    sim_strike(w, 0, speed, aim, rr * cos(a), rr * sin(a), elev, err, sizeof err);
+    sim_status st = sim_run(w, 300.0);
+    sim_stats ss = sim_get_stats(w);
+    int bad = 0;
+    if (st != SIM_OK) out->caps++, bad = 1;
+    if (ss.invariant_failures) out->overlaps++, bad = 1;
+    if (ss.energy_increases) out->energy++, bad = 1;
+    if (!sim_at_rest(w)) out->moving++, bad = 1;
+    out->failures += bad;
+    out->events += ss.events;
+    sim_destroy(w);
+}
+
+int main(int argc, char **argv)
+{
+    long nbreaks = 1000000, repeat = 2000;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--breaks") && i + 1 < argc) nbreaks = atol(argv[++i]);
+        else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = atol(argv[++i]);
+        else {
+            fprintf(stderr, "usage: bench-sim [--breaks N] [--repeat K]\n");
+            return 2;
+        }
+    }
+    if (repeat < 1) repeat = 1;
+    printf("## Simulator (bench-sim)\n\n");
+
+    /* 1. the break */
+    double *times = malloc((size_t)repeat * sizeof *times);
+    long events = 0;
+    double total = 0.0;
+    for (long k = 0; k < repeat; k++) {
+        char err[256];
+        sim_world_def def = sim_default_world_def();
+        sim_ball_def b[16];
+        def.nballs = rack(&def.table, 0.0, k ? 1e-5 : 0.0, (uint64_t)k + 1, -0.9, 0.0, b);
+        def.balls = b;
+        def.record_keys = def.record_events = 0;
+        double t0 = now();
+        sim_world *w = sim_create(&def, err, sizeof err);
+        sim_strike(w, 0, 11.0, 0.0, 0.0, 0.0, 0.0, err, sizeof err);
+        sim_run(w, 60.0);
+        double t1 = now();
+        times[k] = t1 - t0;
+        total += t1 - t0;
+        events += sim_get_stats(w).events;
+        sim_destroy(w);
+    }
+    qsort(times, (size_t)repeat, sizeof *times, cmp_double);
+    printf("| job | figure |\n| --- | --- |\n");
+    printf("| 15-ball break, 9-ft table, cue 11 m/s (%ld runs, racks jittered <= 10 um) | median %.3f ms per break, %.0f events per break, %.0f k events/s |\n",
+           repeat, 1e3 * times[repeat / 2], (double)events / (double)repeat, 1e-3 * (double)events / total);
+    free(times);
+
+    /* 2. random breaks with invariant checks */
+    if (nbreaks > 0) {
+        tally sum = {0};
+        double t0 = now();
+#pragma omp parallel
+        {
+            tally mine = {0};
+#pragma omp for schedule(dynamic, 256)
+            for (long k = 0; k < nbreaks; k++) one_random_break((uint64_t)k, &mine);
+#pragma omp critical
+            {
+                sum.events += mine.events;
+                sum.failures += mine.failures;
+                sum.overlaps += mine.overlaps;
+                sum.energy += mine.energy;
+                sum.caps += mine.caps;
+                sum.moving += mine.moving;
+            }
+        }
+        double dt = now() - t0;
+        printf("| %ld random breaks (0-16 m/s, spin, frozen/gapped/jittered racks), invariants checked | %ld failures (%ld overlap/NaN/off-table, %ld energy, %ld event cap, %ld not at rest); %.1f s wall, %.0f events per break |\n",
+               nbreaks, sum.failures, sum.overlaps, sum.energy, sum.caps, sum.moving, dt,
+               (double)sum.events / (double)nbreaks);
+    }
+
+    /* 3. cost against ball count */
+    printf("\n| balls | table | events | wall time | per event |\n| --- | --- | --- | --- | --- |\n");
+    int counts[3] = {16, 100, 1000};
+    for (int c = 0; c < 3; c++) {
+        int n = counts[c];
+        double scale = sqrt((double)n / 16.0);
+        sim_world_def def = sim_default_world_def();
+        def.table.length *= scale;
+        def.table.width *= scale;
+        def.record_keys = def.record_events = 0;
+        sim_ball_def *b = calloc((size_t)n, sizeof *b);
+        int cols = (int)ceil(sqrt(2.0 * n)), rows = (n + cols - 1) / cols;
+        double dx = (def.table.length - 0.4) / cols, dy = (def.table.width - 0.4) / rows;
+        uint64_t s = 7;
+        for (int i = 0; i < n; i++) {
+            double sp = 3.0 * urand(&s), an = 2 * PI * urand(&s);
+            b[i] = (sim_ball_def){.number = i, .radius = R,
+                                  .p = {-0.5 * def.table.length + 0.2 + (i % cols + 0.5) * dx,
+                                        -0.5 * def.table.width + 0.2 + (i / cols + 0.5) * dy, R},
+                                  .v = {sp * cos(an), sp * sin(an), 0},
+                                  .q = {1, 0, 0, 0}};
+        }
+        def.nballs = n;
+        def.balls = b;
+        char err[256];
+        double t0 = now();
+        sim_world *w = sim_create(&def, err, sizeof err);
+        if (!w) {
+            printf("| %d | %s | | | |\n", n, err);
+            free(b);
+            continue;
+        }
+        sim_run(w, 600.0);
+        double dt = now() - t0;
+        long ev = sim_get_stats(w).events;
+        printf("| %d | %.2f x %.2f m | %ld | %.3f s | %.2f us |\n", n, def.table.length, def.table.width, ev, dt,
+               1e6 * dt / (double)(ev > 0 ? ev : 1));
+        sim_destroy(w);
+        free(b);
+    }
+    printf("\n");
+    return 0;
+}
