@@ -1,19 +1,20 @@
 # The break: a frozen 15-ball rack on the foot spot of a 9-ft table, the cue ball behind the head
 # string (x < -0.635 m) shot at 11 m/s straight at the head ball (a powerful break, REFERENCE.md).
-# The camera sees the whole table from above the head end; a 1/120 s shutter (as 60 fps video).
+# The camera stands off the head end's corner and looks down the table at the rack; a 1/120 s
+# shutter (as 60 fps video).
 camera:
-  eye: [0.0, -2.0, 2.8]
-  look_at: [0.0, 0.0, 0.0]
+  eye: [-2.55, -0.3, 1.75]
+  look_at: [0.2, 0.0, 0.0]
   up: [0, 0, 1]
-  fov: 36
+  fov: 34
   width: 800
   height: 500
   shutter_open: 0.1
   shutter: 0.008333
   spp: 64
 lights:
-  - {center: [-0.65, 0.0, 1.6], size: [1.0, 0.6], radiance: [6, 6, 6]}
-  - {center: [0.65, 0.0, 1.6], size: [1.0, 0.6], radiance: [6, 6, 6]}
+  - {center: [-0.65, 0.0, 1.3], size: [0.9, 0.5], radiance: [11, 11, 10.5]}
+  - {center: [0.65, 0.0, 1.3], size: [0.9, 0.5], radiance: [11, 11, 10.5]}
 table:
   kind: pool
 rack:
