@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* Registered temporary files, removed by the signal handler. Fixed size: a program has a handful
@@ -83,6 +84,49 @@ int fileio_commit(const char *tmp, const char *path, char *err, size_t errlen)
         return -1;
     }
     fileio_forget(tmp);
+    return 0;
+}
+
+int fileio_commit_all(char *const *tmps, const char *const *paths, int n, char *err, size_t errlen)
+{
+    for (int i = 0; i < n; i++)
+        if (access(tmps[i], F_OK) != 0) {
+            snprintf(err, errlen, "%s: was not written", paths[i]);
+            for (int j = 0; j < n; j++) fileio_discard(tmps[j]);
+            return -1;
+        }
+    for (int i = 0; i < n; i++)
+        if (fileio_commit(tmps[i], paths[i], err, errlen) != 0) {
+            for (int j = i + 1; j < n; j++) fileio_discard(tmps[j]);
+            return -1;
+        }
+    return 0;
+}
+
+int fileio_check_writable(const char *path, char *err, size_t errlen)
+{
+    const char *slash = strrchr(path, '/');
+    char dir[4096];
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else if (slash == path)
+        snprintf(dir, sizeof dir, "/");
+    else
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        snprintf(err, errlen, "%s: no such folder: %s", path, dir);
+        return -1;
+    }
+    if (access(dir, W_OK | X_OK) != 0) {
+        snprintf(err, errlen, "%s: cannot create files in %s: %s", path, dir, strerror(errno));
+        return -1;
+    }
+    struct stat pst;
+    if (stat(path, &pst) == 0 && S_ISDIR(pst.st_mode)) {
+        snprintf(err, errlen, "%s: is a folder, not a file", path);
+        return -1;
+    }
     return 0;
 }
 

@@ -23,6 +23,15 @@ char *fileio_temp_name(const char *path);
 /* Rename tmp over path (atomic on POSIX); returns 0 or -1 with a message in err. */
 int fileio_commit(const char *tmp, const char *path, char *err, size_t errlen);
 
+/* Commit several outputs together: rename tmps[i] over paths[i] for every i, or — if any
+ * temporary file is missing — none of them (all temporaries are then removed). Renames are
+ * atomic one by one; the set is committed only after every file was written completely.
+ * Returns 0 or -1 with a message in err. */
+int fileio_commit_all(char *const *tmps, const char *const *paths, int n, char *err, size_t errlen);
+
+/* Can a file be created in the folder of path? 0, or -1 with a message naming the folder. */
+int fileio_check_writable(const char *path, char *err, size_t errlen);
+
 /* Remove tmp (if it exists) and forget it. */
 void fileio_discard(const char *tmp);
 
