@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include "table.h"
 
@@ -453,7 +454,7 @@ static bool shot_pair(parse_ctx *c, int key, field f, void *user)
     double deg;
     switch (key) {
     case 0: return get_int(c, f, &s->ball, 0, 15);
-    case 1: return get_num(c, f, &s->t, R_ANY);
+    case 1: return get_num(c, f, &s->t, R_NONNEG); /* the world starts at t = 0 */
     case 2: return get_num(c, f, &s->speed, R_NONNEG);
     case 3:
         if (!get_num(c, f, &deg, R_ANY)) return false;
@@ -665,7 +666,19 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
     top_user *u = user;
     scene *s = u->s;
     switch (key) {
-    case 0: return walk_map(c, f.node, "camera", f.pos, camera_keys, camera_pair, &s->camera);
+    case 0: {
+        if (!walk_map(c, f.node, "camera", f.pos, camera_keys, camera_pair, &s->camera)) return false;
+        vec3 fwd = v3_sub(s->camera.look_at, s->camera.eye);
+        if (!(v3_len(fwd) > 0.0)) {
+            fail_at(c, f.pos, "camera: eye and look_at are the same point");
+            return false;
+        }
+        if (!(v3_len(v3_cross(v3_norm(fwd), v3_norm(s->camera.up))) > 1e-9)) {
+            fail_at(c, f.pos, "camera: up is parallel to the viewing direction (eye to look_at)");
+            return false;
+        }
+        return true;
+    }
     case 1: {
         if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
             fail_at(c, f.pos, "lights: expected a list of lights");
@@ -887,8 +900,19 @@ int scene_load(const char *path, scene *s, char *err, size_t errlen)
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
+    struct stat st;
+    if (fstat(fileno(probe), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(probe);
+        snprintf(err, errlen, "%s: not a scene file (not a regular file)", path);
+        return -1;
+    }
     int first = fgetc(probe);
+    int read_error = ferror(probe);
     fclose(probe);
+    if (read_error) {
+        snprintf(err, errlen, "%s: cannot read", path);
+        return -1;
+    }
     if (first == EOF) { /* an empty file is a scene of defaults */
         s->path = strdup(path);
         return 0;
@@ -902,9 +926,23 @@ int scene_load(const char *path, scene *s, char *err, size_t errlen)
     struct fy_diag *diag = fy_diag_create(&dcfg);
     if (diag) fy_diag_set_collect_errors(diag, true);
     struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET | FYPCF_COLLECT_DIAG, .diag = diag};
-    struct fy_document *doc = fy_document_build_from_file(&cfg, path);
-    if (!doc) {
-        if (!diag || !report_yaml_errors(&c, diag)) snprintf(err, errlen, "%s: not a valid YAML file", path);
+    struct fy_parser *fyp = fy_parser_create(&cfg);
+    struct fy_document *doc = NULL, *extra = NULL;
+    if (fyp && fy_parser_set_input_file(fyp, path) == 0) {
+        doc = fy_parse_load_document(fyp);
+        /* a scene is one document: a second one would be silently ignored */
+        if (doc) extra = fy_parse_load_document(fyp);
+    }
+    bool yaml_error = diag && report_yaml_errors(&c, diag);
+    if (!doc || extra || yaml_error) {
+        if (extra && !c.failed)
+            fail_at(&c, node_pos(fy_document_root(extra), (scene_pos){1, 1}),
+                    "a scene file holds one YAML document; a second one starts here");
+        else if (!c.failed)
+            snprintf(err, errlen, "%s: not a valid YAML file", path);
+        if (extra) fy_parse_document_destroy(fyp, extra);
+        if (doc) fy_parse_document_destroy(fyp, doc);
+        if (fyp) fy_parser_destroy(fyp);
         if (diag) fy_diag_destroy(diag);
         return -1;
     }
@@ -918,7 +956,8 @@ int scene_load(const char *path, scene *s, char *err, size_t errlen)
     }
     if (ok) ok = expand_rack(&c, s, u.rack.spot_given);
     if (ok) ok = check_scene(&c, s);
-    fy_document_destroy(doc);
+    fy_parse_document_destroy(fyp, doc);
+    fy_parser_destroy(fyp);
     if (diag) fy_diag_destroy(diag);
     if (!ok) {
         if (!c.failed) snprintf(err, errlen, "%s: out of memory", path);

@@ -7,6 +7,7 @@
  */
 #include "traj.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -14,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "fileio.h"
 
@@ -71,6 +73,12 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
+    struct stat st;
+    if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(fp);
+        snprintf(err, errlen, "%s: not a trajectory file (not a regular file)", path);
+        return -1;
+    }
     char *line = NULL;
     size_t cap = 0;
     ssize_t len;
@@ -106,8 +114,10 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
             continue;
         }
         double v[9];
+        int cols[9];
         char *p = line;
         for (int i = 0; i < 9; i++) {
+            cols[i] = (int)(p - line) + 1;
             int col = (int)(p - line) + 1;
             size_t n = strcspn(p, ",");
             if (n == 0) {
@@ -116,6 +126,11 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
             }
             char save = p[n];
             p[n] = 0;
+            if (isspace((unsigned char)p[0]) || isspace((unsigned char)p[n - 1])) {
+                rc = traj_fail(err, errlen, path, lineno, col, "'%s': '%s' has spaces around the number",
+                               traj_columns[i], p);
+                goto done;
+            }
             char *end;
             errno = 0;
             v[i] = strtod(p, &end);
@@ -145,7 +160,7 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
         quat q = {v[5], v[6], v[7], v[8]};
         double qn = sqrt(q_dot(q, q));
         if (fabs(qn - 1.0) > 1e-3) {
-            rc = traj_fail(err, errlen, path, lineno, 1, "orientation (qw,qx,qy,qz) has length %g, not 1", qn);
+            rc = traj_fail(err, errlen, path, lineno, cols[5], "orientation (qw,qx,qy,qz) has length %g, not 1", qn);
             goto done;
         }
         traj_ball *b = traj_ball_for(t, (int)v[0]);
@@ -154,11 +169,12 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
             goto done;
         }
         if (b->nkeys > 0 && !(v[1] > b->keys[b->nkeys - 1].t)) {
-            rc = traj_fail(err, errlen, path, lineno, (int)(strchr(line, ',') - line) + 2,
+            rc = traj_fail(err, errlen, path, lineno, cols[1],
                            "ball %d: time %.17g does not come after its previous keyframe's %.17g", b->number,
                            v[1], b->keys[b->nkeys - 1].t);
             goto done;
         }
+        if (b->nkeys == 0) b->line = lineno;
         scene_key k = {v[1], v3(v[2], v[3], v[4]), q_normalize(q)};
         if (traj_push(b, &caps[b - t->balls], k) != 0) {
             snprintf(err, errlen, "%s: out of memory", path);
@@ -196,7 +212,8 @@ int traj_apply(scene *s, const traj *t, const char *path, char *err, size_t errl
         const traj_ball *tb = &t->balls[i];
         int bi = scene_find_ball(s, tb->number);
         if (bi < 0) {
-            snprintf(err, errlen, "%s: ball %d is not in the scene %s", path, tb->number, s->path ? s->path : "");
+            snprintf(err, errlen, "%s:%d:1: ball %d is not in the scene %s", path, tb->line, tb->number,
+                     s->path ? s->path : "");
             return -1;
         }
         scene_key *keys = malloc((size_t)tb->nkeys * sizeof *keys);

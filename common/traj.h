@@ -22,6 +22,7 @@ typedef struct {
     int number;
     int nkeys;
     scene_key *keys; /* owned */
+    int line;        /* the file's line of this ball's first row (0: not read from a file) */
 } traj_ball;
 
 typedef struct {

@@ -82,6 +82,8 @@ static int parse_long(const char *s, long lo, long hi, long *out)
 }
 
 /* Render one image with options o and write it to every name; 0, or 1 on failure (reported). */
+#define MAX_OUT 8
+
 static int render_and_write(const scene *s, const render_opts *o, const char *const *names, int nout)
 {
     char err[1024];
@@ -113,16 +115,29 @@ static int render_and_write(const scene *s, const render_opts *o, const char *co
         io.nextra = img.ncov;
         io.extra = chans;
     }
+    /* every output to a temporary file first; commit them together, or none */
+    char *tmps[MAX_OUT] = {0};
     int rc = 0;
     for (int i = 0; i < nout && rc == 0; i++) {
-        rc = image_io_write(names[i], &io, err, sizeof err);
-        if (rc != 0)
-            fprintf(stderr, PROG ": %s\n", err);
-        else if (o->progress)
+        tmps[i] = fileio_temp_name(names[i]);
+        if (!tmps[i] || image_io_write(tmps[i], &io, err, sizeof err) != 0) {
+            if (tmps[i]) fprintf(stderr, PROG ": %s: %s\n", names[i], err);
+            rc = 1;
+        }
+    }
+    if (rc == 0 && fileio_commit_all(tmps, names, nout, err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", err);
+        rc = 1;
+    }
+    for (int i = 0; i < nout; i++) {
+        if (rc != 0 && tmps[i]) fileio_discard(tmps[i]);
+        free(tmps[i]);
+    }
+    if (rc == 0 && o->progress)
+        for (int i = 0; i < nout; i++)
             fprintf(stderr, "wrote %s (%dx%d, %d spp, shutter %g s at %g s) in %.2f s\n", names[i], o->width,
                     o->height, o->spp, o->shutter, o->open,
                     (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec));
-    }
     free(planes);
     render_image_free(&img);
     return rc == 0 ? 0 : 1;
@@ -167,7 +182,6 @@ int main(int argc, char **argv)
         {0, 0, 0, 0},
     };
     fileio_install_signal_cleanup();
-#define MAX_OUT 8
     const char *outs[MAX_OUT];
     int nout = 0;
     const char *traj_path = NULL;
@@ -264,6 +278,11 @@ int main(int argc, char **argv)
     }
 
     char err[1024];
+    for (int i = 0; i < nout; i++)
+        if (fileio_check_writable(outs[i], err, sizeof err) != 0) {
+            fprintf(stderr, PROG ": %s\n", err);
+            return 2;
+        }
     scene s;
     if (scene_load(scene_path, &s, err, sizeof err) != 0) {
         fprintf(stderr, "%s\n", err);

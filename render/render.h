@@ -27,6 +27,7 @@ typedef struct {
     int coverage;          /* also compute per-ball coverage (the `cov.N` EXR channels) */
     int progress;          /* print progress on stderr */
     render_sampler sampler;
+    int no_culling;        /* test every object with every ray (for tests of the culling) */
 } render_opts;
 
 /* Options from the scene's camera, seed 1, default threads, no extras. */

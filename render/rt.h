@@ -116,6 +116,9 @@ typedef struct {
     double px, py, t, lu, lv;
 } rt_sample;
 
+/* Build the tables the samplers need; call before any parallel region. */
+void rt_sampler_init(void);
+
 /* Fill out[0..n-1] with the samples of one pixel (scratch: 2n ints). */
 void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch);
 

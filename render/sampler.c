@@ -104,8 +104,11 @@ static uint32_t hash32(uint32_t x)
 /* Direction numbers of Sobol dimensions 0..2 (32 bits each), built once. */
 static uint32_t sobol_v[3][32];
 
-static void sobol_init(void)
+void rt_sampler_init(void)
 {
+    static int done; /* called from render_scene() before any parallel region */
+    if (done) return;
+    done = 1;
     for (int i = 0; i < 32; i++) sobol_v[0][i] = 1u << (31 - i); /* van der Corput */
     /* dimensions 1 and 2 from (s, a, m) = (1, 0, {1}) and (2, 1, {1, 3}) */
     static const int S[2] = {1, 2}, A[2] = {0, 1};
@@ -135,16 +138,6 @@ static double u32_01(uint32_t x) { return (double)x * (1.0 / 4294967296.0); }
 
 static void sobol_samples(int n, rt_rng *rng, rt_sample *out)
 {
-    static int ready;
-    if (!ready) {
-#pragma omp critical(breakshot_sobol_init)
-        {
-            if (!ready) {
-                sobol_init();
-                ready = 1;
-            }
-        }
-    }
     uint64_t seeds = rt_rng_u64(rng), seeds2 = rt_rng_u64(rng);
     uint32_t shuf_a = (uint32_t)seeds, shuf_b = (uint32_t)(seeds >> 32);
     uint32_t sx = (uint32_t)seeds2, sy = hash32(sx ^ 0x9e3779b9u), st = hash32(sy ^ 0x85ebca6bu);

@@ -631,6 +631,12 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
         return -1;
     }
     build_tiles(c);
+    if (o->no_culling)
+        for (size_t t = 0; t < nt; t++) {
+            c->tile_cam[t] = c->tile_shadow[t] = c->all_mask;
+            c->tile_prism[t] = c->all_prisms;
+        }
+    rt_sampler_init();
 
     int threads = o->threads > 0 ? o->threads : omp_get_max_threads();
     int done = 0, shown = -1;

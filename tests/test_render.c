@@ -9,6 +9,7 @@
 #include "render.h"
 #include "rt.h"
 #include "testutil.h"
+#include "traj.h"
 
 #define R SCENE_BALL_RADIUS
 
@@ -285,6 +286,17 @@ Test(render_image, bit_identical_across_thread_counts)
         cr_expect(memcmp(ref.cov, img.cov, sizeof(float) * 90 * 60 * (size_t)img.ncov) == 0, "%d threads", threads);
         render_image_free(&img);
     }
+    /* the Sobol sampler too */
+    o.sampler = RENDER_SAMPLER_SOBOL;
+    o.threads = 1;
+    render_image s1 = render_or_die(&s, o);
+    o.threads = 2;
+    render_image s2 = render_or_die(&s, o);
+    cr_expect(memcmp(s1.rgb, s2.rgb, sizeof(float) * 3 * 90 * 60) == 0, "sobol, 1 and 2 threads");
+    cr_expect(memcmp(s1.rgb, ref.rgb, sizeof(float) * 3 * 90 * 60) != 0, "sobol differs from stratified");
+    render_image_free(&s1);
+    render_image_free(&s2);
+    o.sampler = RENDER_SAMPLER_STRATIFIED;
     /* a different seed gives a different image (the seed is really used) */
     o.seed = 8;
     render_image other = render_or_die(&s, o);
@@ -441,6 +453,7 @@ Test(render_sampler, sobol_points_are_a_net)
 {
     rt_sample smp[64];
     int scratch[128];
+    rt_sampler_init();
     for (uint64_t pix = 0; pix < 20; pix++) {
         rt_rng rng;
         rt_rng_seed(&rng, 3, pix);
@@ -512,4 +525,48 @@ Test(render_table, pocket_cushion_and_bed_where_the_geometry_says)
               (double)px[2]);
     render_image_free(&img);
     scene_free(&s);
+}
+
+/* Culling never changes the picture: the break, mid-way (balls moving fast, some falling into
+ * pockets), with lights off to the side, rendered with the tile masks and with every object
+ * tested by every ray, gives the same bits. */
+Test(render_table, culling_changes_nothing)
+{
+    char *dir = tu_tempdir();
+    char *sim = tu_program("breakshot-sim"), *brk = tu_top("scenes/break.yaml");
+    char csv[600], cmd[2000];
+    snprintf(csv, sizeof csv, "%s/break.csv", dir);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' -o '%s'", sim, brk, csv);
+    cr_assert_eq(tu_run(cmd, NULL), 0);
+    scene s;
+    char err[1024];
+    cr_assert_eq(scene_load(brk, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(csv, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, csv, err, sizeof err), 0, "%s", err);
+    s.lights[0].center = v3(-1.5, -1.0, 0.9); /* low and off the table: long shadows */
+    double times[2] = {0.14, 0.9};
+    for (int k = 0; k < 2; k++) {
+        render_opts o = render_default_opts(&s);
+        o.width = 160;
+        o.height = 100;
+        o.spp = 4;
+        o.open = times[k];
+        o.shutter = 0.02;
+        o.coverage = 1;
+        render_image a = render_or_die(&s, o);
+        o.no_culling = 1;
+        render_image b = render_or_die(&s, o);
+        cr_expect(memcmp(a.rgb, b.rgb, sizeof(float) * 3 * 160 * 100) == 0, "t = %g: culled and unculled differ", times[k]);
+        cr_expect(memcmp(a.cov, b.cov, sizeof(float) * 160 * 100 * (size_t)a.ncov) == 0, "t = %g: coverage", times[k]);
+        render_image_free(&a);
+        render_image_free(&b);
+    }
+    traj_free(&t);
+    scene_free(&s);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    tu_run(cmd, NULL);
+    free(dir);
+    free(sim);
+    free(brk);
 }

@@ -176,3 +176,24 @@ Test(render_cli, files_are_byte_identical_across_runs_and_threads, .init = setup
     free(msg);
     free(scene_path);
 }
+
+/* Several outputs are committed together: when one cannot be written, none is, and the file
+ * the user had under the other name is kept. */
+Test(render_cli, several_outputs_all_or_nothing, .init = setup, .fini = teardown)
+{
+    char *scene_path = tu_write_file(dir, "ok.yaml", small_ok);
+    char *mine = tu_write_file(dir, "a.png", "mine");
+    char cmd[2000], *msg;
+    snprintf(cmd, sizeof cmd, "'%s' '%s' -o '%s' -o '%s/no/such/folder/b.png' -q", prog, scene_path, mine, dir);
+    cr_expect_eq(tu_run(cmd, &msg), 2, "%s", msg);
+    cr_expect(strstr(msg, "no such folder") != NULL, "%s", msg);
+    free(msg);
+    FILE *f = fopen(mine, "r");
+    char buf[16] = {0};
+    cr_assert(f);
+    cr_expect(fgets(buf, sizeof buf, f) != NULL);
+    fclose(f);
+    cr_expect_str_eq(buf, "mine");
+    free(mine);
+    free(scene_path);
+}

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "scene.h"
 #include "testutil.h"
@@ -193,4 +194,32 @@ Test(scene_pose, slerp_orientation)
     vec3 v = q_rotate(q, v3(1, 0, 0));
     cr_expect_float_eq(atan2(v.y, v.x), M_PI / 4, 1e-12);
     cr_expect_float_eq(sqrt(q_dot(q, q)), 1.0, 1e-14);
+}
+
+Test(scene_errors, a_second_document_is_an_error)
+{
+    expect_error("camera: {fov: 30}\n---\ncamera: {fovv: 40}\n", 3, 1, "one YAML document");
+}
+
+Test(scene_errors, degenerate_camera)
+{
+    expect_error("camera: {eye: [0, 0, 1], look_at: [0, 0, 0]}\n", 1, 10, "up is parallel to the viewing direction");
+    expect_error("camera: {eye: [1, 2, 3], look_at: [1, 2, 3]}\n", 1, 10, "eye and look_at are the same point");
+}
+
+Test(scene_errors, shot_before_the_world_starts)
+{
+    expect_error("shot: {t: -1, speed: 1}\nballs:\n  - {number: 0, at: [0, 0]}\n", 1, 11,
+                 "shot.t: must not be negative");
+}
+
+Test(scene_errors, a_folder_is_not_a_scene)
+{
+    scene s;
+    char err[512];
+    char *dir = tu_tempdir();
+    cr_assert_eq(scene_load(dir, &s, err, sizeof err), -1);
+    cr_expect(strstr(err, "not a regular file") != NULL, "%s", err);
+    rmdir(dir);
+    free(dir);
 }
