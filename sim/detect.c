@@ -62,15 +62,15 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
     double D2 = (Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj); /* horizontal, centres at z = R */
     double D = sqrt(D2);
     vec3 C = v3(ri.x - rj.x, ri.y - rj.y, 0.0);
-    double dist = hypot(C.x, C.y);
+    double dist2 = C.x * C.x + C.y * C.y;
+    double sweep = 2.0 * (bi->reach + bj->reach);
     if (isfinite(T)) {
-        double sweep = (v3_len(vi) + v3_len(vj)) * T + 0.5 * (v3_len(ai) + v3_len(aj)) * T * T;
-        double reach = 2.0 * (bi->reach + bj->reach);
-        if (reach < sweep) sweep = reach;
-        if (dist - D > sweep + SIM_TOUCH) return SIM_INF;
-    } else if (dist - D > 2.0 * (bi->reach + bj->reach) + SIM_TOUCH) {
-        return SIM_INF;
+        double s = (v3_len(vi) + v3_len(vj)) * T + 0.5 * (v3_len(ai) + v3_len(aj)) * T * T;
+        if (s < sweep) sweep = s;
     }
+    double lim = D + sweep + SIM_TOUCH;
+    if (dist2 > lim * lim) return SIM_INF;
+    double dist = sqrt(dist2);
     vec3 B = v3(vi.x - vj.x, vi.y - vj.y, 0.0);
     vec3 A = v3(0.5 * (ai.x - aj.x), 0.5 * (ai.y - aj.y), 0.0);
     double c[5];
@@ -86,7 +86,7 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
     }
     if (c[0] > tol && bernstein_positive(c, T)) return SIM_INF;
     ((sim_world *)w)->stats.predictions++;
-    double tau = sim_first_contact(c, 4, T, tol);
+    double tau = sim_first_contact(c, 4, T, tol, 2.0 * D * SIM_V_APPROACH);
     return isfinite(tau) ? t + tau : SIM_INF;
 }
 
@@ -112,7 +112,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         if (d0 < -pa->radius) continue;         /* behind the segment (the other side of a jaw) */
         if (d0 - SIM_TOUCH > sweep) continue;   /* too far to reach it */
         double c[3] = {d0, d1, d2};
-        double tau = sim_first_contact(c, 2, T, SIM_TOUCH);
+        double tau = sim_first_contact(c, 2, T, SIM_TOUCH, SIM_V_APPROACH);
         if (!isfinite(tau) || t + tau > best.t) continue;
         vec3 rc = sim_body_pos(b, t + tau);
         double along = sg->t.x * (rc.x - sg->a.x) + sg->t.y * (rc.y - sg->a.y);
@@ -123,12 +123,12 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
     vec3 B = v, A = v3_scale(a, 0.5);
     for (int k = 0; k < g->nvertices; k++) {
         vec3 C = v3(r.x - g->vertices[k].p.x, r.y - g->vertices[k].p.y, 0.0);
-        if (hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > sweep) continue;
+        if (sim_hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > sweep) continue;
         double c[5];
         distance_quartic(C, B, A, pa->r_eff * pa->r_eff, c);
         double tol = 2.0 * pa->r_eff * SIM_TOUCH;
         if (c[0] > tol && bernstein_positive(c, T)) continue;
-        double tau = sim_first_contact(c, 4, T, tol);
+        double tau = sim_first_contact(c, 4, T, tol, 2.0 * pa->r_eff * SIM_V_APPROACH);
         if (!isfinite(tau)) continue;
         sim_next e = {t + tau, SIM_EV_POINT, i, k};
         if (sim_next_less(&e, &best)) best = e;
@@ -136,11 +136,11 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
     for (int k = 0; k < g->npockets; k++) {
         const table_pocket *p = &g->pockets[k];
         vec3 C = v3(r.x - p->centre.x, r.y - p->centre.y, 0.0);
-        if (hypot(C.x, C.y) - p->radius > sweep) continue;
+        if (sim_hypot(C.x, C.y) - p->radius > sweep) continue;
         double c[5];
         distance_quartic(C, B, A, p->radius * p->radius, c);
         if (c[0] > 0.0 && bernstein_positive(c, T)) continue;
-        double tau = sim_first_contact(c, 4, T, 0.0);
+        double tau = sim_first_contact(c, 4, T, 0.0, 0.0);
         if (!isfinite(tau)) continue;
         sim_next e = {t + tau, SIM_EV_POCKET, i, k};
         if (sim_next_less(&e, &best)) best = e;

@@ -38,28 +38,37 @@ static inline double horner_d(const double *c, int deg, double x)
     return r;
 }
 
-/* Root of the monotone p on [a, b] with p(a), p(b) of opposite signs (or one zero). Returns the
- * end of the final bracket on the side of a, so that p has a's sign (or is 0) there. */
+/* Root of the monotone p on [a, b] with p(a), p(b) of opposite signs (or one zero): Newton's
+ * method kept inside a shrinking sign-changing bracket (a step that would leave it is replaced
+ * by bisection), from the regula falsi point, until the step is below 2 ulp. The result is then
+ * moved, ulp by ulp, to the side of a (p has a's sign or is 0 there), so that a contact time
+ * never lies past the contact. */
 static double bracket_solve(const double *c, int deg, double a, double b, double fa)
 {
-    double x = 0.5 * (a + b);
-    int sa = fa > 0.0 ? 1 : -1;
-    double width = b - a;
-    for (int it = 0; it < 200; it++) {
+    const double a0 = a;
+    double fb = horner(c, deg, b);
+    int pos = fa > 0.0;
+    double x = fb != fa ? a - fa * (b - a) / (fb - fa) : 0.5 * (a + b);
+    if (!(x > a && x < b)) x = 0.5 * (a + b);
+    for (int it = 0; it < 100; it++) {
         double fx = horner(c, deg, x);
         if (fx == 0.0) return x;
-        if ((fx > 0.0) == (sa > 0)) a = x;
+        if ((fx > 0.0) == pos) a = x;
         else b = x;
-        double mid = 0.5 * (a + b);
-        if (mid <= a || mid >= b) break; /* a and b are adjacent doubles */
         double d = horner_d(c, deg, x);
-        double xn = d != 0.0 ? x - fx / d : mid;
-        /* Newton if it stays strictly inside and the bracket has been halving, else bisection */
-        if (!(xn > a && xn < b) || (b - a) > 0.5 * width) xn = mid;
-        width = b - a;
+        double xn = d != 0.0 ? x - fx / d : 0.5 * (a + b);
+        if (!(xn > a && xn < b)) xn = 0.5 * (a + b);
+        double step = fabs(xn - x);
         x = xn;
+        if (step <= 4e-16 * fabs(x) + 1e-300 || !(0.5 * (a + b) > a && 0.5 * (a + b) < b)) break;
     }
-    return a;
+    /* to the side of a */
+    for (int k = 0; k < 64; k++) {
+        double fx = horner(c, deg, x);
+        if (fx == 0.0 || (fx > 0.0) == pos || x <= a0) break;
+        x = nextafter(x, a0);
+    }
+    return x < a0 ? a0 : x;
 }
 
 /* Real roots of the quadratic c0 + c1 x + c2 x² in [lo, hi], ascending. */
@@ -139,11 +148,11 @@ int sim_poly_roots(const double *c, int deg, double lo, double hi, double *roots
     return n;
 }
 
-double sim_first_contact(const double *c, int deg, double hi, double tol)
+double sim_first_contact(const double *c, int deg, double hi, double tol, double tol_rate)
 {
     while (deg > 0 && c[deg] == 0.0) deg--;
     if (deg == 0 || !(hi >= 0.0)) return SIM_INF;
-    if (c[0] <= tol && c[1] < 0.0) return 0.0; /* touching and approaching now */
+    if (c[0] <= tol && c[1] < -tol_rate) return 0.0; /* touching and approaching now */
     double bp[6];
     int nb = deg == 1 ? 2 : monotone_pieces(c, deg, 0.0, hi, bp);
     if (deg == 1) {
@@ -155,8 +164,11 @@ double sim_first_contact(const double *c, int deg, double hi, double tol)
         double a = bp[i], b = bp[i + 1];
         double fb = horner(c, deg, b);
         if (fb < fa) { /* decreasing: the bodies approach */
-            if (fa <= tol) {
-                /* touching but only starting to approach (f' = 0 at a): wait for f to fall by tol */
+            if (fa > 0.0) {
+                if (fb <= 0.0) return bracket_solve(c, deg, a, b, fa);
+            } else {
+                /* overlapping (by rounding) where they start to approach, with f' = 0 there: an
+                 * event at a would change nothing and come back; wait until f has fallen by tol */
                 double target = fa - tol;
                 if (fb <= target) {
                     double s[5];
@@ -164,8 +176,6 @@ double sim_first_contact(const double *c, int deg, double hi, double tol)
                     s[0] -= target;
                     return bracket_solve(s, deg, a, b, fa - target);
                 }
-            } else if (fb <= 0.0) {
-                return bracket_solve(c, deg, a, b, fa);
             }
         }
         fa = fb;
