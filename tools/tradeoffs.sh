@@ -7,7 +7,7 @@
 # rendering study of bench-tradeoffs (tools/bench/tradeoffs.c), then (d) the measurement study with
 # breakshot-render and breakshot-streak; draws every figure with gnuplot into docs/tradeoffs/
 # and assembles the markdown. Each table carries the wall times measured in the same run.
-# Environment: MEASURE_SEEDS (renders per spp in (d), default 4). About 3-6 minutes on 2 cores.
+# Environment: MEASURE_SEEDS (renders per spp in (d), default 3). About 3-6 minutes on 2 cores.
 set -euo pipefail
 [ $# -eq 2 ] || { echo "usage: bash tools/tradeoffs.sh BIN_DIR docs/tradeoffs.md" >&2; exit 2; }
 bin=$1
@@ -42,8 +42,8 @@ echo "== (d) measurement: streak-length error against spp" >&2
 t=$(date +%s)
 scene=scenes/seed-motion-blur.yaml
 shutter=0.25
-nseeds=${MEASURE_SEEDS:-4}
-spps=(4 16 64 144 256 1024)
+nseeds=${MEASURE_SEEDS:-3}
+spps=(4 16 64 144 256)
 for smp in "${samplers[@]}"; do
     sargs=()
     [ "$smp" != stratified ] && sargs=(--sampler "$smp")
@@ -51,7 +51,6 @@ for smp in "${samplers[@]}"; do
     echo "# spp render_s mean_err0 max_err0 mean_err1 max_err1 max_err_rest fails inconclusive n" > "$out"
     for spp in "${spps[@]}"; do
         n=$nseeds
-        [ "$spp" -ge 1024 ] && n=$(( nseeds > 2 ? 2 : nseeds ))
         : > "$work/m.csv"
         rt=0
         for seed in $(seq 1 "$n"); do
@@ -94,13 +93,13 @@ set xlabel 'time step dt (s)'
 set ylabel 'final position error, max over balls (m)'
 set key bottom right
 set xrange [5e-7:2e-3]
-plot '$work/physics-cut.dat' using 1:3 with linespoints lw 2 pt 7 title 'cut shot (2 balls)', \
-     '$work/physics-break.dat' using 1:3 with linespoints lw 2 pt 5 title 'break (16 balls)', \
+plot '$work/physics-cut.dat' using 1:3 with linespoints lw 2 pt 7 lc rgb '#1f77b4' title 'cut shot (2 balls)', \
+     '$work/physics-break.dat' using 1:3 with linespoints lw 2 pt 5 lc rgb '#d62728' title 'break (16 balls)', \
      x * 500 with lines dt 2 lc rgb 'gray' title 'slope 1 (first order)'
 set ylabel 'wall time (s)'
 set key top right
-plot '$work/physics-cut.dat' using 1:2 with linespoints lw 2 pt 7 title 'step: cut shot', \
-     '$work/physics-break.dat' using 1:2 with linespoints lw 2 pt 5 title 'step: break', \
+plot '$work/physics-cut.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#1f77b4' title 'step: cut shot', \
+     '$work/physics-break.dat' using 1:2 with linespoints lw 2 pt 5 lc rgb '#d62728' title 'step: break', \
      $(awk '{print $1}' "$work/physics-cut-event.dat") with lines lw 2 dt 3 lc rgb '#1f77b4' title 'event-based: cut shot', \
      $(awk '{print $1}' "$work/physics-break-event.dat") with lines lw 2 dt 3 lc rgb '#d62728' title 'event-based: break'
 unset multiplot
@@ -139,6 +138,7 @@ for smp in "${samplers[@]}"; do
     render_plots_rmse+="'$f' using 1:4 with linespoints lw 2 pt 7 title '$smp: moving edges', "
     render_plots_rmse+="'$f' using 1:5 with linespoints lw 2 pt 9 title '$smp: static edges', "
     render_plots_rmse+="'$f' using 1:3 with linespoints lw 2 pt 5 title '$smp: whole image', "
+    render_plots_rmse+="'$f' using 1:6 with linespoints lw 2 pt 11 title '$smp: coverage, moving edges', "
     render_plots_time+="'$f' using 2:4 with linespoints lw 2 pt 7 title '$smp: moving edges', "
     render_plots_time+="'$f' using 2:3 with linespoints lw 2 pt 5 title '$smp: whole image', "
 done
@@ -150,8 +150,8 @@ set logscale xy
 set format y '10^{%L}'
 set grid
 set xlabel 'samples per pixel'
-set ylabel 'RMSE of linear RGB against the reference'
-set key bottom left
+set ylabel 'RMSE against the reference'
+set key top right font ',9'
 plot ${render_plots_rmse} 0.09 / sqrt(x) with lines dt 2 lc rgb 'gray' title 'spp^{-1/2}'
 set xlabel 'render time (s)'
 set format x '%g'
@@ -181,11 +181,40 @@ EOF
 # ---- the document -------------------------------------------------------------------------------
 measure_table() {
     local smp=$1
-    echo "| spp | render time | cue ball mean / max error | 1 ball mean / max error | balls at rest, max error | fails | inconclusive (moving balls) |"
+    echo "| spp | render time | cue ball mean / max error | 1 ball mean / max error | balls at rest, max error | failing ball results | inconclusive (moving balls) |"
     echo "| ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
-    awk -v smp="$smp" 'NR > 1 { printf "| %d | %.2f s | %.3f / %.3f px | %.3f / %.3f px | %.3f px | %d of %d images | %d |\n",
+    awk -v smp="$smp" 'NR > 1 { printf "| %d | %.2f s | %.3f / %.3f px | %.3f / %.3f px | %.3f px | %d in %d images | %d |\n",
         $1, $2, $3, $4, $5, $6, $7, $8, $10, $9 }' "$work/measure-$smp.dat"
 }
+# numbers quoted in the text, from this run's data: val FILE KEY COL (row whose first field is KEY)
+val() { awk -v k="$2" -v c="$3" '!/^#/ && $1 == k { print $c; exit }' "$1"; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }'; }
+rs=$work/render-stratified.dat
+r16=$(val "$rs" 16 4); r144=$(val "$rs" 144 4); t16=$(val "$rs" 16 2); t144=$(val "$rs" 144 2)
+noise_16_144=$(ratio "$r16" "$r144"); speed_16_144=$(ratio "$t144" "$t16")
+ev_break=$(awk '{ print $1 }' "$work/physics-break-event.dat")
+step3_break=$(val "$work/physics-break.dat" 0.001 2)
+slow_break=$(ratio "$step3_break" "$ev_break")
+err6_break=$(val "$work/physics-break.dat" 1e-06 3)
+err3_cut=$(val "$work/physics-cut.dat" 0.001 3); err6_cut=$(val "$work/physics-cut.dat" 1e-06 3)
+step6_cut=$(val "$work/physics-cut.dat" 1e-06 2); ev_cut=$(awk '{ print $1 }' "$work/physics-cut-event.dat")
+slow6_cut=$(awk -v a="$step6_cut" -v b="$ev_cut" 'BEGIN { printf "%.0f", a / b }')
+keys4=$(val "$work/keyframes.dat" 0.0001 2); keys3=$(val "$work/keyframes.dat" 0.001 2)
+more_keys=$(awk -v a="$keys4" -v b="$keys3" 'BEGIN { printf "%.0f", 100 * (a / b - 1) }')
+ms=$work/measure-stratified.dat
+m144=$(awk '!/^#/ && $1 == 144 { printf "%.2f", ($4 > $6 ? $4 : $6) }' "$ms")
+m16=$(awk '!/^#/ && $1 == 16 { printf "%.1f", ($4 > $6 ? $4 : $6) }' "$ms")
+rest256=$(val "$ms" 256 7)
+nofail=$(awk '!/^#/ && $8 == 0 { print $1; exit }' "$ms")
+sobol_text='The Sobol sampler is not in the renderer yet (`render_opts.sampler`); the study adds it as soon as `--sampler sobol` exists.'
+if [ -f "$work/render-sobol.dat" ]; then
+    so=$work/render-sobol.dat
+    q144=$(ratio "$(val "$so" 144 4)" "$r144"); q1024=$(ratio "$(val "$so" 1024 4)" "$(val "$rs" 1024 4)")
+    c144=$(ratio "$(val "$so" 144 6)" "$(val "$rs" 144 6)"); c256=$(ratio "$(val "$so" 256 6)" "$(val "$rs" 256 6)")
+    c1024=$(ratio "$(val "$so" 1024 6)" "$(val "$rs" 1024 6)")
+    tq=$(ratio "$(val "$so" 1024 2)" "$(val "$rs" 1024 2)")
+    sobol_text="Measured here, the Owen-scrambled Sobol sampler's error on moving edges is ${q144}x the stratified one's at 144 spp and ${q1024}x at 1024 spp; on the coverage of the moving balls alone (the x, y, t integral without shading noise) ${c144}x at 144, ${c256}x at 256 and ${c1024}x at 1024 spp. That is less than the 1.4–1.7x gain at 144 spp that REFERENCE.md quotes for joint (x, y, t) sampling: 144 is not a power of two, where a Sobol sequence is at its best, while it is a perfect 12x12 square for the stratified sampler; and the renders here took ${tq}x the stratified sampler's time at 1024 spp (same run, interleaved), so at equal time the stratified sampler is ahead on this scene (right panel)."
+fi
 total=$(elapsed "$T0")
 tmpdoc=$(mktemp)
 {
@@ -199,18 +228,18 @@ took ${total} s: (a) ${t_a} s, (b) ${t_b} s, (c) ${t_c} s, (d) ${t_d} s. Sampler
 
 ## The short answer
 
-- **A quick look**: \`breakshot-render SCENE -o look.png --spp 16\` (add \`--size\` at half the
-  scene's size for another 4x). At 16 spp the image is 3x noisier than at 144 spp on moving edges
-  but renders about 5x faster; streaks are visible and their lengths are right to about 1 px, but
-  balls at rest may be reported as failing (their measurement noise exceeds the analyser's fixed
-  0.2 px allowance at rest). Physics and keyframes at their defaults: they cost milliseconds.
-- **A measurement**: \`breakshot-render SCENE -o shot.exr --aov coverage\` at the default 144 spp or
-  more (256 for streaks that are partly at rest), then \`breakshot-streak shot.exr --scene SCENE\`. At
-  144 spp every conclusive streak of the seed scene is within 0.1–0.2 px. Always the event-based
-  integrator (the default): it is exact and 10^3–10^4x faster than a fixed step that still misses
-  or invents collisions; keep the default keyframe tolerance of 0.1 mm (about 0.04 px on the seed
-  camera, where 1 px is about 2.4 mm on the table), which costs ~30 % more keys than 1 mm and no
-  measurable render time.
+- **A quick look**: \`breakshot-render SCENE -o look.png --spp 16\` (and \`--size\` at half the
+  scene's size for another 4x). At 16 spp the error on moving edges is ${noise_16_144}x that at
+  144 spp and the render ${speed_16_144}x faster; streaks are plain to see and their lengths right
+  to ${m16} px or so, but balls at rest can be reported as failing. Simulate with the defaults
+  (event-based, 0.1 mm keys): they cost about a millisecond.
+- **A measurement**: \`breakshot-render SCENE -o shot.exr --aov coverage\` at 144 spp or more
+  (the default), then \`breakshot-streak shot.exr --scene SCENE\`: at 144 spp every moving streak
+  of the seed scene measured within ${m144} px (${nofail} spp is the least with no failure at all).
+  Always the event-based integrator (the default): it is exact, and even the coarsest fixed step
+  (dt = 1e-3 s) is ${slow_break}x slower on the break and metres off. Keep the default keyframe
+  tolerance of 0.1 mm (0.04 px on the seed camera, where 1 px is 2.4 mm on the table); it costs
+  ${more_keys} % more keys than 1 mm and no measurable render time.
 
 ## (a) Physics: fixed step against event-based
 
@@ -221,8 +250,9 @@ $(cat "$work/physics.md")
 The event-based solution is the reference: between events every ball follows its closed form, and
 events are roots of polynomials, so it has no step error. The fixed-step integrator (semi-implicit
 Euler over the same models) converges to it on the cut shot, at first order once the step is small
-enough that a contact is late by less than the overlap it causes; on the break it does not
-converge to it at all. A frozen rack is a set of simultaneous contacts: the step integrator
+enough that a contact is late by less than the overlap it causes (${err3_cut} m at dt = 1e-3 s,
+${err6_cut} m at 1e-6 s, which takes ${slow6_cut}x the event solution's time); on the break it
+does not converge at all (${err6_break} m at 1e-6 s). A frozen rack is a set of simultaneous contacts: the step integrator
 resolves them in index order after overlap, the event integrator by its contact policy, and the
 chaos of the break amplifies the first difference (see the "first differing contact" column) into
 metres. No step size fixes that; smaller steps only cost more (the wall time grows as 1/dt while
@@ -247,16 +277,14 @@ $(cat "$work/render.md")
 
 ![render]($figrel/render.png)
 
-Render time is linear in spp. The stratified sampler converges faster than 1/sqrt(spp) on the
-whole image and on static edges; on moving edges, where pixel position and time interact, its
-error is the largest and falls most slowly, which is what a sampler that stratifies (x, y, t)
-jointly (Owen-scrambled Sobol) improves. $( [ ${#samplers[@]} -gt 1 ] && echo "The ratio table above gives the gain at each spp." || echo "The Sobol sampler is not in the renderer yet (\`render_opts.sampler\`); the study adds it as soon as \`--sampler sobol\` exists, with the ratio of its error to the stratified one's per region.")
+Render time is linear in spp. Both samplers converge faster than 1/sqrt(spp); moving edges,
+where pixel position and time interact, have the largest error at every spp. ${sobol_text}
 
 ## (d) Measurement: streak-length error against samples per pixel
 
 The seed scene at shutter $shutter s (the cue ball's streak enters from the left and rests against
 the 1 ball; the 1 ball starts at 0.2 s, so it is at rest for 80 % of the exposure), ${nseeds}
-renders per spp (2 at 1024) with different seeds, each checked by breakshot-streak. The error is
+renders per spp with different seeds, each checked by breakshot-streak. The error is
 the analyser's (largest of |Δstart|, |Δend|, |Δlength| over the applicable methods).
 
 EOF
@@ -269,9 +297,11 @@ done
 cat <<EOF
 ![measure]($figrel/measure.png)
 
-Below 64 spp the balls at rest fail: the analyser allows them 0.2 px of moment noise whatever
-the sample count, and at 4–16 spp the binomial noise of the coverage is larger. From 64 spp on
-the moving streaks are within a few tenths of a pixel and from 144 spp within about 0.1 px.
+Moving streaks: the error falls with spp as the coverage noise does (it is below 0.5 px from
+64 spp on). Balls at rest: the error does not fall below about ${rest256} px even at 256 spp — it
+is not noise but the pixel-grid aliasing of the second moment that docs/streak.md describes
+(±0.4 px of equivalent length); below ${nofail} spp the noise adds to it and balls at rest fail,
+because the analyser allows them a fixed 0.2 px uncertainty whatever the sample count.
 
 ## Model only what a scene requires
 

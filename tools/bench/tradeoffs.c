@@ -417,28 +417,59 @@ static void study_render(const char *dir)
             }
         }
     for (int m = 0; m < 3; m++) rn[m] = cnt[m] ? 0.5 * sqrt(rn[m] / (double)cnt[m]) : 0;
-    o.coverage = 0;
+    double covnoise = 0;
+    {
+        double a = 0;
+        long c = 0;
+        for (size_t p = 0; p < npix; p++) {
+            if (mask[p] != 1) continue;
+            for (int b = 0; b < r1.ncov; b++) {
+                if (!moving[b]) continue;
+                size_t q = p * (size_t)r1.ncov + (size_t)b;
+                double d = (double)r1.cov[q] - (double)r2.cov[q];
+                a += d * d;
+                c++;
+            }
+        }
+        covnoise = c ? 0.5 * sqrt(a / (double)c) : 0;
+    }
     printf("`%s` at %dx%d (shutter %g s): RMSE of linear RGB against a reference of 2 x %d spp\n"
            "(reference noise %.2g overall, %.2g on moving edges, subtracted in quadrature; %.1f s to render).\n"
            "Moving edges: %ld pixels whose reference coverage of a moving ball is strictly between 0 and 1;\n"
-           "static edges: %ld pixels on the rim of a ball at rest. Render times are medians of 3 runs.\n\n",
+           "static edges: %ld pixels on the rim of a ball at rest. The last column is the RMSE of the moving\n"
+           "balls' coverage (the fraction of a pixel's samples whose ray hits the ball, an integral over x, y\n"
+           "and t alone, free of the shading noise of the light and reflection samples) on moving edges.\n"
+           "Render times are medians of 3 runs, the samplers interleaved.\n\n",
            SEED_SCENE, W, H, o.shutter, REF_SPP, rn[0], rn[1], tref, cnt[1] / 3, cnt[2] / 3);
-    printf("| sampler | spp | render time | RMSE overall | RMSE moving edges | RMSE static edges |\n"
-           "| --- | ---: | ---: | ---: | ---: | ---: |\n");
-    double errs[8][16][3];
+    printf("| sampler | spp | render time | RMSE overall | RMSE moving edges | RMSE static edges | coverage RMSE, moving edges |\n"
+           "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    double errs[8][16][4];
+    /* render times first, every sampler interleaved at each spp (medians of 3), so that the load of
+     * the shared machine hits them alike */
+    double times[8][16];
+    for (int k = 0; k < nspp; k++) {
+        double ts[8][3];
+        for (int r = 0; r < 3; r++)
+            for (int sm = 0; sm < NSAMPLERS; sm++) {
+                o.spp = spps[k];
+                o.sampler = samplers[sm].kind;
+                o.seed = 7;
+                ts[sm][r] = st_render(&s, &o, NULL);
+            }
+        for (int sm = 0; sm < NSAMPLERS; sm++) times[sm][k] = st_median(ts[sm], 3);
+    }
     for (int sm = 0; sm < NSAMPLERS; sm++) {
         char name[64];
         snprintf(name, sizeof name, "render-%s.dat", samplers[sm].name);
         FILE *f = open_dat(dir, name);
-        if (f) fprintf(f, "# spp wall_s rmse_all rmse_moving rmse_static\n");
+        if (f) fprintf(f, "# spp wall_s rmse_all rmse_moving rmse_static coverage_rmse_moving\n");
         for (int k = 0; k < nspp; k++) {
             o.spp = spps[k];
             o.sampler = samplers[sm].kind;
             o.seed = 7;
-            double ts[3];
             render_image img;
-            for (int r = 0; r < 3; r++) ts[r] = st_render(&s, &o, r == 0 ? &img : NULL);
-            double t = st_median(ts, 3);
+            st_render(&s, &o, &img);
+            double t = times[sm][k];
             double acc[3] = {0, 0, 0};
             for (size_t p = 0; p < npix; p++)
                 for (int c = 0; c < 3; c++) {
@@ -446,34 +477,47 @@ static void study_render(const char *dir)
                     acc[0] += d * d;
                     if (mask[p]) acc[mask[p]] += d * d;
                 }
-            double e[3];
+            double e[4];
             for (int m = 0; m < 3; m++) {
                 double v = cnt[m] ? acc[m] / (double)cnt[m] - rn[m] * rn[m] : 0;
                 e[m] = sqrt(v > 0 ? v : 0);
-                errs[sm][k][m] = e[m];
             }
-            printf("| %s | %d | %.3f s | %.4g | %.4g | %.4g |\n", samplers[sm].name, spps[k], t, e[0], e[1], e[2]);
-            if (f) fprintf(f, "%d %.6g %.6g %.6g %.6g\n", spps[k], t, e[0], e[1], e[2]);
+            /* coverage of the moving balls on moving edges, against the mean reference coverage */
+            double ca = 0;
+            long cn = 0;
+            for (size_t p = 0; p < npix; p++) {
+                if (mask[p] != 1) continue;
+                for (int b = 0; b < img.ncov; b++) {
+                    if (!moving[b]) continue;
+                    size_t q = p * (size_t)img.ncov + (size_t)b;
+                    double rc = 0.5 * ((double)r1.cov[q] + (double)r2.cov[q]);
+                    double d = (double)img.cov[q] - rc;
+                    ca += d * d;
+                    cn++;
+                }
+            }
+            double cv = cn ? ca / (double)cn - covnoise * covnoise : 0;
+            e[3] = sqrt(cv > 0 ? cv : 0);
+            for (int m = 0; m < 4; m++) errs[sm][k][m] = e[m];
+            printf("| %s | %d | %.3f s | %.4g | %.4g | %.4g | %.4g |\n", samplers[sm].name, spps[k], t, e[0], e[1], e[2],
+                   e[3]);
+            if (f) fprintf(f, "%d %.6g %.6g %.6g %.6g %.6g\n", spps[k], t, e[0], e[1], e[2], e[3]);
             fflush(stdout);
             render_image_free(&img);
         }
         if (f) fclose(f);
     }
-    if (NSAMPLERS > 1) {
-        static const char *region[3] = {"overall", "moving edges", "static edges"};
-        printf("\nError of each sampler relative to stratified at the same spp (below 1: better):\n\n");
-        printf("| spp | region |");
-        for (int sm = 1; sm < NSAMPLERS; sm++) printf(" %s / stratified |", samplers[sm].name);
-        printf("\n| ---: | --- |");
-        for (int sm = 1; sm < NSAMPLERS; sm++) printf(" ---: |");
-        printf("\n");
-        for (int k = 0; k < nspp; k++)
-            for (int m = 0; m < 3; m++) {
-                printf("| %d | %s |", spps[k], region[m]);
-                for (int sm = 1; sm < NSAMPLERS; sm++)
-                    printf(" %.2f |", errs[0][k][m] > 0 ? errs[sm][k][m] / errs[0][k][m] : (double)NAN);
-                printf("\n");
-            }
+    for (int sm = 1; sm < NSAMPLERS; sm++) {
+        printf("\nError of %s relative to stratified at the same spp (below 1: %s is better):\n\n", samplers[sm].name,
+               samplers[sm].name);
+        printf("| spp | overall | moving edges | static edges | coverage on moving edges |\n"
+               "| ---: | ---: | ---: | ---: | ---: |\n");
+        for (int k = 0; k < nspp; k++) {
+            printf("| %d |", spps[k]);
+            for (int m = 0; m < 4; m++)
+                printf(" %.2f |", errs[0][k][m] > 0 ? errs[sm][k][m] / errs[0][k][m] : (double)NAN);
+            printf("\n");
+        }
     }
     free(ref);
     free(mask);
