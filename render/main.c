@@ -45,7 +45,8 @@ static void usage(FILE *f)
             "      --fps F          frames per second for --frames (default 60)\n"
             "      --sampler KIND   stratified (default: 12x12 jittered pixel strata for 144 spp, time\n"
             "                       strata shuffled against them) or sobol (Owen-scrambled Sobol over\n"
-            "                       pixel position and time jointly: less noise on moving edges)\n"
+            "                       pixel position and time jointly) or joint (12x12 strata whose time\n"
+            "                       strata form a Latin square: position and time stratified together)\n"
             "  -q, --quiet          no progress on the terminal\n"
             "  -h, --help           this help\n"
             "  -V, --version        the version\n"
@@ -238,8 +239,10 @@ int main(int argc, char **argv)
                 sampler = RENDER_SAMPLER_STRATIFIED;
             else if (!strcmp(optarg, "sobol"))
                 sampler = RENDER_SAMPLER_SOBOL;
+            else if (!strcmp(optarg, "joint"))
+                sampler = RENDER_SAMPLER_JOINT;
             else
-                return bad_usage("--sampler: expected stratified or sobol, got '%s'", optarg);
+                return bad_usage("--sampler: expected stratified, sobol or joint, got '%s'", optarg);
             break;
         case 'F':
             if (parse_long(optarg, 1, 1000000, &frames))

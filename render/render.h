@@ -16,6 +16,8 @@
 typedef enum {
     RENDER_SAMPLER_STRATIFIED = 0, /* jittered n x n pixel strata, time strata shuffled against them */
     RENDER_SAMPLER_SOBOL = 1,      /* Owen-scrambled Sobol over (x, y, t) jointly */
+    RENDER_SAMPLER_JOINT = 2,      /* n x n strata with time strata from a Latin square: (x, y),
+                                      (x, t), (y, t) all stratified (an orthogonal array) */
 } render_sampler;
 
 typedef struct {

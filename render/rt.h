@@ -119,7 +119,8 @@ typedef struct {
 /* Build the tables the samplers need; call before any parallel region. */
 void rt_sampler_init(void);
 
-/* Fill out[0..n-1] with the samples of one pixel (scratch: 2n ints). */
+/* Fill out[0..n-1] with the samples of one pixel (scratch: RT_SCRATCH_INTS(n) ints). */
+#define RT_SCRATCH_INTS(n) (2 * (n) + 64)
 void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch);
 
 #endif

@@ -101,6 +101,10 @@ static uint32_t hash32(uint32_t x)
     return x;
 }
 
+/* sobol_t[d][b][v]: the XOR of the direction numbers of dimension d selected by the bits of byte
+ * value v in byte position b of the index — a Sobol point is then four table look-ups. */
+static uint32_t sobol_t[3][4][256];
+
 /* Direction numbers of Sobol dimensions 0..2 (32 bits each), built once. */
 static uint32_t sobol_v[3][32];
 
@@ -124,14 +128,20 @@ void rt_sampler_init(void)
             v[i] = x;
         }
     }
+    for (int d = 0; d < 3; d++)
+        for (int b = 0; b < 4; b++)
+            for (int v = 0; v < 256; v++) {
+                uint32_t x = 0;
+                for (int i = 0; i < 8; i++)
+                    if (v & (1 << i)) x ^= sobol_v[d][8 * b + i];
+                sobol_t[d][b][v] = x;
+            }
 }
 
 static uint32_t sobol(uint32_t index, int dim)
 {
-    uint32_t x = 0;
-    for (int i = 0; index; index >>= 1, i++)
-        if (index & 1) x ^= sobol_v[dim][i];
-    return x;
+    return sobol_t[dim][0][index & 255u] ^ sobol_t[dim][1][(index >> 8) & 255u] ^
+           sobol_t[dim][2][(index >> 16) & 255u] ^ sobol_t[dim][3][index >> 24];
 }
 
 static double u32_01(uint32_t x) { return (double)x * (1.0 / 4294967296.0); }
@@ -153,11 +163,58 @@ static void sobol_samples(int n, rt_rng *rng, rt_sample *out)
     }
 }
 
+/* ---- joint stratification of position and time -------------------------------------------- */
+
+/* For n = side^2 samples: the pixel in side x side jittered strata (cell (i, j)), time in n fine
+ * strata, and the coarse time stratum of cell (i, j) given by a random Latin square
+ * L(i, j) = sym[(col[i] + row[j]) mod side] — every coarse time stratum once in each column and
+ * once in each row of cells. So (x, y), (x, t) and (y, t) are each stratified side x side, and t
+ * alone in n strata: an orthogonal array of strength 2 over (x, y, t) with jitter inside (as in
+ * Jarosz et al., "Orthogonal Array Sampling for Monte Carlo Rendering", EGSR 2019). Within a
+ * coarse stratum the fine one is the cell's row, shuffled. Motion blur lives in the (x, t) and
+ * (y, t) projections, which plain stratification leaves unstratified. */
+static void joint_samples(int n, int side, rt_rng *rng, rt_sample *out, int *scratch)
+{
+    int *col = scratch, *row = scratch + side, *sym = scratch + 2 * side, *fine = scratch + 3 * side;
+    shuffle(col, side, rng);
+    shuffle(row, side, rng);
+    shuffle(sym, side, rng);
+    shuffle(fine, side, rng);
+    double inv = 1.0 / side, invn = 1.0 / n;
+    for (int k = 0; k < n; k++) {
+        int i = k % side, j = k / side;
+        double a, b;
+        two_01(rng, &a, &b);
+        out[k].px = (i + a) * inv;
+        out[k].py = (j + b) * inv;
+        int coarse = sym[(col[i] + row[j]) % side];
+        out[k].t = (coarse * side + fine[j] + rt_rng_01(rng)) * invn;
+    }
+    /* the light sample: its own side x side strata, shuffled against the rest */
+    int *perm = scratch + 4 * side;
+    shuffle(perm, n, rng);
+    for (int k = 0; k < n; k++) {
+        int p = perm[k];
+        double a, b;
+        two_01(rng, &a, &b);
+        out[k].lu = ((p % side) + a) * inv;
+        out[k].lv = ((p / side) + b) * inv;
+    }
+}
+
 void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch)
 {
     if (kind == RENDER_SAMPLER_SOBOL) {
         sobol_samples(n, rng, out);
         return;
+    }
+    if (kind == RENDER_SAMPLER_JOINT) {
+        int side = (int)floor(sqrt((double)n) + 0.5);
+        if (side * side == n) {
+            joint_samples(n, side, rng, out, scratch);
+            return;
+        }
+        /* not a square: the stratified sampler's rooks pattern, already a Latin hypercube */
     }
     int side = (int)floor(sqrt((double)n) + 0.5);
     int square = side * side == n;

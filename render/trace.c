@@ -645,7 +645,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
 #pragma omp parallel num_threads(threads)
     {
         rt_sample *smp = malloc((size_t)spp * sizeof *smp);
-        int *scratch = malloc((size_t)spp * 2 * sizeof *scratch);
+        int *scratch = malloc((size_t)RT_SCRATCH_INTS(spp) * sizeof *scratch);
         if (!smp || !scratch) {
 #pragma omp atomic write
             alloc_fail = 1;

@@ -430,7 +430,7 @@ Test(render_texture, solids_stripes_and_cue_ball)
 Test(render_sampler, stratified_fills_every_stratum_once)
 {
     rt_sample smp[144];
-    int scratch[288];
+    int scratch[RT_SCRATCH_INTS(144)];
     for (uint64_t pix = 0; pix < 20; pix++) {
         rt_rng rng;
         rt_rng_seed(&rng, 1, pix);
@@ -452,7 +452,7 @@ Test(render_sampler, stratified_fills_every_stratum_once)
 Test(render_sampler, sobol_points_are_a_net)
 {
     rt_sample smp[64];
-    int scratch[128];
+    int scratch[RT_SCRATCH_INTS(64)];
     rt_sampler_init();
     for (uint64_t pix = 0; pix < 20; pix++) {
         rt_rng rng;
@@ -569,4 +569,37 @@ Test(render_table, culling_changes_nothing)
     free(dir);
     free(sim);
     free(brk);
+}
+
+/* Joint, 144 spp: (x, y) in 12 x 12 cells, t in 144 strata, and also (x, t) and (y, t) in
+ * 12 x 12 cells, one sample each — what plain stratification does not give. */
+Test(render_sampler, joint_stratifies_position_and_time_together)
+{
+    rt_sample smp[144];
+    int scratch[RT_SCRATCH_INTS(144)];
+    int xt_hits_stratified = 0;
+    for (uint64_t pix = 0; pix < 20; pix++) {
+        for (int kind = 0; kind < 2; kind++) {
+            rt_rng rng;
+            rt_rng_seed(&rng, 5, pix);
+            rt_pixel_samples(kind ? RENDER_SAMPLER_JOINT : RENDER_SAMPLER_STRATIFIED, 144, &rng, smp, scratch);
+            int xy[144] = {0}, t[144] = {0}, xt[144] = {0}, yt[144] = {0}, l[144] = {0};
+            for (int k = 0; k < 144; k++) {
+                xy[(int)(smp[k].py * 12) * 12 + (int)(smp[k].px * 12)]++;
+                t[(int)(smp[k].t * 144)]++;
+                xt[(int)(smp[k].t * 12) * 12 + (int)(smp[k].px * 12)]++;
+                yt[(int)(smp[k].t * 12) * 12 + (int)(smp[k].py * 12)]++;
+                l[(int)(smp[k].lv * 12) * 12 + (int)(smp[k].lu * 12)]++;
+            }
+            int all_xt = 1;
+            for (int c = 0; c < 144; c++) {
+                cr_assert(xy[c] == 1 && t[c] == 1 && l[c] == 1, "kind %d pixel %d cell %d", kind, (int)pix, c);
+                if (kind) cr_assert(xt[c] == 1 && yt[c] == 1, "joint: pixel %d, (x,t) or (y,t) cell %d", (int)pix, c);
+                all_xt &= xt[c] == 1;
+            }
+            if (!kind) xt_hits_stratified += all_xt;
+        }
+    }
+    /* the plain stratified sampler, with time shuffled freely, almost never stratifies (x, t) */
+    cr_expect(xt_hits_stratified < 2, "stratified stratified (x, t) in %d of 20 pixels", xt_hits_stratified);
 }

@@ -363,6 +363,7 @@ typedef struct {
 static const sampler_def samplers[] = {
     {"stratified", RENDER_SAMPLER_STRATIFIED},
     {"sobol", RENDER_SAMPLER_SOBOL},
+    {"joint", RENDER_SAMPLER_JOINT},
 };
 #define NSAMPLERS ((int)(sizeof samplers / sizeof samplers[0]))
 
