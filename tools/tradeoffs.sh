@@ -26,9 +26,12 @@ gnuplot -e 'set terminal' 2>&1 | grep -q pngcairo && term=pngcairo
 T0=$(date +%s)
 elapsed() { echo $(( $(date +%s) - $1 )); }
 
-# samplers the renderer offers (the Sobol sampler joins when `--sampler sobol` exists)
+# samplers the renderer offers; the measurement study (d) uses the default and the joint one
 samplers=(stratified)
 "$bin/breakshot-render" --help 2>&1 | grep -q -- '--sampler' && samplers+=(sobol)
+"$bin/breakshot-render" --help 2>&1 | grep -q -- 'joint' && samplers+=(joint)
+measure_samplers=(stratified)
+"$bin/breakshot-render" --help 2>&1 | grep -q -- 'joint' && measure_samplers+=(joint)
 
 echo "== (a) physics: fixed-step against event-based" >&2
 t=$(date +%s); "$bin/bench-tradeoffs" physics "$work" > "$work/physics.md"; t_a=$(elapsed "$t")
@@ -44,7 +47,7 @@ scene=scenes/seed-motion-blur.yaml
 shutter=0.25
 nseeds=${MEASURE_SEEDS:-3}
 spps=(4 16 64 144 256)
-for smp in "${samplers[@]}"; do
+for smp in "${measure_samplers[@]}"; do
     sargs=()
     [ "$smp" != stratified ] && sargs=(--sampler "$smp")
     out=$work/measure-$smp.dat
@@ -160,7 +163,7 @@ unset multiplot
 EOF
 
 measure_plots=""
-for smp in "${samplers[@]}"; do
+for smp in "${measure_samplers[@]}"; do
     f=$work/measure-$smp.dat
     measure_plots+="'$f' using 1:3 with linespoints lw 2 pt 7 title '$smp: cue ball (profile), mean', "
     measure_plots+="'$f' using 1:5 with linespoints lw 2 pt 5 title '$smp: 1 ball (moments), mean', "
@@ -206,15 +209,18 @@ m144=$(awk '!/^#/ && $1 == 144 { printf "%.2f", ($4 > $6 ? $4 : $6) }' "$ms")
 m16=$(awk '!/^#/ && $1 == 16 { printf "%.1f", ($4 > $6 ? $4 : $6) }' "$ms")
 rest256=$(val "$ms" 256 7)
 nofail=$(awk '!/^#/ && $8 == 0 { print $1; exit }' "$ms")
-sobol_text='The Sobol sampler is not in the renderer yet (`render_opts.sampler`); the study adds it as soon as `--sampler sobol` exists.'
-if [ -f "$work/render-sobol.dat" ]; then
-    so=$work/render-sobol.dat
-    q144=$(ratio "$(val "$so" 144 4)" "$r144"); q1024=$(ratio "$(val "$so" 1024 4)" "$(val "$rs" 1024 4)")
-    c144=$(ratio "$(val "$so" 144 6)" "$(val "$rs" 144 6)"); c256=$(ratio "$(val "$so" 256 6)" "$(val "$rs" 256 6)")
-    c1024=$(ratio "$(val "$so" 1024 6)" "$(val "$rs" 1024 6)")
-    tq=$(ratio "$(val "$so" 1024 2)" "$(val "$rs" 1024 2)")
-    sobol_text="Measured here, the Owen-scrambled Sobol sampler's error on moving edges is ${q144}x the stratified one's at 144 spp and ${q1024}x at 1024 spp; on the coverage of the moving balls alone (the x, y, t integral without shading noise) ${c144}x at 144, ${c256}x at 256 and ${c1024}x at 1024 spp. That is less than the 1.4–1.7x gain at 144 spp that REFERENCE.md quotes for joint (x, y, t) sampling: 144 is not a power of two, where a Sobol sequence is at its best, while it is a perfect 12x12 square for the stratified sampler; and the renders here took ${tq}x the stratified sampler's time at 1024 spp (same run, interleaved), so at equal time the stratified sampler is ahead on this scene (right panel)."
-fi
+sampler_sentence() { # NAME LABEL: the sampler's error and time against the stratified one's
+    local f=$work/render-$1.dat
+    [ -f "$f" ] || return 0
+    local q144 q1024 c144 c256 c1024 t144 t1024
+    q144=$(ratio "$(val "$f" 144 4)" "$r144"); q1024=$(ratio "$(val "$f" 1024 4)" "$(val "$rs" 1024 4)")
+    c144=$(ratio "$(val "$f" 144 6)" "$(val "$rs" 144 6)"); c256=$(ratio "$(val "$f" 256 6)" "$(val "$rs" 256 6)")
+    c1024=$(ratio "$(val "$f" 1024 6)" "$(val "$rs" 1024 6)")
+    t144=$(ratio "$(val "$f" 144 2)" "$(val "$rs" 144 2)"); t1024=$(ratio "$(val "$f" 1024 2)" "$(val "$rs" 1024 2)")
+    printf '%s: error on moving edges %sx the stratified one at 144 spp and %sx at 1024 spp; on the coverage of the moving balls alone (the x, y, t integral without shading noise) %sx at 144, %sx at 256 and %sx at 1024 spp; render time %sx at 144 and %sx at 1024 spp (same run, interleaved). ' \
+        "$2" "$q144" "$q1024" "$c144" "$c256" "$c1024" "$t144" "$t1024"
+}
+sobol_text="Measured here, relative to the stratified sampler (below 1 is better): $(sampler_sentence sobol 'Owen-scrambled Sobol')$(sampler_sentence joint 'the joint (Latin-square) sampler')Both gain less than the 1.4–1.7x at 144 spp that REFERENCE.md quotes for joint (x, y, t) sampling: on this scene most of the error on a moving edge is shading noise (soft shadows, reflections) that pixel-time stratification does not touch, as the larger gains on the coverage alone show, and 144 is not a power of two, where a Sobol sequence is at its best."
 total=$(elapsed "$T0")
 tmpdoc=$(mktemp)
 {
