@@ -314,6 +314,14 @@ int main(int argc, char **argv)
     o.coverage = coverage;
     o.sampler = sampler;
     o.progress = !quiet && isatty(STDERR_FILENO);
+    double need = render_memory_bytes(&o, s.nballs) * (coverage ? 2.0 : 1.0); /* + the file's planes */
+    double have = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+    if (have > 0 && need > 0.8 * have) {
+        fprintf(stderr, PROG ": a %dx%d image needs %.1f GB, more than this machine's memory (%.1f GB)\n", o.width,
+                o.height, need / 1e9, have / 1e9);
+        scene_free(&s);
+        return 2;
+    }
     if (!isfinite(o.open + o.shutter)) {
         fprintf(stderr, PROG ": --open + --shutter is not a finite time\n");
         scene_free(&s);

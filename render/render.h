@@ -43,6 +43,10 @@ typedef struct {
     float *cov;        /* width*height*ncov, fraction of camera samples hitting the ball first */
 } render_image;
 
+/* Bytes render_scene() allocates for an image with these options and nballs balls: 12 per pixel
+ * (linear RGB floats), 4 per pixel and ball with coverage, and 12 per 16 x 16 tile. */
+double render_memory_bytes(const render_opts *o, int nballs);
+
 /* Render; returns 0 or -1 with a message in err. The image's buffers are malloc'd. */
 int render_scene(const scene *s, const render_opts *o, render_image *img, char *err, size_t errlen);
 

@@ -561,6 +561,13 @@ render_opts render_default_opts(const scene *s)
     return o;
 }
 
+double render_memory_bytes(const render_opts *o, int nballs)
+{
+    double npix = (double)o->width * (double)o->height;
+    double tiles = ceil(o->width / (double)RT_TILE) * ceil(o->height / (double)RT_TILE);
+    return npix * (12.0 + (o->coverage ? 4.0 * nballs : 0.0)) + 12.0 * tiles;
+}
+
 void render_image_free(render_image *img)
 {
     free(img->rgb);
