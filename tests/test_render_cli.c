@@ -66,7 +66,8 @@ Test(render_cli, bad_usage_exits_2, .init = setup, .fini = teardown)
 {
     char *scene_path = tu_write_file(dir, "ok.yaml", small_ok);
     const char *args[] = {"--size 65536x65536 -o %s/a.png", "-o x.png", "--bogus -o %s/a.png", "--spp 0 -o %s/a.png",
-                          "--size 10 -o %s/a.png", "--shutter -1 -o %s/a.png", "-o %s/a.tiff", "--aov coverage -o %s/a.png"};
+                          "--size 10 -o %s/a.png", "--shutter -1 -o %s/a.png", "-o %s/a.tiff", "--aov coverage -o %s/a.png",
+                          "" /* no output */};
     for (size_t i = 0; i < sizeof args / sizeof args[0]; i++) {
         char a[400], cmd[1200];
         snprintf(a, sizeof a, args[i], dir);
