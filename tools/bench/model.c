@@ -141,6 +141,40 @@ int main(int argc, char **argv)
     printf("| outputs | render time | ratio |\n| --- | ---: | ---: |\n");
     printf("| radiance only | %.3f s | 1.00x |\n", cm[0]);
     printf("| radiance + `coverage` | %.3f s | %.2fx |\n", cm[1], cm[1] / cm[0]);
+    /* (iv) event logs and keyframes only on request */
+    double tv[4][64];
+    const char *vname[4] = {"nothing recorded", "event log", "keyframes", "event log + keyframes"};
+    for (int r = 0; r < nsim; r++)
+        for (int v = 0; v < 4; v++) {
+            sim_ball_def balls[SCENE_MAX_BALLS];
+            sim_world_def def;
+            char err[512];
+            if (sim_def_from_scene(&pool, &def, balls, err, sizeof err) != SIM_OK) {
+                fprintf(stderr, "%s\n", err);
+                return 2;
+            }
+            def.record_events = v & 1;
+            def.record_keys = (v >> 1) & 1;
+            double a = st_now();
+            sim_world *wv = sim_create(&def, err, sizeof err);
+            if (!wv) {
+                fprintf(stderr, "%s\n", err);
+                return 2;
+            }
+            sim_strike(wv, scene_find_ball(&pool, pool.shot.ball), pool.shot.speed, pool.shot.aim, pool.shot.side,
+                       pool.shot.follow, pool.shot.elevation, err, sizeof err);
+            sim_run(wv, pool.sim.until);
+            tv[v][r] = st_now() - a;
+            sim_destroy(wv);
+        }
+    printf("\n**(iv) Event logs and keyframes only when asked for.** The break of `%s`, median of %d\n"
+           "interleaved runs of the whole simulation with each output recorded or not:\n\n", BREAK_SCENE, nsim);
+    printf("| recorded | wall time | ratio |\n| --- | ---: | ---: |\n");
+    double base = st_median(tv[0], nsim);
+    for (int v = 0; v < 4; v++) {
+        double m = st_median(tv[v], nsim);
+        printf("| %s | %.3f ms | %.2fx |\n", vname[v], 1e3 * m, m / base);
+    }
     scene_free(&pool);
     scene_free(&cloth);
     scene_free(&rack);
