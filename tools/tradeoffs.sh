@@ -294,7 +294,7 @@ renders per spp with different seeds, each checked by breakshot-streak. The erro
 the analyser's (largest of |Δstart|, |Δend|, |Δlength| over the applicable methods).
 
 EOF
-for smp in "${samplers[@]}"; do
+for smp in "${measure_samplers[@]}"; do
     echo "Sampler: $smp."
     echo
     measure_table "$smp"
