@@ -75,7 +75,7 @@ Test(streak_core, silhouette_off_axis_matches_ray_sampling)
         }
     mx /= m0;
     my /= m0;
-    double p[3] = {P.x, P.y, P.z}, m[2], q[3], area, pc[2];
+    double p[3] = {P.x, P.y, P.z}, m[2], q[3], area, pc[2] = {0, 0};
     cr_assert_eq(streak_silhouette(&cam, p, SCENE_BALL_RADIUS, m, q, &area), 0);
     camera_project(&cam, P, &pc[0], &pc[1]);
     cr_assert_float_eq(m0, area, 0.003 * area, "area %g vs %g", m0, area);
@@ -107,7 +107,7 @@ Test(streak_core, prediction_follows_the_keyframes)
     char err[256];
     /* 1 ball: at rest until 0.2 s, then (0,0,R) -> (1.5,0,R) over 1.1 s */
     cr_assert_eq(streak_predict(&s, 1, &o, p, err, sizeof err), 0, "%s", err);
-    double x0, y0, x1, y1;
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
     camera_project(&cam, v3(0, 0, SCENE_BALL_RADIUS), &x0, &y0);
     camera_project(&cam, v3(1.5 * 0.3 / 1.1, 0, SCENE_BALL_RADIUS), &x1, &y1);
     cr_assert_float_eq(p->geom.start[0], x0, 1e-9);
@@ -150,7 +150,7 @@ Test(streak_core, seed_scene_streaks_within_half_a_pixel, .timeout = 60)
     }
     const streak_result *one = &r->balls[1];
     cr_assert_eq(one->verdict, STREAK_PASS, "1 ball: %s", one->reason);
-    cr_assert_str_eq(one->method, "moments");
+    cr_assert(one->moments.applicable && one->profile.applicable);
     cr_assert(one->flags & STREAK_FLAG_PARTLY_AT_REST);
     cr_assert_float_eq(one->measured.length, one->expected.length, 0.5);
     /* the cue ball enters from the edge: its start at the moment it is wholly in frame is known
@@ -176,10 +176,15 @@ Test(streak_core, constant_velocity_streak_by_crossings, .timeout = 60)
     streak_report *r = analyse(&s, &img, 0.5);
     const streak_result *b = &r->balls[0];
     cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
-    cr_assert_str_eq(b->method, "crossings");
-    cr_assert(b->crossings.applicable && b->moments.applicable);
+    cr_assert(b->crossings.applicable && b->moments.applicable && b->profile.applicable);
     cr_assert_lt(b->crossings.error, 0.5);
     cr_assert_lt(b->moments.error, 0.5);
+    cr_assert_lt(b->profile.error, 0.5);
+    /* every method states an uncertainty, and the most precise one reports */
+    cr_assert_gt(b->crossings.sigma, 0.0);
+    cr_assert_gt(b->moments.sigma, 0.0);
+    cr_assert_gt(b->profile.sigma, 0.0);
+    cr_assert_leq(b->sigma_px, fmin(b->crossings.sigma, fmin(b->moments.sigma, b->profile.sigma)));
     cr_assert_gt(b->expected.length, 100.0);
     free(r);
     image_io_free(&img);

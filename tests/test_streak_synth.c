@@ -75,7 +75,7 @@ void synth_coverage(const scene *s, double open, double shutter, int side, unsig
             vec3 P;
             quat q;
             scene_ball_pose(&s->balls[b], open + shutter * k / 256.0, &P, &q);
-            double x, y;
+            double x = 0, y = 0;
             camera_project(&cam, P, &x, &y);
             double z = v3_dot(v3_sub(P, cam.eye), cam.forward);
             double r = 1.3 * cam.focal * s->balls[b].radius / (z - s->balls[b].radius) + 3.0;

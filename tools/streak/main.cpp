@@ -3,6 +3,8 @@
  * streak is not; 2: bad usage or bad input (nothing is written then).
  */
 #include <cerrno>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -22,19 +24,19 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: breakshot-streak IMAGE --scene SCENE [options]\n"
             "Measure each ball's motion-blur streak in IMAGE (EXR with cov.N channels from\n"
-            "`breakshot-render --aov coverage`, or any image with --plate) and verify it against\n"
+            "`breakshot-render --aov coverage`) and verify it against\n"
             "the trajectory the scene (or --traj) gives.\n\n"
             "  --scene SCENE      scene YAML (camera, balls, keyframes)\n"
             "  --traj TRAJ.csv    keyframes from the simulator, replacing the scene's\n"
             "  --open T           shutter open time, s (default: the scene's)\n"
             "  --shutter S        exposure length, s (default: the scene's)\n"
-            "  --plate PLATE      clean plate (same view without the moving balls), when the\n"
-            "                     image has no coverage channels\n"
             "  --json FILE        JSON report\n"
             "  --csv FILE         CSV, a row per ball\n"
             "  --overlay FILE     picture of predicted and measured streaks (.png)\n"
             "  --tolerance PX     largest error that passes (default 0.5)\n"
             "  --quiet            no table on stdout\n"
+            "  --timing           in-process times of reading the image and of the analysis\n"
+            "                     on stderr (the process start-up is not part of them)\n"
             "  --help, --version\n"
             "exit status: 0 all conclusive streaks pass, 1 some fail, 2 bad usage or input\n");
 }
@@ -58,19 +60,19 @@ static bool parse_num(const char *s, double *v)
 int main(int argc, char **argv)
 {
     const char *scene_path = nullptr, *traj_path = nullptr, *json = nullptr, *csv = nullptr,
-               *overlay = nullptr, *plate_path = nullptr;
+               *overlay = nullptr;
     double open = NAN, shutter = NAN, tol = 0.5;
-    bool quiet = false;
+    bool quiet = false, timing = false;
     static const option longopts[] = {{"scene", required_argument, 0, 's'},
                                       {"traj", required_argument, 0, 't'},
                                       {"open", required_argument, 0, 'o'},
                                       {"shutter", required_argument, 0, 'S'},
-                                      {"plate", required_argument, 0, 'p'},
                                       {"json", required_argument, 0, 'j'},
                                       {"csv", required_argument, 0, 'c'},
                                       {"overlay", required_argument, 0, 'O'},
                                       {"tolerance", required_argument, 0, 'T'},
                                       {"quiet", no_argument, 0, 'q'},
+                                      {"timing", no_argument, 0, 'M'},
                                       {"help", no_argument, 0, 'h'},
                                       {"version", no_argument, 0, 'V'},
                                       {0, 0, 0, 0}};
@@ -81,11 +83,11 @@ int main(int argc, char **argv)
         switch (c) {
         case 's': scene_path = optarg; break;
         case 't': traj_path = optarg; break;
-        case 'p': plate_path = optarg; break;
         case 'j': json = optarg; break;
         case 'c': csv = optarg; break;
         case 'O': overlay = optarg; break;
         case 'q': quiet = true; break;
+        case 'M': timing = true; break;
         case 'o':
             if (!parse_num(optarg, &open)) return bad("--open: not a number: '%s'", optarg);
             break;
@@ -125,12 +127,11 @@ int main(int argc, char **argv)
         traj_free(&t);
         if (rc != 0) return bad("%s", err);
     }
-    image_io_image img, plate;
-    memset(&plate, 0, sizeof plate);
+    image_io_image img;
+    using clock = std::chrono::steady_clock;
+    const auto t_read = clock::now();
     if (image_io_read(image_path, &img, err, sizeof err) != 0) return bad("%s", err);
     std::unique_ptr<image_io_image, void (*)(image_io_image *)> iguard(&img, image_io_free);
-    std::unique_ptr<image_io_image, void (*)(image_io_image *)> pguard(&plate, image_io_free);
-    if (plate_path && image_io_read(plate_path, &plate, err, sizeof err) != 0) return bad("%s", err);
     /* every coverage channel must name a ball of the scene */
     for (int i = 0; i < img.nextra; i++) {
         const char *n = img.extra[i].name;
@@ -145,10 +146,15 @@ int main(int argc, char **argv)
     opt.open = std::isnan(open) ? s.camera.shutter_open : open;
     opt.shutter = std::isnan(shutter) ? s.camera.shutter : shutter;
     opt.tolerance = tol;
-    opt.plate = plate_path ? &plate : nullptr;
     std::unique_ptr<streak_report> rep(new streak_report);
+    const auto t_analyse = clock::now();
     if (streak_analyse(&s, &img, &opt, rep.get(), err, sizeof err) != 0)
         return bad("%s: %s", image_path, err);
+    const auto t_done = clock::now();
+    if (timing)
+        fprintf(stderr, "breakshot-streak: read %.1f ms, analysis %.1f ms\n",
+                std::chrono::duration<double, std::milli>(t_analyse - t_read).count(),
+                std::chrono::duration<double, std::milli>(t_done - t_analyse).count());
 
     if (json && streak_write_json(json, rep.get(), image_path, scene_path, err, sizeof err) != 0)
         return bad("%s", err);

@@ -35,11 +35,10 @@ typedef struct {
     double shutter;   /* s, exposure length (0: one instant) */
     double tolerance; /* px, largest error that passes (default 0.5) */
     int nsamples;     /* instants sampled across the shutter for the prediction (default 1024) */
-    const image_io_image *plate; /* optional clean plate (the scene without the moving balls) */
 } streak_options;
 
 /* Defaults: open/shutter from nothing (0, 0.5 — callers take them from the scene camera),
- * tolerance 0.5 px, 1024 samples, no plate. */
+ * tolerance 0.5 px, 1024 samples. */
 streak_options streak_default_options(void);
 
 typedef enum { STREAK_PASS = 0, STREAK_FAIL = 1, STREAK_INCONCLUSIVE = 2 } streak_verdict;

@@ -40,6 +40,16 @@ namespace {
 
 constexpr double PIXEL_VAR = 1.0 / 12.0; /* variance of a unit pixel along any axis */
 constexpr double BIN = 0.25;             /* px, profile bin width */
+/* A ball at rest: its centroid is known to better than 0.05 px (seed scene, 16-256 spp: RMS
+ * 0.001-0.006 px). Its excess second moment is not a usable length: it aliases with the
+ * sub-pixel position (+-0.015 px^2, i.e. +-0.4 px of equivalent length, at 144 spp) and picks up
+ * noise (up to 1.3 px equivalent at 16 spp), so only a spread like a streak of more than 2 px
+ * counts as motion. */
+constexpr double REST_POSITION_SIGMA = 0.05;
+constexpr double REST_MOTION_PX = 2.0;
+/* Stated sigma = SIGMA_SCALE x the cluster-robust estimate (calibrated against the spread of
+ * actual errors over render seeds, see docs/streak.md). */
+constexpr double SIGMA_SCALE = 1.0;
 
 struct moments2 {
     double m0 = 0, cx = 0, cy = 0, xx = 0, xy = 0, yy = 0;
@@ -212,164 +222,198 @@ void ellipse_at(const scene *s, const scene_ball *b, double t, double m[2], doub
     if (streak_silhouette(&cam, pc, b->radius, m, Q, &A) != 0) m[0] = m[1] = NAN;
     camera_project(&cam, p, &c[0], &c[1]);
 }
+/* The predicted time density fitted to the measured coverage (see the file comment). */
+struct fit_out {
+    bool ok = false;
+    int d = 0;                       /* 0: column sums (mostly horizontal axis), 1: row sums */
+    double b = 0, k = 1;             /* shift (px along the axis) and stretch of the centres */
+    double cov[3] = {0, 0, 0};       /* var b, cov(b, k), var k: heteroscedasticity-robust */
+    int i0 = 0, i1 = -1;             /* the fitted columns (rows) */
+    std::vector<double> data, model, resid; /* per fitted column (row), index i - i0 */
+    std::vector<double> slope;       /* d model / d position, per px */
+};
 
-/* Coverage of ball `number` from a clean plate: |I - P| normalised by the largest difference
- * inside the predicted swept region of this ball (a fully covered pixel). Rough: shading and
- * texture of the ball make it only approximately a coverage. */
-cv::Mat plate_coverage(const image_io_image *img, const image_io_image *plate,
-                       const streak_prediction &pr, unsigned *flags)
+/* Marginal of the coverage along the dominant image direction of the axis: sums over whole
+ * columns (rows). A column sum integrates the true coverage over the column's strip exactly,
+ * whatever the streak's angle, so its expectation is the integral over [i, i+1) of the
+ * predicted x-marginal: each instant's ellipse contributes a semi-ellipse of half-width
+ * sqrt(Q_xx) and mass A. No pixel kernel, no binning; and columns are statistically
+ * independent (distinct pixels). Columns whose part of the band around the path leaves the
+ * image are not used (`clipped` streaks keep only what is wholly visible).
+ *
+ * Model: instant s of the prediction, centre u_s along the axis (about the measured centroid
+ * o), is moved to b + k (u_s - mu) along the axis; Gauss-Newton on (b, k) with the analytic
+ * Jacobian, starting from the prediction itself (b = mu, k = 1). */
+fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2],
+                     const double o[2], double mu)
 {
-    int w = img->width, h = img->height;
-    cv::Mat a = cv::Mat::zeros(h, w, CV_32F);
-    int x0 = std::max(0, (int)std::floor(pr.geom.bbox[0]) - 2);
-    int y0 = std::max(0, (int)std::floor(pr.geom.bbox[1]) - 2);
-    int x1 = std::min(w, (int)std::ceil(pr.geom.bbox[2]) + 2);
-    int y1 = std::min(h, (int)std::ceil(pr.geom.bbox[3]) + 2);
-    std::vector<float> d;
-    for (int j = y0; j < y1; j++)
-        for (int i = x0; i < x1; i++) {
-            size_t k = 3 * ((size_t)j * (size_t)w + (size_t)i);
-            double s = 0;
-            for (int c = 0; c < 3; c++) {
-                double v = img->rgb[k + c];
-                if (v >= 0.999 && v <= 1.0) *flags |= STREAK_FLAG_SATURATED;
-                s += std::fabs(v - plate->rgb[k + c]);
-            }
-            a.at<float>(j, i) = (float)s;
-            d.push_back((float)s);
-        }
-    if (d.empty()) return a;
-    std::sort(d.begin(), d.end());
-    float ref = d[(size_t)(0.995 * (double)(d.size() - 1))];
-    float noise = d[(size_t)(0.5 * (double)(d.size() - 1))];
-    if (ref <= 0) return a;
-    for (int j = y0; j < y1; j++)
-        for (int i = x0; i < x1; i++) {
-            float v = a.at<float>(j, i);
-            v = v <= 2 * noise ? 0.0f : std::min(1.0f, v / ref);
-            a.at<float>(j, i) = v;
-        }
-    return a;
-}
-
-/* The pixel's effect on a measured profile: alpha is the pixel-square average of the true
- * coverage and is then spread over the square's footprint T, so on average the measured profile
- * is the true one convolved with T * T. Discretised on the bin grid, normalised to sum 1. */
-std::vector<double> pixel_kernel(const double ax[2])
-{
-    double c = std::fabs(ax[0]), s = std::fabs(ax[1]);
-    double h = 0.5 * (c + s);
-    int nt = (int)std::ceil(h / BIN) + 1;
-    std::vector<double> t((size_t)(2 * nt + 1));
-    for (int i = -nt; i <= nt; i++)
-        t[(size_t)(i + nt)] = square_cdf((i + 0.5) * BIN, c, s) - square_cdf((i - 0.5) * BIN, c, s);
-    std::vector<double> k(2 * t.size() - 1, 0.0);
-    for (size_t i = 0; i < t.size(); i++)
-        for (size_t j = 0; j < t.size(); j++) k[i + j] += t[i] * t[j];
-    double sum = 0;
-    for (double v : k) sum += v;
-    for (double &v : k) v /= sum;
-    return k;
-}
-
-/* Least-squares fit of the predicted profile to the measured one on [ua, ub] (clipped
- * streaks): each instant's silhouette chord (a semi-ellipse of half-width sqrt(a^T Q a)) at
- * position b + k (u_pred - mu), weighted by its area, the sum convolved with the pixel kernel.
- * Gauss-Newton on (b, k); returns false if it does not converge. */
-bool profile_fit(const profile &pr, const streak_prediction &p, const double ax[2],
-                 const double o[2], double mu, double ua, double ub, double *b_out, double *k_out,
-                 double cov_out[3])
-{
+    fit_out f;
+    const int W = alpha.cols, H = alpha.rows;
+    const int d = std::fabs(ax[0]) >= std::fabs(ax[1]) ? 0 : 1, e = 1 - d;
+    const int nd = d == 0 ? W : H, ne = d == 0 ? H : W;
+    f.d = d;
+    const double nx[2] = {-ax[1], ax[0]};
     const int n = p.nsamples;
-    std::vector<double> up((size_t)n), hw((size_t)n), w((size_t)n);
-    for (int k = 0; k < n; k++) {
-        up[(size_t)k] = (p.m[k][0] - o[0]) * ax[0] + (p.m[k][1] - o[1]) * ax[1];
-        hw[(size_t)k] = std::sqrt(quad(ax, p.q[k][0], p.q[k][1], p.q[k][2]));
-        w[(size_t)k] = p.area[k] / n;
+    std::vector<double> us((size_t)n), ns((size_t)n), hw((size_t)n), w((size_t)n);
+    double lo = 1e300, hi = -1e300;
+    for (int s = 0; s < n; s++) {
+        double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
+        us[(size_t)s] = rx * ax[0] + ry * ax[1];
+        ns[(size_t)s] = rx * nx[0] + ry * nx[1];
+        hw[(size_t)s] = std::sqrt(d == 0 ? p.q[s][0] : p.q[s][2]);
+        w[(size_t)s] = p.area[s] / n;
+        lo = std::min(lo, p.m[s][d] - hw[(size_t)s]);
+        hi = std::max(hi, p.m[s][d] + hw[(size_t)s]);
     }
-    const long nb = (long)pr.p.size();
-    long ia = std::max(0L, index_of(pr, ua) + 1), ib = std::min(nb - 1, index_of(pr, ub) - 1);
-    if (ib - ia < 8) return false;
-    const std::vector<double> ker = pixel_kernel(ax);
-    const long kh = (long)ker.size() / 2;
+    /* usable columns: inside the image, with the band (every instant touching the column,
+     * +-2 px) inside in the other direction */
+    int c0 = std::max(0, (int)std::floor(lo) - 2), c1 = std::min(nd - 1, (int)std::ceil(hi) + 2);
+    if (c1 - c0 < 4) return f;
+    std::vector<char> ok((size_t)(c1 - c0 + 1), 1);
+    for (int s = 0; s < n; s++) {
+        double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
+        if (p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
+        int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);
+        int z = std::min(c1, (int)std::ceil(p.m[s][d] + hw[(size_t)s]) + 2);
+        for (int i = a; i <= z; i++) ok[(size_t)(i - c0)] = 0;
+    }
+    /* the longest run of usable columns */
+    int best0 = 0, best1 = -1;
+    for (int i = c0; i <= c1;) {
+        if (!ok[(size_t)(i - c0)]) { i++; continue; }
+        int j = i;
+        while (j + 1 <= c1 && ok[(size_t)(j + 1 - c0)]) j++;
+        if (j - i > best1 - best0) { best0 = i; best1 = j; }
+        i = j + 1;
+    }
+    if (best1 - best0 < 8) return f;
+    f.i0 = best0;
+    f.i1 = best1;
+    const size_t m = (size_t)(best1 - best0 + 1);
+    f.data.assign(m, 0.0);
+    for (int j = 0; j < H; j++) {
+        const float *row = alpha.ptr<float>(j);
+        if (d == 0) {
+            for (int i = best0; i <= best1; i++) f.data[(size_t)(i - best0)] += row[i];
+        } else if (j >= best0 && j <= best1) {
+            double acc = 0;
+            for (int i = 0; i < W; i++) acc += row[i];
+            f.data[(size_t)(j - best0)] = acc;
+        }
+    }
+    /* cdf and density of a unit-mass semi-ellipse of half-width h at offset v */
     auto cdf = [](double v, double h) {
         if (v <= -h) return 0.0;
         if (v >= h) return 1.0;
         double x = v / h;
         return 0.5 + (x * std::sqrt(1 - x * x) + std::asin(x)) / M_PI;
     };
-    /* model on the window [ia, ib]; the true profile is needed kh bins further out */
-    std::vector<double> tru;
-    auto model = [&](double b, double k, std::vector<double> &out) {
-        long lo = ia - kh, hi = ib + kh;
-        tru.assign((size_t)(hi - lo + 1), 0.0);
+    auto pdf = [](double v, double h) {
+        if (v <= -h || v >= h) return 0.0;
+        double x = v / h;
+        return 2.0 * std::sqrt(1 - x * x) / (M_PI * h);
+    };
+    std::vector<double> jb(m), jk(m);
+    auto model = [&](double b, double k, bool jac) {
+        f.model.assign(m, 0.0);
+        if (jac) {
+            std::fill(jb.begin(), jb.end(), 0.0);
+            std::fill(jk.begin(), jk.end(), 0.0);
+        }
         for (int s = 0; s < n; s++) {
-            double c = b + k * (up[(size_t)s] - mu), h = hw[(size_t)s];
-            long i0 = std::max(lo, index_of(pr, c - h)), i1 = std::min(hi, index_of(pr, c + h));
-            if (i1 < i0) continue;
-            double prev = cdf(pr.u_lo + i0 * BIN - c, h);
-            for (long i = i0; i <= i1; i++) {
-                double cur = cdf(pr.u_lo + (i + 1) * BIN - c, h);
-                tru[(size_t)(i - lo)] += w[(size_t)s] * (cur - prev) / BIN;
-                prev = cur;
+            double ud = b + k * (us[(size_t)s] - mu);
+            double c = o[d] + ud * ax[d] + ns[(size_t)s] * nx[d], h = hw[(size_t)s];
+            int a = std::max(best0, (int)std::floor(c - h)), z = std::min(best1, (int)std::floor(c + h));
+            if (z < a) continue;
+            double Fp = cdf((double)a - c, h), fp = pdf((double)a - c, h);
+            for (int i = a; i <= z; i++) {
+                double Fn = cdf((double)(i + 1) - c, h), fn = pdf((double)(i + 1) - c, h);
+                size_t q = (size_t)(i - best0);
+                f.model[q] += w[(size_t)s] * (Fn - Fp);
+                if (jac) { /* d/dc of the column integral is f(i) - f(i+1); dc/db = ax[d] */
+                    double g = w[(size_t)s] * (fp - fn) * ax[d];
+                    jb[q] += g;
+                    jk[q] += g * (us[(size_t)s] - mu);
+                }
+                Fp = Fn;
+                fp = fn;
             }
         }
-        out.assign((size_t)(ib - ia + 1), 0.0);
-        for (long i = ia; i <= ib; i++) {
-            double acc = 0;
-            for (long j = -kh; j <= kh; j++) acc += ker[(size_t)(j + kh)] * tru[(size_t)(i - j - lo)];
-            out[(size_t)(i - ia)] = acc;
-        }
     };
-    double b = *b_out, k = *k_out;
-    std::vector<double> m0, mb, mk;
+    double b = mu, k = 1.0, span = 1.0;
+    for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
+    double a11 = 0, a12 = 0, a22 = 0;
     bool converged = false;
-    double a11 = 0, a12 = 0, a22 = 0, rss = 0;
-    for (int it = 0; it < 20; it++) {
-        model(b, k, m0);
-        double eb = 1e-3, ek = 1e-5;
-        model(b + eb, k, mb);
-        model(b, k + ek, mk);
+    double damp = 1.0, prev_db = 0, prev_dk = 0;
+    for (int it = 0; it < 60; it++) {
+        model(b, k, true);
         double r1 = 0, r2 = 0;
-        a11 = a12 = a22 = rss = 0;
-        for (size_t q = 0; q < m0.size(); q++) {
-            double r = pr.p[(size_t)ia + q] - m0[q];
-            rss += r * r;
-            double jb = (mb[q] - m0[q]) / eb, jk = (mk[q] - m0[q]) / ek;
-            a11 += jb * jb;
-            a12 += jb * jk;
-            a22 += jk * jk;
-            r1 += jb * r;
-            r2 += jk * r;
+        a11 = a12 = a22 = 0;
+        for (size_t q = 0; q < m; q++) {
+            double r = f.data[q] - f.model[q];
+            a11 += jb[q] * jb[q];
+            a12 += jb[q] * jk[q];
+            a22 += jk[q] * jk[q];
+            r1 += jb[q] * r;
+            r2 += jk[q] * r;
         }
         double det = a11 * a22 - a12 * a12;
-        if (!(std::fabs(det) > 1e-300)) return false;
+        if (!(det > 1e-12 * a11 * a22)) return f;
         double db = (a22 * r1 - a12 * r2) / det, dk = (a11 * r2 - a12 * r1) / det;
-        /* damp large steps: the chord model is only locally linear */
-        double scale = std::min(1.0, 2.0 / std::max(std::fabs(db), 1e-300));
+        /* damp large steps (the model is only locally linear) and steps that reverse the
+         * previous one */
+        double step = std::max(std::fabs(db), std::fabs(dk) * span);
+        if (it > 0 && db * prev_db + dk * prev_dk * span * span < 0) damp *= 0.5;
+        else damp = std::min(1.0, 2.0 * damp);
+        double scale = std::min(damp, 2.0 / std::max(step, 1e-300));
         b += scale * db;
         k += scale * dk;
-        if (!std::isfinite(b) || !std::isfinite(k) || k <= 0) return false;
-        if (std::fabs(db) < 1e-5 && std::fabs(dk) < 1e-7) {
+        prev_db = db;
+        prev_dk = dk;
+        if (!std::isfinite(b) || !std::isfinite(k) || k <= 0) return f;
+        /* the model is piecewise in the instants' column spans, so the iteration can cycle at
+         * the 1e-4 px scale: a thousandth of a pixel is converged */
+        if (step < 1e-3) {
             converged = true;
             break;
         }
     }
-    if (getenv("STREAK_DEBUG")) {
-        model(b, k, m0);
-        for (size_t q = 0; q < m0.size(); q++)
-            fprintf(stderr, "%g %g %g\n", pr.u((size_t)ia + q), pr.p[(size_t)ia + q], m0[q]);
+    if (!converged) return f;
+    model(b, k, true);
+    f.resid.resize(m);
+    f.slope.resize(m);
+    for (size_t q = 0; q < m; q++) {
+        f.resid[q] = f.data[q] - f.model[q];
+        f.slope[q] = -jb[q] / ax[d];
     }
-    *b_out = b;
-    *k_out = k;
-    /* parameter covariance s^2 (J^T J)^-1; neighbouring bins share pixels (1/BIN bins per
-     * pixel), so the residual variance is inflated by that factor */
+    /* sandwich (J^T J)^-1 (sum_i J_i J_i^T r_i^2) (J^T J)^-1 with the small-sample factor
+     * m / (m - 2) (HC1): columns are independent, their noise unequal */
     double det = a11 * a22 - a12 * a12;
-    double s2 = rss / (double)std::max<size_t>(1, m0.size() - 2) / BIN;
-    cov_out[0] = s2 * a22 / det;
-    cov_out[1] = -s2 * a12 / det;
-    cov_out[2] = s2 * a11 / det;
-    return converged;
+    double i11 = a22 / det, i12 = -a12 / det, i22 = a11 / det;
+    double vbb = 0, vbk = 0, vkk = 0;
+    for (size_t q = 0; q < m; q++) {
+        double cb = i11 * jb[q] + i12 * jk[q], ck = i12 * jb[q] + i22 * jk[q];
+        double r2 = f.resid[q] * f.resid[q];
+        vbb += cb * cb * r2;
+        vbk += cb * ck * r2;
+        vkk += ck * ck * r2;
+    }
+    double hc1 = (double)m / (double)(m - 2);
+    f.cov[0] = vbb * hc1;
+    f.cov[1] = vbk * hc1;
+    f.cov[2] = vkk * hc1;
+    f.b = b;
+    f.k = k;
+    f.ok = true;
+    return f;
+}
+
+/* Variance of a linear functional sum_i c_i r_i of independent column residuals. */
+double functional_var(const std::vector<double> &c, const std::vector<double> &r)
+{
+    double v = 0;
+    for (size_t i = 0; i < r.size(); i++) v += c[i] * c[i] * r[i] * r[i];
+    return v * (double)r.size() / std::max(1.0, (double)r.size() - 2.0);
 }
 
 struct ball_ctx {
@@ -418,17 +462,13 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
                  img->height, s->camera.width, s->camera.height);
         return -1;
     }
-    if (opt->plate && (opt->plate->width != img->width || opt->plate->height != img->height)) {
-        snprintf(err, errlen, "clean plate is %dx%d but the image is %dx%d", opt->plate->width,
-                 opt->plate->height, img->width, img->height);
-        return -1;
-    }
     const int W = img->width, H = img->height;
+    const double tol = opt->tolerance;
     rep->width = W;
     rep->height = H;
     rep->open = opt->open;
     rep->shutter = opt->shutter;
-    rep->tolerance = opt->tolerance;
+    rep->tolerance = tol;
     rep->nballs = s->nballs;
 
     std::vector<ball_ctx> balls((size_t)s->nballs);
@@ -446,19 +486,26 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         r->t0 = p.t0;
         r->t1 = p.t1;
         r->method = "none";
+        r->error_px = NAN;
         unsigned flags = 0;
         const double *pa = p.axis;
+        auto finish = [&](streak_verdict v, unsigned fl, const char *fmt, auto... args) {
+            r->flags = fl;
+            r->verdict = v;
+            snprintf(r->reason, sizeof r->reason, fmt, args...);
+        };
 
         /* ---- flags from the prediction ---- */
-        if (p.moving_fraction <= 0.0) flags |= STREAK_FLAG_AT_REST;
+        const bool at_rest = p.moving_fraction <= 0.0;
+        if (at_rest) flags |= STREAK_FLAG_AT_REST;
         else if (p.moving_fraction < 1.0 - 1e-9) flags |= STREAK_FLAG_PARTLY_AT_REST;
-        if (p.geom.length < p.diameter && !(flags & STREAK_FLAG_AT_REST)) flags |= STREAK_FLAG_SHORT;
+        if (p.geom.length < p.diameter && !at_rest) flags |= STREAK_FLAG_SHORT;
         if (p.max_deviation > 0.25) flags |= STREAK_FLAG_CURVED;
         if (p.clipped) {
             flags |= STREAK_FLAG_CLIPPED;
-            bool moving_visible = p.t1 > p.t0 && p.geom.length > 0.0;
-            if (!moving_visible && !(flags & STREAK_FLAG_AT_REST)) flags |= STREAK_FLAG_LEAVES_FRAME;
-            if (p.t1 <= p.t0 && (flags & STREAK_FLAG_AT_REST)) flags |= STREAK_FLAG_LEAVES_FRAME;
+            /* nothing left to measure: the ball is never wholly inside, or it is but does not
+             * move while it is */
+            if (p.t1 <= p.t0 || (!at_rest && !(p.geom.length > 0.0))) flags |= STREAK_FLAG_LEAVES_FRAME;
         }
         for (int bj = 0; bj < s->nballs; bj++) {
             if (bj == bi) continue;
@@ -505,24 +552,14 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         char chan[32];
         snprintf(chan, sizeof chan, "cov.%d", ball->number);
         const float *cov = image_io_find_channel(img, chan);
-        cv::Mat alpha;
-        bool have = true;
-        if (cov) {
-            alpha = cv::Mat(H, W, CV_32F, const_cast<float *>(cov)).clone();
-            cv::max(alpha, 0.0, alpha);
-        } else if (opt->plate && !(flags & STREAK_FLAG_AT_REST)) {
-            alpha = plate_coverage(img, opt->plate, p, &flags);
-        } else {
-            have = false;
-        }
-        if (!have) {
-            flags |= STREAK_FLAG_NOT_FOUND;
-            r->flags = flags;
-            r->verdict = STREAK_INCONCLUSIVE;
-            snprintf(r->reason, sizeof r->reason, "no coverage: the image has no %s channel%s", chan,
-                     opt->plate ? " (a clean plate cannot show a ball at rest)" : " and no clean plate was given");
+        if (!cov) {
+            finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_NOT_FOUND,
+                   "not_found: the image has no %s channel (render with --aov coverage)", chan);
             continue;
         }
+        cv::Mat alpha = cv::Mat(H, W, CV_32F, const_cast<float *>(cov)).clone();
+        cv::max(alpha, 0.0, alpha);
+        if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) flags |= STREAK_FLAG_SATURATED;
         cv::Mat mask = alpha > 1e-4f;
         cv::Mat labels, stats, cents;
         int ncomp = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
@@ -536,10 +573,12 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
             if (cmass[(size_t)c] >= std::max(1.0, 0.01 * total)) significant++;
         if (significant > 1) flags |= STREAK_FLAG_FRAGMENTED;
         if (total <= 0.0) {
-            flags |= STREAK_FLAG_NOT_FOUND;
-            r->flags = flags;
-            r->verdict = STREAK_INCONCLUSIVE;
-            snprintf(r->reason, sizeof r->reason, "no coverage of ball %d in the image", ball->number);
+            if (flags & STREAK_FLAG_LEAVES_FRAME) /* as predicted: outside the image */
+                finish(STREAK_INCONCLUSIVE, flags, "leaves_frame: ball %d is outside the image during the exposure",
+                       ball->number);
+            else
+                finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_NOT_FOUND, "not_found: no coverage of ball %d in the image",
+                       ball->number);
             continue;
         }
         cv::Rect roi = cv::boundingRect(mask);
@@ -565,7 +604,7 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - dt));
         double l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
         double ax[2] = {pa[0], pa[1]};
-        if (l1 - l2 > 0.5) {
+        if (!at_rest && l1 - l2 > 0.5) {
             double ex = g->cov[1], ey = l1 - g->cov[0];
             if (std::hypot(ex, ey) < 1e-12) {
                 ex = l1 - g->cov[2];
@@ -578,19 +617,62 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
                 ex = -ex;
                 ey = -ey;
             }
-            ax[0] = ex;
-            ax[1] = ey;
-            double pl = 0.5 * (p.geom.cov[0] + p.geom.cov[2]);
-            double pdisc = std::sqrt(std::max(0.0, 0.25 * (p.geom.cov[0] - p.geom.cov[2]) *
-                                                       (p.geom.cov[0] - p.geom.cov[2]) +
-                                                   p.geom.cov[1] * p.geom.cov[1]));
-            (void)pl;
-            if (pdisc > 1.0 && std::fabs(ex * pa[1] - ey * pa[0]) > std::sin(2.0 * M_PI / 180.0))
-                flags |= STREAK_FLAG_AXIS_MISMATCH;
+            if (std::fabs(ex * pa[1] - ey * pa[0]) > std::sin(2.0 * M_PI / 180.0)) flags |= STREAK_FLAG_AXIS_MISMATCH;
+            /* the measured axis only where it is well defined (long streak, not clipped);
+             * otherwise the predicted one, which a wrong trajectory cannot exploit: the
+             * profile along it then simply disagrees */
+            if (!p.clipped && p.geom.length > p.diameter) {
+                ax[0] = ex;
+                ax[1] = ey;
+            }
         }
         r->axis[0] = ax[0];
         r->axis[1] = ax[1];
         const double nx[2] = {-ax[1], ax[0]};
+        const double *cp = p.geom.centroid, *cm = g->centroid;
+
+        /* ---- a ball at rest for the whole exposure: no streak; check its position ---- */
+        if (at_rest) {
+            r->method = "position";
+            if (p.clipped || (flags & STREAK_FLAGS_UNRELIABLE)) {
+                finish(STREAK_INCONCLUSIVE, flags, "at_rest, %s: no streak to measure",
+                       flags_text(flags & ~STREAK_FLAG_AT_REST, STREAK_FLAGS_UNRELIABLE | STREAK_FLAG_CLIPPED).c_str());
+                continue;
+            }
+            double de = std::hypot(cm[0] - cp[0], cm[1] - cp[1]);
+            /* equivalent length of the measured excess second moment (a uniform streak) */
+            double tr_p = p.geom.cov[0] + p.geom.cov[2];
+            double dt_p = p.geom.cov[0] * p.geom.cov[2] - p.geom.cov[1] * p.geom.cov[1];
+            double l1_p = 0.5 * tr_p + std::sqrt(std::max(0.0, 0.25 * tr_p * tr_p - dt_p));
+            double ex = std::max(0.0, l1 - l1_p);
+            double leq = std::sqrt(12.0 * ex);
+            for (int d = 0; d < 2; d++) {
+                g->start[d] = g->end[d] = cm[d] + (p.geom.start[d] - cp[d]);
+            }
+            g->length = leq;
+            r->error_px = de;
+            r->sigma_px = REST_POSITION_SIGMA;
+            if (de > tol + 3.0 * REST_POSITION_SIGMA)
+                finish(STREAK_FAIL, flags, "predicted at rest, but its centre is %.2f px off the predicted position", de);
+            else if (leq > REST_MOTION_PX)
+                finish(STREAK_FAIL, flags, "predicted at rest, but its coverage is spread like a %.1f px streak", leq);
+            else
+                finish(STREAK_INCONCLUSIVE, flags, "at_rest for the whole exposure: no streak to measure "
+                       "(centre within %.2f px of the predicted position)", de);
+            continue;
+        }
+        if (flags & STREAK_FLAGS_UNRELIABLE) {
+            std::string why = flags_text(flags, STREAK_FLAGS_UNRELIABLE);
+            if (flags & STREAK_FLAG_CURVED)
+                finish(STREAK_INCONCLUSIVE, flags, "%s: the centre path bends %.2f px off its chord within the exposure",
+                       why.c_str(), p.max_deviation);
+            else if (flags & STREAK_FLAG_LEAVES_FRAME)
+                finish(STREAK_INCONCLUSIVE, flags, "%s: the ball is never wholly inside the image while it moves",
+                       why.c_str());
+            else
+                finish(STREAK_INCONCLUSIVE, flags, "%s", why.c_str());
+            continue;
+        }
 
         /* predicted moments along the axis */
         double sw = 0, su = 0;
@@ -606,7 +688,6 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         }
         var_c /= sw;
         sil /= sw;
-        const double *cp = p.geom.centroid, *cm = g->centroid;
         double var_m = quad(ax, g->cov[0], g->cov[1], g->cov[2]);
         /* measured position of a predicted point x under stretch k about the centroids */
         auto map = [&](const double x[2], double k, double out[2]) {
@@ -616,33 +697,78 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
             out[1] = cm[1] + k * du * ax[1] + dn * nx[1];
         };
 
-        if (!p.clipped && !(flags & STREAK_FLAG_CURVED)) {
-            double st[2], en[2], len;
-            if (var_c > 1e-6) {
-                double k = std::sqrt(std::max(0.0, var_m - sil) / var_c);
-                map(p.geom.start, k, st);
-                map(p.geom.end, k, en);
-                len = k * p.geom.length;
-            } else { /* at rest: the length of a uniform streak with the excess variance */
-                double ex = var_m - sil;
-                len = std::copysign(std::sqrt(12.0 * std::fabs(ex)), ex);
-                map(p.geom.start, 1.0, st);
-                map(p.geom.end, 1.0, en);
+        /* ---- profile: the predicted time density fitted to the visible coverage ---- */
+        double ra = 0.5 * p.diameter;
+        double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
+        fit_out fit = marginal_fit(alpha, p, ax, cm, pc_u);
+        if (fit.ok) {
+            auto mapf = [&](const double x[2], double out[2]) {
+                double u = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1];
+                double dn = (x[0] - cp[0]) * nx[0] + (x[1] - cp[1]) * nx[1];
+                double um = fit.b + fit.k * (u - pc_u);
+                out[0] = cm[0] + um * ax[0] + dn * nx[0];
+                out[1] = cm[1] + um * ax[1] + dn * nx[1];
+            };
+            double st[2], en[2];
+            mapf(p.geom.start, st);
+            mapf(p.geom.end, en);
+            set_method(&r->profile, st, en, fit.k * p.geom.length, p.geom);
+            /* 1-sigma of start, end and length from the fit's covariance */
+            double sig = p.geom.length * std::sqrt(std::max(0.0, fit.cov[2]));
+            for (const double *x : {p.geom.start, p.geom.end}) {
+                double dd = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u;
+                sig = std::max(sig, std::sqrt(std::max(0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2])));
             }
-            set_method(&r->moments, st, en, len, p.geom);
-            /* The second moment of a sharp silhouette on the pixel grid aliases by about
-             * +-0.015 px^2 with the sub-pixel position (measured on static balls, 256 spp):
-             * +-0.4 px of equivalent length at rest, negligible (< 0.01 px) once moving. */
-            if (var_c <= 1e-6) r->moments.sigma = 0.2;
+            r->profile.sigma = sig * SIGMA_SCALE;
         }
 
-        /* ---- crossings ---- */
-        double ra = 0.5 * p.diameter;
-        bool cross_ok = !p.clipped && !(flags & (STREAK_FLAG_CURVED | STREAK_FLAG_AT_REST |
-                                                 STREAK_FLAG_PARTLY_AT_REST)) &&
+        /* ---- moments (whole streak in the image) ---- */
+        if (!p.clipped && var_c > 1e-6) {
+            double k = std::sqrt(std::max(0.0, var_m - sil) / var_c);
+            double st[2], en[2];
+            map(p.geom.start, k, st);
+            map(p.geom.end, k, en);
+            set_method(&r->moments, st, en, k * p.geom.length, p.geom);
+            if (fit.ok && k > 0) {
+                /* the moments are linear functionals of the coverage; along the dominant
+                 * direction their noise follows from the column residuals (the spread across
+                 * the axis adds little) */
+                const size_t m = fit.resid.size();
+                const int d = fit.d;
+                double M = 0, mu = 0, var = 0;
+                for (size_t q = 0; q < m; q++) {
+                    double x = fit.i0 + (double)q + 0.5;
+                    M += fit.data[q];
+                    mu += fit.data[q] * x;
+                }
+                mu /= M;
+                for (size_t q = 0; q < m; q++) {
+                    double x = fit.i0 + (double)q + 0.5 - mu;
+                    var += fit.data[q] * x * x;
+                }
+                var /= M;
+                double du_s = (p.geom.start[0] - cp[0]) * ax[0] + (p.geom.start[1] - cp[1]) * ax[1];
+                double du_e = (p.geom.end[0] - cp[0]) * ax[0] + (p.geom.end[1] - cp[1]) * ax[1];
+                double a2 = ax[d] * ax[d], sig = 0;
+                std::vector<double> c(m);
+                for (int which = 0; which < 3; which++) {
+                    for (size_t q = 0; q < m; q++) {
+                        double x = fit.i0 + (double)q + 0.5 - mu;
+                        double dvar = (x * x - var) / M / a2, dmu = x / M / std::fabs(ax[d]);
+                        double dk = dvar / (2.0 * k * var_c);
+                        c[q] = which == 0 ? p.geom.length * dk : dmu + (which == 1 ? du_s : du_e) * dk;
+                    }
+                    sig = std::max(sig, std::sqrt(functional_var(c, fit.resid)));
+                }
+                r->moments.sigma = sig * SIGMA_SCALE;
+            }
+        }
+
+        /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
+        bool cross_ok = !p.clipped && !(flags & STREAK_FLAG_PARTLY_AT_REST) &&
                         p.geom.length > p.diameter + 2.0 && p.speed_ratio < 1.30;
         profile pr;
-        if (cross_ok || p.clipped) pr = make_profile(alpha, cm, ax, roi);
+        if (cross_ok) pr = make_profile(alpha, cm, ax, roi);
         if (cross_ok && !pr.p.empty()) {
             /* global plateau: median over the middle half of the support */
             size_t first = 0, last = pr.p.size() - 1;
@@ -656,9 +782,10 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
             double ue = crossing(pr, 0.5 * hg, (long)last + 1, -1);
             double plen = p.geom.length - p.diameter; /* plateau length */
             double wwin = std::clamp(plen / 3.0, 1.0, 8.0);
+            double hs = hg, he = hg;
             for (int it = 0; it < 2 && std::isfinite(us) && std::isfinite(ue); it++) {
-                double hs = mean_over(pr, us + ra + 0.75, us + ra + 0.75 + wwin);
-                double he = mean_over(pr, ue - ra - 0.75 - wwin, ue - ra - 0.75);
+                hs = mean_over(pr, us + ra + 0.75, us + ra + 0.75 + wwin);
+                he = mean_over(pr, ue - ra - 0.75 - wwin, ue - ra - 0.75);
                 if (!std::isfinite(hs) || !std::isfinite(he)) break;
                 us = crossing(pr, 0.5 * hs, index_of(pr, us - ra - 2.0), +1);
                 ue = crossing(pr, 0.5 * he, index_of(pr, ue + ra + 2.0), -1);
@@ -679,108 +806,92 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
                     r->cross_pos[1][d] = cm[d] + ue * ax[d] + n1 * nx[d];
                 }
                 set_method(&r->crossings, st, en, std::hypot(en[0] - st[0], en[1] - st[1]), p.geom);
-            }
-        }
-
-        /* ---- profile fit inside the image (clipped streaks) ---- */
-        if (p.clipped && !(flags & (STREAK_FLAG_CURVED | STREAK_FLAG_LEAVES_FRAME)) && !pr.p.empty()) {
-            /* the part of the axis whose cross-section (half-width ra + 2) lies in the image */
-            double ua = -1e300, ub = 1e300;
-            double hwid = ra + 2.0;
-            for (double side : {-1.0, 1.0}) {
-                double ox = cm[0] + side * hwid * nx[0], oy = cm[1] + side * hwid * nx[1];
-                for (int d = 0; d < 2; d++) {
-                    double o = d == 0 ? ox : oy, lim = d == 0 ? W : H;
-                    if (std::fabs(ax[d]) < 1e-12) continue;
-                    double t_a = (0.0 - o) / ax[d], t_b = (lim - o) / ax[d];
-                    ua = std::max(ua, std::min(t_a, t_b));
-                    ub = std::min(ub, std::max(t_a, t_b));
+                if (fit.ok) {
+                    /* a crossing moves by the noise of the coverage there over the slope of
+                     * the profile: both from the fit's columns around it */
+                    double s2[2];
+                    const double *cr[2] = {r->cross_pos[0], r->cross_pos[1]};
+                    for (int ee = 0; ee < 2; ee++) {
+                        long ic = (long)std::floor(cr[ee][fit.d]) - fit.i0;
+                        double rr = 0, sl = 0;
+                        int nr = 0;
+                        for (long q = ic - 1; q <= ic + 1; q++)
+                            if (q >= 0 && q < (long)fit.resid.size()) {
+                                rr += fit.resid[(size_t)q] * fit.resid[(size_t)q];
+                                sl += std::fabs(fit.slope[(size_t)q]);
+                                nr++;
+                            }
+                        /* the 50% level is interpolated between neighbouring columns: about one
+                         * column's noise; the slope per px along the axis */
+                        double sp = nr ? rr / nr : 0.0, slope = nr ? sl / nr * std::fabs(ax[fit.d]) : 0.0;
+                        s2[ee] = slope > 0 ? sp / (slope * slope) : 1e6;
+                    }
+                    r->crossings.sigma = SIGMA_SCALE * std::sqrt(std::max({s2[0], s2[1], s2[0] + s2[1]}));
                 }
-            }
-            ua += 1.0;
-            ub -= 1.0;
-            double b = 0.0, k = 1.0;
-            double mu = 0.0; /* model positions relative to the measured centroid */
-            double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
-            b = pc_u;
-            mu = pc_u;
-            /* model: u = b + k (u_pred - mu) with u_pred about cm; start at b = mu, k = 1 */
-            double pcov[3];
-            if (ub - ua > 4.0 && profile_fit(pr, p, ax, cm, mu, ua, ub, &b, &k, pcov)) {
-                auto mapf = [&](const double x[2], double out[2]) {
-                    double u = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1];
-                    double dn = (x[0] - cp[0]) * nx[0] + (x[1] - cp[1]) * nx[1];
-                    double um = b + k * (u - mu);
-                    out[0] = cm[0] + um * ax[0] + dn * nx[0];
-                    out[1] = cm[1] + um * ax[1] + dn * nx[1];
-                };
-                double st[2], en[2];
-                mapf(p.geom.start, st);
-                mapf(p.geom.end, en);
-                set_method(&r->profile, st, en, k * p.geom.length, p.geom);
-                /* 1-sigma uncertainty of start, end and length from the fit */
-                double sig = 0;
-                for (const double *x : {p.geom.start, p.geom.end}) {
-                    double d = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - mu;
-                    sig = std::max(sig, std::sqrt(std::max(0.0, pcov[0] + 2 * d * pcov[1] + d * d * pcov[2])));
-                }
-                sig = std::max(sig, p.geom.length * std::sqrt(std::max(0.0, pcov[2])));
-                r->profile.sigma = sig;
-            } else {
-                flags |= STREAK_FLAG_LEAVES_FRAME;
             }
         }
 
         /* ---- choose, verdict ---- */
+        /* Every applicable method must agree with the trajectory; the most precise one decides
+         * a pass and gives the reported numbers. A method without an uncertainty estimate (the
+         * fit failed) is only a cross-check for gross errors. */
         const streak_method *primary = nullptr;
-        if (r->crossings.applicable) {
-            primary = &r->crossings;
-            r->method = "crossings";
-        } else if (r->moments.applicable) {
-            primary = &r->moments;
-            r->method = "moments";
-        } else if (r->profile.applicable) {
-            primary = &r->profile;
-            r->method = "profile";
-        }
-        double e = 0, sig = 0;
-        for (const streak_method *m : {&r->crossings, &r->moments, &r->profile})
-            if (m->applicable) {
-                e = std::max(e, m->error);
-                sig = std::max(sig, m->sigma);
+        const char *names[3] = {"crossings", "moments", "profile"};
+        const streak_method *ms[3] = {&r->crossings, &r->moments, &r->profile};
+        bool any_fail = false;
+        const char *fail_name = nullptr;
+        const streak_method *fail_m = nullptr;
+        for (int q = 0; q < 3; q++) {
+            const streak_method *m = ms[q];
+            if (!m->applicable) continue;
+            double sg = m->sigma > 0 ? m->sigma : tol;
+            if (m->error > tol + 3.0 * sg && !any_fail) {
+                any_fail = true;
+                fail_name = names[q];
+                fail_m = m;
             }
-        r->sigma_px = sig;
-        r->error_px = primary ? e : NAN;
+            if (m->sigma > 0 && (!primary || m->sigma < primary->sigma)) {
+                primary = m;
+                r->method = names[q];
+            }
+        }
+        if (!primary && any_fail) {
+            primary = fail_m;
+            r->method = fail_name;
+        }
         if (primary) {
+            r->error_px = primary->error;
+            r->sigma_px = primary->sigma;
             g->start[0] = primary->start[0];
             g->start[1] = primary->start[1];
             g->end[0] = primary->end[0];
             g->end[1] = primary->end[1];
             g->length = primary->length;
         }
-        r->flags = flags;
-        std::string unrel = flags_text(flags, STREAK_FLAGS_UNRELIABLE);
-        std::string weak = flags_text(flags, STREAK_FLAGS_WEAK);
-        if (!unrel.empty()) {
-            r->verdict = STREAK_INCONCLUSIVE;
-            snprintf(r->reason, sizeof r->reason, "%s", unrel.c_str());
+        if (any_fail) {
+            r->method = fail_name;
+            r->error_px = fail_m->error;
+            r->sigma_px = fail_m->sigma;
+            finish(STREAK_FAIL, flags, "off by %.2f +- %.2f px (%s; tolerance %.2f px)", fail_m->error,
+                   fail_m->sigma, fail_name, tol);
         } else if (!primary) {
-            r->verdict = STREAK_INCONCLUSIVE;
-            snprintf(r->reason, sizeof r->reason, "no method applies");
-        } else if (e > opt->tolerance + 3.0 * sig) {
-            r->verdict = STREAK_FAIL;
-            snprintf(r->reason, sizeof r->reason, "off by %.2f px (tolerance %.2f px)", e, opt->tolerance);
-        } else if (e > opt->tolerance || 3.0 * sig > opt->tolerance) {
-            r->verdict = STREAK_INCONCLUSIVE;
-            snprintf(r->reason, sizeof r->reason,
-                     "measurement uncertainty: %.2f +- %.2f px against a tolerance of %.2f px", e,
-                     sig, opt->tolerance);
-        } else if (!weak.empty()) {
-            r->verdict = STREAK_INCONCLUSIVE;
-            snprintf(r->reason, sizeof r->reason, "%s (agrees within %.2f px)", weak.c_str(), e);
+            finish(STREAK_INCONCLUSIVE, flags | (p.clipped ? (unsigned)STREAK_FLAG_LEAVES_FRAME : 0u), "%s",
+                   p.clipped ? "leaves_frame: the profile fit on the visible part failed (too little of it, or too noisy)"
+                             : "the profile fit failed (too noisy) and no other method applies");
+        } else if (primary->error > tol || 3.0 * primary->sigma > tol) {
+            /* too imprecise to pass, not clearly wrong */
+            const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
+            const char *why = "measurement uncertainty";
+            if (p.clipped) {
+                flags |= STREAK_FLAG_LEAVES_FRAME;
+                why = enters && leaves ? "leaves_frame: enters and leaves the image during the exposure"
+                      : enters         ? "leaves_frame: enters the image during the exposure"
+                                       : "leaves_frame: leaves the image during the exposure";
+            }
+            finish(STREAK_INCONCLUSIVE, flags, "%s; %s fixes it to +-%.2f px, a verdict needs 3 sigma <= %.2f px (off by %.2f px)",
+                   why, r->method, primary->sigma, tol, primary->error);
         } else {
-            r->verdict = STREAK_PASS;
-            snprintf(r->reason, sizeof r->reason, "within %.2f px", e);
+            finish(STREAK_PASS, flags, "within %.2f +- %.2f px (%s)", primary->error, primary->sigma, r->method);
         }
     }
     return 0;

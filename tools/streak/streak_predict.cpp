@@ -75,7 +75,6 @@ extern "C" streak_options streak_default_options(void)
     o.shutter = 0.5;
     o.tolerance = 0.5;
     o.nsamples = 1024;
-    o.plate = nullptr;
     return o;
 }
 
@@ -158,7 +157,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     ts.push_back(t1);
     double len = 0.0, moving = 0.0;
     for (size_t i = 0; i + 1 < ts.size(); i++) {
-        double a[2], c2[2];
+        double a[2] = {0, 0}, c2[2] = {0, 0};
         vec3 pa = pose_at(b, ts[i]), pb = pose_at(b, ts[i + 1]);
         project(&cam, pa, a);
         project(&cam, pb, c2);
@@ -188,7 +187,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         const double *a = p->axis;
         diam += 2.0 * std::sqrt(a[0] * a[0] * q[0] + 2.0 * a[0] * a[1] * q[1] + a[1] * a[1] * q[2]);
         if (S > 0.0 && p->t[k] >= t0 && p->t[k] <= t1) {
-            double h = 0.25 * S / n, u[2], w[2];
+            double h = 0.25 * S / n, u[2] = {0, 0}, w[2] = {0, 0};
             vec3 pa = pose_at(b, p->t[k] - h), pb = pose_at(b, p->t[k] + h);
             if (v3_len(v3_sub(pb, pa)) > 1e-12) {
                 project(&cam, pa, u);

@@ -154,14 +154,18 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
     for (int i = 0; i < rep->nballs; i++)
         if (!(rep->balls[i].flags & STREAK_FLAG_AT_REST) || rep->balls[i].verdict == STREAK_FAIL)
             rows.push_back(&rep->balls[i]);
-    const int row_h = 22, panel = 30 + row_h * (int)rows.size();
-    cv::Mat canvas(H * Z + panel, W * Z, CV_8UC3, cv::Scalar(30, 30, 30));
+    const int row_h = 40, panel = 44 + row_h * (int)rows.size() + 8;
+    cv::Mat canvas(H * Z + panel, W * Z, CV_8UC3, cv::Scalar(34, 30, 28));
     cv::Mat top = canvas(cv::Rect(0, 0, W * Z, H * Z));
     cv::resize(base, top, top.size(), 0, 0, cv::INTER_NEAREST);
     const int SH = 4; /* sub-pixel bits for drawing */
     auto P = [&](double x, double y) { return cv::Point((int)std::lround(x * Z * (1 << SH)), (int)std::lround(y * Z * (1 << SH))); };
-    const cv::Scalar c_pred(255, 200, 0), c_meas(0, 255, 255), c_fail(60, 60, 255), c_pass(100, 255, 100),
-        c_inc(200, 200, 200);
+    /* BGR: predicted in cyan; measured in the colour of the verdict */
+    const cv::Scalar c_pred(255, 210, 60), c_fail(70, 70, 255), c_pass(110, 230, 110), c_inc(40, 190, 255),
+        c_rest(150, 150, 150);
+    auto verdict_colour = [&](const streak_result &r) {
+        return r.verdict == STREAK_PASS ? c_pass : r.verdict == STREAK_FAIL ? c_fail : c_inc;
+    };
 
     std::unique_ptr<streak_prediction> pr(new streak_prediction);
     for (int bi = 0; bi < rep->nballs; bi++) {
@@ -176,11 +180,24 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         snprintf(chan, sizeof chan, "cov.%d", r.ball);
         if (const float *cov = image_io_find_channel(img, chan)) {
             cv::Mat a(H, W, CV_32F, const_cast<float *>(cov));
-            cv::Mat m = a > 0.05f, mz;
+            /* outline of the coverage, smoothed (5x5) against sampling noise, at 40 % of its median
+             * level (a long exposure spreads a ball thin: 0.05 would lose it) */
+            cv::Mat sm;
+            cv::blur(a, sm, cv::Size(5, 5));
+            std::vector<float> v;
+            for (int j = 0; j < H; j++)
+                for (int i = 0; i < W; i++)
+                    if (sm.at<float>(j, i) > 1e-3f) v.push_back(sm.at<float>(j, i));
+            float level = 0.05f;
+            if (!v.empty()) {
+                std::nth_element(v.begin(), v.begin() + (long)v.size() / 2, v.end());
+                level = std::clamp(0.4f * v[v.size() / 2], 0.01f, 0.05f);
+            }
+            cv::Mat m = sm > level, mz;
             cv::resize(m, mz, cv::Size(W * Z, H * Z), 0, 0, cv::INTER_NEAREST);
             std::vector<std::vector<cv::Point>> cs;
             cv::findContours(mz, cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-            cv::drawContours(top, cs, -1, at_rest ? cv::Scalar(0, 140, 140) : c_meas, 1, cv::LINE_AA);
+            cv::drawContours(top, cs, -1, at_rest ? c_rest : verdict_colour(r), at_rest ? 1 : 2, cv::LINE_AA);
         }
         /* predicted outlines at the two ends of the interval and the centre path */
         for (int e = 0; e < 2; e++) {
@@ -207,37 +224,82 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
                 /* measured axis through the centroid, measured start/end marks */
                 double L = 0.5 * (r.measured.bbox[2] - r.measured.bbox[0] + r.measured.bbox[3] - r.measured.bbox[1]);
                 const double *c = r.measured.centroid, *a = r.axis;
-                cv::line(top, P(c[0] - a[0] * L, c[1] - a[1] * L), P(c[0] + a[0] * L, c[1] + a[1] * L), c_meas, 1, cv::LINE_AA, SH);
+                (void)L;
+                (void)c;
+                (void)a;
                 for (const double *x : {r.measured.start, r.measured.end})
-                    cv::drawMarker(top, cv::Point((int)std::lround(x[0] * Z), (int)std::lround(x[1] * Z)), c_meas, cv::MARKER_CROSS, 9, 1);
+                    cv::drawMarker(top, cv::Point((int)std::lround(x[0] * Z), (int)std::lround(x[1] * Z)), verdict_colour(r),
+                                   cv::MARKER_CROSS, 13, 2, cv::LINE_AA);
             }
             if (r.crossings.applicable)
                 for (int e = 0; e < 2; e++) {
                     const double *x = r.cross_pos[e], *a = r.axis;
                     double t = 8.0;
-                    cv::line(top, P(x[0] - a[1] * t, x[1] + a[0] * t), P(x[0] + a[1] * t, x[1] - a[0] * t), c_meas, 2, cv::LINE_AA, SH);
+                    cv::line(top, P(x[0] - a[1] * t, x[1] + a[0] * t), P(x[0] + a[1] * t, x[1] - a[0] * t), verdict_colour(r), 1, cv::LINE_AA, SH);
                 }
         }
-        /* label */
-        cv::Scalar vc = r.verdict == STREAK_PASS ? c_pass : r.verdict == STREAK_FAIL ? c_fail : c_inc;
+        /* label: the ball number above the ball (at rest: small and grey) */
         double lx = at_rest ? r.expected.centroid[0] : r.expected.end[0];
         double ly = r.expected.bbox[1] - 4;
         std::string lab = std::to_string(r.ball);
-        cv::putText(top, lab, cv::Point((int)(lx * Z) - 6, std::max(14, (int)(ly * Z))), cv::FONT_HERSHEY_SIMPLEX, 0.5, vc, 1, cv::LINE_AA);
+        double fs = at_rest ? 0.45 : 0.6;
+        int base;
+        cv::Size ts = cv::getTextSize(lab, cv::FONT_HERSHEY_SIMPLEX, fs, at_rest ? 1 : 2, &base);
+        cv::Point org((int)std::lround(lx * Z) - ts.width / 2, std::max(ts.height + 2, (int)(ly * Z)));
+        org.x = std::clamp(org.x, 2, W * Z - ts.width - 2);
+        cv::putText(top, lab, org, cv::FONT_HERSHEY_SIMPLEX, fs, at_rest ? c_rest : verdict_colour(r), at_rest ? 1 : 2,
+                    cv::LINE_AA);
     }
-    /* the panel of numbers */
-    int y = H * Z + 20;
-    char line[256];
-    snprintf(line, sizeof line, "shutter %.3g s from %.3g s, tolerance %.2f px     ball  verdict  method  expected  measured  error",
-             rep->shutter, rep->open, rep->tolerance);
-    cv::putText(canvas, line, cv::Point(8, y), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    /* the panel: a summary line, then two lines per moving ball (verdict and numbers; reason) */
+    const int F = cv::FONT_HERSHEY_SIMPLEX;
+    auto fit_text = [&](std::string t, double scale, int width) { /* cut to width with an ellipsis */
+        int base;
+        while (t.size() > 4 && cv::getTextSize(t, F, scale, 1, &base).width > width) t = t.substr(0, t.size() - 4) + "...";
+        return t;
+    };
+    int npass = 0, nfail = 0, ninc = 0, nrest = 0;
+    for (int i = 0; i < rep->nballs; i++) {
+        const streak_result &r = rep->balls[i];
+        if ((r.flags & STREAK_FLAG_AT_REST) && r.verdict != STREAK_FAIL) nrest++;
+        else if (r.verdict == STREAK_PASS) npass++;
+        else if (r.verdict == STREAK_FAIL) nfail++;
+        else ninc++;
+    }
+    int y = H * Z + 26;
+    char line[320];
+    snprintf(line, sizeof line, "shutter %.3g s from %.3g s   tolerance %.2f px", rep->shutter, rep->open, rep->tolerance);
+    cv::putText(canvas, line, cv::Point(10, y), F, 0.55, cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
+    {
+        int x = W * Z - 10;
+        const struct { int n; const char *what; cv::Scalar c; } parts[] = {
+            {nrest, "at rest", c_rest}, {ninc, "inconclusive", c_inc}, {nfail, "fail", c_fail}, {npass, "pass", c_pass}};
+        for (const auto &pt : parts) {
+            snprintf(line, sizeof line, "%d %s", pt.n, pt.what);
+            int base;
+            cv::Size ts = cv::getTextSize(line, F, 0.55, 1, &base);
+            x -= ts.width;
+            cv::putText(canvas, line, cv::Point(x, y), F, 0.55, pt.c, 1, cv::LINE_AA);
+            x -= 18;
+        }
+    }
+    cv::line(canvas, cv::Point(10, y + 10), cv::Point(W * Z - 10, y + 10), cv::Scalar(80, 80, 80), 1);
     for (const streak_result *r : rows) {
         y += row_h;
-        cv::Scalar vc = r->verdict == STREAK_PASS ? c_pass : r->verdict == STREAK_FAIL ? c_fail : c_inc;
-        snprintf(line, sizeof line, "ball %2d  %-12s %-9s  L exp %7.2f px  meas %7.2f px  err %.3f px  %s", r->ball,
-                 streak_verdict_name(r->verdict), r->method ? r->method : "none", r->expected.length,
-                 r->measured.length, r->error_px, r->reason);
-        cv::putText(canvas, line, cv::Point(8, y), cv::FONT_HERSHEY_SIMPLEX, 0.45, vc, 1, cv::LINE_AA);
+        cv::Scalar vc = verdict_colour(*r);
+        /* badge */
+        const char *vn = r->verdict == STREAK_PASS ? "PASS" : r->verdict == STREAK_FAIL ? "FAIL" : "INCONCLUSIVE";
+        int base;
+        cv::Size ts = cv::getTextSize(vn, F, 0.45, 1, &base);
+        cv::rectangle(canvas, cv::Rect(10, y - 16, 112, 22), vc, cv::FILLED);
+        cv::putText(canvas, vn, cv::Point(10 + (112 - ts.width) / 2, y), F, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+        if (std::isfinite(r->error_px))
+            snprintf(line, sizeof line, "ball %d   %.2f px expected   %.2f measured   off by %.2f +- %.2f px   %s",
+                     r->ball, r->expected.length, r->measured.length, r->error_px, r->sigma_px, r->method ? r->method : "none");
+        else
+            snprintf(line, sizeof line, "ball %d   length %.2f px expected, not measured", r->ball, r->expected.length);
+        cv::putText(canvas, fit_text(line, 0.55, W * Z - 150), cv::Point(134, y), F, 0.55, cv::Scalar(240, 240, 240), 1,
+                    cv::LINE_AA);
+        cv::putText(canvas, fit_text(r->reason, 0.45, W * Z - 150), cv::Point(134, y + 17), F, 0.45, vc, 1, cv::LINE_AA);
     }
     /* through image_io: back to linear float, written as sRGB 8-bit */
     image_io_image out;
