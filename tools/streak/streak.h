@@ -6,8 +6,9 @@
  *     (scene_ball_pose) only — the projected centre and the exact perspective silhouette (the
  *     ellipse of the cone tangent to the sphere) at many instants across the shutter, and from
  *     them the expected start, end, path length, time-averaged coverage moments.
- *   - streak_analyse(): from the image's linear coverage of each ball — moments, axis, profile,
- *     50%-of-plateau crossings, a moment fit that holds for any speed profile — then a verdict.
+ *   - streak_analyse(): from the image's linear coverage of each ball — the predicted time
+ *     density fitted to the coverage's column sums, moments, 50%-of-plateau crossings, each
+ *     with a 1-sigma uncertainty from the image — then a verdict.
  *
  * Image coordinates are continuous pixels, x right, y down, pixel (i, j) centred at
  * (i + 0.5, j + 0.5), as in camera.h. Lengths are pixels, times seconds.
@@ -122,9 +123,10 @@ typedef struct {
 typedef struct {
     int ball;
     streak_geom expected, measured;
-    const char *method;  /* "crossings", "moments", "profile" or "none" */
-    double error_px;     /* largest error of the applicable methods */
-    double sigma_px;     /* largest uncertainty of the applicable methods */
+    const char *method;  /* "crossings", "moments", "profile" (the most precise that applies),
+                            "position" (at rest) or "none" */
+    double error_px;     /* px, that method's error (the failing method's on a fail) */
+    double sigma_px;     /* px, its 1-sigma uncertainty */
     streak_verdict verdict;
     unsigned flags;
     char reason[160];    /* human-readable reason for the verdict */

@@ -1,27 +1,31 @@
 /* streak_measure.cpp — measure each ball's streak on linear coverage and give a verdict.
  *
  * Coverage alpha of ball N (fraction of the exposure a pixel showed that ball) comes from the
- * renderer's `cov.N` channel; without it, from the image against a clean plate. On alpha:
+ * renderer's `cov.N` channel (there is no RGB path: a ball's own shading is not one colour). On
+ * alpha, for a ball moving on a straight path:
  *
- *   moments    sum alpha = time-averaged silhouette area; alpha-weighted centroid and covariance
- *              (pixel centres as point masses, so the measured variance along any axis carries
- *              the pixel's own 1/12 px^2, removed here — Sheppard's correction). Along the axis a
- *              the prediction gives the centres' variance V and the silhouette's own mean
- *              variance s2; the measured streak is modelled as the predicted one stretched by k
- *              about its centroid, var = k^2 V + s2 (any speed profile, rest phases included);
- *              for constant velocity V = L^2/12, i.e. L = sqrt(12 (lambda1 - s2)).
- *   crossings  the coverage projected on the axis (each pixel spread over its square's
- *              footprint, 0.25 px bins) is a trapezoid for a fully moving ball; the rising and
- *              falling 50%-of-local-plateau crossings are the silhouette centre at open and
- *              close, shifted by the predicted centre-to-ellipse offset. Needs a plateau:
- *              L > D, fully moving, straight.
- *   profile    (clipped streaks) the projected profile inside the part of the axis whose
- *              cross-section lies in the image, fitted by least squares with the predicted
- *              profile (time density convolved with each instant's silhouette chord) under the
- *              same stretch-and-shift model.
+ *   profile    (primary, any speed profile, rest phases, clipping) the coverage summed over
+ *              whole columns (rows for a mostly vertical path) is exactly the integral over the
+ *              column of the predicted marginal — each instant's ellipse a semi-ellipse of
+ *              half-width sqrt(Q_xx) and mass = its area — so the predicted time density is
+ *              fitted to the column sums (shift b and stretch k of the centres along the axis,
+ *              Gauss-Newton, analytic Jacobian) on the columns whose band is wholly inside the
+ *              image. Columns are independent; sigma is the heteroscedasticity-robust sandwich
+ *              of the fit's residuals.
+ *   moments    (whole streak inside) sum alpha, centroid, covariance minus the pixel's own
+ *              1/12 px^2 (Sheppard). Along the axis the streak is the predicted one stretched by
+ *              k about its centroid, var = k^2 V + s2 (V: centres' variance, s2: the
+ *              silhouette's own); for constant velocity L = sqrt(12 (lambda1 - s2)). Sigma: the
+ *              moments as linear functionals of the column sums, through the same residuals.
+ *   crossings  (fully moving at constant speed, L > D + 2 px, inside) the coverage projected on
+ *              the axis (each pixel spread over its square's footprint, 0.25 px bins) is a
+ *              trapezoid; its 50%-of-local-plateau crossings are the silhouette centre at open
+ *              and close, shifted by the predicted centre-to-ellipse offset.
  *
- * A method's error is the largest of |d start|, |d end| and |d length|; a ball's error the
- * largest over its applicable methods, so that all of them must agree with the trajectory.
+ * A method's error is the largest of |d start|, |d end| and |d length|. Any method off by more
+ * than tolerance + 3 sigma fails the ball; the most precise one reports and passes it when its
+ * error is within the tolerance and 3 sigma <= tolerance; otherwise inconclusive with the reason.
+ * A ball at rest all exposure has no streak: inconclusive "at_rest", but its position is checked.
  */
 #include "streak.h"
 
