@@ -1,0 +1,119 @@
+/* bench-streak — the streak analyser's speed on the seed scene, in-process, as markdown.
+ *
+ * Renders scenes/seed-motion-blur.yaml at 450x300, 144 spp, with coverage, at each of the seed's
+ * five shutter times (once, untimed), writes each as EXR, then times — interleaved over the five
+ * images, RUNS rounds (default 9) — reading the EXR (image_io_read) and the analysis alone
+ * (streak_analyse). Process start-up (loading OpenImageIO's shared libraries) is left out: it is
+ * the same for every program and measured separately in docs/streak.md.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "image_io.h"
+#include "render.h"
+#include "scene.h"
+#include "streak/streak.h"
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = "scenes/seed-motion-blur.yaml";
+    int runs = argc > 1 ? atoi(argv[1]) : 9;
+    if (runs < 1) runs = 1;
+    static const double shutters[5] = {0.1, 0.25, 0.5, 0.75, 1.5};
+    char err[1024];
+    scene s;
+    if (scene_load(path, &s, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
+    char dir[] = "/tmp/bench-streak-XXXXXX";
+    if (!mkdtemp(dir)) return 1;
+    char files[5][64];
+    for (int k = 0; k < 5; k++) {
+        render_opts o = render_default_opts(&s);
+        o.shutter = shutters[k];
+        o.coverage = 1;
+        render_image img;
+        if (render_scene(&s, &o, &img, err, sizeof err) != 0) {
+            fprintf(stderr, "%s\n", err);
+            return 1;
+        }
+        size_t npix = (size_t)img.width * (size_t)img.height;
+        image_io_channel ch[SCENE_MAX_BALLS];
+        float *planes = malloc(npix * (size_t)img.ncov * sizeof *planes);
+        for (int b = 0; b < img.ncov; b++) {
+            snprintf(ch[b].name, sizeof ch[b].name, "cov.%d", img.cov_ball[b]);
+            ch[b].data = planes + npix * (size_t)b;
+            for (size_t p = 0; p < npix; p++) ch[b].data[p] = img.cov[p * (size_t)img.ncov + (size_t)b];
+        }
+        image_io_image io = {.width = img.width, .height = img.height, .rgb = img.rgb, .nextra = img.ncov, .extra = ch};
+        snprintf(files[k], sizeof files[k], "%s/s%d.exr", dir, k);
+        if (image_io_write(files[k], &io, err, sizeof err) != 0) {
+            fprintf(stderr, "%s\n", err);
+            return 1;
+        }
+        free(planes);
+        render_image_free(&img);
+    }
+    double *tr = malloc(sizeof(double) * (size_t)runs * 5), *ta = malloc(sizeof(double) * (size_t)runs * 5);
+    int n = 0;
+    for (int r = 0; r < runs; r++)
+        for (int k = 0; k < 5; k++) {
+            image_io_image img;
+            double a = now();
+            if (image_io_read(files[k], &img, err, sizeof err) != 0) {
+                fprintf(stderr, "%s\n", err);
+                return 1;
+            }
+            double b = now();
+            streak_options opt = streak_default_options();
+            opt.open = s.camera.shutter_open;
+            opt.shutter = shutters[k];
+            streak_report rep;
+            if (streak_analyse(&s, &img, &opt, &rep, err, sizeof err) != 0) {
+                fprintf(stderr, "%s\n", err);
+                return 1;
+            }
+            double c = now();
+            tr[n] = b - a;
+            ta[n] = c - b;
+            n++;
+            image_io_free(&img);
+        }
+    double mr = median(tr, n), ma = median(ta, n);
+    printf("`breakshot-streak` on `%s` (450x300, 144 spp, 16 balls, coverage channels), the seed's five\n"
+           "shutter times, %d rounds interleaved (medians over %d analyses), in-process:\n\n",
+           path, runs, n);
+    printf("| step | median | target |\n| --- | ---: | ---: |\n");
+    printf("| read the EXR (RGB + 16 coverage channels) | %.1f ms | |\n", 1e3 * mr);
+    printf("| analyse (predict, measure, verify every ball) | %.1f ms | |\n", 1e3 * ma);
+    printf("| both | %.1f ms | 100 ms |\n", 1e3 * (mr + ma));
+    for (int k = 0; k < 5; k++) unlink(files[k]);
+    rmdir(dir);
+    free(tr);
+    free(ta);
+    scene_free(&s);
+    return 0;
+}
