@@ -90,6 +90,25 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
     return isfinite(tau) ? t + tau : SIM_INF;
 }
 
+int sim_pair_contact_now(const sim_world *w, int i, vec3 ri, vec3 vi, int j, double t)
+{
+    const sim_body *bi = &w->body[i], *bj = &w->body[j];
+    if (bj->state == SIM_POCKETED || (!moving(bi) && !moving(bj))) return 0;
+    /* the same operations as sim_predict_pair and sim_first_contact's τ = 0 branch */
+    vec3 rj = sim_body_pos(bj, t);
+    double Ri = w->param[i].radius, Rj = w->param[j].radius;
+    double D2 = (Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj);
+    vec3 C = v3(ri.x - rj.x, ri.y - rj.y, 0.0);
+    double c0 = (C.x * C.x + C.y * C.y) - D2;
+    if (c0 > 2.0 * (Ri + Rj) * SIM_TOUCH) return 0; /* D <= Ri + Rj: a superset, decided below */
+    double D = sqrt(D2);
+    if (!(c0 <= 2.0 * D * SIM_TOUCH)) return 0;
+    vec3 vj = sim_body_vel(bj, t);
+    vec3 B = v3(vi.x - vj.x, vi.y - vj.y, 0.0);
+    double c1 = 2.0 * (B.x * C.x + B.y * C.y);
+    return c1 < -(2.0 * D * SIM_V_APPROACH);
+}
+
 sim_next sim_predict_own(const sim_world *w, int i, double t)
 {
     const sim_body *b = &w->body[i];

@@ -49,6 +49,21 @@
 #define SIM_CHATTER_DT 1e-3 /* s */
 #define SIM_CHATTER_V 1e-2  /* m/s */
 #define SIM_CHATTER_MAX 8   /* chatter collisions of a pair in a row before both balls are stopped */
+/* Ball–ball contacts at one instant solved jointly (resolve.c); a larger group leaves the rest to
+ * the next round at the same instant (the event finder sees them again at τ = 0). */
+#define SIM_GROUP_MAX 48
+/* Contacts cached at most this much after the group's instant are tested for touching and
+ * approaching now (simultaneous but for rounding; a pair 1 nm apart closing at 1 mm/s is 1 µs
+ * away). */
+#define SIM_GROUP_LOOKAHEAD 1e-6 /* s */
+
+/* A contact of a group solved jointly: slots a, b index the group's arrays of positions,
+ * velocities and spins; i, j are the balls (for their radii); lambda is the normal impulse found. */
+typedef struct {
+    int a, b;      /* slots */
+    int i, j;      /* ball indices */
+    double lambda; /* N·s, out */
+} sim_contact;
 
 typedef struct {
     double t0;     /* s, start of the segment */
@@ -102,6 +117,7 @@ struct sim_world {
     double *pair_last;      /* n * n, time of the pair's last collision (chatter detection) */
     int *pair_chatter;      /* n * n, chatter collisions of the pair in a row */
     int *dirty;             /* n, scratch: rows whose best must be rescanned */
+    int *slot;              /* n, scratch: a ball's slot in the contact group being built, or -1 */
 
     sim_track *track;       /* n, with record_keys */
     sim_event *log;         /* with record_events */
@@ -127,8 +143,17 @@ double sim_fall_time(const sim_world *w, const sim_body *b); /* s, capture to th
 /* detect.c */
 double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max);
 sim_next sim_predict_own(const sim_world *w, int i, double t);
+/* 1 if balls i (not pocketed; centre ri and velocity vi at t) and j touch and approach at t by
+ * the test that makes the event finder report a contact at τ = 0 (so a group gathers exactly what
+ * the finder would report next). */
+int sim_pair_contact_now(const sim_world *w, int i, vec3 ri, vec3 vi, int j, double t);
 
 /* resolve.c */
+/* Contacts c[0..nc) among the slots of r, v, om, solved jointly (Newton's restitution at every
+ * approaching contact at once, then friction): v and om are updated and c[k].lambda set. Returns
+ * the number of contacts that received an impulse. */
+int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3 *om, sim_contact *c, int nc);
+/* One pair (a group of one contact). */
 void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj);
 void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om);
 void sim_cue_strike(double radius, double speed, double aim, double side, double follow, double elevation,

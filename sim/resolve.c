@@ -9,7 +9,8 @@
  * kept in the torque); jumps are not modelled.
  *
  * Ball–ball (equal masses): normal impulse Pn = m/2·(1 + e)·v_n (Newton's restitution law along the
- * line of centres; head-on stun: the struck ball leaves at (1 + e)/2·v, REFERENCE.md). Friction:
+ * line of centres; head-on stun: the struck ball leaves at (1 + e)/2·v, REFERENCE.md); contacts at
+ * the same instant are solved jointly (below, sim_resolve_group). Friction:
  * the contact points' relative slip u_t (from translation, cut angle and all three spin
  * components) meets a tangential mobility 1/m + R²/I per ball = 7/(2m), so the sticking impulse is
  * m·|u_t|/7 and the friction impulse is min(μ·Pn, m·|u_t|/7) against u_t. This is the throw model of
@@ -37,41 +38,213 @@
 
 #include "internal.h"
 
+/* ---- ball–ball: a group of simultaneous contacts, solved jointly ------------------------------
+ *
+ * Contacts k = 0..K−1 between the balls of a group (slots a_k < b_k), n_k the horizontal unit
+ * normal from a_k to b_k. A normal impulse λ_k ≥ 0 pushes b_k along +n_k and a_k along −n_k, so
+ * the separating speed of contact k is J_k·v = (v_b − v_a)·n_k and after the impulses
+ *     J_k·v' = J_k·v + Σ_j A_kj λ_j,   A_kj = J_k M⁻¹ J_jᵀ = Σ_{balls x shared} s_k(x) s_j(x) (n_k·n_j)/m
+ * (s = −1 on a, +1 on b; A_kk = 2/m). Newton's restitution at every active contact at once,
+ * J_k·v' = −e·J_k·v, is the linear system A λ = b with b_k = (1 + e)·(approach speed of k).
+ * Active set: contacts not approaching are left out; a contact with λ < 0 would pull, so it is
+ * dropped and the rest re-solved (a dropped contact that still approaches afterwards is resolved in
+ * the next round at the same instant, by the event loop). A is symmetric positive semi-definite,
+ * so Gaussian elimination in the fixed contact order needs no pivoting; a contact whose pivot
+ * vanishes depends linearly on earlier ones (a closed loop of normals) and is dropped.
+ * Normal impulses go through the centres: they change no spin. For one contact this is the
+ * textbook Pn = m/2·(1 + e)·v_n.
+ *
+ * Friction (throw) then acts at every contact with an impulse, as for a single pair: against the
+ * contact slip u_t measured after the normal impulses, min(μ·λ_k, m·|u_t|/7) (capped at sticking,
+ * 7/m being the pair's tangential mobility). All contacts use the same post-normal state (Jacobi),
+ * so a mirror-symmetric group stays mirror-symmetric. Energy: each impulse alone is dissipative,
+ * and for two contacts together too (the quadratic term of the energy change is at most twice the
+ * sum of the single ones, Cauchy–Schwarz on the PSD mobility, which the caps pay for); with three
+ * or more coupled contacts it need not be, so if the set would add energy it is scaled by the
+ * factor of maximum dissipation along it, s = −a/(2q) with ΔE(s) = a s + q s².
+ */
+
+typedef struct {
+    vec3 n;        /* horizontal unit normal from a to b */
+    double vn;     /* approach speed before (> 0: approaching) */
+    int approach;  /* approaching by the event finder's test */
+} contact_geo;
+
+static double ball_energy(double m, double R, vec3 v, vec3 om)
+{
+    return 0.5 * m * (v.x * v.x + v.y * v.y) + 0.2 * m * R * R * v3_dot(om, om);
+}
+
+/* Solve A λ = rhs for the contacts flagged in act[] (others λ = 0), in index order. Returns the
+ * index of a contact to drop (a vanishing pivot), or -1 when solved. */
+static int solve_normals(const sim_contact *c, const contact_geo *g, int nc, const int *act, double m_inv,
+                         double *lambda)
+{
+    double A[SIM_GROUP_MAX][SIM_GROUP_MAX], rhs[SIM_GROUP_MAX];
+    int idx[SIM_GROUP_MAX], k = 0;
+    for (int p = 0; p < nc; p++)
+        if (act[p]) idx[k++] = p;
+    for (int r = 0; r < k; r++) {
+        const sim_contact *cr = &c[idx[r]];
+        for (int q = 0; q < k; q++) {
+            const sim_contact *cq = &c[idx[q]];
+            double s = 0.0;
+            if (cr->a == cq->a) s += 1.0;
+            if (cr->b == cq->b) s += 1.0;
+            if (cr->a == cq->b) s -= 1.0;
+            if (cr->b == cq->a) s -= 1.0;
+            A[r][q] = s == 0.0 ? 0.0 : s * v3_dot(g[idx[r]].n, g[idx[q]].n) * m_inv;
+        }
+        rhs[r] = g[idx[r]].vn;
+    }
+    for (int p = 0; p < k; p++) {
+        double diag = 2.0 * m_inv;
+        if (!(A[p][p] > 1e-9 * diag)) return idx[p];
+        for (int r = p + 1; r < k; r++) {
+            if (A[r][p] == 0.0) continue;
+            double f = A[r][p] / A[p][p];
+            for (int q = p; q < k; q++) A[r][q] -= f * A[p][q];
+            rhs[r] -= f * rhs[p];
+        }
+    }
+    for (int p = k - 1; p >= 0; p--) {
+        double s = rhs[p];
+        for (int q = p + 1; q < k; q++) s -= A[p][q] * lambda[idx[q]];
+        lambda[idx[p]] = s / A[p][p];
+    }
+    for (int p = 0; p < nc; p++)
+        if (!act[p]) lambda[p] = 0.0;
+    return -1;
+}
+
+int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3 *om, sim_contact *c, int nc)
+{
+    const double m = w->ph.mass, mu = w->ph.mu_ball, m_inv = 1.0 / m;
+    contact_geo g[SIM_GROUP_MAX];
+    int act[SIM_GROUP_MAX];
+    if (nc > SIM_GROUP_MAX) nc = SIM_GROUP_MAX;
+    int nact = 0;
+    for (int k = 0; k < nc; k++) {
+        vec3 ra = r[c[k].a], rb = r[c[k].b];
+        vec3 d = v3(rb.x - ra.x, rb.y - ra.y, 0.0);
+        double ld = sim_hypot(d.x, d.y);
+        c[k].lambda = 0.0;
+        g[k].approach = 0;
+        g[k].vn = 0.0;
+        g[k].n = v3(1, 0, 0);
+        if (!(ld > 0.0)) {
+            act[k] = 0;
+            continue;
+        }
+        g[k].n = v3(d.x / ld, d.y / ld, 0.0);
+        /* approach rate with the very operations of the event finder (detect.c), so that the two
+         * can never disagree on whether the balls approach */
+        vec3 va = v[c[k].a], vb = v[c[k].b];
+        double dot = (va.x - vb.x) * (ra.x - rb.x) + (va.y - vb.y) * (ra.y - rb.y);
+        g[k].approach = dot < 0.0;
+        g[k].vn = (1.0 + e) * (-dot / ld);
+        act[k] = g[k].approach;
+        nact += act[k];
+    }
+    if (nact == 0) return 0;
+    double lambda[SIM_GROUP_MAX];
+    for (int round = 0; round <= nc; round++) {
+        int drop = solve_normals(c, g, nc, act, m_inv, lambda);
+        if (drop >= 0) {
+            act[drop] = 0;
+            continue;
+        }
+        int neg = 0;
+        for (int k = 0; k < nc; k++)
+            if (act[k] && !(lambda[k] >= 0.0)) act[k] = 0, neg = 1;
+        if (!neg) break;
+    }
+    int nimp = 0;
+    for (int k = 0; k < nc; k++) {
+        if (!act[k] || !(lambda[k] > 0.0)) continue;
+        c[k].lambda = lambda[k];
+        vec3 dv = v3_scale(g[k].n, lambda[k] * m_inv);
+        v[c[k].a].x -= dv.x;
+        v[c[k].a].y -= dv.y;
+        v[c[k].b].x += dv.x;
+        v[c[k].b].y += dv.y;
+        nimp++;
+    }
+    if (nimp == 0 || !(mu > 0.0)) return nimp;
+
+    /* friction: every contact from the same post-normal state */
+    vec3 Pt[SIM_GROUP_MAX], ut[SIM_GROUP_MAX];
+    int nf = 0;
+    for (int k = 0; k < nc; k++) {
+        Pt[k] = ut[k] = v3(0, 0, 0);
+        if (!(c[k].lambda > 0.0)) continue;
+        int a = c[k].a, b = c[k].b;
+        double Ra = w->param[c[k].i].radius, Rb = w->param[c[k].j].radius;
+        vec3 n = g[k].n;
+        vec3 ua = v3_add(v[a], v3_cross(om[a], v3_scale(n, Ra)));
+        vec3 ub = v3_add(v[b], v3_cross(om[b], v3_scale(n, -Rb)));
+        vec3 u = v3_sub(ua, ub);
+        ut[k] = v3_sub(u, v3_scale(n, v3_dot(u, n)));
+        double lu = v3_len(ut[k]);
+        if (!(lu > 0.0)) continue;
+        double stick = m * lu / 7.0, slide = mu * c[k].lambda;
+        Pt[k] = v3_scale(ut[k], -(stick < slide ? stick : slide) / lu);
+        nf++;
+    }
+    /* slot radii, for the energy and the torques */
+    double Rs[2 * SIM_GROUP_MAX + 2];
+    int ns = 0;
+    for (int k = 0; k < nc; k++) {
+        if (c[k].a >= ns) ns = c[k].a + 1;
+        if (c[k].b >= ns) ns = c[k].b + 1;
+        Rs[c[k].a] = w->param[c[k].i].radius;
+        Rs[c[k].b] = w->param[c[k].j].radius;
+    }
+    double s = 1.0;
+    for (int pass = 0; pass < 2; pass++) {
+        vec3 v1[2 * SIM_GROUP_MAX + 2], w1[2 * SIM_GROUP_MAX + 2];
+        for (int x = 0; x < ns; x++) v1[x] = v[x], w1[x] = om[x];
+        for (int k = 0; k < nc; k++) {
+            if (!(c[k].lambda > 0.0)) continue;
+            int a = c[k].a, b = c[k].b;
+            vec3 P = v3_scale(Pt[k], s), n = g[k].n;
+            v1[a].x += P.x * m_inv;
+            v1[a].y += P.y * m_inv;
+            v1[b].x -= P.x * m_inv;
+            v1[b].y -= P.y * m_inv;
+            double Ia = 0.4 * m * Rs[a] * Rs[a], Ib = 0.4 * m * Rs[b] * Rs[b];
+            w1[a] = v3_add(w1[a], v3_scale(v3_cross(v3_scale(n, Rs[a]), P), 1.0 / Ia));
+            w1[b] = v3_add(w1[b], v3_scale(v3_cross(v3_scale(n, Rs[b]), P), 1.0 / Ib));
+        }
+        if (pass == 0 && nf >= 3) {
+            /* ΔE(s) = a s + q s², exactly quadratic in the common scale s */
+            double E0 = 0.0, E1 = 0.0, lin = 0.0;
+            for (int x = 0; x < ns; x++) {
+                E0 += ball_energy(m, Rs[x], v[x], om[x]);
+                E1 += ball_energy(m, Rs[x], v1[x], w1[x]);
+            }
+            for (int k = 0; k < nc; k++) lin += v3_dot(Pt[k], ut[k]);
+            double q = (E1 - E0) - lin;
+            if (E1 > E0 && q > 0.0 && lin < 0.0) {
+                s = -lin / (2.0 * q);
+                continue;
+            }
+        }
+        for (int x = 0; x < ns; x++) v[x] = v1[x], om[x] = w1[x];
+        break;
+    }
+    return nimp;
+}
+
 void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj)
 {
-    const double m = w->ph.mass, mu = w->ph.mu_ball;
-    const double Ri = w->param[i].radius, Rj = w->param[j].radius;
-    vec3 d = v3(rj.x - ri.x, rj.y - ri.y, 0.0);
-    double ld = sim_hypot(d.x, d.y);
-    if (!(ld > 0.0)) return;
-    vec3 n = v3(d.x / ld, d.y / ld, 0.0); /* from i to j */
-    /* approach rate with the very operations of the event finder (detect.c), so that the two can
-     * never disagree on whether the balls approach */
-    double dot = (vi->x - vj->x) * (ri.x - rj.x) + (vi->y - vj->y) * (ri.y - rj.y);
-    if (!(dot < 0.0)) return; /* not approaching: no impulse */
-    double vn = -dot / ld;
-    double Pn = 0.5 * m * (1.0 + e) * vn;
-    /* slip of i's contact point relative to j's */
-    vec3 ui = v3_add(*vi, v3_cross(*wi, v3_scale(n, Ri)));
-    vec3 uj = v3_add(*vj, v3_cross(*wj, v3_scale(n, -Rj)));
-    vec3 u = v3_sub(ui, uj);
-    vec3 ut = v3_sub(u, v3_scale(n, v3_dot(u, n)));
-    double lu = v3_len(ut);
-    vec3 Pt = v3(0, 0, 0);
-    if (lu > 0.0 && mu > 0.0) {
-        double stick = m * lu / 7.0, slide = mu * Pn;
-        Pt = v3_scale(ut, -(stick < slide ? stick : slide) / lu);
-    }
-    /* impulse on i: -Pn n + Pt; on j the opposite */
-    vec3 Ji = v3_add(v3_scale(n, -Pn), Pt);
-    vi->x += Ji.x / m;
-    vi->y += Ji.y / m;
-    vj->x -= Ji.x / m;
-    vj->y -= Ji.y / m;
-    double Ii = 0.4 * m * Ri * Ri, Ij = 0.4 * m * Rj * Rj;
-    vec3 ti = v3_cross(v3_scale(n, Ri), Pt), tj = v3_cross(v3_scale(n, Rj), Pt);
-    *wi = v3_add(*wi, v3_scale(ti, 1.0 / Ii));
-    *wj = v3_add(*wj, v3_scale(tj, 1.0 / Ij));
+    vec3 r[2] = {ri, rj}, v[2] = {*vi, *vj}, om[2] = {*wi, *wj};
+    sim_contact c = {.a = 0, .b = 1, .i = i, .j = j};
+    sim_resolve_group(w, e, r, v, om, &c, 1);
+    *vi = v[0];
+    *vj = v[1];
+    *wi = om[0];
+    *wj = om[1];
 }
 
 void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om)

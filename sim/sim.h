@@ -109,6 +109,7 @@ typedef struct sim_world sim_world;
 typedef struct {
     long events;              /* events processed (collisions, captures, transitions, strikes) */
     long collisions;          /* ball–ball */
+    long groups;              /* instants where several ball–ball contacts were solved jointly */
     long cushion_hits;        /* segments and points */
     long pocketed;            /* captures */
     long chatter;             /* collisions resolved as chatter (slides completed at once) */

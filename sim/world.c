@@ -7,10 +7,13 @@
  * event costs O(n) predictions, most of them rejected by a bound before any root search, and balls
  * at rest cost nothing until something comes their way.
  *
- * Determinism and ties: events are ordered by (time, type, lower ball index, higher index);
- * events at the very same floating-point time (frozen racks, Newton's cradles, a ball touching two
- * cushions) are therefore processed one by one in that fixed order, each re-predicting the next,
- * and a contact at τ = 0 is an event only while the pair approaches (roots.c). The cap on the
+ * Determinism and ties: events are ordered by (time, type, lower ball index, higher index).
+ * Ball–ball contacts at the same instant are gathered into a connected group and solved jointly
+ * (process_balls below, resolve.c), so a symmetric set-up keeps its symmetry; contacts that start
+ * to approach because of it make the next round at the same instant (a Newton's cradle passes the
+ * speed along ball by ball). Other events at the very same time (a ball touching two cushions) are
+ * processed one by one in the fixed order, each re-predicting the next, and a contact at τ = 0 is
+ * an event only while the pair approaches (roots.c). The cap on the
  * number of events (def.max_events) turns a collapse into a reported SIM_EVENT_CAP, never a hang.
  *
  * Invariants checked (def.check_invariants) after every event, for the balls involved: finite
@@ -262,9 +265,11 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->own = calloc(nn, sizeof *w->own);
     w->best = calloc(nn, sizeof *w->best);
     w->dirty = calloc(nn, sizeof *w->dirty);
+    w->slot = malloc(nn * sizeof *w->slot);
     w->pair = malloc(nn * nn * sizeof *w->pair);
     w->pair_last = malloc(nn * nn * sizeof *w->pair_last);
-    if (!w->body || !w->param || !w->own || !w->best || !w->dirty || !w->pair || !w->pair_last) goto oom;
+    if (!w->body || !w->param || !w->own || !w->best || !w->dirty || !w->slot || !w->pair || !w->pair_last) goto oom;
+    for (size_t k = 0; k < nn; k++) w->slot[k] = -1;
     for (size_t k = 0; k < nn * nn; k++) w->pair_last[k] = -SIM_INF;
     w->pair_chatter = calloc(nn * nn, sizeof *w->pair_chatter);
     if (!w->pair_chatter) goto oom;
@@ -316,6 +321,7 @@ void sim_destroy(sim_world *w)
     free(w->own);
     free(w->best);
     free(w->dirty);
+    free(w->slot);
     free(w->pair);
     free(w->pair_last);
     free(w->pair_chatter);
@@ -354,9 +360,158 @@ void sim_check_now(sim_world *w, double t)
 
 /* ---- events ------------------------------------------------------------------------------------ */
 
+/* ---- simultaneous ball–ball contacts ------------------------------------------------------------
+ *
+ * A ball–ball event at time t starts a group: the pair, then every pair among the group's balls
+ * and their neighbours that the event finder reports at t, or a rounding error later (cached within
+ * SIM_GROUP_LOOKAHEAD and touching and approaching now by the finder's τ = 0 test), grown until
+ * closed (a connected group, at most SIM_GROUP_MAX contacts). Only the cached contact times are
+ * scanned: a pair that touches and approaches at t has its contact cached at t or just after (it
+ * was predicted when either ball last changed), unless an own event of one ball comes first, which
+ * re-predicts it at once.
+ * The group is solved jointly (resolve.c): Newton's restitution holds at every contact at once, so
+ * a ball striking two touching balls symmetrically leaves a symmetric result. Contacts that start
+ * to approach because of it (a Newton's cradle: 1 hits 2, which touches 3) are found by the event
+ * finder at τ = 0 and make the next round at the same instant; so a cradle still passes the speed
+ * along, ball by ball. Groups are ordered by ball index (internal order: by number). */
+
+static int group_add_ball(sim_world *w, int *gb, int *ng, int k)
+{
+    if (w->slot[k] < 0) {
+        w->slot[k] = *ng;
+        gb[(*ng)++] = k;
+    }
+    return w->slot[k];
+}
+
+static void process_balls(sim_world *w, sim_next e)
+{
+    const double t = e.t;
+    const int n = w->n;
+    int gb[SIM_GROUP_MAX + 1], ng = 0, nc = 0;
+    sim_contact c[SIM_GROUP_MAX];
+    group_add_ball(w, gb, &ng, e.a);
+    group_add_ball(w, gb, &ng, e.b);
+    c[nc++] = (sim_contact){.i = e.a, .j = e.b};
+    for (int q = 0; q < ng && nc < SIM_GROUP_MAX; q++) {
+        int x = gb[q];
+        const double *row = w->pair + (size_t)x * (size_t)n;
+        vec3 rx = sim_body_pos(&w->body[x], t), vx = sim_body_vel(&w->body[x], t);
+        for (int k = 0; k < n && nc < SIM_GROUP_MAX; k++) {
+            if (k == x) continue;
+            int lo = x < k ? x : k, hi = x < k ? k : x, have = 0;
+            if (w->slot[k] >= 0)
+                for (int p = 0; p < nc && !have; p++) have = c[p].i == lo && c[p].j == hi;
+            if (have) continue;
+            if (!(row[k] <= t + SIM_GROUP_LOOKAHEAD)) continue; /* no contact cached soon */
+            if (!(row[k] == t) && !sim_pair_contact_now(w, x, rx, vx, k, t)) continue;
+            group_add_ball(w, gb, &ng, k);
+            c[nc++] = (sim_contact){.i = lo, .j = hi};
+        }
+    }
+    /* a fixed order, whatever the order of discovery: balls by index, contacts by (i, j) */
+    for (int p = 1; p < ng; p++)
+        for (int q = p; q > 0 && gb[q - 1] > gb[q]; q--) {
+            int tmp = gb[q];
+            gb[q] = gb[q - 1];
+            gb[q - 1] = tmp;
+        }
+    for (int p = 0; p < ng; p++) w->slot[gb[p]] = p;
+    for (int p = 1; p < nc; p++)
+        for (int q = p; q > 0 && (c[q - 1].i > c[q].i || (c[q - 1].i == c[q].i && c[q - 1].j > c[q].j)); q--) {
+            sim_contact tmp = c[q];
+            c[q] = c[q - 1];
+            c[q - 1] = tmp;
+        }
+    vec3 r[SIM_GROUP_MAX + 1], v[SIM_GROUP_MAX + 1], om[SIM_GROUP_MAX + 1];
+    double e0 = 0.0;
+    for (int p = 0; p < ng; p++) {
+        const sim_body *b = &w->body[gb[p]];
+        r[p] = sim_body_pos(b, t);
+        v[p] = sim_body_vel(b, t);
+        om[p] = sim_body_spin(b, t);
+        if (w->check) e0 += sim_body_energy(w, b, t);
+        sim_track_close(w, gb[p], t, 1);
+    }
+    int slow[SIM_GROUP_MAX];
+    for (int k = 0; k < nc; k++) {
+        int a = w->slot[c[k].i], b = w->slot[c[k].j];
+        c[k].a = a;
+        c[k].b = b;
+        /* bodies closer than SIM_SEPARATE (by rounding) are moved apart to it */
+        double Ri = w->param[c[k].i].radius, Rj = w->param[c[k].j].radius;
+        double Dh = sqrt((Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj));
+        double dx = r[b].x - r[a].x, dy = r[b].y - r[a].y, d = sim_hypot(dx, dy);
+        if (d > 0.0 && d < Dh + SIM_SEPARATE) {
+            double sc = 0.5 * (Dh + SIM_SEPARATE - d) / d;
+            r[a].x -= dx * sc;
+            r[a].y -= dy * sc;
+            r[b].x += dx * sc;
+            r[b].y += dy * sc;
+        }
+        double dot = (v[a].x - v[b].x) * (r[a].x - r[b].x) + (v[a].y - v[b].y) * (r[a].y - r[b].y);
+        slow[k] = -dot < SIM_CHATTER_V * 2.0 * Ri;
+    }
+    int nimp = sim_resolve_group(w, w->ph.e_ball, r, v, om, c, nc);
+    for (int k = 0; k < nc; k++) {
+        if (!(c[k].lambda > 0.0) && !(nimp == 0 && k == 0)) continue;
+        int a = c[k].a, b = c[k].b;
+        size_t ij = (size_t)c[k].i * (size_t)n + (size_t)c[k].j;
+        double *last = &w->pair_last[ij];
+        int *chat = &w->pair_chatter[ij];
+        /* (without cloth friction nothing presses a pair together: no chatter) */
+        if (!(t - *last < SIM_CHATTER_DT && slow[k] && w->ph.mu_slide > 0.0)) {
+            *chat = 0;
+        } else if (++*chat >= SIM_CHATTER_MAX) {
+            /* sustained pressing contact, which impulses can only approximate by ever more
+             * collisions (inelastic collapse, McNamara & Young 1994): the pair is at rest
+             * relative to the cloth to within SIM_CHATTER_V, so stop both (their spin about the
+             * vertical stays: it moves nothing). Dissipative; moves a ball's final position by
+             * less than SIM_CHATTER_V²/(2 μr g) ≈ 0.5 mm. */
+            v[a] = v[b] = v3(0, 0, 0);
+            om[a].x = om[a].y = om[b].x = om[b].y = 0.0;
+            *chat = 0;
+            w->stats.chatter_stops++;
+        } else {
+            /* chatter: the cloth's friction keeps pressing the pair together; give each sliding
+             * ball at once the impulse its slide would have received in total, -2m/7·u (the
+             * sticking impulse at the contact point, mobility 7/(2m)), which ends the slide and
+             * the push: dissipative, and the same end state as the slide without the chatter */
+            sim_complete_slide(w, c[k].i, &v[a], &om[a]);
+            sim_complete_slide(w, c[k].j, &v[b], &om[b]);
+            w->stats.chatter++;
+        }
+        *last = t;
+        sim_log(w, t, SIM_EV_BALL, c[k].i, c[k].j);
+        w->stats.collisions++;
+    }
+    if (nimp > 1) {
+        w->stats.events += nimp - 1;
+        w->stats.groups++;
+    }
+    double e1 = 0.0;
+    for (int p = 0; p < ng; p++) {
+        int x = gb[p];
+        sim_set_body(w, x, t, r[p], v[p], om[p]);
+        sim_track_key(w, x, t, r[p]);
+        if (w->check) e1 += sim_body_energy(w, &w->body[x], t);
+        w->slot[x] = -1;
+    }
+    if (w->check && e1 > e0 * (1.0 + 1e-9) + 1e-12) w->stats.energy_increases++;
+    repredict(w, gb, ng, t);
+    if (w->check)
+        for (int p = 0; p < ng; p++) check_ball(w, gb[p], t);
+}
+
 static void process(sim_world *w, sim_next e)
 {
     double t = e.t;
+    if (e.type == SIM_EV_BALL) {
+        w->t = t;
+        w->stats.events++;
+        process_balls(w, e);
+        return;
+    }
     int inv[2] = {e.a, e.b};
     int ninv = 1;
     w->t = t;
@@ -365,66 +520,6 @@ static void process(sim_world *w, sim_next e)
     sim_body *b = &w->body[i];
     vec3 r = sim_body_pos(b, t), v = sim_body_vel(b, t), om = sim_body_spin(b, t);
     switch (e.type) {
-    case SIM_EV_BALL: {
-        int j = e.b;
-        sim_body *bj = &w->body[j];
-        vec3 rj = sim_body_pos(bj, t), vj = sim_body_vel(bj, t), wj = sim_body_spin(bj, t);
-        {
-            double Ri = w->param[i].radius, Rj = w->param[j].radius;
-            double Dh = sqrt((Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj));
-            double dx = rj.x - r.x, dy = rj.y - r.y, d = sim_hypot(dx, dy);
-            if (d > 0.0 && d < Dh + SIM_SEPARATE) {
-                double s = 0.5 * (Dh + SIM_SEPARATE - d) / d;
-                r.x -= dx * s;
-                r.y -= dy * s;
-                rj.x += dx * s;
-                rj.y += dy * s;
-            }
-        }
-        double e0 = w->check ? sim_body_energy(w, b, t) + sim_body_energy(w, bj, t) : 0.0;
-        sim_track_close(w, i, t, 1);
-        sim_track_close(w, j, t, 1);
-        double dot = (v.x - vj.x) * (r.x - rj.x) + (v.y - vj.y) * (r.y - rj.y);
-        int slow = -dot < SIM_CHATTER_V * 2.0 * w->param[i].radius;
-        sim_resolve_balls(w, i, j, w->ph.e_ball, r, rj, &v, &om, &vj, &wj);
-        size_t ij = (size_t)i * (size_t)w->n + (size_t)j;
-        double *last = &w->pair_last[ij];
-        int *chat = &w->pair_chatter[ij];
-        if (!(t - *last < SIM_CHATTER_DT && slow)) {
-            *chat = 0;
-        } else if (++*chat >= SIM_CHATTER_MAX) {
-            /* sustained pressing contact, which impulses can only approximate by ever more
-             * collisions (inelastic collapse, McNamara & Young 1994): the pair is at rest
-             * relative to the cloth to within SIM_CHATTER_V, so stop both (their spin about the
-             * vertical stays: it moves nothing). Dissipative; moves a ball's final position by
-             * less than SIM_CHATTER_V²/(2 μr g) ≈ 0.5 mm. */
-            v = vj = v3(0, 0, 0);
-            om.x = om.y = wj.x = wj.y = 0.0;
-            *chat = 0;
-            w->stats.chatter_stops++;
-        } else {
-            /* chatter: the cloth's friction keeps pressing the pair together; give each sliding
-             * ball at once the impulse its slide would have received in total, -2m/7·u (the
-             * sticking impulse at the contact point, mobility 7/(2m)), which ends the slide and
-             * the push: dissipative, and the same end state as the slide without the chatter */
-            sim_complete_slide(w, i, &v, &om);
-            sim_complete_slide(w, j, &vj, &wj);
-            w->stats.chatter++;
-        }
-        *last = t;
-        sim_set_body(w, i, t, r, v, om);
-        sim_set_body(w, j, t, rj, vj, wj);
-        sim_track_key(w, i, t, r);
-        sim_track_key(w, j, t, rj);
-        sim_log(w, t, SIM_EV_BALL, i, j);
-        w->stats.collisions++;
-        ninv = 2;
-        if (w->check) {
-            double e1 = sim_body_energy(w, b, t) + sim_body_energy(w, bj, t);
-            if (e1 > e0 * (1.0 + 1e-9) + 1e-12) w->stats.energy_increases++;
-        }
-        break;
-    }
     case SIM_EV_CUSHION:
     case SIM_EV_POINT: {
         vec3 n;

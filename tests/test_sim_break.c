@@ -182,7 +182,7 @@ Test(sim_break, deterministic_and_pinned)
     /* Regression pin: the hash of the final state of the default break (the same set-up as
      * scenes/break.yaml). It only says "nothing changed"; the physical tests carry correctness.
      * Re-record it (and say why in the commit) whenever the physics deliberately changes. */
-    const uint64_t pinned = 0xd0a71f8e0d7648c1ull;
+    const uint64_t pinned = 0xa32e10a329e59b17ull;
     break_params p = {.speed = 11.0, .aim = 0.0, .cx = -0.9, .cy = 0.0, .gap = 0.0, .seed = 1};
     uint64_t h[2];
     for (int k = 0; k < 2; k++) {
