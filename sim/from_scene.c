@@ -2,7 +2,8 @@
  *
  * The scene parser has checked syntax, ranges, unique numbers and overlaps; what only the physics
  * knows is checked here, with the scene file and the ball's line:col in the message: a ball must
- * rest on the bed (z = radius), lie on the bed inside the cushions and outside the pockets.
+ * have one position (`at:`, not several keyframes), rest on the bed (z = radius), lie on the bed
+ * inside the cushions and outside the pockets.
  */
 #include <math.h>
 #include <stdio.h>
@@ -23,6 +24,14 @@ int sim_def_from_scene(const scene *s, sim_world_def *def, sim_ball_def *balls, 
     for (int i = 0; i < s->nballs; i++) {
         const scene_ball *sb = &s->balls[i];
         sim_ball_def *b = &balls[i];
+        if (sb->nkeys > 1) {
+            /* keyframed motion is for the renderer; taking keys[0] and dropping the rest would
+             * silently simulate a different scene */
+            snprintf(err, errlen,
+                     "%s:%d:%d: ball %d has keyframes; the simulator starts from balls at rest (`at:`) and a shot",
+                     path, sb->pos.line, sb->pos.col, sb->number);
+            return SIM_BAD_INPUT;
+        }
         memset(b, 0, sizeof *b);
         b->number = sb->number;
         b->radius = sb->radius;
@@ -61,8 +70,8 @@ sim_status sim_run_scene(const scene *s, sim_integrator integ, double dt, double
     if (sim_def_from_scene(s, &def, balls, err, errlen) != SIM_OK) return SIM_BAD_INPUT;
     if (tolerance > 0.0) def.keyframe_tolerance = tolerance;
     if (!(until >= 0.0)) until = s->sim.until;
-    if (integ == SIM_INTEGRATOR_STEP && !(dt > 0.0 && isfinite(dt))) {
-        snprintf(err, errlen, "the step integrator needs a time step dt > 0");
+    if (integ == SIM_INTEGRATOR_STEP && !(dt >= SIM_STEP_DT_MIN && isfinite(dt))) {
+        snprintf(err, errlen, "the step integrator needs a time step dt >= %g s (got %g s)", SIM_STEP_DT_MIN, dt);
         return SIM_BAD_INPUT;
     }
     sim_world *w = sim_create(&def, err, errlen);

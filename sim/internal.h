@@ -106,6 +106,7 @@ struct sim_world {
     table_geometry table;
     double tolerance;       /* m, keyframe tolerance */
     long max_events;
+    long max_steps;
     int record_keys, record_events, check;
     double depth;           /* m, pocket depth below the bed */
 

@@ -1,8 +1,13 @@
 /* main.c — breakshot-sim: simulate a scene, write its keyframes (and events).
  *
- * Exit status: 0 success; 1 the event cap stopped the simulation early (outputs are written up to
- * that point and the message says so); 2 bad usage or bad input (the message names the file and,
- * where there is one, line:col; no output is written and an existing file is left untouched).
+ * Exit status: 0 success; 1 the event cap (or the step integrator's step cap) stopped the
+ * simulation early (outputs are written up to that point and the message says so); 2 bad usage,
+ * bad input or an output that cannot be written (the message names the file and, where there is
+ * one, line:col).
+ *
+ * Outputs are all or nothing: every output folder is checked before any work, each output is
+ * written to a temporary sibling, and they are renamed over their destinations together at the
+ * end (fileio_commit_all), so a failed run writes nothing and keeps the user's old files.
  */
 #include <errno.h>
 #include <math.h>
@@ -38,7 +43,8 @@ static void usage(FILE *fp)
             "  -h, --help                 this help\n"
             "  --version                  print the version\n"
             "\n"
-            "Exit status: 0 success, 1 event cap reached (outputs written up to there), 2 bad usage or input.\n");
+            "Exit status: 0 success, 1 event or step cap reached (outputs written up to there), 2 bad usage,\n"
+            "bad input or an output that cannot be written (then nothing is written).\n");
 }
 
 static int bad_usage(const char *fmt, const char *arg)
@@ -90,6 +96,8 @@ int main(int argc, char **argv)
                 else return bad_usage("--integrator: '%s' is neither 'event' nor 'step'", val);
             } else if (!strcmp(a, "--dt")) {
                 if (parse_num(val, &dt, 0)) return bad_usage("--dt: '%s' is not a positive number of seconds", val);
+                if (dt < SIM_STEP_DT_MIN)
+                    return bad_usage("--dt: %s s is below the smallest step, 1e-9 s (60 s would take 6e10 steps)", val);
             } else if (!strcmp(a, "--keyframe-tolerance")) {
                 if (parse_num(val, &tol, 0)) return bad_usage("--keyframe-tolerance: '%s' is not a positive length in m", val);
             } else {
@@ -108,6 +116,14 @@ int main(int argc, char **argv)
     fileio_install_signal_cleanup();
 
     char err[1024];
+    const char *paths[2] = {out, events};
+    int nout = events ? 2 : 1;
+    if (events && !strcmp(out, events)) return bad_usage("-o and --events name the same file (%s)", out);
+    for (int k = 0; k < nout; k++)
+        if (fileio_check_writable(paths[k], err, sizeof err) != 0) {
+            fprintf(stderr, "breakshot-sim: %s\n", err);
+            return 2;
+        }
     scene s;
     if (scene_load(scene_path, &s, err, sizeof err) != 0) {
         fprintf(stderr, "breakshot-sim: %s\n", err);
@@ -126,8 +142,24 @@ int main(int argc, char **argv)
         fprintf(stderr, "breakshot-sim: %s: the event cap of %ld events was reached at t = %.9g s; the trajectory stops there\n",
                 scene_path, stats.events, sim_time(w));
         rc = 1;
+    } else if (st == SIM_STEP_CAP) {
+        fprintf(stderr, "breakshot-sim: %s: the step cap of %ld steps (--dt %g s) was reached at t = %.9g s; the trajectory stops there (use a larger --dt or the event integrator)\n",
+                scene_path, stats.steps, dt, sim_time(w));
+        rc = 1;
     }
-    if (sim_write_traj(w, out, err, sizeof err) != 0 || (events && sim_write_events(w, events, err, sizeof err) != 0)) {
+    char *tmp[2] = {fileio_temp_name(out), events ? fileio_temp_name(events) : NULL};
+    int ok = tmp[0] && (!events || tmp[1]);
+    if (!ok) snprintf(err, sizeof err, "out of memory");
+    if (ok && (sim_write_traj(w, tmp[0], err, sizeof err) != 0 ||
+               (events && sim_write_events(w, tmp[1], err, sizeof err) != 0)))
+        ok = 0;
+    if (!ok) {
+        for (int k = 0; k < nout; k++) fileio_discard(tmp[k]);
+    } else if (fileio_commit_all(tmp, paths, nout, err, sizeof err) != 0) {
+        ok = 0;
+    }
+    for (int k = 0; k < 2; k++) free(tmp[k]);
+    if (!ok) {
         fprintf(stderr, "breakshot-sim: %s\n", err);
         rc = 2;
     } else if (isatty(STDERR_FILENO)) {

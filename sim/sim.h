@@ -52,8 +52,12 @@ typedef enum {
 typedef enum {
     SIM_OK = 0,
     SIM_EVENT_CAP = 1,  /* the event cap was reached; the world stopped at sim_time() */
-    SIM_BAD_INPUT = 2   /* a bad argument (message in err where there is one) */
+    SIM_BAD_INPUT = 2,  /* a bad argument (message in err where there is one) */
+    SIM_STEP_CAP = 3    /* the fixed-step integrator reached its step cap; stopped at sim_time() */
 } sim_status;
+
+/* The fixed-step integrator refuses steps below this (s): 60 s at 1 ns is already 6e10 steps. */
+#define SIM_STEP_DT_MIN 1e-9
 
 typedef enum { SIM_INTEGRATOR_EVENT = 0, SIM_INTEGRATOR_STEP = 1 } sim_integrator;
 
@@ -97,6 +101,7 @@ typedef struct {
     const sim_ball_def *balls;  /* nballs entries, copied by sim_create */
     double t0;                  /* s, start time */
     long max_events;            /* event cap; 0: automatic (100000 + 5000 per ball) */
+    long max_steps;             /* step cap of the fixed-step integrator; 0: automatic (10^8) */
     int record_keys;            /* keep keyframes (needed for sim_write_traj) */
     int record_events;          /* keep the event log (needed for sim_write_events) */
     double keyframe_tolerance;  /* m, max distance of the linearly interpolated path from the exact one */
@@ -115,6 +120,7 @@ typedef struct {
     long chatter;             /* collisions resolved as chatter (slides completed at once) */
     long chatter_stops;       /* pairs stopped after SIM_CHATTER_MAX chatter collisions in a row */
     long predictions;         /* pair predictions that reached the polynomial solver */
+    long steps;               /* steps of the fixed-step integrator */
     long invariant_failures;  /* with check_invariants: NaN, overlap > 1 µm, a ball off the table */
     long energy_increases;    /* with check_invariants: collisions that raised the kinetic energy */
     double max_overlap;       /* m, with check_invariants */
@@ -149,7 +155,9 @@ void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega);
 sim_status sim_run(sim_world *w, double until);
 
 /* Advance with the fixed-step integrator (semi-implicit Euler, step dt s) over the same force
- * and collision models. Returns SIM_OK or SIM_BAD_INPUT for dt <= 0. */
+ * and collision models. Returns SIM_OK, SIM_STEP_CAP if the step cap (def.max_steps, counted over
+ * the world's life) stopped it early (sim_time() says where), or SIM_BAD_INPUT for a dt that is
+ * not finite or below SIM_STEP_DT_MIN. */
 sim_status sim_run_step(sim_world *w, double until, double dt);
 
 double sim_time(const sim_world *w);
@@ -187,7 +195,7 @@ int sim_def_from_scene(const scene *s, sim_world_def *def, sim_ball_def *balls, 
 
 /* Simulate a loaded scene: create the world, run to the shot, strike, run to `until` with the
  * chosen integrator (dt for the step integrator). On success *out is the world (caller destroys)
- * and the status is SIM_OK or SIM_EVENT_CAP; on bad input *out is NULL and the status
+ * and the status is SIM_OK, SIM_EVENT_CAP or SIM_STEP_CAP; on bad input *out is NULL and the status
  * SIM_BAD_INPUT. */
 sim_status sim_run_scene(const scene *s, sim_integrator integ, double dt, double until, double tolerance,
                          sim_world **out, char *err, size_t errlen);

@@ -13,6 +13,9 @@
  * fast balls may tunnel through each other when |v_rel|·dt exceeds the overlap they would show,
  * and simultaneous contacts resolve in index order.
  *
+ * Cost: every step costs O(n²); the step count over a world's life is capped (def.max_steps,
+ * 10^8 by default) and reaching the cap is reported as SIM_STEP_CAP, so a tiny dt is never a hang.
+ *
  * Keys: at every contact, and whenever the chord/rotation bound of keys.c says the last key is
  * too far behind (the same tolerance and 90° rule).
  */
@@ -53,12 +56,16 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
         }
     }
     double t = w->t;
-    long steps = 0;
+    sim_status status = SIM_OK;
     while (t < until && !sim_at_rest(w)) {
+        if (w->stats.steps >= w->max_steps) { /* reported like the event cap, never a hang */
+            status = SIM_STEP_CAP;
+            break;
+        }
         double h = until - t < dt ? until - t : dt;
         if (!(h > 0.0)) break;
         t = w->t + h;
-        steps++;
+        w->stats.steps++;
         for (int i = 0; i < n; i++) {
             sim_body *b = &w->body[i];
             hit[i] = 0;
@@ -108,7 +115,9 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
             for (int j = i + 1; j < n; j++) {
                 sim_body *bj = &w->body[j];
                 if (bj->state == SIM_POCKETED || (!active(bi) && !active(bj))) continue;
-                double D = w->param[i].radius + w->param[j].radius;
+                /* horizontal centre distance at contact (centres at z = R): 3D distance Ri + Rj */
+                double Ri = w->param[i].radius, Rj = w->param[j].radius;
+                double D = sqrt((Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj));
                 double dx = bj->r.x - bi->r.x, dy = bj->r.y - bi->r.y;
                 if (fabs(dx) >= D || fabs(dy) >= D) continue;
                 double d = sim_hypot(dx, dy);
@@ -207,8 +216,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
             }
         }
     }
-    (void)steps;
-    if (until > w->t && isfinite(until)) w->t = until;
+    if (status == SIM_OK && until > w->t && isfinite(until)) w->t = until;
     free(q);
     free(hit);
     /* the event cache must describe the new states if the event integrator continues */
@@ -217,5 +225,5 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
         if (b->state != SIM_POCKETED) sim_set_body(w, i, w->t, b->r, b->v, b->w);
     }
     sim_cache_init(w);
-    return SIM_OK;
+    return status;
 }

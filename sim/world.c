@@ -97,8 +97,9 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
         snprintf(err, errlen, "keyframe tolerance must be positive and finite");
         return SIM_BAD_INPUT;
     }
-    if (!fin(def->t0) || def->nballs < 0 || (def->nballs > 0 && !def->balls) || def->max_events < 0) {
-        snprintf(err, errlen, "bad world definition (t0, nballs, balls or max_events)");
+    if (!fin(def->t0) || def->nballs < 0 || (def->nballs > 0 && !def->balls) || def->max_events < 0 ||
+        def->max_steps < 0) {
+        snprintf(err, errlen, "bad world definition (t0, nballs, balls, max_events or max_steps)");
         return SIM_BAD_INPUT;
     }
     table_geometry g;
@@ -256,6 +257,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->depth = def->table.pocket_depth;
     w->tolerance = def->keyframe_tolerance;
     w->max_events = def->max_events > 0 ? def->max_events : 100000 + 5000L * n;
+    w->max_steps = def->max_steps > 0 ? def->max_steps : 100000000L;
     w->record_keys = def->record_keys;
     w->record_events = def->record_events;
     w->check = def->check_invariants;
@@ -345,8 +347,11 @@ static void check_ball(sim_world *w, int i, double t)
     if (!table_inside(&w->table, p, 1e-6)) w->stats.invariant_failures++;
     for (int k = 0; k < w->n; k++) {
         if (k == i || w->body[k].state == SIM_POCKETED) continue;
+        /* the centres' distance in 3D (each at z = its radius) against Ri + Rj: the measure of
+         * the contact test (detect.c, whose horizontal D is this distance projected) */
         vec3 q = sim_body_pos(&w->body[k], t);
-        double d = sim_hypot(p.x - q.x, p.y - q.y);
+        double dz = w->param[i].radius - w->param[k].radius;
+        double d = sqrt((p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) + dz * dz);
         double ov = w->param[i].radius + w->param[k].radius - d;
         if (ov > w->stats.max_overlap) w->stats.max_overlap = ov;
         if (ov > 1e-6) w->stats.invariant_failures++;
@@ -617,7 +622,7 @@ sim_status sim_run(sim_world *w, double until)
 sim_status sim_run_step(sim_world *w, double until, double dt)
 {
     assert(w);
-    if (!(dt > 0.0) || !isfinite(dt)) return SIM_BAD_INPUT;
+    if (!(dt >= SIM_STEP_DT_MIN) || !isfinite(dt)) return SIM_BAD_INPUT;
     return sim_step_advance(w, until, dt);
 }
 

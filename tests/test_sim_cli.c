@@ -151,3 +151,86 @@ Test(sim_cli, bad_scenes)
     expect_bad("physics: {mu_slide: -0.2}\nballs:\n  - {number: 0, at: [0.0, 0.0]}\n", "bad.yaml", "bad.yaml");
     expect_bad("balls: [\n", "bad.yaml", "bad.yaml");
 }
+
+Test(sim_cli, keyframed_balls_are_refused)
+{
+    /* the simulator starts from balls at rest and a shot: a ball moved by keyframes (for the
+     * renderer) is an error, not silently simulated from its first key */
+    const char *keyed = "balls:\n"
+                        "  - {number: 3, at: [0.2, 0.1]}\n"
+                        "  - number: 0\n"
+                        "    keyframes:\n"
+                        "      - {t: 0.0, at: [-0.5, 0]}\n"
+                        "      - {t: 0.25, at: [-0.05715, 0]}\n";
+    expect_bad(keyed, "bad.yaml", "bad.yaml:3:");
+    expect_bad(keyed, "bad.yaml", "ball 0 has keyframes; the simulator starts from balls at rest (`at:`) and a shot");
+    /* one keyframe is a position */
+    write_file("one.yaml", "balls:\n  - number: 0\n    keyframes:\n      - {t: 0.0, at: [-0.5, 0]}\n");
+    char msg[4096];
+    cr_assert_eq(run("one.yaml -o one.csv", msg, sizeof msg), 0, "%s", msg);
+    /* the seed scene moves its balls by keyframes */
+    const char *top = getenv("BREAKSHOT_TOP");
+    if (!top) cr_skip_test("BREAKSHOT_TOP is not set");
+    char a[1200];
+    snprintf(a, sizeof a, "'%s/scenes/seed-motion-blur.yaml'", top);
+    expect_bad(NULL, a, "seed-motion-blur.yaml:");
+    expect_bad(NULL, a, "has keyframes");
+}
+
+Test(sim_cli, tiny_dt_is_refused_not_a_hang)
+{
+    write_file("good.yaml", good);
+    expect_bad(NULL, "good.yaml --integrator step --dt 1e-12 --until 60", "--dt");
+    expect_bad(NULL, "good.yaml --integrator step --dt 5e-10", "smallest step");
+}
+
+static int count_temporaries(void)
+{
+    char cmd[600], p[512];
+    snprintf(cmd, sizeof cmd, "cd '%s' && ls -a | grep -c '\\.tmp' > count.txt", dir);
+    if (system(cmd) == -1) return -1;
+    snprintf(p, sizeof p, "%s/count.txt", dir);
+    FILE *f = fopen(p, "r");
+    int n = -1;
+    if (f) {
+        if (fscanf(f, "%d", &n) != 1) n = -1;
+        fclose(f);
+    }
+    return n;
+}
+
+Test(sim_cli, a_failed_run_writes_nothing_and_keeps_old_files)
+{
+    write_file("good.yaml", good);
+    char msg[4096];
+    /* an events folder that does not exist: exit 2 before any work, no trajectory either */
+    cr_assert_eq(run("good.yaml -o t.csv --events /nonexistent/dir/ev.csv", msg, sizeof msg), 2, "%s", msg);
+    cr_assert(strstr(msg, "/nonexistent/dir") != NULL, "%s", msg);
+    cr_assert(!exists("t.csv"), "the trajectory was written although the run failed");
+    /* the user's old files stay as they were */
+    write_file("t.csv", "precious\n");
+    cr_assert_eq(run("good.yaml -o t.csv --events /nonexistent/dir/ev.csv", msg, sizeof msg), 2, "%s", msg);
+    char p[512], buf[32] = {0};
+    snprintf(p, sizeof p, "%s/t.csv", dir);
+    FILE *f = fopen(p, "r");
+    cr_assert_not_null(f);
+    cr_assert_not_null(fgets(buf, sizeof buf, f));
+    fclose(f);
+    cr_assert_str_eq(buf, "precious\n");
+    /* the trajectory's folder missing, the events' fine */
+    cr_assert_eq(run("good.yaml -o /nonexistent/dir/t.csv --events ev.csv", msg, sizeof msg), 2, "%s", msg);
+    cr_assert(!exists("ev.csv"));
+    /* an output that is a folder */
+    snprintf(p, sizeof p, "%s/sub", dir);
+    cr_assert_eq(mkdir(p, 0755), 0);
+    cr_assert_eq(run("good.yaml -o t2.csv --events sub", msg, sizeof msg), 2, "%s", msg);
+    cr_assert(!exists("t2.csv"));
+    /* both outputs the same file */
+    cr_assert_eq(run("good.yaml -o t3.csv --events t3.csv", msg, sizeof msg), 2, "%s", msg);
+    cr_assert(!exists("t3.csv"));
+    cr_assert_eq(count_temporaries(), 0, "temporary files were left behind");
+    /* and a good run writes both */
+    cr_assert_eq(run("good.yaml -o t.csv --events ev.csv", msg, sizeof msg), 0, "%s", msg);
+    cr_assert(exists("t.csv") && exists("ev.csv"));
+    cr_assert_eq(count_temporaries(), 0);
+}

@@ -178,3 +178,120 @@ Test(sim_collide, cushion_rebound_follows_han_2005)
             sim_destroy(w);
         }
 }
+
+/* Han 2005 in full, in the cushion frame (x into the cushion, y = z × x along it, z up), with the
+ * spin: slips s_x, s_y and normal speed c as in han() above; impulses (stick, or forward sliding
+ * at φ = atan2(s_y, s_x)) P_X, P_Y, P_Z, then Δv = (P_X, P_Y)/m (the bed takes P_Z) and
+ *     Δw_x = −R/I·P_Y·sinθ,  Δw_y = R/I·(P_X·sinθ − P_Z·cosθ),  Δw_z = R/I·P_Y·cosθ.
+ * (Coulomb's law decides stick against slide: |s|·2m/7 <= μ·P_N, see resolve.c.) */
+static void han_full(vec3 v, vec3 w, double e, double mu, double th, double m, vec3 *dv, vec3 *dw)
+{
+    double R = T_R, I = 0.4 * m * R * R, A = 7.0 / (2.0 * m), B = 1.0 / m;
+    double sx = v.x * sin(th) + R * w.y;
+    double sy = -v.y - R * w.z * cos(th) + R * w.x * sin(th);
+    double c = v.x * cos(th);
+    double PN = (1 + e) * c / B, PS = hypot(sx, sy) / A;
+    double PX, PY, PZ;
+    if (PS <= mu * PN) {
+        PX = -sx / A * sin(th) - PN * cos(th);
+        PY = sy / A;
+        PZ = sx / A * cos(th) - PN * sin(th);
+    } else {
+        double ph = atan2(sy, sx);
+        PX = -mu * PN * cos(ph) * sin(th) - PN * cos(th);
+        PY = mu * PN * sin(ph);
+        PZ = mu * PN * cos(ph) * cos(th) - PN * sin(th);
+    }
+    *dv = v3(PX / m, PY / m, 0);
+    *dw = v3(-R / I * PY * sin(th), R / I * (PX * sin(th) - PZ * cos(th)), R / I * PY * cos(th));
+}
+
+Test(sim_collide, cushion_rebound_with_spin_follows_han_2005)
+{
+    /* random incidence, speed and spin (all three components) on a frictionless cloth (the spin
+     * reaches the cushion unchanged), at the +x end rail (cushion frame = world frame) and the +y
+     * side rail (x_c = +y, y_c = −x: a quarter turn, which also checks the code's rotation) */
+    scene_table t;
+    table_defaults(&t);
+    double th = asin((t.cushion_height - T_R) / T_R);
+    uint64_t s = 77;
+    int nstick = 0, nslide = 0;
+    for (int k = 0; k < 400; k++) {
+        int side_rail = k & 1;
+        scene_physics ph = frictionless(0.95, 0.0);
+        ph.mu_cushion = k % 4 < 2 ? 0.2 : 0.05 * tu_rand(&s);
+        ph.e_cushion = 0.6 + 0.3 * tu_rand(&s);
+        /* up to 50° at the side rail (from x = 0.3 away from the side pocket), 30° at the end
+         * rail (from y = 0: it reaches the rail inside its straight part) */
+        double inc = (tu_rand(&s) * 2 - 1) * (side_rail ? 50.0 : 30.0) * PI / 180.0, v = 0.5 + 3.0 * tu_rand(&s);
+        /* in the cushion frame */
+        vec3 vc = v3(v * cos(inc), v * sin(inc), 0);
+        vec3 wc = v3(300 * tu_rand(&s) - 150, 300 * tu_rand(&s) - 150, 300 * tu_rand(&s) - 150);
+        if (side_rail) vc.y = -fabs(vc.y); /* world +x: away from the side pocket */
+        char err[256];
+        sim_ball_def b[1] = {tu_ball(0, side_rail ? 0.3 : 0.6, side_rail ? 0.2 : 0.0)};
+        b[0].v = side_rail ? v3(-vc.y, vc.x, 0) : vc;
+        b[0].w = side_rail ? v3(-wc.y, wc.x, wc.z) : wc;
+        sim_world_def def = sim_default_world_def();
+        def.physics = ph;
+        def.nballs = 1;
+        def.balls = b;
+        sim_world *w = sim_create(&def, err, sizeof err);
+        cr_assert_not_null(w, "%s", err);
+        double gap = side_rail ? 0.635 - T_R * cos(th) - 0.2 : 1.27 - T_R * cos(th) - 0.6;
+        double t_hit = gap / vc.x;
+        sim_run(w, t_hit + 1e-4);
+        long n;
+        const sim_event *e = sim_events(w, &n);
+        cr_assert_eq(e[n - 1].type, SIM_EV_CUSHION, "case %d", k);
+        cr_assert_float_eq(e[n - 1].t, t_hit, 1e-12);
+        vec3 dv, dw;
+        han_full(vc, wc, ph.e_cushion, ph.mu_cushion, th, ph.mass, &dv, &dw);
+        double PS = 0; /* which regime (for coverage) */
+        {
+            double sx = vc.x * sin(th) + T_R * wc.y, sy = -vc.y - T_R * wc.z * cos(th) + T_R * wc.x * sin(th);
+            PS = hypot(sx, sy) * 2.0 * ph.mass / 7.0;
+            if (PS <= ph.mu_cushion * (1 + ph.e_cushion) * ph.mass * vc.x * cos(th)) nstick++;
+            else nslide++;
+        }
+        sim_ball_info bi = sim_ball(w, 0);
+        vec3 vo = side_rail ? v3(bi.v.y, -bi.v.x, 0) : bi.v; /* back to the cushion frame */
+        vec3 wo = side_rail ? v3(bi.w.y, -bi.w.x, bi.w.z) : bi.w;
+        cr_assert_float_eq(vo.x - vc.x, dv.x, 1e-11, "case %d: dvx %.17g vs %.17g", k, vo.x - vc.x, dv.x);
+        cr_assert_float_eq(vo.y - vc.y, dv.y, 1e-11, "case %d: dvy %.17g vs %.17g", k, vo.y - vc.y, dv.y);
+        cr_assert_float_eq(wo.x - wc.x, dw.x, 1e-9, "case %d: dwx %.17g vs %.17g", k, wo.x - wc.x, dw.x);
+        cr_assert_float_eq(wo.y - wc.y, dw.y, 1e-9, "case %d: dwy %.17g vs %.17g", k, wo.y - wc.y, dw.y);
+        cr_assert_float_eq(wo.z - wc.z, dw.z, 1e-9, "case %d: dwz %.17g vs %.17g", k, wo.z - wc.z, dw.z);
+        sim_destroy(w);
+    }
+    cr_assert_gt(nstick, 20);
+    cr_assert_gt(nslide, 20);
+}
+
+Test(sim_collide, mixed_radii_touching_is_no_overlap)
+{
+    /* a standard ball strikes a ball of 0.8 R: the invariant's overlap measure is the 3D distance
+     * of the centres (each at z = its radius) against R_i + R_j, the same as the contact test, so
+     * a contact between different radii is not counted as an overlap (the horizontal distance
+     * against R_i + R_j called it 0.3 mm) */
+    char err[256];
+    for (int k = 0; k < 2; k++) {
+        sim_ball_def b[2] = {tu_ball(0, -0.3, 0.0), tu_ball(1, 0.0, k ? 0.02 : 0.0)};
+        b[1].radius = 0.8 * T_R;
+        b[1].p.z = 0.8 * T_R;
+        b[0].v = v3(2.0, 0, 0);
+        sim_world_def def = sim_default_world_def();
+        def.table.kind = SCENE_TABLE_CLOTH;
+        def.nballs = 2;
+        def.balls = b;
+        def.check_invariants = 1;
+        sim_world *w = sim_create(&def, err, sizeof err);
+        cr_assert_not_null(w, "%s", err);
+        sim_run(w, 60.0);
+        sim_stats st = sim_get_stats(w);
+        cr_assert_eq(st.collisions, 1);
+        cr_assert_eq(st.invariant_failures, 0, "max overlap %g m", st.max_overlap);
+        cr_assert_lt(st.max_overlap, 1e-9);
+        sim_destroy(w);
+    }
+}

@@ -8,6 +8,8 @@
 #include "sim.h"
 #include "test_sim_util.h"
 
+#define PI 3.14159265358979323846
+
 static const sim_event *find_event(sim_world *w, sim_event_type type, int a, int nth)
 {
     long n;
@@ -217,5 +219,102 @@ Test(sim_motion, a_ball_at_rest_has_one_key)
     const sim_key *k = sim_keys(w, 0, &n);
     cr_assert_gt(n, 2);
     cr_assert_eq(k[n - 1].state, SIM_STATIONARY);
+    sim_destroy(w);
+}
+
+/* The exact centre of a ball on the cloth from its state at t = 0 (p0, v0, w0), written from the
+ * closed forms: slide with constant slip direction û = u0/|u0| (u = v + w × (−R ẑ)), a = −μs g û,
+ * for 2|u0|/(7 μs g); then roll straight, decelerating at μr g, until it stops. A slip that is not
+ * along v bends the slide into a parabola (massé, or side spin with elevation). */
+static vec3 exact_curved(vec3 p0, vec3 v0, vec3 w0, double t, const scene_physics *ph)
+{
+    double mus = ph->mu_slide * ph->g, mur = ph->mu_roll * ph->g;
+    vec3 u0 = v3(v0.x - T_R * w0.y, v0.y + T_R * w0.x, 0);
+    double lu = hypot(u0.x, u0.y);
+    vec3 uh = lu > 0 ? v3(u0.x / lu, u0.y / lu, 0) : v3(0, 0, 0);
+    double ts = 2.0 * lu / (7.0 * mus), tau = fmin(t, ts);
+    vec3 p = v3(p0.x + v0.x * tau - 0.5 * mus * uh.x * tau * tau, p0.y + v0.y * tau - 0.5 * mus * uh.y * tau * tau, p0.z);
+    if (t <= ts) return p;
+    vec3 v1 = v3(v0.x - mus * uh.x * ts, v0.y - mus * uh.y * ts, 0);
+    double lv = hypot(v1.x, v1.y);
+    if (!(lv > 0)) return p;
+    double tr = lv / mur, s = fmin(t - ts, tr);
+    double d = lv * s - 0.5 * mur * s * s;
+    return v3(p.x + v1.x / lv * d, p.y + v1.y / lv * d, p.z);
+}
+
+Test(sim_motion, keyframes_follow_a_curved_slide_within_tolerance)
+{
+    /* side spin with cue elevation (and a massé-like steep cue): the slide curves; the keyframed
+     * path (linear between keys) must stay within the tolerance of the exact path at every time,
+     * checked at 32 points per key interval, and no key-to-key rotation may reach 90° */
+    scene_physics ph;
+    sim_default_physics(&ph);
+    struct {
+        double speed, aim, side, follow, elev;
+    } shots[3] = {
+        {3.0, 0.3, 0.4, 0.0, 0.35},   /* side spin, cue raised 20° */
+        {2.0, -1.0, -0.5, -0.3, 0.9}, /* massé-like: steep cue (52°), left side and draw */
+        {6.0, 2.0, 0.3, 0.4, 0.6},    /* fast, follow and side, 34° */
+    };
+    double tols[2] = {1e-4, 1e-5};
+    for (int a = 0; a < 2; a++)
+        for (int c = 0; c < 3; c++) {
+            char err[256];
+            sim_ball_def b[1] = {tu_ball(0, 0.0, 0.0)};
+            sim_world_def def = sim_default_world_def();
+            def.table.kind = SCENE_TABLE_CLOTH;
+            def.nballs = 1;
+            def.balls = b;
+            def.keyframe_tolerance = tols[a];
+            sim_world *w = sim_create(&def, err, sizeof err);
+            cr_assert_eq(sim_strike(w, 0, shots[c].speed, shots[c].aim, shots[c].side, shots[c].follow, shots[c].elev,
+                                    err, sizeof err),
+                         0, "%s", err);
+            sim_ball_info b0 = sim_ball(w, 0);
+            sim_run(w, 100.0);
+            cr_assert(sim_at_rest(w));
+            /* the path really bends: the final displacement leaves the aim line */
+            vec3 pend = exact_curved(b0.p, b0.v, b0.w, 100.0, &ph);
+            double bend = fabs(remainder(atan2(pend.y - b0.p.y, pend.x - b0.p.x) - shots[c].aim, 2 * PI));
+            cr_assert_gt(bend, 2.0 * PI / 180.0, "shot %d bends only %g rad", c, bend);
+            long n;
+            const sim_key *k = sim_keys(w, 0, &n);
+            cr_assert_gt(n, 3);
+            double worst = 0.0;
+            for (long i = 0; i + 1 < n; i++) {
+                cr_assert_gt(k[i + 1].t, k[i].t);
+                vec3 e = exact_curved(b0.p, b0.v, b0.w, k[i].t, &ph);
+                cr_assert_lt(hypot(k[i].p.x - e.x, k[i].p.y - e.y), 1e-9, "shot %d key %ld off the path", c, i);
+                cr_assert_lt(q_angle_between(k[i].q, k[i + 1].q), 0.5 * PI, "shot %d key %ld", c, i);
+                for (int m = 1; m < 32; m++) {
+                    double s = m / 32.0, t = k[i].t + s * (k[i + 1].t - k[i].t);
+                    vec3 x = exact_curved(b0.p, b0.v, b0.w, t, &ph);
+                    double dx = k[i].p.x + s * (k[i + 1].p.x - k[i].p.x) - x.x;
+                    double dy = k[i].p.y + s * (k[i + 1].p.y - k[i].p.y) - x.y;
+                    worst = fmax(worst, hypot(dx, dy));
+                }
+            }
+            cr_assert_leq(worst, tols[a] * (1.0 + 1e-6), "tol %g shot %d: %g", tols[a], c, worst);
+            sim_destroy(w);
+        }
+}
+
+Test(sim_motion, step_integrator_cap_is_reported)
+{
+    char err[256];
+    sim_ball_def b[1] = {tu_ball(0, 0.0, 0.0)};
+    b[0].v = v3(1.0, 0, 0);
+    sim_world_def def = sim_default_world_def();
+    def.table.kind = SCENE_TABLE_CLOTH;
+    def.nballs = 1;
+    def.balls = b;
+    def.max_steps = 1000;
+    sim_world *w = sim_create(&def, err, sizeof err);
+    cr_assert_eq(sim_run_step(w, 1e-13, 1e-12), SIM_BAD_INPUT, "a step below SIM_STEP_DT_MIN");
+    cr_assert_eq(sim_run_step(w, 60.0, 1e-4), SIM_STEP_CAP);
+    cr_assert_eq(sim_get_stats(w).steps, 1000);
+    cr_assert_float_eq(sim_time(w), 0.1, 1e-9, "stopped where the cap was reached");
+    cr_assert_gt(sim_ball(w, 0).p.x, 0.09);
     sim_destroy(w);
 }
