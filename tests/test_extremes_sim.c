@@ -247,11 +247,10 @@ Test(extremes_simultaneous, ball_striking_two_touching_balls_keeps_the_invariant
 }
 
 /* The set-up is mirror-symmetric about y = 0, so the outcome must be too: the struck balls mirror
- * images (y1 = -y2, x1 = x2, to 1 µm) and the cue ball still on y = 0. The event integrator
- * resolves the two contacts at the same instant one after the other in index order (sequential
- * impulses), so the first struck ball takes more, and the cue ball ends 0.35-0.43 m off the
- * line: disabled until sim/ resolves simultaneous contacts jointly (reported to the lead). */
-Test(extremes_simultaneous, ball_striking_two_touching_balls_symmetrically, .disabled = true)
+ * images (y1 = -y2, x1 = x2, to 1 µm) and the cue ball still on y = 0. (Resolving the two contacts
+ * one after the other, as the engine once did, left the cue ball 0.35-0.43 m off the line; they
+ * are now solved jointly.) */
+Test(extremes_simultaneous, ball_striking_two_touching_balls_symmetrically)
 {
     sim_ball_info r[3];
     for (int fr = 0; fr < 2; fr++) {
