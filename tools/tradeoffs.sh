@@ -220,7 +220,7 @@ sampler_sentence() { # NAME LABEL: the sampler's error and time against the stra
     printf '%s: error on moving edges %sx the stratified one at 144 spp and %sx at 1024 spp; on the coverage of the moving balls alone (the x, y, t integral without shading noise) %sx at 144, %sx at 256 and %sx at 1024 spp; render time %sx at 144 and %sx at 1024 spp (same run, interleaved). ' \
         "$2" "$q144" "$q1024" "$c144" "$c256" "$c1024" "$t144" "$t1024"
 }
-sobol_text="Measured here, relative to the stratified sampler (below 1 is better): $(sampler_sentence sobol 'Owen-scrambled Sobol')$(sampler_sentence joint 'the joint (Latin-square) sampler')Both gain less than the 1.4–1.7x at 144 spp that REFERENCE.md quotes for joint (x, y, t) sampling: on this scene most of the error on a moving edge is shading noise (soft shadows, reflections) that pixel-time stratification does not touch, as the larger gains on the coverage alone show, and 144 is not a power of two, where a Sobol sequence is at its best."
+sobol_text="Measured here, relative to the stratified sampler (below 1 is better): $(sampler_sentence sobol 'Owen-scrambled Sobol')$(sampler_sentence joint 'The joint (Latin-square) sampler')Both gain less than the 1.4–1.7x at 144 spp that REFERENCE.md quotes for joint (x, y, t) sampling: on this scene most of the error on a moving edge is shading noise (soft shadows, reflections) that pixel-time stratification does not touch, as the larger gains on the coverage alone show, and 144 is not a power of two, where a Sobol sequence is at its best."
 total=$(elapsed "$T0")
 tmpdoc=$(mktemp)
 {
@@ -237,7 +237,7 @@ took ${total} s: (a) ${t_a} s, (b) ${t_b} s, (c) ${t_c} s, (d) ${t_d} s. Sampler
 - **A quick look**: \`breakshot-render SCENE -o look.png --spp 16\` (and \`--size\` at half the
   scene's size for another 4x). At 16 spp the error on moving edges is ${noise_16_144}x that at
   144 spp and the render ${speed_16_144}x faster; streaks are plain to see and their lengths right
-  to ${m16} px or so, but balls at rest can be reported as failing. Simulate with the defaults
+  to ${m16} px or so (a ball at rest is reported \`at rest\`, its position checked). Simulate with the defaults
   (event-based, 0.1 mm keys): they cost about a millisecond.
 - **A measurement**: \`breakshot-render SCENE -o shot.exr --aov coverage\` at 144 spp or more
   (the default), then \`breakshot-streak shot.exr --scene SCENE\`: at 144 spp every moving streak
@@ -304,10 +304,9 @@ cat <<EOF
 ![measure]($figrel/measure.png)
 
 Moving streaks: the error falls with spp as the coverage noise does (it is below 0.5 px from
-64 spp on). Balls at rest: the error does not fall below about ${rest256} px even at 256 spp — it
-is not noise but the pixel-grid aliasing of the second moment that docs/streak.md describes
-(±0.4 px of equivalent length); below ${nofail} spp the noise adds to it and balls at rest fail,
-because the analyser allows them a fixed 0.2 px uncertainty whatever the sample count.
+64 spp on). Balls at rest for the whole exposure have no streak to verify: the analyser checks
+where they are (the centroid, off by at most ${rest256} px at 256 spp here) and reports them
+\`at rest\` rather than pass (docs/streak.md).
 
 ## Model only what a scene requires
 
