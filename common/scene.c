@@ -736,6 +736,23 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
     return false;
 }
 
+void scene_physics_defaults(scene_physics *p)
+{
+    /* ../shared/REFERENCE.md: typical values (ball mass as pooltool's) */
+    *p = (scene_physics){
+        .g = 9.81,
+        .mass = 0.170097,
+        .mu_slide = 0.2,
+        .mu_roll = 0.01,
+        .spin_decel = 10.0,
+        .e_ball = 0.95,
+        .mu_ball = 0.06,
+        .e_cushion = 0.85,
+        .mu_cushion = 0.2,
+        .e_table = 0.5,
+    };
+}
+
 void scene_defaults(scene *s)
 {
     memset(s, 0, sizeof *s);
@@ -754,19 +771,7 @@ void scene_defaults(scene *s)
     s->lights[0] = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(12, 12, 11.5)};
     s->environment = v3(0.08, 0.08, 0.09);
     table_defaults(&s->table);
-    /* REFERENCE.md: typical values */
-    s->physics = (scene_physics){
-        .g = 9.81,
-        .mass = 0.170097,
-        .mu_slide = 0.2,
-        .mu_roll = 0.01,
-        .spin_decel = 10.0,
-        .e_ball = 0.95,
-        .mu_ball = 0.06,
-        .e_cushion = 0.85,
-        .mu_cushion = 0.2,
-        .e_table = 0.5,
-    };
+    scene_physics_defaults(&s->physics);
     s->rack = (scene_rack){.kind = SCENE_RACK_NONE, .seed = 1};
     s->shot = (scene_shot){.present = 0};
     s->sim = (scene_sim){.until = 60.0, .keyframe_tolerance = 1e-4};
@@ -792,30 +797,15 @@ int scene_find_ball(const scene *s, int number)
 
 void scene_ball_pose(const scene_ball *b, double t, vec3 *p, quat *q)
 {
-    const scene_key *k = b->keys;
-    int n = b->nkeys;
-    if (n == 1 || t <= k[0].t) {
-        *p = k[0].p;
-        *q = k[0].q;
+    double s;
+    int lo = scene_key_locate(b->keys, b->nkeys, t, &s);
+    if (s == 0.0) {
+        *p = b->keys[lo].p;
+        *q = b->keys[lo].q;
         return;
     }
-    if (t >= k[n - 1].t) {
-        *p = k[n - 1].p;
-        *q = k[n - 1].q;
-        return;
-    }
-    /* k[lo].t <= t < k[hi].t */
-    int lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (k[mid].t <= t)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    double s = (t - k[lo].t) / (k[hi].t - k[lo].t);
-    *p = v3_lerp(k[lo].p, k[hi].p, s);
-    *q = q_slerp(k[lo].q, k[hi].q, s);
+    *p = v3_lerp(b->keys[lo].p, b->keys[lo + 1].p, s);
+    *q = q_slerp(b->keys[lo].q, b->keys[lo + 1].q, s);
 }
 
 /* Checks that need the whole scene. */

@@ -148,6 +148,9 @@ typedef struct {
 /* Fill `s` with the defaults of every field (no balls, default camera, light and table). */
 void scene_defaults(scene *s);
 
+/* The physical constants' defaults (the single source for the parser and the simulator). */
+void scene_physics_defaults(scene_physics *p);
+
 /* Load and check a scene file. Returns 0, or -1 with a message "FILE:LINE:COL: ..." in err
  * (errlen bytes). On failure `s` holds nothing to free. */
 int scene_load(const char *path, scene *s, char *err, size_t errlen);
@@ -157,6 +160,26 @@ void scene_free(scene *s);
 
 /* Index of the ball numbered `number`, or -1. */
 int scene_find_ball(const scene *s, int number);
+
+/* Where time t falls among n keys (strictly increasing times): returns lo with s in [0, 1) such
+ * that t lies at fraction s from k[lo].t to k[lo + 1].t; before the first key and from the last
+ * key on it returns that key's index with s = 0 (the ball holds it). */
+static inline int scene_key_locate(const scene_key *k, int n, double t, double *s)
+{
+    *s = 0.0;
+    if (n == 1 || t <= k[0].t) return 0;
+    if (t >= k[n - 1].t) return n - 1;
+    int lo = 0, hi = n - 1; /* k[lo].t <= t < k[hi].t */
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (k[mid].t <= t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    *s = (t - k[lo].t) / (k[hi].t - k[lo].t);
+    return lo;
+}
 
 /* Ball centre and orientation at time t: linear interpolation of the centre and slerp of the
  * orientation between keyframes, held at the first key before it and at the last after it. */

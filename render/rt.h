@@ -43,27 +43,14 @@ static inline vec3 rt_ball_centre(const rt_ball *b, double t, quat *q)
         if (q) *q = b->q0;
         return b->c0;
     }
-    const scene_key *k = b->k;
-    int n = b->nk;
-    if (n == 1 || t <= k[0].t) {
-        if (q) *q = k[0].q;
-        return k[0].p;
+    double s;
+    int lo = scene_key_locate(b->k, b->nk, t, &s);
+    if (s == 0.0) {
+        if (q) *q = b->k[lo].q;
+        return b->k[lo].p;
     }
-    if (t >= k[n - 1].t) {
-        if (q) *q = k[n - 1].q;
-        return k[n - 1].p;
-    }
-    int lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (k[mid].t <= t)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    double s = (t - k[lo].t) / (k[hi].t - k[lo].t);
-    if (q) *q = q_slerp(k[lo].q, k[hi].q, s);
-    return v3_lerp(k[lo].p, k[hi].p, s);
+    if (q) *q = q_slerp(b->k[lo].q, b->k[lo + 1].q, s);
+    return v3_lerp(b->k[lo].p, b->k[lo + 1].p, s);
 }
 
 /* Nearest hit s in (smin, smax) of the unit ray o + s d with the sphere (c, r2); 0 if none.

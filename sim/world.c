@@ -28,22 +28,7 @@
 
 #include "internal.h"
 
-void sim_default_physics(scene_physics *p)
-{
-    /* ../shared/REFERENCE.md typical values, as docs/scene-format.md */
-    *p = (scene_physics){
-        .g = 9.81,
-        .mass = 0.170097, /* pooltool's ball mass */
-        .mu_slide = 0.2,
-        .mu_roll = 0.01,
-        .spin_decel = 10.0,
-        .e_ball = 0.95,
-        .mu_ball = 0.06,
-        .e_cushion = 0.85,
-        .mu_cushion = 0.2,
-        .e_table = 0.5,
-    };
-}
+void sim_default_physics(scene_physics *p) { scene_physics_defaults(p); }
 
 sim_world_def sim_default_world_def(void)
 {

@@ -14,25 +14,7 @@
 
 #include "render.h"
 #include "scene.h"
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+#include "studies.h"
 
 int main(int argc, char **argv)
 {
@@ -67,12 +49,12 @@ int main(int argc, char **argv)
     render_image_free(&img);
     for (int r = 0; r < runs; r++)
         for (int k = 0; k < 3; k++) {
-            double a = now();
+            double a = st_now();
             if (render_scene(sc[k], op[k], &img, err, sizeof err) != 0) {
                 fprintf(stderr, "%s\n", err);
                 return 1;
             }
-            t[k][r] = now() - a;
+            t[k][r] = st_now() - a;
             render_image_free(&img);
         }
     double mins[3], meds[3];
@@ -80,7 +62,7 @@ int main(int argc, char **argv)
         double m = t[k][0];
         for (int r = 1; r < runs; r++) m = m < t[k][r] ? m : t[k][r];
         mins[k] = m;
-        meds[k] = median(t[k], runs);
+        meds[k] = st_median(t[k], runs);
     }
     printf("Render of `%s`, %dx%d, %d spp, shutter %g s, %d runs each, interleaved:\n\n", path, om.width, om.height,
            om.spp, om.shutter, runs);

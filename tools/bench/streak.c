@@ -15,26 +15,8 @@
 #include "image_io.h"
 #include "render.h"
 #include "scene.h"
+#include "studies.h"
 #include "streak/streak.h"
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 int main(int argc, char **argv)
 {
@@ -82,12 +64,12 @@ int main(int argc, char **argv)
     for (int r = 0; r < runs; r++)
         for (int k = 0; k < 5; k++) {
             image_io_image img;
-            double a = now();
+            double a = st_now();
             if (image_io_read(files[k], &img, err, sizeof err) != 0) {
                 fprintf(stderr, "%s\n", err);
                 return 1;
             }
-            double b = now();
+            double b = st_now();
             streak_options opt = streak_default_options();
             opt.open = s.camera.shutter_open;
             opt.shutter = shutters[k];
@@ -96,13 +78,13 @@ int main(int argc, char **argv)
                 fprintf(stderr, "%s\n", err);
                 return 1;
             }
-            double c = now();
+            double c = st_now();
             tr[n] = b - a;
             ta[n] = c - b;
             n++;
             image_io_free(&img);
         }
-    double mr = median(tr, n), ma = median(ta, n);
+    double mr = st_median(tr, n), ma = st_median(ta, n);
     printf("`breakshot-streak` on `%s` (450x300, 144 spp, 16 balls, coverage channels), the seed's five\n"
            "shutter times, %d rounds interleaved (medians over %d analyses), in-process:\n\n",
            path, runs, n);
