@@ -1,7 +1,7 @@
 # The break: a frozen 15-ball rack on the foot spot of a 9-ft table, the cue ball behind the head
 # string (x < -0.635 m) shot at 11 m/s straight at the head ball (a powerful break, REFERENCE.md).
-# The camera stands off the head end's corner and looks down the table at the rack; a 1/120 s
-# shutter (as 60 fps video).
+# The camera stands behind the head end and looks down the table at the rack; a 1/120 s shutter
+# (as 60 fps video) opening at 0.25 s, just after the cue ball has hit the rack (0.136 s).
 camera:
   eye: [-2.55, -0.3, 1.75]
   look_at: [0.2, 0.0, 0.0]
@@ -9,7 +9,7 @@ camera:
   fov: 34
   width: 800
   height: 500
-  shutter_open: 0.1
+  shutter_open: 0.25
   shutter: 0.008333
   spp: 64
 lights:

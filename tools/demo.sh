@@ -33,7 +33,7 @@ done
 bash tools/contact-sheet.sh "$out/break-contact.png" 4 "${args[@]}"
 echo "   $out/break-contact.png (contact sheet)"
 "$bin/breakshot-render" "$brk" --traj "$out/break.csv" -o "$out/break.png" -o "$out/break.exr" --aov coverage
-echo "   $out/break.png (the scene's own frame, full size)"
+echo "   $out/break.png (the scene's own frame at 0.25 s, full size)"
 
 if [ -x "$bin/breakshot-streak" ]; then
     echo "== streak verification (breakshot-streak)"
