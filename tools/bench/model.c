@@ -45,6 +45,8 @@ static void time_variants(int nv, const scene *const *sc, const render_opts *op,
 
 int main(int argc, char **argv)
 {
+    st_standard_options(argc, argv, "bench-model",
+                        "[RUNS]\nShows that what a scene lacks costs nothing (cushion events, motion work, coverage, event logs);\nmarkdown on stdout. Run from the top folder.\n");
     int runs = argc > 1 ? atoi(argv[1]) : 5;
     if (runs < 1) runs = 1;
 

@@ -18,6 +18,8 @@
 
 int main(int argc, char **argv)
 {
+    st_standard_options(argc, argv, "bench-render",
+                        "[SCENE] [RUNS]\nRender time of SCENE (default the seed scene) against the same scene with every ball static;\nmarkdown on stdout. Run from the top folder.\n");
     const char *path = argc > 1 ? argv[1] : "scenes/seed-motion-blur.yaml";
     int runs = argc > 2 ? atoi(argv[2]) : 7;
     if (runs < 1) runs = 1;

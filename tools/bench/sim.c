@@ -20,6 +20,7 @@
 #include <time.h>
 
 #include "sim.h"
+#include "studies.h"
 
 #define PI 3.14159265358979323846
 #define R SCENE_BALL_RADIUS
@@ -100,6 +101,8 @@ static void one_random_break(uint64_t k, tally *out)
 
 int main(int argc, char **argv)
 {
+    st_standard_options(argc, argv, "bench-sim",
+                        "[--breaks N] [--repeat K]\nThe 15-ball break, N random breaks checked against the invariants, cost against ball count;\nmarkdown on stdout. Run from the top folder.\n");
     long nbreaks = 1000000, repeat = 2000;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--breaks") && i + 1 < argc) nbreaks = atol(argv[++i]);

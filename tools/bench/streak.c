@@ -20,6 +20,8 @@
 
 int main(int argc, char **argv)
 {
+    st_standard_options(argc, argv, "bench-streak",
+                        "[RUNS]\nIn-process speed of breakshot-streak on the five shutter times of the seed scene; markdown on\nstdout. Run from the top folder.\n");
     const char *path = "scenes/seed-motion-blur.yaml";
     int runs = argc > 1 ? atoi(argv[1]) : 9;
     if (runs < 1) runs = 1;

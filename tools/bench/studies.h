@@ -14,6 +14,21 @@
 #include "scene.h"
 #include "sim.h"
 
+/* --help and --version of every bench program: print the usage or the version and exit 0. */
+static inline void st_standard_options(int argc, char **argv, const char *name, const char *usage)
+{
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            printf("usage: %s %s", name, usage);
+            exit(0);
+        }
+        if (!strcmp(argv[i], "--version")) {
+            printf("%s %s\n", name, BREAKSHOT_VERSION);
+            exit(0);
+        }
+    }
+}
+
 static inline double st_now(void)
 {
     struct timespec t;

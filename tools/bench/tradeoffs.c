@@ -529,6 +529,8 @@ static void study_render(const char *dir)
 
 int main(int argc, char **argv)
 {
+    st_standard_options(argc, argv, "bench-tradeoffs",
+                        "[physics|keyframes|render DIR]\nSpeed against accuracy studies (make tradeoffs runs them); markdown on stdout. Run from the top\nfolder.\n");
     if (argc == 1) {
         printf("Quick look (`make tradeoffs` writes the full study to docs/tradeoffs.md).\n\n");
         study_physics(NULL, 3, CUT_SCENE, "cut", "a cut shot at 3 m/s, two balls");
