@@ -75,6 +75,7 @@ typedef struct {
     int pool;                /* a pool table: bed with pockets, cushions, rails, floor */
     table_geometry tg;
     double bed_x, bed_y;     /* half extents of the bed (under the cushions, to the rails) */
+    double pocket_free_y;    /* every pocket circle lies where |y| >= this: no pocket test inside */
     int nprisms;
     rt_prism prisms[RT_MAX_PRISMS];
     uint32_t all_prisms;
@@ -160,6 +161,7 @@ static int prism_hit(const rt_prism *p, vec3 o, vec3 d, double smax, double *s, 
  * line through its two points, seen from the table's centre)? */
 static int in_pocket(const rt_ctx *c, double x, double y)
 {
+    if (fabs(y) < c->pocket_free_y) return 0; /* most bed hits: exact, no circle test */
     int k = table_pocket_at(&c->tg, v3(x, y, 0.0));
     if (k < 0) return 0;
     const table_pocket *p = &c->tg.pockets[k];
@@ -542,6 +544,9 @@ static int build_table(rt_ctx *c, char *err, size_t errlen)
     add_prism(c, b3, 4, -0.25, rtop, wood, 1);
     c->bed_x = X;
     c->bed_y = Y;
+    c->pocket_free_y = INFINITY;
+    for (int k = 0; k < g->npockets; k++)
+        c->pocket_free_y = fmin(c->pocket_free_y, fabs(g->pockets[k].centre.y) - g->pockets[k].radius);
     c->all_prisms = c->nprisms ? (uint32_t)((1ull << c->nprisms) - 1) : 0;
     return 0;
 }
