@@ -53,7 +53,7 @@ SIM_C      := $(filter-out sim/main.c,$(wildcard sim/*.c))
 RENDER_C   := $(filter-out render/main.c,$(wildcard render/*.c))
 RENDER_CXX := $(filter-out render/main.cpp,$(wildcard render/*.cpp))
 TOOLS_CXX  := $(filter-out tools/streak/main.cpp,$(wildcard tools/streak/*.cpp))
-TEST_C     := $(wildcard tests/test_*.c) $(wildcard tests/test_*.cpp)
+TEST_C     := tests/main.c $(wildcard tests/test_*.c) $(wildcard tests/test_*.cpp)
 BENCH_C    := $(wildcard tools/bench/*.c)
 BENCHES    := $(patsubst tools/bench/%.c,bench-%,$(BENCH_C))
 
@@ -140,10 +140,20 @@ test: deps
 test-release: build $(BUILD)/bin/breakshot-tests
 	BREAKSHOT_BIN=$(CURDIR)/$(BUILD)/bin BREAKSHOT_TOP=$(CURDIR) $(BUILD)/bin/breakshot-tests
 
+# Every process the sanitized tests start (each Criterion worker, each program a test runs) writes
+# its sanitizer reports, leaks included, to a file in SANLOG; a report fails the run even when the
+# test that caused it passed, since Criterion does not look at a worker's exit status after its
+# test has ended. The runner process itself is not leak-checked (see tests/main.c).
+SANLOG := $(CURDIR)/$(BUILD)/asan/sanitizer-logs
 test-asan: asan
-	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	@rm -rf $(SANLOG) && mkdir -p $(SANLOG)
+	@echo "ASAN_OPTIONS=detect_leaks=1:log_path=$(SANLOG)/report $(BUILD)/asan/bin/breakshot-tests"
+	@ASAN_OPTIONS=detect_leaks=1:log_path=$(SANLOG)/report UBSAN_OPTIONS=print_stacktrace=1 \
 	BREAKSHOT_BIN=$(CURDIR)/$(BUILD)/asan/bin BREAKSHOT_TOP=$(CURDIR) BREAKSHOT_ASAN=1 \
-	  $(BUILD)/asan/bin/breakshot-tests
+	  $(BUILD)/asan/bin/breakshot-tests; status=$$?; \
+	if [ -n "$$(ls -A $(SANLOG))" ]; then cat $(SANLOG)/*; \
+	  echo "test-asan: the sanitizers reported the errors above (files in $(SANLOG))" >&2; exit 1; fi; \
+	exit $$status
 
 demo: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build
