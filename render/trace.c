@@ -80,6 +80,8 @@ typedef struct {
     rt_prism prisms[RT_MAX_PRISMS];
     uint32_t all_prisms;
     uint32_t *tile_prism;    /* per tile: prisms that camera rays must test */
+    uint32_t *tile_pshadow;  /* per tile: prisms that can shadow the cloth seen in the tile */
+    vec3 body_min, body_max; /* the table's body (bed slab and rails), which shadows the floor */
 } rt_ctx;
 
 /* ---- intersection --------------------------------------------------------------------------- */
@@ -285,6 +287,47 @@ static int segment_blocked(const rt_ctx *c, vec3 o, vec3 w, double ww, double t,
     return 0;
 }
 
+/* Is the segment o + s w, s in (0, 1), blocked by a prism of pmask? Where a pocket is cut through
+ * a rail, a segment that enters the rail inside the pocket's circle passes through the hole. */
+static int segment_blocked_prism(const rt_ctx *c, vec3 o, vec3 w, uint32_t pmask)
+{
+    while (pmask) {
+        int i = __builtin_ctz(pmask);
+        pmask &= pmask - 1;
+        const rt_prism *p = &c->prisms[i];
+        double s;
+        vec3 n;
+        if (!prism_hit(p, o, w, 1.0, &s, &n)) continue;
+        if (p->holes && in_pocket(c, o.x + w.x * s, o.y + w.y * s)) continue;
+        return 1;
+    }
+    return 0;
+}
+
+/* Does the segment o + s w, s in (0, 1), pass through the box (lo, hi)? (slab test) */
+static int segment_hits_box(vec3 o, vec3 w, vec3 lo, vec3 hi)
+{
+    double s0 = 0.0, s1 = 1.0;
+    const double oa[3] = {o.x, o.y, o.z}, wa[3] = {w.x, w.y, w.z};
+    const double la[3] = {lo.x, lo.y, lo.z}, ha[3] = {hi.x, hi.y, hi.z};
+    for (int k = 0; k < 3; k++) {
+        if (wa[k] == 0.0) {
+            if (oa[k] < la[k] || oa[k] > ha[k]) return 0;
+            continue;
+        }
+        double a = (la[k] - oa[k]) / wa[k], b = (ha[k] - oa[k]) / wa[k];
+        if (a > b) {
+            double tmp = a;
+            a = b;
+            b = tmp;
+        }
+        if (a > s0) s0 = a;
+        if (b < s1) s1 = b;
+        if (!(s0 < s1)) return 0;
+    }
+    return 1;
+}
+
 /* ---- shading -------------------------------------------------------------------------------- */
 
 /* Exact Fresnel reflectance for unpolarised light entering a dielectric of index eta from air. */
@@ -301,7 +344,10 @@ static double fresnel_dielectric(double cos_i, double eta)
 /* Irradiance / π at p with normal n from every area light (one point each at (lu, lv)).
  * For a light point at offset w (d2 = |w|^2) the geometry term is
  * cos_surface cos_light / d2 = (n.w)(w.z) / d2^2 — no square root needed. */
-static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, double lv, uint32_t mask)
+/* Occluders: the balls of mask, the prisms of pmask, and with body set the table's body (for the
+ * floor under it). */
+static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, double lv, uint32_t mask,
+                         uint32_t pmask, int body)
 {
     vec3 sum = v3(0, 0, 0);
     vec3 o = v3_add(p, v3_scale(n, RT_EPS));
@@ -312,9 +358,11 @@ static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, d
         double cs = v3_dot(n, w), cl = w.z; /* the light's normal is -z */
         if (cs <= 0.0 || cl <= 0.0) continue;
         double d2 = v3_dot(w, w);
-        if (mask) {
+        if (mask | pmask || body) {
             vec3 wo = v3_sub(lp, o);
-            if (segment_blocked(c, o, wo, v3_dot(wo, wo), t, mask)) continue;
+            if (body && segment_hits_box(o, wo, c->body_min, c->body_max)) continue;
+            if (pmask && segment_blocked_prism(c, o, wo, pmask)) continue;
+            if (mask && segment_blocked(c, o, wo, v3_dot(wo, wo), t, mask)) continue;
         }
         double g = cs * cl * l->size_x * l->size_y / (d2 * d2 * M_PI);
         sum = v3_add(sum, v3_scale(l->radiance, g));
@@ -323,7 +371,7 @@ static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, d
 }
 
 static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample *smp, uint32_t cam_mask,
-                     uint32_t prism_mask, uint32_t shadow_mask, int depth, int *first_ball)
+                     uint32_t prism_mask, uint32_t shadow_mask, uint32_t pshadow_mask, int depth, int *first_ball)
 {
     rt_hit h;
     intersect(c, o, d, t, cam_mask, prism_mask, &h);
@@ -334,18 +382,18 @@ static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample 
     case HIT_POCKET: return v3(0.0, 0.0, 0.0);
     case HIT_FLOOR: {
         vec3 p = v3_add(o, v3_scale(d, h.s));
-        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, 0);
+        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, 0, 0, c->pool);
         return v3_mul(v3(0.05, 0.045, 0.04), v3_add(e, c->s->environment));
     }
     case HIT_PRISM: {
         vec3 p = v3_add(o, v3_scale(d, h.s));
-        vec3 e = direct_light(c, p, h.n, t, smp->lu, smp->lv, c->all_mask);
+        vec3 e = direct_light(c, p, h.n, t, smp->lu, smp->lv, c->all_mask, c->all_prisms, 0);
         return v3_mul(c->prisms[h.prism].albedo, v3_add(e, c->s->environment));
     }
     case HIT_CLOTH: {
         vec3 p = v3_add(o, v3_scale(d, h.s));
         p.z = 0.0;
-        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, shadow_mask);
+        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, shadow_mask, pshadow_mask, 0);
         return v3_mul(c->cloth_albedo, v3_add(e, c->s->environment));
     }
     case HIT_BALL: {
@@ -362,12 +410,12 @@ static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample 
         vec3 local = q_rotate(q_conj(q), n);
         vec3 albedo = rt_ball_albedo(b, &c->glyphs, local);
         double F = fresnel_dielectric(cos_o, BALL_IOR);
-        vec3 e = direct_light(c, p, n, t, smp->lu, smp->lv, c->all_mask);
+        vec3 e = direct_light(c, p, n, t, smp->lu, smp->lv, c->all_mask, c->all_prisms, 0);
         vec3 col = v3_scale(v3_mul(albedo, v3_add(e, c->s->environment)), 1.0 - F);
         if (depth < RT_MAX_DEPTH) {
             vec3 r = v3_add(d, v3_scale(n, 2.0 * cos_o));
             vec3 ro = v3_add(p, v3_scale(n, RT_EPS));
-            vec3 lr = radiance(c, ro, r, t, smp, c->all_mask, c->all_prisms, c->all_mask, depth + 1, NULL);
+            vec3 lr = radiance(c, ro, r, t, smp, c->all_mask, c->all_prisms, c->all_mask, c->all_prisms, depth + 1, NULL);
             col = v3_add(col, v3_scale(lr, F));
         } else {
             col = v3_add(col, v3_scale(c->s->environment, F));
@@ -408,6 +456,22 @@ static void mark_box_tiles(const rt_ctx *c, vec3 lo, vec3 hi, uint32_t *masks, u
         for (int tx = tx0; tx <= tx1; tx++) masks[ty * c->tiles_x + tx] |= bit;
 }
 
+/* Can an object in the box (lo, hi) shadow a cloth point of area = {x0, y0, x1, y1}, lit by lights
+ * within lights = {x0, y0, x1, y1} at heights of at least light_zmin? A segment from a cloth point
+ * P to a light point passes below the object's top only within the area's box moved towards the
+ * lights' box by at most (top / light height). */
+static int may_shadow(const rt_ctx *c, const double area[4], const double lights[4], vec3 lo, vec3 hi)
+{
+    if (c->s->nlights == 0 || !(c->light_zmin > hi.z)) return 1;
+    double f = fmax(0.0, hi.z) / c->light_zmin;
+    double bx0 = fmin(area[0], area[0] + (lights[0] - area[0]) * f);
+    double bx1 = fmax(area[2], area[2] + (lights[2] - area[2]) * f);
+    double by0 = fmin(area[1], area[1] + (lights[1] - area[1]) * f);
+    double by1 = fmax(area[3], area[3] + (lights[3] - area[3]) * f);
+    double pad = 1e-6;
+    return hi.x >= bx0 - pad && lo.x <= bx1 + pad && hi.y >= by0 - pad && lo.y <= by1 + pad;
+}
+
 static void build_tiles(rt_ctx *c)
 {
     int nt = c->tiles_x * c->tiles_y;
@@ -416,9 +480,7 @@ static void build_tiles(rt_ctx *c)
     for (int i = 0; i < c->nballs; i++) mark_box_tiles(c, c->balls[i].bmin, c->balls[i].bmax, c->tile_cam, 1u << i);
     for (int i = 0; i < c->nprisms; i++)
         mark_box_tiles(c, c->prisms[i].bmin, c->prisms[i].bmax, c->tile_prism, 1u << i);
-    /* shadow masks: a ball can shadow a cloth point P only where the segment from P to a light
-     * point passes below the ball's top; those segment points lie within the cloth region's box
-     * moved towards the lights' box by at most (ball top / light height). */
+    /* shadow masks of balls and prisms (may_shadow) */
     double lx0 = INFINITY, ly0 = INFINITY, lx1 = -INFINITY, ly1 = -INFINITY;
     for (int i = 0; i < c->s->nlights; i++) {
         const scene_light *l = &c->s->lights[i];
@@ -446,21 +508,14 @@ static void build_tiles(rt_ctx *c)
                 ay0 = fmin(ay0, y);
                 ay1 = fmax(ay1, y);
             }
-            for (int i = 0; i < c->nballs; i++) {
-                const rt_ball *b = &c->balls[i];
-                if (open || c->s->nlights == 0 || !(c->light_zmin > b->bmax.z)) {
-                    m |= 1u << i;
-                    continue;
-                }
-                double f = fmax(0.0, b->bmax.z) / c->light_zmin;
-                double bx0 = fmin(ax0, ax0 + (lx0 - ax0) * f), bx1 = fmax(ax1, ax1 + (lx1 - ax1) * f);
-                double by0 = fmin(ay0, ay0 + (ly0 - ay0) * f), by1 = fmax(ay1, ay1 + (ly1 - ay1) * f);
-                double pad = 1e-6;
-                if (b->bmax.x >= bx0 - pad && b->bmin.x <= bx1 + pad && b->bmax.y >= by0 - pad &&
-                    b->bmin.y <= by1 + pad)
-                    m |= 1u << i;
-            }
+            double area[4] = {ax0, ay0, ax1, ay1}, lights[4] = {lx0, ly0, lx1, ly1};
+            for (int i = 0; i < c->nballs; i++)
+                if (open || may_shadow(c, area, lights, c->balls[i].bmin, c->balls[i].bmax)) m |= 1u << i;
             c->tile_shadow[ty * c->tiles_x + tx] = m;
+            uint32_t pm = 0;
+            for (int i = 0; i < c->nprisms; i++)
+                if (open || may_shadow(c, area, lights, c->prisms[i].bmin, c->prisms[i].bmax)) pm |= 1u << i;
+            c->tile_pshadow[ty * c->tiles_x + tx] = pm;
         }
 }
 
@@ -544,6 +599,8 @@ static int build_table(rt_ctx *c, char *err, size_t errlen)
     add_prism(c, b3, 4, -0.25, rtop, wood, 1);
     c->bed_x = X;
     c->bed_y = Y;
+    c->body_min = v3(-X - rw, -Y - rw, -0.25);
+    c->body_max = v3(X + rw, Y + rw, 0.0);
     c->pocket_free_y = INFINITY;
     for (int k = 0; k < g->npockets; k++)
         c->pocket_free_y = fmin(c->pocket_free_y, fabs(g->pockets[k].centre.y) - g->pockets[k].radius);
@@ -570,7 +627,7 @@ double render_memory_bytes(const render_opts *o, int nballs)
 {
     double npix = (double)o->width * (double)o->height;
     double tiles = ceil(o->width / (double)RT_TILE) * ceil(o->height / (double)RT_TILE);
-    return npix * (12.0 + (o->coverage ? 4.0 * nballs : 0.0)) + 12.0 * tiles;
+    return npix * (12.0 + (o->coverage ? 4.0 * nballs : 0.0)) + 16.0 * tiles;
 }
 
 void render_image_free(render_image *img)
@@ -624,6 +681,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     c->tile_cam = malloc(nt * sizeof *c->tile_cam);
     c->tile_shadow = malloc(nt * sizeof *c->tile_shadow);
     c->tile_prism = malloc(nt * sizeof *c->tile_prism);
+    c->tile_pshadow = malloc(nt * sizeof *c->tile_pshadow);
     img->width = o->width;
     img->height = o->height;
     img->rgb = malloc(npix * 3 * sizeof *img->rgb);
@@ -632,11 +690,13 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
         for (int i = 0; i < c->nballs; i++) img->cov_ball[i] = c->balls[i].number;
         img->cov = calloc(npix * (size_t)(img->ncov ? img->ncov : 1), sizeof *img->cov);
     }
-    if (!c->tile_cam || !c->tile_shadow || !c->tile_prism || !img->rgb || (o->coverage && !img->cov)) {
+    if (!c->tile_cam || !c->tile_shadow || !c->tile_prism || !c->tile_pshadow || !img->rgb ||
+        (o->coverage && !img->cov)) {
         snprintf(err, errlen, "out of memory for a %dx%d image", o->width, o->height);
         free(c->tile_cam);
         free(c->tile_shadow);
         free(c->tile_prism);
+        free(c->tile_pshadow);
         rt_glyphs_free(&c->glyphs);
         free(c);
         render_image_free(img);
@@ -646,7 +706,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     if (o->no_culling)
         for (size_t t = 0; t < nt; t++) {
             c->tile_cam[t] = c->tile_shadow[t] = c->all_mask;
-            c->tile_prism[t] = c->all_prisms;
+            c->tile_prism[t] = c->tile_pshadow[t] = c->all_prisms;
         }
     rt_sampler_init();
 
@@ -667,7 +727,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
             if (!smp || !scratch) continue;
             int tx = (int)(tile % c->tiles_x), ty = (int)(tile / c->tiles_x);
             uint32_t cam_mask = c->tile_cam[tile], shadow_mask = c->tile_shadow[tile];
-            uint32_t prism_mask = c->tile_prism[tile];
+            uint32_t prism_mask = c->tile_prism[tile], pshadow_mask = c->tile_pshadow[tile];
             for (int j = ty * RT_TILE; j < (ty + 1) * RT_TILE && j < o->height; j++)
                 for (int i = tx * RT_TILE; i < (tx + 1) * RT_TILE && i < o->width; i++) {
                     size_t pix = (size_t)j * (size_t)o->width + (size_t)i;
@@ -681,7 +741,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
                         vec3 d = v3_norm(camera_dir(&c->cam, x, y));
                         double t = t0 + smp[k].t * o->shutter;
                         int first = -1;
-                        vec3 L = radiance(c, c->cam.eye, d, t, &smp[k], cam_mask, prism_mask, shadow_mask, 0, &first);
+                        vec3 L = radiance(c, c->cam.eye, d, t, &smp[k], cam_mask, prism_mask, shadow_mask, pshadow_mask, 0, &first);
                         acc[0] += L.x;
                         acc[1] += L.y;
                         acc[2] += L.z;
@@ -713,6 +773,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     free(c->tile_cam);
     free(c->tile_shadow);
     free(c->tile_prism);
+    free(c->tile_pshadow);
     rt_glyphs_free(&c->glyphs);
     free(c);
     if (alloc_fail) {

@@ -341,14 +341,14 @@ Test(extremes_size, one_by_one_is_the_mean_of_the_view)
 }
 
 /* Bytes render_scene() allocates for a WxH image at N spp with C coverage channels and T threads:
- * the framebuffer (3 floats a pixel) and the mattes (C floats a pixel) that it returns, three
+ * the framebuffer (3 floats a pixel) and the mattes (C floats a pixel) that it returns, four
  * 32-bit masks per 16x16 tile, and per thread N samples and 2N ints of scratch; the rest
  * (balls, glyph atlas, table) does not depend on the image. Nothing else grows with the pixels. */
 #define TILE 16 /* render/trace.c's RT_TILE (private there) */
 static size_t render_bytes(size_t w, size_t h, size_t spp, size_t ncov, size_t threads)
 {
     size_t npix = w * h, tiles = ((w + TILE - 1) / TILE) * ((h + TILE - 1) / TILE);
-    return npix * (3 + ncov) * sizeof(float) + tiles * 3 * sizeof(uint32_t) +
+    return npix * (3 + ncov) * sizeof(float) + tiles * 4 * sizeof(uint32_t) +
            threads * spp * (sizeof(rt_sample) + 2 * sizeof(int));
 }
 
@@ -360,7 +360,7 @@ static long max_rss_kib(void)
 }
 
 /* 8192x8192: 67.1 M pixels, so 805 MB of float RGB (the memory bound: 12 bytes a pixel, plus 4 a
- * pixel per coverage channel when asked for) and about 3 MB of tile masks. The optimised build
+ * pixel per coverage channel when asked for) and about 4 MB of tile masks. The optimised build
  * renders it at 1 spp and checks that the process's peak memory grew by no more than that plus
  * 64 MB; under ASan (whose shadow memory would multiply it) only the bound and the two extreme
  * aspect ratios 8192x2 and 2x8192 are rendered. */
@@ -368,7 +368,7 @@ Test(extremes_size, image_8192_squared_is_memory_bounded, .timeout = 120)
 {
     const size_t W = 8192, H = 8192;
     size_t bound = render_bytes(W, H, 1, 0, 2);
-    cr_expect(bound < (size_t)809 * 1000 * 1000, "8192^2 at 1 spp needs %zu bytes", bound);
+    cr_expect(bound < (size_t)810 * 1000 * 1000, "8192^2 at 1 spp needs %zu bytes", bound);
     cr_expect_eq(render_bytes(W, H, 1, 1, 2) - bound, W * H * sizeof(float), "a coverage channel is 4 bytes a pixel");
 
     scene s;

@@ -527,6 +527,77 @@ Test(render_table, pocket_cushion_and_bed_where_the_geometry_says)
     scene_free(&s);
 }
 
+/* A cushion shadows the cloth in front of it when the light is behind it: a small light beyond the
+ * long rail, low over the table, lights the bed only where the segment to it clears the
+ * cushion's top edge at the nose line and the rail's inner top edge. By similar triangles, a bed
+ * point (x0, y, 0) sees a light at (x0, Ly, H) over an edge at (e, z) when y <= (H e - z Ly)/(H - z);
+ * beyond the innermost such y the bed gets the ambient term only. The camera looks straight down
+ * at the predicted edge, half-way between the side and the corner pocket. Each pixel's lit
+ * fraction is its value over the same pixel on a cloth table (no cushion: lit everywhere, and the
+ * same samples), both less the ambient term; its 50 % crossing along the image column must lie
+ * within a pixel of the edge, the shadowed bed must get the ambient term exactly and the lit bed
+ * exactly what the cloth table gets. The cushion top is drawn at 1.15 x the nose height and the
+ * rail 4 mm above that (docs/rendering.md). */
+Test(render_table, a_cushion_shadows_the_cloth_where_similar_triangles_say)
+{
+    scene s;
+    tu_scene(&s, 64, 256, 16);
+    s.table.kind = SCENE_TABLE_POOL;
+    s.environment = v3(0.05, 0.05, 0.05);
+    table_geometry g;
+    char err[256];
+    cr_assert_eq(table_build(&s.table, &g, err, sizeof err), 0, "%s", err);
+    double W2 = g.half_width, Y = W2 + s.table.cushion_width, Rw = s.table.rail_width;
+    double top = 1.15 * s.table.cushion_height, rtop = top + 0.004;
+    double Ly = Y + Rw + 0.2, H = 0.25;
+    double edge_nose = (H * W2 - top * Ly) / (H - top), edge_rail = (H * Y - rtop * Ly) / (H - rtop);
+    double ystar = fmin(edge_nose, edge_rail);
+    cr_assert(ystar < W2 - 0.01, "the shadow reaches %g m in front of the nose", W2 - ystar);
+    double x0 = 0.5 * (g.pockets[4].centre.x + g.pockets[5].centre.x); /* pockets 4, 5: side, corner (+y) */
+    cr_assert(fabs(x0) > 0.5, "x0 = %g m lies between a side and a corner pocket", x0);
+    s.nlights = 1;
+    s.lights[0] = (scene_light){v3(x0, Ly, H), 0.001, 0.001, v3(1e6, 1e6, 1e6)};
+    s.camera.eye = v3(x0, ystar, 1.0);
+    s.camera.look_at = v3(x0, ystar, 0.0);
+    s.camera.up = v3(0, 1, 0);
+    s.camera.fov = 2.0 * atan(0.01 / 1.0); /* 2 cm of bed over 256 rows */
+    render_opts o = render_default_opts(&s);
+    o.shutter = 0;
+    camera_model m = camera_make(&s.camera);
+    double x, row_pred;
+    cr_assert(camera_project(&m, v3(x0, ystar, 0.0), &x, &row_pred));
+    render_image pool = render_or_die(&s, o);
+    s.table.kind = SCENE_TABLE_CLOTH;
+    render_image cloth = render_or_die(&s, o);
+    const double ambient = s.table.cloth_color.y * s.environment.y;
+    double lit[256];
+    for (int j = 0; j < 256; j++) {
+        double a = 0.0, b = 0.0;
+        for (int i = 24; i < 40; i++) {
+            double vp = pool.rgb[3 * (j * 64 + i) + 1], vc = cloth.rgb[3 * (j * 64 + i) + 1];
+            cr_assert(vc > 5.0 * ambient, "a cloth table is lit everywhere: %g at row %d", vc, j);
+            a += vp - ambient;
+            b += vc - ambient;
+        }
+        lit[j] = a / b;
+    }
+    /* rows 0.. look at larger y (up = +y): shadowed at the top, lit at the bottom */
+    cr_expect(fabs(lit[0]) < 1e-5, "shadowed bed gets the ambient term only (lit fraction %g)", lit[0]);
+    cr_expect(fabs(lit[255] - 1.0) < 1e-5, "lit bed gets what an open cloth gets (lit fraction %g)", lit[255]);
+    int cross = -1;
+    for (int j = 1; j < 256; j++)
+        if ((lit[j - 1] - 0.5) * (lit[j] - 0.5) <= 0.0 && lit[j - 1] != lit[j]) {
+            cr_expect(cross < 0, "one edge only (rows %d and %d)", cross, j);
+            cross = j;
+        }
+    cr_assert(cross > 0, "no shadow edge in view");
+    double row = cross - 1 + 0.5 + (0.5 - lit[cross - 1]) / (lit[cross] - lit[cross - 1]); /* centres at j + 0.5 */
+    cr_expect(fabs(row - row_pred) < 1.0, "shadow edge at row %.2f, similar triangles say %.2f", row, row_pred);
+    render_image_free(&pool);
+    render_image_free(&cloth);
+    scene_free(&s);
+}
+
 /* Culling never changes the picture: the break, mid-way (balls moving fast, some falling into
  * pockets), with lights off to the side, rendered with the tile masks and with every object
  * tested by every ray, gives the same bits. */
