@@ -315,16 +315,9 @@ Test(extremes_cushion, ball_frozen_to_a_cushion)
 
 /* ---- time after rest ---------------------------------------------------------------------------- */
 
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 /* Once every ball rests, more simulated time is free: a break run to 60 s, 10^6 s, 10^12 s or
- * forever (INFINITY) has the same events and keys and the same final state, and the long runs take
- * no longer than the short one (to timing noise). */
+ * forever (INFINITY) has the same events, keys and polynomial solves and the same final state.
+ * The work is counted, not timed (timings on a shared machine are noise; bench-model times it). */
 Test(extremes_time, long_times_after_rest_cost_nothing)
 {
     scene s;
@@ -337,17 +330,15 @@ Test(extremes_time, long_times_after_rest_cost_nothing)
     b[0] = ball_at(0, -0.9, 0.0);
     for (int i = 0; i < n; i++) b[i + 1] = ball_at(nums[i], c[i].x, c[i].y);
     const double until[4] = {60.0, 1e6, 1e12, INFINITY};
-    long events[4], keys[4];
+    long events[4], keys[4], predictions[4];
     uint64_t hash[4];
-    double dt[4];
     for (int k = 0; k < 4; k++) {
         sim_world *w = world(b, 16, SCENE_TABLE_POOL, NULL);
         char err[256];
         cr_assert_eq(sim_strike(w, 0, 11.0, 0.0, 0.0, 0.0, 0.0, err, sizeof err), 0, "%s", err);
-        double a = now();
         cr_expect_eq(sim_run(w, until[k]), SIM_OK);
-        dt[k] = now() - a;
         events[k] = sim_get_stats(w).events;
+        predictions[k] = sim_get_stats(w).predictions;
         hash[k] = sim_state_hash(w);
         keys[k] = 0;
         for (int i = 0; i < 16; i++) {
@@ -363,7 +354,8 @@ Test(extremes_time, long_times_after_rest_cost_nothing)
         cr_expect_eq(events[k], events[0], "until %g: %ld events, %ld to 60 s", until[k], events[k], events[0]);
         cr_expect_eq(keys[k], keys[0], "until %g: %ld keys, %ld to 60 s", until[k], keys[k], keys[0]);
         cr_expect_eq(hash[k], hash[0], "until %g: a different final state", until[k]);
-        cr_expect(dt[k] < 3.0 * dt[0] + 0.01, "until %g took %g s, 60 s took %g s", until[k], dt[k], dt[0]);
+        cr_expect_eq(predictions[k], predictions[0], "until %g: %ld polynomial solves, %ld to 60 s", until[k],
+                     predictions[k], predictions[0]);
     }
 }
 
