@@ -44,7 +44,7 @@ typedef struct {
 } render_image;
 
 /* Bytes render_scene() allocates for an image with these options and nballs balls: 12 per pixel
- * (linear RGB floats), 4 per pixel and ball with coverage, and 12 per 16 x 16 tile. */
+ * (linear RGB floats), 4 per pixel and ball with coverage, and 16 per 16 x 16 tile (four masks). */
 double render_memory_bytes(const render_opts *o, int nballs);
 
 /* Render; returns 0 or -1 with a message in err. The image's buffers are malloc'd. */

@@ -368,8 +368,14 @@ Test(extremes_size, image_8192_squared_is_memory_bounded, .timeout = 120)
 {
     const size_t W = 8192, H = 8192;
     size_t bound = render_bytes(W, H, 1, 0, 2);
-    cr_expect(bound < (size_t)810 * 1000 * 1000, "8192^2 at 1 spp needs %zu bytes", bound);
-    cr_expect_eq(render_bytes(W, H, 1, 1, 2) - bound, W * H * sizeof(float), "a coverage channel is 4 bytes a pixel");
+    /* the renderer's own estimate, by which breakshot-render refuses what does not fit in memory,
+     * agrees with this count of what it allocates (to the per-thread sample buffers, which it
+     * leaves out), with and without a coverage channel per ball */
+    for (int cov = 0; cov < 2; cov++) {
+        render_opts q = {.width = (int)W, .height = (int)H, .spp = 1, .coverage = cov};
+        double mine = (double)render_bytes(W, H, 1, cov ? 3 : 0, 2), theirs = render_memory_bytes(&q, 3);
+        cr_expect(fabs(theirs - mine) < 1e4, "coverage %d: render_memory_bytes %.0f, counted %.0f", cov, theirs, mine);
+    }
 
     scene s;
     tu_scene(&s, 8, 8, 1);

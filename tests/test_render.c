@@ -407,7 +407,7 @@ Test(render_texture, solids_stripes_and_cue_ball)
     tu_ball_static(&s, 11, v3(0.2, 0, R));
     rt_ball b[3];
     rt_balls_prepare(&s, 0, 0, b);
-    vec3 pole = v3(0, 0, 1), band = v3(1, 0, 0), disc = v3(0, -1, 0);
+    vec3 pole = v3(0, 0, 1), band = v3(1, 0, 0);
     vec3 cue = rt_ball_albedo(&b[0], &g, band);
     cr_expect(cue.x > 0.8 && cue.y > 0.8 && cue.z > 0.7);
     vec3 red_pole = rt_ball_albedo(&b[1], &g, pole), red_band = rt_ball_albedo(&b[1], &g, band);
@@ -415,10 +415,36 @@ Test(render_texture, solids_stripes_and_cue_ball)
     vec3 st_pole = rt_ball_albedo(&b[2], &g, pole), st_band = rt_ball_albedo(&b[2], &g, band);
     cr_expect(st_pole.x > 0.8 && st_pole.y > 0.8, "stripe pole is white");
     cr_expect(st_band.x > 0.5 && st_band.y < 0.05, "11's band is red like the 3");
-    /* the disc centre of 3 sits between the strokes of the digit: white */
-    vec3 d = rt_ball_albedo(&b[1], &g, v3_norm(v3(0.0, -1, 0.0)));
-    (void)disc;
-    cr_expect(d.y > 0.5 || d.y < 0.05, "disc is white paper or black ink, got %g", d.y);
+    /* The 3's disc on -y: a point well inside the glyph's paper is white, one well inside its ink
+     * is black. Disc coordinates (u, v) map to the local direction (sin 27° u, -cos, sin 27° v)
+     * (numbers_read_the_right_way_round_on_both_sides checks that mapping against the image);
+     * "well inside" means the glyph mask is the same over a 0.1-wide neighbourhood. */
+    const double sd = sin(27.0 * M_PI / 180.0);
+    int found_paper = 0, found_ink = 0;
+    for (double v = -0.6; v <= 0.6 && !(found_paper && found_ink); v += 0.02)
+        for (double u = -0.6; u <= 0.6; u += 0.02) {
+            if (u * u + v * v > 0.6) continue;
+            double lo = 1.0, hi = 0.0;
+            for (int k = 0; k < 9; k++) {
+                double m = mask_at(&g, 3, u + 0.05 * (k % 3 - 1), v + 0.05 * (k / 3 - 1));
+                lo = fmin(lo, m);
+                hi = fmax(hi, m);
+            }
+            int paper = hi < 0.01, ink = lo > 0.99;
+            if (!(paper && !found_paper) && !(ink && !found_ink)) continue;
+            double x = sd * u, z = sd * v;
+            vec3 d = rt_ball_albedo(&b[1], &g, v3(x, -sqrt(1.0 - x * x - z * z), z));
+            if (paper) {
+                cr_expect(d.x > 0.8 && d.y > 0.8 && d.z > 0.7, "paper of the 3's disc at (%g, %g) is white: %g %g %g", u,
+                          v, d.x, d.y, d.z);
+                found_paper = 1;
+            } else {
+                cr_expect(d.x < 0.1 && d.y < 0.1 && d.z < 0.1, "ink of the 3's disc at (%g, %g) is black: %g %g %g", u, v,
+                          d.x, d.y, d.z);
+                found_ink = 1;
+            }
+        }
+    cr_expect(found_paper && found_ink, "the glyph has paper %d and ink %d away from its edges", found_paper, found_ink);
     scene_free(&s);
     rt_glyphs_free(&g);
 }

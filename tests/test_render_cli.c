@@ -135,7 +135,9 @@ Test(render_cli, writes_every_format_and_keeps_files_on_failure, .init = setup, 
     free(scene_path);
 }
 
-/* Interrupted while rendering: no output, no temporary file, the old file intact. */
+/* Interrupted while rendering: no output, no temporary file, the old file intact. (The outputs are
+ * written only once the image is complete, so the signal lands before any temporary file exists;
+ * test_fileio.c stops a process while its temporary file is open.) */
 Test(render_cli, interrupted_render_leaves_nothing, .init = setup, .fini = teardown)
 {
     char *scene_path = tu_write_file(dir, "big.yaml", "camera: {width: 1200, height: 800, spp: 400}\ntable: {kind: cloth}\n"
