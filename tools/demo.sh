@@ -46,7 +46,12 @@ if [ -x "$bin/breakshot-streak" ]; then
     done
     echo "-- the break frame"
     "$bin/breakshot-streak" "$out/break.exr" --scene "$brk" --traj "$out/break.csv" \
-        --json "$out/break-streaks.json" --overlay "$out/break-streaks.png" || status=1
-    [ $status -eq 0 ] && echo "   every conclusive streak within tolerance" || echo "   SOME STREAKS FAILED (see above)"
+        --json "$out/break-streaks.json" --csv "$out/break-streaks.csv" --overlay "$out/break-streaks.png" || status=1
+    if [ $status -eq 0 ]; then
+        echo "   every conclusive streak within tolerance"
+    else
+        echo "demo: SOME STREAKS FAILED (see above); results are in $out/" >&2
+        exit 1
+    fi
 fi
 echo "demo: results are in $out/"

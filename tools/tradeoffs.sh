@@ -238,10 +238,12 @@ took ${total} s: (a) ${t_a} s, (b) ${t_b} s, (c) ${t_c} s, (d) ${t_d} s. Sampler
   scene's size for another 4x). At 16 spp the error on moving edges is ${noise_16_144}x that at
   144 spp and the render ${speed_16_144}x faster; streaks are plain to see and their lengths right
   to ${m16} px or so (a ball at rest is reported \`at rest\`, its position checked). Simulate with the defaults
-  (event-based, 0.1 mm keys): they cost about a millisecond.
+  (event-based, 0.1 mm keys): a break costs well under a millisecond (docs/benchmarks.md).
 - **A measurement**: \`breakshot-render SCENE -o shot.exr --aov coverage\` at 144 spp or more
   (the default), then \`breakshot-streak shot.exr --scene SCENE\`: at 144 spp every moving streak
-  of the seed scene measured within ${m144} px (${nofail} spp is the least with no failure at all).
+  of the seed scene at shutter ${shutter} s measured within ${m144} px (${nofail} spp is the least
+  with no failure at all; docs/streak.md has every shutter time: at the longer ones the cue ball's
+  streak leaves the frame and is inconclusive at 144 spp).
   Always the event-based integrator (the default): it is exact, and even the coarsest fixed step
   (dt = 1e-3 s) is ${slow_break}x slower on the break and metres off. Keep the default keyframe
   tolerance of 0.1 mm (0.04 px on the seed camera, where 1 px is 2.4 mm on the table); it costs
