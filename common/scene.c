@@ -874,7 +874,7 @@ static bool report_yaml_errors(parse_ctx *c, struct fy_diag *diag)
     struct fy_diag_error *e;
     while ((e = fy_diag_errors_iterate(diag, &it)) != NULL) {
         if (e->type >= FYET_ERROR) {
-            fail_at(c, (scene_pos){e->line + 1, e->column + 1}, "YAML syntax: %s", e->msg);
+            fail_at(c, (scene_pos){e->line, e->column}, "YAML syntax: %s", e->msg); /* 1-based already */
             return true;
         }
     }

@@ -143,8 +143,11 @@ Test(scene_errors, duplicate_number_and_range)
 
 Test(scene_errors, yaml_syntax)
 {
+    /* where the library detects the error: the end of the file for an open bracket (any place is
+     * fine there), the offending token for the others, which we can point at */
     expect_error("camera: {eye: [0, 1\n", 0, 0, "YAML syntax");
-    expect_error("camera:\n  eye: [0, 1, 2]\n   fov: 3\n", 0, 0, "YAML syntax");
+    expect_error("camera:\n  eye: [0, 1, 2]\n   fov: 3\n", 3, 4, "YAML syntax"); /* the misindented key */
+    expect_error("camera: x: y\n", 1, 10, "YAML syntax");                      /* the second colon */
 }
 
 Test(scene_errors, missing_file)
