@@ -254,14 +254,44 @@ Test(extremes_time, ray_times_exactly_on_keyframe_times)
         cr_expect(d <= 1e-6, "key %d (t = %g): largest difference from the static ball %g", k, kt[k], d);
         double dc = max_abs_diff(a.cov, c.cov, (size_t)64 * 48);
         cr_expect(dc == 0.0, "key %d: coverage differs by %g", k, dc);
-        /* and an exposure that ends exactly on a key (the end is excluded) or starts on one */
+        /* and an exposure that ends exactly on a key (the end is excluded) or starts on one: its
+         * coverage centroid is that of the ball at rest at its mean position over the exposure,
+         * computed here from the keys by hand (before the first key and after the last the ball
+         * rests there; between keys it moves linearly). */
         o.open = kt[k] - 0.01;
         o.shutter = 0.01;
+        o.spp = 256; /* a centroid to about 0.015 px (1 sigma) on a ball 2.5 px in radius */
         render_image e = render_ok(&s, o);
         expect_sane(&e);
         o.open = kt[k];
         render_image f = render_ok(&s, o);
         expect_sane(&f);
+        for (int side = 0; side < 2; side++) {
+            double ta = side ? kt[k] : kt[k] - 0.01, tb = ta + 0.01, tm = 0.5 * (ta + tb);
+            vec3 mean;
+            if (tm <= kt[0]) mean = kp[0];
+            else if (tm >= kt[2]) mean = kp[2];
+            else {
+                int g = tm < kt[1] ? 0 : 1;
+                double u = (tm - kt[g]) / (kt[g + 1] - kt[g]);
+                mean = v3_add(kp[g], v3_scale(v3_sub(kp[g + 1], kp[g]), u));
+            }
+            scene sm;
+            tu_scene(&sm, 64, 48, 16);
+            sm.camera = s.camera;
+            tu_ball_static(&sm, 9, mean);
+            render_opts om = o;
+            om.open = 0.0;
+            om.shutter = 0.0;
+            render_image m = render_ok(&sm, om);
+            double mx, my, ex, ey;
+            cov_sum(&m, 0, &mx, &my);
+            cov_sum(side ? &f : &e, 0, &ex, &ey);
+            cr_expect(hypot(ex - mx, ey - my) < 0.05, "key %d, exposure %s it: centroid (%.3f, %.3f), at rest at the mean "
+                      "position (%.3f, %.3f)", k, side ? "starting on" : "ending on", ex, ey, mx, my);
+            render_image_free(&m);
+            scene_free(&sm);
+        }
         render_image_free(&a);
         render_image_free(&c);
         render_image_free(&e);

@@ -48,12 +48,13 @@ Test(render_geom, sphere_hit_from_inside)
 
 Test(render_geom, sphere_hit_far_camera)
 {
-    /* 10^4 m away, a ball of radius R: the hit point lies on the sphere to ~1e-12 relative */
+    /* 10^4 m away, a ball of radius R: the hit point lies on the sphere to a few ulps of the
+     * distance travelled (ulp(1e4 m) = 1.8e-12 m) */
     double s;
     vec3 o = v3(0, -1e4, 0), d = v3_norm(v3(0.5 * R / 1e4, 1, 0));
     cr_assert(rt_sphere_hit(o, d, v3(0, 0, 0), R * R, 0.0, INFINITY, &s));
     vec3 p = v3_add(o, v3_scale(d, s));
-    cr_expect_float_eq(v3_len(p), R, 1e-9);
+    cr_expect_float_eq(v3_len(p), R, 1e-11, "|p| - R = %g", v3_len(p) - R);
 }
 
 /* ---- poses at ray times --------------------------------------------------------------------- */

@@ -53,7 +53,9 @@ Test(traj_file, round_trip_is_exact)
             const scene_key *a = &t.balls[b].keys[k], *c = &r.balls[b].keys[k];
             cr_expect(a->t == c->t && a->p.x == c->p.x && a->p.y == c->p.y && a->p.z == c->p.z, "ball %d key %d", b, k);
             /* the reader renormalises quaternions: unit ones come back to within an ulp or two */
-            cr_expect(fabs(a->q.w - c->q.w) < 1e-15 && fabs(a->q.y - c->q.y) < 1e-15, "ball %d key %d", b, k);
+            cr_expect(fabs(a->q.w - c->q.w) < 1e-15 && fabs(a->q.x - c->q.x) < 1e-15 && fabs(a->q.y - c->q.y) < 1e-15 &&
+                          fabs(a->q.z - c->q.z) < 1e-15,
+                      "ball %d key %d", b, k);
         }
     }
     traj_free(&t);
