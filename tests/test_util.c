@@ -1,4 +1,5 @@
 /* test_util.c — implementation of testutil.h (no tests here). */
+#include <ftw.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,11 +9,41 @@
 
 #include "testutil.h"
 
+/* The temporary folders of this process, removed with everything in them when it exits (each
+ * Criterion test runs in a worker process of its own, which ends with exit()). */
+#define TU_MAX_TEMPDIRS 64
+static char tu_dirs[TU_MAX_TEMPDIRS][32];
+static int tu_ndirs;
+static pid_t tu_owner;
+
+static int tu_remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+    (void)st;
+    (void)flag;
+    (void)ftw;
+    remove(path);
+    return 0;
+}
+
+static void tu_remove_tempdirs(void)
+{
+    if (getpid() != tu_owner) return; /* a forked child leaves its parent's folders alone */
+    for (int i = 0; i < tu_ndirs; i++) nftw(tu_dirs[i], tu_remove_entry, 16, FTW_DEPTH | FTW_PHYS);
+    tu_ndirs = 0;
+}
+
 char *tu_tempdir(void)
 {
     char tmpl[] = "/tmp/breakshot-test-XXXXXX";
     char *d = mkdtemp(tmpl);
-    return d ? strdup(d) : NULL;
+    if (!d) return NULL;
+    if (tu_owner != getpid()) { /* first folder of this process */
+        tu_owner = getpid();
+        tu_ndirs = 0;
+        atexit(tu_remove_tempdirs);
+    }
+    if (tu_ndirs < TU_MAX_TEMPDIRS) snprintf(tu_dirs[tu_ndirs++], sizeof tu_dirs[0], "%s", d);
+    return strdup(d);
 }
 
 char *tu_write_file(const char *dir, const char *name, const char *text)

@@ -7,7 +7,7 @@
 
 #include "scene.h"
 
-/* A fresh temporary folder (malloc'd path). */
+/* A fresh temporary folder (malloc'd path), removed with its contents when the process exits. */
 char *tu_tempdir(void);
 
 /* Write text to dir/name; returns the malloc'd path. */
