@@ -31,6 +31,18 @@ static void count_events(sim_world *w, long counts[8])
         if ((int)ev[i].type >= 0 && (int)ev[i].type < 8) counts[ev[i].type]++;
 }
 
+/* Keyframes recorded over all balls. */
+static long count_keys(sim_world *w)
+{
+    long all = 0;
+    for (int i = 0; i < sim_ball_count(w); i++) {
+        long n = 0;
+        sim_keys(w, i, &n);
+        all += n;
+    }
+    return all;
+}
+
 /* Median render times of nv variants, interleaved over runs. */
 static void time_variants(int nv, const scene *const *sc, const render_opts *op, int runs, double *med)
 {
@@ -59,6 +71,7 @@ int main(int argc, char **argv)
     double tp[64], tc[64];
     int nsim = 31;
     sim_stats sp = {0}, sc = {0};
+    long kp = 0, kc = 0;
     for (int r = 0; r < nsim; r++) {
         double a = st_now();
         sim_world *w = st_simulate(&pool, SIM_INTEGRATOR_EVENT, 0, -1, 0);
@@ -66,6 +79,7 @@ int main(int argc, char **argv)
         if (r == 0) {
             count_events(w, cp);
             sp = sim_get_stats(w);
+            kp = count_keys(w);
         }
         sim_destroy(w);
         a = st_now();
@@ -74,6 +88,7 @@ int main(int argc, char **argv)
         if (r == 0) {
             count_events(w, cc);
             sc = sim_get_stats(w);
+            kc = count_keys(w);
         }
         sim_destroy(w);
     }
@@ -87,8 +102,13 @@ int main(int argc, char **argv)
         printf("| %s | %ld | %ld |\n", sim_event_name((sim_event_type)k), cp[k], cc[k]);
     printf("| all events | %ld | %ld |\n", sp.events, sc.events);
     printf("| pair predictions reaching the polynomial solver | %ld | %ld |\n", sp.predictions, sc.predictions);
+    printf("| keyframes recorded | %ld | %ld |\n", kp, kc);
     printf("| wall time of the whole break (median of %d, interleaved) | %.3f ms | %.3f ms |\n\n", nsim,
            1e3 * st_median(tp, nsim), 1e3 * st_median(tc, nsim));
+    printf("The cloth takes longer with fewer events because of its keyframes: with no cushion to stop\n"
+           "them the balls roll for metres, and a rolling ball gets a key at least every 81 degrees of\n"
+           "turn (every 4 cm of roll: the keyframer keeps each key-to-key rotation under 90 degrees,\n"
+           "sim/keys.c), so that slerp between keys shows the turn.\n\n");
     long cushion_like = cc[SIM_EV_CUSHION] + cc[SIM_EV_POINT] + cc[SIM_EV_POCKET];
     printf("Cushion, point and pocket events on the cloth: %ld%s.\n\n", cushion_like,
            cushion_like == 0 ? " (none, as it must be)" : " — WRONG: a cloth has none");

@@ -202,7 +202,7 @@ int main(int argc, char **argv)
         sim_run(w, 600.0);
         double dt = now() - t0;
         long ev = sim_get_stats(w).events;
-        printf("| %d | %.2f x %.2f m | %ld | %.3f s | %.2f us |\n", n, def.table.length, def.table.width, ev, dt,
+        printf("| %d | %.2f x %.2f m | %ld | %.3f ms | %.2f us |\n", n, def.table.length, def.table.width, ev, 1e3 * dt,
                1e6 * dt / (double)(ev > 0 ? ev : 1));
         sim_destroy(w);
         free(b);
