@@ -178,6 +178,17 @@ void sim_set_body(sim_world *w, int i, double t, vec3 r, vec3 v, vec3 om);
 void sim_complete_slide(const sim_world *w, int i, vec3 *v, vec3 *om);
 void sim_check_now(sim_world *w, double t);
 void sim_cache_init(sim_world *w); /* predict everything afresh at the current time */
+/* Contact groups (world.c), shared by both integrators. sim_group_add_ball gives ball k a slot in
+ * gb (w->slot[k]) unless it has one and returns it. sim_group_order puts a group into the fixed
+ * order (balls by index, contacts by (i, j)), whatever the order of discovery, and sets w->slot
+ * and every c[k].a, c[k].b; the caller clears w->slot of its balls when done. sim_group_collide
+ * resolves the group at time t on the slot arrays r, v, om: bodies closer than SIM_SEPARATE are
+ * moved apart to it, sim_resolve_group solves the contacts jointly, the chatter rules act on the
+ * pairs that received an impulse, which are logged and counted (collisions; events beyond the
+ * first and groups). Returns the number of contacts that received an impulse. */
+int sim_group_add_ball(sim_world *w, int *gb, int *ng, int k);
+void sim_group_order(sim_world *w, int *gb, int ng, sim_contact *c, int nc);
+int sim_group_collide(sim_world *w, double t, sim_contact *c, int nc, vec3 *r, vec3 *v, vec3 *om);
 
 /* |(x, y)| without hypot's overflow care (our lengths are metres and m/s): faster, same result
  * on every machine with IEEE sqrt. */

@@ -365,7 +365,7 @@ void sim_check_now(sim_world *w, double t)
  * finder at τ = 0 and make the next round at the same instant; so a cradle still passes the speed
  * along, ball by ball. Groups are ordered by ball index (internal order: by number). */
 
-static int group_add_ball(sim_world *w, int *gb, int *ng, int k)
+int sim_group_add_ball(sim_world *w, int *gb, int *ng, int k)
 {
     if (w->slot[k] < 0) {
         w->slot[k] = *ng;
@@ -374,32 +374,8 @@ static int group_add_ball(sim_world *w, int *gb, int *ng, int k)
     return w->slot[k];
 }
 
-static void process_balls(sim_world *w, sim_next e)
+void sim_group_order(sim_world *w, int *gb, int ng, sim_contact *c, int nc)
 {
-    const double t = e.t;
-    const int n = w->n;
-    int gb[SIM_GROUP_MAX + 1], ng = 0, nc = 0;
-    sim_contact c[SIM_GROUP_MAX];
-    group_add_ball(w, gb, &ng, e.a);
-    group_add_ball(w, gb, &ng, e.b);
-    c[nc++] = (sim_contact){.i = e.a, .j = e.b};
-    for (int q = 0; q < ng && nc < SIM_GROUP_MAX; q++) {
-        int x = gb[q];
-        const double *row = w->pair + (size_t)x * (size_t)n;
-        vec3 rx = sim_body_pos(&w->body[x], t), vx = sim_body_vel(&w->body[x], t);
-        for (int k = 0; k < n && nc < SIM_GROUP_MAX; k++) {
-            if (k == x) continue;
-            int lo = x < k ? x : k, hi = x < k ? k : x, have = 0;
-            if (w->slot[k] >= 0)
-                for (int p = 0; p < nc && !have; p++) have = c[p].i == lo && c[p].j == hi;
-            if (have) continue;
-            if (!(row[k] <= t + SIM_GROUP_LOOKAHEAD)) continue; /* no contact cached soon */
-            if (!(row[k] == t) && !sim_pair_contact_now(w, x, rx, vx, k, t)) continue;
-            group_add_ball(w, gb, &ng, k);
-            c[nc++] = (sim_contact){.i = lo, .j = hi};
-        }
-    }
-    /* a fixed order, whatever the order of discovery: balls by index, contacts by (i, j) */
     for (int p = 1; p < ng; p++)
         for (int q = p; q > 0 && gb[q - 1] > gb[q]; q--) {
             int tmp = gb[q];
@@ -413,21 +389,18 @@ static void process_balls(sim_world *w, sim_next e)
             c[q] = c[q - 1];
             c[q - 1] = tmp;
         }
-    vec3 r[SIM_GROUP_MAX + 1], v[SIM_GROUP_MAX + 1], om[SIM_GROUP_MAX + 1];
-    double e0 = 0.0;
-    for (int p = 0; p < ng; p++) {
-        const sim_body *b = &w->body[gb[p]];
-        r[p] = sim_body_pos(b, t);
-        v[p] = sim_body_vel(b, t);
-        om[p] = sim_body_spin(b, t);
-        if (w->check) e0 += sim_body_energy(w, b, t);
-        sim_track_close(w, gb[p], t, 1);
+    for (int k = 0; k < nc; k++) {
+        c[k].a = w->slot[c[k].i];
+        c[k].b = w->slot[c[k].j];
     }
+}
+
+int sim_group_collide(sim_world *w, double t, sim_contact *c, int nc, vec3 *r, vec3 *v, vec3 *om)
+{
+    const int n = w->n;
     int slow[SIM_GROUP_MAX];
     for (int k = 0; k < nc; k++) {
-        int a = w->slot[c[k].i], b = w->slot[c[k].j];
-        c[k].a = a;
-        c[k].b = b;
+        int a = c[k].a, b = c[k].b;
         /* bodies closer than SIM_SEPARATE (by rounding) are moved apart to it */
         double Ri = w->param[c[k].i].radius, Rj = w->param[c[k].j].radius;
         double Dh = sqrt((Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj));
@@ -479,6 +452,47 @@ static void process_balls(sim_world *w, sim_next e)
         w->stats.events += nimp - 1;
         w->stats.groups++;
     }
+    return nimp;
+}
+
+static void process_balls(sim_world *w, sim_next e)
+{
+    const double t = e.t;
+    const int n = w->n;
+    int gb[SIM_GROUP_MAX + 1], ng = 0, nc = 0;
+    sim_contact c[SIM_GROUP_MAX];
+    sim_group_add_ball(w, gb, &ng, e.a);
+    sim_group_add_ball(w, gb, &ng, e.b);
+    c[nc++] = (sim_contact){.i = e.a, .j = e.b};
+    for (int q = 0; q < ng && nc < SIM_GROUP_MAX; q++) {
+        int x = gb[q];
+        const double *row = w->pair + (size_t)x * (size_t)n;
+        vec3 rx = sim_body_pos(&w->body[x], t), vx = sim_body_vel(&w->body[x], t);
+        for (int k = 0; k < n && nc < SIM_GROUP_MAX; k++) {
+            if (k == x) continue;
+            int lo = x < k ? x : k, hi = x < k ? k : x, have = 0;
+            if (w->slot[k] >= 0)
+                for (int p = 0; p < nc && !have; p++) have = c[p].i == lo && c[p].j == hi;
+            if (have) continue;
+            if (!(row[k] <= t + SIM_GROUP_LOOKAHEAD)) continue; /* no contact cached soon */
+            if (!(row[k] == t) && !sim_pair_contact_now(w, x, rx, vx, k, t)) continue;
+            sim_group_add_ball(w, gb, &ng, k);
+            c[nc++] = (sim_contact){.i = lo, .j = hi};
+        }
+    }
+    /* a fixed order, whatever the order of discovery: balls by index, contacts by (i, j) */
+    sim_group_order(w, gb, ng, c, nc);
+    vec3 r[SIM_GROUP_MAX + 1], v[SIM_GROUP_MAX + 1], om[SIM_GROUP_MAX + 1];
+    double e0 = 0.0;
+    for (int p = 0; p < ng; p++) {
+        const sim_body *b = &w->body[gb[p]];
+        r[p] = sim_body_pos(b, t);
+        v[p] = sim_body_vel(b, t);
+        om[p] = sim_body_spin(b, t);
+        if (w->check) e0 += sim_body_energy(w, b, t);
+        sim_track_close(w, gb[p], t, 1);
+    }
+    sim_group_collide(w, t, c, nc, r, v, om);
     double e1 = 0.0;
     for (int p = 0; p < ng; p++) {
         int x = gb[p];
