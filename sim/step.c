@@ -508,6 +508,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
                 sb[i].r.y += sb[i].v.y * tau;
             }
             s += tau;
+            if (s > h) s = h; /* (rounding) so that a contact's key never follows the step's end */
             double tc = w->t + s;
             int done = 1;
             if (best.type == SIM_EV_BALL) done = step_balls(w, sb, best.a, best.b, tc, s, h, q);

@@ -388,3 +388,30 @@ Test(sim_step, energy_never_increases)
     }
     cr_log_info("%ld steps checked", steps);
 }
+
+Test(sim_step, a_fast_ball_does_not_tunnel)
+{
+    /* 20 m/s with dt = 10 ms: the ball moves 0.2 m per step, more than three diameters, so no
+     * overlap is ever seen at a step's end; the contact is found on its path inside the step.
+     * Head-on, no spin and no ball friction: the struck ball leaves at (1 + e)/2 of the cue ball's
+     * speed at contact (REFERENCE.md), the cue ball at (1 − e)/2 of it. */
+    scene_physics ph;
+    sim_default_physics(&ph);
+    ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
+    sim_ball_def b[2] = {tu_ball(0, -0.3, 0.0), tu_ball(1, 0.0, 0.0)};
+    b[0].v = v3(20.0, 0, 0);
+    sim_world *w = tu_cloth_world(b, 2, &ph);
+    cr_assert_eq(sim_run_step(w, 0.1, 1e-2), SIM_OK);
+    cr_assert_eq(sim_get_stats(w).collisions, 1);
+    double e = ph.e_ball;
+    cr_assert_float_eq(sim_ball(w, 1).v.x, 0.5 * (1 + e) * 20.0, 1e-9);
+    cr_assert_float_eq(sim_ball(w, 0).v.x, 0.5 * (1 - e) * 20.0, 1e-9);
+    long n = 0;
+    const sim_event *ev = sim_events(w, &n);
+    int k = 0;
+    while (k < n && ev[k].type != SIM_EV_BALL) k++;
+    cr_assert_lt(k, n);
+    /* the centres 2R apart: after (0.3 − 2R)/20 s */
+    cr_assert_float_eq(ev[k].t, (0.3 - 2 * T_R) / 20.0, 1e-12, "contact at %.17g s", ev[k].t);
+    sim_destroy(w);
+}
