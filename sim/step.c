@@ -26,14 +26,17 @@
  * next contacts found, at τ = 0, and make the next round at the same instant. Then the search goes
  * on from there to the end of the step.
  *
- * A contact in mid-step splits the step of the balls it changes: their state at the contact is
- * the kick from their last state to the contact time plus the contact's change of velocity and
- * spin, and from there they are kicked afresh for the rest of the step (account() below). So
- * the cloth acts on the struck ball for the part of the step after the contact and on the
- * striking one with its slip from before the contact, each for its own part of the step, and the
- * error does not depend on where in its step a contact falls. The collision itself acts on the
- * velocities the balls drift with (those of the contact finder, so that finder and resolver
- * never disagree on whether a pair approaches).
+ * A contact in mid-step splits the step of the balls it changes. The impulses act on each ball's
+ * state at the contact time (state_at(): the kick from its last state up to that time — not on
+ * its drift velocity, which holds the friction of the whole step), and from the new state the
+ * ball is kicked afresh for the rest of the step (account()). So the cloth acts on a struck ball
+ * from the contact on and on the striking one with its slip of before until then, and the error
+ * does not depend on where in its step a contact falls. Every stage (kick, impulse, kick) is
+ * dissipative, so the kinetic energy never rises over a step. A contact found on the drift lines
+ * that does not approach at its time by those states (a grazing touch: the two differ by the
+ * cloth's forces over the rest of the step) is left out for the rest of that step (step_skip),
+ * else it would be found again at once; the overlap it leaves is below μs·g·dt², and the next
+ * step resolves it if the balls still approach.
  *
  * What is left is semi-implicit Euler's own error: positions lag the exact ones by a·τ·dt/2
  * (a the deceleration, τ the time it acted), so contacts are late by O(dt) and the solution
