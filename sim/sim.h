@@ -155,9 +155,11 @@ void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega);
 sim_status sim_run(sim_world *w, double until);
 
 /* Advance with the fixed-step integrator (semi-implicit Euler, step dt s) over the same force
- * and collision models. Returns SIM_OK, SIM_STEP_CAP if the step cap (def.max_steps, counted over
- * the world's life) stopped it early (sim_time() says where), or SIM_BAD_INPUT for a dt that is
- * not finite or below SIM_STEP_DT_MIN. */
+ * and collision models, contacts located at their time of first touch inside a step and solved
+ * in groups as the event loop solves them (docs/physics.md). Returns SIM_OK, SIM_STEP_CAP if the
+ * step cap (def.max_steps, counted over the world's life) or SIM_EVENT_CAP if the event cap
+ * (def.max_events, on contacts) stopped it early (sim_time() says where), or SIM_BAD_INPUT for a
+ * dt that is not finite or below SIM_STEP_DT_MIN. */
 sim_status sim_run_step(sim_world *w, double until, double dt);
 
 double sim_time(const sim_world *w);
