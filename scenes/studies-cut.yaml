@@ -1,7 +1,7 @@
 # A cut shot for the studies (make tradeoffs): the cue ball, shot at 3 m/s with no spin, hits the
 # 1 ball about a quarter-ball thick; both then run into the cushions and roll out. Few contacts and
-# none simultaneous, so that a fixed-step integrator converges to the event-based solution as its
-# step shrinks (the break, with its frozen rack, does not: see docs/tradeoffs.md).
+# none simultaneous: the plainest case of a fixed-step integrator converging to the event-based
+# solution as its step shrinks (docs/tradeoffs.md; the break is the hard case).
 camera:
   eye: [0.0, -2.0, 2.8]
   look_at: [0.0, 0.0, 0.0]

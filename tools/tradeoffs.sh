@@ -198,7 +198,7 @@ noise_16_144=$(ratio "$r16" "$r144"); speed_16_144=$(ratio "$t144" "$t16")
 ev_break=$(awk '{ print $1 }' "$work/physics-break-event.dat")
 step3_break=$(val "$work/physics-break.dat" 0.001 2)
 slow_break=$(ratio "$step3_break" "$ev_break")
-err6_break=$(val "$work/physics-break.dat" 1e-06 3)
+err6_break=$(val "$work/physics-break.dat" 1e-06 3); err3_break=$(val "$work/physics-break.dat" 0.001 3)
 err3_cut=$(val "$work/physics-cut.dat" 0.001 3); err6_cut=$(val "$work/physics-cut.dat" 1e-06 3)
 step6_cut=$(val "$work/physics-cut.dat" 1e-06 2); ev_cut=$(awk '{ print $1 }' "$work/physics-cut-event.dat")
 slow6_cut=$(awk -v a="$step6_cut" -v b="$ev_cut" 'BEGIN { printf "%.0f", a / b }')
@@ -245,7 +245,7 @@ took ${total} s: (a) ${t_a} s, (b) ${t_b} s, (c) ${t_c} s, (d) ${t_d} s. Sampler
   with no failure at all; docs/streak.md has every shutter time: at the longer ones the cue ball's
   streak leaves the frame and is inconclusive at 144 spp).
   Always the event-based integrator (the default): it is exact, and even the coarsest fixed step
-  (dt = 1e-3 s) is ${slow_break}x slower on the break and metres off. Keep the default keyframe
+  (dt = 1e-3 s) is ${slow_break}x slower on the break and ${err3_break} m off. Keep the default keyframe
   tolerance of 0.1 mm (0.04 px on the seed camera, where 1 px is 2.4 mm on the table); it costs
   ${more_keys} % more keys than 1 mm and no measurable render time.
 
@@ -257,14 +257,16 @@ $(cat "$work/physics.md")
 
 The event-based solution is the reference: between events every ball follows its closed form, and
 events are roots of polynomials, so it has no step error. The fixed-step integrator (semi-implicit
-Euler over the same models) converges to it on the cut shot, at first order once the step is small
-enough that a contact is late by less than the overlap it causes (${err3_cut} m at dt = 1e-3 s,
-${err6_cut} m at 1e-6 s, which takes ${slow6_cut}x the event solution's time); on the break it
-does not converge at all (${err6_break} m at 1e-6 s). A frozen rack is a set of simultaneous contacts: the step integrator
-resolves them in index order after overlap, the event integrator by its contact policy, and the
-chaos of the break amplifies the first difference (see the "first differing contact" column) into
-metres. No step size fixes that; smaller steps only cost more (the wall time grows as 1/dt while
-the event solution takes well under a millisecond).
+Euler over the same models) locates each contact at its time of first touch within the step and
+solves contacts at one instant jointly with the event engine's own group code, so it converges to
+the event solution at first order: on the cut shot from ${err3_cut} m at dt = 1e-3 s to ${err6_cut} m at
+1e-6 s (which takes ${slow6_cut}x the event solution's time), and on the break, frozen rack and all,
+from ${err3_break} m to ${err6_break} m. The "first differing contact" column treats contacts within
+1e-8 s of each other as one instant (the event run may order two mirror-image contacts 1e-10 s
+apart by rounding). On other breaks convergence holds until a near-miss (two balls that just touch
+in one run and just miss in the other) or a flip of the chatter rule's count, as docs/physics.md
+shows; smaller steps only cost more (the wall time grows as 1/dt while the event solution takes
+well under a millisecond).
 
 ## (b) Keyframes: tolerance against keys, error and render time
 

@@ -79,25 +79,64 @@ static int contact_counts(sim_world *w, ev_key *out, int cap)
     return m;
 }
 
-/* Time (in the reference) of the first contact whose (type, a, b) differs between the two ordered
- * contact sequences, or -1 if one sequence is a prefix of the other and they have equal length. */
+/* A contact as compared: type (a point counts as a cushion), and the balls (a <= b for a pair;
+ * b left out for a cushion). */
+typedef struct {
+    int type, a, b;
+} contact_id;
+
+static contact_id contact_of(const sim_event *e)
+{
+    contact_id c = {(int)e->type == SIM_EV_POINT ? SIM_EV_CUSHION : (int)e->type, e->a, e->b};
+    if (c.type == SIM_EV_BALL && c.a > c.b) {
+        int t = c.a;
+        c.a = c.b;
+        c.b = t;
+    }
+    if (c.type == SIM_EV_CUSHION) c.b = 0;
+    return c;
+}
+
+static int contact_cmp(const void *p, const void *q)
+{
+    const contact_id *a = p, *b = q;
+    if (a->type != b->type) return a->type < b->type ? -1 : 1;
+    if (a->a != b->a) return a->a < b->a ? -1 : 1;
+    return (a->b > b->b) - (a->b < b->b);
+}
+
+/* The next instant's contacts from e[*i]: every contact within SAME_INSTANT of the first (one
+ * instant but for rounding: the event run may order mirror-image contacts 1e-10 s apart that
+ * the step run finds at one instant), sorted; returns their number (at most cap). */
+#define SAME_INSTANT 1e-8
+static int next_instant(const sim_event *e, long n, long *i, contact_id *out, int cap, double *t)
+{
+    while (*i < n && e[*i].type > SIM_EV_POCKET) (*i)++;
+    if (*i >= n) return 0;
+    *t = e[*i].t;
+    int k = 0;
+    while (*i < n && e[*i].t <= *t + SAME_INSTANT) {
+        if (e[*i].type <= SIM_EV_POCKET && k < cap) out[k++] = contact_of(&e[*i]);
+        (*i)++;
+    }
+    qsort(out, (size_t)k, sizeof *out, contact_cmp);
+    return k;
+}
+
+/* The time (in the reference) of the first instant whose contacts differ, or -1 if none do. */
 static double first_divergence(sim_world *ref, sim_world *x)
 {
     long nr = 0, nx = 0;
     const sim_event *er = sim_events(ref, &nr), *ex = sim_events(x, &nx);
     long i = 0, j = 0;
+    contact_id cr[64], cx[64];
     for (;;) {
-        while (i < nr && (er[i].type > SIM_EV_POCKET)) i++;
-        while (j < nx && (ex[j].type > SIM_EV_POCKET)) j++;
-        if (i >= nr || j >= nx) return i >= nr && j >= nx ? -1.0 : (i < nr ? er[i].t : ex[j].t);
-        int ta = (int)er[i].type == SIM_EV_POINT ? SIM_EV_CUSHION : (int)er[i].type;
-        int tb = (int)ex[j].type == SIM_EV_POINT ? SIM_EV_CUSHION : (int)ex[j].type;
-        int a1 = er[i].a, b1 = er[i].b, a2 = ex[j].a, b2 = ex[j].b;
-        if (ta == SIM_EV_BALL && a1 > b1) { int t = a1; a1 = b1; b1 = t; }
-        if (tb == SIM_EV_BALL && a2 > b2) { int t = a2; a2 = b2; b2 = t; }
-        if (ta != tb || a1 != a2 || (ta != SIM_EV_CUSHION && b1 != b2)) return er[i].t;
-        i++;
-        j++;
+        double tr = -1.0, tx = -1.0;
+        int kr = next_instant(er, nr, &i, cr, 64, &tr), kx = next_instant(ex, nx, &j, cx, 64, &tx);
+        if (kr == 0 && kx == 0) return -1.0;
+        if (kr != kx) return kr ? tr : tx;
+        for (int k = 0; k < kr; k++)
+            if (contact_cmp(&cr[k], &cx[k]) != 0) return tr;
     }
 }
 
