@@ -40,6 +40,9 @@ static void usage(FILE *f)
             "      --threads N      worker threads (default: all cores); the image does not depend on it\n"
             "      --seed N         sampling seed (default 1)\n"
             "      --aov coverage   also write per-ball coverage channels cov.N (needs an .exr output)\n"
+            "      --clean-plate    leave out every ball whose centre moves while the shutter is open\n"
+            "                       (balls at rest stay): the background for breakshot-streak --plate;\n"
+            "                       render it with the image's seed, spp and size\n"
             "      --frames N       render N frames, frame i with the shutter opening at open + i / fps;\n"
             "                       each OUT must then hold a frame-number field such as %%04d\n"
             "      --fps F          frames per second for --frames (default 60)\n"
@@ -169,6 +172,40 @@ static void frame_name(const char *pattern, long f, char *out, size_t n)
     snprintf(out, n, "%.*s%0*ld%s", (int)(pc - pattern), pattern, width, f, q + 1);
 }
 
+/* Does ball b's centre move at some time in [t0, t1]? The centre is piecewise linear between
+ * keys and held outside them, so comparing it at t0, at t1 and at every key strictly between is
+ * exact. */
+static int ball_moves(const scene_ball *b, double t0, double t1)
+{
+    vec3 p0, p;
+    quat q;
+    scene_ball_pose(b, t0, &p0, &q);
+    for (int k = -1; k < b->nkeys; k++) {
+        double t = k < 0 ? t1 : b->keys[k].t;
+        if (k >= 0 && !(t > t0 && t < t1)) continue;
+        scene_ball_pose(b, t, &p, &q);
+        if (p.x != p0.x || p.y != p0.y || p.z != p0.z) return 1;
+    }
+    return 0;
+}
+
+/* The clean plate of s for the window [t0, t1]: a shallow copy (the keys stay s's) without the
+ * balls that move in it; their numbers go to left (a comma list) for the progress line. */
+static void clean_plate_scene(const scene *s, double t0, double t1, scene *out, char *left, size_t n)
+{
+    *out = *s;
+    out->nballs = 0;
+    left[0] = 0;
+    for (int i = 0; i < s->nballs; i++) {
+        if (!ball_moves(&s->balls[i], t0, t1)) {
+            out->balls[out->nballs++] = s->balls[i];
+            continue;
+        }
+        size_t used = strlen(left);
+        snprintf(left + used, n - used, "%s%d", used ? ", " : "", s->balls[i].number);
+    }
+}
+
 int main(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -178,7 +215,7 @@ int main(int argc, char **argv)
         {"threads", required_argument, 0, 'j'}, {"seed", required_argument, 0, 's'},
         {"aov", required_argument, 0, 'a'},    {"quiet", no_argument, 0, 'q'},
         {"sampler", required_argument, 0, 'm'}, {"frames", required_argument, 0, 'F'},
-        {"fps", required_argument, 0, 'R'},
+        {"fps", required_argument, 0, 'R'},    {"clean-plate", no_argument, 0, 'P'},
         {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
@@ -188,7 +225,7 @@ int main(int argc, char **argv)
     const char *traj_path = NULL;
     double open = NAN, shutter = NAN;
     long spp = 0, threads = 0, seed = 1, w = 0, h = 0;
-    int coverage = 0, quiet = 0;
+    int coverage = 0, quiet = 0, plate = 0;
     render_sampler sampler = RENDER_SAMPLER_STRATIFIED;
     long frames = 1;
     int frames_given = 0;
@@ -254,6 +291,7 @@ int main(int argc, char **argv)
                 return bad_usage("--fps: expected a frame rate > 0, got '%s'", optarg);
             break;
         case 'q': quiet = 1; break;
+        case 'P': plate = 1; break;
         case 'h': usage(stdout); return 0;
         case 'V': printf(PROG " %s\n", BREAKSHOT_VERSION); return 0;
         case ':': return bad_usage("option %s needs a value", argv[optind - 1]);
@@ -344,7 +382,15 @@ int main(int argc, char **argv)
             of.open = o.open + (double)f / fps;
             if (o.progress) fprintf(stderr, "frame %ld/%ld (t = %.4f s)\n", f + 1, frames, of.open);
         }
-        rc = render_and_write(&s, &of, names, nout);
+        if (plate) {
+            scene ps;
+            char left[SCENE_MAX_BALLS * 4 + 8];
+            clean_plate_scene(&s, of.open, of.open + of.shutter, &ps, left, sizeof left);
+            if (o.progress) fprintf(stderr, "clean plate: left out %s\n", left[0] ? left : "no ball (none moves)");
+            rc = render_and_write(&ps, &of, names, nout); /* ps shares s's keys: not freed */
+        } else {
+            rc = render_and_write(&s, &of, names, nout);
+        }
     }
     scene_free(&s);
     return rc;
