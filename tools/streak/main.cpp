@@ -24,10 +24,13 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: breakshot-streak IMAGE --scene SCENE [options]\n"
             "Measure each ball's motion-blur streak in IMAGE (EXR with cov.N channels from\n"
-            "`breakshot-render --aov coverage`) and verify it against\n"
+            "`breakshot-render --aov coverage`, or any image with --plate) and verify it against\n"
             "the trajectory the scene (or --traj) gives.\n\n"
             "  --scene SCENE      scene YAML (camera, balls, keyframes)\n"
             "  --traj TRAJ.csv    keyframes from the simulator, replacing the scene's\n"
+            "  --plate PLATE      clean plate (`breakshot-render --clean-plate`, same size): a\n"
+            "                     ball without a cov.N channel is measured on IMAGE - PLATE\n"
+            "                     (method plate_profile; PNG/JPEG are decoded from sRGB)\n"
             "  --open T           shutter open time, s (default: the scene's)\n"
             "  --shutter S        exposure length, s (default: the scene's)\n"
             "  --json FILE        JSON report\n"
@@ -59,12 +62,13 @@ static bool parse_num(const char *s, double *v)
 
 int main(int argc, char **argv)
 {
-    const char *scene_path = nullptr, *traj_path = nullptr, *json = nullptr, *csv = nullptr,
+    const char *scene_path = nullptr, *traj_path = nullptr, *plate_path = nullptr, *json = nullptr, *csv = nullptr,
                *overlay = nullptr;
     double open = NAN, shutter = NAN, tol = 0.5;
     bool quiet = false, timing = false;
     static const option longopts[] = {{"scene", required_argument, 0, 's'},
                                       {"traj", required_argument, 0, 't'},
+                                      {"plate", required_argument, 0, 'P'},
                                       {"open", required_argument, 0, 'o'},
                                       {"shutter", required_argument, 0, 'S'},
                                       {"json", required_argument, 0, 'j'},
@@ -83,6 +87,7 @@ int main(int argc, char **argv)
         switch (c) {
         case 's': scene_path = optarg; break;
         case 't': traj_path = optarg; break;
+        case 'P': plate_path = optarg; break;
         case 'j': json = optarg; break;
         case 'c': csv = optarg; break;
         case 'O': overlay = optarg; break;
@@ -142,7 +147,21 @@ int main(int argc, char **argv)
             return bad("%s: channel '%s' names a ball the scene does not have", image_path, n);
     }
 
+    image_io_image plate{};
+    std::unique_ptr<image_io_image, void (*)(image_io_image *)> pguard(nullptr, image_io_free);
+    if (plate_path) {
+        if (image_io_read(plate_path, &plate, err, sizeof err) != 0) return bad("--plate: %s", err);
+        pguard.reset(&plate);
+        if (plate.width != img.width || plate.height != img.height) {
+            char sz[96];
+            snprintf(sz, sizeof sz, "is %dx%d but the image %s is %dx%d", plate.width, plate.height, image_path,
+                     img.width, img.height);
+            return bad("--plate: %s %s", plate_path, sz);
+        }
+    }
+
     streak_options opt = streak_default_options();
+    opt.plate = plate_path ? &plate : nullptr;
     opt.open = std::isnan(open) ? s.camera.shutter_open : open;
     opt.shutter = std::isnan(shutter) ? s.camera.shutter : shutter;
     opt.tolerance = tol;

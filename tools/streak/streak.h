@@ -36,10 +36,14 @@ typedef struct {
     double shutter;   /* s, exposure length (0: one instant) */
     double tolerance; /* px, largest error that passes (default 0.5) */
     int nsamples;     /* instants sampled across the shutter for the prediction (default 1024) */
+    /* Clean plate: the same render without the balls that move within the shutter
+     * (`breakshot-render --clean-plate`), same size, linear. A ball without a `cov.N` channel is
+     * then measured on the difference image (method "plate_profile"); NULL: no plate. */
+    const image_io_image *plate;
 } streak_options;
 
 /* Defaults: open/shutter from nothing (0, 0.5 — callers take them from the scene camera),
- * tolerance 0.5 px, 1024 samples. */
+ * tolerance 0.5 px, 1024 samples, no plate. */
 streak_options streak_default_options(void);
 
 typedef enum { STREAK_PASS = 0, STREAK_FAIL = 1, STREAK_INCONCLUSIVE = 2 } streak_verdict;
@@ -124,7 +128,10 @@ typedef struct {
     int ball;
     streak_geom expected, measured;
     const char *method;  /* "crossings", "moments", "profile" (the most precise that applies),
-                            "position" (at rest) or "none" */
+                            "plate_profile" (measured against a clean plate), "position" (at
+                            rest) or "none" */
+    int from_plate;      /* measured on the image minus the clean plate (no cov.N channel);
+                            the `profile` slot then holds the plate_profile fit */
     double error_px;     /* px, that method's error (the failing method's on a fail) */
     double sigma_px;     /* px, its 1-sigma uncertainty */
     streak_verdict verdict;

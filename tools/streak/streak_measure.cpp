@@ -1,8 +1,10 @@
 /* streak_measure.cpp — measure each ball's streak on linear coverage and give a verdict.
  *
  * Coverage alpha of ball N (fraction of the exposure a pixel showed that ball) comes from the
- * renderer's `cov.N` channel (there is no RGB path: a ball's own shading is not one colour). On
- * alpha, for a ball moving on a straight path:
+ * renderer's `cov.N` channel. Without it, and given a clean plate, the ball is measured on the
+ * difference image by "plate_profile" (see "the clean-plate path" below): no pixel's coverage
+ * is read off the RGB (a ball's own shading is not one colour). On alpha, for a ball moving on a
+ * straight path:
  *
  *   profile    (primary, any speed profile, rest phases, clipping) the coverage summed over
  *              whole columns (rows for a mostly vertical path) is exactly the integral over the
@@ -420,6 +422,287 @@ double functional_var(const std::vector<double> &c, const std::vector<double> &r
     return v * (double)r.size() / std::max(1.0, (double)r.size() - 2.0);
 }
 
+/* ---- the clean-plate path ----
+ *
+ * Without a ball's coverage channel, the image minus the clean plate holds, at each pixel, the
+ * exposure-weighted sum of (ball radiance - plate) over the instants the ball covered it, plus
+ * the ball's moving shadow and its reflections in other balls. The ball's radiance is unknown
+ * and not one colour (shading, highlight, number disc), so no pixel's coverage can be read off.
+ * What is used instead:
+ *   - shadow: a shadow on the cloth darkens the plate's own colour, so the difference is
+ *     projected onto the plane orthogonal to the (smoothed) plate colour at each pixel; a
+ *     shadow then drops out where its light has the colour of the rest of the illumination;
+ *   - colour: the remaining 3-vector is read along the ball's mean difference colour (weighted
+ *     by the predicted coverage), one signed number per pixel;
+ *   - separation: only pixels within PLATE_BAND_PX of the ball's predicted coverage count, and a
+ *     pixel in the bands of several moving balls is split in proportion to their predicted
+ *     coverage (the balls at rest are in the plate and do not compete);
+ *   - fit: the predicted time density is fitted to the column sums with the shift b and stretch
+ *     k of the coverage path and, in addition, an amplitude linear along the path (A0 + A1 tau):
+ *     the ball's contrast is a free scale, so only the shape of the profile (its ramps, a rest
+ *     phase against the moving part) fixes the start and end. A streak with one end outside
+ *     the image has no second ramp: k and the amplitude are then not separable and the fit
+ *     says so through its uncertainty (or fails).
+ * What does not drop out: the ball's contrast is not spread over its silhouette like coverage
+ * (its column footprint is not a semi-ellipse); a footprint whose centroid along the path is off
+ * the silhouette centre shifts start and end together. That is the systematic term
+ * PLATE_SYS_FRAC (measured on the seed scene, docs/streak.md), added in quadrature. */
+constexpr double PLATE_BAND_PX = 3.0;
+/* Seed scene (one light above the table centre): the footprint's centroid lies towards the light,
+ * 0.07 px at x = 0 and 0.31, 0.49, 0.62-0.72 px at |x| = 0.2, 0.35, 0.41 m, i.e. up to 0.026 of
+ * the ball's diameter (27-29 px); the length between two ends at different places inherits the
+ * difference (0.69 px over x = 0 .. 0.41 m). Rounded up: */
+constexpr double PLATE_SYS_FRAC = 0.03; /* of the ball's diameter, 1 sigma, start and end */
+constexpr double PLATE_SYS_LEN_FRAC = 0.03; /* and the length */
+
+struct plate_raster {
+    cv::Mat cov;  /* CV_32F, approximate predicted coverage (1-px linear edge) */
+    cv::Mat band; /* CV_8U, within PLATE_BAND_PX of some instant's silhouette */
+};
+
+plate_raster raster_prediction(const streak_prediction &p, int W, int H)
+{
+    plate_raster r;
+    r.cov = cv::Mat::zeros(H, W, CV_32F);
+    r.band = cv::Mat::zeros(H, W, CV_8U);
+    const int n = p.nsamples, step = std::max(1, n / 256);
+    int cnt = 0;
+    for (int s = 0; s < n; s += step) cnt++;
+    for (int s = 0; s < n; s += step) {
+        const double *m = p.m[s], *q = p.q[s];
+        double det = q[0] * q[2] - q[1] * q[1];
+        if (!(det > 0)) continue;
+        double rad = std::sqrt(std::sqrt(det));
+        double hx = std::sqrt(q[0]) + PLATE_BAND_PX + 1.0, hy = std::sqrt(q[2]) + PLATE_BAND_PX + 1.0;
+        int i0 = std::max(0, (int)std::floor(m[0] - hx)), i1 = std::min(W - 1, (int)std::ceil(m[0] + hx));
+        int j0 = std::max(0, (int)std::floor(m[1] - hy)), j1 = std::min(H - 1, (int)std::ceil(m[1] + hy));
+        for (int j = j0; j <= j1; j++) {
+            float *cr = r.cov.ptr<float>(j);
+            uint8_t *br = r.band.ptr<uint8_t>(j);
+            double y = j + 0.5 - m[1];
+            for (int i = i0; i <= i1; i++) {
+                double x = i + 0.5 - m[0];
+                double v = (q[2] * x * x - 2.0 * q[1] * x * y + q[0] * y * y) / det;
+                double dist = (std::sqrt(v) - 1.0) * rad;
+                if (dist >= PLATE_BAND_PX) continue;
+                br[i] = 1;
+                cr[i] += (float)(std::clamp(0.5 - dist, 0.0, 1.0) / cnt);
+            }
+        }
+    }
+    return r;
+}
+
+struct plate_fit_out {
+    fit_out f;
+    double a0 = 0, a1 = 0;
+};
+
+/* The predicted time density fitted to the column (row) sums of the plate signal, with a free
+ * amplitude A0 + A1 tau_s (tau_s in [-1, 1] along the path) besides b and k. */
+plate_fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2],
+                        double mu)
+{
+    plate_fit_out out;
+    fit_out &f = out.f;
+    const int W = sig.cols, H = sig.rows;
+    const int d = std::fabs(ax[0]) >= std::fabs(ax[1]) ? 0 : 1, e = 1 - d;
+    const int nd = d == 0 ? W : H, ne = d == 0 ? H : W;
+    f.d = d;
+    const double nx[2] = {-ax[1], ax[0]};
+    const int n = p.nsamples;
+    std::vector<double> us((size_t)n), ns((size_t)n), hw((size_t)n), w((size_t)n), tau((size_t)n);
+    double lo = 1e300, hi = -1e300;
+    for (int s = 0; s < n; s++) {
+        double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
+        us[(size_t)s] = rx * ax[0] + ry * ax[1];
+        ns[(size_t)s] = rx * nx[0] + ry * nx[1];
+        hw[(size_t)s] = std::sqrt(d == 0 ? p.q[s][0] : p.q[s][2]);
+        w[(size_t)s] = p.area[s] / n;
+        lo = std::min(lo, p.m[s][d] - hw[(size_t)s]);
+        hi = std::max(hi, p.m[s][d] + hw[(size_t)s]);
+    }
+    double span = 1.0;
+    for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
+    for (int s = 0; s < n; s++) tau[(size_t)s] = (us[(size_t)s] - mu) / span;
+    int c0 = std::max(0, (int)std::floor(lo) - 2), c1 = std::min(nd - 1, (int)std::ceil(hi) + 2);
+    if (c1 - c0 < 4) return out;
+    std::vector<char> ok((size_t)(c1 - c0 + 1), 1);
+    for (int s = 0; s < n; s++) {
+        double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
+        if (p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
+        int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);
+        int z = std::min(c1, (int)std::ceil(p.m[s][d] + hw[(size_t)s]) + 2);
+        for (int i = a; i <= z; i++) ok[(size_t)(i - c0)] = 0;
+    }
+    int best0 = 0, best1 = -1;
+    for (int i = c0; i <= c1;) {
+        if (!ok[(size_t)(i - c0)]) { i++; continue; }
+        int j = i;
+        while (j + 1 <= c1 && ok[(size_t)(j + 1 - c0)]) j++;
+        if (j - i > best1 - best0) { best0 = i; best1 = j; }
+        i = j + 1;
+    }
+    if (best1 - best0 < 8) return out;
+    f.i0 = best0;
+    f.i1 = best1;
+    const size_t m = (size_t)(best1 - best0 + 1);
+    f.data.assign(m, 0.0);
+    for (int j = 0; j < H; j++) {
+        const float *row = sig.ptr<float>(j);
+        if (d == 0) {
+            for (int i = best0; i <= best1; i++) f.data[(size_t)(i - best0)] += row[i];
+        } else if (j >= best0 && j <= best1) {
+            double acc = 0;
+            for (int i = 0; i < W; i++) acc += row[i];
+            f.data[(size_t)(j - best0)] = acc;
+        }
+    }
+    auto cdf = [](double v, double h) {
+        if (v <= -h) return 0.0;
+        if (v >= h) return 1.0;
+        double x = v / h;
+        return 0.5 + (x * std::sqrt(1 - x * x) + std::asin(x)) / M_PI;
+    };
+    auto pdf = [](double v, double h) {
+        if (v <= -h || v >= h) return 0.0;
+        double x = v / h;
+        return 2.0 * std::sqrt(1 - x * x) / (M_PI * h);
+    };
+    /* the (1 - x^2)^(3/2) kernel: the column footprint of a disc whose contrast falls off as
+     * 1 - r^2 (s^3 against the semi-ellipse's s = sqrt(1 - x^2)); symmetric, so it changes the
+     * footprint's width profile and not its centre */
+    auto cdf3 = [](double v, double h) {
+        if (v <= -h) return 0.0;
+        if (v >= h) return 1.0;
+        double x = v / h, r = std::sqrt(1 - x * x);
+        return 0.5 + (x * (5 - 2 * x * x) * r + 3 * std::asin(x)) / (3 * M_PI);
+    };
+    auto pdf3 = [](double v, double h) {
+        if (v <= -h || v >= h) return 0.0;
+        double x = v / h, r = 1 - x * x;
+        return 8.0 * r * std::sqrt(r) / (3 * M_PI * h);
+    };
+    /* parameters: b, k, A0, A1 (amplitude of the semi-ellipse kernel, linear along the path),
+     * B0 (of the s^3 kernel) */
+    constexpr int NP = 5;
+    typedef cv::Vec<double, NP> vecp;
+    typedef cv::Matx<double, NP, NP> matp;
+    std::vector<vecp> J(m);
+    auto model = [&](const vecp &x) {
+        f.model.assign(m, 0.0);
+        std::fill(J.begin(), J.end(), vecp::all(0.0));
+        const double b = x[0], k = x[1], a0 = x[2], a1 = x[3], b0 = x[4];
+        for (int s = 0; s < n; s++) {
+            double ud = b + k * (us[(size_t)s] - mu);
+            double c = o[d] + ud * ax[d] + ns[(size_t)s] * nx[d], h = hw[(size_t)s];
+            int a = std::max(best0, (int)std::floor(c - h)), z = std::min(best1, (int)std::floor(c + h));
+            if (z < a) continue;
+            const double ws = w[(size_t)s], ts = tau[(size_t)s], amp = a0 + a1 * ts;
+            double Fp = cdf((double)a - c, h), fp = pdf((double)a - c, h);
+            double Gp = cdf3((double)a - c, h), gp = pdf3((double)a - c, h);
+            for (int i = a; i <= z; i++) {
+                double Fn = cdf((double)(i + 1) - c, h), fn = pdf((double)(i + 1) - c, h);
+                double Gn = cdf3((double)(i + 1) - c, h), gn = pdf3((double)(i + 1) - c, h);
+                size_t q = (size_t)(i - best0);
+                double C = ws * (Fn - Fp), C3 = ws * (Gn - Gp);
+                f.model[q] += amp * C + b0 * C3;
+                double g = ws * (amp * (fp - fn) + b0 * (gp - gn)) * ax[d];
+                J[q][0] += g;
+                J[q][1] += g * (us[(size_t)s] - mu);
+                J[q][2] += C;
+                J[q][3] += C * ts;
+                J[q][4] += C3;
+                Fp = Fn;
+                fp = fn;
+                Gp = Gn;
+                gp = gn;
+            }
+        }
+    };
+    vecp x = vecp::all(0.0);
+    x[0] = mu;
+    x[1] = 1.0;
+    x[2] = 1.0;
+    model(x);
+    {
+        double sc = 0, cc = 0;
+        for (size_t q = 0; q < m; q++) {
+            sc += f.data[q] * f.model[q];
+            cc += f.model[q] * f.model[q];
+        }
+        if (!(cc > 0) || !(sc > 0)) return out;
+        x[2] = sc / cc;
+    }
+    auto normal = [&](matp &A, vecp *rhs) {
+        A = matp::zeros();
+        if (rhs) *rhs = vecp::all(0.0);
+        for (size_t q = 0; q < m; q++) {
+            double r = f.data[q] - f.model[q];
+            for (int u = 0; u < NP; u++) {
+                if (rhs) (*rhs)[u] += J[q][u] * r;
+                for (int v = 0; v < NP; v++) A(u, v) += J[q][u] * J[q][v];
+            }
+        }
+    };
+    matp A;
+    bool converged = false;
+    double damp = 1.0, prev_db = 0, prev_dk = 0;
+    for (int it = 0; it < 80; it++) {
+        model(x);
+        vecp rhs;
+        normal(A, &rhs);
+        cv::Mat dxm;
+        if (!cv::solve(cv::Mat(A), cv::Mat(rhs), dxm, cv::DECOMP_CHOLESKY)) return out;
+        vecp dx;
+        for (int u = 0; u < NP; u++) dx[u] = dxm.at<double>(u);
+        double db = dx[0], dk = dx[1];
+        double step = std::max(std::fabs(db), std::fabs(dk) * span);
+        if (it > 0 && db * prev_db + dk * prev_dk * span * span < 0) damp *= 0.5;
+        else damp = std::min(1.0, 2.0 * damp);
+        double scale = std::min(damp, 2.0 / std::max(step, 1e-300));
+        x += dx * scale;
+        prev_db = db;
+        prev_dk = dk;
+        bool finite = true;
+        for (int u = 0; u < NP; u++) finite = finite && std::isfinite(x[u]);
+        if (!finite || x[1] <= 0) return out;
+        if (step < 1e-3) {
+            converged = true;
+            break;
+        }
+    }
+    if (!converged || m <= (size_t)NP) return out;
+    model(x);
+    normal(A, nullptr);
+    cv::Mat Aim;
+    if (cv::invert(cv::Mat(A), Aim, cv::DECOMP_CHOLESKY) == 0) return out;
+    matp Ai;
+    for (int u = 0; u < NP; u++)
+        for (int v = 0; v < NP; v++) Ai(u, v) = Aim.at<double>(u, v);
+    f.resid.resize(m);
+    f.slope.resize(m);
+    matp meat = matp::zeros();
+    for (size_t q = 0; q < m; q++) {
+        f.resid[q] = f.data[q] - f.model[q];
+        f.slope[q] = -J[q][0] / ax[d];
+        double r2 = f.resid[q] * f.resid[q];
+        for (int u = 0; u < NP; u++)
+            for (int v = 0; v < NP; v++) meat(u, v) += J[q][u] * J[q][v] * r2;
+    }
+    matp V = Ai * meat * Ai * ((double)m / (double)(m - NP));
+    f.cov[0] = V(0, 0);
+    f.cov[1] = V(0, 1);
+    f.cov[2] = V(1, 1);
+    const double b = x[0], k = x[1], a0 = x[2], a1 = x[3];
+    f.b = b;
+    f.k = k;
+    f.ok = true;
+    out.a0 = a0;
+    out.a1 = a1;
+    return out;
+}
+
 struct ball_ctx {
     std::unique_ptr<streak_prediction> pred;
 };
@@ -479,6 +762,43 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
     for (int i = 0; i < s->nballs; i++) {
         balls[(size_t)i].pred.reset(new streak_prediction);
         if (streak_predict(s, i, opt, balls[(size_t)i].pred.get(), err, errlen) != 0) return -1;
+    }
+
+    /* ---- clean plate: the difference with the plate's own colour projected out (shadows), and
+     * the predicted coverage of every ball the plate lacks (those whose centre moves) ---- */
+    const image_io_image *plate = opt->plate;
+    cv::Mat dperp;
+    std::vector<plate_raster> rasters((size_t)s->nballs);
+    std::vector<char> in_plate((size_t)s->nballs, 1);
+    if (plate) {
+        if (plate->width != W || plate->height != H) {
+            snprintf(err, errlen, "the clean plate is %dx%d but the image is %dx%d", plate->width, plate->height, W, H);
+            return -1;
+        }
+        cv::Mat I(H, W, CV_32FC3, const_cast<float *>(img->rgb)), P(H, W, CV_32FC3, const_cast<float *>(plate->rgb));
+        cv::Mat Pb;
+        cv::blur(P, Pb, cv::Size(5, 5));
+        dperp = I - P;
+        for (int j = 0; j < H; j++) {
+            cv::Vec3f *dr = dperp.ptr<cv::Vec3f>(j);
+            const cv::Vec3f *pr = Pb.ptr<cv::Vec3f>(j);
+            for (int i = 0; i < W; i++) {
+                double pn = std::sqrt((double)pr[i].dot(pr[i]));
+                if (!(pn > 1e-6)) continue;
+                cv::Vec3d u(pr[i][0] / pn, pr[i][1] / pn, pr[i][2] / pn), dv(dr[i][0], dr[i][1], dr[i][2]);
+                double a = dv.dot(u);
+                dr[i] = cv::Vec3f((float)(dv[0] - a * u[0]), (float)(dv[1] - a * u[1]), (float)(dv[2] - a * u[2]));
+            }
+        }
+        for (int i = 0; i < s->nballs; i++) {
+            const streak_prediction &p = *balls[(size_t)i].pred;
+            for (int k = 1; k < p.nsamples; k++)
+                if (p.c[k][0] != p.c[0][0] || p.c[k][1] != p.c[0][1]) {
+                    in_plate[(size_t)i] = 0;
+                    break;
+                }
+            if (!in_plate[(size_t)i]) rasters[(size_t)i] = raster_prediction(p, W, H);
+        }
     }
 
     for (int bi = 0; bi < s->nballs; bi++) {
@@ -556,15 +876,67 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         char chan[32];
         snprintf(chan, sizeof chan, "cov.%d", ball->number);
         const float *cov = image_io_find_channel(img, chan);
-        if (!cov) {
+        if (!cov && !plate) {
             finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_NOT_FOUND,
                    "not_found: the image has no %s channel (render with --aov coverage)", chan);
             continue;
         }
-        cv::Mat alpha = cv::Mat(H, W, CV_32F, const_cast<float *>(cov)).clone();
-        cv::max(alpha, 0.0, alpha);
-        if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) flags |= STREAK_FLAG_SATURATED;
-        cv::Mat mask = alpha > 1e-4f;
+        cv::Mat alpha;
+        const bool from_plate = !cov;
+        r->from_plate = from_plate;
+        if (from_plate && in_plate[(size_t)bi]) {
+            /* at rest all exposure: the plate holds it too, there is nothing to measure */
+            if (p.clipped && (flags & STREAK_FLAG_LEAVES_FRAME)) flags |= STREAK_FLAG_LEAVES_FRAME;
+            finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_AT_REST,
+                   "at_rest for the whole exposure: no streak; the clean plate holds the ball too, so its position "
+                   "is not checked (no %s channel)", chan);
+            continue;
+        }
+        if (from_plate) {
+            /* the plate signal: a signed number per pixel, zero outside the ball's band */
+            const plate_raster &rb = rasters[(size_t)bi];
+            alpha = cv::Mat::zeros(H, W, CV_32F);
+            cv::Mat omega = cv::Mat::zeros(H, W, CV_32F);
+            cv::Vec3d colour(0, 0, 0);
+            for (int j = 0; j < H; j++)
+                for (int i = 0; i < W; i++) {
+                    if (!rb.band.at<uint8_t>(j, i)) continue;
+                    double sa = 0;
+                    int nb = 0;
+                    for (int bj = 0; bj < s->nballs; bj++)
+                        if (!in_plate[(size_t)bj] && rasters[(size_t)bj].band.at<uint8_t>(j, i)) {
+                            sa += rasters[(size_t)bj].cov.at<float>(j, i);
+                            nb++;
+                        }
+                    double om = sa > 0 ? rb.cov.at<float>(j, i) / sa : 1.0 / nb;
+                    omega.at<float>(j, i) = (float)om;
+                    const cv::Vec3f &dv = dperp.at<cv::Vec3f>(j, i);
+                    colour += cv::Vec3d(dv[0], dv[1], dv[2]) * (om * rb.cov.at<float>(j, i));
+                }
+            double cn = std::sqrt(colour.dot(colour));
+            if (cn > 0) colour /= cn;
+            long clip = 0, inside = 0;
+            for (int j = 0; j < H; j++)
+                for (int i = 0; i < W; i++) {
+                    float om = omega.at<float>(j, i);
+                    if (om == 0.0f) continue;
+                    const cv::Vec3f &dv = dperp.at<cv::Vec3f>(j, i);
+                    alpha.at<float>(j, i) = (float)(om * (colour[0] * dv[0] + colour[1] * dv[1] + colour[2] * dv[2]));
+                    if (rb.cov.at<float>(j, i) > 0.0f) {
+                        inside++;
+                        const float *a = &img->rgb[3 * ((size_t)j * W + i)], *b = &plate->rgb[3 * ((size_t)j * W + i)];
+                        /* full scale of an 8-bit file (decoded exactly to 1): clipped radiance */
+                        if (a[0] == 1.0f || a[1] == 1.0f || a[2] == 1.0f || b[0] == 1.0f || b[1] == 1.0f || b[2] == 1.0f)
+                            clip++;
+                    }
+                }
+            if (clip > 0 && clip * 100 > inside) flags |= STREAK_FLAG_SATURATED;
+        } else {
+            alpha = cv::Mat(H, W, CV_32F, const_cast<float *>(cov)).clone();
+            cv::max(alpha, 0.0, alpha);
+            if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) flags |= STREAK_FLAG_SATURATED;
+        }
+        cv::Mat mask = from_plate ? (rasters[(size_t)bi].cov > 0.0f) : (alpha > 1e-4f);
         cv::Mat labels, stats, cents;
         int ncomp = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
         std::vector<double> cmass((size_t)ncomp, 0.0);
@@ -575,11 +947,14 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         int significant = 0;
         for (int c = 1; c < ncomp; c++)
             if (cmass[(size_t)c] >= std::max(1.0, 0.01 * total)) significant++;
-        if (significant > 1) flags |= STREAK_FLAG_FRAGMENTED;
+        if (significant > 1 && !from_plate) flags |= STREAK_FLAG_FRAGMENTED;
         if (total <= 0.0) {
             if (flags & STREAK_FLAG_LEAVES_FRAME) /* as predicted: outside the image */
                 finish(STREAK_INCONCLUSIVE, flags, "leaves_frame: ball %d is outside the image during the exposure",
                        ball->number);
+            else if (from_plate)
+                finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_NOT_FOUND,
+                       "not_found: the image does not differ from the clean plate where ball %d is predicted", ball->number);
             else
                 finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_NOT_FOUND, "not_found: no coverage of ball %d in the image",
                        ball->number);
@@ -600,15 +975,19 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         g->bbox[1] = roi.y;
         g->bbox[2] = roi.x + roi.width;
         g->bbox[3] = roi.y + roi.height;
-        if (!p.clipped && std::fabs(mm.m0 - p.geom.area) > 0.03 * p.geom.area)
+        if (!from_plate && !p.clipped && std::fabs(mm.m0 - p.geom.area) > 0.03 * p.geom.area)
             flags |= STREAK_FLAG_MASS_MISMATCH;
+        if (from_plate) { /* signal units, not pixels of coverage: no area or spread to report */
+            g->area = NAN;
+            g->cov[0] = g->cov[1] = g->cov[2] = NAN;
+        }
 
         /* axis: principal direction of the measured covariance when elongated */
         double tr = g->cov[0] + g->cov[2], dt = g->cov[0] * g->cov[2] - g->cov[1] * g->cov[1];
         double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - dt));
         double l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
         double ax[2] = {pa[0], pa[1]};
-        if (!at_rest && l1 - l2 > 0.5) {
+        if (!at_rest && !from_plate && l1 - l2 > 0.5) {
             double ex = g->cov[1], ey = l1 - g->cov[0];
             if (std::hypot(ex, ey) < 1e-12) {
                 ex = l1 - g->cov[2];
@@ -633,11 +1012,19 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         r->axis[0] = ax[0];
         r->axis[1] = ax[1];
         const double nx[2] = {-ax[1], ax[0]};
-        const double *cp = p.geom.centroid, *cm = g->centroid;
+        /* origin of the fits: the measured centroid, or on the plate signal (whose centroid is
+         * the ball's contrast's, not its coverage's) the predicted one */
+        const double *cp = p.geom.centroid, *cm = from_plate ? cp : g->centroid;
 
         /* ---- a ball at rest for the whole exposure: no streak; check its position ---- */
         if (at_rest) {
             r->method = "position";
+            if (from_plate) {
+                r->method = "none";
+                finish(STREAK_INCONCLUSIVE, flags, "at_rest while in the image: no streak; the plate signal gives no "
+                       "position check (no %s channel)", chan);
+                continue;
+            }
             if (p.clipped || (flags & STREAK_FLAGS_UNRELIABLE)) {
                 finish(STREAK_INCONCLUSIVE, flags, "at_rest, %s: no streak to measure",
                        flags_text(flags & ~STREAK_FLAG_AT_REST, STREAK_FLAGS_UNRELIABLE | STREAK_FLAG_CLIPPED).c_str());
@@ -704,7 +1091,9 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         /* ---- profile: the predicted time density fitted to the visible coverage ---- */
         double ra = 0.5 * p.diameter;
         double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
-        fit_out fit = marginal_fit(alpha, p, ax, cm, pc_u);
+        fit_out fit;
+        if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u).f;
+        else fit = marginal_fit(alpha, p, ax, cm, pc_u);
         if (fit.ok) {
             auto mapf = [&](const double x[2], double out[2]) {
                 double u = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1];
@@ -719,15 +1108,19 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
             set_method(&r->profile, st, en, fit.k * p.geom.length, p.geom);
             /* 1-sigma of start, end and length from the fit's covariance */
             double sig = p.geom.length * std::sqrt(std::max(0.0, fit.cov[2]));
+            /* on the plate signal: plus the systematic terms (quadrature) */
+            const double sys_end = from_plate ? PLATE_SYS_FRAC * p.diameter : 0.0;
+            if (from_plate) sig = std::hypot(sig, PLATE_SYS_LEN_FRAC * p.diameter);
             for (const double *x : {p.geom.start, p.geom.end}) {
                 double dd = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u;
-                sig = std::max(sig, std::sqrt(std::max(0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2])));
+                double se = std::sqrt(std::max(0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2]));
+                sig = std::max(sig, from_plate ? std::hypot(se, sys_end) : se);
             }
             r->profile.sigma = sig * SIGMA_SCALE;
         }
 
         /* ---- moments (whole streak in the image) ---- */
-        if (!p.clipped && var_c > 1e-6) {
+        if (!from_plate && !p.clipped && var_c > 1e-6) {
             double k = std::sqrt(std::max(0.0, var_m - sil) / var_c);
             double st[2], en[2];
             map(p.geom.start, k, st);
@@ -769,7 +1162,7 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         }
 
         /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
-        bool cross_ok = !p.clipped && !(flags & STREAK_FLAG_PARTLY_AT_REST) &&
+        bool cross_ok = !from_plate && !p.clipped && !(flags & STREAK_FLAG_PARTLY_AT_REST) &&
                         p.geom.length > p.diameter + 2.0 && p.speed_ratio < 1.30;
         profile pr;
         if (cross_ok) pr = make_profile(alpha, cm, ax, roi);
@@ -840,7 +1233,7 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
          * a pass and gives the reported numbers. A method without an uncertainty estimate (the
          * fit failed) is only a cross-check for gross errors. */
         const streak_method *primary = nullptr;
-        const char *names[3] = {"crossings", "moments", "profile"};
+        const char *names[3] = {"crossings", "moments", from_plate ? "plate_profile" : "profile"};
         const streak_method *ms[3] = {&r->crossings, &r->moments, &r->profile};
         bool any_fail = false;
         const char *fail_name = nullptr;
@@ -872,7 +1265,28 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
             g->end[1] = primary->end[1];
             g->length = primary->length;
         }
-        if (any_fail) {
+        /* on the plate signal, a streak cut by the image border while the ball moves has a
+         * single ramp: with the amplitude free nothing but photometry fixes its length, so no
+         * verdict either way (the fit's numbers are still reported) */
+        bool cut_moving = false;
+        if (from_plate && p.clipped) {
+            const double close = opt->open + opt->shutter;
+            for (int q = 0; q + 1 < p.nsamples; q++) {
+                bool moving = p.c[q + 1][0] != p.c[q][0] || p.c[q + 1][1] != p.c[q][1];
+                if (!moving) continue;
+                if ((p.t0 > opt->open + 1e-12 && p.t[q] <= p.t0 && p.t[q + 1] >= p.t0) ||
+                    (p.t1 < close - 1e-12 && p.t[q] <= p.t1 && p.t[q + 1] >= p.t1))
+                    cut_moving = true;
+            }
+        }
+        if (cut_moving) {
+            const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
+            finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_LEAVES_FRAME,
+                   "leaves_frame: %s the image while moving; with a free amplitude the visible part does not fix "
+                   "the length (plate_profile %.1f px)",
+                   enters && leaves ? "enters and leaves" : enters ? "enters" : "leaves",
+                   r->profile.applicable ? r->profile.length : NAN);
+        } else if (any_fail) {
             r->method = fail_name;
             r->error_px = fail_m->error;
             r->sigma_px = fail_m->sigma;
@@ -880,8 +1294,11 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
                    fail_m->sigma, fail_name, tol);
         } else if (!primary) {
             finish(STREAK_INCONCLUSIVE, flags | (p.clipped ? (unsigned)STREAK_FLAG_LEAVES_FRAME : 0u), "%s",
-                   p.clipped ? "leaves_frame: the profile fit on the visible part failed (too little of it, or too noisy)"
-                             : "the profile fit failed (too noisy) and no other method applies");
+                   p.clipped ? (from_plate ? "leaves_frame: the plate_profile fit on the visible part failed (with a free "
+                                             "amplitude the length needs both ends of the streak, or a rest phase, in the frame)"
+                                           : "leaves_frame: the profile fit on the visible part failed (too little of it, or too noisy)")
+                             : from_plate ? "the plate_profile fit failed (too noisy, or too little contrast against the plate)"
+                                          : "the profile fit failed (too noisy) and no other method applies");
         } else if (primary->error > tol || 3.0 * primary->sigma > tol) {
             /* too imprecise to pass, not clearly wrong */
             const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;

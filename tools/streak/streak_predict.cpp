@@ -75,6 +75,7 @@ extern "C" streak_options streak_default_options(void)
     o.shutter = 0.5;
     o.tolerance = 0.5;
     o.nsamples = 1024;
+    o.plate = nullptr;
     return o;
 }
 

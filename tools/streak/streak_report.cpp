@@ -75,6 +75,7 @@ extern "C" int streak_write_json(const char *path, const streak_report *rep, con
         b["expected"] = geom_json(r.expected);
         b["measured"] = geom_json(r.measured);
         b["method"] = r.method ? r.method : "none";
+        b["signal"] = r.from_plate ? "plate" : "coverage";
         b["error_px"] = num(r.error_px);
         b["uncertainty_px"] = num(r.sigma_px);
         b["verdict"] = streak_verdict_name(r.verdict);
@@ -83,7 +84,7 @@ extern "C" int streak_write_json(const char *path, const streak_report *rep, con
         b["interval_s"] = {num(r.t0), num(r.t1)};
         b["axis"] = pt(r.axis);
         nlohmann::json methods = nlohmann::json::object();
-        const char *names[3] = {"crossings", "moments", "profile"};
+        const char *names[3] = {"crossings", "moments", r.from_plate ? "plate_profile" : "profile"};
         const streak_method *ms[3] = {&r.crossings, &r.moments, &r.profile};
         for (int k = 0; k < 3; k++)
             if (ms[k]->applicable)
