@@ -1,0 +1,359 @@
+/* test_streak_plate.c — the clean-plate path: `breakshot-render --clean-plate` and
+ * `breakshot-streak IMAGE --plate PLATE` on real renders.
+ *
+ * What is asserted comes from the scene's geometry and the definitions, not from earlier output
+ * of the code: the plate is the render of the scene without the balls whose centre moves in the
+ * shutter (byte for byte the render of a scene file that lacks them); a streak wholly inside the
+ * frame is measured within 3 sigma of the length, start and end the camera projection gives; a
+ * wrong claimed shutter fails through the plate path; the stated uncertainty never lets the
+ * method pass at 0.5 px what it cannot fix (its systematic term alone, 0.03 of the ball's
+ * diameter, exceeds 0.5 / 3 px here); bad plates exit 2 and write nothing.
+ *
+ * Renders are small (the seed camera at 225x150 or less, 16-64 spp) so that each test takes a
+ * few seconds, and fewer samples under the sanitizers (BREAKSHOT_ASAN).
+ */
+#include <criterion/criterion.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "image_io.h"
+#include "streak/streak.h"
+#include "testutil.h"
+
+static int asan(void) { return getenv("BREAKSHOT_ASAN") != NULL; }
+
+/* The seed camera at width x height on a plain cloth, with the balls given as YAML lines. */
+static char *write_scene(const char *dir, const char *name, int width, int height, const char *balls)
+{
+    char text[4096];
+    snprintf(text, sizeof text,
+             "camera:\n  eye: [0, -1.1, 0.55]\n  look_at: [0, 0.15, 0]\n  up: [0, 0, 1]\n  fov: 28\n"
+             "  width: %d\n  height: %d\n  shutter_open: 0\n  shutter: 0.5\n  spp: 16\n"
+             "table:\n  kind: cloth\nballs:\n%s",
+             width, height, balls);
+    return tu_write_file(dir, name, text);
+}
+
+/* Run a program of the build with arguments; returns its exit status, output in *log. */
+static int run(const char *prog, const char *args, char **log)
+{
+    char *bin = tu_program(prog);
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "%s %s", bin, args);
+    free(bin);
+    return tu_run(cmd, log);
+}
+
+static void render_ok(const char *args)
+{
+    char *log = NULL;
+    int rc = run("breakshot-render", args, &log);
+    cr_assert_eq(rc, 0, "breakshot-render %s\n%s", args, log ? log : "");
+    free(log);
+}
+
+static void remove_dir(char *dir)
+{
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    if (tu_run(cmd, NULL) != 0) cr_log_warn("could not remove %s", dir);
+    free(dir);
+}
+
+static int same_bytes(const char *a, const char *b)
+{
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "cmp -s %s %s", a, b);
+    return tu_run(cmd, NULL) == 0;
+}
+
+static void read_image(const char *path, image_io_image *img)
+{
+    char err[512];
+    cr_assert_eq(image_io_read(path, img, err, sizeof err), 0, "%s", err);
+}
+
+static const streak_result *find(const streak_report *r, int ball)
+{
+    for (int i = 0; i < r->nballs; i++)
+        if (r->balls[i].ball == ball) return &r->balls[i];
+    cr_assert_fail("ball %d not in the report", ball);
+    return NULL;
+}
+
+/* Ball 1 runs 0.3 m along x inside the frame over the whole 0.5 s shutter; ball 2 rests; ball 3
+ * only moves after the shutter has closed (t 1 .. 2 s), so it is at rest within it. */
+static const char *k_balls =
+    "  - number: 1\n    keyframes:\n      - {t: 0.0, at: [-0.15, -0.1]}\n      - {t: 0.5, at: [0.15, -0.1]}\n"
+    "  - {number: 2, at: [0.12, 0.2]}\n"
+    "  - number: 3\n    keyframes:\n      - {t: 1.0, at: [-0.2, 0.25]}\n      - {t: 2.0, at: [-0.1, 0.25]}\n";
+/* the same without ball 1 */
+static const char *k_balls_rest =
+    "  - {number: 2, at: [0.12, 0.2]}\n"
+    "  - number: 3\n    keyframes:\n      - {t: 1.0, at: [-0.2, 0.25]}\n      - {t: 2.0, at: [-0.1, 0.25]}\n";
+
+TestSuite(streak_plate, .timeout = 180);
+
+Test(streak_plate, help_names_the_options)
+{
+    char *log = NULL;
+    cr_assert_eq(run("breakshot-render", "--help", &log), 0);
+    cr_assert(strstr(log, "--clean-plate"), "%s", log);
+    free(log);
+    cr_assert_eq(run("breakshot-streak", "--help", &log), 0);
+    cr_assert(strstr(log, "--plate PLATE"), "%s", log);
+    free(log);
+}
+
+/* The plate is the scene without the balls that move in the shutter: byte for byte the render
+ * of a scene file without ball 1, with the resting balls' coverage unchanged; in a window where
+ * nothing moves the plate is the image itself. */
+Test(streak_plate, clean_plate_leaves_out_exactly_the_moving_balls)
+{
+    char *dir = tu_tempdir();
+    char *sc = write_scene(dir, "s.yaml", 120, 80, k_balls);
+    char *sc_rest = write_scene(dir, "rest.yaml", 120, 80, k_balls_rest);
+    char args[2048];
+    snprintf(args, sizeof args, "%s -o %s/img.exr --aov coverage -q", sc, dir);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/plate.exr -o %s/plate.png --aov coverage --clean-plate -q", sc, dir, dir);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/rest.exr -o %s/rest.png --aov coverage -q", sc_rest, dir, dir);
+    render_ok(args);
+    char a[512], b[512];
+    snprintf(a, sizeof a, "%s/plate.exr", dir);
+    snprintf(b, sizeof b, "%s/rest.exr", dir);
+    cr_assert(same_bytes(a, b), "the clean plate differs from the scene without ball 1");
+    snprintf(a, sizeof a, "%s/plate.png", dir);
+    snprintf(b, sizeof b, "%s/rest.png", dir);
+    cr_assert(same_bytes(a, b), "the clean plate (.png) differs from the scene without ball 1");
+
+    image_io_image img, plate;
+    snprintf(a, sizeof a, "%s/img.exr", dir);
+    snprintf(b, sizeof b, "%s/plate.exr", dir);
+    read_image(a, &img);
+    read_image(b, &plate);
+    cr_assert_not_null(image_io_find_channel(&img, "cov.1"));
+    cr_assert_null(image_io_find_channel(&plate, "cov.1"), "the moving ball is in the plate");
+    size_t npix = (size_t)img.width * (size_t)img.height;
+    double moving = 0;
+    const float *c1 = image_io_find_channel(&img, "cov.1");
+    for (size_t i = 0; i < npix; i++) moving += (double)c1[i];
+    cr_assert_gt(moving, 50.0, "ball 1 is not in the image (coverage %g px)", moving);
+    for (int n = 2; n <= 3; n++) { /* the balls at rest: in the plate, the same samples */
+        char ch[16];
+        snprintf(ch, sizeof ch, "cov.%d", n);
+        const float *ci = image_io_find_channel(&img, ch), *cp = image_io_find_channel(&plate, ch);
+        cr_assert(ci && cp, "%s missing", ch);
+        double mass = 0;
+        for (size_t i = 0; i < npix; i++) {
+            cr_assert_eq(ci[i], cp[i], "%s differs at pixel %zu", ch, i);
+            mass += (double)ci[i];
+        }
+        cr_assert_gt(mass, 10.0, "ball %d is not in the image", n);
+    }
+    image_io_free(&img);
+    image_io_free(&plate);
+
+    /* between ball 1's last key (0.5 s) and ball 3's first (1 s) nothing moves: the plate is the
+     * image */
+    snprintf(args, sizeof args, "%s -o %s/late.exr --open 0.55 --shutter 0.4 --aov coverage -q", sc, dir);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/late-plate.exr --open 0.55 --shutter 0.4 --aov coverage --clean-plate -q",
+             sc, dir);
+    render_ok(args);
+    snprintf(a, sizeof a, "%s/late.exr", dir);
+    snprintf(b, sizeof b, "%s/late-plate.exr", dir);
+    cr_assert(same_bytes(a, b), "a window without motion: the plate must be the image");
+    free(sc);
+    free(sc_rest);
+    remove_dir(dir);
+}
+
+/* A streak wholly inside the frame, from PNG (decoded from sRGB) and from EXR without coverage
+ * channels: plate_profile recovers the projected start, end and length within 3 sigma and its
+ * uncertainty; the systematic term keeps it from passing at 0.5 px; at a tolerance the method
+ * can reach it passes. With coverage channels the plate is not used. */
+Test(streak_plate, streak_inside_the_frame_png_and_exr)
+{
+    char *dir = tu_tempdir();
+    char *sc = write_scene(dir, "s.yaml", 225, 150, k_balls);
+    const int spp = asan() ? 16 : 64;
+    char args[2048];
+    snprintf(args, sizeof args, "%s -o %s/img.png -o %s/img.exr --spp %d -q", sc, dir, dir, spp);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/plate.png -o %s/plate.exr --spp %d --clean-plate -q", sc, dir, dir, spp);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/cov.exr --spp %d --aov coverage -q", sc, dir, spp);
+    render_ok(args);
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
+
+    for (int fmt = 0; fmt < 2; fmt++) {
+        const char *ext = fmt ? "exr" : "png";
+        char a[512], b[512];
+        snprintf(a, sizeof a, "%s/img.%s", dir, ext);
+        snprintf(b, sizeof b, "%s/plate.%s", dir, ext);
+        image_io_image img, plate;
+        read_image(a, &img);
+        read_image(b, &plate);
+        streak_options o = streak_default_options();
+        o.open = 0.0;
+        o.shutter = 0.5;
+        o.plate = &plate;
+        streak_report *r = malloc(sizeof *r);
+        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+
+        /* geometry: the projected centre at open and close (independent of the analyser) */
+        camera_model cam = camera_make(&s.camera);
+        double st[2] = {0, 0}, en[2] = {0, 0};
+        cr_assert(camera_project(&cam, v3(-0.15, -0.1, SCENE_BALL_RADIUS), &st[0], &st[1]));
+        cr_assert(camera_project(&cam, v3(0.15, -0.1, SCENE_BALL_RADIUS), &en[0], &en[1]));
+        double len = hypot(en[0] - st[0], en[1] - st[1]);
+
+        const streak_result *b1 = find(r, 1);
+        cr_assert(b1->from_plate, "%s", ext);
+        cr_assert_str_eq(b1->method, "plate_profile", "%s: %s", ext, b1->reason);
+        cr_assert(b1->profile.applicable, "%s: %s", ext, b1->reason);
+        const double sg = b1->sigma_px;
+        cr_assert_float_eq(b1->expected.length, len, 1e-6);
+        cr_assert_float_eq(b1->measured.length, len, 3.0 * sg, "%s: length %g vs %g +- %g", ext, b1->measured.length,
+                           len, sg);
+        cr_assert_leq(hypot(b1->measured.start[0] - st[0], b1->measured.start[1] - st[1]), 3.0 * sg, "%s", ext);
+        cr_assert_leq(hypot(b1->measured.end[0] - en[0], b1->measured.end[1] - en[1]), 3.0 * sg, "%s", ext);
+        /* the systematic part alone: 0.03 of the ball's diameter (about 14 px here) */
+        cr_assert_geq(sg, 0.03 * 13.0, "%s: sigma %g lacks the systematic term", ext, sg);
+        cr_assert_eq(b1->verdict, STREAK_INCONCLUSIVE, "%s: %s", ext, b1->reason);
+        /* resting balls are in the plate: nothing to measure, never a verdict */
+        cr_assert_eq(find(r, 2)->verdict, STREAK_INCONCLUSIVE);
+        cr_assert(find(r, 2)->flags & STREAK_FLAG_AT_REST);
+        cr_assert_eq(find(r, 3)->verdict, STREAK_INCONCLUSIVE);
+        cr_assert_eq(streak_report_status(r), 0);
+
+        /* at a tolerance the method reaches, it passes */
+        o.tolerance = 2.0;
+        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+        cr_assert_eq(find(r, 1)->verdict, STREAK_PASS, "%s: %s", ext, find(r, 1)->reason);
+        free(r);
+        image_io_free(&img);
+        image_io_free(&plate);
+    }
+
+    /* coverage channels take precedence over the plate */
+    {
+        char a[512], b[512];
+        snprintf(a, sizeof a, "%s/cov.exr", dir);
+        snprintf(b, sizeof b, "%s/plate.exr", dir);
+        image_io_image img, plate;
+        read_image(a, &img);
+        read_image(b, &plate);
+        streak_options o = streak_default_options();
+        o.open = 0.0;
+        o.shutter = 0.5;
+        o.plate = &plate;
+        streak_report *r = malloc(sizeof *r);
+        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+        cr_assert(!find(r, 1)->from_plate);
+        cr_assert_str_neq(find(r, 1)->method, "plate_profile");
+        free(r);
+        image_io_free(&img);
+        image_io_free(&plate);
+    }
+    scene_free(&s);
+    free(sc);
+    remove_dir(dir);
+}
+
+/* The verifier can fail through the plate path: the seed scene rendered for 0.5 s (PNG, no
+ * coverage) and checked as a 0.25 s exposure fails the 1 ball; checked as 0.5 s nothing fails. */
+Test(streak_plate, wrong_shutter_fails_through_the_plate)
+{
+    char *dir = tu_tempdir();
+    char *path = tu_top("scenes/seed-motion-blur.yaml");
+    const int spp = asan() ? 16 : 64;
+    char args[2048], *log = NULL;
+    snprintf(args, sizeof args, "%s -o %s/img.png --size 225x150 --spp %d -q", path, dir, spp);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/plate.png --size 225x150 --spp %d --clean-plate -q", path, dir, spp);
+    render_ok(args);
+    /* the analyser needs the scene at the image's size */
+    FILE *f = fopen(path, "rb");
+    cr_assert_not_null(f);
+    static char text[16384], out[16384];
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = 0;
+    char *w = strstr(text, "  width: 450\n"), *h = strstr(text, "  height: 300\n");
+    cr_assert(w && h && w < h);
+    snprintf(out, sizeof out, "%.*s  width: 225\n%.*s  height: 150\n%s", (int)(w - text), text, (int)(h - (w + 13)),
+             w + 13, h + 14);
+    char *sc = tu_write_file(dir, "seed-small.yaml", out);
+
+    snprintf(args, sizeof args, "%s/img.png --plate %s/plate.png --scene %s --shutter 0.5 --json %s/ok.json", dir, dir, sc,
+             dir);
+    int rc = run("breakshot-streak", args, &log);
+    cr_assert_eq(rc, 0, "%s", log);
+    cr_assert(strstr(log, "plate_profile"), "%s", log);
+    free(log);
+    snprintf(args, sizeof args, "%s/img.png --plate %s/plate.png --scene %s --shutter 0.25 --json %s/bad.json", dir, dir,
+             sc, dir);
+    rc = run("breakshot-streak", args, &log);
+    cr_assert_eq(rc, 1, "%s", log);
+    free(log);
+    char jp[512];
+    snprintf(jp, sizeof jp, "%s/bad.json", dir);
+    f = fopen(jp, "rb");
+    cr_assert_not_null(f);
+    n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = 0;
+    char *b1 = strstr(text, "\"ball\": 1,");
+    cr_assert_not_null(b1, "%s", text);
+    char *next = strstr(b1 + 1, "\"ball\": 2,");
+    if (next) *next = 0;
+    cr_assert(strstr(b1, "\"verdict\": \"fail\""), "%s", b1);
+    cr_assert(strstr(b1, "\"method\": \"plate_profile\""), "%s", b1);
+    cr_assert(strstr(b1, "\"signal\": \"plate\""), "%s", b1);
+    free(sc);
+    free(path);
+    remove_dir(dir);
+}
+
+/* A plate of another size, an unreadable one, a missing one: exit 2, the message names the
+ * plate file, and no output is written. */
+Test(streak_plate, bad_plate_exits_2_and_writes_nothing)
+{
+    char *dir = tu_tempdir();
+    char *sc = write_scene(dir, "s.yaml", 80, 60, k_balls);
+    char args[2048], *log = NULL;
+    snprintf(args, sizeof args, "%s -o %s/img.png --spp 4 -q", sc, dir);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/small.png --spp 4 --size 40x30 --clean-plate -q", sc, dir);
+    render_ok(args);
+    char *junk = tu_write_file(dir, "junk.png", "this is not an image\n");
+    char plates[3][512];
+    snprintf(plates[0], sizeof plates[0], "%s/small.png", dir);
+    snprintf(plates[1], sizeof plates[1], "%s", junk);
+    snprintf(plates[2], sizeof plates[2], "%s/missing.png", dir);
+    for (int i = 0; i < 3; i++) {
+        snprintf(args, sizeof args, "%s/img.png --plate %s --scene %s --json %s/r.json --csv %s/r.csv --overlay %s/o.png",
+                 dir, plates[i], sc, dir, dir, dir);
+        int rc = run("breakshot-streak", args, &log);
+        cr_assert_eq(rc, 2, "%s\n%s", plates[i], log);
+        cr_assert(strstr(log, plates[i]), "the message does not name %s: %s", plates[i], log);
+        free(log);
+        const char *outs[3] = {"r.json", "r.csv", "o.png"};
+        for (int k = 0; k < 3; k++) {
+            char p[600];
+            snprintf(p, sizeof p, "%s/%s", dir, outs[k]);
+            cr_assert(!tu_exists(p), "%s written for plate %s", p, plates[i]);
+        }
+    }
+    free(junk);
+    free(sc);
+    remove_dir(dir);
+}
