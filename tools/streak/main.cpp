@@ -153,10 +153,10 @@ int main(int argc, char **argv)
         if (image_io_read(plate_path, &plate, err, sizeof err) != 0) return bad("--plate: %s", err);
         pguard.reset(&plate);
         if (plate.width != img.width || plate.height != img.height) {
-            char sz[96];
-            snprintf(sz, sizeof sz, "is %dx%d but the image %s is %dx%d", plate.width, plate.height, image_path,
-                     img.width, img.height);
-            return bad("--plate: %s %s", plate_path, sz);
+            const std::string sz = "is " + std::to_string(plate.width) + "x" + std::to_string(plate.height) +
+                                   " but the image " + image_path + " is " + std::to_string(img.width) + "x" +
+                                   std::to_string(img.height);
+            return bad("--plate: %s %s", plate_path, sz.c_str());
         }
     }
 

@@ -8,7 +8,9 @@
  *     them the expected start, end, path length, time-averaged coverage moments.
  *   - streak_analyse(): from the image's linear coverage of each ball — the predicted time
  *     density fitted to the coverage's column sums, moments, 50%-of-plateau crossings, each
- *     with a 1-sigma uncertainty from the image — then a verdict.
+ *     with a 1-sigma uncertainty from the image — then a verdict. A ball without coverage is
+ *     measured, given a clean plate, on image minus plate with a free amplitude
+ *     ("plate_profile", a systematic term in its uncertainty).
  *
  * Image coordinates are continuous pixels, x right, y down, pixel (i, j) centred at
  * (i + 0.5, j + 0.5), as in camera.h. Lengths are pixels, times seconds.
@@ -150,8 +152,9 @@ typedef struct {
     double open, shutter, tolerance;
 } streak_report;
 
-/* Measure every ball of scene s in img and verify it. Returns 0 (report filled), or -1 with a
- * message for bad input (size differs from the scene camera, a ball behind the camera). */
+/* Measure every ball of scene s in img and verify it (against opt->plate for the balls img has
+ * no cov.N channel for). Returns 0 (report filled), or -1 with a message for bad input (size
+ * differs from the scene camera, a plate of another size, a ball behind the camera). */
 int streak_analyse(const scene *s, const image_io_image *img, const streak_options *opt,
                    streak_report *rep, char *err, size_t errlen);
 
