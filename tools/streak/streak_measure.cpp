@@ -886,7 +886,6 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         r->from_plate = from_plate;
         if (from_plate && in_plate[(size_t)bi]) {
             /* at rest all exposure: the plate holds it too, there is nothing to measure */
-            if (p.clipped && (flags & STREAK_FLAG_LEAVES_FRAME)) flags |= STREAK_FLAG_LEAVES_FRAME;
             finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_AT_REST,
                    "at_rest for the whole exposure: no streak; the clean plate holds the ball too, so its position "
                    "is not checked (no %s channel)", chan);
