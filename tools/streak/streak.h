@@ -8,7 +8,9 @@
  *     them the expected start, end, path length, time-averaged coverage moments.
  *   - streak_analyse(): from the image's linear coverage of each ball — the predicted time
  *     density fitted to the coverage's column sums, moments, 50%-of-plateau crossings, each
- *     with a 1-sigma uncertainty from the image — then a verdict.
+ *     with a 1-sigma uncertainty from the image — then a verdict. A ball without coverage is
+ *     measured, given a clean plate, on image minus plate with a free amplitude
+ *     ("plate_profile", a systematic term in its uncertainty).
  *
  * Image coordinates are continuous pixels, x right, y down, pixel (i, j) centred at
  * (i + 0.5, j + 0.5), as in camera.h. Lengths are pixels, times seconds.
@@ -36,10 +38,14 @@ typedef struct {
     double shutter;   /* s, exposure length (0: one instant) */
     double tolerance; /* px, largest error that passes (default 0.5) */
     int nsamples;     /* instants sampled across the shutter for the prediction (default 1024) */
+    /* Clean plate: the same render without the balls that move within the shutter
+     * (`breakshot-render --clean-plate`), same size, linear. A ball without a `cov.N` channel is
+     * then measured on the difference image (method "plate_profile"); NULL: no plate. */
+    const image_io_image *plate;
 } streak_options;
 
 /* Defaults: open/shutter from nothing (0, 0.5 — callers take them from the scene camera),
- * tolerance 0.5 px, 1024 samples. */
+ * tolerance 0.5 px, 1024 samples, no plate. */
 streak_options streak_default_options(void);
 
 typedef enum { STREAK_PASS = 0, STREAK_FAIL = 1, STREAK_INCONCLUSIVE = 2 } streak_verdict;
@@ -124,7 +130,10 @@ typedef struct {
     int ball;
     streak_geom expected, measured;
     const char *method;  /* "crossings", "moments", "profile" (the most precise that applies),
-                            "position" (at rest) or "none" */
+                            "plate_profile" (measured against a clean plate), "position" (at
+                            rest) or "none" */
+    int from_plate;      /* measured on the image minus the clean plate (no cov.N channel);
+                            the `profile` slot then holds the plate_profile fit */
     double error_px;     /* px, that method's error (the failing method's on a fail) */
     double sigma_px;     /* px, its 1-sigma uncertainty */
     streak_verdict verdict;
@@ -143,8 +152,9 @@ typedef struct {
     double open, shutter, tolerance;
 } streak_report;
 
-/* Measure every ball of scene s in img and verify it. Returns 0 (report filled), or -1 with a
- * message for bad input (size differs from the scene camera, a ball behind the camera). */
+/* Measure every ball of scene s in img and verify it (against opt->plate for the balls img has
+ * no cov.N channel for). Returns 0 (report filled), or -1 with a message for bad input (size
+ * differs from the scene camera, a plate of another size, a ball behind the camera). */
 int streak_analyse(const scene *s, const image_io_image *img, const streak_options *opt,
                    streak_report *rep, char *err, size_t errlen);
 
