@@ -6,7 +6,7 @@
  *   - Sliding (|u| > 0): the cloth's friction μs·m·g opposes u, whose direction û stays constant
  *     (L&G eq. 3–5):  a = −μs g û,  dw_xy/dt = (5 μs g / 2R)·(ẑ × û)  (the torque R·μs·m·g·(ẑ × û) of the force
  *     at the contact point over I = 2/5 m R²), so du/dt = −(7/2) μs g û and the slip ends after
- *     τ_s = 2|u0| / (7 μs g) (L&G eq. 6; REFERENCE.md: the rolling speed is then 5/7·v0 for a stun).
+ *     τ_s = 2|u0| / (7 μs g) (L&G eq. 6; docs/physics.md: the rolling speed is then 5/7·v0 for a stun).
  *   - Rolling (u = 0): rolling resistance decelerates the centre at μr·g along −v̂ and the spin
  *     follows the rolling constraint w_xy = (ẑ × v)/R (L&G eq. 8–9); the ball stops after
  *     |v0| / (μr g), having rolled v0² / (2 μr g).

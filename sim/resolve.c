@@ -9,7 +9,7 @@
  * kept in the torque); jumps are not modelled.
  *
  * Ball–ball (equal masses): normal impulse Pn = m/2·(1 + e)·v_n (Newton's restitution law along the
- * line of centres; head-on stun: the struck ball leaves at (1 + e)/2·v, REFERENCE.md); contacts at
+ * line of centres; head-on stun: the struck ball leaves at (1 + e)/2·v, docs/physics.md); contacts at
  * the same instant are solved jointly (below, sim_resolve_group). Friction:
  * the contact points' relative slip u_t (from translation, cut angle and all three spin
  * components) meets a tangential mobility 1/m + R²/I per ball = 7/(2m), so the sticking impulse is

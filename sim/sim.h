@@ -2,7 +2,7 @@
  *
  * Usage (Box2D style: a def with defaults, then only what differs):
  *
- *     sim_world_def def = sim_default_world_def();   // 9-ft table, REFERENCE.md physics
+ *     sim_world_def def = sim_default_world_def();   // 9-ft table, docs/physics.md constants
  *     def.nballs = n; def.balls = balls;              // any number of balls, copied
  *     sim_world *w = sim_create(&def, err, sizeof err);
  *     sim_strike(w, 0, 11.0, 0.0, 0.0, 0.0, 0.0);     // cue ball: 11 m/s towards +x
@@ -126,7 +126,7 @@ typedef struct {
     double max_overlap;       /* m, with check_invariants */
 } sim_stats;
 
-/* Defaults: the 9-ft table and REFERENCE.md physics (the same values as scene_defaults()). */
+/* Defaults: the 9-ft table and the physics constants of docs/physics.md (the same values as scene_defaults()). */
 void sim_default_physics(scene_physics *p);
 sim_world_def sim_default_world_def(void);
 

@@ -1,4 +1,4 @@
-/* test_sim_motion.c — single-ball motion against the closed forms of REFERENCE.md (uniform sphere,
+/* test_sim_motion.c — single-ball motion against the closed forms of docs/physics.md (uniform sphere,
  * I = 2/5 m R², sliding friction μs·g, rolling resistance μr·g), the cue strike formulas, and the
  * keyframes against the exact path. Expected values are written from the formulas here, never
  * taken from the simulator's output. */

@@ -394,7 +394,7 @@ Test(sim_step, a_fast_ball_does_not_tunnel)
     /* 20 m/s with dt = 10 ms: the ball moves 0.2 m per step, more than three diameters, so no
      * overlap is ever seen at a step's end; the contact is found on its path inside the step.
      * Head-on, no spin and no ball friction: the struck ball leaves at (1 + e)/2 of the cue ball's
-     * speed at contact (REFERENCE.md), the cue ball at (1 − e)/2 of it. */
+     * speed at contact (docs/physics.md, closed forms), the cue ball at (1 − e)/2 of it. */
     scene_physics ph;
     sim_default_physics(&ph);
     ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
