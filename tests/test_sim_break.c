@@ -1,4 +1,6 @@
-/* test_sim_break.c — invariants over many random breaks, keyframe rules on a break, determinism. */
+/* test_sim_break.c — invariants over many random breaks, keyframe rules on a break, the default
+ * break against physics (strike energy, energy never rising, at rest on the table) and its
+ * determinism. */
 #include <criterion/criterion.h>
 #include <math.h>
 #include <stdio.h>
@@ -177,24 +179,65 @@ Test(sim_break, newtons_cradle_passes_the_speed_along)
     sim_destroy(w);
 }
 
-Test(sim_break, deterministic_and_pinned)
+static double kinetic_energy_in_play(const sim_world *w, double m)
 {
-    /* Regression pin: the hash of the final state of the default break (the same set-up as
-     * scenes/break.yaml). It only says "nothing changed"; the physical tests carry correctness.
-     * Re-record it (and say why in the commit) whenever the physics deliberately changes. */
-    const uint64_t pinned = 0xa32e10a329e59b17ull;
+    double e = 0.0;
+    for (int i = 0; i < sim_ball_count(w); i++) {
+        sim_ball_info b = sim_ball(w, i);
+        if (b.state == SIM_POCKETED) continue; /* out of play (and falling: gravity's work is not ours) */
+        e += 0.5 * m * v3_dot(b.v, b.v) + 0.2 * m * b.radius * b.radius * v3_dot(b.w, b.w);
+    }
+    return e;
+}
+
+/* The default break (the set-up of scenes/break.yaml: cue ball at (−0.9, 0), 11 m/s at the head
+ * ball, centre hit) against physics: right after the strike the kinetic energy is that of the cue
+ * strike's closed form (docs/physics.md: v = J/m, w = Q × J/I with Q = −R·d for a centre hit, so no
+ * spin: ½ m v² exactly); from there the kinetic energy of the balls in play never rises (cloth
+ * friction, rolling resistance, spin decay and every collision only dissipate), sampled every 5 ms
+ * and at every event (the energy_increases counter); after 60 s every ball rests, on the table or
+ * in a pocket, and no invariant failed. Determinism: the same bits with or without recorded keys
+ * and events, and when the run is stopped at every sample time. */
+Test(sim_break, default_break_is_physical_and_deterministic)
+{
     break_params p = {.speed = 11.0, .aim = 0.0, .cx = -0.9, .cy = 0.0, .gap = 0.0, .seed = 1};
-    uint64_t h[2];
-    for (int k = 0; k < 2; k++) {
-        sim_world *w = make_break(&p, k);
-        sim_run(w, 60.0);
+    const double m = sim_default_world_def().physics.mass;
+    uint64_t h[3];
+    for (int k = 0; k < 3; k++) {
+        sim_world *w = make_break(&p, k == 1);
+        if (k == 2) {
+            sim_ball_info c = sim_ball(w, 0);
+            cr_assert_float_eq(c.v.x, 11.0, 1e-15);
+            cr_assert_float_eq(c.v.y, 0.0, 1e-15);
+            cr_assert_float_eq(v3_len(c.w), 0.0, 1e-12, "a centre hit gives no spin");
+            double e0 = kinetic_energy_in_play(w, m);
+            cr_assert_float_eq(e0, 0.5 * m * 11.0 * 11.0, 1e-12 * e0, "after the strike %.17g J", e0);
+            long samples = 0;
+            for (double t = 0.005; t <= 60.0 + 1e-9; t += 0.005) {
+                cr_assert_eq(sim_run(w, t), SIM_OK);
+                double e1 = kinetic_energy_in_play(w, m);
+                cr_assert_leq(e1, e0 * (1 + 1e-12) + 1e-15, "the kinetic energy rose at t = %.3f s: %.17g > %.17g J", t,
+                              e1, e0);
+                e0 = e1;
+                samples++;
+            }
+            cr_assert_eq(e0, 0.0, "still %g J in play at 60 s", e0);
+            cr_assert_gt(samples, 11000);
+        } else {
+            cr_assert_eq(sim_run(w, 60.0), SIM_OK);
+        }
+        sim_stats st = sim_get_stats(w);
+        cr_assert(sim_at_rest(w), "run %d: not at rest after 60 s", k);
+        cr_assert_eq(st.invariant_failures, 0, "run %d: %ld invariant failures (max overlap %g m)", k,
+                     st.invariant_failures, st.max_overlap);
+        cr_assert_eq(st.energy_increases, 0, "run %d: a collision added energy", k);
+        cr_assert_gt(st.collisions, 15, "run %d: the rack did not open", k);
+        check_world_now(w, "the default break at 60 s");
         h[k] = sim_state_hash(w);
         sim_destroy(w);
     }
-    cr_assert_eq(h[0], h[1], "recording keys must not change the physics");
-    cr_log_info("break hash 0x%016llx", (unsigned long long)h[0]);
-    cr_assert_eq(h[0], pinned, "break hash 0x%016llxull != pinned 0x%016llxull", (unsigned long long)h[0],
-                 (unsigned long long)pinned);
+    cr_assert_eq(h[0], h[1], "recording keys and events must not change the physics");
+    cr_assert_eq(h[0], h[2], "stopping at intermediate times must not change the physics");
 }
 
 Test(sim_break, break_scene_loads_and_matches_the_c_set_up)
@@ -203,10 +246,7 @@ Test(sim_break, break_scene_loads_and_matches_the_c_set_up)
     char path[1024], err[1024];
     snprintf(path, sizeof path, "%s/scenes/break.yaml", top ? top : ".");
     scene s;
-    if (scene_load(path, &s, err, sizeof err) != 0) {
-        if (strstr(err, "racks are not available")) cr_skip_test("the scene parser does not expand racks yet");
-        cr_assert_fail("%s", err);
-    }
+    cr_assert_eq(scene_load(path, &s, err, sizeof err), 0, "%s", err);
     sim_world *w = NULL;
     sim_status st = sim_run_scene(&s, SIM_INTEGRATOR_EVENT, 0.0, -1.0, -1.0, &w, err, sizeof err);
     cr_assert_eq(st, SIM_OK, "%s", err);
