@@ -1,7 +1,7 @@
 /* test_sim_group.c — simultaneous ball–ball contacts solved jointly: the mirror-symmetric
  * double hit against its closed form, symmetry with friction and spin, momentum and energy over
- * random groups, Newton's restitution at every active contact, chains (cradles) still passing the
- * speed along round by round. */
+ * random groups, Newton's restitution at every active contact, a 7-ball chain against the 1D pair
+ * law (the last ball at v·((1 + e)/2)^7). */
 #include <criterion/criterion.h>
 #include <math.h>
 #include <stdio.h>
@@ -51,7 +51,6 @@ Test(sim_group, double_hit_matches_the_closed_form)
         cr_assert_eq(st.collisions, 2, "e %g: %ld collisions", e, st.collisions);
         cr_assert_eq(st.groups, 1);
         double c30 = cos(PI / 6), lm = (1 + e) * v * c30 / (1 + 2 * c30 * c30);
-        if (e == 1.0) cr_assert_float_eq(lm, 0.69282032302755 * v, 1e-12);
         sim_ball_info c = sim_ball(w, 0), p = sim_ball(w, 1), q = sim_ball(w, 2);
         /* (1e-10: at contact the balls are set 1 pm apart, contact by contact, which turns the
          * normals by ~1e-11 and leaves a mirror asymmetry of ~1e-12 m/s) */
@@ -251,35 +250,67 @@ Test(sim_group, random_groups_conserve_momentum_dissipate_and_restitute)
     sim_destroy(w);
 }
 
-Test(sim_group, seven_ball_cradle_and_cradle_with_friction)
+/* A 7-ball frozen chain hit head-on at v by the cue ball (8 balls in a line, no friction anywhere):
+ * every contact is a pair on one line, so each collision is the 1D pair law for equal masses,
+ *     u_a' = a·u_a + b·u_b,  u_b' = b·u_a + a·u_b,   a = (1 − e)/2, b = (1 + e)/2,
+ * and the touching pairs that approach afterwards collide at the same instant, lowest pair first
+ * (the event order). Closed forms: the front ball k is struck once, by ball k − 1 carrying v·b^(k−1)
+ * (the ball behind it carries a·b^(k−1)·v < b^k·v and cannot catch up), so the last ball leaves at
+ * v·b^7 exactly; e = 1 gives a = 0, b = 1: one collision per ball, the others stop. For e < 1 the
+ * residuals a·b^(k−1)·v left behind run back down the chain; their end state is computed here by
+ * applying the pair law in that order until no pair approaches (1D arithmetic only: no geometry,
+ * no event finding, no group solver). */
+static int chain_1d(double e, double v, int n, double *u)
 {
-    /* 7 frozen balls hit head-on: e = 1 and no friction gives the classic result (the last ball
-     * leaves at v, the others stop, one collision per round); with e = 0.95 the speed decays along
-     * the chain by (1+e)/2 per contact at most, and the others nearly stop */
-    double es[2] = {1.0, 0.95};
-    for (int a = 0; a < 2; a++) {
-        scene_physics ph = frictionless(es[a], 0.0);
+    const double a = 0.5 * (1 - e), b = 0.5 * (1 + e);
+    int ncoll = 0;
+    u[0] = v;
+    for (int i = 1; i < n; i++) u[i] = 0.0;
+    for (;;) {
+        int k = -1;
+        for (int i = 0; i + 1 < n && k < 0; i++)
+            if (u[i] > u[i + 1]) k = i;
+        if (k < 0) return ncoll;
+        double ua = u[k], ub = u[k + 1];
+        u[k] = a * ua + b * ub;
+        u[k + 1] = b * ua + a * ub;
+        ncoll++;
+    }
+}
+
+Test(sim_group, seven_ball_cradle_against_the_pair_law)
+{
+    const double es[2] = {1.0, 0.95}, v = 2.0;
+    for (int c = 0; c < 2; c++) {
+        const double e = es[c];
+        scene_physics ph = frictionless(e, 0.0);
         sim_ball_def b[8];
         b[0] = tu_ball(0, -0.5, 0.0);
-        b[0].v = v3(2.0, 0, 0);
+        b[0].v = v3(v, 0, 0);
         for (int i = 1; i < 8; i++) b[i] = tu_ball(i, 2 * T_R * (i - 1), 0.0);
         sim_world *w = tu_cloth_world(b, 8, &ph);
-        double tc = (0.5 - 2 * T_R) / 2.0;
+        double tc = (0.5 - 2 * T_R) / v;
         sim_run(w, tc + 1e-9);
         sim_stats st = sim_get_stats(w);
+        double u[8];
+        int ncoll = chain_1d(e, v, 8, u);
+        cr_assert_eq(st.groups, 0, "e %g: a chain is resolved pair by pair, round by round", e);
+        cr_assert_eq(st.collisions, ncoll, "e %g: %ld collisions, the pair law needs %d", e, st.collisions, ncoll);
         double last = sim_ball(w, 7).v.x;
+        cr_assert_float_eq(last, v * pow(0.5 * (1 + e), 7), 1e-12 * v, "e %g: last ball %.17g", e, last);
+        cr_assert_float_eq(u[7], v * pow(0.5 * (1 + e), 7), 1e-12 * v);
         double p = 0;
-        for (int i = 0; i < 8; i++) p += sim_ball(w, i).v.x;
-        cr_assert_float_eq(p, 2.0, 1e-12);
-        if (es[a] == 1.0) {
-            cr_assert_eq(st.groups, 0, "a chain is resolved round by round");
-            cr_assert_eq(st.collisions, 7);
-            for (int i = 0; i < 7; i++) cr_assert_float_eq(sim_ball(w, i).v.x, 0.0, 1e-12, "ball %d", i);
-            cr_assert_float_eq(last, 2.0, 1e-12);
-        } else {
-            cr_assert_gt(last, 0.7 * 2.0);
-            for (int i = 0; i < 7; i++) cr_assert_lt(fabs(sim_ball(w, i).v.x), 0.2 * 2.0, "ball %d", i);
+        for (int i = 0; i < 8; i++) {
+            sim_ball_info bi = sim_ball(w, i);
+            p += bi.v.x;
+            cr_assert_float_eq(bi.v.y, 0.0, 0.0, "e %g: ball %d left the line", e, i);
+            if (e == 1.0) cr_assert_eq(u[i], i == 7 ? v : 0.0);
+            cr_assert(fabs(bi.v.x - u[i]) <= 1e-12 * fabs(u[i]) + 1e-15, "e %g: ball %d at %.17g, the pair law %.17g",
+                      e, i, bi.v.x, u[i]);
+            if (i > 0) cr_assert_geq(bi.v.x, sim_ball(w, i - 1).v.x, "e %g: ball %d still approaches ball %d", e, i - 1, i);
         }
+        cr_assert_float_eq(p, v, 1e-12);
+        if (e == 1.0) cr_assert_eq(ncoll, 7);
         sim_destroy(w);
     }
 }
