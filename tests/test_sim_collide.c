@@ -60,22 +60,43 @@ Test(sim_collide, stun_cut_shots_separate_at_90_degrees)
     }
 }
 
-Test(sim_collide, cut_induced_throw_pushes_the_object_ball_along_the_cue_ball_motion)
+/* Cut-induced throw, the ball–ball friction model of docs/physics.md (Alciatore TP A.14): a stun
+ * cue ball at v meets the object ball at cut angle φ (the line of centres n at +φ from the cue
+ * ball's path). Normal impulse Pn = m/2·(1 + e)·v cos φ along n; the contact points slip at
+ * |u_t| = v sin φ along t = (sin φ, −cos φ) (no spin; the normal impulse changes no slip); the
+ * friction impulse on the object ball is min(μ·Pn, m·|u_t|/7) along t. So the object ball leaves
+ * at Pn/m along n plus F/m along t: thrown by atan(F/Pn) = atan(min(μ, 2 tan φ/(7(1 + e)))) from
+ * n, towards the cue ball's path, at speed sqrt(Pn² + F²)/m. Both regimes: μ = 0.06 slides at a
+ * 30° cut (2 tan 30°/(7·1.95) = 0.0846 > μ), μ = 0.2 sticks there. */
+Test(sim_collide, cut_induced_throw_matches_the_friction_model)
 {
-    /* half-ball stun cut with friction: the object ball is thrown towards the cue ball's path, by
-     * atan(min(μ·(1+e)/2·v_n·…)) — here only the sign and the size bound μ are checked */
-    scene_physics ph = frictionless(0.95, 0.06);
-    double cut = 30.0 * PI / 180.0;
-    sim_ball_def bl[2] = {tu_ball(0, -0.4, 0.0), tu_ball(1, 0.0, 2 * T_R * sin(cut))};
-    bl[0].v = v3(2.0, 0, 0);
-    sim_world *w = tu_cloth_world(bl, 2, &ph);
-    sim_run(w, 1.0);
-    sim_ball_info o = sim_ball(w, 1);
-    double dir = atan2(o.v.y, o.v.x); /* the line of centres points at +cut */
-    double throw_ang = cut - dir;
-    cr_assert_gt(throw_ang, 0.0);
-    cr_assert_lt(tan(throw_ang), 0.06 + 1e-12);
-    sim_destroy(w);
+    const double mus[2] = {0.06, 0.2}, e = 0.95, v = 2.0;
+    for (int a = 0; a < 2; a++) {
+        scene_physics ph = frictionless(e, mus[a]);
+        double cut = 30.0 * PI / 180.0, yo = 2 * T_R * sin(cut);
+        sim_ball_def bl[2] = {tu_ball(0, -0.4, 0.0), tu_ball(1, 0.0, yo)};
+        bl[0].v = v3(v, 0, 0);
+        sim_world *w = tu_cloth_world(bl, 2, &ph);
+        sim_run(w, 1.0);
+        cr_assert_eq(sim_get_stats(w).collisions, 1);
+        sim_ball_info o = sim_ball(w, 1);
+        /* the line of centres at contact, from the geometry as placed (yo is 2R sin φ rounded) */
+        double cn = sqrt(4 * T_R * T_R - yo * yo) / (2 * T_R), sn = yo / (2 * T_R);
+        double pn = 0.5 * (1 + e) * v * cn;         /* Pn/m */
+        double f = fmin(mus[a] * pn, v * sn / 7.0); /* friction impulse / m */
+        double want_throw = atan2(f, pn);
+        if (a == 0) cr_assert_float_eq(want_throw, atan(mus[a]), 1e-15, "μ %g should slide", mus[a]);
+        else cr_assert_lt(want_throw, atan(mus[a]), "μ %g should stick", mus[a]);
+        double dir = atan2(o.v.y, o.v.x);
+        cr_assert_float_eq(atan2(sn, cn) - dir, want_throw, 1e-12, "μ %g: throw %.17g rad, model %.17g rad", mus[a],
+                           atan2(sn, cn) - dir, want_throw);
+        cr_assert_float_eq(hypot(o.v.x, o.v.y), hypot(pn, f), 1e-12, "μ %g: speed %.17g, model %.17g", mus[a],
+                           hypot(o.v.x, o.v.y), hypot(pn, f));
+        /* the same velocity component-wise: Pn/m·n + F/m·t */
+        cr_assert_float_eq(o.v.x, pn * cn + f * sn, 1e-12);
+        cr_assert_float_eq(o.v.y, pn * sn - f * cn, 1e-12);
+        sim_destroy(w);
+    }
 }
 
 static double energy(double m, double R, vec3 v, vec3 w) { return 0.5 * m * v3_dot(v, v) + 0.2 * m * R * R * v3_dot(w, w); }
