@@ -14,7 +14,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "sim.h"
 #include "testutil.h"
@@ -133,7 +132,7 @@ Test(extremes_speed, break_at_30_m_per_s)
 /* ---- touching ----------------------------------------------------------------------------------- */
 
 /* A frozen rack (every neighbour exactly 2R apart) that nobody strikes: touching balls at rest must
- * never produce a collision (the degenerate quartic at t = 0, REFERENCE.md's known hard case). */
+ * never produce a collision (the degenerate quartic at t = 0, a known hard case of event-based simulators, docs/physics.md). */
 Test(extremes_touching, frozen_rack_at_rest_has_no_events)
 {
     scene s;
@@ -153,9 +152,9 @@ Test(extremes_touching, frozen_rack_at_rest_has_no_events)
 
 /* Grazing: the cue ball runs along x past a ball whose centre is 2R + 1e-12 m off its line
  * (a miss by a picometre) or 2R - 1e-12 m (a touch by one). The miss is no collision and leaves the
- * ball exactly where it was; the touch is at most one collision that moves it at well under
- * 1e-4 m/s (the normal makes an angle of 90° - 6e-6 rad with the motion); both keep every
- * invariant. */
+ * ball exactly where it was; the touch is at most one collision that moves it at ~1e-5 m/s
+ * (the normal makes an angle of 90° - 6e-6 rad with the motion), by ~4e-10 m in all; both keep
+ * every invariant. */
 Test(extremes_touching, grazing_at_2r_plus_minus_1e_12)
 {
     const double off[3] = {2 * R + 1e-12, 2 * R, 2 * R - 1e-12};
@@ -173,8 +172,14 @@ Test(extremes_touching, grazing_at_2r_plus_minus_1e_12)
             cr_expect(moved == 0.0, "the missed ball moved %g m", moved);
         } else {
             cr_expect(coll <= 1, "offset 2R%s: %ld collisions", k == 1 ? "" : " - 1e-12", coll);
-            /* a 1e-5 m/s nudge rolls about (5/7 1e-5)^2 / (2 mu_r g) ~ 3e-9 m; allow 1e-6 */
-            cr_expect(moved < 1e-6, "offset %d: the grazed ball moved %g m", k, moved);
+            /* the touch by 1e-12 m: the normal makes 90° − δ with the motion, sin δ =
+             * sqrt(1 − (1 − 1e-12/2R)²) = 5.9e-6, so the normal speed is 2 m/s·5.9e-6 = 1.18e-5 m/s and
+             * the ball leaves at (1 + e)/2 of it, 1.15e-5 m/s (friction adds μ = 6 % across): it
+             * slides 12 v²/(49 μs g) = 1.6e-11 m and rolls (5/7 v)²/(2 μr g) = 3.4e-10 m, ~3.6e-10 m
+             * in all. Exactly touching (offset 2R) the normal speed is 0: at most the 0.5 pm that
+             * moves touching balls apart to 1 pm. Both within 1e-9 m; the touch moves it > 1e-10 m. */
+            cr_expect(moved < 1e-9, "offset %d: the grazed ball moved %g m", k, moved);
+            if (k == 2) cr_expect(moved > 1e-10, "the touch by 1e-12 m moved the ball only %g m", moved);
         }
         /* the cue ball's path turns by at most the contact angle's cosine, ~6e-6 rad (over the
          * 20 m it rolls on the endless cloth: ~1e-4 m) */
