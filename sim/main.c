@@ -1,9 +1,13 @@
 /* main.c — breakshot-sim: simulate a scene, write its keyframes (and events).
  *
- * Exit status: 0 success; 1 the event cap (or the step integrator's step cap) stopped the
- * simulation early (outputs are written up to that point and the message says so); 2 bad usage,
- * bad input or an output that cannot be written (the message names the file and, where there is
- * one, line:col).
+ * Exit status (also in --help):
+ *   0  success;
+ *   1  the work itself failed: the event cap (or the step integrator's step cap) stopped the
+ *      simulation early (outputs are written up to that point and the message says so), an
+ *      output could not be written at the end (then nothing is written), or memory ran out;
+ *   2  bad usage or bad input, found before any simulating: an option, the scene (the message
+ *      names the file and, where there is one, line:col), or an output whose folder does not
+ *      exist or is not writable, or that is a folder.
  *
  * Outputs are all or nothing: every output folder is checked before any work, each output is
  * written to a temporary sibling, and they are renamed over their destinations together at the
@@ -43,8 +47,13 @@ static void usage(FILE *fp)
             "  -h, --help                 this help\n"
             "  --version                  print the version\n"
             "\n"
-            "Exit status: 0 success, 1 event or step cap reached (outputs written up to there), 2 bad usage,\n"
-            "bad input or an output that cannot be written (then nothing is written).\n");
+            "Exit status:\n"
+            "  0  success\n"
+            "  1  the simulation or its output failed: the event or step cap was reached (outputs written\n"
+            "     up to there), an output could not be written at the end (nothing is written), or memory\n"
+            "     ran out\n"
+            "  2  bad usage or bad input, before any simulating: an option, the scene, or an output folder\n"
+            "     that does not exist or is not writable (nothing is written)\n");
 }
 
 static int bad_usage(const char *fmt, const char *arg)
@@ -134,7 +143,9 @@ int main(int argc, char **argv)
     if (st == SIM_BAD_INPUT) {
         fprintf(stderr, "breakshot-sim: %s\n", err);
         scene_free(&s);
-        return 2;
+        /* sim_create's one failure that is not the input's fault (world.c: "out of memory for a
+         * world of N balls") */
+        return strstr(err, "out of memory") ? 1 : 2;
     }
     int rc = 0;
     sim_stats stats = sim_get_stats(w);
@@ -149,10 +160,12 @@ int main(int argc, char **argv)
     }
     char *tmp[2] = {fileio_temp_name(out), events ? fileio_temp_name(events) : NULL};
     int ok = tmp[0] && (!events || tmp[1]);
-    if (!ok) snprintf(err, sizeof err, "out of memory");
-    if (ok && (sim_write_traj(w, tmp[0], err, sizeof err) != 0 ||
-               (events && sim_write_events(w, tmp[1], err, sizeof err) != 0)))
-        ok = 0;
+    const char *failed = out;
+    char why[1024] = "out of memory";
+    if (ok && sim_write_traj(w, tmp[0], why, sizeof why) != 0) ok = 0;
+    else if (ok && events && sim_write_events(w, tmp[1], why, sizeof why) != 0) ok = 0, failed = events;
+    /* the writers name the temporary file; the user knows the destination */
+    if (!ok) snprintf(err, sizeof err, "%s: not written (%s)", failed, why);
     if (!ok) {
         for (int k = 0; k < nout; k++) fileio_discard(tmp[k]);
     } else if (fileio_commit_all(tmp, paths, nout, err, sizeof err) != 0) {
@@ -160,8 +173,9 @@ int main(int argc, char **argv)
     }
     for (int k = 0; k < 2; k++) free(tmp[k]);
     if (!ok) {
+        /* the input was good (checked before the run): a failure of the work itself */
         fprintf(stderr, "breakshot-sim: %s\n", err);
-        rc = 2;
+        rc = 1;
     } else if (isatty(STDERR_FILENO)) {
         fprintf(stderr, "breakshot-sim: %s: %ld events (%ld ball, %ld cushion, %ld pocketed) up to t = %.4g s -> %s\n",
                 scene_path, stats.events, stats.collisions, stats.cushion_hits, stats.pocketed, sim_time(w), out);

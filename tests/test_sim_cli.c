@@ -1,6 +1,7 @@
-/* test_sim_cli.c — breakshot-sim as a program: bad usage and bad scenes exit 2 with a message
- * naming the file (and line:col), write nothing and leave an existing output untouched; a good
- * scene writes a trajectory the reader accepts. The program is found through BREAKSHOT_BIN. */
+/* test_sim_cli.c — breakshot-sim as a program: --help and --version print what they should; bad
+ * usage and bad scenes exit 2 with a message naming the file and the offending line:col and what
+ * is wrong, write nothing and leave an existing output untouched; an output failing at the end
+ * exits 1; a good scene writes a trajectory the reader accepts. The program is found through BREAKSHOT_BIN. */
 #include <criterion/criterion.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -94,21 +95,51 @@ Test(sim_cli, good_scene_writes_a_readable_trajectory)
     traj_free(&t);
 }
 
-Test(sim_cli, help_and_version)
+/* The whole of the file `name` in dir (up to len − 1 bytes) into buf. */
+static void slurp(const char *name, char *buf, size_t len)
 {
-    char msg[4096];
-    cr_assert_eq(run("--help", msg, sizeof msg), 0);
-    cr_assert_eq(run("--version", msg, sizeof msg), 0);
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    FILE *f = fopen(p, "r");
+    cr_assert_not_null(f, "%s", p);
+    size_t n = fread(buf, 1, len - 1, f);
+    buf[n] = '\0';
+    fclose(f);
 }
 
-static void expect_bad(const char *scene_text, const char *args, const char *needle)
+Test(sim_cli, help_and_version)
+{
+    char msg[4096], out[8192];
+    cr_assert_eq(run("--help", msg, sizeof msg), 0, "%s", msg);
+    slurp("out.txt", out, sizeof out);
+    cr_assert(strncmp(out, "usage: breakshot-sim SCENE -o TRAJ.csv", 38) == 0, "--help begins '%.80s'", out);
+    cr_assert(strstr(out, "--integrator event|step") && strstr(out, "--events FILE") && strstr(out, "--until T"),
+              "--help does not list the options: %s", out);
+    /* the exit codes, as the program uses them (tests below) */
+    cr_assert(strstr(out, "Exit status:") && strstr(out, "  0  success") && strstr(out, "  1  the simulation") &&
+                  strstr(out, "  2  bad usage or bad input"),
+              "--help does not document the exit codes: %s", out);
+    cr_assert_str_eq(msg, "", "--help wrote to stderr: %s", msg);
+    cr_assert_eq(run("-h", msg, sizeof msg), 0);
+    cr_assert_eq(run("--version", msg, sizeof msg), 0, "%s", msg);
+    slurp("out.txt", out, sizeof out);
+    /* the version the Makefile builds every program with */
+    cr_assert_str_eq(out, "breakshot-sim " BREAKSHOT_VERSION "\n");
+    cr_assert(strcmp(BREAKSHOT_VERSION, "unknown") != 0, "built without a version");
+}
+
+/* A bad run: exit 2, a message with every needle (NULL ends the list; the first is usually the
+ * FILE:LINE:COL of the offending key or value, the others what is wrong), nothing written, an
+ * existing output untouched. */
+static void expect_bad_all(const char *scene_text, const char *args, const char *const *needles)
 {
     if (scene_text) write_file("bad.yaml", scene_text);
     write_file("keep.csv", "precious\n");
     char msg[4096], a[512];
     snprintf(a, sizeof a, "%s -o keep.csv", args);
     cr_assert_eq(run(a, msg, sizeof msg), 2, "%s: %s", args, msg);
-    cr_assert(strstr(msg, needle) != NULL, "message '%s' lacks '%s'", msg, needle);
+    for (int k = 0; needles[k]; k++)
+        cr_assert(strstr(msg, needles[k]) != NULL, "message '%s' lacks '%s'", msg, needles[k]);
     snprintf(a, sizeof a, "%s -o new.csv", args);
     cr_assert_eq(run(a, msg, sizeof msg), 2);
     cr_assert(!exists("new.csv"), "an output was written for %s", args);
@@ -121,6 +152,8 @@ static void expect_bad(const char *scene_text, const char *args, const char *nee
     cr_assert_str_eq(buf, "precious\n");
 }
 
+#define expect_bad(scene_text, args, ...) expect_bad_all(scene_text, args, (const char *const[]){__VA_ARGS__, NULL})
+
 Test(sim_cli, bad_usage)
 {
     write_file("good.yaml", good);
@@ -130,26 +163,37 @@ Test(sim_cli, bad_usage)
     expect_bad(NULL, "good.yaml --keyframe-tolerance 0", "--keyframe-tolerance");
     expect_bad(NULL, "good.yaml --until x", "--until");
     expect_bad(NULL, "good.yaml --frobnicate", "unknown option");
-    expect_bad(NULL, "missing.yaml", "missing.yaml");
+    expect_bad(NULL, "missing.yaml", "breakshot-sim: missing.yaml: cannot open: ");
     char msg[1024];
     cr_assert_eq(run("good.yaml", msg, sizeof msg), 2); /* no -o */
 }
 
+/* Each message points at the offending place, LINE:COL counted from 1 in the text given: a ball's
+ * mapping (its first key, column 6 after "  - {"), or the offending value itself. */
 Test(sim_cli, bad_scenes)
 {
     expect_bad("balls:\n  - {number: 0, at: [-0.5, 0.0]}\n  - {number: 1, at: [-0.48, 0.0]}\n", "bad.yaml",
-               "bad.yaml:3:");                                                             /* overlap */
-    expect_bad("balls:\n  - {number: 0, at: [3.0, 0.0]}\n", "bad.yaml", "bad.yaml:2:");   /* off the table */
-    expect_bad("balls:\n  - {number: 0, at: [1.26, 0.62]}\n", "bad.yaml", "bad.yaml:2:"); /* in a cushion/pocket */
-    expect_bad("balls:\n  - {number: 0, at: [0.0, 0.0, 0.2]}\n", "bad.yaml", "resting on the bed");
-    expect_bad("balls:\n  - {number: 0, at: [.nan, 0.0]}\n", "bad.yaml", "bad.yaml");
-    expect_bad("shot: {speed: -3}\nballs:\n  - {number: 0, at: [0.0, 0.0]}\n", "bad.yaml", "bad.yaml");
+               "bad.yaml:3:6: ", "ball 1 overlaps ball 0");
+    expect_bad("balls:\n  - {number: 0, at: [3.0, 0.0]}\n", "bad.yaml", "bad.yaml:2:6: ", "ball 0 at (3, 0) is off the table");
+    expect_bad("balls:\n  - {number: 0, at: [1.26, 0.62]}\n", "bad.yaml", "bad.yaml:2:6: ",
+               "is off the table or inside a cushion"); /* in a cushion/pocket */
+    expect_bad("balls:\n  - {number: 0, at: [0.0, 0.0, 0.2]}\n", "bad.yaml", "bad.yaml:2:6: ", "resting on the bed");
+    /* "  - {number: 0, at: [" is 21 characters: the value .nan at column 22 */
+    expect_bad("balls:\n  - {number: 0, at: [.nan, 0.0]}\n", "bad.yaml", "bad.yaml:2:22: ", "'.nan' is not a finite number");
+    /* "shot: {speed: " is 14: the value -3 at column 15 */
+    expect_bad("shot: {speed: -3}\nballs:\n  - {number: 0, at: [0.0, 0.0]}\n", "bad.yaml", "bad.yaml:1:15: ",
+               "shot.speed: must not be negative, got -3");
     expect_bad("shot: {speed: 3, side: 0.9, follow: 0.9}\nballs:\n  - {number: 0, at: [0.0, 0.0]}\n", "bad.yaml",
-               "bad.yaml:1:");
-    expect_bad("rack: {kind: snooker}\n", "bad.yaml", "bad.yaml:1:");
-    expect_bad("physics: {e_ball: 1.5}\nballs:\n  - {number: 0, at: [0.0, 0.0]}\n", "bad.yaml", "bad.yaml");
-    expect_bad("physics: {mu_slide: -0.2}\nballs:\n  - {number: 0, at: [0.0, 0.0]}\n", "bad.yaml", "bad.yaml");
-    expect_bad("balls: [\n", "bad.yaml", "bad.yaml");
+               "bad.yaml:1:8: ", "tip offset (side 0.9, follow 0.9) must lie inside the ball");
+    /* "rack: {kind: " is 13 */
+    expect_bad("rack: {kind: snooker}\n", "bad.yaml", "bad.yaml:1:14: ", "rack.kind:", "'snooker'");
+    /* "physics: {e_ball: " is 18, "physics: {mu_slide: " 20 */
+    expect_bad("physics: {e_ball: 1.5}\nballs:\n  - {number: 0, at: [0.0, 0.0]}\n", "bad.yaml", "bad.yaml:1:19: ",
+               "physics.e_ball: must be in [0, 1], got 1.5");
+    expect_bad("physics: {mu_slide: -0.2}\nballs:\n  - {number: 0, at: [0.0, 0.0]}\n", "bad.yaml", "bad.yaml:1:21: ",
+               "physics.mu_slide: must not be negative, got -0.2");
+    /* an unclosed flow sequence: found at the end of the text, line 2 column 1 */
+    expect_bad("balls: [\n", "bad.yaml", "bad.yaml:2:1: ", "YAML syntax", "closing bracket");
 }
 
 Test(sim_cli, keyframed_balls_are_refused)
@@ -233,4 +277,28 @@ Test(sim_cli, a_failed_run_writes_nothing_and_keeps_old_files)
     cr_assert_eq(run("good.yaml -o t.csv --events ev.csv", msg, sizeof msg), 0, "%s", msg);
     cr_assert(exists("t.csv") && exists("ev.csv"));
     cr_assert_eq(count_temporaries(), 0);
+}
+
+Test(sim_cli, an_output_failing_at_the_end_exits_1_and_writes_nothing)
+{
+    /* the input is good and the folder writable (checked up front, exit 2 otherwise), but the
+     * trajectory (28 kB) cannot be written: a file size limit of 1 block, SIGXFSZ ignored so that
+     * the write fails with EFBIG. A failure of the work itself: exit 1, nothing written, the old
+     * file kept. */
+    write_file("good.yaml", good);
+    write_file("t.csv", "precious\n");
+    char msg[4096];
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "cd '%s' && (trap '' XFSZ; ulimit -f 1; exec '%s' good.yaml -o t.csv --events ev.csv) 2>err.txt",
+             dir, bin);
+    int st = system(cmd);
+    cr_assert(WIFEXITED(st), "breakshot-sim did not exit normally");
+    slurp("err.txt", msg, sizeof msg);
+    cr_assert_eq(WEXITSTATUS(st), 1, "%s", msg);
+    cr_assert(strstr(msg, "breakshot-sim: t.csv: not written (") && strstr(msg, "File too large"), "%s", msg);
+    char buf[64];
+    slurp("t.csv", buf, sizeof buf);
+    cr_assert_str_eq(buf, "precious\n");
+    cr_assert(!exists("ev.csv"), "the events were written although the trajectory was not");
+    cr_assert_eq(count_temporaries(), 0, "temporary files were left behind");
 }
