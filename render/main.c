@@ -326,13 +326,13 @@ int main(int argc, char **argv)
         }
     scene s;
     if (scene_load(scene_path, &s, err, sizeof err) != 0) {
-        fprintf(stderr, "%s\n", err);
+        fprintf(stderr, "breakshot-render: %s\n", err);
         return 2;
     }
     if (traj_path) {
         traj t;
         if (traj_read(traj_path, &t, err, sizeof err) != 0 || traj_apply(&s, &t, traj_path, err, sizeof err) != 0) {
-            fprintf(stderr, "%s\n", err);
+            fprintf(stderr, "breakshot-render: %s\n", err);
             traj_free(&t);
             scene_free(&s);
             return 2;

@@ -45,7 +45,7 @@ static void usage(FILE *fp)
             "                             (default: the scene's sim.keyframe_tolerance, 1e-4)\n"
             "  --until T                  simulate at most until T s (default: the scene's sim.until, 60)\n"
             "  -h, --help                 this help\n"
-            "  --version                  print the version\n"
+            "  -V, --version              print the version\n"
             "\n"
             "Exit status:\n"
             "  0  success\n"
@@ -87,7 +87,7 @@ int main(int argc, char **argv)
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage(stdout);
             return 0;
-        } else if (!strcmp(a, "--version")) {
+        } else if (!strcmp(a, "-V") || !strcmp(a, "--version")) {
             printf("breakshot-sim %s\n", BREAKSHOT_VERSION);
             return 0;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--output") || !strcmp(a, "--events") ||

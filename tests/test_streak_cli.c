@@ -6,19 +6,26 @@
 #include <stdlib.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <string.h>
 #include <unistd.h>
+
+#include "testutil.h"
 
 static char g_dir[128];
 static char g_cmd[2048];
+static char *g_out; /* stdout and stderr of the last run */
 
+/* Run a program of BREAKSHOT_BIN from the top folder; its output goes to g_out. Paths are
+ * quoted, so folders with spaces work. */
 static int run(const char *fmt, const char *a)
 {
     const char *bin = getenv("BREAKSHOT_BIN"), *top = getenv("BREAKSHOT_TOP");
     char part[1024];
     snprintf(part, sizeof part, fmt, a);
-    snprintf(g_cmd, sizeof g_cmd, "cd %s && %s/%s >/dev/null 2>&1", top ? top : ".", bin ? bin : "build/bin", part);
-    int rc = system(g_cmd);
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    snprintf(g_cmd, sizeof g_cmd, "cd '%s' && '%s'/%s", top ? top : ".", bin ? bin : "build/bin", part);
+    free(g_out);
+    g_out = NULL;
+    return tu_run(g_cmd, &g_out);
 }
 
 static int exists(const char *p)
@@ -35,8 +42,10 @@ static void setup(void)
 static void teardown(void)
 {
     char c[256];
-    snprintf(c, sizeof c, "rm -rf %s", g_dir);
+    snprintf(c, sizeof c, "rm -rf '%s'", g_dir);
     if (system(c) != 0) cr_log_warn("could not remove %s", g_dir);
+    free(g_out);
+    g_out = NULL;
 }
 
 TestSuite(streak_cli, .init = setup, .fini = teardown, .timeout = 120);
@@ -60,19 +69,70 @@ Test(streak_cli, real_render_passes_and_a_wrong_shutter_fails)
 
 Test(streak_cli, bad_input_exits_2_and_writes_nothing)
 {
-    char arg[1024];
+    char arg[1024], p[512];
+    /* a missing image: named in the message, no report written */
     snprintf(arg, sizeof arg, "%s/none.exr --scene scenes/seed-motion-blur.yaml --json %s/r.json", g_dir, g_dir);
     cr_assert_eq(run("breakshot-streak %s", arg), 2, "%s", g_cmd);
-    char p[512];
+    cr_expect(strstr(g_out, "breakshot-streak: ") && strstr(g_out, "none.exr"), "message names the image: %s", g_out);
     snprintf(p, sizeof p, "%s/r.json", g_dir);
     cr_assert(!exists(p));
-    /* image of the wrong size */
+    /* image of the wrong size: both sizes in the message */
     snprintf(p, sizeof p, "%s/small.exr", g_dir);
     cr_assert_eq(run("breakshot-render scenes/seed-motion-blur.yaml -o %s --size 90x60 --spp 1 --aov coverage", p), 0, "%s", g_cmd);
     snprintf(arg, sizeof arg, "%s --scene scenes/seed-motion-blur.yaml --csv %s/r.csv", p, g_dir);
     cr_assert_eq(run("breakshot-streak %s", arg), 2, "%s", g_cmd);
+    cr_expect(strstr(g_out, "90x60") && strstr(g_out, "450x300"), "message gives both sizes: %s", g_out);
     snprintf(p, sizeof p, "%s/r.csv", g_dir);
     cr_assert(!exists(p));
+    /* a scene with an error: FILE:LINE:COL */
+    char *bad = tu_write_file(g_dir, "bad.yaml", "camera:\n  spp: -4\n");
+    snprintf(arg, sizeof arg, "%s/small.exr --scene %s", g_dir, bad);
+    cr_assert_eq(run("breakshot-streak %s", arg), 2, "%s", g_cmd);
+    char want[600];
+    snprintf(want, sizeof want, "%s:2:8:", bad);
+    cr_expect(strstr(g_out, want) != NULL, "message points at %s: %s", want, g_out);
+    free(bad);
     cr_assert_eq(run("breakshot-streak %s", "--bogus"), 2);
+    cr_expect(strstr(g_out, "--bogus") && strstr(g_out, "usage: breakshot-streak"), "%s", g_out);
+}
+
+Test(streak_cli, help_and_version)
+{
     cr_assert_eq(run("breakshot-streak %s", "--version"), 0);
+    cr_expect_str_eq(g_out, "breakshot-streak " BREAKSHOT_VERSION "\n");
+    cr_assert_eq(run("breakshot-streak %s", "-V"), 0);
+    cr_expect_str_eq(g_out, "breakshot-streak " BREAKSHOT_VERSION "\n");
+    cr_assert_eq(run("breakshot-streak %s", "--help"), 0);
+    cr_expect(strncmp(g_out, "usage: breakshot-streak IMAGE --scene SCENE", 43) == 0, "%s", g_out);
+    const char *opts[] = {"--traj", "--plate", "--open", "--shutter", "--json", "--csv", "--overlay", "--tolerance",
+                          "exit status"};
+    for (size_t i = 0; i < sizeof opts / sizeof *opts; i++)
+        cr_expect(strstr(g_out, opts[i]) != NULL, "--help names %s", opts[i]);
+    cr_assert_eq(run("breakshot-streak %s", "-h"), 0);
+}
+
+/* Several outputs are written all together or not at all: with one of them in a folder that does
+ * not exist, the run exits 2 before any work, and the other output's old file is kept. */
+Test(streak_cli, outputs_all_or_nothing)
+{
+    char p[512], arg[1024];
+    snprintf(p, sizeof p, "%s/seed.exr", g_dir);
+    cr_assert_eq(run("breakshot-render scenes/seed-motion-blur.yaml -o %s --spp 1 --aov coverage", p), 0, "%s", g_cmd);
+    char *old = tu_write_file(g_dir, "r.json", "precious\n");
+    snprintf(arg, sizeof arg,
+             "%s --scene scenes/seed-motion-blur.yaml --json %s/r.json --csv %s/no/such/folder/r.csv", p, g_dir, g_dir);
+    cr_assert_eq(run("breakshot-streak %s", arg), 2, "%s", g_cmd);
+    cr_expect(strstr(g_out, "no/such/folder"), "message names the folder: %s", g_out);
+    FILE *f = fopen(old, "r");
+    char buf[32] = {0};
+    cr_assert(f);
+    cr_expect(fgets(buf, sizeof buf, f) != NULL);
+    fclose(f);
+    cr_expect_str_eq(buf, "precious\n", "the old report is kept");
+    char cmd[700], *ls = NULL;
+    snprintf(cmd, sizeof cmd, "ls -a '%s' | grep -c tmp", g_dir);
+    tu_run(cmd, &ls);
+    cr_expect_eq(atoi(ls), 0, "no temporary file is left: %s", ls);
+    free(ls);
+    free(old);
 }

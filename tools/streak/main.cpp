@@ -40,8 +40,10 @@ static void usage(FILE *f)
             "  --quiet            no table on stdout\n"
             "  --timing           in-process times of reading the image and of the analysis\n"
             "                     on stderr (the process start-up is not part of them)\n"
-            "  --help, --version\n"
-            "exit status: 0 all conclusive streaks pass, 1 some fail, 2 bad usage or input\n");
+            "  -h, --help         this text\n"
+            "  -V, --version      the version\n"
+            "exit status: 0 all conclusive streaks pass, 1 some fail, 2 bad usage or input or an\n"
+            "output that could not be written (then none of the outputs is written)\n");
 }
 
 static int bad(const char *fmt, const char *a, const char *b = "")
@@ -82,7 +84,7 @@ int main(int argc, char **argv)
                                       {0, 0, 0, 0}};
     int c;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "", longopts, nullptr)) != -1) {
+    while ((c = getopt_long(argc, argv, "hV", longopts, nullptr)) != -1) {
         double v;
         switch (c) {
         case 's': scene_path = optarg; break;
@@ -120,6 +122,16 @@ int main(int argc, char **argv)
     if (!scene_path) return bad("%s: --scene SCENE is required", argv[optind]);
     const char *image_path = argv[optind];
     fileio_install_signal_cleanup();
+    /* the outputs: checked before any work, written to temporaries, committed together */
+    const char *outs[3] = {json, csv, overlay};
+    char *tmps[3] = {nullptr, nullptr, nullptr};
+    const char *paths[3];
+    int nout = 0;
+    {
+        char werr[1024];
+        for (const char *o : outs)
+            if (o && fileio_check_writable(o, werr, sizeof werr) != 0) return bad("%s", werr);
+    }
 
     char err[1024];
     scene s;
@@ -175,11 +187,29 @@ int main(int argc, char **argv)
                 std::chrono::duration<double, std::milli>(t_analyse - t_read).count(),
                 std::chrono::duration<double, std::milli>(t_done - t_analyse).count());
 
-    if (json && streak_write_json(json, rep.get(), image_path, scene_path, err, sizeof err) != 0)
-        return bad("%s", err);
-    if (csv && streak_write_csv(csv, rep.get(), err, sizeof err) != 0) return bad("%s", err);
-    if (overlay && streak_write_overlay(overlay, &s, &img, &opt, rep.get(), err, sizeof err) != 0)
-        return bad("%s", err);
+    int wrc = 0;
+    for (int k = 0; k < 3 && wrc == 0; k++) {
+        if (!outs[k]) continue;
+        tmps[nout] = fileio_temp_name(outs[k]);
+        paths[nout] = outs[k];
+        const char *t = tmps[nout++];
+        if (!t) {
+            snprintf(err, sizeof err, "%s: out of memory", outs[k]);
+            wrc = -1;
+        } else if (k == 0) {
+            wrc = streak_write_json(t, rep.get(), image_path, scene_path, err, sizeof err);
+        } else if (k == 1) {
+            wrc = streak_write_csv(t, rep.get(), err, sizeof err);
+        } else {
+            wrc = streak_write_overlay(t, &s, &img, &opt, rep.get(), err, sizeof err);
+        }
+    }
+    if (wrc == 0 && nout > 0) wrc = fileio_commit_all(tmps, paths, nout, err, sizeof err);
+    for (int k = 0; k < nout; k++) {
+        if (wrc != 0 && tmps[k]) fileio_discard(tmps[k]);
+        free(tmps[k]);
+    }
+    if (wrc != 0) return bad("%s", err);
     if (!quiet) streak_print_table(stdout, rep.get());
     return streak_report_status(rep.get());
 }
