@@ -738,7 +738,7 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
 
 void scene_physics_defaults(scene_physics *p)
 {
-    /* ../shared/REFERENCE.md: typical values (ball mass as pooltool's) */
+    /* typical values with their sources in docs/physics.md (ball mass as pooltool's) */
     *p = (scene_physics){
         .g = 9.81,
         .mass = 0.170097,

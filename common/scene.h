@@ -30,7 +30,7 @@ extern "C" {
 
 #define SCENE_MAX_BALLS 16
 #define SCENE_MAX_LIGHTS 8
-#define SCENE_BALL_RADIUS 0.028575 /* m, WPA 2 1/4 in ball (REFERENCE.md) */
+#define SCENE_BALL_RADIUS 0.028575 /* m, WPA 2 1/4 in ball */
 
 /* A place in the scene file, 1-based, for messages about values checked after parsing. */
 typedef struct {
@@ -87,7 +87,7 @@ typedef struct {
     vec3 rail_color;          /* linear RGB albedo */
 } scene_table;
 
-/* Physical constants; defaults from ../shared/REFERENCE.md, all overridable in `physics:`. */
+/* Physical constants; defaults and their sources in docs/physics.md, all overridable in `physics:`. */
 typedef struct {
     double g;               /* m s^-2 */
     double mass;            /* kg */

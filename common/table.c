@@ -21,7 +21,7 @@
 
 void table_defaults(scene_table *t)
 {
-    /* docs/scene-format.md; WPA specifications via ../shared/REFERENCE.md */
+    /* docs/scene-format.md; WPA equipment specifications (docs/physics.md) */
     *t = (scene_table){
         .kind = SCENE_TABLE_POOL,
         .length = 2.54,

@@ -19,7 +19,7 @@ double rt_srgb_to_linear(double c)
     return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
 }
 
-/* Ball colours 1-8 (9-15 use n - 8), sRGB 0-255 (REFERENCE.md: standard colours). */
+/* Ball colours 1-8 (9-15 use n - 8), sRGB 0-255 (the standard colours of a pool ball set). */
 static const unsigned char ball_srgb[9][3] = {
     {244, 242, 232}, /* white (cue ball, stripes, discs) */
     {252, 196, 12},  /* 1 yellow */

@@ -220,7 +220,7 @@ sampler_sentence() { # NAME LABEL: the sampler's error and time against the stra
     printf '%s: error on moving edges %sx the stratified one at 144 spp and %sx at 1024 spp; on the coverage of the moving balls alone (the x, y, t integral without shading noise) %sx at 144, %sx at 256 and %sx at 1024 spp; render time %sx at 144 and %sx at 1024 spp (same run, interleaved). ' \
         "$2" "$q144" "$q1024" "$c144" "$c256" "$c1024" "$t144" "$t1024"
 }
-sobol_text="Measured here, relative to the stratified sampler (below 1 is better): $(sampler_sentence sobol 'Owen-scrambled Sobol')$(sampler_sentence joint 'The joint (Latin-square) sampler')Both gain less than the 1.4–1.7x at 144 spp that REFERENCE.md quotes for joint (x, y, t) sampling: on this scene most of the error on a moving edge is shading noise (soft shadows, reflections) that pixel-time stratification does not touch, as the larger gains on the coverage alone show, and 144 is not a power of two, where a Sobol sequence is at its best."
+sobol_text="Measured here, relative to the stratified sampler (below 1 is better): $(sampler_sentence sobol 'Owen-scrambled Sobol')$(sampler_sentence joint 'The joint (Latin-square) sampler')Both gain less than the 1.4–1.7x at 144 spp that the project brief expected of joint (x, y, t) sampling: on this scene most of the error on a moving edge is shading noise (soft shadows, reflections) that pixel-time stratification does not touch, as the larger gains on the coverage alone show, and 144 is not a power of two, where a Sobol sequence is at its best."
 total=$(elapsed "$T0")
 tmpdoc=$(mktemp)
 {
