@@ -52,7 +52,8 @@ static int exists(const char *name)
 static int run(const char *args, char *msg, size_t msglen)
 {
     char cmd[2048];
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s >out.txt 2>err.txt", dir, bin, args);
+    /* a program that hangs is killed (exit 124) rather than outliving the test */
+    snprintf(cmd, sizeof cmd, "cd '%s' && timeout 300 '%s' %s >out.txt 2>err.txt", dir, bin, args);
     int rc = system(cmd);
     char p[512];
     snprintf(p, sizeof p, "%s/err.txt", dir);

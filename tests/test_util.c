@@ -81,9 +81,20 @@ char *tu_top(const char *rel)
 
 int tu_run(const char *cmd, char **output)
 {
-    size_t n = strlen(cmd) + 16;
-    char *full = malloc(n);
-    snprintf(full, n, "(%s) 2>&1", cmd);
+    /* timeout 300 sh -c '(cmd) 2>&1', the command's quotes escaped: a program that hangs is
+     * killed (status 124) rather than outliving the test that started it */
+    size_t n = 4 * strlen(cmd) + 64;
+    char *full = malloc(n), *o = full;
+    o += sprintf(o, "timeout 300 sh -c '(");
+    for (const char *c = cmd; *c; c++) {
+        if (*c == '\'') {
+            memcpy(o, "'\\''", 4);
+            o += 4;
+        } else {
+            *o++ = *c;
+        }
+    }
+    sprintf(o, ") 2>&1'");
     FILE *p = popen(full, "r");
     free(full);
     if (!p) return -1;
