@@ -86,14 +86,28 @@ int main(int argc, char **argv)
             n++;
             image_io_free(&img);
         }
+    double lo_r = tr[0], hi_r = tr[0], lo_a = ta[0], hi_a = ta[0];
+    for (int i = 1; i < n; i++) {
+        lo_r = tr[i] < lo_r ? tr[i] : lo_r;
+        hi_r = tr[i] > hi_r ? tr[i] : hi_r;
+        lo_a = ta[i] < lo_a ? ta[i] : lo_a;
+        hi_a = ta[i] > hi_a ? ta[i] : hi_a;
+    }
     double mr = st_median(tr, n), ma = st_median(ta, n);
     printf("`breakshot-streak` on `%s` (450x300, 144 spp, 16 balls, coverage channels), the seed's five\n"
            "shutter times, %d rounds interleaved (medians over %d analyses), in-process:\n\n",
            path, runs, n);
-    printf("| step | median | target |\n| --- | ---: | ---: |\n");
-    printf("| read the EXR (RGB + 16 coverage channels) | %.1f ms | |\n", 1e3 * mr);
-    printf("| analyse (predict, measure, verify every ball) | %.1f ms | |\n", 1e3 * ma);
-    printf("| both | %.1f ms | 100 ms |\n", 1e3 * (mr + ma));
+    printf("| step | median | min – max | target |\n| --- | ---: | ---: | ---: |\n");
+    printf("| read the EXR (RGB + 16 coverage channels) | %.1f ms | %.1f – %.1f ms | |\n", 1e3 * mr, 1e3 * lo_r,
+           1e3 * hi_r);
+    printf("| analyse (predict, measure, verify every ball) | %.1f ms | %.1f – %.1f ms | |\n", 1e3 * ma, 1e3 * lo_a,
+           1e3 * hi_a);
+    printf("| both | %.1f ms | | 100 ms |\n\n", 1e3 * (mr + ma));
+    printf("The read is OpenImageIO's decoding of the zip-compressed float EXR (10 MB of pixels); on\n"
+           "these virtual machines the same read of the same file takes from about 50 to 150 ms from one\n"
+           "call to the next (page faults of fresh memory and the decoder's threads; a plain OpenImageIO\n"
+           "read_image of the file varies alike), so the median moves between runs of `make bench`\n"
+           "(68 ms and 146 ms on 2026-12-14). The analysis itself varies little.\n");
     for (int k = 0; k < 5; k++) unlink(files[k]);
     rmdir(dir);
     free(tr);
