@@ -37,7 +37,7 @@ static void usage(FILE *f)
             "  --csv FILE         CSV, a row per ball\n"
             "  --overlay FILE     picture of predicted and measured streaks (.png)\n"
             "  --tolerance PX     largest error that passes (default 0.5)\n"
-            "  --quiet            no table on stdout\n"
+            "  -q, --quiet        no table on stdout\n"
             "  --timing           in-process times of reading the image and of the analysis\n"
             "                     on stderr (the process start-up is not part of them)\n"
             "  -h, --help         this text\n"
@@ -84,7 +84,7 @@ int main(int argc, char **argv)
                                       {0, 0, 0, 0}};
     int c;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "hV", longopts, nullptr)) != -1) {
+    while ((c = getopt_long(argc, argv, "hVq", longopts, nullptr)) != -1) {
         double v;
         switch (c) {
         case 's': scene_path = optarg; break;

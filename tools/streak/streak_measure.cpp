@@ -239,6 +239,93 @@ struct fit_out {
     std::vector<double> slope;       /* d model / d position, per px */
 };
 
+/* cdf and density of a unit-mass semi-ellipse of half-width h at offset v (the column
+ * footprint of one instant's silhouette) */
+static double semi_cdf(double v, double h)
+{
+    if (v <= -h) return 0.0;
+    if (v >= h) return 1.0;
+    double x = v / h;
+    return 0.5 + (x * std::sqrt(1 - x * x) + std::asin(x)) / M_PI;
+}
+
+static double semi_pdf(double v, double h)
+{
+    if (v <= -h || v >= h) return 0.0;
+    double x = v / h;
+    return 2.0 * std::sqrt(1 - x * x) / (M_PI * h);
+}
+
+/* What both profile fits (coverage and plate) start from: the dominant image direction d of the
+ * axis (0: columns, 1: rows), each instant's offsets along (us) and across (ns) the axis from o,
+ * its half-width across the columns (hw) and weight (w, its area over the instants), the longest
+ * run [i0, i1] of usable columns (inside the image, with the band around the path, +-2 px, inside
+ * in the other direction) and the image's sums over those columns. False when fewer than 9
+ * columns are usable. */
+struct profile_frame {
+    int d = 0, i0 = 0, i1 = -1;
+    std::vector<double> us, ns, hw, w, sums;
+};
+
+static bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const double ax[2], const double o[2],
+                               profile_frame &pf)
+{
+    const int W = img.cols, H = img.rows;
+    const int d = std::fabs(ax[0]) >= std::fabs(ax[1]) ? 0 : 1, e = 1 - d;
+    const int nd = d == 0 ? W : H, ne = d == 0 ? H : W;
+    pf.d = d;
+    const double nx[2] = {-ax[1], ax[0]};
+    const int n = p.nsamples;
+    pf.us.assign((size_t)n, 0.0);
+    pf.ns.assign((size_t)n, 0.0);
+    pf.hw.assign((size_t)n, 0.0);
+    pf.w.assign((size_t)n, 0.0);
+    std::vector<double> &hw = pf.hw;
+    double lo = 1e300, hi = -1e300;
+    for (int s = 0; s < n; s++) {
+        double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
+        pf.us[(size_t)s] = rx * ax[0] + ry * ax[1];
+        pf.ns[(size_t)s] = rx * nx[0] + ry * nx[1];
+        hw[(size_t)s] = std::sqrt(d == 0 ? p.q[s][0] : p.q[s][2]);
+        pf.w[(size_t)s] = p.area[s] / n;
+        lo = std::min(lo, p.m[s][d] - hw[(size_t)s]);
+        hi = std::max(hi, p.m[s][d] + hw[(size_t)s]);
+    }
+    int c0 = std::max(0, (int)std::floor(lo) - 2), c1 = std::min(nd - 1, (int)std::ceil(hi) + 2);
+    if (c1 - c0 < 4) return false;
+    std::vector<char> ok((size_t)(c1 - c0 + 1), 1);
+    for (int s = 0; s < n; s++) {
+        double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
+        if (p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
+        int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);
+        int z = std::min(c1, (int)std::ceil(p.m[s][d] + hw[(size_t)s]) + 2);
+        for (int i = a; i <= z; i++) ok[(size_t)(i - c0)] = 0;
+    }
+    int best0 = 0, best1 = -1;
+    for (int i = c0; i <= c1;) {
+        if (!ok[(size_t)(i - c0)]) { i++; continue; }
+        int j = i;
+        while (j + 1 <= c1 && ok[(size_t)(j + 1 - c0)]) j++;
+        if (j - i > best1 - best0) { best0 = i; best1 = j; }
+        i = j + 1;
+    }
+    if (best1 - best0 < 8) return false;
+    pf.i0 = best0;
+    pf.i1 = best1;
+    pf.sums.assign((size_t)(best1 - best0 + 1), 0.0);
+    for (int j = 0; j < H; j++) {
+        const float *row = img.ptr<float>(j);
+        if (d == 0) {
+            for (int i = best0; i <= best1; i++) pf.sums[(size_t)(i - best0)] += row[i];
+        } else if (j >= best0 && j <= best1) {
+            double acc = 0;
+            for (int i = 0; i < W; i++) acc += row[i];
+            pf.sums[(size_t)(j - best0)] = acc;
+        }
+    }
+    return true;
+}
+
 /* Marginal of the coverage along the dominant image direction of the axis: sums over whole
  * columns (rows). A column sum integrates the true coverage over the column's strip exactly,
  * whatever the streak's angle, so its expectation is the integral over [i, i+1) of the
@@ -254,71 +341,19 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
                      const double o[2], double mu)
 {
     fit_out f;
-    const int W = alpha.cols, H = alpha.rows;
-    const int d = std::fabs(ax[0]) >= std::fabs(ax[1]) ? 0 : 1, e = 1 - d;
-    const int nd = d == 0 ? W : H, ne = d == 0 ? H : W;
-    f.d = d;
+    profile_frame pf;
+    const bool usable = profile_frame_make(alpha, p, ax, o, pf);
+    f.d = pf.d;
+    if (!usable) return f;
+    const int d = pf.d, n = p.nsamples, best0 = pf.i0, best1 = pf.i1;
     const double nx[2] = {-ax[1], ax[0]};
-    const int n = p.nsamples;
-    std::vector<double> us((size_t)n), ns((size_t)n), hw((size_t)n), w((size_t)n);
-    double lo = 1e300, hi = -1e300;
-    for (int s = 0; s < n; s++) {
-        double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
-        us[(size_t)s] = rx * ax[0] + ry * ax[1];
-        ns[(size_t)s] = rx * nx[0] + ry * nx[1];
-        hw[(size_t)s] = std::sqrt(d == 0 ? p.q[s][0] : p.q[s][2]);
-        w[(size_t)s] = p.area[s] / n;
-        lo = std::min(lo, p.m[s][d] - hw[(size_t)s]);
-        hi = std::max(hi, p.m[s][d] + hw[(size_t)s]);
-    }
-    /* usable columns: inside the image, with the band (every instant touching the column,
-     * +-2 px) inside in the other direction */
-    int c0 = std::max(0, (int)std::floor(lo) - 2), c1 = std::min(nd - 1, (int)std::ceil(hi) + 2);
-    if (c1 - c0 < 4) return f;
-    std::vector<char> ok((size_t)(c1 - c0 + 1), 1);
-    for (int s = 0; s < n; s++) {
-        double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
-        if (p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
-        int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);
-        int z = std::min(c1, (int)std::ceil(p.m[s][d] + hw[(size_t)s]) + 2);
-        for (int i = a; i <= z; i++) ok[(size_t)(i - c0)] = 0;
-    }
-    /* the longest run of usable columns */
-    int best0 = 0, best1 = -1;
-    for (int i = c0; i <= c1;) {
-        if (!ok[(size_t)(i - c0)]) { i++; continue; }
-        int j = i;
-        while (j + 1 <= c1 && ok[(size_t)(j + 1 - c0)]) j++;
-        if (j - i > best1 - best0) { best0 = i; best1 = j; }
-        i = j + 1;
-    }
-    if (best1 - best0 < 8) return f;
+    const std::vector<double> &us = pf.us, &ns = pf.ns, &hw = pf.hw, &w = pf.w;
     f.i0 = best0;
     f.i1 = best1;
     const size_t m = (size_t)(best1 - best0 + 1);
-    f.data.assign(m, 0.0);
-    for (int j = 0; j < H; j++) {
-        const float *row = alpha.ptr<float>(j);
-        if (d == 0) {
-            for (int i = best0; i <= best1; i++) f.data[(size_t)(i - best0)] += row[i];
-        } else if (j >= best0 && j <= best1) {
-            double acc = 0;
-            for (int i = 0; i < W; i++) acc += row[i];
-            f.data[(size_t)(j - best0)] = acc;
-        }
-    }
-    /* cdf and density of a unit-mass semi-ellipse of half-width h at offset v */
-    auto cdf = [](double v, double h) {
-        if (v <= -h) return 0.0;
-        if (v >= h) return 1.0;
-        double x = v / h;
-        return 0.5 + (x * std::sqrt(1 - x * x) + std::asin(x)) / M_PI;
-    };
-    auto pdf = [](double v, double h) {
-        if (v <= -h || v >= h) return 0.0;
-        double x = v / h;
-        return 2.0 * std::sqrt(1 - x * x) / (M_PI * h);
-    };
+    f.data = pf.sums;
+    const auto cdf = semi_cdf;
+    const auto pdf = semi_pdf;
     std::vector<double> jb(m), jk(m);
     auto model = [&](double b, double k, bool jac) {
         f.model.assign(m, 0.0);
@@ -505,70 +540,23 @@ plate_fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const do
 {
     plate_fit_out out;
     fit_out &f = out.f;
-    const int W = sig.cols, H = sig.rows;
-    const int d = std::fabs(ax[0]) >= std::fabs(ax[1]) ? 0 : 1, e = 1 - d;
-    const int nd = d == 0 ? W : H, ne = d == 0 ? H : W;
-    f.d = d;
+    profile_frame pf;
+    const bool usable = profile_frame_make(sig, p, ax, o, pf);
+    f.d = pf.d;
+    if (!usable) return out;
+    const int d = pf.d, n = p.nsamples, best0 = pf.i0, best1 = pf.i1;
     const double nx[2] = {-ax[1], ax[0]};
-    const int n = p.nsamples;
-    std::vector<double> us((size_t)n), ns((size_t)n), hw((size_t)n), w((size_t)n), tau((size_t)n);
-    double lo = 1e300, hi = -1e300;
-    for (int s = 0; s < n; s++) {
-        double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
-        us[(size_t)s] = rx * ax[0] + ry * ax[1];
-        ns[(size_t)s] = rx * nx[0] + ry * nx[1];
-        hw[(size_t)s] = std::sqrt(d == 0 ? p.q[s][0] : p.q[s][2]);
-        w[(size_t)s] = p.area[s] / n;
-        lo = std::min(lo, p.m[s][d] - hw[(size_t)s]);
-        hi = std::max(hi, p.m[s][d] + hw[(size_t)s]);
-    }
+    const std::vector<double> &us = pf.us, &ns = pf.ns, &hw = pf.hw, &w = pf.w;
+    std::vector<double> tau((size_t)n);
     double span = 1.0;
     for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
     for (int s = 0; s < n; s++) tau[(size_t)s] = (us[(size_t)s] - mu) / span;
-    int c0 = std::max(0, (int)std::floor(lo) - 2), c1 = std::min(nd - 1, (int)std::ceil(hi) + 2);
-    if (c1 - c0 < 4) return out;
-    std::vector<char> ok((size_t)(c1 - c0 + 1), 1);
-    for (int s = 0; s < n; s++) {
-        double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
-        if (p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
-        int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);
-        int z = std::min(c1, (int)std::ceil(p.m[s][d] + hw[(size_t)s]) + 2);
-        for (int i = a; i <= z; i++) ok[(size_t)(i - c0)] = 0;
-    }
-    int best0 = 0, best1 = -1;
-    for (int i = c0; i <= c1;) {
-        if (!ok[(size_t)(i - c0)]) { i++; continue; }
-        int j = i;
-        while (j + 1 <= c1 && ok[(size_t)(j + 1 - c0)]) j++;
-        if (j - i > best1 - best0) { best0 = i; best1 = j; }
-        i = j + 1;
-    }
-    if (best1 - best0 < 8) return out;
     f.i0 = best0;
     f.i1 = best1;
     const size_t m = (size_t)(best1 - best0 + 1);
-    f.data.assign(m, 0.0);
-    for (int j = 0; j < H; j++) {
-        const float *row = sig.ptr<float>(j);
-        if (d == 0) {
-            for (int i = best0; i <= best1; i++) f.data[(size_t)(i - best0)] += row[i];
-        } else if (j >= best0 && j <= best1) {
-            double acc = 0;
-            for (int i = 0; i < W; i++) acc += row[i];
-            f.data[(size_t)(j - best0)] = acc;
-        }
-    }
-    auto cdf = [](double v, double h) {
-        if (v <= -h) return 0.0;
-        if (v >= h) return 1.0;
-        double x = v / h;
-        return 0.5 + (x * std::sqrt(1 - x * x) + std::asin(x)) / M_PI;
-    };
-    auto pdf = [](double v, double h) {
-        if (v <= -h || v >= h) return 0.0;
-        double x = v / h;
-        return 2.0 * std::sqrt(1 - x * x) / (M_PI * h);
-    };
+    f.data = pf.sums;
+    const auto cdf = semi_cdf;
+    const auto pdf = semi_pdf;
     /* the (1 - x^2)^(3/2) kernel: the column footprint of a disc whose contrast falls off as
      * 1 - r^2 (s^3 against the semi-ellipse's s = sqrt(1 - x^2)); symmetric, so it changes the
      * footprint's width profile and not its centre */
