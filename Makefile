@@ -21,7 +21,8 @@ endif
 # Debian packages the project needs.  `make deps` installs whichever are missing.
 DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libfyaml-dev \
             libcriterion-dev libopencv-dev nlohmann-json3-dev gnuplot-nox fonts-dejavu-core jq \
-            python3-cffi python3-numpy python3-pytest python3-opencv libopenmpi-dev openmpi-bin
+            python3-cffi python3-numpy python3-pytest python3-opencv libopenmpi-dev openmpi-bin \
+            clang libclang-rt-14-dev libomp-14-dev
 
 WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wstrict-prototypes \
             -Wmissing-prototypes -Wno-unused-parameter
@@ -134,6 +135,8 @@ PROGRAMS := $(if $(wildcard sim/main.c),breakshot-sim) $(if $(wildcard render/ma
 
 $(eval $(call flavour,$(BUILD)))
 $(eval $(call flavour,$(BUILD)/asan))
+$(eval $(call flavour,$(BUILD)/fuzz))
+$(eval $(call flavour,$(BUILD)/fault))
 
 $(BUILD)/asan/%: SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 # The test runner keeps default visibility: Criterion's workers find the test functions by symbol.
@@ -160,15 +163,66 @@ $(eval $(call study_flavour,$(BUILD)/asan))
 PROGRAMS += $(if $(wildcard study/main.c),breakshot-study)
 # ---- end of breakshot-study ----------------------------------------------------------------------
 
-.PHONY: all help deps build asan test test-release test-asan test-install demo bench sweep tradeoffs pockets \
-        streak-accuracy mutants clean install uninstall \
-        tradeoffs-sensor camera-pictures
+# ---- fuzzing (tests/fuzz/README.md) -------------------------------------------------------------
+# $(BUILD)/fuzz: the libraries and harnesses built by clang with libFuzzer's coverage and ASan/UBSan
+# (`make fuzz`); the same harness sources are also built by gcc into $(BUILD)/asan with
+# tests/fuzz/replay.c as their main(), which `make test` runs over the saved corpus.
+FUZZERS      := scene traj streak image
+FUZZ_SECONDS ?= 60
+$(BUILD)/fuzz/%: CC := clang
+$(BUILD)/fuzz/%: CXX := clang++
+$(BUILD)/fuzz/%: OPT := -O1 -g -ffp-contract=off -fno-math-errno
+$(BUILD)/fuzz/%: SAN := -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+FUZZ_LINK = -fsanitize=fuzzer,address,undefined
+fuzz_libs_scene  = lib/libbreakshot_sim.a lib/libbreakshot_common.a
+fuzz_libs_traj   = lib/libbreakshot_common.a
+fuzz_libs_streak = lib/libbreakshot_render.a lib/libbreakshot_streak.a lib/libbreakshot_image.a lib/libbreakshot_common.a
+fuzz_libs_image  = lib/libbreakshot_image.a lib/libbreakshot_common.a
+fuzz_ldlibs = $(CV_LIBS) $(OIIO_LIBS) $(PKG_LIBS) -lm
+
+define fuzzer
+$(BUILD)/fuzz/bin/fuzz-$(1): $(BUILD)/fuzz/obj/tests/fuzz/fuzz_$(1).o $$(addprefix $(BUILD)/fuzz/,$$(fuzz_libs_$(1)))
+	@mkdir -p $$(@D)
+	clang++ $$^ -o $$@ $(FUZZ_LINK) -Wl,--as-needed $$(fuzz_ldlibs)
+$(BUILD)/asan/bin/fuzz-replay-$(1): $(BUILD)/asan/obj/tests/fuzz/replay.o $(BUILD)/asan/obj/tests/fuzz/fuzz_$(1).o $$(addprefix $(BUILD)/asan/,$$(fuzz_libs_$(1)))
+	@mkdir -p $$(@D)
+	$$(CXX) $$^ -o $$@ -Wl,--as-needed $$(fuzz_ldlibs) $$(LDLIBS_BASE)
+endef
+$(foreach f,$(FUZZERS),$(eval $(call fuzzer,$(f))))
+FUZZ_BINS   := $(addprefix $(BUILD)/fuzz/bin/fuzz-,$(FUZZERS))
+REPLAY_BINS := $(addprefix $(BUILD)/asan/bin/fuzz-replay-,$(FUZZERS))
+
+# ---- fault injection (tests/fault/README.md) --------------------------------------------------
+# $(BUILD)/fault: the programs built by gcc with ASan/LSan and linked with --wrap for malloc,
+# calloc, realloc, strdup and the C++ operator new, so that tests/fault/wrap.cpp can fail the n-th
+# allocation our own objects make (BREAKSHOT_FAIL_ALLOC=n).
+$(BUILD)/fault/%: SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+FAULT_WRAP := -Wl,--as-needed -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=_Znwm,--wrap=_Znam,--wrap=_ZnwmRKSt9nothrow_t,--wrap=_ZnamRKSt9nothrow_t
+FAULT_PROGS := breakshot-sim breakshot-render breakshot-streak
+# the programs are drivers over the public API: they link libbreakshot_api.a first, as in `build`
+$(BUILD)/fault/bin/faulty-sim: $(BUILD)/fault/obj/sim/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_common.a
+	@mkdir -p $(@D)
+	$(CXX) $^ -o $@ $(FAULT_WRAP) $(LDLIBS_BASE)
+$(BUILD)/fault/bin/faulty-render: $(BUILD)/fault/obj/render/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_render.a $(BUILD)/fault/lib/libbreakshot_image.a $(BUILD)/fault/lib/libbreakshot_common.a
+	@mkdir -p $(@D)
+	$(CXX) $^ -o $@ $(FAULT_WRAP) $(CV_LIBS) $(OIIO_LIBS) $(LDLIBS_BASE)
+$(BUILD)/fault/bin/faulty-streak: $(BUILD)/fault/obj/tools/streak/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_render.a $(BUILD)/fault/lib/libbreakshot_streak.a $(BUILD)/fault/lib/libbreakshot_image.a $(BUILD)/fault/lib/libbreakshot_common.a
+	@mkdir -p $(@D)
+	$(CXX) $^ -o $@ $(FAULT_WRAP) $(CV_LIBS) $(OIIO_LIBS) $(LDLIBS_BASE)
+FAULT_BINS := $(BUILD)/fault/bin/faulty-sim $(BUILD)/fault/bin/faulty-render $(BUILD)/fault/bin/faulty-streak
+
+.PHONY: all help deps build asan test test-release test-asan test-install test-python test-fuzz-corpus test-fault \
+        test-fault-all fuzz fuzz-build demo bench sweep tradeoffs pockets streak-accuracy mutants clean install \
+        uninstall tradeoffs-sensor camera-pictures
 all: build
 
 help:
 	@echo "make deps    install the Debian packages the project needs (idempotent; needs root)"
 	@echo "make build   build the programs into $(BUILD)/bin"
-	@echo "make test    install what is missing, build, run every test (optimised and sanitized)"
+	@echo "make test    install what is missing, build, run every test (optimised and sanitized),"
+	@echo "             replay the fuzz corpus under ASan/UBSan, inject allocation and write failures"
+	@echo "make fuzz    run every libFuzzer harness for FUZZ_SECONDS s each (default 60); new coverage"
+	@echo "             is merged into tests/fuzz/corpus/, findings are kept minimised there"
 	@echo "make demo    install what is missing, build, simulate and render the default scenes into $(OUT)/"
 	@echo "make bench   run the benchmarks; figures go to docs/benchmarks.md"
 	@echo "             (BENCH_ONLY=sweep: only the library-against-programs sweep, spliced in;"
@@ -195,16 +249,18 @@ MANPAGES := $(addprefix $(BUILD)/man/,$(addsuffix .1,$(PROGRAMS)))
 LIBS_OUT := $(BUILD)/lib/libbreakshot.a $(BUILD)/lib/libbreakshot.so.$(VERSION)
 build: $(addprefix $(BUILD)/bin/,$(PROGRAMS) $(BENCHES)) $(LIBS_OUT) $(BUILD)/breakshot.pc $(MANPAGES)
 
-asan: $(addprefix $(BUILD)/asan/bin/,$(PROGRAMS) breakshot-tests)
+asan: $(addprefix $(BUILD)/asan/bin/,$(PROGRAMS) breakshot-tests) $(REPLAY_BINS)
 
 # The tests find the programs through BREAKSHOT_BIN and the scenes relative to the top folder.
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 test: deps
-	@$(MAKE) --no-print-directory -j$(JOBS) build $(BUILD)/bin/breakshot-tests asan
+	@$(MAKE) --no-print-directory -j$(JOBS) build $(BUILD)/bin/breakshot-tests asan $(FAULT_BINS)
 	@$(MAKE) --no-print-directory test-release
 	@$(MAKE) --no-print-directory test-asan
 	@$(MAKE) --no-print-directory test-install
 	@$(MAKE) --no-print-directory test-python
+	@$(MAKE) --no-print-directory test-fuzz-corpus
+	@$(MAKE) --no-print-directory test-fault
 
 test-release: build $(BUILD)/bin/breakshot-tests
 	BREAKSHOT_BIN=$(CURDIR)/$(BUILD)/bin BREAKSHOT_TOP=$(CURDIR) $(BUILD)/bin/breakshot-tests
@@ -223,6 +279,30 @@ test-asan: asan
 	if [ -n "$$(ls -A $(SANLOG))" ]; then cat $(SANLOG)/*; \
 	  echo "test-asan: the sanitizers reported the errors above (files in $(SANLOG))" >&2; exit 1; fi; \
 	exit $$status
+
+# Every saved fuzz input (tests/fuzz/corpus/NAME/) through its harness, built by gcc with ASan/UBSan
+# and leak checking; tests/fuzz/lsan.supp holds the one upstream leak that is suppressed.
+test-fuzz-corpus: $(REPLAY_BINS)
+	@for f in $(FUZZERS); do \
+	  echo "replay tests/fuzz/corpus/$$f"; \
+	  ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp:print_suppressions=0 \
+	    $(BUILD)/asan/bin/fuzz-replay-$$f tests/fuzz/corpus/$$f || exit 1; \
+	done
+
+# The n-th allocation fails, n = 1, 2, ... over a scene load with a simulation and with a render
+# (make test); test-fault-all adds the streak analysis and the write failures for every output type
+# (a full tmpfs), which still find open bugs (docs/reliability.md).
+test-fault: $(FAULT_BINS) build
+	@bash tests/fault/run.sh $(BUILD)/fault/bin $(BUILD)/bin
+test-fault-all: $(FAULT_BINS) build
+	@bash tests/fault/run.sh $(BUILD)/fault/bin $(BUILD)/bin all
+
+fuzz-build: $(FUZZ_BINS)
+
+fuzz: deps
+	@$(MAKE) --no-print-directory -j$(JOBS) fuzz-build
+	@bash tests/fuzz/run.sh $(BUILD)/fuzz "$(FUZZERS)" $(FUZZ_SECONDS)
 
 demo: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build

@@ -4,6 +4,7 @@
 #include "status.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -197,4 +198,108 @@ int fileio_write_all_streams(const char *const *paths, int n, fileio_stream_fn w
 {
     stream_ctx c = {write, ctx};
     return fileio_write_all(paths, n, write_stream, &c, err, errlen);
+}
+
+/* ---- inputs -------------------------------------------------------------------------------- */
+
+static const char *file_kind(mode_t m)
+{
+    if (S_ISFIFO(m)) return "a FIFO (named pipe)";
+    if (S_ISDIR(m)) return "a folder";
+    if (S_ISCHR(m)) return "a character device";
+    if (S_ISBLK(m)) return "a block device";
+    if (S_ISSOCK(m)) return "a socket";
+    return "of another kind";
+}
+
+int fileio_open_input(const char *path, const char *what, char *err, size_t errlen)
+{
+    /* O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer forever */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return ST_IO;
+    }
+    struct stat st;
+    if (fstat(fd, &st) != 0) {
+        snprintf(err, errlen, "%s: cannot read: %s", path, strerror(errno));
+        close(fd);
+        return ST_IO;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        snprintf(err, errlen, "%s: not a regular file (it is %s): the %s is read from regular files only", path,
+                 file_kind(st.st_mode), what);
+        close(fd);
+        return -1;
+    }
+    int fl = fcntl(fd, F_GETFL);
+    if (fl >= 0) fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
+    return fd;
+}
+
+int fileio_check_input(const char *path, const char *what, char *err, size_t errlen)
+{
+    int fd = fileio_open_input(path, what, err, errlen);
+    if (fd < 0) return fd;
+    close(fd);
+    return 0;
+}
+
+int fileio_read_input(const char *path, const char *what, size_t max, char **data, size_t *len, char *err,
+                      size_t errlen)
+{
+    *data = NULL;
+    *len = 0;
+    int fd = fileio_open_input(path, what, err, errlen);
+    if (fd < 0) return fd;
+    struct stat st;
+    if (fstat(fd, &st) != 0 || st.st_size < 0 || (unsigned long long)st.st_size > (unsigned long long)max) {
+        snprintf(err, errlen, "%s: the %s file is %lld bytes, more than the limit of %zu bytes", path, what,
+                 (long long)st.st_size, max);
+        close(fd);
+        return ST_INPUT;
+    }
+    /* read to the end (the file may grow or shrink while we read): at most max + 1 bytes */
+    size_t cap = (size_t)st.st_size + 1, n = 0;
+    char *buf = malloc(cap + 1);
+    if (!buf) {
+        close(fd);
+        snprintf(err, errlen, "%s: out of memory", path);
+        return ST_NOMEM;
+    }
+    for (;;) {
+        if (n == cap) {
+            if (cap > max) break;
+            size_t nc = cap * 2 > max + 1 ? max + 1 : cap * 2;
+            char *nb = realloc(buf, nc + 1);
+            if (!nb) {
+                free(buf);
+                close(fd);
+                snprintf(err, errlen, "%s: out of memory", path);
+                return ST_NOMEM;
+            }
+            buf = nb;
+            cap = nc;
+        }
+        ssize_t r = read(fd, buf + n, cap - n);
+        if (r < 0 && errno == EINTR) continue;
+        if (r < 0) {
+            snprintf(err, errlen, "%s: cannot read: %s", path, strerror(errno));
+            free(buf);
+            close(fd);
+            return ST_INPUT;
+        }
+        if (r == 0) break;
+        n += (size_t)r;
+    }
+    close(fd);
+    if (n > max) {
+        snprintf(err, errlen, "%s: the %s file is more than the limit of %zu bytes", path, what, max);
+        free(buf);
+        return ST_INPUT;
+    }
+    buf[n] = 0;
+    *data = buf;
+    *len = n;
+    return 0;
 }

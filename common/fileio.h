@@ -16,6 +16,7 @@
 extern "C" {
 #endif
 
+
 /* Name of a temporary sibling of `path` ("dir/.name.tmp-PID.ext"); malloc'd, caller frees.
  * It is registered for removal on SIGINT/SIGTERM until fileio_release() or commit. */
 char *fileio_temp_name(const char *path);
@@ -52,6 +53,25 @@ void fileio_discard(const char *tmp);
 
 /* Install the SIGINT/SIGTERM handler that removes registered temporary files. */
 void fileio_install_signal_cleanup(void);
+
+/* ---- inputs -------------------------------------------------------------------------------- */
+
+/* Open an input file for reading without ever blocking: open(O_RDONLY | O_NONBLOCK), then fstat;
+ * only a regular file is accepted (a FIFO, a device, a socket or a folder is refused with a
+ * message naming it and what it is, so that no program hangs on one), then O_NONBLOCK is cleared.
+ * `what` names the input in the message ("scene", "trajectory", "image"). Returns the descriptor,
+ * or with "PATH: ..." in err ST_IO (cannot open or stat) or ST_INPUT (not a regular file). */
+int fileio_open_input(const char *path, const char *what, char *err, size_t errlen);
+
+/* Check that path could be opened as an input as above, and close it again (for readers that
+ * open the file themselves, such as OpenImageIO). 0, or ST_IO / ST_INPUT with a message. */
+int fileio_check_input(const char *path, const char *what, char *err, size_t errlen);
+
+/* Read a whole input file (opened as above) of at most max bytes into a malloc'd buffer with a
+ * NUL after the data (caller frees *data). Returns 0, ST_IO (cannot open or
+ * read), ST_INPUT (not a regular file, larger than max) with a message, or ST_NOMEM (common/status.h). */
+int fileio_read_input(const char *path, const char *what, size_t max, char **data, size_t *len, char *err,
+                      size_t errlen);
 
 /* Lower-case extension of path without the dot ("" if none); points into path. */
 const char *fileio_ext(const char *path);

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -72,7 +73,7 @@ extern "C" int image_io_alloc(image_io_image *img, int width, int height, int wi
     if (!img->rgb || (with_alpha && !img->alpha)) {
         image_io_free(img);
         set_err(err, errlen, "image_io_alloc: out of memory");
-        return -1;
+        return ST_NOMEM;
     }
     img->width = width;
     img->height = height;
@@ -116,9 +117,10 @@ extern "C" void image_io_free(image_io_image *img)
     memset(img, 0, sizeof *img);
 }
 
-extern "C" int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen)
+static int image_io_read_impl(const char *path, image_io_image *img, char *err, size_t errlen)
 {
     memset(img, 0, sizeof *img);
+    if (fileio_check_input(path, "image", err, errlen) != 0) return ST_INPUT;
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); /* keep 8-bit colour as stored */
     auto in = OIIO::ImageInput::open(path, &config);
@@ -171,7 +173,8 @@ extern "C" int image_io_read(const char *path, image_io_image *img, char *err, s
     }
     in->close();
 
-    if (image_io_alloc(img, w, h, ch_a >= 0, err, errlen) != 0) return -1;
+    int arc = image_io_alloc(img, w, h, ch_a >= 0, err, errlen);
+    if (arc != 0) return arc;
     float lut[256];
     for (int i = 0; i < 256; i++) lut[i] = image_io_srgb_to_linear((float)i / 255.0f);
     auto colour = [&](size_t p, int c) -> float {
@@ -192,9 +195,14 @@ extern "C" int image_io_read(const char *path, image_io_image *img, char *err, s
     for (int c = 0; c < nc; c++) {
         if (c == ch_r || c == ch_g || c == ch_b || c == ch_a || c == ch_y) continue;
         const std::string &n = spec.channelnames[(size_t)c];
-        float *plane = image_io_add_channel(img, n.c_str());
+        const bool bad_name = n.empty() || n.size() >= IMAGE_IO_NAME_MAX || image_io_find_channel(img, n.c_str());
+        float *plane = bad_name ? nullptr : image_io_add_channel(img, n.c_str());
         if (!plane) {
             image_io_free(img);
+            if (!bad_name) {
+                set_err(err, errlen, std::string(path) + ": out of memory");
+                return ST_NOMEM;
+            }
             set_err(err, errlen, std::string(path) + ": bad or duplicate channel name '" + n + "'");
             return -1;
         }
@@ -203,8 +211,31 @@ extern "C" int image_io_read(const char *path, image_io_image *img, char *err, s
     return 0;
 }
 
-extern "C" int image_io_write_file(const char *path, const image_io_image *img, char *err,
-                              size_t errlen)
+extern "C" int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen)
+{
+    /* no C++ exception crosses the C interface: std::vector and std::string throw bad_alloc */
+    try {
+        return image_io_read_impl(path, img, err, errlen);
+    } catch (const std::bad_alloc &) {
+        image_io_free(img);
+        set_err(err, errlen, std::string(path ? path : "image") + ": out of memory");
+        return ST_NOMEM;
+    }
+}
+
+static int image_io_write_file_impl(const char *path, const image_io_image *img, char *err, size_t errlen);
+
+extern "C" int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen)
+{
+    try {
+        return image_io_write_file_impl(path, img, err, errlen);
+    } catch (const std::bad_alloc &) {
+        if (err && errlen) snprintf(err, errlen, "%s: out of memory", path ? path : "image");
+        return ST_NOMEM;
+    }
+}
+
+static int image_io_write_file_impl(const char *path, const image_io_image *img, char *err, size_t errlen)
 {
     const std::string ext = lower_ext(path);
     const bool exr = ext == "exr";

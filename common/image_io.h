@@ -25,11 +25,16 @@
 
 #include <stddef.h>
 
+#include "status.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 #define IMAGE_IO_NAME_MAX 64
+
+/* The functions below return 0 or a status of common/status.h: ST_INPUT (bad input, unreadable or
+ * unwritable file, message in err), ST_NOMEM (memory ran out). */
 
 typedef struct {
     char name[IMAGE_IO_NAME_MAX]; /* e.g. "cov.3" */
@@ -56,6 +61,8 @@ float *image_io_add_channel(image_io_image *img, const char *name);
 const float *image_io_find_channel(const image_io_image *img, const char *name);
 
 /* Read any file OpenImageIO can read (first subimage) into linear float, see the rule above.
+ * The path is first opened without blocking and must be a regular file (a FIFO is refused, never
+ * waited on).
  * Channels named R, G, B, A (or Y for grey) fill rgb/alpha; every other channel becomes an
  * extra plane under its file name. */
 int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen);

@@ -12,6 +12,7 @@
 #include "scene.h"
 
 #include <errno.h>
+#include <float.h>
 #include <libfyaml.h>
 #include <math.h>
 #include <stdarg.h>
@@ -22,6 +23,8 @@
 #include <strings.h>
 #include <sys/stat.h>
 
+#include "fileio.h"
+#include "number.h"
 #include "table.h"
 
 
@@ -32,6 +35,7 @@ typedef struct {
     char *err;
     size_t errlen;
     bool failed;
+    bool nomem; /* an allocation failed (reported as ST_NOMEM, not as bad input) */
 } parse_ctx;
 
 /* ---- positions and messages ---------------------------------------------------------------- */
@@ -96,47 +100,54 @@ static bool parse_number(parse_ctx *c, struct fy_node *n, const char *name, scen
         fail_at(c, pos, "%s: expected a number", name);
         return false;
     }
-    char buf[128];
-    if (len == 0 || len >= sizeof buf) {
-        fail_at(c, pos, "%s: expected a number, got '%.*s'", name, (int)(len < 40 ? len : 40), s);
+    num_status st = num_parse(s, len, out);
+    if (st == NUM_OK) return true;
+    /* the text in the message: whole up to 60 characters, else its start */
+    int shown = (int)(len < 60 ? len : 48);
+    const char *more = len < 60 ? "" : "...";
+    if (st == NUM_SYNTAX || st == NUM_EMPTY)
+        fail_at(c, pos, "%s: expected a number, got '%.*s%s'", name, shown, s, more);
+    else if (st == NUM_TOO_LONG)
+        fail_at(c, pos, "%s: the number '%.*s%s' %s", name, shown, s, more, num_reason(st));
+    else
+        fail_at(c, pos, "%s: '%.*s%s' %s", name, shown, s, more, num_reason(st));
+    return false;
+}
+
+/* A number in [lo, hi] (unit for the message: "m", "s", ""). Below lo the message keeps the
+ * words of get_num's checks ("greater than 0" for a positive quantity, "not negative" for lo = 0). */
+static bool get_range(parse_ctx *c, field f, double *out, double lo, double hi, const char *unit)
+{
+    double v;
+    if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
+    const char *sp = unit[0] ? " " : "";
+    if (lo > 0.0 && !(v > 0.0)) {
+        fail_at(c, f.pos, "%s: must be greater than 0, got %g", f.name, v);
         return false;
     }
-    memcpy(buf, s, len);
-    buf[len] = 0;
-    /* YAML's special floats are numbers, just not finite ones */
-    const char *sp = buf + (buf[0] == '+' || buf[0] == '-');
-    if (!strcasecmp(sp, ".nan") || !strcasecmp(sp, ".inf")) {
-        fail_at(c, pos, "%s: '%s' is not a finite number", name, buf);
+    if (lo == 0.0 && v < 0.0) {
+        fail_at(c, f.pos, "%s: must not be negative, got %g", f.name, v);
         return false;
     }
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(buf, &end);
-    if (end == buf || *end != 0) {
-        fail_at(c, pos, "%s: expected a number, got '%s'", name, buf);
+    if (v < lo) {
+        fail_at(c, f.pos, "%s: must be at least %g%s%s, got %.9g", f.name, lo, sp, unit, v);
         return false;
     }
-    if (!isfinite(v) || errno == ERANGE) {
-        fail_at(c, pos, "%s: '%s' is not a finite number", name, buf);
+    if (v > hi) {
+        fail_at(c, f.pos, "%s: must be at most %g%s%s, got %.9g", f.name, hi, sp, unit, v);
         return false;
     }
     *out = v;
     return true;
 }
 
-/* Range check flags. */
-enum { R_ANY = 0, R_POS = 1, R_NONNEG = 2 };
-
-static bool get_num(parse_ctx *c, field f, double *out, int range)
+/* A number with |v| <= max. */
+static bool get_abs(parse_ctx *c, field f, double *out, double max, const char *unit)
 {
     double v;
     if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
-    if (range == R_POS && !(v > 0.0)) {
-        fail_at(c, f.pos, "%s: must be greater than 0, got %g", f.name, v);
-        return false;
-    }
-    if (range == R_NONNEG && v < 0.0) {
-        fail_at(c, f.pos, "%s: must not be negative, got %g", f.name, v);
+    if (fabs(v) > max) {
+        fail_at(c, f.pos, "%s: must lie within -%g..%g%s%s, got %.9g", f.name, max, max, unit[0] ? " " : "", unit, v);
         return false;
     }
     *out = v;
@@ -205,11 +216,35 @@ static bool get_vec3(parse_ctx *c, field f, vec3 *out)
     return true;
 }
 
+/* Every component of v[0..n) within -max..max; the message names the component (1-based). */
+static bool check_coords(parse_ctx *c, field f, const double *v, int n, double max, const char *unit)
+{
+    for (int i = 0; i < n; i++)
+        if (fabs(v[i]) > max) {
+            fail_at(c, f.pos, "%s: component %d must lie within -%g..%g %s, got %.9g", f.name, i + 1, max, max,
+                    unit, v[i]);
+            return false;
+        }
+    return true;
+}
+
+/* A point or direction [x, y, z] with every coordinate within SCENE_MAX_COORD m. */
+static bool get_point(parse_ctx *c, field f, vec3 *out)
+{
+    if (!get_vec3(c, f, out)) return false;
+    double v[3] = {out->x, out->y, out->z};
+    return check_coords(c, f, v, 3, SCENE_MAX_COORD, "m");
+}
+
 static bool get_color(parse_ctx *c, field f, vec3 *out)
 {
     if (!get_vec3(c, f, out)) return false;
     if (out->x < 0 || out->y < 0 || out->z < 0) {
         fail_at(c, f.pos, "%s: colour components must not be negative", f.name);
+        return false;
+    }
+    if (out->x > SCENE_MAX_RADIANCE || out->y > SCENE_MAX_RADIANCE || out->z > SCENE_MAX_RADIANCE) {
+        fail_at(c, f.pos, "%s: colour components must be at most %g", f.name, SCENE_MAX_RADIANCE);
         return false;
     }
     return true;
@@ -320,7 +355,7 @@ static const char *const trapezoid_keys[] = {"open", "close", NULL};
 static bool trapezoid_pair(parse_ctx *c, int key, field f, void *user)
 {
     shutter_curve *sc = user;
-    return get_num(c, f, key == 0 ? &sc->ramp_open : &sc->ramp_close, R_NONNEG);
+    return get_range(c, f, key == 0 ? &sc->ramp_open : &sc->ramp_close, 0.0, SCENE_MAX_TIME, "s");
 }
 
 /* camera.shutter_curve: {open: S, close: S} (a trapezoid) or a list of [t, weight] points. */
@@ -427,22 +462,22 @@ static bool camera_pair(parse_ctx *c, int key, field f, void *user)
     double deg;
     int w;
     switch (key) {
-    case 0: cam->eye_given = 1; return get_vec3(c, f, &cam->eye);
-    case 1: cam->look_at_given = 1; return get_vec3(c, f, &cam->look_at);
-    case 2: cam->up_given = 1; return get_vec3(c, f, &cam->up);
+    case 0: cam->eye_given = 1; return get_point(c, f, &cam->eye);
+    case 1: cam->look_at_given = 1; return get_point(c, f, &cam->look_at);
+    case 2: cam->up_given = 1; return get_point(c, f, &cam->up);
     case 3:
-        if (!get_num_in(c, f, &deg, 0.0, 180.0, true, true)) return false;
+        if (!get_num_in(c, f, &deg, SCENE_MIN_FOV, SCENE_MAX_FOV, false, false)) return false;
         cam->fov = deg * DEG;
         cam->fov_given = 1;
         return true;
-    case 4: return get_int(c, f, &cam->width, 1, 65536);
-    case 5: return get_int(c, f, &cam->height, 1, 65536);
-    case 6: return get_num(c, f, &cam->shutter_open, R_ANY);
+    case 4: return get_int(c, f, &cam->width, 1, SCENE_MAX_SIZE);
+    case 5: return get_int(c, f, &cam->height, 1, SCENE_MAX_SIZE);
+    case 6: return get_abs(c, f, &cam->shutter_open, SCENE_MAX_TIME, "s");
     case 7:
         u->shutter_given = true;
         u->shutter_pos = f.pos;
-        return get_num(c, f, &cam->shutter, R_NONNEG);
-    case 8: return get_int(c, f, &cam->spp, 1, 1 << 20);
+        return get_range(c, f, &cam->shutter, 0.0, SCENE_MAX_TIME, "s");
+    case 8: return get_int(c, f, &cam->spp, 1, SCENE_MAX_SPP);
     case 9: u->fps_given = true; return get_num_in(c, f, &cam->fps, 0.0, 100000.0, true, false);
     case 10:
         u->angle_given = true;
@@ -503,11 +538,15 @@ static bool light_pair(parse_ctx *c, int key, field f, void *user)
     scene_light *l = user;
     double v[2];
     switch (key) {
-    case 0: return get_vec3(c, f, &l->center);
+    case 0: return get_point(c, f, &l->center);
     case 1:
         if (get_vec(c, f, v, 2, 0) != 2) return false;
         if (!(v[0] > 0 && v[1] > 0)) {
             fail_at(c, f.pos, "%s: both sides must be greater than 0", f.name);
+            return false;
+        }
+        if (v[0] > SCENE_MAX_LIGHT_SIZE || v[1] > SCENE_MAX_LIGHT_SIZE) {
+            fail_at(c, f.pos, "%s: both sides must be at most %g m", f.name, SCENE_MAX_LIGHT_SIZE);
             return false;
         }
         l->size_x = v[0];
@@ -534,10 +573,10 @@ static bool table_pair(parse_ctx *c, int key, field f, void *user)
         if (!get_word(c, f, table_kinds, &k)) return false;
         t->kind = (scene_table_kind)k;
         return true;
-    case 1: return get_num(c, f, &t->length, R_POS);
-    case 2: return get_num(c, f, &t->width, R_POS);
-    case 3: return get_num(c, f, &t->corner_mouth, R_POS);
-    case 4: return get_num(c, f, &t->side_mouth, R_POS);
+    case 1: return get_range(c, f, &t->length, SCENE_MIN_TABLE, SCENE_MAX_TABLE, "m");
+    case 2: return get_range(c, f, &t->width, SCENE_MIN_TABLE, SCENE_MAX_TABLE, "m");
+    case 3: return get_range(c, f, &t->corner_mouth, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
+    case 4: return get_range(c, f, &t->side_mouth, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
     case 5:
         if (!get_num_in(c, f, &deg, 90.0, 180.0, true, true)) return false;
         t->corner_angle = deg * DEG;
@@ -546,10 +585,10 @@ static bool table_pair(parse_ctx *c, int key, field f, void *user)
         if (!get_num_in(c, f, &deg, 90.0, 180.0, true, true)) return false;
         t->side_angle = deg * DEG;
         return true;
-    case 7: return get_num(c, f, &t->cushion_height, R_POS);
-    case 8: return get_num(c, f, &t->cushion_width, R_POS);
-    case 9: return get_num(c, f, &t->rail_width, R_POS);
-    case 10: return get_num(c, f, &t->pocket_depth, R_POS);
+    case 7: return get_range(c, f, &t->cushion_height, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
+    case 8: return get_range(c, f, &t->cushion_width, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
+    case 9: return get_range(c, f, &t->rail_width, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
+    case 10: return get_range(c, f, &t->pocket_depth, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
     case 11: return get_albedo(c, f, &t->cloth_color);
     case 12: return get_albedo(c, f, &t->rail_color);
     /* shelves: 0 (the ball drops at the mouth line) to 2.5 in, just beyond WPA's deepest corner
@@ -567,15 +606,15 @@ static bool physics_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_physics *p = user;
     switch (key) {
-    case 0: return get_num(c, f, &p->g, R_POS);
-    case 1: return get_num(c, f, &p->mass, R_POS);
-    case 2: return get_num(c, f, &p->mu_slide, R_NONNEG);
-    case 3: return get_num(c, f, &p->mu_roll, R_NONNEG);
-    case 4: return get_num(c, f, &p->spin_decel, R_NONNEG);
+    case 0: return get_range(c, f, &p->g, SCENE_MIN_G, SCENE_MAX_G, "m/s^2");
+    case 1: return get_range(c, f, &p->mass, SCENE_MIN_MASS, SCENE_MAX_MASS, "kg");
+    case 2: return get_range(c, f, &p->mu_slide, 0.0, SCENE_MAX_MU, "");
+    case 3: return get_range(c, f, &p->mu_roll, 0.0, SCENE_MAX_MU, "");
+    case 4: return get_range(c, f, &p->spin_decel, 0.0, SCENE_MAX_SPIN_DECEL, "rad/s^2");
     case 5: return get_num_in(c, f, &p->e_ball, 0.0, 1.0, false, false);
-    case 6: return get_num(c, f, &p->mu_ball, R_NONNEG);
+    case 6: return get_range(c, f, &p->mu_ball, 0.0, SCENE_MAX_MU, "");
     case 7: return get_num_in(c, f, &p->e_cushion, 0.0, 1.0, false, false);
-    case 8: return get_num(c, f, &p->mu_cushion, R_NONNEG);
+    case 8: return get_range(c, f, &p->mu_cushion, 0.0, SCENE_MAX_MU, "");
     case 9: return get_num_in(c, f, &p->e_table, 0.0, 1.0, false, false);
     }
     return false;
@@ -602,12 +641,13 @@ static bool rack_pair(parse_ctx *c, int key, field f, void *user)
         return true;
     case 1:
         if (get_vec(c, f, v, 2, 0) != 2) return false;
+        if (!check_coords(c, f, v, 2, SCENE_MAX_COORD, "m")) return false;
         r->spot_x = v[0];
         r->spot_y = v[1];
         u->spot_given = true;
         return true;
-    case 2: return get_num(c, f, &r->gap, R_NONNEG);
-    case 3: return get_num(c, f, &r->jitter, R_NONNEG);
+    case 2: return get_range(c, f, &r->gap, 0.0, SCENE_MAX_GAP, "m");
+    case 3: return get_range(c, f, &r->jitter, 0.0, SCENE_MAX_JITTER, "m");
     case 4:
         if (!get_num_in(c, f, &seed, 0.0, 9007199254740992.0, false, false)) return false;
         if (seed != floor(seed)) {
@@ -628,10 +668,10 @@ static bool shot_pair(parse_ctx *c, int key, field f, void *user)
     double deg;
     switch (key) {
     case 0: return get_int(c, f, &s->ball, 0, 15);
-    case 1: return get_num(c, f, &s->t, R_NONNEG); /* the world starts at t = 0 */
-    case 2: return get_num(c, f, &s->speed, R_NONNEG);
+    case 1: return get_range(c, f, &s->t, 0.0, SCENE_MAX_TIME, "s"); /* the world starts at t = 0 */
+    case 2: return get_range(c, f, &s->speed, 0.0, SCENE_MAX_SPEED, "m/s");
     case 3:
-        if (!get_num(c, f, &deg, R_ANY)) return false;
+        if (!get_abs(c, f, &deg, SCENE_MAX_ANGLE, "degrees")) return false;
         s->aim = deg * DEG;
         return true;
     case 4: return get_num_in(c, f, &s->side, -1.0, 1.0, false, false);
@@ -650,8 +690,8 @@ static bool sim_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_sim *s = user;
     switch (key) {
-    case 0: return get_num(c, f, &s->until, R_NONNEG);
-    case 1: return get_num(c, f, &s->keyframe_tolerance, R_POS);
+    case 0: return get_range(c, f, &s->until, 0.0, SCENE_MAX_TIME, "s");
+    case 1: return get_range(c, f, &s->keyframe_tolerance, SCENE_MIN_KEY_TOL, SCENE_MAX_KEY_TOL, "m");
     }
     return false;
 }
@@ -671,11 +711,11 @@ static bool orient_pair(parse_ctx *c, int key, field f, void *user)
     orient_user *o = user;
     switch (key) {
     case 0:
-        if (!get_vec3(c, f, &o->axis)) return false;
+        if (!get_point(c, f, &o->axis)) return false;
         o->has_axis = true;
         o->axis_pos = f.pos;
         return true;
-    case 1: return get_num(c, f, &o->angle, R_ANY);
+    case 1: return get_abs(c, f, &o->angle, SCENE_MAX_ANGLE, "degrees");
     }
     return false;
 }
@@ -703,6 +743,7 @@ static bool get_centre(parse_ctx *c, field f, centre *out)
     double v[3];
     int n = get_vec(c, f, v, 3, 2);
     if (!n) return false;
+    if (!check_coords(c, f, v, n, SCENE_MAX_COORD, "m")) return false;
     out->p = v3(v[0], v[1], n == 3 ? v[2] : 0.0);
     out->has_z = n == 3;
     return true;
@@ -722,7 +763,7 @@ static bool key_pair(parse_ctx *c, int key, field f, void *user)
     switch (key) {
     case 0:
         k->has_t = true;
-        return get_num(c, f, &k->key.t, R_ANY);
+        return get_abs(c, f, &k->key.t, SCENE_MAX_TIME, "s");
     case 1:
         k->has_at = true;
         return get_centre(c, f, &k->at);
@@ -752,7 +793,7 @@ static bool ball_pair(parse_ctx *c, int key, field f, void *user)
     case 0:
         b->has_number = true;
         return get_int(c, f, &b->ball->number, 0, 15);
-    case 1: return get_num(c, f, &b->ball->radius, R_POS);
+    case 1: return get_range(c, f, &b->ball->radius, SCENE_MIN_RADIUS, SCENE_MAX_RADIUS, "m");
     case 2:
         b->has_at = true;
         return get_centre(c, f, &b->at);
@@ -762,6 +803,11 @@ static bool ball_pair(parse_ctx *c, int key, field f, void *user)
     case 4:
         if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE || fy_node_sequence_item_count(f.node) < 1) {
             fail_at(c, f.pos, "%s: expected a list of at least one {t, at} keyframe", f.name);
+            return false;
+        }
+        if (fy_node_sequence_item_count(f.node) > SCENE_MAX_KEYS) {
+            fail_at(c, f.pos, "%s: at most %d keyframes, got %d", f.name, SCENE_MAX_KEYS,
+                    fy_node_sequence_item_count(f.node));
             return false;
         }
         b->has_keys = true;
@@ -790,14 +836,14 @@ static bool parse_ball(parse_ctx *c, struct fy_node *n, scene_pos pos, scene_bal
     if (u.has_at) {
         ball->nkeys = 1;
         ball->keys = calloc(1, sizeof *ball->keys);
-        if (!ball->keys) return false;
+        if (!ball->keys) return c->nomem = true, false;
         ball->keys[0] = (scene_key){0.0, u.at.p, u.q};
         if (!u.at.has_z) ball->keys[0].p.z = ball->radius;
         return true;
     }
     int nk = fy_node_sequence_item_count(u.keys);
     ball->keys = calloc((size_t)nk, sizeof *ball->keys);
-    if (!ball->keys) return false;
+    if (!ball->keys) return c->nomem = true, false;
     ball->nkeys = nk;
     void *it = NULL;
     struct fy_node *kn;
@@ -1047,7 +1093,7 @@ static bool expand_rack(parse_ctx *c, scene *s, bool spot_given)
         scene_ball *b = &s->balls[s->nballs++];
         *b = (scene_ball){.number = numbers[i], .radius = SCENE_BALL_RADIUS, .nkeys = 1, .pos = s->rack.pos};
         b->keys = calloc(1, sizeof *b->keys);
-        if (!b->keys) return false;
+        if (!b->keys) return c->nomem = true, false;
         b->keys[0] = (scene_key){0.0, centres[i], q_identity()};
     }
     return true;
@@ -1067,12 +1113,101 @@ static bool report_yaml_errors(parse_ctx *c, struct fy_diag *diag)
     return false;
 }
 
-/* Parse the YAML of a scene from the file `path` (text == NULL) or from text (len bytes), `name`
- * standing for it in messages; then check it. */
-static int scene_parse(const char *name, const char *path, const char *text, size_t len, scene *s, char *err,
-                       size_t errlen)
+/* ---- the bytes, before any parser sees them -------------------------------------------------- */
+
+/* Decode one UTF-8 character at p (n bytes left): its code point and length, or length 0 for an
+ * invalid sequence (truncated, overlong, a surrogate, beyond U+10FFFF). */
+static size_t utf8_decode(const unsigned char *p, size_t n, unsigned long *cp)
 {
-    parse_ctx c = {name, err, errlen, false};
+    unsigned char b = p[0];
+    if (b < 0x80) {
+        *cp = b;
+        return 1;
+    }
+    size_t len;
+    unsigned long min, v;
+    if (b >= 0xc2 && b <= 0xdf) len = 2, min = 0x80, v = b & 0x1fu;
+    else if (b >= 0xe0 && b <= 0xef) len = 3, min = 0x800, v = b & 0x0fu;
+    else if (b >= 0xf0 && b <= 0xf4) len = 4, min = 0x10000, v = b & 0x07u;
+    else return 0; /* a continuation byte, 0xc0/0xc1 (overlong) or 0xf5..0xff */
+    if (n < len) return 0;
+    for (size_t k = 1; k < len; k++) {
+        if ((p[k] & 0xc0u) != 0x80u) return 0;
+        v = (v << 6) | (p[k] & 0x3fu);
+    }
+    if (v < min || v > 0x10ffffUL || (v >= 0xd800UL && v <= 0xdfffUL)) return 0;
+    *cp = v;
+    return len;
+}
+
+/* YAML 1.2, production [1] c-printable, plus the line breaks and tab it allows in a stream. */
+static bool yaml_printable(unsigned long cp)
+{
+    return cp == 0x09 || cp == 0x0a || cp == 0x0d || (cp >= 0x20 && cp <= 0x7e) || cp == 0x85 ||
+           (cp >= 0xa0 && cp <= 0xd7ff) || (cp >= 0xe000 && cp <= 0xfffd) || (cp >= 0x10000 && cp <= 0x10ffff);
+}
+
+int scene_check_bytes(const char *name, const char *text, size_t len, char *err, size_t errlen)
+{
+    if (len > (size_t)SCENE_MAX_BYTES) {
+        snprintf(err, errlen, "%s: the scene is %zu bytes, more than the limit of %ld bytes", name, len,
+                 (long)SCENE_MAX_BYTES);
+        return -1;
+    }
+    const unsigned char *p = (const unsigned char *)text;
+    long line = 1, col = 1;
+    for (size_t i = 0; i < len;) {
+        unsigned long cp = 0;
+        size_t k = utf8_decode(p + i, len - i, &cp);
+        if (k == 0) {
+            snprintf(err, errlen, "%s:%ld:%ld: byte 0x%02x is not valid UTF-8 (a scene file is UTF-8 text)", name,
+                     line, col, p[i]);
+            return -1;
+        }
+        if (!yaml_printable(cp)) {
+            if (cp < 0x80)
+                snprintf(err, errlen, "%s:%ld:%ld: control byte 0x%02lx is not allowed in YAML text", name, line, col,
+                         cp);
+            else
+                snprintf(err, errlen, "%s:%ld:%ld: character U+%04lX is not allowed in YAML text", name, line, col,
+                         cp);
+            return -1;
+        }
+        i += k;
+        if (cp == 0x0a) {
+            line++;
+            col = 1;
+        } else {
+            col++;
+        }
+    }
+    return 0;
+}
+
+int scene_load(const char *path, scene *s, char *err, size_t errlen)
+{
+    scene_defaults(s);
+    char *data = NULL;
+    size_t len = 0;
+    int rc = fileio_read_input(path, "scene", (size_t)SCENE_MAX_BYTES, &data, &len, err, errlen);
+    if (rc != 0) return rc;
+    rc = scene_load_string(data, len, path, s, err, errlen);
+    free(data);
+    return rc;
+}
+
+int scene_load_string(const char *text, size_t len, const char *name, scene *s, char *err, size_t errlen)
+{
+    if (!name) name = "<string>";
+    parse_ctx c = {name, err, errlen, false, false};
+    scene_defaults(s);
+    if (scene_check_bytes(name, text, len, err, errlen) != 0) return ST_INPUT;
+    if (len == 0) { /* an empty file is a scene of defaults */
+        s->path = strdup(name);
+        if (!s->path) goto nomem_early;
+        return 0;
+    }
+
     struct fy_diag_cfg dcfg;
     fy_diag_cfg_default(&dcfg);
     dcfg.fp = NULL;
@@ -1081,21 +1216,29 @@ static int scene_parse(const char *name, const char *path, const char *text, siz
     struct fy_diag *diag = fy_diag_create(&dcfg);
     if (diag) fy_diag_set_collect_errors(diag, true);
     struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET | FYPCF_COLLECT_DIAG, .diag = diag};
-    struct fy_parser *fyp = fy_parser_create(&cfg);
+    struct fy_parser *fyp = diag ? fy_parser_create(&cfg) : NULL;
     struct fy_document *doc = NULL, *extra = NULL;
-    if (fyp && (text ? fy_parser_set_string(fyp, text, len) : fy_parser_set_input_file(fyp, path)) == 0) {
+    if (fyp && fy_parser_set_string(fyp, text, len) == 0) {
         doc = fy_parse_load_document(fyp);
         /* a scene is one document: a second one would be silently ignored */
         if (doc) extra = fy_parse_load_document(fyp);
     }
     bool yaml_error = diag && report_yaml_errors(&c, diag);
+    if (!doc && !extra && !yaml_error && fyp && diag) {
+        /* a stream without a document (only comments or blank lines) is a scene of defaults */
+        fy_parser_destroy(fyp);
+        fy_diag_destroy(diag);
+        s->path = strdup(name);
+        if (!s->path) goto nomem_early;
+        return 0;
+    }
     if (!doc || extra || yaml_error) {
         int rc = ST_INPUT;
         if (extra && !c.failed)
             fail_at(&c, node_pos(fy_document_root(extra), (scene_pos){1, 1}),
                     "a scene file holds one YAML document; a second one starts here");
-        else if (!fyp || !diag)
-            snprintf(err, errlen, "%s: out of memory", name), rc = ST_NOMEM;
+        else if (!c.failed && (!diag || !fyp))
+            snprintf(err, errlen, "%s: out of memory", name), rc = ST_NOMEM; /* libfyaml's set-up */
         else if (!c.failed)
             snprintf(err, errlen, "%s: not a valid YAML file", name);
         if (extra) fy_parse_document_destroy(fyp, extra);
@@ -1121,56 +1264,21 @@ static int scene_parse(const char *name, const char *path, const char *text, siz
     fy_parse_document_destroy(fyp, doc);
     fy_parser_destroy(fyp);
     if (diag) fy_diag_destroy(diag);
+    if (ok) {
+        s->path = strdup(name);
+        if (!s->path) c.nomem = true, ok = false;
+    }
     if (!ok) {
-        int rc = ST_INPUT;
-        if (!c.failed) snprintf(err, errlen, "%s: out of memory", name), rc = ST_NOMEM;
         scene_free(s);
-        return rc;
-    }
-    s->path = strdup(name);
-    if (!s->path) {
-        snprintf(err, errlen, "%s: out of memory", name);
-        scene_free(s);
-        return ST_NOMEM;
-    }
-    return 0;
-}
-
-int scene_load(const char *path, scene *s, char *err, size_t errlen)
-{
-    scene_defaults(s);
-    FILE *probe = fopen(path, "r");
-    if (!probe) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-        return ST_IO;
-    }
-    struct stat st;
-    if (fstat(fileno(probe), &st) != 0 || !S_ISREG(st.st_mode)) {
-        fclose(probe);
-        snprintf(err, errlen, "%s: not a scene file (not a regular file)", path);
+        if (c.nomem) {
+            snprintf(err, errlen, "%s: out of memory", name);
+            return ST_NOMEM;
+        }
+        if (!c.failed) snprintf(err, errlen, "%s: could not be read", name);
         return ST_INPUT;
     }
-    int first = fgetc(probe);
-    int read_error = ferror(probe);
-    fclose(probe);
-    if (read_error) {
-        snprintf(err, errlen, "%s: cannot read", path);
-        return ST_IO;
-    }
-    if (first == EOF) { /* an empty file is a scene of defaults */
-        s->path = strdup(path);
-        return s->path ? 0 : ST_NOMEM;
-    }
-    return scene_parse(path, path, NULL, 0, s, err, errlen);
-}
-
-int scene_load_string(const char *text, size_t len, const char *name, scene *s, char *err, size_t errlen)
-{
-    scene_defaults(s);
-    if (!name) name = "<string>";
-    if (len == 0) { /* an empty text is a scene of defaults */
-        s->path = strdup(name);
-        return s->path ? 0 : ST_NOMEM;
-    }
-    return scene_parse(name, NULL, text, len, s, err, errlen);
+    return 0;
+nomem_early:
+    snprintf(err, errlen, "%s: out of memory", name);
+    return ST_NOMEM;
 }

@@ -36,6 +36,40 @@ extern "C" {
 #define SCENE_MAX_LIGHTS 8
 #define SCENE_BALL_RADIUS 0.028575 /* m, WPA 2 1/4 in ball */
 
+/* ---- the ranges of the inputs (docs/scene-format.md gives each one's reason) ----------------
+ * The scene parser refuses a value outside them with FILE:LINE:COL; the simulator's own entry
+ * points (sim_check_def, sim_strike) refuse the same ranges for callers that build a world in
+ * code. They are wide enough for any real table and shot and narrow enough that no product of
+ * two of them overflows or rounds away (a speed squared, a radius against a cushion height). */
+#define SCENE_MAX_BYTES (1L << 20)   /* bytes of a scene file or string */
+#define SCENE_MAX_COORD 1000.0       /* m, |x|, |y|, |z| of any point: camera, lights, balls, spot */
+#define SCENE_MAX_TIME 3600.0        /* s, |t| of any time; sim.until and camera.shutter <= this */
+#define SCENE_MIN_RADIUS 0.001       /* m, ball radius */
+#define SCENE_MAX_RADIUS 0.5         /* m */
+#define SCENE_MAX_SPEED 50.0         /* m/s, a shot's speed (3x the fastest measured breaks) */
+#define SCENE_MAX_SURFACE_SPEED 250.0 /* m/s, |spin| * radius of a ball given in code */
+#define SCENE_MIN_TABLE 0.1          /* m, table length and width */
+#define SCENE_MAX_TABLE 10.0         /* m */
+#define SCENE_MAX_TABLE_PART 1.0     /* m, pocket mouths, cushion and rail sizes, pocket depth */
+#define SCENE_MIN_G 0.1              /* m/s^2, gravity */
+#define SCENE_MAX_G 100.0            /* m/s^2 */
+#define SCENE_MIN_MASS 0.001         /* kg, ball mass */
+#define SCENE_MAX_MASS 10.0          /* kg */
+#define SCENE_MAX_MU 2.0             /* friction coefficients, mu_roll included */
+#define SCENE_MAX_SPIN_DECEL 1000.0  /* rad/s^2 */
+#define SCENE_MIN_KEY_TOL 1e-7       /* m, keyframe tolerance */
+#define SCENE_MAX_KEY_TOL 0.01       /* m */
+#define SCENE_MAX_ANGLE 360.0        /* degrees, |aim| and |orientation angle| */
+#define SCENE_MIN_FOV 0.1            /* degrees, camera field of view */
+#define SCENE_MAX_FOV 170.0          /* degrees */
+#define SCENE_MAX_LIGHT_SIZE 100.0   /* m, side of an area light */
+#define SCENE_MAX_RADIANCE 1e6       /* any component of a light's or the environment's radiance */
+#define SCENE_MAX_SIZE 65536         /* pixels, camera width and height */
+#define SCENE_MAX_SPP (1 << 20)      /* samples per pixel */
+#define SCENE_MAX_GAP 0.1            /* m, rack gap */
+#define SCENE_MAX_JITTER 0.01        /* m, rack jitter */
+#define SCENE_MAX_KEYS 100000        /* keyframes of one ball in a scene */
+
 /* A place in the scene file, 1-based, for messages about values checked after parsing. */
 typedef struct {
     int line, col;
@@ -190,12 +224,13 @@ void scene_defaults(scene *s);
 void scene_physics_defaults(scene_physics *p);
 
 /* Load and check a scene file. Returns 0, or ST_INPUT with a message "FILE:LINE:COL: ..." in err
- * (errlen bytes), ST_IO if the file cannot be read, ST_NOMEM (common/status.h). On failure `s`
- * holds nothing to free. */
+ * (errlen bytes), ST_IO if the file cannot be read, ST_NOMEM (common/status.h). The file is opened
+ * without blocking and must be a regular file of at most SCENE_MAX_BYTES. On failure `s` holds
+ * nothing to free. */
 int scene_load(const char *path, scene *s, char *err, size_t errlen);
 
 /* The same from YAML text in memory (len bytes, need not end in NUL); `name` stands for the file
- * in messages and in s->path (NULL: "<string>"). */
+ * in messages and in s->path (NULL: "<string>"). The bytes pass scene_check_bytes first. */
 int scene_load_string(const char *text, size_t len, const char *name, scene *s, char *err, size_t errlen);
 
 /* Exposure of a shutter angle (degrees) at fps frames per second: angle / 360 / fps, computed as
@@ -206,6 +241,14 @@ static inline double scene_shutter_from_angle(double angle_deg, double fps) { re
 /* Replace what the camera did not give (eye, look_at, up, fov) by the framing of its preset,
  * computed from the table and the rack (common/presets.c); nothing without a preset. */
 void scene_apply_preset(scene *s);
+
+/* Check a scene's bytes before any YAML parser sees them: at most SCENE_MAX_BYTES, valid UTF-8
+ * (shortest forms, no surrogates, at most U+10FFFF), and only characters YAML allows in a
+ * stream (tab, LF, CR, U+0020..U+007E, U+0085, U+00A0..U+D7FF, U+E000..U+FFFD and
+ * U+10000..U+10FFFF): no NUL, no other C0 or C1 control, no DEL. Returns 0, or -1 with
+ * "NAME:LINE:COL: ..." naming the first offending byte (line and column 1-based, the column
+ * counted in characters). */
+int scene_check_bytes(const char *name, const char *text, size_t len, char *err, size_t errlen);
 
 /* Free what scene_load() allocated. */
 void scene_free(scene *s);

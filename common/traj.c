@@ -16,8 +16,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "fileio.h"
+#include "number.h"
 #include "status.h"
 
 static const char *const traj_columns[9] = {"ball", "t", "x", "y", "z", "qw", "qx", "qy", "qz"};
@@ -134,28 +136,59 @@ static int state_from_name(const char *s, size_t n)
     return -2;
 }
 
+static int traj_read_stream(FILE *fp, const char *path, traj *t, char *err, size_t errlen);
+
 int traj_read(const char *path, traj *t, char *err, size_t errlen)
 {
     memset(t, 0, sizeof *t);
-    FILE *fp = fopen(path, "r");
+    int fd = fileio_open_input(path, "trajectory", err, errlen);
+    if (fd < 0) return fd;
+    FILE *fp = fdopen(fd, "r");
     if (!fp) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-        return ST_IO;
+        close(fd);
+        snprintf(err, errlen, "%s: out of memory", path);
+        return ST_NOMEM;
     }
-    struct stat st;
-    if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode)) {
-        fclose(fp);
-        snprintf(err, errlen, "%s: not a trajectory file (not a regular file)", path);
-        return -1;
+    int rc = traj_read_stream(fp, path, t, err, errlen);
+    fclose(fp);
+    return rc;
+}
+
+int traj_read_mem(const char *name, const char *data, size_t len, traj *t, char *err, size_t errlen)
+{
+    memset(t, 0, sizeof *t);
+    if (len == 0) return traj_fail(err, errlen, name, 1, 1, "empty file: expected the header ball,t,x,y,z,qw,qx,qy,qz");
+    FILE *fp = fmemopen((void *)data, len, "r");
+    if (!fp) {
+        snprintf(err, errlen, "%s: out of memory", name);
+        return ST_NOMEM;
     }
+    int rc = traj_read_stream(fp, name, t, err, errlen);
+    fclose(fp);
+    return rc;
+}
+
+static int traj_read_stream(FILE *fp, const char *path, traj *t, char *err, size_t errlen)
+{
     char *line = NULL;
     size_t cap = 0;
     ssize_t len;
     int lineno = 0, rc = 0;
     int caps[SCENE_MAX_BALLS] = {0};
     bool header = false, has_state = false;
+    long nrows = 0;
     while ((len = getline(&line, &cap, fp)) >= 0) {
         lineno++;
+        if (len > TRAJ_MAX_LINE + 2) {
+            rc = traj_fail(err, errlen, path, lineno, TRAJ_MAX_LINE + 1, "line longer than %d characters",
+                           TRAJ_MAX_LINE);
+            goto done;
+        }
+        if (memchr(line, 0, (size_t)len)) {
+            rc = traj_fail(err, errlen, path, lineno, (int)((char *)memchr(line, 0, (size_t)len) - line) + 1,
+                           "NUL byte in the text");
+            goto done;
+        }
         while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r')) line[--len] = 0;
         if (len == 0) continue;
         if (!header) {
@@ -201,15 +234,10 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
                                traj_columns[i], p);
                 goto done;
             }
-            char *end;
-            errno = 0;
-            v[i] = strtod(p, &end);
-            if (end == p || *end != 0) {
-                rc = traj_fail(err, errlen, path, lineno, col, "'%s': '%s' is not a number", traj_columns[i], p);
-                goto done;
-            }
-            if (!isfinite(v[i])) {
-                rc = traj_fail(err, errlen, path, lineno, col, "'%s': '%s' is not finite", traj_columns[i], p);
+            num_status ns = num_parse(p, n, &v[i]);
+            if (ns != NUM_OK) {
+                rc = traj_fail(err, errlen, path, lineno, col, "'%s': '%.*s%s' %s", traj_columns[i],
+                               n < 60 ? (int)n : 48, p, n < 60 ? "" : "...", num_reason(ns));
                 goto done;
             }
             p[n] = save;
@@ -227,6 +255,14 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
             rc = traj_fail(err, errlen, path, lineno, 1, "ball: expected a ball number 0-15, got %g", v[0]);
             goto done;
         }
+        for (int i = 1; i <= 4; i++) {
+            double lim = i == 1 ? SCENE_MAX_TIME : SCENE_MAX_COORD;
+            if (fabs(v[i]) > lim) {
+                rc = traj_fail(err, errlen, path, lineno, cols[i], "'%s': %.9g must lie within -%g..%g %s",
+                               traj_columns[i], v[i], lim, lim, i == 1 ? "s" : "m");
+                goto done;
+            }
+        }
         quat q = {v[5], v[6], v[7], v[8]};
         double qn = sqrt(q_dot(q, q));
         if (fabs(qn - 1.0) > 1e-3) {
@@ -242,6 +278,10 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
             rc = traj_fail(err, errlen, path, lineno, cols[1],
                            "ball %d: time %.17g does not come after its previous keyframe's %.17g", b->number,
                            v[1], b->keys[b->nkeys - 1].t);
+            goto done;
+        }
+        if (++nrows > TRAJ_MAX_KEYS) {
+            rc = traj_fail(err, errlen, path, lineno, 1, "more than %ld keyframes", TRAJ_MAX_KEYS);
             goto done;
         }
         int state = TRAJ_STATE_UNKNOWN;
@@ -263,27 +303,43 @@ int traj_read(const char *path, traj *t, char *err, size_t errlen)
             goto done;
         }
     }
+    if (ferror(fp) && rc == 0) {
+        /* getline fails with ENOMEM as well as on a read error */
+        int nomem = errno == ENOMEM;
+        snprintf(err, errlen, "%s: %s", path, nomem ? "out of memory" : "cannot read");
+        rc = nomem ? ST_NOMEM : ST_INPUT;
+        goto done;
+    }
     if (!header) rc = traj_fail(err, errlen, path, 1, 1, "empty file: expected the header ball,t,x,y,z,qw,qx,qy,qz");
 done:
     free(line);
-    fclose(fp);
     if (rc != 0) traj_free(t);
     return rc;
+}
+
+/* fprintf's count into *bytes; false once the file would pass TRAJ_MAX_OUTPUT_BYTES (errno EFBIG) */
+static bool counted(long *bytes, int n)
+{
+    if (n > 0) *bytes += n;
+    if (*bytes <= TRAJ_MAX_OUTPUT_BYTES) return true;
+    errno = EFBIG;
+    return false;
 }
 
 int traj_write_csv(FILE *fp, const traj *t)
 {
     int with_state = 0;
     for (int i = 0; i < t->nballs; i++) with_state |= t->balls[i].state != NULL;
-    fprintf(fp, "ball,t,x,y,z,qw,qx,qy,qz%s\n", with_state ? ",state" : "");
+    long bytes = 0;
+    counted(&bytes, fprintf(fp, "ball,t,x,y,z,qw,qx,qy,qz%s\n", with_state ? ",state" : ""));
     for (int i = 0; i < t->nballs; i++) {
         const traj_ball *b = &t->balls[i];
         for (int k = 0; k < b->nkeys; k++) {
             const scene_key *s = &b->keys[k];
-            fprintf(fp, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", b->number, s->t, s->p.x, s->p.y, s->p.z,
-                    s->q.w, s->q.x, s->q.y, s->q.z);
-            if (with_state) fprintf(fp, ",%s", traj_state_name(b->state ? b->state[k] : TRAJ_STATE_UNKNOWN));
-            fputc('\n', fp);
+            if (!counted(&bytes, fprintf(fp, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g%s%s\n", b->number, s->t,
+                                         s->p.x, s->p.y, s->p.z, s->q.w, s->q.x, s->q.y, s->q.z, with_state ? "," : "",
+                                         with_state ? traj_state_name(b->state ? b->state[k] : TRAJ_STATE_UNKNOWN) : "")))
+                return -1;
         }
     }
     return ferror(fp) ? -1 : 0;
@@ -291,10 +347,11 @@ int traj_write_csv(FILE *fp, const traj *t)
 
 int traj_write_events_csv(FILE *fp, const traj *t)
 {
-    fprintf(fp, "t,type,a,b\n");
+    long bytes = 0;
+    counted(&bytes, fprintf(fp, "t,type,a,b\n"));
     for (long m = 0; m < t->nevents; m++) {
         const traj_event *e = &t->events[m];
-        fprintf(fp, "%.17g,%s,%d,%d\n", e->t, traj_event_name(e->type), e->a, e->b);
+        if (!counted(&bytes, fprintf(fp, "%.17g,%s,%d,%d\n", e->t, traj_event_name(e->type), e->a, e->b))) return -1;
     }
     return ferror(fp) ? -1 : 0;
 }

@@ -57,12 +57,22 @@ const char *traj_state_name(int state);
 /* "ball", "cushion", "point", "pocket", "roll", "spin", "stop", "strike"; "?" otherwise. */
 const char *traj_event_name(int type);
 
+/* Limits of a trajectory a reader accepts (the simulator never writes more: sim.h). */
+#define TRAJ_MAX_KEYS 1000000L /* rows, all balls together */
+#define TRAJ_MAX_LINE 4096     /* characters of one line */
+/* The writers refuse a file beyond this many bytes (EFBIG): the output cap of a run. */
+#define TRAJ_MAX_OUTPUT_BYTES (256L << 20)
+
 /* Read a trajectory CSV (a `state` column after the nine is read when present). Returns 0, or
- * ST_INPUT with "FILE:LINE:COL: ..." in err, ST_IO if it cannot be opened, ST_NOMEM. */
+ * ST_INPUT with "FILE:LINE:COL: ..." in err, ST_IO if it cannot be opened, ST_NOMEM. The file is
+ * opened without blocking and must be a regular file. Numbers follow common/number.h. */
 int traj_read(const char *path, traj *t, char *err, size_t errlen);
+/* The same for a trajectory held in memory (len bytes); name stands for the file in messages. */
+int traj_read_mem(const char *name, const char *data, size_t len, traj *t, char *err, size_t errlen);
 
 /* The CSV rows of t on an open stream: the header and a row per key (full double precision);
- * the `state` column when some ball has states. 0, or -1 on a write error (errno says why). */
+ * the `state` column when some ball has states. 0, or -1 on a write error (errno says why; EFBIG
+ * beyond TRAJ_MAX_OUTPUT_BYTES). */
 int traj_write_csv(FILE *fp, const traj *t);
 /* The events file (t,type,a,b) on an open stream. */
 int traj_write_events_csv(FILE *fp, const traj *t);

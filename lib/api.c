@@ -447,7 +447,18 @@ BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj *
                                                                                 : SIM_INTEGRATOR_EVENT,
                                          d.dt, d.until, d.keyframe_tolerance, d.max_events, &w, msg, sizeof msg);
     if (st == SIM_BAD_INPUT) return bs__fail(err, BS_ERR_INPUT, "%s", msg);
-    if (st == SIM_NO_MEMORY) return bs__fail(err, BS_ERR_NOMEM, "%s: %s", name, msg);
+    if (st == SIM_NO_MEMORY || st == SIM_KEY_CAP) {
+        /* the run's records are incomplete (a world, if any, stopped at the failure): no trajectory */
+        if (stats && w) {
+            stats->events = sim_get_stats(w).events;
+            stats->end_time = sim_time(w);
+            stats->cap = st == SIM_KEY_CAP ? BS_CAP_KEYS : BS_CAP_NONE;
+            stats->time_to_rest = NAN;
+        }
+        sim_destroy(w);
+        if (st == SIM_KEY_CAP) return bs__fail(err, BS_ERR_LIMIT, "%s", msg);
+        return bs__fail(err, BS_ERR_NOMEM, "%s", msg);
+    }
     sim_stats ss = sim_get_stats(w);
     if (stats) {
         stats->events = ss.events;
@@ -472,7 +483,9 @@ BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj *
     double end = sim_time(w);
     long steps = ss.steps, events = ss.events;
     sim_destroy(w);
-    if (gt != SIM_OK) return bs__fail(err, gt == SIM_NO_MEMORY ? BS_ERR_NOMEM : BS_ERR_INPUT, "%s: %s", name, msg);
+    if (gt != SIM_OK)
+        return bs__fail(err, gt == SIM_NO_MEMORY ? BS_ERR_NOMEM : gt == SIM_KEY_CAP ? BS_ERR_LIMIT : BS_ERR_INPUT,
+                        "%s: %s", name, msg);
     bs_traj *th = traj_handle(&t, name);
     if (!th) {
         traj_free(&t);

@@ -9,7 +9,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <new>
 #include <unistd.h>
+
+#include "status.h"
 
 namespace {
 
@@ -26,7 +29,7 @@ const char *font_path()
 
 } // namespace
 
-extern "C" int rt_glyphs_make(rt_glyphs *g, char *err, size_t errlen)
+static int glyphs_make(rt_glyphs *g, char *err, size_t errlen)
 {
     std::memset(g, 0, sizeof *g);
     g->size = RT_GLYPH_SIZE;
@@ -58,34 +61,46 @@ extern "C" int rt_glyphs_make(rt_glyphs *g, char *err, size_t errlen)
         }
         g->mask[num] = static_cast<float *>(std::malloc(sizeof(float) * n * n));
         if (!g->mask[num]) {
-            std::snprintf(err, errlen, "out of memory");
+            std::snprintf(err, errlen, "out of memory drawing the ball numbers");
             rt_glyphs_free(g);
-            return -1;
+            return ST_NOMEM;
         }
         buf.get_pixels(OIIO::ROI(0, n, 0, n, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, g->mask[num]);
     }
     return 0;
 }
 
+extern "C" int rt_glyphs_make(rt_glyphs *g, char *err, size_t errlen)
+{
+    try {
+        return glyphs_make(g, err, errlen);
+    } catch (const std::bad_alloc &) { // OpenImageIO's own allocations
+        rt_glyphs_free(g);
+        std::snprintf(err, errlen, "out of memory drawing the ball numbers");
+        return ST_NOMEM;
+    }
+}
+
 namespace {
 
 rt_glyphs g_glyphs;
-int g_glyphs_rc;
+int g_glyphs_rc = 1; // 1: not made yet
 char g_glyphs_err[512];
-pthread_once_t g_glyphs_once = PTHREAD_ONCE_INIT;
-
-void make_process_glyphs() { g_glyphs_rc = rt_glyphs_make(&g_glyphs, g_glyphs_err, sizeof g_glyphs_err); }
+pthread_mutex_t g_glyphs_lock = PTHREAD_MUTEX_INITIALIZER;
 
 } // namespace
 
-extern "C" const rt_glyphs *rt_glyphs_get(char *err, size_t errlen)
+extern "C" const rt_glyphs *rt_glyphs_get(int *code, char *err, size_t errlen)
 {
-    pthread_once(&g_glyphs_once, make_process_glyphs);
-    if (g_glyphs_rc != 0) {
-        std::snprintf(err, errlen, "%s", g_glyphs_err);
-        return nullptr;
-    }
-    return &g_glyphs;
+    pthread_mutex_lock(&g_glyphs_lock);
+    // made once; a failure for want of memory is tried again on the next call, any other
+    // failure (no font) is final
+    if (g_glyphs_rc == 1 || g_glyphs_rc == ST_NOMEM) g_glyphs_rc = rt_glyphs_make(&g_glyphs, g_glyphs_err, sizeof g_glyphs_err);
+    const int rc = g_glyphs_rc;
+    if (rc != 0) std::snprintf(err, errlen, "%s", g_glyphs_err);
+    pthread_mutex_unlock(&g_glyphs_lock);
+    if (code) *code = rc;
+    return rc == 0 ? &g_glyphs : nullptr;
 }
 
 extern "C" void rt_glyphs_free(rt_glyphs *g)

@@ -21,13 +21,15 @@ typedef struct {
     float *mask[SCENE_MAX_BALLS]; /* mask[n] for n = 1..15; mask[0] is NULL (the cue ball has no number) */
 } rt_glyphs;
 
+/* 0, ST_NOMEM when memory ran out, or -1 (no font, or the text could not be drawn). */
 int rt_glyphs_make(rt_glyphs *g, char *err, size_t errlen);
 void rt_glyphs_free(rt_glyphs *g);
 
-/* The glyphs of the process: made on the first call (pthread_once, safe from any number of
+/* The glyphs of the process: made on the first call (under a lock, safe from any number of
  * threads at once), kept until the process ends and shared read-only by every render. NULL with
- * the reason in err if they could not be made (every later call then says the same). */
-const rt_glyphs *rt_glyphs_get(char *err, size_t errlen);
+ * rt_glyphs_make's code in *code (code may be NULL) and the reason in err if they could not be
+ * made. Out of memory is tried again on the next call; any other failure is final. */
+const rt_glyphs *rt_glyphs_get(int *code, char *err, size_t errlen);
 
 #ifdef __cplusplus
 }

@@ -15,6 +15,7 @@
 
 #include "breakshot/breakshot.h"
 #include "fileio.h"
+#include "number.h"
 
 #define PROG "breakshot-render"
 
@@ -73,15 +74,7 @@ static int bad_usage(const char *fmt, const char *arg)
     return 2;
 }
 
-static int parse_double(const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end || !isfinite(v) || errno == ERANGE) return -1;
-    *out = v;
-    return 0;
-}
+static int parse_double(const char *s, double *out) { return num_parse_str(s, out) == NUM_OK ? 0 : -1; }
 
 static int parse_long(const char *s, long lo, long hi, long *out)
 {

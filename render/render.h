@@ -60,7 +60,8 @@ typedef struct {
 double render_memory_bytes(const render_opts *o, int nballs);
 
 /* Render; returns 0, or ST_INPUT (bad options or scene) or ST_NOMEM (common/status.h) with a
- * message in err. The image's buffers are malloc'd. Nothing is printed. */
+ * message in err, or ST_LIMIT past RENDER_MAX_PIXELS. The image's buffers are malloc'd. Nothing
+ * is printed. */
 int render_scene(const scene *s, const render_opts *o, render_image *img, char *err, size_t errlen);
 
 void render_image_free(render_image *img);

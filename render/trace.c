@@ -646,7 +646,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     if ((double)o->width * (double)o->height > RENDER_MAX_PIXELS) {
         snprintf(err, errlen, "a %dx%d image has more than the %.0f pixels (16384x16384) the renderer makes", o->width,
                  o->height, RENDER_MAX_PIXELS);
-        return -1;
+        return ST_LIMIT;
     }
     if (s->nballs > 32) {
         snprintf(err, errlen, "at most 32 balls can be rendered");
@@ -655,7 +655,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     rt_ctx *c = calloc(1, sizeof *c);
     if (!c) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        return ST_NOMEM;
     }
     c->s = s;
     scene_camera cam = s->camera;
@@ -681,9 +681,14 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     c->cloth_albedo = s->table.cloth_color;
     c->light_zmin = INFINITY;
     for (int i = 0; i < s->nlights; i++) c->light_zmin = fmin(c->light_zmin, s->lights[i].center.z);
-    if (build_table(c, err, errlen) != 0 || !(c->glyphs = rt_glyphs_get(err, errlen))) {
+    if (build_table(c, err, errlen) != 0) {
         free(c);
         return -1;
+    }
+    int gcode = 0;
+    if (!(c->glyphs = rt_glyphs_get(&gcode, err, errlen))) {
+        free(c);
+        return gcode == ST_NOMEM ? ST_NOMEM : -1;
     }
     c->tiles_x = (o->width + RT_TILE - 1) / RT_TILE;
     c->tiles_y = (o->height + RT_TILE - 1) / RT_TILE;

@@ -77,6 +77,10 @@ sim_status sim_run_scene_capped(const scene *s, sim_integrator integ, double dt,
     if (tolerance > 0.0) def.keyframe_tolerance = tolerance;
     if (max_events > 0) def.max_events = max_events;
     if (!(until >= 0.0)) until = s->sim.until;
+    if (until > SCENE_MAX_TIME) {
+        snprintf(err, errlen, "simulate until at most %g s (got %g s)", SCENE_MAX_TIME, until);
+        return SIM_BAD_INPUT;
+    }
     if (integ == SIM_INTEGRATOR_STEP && !(dt >= SIM_STEP_DT_MIN && isfinite(dt))) {
         snprintf(err, errlen, "the step integrator needs a time step dt >= %g s (got %g s)", SIM_STEP_DT_MIN, dt);
         return SIM_BAD_INPUT;
@@ -91,14 +95,22 @@ sim_status sim_run_scene_capped(const scene *s, sim_integrator integ, double dt,
         int k = scene_find_ball(s, s->shot.ball);
         st = integ == SIM_INTEGRATOR_STEP ? sim_run_step(w, s->shot.t, dt) : sim_run(w, s->shot.t);
         char msg[400];
-        if (st == SIM_OK && sim_strike(w, k, s->shot.speed, s->shot.aim, s->shot.side, s->shot.follow,
-                                       s->shot.elevation, msg, sizeof msg) != SIM_OK) {
+        int sst = st == SIM_OK ? sim_strike(w, k, s->shot.speed, s->shot.aim, s->shot.side, s->shot.follow,
+                                            s->shot.elevation, msg, sizeof msg)
+                               : SIM_OK;
+        if (sst == SIM_BAD_INPUT) {
             snprintf(err, errlen, "%s:%d:%d: %s", path, s->shot.pos.line, s->shot.pos.col, msg);
             sim_destroy(w);
             return SIM_BAD_INPUT;
         }
+        if (sst != SIM_OK) st = (sim_status)sst;
     }
     if (st == SIM_OK) st = integ == SIM_INTEGRATOR_STEP ? sim_run_step(w, until, dt) : sim_run(w, until);
+    if (st == SIM_NO_MEMORY)
+        snprintf(err, errlen, "%s: out of memory at t = %.9g s", path, sim_time(w));
+    else if (st == SIM_KEY_CAP)
+        snprintf(err, errlen, "%s: the run would record more than %ld keyframes (the cap of a run) at t = %.9g s",
+                 path, SIM_MAX_KEYS, sim_time(w));
     *out = w;
     return st;
 }

@@ -121,12 +121,14 @@ struct sim_world {
     int *slot;              /* n, scratch: a ball's slot in the contact group being built, or -1 */
 
     sim_track *track;       /* n, with record_keys */
-    int keys_lost;          /* a key or an event could not be stored (memory ran out) */
     sim_event *log;         /* with record_events */
     long nlog, caplog;
 
     int *ext2int;           /* n: def index -> internal index (internal order: by number, then def index) */
     int *int2ext;           /* n */
+
+    long nkeys;             /* keyframes recorded, all balls (capped at SIM_MAX_KEYS) */
+    int failed;             /* 0, or SIM_KEY_CAP / SIM_NO_MEMORY: recording failed, the run stops */
 
     sim_stats stats;
 };

@@ -22,8 +22,15 @@
 
 #include "internal.h"
 
-static void push_key(sim_world *w, sim_track *tr, scene_key k, int state)
+/* Append a key; on the run's key cap or for want of memory record why in w->failed (the run
+ * then stops at its next event) and keep the track as it was. */
+static int push_key(sim_world *w, sim_track *tr, scene_key k, int state)
 {
+    if (w->failed) return -1;
+    if (w->nkeys >= SIM_MAX_KEYS) {
+        w->failed = SIM_KEY_CAP;
+        return -1;
+    }
     if (tr->n == tr->cap) {
         long cap = tr->cap ? 2 * tr->cap : 16;
         scene_key *nk = realloc(tr->keys, (size_t)cap * sizeof *nk);
@@ -31,15 +38,17 @@ static void push_key(sim_world *w, sim_track *tr, scene_key k, int state)
         int *ns = nk ? realloc(tr->state, (size_t)cap * sizeof *ns) : NULL;
         if (ns) tr->state = ns;
         if (!nk || !ns) {
-            w->keys_lost = 1; /* reported by sim_get_traj; the simulation does not depend on keys */
-            return;
+            w->failed = SIM_NO_MEMORY;
+            return -1;
         }
         tr->cap = cap;
     }
     tr->state[tr->n] = state;
+    w->nkeys++;
     tr->keys[tr->n++] = k;
     tr->t_last = k.t;
     tr->q = k.q;
+    return 0;
 }
 
 double sim_key_spacing(double tol, double accel, double spin)
@@ -94,12 +103,16 @@ void sim_track_close(sim_world *w, int i, double t1, int force)
         if (!(te > ts)) return;
         double h = w->ph.g > 0.0 ? sqrt(8.0 * tol / w->ph.g) : SIM_INF;
         double nf = ceil((te - ts) / h);
-        long n = nf < 1.0 ? 1 : (nf > 1e6 ? 1000000 : (long)nf);
+        if (!(nf <= (double)(SIM_MAX_KEYS - w->nkeys))) { /* the run's cap: do not even start */
+            w->failed = SIM_KEY_CAP;
+            return;
+        }
+        long n = nf < 1.0 ? 1 : (long)nf;
         for (long k = 1; k <= n; k++) {
             double tk = k == n ? te : ts + (te - ts) * (double)k / (double)n;
             vec3 p;
             sim_pocket_fall(w, b, tk, &p);
-            push_key(w, tr, (scene_key){tk, p, tr->q}, SIM_POCKETED);
+            if (push_key(w, tr, (scene_key){tk, p, tr->q}, SIM_POCKETED) != 0) return;
         }
         return;
     }
@@ -109,7 +122,11 @@ void sim_track_close(sim_world *w, int i, double t1, int force)
     double w0 = v3_len(sim_body_spin(b, ts)), w1 = v3_len(sim_body_spin(b, te));
     double h = sim_key_spacing(tol, v3_len(b->a), w0 > w1 ? w0 : w1);
     double nf = ceil((te - ts) / h);
-    long n = nf < 1.0 ? 1 : (nf > 1e7 ? 10000000 : (long)nf);
+    if (!(nf <= (double)(SIM_MAX_KEYS - w->nkeys))) { /* the run's key cap (also NaN, inf) */
+        w->failed = SIM_KEY_CAP;
+        return;
+    }
+    long n = nf < 1.0 ? 1 : (long)nf;
     vec3 th_prev = sim_body_turn(b, ts);
     quat q = tr->q;
     for (long k = 1; k <= n; k++) {
@@ -117,18 +134,18 @@ void sim_track_close(sim_world *w, int i, double t1, int force)
         vec3 th = sim_body_turn(b, tk);
         q = q_normalize(q_mul(q_from_rotvec(v3_sub(th, th_prev)), q));
         th_prev = th;
-        push_key(w, tr, (scene_key){tk, sim_body_pos(b, tk), q}, b->state);
+        if (push_key(w, tr, (scene_key){tk, sim_body_pos(b, tk), q}, b->state) != 0) return;
     }
 }
 
 void sim_log(sim_world *w, double t, int type, int a, int b)
 {
-    if (!w->record_events) return;
+    if (!w->record_events || w->failed) return;
     if (w->nlog == w->caplog) {
         long cap = w->caplog ? 2 * w->caplog : 256;
         sim_event *nl = realloc(w->log, (size_t)cap * sizeof *nl);
-        if (!nl) { /* the simulation does not depend on the log; sim_get_traj reports the loss */
-            w->keys_lost = 1;
+        if (!nl) { /* the log would be incomplete: the run stops, reported */
+            w->failed = SIM_NO_MEMORY;
             return;
         }
         w->log = nl;

@@ -2,9 +2,9 @@
  *
  * Exit status (also in --help):
  *   0  success;
- *   1  the work itself failed: the event cap (or the step integrator's step cap) stopped the
- *      simulation early (outputs are written up to that point and the message says so), an
- *      output could not be written at the end (then nothing is written), or memory ran out;
+ *   1  the work itself failed: a cap of the run (events, the step integrator's steps, keyframes,
+ *      output bytes: sim.h) was reached, an output could not be written at the end, or memory
+ *      ran out; nothing is written then;
  *   2  bad usage or bad input, found before any simulating: an option, the scene (the message
  *      names the file and, where there is one, line:col), or an output whose folder does not
  *      exist or is not writable, or that is a folder.
@@ -23,6 +23,7 @@
 
 #include "breakshot/breakshot.h"
 #include "fileio.h"
+#include "number.h"
 
 #ifndef BREAKSHOT_VERSION
 #define BREAKSHOT_VERSION "unknown"
@@ -52,9 +53,9 @@ static void usage(FILE *fp)
             "\n"
             "Exit status:\n"
             "  0  success\n"
-            "  1  the simulation or its output failed: the event or step cap was reached (outputs written\n"
-            "     up to there), an output could not be written at the end (nothing is written), or memory\n"
-            "     ran out\n"
+            "  1  the simulation or its output failed: a cap of the run was reached (events, steps,\n"
+            "     10^6 keyframes, 256 MiB a file), an output could not be written at the end, or memory\n"
+            "     ran out (nothing is written)\n"
             "  2  bad usage or bad input, before any simulating: an option, the scene, or an output folder\n"
             "     that does not exist or is not writable (nothing is written)\n");
 }
@@ -70,10 +71,8 @@ static int bad_usage(const char *fmt, const char *arg)
 /* A finite number, the whole argument; positive unless zero_ok. */
 static int parse_num(const char *s, double *out, int zero_ok)
 {
-    char *end;
-    errno = 0;
-    double x = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(x)) return -1;
+    double x;
+    if (num_parse_str(s, &x) != NUM_OK) return -1;
     if (zero_ok ? x < 0.0 : x <= 0.0) return -1;
     *out = x;
     return 0;
@@ -169,13 +168,17 @@ int main(int argc, char **argv)
         return st == BS_ERR_NOMEM ? 1 : 2;
     }
     int rc = 0;
-    if (st == BS_ERR_LIMIT && stats.cap == BS_CAP_STEPS) {
-        fprintf(stderr, "breakshot-sim: %s: the step cap of %ld steps (--dt %g s) was reached at t = %.9g s; the trajectory stops there (use a larger --dt or the event integrator)\n",
-                scene_path, stats.steps, dt, stats.end_time);
-        rc = 1;
-    } else if (st == BS_ERR_LIMIT) {
-        fprintf(stderr, "breakshot-sim: %s\n", e.message);
-        rc = 1;
+    if (st == BS_ERR_LIMIT) { /* a cap: a clean failure, nothing is written (issue 11) */
+        if (stats.cap == BS_CAP_STEPS)
+            fprintf(stderr, "breakshot-sim: %s: the step cap of %ld steps (--dt %g s) was reached at t = %.9g s; nothing written (use a larger --dt or the event integrator)\n",
+                    scene_path, stats.steps, dt, stats.end_time);
+        else if (stats.cap == BS_CAP_EVENTS)
+            fprintf(stderr, "breakshot-sim: %s: the event cap of %ld events was reached at t = %.9g s; nothing written\n",
+                    scene_path, stats.events, stats.end_time);
+        else
+            fprintf(stderr, "breakshot-sim: %s; nothing written\n", e.message);
+        bs_traj_free(t);
+        return 1;
     }
     if (bs_traj_write(t, out, events, &e) != BS_OK) {
         /* the input was good (checked before the run): a failure of the work itself */

@@ -57,8 +57,21 @@ typedef enum {
     SIM_EVENT_CAP = 1,  /* the event cap was reached; the world stopped at sim_time() */
     SIM_BAD_INPUT = 2,  /* a bad argument (message in err where there is one) */
     SIM_STEP_CAP = 3,   /* the fixed-step integrator reached its step cap; stopped at sim_time() */
-    SIM_NO_MEMORY = 4   /* memory ran out (creating the world or storing its keys) */
+    SIM_NO_MEMORY = 4,  /* memory ran out (creating the world or storing its keys); a world that
+                           exists stopped at sim_time() and its records are incomplete */
+    SIM_KEY_CAP = 5     /* the run would record more than SIM_MAX_KEYS keyframes; stopped there */
 } sim_status;
+
+/* Caps of a whole run (a world's life), whatever its scene: they turn a runaway input into a
+ * clean failure instead of unbounded memory and output. The largest scene in scenes/ writes 1442
+ * keys and 150 events; its break at the finest keyframe tolerance (1e-7 m) 3.4e4 keys.
+ *   keys:   SIM_MAX_KEYS keyframes, all balls together (72 bytes each in memory, at most 223
+ *           bytes a row in the trajectory CSV);
+ *   events: def.max_events (default 100000 + 5000 per ball), at most SIM_MAX_EVENTS;
+ *   output: each file written from a trajectory (traj_write_files) at most SIM_MAX_OUTPUT_BYTES. */
+#define SIM_MAX_KEYS 1000000L
+#define SIM_MAX_EVENTS 1000000L
+#define SIM_MAX_OUTPUT_BYTES TRAJ_MAX_OUTPUT_BYTES /* common/traj.h: the writers enforce it */
 
 /* The fixed-step integrator refuses steps below this (s): 60 s at 1 ns is already 6e10 steps. */
 #define SIM_STEP_DT_MIN 1e-9
@@ -127,19 +140,21 @@ typedef struct {
 void sim_default_physics(scene_physics *p);
 sim_world_def sim_default_world_def(void);
 
-/* Check a def: finite values in range, balls resting on the table (not in a cushion or a pocket)
- * and not overlapping. Returns 0, or SIM_BAD_INPUT with a message naming the ball (by number). */
+/* Check a def: finite values within the ranges of scene.h (SCENE_MAX_SPEED, SCENE_MIN_RADIUS..
+ * SCENE_MAX_RADIUS, table sizes, physics constants, keyframe tolerance, |t0| <= SCENE_MAX_TIME,
+ * max_events <= SIM_MAX_EVENTS), balls resting on the table (not in a cushion or a pocket) and not
+ * overlapping. Returns 0, or SIM_BAD_INPUT with a message naming the ball (by number). */
 int sim_check_def(const sim_world_def *def, char *err, size_t errlen);
 
 /* Create a world from def (checked with sim_check_def). NULL with a message on bad input or if
- * memory runs out. */
+ * memory runs out (a def that sim_check_def accepts fails only for want of memory). */
 sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen);
 void sim_destroy(sim_world *w);
 
 /* Strike ball index i at the current time with the cue: horizontal speed after the strike (m/s),
  * aim (rad, from +x counter-clockwise), tip offset side (right, fraction of R) and follow (up,
- * fraction of R), with side² + follow² < 1, and cue elevation (rad, [0, π/2)). Returns 0 or
- * SIM_BAD_INPUT. */
+ * fraction of R), with side² + follow² < 1, and cue elevation (rad, [0, π/2)); speed at most
+ * SCENE_MAX_SPEED. Returns 0, SIM_BAD_INPUT, or SIM_NO_MEMORY / SIM_KEY_CAP if recording failed. */
 int sim_strike(sim_world *w, int i, double speed, double aim, double side, double follow, double elevation,
                char *err, size_t errlen);
 
@@ -147,8 +162,8 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
 void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega);
 
 /* Advance by events to time until (or until every ball is at rest, which leaves the clock at
- * until as well). Returns SIM_OK, or SIM_EVENT_CAP if the cap stopped it early (sim_time() says
- * where). */
+ * until as well). Returns SIM_OK, or SIM_EVENT_CAP / SIM_KEY_CAP if a cap stopped it early
+ * (sim_time() says where), or SIM_NO_MEMORY. */
 sim_status sim_run(sim_world *w, double until);
 
 /* Advance with the fixed-step integrator (semi-implicit Euler, step dt s) over the same force
@@ -197,8 +212,9 @@ int sim_def_from_scene(const scene *s, sim_world_def *def, sim_ball_def *balls, 
 
 /* Simulate a loaded scene: create the world, run to the shot, strike, run to `until` with the
  * chosen integrator (dt for the step integrator). On success *out is the world (caller destroys)
- * and the status is SIM_OK, SIM_EVENT_CAP or SIM_STEP_CAP; on bad input *out is NULL and the status
- * SIM_BAD_INPUT, if memory runs out SIM_NO_MEMORY. */
+  * and the status is SIM_OK, or a cap (SIM_EVENT_CAP, SIM_STEP_CAP, SIM_KEY_CAP) or SIM_NO_MEMORY
+ * with a message in err; on bad input *out is NULL and the status SIM_BAD_INPUT; if memory runs
+ * out before a world exists, *out is NULL and the status SIM_NO_MEMORY. */
 sim_status sim_run_scene(const scene *s, sim_integrator integ, double dt, double until, double tolerance,
                          sim_world **out, char *err, size_t errlen);
 /* The same with an event cap (0: automatic). */

@@ -437,12 +437,12 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
     const int n = w->n;
     quat *q = NULL;
     step_ball *sb = calloc((size_t)(n > 0 ? n : 1), sizeof *sb);
-    if (!sb) return SIM_BAD_INPUT;
+    if (!sb) return SIM_NO_MEMORY;
     if (w->record_keys) {
         q = malloc((size_t)(n > 0 ? n : 1) * sizeof *q);
         if (!q) {
             free(sb);
-            return SIM_BAD_INPUT;
+            return SIM_NO_MEMORY;
         }
         for (int i = 0; i < n; i++) {
             sim_track_close(w, i, w->t, 1); /* bring the keys of the event integrator up to now */
@@ -454,7 +454,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
     const double pk_reach = pool ? pocket_depth_reach(&w->table) : 0.0;
     double t = w->t;
     sim_status status = SIM_OK;
-    while (t < until && !sim_at_rest(w) && status == SIM_OK) {
+    while (t < until && !sim_at_rest(w) && status == SIM_OK && !w->failed) {
         if (w->stats.steps >= w->max_steps) { /* reported like the event cap, never a hang */
             status = SIM_STEP_CAP;
             break;

@@ -77,17 +77,22 @@ static int on_shelf(const table_geometry *g, vec3 p, double re)
     return 1;
 }
 
+/* lo <= x <= hi (false for NaN) */
+static int within(double x, double lo, double hi) { return x >= lo && x <= hi; }
+
 int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
 {
     const scene_physics *p = &def->physics;
-    if (!(fin(p->g) && p->g > 0.0) || !(fin(p->mass) && p->mass > 0.0)) {
-        snprintf(err, errlen, "physics: g and mass must be positive and finite");
+    if (!within(p->g, SCENE_MIN_G, SCENE_MAX_G) || !within(p->mass, SCENE_MIN_MASS, SCENE_MAX_MASS)) {
+        snprintf(err, errlen, "physics: g must lie in [%g, %g] m/s^2 and mass in [%g, %g] kg", SCENE_MIN_G,
+                 SCENE_MAX_G, SCENE_MIN_MASS, SCENE_MAX_MASS);
         return SIM_BAD_INPUT;
     }
-    if (!(fin(p->mu_slide) && p->mu_slide >= 0.0) || !(fin(p->mu_roll) && p->mu_roll >= 0.0) ||
-        !(fin(p->spin_decel) && p->spin_decel >= 0.0) || !(fin(p->mu_ball) && p->mu_ball >= 0.0) ||
-        !(fin(p->mu_cushion) && p->mu_cushion >= 0.0)) {
-        snprintf(err, errlen, "physics: friction coefficients and spin_decel must be finite and >= 0");
+    if (!within(p->mu_slide, 0.0, SCENE_MAX_MU) || !within(p->mu_roll, 0.0, SCENE_MAX_MU) ||
+        !within(p->spin_decel, 0.0, SCENE_MAX_SPIN_DECEL) || !within(p->mu_ball, 0.0, SCENE_MAX_MU) ||
+        !within(p->mu_cushion, 0.0, SCENE_MAX_MU)) {
+        snprintf(err, errlen, "physics: friction coefficients must lie in [0, %g] and spin_decel in [0, %g] rad/s^2",
+                 SCENE_MAX_MU, SCENE_MAX_SPIN_DECEL);
         return SIM_BAD_INPUT;
     }
     if (!(p->e_ball >= 0.0 && p->e_ball <= 1.0) || !(p->e_cushion >= 0.0 && p->e_cushion <= 1.0) ||
@@ -95,30 +100,58 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
         snprintf(err, errlen, "physics: restitution coefficients must lie in [0, 1]");
         return SIM_BAD_INPUT;
     }
-    if (!(fin(def->keyframe_tolerance) && def->keyframe_tolerance > 0.0)) {
-        snprintf(err, errlen, "keyframe tolerance must be positive and finite");
+    if (!within(def->keyframe_tolerance, SCENE_MIN_KEY_TOL, SCENE_MAX_KEY_TOL)) {
+        snprintf(err, errlen, "keyframe tolerance must lie in [%g, %g] m", SCENE_MIN_KEY_TOL, SCENE_MAX_KEY_TOL);
         return SIM_BAD_INPUT;
     }
-    if (!fin(def->t0) || def->nballs < 0 || (def->nballs > 0 && !def->balls) || def->max_events < 0 ||
-        def->max_steps < 0) {
-        snprintf(err, errlen, "bad world definition (t0, nballs, balls, max_events or max_steps)");
+    if (!within(def->t0, -SCENE_MAX_TIME, SCENE_MAX_TIME) || def->nballs < 0 || (def->nballs > 0 && !def->balls) ||
+        def->max_events < 0 || def->max_events > SIM_MAX_EVENTS || def->max_steps < 0) {
+        snprintf(err, errlen, "bad world definition (t0 within %g s, nballs, balls, max_events <= %ld or max_steps)",
+                 SCENE_MAX_TIME, SIM_MAX_EVENTS);
+        return SIM_BAD_INPUT;
+    }
+    const scene_table *tb = &def->table;
+    if (!within(tb->length, SCENE_MIN_TABLE, SCENE_MAX_TABLE) || !within(tb->width, SCENE_MIN_TABLE, SCENE_MAX_TABLE)) {
+        snprintf(err, errlen, "table: length and width must lie in [%g, %g] m", SCENE_MIN_TABLE, SCENE_MAX_TABLE);
+        return SIM_BAD_INPUT;
+    }
+    if (tb->kind == SCENE_TABLE_POOL &&
+        (!within(tb->corner_mouth, 0.0, SCENE_MAX_TABLE_PART) || !within(tb->side_mouth, 0.0, SCENE_MAX_TABLE_PART) ||
+         !within(tb->cushion_height, 0.0, SCENE_MAX_TABLE_PART) || !within(tb->cushion_width, 0.0, SCENE_MAX_TABLE_PART) ||
+         !within(tb->pocket_depth, 0.0, SCENE_MAX_TABLE_PART))) {
+        snprintf(err, errlen, "table: pocket mouths, cushion sizes and pocket_depth must lie in [0, %g] m",
+                 SCENE_MAX_TABLE_PART);
         return SIM_BAD_INPUT;
     }
     table_geometry g;
     if (table_build(&def->table, &g, err, errlen) != 0) return SIM_BAD_INPUT;
-    if (def->table.kind == SCENE_TABLE_POOL && !(fin(def->table.pocket_depth) && def->table.pocket_depth >= 0.0)) {
-        snprintf(err, errlen, "table: pocket_depth must be finite and >= 0");
-        return SIM_BAD_INPUT;
-    }
     for (int i = 0; i < def->nballs; i++) {
         const sim_ball_def *b = &def->balls[i];
-        if (!(fin(b->radius) && b->radius > 0.0)) {
-            snprintf(err, errlen, "ball %d: radius must be positive and finite", b->number);
+        if (!within(b->radius, SCENE_MIN_RADIUS, SCENE_MAX_RADIUS)) {
+            snprintf(err, errlen, "ball %d: radius must lie in [%g, %g] m", b->number, SCENE_MIN_RADIUS,
+                     SCENE_MAX_RADIUS);
             return SIM_BAD_INPUT;
         }
         if (!fin3(b->p) || !fin3(b->v) || !fin3(b->w) || !fin(b->q.w) || !fin(b->q.x) || !fin(b->q.y) ||
             !fin(b->q.z)) {
             snprintf(err, errlen, "ball %d: position, velocity, spin and orientation must be finite", b->number);
+            return SIM_BAD_INPUT;
+        }
+        if (fabs(b->p.x) > SCENE_MAX_COORD || fabs(b->p.y) > SCENE_MAX_COORD || fabs(b->p.z) > SCENE_MAX_COORD) {
+            snprintf(err, errlen, "ball %d: position must lie within %g m of the origin in x, y and z", b->number,
+                     SCENE_MAX_COORD);
+            return SIM_BAD_INPUT;
+        }
+        /* |v| and |w| R, from the components' bounds first so that the squares cannot overflow */
+        double vmax = fmax(fabs(b->v.x), fmax(fabs(b->v.y), fabs(b->v.z)));
+        double wmax = fmax(fabs(b->w.x), fmax(fabs(b->w.y), fabs(b->w.z)));
+        if (vmax > SCENE_MAX_SPEED || v3_len(b->v) > SCENE_MAX_SPEED) {
+            snprintf(err, errlen, "ball %d: speed must be at most %g m/s", b->number, SCENE_MAX_SPEED);
+            return SIM_BAD_INPUT;
+        }
+        if (wmax * b->radius > SCENE_MAX_SURFACE_SPEED || v3_len(b->w) * b->radius > SCENE_MAX_SURFACE_SPEED) {
+            snprintf(err, errlen, "ball %d: spin times radius must be at most %g m/s", b->number,
+                     SCENE_MAX_SURFACE_SPEED);
             return SIM_BAD_INPUT;
         }
         if (def->table.kind == SCENE_TABLE_POOL) {
@@ -260,6 +293,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->depth = def->table.pocket_depth;
     w->tolerance = def->keyframe_tolerance;
     w->max_events = def->max_events > 0 ? def->max_events : 100000 + 5000L * n;
+    if (w->max_events > SIM_MAX_EVENTS) w->max_events = SIM_MAX_EVENTS;
     w->max_steps = def->max_steps > 0 ? def->max_steps : 100000000L;
     w->record_keys = def->record_keys;
     w->record_events = def->record_events;
@@ -309,6 +343,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
             sim_track_key(w, i, w->t, w->body[i].r);
         }
     }
+    if (w->failed) goto oom; /* the first keys could not be recorded */
     sim_cache_init(w);
     return w;
 oom:
@@ -637,9 +672,11 @@ sim_status sim_run(sim_world *w, double until)
 {
     assert(w);
     sim_next e;
+    if (w->failed) return (sim_status)w->failed;
     while (next_event(w, &e) && e.t <= until) {
         if (w->stats.events >= w->max_events) return SIM_EVENT_CAP;
         process(w, e);
+        if (w->failed) return (sim_status)w->failed; /* a key cap or want of memory: stop here */
     }
     if (isfinite(until) && until > w->t) w->t = until;
     return SIM_OK;
@@ -649,7 +686,9 @@ sim_status sim_run_step(sim_world *w, double until, double dt)
 {
     assert(w);
     if (!(dt >= SIM_STEP_DT_MIN) || !isfinite(dt)) return SIM_BAD_INPUT;
-    return sim_step_advance(w, until, dt);
+    if (w->failed) return (sim_status)w->failed;
+    sim_status st = sim_step_advance(w, until, dt);
+    return w->failed ? (sim_status)w->failed : st;
 }
 
 /* ---- shots and queries ------------------------------------------------------------------------- */
@@ -682,6 +721,10 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
         snprintf(err, errlen, "shot: speed, aim, side, follow and elevation must be finite, speed >= 0");
         return SIM_BAD_INPUT;
     }
+    if (speed > SCENE_MAX_SPEED) {
+        snprintf(err, errlen, "shot: speed must be at most %g m/s, got %.9g", SCENE_MAX_SPEED, speed);
+        return SIM_BAD_INPUT;
+    }
     if (!(side * side + follow * follow < 1.0)) {
         snprintf(err, errlen, "shot: the tip offset (side %.3g, follow %.3g) must lie inside the ball (side² + follow² < 1)",
                  side, follow);
@@ -700,6 +743,10 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
     sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
     w->stats.events++;
     set_motion(w, i, v, om);
+    if (w->failed) {
+        snprintf(err, errlen, "%s", w->failed == SIM_NO_MEMORY ? "out of memory" : "the keyframe cap was reached");
+        return w->failed;
+    }
     return SIM_OK;
 }
 
@@ -777,6 +824,12 @@ sim_status sim_get_traj(sim_world *w, traj *out, char *err, size_t errlen)
         snprintf(err, errlen, "a trajectory holds at most %d balls, the world has %d", SCENE_MAX_BALLS, w->n);
         return SIM_BAD_INPUT;
     }
+    for (int i = 0; i < w->n; i++) sim_track_close(w, i, w->t, 0); /* closing may fail too */
+    if (w->failed) { /* records a cap or want of memory left incomplete are not handed out */
+        snprintf(err, errlen, "the run's records are incomplete (%s)",
+                 w->failed == SIM_NO_MEMORY ? "out of memory" : "the keyframe cap was reached");
+        return (sim_status)w->failed;
+    }
     for (int i = 0; i < w->n; i++) { /* internal order: by ball number */
         int number = w->param[i].number;
         if (number < 0 || number >= SCENE_MAX_BALLS) {
@@ -798,7 +851,7 @@ sim_status sim_get_traj(sim_world *w, traj *out, char *err, size_t errlen)
         }
         b->nkeys = (int)tr->n;
     }
-    if (w->keys_lost) goto oom;
+    if (w->failed) goto oom;
     if (w->nlog > 0) {
         out->events = malloc((size_t)w->nlog * sizeof *out->events);
         if (!out->events) goto oom;

@@ -460,7 +460,7 @@ Test(api, renders_in_two_threads_at_once_give_the_same_bytes)
 static void *glyphs_thread(void *p)
 {
     char err[256];
-    *(const rt_glyphs **)p = rt_glyphs_get(err, sizeof err);
+    *(const rt_glyphs **)p = rt_glyphs_get(NULL, err, sizeof err);
     return NULL;
 }
 
@@ -471,7 +471,7 @@ Test(api, the_number_glyphs_are_made_once_per_process)
     for (int k = 0; k < 2; k++) cr_assert_eq(pthread_create(&th[k], NULL, glyphs_thread, &g[k]), 0);
     for (int k = 0; k < 2; k++) pthread_join(th[k], NULL);
     char err[256];
-    g[2] = rt_glyphs_get(err, sizeof err);
+    g[2] = rt_glyphs_get(NULL, err, sizeof err);
     cr_assert_not_null(g[2], "%s", err);
     cr_expect(g[0] == g[2] && g[1] == g[2], "three calls, %p %p %p", (const void *)g[0], (const void *)g[1],
               (const void *)g[2]);

@@ -20,6 +20,7 @@
 
 #include "camera.h"
 #include "render.h"
+#include "status.h"
 #include "rt.h"
 #include "testutil.h"
 
@@ -468,7 +469,7 @@ Test(extremes_size, beyond_2_28_pixels_is_refused)
         o.height = sizes[k][1];
         render_image img;
         char err[256] = "";
-        cr_expect_eq(render_scene(&s, &o, &img, err, sizeof err), -1, "%dx%d", o.width, o.height);
+        cr_expect_eq(render_scene(&s, &o, &img, err, sizeof err), ST_LIMIT, "%dx%d", o.width, o.height);
         cr_expect(strstr(err, "268435456 pixels"), "%dx%d: %s", o.width, o.height, err);
         cr_expect_null(img.rgb);
     }

@@ -364,19 +364,20 @@ Test(extremes_time, long_times_after_rest_cost_nothing)
     }
 }
 
-/* The same through the program: `breakshot-sim --until` 60 s or 10^9 s writes the same events. */
+/* The same through the program: `breakshot-sim --until` 60 s or 3600 s (the longest a scene may
+ * ask for, SCENE_MAX_TIME) writes the same events. */
 Test(extremes_time, breakshot_sim_until_does_not_add_events)
 {
     char *dir = tu_tempdir(), *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
     char cmd[4096];
     char *out[2];
-    const char *until[2] = {"60", "1e9"};
+    const char *until[2] = {"60", "3600"};
     for (int k = 0; k < 2; k++) {
         snprintf(cmd, sizeof cmd, "'%s' '%s' -o '%s/t%d.csv' --events '%s/e%d.csv' --until %s && cat '%s/e%d.csv'", sim,
                  scene_path, dir, k, dir, k, until[k], dir, k);
         cr_assert_eq(tu_run(cmd, &out[k]), 0, "%s", out[k]);
     }
-    cr_expect_str_eq(out[0], out[1], "the event logs differ between --until 60 and 1e9");
+    cr_expect_str_eq(out[0], out[1], "the event logs differ between --until 60 and 3600");
     free(out[0]);
     free(out[1]);
     free(dir);

@@ -69,7 +69,7 @@ Test(traj_file, bad_files_each_get_their_own_message)
 {
     expect_bad("0,0,0,0,0.03,1,0,0\n", 2, 19, "missing column 'qz'");
     expect_bad("0,0,x0,0,0.03,1,0,0,0\n", 2, 5, "'x': 'x0' is not a number");
-    expect_bad("0,0,0,nan,0.03,1,0,0,0\n", 2, 7, "'y': 'nan' is not finite");
+    expect_bad("0,0,0,nan,0.03,1,0,0,0\n", 2, 7, "'y': 'nan' is not a finite number");
     expect_bad("0,0,0,0,,1,0,0,0\n", 2, 9, "missing value for 'z'");
     expect_bad("16,0,0,0,0.03,1,0,0,0\n", 2, 1, "expected a ball number 0-15");
     expect_bad("2.5,0,0,0,0.03,1,0,0,0\n", 2, 1, "expected a ball number 0-15");

@@ -253,15 +253,17 @@ typedef struct {
     double end_time;     /* s, where the simulation stopped */
     double time_to_rest; /* s, when the last ball came to rest; NaN if some ball still moves */
     int at_rest;         /* every ball at rest or pocketed at end_time */
-    int cap;             /* what stopped the run early: BS_CAP_NONE, BS_CAP_EVENTS, BS_CAP_STEPS */
+    int cap;             /* what stopped the run early: BS_CAP_NONE, BS_CAP_EVENTS, BS_CAP_STEPS,
+                            BS_CAP_KEYS */
 } bs_sim_stats;
 
-enum { BS_CAP_NONE = 0, BS_CAP_EVENTS = 1, BS_CAP_STEPS = 2 };
+enum { BS_CAP_NONE = 0, BS_CAP_EVENTS = 1, BS_CAP_STEPS = 2, BS_CAP_KEYS = 3 };
 
 /* Simulate the scene's balls from rest (`at:` positions) with the def's shot. On BS_OK *out is
  * the trajectory (keys and events; caller frees). On BS_ERR_LIMIT the event or step cap stopped
- * the run: *out still holds the trajectory up to stats->end_time and the message says so. On
- * any other status *out is NULL. stats may be NULL. */
+ * the run: *out still holds the trajectory up to stats->end_time and the message says so; the
+ * keyframe cap of a run (10^6 keys, BS_CAP_KEYS) is BS_ERR_LIMIT too, but with *out NULL (the
+ * records are incomplete). On any other status *out is NULL. stats may be NULL. */
 BS_API bs_status bs_simulate(const bs_scene *s, const bs_sim_def *def, bs_traj **out, bs_sim_stats *stats,
                              bs_error *err);
 

@@ -11,12 +11,14 @@
 #include <cstring>
 #include <getopt.h>
 #include <memory>
+#include <new>
 #include <string>
 
 #include "breakshot/breakshot.h"
 
 extern "C" {
 #include "fileio.h"
+#include "number.h"
 }
 
 static void usage(FILE *f)
@@ -49,9 +51,9 @@ static void usage(FILE *f)
             "  -V, --version      the version\n"
             "exit status: 0 verified (no ball fails and at least one moving streak passes),\n"
             "1 some ball fails (a ball the trajectory puts in the frame, unoccluded and moving\n"
-            "more than a pixel, that is not found fails), 2 bad usage or input or an output\n"
-            "that could not be written (then none of the outputs is written), 3 nothing\n"
-            "verified (no fail, but every ball inconclusive or at rest)\n");
+            "more than a pixel, that is not found fails) or memory ran out, 2 bad usage or input\n"
+            "or an output that could not be written (then none of the outputs is written),\n"
+            "3 nothing verified (no fail, but every ball inconclusive or at rest)\n");
 }
 
 static int bad(const char *fmt, const char *a, const char *b = "")
@@ -62,15 +64,9 @@ static int bad(const char *fmt, const char *a, const char *b = "")
     return 2;
 }
 
-static bool parse_num(const char *s, double *v)
-{
-    char *end;
-    errno = 0;
-    *v = strtod(s, &end);
-    return end != s && *end == 0 && errno == 0 && std::isfinite(*v);
-}
+static bool parse_num(const char *s, double *v) { return num_parse_str(s, v) == NUM_OK; }
 
-int main(int argc, char **argv)
+static int run(int argc, char **argv)
 {
     const char *scene_path = nullptr, *traj_path = nullptr, *plate_path = nullptr, *json = nullptr, *csv = nullptr,
                *overlay = nullptr;
@@ -158,22 +154,24 @@ int main(int argc, char **argv)
     }
 
     bs_error e;
+    /* out of memory is a failure of the run (exit 1), not bad input (exit 2) */
+    auto oom = [&e]() { return e.status == BS_ERR_NOMEM ? 1 : 0; };
     bs_scene *s = nullptr;
-    if (bs_scene_load(scene_path, &s, &e) != BS_OK) return bad("%s", e.message);
+    if (bs_scene_load(scene_path, &s, &e) != BS_OK) return bad("%s", e.message) - oom();
     std::unique_ptr<bs_scene, void (*)(bs_scene *)> sguard(s, bs_scene_free);
     bs_traj *t = nullptr;
     if (traj_path) {
-        if (bs_traj_read(traj_path, &t, &e) != BS_OK) return bad("%s", e.message);
+        if (bs_traj_read(traj_path, &t, &e) != BS_OK) return bad("%s", e.message) - oom();
         if (bs_traj_check_scene(t, s, &e) != BS_OK) {
             bs_traj_free(t);
-            return bad("%s", e.message);
+            return bad("%s", e.message) - oom();
         }
     }
     std::unique_ptr<bs_traj, void (*)(bs_traj *)> tguard(t, bs_traj_free);
     bs_image img;
     using clock = std::chrono::steady_clock;
     const auto t_read = clock::now();
-    if (bs_image_read(image_path, &img, &e) != BS_OK) return bad("%s", e.message);
+    if (bs_image_read(image_path, &img, &e) != BS_OK) return bad("%s", e.message) - oom();
     std::unique_ptr<bs_image, void (*)(bs_image *)> iguard(&img, bs_image_free);
     /* every coverage channel must name a ball of the scene */
     const bs_scene_info info = bs_scene_get_info(s);
@@ -189,7 +187,7 @@ int main(int argc, char **argv)
     bs_image plate{};
     std::unique_ptr<bs_image, void (*)(bs_image *)> pguard(nullptr, bs_image_free);
     if (plate_path) {
-        if (bs_image_read(plate_path, &plate, &e) != BS_OK) return bad("--plate: %s", e.message);
+        if (bs_image_read(plate_path, &plate, &e) != BS_OK) return bad("--plate: %s", e.message) - oom();
         pguard.reset(&plate);
         if (plate.width != img.width || plate.height != img.height) {
             const std::string sz = "is " + std::to_string(plate.width) + "x" + std::to_string(plate.height) +
@@ -212,9 +210,10 @@ int main(int argc, char **argv)
     d.box_shutter = box;
     if (!std::isnan(readout)) d.readout = readout;
     d.tolerance = tol;
-    std::unique_ptr<bs_streak_report> rep(new bs_streak_report);
+    std::unique_ptr<bs_streak_report> rep(new (std::nothrow) bs_streak_report);
+    if (!rep) return bad("%s", "out of memory") - 1;
     const auto t_analyse = clock::now();
-    if (bs_measure_streaks(s, &img, &d, rep.get(), &e) != BS_OK) return bad("%s: %s", image_path, e.message);
+    if (bs_measure_streaks(s, &img, &d, rep.get(), &e) != BS_OK) return bad("%s: %s", image_path, e.message) - oom();
     const auto t_done = clock::now();
     if (timing)
         fprintf(stderr, "breakshot-streak: read %.1f ms, analysis %.1f ms\n",
@@ -222,7 +221,7 @@ int main(int argc, char **argv)
                 std::chrono::duration<double, std::milli>(t_done - t_analyse).count());
 
     bs_streak_outputs out = {json, csv, overlay, image_path, scene_path};
-    if (bs_streak_write(s, &img, &d, rep.get(), &out, &e) != BS_OK) return bad("%s", e.message);
+    if (bs_streak_write(s, &img, &d, rep.get(), &out, &e) != BS_OK) return bad("%s", e.message) - oom();
     if (!quiet) {
         size_t n = bs_streak_report_table(rep.get(), nullptr, 0);
         std::string text(n + 1, '\0');
@@ -232,4 +231,14 @@ int main(int argc, char **argv)
     if (quiet && rep->status != BS_STREAK_VERIFIED) /* the outcome is said even when quiet */
         fprintf(stderr, "breakshot-streak: %s\n", rep->summary);
     return rep->status == BS_STREAK_NOTHING_VERIFIED && allow_inconclusive ? 0 : (int)rep->status;
+}
+
+int main(int argc, char **argv)
+{
+    try {
+        return run(argc, argv);
+    } catch (const std::bad_alloc &) { /* a std::string or container of this file */
+        fprintf(stderr, "breakshot-streak: out of memory\n");
+        return 1;
+    }
 }

@@ -38,6 +38,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <new>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -769,8 +770,8 @@ extern "C" void streak_report_summary(const streak_report *rep, char *buf, size_
     snprintf(buf, n, "%d pass, %d fail, %d inconclusive, %d at rest: %s", npass, nfail, ninc, nrest, what);
 }
 
-extern "C" int streak_analyse(const scene *s, const image_io_image *img, const streak_options *opt,
-                              streak_report *rep, char *err, size_t errlen)
+static int streak_analyse_impl(const scene *s, const image_io_image *img, const streak_options *opt,
+                               streak_report *rep, char *err, size_t errlen)
 {
     memset(rep, 0, sizeof *rep);
     if (img->width != s->camera.width || img->height != s->camera.height) {
@@ -1440,4 +1441,22 @@ extern "C" int streak_analyse(const scene *s, const image_io_image *img, const s
         }
     }
     return 0;
+}
+
+/* No C++ exception crosses the C interface: a std::bad_alloc from a container becomes
+ * ST_NOMEM. */
+template <class F> static int streak_guard(char *err, size_t errlen, F &&f)
+{
+    try {
+        return f();
+    } catch (const std::bad_alloc &) {
+        if (err && errlen) snprintf(err, errlen, "out of memory");
+        return ST_NOMEM;
+    }
+}
+
+extern "C" int streak_analyse(const scene *s, const image_io_image *img, const streak_options *opt,
+                              streak_report *rep, char *err, size_t errlen)
+{
+    return streak_guard(err, errlen, [&] { return streak_analyse_impl(s, img, opt, rep, err, errlen); });
 }

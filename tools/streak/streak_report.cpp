@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -385,7 +386,8 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
     }
     /* through image_io: back to linear float, written as sRGB 8-bit */
     image_io_image out;
-    if (image_io_alloc(&out, canvas.cols, canvas.rows, 0, err, errlen) != 0) return -1;
+    int arc = image_io_alloc(&out, canvas.cols, canvas.rows, 0, err, errlen);
+    if (arc != 0) return arc;
     float lut[256];
     for (int i = 0; i < 256; i++) lut[i] = image_io_srgb_to_linear((float)i / 255.0f);
     for (int j = 0; j < canvas.rows; j++)
@@ -421,6 +423,9 @@ int write_output(void *ctx, int k, const char *tmp, char *why, size_t whylen)
         case 1: return streak_write_csv(tmp, c->rep, why, whylen);
         default: return streak_write_overlay(tmp, c->s, c->img, c->opt, c->rep, why, whylen);
         }
+    } catch (const std::bad_alloc &) {
+        snprintf(why, whylen, "out of memory");
+        return ST_NOMEM;
     } catch (const std::exception &e) {
         snprintf(why, whylen, "%s", e.what());
         return -1;

@@ -1,0 +1,163 @@
+#!/usr/bin/env bash
+# run.sh FAULTBIN RELEASEBIN — fault injection (make test-fault; README.md beside this file).
+#
+# 1. Allocation failures: each of a simulation, a render and a streak analysis (each starting
+#    with a scene load) is run with BREAKSHOT_FAIL_ALLOC=n for n = 1, 2, 3, ... until the n-th
+#    allocation is no longer reached (then the run must succeed). Every failing n must exit 1 with
+#    "out of memory" in its message, leave no output and no temporary file, and have no sanitizer
+#    report (a leak included).
+# 2. Write failures for every output type: the destination holds an old file; the new one cannot be
+#    written (ENOSPC on a full 4 KiB tmpfs, or EFBIG from a file size limit where no tmpfs can be
+#    mounted); the program must fail and the old file must stay whole, with no temporary left.
+#
+# run.sh FAULTBIN RELEASEBIN [all]: without "all" (make test) only the sweeps of breakshot-sim and
+# breakshot-render; with it (make test-fault-all) also breakshot-streak's and the write failures,
+# which still find open bugs (docs/reliability.md, "Fault injection").
+set -u
+FB=$1 RB=$2 MODE=${3:-quick}
+W=$(mktemp -d /tmp/breakshot-fault-XXXXXX)
+MNT=
+cleanup() { [ -n "$MNT" ] && umount "$MNT" 2>/dev/null; rm -rf "$W"; }
+trap cleanup EXIT
+fails=0
+bad() { echo "test-fault: FAIL: $*" >&2; fails=$((fails + 1)); }
+
+cat > "$W/tiny.yaml" <<'YAML'
+camera: {eye: [0, 0, 0.8], look_at: [0, 0, 0], up: [0, 1, 0], fov: 30, width: 24, height: 16, shutter: 0.2, spp: 1}
+table: {kind: cloth}
+sim: {until: 0.5}
+shot: {ball: 0, speed: 0.5}
+balls:
+  - {number: 0, at: [-0.1, 0]}
+  - {number: 1, at: [0.1, 0]}
+YAML
+"$RB/breakshot-sim" "$W/tiny.yaml" -o "$W/t.csv" || { echo "test-fault: cannot simulate the tiny scene" >&2; exit 1; }
+"$RB/breakshot-render" "$W/tiny.yaml" --traj "$W/t.csv" -o "$W/img.exr" --aov coverage -q --threads 1 ||
+    { echo "test-fault: cannot render the tiny scene" >&2; exit 1; }
+
+export ASAN_OPTIONS=detect_leaks=1:exitcode=23
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+# sweep NAME STRIDE CMD...: run CMD (outputs under $W/o) with the n-th allocation failing, n = 1,
+# 1 + STRIDE, 1 + 2 STRIDE, ... (STRIDE 1: every allocation) until n is beyond the last one; the
+# run without a failure must then exit as CMD does without injection (breakshot-streak exits 1
+# for a failing verdict, so its out-of-memory exit is told apart by the message).
+sweep() {
+    local name=$1 stride=$2
+    shift 2
+    rm -rf "$W/o"
+    mkdir "$W/o"
+    "$@" >"$W/log" 2>&1
+    local want=$?
+    local n=1 reached=0 tried=0 before=$fails
+    while :; do
+        rm -rf "$W/o" "$W/mark"
+        mkdir "$W/o"
+        BREAKSHOT_FAIL_ALLOC=$n BREAKSHOT_FAIL_MARK="$W/mark" "$@" >"$W/log" 2>&1
+        local rc=$?
+        if [ ! -e "$W/mark" ]; then
+            [ $rc -eq $want ] || bad "$name: the run with no allocation failing exits $rc, not $want: $(head -c 600 "$W/log")"
+            [ -n "$(ls -A "$W/o")" ] || bad "$name: the run with no allocation failing wrote nothing"
+            break
+        fi
+        reached=$n
+        tried=$((tried + 1))
+        if [ $rc -ne 1 ]; then
+            bad "$name: allocation $n failing: exit $rc, not 1: $(head -c 600 "$W/log")"
+        elif ! grep -q "out of memory" "$W/log"; then
+            bad "$name: allocation $n failing: no 'out of memory' in: $(head -c 300 "$W/log")"
+        fi
+        if grep -q "Sanitizer" "$W/log"; then bad "$name: allocation $n failing: $(grep -m3 -A12 Sanitizer "$W/log")"; fi
+        [ -z "$(ls -A "$W/o")" ] || bad "$name: allocation $n failing left $(ls -A "$W/o" | tr '\n' ' ')"
+        n=$((n + stride))
+        [ $n -le 5000 ] || { bad "$name: more than 5000 allocations"; break; }
+    done
+    if [ $fails -ne $before ]; then
+        echo "test-fault: $name: $((fails - before)) of its $tried tried allocation failures were not clean"
+    elif [ "$stride" -eq 1 ]; then
+        echo "test-fault: $name: each of its $reached allocations failing gives a clean out-of-memory exit 1"
+    else
+        echo "test-fault: $name: $tried of its about $reached allocations failing (every ${stride}th) give a clean out-of-memory exit 1"
+    fi
+}
+
+sweep "scene load + simulation + trajectory and events" 1 "$FB/faulty-sim" "$W/tiny.yaml" -o "$W/o/t.csv" --events "$W/o/e.csv"
+sweep "scene load + trajectory + render to EXR and PNG" 1 "$FB/faulty-render" "$W/tiny.yaml" --traj "$W/t.csv" -o "$W/o/x.exr" \
+    -o "$W/o/x.png" --aov coverage -q --threads 1
+if [ "$MODE" != all ]; then
+    [ $fails -eq 0 ] || { echo "test-fault: $fails failures" >&2; exit 1; }
+    echo "test-fault: all passed (make test-fault-all adds breakshot-streak and the write failures)"
+    exit 0
+fi
+sweep "scene load + trajectory + image read + streak analysis + CSV and overlay" 1 "$FB/faulty-streak" "$W/img.exr" \
+    --scene "$W/tiny.yaml" --traj "$W/t.csv" --csv "$W/o/r.csv" --overlay "$W/o/o.png" -q
+# the JSON writer alone makes about 660 small allocations (nlohmann::json): every 25th
+sweep "streak analysis + JSON" 25 "$FB/faulty-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" \
+    --json "$W/o/r.json" -q
+
+# ---- write failures ----------------------------------------------------------------------------
+mkdir -p "$W/mnt"
+if mount -t tmpfs -o size=4k tmpfs "$W/mnt" 2>/dev/null; then
+    MNT="$W/mnt"
+    how="ENOSPC (a full 4 KiB tmpfs)"
+else
+    how="EFBIG (ulimit -f 1)"
+fi
+# full DEST CMD...: DEST (in the tiny file system, or under a size limit) holds an old file; CMD
+# must fail and leave it whole
+full() {
+    local dest=$1
+    shift
+    local d
+    if [ -n "$MNT" ]; then
+        d="$MNT"
+        rm -rf "$MNT"/* "$MNT"/.[!.]* 2>/dev/null
+    else
+        d="$W/lim"
+        rm -rf "$d"
+        mkdir -p "$d"
+    fi
+    printf 'the old file\n' >"$d/$dest" # one page: the tmpfs is full
+    local cmd=("${@//DIR/$d}")
+    if [ -n "$MNT" ]; then
+        "${cmd[@]}" >"$W/log" 2>&1
+    else
+        (ulimit -f 1; trap '' XFSZ; "${cmd[@]}") >"$W/log" 2>&1
+    fi
+    local rc=$?
+    [ $rc -ne 0 ] || bad "$dest: the write cannot succeed, yet exit 0"
+    [ "$(cat "$d/$dest")" = "the old file" ] || bad "$dest: the old file was changed"
+    [ "$(ls -A "$d" | wc -l)" -eq 1 ] || bad "$dest: left $(ls -A "$d" | tr '\n' ' ')"
+    grep -q "$dest" "$W/log" || bad "$dest: the message does not name the file: $(head -c 300 "$W/log")"
+    echo "test-fault: $dest: $how: exit $rc, the old file whole"
+}
+unset ASAN_OPTIONS
+if [ -n "$MNT" ]; then
+    full t.csv "$RB/breakshot-sim" "$W/tiny.yaml" -o DIR/t.csv --events "$W/e.csv"
+    full e.csv "$RB/breakshot-sim" "$W/tiny.yaml" -o "$W/t2.csv" --events DIR/e.csv
+    for ext in exr png jpg ppm; do
+        full "x.$ext" "$RB/breakshot-render" "$W/tiny.yaml" --traj "$W/t.csv" -o "DIR/x.$ext" -q --threads 1
+    done
+    full r.json "$RB/breakshot-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" --json DIR/r.json -q
+    full r.csv "$RB/breakshot-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" --csv DIR/r.csv -q
+    full o.png "$RB/breakshot-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" --overlay DIR/o.png -q
+else
+    echo "test-fault: no tmpfs can be mounted here: write failures through a 1 KiB file size limit instead"
+    cat > "$W/big.yaml" <<'YAML'
+camera: {width: 96, height: 64, spp: 4}
+shot: {ball: 0, speed: 2}
+balls:
+  - {number: 0, at: [-0.5, 0]}
+  - {number: 1, at: [0.3, 0.02]}
+YAML
+    full t.csv "$RB/breakshot-sim" "$W/big.yaml" -o DIR/t.csv
+    for ext in exr png jpg ppm; do
+        full "x.$ext" "$RB/breakshot-render" "$W/big.yaml" -o "DIR/x.$ext" -q --threads 1
+    done
+    full o.png "$RB/breakshot-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" --overlay DIR/o.png -q
+fi
+if [ $fails -ne 0 ]; then
+    echo "test-fault: $fails failures" >&2
+    exit 1
+fi
+echo "test-fault: all passed"

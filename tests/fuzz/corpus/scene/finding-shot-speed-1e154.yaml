@@ -1,0 +1,3 @@
+shot: {speed: 1.3e154}
+balls:
+  - {number: 0, at: [0, 0]}

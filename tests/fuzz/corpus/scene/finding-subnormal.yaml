@@ -1,0 +1,1 @@
+camera: {fov: 1e-310}

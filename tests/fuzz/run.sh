@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# run.sh FUZZBUILD "NAMES" SECONDS — `make fuzz`: run each libFuzzer harness for SECONDS s at the
+# lowest priority (the machine is shared), starting from its kept corpus tests/fuzz/corpus/NAME/.
+# New inputs go to FUZZBUILD/work/NAME; afterwards those that add coverage are merged into the kept
+# corpus (libFuzzer -merge=1). A finding (crash, leak, timeout, out-of-memory) is minimised and
+# kept as tests/fuzz/corpus/NAME/finding-SHA1, so that `make test` replays it from then on, and the
+# run exits 1. A summary line per harness (execs, exec/s, cov, ft) goes to FUZZBUILD/summary-NAME.txt.
+set -u
+B=$1 NAMES=$2 SECS=$3
+TOP=$(pwd)
+export ASAN_OPTIONS=detect_leaks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$TOP/tests/fuzz/lsan.supp:print_suppressions=0
+status=0
+for h in $NAMES; do
+    work=$B/work/$h finds=$B/findings/$h kept=tests/fuzz/corpus/$h
+    mkdir -p "$work" "$finds" "$kept"
+    case $h in streak) maxlen=8192 ;; image) maxlen=16384 ;; *) maxlen=4096 ;; esac
+    # full stacks for the image harness, so that lsan.supp's frame matches
+    opts=detect_leaks=1
+    [ "$h" = image ] && opts=detect_leaks=1:fast_unwind_on_malloc=0
+    export ASAN_OPTIONS=$opts
+    echo "fuzz: $h for $SECS s (log $B/$h.log)"
+    nice -n 19 "$B/bin/fuzz-$h" -max_total_time="$SECS" -timeout=120 -rss_limit_mb=2560 -max_len=$maxlen \
+        -print_final_stats=1 -artifact_prefix="$finds/" "$work" "$kept" >"$B/$h.log" 2>&1
+    execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$B/$h.log" | grep -o '[0-9]*$')
+    rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$B/$h.log" | grep -o '[0-9]*$')
+    covft=$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$B/$h.log" | tail -1)
+    nice -n 19 "$B/bin/fuzz-$h" -merge=1 -max_len=$maxlen "$kept" "$work" >"$B/$h.merge.log" 2>&1
+    nfind=0
+    for f in "$finds"/*; do
+        [ -e "$f" ] || continue
+        sha=$(sha1sum "$f" | cut -c1-16)
+        nice -n 19 "$B/bin/fuzz-$h" -minimize_crash=1 -runs=20000 -exact_artifact_path="$kept/finding-$sha" "$f" \
+            >"$B/$h.minimize.log" 2>&1 || true
+        [ -e "$kept/finding-$sha" ] || cp "$f" "$kept/finding-$sha"
+        echo "fuzz: $h: FINDING $f, kept (minimised) as $kept/finding-$sha"
+        rm -f "$f"
+        nfind=$((nfind + 1))
+        status=1
+    done
+    line="$h: ${execs:-?} execs in $SECS s, ${rate:-?} exec/s, ${covft:-cov ? ft ?}, corpus $(ls "$kept" | wc -l) files, findings $nfind"
+    echo "fuzz: $line"
+    echo "$line" >"$B/summary-$h.txt"
+done
+exit $status
