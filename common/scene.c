@@ -1282,3 +1282,421 @@ nomem_early:
     snprintf(err, errlen, "%s: out of memory", name);
     return ST_NOMEM;
 }
+
+/* ---- a base scene with keys set in it (breakshot-study's per-job overrides) -------------------
+ *
+ * A study runs thousands of jobs of one base scene, each with a few dotted keys set. Parsing the
+ * base's YAML once per job costs more than a short simulation, so scene_base keeps the base as
+ * the walk of its document leaves it (every key read and checked, no rack expanded, no preset
+ * applied, no whole-scene check made), and scene_base_apply copies it, reads each job value
+ * through the same per-key function the walk uses (camera_pair, shot_pair, ...: the same checks,
+ * the same messages), then runs the steps scene_load_string runs after the walk (the camera's
+ * own checks, the rack, the preset, check_scene). The result is the scene the parser makes of
+ * the base with those values written in: every per-key handler sets its own fields only, and
+ * the steps that need several keys run after all of them, as after the walk. */
+
+#include <pthread.h>
+
+struct scene_base {
+    scene raw;                                  /* the base as walked (no path) */
+    bool shutter_given, fps_given, angle_given, curve_given;
+    scene_pos shutter_pos, angle_pos, curve_pos;
+    bool spot_given;
+    int nlisted;                                /* balls listed in `balls:` (before the rack's) */
+    int at_len[SCENE_MAX_BALLS];                /* numbers in the listed ball's `at:`; 0: keyframes */
+};
+
+typedef struct {
+    scene_base *b;
+    top_user top;
+} base_user;
+
+static bool base_pair(parse_ctx *c, int key, field f, void *user)
+{
+    base_user *u = user;
+    scene_base *b = u->b;
+    if (key == 0) { /* the camera, without the checks that need the job's values too */
+        camera_user cu = {.cam = &b->raw.camera};
+        b->raw.camera.pos = f.pos;
+        if (!walk_map(c, f.node, "camera", f.pos, camera_keys, camera_pair, &cu)) return false;
+        b->shutter_given = cu.shutter_given, b->fps_given = cu.fps_given;
+        b->angle_given = cu.angle_given, b->curve_given = cu.curve_given;
+        b->shutter_pos = cu.shutter_pos, b->angle_pos = cu.angle_pos, b->curve_pos = cu.curve_pos;
+        return true;
+    }
+    if (!top_pair(c, key, f, &u->top)) return false;
+    if (key == 8) {
+        void *it = NULL;
+        struct fy_node *bn;
+        int i = 0;
+        while ((bn = fy_node_sequence_iterate(f.node, &it)) != NULL && i < SCENE_MAX_BALLS) {
+            struct fy_node *at = fy_node_mapping_lookup_by_string(bn, "at", FY_NT);
+            b->at_len[i++] = at && fy_node_get_type(at) == FYNT_SEQUENCE ? fy_node_sequence_item_count(at) : 0;
+        }
+        b->nlisted = b->raw.nballs;
+    }
+    return true;
+}
+
+void scene_base_free(scene_base *b)
+{
+    if (!b) return;
+    scene_free(&b->raw);
+    free(b);
+}
+
+int scene_base_load(const char *text, size_t len, const char *name, scene_base **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    if (!name) name = "<string>";
+    if (scene_check_bytes(name, text, len, err, errlen) != 0) return ST_INPUT;
+    scene_base *b = calloc(1, sizeof *b);
+    if (!b) {
+        snprintf(err, errlen, "%s: out of memory", name);
+        return ST_NOMEM;
+    }
+    scene_defaults(&b->raw);
+    parse_ctx c = {name, err, errlen, false, false};
+    struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET};
+    struct fy_document *doc = len ? fy_document_build_from_string(&cfg, text, len) : NULL;
+    struct fy_node *root = doc ? fy_document_root(doc) : NULL;
+    bool ok = true;
+    if (len && !doc) {
+        snprintf(err, errlen, "%s: not a valid YAML file", name);
+        ok = false;
+    } else if (root) {
+        base_user u = {.b = b, .top = {.s = &b->raw}};
+        ok = walk_map(&c, root, "scene", (scene_pos){1, 1}, top_keys, base_pair, &u);
+        b->spot_given = u.top.rack.spot_given;
+        if (!ok && !c.failed) snprintf(err, errlen, "%s: %s", name, c.nomem ? "out of memory" : "could not be read");
+    }
+    if (doc) fy_document_destroy(doc);
+    if (!ok) {
+        int rc = c.nomem ? ST_NOMEM : ST_INPUT;
+        scene_base_free(b);
+        return rc;
+    }
+    /* the base alone must load as scene_load_string loads it */
+    scene s;
+    int rc = scene_base_apply(b, 0, NULL, NULL, name, &s, err, errlen);
+    if (rc != 0) {
+        scene_base_free(b);
+        return rc;
+    }
+    scene_free(&s);
+    *out = b;
+    return 0;
+}
+
+/* What a dotted key is to scene_base_apply. */
+typedef struct {
+    int section;  /* index in top_keys: 0 camera, 3 table, 4 physics, 5 rack, 6 shot, 7 sim, 8 balls */
+    int sub;      /* camera: 12 rolling_shutter.KEY, 14 sensor.KEY, else -1 */
+    int key;      /* index in the (sub)section's key list */
+    int ball;     /* balls: the listed ball */
+    int comp;     /* balls.N.at.K: K, else -1 */
+} base_key;
+
+static int key_index(const char *const *keys, const char *k, size_t len)
+{
+    for (int i = 0; keys[i]; i++)
+        if (strlen(keys[i]) == len && memcmp(keys[i], k, len) == 0) return i;
+    return -1;
+}
+
+/* A whole number of at most 4 digits, or -1. */
+static int small_index(const char *k, size_t len)
+{
+    if (len < 1 || len > 4) return -1;
+    int v = 0;
+    for (size_t i = 0; i < len; i++) {
+        if (k[i] < '0' || k[i] > '9') return -1;
+        v = 10 * v + (k[i] - '0');
+    }
+    return v;
+}
+
+static bool base_resolve(const scene_base *b, const char *key, base_key *k)
+{
+    const char *part[5];
+    size_t plen[5];
+    int n = 0;
+    for (const char *p = key;; n++) {
+        if (n == 4) return false;
+        const char *dot = strchr(p, '.');
+        part[n] = p;
+        plen[n] = dot ? (size_t)(dot - p) : strlen(p);
+        if (!dot) {
+            n++;
+            break;
+        }
+        p = dot + 1;
+    }
+    *k = (base_key){.section = key_index(top_keys, part[0], plen[0]), .sub = -1, .key = -1, .ball = -1, .comp = -1};
+    if (n < 2) return false;
+    switch (k->section) {
+    case 0:
+        k->key = key_index(camera_keys, part[1], plen[1]);
+        if (k->key == 12 || k->key == 14) {
+            if (n != 3) return false;
+            k->sub = k->key;
+            k->key = key_index(k->sub == 12 ? rolling_keys : sensor_keys, part[2], plen[2]);
+            return k->key >= 0;
+        }
+        return n == 2 && k->key >= 0 && k->key != 11; /* shutter_curve: a mapping or a list of points */
+    case 3: k->key = key_index(table_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 4: k->key = key_index(physics_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 5: k->key = key_index(rack_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 6: k->key = key_index(shot_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 7: k->key = key_index(sim_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 8:
+        /* balls.N.radius, balls.N.at, balls.N.at.K of a ball placed with `at:` */
+        k->ball = small_index(part[1], plen[1]);
+        if (k->ball < 0 || k->ball >= b->nlisted || b->at_len[k->ball] == 0 || n < 3) return false;
+        k->key = key_index(ball_keys, part[2], plen[2]);
+        if (k->key == 1) return n == 3;
+        if (k->key != 2) return false;
+        if (n == 3) return true;
+        k->comp = small_index(part[3], plen[3]);
+        return k->comp >= 0 && k->comp < b->at_len[k->ball];
+    }
+    return false;
+}
+
+/* A plain scalar the YAML parser reads as the same text it is: a word or a number. */
+static bool plain_word(const char *v, size_t len)
+{
+    if (len == 0) return false;
+    if ((v[0] == '-' || v[0] == '+') && !(len > 1 && ((v[1] >= '0' && v[1] <= '9') || v[1] == '.'))) return false;
+    for (size_t i = 0; i < len; i++) {
+        char ch = v[i];
+        if (!((ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || ch == '_' ||
+              ch == '.' || ch == '+' || ch == '-'))
+            return false;
+    }
+    return true;
+}
+
+/* A value's form: 1 a plain word or number, 2 a flow list of them ("[a, b, c]"), 0 anything else
+ * (the caller then writes it into the YAML). With doc, the node is made (NULL for memory). */
+static int base_value(const char *v, struct fy_document *doc, struct fy_node **node)
+{
+    size_t len = strlen(v);
+    if (plain_word(v, len)) {
+        if (doc) *node = fy_node_create_scalar_copy(doc, v, len);
+        return 1;
+    }
+    if (len < 2 || v[0] != '[' || v[len - 1] != ']') return 0;
+    struct fy_node *seq = doc ? fy_node_create_sequence(doc) : NULL;
+    int form = 2;
+    const char *p = v + 1, *end = v + len - 1;
+    if (doc && !seq) goto out;
+    while (p < end && *p == ' ') p++;
+    while (p < end) {
+        const char *q = p;
+        while (q < end && *q != ',' && *q != ' ') q++;
+        if (!plain_word(p, (size_t)(q - p))) {
+            form = 0;
+            goto out;
+        }
+        if (doc) {
+            struct fy_node *item = fy_node_create_scalar_copy(doc, p, (size_t)(q - p));
+            if (!item || fy_node_sequence_append(seq, item)) {
+                fy_node_free(item);
+                fy_node_free(seq);
+                seq = NULL;
+                goto out;
+            }
+        }
+        while (q < end && *q == ' ') q++;
+        if (q < end) {
+            if (*q != ',') {
+                form = 0;
+                goto out;
+            }
+            q++;
+            while (q < end && *q == ' ') q++;
+            if (q == end) { /* a trailing comma */
+                form = 0;
+                goto out;
+            }
+        }
+        p = q;
+    }
+out:
+    if (form == 0 && seq) {
+        fy_node_free(seq);
+        seq = NULL;
+    }
+    if (doc) *node = seq;
+    return form;
+}
+
+/* The document a thread makes the values' nodes in: made once per thread (making one costs more
+ * than reading a value), each value's node freed after use, the document freed with the thread. */
+static pthread_key_t base_doc_key;
+static pthread_once_t base_doc_once = PTHREAD_ONCE_INIT;
+static bool base_doc_key_made;
+
+static void base_doc_destroy(void *doc) { fy_document_destroy(doc); }
+static void base_doc_make_key(void) { base_doc_key_made = pthread_key_create(&base_doc_key, base_doc_destroy) == 0; }
+
+static struct fy_document *base_doc(void)
+{
+    pthread_once(&base_doc_once, base_doc_make_key);
+    if (!base_doc_key_made) return NULL;
+    struct fy_document *doc = pthread_getspecific(base_doc_key);
+    if (!doc) {
+        doc = fy_document_create(NULL);
+        if (doc && pthread_setspecific(base_doc_key, doc) != 0) {
+            fy_document_destroy(doc);
+            doc = NULL;
+        }
+    }
+    return doc;
+}
+
+int scene_base_can_set(const scene_base *b, const char *key, const char *value)
+{
+    base_key k;
+    return base_resolve(b, key, &k) && base_value(value, NULL, NULL) != 0;
+}
+
+/* The centre of a listed ball as its `at:` gave it, while a job's values change it. */
+typedef struct {
+    double v[3];
+    int n;         /* 2 or 3 numbers */
+    bool touched;
+} base_centre;
+
+static bool base_set(parse_ctx *c, const base_key *k, struct fy_node *v, scene *s, camera_user *cu, rack_user *ru,
+                     base_centre *at)
+{
+    char name[96];
+    field f = {v, name, node_pos(v, (scene_pos){1, 1})};
+    switch (k->section) {
+    case 0:
+        if (k->sub == 12) {
+            snprintf(name, sizeof name, "camera.rolling_shutter.%s", rolling_keys[k->key]);
+            return rolling_pair(c, k->key, f, &s->camera.rolling);
+        }
+        if (k->sub == 14) {
+            snprintf(name, sizeof name, "camera.sensor.%s", sensor_keys[k->key]);
+            s->camera.sensor.enabled = 1;
+            return sensor_pair(c, k->key, f, &s->camera.sensor);
+        }
+        snprintf(name, sizeof name, "camera.%s", camera_keys[k->key]);
+        return camera_pair(c, k->key, f, cu);
+    case 3: snprintf(name, sizeof name, "table.%s", table_keys[k->key]); return table_pair(c, k->key, f, &s->table);
+    case 4:
+        snprintf(name, sizeof name, "physics.%s", physics_keys[k->key]);
+        return physics_pair(c, k->key, f, &s->physics);
+    case 5: snprintf(name, sizeof name, "rack.%s", rack_keys[k->key]); return rack_pair(c, k->key, f, ru);
+    case 6:
+        snprintf(name, sizeof name, "shot.%s", shot_keys[k->key]);
+        s->shot.present = 1;
+        return shot_pair(c, k->key, f, &s->shot);
+    case 7: snprintf(name, sizeof name, "sim.%s", sim_keys[k->key]); return sim_pair(c, k->key, f, &s->sim);
+    case 8: {
+        scene_ball *ball = &s->balls[k->ball];
+        base_centre *bc = &at[k->ball];
+        bc->touched = true;
+        if (k->key == 1) {
+            snprintf(name, sizeof name, "ball.radius");
+            return get_range(c, f, &ball->radius, SCENE_MIN_RADIUS, SCENE_MAX_RADIUS, "m");
+        }
+        snprintf(name, sizeof name, "ball.at");
+        if (k->comp >= 0) return parse_number(c, v, name, f.pos, &bc->v[k->comp]);
+        centre ce;
+        if (!get_centre(c, f, &ce)) return false;
+        bc->v[0] = ce.p.x, bc->v[1] = ce.p.y, bc->v[2] = ce.p.z;
+        bc->n = ce.has_z ? 3 : 2;
+        return true;
+    }
+    }
+    return false;
+}
+
+int scene_base_apply(const scene_base *b, int n, const char *const *keys, const char *const *values, const char *name,
+                     scene *s, char *err, size_t errlen)
+{
+    if (!name) name = "<string>";
+    parse_ctx c = {name, err, errlen, false, false};
+    *s = b->raw;
+    s->path = NULL;
+    int ncopied = 0;
+    bool ok = true;
+    for (; ncopied < s->nballs && ok; ncopied++) {
+        const scene_ball *from = &b->raw.balls[ncopied];
+        scene_key *keys_copy = malloc((size_t)from->nkeys * sizeof *keys_copy);
+        if (!keys_copy) {
+            c.nomem = true;
+            ok = false;
+            break;
+        }
+        memcpy(keys_copy, from->keys, (size_t)from->nkeys * sizeof *keys_copy);
+        s->balls[ncopied].keys = keys_copy;
+    }
+    if (!ok) s->nballs = ncopied; /* free what was copied */
+    camera_user cu = {.cam = &s->camera, .shutter_given = b->shutter_given, .fps_given = b->fps_given,
+                      .angle_given = b->angle_given, .curve_given = b->curve_given, .shutter_pos = b->shutter_pos,
+                      .angle_pos = b->angle_pos, .curve_pos = b->curve_pos};
+    rack_user ru = {.rack = &s->rack, .spot_given = b->spot_given};
+    base_centre at[SCENE_MAX_BALLS];
+    for (int i = 0; i < b->nlisted; i++) {
+        const scene_key *k0 = &b->raw.balls[i].keys[0];
+        at[i] = (base_centre){{k0->p.x, k0->p.y, k0->p.z}, b->at_len[i], false};
+    }
+    struct fy_document *doc = ok && n > 0 ? base_doc() : NULL;
+    if (ok && n > 0 && !doc) c.nomem = true, ok = false;
+    for (int i = 0; i < n && ok; i++) {
+        base_key k;
+        struct fy_node *v = NULL;
+        if (!base_resolve(b, keys[i], &k) || !base_value(values[i], doc, &v)) {
+            snprintf(err, errlen, "%s: %s: not a key scene_base_apply sets", name, keys[i]);
+            c.failed = true;
+            ok = false;
+            break;
+        }
+        if (!v) {
+            c.nomem = true;
+            ok = false;
+            break;
+        }
+        ok = base_set(&c, &k, v, s, &cu, &ru, at);
+        fy_node_free(v);
+    }
+    /* the listed balls' centres, as parse_ball makes them: z = radius when `at:` gave x, y */
+    for (int i = 0; i < b->nlisted && ok; i++) {
+        if (!at[i].touched) continue;
+        field f = {NULL, "ball.at", s->balls[i].pos};
+        if (!check_coords(&c, f, at[i].v, at[i].n, SCENE_MAX_COORD, "m")) {
+            ok = false;
+            break;
+        }
+        s->balls[i].keys[0].p = v3(at[i].v[0], at[i].v[1], at[i].n == 3 ? at[i].v[2] : s->balls[i].radius);
+    }
+    /* what the walk and scene_load_string check after the keys */
+    if (ok) ok = camera_check(&c, &cu);
+    if (ok && s->camera.preset == SCENE_PRESET_NONE) ok = camera_axes_ok(&c, &s->camera);
+    if (ok) ok = expand_rack(&c, s, ru.spot_given);
+    if (ok && s->camera.preset != SCENE_PRESET_NONE) {
+        scene_apply_preset(s);
+        ok = camera_axes_ok(&c, &s->camera);
+    }
+    if (ok) ok = check_scene(&c, s);
+    if (ok) {
+        s->path = strdup(name);
+        if (!s->path) c.nomem = true, ok = false;
+    }
+    if (!ok) {
+        scene_free(s);
+        if (c.nomem) {
+            snprintf(err, errlen, "%s: out of memory", name);
+            return ST_NOMEM;
+        }
+        if (!c.failed) snprintf(err, errlen, "%s: could not be read", name);
+        return ST_INPUT;
+    }
+    return 0;
+}

@@ -280,6 +280,31 @@ static inline int scene_key_locate(const scene_key *k, int n, double t, double *
  * orientation between keyframes, held at the first key before it and at the last after it. */
 void scene_ball_pose(const scene_ball *b, double t, vec3 *p, quat *q);
 
+/* ---- a base scene with keys set in it (breakshot-study's per-job overrides) ------------------
+ * scene_base_load parses and checks a scene once; scene_base_apply makes the scene of that base
+ * with dotted keys set ("shot.speed" = "3.5", "balls.0.at.1" = "0.05", "camera.eye" =
+ * "[0, -1, 2]"), reading each value with the parser's own per-key function and running the
+ * parser's whole-scene steps after them: the scene, the checks and the messages (less the
+ * FILE:LINE:COL, which names no file here) of scene_load_string on the base's YAML with those
+ * values written in. For several bad values the message may name another one than the YAML's
+ * (which names the first in file order). Keys it sets: camera.* (camera.rolling_shutter.* and
+ * camera.sensor.* too, camera.shutter_curve not), table.*, physics.*, rack.*, shot.*, sim.*,
+ * and balls.N.radius, balls.N.at, balls.N.at.K of a listed ball placed with `at:`; values: a
+ * plain word or number, or a flow list of them ("[a, b]"). scene_base_can_set says whether a
+ * key and value are of those; anything else is for the YAML. A scene_base is read-only after
+ * loading: threads may apply it at once. */
+typedef struct scene_base scene_base;
+
+/* 0, or ST_INPUT / ST_NOMEM with err (as scene_load_string). */
+int scene_base_load(const char *text, size_t len, const char *name, scene_base **out, char *err, size_t errlen);
+int scene_base_can_set(const scene_base *b, const char *key, const char *value);
+/* The base with keys[i] = values[i] (i < n) into *s (scene_free it). 0, or ST_INPUT with the
+ * message ("NAME:LINE:COL: ...", the place meaning nothing), or ST_NOMEM; on failure s holds
+ * nothing to free. */
+int scene_base_apply(const scene_base *b, int n, const char *const *keys, const char *const *values, const char *name,
+                     scene *s, char *err, size_t errlen);
+void scene_base_free(scene_base *b);
+
 #ifdef __cplusplus
 }
 #endif

@@ -22,6 +22,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -82,7 +83,7 @@ typedef struct {
     long crash_after;
     int crash_journal;
     atomic_long finished_jobs;
-    atomic_long job_cpu_ns; /* CPU time of the workers inside jobs (--bench-cpu) */
+    atomic_long sim_ns; /* wall time inside bs_simulate, summed over this rank's jobs (--bench-time) */
 } run_state;
 
 static double thread_cpu(void)
@@ -182,7 +183,7 @@ static void *worker(void *arg)
 {
     worker_arg *wa = arg;
     run_state *rs = wa->rs;
-    st_journal jn = {-1};
+    st_journal jn = {.fd = -1};
     char err[512];
     if (!rs->noop && st_journal_open(&jn, rs->dir, rs->run, rs->rank, wa->thread, err, sizeof err)) {
         fprintf(stderr, "breakshot-study: %s\n", err);
@@ -195,7 +196,6 @@ static void *worker(void *arg)
             continue;
         }
         long j = rs->pending ? rs->pending[k] : rs->shard_k + k * rs->shard_n;
-        double c0 = thread_cpu();
         st_result *r = malloc(sizeof *r);
         if (!r) {
             atomic_store(&rs->journal_error, 1);
@@ -210,10 +210,10 @@ static void *worker(void *arg)
         free(row);
         if (r->status) atomic_fetch_add(&rs->failed, 1);
         atomic_fetch_add(&rs->done, 1);
+        atomic_fetch_add(&rs->sim_ns, (long)(1e9 * r->sim_s));
         free(r);
-        atomic_fetch_add(&rs->job_cpu_ns, (long)(1e9 * (thread_cpu() - c0)));
     }
-    st_journal_close(&jn);
+    if (jn.fd >= 0 && st_journal_close(&jn)) atomic_store(&rs->journal_error, 1);
     atomic_fetch_add(&rs->workers_done, 1);
     return NULL;
 }
@@ -623,7 +623,7 @@ static int finish(int mpi, int code)
 int study_main(int argc, char **argv)
 {
     const char *study_path = NULL, *out = NULL;
-    int threads = 0, resume = 0, dry = 0, quiet = 0, merge = 0, noop = 0, bare = 0, bench_cpu = 0;
+    int threads = 0, resume = 0, dry = 0, quiet = 0, merge = 0, noop = 0, bare = 0, bench_time = 0;
     long shard_k = 0, shard_n = 1, chunk = 0;
     static char *mdirs[4096];
     int nm = 0;
@@ -654,8 +654,8 @@ int study_main(int argc, char **argv)
             merge = 1;
         } else if (!strcmp(a, "--bench-noop")) { /* the coordinator's benchmark: jobs do nothing */
             noop = 1;
-        } else if (!strcmp(a, "--bench-cpu")) { /* report the CPU time spent inside jobs */
-            bench_cpu = 1;
+        } else if (!strcmp(a, "--bench-time")) { /* report the run's and the simulations' times */
+            bench_time = 1;
         } else if (!strcmp(a, "--bench-bare")) { /* the bare simulations of a study's jobs, timed */
             bare = 1;
         } else if (!strcmp(a, "--chunk")) { /* a fixed chunk size, for the benchmark */
@@ -858,10 +858,19 @@ int study_main(int argc, char **argv)
                            (s.njobs - shard_k + shard_n - 1) / shard_n, npending, nfailed, out);
                 code = nfailed || jerr ? 1 : 0;
             }
-            if (bench_cpu)
-                printf("jobs: %ld in %.3f s wall, %.3f s cpu inside jobs on rank 0 (%.1f us each)\n", npending, wall,
-                       1e-9 * (double)atomic_load(&rs.job_cpu_ns),
-                       1e-3 * (double)atomic_load(&rs.job_cpu_ns) / (double)(npending ? npending : 1));
+            if (bench_time) {
+                /* rank 0's own jobs (all of them without MPI); the CPU time of the whole process */
+                long mine = atomic_load(&rs.done);
+                double sim = 1e-9 * (double)atomic_load(&rs.sim_ns);
+                struct rusage ru;
+                getrusage(RUSAGE_SELF, &ru);
+                double cpu = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec + (double)ru.ru_stime.tv_sec +
+                             1e-6 * (double)ru.ru_stime.tv_usec;
+                printf("jobs: %ld in %.3f s wall (the run, start-up and manifest apart), %.3f s process cpu so far\n",
+                       npending, wall, cpu);
+                printf("simulations: %ld on rank 0, %.6f s wall inside bs_simulate (%.1f us each)\n", mine, sim,
+                       1e6 * sim / (double)(mine ? mine : 1));
+            }
             if (jerr) fprintf(stderr, "breakshot-study: a journal record could not be written; --resume runs those jobs again\n");
             st_records_free(&rec);
         }

@@ -347,20 +347,25 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
             if (!strcmp(kind[i], names[b])) path_of[b] = full[i];
     }
     size_t ylen = 0;
-    char *yaml = st_job_yaml(s, j, &ylen);
+    char *yaml = NULL;
     bs_scene *sc = NULL;
     bs_traj *traj = NULL;
     bs_image img = {0};
     int have_img = 0;
     bs_error e;
     char msg[1100];
-    if (!yaml) {
-        set_message(r, "", "out of memory");
-        goto done;
-    }
-    if (bs_scene_from_yaml(yaml, ylen, "scene", &sc, &e) != BS_OK) {
-        set_message(r, "", e.message);
-        goto done;
+    /* the base parsed once with the job's values set (fast.c), or else the job's YAML, whose
+       parser also gives the message of a value the fast path refuses */
+    if (st_fast_scene(s, j, &sc) != 0) {
+        yaml = st_job_yaml(s, j, &ylen);
+        if (!yaml) {
+            set_message(r, "", "out of memory");
+            goto done;
+        }
+        if (bs_scene_from_yaml(yaml, ylen, "scene", &sc, &e) != BS_OK) {
+            set_message(r, "", e.message);
+            goto done;
+        }
     }
     if (nf) {
         char jd[4200], sub[40];
@@ -379,7 +384,9 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
         bs_sim_def sd = bs_sim_def_default(sc);
         if (s->max_events > 0) sd.max_events = s->max_events;
         bs_sim_stats st;
+        double w0 = now();
         bs_status rc = bs_simulate(sc, &sd, &traj, &st, &e);
+        r->sim_s = now() - w0;
         if (rc == BS_OK || rc == BS_ERR_LIMIT) {
             r->have_sim = 1;
             r->events = st.events;
@@ -457,6 +464,10 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
                 goto done;
             }
         }
+    }
+    if (path_of[6] && !yaml && !(yaml = st_job_yaml(s, j, &ylen))) {
+        set_message(r, "", "out of memory");
+        goto done;
     }
     if (path_of[6] && write_truth(path_of[6], s, j, sc, traj, yaml, ylen, msg, sizeof msg)) {
         set_message(r, "", msg);

@@ -11,6 +11,13 @@
  * is a new run); when a job has records in several runs, the latest run's wins. No fsync: a
  * killed process loses nothing the kernel already has; a machine crash may lose the last
  * records, whose jobs then run again.
+ *
+ * Batches. A write(2) per line costs as much as a tenth of a 0.3 ms simulation job, so the lines
+ * of short jobs that wrote no file are gathered and written together: when ST_JOURNAL_BATCH_BYTES
+ * are gathered, when the oldest is ST_JOURNAL_BATCH_S old, when a job wrote files or took longer
+ * than ST_JOURNAL_SHORT_JOB_S (then with the gathered lines before it), and at the end. A kill
+ * loses the gathered lines, whose jobs (short, without files) run again on --resume; each write
+ * holds whole lines, so what reaches the file is still whole lines and at most one torn one.
  */
 #include <dirent.h>
 #include <errno.h>
@@ -18,6 +25,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "study.h"
@@ -29,10 +37,18 @@ static uint64_t fnv1a(const char *p, size_t n)
     return h;
 }
 
+static double mono(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 int st_journal_open(st_journal *jn, const char *dir, int run, int rank, int thread, char *err, size_t errlen)
 {
     char path[4200];
     snprintf(path, sizeof path, "%s/.jobs/journal-%06d-%05d-%03d.log", dir, run, rank, thread);
+    memset(jn, 0, sizeof *jn);
     jn->fd = open(path, O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (jn->fd < 0) {
         snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
@@ -41,25 +57,10 @@ int st_journal_open(st_journal *jn, const char *dir, int run, int rank, int thre
     return 0;
 }
 
-int st_journal_append(st_journal *jn, long j, const char *row, const st_result *r)
+int st_journal_flush(st_journal *jn)
 {
-    size_t rl = strlen(row);
-    size_t cap = 2 * rl + 128 + (size_t)r->nfiles * 140;
-    char *buf = malloc(cap);
-    if (!buf) return -1;
-    int n = snprintf(buf, cap, "%ld\t%.6f\t%d\t", j, r->wall_s, r->status);
-    for (int i = 0; i < r->nfiles; i++)
-        n += snprintf(buf + n, cap - (size_t)n, "%s%s=%s", i ? ";" : "", r->file_path[i], r->file_sha[i]);
-    buf[n++] = '\t';
-    for (const char *p = row; *p; p++) {
-        char e = *p == '\\' ? '\\' : *p == '\t' ? 't' : *p == '\n' ? 'n' : *p == '\r' ? 'r' : 0;
-        if (e) buf[n++] = '\\', buf[n++] = e;
-        else buf[n++] = *p;
-    }
-    uint64_t h = fnv1a(buf, (size_t)n);
-    n += snprintf(buf + n, cap - (size_t)n, "\t%016llx\n", (unsigned long long)h);
-    const char *p = buf;
-    size_t left = (size_t)n;
+    const char *p = jn->buf;
+    size_t left = jn->len;
     int rc = 0;
     while (left) {
         ssize_t w = write(jn->fd, p, left);
@@ -71,14 +72,54 @@ int st_journal_append(st_journal *jn, long j, const char *row, const st_result *
         p += w;
         left -= (size_t)w;
     }
-    free(buf);
+    jn->len = 0;
     return rc;
 }
 
-void st_journal_close(st_journal *jn)
+int st_journal_append(st_journal *jn, long j, const char *row, const st_result *r)
 {
-    if (jn->fd >= 0) close(jn->fd);
+    size_t rl = strlen(row);
+    size_t need = jn->len + 2 * rl + 128 + (size_t)r->nfiles * 140;
+    if (need > jn->cap) {
+        size_t nc = jn->cap ? jn->cap : 4096;
+        while (nc < need) nc *= 2;
+        char *nb = realloc(jn->buf, nc);
+        if (!nb) return -1;
+        jn->buf = nb;
+        jn->cap = nc;
+    }
+    if (jn->len == 0) jn->first = mono();
+    char *buf = jn->buf + jn->len;
+    size_t cap = jn->cap - jn->len;
+    size_t n = (size_t)snprintf(buf, cap, "%ld\t%.6f\t%d\t", j, r->wall_s, r->status);
+    for (int i = 0; i < r->nfiles; i++)
+        n += (size_t)snprintf(buf + n, cap - n, "%s%s=%s", i ? ";" : "", r->file_path[i], r->file_sha[i]);
+    buf[n++] = '\t';
+    for (const char *p = row; *p; p++) {
+        char e = *p == '\\' ? '\\' : *p == '\t' ? 't' : *p == '\n' ? 'n' : *p == '\r' ? 'r' : 0;
+        if (e) buf[n++] = '\\', buf[n++] = e;
+        else buf[n++] = *p;
+    }
+    uint64_t h = fnv1a(buf, n);
+    n += (size_t)snprintf(buf + n, cap - n, "\t%016llx\n", (unsigned long long)h);
+    jn->len += n;
+    if (r->nfiles || r->wall_s > ST_JOURNAL_SHORT_JOB_S || jn->len >= ST_JOURNAL_BATCH_BYTES ||
+        mono() - jn->first >= ST_JOURNAL_BATCH_S)
+        return st_journal_flush(jn);
+    return 0;
+}
+
+int st_journal_close(st_journal *jn)
+{
+    int rc = 0;
+    if (jn->fd >= 0) {
+        rc = st_journal_flush(jn);
+        if (close(jn->fd)) rc = -1;
+    }
+    free(jn->buf);
+    memset(jn, 0, sizeof *jn);
     jn->fd = -1;
+    return rc;
 }
 
 static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }

@@ -12,7 +12,8 @@
  * node is replaced by a placeholder (missing mappings and keys are created), and the document is
  * emitted as text split at the placeholders (st_template). A job's scene is that text with its
  * values in the slots, loaded by bs_scene_from_yaml: every check and message is the scene
- * parser's own, and a job costs one YAML parse.
+ * parser's own. That costs a YAML parse per job; for the keys and values it knows, fast.c makes
+ * the same scene from the base parsed once (st_fast_init, called at the end of the load).
  */
 #include <errno.h>
 #include <libfyaml.h>
@@ -629,6 +630,7 @@ int st_study_load(const char *path, st_study *s, char *err, size_t errlen)
     bs_scene_free(sc);
     if (build_template(&c, s, btext, blen)) goto done;
     if (check_scene_keys(&c, s, btext, blen)) goto done;
+    st_fast_init(s, btext, blen);
     /* the study's identity: its file and its base scene */
     st_sha256 h;
     uint8_t d[32];
@@ -670,6 +672,7 @@ void st_study_free(st_study *s)
         for (int i = 0; i <= s->tmpl.nseg; i++) free(s->tmpl.seg[i]);
     free(s->tmpl.seg);
     free(s->tmpl.slot);
+    st_fast_free(s);
     memset(s, 0, sizeof *s);
 }
 

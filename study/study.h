@@ -78,6 +78,7 @@ typedef struct {
     long ngrid, njobs;
     st_template tmpl;
     char hash[65];       /* SHA-256 of the study file and the base scene */
+    struct scene_base *fast; /* the base parsed once, when every key is one it sets (fast.c); NULL: YAML */
 } st_study;
 
 /* Parse and check a study file: 0, or -1 with "FILE:LINE:COL: ..." in err. Checks, before any
@@ -91,6 +92,16 @@ void st_job_values(const st_study *s, long j, char **vals, char *buf, size_t cap
 char *st_job_yaml(const st_study *s, long j, size_t *len);
 /* Text a scene value stands as in YAML and in the manifest: %.15g, %.16g or %.17g, the first that reads back. */
 void st_format_double(double v, char *buf, size_t cap);
+
+/* ---- the jobs' scenes without YAML (fast.c) --------------------------------------------- */
+/* Set s->fast when every varied key and value is one scene_base_apply sets (and the environment
+ * does not hold BREAKSHOT_STUDY_YAML=1); leave it NULL otherwise. */
+void st_fast_init(st_study *s, const char *btext, size_t blen);
+void st_fast_free(st_study *s);
+/* Job j's scene from s->fast: 0, or -1 (no fast path, a value refused, memory): the caller then
+ * loads the job's YAML, whose parser gives the message. */
+struct bs_scene;
+int st_fast_scene(const st_study *s, long j, struct bs_scene **out);
 
 /* ---- outputs and the manifest (manifest.c) ------------------------------------------------ */
 #define ST_MAX_FILES 8
@@ -111,6 +122,7 @@ typedef struct {
     int pass, fail, inconclusive;
     double max_error_px;   /* NaN: no conclusive streak */
     double wall_s;
+    double sim_s;          /* wall time inside bs_simulate (for the per-job overhead benchmark) */
 } st_result;
 
 /* Header and row of the manifest (CSV, RFC 4180), without the final newline; malloc'd. */
@@ -128,16 +140,25 @@ int st_write_atomic(const char *path, const void *data, size_t len, char *err, s
 int st_mkdirs(const char *path); /* mkdir -p; 0 or -1 */
 
 /* ---- the journal (journal.c) -------------------------------------------------------------- */
-/* Each worker appends one line per finished job to its own journal file under DIR/.jobs/ (one
- * write(2) each; a torn last line fails its checksum and is ignored). The manifest is assembled
- * from the journals. */
+/* Each worker appends one line per finished job to its own journal file under DIR/.jobs/ (a torn
+ * last line fails its checksum and is ignored). The lines of short jobs without files are
+ * gathered and written together (st_journal_append says when); the manifest is assembled from
+ * the journals. */
 typedef struct {
     int fd;
+    char *buf;       /* lines not yet written */
+    size_t len, cap;
+    double first;    /* when the oldest of them was added (monotonic s) */
 } st_journal;
+
+#define ST_JOURNAL_BATCH_BYTES 65536 /* gathered lines are written at this size, */
+#define ST_JOURNAL_BATCH_S 1.0       /* or when the oldest is this old, */
+#define ST_JOURNAL_SHORT_JOB_S 0.05  /* and a job that took longer or wrote files is written at once */
 
 int st_journal_open(st_journal *jn, const char *dir, int run, int rank, int thread, char *err, size_t errlen);
 int st_journal_append(st_journal *jn, long j, const char *row, const st_result *r);
-void st_journal_close(st_journal *jn);
+int st_journal_flush(st_journal *jn);  /* write what is gathered: 0 or -1 */
+int st_journal_close(st_journal *jn);  /* flush and close: 0 or -1 */
 
 typedef struct {
     long njobs;
