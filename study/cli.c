@@ -84,6 +84,7 @@ typedef struct {
     int crash_journal;
     atomic_long finished_jobs;
     atomic_long sim_ns; /* wall time inside bs_simulate, summed over this rank's jobs (--bench-time) */
+    atomic_long fast_scenes; /* this rank's jobs whose scene came from the parsed base (fast.c) */
 } run_state;
 
 static double thread_cpu(void)
@@ -211,6 +212,7 @@ static void *worker(void *arg)
         if (r->status) atomic_fetch_add(&rs->failed, 1);
         atomic_fetch_add(&rs->done, 1);
         atomic_fetch_add(&rs->sim_ns, (long)(1e9 * r->sim_s));
+        if (r->fast) atomic_fetch_add(&rs->fast_scenes, 1);
         free(r);
     }
     if (jn.fd >= 0 && st_journal_close(&jn)) atomic_store(&rs->journal_error, 1);
@@ -870,6 +872,8 @@ int study_main(int argc, char **argv)
                        npending, wall, cpu);
                 printf("simulations: %ld on rank 0, %.6f s wall inside bs_simulate (%.1f us each)\n", mine, sim,
                        1e6 * sim / (double)(mine ? mine : 1));
+                printf("scenes: %ld made from the parsed base, %ld from the job's YAML\n", atomic_load(&rs.fast_scenes),
+                       mine - atomic_load(&rs.fast_scenes));
             }
             if (jerr) fprintf(stderr, "breakshot-study: a journal record could not be written; --resume runs those jobs again\n");
             st_records_free(&rec);

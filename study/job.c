@@ -356,7 +356,8 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
     char msg[1100];
     /* the base parsed once with the job's values set (fast.c), or else the job's YAML, whose
        parser also gives the message of a value the fast path refuses */
-    if (st_fast_scene(s, j, &sc) != 0) {
+    r->fast = st_fast_scene(s, j, &sc) == 0;
+    if (!r->fast) {
         yaml = st_job_yaml(s, j, &ylen);
         if (!yaml) {
             set_message(r, "", "out of memory");

@@ -123,6 +123,7 @@ typedef struct {
     double max_error_px;   /* NaN: no conclusive streak */
     double wall_s;
     double sim_s;          /* wall time inside bs_simulate (for the per-job overhead benchmark) */
+    int fast;              /* the scene was made from the parsed base (fast.c), not from YAML */
 } st_result;
 
 /* Header and row of the manifest (CSV, RFC 4180), without the final newline; malloc'd. */

@@ -18,6 +18,8 @@
 #include <unistd.h>
 
 #include "../study/study.h"
+#include "scene.h"
+#include "status.h"
 #include "testutil.h"
 
 /* ---- SHA-256 ------------------------------------------------------------------------------- */
@@ -112,6 +114,164 @@ Test(study, job_draws_are_uniform_and_independent)
     /* covariance of independent U(0,1): 0, standard error 1/(12 sqrt(n)) */
     cr_expect(fabs(cj / n) < 5.0 / 12 / sqrt(n), "neighbouring jobs %g", cj / n);
     cr_expect(fabs(ck / n) < 5.0 / 12 / sqrt(n), "keys of a job %g", ck / n);
+}
+
+/* ---- the text of a number ------------------------------------------------------------------ */
+
+/* The documented rule (docs/study.md): the first of %.15g, %.16g, %.17g that reads back. */
+static void shortest_by_rule(double v, char *buf, size_t cap)
+{
+    for (int p = 15; p <= 17; p++) {
+        snprintf(buf, cap, "%.*g", p, v);
+        if (p == 17 || strtod(buf, NULL) == v) return;
+    }
+}
+
+/* st_format_double takes a shortcut (16 digits first); its text must be the rule's for short
+ * decimals, random doubles of every magnitude, random bit patterns, and the powers of two, where
+ * the decimals that read back are not centred on the value. */
+Test(study, number_text_is_the_first_of_15_16_17_digits_that_reads_back)
+{
+    char a[64], b[64];
+    uint64_t x = 0x2545F4914F6CDD1Dull;
+    long n = 0;
+    for (int e = -1074; e <= 1023; e++) {
+        double v[2] = {ldexp(1.0, e), -ldexp(1.0, e)};
+        for (int k = 0; k < 2; k++, n++) {
+            shortest_by_rule(v[k], a, sizeof a);
+            st_format_double(v[k], b, sizeof b);
+            cr_expect_str_eq(b, a, "2^%d", e);
+        }
+    }
+    const double special[] = {0.0, -0.0, 0.1, 0.25, 1.0 / 3, 16, 1e21, 1e-5, 123456789012345678.0, 5e-324,
+                              2.2250738585072014e-308, 1.7976931348623157e308, INFINITY, -INFINITY, NAN};
+    for (size_t i = 0; i < sizeof special / sizeof special[0]; i++, n++) {
+        shortest_by_rule(special[i], a, sizeof a);
+        st_format_double(special[i], b, sizeof b);
+        cr_expect_str_eq(b, a, "%.17g", special[i]);
+    }
+    for (long i = 0; i < 400000; i++, n++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        double v;
+        if (i % 3 == 0) {
+            memcpy(&v, &x, sizeof v);
+            if (!isfinite(v)) continue;
+        } else if (i % 3 == 1) {
+            v = ldexp((double)(x >> 11), -53) * 32 - 16;
+        } else {
+            v = (double)(x % 1000000) / 1000.0;
+        }
+        shortest_by_rule(v, a, sizeof a);
+        st_format_double(v, b, sizeof b);
+        if (strcmp(a, b)) cr_expect_str_eq(b, a, "%a", v);
+    }
+    cr_expect(n > 400000);
+}
+
+/* ---- the scene of a job without YAML (scene_base, common/scene.h) ------------------------------ */
+
+/* A message less its "NAME:LINE:COL: ". */
+static const char *without_place(const char *m)
+{
+    const char *p = strchr(m, ':');
+    for (int k = 0; p && k < 2; k++) p = strchr(p + 1, ':');
+    return p && p[1] == ' ' ? p + 2 : m;
+}
+
+/* A value out of range set into the parsed base fails with the scene parser's own message for
+ * that value written into the YAML (each case is the base with the value written in by hand),
+ * and a good value gives the parser's scene. */
+Test(study, scene_base_sets_a_key_as_the_parser_reads_it)
+{
+    const char *base = "table:\n  kind: pool\nballs:\n  - {number: 0, at: [-0.6, 0.0]}\n  - {number: 1, at: [0.3, 0.01]}\n";
+    scene_base *b = NULL;
+    char err[1024];
+    cr_assert_eq(scene_base_load(base, strlen(base), "scene", &b, err, sizeof err), 0, "%s", err);
+    struct {
+        const char *key, *value, *yaml;
+    } cases[] = {
+        {"shot.speed", "-1", "shot:\n  speed: -1\n"},
+        {"shot.speed", "51", "shot:\n  speed: 51\n"},
+        {"shot.aim", "400", "shot:\n  aim: 400\n"},
+        {"shot.side", "abc", "shot:\n  side: abc\n"},
+        {"shot.ball", "7", "shot:\n  ball: 7\n"},
+        {"camera.fov", "200", "camera:\n  fov: 200\n"},
+        {"camera.width", "0", "camera:\n  width: 0\n"},
+        {"camera.eye", "[0, 0.15, 0]", "camera:\n  eye: [0, 0.15, 0]\n"},
+        {"camera.eye", "[0, 1]", "camera:\n  eye: [0, 1]\n"},
+        {"camera.shutter_angle", "180", "camera:\n  shutter_angle: 180\n"},
+        {"camera.sensor.quality", "0", "camera:\n  sensor:\n    quality: 0\n"},
+        {"camera.rolling_shutter.direction", "sideways", "camera:\n  rolling_shutter:\n    direction: sideways\n"},
+        {"table.length", "20", "table:\n  kind: pool\n  length: 20\n"},
+        {"table.kind", "snooker", "table:\n  kind: snooker\n"},
+        {"physics.e_ball", "1.5", "physics:\n  e_ball: 1.5\n"},
+        {"rack.jitter", "1", "rack:\n  jitter: 1\n"},
+        {"rack.kind", "nine", "rack:\n  kind: nine\n"},
+        {"sim.until", "-1", "sim:\n  until: -1\n"},
+        {"sim.keyframe_tolerance", "1", "sim:\n  keyframe_tolerance: 1\n"},
+        {"balls.1.at.1", "2000", NULL},
+        {"balls.1.at", "[0.3, 0.01, 1e9]", NULL},
+        {"balls.1.radius", "0", NULL},
+        {"balls.1.at.0", "-0.6", NULL},
+    };
+    const char *balls_yaml[] = {"  - {number: 1, at: [0.3, 2000]}\n", "  - {number: 1, at: [0.3, 0.01, 1e9]}\n",
+                                "  - {number: 1, at: [0.3, 0.01], radius: 0}\n", "  - {number: 1, at: [-0.6, 0.01]}\n"};
+    int nballs_case = 0;
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char yaml[1024];
+        if (cases[i].yaml && !strncmp(cases[i].yaml, "table:", 6))
+            snprintf(yaml, sizeof yaml, "%sballs:\n  - {number: 0, at: [-0.6, 0.0]}\n  - {number: 1, at: [0.3, 0.01]}\n",
+                     cases[i].yaml);
+        else if (cases[i].yaml)
+            snprintf(yaml, sizeof yaml, "%s%s", base, cases[i].yaml);
+        else
+            snprintf(yaml, sizeof yaml, "table:\n  kind: pool\nballs:\n  - {number: 0, at: [-0.6, 0.0]}\n%s",
+                     balls_yaml[nballs_case++]);
+        scene want, got;
+        char werr[1024] = "", gerr[1024] = "";
+        int wrc = scene_load_string(yaml, strlen(yaml), "scene", &want, werr, sizeof werr);
+        cr_assert(scene_base_can_set(b, cases[i].key, cases[i].value), "%s", cases[i].key);
+        const char *k[1] = {cases[i].key}, *v[1] = {cases[i].value};
+        int grc = scene_base_apply(b, 1, k, v, "scene", &got, gerr, sizeof gerr);
+        cr_expect_eq(grc, wrc, "%s = %s: %d (%s) vs the parser's %d (%s)", cases[i].key, cases[i].value, grc, gerr, wrc, werr);
+        cr_expect_neq(wrc, 0, "case %zu should be refused", i);
+        if (grc && wrc) cr_expect_str_eq(without_place(gerr), without_place(werr), "%s = %s", cases[i].key, cases[i].value);
+        if (!grc) scene_free(&got);
+        if (!wrc) scene_free(&want);
+    }
+    /* good values: the parser's scene (the fields the keys set, the rack built from them, a ball
+       resting on the bed at its new radius) */
+    const char *k[5] = {"shot.speed", "rack.kind", "balls.0.radius", "camera.shutter", "rack.spot"};
+    const char *v[5] = {"4.5", "nine", "0.03", "0.02", "[0.7, 0.01]"};
+    const char *yaml = "table:\n  kind: pool\nshot:\n  speed: 4.5\nrack:\n  kind: nine\n  spot: [0.7, 0.01]\n"
+                       "camera:\n  shutter: 0.02\nballs:\n  - {number: 0, at: [-0.6, 0.0], radius: 0.03}\n";
+    const char *base2 = "table:\n  kind: pool\nballs:\n  - {number: 0, at: [-0.6, 0.0]}\n";
+    scene_base *b2 = NULL;
+    cr_assert_eq(scene_base_load(base2, strlen(base2), "scene", &b2, err, sizeof err), 0, "%s", err);
+    scene want, got;
+    cr_assert_eq(scene_load_string(yaml, strlen(yaml), "scene", &want, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(scene_base_apply(b2, 5, k, v, "scene", &got, err, sizeof err), 0, "%s", err);
+    cr_expect_eq(got.shot.present, 1);
+    cr_expect_eq(got.shot.speed, want.shot.speed);
+    cr_expect_eq(got.camera.shutter, 0.02);
+    cr_expect_eq(got.nballs, 10);
+    cr_expect_eq(got.nballs, want.nballs);
+    for (int i = 0; i < got.nballs && i < want.nballs; i++) {
+        cr_expect_eq(got.balls[i].number, want.balls[i].number);
+        cr_expect_eq(got.balls[i].radius, want.balls[i].radius);
+        cr_expect(!memcmp(&got.balls[i].keys[0].p, &want.balls[i].keys[0].p, sizeof(vec3)), "ball %d", got.balls[i].number);
+    }
+    cr_expect_eq(got.balls[0].keys[0].p.z, 0.03, "the cue ball rests on the bed at its radius");
+    scene_free(&got);
+    scene_free(&want);
+    /* what it does not set is for the YAML */
+    cr_expect(!scene_base_can_set(b, "camera.shutter_curve", "[[0, 1], [1, 1]]"));
+    cr_expect(!scene_base_can_set(b, "lights.0.center", "[0, 0, 2]"));
+    cr_expect(!scene_base_can_set(b, "balls.2.at", "[0, 0]"), "no third listed ball");
+    cr_expect(!scene_base_can_set(b, "shot.speed", "'3'"));
+    cr_expect(!scene_base_can_set(b, "shot.speed", "3 # three"));
+    scene_base_free(b);
+    scene_base_free(b2);
 }
 
 /* ---- helpers for the program tests --------------------------------------------------------- */
@@ -610,5 +770,142 @@ Test(study_cli, render_job_truth)
     free(m);
     free(truth);
     free(streaks);
+    free(dir);
+}
+
+/* The jobs' scenes made from the parsed base (fast.c) against the YAML of every job
+ * (BREAKSHOT_STUDY_YAML=1): the same manifest (values, status, messages, summaries, checksums)
+ * and the same files, for keys of every kind the fast path sets, values out of range (a failed
+ * job with the parser's message), two bad values in one job (the message names the first in the
+ * scene file, as the parser does), a rack the cue ball overlaps, a listed ball's radius (its
+ * resting height), and the camera's checks across keys (shutter against shutter_angle, eye and
+ * look_at). And the fast path was taken: --bench-time counts the scenes made each way. */
+Test(study_cli, fast_path_equals_the_yaml_path)
+{
+    char *dir = tu_tempdir();
+    free(tu_write_file(dir, "rack.yaml", "camera:\n  fps: 60\n  shutter_angle: 180\n  spp: 4\ntable:\n  kind: pool\n"
+                                         "rack:\n  kind: nine\nshot:\n  speed: 6\n  aim: 0\nsim:\n  until: 20\n"
+                                         "balls:\n  - {number: 0, at: [-0.9, 0.0]}\n"));
+    free(tu_write_file(dir, "a.yaml", "base: rack.yaml\n"
+                                      "vary:\n"
+                                      "  rack.kind: [nine, eight]\n"
+                                      "  rack.gap: [0, 0.0005, 0.5]\n"
+                                      "  balls.0.at: [[-0.9, 0.0], [-0.9, 0.02, 0.03], [0.635, 0]]\n"
+                                      "random:\n"
+                                      "  count: 3\n"
+                                      "  seed: 5\n"
+                                      "  set:\n"
+                                      "    shot.speed: {uniform: [-1, 8]}\n"
+                                      "    shot.aim: {normal: [0, 1]}\n"
+                                      "    balls.0.radius: {choice: [0.028575, 0.03]}\n"
+                                      "    camera.fps: {choice: [60, 60, 0]}\n"
+                                      "    physics.mu_roll: {uniform: [0.005, 0.02]}\n"
+                                      "    sim.keyframe_tolerance: {choice: [0.0001, 0.0002]}\n"
+                                      "    table.length: {choice: [2.54, 2.34]}\n"
+                                      "outputs: [summary, traj, events, truth]\n"));
+    free(tu_write_file(dir, "b.yaml", "base: rack.yaml\n"
+                                      "vary:\n"
+                                      "  camera.shutter: [0.01]\n"
+                                      "  camera.eye: [[0, -1.1, 0.55]]\n"
+                                      "  camera.look_at: [[0, 0.15, 0], [0, -1.1, 0.55]]\n"
+                                      "  balls.0.at.1: [0.05, 3000]\n"
+                                      "outputs: [summary]\n"));
+    free(tu_write_file(dir, "c.yaml", "base: rack.yaml\n"
+                                      "vary:\n"
+                                      "  camera.shutter_angle: [90, 720]\n"
+                                      "  camera.up: [[0, 0, 1], [0, 0, 0]]\n"
+                                      "  camera.rolling_shutter.readout: [0.5]\n"
+                                      "  camera.sensor.exposure: [1, 20]\n"
+                                      "  shot.elevation: [0, 30]\n"
+                                      "outputs: [summary]\n"));
+    const char *names[3] = {"a", "b", "c"};
+    const int njobs[3] = {54, 4, 16};
+    for (int k = 0; k < 3; k++) {
+        char *fo = NULL, *yo = NULL;
+        int frc = run_out(&fo, "cd '%s' && '%s' %s.yaml -o f%s -t 2 -q --bench-time", dir, bin, names[k], names[k]);
+        int yrc = run_out(&yo, "cd '%s' && BREAKSHOT_STUDY_YAML=1 '%s' %s.yaml -o y%s -t 2 -q --bench-time", dir, bin,
+                          names[k], names[k]);
+        cr_expect_eq(frc, 1, "%s: some jobs fail: %s", names[k], fo);
+        cr_expect_eq(yrc, frc);
+        char path[1024];
+        snprintf(path, sizeof path, "%s/f%s", dir, names[k]);
+        char *fm = manifest_less_wall(path), *ff = outputs_listing(path);
+        snprintf(path, sizeof path, "%s/y%s", dir, names[k]);
+        char *ym = manifest_less_wall(path), *yf = outputs_listing(path);
+        cr_assert_not_null(fm);
+        cr_assert_not_null(ym);
+        cr_expect_str_eq(fm, ym, "study %s: the manifests differ", names[k]);
+        cr_expect_str_eq(ff, yf, "study %s: the outputs differ", names[k]);
+        cr_expect_eq(count_lines(fm, "\n"), njobs[k] + 1, "%s", fm);
+        /* every scene the parser accepts came from the parsed base (jobs failing in the simulation
+           had their scene); none did with the YAML forced */
+        int nfailed = count_lines(fm, ",failed,"), nsim = count_lines(fm, ",failed,\"simulation: "), nfast = -1, nyaml = -1;
+        const char *sl = strstr(fo, "scenes: ");
+        cr_assert_not_null(sl, "%s", fo);
+        cr_assert_eq(sscanf(sl, "scenes: %d made from the parsed base, %d from", &nfast, &nyaml), 2, "%s", sl);
+        cr_expect_eq(nfast, njobs[k] - nfailed + nsim, "%s: %s", names[k], sl);
+        cr_expect(nfailed > 0 && (nfailed < njobs[k] || k == 1), "%s: %d failed", names[k], nfailed);
+        sl = strstr(yo, "scenes: ");
+        cr_assert_not_null(sl, "%s", yo);
+        cr_expect(!strncmp(sl, "scenes: 0 made from the parsed base", 35), "%s", sl);
+        if (k == 0) {
+            cr_expect(strstr(fm, ",failed,\"rack.gap: must be at most 0.1 m, got 0.5\""), "%s", fm);
+            cr_expect(strstr(fm, ",failed,\"camera.fps: must be in (0, 100000], got 0\""), "%s", fm);
+            cr_expect(strstr(fm, ",failed,\"shot.speed: must not be negative, got -"), "%s", fm);
+            cr_expect(strstr(fm, ",failed,\"ball 1 overlaps ball 0 (centres"), "%s", fm);
+            /* a cue ball of radius 0.03 m resting at [-0.9, 0]: its own height, not the default's */
+            cr_expect(nfast > 5 && nsim > 0, "%d fast, %d failed in the simulation", nfast, nsim);
+        }
+        if (k == 1) {
+            cr_expect_eq(count_lines(fm, ",failed,\"camera.shutter_angle: give either camera.shutter (s) or camera.shutter_angle"), 4,
+                         "%s", fm);
+            /* shutter and a ball out of range: the camera comes first in the file */
+            cr_expect(!strstr(fm, "component 2 must lie within"), "%s", fm);
+        }
+        if (k == 2) {
+            cr_expect(strstr(fm, ",failed,camera: up is parallel to the viewing direction"), "%s", fm);
+            cr_expect(strstr(fm, ",failed,\"camera.shutter_angle: must be in (0, 360], got 720\""), "%s", fm);
+            cr_expect(strstr(fm, ",failed,\"camera.sensor.exposure: must be in [-16, 16], got 20\""), "%s", fm);
+            /* shutter_angle 720 and exposure 20 in one job: the parser names the first in the file */
+            cr_expect(strstr(fm, "\n10,720,\"[0, 0, 1]\",0.5,20,0,failed,\"camera.shutter_angle: must be"), "%s", fm);
+        }
+        free(fm);
+        free(ff);
+        free(ym);
+        free(yf);
+        free(fo);
+        free(yo);
+    }
+    free(dir);
+}
+
+/* Journal lines of short jobs without files are written in batches: a kill -9 loses the gathered
+ * ones, and --resume runs their jobs again and ends with the manifest of an uninterrupted run. */
+Test(study_cli, kill_and_resume_with_batched_journal_lines)
+{
+    char *dir = tu_tempdir();
+    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "s.yaml", "base: three.yaml\nrandom:\n  count: 120\n  seed: 9\n  set:\n"
+                                      "    shot.speed: {uniform: [-0.5, 6]}\n    shot.aim: {uniform: [-5, 5]}\n"
+                                      "outputs: [summary]\n"));
+    cr_assert_eq(run("cd '%s' && '%s' s.yaml -o ref -t 1 -q", dir, bin), 1);
+    const char *stage[2] = {"output", "journal"};
+    for (int s = 0; s < 2; s++) {
+        int rc = run("cd '%s' && BREAKSHOT_STUDY_CRASH=40:%s '%s' s.yaml -o k%d -t 1 -q", dir, stage[s], bin, s);
+        cr_expect_eq(rc, 128 + SIGKILL, "crash at %s: exit %d", stage[s], rc);
+        char *out = NULL;
+        cr_assert_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o k%d -t 2 --resume", dir, bin, s), 1, "%s", out);
+        cr_expect(strstr(out, "120 jobs ("), "%s", out);
+        free(out);
+        char path[1024];
+        snprintf(path, sizeof path, "%s/ref", dir);
+        char *ref = manifest_less_wall(path);
+        snprintf(path, sizeof path, "%s/k%d", dir, s);
+        char *m = manifest_less_wall(path);
+        cr_assert_not_null(m);
+        cr_expect_str_eq(m, ref, "after the crash at %s", stage[s]);
+        free(m);
+        free(ref);
+    }
     free(dir);
 }
