@@ -6,20 +6,28 @@
 # 1. Random breaks (studies/bench-breaks.yaml, BENCH_STUDY_JOBS of them, default 10^6) with
 #    outputs [summary]: 1 thread against 2 threads, mpirun -np 1 against -np 2, one after the
 #    other in one run; wall time, CPU time, jobs/s, parallel efficiency T1 / (2 T2).
-# 2. The per-job overhead of the study against the bare simulation: the same draws simulated in
-#    a loop on one loaded scene (`breakshot-study --bench-bare`), BENCH_STUDY_OVERHEAD_JOBS jobs,
-#    BENCH_STUDY_RUNS interleaved runs, medians of CPU time per job (the machine is shared: CPU
-#    time is what the job costs, wall time what it got).
+# 2. The per-job overhead of the study machinery, from the 1-thread run of 1.: (the process's
+#    wall time - the sum of the jobs' simulation times inside it) / jobs, and relative to the
+#    mean simulation time (docs/study.md, "Benchmarks"); the simulation time is the wall time of
+#    each job's bs_simulate call (`--bench-time`). Then BENCH_STUDY_RUNS interleaved runs of
+#    BENCH_STUDY_OVERHEAD_JOBS jobs each way, the scenes made from the parsed base (the default)
+#    and from each job's YAML (BREAKSHOT_STUDY_YAML=1), medians; and the bare simulation of the
+#    same draws on one loaded scene (`--bench-bare`), to show the simulations cost the same in
+#    the study.
 # 3. The Monte-Carlo breaks of `make bench` (studies/random-breaks.yaml, BENCH_STUDY_MC_JOBS,
-#    default 10^6, all cores): the table row bench-sim printed, from the manifest.
+#    default BENCH_STUDY_JOBS, all cores): the table row bench-sim printed, from the manifest.
 # 4. The coordinator alone: mpirun with workers that do nothing (`--bench-noop`), rank 0 only
-#    handing out; jobs and chunk requests per second with chunks of 1 (every job a message) and
-#    guided chunks.
+#    handing out BENCH_STUDY_COORD_JOBS jobs (default 10^5, at most BENCH_STUDY_JOBS); jobs and
+#    chunk requests per second with chunks of 1 (every job a message) and guided chunks.
+#
+# A quick run: BENCH_STUDY_JOBS=20000 (every count follows it unless set apart).
 set -euo pipefail
 bin=$1
 jobs=${BENCH_STUDY_JOBS:-1000000}
-ojobs=${BENCH_STUDY_OVERHEAD_JOBS:-20000}
+ojobs=${BENCH_STUDY_OVERHEAD_JOBS:-$((jobs < 20000 ? jobs : 20000))}
 runs=${BENCH_STUDY_RUNS:-3}
+mcjobs=${BENCH_STUDY_MC_JOBS:-$jobs}
+cjobs=${BENCH_STUDY_COORD_JOBS:-$((jobs < 100000 ? jobs : 100000))}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 top=$(pwd)
@@ -28,12 +36,14 @@ MPIRUN=(env OMPI_MCA_btl=self,vader OMPI_MCA_btl_vader_single_copy_mechanism=non
 median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
 study_of() { sed "s/count: 1000000/count: $1/; s|base: ../scenes|base: $top/scenes|" studies/bench-breaks.yaml > "$2"; }
 
-# wall and cpu (user + sys, all processes) of a command: "wall cpu"
+# wall and cpu (user + sys, all processes) of a command: "wall cpu"; its stdout in $work/stdout
 timed() {
     local f=$work/time.txt
-    /usr/bin/time -f '%e %U %S' -o "$f" "$@" > /dev/null
+    /usr/bin/time -f '%e %U %S' -o "$f" "$@" > "$work/stdout"
     awk '{ print $1, $2 + $3 }' "$f"
 }
+# the sum of the simulation times a --bench-time run printed (s)
+sim_sum() { sed -n 's/^simulations: [0-9]* on rank 0, \([0-9.]*\) s wall.*/\1/p' "$work/stdout"; }
 
 load0=$(cut -d' ' -f1 /proc/loadavg)
 study_of "$jobs" "$work/big.yaml"
@@ -41,7 +51,8 @@ declare -A W C
 for way in t1 t2 np1 np2; do
     rm -rf "$work/out"
     case $way in
-    t1) r=$(timed "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q) ;;
+    t1) r=$(timed "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q --bench-time)
+        s1=$(sim_sum) ;;
     t2) r=$(timed "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 2 -q) ;;
     np1) r=$(timed "${MPIRUN[@]}" -np 1 "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q) ;;
     np2) r=$(timed "${MPIRUN[@]}" -np 2 "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q) ;;
@@ -54,29 +65,40 @@ load1=$(cut -d' ' -f1 /proc/loadavg)
 same=yes
 for way in t2 np1 np2; do cmp -s "$work/m-t1" "$work/m-$way" || same=NO; done
 
-# overhead: interleaved runs of the study (1 thread) and the bare loop
-study_of "$ojobs" "$work/small.yaml"
-st=() bt=() sw=() bw=()
-for ((k = 0; k < runs; k++)); do
-    rm -rf "$work/o"
-    r=$(timed "$bin/breakshot-study" "$work/small.yaml" -o "$work/o" -t 1 -q)
-    sw+=("${r% *}")
-    st+=("${r#* }")
-    b=$("$bin/breakshot-study" "$work/small.yaml" --bench-bare)
-    bt+=("$(echo "$b" | sed -E 's/.* s wall, ([0-9.]+) s cpu.*/\1/')")
-    bw+=("$(echo "$b" | sed -E 's/.* in ([0-9.]+) s wall.*/\1/')")
-done
-# the study's start-up (loading the study, the library, writing the manifest) apart: a 1-job run
+# the study's start-up and end (loading the study, the library, writing the manifest): a 1-job run
 study_of 1 "$work/one.yaml"
 rm -rf "$work/o1"
 r1=$(timed "$bin/breakshot-study" "$work/one.yaml" -o "$work/o1" -t 1 -q)
-m_st=$(printf '%s\n' "${st[@]}" | median)
+
+# overhead: interleaved runs, the scenes from the parsed base and from each job's YAML, and the bare loop
+study_of "$ojobs" "$work/small.yaml"
+fw=() fs=() yw=() ys=() bt=()
+for ((k = 0; k < runs; k++)); do
+    rm -rf "$work/o"
+    r=$(timed "$bin/breakshot-study" "$work/small.yaml" -o "$work/o" -t 1 -q --bench-time)
+    fw+=("${r% *}")
+    fs+=("$(sim_sum)")
+    rm -rf "$work/o"
+    r=$(timed env BREAKSHOT_STUDY_YAML=1 "$bin/breakshot-study" "$work/small.yaml" -o "$work/o" -t 1 -q --bench-time)
+    yw+=("${r% *}")
+    ys+=("$(sim_sum)")
+    b=$("$bin/breakshot-study" "$work/small.yaml" --bench-bare)
+    bt+=("$(echo "$b" | sed -E 's/.* in ([0-9.]+) s wall.*/\1/')")
+done
+# per-job overhead of each run, then medians: (wall - start-up - simulations) / jobs, in us
+ovh() { awk -v w="$1" -v s="$2" -v one="${r1% *}" -v j="$ojobs" 'BEGIN { printf "%.3f %.3f\n", 1e6 * (w - one - s) / j, 1e6 * s / j }'; }
+fo=() yo=() fsim=() ysim=()
+for ((k = 0; k < runs; k++)); do
+    read -r a b <<< "$(ovh "${fw[k]}" "${fs[k]}")"; fo+=("$a"); fsim+=("$b")
+    read -r a b <<< "$(ovh "${yw[k]}" "${ys[k]}")"; yo+=("$a"); ysim+=("$b")
+done
+m_fo=$(printf '%s\n' "${fo[@]}" | median)
+m_yo=$(printf '%s\n' "${yo[@]}" | median)
+m_fsim=$(printf '%s\n' "${fsim[@]}" | median)
+m_ysim=$(printf '%s\n' "${ysim[@]}" | median)
 m_bt=$(printf '%s\n' "${bt[@]}" | median)
-m_sw=$(printf '%s\n' "${sw[@]}" | median)
-m_bw=$(printf '%s\n' "${bw[@]}" | median)
 
 # the Monte-Carlo breaks
-mcjobs=${BENCH_STUDY_MC_JOBS:-1000000}
 sed "s/count: 1000000/count: $mcjobs/; s|base: ../scenes|base: $top/scenes|" studies/random-breaks.yaml > "$work/mc.yaml"
 rm -rf "$work/mc"
 mc=$(timed "$bin/breakshot-study" "$work/mc.yaml" -o "$work/mc" -q || true)
@@ -93,7 +115,8 @@ mcrow=$(tr -d '\r' < "$work/mc/manifest.csv" | awk -F, -v n="$mcjobs" -v w="${mc
     END { printf "| %d random breaks as a study (0-16 m/s, spin, frozen/gapped/jittered racks; `studies/random-breaks.yaml`), invariants checked | %d failures (%d overlap/NaN, %d event cap, %d not at rest, %d scenes rejected); %.1f s wall, %.0f events per break |\n", n, bad, ovl, cap, mov, rej, w, ev / n }')
 
 # the coordinator alone
-coord() { "${MPIRUN[@]}" -np "$1" "$bin/breakshot-study" "$work/big.yaml" -o "$work/noop" --bench-noop -t 1 $2 2>/dev/null | grep '^coordinator'; }
+study_of "$cjobs" "$work/coord.yaml"
+coord() { "${MPIRUN[@]}" -np "$1" "$bin/breakshot-study" "$work/coord.yaml" -o "$work/noop" --bench-noop -t 1 $2 2>/dev/null | grep '^coordinator'; }
 c1=$(coord 2 "--chunk 1")
 c3=$(coord 3 "--chunk 1")
 cg=$(coord 3 "")
@@ -118,17 +141,31 @@ done
 echo
 echo "Manifests less wall time identical across the four: $same."
 echo
-echo "**Per-job overhead** of the study machinery (the job's scene text, its YAML parse and checks,"
-echo "the invariant checks, the manifest row, the journal line, the scheduling) against the bare"
-echo "simulation of the same draws on one loaded scene (\`--bench-bare\`: \`bs_simulate\` with the shot"
-echo "set in the def), $ojobs jobs on 1 thread, $runs interleaved runs, medians:"
+echo "**Per-job overhead** of the study machinery: (the study's wall time - the sum of its jobs'"
+echo "simulation times) / jobs, the simulation time being the wall time of each job's \`bs_simulate\`"
+echo "call inside the study (\`--bench-time\`); relative to the mean simulation time. Everything"
+echo "else a job costs counts: its values, its scene, the invariant checks, the manifest row, the"
+echo "journal, the scheduling (docs/study.md, \"Benchmarks\"). From the 1-thread run above:"
 echo
-echo "| | CPU per job (µs) | wall per job (µs) |"
+echo "| | per job (µs) | of the simulation |"
 echo "| --- | ---: | ---: |"
-awk -v st="$m_st" -v bt="$m_bt" -v sw="$m_sw" -v bw="$m_bw" -v j="$ojobs" -v one="${r1#* }" 'BEGIN {
-    printf "| bare simulation | %.1f | %.1f |\n", 1e6 * bt / j, 1e6 * bw / j
-    printf "| study job (start-up of %.2f s CPU taken off) | %.1f | %.1f |\n", one, 1e6 * (st - one) / j, 1e6 * sw / j
-    printf "| overhead | %.1f %% | |\n", 100 * ((st - one) / bt - 1)
+awk -v w="${W[t1]}" -v s="$s1" -v j="$jobs" -v one="${r1% *}" 'BEGIN {
+    printf "| simulation (inside the study) | %.1f | |\n", 1e6 * s / j
+    printf "| overhead, the whole run (start-up and manifest included) | %.1f | %.1f %% |\n", 1e6 * (w - s) / j, 100 * (w - s) / s
+    printf "| overhead less the start-up and end (a 1-job run: %.2f s) | %.1f | %.1f %% |\n", one, 1e6 * (w - one - s) / j, 100 * (w - one - s) / s
+}'
+echo
+echo "The same, $ojobs jobs on 1 thread, $runs interleaved runs each way, medians (start-up and end"
+echo "taken off), with the jobs' scenes made from the base parsed once (the default) and from"
+echo "each job's YAML (\`BREAKSHOT_STUDY_YAML=1\`); and the bare simulation of the same draws on one"
+echo "loaded scene (\`--bench-bare\`: \`bs_simulate\` with the shot set in the def, no study around it):"
+echo
+echo "| | simulation per job (µs) | overhead per job (µs) | of the simulation |"
+echo "| --- | ---: | ---: | ---: |"
+awk -v fo="$m_fo" -v yo="$m_yo" -v fs="$m_fsim" -v ys="$m_ysim" -v bt="$m_bt" -v j="$ojobs" 'BEGIN {
+    printf "| scenes from the parsed base | %.1f | %.1f | %.1f %% |\n", fs, fo, 100 * fo / fs
+    printf "| scenes from each job'"'"'s YAML | %.1f | %.1f | %.1f %% |\n", ys, yo, 100 * yo / ys
+    printf "| bare simulation (wall per job) | %.1f | | |\n", 1e6 * bt / j
 }'
 echo
 echo "**Monte-Carlo breaks** (the random breaks \`make bench\` ran inside bench-sim, now a study on all"
@@ -139,7 +176,7 @@ echo "| job | figure |"
 echo "| --- | --- |"
 echo "$mcrow"
 echo
-echo "**The coordinator alone** (rank 0 hands out $jobs jobs, the other ranks' workers do nothing with"
+echo "**The coordinator alone** (rank 0 hands out $cjobs jobs, the other ranks' workers do nothing with"
 echo "them; on this machine the ranks share 2 cores):"
 echo
 echo "| run | result |"
@@ -148,3 +185,6 @@ echo "| -np 2, chunks of 1 | ${c1#coordinator: } |"
 echo "| -np 3, chunks of 1 | ${c3#coordinator: } |"
 echo "| -np 3, guided chunks | ${cg#coordinator: } |"
 echo
+echo "Counts of this run: $jobs breaks each way, $runs x $ojobs jobs each way for the overhead, $mcjobs"
+echo "Monte-Carlo breaks, $cjobs jobs for the coordinator (BENCH_STUDY_JOBS, BENCH_STUDY_OVERHEAD_JOBS,"
+echo "BENCH_STUDY_RUNS, BENCH_STUDY_MC_JOBS, BENCH_STUDY_COORD_JOBS)."
