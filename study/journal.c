@@ -12,7 +12,7 @@
  * killed process loses nothing the kernel already has; a machine crash may lose the last
  * records, whose jobs then run again.
  *
- * Batches. A write(2) per line costs as much as a tenth of a 0.3 ms simulation job, so the lines
+ * Batches. A write(2) per line costs some 8 us (2-3 % of a 0.3 ms simulation job), so the lines
  * of short jobs that wrote no file are gathered and written together: when ST_JOURNAL_BATCH_BYTES
  * are gathered, when the oldest is ST_JOURNAL_BATCH_S old, when a job wrote files or took longer
  * than ST_JOURNAL_SHORT_JOB_S (then with the gathered lines before it), and at the end. A kill
