@@ -160,6 +160,8 @@ $(1)/bin/breakshot-tests: $(1)/lib/libbreakshot_study.a
 endef
 $(eval $(call study_flavour,$(BUILD)))
 $(eval $(call study_flavour,$(BUILD)/asan))
+$(eval $(call study_flavour,$(BUILD)/fuzz))
+$(BUILD)/fuzz/obj/tests/fuzz/fuzz_study.o $(BUILD)/asan/obj/tests/fuzz/fuzz_study.o: CFLAGS += -Iinclude -Istudy
 PROGRAMS += $(if $(wildcard study/main.c),breakshot-study)
 # ---- end of breakshot-study ----------------------------------------------------------------------
 
@@ -167,7 +169,7 @@ PROGRAMS += $(if $(wildcard study/main.c),breakshot-study)
 # $(BUILD)/fuzz: the libraries and harnesses built by clang with libFuzzer's coverage and ASan/UBSan
 # (`make fuzz`); the same harness sources are also built by gcc into $(BUILD)/asan with
 # tests/fuzz/replay.c as their main(), which `make test` runs over the saved corpus.
-FUZZERS      := scene traj streak image
+FUZZERS      := scene traj streak image study
 FUZZ_SECONDS ?= 60
 $(BUILD)/fuzz/%: CC := clang
 $(BUILD)/fuzz/%: CXX := clang++
@@ -178,6 +180,7 @@ fuzz_libs_scene  = lib/libbreakshot_sim.a lib/libbreakshot_common.a
 fuzz_libs_traj   = lib/libbreakshot_common.a
 fuzz_libs_streak = lib/libbreakshot_render.a lib/libbreakshot_streak.a lib/libbreakshot_image.a lib/libbreakshot_common.a
 fuzz_libs_image  = lib/libbreakshot_image.a lib/libbreakshot_common.a
+fuzz_libs_study  = lib/libbreakshot_study.a lib/libbreakshot.a
 fuzz_ldlibs = $(CV_LIBS) $(OIIO_LIBS) $(PKG_LIBS) -lm
 
 define fuzzer
@@ -212,7 +215,7 @@ $(BUILD)/fault/bin/faulty-streak: $(BUILD)/fault/obj/tools/streak/main.o $(BUILD
 FAULT_BINS := $(BUILD)/fault/bin/faulty-sim $(BUILD)/fault/bin/faulty-render $(BUILD)/fault/bin/faulty-streak
 
 .PHONY: all help deps build asan test test-release test-asan test-install test-python test-fuzz-corpus test-fault \
-        test-fault-all fuzz fuzz-build demo bench sweep tradeoffs pockets streak-accuracy mutants clean install \
+        fuzz fuzz-build demo bench sweep tradeoffs pockets streak-accuracy mutants clean install \
         uninstall tradeoffs-sensor camera-pictures
 all: build
 
@@ -290,13 +293,11 @@ test-fuzz-corpus: $(REPLAY_BINS)
 	    $(BUILD)/asan/bin/fuzz-replay-$$f tests/fuzz/corpus/$$f || exit 1; \
 	done
 
-# The n-th allocation fails, n = 1, 2, ... over a scene load with a simulation and with a render
-# (make test); test-fault-all adds the streak analysis and the write failures for every output type
-# (a full tmpfs), which still find open bugs (docs/reliability.md).
+# The n-th allocation fails, n = 1, 2, ... over a scene load with a simulation, with a render and
+# with a streak analysis; then every output type is written onto a full file system (a 4 KiB
+# tmpfs, or a file size limit): docs/reliability.md, "Fault injection".
 test-fault: $(FAULT_BINS) build
 	@bash tests/fault/run.sh $(BUILD)/fault/bin $(BUILD)/bin
-test-fault-all: $(FAULT_BINS) build
-	@bash tests/fault/run.sh $(BUILD)/fault/bin $(BUILD)/bin all
 
 fuzz-build: $(FUZZ_BINS)
 

@@ -3,6 +3,9 @@
  * Invariants: every buffer an image_io_image owns comes from malloc/calloc so that C callers can
  * rely on image_io_free(); no OpenImageIO type crosses the header; a write touches the
  * destination path only through fileio_commit(), after the temporary file was closed cleanly.
+ * OpenImageIO encodes into memory (an IOProxy); the bytes reach the file through our own checked
+ * write() and close(), because its PNG and PPM writers do not report a failed write (a full disk
+ * gave exit 0 and a truncated file).
  */
 #include "image_io.h"
 
@@ -14,8 +17,11 @@
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <cerrno>
+#include <fcntl.h>
 #include <unistd.h>
 
 extern "C" {
@@ -225,6 +231,35 @@ extern "C" int image_io_read(const char *path, image_io_image *img, char *err, s
 
 static int image_io_write_file_impl(const char *path, const image_io_image *img, char *err, size_t errlen);
 
+/* Write n bytes to path (created or truncated), every write() and the close() checked; on failure
+ * path is removed and err holds the system's reason. ST_IO on failure. */
+static int write_bytes(const char *path, const unsigned char *data, size_t n, char *err, size_t errlen)
+{
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        set_err(err, errlen, std::strerror(errno));
+        return ST_IO;
+    }
+    size_t done = 0;
+    int e = 0;
+    while (done < n) {
+        ssize_t k = write(fd, data + done, n - done);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) {
+            e = k < 0 ? errno : EIO;
+            break;
+        }
+        done += (size_t)k;
+    }
+    if (close(fd) != 0 && e == 0) e = errno;
+    if (e != 0) {
+        unlink(path);
+        set_err(err, errlen, std::strerror(e));
+        return ST_IO;
+    }
+    return 0;
+}
+
 extern "C" int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen)
 {
     try {
@@ -310,12 +345,17 @@ static int image_io_write_file_impl(const char *path, const image_io_image *img,
     }
 
     auto fail = [&](const std::string &msg) {
-        unlink(path);
-        set_err(err, errlen, "cannot write image: " + tidy(msg));
+        set_err(err, errlen, "cannot encode image: " + tidy(msg));
         return -1;
     };
+    // encode into memory: nothing touches the disk until the bytes are complete
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput sink(bytes);
+    void *proxy = &sink;
+    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
     auto out = OIIO::ImageOutput::create(path);
     if (!out) return fail(OIIO::geterror());
+    if (!out->supports("ioproxy")) return fail("the writer for ." + ext + " cannot encode into memory");
     if (!out->open(path, spec)) return fail(out->geterror());
     bool ok = exr ? out->write_image(OIIO::TypeDesc::FLOAT, fbuf.data())
                   : out->write_image(OIIO::TypeDesc::UINT8, bbuf.data());
@@ -325,7 +365,10 @@ static int image_io_write_file_impl(const char *path, const image_io_image *img,
         return fail(m);
     }
     if (!out->close()) return fail(out->geterror());
-    return 0;
+    out.reset();
+    fbuf = std::vector<float>();
+    bbuf = std::vector<uint8_t>();
+    return write_bytes(path, bytes.data(), bytes.size(), err, errlen);
 }
 
 namespace {

@@ -33,8 +33,9 @@ extern "C" {
 
 #define IMAGE_IO_NAME_MAX 64
 
-/* The functions below return 0 or a status of common/status.h: ST_INPUT (bad input, unreadable or
- * unwritable file, message in err), ST_NOMEM (memory ran out). */
+/* The functions below return 0 or a status of common/status.h: ST_INPUT (bad input, an unreadable
+ * file, message in err), ST_IO (a file could not be written: a full disk, a size limit), ST_NOMEM
+ * (memory ran out). */
 
 typedef struct {
     char name[IMAGE_IO_NAME_MAX]; /* e.g. "cov.3" */

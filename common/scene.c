@@ -1160,7 +1160,7 @@ int scene_check_bytes(const char *name, const char *text, size_t len, char *err,
         unsigned long cp = 0;
         size_t k = utf8_decode(p + i, len - i, &cp);
         if (k == 0) {
-            snprintf(err, errlen, "%s:%ld:%ld: byte 0x%02x is not valid UTF-8 (a scene file is UTF-8 text)", name,
+            snprintf(err, errlen, "%s:%ld:%ld: byte 0x%02x is not valid UTF-8 (the file must be UTF-8 text)", name,
                      line, col, p[i]);
             return -1;
         }

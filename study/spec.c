@@ -24,6 +24,8 @@
 #include <sys/stat.h>
 
 #include "breakshot/breakshot.h"
+#include "fileio.h"
+#include "scene.h"
 #include "study.h"
 
 /* ---- messages ------------------------------------------------------------------------------ */
@@ -318,6 +320,16 @@ static int place(ctx *c, struct fy_document *doc, const st_param *p, int slot, c
         node = fy_node_create_mapping(doc);
         if (!node || fy_document_set_root(doc, node)) goto nomem;
     }
+    /* a scene key is words of letters, digits and '_' joined by dots (and libfyaml's lookups
+     * parse the word as YAML: an indicator such as '`' must not reach them) */
+    for (const char *k = p->key;; k++) {
+        const bool word = (*k >= 'a' && *k <= 'z') || (*k >= 'A' && *k <= 'Z') || (*k >= '0' && *k <= '9') || *k == '_';
+        const bool dot_ok = *k == '.' && k != p->key && k[-1] != '.' && k[1] && k[1] != '.';
+        if (!*k) break;
+        if (!word && !dot_ok)
+            return fail_msg(c, "%s:%d:%d: '%s' is not a scene key: expected words of letters, digits and '_' joined by dots",
+                            c->path, p->line, p->col, p->key);
+    }
     char *path = strdup(p->key);
     if (!path) goto nomem;
     char *save = NULL, *comp = strtok_r(path, ".", &save);
@@ -335,7 +347,11 @@ static int place(ctx *c, struct fy_document *doc, const st_param *p, int slot, c
                     if (fy_node_pair_set_value(pr, nv)) goto nomem_path;
                 } else {
                     struct fy_node *nk = fy_node_create_scalar_copy(doc, comp, FY_NT);
-                    if (!nk || fy_node_mapping_append(node, nk, nv)) goto nomem_path;
+                    if (!nk || fy_node_mapping_append(node, nk, nv)) {
+                        fy_node_free(nk);
+                        fy_node_free(nv);
+                        goto nomem_path;
+                    }
                 }
                 rc = 0;
                 break;
@@ -350,7 +366,11 @@ static int place(ctx *c, struct fy_document *doc, const st_param *p, int slot, c
             } else {
                 val = fy_node_create_mapping(doc);
                 struct fy_node *nk = fy_node_create_scalar_copy(doc, comp, FY_NT);
-                if (!val || !nk || fy_node_mapping_append(node, nk, val)) goto nomem_path;
+                if (!val || !nk || fy_node_mapping_append(node, nk, val)) {
+                    fy_node_free(nk);
+                    fy_node_free(val);
+                    goto nomem_path;
+                }
             }
         } else if (fy_node_get_type(node) == FYNT_SEQUENCE) {
             char *end = NULL;
@@ -364,7 +384,10 @@ static int place(ctx *c, struct fy_document *doc, const st_param *p, int slot, c
             struct fy_node *item = fy_node_sequence_get_by_index(node, (int)idx);
             if (!next) {
                 struct fy_node *nv = fy_node_create_scalar_copy(doc, text, FY_NT);
-                if (!nv || fy_node_sequence_insert_after(node, item, nv)) goto nomem_path;
+                if (!nv || fy_node_sequence_insert_after(node, item, nv)) {
+                    fy_node_free(nv);
+                    goto nomem_path;
+                }
                 fy_node_sequence_remove(node, item);
                 fy_node_free(item);
                 rc = 0;
@@ -507,44 +530,31 @@ static int check_scene_keys(ctx *c, st_study *s, const char *text, size_t len)
     return 0;
 }
 
-static char *read_file(const char *path, size_t *len)
+int st_study_load(const char *path, st_study *s, char *err, size_t errlen)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    struct stat st;
-    if (fstat(fileno(f), &st) || !S_ISREG(st.st_mode)) {
-        fclose(f);
-        errno = EISDIR;
-        return NULL;
-    }
-    char *buf = malloc((size_t)st.st_size + 1);
-    size_t n = buf ? fread(buf, 1, (size_t)st.st_size, f) : 0;
-    int bad = !buf || ferror(f) || n != (size_t)st.st_size;
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return NULL;
-    }
-    buf[n] = 0;
-    *len = n;
-    return buf;
+    memset(s, 0, sizeof *s);
+    char *text = NULL;
+    size_t len = 0;
+    /* opened without blocking (a FIFO is refused), at most a scene's size */
+    if (fileio_read_input(path, "study", SCENE_MAX_BYTES, &text, &len, err, errlen) != 0) return -1;
+    int rc = st_study_load_string(text, len, path, s, err, errlen);
+    free(text);
+    return rc;
 }
 
-int st_study_load(const char *path, st_study *s, char *err, size_t errlen)
+int st_study_load_string(const char *text, size_t len, const char *path, st_study *s, char *err, size_t errlen)
 {
     static const char *const top[] = {"base", "vary", "random", "outputs", "format", "max_events", NULL};
     memset(s, 0, sizeof *s);
+    /* the bytes are checked before libfyaml sees them (its scanner can hang on bad UTF-8) */
+    if (scene_check_bytes(path, text, len, err, errlen) != 0) return -1;
     s->ngrid = 1;
     s->count = 1;
     snprintf(s->format, sizeof s->format, "exr");
     s->path = strdup(path);
     ctx c = {path, err, errlen, 0};
-    size_t len = 0, blen = 0;
-    char *text = read_file(path, &len), *btext = NULL;
-    if (!text) {
-        snprintf(err, errlen, "%s: cannot read: %s", path, strerror(errno));
-        return -1;
-    }
+    size_t blen = 0;
+    char *btext = NULL;
     struct fy_diag_cfg dcfg;
     fy_diag_cfg_default(&dcfg);
     dcfg.fp = NULL;
@@ -615,9 +625,9 @@ int st_study_load(const char *path, st_study *s, char *err, size_t errlen)
         fail_at(&c, base, "out of memory");
         goto done;
     }
-    btext = read_file(s->base_path, &blen);
-    if (!btext) {
-        fail_at(&c, base, "base: %s: cannot read: %s", s->base_path, strerror(errno));
+    char berr[1024];
+    if (fileio_read_input(s->base_path, "scene", SCENE_MAX_BYTES, &btext, &blen, berr, sizeof berr) != 0) {
+        fail_at(&c, base, "base: %s", berr);
         goto done;
     }
     bs_scene *sc = NULL;
@@ -642,7 +652,6 @@ int st_study_load(const char *path, st_study *s, char *err, size_t errlen)
 done:
     if (doc) fy_document_destroy(doc);
     if (diag) fy_diag_destroy(diag);
-    free(text);
     free(btext);
     if (rc) st_study_free(s);
     return rc;

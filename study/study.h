@@ -83,6 +83,9 @@ typedef struct {
 /* Parse and check a study file: 0, or -1 with "FILE:LINE:COL: ..." in err. Checks, before any
  * work, that the base scene loads and that every key names a scene key. */
 int st_study_load(const char *path, st_study *s, char *err, size_t errlen);
+/* The same from len bytes of text in memory; path names it in messages and is the folder the
+ * base scene is relative to. The bytes pass scene_check_bytes first. */
+int st_study_load_string(const char *text, size_t len, const char *path, st_study *s, char *err, size_t errlen);
 void st_study_free(st_study *s);
 
 /* The values of job j (nvary + nrand strings, written into buf one after the other). */

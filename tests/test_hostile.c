@@ -21,6 +21,7 @@
 #include "sim.h"
 #include "testutil.h"
 #include "traj.h"
+#include "../study/study.h"
 
 /* ---- bytes ------------------------------------------------------------------------------------ */
 
@@ -407,4 +408,44 @@ Test(hostile_numbers, messages_in_scenes_and_trajectories)
     tr = "ball,t,x,y,z,qw,qx,qy,qz\n0,0,1e300,0,0.03,1,0,0,0\n";
     cr_expect_eq(traj_read_mem("t.csv", tr, strlen(tr), &t, err, sizeof err), ST_INPUT);
     cr_expect(strstr(err, "t.csv:2:5: 'x': 1e+300 must lie within -1000..1000 m") != NULL, "%s", err);
+}
+
+/* The study file is read the way a scene is: its bytes checked before libfyaml sees them (the
+ * '%', 0x80 hang), a FIFO refused without waiting, and a key that is not made of words joined by
+ * dots refused with its place (the fuzzer's first finding: a '`' in a key reached libfyaml's
+ * lookups, leaked the new nodes and was reported as "out of memory"). */
+Test(hostile_study, bytes_fifo_and_keys)
+{
+    char err[1024];
+    st_study st;
+    static const char hang[] = "%\x80\n";
+    cr_expect_eq(st_study_load_string(hang, sizeof hang - 1, "s.yaml", &st, err, sizeof err), -1);
+    cr_expect(strstr(err, "s.yaml:1:2: byte 0x80 is not valid UTF-8") != NULL, "%s", err);
+
+    char *f = make_fifo("study.yaml");
+    cr_expect_eq(st_study_load(f, &st, err, sizeof err), -1);
+    cr_expect(strstr(err, "not a regular file (it is a FIFO (named pipe)): the study") != NULL, "%s", err);
+    free(f);
+
+    char *dir = tu_tempdir();
+    char *base = tu_write_file(dir, "base.yaml", "balls:\n  - {number: 0, at: [0, 0]}\n");
+    char path[4096];
+    snprintf(path, sizeof path, "%s/study.yaml", dir);
+    static const char *const bad_keys[] = {"camera.`shot", "camera..fov", ".camera", "camera.", "shot.spe ed"};
+    for (int k = 0; k < 5; k++) {
+        char text[256];
+        snprintf(text, sizeof text, "base: base.yaml\nvary:\n  \"%s\": [1]\n", bad_keys[k]);
+        err[0] = 0;
+        cr_expect_eq(st_study_load_string(text, strlen(text), path, &st, err, sizeof err), -1, "%s", bad_keys[k]);
+        char want[512];
+        snprintf(want, sizeof want, "'%s' is not a ", bad_keys[k]);
+        cr_expect(strstr(err, "study.yaml:3:") && strstr(err, want) && strstr(err, "scene key"), "%s: %s", bad_keys[k], err);
+    }
+    /* and a good key still loads */
+    static const char good[] = "base: base.yaml\nvary:\n  camera.fov: [30, 40]\n";
+    cr_expect_eq(st_study_load_string(good, sizeof good - 1, path, &st, err, sizeof err), 0, "%s", err);
+    cr_expect_eq(st.njobs, 2);
+    st_study_free(&st);
+    free(base);
+    free(dir);
 }

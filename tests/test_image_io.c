@@ -259,7 +259,9 @@ Test(image_io_, failed_writes_leave_nothing_and_keep_the_old_file)
     cr_assert_not_null(strstr(err, "x.bmpx"), "%s", err);
     cr_assert_eq(count_files(), 0);
 
-    cr_assert_eq(image_io_write(in_dir("no/such/dir/x.png"), &a, err, sizeof err), -1);
+    /* a folder that does not exist: a write failure (ST_IO), naming the file */
+    cr_assert_eq(image_io_write(in_dir("no/such/dir/x.png"), &a, err, sizeof err), ST_IO);
+    cr_assert_not_null(strstr(err, "no/such/dir/x.png"), "%s", err);
     cr_assert_eq(count_files(), 0);
 
     /* an existing file survives a failed write over it */

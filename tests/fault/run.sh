@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# run.sh FAULTBIN RELEASEBIN — fault injection (make test-fault; README.md beside this file).
+# run.sh FAULTBIN RELEASEBIN — fault injection (make test-fault; docs/reliability.md).
 #
 # 1. Allocation failures: each of a simulation, a render and a streak analysis (each starting
 #    with a scene load) is run with BREAKSHOT_FAIL_ALLOC=n for n = 1, 2, 3, ... until the n-th
@@ -10,11 +10,10 @@
 #    written (ENOSPC on a full 4 KiB tmpfs, or EFBIG from a file size limit where no tmpfs can be
 #    mounted); the program must fail and the old file must stay whole, with no temporary left.
 #
-# run.sh FAULTBIN RELEASEBIN [all]: without "all" (make test) only the sweeps of breakshot-sim and
-# breakshot-render; with it (make test-fault-all) also breakshot-streak's and the write failures,
-# which still find open bugs (docs/reliability.md, "Fault injection").
+# run.sh FAULTBIN RELEASEBIN (make test-fault, part of make test): every sweep and every write
+# failure (docs/reliability.md, "Fault injection").
 set -u
-FB=$1 RB=$2 MODE=${3:-quick}
+FB=$1 RB=$2
 W=$(mktemp -d /tmp/breakshot-fault-XXXXXX)
 MNT=
 cleanup() { [ -n "$MNT" ] && umount "$MNT" 2>/dev/null; rm -rf "$W"; }
@@ -84,15 +83,10 @@ sweep() {
 sweep "scene load + simulation + trajectory and events" 1 "$FB/faulty-sim" "$W/tiny.yaml" -o "$W/o/t.csv" --events "$W/o/e.csv"
 sweep "scene load + trajectory + render to EXR and PNG" 1 "$FB/faulty-render" "$W/tiny.yaml" --traj "$W/t.csv" -o "$W/o/x.exr" \
     -o "$W/o/x.png" --aov coverage -q --threads 1
-if [ "$MODE" != all ]; then
-    [ $fails -eq 0 ] || { echo "test-fault: $fails failures" >&2; exit 1; }
-    echo "test-fault: all passed (make test-fault-all adds breakshot-streak and the write failures)"
-    exit 0
-fi
 sweep "scene load + trajectory + image read + streak analysis + CSV and overlay" 1 "$FB/faulty-streak" "$W/img.exr" \
     --scene "$W/tiny.yaml" --traj "$W/t.csv" --csv "$W/o/r.csv" --overlay "$W/o/o.png" -q
-# the JSON writer alone makes about 660 small allocations (nlohmann::json): every 25th
-sweep "streak analysis + JSON" 25 "$FB/faulty-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" \
+# the JSON report: every allocation of the run (the emitter of streak_report.cpp appends to one string)
+sweep "streak analysis + JSON" 1 "$FB/faulty-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" \
     --json "$W/o/r.json" -q
 
 # ---- write failures ----------------------------------------------------------------------------

@@ -12,9 +12,9 @@
 #include <cstring>
 #include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -25,10 +25,6 @@ extern "C" {
 
 namespace {
 
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-nlohmann::json pt(const double p[2]) { return nlohmann::json::array({num(p[0]), num(p[1])}); }
-
 std::vector<std::string> flag_list(unsigned flags)
 {
     std::vector<std::string> v;
@@ -37,15 +33,135 @@ std::vector<std::string> flag_list(unsigned flags)
     return v;
 }
 
-nlohmann::json geom_json(const streak_geom &g)
+/* The JSON report is written by this small emitter, not by a JSON library: it only appends to
+ * one std::string, so running out of memory anywhere (std::bad_alloc) leaves nothing behind,
+ * where nlohmann::json leaked and could abort (found by the fault-injection sweep). Layout: two
+ * spaces of indent, keys in the order written, "[]" / "{}" when empty; numbers in the shortest
+ * form that reads back to the same double, non-finite ones as null; strings escaped as RFC 8259
+ * asks, bytes that are not UTF-8 replaced by U+FFFD. */
+class json_out {
+  public:
+    std::string text;
+
+    void begin_object(const char *k = nullptr) { open(k, '{'); }
+    void end_object() { close('}'); }
+    void begin_array(const char *k = nullptr) { open(k, '['); }
+    void end_array() { close(']'); }
+    void num(const char *k, double v) { item(k), put_num(v); }
+    void num(double v) { num(nullptr, v); }
+    void integer(const char *k, long v) { item(k), text += std::to_string(v); }
+    void str(const char *k, const char *v) { item(k), put_str(v ? v : ""); }
+    void str(const char *v) { str(nullptr, v); }
+    void pt(const char *k, const double p[2])
+    {
+        begin_array(k);
+        num(p[0]);
+        num(p[1]);
+        end_array();
+    }
+    void nums(const char *k, const double *v, int n)
+    {
+        begin_array(k);
+        for (int i = 0; i < n; i++) num(v[i]);
+        end_array();
+    }
+
+  private:
+    std::vector<int> count_; // items written at each open level
+
+    void item(const char *k)
+    {
+        if (!count_.empty()) {
+            if (count_.back()++ > 0) text += ',';
+            text += '\n';
+            text.append(2 * count_.size(), ' ');
+        }
+        if (k) {
+            put_str(k);
+            text += ": ";
+        }
+    }
+    void open(const char *k, char c)
+    {
+        item(k);
+        text += c;
+        count_.push_back(0);
+    }
+    void close(char c)
+    {
+        const int n = count_.back();
+        count_.pop_back();
+        if (n > 0) {
+            text += '\n';
+            text.append(2 * count_.size(), ' ');
+        }
+        text += c;
+    }
+    void put_num(double v)
+    {
+        if (!std::isfinite(v)) {
+            text += "null";
+            return;
+        }
+        char b[32];
+        for (int p = 1; p <= 17; p++) { // the shortest that reads back exactly
+            snprintf(b, sizeof b, "%.*g", p, v);
+            if (strtod(b, nullptr) == v) break;
+        }
+        text += b;
+    }
+    void put_str(const char *s)
+    {
+        text += '"';
+        for (const unsigned char *u = reinterpret_cast<const unsigned char *>(s); *u;) {
+            const unsigned c = *u;
+            int len = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 && c >= 0xC2 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 && c <= 0xF4 ? 4 : 0;
+            bool ok = len > 0;
+            for (int i = 1; ok && i < len; i++) ok = (u[i] & 0xC0) == 0x80;
+            if (ok && len == 3) ok = !(c == 0xE0 && u[1] < 0xA0) && !(c == 0xED && u[1] >= 0xA0); // overlong, surrogate
+            if (ok && len == 4) ok = !(c == 0xF0 && u[1] < 0x90) && !(c == 0xF4 && u[1] >= 0x90);
+            if (!ok) {
+                text += "\\ufffd";
+                u++;
+                continue;
+            }
+            if (len > 1) {
+                text.append(reinterpret_cast<const char *>(u), (size_t)len);
+                u += len;
+                continue;
+            }
+            switch (c) {
+            case '"': text += "\\\""; break;
+            case '\\': text += "\\\\"; break;
+            case '\n': text += "\\n"; break;
+            case '\r': text += "\\r"; break;
+            case '\t': text += "\\t"; break;
+            default:
+                if (c < 0x20) {
+                    char e[8];
+                    snprintf(e, sizeof e, "\\u%04x", c);
+                    text += e;
+                } else {
+                    text += (char)c;
+                }
+            }
+            u++;
+        }
+        text += '"';
+    }
+};
+
+void geom_json(json_out &j, const char *key, const streak_geom &g)
 {
-    return {{"start_px", pt(g.start)},
-            {"end_px", pt(g.end)},
-            {"length_px", num(g.length)},
-            {"area_px2", num(g.area)},
-            {"centroid_px", pt(g.centroid)},
-            {"cov_px2", {num(g.cov[0]), num(g.cov[1]), num(g.cov[2])}},
-            {"bbox_px", {num(g.bbox[0]), num(g.bbox[1]), num(g.bbox[2]), num(g.bbox[3])}}};
+    j.begin_object(key);
+    j.pt("start_px", g.start);
+    j.pt("end_px", g.end);
+    j.num("length_px", g.length);
+    j.num("area_px2", g.area);
+    j.pt("centroid_px", g.centroid);
+    j.nums("cov_px2", g.cov, 3);
+    j.nums("bbox_px", g.bbox, 4);
+    j.end_object();
 }
 
 /* One CSV field as RFC 4180 has it: quoted when it holds a comma, a double quote, CR or LF,
@@ -88,57 +204,70 @@ char *dup_text(const std::string &s)
 
 static std::string json_text(const streak_report *rep, const char *image_path, const char *scene_path)
 {
-    nlohmann::json j;
-    j["image"] = image_path ? image_path : "";
-    j["scene"] = scene_path ? scene_path : "";
-    j["version"] = BREAKSHOT_VERSION;
-    j["width"] = rep->width;
-    j["height"] = rep->height;
-    j["shutter_open_s"] = rep->open;
-    j["shutter_s"] = rep->shutter;
-    j["tolerance_px"] = rep->tolerance;
-    j["status"] = streak_status_name(streak_report_status(rep));
+    json_out j;
+    j.begin_object();
+    j.str("image", image_path);
+    j.str("scene", scene_path);
+    j.str("version", BREAKSHOT_VERSION);
+    j.integer("width", rep->width);
+    j.integer("height", rep->height);
+    j.num("shutter_open_s", rep->open);
+    j.num("shutter_s", rep->shutter);
+    j.str("shutter_curve", rep->curve == SHUTTER_TRAPEZOID ? "trapezoid" : rep->curve == SHUTTER_POINTS ? "points" : "box");
+    j.num("readout_s", rep->readout);
+    j.num("tolerance_px", rep->tolerance);
+    j.str("status", streak_status_name(streak_report_status(rep)));
     char summary[256];
     streak_report_summary(rep, summary, sizeof summary);
-    j["summary"] = summary;
-    j["shutter_curve"] = rep->curve == SHUTTER_TRAPEZOID ? "trapezoid" : rep->curve == SHUTTER_POINTS ? "points" : "box";
-    j["readout_s"] = rep->readout;
-    nlohmann::json balls = nlohmann::json::array();
+    j.str("summary", summary);
+    j.begin_array("balls");
     for (int i = 0; i < rep->nballs; i++) {
         const streak_result &r = rep->balls[i];
-        nlohmann::json b;
-        b["ball"] = r.ball;
-        b["expected"] = geom_json(r.expected);
-        b["measured"] = geom_json(r.measured);
-        b["method"] = r.method ? r.method : "none";
-        b["signal"] = r.from_plate ? "plate" : "coverage";
-        b["error_px"] = num(r.error_px);
-        b["uncertainty_px"] = num(r.sigma_px);
-        b["verdict"] = streak_verdict_name(r.verdict);
-        b["reason"] = r.reason;
-        b["flags"] = flag_list(r.flags);
-        b["interval_s"] = {num(r.t0), num(r.t1)};
-        b["axis"] = pt(r.axis);
-        nlohmann::json methods = nlohmann::json::object();
+        j.begin_object();
+        j.integer("ball", r.ball);
+        j.str("verdict", streak_verdict_name(r.verdict));
+        j.str("reason", r.reason);
+        j.begin_array("flags");
+        for (unsigned b = 1; b; b <<= 1)
+            if ((r.flags & b) && streak_flag_name(b)) j.str(streak_flag_name(b));
+        j.end_array();
+        j.str("method", r.method ? r.method : "none");
+        j.str("signal", r.from_plate ? "plate" : "coverage");
+        j.num("error_px", r.error_px);
+        j.num("uncertainty_px", r.sigma_px);
+        geom_json(j, "expected", r.expected);
+        geom_json(j, "measured", r.measured);
+        const double interval[2] = {r.t0, r.t1};
+        j.pt("interval_s", interval);
+        j.pt("axis", r.axis);
+        j.begin_object("methods");
         const char *names[3] = {"crossings", "moments", r.from_plate ? "plate_profile" : "profile"};
         const streak_method *ms[3] = {&r.crossings, &r.moments, &r.profile};
         for (int k = 0; k < 3; k++)
-            if (ms[k]->applicable)
-                methods[names[k]] = {{"start_px", pt(ms[k]->start)},
-                                     {"end_px", pt(ms[k]->end)},
-                                     {"length_px", num(ms[k]->length)},
-                                     {"error_px", num(ms[k]->error)},
-                                     {"uncertainty_px", num(ms[k]->sigma)}};
-        b["methods"] = methods;
-        if (r.shear.applicable)
-            b["shear"] = {{"expected_px_per_px", num(r.shear_expected)},
-                          {"measured_px_per_px", num(r.shear_measured)},
-                          {"error_px", num(r.shear.error)},
-                          {"uncertainty_px", num(r.shear.sigma)}};
-        balls.push_back(b);
+            if (ms[k]->applicable) {
+                j.begin_object(names[k]);
+                j.pt("start_px", ms[k]->start);
+                j.pt("end_px", ms[k]->end);
+                j.num("length_px", ms[k]->length);
+                j.num("error_px", ms[k]->error);
+                j.num("uncertainty_px", ms[k]->sigma);
+                j.end_object();
+            }
+        j.end_object();
+        if (r.shear.applicable) {
+            j.begin_object("shear");
+            j.num("expected_px_per_px", r.shear_expected);
+            j.num("measured_px_per_px", r.shear_measured);
+            j.num("error_px", r.shear.error);
+            j.num("uncertainty_px", r.shear.sigma);
+            j.end_object();
+        }
+        j.end_object();
     }
-    j["balls"] = balls;
-    return j.dump(2) + "\n";
+    j.end_array();
+    j.end_object();
+    j.text += '\n';
+    return std::move(j.text);
 }
 
 extern "C" int streak_write_json(const char *path, const streak_report *rep, const char *image_path,
