@@ -171,6 +171,7 @@ PROGRAMS += $(if $(wildcard study/main.c),breakshot-study)
 # tests/fuzz/replay.c as their main(), which `make test` runs over the saved corpus.
 FUZZERS      := scene traj streak image study
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS    ?=
 $(BUILD)/fuzz/%: CC := clang
 $(BUILD)/fuzz/%: CXX := clang++
 $(BUILD)/fuzz/%: OPT := -O1 -g -ffp-contract=off -fno-math-errno
@@ -224,7 +225,8 @@ help:
 	@echo "make build   build the programs into $(BUILD)/bin"
 	@echo "make test    install what is missing, build, run every test (optimised and sanitized),"
 	@echo "             replay the fuzz corpus under ASan/UBSan, inject allocation and write failures"
-	@echo "make fuzz    run every libFuzzer harness for FUZZ_SECONDS s each (default 60); new coverage"
+	@echo "make fuzz    run every libFuzzer harness for FUZZ_SECONDS s each (default 60; FUZZ_RUNS=N: N inputs"
+	@echo "             each instead; FUZZERS=\"scene traj\": only those); new coverage"
 	@echo "             is merged into tests/fuzz/corpus/, findings are kept minimised there"
 	@echo "make demo    install what is missing, build, simulate and render the default scenes into $(OUT)/"
 	@echo "make bench   run the benchmarks; figures go to docs/benchmarks.md"
@@ -303,7 +305,7 @@ fuzz-build: $(FUZZ_BINS)
 
 fuzz: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) fuzz-build
-	@bash tests/fuzz/run.sh $(BUILD)/fuzz "$(FUZZERS)" $(FUZZ_SECONDS)
+	@FUZZ_RUNS=$(FUZZ_RUNS) bash tests/fuzz/run.sh $(BUILD)/fuzz "$(FUZZERS)" $(FUZZ_SECONDS)
 
 demo: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build

@@ -14,30 +14,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$docdir"
 
-scene() { # name, extra camera lines
-    cat > "$work/$1.yaml" <<EOF
-camera:
-  eye: [0, 0, 1.5]
-  look_at: [0, 0, 0]
-  up: [0, 1, 0]
-  fov: 20
-  width: 360
-  height: 240
-  spp: 64
-  fps: 30
-  shutter_angle: 180
-  shutter_open: -0.0083333333333333332
-$2
-lights:
-  - {center: [0.3, 0.2, 1.3], size: [0.9, 0.5], radiance: [11, 11, 10.5]}
-table: {kind: cloth}
-balls:
-  - number: 1
-    keyframes:
-      - {t: -0.5, at: [-4.0, 0.0]}
-      - {t: 0.5, at: [4.0, 0.0]}
-EOF
-}
+. "$(dirname "$0")/camera-ball.sh"
+scene() { camera_ball_scene "$work/$1.yaml" "$2"; } # name, extra camera lines
 scene box ""
 scene trapezoid "  shutter_curve: {open: 0.0041666666666666666, close: 0.0041666666666666666}"
 scene rolling "  rolling_shutter: {readout: 0.033333333333333333, direction: top_to_bottom}"

@@ -13,30 +13,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 start=$(date +%s)
 
-scene() { # file, sensor line
-    cat > "$1" <<EOF
-camera:
-  eye: [0, 0, 1.5]
-  look_at: [0, 0, 0]
-  up: [0, 1, 0]
-  fov: 20
-  width: 360
-  height: 240
-  spp: 64
-  fps: 30
-  shutter_angle: 180
-  shutter_open: -0.0083333333333333332
-$2
-lights:
-  - {center: [0.3, 0.2, 1.3], size: [0.9, 0.5], radiance: [11, 11, 10.5]}
-table: {kind: cloth}
-balls:
-  - number: 1
-    keyframes:
-      - {t: -0.5, at: [-4.0, 0.0]}
-      - {t: 0.5, at: [4.0, 0.0]}
-EOF
-}
+. "$(dirname "$0")/camera-ball.sh"
+scene() { camera_ball_scene "$1" "$2"; } # file, sensor line
 
 levels=(none 5000 1000 200 50)
 qualities=(95 75 50)

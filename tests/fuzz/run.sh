@@ -5,8 +5,11 @@
 # corpus (libFuzzer -merge=1). A finding (crash, leak, timeout, out-of-memory) is minimised and
 # kept as tests/fuzz/corpus/NAME/finding-SHA1, so that `make test` replays it from then on, and the
 # run exits 1. A summary line per harness (execs, exec/s, cov, ft) goes to FUZZBUILD/summary-NAME.txt.
+# With FUZZ_RUNS=N in the environment each harness runs N inputs instead (and SECS is ignored).
 set -u
 B=$1 NAMES=$2 SECS=$3
+limit=(-max_total_time="$SECS")
+[ -n "${FUZZ_RUNS:-}" ] && limit=(-runs="$FUZZ_RUNS")
 TOP=$(pwd)
 export ASAN_OPTIONS=detect_leaks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
@@ -20,9 +23,11 @@ for h in $NAMES; do
     opts=detect_leaks=1
     [ "$h" = image ] && opts=detect_leaks=1:fast_unwind_on_malloc=0
     export ASAN_OPTIONS=$opts
-    echo "fuzz: $h for $SECS s (log $B/$h.log)"
-    nice -n 19 "$B/bin/fuzz-$h" -max_total_time="$SECS" -timeout=120 -rss_limit_mb=2560 -max_len=$maxlen \
+    echo "fuzz: $h for ${FUZZ_RUNS:-$SECS s} ${FUZZ_RUNS:+runs} (log $B/$h.log)"
+    t0=$(date +%s)
+    nice -n 19 "$B/bin/fuzz-$h" "${limit[@]}" -timeout=120 -rss_limit_mb=2560 -max_len=$maxlen \
         -print_final_stats=1 -artifact_prefix="$finds/" "$work" "$kept" >"$B/$h.log" 2>&1
+    wall=$(($(date +%s) - t0))
     execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$B/$h.log" | grep -o '[0-9]*$')
     rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$B/$h.log" | grep -o '[0-9]*$')
     covft=$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$B/$h.log" | tail -1)
@@ -39,7 +44,7 @@ for h in $NAMES; do
         nfind=$((nfind + 1))
         status=1
     done
-    line="$h: ${execs:-?} execs in $SECS s, ${rate:-?} exec/s, ${covft:-cov ? ft ?}, corpus $(ls "$kept" | wc -l) files, findings $nfind"
+    line="$h: ${execs:-?} execs in $wall s, ${rate:-?} exec/s, ${covft:-cov ? ft ?}, corpus $(ls "$kept" | wc -l) files, findings $nfind"
     echo "fuzz: $line"
     echo "$line" >"$B/summary-$h.txt"
 done
