@@ -1,9 +1,12 @@
 /* test_study.c — breakshot-study: SHA-256 against the FIPS 180-4 examples, SplitMix64 against its
  * published outputs, and the program: the jobs' values recomputed from the documented formula,
  * an override giving the same trajectory as the scene file written out by hand, byte-identical
- * manifests and outputs across threads, MPI ranks and shards, kill -9 and --resume, failing jobs
- * recorded, bad study files (FILE:LINE:COL, exit 2, nothing written), and a tiny render job whose
- * ground truth agrees with the streak analyser's prediction and with constant deceleration.
+ * manifests and outputs across threads, MPI ranks and shards, kill -9 and --resume (with the
+ * journal lines written at once and in batches), failing jobs recorded, bad study files
+ * (FILE:LINE:COL, exit 2, nothing written), a tiny render job whose ground truth agrees with the
+ * streak analyser's prediction and with constant deceleration; the jobs' scenes made from the
+ * parsed base against the scene parser (key by key, and whole studies against the YAML of every
+ * job), and the text of a number against its documented rule.
  *
  * The studies are small (sim-only jobs of a 3-ball scene, one 96 x 64 render) so that the suite
  * stays fast; MPI runs use `mpirun --oversubscribe --allow-run-as-root`. */
