@@ -9,7 +9,8 @@
 # 2. The per-job overhead of the study machinery, from the 1-thread run of 1.: (the process's
 #    wall time - the sum of the jobs' simulation times inside it) / jobs, and relative to the
 #    mean simulation time (docs/study.md, "Benchmarks"); the simulation time is the wall time of
-#    each job's bs_simulate call (`--bench-time`). Then BENCH_STUDY_RUNS interleaved runs of
+#    each job's bs_simulate call, and the jobs' own wall time (first job to last, start-up and
+#    manifest apart) is given too, both printed by `--bench-time`. Then BENCH_STUDY_RUNS interleaved runs of
 #    BENCH_STUDY_OVERHEAD_JOBS jobs each way, the scenes made from the parsed base (the default)
 #    and from each job's YAML (BREAKSHOT_STUDY_YAML=1), medians; and the bare simulation of the
 #    same draws on one loaded scene (`--bench-bare`), to show the simulations cost the same in
@@ -42,8 +43,10 @@ timed() {
     /usr/bin/time -f '%e %U %S' -o "$f" "$@" > "$work/stdout"
     awk '{ print $1, $2 + $3 }' "$f"
 }
-# the sum of the simulation times a --bench-time run printed (s)
+# the sum of the simulation times a --bench-time run printed (s), and the run's wall time inside
+# the process (from the first job to the last: start-up and manifest apart)
 sim_sum() { sed -n 's/^simulations: [0-9]* on rank 0, \([0-9.]*\) s wall.*/\1/p' "$work/stdout"; }
+run_wall() { sed -n 's/^jobs: [0-9]* in \([0-9.]*\) s wall.*/\1/p' "$work/stdout"; }
 
 load0=$(cut -d' ' -f1 /proc/loadavg)
 study_of "$jobs" "$work/big.yaml"
@@ -52,7 +55,7 @@ for way in t1 t2 np1 np2; do
     rm -rf "$work/out"
     case $way in
     t1) r=$(timed "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q --bench-time)
-        s1=$(sim_sum) ;;
+        s1=$(sim_sum) rw1=$(run_wall) ;;
     t2) r=$(timed "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 2 -q) ;;
     np1) r=$(timed "${MPIRUN[@]}" -np 1 "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q) ;;
     np2) r=$(timed "${MPIRUN[@]}" -np 2 "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q) ;;
@@ -65,28 +68,23 @@ load1=$(cut -d' ' -f1 /proc/loadavg)
 same=yes
 for way in t2 np1 np2; do cmp -s "$work/m-t1" "$work/m-$way" || same=NO; done
 
-# the study's start-up and end (loading the study, the library, writing the manifest): a 1-job run
-study_of 1 "$work/one.yaml"
-rm -rf "$work/o1"
-r1=$(timed "$bin/breakshot-study" "$work/one.yaml" -o "$work/o1" -t 1 -q)
-
 # overhead: interleaved runs, the scenes from the parsed base and from each job's YAML, and the bare loop
 study_of "$ojobs" "$work/small.yaml"
 fw=() fs=() yw=() ys=() bt=()
 for ((k = 0; k < runs; k++)); do
     rm -rf "$work/o"
     r=$(timed "$bin/breakshot-study" "$work/small.yaml" -o "$work/o" -t 1 -q --bench-time)
-    fw+=("${r% *}")
+    fw+=("$(run_wall)")
     fs+=("$(sim_sum)")
     rm -rf "$work/o"
     r=$(timed env BREAKSHOT_STUDY_YAML=1 "$bin/breakshot-study" "$work/small.yaml" -o "$work/o" -t 1 -q --bench-time)
-    yw+=("${r% *}")
+    yw+=("$(run_wall)")
     ys+=("$(sim_sum)")
     b=$("$bin/breakshot-study" "$work/small.yaml" --bench-bare)
     bt+=("$(echo "$b" | sed -E 's/.* in ([0-9.]+) s wall.*/\1/')")
 done
-# per-job overhead of each run, then medians: (wall - start-up - simulations) / jobs, in us
-ovh() { awk -v w="$1" -v s="$2" -v one="${r1% *}" -v j="$ojobs" 'BEGIN { printf "%.3f %.3f\n", 1e6 * (w - one - s) / j, 1e6 * s / j }'; }
+# per-job overhead of each run, then medians: (the run's wall time - simulations) / jobs, in us
+ovh() { awk -v w="$1" -v s="$2" -v j="$ojobs" 'BEGIN { printf "%.3f %.3f\n", 1e6 * (w - s) / j, 1e6 * s / j }'; }
 fo=() yo=() fsim=() ysim=()
 for ((k = 0; k < runs; k++)); do
     read -r a b <<< "$(ovh "${fw[k]}" "${fs[k]}")"; fo+=("$a"); fsim+=("$b")
@@ -149,14 +147,14 @@ echo "journal, the scheduling (docs/study.md, \"Benchmarks\"). From the 1-thread
 echo
 echo "| | per job (µs) | of the simulation |"
 echo "| --- | ---: | ---: |"
-awk -v w="${W[t1]}" -v s="$s1" -v j="$jobs" -v one="${r1% *}" 'BEGIN {
+awk -v w="${W[t1]}" -v s="$s1" -v j="$jobs" -v rw="$rw1" 'BEGIN {
     printf "| simulation (inside the study) | %.1f | |\n", 1e6 * s / j
-    printf "| overhead, the whole run (start-up and manifest included) | %.1f | %.1f %% |\n", 1e6 * (w - s) / j, 100 * (w - s) / s
-    printf "| overhead less the start-up and end (a 1-job run: %.2f s) | %.1f | %.1f %% |\n", one, 1e6 * (w - one - s) / j, 100 * (w - one - s) / s
+    printf "| overhead, the whole process (start-up and manifest included: %.2f s) | %.1f | %.1f %% |\n", w - rw, 1e6 * (w - s) / j, 100 * (w - s) / s
+    printf "| overhead, the jobs alone (from the first job to the last) | %.1f | %.1f %% |\n", 1e6 * (rw - s) / j, 100 * (rw - s) / s
 }'
 echo
-echo "The same, $ojobs jobs on 1 thread, $runs interleaved runs each way, medians (start-up and end"
-echo "taken off), with the jobs' scenes made from the base parsed once (the default) and from"
+echo "The same, $ojobs jobs on 1 thread, $runs interleaved runs each way, medians (the jobs alone),"
+echo "with the jobs' scenes made from the base parsed once (the default) and from"
 echo "each job's YAML (\`BREAKSHOT_STUDY_YAML=1\`); and the bare simulation of the same draws on one"
 echo "loaded scene (\`--bench-bare\`: \`bs_simulate\` with the shot set in the def, no study around it):"
 echo
