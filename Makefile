@@ -286,7 +286,7 @@ test-asan: asan
 	exit $$status
 
 # Every saved fuzz input (tests/fuzz/corpus/NAME/) through its harness, built by gcc with ASan/UBSan
-# and leak checking; tests/fuzz/lsan.supp holds the one upstream leak that is suppressed.
+# and leak checking; tests/fuzz/lsan.supp holds the two upstream leaks that are suppressed.
 test-fuzz-corpus: $(REPLAY_BINS)
 	@for f in $(FUZZERS); do \
 	  echo "replay tests/fuzz/corpus/$$f"; \

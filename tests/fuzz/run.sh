@@ -19,9 +19,9 @@ for h in $NAMES; do
     work=$B/work/$h finds=$B/findings/$h kept=tests/fuzz/corpus/$h
     mkdir -p "$work" "$finds" "$kept"
     case $h in streak) maxlen=8192 ;; image) maxlen=16384 ;; *) maxlen=4096 ;; esac
-    # full stacks for the image harness, so that lsan.supp's frame matches
+    # full stacks where lsan.supp's frames can match (OpenImageIO's, libfyaml's)
     opts=detect_leaks=1
-    [ "$h" = image ] && opts=detect_leaks=1:fast_unwind_on_malloc=0
+    case $h in image | scene | study) opts=detect_leaks=1:fast_unwind_on_malloc=0 ;; esac
     export ASAN_OPTIONS=$opts
     echo "fuzz: $h for ${FUZZ_RUNS:-$SECS s} ${FUZZ_RUNS:+runs} (log $B/$h.log)"
     t0=$(date +%s)
