@@ -1,0 +1,146 @@
+/* streak_measure.h — internal to the streak analyser: what the measuring methods share.
+ *
+ * streak_measure.cpp drives the analysis of each ball (flags, the contract, the measured
+ * geometry, the verdict, see its file comment); each method is its own file:
+ *   streak_profile.cpp    the predicted time density fitted to the coverage's column sums
+ *                         ("profile"), the fit the other methods take their noise from;
+ *   streak_moments.cpp    the image moments and the "moments" method;
+ *   streak_crossings.cpp  the projected profile and its 50%-of-plateau crossings ("crossings");
+ *   streak_plate.cpp      the clean-plate path: image minus plate, the plate signal of a ball and
+ *                         its fit with a free amplitude ("plate_profile").
+ * Not part of streak.h's interface; C++ only.
+ */
+#ifndef BREAKSHOT_STREAK_MEASURE_H
+#define BREAKSHOT_STREAK_MEASURE_H
+
+#include "streak.h"
+
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace streak_internal {
+
+constexpr double PIXEL_VAR = 1.0 / 12.0; /* variance of a unit pixel along any axis */
+/* Stated sigma = SIGMA_SCALE x the cluster-robust estimate (calibrated against the spread of
+ * actual errors over render seeds, see docs/streak.md). */
+constexpr double SIGMA_SCALE = 1.0;
+
+/* Plate path constants (see streak_plate.cpp). */
+constexpr double PLATE_BAND_PX = 3.0;
+constexpr double PLATE_FOUND_CHI2 = 25.0; /* below it, the ball is not in image - plate */
+/* Seed scene (one light above the table centre): the footprint's centroid lies towards the light,
+ * 0.07 px at x = 0 and 0.31, 0.49, 0.62-0.72 px at |x| = 0.2, 0.35, 0.41 m, i.e. up to 0.026 of
+ * the ball's diameter (27-29 px); the length between two ends at different places inherits the
+ * difference (0.69 px over x = 0 .. 0.41 m). Rounded up: */
+constexpr double PLATE_SYS_FRAC = 0.03; /* of the ball's diameter, 1 sigma, start and end */
+constexpr double PLATE_SYS_LEN_FRAC = 0.03; /* and the length */
+
+struct ball_ctx {
+    std::unique_ptr<streak_prediction> pred;
+};
+
+/* Method m applies with these ends and length; its error against the expected geometry e. */
+void set_method(streak_method *m, const double st[2], const double en[2], double len, const streak_geom &e);
+
+/* ---- profile (streak_profile.cpp) ---- */
+
+/* The predicted time density fitted to the measured coverage (or plate signal). */
+struct fit_out {
+    bool ok = false;
+    int d = 0;                       /* 0: column sums (mostly horizontal axis), 1: row sums */
+    double b = 0, k = 1;             /* shift (px along the axis) and stretch of the centres */
+    double cov[3] = {0, 0, 0};       /* var b, cov(b, k), var k: heteroscedasticity-robust */
+    int i0 = 0, i1 = -1;             /* the fitted columns (rows) */
+    std::vector<double> data, model, resid; /* per fitted column (row), index i - i0 */
+    std::vector<double> slope;       /* d model / d position, per px */
+};
+
+/* What both profile fits (coverage and plate) start from: the dominant image direction d of the
+ * axis (0: columns, 1: rows), each instant's offsets along (us) and across (ns) the axis from o,
+ * its half-width across the columns (hw) and weight (w, its area over the instants), the longest
+ * run [i0, i1] of usable columns (inside the image, with the band around the path, +-2 px, inside
+ * in the other direction) and the image's sums over those columns. False when fewer than 9
+ * columns are usable. */
+struct profile_frame {
+    int d = 0, i0 = 0, i1 = -1;
+    std::vector<double> us, ns, hw, w, sums;
+};
+bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const double ax[2], const double o[2],
+                        profile_frame &pf);
+
+/* cdf and density of a unit-mass semi-ellipse of half-width h at offset v (the column
+ * footprint of one instant's silhouette) */
+double semi_cdf(double v, double h);
+double semi_pdf(double v, double h);
+
+/* The fit on the coverage alpha along axis ax about the origin o (the measured centroid), the
+ * predicted centre's offset mu along the axis. */
+fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2], const double o[2],
+                     double mu);
+
+/* The "profile" (or, on the plate signal, "plate_profile") method from a successful fit: ends,
+ * length and their 1-sigma; cm: the fits' origin, cp: the predicted centroid, pc_u: cp's offset
+ * along the axis from cm. */
+void profile_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
+                    const double cp[2], double pc_u, bool from_plate, streak_method *out);
+
+/* ---- moments (streak_moments.cpp) ---- */
+
+struct moments2 {
+    double m0 = 0, cx = 0, cy = 0, xx = 0, xy = 0, yy = 0;
+};
+/* Sum, centroid and covariance of a CV_32F image (pixel (i, j) at (i + 0.5, j + 0.5)). */
+moments2 image_moments(const cv::Mat &a);
+
+/* The "moments" method (the whole streak inside the image): g the measured geometry (its cov
+ * with Sheppard's correction), sigma from the fit's column residuals when the fit succeeded. */
+void moments_method(const streak_prediction &p, const streak_geom &g, const double ax[2], const double cm[2],
+                    const double cp[2], const fit_out &fit, streak_method *out);
+
+/* ---- crossings (streak_crossings.cpp) ---- */
+
+/* The "crossings" method when it applies (a box global shutter, fully moving at constant speed,
+ * longer than the ball by 2 px, wholly inside): r->crossings and r->cross_pos. */
+void crossings_method(const scene *s, const scene_ball *ball, const streak_prediction &p, const cv::Mat &alpha,
+                      const cv::Rect &roi, const double ax[2], const double cm[2], const double cp[2],
+                      const fit_out &fit, bool from_plate, unsigned flags, const streak_options *opt,
+                      streak_result *r);
+
+/* ---- the clean-plate path (streak_plate.cpp) ---- */
+
+struct plate_raster {
+    cv::Mat cov;  /* CV_32F, approximate predicted coverage (1-px linear edge) */
+    cv::Mat band; /* CV_8U, within PLATE_BAND_PX of some instant's silhouette */
+};
+plate_raster raster_prediction(const streak_prediction &p, int W, int H);
+
+/* Image minus plate with the plate's own colour projected out, the rasters of the balls the
+ * plate lacks (those whose centre moves) and the noise of the difference where no moving ball
+ * can be. Without a plate: every ball "in the plate", nothing else. */
+struct plate_state {
+    cv::Mat dperp;
+    std::vector<plate_raster> rasters;
+    std::vector<char> in_plate;
+    double noise_var[3] = {0, 0, 0};
+};
+/* 0, or -1 with a message when the plate's size is not the image's. */
+int plate_prepare(const scene *s, const image_io_image *img, const image_io_image *plate,
+                  const std::vector<ball_ctx> &balls, plate_state &ps, char *err, size_t errlen);
+
+/* The plate signal of ball bi (a signed number per pixel, zero outside its band) into alpha;
+ * raises STREAK_FLAG_SATURATED in flags where the radiance is clipped. */
+void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
+                  cv::Mat &alpha, unsigned &flags);
+
+/* chi^2 (3 degrees of freedom) of image - plate filtered with ball bi's predicted coverage
+ * against the plate noise; *any: whether the filter saw any difference at all. */
+double plate_found_chi2(const plate_state &ps, int bi, bool *any);
+
+/* The predicted time density fitted to the plate signal with a free amplitude. */
+fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2], double mu);
+
+} // namespace streak_internal
+
+#endif

@@ -1,0 +1,377 @@
+/* streak_plate.cpp — the clean-plate path: a ball without a coverage channel measured on the
+ * image minus the clean plate (method "plate_profile").
+ *
+ * Without a ball's coverage channel, the image minus the clean plate holds, at each pixel, the
+ * exposure-weighted sum of (ball radiance - plate) over the instants the ball covered it, plus
+ * the ball's moving shadow and its reflections in other balls. The ball's radiance is unknown
+ * and not one colour (shading, highlight, number disc), so no pixel's coverage can be read off.
+ * What is used instead:
+ *   - shadow: a shadow on the cloth darkens the plate's own colour, so the difference is
+ *     projected onto the plane orthogonal to the (smoothed) plate colour at each pixel; a
+ *     shadow then drops out where its light has the colour of the rest of the illumination;
+ *   - colour: the remaining 3-vector is read along the ball's mean difference colour (weighted
+ *     by the predicted coverage), one signed number per pixel;
+ *   - separation: only pixels within PLATE_BAND_PX of the ball's predicted coverage count, and a
+ *     pixel in the bands of several moving balls is split in proportion to their predicted
+ *     coverage (the balls at rest are in the plate and do not compete);
+ *   - fit: the predicted time density is fitted to the column sums with the shift b and stretch
+ *     k of the coverage path and, in addition, an amplitude linear along the path (A0 + A1 tau):
+ *     the ball's contrast is a free scale, so only the shape of the profile (its ramps, a rest
+ *     phase against the moving part) fixes the start and end. A streak with one end outside
+ *     the image has no second ramp: k and the amplitude are then not separable and the fit
+ *     says so through its uncertainty (or fails).
+ * What does not drop out: the ball's contrast is not spread over its silhouette like coverage
+ * (its column footprint is not a semi-ellipse); a footprint whose centroid along the path is off
+ * the silhouette centre shifts start and end together. That is the systematic term
+ * PLATE_SYS_FRAC (measured on the seed scene, docs/streak.md), added in quadrature.
+ * The constants are in streak_measure.h. */
+#include "streak_measure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+namespace streak_internal {
+
+plate_raster raster_prediction(const streak_prediction &p, int W, int H)
+{
+    plate_raster r;
+    r.cov = cv::Mat::zeros(H, W, CV_32F);
+    r.band = cv::Mat::zeros(H, W, CV_8U);
+    const int n = p.nsamples, step = std::max(1, n / 256);
+    int cnt = 0;
+    for (int s = 0; s < n; s += step) cnt++;
+    for (int s = 0; s < n; s += step) {
+        const double *m = p.m[s], *q = p.q[s];
+        double det = q[0] * q[2] - q[1] * q[1];
+        if (!(det > 0)) continue;
+        double rad = std::sqrt(std::sqrt(det));
+        double hx = std::sqrt(q[0]) + PLATE_BAND_PX + 1.0, hy = std::sqrt(q[2]) + PLATE_BAND_PX + 1.0;
+        int i0 = std::max(0, (int)std::floor(m[0] - hx)), i1 = std::min(W - 1, (int)std::ceil(m[0] + hx));
+        int j0 = std::max(0, (int)std::floor(m[1] - hy)), j1 = std::min(H - 1, (int)std::ceil(m[1] + hy));
+        for (int j = j0; j <= j1; j++) {
+            float *cr = r.cov.ptr<float>(j);
+            uint8_t *br = r.band.ptr<uint8_t>(j);
+            double y = j + 0.5 - m[1];
+            for (int i = i0; i <= i1; i++) {
+                double x = i + 0.5 - m[0];
+                double v = (q[2] * x * x - 2.0 * q[1] * x * y + q[0] * y * y) / det;
+                double dist = (std::sqrt(v) - 1.0) * rad;
+                if (dist >= PLATE_BAND_PX) continue;
+                br[i] = 1;
+                cr[i] += (float)(std::clamp(0.5 - dist, 0.0, 1.0) / cnt);
+            }
+        }
+    }
+    return r;
+}
+
+namespace {
+
+struct plate_fit_out {
+    fit_out f;
+    double a0 = 0, a1 = 0;
+};
+
+/* The predicted time density fitted to the column (row) sums of the plate signal, with a free
+ * amplitude A0 + A1 tau_s (tau_s in [-1, 1] along the path) besides b and k. */
+plate_fit_out plate_fit_amp(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2],
+                            double mu)
+{
+    plate_fit_out out;
+    fit_out &f = out.f;
+    profile_frame pf;
+    const bool usable = profile_frame_make(sig, p, ax, o, pf);
+    f.d = pf.d;
+    if (!usable) return out;
+    const int d = pf.d, n = p.nsamples, best0 = pf.i0, best1 = pf.i1;
+    const double nx[2] = {-ax[1], ax[0]};
+    const std::vector<double> &us = pf.us, &ns = pf.ns, &hw = pf.hw, &w = pf.w;
+    std::vector<double> tau((size_t)n);
+    double span = 1.0;
+    for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
+    for (int s = 0; s < n; s++) tau[(size_t)s] = (us[(size_t)s] - mu) / span;
+    f.i0 = best0;
+    f.i1 = best1;
+    const size_t m = (size_t)(best1 - best0 + 1);
+    f.data = pf.sums;
+    const auto cdf = semi_cdf;
+    const auto pdf = semi_pdf;
+    /* the (1 - x^2)^(3/2) kernel: the column footprint of a disc whose contrast falls off as
+     * 1 - r^2 (s^3 against the semi-ellipse's s = sqrt(1 - x^2)); symmetric, so it changes the
+     * footprint's width profile and not its centre */
+    auto cdf3 = [](double v, double h) {
+        if (v <= -h) return 0.0;
+        if (v >= h) return 1.0;
+        double x = v / h, r = std::sqrt(1 - x * x);
+        return 0.5 + (x * (5 - 2 * x * x) * r + 3 * std::asin(x)) / (3 * PI);
+    };
+    auto pdf3 = [](double v, double h) {
+        if (v <= -h || v >= h) return 0.0;
+        double x = v / h, r = 1 - x * x;
+        return 8.0 * r * std::sqrt(r) / (3 * PI * h);
+    };
+    /* parameters: b, k, A0, A1 (amplitude of the semi-ellipse kernel, linear along the path),
+     * B0 (of the s^3 kernel) */
+    constexpr int NP = 5;
+    typedef cv::Vec<double, NP> vecp;
+    typedef cv::Matx<double, NP, NP> matp;
+    std::vector<vecp> J(m);
+    auto model = [&](const vecp &x) {
+        f.model.assign(m, 0.0);
+        std::fill(J.begin(), J.end(), vecp::all(0.0));
+        const double b = x[0], k = x[1], a0 = x[2], a1 = x[3], b0 = x[4];
+        for (int s = 0; s < n; s++) {
+            double ud = b + k * (us[(size_t)s] - mu);
+            double c = o[d] + ud * ax[d] + ns[(size_t)s] * nx[d], h = hw[(size_t)s];
+            int a = std::max(best0, (int)std::floor(c - h)), z = std::min(best1, (int)std::floor(c + h));
+            if (z < a) continue;
+            const double ws = w[(size_t)s], ts = tau[(size_t)s], amp = a0 + a1 * ts;
+            double Fp = cdf((double)a - c, h), fp = pdf((double)a - c, h);
+            double Gp = cdf3((double)a - c, h), gp = pdf3((double)a - c, h);
+            for (int i = a; i <= z; i++) {
+                double Fn = cdf((double)(i + 1) - c, h), fn = pdf((double)(i + 1) - c, h);
+                double Gn = cdf3((double)(i + 1) - c, h), gn = pdf3((double)(i + 1) - c, h);
+                size_t q = (size_t)(i - best0);
+                double C = ws * (Fn - Fp), C3 = ws * (Gn - Gp);
+                f.model[q] += amp * C + b0 * C3;
+                double g = ws * (amp * (fp - fn) + b0 * (gp - gn)) * ax[d];
+                J[q][0] += g;
+                J[q][1] += g * (us[(size_t)s] - mu);
+                J[q][2] += C;
+                J[q][3] += C * ts;
+                J[q][4] += C3;
+                Fp = Fn;
+                fp = fn;
+                Gp = Gn;
+                gp = gn;
+            }
+        }
+    };
+    vecp x = vecp::all(0.0);
+    x[0] = mu;
+    x[1] = 1.0;
+    x[2] = 1.0;
+    model(x);
+    {
+        double sc = 0, cc = 0;
+        for (size_t q = 0; q < m; q++) {
+            sc += f.data[q] * f.model[q];
+            cc += f.model[q] * f.model[q];
+        }
+        if (!(cc > 0) || !(sc > 0)) return out;
+        x[2] = sc / cc;
+    }
+    auto normal = [&](matp &A, vecp *rhs) {
+        A = matp::zeros();
+        if (rhs) *rhs = vecp::all(0.0);
+        for (size_t q = 0; q < m; q++) {
+            double r = f.data[q] - f.model[q];
+            for (int u = 0; u < NP; u++) {
+                if (rhs) (*rhs)[u] += J[q][u] * r;
+                for (int v = 0; v < NP; v++) A(u, v) += J[q][u] * J[q][v];
+            }
+        }
+    };
+    matp A;
+    bool converged = false;
+    double damp = 1.0, prev_db = 0, prev_dk = 0;
+    for (int it = 0; it < 80; it++) {
+        model(x);
+        vecp rhs;
+        normal(A, &rhs);
+        cv::Mat dxm;
+        if (!cv::solve(cv::Mat(A), cv::Mat(rhs), dxm, cv::DECOMP_CHOLESKY)) return out;
+        vecp dx;
+        for (int u = 0; u < NP; u++) dx[u] = dxm.at<double>(u);
+        double db = dx[0], dk = dx[1];
+        double step = std::max(std::fabs(db), std::fabs(dk) * span);
+        if (it > 0 && db * prev_db + dk * prev_dk * span * span < 0) damp *= 0.5;
+        else damp = std::min(1.0, 2.0 * damp);
+        double scale = std::min(damp, 2.0 / std::max(step, 1e-300));
+        x += dx * scale;
+        prev_db = db;
+        prev_dk = dk;
+        bool finite = true;
+        for (int u = 0; u < NP; u++) finite = finite && std::isfinite(x[u]);
+        if (!finite || x[1] <= 0) return out;
+        if (step < 1e-3) {
+            converged = true;
+            break;
+        }
+    }
+    if (!converged || m <= (size_t)NP) return out;
+    model(x);
+    normal(A, nullptr);
+    cv::Mat Aim;
+    if (cv::invert(cv::Mat(A), Aim, cv::DECOMP_CHOLESKY) == 0) return out;
+    matp Ai;
+    for (int u = 0; u < NP; u++)
+        for (int v = 0; v < NP; v++) Ai(u, v) = Aim.at<double>(u, v);
+    f.resid.resize(m);
+    f.slope.resize(m);
+    matp meat = matp::zeros();
+    for (size_t q = 0; q < m; q++) {
+        f.resid[q] = f.data[q] - f.model[q];
+        f.slope[q] = -J[q][0] / ax[d];
+        double r2 = f.resid[q] * f.resid[q];
+        for (int u = 0; u < NP; u++)
+            for (int v = 0; v < NP; v++) meat(u, v) += J[q][u] * J[q][v] * r2;
+    }
+    matp V = Ai * meat * Ai * ((double)m / (double)(m - NP));
+    f.cov[0] = V(0, 0);
+    f.cov[1] = V(0, 1);
+    f.cov[2] = V(1, 1);
+    const double b = x[0], k = x[1], a0 = x[2], a1 = x[3];
+    f.b = b;
+    f.k = k;
+    f.ok = true;
+    out.a0 = a0;
+    out.a1 = a1;
+    return out;
+}
+
+} // namespace
+
+fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2], double mu)
+{
+    return plate_fit_amp(sig, p, ax, o, mu).f;
+}
+
+int plate_prepare(const scene *s, const image_io_image *img, const image_io_image *plate,
+                  const std::vector<ball_ctx> &balls, plate_state &ps, char *err, size_t errlen)
+{
+    const int W = img->width, H = img->height;
+    ps.rasters.assign((size_t)s->nballs, plate_raster());
+    ps.in_plate.assign((size_t)s->nballs, 1);
+    if (!plate) return 0;
+    cv::Mat &dperp = ps.dperp;
+    std::vector<plate_raster> &rasters = ps.rasters;
+    std::vector<char> &in_plate = ps.in_plate;
+    double *plate_noise_var = ps.noise_var;
+    if (plate->width != W || plate->height != H) {
+        snprintf(err, errlen, "the clean plate is %dx%d but the image is %dx%d", plate->width, plate->height, W, H);
+        return -1;
+    }
+    cv::Mat I(H, W, CV_32FC3, const_cast<float *>(img->rgb)), P(H, W, CV_32FC3, const_cast<float *>(plate->rgb));
+    cv::Mat Pb;
+    cv::blur(P, Pb, cv::Size(5, 5));
+    dperp = I - P;
+    for (int j = 0; j < H; j++) {
+        cv::Vec3f *dr = dperp.ptr<cv::Vec3f>(j);
+        const cv::Vec3f *pr = Pb.ptr<cv::Vec3f>(j);
+        for (int i = 0; i < W; i++) {
+            double pn = std::sqrt((double)pr[i].dot(pr[i]));
+            if (!(pn > 1e-6)) continue;
+            cv::Vec3d u(pr[i][0] / pn, pr[i][1] / pn, pr[i][2] / pn), dv(dr[i][0], dr[i][1], dr[i][2]);
+            double a = dv.dot(u);
+            dr[i] = cv::Vec3f((float)(dv[0] - a * u[0]), (float)(dv[1] - a * u[1]), (float)(dv[2] - a * u[2]));
+        }
+    }
+    for (int i = 0; i < s->nballs; i++) {
+        const streak_prediction &p = *balls[(size_t)i].pred;
+        for (int k = 1; k < p.nsamples; k++)
+            if (p.c[k][0] != p.c[0][0] || p.c[k][1] != p.c[0][1]) {
+                in_plate[(size_t)i] = 0;
+                break;
+            }
+        if (!in_plate[(size_t)i]) rasters[(size_t)i] = raster_prediction(p, W, H);
+    }
+    /* the noise of image - plate per colour channel, where no moving ball can be: for the
+     * test whether a moving ball is in the image at all */
+    double n = 0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            bool band = false;
+            for (int b = 0; b < s->nballs && !band; b++)
+                band = !in_plate[(size_t)b] && rasters[(size_t)b].band.at<uint8_t>(j, i);
+            if (band) continue;
+            const cv::Vec3f &dv = dperp.at<cv::Vec3f>(j, i);
+            for (int c = 0; c < 3; c++) plate_noise_var[c] += (double)dv[c] * dv[c];
+            n++;
+        }
+    for (int c = 0; c < 3; c++) plate_noise_var[c] = n > 0 ? plate_noise_var[c] / n : 0.0;
+    return 0;
+}
+
+void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
+                  cv::Mat &alpha, unsigned &flags)
+{
+    const int W = img->width, H = img->height;
+    const cv::Mat &dperp = ps.dperp;
+    const std::vector<plate_raster> &rasters = ps.rasters;
+    const std::vector<char> &in_plate = ps.in_plate;
+    /* the plate signal: a signed number per pixel, zero outside the ball's band */
+    const plate_raster &rb = rasters[(size_t)bi];
+    alpha = cv::Mat::zeros(H, W, CV_32F);
+    cv::Mat omega = cv::Mat::zeros(H, W, CV_32F);
+    cv::Vec3d colour(0, 0, 0);
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            if (!rb.band.at<uint8_t>(j, i)) continue;
+            double sa = 0;
+            int nb = 0;
+            for (int bj = 0; bj < nballs; bj++)
+                if (!in_plate[(size_t)bj] && rasters[(size_t)bj].band.at<uint8_t>(j, i)) {
+                    sa += rasters[(size_t)bj].cov.at<float>(j, i);
+                    nb++;
+                }
+            double om = sa > 0 ? rb.cov.at<float>(j, i) / sa : 1.0 / nb;
+            omega.at<float>(j, i) = (float)om;
+            const cv::Vec3f &dv = dperp.at<cv::Vec3f>(j, i);
+            colour += cv::Vec3d(dv[0], dv[1], dv[2]) * (om * rb.cov.at<float>(j, i));
+        }
+    double cn = std::sqrt(colour.dot(colour));
+    if (cn > 0) colour /= cn;
+    long clip = 0, inside = 0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            float om = omega.at<float>(j, i);
+            if (om == 0.0f) continue;
+            const cv::Vec3f &dv = dperp.at<cv::Vec3f>(j, i);
+            alpha.at<float>(j, i) = (float)(om * (colour[0] * dv[0] + colour[1] * dv[1] + colour[2] * dv[2]));
+            if (rb.cov.at<float>(j, i) > 0.0f) {
+                inside++;
+                const float *a = &img->rgb[3 * ((size_t)j * W + i)], *b = &plate->rgb[3 * ((size_t)j * W + i)];
+                /* full scale of an 8-bit file (decoded exactly to 1): clipped radiance */
+                if (a[0] == 1.0f || a[1] == 1.0f || a[2] == 1.0f || b[0] == 1.0f || b[1] == 1.0f || b[2] == 1.0f)
+                    clip++;
+            }
+        }
+    if (clip > 0 && clip * 100 > inside) flags |= STREAK_FLAG_SATURATED;
+}
+
+/* Is the ball there at all? The difference filtered with the predicted coverage w,
+ * per channel T_c = sum w d_c, is N(0, sum w^2 var_c) where image and plate differ
+ * only by noise: chi^2 = sum_c T_c^2 / (sum w^2 var_c) with 3 degrees of freedom.
+ * A ball in the frame gives chi^2 of 1e4 and more (seed scene, 16 spp); below 25
+ * (beyond the 1e-4 quantile of chi^2_3 is 21) it is not found. */
+double plate_found_chi2(const plate_state &ps, int bi, bool *any_out)
+{
+    const cv::Mat &dperp = ps.dperp;
+    const plate_raster &rb = ps.rasters[(size_t)bi];
+    const double *plate_noise_var = ps.noise_var;
+    const int W = dperp.cols, H = dperp.rows;
+    double T[3] = {0, 0, 0}, w2 = 0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            const double w = rb.cov.at<float>(j, i);
+            if (w == 0.0) continue;
+            const cv::Vec3f &dv = dperp.at<cv::Vec3f>(j, i);
+            for (int c = 0; c < 3; c++) T[c] += w * dv[c];
+            w2 += w * w;
+        }
+    double chi2 = 0;
+    bool any = false;
+    for (int c = 0; c < 3; c++) {
+        any = any || T[c] != 0.0;
+        if (T[c] != 0.0) chi2 += plate_noise_var[c] > 0 ? T[c] * T[c] / (w2 * plate_noise_var[c]) : INFINITY;
+    }
+    *any_out = any;
+    return chi2;
+}
+
+} // namespace streak_internal

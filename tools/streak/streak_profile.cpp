@@ -1,0 +1,238 @@
+/* streak_profile.cpp — the "profile" method: the predicted time density fitted to the column
+ * (row) sums of a ball's coverage (see streak_measure.cpp's file comment and docs/streak.md).
+ * The fit's residuals also give the moments and crossings their uncertainty.
+ */
+#include "streak_measure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace streak_internal {
+
+double semi_cdf(double v, double h)
+{
+    if (v <= -h) return 0.0;
+    if (v >= h) return 1.0;
+    double x = v / h;
+    return 0.5 + (x * std::sqrt(1 - x * x) + std::asin(x)) / PI;
+}
+
+double semi_pdf(double v, double h)
+{
+    if (v <= -h || v >= h) return 0.0;
+    double x = v / h;
+    return 2.0 * std::sqrt(1 - x * x) / (PI * h);
+}
+
+bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const double ax[2], const double o[2],
+                        profile_frame &pf)
+{
+    const int W = img.cols, H = img.rows;
+    const int d = std::fabs(ax[0]) >= std::fabs(ax[1]) ? 0 : 1, e = 1 - d;
+    const int nd = d == 0 ? W : H, ne = d == 0 ? H : W;
+    pf.d = d;
+    const double nx[2] = {-ax[1], ax[0]};
+    const int n = p.nsamples;
+    pf.us.assign((size_t)n, 0.0);
+    pf.ns.assign((size_t)n, 0.0);
+    pf.hw.assign((size_t)n, 0.0);
+    pf.w.assign((size_t)n, 0.0);
+    std::vector<double> &hw = pf.hw;
+    double lo = 1e300, hi = -1e300;
+    for (int s = 0; s < n; s++) {
+        double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
+        pf.us[(size_t)s] = rx * ax[0] + ry * ax[1];
+        pf.ns[(size_t)s] = rx * nx[0] + ry * nx[1];
+        hw[(size_t)s] = std::sqrt(d == 0 ? p.q[s][0] : p.q[s][2]);
+        pf.w[(size_t)s] = p.area[s] / n;
+        lo = std::min(lo, p.m[s][d] - hw[(size_t)s]);
+        hi = std::max(hi, p.m[s][d] + hw[(size_t)s]);
+    }
+    int c0 = std::max(0, (int)std::floor(lo) - 2), c1 = std::min(nd - 1, (int)std::ceil(hi) + 2);
+    if (c1 - c0 < 4) return false;
+    std::vector<char> ok((size_t)(c1 - c0 + 1), 1);
+    for (int s = 0; s < n; s++) {
+        double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
+        if (p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
+        int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);
+        int z = std::min(c1, (int)std::ceil(p.m[s][d] + hw[(size_t)s]) + 2);
+        for (int i = a; i <= z; i++) ok[(size_t)(i - c0)] = 0;
+    }
+    int best0 = 0, best1 = -1;
+    for (int i = c0; i <= c1;) {
+        if (!ok[(size_t)(i - c0)]) { i++; continue; }
+        int j = i;
+        while (j + 1 <= c1 && ok[(size_t)(j + 1 - c0)]) j++;
+        if (j - i > best1 - best0) { best0 = i; best1 = j; }
+        i = j + 1;
+    }
+    if (best1 - best0 < 8) return false;
+    pf.i0 = best0;
+    pf.i1 = best1;
+    pf.sums.assign((size_t)(best1 - best0 + 1), 0.0);
+    for (int j = 0; j < H; j++) {
+        const float *row = img.ptr<float>(j);
+        if (d == 0) {
+            for (int i = best0; i <= best1; i++) pf.sums[(size_t)(i - best0)] += row[i];
+        } else if (j >= best0 && j <= best1) {
+            double acc = 0;
+            for (int i = 0; i < W; i++) acc += row[i];
+            pf.sums[(size_t)(j - best0)] = acc;
+        }
+    }
+    return true;
+}
+
+/* Marginal of the coverage along the dominant image direction of the axis: sums over whole
+ * columns (rows). A column sum integrates the true coverage over the column's strip exactly,
+ * whatever the streak's angle, so its expectation is the integral over [i, i+1) of the
+ * predicted x-marginal: each instant's ellipse contributes a semi-ellipse of half-width
+ * sqrt(Q_xx) and mass A. No pixel kernel, no binning; and columns are statistically
+ * independent (distinct pixels). Columns whose part of the band around the path leaves the
+ * image are not used (`clipped` streaks keep only what is wholly visible).
+ *
+ * Model: instant s of the prediction, centre u_s along the axis (about the measured centroid
+ * o), is moved to b + k (u_s - mu) along the axis; Gauss-Newton on (b, k) with the analytic
+ * Jacobian, starting from the prediction itself (b = mu, k = 1). */
+fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2],
+                     const double o[2], double mu)
+{
+    fit_out f;
+    profile_frame pf;
+    const bool usable = profile_frame_make(alpha, p, ax, o, pf);
+    f.d = pf.d;
+    if (!usable) return f;
+    const int d = pf.d, n = p.nsamples, best0 = pf.i0, best1 = pf.i1;
+    const double nx[2] = {-ax[1], ax[0]};
+    const std::vector<double> &us = pf.us, &ns = pf.ns, &hw = pf.hw, &w = pf.w;
+    f.i0 = best0;
+    f.i1 = best1;
+    const size_t m = (size_t)(best1 - best0 + 1);
+    f.data = pf.sums;
+    const auto cdf = semi_cdf;
+    const auto pdf = semi_pdf;
+    std::vector<double> jb(m), jk(m);
+    auto model = [&](double b, double k, bool jac) {
+        f.model.assign(m, 0.0);
+        if (jac) {
+            std::fill(jb.begin(), jb.end(), 0.0);
+            std::fill(jk.begin(), jk.end(), 0.0);
+        }
+        for (int s = 0; s < n; s++) {
+            double ud = b + k * (us[(size_t)s] - mu);
+            double c = o[d] + ud * ax[d] + ns[(size_t)s] * nx[d], h = hw[(size_t)s];
+            int a = std::max(best0, (int)std::floor(c - h)), z = std::min(best1, (int)std::floor(c + h));
+            if (z < a) continue;
+            double Fp = cdf((double)a - c, h), fp = pdf((double)a - c, h);
+            for (int i = a; i <= z; i++) {
+                double Fn = cdf((double)(i + 1) - c, h), fn = pdf((double)(i + 1) - c, h);
+                size_t q = (size_t)(i - best0);
+                f.model[q] += w[(size_t)s] * (Fn - Fp);
+                if (jac) { /* d/dc of the column integral is f(i) - f(i+1); dc/db = ax[d] */
+                    double g = w[(size_t)s] * (fp - fn) * ax[d];
+                    jb[q] += g;
+                    jk[q] += g * (us[(size_t)s] - mu);
+                }
+                Fp = Fn;
+                fp = fn;
+            }
+        }
+    };
+    double b = mu, k = 1.0, span = 1.0;
+    for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
+    double a11 = 0, a12 = 0, a22 = 0;
+    bool converged = false;
+    double damp = 1.0, prev_db = 0, prev_dk = 0;
+    for (int it = 0; it < 60; it++) {
+        model(b, k, true);
+        double r1 = 0, r2 = 0;
+        a11 = a12 = a22 = 0;
+        for (size_t q = 0; q < m; q++) {
+            double r = f.data[q] - f.model[q];
+            a11 += jb[q] * jb[q];
+            a12 += jb[q] * jk[q];
+            a22 += jk[q] * jk[q];
+            r1 += jb[q] * r;
+            r2 += jk[q] * r;
+        }
+        double det = a11 * a22 - a12 * a12;
+        if (!(det > 1e-12 * a11 * a22)) return f;
+        double db = (a22 * r1 - a12 * r2) / det, dk = (a11 * r2 - a12 * r1) / det;
+        /* damp large steps (the model is only locally linear) and steps that reverse the
+         * previous one */
+        double step = std::max(std::fabs(db), std::fabs(dk) * span);
+        if (it > 0 && db * prev_db + dk * prev_dk * span * span < 0) damp *= 0.5;
+        else damp = std::min(1.0, 2.0 * damp);
+        double scale = std::min(damp, 2.0 / std::max(step, 1e-300));
+        b += scale * db;
+        k += scale * dk;
+        prev_db = db;
+        prev_dk = dk;
+        if (!std::isfinite(b) || !std::isfinite(k) || k <= 0) return f;
+        /* the model is piecewise in the instants' column spans, so the iteration can cycle at
+         * the 1e-4 px scale: a thousandth of a pixel is converged */
+        if (step < 1e-3) {
+            converged = true;
+            break;
+        }
+    }
+    if (!converged) return f;
+    model(b, k, true);
+    f.resid.resize(m);
+    f.slope.resize(m);
+    for (size_t q = 0; q < m; q++) {
+        f.resid[q] = f.data[q] - f.model[q];
+        f.slope[q] = -jb[q] / ax[d];
+    }
+    /* sandwich (J^T J)^-1 (sum_i J_i J_i^T r_i^2) (J^T J)^-1 with the small-sample factor
+     * m / (m - 2) (HC1): columns are independent, their noise unequal */
+    double det = a11 * a22 - a12 * a12;
+    double i11 = a22 / det, i12 = -a12 / det, i22 = a11 / det;
+    double vbb = 0, vbk = 0, vkk = 0;
+    for (size_t q = 0; q < m; q++) {
+        double cb = i11 * jb[q] + i12 * jk[q], ck = i12 * jb[q] + i22 * jk[q];
+        double r2 = f.resid[q] * f.resid[q];
+        vbb += cb * cb * r2;
+        vbk += cb * ck * r2;
+        vkk += ck * ck * r2;
+    }
+    double hc1 = (double)m / (double)(m - 2);
+    f.cov[0] = vbb * hc1;
+    f.cov[1] = vbk * hc1;
+    f.cov[2] = vkk * hc1;
+    f.b = b;
+    f.k = k;
+    f.ok = true;
+    return f;
+}
+
+void profile_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
+                    const double cp[2], double pc_u, bool from_plate, streak_method *out)
+{
+    const double nx[2] = {-ax[1], ax[0]};
+    auto mapf = [&](const double x[2], double o[2]) {
+        double u = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1];
+        double dn = (x[0] - cp[0]) * nx[0] + (x[1] - cp[1]) * nx[1];
+        double um = fit.b + fit.k * (u - pc_u);
+        o[0] = cm[0] + um * ax[0] + dn * nx[0];
+        o[1] = cm[1] + um * ax[1] + dn * nx[1];
+    };
+    double st[2], en[2];
+    mapf(p.geom.start, st);
+    mapf(p.geom.end, en);
+    set_method(out, st, en, fit.k * p.geom.length, p.geom);
+    /* 1-sigma of start, end and length from the fit's covariance */
+    double sig = p.geom.length * std::sqrt(std::max(0.0, fit.cov[2]));
+    /* on the plate signal: plus the systematic terms (quadrature) */
+    const double sys_end = from_plate ? PLATE_SYS_FRAC * p.diameter : 0.0;
+    if (from_plate) sig = std::hypot(sig, PLATE_SYS_LEN_FRAC * p.diameter);
+    for (const double *x : {p.geom.start, p.geom.end}) {
+        double dd = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u;
+        double se = std::sqrt(std::max(0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2]));
+        sig = std::max(sig, from_plate ? std::hypot(se, sys_end) : se);
+    }
+    out->sigma = sig * SIGMA_SCALE;
+}
+
+} // namespace streak_internal
