@@ -25,8 +25,8 @@ DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libf
             clang libclang-rt-14-dev libomp-14-dev
 
 WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wstrict-prototypes \
-            -Wmissing-prototypes -Wno-unused-parameter
-CXXWARN  := -Wall -Wextra -Wno-unused-parameter
+            -Wmissing-prototypes -Wconversion -Wno-unused-parameter
+CXXWARN  := -Wall -Wextra -Wshadow -Wconversion -Wno-unused-parameter
 # -ffp-contract=off: no fused multiply-add contraction, so results do not depend on how the
 # compiler schedules arithmetic (bit-identical output across builds of the same source).
 OPT      := -O2 -g -ffp-contract=off -fno-math-errno
@@ -37,7 +37,8 @@ PKG_CFLAGS  = $(shell pkg-config --cflags $(PKGS_C) 2>/dev/null)
 PKG_LIBS    = $(shell pkg-config --libs $(PKGS_C) 2>/dev/null)
 OIIO_CFLAGS = $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
 OIIO_LIBS   = $(shell pkg-config --libs OpenImageIO 2>/dev/null)
-CV_CFLAGS   = $(shell pkg-config --cflags opencv4 2>/dev/null)
+# OpenCV's headers are third-party: -isystem, so that -Wconversion and -Wshadow judge our code only
+CV_CFLAGS   = $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4 2>/dev/null))
 CV_LIBS     = $(shell pkg-config --libs opencv4 2>/dev/null)
 CRIT_LIBS   = $(shell pkg-config --libs criterion 2>/dev/null)
 

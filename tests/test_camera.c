@@ -422,7 +422,8 @@ Test(camera, noisy_jpeg_video_frames_through_the_plate)
 Test(camera, sensor_noise_statistics_flat_field)
 {
     const int W = 200, H = 200;
-    const size_t n = (size_t)W * H * 3;
+    const size_t n = (size_t)W * (size_t)H * 3;
+    const double nd = (double)n; /* exact: n < 2^53 */
     float *rgb = malloc(n * sizeof *rgb), *lin = malloc(n * sizeof *lin);
     uint8_t *o8 = malloc(n), *o8b = malloc(n);
     struct {
@@ -441,18 +442,18 @@ Test(camera, sensor_noise_statistics_flat_field)
             s2 += e * e;
             zeros += lin[i] == 0.0f;
         }
-        double mean = s / n, var = s2 / n - mean * mean, want_var = lam + cases[c].read * cases[c].read;
-        double se_mean = sqrt(want_var / n);
+        double mean = s / nd, var = s2 / nd - mean * mean, want_var = lam + cases[c].read * cases[c].read;
+        double se_mean = sqrt(want_var / nd);
         /* var of the sample variance: (mu4 - sigma^4) / n, mu4 = lam (1 + 3 lam) + Gaussian terms */
         double mu4 = lam * (1.0 + 3.0 * lam) + 6.0 * lam * cases[c].read * cases[c].read +
                      3.0 * pow(cases[c].read, 4);
-        double se_var = sqrt((mu4 - want_var * want_var) / n);
+        double se_var = sqrt((mu4 - want_var * want_var) / nd);
         cr_assert_lt(fabs(mean - lam), 4.0 * se_mean, "lambda %g: mean %g", lam, mean);
         cr_assert_lt(fabs(var - want_var), 4.0 * se_var, "lambda %g, read %g: variance %g vs %g (se %g)", lam,
                      cases[c].read, var, want_var, se_var);
         if (c == 0) {
-            double p0 = exp(-lam), se0 = sqrt(p0 * (1 - p0) / n);
-            cr_assert_lt(fabs(zeros / n - p0), 4.0 * se0, "P(0) %g vs %g", zeros / n, p0);
+            double p0 = exp(-lam), se0 = sqrt(p0 * (1 - p0) / nd);
+            cr_assert_lt(fabs(zeros / nd - p0), 4.0 * se0, "P(0) %g vs %g", zeros / nd, p0);
         }
         sensor_develop(&z, rgb, W, H, 42, o8b, NULL);
         cr_assert(memcmp(o8, o8b, n) == 0, "not deterministic");

@@ -424,10 +424,10 @@ Test(extremes_size, image_8192_squared_is_memory_bounded, .timeout = 120)
     clock_gettime(CLOCK_MONOTONIC, &t1);
     long after = max_rss_kib();
     double grew = 1024.0 * (double)(after - before);
-    cr_expect_geq(bound, (double)W * H * 3 * sizeof(float), "the estimate misses the framebuffer");
+    cr_expect_geq(bound, (double)W * (double)H * 3 * sizeof(float), "the estimate misses the framebuffer");
     cr_expect(grew <= bound + 64e6, "peak memory grew by %.0f MB, estimate %.0f MB", grew / 1e6, bound / 1e6);
     /* a real measurement: the framebuffer was touched, so the peak grew by most of it */
-    cr_expect(grew >= 0.5 * (double)W * H * 3 * sizeof(float), "peak memory grew by only %.0f MB", grew / 1e6);
+    cr_expect(grew >= 0.5 * (double)W * (double)H * 3 * sizeof(float), "peak memory grew by only %.0f MB", grew / 1e6);
     /* the ball is in the middle, the corners are cloth, nothing is NaN */
     size_t mid = (H / 2) * W + W / 2;
     cr_expect(a.rgb[3 * mid + 0] > 2.0f * a.rgb[3 * 0 + 0], "the ball is not in the centre");

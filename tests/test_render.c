@@ -126,7 +126,7 @@ static double coverage_sum(const render_image *img, int channel, double *cx, dou
     double sum = 0, sx = 0, sy = 0;
     for (int j = 0; j < img->height; j++)
         for (int i = 0; i < img->width; i++) {
-            double a = img->cov[((size_t)j * img->width + i) * img->ncov + channel];
+            double a = img->cov[((size_t)j * (size_t)img->width + (size_t)i) * (size_t)img->ncov + (size_t)channel];
             sum += a;
             sx += a * (i + 0.5);
             sy += a * (j + 0.5);
@@ -374,8 +374,8 @@ Test(render_texture, numbers_read_the_right_way_round_on_both_sides)
         render_opts o = render_default_opts(&s);
         o.shutter = 0;
         render_image img = render_or_die(&s, o);
-        double *ink = malloc(sizeof(double) * W * W), *want = malloc(sizeof(double) * W * W),
-               *mirror = malloc(sizeof(double) * W * W);
+        double *ink = malloc(sizeof(double) * (size_t)W * (size_t)W), *want = malloc(sizeof(double) * (size_t)W * (size_t)W),
+               *mirror = malloc(sizeof(double) * (size_t)W * (size_t)W);
         int n = 0;
         for (int j = 0; j < W; j++)
             for (int i = 0; i < W; i++) {

@@ -424,7 +424,7 @@ static void study_render(const char *dir)
     double tref = st_render(&s, &o, &r1);
     o.seed = 1000002;
     tref += st_render(&s, &o, &r2);
-    size_t npix = (size_t)W * H;
+    size_t npix = (size_t)W * (size_t)H;
     float *ref = malloc(3 * npix * sizeof *ref);
     unsigned char *mask = calloc(npix, 1); /* 1 moving edge, 2 static edge */
     int moving[SCENE_MAX_BALLS] = {0};
@@ -434,7 +434,7 @@ static void study_render(const char *dir)
             if (sb->keys[k].t > o.open && sb->keys[k - 1].t < o.open + o.shutter) moving[b] = 1;
     }
     for (size_t p = 0; p < npix; p++) {
-        for (int c = 0; c < 3; c++) ref[3 * p + c] = 0.5f * (r1.rgb[3 * p + c] + r2.rgb[3 * p + c]);
+        for (size_t c = 0; c < 3; c++) ref[3 * p + c] = 0.5f * (r1.rgb[3 * p + c] + r2.rgb[3 * p + c]);
         for (int b = 0; b < r1.ncov; b++) {
             double a = 0.5 * ((double)r1.cov[p * (size_t)r1.ncov + (size_t)b] + (double)r2.cov[p * (size_t)r1.ncov + (size_t)b]);
             if (a > 0.0 && a < 1.0) {
@@ -447,7 +447,7 @@ static void study_render(const char *dir)
     double rn[3] = {0, 0, 0};
     long cnt[3] = {0, 0, 0};
     for (size_t p = 0; p < npix; p++)
-        for (int c = 0; c < 3; c++) {
+        for (size_t c = 0; c < 3; c++) {
             double d = (double)r1.rgb[3 * p + c] - (double)r2.rgb[3 * p + c];
             rn[0] += d * d;
             cnt[0]++;
@@ -512,7 +512,7 @@ static void study_render(const char *dir)
             double t = times[sm][k];
             double acc[3] = {0, 0, 0};
             for (size_t p = 0; p < npix; p++)
-                for (int c = 0; c < 3; c++) {
+                for (size_t c = 0; c < 3; c++) {
                     double d = (double)img.rgb[3 * p + c] - (double)ref[3 * p + c];
                     acc[0] += d * d;
                     if (mask[p]) acc[mask[p]] += d * d;

@@ -21,7 +21,7 @@ constexpr double BIN = 0.25; /* px, profile bin width */
 struct profile {
     double u_lo = 0;
     std::vector<double> p; /* mass per px of u (density), per bin */
-    double u(size_t i) const { return u_lo + (i + 0.5) * BIN; }
+    double u(size_t i) const { return u_lo + ((double)i + 0.5) * BIN; }
 };
 
 /* CDF of the projection of a unit square (uniform) onto axis with |cos|=c, |sin|=s, centred 0. */

@@ -213,13 +213,13 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
 {
     const int Z = 2; /* drawing scale */
     const int W = img->width, H = img->height;
-    cv::Mat base(H, W, CV_8UC3);
+    cv::Mat picture(H, W, CV_8UC3);
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
             const float *p = &img->rgb[3 * ((size_t)j * W + i)];
             for (int c = 0; c < 3; c++) { /* BGR for OpenCV drawing; darkened for contrast */
                 float v = image_io_linear_to_srgb(std::min(1.0f, std::max(0.0f, p[c]))) * 0.7f;
-                base.at<cv::Vec3b>(j, i)[2 - c] = (uint8_t)std::lround(v * 255.0f);
+                picture.at<cv::Vec3b>(j, i)[2 - c] = (uint8_t)std::lround(v * 255.0f);
             }
         }
     std::vector<const streak_result *> rows;
@@ -229,7 +229,7 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
     const int row_h = 40, panel = 66 + row_h * (int)rows.size() + 8;
     cv::Mat canvas(H * Z + panel, W * Z, CV_8UC3, cv::Scalar(34, 30, 28));
     cv::Mat top = canvas(cv::Rect(0, 0, W * Z, H * Z));
-    cv::resize(base, top, top.size(), 0, 0, cv::INTER_NEAREST);
+    cv::resize(picture, top, top.size(), 0, 0, cv::INTER_NEAREST);
     const int SH = 4; /* sub-pixel bits for drawing */
     auto P = [&](double x, double y) { return cv::Point((int)std::lround(x * Z * (1 << SH)), (int)std::lround(y * Z * (1 << SH))); };
     /* BGR: predicted in cyan; measured in the colour of the verdict */
