@@ -124,16 +124,16 @@ int fileio_check_writable(const char *path, char *err, size_t errlen)
     struct stat st;
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
         snprintf(err, errlen, "%s: no such folder: %s", path, dir);
-        return -1;
+        return ST_IO;
     }
     if (access(dir, W_OK | X_OK) != 0) {
         snprintf(err, errlen, "%s: cannot create files in %s: %s", path, dir, strerror(errno));
-        return -1;
+        return ST_IO;
     }
     struct stat pst;
     if (stat(path, &pst) == 0 && S_ISDIR(pst.st_mode)) {
         snprintf(err, errlen, "%s: is a folder, not a file", path);
-        return -1;
+        return ST_IO;
     }
     return 0;
 }
@@ -152,6 +152,12 @@ int fileio_write_all(const char *const *paths, int n, fileio_write_fn write, voi
     if (n > MAX) {
         snprintf(err, errlen, "%s: more than %d outputs at once", paths[0], MAX);
         return ST_INPUT;
+    }
+    /* a folder that does not exist or cannot take files: said as such (naming it) before any
+     * output is begun, not found as a temporary file that cannot be created */
+    for (int k = 0; k < n; k++) {
+        int wrc = fileio_check_writable(paths[k], err, errlen);
+        if (wrc != 0) return wrc;
     }
     int rc = 0;
     for (int k = 0; k < n && rc == 0; k++) {

@@ -33,8 +33,10 @@ int fileio_commit_all(char *const *tmps, const char *const *paths, int n, char *
 /* Write n outputs, all or none: each through ONE temporary sibling (fileio_temp_name) that
  * write(ctx, k, tmp, why, whylen) fills (it returns 0, or a negative status with the reason in
  * why), then every temporary is renamed over its path (fileio_commit_all). On a failure of
- * output k no destination changes and err says "PATH: not written (WHY)". Returns 0, the
- * writer's status, ST_IO (a rename failed) or ST_NOMEM. This is the one place of the sequence
+ * output k no destination changes and err says "PATH: not written (WHY)". Every path's folder
+ * is checked first (fileio_check_writable): one that does not exist or cannot take files is
+ * ST_IO with the message naming it, before anything is written. Returns 0, the writer's status,
+ * ST_IO (a folder as above, or a rename failed) or ST_NOMEM. This is the one place of the sequence
  * "temporary file, write, commit all" (trajectories, images, streak reports). */
 typedef int (*fileio_write_fn)(void *ctx, int k, const char *tmp, char *why, size_t whylen);
 int fileio_write_all(const char *const *paths, int n, fileio_write_fn write, void *ctx, char *err, size_t errlen);
@@ -45,7 +47,9 @@ typedef int (*fileio_stream_fn)(void *ctx, int k, FILE *fp);
 int fileio_write_all_streams(const char *const *paths, int n, fileio_stream_fn write, void *ctx, char *err,
                              size_t errlen);
 
-/* Can a file be created in the folder of path? 0, or -1 with a message naming the folder. */
+/* Can a file be created in the folder of path? 0, or ST_IO with a message naming the folder
+ * ("PATH: no such folder: DIR", "PATH: cannot create files in DIR: ...") or saying that path
+ * is itself a folder. */
 int fileio_check_writable(const char *path, char *err, size_t errlen);
 
 /* Remove tmp (if it exists) and forget it. */

@@ -1,7 +1,8 @@
 /* breakshot-render — render a scene with motion blur.
  *
- * Exit status: 0 success, 1 failure while rendering or writing, 2 bad usage or bad input (the
- * output is then never created and an existing file is left as it was).
+ * Exit status: 0 success, 1 failure while rendering or writing, 2 bad usage or bad input, or an
+ * output folder that does not exist or cannot take files, found before any rendering (the output
+ * is then never created and an existing file is left as it was).
  */
 #include <errno.h>
 #include <getopt.h>
@@ -63,7 +64,9 @@ static void usage(FILE *f)
             "  -h, --help           this help\n"
             "  -V, --version        the version\n"
             "\n"
-            "Exit status: 0 success, 1 render or write failure, 2 bad usage or bad input.\n");
+            "Exit status: 0 success, 1 render or write failure, 2 bad usage or bad input, or an output\n"
+            "folder that does not exist or cannot take files (found before any rendering; nothing is\n"
+            "written).\n");
 }
 
 static int bad_usage(const char *fmt, const char *arg)

@@ -398,6 +398,39 @@ Test(api, images_round_trip_through_exr_with_coverage)
     free(dir);
 }
 
+/* An image into a folder that does not exist is a file that cannot be written (BS_ERR_IO, as
+ * breakshot.h promises), not bad input; the message names the folder, and nothing is created:
+ * neither the folder nor, with several outputs, the one whose folder exists. */
+Test(api, image_into_a_missing_folder_is_an_io_error)
+{
+    float rgb[2 * 2 * 3] = {0};
+    bs_image a = {.width = 2, .height = 2, .rgb = rgb};
+    char *dir = tu_tempdir();
+    char missing[600], path[700], good[700];
+    snprintf(missing, sizeof missing, "%s/no-such-dir", dir);
+    snprintf(path, sizeof path, "%s/x.exr", missing);
+    snprintf(good, sizeof good, "%s/y.png", dir);
+    bs_error e;
+    const char *exts[] = {"exr", "png", "ppm"};
+    for (int k = 0; k < 3; k++) {
+        snprintf(path, sizeof path, "%s/x.%s", missing, exts[k]);
+        cr_expect_eq(bs_image_write(path, &a, &e), BS_ERR_IO, "%s: %s", path, e.message);
+        cr_expect_eq(e.status, BS_ERR_IO);
+        char want[700];
+        snprintf(want, sizeof want, "no such folder: %s", missing);
+        cr_expect(strstr(e.message, want) != NULL, "%s", e.message);
+    }
+    const char *both[2] = {good, path};
+    cr_expect_eq(bs_image_write_all(both, 2, &a, &e), BS_ERR_IO, "%s", e.message);
+    cr_expect(access(good, F_OK) != 0, "an output was written although another could not be");
+    cr_expect(access(missing, F_OK) != 0, "the missing folder was created");
+    /* the folder exists: the same image is written */
+    cr_expect_eq(bs_image_write(good, &a, &e), BS_OK, "%s", e.message);
+    unlink(good);
+    rmdir(dir);
+    free(dir);
+}
+
 /* Two renders of different scenes at once in two threads give the bytes the same renders give one
  * after the other. The threads go first, in a fresh worker process, so that the once-per-process
  * tables (the Sobol directions, the number glyphs) are made while both threads want them. */

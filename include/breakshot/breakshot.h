@@ -291,7 +291,9 @@ typedef struct {
 BS_API bs_status bs_image_read(const char *path, bs_image *img, bs_error *err);
 
 /* Write img; the format follows the extension: .exr (linear float, with the cov.N channels),
- * .png/.jpg (sRGB 8-bit), .ppm. Atomic. */
+ * .png/.jpg (sRGB 8-bit), .ppm. Atomic. BS_ERR_IO, with a message naming the folder, when the
+ * folder of path does not exist or cannot take files (nothing is written); BS_ERR_INPUT for an
+ * extension that is none of these. */
 BS_API bs_status bs_image_write(const char *path, const bs_image *img, bs_error *err);
 
 /* Write img to every path, all or none (each to a temporary file, then all renamed). */

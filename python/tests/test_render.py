@@ -128,7 +128,8 @@ def test_image_files_round_trip(bs, seed_small, tmp_path):
         x = np.clip(x, 0, 1)
         return np.where(x <= 0.0031308, 12.92 * x, 1.055 * x ** (1 / 2.4) - 0.055)
     assert np.abs(srgb(p.rgb) - srgb(img.rgb)).max() <= 0.5 / 255 + 1e-6
-    # breakshot.h promises BS_ERR_IO (FileError) here; the library says "input" today (reported)
-    with pytest.raises(bs.Error, match="no-such-dir/x.exr: not written"):
+    # a folder that does not exist: BS_ERR_IO (FileError), as breakshot.h promises, naming the folder
+    with pytest.raises(bs.FileError, match="no-such-dir/x.exr: no such folder: .*no-such-dir$") as e:
         bs.write_image(tmp_path / "no-such-dir" / "x.exr", img)
+    assert e.value.status == "io"
     assert not (tmp_path / "no-such-dir").exists()
