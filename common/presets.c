@@ -46,7 +46,7 @@ static void centre_on(scene_camera *cam, const vec3 *pts, int n)
         vec3 f = v3_norm(v3_sub(cam->look_at, cam->eye));
         vec3 r = v3_norm(v3_cross(f, cam->up));
         vec3 d = v3_cross(f, r);
-        double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+        double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
         for (int i = 0; i < n; i++) {
             vec3 w = v3_sub(pts[i], cam->eye);
             double z = v3_dot(w, f);

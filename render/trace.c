@@ -171,7 +171,7 @@ static int in_pocket(const rt_ctx *c, double x, double y)
 
 static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, uint32_t pmask, rt_hit *hit)
 {
-    double smax = INFINITY;
+    double smax = HUGE_VAL;
     hit->kind = HIT_NONE;
     hit->ball = hit->light = hit->prism = 0;
     hit->s = 0.0;
@@ -428,7 +428,7 @@ static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample 
 /* Set `bit` in masks[] of every tile onto which the box (lo, hi) may project. */
 static void mark_box_tiles(const rt_ctx *c, vec3 lo, vec3 hi, uint32_t *masks, uint32_t bit)
 {
-    double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+    double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
     int behind = 0;
     for (int k = 0; k < 8; k++) {
         vec3 p = v3(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z);
@@ -478,7 +478,7 @@ static void build_tiles(rt_ctx *c)
     for (int i = 0; i < c->nprisms; i++)
         mark_box_tiles(c, c->prisms[i].bmin, c->prisms[i].bmax, c->tile_prism, 1u << i);
     /* shadow masks of balls and prisms (may_shadow) */
-    double lx0 = INFINITY, ly0 = INFINITY, lx1 = -INFINITY, ly1 = -INFINITY;
+    double lx0 = HUGE_VAL, ly0 = HUGE_VAL, lx1 = -HUGE_VAL, ly1 = -HUGE_VAL;
     for (int i = 0; i < c->s->nlights; i++) {
         const scene_light *l = &c->s->lights[i];
         lx0 = fmin(lx0, l->center.x - 0.5 * l->size_x);
@@ -489,7 +489,7 @@ static void build_tiles(rt_ctx *c)
     for (int ty = 0; ty < c->tiles_y; ty++)
         for (int tx = 0; tx < c->tiles_x; tx++) {
             uint32_t m = 0;
-            double ax0 = INFINITY, ay0 = INFINITY, ax1 = -INFINITY, ay1 = -INFINITY;
+            double ax0 = HUGE_VAL, ay0 = HUGE_VAL, ax1 = -HUGE_VAL, ay1 = -HUGE_VAL;
             int open = 0; /* the tile sees past the horizon: no bound */
             for (int k = 0; k < 4; k++) {
                 double px = (double)((tx + (k & 1)) * RT_TILE), py = (double)((ty + (k >> 1)) * RT_TILE);
@@ -526,8 +526,8 @@ static void add_prism(rt_ctx *c, const vec3 *v, int n, double z0, double z1, vec
     p->n = n;
     vec3 centroid = v3(0, 0, 0);
     for (int i = 0; i < n; i++) centroid = v3_add(centroid, v3_scale(v[i], 1.0 / n));
-    p->bmin = v3(INFINITY, INFINITY, z0);
-    p->bmax = v3(-INFINITY, -INFINITY, z1);
+    p->bmin = v3(HUGE_VAL, HUGE_VAL, z0);
+    p->bmax = v3(-HUGE_VAL, -HUGE_VAL, z1);
     for (int i = 0; i < n; i++) {
         vec3 a = v[i], b = v[(i + 1) % n];
         double nx = b.y - a.y, ny = -(b.x - a.x), l = hypot(nx, ny);
@@ -598,7 +598,7 @@ static int build_table(rt_ctx *c, char *err, size_t errlen)
     c->bed_y = Y;
     c->body_min = v3(-X - rw, -Y - rw, -0.25);
     c->body_max = v3(X + rw, Y + rw, 0.0);
-    c->pocket_free_y = INFINITY;
+    c->pocket_free_y = HUGE_VAL;
     for (int k = 0; k < g->npockets; k++)
         c->pocket_free_y = fmin(c->pocket_free_y, fabs(g->pockets[k].centre.y) - g->pockets[k].radius);
     c->all_prisms = c->nprisms ? (uint32_t)((1ull << c->nprisms) - 1) : 0;
@@ -679,7 +679,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     double t0 = o->open, t1 = o->open + o->shutter + readout;
     rt_balls_prepare(s, t0, t1, c->balls);
     c->cloth_albedo = s->table.cloth_color;
-    c->light_zmin = INFINITY;
+    c->light_zmin = HUGE_VAL;
     for (int i = 0; i < s->nlights; i++) c->light_zmin = fmin(c->light_zmin, s->lights[i].center.z);
     if (build_table(c, err, errlen) != 0) {
         free(c);

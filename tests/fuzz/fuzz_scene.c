@@ -35,13 +35,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             double until = s.sim.until < 2.0 ? s.sim.until : 2.0;
             int st = SIM_OK;
             if (s.shot.present && s.shot.t <= until) {
-                st = sim_run(w, s.shot.t);
+                st = (int)sim_run(w, s.shot.t);
                 int k = scene_find_ball(&s, s.shot.ball);
                 if (st == SIM_OK)
                     st = sim_strike(w, k, s.shot.speed, s.shot.aim, s.shot.side, s.shot.follow, s.shot.elevation, err,
                                     sizeof err);
             }
-            if (st == SIM_OK) st = sim_run(w, until);
+            if (st == SIM_OK) st = (int)sim_run(w, until);
             for (int i = 0; i < sim_ball_count(w); i++) {
                 sim_ball_info b = sim_ball(w, i);
                 assert(isfinite(b.p.x) && isfinite(b.p.y) && isfinite(b.p.z));

@@ -26,7 +26,7 @@ streak_shear_out streak_shear(const cv::Mat &alpha, const streak_prediction &p)
     const int d = std::fabs(ax) >= std::fabs(ay) ? 1 : 0; /* 1: lines are rows (y), 0: columns */
     const int nl = d ? H : W, nc = d ? W : H;
     const int n = p.nsamples;
-    std::vector<double> pm(nl, 0.0), pc(nl, 0.0);
+    std::vector<double> pm((size_t)nl, 0.0), pc((size_t)nl, 0.0);
     for (int k = 0; k < n; k++) {
         const double *m = p.m[k], *q = p.q[k];
         const double qa = d ? q[2] : q[0]; /* along the line index */

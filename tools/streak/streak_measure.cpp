@@ -423,7 +423,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
             }
             if (p.clipped || (flags & STREAK_FLAGS_UNRELIABLE)) {
                 finish(STREAK_INCONCLUSIVE, flags, "at_rest, %s: no streak to measure",
-                       flags_text(flags & ~STREAK_FLAG_AT_REST, STREAK_FLAGS_UNRELIABLE | STREAK_FLAG_CLIPPED).c_str());
+                       flags_text(flags & ~(unsigned)STREAK_FLAG_AT_REST, STREAK_FLAGS_UNRELIABLE | STREAK_FLAG_CLIPPED).c_str());
                 continue;
             }
             double de = std::hypot(cm[0] - cp[0], cm[1] - cp[1]);

@@ -335,7 +335,8 @@ void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_imag
             alpha.at<float>(j, i) = (float)(om * (colour[0] * dv[0] + colour[1] * dv[1] + colour[2] * dv[2]));
             if (rb.cov.at<float>(j, i) > 0.0f) {
                 inside++;
-                const float *a = &img->rgb[3 * ((size_t)j * W + i)], *b = &plate->rgb[3 * ((size_t)j * W + i)];
+                const size_t px = (size_t)j * (size_t)W + (size_t)i;
+                const float *a = &img->rgb[3 * px], *b = &plate->rgb[3 * px];
                 /* full scale of an 8-bit file (decoded exactly to 1): clipped radiance */
                 if (a[0] == 1.0f || a[1] == 1.0f || a[2] == 1.0f || b[0] == 1.0f || b[1] == 1.0f || b[2] == 1.0f)
                     clip++;

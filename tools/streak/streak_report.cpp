@@ -216,7 +216,7 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
     cv::Mat picture(H, W, CV_8UC3);
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
-            const float *p = &img->rgb[3 * ((size_t)j * W + i)];
+            const float *p = &img->rgb[3 * ((size_t)j * (size_t)W + (size_t)i)];
             for (int c = 0; c < 3; c++) { /* BGR for OpenCV drawing; darkened for contrast */
                 float v = image_io_linear_to_srgb(std::min(1.0f, std::max(0.0f, p[c]))) * 0.7f;
                 picture.at<cv::Vec3b>(j, i)[2 - c] = (uint8_t)std::lround(v * 255.0f);
@@ -393,7 +393,7 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
     for (int j = 0; j < canvas.rows; j++)
         for (int i = 0; i < canvas.cols; i++) {
             const cv::Vec3b &v = canvas.at<cv::Vec3b>(j, i);
-            float *o = &out.rgb[3 * ((size_t)j * canvas.cols + i)];
+            float *o = &out.rgb[3 * ((size_t)j * (size_t)canvas.cols + (size_t)i)];
             o[0] = lut[v[2]];
             o[1] = lut[v[1]];
             o[2] = lut[v[0]];
