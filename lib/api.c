@@ -453,7 +453,7 @@ BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj *
             stats->events = sim_get_stats(w).events;
             stats->end_time = sim_time(w);
             stats->cap = st == SIM_KEY_CAP ? BS_CAP_KEYS : BS_CAP_NONE;
-            stats->time_to_rest = NAN;
+            stats->time_to_rest = (double)NAN; /* glibc's NAN is a float */
         }
         sim_destroy(w);
         if (st == SIM_KEY_CAP) return bs__fail(err, BS_ERR_LIMIT, "%s", msg);
@@ -469,7 +469,7 @@ BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj *
         stats->end_time = sim_time(w);
         stats->at_rest = sim_at_rest(w);
         stats->cap = st == SIM_EVENT_CAP ? BS_CAP_EVENTS : st == SIM_STEP_CAP ? BS_CAP_STEPS : BS_CAP_NONE;
-        stats->time_to_rest = NAN;
+        stats->time_to_rest = (double)NAN;
         if (stats->at_rest) {
             long ne;
             const sim_event *e = sim_events(w, &ne);
