@@ -256,7 +256,7 @@ static int write_truth(const char *path, const st_study *s, long j, const bs_sce
         for (int e = 0; e < 2; e++) {
             double tt = e ? t1 : t0, v[3];
             bs_error be;
-            if (bs_traj_pose(t, num, tt, pos[e], q, &be) != BS_OK) pos[e][0] = pos[e][1] = pos[e][2] = NAN;
+            if (bs_traj_pose(t, num, tt, pos[e], q, &be) != BS_OK) pos[e][0] = pos[e][1] = pos[e][2] = (double)NAN;
             key_velocity(k, nk, tt, e, v);
             sb_printf(&b, ",\n     \"%s\": {\"t_s\": %s, ", e ? "close" : "open", g17(tt, a1));
             sb_printf(&b, "\"position_m\": [%s, %s, %s], ", g17(pos[e][0], a1), g17(pos[e][1], a2), g17(pos[e][2], a3));
@@ -334,8 +334,8 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
 {
     double t_start = now();
     memset(r, 0, sizeof *r);
-    r->time_to_rest = NAN;
-    r->max_error_px = NAN;
+    r->time_to_rest = (double)NAN;
+    r->max_error_px = (double)NAN;
     char kind[ST_MAX_FILES][12], rel[ST_MAX_FILES][64], full[ST_MAX_FILES][4200];
     int nf = st_job_files(s, j, kind, rel);
     for (int i = 0; i < nf; i++) snprintf(full[i], sizeof full[i], "%s/%s", dir, rel[i]);
