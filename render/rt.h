@@ -100,6 +100,10 @@ typedef struct {
     double px, py, t, lu, lv;
 } rt_sample;
 
+/* Exact Fresnel reflectance for unpolarised light arriving from air at a dielectric of index eta,
+ * cos_i the cosine of the angle of incidence (the balls' clear coat, index 1.55). */
+double rt_fresnel_dielectric(double cos_i, double eta);
+
 /* Build the tables the samplers need; call before any parallel region. */
 void rt_sampler_init(void);
 

@@ -327,8 +327,7 @@ static int segment_hits_box(vec3 o, vec3 w, vec3 lo, vec3 hi)
 
 /* ---- shading -------------------------------------------------------------------------------- */
 
-/* Exact Fresnel reflectance for unpolarised light entering a dielectric of index eta from air. */
-static double fresnel_dielectric(double cos_i, double eta)
+double rt_fresnel_dielectric(double cos_i, double eta)
 {
     if (cos_i > 1.0) cos_i = 1.0;
     double sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
@@ -406,7 +405,7 @@ static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample 
         rt_ball_centre(b, t, &q);
         vec3 local = q_rotate(q_conj(q), n);
         vec3 albedo = rt_ball_albedo(b, c->glyphs, local);
-        double F = fresnel_dielectric(cos_o, BALL_IOR);
+        double F = rt_fresnel_dielectric(cos_o, BALL_IOR);
         vec3 e = direct_light(c, p, n, t, smp->lu, smp->lv, c->all_mask, c->all_prisms, 0);
         vec3 col = v3_scale(v3_mul(albedo, v3_add(e, c->s->environment)), 1.0 - F);
         if (depth < RT_MAX_DEPTH) {

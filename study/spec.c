@@ -26,6 +26,7 @@
 
 #include "breakshot/breakshot.h"
 #include "fileio.h"
+#include "number.h"
 #include "scene.h"
 #include "study.h"
 
@@ -109,14 +110,14 @@ static int is_scalar(struct fy_node *n) { return n && fy_node_get_type(n) == FYN
 static int get_double(ctx *c, struct fy_node *n, const char *what, double *out)
 {
     if (!is_scalar(n)) return fail_at(c, n, "%s: expected a number", what);
-    char *s = scalar_dup(n), *end = NULL;
-    if (!s) return fail_at(c, n, "out of memory");
-    errno = 0;
-    double v = strtod(s, &end);
-    int bad = end == s || *end || errno == ERANGE || !isfinite(v);
-    if (bad) fail_at(c, n, "%s: expected a finite number, got '%.40s'", what, s);
-    free(s);
-    if (bad) return -1;
+    size_t len = 0;
+    const char *s = fy_node_get_scalar(n, &len);
+    double v;
+    /* the project's one number parser (common/number.h), with its reasons */
+    const num_status st = s ? num_parse(s, len, &v) : NUM_EMPTY;
+    if (st != NUM_OK)
+        return fail_at(c, n, "%s: '%.*s%s' %s", what, (int)(len < 40 ? len : 40), s ? s : "", len > 40 ? "..." : "",
+                       num_reason(st));
     *out = v;
     return 0;
 }

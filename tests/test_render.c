@@ -708,3 +708,24 @@ Test(render_sampler, joint_stratifies_position_and_time_together)
     /* the plain stratified sampler, with time shuffled freely, almost never stratifies (x, t) */
     cr_expect(xt_hits_stratified < 2, "stratified stratified (x, t) in %d of 20 pixels", xt_hits_stratified);
 }
+
+/* The balls' clear coat reflects by Fresnel's equations for unpolarised light. Closed forms:
+ * at normal incidence R = ((n - 1) / (n + 1))^2 (0.04 for n = 1.5); at Brewster's angle
+ * (tan i = n) the p-polarised part vanishes and R = ((n^2 - 1) / (n^2 + 1))^2 / 2; at grazing
+ * incidence R -> 1; without a change of index (n = 1) nothing is reflected. */
+Test(render_coat, fresnel_reflectance_closed_forms)
+{
+    const double n = 1.5;
+    cr_expect_float_eq(rt_fresnel_dielectric(1.0, n), 0.04, 1e-15);
+    const double cb = 1.0 / sqrt(1.0 + n * n); /* cos of Brewster's angle */
+    const double rs = (n * n - 1.0) / (n * n + 1.0);
+    cr_expect_float_eq(rt_fresnel_dielectric(cb, n), 0.5 * rs * rs, 1e-14);
+    cr_expect_float_eq(rt_fresnel_dielectric(1e-9, n), 1.0, 1e-8);
+    for (double c = 0.05; c <= 1.0; c += 0.05) {
+        cr_expect_float_eq(rt_fresnel_dielectric(c, 1.0), 0.0, 1e-15, "cos %g", c);
+        /* and it grows monotonically towards grazing incidence from Brewster's angle */
+        if (c < cb) cr_expect_gt(rt_fresnel_dielectric(c * 0.5, n), rt_fresnel_dielectric(c, n), "cos %g", c);
+    }
+    /* the coat's own index, 1.55: 4.65 % at normal incidence */
+    cr_expect_float_eq(rt_fresnel_dielectric(1.0, 1.55), (0.55 / 2.55) * (0.55 / 2.55), 1e-15);
+}

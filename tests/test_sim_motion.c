@@ -51,6 +51,36 @@ Test(sim_motion, stun_shot_slides_then_rolls_at_five_sevenths)
     }
 }
 
+/* While a stun shot slides, friction's torque R x F (contact point -R z, F = -mus m g u) spins the
+ * ball up at alpha = (5/2) mus g / R about z x u: halfway through the slide the spin is
+ * alpha t_roll / 2 about that axis, and at the end of the slide it is exactly the rolling spin of
+ * the 5/7 v0 the ball keeps. */
+Test(sim_motion, stun_shot_spins_up_about_z_cross_v)
+{
+    scene_physics ph;
+    sim_default_physics(&ph);
+    double mus = ph.mu_slide * ph.g;
+    const double v0 = 3.0, cx = 0.6, cy = 0.8;
+    const double t_roll = 2.0 * v0 / (7.0 * mus), alpha = 2.5 * mus / T_R;
+    const double fractions[2] = {0.5, 1.0 - 1e-9};
+    for (int k = 0; k < 2; k++) {
+        sim_ball_def b[1] = {tu_ball(0, -1.0, 0.2)};
+        b[0].v = v3(v0 * cx, v0 * cy, 0);
+        sim_world *w = tu_cloth_world(b, 1, NULL);
+        double t = fractions[k] * t_roll;
+        sim_run(w, t);
+        sim_ball_info bi = sim_ball(w, 0);
+        cr_assert_eq(bi.state, SIM_SLIDING);
+        /* z x (cx, cy) = (-cy, cx) */
+        cr_expect_float_eq(bi.w.x, -cy * alpha * t, 1e-9 * alpha * t_roll, "t = %g", t);
+        cr_expect_float_eq(bi.w.y, cx * alpha * t, 1e-9 * alpha * t_roll, "t = %g", t);
+        cr_expect_float_eq(bi.w.z, 0.0, 1e-12);
+        if (k == 1) /* the rolling constraint: |w| R = 5/7 v0 */
+            cr_expect_float_eq(hypot(bi.w.x, bi.w.y) * T_R, 5.0 / 7.0 * v0, 1e-6 * v0);
+        sim_destroy(w);
+    }
+}
+
 Test(sim_motion, rolling_ball_stops_after_v2_over_2_mur_g)
 {
     scene_physics ph;

@@ -336,3 +336,60 @@ Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
     image_io_free(&img);
     scene_free(&s);
 }
+
+/* The fail rule at its boundary (docs/streak.md, "Verdicts": fail when some method is off by more
+ * than tolerance + 3 sigma). A clean streak is checked against a prediction 3 % too long (the
+ * shutter stated 3 % long), so every method is off by about a pixel; the measurement does not
+ * depend on the tolerance, so with each method's error e and sigma s the tolerance can be put
+ * just below and just above max(e - 3 s): below, the ball must fail; above, it must not. */
+static bool fails_at(const streak_result *b, double tol)
+{
+    const streak_method *ms[3] = {&b->crossings, &b->moments, &b->profile};
+    bool fail = false;
+    for (int q = 0; q < 3; q++)
+        if (ms[q]->applicable) fail |= ms[q]->error > tol + 3.0 * (ms[q]->sigma > 0 ? ms[q]->sigma : tol);
+    return fail;
+}
+
+Test(streak_flags, fail_rule_is_tolerance_plus_three_sigma)
+{
+    scene s;
+    flag_scene(&s);
+    ball_line(&s, 3, 0.0, -0.10, 0.0, 0.1, 0.10, 0.0);
+    image_io_image img;
+    synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
+    streak_report *r = analyse(&s, &img, 0.103);
+    const streak_result *b0 = ball(r, 3);
+    const streak_method *ms[3] = {&b0->crossings, &b0->moments, &b0->profile};
+    double edge = -1.0, smin = INFINITY;
+    for (int q = 0; q < 3; q++)
+        if (ms[q]->applicable && ms[q]->sigma > 0) {
+            edge = fmax(edge, ms[q]->error - 3.0 * ms[q]->sigma);
+            smin = fmin(smin, ms[q]->sigma);
+        }
+    cr_assert_gt(edge, 0.1, "the shifted prediction must put some method past 3 sigma (edge %g px)", edge);
+    const double below = edge - 0.25 * smin, above = edge + 0.25 * smin;
+    cr_assert(fails_at(b0, below) && !fails_at(b0, above), "the rule of the docs, on the measured numbers");
+    /* at the tolerance just below the edge no method is 30 sigma off: a rule of 30 sigma passes it */
+    for (int q = 0; q < 3; q++)
+        if (ms[q]->applicable && ms[q]->sigma > 0) cr_assert_lt(ms[q]->error, below + 30.0 * ms[q]->sigma);
+    const double tols[2] = {below, above};
+    for (int k = 0; k < 2; k++) {
+        streak_options o = streak_default_options();
+        o.open = 0.0;
+        o.shutter = 0.103;
+        o.tolerance = tols[k];
+        streak_report *rk = malloc(sizeof *rk);
+        char err[256];
+        cr_assert_eq(streak_analyse(&s, &img, &o, rk, err, sizeof err), 0, "%s", err);
+        const streak_result *b = ball(rk, 3);
+        if (k == 0)
+            cr_expect_eq(b->verdict, STREAK_FAIL, "tolerance %g px: %s", tols[k], b->reason);
+        else
+            cr_expect_neq(b->verdict, STREAK_FAIL, "tolerance %g px: %s", tols[k], b->reason);
+        free(rk);
+    }
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+}

@@ -32,7 +32,7 @@ sweep_section() {
         for s in $shutters; do
             "$bin/breakshot-render" "$scene" --shutter "$s" --aov coverage -q -o "$work/cli/shutter-$s.exr"
             "$bin/breakshot-streak" "$work/cli/shutter-$s.exr" --scene "$scene" --shutter "$s" -q \
-                --json "$work/cli/shutter-$s.json" --csv "$work/cli/shutter-$s.csv" || [ $? -eq 1 ]
+                --json "$work/cli/shutter-$s.json" --csv "$work/cli/shutter-$s.csv" --allow-inconclusive || [ $? -eq 1 ]
             tail -n +2 "$work/cli/shutter-$s.csv" | awk -F, -v s="$s" '{ print "verdict " s " " $1 " " $2 }' >> "$work/cli.txt"
         done
         b=$(now)
@@ -148,7 +148,7 @@ fi
     "$bin/bench-render" scenes/seed-motion-blur.yaml "${BENCH_RUNS:-9}"
     sweep_section
     for b in "$bin"/bench-*; do
-        case "$(basename "$b")" in bench-render | bench-api) continue ;; esac
+        case "$(basename "$b")" in bench-render | bench-api | bench-pockets) continue ;; esac # pockets: make pockets
         echo
         echo "## $(basename "$b" | sed 's/^bench-//')"
         echo

@@ -41,7 +41,8 @@ study_of() { sed "s/count: 1000000/count: $1/; s|base: ../scenes|base: $top/scen
 timed() {
     local f=$work/time.txt
     /usr/bin/time -f '%e %U %S' -o "$f" "$@" > "$work/stdout"
-    awk '{ print $1, $2 + $3 }' "$f"
+    # the last line: time puts "Command exited with non-zero status 1" before it when a job failed
+    awk 'END { print $1, $2 + $3 }' "$f"
 }
 # the sum of the simulation times a --bench-time run printed (s), and the run's wall time inside
 # the process (from the first job to the last: start-up and manifest apart)
