@@ -1196,6 +1196,35 @@ int scene_load(const char *path, scene *s, char *err, size_t errlen)
     return rc;
 }
 
+/* What every scene goes through after its keys, from a file or from a parsed base with a job's
+ * values (scene_base_apply): the rack expanded, the preset's framing, the whole-scene checks. */
+static bool finish_scene(parse_ctx *c, scene *s, bool spot_given)
+{
+    if (!expand_rack(c, s, spot_given)) return false;
+    if (s->camera.preset != SCENE_PRESET_NONE) {
+        scene_apply_preset(s);
+        if (!camera_axes_ok(c, &s->camera)) return false;
+    }
+    return check_scene(c, s);
+}
+
+/* The end of a load: the scene keeps its name, or is freed with the status of what went wrong. */
+static int load_result(parse_ctx *c, scene *s, bool ok, const char *name, char *err, size_t errlen)
+{
+    if (ok) {
+        s->path = strdup(name);
+        if (!s->path) c->nomem = true, ok = false;
+    }
+    if (ok) return 0;
+    scene_free(s);
+    if (c->nomem) {
+        snprintf(err, errlen, "%s: out of memory", name);
+        return ST_NOMEM;
+    }
+    if (!c->failed) snprintf(err, errlen, "%s: could not be read", name);
+    return ST_INPUT;
+}
+
 int scene_load_string(const char *text, size_t len, const char *name, scene *s, char *err, size_t errlen)
 {
     if (!name) name = "<string>";
@@ -1255,29 +1284,11 @@ int scene_load_string(const char *text, size_t len, const char *name, scene *s, 
     } else {
         ok = walk_map(&c, root, "scene", (scene_pos){1, 1}, top_keys, top_pair, &u);
     }
-    if (ok) ok = expand_rack(&c, s, u.rack.spot_given);
-    if (ok && s->camera.preset != SCENE_PRESET_NONE) {
-        scene_apply_preset(s);
-        ok = camera_axes_ok(&c, &s->camera);
-    }
-    if (ok) ok = check_scene(&c, s);
+    if (ok) ok = finish_scene(&c, s, u.rack.spot_given);
     fy_parse_document_destroy(fyp, doc);
     fy_parser_destroy(fyp);
     if (diag) fy_diag_destroy(diag);
-    if (ok) {
-        s->path = strdup(name);
-        if (!s->path) c.nomem = true, ok = false;
-    }
-    if (!ok) {
-        scene_free(s);
-        if (c.nomem) {
-            snprintf(err, errlen, "%s: out of memory", name);
-            return ST_NOMEM;
-        }
-        if (!c.failed) snprintf(err, errlen, "%s: could not be read", name);
-        return ST_INPUT;
-    }
-    return 0;
+    return load_result(&c, s, ok, name, err, errlen);
 nomem_early:
     snprintf(err, errlen, "%s: out of memory", name);
     return ST_NOMEM;
@@ -1679,24 +1690,6 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
     /* what the walk and scene_load_string check after the keys */
     if (ok) ok = camera_check(&c, &cu);
     if (ok && s->camera.preset == SCENE_PRESET_NONE) ok = camera_axes_ok(&c, &s->camera);
-    if (ok) ok = expand_rack(&c, s, ru.spot_given);
-    if (ok && s->camera.preset != SCENE_PRESET_NONE) {
-        scene_apply_preset(s);
-        ok = camera_axes_ok(&c, &s->camera);
-    }
-    if (ok) ok = check_scene(&c, s);
-    if (ok) {
-        s->path = strdup(name);
-        if (!s->path) c.nomem = true, ok = false;
-    }
-    if (!ok) {
-        scene_free(s);
-        if (c.nomem) {
-            snprintf(err, errlen, "%s: out of memory", name);
-            return ST_NOMEM;
-        }
-        if (!c.failed) snprintf(err, errlen, "%s: could not be read", name);
-        return ST_INPUT;
-    }
-    return 0;
+    if (ok) ok = finish_scene(&c, s, ru.spot_given);
+    return load_result(&c, s, ok, name, err, errlen);
 }
