@@ -243,3 +243,41 @@ Test(streak_core, bad_input_is_reported)
     image_io_free(&img);
     scene_free(&s);
 }
+
+/* A streak a few pixels long seen from straight above, rasterised with 48 x 48 stratified rays
+ * per pixel: its moments length must match the trajectory's to a few hundredths of a pixel.
+ * Each pixel integrates the coverage over its own unit square, which adds 1/12 px^2 to the
+ * measured variance along any axis (Sheppard's correction); left in, it lengthens a streak of
+ * L px by about 1/(2L) px, 0.10 px here. One rasterisation scatters the length by about
+ * 0.013 px (its random times and positions), so the test takes the mean of six. */
+Test(streak_core, short_streak_moments_include_the_pixel_width, .timeout = 60)
+{
+    scene s;
+    scene_defaults(&s);
+    s.camera.eye = v3(0, 0, 2.5);
+    s.camera.look_at = v3(0, 0, 0);
+    s.camera.up = v3(0, 1, 0);
+    s.camera.fov = 14.0 * M_PI / 180.0;
+    s.camera.width = 64;
+    s.camera.height = 48;
+    /* about 78 px per metre at the table: the ball is 4.4 px across and moves 4.8 px */
+    const double t[2] = {0.0, 0.5}, x[2] = {-0.03, 0.03}, y[2] = {0.011, 0.003};
+    synth_add_ball(&s, 0, 2, t, x, y);
+    const int runs = 6;
+    double mean = 0, expected = 0;
+    for (int k = 0; k < runs; k++) {
+        image_io_image img;
+        synth_coverage(&s, 0.0, 0.5, 48, 101u + (unsigned)k, &img);
+        streak_report *r = analyse(&s, &img, 0.5);
+        const streak_result *b = &r->balls[0];
+        cr_assert(b->moments.applicable, "%s", b->reason);
+        cr_assert(b->expected.length > 4.0 && b->expected.length < 6.0, "%.4f px", b->expected.length);
+        mean += b->moments.length / runs;
+        expected = b->expected.length;
+        free(r);
+        image_io_free(&img);
+    }
+    cr_assert_lt(fabs(mean - expected), 0.03, "moments %.4f px (mean of %d), trajectory %.4f px", mean, runs,
+                 expected);
+    scene_free(&s);
+}
