@@ -1660,12 +1660,15 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
     }
     struct fy_document *doc = ok && n > 0 ? base_doc() : NULL;
     if (ok && n > 0 && !doc) c.nomem = true, ok = false;
+    bool unsupported = false;
     for (int i = 0; i < n && ok; i++) {
         base_key k;
         struct fy_node *v = NULL;
         if (!base_resolve(b, keys[i], &k) || !base_value(values[i], doc, &v)) {
-            snprintf(err, errlen, "%s: %s: not a key scene_base_apply sets", name, keys[i]);
+            snprintf(err, errlen, "%s: %s: not a key and value that a base scene sets (a scene key of docs/scene-format.md, "
+                     "a word, a number or a flow list of them); give it in the YAML", name, keys[i]);
             c.failed = true;
+            unsupported = true;
             ok = false;
             break;
         }
@@ -1691,5 +1694,6 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
     if (ok) ok = camera_check(&c, &cu);
     if (ok && s->camera.preset == SCENE_PRESET_NONE) ok = camera_axes_ok(&c, &s->camera);
     if (ok) ok = finish_scene(&c, s, ru.spot_given);
-    return load_result(&c, s, ok, name, err, errlen);
+    int rc = load_result(&c, s, ok, name, err, errlen);
+    return rc == ST_INPUT && unsupported ? ST_UNSUPPORTED : rc;
 }

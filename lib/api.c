@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "api_internal.h"
+#include "fileio.h"
 #include "sim.h"
 
 /* ---- status and errors ------------------------------------------------------------------------ */
@@ -79,8 +80,9 @@ static bs_status scene_out(int rc, scene *s, bs_scene **out, const char *msg, bs
     if (rc != 0) return bs__fail_code(err, rc, msg);
     bs_scene *h = malloc(sizeof *h);
     if (!h) {
+        bs_status st = bs__fail(err, BS_ERR_NOMEM, "%s: out of memory", s->path ? s->path : "scene");
         scene_free(s);
-        return bs__fail(err, BS_ERR_NOMEM, "%s: out of memory", s->path ? s->path : "scene");
+        return st;
     }
     h->s = *s;
     *out = h;
@@ -113,6 +115,79 @@ BS_API void bs_scene_free(bs_scene *s)
     if (!s) return;
     scene_free(&s->s);
     free(s);
+}
+
+/* ---- base scenes ------------------------------------------------------------------------------ */
+
+struct bs_scene_base {
+    scene_base *b;
+    char *name; /* the file or the name given: the made scenes' name */
+};
+
+static bs_status base_out(const char *text, size_t len, const char *name, bs_scene_base **out, bs_error *err)
+{
+    bs_scene_base *h = calloc(1, sizeof *h);
+    if (!h || !(h->name = strdup(name))) {
+        free(h);
+        return bs__fail(err, BS_ERR_NOMEM, "%s: out of memory", name);
+    }
+    char msg[BS_ERROR_MAX] = "";
+    int rc = scene_base_load(text, len, name, &h->b, msg, sizeof msg);
+    if (rc != 0) {
+        bs_scene_base_free(h);
+        return bs__fail_code(err, rc, msg);
+    }
+    *out = h;
+    return bs__ok(err);
+}
+
+BS_API bs_status bs_scene_base_load(const char *path, bs_scene_base **out, bs_error *err)
+{
+    *out = NULL;
+    if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_load: no path");
+    char msg[BS_ERROR_MAX] = "", *text = NULL;
+    size_t len = 0;
+    int rc = fileio_read_input(path, "scene", SCENE_MAX_BYTES, &text, &len, msg, sizeof msg);
+    if (rc != 0) return bs__fail_code(err, rc, msg);
+    bs_status st = base_out(text, len, path, out, err);
+    free(text);
+    return st;
+}
+
+BS_API bs_status bs_scene_base_from_yaml(const char *yaml, size_t len, const char *name, bs_scene_base **out,
+                                         bs_error *err)
+{
+    *out = NULL;
+    if (!yaml) return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_from_yaml: no text");
+    if (len == (size_t)-1) len = strlen(yaml);
+    return base_out(yaml, len, name ? name : "<string>", out, err);
+}
+
+BS_API int bs_scene_base_can_set(const bs_scene_base *b, const char *key, const char *value)
+{
+    return b && key && value && scene_base_can_set(b->b, key, value);
+}
+
+BS_API bs_status bs_scene_base_make(const bs_scene_base *b, int n, const char *const *keys, const char *const *values,
+                                    bs_scene **out, bs_error *err)
+{
+    *out = NULL;
+    if (!b || n < 0 || (n > 0 && (!keys || !values)))
+        return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_make: no base, or no keys and values");
+    for (int i = 0; i < n; i++)
+        if (!keys[i] || !values[i]) return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_make: key %d or its value is NULL", i);
+    char msg[BS_ERROR_MAX] = "";
+    scene s;
+    int rc = scene_base_apply(b->b, n, keys, values, b->name, &s, msg, sizeof msg);
+    return scene_out(rc, &s, out, msg, err);
+}
+
+BS_API void bs_scene_base_free(bs_scene_base *b)
+{
+    if (!b) return;
+    scene_base_free(b->b);
+    free(b->name);
+    free(b);
 }
 
 BS_API bs_scene_info bs_scene_get_info(const bs_scene *h)

@@ -78,7 +78,7 @@ typedef struct {
     long ngrid, njobs;
     st_template tmpl;
     char hash[65];       /* SHA-256 of the study file and the base scene */
-    struct scene_base *fast; /* the base parsed once, when every key is one it sets (fast.c); NULL: YAML */
+    struct bs_scene_base *fast; /* the base parsed once, when every key is one it sets (fast.c); NULL: YAML */
 } st_study;
 
 /* Parse and check a study file: 0, or -1 with "FILE:LINE:COL: ..." in err. Checks, before any
@@ -97,7 +97,7 @@ char *st_job_yaml(const st_study *s, long j, size_t *len);
 void st_format_double(double v, char *buf, size_t cap);
 
 /* ---- the jobs' scenes without YAML (fast.c) --------------------------------------------- */
-/* Set s->fast when every varied key and value is one scene_base_apply sets (and the environment
+/* Set s->fast when every varied key and value is one bs_scene_base_make sets (and the environment
  * does not hold BREAKSHOT_STUDY_YAML=1); leave it NULL otherwise. */
 void st_fast_init(st_study *s, const char *btext, size_t blen);
 void st_fast_free(st_study *s);

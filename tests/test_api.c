@@ -564,3 +564,72 @@ Test(api, the_camera_model_through_the_defs)
     cr_expect_eq(bs_render(s, &rd, &img, &e), BS_ERR_INPUT);
     bs_scene_free(s);
 }
+
+/* A base scene with keys set: the scene made must be the scene the YAML with those values
+ * written in gives (same rows, bit for bit), its shot obeys the closed form, bad values get the
+ * parser's range message, and keys a base cannot set are refused as unsupported. */
+Test(api, a_base_scene_with_keys_set_is_the_scene_of_its_yaml)
+{
+    bs_error e;
+    bs_scene_base *b = NULL;
+    cr_assert_eq(bs_scene_base_from_yaml(straight_shot, (size_t)-1, "base.yaml", &b, &e), BS_OK, "%s", e.message);
+    const char *keys[2] = {"shot.speed", "balls.0.at"}, *vals[2] = {"0.7", "[0.1, 0.2]"};
+    cr_assert(bs_scene_base_can_set(b, keys[0], vals[0]) && bs_scene_base_can_set(b, keys[1], vals[1]));
+    bs_scene *made = NULL;
+    cr_assert_eq(bs_scene_base_make(b, 2, keys, vals, &made, &e), BS_OK, "%s", e.message);
+    cr_expect_str_eq(bs_scene_get_info(made).name, "base.yaml");
+    bs_scene *written = yaml_scene("table: {kind: cloth}\n"
+                                   "shot: {ball: 0, speed: 0.7, aim: 0}\n"
+                                   "balls:\n"
+                                   "  - {number: 0, at: [0.1, 0.2]}\n",
+                                   "written.yaml");
+    bs_traj *t[2];
+    bs_sim_stats st[2];
+    bs_scene *sc[2] = {made, written};
+    for (int k = 0; k < 2; k++) {
+        bs_sim_def d = bs_sim_def_default(sc[k]);
+        cr_assert_eq(bs_simulate(sc[k], &d, &t[k], &st[k], &e), BS_OK, "%s", e.message);
+    }
+    size_t n = bs_traj_row_count(t[0]);
+    cr_assert_eq(n, bs_traj_row_count(t[1]));
+    bs_key *rows[2] = {calloc(n, sizeof(bs_key)), calloc(n, sizeof(bs_key))};
+    for (int k = 0; k < 2; k++) cr_assert_eq(bs_traj_copy_rows(t[k], rows[k], n), n);
+    cr_expect_eq(memcmp(rows[0], rows[1], n * sizeof(bs_key)), 0, "the made scene's rows differ from the YAML's");
+    double t_rest, d_rest;
+    straight_shot_rest(0.7, &t_rest, &d_rest);
+    cr_expect(fabs(st[0].time_to_rest - t_rest) < 1e-9, "at rest after %.12g s, closed form %.12g s", st[0].time_to_rest,
+              t_rest);
+    cr_expect(fabs(rows[0][n - 1].x - (0.1 + d_rest)) < 1e-9 && fabs(rows[0][n - 1].y - 0.2) < 1e-12,
+              "stopped at (%.12g, %.12g)", rows[0][n - 1].x, rows[0][n - 1].y);
+    for (int k = 0; k < 2; k++) {
+        free(rows[k]);
+        bs_traj_free(t[k]);
+    }
+    bs_scene_free(made);
+    bs_scene_free(written);
+    /* n = 0: the base's own scene (the shot at 2 m/s) */
+    cr_assert_eq(bs_scene_base_make(b, 0, NULL, NULL, &made, &e), BS_OK, "%s", e.message);
+    bs_sim_def d = bs_sim_def_default(made);
+    cr_expect_float_eq(d.shot.speed, 2.0, 0.0);
+    bs_scene_free(made);
+    /* a value out of range: the parser's message, naming the key and the limit */
+    const char *fast[1] = {"60"};
+    cr_expect_eq(bs_scene_base_make(b, 1, keys, fast, &made, &e), BS_ERR_INPUT);
+    cr_expect_null(made);
+    cr_expect(strstr(e.message, "base.yaml") && strstr(e.message, "speed") && strstr(e.message, "50"), "%s", e.message);
+    /* what a base does not set: refused before any work, as unsupported */
+    const char *kf[1] = {"balls.0.keyframes"}, *kv[1] = {"[]"};
+    cr_expect(!bs_scene_base_can_set(b, kf[0], kv[0]));
+    cr_expect_eq(bs_scene_base_make(b, 1, kf, kv, &made, &e), BS_ERR_UNSUPPORTED);
+    cr_expect(strstr(e.message, "balls.0.keyframes"), "%s", e.message);
+    const char *nokey[1] = {"shot.sped"};
+    cr_expect(!bs_scene_base_can_set(b, nokey[0], vals[0]));
+    cr_expect_eq(bs_scene_base_make(b, 1, nokey, vals, &made, &e), BS_ERR_UNSUPPORTED);
+    bs_scene_base_free(b);
+    /* a bad base: the scene loader's FILE:LINE:COL */
+    cr_expect_eq(bs_scene_base_from_yaml("shot: {speed: 1e154}\n", (size_t)-1, "bad.yaml", &b, &e), BS_ERR_INPUT);
+    cr_expect_null(b);
+    cr_expect(strstr(e.message, "bad.yaml:1:"), "%s", e.message);
+    cr_expect_eq(bs_scene_base_load("/nonexistent/base.yaml", &b, &e), BS_ERR_IO);
+    cr_expect(strstr(e.message, "/nonexistent/base.yaml"), "%s", e.message);
+}

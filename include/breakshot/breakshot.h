@@ -129,6 +129,33 @@ typedef struct {
 
 BS_API bs_scene_info bs_scene_get_info(const bs_scene *s);
 
+/* ---- a base scene with keys set in it (many shots of one scene) ---------------------------
+ * A base is a scene parsed and checked once; bs_scene_base_make then makes scenes of it with
+ * dotted keys set ("shot.speed" = "3.5", "balls.0.at.1" = "0.05", "camera.eye" = "[0, -1, 2]"),
+ * reading each value with the scene parser's own rules, ranges and messages, without writing or
+ * parsing YAML again: what a Monte-Carlo loop of shots needs (breakshot-study's jobs are made so).
+ * The keys it sets: camera.* (camera.shutter_curve not), table.*, physics.*, rack.*, shot.*,
+ * sim.*, and balls.N.radius, balls.N.at, balls.N.at.K of a listed ball placed with `at:`; the
+ * values: a plain word or number, or a flow list of them ("[a, b]"). bs_scene_base_can_set says
+ * whether a key and value are of those (anything else needs the YAML: bs_scene_from_yaml). A base
+ * is read-only once made: threads may make scenes of one base at once. */
+typedef struct bs_scene_base bs_scene_base;
+
+/* As bs_scene_load / bs_scene_from_yaml, the same checks and messages. */
+BS_API bs_status bs_scene_base_load(const char *path, bs_scene_base **out, bs_error *err);
+BS_API bs_status bs_scene_base_from_yaml(const char *yaml, size_t len, const char *name, bs_scene_base **out,
+                                         bs_error *err);
+/* 1 if bs_scene_base_make can set this key to this value (whether the value is in range or not:
+ * that is make's to say), else 0. */
+BS_API int bs_scene_base_can_set(const bs_scene_base *b, const char *key, const char *value);
+/* The base's scene with keys[i] set to values[i] for i < n (n = 0: the base's own scene). The
+ * scene, checks and messages of the base's YAML with those values written in ("NAME: shot.speed:
+ * must be at most 50 m/s"): BS_ERR_INPUT for a bad value, BS_ERR_UNSUPPORTED for a key or value
+ * bs_scene_base_can_set refuses, BS_ERR_NOMEM. */
+BS_API bs_status bs_scene_base_make(const bs_scene_base *b, int n, const char *const *keys, const char *const *values,
+                                    bs_scene **out, bs_error *err);
+BS_API void bs_scene_base_free(bs_scene_base *b);
+
 /* ---- trajectories ------------------------------------------------------------------------- */
 
 /* Motion state of a keyframe (what the simulator says starts at it); BS_STATE_UNKNOWN for keys

@@ -223,6 +223,68 @@ class Scene:
         return traj
 
 
+def _key_text(v):
+    """A scene key's value as the scene file would write it: numbers exactly (repr is the
+    shortest text that reads back to the same double), lists as a flow list."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        return repr(float(v)) if isinstance(v, (float, np.floating)) else str(int(v))
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_key_text(x) for x in v) + "]"
+    return str(v)
+
+
+class SceneBase:
+    """A scene parsed and checked once, from which Scenes with dotted scene keys set are made
+    without YAML: a Monte-Carlo loop's scenes (breakshot-study makes its jobs' so).
+
+        base = breakshot.SceneBase.load("scenes/break.yaml")
+        scene = base.scene({"shot.speed": 9.5, "balls.0.at": [-0.9, 0.05], "rack.seed": 7})
+
+    The keys it sets: camera.*, table.*, physics.*, rack.*, shot.*, sim.*, balls.N.radius and
+    balls.N.at(.K) of a ball placed with `at:` (can_set says; anything else needs the YAML:
+    Scene.from_yaml). A value out of its range raises SceneError with the scene parser's message;
+    a key the base cannot set raises UnsupportedError.
+    """
+
+    def __init__(self, handle, name):
+        self._h = handle
+        self.name = name
+
+    @classmethod
+    def load(cls, path):
+        out, err = ffi.new("bs_scene_base **"), new_error()
+        check(lib.bs_scene_base_load(os.fsencode(path), out, err), err, "scene")
+        return cls(ffi.gc(out[0], lib.bs_scene_base_free), os.fsdecode(path))
+
+    @classmethod
+    def from_yaml(cls, yaml, name=None):
+        data = _bytes(yaml)
+        out, err = ffi.new("bs_scene_base **"), new_error()
+        check(lib.bs_scene_base_from_yaml(data, len(data), _bytes(name) if name else ffi.NULL, out, err), err, "scene")
+        return cls(ffi.gc(out[0], lib.bs_scene_base_free), name or "<string>")
+
+    def can_set(self, key, value):
+        return bool(lib.bs_scene_base_can_set(self._h, _bytes(key), _key_text(value).encode()))
+
+    def scene(self, values=None, **overrides):
+        """The base's scene with `values` ({dotted key: value}) set, as a Scene with these
+        attribute overrides (as Scene.load's)."""
+        items = list((values or {}).items())
+        keep = [ffi.new("char[]", _bytes(k)) for k, _ in items] + [ffi.new("char[]", _key_text(v).encode())
+                                                                   for _, v in items]
+        n = len(items)
+        keys = ffi.new("const char *[]", keep[:n]) if n else ffi.NULL
+        vals = ffi.new("const char *[]", keep[n:]) if n else ffi.NULL
+        out, err = ffi.new("bs_scene **"), new_error()
+        check(lib.bs_scene_base_make(self._h, n, keys, vals, out, err), err, "scene")
+        return Scene(ffi.gc(out[0], lib.bs_scene_free), overrides)
+
+    def __repr__(self):
+        return "SceneBase(%r)" % self.name
+
+
 def _size(v):
     try:
         w, h = v

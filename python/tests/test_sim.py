@@ -131,3 +131,21 @@ def test_event_cap_is_a_limit_with_the_partial_trajectory(bs):
     part = e.value.trajectory
     assert part.stats.events == 5 and part.stats.end_time < scene.until
     assert len(part.events) == 5
+
+
+def test_scene_base_makes_the_scene_of_its_yaml(bs):
+    # a base with keys set simulates as the YAML with those values written in, and its shot
+    # obeys the closed form: sliding until 2 v0 / (7 mu_s g)
+    base = bs.SceneBase.from_yaml(ONE_BALL, name="base.yaml")
+    v0 = 2.1
+    made = base.scene({"shot.speed": v0, "balls.0.at": [-0.5, 0.25]})
+    written = bs.Scene.from_yaml(ONE_BALL.replace("speed: 1.5", "speed: %r" % v0).replace("[-1.0, 0.0]", "[-0.5, 0.25]"))
+    a, b = made.simulate(), written.simulate()
+    assert a.keys.tobytes() == b.keys.tobytes()
+    assert roll_event(a) == pytest.approx(2 * v0 / (7 * MU_S * G), rel=1e-9)
+    assert a.keys["y"][-1] == 0.25
+    assert base.can_set("shot.speed", 3) and not base.can_set("balls.0.keyframes", [])
+    with pytest.raises(bs.SceneError, match="speed"):
+        base.scene({"shot.speed": 60})
+    with pytest.raises(bs.UnsupportedError, match="balls.0.keyframes"):
+        base.scene({"balls.0.keyframes": []})
