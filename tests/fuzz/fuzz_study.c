@@ -4,13 +4,19 @@
  * a temporary folder (the study is named as if it lay beside it, so `base: base.yaml` resolves).
  * Every input must be refused with a message or load into a study that keeps study.h's promises;
  * for a loaded study the scenes of its first and last jobs are made and parsed (no job is run):
- * a job whose values are out of range is refused with a message, as a study run records it. */
+ * a job whose values are out of range is refused with a message, as a study run records it.
+ *
+ * Differentially: where the study takes the fast path (the base parsed once, each job's values
+ * set into it: study/fast.c, bs_scene_base_make), the job's scene made so must be the scene of
+ * the job's YAML, byte for byte (the scene struct with its pointers set aside, then each ball's
+ * keys), and the two must accept and refuse the same jobs. */
 #include <assert.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "api_internal.h"
 #include "fuzz.h"
 #include "scene.h"
 #include "study.h"
@@ -35,6 +41,27 @@ static void setup(void)
     snprintf(study_path, sizeof study_path, "%s/study.yaml", dir);
 }
 
+/* The two scenes hold the same bytes, less their own pointers (the name, each ball's keys) and
+ * the places in the text (for messages: the base's file against the job's YAML), and the same
+ * keys. */
+static void same_scene(const scene *a, const scene *b)
+{
+    static scene x, y;
+    x = *a;
+    y = *b;
+    x.path = y.path = NULL;
+    const scene_pos none = {0, 0};
+    x.camera.pos = y.camera.pos = x.rack.pos = y.rack.pos = x.shot.pos = y.shot.pos = none;
+    for (int i = 0; i < SCENE_MAX_BALLS; i++) {
+        x.balls[i].keys = y.balls[i].keys = NULL;
+        x.balls[i].pos = y.balls[i].pos = none;
+    }
+    if (memcmp(&x, &y, sizeof x) != 0) abort(); /* the fast path's scene differs from the YAML's */
+    for (int i = 0; i < a->nballs; i++)
+        if (memcmp(a->balls[i].keys, b->balls[i].keys, (size_t)a->balls[i].nkeys * sizeof *a->balls[i].keys) != 0)
+            abort(); /* a ball's keys differ */
+}
+
 static void check_job(const st_study *st, long j)
 {
     size_t len = 0;
@@ -42,11 +69,18 @@ static void check_job(const st_study *st, long j)
     if (!yaml) return; /* out of memory */
     scene s;
     char err[1024] = "";
-    if (scene_load_string(yaml, len, "job.yaml", &s, err, sizeof err) == 0)
-        scene_free(&s);
-    else
-        assert(err[0] != 0);
+    int ok = scene_load_string(yaml, len, "scene", &s, err, sizeof err) == 0;
+    if (!ok) assert(err[0] != 0);
     free(yaml);
+    bs_scene *fast = NULL;
+    if (st->fast && st_fast_scene(st, j, &fast) == 0) {
+        assert(ok); /* the fast path accepted what the YAML refuses */
+        same_scene(&fast->s, &s);
+        bs_scene_free(fast);
+    } else if (st->fast && ok) {
+        abort(); /* the fast path refused what the YAML accepts */
+    }
+    if (ok) scene_free(&s);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
