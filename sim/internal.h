@@ -160,6 +160,9 @@ int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3
 /* One pair (a group of one contact). */
 void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj);
 void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om);
+/* A cushion contact of ball i at t (centre r): Han's impulse, or a resting contact when the cloth
+ * presses the ball into the cushion and the rebound would return within SIM_CHATTER_DT (1). */
+int sim_cushion_contact(const sim_world *w, int i, double t, vec3 r, vec3 n_in, vec3 *v, vec3 *om);
 void sim_cue_strike(double radius, double speed, double aim, double side, double follow, double elevation,
                     vec3 *v, vec3 *om);
 

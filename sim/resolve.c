@@ -272,6 +272,62 @@ void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om
     *om = v3_add(*om, v3_scale(v3_cross(rc, P), 1.0 / I));
 }
 
+/* A cushion contact (segment or point, n_in the horizontal normal out of the cushion) of ball i at
+ * time t, centre r: Han's impulse, unless the cloth holds the ball against the cushion.
+ *
+ * A sliding ball whose slip points away from the cushion is pressed into it by the cloth's friction
+ * (a·n_in < 0): after each rebound it is brought back, and with restitution below 1 the rebounds
+ * form a geometric series (a ball bouncing to rest under a constant force) that ends in a resting
+ * contact after finitely many seconds but infinitely many collisions, which an event loop cannot
+ * reach (docs/physics.md, "Resting on a cushion"). So when the rebound would bring the ball back
+ * within SIM_CHATTER_DT and before its slide ends (its excursion from the cushion is then below
+ * μs g SIM_CHATTER_DT²/8, a quarter of a micrometre), the contact is resolved as the series'
+ * limit: the cushion takes the approach speed (v·n_in = 0 after) and holds the ball while the
+ * cloth's friction ends its slide.
+ * The end of that constrained slide is known in closed form. Along the cushion, the slip u_t and
+ * the velocity v_t change by the same friction force, so v_t ends at v_t − 2/7·u_t as in a free
+ * slide; across it, the cushion's normal force (through the centre: no torque) keeps v_n = 0 while
+ * the friction's torque takes the normal slip u_n to zero, and u_n cannot change sign on the way
+ * (du_n/dt ∝ −û_n), so the cloth presses the ball into the cushion until the slide ends. The ball
+ * then rolls along the cushion at v_t − 2/7·u_t, its spin about z unchanged (the cloth's friction
+ * has no torque about z). Neither the rate of that slide (the nose's normal force also presses the
+ * ball onto the cloth) nor its duration enters the end state; what is left out is its path (as
+ * for the ball–ball chatter rule) and the cushion's friction during it. Dissipative: an inelastic
+ * normal impulse and a slide ended by friction, with a normal force that does no work.
+ * Returns 1 for a resting contact, 0 for Han's rebound. */
+int sim_cushion_contact(const sim_world *w, int i, double t, vec3 r, vec3 n_in, vec3 *v, vec3 *om)
+{
+    const vec3 v0 = *v, w0 = *om;
+    sim_resolve_cushion(w, i, n_in, v, om);
+    if (!(w->ph.mu_slide > 0.0 && w->ph.g > 0.0)) return 0; /* nothing presses the ball */
+    sim_body after;
+    sim_body_set(w, i, &after, t, r, *v, *om);
+    double an = after.a.x * n_in.x + after.a.y * n_in.y; /* < 0: pressed into the cushion */
+    double vn = v->x * n_in.x + v->y * n_in.y;           /* the rebound, away from the cushion */
+    /* back within SIM_CHATTER_DT, and still sliding (so still pressed) when it is back */
+    double back = after.t_end - t < SIM_CHATTER_DT ? after.t_end - t : SIM_CHATTER_DT;
+    if (after.state != SIM_SLIDING || !(an < 0.0) || !(2.0 * vn < -an * back)) return 0;
+    /* the cushion takes the approach speed */
+    double vn0 = v0.x * n_in.x + v0.y * n_in.y;
+    vec3 vr = v0;
+    if (vn0 < 0.0) {
+        vr.x -= vn0 * n_in.x;
+        vr.y -= vn0 * n_in.y;
+    }
+    double R = w->param[i].radius;
+    vec3 u = v3(vr.x - R * w0.y, vr.y + R * w0.x, 0.0);
+    double un = u.x * n_in.x + u.y * n_in.y;
+    if (!(un > 0.0)) return 0; /* slip not away from the cushion: nothing holds it there, Han stands */
+    vec3 ut = v3(u.x - un * n_in.x, u.y - un * n_in.y, 0.0);
+    vec3 ve = v3(vr.x - 2.0 / 7.0 * ut.x, vr.y - 2.0 / 7.0 * ut.y, 0.0);
+    double ven = ve.x * n_in.x + ve.y * n_in.y; /* 0 but for rounding */
+    ve.x -= ven * n_in.x;
+    ve.y -= ven * n_in.y;
+    *v = ve;
+    *om = v3(-ve.y / R, ve.x / R, w0.z);
+    return 1;
+}
+
 void sim_cue_strike(double radius, double speed, double aim, double side, double follow, double elevation,
                     vec3 *v, vec3 *om)
 {

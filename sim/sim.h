@@ -129,6 +129,7 @@ typedef struct {
     long pocketed;            /* captures */
     long chatter;             /* collisions resolved as chatter (slides completed at once) */
     long chatter_stops;       /* pairs stopped after SIM_CHATTER_MAX chatter collisions in a row */
+    long cushion_rests;       /* cushion contacts resolved as resting (the cloth pressing the ball in) */
     long predictions;         /* pair predictions that reached the polynomial solver */
     long steps;               /* steps of the fixed-step integrator */
     long invariant_failures;  /* with check_invariants: NaN, overlap > 1 µm, a ball off the table */

@@ -403,7 +403,7 @@ static int step_cushion(sim_world *w, step_ball *sb, int i, int type, int k, dou
         r.y += n.y * (SIM_SEPARATE - gap);
     }
     if (q) turn(b, &q[i], s);
-    sim_resolve_cushion(w, i, n, &v, &om);
+    if (sim_cushion_contact(w, i, t, r, n, &v, &om)) w->stats.cushion_rests++;
     account(w, b, i, s, h, r, v, om);
     sim_log(w, t, type, i, k);
     w->stats.cushion_hits++;

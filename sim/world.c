@@ -605,7 +605,7 @@ static void process(sim_world *w, sim_next e)
         }
         double e0 = w->check ? sim_body_energy(w, b, t) : 0.0;
         sim_track_close(w, i, t, 1);
-        sim_resolve_cushion(w, i, n, &v, &om);
+        if (sim_cushion_contact(w, i, t, r, n, &v, &om)) w->stats.cushion_rests++;
         sim_set_body(w, i, t, r, v, om);
         sim_track_key(w, i, t, r);
         sim_log(w, t, e.type, i, e.b);

@@ -258,3 +258,41 @@ Test(sim_break, break_scene_loads_and_matches_the_c_set_up)
     sim_destroy(w);
     scene_free(&s);
 }
+
+Test(sim_break, study_job_895533_ends_without_the_event_cap)
+{
+    /* job 895533 of studies/random-breaks.yaml (seed 1): the cue ball ends up at the foot rail
+     * with backspin that the cloth turns into a push against the rail; its rebounds became a
+     * geometric series (0.57-0.83 s) and then, fed by the 1 pm separation of every contact, one
+     * contact every 3 µs, until the event cap of 180000 events at 1.347 s. With the resting
+     * contact (docs/physics.md, "Resting on a cushion") the break ends at rest like the others
+     * (the largest of the first 10^4 jobs of that study has 462 events). */
+    const char *top = getenv("BREAKSHOT_TOP");
+    char path[1024], err[1024];
+    snprintf(path, sizeof path, "%s/scenes/break.yaml", top ? top : ".");
+    FILE *fp = fopen(path, "rb");
+    cr_assert_not_null(fp, "%s", path);
+    static char text[1 << 16];
+    size_t len = fread(text, 1, sizeof text, fp);
+    fclose(fp);
+    scene_base *base = NULL;
+    cr_assert_eq(scene_base_load(text, len, path, &base, err, sizeof err), 0, "%s", err);
+    const char *keys[] = {"sim.until", "balls.0.at.0", "balls.0.at.1", "shot.speed", "shot.aim", "shot.side",
+                          "shot.follow", "shot.elevation", "rack.gap", "rack.jitter", "rack.seed"};
+    const char *vals[] = {"300", "-1.121126574564955", "-0.03456094435925176", "10.085197967179285",
+                          "3.0103672610166976", "0.12602215274869916", "0.3278454330899009", "0", "0", "0", "2"};
+    scene s;
+    cr_assert_eq(scene_base_apply(base, 11, keys, vals, "job 895533", &s, err, sizeof err), 0, "%s", err);
+    sim_world *w = NULL;
+    sim_status st = sim_run_scene(&s, SIM_INTEGRATOR_EVENT, 0.0, -1.0, -1.0, &w, err, sizeof err);
+    cr_assert_not_null(w);
+    sim_stats ss = sim_get_stats(w);
+    cr_assert_eq(st, SIM_OK, "status %d after %ld events at t = %.9g s", st, ss.events, sim_time(w));
+    cr_assert(sim_at_rest(w));
+    cr_assert_lt(ss.events, 1000, "%ld events", ss.events);
+    cr_assert_geq(ss.cushion_rests, 1);
+    check_world_now(w, "job 895533 at rest");
+    sim_destroy(w);
+    scene_free(&s);
+    scene_base_free(base);
+}

@@ -315,3 +315,160 @@ Test(sim_collide, mixed_radii_touching_is_no_overlap)
         sim_destroy(w);
     }
 }
+
+/* ---- resting on a cushion: the cloth pressing a sliding ball into a rail ---------------------
+ * A ball at the +x end rail (normal out of the cushion n = −x), sliding with backspin about y
+ * (w_y > 0: its contact point slips towards −x, so the cloth's friction μs·m·g pushes it into the
+ * rail). Without the resting contact its rebounds form a geometric series that no event loop ends
+ * (docs/physics.md, "Resting on a cushion"); with it the cushion takes the approach speed and holds
+ * the ball while the cloth ends the slide: the ball then rolls along the rail at v_t − 2/7·u_t,
+ * v_t and u_t its velocity and slip along the rail at the contact. */
+
+static double ball_ke(const sim_ball_info *b, double m)
+{
+    return 0.5 * m * (b->v.x * b->v.x + b->v.y * b->v.y) + 0.2 * m * b->radius * b->radius * v3_dot(b->w, b->w);
+}
+
+static sim_world *rail_world(double gap, vec3 v, vec3 om, double y0, double re)
+{
+    char err[256];
+    sim_ball_def b[1] = {tu_ball(0, 1.27 - re - gap, y0)};
+    b[0].v = v;
+    b[0].w = om;
+    sim_world_def def = sim_default_world_def();
+    def.nballs = 1;
+    def.balls = b;
+    def.check_invariants = 1;
+    sim_world *w = sim_create(&def, err, sizeof err);
+    cr_assert_not_null(w, "%s", err);
+    return w;
+}
+
+Test(sim_collide, a_ball_pressed_into_a_cushion_rests_on_it_and_rolls_along)
+{
+    scene_table t;
+    table_defaults(&t);
+    scene_physics ph;
+    sim_default_physics(&ph);
+    const double R = T_R, th = asin((t.cushion_height - R) / R), re = R * cos(th), f = ph.mu_slide * ph.g;
+    const double gap = 1e-8, y0 = -0.3;
+    const vec3 v0 = v3(1e-4, 0.5, 0), w0 = v3(0, 300, 20);
+    /* the time of the contact, from a first run */
+    sim_world *w = rail_world(gap, v0, w0, y0, re);
+    cr_assert_eq(sim_run(w, 0.01), SIM_OK);
+    long n;
+    const sim_event *ev = sim_events(w, &n);
+    cr_assert_geq(n, 1);
+    cr_assert_eq(ev[0].type, SIM_EV_CUSHION, "the first event is %s", sim_event_name(ev[0].type));
+    const double tc = ev[0].t;
+    cr_assert_lt(tc, 1e-3);
+    sim_destroy(w);
+    /* the slide up to tc in closed form (L&G eqs. 3-5), then the resting contact written out */
+    vec3 u0 = v3(v0.x - R * w0.y, v0.y + R * w0.x, 0);
+    double lu = hypot(u0.x, u0.y);
+    vec3 uh = v3(u0.x / lu, u0.y / lu, 0);
+    cr_assert_gt(-uh.x, 0.0, "the slip points away from the rail (n = -x): the cloth presses the ball in");
+    vec3 vc = v3(v0.x - f * uh.x * tc, v0.y - f * uh.y * tc, 0);
+    vec3 wc = v3(w0.x - 2.5 * f / R * uh.y * tc, w0.y + 2.5 * f / R * uh.x * tc, w0.z - ph.spin_decel * tc);
+    double yc = y0 + v0.y * tc - 0.5 * f * uh.y * tc * tc;
+    double ut = vc.y + R * wc.x;       /* the slip along the rail */
+    double vend = vc.y - 2.0 / 7.0 * ut; /* the velocity along the rail when the slide ends */
+    double m = ph.mass, I = 0.4 * m * R * R;
+    double ke_c = 0.5 * m * (vc.x * vc.x + vc.y * vc.y) + 0.5 * I * (wc.x * wc.x + wc.y * wc.y + wc.z * wc.z);
+
+    w = rail_world(gap, v0, w0, y0, re);
+    cr_assert_eq(sim_run(w, tc), SIM_OK);
+    sim_ball_info b = sim_ball(w, 0);
+    cr_assert_eq(b.state, SIM_ROLLING, "state %d after the contact", b.state);
+    cr_assert_float_eq(b.v.x, 0.0, 1e-12, "the cushion took the approach speed: v_x %.3g", b.v.x);
+    cr_assert_float_eq(b.v.y, vend, 1e-9, "v_y %.17g vs v_t - 2/7 u_t = %.17g", b.v.y, vend);
+    cr_assert_float_eq(b.w.x, -vend / R, 1e-6);
+    cr_assert_float_eq(b.w.y, 0.0, 1e-6);
+    cr_assert_float_eq(b.w.z, wc.z, 1e-9, "the spin about z is kept: %.17g vs %.17g", b.w.z, wc.z);
+    cr_assert_lt(ball_ke(&b, m), ke_c, "the resting contact must dissipate");
+    cr_assert_float_eq(b.p.y, yc, 1e-12);
+    /* then it rolls along the rail and stops after vend²/(2 μr g), still touching it */
+    cr_assert_eq(sim_run(w, 60.0), SIM_OK);
+    cr_assert(sim_at_rest(w));
+    b = sim_ball(w, 0);
+    cr_assert_float_eq(b.p.x, 1.27 - re, 1e-9, "x %.17g: off the rail", b.p.x);
+    cr_assert_float_eq(b.p.y, yc + vend * vend / (2.0 * ph.mu_roll * ph.g), 1e-9);
+    sim_stats st = sim_get_stats(w);
+    cr_assert_eq(st.cushion_hits, 1, "%ld cushion contacts", st.cushion_hits);
+    cr_assert_eq(st.cushion_rests, 1);
+    cr_assert_eq(st.invariant_failures, 0);
+    cr_assert_eq(st.energy_increases, 0);
+    sim_destroy(w);
+}
+
+Test(sim_collide, a_ball_spun_into_a_cushion_bounces_to_rest_in_few_events)
+{
+    /* from 2 mm off the rail: it arrives at sqrt(2 a_n d) and bounces; Han's rebound keeps at most
+     * rho = (1 + e)cos²θ − 1 + μc (1 + e) sinθ cosθ of the approach speed (restitution along the
+     * tilted normal, plus at most the friction's share along it), and once the rebound would come
+     * back within SIM_CHATTER_DT the contact is a resting one: at most
+     * 1 + ln(2 v1 / (a_n dt)) / ln(1 / rho) contacts. Before the resting contact existed this ball
+     * made ~3e5 contacts (the event cap) in its 1.25 s slide. */
+    scene_table t;
+    table_defaults(&t);
+    scene_physics ph;
+    sim_default_physics(&ph);
+    const double R = T_R, th = asin((t.cushion_height - R) / R), re = R * cos(th), f = ph.mu_slide * ph.g;
+    const double d = 2e-3, e = ph.e_cushion, mu = ph.mu_cushion;
+    const vec3 v0 = v3(0, 0.5, 0), w0 = v3(0, 300, 0);
+    double ux = v0.x - R * w0.y, uy = v0.y + R * w0.x, an = f * fabs(ux) / hypot(ux, uy);
+    double v1 = sqrt(2.0 * an * d);
+    double rho = (1 + e) * cos(th) * cos(th) - 1 + mu * (1 + e) * sin(th) * cos(th);
+    /* a_n changes a little from bounce to bounce (the cushion's friction turns the slip): 0.9 a_n */
+    long bound = 1 + (long)ceil(log(2.0 * v1 / (0.9 * an * 1e-3)) / log(1.0 / rho));
+    sim_world *w = rail_world(d, v0, w0, -0.3, re);
+    double m = ph.mass, e0 = INFINITY;
+    for (double tt = 1e-3; tt <= 5.0 + 1e-9; tt += 1e-3) {
+        cr_assert_eq(sim_run(w, tt), SIM_OK, "stopped at t = %g s (%ld events)", sim_time(w), sim_get_stats(w).events);
+        sim_ball_info b = sim_ball(w, 0);
+        double e1 = ball_ke(&b, m);
+        cr_assert_leq(e1, e0, "the kinetic energy rose at t = %.3f s", tt);
+        cr_assert_leq(b.p.x, 1.27 - re + 1e-9, "t = %.3f s: the ball went into the cushion (x %.17g)", tt, b.p.x);
+        e0 = e1;
+    }
+    cr_assert_eq(sim_run(w, 60.0), SIM_OK);
+    cr_assert(sim_at_rest(w));
+    sim_stats st = sim_get_stats(w);
+    cr_assert_leq(st.cushion_hits, bound, "%ld cushion contacts, bound %ld", st.cushion_hits, bound);
+    cr_assert_geq(st.cushion_hits, 3, "it bounces first");
+    cr_assert_eq(st.cushion_rests, 1);
+    cr_assert_eq(st.invariant_failures, 0);
+    cr_assert_eq(st.energy_increases, 0);
+    sim_destroy(w);
+}
+
+Test(sim_collide, a_pressed_ball_whose_slide_ends_before_it_is_back_rebounds_by_han)
+{
+    /* touching the rail, approaching at 0.1 mm/s, with a slip of a few 1e-4 m/s away from the
+     * rail: the cloth presses it in, but its slide ends (2|u|/(7 μs g), ~30 µs) long before the
+     * rebound would bring it back (2 v_out / a_n, ~80 µs): no resting contact, Han's rebound */
+    scene_table t;
+    table_defaults(&t);
+    scene_physics ph;
+    sim_default_physics(&ph);
+    const double R = T_R, th = asin((t.cushion_height - R) / R), re = R * cos(th);
+    const vec3 v0 = v3(1e-4, 0.2, 0), w0 = v3(-0.2 / R, (1e-4 + 2e-5) / R, 0);
+    sim_world *w = rail_world(1e-10, v0, w0, -0.3, re);
+    cr_assert_eq(sim_run(w, 0.0), SIM_OK);
+    long n;
+    const sim_event *ev = sim_events(w, &n);
+    cr_assert_eq(n, 1);
+    cr_assert_eq(ev[0].type, SIM_EV_CUSHION);
+    cr_assert_eq(ev[0].t, 0.0);
+    double vxo, vyo;
+    han(v0.x, v0.y, w0.x, w0.y, w0.z, ph.e_cushion, ph.mu_cushion, th, ph.mass, &vxo, &vyo);
+    sim_ball_info b = sim_ball(w, 0);
+    cr_assert_float_eq(b.v.x, vxo, 1e-15, "v_x %.17g vs Han %.17g", b.v.x, vxo);
+    cr_assert_float_eq(b.v.y, vyo, 1e-15, "v_y %.17g vs Han %.17g", b.v.y, vyo);
+    cr_assert_lt(b.v.x, 0.0);
+    cr_assert_eq(sim_get_stats(w).cushion_rests, 0);
+    cr_assert_eq(sim_run(w, 60.0), SIM_OK);
+    cr_assert(sim_at_rest(w));
+    cr_assert_eq(sim_get_stats(w).cushion_hits, 1);
+    sim_destroy(w);
+}
