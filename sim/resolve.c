@@ -299,6 +299,8 @@ int sim_cushion_contact(const sim_world *w, int i, double t, vec3 r, vec3 n_in, 
 {
     const vec3 v0 = *v, w0 = *om;
     sim_resolve_cushion(w, i, n_in, v, om);
+    double vn0 = v0.x * n_in.x + v0.y * n_in.y;
+    if (!(vn0 < 0.0)) return 0;                             /* not moving into the cushion: no contact */
     if (!(w->ph.mu_slide > 0.0 && w->ph.g > 0.0)) return 0; /* nothing presses the ball */
     sim_body after;
     sim_body_set(w, i, &after, t, r, *v, *om);
@@ -307,19 +309,15 @@ int sim_cushion_contact(const sim_world *w, int i, double t, vec3 r, vec3 n_in, 
     /* back within SIM_CHATTER_DT, and still sliding (so still pressed) when it is back */
     double back = after.t_end - t < SIM_CHATTER_DT ? after.t_end - t : SIM_CHATTER_DT;
     if (after.state != SIM_SLIDING || !(an < 0.0) || !(2.0 * vn < -an * back)) return 0;
-    /* the cushion takes the approach speed */
-    double vn0 = v0.x * n_in.x + v0.y * n_in.y;
-    vec3 vr = v0;
-    if (vn0 < 0.0) {
-        vr.x -= vn0 * n_in.x;
-        vr.y -= vn0 * n_in.y;
-    }
+    /* the cushion takes the normal velocity v_n (the approach speed): the slip across it is then
+     * u_n − v_n, which must still point away from the cushion for the cloth to hold the ball there */
     double R = w->param[i].radius;
-    vec3 u = v3(vr.x - R * w0.y, vr.y + R * w0.x, 0.0);
+    vec3 u = v3(v0.x - R * w0.y, v0.y + R * w0.x, 0.0);
     double un = u.x * n_in.x + u.y * n_in.y;
-    if (!(un > 0.0)) return 0; /* slip not away from the cushion: nothing holds it there, Han stands */
-    vec3 ut = v3(u.x - un * n_in.x, u.y - un * n_in.y, 0.0);
-    vec3 ve = v3(vr.x - 2.0 / 7.0 * ut.x, vr.y - 2.0 / 7.0 * ut.y, 0.0);
+    if (!(un - vn0 > 0.0)) return 0; /* not pressed once stopped: Han's rebound stands */
+    /* along the cushion: v_t − 2/7·u_t (v_t, u_t: v and u less their normal parts) */
+    vec3 ve = v3(v0.x - vn0 * n_in.x - 2.0 / 7.0 * (u.x - un * n_in.x),
+                 v0.y - vn0 * n_in.y - 2.0 / 7.0 * (u.y - un * n_in.y), 0.0);
     double ven = ve.x * n_in.x + ve.y * n_in.y; /* 0 but for rounding */
     ve.x -= ven * n_in.x;
     ve.y -= ven * n_in.y;
