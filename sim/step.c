@@ -1,8 +1,9 @@
 /* step.c — the fixed-step integrator, for comparing speed against accuracy with the event one.
  *
  * Same force and collision models as the event integrator (the cloth's forces of motion.c, the
- * impulses of resolve.c, the contact groups, contact policy and chatter rules of world.c and
- * roots.c), integrated by semi-implicit (symplectic) Euler with a fixed step dt:
+ * impulses of resolve.c and its resting contact on a cushion, the contact groups, contact policy
+ * and chatter rules of world.c and roots.c), integrated by semi-implicit (symplectic) Euler with
+ * a fixed step dt:
  *
  *   kick   at the start of a step every ball's velocity and spin take the forces of the whole step
  *          (kick() below: Leckie & Greenspan 2005 eqs. 3–10 as in motion.c). A slide that ends
