@@ -1,8 +1,9 @@
 /* step.c — the fixed-step integrator, for comparing speed against accuracy with the event one.
  *
  * Same force and collision models as the event integrator (the cloth's forces of motion.c, the
- * impulses of resolve.c, the contact groups, contact policy and chatter rules of world.c and
- * roots.c), integrated by semi-implicit (symplectic) Euler with a fixed step dt:
+ * impulses of resolve.c and its resting contact on a cushion, the contact groups, contact policy
+ * and chatter rules of world.c and roots.c), integrated by semi-implicit (symplectic) Euler with
+ * a fixed step dt:
  *
  *   kick   at the start of a step every ball's velocity and spin take the forces of the whole step
  *          (kick() below: Leckie & Greenspan 2005 eqs. 3–10 as in motion.c). A slide that ends
@@ -403,7 +404,7 @@ static int step_cushion(sim_world *w, step_ball *sb, int i, int type, int k, dou
         r.y += n.y * (SIM_SEPARATE - gap);
     }
     if (q) turn(b, &q[i], s);
-    sim_resolve_cushion(w, i, n, &v, &om);
+    if (sim_cushion_contact(w, i, t, r, n, &v, &om)) w->stats.cushion_rests++;
     account(w, b, i, s, h, r, v, om);
     sim_log(w, t, type, i, k);
     w->stats.cushion_hits++;
