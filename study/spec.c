@@ -19,6 +19,7 @@
 #include <libfyaml.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -547,7 +548,9 @@ int st_study_load(const char *path, st_study *s, char *err, size_t errlen)
 int st_study_load_string(const char *text, size_t len, const char *path, st_study *s, char *err, size_t errlen)
 {
     static const char *const top[] = {"base", "vary", "random", "outputs", "format", "max_events", NULL};
+    static atomic_ulong loads;
     memset(s, 0, sizeof *s);
+    s->uid = atomic_fetch_add(&loads, 1) + 1;
     /* the bytes are checked before libfyaml sees them (its scanner can hang on bad UTF-8) */
     if (scene_check_bytes(path, text, len, err, errlen) != 0) return -1;
     s->ngrid = 1;
@@ -730,21 +733,22 @@ static void job_values(const st_study *s, long j, char **vals, char *buf, size_t
 }
 
 /* A job's values are asked for twice (its scene, its manifest row): the last job's are kept per
- * thread. */
+ * thread, keyed by the study's load number (not its address: a study loaded where another was
+ * freed would get the other's values; the study fuzzer found it) and the job. */
 void st_job_values(const st_study *s, long j, char **vals, char *buf, size_t cap)
 {
-    static _Thread_local const st_study *last_s;
+    static _Thread_local unsigned long last_uid;
     static _Thread_local long last_j = -1;
     static _Thread_local size_t last_len;
     static _Thread_local char last[16384];
     int n = s->nvary + s->nrand;
-    if (last_s != s || last_j != j || cap < last_len) {
+    if (s->uid == 0 || last_uid != s->uid || last_j != j || cap < last_len) {
         job_values(s, j, vals, buf, cap);
         size_t used = n ? (size_t)(vals[n - 1] - buf) + strlen(vals[n - 1]) + 1 : 0;
-        last_s = NULL;
-        if (used <= sizeof last) {
+        last_uid = 0;
+        if (used <= sizeof last && s->uid != 0) {
             memcpy(last, buf, used);
-            last_len = used, last_s = s, last_j = j;
+            last_len = used, last_uid = s->uid, last_j = j;
         }
         return;
     }

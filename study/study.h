@@ -72,6 +72,7 @@ typedef struct {
     long count;          /* random draws per grid point (1 without `random`) */
     uint64_t seed;
     int has_random;
+    unsigned long uid;   /* this load's number in the process (1, 2, ...): what st_job_values' cache is keyed by */
     unsigned outputs;    /* ST_OUT_* */
     char format[8];      /* exr, png, jpg */
     long max_events;     /* the simulator's event cap per job; 0: its automatic one */

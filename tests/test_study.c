@@ -184,6 +184,32 @@ static const char *without_place(const char *m)
 /* A value out of range set into the parsed base fails with the scene parser's own message for
  * that value written into the YAML (each case is the base with the value written in by hand),
  * and a good value gives the parser's scene. */
+/* Two studies loaded one after the other into the same st_study (the same address, the same
+ * thread): job 0's values are each study's own. st_job_values keeps the last job's values, and
+ * keyed by the study's address it gave the second study the first one's (found by fuzz_study). */
+Test(study, job_values_belong_to_the_study_loaded_last)
+{
+    char *dir = tu_tempdir();
+    free(tu_write_file(dir, "base.yaml", "table: {kind: cloth}\nballs:\n  - {number: 0, at: [0, 0]}\n"));
+    char path[512];
+    snprintf(path, sizeof path, "%s/s.yaml", dir);
+    const char *texts[2] = {"base: base.yaml\nvary:\n  shot.speed: [1.5, 2]\n",
+                            "base: base.yaml\nvary:\n  shot.speed: [3.25, 4]\n"};
+    const char *want[2] = {"1.5", "3.25"};
+    st_study st;
+    for (int k = 0; k < 2; k++) {
+        char err[1024];
+        cr_assert_eq(st_study_load_string(texts[k], strlen(texts[k]), path, &st, err, sizeof err), 0, "%s", err);
+        char buf[256], *vals[1];
+        st_job_values(&st, 0, vals, buf, sizeof buf);
+        cr_expect_str_eq(vals[0], want[k], "study %d", k);
+        st_job_values(&st, 0, vals, buf, sizeof buf); /* asked again, as the manifest row does */
+        cr_expect_str_eq(vals[0], want[k], "study %d, again", k);
+        st_study_free(&st);
+    }
+    free(dir);
+}
+
 Test(study, scene_base_sets_a_key_as_the_parser_reads_it)
 {
     const char *base = "table:\n  kind: pool\nballs:\n  - {number: 0, at: [-0.6, 0.0]}\n  - {number: 1, at: [0.3, 0.01]}\n";
