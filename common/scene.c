@@ -1225,73 +1225,76 @@ static int load_result(parse_ctx *c, scene *s, bool ok, const char *name, char *
     return ST_INPUT;
 }
 
+/* The one YAML document of a scene's text, read the same way for scene_load_string and
+ * scene_base_load: libfyaml's diagnostics collected (its syntax errors reported with their
+ * place, nothing printed), one document at most (a second is an error), and a stream without a
+ * document (empty, only comments) a scene of defaults (doc NULL). 0, or ST_INPUT / ST_NOMEM with
+ * the message; yaml_close releases it either way. */
+typedef struct {
+    struct fy_diag *diag;
+    struct fy_parser *fyp;
+    struct fy_document *doc;
+} scene_yaml;
+
+static void yaml_close(scene_yaml *y)
+{
+    if (y->doc) fy_parse_document_destroy(y->fyp, y->doc);
+    if (y->fyp) fy_parser_destroy(y->fyp);
+    if (y->diag) fy_diag_destroy(y->diag);
+    memset(y, 0, sizeof *y);
+}
+
+static int yaml_open(parse_ctx *c, const char *text, size_t len, scene_yaml *y)
+{
+    memset(y, 0, sizeof *y);
+    if (len == 0) return 0; /* an empty file is a scene of defaults */
+    struct fy_diag_cfg dcfg;
+    fy_diag_cfg_default(&dcfg);
+    dcfg.fp = NULL;
+    dcfg.output_fn = NULL;
+    dcfg.colorize = false;
+    y->diag = fy_diag_create(&dcfg);
+    if (y->diag) fy_diag_set_collect_errors(y->diag, true);
+    struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET | FYPCF_COLLECT_DIAG, .diag = y->diag};
+    y->fyp = y->diag ? fy_parser_create(&cfg) : NULL;
+    struct fy_document *extra = NULL;
+    if (y->fyp && fy_parser_set_string(y->fyp, text, len) == 0) {
+        y->doc = fy_parse_load_document(y->fyp);
+        /* a scene is one document: a second one would be silently ignored */
+        if (y->doc) extra = fy_parse_load_document(y->fyp);
+    }
+    bool yaml_error = y->diag && report_yaml_errors(c, y->diag);
+    if (!y->doc && !extra && !yaml_error && y->fyp) return 0; /* a stream without a document */
+    if (y->doc && !extra && !yaml_error) return 0;
+    int rc = ST_INPUT;
+    if (extra && !c->failed)
+        fail_at(c, node_pos(fy_document_root(extra), (scene_pos){1, 1}),
+                "a scene file holds one YAML document; a second one starts here");
+    else if (!c->failed && (!y->diag || !y->fyp))
+        snprintf(c->err, c->errlen, "%s: out of memory", c->path), rc = ST_NOMEM; /* libfyaml's set-up */
+    else if (!c->failed)
+        snprintf(c->err, c->errlen, "%s: not a valid YAML file", c->path);
+    if (extra) fy_parse_document_destroy(y->fyp, extra);
+    yaml_close(y);
+    return rc;
+}
+
 int scene_load_string(const char *text, size_t len, const char *name, scene *s, char *err, size_t errlen)
 {
     if (!name) name = "<string>";
     parse_ctx c = {name, err, errlen, false, false};
     scene_defaults(s);
     if (scene_check_bytes(name, text, len, err, errlen) != 0) return ST_INPUT;
-    if (len == 0) { /* an empty file is a scene of defaults */
-        s->path = strdup(name);
-        if (!s->path) goto nomem_early;
-        return 0;
-    }
-
-    struct fy_diag_cfg dcfg;
-    fy_diag_cfg_default(&dcfg);
-    dcfg.fp = NULL;
-    dcfg.output_fn = NULL;
-    dcfg.colorize = false;
-    struct fy_diag *diag = fy_diag_create(&dcfg);
-    if (diag) fy_diag_set_collect_errors(diag, true);
-    struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET | FYPCF_COLLECT_DIAG, .diag = diag};
-    struct fy_parser *fyp = diag ? fy_parser_create(&cfg) : NULL;
-    struct fy_document *doc = NULL, *extra = NULL;
-    if (fyp && fy_parser_set_string(fyp, text, len) == 0) {
-        doc = fy_parse_load_document(fyp);
-        /* a scene is one document: a second one would be silently ignored */
-        if (doc) extra = fy_parse_load_document(fyp);
-    }
-    bool yaml_error = diag && report_yaml_errors(&c, diag);
-    if (!doc && !extra && !yaml_error && fyp && diag) {
-        /* a stream without a document (only comments or blank lines) is a scene of defaults */
-        fy_parser_destroy(fyp);
-        fy_diag_destroy(diag);
-        s->path = strdup(name);
-        if (!s->path) goto nomem_early;
-        return 0;
-    }
-    if (!doc || extra || yaml_error) {
-        int rc = ST_INPUT;
-        if (extra && !c.failed)
-            fail_at(&c, node_pos(fy_document_root(extra), (scene_pos){1, 1}),
-                    "a scene file holds one YAML document; a second one starts here");
-        else if (!c.failed && (!diag || !fyp))
-            snprintf(err, errlen, "%s: out of memory", name), rc = ST_NOMEM; /* libfyaml's set-up */
-        else if (!c.failed)
-            snprintf(err, errlen, "%s: not a valid YAML file", name);
-        if (extra) fy_parse_document_destroy(fyp, extra);
-        if (doc) fy_parse_document_destroy(fyp, doc);
-        if (fyp) fy_parser_destroy(fyp);
-        if (diag) fy_diag_destroy(diag);
-        return rc;
-    }
-    struct fy_node *root = fy_document_root(doc);
+    scene_yaml y;
+    int rc = yaml_open(&c, text, len, &y);
+    if (rc != 0) return rc;
+    struct fy_node *root = y.doc ? fy_document_root(y.doc) : NULL;
     top_user u = {.s = s};
-    bool ok;
-    if (!root) {
-        ok = true; /* an empty file is a scene of defaults */
-    } else {
-        ok = walk_map(&c, root, "scene", (scene_pos){1, 1}, top_keys, top_pair, &u);
-    }
+    /* no document, or an empty one: a scene of defaults */
+    bool ok = root ? walk_map(&c, root, "scene", (scene_pos){1, 1}, top_keys, top_pair, &u) : true;
     if (ok) ok = finish_scene(&c, s, u.rack.spot_given);
-    fy_parse_document_destroy(fyp, doc);
-    fy_parser_destroy(fyp);
-    if (diag) fy_diag_destroy(diag);
+    yaml_close(&y);
     return load_result(&c, s, ok, name, err, errlen);
-nomem_early:
-    snprintf(err, errlen, "%s: out of memory", name);
-    return ST_NOMEM;
 }
 
 /* ---- a base scene with keys set in it (breakshot-study's per-job overrides) -------------------
@@ -1360,7 +1363,13 @@ int scene_base_load(const char *text, size_t len, const char *name, scene_base *
 {
     *out = NULL;
     if (!name) name = "<string>";
-    if (scene_check_bytes(name, text, len, err, errlen) != 0) return ST_INPUT;
+    /* a bad base is refused as scene_load_string refuses it, with its message: the loader checks
+     * the camera's axes when its section ends, the base's walk only when the keys are applied,
+     * so the base's own walk could name a later error first */
+    scene whole;
+    int lrc = scene_load_string(text, len, name, &whole, err, errlen);
+    if (lrc != 0) return lrc;
+    scene_free(&whole);
     scene_base *b = calloc(1, sizeof *b);
     if (!b) {
         snprintf(err, errlen, "%s: out of memory", name);
@@ -1368,20 +1377,21 @@ int scene_base_load(const char *text, size_t len, const char *name, scene_base *
     }
     scene_defaults(&b->raw);
     parse_ctx c = {name, err, errlen, false, false};
-    struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET};
-    struct fy_document *doc = len ? fy_document_build_from_string(&cfg, text, len) : NULL;
-    struct fy_node *root = doc ? fy_document_root(doc) : NULL;
+    scene_yaml y;
+    int yrc = yaml_open(&c, text, len, &y);
+    if (yrc != 0) {
+        scene_base_free(b);
+        return yrc;
+    }
+    struct fy_node *root = y.doc ? fy_document_root(y.doc) : NULL;
     bool ok = true;
-    if (len && !doc) {
-        snprintf(err, errlen, "%s: not a valid YAML file", name);
-        ok = false;
-    } else if (root) {
+    if (root) {
         base_user u = {.b = b, .top = {.s = &b->raw}};
         ok = walk_map(&c, root, "scene", (scene_pos){1, 1}, top_keys, base_pair, &u);
         b->spot_given = u.top.rack.spot_given;
         if (!ok && !c.failed) snprintf(err, errlen, "%s: %s", name, c.nomem ? "out of memory" : "could not be read");
     }
-    if (doc) fy_document_destroy(doc);
+    yaml_close(&y);
     if (!ok) {
         int rc = c.nomem ? ST_NOMEM : ST_INPUT;
         scene_base_free(b);

@@ -633,3 +633,37 @@ Test(api, a_base_scene_with_keys_set_is_the_scene_of_its_yaml)
     cr_expect_eq(bs_scene_base_load("/nonexistent/base.yaml", &b, &e), BS_ERR_IO);
     cr_expect(strstr(e.message, "/nonexistent/base.yaml"), "%s", e.message);
 }
+
+/* A base scene is refused exactly as the scene loader refuses the same text (status and
+ * message), and accepted where it is accepted: YAML syntax errors keep their place, a second
+ * document is an error, a stream of directives alone is a scene of defaults, and the camera's
+ * axes are checked before a later key's error (the base's own walk checks them only when keys
+ * are applied). Cases the differential fuzz_scene found. */
+Test(api, a_base_scene_is_refused_as_the_loader_refuses_it)
+{
+    const char *texts[] = {
+        "shot: {speed: 'abc}\n",
+        "balls: [\n",
+        "table: {kind: cloth}\n---\ntable: {kind: pool}\n",
+        "%\n%\n",
+        "camera: {eye: [0, 0, 2], look_at: [0, 0, 0], up: [0, 0, 1]}\n"
+        "lights:\n  - {center: [0, 0, 1], size: [1], radiance: [1, 1, 1]}\n",
+        "shot: {speed: 60}\n",
+    };
+    for (size_t k = 0; k < sizeof texts / sizeof *texts; k++) {
+        bs_error e1, e2;
+        bs_scene *s = NULL;
+        bs_scene_base *b = NULL;
+        bs_status a = bs_scene_from_yaml(texts[k], (size_t)-1, "t.yaml", &s, &e1);
+        bs_status c = bs_scene_base_from_yaml(texts[k], (size_t)-1, "t.yaml", &b, &e2);
+        cr_expect_eq(a, c, "case %zu: loader %d [%s], base %d [%s]", k, a, e1.message, c, e2.message);
+        cr_expect_str_eq(e1.message, e2.message, "case %zu", k);
+        if (k < 3 || k >= 4) cr_expect_eq(a, BS_ERR_INPUT, "case %zu: %s", k, e1.message);
+        if (k < 2)
+            cr_expect(strstr(e1.message, k == 0 ? "t.yaml:1:" : "t.yaml:2:1:") && strstr(e1.message, "YAML syntax"), "%s",
+                      e1.message);
+        if (k == 4) cr_expect(strstr(e1.message, "t.yaml:1:") && strstr(e1.message, "up is parallel"), "%s", e1.message);
+        bs_scene_free(s);
+        bs_scene_base_free(b);
+    }
+}

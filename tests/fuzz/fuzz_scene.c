@@ -3,20 +3,48 @@
  * Every input must either be refused with a message (never a crash, a hang, a leak or undefined
  * behaviour) or load into a scene that keeps scene.h's invariants; a loaded scene whose balls
  * rest on the table is then simulated for at most 2 s of its time (and 2000 events), so that the
- * ranges the parser lets through are exercised by the physics too. */
+ * ranges the parser lets through are exercised by the physics too.
+ *
+ * Differentially: the same bytes loaded as a base scene (scene_base_load, what breakshot-study
+ * and bs_scene_base_* parse once) must be refused with the same status and message, or give,
+ * with no key set, the same scene byte for byte (its name and key pointers set aside). */
 #include <assert.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "fuzz.h"
 #include "scene.h"
 #include "sim.h"
 
+/* The base's own scene against the loader's: same status and message, or the same bytes. */
+static void same_as_base(const uint8_t *data, size_t size, int rc, const scene *s, const char *err)
+{
+    scene_base *b = NULL;
+    char berr[1024] = "";
+    int brc = scene_base_load((const char *)data, size, "fuzz.yaml", &b, berr, sizeof berr);
+    if (brc != rc || (rc != 0 && strcmp(berr, err) != 0)) abort(); /* the base refuses otherwise */
+    if (rc != 0) return;
+    static scene x, y;
+    if (scene_base_apply(b, 0, NULL, NULL, "fuzz.yaml", &y, berr, sizeof berr) != 0) abort();
+    x = *s;
+    scene made = y;
+    x.path = y.path = NULL;
+    for (int i = 0; i < SCENE_MAX_BALLS; i++) x.balls[i].keys = y.balls[i].keys = NULL;
+    if (memcmp(&x, &y, sizeof x) != 0) abort(); /* the base's scene differs from the loader's */
+    for (int i = 0; i < s->nballs; i++)
+        if (memcmp(s->balls[i].keys, made.balls[i].keys, (size_t)s->balls[i].nkeys * sizeof *s->balls[i].keys) != 0)
+            abort();
+    scene_free(&made);
+    scene_base_free(b);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     scene s;
     char err[1024];
     int rc = scene_load_string((const char *)data, size, "fuzz.yaml", &s, err, sizeof err);
+    same_as_base(data, size, rc, &s, err);
     if (rc != 0) {
         assert(err[0] != 0); /* a refusal always says why */
         return 0;
