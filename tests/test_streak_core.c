@@ -10,7 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "breakshot/breakshot.h"
 #include "streak/streak.h"
+#include "testutil.h"
 #include "test_streak_synth.h"
 
 static streak_report *analyse(const scene *s, const image_io_image *img, double shutter)
@@ -280,4 +282,50 @@ Test(streak_core, short_streak_moments_include_the_pixel_width, .timeout = 60)
     cr_assert_lt(fabs(mean - expected), 0.03, "moments %.4f px (mean of %d), trajectory %.4f px", mean, runs,
                  expected);
     scene_free(&s);
+}
+
+/* A ball that barely moves has no length the second moment can tell: on the break at 1/120 s,
+ * 4 spp (seed 1), ball 8 moves 0.06 px and its coverage's excess second moment (0.35 px^2 of
+ * aliasing and noise) read as a 2.0 +- 0.46 px streak, failing a correct render through the
+ * moments cross-check. Below MOMENTS_MIN_LENGTH_PX (2 px) the moments method does not apply; the
+ * profile fit still measures the ball, and no ball of the correct render fails. */
+Test(streak_core, a_ball_that_barely_moves_is_not_failed_by_its_moments, .timeout = 60)
+{
+    char *path = tu_top("scenes/break.yaml");
+    bs_scene *sc = NULL;
+    bs_error e;
+    cr_assert_eq(bs_scene_load(path, &sc, &e), BS_OK, "%s", e.message);
+    free(path);
+    bs_sim_def sd = bs_sim_def_default(sc);
+    bs_traj *traj = NULL;
+    cr_assert_eq(bs_simulate(sc, &sd, &traj, NULL, &e), BS_OK, "%s", e.message);
+    bs_render_def rd = bs_render_def_default(sc);
+    rd.traj = traj;
+    rd.shutter = 1.0 / 120.0;
+    rd.spp = 4;
+    rd.seed = 1;
+    rd.coverage = 1;
+    bs_image img;
+    cr_assert_eq(bs_render(sc, &rd, &img, &e), BS_OK, "%s", e.message);
+    bs_streak_def kd = bs_streak_def_default(sc);
+    kd.traj = traj;
+    kd.open = rd.open;
+    kd.shutter = rd.shutter;
+    bs_streak_report rep;
+    cr_assert_eq(bs_measure_streaks(sc, &img, &kd, &rep, &e), BS_OK, "%s", e.message);
+    int seen = 0;
+    for (int b = 0; b < rep.nballs; b++) {
+        const bs_streak_ball *r = &rep.balls[b];
+        cr_expect_neq(r->verdict, BS_VERDICT_FAIL, "ball %d: %s", r->ball, r->reason);
+        if (r->ball == 8) {
+            seen = 1;
+            cr_assert_lt(r->expected.length_px, 0.5, "ball 8 was to barely move: %.3f px", r->expected.length_px);
+            cr_expect_eq(r->moments.applicable, 0, "the moments measure a %.3f px streak", r->expected.length_px);
+            cr_expect(r->profile.applicable, "%s", r->reason);
+        }
+    }
+    cr_expect(seen);
+    bs_image_free(&img);
+    bs_traj_free(traj);
+    bs_scene_free(sc);
 }

@@ -60,7 +60,7 @@ namespace {
  * noise (up to 1.3 px equivalent at 16 spp), so only a spread like a streak of more than 2 px
  * counts as motion. */
 constexpr double REST_POSITION_SIGMA = 0.05;
-constexpr double REST_MOTION_PX = 2.0;
+constexpr double REST_MOTION_PX = MOMENTS_MIN_LENGTH_PX;
 /* The contract (docs/streak.md): a ball whose projected centre moves more than this during the
  * exposure, and of whose predicted coverage at least this much falls inside the image, must be
  * found in it (unless occluded). */

@@ -26,6 +26,12 @@ constexpr double PIXEL_VAR = 1.0 / 12.0; /* variance of a unit pixel along any a
 /* Stated sigma = SIGMA_SCALE x the cluster-robust estimate (calibrated against the spread of
  * actual errors over render seeds, see docs/streak.md). */
 constexpr double SIGMA_SCALE = 1.0;
+/* The shortest streak the moments method measures: its length is sqrt(12 x the excess of the
+ * second moment over the silhouette's), and that excess aliases on the pixel grid and picks up
+ * coverage noise (+-0.015 px^2 at 144 spp, 0.35 px^2 at 4 spp: a ball moving 0.06 px measured
+ * as a 2.0 +- 0.46 px streak on the break), so below this many px the moments say nothing of a
+ * length (as for a ball at rest, streak_measure.cpp) and the method does not apply. */
+constexpr double MOMENTS_MIN_LENGTH_PX = 2.0;
 
 /* Plate path constants (see streak_plate.cpp). */
 constexpr double PLATE_BAND_PX = 3.0;

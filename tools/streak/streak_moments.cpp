@@ -87,7 +87,7 @@ void moments_method(const streak_prediction &p, const streak_geom &g, const doub
         o[0] = cm[0] + k * du * ax[0] + dn * nx[0];
         o[1] = cm[1] + k * du * ax[1] + dn * nx[1];
     };
-    if (!(var_c > 1e-6)) return;
+    if (!(var_c > 1e-6) || !(p.geom.length >= MOMENTS_MIN_LENGTH_PX)) return;
     double k = std::sqrt(std::max(0.0, var_m - sil) / var_c);
     double st[2], en[2];
     map(p.geom.start, k, st);
