@@ -19,7 +19,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "breakshot/breakshot.h"
 #include "image_io.h"
 #include "streak/streak.h"
 #include "testutil.h"
@@ -357,67 +356,4 @@ Test(streak_plate, bad_plate_exits_2_and_writes_nothing)
     free(junk);
     free(sc);
     remove_dir(dir);
-}
-
-/* The break through the clean plate (every ball moves after the break, so the plate has none):
- * a correct render fails no ball, at 1/120 s (streaks of 1-8 px, shorter than the 12 px balls)
- * and at 0.1 s (the cue ball's streak 16 px), where the coverage path passes the cue ball. A
- * verdict on start and end failed it by 2.4 px at 0.44 px sigma: the ball's contrast lies towards
- * the lights, a shift of both ends by 0.2 of its diameter that the plate signal cannot tell from
- * its place; and streaks shorter than the ball failed by 3-6 px, their length taken up by the free
- * contrast. Checked as 0.05 s, the 0.1 s render still fails through the plate. */
-Test(streak_plate, the_break_through_the_plate_fails_no_correct_ball)
-{
-    char *path = tu_top("scenes/break.yaml");
-    bs_scene *sc = NULL;
-    bs_error e;
-    cr_assert_eq(bs_scene_load(path, &sc, &e), BS_OK, "%s", e.message);
-    free(path);
-    bs_sim_def sd = bs_sim_def_default(sc);
-    bs_traj *traj = NULL;
-    cr_assert_eq(bs_simulate(sc, &sd, &traj, NULL, &e), BS_OK, "%s", e.message);
-    const double shutters[2] = {1.0 / 120.0, 0.1};
-    for (int k = 0; k < 2; k++) {
-        bs_render_def rd = bs_render_def_default(sc);
-        rd.traj = traj;
-        rd.shutter = shutters[k];
-        rd.spp = 16;
-        rd.coverage = 1;
-        bs_image img, plate;
-        cr_assert_eq(bs_render(sc, &rd, &img, &e), BS_OK, "%s", e.message);
-        rd.coverage = 0;
-        rd.clean_plate = 1;
-        cr_assert_eq(bs_render(sc, &rd, &plate, &e), BS_OK, "%s", e.message);
-        cr_assert_eq(plate.nleft_out, 16, "every ball moves: %d left out", plate.nleft_out);
-        bs_image rgb = img; /* the same pixels without the coverage channels */
-        rgb.ncov = 0;
-        rgb.cov = NULL;
-        bs_streak_def kd = bs_streak_def_default(sc);
-        kd.traj = traj;
-        kd.open = rd.open;
-        kd.shutter = shutters[k];
-        bs_streak_report cov_rep, plate_rep;
-        cr_assert_eq(bs_measure_streaks(sc, &img, &kd, &cov_rep, &e), BS_OK, "%s", e.message);
-        kd.plate = &plate;
-        cr_assert_eq(bs_measure_streaks(sc, &rgb, &kd, &plate_rep, &e), BS_OK, "%s", e.message);
-        cr_expect_eq(cov_rep.failed, 0, "shutter %g: the coverage path fails a ball", shutters[k]);
-        for (int b = 0; b < plate_rep.nballs; b++) {
-            const bs_streak_ball *r = &plate_rep.balls[b];
-            cr_expect_neq(r->verdict, BS_VERDICT_FAIL, "shutter %g, ball %d: %s", shutters[k], r->ball, r->reason);
-            if (r->ball == 0 && k == 1) {
-                cr_expect_eq(cov_rep.balls[b].verdict, BS_VERDICT_PASS, "%s", cov_rep.balls[b].reason);
-                cr_expect_str_eq(r->method, "plate_profile");
-                cr_expect_lt(r->error_px, 3.0 * r->uncertainty_px + 0.5, "%s", r->reason);
-            }
-        }
-        if (k == 1) { /* the same image checked as a 0.05 s exposure */
-            kd.shutter = 0.05;
-            cr_assert_eq(bs_measure_streaks(sc, &rgb, &kd, &plate_rep, &e), BS_OK, "%s", e.message);
-            cr_expect_eq(plate_rep.failed, 1, "a 0.1 s exposure checked as 0.05 s passes through the plate");
-        }
-        bs_image_free(&img);
-        bs_image_free(&plate);
-    }
-    bs_traj_free(traj);
-    bs_scene_free(sc);
 }

@@ -24,8 +24,7 @@
  *              trapezoid; its 50%-of-local-plateau crossings are the silhouette centre at open
  *              and close, shifted by the predicted centre-to-ellipse offset.
  *
- * A method's error is the largest of |d start|, |d end| and |d length| (on the plate signal the
- * length alone: streak_profile.cpp). Any method off by more
+ * A method's error is the largest of |d start|, |d end| and |d length|. Any method off by more
  * than tolerance + 3 sigma fails the ball; the most precise one reports and passes it when its
  * error is within the tolerance and 3 sigma <= tolerance; otherwise inconclusive with the reason.
  * A ball at rest all exposure has no streak: inconclusive "at_rest", but its position is checked.
@@ -547,14 +546,6 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
                     cut_moving = true;
             }
         }
-        /* on the plate signal, a streak shorter than the ball that the fit also finds shorter than
-         * it is a single bump: its two ramps overlap, and the free contrast (the amplitude along the
-         * path, the limb kernel) takes up the length, so the fit's σ says nothing of it (the break
-         * at 1/120 s, its balls 1–8 px streaks of 12 px balls in a cluster: off by 3–6 px at
-         * σ 0.6–1.2 px). No verdict either way; a fit that finds a streak longer than the ball
-         * still meets the prediction (a short prediction against a long streak fails) */
-        const bool plate_short = from_plate && (flags & STREAK_FLAG_SHORT) && r->profile.applicable &&
-                                 r->profile.length < p.diameter;
         if (cut_moving) {
             const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
             finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_LEAVES_FRAME,
@@ -562,11 +553,6 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
                    "the length (plate_profile %.1f px)",
                    enters && leaves ? "enters and leaves" : enters ? "enters" : "leaves",
                    r->profile.applicable ? r->profile.length : NAN);
-        } else if (plate_short) {
-            finish(STREAK_INCONCLUSIVE, flags,
-                   "shorter_than_ball: %.1f px predicted, %.1f px by plate_profile, ball %.1f px: with a free "
-                   "contrast no length",
-                   p.geom.length, r->profile.length, p.diameter);
         } else if (any_fail) {
             r->method = fail_name;
             r->error_px = fail_m->error;

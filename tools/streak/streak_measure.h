@@ -39,10 +39,9 @@ constexpr double PLATE_FOUND_CHI2 = 25.0; /* below it, the ball is not in image 
 /* Seed scene (one light above the table centre): the footprint's centroid lies towards the light,
  * 0.07 px at x = 0 and 0.31, 0.49, 0.62-0.72 px at |x| = 0.2, 0.35, 0.41 m, i.e. up to 0.026 of
  * the ball's diameter (27-29 px); the length between two ends at different places inherits the
- * difference (0.69 px over x = 0 .. 0.41 m). Rounded up, the length's systematic term. The shift
- * common to both ends is larger where the lights stand elsewhere (0.2 D on the break scene), so
- * the plate path gives no verdict on start and end (streak_profile.cpp). */
-constexpr double PLATE_SYS_LEN_FRAC = 0.03; /* of the ball's diameter, 1 sigma, the length */
+ * difference (0.69 px over x = 0 .. 0.41 m). Rounded up: */
+constexpr double PLATE_SYS_FRAC = 0.03; /* of the ball's diameter, 1 sigma, start and end */
+constexpr double PLATE_SYS_LEN_FRAC = 0.03; /* and the length */
 
 struct ball_ctx {
     std::unique_ptr<streak_prediction> pred;

@@ -22,9 +22,8 @@
  *     says so through its uncertainty (or fails).
  * What does not drop out: the ball's contrast is not spread over its silhouette like coverage
  * (its column footprint is not a semi-ellipse); a footprint whose centroid along the path is off
- * the silhouette centre shifts start and end together, by 0.03 D on the seed scene and 0.2 D on
- * the break (docs/streak.md): the verdict is on the length alone, whose systematic term
- * PLATE_SYS_LEN_FRAC is added in quadrature.
+ * the silhouette centre shifts start and end together. That is the systematic term
+ * PLATE_SYS_FRAC (measured on the seed scene, docs/streak.md), added in quadrature.
  * The constants are in streak_measure.h. */
 #include "streak_measure.h"
 

@@ -224,21 +224,13 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
     set_method(out, st, en, fit.k * p.geom.length, p.geom);
     /* 1-sigma of start, end and length from the fit's covariance */
     double sig = p.geom.length * std::sqrt(std::max(0.0, fit.cov[2]));
-    if (from_plate) {
-        /* the plate signal fixes the length, not where the streak lies: the ball's contrast is
-         * centred towards the light, off the ball's centre by what the lighting and the view make
-         * of it (0.03 D on the seed scene, 0.2 D on the break, whose lights stand ahead of the
-         * camera along the cue ball's path), a shift common to start and end that no profile fit
-         * tells from the streak's place. So the verdict is on the length alone; start and end
-         * are reported */
-        out->error = std::fabs(out->length - p.geom.length);
-        out->sigma = std::hypot(sig, PLATE_SYS_LEN_FRAC * p.diameter) * SIGMA_SCALE;
-        return;
-    }
+    /* on the plate signal: plus the systematic terms (quadrature) */
+    const double sys_end = from_plate ? PLATE_SYS_FRAC * p.diameter : 0.0;
+    if (from_plate) sig = std::hypot(sig, PLATE_SYS_LEN_FRAC * p.diameter);
     for (const double *x : {p.geom.start, p.geom.end}) {
         double dd = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u;
         double se = std::sqrt(std::max(0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2]));
-        sig = std::max(sig, se);
+        sig = std::max(sig, from_plate ? std::hypot(se, sys_end) : se);
     }
     out->sigma = sig * SIGMA_SCALE;
 }
