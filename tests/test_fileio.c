@@ -65,6 +65,9 @@ static void killed_while_writing(int sig)
     cr_assert(pid >= 0);
     if (pid == 0) {
         close(ready[0]);
+        /* as a program started from a terminal has it: a background job of a shell without job
+         * control inherits SIGINT ignored, and the clean-up keeps an ignored signal ignored */
+        signal(sig, SIG_DFL);
         fileio_install_signal_cleanup();
         char err[256];
         const char *paths[1] = {path};
