@@ -79,11 +79,15 @@ static void fail_at(parse_ctx *c, scene_pos p, const char *fmt, ...)
 
 /* ---- typed values --------------------------------------------------------------------------- */
 
-/* A value node together with the key that introduced it (for positions and messages). */
+/* A value node together with the key that introduced it (for positions and messages). A base
+ * scene's value that is a plain word or number comes as its text alone (node NULL, text set):
+ * making a libfyaml node for it cost more than the rest of setting it. */
 typedef struct {
     struct fy_node *node;
     const char *name; /* "camera.fov" */
     scene_pos pos;    /* of the value, or of the key when the value has none */
+    const char *text; /* with node NULL: a plain scalar's text, of textlen bytes */
+    size_t textlen;
 } field;
 
 static const char *scalar_text(struct fy_node *n, size_t *len)
@@ -92,10 +96,32 @@ static const char *scalar_text(struct fy_node *n, size_t *len)
     return fy_node_get_scalar(n, len);
 }
 
+/* The scalar a field holds, as a node or as text; NULL for none or a list or mapping. */
+static const char *field_text(field f, size_t *len)
+{
+    if (f.node || !f.text) return scalar_text(f.node, len);
+    *len = f.textlen;
+    return f.text;
+}
+
+static bool parse_text(parse_ctx *c, const char *s, size_t len, const char *name, scene_pos pos, double *out);
+
 static bool parse_number(parse_ctx *c, struct fy_node *n, const char *name, scene_pos pos, double *out)
 {
     size_t len = 0;
     const char *s = scalar_text(n, &len);
+    return parse_text(c, s, len, name, pos, out);
+}
+
+static bool parse_field(parse_ctx *c, field f, double *out)
+{
+    size_t len = 0;
+    const char *s = field_text(f, &len);
+    return parse_text(c, s, len, f.name, f.pos, out);
+}
+
+static bool parse_text(parse_ctx *c, const char *s, size_t len, const char *name, scene_pos pos, double *out)
+{
     if (!s) {
         fail_at(c, pos, "%s: expected a number", name);
         return false;
@@ -119,7 +145,7 @@ static bool parse_number(parse_ctx *c, struct fy_node *n, const char *name, scen
 static bool get_range(parse_ctx *c, field f, double *out, double lo, double hi, const char *unit)
 {
     double v;
-    if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
+    if (!parse_field(c, f, &v)) return false;
     const char *sp = unit[0] ? " " : "";
     if (lo > 0.0 && !(v > 0.0)) {
         fail_at(c, f.pos, "%s: must be greater than 0, got %g", f.name, v);
@@ -145,7 +171,7 @@ static bool get_range(parse_ctx *c, field f, double *out, double lo, double hi, 
 static bool get_abs(parse_ctx *c, field f, double *out, double max, const char *unit)
 {
     double v;
-    if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
+    if (!parse_field(c, f, &v)) return false;
     if (fabs(v) > max) {
         fail_at(c, f.pos, "%s: must lie within -%g..%g%s%s, got %.9g", f.name, max, max, unit[0] ? " " : "", unit, v);
         return false;
@@ -157,7 +183,7 @@ static bool get_abs(parse_ctx *c, field f, double *out, double max, const char *
 static bool get_num_in(parse_ctx *c, field f, double *out, double lo, double hi, bool lo_open, bool hi_open)
 {
     double v;
-    if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
+    if (!parse_field(c, f, &v)) return false;
     if (v < lo || v > hi || (lo_open && v == lo) || (hi_open && v == hi)) {
         fail_at(c, f.pos, "%s: must be in %c%g, %g%c, got %g", f.name, lo_open ? '(' : '[', lo, hi,
                 hi_open ? ')' : ']', v);
@@ -170,7 +196,7 @@ static bool get_num_in(parse_ctx *c, field f, double *out, double lo, double hi,
 static bool get_int(parse_ctx *c, field f, int *out, long lo, long hi)
 {
     double v;
-    if (!parse_number(c, f.node, f.name, f.pos, &v)) return false;
+    if (!parse_field(c, f, &v)) return false;
     if (v != floor(v)) {
         fail_at(c, f.pos, "%s: expected a whole number, got %g", f.name, v);
         return false;
@@ -263,7 +289,7 @@ static bool get_albedo(parse_ctx *c, field f, vec3 *out)
 static bool get_word(parse_ctx *c, field f, const char *const *words, int *out)
 {
     size_t len = 0;
-    const char *s = scalar_text(f.node, &len);
+    const char *s = field_text(f, &len);
     if (s) {
         for (int i = 0; words[i]; i++)
             if (strlen(words[i]) == len && memcmp(words[i], s, len) == 0) {
@@ -322,7 +348,7 @@ static bool walk_map(parse_ctx *c, struct fy_node *map, const char *section, sce
         char name[96];
         snprintf(name, sizeof name, "%s%s%s", section[0] == '(' ? "" : section, section[0] == '(' ? "" : ".",
                  allowed[idx]);
-        field f = {v, name, node_pos(v, kpos)};
+        field f = {v, name, node_pos(v, kpos), NULL, 0};
         if (v && fy_node_get_type(v) != FYNT_SCALAR) f.pos = node_pos(v, kpos);
         if (!v || (fy_node_get_type(v) == FYNT_SCALAR && fy_node_is_null(v))) {
             /* "key:" with nothing after it */
@@ -380,7 +406,7 @@ static bool get_shutter_curve(parse_ctx *c, field f, shutter_curve *sc)
     struct fy_node *item;
     double wsum = 0.0;
     while ((item = fy_node_sequence_iterate(f.node, &it)) != NULL) {
-        field pf = {item, f.name, node_pos(item, f.pos)};
+        field pf = {item, f.name, node_pos(item, f.pos), NULL, 0};
         double v[2];
         if (get_vec(c, pf, v, 2, 0) != 2) return false;
         int i = sc->npoints;
@@ -1499,14 +1525,12 @@ static bool plain_word(const char *v, size_t len)
 }
 
 /* A value's form: 1 a plain word or number, 2 a flow list of them ("[a, b, c]"), 0 anything else
- * (the caller then writes it into the YAML). With doc, the node is made (NULL for memory). */
+ * (the caller then writes it into the YAML). With doc, a list's node is made (NULL for memory);
+ * a word or number needs none (the field holds its text). */
 static int base_value(const char *v, struct fy_document *doc, struct fy_node **node)
 {
     size_t len = strlen(v);
-    if (plain_word(v, len)) {
-        if (doc) *node = fy_node_create_scalar_copy(doc, v, len);
-        return 1;
-    }
+    if (plain_word(v, len)) return 1;
     if (len < 2 || v[0] != '[' || v[len - 1] != ']') return 0;
     struct fy_node *seq = doc ? fy_node_create_sequence(doc) : NULL;
     int form = 2;
@@ -1590,11 +1614,11 @@ typedef struct {
     bool touched;
 } base_centre;
 
-static bool base_set(parse_ctx *c, const base_key *k, struct fy_node *v, scene *s, camera_user *cu, rack_user *ru,
-                     base_centre *at)
+static bool base_set(parse_ctx *c, const base_key *k, struct fy_node *v, const char *text, scene *s, camera_user *cu,
+                     rack_user *ru, base_centre *at)
 {
     char name[96];
-    field f = {v, name, node_pos(v, (scene_pos){1, 1})};
+    field f = {v, name, node_pos(v, (scene_pos){1, 1}), v ? NULL : text, v ? 0 : strlen(text)};
     switch (k->section) {
     case 0:
         if (k->sub == 12) {
@@ -1627,7 +1651,7 @@ static bool base_set(parse_ctx *c, const base_key *k, struct fy_node *v, scene *
             return get_range(c, f, &ball->radius, SCENE_MIN_RADIUS, SCENE_MAX_RADIUS, "m");
         }
         snprintf(name, sizeof name, "ball.at");
-        if (k->comp >= 0) return parse_number(c, v, name, f.pos, &bc->v[k->comp]);
+        if (k->comp >= 0) return parse_field(c, f, &bc->v[k->comp]);
         centre ce;
         if (!get_centre(c, f, &ce)) return false;
         bc->v[0] = ce.p.x, bc->v[1] = ce.p.y, bc->v[2] = ce.p.z;
@@ -1674,7 +1698,8 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
     for (int i = 0; i < n && ok; i++) {
         base_key k;
         struct fy_node *v = NULL;
-        if (!base_resolve(b, keys[i], &k) || !base_value(values[i], doc, &v)) {
+        int form = base_resolve(b, keys[i], &k) ? base_value(values[i], doc, &v) : 0;
+        if (!form) {
             snprintf(err, errlen, "%s: %s: not a key and value that a base scene sets (a scene key of docs/scene-format.md, "
                      "a word, a number or a flow list of them); give it in the YAML", name, keys[i]);
             c.failed = true;
@@ -1682,18 +1707,18 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
             ok = false;
             break;
         }
-        if (!v) {
+        if (form == 2 && !v) {
             c.nomem = true;
             ok = false;
             break;
         }
-        ok = base_set(&c, &k, v, s, &cu, &ru, at);
+        ok = base_set(&c, &k, v, values[i], s, &cu, &ru, at);
         fy_node_free(v);
     }
     /* the listed balls' centres, as parse_ball makes them: z = radius when `at:` gave x, y */
     for (int i = 0; i < b->nlisted && ok; i++) {
         if (!at[i].touched) continue;
-        field f = {NULL, "ball.at", s->balls[i].pos};
+        field f = {NULL, "ball.at", s->balls[i].pos, NULL, 0};
         if (!check_coords(&c, f, at[i].v, at[i].n, SCENE_MAX_COORD, "m")) {
             ok = false;
             break;

@@ -85,6 +85,8 @@ typedef struct {
     atomic_long finished_jobs;
     atomic_long sim_ns; /* wall time inside bs_simulate, summed over this rank's jobs (--bench-time) */
     atomic_long fast_scenes; /* this rank's jobs whose scene came from the parsed base (fast.c) */
+    /* --bench-time: the rest of a job's wall time by phase, summed over this rank's jobs (ns) */
+    atomic_long job_ns, scene_ns, check_ns, free_ns, row_ns;
 } run_state;
 
 static double thread_cpu(void)
@@ -205,6 +207,7 @@ static void *worker(void *arg)
         st_run_job(rs->s, rs->dir, j, r);
         long nth = atomic_fetch_add(&rs->finished_jobs, 1) + 1;
         if (rs->crash_after == nth && !rs->crash_journal) raise(SIGKILL);
+        double r0 = now();
         char *row = st_manifest_row(rs->s, j, r);
         if (!row || jn.fd < 0 || st_journal_append(&jn, j, row, r)) atomic_store(&rs->journal_error, 1);
         if (rs->crash_after == nth && rs->crash_journal) raise(SIGKILL);
@@ -212,6 +215,11 @@ static void *worker(void *arg)
         if (r->status) atomic_fetch_add(&rs->failed, 1);
         atomic_fetch_add(&rs->done, 1);
         atomic_fetch_add(&rs->sim_ns, (long)(1e9 * r->sim_s));
+        atomic_fetch_add(&rs->job_ns, (long)(1e9 * r->wall_s));
+        atomic_fetch_add(&rs->scene_ns, (long)(1e9 * r->scene_s));
+        atomic_fetch_add(&rs->check_ns, (long)(1e9 * r->check_s));
+        atomic_fetch_add(&rs->free_ns, (long)(1e9 * r->free_s));
+        atomic_fetch_add(&rs->row_ns, (long)(1e9 * (now() - r0)));
         if (r->fast) atomic_fetch_add(&rs->fast_scenes, 1);
         free(r);
     }
@@ -874,6 +882,16 @@ int study_main(int argc, char **argv)
                        1e6 * sim / (double)(mine ? mine : 1));
                 printf("scenes: %ld made from the parsed base, %ld from the job's YAML\n", atomic_load(&rs.fast_scenes),
                        mine - atomic_load(&rs.fast_scenes));
+                /* the overhead by phase, per job: the job's scene, its checks, the frees, the rest
+                   of st_run_job (files, stats), the manifest row and journal line, and what is
+                   left of the run's wall time (scheduling, progress; on one thread) */
+                double per = 1e6 / (double)(mine ? mine : 1), jw = 1e-9 * (double)atomic_load(&rs.job_ns);
+                double sc = 1e-9 * (double)atomic_load(&rs.scene_ns), ck = 1e-9 * (double)atomic_load(&rs.check_ns);
+                double fr = 1e-9 * (double)atomic_load(&rs.free_ns), rw = 1e-9 * (double)atomic_load(&rs.row_ns);
+                printf("overhead per job (us): scene %.2f, checks %.2f, frees %.2f, rest of the job %.2f, manifest row "
+                       "and journal %.2f, between jobs %.2f\n",
+                       per * sc, per * ck, per * fr, per * (jw - sim - sc - ck - fr), per * rw,
+                       per * (wall * (double)(threads > 0 ? threads : 1) - jw - rw));
             }
             if (jerr) fprintf(stderr, "breakshot-study: a journal record could not be written; --resume runs those jobs again\n");
             st_records_free(&rec);

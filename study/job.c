@@ -365,9 +365,11 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
         }
         if (bs_scene_from_yaml(yaml, ylen, "scene", &sc, &e) != BS_OK) {
             set_message(r, "", e.message);
+            r->scene_s = now() - t_start;
             goto done;
         }
     }
+    r->scene_s = now() - t_start;
     if (nf) {
         char jd[4200], sub[40];
         st_job_dir(s, j, sub, sizeof sub);
@@ -395,7 +397,11 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
             r->cushion = st.cushion;
             r->pocketed = st.pocketed;
             r->time_to_rest = st.time_to_rest;
-            if (traj && (out & ST_OUT_SUMMARY)) check_invariants(sc, traj, &st, r);
+            if (traj && (out & ST_OUT_SUMMARY)) {
+                double c0 = now();
+                check_invariants(sc, traj, &st, r);
+                r->check_s = now() - c0;
+            }
         }
         if (rc != BS_OK) {
             set_message(r, "simulation: ", e.message);
@@ -478,9 +484,11 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
         if (add_file(r, dir, kind[i], rel[i])) goto done;
 done:
     if (r->status) r->nfiles = 0;
+    double f0 = now();
     if (have_img) bs_image_free(&img);
     bs_traj_free(traj);
     bs_scene_free(sc);
     free(yaml);
     r->wall_s = now() - t_start;
+    r->free_s = r->wall_s - (f0 - t_start);
 }

@@ -127,6 +127,9 @@ typedef struct {
     double max_error_px;   /* NaN: no conclusive streak */
     double wall_s;
     double sim_s;          /* wall time inside bs_simulate (for the per-job overhead benchmark) */
+    double scene_s;        /* ... making the job's scene (fast.c or the YAML) */
+    double check_s;        /* ... the invariant checks */
+    double free_s;         /* ... freeing the trajectory, image and scene */
     int fast;              /* the scene was made from the parsed base (fast.c), not from YAML */
 } st_result;
 

@@ -146,6 +146,20 @@ Test(study, number_text_is_the_first_of_15_16_17_digits_that_reads_back)
             cr_expect_str_eq(b, a, "2^%d", e);
         }
     }
+    /* the doubles nearest the powers of ten, most of them a little below: their 15 or 16 digits
+       round up to the power itself (1e23 is 9.9999999999999992e+22 and reads back from 1e+23) */
+    for (int k = -320; k <= 308; k++) {
+        char t[16];
+        snprintf(t, sizeof t, "1e%d", k);
+        double p10 = strtod(t, NULL);
+        double v[3] = {p10, nextafter(p10, 0), nextafter(p10, INFINITY)};
+        for (int i = 0; i < 3; i++, n++) {
+            if (!isfinite(v[i])) continue;
+            shortest_by_rule(v[i], a, sizeof a);
+            st_format_double(v[i], b, sizeof b);
+            cr_expect_str_eq(b, a, "%a (near 1e%d)", v[i], k);
+        }
+    }
     const double special[] = {0.0, -0.0, 0.1, 0.25, 1.0 / 3, 16, 1e21, 1e-5, 123456789012345678.0, 5e-324,
                               2.2250738585072014e-308, 1.7976931348623157e308, INFINITY, -INFINITY, NAN};
     for (size_t i = 0; i < sizeof special / sizeof special[0]; i++, n++) {
