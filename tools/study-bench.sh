@@ -48,6 +48,8 @@ timed() {
 # the process (from the first job to the last: start-up and manifest apart)
 sim_sum() { sed -n 's/^simulations: [0-9]* on rank 0, \([0-9.]*\) s wall.*/\1/p' "$work/stdout"; }
 run_wall() { sed -n 's/^jobs: [0-9]* in \([0-9.]*\) s wall.*/\1/p' "$work/stdout"; }
+# the overhead by phase that --bench-time printed (us per job)
+phases() { sed -n 's/^overhead per job (us): //p' "$work/stdout"; }
 
 load0=$(cut -d' ' -f1 /proc/loadavg)
 study_of "$jobs" "$work/big.yaml"
@@ -56,7 +58,7 @@ for way in t1 t2 np1 np2; do
     rm -rf "$work/out"
     case $way in
     t1) r=$(timed "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q --bench-time)
-        s1=$(sim_sum) rw1=$(run_wall) ;;
+        s1=$(sim_sum) rw1=$(run_wall) ph1=$(phases) ;;
     t2) r=$(timed "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 2 -q) ;;
     np1) r=$(timed "${MPIRUN[@]}" -np 1 "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q) ;;
     np2) r=$(timed "${MPIRUN[@]}" -np 2 "$bin/breakshot-study" "$work/big.yaml" -o "$work/out" -t 1 -q) ;;
@@ -71,12 +73,13 @@ for way in t2 np1 np2; do cmp -s "$work/m-t1" "$work/m-$way" || same=NO; done
 
 # overhead: interleaved runs, the scenes from the parsed base and from each job's YAML, and the bare loop
 study_of "$ojobs" "$work/small.yaml"
-fw=() fs=() yw=() ys=() bt=()
+fw=() fs=() yw=() ys=() bt=() fph=()
 for ((k = 0; k < runs; k++)); do
     rm -rf "$work/o"
     r=$(timed "$bin/breakshot-study" "$work/small.yaml" -o "$work/o" -t 1 -q --bench-time)
     fw+=("$(run_wall)")
     fs+=("$(sim_sum)")
+    fph+=("$(phases)")
     rm -rf "$work/o"
     r=$(timed env BREAKSHOT_STUDY_YAML=1 "$bin/breakshot-study" "$work/small.yaml" -o "$work/o" -t 1 -q --bench-time)
     yw+=("$(run_wall)")
@@ -154,6 +157,11 @@ awk -v w="${W[t1]}" -v s="$s1" -v j="$jobs" -v rw="$rw1" 'BEGIN {
     printf "| overhead, the jobs alone (from the first job to the last) | %.1f | %.1f %% |\n", 1e6 * (rw - s) / j, 100 * (rw - s) / s
 }'
 echo
+echo "The jobs' overhead by phase (µs per job, \`--bench-time\`): $ph1. The phases: making the job's"
+echo "scene from the parsed base with its values (their text included), the invariant checks, freeing"
+echo "the trajectory and scene, the rest of the job, the manifest row and journal line, and what is"
+echo "left between jobs (scheduling)."
+echo
 echo "The same, $ojobs jobs on 1 thread, $runs interleaved runs each way, medians (the jobs alone),"
 echo "with the jobs' scenes made from the base parsed once (the default) and from"
 echo "each job's YAML (\`BREAKSHOT_STUDY_YAML=1\`); and the bare simulation of the same draws on one"
@@ -166,6 +174,10 @@ awk -v fo="$m_fo" -v yo="$m_yo" -v fs="$m_fsim" -v ys="$m_ysim" -v bt="$m_bt" -v
     printf "| scenes from each job'"'"'s YAML | %.1f | %.1f | %.1f %% |\n", ys, yo, 100 * yo / ys
     printf "| bare simulation (wall per job) | %.1f | | |\n", 1e6 * bt / j
 }'
+echo
+echo "By phase in the ${runs} runs from the parsed base (µs per job):"
+echo
+for ((k = 0; k < runs; k++)); do echo "- ${fph[k]}"; done
 echo
 echo "**Monte-Carlo breaks** (the random breaks \`make bench\` ran inside bench-sim, now a study on all"
 echo "cores; the invariants are the study's checks of the final state, see docs/study.md; the"
