@@ -163,6 +163,537 @@ extern "C" void streak_report_summary(const streak_report *rep, char *buf, size_
     snprintf(buf, n, "%d pass, %d fail, %d inconclusive, %d at rest: %s", npass, nfail, ninc, nrest, what);
 }
 
+/* ---- the analysis of one ball, step by step (streak_analyse_impl below is the outline) ---- */
+
+/* What the steps of one ball's analysis share: the inputs, the ball's prediction and the result
+ * being filled in, the flags raised so far (they reach the result with the verdict) and what the
+ * contract needs (the path length and, once computed, the visible part). */
+namespace {
+struct ball_run {
+    const scene *s;
+    const image_io_image *img;
+    const streak_options *opt;
+    const plate_state *ps;        /* the clean plate's difference and rasters (see plate_prepare) */
+    int bi;                       /* the ball's index in the scene */
+    const scene_ball *ball;
+    const streak_prediction *p;
+    streak_result *r;
+    bool at_rest;                 /* the centre does not move during the exposure */
+    unsigned flags;
+    bool from_plate;              /* measured on image - plate: the image has no cov.N of it */
+    double path;                  /* px, the projected centre's path over the whole shutter */
+    double visible;               /* px^2 of predicted coverage inside the image (< 0: not yet) */
+    char chan[32];                /* the coverage channel's name, "cov.N" */
+};
+} // namespace
+
+/* The verdict: the flags and the reason (printf format) go into the result. */
+template <class... A>
+static void finish(streak_result *r, streak_verdict v, unsigned fl, const char *fmt, A... args)
+{
+    r->flags = fl;
+    r->verdict = v;
+    snprintf(r->reason, sizeof r->reason, fmt, args...);
+}
+
+/* What the result holds before anything is measured: the prediction, no method, no error. */
+static void result_begin(streak_result *r, const scene_ball *ball, const streak_prediction &p)
+{
+    r->ball = ball->number;
+    r->expected = p.geom;
+    r->t0 = p.t0;
+    r->t1 = p.t1;
+    r->method = "none";
+    r->error_px = NAN;
+}
+
+/* The flags the prediction alone raises: at rest for all or part of the exposure, a streak
+ * shorter than the ball, a centre path bending more than 0.25 px off its chord (the methods
+ * measure a straight streak), a silhouette that leaves the image and, when that leaves nothing to
+ * measure, leaves_frame. */
+static unsigned prediction_flags(const streak_prediction &p)
+{
+    unsigned flags = 0;
+    const bool at_rest = p.moving_fraction <= 0.0;
+    if (at_rest) flags |= STREAK_FLAG_AT_REST;
+    else if (p.moving_fraction < 1.0 - 1e-9) flags |= STREAK_FLAG_PARTLY_AT_REST;
+    if (p.geom.length < p.diameter && !at_rest) flags |= STREAK_FLAG_SHORT;
+    if (p.max_deviation > 0.25) flags |= STREAK_FLAG_CURVED;
+    if (p.clipped) {
+        flags |= STREAK_FLAG_CLIPPED;
+        /* nothing left to measure: the ball is never wholly inside, or it is but does not
+         * move while it is */
+        if (p.t1 <= p.t0 || (!at_rest && !(p.geom.length > 0.0))) flags |= STREAK_FLAG_LEAVES_FRAME;
+    }
+    return flags;
+}
+
+/* Whether the silhouette of ball o, the nearer one, overlaps that of ball p at instant k (both
+ * ellipses: centre m, shape Q). Their bounding discs first: 1.5 x the root of Q's larger diagonal
+ * term is at least the larger half-axis (at most sqrt 2 times that root). When the discs meet,
+ * points of o's ellipse (outline, half-way and centre in 64 directions, through the Cholesky
+ * factor of Q_o) are tested against p's interior. */
+static bool silhouettes_overlap(const streak_prediction &p, const streak_prediction &o, int k)
+{
+    double ri = std::sqrt(std::max(p.q[k][0], p.q[k][2])) * 1.5;
+    double rj = std::sqrt(std::max(o.q[k][0], o.q[k][2])) * 1.5;
+    double d = std::hypot(p.m[k][0] - o.m[k][0], p.m[k][1] - o.m[k][1]);
+    if (!(d < ri + rj)) return false;
+    /* the bounding discs overlap: check the ellipses by sampling the nearer one's
+     * outline against the farther one's interior */
+    const double *qi = p.q[k], *qj = o.q[k];
+    double det = qi[0] * qi[2] - qi[1] * qi[1];
+    double L[2][2]; /* Q_j^(1/2) via Cholesky */
+    L[0][0] = std::sqrt(qj[0]);
+    L[1][0] = qj[1] / L[0][0];
+    L[1][1] = std::sqrt(std::max(0.0, qj[2] - L[1][0] * L[1][0]));
+    for (int a = 0; a < 64; a++) {
+        for (double rr : {1.0, 0.5, 0.0}) {
+            double c = std::cos(a * PI / 32) * rr, sn = std::sin(a * PI / 32) * rr;
+            double x = o.m[k][0] + L[0][0] * c - p.m[k][0];
+            double y = o.m[k][1] + L[1][0] * c + L[1][1] * sn - p.m[k][1];
+            double v = (qi[2] * x * x - 2 * qi[1] * x * y + qi[0] * y * y) / det;
+            if (v < 1.0) return true;
+        }
+    }
+    return false;
+}
+
+/* Whether ball o hides part of ball p at some sampled instant: nearer to the eye then, and its
+ * silhouette over p's. (Both predictions sample the same instants.) */
+static bool occluded_by(const streak_prediction &p, const streak_prediction &o)
+{
+    /* two balls at rest look the same at every instant: one check is enough */
+    int kmax = std::min(p.nsamples, o.nsamples);
+    if (p.moving_fraction <= 0.0 && o.moving_fraction <= 0.0) kmax = std::min(kmax, 1);
+    for (int k = 0; k < kmax; k++) {
+        if (o.depth[k] >= p.depth[k]) continue;
+        if (silhouettes_overlap(p, o, k)) return true;
+    }
+    return false;
+}
+
+/* The contract: a ball that the trajectory puts in the frame, unoccluded, and that moves by more
+ * than a pixel during the exposure must be found; not finding it is a fail, not "inconclusive".
+ * (In the coverage path a ball at rest in the frame too: its position is checked.) Its visible
+ * part is the predicted coverage inside the image, computed once into b.visible (the not_found
+ * reasons quote it). */
+static bool must_be_found(ball_run &b, bool by_plate)
+{
+    if (b.flags & STREAK_FLAG_OCCLUDED) return false;
+    if (!(b.path > CONTRACT_MIN_PATH_PX) && !(b.at_rest && !by_plate)) return false;
+    if (b.visible < 0.0)
+        b.visible = cv::sum(b.opt->plate && !b.ps->in_plate[(size_t)b.bi]
+                                ? b.ps->rasters[(size_t)b.bi].cov
+                                : raster_prediction(*b.p, b.img->width, b.img->height).cov)[0];
+    return b.visible >= CONTRACT_MIN_VISIBLE_PX2;
+}
+
+/* The coverage path's signal: the renderer's coverage of the ball, clamped at 0; above 1 (with
+ * 1e-5 for the float sums) the ball is saturated. */
+static void coverage_alpha(ball_run &b, const float *cov, cv::Mat &alpha)
+{
+    alpha = cv::Mat(b.img->height, b.img->width, CV_32F, const_cast<float *>(cov)).clone();
+    cv::max(alpha, 0.0, alpha);
+    if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) b.flags |= STREAK_FLAG_SATURATED;
+}
+
+/* The clean-plate path's signal (streak_plate.cpp). A ball at rest all exposure is in the plate
+ * too: nothing to measure. One the contract requires must stand out of the plate noise in
+ * image - plate filtered with its predicted coverage (chi^2 >= PLATE_FOUND_CHI2), or it fails
+ * not_found. False when the verdict is given. */
+static bool plate_alpha(ball_run &b, cv::Mat &alpha)
+{
+    if (b.ps->in_plate[(size_t)b.bi]) {
+        /* at rest all exposure: the plate holds it too, there is nothing to measure */
+        finish(b.r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_AT_REST,
+               "at_rest for the whole exposure: no streak; the clean plate holds the ball too, so its position "
+               "is not checked (no %s channel)", b.chan);
+        return false;
+    }
+    plate_signal(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.flags);
+    if (must_be_found(b, true)) {
+        bool any = false;
+        const double chi2 = plate_found_chi2(*b.ps, b.bi, &any);
+        if (any && chi2 < PLATE_FOUND_CHI2) {
+            finish(b.r, STREAK_FAIL, b.flags | STREAK_FLAG_NOT_FOUND,
+                   "not_found: ball %d is predicted in the frame (%.0f px^2, moving %.1f px); image - plate "
+                   "is only noise there (chi^2 %.1f < %.0f)",
+                   b.ball->number, b.visible, b.path, chi2, PLATE_FOUND_CHI2);
+            return false;
+        }
+    }
+    return true;
+}
+
+/* The signal the ball is measured on, into alpha: its cov.N channel when the image has one,
+ * otherwise, given a clean plate, its plate signal. Neither: not_found, a fail when the image
+ * has other balls' coverage and the contract requires this one. False when the verdict is
+ * given. */
+static bool ball_signal(ball_run &b, bool any_coverage, cv::Mat &alpha)
+{
+    const float *cov = image_io_find_channel(b.img, b.chan);
+    if (!cov && !b.opt->plate) {
+        if (any_coverage && must_be_found(b, false))
+            finish(b.r, STREAK_FAIL, b.flags | STREAK_FLAG_NOT_FOUND,
+                   "not_found: the image has coverage channels but no %s, and the trajectory puts ball %d in the "
+                   "frame (%.0f px^2 of it, moving %.1f px)", b.chan, b.ball->number, b.visible, b.path);
+        else
+            finish(b.r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_NOT_FOUND,
+                   "not_found: the image has no %s channel (render with --aov coverage, or give --plate)", b.chan);
+        return false;
+    }
+    b.from_plate = !cov;
+    b.r->from_plate = b.from_plate;
+    if (b.from_plate) return plate_alpha(b, alpha);
+    coverage_alpha(b, cov, alpha);
+    return true;
+}
+
+/* Where the ball's signal is: its support (coverage above 1e-4; for the plate signal, which is
+ * signed, where the ball's predicted coverage is) split into 8-connected components, each with the
+ * sum of alpha over it. On coverage, more than one component holding at least 1 px^2 and 1 % of
+ * the total is fragmented. No signal at all (total <= 0): not_found, a fail where the contract
+ * requires the ball, or leaves_frame as predicted. Into roi: the support's bounding box. False
+ * when the verdict is given. */
+static bool find_signal(ball_run &b, const cv::Mat &alpha, cv::Rect &roi)
+{
+    const int W = b.img->width, H = b.img->height;
+    cv::Mat mask = b.from_plate ? (b.ps->rasters[(size_t)b.bi].cov > 0.0f) : (alpha > 1e-4f);
+    cv::Mat labels, stats, cents;
+    int ncomp = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
+    std::vector<double> cmass((size_t)ncomp, 0.0);
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) cmass[(size_t)labels.at<int>(j, i)] += alpha.at<float>(j, i);
+    double total = 0;
+    for (int c = 1; c < ncomp; c++) total += cmass[(size_t)c];
+    int significant = 0;
+    for (int c = 1; c < ncomp; c++)
+        if (cmass[(size_t)c] >= std::max(1.0, 0.01 * total)) significant++;
+    if (significant > 1 && !b.from_plate) b.flags |= STREAK_FLAG_FRAGMENTED;
+    if (total <= 0.0) {
+        const int n = b.ball->number;
+        if (must_be_found(b, b.from_plate))
+            finish(b.r, STREAK_FAIL, b.flags | STREAK_FLAG_NOT_FOUND,
+                   "not_found: the trajectory puts ball %d in the frame (%.0f px^2 of it, moving %.1f px) but the "
+                   "image has %s", n, b.visible, b.path,
+                   b.from_plate ? "no difference from the clean plate there" : "no coverage of it");
+        else if (b.flags & STREAK_FLAG_LEAVES_FRAME) /* as predicted: outside the image */
+            finish(b.r, STREAK_INCONCLUSIVE, b.flags, "leaves_frame: ball %d is outside the image during the exposure",
+                   n);
+        else if (b.from_plate)
+            finish(b.r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_NOT_FOUND,
+                   "not_found: the image does not differ from the clean plate where ball %d is predicted", n);
+        else
+            finish(b.r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_NOT_FOUND, "not_found: no coverage of ball %d in the image",
+                   n);
+        return false;
+    }
+    roi = cv::boundingRect(mask);
+    return true;
+}
+
+/* The measured geometry from the image moments of alpha: its sum, centroid and covariance less
+ * the pixel's own 1/12 px^2 (Sheppard), and the support's bounding box. On coverage of a ball
+ * wholly inside, a sum more than 3 % off the predicted area is mass_mismatch. On the plate signal
+ * (signal units, not pixels of coverage) no area or spread is reported. */
+static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &roi)
+{
+    const streak_prediction &p = *b.p;
+    moments2 mm = image_moments(alpha);
+    streak_geom *g = &b.r->measured;
+    g->area = mm.m0;
+    g->centroid[0] = mm.cx;
+    g->centroid[1] = mm.cy;
+    g->cov[0] = mm.xx - PIXEL_VAR;
+    g->cov[1] = mm.xy;
+    g->cov[2] = mm.yy - PIXEL_VAR;
+    g->bbox[0] = roi.x;
+    g->bbox[1] = roi.y;
+    g->bbox[2] = roi.x + roi.width;
+    g->bbox[3] = roi.y + roi.height;
+    if (!b.from_plate && !p.clipped && std::fabs(mm.m0 - p.geom.area) > 0.03 * p.geom.area)
+        b.flags |= STREAK_FLAG_MASS_MISMATCH;
+    if (b.from_plate) { /* signal units, not pixels of coverage: no area or spread to report */
+        g->area = NAN;
+        g->cov[0] = g->cov[1] = g->cov[2] = NAN;
+    }
+}
+
+/* The axis the methods measure along, into ax (and the result). On the coverage of a moving ball
+ * whose measured covariance is elongated (eigenvalues more than 0.5 px^2 apart) its principal
+ * direction is compared with the predicted axis (axis_mismatch beyond 2 degrees) and, for a
+ * streak longer than the ball and not clipped, replaces it; otherwise the predicted axis.
+ * Returns the measured covariance's larger eigenvalue (the at-rest check's spread). */
+static double measure_axis(ball_run &b, double ax[2])
+{
+    const streak_prediction &p = *b.p;
+    const streak_geom *g = &b.r->measured;
+    const double *pa = p.axis;
+    /* axis: principal direction of the measured covariance when elongated */
+    double tr = g->cov[0] + g->cov[2], dt = g->cov[0] * g->cov[2] - g->cov[1] * g->cov[1];
+    double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - dt));
+    double l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
+    ax[0] = pa[0];
+    ax[1] = pa[1];
+    if (!b.at_rest && !b.from_plate && l1 - l2 > 0.5) {
+        double ex = g->cov[1], ey = l1 - g->cov[0];
+        if (std::hypot(ex, ey) < 1e-12) {
+            ex = l1 - g->cov[2];
+            ey = g->cov[1];
+        }
+        double nrm = std::hypot(ex, ey);
+        ex /= nrm;
+        ey /= nrm;
+        if (ex * pa[0] + ey * pa[1] < 0) {
+            ex = -ex;
+            ey = -ey;
+        }
+        if (std::fabs(ex * pa[1] - ey * pa[0]) > std::sin(2.0 * PI / 180.0)) b.flags |= STREAK_FLAG_AXIS_MISMATCH;
+        /* the measured axis only where it is well defined (long streak, not clipped);
+         * otherwise the predicted one, which a wrong trajectory cannot exploit: the
+         * profile along it then simply disagrees */
+        if (!p.clipped && p.geom.length > p.diameter) {
+            ax[0] = ex;
+            ax[1] = ey;
+        }
+    }
+    b.r->axis[0] = ax[0];
+    b.r->axis[1] = ax[1];
+    return l1;
+}
+
+/* A ball at rest for the whole exposure: no streak; check its position. The measured centroid cm
+ * must be within tolerance + 3 x REST_POSITION_SIGMA of the predicted cp, and the excess of the
+ * measured larger second moment l1 over the predicted one no spread like a streak of more than
+ * REST_MOTION_PX; otherwise inconclusive "at_rest". The plate signal gives no position, and a
+ * clipped or unreliable ball no check. */
+static void rest_verdict(ball_run &b, const double cm[2], const double cp[2], double l1)
+{
+    const streak_prediction &p = *b.p;
+    streak_result *r = b.r;
+    streak_geom *g = &r->measured;
+    const unsigned flags = b.flags;
+    const double tol = b.opt->tolerance;
+    r->method = "position";
+    if (b.from_plate) {
+        r->method = "none";
+        finish(r, STREAK_INCONCLUSIVE, flags, "at_rest while in the image: no streak; the plate signal gives no "
+               "position check (no %s channel)", b.chan);
+        return;
+    }
+    if (p.clipped || (flags & STREAK_FLAGS_UNRELIABLE)) {
+        finish(r, STREAK_INCONCLUSIVE, flags, "at_rest, %s: no streak to measure",
+               flags_text(flags & ~(unsigned)STREAK_FLAG_AT_REST, STREAK_FLAGS_UNRELIABLE | STREAK_FLAG_CLIPPED).c_str());
+        return;
+    }
+    double de = std::hypot(cm[0] - cp[0], cm[1] - cp[1]);
+    /* equivalent length of the measured excess second moment (a uniform streak) */
+    double tr_p = p.geom.cov[0] + p.geom.cov[2];
+    double dt_p = p.geom.cov[0] * p.geom.cov[2] - p.geom.cov[1] * p.geom.cov[1];
+    double l1_p = 0.5 * tr_p + std::sqrt(std::max(0.0, 0.25 * tr_p * tr_p - dt_p));
+    double ex = std::max(0.0, l1 - l1_p);
+    double leq = std::sqrt(12.0 * ex);
+    for (int d = 0; d < 2; d++) {
+        g->start[d] = g->end[d] = cm[d] + (p.geom.start[d] - cp[d]);
+    }
+    g->length = leq;
+    r->error_px = de;
+    r->sigma_px = REST_POSITION_SIGMA;
+    if (de > tol + 3.0 * REST_POSITION_SIGMA)
+        finish(r, STREAK_FAIL, flags, "predicted at rest, but its centre is %.2f px off the predicted position", de);
+    else if (leq > REST_MOTION_PX)
+        finish(r, STREAK_FAIL, flags, "predicted at rest, but its coverage is spread like a %.1f px streak", leq);
+    else
+        finish(r, STREAK_INCONCLUSIVE, flags, "at_rest for the whole exposure: no streak to measure "
+               "(centre within %.2f px of the predicted position)", de);
+}
+
+/* A moving ball with an unreliable flag (occluded, curved, leaves_frame, saturated, not_found) is
+ * not measured: inconclusive, the flags and, for a curved path or one never wholly inside, why. */
+static void unreliable_verdict(ball_run &b)
+{
+    const unsigned flags = b.flags;
+    std::string why = flags_text(flags, STREAK_FLAGS_UNRELIABLE);
+    if (flags & STREAK_FLAG_CURVED)
+        finish(b.r, STREAK_INCONCLUSIVE, flags, "%s: the centre path bends %.2f px off its chord within the exposure",
+               why.c_str(), b.p->max_deviation);
+    else if (flags & STREAK_FLAG_LEAVES_FRAME)
+        finish(b.r, STREAK_INCONCLUSIVE, flags, "%s: the ball is never wholly inside the image while it moves",
+               why.c_str());
+    else
+        finish(b.r, STREAK_INCONCLUSIVE, flags, "%s", why.c_str());
+}
+
+/* Every method that applies, on alpha along ax about the fits' origin cm (cp: the predicted
+ * centroid), into the result: the profile fit (on the plate signal with a free amplitude), the
+ * moments (coverage, whole streak inside), the crossings and, on coverage wholly inside, the
+ * shear (streak_camera.cpp): its error is the difference of the slopes (px per px) times the
+ * ball's radius, what it moves the top of the ball against its centre. */
+static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &roi, const double ax[2],
+                            const double cm[2], const double cp[2])
+{
+    const streak_prediction &p = *b.p;
+    streak_result *r = b.r;
+    const bool from_plate = b.from_plate;
+
+    /* ---- profile: the predicted time density fitted to the visible coverage ---- */
+    double ra = 0.5 * p.diameter;
+    double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
+    fit_out fit;
+    if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u);
+    else fit = marginal_fit(alpha, p, ax, cm, pc_u);
+    if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
+
+    /* ---- moments (whole streak in the image) ---- */
+    if (!from_plate && !p.clipped) moments_method(p, r->measured, ax, cm, cp, fit, &r->moments);
+
+    /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
+    crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fit, from_plate, b.flags, b.opt, r);
+
+    /* ---- shear (streak_camera.cpp): what a rolling shutter does to a moving ball ---- */
+    if (!from_plate && !p.clipped) {
+        streak_shear_out sh = streak_shear(alpha, p);
+        if (sh.ok) {
+            r->shear_expected = sh.expected;
+            r->shear_measured = sh.measured;
+            r->shear.applicable = 1;
+            r->shear.error = std::fabs(sh.measured - sh.expected) * ra;
+            r->shear.sigma = sh.sigma * ra * SIGMA_SCALE;
+            r->shear.start[0] = r->shear.start[1] = r->shear.end[0] = r->shear.end[1] = NAN;
+            r->shear.length = NAN;
+        }
+    }
+}
+
+/* Which method reports, and which fails the ball if any. */
+namespace {
+struct method_choice {
+    const streak_method *primary = nullptr; /* reports; null: none has a sigma, none fails */
+    const streak_method *fail_m = nullptr;  /* the first off by more than tolerance + 3 sigma */
+    const char *fail_name = nullptr;        /* and its name */
+};
+} // namespace
+
+/* Every applicable method must agree with the trajectory; the most precise one decides a pass and
+ * gives the reported numbers. A method without an uncertainty estimate (the fit failed) is only a
+ * cross-check for gross errors. The reported method's name, error, sigma and measured ends and
+ * length go into the result. */
+static method_choice choose_method(ball_run &b)
+{
+    streak_result *r = b.r;
+    const double tol = b.opt->tolerance;
+    method_choice ch;
+    const streak_method *&primary = ch.primary;
+    const char *names[3] = {"crossings", "moments", b.from_plate ? "plate_profile" : "profile"};
+    const streak_method *ms[3] = {&r->crossings, &r->moments, &r->profile};
+    bool any_fail = false;
+    for (int q = 0; q < 3; q++) {
+        const streak_method *m = ms[q];
+        if (!m->applicable) continue;
+        double sg = m->sigma > 0 ? m->sigma : tol;
+        if (m->error > tol + 3.0 * sg && !any_fail) {
+            any_fail = true;
+            ch.fail_name = names[q];
+            ch.fail_m = m;
+        }
+        if (m->sigma > 0 && (!primary || m->sigma < primary->sigma)) {
+            primary = m;
+            r->method = names[q];
+        }
+    }
+    /* the shear only checks: it has no start or end to report */
+    if (r->shear.applicable && !any_fail && r->shear.error > tol + 3.0 * r->shear.sigma) {
+        any_fail = true;
+        ch.fail_name = "shear";
+        ch.fail_m = &r->shear;
+    }
+    if (!primary && any_fail) {
+        primary = ch.fail_m;
+        r->method = ch.fail_name;
+    }
+    if (primary) {
+        streak_geom *g = &r->measured;
+        r->error_px = primary->error;
+        r->sigma_px = primary->sigma;
+        g->start[0] = primary->start[0];
+        g->start[1] = primary->start[1];
+        g->end[0] = primary->end[0];
+        g->end[1] = primary->end[1];
+        g->length = primary->length;
+    }
+    return ch;
+}
+
+/* Whether the streak is cut by the image border while the ball moves: the visible part [t0, t1]
+ * starts after the shutter opens, or ends before it closes, within a sampled interval in which
+ * the centre moves. */
+static bool cut_while_moving(const streak_prediction &p, const streak_options *opt)
+{
+    bool cut_moving = false;
+    const double close = opt->open + opt->shutter;
+    for (int q = 0; q + 1 < p.nsamples; q++) {
+        bool moving = p.c[q + 1][0] != p.c[q][0] || p.c[q + 1][1] != p.c[q][1];
+        if (!moving) continue;
+        if ((p.t0 > opt->open + 1e-12 && p.t[q] <= p.t0 && p.t[q + 1] >= p.t0) ||
+            (p.t1 < close - 1e-12 && p.t[q] <= p.t1 && p.t[q + 1] >= p.t1))
+            cut_moving = true;
+    }
+    return cut_moving;
+}
+
+/* The verdict of a measured moving ball: fail when some method is off by more than tolerance +
+ * 3 sigma, pass when the reporting one is within the tolerance with 3 sigma <= tolerance,
+ * otherwise inconclusive with the reason (no method has a sigma, too imprecise, and on the plate
+ * signal a streak cut by the border while moving). */
+static void give_verdict(ball_run &b, const method_choice &ch)
+{
+    const streak_prediction &p = *b.p;
+    const streak_options *opt = b.opt;
+    streak_result *r = b.r;
+    const double tol = opt->tolerance;
+    const bool from_plate = b.from_plate;
+    const streak_method *primary = ch.primary;
+    /* on the plate signal, a streak cut by the image border while the ball moves has a
+     * single ramp: with the amplitude free nothing but photometry fixes its length, so no
+     * verdict either way (the fit's numbers are still reported) */
+    if (from_plate && p.clipped && cut_while_moving(p, opt)) {
+        const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
+        finish(r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_LEAVES_FRAME,
+               "leaves_frame: %s the image while moving; with a free amplitude the visible part does not fix "
+               "the length (plate_profile %.1f px)",
+               enters && leaves ? "enters and leaves" : enters ? "enters" : "leaves",
+               r->profile.applicable ? r->profile.length : NAN);
+    } else if (ch.fail_m) {
+        r->method = ch.fail_name;
+        r->error_px = ch.fail_m->error;
+        r->sigma_px = ch.fail_m->sigma;
+        finish(r, STREAK_FAIL, b.flags, "off by %.2f +- %.2f px (%s; tolerance %.2f px)", ch.fail_m->error,
+               ch.fail_m->sigma, ch.fail_name, tol);
+    } else if (!primary) {
+        finish(r, STREAK_INCONCLUSIVE, b.flags | (p.clipped ? (unsigned)STREAK_FLAG_LEAVES_FRAME : 0u), "%s",
+               p.clipped ? (from_plate ? "leaves_frame: the plate_profile fit on the visible part failed (with a free "
+                                         "amplitude the length needs both ends of the streak, or a rest phase, in the frame)"
+                                       : "leaves_frame: the profile fit on the visible part failed (too little of it, or too noisy)")
+                         : from_plate ? "the plate_profile fit failed (too noisy, or too little contrast against the plate)"
+                                      : "the profile fit failed (too noisy) and no other method applies");
+    } else if (primary->error > tol || 3.0 * primary->sigma > tol) {
+        /* too imprecise to pass, not clearly wrong */
+        const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
+        const char *why = "measurement uncertainty";
+        if (p.clipped) {
+            b.flags |= STREAK_FLAG_LEAVES_FRAME;
+            why = enters && leaves ? "leaves_frame: enters and leaves the image during the exposure"
+                  : enters         ? "leaves_frame: enters the image during the exposure"
+                                   : "leaves_frame: leaves the image during the exposure";
+        }
+        finish(r, STREAK_INCONCLUSIVE, b.flags, "%s; %s fixes it to +-%.2f px, a verdict needs 3 sigma <= %.2f px (off by %.2f px)",
+               why, r->method, primary->sigma, tol, primary->error);
+    } else {
+        finish(r, STREAK_PASS, b.flags, "within %.2f +- %.2f px (%s)", primary->error, primary->sigma, r->method);
+    }
+}
+
 static int streak_analyse_impl(const scene *s, const image_io_image *img, const streak_options *opt,
                                streak_report *rep, char *err, size_t errlen)
 {
@@ -191,396 +722,57 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
 
     /* ---- clean plate: the difference with the plate's own colour projected out (shadows), and
      * the predicted coverage of every ball the plate lacks (those whose centre moves) ---- */
-    const image_io_image *plate = opt->plate;
     plate_state ps;
-    if (plate_prepare(s, img, plate, balls, ps, err, errlen) != 0) return -1;
-    const std::vector<plate_raster> &rasters = ps.rasters;
-    const std::vector<char> &in_plate = ps.in_plate;
+    if (plate_prepare(s, img, opt->plate, balls, ps, err, errlen) != 0) return -1;
 
     bool any_coverage = false; /* the image carries the renderer's coverage of some ball */
     for (int i = 0; i < img->nextra && !any_coverage; i++)
         any_coverage = strncmp(img->extra[i].name, "cov.", 4) == 0;
 
     for (int bi = 0; bi < s->nballs; bi++) {
-        const scene_ball *ball = &s->balls[bi];
         const streak_prediction &p = *balls[(size_t)bi].pred;
-        streak_result *r = &rep->balls[bi];
-        r->ball = ball->number;
-        r->expected = p.geom;
-        r->t0 = p.t0;
-        r->t1 = p.t1;
-        r->method = "none";
-        r->error_px = NAN;
-        unsigned flags = 0;
-        const double *pa = p.axis;
-        auto finish = [&](streak_verdict v, unsigned fl, const char *fmt, auto... args) {
-            r->flags = fl;
-            r->verdict = v;
-            snprintf(r->reason, sizeof r->reason, fmt, args...);
-        };
+        ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->balls[bi], p.moving_fraction <= 0.0,
+                      0u, false, 0.0, -1.0, {0}};
+        snprintf(b.chan, sizeof b.chan, "cov.%d", b.ball->number);
+        result_begin(b.r, b.ball, p);
 
-        /* ---- flags from the prediction ---- */
-        const bool at_rest = p.moving_fraction <= 0.0;
-        if (at_rest) flags |= STREAK_FLAG_AT_REST;
-        else if (p.moving_fraction < 1.0 - 1e-9) flags |= STREAK_FLAG_PARTLY_AT_REST;
-        if (p.geom.length < p.diameter && !at_rest) flags |= STREAK_FLAG_SHORT;
-        if (p.max_deviation > 0.25) flags |= STREAK_FLAG_CURVED;
-        if (p.clipped) {
-            flags |= STREAK_FLAG_CLIPPED;
-            /* nothing left to measure: the ball is never wholly inside, or it is but does not
-             * move while it is */
-            if (p.t1 <= p.t0 || (!at_rest && !(p.geom.length > 0.0))) flags |= STREAK_FLAG_LEAVES_FRAME;
-        }
-        for (int bj = 0; bj < s->nballs; bj++) {
-            if (bj == bi) continue;
-            const streak_prediction &o = *balls[(size_t)bj].pred;
-            /* two balls at rest look the same at every instant: one check is enough */
-            int kmax = std::min(p.nsamples, o.nsamples);
-            if (p.moving_fraction <= 0.0 && o.moving_fraction <= 0.0) kmax = std::min(kmax, 1);
-            for (int k = 0; k < kmax; k++) {
-                if (o.depth[k] >= p.depth[k]) continue;
-                double ri = std::sqrt(std::max(p.q[k][0], p.q[k][2])) * 1.5;
-                double rj = std::sqrt(std::max(o.q[k][0], o.q[k][2])) * 1.5;
-                double d = std::hypot(p.m[k][0] - o.m[k][0], p.m[k][1] - o.m[k][1]);
-                if (d < ri + rj) {
-                    /* the bounding discs overlap: check the ellipses by sampling the nearer one's
-                     * outline against the farther one's interior */
-                    const double *qi = p.q[k], *qj = o.q[k];
-                    double det = qi[0] * qi[2] - qi[1] * qi[1];
-                    double L[2][2]; /* Q_j^(1/2) via Cholesky */
-                    L[0][0] = std::sqrt(qj[0]);
-                    L[1][0] = qj[1] / L[0][0];
-                    L[1][1] = std::sqrt(std::max(0.0, qj[2] - L[1][0] * L[1][0]));
-                    bool hit = false;
-                    for (int a = 0; a < 64 && !hit; a++) {
-                        for (double rr : {1.0, 0.5, 0.0}) {
-                            double c = std::cos(a * PI / 32) * rr, sn = std::sin(a * PI / 32) * rr;
-                            double x = o.m[k][0] + L[0][0] * c - p.m[k][0];
-                            double y = o.m[k][1] + L[1][0] * c + L[1][1] * sn - p.m[k][1];
-                            double v = (qi[2] * x * x - 2 * qi[1] * x * y + qi[0] * y * y) / det;
-                            if (v < 1.0) {
-                                hit = true;
-                                break;
-                            }
-                        }
-                    }
-                    if (hit) {
-                        flags |= STREAK_FLAG_OCCLUDED;
-                        break;
-                    }
-                }
+        /* ---- flags: from the prediction, and whether a nearer ball hides this one at some
+         * instant; the path for the contract ---- */
+        b.flags = prediction_flags(p);
+        for (int bj = 0; bj < s->nballs; bj++)
+            if (bj != bi && occluded_by(p, *balls[(size_t)bj].pred)) {
+                b.flags |= STREAK_FLAG_OCCLUDED;
+                break;
             }
-        }
+        b.path = path_length_px(p);
 
-        /* ---- the contract: a ball that the trajectory puts in the frame, unoccluded, and that
-         * moves by more than a pixel during the exposure must be found; not finding it is a
-         * fail, not "inconclusive". (In the coverage path a ball at rest in the frame too: its
-         * position is checked.) Its visible part is the predicted coverage inside the image. ---- */
-        const double path = path_length_px(p);
-        double visible = -1.0; /* px^2, computed when needed */
-        auto must_be_found = [&](bool by_plate) {
-            if (flags & STREAK_FLAG_OCCLUDED) return false;
-            if (!(path > CONTRACT_MIN_PATH_PX) && !(at_rest && !by_plate)) return false;
-            if (visible < 0.0)
-                visible = cv::sum(plate && !in_plate[(size_t)bi] ? rasters[(size_t)bi].cov : raster_prediction(p, W, H).cov)[0];
-            return visible >= CONTRACT_MIN_VISIBLE_PX2;
-        };
-
-        /* ---- coverage ---- */
-        char chan[32];
-        snprintf(chan, sizeof chan, "cov.%d", ball->number);
-        const float *cov = image_io_find_channel(img, chan);
-        if (!cov && !plate) {
-            if (any_coverage && must_be_found(false))
-                finish(STREAK_FAIL, flags | STREAK_FLAG_NOT_FOUND,
-                       "not_found: the image has coverage channels but no %s, and the trajectory puts ball %d in the "
-                       "frame (%.0f px^2 of it, moving %.1f px)", chan, ball->number, visible, path);
-            else
-                finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_NOT_FOUND,
-                       "not_found: the image has no %s channel (render with --aov coverage, or give --plate)", chan);
-            continue;
-        }
+        /* ---- the signal: coverage, or image - plate; where it is ---- */
         cv::Mat alpha;
-        const bool from_plate = !cov;
-        r->from_plate = from_plate;
-        if (from_plate && in_plate[(size_t)bi]) {
-            /* at rest all exposure: the plate holds it too, there is nothing to measure */
-            finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_AT_REST,
-                   "at_rest for the whole exposure: no streak; the clean plate holds the ball too, so its position "
-                   "is not checked (no %s channel)", chan);
-            continue;
-        }
-        if (from_plate) {
-            plate_signal(ps, bi, s->nballs, img, plate, alpha, flags);
-            if (must_be_found(true)) {
-                bool any = false;
-                const double chi2 = plate_found_chi2(ps, bi, &any);
-                if (any && chi2 < PLATE_FOUND_CHI2) {
-                    finish(STREAK_FAIL, flags | STREAK_FLAG_NOT_FOUND,
-                           "not_found: ball %d is predicted in the frame (%.0f px^2, moving %.1f px); image - plate "
-                           "is only noise there (chi^2 %.1f < %.0f)",
-                           ball->number, visible, path, chi2, PLATE_FOUND_CHI2);
-                    continue;
-                }
-            }
-        } else {
-            alpha = cv::Mat(H, W, CV_32F, const_cast<float *>(cov)).clone();
-            cv::max(alpha, 0.0, alpha);
-            if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) flags |= STREAK_FLAG_SATURATED;
-        }
-        cv::Mat mask = from_plate ? (rasters[(size_t)bi].cov > 0.0f) : (alpha > 1e-4f);
-        cv::Mat labels, stats, cents;
-        int ncomp = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
-        std::vector<double> cmass((size_t)ncomp, 0.0);
-        for (int j = 0; j < H; j++)
-            for (int i = 0; i < W; i++) cmass[(size_t)labels.at<int>(j, i)] += alpha.at<float>(j, i);
-        double total = 0;
-        for (int c = 1; c < ncomp; c++) total += cmass[(size_t)c];
-        int significant = 0;
-        for (int c = 1; c < ncomp; c++)
-            if (cmass[(size_t)c] >= std::max(1.0, 0.01 * total)) significant++;
-        if (significant > 1 && !from_plate) flags |= STREAK_FLAG_FRAGMENTED;
-        if (total <= 0.0) {
-            if (must_be_found(from_plate))
-                finish(STREAK_FAIL, flags | STREAK_FLAG_NOT_FOUND,
-                       "not_found: the trajectory puts ball %d in the frame (%.0f px^2 of it, moving %.1f px) but the "
-                       "image has %s", ball->number, visible, path,
-                       from_plate ? "no difference from the clean plate there" : "no coverage of it");
-            else if (flags & STREAK_FLAG_LEAVES_FRAME) /* as predicted: outside the image */
-                finish(STREAK_INCONCLUSIVE, flags, "leaves_frame: ball %d is outside the image during the exposure",
-                       ball->number);
-            else if (from_plate)
-                finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_NOT_FOUND,
-                       "not_found: the image does not differ from the clean plate where ball %d is predicted", ball->number);
-            else
-                finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_NOT_FOUND, "not_found: no coverage of ball %d in the image",
-                       ball->number);
-            continue;
-        }
-        cv::Rect roi = cv::boundingRect(mask);
+        if (!ball_signal(b, any_coverage, alpha)) continue;
+        cv::Rect roi;
+        if (!find_signal(b, alpha, roi)) continue;
 
-        /* ---- moments ---- */
-        moments2 mm = image_moments(alpha);
-        streak_geom *g = &r->measured;
-        g->area = mm.m0;
-        g->centroid[0] = mm.cx;
-        g->centroid[1] = mm.cy;
-        g->cov[0] = mm.xx - PIXEL_VAR;
-        g->cov[1] = mm.xy;
-        g->cov[2] = mm.yy - PIXEL_VAR;
-        g->bbox[0] = roi.x;
-        g->bbox[1] = roi.y;
-        g->bbox[2] = roi.x + roi.width;
-        g->bbox[3] = roi.y + roi.height;
-        if (!from_plate && !p.clipped && std::fabs(mm.m0 - p.geom.area) > 0.03 * p.geom.area)
-            flags |= STREAK_FLAG_MASS_MISMATCH;
-        if (from_plate) { /* signal units, not pixels of coverage: no area or spread to report */
-            g->area = NAN;
-            g->cov[0] = g->cov[1] = g->cov[2] = NAN;
-        }
-
-        /* axis: principal direction of the measured covariance when elongated */
-        double tr = g->cov[0] + g->cov[2], dt = g->cov[0] * g->cov[2] - g->cov[1] * g->cov[1];
-        double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - dt));
-        double l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
-        double ax[2] = {pa[0], pa[1]};
-        if (!at_rest && !from_plate && l1 - l2 > 0.5) {
-            double ex = g->cov[1], ey = l1 - g->cov[0];
-            if (std::hypot(ex, ey) < 1e-12) {
-                ex = l1 - g->cov[2];
-                ey = g->cov[1];
-            }
-            double nrm = std::hypot(ex, ey);
-            ex /= nrm;
-            ey /= nrm;
-            if (ex * pa[0] + ey * pa[1] < 0) {
-                ex = -ex;
-                ey = -ey;
-            }
-            if (std::fabs(ex * pa[1] - ey * pa[0]) > std::sin(2.0 * PI / 180.0)) flags |= STREAK_FLAG_AXIS_MISMATCH;
-            /* the measured axis only where it is well defined (long streak, not clipped);
-             * otherwise the predicted one, which a wrong trajectory cannot exploit: the
-             * profile along it then simply disagrees */
-            if (!p.clipped && p.geom.length > p.diameter) {
-                ax[0] = ex;
-                ax[1] = ey;
-            }
-        }
-        r->axis[0] = ax[0];
-        r->axis[1] = ax[1];
+        /* ---- the measured geometry and the axis ---- */
+        measure_moments(b, alpha, roi);
+        double ax[2];
+        const double l1 = measure_axis(b, ax);
         /* origin of the fits: the measured centroid, or on the plate signal (whose centroid is
          * the ball's contrast's, not its coverage's) the predicted one */
-        const double *cp = p.geom.centroid, *cm = from_plate ? cp : g->centroid;
+        const double *cp = p.geom.centroid, *cm = b.from_plate ? cp : b.r->measured.centroid;
 
         /* ---- a ball at rest for the whole exposure: no streak; check its position ---- */
-        if (at_rest) {
-            r->method = "position";
-            if (from_plate) {
-                r->method = "none";
-                finish(STREAK_INCONCLUSIVE, flags, "at_rest while in the image: no streak; the plate signal gives no "
-                       "position check (no %s channel)", chan);
-                continue;
-            }
-            if (p.clipped || (flags & STREAK_FLAGS_UNRELIABLE)) {
-                finish(STREAK_INCONCLUSIVE, flags, "at_rest, %s: no streak to measure",
-                       flags_text(flags & ~(unsigned)STREAK_FLAG_AT_REST, STREAK_FLAGS_UNRELIABLE | STREAK_FLAG_CLIPPED).c_str());
-                continue;
-            }
-            double de = std::hypot(cm[0] - cp[0], cm[1] - cp[1]);
-            /* equivalent length of the measured excess second moment (a uniform streak) */
-            double tr_p = p.geom.cov[0] + p.geom.cov[2];
-            double dt_p = p.geom.cov[0] * p.geom.cov[2] - p.geom.cov[1] * p.geom.cov[1];
-            double l1_p = 0.5 * tr_p + std::sqrt(std::max(0.0, 0.25 * tr_p * tr_p - dt_p));
-            double ex = std::max(0.0, l1 - l1_p);
-            double leq = std::sqrt(12.0 * ex);
-            for (int d = 0; d < 2; d++) {
-                g->start[d] = g->end[d] = cm[d] + (p.geom.start[d] - cp[d]);
-            }
-            g->length = leq;
-            r->error_px = de;
-            r->sigma_px = REST_POSITION_SIGMA;
-            if (de > tol + 3.0 * REST_POSITION_SIGMA)
-                finish(STREAK_FAIL, flags, "predicted at rest, but its centre is %.2f px off the predicted position", de);
-            else if (leq > REST_MOTION_PX)
-                finish(STREAK_FAIL, flags, "predicted at rest, but its coverage is spread like a %.1f px streak", leq);
-            else
-                finish(STREAK_INCONCLUSIVE, flags, "at_rest for the whole exposure: no streak to measure "
-                       "(centre within %.2f px of the predicted position)", de);
+        if (b.at_rest) {
+            rest_verdict(b, cm, cp, l1);
             continue;
         }
-        if (flags & STREAK_FLAGS_UNRELIABLE) {
-            std::string why = flags_text(flags, STREAK_FLAGS_UNRELIABLE);
-            if (flags & STREAK_FLAG_CURVED)
-                finish(STREAK_INCONCLUSIVE, flags, "%s: the centre path bends %.2f px off its chord within the exposure",
-                       why.c_str(), p.max_deviation);
-            else if (flags & STREAK_FLAG_LEAVES_FRAME)
-                finish(STREAK_INCONCLUSIVE, flags, "%s: the ball is never wholly inside the image while it moves",
-                       why.c_str());
-            else
-                finish(STREAK_INCONCLUSIVE, flags, "%s", why.c_str());
+        if (b.flags & STREAK_FLAGS_UNRELIABLE) {
+            unreliable_verdict(b);
             continue;
         }
 
-        /* ---- profile: the predicted time density fitted to the visible coverage ---- */
-        double ra = 0.5 * p.diameter;
-        double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
-        fit_out fit;
-        if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u);
-        else fit = marginal_fit(alpha, p, ax, cm, pc_u);
-        if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
-
-        /* ---- moments (whole streak in the image) ---- */
-        if (!from_plate && !p.clipped) moments_method(p, *g, ax, cm, cp, fit, &r->moments);
-
-        /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
-        crossings_method(s, ball, p, alpha, roi, ax, cm, cp, fit, from_plate, flags, opt, r);
-
-        /* ---- shear (streak_camera.cpp): what a rolling shutter does to a moving ball ---- */
-        if (!from_plate && !p.clipped) {
-            streak_shear_out sh = streak_shear(alpha, p);
-            if (sh.ok) {
-                r->shear_expected = sh.expected;
-                r->shear_measured = sh.measured;
-                r->shear.applicable = 1;
-                r->shear.error = std::fabs(sh.measured - sh.expected) * ra;
-                r->shear.sigma = sh.sigma * ra * SIGMA_SCALE;
-                r->shear.start[0] = r->shear.start[1] = r->shear.end[0] = r->shear.end[1] = NAN;
-                r->shear.length = NAN;
-            }
-        }
-
-        /* ---- choose, verdict ---- */
-        /* Every applicable method must agree with the trajectory; the most precise one decides
-         * a pass and gives the reported numbers. A method without an uncertainty estimate (the
-         * fit failed) is only a cross-check for gross errors. */
-        const streak_method *primary = nullptr;
-        const char *names[3] = {"crossings", "moments", from_plate ? "plate_profile" : "profile"};
-        const streak_method *ms[3] = {&r->crossings, &r->moments, &r->profile};
-        bool any_fail = false;
-        const char *fail_name = nullptr;
-        const streak_method *fail_m = nullptr;
-        for (int q = 0; q < 3; q++) {
-            const streak_method *m = ms[q];
-            if (!m->applicable) continue;
-            double sg = m->sigma > 0 ? m->sigma : tol;
-            if (m->error > tol + 3.0 * sg && !any_fail) {
-                any_fail = true;
-                fail_name = names[q];
-                fail_m = m;
-            }
-            if (m->sigma > 0 && (!primary || m->sigma < primary->sigma)) {
-                primary = m;
-                r->method = names[q];
-            }
-        }
-        /* the shear only checks: it has no start or end to report */
-        if (r->shear.applicable && !any_fail && r->shear.error > tol + 3.0 * r->shear.sigma) {
-            any_fail = true;
-            fail_name = "shear";
-            fail_m = &r->shear;
-        }
-        if (!primary && any_fail) {
-            primary = fail_m;
-            r->method = fail_name;
-        }
-        if (primary) {
-            r->error_px = primary->error;
-            r->sigma_px = primary->sigma;
-            g->start[0] = primary->start[0];
-            g->start[1] = primary->start[1];
-            g->end[0] = primary->end[0];
-            g->end[1] = primary->end[1];
-            g->length = primary->length;
-        }
-        /* on the plate signal, a streak cut by the image border while the ball moves has a
-         * single ramp: with the amplitude free nothing but photometry fixes its length, so no
-         * verdict either way (the fit's numbers are still reported) */
-        bool cut_moving = false;
-        if (from_plate && p.clipped) {
-            const double close = opt->open + opt->shutter;
-            for (int q = 0; q + 1 < p.nsamples; q++) {
-                bool moving = p.c[q + 1][0] != p.c[q][0] || p.c[q + 1][1] != p.c[q][1];
-                if (!moving) continue;
-                if ((p.t0 > opt->open + 1e-12 && p.t[q] <= p.t0 && p.t[q + 1] >= p.t0) ||
-                    (p.t1 < close - 1e-12 && p.t[q] <= p.t1 && p.t[q + 1] >= p.t1))
-                    cut_moving = true;
-            }
-        }
-        if (cut_moving) {
-            const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
-            finish(STREAK_INCONCLUSIVE, flags | STREAK_FLAG_LEAVES_FRAME,
-                   "leaves_frame: %s the image while moving; with a free amplitude the visible part does not fix "
-                   "the length (plate_profile %.1f px)",
-                   enters && leaves ? "enters and leaves" : enters ? "enters" : "leaves",
-                   r->profile.applicable ? r->profile.length : NAN);
-        } else if (any_fail) {
-            r->method = fail_name;
-            r->error_px = fail_m->error;
-            r->sigma_px = fail_m->sigma;
-            finish(STREAK_FAIL, flags, "off by %.2f +- %.2f px (%s; tolerance %.2f px)", fail_m->error,
-                   fail_m->sigma, fail_name, tol);
-        } else if (!primary) {
-            finish(STREAK_INCONCLUSIVE, flags | (p.clipped ? (unsigned)STREAK_FLAG_LEAVES_FRAME : 0u), "%s",
-                   p.clipped ? (from_plate ? "leaves_frame: the plate_profile fit on the visible part failed (with a free "
-                                             "amplitude the length needs both ends of the streak, or a rest phase, in the frame)"
-                                           : "leaves_frame: the profile fit on the visible part failed (too little of it, or too noisy)")
-                             : from_plate ? "the plate_profile fit failed (too noisy, or too little contrast against the plate)"
-                                          : "the profile fit failed (too noisy) and no other method applies");
-        } else if (primary->error > tol || 3.0 * primary->sigma > tol) {
-            /* too imprecise to pass, not clearly wrong */
-            const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
-            const char *why = "measurement uncertainty";
-            if (p.clipped) {
-                flags |= STREAK_FLAG_LEAVES_FRAME;
-                why = enters && leaves ? "leaves_frame: enters and leaves the image during the exposure"
-                      : enters         ? "leaves_frame: enters the image during the exposure"
-                                       : "leaves_frame: leaves the image during the exposure";
-            }
-            finish(STREAK_INCONCLUSIVE, flags, "%s; %s fixes it to +-%.2f px, a verdict needs 3 sigma <= %.2f px (off by %.2f px)",
-                   why, r->method, primary->sigma, tol, primary->error);
-        } else {
-            finish(STREAK_PASS, flags, "within %.2f +- %.2f px (%s)", primary->error, primary->sigma, r->method);
-        }
+        /* ---- the methods, the choice of the reporting one, the verdict ---- */
+        measure_methods(b, alpha, roi, ax, cm, cp);
+        give_verdict(b, choose_method(b));
     }
     return 0;
 }
