@@ -104,22 +104,6 @@ static const char *field_text(field f, size_t *len)
     return f.text;
 }
 
-static bool parse_text(parse_ctx *c, const char *s, size_t len, const char *name, scene_pos pos, double *out);
-
-static bool parse_number(parse_ctx *c, struct fy_node *n, const char *name, scene_pos pos, double *out)
-{
-    size_t len = 0;
-    const char *s = scalar_text(n, &len);
-    return parse_text(c, s, len, name, pos, out);
-}
-
-static bool parse_field(parse_ctx *c, field f, double *out)
-{
-    size_t len = 0;
-    const char *s = field_text(f, &len);
-    return parse_text(c, s, len, f.name, f.pos, out);
-}
-
 static bool parse_text(parse_ctx *c, const char *s, size_t len, const char *name, scene_pos pos, double *out)
 {
     if (!s) {
@@ -138,6 +122,20 @@ static bool parse_text(parse_ctx *c, const char *s, size_t len, const char *name
     else
         fail_at(c, pos, "%s: '%.*s%s' %s", name, shown, s, more, num_reason(st));
     return false;
+}
+
+static bool parse_number(parse_ctx *c, struct fy_node *n, const char *name, scene_pos pos, double *out)
+{
+    size_t len = 0;
+    const char *s = scalar_text(n, &len);
+    return parse_text(c, s, len, name, pos, out);
+}
+
+static bool parse_field(parse_ctx *c, field f, double *out)
+{
+    size_t len = 0;
+    const char *s = field_text(f, &len);
+    return parse_text(c, s, len, f.name, f.pos, out);
 }
 
 /* A number in [lo, hi] (unit for the message: "m", "s", ""). Below lo the message keeps the

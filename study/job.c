@@ -489,6 +489,7 @@ done:
     bs_traj_free(traj);
     bs_scene_free(sc);
     free(yaml);
-    r->wall_s = now() - t_start;
-    r->free_s = r->wall_s - (f0 - t_start);
+    double f1 = now();
+    r->wall_s = f1 - t_start;
+    r->free_s = f1 - f0;
 }

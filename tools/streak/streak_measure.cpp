@@ -179,11 +179,12 @@ struct ball_run {
     const streak_prediction *p;
     streak_result *r;
     bool at_rest;                 /* the centre does not move during the exposure */
-    unsigned flags;
-    bool from_plate;              /* measured on image - plate: the image has no cov.N of it */
-    double path;                  /* px, the projected centre's path over the whole shutter */
-    double visible;               /* px^2 of predicted coverage inside the image (< 0: not yet) */
-    char chan[32];                /* the coverage channel's name, "cov.N" */
+    /* what the steps find out, in the order they do */
+    unsigned flags = 0;
+    bool from_plate = false;      /* measured on image - plate: the image has no cov.N of it */
+    double path = 0.0;            /* px, the projected centre's path over the whole shutter */
+    double visible = -1.0;        /* px^2 of predicted coverage inside the image (< 0: not yet) */
+    char chan[32] = {0};          /* the coverage channel's name, "cov.N" */
 };
 } // namespace
 
@@ -731,8 +732,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
 
     for (int bi = 0; bi < s->nballs; bi++) {
         const streak_prediction &p = *balls[(size_t)bi].pred;
-        ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->balls[bi], p.moving_fraction <= 0.0,
-                      0u, false, 0.0, -1.0, {0}};
+        ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->balls[bi], p.moving_fraction <= 0.0};
         snprintf(b.chan, sizeof b.chan, "cov.%d", b.ball->number);
         result_begin(b.r, b.ball, p);
 
