@@ -624,7 +624,40 @@ static bool table_pair(parse_ctx *c, int key, field f, void *user)
 }
 
 static const char *const physics_keys[] = {"g", "mass", "mu_slide", "mu_roll", "spin_decel", "e_ball",
-                                           "mu_ball", "e_cushion", "mu_cushion", "e_table", NULL};
+                                           "mu_ball", "e_cushion", "mu_cushion", "e_table",
+                                           "ball_friction", "ball_friction_fit", NULL};
+static const char *const ball_friction_models[] = {"speed", "constant", NULL};
+
+/* physics.ball_friction: the ball–ball friction model, `speed` (mu from the slip speed, the
+ * default) or `constant` (physics.mu_ball). */
+static bool get_ball_friction(parse_ctx *c, field f, scene_physics *p)
+{
+    int k;
+    if (!get_word(c, f, ball_friction_models, &k)) return false;
+    p->ball_friction = k;
+    return true;
+}
+
+/* physics.ball_friction_fit: [a, b, c] of mu(v) = a + b exp(-c v): a, b >= 0 with a + b (the
+ * friction at zero slip) at most SCENE_MAX_MU, c in [0, SCENE_MAX_FRICTION_DECAY] s/m. */
+static bool get_ball_friction_fit(parse_ctx *c, field f, scene_physics *p)
+{
+    double v[3];
+    if (get_vec(c, f, v, 3, 0) != 3) return false;
+    if (!(v[0] >= 0.0 && v[1] >= 0.0 && v[0] + v[1] <= SCENE_MAX_MU)) {
+        fail_at(c, f.pos, "%s: a and b must be >= 0 with a + b at most %g, got [%g, %g, ...]", f.name, SCENE_MAX_MU,
+                v[0], v[1]);
+        return false;
+    }
+    if (!(v[2] >= 0.0 && v[2] <= SCENE_MAX_FRICTION_DECAY)) {
+        fail_at(c, f.pos, "%s: c must lie in [0, %g] s/m, got %g", f.name, SCENE_MAX_FRICTION_DECAY, v[2]);
+        return false;
+    }
+    p->mu_ball_a = v[0];
+    p->mu_ball_b = v[1];
+    p->mu_ball_c = v[2];
+    return true;
+}
 
 static bool physics_pair(parse_ctx *c, int key, field f, void *user)
 {
@@ -640,6 +673,8 @@ static bool physics_pair(parse_ctx *c, int key, field f, void *user)
     case 7: return get_num_in(c, f, &p->e_cushion, 0.0, 1.0, false, false);
     case 8: return get_range(c, f, &p->mu_cushion, 0.0, SCENE_MAX_MU, "");
     case 9: return get_num_in(c, f, &p->e_table, 0.0, 1.0, false, false);
+    case 10: return get_ball_friction(c, f, p);
+    case 11: return get_ball_friction_fit(c, f, p);
     }
     return false;
 }
@@ -1000,6 +1035,11 @@ void scene_physics_defaults(scene_physics *p)
         .spin_decel = 10.0,
         .e_ball = 0.95,
         .mu_ball = 0.06,
+        .ball_friction = SCENE_BALL_FRICTION_SPEED,
+        /* Alciatore TP A.14's fit to Marlow's table 10 */
+        .mu_ball_a = 0.00995,
+        .mu_ball_b = 0.108,
+        .mu_ball_c = 1.088,
         .e_cushion = 0.85,
         .mu_cushion = 0.2,
         .e_table = 0.5,

@@ -159,6 +159,11 @@ typedef struct {
     vec3 rail_color;          /* linear RGB albedo */
 } scene_table;
 
+/* The ball–ball friction model (docs/physics.md): mu from the contact's slip speed v,
+ * mu(v) = a + b exp(-c v) (Alciatore TP A.14's fit to Marlow's measurements), or a constant. */
+typedef enum { SCENE_BALL_FRICTION_SPEED = 0, SCENE_BALL_FRICTION_CONSTANT = 1 } scene_ball_friction;
+#define SCENE_MAX_FRICTION_DECAY 100.0 /* s/m, c of the speed-dependent ball friction */
+
 /* Physical constants; defaults and their sources in docs/physics.md, all overridable in `physics:`. */
 typedef struct {
     double g;               /* m s^-2 */
@@ -167,7 +172,9 @@ typedef struct {
     double mu_roll;         /* rolling resistance (deceleration mu_roll * g) */
     double spin_decel;      /* decay of spin about the vertical, rad s^-2 */
     double e_ball;          /* ball-ball restitution */
-    double mu_ball;         /* ball-ball friction */
+    double mu_ball;         /* ball-ball friction of the constant model */
+    int ball_friction;      /* scene_ball_friction */
+    double mu_ball_a, mu_ball_b, mu_ball_c; /* speed model: mu(v) = a + b exp(-c v), v in m/s */
     double e_cushion;       /* ball-cushion restitution */
     double mu_cushion;      /* ball-cushion friction */
     double e_table;         /* ball-table restitution */

@@ -15,7 +15,11 @@
  * components) meets a tangential mobility 1/m + R²/I per ball = 7/(2m), so the sticking impulse is
  * m·|u_t|/7 and the friction impulse is min(μ·Pn, m·|u_t|/7) against u_t. This is the throw model of
  * Alciatore, TP A.14 "The effects of cut angle, speed, and spin on object ball throw" (2006): it
- * gives cut-induced and spin-induced throw, zero throw head-on without spin.
+ * gives cut-induced and spin-induced throw, zero throw head-on without spin. The friction coefficient
+ * depends on the slip speed |u_t| at impact (physics.ball_friction: speed, the default):
+ *     μ(|u_t|) = a + b·exp(−c·|u_t|),  a = 0.00995, b = 0.108, c = 1.088 s/m
+ * (Alciatore TP A.14's fit to Marlow's measurements, table 10: μ ≈ 0.11, 0.06, 0.01 at 0.07, 0.7
+ * and 7 m/s), or the constant physics.mu_ball (physics.ball_friction: constant).
  *
  * Ball–cushion: Han 2005, "Dynamics in carom and three cushion billiards", J. Mech. Sci. Tech.
  * 19(4), eqs. 11–21: the nose touches the ball above its centre at the angle θ with
@@ -70,6 +74,20 @@ typedef struct {
     int approach;  /* approaching by the event finder's test */
 } contact_geo;
 
+/* The ball–ball friction coefficient at a contact slipping at slip (m/s). */
+static double ball_mu(const scene_physics *ph, double slip)
+{
+    if (ph->ball_friction == SCENE_BALL_FRICTION_CONSTANT) return ph->mu_ball;
+    return ph->mu_ball_a + ph->mu_ball_b * exp(-ph->mu_ball_c * slip);
+}
+
+/* 1 if some slip meets a friction coefficient above 0 */
+static int ball_mu_any(const scene_physics *ph)
+{
+    if (ph->ball_friction == SCENE_BALL_FRICTION_CONSTANT) return ph->mu_ball > 0.0;
+    return ph->mu_ball_a > 0.0 || ph->mu_ball_b > 0.0;
+}
+
 static double ball_energy(double m, double R, vec3 v, vec3 om)
 {
     return 0.5 * m * (v.x * v.x + v.y * v.y) + 0.2 * m * R * R * v3_dot(om, om);
@@ -119,7 +137,7 @@ static int solve_normals(const sim_contact *c, const contact_geo *g, int nc, con
 
 int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3 *om, sim_contact *c, int nc)
 {
-    const double m = w->ph.mass, mu = w->ph.mu_ball, m_inv = 1.0 / m;
+    const double m = w->ph.mass, m_inv = 1.0 / m;
     contact_geo g[SIM_GROUP_MAX];
     int act[SIM_GROUP_MAX];
     if (nc > SIM_GROUP_MAX) nc = SIM_GROUP_MAX;
@@ -170,7 +188,7 @@ int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3
         v[c[k].b].y += dv.y;
         nimp++;
     }
-    if (nimp == 0 || !(mu > 0.0)) return nimp;
+    if (nimp == 0 || !ball_mu_any(&w->ph)) return nimp;
 
     /* friction: every contact from the same post-normal state */
     vec3 Pt[SIM_GROUP_MAX], ut[SIM_GROUP_MAX];
@@ -187,7 +205,7 @@ int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3
         ut[k] = v3_sub(u, v3_scale(n, v3_dot(u, n)));
         double lu = v3_len(ut[k]);
         if (!(lu > 0.0)) continue;
-        double stick = m * lu / 7.0, slide = mu * c[k].lambda;
+        double stick = m * lu / 7.0, slide = ball_mu(&w->ph, lu) * c[k].lambda;
         Pt[k] = v3_scale(ut[k], -(stick < slide ? stick : slide) / lu);
         nf++;
     }

@@ -95,6 +95,13 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
                  SCENE_MAX_MU, SCENE_MAX_SPIN_DECEL);
         return SIM_BAD_INPUT;
     }
+    if (!(p->ball_friction == SCENE_BALL_FRICTION_SPEED || p->ball_friction == SCENE_BALL_FRICTION_CONSTANT) ||
+        !within(p->mu_ball_a, 0.0, SCENE_MAX_MU) || !within(p->mu_ball_b, 0.0, SCENE_MAX_MU - p->mu_ball_a) ||
+        !within(p->mu_ball_c, 0.0, SCENE_MAX_FRICTION_DECAY)) {
+        snprintf(err, errlen, "physics: ball friction: a known model, a, b >= 0 with a + b <= %g, c in [0, %g] s/m",
+                 SCENE_MAX_MU, SCENE_MAX_FRICTION_DECAY);
+        return SIM_BAD_INPUT;
+    }
     if (!(p->e_ball >= 0.0 && p->e_ball <= 1.0) || !(p->e_cushion >= 0.0 && p->e_cushion <= 1.0) ||
         !(p->e_table >= 0.0 && p->e_table <= 1.0)) {
         snprintf(err, errlen, "physics: restitution coefficients must lie in [0, 1]");

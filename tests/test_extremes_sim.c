@@ -230,7 +230,7 @@ static void symmetric_strike(int friction, sim_ball_info out[3])
 {
     scene_physics ph;
     sim_default_physics(&ph);
-    if (!friction) ph.mu_ball = 0.0;
+    if (!friction) ph.mu_ball = 0.0, ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
     sim_ball_def b[3] = {ball_at(0, -0.5, 0.0), ball_at(1, 0.0, R), ball_at(2, 0.0, -R)};
     sim_world *w = world(b, 3, SCENE_TABLE_CLOTH, &ph);
     char err[256];

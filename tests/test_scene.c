@@ -226,3 +226,34 @@ Test(scene_errors, a_folder_is_not_a_scene)
     rmdir(dir);
     free(dir);
 }
+
+/* physics.ball_friction: the speed model by default with Alciatore's TP A.14 constants, the
+ * constant model on request, and the fit's ranges */
+Test(scene_parse, ball_friction_model_and_fit)
+{
+    scene s;
+    char err[1024], *path;
+    cr_assert_eq(load_text("physics: {}\n", &s, err, sizeof err, &path), 0, "%s", err);
+    cr_expect_eq(s.physics.ball_friction, SCENE_BALL_FRICTION_SPEED);
+    cr_expect_float_eq(s.physics.mu_ball_a, 0.00995, 0.0);
+    cr_expect_float_eq(s.physics.mu_ball_b, 0.108, 0.0);
+    cr_expect_float_eq(s.physics.mu_ball_c, 1.088, 0.0);
+    scene_free(&s);
+    free(path);
+    cr_assert_eq(load_text("physics:\n  ball_friction: constant\n  mu_ball: 0.05\n  ball_friction_fit: [0.01, 0.1, 2]\n",
+                           &s, err, sizeof err, &path),
+                 0, "%s", err);
+    cr_expect_eq(s.physics.ball_friction, SCENE_BALL_FRICTION_CONSTANT);
+    cr_expect_float_eq(s.physics.mu_ball, 0.05, 0.0);
+    cr_expect_float_eq(s.physics.mu_ball_c, 2.0, 0.0);
+    scene_free(&s);
+    free(path);
+}
+
+Test(scene_errors, ball_friction_bad_model_and_fit)
+{
+    expect_error("physics:\n  ball_friction: marlow\n", 2, 18, "expected one of speed, constant");
+    expect_error("physics:\n  ball_friction_fit: [1.5, 1, 1]\n", 2, 23, "a + b at most 2");
+    expect_error("physics:\n  ball_friction_fit: [0.01, 0.1, -1]\n", 2, 23, "c must lie in [0, 100] s/m");
+    expect_error("physics:\n  ball_friction_fit: [0.01, 0.1]\n", 2, 23, "expected 3 numbers");
+}

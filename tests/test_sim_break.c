@@ -165,6 +165,7 @@ Test(sim_break, newtons_cradle_passes_the_speed_along)
     scene_physics ph;
     sim_default_physics(&ph);
     ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
+    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
     ph.e_ball = 1.0;
     sim_ball_def b[6];
     b[0] = tu_ball(0, -0.5, 0.0);
@@ -278,11 +279,15 @@ Test(sim_break, study_job_895533_ends_without_the_event_cap)
     scene_base *base = NULL;
     cr_assert_eq(scene_base_load(text, len, path, &base, err, sizeof err), 0, "%s", err);
     const char *keys[] = {"sim.until", "balls.0.at.0", "balls.0.at.1", "shot.speed", "shot.aim", "shot.side",
-                          "shot.follow", "shot.elevation", "rack.gap", "rack.jitter", "rack.seed"};
+                          "shot.follow", "shot.elevation", "rack.gap", "rack.jitter", "rack.seed",
+                          "physics.ball_friction"};
+    /* the job ran with the constant ball friction of its time: that model reproduces its push into
+     * the rail (with the speed-dependent one the balls take other paths) */
     const char *vals[] = {"300", "-1.121126574564955", "-0.03456094435925176", "10.085197967179285",
-                          "3.0103672610166976", "0.12602215274869916", "0.3278454330899009", "0", "0", "0", "2"};
+                          "3.0103672610166976", "0.12602215274869916", "0.3278454330899009", "0", "0", "0", "2",
+                          "constant"};
     scene s;
-    cr_assert_eq(scene_base_apply(base, 11, keys, vals, "job 895533", &s, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(scene_base_apply(base, 12, keys, vals, "job 895533", &s, err, sizeof err), 0, "%s", err);
     sim_world *w = NULL;
     sim_status st = sim_run_scene(&s, SIM_INTEGRATOR_EVENT, 0.0, -1.0, -1.0, &w, err, sizeof err);
     cr_assert_not_null(w);

@@ -15,6 +15,7 @@ static scene_physics frictionless(double e, double mu_ball)
     ph.mu_slide = ph.mu_roll = ph.spin_decel = 0.0;
     ph.e_ball = e;
     ph.mu_ball = mu_ball;
+    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT; /* the constant mu_ball */
     return ph;
 }
 
@@ -98,6 +99,43 @@ Test(sim_collide, cut_induced_throw_matches_the_friction_model)
     }
 }
 
+/* Throw with the default, speed-dependent ball friction (Alciatore TP A.14, fit to Marlow's
+ * measurements): μ(v) = 0.00995 + 0.108·exp(−1.088 v), v the contact's slip speed at impact. For a
+ * stun cut at φ the slip is |u_t| = v sin φ (the normal impulse changes no slip), so, as in the
+ * test above, throw = atan(min(μ(v sin φ), 2 tan φ / (7 (1 + e)))). Written here from the
+ * published constants, not the code's: slow cuts throw more than fast ones. */
+Test(sim_collide, cut_induced_throw_falls_with_the_slip_speed)
+{
+    const double e = 0.95, speeds[4] = {0.3, 1.0, 3.0, 7.0}, cuts[5] = {10, 20, 30, 45, 70};
+    double half_slow = 0.0, half_fast = 0.0;
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 5; b++) {
+            scene_physics ph;
+            sim_default_physics(&ph);
+            ph.mu_slide = ph.mu_roll = ph.spin_decel = 0.0;
+            ph.e_ball = e;
+            double v = speeds[a], cut = cuts[b] * PI / 180.0, yo = 2 * T_R * sin(cut);
+            sim_ball_def bl[2] = {tu_ball(0, -0.4, 0.0), tu_ball(1, 0.0, yo)};
+            bl[0].v = v3(v, 0, 0);
+            sim_world *w = tu_cloth_world(bl, 2, &ph);
+            sim_run(w, 3.0);
+            cr_assert_eq(sim_get_stats(w).collisions, 1, "v %g cut %g: %ld collisions", v, cuts[b], sim_get_stats(w).collisions);
+            sim_ball_info o = sim_ball(w, 1);
+            double cn = sqrt(4 * T_R * T_R - yo * yo) / (2 * T_R), sn = yo / (2 * T_R);
+            double slip = v * sn, mu = 0.00995 + 0.108 * exp(-1.088 * slip);
+            double want = atan(fmin(mu, 2 * (sn / cn) / (7 * (1 + e))));
+            double got = atan2(sn, cn) - atan2(o.v.y, o.v.x);
+            cr_assert_float_eq(got, want, 1e-12, "v %g cut %g: throw %.17g deg, model %.17g deg", v, cuts[b],
+                               got / PI * 180, want / PI * 180);
+            if (b == 2 && a == 0) half_slow = got;
+            if (b == 2 && a == 3) half_fast = got;
+            sim_destroy(w);
+        }
+    /* the published trend (TP A.14): about 5 degrees on a slow half-ball cut, about 1 on a fast one */
+    cr_assert_gt(half_slow * 180 / PI, 4.5, "slow half-ball throw %g deg", half_slow * 180 / PI);
+    cr_assert_lt(half_fast * 180 / PI, 1.5, "fast half-ball throw %g deg", half_fast * 180 / PI);
+}
+
 static double energy(double m, double R, vec3 v, vec3 w) { return 0.5 * m * v3_dot(v, v) + 0.2 * m * R * R * v3_dot(w, w); }
 
 Test(sim_collide, momentum_conserved_energy_never_increases)
@@ -119,6 +157,7 @@ Test(sim_collide, momentum_conserved_energy_never_increases)
         vec3 wi = v3(400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200);
         vec3 wj = v3(400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200);
         w->ph.mu_ball = 0.2 * tu_rand(&s);
+        w->ph.ball_friction = k % 2 ? SCENE_BALL_FRICTION_CONSTANT : SCENE_BALL_FRICTION_SPEED;
         w->ph.e_ball = 0.5 + 0.5 * tu_rand(&s);
         vec3 p0 = v3_add(vi, vj);
         double e0 = energy(m, T_R, vi, wi) + energy(m, T_R, vj, wj);

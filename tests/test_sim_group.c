@@ -17,6 +17,7 @@ static scene_physics frictionless(double e, double mu_ball)
     ph.mu_slide = ph.mu_roll = ph.spin_decel = 0.0;
     ph.e_ball = e;
     ph.mu_ball = mu_ball;
+    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT; /* the constant mu_ball */
     return ph;
 }
 
@@ -97,6 +98,7 @@ Test(sim_group, double_hit_stays_mirror_symmetric_with_friction_and_spin)
             scene_physics ph;
             sim_default_physics(&ph);
             ph.mu_ball = mus[f];
+            ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
             sim_ball_def b[3] = {tu_ball(0, -0.5, 0.0), tu_ball(1, 0.0, T_R), tu_ball(2, 0.0, -T_R)};
             b[0].v = v3(2.0, 0, 0);
             b[0].w = v3(0, spins[s], 0);
@@ -214,6 +216,8 @@ Test(sim_group, random_groups_conserve_momentum_dissipate_and_restitute)
                     c[nc++] = (sim_contact){.a = i, .b = j, .i = i, .j = j};
         double e = 0.5 + 0.5 * tu_rand(&s);
         w->ph.mu_ball = tu_rand(&s) < 0.3 ? 0.0 : 0.3 * tu_rand(&s);
+        /* the constant model when frictionless (checked below), else either model */
+        w->ph.ball_friction = w->ph.mu_ball == 0.0 || it % 2 ? SCENE_BALL_FRICTION_CONSTANT : SCENE_BALL_FRICTION_SPEED;
         vec3 p0 = v3(0, 0, 0), v0[9];
         double e0 = 0, approach0[16];
         for (int i = 0; i < nb; i++) {

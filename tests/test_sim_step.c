@@ -254,6 +254,7 @@ Test(sim_step, symmetric_double_hit_matches_the_joint_closed_form)
         scene_physics ph;
         sim_default_physics(&ph);
         ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
+        ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
         ph.e_ball = 1.0;
         double v = 2.0;
         sim_ball_def b[3] = {tu_ball(0, -0.5, 0.0), tu_ball(1, 0.0, T_R), tu_ball(2, 0.0, -T_R)};
@@ -309,6 +310,7 @@ Test(sim_step, frozen_line_passes_the_speed_to_the_last_ball)
     scene_physics ph;
     sim_default_physics(&ph);
     ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
+    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
     ph.e_ball = 1.0;
     double v = 1.5;
     for (int k = 0; k < 2; k++) {
@@ -365,6 +367,7 @@ Test(sim_step, energy_never_increases)
         if (k % 2) {
             def.physics.e_ball = 1.0;
             def.physics.mu_ball = 0.0;
+            def.physics.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
         }
         sim_world *w = sim_create(&def, err, sizeof err);
         cr_assert_not_null(w, "%s", err);
@@ -397,6 +400,7 @@ Test(sim_step, a_fast_ball_does_not_tunnel)
     scene_physics ph;
     sim_default_physics(&ph);
     ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
+    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
     sim_ball_def b[2] = {tu_ball(0, -0.3, 0.0), tu_ball(1, 0.0, 0.0)};
     b[0].v = v3(20.0, 0, 0);
     sim_world *w = tu_cloth_world(b, 2, &ph);
