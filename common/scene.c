@@ -584,7 +584,29 @@ static bool light_pair(parse_ctx *c, int key, field f, void *user)
 static const char *const table_keys[] = {"kind", "length", "width", "corner_mouth", "side_mouth",
                                          "corner_angle", "side_angle", "cushion_height", "cushion_width",
                                          "rail_width", "pocket_depth", "cloth_color", "rail_color", "corner_shelf",
-                                         "side_shelf", NULL};
+                                         "side_shelf", "corner_hole", "side_hole", NULL};
+static const char *const hole_keys[] = {"radius", "setback", NULL};
+
+/* A pocket's hole: its radius and its setback, the shelf from the mouth line to the hole's edge
+ * (the very value of table.corner_shelf / side_shelf). */
+typedef struct {
+    double *radius, *setback;
+} hole_user;
+
+static bool hole_pair(parse_ctx *c, int key, field f, void *user)
+{
+    hole_user *h = user;
+    if (key == 0) return get_num_in(c, f, h->radius, 0.0, TABLE_HOLE_MAX, true, false);
+    return get_num_in(c, f, h->setback, 0.0, TABLE_SHELF_MAX, false, false);
+}
+
+/* table.corner_hole / table.side_hole: {radius: M, setback: M} (either may be left out);
+ * table_build() also needs the hole to take in the jaws' back ends. */
+static bool get_hole(parse_ctx *c, field f, double *radius, double *setback)
+{
+    hole_user h = {radius, setback};
+    return walk_map(c, f.node, f.name, f.pos, hole_keys, hole_pair, &h);
+}
 static const char *const table_kinds[] = {"pool", "cloth", NULL};
 
 static bool table_pair(parse_ctx *c, int key, field f, void *user)
@@ -619,6 +641,8 @@ static bool table_pair(parse_ctx *c, int key, field f, void *user)
      * shelf (2 1/4 in); table_build() also needs the drop edge in front of the jaws' back ends */
     case 13: return get_num_in(c, f, &t->corner_shelf, 0.0, TABLE_SHELF_MAX, false, false);
     case 14: return get_num_in(c, f, &t->side_shelf, 0.0, TABLE_SHELF_MAX, false, false);
+    case 15: return get_hole(c, f, &t->corner_hole, &t->corner_shelf);
+    case 16: return get_hole(c, f, &t->side_hole, &t->side_shelf);
     }
     return false;
 }
@@ -990,7 +1014,9 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
         return true;
     }
     case 2: return get_color(c, f, &s->environment);
-    case 3: return walk_map(c, f.node, "table", f.pos, table_keys, table_pair, &s->table);
+    case 3:
+        s->table.pos = f.pos;
+        return walk_map(c, f.node, "table", f.pos, table_keys, table_pair, &s->table);
     case 4: return walk_map(c, f.node, "physics", f.pos, physics_keys, physics_pair, &s->physics);
     case 5:
         s->rack.pos = f.pos;
@@ -1105,6 +1131,18 @@ void scene_ball_pose(const scene_ball *b, double t, vec3 *p, quat *q)
 }
 
 /* Checks that need the whole scene. */
+/* The table's values together must make a table (the holes take in the jaws' back ends, the
+ * pockets fit the rails...): table_build()'s own checks, reported at the table section. */
+static bool check_table(parse_ctx *c, const scene *s)
+{
+    if (s->table.kind != SCENE_TABLE_POOL) return true;
+    table_geometry g;
+    char msg[256];
+    if (table_build(&s->table, &g, msg, sizeof msg) == 0) return true;
+    fail_at(c, s->table.pos.line > 0 ? s->table.pos : (scene_pos){1, 1}, "%s", msg);
+    return false;
+}
+
 static bool check_scene(parse_ctx *c, scene *s)
 {
     for (int i = 0; i < s->nballs; i++)
@@ -1128,7 +1166,7 @@ static bool check_scene(parse_ctx *c, scene *s)
         fail_at(c, s->shot.pos, "shot.ball: the scene has no ball %d", s->shot.ball);
         return false;
     }
-    return true;
+    return check_table(c, s);
 }
 
 static bool expand_rack(parse_ctx *c, scene *s, bool spot_given)
@@ -1529,7 +1567,9 @@ static bool base_resolve(const scene_base *b, const char *key, base_key *k)
             return k->key >= 0;
         }
         return n == 2 && k->key >= 0 && k->key != 11; /* shutter_curve: a mapping or a list of points */
-    case 3: k->key = key_index(table_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 3: /* corner_hole, side_hole: mappings */
+        k->key = key_index(table_keys, part[1], plen[1]);
+        return n == 2 && k->key >= 0 && k->key != 15 && k->key != 16;
     case 4: k->key = key_index(physics_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
     case 5: k->key = key_index(rack_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
     case 6: k->key = key_index(shot_keys, part[1], plen[1]); return n == 2 && k->key >= 0;

@@ -149,14 +149,17 @@ typedef struct {
     double side_mouth;        /* m, WPA 5-5.125 in */
     double corner_angle;      /* mouth cut angle, radians (WPA 142 deg) */
     double side_angle;        /* radians (WPA 104 deg) */
-    double corner_shelf;      /* m, mouth line to the slate's drop edge along the pocket axis (BCA 1 5/8-1 7/8 in) */
-    double side_shelf;        /* m, likewise for the side pockets (BCA 0-3/8 in) */
+    double corner_shelf;      /* m, mouth line to the slate's hole along the pocket axis: the hole's setback (TP 3.6: 1.125 in) */
+    double side_shelf;        /* m, likewise for the side pockets (TP 3.5: 0.1875 in) */
+    double corner_hole;       /* m, radius of the corner pockets' hole in the slate (TP 3.6: 2.75 in) */
+    double side_hole;         /* m, of the side pockets' hole (TP 3.5: 3 in) */
     double cushion_height;    /* nose height above the bed, m */
     double cushion_width;     /* nose to rail, m (for drawing and jaws) */
     double rail_width;        /* wooden rail, m (drawing only) */
     double pocket_depth;      /* how far a pocketed ball drops below the bed, m */
     vec3 cloth_color;         /* linear RGB albedo */
     vec3 rail_color;          /* linear RGB albedo */
+    scene_pos pos;            /* of the table section (for the checks of the whole table) */
 } scene_table;
 
 /* The ball–ball friction model (docs/physics.md): mu from the contact's slip speed v,

@@ -36,15 +36,21 @@ void table_defaults(scene_table *t)
         .kind = SCENE_TABLE_POOL,
         .length = 2.54,
         .width = 1.27,
-        .corner_mouth = 0.116,
-        .side_mouth = 0.129,
+        /* mouths and holes: D. G. Alciatore, TP 3.6 (corner) and TP 3.5 (side), "Effective target
+         * sizes for slow shots into a corner / side pocket": corner mouth 4.5875 in, hole radius
+         * 2.75 in starting 1.125 in behind the mouth line; side mouth 5.0625 in, hole radius 3 in
+         * starting 0.1875 in behind it (within WPA's corner 4.5-4.625 in, side 5-5.125 in) */
+        .corner_mouth = 4.5875 * 0.0254,
+        .side_mouth = 5.0625 * 0.0254,
         .corner_angle = 142.0 * TABLE_DEG,
         .side_angle = 104.0 * TABLE_DEG,
-        /* Shelf depths, mouth line to the slate's drop edge: the Billiard Congress of America's pocket
-         * specifications give 1 5/8-1 7/8 in for corner pockets and 0-3/8 in for side pockets
-         * (WPA: corner 1-2 1/4 in); we take the middle of each BCA range, 1.75 in and 3/16 in. */
-        .corner_shelf = 1.75 * 0.0254,
+        /* Shelf depths (the holes' setbacks), mouth line to the slate's hole: TP 3.6 / 3.5, within
+         * the Billiard Congress of America's ranges (corner 1 5/8-1 7/8 in: 1.125 in is shallower;
+         * side 0-3/8 in; WPA corner 1-2 1/4 in). */
+        .corner_shelf = 1.125 * 0.0254,
         .side_shelf = 0.1875 * 0.0254,
+        .corner_hole = 2.75 * 0.0254,
+        .side_hole = 3.0 * 0.0254,
         .cushion_height = 0.635 * 2.0 * SCENE_BALL_RADIUS,
         .cushion_width = 0.05,
         .rail_width = 0.10,
@@ -72,8 +78,9 @@ static void add_segment(table_geometry *g, vec3 a, vec3 b, vec3 inside_point, ta
 
 static int finite_pos(double x) { return isfinite(x) && x > 0.0; }
 
-/* The mouth, axis, throat and drop circle of pocket p, whose jaws are built (see the top). */
-static int drop_circle(table_geometry *g, table_pocket *p, double shelf, char *err, size_t errlen)
+/* The mouth, axis, throat and drop circle of pocket p, whose jaws are built (see the top): the hole of
+ * radius `hole` whose nearest point lies `shelf` behind the middle of the mouth on the axis. */
+static int drop_circle(table_geometry *g, table_pocket *p, double shelf, double hole, char *err, size_t errlen)
 {
     p->mouth_mid = v3_lerp(p->point_a, p->point_b, 0.5);
     vec3 d = v3_sub(p->point_b, p->point_a);
@@ -92,8 +99,17 @@ static int drop_circle(table_geometry *g, table_pocket *p, double shelf, char *e
                  p->corner ? "corner" : "side", shelf, xb);
         return -1;
     }
-    double h = xb - shelf;
-    p->radius = (h * h + wb * wb) / (2.0 * h);
+    /* the hole must take in both jaws' back ends (strictly), or the throat would open onto the slate
+     * behind the jaws: at depth x_b its half width sqrt(ρ² − (D + ρ − x_b)²) must exceed w_b */
+    double h = xb - shelf, need = (h * h + wb * wb) / (2.0 * h);
+    if (!(hole > need)) {
+        snprintf(err, errlen,
+                 "table: the %s hole (radius %.4g m, %.4g m behind the mouth) must reach the jaws' back ends: a radius "
+                 "above %.4g m",
+                 p->corner ? "corner" : "side", hole, shelf, need);
+        return -1;
+    }
+    p->radius = hole;
     p->centre = v3_add(p->mouth_mid, v3_scale(u, shelf + p->radius));
     return 0;
 }
@@ -130,6 +146,11 @@ int table_build(const scene_table *t, table_geometry *g, char *err, size_t errle
     if (!(t->corner_shelf >= 0.0 && t->corner_shelf <= TABLE_SHELF_MAX) ||
         !(t->side_shelf >= 0.0 && t->side_shelf <= TABLE_SHELF_MAX)) {
         snprintf(err, errlen, "table: pocket shelves must lie in [0, %.4g] m", TABLE_SHELF_MAX);
+        return -1;
+    }
+    if (!(t->corner_hole > 0.0 && t->corner_hole <= TABLE_HOLE_MAX) ||
+        !(t->side_hole > 0.0 && t->side_hole <= TABLE_HOLE_MAX)) {
+        snprintf(err, errlen, "table: pocket hole radii must lie in (0, %.4g] m", TABLE_HOLE_MAX);
         return -1;
     }
     if (s >= W2 || s + w2 >= L2) {
@@ -184,7 +205,9 @@ int table_build(const scene_table *t, table_geometry *g, char *err, size_t errle
             g->vertices[g->nvertices++] = (table_vertex){p->point_b, k};
             p->jaw_a = g->nsegments - 2;
             p->jaw_b = g->nsegments - 1;
-            if (drop_circle(g, p, p->corner ? t->corner_shelf : t->side_shelf, err, errlen) != 0) return -1;
+            if (drop_circle(g, p, p->corner ? t->corner_shelf : t->side_shelf, p->corner ? t->corner_hole : t->side_hole,
+                            err, errlen) != 0)
+                return -1;
         }
     }
     return 0;

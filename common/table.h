@@ -45,6 +45,8 @@
 #define TABLE_MAX_POCKETS 6
 /* The deepest shelf a scene may ask for, m (2.5 in: beyond WPA's deepest corner shelf, 2 1/4 in). */
 #define TABLE_SHELF_MAX 0.0635
+/* The largest hole radius a scene may ask for, m (8 in across: twice the published holes). */
+#define TABLE_HOLE_MAX 0.1016
 
 typedef enum { TABLE_SEG_RAIL = 0, TABLE_SEG_JAW = 1 } table_segment_kind;
 

@@ -463,8 +463,23 @@ Test(sim_pocket, shelf_keys_in_the_scene)
     cr_assert_float_eq(s.table.side_shelf, 0.0, 0);
     scene_free(&s);
     cr_assert_eq(load_text("table: {}\n", &s, err, sizeof err), 0, "%s", err);
-    cr_assert_float_eq(s.table.corner_shelf, 1.75 * 0.0254, 1e-15);
+    cr_assert_float_eq(s.table.corner_shelf, 1.125 * 0.0254, 1e-15);
     scene_free(&s);
+    /* the hole keys: radius and setback, the setback being the shelf */
+    cr_assert_eq(load_text("table:\n  corner_hole: {radius: 0.07, setback: 0.02}\n  side_hole: {radius: 0.08}\n", &s,
+                           err, sizeof err),
+                 0, "%s", err);
+    cr_assert_float_eq(s.table.corner_hole, 0.07, 0);
+    cr_assert_float_eq(s.table.corner_shelf, 0.02, 0);
+    cr_assert_float_eq(s.table.side_hole, 0.08, 0);
+    cr_assert_float_eq(s.table.side_shelf, 0.1875 * 0.0254, 1e-15);
+    scene_free(&s);
+    cr_assert_neq(load_text("table:\n  corner_hole: {radius: 0.2}\n", &s, err, sizeof err), 0);
+    cr_assert(strstr(err, ":2:25: ") && strstr(err, "corner_hole.radius"), "%s", err);
+    cr_assert_neq(load_text("table:\n  side_hole: {depth: 0.01}\n", &s, err, sizeof err), 0);
+    cr_assert(strstr(err, ":2:15: ") && strstr(err, "unknown key 'depth'"), "%s", err);
+    cr_assert_neq(load_text("table:\n  corner_hole: {radius: 0.04}\n", &s, err, sizeof err), 0);
+    cr_assert(strstr(err, "must reach the jaws' back ends"), "%s", err);
     /* "table: {corner_shelf: " is 22 characters: the value at column 23 */
     cr_assert_neq(load_text("table: {corner_shelf: 0.07}\n", &s, err, sizeof err), 0);
     cr_assert(strstr(err, ":1:23: ") && strstr(err, "corner_shelf") && strstr(err, "0.0635"), "%s", err);

@@ -46,10 +46,11 @@ Test(table_geometry, mouth_widths_and_cut_angles)
         const table_pocket *p = &g.pockets[k];
         double mouth = v3_len(v3_sub(p->point_a, p->point_b));
         cr_assert_float_eq(mouth, p->corner ? t.corner_mouth : t.side_mouth, 1e-12);
-        /* the drop circle passes through the back ends of both jaws and touches the pocket's axis
-         * a shelf behind the middle of the mouth: its centre is on the axis, shelf + radius deep */
-        cr_assert_float_eq(v3_len(v3_sub(p->back_a, p->centre)), p->radius, 1e-12);
-        cr_assert_float_eq(v3_len(v3_sub(p->back_b, p->centre)), p->radius, 1e-12);
+        /* the hole takes in the back ends of both jaws and touches the pocket's axis a shelf (its
+         * setback) behind the middle of the mouth: its centre is on the axis, shelf + radius deep */
+        cr_assert_lt(v3_len(v3_sub(p->back_a, p->centre)), p->radius);
+        cr_assert_lt(v3_len(v3_sub(p->back_b, p->centre)), p->radius);
+        cr_assert_float_eq(p->radius, p->corner ? t.corner_hole : t.side_hole, 0);
         vec3 mid = v3_lerp(p->point_a, p->point_b, 0.5);
         vec3 mc = v3_sub(p->centre, mid);
         cr_assert_float_eq(v3_dot(mc, v3_sub(p->point_b, p->point_a)), 0.0, 1e-12); /* on the axis */
@@ -76,18 +77,26 @@ Test(table_geometry, mouth_widths_and_cut_angles)
     }
 }
 
-/* The default drop circles in closed form from the WPA cut angles: a jaw of a pocket with cut angle
- * α leaves the nose at τ = α − 135° (corner) or α − 90° (side) from the pocket's axis towards it and
- * is cushion_width / sin α long, so its back end lies x_b = len·cos τ behind the mouth and
- * w_b = mouth/2 − len·sin τ off the axis; the circle through both back ends that touches the axis
- * at depth D (the shelf) has radius ((x_b − D)² + w_b²) / (2 (x_b − D)). */
-Test(table_geometry, drop_circles_from_the_cut_angles)
+/* The default holes are Alciatore's (TP 3.6 corner: mouth 4.5875 in, hole radius 2.75 in starting
+ * 1.125 in behind the mouth line; TP 3.5 side: mouth 5.0625 in, 3 in, 0.1875 in). A jaw of a pocket
+ * with cut angle α leaves the nose at τ = α − 135° (corner) or α − 90° (side) from the pocket's
+ * axis towards it and is cushion_width / sin α long, so its back end lies x_b = len·cos τ behind
+ * the mouth and w_b = mouth/2 − len·sin τ off the axis; the smallest hole touching the axis at
+ * depth D (the setback) that takes it in has radius ((x_b − D)² + w_b²) / (2 (x_b − D)): the
+ * published holes are larger, so the throats close; a smaller hole is refused. */
+Test(table_geometry, holes_from_the_published_pocket_geometry)
 {
+    const double in = 0.0254;
     scene_table t;
     table_defaults(&t);
     table_geometry g = build_default();
-    cr_assert_float_eq(t.corner_shelf, 1.75 * 0.0254, 1e-15); /* BCA: 1 5/8-1 7/8 in */
-    cr_assert_float_eq(t.side_shelf, 0.1875 * 0.0254, 1e-15); /* BCA: 0-3/8 in */
+    cr_assert_float_eq(t.corner_mouth, 4.5875 * in, 1e-15);
+    cr_assert_float_eq(t.side_mouth, 5.0625 * in, 1e-15);
+    cr_assert_float_eq(t.corner_shelf, 1.125 * in, 1e-15);
+    cr_assert_float_eq(t.side_shelf, 0.1875 * in, 1e-15);
+    cr_assert_float_eq(t.corner_hole, 2.75 * in, 1e-15);
+    cr_assert_float_eq(t.side_hole, 3.0 * in, 1e-15);
+    double need[2] = {0, 0};
     for (int k = 0; k < 6; k++) {
         const table_pocket *p = &g.pockets[k];
         double alpha = p->corner ? t.corner_angle : t.side_angle;
@@ -96,13 +105,27 @@ Test(table_geometry, drop_circles_from_the_cut_angles)
         double xb = len * cos(tau), wb = 0.5 * (p->corner ? t.corner_mouth : t.side_mouth) - len * sin(tau);
         double D = p->corner ? t.corner_shelf : t.side_shelf;
         double rho = ((xb - D) * (xb - D) + wb * wb) / (2.0 * (xb - D));
+        need[p->corner] = rho;
         cr_assert_float_eq(p->throat, xb, 1e-12);
-        cr_assert_float_eq(p->radius, rho, 1e-12, "pocket %d: %g against %g", k, p->radius, rho);
+        cr_assert_float_eq(p->radius, p->corner ? 2.75 * in : 3.0 * in, 0, "pocket %d", k);
+        cr_assert_gt(p->radius, rho, "pocket %d: hole %g must exceed %g", k, p->radius, rho);
         cr_assert_float_eq(p->shelf, D, 0);
+        /* the centre a setback plus a radius behind the middle of the mouth */
+        cr_assert_float_eq(v3_dot(v3_sub(p->centre, p->mouth_mid), p->axis), D + p->radius, 1e-12);
     }
-    /* the figures quoted in docs/pockets.md */
-    cr_assert_float_eq(g.pockets[0].radius, 0.05008, 1e-5);
-    cr_assert_float_eq(g.pockets[1].radius, 0.05254, 1e-5);
+    char err[256];
+    table_geometry g2;
+    scene_table t2 = t;
+    t2.corner_hole = 0.999 * need[1];
+    cr_assert_neq(table_build(&t2, &g2, err, sizeof err), 0);
+    cr_assert(strstr(err, "corner hole"), "%s", err);
+    t2 = t;
+    t2.side_hole = 0.999 * need[0];
+    cr_assert_neq(table_build(&t2, &g2, err, sizeof err), 0);
+    cr_assert(strstr(err, "side hole"), "%s", err);
+    t2 = t;
+    t2.side_hole = 1.001 * need[0];
+    cr_assert_eq(table_build(&t2, &g2, err, sizeof err), 0, "%s", err);
 }
 
 /* A ball's centre can leave the nose rectangle only into a throat, and a throat only back or into

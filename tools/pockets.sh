@@ -32,7 +32,7 @@ wid() { awk -v p="$2" -v c="$3" '!/^#/ && $1 == p { printf "%.2f", $c / 57.15 }'
 gnuplot <<GP
 set terminal $term size 1300,820
 set output '$figdir/acceptance.png'
-set multiplot layout 2,2 title "Pocket acceptance of a rolling ball (9-ft table, WPA mouths, BCA shelves)"
+set multiplot layout 2,2 title "Pocket acceptance of a rolling ball (9-ft table, TP 3.5/3.6 pockets)"
 set grid
 set key font ',9'
 set xlabel 'approach angle from the pocket axis (deg)'
@@ -83,26 +83,27 @@ The model is in \`common/table.c\` (geometry, shared by the physics and the rend
 ## The model
 
 A pocket is what a player sees: a **mouth** between the two points (the convex corners where the
-cushion nose turns into the pocket, WPA mouths: corner 116 mm, side 129 mm), two **jaws** (the
+cushion nose turns into the pocket; Alciatore's TP 3.6 / TP 3.5 mouths, corner 4.5875 in =
+$(geo corner mouth) mm, side 5.0625 in = $(geo side mouth) mm, within WPA's ranges), two **jaws** (the
 cushion faces from the points back to the rail, cut at WPA's 142° and 104°; they are cushions with
-Han 2005's law, and the points are cushions whose normal runs from the point to the ball), and
+the cushion law, and the points are cushions whose normal runs from the point to the ball), and
 behind the mouth the **shelf**: slate, on which a ball rolls and slides as on the bed, until the
-slate's **drop edge**. A ball falls when its centre passes the drop edge (its contact point has
+slate's **hole**. A ball falls when its centre passes the hole's edge (its contact point has
 left the slate); then the drawn fall as before.
 
-- **Shelf depth** (\`table.corner_shelf\`, \`table.side_shelf\`): from the middle of the mouth line
-  to the drop edge along the pocket's axis. The Billiard Congress of America's pocket
-  specifications state 1 5/8–1 7/8 in for corner pockets and 0–3/8 in for side pockets (measured
-  from the middle of the line between the points to the slate's cut; WPA's corner range is 1–2 1/4
-  in); the defaults are the middles of the BCA ranges, **1.75 in = $(geo corner shelf) mm** and
-  **3/16 in = $(geo side shelf) mm**. No published single default exists: these are our choice
-  within the published ranges. A deeper shelf plays tougher (players' rule, REFERENCE.md).
-- **Drop edge**: an arc of the drop circle, the hole cut in the slate. The circle touches the
-  pocket's axis at the shelf depth and passes through the back ends of both jaws, so the back of
-  the throat lies inside the hole: radius ((x_b − D)² + w_b²) / (2 (x_b − D)), x_b the depth of the
-  jaws' back ends behind the mouth and w_b their distance from the axis, D the shelf. Defaults:
-  corner radius $(geo corner radius) mm (centre $(geo corner centre_depth) mm behind the mouth),
-  side $(geo side radius) mm (centre $(geo side centre_depth) mm behind).
+- **Hole** (\`table.corner_hole\`, \`table.side_hole\`: {radius, setback}): a circle of the given
+  radius whose nearest point lies the setback behind the middle of the mouth line, on the
+  pocket's axis. The setback is the shelf depth (\`table.corner_shelf\`, \`table.side_shelf\` set the
+  same value). Defaults from D. G. Alciatore's TP 3.6 (corner: hole radius 2.75 in =
+  $(geo corner radius) mm starting 1.125 in = $(geo corner shelf) mm behind the mouth; centre
+  $(geo corner centre_depth) mm behind it) and TP 3.5 (side: 3 in = $(geo side radius) mm starting
+  0.1875 in = $(geo side shelf) mm behind; centre $(geo side centre_depth) mm). The BCA's shelf ranges
+  are corner 1 5/8–1 7/8 in (TP 3.6's 1.125 in is shallower), side 0–3/8 in; WPA's corner range
+  1–2 1/4 in. A hole must take in the back ends of both jaws (radius above
+  ((x_b − D)² + w_b²) / (2 (x_b − D)), x_b the depth of the jaws' back ends behind the mouth, w_b
+  their distance from the axis, D the setback), so the back of the throat lies inside it; a smaller
+  one is bad input. Until issue 20 the hole was that smallest circle (corner 50.1 mm, side 52.5 mm
+  with a 1.75 in corner shelf), well under the published 69.9 mm.
 - **Never before the mouth.** The disc lies wholly a shelf beyond the mouth line (its tangent at
   the nearest point is parallel to the mouth), so no ball is captured with its centre on the table
   side of a mouth line. (For the corner pocket the shelf lies partly inside the nose rectangle: the
