@@ -743,12 +743,64 @@ static bool rack_pair(parse_ctx *c, int key, field f, void *user)
     return false;
 }
 
-static const char *const shot_keys[] = {"ball", "t", "speed", "aim", "side", "follow", "elevation", NULL};
+static const char *const shot_keys[] = {"ball", "t", "speed", "aim", "side", "follow", "elevation", "cue", NULL};
+static const char *const cue_keys[] = {"speed", "aim", "elevation", "a", "b", "mass", "end_mass", "tip_e", NULL};
+
+void scene_cue_defaults(scene_cue *cu)
+{
+    /* pooltool's default cue (M 0.567 kg, end mass m/30 of its 0.170097 kg ball); the tip's
+     * restitution is our choice (docs/physics.md, "Cue") */
+    *cu = (scene_cue){.mass = 0.567, .end_mass = 0.170097 / 30.0, .tip_e = 0.75};
+}
+
+static bool cue_pair(parse_ctx *c, int key, field f, void *user)
+{
+    scene_cue *cu = user;
+    double deg;
+    switch (key) {
+    case 0: return get_range(c, f, &cu->speed, 0.0, SCENE_MAX_CUE_SPEED, "m/s");
+    case 1:
+        if (!get_abs(c, f, &deg, SCENE_MAX_ANGLE, "degrees")) return false;
+        cu->aim = deg * DEG;
+        return true;
+    case 2:
+        if (!get_num_in(c, f, &deg, 0.0, 90.0, false, true)) return false;
+        cu->elevation = deg * DEG;
+        return true;
+    case 3: return get_num_in(c, f, &cu->a, -SCENE_CUE_MISCUE, SCENE_CUE_MISCUE, false, false);
+    case 4: return get_num_in(c, f, &cu->b, -SCENE_CUE_MISCUE, SCENE_CUE_MISCUE, false, false);
+    case 5: return get_range(c, f, &cu->mass, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS, "kg");
+    case 6: return get_num_in(c, f, &cu->end_mass, 0.0, SCENE_CUE_MAX_END_MASS, true, false);
+    case 7: return get_num_in(c, f, &cu->tip_e, 0.0, 1.0, false, false);
+    }
+    return false;
+}
+
+/* shot.cue: {speed, aim, elevation, a, b, mass, end_mass, tip_e}; the tip inside the miscue limit
+ * (a² + b² at most SCENE_CUE_MISCUE², Alciatore) — beyond it the tip slips off: bad input. */
+static bool get_cue(parse_ctx *c, field f, scene_cue *cu)
+{
+    scene_cue_defaults(cu);
+    cu->present = 1;
+    cu->pos = f.pos;
+    if (!walk_map(c, f.node, f.name, f.pos, cue_keys, cue_pair, cu)) return false;
+    if (cu->a * cu->a + cu->b * cu->b > SCENE_CUE_MISCUE * SCENE_CUE_MISCUE) {
+        fail_at(c, f.pos, "%s: the tip offset (a %g, b %g) lies %.3g ball radii from the centre, beyond the miscue limit %g",
+                f.name, cu->a, cu->b, sqrt(cu->a * cu->a + cu->b * cu->b), SCENE_CUE_MISCUE);
+        return false;
+    }
+    return true;
+}
 
 static bool shot_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_shot *s = user;
     double deg;
+    s->given |= 1u << key;
+    if ((s->given & (1u << 7)) && (s->given & 0x7cu)) {
+        fail_at(c, f.pos, "shot: give either shot.cue or speed, aim, side, follow and elevation, not both");
+        return false;
+    }
     switch (key) {
     case 0: return get_int(c, f, &s->ball, 0, 15);
     case 1: return get_range(c, f, &s->t, 0.0, SCENE_MAX_TIME, "s"); /* the world starts at t = 0 */
@@ -763,6 +815,7 @@ static bool shot_pair(parse_ctx *c, int key, field f, void *user)
         if (!get_num_in(c, f, &deg, 0.0, 90.0, false, true)) return false;
         s->elevation = deg * DEG;
         return true;
+    case 7: return get_cue(c, f, &s->cue);
     }
     return false;
 }
@@ -1572,7 +1625,9 @@ static bool base_resolve(const scene_base *b, const char *key, base_key *k)
         return n == 2 && k->key >= 0 && k->key != 15 && k->key != 16;
     case 4: k->key = key_index(physics_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
     case 5: k->key = key_index(rack_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
-    case 6: k->key = key_index(shot_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 6: /* shot.cue: a mapping */
+        k->key = key_index(shot_keys, part[1], plen[1]);
+        return n == 2 && k->key >= 0 && k->key != 7;
     case 7: k->key = key_index(sim_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
     case 8:
         /* balls.N.radius, balls.N.at, balls.N.at.K of a ball placed with `at:` */

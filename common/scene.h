@@ -194,6 +194,28 @@ typedef struct {
     scene_pos pos;
 } scene_rack;
 
+/* A cue strike as pooltool's cue defines it (docs/physics.md, "Cue"): the cue's speed V0 at impact,
+ * its direction and elevation, and the tip's offsets from the ball's centre in ball radii: a
+ * sideways, POSITIVE TO THE LEFT of centre as the shooter sees it (pooltool's a: +1 the leftmost
+ * point), b up (+1 the top). The ball's speed and spin follow from the cue–ball impulse, its
+ * squirt from the cue's end mass. */
+#define SCENE_MAX_CUE_SPEED 25.0   /* m/s, V0 (about twice the fastest break strokes) */
+#define SCENE_CUE_MISCUE 0.5       /* the miscue limit: sqrt(a^2 + b^2) at most half a radius */
+#define SCENE_CUE_MIN_MASS 0.1     /* kg, cue mass */
+#define SCENE_CUE_MAX_MASS 2.0     /* kg */
+#define SCENE_CUE_MAX_END_MASS 0.1 /* kg, the shaft's end mass (squirt) */
+typedef struct {
+    int present;
+    double speed;     /* m/s, V0: the cue's speed at impact */
+    double aim;       /* radians, the cue's direction in the xy-plane, from +x counter-clockwise */
+    double elevation; /* radians, cue elevation above horizontal */
+    double a, b;      /* tip offsets, ball radii: a left of centre (pooltool), b above it */
+    double mass;      /* kg, cue mass M (pooltool's default 0.567) */
+    double end_mass;  /* kg, the shaft's end mass m_e that squirt depends on (pooltool: m/30) */
+    double tip_e;     /* restitution of the tip–ball impact */
+    scene_pos pos;
+} scene_cue;
+
 typedef struct {
     int present;
     int ball;          /* number of the struck ball, default 0 */
@@ -203,8 +225,13 @@ typedef struct {
     double side;       /* tip offset right of centre, fraction of R (-1..1) */
     double follow;     /* tip offset above centre (>0 follow, <0 draw), fraction of R */
     double elevation;  /* cue elevation above horizontal, radians */
+    scene_cue cue;     /* shot.cue: a cue strike instead of speed, aim, side, follow, elevation */
+    unsigned given;    /* bits of shot_keys given (a cue strike takes none of speed..elevation) */
     scene_pos pos;
 } scene_shot;
+
+/* The cue's defaults (pooltool's cue, docs/physics.md) with nothing struck. */
+void scene_cue_defaults(scene_cue *c);
 
 /* Simulation options a scene may set (command-line flags override them). */
 typedef struct {

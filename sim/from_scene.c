@@ -95,11 +95,14 @@ sim_status sim_run_scene_capped(const scene *s, sim_integrator integ, double dt,
         int k = scene_find_ball(s, s->shot.ball);
         st = integ == SIM_INTEGRATOR_STEP ? sim_run_step(w, s->shot.t, dt) : sim_run(w, s->shot.t);
         char msg[400];
-        int sst = st == SIM_OK ? sim_strike(w, k, s->shot.speed, s->shot.aim, s->shot.side, s->shot.follow,
-                                            s->shot.elevation, msg, sizeof msg)
-                               : SIM_OK;
+        int sst = st != SIM_OK ? SIM_OK
+                  : s->shot.cue.present
+                      ? sim_strike_cue(w, k, &s->shot.cue, msg, sizeof msg)
+                      : sim_strike(w, k, s->shot.speed, s->shot.aim, s->shot.side, s->shot.follow, s->shot.elevation, msg,
+                                   sizeof msg);
         if (sst == SIM_BAD_INPUT) {
-            snprintf(err, errlen, "%s:%d:%d: %s", path, s->shot.pos.line, s->shot.pos.col, msg);
+            scene_pos at = s->shot.cue.present ? s->shot.cue.pos : s->shot.pos;
+            snprintf(err, errlen, "%s:%d:%d: %s", path, at.line, at.col, msg);
             sim_destroy(w);
             return SIM_BAD_INPUT;
         }

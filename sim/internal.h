@@ -165,6 +165,9 @@ void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om
 int sim_cushion_contact(const sim_world *w, int i, double t, vec3 r, vec3 n_in, vec3 *v, vec3 *om);
 void sim_cue_strike(double radius, double speed, double aim, double side, double follow, double elevation,
                     vec3 *v, vec3 *om);
+/* A cue strike (scene_cue) on a ball of mass m and radius R: *v (horizontal, squirt included) and
+ * *om after the impulse; returns the speed of the ball's centre along the cue, J/m (m/s). */
+double sim_cue_impulse(double m, double R, const scene_cue *cu, vec3 *v, vec3 *om);
 
 /* keys.c */
 int sim_track_init(sim_world *w);

@@ -359,3 +359,34 @@ void sim_cue_strike(double radius, double speed, double aim, double side, double
     *v = v3(speed * ca, speed * sa, 0.0);
     *om = v3_scale(v3_cross(Q, d), 2.5 * jm / (radius * radius));
 }
+
+/* ---- a cue strike from the cue's speed (pooltool's cue; Alciatore TP A.30, TP A.31) ------------
+ *
+ * The cue (mass M, speed V0 along d: aim φ, elevation θ) meets the ball at Q = R(−a·ŝ + b·û − c·d),
+ * c = sqrt(1 − a² − b²), ŝ the cue's right and û its up, so a > 0 is LEFT of centre as pooltool
+ * defines it (its a = +1 is the ball's leftmost point) and b > 0 above. An impulse J along d at Q
+ * meets the ball's mobility 1/m + |Q × d|²/I = (1 + 5/2·(a² + b²))/m (|Q × d|² = R²(a² + b²)) and
+ * the cue's 1/M in series; Newton's restitution e at the tip then gives
+ *     J/m = (1 + e)·V0 / (1 + m/M + 5/2·(a² + b²))          (TP A.30; pooltool's, which takes e = 1),
+ * the ball's centre moves at J/m along d — the bed takes the downward part (no hop: the caller
+ * refuses elevations whose bounce would matter) — and w = Q × J / I.
+ * Squirt (TP A.31, the shaft's end mass m_e): the ball leaves the cue line turned by
+ *     α = −atan(5/2·a·sqrt(1 − a²) / (1 + m/m_e + 5/2·(1 − a²)))
+ * (counter-clockwise positive, so left english, a > 0, squirts the ball to the right); the spin is
+ * not turned (as pooltool). */
+double sim_cue_impulse(double m, double R, const scene_cue *cu, vec3 *v, vec3 *om)
+{
+    double ce = cos(cu->elevation), se = sin(cu->elevation);
+    double ca = cos(cu->aim), sa = sin(cu->aim);
+    vec3 d = v3(ce * ca, ce * sa, -se); /* cue direction */
+    vec3 s = v3(sa, -ca, 0.0);          /* the cue's right, horizontal */
+    vec3 up = v3_cross(s, d);           /* the cue's up */
+    double a = cu->a, b = cu->b, c = sqrt(1.0 - a * a - b * b);
+    vec3 Q = v3_scale(v3_add(v3_add(v3_scale(s, -a), v3_scale(up, b)), v3_scale(d, -c)), R);
+    double jm = (1.0 + cu->tip_e) * cu->speed / (1.0 + m / cu->mass + 2.5 * (a * a + b * b));
+    *om = v3_scale(v3_cross(Q, d), 2.5 * jm / (R * R)); /* Q × J / I with I = 2/5 m R² */
+    double alpha = -atan2(2.5 * a * sqrt(1.0 - a * a), 1.0 + m / cu->end_mass + 2.5 * (1.0 - a * a));
+    double h = jm * ce, cs = cos(alpha), sn = sin(alpha);
+    *v = v3(h * (ca * cs - sa * sn), h * (sa * cs + ca * sn), 0.0);
+    return jm;
+}

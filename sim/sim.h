@@ -159,6 +159,14 @@ void sim_destroy(sim_world *w);
 int sim_strike(sim_world *w, int i, double speed, double aim, double side, double follow, double elevation,
                char *err, size_t errlen);
 
+/* Strike ball index i at the current time with a cue (scene_cue, docs/physics.md "Cue"): the ball's
+ * velocity and spin from the cue–ball impulse, squirt from the cue's end mass. Bad input
+ * (SIM_BAD_INPUT, with a message): a value outside its scene range, a tip offset beyond the miscue
+ * limit, a ball speed above SCENE_MAX_SPEED, or an elevation whose bed rebound would lift the ball
+ * more than SIM_CUE_MAX_HOP (there is no hop model). */
+#define SIM_CUE_MAX_HOP 1e-3 /* m */
+int sim_strike_cue(sim_world *w, int i, const scene_cue *cue, char *err, size_t errlen);
+
 /* Give ball i velocity v and angular velocity w at the current time (tests, custom shots). */
 void sim_set_motion(sim_world *w, int i, vec3 v, vec3 omega);
 

@@ -757,6 +757,52 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
     return SIM_OK;
 }
 
+int sim_strike_cue(sim_world *w, int i, const scene_cue *cu, char *err, size_t errlen)
+{
+    assert(w && cu && i >= 0 && i < w->n);
+    i = w->ext2int[i];
+    if (!within(cu->speed, 0.0, SCENE_MAX_CUE_SPEED) || !fin(cu->aim) || !(cu->elevation >= 0.0 && cu->elevation < 0.5 * PI) ||
+        !within(cu->mass, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS) || !(cu->end_mass > 0.0 && cu->end_mass <= SCENE_CUE_MAX_END_MASS) ||
+        !within(cu->tip_e, 0.0, 1.0) || !fin(cu->a) || !fin(cu->b)) {
+        snprintf(err, errlen, "shot.cue: speed in [0, %g] m/s, elevation in [0, 90) degrees, mass in [%g, %g] kg, end_mass in (0, %g] kg, tip_e in [0, 1]",
+                 SCENE_MAX_CUE_SPEED, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS, SCENE_CUE_MAX_END_MASS);
+        return SIM_BAD_INPUT;
+    }
+    if (!(cu->a * cu->a + cu->b * cu->b <= SCENE_CUE_MISCUE * SCENE_CUE_MISCUE)) {
+        snprintf(err, errlen, "shot.cue: the tip offset (a %g, b %g) lies beyond the miscue limit, %g ball radii from the centre",
+                 cu->a, cu->b, SCENE_CUE_MISCUE);
+        return SIM_BAD_INPUT;
+    }
+    if (w->body[i].state == SIM_POCKETED) {
+        snprintf(err, errlen, "shot: ball %d is in a pocket", w->param[i].number);
+        return SIM_BAD_INPUT;
+    }
+    vec3 v, om;
+    double jm = sim_cue_impulse(w->ph.mass, w->param[i].radius, cu, &v, &om);
+    if (!(sim_hypot(v.x, v.y) <= SCENE_MAX_SPEED)) {
+        snprintf(err, errlen, "shot.cue: the ball would leave at %.4g m/s, above %g m/s", sim_hypot(v.x, v.y), SCENE_MAX_SPEED);
+        return SIM_BAD_INPUT;
+    }
+    /* no hop model: the bed takes the downward part J/m·sin θ and, with the ball–table restitution,
+     * would throw the ball up to (e_table·J/m·sin θ)²/(2g); refuse what would lift it visibly */
+    double vz = w->ph.e_table * jm * sin(cu->elevation), hop = vz * vz / (2.0 * w->ph.g);
+    if (hop > SIM_CUE_MAX_HOP) {
+        snprintf(err, errlen,
+                 "shot.cue: at %.4g degrees the bed would throw the ball %.3g mm up (the limit of a model without hops "
+                 "is %g mm): lower the elevation or the speed",
+                 cu->elevation / PI * 180.0, hop * 1e3, SIM_CUE_MAX_HOP * 1e3);
+        return SIM_BAD_INPUT;
+    }
+    sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
+    w->stats.events++;
+    set_motion(w, i, v, om);
+    if (w->failed) {
+        snprintf(err, errlen, "%s", w->failed == SIM_NO_MEMORY ? "out of memory" : "the keyframe cap was reached");
+        return w->failed;
+    }
+    return SIM_OK;
+}
+
 double sim_time(const sim_world *w) { return w->t; }
 int sim_ball_count(const sim_world *w) { return w->n; }
 sim_stats sim_get_stats(const sim_world *w) { return w->stats; }

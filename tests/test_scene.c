@@ -257,3 +257,26 @@ Test(scene_errors, ball_friction_bad_model_and_fit)
     expect_error("physics:\n  ball_friction_fit: [0.01, 0.1, -1]\n", 2, 23, "c must lie in [0, 100] s/m");
     expect_error("physics:\n  ball_friction_fit: [0.01, 0.1]\n", 2, 23, "expected 3 numbers");
 }
+
+/* shot.cue: the cue strike's keys, defaults (pooltool's cue) and bad input with file:line:col */
+Test(scene_parse, shot_cue)
+{
+    scene s;
+    char err[1024], *path;
+    cr_assert_eq(load_text("balls:\n  - {number: 0, at: [0, 0]}\nshot:\n  cue: {speed: 2.5, aim: 90, a: 0.1, b: -0.2}\n",
+                           &s, err, sizeof err, &path),
+                 0, "%s", err);
+    cr_expect(s.shot.cue.present);
+    cr_expect_float_eq(s.shot.cue.speed, 2.5, 0.0);
+    cr_expect_float_eq(s.shot.cue.aim, M_PI / 2, 1e-15);
+    cr_expect_float_eq(s.shot.cue.a, 0.1, 0.0);
+    cr_expect_float_eq(s.shot.cue.b, -0.2, 0.0);
+    cr_expect_float_eq(s.shot.cue.mass, 0.567, 0.0);
+    scene_free(&s);
+    free(path);
+    expect_error("balls:\n  - {number: 0, at: [0, 0]}\nshot:\n  cue: {speed: 2, a: 0.4, b: 0.4}\n", 4, 9,
+                 "beyond the miscue limit");
+    expect_error("balls:\n  - {number: 0, at: [0, 0]}\nshot:\n  speed: 2\n  cue: {speed: 2}\n", 5, 9,
+                 "either shot.cue or speed");
+    expect_error("shot:\n  cue: {a: 0.6}\n", 2, 12, "shot.cue.a");
+}
