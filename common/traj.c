@@ -59,6 +59,7 @@ void traj_free(traj *t)
         free(t->balls[i].state);
     }
     free(t->events);
+    free(t->event_states);
     memset(t, 0, sizeof *t);
 }
 
@@ -90,6 +91,11 @@ int traj_copy(traj *dst, const traj *src)
         if (!dst->events) goto oom;
         memcpy(dst->events, src->events, (size_t)src->nevents * sizeof *dst->events);
         dst->nevents = src->nevents;
+        if (src->event_states) {
+            dst->event_states = malloc((size_t)src->nevents * sizeof *dst->event_states);
+            if (!dst->event_states) goto oom;
+            memcpy(dst->event_states, src->event_states, (size_t)src->nevents * sizeof *dst->event_states);
+        }
     }
     return 0;
 oom:
@@ -345,15 +351,87 @@ int traj_write_csv(FILE *fp, const traj *t)
     return ferror(fp) ? -1 : 0;
 }
 
+/* Table parts by index, in table_build()'s order (common/table.h): rails, then two jaws per pocket;
+ * two points per pocket; pockets (-x,-y) (0,-y) (+x,-y) (-x,+y) (0,+y) (+x,+y). The head end is -x;
+ * looking from it to the foot, -y is the right. */
+static const char *const part_segments[] = {
+    "right-head-rail", "right-foot-rail", "left-head-rail", "left-foot-rail", "head-rail", "foot-rail",
+    "corner-1-jaw-1", "corner-1-jaw-2", "side-1-jaw-1", "side-1-jaw-2", "corner-2-jaw-1", "corner-2-jaw-2",
+    "corner-3-jaw-1", "corner-3-jaw-2", "side-2-jaw-1", "side-2-jaw-2", "corner-4-jaw-1", "corner-4-jaw-2"};
+static const char *const part_points[] = {"corner-1-point-1", "corner-1-point-2", "side-1-point-1", "side-1-point-2",
+                                          "corner-2-point-1", "corner-2-point-2", "corner-3-point-1", "corner-3-point-2",
+                                          "side-2-point-1",   "side-2-point-2",   "corner-4-point-1", "corner-4-point-2"};
+static const char *const part_pockets[] = {"corner-1", "side-1", "corner-2", "corner-3", "side-2", "corner-4"};
+
+const char *traj_part_name(int type, int b)
+{
+    if (type == 1 && b >= 0 && b < 18) return part_segments[b];
+    if (type == 2 && b >= 0 && b < 12) return part_points[b];
+    if (type == 3 && b >= 0 && b < 6) return part_pockets[b];
+    return "";
+}
+
+/* One ball's state columns: empty for NaN (no state). */
+static int state_cols(FILE *fp, long *bytes, const traj_ball_state *s)
+{
+    const double *x[3] = {s->r, s->v, s->w};
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 3; c++) {
+            int ok = isnan(x[k][c]) ? counted(bytes, fprintf(fp, ",")) : counted(bytes, fprintf(fp, ",%.17g", x[k][c]));
+            if (!ok) return 0;
+        }
+    return 1;
+}
+
 int traj_write_events_csv(FILE *fp, const traj *t)
 {
     long bytes = 0;
-    counted(&bytes, fprintf(fp, "t,type,a,b\n"));
+    static const char *const who[2] = {"a", "b"}, *const when[2] = {"before", "after"};
+    static const char *const q[9] = {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
+    counted(&bytes, fprintf(fp, "t,type,a,b,name"));
+    for (int p = 0; p < 2; p++)
+        for (int k = 0; k < 2; k++)
+            for (int c = 0; c < 9; c++) counted(&bytes, fprintf(fp, ",%s_%s_%s", who[p], q[c], when[k]));
+    counted(&bytes, fprintf(fp, "\n"));
+    traj_ball_state none;
+    for (int c = 0; c < 3; c++) none.r[c] = none.v[c] = none.w[c] = NAN;
     for (long m = 0; m < t->nevents; m++) {
         const traj_event *e = &t->events[m];
-        if (!counted(&bytes, fprintf(fp, "%.17g,%s,%d,%d\n", e->t, traj_event_name(e->type), e->a, e->b))) return -1;
+        if (!counted(&bytes, fprintf(fp, "%.17g,%s,%d,%d,%s", e->t, traj_event_name(e->type), e->a, e->b,
+                                     traj_part_name(e->type, e->b))))
+            return -1;
+        const traj_event_state *s = t->event_states ? &t->event_states[m] : NULL;
+        for (int p = 0; p < 2; p++) {
+            if (!state_cols(fp, &bytes, s ? &s->before[p] : &none)) return -1;
+            if (!state_cols(fp, &bytes, s ? &s->after[p] : &none)) return -1;
+        }
+        if (!counted(&bytes, fprintf(fp, "\n"))) return -1;
     }
     return ferror(fp) ? -1 : 0;
+}
+
+static int write_final_csv(void *ctx, int k, FILE *fp)
+{
+    (void)k;
+    const traj *t = ctx;
+    long bytes = 0;
+    counted(&bytes, fprintf(fp, "ball,t,x,y,z,qw,qx,qy,qz,state\n"));
+    for (int i = 0; i < t->nballs; i++) {
+        const traj_ball *b = &t->balls[i];
+        if (b->nkeys < 1) continue;
+        const scene_key *s = &b->keys[b->nkeys - 1];
+        int st = b->state ? b->state[b->nkeys - 1] : TRAJ_STATE_UNKNOWN;
+        if (!counted(&bytes, fprintf(fp, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n", b->number, s->t, s->p.x,
+                                     s->p.y, s->p.z, s->q.w, s->q.x, s->q.y, s->q.z, traj_state_name(st))))
+            return -1;
+    }
+    return ferror(fp) ? -1 : 0;
+}
+
+int traj_write_final(const char *path, const traj *t, char *err, size_t errlen)
+{
+    const char *paths[1] = {path};
+    return fileio_write_all_streams(paths, 1, write_final_csv, (void *)t, err, errlen);
 }
 
 static int write_one(void *ctx, int k, FILE *fp)

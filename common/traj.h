@@ -43,6 +43,18 @@ typedef struct {
     int a, b;   /* ball number; other ball number, segment, vertex or pocket index, or -1 */
 } traj_event;
 
+/* A ball's state at an instant: centre, velocity, angular velocity (SI). */
+typedef struct {
+    double r[3], v[3], w[3];
+} traj_ball_state;
+
+/* The states of an event's balls just before and just after it: [0] ball a, [1] ball b (a
+ * ball–ball event only; NaN otherwise, and NaN throughout where the integrator does not record
+ * them: the fixed-step one). */
+typedef struct {
+    traj_ball_state before[2], after[2];
+} traj_event_state;
+
 /* The one trajectory type: every ball's keyframes (balls in the order they were added: the
  * simulator's is by ball number) and, from a simulation, its events. */
 typedef struct {
@@ -50,12 +62,17 @@ typedef struct {
     traj_ball balls[SCENE_MAX_BALLS];
     long nevents;
     traj_event *events; /* owned, or NULL */
+    traj_event_state *event_states; /* owned: nevents states, or NULL (not from a simulation) */
 } traj;
 
 /* "stationary", "spinning", "sliding", "rolling", "pocketed"; "unknown" for anything else. */
 const char *traj_state_name(int state);
 /* "ball", "cushion", "point", "pocket", "roll", "spin", "stop", "strike"; "?" otherwise. */
 const char *traj_event_name(int type);
+/* The name of what an event of this type met (docs/physics.md, "Names of cushions and pockets"):
+ * a cushion segment ("foot-rail", "corner-4-jaw-1"...), a pocket point ("side-2-point-1"...) or a
+ * pocket ("corner-1"...) of the pool table by its index b; "" for other events or indices. */
+const char *traj_part_name(int type, int b);
 
 /* Limits of a trajectory a reader accepts (the simulator never writes more: sim.h). */
 #define TRAJ_MAX_KEYS 1000000L /* rows, all balls together */
@@ -74,8 +91,11 @@ int traj_read_mem(const char *name, const char *data, size_t len, traj *t, char 
  * the `state` column when some ball has states. 0, or -1 on a write error (errno says why; EFBIG
  * beyond TRAJ_MAX_OUTPUT_BYTES). */
 int traj_write_csv(FILE *fp, const traj *t);
-/* The events file (t,type,a,b) on an open stream. */
+/* The events file on an open stream: t,type,a,b,name and each ball's state before and after
+ * (docs/physics.md, "Events"). */
 int traj_write_events_csv(FILE *fp, const traj *t);
+/* The final state: each ball's last key (ball,t,x,y,z,qw,qx,qy,qz,state), to path atomically. */
+int traj_write_final(const char *path, const traj *t, char *err, size_t errlen);
 
 /* Write t to path and, when events_path is not NULL, its events: both or neither, each through
  * one temporary file (fileio_write_all). Returns 0 or a negative status with err. */

@@ -122,6 +122,8 @@ struct sim_world {
 
     sim_track *track;       /* n, with record_keys */
     sim_event *log;         /* with record_events */
+    sim_event_state *log_state; /* with record_events: nlog states (parallel to log) */
+    sim_ball_state *snap;   /* n, scratch: every ball's state just before the event being processed */
     long nlog, caplog;
 
     int *ext2int;           /* n: def index -> internal index (internal order: by number, then def index) */
@@ -180,6 +182,11 @@ void sim_track_key(sim_world *w, int i, double t, vec3 p);
  * within tol (m) and every key-to-key turn at spin |w| <= spin below 81 degrees (keys.c). */
 double sim_key_spacing(double tol, double accel, double spin);
 void sim_log(sim_world *w, double t, int type, int a, int b);
+/* Around the processing of one event at t (the event loop): sim_log_before keeps every ball's state
+ * at t, sim_log_after gives the events logged since (from nlog0 on) their balls' states before
+ * (kept) and after (the bodies now). */
+void sim_log_before(sim_world *w, double t);
+void sim_log_after(sim_world *w, double t, long nlog0);
 
 /* step.c */
 sim_status sim_step_advance(sim_world *w, double until, double dt);

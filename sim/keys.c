@@ -149,10 +149,46 @@ void sim_log(sim_world *w, double t, int type, int a, int b)
             return;
         }
         w->log = nl;
+        sim_event_state *ns = realloc(w->log_state, (size_t)cap * sizeof *ns);
+        if (!ns) {
+            w->failed = SIM_NO_MEMORY;
+            return;
+        }
+        w->log_state = ns;
         w->caplog = cap;
     }
     int na = a >= 0 ? w->param[a].number : -1;
     int nb = b;
     if (type == SIM_EV_BALL && b >= 0) nb = w->param[b].number;
+    const double nan = (double)NAN;
+    sim_ball_state none = {v3(nan, nan, nan), v3(nan, nan, nan), v3(nan, nan, nan)};
+    w->log_state[w->nlog] = (sim_event_state){{none, none}, {none, none}, a, type == SIM_EV_BALL ? b : -1};
     w->log[w->nlog++] = (sim_event){t, (sim_event_type)type, na, nb};
+}
+
+static sim_ball_state body_state(const sim_world *w, int i, double t)
+{
+    const sim_body *b = &w->body[i];
+    if (b->state == SIM_POCKETED) return (sim_ball_state){b->r, b->v, b->w};
+    return (sim_ball_state){sim_body_pos(b, t), sim_body_vel(b, t), sim_body_spin(b, t)};
+}
+
+void sim_log_before(sim_world *w, double t)
+{
+    if (!w->record_events || !w->snap) return;
+    for (int i = 0; i < w->n; i++) w->snap[i] = body_state(w, i, t);
+}
+
+void sim_log_after(sim_world *w, double t, long nlog0)
+{
+    if (!w->record_events || !w->snap || w->failed) return;
+    for (long m = nlog0; m < w->nlog; m++) {
+        sim_event_state *s = &w->log_state[m];
+        int ix[2] = {s->ia, s->ib};
+        for (int p = 0; p < 2; p++) {
+            if (ix[p] < 0) continue;
+            s->before[p] = w->snap[ix[p]];
+            s->after[p] = body_state(w, ix[p], t);
+        }
+    }
 }

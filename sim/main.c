@@ -35,14 +35,17 @@
 static void usage(FILE *fp)
 {
     fprintf(fp,
-            "usage: breakshot-sim SCENE -o TRAJ.csv [--events EVENTS.csv] [--integrator event|step]\n"
+            "usage: breakshot-sim SCENE -o TRAJ.csv [--events EVENTS.csv] [--final FINAL.csv] [--integrator event|step]\n"
             "                     [--dt S] [--keyframe-tolerance M] [--until T]\n"
             "\n"
             "Simulate the balls of SCENE (YAML, docs/scene-format.md) and write their keyframes as CSV\n"
             "(ball,t,x,y,z,qw,qx,qy,qz,state).\n"
             "\n"
             "  -o, --output FILE          trajectory CSV to write (required)\n"
-            "  --events FILE              also write the events (t,type,a,b)\n"
+            "  --events FILE              also write the events (t,type,a,b,name and the balls' states\n"
+            "                             before and after: docs/physics.md, \"Events\")\n"
+            "  --final FILE               write where the run left each ball (its last key:\n"
+            "                             ball,t,x,y,z,qw,qx,qy,qz,state); -o may then be left out\n"
             "  --integrator event|step    exact event-based simulation (default) or fixed steps\n"
             "  --dt S                     step of the fixed-step integrator, s (default 1e-4)\n"
             "  --keyframe-tolerance M     max distance of the interpolated path from the exact one, m\n"
@@ -83,6 +86,7 @@ int main(int argc, char **argv)
     static const struct option longopts[] = {
         {"output", required_argument, 0, 'o'},
         {"events", required_argument, 0, 'e'},
+        {"final", required_argument, 0, 'f'},
         {"integrator", required_argument, 0, 'i'},
         {"dt", required_argument, 0, 'd'},
         {"keyframe-tolerance", required_argument, 0, 'k'},
@@ -91,7 +95,7 @@ int main(int argc, char **argv)
         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
-    const char *out = NULL, *events = NULL;
+    const char *out = NULL, *events = NULL, *final = NULL;
     bs_integrator integ = BS_INTEGRATOR_EVENT;
     double dt = 1e-4, tol = -1.0, until = -1.0;
     int c;
@@ -107,6 +111,7 @@ int main(int argc, char **argv)
             break;
         case 'o': out = optarg; break;
         case 'e': events = optarg; break;
+        case 'f': final = optarg; break;
         case 'i':
             if (!strcmp(optarg, "event")) integ = BS_INTEGRATOR_EVENT;
             else if (!strcmp(optarg, "step")) integ = BS_INTEGRATOR_STEP;
@@ -135,15 +140,17 @@ int main(int argc, char **argv)
         scene_path = argv[optind];
     }
     if (!scene_path) return bad_usage("%s", "no scene given");
-    if (!out) return bad_usage("%s", "no output given (-o TRAJ.csv)");
+    if (!out && !final) return bad_usage("%s", "no output given (-o TRAJ.csv or --final FINAL.csv)");
+    if (!out && events) return bad_usage("%s", "--events goes with a trajectory (-o TRAJ.csv)");
     fileio_install_signal_cleanup();
 
     char err[1024];
-    const char *paths[2] = {out, events};
-    int nout = events ? 2 : 1;
+    const char *paths[3] = {out, events, final};
     if (events && !strcmp(out, events)) return bad_usage("-o and --events name the same file (%s)", out);
-    for (int k = 0; k < nout; k++)
-        if (fileio_check_writable(paths[k], err, sizeof err) != 0) {
+    if (final && ((out && !strcmp(out, final)) || (events && !strcmp(events, final))))
+        return bad_usage("--final names the same file as another output (%s)", final);
+    for (int k = 0; k < 3; k++)
+        if (paths[k] && fileio_check_writable(paths[k], err, sizeof err) != 0) {
             fprintf(stderr, "breakshot-sim: %s\n", err);
             return 2;
         }
@@ -180,13 +187,13 @@ int main(int argc, char **argv)
         bs_traj_free(t);
         return 1;
     }
-    if (bs_traj_write(t, out, events, &e) != BS_OK) {
+    if ((out && bs_traj_write(t, out, events, &e) != BS_OK) || (final && bs_traj_write_final(t, final, &e) != BS_OK)) {
         /* the input was good (checked before the run): a failure of the work itself */
         fprintf(stderr, "breakshot-sim: %s\n", e.message);
         rc = 1;
     } else if (isatty(STDERR_FILENO)) {
         fprintf(stderr, "breakshot-sim: %s: %ld events (%ld ball, %ld cushion, %ld pocketed) up to t = %.4g s -> %s\n",
-                scene_path, stats.events, stats.ball_ball, stats.cushion, stats.pocketed, stats.end_time, out);
+                scene_path, stats.events, stats.ball_ball, stats.cushion, stats.pocketed, stats.end_time, out ? out : final);
     }
     bs_traj_free(t);
     return rc;

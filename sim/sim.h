@@ -93,6 +93,17 @@ typedef struct {
     int a, b;          /* ball number; other ball number, segment, vertex or pocket index, or -1 */
 } sim_event;
 
+/* The states of an event's balls just before and just after it ([0] ball a, [1] ball b of a
+ * ball–ball event; NaN where there is no such ball, and NaN throughout from the fixed-step
+ * integrator, which does not record them), parallel to sim_events(). */
+typedef struct {
+    vec3 r, v, w; /* centre (m), velocity (m/s), angular velocity (rad/s) */
+} sim_ball_state;
+typedef struct {
+    sim_ball_state before[2], after[2];
+    int ia, ib; /* internal: the balls' indices in the world, or -1 */
+} sim_event_state;
+
 /* What sim_ball() reports at the current time. */
 typedef struct {
     int number;
@@ -194,6 +205,8 @@ const table_geometry *sim_table(const sim_world *w);
 /* The event log (record_events) and the keyframes of ball i (record_keys; closed at the current
  * time first). Pointers stay valid until the world advances or is destroyed. */
 const sim_event *sim_events(const sim_world *w, long *n);
+/* The n states of those events (see sim_event_state), or NULL when events are not recorded. */
+const sim_event_state *sim_event_states(const sim_world *w, long *n);
 const scene_key *sim_keys(sim_world *w, int i, long *n);
 /* The sim_state of the motion that starts at each of ball i's keys (n as sim_keys gives). */
 const int *sim_key_states(sim_world *w, int i);

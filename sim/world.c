@@ -323,6 +323,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->int2ext = calloc(nn, sizeof *w->int2ext);
     if (!w->ext2int || !w->int2ext) goto oom;
     if (w->record_keys && sim_track_init(w) != 0) goto oom;
+    if (w->record_events && !(w->snap = malloc(nn * sizeof *w->snap))) goto oom;
     /* Internal order: by ball number, then by position in def. Ties between simultaneous events
      * are broken by internal index, so the result does not depend on the order balls are listed. */
     for (int i = 0; i < n; i++) w->int2ext[i] = i;
@@ -373,6 +374,8 @@ void sim_destroy(sim_world *w)
     free(w->pair_last);
     free(w->pair_chatter);
     free(w->log);
+    free(w->log_state);
+    free(w->snap);
     free(w->ext2int);
     free(w->int2ext);
     free(w);
@@ -682,7 +685,10 @@ sim_status sim_run(sim_world *w, double until)
     if (w->failed) return (sim_status)w->failed;
     while (next_event(w, &e) && e.t <= until) {
         if (w->stats.events >= w->max_events) return SIM_EVENT_CAP;
+        long nlog0 = w->nlog;
+        sim_log_before(w, e.t);
         process(w, e);
+        sim_log_after(w, e.t, nlog0);
         if (w->failed) return (sim_status)w->failed; /* a key cap or want of memory: stop here */
     }
     if (isfinite(until) && until > w->t) w->t = until;
@@ -747,9 +753,12 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
     }
     vec3 v, om;
     sim_cue_strike(w->param[i].radius, speed, aim, side, follow, elevation, &v, &om);
+    long nlog0 = w->nlog;
+    sim_log_before(w, w->t);
     sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
     w->stats.events++;
     set_motion(w, i, v, om);
+    sim_log_after(w, w->t, nlog0);
     if (w->failed) {
         snprintf(err, errlen, "%s", w->failed == SIM_NO_MEMORY ? "out of memory" : "the keyframe cap was reached");
         return w->failed;
@@ -793,9 +802,12 @@ int sim_strike_cue(sim_world *w, int i, const scene_cue *cu, char *err, size_t e
                  cu->elevation / PI * 180.0, hop * 1e3, SIM_CUE_MAX_HOP * 1e3);
         return SIM_BAD_INPUT;
     }
+    long nlog0 = w->nlog;
+    sim_log_before(w, w->t);
     sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
     w->stats.events++;
     set_motion(w, i, v, om);
+    sim_log_after(w, w->t, nlog0);
     if (w->failed) {
         snprintf(err, errlen, "%s", w->failed == SIM_NO_MEMORY ? "out of memory" : "the keyframe cap was reached");
         return w->failed;
@@ -845,6 +857,12 @@ const sim_event *sim_events(const sim_world *w, long *n)
 {
     *n = w->nlog;
     return w->log;
+}
+
+const sim_event_state *sim_event_states(const sim_world *w, long *n)
+{
+    *n = w->nlog;
+    return w->log_state;
 }
 
 const scene_key *sim_keys(sim_world *w, int i, long *n)
@@ -911,6 +929,18 @@ sim_status sim_get_traj(sim_world *w, traj *out, char *err, size_t errlen)
         for (long m = 0; m < w->nlog; m++)
             out->events[m] = (traj_event){w->log[m].t, (int)w->log[m].type, w->log[m].a, w->log[m].b};
         out->nevents = w->nlog;
+        out->event_states = malloc((size_t)w->nlog * sizeof *out->event_states);
+        if (!out->event_states) goto oom;
+        for (long m = 0; m < w->nlog; m++)
+            for (int p = 0; p < 2; p++) {
+                const sim_ball_state *x[2] = {&w->log_state[m].before[p], &w->log_state[m].after[p]};
+                traj_ball_state *y[2] = {&out->event_states[m].before[p], &out->event_states[m].after[p]};
+                for (int k = 0; k < 2; k++) {
+                    const vec3 *src[3] = {&x[k]->r, &x[k]->v, &x[k]->w};
+                    double *dst[3] = {y[k]->r, y[k]->v, y[k]->w};
+                    for (int c = 0; c < 3; c++) dst[c][0] = src[c]->x, dst[c][1] = src[c]->y, dst[c][2] = src[c]->z;
+                }
+            }
     }
     return SIM_OK;
 oom:

@@ -244,6 +244,24 @@ BS_API bs_status bs_traj_write(const bs_traj *t, const char *path, const char *e
 
 BS_API void bs_traj_free(bs_traj *t);
 
+/* ---- events with states, the final state (issue 20) ---------------------------------------------
+ * Each event of a simulated trajectory with its balls' states just before and just after it:
+ * [0] ball a, [1] ball b (a ball–ball event only); 9 numbers each, x, y, z (m), vx, vy, vz (m/s),
+ * wx, wy, wz (rad/s); NaN where there is no such ball and throughout from the fixed-step
+ * integrator (it records none). Parallel to bs_traj_events; NULL (n = 0) for a trajectory read from
+ * a file. Valid as long as t. */
+typedef struct {
+    double before[2][9];
+    double after[2][9];
+} bs_event_state;
+
+BS_API const bs_event_state *bs_traj_event_states(const bs_traj *t, size_t *n);
+/* What an event met, by name (docs/physics.md, "Names of cushions and pockets"): "foot-rail",
+ * "corner-1-jaw-2", "side-2-point-1", "corner-4"...; "" for other events. */
+BS_API const char *bs_event_part_name(bs_event_type type, int b);
+/* Write each ball's last key (ball,t,x,y,z,qw,qx,qy,qz,state: where the run left it), atomically. */
+BS_API bs_status bs_traj_write_final(const bs_traj *t, const char *path, bs_error *err);
+
 /* ---- simulation --------------------------------------------------------------------------- */
 
 typedef enum { BS_INTEGRATOR_EVENT = 0, BS_INTEGRATOR_STEP = 1 } bs_integrator;

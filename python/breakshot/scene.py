@@ -345,6 +345,39 @@ class Trajectory:
         self.events = events
         self.balls = tuple(lib.bs_traj_ball_number(handle, i) for i in range(lib.bs_traj_ball_count(handle)))
 
+    # ---- events with states (issue 20) ----------------------------------------------------------
+
+    def event_states(self):
+        """The events with their balls' states just before and just after, as a numpy structured
+        array with the columns of the events CSV (straight into pandas.DataFrame):
+        t, type, a, b, name (the cushion, point or pocket met: "foot-rail", "corner-1"...), then
+        for ball a and ball b each x, y, z, vx, vy, vz, wx, wy, wz before and after
+        ("a_vx_before"...). NaN where there is no ball b, and throughout from the fixed-step
+        integrator; empty for a trajectory read from a file."""
+        cnt = ffi.new("size_t *")
+        st = lib.bs_traj_event_states(self._h, cnt)
+        n = cnt[0] if st != ffi.NULL else 0
+        cols = ["x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"]
+        fields = [("t", "<f8"), ("type", "U8"), ("a", "<i4"), ("b", "<i4"), ("name", "U20")]
+        for who in ("a", "b"):
+            for when in ("before", "after"):
+                fields += [(f"{who}_{c}_{when}", "<f8") for c in cols]
+        out = np.empty(n, dtype=np.dtype(fields))
+        if n == 0:
+            return out
+        raw = np.frombuffer(ffi.buffer(st, n * ffi.sizeof("bs_event_state")), dtype="<f8").reshape(n, 2, 2, 9)
+        ev = self.events
+        out["t"], out["type"], out["a"], out["b"] = ev["t"], ev["type"], ev["a"], ev["b"]
+        types = {name: k for k, name in enumerate(EVENT_TYPES)}
+        out["name"] = [ffi.string(lib.bs_event_part_name(types.get(str(ty), -1), int(b))).decode()
+                       for ty, b in zip(ev["type"], ev["b"])]
+        for p, who in enumerate(("a", "b")):
+            for k, when in enumerate(("before", "after")):
+                for c, col in enumerate(cols):
+                    out[f"{who}_{col}_{when}"] = raw[:, k, p, c]
+        out.flags.writeable = False
+        return out
+
     @classmethod
     def read(cls, path):
         """Read a trajectory CSV (TrajectoryError with FILE:LINE:COL for a bad one)."""

@@ -89,7 +89,14 @@ def test_keys_and_events_equal_breakshot_sim_csv(bs, tmp_path):
         assert np.array_equal(cli[n], traj.keys[n]), n
     with open(evp) as f:
         ev = list(csv.reader(f))
-    assert ev[0] == ["t", "type", "a", "b"] and len(ev) - 1 == len(traj.events)
+    # the events CSV: t,type,a,b, then the name and the states of traj.event_states() (issue 20)
+    st = traj.event_states()
+    assert ev[0] == list(st.dtype.names) and ev[0][:4] == ["t", "type", "a", "b"] and len(ev) - 1 == len(traj.events)
+    for col in ("a_vx_before", "a_wz_after", "b_x_after"):
+        k = ev[0].index(col)
+        assert [float(r[k]) if r[k] else float("nan") for r in ev[1:]] == pytest.approx(list(st[col]), nan_ok=True,
+                                                                                        rel=0, abs=0)
+    assert [r[4] for r in ev[1:]] == list(st["name"])
     assert [float(r[0]) for r in ev[1:]] == list(traj.events["t"])
     assert [r[1] for r in ev[1:]] == list(traj.events["type"])
     assert [int(r[2]) for r in ev[1:]] == list(traj.events["a"])
@@ -149,3 +156,23 @@ def test_scene_base_makes_the_scene_of_its_yaml(bs):
         base.scene({"shot.speed": 60})
     with pytest.raises(bs.UnsupportedError, match="balls.0.keyframes"):
         base.scene({"balls.0.keyframes": []})
+
+
+# ---- events with states (issue 20) ------------------------------------------------------------
+
+def test_event_states_head_on_closed_form(bs):
+    """A stun head-on hit on a plain cloth without friction: the event's states are Newton's
+    (1 -+ e)/2 v, its name column empty; a cushion event names its rail."""
+    text = ("table: {kind: cloth}\n"
+            "physics: {mu_slide: 0, mu_roll: 0, spin_decel: 0, ball_friction: constant, mu_ball: 0}\n"
+            "balls:\n  - {number: 0, at: [-0.5, 0]}\n  - {number: 1, at: [0, 0]}\n"
+            "shot: {speed: 2}\nsim: {until: 1}\n")
+    e = bs.Scene.from_yaml(text, name="head-on.yaml").simulate().event_states()
+    hit = e[e["type"] == "ball"]
+    assert len(hit) == 1
+    assert hit["name"][0] == ""
+    assert abs(hit["a_vx_before"][0] - 2.0) < 1e-12
+    assert abs(hit["a_vx_after"][0] - 0.5 * (1 - 0.95) * 2.0) < 1e-12
+    assert abs(hit["b_vx_after"][0] - 0.5 * (1 + 0.95) * 2.0) < 1e-12
+    strike = e[e["type"] == "strike"]
+    assert strike["a_vx_before"][0] == 0.0 and np.isnan(strike["b_vx_before"][0])
