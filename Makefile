@@ -41,6 +41,15 @@ OIIO_LIBS   = $(shell pkg-config --libs OpenImageIO 2>/dev/null)
 CV_CFLAGS   = $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4 2>/dev/null))
 CV_LIBS     = $(shell pkg-config --libs opencv4 2>/dev/null)
 CRIT_LIBS   = $(shell pkg-config --libs criterion 2>/dev/null)
+# What the programs and libbreakshot.so link of OpenCV: the streak verifier's core and imgproc
+# (22 shared libraries); OpenImageIO and the video writer are in the media module (lib/media/).
+CV_CORE_LIBS = $(filter -L%,$(CV_LIBS)) -lopencv_imgproc -lopencv_core
+CV_MEDIA_LIBS = $(filter -L%,$(CV_LIBS)) -lopencv_videoio -lopencv_imgproc -lopencv_core
+# the programs find the media module in ../lib, libbreakshot.so next to itself; bound at load
+# (-z now: the few libraries left cost little to bind, and no lazy stub stays in the hot loops)
+RPATH_BIN  := -Wl,-rpath,'$$ORIGIN/../lib'
+RPATH_LIB  := -Wl,-rpath,'$$ORIGIN'
+LEAN_LD    := -Wl,-O1 -Wl,--as-needed -Wl,-z,now
 
 CFLAGS   ?=
 CXXFLAGS ?=
@@ -62,6 +71,9 @@ RENDER_C   := $(filter-out render/main.c,$(wildcard render/*.c))
 RENDER_CXX := $(filter-out render/main.cpp,$(wildcard render/*.cpp))
 TOOLS_CXX  := $(filter-out tools/streak/main.cpp,$(wildcard tools/streak/*.cpp))
 API_SRC    := $(wildcard lib/*.c) $(wildcard lib/*.cpp)
+# the code that calls OpenImageIO or OpenCV's video writer: the media module (lib/media/media.h)
+MEDIA_SRC  := common/image_io.cpp render/glyphs.cpp render/video.cpp
+MEDIA_SO   := libbreakshot-media.so.0
 # everything libbreakshot.a and libbreakshot.so hold
 LIB_SRC    := $(COMMON_C) $(COMMON_CXX) $(SIM_C) $(RENDER_C) $(RENDER_CXX) $(TOOLS_CXX) $(API_SRC)
 SONAME     := libbreakshot.so.$(firstword $(subst ., ,$(VERSION)))
@@ -95,27 +107,43 @@ $(1)/lib/libbreakshot_streak.a: $$(call objs,$(1),$$(TOOLS_CXX))
 
 $(1)/lib/libbreakshot_api.a: $$(call objs,$(1),$$(API_SRC))
 	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+# the programs' side of the media module: the renderer without its OpenImageIO part, the stubs
+# that load the module, and the image functions that need no image library
+$(1)/lib/libbreakshot_render_core.a: $$(call objs,$(1),$$(filter-out $$(MEDIA_SRC),$$(RENDER_C) $$(RENDER_CXX)))
+	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+# libbreakshot.a with the media module's stubs instead of its code (breakshot-study)
+$(1)/lib/libbreakshot_lazy.a: $$(call objs,$(1),$$(filter-out $$(MEDIA_SRC),$$(LIB_SRC)) lib/media/stub.c)
+	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+$(1)/lib/libbreakshot_media_stub.a: $$(call objs,$(1),lib/media/stub.c common/image_io_mem.cpp)
+	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
+$(1)/lib/$(MEDIA_SO): $$(call objs,$(1),$$(MEDIA_SRC) lib/media/module.cpp common/image_io_mem.cpp) $(1)/lib/libbreakshot_common.a lib/media/media.map
+	@mkdir -p $$(@D)
+	$$(CXX) -shared -Wl,-soname,$(MEDIA_SO) -Wl,--no-undefined -Wl,--version-script=lib/media/media.map -Wl,-O1 \
+	    $$(filter %.o %.a,$$^) -o $$@ $$(OIIO_LIBS) $$(CV_MEDIA_LIBS) $$(LDLIBS_BASE)
 # the installed libraries: every module in one archive and one shared object (versioned soname)
 $(1)/lib/libbreakshot.a: $$(call objs,$(1),$$(LIB_SRC))
 	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
-$(1)/lib/libbreakshot.so.$(VERSION): $$(call objs,$(1),$$(LIB_SRC)) lib/breakshot.map
+# libbreakshot.so reaches OpenImageIO through the media module, like the programs
+$(1)/lib/libbreakshot.so.$(VERSION): $$(call objs,$(1),$$(filter-out $$(MEDIA_SRC),$$(LIB_SRC)) lib/media/stub.c) lib/breakshot.map $(1)/lib/$(MEDIA_SO)
 	@mkdir -p $$(@D)
-	$$(CXX) -shared -Wl,-soname,$(SONAME) -Wl,--no-undefined -Wl,--version-script=lib/breakshot.map \
-	    $$(filter %.o,$$^) -o $$@ $$(EXTRA_LIBS)
+	$$(CXX) -shared -Wl,-soname,$(SONAME) -Wl,--no-undefined -Wl,--version-script=lib/breakshot.map $$(RPATH_LIB) $$(LEAN_LD) \
+	    $$(filter %.o,$$^) -o $$@ $$(CV_CORE_LIBS) $$(LDLIBS_BASE)
 	ln -sf libbreakshot.so.$(VERSION) $(1)/lib/$(SONAME)
 	ln -sf $(SONAME) $(1)/lib/libbreakshot.so
 
 # The programs are drivers over the public API (the archives: a program that only simulates
-# then links neither OpenImageIO nor OpenCV).
+# then links neither OpenImageIO nor OpenCV). breakshot-render and breakshot-streak load
+# OpenImageIO and the video writer through the media module, on the first image they read,
+# write or draw (lib/media/media.h); --version and --help never load it.
 $(1)/bin/breakshot-sim: $(1)/obj/sim/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
-	$$(CC) $$^ -o $$@ $$(LDLIBS_BASE)
-$(1)/bin/breakshot-render: $(1)/obj/render/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+	$$(CC) $$^ -o $$@ $$(LEAN_LD) $$(LDLIBS_BASE)
+$(1)/bin/breakshot-render: $(1)/obj/render/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render_core.a $(1)/lib/libbreakshot_media_stub.a $(1)/lib/libbreakshot_common.a | $(1)/lib/$(MEDIA_SO)
 	@mkdir -p $$(@D)
-	$$(CXX) $$^ -o $$@ $$(EXTRA_LIBS)
-$(1)/bin/breakshot-streak: $(1)/obj/tools/streak/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+	$$(CXX) $$^ -o $$@ $$(RPATH_BIN) $$(LEAN_LD) $$(LDLIBS_BASE)
+$(1)/bin/breakshot-streak: $(1)/obj/tools/streak/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render_core.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_media_stub.a $(1)/lib/libbreakshot_common.a | $(1)/lib/$(MEDIA_SO)
 	@mkdir -p $$(@D)
-	$$(CXX) $$^ -o $$@ $$(EXTRA_LIBS)
+	$$(CXX) $$^ -o $$@ $$(RPATH_BIN) $$(LEAN_LD) $$(CV_CORE_LIBS) $$(LDLIBS_BASE)
 $(1)/bin/bench-api: $(1)/obj/tools/bench/api.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(EXTRA_LIBS)
@@ -153,9 +181,9 @@ define study_flavour
 $(1)/obj/study/%.o: CFLAGS += -Iinclude -Istudy $$(MPI_CFLAGS)
 $(1)/lib/libbreakshot_study.a: $$(call objs,$(1),$$(STUDY_C))
 	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
-$(1)/bin/breakshot-study: $(1)/obj/study/main.o $(1)/lib/libbreakshot_study.a $(1)/lib/libbreakshot.a
+$(1)/bin/breakshot-study: $(1)/obj/study/main.o $(1)/lib/libbreakshot_study.a $(1)/lib/libbreakshot_lazy.a | $(1)/lib/$(MEDIA_SO)
 	@mkdir -p $$(@D)
-	$$(CXX) $$^ -o $$@ $$(MPI_LIBS) $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE) -lpthread
+	$$(CXX) $$^ -o $$@ $$(RPATH_BIN) $$(LEAN_LD) $$(MPI_LIBS) $$(CV_CORE_LIBS) $$(LDLIBS_BASE) -lpthread
 # the tests check SHA-256 and the random numbers directly (members without library calls)
 $(1)/bin/breakshot-tests: $(1)/lib/libbreakshot_study.a
 endef
@@ -252,7 +280,7 @@ deps:
 	@bash tools/deps.sh $(DEB_PKGS)
 
 MANPAGES := $(addprefix $(BUILD)/man/,$(addsuffix .1,$(PROGRAMS)))
-LIBS_OUT := $(BUILD)/lib/libbreakshot.a $(BUILD)/lib/libbreakshot.so.$(VERSION)
+LIBS_OUT := $(BUILD)/lib/libbreakshot.a $(BUILD)/lib/libbreakshot.so.$(VERSION) $(BUILD)/lib/$(MEDIA_SO)
 build: $(addprefix $(BUILD)/bin/,$(PROGRAMS) $(BENCHES)) $(LIBS_OUT) $(BUILD)/breakshot.pc $(MANPAGES)
 
 asan: $(addprefix $(BUILD)/asan/bin/,$(PROGRAMS) breakshot-tests) $(REPLAY_BINS)
@@ -372,7 +400,7 @@ $(BUILD)/breakshot.pc: tools/breakshot.pc.in Makefile
 .PHONY: $(BUILD)/breakshot.pc
 
 INSTALLED := $(addprefix $(BINDIR)/,$(PROGRAMS)) $(INCDIR)/breakshot/breakshot.h $(LIBDIR)/libbreakshot.a \
-             $(LIBDIR)/libbreakshot.so.$(VERSION) $(LIBDIR)/$(SONAME) $(LIBDIR)/libbreakshot.so \
+             $(LIBDIR)/libbreakshot.so.$(VERSION) $(LIBDIR)/$(SONAME) $(LIBDIR)/libbreakshot.so $(LIBDIR)/$(MEDIA_SO) \
              $(PCDIR)/breakshot.pc $(addprefix $(MAN1DIR)/,$(addsuffix .1,$(PROGRAMS)))
 
 install: build
@@ -380,7 +408,7 @@ install: build
 	install -m 755 $(addprefix $(BUILD)/bin/,$(PROGRAMS)) $(DESTDIR)$(BINDIR)/
 	install -m 644 include/breakshot/breakshot.h $(DESTDIR)$(INCDIR)/breakshot/
 	install -m 644 $(BUILD)/lib/libbreakshot.a $(DESTDIR)$(LIBDIR)/
-	install -m 755 $(BUILD)/lib/libbreakshot.so.$(VERSION) $(DESTDIR)$(LIBDIR)/
+	install -m 755 $(BUILD)/lib/libbreakshot.so.$(VERSION) $(BUILD)/lib/$(MEDIA_SO) $(DESTDIR)$(LIBDIR)/
 	ln -sf libbreakshot.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(SONAME)
 	ln -sf $(SONAME) $(DESTDIR)$(LIBDIR)/libbreakshot.so
 	install -m 644 $(BUILD)/breakshot.pc $(DESTDIR)$(PCDIR)/

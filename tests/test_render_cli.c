@@ -101,6 +101,38 @@ Test(render_cli, help_and_version, .init = setup)
     free(prog);
 }
 
+
+/* OpenImageIO (260 shared libraries) is loaded through the media module only when an image is
+ * drawn, read or written (lib/media/media.h): the dynamic loader's own log (LD_DEBUG=files) names
+ * every object it opens. */
+Test(render_cli, the_image_libraries_are_loaded_only_for_an_image, .init = setup, .fini = teardown)
+{
+    char *scene_path = tu_write_file(dir, "small.yaml", small_ok);
+    const char *lean[] = {"--version", "--help", "-o x.png", "--no-such-option"};
+    char cmd[2000], *msg;
+    for (int k = 0; k < 4; k++) {
+        snprintf(cmd, sizeof cmd, "cd '%s' && LD_DEBUG=files '%s' %s", dir, prog, lean[k]);
+        tu_run(cmd, &msg);
+        cr_expect(strstr(msg, "file=libbreakshot-media") == NULL && strstr(msg, "libOpenImageIO") == NULL,
+                  "%s loads the image libraries", lean[k]);
+        free(msg);
+    }
+    snprintf(cmd, sizeof cmd, "LD_DEBUG=files '%s' '%s' -o '%s/small.png' -q", prog, scene_path, dir);
+    cr_expect_eq(tu_run(cmd, &msg), 0, "%s", msg);
+    cr_expect(strstr(msg, "file=libbreakshot-media") != NULL && strstr(msg, "libOpenImageIO") != NULL,
+              "a render loads the image module");
+    free(msg);
+    /* a program without its module: the render fails with the loader's reason and writes nothing */
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s/bin' && cp '%s' '%s/bin/' && '%s/bin/breakshot-render' '%s' -o '%s/lone.png' -q",
+             dir, prog, dir, dir, scene_path, dir);
+    int rc = tu_run(cmd, &msg);
+    cr_expect(rc != 0, "exit %d without the module", rc);
+    cr_expect(strstr(msg, "cannot load the image module libbreakshot-media.so.0") != NULL, "%s", msg);
+    snprintf(cmd, sizeof cmd, "%s/lone.png", dir);
+    cr_expect(!tu_exists(cmd));
+    free(msg);
+    free(scene_path);
+}
 Test(render_cli, writes_every_format_and_keeps_files_on_failure, .init = setup, .fini = teardown)
 {
     char *scene_path = tu_write_file(dir, "ok.yaml", small_ok);

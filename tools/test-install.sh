@@ -16,7 +16,7 @@ echo "== test-install: make install PREFIX=$prefix"
 make -C "$top" --no-print-directory -s install PREFIX="$prefix" BUILD="$build" > "$tmp/install.log" 2>&1 ||
     { cat "$tmp/install.log"; fail "make install"; }
 for f in bin/breakshot-sim bin/breakshot-render bin/breakshot-streak include/breakshot/breakshot.h \
-         lib/libbreakshot.a lib/libbreakshot.so.0.1.0 lib/libbreakshot.so.0 lib/libbreakshot.so \
+         lib/libbreakshot.a lib/libbreakshot.so.0.1.0 lib/libbreakshot.so.0 lib/libbreakshot.so lib/libbreakshot-media.so.0 \
          lib/pkgconfig/breakshot.pc share/man/man1/breakshot-sim.1 share/man/man1/breakshot-render.1 \
          share/man/man1/breakshot-streak.1; do
     [ -e "$prefix/$f" ] || fail "$f was not installed"

@@ -1,0 +1,110 @@
+/* image_io_mem.cpp — the half of common/image_io.h that needs no image library: images in memory
+ * (alloc, extra planes, free), the sRGB curve, and the atomic writes (image_io_write,
+ * image_io_write_all: a temporary sibling per file through common/fileio.h, filled by
+ * image_io_write_file). Kept apart from image_io.cpp (OpenImageIO) so that a program can make and
+ * free images, and own the temporary files of a write, without loading OpenImageIO: the programs
+ * and libbreakshot.so reach image_io.cpp through the media module (lib/media/).
+ */
+#include "image_io.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+extern "C" {
+#include "fileio.h"
+#include "srgb.h"
+}
+
+namespace {
+
+void set_err(char *err, size_t errlen, const std::string &msg)
+{
+    if (err && errlen) snprintf(err, errlen, "%s", msg.c_str());
+}
+
+} // namespace
+
+extern "C" float image_io_srgb_to_linear(float v) { return (float)srgb_decode((double)v); }
+
+extern "C" float image_io_linear_to_srgb(float v) { return (float)srgb_encode((double)v); }
+
+extern "C" int image_io_alloc(image_io_image *img, int width, int height, int with_alpha,
+                              char *err, size_t errlen)
+{
+    memset(img, 0, sizeof *img);
+    if (width <= 0 || height <= 0 || (size_t)width * (size_t)height > ((size_t)1 << 31)) {
+        set_err(err, errlen, "image_io_alloc: bad size " + std::to_string(width) + "x" +
+                                 std::to_string(height));
+        return -1;
+    }
+    size_t n = (size_t)width * (size_t)height;
+    img->rgb = (float *)calloc(3 * n, sizeof(float));
+    img->alpha = with_alpha ? (float *)calloc(n, sizeof(float)) : nullptr;
+    if (!img->rgb || (with_alpha && !img->alpha)) {
+        image_io_free(img);
+        set_err(err, errlen, "image_io_alloc: out of memory");
+        return ST_NOMEM;
+    }
+    img->width = width;
+    img->height = height;
+    return 0;
+}
+
+extern "C" float *image_io_add_channel(image_io_image *img, const char *name)
+{
+    if (!name || !name[0] || strlen(name) >= IMAGE_IO_NAME_MAX) return nullptr;
+    if (image_io_find_channel(img, name)) return nullptr;
+    size_t n = (size_t)img->width * (size_t)img->height;
+    float *plane = (float *)calloc(n ? n : 1, sizeof(float));
+    if (!plane) return nullptr;
+    auto *ex = (image_io_channel *)realloc(img->extra, (size_t)(img->nextra + 1) * sizeof(image_io_channel));
+    if (!ex) {
+        free(plane);
+        return nullptr;
+    }
+    img->extra = ex;
+    image_io_channel *c = &img->extra[img->nextra++];
+    memset(c->name, 0, sizeof c->name);
+    memcpy(c->name, name, strlen(name));
+    c->data = plane;
+    return plane;
+}
+
+extern "C" const float *image_io_find_channel(const image_io_image *img, const char *name)
+{
+    for (int i = 0; i < img->nextra; i++)
+        if (strcmp(img->extra[i].name, name) == 0) return img->extra[i].data;
+    return nullptr;
+}
+
+extern "C" void image_io_free(image_io_image *img)
+{
+    if (!img) return;
+    free(img->rgb);
+    free(img->alpha);
+    for (int i = 0; i < img->nextra; i++) free(img->extra[i].data);
+    free(img->extra);
+    memset(img, 0, sizeof *img);
+}
+
+namespace {
+
+int write_one(void *ctx, int, const char *tmp, char *why, size_t whylen)
+{
+    return image_io_write_file(tmp, static_cast<const image_io_image *>(ctx), why, whylen);
+}
+
+} // namespace
+
+extern "C" int image_io_write_all(const char *const *paths, int n, const image_io_image *img, char *err,
+                                  size_t errlen)
+{
+    return fileio_write_all(paths, n, write_one, const_cast<image_io_image *>(img), err, errlen);
+}
+
+extern "C" int image_io_write(const char *path, const image_io_image *img, char *err, size_t errlen)
+{
+    const char *paths[1] = {path};
+    return image_io_write_all(paths, 1, img, err, errlen);
+}

@@ -1,0 +1,147 @@
+/* stub.c — the programs' and libbreakshot.so's side of the media module (media.h): functions named
+ * as in common/image_io.h, render/glyphs.h and render/video.h that load libbreakshot-media.so.0 on
+ * the first call that needs it (once per process, under a lock) and forward to it.
+ *
+ * The module is looked up by its soname through the dynamic loader, which searches the RUNPATH of
+ * the object holding this code: $ORIGIN/../lib for a program, $ORIGIN for libbreakshot.so (the
+ * Makefile sets both), so the build tree and an installed prefix each find their own copy.
+ * A module that cannot be loaded is an error of the call that needed it, never of the process:
+ * ST_NOMEM when the memory (address space) for its libraries ran out, tried again on the next call,
+ * else ST_IO, final; the loader's reason in err.
+ */
+#include <dlfcn.h>
+#include <errno.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fileio.h"
+#include "media.h"
+
+static pthread_mutex_t g_lock = PTHREAD_MUTEX_INITIALIZER;
+static const media_table *g_media;
+static int g_failed;  /* a final failure: not the module, or not there */
+static char g_why[512];
+
+/* Did dlopen fail for want of memory (address space for the libraries' segments, say)? */
+static int out_of_memory(int e, const char *why)
+{
+    return e == ENOMEM || strstr(why, "failed to map segment") || strstr(why, "annot allocate memory");
+}
+
+/* Under g_lock: load the module; 0, or ST_NOMEM (tried again on the next call) or ST_IO. */
+static int media_load(void)
+{
+    errno = 0;
+    void *h = dlopen(MEDIA_SONAME, RTLD_NOW | RTLD_LOCAL);
+    if (!h) {
+        int e = errno;
+        const char *why = dlerror();
+        snprintf(g_why, sizeof g_why, "cannot load the image module %s: %s", MEDIA_SONAME, why ? why : "unknown error");
+        if (out_of_memory(e, g_why)) return ST_NOMEM;
+        g_failed = 1;
+        return ST_IO;
+    }
+    const media_table *(*get)(void);
+    *(void **)&get = dlsym(h, MEDIA_SYMBOL);
+    const media_table *t = get ? get() : NULL;
+    if (!t || t->abi != MEDIA_ABI) {
+        snprintf(g_why, sizeof g_why, "%s: not the image module of this build (no %s of ABI %d)", MEDIA_SONAME,
+                 MEDIA_SYMBOL, MEDIA_ABI);
+        g_failed = 1;
+        return ST_IO; /* kept loaded: its constructors have run, unloading buys nothing */
+    }
+    __atomic_store_n(&g_media, t, __ATOMIC_RELEASE);
+    return 0;
+}
+
+/* The module's table, or NULL with the reason in err and the status in *code. */
+static const media_table *media(int *code, char *err, size_t errlen)
+{
+    const media_table *m = __atomic_load_n(&g_media, __ATOMIC_ACQUIRE);
+    if (m) return m;
+    pthread_mutex_lock(&g_lock);
+    int rc = g_media ? 0 : g_failed ? ST_IO : media_load();
+    m = g_media;
+    if (!m && err && errlen) snprintf(err, errlen, "%s", g_why);
+    pthread_mutex_unlock(&g_lock);
+    *code = rc;
+    return m;
+}
+
+int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen)
+{
+    memset(img, 0, sizeof *img);
+    int rc;
+    const media_table *m = media(&rc, err, errlen);
+    return m ? m->image_io_read(path, img, err, errlen) : rc;
+}
+
+int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen)
+{
+    int rc;
+    const media_table *m = media(&rc, err, errlen);
+    if (!m) {
+        remove(path); /* the contract: on failure path is removed */
+        return rc;
+    }
+    return m->image_io_write_file(path, img, err, errlen);
+}
+
+int rt_glyphs_make(rt_glyphs *g, char *err, size_t errlen)
+{
+    memset(g, 0, sizeof *g);
+    int rc;
+    const media_table *m = media(&rc, err, errlen);
+    return m ? m->rt_glyphs_make(g, err, errlen) : rc == ST_NOMEM ? ST_NOMEM : -1;
+}
+
+void rt_glyphs_free(rt_glyphs *g)
+{
+    const media_table *m = __atomic_load_n(&g_media, __ATOMIC_ACQUIRE);
+    if (m) m->rt_glyphs_free(g); /* without the module nothing was made */
+}
+
+const rt_glyphs *rt_glyphs_get(int *code, char *err, size_t errlen)
+{
+    int rc;
+    const media_table *m = media(&rc, err, errlen);
+    if (!m) {
+        if (code) *code = rc == ST_NOMEM ? ST_NOMEM : -1;
+        return NULL;
+    }
+    return m->rt_glyphs_get(code, err, errlen);
+}
+
+/* As in render/video.cpp; by the name alone, so that asking costs no module. */
+int video_is_video(const char *path)
+{
+    return !strcmp(fileio_ext(path), "mp4") || !strcmp(fileio_ext(path), "gif");
+}
+
+video_writer *video_open(const char *tmp_path, double fps, int w, int h, char *err, size_t errlen)
+{
+    int rc;
+    const media_table *m = media(&rc, err, errlen);
+    return m ? m->video_open(tmp_path, fps, w, h, err, errlen) : NULL;
+}
+
+/* A writer exists only once the module is loaded. */
+int video_frame(video_writer *v, const uint8_t *rgb8, char *err, size_t errlen)
+{
+    return g_media->video_frame(v, rgb8, err, errlen);
+}
+
+int video_close(video_writer *v, char *err, size_t errlen)
+{
+    return g_media->video_close(v, err, errlen);
+}
+
+const char *video_codec(const video_writer *v) { return g_media->video_codec(v); }
+
+int image8_write(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen)
+{
+    int rc;
+    const media_table *m = media(&rc, err, errlen);
+    return m ? m->image8_write(path, w, h, rgb8, quality, err, errlen) : rc;
+}
