@@ -38,6 +38,31 @@ static int bernstein_positive(const double *c, double T)
     return b0 > 0.0 && b1 > 0.0 && b2 > 0.0 && b3 > 0.0 && b4 > 0.0;
 }
 
+/* f > 0 on [0, T] certified with a margin by the Bernstein coefficients of each half of [0, T]
+ * (one de Casteljau split of those of bernstein_positive): every coefficient above
+ * 1e-12 · Σ|c_k| T^k, a thousand times the rounding of this computation and of any Horner
+ * evaluation of f on [0, T], so that f evaluates positive everywhere on [0, T] and
+ * sim_first_contact could only have answered "no contact". Most close pairs that the whole
+ * interval's test leaves (a minimum of f inside) it rejects without the root search. */
+static int bernstein_positive_split(const double *c, double T)
+{
+    double c1 = c[1] * T, c2 = c[2] * T * T, c3 = c[3] * T * T * T, c4 = c[4] * T * T * T * T;
+    double m = 1e-12 * (fabs(c[0]) + fabs(c1) + fabs(c2) + fabs(c3) + fabs(c4));
+    double b[5] = {c[0], c[0] + 0.25 * c1, c[0] + 0.5 * c1 + c2 / 6.0, c[0] + 0.75 * c1 + 0.5 * c2 + 0.25 * c3,
+                   c[0] + c1 + c2 + c3 + c4};
+    /* de Casteljau at 1/2: the left half's coefficients l[0..4], the right's r[0..4] */
+    double l[5], r[5], q[5];
+    for (int k = 0; k < 5; k++) q[k] = b[k];
+    for (int k = 0; k < 5; k++) {
+        l[k] = q[0];
+        r[4 - k] = q[4 - k];
+        for (int j = 0; j + k < 4; j++) q[j] = 0.5 * (q[j] + q[j + 1]);
+    }
+    for (int k = 0; k < 5; k++)
+        if (!(l[k] > m) || !(r[k] > m)) return 0;
+    return 1;
+}
+
 /* Coefficients of |C + B τ + A τ²|² − D², ascending. */
 static void distance_quartic(vec3 C, vec3 B, vec3 A, double D2, double *c)
 {
@@ -48,17 +73,39 @@ static void distance_quartic(vec3 C, vec3 B, vec3 A, double D2, double *c)
     c[4] = A.x * A.x + A.y * A.y;
 }
 
+void sim_pair_side_make(const sim_world *w, int i, double t, sim_pair_side *x)
+{
+    const sim_body *bi = &w->body[i];
+    x->i = i;
+    x->pocketed = bi->state == SIM_POCKETED;
+    x->moving = moving(bi);
+    if (x->pocketed) return;
+    x->r = sim_body_pos(bi, t);
+    x->v = sim_body_vel(bi, t);
+    x->a = x->moving ? bi->a : v3(0, 0, 0);
+    x->len_v = v3_len(x->v);
+    x->len_a = v3_len(x->a);
+}
+
 double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max)
 {
+    sim_pair_side x;
+    sim_pair_side_make(w, i, t, &x);
+    return sim_predict_pair_side(w, &x, j, t, t_max);
+}
+
+double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, double t, double t_max)
+{
+    const int i = x->i;
     const sim_body *bi = &w->body[i], *bj = &w->body[j];
-    if (bi->state == SIM_POCKETED || bj->state == SIM_POCKETED) return SIM_INF;
-    int mi = moving(bi), mj = moving(bj);
+    if (x->pocketed || bj->state == SIM_POCKETED) return SIM_INF;
+    int mi = x->moving, mj = moving(bj);
     if (!mi && !mj) return SIM_INF;
     double T = t_max - t;
     if (!(T >= 0.0)) return SIM_INF;
-    vec3 ri = sim_body_pos(bi, t), rj = sim_body_pos(bj, t);
-    vec3 vi = sim_body_vel(bi, t), vj = sim_body_vel(bj, t);
-    vec3 ai = mi ? bi->a : v3(0, 0, 0), aj = mj ? bj->a : v3(0, 0, 0);
+    vec3 ri = x->r, rj = sim_body_pos(bj, t);
+    vec3 vi = x->v, vj = sim_body_vel(bj, t);
+    vec3 ai = x->a, aj = mj ? bj->a : v3(0, 0, 0);
     double Ri = w->param[i].radius, Rj = w->param[j].radius;
     double D2 = (Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj); /* horizontal, centres at z = R */
     double D = sqrt(D2);
@@ -66,7 +113,7 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
     double dist2 = C.x * C.x + C.y * C.y;
     double sweep = 2.0 * (bi->reach + bj->reach);
     if (isfinite(T)) {
-        double s = (v3_len(vi) + v3_len(vj)) * T + 0.5 * (v3_len(ai) + v3_len(aj)) * T * T;
+        double s = (x->len_v + v3_len(vj)) * T + 0.5 * (x->len_a + v3_len(aj)) * T * T;
         if (s < sweep) sweep = s;
     }
     double lim = D + sweep + SIM_TOUCH;
@@ -85,7 +132,7 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
             T = s > 0.0 ? (dist + D) / s * 2.0 + 1.0 : 0.0;
         }
     }
-    if (c[0] > tol && bernstein_positive(c, T)) return SIM_INF;
+    if (c[0] > tol && (bernstein_positive(c, T) || bernstein_positive_split(c, T))) return SIM_INF;
     ((sim_world *)w)->stats.predictions++;
     double tau = sim_first_contact(c, 4, T, tol, 2.0 * D * SIM_V_APPROACH);
     return isfinite(tau) ? t + tau : SIM_INF;
@@ -130,6 +177,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         double d1 = sg->n.x * v.x + sg->n.y * v.y;
         double d2 = 0.5 * (sg->n.x * a.x + sg->n.y * a.y);
         if (d0 - SIM_TOUCH > sweep) continue;   /* too far to reach it */
+        if (d1 >= 0.0 && d2 >= 0.0) continue;   /* never closer: sim_first_contact finds no approach */
         double tau;
         if (d0 < -SIM_TOUCH) {
             /* behind the segment's line (beyond rounding: the other side of a jaw, whose line runs

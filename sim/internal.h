@@ -146,6 +146,17 @@ double sim_fall_time(const sim_world *w, const sim_body *b); /* s, capture to th
 
 /* detect.c */
 double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max);
+/* Ball i's side of its pair predictions at t, made once for a whole row (repredict,
+ * sim_cache_init): sim_predict_pair_side(w, x, j, t, t_max) is sim_predict_pair(w, i, j, t, t_max)
+ * to the bit, without recomputing i's motion for every j. */
+typedef struct {
+    int i;
+    int pocketed, moving;
+    vec3 r, v, a;        /* at t; a zero unless moving */
+    double len_v, len_a; /* |v|, |a| */
+} sim_pair_side;
+void sim_pair_side_make(const sim_world *w, int i, double t, sim_pair_side *x);
+double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, double t, double t_max);
 sim_next sim_predict_own(const sim_world *w, int i, double t);
 /* 1 if balls i (not pocketed; centre ri and velocity vi at t) and j touch and approach at t by
  * the test that makes the event finder report a contact at τ = 0 (so a group gathers exactly what

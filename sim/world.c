@@ -217,6 +217,8 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
     for (int m = 0; m < ninv; m++) w->own[inv[m]] = sim_predict_own(w, inv[m], t);
     for (int m = 0; m < ninv; m++) {
         int x = inv[m];
+        sim_pair_side xs;
+        sim_pair_side_make(w, x, t, &xs);
         for (int k = 0; k < n; k++) {
             if (k == x) continue;
             int done = 0;
@@ -224,7 +226,7 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
                 if (inv[q] == k) done = 1;
             if (done) continue;
             double tmax = w->own[x].t < w->own[k].t ? w->own[x].t : w->own[k].t;
-            double tp = sim_predict_pair(w, x, k, t, tmax);
+            double tp = sim_predict_pair_side(w, &xs, k, t, tmax);
             w->pair[(size_t)x * (size_t)n + (size_t)k] = tp;
             w->pair[(size_t)k * (size_t)n + (size_t)x] = tp;
             sim_next *bk = &w->best[k];
@@ -253,9 +255,11 @@ void sim_cache_init(sim_world *w)
     for (int i = 0; i < n; i++) w->own[i] = sim_predict_own(w, i, w->t);
     for (int i = 0; i < n; i++) {
         w->pair[(size_t)i * (size_t)n + (size_t)i] = SIM_INF;
+        sim_pair_side xs;
+        sim_pair_side_make(w, i, w->t, &xs);
         for (int k = i + 1; k < n; k++) {
             double tmax = w->own[i].t < w->own[k].t ? w->own[i].t : w->own[k].t;
-            double tp = sim_predict_pair(w, i, k, w->t, tmax);
+            double tp = sim_predict_pair_side(w, &xs, k, w->t, tmax);
             w->pair[(size_t)i * (size_t)n + (size_t)k] = tp;
             w->pair[(size_t)k * (size_t)n + (size_t)i] = tp;
         }
