@@ -11,8 +11,11 @@
  *    moving after 300 s. Runs on all OpenMP threads. `make bench` runs its random breaks as a
  *    study instead (studies/random-breaks.yaml, tools/study-bench.sh); this stays for the checks
  *    the library does not expose (energy, off the table).
- * 3. Cost against ball count: n balls on a grid on a pool table scaled to keep the density of a
- *    break, random velocities up to 3 m/s, until rest.
+ * 3. Cost against ball count: n balls on a grid with the density of 16 balls on a 9-ft table (the
+ *    area of that table scaled by n / 16), random velocities up to 3 m/s, until rest, on a cloth
+ *    of their own (`table: {kind: cloth}`: no cushions, so the 1000-ball grid of 20 x 10 m needs no
+ *    table beyond the scene's limits of [0.1, 10] m; the same cloth for every row, so that the
+ *    rows differ only in the number of balls). Median of 3 runs each, interleaved.
  */
 #include <math.h>
 #include <stdint.h>
@@ -156,44 +159,57 @@ int main(int argc, char **argv)
     }
 
     /* 3. cost against ball count */
-    printf("\n| balls | table | events | wall time | per event |\n| --- | --- | --- | --- | --- |\n");
-    int counts[3] = {16, 100, 1000};
-    for (int c = 0; c < 3; c++) {
-        int n = counts[c];
-        double scale = sqrt((double)n / 16.0);
-        sim_world_def def = sim_default_world_def();
-        def.table.length *= scale;
-        def.table.width *= scale;
-        def.record_keys = def.record_events = 0;
-        sim_ball_def *b = calloc((size_t)n, sizeof *b);
-        int cols = (int)ceil(sqrt(2.0 * n)), rows = (n + cols - 1) / cols;
-        double dx = (def.table.length - 0.4) / cols, dy = (def.table.width - 0.4) / rows;
-        uint64_t s = 7;
-        for (int i = 0; i < n; i++) {
-            double sp = 3.0 * urand(&s), an = 2 * PI * urand(&s);
-            b[i] = (sim_ball_def){.number = i, .radius = R,
-                                  .p = {-0.5 * def.table.length + 0.2 + (i % cols + 0.5) * dx,
-                                        -0.5 * def.table.width + 0.2 + (i / cols + 0.5) * dy, R},
-                                  .v = {sp * cos(an), sp * sin(an), 0},
-                                  .q = {1, 0, 0, 0}};
-        }
-        def.nballs = n;
-        def.balls = b;
-        char err[256];
-        double t0 = st_now();
-        sim_world *w = sim_create(&def, err, sizeof err);
-        if (!w) {
-            printf("| %d | %s | | | |\n", n, err);
+    printf("\n| balls | grid (cloth) | events | wall time | per event | per event / 16 balls |\n| --- | --- | --- | --- | --- | --- |\n");
+    enum { NCOUNTS = 3, NRUNS = 3 };
+    const int counts[NCOUNTS] = {16, 100, 1000};
+    double wall[NCOUNTS][NRUNS];
+    long nev[NCOUNTS] = {0};
+    char errs[NCOUNTS][256] = {{0}};
+    double gl[NCOUNTS], gw[NCOUNTS];
+    for (int run = 0; run < NRUNS; run++)
+        for (int c = 0; c < NCOUNTS; c++) {
+            int n = counts[c];
+            double scale = sqrt((double)n / 16.0);
+            sim_world_def def = sim_default_world_def();
+            double L = def.table.length * scale, W = def.table.width * scale; /* the grid's extent */
+            gl[c] = L;
+            gw[c] = W;
+            def.table.kind = SCENE_TABLE_CLOTH;
+            def.record_keys = def.record_events = 0;
+            sim_ball_def *b = calloc((size_t)n, sizeof *b);
+            int cols = (int)ceil(sqrt(2.0 * n)), rows = (n + cols - 1) / cols;
+            double dx = (L - 0.4) / cols, dy = (W - 0.4) / rows;
+            uint64_t s = 7;
+            for (int i = 0; i < n; i++) {
+                double sp = 3.0 * urand(&s), an = 2 * PI * urand(&s);
+                b[i] = (sim_ball_def){.number = i, .radius = R,
+                                      .p = {-0.5 * L + 0.2 + (i % cols + 0.5) * dx, -0.5 * W + 0.2 + (i / cols + 0.5) * dy, R},
+                                      .v = {sp * cos(an), sp * sin(an), 0},
+                                      .q = {1, 0, 0, 0}};
+            }
+            def.nballs = n;
+            def.balls = b;
+            double t0 = st_now();
+            sim_world *w = sim_create(&def, errs[c], sizeof errs[c]);
+            if (w) {
+                sim_run(w, 600.0);
+                wall[c][run] = st_now() - t0;
+                nev[c] = sim_get_stats(w).events;
+                sim_destroy(w);
+            }
             free(b);
+        }
+    double per16 = 0.0;
+    for (int c = 0; c < NCOUNTS; c++) {
+        if (errs[c][0]) {
+            printf("| %d | %s | | | | |\n", counts[c], errs[c]);
             continue;
         }
-        sim_run(w, 600.0);
-        double dt = st_now() - t0;
-        long ev = sim_get_stats(w).events;
-        printf("| %d | %.2f x %.2f m | %ld | %.3f ms | %.2f us |\n", n, def.table.length, def.table.width, ev, 1e3 * dt,
-               1e6 * dt / (double)(ev > 0 ? ev : 1));
-        sim_destroy(w);
-        free(b);
+        double med = st_median(wall[c], NRUNS);
+        double per = med / (double)(nev[c] > 0 ? nev[c] : 1);
+        if (c == 0) per16 = per;
+        printf("| %d | %.2f x %.2f m | %ld | %.3f ms | %.2f us | %.2fx |\n", counts[c], gl[c], gw[c], nev[c], 1e3 * med,
+               1e6 * per, per16 > 0.0 ? per / per16 : 0.0);
     }
     printf("\n");
     return 0;
