@@ -104,6 +104,15 @@ typedef struct {
  * cos_i the cosine of the angle of incidence (the balls' clear coat, index 1.55). */
 double rt_fresnel_dielectric(double cos_i, double eta);
 
+/* SIMD over the balls at rest (trace.c), for the rays that test every ball (from ball surfaces):
+ * 2 the AVX2 kernels, 1 the SSE2 ones (the x86-64 baseline), 0 the scalar loops of one ball at a
+ * time; all three give the same bits. rt_simd_level() is what the next render uses: the CPU's best
+ * (2 when it has AVX2, else 1) unless rt_simd_force(level) chose one (tests and benchmarks compare
+ * them); rt_simd_force(-1) gives the choice back to the CPU. Not thread-safe against a running
+ * render. */
+int rt_simd_level(void);
+void rt_simd_force(int level);
+
 /* Build the tables the samplers need; call before any parallel region. */
 void rt_sampler_init(void);
 

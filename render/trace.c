@@ -24,6 +24,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <immintrin.h>
 #include <omp.h>
 
 #include "rt.h"
@@ -61,12 +62,38 @@ typedef struct {
     int light;
 } rt_hit;
 
+/* The balls at rest of a ball mask, packed for SIMD lanes (structure of arrays, 4 doubles per
+ * vector), padded to a multiple of RT_LANES with entries that never hit (r2 < 0). The kernels
+ * below do per lane exactly the scalar code's operations in its order (-ffp-contract=off), so a
+ * lane's result is the scalar result bit for bit whatever the vector width. */
+#define RT_LANES 4
+#define RT_LIST_MAX (SCENE_MAX_BALLS + RT_LANES)
+typedef struct {
+    int n; /* entries, a multiple of RT_LANES */
+    int ball[RT_LIST_MAX];
+    _Alignas(32) double x[RT_LIST_MAX];
+    _Alignas(32) double y[RT_LIST_MAX];
+    _Alignas(32) double z[RT_LIST_MAX];
+    _Alignas(32) double r2[RT_LIST_MAX];
+} rt_list;
+
+/* cand[k] for every entry k of L: the hit distance the scalar sphere test (rt_sphere_hit) returns
+ * within (smin, smax), or +inf */
+typedef void (*rt_cand_fn)(const rt_list *L, vec3 o, vec3 d, double smin, double smax, double *cand);
+/* Does a ball of L block the segment o + s w, s in (0, 1) (segment_blocked's test)? inv = 1 / w.w */
+typedef int (*rt_block_fn)(const rt_list *L, vec3 o, vec3 w, double inv);
+
 typedef struct {
     const scene *s;
     camera_model cam;
     int nballs;
     rt_ball balls[SCENE_MAX_BALLS];
     uint32_t all_mask;
+    uint32_t moving;         /* balls whose centre moves in the window */
+    rt_list all_static;      /* the balls at rest, for rays that test every ball */
+    const rt_list *all_list; /* &all_static, or NULL for the scalar loops (rt_simd_force(0)) */
+    rt_cand_fn cand;         /* the AVX2 kernels when the CPU has them, else the SSE2 ones */
+    rt_block_fn block;
     const rt_glyphs *glyphs; /* the process's (rt_glyphs_get) */
     int tiles_x, tiles_y;
     uint32_t *tile_cam;    /* per tile: balls that camera rays must test */
@@ -97,6 +124,105 @@ static inline int bound_hit(const rt_ball *b, vec3 o, vec3 d, double smax)
     if (disc < 0.0) return 0;
     double q = sqrt(disc);
     return bb + q > 0.0 && bb - q < smax;
+}
+
+/* ---- SIMD over the balls at rest ------------------------------------------------------------- */
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef long long v4i __attribute__((vector_size(32)));
+typedef double v4du __attribute__((vector_size(32), aligned(8))); /* memory that may be 8-byte aligned */
+
+/* The kernels' bodies, compiled twice: for the baseline (SSE2: GCC splits each 4-lane operation in
+ * two) and for AVX2, picked at run time (rt_simd_select). */
+#define RT_CAND_BODY                                                                                           \
+    {                                                                                                          \
+        const v4d ox = {o.x, o.x, o.x, o.x}, oy = {o.y, o.y, o.y, o.y}, oz = {o.z, o.z, o.z, o.z};           \
+        const v4d dx = {d.x, d.x, d.x, d.x}, dy = {d.y, d.y, d.y, d.y}, dz = {d.z, d.z, d.z, d.z};           \
+        const v4d lo = {smin, smin, smin, smin}, hi = {smax, smax, smax, smax};                               \
+        const v4d inf = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};                                             \
+        for (int k = 0; k < L->n; k += RT_LANES) {                                                             \
+            v4d ocx = *(const v4du *)&L->x[k] - ox, ocy = *(const v4du *)&L->y[k] - oy;                          \
+            v4d ocz = *(const v4du *)&L->z[k] - oz;                                                             \
+            v4d b = ocx * dx + ocy * dy + ocz * dz;                                                            \
+            v4d hx = ocx - dx * b, hy = ocy - dy * b, hz = ocz - dz * b;                                       \
+            v4d disc = *(const v4du *)&L->r2[k] - (hx * hx + hy * hy + hz * hz);                                \
+            v4d q = disc;                                                                                      \
+            SQRT4(&q);                                                                                         \
+            v4d s0 = b - q, s1 = b + q;                                                                        \
+            v4i in0 = (s0 > lo) & (s0 < hi), in1 = (s1 > lo) & (s1 < hi);                                      \
+            v4i r = (in0 & (v4i)s0) | (~in0 & ((in1 & (v4i)s1) | (~in1 & (v4i)inf)));                          \
+            *(v4du *)&cand[k] = (v4d)r;                                                                           \
+        }                                                                                                      \
+    }
+#define RT_BLOCK_BODY                                                                                          \
+    {                                                                                                          \
+        const v4d ox = {o.x, o.x, o.x, o.x}, oy = {o.y, o.y, o.y, o.y}, oz = {o.z, o.z, o.z, o.z};           \
+        const v4d wx = {w.x, w.x, w.x, w.x}, wy = {w.y, w.y, w.y, w.y}, wz = {w.z, w.z, w.z, w.z};           \
+        const v4d iv = {inv, inv, inv, inv}, eps = {1e-9, 1e-9, 1e-9, 1e-9}, one = {1.0, 1.0, 1.0, 1.0};    \
+        v4i any = {0, 0, 0, 0};                                                                                \
+        for (int k = 0; k < L->n; k += RT_LANES) {                                                             \
+            v4d ocx = *(const v4du *)&L->x[k] - ox, ocy = *(const v4du *)&L->y[k] - oy;                          \
+            v4d ocz = *(const v4du *)&L->z[k] - oz;                                                             \
+            v4d sc = (ocx * wx + ocy * wy + ocz * wz) * iv;                                                    \
+            v4d hx = ocx - wx * sc, hy = ocy - wy * sc, hz = ocz - wz * sc;                                    \
+            v4d dd = (*(const v4du *)&L->r2[k] - (hx * hx + hy * hy + hz * hz)) * iv;                           \
+            v4d half = dd;                                                                                     \
+            SQRT4(&half);                                                                                      \
+            v4d s0 = sc - half, s1 = sc + half;                                                                \
+            any |= ((s0 > eps) & (s0 < one)) | ((s1 > eps) & (s1 < one));                                      \
+        }                                                                                                      \
+        return (any[0] | any[1] | any[2] | any[3]) != 0;                                                       \
+    }
+
+/* correctly rounded square roots, lane by lane (as sqrt()) */
+static inline void sqrt4_base(v4d *v)
+{
+    double *p = (double *)v;
+    _mm_store_pd(p, _mm_sqrt_pd(_mm_load_pd(p)));
+    _mm_store_pd(p + 2, _mm_sqrt_pd(_mm_load_pd(p + 2)));
+}
+__attribute__((target("avx2"))) static inline void sqrt4_avx2(v4d *v) { *v = (v4d)_mm256_sqrt_pd((__m256d)*v); }
+
+#define SQRT4 sqrt4_base
+static void cand_base(const rt_list *L, vec3 o, vec3 d, double smin, double smax, double *cand) RT_CAND_BODY
+static int block_base(const rt_list *L, vec3 o, vec3 w, double inv) RT_BLOCK_BODY
+#undef SQRT4
+#define SQRT4 sqrt4_avx2
+__attribute__((target("avx2"))) static void cand_avx2(const rt_list *L, vec3 o, vec3 d, double smin, double smax,
+                                                      double *cand) RT_CAND_BODY
+__attribute__((target("avx2"))) static int block_avx2(const rt_list *L, vec3 o, vec3 w, double inv) RT_BLOCK_BODY
+#undef SQRT4
+
+static int g_simd = -1; /* rt_simd_force */
+
+void rt_simd_force(int level) { g_simd = level; }
+
+int rt_simd_level(void)
+{
+    __builtin_cpu_init();
+    return g_simd >= 0 ? g_simd : __builtin_cpu_supports("avx2") ? 2 : 1;
+}
+
+/* The balls at rest of mask into L. */
+static void list_make(const rt_ctx *c, uint32_t mask, rt_list *L)
+{
+    int n = 0;
+    for (uint32_t m = mask & ~c->moving; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        const rt_ball *b = &c->balls[i];
+        L->ball[n] = i;
+        L->x[n] = b->c0.x;
+        L->y[n] = b->c0.y;
+        L->z[n] = b->c0.z;
+        L->r2[n] = b->r2;
+        n++;
+    }
+    for (; n % RT_LANES; n++) {
+        L->ball[n] = -1;
+        L->x[n] = L->y[n] = L->z[n] = 0.0;
+        L->r2[n] = -1.0; /* no hit: the discriminant is negative, its root NaN */
+    }
+    L->n = n;
 }
 
 static int light_hit(const rt_ctx *c, vec3 o, vec3 d, double smax, double *s, int *which)
@@ -169,7 +295,10 @@ static int in_pocket(const rt_ctx *c, double x, double y)
     return table_pocket_at(&c->tg, v3(x, y, 0.0)) >= 0;
 }
 
-static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, uint32_t pmask, rt_hit *hit)
+/* The nearest hit along the unit ray o + s d at time t among the balls of mask (L: its balls at rest,
+ * list_make), the prisms of pmask, the bed or floor and the lights. */
+static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, const rt_list *L, uint32_t pmask,
+                      rt_hit *hit)
 {
     double smax = HUGE_VAL;
     hit->kind = HIT_NONE;
@@ -220,10 +349,40 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
             hit->n = n;
         }
     }
+    /* the balls at rest all at once; then every ball of mask in index order, as one loop testing
+     * each would: a ball at rest is taken when its distance (found within the smax of the loop's
+     * start) beats the current smax, which is exactly when the test within that smax finds it */
+    _Alignas(32) double cand[RT_LIST_MAX];
+    double by_ball[SCENE_MAX_BALLS];
+    if (L && L->n) {
+        c->cand(L, o, d, RT_EPS, smax, cand);
+        if (!(mask & c->moving)) { /* L is in index order: the same loop without the merge */
+            for (int k = 0; k < L->n; k++)
+                if (cand[k] < smax) {
+                    int i = L->ball[k];
+                    smax = hit->s = cand[k];
+                    hit->kind = HIT_BALL;
+                    hit->ball = i;
+                    hit->centre = c->balls[i].c0;
+                }
+            mask = 0;
+        } else {
+            for (int k = 0; k < L->n && L->ball[k] >= 0; k++) by_ball[L->ball[k]] = cand[k];
+        }
+    }
     while (mask) {
         int i = __builtin_ctz(mask);
         mask &= mask - 1;
         const rt_ball *b = &c->balls[i];
+        if (L && !(c->moving >> i & 1)) {
+            if (by_ball[i] < smax) {
+                smax = hit->s = by_ball[i];
+                hit->kind = HIT_BALL;
+                hit->ball = i;
+                hit->centre = b->c0;
+            }
+            continue;
+        }
         if (b->moving && !bound_hit(b, o, d, smax)) continue;
         vec3 centre = rt_ball_centre(b, t, NULL);
         double s;
@@ -252,9 +411,13 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
 
 /* Is the segment o + s w, s in (0, 1), blocked by a ball? w need not be unit (ww = w.w): the
  * shadow test needs no square root unless the segment comes near a ball. */
-static int segment_blocked(const rt_ctx *c, vec3 o, vec3 w, double ww, double t, uint32_t mask)
+static int segment_blocked(const rt_ctx *c, vec3 o, vec3 w, double ww, double t, uint32_t mask, const rt_list *L)
 {
     double inv = 1.0 / ww;
+    if (L) {
+        if (L->n && c->block(L, o, w, inv)) return 1; /* the balls at rest of mask */
+        mask &= c->moving;
+    }
     while (mask) {
         int i = __builtin_ctz(mask);
         mask &= mask - 1;
@@ -343,7 +506,7 @@ double rt_fresnel_dielectric(double cos_i, double eta)
 /* Occluders: the balls of mask, the prisms of pmask, and with body set the table's body (for the
  * floor under it). */
 static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, double lv, uint32_t mask,
-                         uint32_t pmask, int body)
+                         const rt_list *L, uint32_t pmask, int body)
 {
     vec3 sum = v3(0, 0, 0);
     vec3 o = v3_add(p, v3_scale(n, RT_EPS));
@@ -358,7 +521,7 @@ static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, d
             vec3 wo = v3_sub(lp, o);
             if (body && segment_hits_box(o, wo, c->body_min, c->body_max)) continue;
             if (pmask && segment_blocked_prism(c, o, wo, pmask)) continue;
-            if (mask && segment_blocked(c, o, wo, v3_dot(wo, wo), t, mask)) continue;
+            if (mask && segment_blocked(c, o, wo, v3_dot(wo, wo), t, mask, L)) continue;
         }
         double g = cs * cl * l->size_x * l->size_y / (d2 * d2 * PI);
         sum = v3_add(sum, v3_scale(l->radiance, g));
@@ -366,11 +529,41 @@ static vec3 direct_light(const rt_ctx *c, vec3 p, vec3 n, double t, double lu, d
     return sum;
 }
 
+/* direct_light for the normal +z (the cloth, the floor) without body, with the same operations
+ * on the same values: o = p + n RT_EPS and n.w written out for n = (0, 0, 1) (0 x + 0 y adds a
+ * zero to w.z, which changes no bit of the sum nor the sign test; x + 0.0 is kept). Every cloth
+ * sample comes here, 95 % of the seed's camera samples. */
+static vec3 direct_light_up(const rt_ctx *c, vec3 p, double t, double lu, double lv, uint32_t mask, const rt_list *L,
+                            uint32_t pmask)
+{
+    vec3 sum = v3(0, 0, 0);
+    vec3 o = v3(p.x + 0.0, p.y + 0.0, p.z + RT_EPS);
+    const int nl = c->s->nlights;
+    for (int i = 0; i < nl; i++) {
+        const scene_light *l = &c->s->lights[i];
+        vec3 lp = v3(l->center.x + (lu - 0.5) * l->size_x, l->center.y + (lv - 0.5) * l->size_y, l->center.z);
+        vec3 w = v3_sub(lp, p);
+        double cs = (0.0 * w.x + 0.0 * w.y) + w.z, cl = w.z;
+        if (cs <= 0.0 || cl <= 0.0) continue;
+        double d2 = v3_dot(w, w);
+        if (mask | pmask) {
+            vec3 wo = v3_sub(lp, o);
+            if (pmask && segment_blocked_prism(c, o, wo, pmask)) continue;
+            if (mask && segment_blocked(c, o, wo, v3_dot(wo, wo), t, mask, L)) continue;
+        }
+        double g = cs * cl * l->size_x * l->size_y / (d2 * d2 * PI);
+        sum = v3_add(sum, v3_scale(l->radiance, g));
+    }
+    return sum;
+}
+
+/* cam_list and shadow_list: the balls at rest of cam_mask and shadow_mask (list_make) */
 static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample *smp, uint32_t cam_mask,
-                     uint32_t prism_mask, uint32_t shadow_mask, uint32_t pshadow_mask, int depth, int *first_ball)
+                     const rt_list *cam_list, uint32_t prism_mask, uint32_t shadow_mask, const rt_list *shadow_list,
+                     uint32_t pshadow_mask, int depth, int *first_ball)
 {
     rt_hit h;
-    intersect(c, o, d, t, cam_mask, prism_mask, &h);
+    intersect(c, o, d, t, cam_mask, cam_list, prism_mask, &h);
     if (first_ball) *first_ball = h.kind == HIT_BALL ? h.ball : -1;
     switch (h.kind) {
     case HIT_NONE: return c->s->environment;
@@ -378,18 +571,18 @@ static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample 
     case HIT_POCKET: return v3(0.0, 0.0, 0.0);
     case HIT_FLOOR: {
         vec3 p = v3_add(o, v3_scale(d, h.s));
-        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, 0, 0, c->pool);
+        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, 0, c->all_list, 0, c->pool);
         return v3_mul(v3(0.05, 0.045, 0.04), v3_add(e, c->s->environment));
     }
     case HIT_PRISM: {
         vec3 p = v3_add(o, v3_scale(d, h.s));
-        vec3 e = direct_light(c, p, h.n, t, smp->lu, smp->lv, c->all_mask, c->all_prisms, 0);
+        vec3 e = direct_light(c, p, h.n, t, smp->lu, smp->lv, c->all_mask, c->all_list, c->all_prisms, 0);
         return v3_mul(c->prisms[h.prism].albedo, v3_add(e, c->s->environment));
     }
     case HIT_CLOTH: {
         vec3 p = v3_add(o, v3_scale(d, h.s));
         p.z = 0.0;
-        vec3 e = direct_light(c, p, v3(0, 0, 1), t, smp->lu, smp->lv, shadow_mask, pshadow_mask, 0);
+        vec3 e = direct_light_up(c, p, t, smp->lu, smp->lv, shadow_mask, shadow_list, pshadow_mask);
         return v3_mul(c->cloth_albedo, v3_add(e, c->s->environment));
     }
     case HIT_BALL: {
@@ -406,12 +599,13 @@ static vec3 radiance(const rt_ctx *c, vec3 o, vec3 d, double t, const rt_sample 
         vec3 local = q_rotate(q_conj(q), n);
         vec3 albedo = rt_ball_albedo(b, c->glyphs, local);
         double F = rt_fresnel_dielectric(cos_o, BALL_IOR);
-        vec3 e = direct_light(c, p, n, t, smp->lu, smp->lv, c->all_mask, c->all_prisms, 0);
+        vec3 e = direct_light(c, p, n, t, smp->lu, smp->lv, c->all_mask, c->all_list, c->all_prisms, 0);
         vec3 col = v3_scale(v3_mul(albedo, v3_add(e, c->s->environment)), 1.0 - F);
         if (depth < RT_MAX_DEPTH) {
             vec3 r = v3_add(d, v3_scale(n, 2.0 * cos_o));
             vec3 ro = v3_add(p, v3_scale(n, RT_EPS));
-            vec3 lr = radiance(c, ro, r, t, smp, c->all_mask, c->all_prisms, c->all_mask, c->all_prisms, depth + 1, NULL);
+            vec3 lr = radiance(c, ro, r, t, smp, c->all_mask, c->all_list, c->all_prisms, c->all_mask, c->all_list,
+                                c->all_prisms, depth + 1, NULL);
             col = v3_add(col, v3_scale(lr, F));
         } else {
             col = v3_add(col, v3_scale(c->s->environment, F));
@@ -677,6 +871,13 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
     /* the window every row's exposure lies in (the last row opens `readout` late at most) */
     double t0 = o->open, t1 = o->open + o->shutter + readout;
     rt_balls_prepare(s, t0, t1, c->balls);
+    for (int i = 0; i < c->nballs; i++)
+        if (c->balls[i].moving) c->moving |= 1u << i;
+    list_make(c, c->all_mask, &c->all_static);
+    int level = rt_simd_level();
+    c->all_list = level > 0 ? &c->all_static : NULL;
+    c->cand = level > 1 ? cand_avx2 : cand_base;
+    c->block = level > 1 ? block_avx2 : block_base;
     c->cloth_albedo = s->table.cloth_color;
     c->light_zmin = HUGE_VAL;
     for (int i = 0; i < s->nlights; i++) c->light_zmin = fmin(c->light_zmin, s->lights[i].center.z);
@@ -742,6 +943,8 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
             int tx = (int)(tile % c->tiles_x), ty = (int)(tile / c->tiles_x);
             uint32_t cam_mask = c->tile_cam[tile], shadow_mask = c->tile_shadow[tile];
             uint32_t prism_mask = c->tile_prism[tile], pshadow_mask = c->tile_pshadow[tile];
+            /* a tile's masks hold few balls: the scalar loops, no lists (NULL) */
+            const rt_list *cam_list = NULL, *shadow_list = NULL;
             for (int j = ty * RT_TILE; j < (ty + 1) * RT_TILE && j < o->height; j++) {
                 const double row_open = readout > 0.0 ? t0 + rolling_row_offset(&o->rolling, j, o->height) : t0;
                 for (int i = tx * RT_TILE; i < (tx + 1) * RT_TILE && i < o->width; i++) {
@@ -754,9 +957,10 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
                     for (int k = 0; k < spp; k++) {
                         double x = i + smp[k].px, y = j + smp[k].py;
                         vec3 d = v3_norm(camera_dir(&c->cam, x, y));
-                        double t = row_open + shutter_map_time(&smap, smp[k].t);
+                        double t = row_open + (smap.box ? smp[k].t * smap.S : shutter_map_time(&smap, smp[k].t));
                         int first = -1;
-                        vec3 L = radiance(c, c->cam.eye, d, t, &smp[k], cam_mask, prism_mask, shadow_mask, pshadow_mask, 0, &first);
+                        vec3 L = radiance(c, c->cam.eye, d, t, &smp[k], cam_mask, cam_list, prism_mask, shadow_mask, shadow_list,
+                                          pshadow_mask, 0, &first);
                         acc[0] += L.x;
                         acc[1] += L.y;
                         acc[2] += L.z;

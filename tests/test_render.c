@@ -263,6 +263,56 @@ Test(render_image, projected_centre_lands_where_the_pinhole_says)
     }
 }
 
+/* The balls at rest are tested in SIMD lanes by rays from ball surfaces (trace.c): the AVX2 and the
+ * SSE2 kernels and the scalar loops must give the same image to the bit, on the seed (two moving
+ * balls among fourteen at rest: the kernels' results merged with the moving balls' in index
+ * order) and on the break on a pool table (prisms, pockets; most balls moving). */
+Test(render_image, simd_kernels_and_scalar_loops_give_the_same_bits)
+{
+    const char *scenes[2] = {"scenes/seed-motion-blur.yaml", "scenes/break-rack.yaml"};
+    for (int k = 0; k < 2; k++) {
+        scene s;
+        char err[1024];
+        char *path = tu_top(scenes[k]);
+        cr_assert_eq(scene_load(path, &s, err, sizeof err), 0, "%s", err);
+        if (k == 1) /* every other ball of the rack moves 8 cm while the shutter is open */
+            for (int i = 1; i < s.nballs; i += 2) {
+                scene_ball *b = &s.balls[i];
+                scene_key k0 = b->keys[0];
+                b->keys = realloc(b->keys, 2 * sizeof *b->keys);
+                cr_assert(b->keys);
+                b->nkeys = 2;
+                b->keys[0] = k0;
+                b->keys[0].t = s.camera.shutter_open;
+                b->keys[1] = k0;
+                b->keys[1].t = s.camera.shutter_open + s.camera.shutter;
+                b->keys[1].p = v3_add(k0.p, v3(0.08 * cos(i), 0.08 * sin(i), 0.0));
+            }
+        render_opts o = render_default_opts(&s);
+        o.width = 120;
+        o.height = 80;
+        o.spp = 9;
+        o.coverage = 1;
+        o.threads = 1;
+        render_image img[3];
+        int levels = __builtin_cpu_supports("avx2") ? 3 : 2;
+        for (int level = 0; level < levels; level++) {
+            rt_simd_force(level);
+            img[level] = render_or_die(&s, o);
+        }
+        rt_simd_force(-1);
+        cr_expect_eq(rt_simd_level(), levels - 1, "the CPU's choice is its best kernels");
+        for (int level = 1; level < levels; level++) {
+            cr_expect(memcmp(img[0].rgb, img[level].rgb, sizeof(float) * 3 * 120 * 80) == 0, "%s: level %d", scenes[k], level);
+            cr_expect(memcmp(img[0].cov, img[level].cov, sizeof(float) * 120 * 80 * (size_t)img[0].ncov) == 0,
+                      "%s: level %d coverage", scenes[k], level);
+        }
+        for (int level = 0; level < levels; level++) render_image_free(&img[level]);
+        scene_free(&s);
+        free(path);
+    }
+}
+
 Test(render_image, bit_identical_across_thread_counts)
 {
     scene s;
