@@ -295,6 +295,56 @@ static int in_pocket(const rt_ctx *c, double x, double y)
     return table_pocket_at(&c->tg, v3(x, y, 0.0)) >= 0;
 }
 
+/* The nearest ball of mask within smax, its balls at rest (L, not empty) tested in SIMD lanes; then
+ * every ball of mask in index order, as one loop testing each would: a ball at rest is taken when
+ * its distance (found within the smax of the loop's start) beats the current smax, which is exactly
+ * when the test within that smax finds it. Returns the new smax. Kept out of intersect (noinline)
+ * so that the camera rays' frames stay small. */
+__attribute__((noinline)) static double balls_hit_lanes(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask,
+                                                        const rt_list *L, double smax, rt_hit *hit)
+{
+    _Alignas(32) double cand[RT_LIST_MAX];
+    double by_ball[SCENE_MAX_BALLS];
+    c->cand(L, o, d, RT_EPS, smax, cand);
+    if (!(mask & c->moving)) { /* L is in index order: the same loop without the merge */
+        for (int k = 0; k < L->n; k++)
+            if (cand[k] < smax) {
+                int i = L->ball[k];
+                smax = hit->s = cand[k];
+                hit->kind = HIT_BALL;
+                hit->ball = i;
+                hit->centre = c->balls[i].c0;
+            }
+        return smax;
+    }
+    for (int k = 0; k < L->n && L->ball[k] >= 0; k++) by_ball[L->ball[k]] = cand[k];
+    while (mask) {
+        int i = __builtin_ctz(mask);
+        mask &= mask - 1;
+        const rt_ball *b = &c->balls[i];
+        if (!b->moving) {
+            if (by_ball[i] < smax) {
+                smax = hit->s = by_ball[i];
+                hit->kind = HIT_BALL;
+                hit->ball = i;
+                hit->centre = b->c0;
+            }
+            continue;
+        }
+        if (!bound_hit(b, o, d, smax)) continue;
+        vec3 centre = rt_ball_centre(b, t, NULL);
+        double s;
+        if (rt_sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) {
+            smax = s;
+            hit->s = s;
+            hit->kind = HIT_BALL;
+            hit->ball = i;
+            hit->centre = centre;
+        }
+    }
+    return smax;
+}
+
 /* The nearest hit along the unit ray o + s d at time t among the balls of mask (L: its balls at rest,
  * list_make), the prisms of pmask, the bed or floor and the lights. */
 static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, const rt_list *L, uint32_t pmask,
@@ -349,49 +399,23 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
             hit->n = n;
         }
     }
-    /* the balls at rest all at once; then every ball of mask in index order, as one loop testing
-     * each would: a ball at rest is taken when its distance (found within the smax of the loop's
-     * start) beats the current smax, which is exactly when the test within that smax finds it */
-    _Alignas(32) double cand[RT_LIST_MAX];
-    double by_ball[SCENE_MAX_BALLS];
     if (L && L->n) {
-        c->cand(L, o, d, RT_EPS, smax, cand);
-        if (!(mask & c->moving)) { /* L is in index order: the same loop without the merge */
-            for (int k = 0; k < L->n; k++)
-                if (cand[k] < smax) {
-                    int i = L->ball[k];
-                    smax = hit->s = cand[k];
-                    hit->kind = HIT_BALL;
-                    hit->ball = i;
-                    hit->centre = c->balls[i].c0;
-                }
-            mask = 0;
-        } else {
-            for (int k = 0; k < L->n && L->ball[k] >= 0; k++) by_ball[L->ball[k]] = cand[k];
-        }
-    }
-    while (mask) {
-        int i = __builtin_ctz(mask);
-        mask &= mask - 1;
-        const rt_ball *b = &c->balls[i];
-        if (L && !(c->moving >> i & 1)) {
-            if (by_ball[i] < smax) {
-                smax = hit->s = by_ball[i];
+        smax = balls_hit_lanes(c, o, d, t, mask, L, smax, hit);
+    } else {
+        while (mask) {
+            int i = __builtin_ctz(mask);
+            mask &= mask - 1;
+            const rt_ball *b = &c->balls[i];
+            if (b->moving && !bound_hit(b, o, d, smax)) continue;
+            vec3 centre = rt_ball_centre(b, t, NULL);
+            double s;
+            if (rt_sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) {
+                smax = s;
+                hit->s = s;
                 hit->kind = HIT_BALL;
                 hit->ball = i;
-                hit->centre = b->c0;
+                hit->centre = centre;
             }
-            continue;
-        }
-        if (b->moving && !bound_hit(b, o, d, smax)) continue;
-        vec3 centre = rt_ball_centre(b, t, NULL);
-        double s;
-        if (rt_sphere_hit(o, d, centre, b->r2, RT_EPS, smax, &s)) {
-            smax = s;
-            hit->s = s;
-            hit->kind = HIT_BALL;
-            hit->ball = i;
-            hit->centre = centre;
         }
     }
     /* through the hole: a falling ball is seen, anything else below the bed (the floor, the rails'
