@@ -154,6 +154,10 @@ static int image_io_read_impl(const char *path, image_io_image *img, char *err, 
     return 0;
 }
 
+/* lib/media/media.h: this build has the image code linked in, there is nothing to load */
+extern "C" int media_preload(char *, size_t);
+extern "C" int media_preload(char *, size_t) { return 0; }
+
 extern "C" int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen)
 {
     /* no C++ exception crosses the C interface: std::vector and std::string throw bad_alloc */

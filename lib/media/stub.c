@@ -69,6 +69,12 @@ static const media_table *media(int *code, char *err, size_t errlen)
     return m;
 }
 
+int media_preload(char *err, size_t errlen)
+{
+    int rc;
+    return media(&rc, err, errlen) ? 0 : rc;
+}
+
 int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen)
 {
     memset(img, 0, sizeof *img);

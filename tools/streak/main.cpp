@@ -18,6 +18,7 @@
 
 extern "C" {
 #include "fileio.h"
+#include "media/media.h"
 #include "number.h"
 }
 
@@ -170,6 +171,9 @@ static int run(int argc, char **argv)
     std::unique_ptr<bs_traj, void (*)(bs_traj *)> tguard(t, bs_traj_free);
     bs_image img;
     using clock = std::chrono::steady_clock;
+    /* the image libraries are loaded before the clock starts, and timed on their own */
+    const auto t_load = clock::now();
+    if (timing && media_preload(e.message, sizeof e.message) != 0) return bad("%s", e.message);
     const auto t_read = clock::now();
     if (bs_image_read(image_path, &img, &e) != BS_OK) return bad("%s", e.message) - oom();
     std::unique_ptr<bs_image, void (*)(bs_image *)> iguard(&img, bs_image_free);
@@ -216,9 +220,10 @@ static int run(int argc, char **argv)
     if (bs_measure_streaks(s, &img, &d, rep.get(), &e) != BS_OK) return bad("%s: %s", image_path, e.message) - oom();
     const auto t_done = clock::now();
     if (timing)
-        fprintf(stderr, "breakshot-streak: read %.1f ms, analysis %.1f ms\n",
+        fprintf(stderr, "breakshot-streak: read %.1f ms, analysis %.1f ms (loading the image libraries before: %.1f ms)\n",
                 std::chrono::duration<double, std::milli>(t_analyse - t_read).count(),
-                std::chrono::duration<double, std::milli>(t_done - t_analyse).count());
+                std::chrono::duration<double, std::milli>(t_done - t_analyse).count(),
+                std::chrono::duration<double, std::milli>(t_read - t_load).count());
 
     bs_streak_outputs out = {json, csv, overlay, image_path, scene_path};
     if (bs_streak_write(s, &img, &d, rep.get(), &out, &e) != BS_OK) return bad("%s", e.message) - oom();
