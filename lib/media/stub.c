@@ -4,16 +4,20 @@
  *
  * The module is looked up by its soname through the dynamic loader, which searches the RUNPATH of
  * the object holding this code: $ORIGIN/../lib for a program, $ORIGIN for libbreakshot.so (the
- * Makefile sets both), so the build tree and an installed prefix each find their own copy.
+ * Makefile sets both), so the build tree and an installed prefix each find their own copy; where
+ * dlopen is interposed (AddressSanitizer's runtime calls it from its own object, whose RUNPATH is
+ * not ours) the same two places are tried by path.
  * A module that cannot be loaded is an error of the call that needed it, never of the process:
  * ST_NOMEM when the memory (address space) for its libraries ran out, tried again on the next call,
  * else ST_IO, final; the loader's reason in err.
  */
+#define _GNU_SOURCE /* dladdr */
 #include <dlfcn.h>
 #include <errno.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "fileio.h"
 #include "media.h"
@@ -29,15 +33,36 @@ static int out_of_memory(int e, const char *why)
     return e == ENOMEM || strstr(why, "failed to map segment") || strstr(why, "annot allocate memory");
 }
 
+/* The file MEDIA_SONAME in the folder of file, under rel (a relative folder ending in '/', or ""). */
+static int sibling(const char *file, const char *rel, char *out, size_t n)
+{
+    const char *slash = strrchr(file, '/');
+    int len = snprintf(out, n, "%.*s/%s%s", (int)(slash - file), file, rel, MEDIA_SONAME);
+    return len > 0 && (size_t)len < n;
+}
+
 /* Under g_lock: load the module; 0, or ST_NOMEM (tried again on the next call) or ST_IO. */
 static int media_load(void)
 {
     errno = 0;
     void *h = dlopen(MEDIA_SONAME, RTLD_NOW | RTLD_LOCAL);
+    int e = errno;
+    const char *why = h ? NULL : dlerror();
+    snprintf(g_why, sizeof g_why, "cannot load the image module %s: %s", MEDIA_SONAME, why ? why : "unknown error");
+    if (!h) { /* a dlopen interposed (AddressSanitizer's) searches another object's RUNPATH: the paths */
+        char path[4096];
+        Dl_info info;
+        if (dladdr(&g_lock, &info) && info.dli_fname && strchr(info.dli_fname, '/') &&
+            sibling(info.dli_fname, "", path, sizeof path))
+            h = dlopen(path, RTLD_NOW | RTLD_LOCAL); /* libbreakshot.so: the module beside it */
+        char exe[4096];
+        ssize_t n = h ? -1 : readlink("/proc/self/exe", exe, sizeof exe - 1);
+        if (n > 0) {
+            exe[n] = '\0';
+            if (sibling(exe, "../lib/", path, sizeof path)) h = dlopen(path, RTLD_NOW | RTLD_LOCAL); /* a program */
+        }
+    }
     if (!h) {
-        int e = errno;
-        const char *why = dlerror();
-        snprintf(g_why, sizeof g_why, "cannot load the image module %s: %s", MEDIA_SONAME, why ? why : "unknown error");
         if (out_of_memory(e, g_why)) return ST_NOMEM;
         g_failed = 1;
         return ST_IO;
