@@ -23,6 +23,9 @@ DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libf
             libcriterion-dev libopencv-dev nlohmann-json3-dev gnuplot-nox fonts-dejavu-core jq \
             python3-cffi python3-numpy python3-pytest python3-opencv libopenmpi-dev openmpi-bin \
             clang libclang-rt-14-dev libomp-14-dev
+# What only `make bench` needs (installed by it, not by `make deps` or `make test`): the Embree
+# peer of the rendering benchmark (tools/bench/peer/embree_seed.c).
+BENCH_DEB_PKGS := libembree-dev
 
 WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wstrict-prototypes \
             -Wmissing-prototypes -Wconversion -Wno-unused-parameter
@@ -341,8 +344,14 @@ demo: deps
 	@bash tools/demo.sh $(BUILD)/bin $(OUT)
 
 bench: deps
-	@$(MAKE) --no-print-directory -j$(JOBS) build
+	@bash tools/deps.sh $(BENCH_DEB_PKGS)
+	@$(MAKE) --no-print-directory -j$(JOBS) build $(BUILD)/bin/peer-embree
 	@PYTHON=$(PYTHON) bash tools/bench.sh $(BUILD)/bin docs/benchmarks.md
+
+# The benchmark's Embree peer: a program of its own over Debian's Embree 3, outside the build.
+$(BUILD)/bin/peer-embree: tools/bench/peer/embree_seed.c
+	@mkdir -p $(@D)
+	$(CC) -std=c17 -O2 -Wall -Wextra -fopenmp $< -o $@ -lembree3 -lm
 
 SCENE    ?= scenes/seed-motion-blur.yaml
 SHUTTERS ?= 0.1 0.25 0.5 0.75 1.5

@@ -105,6 +105,22 @@ sweep_section() {
     echo
 }
 
+# BENCH_ONLY=peers: run only the section of issue 21's figures against their goals and peers
+# (tools/bench-peers.sh) and put it in place of the one in $out, or after its first section.
+if [ "${BENCH_ONLY:-}" = peers ]; then
+    { echo "## Against the goals and the peers"; echo; bash tools/bench-peers.sh "$bin" "${BENCH_RUNS:-5}"; echo; } > "$tmp"
+    awk -v f="$tmp" '
+        /^## Against the goals and the peers/ { while ((getline l < f) > 0) print l; skip = 1; done = 1; next }
+        skip && /^## / { skip = 0 }
+        /^## / && !skip && !done && NR > 1 && seen { while ((getline l < f) > 0) print l; done = 1 }
+        /^# Benchmarks/ { seen = 1 }
+        !skip { print }
+        END { if (!done) { print ""; while ((getline l < f) > 0) print l } }' "$out" > "$tmp.new"
+    mv "$tmp.new" "$out"
+    cat "$out"
+    exit 0
+fi
+
 # BENCH_ONLY=study: run only the breakshot-study section (tools/study-bench.sh) and put it in
 # place of the one in $out, or at its end.
 if [ "${BENCH_ONLY:-}" = study ]; then
@@ -142,6 +158,10 @@ fi
     echo "$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(free -g | awk '/Mem:/{print $2}') GiB."
     echo "Wall times are medians of interleaved runs in one process; the machine is shared, so"
     echo "compare ratios measured side by side rather than absolute times across runs."
+    echo
+    echo "## Against the goals and the peers"
+    echo
+    bash tools/bench-peers.sh "$bin" "${BENCH_RUNS:-5}"
     echo
     echo "## Rendering"
     echo

@@ -102,7 +102,7 @@ int main(int argc, char **argv)
            1e3 * hi_r);
     printf("| analyse (predict, measure, verify every ball) | %.1f ms | %.1f – %.1f ms | |\n", 1e3 * ma, 1e3 * lo_a,
            1e3 * hi_a);
-    printf("| both | %.1f ms | | 100 ms |\n\n", 1e3 * (mr + ma));
+    printf("| both | %.1f ms | | 50 ms |\n\n", 1e3 * (mr + ma));
     printf("The read is OpenImageIO's decoding of the zip-compressed float EXR (10 MB of pixels); on\n"
            "these virtual machines the same read of the same file takes from about 50 to 150 ms from one\n"
            "call to the next (page faults of fresh memory and the decoder's threads; a plain OpenImageIO\n"

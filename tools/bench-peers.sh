@@ -1,0 +1,169 @@
+#!/usr/bin/env bash
+# The figures of issue 21 against their goals and, where one runs here, their peers, measured in
+# one run: the seed render (in-process and as a process) against the Embree peer
+# (tools/bench/peer/embree_seed.c), the programs' start-up, the 15-ball break and the cost per event
+# against ball count, the streak analysis with its read. Machine load at the start and the end.
+# A markdown section on stdout (part of `make bench`; BENCH_ONLY=peers runs it alone).
+#
+#   bash tools/bench-peers.sh BIN_DIR [RUNS]
+set -euo pipefail
+bin=$1
+runs=${2:-5}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+scene=scenes/seed-motion-blur.yaml
+now() { date +%s.%N; }
+median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
+load0=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# timed CMD...: "wall_s cpu_ms" of one run (CPU: perf's task-clock, every thread; "" without perf),
+# the command's stdout in $work/out
+timed() {
+    local a b cpu=""
+    a=$(now)
+    if command -v perf > /dev/null && perf stat -x, -e task-clock -o "$work/ps" "$@" > "$work/out" 2> /dev/null; then
+        cpu=$(awk -F, '/task-clock/ { print $1 }' "$work/ps")
+    else
+        "$@" > "$work/out"
+    fi
+    b=$(now)
+    echo "$(awk -v a="$a" -v b="$b" 'BEGIN { print b - a }') $cpu"
+}
+col() { cut -d' ' -f"$1" | median; }
+
+# the render: our process and the peer's process, interleaved; the peer prints its in-process time
+: > "$work/ours" && : > "$work/peer" && : > "$work/peer_in" && : > "$work/small"
+have_peer=0
+[ -x "$bin/peer-embree" ] && have_peer=1
+for ((r = 0; r < runs; r++)); do
+    timed "$bin/breakshot-render" "$scene" -o "$work/ours.png" -q --threads 2 >> "$work/ours"
+    if [ $have_peer = 1 ]; then
+        timed "$bin/peer-embree" >> "$work/peer"
+        awk '/^peer_render_s/ { print $2 }' "$work/out" >> "$work/peer_in"
+    fi
+    timed "$bin/breakshot-render" "$scene" -o "$work/small.png" -q --size 90x60 --spp 4 --threads 2 >> "$work/small"
+done
+"$bin/bench-render" "$scene" "$runs" > "$work/render.md"
+m_in=$(awk -F'|' '/motion blur \(the scene as it is\)/ { gsub(/ /, "", $3); print $3 }' "$work/render.md")
+m_ours=$(col 1 < "$work/ours") c_ours=$(col 2 < "$work/ours")
+m_small=$(col 1 < "$work/small") c_small=$(col 2 < "$work/small")
+
+# start-up: --version of every program, interleaved
+progs=(breakshot-sim breakshot-render breakshot-streak breakshot-study)
+for p in "${progs[@]}"; do : > "$work/ver-$p"; done
+for ((r = 0; r < 9; r++)); do
+    for p in "${progs[@]}"; do timed "$bin/$p" --version >> "$work/ver-$p"; done
+done
+
+# the break and the ball-count rows; the streak analysis with its read
+"$bin/bench-sim" --repeat 2000 > "$work/sim.md"
+"$bin/bench-streak" "$runs" > "$work/streak.md"
+load1=$(cut -d' ' -f1-3 /proc/loadavg)
+
+brk=$(grep -o 'median [0-9.]* ms per break' "$work/sim.md" | awk '{ print $2 }')
+echo "Measured $(date -u '+%Y-%m-%d %H:%M UTC') on $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')),"
+echo "load average (1, 5, 15 min) $load0 at the start and $load1 at the end: on a machine shared by"
+echo "other work every wall time below is inflated by that load; the ratios are measured side by side."
+echo
+echo "Wall times count what the work got of the loaded machine; CPU times (perf's task-clock, every"
+echo "thread) what it cost. The goals are for a quiet machine, so the render's is judged on its CPU"
+echo "time per thread (the process's CPU less that of a small render, which is the start-up and the"
+echo "load of OpenImageIO, over its 2 threads), the process on that plus the small render's CPU (one"
+echo "thread), the start-up on its CPU time."
+echo
+echo "| work | Breakshot | peer in the same run | goal | met |"
+echo "| --- | ---: | ---: | ---: | --- |"
+est=$(awk -v c="$c_ours" -v s="$c_small" 'BEGIN { printf "%.3f", (c - s) / 2000 }')
+if [ $have_peer = 1 ]; then
+    m_peer=$(col 1 < "$work/peer") c_peer=$(col 2 < "$work/peer") m_peer_in=$(median < "$work/peer_in")
+    printf '| seed, 450x300, 144 spp, shutter 0.5 s, 2 threads, in-process (median of %d) | %.3f s wall (bench-render); %s s of CPU per thread | Embree 3 peer: %.3f s wall in-process | <= 0.37 s | %s |\n' \
+        "$runs" "$m_in" "$est" "$m_peer_in" "$(awk -v a="$est" 'BEGIN { print a <= 0.37 ? "yes" : "no" }')"
+    # quiet-machine wall of the process: its start-up (one thread) plus the render over 2 threads
+    estp=$(awk -v c="$c_ours" -v s="$c_small" 'BEGIN { printf "%.3f", s / 1000 + (c - s) / 2000 }')
+    printf '| the same as a process (PNG written) | %.3f s wall, %.0f ms CPU (%s s on a quiet machine) | Embree 3 peer: %.3f s wall, %.0f ms CPU (CPU ratio %sx) | <= 0.45 s | %s |\n' \
+        "$m_ours" "$c_ours" "$estp" "$m_peer" "$c_peer" "$(ratio "$c_peer" "$c_ours")" \
+        "$(awk -v a="$estp" 'BEGIN { print a <= 0.45 ? "yes" : "no" }')"
+else
+    printf '| seed, in-process | %.3f s wall; %s s of CPU per thread | peer-embree not built (make bench builds it) | <= 0.37 s | |\n' "$m_in" "$est"
+fi
+printf '| a small render as a process (90x60, 4 spp, PNG: OpenImageIO loaded) | %.3f s wall, %.0f ms CPU | | | |\n' "$m_small" "$c_small"
+for p in "${progs[@]}"; do
+    med=$(col 1 < "$work/ver-$p") cpu=$(col 2 < "$work/ver-$p")
+    libs=$(ldd "$bin/$p" | grep -c '=>' || true)
+    printf '| start-up: `%s --version` (median of 9; %d shared libraries) | %.1f ms wall, %.1f ms CPU | | <= 50 ms | %s |\n' \
+        "$p" "$libs" "$(awk -v a="$med" 'BEGIN { print 1e3 * a }')" "$cpu" "$(awk -v a="$cpu" 'BEGIN { print a <= 50 ? "yes" : "no" }')"
+done
+printf '| 15-ball break, bench-sim (median of 2000) | %s ms | FastFiz, pooltool: not packaged for Debian, not run (issue 21: 1.2-1.8 ms, ~100 ms) | <= 0.15 ms | %s |\n' \
+    "$brk" "$(awk -v a="$brk" 'BEGIN { print a <= 0.15 ? "yes" : "no" }')"
+r1000=$(awk -F'|' '$2 ~ /^ 1000 / { gsub(/[ x]/, "", $7); print $7 }' "$work/sim.md")
+printf '| cost per event, 1000 balls against 16 (bench-sim, on a cloth) | %sx | | <= 3x | %s |\n' \
+    "$r1000" "$(awk -v a="$r1000" 'BEGIN { print (a != "" && a <= 3) ? "yes" : "no" }')"
+both=$(awk -F'|' '/^\| both/ { gsub(/[ ms]/, "", $3); print $3 }' "$work/streak.md")
+printf '| streak analysis of one EXR with its read (bench-streak, in-process) | %s ms | | <= 50 ms | %s |\n' \
+    "$both" "$(awk -v a="$both" 'BEGIN { print (a != "" && a <= 50) ? "yes" : "no" }')"
+echo
+echo "The rows behind the table, from the same run:"
+echo
+cat "$work/render.md"
+echo
+grep -A6 '^| balls' "$work/sim.md"
+echo
+grep '^| ' "$work/streak.md"
+cat <<'TEXT'
+
+### What the profiles say where a goal is not met
+
+Profiled on 2026-12-23 (callgrind instruction counts, deterministic; perf samples), not re-measured
+by `make bench`:
+
+**The seed render.** callgrind of the pixel loop (a harness rendering the seed at 16 spp on one
+thread with the glyph masks replaced: valgrind cannot load OpenImageIO), instructions per camera
+sample: 745 before the work of issue 21, 636 after it (the cloth's direct light without the
+general path, SIMD lanes over the balls at rest for the rays from ball surfaces, small frames for
+the camera rays; the image identical to the bit). Where the 636 go: the sampler about 160 (two
+Fisher–Yates shuffles per pixel and 2.5 SplitMix64 draws per sample: time and light stratified
+against the pixel strata), the camera ray and its intersection about 150, the cloth's direct light
+about 90, the pixel loop about 85 (direction, normalisation, shutter map, sums), and the 5 % of
+samples that hit a ball about 1900 each, 95 per sample (shadow and mirror rays against all 16
+balls, texture, Fresnel). The balls cost little: a tile's camera mask holds 0.38 balls and its
+shadow mask 0.30 on average, so time-swept bounds per tile and SIMD over the balls leave the bulk
+untouched (lanes on the camera and cloth rays measured slower: mostly empty). To reach 0.37 s
+(about 450 instructions per sample at this rate) it would take packets of camera rays per tile
+(4–8 samples through the plane, light and shadow tests at once, the image unchanged) and a cheaper
+sampler (one shuffle shared by time and light, or a per-pixel pattern from a table), which changes
+the image and so needs its error against a 4096-spp reference measured (docs/tradeoffs.md).
+
+**The 15-ball break.** callgrind of `bs_simulate` on `scenes/studies-break.yaml`: 3.36 M
+instructions before, 3.18 M after (a row's ball motion computed once per row; two exact
+exclusions before the root search). Inclusive: re-predictions after events 66 %, pair predictions
+29 % (the bound test 13 % of it), the first-contact solver 29 % (root isolation by the derivative
+chain 17 %, Newton in the bracket 13 %), own events (cushions, jaw points, pockets) 27 %,
+keyframes 11 %. The solver's time goes to real contacts: the 348 pair predictions that pass the
+Bernstein test; a split Bernstein test rejects few more. It would take fewer re-predictions per
+event (only the pairs whose window changed) and a cheaper first-root solver for the quartic, each
+kept identical to the bit (the 2000-break study's manifests and trajectories are the check).
+
+**1000 balls.** perf: pair predictions 43 %, the scan for the next event (in `sim_run`) 10 %,
+`repredict` 6 %. Every event re-predicts its balls against all n balls (the bound test rejects
+almost all, at about 100 ns each with the n x n matrix of 8 MB out of cache) and scans all n best
+events. It would take what event-driven molecular dynamics does: cell lists with cell-crossing
+events, so that a ball's pairs are predicted only in its neighbour cells up to its next crossing; a
+heap or tournament tree of the best events; sparse pair storage. A sweep over each segment's
+bounding box does not prune here: a ball rolling at 3 m/s on this cloth rolls 45 m.
+
+**Start-up.** Met for every program that reads or writes no image (`--version`, `--help`, bad
+input, simulations): the media module (lib/media/media.h) keeps OpenImageIO out until an image is
+drawn, read or written. A render or a streak analysis still pays the load of OpenImageIO, about
+0.35 s of CPU (260 libraries, 154 k symbol relocations, bound at load by Debian's build): what
+would remove it is an OpenImageIO without its FFmpeg, DCMTK, OpenVDB and OpenCV plugins.
+
+**The streak read.** perf of `image_io_read` on the seed's EXR: OpenEXR's decoding about 30 %,
+zlib 15 %, page faults of fresh memory 15 %, the de-interleave 4 %. The 10 MB of 19 float channels
+are zip-compressed in blocks of 16 rows, all channels together, so a subset cannot be decoded
+alone. Two rewrites were measured and dropped (CPU of 20 reads, perf stat): blocks of 32 rows
+through a small buffer, 2.14 -> 2.85 s (the decoder's threads get too little per call); one pass
+spreading every pixel into all planes, 2.07 -> 2.26 s. It would take a file with less to decode:
+the coverage mattes as half floats, or in a part of their own of a multi-part EXR, or stored
+without zip — a change of the output format.
+TEXT
