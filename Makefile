@@ -20,7 +20,7 @@ endif
 
 # Debian packages the project needs.  `make deps` installs whichever are missing.
 DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libfyaml-dev \
-            libcriterion-dev libopencv-dev nlohmann-json3-dev gnuplot-nox fonts-dejavu-core jq \
+            libcriterion-dev libopencv-dev libavutil-dev nlohmann-json3-dev gnuplot-nox fonts-dejavu-core jq \
             python3-cffi python3-numpy python3-pytest python3-opencv libopenmpi-dev openmpi-bin \
             clang libclang-rt-14-dev libomp-14-dev
 
@@ -38,8 +38,8 @@ PKG_LIBS    = $(shell pkg-config --libs $(PKGS_C) 2>/dev/null)
 OIIO_CFLAGS = $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
 OIIO_LIBS   = $(shell pkg-config --libs OpenImageIO 2>/dev/null)
 # OpenCV's headers are third-party: -isystem, so that -Wconversion and -Wshadow judge our code only
-CV_CFLAGS   = $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4 2>/dev/null))
-CV_LIBS     = $(shell pkg-config --libs opencv4 2>/dev/null)
+CV_CFLAGS   = $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4 libavutil 2>/dev/null))
+CV_LIBS     = $(shell pkg-config --libs opencv4 libavutil 2>/dev/null)
 CRIT_LIBS   = $(shell pkg-config --libs criterion 2>/dev/null)
 
 CFLAGS   ?=

@@ -138,6 +138,34 @@ int fileio_check_writable(const char *path, char *err, size_t errlen)
     return 0;
 }
 
+int fileio_write_bytes(const char *path, const void *data, size_t n, char *err, size_t errlen)
+{
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        snprintf(err, errlen, "%s", strerror(errno));
+        return ST_IO;
+    }
+    const unsigned char *p = data;
+    size_t done = 0;
+    int e = 0;
+    while (done < n) {
+        ssize_t k = write(fd, p + done, n - done);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) {
+            e = k < 0 ? errno : EIO;
+            break;
+        }
+        done += (size_t)k;
+    }
+    if (close(fd) != 0 && e == 0) e = errno;
+    if (e != 0) {
+        unlink(path);
+        snprintf(err, errlen, "%s", strerror(e));
+        return ST_IO;
+    }
+    return 0;
+}
+
 void fileio_discard(const char *tmp)
 {
     if (!tmp) return;

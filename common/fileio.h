@@ -52,6 +52,11 @@ int fileio_write_all_streams(const char *const *paths, int n, fileio_stream_fn w
  * is itself a folder. */
 int fileio_check_writable(const char *path, char *err, size_t errlen);
 
+/* Write n bytes to path (created or truncated, mode 0666 & ~umask), every write() and the close()
+ * checked: the one place where encoded bytes (images, GIFs) reach a file. On failure path is
+ * removed and err holds the system's reason ("No space left on device"). 0 or ST_IO. */
+int fileio_write_bytes(const char *path, const void *data, size_t n, char *err, size_t errlen);
+
 /* Remove tmp (if it exists) and forget it. */
 void fileio_discard(const char *tmp);
 

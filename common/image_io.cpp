@@ -231,33 +231,57 @@ extern "C" int image_io_read(const char *path, image_io_image *img, char *err, s
 
 static int image_io_write_file_impl(const char *path, const image_io_image *img, char *err, size_t errlen);
 
-/* Write n bytes to path (created or truncated), every write() and the close() checked; on failure
- * path is removed and err holds the system's reason. ST_IO on failure. */
-static int write_bytes(const char *path, const unsigned char *data, size_t n, char *err, size_t errlen)
+/* Encode one image of spec's size and channels from data (of type) into memory, then write the
+ * bytes to path through fileio_write_bytes: every image file is written so (the writers of
+ * OpenImageIO for PNG, PPM, JPEG do not report a failed write, and libjpeg prints on one). */
+static int encode_to_file(const char *path, OIIO::ImageSpec spec, OIIO::TypeDesc type, const void *data, char *err,
+                          size_t errlen)
 {
-    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    if (fd < 0) {
-        set_err(err, errlen, std::strerror(errno));
-        return ST_IO;
+    auto fail = [&](const std::string &msg) {
+        set_err(err, errlen, "cannot encode image: " + tidy(msg));
+        return -1;
+    };
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput sink(bytes);
+    void *proxy = &sink;
+    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) return fail(OIIO::geterror());
+    if (!out->supports("ioproxy")) return fail("the writer for ." + lower_ext(path) + " cannot encode into memory");
+    if (!out->open(path, spec)) return fail(out->geterror());
+    if (!out->write_image(type, data)) {
+        std::string m = out->geterror();
+        out->close();
+        return fail(m);
     }
-    size_t done = 0;
-    int e = 0;
-    while (done < n) {
-        ssize_t k = write(fd, data + done, n - done);
-        if (k < 0 && errno == EINTR) continue;
-        if (k <= 0) {
-            e = k < 0 ? errno : EIO;
-            break;
+    if (!out->close()) return fail(out->geterror());
+    out.reset();
+    return fileio_write_bytes(path, bytes.data(), bytes.size(), err, errlen);
+}
+
+extern "C" int image_io_write8_file(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err,
+                                    size_t errlen)
+{
+    try {
+        const std::string ext = lower_ext(path);
+        const bool jpg = ext == "jpg" || ext == "jpeg";
+        if (!jpg && ext != "png" && ext != "ppm") {
+            set_err(err, errlen, std::string(path) + ": not an 8-bit image format (.png, .jpg or .ppm)");
+            return -1;
         }
-        done += (size_t)k;
+        if (!rgb8 || w <= 0 || h <= 0 || quality < 1 || quality > 100) {
+            set_err(err, errlen, std::string(path) + ": nothing to write (empty image or bad quality)");
+            return -1;
+        }
+        OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
+        spec.attribute("oiio:ColorSpace", "sRGB");
+        if (jpg) spec.attribute("Compression", "jpeg:" + std::to_string(quality));
+        if (ext == "ppm") spec.attribute("pnm:binary", 1);
+        return encode_to_file(path, spec, OIIO::TypeDesc::UINT8, rgb8, err, errlen);
+    } catch (const std::bad_alloc &) {
+        set_err(err, errlen, std::string(path) + ": out of memory");
+        return ST_NOMEM;
     }
-    if (close(fd) != 0 && e == 0) e = errno;
-    if (e != 0) {
-        unlink(path);
-        set_err(err, errlen, std::strerror(e));
-        return ST_IO;
-    }
-    return 0;
 }
 
 extern "C" int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen)
@@ -344,31 +368,8 @@ static int image_io_write_file_impl(const char *path, const image_io_image *img,
         }
     }
 
-    auto fail = [&](const std::string &msg) {
-        set_err(err, errlen, "cannot encode image: " + tidy(msg));
-        return -1;
-    };
-    // encode into memory: nothing touches the disk until the bytes are complete
-    std::vector<unsigned char> bytes;
-    OIIO::Filesystem::IOVecOutput sink(bytes);
-    void *proxy = &sink;
-    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) return fail(OIIO::geterror());
-    if (!out->supports("ioproxy")) return fail("the writer for ." + ext + " cannot encode into memory");
-    if (!out->open(path, spec)) return fail(out->geterror());
-    bool ok = exr ? out->write_image(OIIO::TypeDesc::FLOAT, fbuf.data())
-                  : out->write_image(OIIO::TypeDesc::UINT8, bbuf.data());
-    if (!ok) {
-        std::string m = out->geterror();
-        out->close();
-        return fail(m);
-    }
-    if (!out->close()) return fail(out->geterror());
-    out.reset();
-    fbuf = std::vector<float>();
-    bbuf = std::vector<uint8_t>();
-    return write_bytes(path, bytes.data(), bytes.size(), err, errlen);
+    return encode_to_file(path, spec, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8,
+                          exr ? (const void *)fbuf.data() : (const void *)bbuf.data(), err, errlen);
 }
 
 namespace {

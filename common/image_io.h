@@ -24,6 +24,7 @@
 #define BREAKSHOT_IMAGE_IO_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "status.h"
 
@@ -79,6 +80,11 @@ int image_io_write_all(const char *const *paths, int n, const image_io_image *im
 /* Write img straight to path, not atomically (what the two above call on their temporary
  * files); on failure path is removed. */
 int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen);
+
+/* Write w x h 8-bit sRGB RGB (3 w h bytes, row 0 at the top) straight to path, not atomically:
+ * .png, .jpg at quality 1..100 or .ppm by extension, encoded in memory and written with checked
+ * writes as image_io_write_file does; on failure path is removed. */
+int image_io_write8_file(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen);
 
 /* Free what image_io_alloc / image_io_read / image_io_add_channel allocated; img is zeroed. */
 void image_io_free(image_io_image *img);

@@ -19,13 +19,14 @@ struct bs_video {
     video_writer *w;
     char *tmp;  /* the temporary file the encoder writes */
     char *path; /* where bs_video_close puts it */
+    int width, height;
 };
 
 BS_API bs_develop_def bs_develop_def_default(const bs_scene *s)
 {
     bs_develop_def d;
     memset(&d, 0, sizeof d);
-    d.sensor = s->s.camera.sensor.enabled != 0;
+    d.sensor = s && s->s.camera.sensor.enabled != 0; /* no scene: all zero */
     return d;
 }
 
@@ -33,6 +34,7 @@ BS_API int bs_is_video_path(const char *path) { return path && video_is_video(pa
 
 BS_API bs_status bs_video_open(const char *path, double fps, int width, int height, bs_video **out, bs_error *err)
 {
+    BS_NEED(out, "bs_video_open", "out");
     *out = NULL;
     if (!path || !bs_is_video_path(path))
         return bs__fail(err, BS_ERR_INPUT, "%s: a video must end in .mp4 or .gif", path ? path : "(null)");
@@ -51,14 +53,18 @@ BS_API bs_status bs_video_open(const char *path, double fps, int width, int heig
         return bs__fail(err, BS_ERR_NOMEM, "%s: out of memory", path);
     }
     char msg[BS_ERROR_MAX] = "";
-    v->w = video_open(v->tmp, fps, width, height, msg, sizeof msg);
-    if (!v->w) {
+    int rc = fileio_check_writable(path, msg, sizeof msg);
+    if (rc == 0) rc = video_open(v->tmp, fps, width, height, &v->w, msg, sizeof msg);
+    if (rc != 0) {
         fileio_discard(v->tmp);
         free(v->tmp);
         free(v->path);
         free(v);
-        return bs__fail(err, BS_ERR_IO, "%s: %s", path, msg);
+        return rc == ST_IO && !strncmp(msg, path, strlen(path)) ? bs__fail(err, BS_ERR_IO, "%s", msg)
+                                                               : bs__fail(err, bs__from_code(rc), "%s: %s", path, msg);
     }
+    v->width = width;
+    v->height = height;
     *out = v;
     return bs__ok(err);
 }
@@ -67,7 +73,7 @@ BS_API bs_status bs_video_close(bs_video *v, int commit, bs_error *err)
 {
     if (!v) return bs__ok(err);
     char msg[BS_ERROR_MAX] = "";
-    int rc = video_close(v->w, msg, sizeof msg) != 0 ? ST_IO : 0;
+    int rc = video_close(v->w, msg, sizeof msg) != 0 ? ST_IO : 0; /* an MP4 is read back whole first */
     if (rc == 0 && commit && fileio_commit(v->tmp, v->path, msg, sizeof msg) != 0) rc = ST_IO;
     if (rc != 0 || !commit) fileio_discard(v->tmp);
     bs_status st = rc ? bs__fail(err, BS_ERR_IO, "%s: %s", v->path, msg) : bs__ok(err);
@@ -79,10 +85,29 @@ BS_API bs_status bs_video_close(bs_video *v, int commit, bs_error *err)
 
 static int is_exr(const char *path) { return !strcasecmp(fileio_ext(path), "exr"); }
 
+/* What the files of one developed frame are written from. */
+typedef struct {
+    image_io_image io, io_exr; /* the linear image, and the .exr's (the sensor's noisy one) */
+    image_io_channel chans[BS_MAX_BALLS], chans_exr[BS_MAX_BALLS];
+    const uint8_t *rgb8; /* the developed 8-bit frame */
+    int w, h, quality;
+    int eight; /* the 8-bit files come from rgb8 (a sensor or a quality), not from io */
+} developed_ctx;
+
+static int write_developed(void *ctx, int k, const char *tmp, char *why, size_t whylen)
+{
+    (void)k;
+    const developed_ctx *c = ctx;
+    if (is_exr(tmp)) return image_io_write_file(tmp, &c->io_exr, why, whylen);
+    if (c->eight) return image_io_write8_file(tmp, c->w, c->h, c->rgb8, c->quality, why, whylen);
+    return image_io_write_file(tmp, &c->io, why, whylen);
+}
+
 BS_API bs_status bs_image_write_developed(const bs_scene *s, const bs_develop_def *def, double frame_time,
                                           const char *const *paths, int n, const bs_image *img, bs_video *video,
                                           bs_error *err)
 {
+    BS_NEED(s, "bs_image_write_developed", "the scene");
     const bs_develop_def d = def ? *def : bs_develop_def_default(s);
     if (n < 0 || (n > 0 && !paths)) return bs__fail(err, BS_ERR_INPUT, "bs_image_write_developed: no path");
     if (n > MAX_PATHS) return bs__fail(err, BS_ERR_INPUT, "bs_image_write_developed: more than %d paths", MAX_PATHS);
@@ -90,6 +115,9 @@ BS_API bs_status bs_image_write_developed(const bs_scene *s, const bs_develop_de
         if (!paths[i]) return bs__fail(err, BS_ERR_INPUT, "bs_image_write_developed: path %d is NULL", i);
     if (!img || !img->rgb || img->width < 1 || img->height < 1)
         return bs__fail(err, BS_ERR_INPUT, "bs_image_write_developed: not an image (no pixels)");
+    if (video && (video->width != img->width || video->height != img->height))
+        return bs__fail(err, BS_ERR_INPUT, "%s: a %dx%d frame cannot go into a video of %dx%d frames", video->path,
+                        img->width, img->height, video->width, video->height);
     if (d.quality < 0 || d.quality > 100)
         return bs__fail(err, BS_ERR_INPUT, "JPEG quality %d: expected 1 to 100", d.quality);
     const scene_sensor *sensor = d.sensor && s->s.camera.sensor.enabled ? &s->s.camera.sensor : NULL;
@@ -124,50 +152,26 @@ BS_API bs_status bs_image_write_developed(const bs_scene *s, const bs_develop_de
     }
     bs_image exr = *img;
     if (sensed) exr.rgb = sensed;
-    image_io_image io, io_exr;
-    image_io_channel chans[BS_MAX_BALLS], chans_exr[BS_MAX_BALLS];
+    developed_ctx c = {.rgb8 = rgb8, .w = img->width, .h = img->height, .quality = quality ? quality : 95,
+                       .eight = sensor || quality};
     float *planes = NULL, *planes_exr = NULL;
-    if (bs__to_image_io(img, 0, &io, chans, &planes) != 0 || bs__to_image_io(&exr, 1, &io_exr, chans_exr, &planes_exr) != 0) {
+    if (bs__to_image_io(img, 0, &c.io, c.chans, &planes) != 0 ||
+        bs__to_image_io(&exr, 1, &c.io_exr, c.chans_exr, &planes_exr) != 0) {
         free(rgb8);
         free(sensed);
         free(planes_exr);
         return bs__fail(err, BS_ERR_NOMEM, "out of memory");
     }
-    /* every file to a temporary first; commit them together, or none */
-    char *tmps[MAX_PATHS] = {0};
+    /* every file through one temporary each, committed together or none (fileio_write_all) */
     const char *names[MAX_PATHS];
-    int nf = 0, rc = 0;
-    for (int i = 0; i < n && rc == 0; i++) {
-        if (bs_is_video_path(paths[i])) continue; /* written frame by frame, committed on close */
-        names[nf] = paths[i];
-        char *tmp = tmps[nf++] = fileio_temp_name(paths[i]);
-        int wrc;
-        if (!tmp) {
-            snprintf(msg, sizeof msg, "%s: out of memory", paths[i]);
-            rc = ST_NOMEM;
-            break;
-        }
-        if (is_exr(paths[i]))
-            wrc = image_io_write(tmp, &io_exr, msg, sizeof msg);
-        else if (sensor || quality)
-            wrc = image8_write(tmp, img->width, img->height, rgb8, quality ? quality : 95, msg, sizeof msg);
-        else
-            wrc = image_io_write(tmp, &io, msg, sizeof msg);
-        if (wrc != 0) {
-            char m2[BS_ERROR_MAX];
-            snprintf(m2, sizeof m2, "%s: %s", paths[i], msg);
-            memcpy(msg, m2, sizeof msg);
-            rc = ST_IO;
-        }
-    }
-    if (rc == 0 && nf && fileio_commit_all(tmps, names, nf, msg, sizeof msg) != 0) rc = ST_IO;
-    for (int i = 0; i < nf; i++) {
-        if (rc != 0 && tmps[i]) fileio_discard(tmps[i]);
-        free(tmps[i]);
-    }
+    int nf = 0;
+    for (int i = 0; i < n; i++)
+        if (!bs_is_video_path(paths[i])) names[nf++] = paths[i]; /* a video is committed on close */
+    int rc = nf ? fileio_write_all(names, nf, write_developed, &c, msg, sizeof msg) : 0;
     free(rgb8);
     free(sensed);
     free(planes);
     free(planes_exr);
-    return rc ? bs__fail(err, rc == ST_NOMEM ? BS_ERR_NOMEM : BS_ERR_IO, "%s", msg) : bs__ok(err);
+    return rc ? bs__fail(err, bs__from_code(rc), "%s", msg) : bs__ok(err);
 }
+

@@ -26,6 +26,12 @@ struct bs_traj {
 };
 
 bs_status bs__ok(bs_error *err);
+/* The contract for pointers (include/breakshot/breakshot.h): a NULL where a function needs a
+ * pointer is BS_ERR_INPUT with a message naming the function and the argument, never a crash. */
+#define BS_NEED(p, fn, what)                                                                   \
+    do {                                                                                       \
+        if (!(p)) return bs__fail(err, BS_ERR_INPUT, "%s: %s is NULL", fn, what);              \
+    } while (0)
 bs_status bs__fail(bs_error *err, bs_status st, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 /* A module's status code (common/status.h) as a bs_status, and a failure with its message. */
 bs_status bs__from_code(int code);

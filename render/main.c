@@ -369,7 +369,7 @@ int main(int argc, char **argv)
     if (rc == 0 && video_path &&
         bs_video_open(video_path, isnan(video_fps) ? fps : video_fps, d.width, d.height, &video, &e) != BS_OK) {
         fprintf(stderr, PROG ": %s\n", e.message);
-        rc = 2;
+        rc = e.status == BS_ERR_IO || e.status == BS_ERR_NOMEM ? 1 : 2; /* a full disk is no bad input */
     }
     for (long f = 0; f < frames && rc == 0; f++) {
         bs_render_def df = d;

@@ -382,18 +382,24 @@ typedef struct bs_video bs_video;
 /* 1 if path names a video (.mp4 or .gif), else 0. */
 BS_API int bs_is_video_path(const char *path);
 
-/* Open a video of width x height frames played at fps (0 < fps <= 1000). BS_ERR_IO if the
- * encoder cannot be opened (nothing is left behind). */
+/* Open a video of width x height frames played at fps (0 < fps <= 1000). BS_ERR_IO if its file
+ * cannot be created or written (a folder that takes no files, a full disk), BS_ERR_UNSUPPORTED
+ * if this build has no encoder for it, BS_ERR_INPUT for a bad size or rate; nothing is left
+ * behind. The encoders' own messages (FFmpeg, libx264, OpenCV) never reach stderr. */
 BS_API bs_status bs_video_open(const char *path, double fps, int width, int height, bs_video **out,
                                bs_error *err);
 
-/* Finish the video: commit != 0 renames it onto its path, 0 discards it. Frees v (NULL: BS_OK). */
+/* Finish the video: commit != 0 renames it onto its path, 0 discards it. Frees v (NULL: BS_OK).
+ * Before it replaces anything the finished file is checked: an MP4 is read back and must hold
+ * every frame appended, a GIF is encoded in memory and written with checked writes; BS_ERR_IO
+ * (the old file kept) if not. */
 BS_API bs_status bs_video_close(bs_video *v, int commit, bs_error *err);
 
 /* Write img to every path that is not a video, all or none, as bs_image_write_all does but with
  * the 8-bit files (.png, .jpg, .ppm) developed as def says; the sensor's noise is keyed by
  * frame_time (the frame's opening time: frames differ, reruns do not). If video is not NULL the
- * developed frame is also appended to it. def NULL: bs_develop_def_default. */
+ * developed frame is also appended to it (BS_ERR_INPUT if img is not of the video's frame size).
+ * def NULL: bs_develop_def_default. */
 BS_API bs_status bs_image_write_developed(const bs_scene *s, const bs_develop_def *def, double frame_time,
                                           const char *const *paths, int n, const bs_image *img, bs_video *video,
                                           bs_error *err);

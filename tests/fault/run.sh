@@ -80,6 +80,8 @@ sweep() {
     fi
 }
 
+# FAULT_WRITES_ONLY=1: the write failures only (the sweeps take minutes)
+if [ -z "${FAULT_WRITES_ONLY:-}" ]; then
 sweep "scene load + simulation + trajectory and events" 1 "$FB/faulty-sim" "$W/tiny.yaml" -o "$W/o/t.csv" --events "$W/o/e.csv"
 sweep "scene load + trajectory + render to EXR and PNG" 1 "$FB/faulty-render" "$W/tiny.yaml" --traj "$W/t.csv" -o "$W/o/x.exr" \
     -o "$W/o/x.png" --aov coverage -q --threads 1
@@ -88,6 +90,7 @@ sweep "scene load + trajectory + image read + streak analysis + CSV and overlay"
 # the JSON report: every allocation of the run (the emitter of streak_report.cpp appends to one string)
 sweep "streak analysis + JSON" 1 "$FB/faulty-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" \
     --json "$W/o/r.json" -q
+fi
 
 # ---- write failures ----------------------------------------------------------------------------
 mkdir -p "$W/mnt"
@@ -135,6 +138,43 @@ if [ -n "$MNT" ]; then
     full r.json "$RB/breakshot-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" --json DIR/r.json -q
     full r.csv "$RB/breakshot-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" --csv DIR/r.csv -q
     full o.png "$RB/breakshot-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" --overlay DIR/o.png -q
+    # the camera's 8-bit side and the videos (issue 22): a sensor PNG and JPEG, a PNG at a
+    # --quality, a GIF and an MP4, into a full tmpfs; and an MP4 with 8 KiB still free (its
+    # encoder opens, the frames do not fit: OpenCV's VideoWriter reports nothing, the file is read
+    # back); a full disk must not be blamed on a missing encoder
+    cat > "$W/sensor.yaml" <<'YAML'
+camera: {eye: [0, 0, 0.8], look_at: [0, 0, 0], up: [0, 1, 0], fov: 30, width: 64, height: 48, shutter: 0.2, spp: 1,
+         sensor: {electrons: 200}}
+table: {kind: cloth}
+balls:
+  - {number: 0, at: [-0.1, 0]}
+  - {number: 1, at: [0.1, 0]}
+YAML
+    R="$RB/breakshot-render"
+    full s.png "$R" "$W/sensor.yaml" -o DIR/s.png -q --threads 1
+    full s.jpg "$R" "$W/sensor.yaml" -o DIR/s.jpg -q --threads 1
+    full q.png "$R" "$W/tiny.yaml" --traj "$W/t.csv" --quality 90 -o DIR/q.png -q --threads 1
+    full v.gif "$R" "$W/tiny.yaml" --traj "$W/t.csv" --frames 3 --fps 30 -o DIR/v.gif -q --threads 1
+    full v.mp4 "$R" "$W/sensor.yaml" --frames 3 --fps 30 -o DIR/v.mp4 -q --threads 1
+    grep -q "encoder" "$W/log" && bad "v.mp4: a full disk blamed on the encoder: $(head -c 300 "$W/log")"
+    grep -q "No space left" "$W/log" || bad "v.mp4: a full disk not said: $(head -c 300 "$W/log")"
+    # nothing printed but the program's own lines (no libjpeg, FFmpeg, libx264 or OpenCV message)
+    "$R" "$W/sensor.yaml" -o "$W/ok%d.jpg" -o "$W/ok.mp4" --frames 2 -q --threads 1 >"$W/log" 2>&1 ||
+        bad "sensor JPEG and MP4: exit $?: $(head -c 300 "$W/log")"
+    [ ! -s "$W/log" ] || bad "sensor JPEG and MP4 print: $(head -c 300 "$W/log")"
+    umount "$MNT"
+    if mount -t tmpfs -o size=12k tmpfs "$W/mnt" 2>/dev/null; then
+        printf 'the old file\n' >"$MNT/v.mp4"
+        "$R" "$W/sensor.yaml" --frames 6 --fps 30 --size 320x240 -o "$MNT/v.mp4" -q --threads 1 >"$W/log" 2>&1
+        rc=$?
+        [ $rc -eq 1 ] || bad "v.mp4 with 8 KiB free: exit $rc, not 1: $(head -c 300 "$W/log")"
+        [ "$(tr -d "\\0" <"$MNT/v.mp4")" = "the old file" ] || bad "v.mp4 with 8 KiB free: the old file was changed"
+        [ "$(ls -A "$MNT" | wc -l)" -eq 1 ] || bad "v.mp4 with 8 KiB free: left $(ls -A "$MNT" | tr '\n' ' ')"
+        grep -q "encoder" "$W/log" && bad "v.mp4 with 8 KiB free: blamed on the encoder: $(head -c 300 "$W/log")"
+        echo "test-fault: v.mp4 with 8 KiB free: exit $rc, the old file whole: $(head -c 200 "$W/log")"
+    else
+        MNT=
+    fi
 else
     echo "test-fault: no tmpfs can be mounted here: write failures through a 1 KiB file size limit instead"
     cat > "$W/big.yaml" <<'YAML'
