@@ -91,6 +91,7 @@ static bs_status scene_out(int rc, scene *s, bs_scene **out, const char *msg, bs
 
 BS_API bs_status bs_scene_load(const char *path, bs_scene **out, bs_error *err)
 {
+    BS_NEED(out, "bs_scene_load", "out");
     *out = NULL;
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_scene_load: no path");
     char msg[BS_ERROR_MAX] = "";
@@ -101,6 +102,7 @@ BS_API bs_status bs_scene_load(const char *path, bs_scene **out, bs_error *err)
 
 BS_API bs_status bs_scene_from_yaml(const char *yaml, size_t len, const char *name, bs_scene **out, bs_error *err)
 {
+    BS_NEED(out, "bs_scene_from_yaml", "out");
     *out = NULL;
     if (!yaml) return bs__fail(err, BS_ERR_INPUT, "bs_scene_from_yaml: no text");
     if (len == (size_t)-1) len = strlen(yaml);
@@ -143,6 +145,7 @@ static bs_status base_out(const char *text, size_t len, const char *name, bs_sce
 
 BS_API bs_status bs_scene_base_load(const char *path, bs_scene_base **out, bs_error *err)
 {
+    BS_NEED(out, "bs_scene_base_load", "out");
     *out = NULL;
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_load: no path");
     char msg[BS_ERROR_MAX] = "", *text = NULL;
@@ -157,6 +160,7 @@ BS_API bs_status bs_scene_base_load(const char *path, bs_scene_base **out, bs_er
 BS_API bs_status bs_scene_base_from_yaml(const char *yaml, size_t len, const char *name, bs_scene_base **out,
                                          bs_error *err)
 {
+    BS_NEED(out, "bs_scene_base_from_yaml", "out");
     *out = NULL;
     if (!yaml) return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_from_yaml: no text");
     if (len == (size_t)-1) len = strlen(yaml);
@@ -171,6 +175,7 @@ BS_API int bs_scene_base_can_set(const bs_scene_base *b, const char *key, const 
 BS_API bs_status bs_scene_base_make(const bs_scene_base *b, int n, const char *const *keys, const char *const *values,
                                     bs_scene **out, bs_error *err)
 {
+    BS_NEED(out, "bs_scene_base_make", "out");
     *out = NULL;
     if (!b || n < 0 || (n > 0 && (!keys || !values)))
         return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_make: no base, or no keys and values");
@@ -192,9 +197,11 @@ BS_API void bs_scene_base_free(bs_scene_base *b)
 
 BS_API bs_scene_info bs_scene_get_info(const bs_scene *h)
 {
-    const scene *s = &h->s;
     bs_scene_info in;
     memset(&in, 0, sizeof in);
+    in.name = "";
+    if (!h) return in; /* no scene: all zero */
+    const scene *s = &h->s;
     in.name = s->path ? s->path : "";
     in.width = s->camera.width;
     in.height = s->camera.height;
@@ -236,6 +243,7 @@ static bs_traj *traj_handle(traj *t, const char *name)
 BS_API size_t bs_traj_row_count(const bs_traj *h)
 {
     size_t n = 0;
+    if (!h) return 0;
     for (int i = 0; i < h->t.nballs; i++) n += (size_t)h->t.balls[i].nkeys;
     return n;
 }
@@ -254,6 +262,7 @@ static void ball_order(const traj *t, int order[SCENE_MAX_BALLS])
 
 BS_API size_t bs_traj_copy_rows(const bs_traj *h, bs_key *rows, size_t cap)
 {
+    if (!h || !rows) return 0;
     int order[SCENE_MAX_BALLS];
     ball_order(&h->t, order);
     size_t n = 0;
@@ -276,11 +285,11 @@ BS_API size_t bs_traj_copy_rows(const bs_traj *h, bs_key *rows, size_t cap)
     return n;
 }
 
-BS_API int bs_traj_ball_count(const bs_traj *h) { return h->t.nballs; }
+BS_API int bs_traj_ball_count(const bs_traj *h) { return h ? h->t.nballs : 0; }
 
 BS_API int bs_traj_ball_number(const bs_traj *h, int i)
 {
-    if (i < 0 || i >= h->t.nballs) return -1;
+    if (!h || i < 0 || i >= h->t.nballs) return -1;
     int order[SCENE_MAX_BALLS];
     ball_order(&h->t, order);
     return h->t.balls[order[i]].number;
@@ -288,12 +297,14 @@ BS_API int bs_traj_ball_number(const bs_traj *h, int i)
 
 BS_API int bs_traj_key_count(const bs_traj *h, int number)
 {
-    const traj_ball *b = traj_find(&h->t, number);
+    const traj_ball *b = h ? traj_find(&h->t, number) : NULL;
     return b ? b->nkeys : 0;
 }
 
 BS_API bs_status bs_traj_pose(const bs_traj *h, int number, double time, double p[3], double q[4], bs_error *err)
 {
+    BS_NEED(h, "bs_traj_pose", "the trajectory");
+    BS_NEED(p && q, "bs_traj_pose", "p or q");
     const traj_ball *b = traj_find(&h->t, number);
     if (!b || b->nkeys < 1) return bs__fail(err, BS_ERR_INPUT, "%s: no ball %d", h->name, number);
     if (!isfinite(time)) return bs__fail(err, BS_ERR_INPUT, "%s: the time of a pose must be finite", h->name);
@@ -308,7 +319,8 @@ BS_API bs_status bs_traj_pose(const bs_traj *h, int number, double time, double 
 
 BS_API const bs_event *bs_traj_events(const bs_traj *h, size_t *n)
 {
-    *n = (size_t)h->t.nevents;
+    if (n) *n = h ? (size_t)h->t.nevents : 0;
+    if (!h || !n) return NULL;
     /* traj_event and bs_event have the same members in the same order (checked below) */
     return (const bs_event *)(const void *)h->t.events;
 }
@@ -322,6 +334,7 @@ _Static_assert(offsetof(bs_event, b) == offsetof(traj_event, b), "bs_event mirro
 
 BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *name, bs_traj **out, bs_error *err)
 {
+    BS_NEED(out, "bs_traj_from_rows", "out");
     *out = NULL;
     if (!name) name = "<rows>";
     if (!rows && n > 0) return bs__fail(err, BS_ERR_INPUT, "%s: no rows", name);
@@ -380,6 +393,7 @@ BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *nam
 
 BS_API bs_status bs_traj_read(const char *path, bs_traj **out, bs_error *err)
 {
+    BS_NEED(out, "bs_traj_read", "out");
     *out = NULL;
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_traj_read: no path");
     char msg[BS_ERROR_MAX] = "";
@@ -397,6 +411,7 @@ BS_API bs_status bs_traj_read(const char *path, bs_traj **out, bs_error *err)
 
 BS_API bs_status bs_traj_write(const bs_traj *h, const char *path, const char *events_path, bs_error *err)
 {
+    BS_NEED(h, "bs_traj_write", "the trajectory");
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_traj_write: no path");
     if (events_path && !strcmp(path, events_path))
         return bs__fail(err, BS_ERR_INPUT, "%s: the trajectory and the events would be the same file", path);
@@ -420,6 +435,8 @@ BS_API void bs_traj_free(bs_traj *h)
 
 BS_API bs_status bs_traj_check_scene(const bs_traj *t, const bs_scene *s, bs_error *err)
 {
+    BS_NEED(t, "bs_traj_check_scene", "the trajectory");
+    BS_NEED(s, "bs_traj_check_scene", "the scene");
     scene posed;
     char msg[BS_ERROR_MAX] = "";
     int rc = traj_pose_scene(&s->s, &t->t, t->name, &posed, msg, sizeof msg);
@@ -444,9 +461,10 @@ int bs__posed_scene(const bs_scene *s, const bs_traj *t, scene *out, bs_error *e
 
 BS_API bs_sim_def bs_sim_def_default(const bs_scene *h)
 {
-    const scene *s = &h->s;
     bs_sim_def d;
     memset(&d, 0, sizeof d);
+    if (!h) return d; /* no scene: all zero (bs_simulate refuses its tolerance) */
+    const scene *s = &h->s;
     d.integrator = BS_INTEGRATOR_EVENT;
     d.dt = 1e-4;
     d.until = s->sim.until;
@@ -498,8 +516,10 @@ static int shot_from_def(const scene *s, const bs_shot *d, scene_shot *out, char
 BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj **out, bs_sim_stats *stats,
                              bs_error *err)
 {
+    BS_NEED(out, "bs_simulate", "out");
     *out = NULL;
     if (stats) memset(stats, 0, sizeof *stats);
+    BS_NEED(h, "bs_simulate", "the scene");
     const scene *s0 = &h->s;
     const char *name = s0->path ? s0->path : "scene";
     bs_sim_def d = def ? *def : bs_sim_def_default(h);

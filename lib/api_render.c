@@ -73,6 +73,7 @@ BS_API bs_status bs_image_write(const char *path, const bs_image *img, bs_error 
 
 BS_API bs_status bs_image_read(const char *path, bs_image *img, bs_error *err)
 {
+    BS_NEED(img, "bs_image_read", "img");
     memset(img, 0, sizeof *img);
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_image_read: no path");
     image_io_image io;
@@ -129,9 +130,10 @@ BS_API bs_status bs_image_read(const char *path, bs_image *img, bs_error *err)
 
 BS_API bs_render_def bs_render_def_default(const bs_scene *h)
 {
-    render_opts o = render_default_opts(&h->s);
     bs_render_def d;
     memset(&d, 0, sizeof d);
+    if (!h) return d; /* no scene: all zero (bs_render refuses its size) */
+    render_opts o = render_default_opts(&h->s);
     d.width = o.width;
     d.height = o.height;
     d.spp = o.spp;
@@ -174,7 +176,9 @@ static void on_progress(void *user, double fraction)
 
 BS_API bs_status bs_render(const bs_scene *h, const bs_render_def *def, bs_image *img, bs_error *err)
 {
+    BS_NEED(img, "bs_render", "img");
     memset(img, 0, sizeof *img);
+    BS_NEED(h, "bs_render", "the scene");
     const char *name = h->s.path ? h->s.path : "scene";
     bs_render_def d = def ? *def : bs_render_def_default(h);
     if (d.width < 1 || d.width > 65536 || d.height < 1 || d.height > 65536)

@@ -221,6 +221,7 @@ BS_API bs_streak_def bs_streak_def_default(const bs_scene *h)
     streak_options o = streak_default_options();
     bs_streak_def d;
     memset(&d, 0, sizeof d);
+    if (!h) return d; // no scene: all zero (bs_measure_streaks refuses its tolerance)
     d.open = h->s.camera.shutter_open;
     d.shutter = h->s.camera.shutter;
     d.tolerance = o.tolerance;
@@ -237,7 +238,9 @@ BS_API const char *bs_streak_flag_name(unsigned bit) { return streak_flag_name(b
 BS_API bs_status bs_measure_streaks(const bs_scene *h, const bs_image *img, const bs_streak_def *def,
                                     bs_streak_report *rep, bs_error *err)
 {
+    BS_NEED(rep, "bs_measure_streaks", "rep");
     memset(rep, 0, sizeof *rep);
+    BS_NEED(h, "bs_measure_streaks", "the scene");
     try {
         prepared p;
         bs_status st = prepare(h, img, def, p, err);
@@ -267,6 +270,7 @@ static size_t give_text(char *text, char *buf, size_t cap)
 BS_API size_t bs_streak_report_json(const bs_streak_report *rep, const char *image_name, const char *scene_name,
                                     char *buf, size_t cap)
 {
+    if (!rep) return 0;
     try {
         std::unique_ptr<streak_report> r(new streak_report);
         report_in(*rep, *r);
@@ -278,6 +282,7 @@ BS_API size_t bs_streak_report_json(const bs_streak_report *rep, const char *ima
 
 BS_API size_t bs_streak_report_csv(const bs_streak_report *rep, char *buf, size_t cap)
 {
+    if (!rep) return 0;
     try {
         std::unique_ptr<streak_report> r(new streak_report);
         report_in(*rep, *r);
@@ -289,6 +294,7 @@ BS_API size_t bs_streak_report_csv(const bs_streak_report *rep, char *buf, size_
 
 BS_API size_t bs_streak_report_table(const bs_streak_report *rep, char *buf, size_t cap)
 {
+    if (!rep) return 0;
     try {
         std::unique_ptr<streak_report> r(new streak_report);
         report_in(*rep, *r);
@@ -311,6 +317,8 @@ BS_API bs_status bs_streak_write(const bs_scene *h, const bs_image *img, const b
                                  const bs_streak_report *rep, const bs_streak_outputs *out, bs_error *err)
 {
     if (!out) return bs__ok(err);
+    BS_NEED(h, "bs_streak_write", "the scene");
+    BS_NEED(rep, "bs_streak_write", "rep");
     try {
         prepared p;
         bs_status st = prepare(h, img, def, p, err);

@@ -27,6 +27,14 @@
  *     with the status and a message ("FILE:LINE:COL: what is wrong" where there is a place). The
  *     error object is the caller's: there is no global last error. On success err->status is
  *     BS_OK and err->message is empty.
+ *   - A NULL where a function needs a pointer (a handle, an out-pointer, a path, an image) is
+ *     BS_ERR_INPUT with a message naming the function and the argument, never a crash; `err`
+ *     and a def may be NULL (the defaults). Functions that return no bs_status return a neutral
+ *     value for a NULL handle: 0 counts, -1 for bs_traj_ball_number, NULL from bs_traj_events,
+ *     an all-zero struct from bs_scene_get_info and the bs_*_def_default functions (a def that
+ *     the function it is for refuses, except the develop def, whose zeros are valid), 0 from the
+ *     report formatters. The _free functions and bs_video_close accept NULL.
+ *     (tests/test_api_contract.c walks every function of this header so.)
  *   - Handles (bs_scene, bs_traj) are opaque; the library allocates them, the caller frees them
  *     with the matching _free function (NULL is accepted). Nothing is shared between handles, so
  *     different handles may be used from different threads at once; one handle may be read
