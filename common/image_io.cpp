@@ -113,6 +113,28 @@ extern "C" const float *image_io_find_channel(const image_io_image *img, const c
     return nullptr;
 }
 
+extern "C" int image_io_check_finite(const image_io_image *img, const char *name, char *err, size_t errlen)
+{
+    const size_t npix = (size_t)img->width * (size_t)img->height;
+    auto bad = [&](size_t p, const char *chan, float v) {
+        if (err && errlen)
+            snprintf(err, errlen, "%s: pixel (%zu, %zu) of channel %s is %s: not a finite value", name,
+                     p % (size_t)img->width, p / (size_t)img->width, chan, std::isnan(v) ? "nan" : "infinite");
+        return ST_INPUT;
+    };
+    static const char *const rgb[3] = {"R", "G", "B"};
+    if (img->rgb)
+        for (size_t k = 0; k < 3 * npix; k++)
+            if (!std::isfinite(img->rgb[k])) return bad(k / 3, rgb[k % 3], img->rgb[k]);
+    if (img->alpha)
+        for (size_t p = 0; p < npix; p++)
+            if (!std::isfinite(img->alpha[p])) return bad(p, "A", img->alpha[p]);
+    for (int i = 0; i < img->nextra; i++)
+        for (size_t p = 0; p < npix; p++)
+            if (!std::isfinite(img->extra[i].data[p])) return bad(p, img->extra[i].name, img->extra[i].data[p]);
+    return 0;
+}
+
 extern "C" void image_io_free(image_io_image *img)
 {
     if (!img) return;

@@ -86,6 +86,11 @@ int image_io_write_file(const char *path, const image_io_image *img, char *err, 
  * writes as image_io_write_file does; on failure path is removed. */
 int image_io_write8_file(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen);
 
+/* Is every value of img (RGB, alpha, extra planes) finite? 0, or ST_INPUT with "NAME: pixel (X, Y)
+ * of channel C is nan" in err: a NaN or an infinity is no light a camera measures, and would hide
+ * a ball from the streak verifier (NaN compares false with every threshold). */
+int image_io_check_finite(const image_io_image *img, const char *name, char *err, size_t errlen);
+
 /* Free what image_io_alloc / image_io_read / image_io_add_channel allocated; img is zeroed. */
 void image_io_free(image_io_image *img);
 

@@ -79,6 +79,7 @@ BS_API bs_status bs_image_read(const char *path, bs_image *img, bs_error *err)
     image_io_image io;
     char msg[BS_ERROR_MAX] = "";
     int rc = image_io_read(path, &io, msg, sizeof msg);
+    if (rc == 0 && (rc = image_io_check_finite(&io, path, msg, sizeof msg)) != 0) image_io_free(&io);
     if (rc != 0) return bs__fail_code(err, rc, msg);
     int ncov = 0, idx[BS_MAX_BALLS];
     for (int i = 0; i < io.nextra; i++) {

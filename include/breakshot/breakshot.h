@@ -321,8 +321,9 @@ typedef struct {
 } bs_image;
 
 /* Read any image OpenImageIO reads: float files are linear, 8/16-bit files are decoded from sRGB;
- * EXR channels cov.N become coverage channels. BS_ERR_INPUT for a file that is not an image or a
- * cov channel whose name is not cov.N with N in 0..15. */
+ * EXR channels cov.N become coverage channels. BS_ERR_INPUT for a file that is not an image, a
+ * cov channel whose name is not cov.N with N in 0..15, or a NaN or infinite value in any channel
+ * ("FILE: pixel (X, Y) of channel C is nan"; bs_measure_streaks refuses them in memory too). */
 BS_API bs_status bs_image_read(const char *path, bs_image *img, bs_error *err);
 
 /* Write img; the format follows the extension: .exr (linear float, with the cov.N channels),

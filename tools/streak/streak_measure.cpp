@@ -704,6 +704,8 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
                  img->height, s->camera.width, s->camera.height);
         return -1;
     }
+    if (image_io_check_finite(img, "image", err, errlen) != 0) return ST_INPUT;
+    if (opt->plate && image_io_check_finite(opt->plate, "plate", err, errlen) != 0) return ST_INPUT;
     const int W = img->width, H = img->height;
     const double tol = opt->tolerance;
     rep->width = W;
