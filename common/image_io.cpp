@@ -20,8 +20,13 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cctype>
 #include <cerrno>
+#include <mutex>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 extern "C" {
@@ -145,10 +150,121 @@ extern "C" void image_io_free(image_io_image *img)
     memset(img, 0, sizeof *img);
 }
 
+/* The most bytes one read may decode into (the file's pixels and our float copy): 4 GiB holds the
+ * renderer's largest image (16384 x 16384 RGB float, 3 GiB); a harness may lower it. */
+static std::atomic<size_t> g_read_limit{(size_t)4 << 30};
+
+extern "C" void image_io_set_read_limit(size_t bytes) { g_read_limit = bytes; }
+
+static void set_oiio_limits()
+{
+    static std::once_flag once;
+    std::call_once(once, [] {
+        /* OpenImageIO's own checks of a header's size: our limit, and no more than 65536 px a side */
+        OIIO::attribute("limits:imagesize_MB", (int)std::min<size_t>(g_read_limit / (1u << 20), 1u << 30));
+        OIIO::attribute("limits:resolution", 65536);
+    });
+}
+
+static uint32_t be32(const unsigned char *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | (uint32_t)p[3];
+}
+
+/* CRC-32 of PNG (ISO 3309, polynomial 0xedb88320), over a chunk's type and data. */
+static uint32_t crc32_update(uint32_t c, const unsigned char *p, size_t n)
+{
+    static uint32_t table[256];
+    static std::once_flag once;
+    std::call_once(once, [] {
+        for (uint32_t k = 0; k < 256; k++) {
+            uint32_t v = k;
+            for (int b = 0; b < 8; b++) v = v & 1 ? 0xedb88320u ^ (v >> 1) : v >> 1;
+            table[k] = v;
+        }
+    });
+    for (size_t i = 0; i < n; i++) c = table[(c ^ p[i]) & 0xff] ^ (c >> 8);
+    return c;
+}
+
+/* A PNG's chunks are walked before libpng sees them: a chunk whose length runs past the end of
+ * the file is refused (a 61-byte file whose tEXt chunk claimed 1.9 GB made libpng allocate 2 GB
+ * and spend 6 s before it found the end), and so is an IHDR whose pixels exceed the read limit, a
+ * chunk type that is not four letters or a chunk whose CRC is wrong: libpng, as OpenImageIO
+ * calls it, prints those errors on stderr itself ("libpng error: ..."), and the library never
+ * prints. 0 for a file that is not a PNG or is a sound one, else ST_INPUT with a message. */
+static int png_precheck(const char *path, char *err, size_t errlen)
+{
+    int fd = fileio_open_input(path, "image", err, errlen);
+    if (fd < 0) return fd;
+    struct stat st;
+    unsigned char h[29];
+    int rc = 0;
+    if (fstat(fd, &st) != 0 || pread(fd, h, 8, 0) != 8 || memcmp(h, "\x89PNG\r\n\x1a\n", 8) != 0) {
+        close(fd);
+        return 0;
+    }
+    const uint64_t size = (uint64_t)st.st_size;
+    for (uint64_t off = 8; off + 8 <= size;) {
+        if (pread(fd, h, 8, (off_t)off) != 8) break;
+        const uint64_t len = be32(h);
+        char type[5];
+        for (int k = 0; k < 4; k++) type[k] = isprint(h[4 + k]) ? (char)h[4 + k] : '?';
+        type[4] = 0;
+        if (len > 0x7fffffffu || off + 12 + len > size) {
+            snprintf(err, errlen, "%s: PNG chunk '%s' at byte %llu claims %llu bytes, more than the file's %llu", path,
+                     type, (unsigned long long)off, (unsigned long long)len, (unsigned long long)size);
+            rc = ST_INPUT;
+            break;
+        }
+        bool letters = true;
+        for (int k = 0; k < 4; k++) letters = letters && isalpha(h[4 + k]) && h[4 + k] < 128;
+        if (!letters) {
+            snprintf(err, errlen, "%s: PNG chunk at byte %llu has no chunk type (not four letters)", path,
+                     (unsigned long long)off);
+            rc = ST_INPUT;
+            break;
+        }
+        {
+            uint32_t crc = crc32_update(0xffffffffu, h + 4, 4);
+            unsigned char buf[65536];
+            for (uint64_t done = 0; done < len;) {
+                size_t n = (size_t)std::min<uint64_t>(sizeof buf, len - done);
+                if (pread(fd, buf, n, (off_t)(off + 8 + done)) != (ssize_t)n) break;
+                crc = crc32_update(crc, buf, n);
+                done += n;
+            }
+            unsigned char c4[4];
+            if (pread(fd, c4, 4, (off_t)(off + 8 + len)) != 4 || be32(c4) != (crc ^ 0xffffffffu)) {
+                snprintf(err, errlen, "%s: PNG chunk '%s' at byte %llu: CRC error", path, type, (unsigned long long)off);
+                rc = ST_INPUT;
+                break;
+            }
+        }
+        if (!memcmp(type, "IHDR", 4) && len >= 13 && pread(fd, h + 8, 13, (off_t)(off + 8)) == 13) {
+            const int depth = h[16], colour = h[17];
+            const int chans = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1;
+            const double bytes = (double)be32(h + 8) * (double)be32(h + 12) * chans * (depth > 8 ? 2 : 1);
+            if (bytes * 3.0 > (double)g_read_limit) { /* the file's bytes and our float copy */
+                snprintf(err, errlen, "%s: a %ux%u PNG needs more than the %zu MB an image may take", path, be32(h + 8),
+                         be32(h + 12), (size_t)(g_read_limit / 1000000));
+                rc = ST_INPUT;
+                break;
+            }
+        }
+        if (!memcmp(type, "IEND", 4)) break;
+        off += 12 + len;
+    }
+    close(fd);
+    return rc;
+}
+
 static int image_io_read_impl(const char *path, image_io_image *img, char *err, size_t errlen)
 {
     memset(img, 0, sizeof *img);
     if (fileio_check_input(path, "image", err, errlen) != 0) return ST_INPUT;
+    set_oiio_limits();
+    if (png_precheck(path, err, errlen) != 0) return ST_INPUT;
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); /* keep 8-bit colour as stored */
     auto in = OIIO::ImageInput::open(path, &config);
@@ -160,6 +276,12 @@ static int image_io_read_impl(const char *path, image_io_image *img, char *err, 
     const int w = spec.width, h = spec.height, nc = spec.nchannels;
     if (w <= 0 || h <= 0 || nc <= 0 || spec.depth > 1) {
         set_err(err, errlen, std::string(path) + ": unsupported image layout");
+        return -1;
+    }
+    if ((double)spec.image_bytes() + (double)w * (double)h * (double)(nc + 3) * 4.0 > (double)g_read_limit) {
+        set_err(err, errlen, std::string(path) + ": a " + std::to_string(w) + "x" + std::to_string(h) + " image of " +
+                                 std::to_string(nc) + " channels needs more than the " +
+                                 std::to_string(g_read_limit / 1000000) + " MB an image may take");
         return -1;
     }
     const bool linear = spec.format.is_floating_point();

@@ -69,6 +69,12 @@ const float *image_io_find_channel(const image_io_image *img, const char *name);
  * extra plane under its file name. */
 int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen);
 
+/* The most bytes one image_io_read may decode into (the file's pixels plus the float copy),
+ * default 4 GiB (the renderer's largest image); larger images are refused from their header, and
+ * so is a PNG chunk longer than its file. Process-wide; set it before the first read (the fuzz
+ * harness sets 256 MB). OpenImageIO's limits:imagesize_MB is set to it on the first read. */
+void image_io_set_read_limit(size_t bytes);
+
 /* Write img atomically, format from the extension of path (see above). img is only read, so
  * its buffers may belong to the caller (a struct pointing at a renderer's framebuffer works).
  * Non-finite values are written as 0 to 8-bit files; 8-bit values are rounded to nearest. */

@@ -12,5 +12,6 @@
 #define ST_IO (-3)
 #define ST_LIMIT (-4)
 #define ST_UNSUPPORTED (-5)
+#define ST_CANCELLED (-6) /* the caller asked the work to stop (a render's cancel flag) */
 
 #endif

@@ -138,6 +138,19 @@ static int state_from_name(const char *s, size_t n)
 
 static int traj_read_stream(FILE *fp, const char *path, traj *t, char *err, size_t errlen);
 
+int traj_key_out_of_range(const double v[5], char *why, size_t whylen)
+{
+    for (int i = 1; i <= 4; i++) {
+        double lim = i == 1 ? SCENE_MAX_TIME : SCENE_MAX_COORD;
+        if (!(fabs(v[i]) <= lim)) {
+            snprintf(why, whylen, "'%s': %.9g must lie within -%g..%g %s", traj_columns[i], v[i], lim, lim,
+                     i == 1 ? "s" : "m");
+            return i;
+        }
+    }
+    return 0;
+}
+
 int traj_read(const char *path, traj *t, char *err, size_t errlen)
 {
     memset(t, 0, sizeof *t);
@@ -255,11 +268,11 @@ static int traj_read_stream(FILE *fp, const char *path, traj *t, char *err, size
             rc = traj_fail(err, errlen, path, lineno, 1, "ball: expected a ball number 0-15, got %g", v[0]);
             goto done;
         }
-        for (int i = 1; i <= 4; i++) {
-            double lim = i == 1 ? SCENE_MAX_TIME : SCENE_MAX_COORD;
-            if (fabs(v[i]) > lim) {
-                rc = traj_fail(err, errlen, path, lineno, cols[i], "'%s': %.9g must lie within -%g..%g %s",
-                               traj_columns[i], v[i], lim, lim, i == 1 ? "s" : "m");
+        {
+            char why[160];
+            int bad = traj_key_out_of_range(v, why, sizeof why);
+            if (bad) {
+                rc = traj_fail(err, errlen, path, lineno, cols[bad], "%s", why);
                 goto done;
             }
         }

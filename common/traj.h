@@ -67,6 +67,12 @@ const char *traj_event_name(int type);
  * ST_INPUT with "FILE:LINE:COL: ..." in err, ST_IO if it cannot be opened, ST_NOMEM. The file is
  * opened without blocking and must be a regular file. Numbers follow common/number.h. */
 int traj_read(const char *path, traj *t, char *err, size_t errlen);
+
+/* The one range check of a key's time and centre (the CSV reader's and bs_traj_from_rows'):
+ * |t| <= SCENE_MAX_TIME s and |x|, |y|, |z| <= SCENE_MAX_COORD m. Returns 0, or the column out of
+ * range (1 t, 2 x, 3 y, 4 z; NaN is out of range) with "'x': 1e+300 must lie within -1000..1000 m"
+ * in why. */
+int traj_key_out_of_range(const double v[5], char *why, size_t whylen);
 /* The same for a trajectory held in memory (len bytes); name stands for the file in messages. */
 int traj_read_mem(const char *name, const char *data, size_t len, traj *t, char *err, size_t errlen);
 

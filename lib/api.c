@@ -31,6 +31,7 @@ BS_API const char *bs_status_name(bs_status s)
     case BS_ERR_IO: return "io";
     case BS_ERR_LIMIT: return "limit";
     case BS_ERR_UNSUPPORTED: return "unsupported";
+    case BS_ERR_CANCELLED: return "cancelled";
     }
     return "unknown";
 }
@@ -64,6 +65,7 @@ bs_status bs__from_code(int code)
     case ST_IO: return BS_ERR_IO;
     case ST_LIMIT: return BS_ERR_LIMIT;
     case ST_UNSUPPORTED: return BS_ERR_UNSUPPORTED;
+    case ST_CANCELLED: return BS_ERR_CANCELLED;
     default: return BS_ERR_INPUT;
     }
 }
@@ -326,6 +328,8 @@ BS_API const bs_event *bs_traj_events(const bs_traj *h, size_t *n)
 }
 
 _Static_assert(BS_MAX_BALLS == SCENE_MAX_BALLS, "one ball limit");
+_Static_assert((long)BS_MAX_TIME == (long)SCENE_MAX_TIME, "one time limit");
+_Static_assert((long)BS_MAX_COORD == (long)SCENE_MAX_COORD, "one coordinate limit");
 _Static_assert(sizeof(bs_event) == sizeof(traj_event), "bs_event mirrors traj_event");
 _Static_assert(offsetof(bs_event, t) == offsetof(traj_event, t), "bs_event mirrors traj_event");
 _Static_assert(offsetof(bs_event, type) == offsetof(traj_event, type), "bs_event mirrors traj_event");
@@ -349,6 +353,14 @@ BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *nam
                 traj_free(&t);
                 return bs__fail(err, BS_ERR_INPUT, "%s: row %zu: a value is not finite", name, r);
             }
+        {
+            const double tv[5] = {0, k->t, k->x, k->y, k->z}; /* what the CSV reader will take back */
+            char why[160];
+            if (traj_key_out_of_range(tv, why, sizeof why)) {
+                traj_free(&t);
+                return bs__fail(err, BS_ERR_INPUT, "%s: row %zu: %s", name, r, why);
+            }
+        }
         if (k->ball < 0 || k->ball >= SCENE_MAX_BALLS) {
             traj_free(&t);
             return bs__fail(err, BS_ERR_INPUT, "%s: row %zu: ball %d is not a ball number 0-15", name, r, (int)k->ball);
@@ -489,10 +501,14 @@ static int shot_from_def(const scene *s, const bs_shot *d, scene_shot *out, char
     out->present = d->present != 0;
     if (!d->present) return 0;
     if (scene_find_ball(s, d->ball) < 0) return snprintf(msg, n, "shot: the scene has no ball %d", d->ball), -1;
-    if (!(isfinite(d->t) && d->t >= 0.0)) return snprintf(msg, n, "shot: the time %g s is not a time >= 0", d->t), -1;
-    if (!(isfinite(d->speed) && d->speed >= 0.0))
-        return snprintf(msg, n, "shot: the speed %g m/s is not a speed >= 0", d->speed), -1;
-    if (!isfinite(d->aim_deg)) return snprintf(msg, n, "shot: the aim is not a finite angle"), -1;
+    /* the scene file's ranges (common/scene.h, docs/scene-format.md) */
+    if (!(d->t >= 0.0 && d->t <= SCENE_MAX_TIME))
+        return snprintf(msg, n, "shot: the time %g s is not a time in [0, %g] s", d->t, SCENE_MAX_TIME), -1;
+    if (!(d->speed >= 0.0 && d->speed <= SCENE_MAX_SPEED))
+        return snprintf(msg, n, "shot: the speed %g m/s is not a speed in [0, %g] m/s", d->speed, SCENE_MAX_SPEED), -1;
+    if (!(fabs(d->aim_deg) <= SCENE_MAX_ANGLE))
+        return snprintf(msg, n, "shot: the aim %g degrees is not an angle within +-%g degrees", d->aim_deg,
+                        SCENE_MAX_ANGLE), -1;
     if (!(d->side > -1.0 && d->side < 1.0)) return snprintf(msg, n, "shot: side %g is not in (-1, 1)", d->side), -1;
     if (!(d->follow > -1.0 && d->follow < 1.0))
         return snprintf(msg, n, "shot: follow %g is not in (-1, 1)", d->follow), -1;
@@ -528,10 +544,11 @@ BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj *
     if (d.integrator == BS_INTEGRATOR_STEP && !(isfinite(d.dt) && d.dt >= SIM_STEP_DT_MIN))
         return bs__fail(err, BS_ERR_INPUT, "%s: the step integrator needs a time step dt >= %g s (got %g s)", name,
                         SIM_STEP_DT_MIN, d.dt);
-    if (!(d.until >= 0.0)) return bs__fail(err, BS_ERR_INPUT, "%s: until = %g s is not a time >= 0", name, d.until);
-    if (!(isfinite(d.keyframe_tolerance) && d.keyframe_tolerance > 0.0))
-        return bs__fail(err, BS_ERR_INPUT, "%s: the keyframe tolerance %g m is not a length > 0", name,
-                        d.keyframe_tolerance);
+    if (!(d.until >= 0.0 && d.until <= SCENE_MAX_TIME))
+        return bs__fail(err, BS_ERR_INPUT, "%s: until = %g s is not a time in [0, %g] s", name, d.until, SCENE_MAX_TIME);
+    if (!(d.keyframe_tolerance >= SCENE_MIN_KEY_TOL && d.keyframe_tolerance <= SCENE_MAX_KEY_TOL))
+        return bs__fail(err, BS_ERR_INPUT, "%s: the keyframe tolerance %g m is not a length in [%g, %g] m", name,
+                        d.keyframe_tolerance, SCENE_MIN_KEY_TOL, SCENE_MAX_KEY_TOL);
     if (d.max_events < 0) return bs__fail(err, BS_ERR_INPUT, "%s: max_events %ld is negative", name, d.max_events);
     char msg[BS_ERROR_MAX] = "";
     scene s = *s0; /* shallow: only the shot differs */

@@ -113,8 +113,7 @@ BS_API bs_status bs_image_write_developed(const bs_scene *s, const bs_develop_de
     if (n > MAX_PATHS) return bs__fail(err, BS_ERR_INPUT, "bs_image_write_developed: more than %d paths", MAX_PATHS);
     for (int i = 0; i < n; i++)
         if (!paths[i]) return bs__fail(err, BS_ERR_INPUT, "bs_image_write_developed: path %d is NULL", i);
-    if (!img || !img->rgb || img->width < 1 || img->height < 1)
-        return bs__fail(err, BS_ERR_INPUT, "bs_image_write_developed: not an image (no pixels)");
+    if (bs__image_check(img, "bs_image_write_developed", err) != BS_OK) return BS_ERR_INPUT;
     if (video && (video->width != img->width || video->height != img->height))
         return bs__fail(err, BS_ERR_INPUT, "%s: a %dx%d frame cannot go into a video of %dx%d frames", video->path,
                         img->width, img->height, video->width, video->height);

@@ -41,6 +41,11 @@ bs_status bs__fail_code(bs_error *err, int code, const char *msg);
  * 0 or a status code with err filled. */
 int bs__posed_scene(const bs_scene *s, const bs_traj *t, scene *out, bs_error *err);
 
+/* Is img an image the library writes and reads back: pixels, a size, 0..BS_MAX_BALLS coverage
+ * channels of distinct ball numbers 0..15 (bs_image_read refuses any other cov.N)? BS_OK, or
+ * BS_ERR_INPUT with "NAME: ..." in err. */
+bs_status bs__image_check(const bs_image *img, const char *name, bs_error *err);
+
 /* A bs_image as an image_io_image over the same RGB buffer; with with_cov the coverage is copied
  * into planes (*planes, caller frees) named cov.N in chans (room for BS_MAX_BALLS). */
 int bs__to_image_io(const bs_image *img, int with_cov, image_io_image *io, image_io_channel *chans, float **planes);

@@ -21,10 +21,19 @@ BS_API void bs_image_free(bs_image *img)
     memset(img, 0, sizeof *img);
 }
 
-static int image_size_ok(const bs_image *img)
+bs_status bs__image_check(const bs_image *img, const char *name, bs_error *err)
 {
-    return img && img->rgb && img->width > 0 && img->height > 0 && img->ncov >= 0 && img->ncov <= BS_MAX_BALLS &&
-           (img->ncov == 0 || img->cov);
+    if (!img || !img->rgb || img->width < 1 || img->height < 1 || img->ncov < 0 || img->ncov > BS_MAX_BALLS ||
+        (img->ncov > 0 && !img->cov))
+        return bs__fail(err, BS_ERR_INPUT, "%s: not an image (no pixels)", name);
+    for (int k = 0; k < img->ncov; k++) {
+        int dup = 0;
+        for (int j = 0; j < k; j++) dup |= img->cov_ball[j] == img->cov_ball[k];
+        if (img->cov_ball[k] < 0 || img->cov_ball[k] >= BS_MAX_BALLS || dup)
+            return bs__fail(err, BS_ERR_INPUT, "%s: coverage channel %d is of ball %d: expected distinct ball numbers 0-15",
+                            name, k, img->cov_ball[k]);
+    }
+    return BS_OK;
 }
 
 int bs__to_image_io(const bs_image *img, int with_cov, image_io_image *io, image_io_channel *chans, float **planes)
@@ -53,7 +62,7 @@ BS_API bs_status bs_image_write_all(const char *const *paths, int n, const bs_im
     if (n < 1 || !paths) return bs__fail(err, BS_ERR_INPUT, "bs_image_write_all: no path");
     for (int i = 0; i < n; i++)
         if (!paths[i]) return bs__fail(err, BS_ERR_INPUT, "bs_image_write_all: path %d is NULL", i);
-    if (!image_size_ok(img)) return bs__fail(err, BS_ERR_INPUT, "%s: not an image (no pixels)", paths[0]);
+    if (bs__image_check(img, paths[0], err) != BS_OK) return BS_ERR_INPUT;
     image_io_image io;
     image_io_channel chans[BS_MAX_BALLS];
     float *planes;
@@ -182,15 +191,18 @@ BS_API bs_status bs_render(const bs_scene *h, const bs_render_def *def, bs_image
     BS_NEED(h, "bs_render", "the scene");
     const char *name = h->s.path ? h->s.path : "scene";
     bs_render_def d = def ? *def : bs_render_def_default(h);
-    if (d.width < 1 || d.width > 65536 || d.height < 1 || d.height > 65536)
-        return bs__fail(err, BS_ERR_INPUT, "%s: image size %dx%d: width and height must be 1 to 65536", name, d.width,
-                        d.height);
-    if (d.spp < 1 || d.spp > (1 << 20))
-        return bs__fail(err, BS_ERR_INPUT, "%s: %d samples per pixel: expected 1 to 1048576", name, d.spp);
-    if (!isfinite(d.open)) return bs__fail(err, BS_ERR_INPUT, "%s: the shutter open time is not finite", name);
-    if (!(d.shutter >= 0.0 && isfinite(d.shutter)))
-        return bs__fail(err, BS_ERR_INPUT, "%s: the shutter %g s is not a length of time >= 0", name, d.shutter);
-    if (!isfinite(d.open + d.shutter)) return bs__fail(err, BS_ERR_INPUT, "%s: open + shutter is not a finite time", name);
+    /* the scene file's limits (common/scene.h, docs/scene-format.md), not wider ones */
+    if (d.width < 1 || d.width > SCENE_MAX_SIZE || d.height < 1 || d.height > SCENE_MAX_SIZE)
+        return bs__fail(err, BS_ERR_INPUT, "%s: image size %dx%d: width and height must be 1 to %d", name, d.width,
+                        d.height, SCENE_MAX_SIZE);
+    if (d.spp < 1 || d.spp > SCENE_MAX_SPP)
+        return bs__fail(err, BS_ERR_INPUT, "%s: %d samples per pixel: expected 1 to %d", name, d.spp, SCENE_MAX_SPP);
+    if (!(fabs(d.open) <= SCENE_MAX_TIME))
+        return bs__fail(err, BS_ERR_INPUT, "%s: the shutter open time %g s is not a time within +-%g s", name, d.open,
+                        SCENE_MAX_TIME);
+    if (!(d.shutter >= 0.0 && d.shutter <= SCENE_MAX_TIME))
+        return bs__fail(err, BS_ERR_INPUT, "%s: the shutter %g s is not a length of time in [0, %g] s", name, d.shutter,
+                        SCENE_MAX_TIME);
     if (d.threads < 0 || d.threads > 1024)
         return bs__fail(err, BS_ERR_INPUT, "%s: %d threads: expected 0 (all cores) to 1024", name, d.threads);
     if (d.sampler != BS_SAMPLER_STRATIFIED && d.sampler != BS_SAMPLER_SOBOL && d.sampler != BS_SAMPLER_JOINT)
@@ -217,6 +229,7 @@ BS_API bs_status bs_render(const bs_scene *h, const bs_render_def *def, bs_image
     o.coverage = d.coverage != 0;
     o.sampler = (render_sampler)d.sampler;
     o.rolling.readout = d.readout;
+    o.cancel = d.cancel;
     progress_ctx pc = {d.progress, d.progress_user};
     if (d.progress) {
         o.progress = on_progress;

@@ -170,15 +170,14 @@ struct prepared {
 bs_status prepare(const bs_scene *h, const bs_image *img, const bs_streak_def *def, prepared &p, bs_error *err)
 {
     const char *name = h->s.path ? h->s.path : "scene";
-    if (!img || !img->rgb || img->width < 1 || img->height < 1 || img->ncov < 0 || img->ncov > BS_MAX_BALLS ||
-        (img->ncov > 0 && !img->cov))
-        return bs__fail(err, BS_ERR_INPUT, "%s: not an image (no pixels)", name);
+    if (bs__image_check(img, name, err) != BS_OK) return BS_ERR_INPUT;
     bs_streak_def d = def ? *def : bs_streak_def_default(h);
     if (!std::isfinite(d.open) || !(d.shutter >= 0.0 && std::isfinite(d.shutter)))
         return bs__fail(err, BS_ERR_INPUT, "%s: the shutter (open %g s, %g s long) is not a finite time", name, d.open,
                         d.shutter);
-    if (!(d.tolerance > 0.0 && std::isfinite(d.tolerance)))
-        return bs__fail(err, BS_ERR_INPUT, "%s: the tolerance %g px is not a length > 0", name, d.tolerance);
+    if (!(d.tolerance >= STREAK_MIN_TOLERANCE && d.tolerance <= STREAK_MAX_TOLERANCE))
+        return bs__fail(err, BS_ERR_INPUT, "%s: the tolerance %g px is not a length in [%g, %g] px", name, d.tolerance,
+                        STREAK_MIN_TOLERANCE, STREAK_MAX_TOLERANCE);
     if (d.nsamples < 2 || d.nsamples > STREAK_MAX_SAMPLES)
         return bs__fail(err, BS_ERR_INPUT, "%s: %d samples across the shutter: expected 2 to %d", name, d.nsamples,
                         STREAK_MAX_SAMPLES);

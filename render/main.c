@@ -357,8 +357,15 @@ int main(int argc, char **argv)
     if (no_sensor) dev.sensor = 0;
     dev.sensor_exr = sensor_exr;
     dev.quality = (int)quality;
-    if (rc == 0 && !isfinite(d.open + d.shutter)) {
-        fprintf(stderr, PROG ": --open + --shutter is not a finite time\n");
+    /* the scene file's time limits for every frame, before anything is opened or rendered */
+    const double last_open = d.open + (double)(frames - 1) / fps;
+    if (rc == 0 && !(fabs(d.open) <= BS_MAX_TIME && fabs(last_open) <= BS_MAX_TIME)) {
+        fprintf(stderr, PROG ": the shutter opens at %g s%s: a time must lie within -%g..%g s\n",
+                fabs(d.open) <= BS_MAX_TIME ? last_open : d.open, fabs(d.open) <= BS_MAX_TIME ? " in the last frame" : "",
+                BS_MAX_TIME, BS_MAX_TIME);
+        rc = 2;
+    } else if (rc == 0 && !(d.shutter >= 0 && d.shutter <= BS_MAX_TIME)) {
+        fprintf(stderr, PROG ": the shutter %g s is not a length of time in [0, %g] s\n", d.shutter, BS_MAX_TIME);
         rc = 2;
     }
     /* a video: its encoder is opened now, before anything is rendered */

@@ -37,6 +37,9 @@ typedef struct {
     int no_culling;        /* test every object with every ray (for tests of the culling) */
     shutter_curve curve;   /* exposure weight over [0, shutter) (common/shutter.h); box by default */
     rolling_shutter rolling; /* row j opens r(j) / height x readout after open; readout 0: global */
+    /* optional: polled before every tile (atomically); once non-zero the render stops and
+     * render_scene returns ST_CANCELLED with no image */
+    const int *cancel;
 } render_opts;
 
 /* Options from the scene's camera, seed 1, default threads, no extras. */

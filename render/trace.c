@@ -739,6 +739,7 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
 #pragma omp for schedule(dynamic, 1)
         for (long tile = 0; tile < (long)nt; tile++) {
             if (!smp || !scratch) continue;
+            if (o->cancel && __atomic_load_n(o->cancel, __ATOMIC_RELAXED)) continue; /* a tile at most */
             int tx = (int)(tile % c->tiles_x), ty = (int)(tile / c->tiles_x);
             uint32_t cam_mask = c->tile_cam[tile], shadow_mask = c->tile_shadow[tile];
             uint32_t prism_mask = c->tile_prism[tile], pshadow_mask = c->tile_pshadow[tile];
@@ -784,7 +785,8 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
         free(smp);
         free(scratch);
     }
-    if (o->progress && !alloc_fail) o->progress(o->progress_user, 1.0);
+    const int cancelled = o->cancel && __atomic_load_n(o->cancel, __ATOMIC_RELAXED);
+    if (o->progress && !alloc_fail && !cancelled) o->progress(o->progress_user, 1.0);
     free(c->tile_cam);
     free(c->tile_shadow);
     free(c->tile_prism);
@@ -794,6 +796,11 @@ int render_scene(const scene *s, const render_opts *o, render_image *img, char *
         snprintf(err, errlen, "out of memory for the samples");
         render_image_free(img);
         return ST_NOMEM;
+    }
+    if (cancelled) {
+        snprintf(err, errlen, "the render was cancelled");
+        render_image_free(img);
+        return ST_CANCELLED;
     }
     return 0;
 }

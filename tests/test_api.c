@@ -49,8 +49,8 @@ static void straight_shot_rest(double v0, double *t, double *d)
 
 Test(api, status_names)
 {
-    const char *want[6] = {"ok", "input", "nomem", "io", "limit", "unsupported"};
-    for (int k = 0; k < 6; k++) cr_expect_str_eq(bs_status_name((bs_status)k), want[k]);
+    const char *want[7] = {"ok", "input", "nomem", "io", "limit", "unsupported", "cancelled"};
+    for (int k = 0; k < 7; k++) cr_expect_str_eq(bs_status_name((bs_status)k), want[k]);
     cr_expect_str_eq(bs_status_name((bs_status)77), "unknown");
     cr_expect_str_eq(bs_version(), BS_VERSION_STRING);
 }

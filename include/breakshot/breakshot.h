@@ -79,10 +79,11 @@ typedef enum {
     BS_ERR_IO = 3,         /* a file could not be read or written */
     BS_ERR_LIMIT = 4,      /* a limit stopped the work (the simulator's event or step cap, an
                               image larger than the machine's memory); see the function */
-    BS_ERR_UNSUPPORTED = 5 /* a request this build or function cannot do */
+    BS_ERR_UNSUPPORTED = 5, /* a request this build or function cannot do */
+    BS_ERR_CANCELLED = 6   /* the caller stopped the work (bs_render_def.cancel) */
 } bs_status;
 
-/* "ok", "input", "nomem", "io", "limit", "unsupported" (or "unknown"). */
+/* "ok", "input", "nomem", "io", "limit", "unsupported", "cancelled" (or "unknown"). */
 BS_API const char *bs_status_name(bs_status s);
 
 #define BS_ERROR_MAX 1024
@@ -94,6 +95,11 @@ typedef struct {
 
 /* The most balls a scene holds (numbers 0..15, 0 is the cue ball). */
 #define BS_MAX_BALLS 16
+/* The scene file's limits (docs/scene-format.md; defined in common/scene.h, these mirror them and
+ * the library checks at build time that they agree): any time within +-BS_MAX_TIME s (a shutter,
+ * sim.until in [0, BS_MAX_TIME]), any coordinate within +-BS_MAX_COORD m. */
+#define BS_MAX_TIME 3600.0
+#define BS_MAX_COORD 1000.0
 
 /* Optional progress report of long work: stage ("render"), fraction done in [0, 1]. Called from
  * the thread that called the library function or from one of its workers, never from two at
@@ -232,8 +238,9 @@ BS_API bs_status bs_traj_pose(const bs_traj *t, int number, double time, double 
 /* The event log of a simulated trajectory (empty for one read from a file). Valid as long as t. */
 BS_API const bs_event *bs_traj_events(const bs_traj *t, size_t *n);
 
-/* A trajectory from rows in any ball order (times strictly increasing per ball, unit
- * quaternions to 1e-3, renormalised); `name` stands for the source in messages
+/* A trajectory from rows in any ball order (times strictly increasing per ball, |t| <= 3600 s,
+ * |x|, |y|, |z| <= 1000 m as bs_traj_read takes them back, unit quaternions to 1e-3,
+ * renormalised); `name` stands for the source in messages
  * ("NAME: row R: ..."), NULL gives "<rows>". */
 BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *name, bs_traj **out,
                                    bs_error *err);
@@ -271,8 +278,8 @@ typedef struct {
 typedef struct {
     bs_integrator integrator;  /* default event */
     double dt;                 /* s, step of the fixed-step integrator (default 1e-4, >= 1e-9) */
-    double until;              /* s, simulate at most until then (default the scene's sim.until) */
-    double keyframe_tolerance; /* m, > 0 (default the scene's sim.keyframe_tolerance) */
+    double until;              /* s, [0, 3600], simulate at most until then (default the scene's sim.until) */
+    double keyframe_tolerance; /* m, [1e-7, 0.01] (default the scene's sim.keyframe_tolerance) */
     bs_shot shot;              /* default the scene's shot */
     long max_events;           /* event cap; 0: automatic (100000 + 5000 per ball) */
 } bs_sim_def;
@@ -348,8 +355,9 @@ typedef enum {
 typedef struct {
     int width, height;     /* px, 1..65536 (default the scene camera's) */
     int spp;               /* samples per pixel, 1..1048576 (default the scene's) */
-    double open;           /* s, when the shutter opens (default the scene's) */
-    double shutter;        /* s, >= 0, how long it stays open; 0 renders the instant `open` */
+    double open;           /* s, when the shutter opens, within +-3600 (default the scene's) */
+    double shutter;        /* s, [0, 3600], how long it stays open; 0 renders the instant `open`
+                              (the scene file's time limits, docs/scene-format.md) */
     uint64_t seed;         /* sampling seed (default 1) */
     int threads;           /* 0: all cores; the image does not depend on it */
     bs_sampler sampler;    /* default stratified */
@@ -362,13 +370,16 @@ typedef struct {
     double readout;        /* rolling shutter: s from the first row's opening to the last's, 0..1
                               (default the scene's camera.rolling_shutter; 0: global). The shutter
                               curve is always the scene's. */
+    const int *cancel;     /* optional: once *cancel is non-zero (set from any thread, or from the
+                              progress callback) the render stops within a tile (16 x 16 px) and
+                              returns BS_ERR_CANCELLED with no image; read atomically */
 } bs_render_def;
 
 BS_API bs_render_def bs_render_def_default(const bs_scene *s);
 
 /* Render the scene with motion blur into *img (caller frees with bs_image_free). BS_ERR_INPUT for
  * a def out of range or a trajectory ball the scene lacks; BS_ERR_LIMIT for an image that needs
- * more memory than the machine has; BS_ERR_NOMEM. */
+ * more memory than the machine has; BS_ERR_NOMEM; BS_ERR_CANCELLED when def->cancel stopped it. */
 BS_API bs_status bs_render(const bs_scene *s, const bs_render_def *def, bs_image *img, bs_error *err);
 
 /* ---- the camera's 8-bit side: sensor and video ------------------------------------------ */
@@ -418,7 +429,7 @@ BS_API bs_status bs_image_write_developed(const bs_scene *s, const bs_develop_de
 typedef struct {
     double open;           /* s (default the scene's) */
     double shutter;        /* s (default the scene's) */
-    double tolerance;      /* px, > 0, largest error that passes (default 0.5) */
+    double tolerance;      /* px, largest error that passes, [0.001, 100] (default 0.5) */
     int nsamples;          /* instants across the shutter for the prediction (default 1024) */
     const bs_traj *traj;   /* the trajectory the streaks are checked against (NULL: the scene's) */
     const bs_image *plate; /* clean plate (same size): balls without coverage are measured on

@@ -10,8 +10,8 @@ in one process, over libbreakshot (numpy arrays in and out).
 docs/api.md describes it; help(breakshot.render) etc. the details.
 """
 from ._native import LIBRARY_PATH, ffi as _ffi, lib as _lib
-from .errors import (Error, FileError, InputError, LimitError, OutOfMemory, SceneError, TrajectoryError,
-                     UnsupportedError)
+from .errors import (CancelledError, Error, FileError, InputError, LimitError, OutOfMemory, SceneError,
+                     TrajectoryError, UnsupportedError)
 from .image import SAMPLERS, Image, read_image, render, write_image
 from .scene import EVENT_DTYPE, EVENT_TYPES, KEY_DTYPE, STATES, Scene, SceneBase, Shot, SimStats, Trajectory
 from .streak import StreakReport, measure_streaks
@@ -21,5 +21,5 @@ library_version = __version__
 
 __all__ = ["Scene", "SceneBase", "Shot", "SimStats", "Trajectory", "Image", "StreakReport", "render", "measure_streaks",
            "read_image", "write_image", "Error", "InputError", "SceneError", "TrajectoryError", "FileError",
-           "OutOfMemory", "LimitError", "UnsupportedError", "STATES", "EVENT_TYPES", "SAMPLERS", "KEY_DTYPE", "EVENT_DTYPE",
-           "LIBRARY_PATH"]
+           "OutOfMemory", "LimitError", "UnsupportedError", "CancelledError", "STATES", "EVENT_TYPES", "SAMPLERS",
+           "KEY_DTYPE", "EVENT_DTYPE", "LIBRARY_PATH"]

@@ -6,6 +6,7 @@ cffi releases the GIL for the whole of every C call, so a render or a simulation
 thread leaves the others running Python code; libbreakshot is reentrant (breakshot.h), so two
 threads may render at once.
 """
+import numbers
 import os
 
 import cffi
@@ -53,6 +54,34 @@ def check(status, err, kind=None, **extra):
     message = ffi.string(err.message).decode("utf-8", "replace")
     name = ffi.string(lib.bs_status_name(status)).decode()
     raise error_from_status(name, message, kind, **extra)
+
+
+def as_int(name, v):
+    """An integer setting: an int (or numpy integer), never a bool, a float (2.7 is not 2) or a
+    string ('16'); TypeError naming the setting otherwise."""
+    if isinstance(v, numbers.Integral) and not isinstance(v, bool):
+        return int(v)
+    raise TypeError("%s must be an integer, not %r (%s)" % (name, v, type(v).__name__))
+
+
+def as_float(name, v):
+    """A real setting: an int or a float (or numpy's), never a bool or a string; TypeError naming
+    the setting otherwise. Its range is the library's (BS_ERR_INPUT, InputError)."""
+    if isinstance(v, numbers.Real) and not isinstance(v, bool):
+        return float(v)
+    raise TypeError("%s must be a number, not %r (%s)" % (name, v, type(v).__name__))
+
+
+def fspath(p, what="path"):
+    """A path as the bytes the library takes: str, bytes or os.PathLike; one with a NUL byte is
+    refused (C would cut it there: 'out.png\\0.exr' would write out.png)."""
+    try:
+        b = os.fsencode(p)
+    except TypeError:
+        raise TypeError("%s must be a str, bytes or os.PathLike, not %r" % (what, p)) from None
+    if b"\0" in b:
+        raise ValueError("%s %r contains a NUL byte" % (what, p))
+    return b
 
 
 def text(ptr):

@@ -15,6 +15,7 @@ Each kind is also the built-in exception a Python caller would catch for it:
     |                                    .trajectory holds what was simulated; an image larger
     |                                    than the machine's memory)
     +-- UnsupportedError (NotImplementedError)
+    +-- CancelledError                   the caller stopped the work (bs_render_def.cancel)
 """
 import re
 
@@ -70,8 +71,12 @@ class UnsupportedError(Error, NotImplementedError):
     status = "unsupported"
 
 
+class CancelledError(Error):
+    status = "cancelled"
+
+
 _BY_STATUS = {"input": InputError, "io": FileError, "nomem": OutOfMemory, "limit": LimitError,
-              "unsupported": UnsupportedError}
+              "unsupported": UnsupportedError, "cancelled": CancelledError}
 
 
 def error_from_status(status, message, kind=None, **extra):

@@ -10,7 +10,7 @@ import threading
 
 import numpy as np
 
-from ._native import check, ffi, lib, new_error
+from ._native import as_float, as_int, check, ffi, fspath, lib, new_error
 from .scene import _RENDER_KEYS, _size
 
 SAMPLERS = {"stratified": 0, "sobol": 1, "joint": 2}
@@ -103,7 +103,10 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
     leave out the balls that move while the shutter is open. progress: a callable(fraction),
     called from the library's threads (one at a time).
 
-    The GIL is released while the library renders."""
+    The GIL is released while the library renders. Ctrl-C (KeyboardInterrupt) or an exception
+    raised by `progress` stops the render within a tile (the library's cancel flag) and is
+    raised here; the library stays usable. From the main thread the render runs in a helper
+    thread so that the interpreter can take the signal while it waits."""
     unknown = set(kw) - _RENDER_KEYS
     if unknown:
         raise TypeError("render() got unknown settings: %s (known: %s)"
@@ -113,12 +116,12 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
         w, h = _size(kw["size"])
     else:
         w, h = scene.setting("width", kw), scene.setting("height", kw)
-    rd.width, rd.height = int(w), int(h)
-    rd.spp = int(scene.setting("spp", kw))
-    rd.open = float(scene.setting("open", kw))
-    rd.shutter = float(scene.setting("shutter", kw))
-    rd.seed = int(scene.setting("seed", kw))
-    rd.threads = int(scene.setting("threads", kw))
+    rd.width, rd.height = as_int("width", w), as_int("height", h)
+    rd.spp = as_int("spp", scene.setting("spp", kw))
+    rd.open = as_float("open", scene.setting("open", kw))
+    rd.shutter = as_float("shutter", scene.setting("shutter", kw))
+    rd.seed = as_int("seed", scene.setting("seed", kw))
+    rd.threads = as_int("threads", scene.setting("threads", kw))
     sampler = scene.setting("sampler", kw)
     if sampler not in SAMPLERS:
         raise ValueError("sampler must be one of %s, not %r" % (", ".join(SAMPLERS), sampler))
@@ -127,6 +130,8 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
     rd.clean_plate = 1 if clean_plate else 0
     rd.traj = traj._h if traj is not None else ffi.NULL
     failure = []
+    cancel = ffi.new("int *")
+    rd.cancel = cancel
     if progress is not None:
         lock = threading.Lock()
 
@@ -136,23 +141,44 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
             try:
                 with lock:
                     progress(fraction)
-            except BaseException as e:  # raised after the render; the library cannot stop
+            except BaseException as e:  # stops the render; raised once it has
                 failure.append(e)
+                cancel[0] = 1
         cb = ffi.callback("void(void *, const char *, double)", on_progress)
         rd.progress = cb
     img, err = ffi.new("bs_image *"), new_error()
-    check(lib.bs_render(scene._h, rd, img, err), err)
-    out = Image._from_c(img, open=rd.open, shutter=rd.shutter, traj=traj)
+    status = []
+
+    def work():
+        status.append(lib.bs_render(scene._h, rd, img, err))
+
+    if threading.current_thread() is threading.main_thread():
+        worker = threading.Thread(target=work, name="breakshot-render", daemon=True)
+        worker.start()
+        try:
+            while worker.is_alive():
+                worker.join(0.05)
+        except BaseException:  # Ctrl-C, or a signal handler's exception: stop the render
+            cancel[0] = 1
+            worker.join()
+            if status and status[0] == lib.BS_OK:
+                lib.bs_image_free(img)
+            raise
+    else:
+        work()
     if failure:
+        if status[0] == lib.BS_OK:
+            lib.bs_image_free(img)
         raise failure[0]
-    return out
+    check(status[0], err)
+    return Image._from_c(img, open=rd.open, shutter=rd.shutter, traj=traj)
 
 
 def read_image(path):
     """Read any image OpenImageIO reads (float files linear, 8/16-bit decoded from sRGB; an
     EXR's cov.N channels become the coverage)."""
     img, err = ffi.new("bs_image *"), new_error()
-    check(lib.bs_image_read(os.fsencode(path), img, err), err)
+    check(lib.bs_image_read(fspath(path), img, err), err)
     return Image._from_c(img)
 
 
@@ -163,7 +189,7 @@ def write_image(path, image, coverage=None, balls=()):
     if not isinstance(image, Image):
         image = Image(image, coverage, balls)
     paths = [path] if isinstance(path, (str, bytes)) or hasattr(path, "__fspath__") else list(path)
-    cpaths = [ffi.new("char[]", os.fsencode(p)) for p in paths]
+    cpaths = [ffi.new("char[]", fspath(p)) for p in paths]
     arr = ffi.new("const char *[]", cpaths)
     (c, keep), err = image._c(), new_error()
     check(lib.bs_image_write_all(arr, len(paths), c, err), err)

@@ -11,7 +11,7 @@ import os
 
 import numpy as np
 
-from ._native import check, ffi, lib, new_error, text
+from ._native import as_float, as_int, check, ffi, fspath, lib, new_error, text
 from .errors import LimitError
 
 STATES = ("stationary", "spinning", "sliding", "rolling", "pocketed")
@@ -83,7 +83,7 @@ class Scene:
         """Load and check a scene file; SceneError (FILE:LINE:COL) for a bad one, FileError if it
         cannot be read."""
         out, err = ffi.new("bs_scene **"), new_error()
-        check(lib.bs_scene_load(os.fsencode(path), out, err), err, "scene")
+        check(lib.bs_scene_load(fspath(path), out, err), err, "scene")
         return cls(ffi.gc(out[0], lib.bs_scene_free), overrides)
 
     @classmethod
@@ -189,14 +189,14 @@ class Scene:
             raise TypeError("simulate() got unknown settings: %s (known: %s)"
                             % (", ".join(sorted(unknown)), ", ".join(sorted(_SIM_KEYS))))
         sd = ffi.new("bs_sim_def *", lib.bs_sim_def_default(self._h))
-        sd.until = float(self.setting("until", kw))
-        sd.keyframe_tolerance = float(self.setting("keyframe_tolerance", kw))
+        sd.until = as_float("until", self.setting("until", kw))
+        sd.keyframe_tolerance = as_float("keyframe_tolerance", self.setting("keyframe_tolerance", kw))
         integ = self.setting("integrator", kw)
         if integ not in ("event", "step"):
             raise ValueError("integrator must be 'event' or 'step', not %r" % (integ,))
         sd.integrator = lib.BS_INTEGRATOR_STEP if integ == "step" else lib.BS_INTEGRATOR_EVENT
-        sd.dt = float(self.setting("dt", kw))
-        sd.max_events = int(self.setting("max_events", kw))
+        sd.dt = as_float("dt", self.setting("dt", kw))
+        sd.max_events = as_int("max_events", self.setting("max_events", kw))
         shot = kw["shot"] if "shot" in kw else self.shot
         fields = {k: kw[k] for k in _SHOT_FIELDS if k in kw}
         if fields:
@@ -207,13 +207,13 @@ class Scene:
             sd.shot.present = 0
         else:
             sd.shot.present = 1
-            sd.shot.ball = int(shot.ball)
-            sd.shot.t = float(shot.t)
-            sd.shot.speed = float(shot.speed)
-            sd.shot.aim_deg = float(shot.aim)
-            sd.shot.side = float(shot.side)
-            sd.shot.follow = float(shot.follow)
-            sd.shot.elevation_deg = float(shot.elevation)
+            sd.shot.ball = as_int("shot.ball", shot.ball)
+            sd.shot.t = as_float("shot.t", shot.t)
+            sd.shot.speed = as_float("shot.speed", shot.speed)
+            sd.shot.aim_deg = as_float("shot.aim", shot.aim)
+            sd.shot.side = as_float("shot.side", shot.side)
+            sd.shot.follow = as_float("shot.follow", shot.follow)
+            sd.shot.elevation_deg = as_float("shot.elevation", shot.elevation)
         out, stats, err = ffi.new("bs_traj **"), ffi.new("bs_sim_stats *"), new_error()
         st = lib.bs_simulate(self._h, sd, out, stats, err)
         traj = Trajectory(ffi.gc(out[0], lib.bs_traj_free), SimStats._from_c(stats)) if out[0] != ffi.NULL else None
@@ -255,7 +255,7 @@ class SceneBase:
     @classmethod
     def load(cls, path):
         out, err = ffi.new("bs_scene_base **"), new_error()
-        check(lib.bs_scene_base_load(os.fsencode(path), out, err), err, "scene")
+        check(lib.bs_scene_base_load(fspath(path), out, err), err, "scene")
         return cls(ffi.gc(out[0], lib.bs_scene_base_free), os.fsdecode(path))
 
     @classmethod
@@ -288,9 +288,9 @@ class SceneBase:
 def _size(v):
     try:
         w, h = v
-        return (int(w), int(h))
     except (TypeError, ValueError):
         raise TypeError("size must be (width, height), not %r" % (v,)) from None
+    return (as_int("size's width", w), as_int("size's height", h))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -349,7 +349,7 @@ class Trajectory:
     def read(cls, path):
         """Read a trajectory CSV (TrajectoryError with FILE:LINE:COL for a bad one)."""
         out, err = ffi.new("bs_traj **"), new_error()
-        check(lib.bs_traj_read(os.fsencode(path), out, err), err, "trajectory")
+        check(lib.bs_traj_read(fspath(path), out, err), err, "trajectory")
         return cls(ffi.gc(out[0], lib.bs_traj_free))
 
     @classmethod
@@ -372,7 +372,7 @@ class Trajectory:
     def write(self, path, events=None):
         """Write the keyframes CSV and, with `events`, the events CSV (both or neither, atomic)."""
         err = new_error()
-        check(lib.bs_traj_write(self._h, os.fsencode(path), os.fsencode(events) if events else ffi.NULL, err), err)
+        check(lib.bs_traj_write(self._h, fspath(path), fspath(events, "events") if events else ffi.NULL, err), err)
 
     def ball(self, number):
         """The keys of one ball (a view of .keys)."""

@@ -7,7 +7,7 @@ this reads it back, so the two cannot drift), with the JSON's other fields as at
 import json
 import os
 
-from ._native import check, ffi, lib, new_error
+from ._native import as_float, as_int, check, ffi, fspath, lib, new_error
 from .image import Image, read_image
 from .scene import _STREAK_KEYS
 
@@ -50,7 +50,7 @@ class StreakReport(list):
         k = self._keep
         o = ffi.new("bs_streak_outputs *")
         def c(p):
-            return ffi.NULL if p is None else ffi.new("char[]", p if isinstance(p, bytes) else os.fsencode(str(p)))
+            return ffi.NULL if p is None else ffi.new("char[]", fspath(p if isinstance(p, (bytes, os.PathLike)) else str(p)))
         names = [c(json), c(csv), c(overlay), c(image_name if image_name is not None else k["image_name"]),
                  c(scene_name if scene_name is not None else k["scene_name"])]
         o.json_path, o.csv_path, o.overlay_path, o.image_name, o.scene_name = names
@@ -84,9 +84,9 @@ def measure_streaks(image, scene, traj=None, *, plate=None, image_name=None, sce
         v = kw.get(key)
         if v is None:
             v = getattr(image, key) if getattr(image, key) is not None else getattr(scene, key)
-        setattr(kd, key, float(v))
-    kd.tolerance = float(scene.setting("tolerance", kw))
-    kd.nsamples = int(scene.setting("nsamples", kw))
+        setattr(kd, key, as_float(key, v))
+    kd.tolerance = as_float("tolerance", scene.setting("tolerance", kw))
+    kd.nsamples = as_int("nsamples", scene.setting("nsamples", kw))
     kd.traj = traj._h if traj is not None else ffi.NULL
     cplate, plate_keep = plate._c() if plate is not None else (None, None)
     kd.plate = cplate if cplate is not None else ffi.NULL
@@ -95,8 +95,8 @@ def measure_streaks(image, scene, traj=None, *, plate=None, image_name=None, sce
     check(lib.bs_measure_streaks(scene._h, cimg, kd, rep, err), err)
     if scene_name is None:
         scene_name = scene.name
-    iname = os.fsencode(str(image_name)) if image_name is not None else b""
-    sname = os.fsencode(str(scene_name)) if scene_name is not None else b""
+    iname = fspath(str(image_name), "image_name") if image_name is not None else b""
+    sname = fspath(str(scene_name), "scene_name") if scene_name is not None else b""
     n = lib.bs_streak_report_json(rep, iname, sname, ffi.NULL, 0)
     if n == 0:
         raise MemoryError("bs_streak_report_json: out of memory")

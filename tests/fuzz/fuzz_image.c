@@ -13,6 +13,8 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
+    static int once;
+    if (!once++) image_io_set_read_limit((size_t)256 << 20); /* no input may cost more than 256 MB */
     int fd = memfd_create("fuzz-image", 0);
     if (fd < 0) return 0;
     size_t off = 0;

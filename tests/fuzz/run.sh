@@ -36,7 +36,8 @@ for h in $NAMES; do
     for f in "$finds"/*; do
         [ -e "$f" ] || continue
         sha=$(sha1sum "$f" | cut -c1-16)
-        nice -n 19 "$B/bin/fuzz-$h" -minimize_crash=1 -runs=20000 -exact_artifact_path="$kept/finding-$sha" "$f" \
+        # at most 5 minutes: a slow input (a timeout) would otherwise be minimised for hours
+        nice -n 19 "$B/bin/fuzz-$h" -minimize_crash=1 -runs=20000 -max_total_time=300 -timeout=120 -exact_artifact_path="$kept/finding-$sha" "$f" \
             >"$B/$h.minimize.log" 2>&1 || true
         [ -e "$kept/finding-$sha" ] || cp "$f" "$kept/finding-$sha"
         echo "fuzz: $h: FINDING $f, kept (minimised) as $kept/finding-$sha"

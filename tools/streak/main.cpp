@@ -114,7 +114,8 @@ static int run(int argc, char **argv)
                 return bad("--shutter: not a length of time >= 0: '%s'", optarg);
             break;
         case 'T':
-            if (!parse_num(optarg, &v) || v <= 0) return bad("--tolerance: not a positive number: '%s'", optarg);
+            /* its range is the C API's (bs_streak_def.tolerance), which says so */
+            if (!parse_num(optarg, &v)) return bad("--tolerance: not a number: '%s'", optarg);
             tol = v;
             break;
         case 'G':

@@ -33,6 +33,11 @@ extern "C" {
 
 #define STREAK_MAX_BALLS SCENE_MAX_BALLS /* the one ball limit (scene.h) */
 #define STREAK_MAX_SAMPLES 4096
+/* The tolerance's range, px (the flag's, the C API's and Python's): a streak measured to better
+ * than a thousandth of a pixel is beyond any method here (their 1 sigma is 0.01-0.1 px), and a
+ * tolerance of more than 100 px passes a ball that is not where the trajectory puts it. */
+#define STREAK_MIN_TOLERANCE 1e-3
+#define STREAK_MAX_TOLERANCE 100.0
 
 typedef struct {
     double open;      /* s, shutter open time */
