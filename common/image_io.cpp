@@ -20,8 +20,13 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cctype>
 #include <cerrno>
+#include <mutex>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 extern "C" {
@@ -60,10 +65,121 @@ uint8_t encode8(float lin)
 
 } // namespace
 
+/* The most bytes one read may decode into (the file's pixels and our float copy): 4 GiB holds the
+ * renderer's largest image (16384 x 16384 RGB float, 3 GiB); a harness may lower it. */
+static std::atomic<size_t> g_read_limit{(size_t)4 << 30};
+
+extern "C" void image_io_set_read_limit(size_t bytes) { g_read_limit = bytes; }
+
+static void set_oiio_limits()
+{
+    static std::once_flag once;
+    std::call_once(once, [] {
+        /* OpenImageIO's own checks of a header's size: our limit, and no more than 65536 px a side */
+        OIIO::attribute("limits:imagesize_MB", (int)std::min<size_t>(g_read_limit / (1u << 20), 1u << 30));
+        OIIO::attribute("limits:resolution", 65536);
+    });
+}
+
+static uint32_t be32(const unsigned char *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | (uint32_t)p[3];
+}
+
+/* CRC-32 of PNG (ISO 3309, polynomial 0xedb88320), over a chunk's type and data. */
+static uint32_t crc32_update(uint32_t c, const unsigned char *p, size_t n)
+{
+    static uint32_t table[256];
+    static std::once_flag once;
+    std::call_once(once, [] {
+        for (uint32_t k = 0; k < 256; k++) {
+            uint32_t v = k;
+            for (int b = 0; b < 8; b++) v = v & 1 ? 0xedb88320u ^ (v >> 1) : v >> 1;
+            table[k] = v;
+        }
+    });
+    for (size_t i = 0; i < n; i++) c = table[(c ^ p[i]) & 0xff] ^ (c >> 8);
+    return c;
+}
+
+/* A PNG's chunks are walked before libpng sees them: a chunk whose length runs past the end of
+ * the file is refused (a 61-byte file whose tEXt chunk claimed 1.9 GB made libpng allocate 2 GB
+ * and spend 6 s before it found the end), and so is an IHDR whose pixels exceed the read limit, a
+ * chunk type that is not four letters or a chunk whose CRC is wrong: libpng, as OpenImageIO
+ * calls it, prints those errors on stderr itself ("libpng error: ..."), and the library never
+ * prints. 0 for a file that is not a PNG or is a sound one, else ST_INPUT with a message. */
+static int png_precheck(const char *path, char *err, size_t errlen)
+{
+    int fd = fileio_open_input(path, "image", err, errlen);
+    if (fd < 0) return fd;
+    struct stat st;
+    unsigned char h[29];
+    int rc = 0;
+    if (fstat(fd, &st) != 0 || pread(fd, h, 8, 0) != 8 || memcmp(h, "\x89PNG\r\n\x1a\n", 8) != 0) {
+        close(fd);
+        return 0;
+    }
+    const uint64_t size = (uint64_t)st.st_size;
+    for (uint64_t off = 8; off + 8 <= size;) {
+        if (pread(fd, h, 8, (off_t)off) != 8) break;
+        const uint64_t len = be32(h);
+        char type[5];
+        for (int k = 0; k < 4; k++) type[k] = isprint(h[4 + k]) ? (char)h[4 + k] : '?';
+        type[4] = 0;
+        if (len > 0x7fffffffu || off + 12 + len > size) {
+            snprintf(err, errlen, "%s: PNG chunk '%s' at byte %llu claims %llu bytes, more than the file's %llu", path,
+                     type, (unsigned long long)off, (unsigned long long)len, (unsigned long long)size);
+            rc = ST_INPUT;
+            break;
+        }
+        bool letters = true;
+        for (int k = 0; k < 4; k++) letters = letters && isalpha(h[4 + k]) && h[4 + k] < 128;
+        if (!letters) {
+            snprintf(err, errlen, "%s: PNG chunk at byte %llu has no chunk type (not four letters)", path,
+                     (unsigned long long)off);
+            rc = ST_INPUT;
+            break;
+        }
+        {
+            uint32_t crc = crc32_update(0xffffffffu, h + 4, 4);
+            unsigned char buf[65536];
+            for (uint64_t done = 0; done < len;) {
+                size_t n = (size_t)std::min<uint64_t>(sizeof buf, len - done);
+                if (pread(fd, buf, n, (off_t)(off + 8 + done)) != (ssize_t)n) break;
+                crc = crc32_update(crc, buf, n);
+                done += n;
+            }
+            unsigned char c4[4];
+            if (pread(fd, c4, 4, (off_t)(off + 8 + len)) != 4 || be32(c4) != (crc ^ 0xffffffffu)) {
+                snprintf(err, errlen, "%s: PNG chunk '%s' at byte %llu: CRC error", path, type, (unsigned long long)off);
+                rc = ST_INPUT;
+                break;
+            }
+        }
+        if (!memcmp(type, "IHDR", 4) && len >= 13 && pread(fd, h + 8, 13, (off_t)(off + 8)) == 13) {
+            const int depth = h[16], colour = h[17];
+            const int chans = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1;
+            const double bytes = (double)be32(h + 8) * (double)be32(h + 12) * chans * (depth > 8 ? 2 : 1);
+            if (bytes * 3.0 > (double)g_read_limit) { /* the file's bytes and our float copy */
+                snprintf(err, errlen, "%s: a %ux%u PNG needs more than the %zu MB an image may take", path, be32(h + 8),
+                         be32(h + 12), (size_t)(g_read_limit / 1000000));
+                rc = ST_INPUT;
+                break;
+            }
+        }
+        if (!memcmp(type, "IEND", 4)) break;
+        off += 12 + len;
+    }
+    close(fd);
+    return rc;
+}
+
 static int image_io_read_impl(const char *path, image_io_image *img, char *err, size_t errlen)
 {
     memset(img, 0, sizeof *img);
     if (fileio_check_input(path, "image", err, errlen) != 0) return ST_INPUT;
+    set_oiio_limits();
+    if (png_precheck(path, err, errlen) != 0) return ST_INPUT;
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); /* keep 8-bit colour as stored */
     auto in = OIIO::ImageInput::open(path, &config);
@@ -75,6 +191,12 @@ static int image_io_read_impl(const char *path, image_io_image *img, char *err, 
     const int w = spec.width, h = spec.height, nc = spec.nchannels;
     if (w <= 0 || h <= 0 || nc <= 0 || spec.depth > 1) {
         set_err(err, errlen, std::string(path) + ": unsupported image layout");
+        return -1;
+    }
+    if ((double)spec.image_bytes() + (double)w * (double)h * (double)(nc + 3) * 4.0 > (double)g_read_limit) {
+        set_err(err, errlen, std::string(path) + ": a " + std::to_string(w) + "x" + std::to_string(h) + " image of " +
+                                 std::to_string(nc) + " channels needs more than the " +
+                                 std::to_string(g_read_limit / 1000000) + " MB an image may take");
         return -1;
     }
     const bool linear = spec.format.is_floating_point();
@@ -172,33 +294,57 @@ extern "C" int image_io_read(const char *path, image_io_image *img, char *err, s
 
 static int image_io_write_file_impl(const char *path, const image_io_image *img, char *err, size_t errlen);
 
-/* Write n bytes to path (created or truncated), every write() and the close() checked; on failure
- * path is removed and err holds the system's reason. ST_IO on failure. */
-static int write_bytes(const char *path, const unsigned char *data, size_t n, char *err, size_t errlen)
+/* Encode one image of spec's size and channels from data (of type) into memory, then write the
+ * bytes to path through fileio_write_bytes: every image file is written so (the writers of
+ * OpenImageIO for PNG, PPM, JPEG do not report a failed write, and libjpeg prints on one). */
+static int encode_to_file(const char *path, OIIO::ImageSpec spec, OIIO::TypeDesc type, const void *data, char *err,
+                          size_t errlen)
 {
-    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    if (fd < 0) {
-        set_err(err, errlen, std::strerror(errno));
-        return ST_IO;
+    auto fail = [&](const std::string &msg) {
+        set_err(err, errlen, "cannot encode image: " + tidy(msg));
+        return -1;
+    };
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput sink(bytes);
+    void *proxy = &sink;
+    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) return fail(OIIO::geterror());
+    if (!out->supports("ioproxy")) return fail("the writer for ." + lower_ext(path) + " cannot encode into memory");
+    if (!out->open(path, spec)) return fail(out->geterror());
+    if (!out->write_image(type, data)) {
+        std::string m = out->geterror();
+        out->close();
+        return fail(m);
     }
-    size_t done = 0;
-    int e = 0;
-    while (done < n) {
-        ssize_t k = write(fd, data + done, n - done);
-        if (k < 0 && errno == EINTR) continue;
-        if (k <= 0) {
-            e = k < 0 ? errno : EIO;
-            break;
+    if (!out->close()) return fail(out->geterror());
+    out.reset();
+    return fileio_write_bytes(path, bytes.data(), bytes.size(), err, errlen);
+}
+
+extern "C" int image_io_write8_file(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err,
+                                    size_t errlen)
+{
+    try {
+        const std::string ext = lower_ext(path);
+        const bool jpg = ext == "jpg" || ext == "jpeg";
+        if (!jpg && ext != "png" && ext != "ppm") {
+            set_err(err, errlen, std::string(path) + ": not an 8-bit image format (.png, .jpg or .ppm)");
+            return -1;
         }
-        done += (size_t)k;
+        if (!rgb8 || w <= 0 || h <= 0 || quality < 1 || quality > 100) {
+            set_err(err, errlen, std::string(path) + ": nothing to write (empty image or bad quality)");
+            return -1;
+        }
+        OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
+        spec.attribute("oiio:ColorSpace", "sRGB");
+        if (jpg) spec.attribute("Compression", "jpeg:" + std::to_string(quality));
+        if (ext == "ppm") spec.attribute("pnm:binary", 1);
+        return encode_to_file(path, spec, OIIO::TypeDesc::UINT8, rgb8, err, errlen);
+    } catch (const std::bad_alloc &) {
+        set_err(err, errlen, std::string(path) + ": out of memory");
+        return ST_NOMEM;
     }
-    if (close(fd) != 0 && e == 0) e = errno;
-    if (e != 0) {
-        unlink(path);
-        set_err(err, errlen, std::strerror(e));
-        return ST_IO;
-    }
-    return 0;
 }
 
 extern "C" int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen)
@@ -285,29 +431,6 @@ static int image_io_write_file_impl(const char *path, const image_io_image *img,
         }
     }
 
-    auto fail = [&](const std::string &msg) {
-        set_err(err, errlen, "cannot encode image: " + tidy(msg));
-        return -1;
-    };
-    // encode into memory: nothing touches the disk until the bytes are complete
-    std::vector<unsigned char> bytes;
-    OIIO::Filesystem::IOVecOutput sink(bytes);
-    void *proxy = &sink;
-    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) return fail(OIIO::geterror());
-    if (!out->supports("ioproxy")) return fail("the writer for ." + ext + " cannot encode into memory");
-    if (!out->open(path, spec)) return fail(out->geterror());
-    bool ok = exr ? out->write_image(OIIO::TypeDesc::FLOAT, fbuf.data())
-                  : out->write_image(OIIO::TypeDesc::UINT8, bbuf.data());
-    if (!ok) {
-        std::string m = out->geterror();
-        out->close();
-        return fail(m);
-    }
-    if (!out->close()) return fail(out->geterror());
-    out.reset();
-    fbuf = std::vector<float>();
-    bbuf = std::vector<uint8_t>();
-    return write_bytes(path, bytes.data(), bytes.size(), err, errlen);
+    return encode_to_file(path, spec, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8,
+                          exr ? (const void *)fbuf.data() : (const void *)bbuf.data(), err, errlen);
 }

@@ -24,6 +24,7 @@
 #define BREAKSHOT_IMAGE_IO_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "status.h"
 
@@ -68,6 +69,12 @@ const float *image_io_find_channel(const image_io_image *img, const char *name);
  * extra plane under its file name. */
 int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen);
 
+/* The most bytes one image_io_read may decode into (the file's pixels plus the float copy),
+ * default 4 GiB (the renderer's largest image); larger images are refused from their header, and
+ * so is a PNG chunk longer than its file. Process-wide; set it before the first read (the fuzz
+ * harness sets 256 MB). OpenImageIO's limits:imagesize_MB is set to it on the first read. */
+void image_io_set_read_limit(size_t bytes);
+
 /* Write img atomically, format from the extension of path (see above). img is only read, so
  * its buffers may belong to the caller (a struct pointing at a renderer's framebuffer works).
  * Non-finite values are written as 0 to 8-bit files; 8-bit values are rounded to nearest. */
@@ -79,6 +86,16 @@ int image_io_write_all(const char *const *paths, int n, const image_io_image *im
 /* Write img straight to path, not atomically (what the two above call on their temporary
  * files); on failure path is removed. */
 int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen);
+
+/* Write w x h 8-bit sRGB RGB (3 w h bytes, row 0 at the top) straight to path, not atomically:
+ * .png, .jpg at quality 1..100 or .ppm by extension, encoded in memory and written with checked
+ * writes as image_io_write_file does; on failure path is removed. */
+int image_io_write8_file(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen);
+
+/* Is every value of img (RGB, alpha, extra planes) finite? 0, or ST_INPUT with "NAME: pixel (X, Y)
+ * of channel C is nan" in err: a NaN or an infinity is no light a camera measures, and would hide
+ * a ball from the streak verifier (NaN compares false with every threshold). */
+int image_io_check_finite(const image_io_image *img, const char *name, char *err, size_t errlen);
 
 /* Free what image_io_alloc / image_io_read / image_io_add_channel allocated; img is zeroed. */
 void image_io_free(image_io_image *img);

@@ -31,6 +31,7 @@ BS_API const char *bs_status_name(bs_status s)
     case BS_ERR_IO: return "io";
     case BS_ERR_LIMIT: return "limit";
     case BS_ERR_UNSUPPORTED: return "unsupported";
+    case BS_ERR_CANCELLED: return "cancelled";
     }
     return "unknown";
 }
@@ -64,6 +65,7 @@ bs_status bs__from_code(int code)
     case ST_IO: return BS_ERR_IO;
     case ST_LIMIT: return BS_ERR_LIMIT;
     case ST_UNSUPPORTED: return BS_ERR_UNSUPPORTED;
+    case ST_CANCELLED: return BS_ERR_CANCELLED;
     default: return BS_ERR_INPUT;
     }
 }
@@ -91,6 +93,7 @@ static bs_status scene_out(int rc, scene *s, bs_scene **out, const char *msg, bs
 
 BS_API bs_status bs_scene_load(const char *path, bs_scene **out, bs_error *err)
 {
+    BS_NEED(out, "bs_scene_load", "out");
     *out = NULL;
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_scene_load: no path");
     char msg[BS_ERROR_MAX] = "";
@@ -101,6 +104,7 @@ BS_API bs_status bs_scene_load(const char *path, bs_scene **out, bs_error *err)
 
 BS_API bs_status bs_scene_from_yaml(const char *yaml, size_t len, const char *name, bs_scene **out, bs_error *err)
 {
+    BS_NEED(out, "bs_scene_from_yaml", "out");
     *out = NULL;
     if (!yaml) return bs__fail(err, BS_ERR_INPUT, "bs_scene_from_yaml: no text");
     if (len == (size_t)-1) len = strlen(yaml);
@@ -143,6 +147,7 @@ static bs_status base_out(const char *text, size_t len, const char *name, bs_sce
 
 BS_API bs_status bs_scene_base_load(const char *path, bs_scene_base **out, bs_error *err)
 {
+    BS_NEED(out, "bs_scene_base_load", "out");
     *out = NULL;
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_load: no path");
     char msg[BS_ERROR_MAX] = "", *text = NULL;
@@ -157,6 +162,7 @@ BS_API bs_status bs_scene_base_load(const char *path, bs_scene_base **out, bs_er
 BS_API bs_status bs_scene_base_from_yaml(const char *yaml, size_t len, const char *name, bs_scene_base **out,
                                          bs_error *err)
 {
+    BS_NEED(out, "bs_scene_base_from_yaml", "out");
     *out = NULL;
     if (!yaml) return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_from_yaml: no text");
     if (len == (size_t)-1) len = strlen(yaml);
@@ -171,6 +177,7 @@ BS_API int bs_scene_base_can_set(const bs_scene_base *b, const char *key, const 
 BS_API bs_status bs_scene_base_make(const bs_scene_base *b, int n, const char *const *keys, const char *const *values,
                                     bs_scene **out, bs_error *err)
 {
+    BS_NEED(out, "bs_scene_base_make", "out");
     *out = NULL;
     if (!b || n < 0 || (n > 0 && (!keys || !values)))
         return bs__fail(err, BS_ERR_INPUT, "bs_scene_base_make: no base, or no keys and values");
@@ -192,9 +199,11 @@ BS_API void bs_scene_base_free(bs_scene_base *b)
 
 BS_API bs_scene_info bs_scene_get_info(const bs_scene *h)
 {
-    const scene *s = &h->s;
     bs_scene_info in;
     memset(&in, 0, sizeof in);
+    in.name = "";
+    if (!h) return in; /* no scene: all zero */
+    const scene *s = &h->s;
     in.name = s->path ? s->path : "";
     in.width = s->camera.width;
     in.height = s->camera.height;
@@ -236,6 +245,7 @@ static bs_traj *traj_handle(traj *t, const char *name)
 BS_API size_t bs_traj_row_count(const bs_traj *h)
 {
     size_t n = 0;
+    if (!h) return 0;
     for (int i = 0; i < h->t.nballs; i++) n += (size_t)h->t.balls[i].nkeys;
     return n;
 }
@@ -254,6 +264,7 @@ static void ball_order(const traj *t, int order[SCENE_MAX_BALLS])
 
 BS_API size_t bs_traj_copy_rows(const bs_traj *h, bs_key *rows, size_t cap)
 {
+    if (!h || !rows) return 0;
     int order[SCENE_MAX_BALLS];
     ball_order(&h->t, order);
     size_t n = 0;
@@ -276,11 +287,11 @@ BS_API size_t bs_traj_copy_rows(const bs_traj *h, bs_key *rows, size_t cap)
     return n;
 }
 
-BS_API int bs_traj_ball_count(const bs_traj *h) { return h->t.nballs; }
+BS_API int bs_traj_ball_count(const bs_traj *h) { return h ? h->t.nballs : 0; }
 
 BS_API int bs_traj_ball_number(const bs_traj *h, int i)
 {
-    if (i < 0 || i >= h->t.nballs) return -1;
+    if (!h || i < 0 || i >= h->t.nballs) return -1;
     int order[SCENE_MAX_BALLS];
     ball_order(&h->t, order);
     return h->t.balls[order[i]].number;
@@ -288,12 +299,14 @@ BS_API int bs_traj_ball_number(const bs_traj *h, int i)
 
 BS_API int bs_traj_key_count(const bs_traj *h, int number)
 {
-    const traj_ball *b = traj_find(&h->t, number);
+    const traj_ball *b = h ? traj_find(&h->t, number) : NULL;
     return b ? b->nkeys : 0;
 }
 
 BS_API bs_status bs_traj_pose(const bs_traj *h, int number, double time, double p[3], double q[4], bs_error *err)
 {
+    BS_NEED(h, "bs_traj_pose", "the trajectory");
+    BS_NEED(p && q, "bs_traj_pose", "p or q");
     const traj_ball *b = traj_find(&h->t, number);
     if (!b || b->nkeys < 1) return bs__fail(err, BS_ERR_INPUT, "%s: no ball %d", h->name, number);
     if (!isfinite(time)) return bs__fail(err, BS_ERR_INPUT, "%s: the time of a pose must be finite", h->name);
@@ -308,12 +321,15 @@ BS_API bs_status bs_traj_pose(const bs_traj *h, int number, double time, double 
 
 BS_API const bs_event *bs_traj_events(const bs_traj *h, size_t *n)
 {
-    *n = (size_t)h->t.nevents;
+    if (n) *n = h ? (size_t)h->t.nevents : 0;
+    if (!h || !n) return NULL;
     /* traj_event and bs_event have the same members in the same order (checked below) */
     return (const bs_event *)(const void *)h->t.events;
 }
 
 _Static_assert(BS_MAX_BALLS == SCENE_MAX_BALLS, "one ball limit");
+_Static_assert((long)BS_MAX_TIME == (long)SCENE_MAX_TIME, "one time limit");
+_Static_assert((long)BS_MAX_COORD == (long)SCENE_MAX_COORD, "one coordinate limit");
 _Static_assert(sizeof(bs_event) == sizeof(traj_event), "bs_event mirrors traj_event");
 _Static_assert(offsetof(bs_event, t) == offsetof(traj_event, t), "bs_event mirrors traj_event");
 _Static_assert(offsetof(bs_event, type) == offsetof(traj_event, type), "bs_event mirrors traj_event");
@@ -322,6 +338,7 @@ _Static_assert(offsetof(bs_event, b) == offsetof(traj_event, b), "bs_event mirro
 
 BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *name, bs_traj **out, bs_error *err)
 {
+    BS_NEED(out, "bs_traj_from_rows", "out");
     *out = NULL;
     if (!name) name = "<rows>";
     if (!rows && n > 0) return bs__fail(err, BS_ERR_INPUT, "%s: no rows", name);
@@ -336,6 +353,14 @@ BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *nam
                 traj_free(&t);
                 return bs__fail(err, BS_ERR_INPUT, "%s: row %zu: a value is not finite", name, r);
             }
+        {
+            const double tv[5] = {0, k->t, k->x, k->y, k->z}; /* what the CSV reader will take back */
+            char why[160];
+            if (traj_key_out_of_range(tv, why, sizeof why)) {
+                traj_free(&t);
+                return bs__fail(err, BS_ERR_INPUT, "%s: row %zu: %s", name, r, why);
+            }
+        }
         if (k->ball < 0 || k->ball >= SCENE_MAX_BALLS) {
             traj_free(&t);
             return bs__fail(err, BS_ERR_INPUT, "%s: row %zu: ball %d is not a ball number 0-15", name, r, (int)k->ball);
@@ -380,6 +405,7 @@ BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *nam
 
 BS_API bs_status bs_traj_read(const char *path, bs_traj **out, bs_error *err)
 {
+    BS_NEED(out, "bs_traj_read", "out");
     *out = NULL;
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_traj_read: no path");
     char msg[BS_ERROR_MAX] = "";
@@ -397,6 +423,7 @@ BS_API bs_status bs_traj_read(const char *path, bs_traj **out, bs_error *err)
 
 BS_API bs_status bs_traj_write(const bs_traj *h, const char *path, const char *events_path, bs_error *err)
 {
+    BS_NEED(h, "bs_traj_write", "the trajectory");
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_traj_write: no path");
     if (events_path && !strcmp(path, events_path))
         return bs__fail(err, BS_ERR_INPUT, "%s: the trajectory and the events would be the same file", path);
@@ -420,6 +447,8 @@ BS_API void bs_traj_free(bs_traj *h)
 
 BS_API bs_status bs_traj_check_scene(const bs_traj *t, const bs_scene *s, bs_error *err)
 {
+    BS_NEED(t, "bs_traj_check_scene", "the trajectory");
+    BS_NEED(s, "bs_traj_check_scene", "the scene");
     scene posed;
     char msg[BS_ERROR_MAX] = "";
     int rc = traj_pose_scene(&s->s, &t->t, t->name, &posed, msg, sizeof msg);
@@ -444,9 +473,10 @@ int bs__posed_scene(const bs_scene *s, const bs_traj *t, scene *out, bs_error *e
 
 BS_API bs_sim_def bs_sim_def_default(const bs_scene *h)
 {
-    const scene *s = &h->s;
     bs_sim_def d;
     memset(&d, 0, sizeof d);
+    if (!h) return d; /* no scene: all zero (bs_simulate refuses its tolerance) */
+    const scene *s = &h->s;
     d.integrator = BS_INTEGRATOR_EVENT;
     d.dt = 1e-4;
     d.until = s->sim.until;
@@ -471,10 +501,14 @@ static int shot_from_def(const scene *s, const bs_shot *d, scene_shot *out, char
     out->present = d->present != 0;
     if (!d->present) return 0;
     if (scene_find_ball(s, d->ball) < 0) return snprintf(msg, n, "shot: the scene has no ball %d", d->ball), -1;
-    if (!(isfinite(d->t) && d->t >= 0.0)) return snprintf(msg, n, "shot: the time %g s is not a time >= 0", d->t), -1;
-    if (!(isfinite(d->speed) && d->speed >= 0.0))
-        return snprintf(msg, n, "shot: the speed %g m/s is not a speed >= 0", d->speed), -1;
-    if (!isfinite(d->aim_deg)) return snprintf(msg, n, "shot: the aim is not a finite angle"), -1;
+    /* the scene file's ranges (common/scene.h, docs/scene-format.md) */
+    if (!(d->t >= 0.0 && d->t <= SCENE_MAX_TIME))
+        return snprintf(msg, n, "shot: the time %g s is not a time in [0, %g] s", d->t, SCENE_MAX_TIME), -1;
+    if (!(d->speed >= 0.0 && d->speed <= SCENE_MAX_SPEED))
+        return snprintf(msg, n, "shot: the speed %g m/s is not a speed in [0, %g] m/s", d->speed, SCENE_MAX_SPEED), -1;
+    if (!(fabs(d->aim_deg) <= SCENE_MAX_ANGLE))
+        return snprintf(msg, n, "shot: the aim %g degrees is not an angle within +-%g degrees", d->aim_deg,
+                        SCENE_MAX_ANGLE), -1;
     if (!(d->side > -1.0 && d->side < 1.0)) return snprintf(msg, n, "shot: side %g is not in (-1, 1)", d->side), -1;
     if (!(d->follow > -1.0 && d->follow < 1.0))
         return snprintf(msg, n, "shot: follow %g is not in (-1, 1)", d->follow), -1;
@@ -498,8 +532,10 @@ static int shot_from_def(const scene *s, const bs_shot *d, scene_shot *out, char
 BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj **out, bs_sim_stats *stats,
                              bs_error *err)
 {
+    BS_NEED(out, "bs_simulate", "out");
     *out = NULL;
     if (stats) memset(stats, 0, sizeof *stats);
+    BS_NEED(h, "bs_simulate", "the scene");
     const scene *s0 = &h->s;
     const char *name = s0->path ? s0->path : "scene";
     bs_sim_def d = def ? *def : bs_sim_def_default(h);
@@ -508,10 +544,11 @@ BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj *
     if (d.integrator == BS_INTEGRATOR_STEP && !(isfinite(d.dt) && d.dt >= SIM_STEP_DT_MIN))
         return bs__fail(err, BS_ERR_INPUT, "%s: the step integrator needs a time step dt >= %g s (got %g s)", name,
                         SIM_STEP_DT_MIN, d.dt);
-    if (!(d.until >= 0.0)) return bs__fail(err, BS_ERR_INPUT, "%s: until = %g s is not a time >= 0", name, d.until);
-    if (!(isfinite(d.keyframe_tolerance) && d.keyframe_tolerance > 0.0))
-        return bs__fail(err, BS_ERR_INPUT, "%s: the keyframe tolerance %g m is not a length > 0", name,
-                        d.keyframe_tolerance);
+    if (!(d.until >= 0.0 && d.until <= SCENE_MAX_TIME))
+        return bs__fail(err, BS_ERR_INPUT, "%s: until = %g s is not a time in [0, %g] s", name, d.until, SCENE_MAX_TIME);
+    if (!(d.keyframe_tolerance >= SCENE_MIN_KEY_TOL && d.keyframe_tolerance <= SCENE_MAX_KEY_TOL))
+        return bs__fail(err, BS_ERR_INPUT, "%s: the keyframe tolerance %g m is not a length in [%g, %g] m", name,
+                        d.keyframe_tolerance, SCENE_MIN_KEY_TOL, SCENE_MAX_KEY_TOL);
     if (d.max_events < 0) return bs__fail(err, BS_ERR_INPUT, "%s: max_events %ld is negative", name, d.max_events);
     char msg[BS_ERROR_MAX] = "";
     scene s = *s0; /* shallow: only the shot differs */

@@ -170,15 +170,14 @@ struct prepared {
 bs_status prepare(const bs_scene *h, const bs_image *img, const bs_streak_def *def, prepared &p, bs_error *err)
 {
     const char *name = h->s.path ? h->s.path : "scene";
-    if (!img || !img->rgb || img->width < 1 || img->height < 1 || img->ncov < 0 || img->ncov > BS_MAX_BALLS ||
-        (img->ncov > 0 && !img->cov))
-        return bs__fail(err, BS_ERR_INPUT, "%s: not an image (no pixels)", name);
+    if (bs__image_check(img, name, err) != BS_OK) return BS_ERR_INPUT;
     bs_streak_def d = def ? *def : bs_streak_def_default(h);
     if (!std::isfinite(d.open) || !(d.shutter >= 0.0 && std::isfinite(d.shutter)))
         return bs__fail(err, BS_ERR_INPUT, "%s: the shutter (open %g s, %g s long) is not a finite time", name, d.open,
                         d.shutter);
-    if (!(d.tolerance > 0.0 && std::isfinite(d.tolerance)))
-        return bs__fail(err, BS_ERR_INPUT, "%s: the tolerance %g px is not a length > 0", name, d.tolerance);
+    if (!(d.tolerance >= STREAK_MIN_TOLERANCE && d.tolerance <= STREAK_MAX_TOLERANCE))
+        return bs__fail(err, BS_ERR_INPUT, "%s: the tolerance %g px is not a length in [%g, %g] px", name, d.tolerance,
+                        STREAK_MIN_TOLERANCE, STREAK_MAX_TOLERANCE);
     if (d.nsamples < 2 || d.nsamples > STREAK_MAX_SAMPLES)
         return bs__fail(err, BS_ERR_INPUT, "%s: %d samples across the shutter: expected 2 to %d", name, d.nsamples,
                         STREAK_MAX_SAMPLES);
@@ -221,6 +220,7 @@ BS_API bs_streak_def bs_streak_def_default(const bs_scene *h)
     streak_options o = streak_default_options();
     bs_streak_def d;
     memset(&d, 0, sizeof d);
+    if (!h) return d; // no scene: all zero (bs_measure_streaks refuses its tolerance)
     d.open = h->s.camera.shutter_open;
     d.shutter = h->s.camera.shutter;
     d.tolerance = o.tolerance;
@@ -237,7 +237,9 @@ BS_API const char *bs_streak_flag_name(unsigned bit) { return streak_flag_name(b
 BS_API bs_status bs_measure_streaks(const bs_scene *h, const bs_image *img, const bs_streak_def *def,
                                     bs_streak_report *rep, bs_error *err)
 {
+    BS_NEED(rep, "bs_measure_streaks", "rep");
     memset(rep, 0, sizeof *rep);
+    BS_NEED(h, "bs_measure_streaks", "the scene");
     try {
         prepared p;
         bs_status st = prepare(h, img, def, p, err);
@@ -267,6 +269,7 @@ static size_t give_text(char *text, char *buf, size_t cap)
 BS_API size_t bs_streak_report_json(const bs_streak_report *rep, const char *image_name, const char *scene_name,
                                     char *buf, size_t cap)
 {
+    if (!rep) return 0;
     try {
         std::unique_ptr<streak_report> r(new streak_report);
         report_in(*rep, *r);
@@ -278,6 +281,7 @@ BS_API size_t bs_streak_report_json(const bs_streak_report *rep, const char *ima
 
 BS_API size_t bs_streak_report_csv(const bs_streak_report *rep, char *buf, size_t cap)
 {
+    if (!rep) return 0;
     try {
         std::unique_ptr<streak_report> r(new streak_report);
         report_in(*rep, *r);
@@ -289,6 +293,7 @@ BS_API size_t bs_streak_report_csv(const bs_streak_report *rep, char *buf, size_
 
 BS_API size_t bs_streak_report_table(const bs_streak_report *rep, char *buf, size_t cap)
 {
+    if (!rep) return 0;
     try {
         std::unique_ptr<streak_report> r(new streak_report);
         report_in(*rep, *r);
@@ -311,6 +316,8 @@ BS_API bs_status bs_streak_write(const bs_scene *h, const bs_image *img, const b
                                  const bs_streak_report *rep, const bs_streak_outputs *out, bs_error *err)
 {
     if (!out) return bs__ok(err);
+    BS_NEED(h, "bs_streak_write", "the scene");
+    BS_NEED(rep, "bs_streak_write", "rep");
     try {
         prepared p;
         bs_status st = prepare(h, img, def, p, err);

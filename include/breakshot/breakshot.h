@@ -27,6 +27,14 @@
  *     with the status and a message ("FILE:LINE:COL: what is wrong" where there is a place). The
  *     error object is the caller's: there is no global last error. On success err->status is
  *     BS_OK and err->message is empty.
+ *   - A NULL where a function needs a pointer (a handle, an out-pointer, a path, an image) is
+ *     BS_ERR_INPUT with a message naming the function and the argument, never a crash; `err`
+ *     and a def may be NULL (the defaults). Functions that return no bs_status return a neutral
+ *     value for a NULL handle: 0 counts, -1 for bs_traj_ball_number, NULL from bs_traj_events,
+ *     an all-zero struct from bs_scene_get_info and the bs_*_def_default functions (a def that
+ *     the function it is for refuses, except the develop def, whose zeros are valid), 0 from the
+ *     report formatters. The _free functions and bs_video_close accept NULL.
+ *     (tests/test_api_contract.c walks every function of this header so.)
  *   - Handles (bs_scene, bs_traj) are opaque; the library allocates them, the caller frees them
  *     with the matching _free function (NULL is accepted). Nothing is shared between handles, so
  *     different handles may be used from different threads at once; one handle may be read
@@ -71,10 +79,11 @@ typedef enum {
     BS_ERR_IO = 3,         /* a file could not be read or written */
     BS_ERR_LIMIT = 4,      /* a limit stopped the work (the simulator's event or step cap, an
                               image larger than the machine's memory); see the function */
-    BS_ERR_UNSUPPORTED = 5 /* a request this build or function cannot do */
+    BS_ERR_UNSUPPORTED = 5, /* a request this build or function cannot do */
+    BS_ERR_CANCELLED = 6   /* the caller stopped the work (bs_render_def.cancel) */
 } bs_status;
 
-/* "ok", "input", "nomem", "io", "limit", "unsupported" (or "unknown"). */
+/* "ok", "input", "nomem", "io", "limit", "unsupported", "cancelled" (or "unknown"). */
 BS_API const char *bs_status_name(bs_status s);
 
 #define BS_ERROR_MAX 1024
@@ -86,6 +95,11 @@ typedef struct {
 
 /* The most balls a scene holds (numbers 0..15, 0 is the cue ball). */
 #define BS_MAX_BALLS 16
+/* The scene file's limits (docs/scene-format.md; defined in common/scene.h, these mirror them and
+ * the library checks at build time that they agree): any time within +-BS_MAX_TIME s (a shutter,
+ * sim.until in [0, BS_MAX_TIME]), any coordinate within +-BS_MAX_COORD m. */
+#define BS_MAX_TIME 3600.0
+#define BS_MAX_COORD 1000.0
 
 /* Optional progress report of long work: stage ("render"), fraction done in [0, 1]. Called from
  * the thread that called the library function or from one of its workers, never from two at
@@ -224,8 +238,9 @@ BS_API bs_status bs_traj_pose(const bs_traj *t, int number, double time, double 
 /* The event log of a simulated trajectory (empty for one read from a file). Valid as long as t. */
 BS_API const bs_event *bs_traj_events(const bs_traj *t, size_t *n);
 
-/* A trajectory from rows in any ball order (times strictly increasing per ball, unit
- * quaternions to 1e-3, renormalised); `name` stands for the source in messages
+/* A trajectory from rows in any ball order (times strictly increasing per ball, |t| <= 3600 s,
+ * |x|, |y|, |z| <= 1000 m as bs_traj_read takes them back, unit quaternions to 1e-3,
+ * renormalised); `name` stands for the source in messages
  * ("NAME: row R: ..."), NULL gives "<rows>". */
 BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *name, bs_traj **out,
                                    bs_error *err);
@@ -281,8 +296,8 @@ typedef struct {
 typedef struct {
     bs_integrator integrator;  /* default event */
     double dt;                 /* s, step of the fixed-step integrator (default 1e-4, >= 1e-9) */
-    double until;              /* s, simulate at most until then (default the scene's sim.until) */
-    double keyframe_tolerance; /* m, > 0 (default the scene's sim.keyframe_tolerance) */
+    double until;              /* s, [0, 3600], simulate at most until then (default the scene's sim.until) */
+    double keyframe_tolerance; /* m, [1e-7, 0.01] (default the scene's sim.keyframe_tolerance) */
     bs_shot shot;              /* default the scene's shot */
     long max_events;           /* event cap; 0: automatic (100000 + 5000 per ball) */
 } bs_sim_def;
@@ -331,8 +346,9 @@ typedef struct {
 } bs_image;
 
 /* Read any image OpenImageIO reads: float files are linear, 8/16-bit files are decoded from sRGB;
- * EXR channels cov.N become coverage channels. BS_ERR_INPUT for a file that is not an image or a
- * cov channel whose name is not cov.N with N in 0..15. */
+ * EXR channels cov.N become coverage channels. BS_ERR_INPUT for a file that is not an image, a
+ * cov channel whose name is not cov.N with N in 0..15, or a NaN or infinite value in any channel
+ * ("FILE: pixel (X, Y) of channel C is nan"; bs_measure_streaks refuses them in memory too). */
 BS_API bs_status bs_image_read(const char *path, bs_image *img, bs_error *err);
 
 /* Write img; the format follows the extension: .exr (linear float, with the cov.N channels),
@@ -357,8 +373,9 @@ typedef enum {
 typedef struct {
     int width, height;     /* px, 1..65536 (default the scene camera's) */
     int spp;               /* samples per pixel, 1..1048576 (default the scene's) */
-    double open;           /* s, when the shutter opens (default the scene's) */
-    double shutter;        /* s, >= 0, how long it stays open; 0 renders the instant `open` */
+    double open;           /* s, when the shutter opens, within +-3600 (default the scene's) */
+    double shutter;        /* s, [0, 3600], how long it stays open; 0 renders the instant `open`
+                              (the scene file's time limits, docs/scene-format.md) */
     uint64_t seed;         /* sampling seed (default 1) */
     int threads;           /* 0: all cores; the image does not depend on it */
     bs_sampler sampler;    /* default stratified */
@@ -371,13 +388,16 @@ typedef struct {
     double readout;        /* rolling shutter: s from the first row's opening to the last's, 0..1
                               (default the scene's camera.rolling_shutter; 0: global). The shutter
                               curve is always the scene's. */
+    const int *cancel;     /* optional: once *cancel is non-zero (set from any thread, or from the
+                              progress callback) the render stops within a tile (16 x 16 px) and
+                              returns BS_ERR_CANCELLED with no image; read atomically */
 } bs_render_def;
 
 BS_API bs_render_def bs_render_def_default(const bs_scene *s);
 
 /* Render the scene with motion blur into *img (caller frees with bs_image_free). BS_ERR_INPUT for
  * a def out of range or a trajectory ball the scene lacks; BS_ERR_LIMIT for an image that needs
- * more memory than the machine has; BS_ERR_NOMEM. */
+ * more memory than the machine has; BS_ERR_NOMEM; BS_ERR_CANCELLED when def->cancel stopped it. */
 BS_API bs_status bs_render(const bs_scene *s, const bs_render_def *def, bs_image *img, bs_error *err);
 
 /* ---- the camera's 8-bit side: sensor and video ------------------------------------------ */
@@ -400,18 +420,24 @@ typedef struct bs_video bs_video;
 /* 1 if path names a video (.mp4 or .gif), else 0. */
 BS_API int bs_is_video_path(const char *path);
 
-/* Open a video of width x height frames played at fps (0 < fps <= 1000). BS_ERR_IO if the
- * encoder cannot be opened (nothing is left behind). */
+/* Open a video of width x height frames played at fps (0 < fps <= 1000). BS_ERR_IO if its file
+ * cannot be created or written (a folder that takes no files, a full disk), BS_ERR_UNSUPPORTED
+ * if this build has no encoder for it, BS_ERR_INPUT for a bad size or rate; nothing is left
+ * behind. The encoders' own messages (FFmpeg, libx264, OpenCV) never reach stderr. */
 BS_API bs_status bs_video_open(const char *path, double fps, int width, int height, bs_video **out,
                                bs_error *err);
 
-/* Finish the video: commit != 0 renames it onto its path, 0 discards it. Frees v (NULL: BS_OK). */
+/* Finish the video: commit != 0 renames it onto its path, 0 discards it. Frees v (NULL: BS_OK).
+ * Before it replaces anything the finished file is checked: an MP4 is read back and must hold
+ * every frame appended, a GIF is encoded in memory and written with checked writes; BS_ERR_IO
+ * (the old file kept) if not. */
 BS_API bs_status bs_video_close(bs_video *v, int commit, bs_error *err);
 
 /* Write img to every path that is not a video, all or none, as bs_image_write_all does but with
  * the 8-bit files (.png, .jpg, .ppm) developed as def says; the sensor's noise is keyed by
  * frame_time (the frame's opening time: frames differ, reruns do not). If video is not NULL the
- * developed frame is also appended to it. def NULL: bs_develop_def_default. */
+ * developed frame is also appended to it (BS_ERR_INPUT if img is not of the video's frame size).
+ * def NULL: bs_develop_def_default. */
 BS_API bs_status bs_image_write_developed(const bs_scene *s, const bs_develop_def *def, double frame_time,
                                           const char *const *paths, int n, const bs_image *img, bs_video *video,
                                           bs_error *err);
@@ -421,7 +447,7 @@ BS_API bs_status bs_image_write_developed(const bs_scene *s, const bs_develop_de
 typedef struct {
     double open;           /* s (default the scene's) */
     double shutter;        /* s (default the scene's) */
-    double tolerance;      /* px, > 0, largest error that passes (default 0.5) */
+    double tolerance;      /* px, largest error that passes, [0.001, 100] (default 0.5) */
     int nsamples;          /* instants across the shutter for the prediction (default 1024) */
     const bs_traj *traj;   /* the trajectory the streaks are checked against (NULL: the scene's) */
     const bs_image *plate; /* clean plate (same size): balls without coverage are measured on

@@ -31,7 +31,7 @@
 extern "C" {
 #endif
 
-#define MEDIA_ABI 1
+#define MEDIA_ABI 2
 #define MEDIA_SONAME "libbreakshot-media.so.0"
 #define MEDIA_SYMBOL "breakshot_media_v1"
 
@@ -47,11 +47,11 @@ typedef struct {
     int (*rt_glyphs_make)(rt_glyphs *g, char *err, size_t errlen);
     void (*rt_glyphs_free)(rt_glyphs *g);
     const rt_glyphs *(*rt_glyphs_get)(int *code, char *err, size_t errlen);
-    video_writer *(*video_open)(const char *tmp_path, double fps, int w, int h, char *err, size_t errlen);
+    int (*video_open)(const char *tmp_path, double fps, int w, int h, video_writer **out, char *err, size_t errlen);
     int (*video_frame)(video_writer *v, const uint8_t *rgb8, char *err, size_t errlen);
     int (*video_close)(video_writer *v, char *err, size_t errlen);
     const char *(*video_codec)(const video_writer *v);
-    int (*image8_write)(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen);
+    int (*image_io_write8_file)(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen);
 } media_table;
 
 #ifdef __cplusplus

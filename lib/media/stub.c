@@ -150,11 +150,12 @@ int video_is_video(const char *path)
     return !strcmp(fileio_ext(path), "mp4") || !strcmp(fileio_ext(path), "gif");
 }
 
-video_writer *video_open(const char *tmp_path, double fps, int w, int h, char *err, size_t errlen)
+int video_open(const char *tmp_path, double fps, int w, int h, video_writer **out, char *err, size_t errlen)
 {
+    *out = NULL;
     int rc;
     const media_table *m = media(&rc, err, errlen);
-    return m ? m->video_open(tmp_path, fps, w, h, err, errlen) : NULL;
+    return m ? m->video_open(tmp_path, fps, w, h, out, err, errlen) : rc;
 }
 
 /* A writer exists only once the module is loaded. */
@@ -170,9 +171,13 @@ int video_close(video_writer *v, char *err, size_t errlen)
 
 const char *video_codec(const video_writer *v) { return g_media->video_codec(v); }
 
-int image8_write(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen)
+int image_io_write8_file(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen)
 {
     int rc;
     const media_table *m = media(&rc, err, errlen);
-    return m ? m->image8_write(path, w, h, rgb8, quality, err, errlen) : rc;
+    if (!m) {
+        remove(path); /* as image_io_write_file: on failure path is removed */
+        return rc;
+    }
+    return m->image_io_write8_file(path, w, h, rgb8, quality, err, errlen);
 }
