@@ -1303,6 +1303,38 @@ static int yaml_open(parse_ctx *c, const char *text, size_t len, scene_yaml *y)
     return rc;
 }
 
+struct scene_yaml_doc {
+    scene_yaml y;
+};
+
+int scene_yaml_document(const char *text, size_t len, const char *name, scene_yaml_doc **out, struct fy_document **doc,
+                        char *err, size_t errlen)
+{
+    *out = NULL;
+    *doc = NULL;
+    parse_ctx c = {name ? name : "<string>", err, errlen, false, false};
+    scene_yaml_doc *d = calloc(1, sizeof *d);
+    if (!d) {
+        snprintf(err, errlen, "%s: out of memory", c.path);
+        return ST_NOMEM;
+    }
+    int rc = yaml_open(&c, text, len, &d->y);
+    if (rc != 0) {
+        free(d);
+        return rc;
+    }
+    *out = d;
+    *doc = d->y.doc;
+    return 0;
+}
+
+void scene_yaml_document_free(scene_yaml_doc *d)
+{
+    if (!d) return;
+    yaml_close(&d->y);
+    free(d);
+}
+
 int scene_load_string(const char *text, size_t len, const char *name, scene *s, char *err, size_t errlen)
 {
     if (!name) name = "<string>";

@@ -250,6 +250,17 @@ void scene_apply_preset(scene *s);
  * counted in characters). */
 int scene_check_bytes(const char *name, const char *text, size_t len, char *err, size_t errlen);
 
+/* The one YAML document of text read as a scene file's is (libfyaml's diagnostics collected with
+ * their place, nothing printed, a second document an error; the bytes should have passed
+ * scene_check_bytes): 0 with *doc (NULL for a stream without a document) owned by *out, freed by
+ * scene_yaml_document_free; or ST_INPUT / ST_NOMEM with "NAME:LINE:COL: ..." in err. For other
+ * YAML files of the project that follow the scene's rules (breakshot-study's study files). */
+typedef struct scene_yaml_doc scene_yaml_doc;
+struct fy_document;
+int scene_yaml_document(const char *text, size_t len, const char *name, scene_yaml_doc **out, struct fy_document **doc,
+                        char *err, size_t errlen);
+void scene_yaml_document_free(scene_yaml_doc *d);
+
 /* Free what scene_load() allocated. */
 void scene_free(scene *s);
 

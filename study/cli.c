@@ -13,7 +13,9 @@
  * it does not spin a core that a worker needs. Every rank writes its jobs' outputs and journal lines into DIR itself (a
  * shared folder, as on any cluster); rank 0 assembles the manifest at the end.
  */
+#include <dirent.h>
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <mpi.h>
 #include <pthread.h>
@@ -279,23 +281,6 @@ static int run_jobs(run_state *rs)
 
 /* ---- the study folder ---------------------------------------------------------------------- */
 
-static int read_info(const char *dir, char *hash, long *njobs, long *k, long *n)
-{
-    char path[4200];
-    snprintf(path, sizeof path, "%s/.jobs/study.info", dir);
-    FILE *f = fopen(path, "r");
-    if (!f) return -1;
-    char line[512];
-    int got = 0;
-    while (fgets(line, sizeof line, f)) {
-        if (sscanf(line, "study_sha256=%64s", hash) == 1) got |= 1;
-        if (sscanf(line, "jobs=%ld", njobs) == 1) got |= 2;
-        if (sscanf(line, "shard=%ld/%ld", k, n) == 2) got |= 4;
-    }
-    fclose(f);
-    return got == 7 ? 0 : -1;
-}
-
 static int write_info(const char *dir, const st_study *s, long k, long n, char *err, size_t errlen)
 {
     char path[4200], text[1024];
@@ -308,255 +293,7 @@ static int write_info(const char *dir, const st_study *s, long k, long n, char *
 static int exists(const char *p)
 {
     struct stat st;
-    return stat(p, &st) == 0;
-}
-
-/* ---- --merge ------------------------------------------------------------------------------- */
-
-/* Split one CSV record (RFC 4180) starting at *p; fields into out (malloc'd), returns the count,
- * -1 at the end of the text. */
-static int csv_record(const char **p, char ***out)
-{
-    const char *s = *p;
-    if (!*s) return -1;
-    int n = 0, cap = 16;
-    char **f = malloc((size_t)cap * sizeof *f);
-    for (;;) {
-        size_t len = 0, fc = 64;
-        char *fld = malloc(fc);
-        if (*s == '"') {
-            s++;
-            for (;;) {
-                if (!*s) break;
-                if (*s == '"' && s[1] == '"') s++;
-                else if (*s == '"') {
-                    s++;
-                    break;
-                }
-                if (len + 2 > fc) fld = realloc(fld, fc *= 2);
-                fld[len++] = *s++;
-            }
-        }
-        while (*s && *s != ',' && *s != '\r' && *s != '\n') {
-            if (len + 2 > fc) fld = realloc(fld, fc *= 2);
-            fld[len++] = *s++;
-        }
-        fld[len] = 0;
-        if (n == cap) f = realloc(f, (size_t)(cap *= 2) * sizeof *f);
-        f[n++] = fld;
-        if (*s == ',') {
-            s++;
-            continue;
-        }
-        if (*s == '\r') s++;
-        if (*s == '\n') s++;
-        break;
-    }
-    *p = s;
-    *out = f;
-    return n;
-}
-
-static char *slurp(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) {
-        free(b);
-        b = NULL;
-    }
-    fclose(f);
-    if (b) b[n] = 0, *len = (size_t)n;
-    return b;
-}
-
-static int copy_file(const char *from, const char *to)
-{
-    if (link(from, to) == 0) return 0;
-    if (errno == EEXIST) {
-        unlink(to);
-        if (link(from, to) == 0) return 0;
-    }
-    size_t n;
-    char *b = slurp(from, &n);
-    if (!b) return -1;
-    char err[256];
-    int rc = st_write_atomic(to, b, n, err, sizeof err);
-    free(b);
-    return rc;
-}
-
-static int do_merge(char **dirs, int ndirs, const char *out, int quiet)
-{
-    char hash0[65] = "", hash[65];
-    long njobs0 = -1, n0 = -1;
-    unsigned char *seen = NULL;
-    for (int i = 0; i < ndirs; i++) {
-        long nj, k, n;
-        if (read_info(dirs[i], hash, &nj, &k, &n)) {
-            fprintf(stderr, "breakshot-study: --merge: %s is not a study folder (no .jobs/study.info)\n", dirs[i]);
-            return 2;
-        }
-        if (i == 0) {
-            snprintf(hash0, sizeof hash0, "%s", hash);
-            njobs0 = nj, n0 = n;
-            seen = calloc((size_t)n, 1);
-        }
-        if (strcmp(hash, hash0) || nj != njobs0) {
-            fprintf(stderr, "breakshot-study: --merge: %s holds another study (or another version of it) than %s\n", dirs[i],
-                    dirs[0]);
-            free(seen);
-            return 2;
-        }
-        if (n != n0) {
-            fprintf(stderr, "breakshot-study: --merge: %s is shard %ld/%ld, %s is of %ld shards\n", dirs[i], k, n, dirs[0], n0);
-            free(seen);
-            return 2;
-        }
-        if (seen[k]) {
-            fprintf(stderr, "breakshot-study: --merge: shard %ld/%ld given twice (%s)\n", k, n, dirs[i]);
-            free(seen);
-            return 2;
-        }
-        seen[k] = 1;
-    }
-    for (long k = 0; k < n0; k++)
-        if (!seen[k]) {
-            fprintf(stderr, "breakshot-study: --merge: shard %ld/%ld is missing\n", k, n0);
-            free(seen);
-            return 2;
-        }
-    free(seen);
-    /* rows by job */
-    char **rows = calloc((size_t)njobs0, sizeof *rows);
-    char *header = NULL;
-    int status = 0, ncols = 0;
-    long nfailed = 0;
-    char jd[4200];
-    snprintf(jd, sizeof jd, "%s/.jobs", out);
-    if (st_mkdirs(jd)) {
-        fprintf(stderr, "breakshot-study: --merge: %s: cannot create: %s\n", jd, strerror(errno));
-        free(rows);
-        return 1;
-    }
-    for (int i = 0; i < ndirs && !status; i++) {
-        char mp[4200];
-        snprintf(mp, sizeof mp, "%s/manifest.csv", dirs[i]);
-        size_t len;
-        char *text = slurp(mp, &len);
-        if (!text) {
-            fprintf(stderr, "breakshot-study: --merge: %s: cannot read (did the shard finish?)\n", mp);
-            status = 1;
-            break;
-        }
-        const char *p = text;
-        const char *rec_start = p;
-        char **f;
-        int nf = csv_record(&p, &f);
-        size_t hl = (size_t)(p - rec_start);
-        if (i == 0) {
-            header = strndup(rec_start, hl);
-            ncols = nf;
-        }
-        for (int q = 0; q < nf; q++) free(f[q]);
-        free(f);
-        long k, n, nj;
-        read_info(dirs[i], hash, &nj, &k, &n);
-        long expect = nj > k ? (nj - k + n - 1) / n : 0, got = 0;
-        for (;;) {
-            rec_start = p;
-            nf = csv_record(&p, &f);
-            if (nf < 0) break;
-            char *end = NULL;
-            long j = strtol(f[0], &end, 10);
-            if (nf != ncols || *end || j < 0 || j >= nj || j % n != k || rows[j]) {
-                fprintf(stderr, "breakshot-study: --merge: %s: a row that is not one of shard %ld/%ld's jobs\n", mp, k, n);
-                status = 1;
-            } else {
-                rows[j] = strndup(rec_start, (size_t)(p - rec_start));
-                got++;
-            }
-            for (int q = 0; q < nf; q++) free(f[q]);
-            free(f);
-        }
-        free(text);
-        if (!status && got != expect) {
-            fprintf(stderr, "breakshot-study: --merge: %s has %ld of the shard's %ld jobs\n", mp, got, expect);
-            status = 1;
-        }
-    }
-    /* the output files: columns whose next column is named <name>_sha256 */
-    if (!status) {
-        const char *p = header;
-        char **h;
-        int nh = csv_record(&p, &h);
-        int status_col = -1;
-        for (int q = 0; q < nh; q++)
-            if (!strcmp(h[q], "status")) status_col = q;
-        for (long j = 0; j < njobs0 && !status; j++) {
-            const char *r = rows[j];
-            char **f;
-            int nf = csv_record(&r, &f);
-            if (status_col >= 0 && status_col < nf && !strcmp(f[status_col], "failed")) nfailed++;
-            for (int q = 0; q + 1 < nf && q + 1 < nh && !status; q++) {
-                char want[64];
-                snprintf(want, sizeof want, "%s_sha256", h[q]);
-                if (strcmp(h[q + 1], want) || !f[q][0]) continue;
-                int src = -1;
-                char from[4400], to[4400], hex[65];
-                for (int i = 0; i < ndirs; i++) {
-                    long nj, k, n;
-                    read_info(dirs[i], hash, &nj, &k, &n);
-                    if (j % n == k) src = i;
-                }
-                snprintf(from, sizeof from, "%s/%s", dirs[src], f[q]);
-                snprintf(to, sizeof to, "%s/%s", out, f[q]);
-                char *slash = strrchr(to, '/');
-                *slash = 0;
-                st_mkdirs(to);
-                *slash = '/';
-                if (st_sha256_file(from, hex) || strcmp(hex, f[q + 1])) {
-                    fprintf(stderr, "breakshot-study: --merge: %s: missing or not the file the manifest lists\n", from);
-                    status = 1;
-                } else if (strcmp(from, to) && copy_file(from, to)) {
-                    fprintf(stderr, "breakshot-study: --merge: %s: cannot write: %s\n", to, strerror(errno));
-                    status = 1;
-                }
-            }
-            for (int q = 0; q < nf; q++) free(f[q]);
-            free(f);
-        }
-        for (int q = 0; q < nh; q++) free(h[q]);
-        free(h);
-    }
-    if (!status) {
-        size_t total = strlen(header);
-        for (long j = 0; j < njobs0; j++) total += strlen(rows[j]);
-        char *all = malloc(total + 1), *w = all;
-        w += sprintf(w, "%s", header);
-        for (long j = 0; j < njobs0; j++) w += sprintf(w, "%s", rows[j]);
-        char mp[4200], err[512], info[1024];
-        snprintf(mp, sizeof mp, "%s/manifest.csv", out);
-        int il = snprintf(info, sizeof info, "merged=%d shards\nstudy_sha256=%s\njobs=%ld\nshard=0/1\n", ndirs, hash0, njobs0);
-        char ip[4200];
-        snprintf(ip, sizeof ip, "%s/.jobs/study.info", out);
-        if (st_write_atomic(ip, info, (size_t)il, err, sizeof err) || st_write_atomic(mp, all, total, err, sizeof err)) {
-            fprintf(stderr, "breakshot-study: --merge: %s\n", err);
-            status = 1;
-        }
-        free(all);
-        if (!status && !quiet)
-            printf("breakshot-study: merged %d shards: %ld jobs, %ld failed; %s\n", ndirs, njobs0, nfailed, mp);
-        if (!status && nfailed) status = 1;
-    }
-    for (long j = 0; j < njobs0; j++) free(rows[j]);
-    free(rows);
-    free(header);
-    return status;
+    return lstat(p, &st) == 0;
 }
 
 /* ---- the benchmark of the bare simulation ------------------------------------------------------ */
@@ -585,7 +322,7 @@ static int bench_bare(const st_study *s)
     double t0 = now(), c0 = thread_cpu();
     long events = 0, failed = 0;
     for (long j = 0; j < s->njobs; j++) {
-        char buf[16384], *vals[128];
+        char buf[ST_VALUES_MAX], *vals[ST_MAX_PARAMS];
         st_job_values(s, j, vals, buf, sizeof buf);
         bs_sim_def sd = bs_sim_def_default(sc);
         if (s->max_events > 0) sd.max_events = s->max_events;
@@ -630,70 +367,123 @@ static int finish(int mpi, int code)
     return code;
 }
 
+/* A whole number in [lo, hi] (digits only, no sign, no overflow): 0 or -1. */
+static int parse_count(const char *t, long lo, long hi, long *out)
+{
+    if (!*t || strlen(t) > 10) return -1;
+    long v = 0;
+    for (const char *p = t; *p; p++) {
+        if (*p < '0' || *p > '9') return -1;
+        v = 10 * v + (*p - '0');
+    }
+    if (v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+/* -o DIR: a folder's name (not empty, not an option), a folder if it exists: 0, or 2 with the
+ * message printed. */
+static int check_output(const char *out)
+{
+    struct stat st;
+    if (!*out) return usage_error("%s", "-o: an empty folder name (the study folder is -o DIR)");
+    if (out[0] == '-') return usage_error("-o needs a folder, got the option '%s' (a folder named so: -o ./NAME)", out);
+    if (stat(out, &st) == 0 && !S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "breakshot-study: -o %s: not a folder (a study folder is a folder)\n", out);
+        return 2;
+    }
+    return 0;
+}
+
+/* A run killed while renaming the manifest or study.info leaves their temporary siblings
+ * (".manifest.tmp-*", ".study.tmp-*"): --resume removes them. */
+static void remove_stale_temporaries(const char *out)
+{
+    const char *where[2] = {"", "/.jobs"}, *prefix[2] = {".manifest.tmp-", ".study.tmp-"};
+    for (int i = 0; i < 2; i++) {
+        char d[4200];
+        snprintf(d, sizeof d, "%s%s", out, where[i]);
+        DIR *dir = opendir(d);
+        if (!dir) continue;
+        struct dirent *e;
+        while ((e = readdir(dir))) {
+            if (strncmp(e->d_name, prefix[i], strlen(prefix[i]))) continue;
+            char p[4500];
+            snprintf(p, sizeof p, "%s/%s", d, e->d_name);
+            struct stat st;
+            if (lstat(p, &st) == 0 && !S_ISDIR(st.st_mode)) unlink(p);
+        }
+        closedir(dir);
+    }
+}
+
 int study_main(int argc, char **argv)
 {
     const char *study_path = NULL, *out = NULL;
     int threads = 0, resume = 0, dry = 0, quiet = 0, merge = 0, noop = 0, bare = 0, bench_time = 0;
     long shard_k = 0, shard_n = 1, chunk = 0;
-    static char *mdirs[4096];
-    int nm = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+    enum { OPT_RESUME = 256, OPT_SHARD, OPT_DRY, OPT_MERGE, OPT_NOOP, OPT_TIME, OPT_BARE, OPT_CHUNK };
+    static const struct option longopts[] = {
+        {"output", required_argument, NULL, 'o'},     {"threads", required_argument, NULL, 't'},
+        {"resume", no_argument, NULL, OPT_RESUME},     {"shard", required_argument, NULL, OPT_SHARD},
+        {"dry-run", no_argument, NULL, OPT_DRY},       {"quiet", no_argument, NULL, 'q'},
+        {"merge", no_argument, NULL, OPT_MERGE},       {"help", no_argument, NULL, 'h'},
+        {"version", no_argument, NULL, 'V'},           {"bench-noop", no_argument, NULL, OPT_NOOP},
+        {"bench-time", no_argument, NULL, OPT_TIME},   {"bench-bare", no_argument, NULL, OPT_BARE},
+        {"chunk", required_argument, NULL, OPT_CHUNK}, {NULL, 0, NULL, 0}};
+    opterr = 0;
+    optind = 1;
+    int c;
+    long t;
+    while ((c = getopt_long(argc, argv, ":o:t:qhV", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'h':
             printf("%s\n%s", USAGE, HELP);
             return 0;
-        } else if (!strcmp(a, "-V") || !strcmp(a, "--version")) {
+        case 'V':
             printf("breakshot-study %s (libbreakshot %s)\n", BREAKSHOT_VERSION, bs_version());
             return 0;
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-            if (++i >= argc) return usage_error("%s needs a folder", a);
-            out = argv[i];
-        } else if (!strcmp(a, "-t") || !strcmp(a, "--threads")) {
-            char *end = NULL;
-            if (++i >= argc) return usage_error("%s needs a number", a);
-            long t = strtol(argv[i], &end, 10);
-            if (*end || t < 1 || t > 1024) return usage_error("--threads: expected 1..1024, got '%s'", argv[i]);
+        case 'o':
+            out = optarg;
+            if (check_output(out)) return 2;
+            break;
+        case 't':
+            if (parse_count(optarg, 1, 1024, &t)) return usage_error("--threads: expected 1..1024, got '%s'", optarg);
             threads = (int)t;
-        } else if (!strcmp(a, "--resume")) {
-            resume = 1;
-        } else if (!strcmp(a, "--dry-run")) {
-            dry = 1;
-        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-            quiet = 1;
-        } else if (!strcmp(a, "--merge")) {
-            merge = 1;
-        } else if (!strcmp(a, "--bench-noop")) { /* the coordinator's benchmark: jobs do nothing */
-            noop = 1;
-        } else if (!strcmp(a, "--bench-time")) { /* report the run's and the simulations' times */
-            bench_time = 1;
-        } else if (!strcmp(a, "--bench-bare")) { /* the bare simulations of a study's jobs, timed */
-            bare = 1;
-        } else if (!strcmp(a, "--chunk")) { /* a fixed chunk size, for the benchmark */
-            if (++i >= argc) return usage_error("%s needs a number", a);
-            chunk = atol(argv[i]);
-        } else if (!strcmp(a, "--shard")) {
-            if (++i >= argc) return usage_error("%s needs K/N", a);
-            char *end = NULL;
-            shard_k = strtol(argv[i], &end, 10);
-            if (*end != '/' || end == argv[i]) return usage_error("--shard: expected K/N (0 <= K < N), got '%s'", argv[i]);
-            const char *nn = end + 1;
-            shard_n = strtol(nn, &end, 10);
-            if (*end || end == nn || shard_n < 1 || shard_k < 0 || shard_k >= shard_n)
-                return usage_error("--shard: expected K/N (0 <= K < N), got '%s'", argv[i]);
-        } else if (a[0] == '-' && a[1]) {
-            return usage_error("unknown option '%s'", a);
-        } else if (merge) {
-            if (nm == 4096) return usage_error("%s", "--merge: at most 4096 folders");
+            break;
+        case OPT_RESUME: resume = 1; break;
+        case OPT_DRY: dry = 1; break;
+        case 'q': quiet = 1; break;
+        case OPT_MERGE: merge = 1; break;
+        case OPT_NOOP: noop = 1; break;      /* the coordinator's benchmark: jobs do nothing */
+        case OPT_TIME: bench_time = 1; break; /* report the run's and the simulations' times */
+        case OPT_BARE: bare = 1; break;       /* the bare simulations of a study's jobs, timed */
+        case OPT_CHUNK:                       /* a fixed chunk size, for the benchmark */
+            if (parse_count(optarg, 1, ST_MAX_JOBS, &chunk)) return usage_error("--chunk: expected 1..2e9, got '%s'", optarg);
+            break;
+        case OPT_SHARD:
+            if (st_parse_shard(optarg, &shard_k, &shard_n))
+                return usage_error("--shard: expected K/N, whole numbers with 0 <= K < N <= 2000000000, got '%s'", optarg);
+            break;
+        case ':': return usage_error("%s needs a value", argv[optind - 1]);
+        default: return usage_error("unknown option '%s'", argv[optind - 1]);
+        }
+    }
+    static char *mdirs[ST_MAX_MERGE];
+    int nm = 0;
+    for (int i = optind; i < argc; i++) {
+        if (merge) {
+            if (nm == ST_MAX_MERGE) return usage_error("--merge: at most %s folders", "4096");
             mdirs[nm++] = argv[i];
         } else if (!study_path) {
-            study_path = a;
+            study_path = argv[i];
         } else {
-            return usage_error("one study file only (got '%s' too)", a);
+            return usage_error("one study file only (got '%s' too)", argv[i]);
         }
     }
     if (merge) {
         if (!out || nm < 1 || study_path) return usage_error("%s", "--merge takes shard folders and -o DIR");
-        return do_merge(mdirs, nm, out, quiet);
+        return st_merge(mdirs, nm, out, quiet);
     }
     if (!study_path) return usage_error("%s", "no study file given");
     if (!out && !dry && !bare) return usage_error("%s", "no study folder given (-o DIR)");
@@ -731,7 +521,7 @@ int study_main(int argc, char **argv)
             printf("%s\r\n", h);
             free(h);
             for (long j = shard_k; j < s.njobs; j += shard_n) {
-                char vbuf[16384], *vals[128], *buf = NULL;
+                char vbuf[ST_VALUES_MAX], *vals[ST_MAX_PARAMS], *buf = NULL;
                 size_t len = 0, cap = 0;
                 char num[32];
                 snprintf(num, sizeof num, "%ld", j);
@@ -751,24 +541,52 @@ int study_main(int argc, char **argv)
     long npending = 0, *pending = NULL;
     st_records rec = {0};
     if (rank == 0 && !noop) {
-        char jd[4200], info_hash[65];
-        long nj, k, n;
+        char jd[4200], mp[4200], jobs[4200];
         snprintf(jd, sizeof jd, "%s/.jobs", out);
-        int has_info = read_info(out, info_hash, &nj, &k, &n) == 0;
-        char mp[4200];
         snprintf(mp, sizeof mp, "%s/manifest.csv", out);
-        if (has_info && !resume) {
+        snprintf(jobs, sizeof jobs, "%s/jobs", out);
+        st_info info;
+        int ir = st_info_read(out, &info, err, sizeof err), has_info = ir == 0;
+        long nshard = st_shard_jobs(s.njobs, shard_k, shard_n);
+        if (ir < 0) {
+            fprintf(stderr, "breakshot-study: %s\n", err);
+            code = 2;
+        } else if (has_info && !resume) {
             fprintf(stderr, "breakshot-study: %s already holds a study; --resume continues it, or choose another -o\n", out);
             code = 2;
-        } else if (!has_info && (exists(mp) || exists(jd))) {
-            fprintf(stderr, "breakshot-study: %s holds a manifest or journal of no known study; not overwriting it\n", out);
+        } else if (!has_info && (exists(mp) || exists(jd) || exists(jobs))) {
+            fprintf(stderr, "breakshot-study: %s holds a manifest, jobs/ or a journal of no known study; not overwriting it\n",
+                    out);
             code = 2;
-        } else if (has_info && (strcmp(info_hash, s.hash) || nj != s.njobs)) {
+        } else if (has_info && (strcmp(info.hash, s.hash) || info.njobs != s.njobs)) {
             fprintf(stderr, "breakshot-study: --resume: %s holds another study (the study file or its base scene changed)\n", out);
             code = 2;
-        } else if (has_info && (k != shard_k || n != shard_n)) {
-            fprintf(stderr, "breakshot-study: --resume: %s holds shard %ld/%ld, not %ld/%ld\n", out, k, n, shard_k, shard_n);
+        } else if (has_info && (info.k != shard_k || info.n != shard_n)) {
+            fprintf(stderr, "breakshot-study: --resume: %s holds shard %ld/%ld, not %ld/%ld\n", out, info.k, info.n, shard_k,
+                    shard_n);
             code = 2;
+        }
+        /* a resume: the records and the list of jobs still to run, in memory before anything is
+           written (a study too large for the memory fails here, leaving the folder as it was) */
+        if (!code && has_info) {
+            remove_stale_temporaries(out);
+            int maxrun = st_records_read(out, s.njobs, &rec, err, sizeof err);
+            if (maxrun < 0) {
+                fprintf(stderr, "breakshot-study: %s\n", err);
+                code = 1;
+            }
+            run = maxrun + 1;
+            if (!code && !(pending = malloc((size_t)(nshard + 1) * sizeof *pending))) {
+                fprintf(stderr, "breakshot-study: out of memory for the list of %ld jobs\n", nshard);
+                code = 1;
+            }
+            for (long j = shard_k; !code && j < s.njobs; j += shard_n)
+                if (!(!rec.failed[j] && st_record_valid(out, &rec, j))) pending[npending++] = j;
+            st_records_free(&rec);
+        } else if (!code) {
+            npending = nshard; /* a new study: every job of the shard, no list */
+        }
+        if (code) {
         } else if (st_mkdirs(jd)) {
             fprintf(stderr, "breakshot-study: %s: cannot create: %s\n", jd, strerror(errno));
             code = 1;
@@ -776,25 +594,11 @@ int study_main(int argc, char **argv)
             fprintf(stderr, "breakshot-study: %s\n", err);
             code = 1;
         }
-        if (!code) {
-            int maxrun = st_records_read(out, s.njobs, &rec, err, sizeof err);
-            if (maxrun < 0) {
-                fprintf(stderr, "breakshot-study: %s\n", err);
-                code = 1;
-            }
-            run = maxrun + 1;
-        }
-        if (!code) {
-            pending = malloc((size_t)((s.njobs - shard_k + shard_n - 1) / shard_n + 1) * sizeof *pending);
-            for (long j = shard_k; j < s.njobs; j += shard_n)
-                if (!(resume && !rec.failed[j] && st_record_valid(out, &rec, j))) pending[npending++] = j;
-        }
-        st_records_free(&rec);
     } else if (rank == 0) {
-        npending = (s.njobs - shard_k + shard_n - 1) / shard_n;
+        npending = st_shard_jobs(s.njobs, shard_k, shard_n);
     }
     /* every job of the shard to run: no list (10^8 jobs would be 800 MB on every rank) */
-    if (rank == 0 && pending && npending == (s.njobs - shard_k + shard_n - 1) / shard_n) {
+    if (rank == 0 && pending && npending == st_shard_jobs(s.njobs, shard_k, shard_n)) {
         free(pending);
         pending = NULL;
     }
@@ -806,7 +610,10 @@ int study_main(int argc, char **argv)
             int listed = pending != NULL;
             MPI_Bcast(&listed, 1, MPI_INT, 0, MPI_COMM_WORLD);
             if (listed) {
-                if (rank) pending = malloc((size_t)(npending + 1) * sizeof *pending);
+                if (rank && !(pending = malloc((size_t)(npending + 1) * sizeof *pending))) {
+                    fprintf(stderr, "breakshot-study: rank %d: out of memory for the list of %ld jobs\n", rank, npending);
+                    MPI_Abort(MPI_COMM_WORLD, 1);
+                }
                 /* in pieces: a count is an int */
                 for (long off = 0; off < npending; off += 1 << 28) {
                     long n = npending - off < (1 << 28) ? npending - off : 1 << 28;
@@ -865,7 +672,7 @@ int study_main(int argc, char **argv)
             } else {
                 if (!quiet)
                     printf("breakshot-study: %ld jobs (%ld run now), %ld failed; %s/manifest.csv\n",
-                           (s.njobs - shard_k + shard_n - 1) / shard_n, npending, nfailed, out);
+                           st_shard_jobs(s.njobs, shard_k, shard_n), npending, nfailed, out);
                 code = nfailed || jerr ? 1 : 0;
             }
             if (bench_time) {

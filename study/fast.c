@@ -24,7 +24,7 @@ void st_fast_init(st_study *s, const char *btext, size_t blen)
     const char *force = getenv("BREAKSHOT_STUDY_YAML");
     if (force && *force && strcmp(force, "0")) return;
     int np = s->nvary + s->nrand;
-    if (np > 128) return;
+    if (np > ST_MAX_PARAMS) return;
     bs_scene_base *b = NULL;
     bs_error err;
     if (bs_scene_base_from_yaml(btext, blen, "scene", &b, &err) != BS_OK) return;
@@ -55,8 +55,8 @@ int st_fast_scene(const st_study *s, long j, bs_scene **out)
     *out = NULL;
     if (!s->fast) return -1;
     int np = s->nvary + s->nrand;
-    char buf[16384], *vals[128];
-    const char *keys[128];
+    char buf[ST_VALUES_MAX], *vals[ST_MAX_PARAMS];
+    const char *keys[ST_MAX_PARAMS];
     st_job_values(s, j, vals, buf, sizeof buf);
     for (int i = 0; i < np; i++) keys[i] = param_key(s, i);
     bs_error err;

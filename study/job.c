@@ -374,7 +374,7 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
         char jd[4200], sub[40];
         st_job_dir(s, j, sub, sizeof sub);
         snprintf(jd, sizeof jd, "%s/%s", dir, sub);
-        if (st_mkdirs(jd)) {
+        if (st_mkdirs_in(dir, sub)) { /* real folders inside DIR: a link there is not followed out of it */
             snprintf(msg, sizeof msg, "%s: cannot create: %s", sub, strerror(errno));
             set_message(r, "", msg);
             goto done;

@@ -22,12 +22,15 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include "fileio.h"
 #include "study.h"
 
 static uint64_t fnv1a(const char *p, size_t n)
@@ -49,11 +52,22 @@ int st_journal_open(st_journal *jn, const char *dir, int run, int rank, int thre
     char path[4200];
     snprintf(path, sizeof path, "%s/.jobs/journal-%06d-%05d-%03d.log", dir, run, rank, thread);
     memset(jn, 0, sizeof *jn);
-    jn->fd = open(path, O_WRONLY | O_CREAT | O_APPEND, 0644);
+    /* a new run's file: created here, never opened through a link, never waited on (a FIFO of
+       that name is refused, not opened for writing until a reader comes) */
+    jn->fd = open(path, O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
     if (jn->fd < 0) {
         snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
         return -1;
     }
+    struct stat st;
+    if (fstat(jn->fd, &st) || !S_ISREG(st.st_mode)) {
+        snprintf(err, errlen, "%s: not a regular file; the journal is not written", path);
+        close(jn->fd);
+        jn->fd = -1;
+        return -1;
+    }
+    int fl = fcntl(jn->fd, F_GETFL);
+    if (fl >= 0) fcntl(jn->fd, F_SETFL, fl & ~O_NONBLOCK);
     return 0;
 }
 
@@ -147,7 +161,10 @@ static void parse_line(char *line, size_t len, st_records *rec)
         if (t) *t = 0, s = t + 1;
     }
     long j = strtol(f[0], &end, 10);
-    if (*end || j < 0 || j >= rec->njobs) return;
+    if (*end || end == f[0] || j < 0 || j >= rec->njobs) return;
+    /* the row is the job's own: it starts with its number */
+    size_t jl = strlen(f[0]);
+    if (strncmp(f[4], f[0], jl) || f[4][jl] != ',') return;
     /* unescape the row */
     char *w = f[4];
     for (char *p = f[4]; *p; p++) {
@@ -169,8 +186,17 @@ static void parse_line(char *line, size_t len, st_records *rec)
     free(rec->files[j]);
     rec->row[j] = row;
     rec->files[j] = files;
-    rec->wall[j] = strtod(f[1], NULL);
+    double wall = strtod(f[1], NULL);
+    rec->wall[j] = isfinite(wall) && wall >= 0 ? wall : 0;
     rec->failed[j] = f[2][0] == '1';
+}
+
+/* "journal-RUN-RANK-THREAD.log" as st_journal_open names it (digits of fixed widths, at least). */
+static int journal_name(const char *name)
+{
+    int run, rank, thread, used = 0;
+    if (sscanf(name, "journal-%6d-%5d-%3d.log%n", &run, &rank, &thread, &used) != 3 || used == 0 || name[used]) return 0;
+    return run >= 0 && rank >= 0 && thread >= 0;
 }
 
 int st_records_read(const char *dir, long njobs, st_records *rec, char *err, size_t errlen)
@@ -193,14 +219,15 @@ int st_records_read(const char *dir, long njobs, st_records *rec, char *err, siz
     size_t n = 0, cap = 0;
     struct dirent *e;
     while ((e = readdir(d))) {
-        if (strncmp(e->d_name, "journal-", 8) || !strstr(e->d_name, ".log")) continue;
+        if (!journal_name(e->d_name)) continue;
         if (n == cap) {
             cap = cap ? 2 * cap : 16;
             char **nn = realloc(names, cap * sizeof *names);
             if (!nn) break;
             names = nn;
         }
-        names[n++] = strdup(e->d_name);
+        if (!(names[n] = strdup(e->d_name))) break;
+        n++;
     }
     closedir(d);
     if (n) qsort(names, n, sizeof *names, cmp_str); /* zero-padded: run order, then rank, thread */
@@ -210,9 +237,22 @@ int st_records_read(const char *dir, long njobs, st_records *rec, char *err, siz
         if (run > maxrun) maxrun = run;
         char path[4400];
         snprintf(path, sizeof path, "%s/%s", jdir, names[i]);
-        FILE *f = fopen(path, "rb");
         free(names[i]);
-        if (!f) continue;
+        names[i] = NULL;
+        /* a regular file only, opened without blocking: a FIFO or a link is refused */
+        struct stat lst;
+        if (lstat(path, &lst) || !S_ISREG(lst.st_mode)) {
+            snprintf(err, errlen, "%s: not a regular file; a journal is one", path);
+            maxrun = -1;
+            break;
+        }
+        int fd = fileio_open_input(path, "journal", err, errlen);
+        FILE *f = fd >= 0 ? fdopen(fd, "rb") : NULL;
+        if (!f) {
+            if (fd >= 0) close(fd), snprintf(err, errlen, "%s: out of memory", path);
+            maxrun = -1;
+            break;
+        }
         char *line = NULL;
         size_t lcap = 0;
         ssize_t len;
@@ -223,6 +263,7 @@ int st_records_read(const char *dir, long njobs, st_records *rec, char *err, siz
         free(line);
         fclose(f);
     }
+    for (size_t i = 0; i < n; i++) free(names[i]);
     free(names);
     return maxrun;
 }
@@ -254,44 +295,50 @@ int st_record_valid(const char *dir, const st_records *rec, long j)
             break;
         }
         *eq = 0;
-        char path[4400], hex[65];
-        snprintf(path, sizeof path, "%s/%s", dir, f);
-        ok = st_sha256_file(path, hex) == 0 && !strcmp(hex, eq + 1);
+        char hex[65], err[256];
+        /* inside the folder only (the rule for paths): a record naming another file is not whole */
+        int fd = st_open_in(dir, f, err, sizeof err);
+        ok = fd >= 0 && st_sha256_fd(fd, hex) == 0 && !strcmp(hex, eq + 1);
+        if (fd >= 0) close(fd);
     }
     free(files);
     return ok;
 }
 
+typedef struct {
+    const st_study *s;
+    const st_records *rec;
+    long shard_k, shard_n;
+} manifest_ctx;
+
+static int manifest_rows(void *ctx, int k, FILE *f)
+{
+    (void)k;
+    const manifest_ctx *m = ctx;
+    char *hdr = st_manifest_header(m->s);
+    if (!hdr) return errno = ENOMEM, -1;
+    fprintf(f, "%s\r\n", hdr);
+    free(hdr);
+    for (long j = m->shard_k; j < m->s->njobs; j += m->shard_n)
+        if (fprintf(f, "%s,%.3f\r\n", m->rec->row[j], m->rec->wall[j]) < 0) return -1;
+    return 0;
+}
+
 int st_manifest_write(const char *dir, const st_study *s, const st_records *rec, long shard_k, long shard_n,
                       long *nfailed, char *err, size_t errlen)
 {
-    char path[4200], tmp[4300];
+    char path[4200];
     snprintf(path, sizeof path, "%s/manifest.csv", dir);
-    void st_temp_name(const char *p, char *out, size_t cap);
-    st_temp_name(path, tmp, sizeof tmp);
-    FILE *f = fopen(tmp, "wb");
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        return -1;
-    }
-    char *hdr = st_manifest_header(s);
-    fprintf(f, "%s\r\n", hdr ? hdr : "");
-    free(hdr);
     *nfailed = 0;
     for (long j = shard_k; j < s->njobs; j += shard_n) {
         if (!rec->row[j]) {
-            fclose(f);
-            unlink(tmp);
             snprintf(err, errlen, "%s: job %ld has no record; run again with --resume", path, j);
             return -1;
         }
         *nfailed += rec->failed[j];
-        fprintf(f, "%s,%.3f\r\n", rec->row[j], rec->wall[j]);
     }
-    if (ferror(f) | fclose(f) || rename(tmp, path)) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        unlink(tmp);
-        return -1;
-    }
-    return 0;
+    /* common/fileio's one write sequence: a temporary sibling, checked, renamed over the name */
+    manifest_ctx m = {s, rec, shard_k, shard_n};
+    const char *paths[1] = {path};
+    return fileio_write_all_streams(paths, 1, manifest_rows, &m, err, errlen) ? -1 : 0;
 }

@@ -10,13 +10,13 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "fileio.h"
 #include "study.h"
 
 static int grow(char **buf, size_t *cap, size_t need)
@@ -54,12 +54,14 @@ void st_csv_field(char **buf, size_t *len, size_t *cap, const char *text, int fi
 
 static int wants_streaks(const st_study *s) { return (s->outputs & (ST_OUT_STREAKS | ST_OUT_OVERLAY)) != 0; }
 
-void st_job_dir(const st_study *s, long j, char *buf, size_t cap)
+void st_job_dir_of(long njobs, long j, char *buf, size_t cap)
 {
     int width = 6;
-    for (long n = s->njobs - 1; n >= 1000000; n /= 10) width++;
+    for (long n = njobs - 1; n >= 1000000; n /= 10) width++;
     snprintf(buf, cap, "jobs/%0*ld", width, j);
 }
+
+void st_job_dir(const st_study *s, long j, char *buf, size_t cap) { st_job_dir_of(s->njobs, j, buf, cap); }
 
 int st_job_files(const st_study *s, long j, char kind[][12], char path[][64])
 {
@@ -119,8 +121,8 @@ char *st_manifest_row(const st_study *s, long j, const st_result *r)
     char num[64];
     snprintf(num, sizeof num, "%ld", j);
     st_csv_field(&buf, &len, &cap, num, 1);
-    char vbuf[16384];
-    char *vals[128];
+    char vbuf[ST_VALUES_MAX];
+    char *vals[ST_MAX_PARAMS];
     st_job_values(s, j, vals, vbuf, sizeof vbuf);
     for (int i = 0; i < s->nvary + s->nrand; i++) st_csv_field(&buf, &len, &cap, vals[i], 0);
     st_csv_field(&buf, &len, &cap, r->status ? "failed" : "ok", 0);
@@ -160,63 +162,94 @@ char *st_manifest_row(const st_study *s, long j, const st_result *r)
     return buf;
 }
 
-/* ---- files --------------------------------------------------------------------------------- */
+/* ---- files ----------------------------------------------------------------------------------
+ *
+ * The rule for paths (docs/study.md): every file a study, a merge or a resume reads or writes is
+ * inside its folder. A path it takes from a journal or a shard's manifest is relative, made of
+ * words of [A-Za-z0-9._-] (no empty, "." or ".." part), and no part of it below the folder is a
+ * symbolic link (checked with lstat); a file it reads is a regular file (common/fileio's
+ * fileio_open_input: opened without blocking, so a FIFO is refused, never waited on). */
 
-static unsigned long temp_counter;
-static pthread_mutex_t temp_lock = PTHREAD_MUTEX_INITIALIZER;
-
-/* "dir/.name.tmp-PID-N.ext": hidden, unique per process and call, keeping the extension. */
-void st_temp_name(const char *path, char *out, size_t cap);
-void st_temp_name(const char *path, char *out, size_t cap)
+int st_rel_path_ok(const char *rel)
 {
-    pthread_mutex_lock(&temp_lock);
-    unsigned long n = ++temp_counter;
-    pthread_mutex_unlock(&temp_lock);
-    const char *slash = strrchr(path, '/');
-    const char *name = slash ? slash + 1 : path;
-    const char *dot = strrchr(name, '.');
-    int dl = (int)(name - path);
-    if (dot && dot != name)
-        snprintf(out, cap, "%.*s.%.*s.tmp-%ld-%lu%s", dl, path, (int)(dot - name), name, (long)getpid(), n, dot);
-    else
-        snprintf(out, cap, "%.*s.%s.tmp-%ld-%lu", dl, path, name, (long)getpid(), n);
+    if (!rel || !*rel || *rel == '/' || strlen(rel) > 255) return 0;
+    for (const char *p = rel; *p;) {
+        const char *e = strchr(p, '/');
+        size_t n = e ? (size_t)(e - p) : strlen(p);
+        if (n == 0 || (n == 1 && p[0] == '.') || (n == 2 && p[0] == '.' && p[1] == '.')) return 0;
+        for (size_t i = 0; i < n; i++) {
+            char c = p[i];
+            if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+                  c == '-'))
+                return 0;
+        }
+        if (!e) break;
+        p = e + 1;
+        if (!*p) return 0; /* a trailing slash */
+    }
+    return 1;
 }
 
-int st_write_atomic(const char *path, const void *data, size_t len, char *err, size_t errlen)
+int st_path_in(const char *dir, const char *rel, char *out, size_t cap, char *err, size_t errlen)
 {
-    char tmp[4200];
-    st_temp_name(path, tmp, sizeof tmp);
-    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+    if (!st_rel_path_ok(rel)) {
+        snprintf(err, errlen, "%s: '%.80s' is not a path inside the study folder (relative, no '..', plain names)", dir,
+                 rel ? rel : "");
         return -1;
     }
-    const char *p = data;
-    size_t left = len;
-    while (left) {
-        ssize_t w = write(fd, p, left);
-        if (w < 0 && errno == EINTR) continue;
-        if (w <= 0) {
-            snprintf(err, errlen, "%s: cannot write: %s", path, strerror(w < 0 ? errno : ENOSPC));
-            close(fd);
-            unlink(tmp);
-            return -1;
-        }
-        p += w;
-        left -= (size_t)w;
-    }
-    if (close(fd) || rename(tmp, path)) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        unlink(tmp);
+    int n = snprintf(out, cap, "%s/%s", dir, rel);
+    if (n < 0 || (size_t)n >= cap) {
+        snprintf(err, errlen, "%s/%.80s: the path is too long", dir, rel);
         return -1;
+    }
+    /* every part below dir: not a symbolic link (a missing part is the caller's to find) */
+    size_t base = strlen(dir) + 1;
+    for (size_t i = base;; i++) {
+        if (out[i] != '/' && out[i]) continue;
+        char c = out[i];
+        out[i] = 0;
+        struct stat st;
+        int link = lstat(out, &st) == 0 && S_ISLNK(st.st_mode);
+        if (link) snprintf(err, errlen, "%s: a symbolic link inside the study folder; not followed", out);
+        out[i] = c;
+        if (link) return -1;
+        if (!c) break;
     }
     return 0;
+}
+
+int st_open_in(const char *dir, const char *rel, char *err, size_t errlen)
+{
+    char path[4400];
+    if (st_path_in(dir, rel, path, sizeof path, err, errlen)) return -1;
+    int fd = fileio_open_input(path, "study folder's file", err, errlen);
+    return fd < 0 ? -1 : fd;
+}
+
+struct buffer_out {
+    const void *data;
+    size_t len;
+};
+
+static int write_buffer(void *ctx, int k, FILE *fp)
+{
+    (void)k;
+    const struct buffer_out *b = ctx;
+    return b->len && fwrite(b->data, 1, b->len, fp) != b->len ? -1 : 0;
+}
+
+/* Through common/fileio's one sequence (temporary sibling, write, check, rename). */
+int st_write_atomic(const char *path, const void *data, size_t len, char *err, size_t errlen)
+{
+    struct buffer_out b = {data, len};
+    const char *paths[1] = {path};
+    return fileio_write_all_streams(paths, 1, write_buffer, &b, err, errlen) ? -1 : 0;
 }
 
 int st_mkdirs(const char *path)
 {
     char buf[4096];
-    snprintf(buf, sizeof buf, "%s", path);
+    if (!*path || snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf) return errno = ENAMETOOLONG, -1;
     for (char *p = buf + 1; *p; p++) {
         if (*p != '/') continue;
         *p = 0;
@@ -225,5 +258,22 @@ int st_mkdirs(const char *path)
     }
     if (mkdir(buf, 0755) && errno != EEXIST) return -1;
     struct stat st;
-    return stat(buf, &st) == 0 && S_ISDIR(st.st_mode) ? 0 : -1;
+    return stat(buf, &st) == 0 && S_ISDIR(st.st_mode) ? 0 : (errno = ENOTDIR, -1);
+}
+
+int st_mkdirs_in(const char *dir, const char *rel)
+{
+    char buf[4400];
+    if (!st_rel_path_ok(rel) || snprintf(buf, sizeof buf, "%s/%s", dir, rel) >= (int)sizeof buf) return errno = EINVAL, -1;
+    for (size_t i = strlen(dir) + 1;; i++) {
+        if (buf[i] != '/' && buf[i]) continue;
+        char c = buf[i];
+        buf[i] = 0;
+        struct stat st;
+        if (mkdir(buf, 0755) && errno != EEXIST) return -1;
+        if (lstat(buf, &st) || !S_ISDIR(st.st_mode)) return errno = ENOTDIR, -1; /* a link or a file */
+        buf[i] = c;
+        if (!c) break;
+    }
+    return 0;
 }

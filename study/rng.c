@@ -7,22 +7,16 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rng.h"
 #include "study.h"
 
-/* SplitMix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators", OOPSLA
- * 2014): the golden-ratio increment and the Stafford variant-13 finaliser. */
-uint64_t st_splitmix64(uint64_t x)
-{
-    x += 0x9E3779B97F4A7C15ull;
-    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-    return x ^ (x >> 31);
-}
-
+/* The draws are common/rng.h's SplitMix64 (the project's one; Steele, Lea and Flood 2014) as a
+ * hash: S_j = H(H(seed) ^ j), U = (H(S_j + k * golden) >> 11) * 2^-53, with H(x) the finaliser of
+ * x + golden (splitmix64_hash). */
 double st_uniform01(uint64_t seed, uint64_t job, uint64_t k)
 {
-    uint64_t state = st_splitmix64(st_splitmix64(seed) ^ job);
-    uint64_t x = st_splitmix64(state + k * 0x9E3779B97F4A7C15ull);
+    uint64_t state = splitmix64_hash(splitmix64_hash(seed) ^ job);
+    uint64_t x = splitmix64_hash(state + k * 0x9E3779B97F4A7C15ull);
     return (double)(x >> 11) * 0x1.0p-53;
 }
 

@@ -1,9 +1,12 @@
 /* sha256.c — SHA-256 (FIPS 180-4, section 6.2), written here for the study manifest's checksums.
  * Big-endian message schedule, 64 rounds with the constants of section 4.2.2 (the first 32 bits of
  * the fractional parts of the cube roots of the first 64 primes), padding of section 5.1.1. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "fileio.h"
 #include "study.h"
 
 static const uint32_t K[64] = {
@@ -82,20 +85,30 @@ void st_sha256_hex(const uint8_t d[32], char hex[65])
     for (int i = 0; i < 32; i++) snprintf(hex + 2 * i, 3, "%02x", d[i]);
 }
 
-int st_sha256_file(const char *path, char hex[65])
+int st_sha256_fd(int fd, char hex[65])
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) return -1;
     st_sha256 s;
     st_sha256_init(&s);
     char buf[65536];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, f)) > 0) st_sha256_update(&s, buf, n);
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) return -1;
+    for (;;) {
+        ssize_t n = read(fd, buf, sizeof buf);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) return -1;
+        if (n == 0) break;
+        st_sha256_update(&s, buf, (size_t)n);
+    }
     uint8_t d[32];
     st_sha256_final(&s, d);
     st_sha256_hex(d, hex);
     return 0;
+}
+
+int st_sha256_file(const char *path, char hex[65])
+{
+    char err[64];
+    int fd = fileio_open_input(path, "file", err, sizeof err); /* a regular file, never a FIFO waited on */
+    if (fd < 0) return -1;
+    int rc = st_sha256_fd(fd, hex);
+    close(fd);
+    return rc;
 }

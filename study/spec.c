@@ -28,6 +28,7 @@
 #include "breakshot/breakshot.h"
 #include "fileio.h"
 #include "number.h"
+#include "vec.h"
 #include "scene.h"
 #include "study.h"
 
@@ -111,6 +112,8 @@ static int is_scalar(struct fy_node *n) { return n && fy_node_get_type(n) == FYN
 static int get_double(ctx *c, struct fy_node *n, const char *what, double *out)
 {
     if (!is_scalar(n)) return fail_at(c, n, "%s: expected a number", what);
+    if (fy_node_get_style(n) != FYNS_PLAIN) /* "10" is a string, not a number */
+        return fail_at(c, n, "%s: expected a number, got a quoted string", what);
     size_t len = 0;
     const char *s = fy_node_get_scalar(n, &len);
     double v;
@@ -150,6 +153,34 @@ static char *flow_text(struct fy_node *n)
 
 /* ---- parsing ------------------------------------------------------------------------------- */
 
+/* What the scene's rules refuse, refused in a study file before anything reads it: an alias (a
+ * scene takes no alias either: its value is not a number), and nesting deeper than a scene's
+ * (libfyaml's emitter recurses). */
+#define ST_MAX_DEPTH 16
+static int check_nodes(ctx *c, struct fy_node *n, int depth)
+{
+    if (!n) return 0;
+    if (fy_node_get_style(n) == FYNS_ALIAS) {
+        size_t len = 0;
+        const char *t = fy_node_get_scalar(n, &len);
+        return fail_at(c, n, "an alias (*%.*s): a study file, as a scene file, takes none", (int)(len < 40 ? len : 40),
+                       t ? t : "");
+    }
+    if (depth > ST_MAX_DEPTH) return fail_at(c, n, "nested more than %d levels deep", ST_MAX_DEPTH);
+    void *it = NULL;
+    if (fy_node_get_type(n) == FYNT_MAPPING) {
+        struct fy_node_pair *p;
+        while ((p = fy_node_mapping_iterate(n, &it)))
+            if (check_nodes(c, fy_node_pair_key(p), depth + 1) || check_nodes(c, fy_node_pair_value(p), depth + 1))
+                return -1;
+    } else if (fy_node_get_type(n) == FYNT_SEQUENCE) {
+        struct fy_node *v;
+        while ((v = fy_node_sequence_iterate(n, &it)))
+            if (check_nodes(c, v, depth + 1)) return -1;
+    }
+    return 0;
+}
+
 static const char *const OUTPUT_NAMES[] = {"summary", "traj", "events", "image", "coverage", "streaks", "truth", "overlay", NULL};
 
 static int check_keys(ctx *c, struct fy_node *map, const char *section, const char *const *allowed)
@@ -180,7 +211,13 @@ static int param_key(ctx *c, struct fy_node *k, st_param *p, const char *section
     p->key = scalar_dup(k);
     if (!p->key) return fail_at(c, k, "out of memory");
     pos_of(k, &p->line, &p->col);
-    size_t n = strlen(p->key);
+    size_t n = strlen(p->key), parts = 1;
+    for (const char *q = p->key; *q; q++) parts += *q == '.';
+    if (n > ST_MAX_KEY_LEN)
+        return fail_at(c, k, "%s: a key of %zu bytes; at most %d", section, n, ST_MAX_KEY_LEN);
+    if (parts > ST_MAX_KEY_PARTS)
+        return fail_at(c, k, "%s: '%.40s...' has %zu dotted parts; a scene key has at most %d", section, p->key, parts,
+                       ST_MAX_KEY_PARTS);
     if (!n || p->key[0] == '.' || p->key[n - 1] == '.' || strstr(p->key, ".."))
         return fail_at(c, k, "%s: '%s' is not a dotted scene key such as camera.shutter", section, p->key);
     return 0;
@@ -254,6 +291,8 @@ static int parse_dist(ctx *c, struct fy_node *spec, st_param *p)
         return -1;
     if (p->dist == ST_DIST_UNIFORM && !(p->a <= p->b))
         return fail_at(c, v, "%s: needs a <= b, got [%g, %g]", what, p->a, p->b);
+    if (p->dist == ST_DIST_UNIFORM && !isfinite(p->b - p->a)) /* a + (b - a) u must be a number */
+        return fail_at(c, v, "%s: b - a must be a finite number, got [%g, %g]", what, p->a, p->b);
     if (p->dist == ST_DIST_NORMAL && !(p->b >= 0))
         return fail_at(c, v, "%s: the standard deviation must not be negative, got %g", what, p->b);
     return 0;
@@ -284,6 +323,33 @@ static int parse_random(ctx *c, struct fy_node *map, st_study *s)
         st_param *p = &s->rand[s->nrand++];
         if (param_key(c, fy_node_pair_key(pr), p, "random.set")) return -1;
         if (parse_dist(c, fy_node_pair_value(pr), p)) return -1;
+    }
+    return 0;
+}
+
+/* The fixed room of a job's values (ST_MAX_PARAMS keys, ST_VALUES_MAX bytes of text): refused
+ * here, before any work, rather than cut short in a job. */
+static int check_limits(ctx *c, const st_study *s, struct fy_node *vary, struct fy_node *rnd)
+{
+    int np = s->nvary + s->nrand;
+    if (np > ST_MAX_PARAMS)
+        return fail_at(c, s->nvary > ST_MAX_PARAMS ? vary : rnd, "%d varied keys (vary and random.set); at most %d", np,
+                       ST_MAX_PARAMS);
+    size_t total = 0;
+    for (int i = 0; i < np; i++) {
+        const st_param *p = i < s->nvary ? &s->vary[i] : &s->rand[i - s->nvary];
+        size_t longest = 32; /* a drawn number's text is shorter */
+        for (int v = 0; v < p->nvalues; v++) {
+            size_t l = strlen(p->values[v]);
+            if (l > ST_MAX_VALUE_LEN)
+                return fail_msg(c, "%s:%d:%d: a value of %zu bytes as text; at most %d", c->path, p->vline[v], p->vcol[v], l,
+                                ST_MAX_VALUE_LEN);
+            if (l > longest) longest = l;
+        }
+        total += longest + 1;
+        if (total > ST_VALUES_MAX)
+            return fail_msg(c, "%s:%d:%d: the values of one job would take more than %d bytes as text", c->path, p->line,
+                            p->col, ST_VALUES_MAX);
     }
     return 0;
 }
@@ -560,27 +626,21 @@ int st_study_load_string(const char *text, size_t len, const char *path, st_stud
     ctx c = {path, err, errlen, 0};
     size_t blen = 0;
     char *btext = NULL;
-    struct fy_diag_cfg dcfg;
-    fy_diag_cfg_default(&dcfg);
-    dcfg.fp = NULL;
-    dcfg.colorize = false;
-    struct fy_diag *diag = fy_diag_create(&dcfg);
-    if (diag) fy_diag_set_collect_errors(diag, true);
-    struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET | FYPCF_COLLECT_DIAG, .diag = diag};
-    struct fy_document *doc = fy_document_build_from_string(&cfg, text, len);
+    /* read as a scene file is (common/scene.c): one document, libfyaml's errors with their place */
+    scene_yaml_doc *ydoc = NULL;
+    struct fy_document *doc = NULL;
     int rc = -1;
-    if (!doc) {
-        void *it = NULL;
-        struct fy_diag_error *e = diag ? fy_diag_errors_iterate(diag, &it) : NULL;
-        if (e) snprintf(err, errlen, "%s:%d:%d: YAML syntax: %s", path, e->line, e->column, e->msg);
-        else snprintf(err, errlen, "%s: not a valid YAML file", path);
+    if (scene_yaml_document(text, len, path, &ydoc, &doc, err, errlen) != 0) {
+        char *sc = strstr(err, "a scene file holds one YAML document");
+        if (sc) memcpy(sc, "a study", 7); /* "a study file holds one ..." */
         goto done;
     }
-    struct fy_node *root = fy_document_root(doc);
+    struct fy_node *root = doc ? fy_document_root(doc) : NULL;
     if (!root || fy_node_get_type(root) != FYNT_MAPPING) {
         fail_at(&c, root, "a study file is a mapping with base, vary, random, outputs, format, max_events");
         goto done;
     }
+    if (check_nodes(&c, root, 0)) goto done;
     if (check_keys(&c, root, "the study", top)) goto done;
     struct fy_node *base = fy_node_mapping_lookup_by_string(root, "base", FY_NT);
     struct fy_node *vary = fy_node_mapping_lookup_by_string(root, "vary", FY_NT);
@@ -595,6 +655,7 @@ int st_study_load_string(const char *text, size_t len, const char *path, st_stud
     }
     if (vary && parse_vary(&c, vary, s)) goto done;
     if (rnd && parse_random(&c, rnd, s)) goto done;
+    if (check_limits(&c, s, vary, rnd)) goto done;
     if (!outs) {
         s->outputs = ST_OUT_SUMMARY;
     } else if (parse_outputs(&c, outs, s)) {
@@ -656,8 +717,7 @@ int st_study_load_string(const char *text, size_t len, const char *path, st_stud
     st_sha256_hex(d, s->hash);
     rc = 0;
 done:
-    if (doc) fy_document_destroy(doc);
-    if (diag) fy_diag_destroy(diag);
+    scene_yaml_document_free(ydoc);
     free(btext);
     if (rc) st_study_free(s);
     return rc;
@@ -698,16 +758,16 @@ static void job_values(const st_study *s, long j, char **vals, char *buf, size_t
     /* grid point g: mixed radix, the last key fastest */
     long rest = g;
     int n = s->nvary;
-    long idx[64];
+    long idx[ST_MAX_PARAMS];
     for (int i = n - 1; i >= 0; i--) {
-        idx[i < 64 ? i : 63] = rest % s->vary[i].nvalues;
+        idx[i] = rest % s->vary[i].nvalues;
         rest /= s->vary[i].nvalues;
     }
     for (int i = 0; i < n + s->nrand; i++) {
         char *out = buf + used;
         size_t room = cap - used;
         if (i < n) {
-            snprintf(out, room, "%s", s->vary[i].values[idx[i < 64 ? i : 63]]);
+            snprintf(out, room, "%s", s->vary[i].values[idx[i]]);
         } else {
             const st_param *p = &s->rand[i - n];
             /* key k of the random set uses draws 2k and 2k + 1 of the job */
@@ -719,7 +779,7 @@ static void job_values(const st_study *s, long j, char **vals, char *buf, size_t
             } else if (p->dist == ST_DIST_NORMAL) {
                 /* Box–Muller (Box and Muller 1958): 1 - u is in (0, 1], so the log is finite */
                 double u2 = st_uniform01(s->seed, (uint64_t)j, k + 1);
-                double z = sqrt(-2.0 * log(1.0 - u)) * cos(2.0 * 3.14159265358979323846 * u2);
+                double z = sqrt(-2.0 * log(1.0 - u)) * cos(2.0 * PI * u2);
                 st_format_double(p->a + p->b * z, out, room);
             } else {
                 int c = (int)(u * p->nvalues);
@@ -740,7 +800,7 @@ void st_job_values(const st_study *s, long j, char **vals, char *buf, size_t cap
     static _Thread_local unsigned long last_uid;
     static _Thread_local long last_j = -1;
     static _Thread_local size_t last_len;
-    static _Thread_local char last[16384];
+    static _Thread_local char last[ST_VALUES_MAX];
     int n = s->nvary + s->nrand;
     if (s->uid == 0 || last_uid != s->uid || last_j != j || cap < last_len) {
         job_values(s, j, vals, buf, cap);
@@ -762,9 +822,9 @@ void st_job_values(const st_study *s, long j, char **vals, char *buf, size_t cap
 char *st_job_yaml(const st_study *s, long j, size_t *len)
 {
     int np = s->nvary + s->nrand;
-    char buf[16384];
-    char *vals[128];
-    if (np > 128) return NULL;
+    char buf[ST_VALUES_MAX];
+    char *vals[ST_MAX_PARAMS];
+    if (np > ST_MAX_PARAMS) return NULL;
     st_job_values(s, j, vals, buf, sizeof buf);
     size_t total = s->tmpl.textlen;
     for (int i = 0; i < np; i++) total += strlen(vals[i]);

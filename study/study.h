@@ -25,10 +25,11 @@ void st_sha256_init(st_sha256 *s);
 void st_sha256_update(st_sha256 *s, const void *data, size_t n);
 void st_sha256_final(st_sha256 *s, uint8_t out[32]);
 void st_sha256_hex(const uint8_t d[32], char hex[65]);
-int st_sha256_file(const char *path, char hex[65]); /* 0, or -1 if it cannot be read */
+int st_sha256_file(const char *path, char hex[65]); /* 0, or -1 if it cannot be read (or is no regular file) */
+int st_sha256_fd(int fd, char hex[65]);            /* of what is left to read on fd: 0 or -1 */
 
 /* ---- counter-based random numbers (spec.c) ------------------------------------------------ */
-uint64_t st_splitmix64(uint64_t x);                     /* the SplitMix64 finaliser of x + golden */
+/* SplitMix64 is common/rng.h's (splitmix64_hash). */
 double st_uniform01(uint64_t seed, uint64_t job, uint64_t k); /* k-th draw of job: [0, 1) */
 
 /* ---- the study file (spec.c) -------------------------------------------------------------- */
@@ -45,6 +46,13 @@ enum {
 #define ST_RENDER_OUTPUTS (ST_OUT_IMAGE | ST_OUT_COVERAGE | ST_OUT_STREAKS | ST_OUT_OVERLAY)
 
 typedef enum { ST_DIST_UNIFORM, ST_DIST_NORMAL, ST_DIST_CHOICE } st_dist;
+
+/* Limits of a study file, each refused with its own message before any work: */
+#define ST_MAX_PARAMS 128      /* varied keys (vary and random.set together) */
+#define ST_MAX_KEY_PARTS 16    /* dotted parts of a key (the scene's deepest are 4: balls.0.at.1) */
+#define ST_MAX_KEY_LEN 200     /* bytes of a key */
+#define ST_VALUES_MAX 16384    /* bytes of one job's values as text, NULs included */
+#define ST_MAX_VALUE_LEN 4096  /* bytes of one value as text */
 
 typedef struct {
     char *key;        /* dotted scene key ("camera.shutter", "balls.0.at.1") */
@@ -142,10 +150,23 @@ void st_csv_field(char **buf, size_t *len, size_t *cap, const char *text, int fi
 /* The output files job j writes, in manifest order (kind and relative path). */
 int st_job_files(const st_study *s, long j, char kind[][12], char path[][64]);
 void st_job_dir(const st_study *s, long j, char *buf, size_t cap); /* "jobs/000012" */
+void st_job_dir_of(long njobs, long j, char *buf, size_t cap);      /* the same from the number of jobs */
 
 /* Write len bytes to path atomically (temporary sibling, rename). 0 or -1 with err. */
 int st_write_atomic(const char *path, const void *data, size_t len, char *err, size_t errlen);
-int st_mkdirs(const char *path); /* mkdir -p; 0 or -1 */
+int st_mkdirs(const char *path); /* mkdir -p; 0 or -1 (errno set) */
+
+/* The rule for paths (docs/study.md): a path read from a journal or a shard's manifest is
+ * relative, of plain names ([A-Za-z0-9._-], no "", "." or ".." part, at most 255 bytes). */
+int st_rel_path_ok(const char *rel);
+/* dir/rel into out, when rel is such a path and no part of it below dir is a symbolic link: 0, or
+ * -1 with the reason in err. */
+int st_path_in(const char *dir, const char *rel, char *out, size_t cap, char *err, size_t errlen);
+/* Open dir/rel for reading under that rule, a regular file only (fileio_open_input: a FIFO is
+ * refused, never waited on): the descriptor, or -1 with err. */
+int st_open_in(const char *dir, const char *rel, char *err, size_t errlen);
+/* mkdir -p of dir/rel, every part below dir a real folder (not a link): 0 or -1 (errno set). */
+int st_mkdirs_in(const char *dir, const char *rel);
 
 /* ---- the journal (journal.c) -------------------------------------------------------------- */
 /* Each worker appends one line per finished job to its own journal file under DIR/.jobs/ (a torn
@@ -192,6 +213,28 @@ int st_manifest_write(const char *dir, const st_study *s, const st_records *rec,
 /* Run job j of the study into DIR: write its outputs, fill r. Never fails as a function: a job's
  * failure is r->status = 1 with the message. noop: do nothing (scheduler benchmarks). */
 void st_run_job(const st_study *s, const char *dir, long j, st_result *r);
+
+/* ---- the study folder's identity and --merge (merge.c) -------------------------------------- */
+#define ST_MAX_JOBS 2000000000L   /* jobs of a study */
+#define ST_MAX_SHARDS ST_MAX_JOBS /* N of --shard K/N */
+#define ST_MAX_MERGE 4096         /* shard folders of one --merge */
+
+typedef struct {
+    char hash[65];    /* study_sha256 */
+    long njobs, k, n; /* jobs=, shard=K/N */
+} st_info;
+
+/* Read DIR/.jobs/study.info strictly (a regular file under the rule for paths; every number in
+ * range): 0; 1 if there is none; -1 with the reason in err. */
+int st_info_read(const char *dir, st_info *info, char *err, size_t errlen);
+/* "K/N": digits only, 0 <= K < N <= ST_MAX_SHARDS: 0 or -1. */
+int st_parse_shard(const char *text, long *k, long *n);
+/* How many of njobs jobs have j mod n = k (no overflow for any n). */
+long st_shard_jobs(long njobs, long k, long n);
+/* --merge DIR... -o OUT: the exit status (0, 1 some job failed or a file could not be read or
+ * written, 2 the folders are not the shards of one study, or OUT holds something). Atomic: OUT
+ * appears whole or not at all. */
+int st_merge(char **dirs, int ndirs, const char *out, int quiet);
 
 /* ---- the program (cli.c, sched.c) --------------------------------------------------------- */
 int study_main(int argc, char **argv);

@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "../study/study.h"
+#include "rng.h"
 #include "scene.h"
 #include "status.h"
 #include "testutil.h"
@@ -90,10 +91,10 @@ Test(study, sha256_standard_vectors)
 Test(study, splitmix64_reference_outputs)
 {
     const uint64_t g = 0x9E3779B97F4A7C15ull;
-    cr_expect_eq(st_splitmix64(1234567), 6457827717110365317ull);
-    cr_expect_eq(st_splitmix64(1234567 + g), 3203168211198807973ull);
-    cr_expect_eq(st_splitmix64(1234567 + 2 * g), 9817491932198370423ull);
-    cr_expect_eq(st_splitmix64(0), 0xE220A8397B1DCDAFull);
+    cr_expect_eq(splitmix64_hash(1234567), 6457827717110365317ull);
+    cr_expect_eq(splitmix64_hash(1234567 + g), 3203168211198807973ull);
+    cr_expect_eq(splitmix64_hash(1234567 + 2 * g), 9817491932198370423ull);
+    cr_expect_eq(splitmix64_hash(0), 0xE220A8397B1DCDAFull);
 }
 
 /* The job draws are uniform on [0, 1): mean 1/2 and variance 1/12 within 5 sigma over 2e5 jobs,
@@ -659,10 +660,13 @@ Test(study_cli, failing_jobs_are_recorded)
     char *dir = tu_tempdir();
     free(tu_write_file(dir, "three.yaml", SCENE3));
     free(tu_write_file(dir, "s.yaml", "base: three.yaml\nvary:\n  shot.speed: [2, -1, 3, 4]\noutputs: [summary, traj]\n"));
-    /* job 3's trajectory cannot be renamed into place: a folder stands there */
-    cr_assert_eq(run("mkdir -p '%s/out/jobs/000003/traj.csv'", dir), 0);
+    /* job 3's trajectory cannot be renamed into place: a folder stands there (put there after a
+       first run, since a new study refuses a folder with jobs/ in it; --resume reruns job 3) */
     char *out = NULL;
     cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o out -q", dir, bin), 1, "%s", out);
+    free(out);
+    cr_assert_eq(run("rm '%s/out/jobs/000003/traj.csv' && mkdir -p '%s/out/jobs/000003/traj.csv'", dir, dir), 0);
+    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o out -q --resume", dir, bin), 1, "%s", out);
     free(out);
     char path[1024];
     snprintf(path, sizeof path, "%s/out", dir);
@@ -721,7 +725,7 @@ Test(study_cli, bad_study_files)
     /* a bad usage */
     char *out = NULL;
     cr_expect_eq(run_out(&out, "'%s' --shard 3/3 x.yaml -o y", bin), 2);
-    cr_expect(strstr(out, "--shard: expected K/N (0 <= K < N), got '3/3'"), "%s", out);
+    cr_expect(strstr(out, "--shard: expected K/N, whole numbers with 0 <= K < N <= 2000000000, got '3/3'"), "%s", out);
     free(out);
     cr_expect_eq(run_out(&out, "'%s' --help", bin), 0);
     cr_expect(strstr(out, "usage: breakshot-study STUDY.yaml -o DIR") && strstr(out, "Exit status"), "%s", out);
