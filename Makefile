@@ -163,6 +163,7 @@ $(eval $(call study_flavour,$(BUILD)))
 $(eval $(call study_flavour,$(BUILD)/asan))
 $(eval $(call study_flavour,$(BUILD)/fuzz))
 $(BUILD)/fuzz/obj/tests/fuzz/fuzz_study.o $(BUILD)/asan/obj/tests/fuzz/fuzz_study.o: CFLAGS += -Iinclude -Istudy
+$(BUILD)/fuzz/obj/tests/fuzz/fuzz_merge.o $(BUILD)/asan/obj/tests/fuzz/fuzz_merge.o: CFLAGS += -Iinclude -Istudy
 PROGRAMS += $(if $(wildcard study/main.c),breakshot-study)
 # ---- end of breakshot-study ----------------------------------------------------------------------
 
@@ -170,7 +171,7 @@ PROGRAMS += $(if $(wildcard study/main.c),breakshot-study)
 # $(BUILD)/fuzz: the libraries and harnesses built by clang with libFuzzer's coverage and ASan/UBSan
 # (`make fuzz`); the same harness sources are also built by gcc into $(BUILD)/asan with
 # tests/fuzz/replay.c as their main(), which `make test` runs over the saved corpus.
-FUZZERS      := scene traj streak image study
+FUZZERS      := scene traj streak image study merge
 FUZZ_SECONDS ?= 60
 FUZZ_RUNS    ?=
 $(BUILD)/fuzz/%: CC := clang
@@ -183,6 +184,7 @@ fuzz_libs_traj   = lib/libbreakshot_common.a
 fuzz_libs_streak = lib/libbreakshot_render.a lib/libbreakshot_streak.a lib/libbreakshot_image.a lib/libbreakshot_common.a
 fuzz_libs_image  = lib/libbreakshot_image.a lib/libbreakshot_common.a
 fuzz_libs_study  = lib/libbreakshot_study.a lib/libbreakshot.a
+fuzz_libs_merge  = lib/libbreakshot_study.a lib/libbreakshot.a
 fuzz_ldlibs = $(CV_LIBS) $(OIIO_LIBS) $(PKG_LIBS) -lm
 
 define fuzzer
@@ -214,7 +216,13 @@ $(BUILD)/fault/bin/faulty-render: $(BUILD)/fault/obj/render/main.o $(BUILD)/faul
 $(BUILD)/fault/bin/faulty-streak: $(BUILD)/fault/obj/tools/streak/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_render.a $(BUILD)/fault/lib/libbreakshot_streak.a $(BUILD)/fault/lib/libbreakshot_image.a $(BUILD)/fault/lib/libbreakshot_common.a
 	@mkdir -p $(@D)
 	$(CXX) $^ -o $@ $(FAULT_WRAP) $(CV_LIBS) $(OIIO_LIBS) $(LDLIBS_BASE)
-FAULT_BINS := $(BUILD)/fault/bin/faulty-sim $(BUILD)/fault/bin/faulty-render $(BUILD)/fault/bin/faulty-streak
+# breakshot-study under the same injection (its allocation sweeps and the full-disk merge of run.sh)
+$(eval $(call study_flavour,$(BUILD)/fault))
+$(BUILD)/fault/bin/faulty-study: $(BUILD)/fault/obj/study/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_study.a $(BUILD)/fault/lib/libbreakshot.a
+	@mkdir -p $(@D)
+	$(CXX) $^ -o $@ $(FAULT_WRAP) $(MPI_LIBS) $(CV_LIBS) $(OIIO_LIBS) $(LDLIBS_BASE) -lpthread
+FAULT_BINS := $(BUILD)/fault/bin/faulty-sim $(BUILD)/fault/bin/faulty-render $(BUILD)/fault/bin/faulty-streak \
+              $(BUILD)/fault/bin/faulty-study
 
 .PHONY: all help deps build asan test test-release test-asan test-install test-python test-fuzz-corpus test-fault \
         fuzz fuzz-build demo bench sweep tradeoffs pockets streak-accuracy mutants clean install \

@@ -203,7 +203,7 @@ static void *worker(void *arg)
         long j = rs->pending ? rs->pending[k] : rs->shard_k + k * rs->shard_n;
         st_result *r = malloc(sizeof *r);
         if (!r) {
-            atomic_store(&rs->journal_error, 1);
+            atomic_store(&rs->journal_error, 2); /* memory: the job is not run, --resume runs it */
             continue;
         }
         st_run_job(rs->s, rs->dir, j, r);
@@ -211,7 +211,8 @@ static void *worker(void *arg)
         if (rs->crash_after == nth && !rs->crash_journal) raise(SIGKILL);
         double r0 = now();
         char *row = st_manifest_row(rs->s, j, r);
-        if (!row || jn.fd < 0 || st_journal_append(&jn, j, row, r)) atomic_store(&rs->journal_error, 1);
+        if (!row) atomic_store(&rs->journal_error, 2);
+        else if (jn.fd < 0 || st_journal_append(&jn, j, row, r)) atomic_store(&rs->journal_error, jn.fd >= 0 && errno == ENOMEM ? 2 : 1);
         if (rs->crash_after == nth && rs->crash_journal) raise(SIGKILL);
         free(row);
         if (r->status) atomic_fetch_add(&rs->failed, 1);
@@ -502,9 +503,10 @@ int study_main(int argc, char **argv)
     }
     char err[2048];
     st_study s;
-    if (st_study_load(study_path, &s, err, sizeof err)) {
+    int lrc = st_study_load(study_path, &s, err, sizeof err);
+    if (lrc) {
         if (rank == 0) fprintf(stderr, "breakshot-study: %s\n", err);
-        return finish(mpi, 2);
+        return finish(mpi, lrc == -2 ? 1 : 2); /* memory or I/O: 1; a bad study file: 2 */
     }
     if (bare) {
         int rc = bench_bare(&s);
@@ -516,11 +518,12 @@ int study_main(int argc, char **argv)
         if (rank == 0) {
             char *h = st_manifest_header(&s);
             /* the header up to the status column */
-            char *cut = strstr(h, ",status,");
+            char *cut = h ? strstr(h, ",status,") : NULL;
             if (cut) *cut = 0;
-            printf("%s\r\n", h);
+            if (h) printf("%s\r\n", h);
+            else rc = 1;
             free(h);
-            for (long j = shard_k; j < s.njobs; j += shard_n) {
+            for (long j = shard_k; !rc && j < s.njobs; j += shard_n) {
                 char vbuf[ST_VALUES_MAX], *vals[ST_MAX_PARAMS], *buf = NULL;
                 size_t len = 0, cap = 0;
                 char num[32];
@@ -528,10 +531,12 @@ int study_main(int argc, char **argv)
                 st_csv_field(&buf, &len, &cap, num, 1);
                 st_job_values(&s, j, vals, vbuf, sizeof vbuf);
                 for (int i = 0; i < s.nvary + s.nrand; i++) st_csv_field(&buf, &len, &cap, vals[i], 0);
-                printf("%s\r\n", buf);
+                if (buf) printf("%s\r\n", buf);
+                else rc = 1;
                 free(buf);
             }
-            if (!quiet) fprintf(stderr, "breakshot-study: %s: %ld jobs (dry run: nothing run)\n", study_path, s.njobs);
+            if (rc) fprintf(stderr, "breakshot-study: out of memory\n");
+            else if (!quiet) fprintf(stderr, "breakshot-study: %s: %ld jobs (dry run: nothing run)\n", study_path, s.njobs);
         }
         st_study_free(&s);
         return finish(mpi, rc);
@@ -550,7 +555,7 @@ int study_main(int argc, char **argv)
         long nshard = st_shard_jobs(s.njobs, shard_k, shard_n);
         if (ir < 0) {
             fprintf(stderr, "breakshot-study: %s\n", err);
-            code = 2;
+            code = ir == -2 ? 1 : 2; /* cannot be read (memory, I/O), or not a study's */
         } else if (has_info && !resume) {
             fprintf(stderr, "breakshot-study: %s already holds a study; --resume continues it, or choose another -o\n", out);
             code = 2;
@@ -700,7 +705,9 @@ int study_main(int argc, char **argv)
                        per * sc, per * ck, per * fr, per * (jw - sim - sc - ck - fr), per * rw,
                        per * (wall * (double)(threads > 0 ? threads : 1) - jw - rw));
             }
-            if (jerr) fprintf(stderr, "breakshot-study: a journal record could not be written; --resume runs those jobs again\n");
+            if (jerr)
+                fprintf(stderr, "breakshot-study: %s; --resume runs those jobs again\n",
+                        jerr == 2 ? "out of memory for a job or its journal record" : "a journal record could not be written");
             st_records_free(&rec);
         }
     }

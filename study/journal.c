@@ -80,6 +80,7 @@ int st_journal_flush(st_journal *jn)
         ssize_t w = write(jn->fd, p, left);
         if (w < 0 && errno == EINTR) continue;
         if (w <= 0) {
+            if (w == 0 || errno == ENOMEM) errno = EIO;
             rc = -1;
             break;
         }
@@ -98,7 +99,7 @@ int st_journal_append(st_journal *jn, long j, const char *row, const st_result *
         size_t nc = jn->cap ? jn->cap : 4096;
         while (nc < need) nc *= 2;
         char *nb = realloc(jn->buf, nc);
-        if (!nb) return -1;
+        if (!nb) return errno = ENOMEM, -1;
         jn->buf = nb;
         jn->cap = nc;
     }
@@ -138,7 +139,7 @@ int st_journal_close(st_journal *jn)
 
 static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
 
-static void parse_line(char *line, size_t len, st_records *rec)
+static int parse_line(char *line, size_t len, st_records *rec)
 {
     /* the checksum covers everything before the last TAB */
     char *tab = NULL;
@@ -147,24 +148,24 @@ static void parse_line(char *line, size_t len, st_records *rec)
             tab = line + i;
             break;
         }
-    if (!tab || (size_t)(line + len - tab - 1) != 16) return;
+    if (!tab || (size_t)(line + len - tab - 1) != 16) return 0;
     char *end = NULL;
     unsigned long long h = strtoull(tab + 1, &end, 16);
-    if (end != line + len || h != fnv1a(line, (size_t)(tab - line))) return;
+    if (end != line + len || h != fnv1a(line, (size_t)(tab - line))) return 0;
     *tab = 0;
     char *f[5];
     char *s = line;
     for (int i = 0; i < 5; i++) {
         f[i] = s;
         char *t = i < 4 ? strchr(s, '\t') : NULL;
-        if (i < 4 && !t) return;
+        if (i < 4 && !t) return 0;
         if (t) *t = 0, s = t + 1;
     }
     long j = strtol(f[0], &end, 10);
-    if (*end || end == f[0] || j < 0 || j >= rec->njobs) return;
+    if (*end || end == f[0] || j < 0 || j >= rec->njobs) return 0;
     /* the row is the job's own: it starts with its number */
     size_t jl = strlen(f[0]);
-    if (strncmp(f[4], f[0], jl) || f[4][jl] != ',') return;
+    if (strncmp(f[4], f[0], jl) || f[4][jl] != ',') return 0;
     /* unescape the row */
     char *w = f[4];
     for (char *p = f[4]; *p; p++) {
@@ -180,7 +181,7 @@ static void parse_line(char *line, size_t len, st_records *rec)
     if (!row || !files) {
         free(row);
         free(files);
-        return;
+        return -1; /* memory: the reading fails (a record dropped would look like a lost one) */
     }
     free(rec->row[j]);
     free(rec->files[j]);
@@ -189,6 +190,7 @@ static void parse_line(char *line, size_t len, st_records *rec)
     double wall = strtod(f[1], NULL);
     rec->wall[j] = isfinite(wall) && wall >= 0 ? wall : 0;
     rec->failed[j] = f[2][0] == '1';
+    return 0;
 }
 
 /* "journal-RUN-RANK-THREAD.log" as st_journal_open names it (digits of fixed widths, at least). */
@@ -232,7 +234,7 @@ int st_records_read(const char *dir, long njobs, st_records *rec, char *err, siz
     closedir(d);
     if (n) qsort(names, n, sizeof *names, cmp_str); /* zero-padded: run order, then rank, thread */
     int maxrun = 0;
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = 0; i < n && maxrun >= 0; i++) {
         int run = atoi(names[i] + 8);
         if (run > maxrun) maxrun = run;
         char path[4400];
@@ -258,7 +260,11 @@ int st_records_read(const char *dir, long njobs, st_records *rec, char *err, siz
         ssize_t len;
         while ((len = getline(&line, &lcap, f)) > 0) {
             if (line[len - 1] != '\n') break; /* torn last line */
-            parse_line(line, (size_t)len - 1, rec);
+            if (parse_line(line, (size_t)len - 1, rec)) {
+                snprintf(err, errlen, "%s: out of memory for the job records", path);
+                maxrun = -1;
+                break;
+            }
         }
         free(line);
         fclose(f);

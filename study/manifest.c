@@ -33,8 +33,15 @@ static int grow(char **buf, size_t *cap, size_t need)
 
 void st_csv_field(char **buf, size_t *len, size_t *cap, const char *text, int first)
 {
+    if (*len == ST_CSV_FAILED) return;
     size_t tl = strlen(text);
-    if (grow(buf, cap, *len + 2 * tl + 4)) return;
+    if (grow(buf, cap, *len + 2 * tl + 4)) { /* memory: the record is lost, not cut short */
+        free(*buf);
+        *buf = NULL;
+        *cap = 0;
+        *len = ST_CSV_FAILED;
+        return;
+    }
     char *w = *buf + *len;
     if (!first) *w++ = ',';
     if (strpbrk(text, ",\"\r\n")) {
@@ -111,7 +118,7 @@ char *st_manifest_header(const st_study *s)
         }
     }
     st_csv_field(&buf, &len, &cap, "wall_s", 0);
-    return buf;
+    return len == ST_CSV_FAILED ? NULL : buf;
 }
 
 char *st_manifest_row(const st_study *s, long j, const st_result *r)
@@ -159,7 +166,7 @@ char *st_manifest_row(const st_study *s, long j, const st_result *r)
             st_csv_field(&buf, &len, &cap, num, 0);
         }
     }
-    return buf;
+    return len == ST_CSV_FAILED ? NULL : buf;
 }
 
 /* ---- files ----------------------------------------------------------------------------------

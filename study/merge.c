@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "fileio.h"
+#include "status.h"
 #include "study.h"
 
 /* ---- study.info ---------------------------------------------------------------------------- */
@@ -67,9 +68,10 @@ int st_info_read(const char *dir, st_info *info, char *err, size_t errlen)
     }
     char rerr[512];
     if (st_path_in(dir, ".jobs/study.info", path, sizeof path, err, errlen)) return -1;
-    if (fileio_read_input(path, "study.info", 65536, &text, &len, rerr, sizeof rerr)) {
+    int rc = fileio_read_input(path, "study.info", 65536, &text, &len, rerr, sizeof rerr);
+    if (rc) {
         snprintf(err, errlen, "%s", rerr);
-        return -1;
+        return rc == ST_NOMEM || rc == ST_IO ? -2 : -1;
     }
     int got = 0;
     for (char *line = text; line && *line;) {
@@ -257,6 +259,25 @@ static int out_free(const char *out, char *err, size_t errlen)
     return 0;
 }
 
+typedef struct {
+    char **row;
+    long n, cap;
+} shard_rows;
+
+static int grow_rows(shard_rows *r)
+{
+    if (r->n < r->cap) return 0;
+    long nc = r->cap ? 2 * r->cap : 64;
+    char **nr = realloc(r->row, (size_t)nc * sizeof *nr);
+    if (!nr) return -1;
+    r->row = nr;
+    r->cap = nc;
+    return 0;
+}
+
+/* job j's row: its shard's (j mod N), the (j / N)-th */
+#define ROW(j) (sr[of_k[(j) % info0.n]].row[(j) / info0.n])
+
 int st_merge(char **dirs, int ndirs, const char *out, int quiet)
 {
     char err[4600];
@@ -274,7 +295,7 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
             status = 2;
         } else if (r < 0) {
             fprintf(stderr, "breakshot-study: --merge: %s\n", err);
-            status = 2;
+            status = r == -2 ? 1 : 2;
         } else if (i == 0) {
             info0 = info[0];
             if (info0.n > ST_MAX_MERGE) {
@@ -327,16 +348,23 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
     if (slash == parent) snprintf(tmp, sizeof tmp, "/.%s.merge-tmp-%ld", name, (long)getpid());
     else if (slash) snprintf(tmp, sizeof tmp, "%.*s/.%s.merge-tmp-%ld", (int)(slash - parent), parent, name, (long)getpid());
     else snprintf(tmp, sizeof tmp, ".%s.merge-tmp-%ld", name, (long)getpid());
-    char **rows = calloc((size_t)njobs, sizeof *rows);
+    /* each shard's rows in its job order (j = K, K + N, ...), as many as its manifest holds: the
+       memory follows the files, not study.info's job count */
+    shard_rows *sr = calloc((size_t)ndirs, sizeof *sr);
+    int *of_k = malloc((size_t)info0.n * sizeof *of_k);
     char *header = NULL;
-    if (!rows) {
-        fprintf(stderr, "breakshot-study: --merge: out of memory for %ld rows\n", njobs);
+    if (!sr || !of_k) {
+        fprintf(stderr, "breakshot-study: --merge: out of memory\n");
+        free(sr);
+        free(of_k);
         free(info);
         return 1;
     }
+    for (int i = 0; i < ndirs; i++) of_k[info[i].k] = i;
     if (mkdir(tmp, 0755) || st_mkdirs_in(tmp, ".jobs")) {
         fprintf(stderr, "breakshot-study: --merge: %s: cannot create: %s\n", tmp, strerror(errno));
-        free(rows);
+        free(sr);
+        free(of_k);
         free(info);
         return 1;
     }
@@ -353,13 +381,13 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
         const char *p = text, *rec_start = p;
         char **f;
         int nf = csv_record(&p, &f);
-        if (nf == -2) status = 1;
+        if (nf == -2) fprintf(stderr, "breakshot-study: --merge: out of memory\n"), status = 1;
         if (nf > 0) {
             size_t hl = (size_t)(p - rec_start);
             if (i == 0) {
                 header = strndup(rec_start, hl);
                 ncols = nf;
-                if (!header) status = 1;
+                if (!header) fprintf(stderr, "breakshot-study: --merge: out of memory\n"), status = 1;
             } else if (strlen(header) != hl || strncmp(header, rec_start, hl)) {
                 fprintf(stderr, "breakshot-study: --merge: %s: its header is not %s's\n", mp, dirs[0]);
                 status = 2;
@@ -375,18 +403,21 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
             nf = csv_record(&p, &f);
             if (nf == -1) break;
             if (nf == -2) {
+                fprintf(stderr, "breakshot-study: --merge: out of memory\n");
                 status = 1;
                 break;
             }
             char *end = NULL;
             errno = 0;
             long j = strtol(f[0], &end, 10);
-            if (nf != ncols || *end || end == f[0] || errno || j < 0 || j >= njobs || j % n != k || rows[j]) {
-                fprintf(stderr, "breakshot-study: --merge: %s: a row that is not one of shard %ld/%ld's jobs\n", mp, k, n);
+            if (nf != ncols || *end || end == f[0] || errno || got >= expect || j != k + got * n) {
+                fprintf(stderr, "breakshot-study: --merge: %s: a row that is not the next of shard %ld/%ld's jobs\n", mp, k, n);
                 status = 2;
-            } else if (!(rows[j] = strndup(rec_start, (size_t)(p - rec_start)))) {
+            } else if (grow_rows(&sr[i]) || !(sr[i].row[sr[i].n] = strndup(rec_start, (size_t)(p - rec_start)))) {
+                fprintf(stderr, "breakshot-study: --merge: out of memory\n");
                 status = 1;
             } else {
+                sr[i].n++;
                 got++;
             }
             free_fields(f, nf);
@@ -397,22 +428,22 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
             status = 1;
         }
     }
-    if (status == 1 && !header) fprintf(stderr, "breakshot-study: --merge: out of memory\n");
     /* the output files: the columns whose next one is named <name>_sha256 */
     char **h = NULL;
     int nh = 0, status_col = -1;
     if (!status) {
         const char *p = header;
         nh = csv_record(&p, &h);
-        if (nh < 0) status = 1, nh = 0;
+        if (nh < 0) fprintf(stderr, "breakshot-study: --merge: out of memory\n"), status = 1, nh = 0;
         for (int q = 0; q < nh; q++)
             if (!strcmp(h[q], "status")) status_col = q;
     }
     for (long j = 0; j < njobs && !status; j++) {
-        const char *r = rows[j];
+        const char *r = ROW(j);
         char **f;
         int nf = csv_record(&r, &f);
         if (nf < 0) {
+            fprintf(stderr, "breakshot-study: --merge: out of memory\n");
             status = 1;
             break;
         }
@@ -460,14 +491,14 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
     snprintf(mp, sizeof mp, "%s/manifest.csv", out);
     if (!status) {
         size_t total = strlen(header);
-        for (long j = 0; j < njobs; j++) total += strlen(rows[j]);
+        for (long j = 0; j < njobs; j++) total += strlen(ROW(j));
         char *all = malloc(total + 1), *w = all, info_text[1024], ip[4400], tp[4400];
         if (!all) {
             fprintf(stderr, "breakshot-study: --merge: out of memory\n");
             status = 1;
         } else {
             w += sprintf(w, "%s", header);
-            for (long j = 0; j < njobs; j++) w += sprintf(w, "%s", rows[j]);
+            for (long j = 0; j < njobs; j++) w += sprintf(w, "%s", ROW(j));
             int il = snprintf(info_text, sizeof info_text, "merged=%d shards\nstudy_sha256=%s\njobs=%ld\nshard=0/1\n", ndirs,
                               info0.hash, njobs);
             snprintf(ip, sizeof ip, "%s/.jobs/study.info", tmp);
@@ -486,8 +517,12 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
     if (status) remove_tree(tmp);
     if (!status && !quiet) printf("breakshot-study: merged %d shards: %ld jobs, %ld failed; %s\n", ndirs, njobs, nfailed, mp);
     if (!status && nfailed) status = 1;
-    for (long j = 0; j < njobs; j++) free(rows[j]);
-    free(rows);
+    for (int i = 0; i < ndirs; i++) {
+        for (long q = 0; q < sr[i].n; q++) free(sr[i].row[q]);
+        free(sr[i].row);
+    }
+    free(sr);
+    free(of_k);
     free(header);
     free(info);
     return status;

@@ -30,6 +30,7 @@
 #include "number.h"
 #include "vec.h"
 #include "scene.h"
+#include "status.h"
 #include "study.h"
 
 /* ---- messages ------------------------------------------------------------------------------ */
@@ -40,6 +41,14 @@ typedef struct {
     size_t errlen;
     int failed;
 } ctx;
+
+/* A message that ends "out of memory" (ours, the scene parser's, fileio's) is not bad input:
+ * the load returns -2 for it (exit 1, not 2). */
+static int is_nomem(const char *m)
+{
+    size_t n = strlen(m), k = strlen("out of memory");
+    return n >= k && !strcmp(m + n - k, "out of memory");
+}
 
 /* Position of a node: a scalar's token; a mapping's first key; a sequence's first item. */
 static void pos_of(struct fy_node *n, int *line, int *col)
@@ -605,7 +614,8 @@ int st_study_load(const char *path, st_study *s, char *err, size_t errlen)
     char *text = NULL;
     size_t len = 0;
     /* opened without blocking (a FIFO is refused), at most a scene's size */
-    if (fileio_read_input(path, "study", SCENE_MAX_BYTES, &text, &len, err, errlen) != 0) return -1;
+    int frc = fileio_read_input(path, "study", SCENE_MAX_BYTES, &text, &len, err, errlen);
+    if (frc != 0) return frc == ST_NOMEM ? -2 : -1; /* a missing file is bad usage (2) */
     int rc = st_study_load_string(text, len, path, s, err, errlen);
     free(text);
     return rc;
@@ -717,6 +727,7 @@ int st_study_load_string(const char *text, size_t len, const char *path, st_stud
     st_sha256_hex(d, s->hash);
     rc = 0;
 done:
+    if (rc && is_nomem(err)) rc = -2;
     scene_yaml_document_free(ydoc);
     free(btext);
     if (rc) st_study_free(s);

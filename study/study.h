@@ -90,8 +90,9 @@ typedef struct {
     struct bs_scene_base *fast; /* the base parsed once, when every key is one it sets (fast.c); NULL: YAML */
 } st_study;
 
-/* Parse and check a study file: 0, or -1 with "FILE:LINE:COL: ..." in err. Checks, before any
- * work, that the base scene loads and that every key names a scene key. */
+/* Parse and check a study file: 0, or -1 with "FILE:LINE:COL: ..." in err (bad input), or -2
+ * (memory ran out, or a file could not be read). Checks, before any work, that the base scene
+ * loads and that every key names a scene key. */
 int st_study_load(const char *path, st_study *s, char *err, size_t errlen);
 /* The same from len bytes of text in memory; path names it in messages and is the folder the
  * base scene is relative to. The bytes pass scene_check_bytes first. */
@@ -144,7 +145,9 @@ typedef struct {
 /* Header and row of the manifest (CSV, RFC 4180), without the final newline; malloc'd. */
 char *st_manifest_header(const st_study *s);
 char *st_manifest_row(const st_study *s, long j, const st_result *r); /* less the wall time */
-/* Append a CSV field (quoted when it holds a comma, a quote, CR or LF). */
+/* Append a CSV field (quoted when it holds a comma, a quote, CR or LF). When memory runs out the
+ * buffer is freed and *len becomes ST_CSV_FAILED, after which further fields are ignored. */
+#define ST_CSV_FAILED ((size_t)-1)
 void st_csv_field(char **buf, size_t *len, size_t *cap, const char *text, int first);
 
 /* The output files job j writes, in manifest order (kind and relative path). */
@@ -225,7 +228,8 @@ typedef struct {
 } st_info;
 
 /* Read DIR/.jobs/study.info strictly (a regular file under the rule for paths; every number in
- * range): 0; 1 if there is none; -1 with the reason in err. */
+ * range): 0; 1 if there is none; -1 (not a study's: bad input) or -2 (cannot be read: memory or
+ * I/O) with the reason in err. */
 int st_info_read(const char *dir, st_info *info, char *err, size_t errlen);
 /* "K/N": digits only, 0 <= K < N <= ST_MAX_SHARDS: 0 or -1. */
 int st_parse_shard(const char *text, long *k, long *n);

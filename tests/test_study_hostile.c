@@ -423,7 +423,30 @@ Test(study_hostile, resume_cleans_up_and_follows_no_link)
     cr_expect_eq(run_out(&out, "ls -A '%s/elsewhere'", dir), 0);
     cr_expect_str_eq(out, "");
     free(out);
-    /* a journal line naming a file outside the folder: that record is not whole, its job reruns */
+    /* a journal line (checksum and all) naming a file outside the folder, of the right SHA-256:
+       that record is not whole (it was taken), its job reruns */
+    cr_assert_eq(run_out(NULL, "cd '%s' && '%s' s.yaml -o r2 -q && echo x > outside.csv", dir, bin), 0);
+    char *sha = NULL;
+    cr_assert_eq(run_out(&sha, "cd '%s' && sha256sum outside.csv | cut -c1-64", dir), 0);
+    sha[64] = 0;
+    char line[512];
+    int n = snprintf(line, sizeof line, "0\t0.001000\t0\t../outside.csv=%s\t0,2,forged", sha);
+    unsigned long long h = 0xcbf29ce484222325ull; /* FNV-1a 64 of what precedes the last TAB (journal.c) */
+    for (int i = 0; i < n; i++) h = (h ^ (unsigned char)line[i]) * 0x100000001b3ull;
+    snprintf(line + n, sizeof line - (size_t)n, "\t%016llx\n", h);
+    free(sha);
+    char jp[1024];
+    snprintf(jp, sizeof jp, "%s/r2/.jobs/journal-000009-00000-000.log", dir);
+    FILE *jf = fopen(jp, "w");
+    cr_assert_not_null(jf);
+    fputs(line, jf);
+    fclose(jf);
+    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o r2 --resume", dir, bin), 0, "%s", out);
+    cr_expect(strstr(out, "4 jobs (1 run now)"), "%s", out);
+    free(out);
+    m = slurp(dir, "r2/manifest.csv");
+    cr_expect(m && strstr(m, "\r\n0,2,ok,,jobs/000000/traj.csv,") && !strstr(m, "forged"), "%s", m);
+    free(m);
     free(dir);
 }
 

@@ -150,6 +150,95 @@ YAML
     done
     full o.png "$RB/breakshot-streak" "$W/img.exr" --scene "$W/tiny.yaml" --traj "$W/t.csv" --overlay DIR/o.png -q
 fi
+# ---- breakshot-study ----------------------------------------------------------------------------
+# 3. A study and a merge with the n-th allocation failing: a run must exit 1 with "out of memory"
+#    (on stderr, or as a failed job's message in the manifest), leave no temporary file and no
+#    sanitizer report, and a --resume without the failure must then end with the manifest of an
+#    uninterrupted run; a merge must leave no merged folder and no temporary one.
+# 4. --merge onto a full file system (a tmpfs smaller than the merged files; copies, since links
+#    cannot cross file systems): exit 1, no merged folder, no temporary folder left.
+if [ -x "$FB/faulty-study" ]; then
+    FB=$(cd "$FB" && pwd) RB=$(cd "$RB" && pwd) # the study runs in its own folder
+    S=$W/study
+    mkdir -p "$S"
+    cat > "$S/three.yaml" <<'YAML'
+table: {kind: pool}
+shot: {ball: 0, speed: 3, aim: 0}
+sim: {until: 30}
+balls:
+  - {number: 0, at: [-0.6, 0.0]}
+  - {number: 1, at: [0.3, 0.01]}
+  - {number: 2, at: [0.5, -0.1]}
+YAML
+    printf 'base: three.yaml\nvary:\n  shot.speed: [2, 3]\nrandom:\n  count: 2\n  set:\n    shot.aim: {uniform: [-2, 2]}\noutputs: [summary, traj, events]\n' >"$S/s.yaml"
+    less_wall() { sed 's/,[^,]*\r$//' "$1"; }
+    (cd "$S" && "$RB/breakshot-study" s.yaml -o ref -q -t 1 && "$RB/breakshot-study" s.yaml -o s0 --shard 0/2 -q -t 1 &&
+        "$RB/breakshot-study" s.yaml -o s1 --shard 1/2 -q -t 1) || bad "study: the reference runs failed"
+    less_wall "$S/ref/manifest.csv" >"$S/ref.csv"
+    export ASAN_OPTIONS=detect_leaks=1:exitcode=23
+    total=$(cd "$S" && rm -rf o && BREAKSHOT_ALLOC_COUNT=1 "$FB/faulty-study" s.yaml -o o -q -t 1 2>&1 | grep -o '[0-9]*$')
+    stride=$(( ${total:-100} / 25 + 1 ))
+    n=1 tried=0 before=$fails
+    while [ $n -le "${total:-0}" ]; do
+        rm -rf "$S/o" "$W/mark"
+        (cd "$S" && BREAKSHOT_FAIL_ALLOC=$n BREAKSHOT_FAIL_MARK="$W/mark" "$FB/faulty-study" s.yaml -o o -q -t 1) >"$W/log" 2>&1
+        rc=$?
+        if [ -e "$W/mark" ] && [ $rc -eq 0 ]; then
+            # recovered (the scene made from its YAML when the parsed base's copy could not be):
+            # then the whole run must be what an uninterrupted one is
+            tried=$((tried + 1))
+            less_wall "$S/o/manifest.csv" | cmp -s - "$S/ref.csv" ||
+                bad "study: allocation $n failing: exit 0 but not the manifest of an uninterrupted run"
+        elif [ -e "$W/mark" ]; then
+            tried=$((tried + 1))
+            [ $rc -eq 1 ] || bad "study: allocation $n failing: exit $rc, not 1: $(head -c 600 "$W/log")"
+            grep -q "out of memory" "$W/log" "$S/o/manifest.csv" 2>/dev/null ||
+                bad "study: allocation $n failing: no 'out of memory' in: $(head -c 300 "$W/log")"
+            if grep -q "Sanitizer" "$W/log"; then bad "study: allocation $n failing: $(grep -m3 -A12 Sanitizer "$W/log")"; fi
+            [ -z "$(find "$S/o" -name '*.tmp-*' 2>/dev/null)" ] || bad "study: allocation $n failing left $(find "$S/o" -name '*.tmp-*')"
+            if [ -e "$S/o/.jobs/study.info" ]; then
+                (cd "$S" && "$RB/breakshot-study" s.yaml -o o -q -t 1 --resume) >"$W/log" 2>&1 ||
+                    bad "study: allocation $n failing, then --resume: exit $?: $(head -c 300 "$W/log")"
+                less_wall "$S/o/manifest.csv" | cmp -s - "$S/ref.csv" ||
+                    bad "study: allocation $n failing, then --resume: not the manifest of an uninterrupted run"
+            fi
+        fi
+        n=$((n + stride))
+    done
+    [ $fails -eq $before ] && echo "test-fault: study: $tried of its $total allocations failing (every ${stride}th) give exit 1 with 'out of memory' (or recover: exit 0 and the uninterrupted run's manifest), and --resume then the uninterrupted run's manifest"
+    total=$(cd "$S" && rm -rf m && BREAKSHOT_ALLOC_COUNT=1 "$FB/faulty-study" --merge s0 s1 -o m -q 2>&1 | grep -o '[0-9]*$')
+    mstride=$(( ${total:-100} / 30 + 1 ))
+    n=1 tried=0 before=$fails
+    while [ $n -le "${total:-0}" ]; do
+        rm -rf "$S/m" "$W/mark"
+        (cd "$S" && BREAKSHOT_FAIL_ALLOC=$n BREAKSHOT_FAIL_MARK="$W/mark" "$FB/faulty-study" --merge s0 s1 -o m -q) >"$W/log" 2>&1
+        rc=$?
+        if [ -e "$W/mark" ]; then
+            tried=$((tried + 1))
+            [ $rc -eq 1 ] || bad "merge: allocation $n failing: exit $rc, not 1: $(head -c 600 "$W/log")"
+            grep -q "out of memory" "$W/log" || bad "merge: allocation $n failing: no 'out of memory' in: $(head -c 300 "$W/log")"
+            if grep -q "Sanitizer" "$W/log"; then bad "merge: allocation $n failing: $(grep -m3 -A12 Sanitizer "$W/log")"; fi
+            [ ! -e "$S/m" ] && [ -z "$(ls -A "$S" | grep merge-tmp)" ] || bad "merge: allocation $n failing left a folder"
+        fi
+        n=$((n + mstride))
+    done
+    [ $fails -eq $before ] && echo "test-fault: merge: $tried of its $total allocations failing (every ${mstride}th) give exit 1 with 'out of memory' and no folder"
+    unset ASAN_OPTIONS
+    if [ -n "$MNT" ]; then
+        rm -rf "$MNT"/* "$MNT"/.[!.]* 2>/dev/null
+        size=$(du -sk "$S/ref/jobs" | cut -f1)
+        umount "$MNT" && mount -t tmpfs -o size=$((size / 2))k tmpfs "$MNT" || bad "merge: cannot remount the tmpfs"
+        (cd "$S" && "$RB/breakshot-study" --merge s0 s1 -o "$MNT/merged" -q) >"$W/log" 2>&1
+        rc=$?
+        [ $rc -eq 1 ] || bad "merge onto a full disk: exit $rc, not 1: $(head -c 300 "$W/log")"
+        [ -z "$(ls -A "$MNT")" ] || bad "merge onto a full disk left $(ls -A "$MNT" | tr '\n' ' ')"
+        grep -q "No space left on device" "$W/log" || bad "merge onto a full disk: the message does not say so: $(head -c 300 "$W/log")"
+        echo "test-fault: merge onto a full ${size}/2 KiB tmpfs: exit $rc, nothing left in it"
+    else
+        echo "test-fault: no tmpfs here: the full-disk merge is not tried"
+    fi
+fi
+
 if [ $fails -ne 0 ]; then
     echo "test-fault: $fails failures" >&2
     exit 1

@@ -18,14 +18,18 @@ status=0
 for h in $NAMES; do
     work=$B/work/$h finds=$B/findings/$h kept=tests/fuzz/corpus/$h
     mkdir -p "$work" "$finds" "$kept"
-    case $h in streak) maxlen=8192 ;; image) maxlen=16384 ;; *) maxlen=4096 ;; esac
+    case $h in streak) maxlen=8192 ;; image | merge) maxlen=16384 ;; *) maxlen=4096 ;; esac
     # full stacks where lsan.supp's frames can match (OpenImageIO's, libfyaml's)
     opts=detect_leaks=1
     case $h in image | scene | study) opts=detect_leaks=1:fast_unwind_on_malloc=0 ;; esac
     export ASAN_OPTIONS=$opts
     echo "fuzz: $h for ${FUZZ_RUNS:-$SECS s} ${FUZZ_RUNS:+runs} (log $B/$h.log)"
     t0=$(date +%s)
-    nice -n 19 "$B/bin/fuzz-$h" "${limit[@]}" -timeout=120 -rss_limit_mb=2560 -max_len=$maxlen \
+    # the merge harness's program prints a message for most inputs: its stderr is closed
+    # (libFuzzer's own reports and the sanitizers' go to a copy of it)
+    quiet=()
+    [ "$h" = merge ] && quiet=(-close_fd_mask=2)
+    nice -n 19 "$B/bin/fuzz-$h" "${limit[@]}" "${quiet[@]}" -timeout=120 -rss_limit_mb=2560 -max_len=$maxlen \
         -print_final_stats=1 -artifact_prefix="$finds/" "$work" "$kept" >"$B/$h.log" 2>&1
     wall=$(($(date +%s) - t0))
     execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$B/$h.log" | grep -o '[0-9]*$')
@@ -36,8 +40,13 @@ for h in $NAMES; do
     for f in "$finds"/*; do
         [ -e "$f" ] || continue
         sha=$(sha1sum "$f" | cut -c1-16)
-        nice -n 19 "$B/bin/fuzz-$h" -minimize_crash=1 -runs=20000 -exact_artifact_path="$kept/finding-$sha" "$f" \
-            >"$B/$h.minimize.log" 2>&1 || true
+        # a crash or leak is minimised, for at most 5 min; a slow input, a timeout or an out-of-memory
+        # is kept as it is: minimising one re-runs it thousands of times (a 6 s input: hours)
+        case $(basename "$f") in
+        slow-unit-* | timeout-* | oom-*) ;;
+        *) nice -n 19 "$B/bin/fuzz-$h" -minimize_crash=1 -runs=20000 -max_total_time=300 -timeout=30 \
+            -exact_artifact_path="$kept/finding-$sha" "$f" >"$B/$h.minimize.log" 2>&1 || true ;;
+        esac
         [ -e "$kept/finding-$sha" ] || cp "$f" "$kept/finding-$sha"
         echo "fuzz: $h: FINDING $f, kept (minimised) as $kept/finding-$sha"
         rm -f "$f"
