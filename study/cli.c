@@ -591,13 +591,16 @@ int study_main(int argc, char **argv)
         } else if (!code) {
             npending = nshard; /* a new study: every job of the shard, no list */
         }
-        if (code) {
-        } else if (st_mkdirs(jd)) {
+        int out_existed = exists(out);
+        if (!code && st_mkdirs(jd)) {
             fprintf(stderr, "breakshot-study: %s: cannot create: %s\n", jd, strerror(errno));
             code = 1;
-        } else if (!has_info && write_info(out, &s, shard_k, shard_n, err, sizeof err)) {
+        } else if (!code && !has_info && write_info(out, &s, shard_k, shard_n, err, sizeof err)) {
             fprintf(stderr, "breakshot-study: %s\n", err);
             code = 1;
+            /* a new study that could not start leaves no folder behind (a rerun would be refused) */
+            rmdir(jd);
+            if (!out_existed) rmdir(out);
         }
     } else if (rank == 0) {
         npending = st_shard_jobs(s.njobs, shard_k, shard_n);

@@ -225,6 +225,14 @@ YAML
     [ $fails -eq $before ] && echo "test-fault: merge: $tried of its $total allocations failing (every ${mstride}th) give exit 1 with 'out of memory' and no folder"
     unset ASAN_OPTIONS
     if [ -n "$MNT" ]; then
+        # a new study onto a full disk: exit 1, and no folder left (a rerun would be refused)
+        rm -rf "$MNT"/* "$MNT"/.[!.]* 2>/dev/null
+        dd if=/dev/zero of="$MNT/fill" bs=1k count=64 2>/dev/null
+        (cd "$S" && "$RB/breakshot-study" s.yaml -o "$MNT/st" -q) >"$W/log" 2>&1
+        rc=$?
+        [ $rc -eq 1 ] || bad "study onto a full disk: exit $rc, not 1: $(head -c 300 "$W/log")"
+        [ "$(ls -A "$MNT")" = fill ] || bad "study onto a full disk left $(ls -A "$MNT" | tr '\n' ' ')"
+        echo "test-fault: a new study onto a full tmpfs: exit $rc, no folder left"
         rm -rf "$MNT"/* "$MNT"/.[!.]* 2>/dev/null
         size=$(du -sk "$S/ref/jobs" | cut -f1)
         umount "$MNT" && mount -t tmpfs -o size=$((size / 2))k tmpfs "$MNT" || bad "merge: cannot remount the tmpfs"
