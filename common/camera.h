@@ -9,6 +9,7 @@
 #define BREAKSHOT_CAMERA_H
 
 #include "scene.h"
+#include "shutter.h"
 #include "vec.h"
 
 typedef struct {
@@ -51,6 +52,29 @@ static inline int camera_project(const camera_model *m, vec3 p, double *x, doubl
     *x = m->cx + m->focal * v3_dot(r, m->right) / z;
     *y = m->cy + m->focal * v3_dot(r, m->down) / z;
     return 1;
+}
+
+/* The world time at which ball b's centre is seen at instant t_row0 of the exposure (the time
+ * the first-read row has been open for, plus its opening) under a rolling shutter that exposes
+ * image y at t_row0 + ra + rb y (rolling_line of shutter.h): the fixed point
+ * w = t_row0 + ra + rb y(w), y(w) the projected centre's row at w. The map contracts by
+ * |rb v_y| (the image speed times the row delay, 0.1 for a ball crossing 400 px/s at 3e-4 s per
+ * row), so it is iterated until it stands still, at most 64 times (8 were 3e-9 s short at 0.13).
+ * Without a rolling shutter (ra = rb = 0) it is t_row0. */
+static inline double camera_ball_time(const camera_model *m, double ra, double rb, const scene_ball *b, double t_row0)
+{
+    if (rb == 0.0 && ra == 0.0) return t_row0;
+    double w = t_row0 + ra, x, y;
+    for (int it = 0; it < 64; it++) {
+        vec3 p;
+        quat q;
+        scene_ball_pose(b, w, &p, &q);
+        if (!camera_project(m, p, &x, &y)) break;
+        double wn = t_row0 + ra + rb * y;
+        if (wn == w) break;
+        w = wn;
+    }
+    return w;
 }
 
 #endif

@@ -12,18 +12,21 @@
  * quaternion (to 1e-6), every ball at rest or pocketed, and no two balls on the bed overlapping
  * (by more than 1 um). "ok", or the failed checks joined by ';'.
  *
- * Truth. Position and velocity of every ball at the shutter's open and close. The velocity is
- * the derivative of the interpolated path the renderer draws: the slope of the keyframe segment
- * inside the shutter (the segment starting at `open`, the segment ending at `close`), not the
+ * Truth (truth.json, docs/study.md). The job's camera as the library resolved it for the render
+ * (bs_camera_get with the job's render def: the preset applied, the image size, the shutter, its
+ * curve and the rolling shutter), and per ball its position and velocity at the shutter's open,
+ * middle and close, with the centre's pixel at those instants (bs_camera_ball_pixel: under a
+ * rolling shutter the row through the centre sees it at that row's time). The velocity is the
+ * derivative of the interpolated path the renderer draws: the slope of the keyframe segment
+ * holding the instant (the segment starting at `open`, the segment ending at `close`), not the
  * simulator's internal state, which the API does not expose; it differs from the physical
- * velocity by at most what the keyframe tolerance allows. The expected streak (start, end,
- * length in px) uses the camera model of common/camera.h (eye, look_at, up, vertical fov,
- * principal point at the image centre, y down) on the centre path; length sums the projected
- * straight segments between key times, as breakshot-streak's prediction does.
+ * velocity by at most what the keyframe tolerance allows. The expected streak's start and end
+ * are the centre's pixel at open and close, its length the sum of the projected straight
+ * segments between the key times in between, as breakshot-streak's prediction does. No
+ * projection is computed here: every pixel comes from the library's camera.
  */
 #include <dirent.h>
 #include <errno.h>
-#include <libfyaml.h>
 #include <stdarg.h>
 #include <math.h>
 #include <stdio.h>
@@ -91,86 +94,6 @@ static void check_invariants(const bs_scene *sc, const bs_traj *t, const bs_sim_
     snprintf(r->invariants, sizeof r->invariants, "%s", l ? out : "ok");
 }
 
-/* ---- the camera, for the truth ------------------------------------------------------------- */
-
-typedef struct {
-    double eye[3], fwd[3], right[3], down[3], focal, cx, cy;
-    int width, height;
-} camera;
-
-static void vec_from(struct fy_node *cam, const char *key, double v[3])
-{
-    struct fy_node *n = cam ? fy_node_mapping_lookup_by_string(cam, key, FY_NT) : NULL;
-    if (!n || fy_node_get_type(n) != FYNT_SEQUENCE) return;
-    for (int i = 0; i < 3 && i < fy_node_sequence_item_count(n); i++) {
-        const char *s = fy_node_get_scalar0(fy_node_sequence_get_by_index(n, i));
-        if (s) v[i] = strtod(s, NULL);
-    }
-}
-
-static double num_from(struct fy_node *cam, const char *key, double def)
-{
-    struct fy_node *n = cam ? fy_node_mapping_lookup_by_string(cam, key, FY_NT) : NULL;
-    const char *s = n ? fy_node_get_scalar0(n) : NULL;
-    return s ? strtod(s, NULL) : def;
-}
-
-static void cross(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static void normalise(double a[3])
-{
-    double l = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-    for (int i = 0; i < 3; i++) a[i] /= l;
-}
-
-/* The scene's camera (docs/scene-format.md defaults), from the job's scene text, which the
- * scene parser has accepted. */
-static void camera_from_yaml(const char *yaml, size_t len, camera *c)
-{
-    double eye[3] = {0, -1.1, 0.55}, at[3] = {0, 0.15, 0}, up[3] = {0, 0, 1};
-    double fov = 28, w = 450, h = 300;
-    struct fy_parse_cfg cfg = {.search_path = "", .flags = FYPCF_QUIET};
-    struct fy_document *doc = fy_document_build_from_string(&cfg, yaml, len);
-    struct fy_node *root = doc ? fy_document_root(doc) : NULL;
-    struct fy_node *cam = root && fy_node_get_type(root) == FYNT_MAPPING
-                              ? fy_node_mapping_lookup_by_string(root, "camera", FY_NT)
-                              : NULL;
-    if (cam && fy_node_get_type(cam) == FYNT_MAPPING) {
-        vec_from(cam, "eye", eye);
-        vec_from(cam, "look_at", at);
-        vec_from(cam, "up", up);
-        fov = num_from(cam, "fov", fov);
-        w = num_from(cam, "width", w);
-        h = num_from(cam, "height", h);
-    }
-    if (doc) fy_document_destroy(doc);
-    for (int i = 0; i < 3; i++) c->eye[i] = eye[i], c->fwd[i] = at[i] - eye[i];
-    normalise(c->fwd);
-    cross(c->fwd, up, c->right);
-    normalise(c->right);
-    cross(c->fwd, c->right, c->down);
-    c->width = (int)w;
-    c->height = (int)h;
-    c->cx = 0.5 * w;
-    c->cy = 0.5 * h;
-    c->focal = 0.5 * h / tan(0.5 * fov * 3.14159265358979323846 / 180.0);
-}
-
-static int project(const camera *c, const double p[3], double px[2])
-{
-    double r[3] = {p[0] - c->eye[0], p[1] - c->eye[1], p[2] - c->eye[2]};
-    double z = r[0] * c->fwd[0] + r[1] * c->fwd[1] + r[2] * c->fwd[2];
-    if (z <= 0) return 0;
-    px[0] = c->cx + c->focal * (r[0] * c->right[0] + r[1] * c->right[1] + r[2] * c->right[2]) / z;
-    px[1] = c->cy + c->focal * (r[0] * c->down[0] + r[1] * c->down[1] + r[2] * c->down[2]) / z;
-    return 1;
-}
-
 /* ---- truth --------------------------------------------------------------------------------- */
 
 typedef struct {
@@ -223,13 +146,70 @@ static void key_velocity(const bs_key *k, int n, double t, int from_left, double
     }
 }
 
+static void sb_vec(sbuf *b, const char *key, const double *v, int n)
+{
+    char a[32];
+    if (*key) sb_printf(b, "\"%s\": ", key);
+    sb_printf(b, "[");
+    for (int i = 0; i < n; i++) sb_printf(b, "%s%s", i ? ", " : "", g17(v[i] + 0.0, a)); /* no -0 */
+    sb_printf(b, "]");
+}
+
+/* The camera of the render, as bs_camera_get resolved it (docs/study.md, truth.json). */
+static void truth_camera(sbuf *b, const bs_camera *c)
+{
+    static const char *const presets[] = {"none", "broadcast", "overhead", "player", "rack"};
+    static const char *const curves[] = {"box", "trapezoid", "points"};
+    char a1[32], a2[32];
+    int pr = (int)c->preset >= 0 && (int)c->preset <= 4 ? (int)c->preset : 0;
+    int cu = (int)c->curve >= 0 && (int)c->curve <= 2 ? (int)c->curve : 0;
+    sb_printf(b, "  \"camera\": {\n    \"preset\": \"%s\",\n    ", presets[pr]);
+    sb_vec(b, "eye_m", c->eye, 3);
+    sb_printf(b, ",\n    ");
+    sb_vec(b, "look_at_m", c->look_at, 3);
+    sb_printf(b, ",\n    ");
+    sb_vec(b, "up", c->up, 3);
+    sb_printf(b, ",\n    \"fov_deg\": %s,\n    \"width\": %d,\n    \"height\": %d,\n", g17(c->fov_deg, a1), c->width,
+              c->height);
+    sb_printf(b, "    \"K\": [");
+    for (int r = 0; r < 3; r++) {
+        sb_printf(b, "%s", r ? ", " : "");
+        sb_vec(b, "", c->K[r], 3); /* a row */
+    }
+    sb_printf(b, "],\n    \"R\": [");
+    for (int r = 0; r < 3; r++) {
+        sb_printf(b, "%s", r ? ", " : "");
+        sb_vec(b, "", c->R[r], 3);
+    }
+    sb_printf(b, "],\n    ");
+    sb_vec(b, "t", c->t, 3);
+    sb_printf(b, ",\n    \"pixel_centre\": \"pixel (i, j) spans [i, i + 1) x [j, j + 1), its centre at (i + 0.5, j + 0.5)\",\n");
+    sb_printf(b, "    \"axes\": \"world to camera: C = R P + t; x right, y down, z forward\",\n");
+    sb_printf(b, "    \"shutter_open_s\": %s,\n    \"shutter_s\": %s,\n", g17(c->shutter_open, a1), g17(c->shutter, a2));
+    sb_printf(b, "    \"shutter_curve\": {\"kind\": \"%s\"", curves[cu]);
+    if (c->curve == BS_SHUTTER_TRAPEZOID)
+        sb_printf(b, ", \"open_s\": %s, \"close_s\": %s", g17(c->curve_open, a1), g17(c->curve_close, a2));
+    if (c->curve == BS_SHUTTER_POINTS) {
+        sb_printf(b, ", \"points\": [");
+        for (int k = 0; k < c->curve_npoints; k++)
+            sb_printf(b, "%s[%s, %s]", k ? ", " : "", g17(c->curve_t[k], a1), g17(c->curve_w[k], a2));
+        sb_printf(b, "]");
+    }
+    sb_printf(b, "},\n    \"readout_s\": %s,\n    \"readout_direction\": \"%s\"\n  },\n", g17(c->readout, a1),
+              c->readout_direction == BS_READOUT_BOTTOM_TO_TOP ? "bottom_to_top" : "top_to_bottom");
+}
+
 static int write_truth(const char *path, const st_study *s, long j, const bs_scene *sc, const bs_traj *t,
-                       const char *yaml, size_t ylen, char *err, size_t errlen)
+                       const bs_render_def *rd, char *err, size_t errlen)
 {
     bs_scene_info info = bs_scene_get_info(sc);
-    camera cam;
-    camera_from_yaml(yaml, ylen, &cam);
-    double t0 = info.shutter_open, t1 = info.shutter_open + info.shutter;
+    bs_camera cam;
+    bs_error ce;
+    if (bs_camera_get(sc, rd, &cam, &ce) != BS_OK) {
+        snprintf(err, errlen, "%s", ce.message);
+        return -1;
+    }
+    const double S = cam.shutter, tau[3] = {0.0, 0.5 * S, S};
     size_t nrows = bs_traj_row_count(t);
     bs_key *rows = malloc((nrows ? nrows : 1) * sizeof *rows);
     if (!rows) {
@@ -238,11 +218,15 @@ static int write_truth(const char *path, const st_study *s, long j, const bs_sce
     }
     bs_traj_copy_rows(t, rows, nrows);
     sbuf b = {0};
-    char a1[32], a2[32], a3[32], a4[32], a5[32];
+    char a1[32], a2[32], a3[32];
     sb_printf(&b, "{\n  \"job\": %ld,\n  \"base\": \"%s\",\n", j, s->base_path);
-    sb_printf(&b, "  \"width\": %d,\n  \"height\": %d,\n", info.width, info.height);
-    sb_printf(&b, "  \"shutter_open_s\": %s,\n  \"shutter_s\": %s,\n", g17(t0, a1), g17(info.shutter, a2));
-    sb_printf(&b, "  \"velocity\": \"slope of the keyframed path inside the shutter\",\n  \"balls\": [");
+    sb_printf(&b, "  \"width\": %d,\n  \"height\": %d,\n", cam.width, cam.height);
+    sb_printf(&b, "  \"shutter_open_s\": %s,\n  \"shutter_s\": %s,\n", g17(cam.shutter_open, a1), g17(S, a2));
+    truth_camera(&b, &cam);
+    sb_printf(&b, "  \"velocity\": \"slope of the keyframed path inside the shutter\",\n");
+    sb_printf(&b, "  \"pixel\": \"the centre's image at the instant: under a rolling shutter where the row through it "
+                  "saw it, at seen_t_s\",\n  \"balls\": [");
+    static const char *const names[3] = {"open", "middle", "close"};
     for (int i = 0; i < info.nballs; i++) {
         int num = info.ball_number[i];
         size_t first = 0;
@@ -252,38 +236,45 @@ static int write_truth(const char *path, const st_study *s, long j, const bs_sce
         const bs_key *k = rows + first;
         int nk = (int)(last - first);
         sb_printf(&b, "%s\n    {\"number\": %d, \"radius_m\": %s", i ? "," : "", num, g17(info.ball_radius[i], a1));
-        double pos[2][3], q[4];
-        for (int e = 0; e < 2; e++) {
-            double tt = e ? t1 : t0, v[3];
+        double px[3][2], seen[3];
+        int front = 1;
+        for (int e = 0; e < 3; e++) {
+            double tt = cam.shutter_open + tau[e], v[3], pos[3], q[4], depth;
             bs_error be;
-            if (bs_traj_pose(t, num, tt, pos[e], q, &be) != BS_OK) pos[e][0] = pos[e][1] = pos[e][2] = (double)NAN;
-            key_velocity(k, nk, tt, e, v);
-            sb_printf(&b, ",\n     \"%s\": {\"t_s\": %s, ", e ? "close" : "open", g17(tt, a1));
-            sb_printf(&b, "\"position_m\": [%s, %s, %s], ", g17(pos[e][0], a1), g17(pos[e][1], a2), g17(pos[e][2], a3));
-            sb_printf(&b, "\"velocity_m_s\": [%s, %s, %s]}", g17(v[0], a1), g17(v[1], a2), g17(v[2], a3));
-        }
-        /* the expected streak: the centre's image at open and close, and its path length */
-        double s0[2], s1[2], len = 0, prev[2], p[3];
-        int front = project(&cam, pos[0], s0) && project(&cam, pos[1], s1);
-        if (front) {
-            prev[0] = s0[0], prev[1] = s0[1];
-            for (int m = 0; m <= nk; m++) {
-                double tt = m < nk ? k[m].t : t1, px[2];
-                if (m < nk && (tt <= t0 || tt >= t1)) continue;
-                bs_error be;
-                if (bs_traj_pose(t, num, tt, p, q, &be) != BS_OK || !project(&cam, p, px)) {
-                    front = 0;
-                    break;
-                }
-                len += hypot(px[0] - prev[0], px[1] - prev[1]);
-                prev[0] = px[0], prev[1] = px[1];
+            if (bs_traj_pose(t, num, tt, pos, q, &be) != BS_OK) pos[0] = pos[1] = pos[2] = (double)NAN;
+            key_velocity(k, nk, tt, e == 2, v);
+            sb_printf(&b, ",\n     \"%s\": {\"t_s\": %s, ", names[e], g17(tt, a1));
+            sb_printf(&b, "\"position_m\": [%s, %s, %s], ", g17(pos[0], a1), g17(pos[1], a2), g17(pos[2], a3));
+            sb_printf(&b, "\"velocity_m_s\": [%s, %s, %s]", g17(v[0], a1), g17(v[1], a2), g17(v[2], a3));
+            if (bs_camera_ball_pixel(&cam, sc, t, num, tau[e], px[e], &depth, &seen[e], &be) == BS_OK) {
+                sb_printf(&b, ", \"pixel_px\": [%s, %s], \"depth_m\": %s, ", g17(px[e][0], a1), g17(px[e][1], a2),
+                          g17(depth, a3));
+                sb_printf(&b, "\"seen_t_s\": %s}", g17(seen[e], a1));
+            } else {
+                front = 0;
+                sb_printf(&b, ", \"pixel_px\": null}");
             }
         }
-        if (front)
-            sb_printf(&b, ",\n     \"streak\": {\"start_px\": [%s, %s], \"end_px\": [%s, %s], \"length_px\": %s}}", g17(s0[0], a1),
-                      g17(s0[1], a2), g17(s1[0], a3), g17(s1[1], a4), g17(len, a5));
-        else
+        /* the expected streak: the centre's image at open and close, and its path length over
+           the world times the centre was seen at (the keys in between give straight segments) */
+        double len = 0, prev[2] = {px[0][0], px[0][1]};
+        for (int m = 0; front && m <= nk; m++) {
+            double tt = m < nk ? k[m].t : seen[2], p[3], q[4], cur[2];
+            if (m < nk && (tt <= seen[0] || tt >= seen[2])) continue;
+            bs_error be;
+            if (bs_traj_pose(t, num, tt, p, q, &be) != BS_OK || !bs_camera_project(&cam, p, cur, NULL)) {
+                front = 0;
+                break;
+            }
+            len += hypot(cur[0] - prev[0], cur[1] - prev[1]);
+            prev[0] = cur[0], prev[1] = cur[1];
+        }
+        if (front) {
+            sb_printf(&b, ",\n     \"streak\": {\"start_px\": [%s, %s], ", g17(px[0][0], a1), g17(px[0][1], a2));
+            sb_printf(&b, "\"end_px\": [%s, %s], \"length_px\": %s}}", g17(px[2][0], a1), g17(px[2][1], a2), g17(len, a3));
+        } else {
             sb_printf(&b, ",\n     \"streak\": null}");
+        }
     }
     sb_printf(&b, "\n  ]\n}\n");
     free(rows);
@@ -424,10 +415,11 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
         }
         if (!path_of[1]) unlink(tmp);
     }
+    /* the one render def of the job: the image and the truth's camera are made from it */
+    bs_render_def rd = bs_render_def_default(sc);
+    rd.traj = traj;
+    rd.threads = 1;
     if (out & ST_RENDER_OUTPUTS) {
-        bs_render_def rd = bs_render_def_default(sc);
-        rd.traj = traj;
-        rd.threads = 1;
         rd.coverage = (out & (ST_OUT_COVERAGE | ST_OUT_STREAKS | ST_OUT_OVERLAY)) != 0;
         if (bs_render(sc, &rd, &img, &e) != BS_OK) {
             set_message(r, "render: ", e.message);
@@ -472,11 +464,7 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
             }
         }
     }
-    if (path_of[6] && !yaml && !(yaml = st_job_yaml(s, j, &ylen))) {
-        set_message(r, "", "out of memory");
-        goto done;
-    }
-    if (path_of[6] && write_truth(path_of[6], s, j, sc, traj, yaml, ylen, msg, sizeof msg)) {
+    if (path_of[6] && write_truth(path_of[6], s, j, sc, traj, &rd, msg, sizeof msg)) {
         set_message(r, "", msg);
         goto done;
     }

@@ -520,6 +520,86 @@ typedef struct {
 BS_API bs_status bs_streak_write(const bs_scene *s, const bs_image *img, const bs_streak_def *def,
                                  const bs_streak_report *rep, const bs_streak_outputs *out, bs_error *err);
 
+/* ---- the camera: one resolved pinhole camera ---------------------------------------------
+ * The camera a render uses, resolved from the scene (camera.preset's framing applied, every
+ * default filled in) and the render def: the one model the renderer's rays, the streak
+ * analyser's prediction, breakshot-study's truth.json and Python's scene.camera share
+ * (common/camera.h; docs/camera.md, "The camera model").
+ *
+ * Image coordinates are continuous pixels: x to the right, y down, the top-left corner of the
+ * image at (0, 0) and the centre of pixel (i, j) at (i + 0.5, j + 0.5) (OpenCV puts that centre
+ * at (i, j): subtract 0.5 from K's cx and cy for cv2.projectPoints).
+ * Camera axes: x to the right of the image, y down the image, z forward along the optical axis
+ * (OpenCV's convention), right-handed. A world point P has camera coordinates C = R P + t
+ * (world to camera; R's rows are the camera's right, down and forward unit vectors in world
+ * coordinates, t = -R eye), and its pixel is (K C) / C_z with
+ *     K = [[f, 0, cx], [0, f, cy], [0, 0, 1]],  f = (height / 2) / tan(fov / 2),
+ *     cx = width / 2, cy = height / 2 (square pixels, no skew, no distortion).
+ * The exposure of image row j (0 at the top) is [row_time(j), row_time(j) + shutter): row r of H
+ * counted from the first row read (r = j top to bottom, H - 1 - j bottom to top) opens at
+ * shutter_open + r / H * readout (docs/camera.md, "Rolling shutter"). */
+
+#define BS_SHUTTER_MAX_POINTS 32
+
+typedef enum {
+    BS_PRESET_NONE = 0,
+    BS_PRESET_BROADCAST = 1,
+    BS_PRESET_OVERHEAD = 2,
+    BS_PRESET_PLAYER = 3,
+    BS_PRESET_RACK = 4
+} bs_camera_preset;
+
+typedef enum { BS_READOUT_TOP_TO_BOTTOM = 0, BS_READOUT_BOTTOM_TO_TOP = 1 } bs_readout_direction;
+
+typedef struct {
+    bs_camera_preset preset;  /* the framing the scene asked for (its eye etc. are below) */
+    double eye[3];            /* m, world */
+    double look_at[3];        /* m, world */
+    double up[3];             /* world, as given (not orthogonalised) */
+    double fov;               /* vertical field of view, radians (the authority) */
+    double fov_deg;           /* the same in degrees */
+    int width, height;        /* px */
+    double K[3][3];           /* intrinsics (above), px */
+    double R[3][3];           /* world to camera rotation: rows right, down, forward */
+    double t[3];              /* world to camera translation, m: C = R P + t */
+    double shutter_open;      /* s, when the first-read row opens */
+    double shutter;           /* s, how long each row stays open */
+    double fps;               /* frames per second of --frames */
+    double shutter_angle_deg; /* when the scene gave one (shutter = angle / 360 / fps), else 0 */
+    bs_shutter_curve curve;   /* the exposure's weight over [0, shutter) (docs/camera.md) */
+    double curve_open, curve_close;        /* s, a trapezoid's ramps */
+    int curve_npoints;                     /* a points curve's knots */
+    double curve_t[BS_SHUTTER_MAX_POINTS]; /* s since the row opened */
+    double curve_w[BS_SHUTTER_MAX_POINTS];
+    double readout;                         /* s, rolling shutter: first row's opening to the last's (0: global) */
+    bs_readout_direction readout_direction;
+} bs_camera;
+
+/* The camera bs_render(s, def, ...) uses: the scene's, with def's width, height, open, shutter
+ * and readout (def NULL: bs_render_def_default's). BS_ERR_INPUT for a def out of range. */
+BS_API bs_status bs_camera_get(const bs_scene *s, const bs_render_def *def, bs_camera *out, bs_error *err);
+
+/* Project world point `point` (m): pixel[2] (the convention above) and *depth, its camera z (m,
+ * along the optical axis; depth may be NULL). Returns 1 when the point is in front of the eye
+ * (depth > 0), else 0 with pixel NaN. Uses eye, look_at, up, fov, width and height of c (K, R and
+ * t are derived from them by bs_camera_get and agree with this to rounding). */
+BS_API int bs_camera_project(const bs_camera *c, const double point[3], double pixel[2], double *depth);
+
+/* When image row `row` (0 at the top, 0..height-1) opens, s: shutter_open + r / H * readout
+ * (the renderer's time for every sample of that row, plus the shutter curve's tau). NaN for a row
+ * outside the image. */
+BS_API double bs_camera_row_time(const bs_camera *c, int row);
+
+/* Where ball `number`'s centre is seen at instant tau of the exposure (s, 0 = shutter open,
+ * shutter = close): under a rolling shutter each row sees the ball at its own time, so the centre
+ * is where the row through it was exposing at shutter_open + tau + that row's delay (the fixed
+ * point of docs/camera.md; the streak analyser's start and end points are these). pixel[2],
+ * *depth (camera z, m) and *world_t (the world time of that sighting, s) may each be NULL.
+ * The ball is posed from traj (NULL: the scene's keyframes). BS_ERR_INPUT if the scene has no
+ * such ball or it is not in front of the camera then. */
+BS_API bs_status bs_camera_ball_pixel(const bs_camera *c, const bs_scene *s, const bs_traj *tr, int number,
+                                      double tau, double pixel[2], double *depth, double *world_t, bs_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -93,21 +93,9 @@ class Image:
         return cls(rgb, cov, balls, left, **meta)
 
 
-def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None, **kw):
-    """Ray-trace the scene with motion blur; returns an Image (rgb, coverage).
-
-    traj: a Trajectory to pose the balls from (None: the scene's keyframes). Keyword settings
-    (else the scene's attributes, else the scene file): shutter, open (s), spp, size=(w, h) or
-    width/height (px), seed, threads (0: all cores; the image does not depend on it), sampler
-    ("stratified", "sobol", "joint"). coverage: also the per-ball coverage channels; clean_plate:
-    leave out the balls that move while the shutter is open. progress: a callable(fraction),
-    called from the library's threads (one at a time).
-
-    The GIL is released while the library renders."""
-    unknown = set(kw) - _RENDER_KEYS
-    if unknown:
-        raise TypeError("render() got unknown settings: %s (known: %s)"
-                        % (", ".join(sorted(unknown)), ", ".join(sorted(_RENDER_KEYS | {"coverage", "clean_plate", "progress", "traj"}))))
+def _render_def(scene, kw):
+    """The bs_render_def of the scene's settings and these keywords: what render() renders with
+    and what scene.camera describes (one place, so that the two cannot differ)."""
     rd = ffi.new("bs_render_def *", lib.bs_render_def_default(scene._h))
     if kw.get("size") is not None:
         w, h = _size(kw["size"])
@@ -123,6 +111,25 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
     if sampler not in SAMPLERS:
         raise ValueError("sampler must be one of %s, not %r" % (", ".join(SAMPLERS), sampler))
     rd.sampler = SAMPLERS[sampler]
+    return rd
+
+
+def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None, **kw):
+    """Ray-trace the scene with motion blur; returns an Image (rgb, coverage).
+
+    traj: a Trajectory to pose the balls from (None: the scene's keyframes). Keyword settings
+    (else the scene's attributes, else the scene file): shutter, open (s), spp, size=(w, h) or
+    width/height (px), seed, threads (0: all cores; the image does not depend on it), sampler
+    ("stratified", "sobol", "joint"). coverage: also the per-ball coverage channels; clean_plate:
+    leave out the balls that move while the shutter is open. progress: a callable(fraction),
+    called from the library's threads (one at a time).
+
+    The GIL is released while the library renders."""
+    unknown = set(kw) - _RENDER_KEYS
+    if unknown:
+        raise TypeError("render() got unknown settings: %s (known: %s)"
+                        % (", ".join(sorted(unknown)), ", ".join(sorted(_RENDER_KEYS | {"coverage", "clean_plate", "progress", "traj"}))))
+    rd = _render_def(scene, kw)
     rd.coverage = 1 if coverage else 0
     rd.clean_plate = 1 if clean_plate else 0
     rd.traj = traj._h if traj is not None else ffi.NULL

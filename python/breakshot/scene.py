@@ -108,6 +108,15 @@ class Scene:
     def has_shot(self):
         return bool(self._info.has_shot)
 
+    @property
+    def camera(self):
+        """The camera a render of this scene uses (a breakshot.Camera: K, R, t, the preset's eye,
+        look_at, up and fov, the shutter and the rolling shutter), with this Scene's settings
+        (size, open, shutter, ...) applied."""
+        from .camera import camera_of
+        from .image import _render_def
+        return camera_of(self, _render_def(self, {}))
+
     # ---- the overridable settings ----
     def _default(self, key):
         info = self._info

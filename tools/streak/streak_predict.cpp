@@ -40,25 +40,14 @@ bool project(const camera_model *cam, vec3 p, double out[2])
     return camera_project(cam, p, &out[0], &out[1]) != 0;
 }
 
-/* The rolling shutter exposes image row y at open + tau + ra + rb y. The centre's own row sets
- * the world time of instant tau: the fixed point w = open + tau + ra + rb y(w), y(w) the
- * projected centre's row at w (|rb v_y| << 1, so a few iterations converge to rounding). */
+/* The rolling shutter exposes image row y at open + tau + ra + rb y; the centre's own row sets
+ * the world time of instant tau (camera_ball_time of common/camera.h, the one definition the
+ * library's bs_camera_ball_pixel uses too). */
 struct row_clock {
     const camera_model *cam;
     const scene_ball *b;
     double ra = 0, rb = 0;
-    double world(double t_row0) const
-    {
-        if (rb == 0.0 && ra == 0.0) return t_row0;
-        double w = t_row0 + ra, c[2];
-        for (int it = 0; it < 8; it++) {
-            if (!project(cam, pose_at(b, w), c)) break;
-            double wn = t_row0 + ra + rb * c[1];
-            if (wn == w) break;
-            w = wn;
-        }
-        return w;
-    }
+    double world(double t_row0) const { return camera_ball_time(cam, ra, rb, b, t_row0); }
 };
 
 } // namespace
