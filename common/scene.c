@@ -1660,6 +1660,50 @@ static bool base_set(parse_ctx *c, const base_key *k, struct fy_node *v, const c
     return false;
 }
 
+/* A key a base cannot set because some part of it is no scene key at all (a typo): the parser's
+ * message for it, "unknown key 'sped' in shot (known: ...)", into err; false for a key whose
+ * names are all known (a key the base cannot set for another reason). */
+static bool base_unknown_key(const char *name, const char *key, char *err, size_t errlen)
+{
+    static const char *const *const by_section[] = {camera_keys, NULL, NULL, table_keys, physics_keys,
+                                                   rack_keys,   shot_keys, sim_keys, NULL};
+    const char *const *keys = top_keys;
+    char section[64] = "scene";
+    for (int depth = 0; keys; depth++) {
+        const char *dot = strchr(key, '.');
+        size_t len = dot ? (size_t)(dot - key) : strlen(key);
+        int idx = key_index(keys, key, len);
+        if (idx < 0) {
+            char list[400] = "";
+            for (int i = 0; keys[i]; i++) {
+                strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
+                strncat(list, keys[i], sizeof list - strlen(list) - 1);
+            }
+            snprintf(err, errlen, "%s: unknown key '%.*s' in %s (known: %s)", name, (int)(len < 60 ? len : 60), key,
+                     section, list);
+            return true;
+        }
+        if (!dot) return false;
+        const char *const *next = NULL;
+        if (depth == 0 && (size_t)idx < sizeof by_section / sizeof by_section[0]) next = by_section[idx];
+        if (depth == 1 && keys == camera_keys)
+            next = !strcmp(keys[idx], "rolling_shutter") ? rolling_keys : !strcmp(keys[idx], "sensor") ? sensor_keys : NULL;
+        char sub[64];
+        snprintf(sub, sizeof sub, "%s%s%s", depth ? section : "", depth ? "." : "", keys[idx]);
+        if (depth == 0 && keys[idx] == top_keys[8]) { /* balls.N.KEY */
+            const char *d2 = strchr(dot + 1, '.');
+            if (!d2 || small_index(dot + 1, (size_t)(d2 - dot - 1)) < 0) return false;
+            snprintf(sub, sizeof sub, "balls.%.*s", (int)(d2 - dot - 1), dot + 1);
+            dot = d2;
+            next = ball_keys;
+        }
+        memcpy(section, sub, sizeof section);
+        keys = next;
+        key = dot + 1;
+    }
+    return false;
+}
+
 int scene_base_apply(const scene_base *b, int n, const char *const *keys, const char *const *values, const char *name,
                      scene *s, char *err, size_t errlen)
 {
@@ -1698,6 +1742,11 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
         struct fy_node *v = NULL;
         int form = base_resolve(b, keys[i], &k) ? base_value(values[i], doc, &v) : 0;
         if (!form) {
+            if (base_unknown_key(name, keys[i], err, errlen)) { /* a typo: bad input, as in the YAML */
+                c.failed = true;
+                ok = false;
+                break;
+            }
             snprintf(err, errlen, "%s: %s: not a key and value that a base scene sets (a scene key of docs/scene-format.md, "
                      "a word, a number or a flow list of them); give it in the YAML", name, keys[i]);
             c.failed = true;

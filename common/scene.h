@@ -299,8 +299,9 @@ typedef struct scene_base scene_base;
 int scene_base_load(const char *text, size_t len, const char *name, scene_base **out, char *err, size_t errlen);
 int scene_base_can_set(const scene_base *b, const char *key, const char *value);
 /* The base with keys[i] = values[i] (i < n) into *s (scene_free it). 0, or ST_INPUT with the
- * message ("NAME:LINE:COL: ...", the place meaning nothing), ST_UNSUPPORTED for a key or value
- * that scene_base_can_set refuses, or ST_NOMEM; on failure s holds nothing to free. */
+ * message ("NAME:LINE:COL: ...", the place meaning nothing) or for a key with a name that is no
+ * scene key ("NAME: unknown key 'sped' in shot (known: ...)"), ST_UNSUPPORTED for another key or
+ * value that scene_base_can_set refuses, or ST_NOMEM; on failure s holds nothing to free. */
 int scene_base_apply(const scene_base *b, int n, const char *const *keys, const char *const *values, const char *name,
                      scene *s, char *err, size_t errlen);
 void scene_base_free(scene_base *b);

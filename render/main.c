@@ -26,7 +26,8 @@ static void usage(FILE *f)
             "usage: " PROG " SCENE -o OUT [options]\n"
             "\n"
             "Ray-trace SCENE (a YAML scene file) with motion blur into OUT. Every camera sample gets a\n"
-            "time in [open, open + shutter); each ball is posed where its keyframes put it at that time.\n"
+            "time in [open, open + shutter); each ball is posed where its keyframes put it at that time;\n"
+            "a scene with a shot: is simulated first (as breakshot-sim would) unless --traj is given.\n"
             "The format follows OUT's extension: .exr (linear float), .png or .jpg (sRGB 8-bit), .ppm,\n"
             ".mp4 (H.264 video of the --frames, through OpenCV and FFmpeg), .gif (animated, through\n"
             "OpenImageIO). With camera.sensor the 8-bit\n"
@@ -324,6 +325,16 @@ int main(int argc, char **argv)
         bs_traj_free(t);
         bs_scene_free(s);
         return e.status == BS_ERR_NOMEM ? 1 : 2;
+    }
+    if (!t && bs_scene_get_info(s).has_shot) { /* the scene's shot, simulated as breakshot-sim would */
+        bs_sim_def sd = bs_sim_def_default(s);
+        bs_status st = bs_simulate(s, &sd, &t, NULL, &e);
+        if (st != BS_OK) {
+            fprintf(stderr, PROG ": %s: simulating its shot: %s\n", scene_path, e.message);
+            bs_traj_free(t);
+            bs_scene_free(s);
+            return st == BS_ERR_INPUT ? 2 : 1;
+        }
     }
     bs_render_def d = bs_render_def_default(s);
     if (!isnan(open)) d.open = open;

@@ -430,7 +430,10 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
             bs_image plain = img;
             plain.ncov = 0;
             plain.cov = NULL;
-            if (bs_image_write(path_of[3], &plain, &e) != BS_OK) {
+            /* developed as breakshot-render develops a frame: through camera.sensor when the
+               scene has one (noise keyed by the opening time), else the plain encoding */
+            const char *ip[1] = {path_of[3]};
+            if (bs_image_write_developed(sc, NULL, rd.open, ip, 1, &plain, NULL, &e) != BS_OK) {
                 set_message(r, "", e.message);
                 goto done;
             }

@@ -3,7 +3,7 @@
  *
  * Columns: job, one per varied key (vary in file order, then random.set), status, message, a
  * pair <output>,<output>_sha256 per file output, then with `summary` the simulation's figures
- * (events, ball_ball, cushion, pocketed, time_to_rest_s, invariants) and, when the study
+ * (sim_events, ball_ball, cushion, pocketed, time_to_rest_s, invariants) and, when the study
  * measures streaks, their verdict counts and largest conclusive error; wall_s last. A row less
  * its wall time is a function of the study and the job only.
  */
@@ -101,7 +101,7 @@ char *st_manifest_header(const st_study *s)
         st_csv_field(&buf, &len, &cap, h, 0);
     }
     if (s->outputs & ST_OUT_SUMMARY) {
-        const char *c[] = {"events", "ball_ball", "cushion", "pocketed", "time_to_rest_s", "invariants"};
+        const char *c[] = {"sim_events", "ball_ball", "cushion", "pocketed", "time_to_rest_s", "invariants"}; /* not "events": that is the events file's column */
         for (int i = 0; i < 6; i++) st_csv_field(&buf, &len, &cap, c[i], 0);
         if (wants_streaks(s)) {
             const char *d[] = {"streaks_pass", "streaks_fail", "streaks_inconclusive", "max_error_px"};

@@ -624,7 +624,9 @@ Test(api, a_base_scene_with_keys_set_is_the_scene_of_its_yaml)
     cr_expect(strstr(e.message, "balls.0.keyframes"), "%s", e.message);
     const char *nokey[1] = {"shot.sped"};
     cr_expect(!bs_scene_base_can_set(b, nokey[0], vals[0]));
-    cr_expect_eq(bs_scene_base_make(b, 1, nokey, vals, &made, &e), BS_ERR_UNSUPPORTED);
+    /* a typo is bad input, with the parser's message (issue 18) */
+    cr_expect_eq(bs_scene_base_make(b, 1, nokey, vals, &made, &e), BS_ERR_INPUT);
+    cr_expect(strstr(e.message, "unknown key 'sped' in shot (known: "), "%s", e.message);
     bs_scene_base_free(b);
     /* a bad base: the scene loader's FILE:LINE:COL */
     cr_expect_eq(bs_scene_base_from_yaml("shot: {speed: 1e154}\n", (size_t)-1, "bad.yaml", &b, &e), BS_ERR_INPUT);

@@ -11,6 +11,7 @@
  */
 #include <criterion/criterion.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -432,4 +433,160 @@ Test(study_truth, the_public_camera_states_K_R_t_and_the_row_times)
     cr_expect_eq(bs_camera_ball_pixel(&c, sc, NULL, 5, 0.0, bp, NULL, NULL, &e), BS_ERR_INPUT);
     cr_expect(strstr(e.message, "no ball 5"), "%s", e.message);
     bs_scene_free(sc);
+}
+
+/* ---- the small truths of issue 18 ---------------------------------------------------------------- */
+
+static int sh(char **out, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int sh(char **out, const char *fmt, ...)
+{
+    char cmd[8192];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(cmd, sizeof cmd, fmt, ap);
+    va_end(ap);
+    return tu_run(cmd, out);
+}
+
+static int same_file(const char *a, const char *b)
+{
+    char *x = NULL;
+    int rc = sh(&x, "cmp -s '%s' '%s'", a, b);
+    free(x);
+    return rc == 0;
+}
+
+#define SHOT_SCENE                                                                                                     \
+    "camera:\n  preset: overhead\n  width: 96\n  height: 54\n  shutter: 0.01\n  spp: 2\n%s"                            \
+    "table:\n  kind: pool\nshot:\n  speed: 3\n  aim: 0\nballs:\n  - {number: 0, at: [-0.9, 0.0]}\n"
+
+/* breakshot-study develops its 8-bit images through camera.sensor, as breakshot-render does: at
+ * 20 electrons, 10^6 electrons and without a sensor the images differ, and each is byte for byte
+ * the program's PNG of the same scene (which simulates the shot itself when given no --traj). */
+Test(study_truth, the_study_develops_through_the_sensor_as_the_program_does)
+{
+    char *dir = tu_tempdir(), *out = NULL;
+    char text[1024];
+    snprintf(text, sizeof text, SHOT_SCENE, "");
+    free(tu_write_file(dir, "base.yaml", text));
+    free(tu_write_file(dir, "s.yaml", "base: base.yaml\nvary:\n  camera.sensor.electrons: [20, 1000000]\n"
+                                      "outputs: [image]\nformat: png\n"));
+    free(tu_write_file(dir, "plain.yaml", "base: base.yaml\noutputs: [image]\nformat: png\n"));
+    char *render = tu_program("breakshot-render");
+    cr_assert_eq(sh(&out, "cd '%s' && '%s' s.yaml -o st -q && '%s' plain.yaml -o pl -q", dir, bin, bin), 0, "%s", out);
+    free(out);
+    const double electrons[2] = {20, 1000000};
+    char img[2][1200], prog[2][1200], plain[1200], pprog[1200];
+    for (int k = 0; k < 2; k++) {
+        snprintf(text, sizeof text, SHOT_SCENE, "");
+        char with[1400], name[32];
+        snprintf(with, sizeof with, "%s", text);
+        char *cam_end = strstr(with, "  spp: 2\n") + strlen("  spp: 2\n");
+        char tail[1200];
+        snprintf(tail, sizeof tail, "%s", cam_end);
+        snprintf(cam_end, sizeof with - (size_t)(cam_end - with), "  sensor: {electrons: %g}\n%s", electrons[k], tail);
+        snprintf(name, sizeof name, "s%d.yaml", k);
+        free(tu_write_file(dir, name, with));
+        snprintf(prog[k], sizeof prog[k], "%s/p%d.png", dir, k);
+        cr_assert_eq(sh(&out, "cd '%s' && '%s' %s -o '%s' -q", dir, render, name, prog[k]), 0, "%s", out);
+        free(out);
+        snprintf(img[k], sizeof img[k], "%s/st/jobs/%06d/image.png", dir, k);
+    }
+    snprintf(plain, sizeof plain, "%s/pl/jobs/000000/image.png", dir);
+    snprintf(pprog, sizeof pprog, "%s/pp.png", dir);
+    cr_assert_eq(sh(&out, "cd '%s' && '%s' base.yaml -o '%s' -q", dir, render, pprog), 0, "%s", out);
+    free(out);
+    cr_expect(!same_file(img[0], img[1]) && !same_file(img[0], plain) && !same_file(img[1], plain),
+              "20 e-, 10^6 e- and no sensor give three images");
+    for (int k = 0; k < 2; k++) cr_expect(same_file(img[k], prog[k]), "study and program at %g e-", electrons[k]);
+    cr_expect(same_file(plain, pprog), "study and program without a sensor");
+    free(render);
+    free(dir);
+}
+
+/* --frames on a scene with a shot renders the simulated shot: frame i is the single render at
+ * open + i / fps, and both are the render from breakshot-sim's trajectory. */
+Test(study_truth, frames_of_a_scene_with_a_shot_show_the_shot)
+{
+    char *dir = tu_tempdir(), *out = NULL;
+    char text[1024];
+    snprintf(text, sizeof text, SHOT_SCENE, "");
+    free(tu_write_file(dir, "shot.yaml", text));
+    char *render = tu_program("breakshot-render"), *sim = tu_program("breakshot-sim");
+    cr_assert_eq(sh(&out, "cd '%s' && '%s' shot.yaml --frames 3 --fps 10 -o 'f%%d.png' -q && '%s' shot.yaml --open 0.2 -o one.png -q"
+                          " && '%s' shot.yaml -o t.csv && '%s' shot.yaml --traj t.csv --open 0.2 -o traj.png -q",
+                    dir, render, render, sim, render),
+                 0, "%s", out);
+    free(out);
+    char f0[1200], f1[1200], f2[1200], one[1200], viatraj[1200];
+    snprintf(f0, sizeof f0, "%s/f0.png", dir);
+    snprintf(f1, sizeof f1, "%s/f1.png", dir);
+    snprintf(f2, sizeof f2, "%s/f2.png", dir);
+    snprintf(one, sizeof one, "%s/one.png", dir);
+    snprintf(viatraj, sizeof viatraj, "%s/traj.png", dir);
+    cr_expect(!same_file(f0, f1) && !same_file(f1, f2), "the ball moves from frame to frame");
+    cr_expect(same_file(f2, one), "frame 2 is the single render at 0.2 s");
+    cr_expect(same_file(one, viatraj), "the program's own simulation is breakshot-sim's");
+    free(render);
+    free(sim);
+    free(dir);
+}
+
+/* The manifest's columns have distinct names (the events file and the event count were both
+ * "events"). */
+Test(study_truth, manifest_columns_are_distinct)
+{
+    char *dir = tu_tempdir(), *out = NULL;
+    char text[1024];
+    snprintf(text, sizeof text, SHOT_SCENE, "");
+    free(tu_write_file(dir, "base.yaml", text));
+    free(tu_write_file(dir, "s.yaml", "base: base.yaml\nvary:\n  shot.speed: [1, 2]\n"
+                                      "outputs: [summary, traj, events, image, coverage, streaks, overlay, truth]\n"));
+    cr_assert_eq(sh(&out, "cd '%s' && '%s' s.yaml -o o -q", dir, bin), 0, "%s", out);
+    free(out);
+    char p[1200];
+    snprintf(p, sizeof p, "%s/o/manifest.csv", dir);
+    char *m = slurp(p);
+    cr_assert_not_null(m);
+    *strstr(m, "\r\n") = 0;
+    char *names[64];
+    int n = 0;
+    for (char *tok = strtok(m, ","); tok && n < 64; tok = strtok(NULL, ",")) names[n++] = tok;
+    cr_expect(n > 20, "%d columns", n);
+    for (int i = 0; i < n; i++)
+        for (int k = i + 1; k < n; k++) cr_expect(strcmp(names[i], names[k]), "two columns named %s", names[i]);
+    free(m);
+    free(dir);
+}
+
+/* A typo in a key set on a base scene is the parser's "unknown key" with the known ones (bad
+ * input), not "a key the base cannot set". */
+Test(study_truth, a_typo_in_a_base_key_is_an_unknown_key)
+{
+    char text[1024];
+    snprintf(text, sizeof text, SHOT_SCENE, "");
+    bs_scene_base *b;
+    bs_error e;
+    cr_assert_eq(bs_scene_base_from_yaml(text, (size_t)-1, "b.yaml", &b, &e), BS_OK, "%s", e.message);
+    static const struct {
+        const char *key, *msg;
+    } cases[] = {
+        {"shot.sped", "b.yaml: unknown key 'sped' in shot (known: ball, t, speed, aim, side, follow, elevation)"},
+        {"camra.eye", "b.yaml: unknown key 'camra' in scene (known: camera, lights,"},
+        {"camera.sensor.electron", "b.yaml: unknown key 'electron' in camera.sensor (known: exposure, electrons,"},
+        {"camera.rolling_shutter.readot", "unknown key 'readot' in camera.rolling_shutter (known: readout, direction)"},
+        {"balls.0.radus", "unknown key 'radus' in balls.0 (known: number, radius, at,"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *k[1] = {cases[i].key}, *v[1] = {"3"};
+        bs_scene *s = NULL;
+        cr_expect_eq(bs_scene_base_make(b, 1, k, v, &s, &e), BS_ERR_INPUT, "%s", cases[i].key);
+        cr_expect(strstr(e.message, cases[i].msg), "%s: %s", cases[i].key, e.message);
+        cr_expect_null(s);
+    }
+    /* a known key the base does not set stays unsupported */
+    const char *k[1] = {"camera.shutter_curve"}, *v[1] = {"3"};
+    bs_scene *s = NULL;
+    cr_expect_eq(bs_scene_base_make(b, 1, k, v, &s, &e), BS_ERR_UNSUPPORTED, "%s", e.message);
+    bs_scene_base_free(b);
 }

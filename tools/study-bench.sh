@@ -107,7 +107,7 @@ mc=$(timed "$bin/breakshot-study" "$work/mc.yaml" -o "$work/mc" -q || true)
 mcrow=$(tr -d '\r' < "$work/mc/manifest.csv" | awk -F, -v n="$mcjobs" -v w="${mc% *}" '
     NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
     {
-        ev += $c["events"]
+        ev += $c["sim_events"]
         if ($c["status"] != "ok") { bad++; if ($0 ~ /event cap/) cap++; else rej++; next }
         inv = $c["invariants"]
         if (inv != "ok") bad++

@@ -150,7 +150,8 @@ BS_API bs_status bs_scene_base_from_yaml(const char *yaml, size_t len, const cha
 BS_API int bs_scene_base_can_set(const bs_scene_base *b, const char *key, const char *value);
 /* The base's scene with keys[i] set to values[i] for i < n (n = 0: the base's own scene). The
  * scene, checks and messages of the base's YAML with those values written in ("NAME: shot.speed:
- * must be at most 50 m/s"): BS_ERR_INPUT for a bad value, BS_ERR_UNSUPPORTED for a key or value
+ * must be at most 50 m/s"): BS_ERR_INPUT for a bad value or a key whose name is no scene key (the
+ * parser's "unknown key 'sped' in shot (known: ...)"), BS_ERR_UNSUPPORTED for another key or value
  * bs_scene_base_can_set refuses, BS_ERR_NOMEM. */
 BS_API bs_status bs_scene_base_make(const bs_scene_base *b, int n, const char *const *keys, const char *const *values,
                                     bs_scene **out, bs_error *err);

@@ -111,6 +111,7 @@ def _render_def(scene, kw):
     if sampler not in SAMPLERS:
         raise ValueError("sampler must be one of %s, not %r" % (", ".join(SAMPLERS), sampler))
     rd.sampler = SAMPLERS[sampler]
+    rd.readout = float(scene.setting("readout", kw))
     return rd
 
 
@@ -120,7 +121,8 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
     traj: a Trajectory to pose the balls from (None: the scene's keyframes). Keyword settings
     (else the scene's attributes, else the scene file): shutter, open (s), spp, size=(w, h) or
     width/height (px), seed, threads (0: all cores; the image does not depend on it), sampler
-    ("stratified", "sobol", "joint"). coverage: also the per-ball coverage channels; clean_plate:
+    ("stratified", "sobol", "joint"), readout (s: the rolling shutter's, 0 a global shutter).
+    coverage: also the per-ball coverage channels; clean_plate:
     leave out the balls that move while the shutter is open. progress: a callable(fraction),
     called from the library's threads (one at a time).
 
@@ -163,14 +165,34 @@ def read_image(path):
     return Image._from_c(img)
 
 
-def write_image(path, image, coverage=None, balls=()):
+def write_image(path, image, coverage=None, balls=(), *, scene=None, sensor=None, sensor_exr=False, quality=None,
+                frame_time=None):
     """Write an Image (or an H x W x 3 array, with optional coverage and its balls) to one path or
     to a list of paths (all or none); the format follows each extension: .exr (linear float, with
-    cov.N channels), .png/.jpg (sRGB 8-bit), .ppm. Atomic."""
+    cov.N channels), .png/.jpg (sRGB 8-bit), .ppm. Atomic.
+
+    With `scene`, the 8-bit files are developed as breakshot-render develops them, through the
+    scene's camera.sensor (photon and read noise, tone curve, JPEG at its quality):
+    sensor=False ignores it (breakshot-render --no-sensor), sensor_exr=True gives an EXR the
+    sensor's noisy linear output (--sensor-exr), quality (1..100) the JPEG quality (--quality);
+    the noise is keyed by frame_time (default the image's opening time, else the scene's)."""
     if not isinstance(image, Image):
         image = Image(image, coverage, balls)
     paths = [path] if isinstance(path, (str, bytes)) or hasattr(path, "__fspath__") else list(path)
     cpaths = [ffi.new("char[]", os.fsencode(p)) for p in paths]
     arr = ffi.new("const char *[]", cpaths)
     (c, keep), err = image._c(), new_error()
-    check(lib.bs_image_write_all(arr, len(paths), c, err), err)
+    if scene is None:
+        if sensor or sensor_exr or quality is not None or frame_time is not None:
+            raise TypeError("write_image: sensor, sensor_exr, quality and frame_time need scene=")
+        check(lib.bs_image_write_all(arr, len(paths), c, err), err)
+        return
+    dev = ffi.new("bs_develop_def *", lib.bs_develop_def_default(scene._h))
+    if sensor is not None:
+        dev.sensor = 1 if sensor else 0
+    dev.sensor_exr = 1 if sensor_exr else 0
+    if quality is not None:
+        dev.quality = int(quality)
+    if frame_time is None:
+        frame_time = image.open if image.open is not None else scene.setting("open", {})
+    check(lib.bs_image_write_developed(scene._h, dev, float(frame_time), arr, len(paths), c, ffi.NULL, err), err)

@@ -46,7 +46,7 @@ class Shot:
 
 _SHOT_FIELDS = ("ball", "speed", "aim", "side", "follow", "elevation")
 _SIM_KEYS = {"until", "keyframe_tolerance", "integrator", "dt", "max_events", "shot"} | set(_SHOT_FIELDS)
-_RENDER_KEYS = {"size", "width", "height", "spp", "open", "shutter", "seed", "threads", "sampler"}
+_RENDER_KEYS = {"size", "width", "height", "spp", "open", "shutter", "seed", "threads", "sampler", "readout"}
 _STREAK_KEYS = {"tolerance", "nsamples"}
 _ATTRS = _SIM_KEYS - set(_SHOT_FIELDS) | _RENDER_KEYS | _STREAK_KEYS
 
@@ -60,7 +60,8 @@ class Scene:
 
     Read-only facts: name, balls (numbers), radius (dict number -> m), has_shot.
     Overridable settings (attributes; keyword arguments of simulate/render/measure_streaks win):
-      camera: size (w, h) or width/height, spp, open (s), shutter (s), seed, threads, sampler
+      camera: size (w, h) or width/height, spp, open (s), shutter (s), seed, threads, sampler,
+              readout (s, the rolling shutter's; 0: global)
       simulation: until (s), keyframe_tolerance (m), integrator ("event" | "step"), dt (s),
                   max_events, shot (a Shot, or None for no shot)
       streaks: tolerance (px), nsamples
@@ -123,10 +124,10 @@ class Scene:
         if key in ("size", "width", "height"):
             d = {"width": info.width, "height": info.height}
             return (d["width"], d["height"]) if key == "size" else d[key]
-        if key in ("spp", "open", "shutter", "seed", "threads", "sampler"):
+        if key in ("spp", "open", "shutter", "seed", "threads", "sampler", "readout"):
             rd = lib.bs_render_def_default(self._h)
             return {"spp": rd.spp, "open": rd.open, "shutter": rd.shutter, "seed": rd.seed, "threads": 0,
-                    "sampler": "stratified"}[key]
+                    "sampler": "stratified", "readout": rd.readout}[key]
         if key in ("until", "keyframe_tolerance", "integrator", "dt", "max_events"):
             sd = lib.bs_sim_def_default(self._h)
             return {"until": sd.until, "keyframe_tolerance": sd.keyframe_tolerance, "integrator": "event",
