@@ -125,9 +125,10 @@ $(1)/bin/bench-streak: $(1)/obj/tools/bench/streak.o $(1)/lib/libbreakshot_rende
 $(1)/bin/bench-%: $(1)/obj/tools/bench/%.o $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
+# (a group: the study's members call the API, which comes before them in the list)
 $(1)/bin/breakshot-tests: $$(call objs,$(1),$$(TEST_C)) $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
-	$$(CXX) $$^ -o $$@ $$(CRIT_LIBS) $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
+	$$(CXX) -Wl,--start-group $$^ -Wl,--end-group -o $$@ $$(CRIT_LIBS) $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
 endef
 
 # A program is built once its entry file exists.

@@ -4,7 +4,6 @@
  * output folder that does not exist or cannot take files, found before any rendering (the output
  * is then never created and an existing file is left as it was).
  */
-#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
@@ -78,17 +77,13 @@ static int bad_usage(const char *fmt, const char *arg)
     return 2;
 }
 
-static int parse_double(const char *s, double *out) { return num_parse_str(s, out) == NUM_OK ? 0 : -1; }
-
-static int parse_long(const char *s, long lo, long hi, long *out)
+/* A flag's bad value: the library's message (bs_settings_set) after the flag. */
+static int bad_setting(const char *flag, const char *msg)
 {
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (end == s || *end || errno == ERANGE || v < lo || v > hi) return -1;
-    *out = v;
-    return 0;
+    fprintf(stderr, PROG ": --%s: %s\n(see " PROG " --help)\n", flag, msg);
+    return 2;
 }
+
 
 /* Progress on the terminal: the percentage as it grows, a line end at 100 %. */
 static void show_progress(void *user, const char *stage, double fraction)
@@ -165,6 +160,16 @@ static void frame_name(const char *pattern, long f, char *out, size_t n)
     snprintf(out, n, "%.*s%0*ld%s", (int)(pc - pattern), pattern, width, f, q + 1);
 }
 
+static const struct option *flag_options;
+
+/* The long name of option character c (for messages). */
+static const char *flag_name(int c)
+{
+    for (const struct option *o = flag_options; o && o->name; o++)
+        if (o->val == c) return o->name;
+    return "?";
+}
+
 int main(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -181,21 +186,24 @@ int main(int argc, char **argv)
         {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
+    flag_options = longopts;
     fileio_install_signal_cleanup();
     const char *outs[MAX_OUT];
     int nout = 0;
     const char *traj_path = NULL;
-    double open = NAN, shutter = NAN;
-    long spp = 0, threads = 0, seed = 1, w = 0, h = 0;
-    int coverage = 0, quiet = 0, plate = 0;
-    bs_sampler sampler = BS_SAMPLER_STRATIFIED;
-    long frames = 1;
-    int frames_given = 0;
-    double fps = NAN, angle = NAN, readout = NAN, video_fps = NAN;
-    int no_sensor = 0, sensor_exr = 0;
-    long quality = 0;
+    /* every render setting by its library name (bs_settings: the names and checks a study's
+       render: section and Python share) */
+    bs_settings st = bs_settings_none();
+    bs_error se;
+    double video_fps = NAN;
+    int quiet = 0;
     int c;
     opterr = 0;
+/* a flag's value through bs_settings_set, its message after the flag's own name */
+#define SETTING(name, value)                                                                                           \
+    do {                                                                                                               \
+        if (bs_settings_set(&st, name, value, &se) != BS_OK) return bad_setting(flag_name(c), se.message);           \
+    } while (0)
     while ((c = getopt_long(argc, argv, ":o:qhV", longopts, NULL)) != -1) {
         switch (c) {
         case 'o':
@@ -203,77 +211,33 @@ int main(int argc, char **argv)
             outs[nout++] = optarg;
             break;
         case 't': traj_path = optarg; break;
-        case 'O':
-            if (parse_double(optarg, &open)) return bad_usage("--open: expected a time in seconds, got '%s'", optarg);
-            break;
-        case 'S':
-            if (parse_double(optarg, &shutter) || shutter < 0)
-                return bad_usage("--shutter: expected a length of time >= 0 in seconds, got '%s'", optarg);
-            break;
-        case 'n':
-            if (parse_long(optarg, 1, 1 << 20, &spp))
-                return bad_usage("--spp: expected a whole number from 1 to 1048576, got '%s'", optarg);
-            break;
-        case 'z': {
-            char *x = strchr(optarg, 'x');
-            char buf[64];
-            if (!x || strlen(optarg) >= sizeof buf) return bad_usage("--size: expected WxH, got '%s'", optarg);
-            snprintf(buf, sizeof buf, "%.*s", (int)(x - optarg), optarg);
-            if (parse_long(buf, 1, 65536, &w) || parse_long(x + 1, 1, 65536, &h))
-                return bad_usage("--size: expected WxH with W and H from 1 to 65536, got '%s'", optarg);
-            break;
-        }
+        case 'O': SETTING("open", optarg); break;
+        case 'S': SETTING("shutter", optarg); break;
+        case 'n': SETTING("spp", optarg); break;
+        case 'z': SETTING("size", optarg); break;
         case 'j':
-            if (parse_long(optarg, 1, 1024, &threads))
-                return bad_usage("--threads: expected a whole number from 1 to 1024, got '%s'", optarg);
+            if (!strcmp(optarg, "0")) return bad_usage("--threads: expected a whole number from 1 to 1024, got '%s'", optarg);
+            SETTING("threads", optarg);
             break;
-        case 's':
-            if (parse_long(optarg, 0, 2147483647L, &seed))
-                return bad_usage("--seed: expected a whole number >= 0, got '%s'", optarg);
-            break;
+        case 's': SETTING("seed", optarg); break;
         case 'a':
             if (strcmp(optarg, "coverage") != 0) return bad_usage("--aov: the only output is 'coverage', got '%s'", optarg);
-            coverage = 1;
+            SETTING("coverage", "true");
             break;
-        case 'm':
-            if (!strcmp(optarg, "stratified"))
-                sampler = BS_SAMPLER_STRATIFIED;
-            else if (!strcmp(optarg, "sobol"))
-                sampler = BS_SAMPLER_SOBOL;
-            else if (!strcmp(optarg, "joint"))
-                sampler = BS_SAMPLER_JOINT;
-            else
-                return bad_usage("--sampler: expected stratified, sobol or joint, got '%s'", optarg);
-            break;
-        case 'F':
-            if (parse_long(optarg, 1, 1000000, &frames))
-                return bad_usage("--frames: expected a whole number from 1 to 1000000, got '%s'", optarg);
-            frames_given = 1;
-            break;
-        case 'R':
-            if (parse_double(optarg, &fps) || !(fps > 0))
-                return bad_usage("--fps: expected a frame rate > 0, got '%s'", optarg);
-            break;
-        case 'A':
-            if (parse_double(optarg, &angle) || !(angle > 0 && angle <= 360))
-                return bad_usage("--shutter-angle: expected degrees in (0, 360], got '%s'", optarg);
-            break;
-        case 'r':
-            if (parse_double(optarg, &readout) || !(readout >= 0 && readout <= 1))
-                return bad_usage("--readout: expected a time in [0, 1] s, got '%s'", optarg);
-            break;
-        case 'Q':
-            if (parse_long(optarg, 1, 100, &quality))
-                return bad_usage("--quality: expected a JPEG quality from 1 to 100, got '%s'", optarg);
-            break;
+        case 'm': SETTING("sampler", optarg); break;
+        case 'F': SETTING("frames", optarg); break;
+        case 'R': SETTING("fps", optarg); break;
+        case 'A': SETTING("shutter_angle", optarg); break;
+        case 'r': SETTING("readout", optarg); break;
+        case 'Q': SETTING("quality", optarg); break;
         case 'W':
-            if (parse_double(optarg, &video_fps) || !(video_fps > 0 && video_fps <= 1000))
+            if (num_parse_str(optarg, &video_fps) != NUM_OK || !(video_fps > 0 && video_fps <= 1000))
                 return bad_usage("--video-fps: expected a playback rate in (0, 1000] frames per second, got '%s'", optarg);
             break;
-        case 'N': no_sensor = 1; break;
-        case 'E': sensor_exr = 1; break;
+        case 'N': SETTING("sensor", "false"); break;
+        case 'E': SETTING("sensor_exr", "true"); break;
+        case 'P': SETTING("clean_plate", "true"); break;
         case 'q': quiet = 1; break;
-        case 'P': plate = 1; break;
         case 'h': usage(stdout); return 0;
         case 'V': printf(PROG " %s\n", BREAKSHOT_VERSION); return 0;
         case ':': return bad_usage("option %s needs a value", argv[optind - 1]);
@@ -292,7 +256,9 @@ int main(int argc, char **argv)
             return bad_usage("%s: the output must end in .exr, .png, .jpg, .ppm, .mp4 or .gif", outs[i]);
         any_exr |= !strcasecmp(ext, "exr");
     }
-    if (coverage && !any_exr) return bad_usage("%s: --aov coverage needs an .exr output", outs[0]);
+    const int frames_given = (st.given & BS_SET_FRAMES) != 0;
+    const long frames = st.frames;
+    if (st.coverage && !any_exr) return bad_usage("%s: --aov coverage needs an .exr output", outs[0]);
     int nvideo = 0;
     for (int i = 0; i < nout; i++) nvideo += bs_is_video_path(outs[i]);
     if (nvideo > 1) return bad_usage("%s: at most one video output", outs[0]);
@@ -328,50 +294,28 @@ int main(int argc, char **argv)
     }
     if (!t && bs_scene_get_info(s).has_shot) { /* the scene's shot, simulated as breakshot-sim would */
         bs_sim_def sd = bs_sim_def_default(s);
-        bs_status st = bs_simulate(s, &sd, &t, NULL, &e);
-        if (st != BS_OK) {
+        bs_status sst = bs_simulate(s, &sd, &t, NULL, &e);
+        if (sst != BS_OK) {
             fprintf(stderr, PROG ": %s: simulating its shot: %s\n", scene_path, e.message);
             bs_traj_free(t);
             bs_scene_free(s);
-            return st == BS_ERR_INPUT ? 2 : 1;
+            return sst == BS_ERR_INPUT ? 2 : 1;
         }
     }
-    bs_render_def d = bs_render_def_default(s);
-    if (!isnan(open)) d.open = open;
-    if (!isnan(shutter)) d.shutter = shutter;
-    if (spp) d.spp = (int)spp;
-    if (w) {
-        d.width = (int)w;
-        d.height = (int)h;
-    }
-    d.threads = (int)threads;
-    d.seed = (uint64_t)seed;
-    d.coverage = coverage;
-    d.sampler = sampler;
-    d.clean_plate = plate;
-    d.traj = t;
-    if (!quiet && isatty(STDERR_FILENO)) d.progress = show_progress;
-    const bs_scene_info info = bs_scene_get_info(s);
-    if (isnan(fps)) fps = info.fps;
+    bs_render_def d;
+    bs_develop_def dev;
     int rc = 0;
-    if (!isnan(angle)) {
-        if (!isnan(shutter)) {
-            fprintf(stderr, PROG ": give either --shutter or --shutter-angle, not both\n");
-            rc = 2;
-        }
-        d.shutter = angle / (360.0 * fps); /* as scene_shutter_from_angle: exact for whole rates */
-    } else if (isnan(shutter) && info.shutter_angle > 0 && fps != info.fps) {
-        d.shutter = info.shutter_angle / (360.0 * fps); /* the scene's angle at --fps */
-    }
-    if (!isnan(readout)) d.readout = readout;
-    bs_develop_def dev = bs_develop_def_default(s);
-    if (no_sensor) dev.sensor = 0;
-    dev.sensor_exr = sensor_exr;
-    dev.quality = (int)quality;
-    if (rc == 0 && !isfinite(d.open + d.shutter)) {
-        fprintf(stderr, PROG ": --open + --shutter is not a finite time\n");
+    if (bs_settings_apply(s, &st, 0, &d, &dev, &e) != BS_OK) {
+        /* "either shutter or shutter_angle", "open + shutter": named by the flags */
+        fprintf(stderr, PROG ": %s\n", !strncmp(e.message, "give either", 11)
+                                           ? "give either --shutter or --shutter-angle, not both"
+                                       : !strncmp(e.message, "open + shutter", 14) ? "--open + --shutter is not a finite time"
+                                                                                   : e.message);
         rc = 2;
     }
+    d.traj = t;
+    if (!quiet && isatty(STDERR_FILENO)) d.progress = show_progress;
+    const double fps = (st.given & BS_SET_FPS) ? st.fps : bs_scene_get_info(s).fps;
     /* a video: its encoder is opened now, before anything is rendered */
     const char *video_path = NULL;
     bs_video *video = NULL;
@@ -395,7 +339,13 @@ int main(int argc, char **argv)
             }
         }
         if (frames_given) {
-            df.open = d.open + (double)f / fps;
+            if (bs_settings_apply(s, &st, f, &df, NULL, &e) != BS_OK) {
+                fprintf(stderr, PROG ": %s\n", e.message);
+                rc = 2;
+                break;
+            }
+            df.traj = t;
+            df.progress = d.progress;
             if (d.progress) fprintf(stderr, "frame %ld/%ld (t = %.4f s)\n", f + 1, frames, df.open);
         }
         rc = render_and_write(s, &df, names, nout, &dev, video);

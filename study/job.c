@@ -415,12 +415,19 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
         }
         if (!path_of[1]) unlink(tmp);
     }
-    /* the one render def of the job: the image and the truth's camera are made from it */
-    bs_render_def rd = bs_render_def_default(sc);
+    /* the one render def of the job, from the study's render: settings (bs_settings, the names
+       and checks of breakshot-render's flags): the image, the streaks and the truth's camera are
+       made from it */
+    bs_render_def rd;
+    bs_develop_def dev;
+    if (bs_settings_apply(sc, &s->render, 0, &rd, &dev, &e) != BS_OK) {
+        set_message(r, "render: ", e.message);
+        goto done;
+    }
     rd.traj = traj;
     rd.threads = 1;
     if (out & ST_RENDER_OUTPUTS) {
-        rd.coverage = (out & (ST_OUT_COVERAGE | ST_OUT_STREAKS | ST_OUT_OVERLAY)) != 0;
+        rd.coverage = rd.coverage || (out & (ST_OUT_COVERAGE | ST_OUT_STREAKS | ST_OUT_OVERLAY)) != 0;
         if (bs_render(sc, &rd, &img, &e) != BS_OK) {
             set_message(r, "render: ", e.message);
             goto done;
@@ -433,7 +440,7 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
             /* developed as breakshot-render develops a frame: through camera.sensor when the
                scene has one (noise keyed by the opening time), else the plain encoding */
             const char *ip[1] = {path_of[3]};
-            if (bs_image_write_developed(sc, NULL, rd.open, ip, 1, &plain, NULL, &e) != BS_OK) {
+            if (bs_image_write_developed(sc, &dev, rd.open, ip, 1, &plain, NULL, &e) != BS_OK) {
                 set_message(r, "", e.message);
                 goto done;
             }
@@ -445,6 +452,9 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
         if (out & (ST_OUT_STREAKS | ST_OUT_OVERLAY)) {
             bs_streak_def kd = bs_streak_def_default(sc);
             kd.traj = traj;
+            kd.open = rd.open; /* the exposure the image was rendered with */
+            kd.shutter = rd.shutter;
+            kd.readout = rd.readout;
             bs_streak_report rep;
             if (bs_measure_streaks(sc, &img, &kd, &rep, &e) != BS_OK) {
                 set_message(r, "streaks: ", e.message);

@@ -521,6 +521,13 @@ static int check_scene_keys(ctx *c, st_study *s, const char *text, size_t len)
         bs_status st = bs_scene_from_yaml(y, (size_t)-1, "scene", &sc, &e);
         free(y);
         bs_scene_free(sc);
+        if (st != BS_OK && strstr(e.message, "not both")) { /* a key that conflicts with the base, whatever its value */
+            const char *m = e.message;
+            const char *colon = strstr(m, ": ");
+            if (!strncmp(m, "scene:", 6) && colon) m = colon + 2;
+            fail_msg(c, "%s:%d:%d: '%s' cannot be set on this base: %s", c->path, p->line, p->col, p->key, m);
+            return -1;
+        }
         if (st != BS_OK && strstr(e.message, "unknown key")) {
             const char *m = e.message;
             /* drop the position in the generated text: the key's place in the study is the one */
@@ -545,9 +552,36 @@ int st_study_load(const char *path, st_study *s, char *err, size_t errlen)
     return rc;
 }
 
+/* `render:` — breakshot-render's settings by the library's names (bs_settings_set: the same
+ * names, ranges and messages as the program's flags and Python's keywords). A job renders one
+ * image, so frames is refused. */
+static int parse_render(ctx *c, struct fy_node *n, st_study *s)
+{
+    if (fy_node_get_type(n) != FYNT_MAPPING)
+        return fail_at(c, n, "render: expected a mapping of render settings (shutter: 0.01, seed: 3, ...)");
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(n, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *v = fy_node_pair_value(p);
+        const char *key = k && is_scalar(k) ? fy_node_get_scalar0(k) : NULL;
+        if (!key) return fail_at(c, k ? k : n, "render: keys must be plain words");
+        const char *val = v && is_scalar(v) && !fy_node_is_null(v) ? fy_node_get_scalar0(v) : NULL;
+        bs_error e;
+        if (bs_settings_set(&s->render, key, val ? val : "", &e) != BS_OK) {
+            if (!strncmp(e.message, "unknown setting", 15)) return fail_at(c, k, "render: %s", e.message);
+            return fail_at(c, v ? v : k, "render.%s: %s", key, e.message);
+        }
+        if (!strcmp(key, "frames") && s->render.frames != 1)
+            return fail_at(c, v, "render.frames: a study's job renders one image; vary camera.shutter_open for more");
+        if ((s->render.given & BS_SET_SHUTTER) && (s->render.given & BS_SET_SHUTTER_ANGLE))
+            return fail_at(c, k, "render: give either shutter or shutter_angle, not both");
+    }
+    return 0;
+}
+
 int st_study_load_string(const char *text, size_t len, const char *path, st_study *s, char *err, size_t errlen)
 {
-    static const char *const top[] = {"base", "vary", "random", "outputs", "format", "max_events", NULL};
+    static const char *const top[] = {"base", "vary", "random", "outputs", "format", "max_events", "render", NULL};
     static atomic_ulong loads;
     memset(s, 0, sizeof *s);
     s->uid = atomic_fetch_add(&loads, 1) + 1;
@@ -578,7 +612,7 @@ int st_study_load_string(const char *text, size_t len, const char *path, st_stud
     }
     struct fy_node *root = fy_document_root(doc);
     if (!root || fy_node_get_type(root) != FYNT_MAPPING) {
-        fail_at(&c, root, "a study file is a mapping with base, vary, random, outputs, format, max_events");
+        fail_at(&c, root, "a study file is a mapping with base, vary, random, outputs, format, max_events, render");
         goto done;
     }
     if (check_keys(&c, root, "the study", top)) goto done;
@@ -589,6 +623,9 @@ int st_study_load_string(const char *text, size_t len, const char *path, st_stud
     struct fy_node *fmt = fy_node_mapping_lookup_by_string(root, "format", FY_NT);
     struct fy_node *cap = fy_node_mapping_lookup_by_string(root, "max_events", FY_NT);
     if (cap && get_long(&c, cap, "max_events", 1, 1000000000L, &s->max_events)) goto done;
+    s->render = bs_settings_none();
+    struct fy_node *rset = fy_node_mapping_lookup_by_string(root, "render", FY_NT);
+    if (rset && parse_render(&c, rset, s)) goto done;
     if (!base || !is_scalar(base) || fy_node_is_null(base)) {
         fail_at(&c, base ? base : root, "base: expected the path of a scene file");
         goto done;

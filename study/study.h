@@ -13,6 +13,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "breakshot/breakshot.h"
+
 /* ---- SHA-256 (sha256.c) ------------------------------------------------------------------- */
 typedef struct {
     uint32_t h[8];
@@ -76,6 +78,7 @@ typedef struct {
     unsigned outputs;    /* ST_OUT_* */
     char format[8];      /* exr, png, jpg */
     long max_events;     /* the simulator's event cap per job; 0: its automatic one */
+    bs_settings render;  /* the `render:` section: breakshot-render's settings by their names */
     long ngrid, njobs;
     st_template tmpl;
     char hash[65];       /* SHA-256 of the study file and the base scene */

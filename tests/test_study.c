@@ -821,8 +821,8 @@ Test(study_cli, render_job_truth)
  * and the same files, for keys of every kind the fast path sets, values out of range (a failed
  * job with the parser's message), two bad values in one job (the message names the first in the
  * scene file, as the parser does), a rack the cue ball overlaps, a listed ball's radius (its
- * resting height), and the camera's checks across keys (shutter against shutter_angle, eye and
- * look_at). And the fast path was taken: --bench-time counts the scenes made each way. */
+ * resting height), and the camera's checks across keys (eye and look_at; camera.shutter on this
+ * base, which gives shutter_angle, is refused before any job: test_truth.c and the door test). And the fast path was taken: --bench-time counts the scenes made each way. */
 Test(study_cli, fast_path_equals_the_yaml_path)
 {
     char *dir = tu_tempdir();
@@ -848,7 +848,6 @@ Test(study_cli, fast_path_equals_the_yaml_path)
                                       "outputs: [summary, traj, events, truth]\n"));
     free(tu_write_file(dir, "b.yaml", "base: rack.yaml\n"
                                       "vary:\n"
-                                      "  camera.shutter: [0.01]\n"
                                       "  camera.eye: [[0, -1.1, 0.55]]\n"
                                       "  camera.look_at: [[0, 0.15, 0], [0, -1.1, 0.55]]\n"
                                       "  balls.0.at.1: [0.05, 3000]\n"
@@ -900,10 +899,9 @@ Test(study_cli, fast_path_equals_the_yaml_path)
             cr_expect(nfast > 5 && nsim > 0, "%d fast, %d failed in the simulation", nfast, nsim);
         }
         if (k == 1) {
-            cr_expect_eq(count_lines(fm, ",failed,\"camera.shutter_angle: give either camera.shutter (s) or camera.shutter_angle"), 4,
-                         "%s", fm);
-            /* shutter and a ball out of range: the camera comes first in the file */
-            cr_expect(!strstr(fm, "component 2 must lie within"), "%s", fm);
+            cr_expect_eq(count_lines(fm, ",failed,camera: eye and look_at are the same point"), 2, "%s", fm);
+            /* look_at and a ball out of range: the camera comes first in the file */
+            cr_expect(!strstr(fm, "0.55]\",3000,failed,\"balls"), "%s", fm);
         }
         if (k == 2) {
             cr_expect(strstr(fm, ",failed,camera: up is parallel to the viewing direction"), "%s", fm);

@@ -601,6 +601,51 @@ BS_API double bs_camera_row_time(const bs_camera *c, int row);
 BS_API bs_status bs_camera_ball_pixel(const bs_camera *c, const bs_scene *s, const bs_traj *tr, int number,
                                       double tau, double pixel[2], double *depth, double *world_t, bs_error *err);
 
+/* ---- render settings by name: the same names and checks from every front door -------------
+ * What breakshot-render's flags set, by the flags' names with '_' for '-' (--shutter-angle is
+ * "shutter_angle"), from text, checked once here: the program's flags, a study's `render:`
+ * section and Python's keyword arguments all go through bs_settings_set, and bs_settings_apply
+ * turns them into the render and develop defs of a frame of a scene (docs/api.md, "Settings").
+ *   open S, shutter S (>= 0), shutter_angle DEG ((0, 360]; not with shutter), fps F ((0, 1000]),
+ *   readout S ([0, 1]), spp N (1..1048576), size WxH (1..65536), threads N (0..1024), seed N
+ *   (0..2147483647), sampler stratified|sobol|joint, frames N (1..1000000), clean_plate,
+ *   coverage, sensor, sensor_exr (true|false), quality Q (1..100; 0: the sensor's or 95). */
+enum {
+    BS_SET_OPEN = 1u << 0, BS_SET_SHUTTER = 1u << 1, BS_SET_SHUTTER_ANGLE = 1u << 2, BS_SET_FPS = 1u << 3,
+    BS_SET_READOUT = 1u << 4, BS_SET_SPP = 1u << 5, BS_SET_SIZE = 1u << 6, BS_SET_THREADS = 1u << 7,
+    BS_SET_SEED = 1u << 8, BS_SET_SAMPLER = 1u << 9, BS_SET_FRAMES = 1u << 10, BS_SET_CLEAN_PLATE = 1u << 11,
+    BS_SET_COVERAGE = 1u << 12, BS_SET_SENSOR = 1u << 13, BS_SET_SENSOR_EXR = 1u << 14, BS_SET_QUALITY = 1u << 15
+};
+
+typedef struct {
+    unsigned given;            /* BS_SET_* bits of the settings set */
+    double open, shutter, shutter_angle_deg, fps, readout;
+    int width, height, spp, threads;
+    uint64_t seed;
+    bs_sampler sampler;
+    long frames;
+    int clean_plate, coverage, sensor, sensor_exr, quality;
+} bs_settings;
+
+/* Nothing set (every value the scene's or the defs' default). */
+BS_API bs_settings bs_settings_none(void);
+
+/* Set `name` from text. BS_ERR_INPUT with the message "expected ..., got 'VALUE'" (the caller
+ * puts its own spelling of the name before it: "--shutter: ", "render.shutter: ") for a bad
+ * value, "unknown setting 'NAME' (known: ...)" for a bad name. */
+BS_API bs_status bs_settings_set(bs_settings *st, const char *name, const char *value, bs_error *err);
+
+/* The names bs_settings_set takes, i = 0, 1, ...; NULL past the last. */
+BS_API const char *bs_setting_name(int i);
+
+/* The render def (and develop def, either may be NULL) of frame `frame` (0-based: the shutter
+ * opens at open + frame / fps) of scene s under these settings: the scene's own values where a
+ * setting is not given; shutter_angle (or the scene's camera.shutter_angle at another fps) gives
+ * the exposure angle / (360 fps). BS_ERR_INPUT for shutter with shutter_angle, a frame outside
+ * 0..frames-1, or open + shutter not finite. */
+BS_API bs_status bs_settings_apply(const bs_scene *s, const bs_settings *st, long frame, bs_render_def *rd,
+                                   bs_develop_def *dev, bs_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -11,7 +11,8 @@ import threading
 import numpy as np
 
 from ._native import check, ffi, lib, new_error
-from .scene import _RENDER_KEYS, _size
+from .errors import error_from_status
+from .scene import _RENDER_KEYS, _SETTINGS, _size
 
 SAMPLERS = {"stratified": 0, "sobol": 1, "joint": 2}
 
@@ -93,25 +94,44 @@ class Image:
         return cls(rgb, cov, balls, left, **meta)
 
 
-def _render_def(scene, kw):
-    """The bs_render_def of the scene's settings and these keywords: what render() renders with
-    and what scene.camera describes (one place, so that the two cannot differ)."""
-    rd = ffi.new("bs_render_def *", lib.bs_render_def_default(scene._h))
-    if kw.get("size") is not None:
-        w, h = _size(kw["size"])
-    else:
-        w, h = scene.setting("width", kw), scene.setting("height", kw)
-    rd.width, rd.height = int(w), int(h)
-    rd.spp = int(scene.setting("spp", kw))
-    rd.open = float(scene.setting("open", kw))
-    rd.shutter = float(scene.setting("shutter", kw))
-    rd.seed = int(scene.setting("seed", kw))
-    rd.threads = int(scene.setting("threads", kw))
-    sampler = scene.setting("sampler", kw)
-    if sampler not in SAMPLERS:
-        raise ValueError("sampler must be one of %s, not %r" % (", ".join(SAMPLERS), sampler))
-    rd.sampler = SAMPLERS[sampler]
-    rd.readout = float(scene.setting("readout", kw))
+def _setting_text(v):
+    """A setting's value as the text bs_settings_set reads: numbers exactly (repr of a float reads
+    back to the same double), booleans true/false, words as they are."""
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, str):
+        return v
+    raise TypeError("a render setting is a number, a bool or a word, not %r" % (v,))
+
+
+def _settings(scene, kw):
+    """The bs_settings of the scene's overrides and these keywords, each through bs_settings_set:
+    the names, ranges and messages of breakshot-render's flags and a study's render: section."""
+    st, err = ffi.new("bs_settings *", lib.bs_settings_none()), new_error()
+    vals = {k: v for k, v in scene._over.items() if k in _SETTINGS and k not in ("size", "width", "height")}
+    vals.update({k: v for k, v in kw.items() if v is not None and k in _SETTINGS and k not in ("size", "width", "height")})
+    if any(k in scene._over for k in ("size", "width", "height")) or any(kw.get(k) is not None for k in ("size", "width", "height")):
+        vals["size"] = _size(kw["size"]) if kw.get("size") is not None else (scene.setting("width", kw), scene.setting("height", kw))
+    for k, v in vals.items():
+        if k == "sampler" and v not in SAMPLERS:
+            raise ValueError("sampler must be one of %s, not %r" % (", ".join(SAMPLERS), v))
+        text = "%dx%d" % _size(v) if k == "size" else _setting_text(v)
+        if lib.bs_settings_set(st, k.encode(), text.encode(), err) != lib.BS_OK:
+            raise error_from_status("input", "%s: %s" % (k, ffi.string(err.message).decode()), None)
+    return st
+
+
+def _render_def(scene, kw, frame=0, dev=None):
+    """The bs_render_def of frame `frame` under the scene's settings and these keywords (through
+    bs_settings_apply): what render() renders with and what scene.camera describes (one place, so
+    that the two cannot differ); dev, a bs_develop_def *, gets the development settings."""
+    rd, err = ffi.new("bs_render_def *"), new_error()
+    check(lib.bs_settings_apply(scene._h, _settings(scene, kw), int(frame), rd, dev if dev is not None else ffi.NULL,
+                                err), err)
     return rd
 
 
@@ -127,13 +147,12 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
     called from the library's threads (one at a time).
 
     The GIL is released while the library renders."""
-    unknown = set(kw) - _RENDER_KEYS
+    unknown = set(kw) - _RENDER_KEYS - {"frame", "frames"}
     if unknown:
         raise TypeError("render() got unknown settings: %s (known: %s)"
-                        % (", ".join(sorted(unknown)), ", ".join(sorted(_RENDER_KEYS | {"coverage", "clean_plate", "progress", "traj"}))))
-    rd = _render_def(scene, kw)
-    rd.coverage = 1 if coverage else 0
-    rd.clean_plate = 1 if clean_plate else 0
+                        % (", ".join(sorted(unknown)), ", ".join(sorted(_RENDER_KEYS | {"coverage", "clean_plate", "progress", "traj", "frame"}))))
+    frame = kw.pop("frame", 0)
+    rd = _render_def(scene, dict(kw, coverage=bool(coverage), clean_plate=bool(clean_plate)), frame)
     rd.traj = traj._h if traj is not None else ffi.NULL
     failure = []
     if progress is not None:
@@ -155,6 +174,13 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
     if failure:
         raise failure[0]
     return out
+
+
+def render_frames(scene, traj=None, *, frames, coverage=True, clean_plate=False, progress=None, **kw):
+    """The frames breakshot-render --frames N renders: frame i with the shutter open at
+    open + i / fps (the settings' fps, else camera.fps); a list of Images."""
+    return [render(scene, traj, coverage=coverage, clean_plate=clean_plate, progress=progress, frames=frames, frame=i,
+                   **kw) for i in range(int(frames))]
 
 
 def read_image(path):

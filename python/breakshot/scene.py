@@ -46,7 +46,10 @@ class Shot:
 
 _SHOT_FIELDS = ("ball", "speed", "aim", "side", "follow", "elevation")
 _SIM_KEYS = {"until", "keyframe_tolerance", "integrator", "dt", "max_events", "shot"} | set(_SHOT_FIELDS)
-_RENDER_KEYS = {"size", "width", "height", "spp", "open", "shutter", "seed", "threads", "sampler", "readout"}
+_RENDER_KEYS = {"size", "width", "height", "spp", "open", "shutter", "seed", "threads", "sampler", "readout",
+                "shutter_angle", "fps"}
+# the render settings of bs_settings_set (breakshot-render's flags, a study's render: section)
+_SETTINGS = _RENDER_KEYS | {"frames", "clean_plate", "coverage", "sensor", "sensor_exr", "quality"}
 _STREAK_KEYS = {"tolerance", "nsamples"}
 _ATTRS = _SIM_KEYS - set(_SHOT_FIELDS) | _RENDER_KEYS | _STREAK_KEYS
 
@@ -61,7 +64,8 @@ class Scene:
     Read-only facts: name, balls (numbers), radius (dict number -> m), has_shot.
     Overridable settings (attributes; keyword arguments of simulate/render/measure_streaks win):
       camera: size (w, h) or width/height, spp, open (s), shutter (s), seed, threads, sampler,
-              readout (s, the rolling shutter's; 0: global)
+              readout (s, the rolling shutter's; 0: global), shutter_angle (deg, with fps: the
+              exposure angle / 360 / fps), fps (frames per second)
       simulation: until (s), keyframe_tolerance (m), integrator ("event" | "step"), dt (s),
                   max_events, shot (a Shot, or None for no shot)
       streaks: tolerance (px), nsamples
@@ -128,6 +132,8 @@ class Scene:
             rd = lib.bs_render_def_default(self._h)
             return {"spp": rd.spp, "open": rd.open, "shutter": rd.shutter, "seed": rd.seed, "threads": 0,
                     "sampler": "stratified", "readout": rd.readout}[key]
+        if key in ("shutter_angle", "fps"):
+            return info.shutter_angle if key == "shutter_angle" else info.fps
         if key in ("until", "keyframe_tolerance", "integrator", "dt", "max_events"):
             sd = lib.bs_sim_def_default(self._h)
             return {"until": sd.until, "keyframe_tolerance": sd.keyframe_tolerance, "integrator": "event",
