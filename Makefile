@@ -245,6 +245,7 @@ help:
 	@echo "make mutants the mutation pass: every mutant of tools/mutants.txt against the release suite"
 	@echo "             (MUTANTS=1,5,7 for a subset; long: see docs/reliability.md)"
 	@echo "make test-python   the Python package's pytest suite (PYTHON=$(PYTHON), needs numpy, cffi, pytest)"
+	@echo "make test-pip      pip install ./python into a fresh venv of PYTHON, the pytest suite there"
 	@echo "make tradeoffs-sensor  only its section (e): streak error against sensor noise and JPEG quality"
 	@echo "make camera-pictures   the pictures of docs/camera.md (docs/camera/*.png) and its table"
 	@echo "make clean   remove $(BUILD)/ and $(OUT)/"
@@ -266,6 +267,7 @@ test: deps
 	@$(MAKE) --no-print-directory test-asan
 	@$(MAKE) --no-print-directory test-install
 	@$(MAKE) --no-print-directory test-python
+	@$(MAKE) --no-print-directory test-pip
 	@$(MAKE) --no-print-directory test-fuzz-corpus
 	@$(MAKE) --no-print-directory test-fault
 

@@ -29,7 +29,7 @@ $(PY_OUT)/_libpath.py: python/python.mk Makefile
 	  'import os' 'SONAME = "$(SONAME)"' '' '' 'def library():' \
 	  '    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "lib", SONAME)' > $@
 
-.PHONY: python test-python install-python uninstall-python
+.PHONY: python test-python test-pip install-python uninstall-python
 python: $(PY_BUILT) $(BUILD)/lib/libbreakshot.so.$(VERSION)
 build: python
 uninstall: uninstall-python
@@ -55,3 +55,20 @@ install-python: python
 
 uninstall-python:
 	rm -rf $(DESTDIR)$(PY_SITEDIR)/breakshot
+
+# pip install ./python (pyproject.toml, setup.py) into a fresh virtual environment of $(PYTHON)
+# that sees its site-packages (numpy, cffi, pytest from Debian: pip reaches no index here), then
+# the whole pytest suite against that installed copy (run from outside the source tree, no
+# PYTHONPATH): the installed package must be the venv's, with its own copy of the library.
+PY_VENV := $(BUILD)/venv-test
+test-pip: python $(addprefix $(BUILD)/bin/,$(PROGRAMS))
+	rm -rf $(PY_VENV) && $(PYTHON) -m venv --system-site-packages $(PY_VENV)
+	BREAKSHOT_LIBRARY=$(abspath $(BUILD))/lib/$(SONAME) $(PY_VENV)/bin/pip install --no-build-isolation --no-deps \
+	  --no-index -q ./python
+	rm -rf python/build python/breakshot.egg-info
+	cd $(PY_VENV) && $(abspath $(PY_VENV))/bin/python -c 'import breakshot, os, sys; \
+	  assert breakshot.__file__.startswith(sys.prefix), breakshot.__file__; \
+	  assert os.path.dirname(breakshot.LIBRARY_PATH) == os.path.dirname(breakshot.__file__), breakshot.LIBRARY_PATH'
+	cd $(PY_VENV) && PYTHONDONTWRITEBYTECODE=1 BREAKSHOT_BIN=$(CURDIR)/$(BUILD)/bin BREAKSHOT_TOP=$(CURDIR) \
+	  BREAKSHOT_BUILD=$(abspath $(BUILD)) $(abspath $(PY_VENV))/bin/python -m pytest -p no:cacheprovider -q -rfEs \
+	  $(CURDIR)/python/tests
