@@ -98,4 +98,8 @@ if [ -x "$bin/breakshot-streak" ]; then
         exit 1
     fi
 fi
+# a small dataset (24 frames: four cameras, two sensors, three shots) with its contact sheet
+py=$(command -v /usr/bin/python3 || command -v python3)
+echo "-- a dataset: $out/dataset/ (breakshot.dataset; contact-sheet.png: image, mask, truth points)"
+PYTHONPATH="$bin/../python" "$py" "$(dirname "$0")/dataset-demo.py" "$(dirname "$0")/../scenes" "$out" || exit 1
 echo "demo: results are in $out/"
