@@ -584,7 +584,29 @@ static bool light_pair(parse_ctx *c, int key, field f, void *user)
 static const char *const table_keys[] = {"kind", "length", "width", "corner_mouth", "side_mouth",
                                          "corner_angle", "side_angle", "cushion_height", "cushion_width",
                                          "rail_width", "pocket_depth", "cloth_color", "rail_color", "corner_shelf",
-                                         "side_shelf", NULL};
+                                         "side_shelf", "corner_hole", "side_hole", NULL};
+static const char *const hole_keys[] = {"radius", "setback", NULL};
+
+/* A pocket's hole: its radius and its setback, the shelf from the mouth line to the hole's edge
+ * (the very value of table.corner_shelf / side_shelf). */
+typedef struct {
+    double *radius, *setback;
+} hole_user;
+
+static bool hole_pair(parse_ctx *c, int key, field f, void *user)
+{
+    hole_user *h = user;
+    if (key == 0) return get_num_in(c, f, h->radius, 0.0, TABLE_HOLE_MAX, true, false);
+    return get_num_in(c, f, h->setback, 0.0, TABLE_SHELF_MAX, false, false);
+}
+
+/* table.corner_hole / table.side_hole: {radius: M, setback: M} (either may be left out);
+ * table_build() also needs the hole to take in the jaws' back ends. */
+static bool get_hole(parse_ctx *c, field f, double *radius, double *setback)
+{
+    hole_user h = {radius, setback};
+    return walk_map(c, f.node, f.name, f.pos, hole_keys, hole_pair, &h);
+}
 static const char *const table_kinds[] = {"pool", "cloth", NULL};
 
 static bool table_pair(parse_ctx *c, int key, field f, void *user)
@@ -619,12 +641,47 @@ static bool table_pair(parse_ctx *c, int key, field f, void *user)
      * shelf (2 1/4 in); table_build() also needs the drop edge in front of the jaws' back ends */
     case 13: return get_num_in(c, f, &t->corner_shelf, 0.0, TABLE_SHELF_MAX, false, false);
     case 14: return get_num_in(c, f, &t->side_shelf, 0.0, TABLE_SHELF_MAX, false, false);
+    case 15: return get_hole(c, f, &t->corner_hole, &t->corner_shelf);
+    case 16: return get_hole(c, f, &t->side_hole, &t->side_shelf);
     }
     return false;
 }
 
 static const char *const physics_keys[] = {"g", "mass", "mu_slide", "mu_roll", "spin_decel", "e_ball",
-                                           "mu_ball", "e_cushion", "mu_cushion", "e_table", NULL};
+                                           "mu_ball", "e_cushion", "mu_cushion", "e_table",
+                                           "ball_friction", "ball_friction_fit", NULL};
+static const char *const ball_friction_models[] = {"speed", "constant", NULL};
+
+/* physics.ball_friction: the ball–ball friction model, `speed` (mu from the slip speed, the
+ * default) or `constant` (physics.mu_ball). */
+static bool get_ball_friction(parse_ctx *c, field f, scene_physics *p)
+{
+    int k;
+    if (!get_word(c, f, ball_friction_models, &k)) return false;
+    p->ball_friction = k;
+    return true;
+}
+
+/* physics.ball_friction_fit: [a, b, c] of mu(v) = a + b exp(-c v): a, b >= 0 with a + b (the
+ * friction at zero slip) at most SCENE_MAX_MU, c in [0, SCENE_MAX_FRICTION_DECAY] s/m. */
+static bool get_ball_friction_fit(parse_ctx *c, field f, scene_physics *p)
+{
+    double v[3];
+    if (get_vec(c, f, v, 3, 0) != 3) return false;
+    if (!(v[0] >= 0.0 && v[1] >= 0.0 && v[0] + v[1] <= SCENE_MAX_MU)) {
+        fail_at(c, f.pos, "%s: a and b must be >= 0 with a + b at most %g, got [%g, %g, ...]", f.name, SCENE_MAX_MU,
+                v[0], v[1]);
+        return false;
+    }
+    if (!(v[2] >= 0.0 && v[2] <= SCENE_MAX_FRICTION_DECAY)) {
+        fail_at(c, f.pos, "%s: c must lie in [0, %g] s/m, got %g", f.name, SCENE_MAX_FRICTION_DECAY, v[2]);
+        return false;
+    }
+    p->mu_ball_a = v[0];
+    p->mu_ball_b = v[1];
+    p->mu_ball_c = v[2];
+    return true;
+}
 
 static bool physics_pair(parse_ctx *c, int key, field f, void *user)
 {
@@ -640,6 +697,8 @@ static bool physics_pair(parse_ctx *c, int key, field f, void *user)
     case 7: return get_num_in(c, f, &p->e_cushion, 0.0, 1.0, false, false);
     case 8: return get_range(c, f, &p->mu_cushion, 0.0, SCENE_MAX_MU, "");
     case 9: return get_num_in(c, f, &p->e_table, 0.0, 1.0, false, false);
+    case 10: return get_ball_friction(c, f, p);
+    case 11: return get_ball_friction_fit(c, f, p);
     }
     return false;
 }
@@ -684,12 +743,64 @@ static bool rack_pair(parse_ctx *c, int key, field f, void *user)
     return false;
 }
 
-static const char *const shot_keys[] = {"ball", "t", "speed", "aim", "side", "follow", "elevation", NULL};
+static const char *const shot_keys[] = {"ball", "t", "speed", "aim", "side", "follow", "elevation", "cue", NULL};
+static const char *const cue_keys[] = {"speed", "aim", "elevation", "a", "b", "mass", "end_mass", "tip_e", NULL};
+
+void scene_cue_defaults(scene_cue *cu)
+{
+    /* pooltool's default cue (M 0.567 kg, end mass m/30 of its 0.170097 kg ball); the tip's
+     * restitution is our choice (docs/physics.md, "Cue") */
+    *cu = (scene_cue){.mass = 0.567, .end_mass = 0.170097 / 30.0, .tip_e = 0.75};
+}
+
+static bool cue_pair(parse_ctx *c, int key, field f, void *user)
+{
+    scene_cue *cu = user;
+    double deg;
+    switch (key) {
+    case 0: return get_range(c, f, &cu->speed, 0.0, SCENE_MAX_CUE_SPEED, "m/s");
+    case 1:
+        if (!get_abs(c, f, &deg, SCENE_MAX_ANGLE, "degrees")) return false;
+        cu->aim = deg * DEG;
+        return true;
+    case 2:
+        if (!get_num_in(c, f, &deg, 0.0, 90.0, false, true)) return false;
+        cu->elevation = deg * DEG;
+        return true;
+    case 3: return get_num_in(c, f, &cu->a, -SCENE_CUE_MISCUE, SCENE_CUE_MISCUE, false, false);
+    case 4: return get_num_in(c, f, &cu->b, -SCENE_CUE_MISCUE, SCENE_CUE_MISCUE, false, false);
+    case 5: return get_range(c, f, &cu->mass, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS, "kg");
+    case 6: return get_num_in(c, f, &cu->end_mass, 0.0, SCENE_CUE_MAX_END_MASS, true, false);
+    case 7: return get_num_in(c, f, &cu->tip_e, 0.0, 1.0, false, false);
+    }
+    return false;
+}
+
+/* shot.cue: {speed, aim, elevation, a, b, mass, end_mass, tip_e}; the tip inside the miscue limit
+ * (a² + b² at most SCENE_CUE_MISCUE², Alciatore) — beyond it the tip slips off: bad input. */
+static bool get_cue(parse_ctx *c, field f, scene_cue *cu)
+{
+    scene_cue_defaults(cu);
+    cu->present = 1;
+    cu->pos = f.pos;
+    if (!walk_map(c, f.node, f.name, f.pos, cue_keys, cue_pair, cu)) return false;
+    if (cu->a * cu->a + cu->b * cu->b > SCENE_CUE_MISCUE * SCENE_CUE_MISCUE) {
+        fail_at(c, f.pos, "%s: the tip offset (a %g, b %g) lies %.3g ball radii from the centre, beyond the miscue limit %g",
+                f.name, cu->a, cu->b, sqrt(cu->a * cu->a + cu->b * cu->b), SCENE_CUE_MISCUE);
+        return false;
+    }
+    return true;
+}
 
 static bool shot_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_shot *s = user;
     double deg;
+    s->given |= 1u << key;
+    if ((s->given & (1u << 7)) && (s->given & 0x7cu)) {
+        fail_at(c, f.pos, "shot: give either shot.cue or speed, aim, side, follow and elevation, not both");
+        return false;
+    }
     switch (key) {
     case 0: return get_int(c, f, &s->ball, 0, 15);
     case 1: return get_range(c, f, &s->t, 0.0, SCENE_MAX_TIME, "s"); /* the world starts at t = 0 */
@@ -704,6 +815,7 @@ static bool shot_pair(parse_ctx *c, int key, field f, void *user)
         if (!get_num_in(c, f, &deg, 0.0, 90.0, false, true)) return false;
         s->elevation = deg * DEG;
         return true;
+    case 7: return get_cue(c, f, &s->cue);
     }
     return false;
 }
@@ -955,7 +1067,9 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
         return true;
     }
     case 2: return get_color(c, f, &s->environment);
-    case 3: return walk_map(c, f.node, "table", f.pos, table_keys, table_pair, &s->table);
+    case 3:
+        s->table.pos = f.pos;
+        return walk_map(c, f.node, "table", f.pos, table_keys, table_pair, &s->table);
     case 4: return walk_map(c, f.node, "physics", f.pos, physics_keys, physics_pair, &s->physics);
     case 5:
         s->rack.pos = f.pos;
@@ -1000,6 +1114,11 @@ void scene_physics_defaults(scene_physics *p)
         .spin_decel = 10.0,
         .e_ball = 0.95,
         .mu_ball = 0.06,
+        .ball_friction = SCENE_BALL_FRICTION_SPEED,
+        /* Alciatore TP A.14's fit to Marlow's table 10 */
+        .mu_ball_a = 0.00995,
+        .mu_ball_b = 0.108,
+        .mu_ball_c = 1.088,
         .e_cushion = 0.85,
         .mu_cushion = 0.2,
         .e_table = 0.5,
@@ -1065,6 +1184,18 @@ void scene_ball_pose(const scene_ball *b, double t, vec3 *p, quat *q)
 }
 
 /* Checks that need the whole scene. */
+/* The table's values together must make a table (the holes take in the jaws' back ends, the
+ * pockets fit the rails...): table_build()'s own checks, reported at the table section. */
+static bool check_table(parse_ctx *c, const scene *s)
+{
+    if (s->table.kind != SCENE_TABLE_POOL) return true;
+    table_geometry g;
+    char msg[256];
+    if (table_build(&s->table, &g, msg, sizeof msg) == 0) return true;
+    fail_at(c, s->table.pos.line > 0 ? s->table.pos : (scene_pos){1, 1}, "%s", msg);
+    return false;
+}
+
 static bool check_scene(parse_ctx *c, scene *s)
 {
     for (int i = 0; i < s->nballs; i++)
@@ -1088,7 +1219,7 @@ static bool check_scene(parse_ctx *c, scene *s)
         fail_at(c, s->shot.pos, "shot.ball: the scene has no ball %d", s->shot.ball);
         return false;
     }
-    return true;
+    return check_table(c, s);
 }
 
 static bool expand_rack(parse_ctx *c, scene *s, bool spot_given)
@@ -1489,10 +1620,14 @@ static bool base_resolve(const scene_base *b, const char *key, base_key *k)
             return k->key >= 0;
         }
         return n == 2 && k->key >= 0 && k->key != 11; /* shutter_curve: a mapping or a list of points */
-    case 3: k->key = key_index(table_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 3: /* corner_hole, side_hole: mappings */
+        k->key = key_index(table_keys, part[1], plen[1]);
+        return n == 2 && k->key >= 0 && k->key != 15 && k->key != 16;
     case 4: k->key = key_index(physics_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
     case 5: k->key = key_index(rack_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
-    case 6: k->key = key_index(shot_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
+    case 6: /* shot.cue: a mapping */
+        k->key = key_index(shot_keys, part[1], plen[1]);
+        return n == 2 && k->key >= 0 && k->key != 7;
     case 7: k->key = key_index(sim_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
     case 8:
         /* balls.N.radius, balls.N.at, balls.N.at.K of a ball placed with `at:` */

@@ -149,15 +149,23 @@ typedef struct {
     double side_mouth;        /* m, WPA 5-5.125 in */
     double corner_angle;      /* mouth cut angle, radians (WPA 142 deg) */
     double side_angle;        /* radians (WPA 104 deg) */
-    double corner_shelf;      /* m, mouth line to the slate's drop edge along the pocket axis (BCA 1 5/8-1 7/8 in) */
-    double side_shelf;        /* m, likewise for the side pockets (BCA 0-3/8 in) */
+    double corner_shelf;      /* m, mouth line to the slate's hole along the pocket axis: the hole's setback (TP 3.6: 1.125 in) */
+    double side_shelf;        /* m, likewise for the side pockets (TP 3.5: 0.1875 in) */
+    double corner_hole;       /* m, radius of the corner pockets' hole in the slate (TP 3.6: 2.75 in) */
+    double side_hole;         /* m, of the side pockets' hole (TP 3.5: 3 in) */
     double cushion_height;    /* nose height above the bed, m */
     double cushion_width;     /* nose to rail, m (for drawing and jaws) */
     double rail_width;        /* wooden rail, m (drawing only) */
     double pocket_depth;      /* how far a pocketed ball drops below the bed, m */
     vec3 cloth_color;         /* linear RGB albedo */
     vec3 rail_color;          /* linear RGB albedo */
+    scene_pos pos;            /* of the table section (for the checks of the whole table) */
 } scene_table;
+
+/* The ball–ball friction model (docs/physics.md): mu from the contact's slip speed v,
+ * mu(v) = a + b exp(-c v) (Alciatore TP A.14's fit to Marlow's measurements), or a constant. */
+typedef enum { SCENE_BALL_FRICTION_SPEED = 0, SCENE_BALL_FRICTION_CONSTANT = 1 } scene_ball_friction;
+#define SCENE_MAX_FRICTION_DECAY 100.0 /* s/m, c of the speed-dependent ball friction */
 
 /* Physical constants; defaults and their sources in docs/physics.md, all overridable in `physics:`. */
 typedef struct {
@@ -167,7 +175,9 @@ typedef struct {
     double mu_roll;         /* rolling resistance (deceleration mu_roll * g) */
     double spin_decel;      /* decay of spin about the vertical, rad s^-2 */
     double e_ball;          /* ball-ball restitution */
-    double mu_ball;         /* ball-ball friction */
+    double mu_ball;         /* ball-ball friction of the constant model */
+    int ball_friction;      /* scene_ball_friction */
+    double mu_ball_a, mu_ball_b, mu_ball_c; /* speed model: mu(v) = a + b exp(-c v), v in m/s */
     double e_cushion;       /* ball-cushion restitution */
     double mu_cushion;      /* ball-cushion friction */
     double e_table;         /* ball-table restitution */
@@ -184,6 +194,28 @@ typedef struct {
     scene_pos pos;
 } scene_rack;
 
+/* A cue strike as pooltool's cue defines it (docs/physics.md, "Cue"): the cue's speed V0 at impact,
+ * its direction and elevation, and the tip's offsets from the ball's centre in ball radii: a
+ * sideways, POSITIVE TO THE LEFT of centre as the shooter sees it (pooltool's a: +1 the leftmost
+ * point), b up (+1 the top). The ball's speed and spin follow from the cue–ball impulse, its
+ * squirt from the cue's end mass. */
+#define SCENE_MAX_CUE_SPEED 25.0   /* m/s, V0 (about twice the fastest break strokes) */
+#define SCENE_CUE_MISCUE 0.5       /* the miscue limit: sqrt(a^2 + b^2) at most half a radius */
+#define SCENE_CUE_MIN_MASS 0.1     /* kg, cue mass */
+#define SCENE_CUE_MAX_MASS 2.0     /* kg */
+#define SCENE_CUE_MAX_END_MASS 0.1 /* kg, the shaft's end mass (squirt) */
+typedef struct {
+    int present;
+    double speed;     /* m/s, V0: the cue's speed at impact */
+    double aim;       /* radians, the cue's direction in the xy-plane, from +x counter-clockwise */
+    double elevation; /* radians, cue elevation above horizontal */
+    double a, b;      /* tip offsets, ball radii: a left of centre (pooltool), b above it */
+    double mass;      /* kg, cue mass M (pooltool's default 0.567) */
+    double end_mass;  /* kg, the shaft's end mass m_e that squirt depends on (pooltool: m/30) */
+    double tip_e;     /* restitution of the tip–ball impact */
+    scene_pos pos;
+} scene_cue;
+
 typedef struct {
     int present;
     int ball;          /* number of the struck ball, default 0 */
@@ -193,8 +225,13 @@ typedef struct {
     double side;       /* tip offset right of centre, fraction of R (-1..1) */
     double follow;     /* tip offset above centre (>0 follow, <0 draw), fraction of R */
     double elevation;  /* cue elevation above horizontal, radians */
+    scene_cue cue;     /* shot.cue: a cue strike instead of speed, aim, side, follow, elevation */
+    unsigned given;    /* bits of shot_keys given (a cue strike takes none of speed..elevation) */
     scene_pos pos;
 } scene_shot;
+
+/* The cue's defaults (pooltool's cue, docs/physics.md) with nothing struck. */
+void scene_cue_defaults(scene_cue *c);
 
 /* Simulation options a scene may set (command-line flags override them). */
 typedef struct {

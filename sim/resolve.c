@@ -15,7 +15,11 @@
  * components) meets a tangential mobility 1/m + R²/I per ball = 7/(2m), so the sticking impulse is
  * m·|u_t|/7 and the friction impulse is min(μ·Pn, m·|u_t|/7) against u_t. This is the throw model of
  * Alciatore, TP A.14 "The effects of cut angle, speed, and spin on object ball throw" (2006): it
- * gives cut-induced and spin-induced throw, zero throw head-on without spin.
+ * gives cut-induced and spin-induced throw, zero throw head-on without spin. The friction coefficient
+ * depends on the slip speed |u_t| at impact (physics.ball_friction: speed, the default):
+ *     μ(|u_t|) = a + b·exp(−c·|u_t|),  a = 0.00995, b = 0.108, c = 1.088 s/m
+ * (Alciatore TP A.14's fit to Marlow's measurements, table 10: μ ≈ 0.11, 0.06, 0.01 at 0.07, 0.7
+ * and 7 m/s), or the constant physics.mu_ball (physics.ball_friction: constant).
  *
  * Ball–cushion: Han 2005, "Dynamics in carom and three cushion billiards", J. Mech. Sci. Tech.
  * 19(4), eqs. 11–21: the nose touches the ball above its centre at the angle θ with
@@ -70,6 +74,20 @@ typedef struct {
     int approach;  /* approaching by the event finder's test */
 } contact_geo;
 
+/* The ball–ball friction coefficient at a contact slipping at slip (m/s). */
+static double ball_mu(const scene_physics *ph, double slip)
+{
+    if (ph->ball_friction == SCENE_BALL_FRICTION_CONSTANT) return ph->mu_ball;
+    return ph->mu_ball_a + ph->mu_ball_b * exp(-ph->mu_ball_c * slip);
+}
+
+/* 1 if some slip meets a friction coefficient above 0 */
+static int ball_mu_any(const scene_physics *ph)
+{
+    if (ph->ball_friction == SCENE_BALL_FRICTION_CONSTANT) return ph->mu_ball > 0.0;
+    return ph->mu_ball_a > 0.0 || ph->mu_ball_b > 0.0;
+}
+
 static double ball_energy(double m, double R, vec3 v, vec3 om)
 {
     return 0.5 * m * (v.x * v.x + v.y * v.y) + 0.2 * m * R * R * v3_dot(om, om);
@@ -119,7 +137,7 @@ static int solve_normals(const sim_contact *c, const contact_geo *g, int nc, con
 
 int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3 *om, sim_contact *c, int nc)
 {
-    const double m = w->ph.mass, mu = w->ph.mu_ball, m_inv = 1.0 / m;
+    const double m = w->ph.mass, m_inv = 1.0 / m;
     contact_geo g[SIM_GROUP_MAX];
     int act[SIM_GROUP_MAX];
     if (nc > SIM_GROUP_MAX) nc = SIM_GROUP_MAX;
@@ -170,7 +188,7 @@ int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3
         v[c[k].b].y += dv.y;
         nimp++;
     }
-    if (nimp == 0 || !(mu > 0.0)) return nimp;
+    if (nimp == 0 || !ball_mu_any(&w->ph)) return nimp;
 
     /* friction: every contact from the same post-normal state */
     vec3 Pt[SIM_GROUP_MAX], ut[SIM_GROUP_MAX];
@@ -187,7 +205,7 @@ int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3
         ut[k] = v3_sub(u, v3_scale(n, v3_dot(u, n)));
         double lu = v3_len(ut[k]);
         if (!(lu > 0.0)) continue;
-        double stick = m * lu / 7.0, slide = mu * c[k].lambda;
+        double stick = m * lu / 7.0, slide = ball_mu(&w->ph, lu) * c[k].lambda;
         Pt[k] = v3_scale(ut[k], -(stick < slide ? stick : slide) / lu);
         nf++;
     }
@@ -340,4 +358,35 @@ void sim_cue_strike(double radius, double speed, double aim, double side, double
     double jm = speed / ce;
     *v = v3(speed * ca, speed * sa, 0.0);
     *om = v3_scale(v3_cross(Q, d), 2.5 * jm / (radius * radius));
+}
+
+/* ---- a cue strike from the cue's speed (pooltool's cue; Alciatore TP A.30, TP A.31) ------------
+ *
+ * The cue (mass M, speed V0 along d: aim φ, elevation θ) meets the ball at Q = R(−a·ŝ + b·û − c·d),
+ * c = sqrt(1 − a² − b²), ŝ the cue's right and û its up, so a > 0 is LEFT of centre as pooltool
+ * defines it (its a = +1 is the ball's leftmost point) and b > 0 above. An impulse J along d at Q
+ * meets the ball's mobility 1/m + |Q × d|²/I = (1 + 5/2·(a² + b²))/m (|Q × d|² = R²(a² + b²)) and
+ * the cue's 1/M in series; Newton's restitution e at the tip then gives
+ *     J/m = (1 + e)·V0 / (1 + m/M + 5/2·(a² + b²))          (TP A.30; pooltool's, which takes e = 1),
+ * the ball's centre moves at J/m along d — the bed takes the downward part (no hop: the caller
+ * refuses elevations whose bounce would matter) — and w = Q × J / I.
+ * Squirt (TP A.31, the shaft's end mass m_e): the ball leaves the cue line turned by
+ *     α = −atan(5/2·a·sqrt(1 − a²) / (1 + m/m_e + 5/2·(1 − a²)))
+ * (counter-clockwise positive, so left english, a > 0, squirts the ball to the right); the spin is
+ * not turned (as pooltool). */
+double sim_cue_impulse(double m, double R, const scene_cue *cu, vec3 *v, vec3 *om)
+{
+    double ce = cos(cu->elevation), se = sin(cu->elevation);
+    double ca = cos(cu->aim), sa = sin(cu->aim);
+    vec3 d = v3(ce * ca, ce * sa, -se); /* cue direction */
+    vec3 s = v3(sa, -ca, 0.0);          /* the cue's right, horizontal */
+    vec3 up = v3_cross(s, d);           /* the cue's up */
+    double a = cu->a, b = cu->b, c = sqrt(1.0 - a * a - b * b);
+    vec3 Q = v3_scale(v3_add(v3_add(v3_scale(s, -a), v3_scale(up, b)), v3_scale(d, -c)), R);
+    double jm = (1.0 + cu->tip_e) * cu->speed / (1.0 + m / cu->mass + 2.5 * (a * a + b * b));
+    *om = v3_scale(v3_cross(Q, d), 2.5 * jm / (R * R)); /* Q × J / I with I = 2/5 m R² */
+    double alpha = -atan2(2.5 * a * sqrt(1.0 - a * a), 1.0 + m / cu->end_mass + 2.5 * (1.0 - a * a));
+    double h = jm * ce, cs = cos(alpha), sn = sin(alpha);
+    *v = v3(h * (ca * cs - sa * sn), h * (sa * cs + ca * sn), 0.0);
+    return jm;
 }

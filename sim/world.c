@@ -95,6 +95,13 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
                  SCENE_MAX_MU, SCENE_MAX_SPIN_DECEL);
         return SIM_BAD_INPUT;
     }
+    if (!(p->ball_friction == SCENE_BALL_FRICTION_SPEED || p->ball_friction == SCENE_BALL_FRICTION_CONSTANT) ||
+        !within(p->mu_ball_a, 0.0, SCENE_MAX_MU) || !within(p->mu_ball_b, 0.0, SCENE_MAX_MU - p->mu_ball_a) ||
+        !within(p->mu_ball_c, 0.0, SCENE_MAX_FRICTION_DECAY)) {
+        snprintf(err, errlen, "physics: ball friction: a known model, a, b >= 0 with a + b <= %g, c in [0, %g] s/m",
+                 SCENE_MAX_MU, SCENE_MAX_FRICTION_DECAY);
+        return SIM_BAD_INPUT;
+    }
     if (!(p->e_ball >= 0.0 && p->e_ball <= 1.0) || !(p->e_cushion >= 0.0 && p->e_cushion <= 1.0) ||
         !(p->e_table >= 0.0 && p->e_table <= 1.0)) {
         snprintf(err, errlen, "physics: restitution coefficients must lie in [0, 1]");
@@ -316,6 +323,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->int2ext = calloc(nn, sizeof *w->int2ext);
     if (!w->ext2int || !w->int2ext) goto oom;
     if (w->record_keys && sim_track_init(w) != 0) goto oom;
+    if (w->record_events && !(w->snap = malloc(nn * sizeof *w->snap))) goto oom;
     /* Internal order: by ball number, then by position in def. Ties between simultaneous events
      * are broken by internal index, so the result does not depend on the order balls are listed. */
     for (int i = 0; i < n; i++) w->int2ext[i] = i;
@@ -366,6 +374,8 @@ void sim_destroy(sim_world *w)
     free(w->pair_last);
     free(w->pair_chatter);
     free(w->log);
+    free(w->log_state);
+    free(w->snap);
     free(w->ext2int);
     free(w->int2ext);
     free(w);
@@ -675,7 +685,10 @@ sim_status sim_run(sim_world *w, double until)
     if (w->failed) return (sim_status)w->failed;
     while (next_event(w, &e) && e.t <= until) {
         if (w->stats.events >= w->max_events) return SIM_EVENT_CAP;
+        long nlog0 = w->nlog;
+        sim_log_before(w, e.t);
         process(w, e);
+        sim_log_after(w, e.t, nlog0);
         if (w->failed) return (sim_status)w->failed; /* a key cap or want of memory: stop here */
     }
     if (isfinite(until) && until > w->t) w->t = until;
@@ -740,9 +753,61 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
     }
     vec3 v, om;
     sim_cue_strike(w->param[i].radius, speed, aim, side, follow, elevation, &v, &om);
+    long nlog0 = w->nlog;
+    sim_log_before(w, w->t);
     sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
     w->stats.events++;
     set_motion(w, i, v, om);
+    sim_log_after(w, w->t, nlog0);
+    if (w->failed) {
+        snprintf(err, errlen, "%s", w->failed == SIM_NO_MEMORY ? "out of memory" : "the keyframe cap was reached");
+        return w->failed;
+    }
+    return SIM_OK;
+}
+
+int sim_strike_cue(sim_world *w, int i, const scene_cue *cu, char *err, size_t errlen)
+{
+    assert(w && cu && i >= 0 && i < w->n);
+    i = w->ext2int[i];
+    if (!within(cu->speed, 0.0, SCENE_MAX_CUE_SPEED) || !fin(cu->aim) || !(cu->elevation >= 0.0 && cu->elevation < 0.5 * PI) ||
+        !within(cu->mass, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS) || !(cu->end_mass > 0.0 && cu->end_mass <= SCENE_CUE_MAX_END_MASS) ||
+        !within(cu->tip_e, 0.0, 1.0) || !fin(cu->a) || !fin(cu->b)) {
+        snprintf(err, errlen, "shot.cue: speed in [0, %g] m/s, elevation in [0, 90) degrees, mass in [%g, %g] kg, end_mass in (0, %g] kg, tip_e in [0, 1]",
+                 SCENE_MAX_CUE_SPEED, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS, SCENE_CUE_MAX_END_MASS);
+        return SIM_BAD_INPUT;
+    }
+    if (!(cu->a * cu->a + cu->b * cu->b <= SCENE_CUE_MISCUE * SCENE_CUE_MISCUE)) {
+        snprintf(err, errlen, "shot.cue: the tip offset (a %g, b %g) lies beyond the miscue limit, %g ball radii from the centre",
+                 cu->a, cu->b, SCENE_CUE_MISCUE);
+        return SIM_BAD_INPUT;
+    }
+    if (w->body[i].state == SIM_POCKETED) {
+        snprintf(err, errlen, "shot: ball %d is in a pocket", w->param[i].number);
+        return SIM_BAD_INPUT;
+    }
+    vec3 v, om;
+    double jm = sim_cue_impulse(w->ph.mass, w->param[i].radius, cu, &v, &om);
+    if (!(sim_hypot(v.x, v.y) <= SCENE_MAX_SPEED)) {
+        snprintf(err, errlen, "shot.cue: the ball would leave at %.4g m/s, above %g m/s", sim_hypot(v.x, v.y), SCENE_MAX_SPEED);
+        return SIM_BAD_INPUT;
+    }
+    /* no hop model: the bed takes the downward part J/m·sin θ and, with the ball–table restitution,
+     * would throw the ball up to (e_table·J/m·sin θ)²/(2g); refuse what would lift it visibly */
+    double vz = w->ph.e_table * jm * sin(cu->elevation), hop = vz * vz / (2.0 * w->ph.g);
+    if (hop > SIM_CUE_MAX_HOP) {
+        snprintf(err, errlen,
+                 "shot.cue: at %.4g degrees the bed would throw the ball %.3g mm up (the limit of a model without hops "
+                 "is %g mm): lower the elevation or the speed",
+                 cu->elevation / PI * 180.0, hop * 1e3, SIM_CUE_MAX_HOP * 1e3);
+        return SIM_BAD_INPUT;
+    }
+    long nlog0 = w->nlog;
+    sim_log_before(w, w->t);
+    sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
+    w->stats.events++;
+    set_motion(w, i, v, om);
+    sim_log_after(w, w->t, nlog0);
     if (w->failed) {
         snprintf(err, errlen, "%s", w->failed == SIM_NO_MEMORY ? "out of memory" : "the keyframe cap was reached");
         return w->failed;
@@ -792,6 +857,12 @@ const sim_event *sim_events(const sim_world *w, long *n)
 {
     *n = w->nlog;
     return w->log;
+}
+
+const sim_event_state *sim_event_states(const sim_world *w, long *n)
+{
+    *n = w->nlog;
+    return w->log_state;
 }
 
 const scene_key *sim_keys(sim_world *w, int i, long *n)
@@ -858,6 +929,18 @@ sim_status sim_get_traj(sim_world *w, traj *out, char *err, size_t errlen)
         for (long m = 0; m < w->nlog; m++)
             out->events[m] = (traj_event){w->log[m].t, (int)w->log[m].type, w->log[m].a, w->log[m].b};
         out->nevents = w->nlog;
+        out->event_states = malloc((size_t)w->nlog * sizeof *out->event_states);
+        if (!out->event_states) goto oom;
+        for (long m = 0; m < w->nlog; m++)
+            for (int p = 0; p < 2; p++) {
+                const sim_ball_state *x[2] = {&w->log_state[m].before[p], &w->log_state[m].after[p]};
+                traj_ball_state *y[2] = {&out->event_states[m].before[p], &out->event_states[m].after[p]};
+                for (int k = 0; k < 2; k++) {
+                    const vec3 *src[3] = {&x[k]->r, &x[k]->v, &x[k]->w};
+                    double *dst[3] = {y[k]->r, y[k]->v, y[k]->w};
+                    for (int c = 0; c < 3; c++) dst[c][0] = src[c]->x, dst[c][1] = src[c]->y, dst[c][2] = src[c]->z;
+                }
+            }
     }
     return SIM_OK;
 oom:
