@@ -156,9 +156,10 @@ $(1)/bin/bench-streak: $(1)/obj/tools/bench/streak.o $(1)/lib/libbreakshot_rende
 $(1)/bin/bench-%: $(1)/obj/tools/bench/%.o $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
+# (a group: the study's members call the API, which comes before them in the list)
 $(1)/bin/breakshot-tests: $$(call objs,$(1),$$(TEST_C)) $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
-	$$(CXX) $$^ -o $$@ $$(CRIT_LIBS) $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
+	$$(CXX) -Wl,--start-group $$^ -Wl,--end-group -o $$@ $$(CRIT_LIBS) $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
 endef
 
 # A program is built once its entry file exists.
@@ -283,6 +284,7 @@ help:
 	@echo "make mutants the mutation pass: every mutant of tools/mutants.txt against the release suite"
 	@echo "             (MUTANTS=1,5,7 for a subset; long: see docs/reliability.md)"
 	@echo "make test-python   the Python package's pytest suite (PYTHON=$(PYTHON), needs numpy, cffi, pytest)"
+	@echo "make test-pip      pip install ./python into a fresh venv of PYTHON, the pytest suite there"
 	@echo "make tradeoffs-sensor  only its section (e): streak error against sensor noise and JPEG quality"
 	@echo "make camera-pictures   the pictures of docs/camera.md (docs/camera/*.png) and its table"
 	@echo "make clean   remove $(BUILD)/ and $(OUT)/"
@@ -304,6 +306,7 @@ test: deps
 	@$(MAKE) --no-print-directory test-asan
 	@$(MAKE) --no-print-directory test-install
 	@$(MAKE) --no-print-directory test-python
+	@$(MAKE) --no-print-directory test-pip
 	@$(MAKE) --no-print-directory test-fuzz-corpus
 	@$(MAKE) --no-print-directory test-fault
 

@@ -164,7 +164,8 @@ BS_API bs_status bs_scene_base_from_yaml(const char *yaml, size_t len, const cha
 BS_API int bs_scene_base_can_set(const bs_scene_base *b, const char *key, const char *value);
 /* The base's scene with keys[i] set to values[i] for i < n (n = 0: the base's own scene). The
  * scene, checks and messages of the base's YAML with those values written in ("NAME: shot.speed:
- * must be at most 50 m/s"): BS_ERR_INPUT for a bad value, BS_ERR_UNSUPPORTED for a key or value
+ * must be at most 50 m/s"): BS_ERR_INPUT for a bad value or a key whose name is no scene key (the
+ * parser's "unknown key 'sped' in shot (known: ...)"), BS_ERR_UNSUPPORTED for another key or value
  * bs_scene_base_can_set refuses, BS_ERR_NOMEM. */
 BS_API bs_status bs_scene_base_make(const bs_scene_base *b, int n, const char *const *keys, const char *const *values,
                                     bs_scene **out, bs_error *err);
@@ -563,6 +564,131 @@ typedef struct {
 
 BS_API bs_status bs_streak_write(const bs_scene *s, const bs_image *img, const bs_streak_def *def,
                                  const bs_streak_report *rep, const bs_streak_outputs *out, bs_error *err);
+
+/* ---- the camera: one resolved pinhole camera ---------------------------------------------
+ * The camera a render uses, resolved from the scene (camera.preset's framing applied, every
+ * default filled in) and the render def: the one model the renderer's rays, the streak
+ * analyser's prediction, breakshot-study's truth.json and Python's scene.camera share
+ * (common/camera.h; docs/camera.md, "The camera model").
+ *
+ * Image coordinates are continuous pixels: x to the right, y down, the top-left corner of the
+ * image at (0, 0) and the centre of pixel (i, j) at (i + 0.5, j + 0.5) (OpenCV puts that centre
+ * at (i, j): subtract 0.5 from K's cx and cy for cv2.projectPoints).
+ * Camera axes: x to the right of the image, y down the image, z forward along the optical axis
+ * (OpenCV's convention), right-handed. A world point P has camera coordinates C = R P + t
+ * (world to camera; R's rows are the camera's right, down and forward unit vectors in world
+ * coordinates, t = -R eye), and its pixel is (K C) / C_z with
+ *     K = [[f, 0, cx], [0, f, cy], [0, 0, 1]],  f = (height / 2) / tan(fov / 2),
+ *     cx = width / 2, cy = height / 2 (square pixels, no skew, no distortion).
+ * The exposure of image row j (0 at the top) is [row_time(j), row_time(j) + shutter): row r of H
+ * counted from the first row read (r = j top to bottom, H - 1 - j bottom to top) opens at
+ * shutter_open + r / H * readout (docs/camera.md, "Rolling shutter"). */
+
+#define BS_SHUTTER_MAX_POINTS 32
+
+typedef enum {
+    BS_PRESET_NONE = 0,
+    BS_PRESET_BROADCAST = 1,
+    BS_PRESET_OVERHEAD = 2,
+    BS_PRESET_PLAYER = 3,
+    BS_PRESET_RACK = 4
+} bs_camera_preset;
+
+typedef enum { BS_READOUT_TOP_TO_BOTTOM = 0, BS_READOUT_BOTTOM_TO_TOP = 1 } bs_readout_direction;
+
+typedef struct {
+    bs_camera_preset preset;  /* the framing the scene asked for (its eye etc. are below) */
+    double eye[3];            /* m, world */
+    double look_at[3];        /* m, world */
+    double up[3];             /* world, as given (not orthogonalised) */
+    double fov;               /* vertical field of view, radians (the authority) */
+    double fov_deg;           /* the same in degrees */
+    int width, height;        /* px */
+    double K[3][3];           /* intrinsics (above), px */
+    double R[3][3];           /* world to camera rotation: rows right, down, forward */
+    double t[3];              /* world to camera translation, m: C = R P + t */
+    double shutter_open;      /* s, when the first-read row opens */
+    double shutter;           /* s, how long each row stays open */
+    double fps;               /* frames per second of --frames */
+    double shutter_angle_deg; /* when the scene gave one (shutter = angle / 360 / fps), else 0 */
+    bs_shutter_curve curve;   /* the exposure's weight over [0, shutter) (docs/camera.md) */
+    double curve_open, curve_close;        /* s, a trapezoid's ramps */
+    int curve_npoints;                     /* a points curve's knots */
+    double curve_t[BS_SHUTTER_MAX_POINTS]; /* s since the row opened */
+    double curve_w[BS_SHUTTER_MAX_POINTS];
+    double readout;                         /* s, rolling shutter: first row's opening to the last's (0: global) */
+    bs_readout_direction readout_direction;
+} bs_camera;
+
+/* The camera bs_render(s, def, ...) uses: the scene's, with def's width, height, open, shutter
+ * and readout (def NULL: bs_render_def_default's). BS_ERR_INPUT for a def out of range. */
+BS_API bs_status bs_camera_get(const bs_scene *s, const bs_render_def *def, bs_camera *out, bs_error *err);
+
+/* Project world point `point` (m): pixel[2] (the convention above) and *depth, its camera z (m,
+ * along the optical axis; depth may be NULL). Returns 1 when the point is in front of the eye
+ * (depth > 0), else 0 with pixel NaN. Uses eye, look_at, up, fov, width and height of c (K, R and
+ * t are derived from them by bs_camera_get and agree with this to rounding). */
+BS_API int bs_camera_project(const bs_camera *c, const double point[3], double pixel[2], double *depth);
+
+/* When image row `row` (0 at the top, 0..height-1) opens, s: shutter_open + r / H * readout
+ * (the renderer's time for every sample of that row, plus the shutter curve's tau). NaN for a row
+ * outside the image. */
+BS_API double bs_camera_row_time(const bs_camera *c, int row);
+
+/* Where ball `number`'s centre is seen at instant tau of the exposure (s, 0 = shutter open,
+ * shutter = close): under a rolling shutter each row sees the ball at its own time, so the centre
+ * is where the row through it was exposing at shutter_open + tau + that row's delay (the fixed
+ * point of docs/camera.md; the streak analyser's start and end points are these). pixel[2],
+ * *depth (camera z, m) and *world_t (the world time of that sighting, s) may each be NULL.
+ * The ball is posed from traj (NULL: the scene's keyframes). BS_ERR_INPUT if the scene has no
+ * such ball or it is not in front of the camera then. */
+BS_API bs_status bs_camera_ball_pixel(const bs_camera *c, const bs_scene *s, const bs_traj *tr, int number,
+                                      double tau, double pixel[2], double *depth, double *world_t, bs_error *err);
+
+/* ---- render settings by name: the same names and checks from every front door -------------
+ * What breakshot-render's flags set, by the flags' names with '_' for '-' (--shutter-angle is
+ * "shutter_angle"), from text, checked once here: the program's flags, a study's `render:`
+ * section and Python's keyword arguments all go through bs_settings_set, and bs_settings_apply
+ * turns them into the render and develop defs of a frame of a scene (docs/api.md, "Settings").
+ *   open S, shutter S (>= 0), shutter_angle DEG ((0, 360]; not with shutter), fps F ((0, 1000]),
+ *   readout S ([0, 1]), spp N (1..1048576), size WxH (1..65536), threads N (0..1024), seed N
+ *   (0..2147483647), sampler stratified|sobol|joint, frames N (1..1000000), clean_plate,
+ *   coverage, sensor, sensor_exr (true|false), quality Q (1..100; 0: the sensor's or 95). */
+enum {
+    BS_SET_OPEN = 1u << 0, BS_SET_SHUTTER = 1u << 1, BS_SET_SHUTTER_ANGLE = 1u << 2, BS_SET_FPS = 1u << 3,
+    BS_SET_READOUT = 1u << 4, BS_SET_SPP = 1u << 5, BS_SET_SIZE = 1u << 6, BS_SET_THREADS = 1u << 7,
+    BS_SET_SEED = 1u << 8, BS_SET_SAMPLER = 1u << 9, BS_SET_FRAMES = 1u << 10, BS_SET_CLEAN_PLATE = 1u << 11,
+    BS_SET_COVERAGE = 1u << 12, BS_SET_SENSOR = 1u << 13, BS_SET_SENSOR_EXR = 1u << 14, BS_SET_QUALITY = 1u << 15
+};
+
+typedef struct {
+    unsigned given;            /* BS_SET_* bits of the settings set */
+    double open, shutter, shutter_angle_deg, fps, readout;
+    int width, height, spp, threads;
+    uint64_t seed;
+    bs_sampler sampler;
+    long frames;
+    int clean_plate, coverage, sensor, sensor_exr, quality;
+} bs_settings;
+
+/* Nothing set (every value the scene's or the defs' default). */
+BS_API bs_settings bs_settings_none(void);
+
+/* Set `name` from text. BS_ERR_INPUT with the message "expected ..., got 'VALUE'" (the caller
+ * puts its own spelling of the name before it: "--shutter: ", "render.shutter: ") for a bad
+ * value, "unknown setting 'NAME' (known: ...)" for a bad name. */
+BS_API bs_status bs_settings_set(bs_settings *st, const char *name, const char *value, bs_error *err);
+
+/* The names bs_settings_set takes, i = 0, 1, ...; NULL past the last. */
+BS_API const char *bs_setting_name(int i);
+
+/* The render def (and develop def, either may be NULL) of frame `frame` (0-based: the shutter
+ * opens at open + frame / fps) of scene s under these settings: the scene's own values where a
+ * setting is not given; shutter_angle (or the scene's camera.shutter_angle at another fps) gives
+ * the exposure angle / (360 fps). BS_ERR_INPUT for shutter with shutter_angle, a frame outside
+ * 0..frames-1, or open + shutter not finite. */
+BS_API bs_status bs_settings_apply(const bs_scene *s, const bs_settings *st, long frame, bs_render_def *rd,
+                                   bs_develop_def *dev, bs_error *err);
 
 #ifdef __cplusplus
 }

@@ -11,7 +11,8 @@ import threading
 import numpy as np
 
 from ._native import as_float, as_int, check, ffi, fspath, lib, new_error
-from .scene import _RENDER_KEYS, _size
+from .errors import error_from_status
+from .scene import _RENDER_KEYS, _SETTINGS, _size
 
 SAMPLERS = {"stratified": 0, "sobol": 1, "joint": 2}
 
@@ -93,13 +94,74 @@ class Image:
         return cls(rgb, cov, balls, left, **meta)
 
 
+_INT_SETTINGS = {"spp", "threads", "seed", "frames", "quality"}
+_REAL_SETTINGS = {"open", "shutter", "shutter_angle", "fps", "readout"}
+_BOOL_SETTINGS = {"clean_plate", "coverage", "sensor", "sensor_exr"}
+
+
+def _typed(name, v):
+    """A setting's value checked for its type (TypeError naming the setting: spp=2.7 is not 2 and
+    spp='16' is not 16); its range is bs_settings_set's."""
+    if name in _INT_SETTINGS:
+        return as_int(name, v)
+    if name in _REAL_SETTINGS:
+        return as_float(name, v)
+    if name in _BOOL_SETTINGS and not isinstance(v, (bool, np.bool_)):
+        raise TypeError("%s must be True or False, not %r (%s)" % (name, v, type(v).__name__))
+    if name == "sampler" and not isinstance(v, str):
+        raise TypeError("sampler must be a str, not %r (%s)" % (v, type(v).__name__))
+    return v
+
+
+def _setting_text(v):
+    """A setting's value as the text bs_settings_set reads: numbers exactly (repr of a float reads
+    back to the same double), booleans true/false, words as they are."""
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, str):
+        return v
+    raise TypeError("a render setting is a number, a bool or a word, not %r" % (v,))
+
+
+def _settings(scene, kw):
+    """The bs_settings of the scene's overrides and these keywords, each through bs_settings_set:
+    the names, ranges and messages of breakshot-render's flags and a study's render: section."""
+    st, err = ffi.new("bs_settings *", lib.bs_settings_none()), new_error()
+    vals = {k: v for k, v in scene._over.items() if k in _SETTINGS and k not in ("size", "width", "height")}
+    vals.update({k: v for k, v in kw.items() if v is not None and k in _SETTINGS and k not in ("size", "width", "height")})
+    if any(k in scene._over for k in ("size", "width", "height")) or any(kw.get(k) is not None for k in ("size", "width", "height")):
+        vals["size"] = _size(kw["size"]) if kw.get("size") is not None else (scene.setting("width", kw), scene.setting("height", kw))
+    for k, v in vals.items():
+        if k == "sampler" and v not in SAMPLERS:
+            raise ValueError("sampler must be one of %s, not %r" % (", ".join(SAMPLERS), v))
+        text = "%dx%d" % _size(v) if k == "size" else _setting_text(_typed(k, v))
+        if lib.bs_settings_set(st, k.encode(), text.encode(), err) != lib.BS_OK:
+            raise error_from_status("input", "%s: %s" % (k, ffi.string(err.message).decode()), None)
+    return st
+
+
+def _render_def(scene, kw, frame=0, dev=None):
+    """The bs_render_def of frame `frame` under the scene's settings and these keywords (through
+    bs_settings_apply): what render() renders with and what scene.camera describes (one place, so
+    that the two cannot differ); dev, a bs_develop_def *, gets the development settings."""
+    rd, err = ffi.new("bs_render_def *"), new_error()
+    check(lib.bs_settings_apply(scene._h, _settings(scene, kw), int(frame), rd, dev if dev is not None else ffi.NULL,
+                                err), err)
+    return rd
+
+
 def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None, **kw):
     """Ray-trace the scene with motion blur; returns an Image (rgb, coverage).
 
     traj: a Trajectory to pose the balls from (None: the scene's keyframes). Keyword settings
     (else the scene's attributes, else the scene file): shutter, open (s), spp, size=(w, h) or
     width/height (px), seed, threads (0: all cores; the image does not depend on it), sampler
-    ("stratified", "sobol", "joint"). coverage: also the per-ball coverage channels; clean_plate:
+    ("stratified", "sobol", "joint"), readout (s: the rolling shutter's, 0 a global shutter).
+    coverage: also the per-ball coverage channels; clean_plate:
     leave out the balls that move while the shutter is open. progress: a callable(fraction),
     called from the library's threads (one at a time).
 
@@ -107,27 +169,13 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
     raised by `progress` stops the render within a tile (the library's cancel flag) and is
     raised here; the library stays usable. From the main thread the render runs in a helper
     thread so that the interpreter can take the signal while it waits."""
-    unknown = set(kw) - _RENDER_KEYS
+
+    unknown = set(kw) - _RENDER_KEYS - {"frame", "frames"}
     if unknown:
         raise TypeError("render() got unknown settings: %s (known: %s)"
-                        % (", ".join(sorted(unknown)), ", ".join(sorted(_RENDER_KEYS | {"coverage", "clean_plate", "progress", "traj"}))))
-    rd = ffi.new("bs_render_def *", lib.bs_render_def_default(scene._h))
-    if kw.get("size") is not None:
-        w, h = _size(kw["size"])
-    else:
-        w, h = scene.setting("width", kw), scene.setting("height", kw)
-    rd.width, rd.height = as_int("width", w), as_int("height", h)
-    rd.spp = as_int("spp", scene.setting("spp", kw))
-    rd.open = as_float("open", scene.setting("open", kw))
-    rd.shutter = as_float("shutter", scene.setting("shutter", kw))
-    rd.seed = as_int("seed", scene.setting("seed", kw))
-    rd.threads = as_int("threads", scene.setting("threads", kw))
-    sampler = scene.setting("sampler", kw)
-    if sampler not in SAMPLERS:
-        raise ValueError("sampler must be one of %s, not %r" % (", ".join(SAMPLERS), sampler))
-    rd.sampler = SAMPLERS[sampler]
-    rd.coverage = 1 if coverage else 0
-    rd.clean_plate = 1 if clean_plate else 0
+                        % (", ".join(sorted(unknown)), ", ".join(sorted(_RENDER_KEYS | {"coverage", "clean_plate", "progress", "traj", "frame"}))))
+    frame = kw.pop("frame", 0)
+    rd = _render_def(scene, dict(kw, coverage=bool(coverage), clean_plate=bool(clean_plate)), frame)
     rd.traj = traj._h if traj is not None else ffi.NULL
     failure = []
     cancel = ffi.new("int *")
@@ -174,6 +222,13 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
     return Image._from_c(img, open=rd.open, shutter=rd.shutter, traj=traj)
 
 
+def render_frames(scene, traj=None, *, frames, coverage=True, clean_plate=False, progress=None, **kw):
+    """The frames breakshot-render --frames N renders: frame i with the shutter open at
+    open + i / fps (the settings' fps, else camera.fps); a list of Images."""
+    return [render(scene, traj, coverage=coverage, clean_plate=clean_plate, progress=progress, frames=frames, frame=i,
+                   **kw) for i in range(int(frames))]
+
+
 def read_image(path):
     """Read any image OpenImageIO reads (float files linear, 8/16-bit decoded from sRGB; an
     EXR's cov.N channels become the coverage)."""
@@ -182,14 +237,34 @@ def read_image(path):
     return Image._from_c(img)
 
 
-def write_image(path, image, coverage=None, balls=()):
+def write_image(path, image, coverage=None, balls=(), *, scene=None, sensor=None, sensor_exr=False, quality=None,
+                frame_time=None):
     """Write an Image (or an H x W x 3 array, with optional coverage and its balls) to one path or
     to a list of paths (all or none); the format follows each extension: .exr (linear float, with
-    cov.N channels), .png/.jpg (sRGB 8-bit), .ppm. Atomic."""
+    cov.N channels), .png/.jpg (sRGB 8-bit), .ppm. Atomic.
+
+    With `scene`, the 8-bit files are developed as breakshot-render develops them, through the
+    scene's camera.sensor (photon and read noise, tone curve, JPEG at its quality):
+    sensor=False ignores it (breakshot-render --no-sensor), sensor_exr=True gives an EXR the
+    sensor's noisy linear output (--sensor-exr), quality (1..100) the JPEG quality (--quality);
+    the noise is keyed by frame_time (default the image's opening time, else the scene's)."""
     if not isinstance(image, Image):
         image = Image(image, coverage, balls)
     paths = [path] if isinstance(path, (str, bytes)) or hasattr(path, "__fspath__") else list(path)
     cpaths = [ffi.new("char[]", fspath(p)) for p in paths]
     arr = ffi.new("const char *[]", cpaths)
     (c, keep), err = image._c(), new_error()
-    check(lib.bs_image_write_all(arr, len(paths), c, err), err)
+    if scene is None:
+        if sensor or sensor_exr or quality is not None or frame_time is not None:
+            raise TypeError("write_image: sensor, sensor_exr, quality and frame_time need scene=")
+        check(lib.bs_image_write_all(arr, len(paths), c, err), err)
+        return
+    dev = ffi.new("bs_develop_def *", lib.bs_develop_def_default(scene._h))
+    if sensor is not None:
+        dev.sensor = 1 if sensor else 0
+    dev.sensor_exr = 1 if sensor_exr else 0
+    if quality is not None:
+        dev.quality = int(quality)
+    if frame_time is None:
+        frame_time = image.open if image.open is not None else scene.setting("open", {})
+    check(lib.bs_image_write_developed(scene._h, dev, float(frame_time), arr, len(paths), c, ffi.NULL, err), err)
