@@ -109,6 +109,8 @@ int table_build(const scene_table *t, table_geometry *g, char *err, size_t errle
     g->half_length = 0.5 * t->length;
     g->half_width = 0.5 * t->width;
     g->cushion_height = t->cushion_height;
+    g->bed_half_length = g->half_length + t->cushion_width;
+    g->bed_half_width = g->half_width + t->cushion_width;
     if (t->kind == SCENE_TABLE_CLOTH) return 0;
     if (t->kind != SCENE_TABLE_POOL) {
         snprintf(err, errlen, "table: unknown kind %d", (int)t->kind);
@@ -227,6 +229,13 @@ int table_pocket_at(const table_geometry *g, vec3 p)
         if (dx * dx + dy * dy < g->pockets[k].radius * g->pockets[k].radius) return k;
     }
     return -1;
+}
+
+int table_slate_at(const table_geometry *g, vec3 p)
+{
+    if (g->kind != SCENE_TABLE_POOL) return 1;
+    if (!(fabs(p.x) <= g->bed_half_length && fabs(p.y) <= g->bed_half_width)) return 0;
+    return table_pocket_at(g, p) < 0;
 }
 
 static double uniform01(uint64_t *s) { return (double)(splitmix64_next(s) >> 11) * 0x1.0p-53; }

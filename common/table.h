@@ -82,6 +82,9 @@ typedef struct {
     scene_table_kind kind;
     double half_length, half_width; /* m, the nose lines are x = ±half_length, y = ±half_width */
     double cushion_height;          /* m, nose height above the bed */
+    /* m, half extents of the slate (the bed under the cushions, out to the rails): the nose lines
+     * plus cushion_width. What a ray crossing the bed plane meets there is table_slate_at(). */
+    double bed_half_length, bed_half_width;
     int nsegments;
     table_segment segments[TABLE_MAX_SEGMENTS]; /* rails first (0..5), then jaws */
     int nvertices;
@@ -105,6 +108,12 @@ int table_inside(const table_geometry *g, vec3 p, double margin);
 /* Index of the pocket whose drop disc contains the bed point p (strictly inside: a centre on the
  * drop edge is still on the slate), or -1. The physics' capture and the renderer's hole. */
 int table_pocket_at(const table_geometry *g, vec3 p);
+
+/* 1 if a ray crossing the bed plane (z = 0) at p meets the slate: inside the slate's rectangle
+ * (bed_half_length x bed_half_width) and not in a pocket's hole (table_pocket_at); 0 where it
+ * passes (a hole, or beyond the slate, where the rails are); 1 everywhere for a cloth. What the
+ * renderer draws and what the streak analyser predicts hidden below the slate. */
+int table_slate_at(const table_geometry *g, vec3 p);
 
 /* Signed depth of the bed point p behind pocket k's mouth line, m (negative on the table side). */
 double table_mouth_depth(const table_pocket *k, vec3 p);

@@ -110,6 +110,7 @@ void report_out(const streak_report &r, bs_streak_report &o)
         method_out(a.profile, b.profile);
         for (int k = 0; k < 2; k++)
             for (int c = 0; c < 2; c++) b.crossing_px[k][c] = a.cross_pos[k][c];
+        b.visible_fraction = a.visible_fraction;
     }
 }
 
@@ -152,6 +153,7 @@ void report_in(const bs_streak_report &o, streak_report &r)
         method_in(b.profile, a.profile);
         for (int k = 0; k < 2; k++)
             for (int c = 0; c < 2; c++) a.cross_pos[k][c] = b.crossing_px[k][c];
+        a.visible_fraction = b.visible_fraction;
     }
 }
 

@@ -186,8 +186,10 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
             hit->kind = HIT_CLOTH;
         } else {
             double x = o.x + d.x * s, y = o.y + d.y * s;
+            /* the slate (table_slate_at: its rectangle less the drop discs), the test the streak
+             * analyser's visibility below the slate makes */
             if (fabs(x) <= c->bed_x && fabs(y) <= c->bed_y) {
-                if (in_pocket(c, x, y)) {
+                if (fabs(y) >= c->pocket_free_y && !table_slate_at(&c->tg, v3(x, y, 0.0))) {
                     hole = 1; /* through the pocket's mouth: whatever is in it, else darkness */
                 } else {
                     smax = s;
@@ -593,8 +595,8 @@ static int build_table(rt_ctx *c, char *err, size_t errlen)
     add_prism(c, b1, 4, -0.25, rtop, wood, 1);
     add_prism(c, b2, 4, -0.25, rtop, wood, 1);
     add_prism(c, b3, 4, -0.25, rtop, wood, 1);
-    c->bed_x = X;
-    c->bed_y = Y;
+    c->bed_x = g->bed_half_length; /* = X, Y: one definition of the slate (table.h) */
+    c->bed_y = g->bed_half_width;
     c->body_min = v3(-X - rw, -Y - rw, -0.25);
     c->body_max = v3(X + rw, Y + rw, 0.0);
     c->pocket_free_y = HUGE_VAL;

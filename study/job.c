@@ -461,7 +461,8 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
                 if (sb->verdict == BS_VERDICT_PASS) r->pass++;
                 else if (sb->verdict == BS_VERDICT_FAIL) r->fail++;
                 else r->inconclusive++;
-                if (sb->verdict != BS_VERDICT_INCONCLUSIVE && (!(r->max_error_px >= sb->error_px)))
+                if ((sb->verdict == BS_VERDICT_PASS || sb->verdict == BS_VERDICT_FAIL) &&
+                    (!(r->max_error_px >= sb->error_px)))
                     r->max_error_px = sb->error_px;
             }
             bs_streak_outputs so = {.json_path = path_of[5], .csv_path = path_of[7], .overlay_path = path_of[8],

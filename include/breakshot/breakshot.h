@@ -414,9 +414,16 @@ typedef struct {
 
 BS_API bs_streak_def bs_streak_def_default(const bs_scene *s);
 
-typedef enum { BS_VERDICT_PASS = 0, BS_VERDICT_FAIL = 1, BS_VERDICT_INCONCLUSIVE = 2 } bs_verdict;
+/* BS_VERDICT_HIDDEN: the ball is below the slate (in a pocket) for the whole exposure, so it is
+ * not measured; never a fail. */
+typedef enum {
+    BS_VERDICT_PASS = 0,
+    BS_VERDICT_FAIL = 1,
+    BS_VERDICT_INCONCLUSIVE = 2,
+    BS_VERDICT_HIDDEN = 3
+} bs_verdict;
 
-/* "pass", "fail", "inconclusive". */
+/* "pass", "fail", "inconclusive", "hidden". */
 BS_API const char *bs_verdict_name(bs_verdict v);
 
 /* Flag bits of a result (docs/streak.md); bs_streak_flag_name gives the JSON's names. */
@@ -432,7 +439,8 @@ enum {
     BS_FLAG_CLIPPED = 1u << 17,
     BS_FLAG_FRAGMENTED = 1u << 18,
     BS_FLAG_MASS_MISMATCH = 1u << 19,
-    BS_FLAG_AXIS_MISMATCH = 1u << 20
+    BS_FLAG_AXIS_MISMATCH = 1u << 20,
+    BS_FLAG_BELOW_SLATE = 1u << 21 /* (partly) below the slate for part of the exposure */
 };
 
 /* Name of one flag bit ("occluded", ...), or NULL. */
@@ -471,6 +479,9 @@ typedef struct {
     bs_streak_method crossings, moments, profile;
     double crossing_px[2][2]; /* the two 50%-of-plateau crossings (the overlay's ticks), when the
                                  crossings method applies */
+    /* Pockets: the fraction of the time-averaged silhouette the slate does not hide (1 unless the
+     * ball drops into or lies in a pocket; the JSON's "visible_fraction"). */
+    double visible_fraction;
 } bs_streak_ball;
 
 /* The exposure's weight over the shutter (camera.shutter_curve; docs/camera.md). */

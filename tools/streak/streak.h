@@ -54,7 +54,9 @@ typedef struct {
  * tolerance 0.5 px, 1024 samples, no plate. */
 streak_options streak_default_options(void);
 
-typedef enum { STREAK_PASS = 0, STREAK_FAIL = 1, STREAK_INCONCLUSIVE = 2 } streak_verdict;
+/* Hidden: the ball is below the slate (in a pocket) for the whole exposure, so the geometry says
+ * there is nothing to see of it, or too little to measure; never a fail, never "not found". */
+typedef enum { STREAK_PASS = 0, STREAK_FAIL = 1, STREAK_INCONCLUSIVE = 2, STREAK_HIDDEN = 3 } streak_verdict;
 
 /* Flags: why a result is what it is. The first group makes a verdict inconclusive whatever
  * the measurement says (the measurement cannot be trusted); the second only turns a pass into
@@ -73,7 +75,9 @@ enum {
     STREAK_FLAG_CLIPPED = 1u << 17,        /* streak touches the image border */
     STREAK_FLAG_FRAGMENTED = 1u << 18,     /* coverage in more than one connected component */
     STREAK_FLAG_MASS_MISMATCH = 1u << 19,  /* summed coverage differs from the silhouette area */
-    STREAK_FLAG_AXIS_MISMATCH = 1u << 20   /* measured axis differs from the predicted one */
+    STREAK_FLAG_AXIS_MISMATCH = 1u << 20,  /* measured axis differs from the predicted one */
+    STREAK_FLAG_BELOW_SLATE = 1u << 21     /* (partly) below the slate, in a pocket, for part of
+                                              the exposure: measured on the rest */
 };
 #define STREAK_FLAGS_UNRELIABLE 0xffu
 #define STREAK_FLAGS_WEAK 0xff00u
@@ -104,6 +108,13 @@ typedef struct {
     double max_deviation; /* px, largest distance of the centre path from its chord */
     double speed_ratio;   /* max/min image speed over the moving part (1: constant) */
     int clipped;          /* some silhouette leaves the image */
+    /* Below the slate (common/table.h): instants at which some of the ball is under the bed
+     * plane (it is falling into, or lies in, a pocket). Those are never measured: start, end and
+     * length refer to the instants wholly inside the image and wholly above the slate. */
+    int nbelow;              /* instants (partly) below the slate */
+    int pocket;              /* the pocket of the first of them (its centre's drop disc), or -1 */
+    double visible_fraction; /* time-averaged silhouette area not hidden by the slate / all of it */
+    int partial;             /* clipped, or nbelow > 0: start/end refer to a part of the exposure */
     /* per-instant samples, for profiles and drawings */
     double t[STREAK_MAX_SAMPLES];
     double c[STREAK_MAX_SAMPLES][2];    /* projected centre, px */
@@ -111,6 +122,8 @@ typedef struct {
     double q[STREAK_MAX_SAMPLES][3];    /* ellipse shape Q (xx, xy, yy): (x-m)^T Q^-1 (x-m) <= 1 */
     double area[STREAK_MAX_SAMPLES];    /* ellipse area, px^2 */
     double depth[STREAK_MAX_SAMPLES];   /* distance of the centre from the eye, m */
+    double vis[STREAK_MAX_SAMPLES];     /* fraction of the silhouette the slate does not hide */
+    unsigned char below[STREAK_MAX_SAMPLES]; /* some of the ball under the bed plane */
 } streak_prediction;
 
 /* Project ball `index` of scene s over [opt->open, opt->open + opt->shutter]. Returns 0, or -1
@@ -149,6 +162,8 @@ typedef struct {
     double axis[2];      /* measured axis (unit) */
     double cross_pos[2][2]; /* px, the two 50%-of-plateau crossings (when applicable) */
     double t0, t1;       /* s, interval the start/end refer to */
+    double visible_fraction; /* of the time-averaged silhouette, predicted not hidden by the slate
+                                (1 unless the ball drops into or lies in a pocket) */
     /* The shear of the streak: the slope of its per-row centroid against the row (per-column,
      * for a mostly vertical path), px per px, predicted and measured; `shear` holds its error
      * and sigma in px at the ball's edge (slope difference x half the diameter). A rolling

@@ -132,7 +132,7 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
     const double nx[2] = {-ax[1], ax[0]};
     const double ra = 0.5 * p.diameter;
     /* (a box shutter of a global-shutter camera only: the 50% crossings are the ends there) */
-    bool cross_ok = !from_plate && !p.clipped && !(flags & STREAK_FLAG_PARTLY_AT_REST) &&
+    bool cross_ok = !from_plate && !p.partial && !(flags & STREAK_FLAG_PARTLY_AT_REST) &&
                     p.geom.length > p.diameter + 2.0 && p.speed_ratio < 1.30 && opt->curve.kind == SHUTTER_BOX &&
                     !(opt->rolling.readout > 0.0);
     profile pr;

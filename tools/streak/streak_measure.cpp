@@ -121,13 +121,14 @@ extern "C" const char *streak_flag_name(unsigned bit)
     case STREAK_FLAG_FRAGMENTED: return "fragmented";
     case STREAK_FLAG_MASS_MISMATCH: return "mass_mismatch";
     case STREAK_FLAG_AXIS_MISMATCH: return "axis_mismatch";
+    case STREAK_FLAG_BELOW_SLATE: return "below_slate";
     default: return nullptr;
     }
 }
 
 extern "C" const char *streak_verdict_name(streak_verdict v)
 {
-    return v == STREAK_PASS ? "pass" : v == STREAK_FAIL ? "fail" : "inconclusive";
+    return v == STREAK_PASS ? "pass" : v == STREAK_FAIL ? "fail" : v == STREAK_HIDDEN ? "hidden" : "inconclusive";
 }
 
 extern "C" int streak_report_status(const streak_report *rep)
@@ -148,10 +149,11 @@ extern "C" const char *streak_status_name(int status)
 
 extern "C" void streak_report_summary(const streak_report *rep, char *buf, size_t n)
 {
-    int npass = 0, nfail = 0, ninc = 0, nrest = 0;
+    int npass = 0, nfail = 0, ninc = 0, nrest = 0, nhid = 0;
     for (int i = 0; i < rep->nballs; i++) {
         const streak_result &r = rep->balls[i];
         if (r.verdict == STREAK_FAIL) nfail++;
+        else if (r.verdict == STREAK_HIDDEN) nhid++;
         else if (r.flags & STREAK_FLAG_AT_REST) nrest++;
         else if (r.verdict == STREAK_PASS) npass++;
         else ninc++;
@@ -160,7 +162,10 @@ extern "C" void streak_report_summary(const streak_report *rep, char *buf, size_
     const char *what = st == STREAK_STATUS_VERIFIED ? "verified: every conclusive streak within tolerance"
                        : st == STREAK_STATUS_FAIL   ? "FAIL: some ball does not match the trajectory"
                                                     : "nothing verified: no moving streak is conclusive";
-    snprintf(buf, n, "%d pass, %d fail, %d inconclusive, %d at rest: %s", npass, nfail, ninc, nrest, what);
+    /* "N hidden" (balls in a pocket all exposure) only when there are some */
+    char hid[32] = "";
+    if (nhid) snprintf(hid, sizeof hid, ", %d hidden", nhid);
+    snprintf(buf, n, "%d pass, %d fail, %d inconclusive, %d at rest%s: %s", npass, nfail, ninc, nrest, hid, what);
 }
 
 /* ---- the analysis of one ball, step by step (streak_analyse_impl below is the outline) ---- */
@@ -206,6 +211,7 @@ static void result_begin(streak_result *r, const scene_ball *ball, const streak_
     r->t1 = p.t1;
     r->method = "none";
     r->error_px = NAN;
+    r->visible_fraction = p.visible_fraction;
 }
 
 /* The flags the prediction alone raises: at rest for all or part of the exposure, a streak
@@ -220,6 +226,7 @@ static unsigned prediction_flags(const streak_prediction &p)
     else if (p.moving_fraction < 1.0 - 1e-9) flags |= STREAK_FLAG_PARTLY_AT_REST;
     if (p.geom.length < p.diameter && !at_rest) flags |= STREAK_FLAG_SHORT;
     if (p.max_deviation > 0.25) flags |= STREAK_FLAG_CURVED;
+    if (p.nbelow > 0) flags |= STREAK_FLAG_BELOW_SLATE;
     if (p.clipped) {
         flags |= STREAK_FLAG_CLIPPED;
         /* nothing left to measure: the ball is never wholly inside, or it is but does not
@@ -413,7 +420,7 @@ static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     g->bbox[1] = roi.y;
     g->bbox[2] = roi.x + roi.width;
     g->bbox[3] = roi.y + roi.height;
-    if (!b.from_plate && !p.clipped && std::fabs(mm.m0 - p.geom.area) > 0.03 * p.geom.area)
+    if (!b.from_plate && !p.partial && std::fabs(mm.m0 - p.geom.area) > 0.03 * p.geom.area)
         b.flags |= STREAK_FLAG_MASS_MISMATCH;
     if (b.from_plate) { /* signal units, not pixels of coverage: no area or spread to report */
         g->area = NAN;
@@ -454,7 +461,7 @@ static double measure_axis(ball_run &b, double ax[2])
         /* the measured axis only where it is well defined (long streak, not clipped);
          * otherwise the predicted one, which a wrong trajectory cannot exploit: the
          * profile along it then simply disagrees */
-        if (!p.clipped && p.geom.length > p.diameter) {
+        if (!p.partial && p.geom.length > p.diameter) {
             ax[0] = ex;
             ax[1] = ey;
         }
@@ -547,13 +554,13 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
 
     /* ---- moments (whole streak in the image) ---- */
-    if (!from_plate && !p.clipped) moments_method(p, r->measured, ax, cm, cp, fit, &r->moments);
+    if (!from_plate && !p.partial) moments_method(p, r->measured, ax, cm, cp, fit, &r->moments);
 
     /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
     crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fit, from_plate, b.flags, b.opt, r);
 
     /* ---- shear (streak_camera.cpp): what a rolling shutter does to a moving ball ---- */
-    if (!from_plate && !p.clipped) {
+    if (!from_plate && !p.partial) {
         streak_shear_out sh = streak_shear(alpha, p);
         if (sh.ok) {
             r->shear_expected = sh.expected;
@@ -658,13 +665,19 @@ static void give_verdict(ball_run &b, const method_choice &ch)
     /* on the plate signal, a streak cut by the image border while the ball moves has a
      * single ramp: with the amplitude free nothing but photometry fixes its length, so no
      * verdict either way (the fit's numbers are still reported) */
-    if (from_plate && p.clipped && cut_while_moving(p, opt)) {
+    if (from_plate && p.partial && cut_while_moving(p, opt)) {
         const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
-        finish(r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_LEAVES_FRAME,
-               "leaves_frame: %s the image while moving; with a free amplitude the visible part does not fix "
-               "the length (plate_profile %.1f px)",
-               enters && leaves ? "enters and leaves" : enters ? "enters" : "leaves",
-               r->profile.applicable ? r->profile.length : NAN);
+        if (p.clipped)
+            finish(r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_LEAVES_FRAME,
+                   "leaves_frame: %s the image while moving; with a free amplitude the visible part does not fix "
+                   "the length (plate_profile %.1f px)",
+                   enters && leaves ? "enters and leaves" : enters ? "enters" : "leaves",
+                   r->profile.applicable ? r->profile.length : NAN);
+        else
+            finish(r, STREAK_INCONCLUSIVE, b.flags,
+                   "below_slate: drops into pocket %d while moving; with a free amplitude the part above the slate "
+                   "does not fix the length (plate_profile %.1f px)", p.pocket,
+                   r->profile.applicable ? r->profile.length : NAN);
     } else if (ch.fail_m) {
         r->method = ch.fail_name;
         r->error_px = ch.fail_m->error;
@@ -682,6 +695,7 @@ static void give_verdict(ball_run &b, const method_choice &ch)
         /* too imprecise to pass, not clearly wrong */
         const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
         const char *why = "measurement uncertainty";
+        if (!p.clipped && p.nbelow > 0) why = "below_slate: drops into a pocket during the exposure";
         if (p.clipped) {
             b.flags |= STREAK_FLAG_LEAVES_FRAME;
             why = enters && leaves ? "leaves_frame: enters and leaves the image during the exposure"
@@ -745,6 +759,22 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
                 break;
             }
         b.path = path_length_px(p);
+
+        /* ---- below the slate (in a pocket) all exposure: hidden, its own verdict; partly below
+         * and never wholly above it and inside the image while moving: nothing to measure ---- */
+        if (p.nbelow == p.nsamples) {
+            finish(b.r, STREAK_HIDDEN, b.flags,
+                   "hidden: below the slate, in pocket %d, for the whole exposure (%.0f %% of its silhouette seen "
+                   "through the hole): not measured", p.pocket, 100.0 * p.visible_fraction);
+            continue;
+        }
+        if (p.nbelow > 0 && !(b.flags & STREAK_FLAGS_UNRELIABLE) &&
+            (p.t1 <= p.t0 || (!b.at_rest && !(p.geom.length > 0.0)))) {
+            finish(b.r, STREAK_INCONCLUSIVE, b.flags,
+                   "below_slate: drops into pocket %d, and never moves while wholly above the slate and inside the "
+                   "image", p.pocket);
+            continue;
+        }
 
         /* ---- the signal: coverage, or image - plate; where it is ---- */
         cv::Mat alpha;

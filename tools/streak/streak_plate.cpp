@@ -62,7 +62,8 @@ plate_raster raster_prediction(const streak_prediction &p, int W, int H)
                 double dist = (std::sqrt(v) - 1.0) * rad;
                 if (dist >= PLATE_BAND_PX) continue;
                 br[i] = 1;
-                cr[i] += (float)(std::clamp(0.5 - dist, 0.0, 1.0) / cnt);
+                /* an instant (partly) below the slate counts with the part of it seen */
+                cr[i] += (float)(std::clamp(0.5 - dist, 0.0, 1.0) * p.vis[s] / cnt);
             }
         }
     }

@@ -25,7 +25,58 @@
 #include <cstring>
 #include <vector>
 
+extern "C" {
+#include "table.h"
+}
+
 namespace {
+
+/* Below the slate. A ball whose lowest point is under the bed plane is falling into, or lies in, a
+ * pocket (sim/motion.c's fall). A point of its silhouette is seen where the ray from the eye meets
+ * the sphere first above the bed plane, or meets it below the plane after crossing the plane where
+ * table_slate_at() (common/table.h, the renderer's own test) finds no slate: a pocket's hole. The
+ * instant is "below" when some ray meets the sphere first below the plane (then the slate, the
+ * hole's walls under it and the pocket's darkness decide what is seen there, and the analysis does
+ * not use that instant); a ball just captured whose lowest part is still hidden behind itself is
+ * not. The silhouette is sampled on VIS_N x VIS_N points of equal area (radial and angular strata
+ * of the ellipse) for the fraction seen, and on 4 VIS_N points of its outline for "below". */
+constexpr int VIS_N = 16;
+constexpr double BELOW_EPS = 1e-7; /* m: a centre this far under its radius may be below the slate */
+
+double slate_visible_fraction(const camera_model *cam, const table_geometry *tg, vec3 P, double R,
+                              const double m[2], const double q[3], bool *below)
+{
+    const double l00 = std::sqrt(q[0]), l10 = q[1] / l00, l11 = std::sqrt(std::max(0.0, q[2] - l10 * l10));
+    int seen = 0, all = 0;
+    *below = false;
+    for (int i = 0; i <= VIS_N; i++) {
+        const bool outline = i == VIS_N; /* the last ring: the outline, for "below" only */
+        const double r = outline ? 1.0 - 1e-9 : std::sqrt((i + 0.5) / VIS_N);
+        const int nj = outline ? 4 * VIS_N : VIS_N;
+        for (int j = 0; j < nj; j++) {
+            const double a = 2.0 * PI * (j + 0.5 * (i & 1) + 0.5) / nj;
+            const double ux = r * std::cos(a), uy = r * std::sin(a);
+            const vec3 d = camera_dir(cam, m[0] + l00 * ux, m[1] + l10 * ux + l11 * uy);
+            /* nearest root of |eye + s d - P|^2 = R^2 */
+            const vec3 oc = v3_sub(cam->eye, P);
+            const double A = v3_dot(d, d), B = v3_dot(oc, d), C = v3_dot(oc, oc) - R * R;
+            const double disc = B * B - A * C;
+            if (!(disc >= 0.0)) continue; /* the outline's own rounding */
+            const double sh = (-B - std::sqrt(disc)) / A;
+            const vec3 h = v3_add(cam->eye, v3_scale(d, sh));
+            if (h.z < 0.0) *below = true;
+            if (outline) continue;
+            all++;
+            if (h.z >= 0.0 || !(cam->eye.z > 0.0)) {
+                seen++;
+                continue;
+            }
+            const double s0 = -cam->eye.z / d.z; /* where the ray crosses the bed plane */
+            if (!table_slate_at(tg, v3_add(cam->eye, v3_scale(d, s0)))) seen++;
+        }
+    }
+    return all ? (double)seen / all : 0.0;
+}
 
 vec3 pose_at(const scene_ball *b, double t)
 {
@@ -120,6 +171,11 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     clk.cam = &cam;
     clk.b = b;
     rolling_line(&opt->rolling, cam.height, &clk.ra, &clk.rb);
+    table_geometry tg;
+    if (table_build(&s->table, &tg, err, errlen) != 0) return -1;
+    p->nbelow = 0;
+    p->pocket = -1;
+    double vis_sum = 0.0;
 
     double sw = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0;
     double bb[4] = {1e300, 1e300, -1e300, -1e300};
@@ -138,6 +194,12 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
             snprintf(err, errlen, "ball %d is not in front of the camera at t = %g s", b->number, w);
             return -1;
         }
+        /* below the slate: how much of the (unsheared) silhouette the slate leaves seen */
+        bool below = false;
+        p->vis[k] = P.z < b->radius - BELOW_EPS ? slate_visible_fraction(&cam, &tg, P, b->radius, p->m[k], p->q[k], &below)
+                                                : 1.0;
+        p->below[k] = below;
+        if (p->below[k] && p->nbelow++ == 0) p->pocket = table_pocket_at(&tg, P);
         if (clk.rb != 0.0) {
             /* Each silhouette point at its own row's time: a point u is covered at instant t
              * when u lies in E(w + rb (u_y - c_y)), c the centre, w its time. To first order in
@@ -165,6 +227,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         p->depth[k] = v3_len(v3_sub(P, cam.eye));
         const double *m = p->m[k], *q = p->q[k];
         sw += A;
+        vis_sum += A * p->vis[k];
         sx += A * m[0];
         sy += A * m[1];
         sxx += A * (0.25 * q[0] + m[0] * m[0]);
@@ -178,7 +241,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         bb[3] = std::max(bb[3], e[3]);
         bool inside = e[0] >= 0.5 && e[1] >= 0.5 && e[2] <= cam.width - 0.5 && e[3] <= cam.height - 0.5;
         if (e[0] < 0.0 || e[1] < 0.0 || e[2] > cam.width || e[3] > cam.height) p->clipped = 1;
-        if (inside) {
+        if (inside && !p->below[k]) {
             if (first_in < 0) first_in = k;
             last_in = k;
         }
@@ -193,10 +256,15 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     for (int i = 0; i < 4; i++) g->bbox[i] = bb[i];
 
     /* The interval the start/end refer to: the whole shutter, or the part of it in which the
-     * silhouette lies wholly inside the image. */
+     * silhouette lies wholly inside the image and the ball wholly above the slate. */
+    p->visible_fraction = sw > 0.0 ? vis_sum / sw : 0.0;
+    p->partial = p->clipped || p->nbelow > 0;
     double t0 = t_open, t1 = t_open + S;
-    if (p->clipped) {
-        if (first_in < 0) {
+    if (p->partial) {
+        if (first_in < 0 && p->nbelow == n) {
+            /* below the slate all exposure (hidden): the whole shutter, so that the motion is
+             * still described */
+        } else if (first_in < 0) {
             t0 = t1 = p->t[0];
         } else {
             t0 = first_in == 0 ? t_open : p->t[first_in];

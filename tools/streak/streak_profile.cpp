@@ -53,8 +53,10 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
     if (c1 - c0 < 4) return false;
     std::vector<char> ok((size_t)(c1 - c0 + 1), 1);
     for (int s = 0; s < n; s++) {
+        /* an instant whose band leaves the image, or at which the ball is (partly) below the
+         * slate (its column footprint is not the semi-ellipse), leaves its columns out */
         double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
-        if (p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
+        if (!p.below[s] && p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
         int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);
         int z = std::min(c1, (int)std::ceil(p.m[s][d] + hw[(size_t)s]) + 2);
         for (int i = a; i <= z; i++) ok[(size_t)(i - c0)] = 0;
@@ -90,7 +92,8 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
  * predicted x-marginal: each instant's ellipse contributes a semi-ellipse of half-width
  * sqrt(Q_xx) and mass A. No pixel kernel, no binning; and columns are statistically
  * independent (distinct pixels). Columns whose part of the band around the path leaves the
- * image are not used (`clipped` streaks keep only what is wholly visible).
+ * image, or that an instant below the slate touches, are not used (`clipped` streaks, and a ball
+ * dropping into a pocket, keep only what is wholly visible).
  *
  * Model: instant s of the prediction, centre u_s along the axis (about the measured centroid
  * o), is moved to b + k (u_s - mu) along the axis; Gauss-Newton on (b, k) with the analytic

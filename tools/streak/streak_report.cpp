@@ -239,6 +239,7 @@ static std::string json_text(const streak_report *rep, const char *image_path, c
         geom_json(j, "measured", r.measured);
         const double interval[2] = {r.t0, r.t1};
         j.pt("interval_s", interval);
+        j.num("visible_fraction", r.visible_fraction);
         j.pt("axis", r.axis);
         j.begin_object("methods");
         const char *names[3] = {"crossings", "moments", r.from_plate ? "plate_profile" : "profile"};
@@ -289,18 +290,18 @@ static std::string csv_text(const streak_report *rep)
 {
     std::string s = "ball,verdict,method,error_px,uncertainty_px,exp_start_x,exp_start_y,exp_end_x,"
                     "exp_end_y,exp_length_px,meas_start_x,meas_start_y,meas_end_x,meas_end_y,"
-                    "meas_length_px,flags,reason\n";
+                    "meas_length_px,visible_fraction,flags,reason\n";
     char line[2048];
     for (int i = 0; i < rep->nballs; i++) {
         const streak_result &r = rep->balls[i];
         std::string fl;
         for (auto &f : flag_list(r.flags)) fl += (fl.empty() ? "" : ";") + f;
         snprintf(line, sizeof line,
-                 "%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s\n",
+                 "%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s\n",
                  r.ball, streak_verdict_name(r.verdict), r.method ? r.method : "none", r.error_px,
                  r.sigma_px, r.expected.start[0], r.expected.start[1], r.expected.end[0],
                  r.expected.end[1], r.expected.length, r.measured.start[0], r.measured.start[1],
-                 r.measured.end[0], r.measured.end[1], r.measured.length, csv_field(fl).c_str(),
+                 r.measured.end[0], r.measured.end[1], r.measured.length, r.visible_fraction, csv_field(fl).c_str(),
                  csv_field(r.reason).c_str());
         s += line;
     }
@@ -324,12 +325,12 @@ extern "C" char *streak_format_csv(const streak_report *rep)
 extern "C" void streak_print_table(void *fp, const streak_report *rep)
 {
     FILE *f = (FILE *)fp;
-    fprintf(f, "ball  verdict       method     expected_px  measured_px  error_px  reason\n");
+    fprintf(f, "ball  verdict       method     expected_px  measured_px  error_px  visible  reason\n");
     for (int i = 0; i < rep->nballs; i++) {
         const streak_result &r = rep->balls[i];
-        fprintf(f, "%4d  %-12s  %-9s  %11.2f  %11.2f  %8.3f  %s\n", r.ball,
+        fprintf(f, "%4d  %-12s  %-9s  %11.2f  %11.2f  %8.3f  %7.2f  %s\n", r.ball,
                 streak_verdict_name(r.verdict), r.method ? r.method : "none", r.expected.length,
-                r.measured.length, r.error_px, r.reason);
+                r.measured.length, r.error_px, r.visible_fraction, r.reason);
     }
     char summary[256];
     streak_report_summary(rep, summary, sizeof summary);
@@ -458,10 +459,11 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         while (t.size() > 4 && cv::getTextSize(t, F, scale, 1, &base).width > width) t = t.substr(0, t.size() - 4) + "...";
         return t;
     };
-    int npass = 0, nfail = 0, ninc = 0, nrest = 0;
+    int npass = 0, nfail = 0, ninc = 0, nrest = 0, nhid = 0;
     for (int i = 0; i < rep->nballs; i++) {
         const streak_result &r = rep->balls[i];
-        if ((r.flags & STREAK_FLAG_AT_REST) && r.verdict != STREAK_FAIL) nrest++;
+        if (r.verdict == STREAK_HIDDEN) nhid++;
+        else if ((r.flags & STREAK_FLAG_AT_REST) && r.verdict != STREAK_FAIL) nrest++;
         else if (r.verdict == STREAK_PASS) npass++;
         else if (r.verdict == STREAK_FAIL) nfail++;
         else ninc++;
@@ -485,8 +487,10 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         /* the counts on a line of their own */
         int x = 10;
         const struct { int n; const char *what; cv::Scalar c; } parts[] = {
-            {npass, "pass", c_pass}, {nfail, "fail", c_fail}, {ninc, "inconclusive", c_inc}, {nrest, "at rest", c_rest}};
+            {npass, "pass", c_pass}, {nfail, "fail", c_fail}, {ninc, "inconclusive", c_inc}, {nrest, "at rest", c_rest},
+            {nhid, "hidden", c_rest}};
         for (const auto &pt : parts) {
+            if (pt.n == 0 && pt.what == parts[4].what) continue; /* "hidden" only when some are */
             snprintf(line, sizeof line, "%d %s", pt.n, pt.what);
             int base;
             cv::Size ts = cv::getTextSize(line, F, 0.5, 1, &base);
@@ -499,7 +503,8 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         y += row_h;
         cv::Scalar vc = verdict_colour(*r);
         /* badge */
-        const char *vn = r->verdict == STREAK_PASS ? "PASS" : r->verdict == STREAK_FAIL ? "FAIL" : "INCONCLUSIVE";
+        const char *vn = r->verdict == STREAK_PASS ? "PASS" : r->verdict == STREAK_FAIL ? "FAIL"
+                         : r->verdict == STREAK_HIDDEN ? "HIDDEN" : "INCONCLUSIVE";
         int base;
         cv::Size ts = cv::getTextSize(vn, F, 0.45, 1, &base);
         cv::rectangle(canvas, cv::Rect(10, y - 16, 112, 22), vc, cv::FILLED);
