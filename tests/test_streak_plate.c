@@ -357,3 +357,83 @@ Test(streak_plate, bad_plate_exits_2_and_writes_nothing)
     free(sc);
     remove_dir(dir);
 }
+
+/* Issue 19, item 5: a ball predicted at rest is checked for being at rest. The seed scene rendered
+ * for 0.25 s (the 1 ball rests until 0.2 s, then runs) and checked as 0.2 s: the 1 ball is
+ * predicted at rest all exposure, but the image has it blurred. Through the plate (rendered, as it
+ * should be, with the image's options: it lacks the 1 ball, which moves in that window) the image
+ * differs from the plate over the whole silhouette: a fail. On the coverage path its centroid is
+ * off: a fail too. Checked as 0.25 s, neither fails, and the resting balls' places are confirmed
+ * through the plate. */
+static streak_report *analyse_with(const scene *s, const image_io_image *img, const image_io_image *plate,
+                                   double shutter)
+{
+    streak_options o = streak_default_options();
+    o.open = 0.0;
+    o.shutter = shutter;
+    o.plate = plate;
+    streak_report *r = malloc(sizeof *r);
+    char err[256];
+    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
+    return r;
+}
+
+Test(streak_plate, a_ball_predicted_at_rest_but_moving_fails)
+{
+    char *dir = tu_tempdir();
+    char *path = tu_top("scenes/seed-motion-blur.yaml");
+    char args[2048];
+    snprintf(args, sizeof args, "%s -o %s/img.png --size 225x150 --spp 16 --shutter 0.25 -q", path, dir);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/plate.png --size 225x150 --spp 16 --shutter 0.25 --clean-plate -q", path, dir);
+    render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/cov.exr --size 225x150 --spp 16 --shutter 0.25 --aov coverage -q", path, dir);
+    render_ok(args);
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(path, &s, err, sizeof err), 0, "%s", err);
+    s.camera.width = 225;
+    s.camera.height = 150;
+    image_io_image img, plate, cov;
+    char p[600];
+    snprintf(p, sizeof p, "%s/img.png", dir);
+    read_image(p, &img);
+    snprintf(p, sizeof p, "%s/plate.png", dir);
+    read_image(p, &plate);
+    snprintf(p, sizeof p, "%s/cov.exr", dir);
+    read_image(p, &cov);
+
+    /* through the plate */
+    streak_report *r = analyse_with(&s, &img, &plate, 0.2);
+    const streak_result *b = find(r, 1);
+    cr_assert_eq(b->verdict, STREAK_FAIL, "%s", b->reason);
+    cr_assert(b->flags & STREAK_FLAG_AT_REST);
+    cr_assert(strstr(b->reason, "predicted at rest"), "%s", b->reason);
+    free(r);
+    r = analyse_with(&s, &img, &plate, 0.25);
+    for (int i = 0; i < r->nballs; i++) {
+        b = &r->balls[i];
+        cr_assert_neq(b->verdict, STREAK_FAIL, "ball %d: %s", b->ball, b->reason);
+        if (b->ball >= 2) {
+            cr_assert(b->flags & STREAK_FLAG_AT_REST, "ball %d: %s", b->ball, b->reason);
+            cr_assert(strstr(b->reason, "agree over its silhouette"), "ball %d: %s", b->ball, b->reason);
+        }
+    }
+    free(r);
+    /* on the coverage path */
+    r = analyse_with(&s, &cov, NULL, 0.2);
+    b = find(r, 1);
+    cr_assert_eq(b->verdict, STREAK_FAIL, "%s", b->reason);
+    cr_assert(strstr(b->reason, "predicted at rest"), "%s", b->reason);
+    free(r);
+    r = analyse_with(&s, &cov, NULL, 0.25);
+    for (int i = 0; i < r->nballs; i++)
+        cr_assert_neq(r->balls[i].verdict, STREAK_FAIL, "ball %d: %s", r->balls[i].ball, r->balls[i].reason);
+    free(r);
+    image_io_free(&img);
+    image_io_free(&plate);
+    image_io_free(&cov);
+    scene_free(&s);
+    free(path);
+    remove_dir(dir);
+}

@@ -313,10 +313,33 @@ static void coverage_alpha(ball_run &b, const float *cov, cv::Mat &alpha)
 static bool plate_alpha(ball_run &b, cv::Mat &alpha)
 {
     if (b.ps->in_plate[(size_t)b.bi]) {
-        /* at rest all exposure: the plate holds it too, there is nothing to measure */
-        finish(b.r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_AT_REST,
-               "at_rest for the whole exposure: no streak; the clean plate holds the ball too, so its position "
-               "is not checked (no %s channel)", b.chan);
+        /* at rest all exposure: the plate holds it too, there is no streak to measure; but the
+         * plate must then hold it where the image has it (plate_rest_check) */
+        const unsigned fl = b.flags | STREAK_FLAG_AT_REST;
+        b.r->method = "position";
+        plate_rest_out rc;
+        if (!b.p->clipped && !(b.flags & STREAK_FLAGS_UNRELIABLE))
+            rc = plate_rest_check(*b.ps, *b.p, b.s->nballs, b.img, b.opt->plate);
+        if (rc.ncore < 4) {
+            b.r->method = "none";
+            finish(b.r, STREAK_INCONCLUSIVE, fl,
+                   "at_rest all exposure: in the plate too, and too little of it clear of the moving balls to "
+                   "check its place (no %s channel)", b.chan);
+        } else if (b.ps->differ_frac > PLATE_REST_NOISE_FRAC) {
+            finish(b.r, STREAK_INCONCLUSIVE, fl,
+                   "at_rest all exposure; its place not checked: image and plate differ at %.0f %% of the pixels "
+                   "where nothing moves (a plate of another seed?)",
+                   100.0 * b.ps->differ_frac);
+        } else if (rc.differ_frac > PLATE_REST_FAIL_FRAC) {
+            b.r->error_px = NAN;
+            finish(b.r, STREAK_FAIL, fl,
+                   "predicted at rest, but image and clean plate differ over %.0f %% of its silhouette: the plate lacks "
+                   "it, so it moves within the exposure", 100.0 * rc.differ_frac);
+        } else {
+            finish(b.r, STREAK_INCONCLUSIVE, fl,
+                   "at_rest for the whole exposure: no streak; image and plate agree over its silhouette (%.0f %% of "
+                   "%d px differ): it rests there", 100.0 * rc.differ_frac, rc.ncore);
+        }
         return false;
     }
     plate_signal(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.flags);

@@ -36,6 +36,15 @@ constexpr double MOMENTS_MIN_LENGTH_PX = 2.0;
 /* Plate path constants (see streak_plate.cpp). */
 constexpr double PLATE_BAND_PX = 3.0;
 constexpr double PLATE_FOUND_CHI2 = 25.0; /* below it, the ball is not in image - plate */
+/* A ball predicted at rest all exposure is in the plate (the plate leaves out only the balls that
+ * move), so where its silhouette is, image and plate are the same render of the same ball: they
+ * differ only by what the moving balls add (their shadows and reflections on it) and, for a plate
+ * of another seed, the noise. A pixel "differs" when |image - plate| exceeds this fraction of the
+ * larger of the two radiances; a ball that the plate lacks (it moves within the image's exposure,
+ * the plate was rendered for it) differs by its whole contrast against the cloth. */
+constexpr double PLATE_REST_REL_DIFF = 0.25;
+constexpr double PLATE_REST_FAIL_FRAC = 0.5;    /* of its core pixels differ: the plate lacks it */
+constexpr double PLATE_REST_NOISE_FRAC = 0.05;  /* beyond it where nothing moves: no check */
 /* Seed scene (one light above the table centre): the footprint's centroid lies towards the light,
  * 0.07 px at x = 0 and 0.31, 0.49, 0.62-0.72 px at |x| = 0.2, 0.35, 0.41 m, i.e. up to 0.026 of
  * the ball's diameter (27-29 px); the length between two ends at different places inherits the
@@ -130,6 +139,9 @@ struct plate_state {
     std::vector<plate_raster> rasters;
     std::vector<char> in_plate;
     double noise_var[3] = {0, 0, 0};
+    /* where no moving ball can be, the fraction of pixels at which image and plate differ by more
+     * than PLATE_REST_REL_DIFF of their radiance (0 for a plate rendered with the image's seed) */
+    double differ_frac = 0;
 };
 /* 0, or -1 with a message when the plate's size is not the image's. */
 int plate_prepare(const scene *s, const image_io_image *img, const image_io_image *plate,
@@ -139,6 +151,16 @@ int plate_prepare(const scene *s, const image_io_image *img, const image_io_imag
  * raises STREAK_FLAG_SATURATED in flags where the radiance is clipped. */
 void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
                   cv::Mat &alpha, unsigned &flags);
+
+/* Ball bi, predicted at rest all exposure: over its core (pixels its predicted silhouette covers
+ * wholly, outside every moving ball's band) the fraction of pixels at which image and plate differ
+ * (PLATE_REST_REL_DIFF), and their number. */
+struct plate_rest_out {
+    int ncore = 0;
+    double differ_frac = 0;
+};
+plate_rest_out plate_rest_check(const plate_state &ps, const streak_prediction &p, int nballs,
+                                const image_io_image *img, const image_io_image *plate);
 
 /* chi^2 (3 degrees of freedom) of image - plate filtered with ball bi's predicted coverage
  * against the plate noise; *any: whether the filter saw any difference at all. */

@@ -36,6 +36,21 @@
 
 namespace streak_internal {
 
+/* Whether image and plate differ at pixel k by more than PLATE_REST_REL_DIFF of the larger
+ * radiance (linear RGB, Euclidean). */
+static int pixels_differ(const image_io_image *img, const image_io_image *plate, size_t k)
+{
+    const float *a = &img->rgb[3 * k], *b = &plate->rgb[3 * k];
+    double d2 = 0, a2 = 0, b2 = 0;
+    for (int c = 0; c < 3; c++) {
+        d2 += ((double)a[c] - (double)b[c]) * ((double)a[c] - (double)b[c]);
+        a2 += (double)a[c] * (double)a[c];
+        b2 += (double)b[c] * (double)b[c];
+    }
+    const double ref = std::max(a2, b2);
+    return ref > 1e-12 && d2 > PLATE_REST_REL_DIFF * PLATE_REST_REL_DIFF * ref;
+}
+
 plate_raster raster_prediction(const streak_prediction &p, int W, int H)
 {
     plate_raster r;
@@ -295,7 +310,40 @@ int plate_prepare(const scene *s, const image_io_image *img, const image_io_imag
             n++;
         }
     for (int c = 0; c < 3; c++) plate_noise_var[c] = n > 0 ? plate_noise_var[c] / n : 0.0;
+    /* and how often image and plate differ there (the at-rest check's floor) */
+    long nd = 0, nall = 0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            bool band = false;
+            for (int b = 0; b < s->nballs && !band; b++)
+                band = !in_plate[(size_t)b] && rasters[(size_t)b].band.at<uint8_t>(j, i);
+            if (band) continue;
+            nall++;
+            nd += pixels_differ(img, plate, (size_t)j * (size_t)W + (size_t)i);
+        }
+    ps.differ_frac = nall > 0 ? (double)nd / (double)nall : 0.0;
     return 0;
+}
+
+plate_rest_out plate_rest_check(const plate_state &ps, const streak_prediction &p, int nballs,
+                                const image_io_image *img, const image_io_image *plate)
+{
+    plate_rest_out out;
+    const int W = img->width, H = img->height;
+    const plate_raster r = raster_prediction(p, W, H);
+    long nd = 0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            if (!(r.cov.at<float>(j, i) >= 1.0f - 1e-4f)) continue;
+            bool band = false;
+            for (int b = 0; b < nballs && !band; b++)
+                band = !ps.in_plate[(size_t)b] && ps.rasters[(size_t)b].band.at<uint8_t>(j, i);
+            if (band) continue;
+            out.ncore++;
+            nd += pixels_differ(img, plate, (size_t)j * (size_t)W + (size_t)i);
+        }
+    out.differ_frac = out.ncore > 0 ? (double)nd / out.ncore : 0.0;
+    return out;
 }
 
 void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
