@@ -184,8 +184,8 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
                     double rr = 0, sl = 0;
                     int nr = 0;
                     for (long q = ic - 1; q <= ic + 1; q++)
-                        if (q >= 0 && q < (long)fit.resid.size()) {
-                            rr += fit.resid[(size_t)q] * fit.resid[(size_t)q];
+                        if (q >= 0 && q < (long)fit.colvar.size()) {
+                            rr += fit.colvar[(size_t)q];
                             sl += std::fabs(fit.slope[(size_t)q]);
                             nr++;
                         }

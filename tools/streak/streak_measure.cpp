@@ -12,8 +12,9 @@
  *              half-width sqrt(Q_xx) and mass = its area — so the predicted time density is
  *              fitted to the column sums (shift b and stretch k of the centres along the axis,
  *              Gauss-Newton, analytic Jacobian) on the columns whose band is wholly inside the
- *              image. Columns are independent; sigma is the heteroscedasticity-robust sandwich
- *              of the fit's residuals.
+ *              image. Columns are independent; sigma is the sandwich with each column's
+ *              variance modelled from its partial coverage and the pooled residuals
+ *              (streak_profile.cpp), the larger of the spreads at the fit and the prediction.
  *   moments    (whole streak inside) sum alpha, centroid, covariance minus the pixel's own
  *              1/12 px^2 (Sheppard). Along the axis the streak is the predicted one stretched by
  *              k about its centroid, var = k^2 V + s2 (V: centres' variance, s2: the

@@ -67,9 +67,19 @@ struct fit_out {
     int d = 0;                       /* 0: column sums (mostly horizontal axis), 1: row sums */
     double b = 0, k = 1;             /* shift (px along the axis) and stretch of the centres */
     double cov[3] = {0, 0, 0};       /* var b, cov(b, k), var k: heteroscedasticity-robust */
+    /* the same sandwich with the Jacobian taken at the prediction (k = 1) instead of the fit: the
+     * spread of the estimate if the trajectory is right. For a streak shorter than the ball the
+     * profile depends on the length only at second order (its variance grows as L^2 / 12), so
+     * the Jacobian in k, and with it the linearised sigma, scales with the fitted length: noise
+     * that lengthens the fit shrinks its own sigma (a 0.1 px streak read as 1.08 +- 0.06 px).
+     * Zero when not computed (the plate fit). */
+    double cov_pred[3] = {0, 0, 0};
     int i0 = 0, i1 = -1;             /* the fitted columns (rows) */
     std::vector<double> data, model, resid; /* per fitted column (row), index i - i0 */
     std::vector<double> slope;       /* d model / d position, per px */
+    /* the variance of each fitted column's sum (streak_profile.cpp: modelled from its partial
+     * coverage, scaled by the pooled residuals; the plate fit: the residual squared) */
+    std::vector<double> colvar;
 };
 
 /* What both profile fits (coverage and plate) start from: the dominant image direction d of the
@@ -81,6 +91,9 @@ struct fit_out {
 struct profile_frame {
     int d = 0, i0 = 0, i1 = -1;
     std::vector<double> us, ns, hw, w, sums;
+    /* per column: the sum of a (1 - a) over its pixels (a clamped to [0, 1]), the shape of the
+     * sampling variance of the column sum (a pixel's coverage is a fraction of its samples) */
+    std::vector<double> vsums;
 };
 bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const double ax[2], const double o[2],
                         profile_frame &pf);

@@ -20,11 +20,11 @@ double quad(const double a[2], double xx, double xy, double yy)
 }
 
 /* Variance of a linear functional sum_i c_i r_i of independent column residuals. */
-double functional_var(const std::vector<double> &c, const std::vector<double> &r)
+double functional_var(const std::vector<double> &c, const std::vector<double> &colvar)
 {
     double v = 0;
-    for (size_t i = 0; i < r.size(); i++) v += c[i] * c[i] * r[i] * r[i];
-    return v * (double)r.size() / std::max(1.0, (double)r.size() - 2.0);
+    for (size_t i = 0; i < colvar.size(); i++) v += c[i] * c[i] * colvar[i];
+    return v;
 }
 
 } // namespace
@@ -119,10 +119,12 @@ void moments_method(const streak_prediction &p, const streak_geom &g, const doub
             for (size_t q = 0; q < m; q++) {
                 double x = fit.i0 + (double)q + 0.5 - mu;
                 double dvar = (x * x - var) / M / a2, dmu = x / M / std::fabs(ax[d]);
-                double dk = dvar / (2.0 * k * var_c);
+                /* dk = dvar / (2 k var_c) at the measured k and at the prediction's k = 1,
+                 * the larger (a noisy excess that lengthens k must not shrink its sigma) */
+                double dk = dvar / (2.0 * std::min(k, 1.0) * var_c);
                 c[q] = which == 0 ? p.geom.length * dk : dmu + (which == 1 ? du_s : du_e) * dk;
             }
-            sig = std::max(sig, std::sqrt(functional_var(c, fit.resid)));
+            sig = std::max(sig, std::sqrt(functional_var(c, fit.colvar)));
         }
         out->sigma = sig * SIGMA_SCALE;
     }

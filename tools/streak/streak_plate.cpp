@@ -229,9 +229,11 @@ plate_fit_out plate_fit_amp(const cv::Mat &sig, const streak_prediction &p, cons
         for (int v = 0; v < NP; v++) Ai(u, v) = Aim.at<double>(u, v);
     f.resid.resize(m);
     f.slope.resize(m);
+    f.colvar.resize(m);
     matp meat = matp::zeros();
     for (size_t q = 0; q < m; q++) {
         f.resid[q] = f.data[q] - f.model[q];
+        f.colvar[q] = f.resid[q] * f.resid[q] * ((double)m / (double)(m - NP));
         f.slope[q] = -J[q][0] / ax[d];
         double r2 = f.resid[q] * f.resid[q];
         for (int u = 0; u < NP; u++)

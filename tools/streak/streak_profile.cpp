@@ -73,14 +73,26 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
     pf.i0 = best0;
     pf.i1 = best1;
     pf.sums.assign((size_t)(best1 - best0 + 1), 0.0);
+    pf.vsums.assign((size_t)(best1 - best0 + 1), 0.0);
+    auto av = [](double a) {
+        a = std::clamp(a, 0.0, 1.0);
+        return a * (1.0 - a);
+    };
     for (int j = 0; j < H; j++) {
         const float *row = img.ptr<float>(j);
         if (d == 0) {
-            for (int i = best0; i <= best1; i++) pf.sums[(size_t)(i - best0)] += row[i];
+            for (int i = best0; i <= best1; i++) {
+                pf.sums[(size_t)(i - best0)] += row[i];
+                pf.vsums[(size_t)(i - best0)] += av(row[i]);
+            }
         } else if (j >= best0 && j <= best1) {
-            double acc = 0;
-            for (int i = 0; i < W; i++) acc += row[i];
+            double acc = 0, vacc = 0;
+            for (int i = 0; i < W; i++) {
+                acc += row[i];
+                vacc += av(row[i]);
+            }
             pf.sums[(size_t)(j - best0)] = acc;
+            pf.vsums[(size_t)(j - best0)] = vacc;
         }
     }
     return true;
@@ -188,22 +200,67 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
         f.resid[q] = f.data[q] - f.model[q];
         f.slope[q] = -jb[q] / ax[d];
     }
-    /* sandwich (J^T J)^-1 (sum_i J_i J_i^T r_i^2) (J^T J)^-1 with the small-sample factor
-     * m / (m - 2) (HC1): columns are independent, their noise unequal */
+    /* The variance of the fit: the sandwich (J^T J)^-1 (sum_i J_i J_i^T v_i) (J^T J)^-1, columns
+     * independent, v_i the variance of column sum i. A column's sum is a sum of pixels' coverage,
+     * each a fraction of the pixel's samples, whose variance vanishes where the coverage is 0 or
+     * 1 and is largest where it is partial: v_i = c u_i, u_i = sum over the column of a (1 - a)
+     * (binomial in shape; the sampler's stratification and the samples per pixel set the scale c).
+     * c pools the residuals of all columns, each corrected for its leverage h_i (a column that
+     * steers the fit keeps a residual smaller than its noise, E r_i^2 = v_i (1 - h_i)):
+     * c = sum r_i^2 / sum u_i (1 - h_i). Using each column's own r_i^2 instead (HC1) puts a
+     * 1-degree-of-freedom estimate of each v_i into sigma, with the leverage ignored: with the
+     * 8-12 columns of a short streak at small size that sigma was itself off by a factor 2 from
+     * seed to seed, and smallest where the error was largest. Without any partial coverage in the
+     * fitted columns (u = 0) the HC1 form is used. */
     double det = a11 * a22 - a12 * a12;
     double i11 = a22 / det, i12 = -a12 / det, i22 = a11 / det;
-    double vbb = 0, vbk = 0, vkk = 0;
+    double rr = 0, uh = 0;
     for (size_t q = 0; q < m; q++) {
-        double cb = i11 * jb[q] + i12 * jk[q], ck = i12 * jb[q] + i22 * jk[q];
-        double r2 = f.resid[q] * f.resid[q];
-        vbb += cb * cb * r2;
-        vbk += cb * ck * r2;
-        vkk += ck * ck * r2;
+        const double h = jb[q] * (i11 * jb[q] + i12 * jk[q]) + jk[q] * (i12 * jb[q] + i22 * jk[q]);
+        rr += f.resid[q] * f.resid[q];
+        uh += pf.vsums[q] * std::max(0.0, 1.0 - h);
     }
-    double hc1 = (double)m / (double)(m - 2);
-    f.cov[0] = vbb * hc1;
-    f.cov[1] = vbk * hc1;
-    f.cov[2] = vkk * hc1;
+    const bool modelled = uh > 0.0 && rr > 0.0;
+    const double c = modelled ? rr / uh : 0.0;
+    const double hc1 = (double)m / (double)(m - 2);
+    auto column_var = [&](size_t q) { return modelled ? c * pf.vsums[q] : f.resid[q] * f.resid[q] * hc1; };
+    auto sandwich = [&](double e11, double e12, double e22, double out[3]) {
+        double vbb = 0, vbk = 0, vkk = 0;
+        for (size_t q = 0; q < m; q++) {
+            double cb = e11 * jb[q] + e12 * jk[q], ck = e12 * jb[q] + e22 * jk[q];
+            double v = column_var(q);
+            vbb += cb * cb * v;
+            vbk += cb * ck * v;
+            vkk += ck * ck * v;
+        }
+        out[0] = vbb;
+        out[1] = vbk;
+        out[2] = vkk;
+    };
+    sandwich(i11, i12, i22, f.cov);
+    f.colvar.resize(m);
+    for (size_t q = 0; q < m; q++) f.colvar[q] = column_var(q);
+    /* and at the prediction: the Jacobian at (b, k = 1), the same column variances */
+    {
+        const std::vector<double> model_fit = f.model;
+        model(b, 1.0, true);
+        f.model = model_fit;
+        double p11 = 0, p12 = 0, p22 = 0;
+        for (size_t q = 0; q < m; q++) {
+            p11 += jb[q] * jb[q];
+            p12 += jb[q] * jk[q];
+            p22 += jk[q] * jk[q];
+        }
+        const double pd = p11 * p22 - p12 * p12;
+        if (pd > 1e-12 * p11 * p22) {
+            sandwich(p22 / pd, -p12 / pd, p11 / pd, f.cov_pred);
+        } else {
+            f.cov_pred[0] = f.cov_pred[2] = HUGE_VAL; /* the prediction does not fix the length */
+            f.cov_pred[1] = 0;
+        }
+        model(b, k, true); /* leave the fit's Jacobian, as before */
+        f.model = model_fit;
+    }
     f.b = b;
     f.k = k;
     f.ok = true;
@@ -226,13 +283,17 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
     mapf(p.geom.end, en);
     set_method(out, st, en, fit.k * p.geom.length, p.geom);
     /* 1-sigma of start, end and length from the fit's covariance */
-    double sig = p.geom.length * std::sqrt(std::max(0.0, fit.cov[2]));
+    /* the larger of the spreads linearised at the fit and at the prediction (cov_pred): near a
+     * zero length the first shrinks as noise lengthens the fit */
+    const double vk = std::max(fit.cov[2], fit.cov_pred[2]);
+    double sig = p.geom.length * std::sqrt(std::max(0.0, vk));
     /* on the plate signal: plus the systematic terms (quadrature) */
     const double sys_end = from_plate ? PLATE_SYS_FRAC * p.diameter : 0.0;
     if (from_plate) sig = std::hypot(sig, PLATE_SYS_LEN_FRAC * p.diameter);
     for (const double *x : {p.geom.start, p.geom.end}) {
         double dd = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u;
-        double se = std::sqrt(std::max(0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2]));
+        double se = std::sqrt(std::max({0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2],
+                                        fit.cov_pred[0] + 2 * dd * fit.cov_pred[1] + dd * dd * fit.cov_pred[2]}));
         sig = std::max(sig, from_plate ? std::hypot(se, sys_end) : se);
     }
     out->sigma = sig * SIGMA_SCALE;

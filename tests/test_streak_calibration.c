@@ -1,0 +1,132 @@
+/* test_streak_calibration.c — is the stated sigma true where it was not (issue 19, item 2): short
+ * streaks at small size and low spp. The break (scenes/break-broadcast.yaml, the trajectory of
+ * breakshot-sim scenes/break.yaml) at 320x180 and 8 spp, the dataset in which the verifier failed
+ * correct frames by "1.08 +- 0.06 px": the broadcast preset, 90 deg at 30 fps from 0.3 s with a
+ * 1/60 s rolling shutter, and the overhead preset, 180 deg from 0.6 s; 8 render seeds each. Every
+ * ball measured while moving gives z = error / stated sigma (the error against the trajectory,
+ * which is right). Asserted: no fail, the RMS of z within [0.75, 1.3] and z > 3 for at most 5 %
+ * of them (a normal error: 0.3 %; these balls' errors are not normal near a zero length, and 10
+ * seeds know an RMS to about 10 %). With the sigma of before (each column's own squared residual
+ * as its variance, the Jacobian at the fit only) RMS z was 2.05 and 1.87, z > 3 7.8 % and 7.1 %,
+ * and 6 balls failed in 48 such frames. */
+#include <criterion/criterion.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "streak/streak.h"
+#include "testutil.h"
+#include "traj.h"
+
+static void run_ok(const char *cmd)
+{
+    char *log = NULL;
+    int rc = tu_run(cmd, &log);
+    cr_assert_eq(rc, 0, "%s\n%s", cmd, log ? log : "");
+    free(log);
+}
+
+/* scenes/break-broadcast.yaml at 320x180 with the preset given. */
+static char *small_break(const char *dir, const char *preset)
+{
+    char *path = tu_top("scenes/break-broadcast.yaml");
+    FILE *f = fopen(path, "rb");
+    cr_assert_not_null(f, "%s", path);
+    static char text[16384], out[16384];
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    free(path);
+    text[n] = 0;
+    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n"), *p = strstr(text, "  preset: broadcast\n");
+    cr_assert(p && w && h && p < w && w < h, "break-broadcast camera lines not found");
+    snprintf(out, sizeof out, "%.*s  preset: %s\n%.*s  width: 320\n  height: 180\n%s", (int)(p - text), text, preset,
+             (int)(w - (p + 20)), p + 20, h + 14);
+    char name[64];
+    snprintf(name, sizeof name, "break-%s.yaml", preset);
+    return tu_write_file(dir, name, out);
+}
+
+typedef struct {
+    int n, fails, over3;
+    double z2;
+} zstats;
+
+static void frames(const char *dir, const char *traj_path, const char *preset, double open, double angle,
+                   double readout, int nseeds, zstats *z)
+{
+    char *sc = small_break(dir, preset);
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    const double shutter = angle / 360.0 / 30.0;
+    char *bin = tu_program("breakshot-render");
+    for (int seed = 1; seed <= nseeds; seed++) {
+        char image[512], cmd[2048];
+        snprintf(image, sizeof image, "%s/f.exr", dir);
+        snprintf(cmd, sizeof cmd,
+                 "%s %s --traj %s -o %s --open %.17g --shutter %.17g --readout %.17g --spp 8 --seed %d --aov coverage -q",
+                 bin, sc, traj_path, image, open, shutter, readout, seed);
+        run_ok(cmd);
+        image_io_image img;
+        cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+        streak_options o = streak_default_options();
+        o.open = open;
+        o.shutter = shutter;
+        o.rolling.readout = readout;
+        streak_report *r = malloc(sizeof *r);
+        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+        for (int i = 0; i < r->nballs; i++) {
+            const streak_result *b = &r->balls[i];
+            if (b->verdict == STREAK_FAIL) {
+                z->fails++;
+                cr_log_warn("%s seed %d ball %d: %s", preset, seed, b->ball, b->reason);
+            }
+            const int moving = !(b->flags & STREAK_FLAG_AT_REST);
+            if (!moving || !(b->sigma_px > 0) || !isfinite(b->error_px)) continue;
+            if (strcmp(b->method, "profile") && strcmp(b->method, "moments") && strcmp(b->method, "crossings")) continue;
+            const double zz = b->error_px / b->sigma_px;
+            z->n++;
+            z->z2 += zz * zz;
+            z->over3 += zz > 3.0;
+        }
+        free(r);
+        image_io_free(&img);
+    }
+    free(bin);
+    scene_free(&s);
+    free(sc);
+}
+
+TestSuite(streak_calibration, .timeout = 300);
+
+Test(streak_calibration, short_streaks_at_small_size_and_low_spp)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512], cmd[2048];
+    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
+    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
+    run_ok(cmd);
+    free(sim);
+    free(scene_path);
+    const char *name[2] = {"broadcast", "overhead"};
+    zstats z[2] = {{0}, {0}};
+    frames(dir, traj_path, name[0], 0.3, 90, 1.0 / 60, 8, &z[0]);
+    frames(dir, traj_path, name[1], 0.6, 180, 0, 8, &z[1]);
+    for (int q = 0; q < 2; q++) {
+        const double rms = sqrt(z[q].z2 / z[q].n), f3 = (double)z[q].over3 / z[q].n;
+        cr_log_info("%s: %d measured moving balls, RMS z %.2f, z > 3 for %.1f %%, %d fails", name[q], z[q].n, rms,
+                    100 * f3, z[q].fails);
+        cr_assert_geq(z[q].n, 50, "%s: too few measured balls", name[q]);
+        cr_expect_eq(z[q].fails, 0, "%s: %d false fails", name[q], z[q].fails);
+        cr_expect(rms >= 0.75 && rms <= 1.3, "%s: RMS z %.2f", name[q], rms);
+        cr_expect_leq(f3, 0.05, "%s: z > 3 for %.1f %%", name[q], 100 * f3);
+    }
+    free(dir);
+}
