@@ -217,7 +217,7 @@ $(BUILD)/fault/bin/faulty-streak: $(BUILD)/fault/obj/tools/streak/main.o $(BUILD
 FAULT_BINS := $(BUILD)/fault/bin/faulty-sim $(BUILD)/fault/bin/faulty-render $(BUILD)/fault/bin/faulty-streak
 
 .PHONY: all help deps build asan test test-release test-asan test-install test-python test-fuzz-corpus test-fault \
-        fuzz fuzz-build demo bench sweep tradeoffs pockets streak-accuracy mutants clean install \
+        fuzz fuzz-build demo bench sweep tradeoffs pockets streak-accuracy verifier-scan mutants clean install \
         uninstall tradeoffs-sensor camera-pictures
 all: build
 
@@ -241,6 +241,7 @@ help:
 	@echo "             (PREFIX=/usr/local DESTDIR=); make uninstall removes them"
 	@echo "make test-install  install into a temporary prefix, build and run examples/ against it"
 	@echo "make streak-accuracy  measure the streak verifier's accuracy into docs/streak-accuracy.md"
+	@echo "make verifier-scan    false fails and sigma calibration on correct renders into docs/verifier-scan.md"
 	@echo "make mutants the mutation pass: every mutant of tools/mutants.txt against the release suite"
 	@echo "             (MUTANTS=1,5,7 for a subset; long: see docs/reliability.md)"
 	@echo "make test-python   the Python package's pytest suite (PYTHON=$(PYTHON), needs numpy, cffi, pytest)"
@@ -341,6 +342,9 @@ pockets: deps
 streak-accuracy: deps
 	@$(MAKE) --no-print-directory build
 	@bash tools/streak-accuracy.sh $(BUILD)/bin docs/streak-accuracy.md
+verifier-scan: deps
+	@$(MAKE) --no-print-directory build
+	@bash tools/verifier-scan.sh $(BUILD)/bin docs/verifier-scan.md
 
 # Not part of `make test`: it rebuilds and runs the release suite once per mutant, in a scratch
 # copy of the tree (tools/mutants.sh).
