@@ -132,7 +132,7 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
     const double nx[2] = {-ax[1], ax[0]};
     const double ra = 0.5 * p.diameter;
     /* (a box shutter of a global-shutter camera only: the 50% crossings are the ends there) */
-    bool cross_ok = !from_plate && !p.clipped && !(flags & STREAK_FLAG_PARTLY_AT_REST) &&
+    bool cross_ok = !from_plate && !p.partial && !(flags & STREAK_FLAG_PARTLY_AT_REST) &&
                     p.geom.length > p.diameter + 2.0 && p.speed_ratio < 1.30 && opt->curve.kind == SHUTTER_BOX &&
                     !(opt->rolling.readout > 0.0);
     profile pr;
@@ -184,8 +184,8 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
                     double rr = 0, sl = 0;
                     int nr = 0;
                     for (long q = ic - 1; q <= ic + 1; q++)
-                        if (q >= 0 && q < (long)fit.resid.size()) {
-                            rr += fit.resid[(size_t)q] * fit.resid[(size_t)q];
+                        if (q >= 0 && q < (long)fit.colvar.size()) {
+                            rr += fit.colvar[(size_t)q];
                             sl += std::fabs(fit.slope[(size_t)q]);
                             nr++;
                         }
