@@ -121,7 +121,9 @@ by `make bench`:
 thread with the glyph masks replaced: valgrind cannot load OpenImageIO), instructions per camera
 sample: 745 before the work of issue 21, 636 after it (the cloth's direct light without the
 general path, SIMD lanes over the balls at rest for the rays from ball surfaces, small frames for
-the camera rays; the image identical to the bit). Where the 636 go: the sampler about 160 (two
+the camera rays; the image identical to the bit). bench-render of the build before and after, interleaved
+in one run under a load average of 10: medians 6.31 and 6.49 s -> 4.26 and 4.46 s (x 0.68; the
+0.600 s of a quiet machine would be about 0.41 s). Where the 636 go: the sampler about 160 (two
 Fisher–Yates shuffles per pixel and 2.5 SplitMix64 draws per sample: time and light stratified
 against the pixel strata), the camera ray and its intersection about 150, the cloth's direct light
 about 90, the pixel loop about 85 (direction, normalisation, shutter map, sums), and the 5 % of
@@ -136,7 +138,8 @@ the image and so needs its error against a 4096-spp reference measured (docs/tra
 
 **The 15-ball break.** callgrind of `bs_simulate` on `scenes/studies-break.yaml`: 3.36 M
 instructions before, 3.18 M after (a row's ball motion computed once per row; two exact
-exclusions before the root search). Inclusive: re-predictions after events 66 %, pair predictions
+exclusions before the root search); bench-sim before and after, interleaved in one run: median
+0.251 -> 0.238 ms per break (3 runs of 2000 each way). Inclusive: re-predictions after events 66 %, pair predictions
 29 % (the bound test 13 % of it), the first-contact solver 29 % (root isolation by the derivative
 chain 17 %, Newton in the bracket 13 %), own events (cushions, jaw points, pockets) 27 %,
 keyframes 11 %. The solver's time goes to real contacts: the 348 pair predictions that pass the
