@@ -246,21 +246,21 @@ Test(streak_outputs, csv_is_rfc_4180)
     cr_assert_eq(h.size(), 18u);
     cr_assert_eq(h[0], "ball");
     cr_assert_eq(h[1], "verdict");
-    cr_assert_eq(h[15], "visible_fraction");
-    cr_assert_eq(h[17], "reason");
+    cr_assert_eq(h[16], "reason");
+    cr_assert_eq(h[17], "visible_fraction"); /* last: the columns before keep their places */
     for (size_t k = 1; k < rows.size(); k++) {
         const std::vector<std::string> &row = rows[k];
         cr_assert_eq(row.size(), 18u, "row %zu has %zu fields", k, row.size());
         const streak_result &r = f.rep->balls[k - 1];
         cr_assert_eq(std::atoi(row[0].c_str()), r.ball);
         cr_assert_eq(row[1], streak_verdict_name(r.verdict));
-        cr_assert_eq(row[17], std::string(r.reason));
-        cr_assert_float_eq(std::atof(row[15].c_str()), r.visible_fraction, 5e-5);
+        cr_assert_eq(row[16], std::string(r.reason));
+        cr_assert_float_eq(std::atof(row[17].c_str()), r.visible_fraction, 5e-5);
         /* expected start x and length, to the 4 decimals written */
         cr_assert_float_eq(std::atof(row[5].c_str()), r.expected.start[0], 5e-5);
         cr_assert_float_eq(std::atof(row[9].c_str()), r.expected.length, 5e-5);
     }
-    cr_assert_eq(rows[2][17], std::string(nasty));
+    cr_assert_eq(rows[2][16], std::string(nasty));
     close_fixture(&f);
 }
 

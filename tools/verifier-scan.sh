@@ -64,7 +64,7 @@ for size in "${sizes[@]}"; do
                 --readout "$ro" --csv "$work/r.csv" -q --allow-inconclusive 2> /dev/null || rc=$?
             [ $rc -le 1 ] || { echo "verifier-scan: breakshot-streak exit $rc on $size $spp $preset" >&2; exit 1; }
             awk -F, -v c="$size $spp $preset $angle $open $ro" \
-                'NR > 1 { print c, $1, $2, $3, $4, $5, ($17 == "" ? "-" : $17) }' "$work/r.csv" >> "$rows"
+                'NR > 1 { print c, $1, $2, $3, $4, $5, ($16 == "" ? "-" : $16) }' "$work/r.csv" >> "$rows"
         done
     done
 done

@@ -290,19 +290,19 @@ static std::string csv_text(const streak_report *rep)
 {
     std::string s = "ball,verdict,method,error_px,uncertainty_px,exp_start_x,exp_start_y,exp_end_x,"
                     "exp_end_y,exp_length_px,meas_start_x,meas_start_y,meas_end_x,meas_end_y,"
-                    "meas_length_px,visible_fraction,flags,reason\n";
+                    "meas_length_px,flags,reason,visible_fraction\n";
     char line[2048];
     for (int i = 0; i < rep->nballs; i++) {
         const streak_result &r = rep->balls[i];
         std::string fl;
         for (auto &f : flag_list(r.flags)) fl += (fl.empty() ? "" : ";") + f;
         snprintf(line, sizeof line,
-                 "%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s\n",
+                 "%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%.4f\n",
                  r.ball, streak_verdict_name(r.verdict), r.method ? r.method : "none", r.error_px,
                  r.sigma_px, r.expected.start[0], r.expected.start[1], r.expected.end[0],
                  r.expected.end[1], r.expected.length, r.measured.start[0], r.measured.start[1],
-                 r.measured.end[0], r.measured.end[1], r.measured.length, r.visible_fraction, csv_field(fl).c_str(),
-                 csv_field(r.reason).c_str());
+                 r.measured.end[0], r.measured.end[1], r.measured.length, csv_field(fl).c_str(),
+                 csv_field(r.reason).c_str(), r.visible_fraction);
         s += line;
     }
     return s;
