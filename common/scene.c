@@ -649,7 +649,19 @@ static bool table_pair(parse_ctx *c, int key, field f, void *user)
 
 static const char *const physics_keys[] = {"g", "mass", "mu_slide", "mu_roll", "spin_decel", "e_ball",
                                            "mu_ball", "e_cushion", "mu_cushion", "e_table",
-                                           "ball_friction", "ball_friction_fit", NULL};
+                                           "ball_friction", "ball_friction_fit", "cushion_model", "e_mathavan",
+                                           "mu_mathavan", NULL};
+static const char *const cushion_models[] = {"han", "mathavan", NULL};
+
+/* physics.cushion_model: `han` (Han 2005, e_cushion, mu_cushion) or `mathavan` (Mathavan et al.
+ * 2010, e_mathavan, mu_mathavan; Han above SCENE_MATHAVAN_VMAX). */
+static bool get_cushion_model(parse_ctx *c, field f, scene_physics *p)
+{
+    int k;
+    if (!get_word(c, f, cushion_models, &k)) return false;
+    p->cushion_model = k;
+    return true;
+}
 static const char *const ball_friction_models[] = {"speed", "constant", NULL};
 
 /* physics.ball_friction: the ball–ball friction model, `speed` (mu from the slip speed, the
@@ -699,6 +711,9 @@ static bool physics_pair(parse_ctx *c, int key, field f, void *user)
     case 9: return get_num_in(c, f, &p->e_table, 0.0, 1.0, false, false);
     case 10: return get_ball_friction(c, f, p);
     case 11: return get_ball_friction_fit(c, f, p);
+    case 12: return get_cushion_model(c, f, p);
+    case 13: return get_num_in(c, f, &p->e_mathavan, 0.0, 1.0, false, false);
+    case 14: return get_range(c, f, &p->mu_mathavan, 0.0, SCENE_MAX_MU, "");
     }
     return false;
 }
@@ -1121,6 +1136,10 @@ void scene_physics_defaults(scene_physics *p)
         .mu_ball_c = 1.088,
         .e_cushion = 0.85,
         .mu_cushion = 0.2,
+        .cushion_model = SCENE_CUSHION_HAN,
+        /* Mathavan, Jackson, Parkin 2010's fitted values */
+        .e_mathavan = 0.98,
+        .mu_mathavan = 0.14,
         .e_table = 0.5,
     };
 }

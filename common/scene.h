@@ -167,6 +167,12 @@ typedef struct {
 typedef enum { SCENE_BALL_FRICTION_SPEED = 0, SCENE_BALL_FRICTION_CONSTANT = 1 } scene_ball_friction;
 #define SCENE_MAX_FRICTION_DECAY 100.0 /* s/m, c of the speed-dependent ball friction */
 
+/* The ball–cushion model (docs/physics.md): Han 2005's rigid impulse, or Mathavan et al. 2010's
+ * impulse integrated through compression and restitution with slip at the cushion and the cloth
+ * (Han above SCENE_MATHAVAN_VMAX of normal approach speed). */
+typedef enum { SCENE_CUSHION_HAN = 0, SCENE_CUSHION_MATHAVAN = 1 } scene_cushion_model;
+#define SCENE_MATHAVAN_VMAX 2.5 /* m/s, normal approach speed up to which Mathavan's law is used */
+
 /* Physical constants; defaults and their sources in docs/physics.md, all overridable in `physics:`. */
 typedef struct {
     double g;               /* m s^-2 */
@@ -179,7 +185,10 @@ typedef struct {
     int ball_friction;      /* scene_ball_friction */
     double mu_ball_a, mu_ball_b, mu_ball_c; /* speed model: mu(v) = a + b exp(-c v), v in m/s */
     double e_cushion;       /* ball-cushion restitution */
-    double mu_cushion;      /* ball-cushion friction */
+    double mu_cushion;      /* ball-cushion friction (Han) */
+    int cushion_model;      /* scene_cushion_model */
+    double e_mathavan;      /* Mathavan 2010's fitted restitution (0.98) */
+    double mu_mathavan;     /* Mathavan 2010's fitted cushion friction (0.14) */
     double e_table;         /* ball-table restitution */
 } scene_physics;
 

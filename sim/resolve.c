@@ -265,7 +265,123 @@ void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3
     *wj = om[1];
 }
 
+/* ---- Mathavan, Jackson & Parkin 2010 (Proc. IMechE C 224, 1863): the cushion impulse integrated --
+ *
+ * Frame: ŷ horizontal into the cushion, ẑ up, x̂ = ŷ × ẑ along it. The nose touches the ball at
+ * I, at the angle θ above the centre (sin θ = (h − R)/R, as Han), the cloth at C below it. Slips
+ *     I: s_x = v_x + ω_y R sin θ − ω_z R cos θ,   s_y' = −v_y sin θ + ω_x R      (direction φ)
+ *     C: c_x = v_x − ω_y R,                       c_y = v_y + ω_x R               (direction φ')
+ * With P the normal impulse at I, the cushion's friction μw dP against the slip at I and the
+ * cloth's μs dN, dN = (sin θ + μw sin φ cos θ) dP its normal impulse, against the slip at C
+ * (the paper's eqs. for the increments):
+ *     M dv_x = −[μw cos φ + μs cos φ' (sin θ + μw sin φ cos θ)] dP
+ *     M dv_y = −[cos θ − μw sin θ sin φ + μs sin φ' (sin θ + μw sin φ cos θ)] dP
+ *     (2MR/5) dω_x = −[μw sin φ + μs sin φ' (sin θ + μw sin φ cos θ)] dP
+ *     (2MR/5) dω_y = −[μw cos φ sin θ − μs cos φ' (sin θ + μw sin φ cos θ)] dP
+ *     (2MR/5) dω_z = μw cos φ cos θ dP
+ * and the work of the normal force dW = v_y cos θ dP. Compression runs until v_y = 0 (work W_c);
+ * restitution until the normal force has given back e²·W_c (energetic restitution). Integrated
+ * with the midpoint rule in MATHAVAN_STEPS steps of P per phase (the last one cut to land on the
+ * end). A slip that vanishes is chattered about zero by the steps (the discrete image of sticking);
+ * should that ever give the ball more energy than it had, Han's impulse is used instead (the guard
+ * is counted nowhere: it was not seen in the tests). Returns 0 when the ball does not approach. */
+#define MATHAVAN_STEPS 200
+
+typedef struct {
+    double vx, vy, wx, wy, wz;
+} mv_state;
+
+static mv_state mv_rate(mv_state s, double M, double R, double st, double ct, double mus, double muw)
+{
+    double sx = s.vx + s.wy * R * st - s.wz * R * ct, sy = -s.vy * st + s.wx * R;
+    double cx = s.vx - s.wy * R, cy = s.vy + s.wx * R;
+    double ls = sim_hypot(sx, sy), lc = sim_hypot(cx, cy);
+    double cp = ls > 0.0 ? sx / ls : 0.0, sp = ls > 0.0 ? sy / ls : 0.0;   /* cos φ, sin φ */
+    double cq = lc > 0.0 ? cx / lc : 0.0, sq = lc > 0.0 ? cy / lc : 0.0;   /* cos φ', sin φ' */
+    double nc = st + muw * sp * ct;                                          /* dN/dP */
+    double k = 5.0 / (2.0 * M * R);
+    return (mv_state){-(muw * cp + mus * cq * nc) / M, -(ct - muw * st * sp + mus * sq * nc) / M,
+                      -k * (muw * sp + mus * sq * nc), -k * (muw * cp * st - mus * cq * nc), k * muw * cp * ct};
+}
+
+static mv_state mv_add(mv_state s, mv_state d, double h)
+{
+    return (mv_state){s.vx + h * d.vx, s.vy + h * d.vy, s.wx + h * d.wx, s.wy + h * d.wy, s.wz + h * d.wz};
+}
+
+/* One midpoint step of dP = h; *dw the normal force's work over it. */
+static mv_state mv_step(mv_state s, double h, double M, double R, double st, double ct, double mus, double muw,
+                        double *dw)
+{
+    mv_state mid = mv_add(s, mv_rate(s, M, R, st, ct, mus, muw), 0.5 * h);
+    *dw = mid.vy * ct * h;
+    return mv_add(s, mv_rate(mid, M, R, st, ct, mus, muw), h);
+}
+
+static int mathavan_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om)
+{
+    const sim_param *pa = &w->param[i];
+    const double M = w->ph.mass, R = pa->radius, st = pa->sin_th, ct = pa->cos_th;
+    const double e = w->ph.e_mathavan, muw = w->ph.mu_mathavan, mus = w->ph.mu_slide;
+    vec3 y = v3(-n_in.x, -n_in.y, 0.0), x = v3(y.y, -y.x, 0.0); /* x = y × ẑ */
+    mv_state s = {v3_dot(*v, x), v3_dot(*v, y), v3_dot(*om, x), v3_dot(*om, y), om->z};
+    if (!(s.vy > 0.0)) return 0;
+    /* compression: until v_y = 0 (the normal impulse it takes is about M v_y / cos θ) */
+    double h = M * s.vy / (ct * MATHAVAN_STEPS), wc = 0.0, dw;
+    for (int k = 0; k < 4 * MATHAVAN_STEPS && s.vy > 0.0; k++) {
+        mv_state n = mv_step(s, h, M, R, st, ct, mus, muw, &dw);
+        if (n.vy <= 0.0) { /* the last step, cut where v_y reaches 0 (linear in the step) */
+            double f = s.vy / (s.vy - n.vy);
+            n = mv_step(s, f * h, M, R, st, ct, mus, muw, &dw);
+            wc += dw;
+            s = n;
+            s.vy = 0.0;
+            break;
+        }
+        wc += dw;
+        s = n;
+    }
+    /* restitution: until the normal force has given back e² W_c */
+    double target = e * e * wc, wr = 0.0;
+    for (int k = 0; k < 8 * MATHAVAN_STEPS && wr < target; k++) {
+        mv_state n = mv_step(s, h, M, R, st, ct, mus, muw, &dw);
+        if (wr - dw >= target) { /* (dw < 0 here: v_y < 0) the last step, cut to the remaining work */
+            double f = (target - wr) / -dw;
+            n = mv_step(s, f * h, M, R, st, ct, mus, muw, &dw);
+            s = n;
+            wr = target;
+            break;
+        }
+        wr -= dw;
+        s = n;
+    }
+    v->x = s.vx * x.x + s.vy * y.x;
+    v->y = s.vx * x.y + s.vy * y.y;
+    *om = v3(s.wx * x.x + s.wy * y.x, s.wx * x.y + s.wy * y.y, s.wz);
+    return 1;
+}
+
+static void han_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om);
+
 void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om)
+{
+    double vn = -(v->x * n_in.x + v->y * n_in.y); /* approach speed, horizontal */
+    if (w->ph.cushion_model == SCENE_CUSHION_MATHAVAN && vn > 0.0 && vn <= SCENE_MATHAVAN_VMAX) {
+        const double m = w->ph.mass, R = w->param[i].radius, I = 0.4 * m * R * R;
+        double e0 = 0.5 * m * (v->x * v->x + v->y * v->y) + 0.5 * I * v3_dot(*om, *om);
+        vec3 v1 = *v, w1 = *om;
+        mathavan_cushion(w, i, n_in, &v1, &w1);
+        double e1 = 0.5 * m * (v1.x * v1.x + v1.y * v1.y) + 0.5 * I * v3_dot(w1, w1);
+        if (isfinite(e1) && e1 <= e0 && (v1.x * n_in.x + v1.y * n_in.y) >= 0.0) {
+            *v = v1;
+            *om = w1;
+            return;
+        }
+    }
+    han_cushion(w, i, n_in, v, om);
+}
+
+static void han_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om)
 {
     const sim_param *pa = &w->param[i];
     const double m = w->ph.mass, e = w->ph.e_cushion, mu = w->ph.mu_cushion;

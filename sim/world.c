@@ -102,6 +102,12 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
                  SCENE_MAX_MU, SCENE_MAX_FRICTION_DECAY);
         return SIM_BAD_INPUT;
     }
+    if (!(p->cushion_model == SCENE_CUSHION_HAN || p->cushion_model == SCENE_CUSHION_MATHAVAN) ||
+        !within(p->e_mathavan, 0.0, 1.0) || !within(p->mu_mathavan, 0.0, SCENE_MAX_MU)) {
+        snprintf(err, errlen, "physics: cushion model han or mathavan, e_mathavan in [0, 1], mu_mathavan in [0, %g]",
+                 SCENE_MAX_MU);
+        return SIM_BAD_INPUT;
+    }
     if (!(p->e_ball >= 0.0 && p->e_ball <= 1.0) || !(p->e_cushion >= 0.0 && p->e_cushion <= 1.0) ||
         !(p->e_table >= 0.0 && p->e_table <= 1.0)) {
         snprintf(err, errlen, "physics: restitution coefficients must lie in [0, 1]");

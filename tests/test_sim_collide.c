@@ -511,3 +511,98 @@ Test(sim_collide, a_pressed_ball_whose_slide_ends_before_it_is_back_rebounds_by_
     cr_assert_eq(sim_get_stats(w).cushion_hits, 1);
     sim_destroy(w);
 }
+
+/* ---- Mathavan et al. 2010's cushion (physics.cushion_model: mathavan) ---------------------------- */
+
+static sim_world *mathavan_world(double mu_w, double mu_s)
+{
+    char err[256];
+    sim_world_def def = sim_default_world_def();
+    static sim_ball_def b;
+    b = tu_ball(0, 0.0, 0.0);
+    def.nballs = 1;
+    def.balls = &b;
+    def.physics.cushion_model = SCENE_CUSHION_MATHAVAN;
+    def.physics.mu_mathavan = mu_w;
+    def.physics.mu_slide = mu_s;
+    sim_world *w = sim_create(&def, err, sizeof err);
+    cr_assert_not_null(w, "%s", err);
+    return w;
+}
+
+/* Without friction at the cushion and the cloth the impulse is along the normal only and the
+ * restitution is energetic: the normal speed returns as e·v_n, the tangential one and the spin
+ * are kept, so the rebound angle equals the incidence at e = 1 and tan(out) = tan(in)/e otherwise. */
+Test(sim_collide, mathavan_without_friction_returns_e_and_keeps_the_angle)
+{
+    sim_world *w = mathavan_world(0.0, 0.0);
+    const double e = w->ph.e_mathavan;
+    uint64_t s = 11;
+    for (int k = 0; k < 2000; k++) {
+        double ang = 1.5 * tu_rand(&s) - 0.75, sp = 0.05 + 2.4 * tu_rand(&s), dir = 2 * PI * tu_rand(&s);
+        vec3 n_in = v3(cos(dir), sin(dir), 0), t = v3(-n_in.y, n_in.x, 0);
+        vec3 v = v3_add(v3_scale(n_in, -sp * cos(ang)), v3_scale(t, sp * sin(ang)));
+        vec3 om = v3(100 * tu_rand(&s) - 50, 100 * tu_rand(&s) - 50, 100 * tu_rand(&s) - 50), om0 = om;
+        double vn = v3_dot(v, n_in), vt = v3_dot(v, t);
+        sim_resolve_cushion(w, 0, n_in, &v, &om);
+        cr_assert_float_eq(v3_dot(v, n_in), -e * vn, 1e-12 * sp, "k %d: %.17g against %.17g", k, v3_dot(v, n_in), -e * vn);
+        cr_assert_float_eq(v3_dot(v, t), vt, 1e-12 * sp);
+        cr_assert_float_eq(v3_len(v3_sub(om, om0)), 0.0, 1e-9);
+    }
+    w->ph.e_mathavan = 1.0;
+    vec3 v = v3(0.8, 1.1, 0), om = v3(0, 0, 0);
+    double in = atan2(0.8, 1.1);
+    sim_resolve_cushion(w, 0, v3(0, -1, 0), &v, &om);
+    cr_assert_float_eq(atan2(v.x, -v.y), in, 1e-12, "the rebound angle equals the incidence");
+    sim_destroy(w);
+}
+
+/* Never more energy: random approach (normal speed up to the model's limit), random spin. */
+Test(sim_collide, mathavan_never_adds_energy)
+{
+    sim_world *w = mathavan_world(0.14, 0.2);
+    const double m = w->ph.mass;
+    uint64_t s = 12;
+    for (int k = 0; k < 20000; k++) {
+        double dir = 2 * PI * tu_rand(&s);
+        vec3 n_in = v3(cos(dir), sin(dir), 0), t = v3(-n_in.y, n_in.x, 0);
+        vec3 v = v3_add(v3_scale(n_in, -2.5 * tu_rand(&s)), v3_scale(t, 6 * tu_rand(&s) - 3));
+        vec3 om = v3(400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200);
+        double e0 = energy(m, T_R, v, om);
+        sim_resolve_cushion(w, 0, n_in, &v, &om);
+        cr_assert_leq(energy(m, T_R, v, om), e0 * (1 + 1e-12), "k %d", k);
+        cr_assert_geq(v3_dot(v, n_in), 0.0, "k %d: the ball leaves the cushion", k);
+    }
+    sim_destroy(w);
+}
+
+/* A rolling ball (the issue's figures from the paper's model: 0.95–0.97 of the normal speed back,
+ * Han's rigid law 0.74–0.81): at 0–60 degrees and 0.5–2.5 m/s the normal speed ratio lies in
+ * [0.95, 0.975] and the rebound leaves closer to the normal than it came; a head-on stun ball keeps
+ * no sideways speed or spin about z (the mirror symmetry of the equations); above the validity
+ * limit (2.5 m/s of normal speed) the law is Han's. */
+Test(sim_collide, mathavan_rolling_ball_and_its_limit)
+{
+    sim_world *w = mathavan_world(0.14, 0.2);
+    for (int a = 0; a <= 60; a += 10)
+        for (double sp = 0.5; sp <= 2.5; sp += 0.5) {
+            double ang = a * PI / 180;
+            vec3 v = v3(sp * sin(ang), sp * cos(ang), 0), om = v3(-v.y / T_R, v.x / T_R, 0);
+            double vy0 = v.y;
+            sim_resolve_cushion(w, 0, v3(0, -1, 0), &v, &om);
+            double ratio = -v.y / vy0;
+            cr_assert(ratio >= 0.95 && ratio <= 0.975, "%d deg %g m/s: normal speed ratio %g", a, sp, ratio);
+            if (a > 0) cr_assert_lt(atan2(v.x, -v.y), ang, "%d deg: rebound %g deg", a, atan2(v.x, -v.y) * 180 / PI);
+        }
+    vec3 v = v3(0, 1.5, 0), om = v3(0, 0, 0);
+    sim_resolve_cushion(w, 0, v3(0, -1, 0), &v, &om);
+    cr_assert_float_eq(v.x, 0.0, 1e-15);
+    cr_assert_float_eq(om.z, 0.0, 1e-12);
+    /* above the limit: Han's impulse exactly */
+    vec3 vm = v3(0.4, 3.0, 0), wm = v3(-50, 14, 20), vh = vm, wh = wm;
+    sim_resolve_cushion(w, 0, v3(0, -1, 0), &vm, &wm);
+    w->ph.cushion_model = SCENE_CUSHION_HAN;
+    sim_resolve_cushion(w, 0, v3(0, -1, 0), &vh, &wh);
+    cr_assert(vm.x == vh.x && vm.y == vh.y && wm.x == wh.x && wm.y == wh.y && wm.z == wh.z);
+    sim_destroy(w);
+}
