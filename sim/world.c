@@ -776,15 +776,20 @@ int sim_strike_cue(sim_world *w, int i, const scene_cue *cu, char *err, size_t e
 {
     assert(w && cu && i >= 0 && i < w->n);
     i = w->ext2int[i];
-    if (!within(cu->speed, 0.0, SCENE_MAX_CUE_SPEED) || !fin(cu->aim) || !(cu->elevation >= 0.0 && cu->elevation < 0.5 * PI) ||
-        !within(cu->mass, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS) || !(cu->end_mass > 0.0 && cu->end_mass <= SCENE_CUE_MAX_END_MASS) ||
-        !within(cu->tip_e, 0.0, 1.0) || !fin(cu->a) || !fin(cu->b)) {
-        snprintf(err, errlen, "shot.cue: speed in [0, %g] m/s, elevation in [0, 90) degrees, mass in [%g, %g] kg, end_mass in (0, %g] kg, tip_e in [0, 1]",
+    if (!within(cu->speed, 0.0, SCENE_MAX_CUE_SPEED) || !fin(cu->aim) ||
+        !(cu->elevation >= 0.0 && cu->elevation < 0.5 * PI) ||
+        !within(cu->mass, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS) ||
+        !(cu->end_mass > 0.0 && cu->end_mass <= SCENE_CUE_MAX_END_MASS) || !within(cu->tip_e, 0.0, 1.0) ||
+        !fin(cu->a) || !fin(cu->b)) {
+        snprintf(err, errlen,
+                 "shot.cue: speed in [0, %g] m/s, elevation in [0, 90) degrees, mass in [%g, %g] kg, "
+                 "end_mass in (0, %g] kg, tip_e in [0, 1]",
                  SCENE_MAX_CUE_SPEED, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS, SCENE_CUE_MAX_END_MASS);
         return SIM_BAD_INPUT;
     }
     if (!(cu->a * cu->a + cu->b * cu->b <= SCENE_CUE_MISCUE * SCENE_CUE_MISCUE)) {
-        snprintf(err, errlen, "shot.cue: the tip offset (a %g, b %g) lies beyond the miscue limit, %g ball radii from the centre",
+        snprintf(err, errlen,
+                 "shot.cue: the tip offset (a %g, b %g) lies beyond the miscue limit, %g ball radii from the centre",
                  cu->a, cu->b, SCENE_CUE_MISCUE);
         return SIM_BAD_INPUT;
     }
@@ -795,7 +800,8 @@ int sim_strike_cue(sim_world *w, int i, const scene_cue *cu, char *err, size_t e
     vec3 v, om;
     double jm = sim_cue_impulse(w->ph.mass, w->param[i].radius, cu, &v, &om);
     if (!(sim_hypot(v.x, v.y) <= SCENE_MAX_SPEED)) {
-        snprintf(err, errlen, "shot.cue: the ball would leave at %.4g m/s, above %g m/s", sim_hypot(v.x, v.y), SCENE_MAX_SPEED);
+        snprintf(err, errlen, "shot.cue: the ball would leave at %.4g m/s, above %g m/s", sim_hypot(v.x, v.y),
+                 SCENE_MAX_SPEED);
         return SIM_BAD_INPUT;
     }
     /* no hop model: the bed takes the downward part J/m·sin θ and, with the ball–table restitution,

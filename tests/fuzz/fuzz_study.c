@@ -52,6 +52,7 @@ static void same_scene(const scene *a, const scene *b)
     x.path = y.path = NULL;
     const scene_pos none = {0, 0};
     x.camera.pos = y.camera.pos = x.rack.pos = y.rack.pos = x.shot.pos = y.shot.pos = none;
+    x.table.pos = y.table.pos = x.shot.cue.pos = y.shot.cue.pos = none;
     for (int i = 0; i < SCENE_MAX_BALLS; i++) {
         x.balls[i].keys = y.balls[i].keys = NULL;
         x.balls[i].pos = y.balls[i].pos = none;
