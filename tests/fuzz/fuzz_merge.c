@@ -39,11 +39,24 @@ static int rm_entry(const char *path, const struct stat *st, int flag, struct FT
     return 0;
 }
 
+/* The work folder and the study's two files go when the process ends (replays, merges). */
+static void cleanup(void)
+{
+    char p[400];
+    nftw(root, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
+    rmdir(root);
+    snprintf(p, sizeof p, "%s.base.yaml", root);
+    unlink(p);
+    snprintf(p, sizeof p, "%s.study.yaml", root);
+    unlink(p);
+}
+
 static void setup(void)
 {
     const char *base = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
     snprintf(root, sizeof root, "%s/breakshot-fuzz-merge-XXXXXX", base);
     if (!mkdtemp(root)) abort();
+    atexit(cleanup);
     /* a 4-job study (its base scene beside it) for the manifest writer */
     char p[400];
     snprintf(p, sizeof p, "%s.base.yaml", root);
