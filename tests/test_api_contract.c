@@ -8,6 +8,7 @@
  * ones; under `make test-asan` any stale use is a sanitizer report. */
 #include <criterion/criterion.h>
 #include <ctype.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -350,6 +351,94 @@ static void p_streak_write(void)
     cr_expect(!tu_exists(p));
 }
 
+/* ---- the event states, the final state (issue 20) ---- */
+static void p_traj_event_states(void)
+{
+    size_t n = 7;
+    cr_expect_null(bs_traj_event_states(NULL, &n));
+    cr_expect_eq(n, 0);
+    cr_expect_null(bs_traj_event_states(NULL, NULL));
+    (void)bs_traj_event_states(fx.t, NULL); /* n may be NULL */
+}
+
+static void p_event_part_name(void) { cr_expect_not_null(bs_event_part_name((bs_event_type)99, -5)); }
+
+static void p_traj_write_final(void)
+{
+    bs_error e;
+    char path[600];
+    snprintf(path, sizeof path, "%s/final.csv", fx.dir);
+    expect_input(bs_traj_write_final(NULL, path, &e), &e, "bs_traj_write_final", "t");
+    expect_input(bs_traj_write_final(fx.t, NULL, &e), &e, "bs_traj_write_final", "path");
+    cr_expect(!tu_exists(path));
+}
+
+/* ---- the camera (issue 18) ---- */
+static void p_camera_get(void)
+{
+    bs_error e;
+    bs_camera c;
+    expect_input(bs_camera_get(NULL, NULL, &c, &e), &e, "bs_camera_get", "scene");
+    expect_input(bs_camera_get(fx.s, NULL, NULL, &e), &e, "bs_camera_get", "out");
+    cr_expect_eq(bs_camera_get(fx.s, NULL, &c, &e), BS_OK, "def NULL is the default def: %s", e.message);
+}
+
+static void p_camera_project(void)
+{
+    bs_error e;
+    bs_camera c;
+    cr_assert_eq(bs_camera_get(fx.s, NULL, &c, &e), BS_OK, "%s", e.message);
+    const double pt[3] = {0, 0, 0};
+    double px[2] = {0, 0}, z = 0;
+    cr_expect_eq(bs_camera_project(NULL, pt, px, &z), 0);
+    cr_expect(isnan(px[0]) && isnan(px[1]) && isnan(z));
+    cr_expect_eq(bs_camera_project(&c, NULL, px, &z), 0);
+    cr_expect_eq(bs_camera_project(&c, pt, NULL, NULL), 1, "pixel and depth may be NULL");
+}
+
+static void p_camera_row_time(void) { cr_expect(isnan(bs_camera_row_time(NULL, 0))); }
+
+static void p_camera_ball_pixel(void)
+{
+    bs_error e;
+    bs_camera c;
+    cr_assert_eq(bs_camera_get(fx.s, NULL, &c, &e), BS_OK, "%s", e.message);
+    double px[2];
+    expect_input(bs_camera_ball_pixel(NULL, fx.s, NULL, 0, 0, px, NULL, NULL, &e), &e, "bs_camera_ball_pixel", "c");
+    expect_input(bs_camera_ball_pixel(&c, NULL, NULL, 0, 0, px, NULL, NULL, &e), &e, "bs_camera_ball_pixel", "s");
+    cr_expect_eq(bs_camera_ball_pixel(&c, fx.s, NULL, 0, 0, NULL, NULL, NULL, &e), BS_OK,
+                 "traj and the outputs may be NULL: %s", e.message);
+}
+
+/* ---- render settings by name (issue 18) ---- */
+static void p_settings_none(void) { cr_expect_eq(bs_settings_none().given, 0u); }
+
+static void p_settings_set(void)
+{
+    bs_error e;
+    bs_settings st = bs_settings_none();
+    expect_input(bs_settings_set(NULL, "spp", "4", &e), &e, "bs_settings_set", "st");
+    expect_input(bs_settings_set(&st, NULL, "4", &e), &e, "bs_settings_set", "name");
+    expect_input(bs_settings_set(&st, "spp", NULL, &e), &e, "bs_settings_set", "value");
+    cr_expect_eq(st.given, 0u);
+}
+
+static void p_setting_name(void)
+{
+    cr_expect_null(bs_setting_name(-1));
+    cr_expect_not_null(bs_setting_name(0));
+}
+
+static void p_settings_apply(void)
+{
+    bs_error e;
+    bs_settings st = bs_settings_none();
+    bs_render_def d;
+    expect_input(bs_settings_apply(NULL, &st, 0, &d, NULL, &e), &e, "bs_settings_apply", "s");
+    expect_input(bs_settings_apply(fx.s, NULL, 0, &d, NULL, &e), &e, "bs_settings_apply", "st");
+    cr_expect_eq(bs_settings_apply(fx.s, &st, 0, NULL, NULL, &e), BS_OK, "both defs may be NULL: %s", e.message);
+}
+
 typedef struct {
     const char *name;
     void (*probe)(void);
@@ -369,6 +458,9 @@ static const probe probes[] = {
     P(video_close),       P(image_write_developed), P(streak_def_default), P(verdict_name),
     P(streak_flag_name),  P(measure_streaks),      P(streak_report_json),  P(streak_report_csv),
     P(streak_report_table), P(streak_write),
+    P(traj_event_states), P(event_part_name),      P(traj_write_final),
+    P(camera_get),        P(camera_project),       P(camera_row_time),     P(camera_ball_pixel),
+    P(settings_none),     P(settings_set),         P(setting_name),        P(settings_apply),
 };
 #define NPROBES (sizeof probes / sizeof probes[0])
 
