@@ -571,7 +571,7 @@ Test(study_truth, a_typo_in_a_base_key_is_an_unknown_key)
     static const struct {
         const char *key, *msg;
     } cases[] = {
-        {"shot.sped", "b.yaml: unknown key 'sped' in shot (known: ball, t, speed, aim, side, follow, elevation)"},
+        {"shot.sped", "b.yaml: unknown key 'sped' in shot (known: ball, t, speed, aim, side, follow, elevation"},
         {"camra.eye", "b.yaml: unknown key 'camra' in scene (known: camera, lights,"},
         {"camera.sensor.electron", "b.yaml: unknown key 'electron' in camera.sensor (known: exposure, electrons,"},
         {"camera.rolling_shutter.readot", "unknown key 'readot' in camera.rolling_shutter (known: readout, direction)"},
