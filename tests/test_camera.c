@@ -310,6 +310,57 @@ Test(camera, rolling_shutter_shear_matches_closed_form)
     free(dir);
 }
 
+/* The same crossing read out from the bottom up (issue 22: only top_to_bottom was ever rendered,
+ * so nothing compared the renderer's row times, rolling_row_offset, with the analyser's,
+ * rolling_line). Row j opens readout (H - 1 - j) / H after row 0's time: the shear is the opposite
+ * of the top-down one, -v readout / H px per row; the analyser predicts and passes it, and the
+ * same frame analysed as top_to_bottom fails. Both row clocks against that closed form too. */
+static void top_down(streak_options *o) { o->rolling.direction = ROLLING_TOP_TO_BOTTOM; }
+
+Test(camera, rolling_shutter_bottom_to_top_shear_matches_closed_form)
+{
+    for (int d = 0; d < 2; d++) {
+        const int Hr = 160;
+        rolling_shutter rs = {.readout = 0.03, .direction = d ? ROLLING_BOTTOM_TO_TOP : ROLLING_TOP_TO_BOTTOM};
+        double a, b;
+        rolling_line(&rs, Hr, &a, &b);
+        for (int j = 0; j < Hr; j++) {
+            const double want = 0.03 * (d ? Hr - 1 - j : j) / Hr;
+            cr_assert_float_eq(rolling_row_offset(&rs, j, Hr), want, 1e-15, "renderer, row %d", j);
+            cr_assert_float_eq(a + b * (j + 0.5), want, 1e-15, "analyser, row %d", j);
+        }
+    }
+    char *dir = tu_tempdir();
+    const int W = 240, H = 160;
+    const double u = 6.0, readout = 0.03;
+    char extra[256];
+    snprintf(extra, sizeof extra, "  shutter: 0.01\n  rolling_shutter: {readout: %g, direction: bottom_to_top}\n",
+             readout);
+    char *sc = overhead_scene(dir, "rs.yaml", W, H, 64, u, extra);
+    char args[2048];
+    const double open = -0.5 * readout - 0.005;
+    snprintf(args, sizeof args, "%s -o %s/rs.exr --aov coverage --open %.17g -q", sc, dir, open);
+    render_ok(args);
+    char path[512];
+    snprintf(path, sizeof path, "%s/rs.exr", dir);
+    streak_report *r = malloc(sizeof *r);
+    analyse(sc, path, NULL, open, NULL, r);
+    const streak_result *b = ball1(r);
+    const double shear = -overhead_speed(H, u) * readout / H; /* px per row */
+    cr_assert(b->shear.applicable, "%s", b->reason);
+    cr_assert_float_eq(b->shear_expected, shear, 1e-3 * fabs(shear), "predicted shear %g, closed form %g",
+                       b->shear_expected, shear);
+    const double sig = b->shear.sigma / (0.5 * 17.0);
+    cr_assert_lt(fabs(b->shear_measured - shear), 3.0 * sig + 0.01, "measured shear %g vs %g (sigma %g)",
+                 b->shear_measured, shear, sig);
+    cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
+    analyse(sc, path, NULL, open, top_down, r);
+    cr_assert_eq(ball1(r)->verdict, STREAK_FAIL, "read as top_to_bottom: %s", ball1(r)->reason);
+    free(r);
+    free(sc);
+    free(dir);
+}
+
 /* ---- (b) a trapezoid shutter --------------------------------------------------------------- */
 
 static void box_model(streak_options *o) { o->curve.kind = SHUTTER_BOX; }
@@ -410,6 +461,81 @@ Test(camera, noisy_jpeg_video_frames_through_the_plate)
         free(r);
         image_io_free(&pl);
     }
+    free(sc);
+    free(dir);
+}
+
+/* ---- the sensor through the program (issue 22's surviving mutants) --------------------------- */
+
+static int read_codes(const char *path, image_io_image *img)
+{
+    char err[512];
+    return image_io_read(path, img, err, sizeof err);
+}
+
+static double srgb_oetf(double v) /* IEC 61966-2-1, written again */
+{
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
+}
+
+/* Two frames of a still scene through a noisy sensor: the same light, other noise (the noise is
+ * keyed by the frame's time: a key that ignored it gave both frames the same noise and nothing
+ * noticed); a rerun gives the same bytes. */
+Test(camera, sensor_noise_differs_between_frames_of_a_still_scene)
+{
+    char *dir = tu_tempdir();
+    char *sc = overhead_scene(dir, "still.yaml", 48, 32, 4, 0.0, "  sensor: {electrons: 200, seed: 5}\n");
+    char args[2048], a[512], b[512], c[512];
+    snprintf(args, sizeof args, "%s -o %s/f-%%d.png --frames 2 --fps 30 -q", sc, dir);
+    render_ok(args);
+    snprintf(a, sizeof a, "%s/f-0.png", dir);
+    snprintf(b, sizeof b, "%s/f-1.png", dir);
+    snprintf(args, sizeof args, "%s -o %s/g-%%d.png --frames 1 --fps 30 -q", sc, dir);
+    render_ok(args);
+    snprintf(c, sizeof c, "%s/g-0.png", dir);
+    cr_expect(same_bytes(a, c), "a rerun of frame 0 gives other bytes");
+    image_io_image i0, i1;
+    cr_assert_eq(read_codes(a, &i0), 0);
+    cr_assert_eq(read_codes(b, &i1), 0);
+    size_t n = 3 * 48 * 32, differ = 0;
+    for (size_t k = 0; k < n; k++) differ += i0.rgb[k] != i1.rgb[k];
+    /* shot noise of 200 electrons: nearly every lit value differs between independent draws */
+    cr_expect_gt(differ, n / 4, "only %zu of %zu values differ between the two frames' noise", differ, n);
+    image_io_free(&i0);
+    image_io_free(&i1);
+    free(sc);
+    free(dir);
+}
+
+/* camera.sensor.tone: aces without noise: every 8-bit code is round(255 sRGB(f(0.6 v))), f
+ * Narkowicz's fit written again here, v the linear render (gain 1, exposure 0), to 1 code; it
+ * differs from the plain sRGB encoding, which a developer ignoring the tone would write. */
+Test(camera, sensor_tone_aces_against_an_independent_curve)
+{
+    char *dir = tu_tempdir();
+    char *sc = overhead_scene(dir, "aces.yaml", 48, 32, 4, 0.0,
+                              "  sensor: {noise: false, tone: aces, electrons: 1000, full_well: 10000000}\n");
+    char args[2048], png[512], exr[512];
+    snprintf(args, sizeof args, "%s -o %s/t.png -o %s/t.exr -q", sc, dir, dir);
+    render_ok(args);
+    snprintf(png, sizeof png, "%s/t.png", dir);
+    snprintf(exr, sizeof exr, "%s/t.exr", dir);
+    image_io_image p, e;
+    cr_assert_eq(read_codes(png, &p), 0);
+    cr_assert_eq(read_codes(exr, &e), 0);
+    size_t n = 3 * 48 * 32, other = 0;
+    for (size_t k = 0; k < n; k++) {
+        const double v = e.rgb[k] > 0 ? (double)e.rgb[k] : 0.0, x = 0.6 * v;
+        double t = x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14);
+        t = t < 1.0 ? t : 1.0;
+        const long want = lround(255.0 * srgb_oetf(t)), plain = lround(255.0 * srgb_oetf(v < 1.0 ? v : 1.0));
+        const long got = lround(255.0 * srgb_oetf(p.rgb[k])); /* the file's code (decoded exactly) */
+        cr_assert_leq(labs(got - want), 1, "value %zu: code %ld, ACES gives %ld (linear %g)", k, got, want, v);
+        other += labs(plain - want) > 2;
+    }
+    cr_expect_gt(other, n / 4, "the test image does not tell ACES from sRGB (%zu of %zu)", other, n);
+    image_io_free(&p);
+    image_io_free(&e);
     free(sc);
     free(dir);
 }

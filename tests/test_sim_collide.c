@@ -442,6 +442,62 @@ Test(sim_collide, a_ball_spun_into_a_cushion_bounces_to_rest_in_few_events)
     sim_destroy(w);
 }
 
+/* The same spun ball at low restitution (issue 22: every resting test used e = 0.85, so the
+ * resting-contact limit was never reached from a nearly dead rebound). At e = 0, 0.05 and 0.3 Han's
+ * rebound keeps rho = (1 + e)cos²θ − 1 + μc (1 + e) sinθ cosθ of the approach speed (small, or
+ * below 0 at e = 0: the ball still moves into the rail after the impulse), the series ends in the resting contact after at most 1 + ln(2 v1 / (a_n dt)) / ln(1/rho)
+ * contacts, and the ball ends as the limit says: held on the rail (x = L/2 − re), at rest, its
+ * energy never rising. */
+Test(sim_collide, a_ball_spun_into_a_dead_cushion_comes_to_rest_on_it)
+{
+    const double es[3] = {0.0, 0.05, 0.3};
+    for (int k = 0; k < 3; k++) {
+        scene_table t;
+        table_defaults(&t);
+        scene_physics ph;
+        sim_default_physics(&ph);
+        ph.e_cushion = es[k];
+        const double R = T_R, th = asin((t.cushion_height - R) / R), re = R * cos(th), f = ph.mu_slide * ph.g;
+        const double d = 2e-3, e = ph.e_cushion, mu = ph.mu_cushion;
+        const vec3 v0 = v3(0, 0.5, 0), w0 = v3(0, 300, 0);
+        double ux = v0.x - R * w0.y, uy = v0.y + R * w0.x, an = f * fabs(ux) / hypot(ux, uy);
+        double v1 = sqrt(2.0 * an * d);
+        double rho = (1 + e) * cos(th) * cos(th) - 1 + mu * (1 + e) * sin(th) * cos(th);
+        long bound = rho > 0 ? 1 + (long)ceil(log(2.0 * v1 / (0.9 * an * 1e-3)) / log(1.0 / rho)) : 2;
+        char err[256];
+        sim_ball_def b[1] = {tu_ball(0, 1.27 - re - d, -0.3)};
+        b[0].v = v0;
+        b[0].w = w0;
+        sim_world_def def = sim_default_world_def();
+        def.physics = ph;
+        def.nballs = 1;
+        def.balls = b;
+        def.check_invariants = 1;
+        sim_world *w = sim_create(&def, err, sizeof err);
+        cr_assert_not_null(w, "%s", err);
+        double m = ph.mass, e0 = INFINITY;
+        for (double tt = 1e-3; tt <= 2.0 + 1e-9; tt += 1e-3) {
+            cr_assert_eq(sim_run(w, tt), SIM_OK, "e %g: stopped at t = %g s (%ld events)", e, sim_time(w),
+                         sim_get_stats(w).events);
+            sim_ball_info bi = sim_ball(w, 0);
+            double e1 = ball_ke(&bi, m);
+            cr_assert_leq(e1, e0, "e %g: the kinetic energy rose at t = %.3f s", e, tt);
+            cr_assert_leq(bi.p.x, 1.27 - re + 1e-9, "e %g, t = %.3f s: into the cushion (x %.17g)", e, tt, bi.p.x);
+            e0 = e1;
+        }
+        cr_assert_eq(sim_run(w, 60.0), SIM_OK);
+        cr_assert(sim_at_rest(w));
+        sim_ball_info bi = sim_ball(w, 0);
+        cr_assert_float_eq(bi.p.x, 1.27 - re, 1e-9, "e %g: x %.17g: off the rail", e, bi.p.x);
+        sim_stats st = sim_get_stats(w);
+        cr_assert_leq(st.cushion_hits, bound, "e %g: %ld cushion contacts, bound %ld", e, st.cushion_hits, bound);
+        cr_assert_eq(st.cushion_rests, 1, "e %g", e);
+        cr_assert_eq(st.invariant_failures, 0);
+        cr_assert_eq(st.energy_increases, 0);
+        sim_destroy(w);
+    }
+}
+
 Test(sim_collide, a_pressed_ball_whose_slide_ends_before_it_is_back_rebounds_by_han)
 {
     /* touching the rail, approaching at 0.1 mm/s, with a slip of a few 1e-4 m/s away from the

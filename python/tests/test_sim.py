@@ -149,3 +149,28 @@ def test_scene_base_makes_the_scene_of_its_yaml(bs):
         base.scene({"shot.speed": 60})
     with pytest.raises(bs.UnsupportedError, match="balls.0.keyframes"):
         base.scene({"balls.0.keyframes": []})
+
+
+def test_side_and_follow_reach_the_simulator_as_themselves(bs):
+    # issue 22: a simulate() passing side as follow survived every test (all had side = follow = 0).
+    # The tip R (side s + follow up) gives the ball w = 5 v0 / (2 R) per unit of offset (side about
+    # z, follow about the horizontal axis across the shot) (docs/physics.md). Side spin about z
+    # moves no contact point: the ball slides and rolls as if struck in the centre, then spins in
+    # place until w_z = 5 v0 side / (2 R) has run down at spin_decel: it comes to rest at
+    # w_z / spin_decel. Follow 0.5 gives R w0 = 1.25 v0: a slip of -0.25 v0, rolling after
+    # 2 (0.25 v0) / (7 mu_s g) at (5 v0 + 2 R w0) / 7 = 7.5 / 7 v0, at rest (5/7 + ...) later.
+    decel = 1.0
+    scene = bs.Scene.from_yaml(ONE_BALL.replace("g: %g}" % G, "g: %g, spin_decel: %g}" % (G, decel)), name="one.yaml")
+    v0, s = 0.3, 0.6
+    side = scene.simulate(speed=v0, side=s, follow=0.0)
+    t_roll = roll_event(side)
+    assert t_roll == pytest.approx(2 * v0 / (7 * MU_S * G), rel=1e-9)
+    spins = side.events[side.events["type"] == "spin"]
+    assert len(spins) == 1, side.events
+    assert spins["t"][0] == pytest.approx(t_roll + 5 / 7 * v0 / (MU_R * G), rel=1e-9)
+    assert side.stats.time_to_rest == pytest.approx(5 * v0 * s / (2 * R) / decel, rel=1e-9)
+    v0 = 2.0
+    follow = scene.simulate(speed=v0, side=0.0, follow=0.5)
+    t_roll = roll_event(follow)
+    assert t_roll == pytest.approx(2 * 0.25 * v0 / (7 * MU_S * G), rel=1e-9)
+    assert follow.stats.time_to_rest == pytest.approx(t_roll + 7.5 / 7 * v0 / (MU_R * G), rel=1e-9)
