@@ -3,6 +3,11 @@
 # of the tree, rebuild, run the release test suite, and report which mutants the tests kill.
 #
 #   bash tools/mutants.sh [LIST]          (LIST default tools/mutants.txt)
+#   bash tools/mutants.sh --generate [--diff REF] [--sample N] [--seed S] [--under DIR...]
+#       the mutants made mechanically by tools/mutants-gen.py (flipped comparisons and signs,
+#       off-by-one indices, swapped arguments, dropped terms, nudged constants) over the lines
+#       `git diff REF` touches and N lines sampled from the rest; best with MUTANTS_QUICK=1
+#       (each mutant against its module's suites). A mutant of python/ is judged by pytest.
 #
 # The real tree is never touched: the tracked and untracked (not ignored) files are copied into a
 # temporary folder, built there once (the optimised flavour only), and the suite is run once
@@ -28,6 +33,13 @@
 # build, 2 on bad usage or when the unmutated tree fails.
 set -uo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
+if [ "${1:-}" = "--generate" ]; then
+    shift
+    generated=$(mktemp "${TMPDIR:-/tmp}/breakshot-generated.XXXXXX")
+    python3 "$top/tools/mutants-gen.py" "$@" > "$generated" || { echo "mutants: the generator failed" >&2; exit 2; }
+    echo "mutants: $(grep -c '^@ ' "$generated") generated mutants ($generated)" >&2
+    set -- "$generated"
+fi
 list=${1:-$top/tools/mutants.txt}
 [ -f "$list" ] || { echo "mutants: $list: no such list" >&2; exit 2; }
 command -v perl > /dev/null || { echo "mutants: perl is missing" >&2; exit 2; }
@@ -76,7 +88,13 @@ done | tar --null -T - -cf -) | tar -xf - -C "$tree"
 echo "mutants: scratch copy in $tree; building" >&2
 
 build() { nice make -C "$tree" --no-print-directory -j"$jobs" build build/bin/breakshot-tests > "$work/build.log" 2>&1; }
-suite() { # [GLOB]
+suite() { # [GLOB]; the glob "python" runs pytest over the scratch tree's package
+    if [ "${1:-}" = python ]; then
+        (cd "$tree" && PYTHONPATH=$tree/build/python PYTHONDONTWRITEBYTECODE=1 BREAKSHOT_BIN=$tree/build/bin \
+            BREAKSHOT_TOP=$tree timeout --kill-after=30 "$limit" nice /usr/bin/python3 -m pytest -q -x python/tests) \
+            > "$work/suite.log" 2>&1
+        return
+    fi
     local args=(-j"$jobs") f=${1:-$filter}
     [ -n "$f" ] && args+=(--filter "$f")
     (cd "$tree" && BREAKSHOT_BIN=$tree/build/bin BREAKSHOT_TOP=$tree \
@@ -90,7 +108,7 @@ if [ -n "${MUTANTS_QUICK:-}" ]; then
     # the union of the selected mutants' suites
     globs=""
     for ((i = 0; i < n; i++)); do
-        selected "${ids[$i]}" && [ -n "${quicks[$i]}" ] && globs+="${globs:+|}${quicks[$i]}"
+        selected "${ids[$i]}" && [ -n "${quicks[$i]}" ] && [ "${quicks[$i]}" != python ] && globs+="${globs:+|}${quicks[$i]}"
     done
     [ -n "$globs" ] && filter="@($globs)"
 fi
@@ -142,7 +160,13 @@ for i in "${order[@]}"; do
                 outcome=build-error
                 killers=$(grep -m1 -E 'error' "$work/build.log" | cut -c1-120)
             else
-                if [ -n "${MUTANTS_QUICK:-}" ] && [ -n "${quicks[$i]}" ]; then suite "@(${quicks[$i]})"; else suite; fi
+                if [ "${quicks[$i]}" = python ]; then
+                    suite python
+                elif [ -n "${MUTANTS_QUICK:-}" ] && [ -n "${quicks[$i]}" ]; then
+                    suite "@(${quicks[$i]})"
+                else
+                    suite
+                fi
                 rc=$?
                 if grep -q 'pattern error\|Tested: 0 ' "$work/suite.log"; then
                     outcome=no-test
@@ -153,8 +177,8 @@ for i in "${order[@]}"; do
                     outcome=timeout
                 else
                     outcome=killed
-                    killers=$(grep -E '^\[FAIL\] ' "$work/suite.log" | sed 's/^\[FAIL\] //; s/: .*//' | sort -u | head -3 |
-                              paste -sd ' ' -)
+                    killers=$(grep -E '^\[FAIL\] |^FAILED ' "$work/suite.log" | sed 's/^\[FAIL\] //; s/^FAILED //; s/: .*//; s/ - .*//' |
+                              sort -u | head -3 | paste -sd ' ' -)
                     [ -n "$killers" ] || killers="exit $rc"
                 fi
             fi

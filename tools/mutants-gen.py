@@ -1,0 +1,229 @@
+#!/usr/bin/env python3
+"""mutants-gen.py — generate one-line mutants mechanically, in tools/mutants.txt's format, for
+tools/mutants.sh (`bash tools/mutants.sh --generate [options]`).
+
+    python3 tools/mutants-gen.py [--diff REF] [--sample N] [--seed S] [--under DIR ...]
+
+--diff REF   every line that `git diff REF` adds or changes in the C, C++ and Python sources
+             (the lines a change touches), one mutant per line where an operator applies
+--sample N   plus N lines drawn at random (seeded: the same list for the same tree and seed) from
+             the rest of the files under --under (default common render lib python)
+
+The operators, tried in a random order per line, the first that applies taken (so one mutant a
+line): flip a comparison (< <= > >= == !=), flip a sign (+ -), an index off by one ([i] -> [i + 1]),
+swap the first two arguments of a call whose arguments are plain names (same-type arguments
+swapped, the compiler keeping what type-checks), drop a term (a + b -> a), nudge a constant
+(a float literal by 1%, an integer by one). Lines that are comments, preprocessor lines, or hold a
+string literal are skipped (a mutated message is no test's concern). Each mutant names the
+suites that should kill it (`? GLOB`, for MUTANTS_QUICK=1), from its file's module; a Python
+mutant is judged by pytest instead (mutants.sh).
+"""
+import argparse
+import os
+import random
+import re
+import subprocess
+import sys
+
+TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+EXTS = (".c", ".cpp", ".h", ".py")
+
+# the Criterion suites of each module (MUTANTS_QUICK=1); the first match wins
+SUITES = [
+    ("common/image_io", "image_io_*/*|hostile_api/*|api_contract/*"),
+    ("common/fileio", "fileio/*|hostile_api/*"),
+    ("common/traj", "traj_*/*|hostile_api/*|api/*"),
+    ("common/table", "table_*/*|survivors/*|sim_pocket/*"),
+    ("common/shutter", "camera/*"),
+    ("common/", "scene*/*|hostile*/*|api/*"),
+    ("render/sensor", "camera/*"),
+    ("render/video", "camera/*|api_contract/*"),
+    ("render/main", "render_cli/*"),
+    ("render/", "render*/*|camera/*"),
+    ("lib/", "api*/*|hostile_api/*|camera/*"),
+    ("python/", "python"),
+]
+
+CMP = [("<=", ">"), (">=", "<"), ("==", "!="), ("!=", "=="), ("<", ">="), (">", "<=")]
+
+
+def suites(path):
+    for prefix, glob in SUITES:
+        if path.startswith(prefix):
+            return glob
+    return "*"
+
+
+def code_line(line, py):
+    s = line.strip()
+    if not s or '"' in s or "'" in s and py:
+        return False
+    if py:
+        return not s.startswith(("#", "import ", "from ", "def ", "class ", "@"))
+    return not s.startswith(("//", "/*", "*", "#")) and "'" not in s
+
+
+def op_compare(line, rng):
+    # a comparison with spaces around it (the house style): not <<, >>, ->, <= in templates
+    sites = [(m.start(), m.group(1)) for m in re.finditer(r" (<=|>=|==|!=|<|>) ", line)]
+    if not sites:
+        return None
+    at, op = rng.choice(sites)
+    new = dict(CMP)[op]
+    return line[:at] + " " + new + " " + line[at + len(op) + 2:], "flipped %s to %s" % (op, new)
+
+
+def op_sign(line, rng):
+    sites = [(m.start(), m.group(1)) for m in re.finditer(r" ([+-]) (?=[\w(])", line)]
+    if not sites:
+        return None
+    at, op = rng.choice(sites)
+    new = "-" if op == "+" else "+"
+    return line[:at] + " " + new + " " + line[at + 3:], "sign %s to %s" % (op, new)
+
+
+def op_index(line, rng):
+    sites = list(re.finditer(r"\[(\w+)\]", line))
+    sites = [m for m in sites if not m.group(1).isupper() and not m.group(1).isdigit()]  # not an array size
+    if not sites:
+        return None
+    m = rng.choice(sites)
+    return line[:m.start()] + "[%s + 1]" % m.group(1) + line[m.end():], "index [%s] off by one" % m.group(1)
+
+
+def op_swap(line, rng):
+    sites = list(re.finditer(r"\b(\w+)\((\w+), (\w+)([,)])", line))
+    sites = [m for m in sites if m.group(1) not in ("if", "for", "while", "switch", "return", "sizeof")
+             and m.group(2) != m.group(3) and not m.group(2).isdigit() and not m.group(3).isdigit()]
+    if not sites:
+        return None
+    m = rng.choice(sites)
+    new = "%s(%s, %s%s" % (m.group(1), m.group(3), m.group(2), m.group(4))
+    return line[:m.start()] + new + line[m.end():], "swapped %s's arguments %s, %s" % (m.group(1), m.group(2), m.group(3))
+
+
+def op_drop(line, rng):
+    sites = list(re.finditer(r" [+-] ([\w.]+(?:\[[\w ]+\])?)(?=[ ;),])", line))
+    if not sites:
+        return None
+    m = rng.choice(sites)
+    return line[:m.start()] + line[m.end():], "dropped the term %s" % m.group(0).strip()
+
+
+def op_nudge(line, rng):
+    sites = [m for m in re.finditer(r"(?<![\w.\[])(\d+\.\d+(?:e-?\d+)?|[1-9]\d*)(?![\w.\]])", line)]
+    if not sites:
+        return None
+    m = rng.choice(sites)
+    v = m.group(1)
+    if "." in v or "e" in v:
+        new = repr(float(v) * 1.01)
+    else:
+        new = str(int(v) + 1)
+    return line[:m.start()] + new + line[m.end():], "constant %s to %s" % (v, new)
+
+
+OPS = [op_compare, op_sign, op_index, op_swap, op_drop, op_nudge]
+
+
+def mutate(line, rng):
+    ops = OPS[:]
+    rng.shuffle(ops)
+    for op in ops:
+        r = op(line, rng)
+        if r and r[0] != line:
+            return r
+    return None
+
+
+def touched_lines(ref):
+    out = subprocess.run(["git", "-C", TOP, "diff", "-U0", ref, "--"] + ["*" + e for e in EXTS],
+                         capture_output=True, text=True, check=True).stdout
+    got, path = {}, None
+    for l in out.splitlines():
+        if l.startswith("+++ "):
+            path = l[6:] if l.startswith("+++ b/") else None
+        elif l.startswith("@@") and path:
+            m = re.search(r"\+(\d+)(?:,(\d+))?", l)
+            start, count = int(m.group(1)), int(m.group(2) or 1)
+            got.setdefault(path, set()).update(range(start, start + count))
+    return got
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--diff")
+    ap.add_argument("--sample", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--under", nargs="*", default=["common", "render", "lib", "python/breakshot"])
+    ap.add_argument("--max", type=int, default=0, help="at most this many of the changed lines (seeded choice)")
+    a = ap.parse_args()
+    rng = random.Random(a.seed)
+    picks = []  # (path, lineno)
+    seen = set()
+    if a.diff:
+        for path, lines in sorted(touched_lines(a.diff).items()):
+            if path.startswith(("tests/", "include/", "tools/")) or "/tests/" in path or not path.endswith(EXTS):
+                continue
+            for n in sorted(lines):
+                picks.append((path, n))
+                seen.add((path, n))
+    if a.max and len(picks) > a.max:
+        # keep a seeded choice of a.max lines (every line a mutant the operators can make)
+        ok = []
+        for path, n in picks:
+            with open(os.path.join(TOP, path), encoding="utf-8", errors="replace") as f:
+                lines = f.read().split("\n")
+            if n <= len(lines) and code_line(lines[n - 1], path.endswith(".py")) and \
+                    sum(1 for l in lines if lines[n - 1] in l) == 1 and mutate(lines[n - 1], random.Random(n)):
+                ok.append((path, n))
+        rng.shuffle(ok)
+        picks = sorted(ok[:a.max])
+        seen = set(picks)
+    if a.sample:
+        pool = []
+        for d in a.under:
+            for root, _, names in os.walk(os.path.join(TOP, d)):
+                for nm in sorted(names):
+                    if nm.endswith(EXTS):
+                        rel = os.path.relpath(os.path.join(root, nm), TOP)
+                        with open(os.path.join(TOP, rel), encoding="utf-8", errors="replace") as f:
+                            for n, l in enumerate(f, 1):
+                                if (rel, n) not in seen and code_line(l, rel.endswith(".py")):
+                                    pool.append((rel, n))
+        pool.sort()
+        rng.shuffle(pool)
+        picks += pool[:a.sample * 3]  # some lines have no operator or no unique text
+        sample_left = a.sample
+    print("# generated by tools/mutants-gen.py %s" % " ".join(sys.argv[1:]))
+    k = 0
+    texts = {}
+    for path, n in picks:
+        if path not in texts:
+            with open(os.path.join(TOP, path), encoding="utf-8", errors="replace") as f:
+                texts[path] = f.read().split("\n")
+        lines = texts[path]
+        if n > len(lines):
+            continue
+        line = lines[n - 1]
+        from_diff = (path, n) in seen
+        if not from_diff and a.sample and sample_left <= 0:
+            break
+        if not code_line(line, path.endswith(".py")):
+            continue
+        if sum(1 for l in lines if line in l) != 1:  # mutants.sh needs the text once
+            continue
+        r = mutate(line, rng)
+        if not r:
+            continue
+        k += 1
+        if not from_diff:
+            sample_left -= 1
+        print("@ g%d %s %s (line %d%s)" % (k, path, r[1], n, ", changed" if from_diff else ", sampled"))
+        print("- " + line)
+        print("+ " + r[0])
+        print("? " + suites(path))
+
+
+if __name__ == "__main__":
+    main()
