@@ -27,6 +27,7 @@ import sys
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 EXTS = (".c", ".cpp", ".h", ".py")
+SAMPLED = (".c", ".cpp", ".py")  # a sampled header would rebuild everything: not sampled
 
 # the Criterion suites of each module (MUTANTS_QUICK=1); the first match wins
 SUITES = [
@@ -185,7 +186,7 @@ def main():
         for d in a.under:
             for root, _, names in os.walk(os.path.join(TOP, d)):
                 for nm in sorted(names):
-                    if nm.endswith(EXTS):
+                    if nm.endswith(SAMPLED):
                         rel = os.path.relpath(os.path.join(root, nm), TOP)
                         with open(os.path.join(TOP, rel), encoding="utf-8", errors="replace") as f:
                             for n, l in enumerate(f, 1):
