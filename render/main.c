@@ -364,10 +364,7 @@ int main(int argc, char **argv)
                 fabs(d.open) <= BS_MAX_TIME ? last_open : d.open, fabs(d.open) <= BS_MAX_TIME ? " in the last frame" : "",
                 BS_MAX_TIME, BS_MAX_TIME);
         rc = 2;
-    } else if (rc == 0 && !(d.shutter >= 0 && d.shutter <= BS_MAX_TIME)) {
-        fprintf(stderr, PROG ": the shutter %g s is not a length of time in [0, %g] s\n", d.shutter, BS_MAX_TIME);
-        rc = 2;
-    }
+    } /* the shutter's range is bs_render's to check: it refuses before any work */
     /* a video: its encoder is opened now, before anything is rendered */
     const char *video_path = NULL;
     bs_video *video = NULL;
