@@ -458,7 +458,7 @@ Test(api_contract, every_exported_function_survives_a_null_for_each_pointer)
     cr_expect_eq(missing, 0, "%d exported functions have no probe", missing);
     fixture_make();
     for (size_t k = 0; k < NPROBES; k++) {
-        fprintf(stderr, "api_contract: probing %s\n", probes[k].name); /* the last line names a crash */
+        cr_log_info("probing %s", probes[k].name); /* with --verbose, the last line names a crash */
         probes[k].probe();
     }
     fixture_free();
