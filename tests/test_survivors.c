@@ -1,7 +1,7 @@
 /* test_survivors.c — direct checks for what issue 22's independent mutants found unguarded: the
  * drop circle of every pocket, checked against its definition (common/table.c: it touches the
- * axis at the shelf depth and passes through both jaws' back ends, its centre on the axis), not
- * only through the balls that fall. */
+ * axis at the shelf depth, has the table's hole radius and takes in both jaws' back ends, its
+ * centre on the axis), not only through the balls that fall. */
 #include <criterion/criterion.h>
 #include <math.h>
 
@@ -34,11 +34,13 @@ Test(survivors, drop_circle_centre_from_its_definition)
             const vec3 mc = v3(p->centre.x - mid.x, p->centre.y - mid.y, 0);
             cr_assert_float_eq(mc.x * p->axis.y - mc.y * p->axis.x, 0.0, 1e-12, "pocket %d: centre off the axis", k);
             cr_assert_float_eq(mc.x * p->axis.x + mc.y * p->axis.y, shelf + p->radius, 1e-12, "pocket %d", k);
-            /* it touches the axis at the shelf depth and passes through both back ends */
+            /* the hole of the table's radius (TP 3.6 / 3.5), touching the axis at the shelf depth,
+             * and taking in both jaws' back ends, so that the throat opens onto the hole */
+            cr_assert_float_eq(p->radius, p->corner ? t.corner_hole : t.side_hole, 1e-15, "pocket %d: radius", k);
             const vec3 edge = v3(mid.x + shelf * p->axis.x, mid.y + shelf * p->axis.y, 0);
             cr_assert_float_eq(dist(p->centre, edge), p->radius, 1e-12, "pocket %d: the drop edge", k);
-            cr_assert_float_eq(dist(p->centre, p->back_a), p->radius, 1e-12, "pocket %d: back end a", k);
-            cr_assert_float_eq(dist(p->centre, p->back_b), p->radius, 1e-12, "pocket %d: back end b", k);
+            cr_assert_lt(dist(p->centre, p->back_a), p->radius, "pocket %d: back end a outside the hole", k);
+            cr_assert_lt(dist(p->centre, p->back_b), p->radius, "pocket %d: back end b outside the hole", k);
         }
     }
 }
