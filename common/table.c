@@ -26,8 +26,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#define TABLE_PI 3.14159265358979323846
-#define TABLE_DEG (TABLE_PI / 180.0)
+#define TABLE_DEG (PI / 180.0)
 
 void table_defaults(scene_table *t)
 {
@@ -303,7 +302,7 @@ int table_rack_positions(const scene_table *t, const scene_rack *r, double radiu
         for (int i = 0; i < n; i++) {
             for (int attempt = 0; attempt < 64; attempt++) {
                 double rad = r->jitter * sqrt(uniform01(&state));
-                double ang = 2.0 * 3.14159265358979323846 * uniform01(&state);
+                double ang = 2.0 * PI * uniform01(&state);
                 vec3 c = v3(centres[i].x + rad * cos(ang), centres[i].y + rad * sin(ang), radius);
                 int ok = 1;
                 for (int j = 0; j < n && ok; j++) {

@@ -21,14 +21,11 @@
 #include <math.h>
 
 #include "image_io.h"
+#include "rng.h"
+#include "vec.h"
 
-static uint64_t mix64(uint64_t x)
-{
-    x += 0x9e3779b97f4a7c15ULL;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-    return x ^ (x >> 31);
-}
+/* common/rng.h's SplitMix64 hash */
+static uint64_t mix64(uint64_t x) { return splitmix64_hash(x); }
 
 typedef struct {
     uint64_t s;
@@ -37,11 +34,7 @@ typedef struct {
 /* uniform in (0, 1): 53 bits, never 0 */
 static double next01(stream *r)
 {
-    r->s += 0x9e3779b97f4a7c15ULL;
-    uint64_t z = r->s;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
+    uint64_t z = splitmix64_next(&r->s);
     return ((double)(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
 }
 
@@ -99,7 +92,7 @@ double sensor_poisson(double lambda, uint64_t key)
 static double normal_stream(stream *r)
 {
     double u1 = next01(r), u2 = next01(r);
-    return sqrt(-2.0 * log(u1)) * cos(2.0 * M_PI * u2);
+    return sqrt(-2.0 * log(u1)) * cos(2.0 * PI * u2);
 }
 
 double sensor_normal(uint64_t key)

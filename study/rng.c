@@ -16,7 +16,7 @@
 double st_uniform01(uint64_t seed, uint64_t job, uint64_t k)
 {
     uint64_t state = splitmix64_hash(splitmix64_hash(seed) ^ job);
-    uint64_t x = splitmix64_hash(state + k * 0x9E3779B97F4A7C15ull);
+    uint64_t x = splitmix64_hash(state + k * SPLITMIX64_GAMMA);
     return (double)(x >> 11) * 0x1.0p-53;
 }
 

@@ -37,11 +37,11 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "rng.h"
 #include "sim.h"
 #include "studies.h"
 #include "table.h"
 
-#define PI 3.14159265358979323846
 #define R SCENE_BALL_RADIUS
 #define D_MAX 0.09   /* m, |d| scanned */
 #define D_STEP 0.0005 /* m */
@@ -318,13 +318,7 @@ static void study(const char *dir)
 
 /* ---- balls pocketed per break --------------------------------------------------------------------- */
 
-static uint64_t mix(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
+static uint64_t mix(uint64_t *s) { return splitmix64_next(s); } /* common/rng.h */
 
 static double u01(uint64_t *s) { return (double)(mix(s) >> 11) * 0x1.0p-53; }
 

@@ -24,6 +24,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "rng.h"
 #include "sim.h"
 #include "studies.h"
 
@@ -55,7 +56,7 @@ typedef struct {
 
 static void one_random_break(uint64_t k, tally *out)
 {
-    uint64_t s = 0x9E3779B97F4A7C15ull * (k + 1);
+    uint64_t s = SPLITMIX64_GAMMA * (k + 1);
     for (int i = 0; i < 4; i++) urand(&s);
     double speed = 16.0 * urand(&s);
     double cx = -0.64 - 0.5 * urand(&s), cy = 0.5 * urand(&s) - 0.25;

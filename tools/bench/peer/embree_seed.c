@@ -22,6 +22,8 @@
 
 #include <embree3/rtcore.h>
 
+#include "../../../common/rng.h" /* SplitMix64, the project's one (this program is outside the build's -I) */
+
 #define W 450
 #define H 300
 #define SIDE 12
@@ -30,7 +32,7 @@
 #define STEPS 11
 #define NB 16
 #define R 0.028575
-#define PI 3.14159265358979323846
+#define PI 3.14159265358979323846 /* common/vec.h's, which this standalone peer cannot include: its v3 is a type */
 
 typedef struct { double x, y, z; } v3;
 static v3 mk(double x, double y, double z) { v3 v = {x, y, z}; return v; }
@@ -61,13 +63,7 @@ static RTCScene scene;
 static const v3 cloth = {0.05, 0.25, 0.1}, env = {0.08, 0.08, 0.09}, light = {12, 12, 11.5};
 static const double lx = 0.0, ly = 0.0, lz = 1.6, lsx = 1.2, lsy = 0.6;
 
-static uint64_t mix(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
+static uint64_t mix(uint64_t *s) { return splitmix64_next(s); }
 static double u01(uint64_t *s) { return (double)(mix(s) >> 11) * 0x1.0p-53; }
 
 static int hit(v3 o, v3 d, double time, double tfar, struct RTCRayHit *rh)
