@@ -1168,7 +1168,7 @@ void scene_defaults(scene *s)
     scene_physics_defaults(&s->physics);
     s->rack = (scene_rack){.kind = SCENE_RACK_NONE, .seed = 1};
     s->shot = (scene_shot){.present = 0};
-    s->sim = (scene_sim){.until = 60.0, .keyframe_tolerance = 1e-4};
+    s->sim = (scene_sim){.until = 60.0, .keyframe_tolerance = SCENE_DEFAULT_KEY_TOL};
 }
 
 void scene_free(scene *s)

@@ -57,6 +57,9 @@ extern "C" {
 #define SCENE_MAX_MASS 10.0          /* kg */
 #define SCENE_MAX_MU 2.0             /* friction coefficients, mu_roll included */
 #define SCENE_MAX_SPIN_DECEL 1000.0  /* rad/s^2 */
+#define SCENE_DEFAULT_DT 1e-4        /* s, the fixed-step integrator's step (not a scene key) */
+#define SCENE_MIN_DT 1e-9            /* s: 60 s at 1 ns is already 6e10 steps */
+#define SCENE_DEFAULT_KEY_TOL 1e-4   /* m, keyframe tolerance: sim.keyframe_tolerance's default */
 #define SCENE_MIN_KEY_TOL 1e-7       /* m, keyframe tolerance */
 #define SCENE_MAX_KEY_TOL 0.01       /* m */
 #define SCENE_MAX_ANGLE 360.0        /* degrees, |aim| and |orientation angle| */

@@ -478,7 +478,7 @@ BS_API bs_sim_def bs_sim_def_default(const bs_scene *h)
     if (!h) return d; /* no scene: all zero (bs_simulate refuses its tolerance) */
     const scene *s = &h->s;
     d.integrator = BS_INTEGRATOR_EVENT;
-    d.dt = 1e-4;
+    d.dt = SCENE_DEFAULT_DT;
     d.until = s->sim.until;
     d.keyframe_tolerance = s->sim.keyframe_tolerance;
     d.shot = (bs_shot){.present = s->shot.present,

@@ -145,9 +145,9 @@ BS_API bs_status bs_settings_apply(const bs_scene *s, const bs_settings *st, lon
     if (g & BS_SET_OPEN) d.open = st->open;
     if (g & BS_SET_SHUTTER) d.shutter = st->shutter;
     if (g & BS_SET_SHUTTER_ANGLE)
-        d.shutter = st->shutter_angle_deg / (360.0 * fps); /* as scene_shutter_from_angle: exact for whole rates */
+        d.shutter = scene_shutter_from_angle(st->shutter_angle_deg, fps);
     else if (!(g & BS_SET_SHUTTER) && info.shutter_angle > 0 && fps != info.fps)
-        d.shutter = info.shutter_angle / (360.0 * fps); /* the scene's angle at another frame rate */
+        d.shutter = scene_shutter_from_angle(info.shutter_angle, fps); /* the scene's angle at another rate */
     if (g & BS_SET_READOUT) d.readout = st->readout;
     if (g & BS_SET_SPP) d.spp = st->spp;
     if (g & BS_SET_SIZE) d.width = st->width, d.height = st->height;

@@ -24,13 +24,12 @@
 #include "breakshot/breakshot.h"
 #include "fileio.h"
 #include "number.h"
+#include "scene.h" /* SCENE_DEFAULT_DT, SCENE_MIN_DT */
 
 #ifndef BREAKSHOT_VERSION
 #define BREAKSHOT_VERSION "unknown"
 #endif
 
-/* The fixed-step integrator's smallest step (sim/sim.h: SIM_STEP_DT_MIN). */
-#define DT_MIN 1e-9
 
 static void usage(FILE *fp)
 {
@@ -97,7 +96,7 @@ int main(int argc, char **argv)
     };
     const char *out = NULL, *events = NULL, *final = NULL;
     bs_integrator integ = BS_INTEGRATOR_EVENT;
-    double dt = 1e-4, tol = -1.0, until = -1.0;
+    double dt = SCENE_DEFAULT_DT, tol = -1.0, until = -1.0;
     int c;
     opterr = 0;
     /* "-": non-options come back in order (code 1), so every argument is checked in the order the
@@ -119,7 +118,7 @@ int main(int argc, char **argv)
             break;
         case 'd':
             if (parse_num(optarg, &dt, 0)) return bad_usage("--dt: '%s' is not a positive number of seconds", optarg);
-            if (dt < DT_MIN)
+            if (dt < SCENE_MIN_DT)
                 return bad_usage("--dt: %s s is below the smallest step, 1e-9 s (60 s would take 6e10 steps)", optarg);
             break;
         case 'k':

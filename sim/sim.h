@@ -73,8 +73,8 @@ typedef enum {
 #define SIM_MAX_EVENTS 1000000L
 #define SIM_MAX_OUTPUT_BYTES TRAJ_MAX_OUTPUT_BYTES /* common/traj.h: the writers enforce it */
 
-/* The fixed-step integrator refuses steps below this (s): 60 s at 1 ns is already 6e10 steps. */
-#define SIM_STEP_DT_MIN 1e-9
+/* The fixed-step integrator refuses steps below this (s): common/scene.h, which the programs see. */
+#define SIM_STEP_DT_MIN SCENE_MIN_DT
 
 typedef enum { SIM_INTEGRATOR_EVENT = 0, SIM_INTEGRATOR_STEP = 1 } sim_integrator;
 

@@ -37,7 +37,7 @@ sim_world_def sim_default_world_def(void)
     memset(&d, 0, sizeof d);
     table_defaults(&d.table);
     sim_default_physics(&d.physics);
-    d.keyframe_tolerance = 1e-4;
+    d.keyframe_tolerance = SCENE_DEFAULT_KEY_TOL;
     d.record_keys = 1;
     d.record_events = 1;
     return d;

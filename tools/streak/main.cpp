@@ -20,6 +20,7 @@ extern "C" {
 #include "fileio.h"
 #include "media/media.h"
 #include "number.h"
+#include "scene.h" /* scene_shutter_from_angle */
 }
 
 static void usage(FILE *f)
@@ -71,7 +72,8 @@ static int run(int argc, char **argv)
 {
     const char *scene_path = nullptr, *traj_path = nullptr, *plate_path = nullptr, *json = nullptr, *csv = nullptr,
                *overlay = nullptr;
-    double open = NAN, shutter = NAN, tol = 0.5;
+    double open = NAN, shutter = NAN, tol = 0.0;
+    bool tol_given = false; /* else bs_streak_def_default's */
     bool quiet = false, timing = false, allow_inconclusive = false, box = false;
     double angle = NAN, fps = NAN, readout = NAN;
     static const option longopts[] = {{"scene", required_argument, 0, 's'},
@@ -118,6 +120,7 @@ static int run(int argc, char **argv)
             /* its range is the C API's (bs_streak_def.tolerance), which says so */
             if (!parse_num(optarg, &v)) return bad("--tolerance: not a number: '%s'", optarg);
             tol = v;
+            tol_given = true;
             break;
         case 'G':
             if (!parse_num(optarg, &angle) || !(angle > 0 && angle <= 360))
@@ -209,12 +212,11 @@ static int run(int argc, char **argv)
     if (!std::isnan(shutter)) d.shutter = shutter;
     if (!std::isnan(angle)) {
         if (!std::isnan(shutter)) return bad("%s: give either --shutter or --shutter-angle, not both", image_path);
-        /* angle / (360 fps), as scene_shutter_from_angle: exact for whole frame rates */
-        d.shutter = angle / (360.0 * (std::isnan(fps) ? info.fps : fps));
+        d.shutter = scene_shutter_from_angle(angle, std::isnan(fps) ? info.fps : fps);
     }
     d.box_shutter = box;
     if (!std::isnan(readout)) d.readout = readout;
-    d.tolerance = tol;
+    if (tol_given) d.tolerance = tol;
     std::unique_ptr<bs_streak_report> rep(new (std::nothrow) bs_streak_report);
     if (!rep) return bad("%s", "out of memory") - 1;
     const auto t_analyse = clock::now();

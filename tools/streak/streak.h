@@ -36,6 +36,7 @@ extern "C" {
 /* The tolerance's range, px (the flag's, the C API's and Python's): a streak measured to better
  * than a thousandth of a pixel is beyond any method here (their 1 sigma is 0.01-0.1 px), and a
  * tolerance of more than 100 px passes a ball that is not where the trajectory puts it. */
+#define STREAK_DEFAULT_TOLERANCE 0.5 /* streak_default_options, bs_streak_def_default, the flag */
 #define STREAK_MIN_TOLERANCE 1e-3
 #define STREAK_MAX_TOLERANCE 100.0
 

@@ -135,7 +135,7 @@ extern "C" streak_options streak_default_options(void)
     streak_options o;
     o.open = 0.0;
     o.shutter = 0.5;
-    o.tolerance = 0.5;
+    o.tolerance = STREAK_DEFAULT_TOLERANCE;
     o.nsamples = 1024;
     o.plate = nullptr;
     memset(&o.curve, 0, sizeof o.curve);
