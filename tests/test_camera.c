@@ -67,7 +67,7 @@ static char *overhead_scene(const char *dir, const char *name, int w, int h, int
 /* Image speed of the ball of overhead_scene, px/s: f u / Z with Z the depth of its centre. */
 static double overhead_speed(int h, double speed)
 {
-    double f = 0.5 * h / tan(10.0 * M_PI / 180.0);
+    double f = 0.5 * h / tan(10.0 * PI / 180.0);
     return f * speed / (1.5 - SCENE_BALL_RADIUS);
 }
 
@@ -447,7 +447,7 @@ Test(camera, noisy_jpeg_video_frames_through_the_plate)
         const streak_result *b = ball1(r);
         cr_assert(b->from_plate && b->profile.applicable, "%s", b->reason);
         /* the projection at open and close (the ball crosses y = 0.01 m at 4 m/s) */
-        double f_px = 0.5 * H / tan(10.0 * M_PI / 180.0), z = 1.5 - SCENE_BALL_RADIUS;
+        double f_px = 0.5 * H / tan(10.0 * PI / 180.0), z = 1.5 - SCENE_BALL_RADIUS;
         double xs = 0.5 * W + f_px * 4.0 * open / z, xe = 0.5 * W + f_px * 4.0 * (open + 1.0 / 60.0) / z;
         cr_assert_leq(fabs(b->measured.start[0] - xs), 3.0 * b->sigma_px, "frame %d: start %g vs %g +- %g", f,
                       b->measured.start[0], xs, b->sigma_px);

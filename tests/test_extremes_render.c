@@ -78,7 +78,7 @@ static void top_camera(scene *s, double H, double fov_deg)
     s->camera.eye = v3(0, 0, H + R);
     s->camera.look_at = v3(0, 0, R);
     s->camera.up = v3(0, 1, 0);
-    s->camera.fov = fov_deg * M_PI / 180.0;
+    s->camera.fov = fov_deg * PI / 180.0;
 }
 
 /* Area of the silhouette of a ball of radius R at distance D on the optical axis, px^2: a circle
@@ -87,7 +87,7 @@ static double silhouette_area(const scene *s, double D)
 {
     double f = 0.5 * s->camera.height / tan(0.5 * s->camera.fov);
     double r = f * tan(asin(R / D));
-    return M_PI * r * r;
+    return PI * r * r;
 }
 
 static double max_abs_diff(const float *a, const float *b, size_t n)
@@ -313,7 +313,7 @@ Test(extremes_distance, camera_1e4_m_away)
     tu_scene(&s, 64, 48, 64);
     const double D = 1e4;
     s.camera.eye = v3(0, -D, 0.0);
-    s.camera.eye.z = D * tan(10.0 * M_PI / 180.0); /* looking down at 10 degrees */
+    s.camera.eye.z = D * tan(10.0 * PI / 180.0); /* looking down at 10 degrees */
     s.camera.look_at = v3(0, 0, R);
     s.camera.up = v3(0, 0, 1);
     double f = 6.0 * D / R; /* px: a ball radius of about 6 px */
@@ -331,7 +331,7 @@ Test(extremes_distance, camera_1e4_m_away)
     double sum = cov_sum(&a, 0, &cx, &cy);
     cr_expect(fabs(cx - px) < 0.05 && fabs(cy - py) < 0.05, "centroid (%g, %g), pinhole (%g, %g)", cx, cy, px, py);
     double dist = v3_len(v3_sub(c, s.camera.eye));
-    double area = M_PI * pow(m.focal * tan(asin(R / dist)), 2);
+    double area = PI * pow(m.focal * tan(asin(R / dist)), 2);
     cr_expect(fabs(sum - area) < 0.02 * area, "coverage %g px^2, silhouette %g px^2", sum, area);
     render_image_free(&a);
     scene_free(&s);

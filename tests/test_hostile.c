@@ -229,7 +229,7 @@ static const char *runaway = "table: {kind: cloth}\n"
 Test(hostile_caps, a_run_beyond_the_key_cap_stops_cleanly)
 {
     double v = 5.0 / 7.0 * 50.0, R = 0.001, omega = v / R;
-    double keys = (v / (0.01 * 9.81)) / (0.9 * 0.5 * M_PI / omega);
+    double keys = (v / (0.01 * 9.81)) / (0.9 * 0.5 * PI / omega);
     cr_assert_gt(keys, (double)SIM_MAX_KEYS, "the scene must need more keys than the cap (%g)", keys);
     scene s;
     char err[512];
@@ -394,7 +394,7 @@ Test(hostile_numbers, messages_in_scenes_and_trajectories)
     scene s;
     char err[512];
     cr_assert_eq(scene_load_string(text, strlen(text), "long.yaml", &s, err, sizeof err), 0, "%s", err);
-    cr_expect(s.camera.fov == 30.0 * M_PI / 180.0);
+    cr_expect(s.camera.fov == 30.0 * PI / 180.0);
     scene_free(&s);
     n = snprintf(text, sizeof text, "camera: {fov: 0.");
     memset(text + n, '0', 196);

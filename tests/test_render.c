@@ -182,7 +182,7 @@ Test(render_image, blur_conserves_coverage)
     s.camera.eye = v3(0, 0, H + R);
     s.camera.look_at = v3(0, 0, R);
     s.camera.up = v3(0, 1, 0);
-    s.camera.fov = 12.0 * M_PI / 180.0;
+    s.camera.fov = 12.0 * PI / 180.0;
     tu_ball_static(&s, 2, v3(0, 0, R));
     render_opts o = render_default_opts(&s);
     o.coverage = 1;
@@ -190,7 +190,7 @@ Test(render_image, blur_conserves_coverage)
     render_image st = render_or_die(&s, o);
     double f = 0.5 * 64 / tan(0.5 * s.camera.fov);
     double rpx = f * tan(asin(R / H));
-    double area = M_PI * rpx * rpx;
+    double area = PI * rpx * rpx;
     double a0 = coverage_sum(&st, 0, NULL, NULL);
     cr_expect(fabs(a0 - area) < 0.01 * area, "static coverage %g px^2, silhouette %g px^2", a0, area);
 
@@ -234,7 +234,7 @@ Test(render_image, projected_centre_lands_where_the_pinhole_says)
         s.camera.eye = v3(0, 0, 1);
         s.camera.look_at = v3(0, 1, 1);
         s.camera.up = v3(0, 0, 1);
-        s.camera.fov = M_PI / 2;
+        s.camera.fov = PI / 2;
         tu_ball_static(&s, 5, v3(pts[k][0], pts[k][1], pts[k][2]));
         s.balls[0].radius = 0.1;
         render_opts o = render_default_opts(&s);
@@ -407,7 +407,7 @@ Test(render_texture, numbers_read_the_right_way_round_on_both_sides)
     char err[256];
     cr_assert_eq(rt_glyphs_make(&g, err, sizeof err), 0, "%s", err);
     const int W = 128;
-    const double D = 3.0, sin_disc = sin(27.0 * M_PI / 180.0);
+    const double D = 3.0, sin_disc = sin(27.0 * PI / 180.0);
     for (int side = 0; side < 2; side++) {
         scene s;
         tu_scene(&s, W, W, 16);
@@ -477,7 +477,7 @@ Test(render_texture, solids_stripes_and_cue_ball)
      * is black. Disc coordinates (u, v) map to the local direction (sin 27° u, -cos, sin 27° v)
      * (numbers_read_the_right_way_round_on_both_sides checks that mapping against the image);
      * "well inside" means the glyph mask is the same over a 0.1-wide neighbourhood. */
-    const double sd = sin(27.0 * M_PI / 180.0);
+    const double sd = sin(27.0 * PI / 180.0);
     int found_paper = 0, found_ink = 0;
     for (double v = -0.6; v <= 0.6 && !(found_paper && found_ink); v += 0.02)
         for (double u = -0.6; u <= 0.6; u += 0.02) {
@@ -582,7 +582,7 @@ Test(render_table, pocket_cushion_and_bed_where_the_geometry_says)
     s.camera.eye = v3(p->centre.x - 0.1, p->centre.y - 0.1, 2.0);
     s.camera.look_at = v3(p->centre.x - 0.1, p->centre.y - 0.1, 0.0);
     s.camera.up = v3(0, 1, 0);
-    s.camera.fov = 12.0 * M_PI / 180.0;
+    s.camera.fov = 12.0 * PI / 180.0;
     s.nlights = 1;
     s.lights[0] = (scene_light){v3(p->centre.x - 0.3, p->centre.y - 0.3, 1.0), 0.4, 0.4, v3(10, 10, 10)};
     render_opts o = render_default_opts(&s);

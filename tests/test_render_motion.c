@@ -31,13 +31,13 @@ static void disc_scene(scene *s, int number)
     s->camera.eye = v3(0, 0, R + 0.2);
     s->camera.look_at = v3(0, 0, R);
     s->camera.up = v3(0, 1, 0);
-    s->camera.fov = 20.0 * M_PI / 180.0;
+    s->camera.fov = 20.0 * PI / 180.0;
     tu_ball_static(s, number, v3(0, 0, R));
 }
 
 /* Turning about x: keys at 0, 0.5 and 1 s at -90, 0 and +90 degrees; slerp between keys of
  * one axis turns at a constant rate, so the angle at t is -90 + 180 t degrees. */
-static double turn_angle(double t) { return (-90.0 + 180.0 * t) * M_PI / 180.0; }
+static double turn_angle(double t) { return (-90.0 + 180.0 * t) * PI / 180.0; }
 
 static void make_turning(scene *s)
 {
@@ -119,7 +119,7 @@ static render_image side_reference(int spp)
 {
     scene s;
     disc_scene(&s, 1);
-    s.balls[0].keys[0].q = q_axis_angle(v3(0, 0, 1), M_PI / 2);
+    s.balls[0].keys[0].q = q_axis_angle(v3(0, 0, 1), PI / 2);
     render_image ref = render_at(&s, 0.0, 0.0, spp);
     scene_free(&s);
     return ref;

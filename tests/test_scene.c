@@ -45,7 +45,7 @@ Test(scene_parse, seed_scene_values)
     cr_expect_eq(s.camera.width, 450);
     cr_expect_eq(s.camera.height, 300);
     cr_expect_eq(s.camera.spp, 144);
-    cr_expect_float_eq(s.camera.fov, 28.0 * M_PI / 180.0, 1e-15);
+    cr_expect_float_eq(s.camera.fov, 28.0 * PI / 180.0, 1e-15);
     cr_expect_float_eq(s.camera.shutter, 0.5, 0.0);
     int cue = scene_find_ball(&s, 0), one = scene_find_ball(&s, 1);
     cr_assert(cue >= 0 && one >= 0);
@@ -189,13 +189,13 @@ Test(scene_pose, interpolation_and_clamping)
 Test(scene_pose, slerp_orientation)
 {
     scene_key k[2] = {{0.0, {0, 0, 0.03}, {1, 0, 0, 0}}, {1.0, {0, 0, 0.03}, {0, 0, 0, 0}}};
-    k[1].q = q_axis_angle(v3(0, 0, 1), M_PI / 2);
+    k[1].q = q_axis_angle(v3(0, 0, 1), PI / 2);
     scene_ball b = {.number = 0, .radius = 0.03, .nkeys = 2, .keys = k};
     vec3 p;
     quat q;
     scene_ball_pose(&b, 0.5, &p, &q);
     vec3 v = q_rotate(q, v3(1, 0, 0));
-    cr_expect_float_eq(atan2(v.y, v.x), M_PI / 4, 1e-12);
+    cr_expect_float_eq(atan2(v.y, v.x), PI / 4, 1e-12);
     cr_expect_float_eq(sqrt(q_dot(q, q)), 1.0, 1e-14);
 }
 
@@ -268,7 +268,7 @@ Test(scene_parse, shot_cue)
                  0, "%s", err);
     cr_expect(s.shot.cue.present);
     cr_expect_float_eq(s.shot.cue.speed, 2.5, 0.0);
-    cr_expect_float_eq(s.shot.cue.aim, M_PI / 2, 1e-15);
+    cr_expect_float_eq(s.shot.cue.aim, PI / 2, 1e-15);
     cr_expect_float_eq(s.shot.cue.a, 0.1, 0.0);
     cr_expect_float_eq(s.shot.cue.b, -0.2, 0.0);
     cr_expect_float_eq(s.shot.cue.mass, 0.567, 0.0);

@@ -9,8 +9,6 @@
 #include "sim.h"
 #include "test_sim_util.h"
 
-#define PI 3.14159265358979323846
-
 static sim_world *one_ball(void)
 {
     sim_ball_def b = tu_ball(0, 0.0, 0.0);

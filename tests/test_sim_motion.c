@@ -145,7 +145,7 @@ Test(sim_motion, cue_strike_offsets_give_the_textbook_spins)
     }
     /* a rotated aim rotates the same spin */
     sim_world *w = tu_cloth_world(b, 1, NULL);
-    sim_strike(w, 0, v, 0.5 * 3.14159265358979323846, 0.0, 0.4, 0.0, err, sizeof err);
+    sim_strike(w, 0, v, 0.5 * PI, 0.0, 0.4, 0.0, err, sizeof err);
     sim_ball_info bi = sim_ball(w, 0);
     cr_assert_float_eq(bi.v.y, v, 1e-15);
     cr_assert_float_eq(bi.w.x, -v / T_R, 1e-12);
@@ -173,7 +173,7 @@ Test(sim_motion, rolling_ball_turns_by_distance_over_r)
     for (long i = 1; i < n; i++) {
         double dist = v3_len(v3_sub(k[i].p, k[i - 1].p));
         double ang = q_angle_between(k[i - 1].q, k[i].q);
-        cr_assert_lt(ang, 0.5 * 3.14159265358979323846, "key %ld turns %g rad", i, ang);
+        cr_assert_lt(ang, 0.5 * PI, "key %ld turns %g rad", i, ang);
         cr_assert_float_eq(ang, dist / T_R, 1e-9, "key %ld", i);
         /* about the rolling axis ẑ × v̂ = +y */
         quat d = q_mul(k[i].q, q_conj(k[i - 1].q));
@@ -224,7 +224,7 @@ Test(sim_motion, keyframes_interpolate_within_tolerance)
             for (long i = 0; i + 1 < n; i++) {
                 cr_assert_gt(k[i + 1].t, k[i].t);
                 cr_assert_float_eq(k[i].p.x, exact_x(6.0, spins[c], k[i].t, &ph), 1e-9); /* keys on the path */
-                cr_assert_lt(q_angle_between(k[i].q, k[i + 1].q), 0.5 * 3.14159265358979323846);
+                cr_assert_lt(q_angle_between(k[i].q, k[i + 1].q), 0.5 * PI);
                 for (int m = 1; m < 16; m++) {
                     double s = m / 16.0, t = k[i].t + s * (k[i + 1].t - k[i].t);
                     double xi = k[i].p.x + s * (k[i + 1].p.x - k[i].p.x);

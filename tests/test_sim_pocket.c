@@ -214,7 +214,7 @@ Test(sim_pocket, a_ball_aimed_at_a_jaw_point_rebounds_by_the_cushion_law)
     cr_assert_geq(vk, 0);
     const double ang[3] = {-71.0, -60.0, -85.0}, speeds[3] = {1.0, 0.4, 3.0};
     for (int a = 0; a < 3; a++) {
-        double phi = ang[a] * 3.14159265358979323846 / 180.0, V = speeds[a], tc = 0.2;
+        double phi = ang[a] * PI / 180.0, V = speeds[a], tc = 0.2;
         vec3 n = v3(cos(phi), sin(phi), 0.0);
         vec3 vel = v3_scale(p->axis, V);
         vec3 contact = v3_add(p->point_a, v3_scale(n, re));
@@ -257,7 +257,7 @@ Test(sim_pocket, a_ball_on_the_shelf_rebounds_from_the_jaw)
     const table_pocket *p = &g.pockets[5];
     const table_segment *jaw = &g.segments[p->jaw_a];
     vec3 start = on_axis(p, 0.5 * p->shelf, 0.0);
-    double V = 0.8, c30 = cos(30.0 * 3.14159265358979323846 / 180.0);
+    double V = 0.8, c30 = cos(30.0 * PI / 180.0);
     vec3 vel = v3_add(v3_scale(jaw->n, -V * c30), v3_scale(jaw->t, -0.5 * V));
     double d = v3_dot(v3_sub(start, jaw->a), jaw->n);
     double tc = (d - re) / (V * c30);

@@ -42,7 +42,7 @@ Test(streak_core, silhouette_on_axis_is_the_tangent_cone_circle)
     cr_assert_float_eq(m[1], cam.cy, 1e-9);
     cr_assert_float_eq(q[0], r * r, 1e-9 * r * r);
     cr_assert_float_eq(q[1], 0.0, 1e-9);
-    cr_assert_float_eq(area, M_PI * r * r, 1e-9 * r * r);
+    cr_assert_float_eq(area, PI * r * r, 1e-9 * r * r);
     /* a sphere reaching behind the eye plane has no ellipse */
     P = v3_add(cam.eye, v3_scale(cam.forward, 0.5 * R));
     double p2[3] = {P.x, P.y, P.z};
@@ -56,7 +56,7 @@ Test(streak_core, silhouette_off_axis_matches_ray_sampling)
     scene_defaults(&s);
     s.camera.width = 120;
     s.camera.height = 90;
-    s.camera.fov = 60.0 * M_PI / 180.0;
+    s.camera.fov = 60.0 * PI / 180.0;
     camera_model cam = camera_make(&s.camera);
     /* a ball near the top-left corner of the view */
     vec3 P = v3_add(cam.eye, v3_add(v3_scale(cam.forward, 0.5),
@@ -259,7 +259,7 @@ Test(streak_core, short_streak_moments_include_the_pixel_width, .timeout = 60)
     s.camera.eye = v3(0, 0, 2.5);
     s.camera.look_at = v3(0, 0, 0);
     s.camera.up = v3(0, 1, 0);
-    s.camera.fov = 14.0 * M_PI / 180.0;
+    s.camera.fov = 14.0 * PI / 180.0;
     s.camera.width = 64;
     s.camera.height = 48;
     /* about 78 px per metre at the table: the ball is 4.4 px across and moves 4.8 px */

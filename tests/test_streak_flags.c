@@ -27,7 +27,7 @@ static void flag_scene(scene *s)
     s->camera.eye = v3(0, -0.9, 0.5);
     s->camera.look_at = v3(0, 0, 0);
     s->camera.up = v3(0, 0, 1);
-    s->camera.fov = 30.0 * M_PI / 180.0;
+    s->camera.fov = 30.0 * PI / 180.0;
     s->camera.width = 160;
     s->camera.height = 120;
 }
@@ -225,7 +225,7 @@ Test(streak_flags, axis_mismatch)
     flag_scene(&s);
     ball_line(&s, 3, 0.0, -0.12, 0.0, 0.1, 0.12, 0.0);
     flag_scene(&claimed);
-    const double a = 8.0 * M_PI / 180.0;
+    const double a = 8.0 * PI / 180.0;
     ball_line(&claimed, 3, 0.0, -0.12 * cos(a), -0.12 * sin(a), 0.1, 0.12 * cos(a), 0.12 * sin(a));
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);

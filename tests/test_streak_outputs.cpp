@@ -36,7 +36,7 @@ void outputs_scene(scene *s)
     s->camera.eye = v3(0, -0.9, 0.5);
     s->camera.look_at = v3(0, 0, 0);
     s->camera.up = v3(0, 0, 1);
-    s->camera.fov = 30.0 * M_PI / 180.0;
+    s->camera.fov = 30.0 * PI / 180.0;
     s->camera.width = 160;
     s->camera.height = 120;
     double t2[2] = {0.0, 0.1}, x2[2] = {-0.10, 0.10}, y2[2] = {0.0, 0.0};

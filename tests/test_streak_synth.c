@@ -30,7 +30,7 @@ void synth_seed_scene(scene *s)
     s->camera.eye = v3(0, -1.1, 0.55);
     s->camera.look_at = v3(0, 0.15, 0);
     s->camera.up = v3(0, 0, 1);
-    s->camera.fov = 28.0 * M_PI / 180.0;
+    s->camera.fov = 28.0 * PI / 180.0;
     s->camera.width = 450;
     s->camera.height = 300;
     const double t0[2] = {0.0, 0.25}, x0[2] = {-0.5, -0.05715}, y0[2] = {0, 0};

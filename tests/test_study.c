@@ -476,7 +476,7 @@ Test(study_cli, job_values_follow_the_documented_order_and_draws)
         cr_expect_eq(sp, speeds[g / 2], "job %ld speed", j);
         cr_expect_eq(y, ys[g % 2], "job %ld y", j);
         cr_expect_eq(aim, -3 + 6 * draw(11, (uint64_t)j, 0), "job %ld aim", j);
-        double z = sqrt(-2 * log(1 - draw(11, (uint64_t)j, 2))) * cos(2 * M_PI * draw(11, (uint64_t)j, 3));
+        double z = sqrt(-2 * log(1 - draw(11, (uint64_t)j, 2))) * cos(2 * PI * draw(11, (uint64_t)j, 3));
         cr_expect(fabs(side - 0.1 * z) <= 1e-15, "job %ld side %.17g vs %.17g", j, side, 0.1 * z);
         cr_expect_eq(fol, follows[(int)(draw(11, (uint64_t)j, 4) * 3)], "job %ld follow", j);
         line = strstr(line, "\r\n");
@@ -768,7 +768,7 @@ Test(study_cli, render_job_truth)
     cr_assert_not_null(streaks);
     const char *b0 = strstr(truth, "{\"number\": 0");
     cr_assert_not_null(b0);
-    const double a = 0.2 * 9.81, u[2] = {cos(20 * M_PI / 180), sin(20 * M_PI / 180)};
+    const double a = 0.2 * 9.81, u[2] = {cos(20 * PI / 180), sin(20 * PI / 180)};
     const char *names[2] = {"\"open\"", "\"close\""};
     for (int e = 0; e < 2; e++) {
         double t = e ? 0.15 : 0.05, pos[3], vel[3];

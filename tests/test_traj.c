@@ -37,7 +37,7 @@ Test(traj_file, round_trip_is_exact)
     t.balls[0] = (traj_ball){.number = 0, .nkeys = 2, .keys = calloc(2, sizeof(scene_key))};
     t.balls[1] = (traj_ball){.number = 13, .nkeys = 1, .keys = calloc(1, sizeof(scene_key))};
     t.balls[0].keys[0] = (scene_key){0.0, {-0.5, 0.1, SCENE_BALL_RADIUS}, {1, 0, 0, 0}};
-    t.balls[0].keys[1] = (scene_key){0.1 / 3.0, {M_PI / 10, -1e-300, SCENE_BALL_RADIUS}, q_axis_angle(v3(0, 1, 0), 1.0)};
+    t.balls[0].keys[1] = (scene_key){0.1 / 3.0, {PI / 10, -1e-300, SCENE_BALL_RADIUS}, q_axis_angle(v3(0, 1, 0), 1.0)};
     t.balls[1].keys[0] = (scene_key){0.7, {1.0 / 7.0, 0.3, SCENE_BALL_RADIUS}, q_axis_angle(v3_norm(v3(1, 1, 1)), 2.0)};
     char *dir = tu_tempdir();
     char path[600], err[512];
