@@ -27,9 +27,6 @@
 #include "number.h"
 #include "table.h"
 
-
-#define DEG (PI / 180.0)
-
 typedef struct {
     const char *path;
     char *err;

@@ -26,8 +26,6 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#define TABLE_DEG (PI / 180.0)
-
 void table_defaults(scene_table *t)
 {
     /* docs/scene-format.md; WPA equipment specifications (docs/physics.md) */
@@ -41,8 +39,8 @@ void table_defaults(scene_table *t)
          * starting 0.1875 in behind it (within WPA's corner 4.5-4.625 in, side 5-5.125 in) */
         .corner_mouth = 4.5875 * 0.0254,
         .side_mouth = 5.0625 * 0.0254,
-        .corner_angle = 142.0 * TABLE_DEG,
-        .side_angle = 104.0 * TABLE_DEG,
+        .corner_angle = 142.0 * DEG,
+        .side_angle = 104.0 * DEG,
         /* Shelf depths (the holes' setbacks), mouth line to the slate's hole: TP 3.6 / 3.5, within
          * the Billiard Congress of America's ranges (corner 1 5/8-1 7/8 in: 1.125 in is shallower;
          * side 0-3/8 in; WPA corner 1-2 1/4 in). */
@@ -136,8 +134,8 @@ int table_build(const scene_table *t, table_geometry *g, char *err, size_t errle
         snprintf(err, errlen, "table: pocket mouths and cushion sizes must be positive and finite");
         return -1;
     }
-    if (!(t->corner_angle > 90.0 * TABLE_DEG && t->corner_angle < 180.0 * TABLE_DEG) ||
-        !(t->side_angle > 90.0 * TABLE_DEG && t->side_angle < 180.0 * TABLE_DEG)) {
+    if (!(t->corner_angle > 90.0 * DEG && t->corner_angle < 180.0 * DEG) ||
+        !(t->side_angle > 90.0 * DEG && t->side_angle < 180.0 * DEG)) {
         snprintf(err, errlen, "table: pocket cut angles must lie strictly between 90 and 180 degrees");
         return -1;
     }

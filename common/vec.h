@@ -16,6 +16,8 @@ extern "C" {
 
 /* π, the one definition in the project (C17's <math.h> need not define M_PI). */
 #define PI 3.14159265358979323846
+/* One degree in radians, the one definition too. */
+#define DEG (PI / 180.0)
 
 typedef struct {
     double x, y, z;

@@ -469,8 +469,6 @@ int bs__posed_scene(const bs_scene *s, const bs_traj *t, scene *out, bs_error *e
 
 /* ---- simulation -------------------------------------------------------------------------------- */
 
-#define DEG (PI / 180.0)
-
 BS_API bs_sim_def bs_sim_def_default(const bs_scene *h)
 {
     bs_sim_def d;

@@ -5,7 +5,6 @@
 #include "table.h"
 
 #define R SCENE_BALL_RADIUS
-#define DEG (3.14159265358979323846 / 180.0)
 
 static table_geometry build_default(void)
 {
@@ -155,7 +154,7 @@ Test(table_geometry, throats_close_every_exit)
             cr_assert_eq(table_pocket_at(&g, q), k, "pocket %d: the back of the throat at (%g, %g) is on the slate", k, q.x, q.y);
         }
         for (int j = 0; j < 3600; j++) {
-            double a = 2.0 * 3.14159265358979323846 * j / 3600.0;
+            double a = 2.0 * PI * j / 3600.0;
             vec3 q = v3(p->centre.x + p->radius * cos(a), p->centre.y + p->radius * sin(a), 0.0);
             cr_assert_geq(table_mouth_depth(p, q), p->shelf - 1e-12, "pocket %d", k);
         }
