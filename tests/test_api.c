@@ -648,8 +648,8 @@ Test(api, a_base_scene_is_refused_as_the_loader_refuses_it)
         "balls: [\n",
         "table: {kind: cloth}\n---\ntable: {kind: pool}\n",
         "%\n%\n",
-        "camera: {eye: [0, 0, 2], look_at: [0, 0, 0], up: [0, 0, 1]}\n"
-        "lights:\n  - {center: [0, 0, 1], size: [1], radiance: [1, 1, 1]}\n",
+        ("camera: {eye: [0, 0, 2], look_at: [0, 0, 0], up: [0, 0, 1]}\n"
+         "lights:\n  - {center: [0, 0, 1], size: [1], radiance: [1, 1, 1]}\n"),
         "shot: {speed: 60}\n",
     };
     for (size_t k = 0; k < sizeof texts / sizeof *texts; k++) {

@@ -105,7 +105,7 @@ Test(sim_events, cushions_and_pockets_have_names_that_follow_the_table)
     int k = 0;
     while (k < n && ev[k].type != SIM_EV_CUSHION) k++;
     cr_assert_lt(k, n);
-    cr_assert_str_eq(traj_part_name(ev[k].type, ev[k].b), "foot-rail");
+    cr_assert_str_eq(traj_part_name((int)ev[k].type, ev[k].b), "foot-rail");
     cr_assert_gt(st[k].before[0].v.x, 0.0);
     cr_assert_lt(st[k].after[0].v.x, 0.0);
     cr_assert(isnan(st[k].before[1].v.x), "no ball b");

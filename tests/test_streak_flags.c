@@ -81,7 +81,7 @@ static void expect_flag(const scene *s, double shutter, int number, unsigned fla
     const streak_result *b = ball(r, number);
     cr_assert(b->flags & flag, "ball %d: flag %s missing: %s", number, streak_flag_name(flag), b->reason);
     if (verdict >= 0)
-        cr_assert_eq(b->verdict, verdict, "ball %d: %s: %s", number, streak_verdict_name(b->verdict), b->reason);
+        cr_assert_eq((int)b->verdict, verdict, "ball %d: %s: %s", number, streak_verdict_name(b->verdict), b->reason);
     free(r);
     image_io_free(&img);
 }

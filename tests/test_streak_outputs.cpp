@@ -187,9 +187,9 @@ Test(streak_outputs, json_fields_match_the_prediction_and_the_analysis)
         /* expected: the prediction, to the last digit JSON keeps */
         const nlohmann::json &e = b["expected"];
         for (int d = 0; d < 2; d++) {
-            cr_assert_float_eq(e["start_px"][d].get<double>(), p->geom.start[d], 1e-9, "ball %d", number);
-            cr_assert_float_eq(e["end_px"][d].get<double>(), p->geom.end[d], 1e-9, "ball %d", number);
-            cr_assert_float_eq(e["centroid_px"][d].get<double>(), p->geom.centroid[d], 1e-9, "ball %d", number);
+            cr_assert_float_eq(e["start_px"][(size_t)d].get<double>(), p->geom.start[d], 1e-9, "ball %d", number);
+            cr_assert_float_eq(e["end_px"][(size_t)d].get<double>(), p->geom.end[d], 1e-9, "ball %d", number);
+            cr_assert_float_eq(e["centroid_px"][(size_t)d].get<double>(), p->geom.centroid[d], 1e-9, "ball %d", number);
         }
         cr_assert_float_eq(e["length_px"].get<double>(), p->geom.length, 1e-9, "ball %d", number);
         cr_assert_float_eq(e["area_px2"].get<double>(), p->geom.area, 1e-9 * p->geom.area, "ball %d", number);
