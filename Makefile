@@ -30,6 +30,11 @@ BENCH_DEB_PKGS := libembree-dev
 WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wstrict-prototypes \
             -Wmissing-prototypes -Wconversion -Wno-unused-parameter
 CXXWARN  := -Wall -Wextra -Wshadow -Wconversion -Wno-unused-parameter
+# Warnings are errors for every object gcc builds (library, programs, tests, benchmarks, the
+# sanitized and fault-injection flavours); `make WERROR=` turns that off.  The fuzz flavour
+# (clang, a different set of warnings) keeps them as warnings; `make check-clang` holds clang to
+# the same standard.
+WERROR   ?= -Werror
 # -ffp-contract=off: no fused multiply-add contraction, so results do not depend on how the
 # compiler schedules arithmetic (bit-identical output across builds of the same source).
 OPT      := -O2 -g -ffp-contract=off -fno-math-errno
@@ -61,8 +66,8 @@ CXXFLAGS ?=
 # lib/breakshot.map hides what C++ headers instantiate with default visibility).
 LIBFLAGS := -fPIC -fvisibility=hidden -DBS_BUILDING_LIBRARY
 INCS     := -Iinclude -Ilib -Icommon -Isim -Irender -Itools
-ALL_CFLAGS   = -std=c17 $(OPT) $(WARN) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) $(PKG_CFLAGS) $(SAN) $(CFLAGS)
-ALL_CXXFLAGS = -std=c++17 $(OPT) $(CXXWARN) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) \
+ALL_CFLAGS   = -std=c17 $(OPT) $(WARN) $(WERROR) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) $(PKG_CFLAGS) $(SAN) $(CFLAGS)
+ALL_CXXFLAGS = -std=c++17 $(OPT) $(CXXWARN) $(WERROR) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) \
                $(OIIO_CFLAGS) $(CV_CFLAGS) $(SAN) $(CXXFLAGS)
 LDLIBS_BASE  = $(PKG_LIBS) -lm -fopenmp $(SAN)
 
@@ -208,6 +213,7 @@ FUZZ_SECONDS ?= 60
 FUZZ_RUNS    ?=
 $(BUILD)/fuzz/%: CC := clang
 $(BUILD)/fuzz/%: CXX := clang++
+$(BUILD)/fuzz/%: WERROR :=
 $(BUILD)/fuzz/%: OPT := -O1 -g -ffp-contract=off -fno-math-errno
 $(BUILD)/fuzz/%: SAN := -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 FUZZ_LINK = -fsanitize=fuzzer,address,undefined
@@ -256,7 +262,7 @@ $(BUILD)/fault/bin/faulty-study: $(BUILD)/fault/obj/study/main.o $(BUILD)/fault/
 FAULT_BINS := $(BUILD)/fault/bin/faulty-sim $(BUILD)/fault/bin/faulty-render $(BUILD)/fault/bin/faulty-streak \
               $(BUILD)/fault/bin/faulty-study
 
-.PHONY: all help deps build asan test test-release test-asan test-install test-python test-fuzz-corpus test-fault \
+.PHONY: all help deps build asan check-clang test test-release test-asan test-install test-python test-fuzz-corpus test-fault \
         fuzz fuzz-build demo bench sweep tradeoffs pockets streak-accuracy verifier-scan mutants clean install \
         uninstall tradeoffs-sensor camera-pictures
 all: build
@@ -264,8 +270,10 @@ all: build
 help:
 	@echo "make deps    install the Debian packages the project needs (idempotent; needs root)"
 	@echo "make build   build the programs into $(BUILD)/bin"
-	@echo "make test    install what is missing, build, run every test (optimised and sanitized),"
+	@echo "make test    install what is missing, check-clang, build, run every test (optimised and sanitized),"
 	@echo "             replay the fuzz corpus under ASan/UBSan, inject allocation and write failures"
+	@echo "make check-clang  every C/C++ source through clang -fsyntax-only with the warnings and -Werror"
+	@echo "             (run by make test; WERROR= builds without -Werror)"
 	@echo "make fuzz    run every libFuzzer harness for FUZZ_SECONDS s each (default 60; FUZZ_RUNS=N: N inputs"
 	@echo "             each instead; FUZZERS=\"scene traj\": only those); new coverage"
 	@echo "             is merged into tests/fuzz/corpus/, findings are kept minimised there"
@@ -302,6 +310,7 @@ asan: $(addprefix $(BUILD)/asan/bin/,$(PROGRAMS) breakshot-tests) $(REPLAY_BINS)
 # The tests find the programs through BREAKSHOT_BIN and the scenes relative to the top folder.
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 test: deps
+	@$(MAKE) --no-print-directory check-clang
 	@$(MAKE) --no-print-directory -j$(JOBS) build $(BUILD)/bin/breakshot-tests asan $(FAULT_BINS)
 	@$(MAKE) --no-print-directory test-release
 	@$(MAKE) --no-print-directory test-asan
@@ -310,6 +319,22 @@ test: deps
 	@$(MAKE) --no-print-directory test-pip
 	@$(MAKE) --no-print-directory test-fuzz-corpus
 	@$(MAKE) --no-print-directory test-fault
+
+# Every C and C++ source of the tree (library, programs, study, tests, fuzz and fault harnesses,
+# benchmarks, examples) through clang's front end with the build's warnings and -Werror, no objects
+# (-fsyntax-only).  C: the build's $(WARN) without -Wdouble-promotion, which clang (unlike gcc)
+# raises on every use of C's float-typed NAN and INFINITY macros as a double, an exact conversion;
+# gcc's build keeps it.  The Embree peer (tools/bench/peer/) is outside the build and not checked.
+CHECK_SRC   = $(filter-out tools/bench/peer/%,$(patsubst ./%,%,$(shell find . \( -path ./$(BUILD) -o -path ./$(OUT) \
+                -o -path ./.git \) -prune -o \( -name '*.c' -o -name '*.cpp' \) -print)))
+CLANG_CWARN := $(filter-out -Wdouble-promotion,$(WARN)) -Werror
+CLANG_INCS   = $(INCS) -Istudy $(PKG_CFLAGS) $(patsubst -I%,-isystem %,$(MPI_CFLAGS))
+check-clang:
+	@echo "clang -fsyntax-only -Werror over $(words $(CHECK_SRC)) C and C++ sources"
+	@printf '%s\n' $(filter %.c,$(CHECK_SRC)) | xargs -P$(JOBS) -n1 clang -std=c17 -fsyntax-only $(CLANG_CWARN) \
+	    $(DEFS) $(LIBFLAGS) -fopenmp $(CLANG_INCS)
+	@printf '%s\n' $(filter %.cpp,$(CHECK_SRC)) | xargs -P$(JOBS) -n1 clang++ -std=c++17 -fsyntax-only $(CXXWARN) -Werror \
+	    $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) $(OIIO_CFLAGS) $(CV_CFLAGS)
 
 test-release: build $(BUILD)/bin/breakshot-tests
 	BREAKSHOT_BIN=$(CURDIR)/$(BUILD)/bin BREAKSHOT_TOP=$(CURDIR) $(BUILD)/bin/breakshot-tests

@@ -87,7 +87,8 @@ mkdir -p "$tree"
 done | tar --null -T - -cf -) | tar -xf - -C "$tree"
 echo "mutants: scratch copy in $tree; building" >&2
 
-build() { nice make -C "$tree" --no-print-directory -j"$jobs" build build/bin/breakshot-tests > "$work/build.log" 2>&1; }
+# WERROR=: a mutant is judged by the suite, not by a warning it may raise (an unused variable)
+build() { nice make -C "$tree" --no-print-directory -j"$jobs" WERROR= build build/bin/breakshot-tests > "$work/build.log" 2>&1; }
 suite() { # [GLOB]; the glob "python" runs pytest over the scratch tree's package
     if [ "${1:-}" = python ]; then
         (cd "$tree" && PYTHONPATH=$tree/build/python PYTHONDONTWRITEBYTECODE=1 BREAKSHOT_BIN=$tree/build/bin \
