@@ -21,7 +21,8 @@ endif
 # Debian packages the project needs.  `make deps` installs whichever are missing.
 DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libfyaml-dev \
             libcriterion-dev libopencv-dev libavutil-dev nlohmann-json3-dev gnuplot-nox fonts-dejavu-core jq \
-            python3-cffi python3-numpy python3-pytest python3-opencv libopenmpi-dev openmpi-bin \
+            python3-cffi python3-numpy python3-pytest python3-opencv python3-venv python3-pip python3-setuptools \
+            libopenmpi-dev openmpi-bin \
             clang libclang-rt-14-dev libomp-14-dev
 # What only `make bench` needs (installed by it, not by `make deps` or `make test`): the Embree
 # peer of the rendering benchmark (tools/bench/peer/embree_seed.c).
