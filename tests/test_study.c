@@ -353,26 +353,12 @@ static char *bin;
 static void setup(void) { bin = tu_program("breakshot-study"); }
 static void teardown(void) { free(bin); }
 
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    size_t got = fread(b, 1, (size_t)n, f);
-    b[got] = 0;
-    fclose(f);
-    return b;
-}
-
 /* The manifest without its last column (wall_s), which is the one allowed to differ. */
 static char *manifest_less_wall(const char *dir)
 {
     char p[1024];
     snprintf(p, sizeof p, "%s/manifest.csv", dir);
-    char *t = slurp(p);
+    char *t = tu_read_file(p);
     if (!t) return NULL;
     char *out = malloc(strlen(t) + 1), *w = out;
     for (char *line = t; *line;) {
@@ -761,9 +747,9 @@ Test(study_cli, render_job_truth)
     free(out);
     char p[1024];
     snprintf(p, sizeof p, "%s/out/jobs/000000/truth.json", dir);
-    char *truth = slurp(p);
+    char *truth = tu_read_file(p);
     snprintf(p, sizeof p, "%s/out/jobs/000000/streaks.json", dir);
-    char *streaks = slurp(p);
+    char *streaks = tu_read_file(p);
     cr_assert_not_null(truth);
     cr_assert_not_null(streaks);
     const char *b0 = strstr(truth, "{\"number\": 0");

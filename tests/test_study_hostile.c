@@ -55,16 +55,7 @@ static char *slurp(const char *dir, const char *rel)
 {
     char p[2048];
     snprintf(p, sizeof p, "%s/%s", dir, rel);
-    FILE *f = fopen(p, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    size_t got = fread(b, 1, (size_t)n, f);
-    b[got] = 0;
-    fclose(f);
-    return b;
+    return tu_read_file(p);
 }
 
 static int exists_in(const char *dir, const char *rel)

@@ -26,20 +26,6 @@ static void teardown(void) { free(bin); }
 
 TestSuite(study_truth, .init = setup, .fini = teardown, .timeout = 300);
 
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    size_t got = fread(b, 1, (size_t)n, f);
-    b[got] = 0;
-    fclose(f);
-    return b;
-}
-
 /* ---- the camera of docs/camera.md, built here ------------------------------------------------ */
 
 typedef struct {
@@ -246,7 +232,7 @@ static void check_study(const char *dir, const char *base, const char *study, in
     free(out);
     char p[1200];
     snprintf(p, sizeof p, "%s/out/manifest.csv", dir);
-    char *man = slurp(p);
+    char *man = tu_read_file(p);
     cr_assert_not_null(man);
     const char *line = strstr(man, "\r\n");
     int jobs = 0;
@@ -260,9 +246,9 @@ static void check_study(const char *dir, const char *base, const char *study, in
         snprintf(p, sizeof p, "%s/out/jobs/%06d/traj.csv", dir, job);
         read_traj(p, &k);
         snprintf(p, sizeof p, "%s/out/jobs/%06d/truth.json", dir, job);
-        char *truth = slurp(p);
+        char *truth = tu_read_file(p);
         snprintf(p, sizeof p, "%s/out/jobs/%06d/streaks.json", dir, job);
-        char *streaks = slurp(p);
+        char *streaks = tu_read_file(p);
         cr_assert(truth && streaks, "job %d", job);
         int w = 0, h = 0;
         double open = 0, S = 0;
@@ -546,7 +532,7 @@ Test(study_truth, manifest_columns_are_distinct)
     free(out);
     char p[1200];
     snprintf(p, sizeof p, "%s/o/manifest.csv", dir);
-    char *m = slurp(p);
+    char *m = tu_read_file(p);
     cr_assert_not_null(m);
     *strstr(m, "\r\n") = 0;
     char *names[64];

@@ -120,6 +120,20 @@ int tu_exists(const char *path)
     return stat(path, &st) == 0;
 }
 
+char *tu_read_file(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *b = malloc((size_t)n + 1);
+    size_t got = fread(b, 1, (size_t)n, f);
+    b[got] = 0;
+    fclose(f);
+    return b;
+}
+
 void tu_scene(scene *s, int width, int height, int spp)
 {
     scene_defaults(s);

@@ -24,6 +24,8 @@ char *tu_top(const char *rel);
 int tu_run(const char *cmd, char **output);
 
 int tu_exists(const char *path);
+/* The whole file at path as a NUL-terminated string (free it), or NULL if it cannot be opened. */
+char *tu_read_file(const char *path);
 
 /* Start a scene of defaults on a plain cloth, no balls, the given image size and spp. */
 void tu_scene(scene *s, int width, int height, int spp);
