@@ -1,9 +1,10 @@
 # Breakshot — build, test, demo and benchmarks.  `make help` lists the targets.
 #
 # Two build flavours in separate folders: $(BUILD) (optimised, -O2) and $(BUILD)/asan
-# (-fsanitize=address,undefined).  Programs land in $(BUILD)/bin.  Every source file found under
-# common/, sim/, render/ and tools/ is built; a file named main.c or main.cpp is a program's entry
-# and is kept out of the libraries the tests link.
+# (-fsanitize=address,undefined).  Programs land in $(BUILD)/bin.  The layers (README, "Layout"):
+# the engine modules common/, sim/, render/ and streak/ go into the libraries with lib/ (the public
+# API); the programs' entries are under tools/ (tools/sim, tools/render, tools/streak, tools/study),
+# the benchmarks under bench/, the scripts behind `make` in tools/scripts/.
 
 BUILD   ?= build
 OUT     ?= out
@@ -25,7 +26,7 @@ DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libf
             libopenmpi-dev openmpi-bin \
             clang libclang-rt-14-dev libomp-14-dev
 # What only `make bench` needs (installed by it, not by `make deps` or `make test`): the Embree
-# peer of the rendering benchmark (tools/bench/peer/embree_seed.c).
+# peer of the rendering benchmark (bench/peer/embree_seed.c).
 BENCH_DEB_PKGS := libembree-dev
 
 WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wstrict-prototypes \
@@ -66,7 +67,7 @@ CXXFLAGS ?=
 # marks BS_API is exported from it (-fvisibility=hidden; BS_BUILDING_LIBRARY turns BS_API on;
 # lib/breakshot.map hides what C++ headers instantiate with default visibility).
 LIBFLAGS := -fPIC -fvisibility=hidden -DBS_BUILDING_LIBRARY
-INCS     := -Iinclude -Ilib -Icommon -Isim -Irender -Itools
+INCS     := -Iinclude -Ilib -Icommon -Isim -Irender -I. -Itools/study
 ALL_CFLAGS   = -std=c17 $(OPT) $(WARN) $(WERROR) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) $(PKG_CFLAGS) $(SAN) $(CFLAGS)
 ALL_CXXFLAGS = -std=c++17 $(OPT) $(CXXWARN) $(WERROR) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) \
                $(OIIO_CFLAGS) $(CV_CFLAGS) $(SAN) $(CXXFLAGS)
@@ -75,10 +76,10 @@ LDLIBS_BASE  = $(PKG_LIBS) -lm -fopenmp $(SAN)
 # ---- sources -------------------------------------------------------------------------------
 COMMON_C   := $(wildcard common/*.c)
 COMMON_CXX := $(wildcard common/*.cpp)
-SIM_C      := $(filter-out sim/main.c,$(wildcard sim/*.c))
-RENDER_C   := $(filter-out render/main.c,$(wildcard render/*.c))
-RENDER_CXX := $(filter-out render/main.cpp,$(wildcard render/*.cpp))
-TOOLS_CXX  := $(filter-out tools/streak/main.cpp,$(wildcard tools/streak/*.cpp))
+SIM_C      := $(wildcard sim/*.c)
+RENDER_C   := $(wildcard render/*.c)
+RENDER_CXX := $(wildcard render/*.cpp)
+TOOLS_CXX  := $(wildcard streak/*.cpp)
 API_SRC    := $(wildcard lib/*.c) $(wildcard lib/*.cpp)
 # the code that calls OpenImageIO or OpenCV's video writer: the media module (lib/media/media.h)
 MEDIA_SRC  := common/image_io.cpp render/glyphs.cpp render/video.cpp
@@ -87,9 +88,9 @@ MEDIA_SO   := libbreakshot-media.so.0
 LIB_SRC    := $(COMMON_C) $(COMMON_CXX) $(SIM_C) $(RENDER_C) $(RENDER_CXX) $(TOOLS_CXX) $(API_SRC)
 SONAME     := libbreakshot.so.$(firstword $(subst ., ,$(VERSION)))
 TEST_C     := tests/main.c $(wildcard tests/test_*.c) $(wildcard tests/test_*.cpp)
-BENCH_C    := $(wildcard tools/bench/*.c)
+BENCH_C    := $(wildcard bench/*.c)
 EXTRA_LIBS  = $(CV_LIBS) $(OIIO_LIBS) $(LDLIBS_BASE)
-BENCHES    := $(patsubst tools/bench/%.c,bench-%,$(BENCH_C))
+BENCHES    := $(patsubst bench/%.c,bench-%,$(BENCH_C))
 
 # objects of a flavour: $(call objs,DIR,SOURCES)
 objs = $(patsubst %.c,$(1)/obj/%.o,$(filter %.c,$(2))) $(patsubst %.cpp,$(1)/obj/%.o,$(filter %.cpp,$(2)))
@@ -144,22 +145,22 @@ $(1)/lib/libbreakshot.so.$(VERSION): $$(call objs,$(1),$$(filter-out $$(MEDIA_SR
 # then links neither OpenImageIO nor OpenCV). breakshot-render and breakshot-streak load
 # OpenImageIO and the video writer through the media module, on the first image they read,
 # write or draw (lib/media/media.h); --version and --help never load it.
-$(1)/bin/breakshot-sim: $(1)/obj/sim/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_common.a
+$(1)/bin/breakshot-sim: $(1)/obj/tools/sim/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CC) $$^ -o $$@ $$(LEAN_LD) $$(LDLIBS_BASE)
-$(1)/bin/breakshot-render: $(1)/obj/render/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render_core.a $(1)/lib/libbreakshot_media_stub.a $(1)/lib/libbreakshot_common.a | $(1)/lib/$(MEDIA_SO)
+$(1)/bin/breakshot-render: $(1)/obj/tools/render/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render_core.a $(1)/lib/libbreakshot_media_stub.a $(1)/lib/libbreakshot_common.a | $(1)/lib/$(MEDIA_SO)
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(RPATH_BIN) $$(LEAN_LD) $$(LDLIBS_BASE)
 $(1)/bin/breakshot-streak: $(1)/obj/tools/streak/main.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render_core.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_media_stub.a $(1)/lib/libbreakshot_common.a | $(1)/lib/$(MEDIA_SO)
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(RPATH_BIN) $$(LEAN_LD) $$(CV_CORE_LIBS) $$(LDLIBS_BASE)
-$(1)/bin/bench-api: $(1)/obj/tools/bench/api.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+$(1)/bin/bench-api: $(1)/obj/bench/api.o $(1)/lib/libbreakshot_api.a $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(EXTRA_LIBS)
-$(1)/bin/bench-streak: $(1)/obj/tools/bench/streak.o $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+$(1)/bin/bench-streak: $(1)/obj/bench/streak.o $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_streak.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
-$(1)/bin/bench-%: $(1)/obj/tools/bench/%.o $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
+$(1)/bin/bench-%: $(1)/obj/bench/%.o $(1)/lib/libbreakshot_sim.a $(1)/lib/libbreakshot_render.a $(1)/lib/libbreakshot_image.a $(1)/lib/libbreakshot_common.a
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(CV_LIBS) $$(OIIO_LIBS) $$(LDLIBS_BASE)
 # (a group: the study's members call the API, which comes before them in the list)
@@ -169,7 +170,7 @@ $(1)/bin/breakshot-tests: $$(call objs,$(1),$$(TEST_C)) $(1)/lib/libbreakshot_ap
 endef
 
 # A program is built once its entry file exists.
-PROGRAMS := $(if $(wildcard sim/main.c),breakshot-sim) $(if $(wildcard render/main.c),breakshot-render) \
+PROGRAMS := $(if $(wildcard tools/sim/main.c),breakshot-sim) $(if $(wildcard tools/render/main.c),breakshot-render) \
             $(if $(wildcard tools/streak/main.cpp),breakshot-streak)
 
 $(eval $(call flavour,$(BUILD)))
@@ -184,14 +185,14 @@ $(BUILD)/obj/tests/%.o $(BUILD)/asan/obj/tests/%.o: LIBFLAGS :=
 # ---- breakshot-study (issue 9): studies over threads, MPI ranks and scheduler array shards --------
 # A driver over the public API (include/breakshot/breakshot.h) built against Debian's OpenMPI with
 # mpicc's own flags.
-STUDY_C    := $(filter-out study/main.c,$(wildcard study/*.c))
+STUDY_C    := $(filter-out tools/study/main.c,$(wildcard tools/study/*.c))
 MPI_CFLAGS  = $(shell mpicc --showme:compile 2>/dev/null)
 MPI_LIBS    = $(shell mpicc --showme:link 2>/dev/null)
 define study_flavour
-$(1)/obj/study/%.o: CFLAGS += -Iinclude -Istudy $$(MPI_CFLAGS)
+$(1)/obj/tools/study/%.o: CFLAGS += -Iinclude -Itools/study $$(MPI_CFLAGS)
 $(1)/lib/libbreakshot_study.a: $$(call objs,$(1),$$(STUDY_C))
 	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
-$(1)/bin/breakshot-study: $(1)/obj/study/main.o $(1)/lib/libbreakshot_study.a $(1)/lib/libbreakshot_lazy.a | $(1)/lib/$(MEDIA_SO)
+$(1)/bin/breakshot-study: $(1)/obj/tools/study/main.o $(1)/lib/libbreakshot_study.a $(1)/lib/libbreakshot_lazy.a | $(1)/lib/$(MEDIA_SO)
 	@mkdir -p $$(@D)
 	$$(CXX) $$^ -o $$@ $$(RPATH_BIN) $$(LEAN_LD) $$(MPI_LIBS) $$(CV_CORE_LIBS) $$(LDLIBS_BASE) -lpthread
 # the tests check SHA-256 and the random numbers directly (members without library calls)
@@ -200,9 +201,9 @@ endef
 $(eval $(call study_flavour,$(BUILD)))
 $(eval $(call study_flavour,$(BUILD)/asan))
 $(eval $(call study_flavour,$(BUILD)/fuzz))
-$(BUILD)/fuzz/obj/tests/fuzz/fuzz_study.o $(BUILD)/asan/obj/tests/fuzz/fuzz_study.o: CFLAGS += -Iinclude -Istudy
-$(BUILD)/fuzz/obj/tests/fuzz/fuzz_merge.o $(BUILD)/asan/obj/tests/fuzz/fuzz_merge.o: CFLAGS += -Iinclude -Istudy
-PROGRAMS += $(if $(wildcard study/main.c),breakshot-study)
+$(BUILD)/fuzz/obj/tests/fuzz/fuzz_study.o $(BUILD)/asan/obj/tests/fuzz/fuzz_study.o: CFLAGS += -Iinclude -Itools/study
+$(BUILD)/fuzz/obj/tests/fuzz/fuzz_merge.o $(BUILD)/asan/obj/tests/fuzz/fuzz_merge.o: CFLAGS += -Iinclude -Itools/study
+PROGRAMS += $(if $(wildcard tools/study/main.c),breakshot-study)
 # ---- end of breakshot-study ----------------------------------------------------------------------
 
 # ---- fuzzing (tests/fuzz/README.md) -------------------------------------------------------------
@@ -246,10 +247,10 @@ $(BUILD)/fault/%: SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -f
 FAULT_WRAP := -Wl,--as-needed -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=_Znwm,--wrap=_Znam,--wrap=_ZnwmRKSt9nothrow_t,--wrap=_ZnamRKSt9nothrow_t
 FAULT_PROGS := breakshot-sim breakshot-render breakshot-streak
 # the programs are drivers over the public API: they link libbreakshot_api.a first, as in `build`
-$(BUILD)/fault/bin/faulty-sim: $(BUILD)/fault/obj/sim/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_common.a
+$(BUILD)/fault/bin/faulty-sim: $(BUILD)/fault/obj/tools/sim/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_common.a
 	@mkdir -p $(@D)
 	$(CXX) $^ -o $@ $(FAULT_WRAP) $(LDLIBS_BASE)
-$(BUILD)/fault/bin/faulty-render: $(BUILD)/fault/obj/render/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_render.a $(BUILD)/fault/lib/libbreakshot_image.a $(BUILD)/fault/lib/libbreakshot_common.a
+$(BUILD)/fault/bin/faulty-render: $(BUILD)/fault/obj/tools/render/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_render.a $(BUILD)/fault/lib/libbreakshot_image.a $(BUILD)/fault/lib/libbreakshot_common.a
 	@mkdir -p $(@D)
 	$(CXX) $^ -o $@ $(FAULT_WRAP) $(CV_LIBS) $(OIIO_LIBS) $(LDLIBS_BASE)
 $(BUILD)/fault/bin/faulty-streak: $(BUILD)/fault/obj/tools/streak/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_api.a $(BUILD)/fault/lib/libbreakshot_sim.a $(BUILD)/fault/lib/libbreakshot_render.a $(BUILD)/fault/lib/libbreakshot_streak.a $(BUILD)/fault/lib/libbreakshot_image.a $(BUILD)/fault/lib/libbreakshot_common.a
@@ -257,7 +258,7 @@ $(BUILD)/fault/bin/faulty-streak: $(BUILD)/fault/obj/tools/streak/main.o $(BUILD
 	$(CXX) $^ -o $@ $(FAULT_WRAP) $(CV_LIBS) $(OIIO_LIBS) $(LDLIBS_BASE)
 # breakshot-study under the same injection (its allocation sweeps and the full-disk merge of run.sh)
 $(eval $(call study_flavour,$(BUILD)/fault))
-$(BUILD)/fault/bin/faulty-study: $(BUILD)/fault/obj/study/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_study.a $(BUILD)/fault/lib/libbreakshot.a
+$(BUILD)/fault/bin/faulty-study: $(BUILD)/fault/obj/tools/study/main.o $(BUILD)/fault/obj/tests/fault/wrap.o $(BUILD)/fault/lib/libbreakshot_study.a $(BUILD)/fault/lib/libbreakshot.a
 	@mkdir -p $(@D)
 	$(CXX) $^ -o $@ $(FAULT_WRAP) $(MPI_LIBS) $(CV_LIBS) $(OIIO_LIBS) $(LDLIBS_BASE) -lpthread
 FAULT_BINS := $(BUILD)/fault/bin/faulty-sim $(BUILD)/fault/bin/faulty-render $(BUILD)/fault/bin/faulty-streak \
@@ -291,7 +292,7 @@ help:
 	@echo "make test-install  install into a temporary prefix, build and run examples/ against it"
 	@echo "make streak-accuracy  measure the streak verifier's accuracy into docs/streak-accuracy.md"
 	@echo "make verifier-scan    false fails and sigma calibration on correct renders into docs/verifier-scan.md"
-	@echo "make mutants the mutation pass: every mutant of tools/mutants.txt against the release suite"
+	@echo "make mutants the mutation pass: every mutant of tools/scripts/mutants.txt against the release suite"
 	@echo "             (MUTANTS=1,5,7 for a subset; long: see docs/reliability.md)"
 	@echo "make test-python   the Python package's pytest suite (PYTHON=$(PYTHON), needs numpy, cffi, pytest)"
 	@echo "make test-pip      pip install ./python into a fresh venv of PYTHON, the pytest suite there"
@@ -300,7 +301,7 @@ help:
 	@echo "make clean   remove $(BUILD)/ and $(OUT)/"
 
 deps:
-	@bash tools/deps.sh $(DEB_PKGS)
+	@bash tools/scripts/deps.sh $(DEB_PKGS)
 
 MANPAGES := $(addprefix $(BUILD)/man/,$(addsuffix .1,$(PROGRAMS)))
 LIBS_OUT := $(BUILD)/lib/libbreakshot.a $(BUILD)/lib/libbreakshot.so.$(VERSION) $(BUILD)/lib/$(MEDIA_SO)
@@ -325,11 +326,11 @@ test: deps
 # benchmarks, examples) through clang's front end with the build's warnings and -Werror, no objects
 # (-fsyntax-only).  C: the build's $(WARN) without -Wdouble-promotion, which clang (unlike gcc)
 # raises on every use of C's float-typed NAN and INFINITY macros as a double, an exact conversion;
-# gcc's build keeps it.  The Embree peer (tools/bench/peer/) is outside the build and not checked.
-CHECK_SRC   = $(filter-out tools/bench/peer/%,$(patsubst ./%,%,$(shell find . \( -path ./$(BUILD) -o -path ./$(OUT) \
+# gcc's build keeps it.  The Embree peer (bench/peer/) is outside the build and not checked.
+CHECK_SRC   = $(filter-out bench/peer/%,$(patsubst ./%,%,$(shell find . \( -path ./$(BUILD) -o -path ./$(OUT) \
                 -o -path ./.git \) -prune -o \( -name '*.c' -o -name '*.cpp' \) -print)))
 CLANG_CWARN := $(filter-out -Wdouble-promotion,$(WARN)) -Werror
-CLANG_INCS   = $(INCS) -Istudy $(PKG_CFLAGS) $(patsubst -I%,-isystem %,$(MPI_CFLAGS))
+CLANG_INCS   = $(INCS) -Itools/study $(PKG_CFLAGS) $(patsubst -I%,-isystem %,$(MPI_CFLAGS))
 check-clang:
 	@echo "clang -fsyntax-only -Werror over $(words $(CHECK_SRC)) C and C++ sources"
 	@printf '%s\n' $(filter %.c,$(CHECK_SRC)) | xargs -P$(JOBS) -n1 clang -std=c17 -fsyntax-only $(CLANG_CWARN) \
@@ -379,15 +380,15 @@ fuzz: deps
 
 demo: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build
-	@bash tools/demo.sh $(BUILD)/bin $(OUT)
+	@bash tools/scripts/demo.sh $(BUILD)/bin $(OUT)
 
 bench: deps
-	@bash tools/deps.sh $(BENCH_DEB_PKGS)
+	@bash tools/scripts/deps.sh $(BENCH_DEB_PKGS)
 	@$(MAKE) --no-print-directory -j$(JOBS) build $(BUILD)/bin/peer-embree
-	@PYTHON=$(PYTHON) bash tools/bench.sh $(BUILD)/bin docs/benchmarks.md
+	@PYTHON=$(PYTHON) bash tools/scripts/bench.sh $(BUILD)/bin docs/benchmarks.md
 
 # The benchmark's Embree peer: a program of its own over Debian's Embree 3, outside the build.
-$(BUILD)/bin/peer-embree: tools/bench/peer/embree_seed.c
+$(BUILD)/bin/peer-embree: bench/peer/embree_seed.c
 	@mkdir -p $(@D)
 	$(CC) -std=c17 -O2 -Wall -Wextra -fopenmp $< -o $@ -lembree3 -lm
 
@@ -395,35 +396,35 @@ SCENE    ?= scenes/seed-motion-blur.yaml
 SHUTTERS ?= 0.1 0.25 0.5 0.75 1.5
 sweep: deps
 	@$(MAKE) --no-print-directory build
-	@bash tools/sweep.sh $(BUILD)/bin $(SCENE) $(OUT)/sweep "$(SHUTTERS)"
+	@bash tools/scripts/sweep.sh $(BUILD)/bin $(SCENE) $(OUT)/sweep "$(SHUTTERS)"
 
 tradeoffs: deps
 	@$(MAKE) --no-print-directory build
-	@bash tools/tradeoffs.sh $(BUILD)/bin docs/tradeoffs.md
-	@bash tools/tradeoffs-sensor.sh $(BUILD)/bin docs/tradeoffs.md
+	@bash tools/scripts/tradeoffs.sh $(BUILD)/bin docs/tradeoffs.md
+	@bash tools/scripts/tradeoffs-sensor.sh $(BUILD)/bin docs/tradeoffs.md
 
 tradeoffs-sensor: deps
 	@$(MAKE) --no-print-directory build
-	@bash tools/tradeoffs-sensor.sh $(BUILD)/bin docs/tradeoffs.md
+	@bash tools/scripts/tradeoffs-sensor.sh $(BUILD)/bin docs/tradeoffs.md
 
 camera-pictures: deps
 	@$(MAKE) --no-print-directory build
-	@bash tools/camera-study.sh $(BUILD)/bin docs/camera
+	@bash tools/scripts/camera-study.sh $(BUILD)/bin docs/camera
 
 pockets: deps
 	@$(MAKE) --no-print-directory build
-	@bash tools/pockets.sh $(BUILD)/bin docs/pockets.md
+	@bash tools/scripts/pockets.sh $(BUILD)/bin docs/pockets.md
 streak-accuracy: deps
 	@$(MAKE) --no-print-directory build
-	@bash tools/streak-accuracy.sh $(BUILD)/bin docs/streak-accuracy.md
+	@bash tools/scripts/streak-accuracy.sh $(BUILD)/bin docs/streak-accuracy.md
 verifier-scan: deps
 	@$(MAKE) --no-print-directory build
-	@bash tools/verifier-scan.sh $(BUILD)/bin docs/verifier-scan.md
+	@bash tools/scripts/verifier-scan.sh $(BUILD)/bin docs/verifier-scan.md
 
 # Not part of `make test`: it rebuilds and runs the release suite once per mutant, in a scratch
-# copy of the tree (tools/mutants.sh).
+# copy of the tree (tools/scripts/mutants.sh).
 mutants: deps
-	@bash tools/mutants.sh
+	@bash tools/scripts/mutants.sh
 
 clean:
 	rm -rf $(BUILD) $(OUT)
@@ -438,12 +439,12 @@ MAN1DIR := $(PREFIX)/share/man/man1
 PCDIR   := $(LIBDIR)/pkgconfig
 
 # Man pages (section 1) from each program's --help, so that they say the same words.
-$(BUILD)/man/%.1: $(BUILD)/bin/% tools/man.sh
+$(BUILD)/man/%.1: $(BUILD)/bin/% tools/scripts/man.sh
 	@mkdir -p $(@D)
-	bash tools/man.sh $< $(VERSION) > $@.tmp && mv $@.tmp $@
+	bash tools/scripts/man.sh $< $(VERSION) > $@.tmp && mv $@.tmp $@
 
 # pkg-config file for the installed copy; PREFIX is written into it at build time.
-$(BUILD)/breakshot.pc: tools/breakshot.pc.in Makefile
+$(BUILD)/breakshot.pc: lib/breakshot.pc.in Makefile
 	@mkdir -p $(@D)
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCDIR@|$(INCDIR)|' \
 	    -e 's|@VERSION@|$(VERSION)|' $< > $@
@@ -470,9 +471,9 @@ uninstall:
 	-rmdir $(DESTDIR)$(INCDIR)/breakshot 2>/dev/null
 
 # Install into a temporary prefix, build examples/ against that copy only (pkg-config), run it
-# and compare its verdicts with breakshot-streak's (tools/test-install.sh).
+# and compare its verdicts with breakshot-streak's (tools/scripts/test-install.sh).
 test-install: build
-	@bash tools/test-install.sh $(CURDIR) $(BUILD)
+	@bash tools/scripts/test-install.sh $(CURDIR) $(BUILD)
 
 # ---- the Python package (PYTHON=, test-python, install-python) --------------------------------
 include python/python.mk

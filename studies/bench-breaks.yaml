@@ -1,6 +1,6 @@
 # make bench: random breaks of the 15-ball rack, only the cue shot drawn (so that the bare
 # simulation, `breakshot-study --bench-bare`, can apply the same draws without the study around
-# it). tools/study-bench.sh runs it with another count.
+# it). tools/scripts/study-bench.sh runs it with another count.
 base: ../scenes/break.yaml
 random:
   count: 1000000

@@ -1,4 +1,4 @@
-# make bench: the Monte-Carlo breaks, as a study (tools/study-bench.sh runs it; bench-sim --breaks
+# make bench: the Monte-Carlo breaks, as a study (tools/scripts/study-bench.sh runs it; bench-sim --breaks
 # is the same idea inside the engine, with its internal checks). Each job draws the cue ball's
 # place behind the head string, a speed of 0-16 m/s, an aim of ±4° (towards the rack from
 # most places; unlike bench-sim the aim does not depend on the place), tip offsets and

@@ -21,7 +21,7 @@
 #include "sim.h"
 #include "testutil.h"
 #include "traj.h"
-#include "../study/study.h"
+#include "study.h"
 
 /* ---- bytes ------------------------------------------------------------------------------------ */
 

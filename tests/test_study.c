@@ -20,7 +20,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "../study/study.h"
+#include "study.h"
 #include "rng.h"
 #include "scene.h"
 #include "status.h"

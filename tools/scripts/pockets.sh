@@ -2,13 +2,13 @@
 # make pockets: the pockets' acceptance against their geometry, written to docs/pockets.md with a
 # figure in docs/pockets/.
 #
-#   bash tools/pockets.sh BIN_DIR docs/pockets.md
+#   bash tools/scripts/pockets.sh BIN_DIR docs/pockets.md
 #
-# Runs bench-pockets (tools/bench/pockets.c): the four shots of issue 12, then the acceptance
+# Runs bench-pockets (bench/pockets.c): the four shots of issue 12, then the acceptance
 # windows against approach angle and speed; draws them with gnuplot and assembles the markdown.
 # About a second of simulation.
 set -euo pipefail
-[ $# -eq 2 ] || { echo "usage: bash tools/pockets.sh BIN_DIR docs/pockets.md" >&2; exit 2; }
+[ $# -eq 2 ] || { echo "usage: bash tools/scripts/pockets.sh BIN_DIR docs/pockets.md" >&2; exit 2; }
 bin=$1
 doc=$2
 figdir=$(dirname "$doc")/pockets
@@ -76,7 +76,7 @@ tmpdoc=$(mktemp)
 cat <<MD
 # Pockets
 
-Written by \`make pockets\` (tools/pockets.sh, tools/bench/pockets.c) on $(date -u '+%Y-%m-%d %H:%M UTC').
+Written by \`make pockets\` (tools/scripts/pockets.sh, bench/pockets.c) on $(date -u '+%Y-%m-%d %H:%M UTC').
 The model is in \`common/table.c\` (geometry, shared by the physics and the renderer) and
 \`sim/detect.c\` (the drop event); its tests are \`tests/test_sim_pocket.c\` and \`tests/test_table.c\`.
 

@@ -3,7 +3,7 @@ sensors into OUT/dataset/ (breakshot.dataset), and OUT/dataset/contact-sheet.png
 image, its instance mask in colours, and the image with the truth drawn on it (each ball's centre
 at the shutter's open, middle and close: red, yellow, green; its box in white).
 
-    PYTHONPATH=build/python python3 tools/dataset-demo.py SCENES_DIR OUT
+    PYTHONPATH=build/python python3 tools/scripts/dataset-demo.py SCENES_DIR OUT
 """
 import os
 import shutil

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The breakshot-study section of `make bench` (markdown on stdout), run by tools/bench.sh.
 #
-#   bash tools/study-bench.sh BIN_DIR
+#   bash tools/scripts/study-bench.sh BIN_DIR
 #
 # 1. Random breaks (studies/bench-breaks.yaml, BENCH_STUDY_JOBS of them, default 10^6) with
 #    outputs [summary]: 1 thread against 2 threads, mpirun -np 1 against -np 2, one after the

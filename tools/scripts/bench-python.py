@@ -1,8 +1,8 @@
 """bench-python.py — one run of the seed's shutter sweep through the Python package, as bench-api
-does it through the C library; tools/bench.sh (make bench) times it beside bench-api and the
+does it through the C library; tools/scripts/bench.sh (make bench) times it beside bench-api and the
 program loop of `make sweep`.
 
-    PYTHONPATH=build/python python3 tools/bench-python.py sweep SCENE OUT_DIR SHUTTER...
+    PYTHONPATH=build/python python3 tools/scripts/bench-python.py sweep SCENE OUT_DIR SHUTTER...
 
 For each shutter time the scene (its shot simulated first, if it has one) is rendered with
 coverage at its own size and spp, its streaks are measured and verified from the numpy arrays, and
@@ -37,7 +37,7 @@ def sweep(scene_path, out_dir, shutters):
 
 def main():
     if len(sys.argv) < 5 or sys.argv[1] != "sweep":
-        sys.exit("usage: tools/bench-python.py sweep SCENE OUT_DIR SHUTTER...")
+        sys.exit("usage: tools/scripts/bench-python.py sweep SCENE OUT_DIR SHUTTER...")
     for s in sys.argv[4:]:
         try:
             if not float(s) >= 0:

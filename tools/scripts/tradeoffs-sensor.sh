@@ -2,7 +2,7 @@
 # tradeoffs-sensor.sh BIN DOC: the sensor's cost to the streak measurement — error against noise
 # level and JPEG quality — as section (e) of DOC (docs/tradeoffs.md), replacing an older one.
 #
-# The ball of tools/camera-study.sh (8 m/s along x under an overhead camera, 360x240, 64 spp,
+# The ball of tools/scripts/camera-study.sh (8 m/s along x under an overhead camera, 360x240, 64 spp,
 # 1/60 s) with a sensor of 5 e- read noise and N electrons at a value of 1 (N = none: no noise),
 # written as JPEG at quality Q; measured against a noise-free clean plate (the plate path, the
 # only one an 8-bit file allows). Two render and noise seeds per cell.
@@ -53,7 +53,7 @@ total=$(( $(date +%s) - start ))
 
 section="## (e) The sensor: streak error against noise and JPEG quality
 
-\`make tradeoffs-sensor\` (tools/tradeoffs-sensor.sh, ${total} s of wall time on $(nproc) cores of
+\`make tradeoffs-sensor\` (tools/scripts/tradeoffs-sensor.sh, ${total} s of wall time on $(nproc) cores of
 $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')). The ball of docs/camera.md (8 m/s, 1/60 s, 26 px
 across, a 62 px streak), its frame through a sensor with 5 e- read noise and N photo-electrons at a
 linear value of 1, written as JPEG; measured against a noise-free clean plate (the plate path:

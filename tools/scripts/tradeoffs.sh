@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
 # make tradeoffs: measure speed against accuracy and write docs/tradeoffs.md with its figures.
 #
-#   bash tools/tradeoffs.sh BIN_DIR docs/tradeoffs.md
+#   bash tools/scripts/tradeoffs.sh BIN_DIR docs/tradeoffs.md
 #
 # Runs, in one go on this machine, (a) the physics study, (b) the keyframe study and (c) the
-# rendering study of bench-tradeoffs (tools/bench/tradeoffs.c), then (d) the measurement study with
+# rendering study of bench-tradeoffs (bench/tradeoffs.c), then (d) the measurement study with
 # breakshot-render and breakshot-streak; draws every figure with gnuplot into docs/tradeoffs/
 # and assembles the markdown. Each table carries the wall times measured in the same run.
 # Environment: MEASURE_SEEDS (renders per spp in (d), default 3). About 3-6 minutes on 2 cores.
 set -euo pipefail
-[ $# -eq 2 ] || { echo "usage: bash tools/tradeoffs.sh BIN_DIR docs/tradeoffs.md" >&2; exit 2; }
+[ $# -eq 2 ] || { echo "usage: bash tools/scripts/tradeoffs.sh BIN_DIR docs/tradeoffs.md" >&2; exit 2; }
 bin=$1
 doc=$2
 figdir=$(dirname "$doc")/tradeoffs
@@ -228,7 +228,7 @@ tmpdoc=$(mktemp)
 cat <<EOF
 # Speed against accuracy
 
-Written by \`make tradeoffs\` (tools/tradeoffs.sh, tools/bench/tradeoffs.c) on $(date -u '+%Y-%m-%d %H:%M UTC').
+Written by \`make tradeoffs\` (tools/scripts/tradeoffs.sh, bench/tradeoffs.c) on $(date -u '+%Y-%m-%d %H:%M UTC').
 Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'). Every table's wall times were
 measured in this one run (the machine is shared: compare the ratios within a table). The whole run
 took ${total} s: (a) ${t_a} s, (b) ${t_b} s, (c) ${t_c} s, (d) ${t_d} s. Samplers measured: ${samplers[*]}.
@@ -316,7 +316,7 @@ where they are (the centroid, off by at most ${rest256} px at 256 spp here) and 
 ## Model only what a scene requires
 
 The renderer and the physics do work only for what the scene has, and \`make bench\` shows it
-(bench-model, tools/bench/model.c, in docs/benchmarks.md): a plain cloth table (\`table: {kind:
+(bench-model, bench/model.c, in docs/benchmarks.md): a plain cloth table (\`table: {kind:
 cloth}\`) has no cushion segments, points or pockets, so its break has no cushion, point or pocket
 events and no predictions against them; a ball at rest during the exposure keeps one pose
 (the renderer prepares each ball once per shutter window, keeping only the keys inside it), so a

@@ -14,7 +14,7 @@ for s in 0.1 0.25 0.5 0.75 1.5; do
 done
 args=()
 for s in 0.1 0.25 0.5 0.75 1.5; do args+=("$out/seed-shutter-$s.png" "shutter $s s"); done
-bash tools/contact-sheet.sh "$out/seed-contact.png" 3 "${args[@]}"
+bash tools/scripts/contact-sheet.sh "$out/seed-contact.png" 3 "${args[@]}"
 echo "   $out/seed-contact.png (the five side by side)"
 
 brk=scenes/break.yaml
@@ -35,7 +35,7 @@ for i in 000 003 004 005 006 008 010 014 018 024 034 047; do
     t=$(awk -v i="$i" 'BEGIN { printf "%.3f", i / 30 }')
     args+=("$out/break/frame-$i.png" "t = $t s")
 done
-bash tools/contact-sheet.sh "$out/break-contact.png" 4 "${args[@]}"
+bash tools/scripts/contact-sheet.sh "$out/break-contact.png" 4 "${args[@]}"
 echo "   $out/break-contact.png (contact sheet)"
 
 # The close-up: the rack preset, 60 fps with a 360-degree shutter (1/60 s), t = 0.05 to 0.55 s,
@@ -52,7 +52,7 @@ for i in 000 002 003 004 005 006 007 008 010 014 020 029; do
     t=$(awk -v i="$i" 'BEGIN { printf "%.4f", 0.05 + i / 60 }')
     args+=("$out/break-rack/frame-$i.png" "t = $t s")
 done
-bash tools/contact-sheet.sh "$out/break-rack-contact.png" 4 "${args[@]}"
+bash tools/scripts/contact-sheet.sh "$out/break-rack-contact.png" 4 "${args[@]}"
 echo "   $out/break-rack-contact.png (contact sheet)"
 
 if [ -x "$bin/breakshot-streak" ]; then
@@ -101,5 +101,5 @@ fi
 # a small dataset (24 frames: four cameras, two sensors, three shots) with its contact sheet
 py=$(command -v /usr/bin/python3 || command -v python3)
 echo "-- a dataset: $out/dataset/ (breakshot.dataset; contact-sheet.png: image, mask, truth points)"
-PYTHONPATH="$bin/../python" "$py" "$(dirname "$0")/dataset-demo.py" "$(dirname "$0")/../scenes" "$out" || exit 1
+PYTHONPATH="$bin/../python" "$py" "$(dirname "$0")/dataset-demo.py" "$(dirname "$0")/../../scenes" "$out" || exit 1
 echo "demo: results are in $out/"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # make sweep: render one scene at several shutter times, verify every streak, and summarise.
 #
-#   bash tools/sweep.sh BIN_DIR SCENE OUT_DIR "SHUTTERS"
+#   bash tools/scripts/sweep.sh BIN_DIR SCENE OUT_DIR "SHUTTERS"
 #
 # The sweep is a study (docs/study.md): OUT_DIR/sweep.yaml varies camera.shutter over SHUTTERS on
 # SCENE, and breakshot-study renders, measures and verifies every shutter time in one process
@@ -26,7 +26,7 @@
 set -uo pipefail
 
 if [ $# -ne 4 ]; then
-    echo "usage: bash tools/sweep.sh BIN_DIR SCENE OUT_DIR \"SHUTTERS\"" >&2
+    echo "usage: bash tools/scripts/sweep.sh BIN_DIR SCENE OUT_DIR \"SHUTTERS\"" >&2
     exit 2
 fi
 bin=$1
@@ -56,7 +56,7 @@ labelled=()
 
 # the study: one job per shutter time (and SPP, when given)
 {
-    echo "# written by tools/sweep.sh (make sweep)"
+    echo "# written by tools/scripts/sweep.sh (make sweep)"
     echo "base: $abs"
     echo "vary:"
     echo "  camera.shutter: [$(IFS=,; echo "${shutters[*]}" | sed 's/,/, /g')]"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # make streak-accuracy: the accuracy tables of docs/streak.md, measured on real renders.
 #
-#   bash tools/streak-accuracy.sh BIN_DIR docs/streak-accuracy.md
+#   bash tools/scripts/streak-accuracy.sh BIN_DIR docs/streak-accuracy.md
 #
 # The seed scene (scenes/seed-motion-blur.yaml, 450x300) is rendered with --aov coverage at each
 # shutter time and spp, once per render seed, and checked by breakshot-streak (the coverage
@@ -12,7 +12,7 @@
 # Environment: ACCURACY_SEEDS (default 6), ACCURACY_SPPS (default "16 64 144 256"),
 # ACCURACY_PLATE_SPPS (default "64 144"), ACCURACY_SHUTTERS (default "0.1 0.25 0.5 0.75 1.5").
 set -euo pipefail
-[ $# -eq 2 ] || { echo "usage: bash tools/streak-accuracy.sh BIN_DIR docs/streak-accuracy.md" >&2; exit 2; }
+[ $# -eq 2 ] || { echo "usage: bash tools/scripts/streak-accuracy.sh BIN_DIR docs/streak-accuracy.md" >&2; exit 2; }
 bin=$1
 doc=$2
 for p in breakshot-render breakshot-streak; do
@@ -124,7 +124,7 @@ elapsed=$(( $(date +%s) - T0 ))
 {
     echo "# Streak verifier accuracy (measured)"
     echo
-    echo "Written by \`make streak-accuracy\` (tools/streak-accuracy.sh) on $(date -u '+%Y-%m-%d %H:%M UTC') in ${elapsed} s."
+    echo "Written by \`make streak-accuracy\` (tools/scripts/streak-accuracy.sh) on $(date -u '+%Y-%m-%d %H:%M UTC') in ${elapsed} s."
     echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')."
     echo
     echo "The seed scene at 450x300 (\`breakshot-render --aov coverage --seed 1..$nseeds\`), $nseeds render seeds per"

@@ -1,4 +1,4 @@
-# camera-ball.sh — sourced by tools/camera-study.sh and tools/tradeoffs-sensor.sh: the one scene
+# camera-ball.sh — sourced by tools/scripts/camera-study.sh and tools/scripts/tradeoffs-sensor.sh: the one scene
 # both measure. camera_ball_scene FILE [CAMERA-LINES] writes it: the 1 ball at 8 m/s along x (a
 # ball of the break) under an overhead camera, 360x240, 64 spp, exposed for 1/60 s (30 fps,
 # 180 degrees) centred on t = 0; CAMERA-LINES (indented two spaces) go into its camera section.

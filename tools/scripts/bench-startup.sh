@@ -3,7 +3,7 @@
 # shared libraries, static initialisers, nothing else), median of RUNS interleaved runs, and the
 # number of shared libraries each loads. A markdown section on stdout (part of `make bench`).
 #
-#   bash tools/bench-startup.sh BIN_DIR [RUNS]
+#   bash tools/scripts/bench-startup.sh BIN_DIR [RUNS]
 set -euo pipefail
 bin=$1
 runs=${2:-9}

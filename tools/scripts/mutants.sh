@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# make mutants: apply each one-line mutant of tools/mutants.txt, one at a time, to a scratch copy
+# make mutants: apply each one-line mutant of tools/scripts/mutants.txt, one at a time, to a scratch copy
 # of the tree, rebuild, run the release test suite, and report which mutants the tests kill.
 #
-#   bash tools/mutants.sh [LIST]          (LIST default tools/mutants.txt)
-#   bash tools/mutants.sh --generate [--diff REF] [--sample N] [--seed S] [--under DIR...]
-#       the mutants made mechanically by tools/mutants-gen.py (flipped comparisons and signs,
+#   bash tools/scripts/mutants.sh [LIST]          (LIST default tools/scripts/mutants.txt)
+#   bash tools/scripts/mutants.sh --generate [--diff REF] [--sample N] [--seed S] [--under DIR...]
+#       the mutants made mechanically by tools/scripts/mutants-gen.py (flipped comparisons and signs,
 #       off-by-one indices, swapped arguments, dropped terms, nudged constants) over the lines
 #       `git diff REF` touches and N lines sampled from the rest; best with MUTANTS_QUICK=1
 #       (each mutant against its module's suites). A mutant of python/ is judged by pytest.
@@ -32,15 +32,15 @@
 # Exit status: 0 when every mutant run was killed, 1 when one survived, was stale or did not
 # build, 2 on bad usage or when the unmutated tree fails.
 set -uo pipefail
-top=$(cd "$(dirname "$0")/.." && pwd)
+top=$(cd "$(dirname "$0")/../.." && pwd)
 if [ "${1:-}" = "--generate" ]; then
     shift
     generated=$(mktemp "${TMPDIR:-/tmp}/breakshot-generated.XXXXXX")
-    python3 "$top/tools/mutants-gen.py" "$@" > "$generated" || { echo "mutants: the generator failed" >&2; exit 2; }
+    python3 "$top/tools/scripts/mutants-gen.py" "$@" > "$generated" || { echo "mutants: the generator failed" >&2; exit 2; }
     echo "mutants: $(grep -c '^@ ' "$generated") generated mutants ($generated)" >&2
     set -- "$generated"
 fi
-list=${1:-$top/tools/mutants.txt}
+list=${1:-$top/tools/scripts/mutants.txt}
 [ -f "$list" ] || { echo "mutants: $list: no such list" >&2; exit 2; }
 command -v perl > /dev/null || { echo "mutants: perl is missing" >&2; exit 2; }
 jobs=${MUTANTS_JOBS:-2}

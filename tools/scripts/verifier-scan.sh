@@ -2,7 +2,7 @@
 # make verifier-scan: a false-fail and calibration scan of the streak verifier on correct renders
 # (issue 19, items 1-2, first part), into docs/verifier-scan.md.
 #
-#   bash tools/verifier-scan.sh BIN_DIR docs/verifier-scan.md
+#   bash tools/scripts/verifier-scan.sh BIN_DIR docs/verifier-scan.md
 #
 # The break (scenes/break-broadcast.yaml with the trajectory breakshot-sim gives scenes/break.yaml)
 # is rendered with --aov coverage over a grid of cells (image size x spp); within each cell the
@@ -16,7 +16,7 @@
 # SCAN_FRAMES (renders per cell, default 6), SCAN_MAX_PIXEL_SAMPLES (skip cells above this many
 # pixel samples per frame, default 640*360*64 — the machine is shared).
 set -euo pipefail
-[ $# -eq 2 ] || { echo "usage: bash tools/verifier-scan.sh BIN_DIR docs/verifier-scan.md" >&2; exit 2; }
+[ $# -eq 2 ] || { echo "usage: bash tools/scripts/verifier-scan.sh BIN_DIR docs/verifier-scan.md" >&2; exit 2; }
 bin=$1
 doc=$2
 for p in breakshot-sim breakshot-render breakshot-streak; do
@@ -113,7 +113,7 @@ only a few columns), and no term for it is in the sigma.
 def rms(v): return math.sqrt(sum(x * x for x in v) / len(v)) if v else float("nan")
 with open(doc, "w") as f:
     f.write("# Verifier scan: false fails and calibration on correct renders (measured)\n\n")
-    f.write("Written by `make verifier-scan` (tools/verifier-scan.sh) on %s in %d s; machine: %d cores, shared.\n\n"
+    f.write("Written by `make verifier-scan` (tools/scripts/verifier-scan.sh) on %s in %d s; machine: %d cores, shared.\n\n"
             % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), elapsed, os.cpu_count()))
     f.write("The break (scenes/break-broadcast.yaml, trajectory from `breakshot-sim scenes/break.yaml`) rendered with\n"
             "`--aov coverage`, %d frames per cell (size x spp) cycling through the broadcast and overhead presets,\n"

@@ -14,7 +14,7 @@ median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] :
 # The seed shutter sweep (five shutter times, the scene's 144 spp, every streak verified, the EXR
 # and the JSON report written) three ways, interleaved run by run: through the library in one
 # process (bench-api), through the program loop of `make sweep` (breakshot-render then
-# breakshot-streak per shutter time), and through the Python package (tools/bench-python.py). The
+# breakshot-streak per shutter time), and through the Python package (tools/scripts/bench-python.py). The
 # verdicts of the three must be the same.
 sweep_section() {
     local scene=scenes/seed-motion-blur.yaml shutters="0.1 0.25 0.5 0.75 1.5" runs=${BENCH_SWEEP_RUNS:-3}
@@ -37,10 +37,10 @@ sweep_section() {
         done
         b=$(now)
         cli+=("$(awk -v a="$a" -v b="$b" 'BEGIN { print b - a }')")
-        # the same through the Python package: one interpreter per run (tools/bench-python.py)
+        # the same through the Python package: one interpreter per run (tools/scripts/bench-python.py)
         mkdir -p "$work/py"
         a=$(now)
-        PYTHONPATH="$(dirname "$bin")/python" "${PYTHON:-/usr/bin/python3}" tools/bench-python.py sweep \
+        PYTHONPATH="$(dirname "$bin")/python" "${PYTHON:-/usr/bin/python3}" tools/scripts/bench-python.py sweep \
             "$scene" "$work/py" $shutters > "$work/py.txt"
         b=$(now)
         py+=("$(awk -v a="$a" -v b="$b" 'BEGIN { print b - a }')")
@@ -78,7 +78,7 @@ sweep_section() {
     echo "the loop \`make sweep\` runs (\`breakshot-render\`, then \`breakshot-streak\`, per shutter"
     echo "time: $((2 * n)) processes; breakshot-streak also reads each EXR back and writes a CSV, which"
     echo "the library run does not need). The Python package does what the library run does, from"
-    echo "Python (\`tools/bench-python.py sweep\`: numpy arrays in one interpreter, started per run)."
+    echo "Python (\`tools/scripts/bench-python.py sweep\`: numpy arrays in one interpreter, started per run)."
     echo "All three give the same verdicts (checked). Measured"
     echo "$(date -u '+%Y-%m-%d %H:%M UTC') on $(nproc) cores, load average $load at the start."
     echo
@@ -106,9 +106,9 @@ sweep_section() {
 }
 
 # BENCH_ONLY=peers: run only the section of issue 21's figures against their goals and peers
-# (tools/bench-peers.sh) and put it in place of the one in $out, or after its first section.
+# (tools/scripts/bench-peers.sh) and put it in place of the one in $out, or after its first section.
 if [ "${BENCH_ONLY:-}" = peers ]; then
-    { echo "## Against the goals and the peers"; echo; bash tools/bench-peers.sh "$bin" "${BENCH_RUNS:-5}"; echo; } > "$tmp"
+    { echo "## Against the goals and the peers"; echo; bash tools/scripts/bench-peers.sh "$bin" "${BENCH_RUNS:-5}"; echo; } > "$tmp"
     awk -v f="$tmp" '
         /^## Against the goals and the peers/ { while ((getline l < f) > 0) print l; skip = 1; done = 1; next }
         skip && /^## / { skip = 0 }
@@ -121,10 +121,10 @@ if [ "${BENCH_ONLY:-}" = peers ]; then
     exit 0
 fi
 
-# BENCH_ONLY=study: run only the breakshot-study section (tools/study-bench.sh) and put it in
+# BENCH_ONLY=study: run only the breakshot-study section (tools/scripts/study-bench.sh) and put it in
 # place of the one in $out, or at its end.
 if [ "${BENCH_ONLY:-}" = study ]; then
-    bash tools/study-bench.sh "$bin" > "$tmp"
+    bash tools/scripts/study-bench.sh "$bin" > "$tmp"
     awk -v f="$tmp" '
         /^## Studies \(breakshot-study\)/ { while ((getline l < f) > 0) print l; skip = 1; done = 1; next }
         skip && /^## / { skip = 0 }
@@ -161,7 +161,7 @@ fi
     echo
     echo "## Against the goals and the peers"
     echo
-    bash tools/bench-peers.sh "$bin" "${BENCH_RUNS:-5}"
+    bash tools/scripts/bench-peers.sh "$bin" "${BENCH_RUNS:-5}"
     echo
     echo "## Rendering"
     echo
@@ -177,8 +177,8 @@ fi
     echo
     echo "## start-up"
     echo
-    bash tools/bench-startup.sh "$bin" "${BENCH_RUNS:-9}"
-    bash tools/study-bench.sh "$bin"
+    bash tools/scripts/bench-startup.sh "$bin" "${BENCH_RUNS:-9}"
+    bash tools/scripts/study-bench.sh "$bin"
 } > "$tmp"
 mkdir -p "$(dirname "$out")"
 mv "$tmp" "$out"

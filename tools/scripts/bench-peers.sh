@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The figures of issue 21 against their goals and, where one runs here, their peers, measured in
 # one run: the seed render (in-process and as a process) against the Embree peer
-# (tools/bench/peer/embree_seed.c), the programs' start-up, the 15-ball break and the cost per event
+# (bench/peer/embree_seed.c), the programs' start-up, the 15-ball break and the cost per event
 # against ball count, the streak analysis with its read. Machine load at the start and the end.
 # A markdown section on stdout (part of `make bench`; BENCH_ONLY=peers runs it alone).
 #
-#   bash tools/bench-peers.sh BIN_DIR [RUNS]
+#   bash tools/scripts/bench-peers.sh BIN_DIR [RUNS]
 set -euo pipefail
 bin=$1
 runs=${2:-5}

@@ -87,5 +87,5 @@ if [ -f scenes/break.yaml ]; then
         "$bin/breakshot-render" "$work/p-$p.yaml" --traj "$work/break.csv" --open 0.3 --size 480x270 -o "$work/p-$p.png" -q
         args+=("$work/p-$p.png" "preset: $p")
     done
-    bash tools/contact-sheet.sh "$docdir/presets.png" 2 "${args[@]}"
+    bash tools/scripts/contact-sheet.sh "$docdir/presets.png" 2 "${args[@]}"
 fi
