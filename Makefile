@@ -67,9 +67,30 @@ CXXFLAGS ?=
 # marks BS_API is exported from it (-fvisibility=hidden; BS_BUILDING_LIBRARY turns BS_API on;
 # lib/breakshot.map hides what C++ headers instantiate with default visibility).
 LIBFLAGS := -fPIC -fvisibility=hidden -DBS_BUILDING_LIBRARY
-INCS     := -Iinclude -Ilib -Icommon -Isim -Irender -I. -Itools/study
-ALL_CFLAGS   = -std=c17 $(OPT) $(WARN) $(WERROR) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) $(PKG_CFLAGS) $(SAN) $(CFLAGS)
-ALL_CXXFLAGS = -std=c++17 $(OPT) $(CXXWARN) $(WERROR) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) \
+# The layers (README, "Layout"): each folder is compiled with only the include paths its layer may
+# see, so that a backward include (the simulator including the renderer, a program including a
+# module's internals) does not build; `make check-layers` proves it.  A file's folder picks its
+# list; a folder without one sees nothing of the project (state its layer here first).
+INCS_common       := -Icommon
+INCS_sim          := -Isim -Icommon
+INCS_render       := -Irender -Icommon
+INCS_streak       := -Istreak -Icommon
+INCS_lib          := -Iinclude -Ilib -Isim -Irender -Istreak -Icommon
+INCS_lib/media    := -Ilib/media -Irender -Icommon
+INCS_tools/sim    := -Iinclude -Icommon
+INCS_tools/render := -Iinclude -Icommon
+INCS_tools/streak := -Iinclude -Icommon -Ilib/media
+INCS_tools/study  := -Iinclude -Itools/study -Icommon
+INCS_bench        := -Iinclude -Isim -Irender -Istreak -Icommon
+INCS_examples     := -Iinclude
+# the tests and the fuzz and fault harnesses are white-box: every layer
+INCS_tests        := -Iinclude -Ilib -Isim -Irender -Istreak -Icommon -Itools/study
+INCS_tests/fuzz   := $(INCS_tests)
+INCS_tests/fault  := $(INCS_tests)
+# $(call incs,FILE): the include paths of FILE's folder
+incs = $(INCS_$(patsubst %/,%,$(dir $(1))))
+ALL_CFLAGS   = -std=c17 $(OPT) $(WARN) $(WERROR) $(DEFS) $(LIBFLAGS) -fopenmp $(call incs,$<) $(PKG_CFLAGS) $(SAN) $(CFLAGS)
+ALL_CXXFLAGS = -std=c++17 $(OPT) $(CXXWARN) $(WERROR) $(DEFS) $(LIBFLAGS) -fopenmp $(call incs,$<) \
                $(OIIO_CFLAGS) $(CV_CFLAGS) $(SAN) $(CXXFLAGS)
 LDLIBS_BASE  = $(PKG_LIBS) -lm -fopenmp $(SAN)
 
@@ -189,7 +210,7 @@ STUDY_C    := $(filter-out tools/study/main.c,$(wildcard tools/study/*.c))
 MPI_CFLAGS  = $(shell mpicc --showme:compile 2>/dev/null)
 MPI_LIBS    = $(shell mpicc --showme:link 2>/dev/null)
 define study_flavour
-$(1)/obj/tools/study/%.o: CFLAGS += -Iinclude -Itools/study $$(MPI_CFLAGS)
+$(1)/obj/tools/study/%.o: CFLAGS += $$(MPI_CFLAGS)
 $(1)/lib/libbreakshot_study.a: $$(call objs,$(1),$$(STUDY_C))
 	@mkdir -p $$(@D); rm -f $$@; ar rcs $$@ $$^
 $(1)/bin/breakshot-study: $(1)/obj/tools/study/main.o $(1)/lib/libbreakshot_study.a $(1)/lib/libbreakshot_lazy.a | $(1)/lib/$(MEDIA_SO)
@@ -201,8 +222,6 @@ endef
 $(eval $(call study_flavour,$(BUILD)))
 $(eval $(call study_flavour,$(BUILD)/asan))
 $(eval $(call study_flavour,$(BUILD)/fuzz))
-$(BUILD)/fuzz/obj/tests/fuzz/fuzz_study.o $(BUILD)/asan/obj/tests/fuzz/fuzz_study.o: CFLAGS += -Iinclude -Itools/study
-$(BUILD)/fuzz/obj/tests/fuzz/fuzz_merge.o $(BUILD)/asan/obj/tests/fuzz/fuzz_merge.o: CFLAGS += -Iinclude -Itools/study
 PROGRAMS += $(if $(wildcard tools/study/main.c),breakshot-study)
 # ---- end of breakshot-study ----------------------------------------------------------------------
 
@@ -264,7 +283,7 @@ $(BUILD)/fault/bin/faulty-study: $(BUILD)/fault/obj/tools/study/main.o $(BUILD)/
 FAULT_BINS := $(BUILD)/fault/bin/faulty-sim $(BUILD)/fault/bin/faulty-render $(BUILD)/fault/bin/faulty-streak \
               $(BUILD)/fault/bin/faulty-study
 
-.PHONY: all help deps build asan check-clang test test-release test-asan test-install test-python test-fuzz-corpus test-fault \
+.PHONY: all help deps build asan check-layers check-clang test test-release test-asan test-install test-python test-fuzz-corpus test-fault \
         fuzz fuzz-build demo bench sweep tradeoffs pockets streak-accuracy verifier-scan mutants clean install \
         uninstall tradeoffs-sensor camera-pictures
 all: build
@@ -274,6 +293,8 @@ help:
 	@echo "make build   build the programs into $(BUILD)/bin"
 	@echo "make test    install what is missing, check-clang, build, run every test (optimised and sanitized),"
 	@echo "             replay the fuzz corpus under ASan/UBSan, inject allocation and write failures"
+	@echo "make check-layers  prove that a backward include fails to build (each layer's include paths;"
+	@echo "             run by make test)"
 	@echo "make check-clang  every C/C++ source through clang -fsyntax-only with the warnings and -Werror"
 	@echo "             (run by make test; WERROR= builds without -Werror)"
 	@echo "make fuzz    run every libFuzzer harness for FUZZ_SECONDS s each (default 60; FUZZ_RUNS=N: N inputs"
@@ -312,6 +333,7 @@ asan: $(addprefix $(BUILD)/asan/bin/,$(PROGRAMS) breakshot-tests) $(REPLAY_BINS)
 # The tests find the programs through BREAKSHOT_BIN and the scenes relative to the top folder.
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 test: deps
+	@$(MAKE) --no-print-directory check-layers
 	@$(MAKE) --no-print-directory check-clang
 	@$(MAKE) --no-print-directory -j$(JOBS) build $(BUILD)/bin/breakshot-tests asan $(FAULT_BINS)
 	@$(MAKE) --no-print-directory test-release
@@ -330,13 +352,61 @@ test: deps
 CHECK_SRC   = $(filter-out bench/peer/%,$(patsubst ./%,%,$(shell find . \( -path ./$(BUILD) -o -path ./$(OUT) \
                 -o -path ./.git \) -prune -o \( -name '*.c' -o -name '*.cpp' \) -print)))
 CLANG_CWARN := $(filter-out -Wdouble-promotion,$(WARN)) -Werror
-CLANG_INCS   = $(INCS) -Itools/study $(PKG_CFLAGS) $(patsubst -I%,-isystem %,$(MPI_CFLAGS))
+CLANG_SYS    = $(PKG_CFLAGS) $(patsubst -I%,-isystem %,$(MPI_CFLAGS))
+# the folders of the sources, each checked with its own layer's include paths (as the build does)
+CHECK_DIRS   = $(sort $(patsubst %/,%,$(dir $(CHECK_SRC))))
+in_dir       = $(foreach f,$(2),$(if $(filter $(1)/,$(dir $(f))),$(f)))
 check-clang:
-	@echo "clang -fsyntax-only -Werror over $(words $(CHECK_SRC)) C and C++ sources"
-	@printf '%s\n' $(filter %.c,$(CHECK_SRC)) | xargs -P$(JOBS) -n1 clang -std=c17 -fsyntax-only $(CLANG_CWARN) \
-	    $(DEFS) $(LIBFLAGS) -fopenmp $(CLANG_INCS)
-	@printf '%s\n' $(filter %.cpp,$(CHECK_SRC)) | xargs -P$(JOBS) -n1 clang++ -std=c++17 -fsyntax-only $(CXXWARN) -Werror \
-	    $(DEFS) $(LIBFLAGS) -fopenmp $(INCS) $(OIIO_CFLAGS) $(CV_CFLAGS)
+	@echo "clang -fsyntax-only -Werror over $(words $(CHECK_SRC)) C and C++ sources, each with its layer's include paths"
+	@set -e; $(foreach d,$(CHECK_DIRS),\
+	  printf '%s\n' $(filter %.c,$(call in_dir,$(d),$(CHECK_SRC))) | xargs -r -P$(JOBS) -n1 clang -std=c17 -fsyntax-only \
+	    $(CLANG_CWARN) $(DEFS) $(LIBFLAGS) -fopenmp $(INCS_$(d)) $(CLANG_SYS); \
+	  printf '%s\n' $(filter %.cpp,$(call in_dir,$(d),$(CHECK_SRC))) | xargs -r -P$(JOBS) -n1 clang++ -std=c++17 -fsyntax-only \
+	    $(CXXWARN) -Werror $(DEFS) $(LIBFLAGS) -fopenmp $(INCS_$(d)) $(OIIO_CFLAGS) $(CV_CFLAGS);)
+
+# The layers hold (README, "Layout"): for each LAYER:FORBIDDEN:PERMITTED below, a probe file that
+# includes FORBIDDEN (a header of the tree, of a layer LAYER may not see) must fail to compile with
+# LAYER's include paths, for that header not being found, and one that includes PERMITTED must
+# compile.  Also: every folder with C or C++ sources has its layer's paths (INCS_folder), and no
+# source reaches around them with an #include "../...".  Cheap (a front-end run per probe).
+LAYER_PROBES := common:sim.h:scene.h common:render.h:vec.h common:streak.h:shutter.h \
+                common:breakshot/breakshot.h:fileio.h \
+                sim:render.h:sim.h sim:streak.h:internal.h sim:api_internal.h:traj.h sim:breakshot/breakshot.h:table.h \
+                render:sim.h:rt.h render:streak.h:sensor.h render:breakshot/breakshot.h:camera.h \
+                streak:render.h:streak.h streak:sim.h:camera.h streak:breakshot/breakshot.h:image_io.h \
+                lib:study.h:api_internal.h lib/media:sim.h:media.h lib/media:streak.h:video.h \
+                tools/sim:sim.h:breakshot/breakshot.h tools/sim:api_internal.h:fileio.h \
+                tools/render:rt.h:breakshot/breakshot.h tools/render:render.h:number.h \
+                tools/streak:streak.h:preload.h tools/streak:api_internal.h:breakshot/breakshot.h \
+                tools/study:sim.h:study.h tools/study:api_internal.h:scene.h tools/study:streak.h:breakshot/breakshot.h \
+                bench:api_internal.h:streak.h bench:study.h:sim.h \
+                examples:scene.h:breakshot/breakshot.h
+LAYER_DIR     = $(BUILD)/layers
+probe_field   = $(word $(2),$(subst :, ,$(1)))
+probe_name    = $(LAYER_DIR)/$(subst /,_,$(1))--$(subst /,_,$(2)).c
+define layer_probe
+printf '#include "%s"\n' '$(2)' > $(call probe_name,$(1),$(2)); \
+if [ -z "$$(find . -path ./$(BUILD) -prune -o -path '*/$(2)' -print -quit)" ]; then \
+  echo "check-layers: $(2) is no header of the tree: the probe of $(1)/ proves nothing"; fail=1; \
+elif $(CC) -std=c17 -fsyntax-only $(DEFS) $(INCS_$(1)) $(PKG_CFLAGS) $(call probe_name,$(1),$(2)) 2>$(call probe_name,$(1),$(2)).log; then \
+  echo "check-layers: a file in $(1)/ can include $(2), which its layer may not see"; fail=1; \
+elif ! grep -q '$(2): No such file' $(call probe_name,$(1),$(2)).log; then \
+  echo "check-layers: the probe of $(1)/ including $(2) failed for another reason:"; cat $(call probe_name,$(1),$(2)).log; fail=1; \
+fi; \
+printf '#include "%s"\n' '$(3)' > $(call probe_name,$(1),$(3)); \
+$(CC) -std=c17 -fsyntax-only $(DEFS) $(INCS_$(1)) $(PKG_CFLAGS) $(call probe_name,$(1),$(3)) || \
+  { echo "check-layers: a file in $(1)/ cannot include $(3), which its layer may see"; fail=1; };
+endef
+check-layers:
+	@rm -rf $(LAYER_DIR) && mkdir -p $(LAYER_DIR)
+	@fail=0; \
+	$(foreach p,$(LAYER_PROBES),$(call layer_probe,$(call probe_field,$(p),1),$(call probe_field,$(p),2),$(call probe_field,$(p),3))) \
+	$(foreach d,$(filter-out bench/peer,$(CHECK_DIRS)),$(if $(filter undefined,$(origin INCS_$(d))),\
+	  echo "check-layers: $(d)/ has sources but no layer (INCS_$(d) in the Makefile)"; fail=1;)) \
+	if grep -n '^[[:space:]]*#[[:space:]]*include[[:space:]]*"[^"]*\.\./' $(filter-out bench/peer/%,$(CHECK_SRC)) \
+	    $(shell find . \( -path ./$(BUILD) -o -path ./.git -o -path ./bench/peer \) -prune -o -name '*.h' -print); then \
+	  echo "check-layers: the includes above reach around the layers' include paths"; fail=1; fi; \
+	[ $$fail -eq 0 ] && echo "check-layers: $(words $(LAYER_PROBES)) backward includes fail to build, each layer's own compile; $(words $(filter-out bench/peer,$(CHECK_DIRS))) source folders each have a layer"
 
 test-release: build $(BUILD)/bin/breakshot-tests
 	BREAKSHOT_BIN=$(CURDIR)/$(BUILD)/bin BREAKSHOT_TOP=$(CURDIR) $(BUILD)/bin/breakshot-tests

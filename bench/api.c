@@ -1,7 +1,7 @@
 /* bench-api — the seed shutter sweep through the public API in one process: for each shutter time
  * the scene is rendered with coverage (its own size and spp), its streaks measured and verified,
  * and the EXR and the JSON report written, as `make sweep` does with breakshot-render and
- * breakshot-streak. tools/bench.sh runs it beside that program loop.
+ * breakshot-streak. tools/scripts/bench.sh runs it beside that program loop.
  *
  *   bench-api SCENE OUT_DIR SHUTTER...
  *

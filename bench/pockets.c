@@ -4,7 +4,7 @@
  *                                      `make bench`)
  *        bench-pockets study DIR       acceptance windows against approach angle and speed:
  *                                      markdown on stdout, gnuplot data in DIR
- *                                      (tools/pockets.sh draws and assembles docs/pockets.md)
+ *                                      (tools/scripts/pockets.sh draws and assembles docs/pockets.md)
  *        bench-pockets breaks N        balls pocketed per break over N jittered breaks
  *
  * Definitions. A ball rolls (natural roll, no side spin) along a straight line of direction a

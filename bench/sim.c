@@ -9,7 +9,7 @@
  *    frozen or gapped, jittered or not) with the engine's own invariant checks on: NaN, overlap
  *    > 1 µm, a ball off the table, energy added by a collision, the event cap, a ball still
  *    moving after 300 s. Runs on all OpenMP threads. `make bench` runs its random breaks as a
- *    study instead (studies/random-breaks.yaml, tools/study-bench.sh); this stays for the checks
+ *    study instead (studies/random-breaks.yaml, tools/scripts/study-bench.sh); this stays for the checks
  *    the library does not expose (energy, off the table).
  * 3. Cost against ball count: n balls on a grid with the density of 16 balls on a 9-ft table (the
  *    area of that table scaled by n / 16), random velocities up to 3 m/s, until rest, on a cloth

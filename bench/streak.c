@@ -16,7 +16,7 @@
 #include "render.h"
 #include "scene.h"
 #include "studies.h"
-#include "streak/streak.h"
+#include "streak.h"
 
 int main(int argc, char **argv)
 {

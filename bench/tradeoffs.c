@@ -9,7 +9,7 @@
  *        bench-tradeoffs render    DIR        samples per pixel against RMSE to a high-sample
  *                                             reference and render time, per sampler
  * Each study prints its markdown table on stdout and writes whitespace-separated data files for
- * gnuplot into DIR (tools/tradeoffs.sh draws and assembles them). Run from the top folder.
+ * gnuplot into DIR (tools/scripts/tradeoffs.sh draws and assembles them). Run from the top folder.
  *
  * Definitions (also in docs/tradeoffs.md):
  *  - final-position error: |p_step - p_event| of each ball at the end (both at rest), max and RMS;

@@ -1,5 +1,5 @@
 // api_streak.cpp — the streak half of the public API (include/breakshot/breakshot.h) over
-// tools/streak: the report in the JSON's terms, and its outputs. C++ only because the analyser's
+// streak/: the report in the JSON's terms, and its outputs. C++ only because the analyser's
 // internals are; nothing here throws across the C boundary.
 #include <cmath>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include <new>
 
 #include "api_internal.h"
-#include "streak/streak.h"
+#include "streak.h"
 
 namespace {
 

@@ -19,7 +19,7 @@
 #include "image_io.h"
 #include "sensor.h"
 #include "shutter.h"
-#include "streak/streak.h"
+#include "streak.h"
 #include "testutil.h"
 
 TestSuite(camera, .timeout = 240);

@@ -15,7 +15,7 @@
 
 #include "camera.h"
 #include "render.h"
-#include "streak/streak.h"
+#include "streak.h"
 #include "testutil.h"
 
 #define R SCENE_BALL_RADIUS

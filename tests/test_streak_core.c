@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "breakshot/breakshot.h"
-#include "streak/streak.h"
+#include "streak.h"
 #include "testutil.h"
 #include "test_streak_synth.h"
 

@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "streak/streak.h"
+#include "streak.h"
 #include "test_streak_synth.h"
 
 #define R SCENE_BALL_RADIUS

@@ -20,7 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "streak/streak.h"
+#include "streak.h"
 
 extern "C" {
 #include "test_streak_synth.h"

@@ -20,7 +20,7 @@
 #include <string.h>
 
 #include "image_io.h"
-#include "streak/streak.h"
+#include "streak.h"
 #include "testutil.h"
 
 static int asan(void) { return getenv("BREAKSHOT_ASAN") != NULL; }

@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "streak/streak.h"
+#include "streak.h"
 #include "testutil.h"
 #include "traj.h"
 

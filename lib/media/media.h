@@ -26,6 +26,7 @@
 #include "glyphs.h"
 #include "image_io.h"
 #include "video.h"
+#include "preload.h" /* media_preload */
 
 #ifdef __cplusplus
 extern "C" {
@@ -34,11 +35,6 @@ extern "C" {
 #define MEDIA_ABI 2
 #define MEDIA_SONAME "libbreakshot-media.so.0"
 #define MEDIA_SYMBOL "breakshot_media_v1"
-
-/* Load the module now (the stubs' first call would): 0, or ST_NOMEM / ST_IO with the reason in err.
- * For a program that times its first image read apart from the load (breakshot-streak --timing).
- * In a build that links the image code itself (the archives) it loads nothing and returns 0. */
-int media_preload(char *err, size_t errlen);
 
 typedef struct {
     int abi; /* MEDIA_ABI */

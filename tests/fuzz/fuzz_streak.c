@@ -14,7 +14,7 @@
 #include "fuzz.h"
 #include "image_io.h"
 #include "scene.h"
-#include "streak/streak.h"
+#include "streak.h"
 
 enum { W = 32, H = 24 };
 

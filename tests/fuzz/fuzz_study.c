@@ -7,7 +7,7 @@
  * a job whose values are out of range is refused with a message, as a study run records it.
  *
  * Differentially: where the study takes the fast path (the base parsed once, each job's values
- * set into it: study/fast.c, bs_scene_base_make), the job's scene made so must be the scene of
+ * set into it: tools/study/fast.c, bs_scene_base_make), the job's scene made so must be the scene of
  * the job's YAML, byte for byte (the scene struct with its pointers set aside, then each ball's
  * keys), and the two must accept and refuse the same jobs. */
 #include <assert.h>

@@ -39,7 +39,7 @@ SUITES = [
     ("common/", "scene*/*|hostile*/*|api/*"),
     ("render/sensor", "camera/*"),
     ("render/video", "camera/*|api_contract/*"),
-    ("render/main", "render_cli/*"),
+    ("tools/render/", "render_cli/*"),
     ("render/", "render*/*|camera/*"),
     ("lib/", "api*/*|hostile_api/*|camera/*"),
     ("python/", "python"),

@@ -18,7 +18,7 @@
 
 extern "C" {
 #include "fileio.h"
-#include "media/media.h"
+#include "preload.h" /* lib/media: media_preload */
 #include "number.h"
 #include "scene.h" /* scene_shutter_from_angle */
 }

@@ -1,5 +1,5 @@
 /* study.h — breakshot-study's internals: the study file, its jobs, the job runner, the journal and
- * the manifest, the schedulers (threads, MPI ranks, shards). Only study/ includes it.
+ * the manifest, the schedulers (threads, MPI ranks, shards). Only tools/study/ includes it.
  *
  * Invariants
  *   - A study is a pure function of its file and its base scene: job j's scene text, its outputs
