@@ -24,30 +24,6 @@
 
 TestSuite(camera, .timeout = 240);
 
-static int run(const char *prog, const char *args, char **log)
-{
-    char *bin = tu_program(prog);
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s %s", bin, args);
-    free(bin);
-    return tu_run(cmd, log);
-}
-
-static void render_ok(const char *args)
-{
-    char *log = NULL;
-    int rc = run("breakshot-render", args, &log);
-    cr_assert_eq(rc, 0, "breakshot-render %s\n%s", args, log ? log : "");
-    free(log);
-}
-
-static int same_bytes(const char *a, const char *b)
-{
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd, "cmp -s %s %s", a, b);
-    return tu_run(cmd, NULL) == 0;
-}
-
 /* An overhead camera 1.5 m above a plain cloth (image x = world x, image y = -world y), ball 1
  * running along x at `speed` m/s through the centre from t = 0 (keys at +-0.6 s), and the extra
  * camera lines given. */
@@ -212,25 +188,25 @@ Test(camera, shutter_angle_and_seconds_render_the_same_bits)
     char *b = overhead_scene(dir, "seconds.yaml", 96, 64, 16, 2.0, extra);
     char args[2048];
     snprintf(args, sizeof args, "%s -o %s/a-%%d.exr --frames 3 --aov coverage -q", a, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/b-%%d.exr --frames 3 --aov coverage -q", b, dir);
-    render_ok(args);
+    tu_render_ok(args);
     /* the angle on the command line, at the scene's fps */
     snprintf(args, sizeof args, "%s -o %s/c-%%d.exr --frames 3 --aov coverage --shutter-angle 180 -q", b, dir);
-    render_ok(args);
+    tu_render_ok(args);
     for (int f = 0; f < 3; f++) {
         char pa[512], pb[512], pc[512];
         snprintf(pa, sizeof pa, "%s/a-%d.exr", dir, f);
         snprintf(pb, sizeof pb, "%s/b-%d.exr", dir, f);
         snprintf(pc, sizeof pc, "%s/c-%d.exr", dir, f);
-        cr_assert(same_bytes(pa, pb), "frame %d: 180 degrees at 30 fps differs from 1/60 s", f);
-        cr_assert(same_bytes(pa, pc), "frame %d: --shutter-angle 180 differs from camera.shutter_angle", f);
+        cr_assert(tu_same_bytes(pa, pb), "frame %d: 180 degrees at 30 fps differs from 1/60 s", f);
+        cr_assert(tu_same_bytes(pa, pc), "frame %d: --shutter-angle 180 differs from camera.shutter_angle", f);
     }
     /* the frames differ (the ball moves 6.7 cm between them) */
     char p0[512], p1[512];
     snprintf(p0, sizeof p0, "%s/a-0.exr", dir);
     snprintf(p1, sizeof p1, "%s/a-1.exr", dir);
-    cr_assert(!same_bytes(p0, p1));
+    cr_assert(!tu_same_bytes(p0, p1));
 
     /* a trapezoid and its points */
     snprintf(extra, sizeof extra, "  shutter: 0.02\n  shutter_curve: {open: 0.005, close: 0.005}\n");
@@ -238,12 +214,12 @@ Test(camera, shutter_angle_and_seconds_render_the_same_bits)
     snprintf(extra, sizeof extra, "  shutter: 0.02\n  shutter_curve: [[0, 0], [0.005, 1], [0.015, 1], [0.02, 0]]\n");
     char *q = overhead_scene(dir, "points.yaml", 96, 64, 16, 2.0, extra);
     snprintf(args, sizeof args, "%s -o %s/t.exr -q", t, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/q.exr -q", q, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(p0, sizeof p0, "%s/t.exr", dir);
     snprintf(p1, sizeof p1, "%s/q.exr", dir);
-    cr_assert(same_bytes(p0, p1), "the trapezoid and its points render differently");
+    cr_assert(tu_same_bytes(p0, p1), "the trapezoid and its points render differently");
     free(a);
     free(b);
     free(t);
@@ -272,7 +248,7 @@ Test(camera, rolling_shutter_shear_matches_closed_form)
     /* opened so that the ball's row (the middle) is exposed around t = 0 */
     const double open = -0.5 * readout - 0.005;
     snprintf(args, sizeof args, "%s -o %s/rs.exr --aov coverage --open %.17g -q", sc, dir, open);
-    render_ok(args);
+    tu_render_ok(args);
     char path[512];
     snprintf(path, sizeof path, "%s/rs.exr", dir);
     streak_report *r = malloc(sizeof *r);
@@ -340,7 +316,7 @@ Test(camera, rolling_shutter_bottom_to_top_shear_matches_closed_form)
     char args[2048];
     const double open = -0.5 * readout - 0.005;
     snprintf(args, sizeof args, "%s -o %s/rs.exr --aov coverage --open %.17g -q", sc, dir, open);
-    render_ok(args);
+    tu_render_ok(args);
     char path[512];
     snprintf(path, sizeof path, "%s/rs.exr", dir);
     streak_report *r = malloc(sizeof *r);
@@ -382,9 +358,9 @@ Test(camera, trapezoid_ramps_measured_box_model_fails)
     char *bx = overhead_scene(dir, "box.yaml", W, H, 64, u, extra);
     char args[2048];
     snprintf(args, sizeof args, "%s -o %s/tz.exr --aov coverage -q", tz, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/box.exr --aov coverage -q", bx, dir);
-    render_ok(args);
+    tu_render_ok(args);
     char pt[512], pb[512];
     snprintf(pt, sizeof pt, "%s/tz.exr", dir);
     snprintf(pb, sizeof pb, "%s/box.exr", dir);
@@ -429,9 +405,9 @@ Test(camera, noisy_jpeg_video_frames_through_the_plate)
     char *sc = overhead_scene(dir, "v.yaml", W, H, 64, 4.0, extra);
     char args[2048];
     snprintf(args, sizeof args, "%s -o %s/f-%%d.jpg -o %s/v.mp4 --frames 2 -q", sc, dir, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/p-%%d.png --frames 2 --clean-plate --no-sensor -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     char img[512], plate[512], mp4[512];
     snprintf(mp4, sizeof mp4, "%s/v.mp4", dir);
     cr_assert(tu_exists(mp4));
@@ -487,13 +463,13 @@ Test(camera, sensor_noise_differs_between_frames_of_a_still_scene)
     char *sc = overhead_scene(dir, "still.yaml", 48, 32, 4, 0.0, "  sensor: {electrons: 200, seed: 5}\n");
     char args[2048], a[512], b[512], c[512];
     snprintf(args, sizeof args, "%s -o %s/f-%%d.png --frames 2 --fps 30 -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(a, sizeof a, "%s/f-0.png", dir);
     snprintf(b, sizeof b, "%s/f-1.png", dir);
     snprintf(args, sizeof args, "%s -o %s/g-%%d.png --frames 1 --fps 30 -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(c, sizeof c, "%s/g-0.png", dir);
-    cr_expect(same_bytes(a, c), "a rerun of frame 0 gives other bytes");
+    cr_expect(tu_same_bytes(a, c), "a rerun of frame 0 gives other bytes");
     image_io_image i0, i1;
     cr_assert_eq(read_codes(a, &i0), 0);
     cr_assert_eq(read_codes(b, &i1), 0);
@@ -517,7 +493,7 @@ Test(camera, sensor_tone_aces_against_an_independent_curve)
                               "  sensor: {noise: false, tone: aces, electrons: 1000, full_well: 10000000}\n");
     char args[2048], png[512], exr[512];
     snprintf(args, sizeof args, "%s -o %s/t.png -o %s/t.exr -q", sc, dir, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(png, sizeof png, "%s/t.png", dir);
     snprintf(exr, sizeof exr, "%s/t.exr", dir);
     image_io_image p, e;
@@ -646,7 +622,7 @@ Test(camera, video_output)
     char *sc = overhead_scene(dir, "v.yaml", 64, 48, 4, 2.0, "  fps: 30\n  shutter_angle: 180\n");
     char args[2048];
     snprintf(args, sizeof args, "%s -o %s/v.mp4 --frames 3 -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     char path[512];
     snprintf(path, sizeof path, "%s/v.mp4", dir);
     FILE *f = fopen(path, "rb");
@@ -657,7 +633,7 @@ Test(camera, video_output)
     cr_assert(memcmp(head + 4, "ftyp", 4) == 0, "not an MP4 file");
     /* an animated GIF: one subimage per frame */
     snprintf(args, sizeof args, "%s -o %s/v.gif --frames 3 -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(path, sizeof path, "%s/v.gif", dir);
     char cmd[1024], *info = NULL;
     snprintf(cmd, sizeof cmd, "oiiotool --info %s", path);
@@ -666,7 +642,7 @@ Test(camera, video_output)
     free(info);
     char *log = NULL;
     snprintf(args, sizeof args, "%s -o %s/odd.mp4 --frames 2 --size 63x48 -q", sc, dir);
-    cr_assert_eq(run("breakshot-render", args, &log), 2, "%s", log);
+    cr_assert_eq(tu_run_program("breakshot-render", args, &log), 2, "%s", log);
     cr_assert(strstr(log, "even"), "%s", log);
     snprintf(path, sizeof path, "%s/odd.mp4", dir);
     cr_assert(!tu_exists(path));

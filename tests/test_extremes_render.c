@@ -48,22 +48,6 @@ static void expect_sane(const render_image *img)
     cr_expect_eq(badcov, 0, "%zu coverage values outside [0, 1]", badcov);
 }
 
-/* Sum of coverage channel k (px^2) and its weighted centroid (pixel centres at i + 0.5). */
-static double cov_sum(const render_image *img, int k, double *cx, double *cy)
-{
-    double s = 0, sx = 0, sy = 0;
-    for (int j = 0; j < img->height; j++)
-        for (int i = 0; i < img->width; i++) {
-            double a = img->cov[((size_t)j * (size_t)img->width + (size_t)i) * (size_t)img->ncov + (size_t)k];
-            s += a;
-            sx += a * (i + 0.5);
-            sy += a * (j + 0.5);
-        }
-    if (cx) *cx = s > 0 ? sx / s : (double)NAN;
-    if (cy) *cy = s > 0 ? sy / s : (double)NAN;
-    return s;
-}
-
 static float cov_at(const render_image *img, int k, double x, double y)
 {
     int i = (int)floor(x), j = (int)floor(y);
@@ -116,7 +100,7 @@ Test(extremes_time, shutter_1e_9_is_the_instant)
     render_image b = render_ok(&s, o);
     expect_sane(&a);
     expect_sane(&b);
-    double ca = cov_sum(&a, 0, NULL, NULL), cb = cov_sum(&b, 0, NULL, NULL);
+    double ca = tu_coverage_sum(&a, 0, NULL, NULL), cb = tu_coverage_sum(&b, 0, NULL, NULL);
     cr_expect(fabs(ca - cb) <= 2.0 / 16, "coverage %g px^2 at 0 s, %g px^2 at 1e-9 s", ca, cb);
     size_t n = 3 * (size_t)64 * 48, differ = 0;
     for (size_t i = 0; i < n; i++) differ += fabsf(a.rgb[i] - b.rgb[i]) > 1e-6f * fmaxf(a.rgb[i], 1e-3f);
@@ -124,7 +108,7 @@ Test(extremes_time, shutter_1e_9_is_the_instant)
               max_abs_diff(a.rgb, b.rgb, n));
     /* and the ball is where it is at t = 0.5: the image centre */
     double cx, cy;
-    cov_sum(&b, 0, &cx, &cy);
+    tu_coverage_sum(&b, 0, &cx, &cy);
     cr_expect(fabs(cx - 32.0) < 0.05 && fabs(cy - 24.0) < 0.05, "centroid (%g, %g), expected (32, 24)", cx, cy);
     render_image_free(&a);
     render_image_free(&b);
@@ -157,7 +141,7 @@ Test(extremes_time, shutter_1000_s_is_an_exposure_of_the_rest_positions)
     cr_assert(camera_project(&m, v3(-0.3, 0, R), &xs, &ys));
     cr_expect(cov_at(&a, 0, xr, yr) >= 63.0f / 64.0f, "coverage at the rest point %g", (double)cov_at(&a, 0, xr, yr));
     cr_expect(cov_at(&a, 0, xs, ys) <= 1.0f / 64.0f, "coverage at the start point %g", (double)cov_at(&a, 0, xs, ys));
-    double area = silhouette_area(&s, 1.0), sum = cov_sum(&a, 0, NULL, NULL);
+    double area = silhouette_area(&s, 1.0), sum = tu_coverage_sum(&a, 0, NULL, NULL);
     cr_expect(fabs(sum - area) < 0.02 * area, "summed coverage %g px^2, silhouette %g px^2", sum, area);
     size_t npix = (size_t)96 * 64, differ = 0;
     for (size_t p = 0; p < npix; p++)
@@ -204,11 +188,11 @@ Test(extremes_time, keyframes_1e_12_s_apart)
         render_opts ot = o;
         ot.shutter = 0;
         render_image b = render_ok(&t, ot);
-        want += 0.5 * cov_sum(&b, 0, NULL, NULL);
+        want += 0.5 * tu_coverage_sum(&b, 0, NULL, NULL);
         render_image_free(&b);
         scene_free(&t);
     }
-    double got = cov_sum(&a, 0, NULL, NULL);
+    double got = tu_coverage_sum(&a, 0, NULL, NULL);
     cr_expect(fabs(got - want) < 0.02 * want, "summed coverage %g px^2, half of each end %g px^2", got, want);
     render_image_free(&a);
 
@@ -218,7 +202,7 @@ Test(extremes_time, keyframes_1e_12_s_apart)
     render_image mid = render_ok(&s, o);
     expect_sane(&mid);
     double cx, cy;
-    cov_sum(&mid, 0, &cx, &cy);
+    tu_coverage_sum(&mid, 0, &cx, &cy);
     cr_expect(fabs(cx - 48.0) < 0.5 && fabs(cy - 32.0) < 0.05, "centroid (%g, %g) between the keys, expected (48, 32)",
               cx, cy);
     render_image_free(&mid);
@@ -287,8 +271,8 @@ Test(extremes_time, ray_times_exactly_on_keyframe_times)
             om.shutter = 0.0;
             render_image m = render_ok(&sm, om);
             double mx, my, ex, ey;
-            cov_sum(&m, 0, &mx, &my);
-            cov_sum(side ? &f : &e, 0, &ex, &ey);
+            tu_coverage_sum(&m, 0, &mx, &my);
+            tu_coverage_sum(side ? &f : &e, 0, &ex, &ey);
             cr_expect(hypot(ex - mx, ey - my) < 0.05, "key %d, exposure %s it: centroid (%.3f, %.3f), at rest at the mean "
                       "position (%.3f, %.3f)", k, side ? "starting on" : "ending on", ex, ey, mx, my);
             render_image_free(&m);
@@ -328,7 +312,7 @@ Test(extremes_distance, camera_1e4_m_away)
     camera_model m = camera_make(&s.camera);
     double px = NAN, py = NAN, cx, cy;
     cr_assert(camera_project(&m, c, &px, &py));
-    double sum = cov_sum(&a, 0, &cx, &cy);
+    double sum = tu_coverage_sum(&a, 0, &cx, &cy);
     cr_expect(fabs(cx - px) < 0.05 && fabs(cy - py) < 0.05, "centroid (%g, %g), pinhole (%g, %g)", cx, cy, px, py);
     double dist = v3_len(v3_sub(c, s.camera.eye));
     double area = PI * pow(m.focal * tan(asin(R / dist)), 2);
@@ -363,7 +347,7 @@ Test(extremes_size, one_by_one_is_the_mean_of_the_view)
                   (double)one.rgb[ch], mean);
     }
     for (int k = 0; k < 2; k++) {
-        double mean = cov_sum(&fine, k, NULL, NULL) / (32.0 * 32.0);
+        double mean = tu_coverage_sum(&fine, k, NULL, NULL) / (32.0 * 32.0);
         cr_expect(fabs((double)one.cov[k] - mean) < 0.01, "ball %d coverage: 1x1 %g, mean of 32x32 %g", k,
                   (double)one.cov[k], mean);
     }
@@ -497,7 +481,7 @@ Test(extremes_size, one_sample_per_pixel)
     render_image ref = render_ok(&s, o);
     double var = 0;
     for (size_t p = 0; p < npix; p++) var += (double)ref.cov[p] * (1.0 - (double)ref.cov[p]);
-    double got = cov_sum(&a, 0, NULL, NULL), want = cov_sum(&ref, 0, NULL, NULL);
+    double got = tu_coverage_sum(&a, 0, NULL, NULL), want = tu_coverage_sum(&ref, 0, NULL, NULL);
     cr_expect(fabs(got - want) <= 5.0 * sqrt(var), "1 spp coverage %g px^2, 256 spp %g px^2 (sigma %g)", got, want,
               sqrt(var));
     render_image_free(&a);

@@ -22,15 +22,6 @@ static const char *moving_scene = "camera: {eye: [0, 0, 0.8], look_at: [0, 0, 0]
                                   "      - {t: 0, at: [-0.05, 0]}\n"
                                   "      - {t: 0.1, at: [0.05, 0]}\n";
 
-static int run_prog(const char *prog, const char *args, char **log)
-{
-    char *p = tu_program(prog);
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s %s", p, args);
-    free(p);
-    return tu_run(cmd, log);
-}
-
 /* An EXR of the camera's size whose every value is v, with a cov.1 channel of v. */
 static char *flat_exr(const char *dir, const char *name, float v)
 {
@@ -58,14 +49,14 @@ Test(hostile_api, nan_and_infinite_pixels_are_bad_input)
     char *zeros = flat_exr(dir, "zeros.exr", 0.0f);
     char args[2048], *log = NULL;
     snprintf(args, sizeof args, "%s --scene %s -q", zeros, sc);
-    cr_expect_eq(run_prog("breakshot-streak", args, &log), 1, "zeros: the missing ball fails: %s", log);
+    cr_expect_eq(tu_run_program("breakshot-streak", args, &log), 1, "zeros: the missing ball fails: %s", log);
     free(log);
     const float bad[3] = {NAN, INFINITY, -INFINITY};
     const char *word[3] = {"nan", "infinite", "infinite"};
     for (int k = 0; k < 3; k++) {
         char *p = flat_exr(dir, "bad.exr", bad[k]);
         snprintf(args, sizeof args, "%s --scene %s -q", p, sc);
-        cr_expect_eq(run_prog("breakshot-streak", args, &log), 2, "%g: %s", (double)bad[k], log);
+        cr_expect_eq(tu_run_program("breakshot-streak", args, &log), 2, "%g: %s", (double)bad[k], log);
         cr_expect(strstr(log, "pixel (0, 0) of channel R") && strstr(log, word[k]), "%s", log);
         free(log);
         bs_image img;
@@ -109,7 +100,7 @@ Test(hostile_api, render_times_beyond_the_scene_limits)
         snprintf(f, sizeof f, flags[k], dir);
         snprintf(args, sizeof args, "%s %s -o %s/x.exr -q", sc, f, dir);
         if (strstr(f, "--frames")) snprintf(args, sizeof args, "%s %s -q", sc, f);
-        cr_expect_eq(run_prog("breakshot-render", args, &log), 2, "%s: %s", f, log);
+        cr_expect_eq(tu_run_program("breakshot-render", args, &log), 2, "%s: %s", f, log);
         cr_expect(strstr(log, "3600") != NULL, "%s: the limit is not named: %s", f, log);
         free(log);
         char p[1024];
@@ -211,12 +202,12 @@ Test(hostile_api, the_streak_tolerance_has_a_range)
     char *sc = tu_write_file(dir, "s.yaml", moving_scene);
     char args[2048], *log = NULL;
     snprintf(args, sizeof args, "%s -o %s/i.exr --aov coverage -q", sc, dir);
-    cr_assert_eq(run_prog("breakshot-render", args, &log), 0, "%s", log);
+    cr_assert_eq(tu_run_program("breakshot-render", args, &log), 0, "%s", log);
     free(log);
     const char *bad[] = {"1e300", "100.5", "0.0001", "0", "nan"};
     for (int k = 0; k < 5; k++) {
         snprintf(args, sizeof args, "%s/i.exr --scene %s --tolerance %s -q", dir, sc, bad[k]);
-        cr_expect_eq(run_prog("breakshot-streak", args, &log), 2, "--tolerance %s: %s", bad[k], log);
+        cr_expect_eq(tu_run_program("breakshot-streak", args, &log), 2, "--tolerance %s: %s", bad[k], log);
         cr_expect(k == 4 || strstr(log, "100") != NULL, "--tolerance %s: the range is not named: %s", bad[k], log);
         free(log);
     }

@@ -121,21 +121,6 @@ static render_image render_or_die(const scene *s, render_opts o)
     return img;
 }
 
-static double coverage_sum(const render_image *img, int channel, double *cx, double *cy)
-{
-    double sum = 0, sx = 0, sy = 0;
-    for (int j = 0; j < img->height; j++)
-        for (int i = 0; i < img->width; i++) {
-            double a = img->cov[((size_t)j * (size_t)img->width + (size_t)i) * (size_t)img->ncov + (size_t)channel];
-            sum += a;
-            sx += a * (i + 0.5);
-            sy += a * (j + 0.5);
-        }
-    if (cx) *cx = sx / sum;
-    if (cy) *cy = sy / sum;
-    return sum;
-}
-
 /* A moving ball rendered with shutter 0 at time t is the ball placed statically where it is at
  * t: the same bits. */
 Test(render_image, shutter_zero_equals_static_ball)
@@ -191,7 +176,7 @@ Test(render_image, blur_conserves_coverage)
     double f = 0.5 * 64 / tan(0.5 * s.camera.fov);
     double rpx = f * tan(asin(R / H));
     double area = PI * rpx * rpx;
-    double a0 = coverage_sum(&st, 0, NULL, NULL);
+    double a0 = tu_coverage_sum(&st, 0, NULL, NULL);
     cr_expect(fabs(a0 - area) < 0.01 * area, "static coverage %g px^2, silhouette %g px^2", a0, area);
 
     /* the same ball moving 0.12 m sideways during the exposure (a streak of ~ 2 diameters) */
@@ -204,7 +189,7 @@ Test(render_image, blur_conserves_coverage)
     om.shutter = 1.0;
     render_image mv = render_or_die(&m, om);
     double cx, cy;
-    double a1 = coverage_sum(&mv, 0, &cx, &cy);
+    double a1 = tu_coverage_sum(&mv, 0, &cx, &cy);
     cr_expect(fabs(a1 - a0) < 0.01 * a0, "moving coverage %g px^2, static %g px^2", a1, a0);
     /* the coverage-weighted centroid is the time-averaged centre: the image centre */
     cr_expect(fabs(cx - 48.0) < 0.05 && fabs(cy - 32.0) < 0.05, "centroid (%g, %g)", cx, cy);
@@ -242,7 +227,7 @@ Test(render_image, projected_centre_lands_where_the_pinhole_says)
         o.shutter = 0;
         render_image img = render_or_die(&s, o);
         double cx, cy;
-        coverage_sum(&img, 0, &cx, &cy);
+        tu_coverage_sum(&img, 0, &cx, &cy);
         double ex = 100.0 + 50.0 * pts[k][0] / pts[k][1];
         double ey = 50.0 - 50.0 * (pts[k][2] - 1.0) / pts[k][1];
         /* The silhouette of a sphere is the section of its tangent cone (half-angle

@@ -162,11 +162,7 @@ Test(sim_break, newtons_cradle_passes_the_speed_along)
 {
     /* five frozen balls in a line, hit head-on, e = 1, no friction anywhere: the last ball leaves
      * with the cue ball's speed and every other ball is at rest (a chain of τ = 0 collisions) */
-    scene_physics ph;
-    sim_default_physics(&ph);
-    ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
-    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
-    ph.e_ball = 1.0;
+    scene_physics ph = tu_physics_frictionless(1.0, 0.0); /* e = 1, no friction anywhere */
     sim_ball_def b[6];
     b[0] = tu_ball(0, -0.5, 0.0);
     b[0].v = v3(2.0, 0, 0);

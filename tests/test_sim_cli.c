@@ -10,25 +10,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "testutil.h"
 #include "traj.h"
 
-static char dir[256];
+static char *dir; /* tu_tempdir: removed when the test's process exits */
 static char bin[1024];
 
 static void setup(void)
 {
     const char *b = getenv("BREAKSHOT_BIN");
     snprintf(bin, sizeof bin, "%s/breakshot-sim", b ? b : "build/bin");
-    snprintf(dir, sizeof dir, "/tmp/breakshot-sim-test-XXXXXX");
-    cr_assert_not_null(mkdtemp(dir));
+    cr_assert_not_null(dir = tu_tempdir());
 }
 
-static void teardown(void)
-{
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0) cr_log_warn("could not remove %s", dir);
-}
+static void teardown(void) { free(dir); }
 
 static void write_file(const char *name, const char *text)
 {

@@ -7,24 +7,12 @@
 #include "test_sim_util.h"
 
 
-/* Frictionless cloth: balls keep their velocities and spins between collisions. */
-static scene_physics frictionless(double e, double mu_ball)
-{
-    scene_physics ph;
-    sim_default_physics(&ph);
-    ph.mu_slide = ph.mu_roll = ph.spin_decel = 0.0;
-    ph.e_ball = e;
-    ph.mu_ball = mu_ball;
-    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT; /* the constant mu_ball */
-    return ph;
-}
-
 Test(sim_collide, head_on_stun_leaves_one_plus_e_over_two)
 {
     double es[3] = {0.92, 0.95, 1.0}, mus[2] = {0.0, 0.06};
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 2; b++) {
-            scene_physics ph = frictionless(es[a], mus[b]);
+            scene_physics ph = tu_physics_frictionless(es[a], mus[b]);
             sim_ball_def bl[2] = {tu_ball(0, -0.5, 0.1), tu_ball(1, 0.0, 0.1)};
             double v = 3.0;
             bl[0].v = v3(v, 0, 0); /* stun: no spin at impact */
@@ -42,7 +30,7 @@ Test(sim_collide, head_on_stun_leaves_one_plus_e_over_two)
 
 Test(sim_collide, stun_cut_shots_separate_at_90_degrees)
 {
-    scene_physics ph = frictionless(1.0, 0.0);
+    scene_physics ph = tu_physics_frictionless(1.0, 0.0);
     for (int k = 1; k < 18; k++) {
         double cut = k * 5.0 * PI / 180.0; /* 5 … 85 degrees */
         double b_off = 2 * T_R * sin(cut);  /* offset of the object ball from the cue ball's line */
@@ -72,7 +60,7 @@ Test(sim_collide, cut_induced_throw_matches_the_friction_model)
 {
     const double mus[2] = {0.06, 0.2}, e = 0.95, v = 2.0;
     for (int a = 0; a < 2; a++) {
-        scene_physics ph = frictionless(e, mus[a]);
+        scene_physics ph = tu_physics_frictionless(e, mus[a]);
         double cut = 30.0 * PI / 180.0, yo = 2 * T_R * sin(cut);
         sim_ball_def bl[2] = {tu_ball(0, -0.4, 0.0), tu_ball(1, 0.0, yo)};
         bl[0].v = v3(v, 0, 0);
@@ -207,7 +195,7 @@ Test(sim_collide, cushion_rebound_follows_han_2005)
     for (int a = 0; a < 2; a++)
         for (int k = 0; k < 6; k++) {
             double inc = k * 10.0 * PI / 180.0; /* angle of incidence from the normal */
-            scene_physics ph = frictionless(0.95, 0.0);
+            scene_physics ph = tu_physics_frictionless(0.95, 0.0);
             ph.mu_cushion = mus[a];
             ph.e_cushion = 0.85;
             char err[256];
@@ -238,33 +226,6 @@ Test(sim_collide, cushion_rebound_follows_han_2005)
         }
 }
 
-/* Han 2005 in full, in the cushion frame (x into the cushion, y = z × x along it, z up), with the
- * spin: slips s_x, s_y and normal speed c as in han() above; impulses (stick, or forward sliding
- * at φ = atan2(s_y, s_x)) P_X, P_Y, P_Z, then Δv = (P_X, P_Y)/m (the bed takes P_Z) and
- *     Δw_x = −R/I·P_Y·sinθ,  Δw_y = R/I·(P_X·sinθ − P_Z·cosθ),  Δw_z = R/I·P_Y·cosθ.
- * (Coulomb's law decides stick against slide: |s|·2m/7 <= μ·P_N, see resolve.c.) */
-static void han_full(vec3 v, vec3 w, double e, double mu, double th, double m, vec3 *dv, vec3 *dw)
-{
-    double R = T_R, I = 0.4 * m * R * R, A = 7.0 / (2.0 * m), B = 1.0 / m;
-    double sx = v.x * sin(th) + R * w.y;
-    double sy = -v.y - R * w.z * cos(th) + R * w.x * sin(th);
-    double c = v.x * cos(th);
-    double PN = (1 + e) * c / B, PS = hypot(sx, sy) / A;
-    double PX, PY, PZ;
-    if (PS <= mu * PN) {
-        PX = -sx / A * sin(th) - PN * cos(th);
-        PY = sy / A;
-        PZ = sx / A * cos(th) - PN * sin(th);
-    } else {
-        double ph = atan2(sy, sx);
-        PX = -mu * PN * cos(ph) * sin(th) - PN * cos(th);
-        PY = mu * PN * sin(ph);
-        PZ = mu * PN * cos(ph) * cos(th) - PN * sin(th);
-    }
-    *dv = v3(PX / m, PY / m, 0);
-    *dw = v3(-R / I * PY * sin(th), R / I * (PX * sin(th) - PZ * cos(th)), R / I * PY * cos(th));
-}
-
 Test(sim_collide, cushion_rebound_with_spin_follows_han_2005)
 {
     /* random incidence, speed and spin (all three components) on a frictionless cloth (the spin
@@ -277,7 +238,7 @@ Test(sim_collide, cushion_rebound_with_spin_follows_han_2005)
     int nstick = 0, nslide = 0;
     for (int k = 0; k < 400; k++) {
         int side_rail = k & 1;
-        scene_physics ph = frictionless(0.95, 0.0);
+        scene_physics ph = tu_physics_frictionless(0.95, 0.0);
         ph.mu_cushion = k % 4 < 2 ? 0.2 : 0.05 * tu_rand(&s);
         ph.e_cushion = 0.6 + 0.3 * tu_rand(&s);
         /* up to 50° at the side rail (from x = 0.3 away from the side pocket), 30° at the end
@@ -305,7 +266,7 @@ Test(sim_collide, cushion_rebound_with_spin_follows_han_2005)
         cr_assert_eq(e[n - 1].type, SIM_EV_CUSHION, "case %d", k);
         cr_assert_float_eq(e[n - 1].t, t_hit, 1e-12);
         vec3 dv, dw;
-        han_full(vc, wc, ph.e_cushion, ph.mu_cushion, th, ph.mass, &dv, &dw);
+        tu_han_cushion(vc, wc, ph.e_cushion, ph.mu_cushion, th, ph.mass, &dv, &dw);
         double PS = 0; /* which regime (for coverage) */
         {
             double sx = vc.x * sin(th) + T_R * wc.y, sy = -vc.y - T_R * wc.z * cos(th) + T_R * wc.x * sin(th);

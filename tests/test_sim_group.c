@@ -10,17 +10,6 @@
 #include "test_sim_util.h"
 
 
-static scene_physics frictionless(double e, double mu_ball)
-{
-    scene_physics ph;
-    sim_default_physics(&ph);
-    ph.mu_slide = ph.mu_roll = ph.spin_decel = 0.0;
-    ph.e_ball = e;
-    ph.mu_ball = mu_ball;
-    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT; /* the constant mu_ball */
-    return ph;
-}
-
 static double ball_energy(const sim_ball_info *b, double m)
 {
     return 0.5 * m * v3_dot(b->v, b->v) + 0.2 * m * b->radius * b->radius * v3_dot(b->w, b->w);
@@ -41,7 +30,7 @@ Test(sim_group, double_hit_matches_the_closed_form)
     double es[3] = {1.0, 0.95, 0.6};
     for (int a = 0; a < 3; a++) {
         double e = es[a], v = 2.0;
-        scene_physics ph = frictionless(e, 0.0);
+        scene_physics ph = tu_physics_frictionless(e, 0.0);
         sim_ball_def b[3] = {tu_ball(0, -0.5, 0.0), tu_ball(1, 0.0, T_R), tu_ball(2, 0.0, -T_R)};
         b[0].v = v3(v, 0, 0);
         sim_world *w = tu_cloth_world(b, 3, &ph);
@@ -141,7 +130,7 @@ Test(sim_group, momentum_conserved_energy_never_increases_at_a_group)
      * measure momentum and energy just before and just after the double hit */
     uint64_t s = 11;
     for (int k = 0; k < 200; k++) {
-        scene_physics ph = frictionless(0.5 + 0.5 * tu_rand(&s), 0.2 * tu_rand(&s));
+        scene_physics ph = tu_physics_frictionless(0.5 + 0.5 * tu_rand(&s), 0.2 * tu_rand(&s));
         sim_ball_def b[3] = {tu_ball(0, -0.5, 0.0), tu_ball(1, 0.0, T_R), tu_ball(2, 0.0, -T_R)};
         double v = 0.5 + 5 * tu_rand(&s);
         b[0].v = v3(v, 0, 0);
@@ -286,7 +275,7 @@ Test(sim_group, seven_ball_cradle_against_the_pair_law)
     const double es[2] = {1.0, 0.95}, v = 2.0;
     for (int c = 0; c < 2; c++) {
         const double e = es[c];
-        scene_physics ph = frictionless(e, 0.0);
+        scene_physics ph = tu_physics_frictionless(e, 0.0);
         sim_ball_def b[8];
         b[0] = tu_ball(0, -0.5, 0.0);
         b[0].v = v3(v, 0, 0);

@@ -16,16 +16,6 @@
 #include "test_sim_util.h"
 #include "testutil.h"
 
-static table_geometry default_geometry(void)
-{
-    scene_table t;
-    table_defaults(&t);
-    table_geometry g;
-    char err[256];
-    cr_assert_eq(table_build(&t, &g, err, sizeof err), 0, "%s", err);
-    return g;
-}
-
 static sim_world *world_of(sim_ball_def *b, int n, const scene_physics *ph, int check)
 {
     char err[512];
@@ -70,7 +60,7 @@ static vec3 on_axis(const table_pocket *p, double depth, double lateral)
  * (x* = D on the axis), and the ball is still rolling on the shelf just before. */
 Test(sim_pocket, slow_roll_drops_at_the_drop_edge_not_before)
 {
-    table_geometry g = default_geometry();
+    table_geometry g = tu_table_geometry();
     scene_physics ph;
     sim_default_physics(&ph);
     const double f = ph.mu_roll * ph.g, L = 0.3, v_end = 0.05;
@@ -135,7 +125,7 @@ static vec3 hanger_position(const table_pocket *p, const scene_physics *ph, int 
 
 Test(sim_pocket, a_ball_stopped_1mm_short_of_the_edge_stays)
 {
-    table_geometry g = default_geometry();
+    table_geometry g = tu_table_geometry();
     scene_physics ph;
     sim_default_physics(&ph);
     for (int k = 0; k < 6; k++) hanger_position(&g.pockets[k], &ph, 1);
@@ -152,30 +142,6 @@ Test(sim_pocket, a_ball_stopped_1mm_short_of_the_edge_stays)
 
 /* ---- jaws ------------------------------------------------------------------------------------ */
 
-/* Han 2005 in the cushion frame (x into the cushion, y = ẑ × x, z up): as in test_sim_collide.c,
- * the impulses (stick, or sliding at φ = atan2(s_y, s_x)) and the changes of v and w they make. */
-static void han_full(vec3 v, vec3 w, double e, double mu, double th, double m, vec3 *dv, vec3 *dw)
-{
-    double R = T_R, I = 0.4 * m * R * R, A = 7.0 / (2.0 * m), B = 1.0 / m;
-    double sx = v.x * sin(th) + R * w.y;
-    double sy = -v.y - R * w.z * cos(th) + R * w.x * sin(th);
-    double c = v.x * cos(th);
-    double PN = (1 + e) * c / B, PS = hypot(sx, sy) / A;
-    double PX, PY, PZ;
-    if (PS <= mu * PN) {
-        PX = -sx / A * sin(th) - PN * cos(th);
-        PY = sy / A;
-        PZ = sx / A * cos(th) - PN * sin(th);
-    } else {
-        double ph = atan2(sy, sx);
-        PX = -mu * PN * cos(ph) * sin(th) - PN * cos(th);
-        PY = mu * PN * sin(ph);
-        PZ = mu * PN * cos(ph) * cos(th) - PN * sin(th);
-    }
-    *dv = v3(PX / m, PY / m, 0);
-    *dw = v3(-R / I * PY * sin(th), R / I * (PX * sin(th) - PZ * cos(th)), R / I * PY * cos(th));
-}
-
 /* Expected velocity and spin after a cushion contact whose normal (from the cushion to the ball)
  * is n, for a ball arriving with v and w. */
 static void han_world(vec3 n, vec3 v, vec3 w, const scene_physics *ph, double th, vec3 *v_out, vec3 *w_out)
@@ -183,7 +149,7 @@ static void han_world(vec3 n, vec3 v, vec3 w, const scene_physics *ph, double th
     vec3 xc = v3(-n.x, -n.y, 0.0), yc = v3(-xc.y, xc.x, 0.0), zc = v3(0, 0, 1);
     vec3 vc = v3(v3_dot(v, xc), v3_dot(v, yc), 0.0), wc = v3(v3_dot(w, xc), v3_dot(w, yc), w.z);
     vec3 dv, dw;
-    han_full(vc, wc, ph->e_cushion, ph->mu_cushion, th, ph->mass, &dv, &dw);
+    tu_han_cushion(vc, wc, ph->e_cushion, ph->mu_cushion, th, ph->mass, &dv, &dw);
     *v_out = v3_add(v, v3_add(v3_scale(xc, dv.x), v3_scale(yc, dv.y)));
     *w_out = v3_add(w, v3_add(v3_add(v3_scale(xc, dw.x), v3_scale(yc, dw.y)), v3_scale(zc, dw.z)));
 }
@@ -202,7 +168,7 @@ static scene_physics frictionless_cloth(void)
  * velocity and spin of Han's law about that normal. */
 Test(sim_pocket, a_ball_aimed_at_a_jaw_point_rebounds_by_the_cushion_law)
 {
-    table_geometry g = default_geometry();
+    table_geometry g = tu_table_geometry();
     scene_table tab;
     table_defaults(&tab);
     scene_physics ph = frictionless_cloth();
@@ -249,7 +215,7 @@ Test(sim_pocket, a_ball_aimed_at_a_jaw_point_rebounds_by_the_cushion_law)
  * jaw's normal: on the shelf, the jaws are cushions as along the rails. */
 Test(sim_pocket, a_ball_on_the_shelf_rebounds_from_the_jaw)
 {
-    table_geometry g = default_geometry();
+    table_geometry g = tu_table_geometry();
     scene_table tab;
     table_defaults(&tab);
     scene_physics ph = frictionless_cloth();
@@ -375,7 +341,7 @@ static void random_pocket_shot(const table_geometry *g, uint64_t *s, shot_tally 
 
 Test(sim_pocket, random_shots_drop_only_beyond_the_drop_edge, .timeout = 240)
 {
-    table_geometry g = default_geometry();
+    table_geometry g = tu_table_geometry();
     long nshots = tu_asan() ? 10000 : 100000;
     uint64_t s = 12;
     shot_tally tally = {0};
@@ -396,7 +362,7 @@ Test(sim_pocket, random_shots_drop_only_beyond_the_drop_edge, .timeout = 240)
  * behind it, at the depth D + ρ − sqrt(ρ² − y²) of the circle. */
 Test(sim_pocket, the_rendered_hole_is_the_drop_disc_and_the_hanger_sits_on_the_shelf)
 {
-    table_geometry g = default_geometry();
+    table_geometry g = tu_table_geometry();
     scene_physics ph;
     sim_default_physics(&ph);
     const table_pocket *p = &g.pockets[5];
@@ -491,7 +457,7 @@ Test(sim_pocket, shelf_keys_in_the_scene)
  * beyond the drop edge (it would be in the hole) nor closer to a jaw than the contact distance. */
 Test(sim_pocket, balls_may_start_on_the_shelf_but_not_in_the_hole)
 {
-    table_geometry g = default_geometry();
+    table_geometry g = tu_table_geometry();
     scene_table tab;
     table_defaults(&tab);
     double re = T_R * cos(asin((tab.cushion_height - T_R) / T_R));
@@ -526,7 +492,7 @@ Test(sim_pocket, balls_may_start_on_the_shelf_but_not_in_the_hole)
  * segment whose line the ball was behind at prediction time, so the ball went through the jaw.) */
 Test(sim_pocket, a_curving_ball_from_behind_a_jaw_line_still_meets_the_jaw)
 {
-    table_geometry g = default_geometry();
+    table_geometry g = tu_table_geometry();
     scene_table tab;
     table_defaults(&tab);
     scene_physics ph;

@@ -307,11 +307,7 @@ Test(sim_step, frozen_line_passes_the_speed_to_the_last_ball)
      * masses, e = 1, no friction: round one at the contact instant gives ball 1 the speed v,
      * round two (same instant) passes it to ball 2; balls 0 and 1 stop. With the default
      * physics, the step integrator's final state converges to the event solution's. */
-    scene_physics ph;
-    sim_default_physics(&ph);
-    ph.mu_slide = ph.mu_roll = ph.spin_decel = ph.mu_ball = 0.0;
-    ph.ball_friction = SCENE_BALL_FRICTION_CONSTANT;
-    ph.e_ball = 1.0;
+    scene_physics ph = tu_physics_frictionless(1.0, 0.0); /* e = 1, no friction anywhere */
     double v = 1.5;
     for (int k = 0; k < 2; k++) {
         sim_ball_def b[3] = {tu_ball(0, -0.4, 0.0), tu_ball(1, 0.0, 0.0), tu_ball(2, 2.0 * T_R, 0.0)};

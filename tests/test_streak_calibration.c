@@ -36,18 +36,13 @@ static void run_ok(const char *cmd)
 /* scenes/break-broadcast.yaml at 320x180 with the preset given. */
 static char *small_break(const char *dir, const char *preset)
 {
-    char *path = tu_top("scenes/break-broadcast.yaml");
-    FILE *f = fopen(path, "rb");
-    cr_assert_not_null(f, "%s", path);
-    static char text[16384], out[16384];
-    size_t n = fread(text, 1, sizeof text - 1, f);
-    fclose(f);
-    free(path);
-    text[n] = 0;
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    static char out[16384];
     char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n"), *p = strstr(text, "  preset: broadcast\n");
     cr_assert(p && w && h && p < w && w < h, "break-broadcast camera lines not found");
     snprintf(out, sizeof out, "%.*s  preset: %s\n%.*s  width: 320\n  height: 180\n%s", (int)(p - text), text, preset,
              (int)(w - (p + 20)), p + 20, h + 14);
+    free(text);
     char name[64];
     snprintf(name, sizeof name, "break-%s.yaml", preset);
     return tu_write_file(dir, name, out);

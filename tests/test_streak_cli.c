@@ -11,7 +11,7 @@
 
 #include "testutil.h"
 
-static char g_dir[128];
+static char *g_dir; /* tu_tempdir: removed when the test's process exits */
 static char g_cmd[2048];
 static char *g_out; /* stdout and stderr of the last run */
 
@@ -36,14 +36,11 @@ static int exists(const char *p)
 
 static void setup(void)
 {
-    snprintf(g_dir, sizeof g_dir, "/tmp/breakshot-streak-cli-XXXXXX");
-    cr_assert_not_null(mkdtemp(g_dir));
+    cr_assert_not_null(g_dir = tu_tempdir());
 }
 static void teardown(void)
 {
-    char c[256];
-    snprintf(c, sizeof c, "rm -rf '%s'", g_dir);
-    if (system(c) != 0) cr_log_warn("could not remove %s", g_dir);
+    free(g_dir);
     free(g_out);
     g_out = NULL;
 }

@@ -15,17 +15,6 @@
 #include "testutil.h"
 #include "test_streak_synth.h"
 
-static streak_report *analyse(const scene *s, const image_io_image *img, double shutter)
-{
-    streak_options o = streak_default_options();
-    o.open = 0.0;
-    o.shutter = shutter;
-    streak_report *r = malloc(sizeof *r);
-    char err[256];
-    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
-    return r;
-}
-
 TestSuite(streak_core);
 
 Test(streak_core, silhouette_on_axis_is_the_tangent_cone_circle)
@@ -140,7 +129,7 @@ Test(streak_core, seed_scene_streaks_within_half_a_pixel, .timeout = 60)
     synth_seed_scene(&s);
     image_io_image img;
     synth_coverage(&s, 0.0, 0.25, 8, 1, &img);
-    streak_report *r = analyse(&s, &img, 0.25);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.25);
     cr_assert_eq(streak_report_status(r), 0);
     int conclusive = 0;
     for (int i = 0; i < r->nballs; i++) {
@@ -175,7 +164,7 @@ Test(streak_core, constant_velocity_streak_by_crossings, .timeout = 60)
     synth_add_ball(&s, 0, 2, t, x, y);
     image_io_image img;
     synth_coverage(&s, 0.0, 0.5, 8, 3, &img);
-    streak_report *r = analyse(&s, &img, 0.5);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.5);
     const streak_result *b = &r->balls[0];
     cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
     cr_assert(b->crossings.applicable && b->moments.applicable && b->profile.applicable);
@@ -201,17 +190,17 @@ Test(streak_core, wrong_shutter_and_wrong_trajectory_fail, .timeout = 60)
     synth_seed_scene(&s);
     image_io_image img;
     synth_coverage(&s, 0.0, 0.5, 6, 2, &img);
-    streak_report *r = analyse(&s, &img, 0.5);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.5);
     cr_assert_eq(streak_report_status(r), 0, "1 ball: %s", r->balls[1].reason);
     free(r);
 
-    r = analyse(&s, &img, 0.25);
+    r = tu_streak_analyse(&s, &img, 0.25);
     cr_assert_eq(streak_report_status(r), 1);
     cr_assert_eq(r->balls[1].verdict, STREAK_FAIL);
     free(r);
 
     s.balls[1].keys[1].p.x = 1.6;
-    r = analyse(&s, &img, 0.5);
+    r = tu_streak_analyse(&s, &img, 0.5);
     cr_assert_eq(streak_report_status(r), 1);
     cr_assert_eq(r->balls[1].verdict, STREAK_FAIL, "%s", r->balls[1].reason);
     cr_assert_gt(r->balls[1].error_px, 5.0);
@@ -270,7 +259,7 @@ Test(streak_core, short_streak_moments_include_the_pixel_width, .timeout = 60)
     for (int k = 0; k < runs; k++) {
         image_io_image img;
         synth_coverage(&s, 0.0, 0.5, 48, 101u + (unsigned)k, &img);
-        streak_report *r = analyse(&s, &img, 0.5);
+        streak_report *r = tu_streak_analyse(&s, &img, 0.5);
         const streak_result *b = &r->balls[0];
         cr_assert(b->moments.applicable, "%s", b->reason);
         cr_assert(b->expected.length > 4.0 && b->expected.length < 6.0, "%.4f px", b->expected.length);

@@ -16,21 +16,9 @@
 
 #include "streak.h"
 #include "test_streak_synth.h"
+#include "testutil.h"
 
 #define R SCENE_BALL_RADIUS
-
-/* Camera 0.9 m behind and 0.5 m above the origin, looking at it (about 29 degrees down). */
-static void flag_scene(scene *s)
-{
-    scene_defaults(s);
-    s->nballs = 0;
-    s->camera.eye = v3(0, -0.9, 0.5);
-    s->camera.look_at = v3(0, 0, 0);
-    s->camera.up = v3(0, 0, 1);
-    s->camera.fov = 30.0 * PI / 180.0;
-    s->camera.width = 160;
-    s->camera.height = 120;
-}
 
 static void ball_line(scene *s, int number, double t0, double x0, double y0, double t1, double x1, double y1)
 {
@@ -42,25 +30,6 @@ static void ball_rest(scene *s, int number, double x, double y)
 {
     double t = 0;
     synth_add_ball(s, number, 1, &t, &x, &y);
-}
-
-static streak_report *analyse(const scene *s, const image_io_image *img, double shutter)
-{
-    streak_options o = streak_default_options();
-    o.open = 0.0;
-    o.shutter = shutter;
-    streak_report *r = malloc(sizeof *r);
-    char err[256];
-    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
-    return r;
-}
-
-static const streak_result *ball(const streak_report *r, int number)
-{
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == number) return &r->balls[i];
-    cr_assert_fail("ball %d not in the report", number);
-    return NULL;
 }
 
 static float *channel(image_io_image *img, int number)
@@ -77,8 +46,8 @@ static void expect_flag(const scene *s, double shutter, int number, unsigned fla
 {
     image_io_image img;
     synth_coverage(s, 0.0, shutter, 6, 3, &img);
-    streak_report *r = analyse(s, &img, shutter);
-    const streak_result *b = ball(r, number);
+    streak_report *r = tu_streak_analyse(s, &img, shutter);
+    const streak_result *b = tu_streak_ball(r, number);
     cr_assert(b->flags & flag, "ball %d: flag %s missing: %s", number, streak_flag_name(flag), b->reason);
     if (verdict >= 0)
         cr_assert_eq((int)b->verdict, verdict, "ball %d: %s: %s", number, streak_verdict_name(b->verdict), b->reason);
@@ -90,12 +59,12 @@ static void expect_flag(const scene *s, double shutter, int number, unsigned fla
 Test(streak_flags, clean_streak_has_none_and_passes)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.10, 0.0, 0.1, 0.10, 0.0);
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
-    streak_report *r = analyse(&s, &img, 0.1);
-    const streak_result *b = ball(r, 3);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.1);
+    const streak_result *b = tu_streak_ball(r, 3);
     cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
     cr_assert_eq(b->flags, 0u, "flags 0x%x: %s", b->flags, b->reason);
     cr_assert_eq(streak_report_status(r), STREAK_STATUS_VERIFIED);
@@ -107,7 +76,7 @@ Test(streak_flags, clean_streak_has_none_and_passes)
 Test(streak_flags, at_rest)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_rest(&s, 3, 0.0, 0.0);
     expect_flag(&s, 0.1, 3, STREAK_FLAG_AT_REST, STREAK_INCONCLUSIVE);
     scene_free(&s);
@@ -116,7 +85,7 @@ Test(streak_flags, at_rest)
 Test(streak_flags, partly_at_rest)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.05, -0.10, 0.0, 0.1, 0.10, 0.0); /* rests for the first half */
     expect_flag(&s, 0.1, 3, STREAK_FLAG_PARTLY_AT_REST, STREAK_PASS);
     scene_free(&s);
@@ -125,7 +94,7 @@ Test(streak_flags, partly_at_rest)
 Test(streak_flags, shorter_than_ball)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.01, 0.0, 0.1, 0.01, 0.0); /* 2 cm: about 4 px, the ball 11 px */
     expect_flag(&s, 0.1, 3, STREAK_FLAG_SHORT, -1);
     scene_free(&s);
@@ -137,11 +106,11 @@ Test(streak_flags, shorter_than_ball)
 Test(streak_flags, clipped_and_leaves_frame)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, 0.20, 0.0, 0.1, 0.45, 0.0);
     expect_flag(&s, 0.1, 3, STREAK_FLAG_CLIPPED, STREAK_PASS);
     scene_free(&s);
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, 0.36, 0.0, 0.1, 0.70, 0.0); /* starts on the edge (at x = 0.37 m) */
     expect_flag(&s, 0.1, 3, STREAK_FLAG_LEAVES_FRAME, STREAK_INCONCLUSIVE);
     scene_free(&s);
@@ -150,7 +119,7 @@ Test(streak_flags, clipped_and_leaves_frame)
 Test(streak_flags, curved)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     double t[3] = {0, 0.05, 0.1}, x[3] = {-0.12, 0.0, 0.12}, y[3] = {-0.05, 0.05, -0.05};
     synth_add_ball(&s, 3, 3, t, x, y);
     expect_flag(&s, 0.1, 3, STREAK_FLAG_CURVED, STREAK_INCONCLUSIVE);
@@ -162,7 +131,7 @@ Test(streak_flags, curved)
 Test(streak_flags, occluded)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_rest(&s, 3, 0.0, 0.0);
     ball_line(&s, 5, 0.0, -0.08, 0.065, 0.1, 0.08, 0.065);
     expect_flag(&s, 0.1, 5, STREAK_FLAG_OCCLUDED, STREAK_INCONCLUSIVE);
@@ -173,16 +142,16 @@ Test(streak_flags, occluded)
 Test(streak_flags, saturated)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.10, 0.0, 0.1, 0.10, 0.0);
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
     float *c = channel(&img, 3);
     /* a moving ball covers a pixel for a fifth of the exposure at most: 6x takes it above 1 */
     for (int k = 0; k < img.width * img.height; k++) c[k] *= 6.0f;
-    streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_SATURATED, "%s", ball(r, 3)->reason);
-    cr_assert_eq(ball(r, 3)->verdict, STREAK_INCONCLUSIVE, "%s", ball(r, 3)->reason);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.1);
+    cr_assert(tu_streak_ball(r, 3)->flags & STREAK_FLAG_SATURATED, "%s", tu_streak_ball(r, 3)->reason);
+    cr_assert_eq(tu_streak_ball(r, 3)->verdict, STREAK_INCONCLUSIVE, "%s", tu_streak_ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -193,7 +162,7 @@ Test(streak_flags, saturated)
 Test(streak_flags, fragmented_and_mass_mismatch)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.10, 0.0, 0.1, 0.10, 0.0);
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
@@ -201,18 +170,18 @@ Test(streak_flags, fragmented_and_mass_mismatch)
     const int W = img.width, H = img.height;
     for (int j = 0; j < H; j++)
         for (int i = W / 2 - 3; i < W / 2 + 3; i++) c[j * W + i] = 0.0f;
-    streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_FRAGMENTED, "%s", ball(r, 3)->reason);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_MASS_MISMATCH, "%s", ball(r, 3)->reason);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.1);
+    cr_assert(tu_streak_ball(r, 3)->flags & STREAK_FLAG_FRAGMENTED, "%s", tu_streak_ball(r, 3)->reason);
+    cr_assert(tu_streak_ball(r, 3)->flags & STREAK_FLAG_MASS_MISMATCH, "%s", tu_streak_ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     /* 10 % less coverage everywhere: one piece, but too little mass */
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
     c = channel(&img, 3);
     for (int k = 0; k < W * H; k++) c[k] *= 0.9f;
-    r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_MASS_MISMATCH, "%s", ball(r, 3)->reason);
-    cr_assert(!(ball(r, 3)->flags & STREAK_FLAG_FRAGMENTED), "%s", ball(r, 3)->reason);
+    r = tu_streak_analyse(&s, &img, 0.1);
+    cr_assert(tu_streak_ball(r, 3)->flags & STREAK_FLAG_MASS_MISMATCH, "%s", tu_streak_ball(r, 3)->reason);
+    cr_assert(!(tu_streak_ball(r, 3)->flags & STREAK_FLAG_FRAGMENTED), "%s", tu_streak_ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -222,20 +191,20 @@ Test(streak_flags, fragmented_and_mass_mismatch)
 Test(streak_flags, axis_mismatch)
 {
     scene s, claimed;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.12, 0.0, 0.1, 0.12, 0.0);
-    flag_scene(&claimed);
+    tu_scene_near_camera(&claimed);
     const double a = 8.0 * PI / 180.0;
     ball_line(&claimed, 3, 0.0, -0.12 * cos(a), -0.12 * sin(a), 0.1, 0.12 * cos(a), 0.12 * sin(a));
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
-    streak_report *r = analyse(&claimed, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_AXIS_MISMATCH, "%s", ball(r, 3)->reason);
-    cr_assert_neq(ball(r, 3)->verdict, STREAK_PASS, "%s", ball(r, 3)->reason);
+    streak_report *r = tu_streak_analyse(&claimed, &img, 0.1);
+    cr_assert(tu_streak_ball(r, 3)->flags & STREAK_FLAG_AXIS_MISMATCH, "%s", tu_streak_ball(r, 3)->reason);
+    cr_assert_neq(tu_streak_ball(r, 3)->verdict, STREAK_PASS, "%s", tu_streak_ball(r, 3)->reason);
     free(r);
     /* the same image against its own trajectory: no axis mismatch */
-    r = analyse(&s, &img, 0.1);
-    cr_assert(!(ball(r, 3)->flags & STREAK_FLAG_AXIS_MISMATCH), "%s", ball(r, 3)->reason);
+    r = tu_streak_analyse(&s, &img, 0.1);
+    cr_assert(!(tu_streak_ball(r, 3)->flags & STREAK_FLAG_AXIS_MISMATCH), "%s", tu_streak_ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     scene_free(&claimed);
@@ -249,15 +218,15 @@ Test(streak_flags, axis_mismatch)
 Test(streak_flags, not_found_without_any_coverage_is_nothing_verified)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.10, 0.0, 0.1, 0.10, 0.0);
     image_io_image img;
     cr_assert_eq(image_io_alloc(&img, 160, 120, 0, NULL, 0), 0);
-    streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_NOT_FOUND, "%s", ball(r, 3)->reason);
-    cr_assert_eq(ball(r, 3)->verdict, STREAK_INCONCLUSIVE, "%s", ball(r, 3)->reason);
-    cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED, "5: %s; 6: %s", ball(r, 5)->reason,
-                 ball(r, 6)->reason);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.1);
+    cr_assert(tu_streak_ball(r, 3)->flags & STREAK_FLAG_NOT_FOUND, "%s", tu_streak_ball(r, 3)->reason);
+    cr_assert_eq(tu_streak_ball(r, 3)->verdict, STREAK_INCONCLUSIVE, "%s", tu_streak_ball(r, 3)->reason);
+    cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED, "5: %s; 6: %s", tu_streak_ball(r, 5)->reason,
+                 tu_streak_ball(r, 6)->reason);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -268,7 +237,7 @@ Test(streak_flags, not_found_without_any_coverage_is_nothing_verified)
 Test(streak_flags, not_found_in_the_frame_fails)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.10, 0.0, 0.1, 0.10, 0.0);
     ball_rest(&s, 4, 0.0, 0.15);
     ball_line(&s, 5, 0.0, -0.10, -0.12, 0.1, 0.10, -0.12);
@@ -276,12 +245,12 @@ Test(streak_flags, not_found_in_the_frame_fails)
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
     memset(channel(&img, 3), 0, sizeof(float) * 160 * 120);
     memset(channel(&img, 4), 0, sizeof(float) * 160 * 120);
-    streak_report *r = analyse(&s, &img, 0.1);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.1);
     for (int n = 3; n <= 4; n++) {
-        cr_assert_eq(ball(r, n)->verdict, STREAK_FAIL, "ball %d: %s", n, ball(r, n)->reason);
-        cr_assert(ball(r, n)->flags & STREAK_FLAG_NOT_FOUND, "ball %d: %s", n, ball(r, n)->reason);
+        cr_assert_eq(tu_streak_ball(r, n)->verdict, STREAK_FAIL, "ball %d: %s", n, tu_streak_ball(r, n)->reason);
+        cr_assert(tu_streak_ball(r, n)->flags & STREAK_FLAG_NOT_FOUND, "ball %d: %s", n, tu_streak_ball(r, n)->reason);
     }
-    cr_assert_eq(ball(r, 5)->verdict, STREAK_PASS, "%s", ball(r, 5)->reason);
+    cr_assert_eq(tu_streak_ball(r, 5)->verdict, STREAK_PASS, "%s", tu_streak_ball(r, 5)->reason);
     cr_assert_eq(streak_report_status(r), STREAK_STATUS_FAIL);
     free(r);
     image_io_free(&img);
@@ -293,17 +262,17 @@ Test(streak_flags, not_found_in_the_frame_fails)
 Test(streak_flags, missing_channel_among_others_fails)
 {
     scene s, drawn;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.10, 0.0, 0.1, 0.10, 0.0);
     ball_rest(&s, 4, 0.0, 0.15);
-    flag_scene(&drawn);
+    tu_scene_near_camera(&drawn);
     ball_rest(&drawn, 4, 0.0, 0.15);
     image_io_image img;
     synth_coverage(&drawn, 0.0, 0.1, 6, 3, &img);
-    streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert_eq(ball(r, 3)->verdict, STREAK_FAIL, "%s", ball(r, 3)->reason);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_NOT_FOUND, "%s", ball(r, 3)->reason);
-    cr_assert(strstr(ball(r, 3)->reason, "cov.3"), "%s", ball(r, 3)->reason);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.1);
+    cr_assert_eq(tu_streak_ball(r, 3)->verdict, STREAK_FAIL, "%s", tu_streak_ball(r, 3)->reason);
+    cr_assert(tu_streak_ball(r, 3)->flags & STREAK_FLAG_NOT_FOUND, "%s", tu_streak_ball(r, 3)->reason);
+    cr_assert(strstr(tu_streak_ball(r, 3)->reason, "cov.3"), "%s", tu_streak_ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     scene_free(&drawn);
@@ -315,7 +284,7 @@ Test(streak_flags, missing_channel_among_others_fails)
 Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_rest(&s, 3, 0.0, 0.0);
     ball_line(&s, 5, 0.0, -0.08, 0.065, 0.1, 0.08, 0.065); /* behind the 3 */
     ball_line(&s, 6, 0.0, 0.0, 1.5, 0.1, 0.05, 1.5);       /* beyond the top edge */
@@ -324,13 +293,13 @@ Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
     memset(channel(&img, 5), 0, sizeof(float) * 160 * 120);
     memset(channel(&img, 7), 0, sizeof(float) * 160 * 120);
-    streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 5)->flags & STREAK_FLAG_OCCLUDED, "%s", ball(r, 5)->reason);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.1);
+    cr_assert(tu_streak_ball(r, 5)->flags & STREAK_FLAG_OCCLUDED, "%s", tu_streak_ball(r, 5)->reason);
     for (int n = 5; n <= 7; n++) {
-        cr_assert_eq(ball(r, n)->verdict, STREAK_INCONCLUSIVE, "ball %d: %s", n, ball(r, n)->reason);
-        cr_assert(n == 6 || (ball(r, n)->flags & STREAK_FLAG_NOT_FOUND), "ball %d: %s", n, ball(r, n)->reason);
+        cr_assert_eq(tu_streak_ball(r, n)->verdict, STREAK_INCONCLUSIVE, "ball %d: %s", n, tu_streak_ball(r, n)->reason);
+        cr_assert(n == 6 || (tu_streak_ball(r, n)->flags & STREAK_FLAG_NOT_FOUND), "ball %d: %s", n, tu_streak_ball(r, n)->reason);
     }
-    cr_assert(ball(r, 6)->flags & STREAK_FLAG_LEAVES_FRAME, "%s", ball(r, 6)->reason);
+    cr_assert(tu_streak_ball(r, 6)->flags & STREAK_FLAG_LEAVES_FRAME, "%s", tu_streak_ball(r, 6)->reason);
     cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED);
     free(r);
     image_io_free(&img);
@@ -354,12 +323,12 @@ static bool fails_at(const streak_result *b, double tol)
 Test(streak_flags, fail_rule_is_tolerance_plus_three_sigma)
 {
     scene s;
-    flag_scene(&s);
+    tu_scene_near_camera(&s);
     ball_line(&s, 3, 0.0, -0.10, 0.0, 0.1, 0.10, 0.0);
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
-    streak_report *r = analyse(&s, &img, 0.103);
-    const streak_result *b0 = ball(r, 3);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.103);
+    const streak_result *b0 = tu_streak_ball(r, 3);
     const streak_method *ms[3] = {&b0->crossings, &b0->moments, &b0->profile};
     double edge = -1.0, smin = INFINITY;
     for (int q = 0; q < 3; q++)
@@ -382,7 +351,7 @@ Test(streak_flags, fail_rule_is_tolerance_plus_three_sigma)
         streak_report *rk = malloc(sizeof *rk);
         char err[256];
         cr_assert_eq(streak_analyse(&s, &img, &o, rk, err, sizeof err), 0, "%s", err);
-        const streak_result *b = ball(rk, 3);
+        const streak_result *b = tu_streak_ball(rk, 3);
         if (k == 0)
             cr_expect_eq(b->verdict, STREAK_FAIL, "tolerance %g px: %s", tols[k], b->reason);
         else

@@ -31,14 +31,7 @@ namespace {
 
 void outputs_scene(scene *s)
 {
-    scene_defaults(s);
-    s->nballs = 0;
-    s->camera.eye = v3(0, -0.9, 0.5);
-    s->camera.look_at = v3(0, 0, 0);
-    s->camera.up = v3(0, 0, 1);
-    s->camera.fov = 30.0 * PI / 180.0;
-    s->camera.width = 160;
-    s->camera.height = 120;
+    tu_scene_near_camera(s);
     double t2[2] = {0.0, 0.1}, x2[2] = {-0.10, 0.10}, y2[2] = {0.0, 0.0};
     synth_add_ball(s, 2, 2, t2, x2, y2);
     double t4 = 0, x4 = 0.0, y4 = 0.15;

@@ -37,24 +37,6 @@ static char *write_scene(const char *dir, const char *name, int width, int heigh
     return tu_write_file(dir, name, text);
 }
 
-/* Run a program of the build with arguments; returns its exit status, output in *log. */
-static int run(const char *prog, const char *args, char **log)
-{
-    char *bin = tu_program(prog);
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s %s", bin, args);
-    free(bin);
-    return tu_run(cmd, log);
-}
-
-static void render_ok(const char *args)
-{
-    char *log = NULL;
-    int rc = run("breakshot-render", args, &log);
-    cr_assert_eq(rc, 0, "breakshot-render %s\n%s", args, log ? log : "");
-    free(log);
-}
-
 static void remove_dir(char *dir)
 {
     char cmd[512];
@@ -63,25 +45,10 @@ static void remove_dir(char *dir)
     free(dir);
 }
 
-static int same_bytes(const char *a, const char *b)
-{
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd, "cmp -s %s %s", a, b);
-    return tu_run(cmd, NULL) == 0;
-}
-
 static void read_image(const char *path, image_io_image *img)
 {
     char err[512];
     cr_assert_eq(image_io_read(path, img, err, sizeof err), 0, "%s", err);
-}
-
-static const streak_result *find(const streak_report *r, int ball)
-{
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == ball) return &r->balls[i];
-    cr_assert_fail("ball %d not in the report", ball);
-    return NULL;
 }
 
 /* Ball 1 runs 0.3 m along x inside the frame over the whole 0.5 s shutter; ball 2 rests; ball 3
@@ -100,10 +67,10 @@ TestSuite(streak_plate, .timeout = 180);
 Test(streak_plate, help_names_the_options)
 {
     char *log = NULL;
-    cr_assert_eq(run("breakshot-render", "--help", &log), 0);
+    cr_assert_eq(tu_run_program("breakshot-render", "--help", &log), 0);
     cr_assert(strstr(log, "--clean-plate"), "%s", log);
     free(log);
-    cr_assert_eq(run("breakshot-streak", "--help", &log), 0);
+    cr_assert_eq(tu_run_program("breakshot-streak", "--help", &log), 0);
     cr_assert(strstr(log, "--plate PLATE"), "%s", log);
     free(log);
 }
@@ -118,18 +85,18 @@ Test(streak_plate, clean_plate_leaves_out_exactly_the_moving_balls)
     char *sc_rest = write_scene(dir, "rest.yaml", 120, 80, k_balls_rest);
     char args[2048];
     snprintf(args, sizeof args, "%s -o %s/img.exr --aov coverage -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/plate.exr -o %s/plate.png --aov coverage --clean-plate -q", sc, dir, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/rest.exr -o %s/rest.png --aov coverage -q", sc_rest, dir, dir);
-    render_ok(args);
+    tu_render_ok(args);
     char a[512], b[512];
     snprintf(a, sizeof a, "%s/plate.exr", dir);
     snprintf(b, sizeof b, "%s/rest.exr", dir);
-    cr_assert(same_bytes(a, b), "the clean plate differs from the scene without ball 1");
+    cr_assert(tu_same_bytes(a, b), "the clean plate differs from the scene without ball 1");
     snprintf(a, sizeof a, "%s/plate.png", dir);
     snprintf(b, sizeof b, "%s/rest.png", dir);
-    cr_assert(same_bytes(a, b), "the clean plate (.png) differs from the scene without ball 1");
+    cr_assert(tu_same_bytes(a, b), "the clean plate (.png) differs from the scene without ball 1");
 
     image_io_image img, plate;
     snprintf(a, sizeof a, "%s/img.exr", dir);
@@ -161,13 +128,13 @@ Test(streak_plate, clean_plate_leaves_out_exactly_the_moving_balls)
     /* between ball 1's last key (0.5 s) and ball 3's first (1 s) nothing moves: the plate is the
      * image */
     snprintf(args, sizeof args, "%s -o %s/late.exr --open 0.55 --shutter 0.4 --aov coverage -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/late-plate.exr --open 0.55 --shutter 0.4 --aov coverage --clean-plate -q",
              sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(a, sizeof a, "%s/late.exr", dir);
     snprintf(b, sizeof b, "%s/late-plate.exr", dir);
-    cr_assert(same_bytes(a, b), "a window without motion: the plate must be the image");
+    cr_assert(tu_same_bytes(a, b), "a window without motion: the plate must be the image");
     free(sc);
     free(sc_rest);
     remove_dir(dir);
@@ -184,11 +151,11 @@ Test(streak_plate, streak_inside_the_frame_png_and_exr)
     const int spp = asan() ? 16 : 64;
     char args[2048];
     snprintf(args, sizeof args, "%s -o %s/img.png -o %s/img.exr --spp %d -q", sc, dir, dir, spp);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/plate.png -o %s/plate.exr --spp %d --clean-plate -q", sc, dir, dir, spp);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/cov.exr --spp %d --aov coverage -q", sc, dir, spp);
-    render_ok(args);
+    tu_render_ok(args);
     scene s;
     char err[512];
     cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
@@ -215,7 +182,7 @@ Test(streak_plate, streak_inside_the_frame_png_and_exr)
         cr_assert(camera_project(&cam, v3(0.15, -0.1, SCENE_BALL_RADIUS), &en[0], &en[1]));
         double len = hypot(en[0] - st[0], en[1] - st[1]);
 
-        const streak_result *b1 = find(r, 1);
+        const streak_result *b1 = tu_streak_ball(r, 1);
         cr_assert(b1->from_plate, "%s", ext);
         cr_assert_str_eq(b1->method, "plate_profile", "%s: %s", ext, b1->reason);
         cr_assert(b1->profile.applicable, "%s: %s", ext, b1->reason);
@@ -229,15 +196,15 @@ Test(streak_plate, streak_inside_the_frame_png_and_exr)
         cr_assert_geq(sg, 0.03 * 13.0, "%s: sigma %g lacks the systematic term", ext, sg);
         cr_assert_eq(b1->verdict, STREAK_INCONCLUSIVE, "%s: %s", ext, b1->reason);
         /* resting balls are in the plate: nothing to measure, never a verdict */
-        cr_assert_eq(find(r, 2)->verdict, STREAK_INCONCLUSIVE);
-        cr_assert(find(r, 2)->flags & STREAK_FLAG_AT_REST);
-        cr_assert_eq(find(r, 3)->verdict, STREAK_INCONCLUSIVE);
+        cr_assert_eq(tu_streak_ball(r, 2)->verdict, STREAK_INCONCLUSIVE);
+        cr_assert(tu_streak_ball(r, 2)->flags & STREAK_FLAG_AT_REST);
+        cr_assert_eq(tu_streak_ball(r, 3)->verdict, STREAK_INCONCLUSIVE);
         cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED);
 
         /* at a tolerance the method reaches, it passes */
         o.tolerance = 2.0;
         cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-        cr_assert_eq(find(r, 1)->verdict, STREAK_PASS, "%s: %s", ext, find(r, 1)->reason);
+        cr_assert_eq(tu_streak_ball(r, 1)->verdict, STREAK_PASS, "%s: %s", ext, tu_streak_ball(r, 1)->reason);
         free(r);
         image_io_free(&img);
         image_io_free(&plate);
@@ -257,8 +224,8 @@ Test(streak_plate, streak_inside_the_frame_png_and_exr)
         o.plate = &plate;
         streak_report *r = malloc(sizeof *r);
         cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-        cr_assert(!find(r, 1)->from_plate);
-        cr_assert_str_neq(find(r, 1)->method, "plate_profile");
+        cr_assert(!tu_streak_ball(r, 1)->from_plate);
+        cr_assert_str_neq(tu_streak_ball(r, 1)->method, "plate_profile");
         free(r);
         image_io_free(&img);
         image_io_free(&plate);
@@ -277,9 +244,9 @@ Test(streak_plate, wrong_shutter_fails_through_the_plate)
     const int spp = asan() ? 16 : 64;
     char args[2048], *log = NULL;
     snprintf(args, sizeof args, "%s -o %s/img.png --size 225x150 --spp %d -q", path, dir, spp);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/plate.png --size 225x150 --spp %d --clean-plate -q", path, dir, spp);
-    render_ok(args);
+    tu_render_ok(args);
     /* the analyser needs the scene at the image's size */
     FILE *f = fopen(path, "rb");
     cr_assert_not_null(f);
@@ -295,13 +262,13 @@ Test(streak_plate, wrong_shutter_fails_through_the_plate)
 
     snprintf(args, sizeof args, "%s/img.png --plate %s/plate.png --scene %s --shutter 0.5 --json %s/ok.json", dir, dir, sc,
              dir);
-    int rc = run("breakshot-streak", args, &log);
+    int rc = tu_run_program("breakshot-streak", args, &log);
     cr_assert_eq(rc, 3, "nothing verified at 0.5 px through the plate: %s", log);
     cr_assert(strstr(log, "plate_profile"), "%s", log);
     free(log);
     snprintf(args, sizeof args, "%s/img.png --plate %s/plate.png --scene %s --shutter 0.25 --json %s/bad.json", dir, dir,
              sc, dir);
-    rc = run("breakshot-streak", args, &log);
+    rc = tu_run_program("breakshot-streak", args, &log);
     cr_assert_eq(rc, 1, "%s", log);
     free(log);
     char jp[512];
@@ -331,9 +298,9 @@ Test(streak_plate, bad_plate_exits_2_and_writes_nothing)
     char *sc = write_scene(dir, "s.yaml", 80, 60, k_balls);
     char args[2048], *log = NULL;
     snprintf(args, sizeof args, "%s -o %s/img.png --spp 4 -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/small.png --spp 4 --size 40x30 --clean-plate -q", sc, dir);
-    render_ok(args);
+    tu_render_ok(args);
     char *junk = tu_write_file(dir, "junk.png", "this is not an image\n");
     char plates[3][512];
     snprintf(plates[0], sizeof plates[0], "%s/small.png", dir);
@@ -342,7 +309,7 @@ Test(streak_plate, bad_plate_exits_2_and_writes_nothing)
     for (int i = 0; i < 3; i++) {
         snprintf(args, sizeof args, "%s/img.png --plate %s --scene %s --json %s/r.json --csv %s/r.csv --overlay %s/o.png",
                  dir, plates[i], sc, dir, dir, dir);
-        int rc = run("breakshot-streak", args, &log);
+        int rc = tu_run_program("breakshot-streak", args, &log);
         cr_assert_eq(rc, 2, "%s\n%s", plates[i], log);
         cr_assert(strstr(log, plates[i]), "the message does not name %s: %s", plates[i], log);
         free(log);
@@ -384,11 +351,11 @@ Test(streak_plate, a_ball_predicted_at_rest_but_moving_fails)
     char *path = tu_top("scenes/seed-motion-blur.yaml");
     char args[2048];
     snprintf(args, sizeof args, "%s -o %s/img.png --size 225x150 --spp 16 --shutter 0.25 -q", path, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/plate.png --size 225x150 --spp 16 --shutter 0.25 --clean-plate -q", path, dir);
-    render_ok(args);
+    tu_render_ok(args);
     snprintf(args, sizeof args, "%s -o %s/cov.exr --size 225x150 --spp 16 --shutter 0.25 --aov coverage -q", path, dir);
-    render_ok(args);
+    tu_render_ok(args);
     scene s;
     char err[512];
     cr_assert_eq(scene_load(path, &s, err, sizeof err), 0, "%s", err);
@@ -405,7 +372,7 @@ Test(streak_plate, a_ball_predicted_at_rest_but_moving_fails)
 
     /* through the plate */
     streak_report *r = analyse_with(&s, &img, &plate, 0.2);
-    const streak_result *b = find(r, 1);
+    const streak_result *b = tu_streak_ball(r, 1);
     cr_assert_eq(b->verdict, STREAK_FAIL, "%s", b->reason);
     cr_assert(b->flags & STREAK_FLAG_AT_REST);
     cr_assert(strstr(b->reason, "predicted at rest"), "%s", b->reason);
@@ -422,7 +389,7 @@ Test(streak_plate, a_ball_predicted_at_rest_but_moving_fails)
     free(r);
     /* on the coverage path */
     r = analyse_with(&s, &cov, NULL, 0.2);
-    b = find(r, 1);
+    b = tu_streak_ball(r, 1);
     cr_assert_eq(b->verdict, STREAK_FAIL, "%s", b->reason);
     cr_assert(strstr(b->reason, "predicted at rest"), "%s", b->reason);
     free(r);

@@ -21,18 +21,13 @@
 /* The seed scene with its camera at width x height. */
 static char *small_seed_scene(const char *dir, int width, int height)
 {
-    char *path = tu_top("scenes/seed-motion-blur.yaml");
-    FILE *f = fopen(path, "rb");
-    cr_assert_not_null(f, "%s", path);
-    static char text[16384], out[16384];
-    size_t n = fread(text, 1, sizeof text - 1, f);
-    fclose(f);
-    free(path);
-    text[n] = 0;
+    char *text = tu_read_top("scenes/seed-motion-blur.yaml");
+    static char out[16384];
     char *w = strstr(text, "  width: 450\n"), *h = strstr(text, "  height: 300\n");
     cr_assert(w && h && w < h, "seed scene camera lines not found");
     snprintf(out, sizeof out, "%.*s  width: %d\n%.*s  height: %d\n%s", (int)(w - text), text, width,
              (int)(h - (w + 13)), w + 13, height, h + 14);
+    free(text);
     return tu_write_file(dir, "seed-small.yaml", out);
 }
 
@@ -46,25 +41,6 @@ static void render(const char *scene_path, const char *out, double shutter, cons
     cr_assert_eq(rc, 0, "%s\n%s", cmd, log ? log : "");
     free(log);
     free(bin);
-}
-
-static streak_report *analyse(const scene *s, const image_io_image *img, double shutter)
-{
-    streak_options o = streak_default_options();
-    o.open = 0.0;
-    o.shutter = shutter;
-    streak_report *r = malloc(sizeof *r);
-    char err[256];
-    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
-    return r;
-}
-
-static const streak_result *find(const streak_report *r, int ball)
-{
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == ball) return &r->balls[i];
-    cr_assert_fail("ball %d not in the report", ball);
-    return NULL;
 }
 
 /* Accuracy, asserted for every ball that was measured whatever its verdict (a streak cut by the
@@ -110,7 +86,7 @@ static void check_common(const streak_report *r)
 
 static void expect(const streak_report *r, int ball, streak_verdict v, unsigned flag)
 {
-    const streak_result *b = find(r, ball);
+    const streak_result *b = tu_streak_ball(r, ball);
     cr_assert_eq(b->verdict, v, "ball %d: %s %s", ball, streak_verdict_name(b->verdict), b->reason);
     if (flag) cr_assert(b->flags & flag, "ball %d: flag %s missing: %s", ball, streak_flag_name(flag), b->reason);
 }
@@ -120,7 +96,7 @@ static void expect(const streak_report *r, int ball, streak_verdict v, unsigned 
  * the geometric flag, and no fail (check_common: a pass must also be within 0.5 px). */
 static void expect_clipped(const streak_report *r, int ball)
 {
-    const streak_result *b = find(r, ball);
+    const streak_result *b = tu_streak_ball(r, ball);
     cr_assert(b->flags & STREAK_FLAG_LEAVES_FRAME, "ball %d: flag leaves_frame missing: %s", ball, b->reason);
     cr_assert_neq(b->verdict, STREAK_FAIL, "ball %d: %s", ball, b->reason);
 }
@@ -162,7 +138,7 @@ Test(streak_seed, shutter_0_1)
 {
     seed_case c;
     seed_open(&c, 0.1);
-    streak_report *r = analyse(&c.s, &c.img, 0.1);
+    streak_report *r = tu_streak_analyse(&c.s, &c.img, 0.1);
     check_common(r);
     expect(r, 0, STREAK_PASS, STREAK_FLAG_CLIPPED);
     expect(r, 1, STREAK_INCONCLUSIVE, STREAK_FLAG_AT_REST);
@@ -176,11 +152,11 @@ Test(streak_seed, shutter_0_25)
 {
     seed_case c;
     seed_open(&c, 0.25);
-    streak_report *r = analyse(&c.s, &c.img, 0.25);
+    streak_report *r = tu_streak_analyse(&c.s, &c.img, 0.25);
     check_common(r);
     expect_clipped(r, 0);
     expect(r, 1, STREAK_PASS, STREAK_FLAG_PARTLY_AT_REST);
-    cr_assert(strstr(find(r, 0)->reason, "enters the image"), "%s", find(r, 0)->reason);
+    cr_assert(strstr(tu_streak_ball(r, 0)->reason, "enters the image"), "%s", tu_streak_ball(r, 0)->reason);
     free(r);
     seed_close(&c);
 }
@@ -191,13 +167,13 @@ Test(streak_seed, shutter_0_5_and_the_verifier_fails)
 {
     seed_case c;
     seed_open(&c, 0.5);
-    streak_report *r = analyse(&c.s, &c.img, 0.5);
+    streak_report *r = tu_streak_analyse(&c.s, &c.img, 0.5);
     check_common(r);
     expect_clipped(r, 0);
     expect(r, 1, STREAK_PASS, STREAK_FLAG_PARTLY_AT_REST);
     free(r);
 
-    r = analyse(&c.s, &c.img, 0.25);
+    r = tu_streak_analyse(&c.s, &c.img, 0.25);
     cr_assert_eq(streak_report_status(r), 1);
     expect(r, 1, STREAK_FAIL, 0);
     free(r);
@@ -233,11 +209,11 @@ Test(streak_seed, shutter_0_75)
 {
     seed_case c;
     seed_open(&c, 0.75);
-    streak_report *r = analyse(&c.s, &c.img, 0.75);
+    streak_report *r = tu_streak_analyse(&c.s, &c.img, 0.75);
     check_common(r);
     expect_clipped(r, 0);
     expect_clipped(r, 1);
-    cr_assert(strstr(find(r, 1)->reason, "leaves the image"), "%s", find(r, 1)->reason);
+    cr_assert(strstr(tu_streak_ball(r, 1)->reason, "leaves the image"), "%s", tu_streak_ball(r, 1)->reason);
     free(r);
     seed_close(&c);
 }
@@ -246,7 +222,7 @@ Test(streak_seed, shutter_1_5)
 {
     seed_case c;
     seed_open(&c, 1.5);
-    streak_report *r = analyse(&c.s, &c.img, 1.5);
+    streak_report *r = tu_streak_analyse(&c.s, &c.img, 1.5);
     check_common(r);
     expect_clipped(r, 0);
     expect_clipped(r, 1);
@@ -284,11 +260,11 @@ Test(streak_seed, trajectory_with_a_turn_and_a_ball_leaving_the_frame)
     traj_free(&t);
     image_io_image img;
     cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
-    streak_report *r = analyse(&s, &img, 0.1);
+    streak_report *r = tu_streak_analyse(&s, &img, 0.1);
     expect(r, 0, STREAK_INCONCLUSIVE, STREAK_FLAG_CURVED);
-    cr_assert(strstr(find(r, 0)->reason, "curved"), "%s", find(r, 0)->reason);
+    cr_assert(strstr(tu_streak_ball(r, 0)->reason, "curved"), "%s", tu_streak_ball(r, 0)->reason);
     expect(r, 1, STREAK_INCONCLUSIVE, STREAK_FLAG_LEAVES_FRAME); /* never wholly inside: geometric */
-    cr_assert(strstr(find(r, 1)->reason, "leaves_frame"), "%s", find(r, 1)->reason);
+    cr_assert(strstr(tu_streak_ball(r, 1)->reason, "leaves_frame"), "%s", tu_streak_ball(r, 1)->reason);
     expect(r, 2, STREAK_PASS, 0);
     cr_assert_eq(streak_report_status(r), 0);
     free(r);

@@ -7,32 +7,22 @@
 #include <string.h>
 
 #include "camera.h"
+#include "testutil.h"
 
 void synth_add_ball(scene *s, int number, int nkeys, const double *t, const double *x,
                     const double *y)
 {
-    scene_ball *b = &s->balls[s->nballs++];
-    memset(b, 0, sizeof *b);
-    b->number = number;
-    b->radius = SCENE_BALL_RADIUS;
-    b->nkeys = nkeys;
-    b->keys = calloc((size_t)nkeys, sizeof *b->keys);
+    scene_ball *b = tu_ball_add(s, number, nkeys);
     for (int i = 0; i < nkeys; i++) {
         b->keys[i].t = t[i];
         b->keys[i].p = v3(x[i], y[i], SCENE_BALL_RADIUS);
-        b->keys[i].q = q_identity();
     }
 }
 
 void synth_seed_scene(scene *s)
 {
     scene_defaults(s);
-    s->camera.eye = v3(0, -1.1, 0.55);
-    s->camera.look_at = v3(0, 0.15, 0);
-    s->camera.up = v3(0, 0, 1);
-    s->camera.fov = 28.0 * PI / 180.0;
-    s->camera.width = 450;
-    s->camera.height = 300;
+    tu_camera_look(s, v3(0, -1.1, 0.55), v3(0, 0.15, 0), 28.0, 450, 300);
     const double t0[2] = {0.0, 0.25}, x0[2] = {-0.5, -0.05715}, y0[2] = {0, 0};
     synth_add_ball(s, 0, 2, t0, x0, y0);
     const double t1[2] = {0.2, 1.3}, x1[2] = {0.0, 1.5}, y1[2] = {0, 0};

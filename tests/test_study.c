@@ -320,20 +320,6 @@ Test(study, scene_base_sets_a_key_as_the_parser_reads_it)
 
 /* ---- helpers for the program tests --------------------------------------------------------- */
 
-/* A 3-ball scene: the cue ball shot into two object balls; a few dozen events, ~1 ms. */
-static const char *SCENE3 = "table:\n"
-                            "  kind: pool\n"
-                            "shot:\n"
-                            "  ball: 0\n"
-                            "  speed: 3\n"
-                            "  aim: 0\n"
-                            "sim:\n"
-                            "  until: 30\n"
-                            "balls:\n"
-                            "  - {number: 0, at: [-0.6, 0.0]}\n"
-                            "  - {number: 1, at: [0.3, 0.01]}\n"
-                            "  - {number: 2, at: [0.5, -0.1]}\n";
-
 /* 3 x 2 grid x 4 draws = 24 jobs; shot.speed -1 makes 8 of them fail. */
 static const char *STUDY24 = "base: three.yaml\n"
                              "vary:\n"
@@ -385,17 +371,24 @@ static char *outputs_listing(const char *dir)
     return out;
 }
 
-static int run(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int run_out(char **out, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int run_out(char **out, const char *fmt, ...)
+/* The study folder DIR/NAME against a reference: its manifest less wall_s must be ref and, unless
+ * refo is NULL, its outputs' sha256sum listing refo; what names the run in a failure. */
+static void expect_study_equals(const char *dir, const char *name, const char *ref, const char *refo, const char *what)
 {
-    char cmd[4096];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    return tu_run(cmd, out);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    char *m = manifest_less_wall(path);
+    cr_expect_not_null(m, "%s: no manifest", what);
+    if (m) cr_expect_str_eq(m, ref, "%s: the manifests differ", what);
+    if (refo) {
+        char *o = outputs_listing(path);
+        cr_expect_str_eq(o, refo, "%s: the outputs differ", what);
+        free(o);
+    }
+    free(m);
 }
+
+static int run(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 static int run(const char *fmt, ...)
 {
     char cmd[4096];
@@ -444,10 +437,10 @@ static double draw(uint64_t seed, uint64_t j, uint64_t k)
 Test(study_cli, job_values_follow_the_documented_order_and_draws)
 {
     char *dir = tu_tempdir();
-    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     free(tu_write_file(dir, "s.yaml", STUDY24));
     char *out = NULL;
-    cr_assert_eq(run_out(&out, "cd '%s' && '%s' --dry-run -q s.yaml", dir, bin), 0, "%s", out);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' --dry-run -q s.yaml", dir, bin), 0, "%s", out);
     const char *line = strstr(out, "\r\n");
     cr_assert_not_null(line);
     cr_expect(!strncmp(out, "job,shot.speed,balls.1.at.1,shot.aim,shot.side,shot.follow\r\n", 60), "%s", out);
@@ -478,7 +471,7 @@ Test(study_cli, job_values_follow_the_documented_order_and_draws)
 Test(study_cli, override_equals_the_scene_written_by_hand)
 {
     char *dir = tu_tempdir();
-    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     free(tu_write_file(dir, "s.yaml", "base: three.yaml\nvary:\n  shot.speed: [4.25]\n  balls.2.at: [[0.45, -0.12]]\n"
                                       "  physics.mu_roll: [0.015]\noutputs: [traj, events]\n"));
     char text[2048];
@@ -509,7 +502,7 @@ Test(study_cli, override_equals_the_scene_written_by_hand)
 Test(study_cli, identical_across_threads_ranks_and_shards)
 {
     char *dir = tu_tempdir();
-    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     free(tu_write_file(dir, "s.yaml", STUDY24));
     cr_assert_eq(run("cd '%s' && '%s' s.yaml -o t1 --threads 1 -q", dir, bin), 1);
     cr_assert_eq(run("cd '%s' && '%s' s.yaml -o t2 --threads 2 -q", dir, bin), 1);
@@ -531,27 +524,21 @@ Test(study_cli, identical_across_threads_ranks_and_shards)
     const char *others[] = {"t2", "np1", "np2", "np3", "merged"};
     for (int i = 0; i < 5; i++) {
         if (!mpi && others[i][0] == 'n') continue;
-        snprintf(path, sizeof path, "%s/%s", dir, others[i]);
-        char *m = manifest_less_wall(path), *o = outputs_listing(path);
-        cr_expect_not_null(m, "%s", others[i]);
-        if (m) cr_expect_str_eq(m, ref, "%s differs from 1 thread", others[i]);
-        cr_expect_str_eq(o, refo, "%s outputs differ", others[i]);
-        free(m);
-        free(o);
+        expect_study_equals(dir, others[i], ref, refo, others[i]);
     }
     /* ranks really shared the work: np3 has journals of three ranks */
     char *ls = NULL;
     if (mpi) {
-        run_out(&ls, "ls '%s/np3/.jobs'", dir);
+        tu_runf(&ls, "ls '%s/np3/.jobs'", dir);
         cr_expect(strstr(ls, "-00000-") && strstr(ls, "-00001-") && strstr(ls, "-00002-"), "%s", ls);
         free(ls);
     }
     /* a merge of shards that do not cover the study: exit 2, nothing written */
     char *msg = NULL;
-    cr_expect_eq(run_out(&msg, "cd '%s' && '%s' --merge shard0 shard2 -o bad", dir, bin), 2);
+    cr_expect_eq(tu_runf(&msg, "cd '%s' && '%s' --merge shard0 shard2 -o bad", dir, bin), 2);
     cr_expect(strstr(msg, "shard 1/3 is missing"), "%s", msg);
     free(msg);
-    cr_expect_eq(run_out(&msg, "cd '%s' && '%s' --merge shard0 shard1 shard1 -o bad", dir, bin), 2);
+    cr_expect_eq(tu_runf(&msg, "cd '%s' && '%s' --merge shard0 shard1 shard1 -o bad", dir, bin), 2);
     cr_expect(strstr(msg, "given twice"), "%s", msg);
     free(msg);
     snprintf(path, sizeof path, "%s/bad/manifest.csv", dir);
@@ -567,7 +554,7 @@ Test(study_cli, identical_across_threads_ranks_and_shards)
 Test(study_cli, kill_and_resume)
 {
     char *dir = tu_tempdir();
-    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     free(tu_write_file(dir, "s.yaml", STUDY24));
     cr_assert_eq(run("cd '%s' && '%s' s.yaml -o ref -t 1 -q", dir, bin), 1);
     char path[1024], *out = NULL;
@@ -579,18 +566,16 @@ Test(study_cli, kill_and_resume)
         cr_expect_eq(rc, 128 + SIGKILL, "crash at %s: exit %d", stage[s], rc);
         snprintf(path, sizeof path, "%s/c%d/manifest.csv", dir, s);
         cr_expect(!tu_exists(path), "no manifest after a kill");
-        cr_assert_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o c%d -t 2 --resume", dir, bin, s), 1);
+        cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o c%d -t 2 --resume", dir, bin, s), 1);
         /* 4 jobs journaled before the crash at the output stage, 5 after it */
         char want[64];
         snprintf(want, sizeof want, "24 jobs (%d run now)", s ? 19 : 20);
         cr_expect(strstr(out, want), "%s: %s", want, out);
         free(out);
-        snprintf(path, sizeof path, "%s/c%d", dir, s);
-        char *m = manifest_less_wall(path), *o = outputs_listing(path);
-        cr_expect_str_eq(m, ref, "after the crash at %s", stage[s]);
-        cr_expect_str_eq(o, refo, "outputs after the crash at %s", stage[s]);
-        free(m);
-        free(o);
+        char name[8], what[64];
+        snprintf(name, sizeof name, "c%d", s);
+        snprintf(what, sizeof what, "after the crash at %s", stage[s]);
+        expect_study_equals(dir, name, ref, refo, what);
     }
     /* a torn journal line is ignored; a damaged output is made again; a complete study resumes
        to the same manifest, running nothing else */
@@ -598,15 +583,10 @@ Test(study_cli, kill_and_resume)
                      "printf x >> jobs/000006/traj.csv",
                      dir),
                  0);
-    cr_assert_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o c0 --resume", dir, bin), 1);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o c0 --resume", dir, bin), 1);
     cr_expect(strstr(out, "24 jobs (9 run now)"), "the damaged job and the 8 failed ones: %s", out);
     free(out);
-    snprintf(path, sizeof path, "%s/c0", dir);
-    char *m = manifest_less_wall(path), *o = outputs_listing(path);
-    cr_expect_str_eq(m, ref);
-    cr_expect_str_eq(o, refo);
-    free(m);
-    free(o);
+    expect_study_equals(dir, "c0", ref, refo, "a torn journal line and a damaged output, resumed");
     /* kill -9 from outside, some time into a 2-thread run of a longer study */
     free(tu_write_file(dir, "long.yaml", "base: three.yaml\nrandom:\n  count: 400\n  seed: 3\n  set:\n"
                                          "    shot.speed: {uniform: [1, 6]}\n    shot.aim: {uniform: [-5, 5]}\n"
@@ -617,21 +597,16 @@ Test(study_cli, kill_and_resume)
                  "kill -9 $pid; wait $pid; echo \"killed $?\")",
                  dir, bin);
     (void)rc;
-    cr_assert_eq(run_out(&out, "cd '%s' && '%s' long.yaml -o lk -t 2 --resume", dir, bin), 0, "%s", out);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' long.yaml -o lk -t 2 --resume", dir, bin), 0, "%s", out);
     cr_expect(!strstr(out, "(400 run now)"), "the resume ran every job again: %s", out);
     free(out);
     snprintf(path, sizeof path, "%s/lref", dir);
     char *lm = manifest_less_wall(path), *lo = outputs_listing(path);
-    snprintf(path, sizeof path, "%s/lk", dir);
-    char *km = manifest_less_wall(path), *ko = outputs_listing(path);
-    cr_expect_str_eq(km, lm);
-    cr_expect_str_eq(ko, lo);
+    expect_study_equals(dir, "lk", lm, lo, "killed from outside, resumed");
     free(lm);
     free(lo);
-    free(km);
-    free(ko);
     /* without --resume a folder holding a study is refused and kept */
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o c1", dir, bin), 2);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o c1", dir, bin), 2);
     cr_expect(strstr(out, "already holds a study; --resume continues it"), "%s", out);
     free(out);
     free(ref);
@@ -644,15 +619,15 @@ Test(study_cli, kill_and_resume)
 Test(study_cli, failing_jobs_are_recorded)
 {
     char *dir = tu_tempdir();
-    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     free(tu_write_file(dir, "s.yaml", "base: three.yaml\nvary:\n  shot.speed: [2, -1, 3, 4]\noutputs: [summary, traj]\n"));
     /* job 3's trajectory cannot be renamed into place: a folder stands there (put there after a
        first run, since a new study refuses a folder with jobs/ in it; --resume reruns job 3) */
     char *out = NULL;
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o out -q", dir, bin), 1, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o out -q", dir, bin), 1, "%s", out);
     free(out);
     cr_assert_eq(run("rm '%s/out/jobs/000003/traj.csv' && mkdir -p '%s/out/jobs/000003/traj.csv'", dir, dir), 0);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o out -q --resume", dir, bin), 1, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o out -q --resume", dir, bin), 1, "%s", out);
     free(out);
     char path[1024];
     snprintf(path, sizeof path, "%s/out", dir);
@@ -664,7 +639,7 @@ Test(study_cli, failing_jobs_are_recorded)
     free(m);
     /* the event cap */
     free(tu_write_file(dir, "cap.yaml", "base: three.yaml\nmax_events: 3\nvary:\n  shot.speed: [2]\n"));
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' cap.yaml -o cap -q && cat cap/manifest.csv", dir, bin), 1);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' cap.yaml -o cap -q && cat cap/manifest.csv", dir, bin), 1);
     free(out);
     snprintf(path, sizeof path, "%s/cap", dir);
     m = manifest_less_wall(path);
@@ -677,7 +652,7 @@ Test(study_cli, failing_jobs_are_recorded)
 Test(study_cli, bad_study_files)
 {
     char *dir = tu_tempdir();
-    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     struct {
         const char *text, *message;
     } cases[] = {
@@ -697,26 +672,17 @@ Test(study_cli, bad_study_files)
         {"base: three.yaml\nvary: [1, 2\n", "bad.yaml:3:1: YAML syntax"},
         {"base: three.yaml\nvary:\n  shot.speed: [1]\n  shot: [{speed: 2}]\n", "bad.yaml:4:3: 'shot' overlaps 'shot.speed'"},
     };
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        free(tu_write_file(dir, "bad.yaml", cases[i].text));
-        char *out = NULL;
-        int rc = run_out(&out, "cd '%s' && '%s' bad.yaml -o out%zu", dir, bin, i);
-        cr_expect_eq(rc, 2, "case %zu: exit %d: %s", i, rc, out);
-        cr_expect(strstr(out, cases[i].message) != NULL, "case %zu: want '%s', got: %s", i, cases[i].message, out);
-        char p[1024];
-        snprintf(p, sizeof p, "%s/out%zu", dir, i);
-        cr_expect(!tu_exists(p), "case %zu: the study folder was created", i);
-        free(out);
-    }
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+        tu_expect_study_refused(bin, dir, cases[i].text, cases[i].message, i);
     /* a bad usage */
     char *out = NULL;
-    cr_expect_eq(run_out(&out, "'%s' --shard 3/3 x.yaml -o y", bin), 2);
+    cr_expect_eq(tu_runf(&out, "'%s' --shard 3/3 x.yaml -o y", bin), 2);
     cr_expect(strstr(out, "--shard: expected K/N, whole numbers with 0 <= K < N <= 2000000000, got '3/3'"), "%s", out);
     free(out);
-    cr_expect_eq(run_out(&out, "'%s' --help", bin), 0);
+    cr_expect_eq(tu_runf(&out, "'%s' --help", bin), 0);
     cr_expect(strstr(out, "usage: breakshot-study STUDY.yaml -o DIR") && strstr(out, "Exit status"), "%s", out);
     free(out);
-    cr_expect_eq(run_out(&out, "'%s' --version", bin), 0);
+    cr_expect_eq(tu_runf(&out, "'%s' --version", bin), 0);
     cr_expect(!strncmp(out, "breakshot-study 0.", 18), "%s", out);
     free(out);
     free(dir);
@@ -743,7 +709,7 @@ Test(study_cli, render_job_truth)
                                          "balls:\n  - {number: 0, at: [-0.3, 0.0]}\n  - {number: 1, at: [0.6, 0.3]}\n"));
     free(tu_write_file(dir, "s.yaml", "base: tiny.yaml\noutputs: [summary, image, coverage, streaks, truth]\nformat: png\n"));
     char *out = NULL;
-    cr_assert_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o out -t 1 -q", dir, bin), 0, "%s", out);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o out -t 1 -q", dir, bin), 0, "%s", out);
     free(out);
     char p[1024];
     snprintf(p, sizeof p, "%s/out/jobs/000000/truth.json", dir);
@@ -854,8 +820,8 @@ Test(study_cli, fast_path_equals_the_yaml_path)
     const int njobs[3] = {54, 4, 16};
     for (int k = 0; k < 3; k++) {
         char *fo = NULL, *yo = NULL;
-        int frc = run_out(&fo, "cd '%s' && '%s' %s.yaml -o f%s -t 2 -q --bench-time", dir, bin, names[k], names[k]);
-        int yrc = run_out(&yo, "cd '%s' && BREAKSHOT_STUDY_YAML=1 '%s' %s.yaml -o y%s -t 2 -q --bench-time", dir, bin,
+        int frc = tu_runf(&fo, "cd '%s' && '%s' %s.yaml -o f%s -t 2 -q --bench-time", dir, bin, names[k], names[k]);
+        int yrc = tu_runf(&yo, "cd '%s' && BREAKSHOT_STUDY_YAML=1 '%s' %s.yaml -o y%s -t 2 -q --bench-time", dir, bin,
                           names[k], names[k]);
         cr_expect_eq(frc, 1, "%s: some jobs fail: %s", names[k], fo);
         cr_expect_eq(yrc, frc);
@@ -915,7 +881,7 @@ Test(study_cli, fast_path_equals_the_yaml_path)
 Test(study_cli, kill_and_resume_with_batched_journal_lines)
 {
     char *dir = tu_tempdir();
-    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     free(tu_write_file(dir, "s.yaml", "base: three.yaml\nrandom:\n  count: 120\n  seed: 9\n  set:\n"
                                       "    shot.speed: {uniform: [-0.5, 6]}\n    shot.aim: {uniform: [-5, 5]}\n"
                                       "outputs: [summary]\n"));
@@ -925,17 +891,15 @@ Test(study_cli, kill_and_resume_with_batched_journal_lines)
         int rc = run("cd '%s' && BREAKSHOT_STUDY_CRASH=40:%s '%s' s.yaml -o k%d -t 1 -q", dir, stage[s], bin, s);
         cr_expect_eq(rc, 128 + SIGKILL, "crash at %s: exit %d", stage[s], rc);
         char *out = NULL;
-        cr_assert_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o k%d -t 2 --resume", dir, bin, s), 1, "%s", out);
+        cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o k%d -t 2 --resume", dir, bin, s), 1, "%s", out);
         cr_expect(strstr(out, "120 jobs ("), "%s", out);
         free(out);
-        char path[1024];
+        char path[1024], name[8], what[64];
         snprintf(path, sizeof path, "%s/ref", dir);
         char *ref = manifest_less_wall(path);
-        snprintf(path, sizeof path, "%s/k%d", dir, s);
-        char *m = manifest_less_wall(path);
-        cr_assert_not_null(m);
-        cr_expect_str_eq(m, ref, "after the crash at %s", stage[s]);
-        free(m);
+        snprintf(name, sizeof name, "k%d", s);
+        snprintf(what, sizeof what, "after the crash at %s", stage[s]);
+        expect_study_equals(dir, name, ref, NULL, what);
         free(ref);
     }
     free(dir);

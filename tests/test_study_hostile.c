@@ -16,40 +16,12 @@
 
 #include "testutil.h"
 
-static const char *SCENE3 = "table:\n"
-                            "  kind: pool\n"
-                            "shot:\n"
-                            "  ball: 0\n"
-                            "  speed: 3\n"
-                            "  aim: 0\n"
-                            "sim:\n"
-                            "  until: 30\n"
-                            "balls:\n"
-                            "  - {number: 0, at: [-0.6, 0.0]}\n"
-                            "  - {number: 1, at: [0.3, 0.01]}\n"
-                            "  - {number: 2, at: [0.5, -0.1]}\n";
-
 /* 4 jobs, each with its trajectory file */
 static const char *STUDY4 = "base: three.yaml\nvary:\n  shot.speed: [2, 3, 4, 5]\noutputs: [summary, traj]\n";
 
 static char *bin;
 static void setup(void) { bin = tu_program("breakshot-study"); }
 static void teardown(void) { free(bin); }
-
-static int run_out(char **out, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int run_out(char **out, const char *fmt, ...)
-{
-    char cmd[8192];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    char *o = NULL;
-    int rc = tu_run(cmd, &o);
-    if (out) *out = o;
-    else free(o);
-    return rc;
-}
 
 static char *slurp(const char *dir, const char *rel)
 {
@@ -70,10 +42,10 @@ static int exists_in(const char *dir, const char *rel)
 static char *setup_study(int shards)
 {
     char *dir = tu_tempdir();
-    free(tu_write_file(dir, "three.yaml", SCENE3));
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     free(tu_write_file(dir, "s.yaml", STUDY4));
     if (shards) {
-        cr_assert_eq(run_out(NULL, "cd '%s' && '%s' s.yaml --shard 0/2 -o s0 -q && '%s' s.yaml --shard 1/2 -o s1 -q", dir,
+        cr_assert_eq(tu_runf(NULL, "cd '%s' && '%s' s.yaml --shard 0/2 -o s0 -q && '%s' s.yaml --shard 1/2 -o s1 -q", dir,
                              bin, bin),
                      0);
     }
@@ -88,26 +60,26 @@ Test(study_hostile, output_folder_rules)
 {
     char *dir = setup_study(0), *out = NULL;
     /* -o "": once wrote /.jobs, /jobs/... and /manifest.csv */
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o '' -q", dir, bin), 2, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o '' -q", dir, bin), 2, "%s", out);
     cr_expect(strstr(out, "-o: an empty folder name"), "%s", out);
     free(out);
     cr_expect(!tu_exists("/manifest.csv") && !tu_exists("/.jobs/study.info"));
     /* -o naming a regular file: exit 2 (was 1), the file unchanged */
     free(tu_write_file(dir, "file", "mine\n"));
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o file -q", dir, bin), 2, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o file -q", dir, bin), 2, "%s", out);
     cr_expect(strstr(out, "-o file: not a folder"), "%s", out);
     free(out);
     char *f = slurp(dir, "file");
     cr_expect_str_eq(f, "mine\n");
     free(f);
     /* -o swallowing the next option: "-o --threads 2" made a folder named --threads */
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o --threads 2 -q", dir, bin), 2, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o --threads 2 -q", dir, bin), 2, "%s", out);
     cr_expect(strstr(out, "-o needs a folder, got the option '--threads'"), "%s", out);
     free(out);
     cr_expect(!exists_in(dir, "--threads"));
     /* a folder with jobs/ but no .jobs/: refused, its file untouched (was overwritten silently) */
-    cr_assert_eq(run_out(NULL, "mkdir -p '%s/old/jobs/000000' && echo mine > '%s/old/jobs/000000/traj.csv'", dir, dir), 0);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o old -q", dir, bin), 2, "%s", out);
+    cr_assert_eq(tu_runf(NULL, "mkdir -p '%s/old/jobs/000000' && echo mine > '%s/old/jobs/000000/traj.csv'", dir, dir), 0);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o old -q", dir, bin), 2, "%s", out);
     cr_expect(strstr(out, "not overwriting it"), "%s", out);
     free(out);
     f = slurp(dir, "old/jobs/000000/traj.csv");
@@ -126,7 +98,7 @@ Test(study_hostile, shard_numbers_are_strict)
                          "1/2x",                  "+1/2",                   "1/+2", "1/",   "/2",  "0x1/2",
                          "0/2000000001",          "1e3/2000"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        int rc = run_out(&out, "cd '%s' && '%s' s.yaml --shard '%s' -o o%zu -q", dir, bin, bad[i], i);
+        int rc = tu_runf(&out, "cd '%s' && '%s' s.yaml --shard '%s' -o o%zu -q", dir, bin, bad[i], i);
         cr_expect_eq(rc, 2, "--shard '%s': exit %d: %s", bad[i], rc, out);
         cr_expect(strstr(out, "--shard: expected K/N"), "--shard '%s': %s", bad[i], out);
         free(out);
@@ -135,13 +107,13 @@ Test(study_hostile, shard_numbers_are_strict)
         cr_expect(!exists_in(dir, p), "--shard '%s' made its folder", bad[i]);
     }
     /* shard 9/2000000000 of 4 jobs: none of them, an empty manifest; the largest N */
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml --shard 9/2000000000 -o big -q", dir, bin), 0, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml --shard 9/2000000000 -o big -q", dir, bin), 0, "%s", out);
     free(out);
     char *m = slurp(dir, "big/manifest.csv");
     cr_assert_not_null(m);
     cr_expect(strstr(m, "job,shot.speed,") == m && !strstr(m, "\r\n0,") && !strchr(strstr(m, "\r\n") + 2, '\n'), "%s", m);
     free(m);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml --shard 3/2000000000 -o big3 -q", dir, bin), 0, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml --shard 3/2000000000 -o big3 -q", dir, bin), 0, "%s", out);
     free(out);
     m = slurp(dir, "big3/manifest.csv");
     cr_expect(m && strstr(m, "\r\n3,5,ok,,jobs/000003/traj.csv,"), "%s", m);
@@ -186,17 +158,8 @@ Test(study_hostile, study_file_rules_and_limits)
         {longval, "bad.yaml:3:15: a value of 5000 bytes as text; at most 4096"},
         {"base: three.yaml\nvary:\n  shot.speed: [[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]\n", "nested more than 16 levels deep"},
     };
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        free(tu_write_file(dir, "bad.yaml", cases[i].text));
-        char *out = NULL;
-        int rc = run_out(&out, "cd '%s' && '%s' bad.yaml -o out%zu -q", dir, bin, i);
-        cr_expect_eq(rc, 2, "case %zu: exit %d: %s", i, rc, out);
-        cr_expect(strstr(out, cases[i].message) != NULL, "case %zu: want '%s', got: %.600s", i, cases[i].message, out);
-        char p[64];
-        snprintf(p, sizeof p, "out%zu", i);
-        cr_expect(!exists_in(dir, p), "case %zu: the study folder was created", i);
-        free(out);
-    }
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+        tu_expect_study_refused(bin, dir, cases[i].text, cases[i].message, i);
     free(deep);
     free(longkey);
     free(many);
@@ -234,7 +197,7 @@ Test(study_hostile, more_than_64_varied_keys)
     cr_assert_eq(nkeys, 64);
     free(tu_write_file(dir, "s.yaml", study));
     char *out = NULL;
-    cr_assert_eq(run_out(&out, "cd '%s' && '%s' s.yaml --dry-run -q", dir, bin), 0, "%s", out);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml --dry-run -q", dir, bin), 0, "%s", out);
     /* the last two columns of each row */
     const char *want[4] = {",1.5,10\r\n", ",1.5,20\r\n", ",2.5,10\r\n", ",2.5,20\r\n"};
     for (int j = 0; j < 4; j++) {
@@ -257,32 +220,32 @@ Test(study_hostile, more_than_64_varied_keys)
 Test(study_hostile, merge_refuses_hostile_shards)
 {
     char *dir = setup_study(1), *out = NULL;
-    cr_assert_eq(run_out(&out, "cd '%s' && '%s' --merge s0 s1 -o good -q", dir, bin), 0, "%s", out);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' --merge s0 s1 -o good -q", dir, bin), 0, "%s", out);
     free(out);
     cr_expect(exists_in(dir, "good/manifest.csv") && exists_in(dir, "good/jobs/000003/traj.csv"));
     /* a copy of shard 0 whose manifest names ../../outside/x.csv (a file made to match) */
-    cr_assert_eq(run_out(NULL,
+    cr_assert_eq(tu_runf(NULL,
                          "cd '%s' && mkdir -p outside && cp s0/jobs/000000/traj.csv outside/x.csv && "
                          "cp -r s0 h0 && sed -i 's|jobs/000000/traj.csv|jobs/000000/../../outside/x.csv|' h0/manifest.csv",
                          dir),
                  0);
-    int rc = run_out(&out, "cd '%s' && '%s' --merge h0 s1 -o m1 -q", dir, bin);
+    int rc = tu_runf(&out, "cd '%s' && '%s' --merge h0 s1 -o m1 -q", dir, bin);
     cr_expect_eq(rc, 2, "%s", out);
     cr_expect(strstr(out, "not a file of jobs/000000/"), "%s", out);
     free(out);
     cr_expect(!exists_in(dir, "m1") && !exists_in(dir, "outside/x.csv.tmp") && !exists_in(dir, "m1/../outside"));
     /* an absolute path */
-    cr_assert_eq(run_out(NULL, "cd '%s' && cp -r s0 h1 && sed -i \"s|jobs/000000/traj.csv|$PWD/outside/x.csv|\" h1/manifest.csv",
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && cp -r s0 h1 && sed -i \"s|jobs/000000/traj.csv|$PWD/outside/x.csv|\" h1/manifest.csv",
                          dir),
                  0);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' --merge h1 s1 -o m2 -q", dir, bin), 2, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' --merge h1 s1 -o m2 -q", dir, bin), 2, "%s", out);
     free(out);
     cr_expect(!exists_in(dir, "m2"));
     /* a job folder of the shard that is a link out of it */
-    cr_assert_eq(run_out(NULL, "cd '%s' && cp -r s0 h2 && mv h2/jobs/000002 outside/j2 && ln -s ../../outside/j2 h2/jobs/000002",
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && cp -r s0 h2 && mv h2/jobs/000002 outside/j2 && ln -s ../../outside/j2 h2/jobs/000002",
                          dir),
                  0);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' --merge h2 s1 -o m3 -q", dir, bin), 1, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' --merge h2 s1 -o m3 -q", dir, bin), 1, "%s", out);
     cr_expect(strstr(out, "a symbolic link inside the study folder; not followed"), "%s", out);
     free(out);
     cr_expect(!exists_in(dir, "m3"));
@@ -291,24 +254,24 @@ Test(study_hostile, merge_refuses_hostile_shards)
                            "shard=0/0"};
     for (size_t i = 0; i < sizeof infos / sizeof infos[0]; i++) {
         const char *key = infos[i][0] == 's' ? "shard" : "jobs";
-        cr_assert_eq(run_out(NULL, "cd '%s' && rm -rf h3 && cp -r s0 h3 && sed -i 's|^%s=.*|%s|' h3/.jobs/study.info", dir, key,
+        cr_assert_eq(tu_runf(NULL, "cd '%s' && rm -rf h3 && cp -r s0 h3 && sed -i 's|^%s=.*|%s|' h3/.jobs/study.info", dir, key,
                              infos[i]),
                      0);
-        rc = run_out(&out, "cd '%s' && '%s' --merge h3 s1 -o m4 -q", dir, bin);
+        rc = tu_runf(&out, "cd '%s' && '%s' --merge h3 s1 -o m4 -q", dir, bin);
         cr_expect_eq(rc, 2, "%s: exit %d: %s", infos[i], rc, out);
         cr_expect(strstr(out, "h3/.jobs/study.info: not a study's"), "%s: %s", infos[i], out);
         free(out);
         cr_expect(!exists_in(dir, "m4"));
     }
     /* N of 5000 (more than --merge takes) */
-    cr_assert_eq(run_out(NULL, "cd '%s' && rm -rf h3 && cp -r s0 h3 && sed -i 's|^shard=.*|shard=0/5000|' h3/.jobs/study.info", dir),
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && rm -rf h3 && cp -r s0 h3 && sed -i 's|^shard=.*|shard=0/5000|' h3/.jobs/study.info", dir),
                  0);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' --merge h3 s1 -o m4 -q", dir, bin), 2, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' --merge h3 s1 -o m4 -q", dir, bin), 2, "%s", out);
     cr_expect(strstr(out, "at most 4096 shards are merged"), "%s", out);
     free(out);
     /* a shard whose header is not the other's */
-    cr_assert_eq(run_out(NULL, "cd '%s' && cp -r s1 h4 && sed -i '1s|shot.speed|shot.aim|' h4/manifest.csv", dir), 0);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' --merge s0 h4 -o m5 -q", dir, bin), 2, "%s", out);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && cp -r s1 h4 && sed -i '1s|shot.speed|shot.aim|' h4/manifest.csv", dir), 0);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' --merge s0 h4 -o m5 -q", dir, bin), 2, "%s", out);
     cr_expect(strstr(out, "its header is not s0's"), "%s", out);
     free(out);
     cr_expect(!exists_in(dir, "m5"));
@@ -320,9 +283,9 @@ Test(study_hostile, merge_refuses_hostile_shards)
 Test(study_hostile, merge_never_overwrites)
 {
     char *dir = setup_study(1), *out = NULL;
-    cr_assert_eq(run_out(NULL, "cd '%s' && '%s' s.yaml -o other -q", dir, bin), 0);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && '%s' s.yaml -o other -q", dir, bin), 0);
     char *before = slurp(dir, "other/manifest.csv");
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' --merge s0 s1 -o other -q", dir, bin), 2, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' --merge s0 s1 -o other -q", dir, bin), 2, "%s", out);
     cr_expect(strstr(out, "-o other: the folder holds files"), "%s", out);
     free(out);
     char *after = slurp(dir, "other/manifest.csv");
@@ -330,10 +293,10 @@ Test(study_hostile, merge_never_overwrites)
     free(before);
     free(after);
     /* into a shard's own folder: refused as well (it holds files) */
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' --merge s0 s1 -o s0 -q", dir, bin), 2, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' --merge s0 s1 -o s0 -q", dir, bin), 2, "%s", out);
     free(out);
     /* an empty folder: merged into */
-    cr_assert_eq(run_out(&out, "cd '%s' && mkdir empty && '%s' --merge s0 s1 -o empty -q && "
+    cr_assert_eq(tu_runf(&out, "cd '%s' && mkdir empty && '%s' --merge s0 s1 -o empty -q && "
                                "cmp empty/jobs/000001/traj.csv s1/jobs/000001/traj.csv && ls -A . | grep -c merge-tmp",
                          dir, bin),
                  1, "%s", out); /* grep -c: 0 temporary folders left (its exit 1) */
@@ -347,28 +310,28 @@ Test(study_hostile, fifo_is_never_waited_on)
 {
     char *dir = setup_study(1), *out = NULL;
     /* .jobs/study.info of a folder: a plain run, a resume, a merge */
-    cr_assert_eq(run_out(NULL, "cd '%s' && mkdir -p f1/.jobs && mkfifo f1/.jobs/study.info", dir), 0);
-    int rc = run_out(&out, "cd '%s' && timeout 20 '%s' s.yaml -o f1 -q", dir, bin);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && mkdir -p f1/.jobs && mkfifo f1/.jobs/study.info", dir), 0);
+    int rc = tu_runf(&out, "cd '%s' && timeout 20 '%s' s.yaml -o f1 -q", dir, bin);
     cr_expect_eq(rc, 2, "plain run, study.info a FIFO: exit %d: %s", rc, out);
     cr_expect(strstr(out, "FIFO"), "%s", out);
     free(out);
-    rc = run_out(&out, "cd '%s' && timeout 20 '%s' s.yaml -o f1 -q --resume", dir, bin);
+    rc = tu_runf(&out, "cd '%s' && timeout 20 '%s' s.yaml -o f1 -q --resume", dir, bin);
     cr_expect_eq(rc, 2, "resume, study.info a FIFO: exit %d: %s", rc, out);
     free(out);
-    rc = run_out(&out, "cd '%s' && timeout 20 '%s' --merge f1 s1 -o m -q", dir, bin);
+    rc = tu_runf(&out, "cd '%s' && timeout 20 '%s' --merge f1 s1 -o m -q", dir, bin);
     cr_expect_eq(rc, 2, "merge, study.info a FIFO: exit %d: %s", rc, out);
     free(out);
     /* a journal */
-    cr_assert_eq(run_out(NULL, "cd '%s' && '%s' s.yaml -o f2 -q && mkfifo f2/.jobs/journal-000005-00000-000.log", dir, bin), 0);
-    rc = run_out(&out, "cd '%s' && timeout 20 '%s' s.yaml -o f2 -q --resume", dir, bin);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && '%s' s.yaml -o f2 -q && mkfifo f2/.jobs/journal-000005-00000-000.log", dir, bin), 0);
+    rc = tu_runf(&out, "cd '%s' && timeout 20 '%s' s.yaml -o f2 -q --resume", dir, bin);
     cr_expect_eq(rc, 1, "resume, a journal a FIFO: exit %d: %s", rc, out);
     cr_expect(strstr(out, "journal-000005-00000-000.log: not a regular file"), "%s", out);
     free(out);
     /* a job's file: the resume reruns the job, whose file replaces the FIFO */
-    cr_assert_eq(run_out(NULL, "cd '%s' && '%s' s.yaml -o f3 -q && rm f3/jobs/000002/traj.csv && mkfifo f3/jobs/000002/traj.csv",
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && '%s' s.yaml -o f3 -q && rm f3/jobs/000002/traj.csv && mkfifo f3/jobs/000002/traj.csv",
                          dir, bin),
                  0);
-    rc = run_out(&out, "cd '%s' && timeout 20 '%s' s.yaml -o f3 --resume", dir, bin);
+    rc = tu_runf(&out, "cd '%s' && timeout 20 '%s' s.yaml -o f3 --resume", dir, bin);
     cr_expect_eq(rc, 0, "resume, a job file a FIFO: exit %d: %s", rc, out);
     cr_expect(strstr(out, "4 jobs (1 run now)"), "%s", out);
     free(out);
@@ -377,13 +340,13 @@ Test(study_hostile, fifo_is_never_waited_on)
     snprintf(p, sizeof p, "%s/f3/jobs/000002/traj.csv", dir);
     cr_expect(stat(p, &st) == 0 && S_ISREG(st.st_mode));
     /* a shard's manifest and a shard's job file, for --merge */
-    cr_assert_eq(run_out(NULL, "cd '%s' && cp -r s0 g0 && rm g0/manifest.csv && mkfifo g0/manifest.csv", dir), 0);
-    rc = run_out(&out, "cd '%s' && timeout 20 '%s' --merge g0 s1 -o m -q", dir, bin);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && cp -r s0 g0 && rm g0/manifest.csv && mkfifo g0/manifest.csv", dir), 0);
+    rc = tu_runf(&out, "cd '%s' && timeout 20 '%s' --merge g0 s1 -o m -q", dir, bin);
     cr_expect_eq(rc, 1, "merge, a manifest a FIFO: exit %d: %s", rc, out);
     cr_expect(strstr(out, "FIFO"), "%s", out);
     free(out);
-    cr_assert_eq(run_out(NULL, "cd '%s' && cp -r s0 g1 && rm g1/jobs/000002/traj.csv && mkfifo g1/jobs/000002/traj.csv", dir), 0);
-    rc = run_out(&out, "cd '%s' && timeout 20 '%s' --merge g1 s1 -o m -q", dir, bin);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && cp -r s0 g1 && rm g1/jobs/000002/traj.csv && mkfifo g1/jobs/000002/traj.csv", dir), 0);
+    rc = tu_runf(&out, "cd '%s' && timeout 20 '%s' --merge g1 s1 -o m -q", dir, bin);
     cr_expect_eq(rc, 1, "merge, a job file a FIFO: exit %d: %s", rc, out);
     cr_expect(strstr(out, "FIFO"), "%s", out);
     free(out);
@@ -396,29 +359,29 @@ Test(study_hostile, fifo_is_never_waited_on)
 Test(study_hostile, resume_cleans_up_and_follows_no_link)
 {
     char *dir = setup_study(0), *out = NULL;
-    cr_assert_eq(run_out(NULL, "cd '%s' && '%s' s.yaml -o r -q && touch r/.manifest.tmp-4242.csv r/.manifest.tmp-17-3.csv "
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && '%s' s.yaml -o r -q && touch r/.manifest.tmp-4242.csv r/.manifest.tmp-17-3.csv "
                                "r/.jobs/.study.tmp-4242.info",
                          dir, bin),
                  0);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o r -q --resume && ls -A r r/.jobs", dir, bin), 0, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o r -q --resume && ls -A r r/.jobs", dir, bin), 0, "%s", out);
     cr_expect(!strstr(out, ".tmp-"), "%s", out);
     free(out);
     /* a job folder replaced by a link out of the study folder: the resume does not write there */
-    cr_assert_eq(run_out(NULL, "cd '%s' && mkdir elsewhere && rm -r r/jobs/000001 && ln -s ../../elsewhere r/jobs/000001", dir), 0);
-    int rc = run_out(&out, "cd '%s' && '%s' s.yaml -o r -q --resume", dir, bin);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && mkdir elsewhere && rm -r r/jobs/000001 && ln -s ../../elsewhere r/jobs/000001", dir), 0);
+    int rc = tu_runf(&out, "cd '%s' && '%s' s.yaml -o r -q --resume", dir, bin);
     cr_expect_eq(rc, 1, "%s", out);
     free(out);
     char *m = slurp(dir, "r/manifest.csv");
     cr_expect(m && strstr(m, "\r\n1,3,failed,jobs/000001: cannot create: Not a directory,"), "%s", m);
     free(m);
-    cr_expect_eq(run_out(&out, "ls -A '%s/elsewhere'", dir), 0);
+    cr_expect_eq(tu_runf(&out, "ls -A '%s/elsewhere'", dir), 0);
     cr_expect_str_eq(out, "");
     free(out);
     /* a journal line (checksum and all) naming a file outside the folder, of the right SHA-256:
        that record is not whole (it was taken), its job reruns */
-    cr_assert_eq(run_out(NULL, "cd '%s' && '%s' s.yaml -o r2 -q && echo x > outside.csv", dir, bin), 0);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && '%s' s.yaml -o r2 -q && echo x > outside.csv", dir, bin), 0);
     char *sha = NULL;
-    cr_assert_eq(run_out(&sha, "cd '%s' && sha256sum outside.csv | cut -c1-64", dir), 0);
+    cr_assert_eq(tu_runf(&sha, "cd '%s' && sha256sum outside.csv | cut -c1-64", dir), 0);
     sha[64] = 0;
     char line[512];
     int n = snprintf(line, sizeof line, "0\t0.001000\t0\t../outside.csv=%s\t0,2,forged", sha);
@@ -432,7 +395,7 @@ Test(study_hostile, resume_cleans_up_and_follows_no_link)
     cr_assert_not_null(jf);
     fputs(line, jf);
     fclose(jf);
-    cr_expect_eq(run_out(&out, "cd '%s' && '%s' s.yaml -o r2 --resume", dir, bin), 0, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o r2 --resume", dir, bin), 0, "%s", out);
     cr_expect(strstr(out, "4 jobs (1 run now)"), "%s", out);
     free(out);
     m = slurp(dir, "r2/manifest.csv");
@@ -452,17 +415,17 @@ Test(study_hostile, huge_study_when_memory_is_short)
     char *dir = setup_study(0), *out = NULL;
     free(tu_write_file(dir, "huge.yaml", "base: three.yaml\nrandom:\n  count: 300000000\n  set:\n    shot.aim: {uniform: [-1, 1]}\n"));
     /* the new run works until it is killed after 3 s */
-    cr_assert_eq(run_out(&out, "cd '%s' && (ulimit -v 1000000; timeout -s KILL 3 '%s' huge.yaml -o h -q -t 1); echo rc=$?", dir, bin),
+    cr_assert_eq(tu_runf(&out, "cd '%s' && (ulimit -v 1000000; timeout -s KILL 3 '%s' huge.yaml -o h -q -t 1); echo rc=$?", dir, bin),
                  0);
     cr_expect(strstr(out, "rc=137"), "%s", out);
     free(out);
     cr_expect(exists_in(dir, "h/.jobs/study.info") && exists_in(dir, "h/.jobs/journal-000001-00000-000.log"));
-    cr_assert_eq(run_out(NULL, "cd '%s' && ls -lA h/.jobs > before", dir), 0);
-    int rc = run_out(&out, "cd '%s' && ulimit -v 1000000 && '%s' huge.yaml -o h -q -t 1 --resume", dir, bin);
+    cr_assert_eq(tu_runf(NULL, "cd '%s' && ls -lA h/.jobs > before", dir), 0);
+    int rc = tu_runf(&out, "cd '%s' && ulimit -v 1000000 && '%s' huge.yaml -o h -q -t 1 --resume", dir, bin);
     cr_expect_eq(rc, 1, "%s", out);
     cr_expect(strstr(out, "out of memory for 300000000 job records"), "%s", out);
     free(out);
-    cr_expect_eq(run_out(&out, "cd '%s' && ls -lA h/.jobs | cmp - before", dir), 0, "%s", out);
+    cr_expect_eq(tu_runf(&out, "cd '%s' && ls -lA h/.jobs | cmp - before", dir), 0, "%s", out);
     free(out);
     free(dir);
 }

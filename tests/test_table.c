@@ -3,22 +3,13 @@
 #include <math.h>
 
 #include "table.h"
+#include "testutil.h"
 
 #define R SCENE_BALL_RADIUS
 
-static table_geometry build_default(void)
-{
-    scene_table t;
-    table_defaults(&t);
-    table_geometry g;
-    char err[256];
-    cr_assert_eq(table_build(&t, &g, err, sizeof err), 0, "%s", err);
-    return g;
-}
-
 Test(table_geometry, counts_and_nose_lines)
 {
-    table_geometry g = build_default();
+    table_geometry g = tu_table_geometry();
     cr_assert_eq(g.nsegments, 18);
     cr_assert_eq(g.nvertices, 12);
     cr_assert_eq(g.npockets, 6);
@@ -40,7 +31,7 @@ Test(table_geometry, mouth_widths_and_cut_angles)
 {
     scene_table t;
     table_defaults(&t);
-    table_geometry g = build_default();
+    table_geometry g = tu_table_geometry();
     for (int k = 0; k < 6; k++) {
         const table_pocket *p = &g.pockets[k];
         double mouth = v3_len(v3_sub(p->point_a, p->point_b));
@@ -88,7 +79,7 @@ Test(table_geometry, holes_from_the_published_pocket_geometry)
     const double in = 0.0254;
     scene_table t;
     table_defaults(&t);
-    table_geometry g = build_default();
+    table_geometry g = tu_table_geometry();
     cr_assert_float_eq(t.corner_mouth, 4.5875 * in, 1e-15);
     cr_assert_float_eq(t.side_mouth, 5.0625 * in, 1e-15);
     cr_assert_float_eq(t.corner_shelf, 1.125 * in, 1e-15);
@@ -133,7 +124,7 @@ Test(table_geometry, holes_from_the_published_pocket_geometry)
  * disc lies wholly a shelf beyond the mouth line (so the table side of the mouth never drops). */
 Test(table_geometry, throats_close_every_exit)
 {
-    table_geometry g = build_default();
+    table_geometry g = tu_table_geometry();
     for (int side = 0; side < 4; side++)
         for (int k = 0; k <= 2000; k++) {
             double s = k / 2000.0;

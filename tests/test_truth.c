@@ -423,21 +423,10 @@ Test(study_truth, the_public_camera_states_K_R_t_and_the_row_times)
 
 /* ---- the small truths of issue 18 ---------------------------------------------------------------- */
 
-static int sh(char **out, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static int sh(char **out, const char *fmt, ...)
-{
-    char cmd[8192];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    return tu_run(cmd, out);
-}
-
 static int same_file(const char *a, const char *b)
 {
     char *x = NULL;
-    int rc = sh(&x, "cmp -s '%s' '%s'", a, b);
+    int rc = tu_runf(&x, "cmp -s '%s' '%s'", a, b);
     free(x);
     return rc == 0;
 }
@@ -459,7 +448,7 @@ Test(study_truth, the_study_develops_through_the_sensor_as_the_program_does)
                                       "outputs: [image]\nformat: png\n"));
     free(tu_write_file(dir, "plain.yaml", "base: base.yaml\noutputs: [image]\nformat: png\n"));
     char *render = tu_program("breakshot-render");
-    cr_assert_eq(sh(&out, "cd '%s' && '%s' s.yaml -o st -q && '%s' plain.yaml -o pl -q", dir, bin, bin), 0, "%s", out);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o st -q && '%s' plain.yaml -o pl -q", dir, bin, bin), 0, "%s", out);
     free(out);
     const double electrons[2] = {20, 1000000};
     char img[2][1200], prog[2][1200], plain[1200], pprog[1200];
@@ -474,13 +463,13 @@ Test(study_truth, the_study_develops_through_the_sensor_as_the_program_does)
         snprintf(name, sizeof name, "s%d.yaml", k);
         free(tu_write_file(dir, name, with));
         snprintf(prog[k], sizeof prog[k], "%s/p%d.png", dir, k);
-        cr_assert_eq(sh(&out, "cd '%s' && '%s' %s -o '%s' -q", dir, render, name, prog[k]), 0, "%s", out);
+        cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' %s -o '%s' -q", dir, render, name, prog[k]), 0, "%s", out);
         free(out);
         snprintf(img[k], sizeof img[k], "%s/st/jobs/%06d/image.png", dir, k);
     }
     snprintf(plain, sizeof plain, "%s/pl/jobs/000000/image.png", dir);
     snprintf(pprog, sizeof pprog, "%s/pp.png", dir);
-    cr_assert_eq(sh(&out, "cd '%s' && '%s' base.yaml -o '%s' -q", dir, render, pprog), 0, "%s", out);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' base.yaml -o '%s' -q", dir, render, pprog), 0, "%s", out);
     free(out);
     cr_expect(!same_file(img[0], img[1]) && !same_file(img[0], plain) && !same_file(img[1], plain),
               "20 e-, 10^6 e- and no sensor give three images");
@@ -499,7 +488,7 @@ Test(study_truth, frames_of_a_scene_with_a_shot_show_the_shot)
     snprintf(text, sizeof text, SHOT_SCENE, "");
     free(tu_write_file(dir, "shot.yaml", text));
     char *render = tu_program("breakshot-render"), *sim = tu_program("breakshot-sim");
-    cr_assert_eq(sh(&out, "cd '%s' && '%s' shot.yaml --frames 3 --fps 10 -o 'f%%d.png' -q && '%s' shot.yaml --open 0.2 -o one.png -q"
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' shot.yaml --frames 3 --fps 10 -o 'f%%d.png' -q && '%s' shot.yaml --open 0.2 -o one.png -q"
                           " && '%s' shot.yaml -o t.csv && '%s' shot.yaml --traj t.csv --open 0.2 -o traj.png -q",
                     dir, render, render, sim, render),
                  0, "%s", out);
@@ -528,7 +517,7 @@ Test(study_truth, manifest_columns_are_distinct)
     free(tu_write_file(dir, "base.yaml", text));
     free(tu_write_file(dir, "s.yaml", "base: base.yaml\nvary:\n  shot.speed: [1, 2]\n"
                                       "outputs: [summary, traj, events, image, coverage, streaks, overlay, truth]\n"));
-    cr_assert_eq(sh(&out, "cd '%s' && '%s' s.yaml -o o -q", dir, bin), 0, "%s", out);
+    cr_assert_eq(tu_runf(&out, "cd '%s' && '%s' s.yaml -o o -q", dir, bin), 0, "%s", out);
     free(out);
     char p[1200];
     snprintf(p, sizeof p, "%s/o/manifest.csv", dir);
