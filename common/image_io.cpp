@@ -347,6 +347,25 @@ extern "C" int image_io_write8_file(const char *path, int w, int h, const uint8_
     }
 }
 
+extern "C" int image_io_write16_file(const char *path, int w, int h, const uint16_t *grey16, char *err, size_t errlen)
+{
+    try {
+        if (lower_ext(path) != "png") {
+            set_err(err, errlen, std::string(path) + ": a 16-bit grey image is written as .png only");
+            return -1;
+        }
+        if (!grey16 || w <= 0 || h <= 0) {
+            set_err(err, errlen, std::string(path) + ": nothing to write (empty image)");
+            return -1;
+        }
+        OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::UINT16); /* values as given: no transfer curve */
+        return encode_to_file(path, spec, OIIO::TypeDesc::UINT16, grey16, err, errlen);
+    } catch (const std::bad_alloc &) {
+        set_err(err, errlen, std::string(path) + ": out of memory");
+        return ST_NOMEM;
+    }
+}
+
 extern "C" int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen)
 {
     try {

@@ -92,6 +92,11 @@ int image_io_write_file(const char *path, const image_io_image *img, char *err, 
  * writes as image_io_write_file does; on failure path is removed. */
 int image_io_write8_file(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen);
 
+/* Write w x h 16-bit grey values (row 0 at the top) as they are (labels, not light: no transfer
+ * curve) straight to path, a .png, not atomically, as image_io_write8_file does; on failure path
+ * is removed. (An instance-id mask: breakshot.h, bs_dataset_write_frame.) */
+int image_io_write16_file(const char *path, int w, int h, const uint16_t *grey16, char *err, size_t errlen);
+
 /* Is every value of img (RGB, alpha, extra planes) finite? 0, or ST_INPUT with "NAME: pixel (X, Y)
  * of channel C is nan" in err: a NaN or an infinity is no light a camera measures, and would hide
  * a ball from the streak verifier (NaN compares false with every threshold). */

@@ -359,6 +359,28 @@ static int usage_error(const char *fmt, const char *arg)
     return 2;
 }
 
+/* The dataset's annotations.json: the COCO files of this run's (or shard's) jobs that succeeded,
+ * in job order. */
+static int dataset_annotations(const char *dir, const st_study *s, const st_records *rec, long shard_k, long shard_n,
+                               char *err, size_t errlen)
+{
+    long n = 0, cap = st_shard_jobs(s->njobs, shard_k, shard_n);
+    char **rel = malloc((size_t)(cap ? cap : 1) * sizeof *rel);
+    int rc = rel ? 0 : -1;
+    for (long j = shard_k; !rc && j < s->njobs; j += shard_n) {
+        if (!rec->row[j] || rec->failed[j]) continue;
+        char d[40];
+        st_job_dir(s, j, d, sizeof d);
+        if (!(rel[n] = malloc(strlen(d) + 12))) rc = -1;
+        else sprintf(rel[n++], "%s/coco.json", d);
+    }
+    if (rc) snprintf(err, errlen, "out of memory");
+    else rc = st_dataset_annotations(dir, rel, n, err, errlen);
+    for (long i = 0; i < n; i++) free(rel[i]);
+    free(rel);
+    return rc;
+}
+
 static int finish(int mpi, int code)
 {
     if (mpi) {
@@ -675,6 +697,9 @@ int study_main(int argc, char **argv)
             long nfailed = 0;
             int maxrun = st_records_read(out, s.njobs, &rec, err, sizeof err);
             if (maxrun < 0 || st_manifest_write(out, &s, &rec, shard_k, shard_n, &nfailed, err, sizeof err)) {
+                fprintf(stderr, "breakshot-study: %s\n", err);
+                code = 1;
+            } else if ((s.outputs & ST_OUT_DATASET) && dataset_annotations(out, &s, &rec, shard_k, shard_n, err, sizeof err)) {
                 fprintf(stderr, "breakshot-study: %s\n", err);
                 code = 1;
             } else {

@@ -330,12 +330,13 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
     char kind[ST_MAX_FILES][12], rel[ST_MAX_FILES][64], full[ST_MAX_FILES][4200];
     int nf = st_job_files(s, j, kind, rel);
     for (int i = 0; i < nf; i++) snprintf(full[i], sizeof full[i], "%s/%s", dir, rel[i]);
-    const char *path_of[9] = {0};
+    const char *path_of[14] = {0}, *rel_of[14] = {0};
     for (int i = 0; i < nf; i++) {
-        static const char *const names[9] = {"summary", "traj",  "events",      "image",  "coverage",
-                                             "streaks", "truth", "streaks_csv", "overlay"};
-        for (int b = 0; b < 9; b++)
-            if (!strcmp(kind[i], names[b])) path_of[b] = full[i];
+        static const char *const names[14] = {"summary", "traj",    "events",  "image",  "coverage",
+                                              "streaks", "truth",   "streaks_csv", "overlay", "ds_rgb",
+                                              "ds_mask", "ds_npy", "ds_frame", "ds_coco"};
+        for (int b = 0; b < 14; b++)
+            if (!strcmp(kind[i], names[b])) path_of[b] = full[i], rel_of[b] = rel[i];
     }
     size_t ylen = 0;
     char *yaml = NULL;
@@ -427,7 +428,7 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
     rd.traj = traj;
     rd.threads = 1;
     if (out & ST_RENDER_OUTPUTS) {
-        rd.coverage = rd.coverage || (out & (ST_OUT_COVERAGE | ST_OUT_STREAKS | ST_OUT_OVERLAY)) != 0;
+        rd.coverage = rd.coverage || (out & (ST_OUT_COVERAGE | ST_OUT_STREAKS | ST_OUT_OVERLAY | ST_OUT_DATASET)) != 0;
         if (bs_render(sc, &rd, &img, &e) != BS_OK) {
             set_message(r, "render: ", e.message);
             goto done;
@@ -445,17 +446,19 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
                 goto done;
             }
         }
-        if (path_of[4] && bs_image_write(path_of[4], &img, &e) != BS_OK) {
+        /* with the dataset, its writer writes coverage.exr (below) */
+        if (path_of[4] && !(out & ST_OUT_DATASET) && bs_image_write(path_of[4], &img, &e) != BS_OK) {
             set_message(r, "", e.message);
             goto done;
         }
+        bs_streak_report rep;
+        int have_rep = 0;
         if (out & (ST_OUT_STREAKS | ST_OUT_OVERLAY)) {
             bs_streak_def kd = bs_streak_def_default(sc);
             kd.traj = traj;
             kd.open = rd.open; /* the exposure the image was rendered with */
             kd.shutter = rd.shutter;
             kd.readout = rd.readout;
-            bs_streak_report rep;
             if (bs_measure_streaks(sc, &img, &kd, &rep, &e) != BS_OK) {
                 set_message(r, "streaks: ", e.message);
                 goto done;
@@ -474,6 +477,17 @@ void st_run_job(const st_study *s, const char *dir, long j, st_result *r)
                                     .scene_name = s->base_path};
             if (bs_streak_write(sc, &img, &kd, &rep, &so, &e) != BS_OK) {
                 set_message(r, "", e.message);
+                goto done;
+            }
+            have_rep = 1;
+        }
+        if (out & ST_OUT_DATASET) {
+            /* the library's one dataset writer (docs/dataset.md), with the report above if any */
+            bs_dataset_frame fr = {.id = j, .root = dir, .image = rel_of[9], .mask = rel_of[10], .coverage = rel_of[4],
+                                   .coverage_npy = rel_of[11], .json = rel_of[12], .coco = rel_of[13],
+                                   .scene_name = s->base_path};
+            if (bs_dataset_write_frame(sc, &rd, &dev, &img, have_rep ? &rep : NULL, &fr, &e) != BS_OK) {
+                set_message(r, "dataset: ", e.message);
                 goto done;
             }
         }

@@ -81,9 +81,14 @@ int st_job_files(const st_study *s, long j, char kind[][12], char path[][64])
     } f[] = {{ST_OUT_TRAJ, "traj", "traj.csv"},          {ST_OUT_EVENTS, "events", "events.csv"},
              {ST_OUT_IMAGE, "image", NULL},               {ST_OUT_COVERAGE, "coverage", "coverage.exr"},
              {ST_OUT_STREAKS, "streaks", "streaks.json"}, {ST_OUT_STREAKS, "streaks_csv", "streaks.csv"},
-             {ST_OUT_OVERLAY, "overlay", "overlay.png"},  {ST_OUT_TRUTH, "truth", "truth.json"}};
+             {ST_OUT_OVERLAY, "overlay", "overlay.png"},  {ST_OUT_TRUTH, "truth", "truth.json"},
+             /* the dataset (docs/dataset.md): its coverage .exr is the coverage output's file */
+             {ST_OUT_DATASET, "ds_rgb", "rgb.png"},       {ST_OUT_DATASET, "ds_mask", "mask.png"},
+             {ST_OUT_DATASET, "ds_npy", "coverage.npy"},  {ST_OUT_DATASET, "ds_frame", "frame.json"},
+             {ST_OUT_DATASET, "ds_coco", "coco.json"}};
     for (size_t i = 0; i < sizeof f / sizeof f[0]; i++) {
-        if (!(s->outputs & f[i].bit)) continue;
+        unsigned want = f[i].bit == ST_OUT_COVERAGE ? ST_OUT_COVERAGE | ST_OUT_DATASET : f[i].bit;
+        if (!(s->outputs & want)) continue;
         snprintf(kind[n], 12, "%s", f[i].kind);
         if (f[i].name) snprintf(path[n], 64, "%s/%s", dir, f[i].name);
         else snprintf(path[n], 64, "%s/image.%s", dir, s->format);
@@ -283,4 +288,21 @@ int st_mkdirs_in(const char *dir, const char *rel)
         if (!c) break;
     }
     return 0;
+}
+
+int st_dataset_annotations(const char *dir, char *const *rel, long n, char *err, size_t errlen)
+{
+    bs_dataset_coco *c = NULL;
+    bs_error e;
+    char path[4400];
+    int rc = bs_dataset_coco_new(&c, &e) == BS_OK ? 0 : -1;
+    for (long i = 0; !rc && i < n; i++) {
+        snprintf(path, sizeof path, "%s/%s", dir, rel[i]);
+        if (bs_dataset_coco_add(c, path, &e) != BS_OK) rc = -1;
+    }
+    snprintf(path, sizeof path, "%s/annotations.json", dir);
+    if (!rc && bs_dataset_coco_write(c, path, &e) != BS_OK) rc = -1;
+    if (rc) snprintf(err, errlen, "%s", e.message);
+    bs_dataset_coco_free(c);
+    return rc;
 }

@@ -429,14 +429,19 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
         }
     }
     /* the output files: the columns whose next one is named <name>_sha256 */
-    char **h = NULL;
-    int nh = 0, status_col = -1;
+    char **h = NULL, **coco = NULL; /* the dataset's COCO files, for annotations.json */
+    int nh = 0, status_col = -1, has_coco = 0;
+    long ncoco = 0;
     if (!status) {
         const char *p = header;
         nh = csv_record(&p, &h);
         if (nh < 0) fprintf(stderr, "breakshot-study: --merge: out of memory\n"), status = 1, nh = 0;
-        for (int q = 0; q < nh; q++)
+        for (int q = 0; q < nh; q++) {
             if (!strcmp(h[q], "status")) status_col = q;
+            if (!strcmp(h[q], "ds_coco")) has_coco = 1;
+        }
+        if (has_coco && !(coco = malloc((size_t)(njobs > 0 ? njobs : 1) * sizeof *coco)))
+            fprintf(stderr, "breakshot-study: --merge: out of memory\n"), status = 1;
     }
     for (long j = 0; j < njobs && !status; j++) {
         const char *r = ROW(j);
@@ -481,12 +486,22 @@ int st_merge(char **dirs, int ndirs, const char *out, int quiet)
             } else if (st_mkdirs_in(tmp, jobdir) || (link(from, to) && copy_fd(fd, to))) {
                 fprintf(stderr, "breakshot-study: --merge: %s: cannot write: %s\n", to, strerror(errno));
                 status = 1;
+            } else if (has_coco && !strcmp(h[q], "ds_coco") && !(coco[ncoco++] = strdup(rel))) {
+                fprintf(stderr, "breakshot-study: --merge: out of memory\n");
+                status = 1;
             }
             close(fd);
         }
         free_fields(f, nf);
     }
     if (h) free_fields(h, nh);
+    /* the dataset's annotations.json, made again from the jobs' COCO files (as a single run makes it) */
+    if (!status && has_coco && st_dataset_annotations(tmp, coco, ncoco, err, sizeof err)) {
+        fprintf(stderr, "breakshot-study: --merge: %s\n", err);
+        status = 1;
+    }
+    for (long q = 0; q < ncoco; q++) free(coco[q]);
+    free(coco);
     char mp[4400];
     snprintf(mp, sizeof mp, "%s/manifest.csv", out);
     if (!status) {

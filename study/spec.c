@@ -190,7 +190,7 @@ static int check_nodes(ctx *c, struct fy_node *n, int depth)
     return 0;
 }
 
-static const char *const OUTPUT_NAMES[] = {"summary", "traj", "events", "image", "coverage", "streaks", "truth", "overlay", NULL};
+static const char *const OUTPUT_NAMES[] = {"summary", "traj", "events", "image", "coverage", "streaks", "truth", "overlay", "dataset", NULL};
 
 static int check_keys(ctx *c, struct fy_node *map, const char *section, const char *const *allowed)
 {
@@ -366,7 +366,7 @@ static int check_limits(ctx *c, const st_study *s, struct fy_node *vary, struct 
 static int parse_outputs(ctx *c, struct fy_node *seq, st_study *s)
 {
     if (fy_node_get_type(seq) != FYNT_SEQUENCE)
-        return fail_at(c, seq, "outputs: expected a list of: summary, traj, events, image, coverage, streaks, truth, overlay");
+        return fail_at(c, seq, "outputs: expected a list of: summary, traj, events, image, coverage, streaks, truth, overlay, dataset");
     void *it = NULL;
     struct fy_node *v;
     while ((v = fy_node_sequence_iterate(seq, &it))) {
@@ -375,7 +375,7 @@ static int parse_outputs(ctx *c, struct fy_node *seq, st_study *s)
         for (int i = 0; t && OUTPUT_NAMES[i]; i++)
             if (!strcmp(t, OUTPUT_NAMES[i])) k = i;
         if (k < 0)
-            return fail_at(c, v, "outputs: unknown output '%.40s' (known: summary, traj, events, image, coverage, streaks, truth, overlay)",
+            return fail_at(c, v, "outputs: unknown output '%.40s' (known: summary, traj, events, image, coverage, streaks, truth, overlay, dataset)",
                            t ? t : "");
         if (s->outputs & (1u << k)) return fail_at(c, v, "outputs: '%s' given twice", t);
         s->outputs |= 1u << k;

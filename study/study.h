@@ -43,9 +43,10 @@ enum {
     ST_OUT_COVERAGE = 1 << 4,
     ST_OUT_STREAKS = 1 << 5,
     ST_OUT_TRUTH = 1 << 6,
-    ST_OUT_OVERLAY = 1 << 7
+    ST_OUT_OVERLAY = 1 << 7,
+    ST_OUT_DATASET = 1 << 8  /* the frame as a dataset (bs_dataset_write_frame; annotations.json at the end) */
 };
-#define ST_RENDER_OUTPUTS (ST_OUT_IMAGE | ST_OUT_COVERAGE | ST_OUT_STREAKS | ST_OUT_OVERLAY)
+#define ST_RENDER_OUTPUTS (ST_OUT_IMAGE | ST_OUT_COVERAGE | ST_OUT_STREAKS | ST_OUT_OVERLAY | ST_OUT_DATASET)
 
 typedef enum { ST_DIST_UNIFORM, ST_DIST_NORMAL, ST_DIST_CHOICE } st_dist;
 
@@ -120,7 +121,7 @@ struct bs_scene;
 int st_fast_scene(const st_study *s, long j, struct bs_scene **out);
 
 /* ---- outputs and the manifest (manifest.c) ------------------------------------------------ */
-#define ST_MAX_FILES 8
+#define ST_MAX_FILES 16
 
 typedef struct {
     int status;            /* 0 ok, 1 failed */
@@ -157,6 +158,10 @@ void st_csv_field(char **buf, size_t *len, size_t *cap, const char *text, int fi
 int st_job_files(const st_study *s, long j, char kind[][12], char path[][64]);
 void st_job_dir(const st_study *s, long j, char *buf, size_t cap); /* "jobs/000012" */
 void st_job_dir_of(long njobs, long j, char *buf, size_t cap);      /* the same from the number of jobs */
+/* With the dataset output: DIR/annotations.json (atomically) from the n COCO files DIR/rel[i]
+ * (the ds_coco files of the jobs that succeeded, in job order), through bs_dataset_coco_*; 0, or
+ * -1 with err. */
+int st_dataset_annotations(const char *dir, char *const *rel, long n, char *err, size_t errlen);
 
 /* Write len bytes to path atomically (temporary sibling, rename). 0 or -1 with err. */
 int st_write_atomic(const char *path, const void *data, size_t len, char *err, size_t errlen);

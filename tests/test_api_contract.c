@@ -439,6 +439,49 @@ static void p_settings_apply(void)
     cr_expect_eq(bs_settings_apply(fx.s, &st, 0, NULL, NULL, &e), BS_OK, "both defs may be NULL: %s", e.message);
 }
 
+/* ---- datasets (issue 18) ---- */
+static void p_dataset_write_frame(void)
+{
+    bs_error e;
+    bs_render_def rd = bs_render_def_default(fx.s);
+    bs_dataset_frame f = {.id = 0, .root = fx.dir};
+    expect_input(bs_dataset_write_frame(NULL, &rd, NULL, &fx.img, NULL, &f, &e), &e, "bs_dataset_write_frame", "s");
+    expect_input(bs_dataset_write_frame(fx.s, NULL, NULL, &fx.img, NULL, &f, &e), &e, "bs_dataset_write_frame", "rd");
+    expect_input(bs_dataset_write_frame(fx.s, &rd, NULL, NULL, NULL, &f, &e), &e, "bs_dataset_write_frame", "img");
+    expect_input(bs_dataset_write_frame(fx.s, &rd, NULL, &fx.img, NULL, NULL, &e), &e, "bs_dataset_write_frame", "f");
+    f.root = NULL;
+    expect_input(bs_dataset_write_frame(fx.s, &rd, NULL, &fx.img, NULL, &f, &e), &e, "bs_dataset_write_frame", "f->root");
+}
+
+static void p_dataset_coco_new(void)
+{
+    bs_error e;
+    expect_input(bs_dataset_coco_new(NULL, &e), &e, "bs_dataset_coco_new", "out");
+}
+
+static void p_dataset_coco_add(void)
+{
+    bs_error e;
+    bs_dataset_coco *c = NULL;
+    cr_assert_eq(bs_dataset_coco_new(&c, &e), BS_OK);
+    expect_input(bs_dataset_coco_add(NULL, "x.json", &e), &e, "bs_dataset_coco_add", "c");
+    expect_input(bs_dataset_coco_add(c, NULL, &e), &e, "bs_dataset_coco_add", "path");
+    expect_input(bs_dataset_coco_add(c, fx.scene_path, &e), &e, "bs_dataset_coco_add", "(a scene, not a COCO file)");
+    bs_dataset_coco_free(c);
+}
+
+static void p_dataset_coco_write(void)
+{
+    bs_error e;
+    bs_dataset_coco *c = NULL;
+    cr_assert_eq(bs_dataset_coco_new(&c, &e), BS_OK);
+    expect_input(bs_dataset_coco_write(NULL, "x.json", &e), &e, "bs_dataset_coco_write", "c");
+    expect_input(bs_dataset_coco_write(c, NULL, &e), &e, "bs_dataset_coco_write", "path");
+    bs_dataset_coco_free(c);
+}
+
+static void p_dataset_coco_free(void) { bs_dataset_coco_free(NULL); }
+
 typedef struct {
     const char *name;
     void (*probe)(void);
@@ -461,6 +504,8 @@ static const probe probes[] = {
     P(traj_event_states), P(event_part_name),      P(traj_write_final),
     P(camera_get),        P(camera_project),       P(camera_row_time),     P(camera_ball_pixel),
     P(settings_none),     P(settings_set),         P(setting_name),        P(settings_apply),
+    P(dataset_write_frame), P(dataset_coco_new),   P(dataset_coco_add),    P(dataset_coco_write),
+    P(dataset_coco_free),
 };
 #define NPROBES (sizeof probes / sizeof probes[0])
 

@@ -7,7 +7,8 @@
  * (each ball's centre at the shutter's open, middle and close, and the streak's ends) must agree
  * to 0.01 px, for every preset, a global and a rolling shutter in both directions, a box and a
  * trapezoid curve. Its K, R and t must map the positions to the same pixels, and its streak ends
- * must be those of breakshot-streak's prediction for the same job.
+ * must be those of breakshot-streak's prediction for the same job. The dataset output's frame.json
+ * (the library's dataset writer, docs/dataset.md) is held to the same camera, to 0.01 px.
  */
 #include <criterion/criterion.h>
 #include <math.h>
@@ -231,11 +232,12 @@ static void check_study(const char *dir, const char *base, const char *study, in
     cr_assert_eq(tu_run(cmd, &out), 0, "%s", out);
     free(out);
     char p[1200];
+    const int before = *checked;
     snprintf(p, sizeof p, "%s/out/manifest.csv", dir);
     char *man = tu_read_file(p);
     cr_assert_not_null(man);
     const char *line = strstr(man, "\r\n");
-    int jobs = 0;
+    int jobs = 0, nframe = 0;
     static keys k;
     for (; line && line[2]; line = strstr(line + 2, "\r\n")) {
         int job;
@@ -250,6 +252,10 @@ static void check_study(const char *dir, const char *base, const char *study, in
         snprintf(p, sizeof p, "%s/out/jobs/%06d/streaks.json", dir, job);
         char *streaks = tu_read_file(p);
         cr_assert(truth && streaks, "job %d", job);
+        /* with the dataset output, its frame.json (the library's dataset writer) too */
+        snprintf(p, sizeof p, "%s/out/jobs/%06d/frame.json", dir, job);
+        char *frame = strstr(study, "dataset") ? tu_read_file(p) : NULL;
+        cr_assert(frame || !strstr(study, "dataset"), "job %d: no frame.json", job);
         int w = 0, h = 0;
         double open = 0, S = 0;
         cr_assert_eq(sscanf(strstr(truth, "\"width\""), "\"width\": %d,\n  \"height\": %d", &w, &h), 2);
@@ -281,6 +287,15 @@ static void check_study(const char *dir, const char *base, const char *study, in
                 cr_expect(fabs(got[m][0] - want[0]) < 0.01 && fabs(got[m][1] - want[1]) < 0.01,
                           "job %d (%s, readout %g %s) ball %d %s: truth (%.4f, %.4f), camera of docs/camera.md (%.4f, %.4f)",
                           job, preset, readout, dirn, number, inst[m], got[m][0], got[m][1], want[0], want[1]);
+                if (frame) {
+                    double fp[2];
+                    const char *fe = ball_entry(frame, number), *fi = fe ? strstr(fe, inst[m]) : NULL;
+                    cr_assert(fi && get2(fi, "pixel_px", fp), "job %d ball %d %s: not in frame.json", job, number, inst[m]);
+                    cr_expect(fabs(fp[0] - want[0]) < 0.01 && fabs(fp[1] - want[1]) < 0.01,
+                              "job %d (%s, readout %g %s) ball %d %s: frame.json (%.4f, %.4f), camera of docs/camera.md "
+                              "(%.4f, %.4f)", job, preset, readout, dirn, number, inst[m], fp[0], fp[1], want[0], want[1]);
+                    nframe++;
+                }
                 /* K (R P + t) / z at the world time the truth says it was seen */
                 double seen;
                 const char *st = strstr(qi, "\"seen_t_s\": ");
@@ -316,9 +331,11 @@ static void check_study(const char *dir, const char *base, const char *study, in
         }
         free(truth);
         free(streaks);
+        free(frame);
         jobs++;
     }
     cr_expect_eq(jobs, njobs, "%d jobs in the manifest", jobs);
+    if (strstr(study, "dataset")) cr_expect_eq(nframe, 3 * *checked - 3 * before, "%d frame.json pixels checked", nframe);
     free(man);
 }
 
@@ -337,14 +354,14 @@ Test(study_truth, every_preset_and_rolling_shutter_against_an_independent_camera
                 "base: base.yaml\nvary:\n  camera.preset: [broadcast, overhead, player, rack]\n"
                 "  camera.rolling_shutter.readout: [0, 0.03]\n"
                 "  camera.rolling_shutter.direction: [top_to_bottom, bottom_to_top]\n"
-                "outputs: [traj, streaks, truth]\n",
+                "outputs: [traj, streaks, truth, dataset]\n",
                 16, &checked);
     /* a trapezoid curve (the instants are times since the row opened, whatever the weight) */
     check_study(dir, BASE("  shutter_curve: {open: 0.004, close: 0.006}\n"),
                 "base: base.yaml\nvary:\n  camera.preset: [broadcast, overhead, player, rack]\n"
                 "  camera.rolling_shutter.readout: [0.03]\n"
                 "  camera.rolling_shutter.direction: [top_to_bottom, bottom_to_top]\n"
-                "outputs: [traj, streaks, truth]\n",
+                "outputs: [traj, streaks, truth, dataset]\n",
                 8, &checked);
     cr_expect_eq(checked, 24 * 10, "%d balls checked", checked);
     free(dir);

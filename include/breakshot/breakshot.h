@@ -701,6 +701,54 @@ BS_API const char *bs_setting_name(int i);
 BS_API bs_status bs_settings_apply(const bs_scene *s, const bs_settings *st, long frame, bs_render_def *rd,
                                    bs_develop_def *dev, bs_error *err);
 
+/* ---- datasets: ground truth a vision model can be trained on ------------------------------
+ * One frame of a dataset (docs/dataset.md) is written from the render of a scene and, where the
+ * verifier ran, its streak report: the developed image, an instance-id mask (16-bit grey PNG:
+ * ball number + 1 where that ball's coverage is the pixel's largest and at least 1/2, else 0),
+ * the per-ball coverage (.exr with cov.N channels, and .npy: float32 H x W x N, the channels'
+ * order in the JSON's "coverage_balls"), the frame's JSON (the camera: K, R, t, size, shutter
+ * timing and curve, readout, sensor; per ball: the 3-D position, velocity and angular velocity
+ * at the shutter's open, middle and close, the centre's pixel at those instants through
+ * bs_camera_ball_pixel, the expected streak's end points, the mask's bounding box, the visible
+ * fraction, in a pocket or not, the verifier's verdict) and a COCO file of the frame alone
+ * (image, annotations with bbox, area, iscrowd, uncompressed RLE segmentation, keypoints open,
+ * middle, close; categories). The COCO files of many frames are merged by bs_dataset_coco_*.
+ * breakshot-study's `dataset` output and Python's breakshot.dataset.write are both this. */
+typedef struct {
+    long id;                /* the frame's number (>= 0): COCO image id; annotation ids 100 id + ball + 1 */
+    const char *root;       /* the dataset folder: the names below are relative to it ("/" inside) */
+    const char *image;      /* the developed image (.png, .jpg), or NULL: none */
+    const char *mask;       /* the instance-id mask (.png), or NULL */
+    const char *coverage;   /* the coverage .exr, or NULL */
+    const char *coverage_npy; /* the coverage .npy, or NULL */
+    const char *json;       /* the frame's JSON, or NULL */
+    const char *coco;       /* the frame's COCO JSON, or NULL */
+    const char *scene_name; /* for the JSON (NULL: the scene's name) */
+} bs_dataset_frame;
+
+/* Write the files of frame f of scene s rendered as rd says (rd->traj poses the balls; NULL:
+ * the scene's keyframes) into *img, which must hold the coverage of every scene ball (render
+ * with rd->coverage set); dev develops the image (NULL: bs_develop_def_default), its noise keyed
+ * by rd->open. rep: the streak report of img (NULL: measured here, as breakshot-streak does with
+ * rd's open, shutter and readout; a frame the verifier cannot measure has null verdicts).
+ * Every file is written to a temporary sibling and renamed: the image first, then the others
+ * all or none. BS_ERR_INPUT for an image without coverage or of another size than rd's, BS_ERR_IO
+ * for a file that cannot be written (its folder must exist). */
+BS_API bs_status bs_dataset_write_frame(const bs_scene *s, const bs_render_def *rd, const bs_develop_def *dev,
+                                        const bs_image *img, const bs_streak_report *rep, const bs_dataset_frame *f,
+                                        bs_error *err);
+
+/* A COCO annotations file gathered from the frames' COCO files: add them (each a file
+ * bs_dataset_write_frame wrote, in the order they are to appear), then write the one file
+ * (atomically) with every image and annotation in that order and the categories once. */
+typedef struct bs_dataset_coco bs_dataset_coco;
+
+BS_API bs_status bs_dataset_coco_new(bs_dataset_coco **out, bs_error *err);
+/* BS_ERR_INPUT for a file that is not such a COCO file (one image; annotations of that image). */
+BS_API bs_status bs_dataset_coco_add(bs_dataset_coco *c, const char *path, bs_error *err);
+BS_API bs_status bs_dataset_coco_write(const bs_dataset_coco *c, const char *path, bs_error *err);
+BS_API void bs_dataset_coco_free(bs_dataset_coco *c);
+
 #ifdef __cplusplus
 }
 #endif

@@ -181,3 +181,14 @@ int image_io_write8_file(const char *path, int w, int h, const uint8_t *rgb8, in
     }
     return m->image_io_write8_file(path, w, h, rgb8, quality, err, errlen);
 }
+
+int image_io_write16_file(const char *path, int w, int h, const uint16_t *grey16, char *err, size_t errlen)
+{
+    int rc;
+    const media_table *m = media(&rc, err, errlen);
+    if (!m) {
+        remove(path); /* as image_io_write_file: on failure path is removed */
+        return rc;
+    }
+    return m->image_io_write16_file(path, w, h, grey16, err, errlen);
+}

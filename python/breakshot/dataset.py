@@ -1,26 +1,25 @@
-"""dataset.py — ground truth as a dataset a vision model can be trained on (docs/api.md,
-"Datasets"): per frame the image, an instance-id mask, each ball's fractional coverage and a JSON
-of the camera and of every ball; beside them a COCO annotations.json; and a loader.
+"""dataset.py — ground truth as a dataset a vision model can be trained on (docs/dataset.md): per
+frame the image, an instance-id mask, each ball's fractional coverage and a JSON of the camera and
+of every ball; beside them a COCO annotations.json; and a loader.
 
     breakshot.dataset.write("out/ds", scene, traj, frames=24)     # or several writes, start=
     ds = breakshot.dataset.Dataset("out/ds")                       # len(ds), ds[i] -> dict of numpy
     frames = breakshot.dataset.load("out/ds")                      # a list of ds[i]
 
-Layout of DIR (after Kubric's per-frame metadata and segmentation, BlenderProc's COCO writer):
+The files are written by the library's one dataset writer (bs_dataset_write_frame and
+bs_dataset_coco_*, lib/api_dataset.c), the same that breakshot-study's `dataset` output calls;
+this module renders the frames, names the files and reads them back. Layout of DIR:
     images/NNNNNN.png         the frame as a camera delivers it (through camera.sensor, if any)
     masks/NNNNNN.png          16-bit grey: ball number + 1 where that ball's coverage is the
                               largest and at least 1/2, 0 elsewhere
     coverage/NNNNNN.npy       H x W x N float32, the fraction of each pixel's camera samples whose
                               first hit is ball balls[k] (the renderer's coverage), and .exr with
                               the same as cov.N channels (linear RGB beside them)
-    frames/NNNNNN.json        camera (K, R, t, size, shutter timing, curve, readout, sensor) and
-                              per ball: number, radius, 3-D position, velocity and angular
-                              velocity at the shutter's open, middle and close, the centre's pixel
-                              at those instants (rolling shutter included, Camera.ball_pixel), the
-                              predicted streak's end points, the bounding box, the visible
-                              fraction, whether it is in a pocket, the verifier's verdict
+    frames/NNNNNN.json        the camera (K, R, t, size, shutter timing, curve, readout, sensor)
+                              and per ball the truth (docs/dataset.md)
+    coco/NNNNNN.json          the frame's COCO file alone
     annotations.json          COCO: images, annotations (bbox, area, iscrowd, RLE segmentation,
-                              keypoints open/middle/close), categories
+                              keypoints open/middle/close), categories: every frame of coco/
 
 Pixels follow the library: the centre of pixel (i, j) is at (i + 0.5, j + 0.5), so COCO's
 continuous coordinates (0, 0 the image's top-left corner) are the library's.
@@ -32,31 +31,13 @@ import zlib
 
 import numpy as np
 
-from .camera import camera_of
-from .image import _render_def, render, write_image
-from .streak import measure_streaks
+from ._native import check, ffi, fspath, lib, new_error
+from .image import _render_def, render
 
 KEYPOINTS = ("open", "middle", "close")
 
 
-# ---- PNG, 16-bit grey (written) and 8/16-bit grey/RGB (read), with zlib alone ----------------
-
-def _chunk(kind, data):
-    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
-
-
-def write_png16(path, a):
-    """A 2-D uint16 array as a 16-bit greyscale PNG (filter 0), atomically."""
-    a = np.ascontiguousarray(a, dtype=">u2")
-    h, w = a.shape
-    raw = b"".join(b"\x00" + a[j].tobytes() for j in range(h))
-    data = b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0)) + \
-        _chunk(b"IDAT", zlib.compress(raw, 6)) + _chunk(b"IEND", b"")
-    tmp = "%s.tmp-%d" % (path, os.getpid())
-    with open(tmp, "wb") as f:
-        f.write(data)
-    os.replace(tmp, path)
-
+# ---- PNG, 8/16-bit grey or RGB, read with zlib alone ---------------------------------------------
 
 def read_png(path):
     """A PNG of 8 or 16 bits, grey (H x W) or RGB (H x W x 3), non-interlaced, as uint8/uint16."""
@@ -108,21 +89,11 @@ def read_png(path):
     return img.reshape(h, w, chans) if chans > 1 else img.reshape(h, w)
 
 
-# ---- COCO's run-length encoding ---------------------------------------------------------------
-
-def rle_encode(mask):
-    """COCO's uncompressed RLE of a binary H x W mask: {"size": [h, w], "counts": [...]}, runs over
-    the mask in column-major order, starting with a run of zeros."""
-    m = np.asarray(mask, dtype=bool).ravel(order="F")
-    change = np.flatnonzero(np.diff(m.astype(np.int8))) + 1
-    edges = np.concatenate([[0], change, [m.size]])
-    counts = np.diff(edges).tolist()
-    if m.size and m[0]:
-        counts = [0] + counts
-    return {"size": [int(mask.shape[0]), int(mask.shape[1])], "counts": [int(c) for c in counts]}
-
+# ---- COCO's run-length encoding, decoded ----------------------------------------------------------
 
 def rle_decode(rle):
+    """A COCO uncompressed RLE ({"size": [h, w], "counts": [...]}) as an H x W bool mask (runs over
+    the pixels in column-major order, the first a run of zeros)."""
     h, w = rle["size"]
     m = np.zeros(h * w, dtype=bool)
     pos, val = 0, False
@@ -133,142 +104,57 @@ def rle_decode(rle):
     return m.reshape((h, w), order="F")
 
 
-# ---- the truth of one frame -------------------------------------------------------------------
-
-def _angular_velocity(traj, ball, t, h=1e-5):
-    """omega (rad/s, world) of the interpolated orientation: 2 * vec(q' q*) by central difference."""
-    _, q0 = traj.pose(ball, t - h)
-    _, q1 = traj.pose(ball, t + h)
-    if np.dot(q0, q1) < 0:
-        q1 = -q1
-    dq = (q1 - q0) / (2 * h)
-    _, q = traj.pose(ball, t)
-    w, x, y, z = q
-    # vec(dq * conj(q))
-    cw, cx, cy, cz = w, -x, -y, -z
-    dw, dx, dy, dz = dq
-    vx = dw * cx + dx * cw + dy * cz - dz * cy
-    vy = dw * cy - dx * cz + dy * cw + dz * cx
-    vz = dw * cz + dx * cy - dy * cx + dz * cw
-    return 2 * np.array([vx, vy, vz])
-
-
-def _frame_truth(scene, traj, cam, img, report, mask):
-    truth = []
-    for k, number in enumerate(scene.balls):
-        ball = {"number": int(number), "radius_m": float(scene.radius[number])}
-        for name, tau in zip(KEYPOINTS, (0.0, cam.shutter / 2, cam.shutter)):
-            t = cam.shutter_open + tau
-            p, _ = traj.pose(number, t)
-            pa, _ = traj.pose(number, t - 1e-5)
-            pb, _ = traj.pose(number, t + 1e-5)
-            px, depth, seen = cam.ball_pixel(traj, number, tau)
-            ball[name] = {"t_s": t, "position_m": p.tolist(), "velocity_m_s": ((pb - pa) / 2e-5).tolist(),
-                          "angular_velocity_rad_s": _angular_velocity(traj, number, t).tolist(),
-                          "pixel_px": px.tolist(), "depth_m": depth, "seen_t_s": seen}
-        ys, xs = np.nonzero(mask == number + 1)
-        ball["bbox_px"] = [float(xs.min()), float(ys.min()), float(xs.max() + 1), float(ys.max() + 1)] if len(xs) else None
-        cov = img.cov(number) if img.coverage is not None and number in img.balls else None
-        rep = report.ball(number) if report is not None else None
-        if rep is not None:
-            ex = rep["expected"]
-            ball["streak"] = {"start_px": ex["start_px"], "end_px": ex["end_px"], "length_px": ex["length_px"]}
-            area = ex["area_px2"]
-            ball["visible_fraction"] = float(min(1.0, cov.sum() / area)) if cov is not None and area > 0 else None
-            ball["verdict"] = rep["verdict"]
-            ball["flags"] = rep["flags"]
-        else:
-            ball["streak"] = ball["visible_fraction"] = ball["verdict"] = None
-        ball["in_pocket"] = bool(ball["middle"]["position_m"][2] < 0)
-        truth.append(ball)
-    return truth
-
-
-def _mask(img):
-    h, w = img.height, img.width
-    m = np.zeros((h, w), dtype=np.uint16)
-    if img.coverage is not None and img.balls:
-        best = img.coverage.argmax(axis=2)
-        top = np.take_along_axis(img.coverage, best[..., None], axis=2)[..., 0]
-        ids = np.array(img.balls, dtype=np.uint16)[best] + 1
-        m = np.where(top >= 0.5, ids, 0).astype(np.uint16)
-    return m
-
-
 def write(root, scene, traj=None, *, frames=1, start=0, **settings):
     """Render frames 0..frames-1 of the scene (frame i opens at open + i / fps, as breakshot-render
     --frames) and write them, numbered from `start`, into the dataset folder `root` (created),
-    adding them to its annotations.json. traj: the trajectory (None: the scene's shot simulated,
-    or its keyframes). settings: render() keywords (shutter, spp, seed, readout, ...). Returns the
-    frame numbers written."""
+    through the library's one dataset writer (bs_dataset_write_frame, as breakshot-study's
+    `dataset` output), then annotations.json from every frame's COCO file in coco/
+    (bs_dataset_coco_*). traj: the trajectory (None: the scene's shot simulated, or its
+    keyframes). settings: render() keywords (shutter, spp, seed, readout, sensor, quality, ...).
+    Returns the frame numbers written."""
     if traj is None and scene.has_shot:
         traj = scene.simulate()
-    for sub in ("images", "masks", "coverage", "frames"):
+    root = os.fspath(root)
+    for sub in ("images", "masks", "coverage", "frames", "coco"):
         os.makedirs(os.path.join(root, sub), exist_ok=True)
-    ann_path = os.path.join(root, "annotations.json")
-    coco = {"info": {"description": "breakshot dataset", "version": "1"}, "images": [], "annotations": [],
-            "categories": [{"id": 1, "name": "ball", "supercategory": "pool", "keypoints": list(KEYPOINTS),
-                            "skeleton": [[1, 2], [2, 3]]}]}
-    if os.path.exists(ann_path):
-        with open(ann_path, encoding="utf-8") as f:
-            coco = json.load(f)
     written = []
+    err = new_error()
     for i in range(int(frames)):
         n = start + i
         stem = "%06d" % n
         kw = dict(settings, frames=frames, frame=i)
         img = render(scene, traj, coverage=True, **kw)
-        cam = camera_of(scene, _render_def(scene, dict(kw, coverage=True), i))
-        write_image(os.path.join(root, "images", stem + ".png"), img, scene=scene)
-        write_image(os.path.join(root, "coverage", stem + ".exr"), img)
-        np.save(os.path.join(root, "coverage", stem + ".npy"), img.coverage)
-        mask = _mask(img)
-        write_png16(os.path.join(root, "masks", stem + ".png"), mask)
-        try:
-            report = measure_streaks(img, scene, traj, open=cam.shutter_open, shutter=cam.shutter)
-        except Exception:  # an image of another size than the scene camera's: no prediction
-            report = None
-        balls = _frame_truth(scene, traj, cam, img, report, mask)
-        meta = {"frame": n, "image": "images/%s.png" % stem, "mask": "masks/%s.png" % stem,
-                "coverage": "coverage/%s.npy" % stem, "coverage_exr": "coverage/%s.exr" % stem,
-                "coverage_balls": list(img.balls), "scene": scene.name,
-                "camera": {"preset": cam.preset, "width": cam.width, "height": cam.height, "K": cam.K.tolist(),
-                           "R": cam.R.tolist(), "t": cam.t.tolist(), "eye_m": cam.eye.tolist(),
-                           "look_at_m": cam.look_at.tolist(), "up": cam.up.tolist(), "fov_deg": cam.fov_deg,
-                           "shutter_open_s": cam.shutter_open, "shutter_s": cam.shutter, "fps": cam.fps,
-                           "shutter_curve": cam.curve, "readout_s": cam.readout,
-                           "readout_direction": cam.readout_direction,
-                           "sensor": {"enabled": bool(scene._info.has_sensor),
-                                      "quality": int(scene._info.sensor_quality)},
-                           "pixel_centre": "pixel (i, j) centred at (i + 0.5, j + 0.5)",
-                           "axes": "world to camera C = R P + t; x right, y down, z forward"},
-                "balls": balls}
-        with open(os.path.join(root, "frames", stem + ".json"), "w", encoding="utf-8") as f:
-            json.dump(meta, f, indent=1)
-        coco["images"] = [im for im in coco["images"] if im["id"] != n]
-        coco["annotations"] = [a for a in coco["annotations"] if a["image_id"] != n]
-        coco["images"].append({"id": n, "file_name": meta["image"], "width": cam.width, "height": cam.height})
-        for b in balls:
-            m = mask == b["number"] + 1
-            if not m.any():
-                continue
-            kp = []
-            for name in KEYPOINTS:
-                x, y = b[name]["pixel_px"]
-                kp += [x, y, 2 if 0 <= x < cam.width and 0 <= y < cam.height else 1]
-            x0, y0, x1, y1 = b["bbox_px"]
-            coco["annotations"].append({
-                "id": n * 100 + b["number"] + 1, "image_id": n, "category_id": 1, "ball": b["number"],
-                "bbox": [x0, y0, x1 - x0, y1 - y0], "area": int(m.sum()), "iscrowd": 0,
-                "segmentation": rle_encode(m), "keypoints": kp, "num_keypoints": sum(1 for v in kp[2::3] if v > 0)})
+        dev = ffi.new("bs_develop_def *")
+        rd = _render_def(scene, dict(kw, coverage=True), i, dev)
+        rd.traj = traj._h if traj is not None else ffi.NULL
+        names = {"root": root, "image": "images/%s.png" % stem, "mask": "masks/%s.png" % stem,
+                 "coverage": "coverage/%s.exr" % stem, "coverage_npy": "coverage/%s.npy" % stem,
+                 "json": "frames/%s.json" % stem, "coco": "coco/%s.json" % stem, "scene_name": scene.name}
+        keep = {k: ffi.new("char[]", v.encode()) for k, v in names.items()}
+        f = ffi.new("bs_dataset_frame *")
+        f.id = n
+        for k, v in keep.items():
+            setattr(f, k, v)
+        c, alive = img._c()
+        check(lib.bs_dataset_write_frame(scene._h, rd, dev, c, ffi.NULL, f, err), err)
         written.append(n)
-    coco["images"].sort(key=lambda im: im["id"])
-    coco["annotations"].sort(key=lambda a: a["id"])
-    tmp = ann_path + ".tmp-%d" % os.getpid()
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(coco, f)
-    os.replace(tmp, ann_path)
+    write_annotations(root)
     return written
+
+
+def write_annotations(root):
+    """(Re)write root/annotations.json from every frame's COCO file root/coco/*.json, in the order
+    of their names (the frame numbers), through the library (bs_dataset_coco_*)."""
+    root = os.fspath(root)
+    names = sorted(f for f in os.listdir(os.path.join(root, "coco")) if f.endswith(".json"))
+    h, err = ffi.new("bs_dataset_coco **"), new_error()
+    check(lib.bs_dataset_coco_new(h, err), err)
+    try:
+        for name in names:
+            check(lib.bs_dataset_coco_add(h[0], fspath(os.path.join(root, "coco", name)), err), err)
+        check(lib.bs_dataset_coco_write(h[0], fspath(os.path.join(root, "annotations.json")), err), err)
+    finally:
+        lib.bs_dataset_coco_free(h[0])
 
 
 # ---- reading it back --------------------------------------------------------------------------

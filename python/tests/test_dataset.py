@@ -59,13 +59,21 @@ def test_coco_fields_types_and_rle(ds):
         assert isinstance(im["file_name"], str) and im["width"] == 96 and im["height"] == 54
         assert (root / im["file_name"]).exists()
     assert coco["categories"][0]["id"] == 1 and coco["categories"][0]["keypoints"] == ["open", "middle", "close"]
+    cats = {c["id"] for c in coco["categories"]}
+    assert all(isinstance(c["id"], int) and isinstance(c["name"], str) for c in coco["categories"])
+    assert all(isinstance(im[k], int) for im in coco["images"] for k in ("id", "width", "height"))
+    image_ids = {im["id"] for im in coco["images"]}
     ids = [a["id"] for a in coco["annotations"]]
     assert len(ids) == len(set(ids)) and len(ids) >= 6
     for a in coco["annotations"]:
         assert isinstance(a["id"], int) and isinstance(a["image_id"], int) and a["category_id"] == 1
-        assert a["iscrowd"] == 0 and len(a["bbox"]) == 4 and all(isinstance(v, float) for v in a["bbox"])
+        assert a["image_id"] in image_ids and a["category_id"] in cats
+        # the box of whole pixels: whole numbers, as BlenderProc writes them (COCO readers take ints and floats)
+        assert a["iscrowd"] == 0 and len(a["bbox"]) == 4 and all(isinstance(v, int) for v in a["bbox"])
+        assert isinstance(a["area"], int) and a["area"] > 0
         seg = a["segmentation"]
-        assert seg["size"] == [54, 96] and all(isinstance(c, int) for c in seg["counts"])
+        assert seg["size"] == [54, 96] and all(isinstance(c, int) and c >= 0 for c in seg["counts"])
+        assert sum(seg["counts"]) == 54 * 96
         m = decode_rle(seg)
         assert m.sum() == a["area"]
         full = np.array(__import__("breakshot").dataset.read_png(str(root / ("masks/%06d.png" % a["image_id"]))))
