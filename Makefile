@@ -27,6 +27,12 @@ DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libf
 # What only `make bench` needs (installed by it, not by `make deps` or `make test`): the Embree
 # peer of the rendering benchmark (tools/bench/peer/embree_seed.c).
 BENCH_DEB_PKGS := libembree-dev
+# Optional, installed by `make deps-optional` only: Debian's PyTorch, for the one test that runs a
+# torch.utils.data.DataLoader over breakshot.dataset.Dataset (python/tests/test_dataset.py; skipped
+# without it). 31 packages, 48 MB to download, 328 MB installed, 102 s to install on the 2-core
+# test machine (apt-get install --no-install-recommends, 2026-12): too much for make deps, which
+# make test runs, for a test of code that does not need torch.
+OPTIONAL_DEB_PKGS := python3-torch
 
 WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wstrict-prototypes \
             -Wmissing-prototypes -Wconversion -Wno-unused-parameter
@@ -270,6 +276,7 @@ all: build
 
 help:
 	@echo "make deps    install the Debian packages the project needs (idempotent; needs root)"
+	@echo "make deps-optional  also python3-torch, for the DataLoader test (328 MB installed)"
 	@echo "make build   build the programs into $(BUILD)/bin"
 	@echo "make test    install what is missing, check-clang, build, run every test (optimised and sanitized),"
 	@echo "             replay the fuzz corpus under ASan/UBSan, inject allocation and write failures"
@@ -301,6 +308,10 @@ help:
 
 deps:
 	@bash tools/deps.sh $(DEB_PKGS)
+
+.PHONY: deps-optional
+deps-optional: deps
+	@bash tools/deps.sh $(OPTIONAL_DEB_PKGS)
 
 MANPAGES := $(addprefix $(BUILD)/man/,$(addsuffix .1,$(PROGRAMS)))
 LIBS_OUT := $(BUILD)/lib/libbreakshot.a $(BUILD)/lib/libbreakshot.so.$(VERSION) $(BUILD)/lib/$(MEDIA_SO)

@@ -166,12 +166,18 @@ class Dataset:
     y1; NaN where not visible), keypoints (M, 3, 2 float32: open, middle, close), positions
     (M, 3, 3 float64), velocities (M, 3, 3 float64), K (3, 3), R (3, 3), t (3,), and meta (the
     frame's JSON). torch.utils.data.DataLoader takes it as it is (batch_size=1, or a collate_fn
-    for the per-frame ball count); torch itself is not imported."""
+    for the per-frame ball count); torch itself is not imported. root: a folder write() made, or
+    a breakshot-study folder with the `dataset` output (its frames those of annotations.json)."""
 
     def __init__(self, root):
-        self.root = root
-        names = sorted(f for f in os.listdir(os.path.join(root, "frames")) if f.endswith(".json"))
-        self.frames = [os.path.join(root, "frames", f) for f in names]
+        self.root = root = os.fspath(root)
+        if os.path.isdir(os.path.join(root, "frames")):
+            names = sorted(f for f in os.listdir(os.path.join(root, "frames")) if f.endswith(".json"))
+            self.frames = [os.path.join(root, "frames", f) for f in names]
+        else:  # a study's folder: its frames are the images of annotations.json, in job order
+            with open(os.path.join(root, "annotations.json"), encoding="utf-8") as f:
+                images = json.load(f)["images"]
+            self.frames = [os.path.join(root, im["frame_json"]) for im in images]
 
     def __len__(self):
         return len(self.frames)

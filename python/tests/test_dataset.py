@@ -160,3 +160,27 @@ def test_dataset_pixels_are_the_truth_json_of_a_study(bs, tmp_path, preset):
             assert tb["number"] == db["number"]
             for name in ("open", "middle", "close"):
                 assert np.abs(np.subtract(tb[name]["pixel_px"], db[name]["pixel_px"])).max() < 0.01
+
+
+def test_a_study_dataset_loads(bs, tmp_path):
+    """breakshot-study's `dataset` output (the same library writer) loads as a Dataset: its frames
+    in job order, the arrays of the layout, the keypoints those of the frame's camera."""
+    import subprocess
+    from conftest import program
+    (tmp_path / "s.yaml").write_text(SCENE)
+    (tmp_path / "st.yaml").write_text("base: s.yaml\nvary:\n  shot.aim: [0, 10, 20]\noutputs: [dataset]\n")
+    subprocess.run([program("breakshot-study"), "st.yaml", "-o", "o", "-q"], cwd=tmp_path, check=True)
+    ds = bs.dataset.Dataset(tmp_path / "o")
+    assert len(ds) == 3
+    coco = json.loads((tmp_path / "o/annotations.json").read_text())
+    assert [im["id"] for im in coco["images"]] == [0, 1, 2]
+    scene = bs.Scene.load(str(tmp_path / "s.yaml"))
+    for j in range(3):
+        f = ds[j]
+        assert f["meta"]["frame"] == j and f["meta"]["image"] == "jobs/%06d/rgb.png" % j
+        assert f["image"].shape == (54, 96, 3) and f["mask"].dtype == np.uint16 and f["coverage"].shape == (54, 96, 3)
+        assert np.abs(f["K"] - scene.camera.K).max() < 1e-12
+        for a in coco["annotations"]:
+            if a["image_id"] == j:
+                m = decode_rle(a["segmentation"])
+                assert np.array_equal(m, f["mask"] == a["ball"] + 1)
