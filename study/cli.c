@@ -418,12 +418,13 @@ static int check_output(const char *out)
     return 0;
 }
 
-/* A run killed while renaming the manifest or study.info leaves their temporary siblings
- * (".manifest.tmp-*", ".study.tmp-*"): --resume removes them. */
+/* A run killed while renaming the manifest, the dataset's annotations.json or study.info leaves
+ * their temporary siblings (".manifest.tmp-*", ".annotations.tmp-*", ".study.tmp-*"): --resume
+ * removes them. */
 static void remove_stale_temporaries(const char *out)
 {
-    const char *where[2] = {"", "/.jobs"}, *prefix[2] = {".manifest.tmp-", ".study.tmp-"};
-    for (int i = 0; i < 2; i++) {
+    const char *where[3] = {"", "", "/.jobs"}, *prefix[3] = {".manifest.tmp-", ".annotations.tmp-", ".study.tmp-"};
+    for (int i = 0; i < 3; i++) {
         char d[4200];
         snprintf(d, sizeof d, "%s%s", out, where[i]);
         DIR *dir = opendir(d);
