@@ -25,6 +25,7 @@
 
 #include "fileio.h"
 #include "number.h"
+#include "scene_keys.h"
 #include "table.h"
 
 typedef struct {
@@ -304,12 +305,12 @@ static bool get_word(parse_ctx *c, field f, const char *const *words, int *out)
 
 /* ---- mappings ------------------------------------------------------------------------------- */
 
-/* Iterate the pairs of a mapping, checking keys against `allowed` (NULL-terminated). Calls
- * handle(ctx, section, key index, field, user) for each; returns false on the first error. */
+/* Iterate the pairs of a mapping, checking keys against those of section sec (the key table,
+ * scene_keys.h). Calls fn(ctx, key id, field, user) for each; returns false on the first error. */
 typedef bool (*pair_fn)(parse_ctx *c, int key, field f, void *user);
 
-static bool walk_map(parse_ctx *c, struct fy_node *map, const char *section, scene_pos pos,
-                     const char *const *allowed, pair_fn fn, void *user)
+static bool walk_map(parse_ctx *c, struct fy_node *map, const char *section, scene_pos pos, scene_section sec,
+                     pair_fn fn, void *user)
 {
     if (!map || fy_node_get_type(map) != FYNT_MAPPING) {
         fail_at(c, node_pos(map, pos), "%s: expected a mapping of keys", section);
@@ -327,22 +328,17 @@ static bool walk_map(parse_ctx *c, struct fy_node *map, const char *section, sce
             fail_at(c, kpos, "%s: keys must be plain words", section);
             return false;
         }
-        int idx = -1;
-        for (int i = 0; allowed[i]; i++)
-            if (strlen(allowed[i]) == len && memcmp(allowed[i], ks, len) == 0) idx = i;
+        int idx = scene_key_find(sec, ks, len);
         if (idx < 0) {
-            char list[400] = "";
-            for (int i = 0; allowed[i]; i++) {
-                strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
-                strncat(list, allowed[i], sizeof list - strlen(list) - 1);
-            }
+            char list[400];
+            scene_key_list(sec, list, sizeof list);
             fail_at(c, kpos, "unknown key '%.*s' in %s (known: %s)", (int)(len < 60 ? len : 60), ks, section,
                     list);
             return false;
         }
         char name[96];
         snprintf(name, sizeof name, "%s%s%s", section[0] == '(' ? "" : section, section[0] == '(' ? "" : ".",
-                 allowed[idx]);
+                 scene_keys[idx].name);
         field f = {v, name, node_pos(v, kpos), NULL, 0};
         if (v && fy_node_get_type(v) != FYNT_SCALAR) f.pos = node_pos(v, kpos);
         if (!v || (fy_node_get_type(v) == FYNT_SCALAR && fy_node_is_null(v))) {
@@ -357,12 +353,54 @@ static bool walk_map(parse_ctx *c, struct fy_node *map, const char *section, sce
     return true;
 }
 
-/* ---- sections ------------------------------------------------------------------------------- */
+/* ---- values by the key table ---------------------------------------------------------------
+ * A key's value read and checked as its entry in scene_keys[] says (scene_keys.c): the range,
+ * the unit of the message, degrees held in radians. The section handlers below only say where a
+ * value goes and what else it implies, by the key's name (SK_...), never by its place. */
 
-static const char *const camera_keys[] = {"eye", "look_at", "up", "fov", "width", "height",
-                                          "shutter_open", "shutter", "spp", "fps", "shutter_angle",
-                                          "shutter_curve", "rolling_shutter", "preset", "sensor", NULL};
-static const char *const preset_names[] = {"none", "broadcast", "overhead", "player", "rack", NULL};
+/* A number of a RANGE, ABS, IN or WHOLE key (WHOLE: the range only; its handler checks it is whole). */
+static bool read_num(parse_ctx *c, int id, field f, double *out)
+{
+    const scene_key_def *k = &scene_keys[id];
+    double v = 0.0;
+    bool ok = false;
+    switch (k->check) {
+    case SCENE_CHECK_RANGE: ok = get_range(c, f, &v, k->lo, k->hi, k->unit); break;
+    case SCENE_CHECK_ABS: ok = get_abs(c, f, &v, k->hi, k->unit); break;
+    case SCENE_CHECK_IN:
+    case SCENE_CHECK_WHOLE: ok = get_num_in(c, f, &v, k->lo, k->hi, k->lo_open, k->hi_open); break;
+    default: fail_at(c, f.pos, "%s: not a number key", f.name); return false; /* a table entry out of step */
+    }
+    if (!ok) return false;
+    *out = k->degrees ? v * DEG : v;
+    return true;
+}
+
+static bool read_int(parse_ctx *c, int id, field f, int *out)
+{
+    return get_int(c, f, out, (long)scene_keys[id].lo, (long)scene_keys[id].hi);
+}
+
+static bool read_word(parse_ctx *c, int id, field f, int *out) { return get_word(c, f, scene_keys[id].words, out); }
+
+/* A POINT, COLOR or ALBEDO key. */
+static bool read_vec3(parse_ctx *c, int id, field f, vec3 *out)
+{
+    switch (scene_keys[id].check) {
+    case SCENE_CHECK_POINT: return get_point(c, f, out);
+    case SCENE_CHECK_COLOR: return get_color(c, f, out);
+    case SCENE_CHECK_ALBEDO: return get_albedo(c, f, out);
+    default: fail_at(c, f.pos, "%s: not a vector key", f.name); return false;
+    }
+}
+
+/* A mapping key's own keys, walked with fn. */
+static bool walk_sub(parse_ctx *c, int id, field f, pair_fn fn, void *user)
+{
+    return walk_map(c, f.node, f.name, f.pos, scene_keys[id].sub, fn, user);
+}
+
+/* ---- sections ------------------------------------------------------------------------------- */
 
 /* What the camera section said, for the checks that need all of it. */
 typedef struct {
@@ -371,12 +409,10 @@ typedef struct {
     scene_pos shutter_pos, angle_pos, curve_pos;
 } camera_user;
 
-static const char *const trapezoid_keys[] = {"open", "close", NULL};
-
 static bool trapezoid_pair(parse_ctx *c, int key, field f, void *user)
 {
     shutter_curve *sc = user;
-    return get_range(c, f, key == 0 ? &sc->ramp_open : &sc->ramp_close, 0.0, SCENE_MAX_TIME, "s");
+    return read_num(c, key, f, key == SK_TRAPEZOID_OPEN ? &sc->ramp_open : &sc->ramp_close);
 }
 
 /* camera.shutter_curve: {open: S, close: S} (a trapezoid) or a list of [t, weight] points. */
@@ -385,7 +421,7 @@ static bool get_shutter_curve(parse_ctx *c, field f, shutter_curve *sc)
     memset(sc, 0, sizeof *sc);
     if (f.node && fy_node_get_type(f.node) == FYNT_MAPPING) {
         sc->kind = SHUTTER_TRAPEZOID;
-        return walk_map(c, f.node, f.name, f.pos, trapezoid_keys, trapezoid_pair, sc);
+        return walk_sub(c, SK_CAMERA_SHUTTER_CURVE, f, trapezoid_pair, sc);
     }
     if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
         fail_at(c, f.pos, "%s: expected {open: S, close: S} or a list of [t, weight] points", f.name);
@@ -426,23 +462,19 @@ static bool get_shutter_curve(parse_ctx *c, field f, shutter_curve *sc)
     return true;
 }
 
-static const char *const rolling_keys[] = {"readout", "direction", NULL};
-static const char *const rolling_dirs[] = {"top_to_bottom", "bottom_to_top", NULL};
-
 static bool rolling_pair(parse_ctx *c, int key, field f, void *user)
 {
     rolling_shutter *r = user;
     int d;
-    if (key == 0) return get_num_in(c, f, &r->readout, 0.0, 1.0, false, false);
-    if (!get_word(c, f, rolling_dirs, &d)) return false;
-    r->direction = (rolling_direction)d;
-    return true;
+    switch (key) {
+    case SK_ROLLING_READOUT: return read_num(c, key, f, &r->readout);
+    case SK_ROLLING_DIRECTION:
+        if (!read_word(c, key, f, &d)) return false;
+        r->direction = (rolling_direction)d;
+        return true;
+    }
+    return false;
 }
-
-static const char *const sensor_keys[] = {"exposure", "electrons", "full_well", "read_noise", "gain", "tone",
-                                          "quality", "seed", "noise", NULL};
-static const char *const tone_names[] = {"srgb", "aces", NULL};
-static const char *const bool_words[] = {"false", "true", NULL};
 
 static bool sensor_pair(parse_ctx *c, int key, field f, void *user)
 {
@@ -450,26 +482,26 @@ static bool sensor_pair(parse_ctx *c, int key, field f, void *user)
     int w;
     double v;
     switch (key) {
-    case 0: return get_num_in(c, f, &z->exposure, -16.0, 16.0, false, false);
-    case 1: return get_num_in(c, f, &z->electrons, 0.0, 1e7, true, false);
-    case 2: return get_num_in(c, f, &z->full_well, 0.0, 1e7, true, false);
-    case 3: return get_num_in(c, f, &z->read_noise, 0.0, 1e4, false, false);
-    case 4: return get_num_in(c, f, &z->gain, 0.0, 1e4, true, false);
-    case 5:
-        if (!get_word(c, f, tone_names, &w)) return false;
+    case SK_SENSOR_EXPOSURE: return read_num(c, key, f, &z->exposure);
+    case SK_SENSOR_ELECTRONS: return read_num(c, key, f, &z->electrons);
+    case SK_SENSOR_FULL_WELL: return read_num(c, key, f, &z->full_well);
+    case SK_SENSOR_READ_NOISE: return read_num(c, key, f, &z->read_noise);
+    case SK_SENSOR_GAIN: return read_num(c, key, f, &z->gain);
+    case SK_SENSOR_TONE:
+        if (!read_word(c, key, f, &w)) return false;
         z->tone = (scene_tone)w;
         return true;
-    case 6: return get_int(c, f, &z->quality, 1, 100);
-    case 7:
-        if (!get_num_in(c, f, &v, 0.0, 2147483647.0, false, false)) return false;
+    case SK_SENSOR_QUALITY: return read_int(c, key, f, &z->quality);
+    case SK_SENSOR_SEED:
+        if (!read_num(c, key, f, &v)) return false;
         if (v != floor(v)) {
             fail_at(c, f.pos, "%s: expected a whole number, got %g", f.name, v);
             return false;
         }
         z->seed = (uint64_t)v;
         return true;
-    case 8:
-        if (!get_word(c, f, bool_words, &w)) return false;
+    case SK_SENSOR_NOISE:
+        if (!read_word(c, key, f, &w)) return false;
         z->noise = w;
         return true;
     }
@@ -480,42 +512,40 @@ static bool camera_pair(parse_ctx *c, int key, field f, void *user)
 {
     camera_user *u = user;
     scene_camera *cam = u->cam;
-    double deg;
     int w;
     switch (key) {
-    case 0: cam->eye_given = 1; return get_point(c, f, &cam->eye);
-    case 1: cam->look_at_given = 1; return get_point(c, f, &cam->look_at);
-    case 2: cam->up_given = 1; return get_point(c, f, &cam->up);
-    case 3:
-        if (!get_num_in(c, f, &deg, SCENE_MIN_FOV, SCENE_MAX_FOV, false, false)) return false;
-        cam->fov = deg * DEG;
+    case SK_CAMERA_EYE: cam->eye_given = 1; return read_vec3(c, key, f, &cam->eye);
+    case SK_CAMERA_LOOK_AT: cam->look_at_given = 1; return read_vec3(c, key, f, &cam->look_at);
+    case SK_CAMERA_UP: cam->up_given = 1; return read_vec3(c, key, f, &cam->up);
+    case SK_CAMERA_FOV:
+        if (!read_num(c, key, f, &cam->fov)) return false;
         cam->fov_given = 1;
         return true;
-    case 4: return get_int(c, f, &cam->width, 1, SCENE_MAX_SIZE);
-    case 5: return get_int(c, f, &cam->height, 1, SCENE_MAX_SIZE);
-    case 6: return get_abs(c, f, &cam->shutter_open, SCENE_MAX_TIME, "s");
-    case 7:
+    case SK_CAMERA_WIDTH: return read_int(c, key, f, &cam->width);
+    case SK_CAMERA_HEIGHT: return read_int(c, key, f, &cam->height);
+    case SK_CAMERA_SHUTTER_OPEN: return read_num(c, key, f, &cam->shutter_open);
+    case SK_CAMERA_SHUTTER:
         u->shutter_given = true;
         u->shutter_pos = f.pos;
-        return get_range(c, f, &cam->shutter, 0.0, SCENE_MAX_TIME, "s");
-    case 8: return get_int(c, f, &cam->spp, 1, SCENE_MAX_SPP);
-    case 9: u->fps_given = true; return get_num_in(c, f, &cam->fps, 0.0, 100000.0, true, false);
-    case 10:
+        return read_num(c, key, f, &cam->shutter);
+    case SK_CAMERA_SPP: return read_int(c, key, f, &cam->spp);
+    case SK_CAMERA_FPS: u->fps_given = true; return read_num(c, key, f, &cam->fps);
+    case SK_CAMERA_SHUTTER_ANGLE:
         u->angle_given = true;
         u->angle_pos = f.pos;
-        return get_num_in(c, f, &cam->shutter_angle, 0.0, 360.0, true, false);
-    case 11:
+        return read_num(c, key, f, &cam->shutter_angle);
+    case SK_CAMERA_SHUTTER_CURVE:
         u->curve_given = true;
         u->curve_pos = f.pos;
         return get_shutter_curve(c, f, &cam->curve);
-    case 12: return walk_map(c, f.node, f.name, f.pos, rolling_keys, rolling_pair, &cam->rolling);
-    case 13:
-        if (!get_word(c, f, preset_names, &w)) return false;
+    case SK_CAMERA_ROLLING_SHUTTER: return walk_sub(c, key, f, rolling_pair, &cam->rolling);
+    case SK_CAMERA_PRESET:
+        if (!read_word(c, key, f, &w)) return false;
         cam->preset = (scene_preset)w;
         return true;
-    case 14:
+    case SK_CAMERA_SENSOR:
         cam->sensor.enabled = 1;
-        return walk_map(c, f.node, f.name, f.pos, sensor_keys, sensor_pair, &cam->sensor);
+        return walk_sub(c, key, f, sensor_pair, &cam->sensor);
     }
     return false;
 }
@@ -552,37 +582,29 @@ static bool camera_check(parse_ctx *c, camera_user *u)
     return true;
 }
 
-static const char *const light_keys[] = {"center", "size", "radiance", NULL};
-
 static bool light_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_light *l = user;
     double v[2];
     switch (key) {
-    case 0: return get_point(c, f, &l->center);
-    case 1:
+    case SK_LIGHT_CENTER: return read_vec3(c, key, f, &l->center);
+    case SK_LIGHT_SIZE:
         if (get_vec(c, f, v, 2, 0) != 2) return false;
         if (!(v[0] > 0 && v[1] > 0)) {
             fail_at(c, f.pos, "%s: both sides must be greater than 0", f.name);
             return false;
         }
-        if (v[0] > SCENE_MAX_LIGHT_SIZE || v[1] > SCENE_MAX_LIGHT_SIZE) {
-            fail_at(c, f.pos, "%s: both sides must be at most %g m", f.name, SCENE_MAX_LIGHT_SIZE);
+        if (v[0] > scene_keys[key].hi || v[1] > scene_keys[key].hi) {
+            fail_at(c, f.pos, "%s: both sides must be at most %g m", f.name, scene_keys[key].hi);
             return false;
         }
         l->size_x = v[0];
         l->size_y = v[1];
         return true;
-    case 2: return get_color(c, f, &l->radiance);
+    case SK_LIGHT_RADIANCE: return read_vec3(c, key, f, &l->radiance);
     }
     return false;
 }
-
-static const char *const table_keys[] = {"kind", "length", "width", "corner_mouth", "side_mouth",
-                                         "corner_angle", "side_angle", "cushion_height", "cushion_width",
-                                         "rail_width", "pocket_depth", "cloth_color", "rail_color", "corner_shelf",
-                                         "side_shelf", "corner_hole", "side_hole", NULL};
-static const char *const hole_keys[] = {"radius", "setback", NULL};
 
 /* A pocket's hole: its radius and its setback, the shelf from the mouth line to the hole's edge
  * (the very value of table.corner_shelf / side_shelf). */
@@ -593,82 +615,47 @@ typedef struct {
 static bool hole_pair(parse_ctx *c, int key, field f, void *user)
 {
     hole_user *h = user;
-    if (key == 0) return get_num_in(c, f, h->radius, 0.0, TABLE_HOLE_MAX, true, false);
-    return get_num_in(c, f, h->setback, 0.0, TABLE_SHELF_MAX, false, false);
+    return read_num(c, key, f, key == SK_HOLE_RADIUS ? h->radius : h->setback);
 }
 
-/* table.corner_hole / table.side_hole: {radius: M, setback: M} (either may be left out);
- * table_build() also needs the hole to take in the jaws' back ends. */
-static bool get_hole(parse_ctx *c, field f, double *radius, double *setback)
+/* The hole of table.corner_hole or table.side_hole (key); table_build() also needs the hole to
+ * take in the jaws' back ends. */
+static hole_user table_hole(scene_table *t, int key)
 {
-    hole_user h = {radius, setback};
-    return walk_map(c, f.node, f.name, f.pos, hole_keys, hole_pair, &h);
+    return key == SK_TABLE_CORNER_HOLE ? (hole_user){&t->corner_hole, &t->corner_shelf}
+                                       : (hole_user){&t->side_hole, &t->side_shelf};
 }
-static const char *const table_kinds[] = {"pool", "cloth", NULL};
 
 static bool table_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_table *t = user;
     int k;
-    double deg;
+    hole_user h;
     switch (key) {
-    case 0:
-        if (!get_word(c, f, table_kinds, &k)) return false;
+    case SK_TABLE_KIND:
+        if (!read_word(c, key, f, &k)) return false;
         t->kind = (scene_table_kind)k;
         return true;
-    case 1: return get_range(c, f, &t->length, SCENE_MIN_TABLE, SCENE_MAX_TABLE, "m");
-    case 2: return get_range(c, f, &t->width, SCENE_MIN_TABLE, SCENE_MAX_TABLE, "m");
-    case 3: return get_range(c, f, &t->corner_mouth, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
-    case 4: return get_range(c, f, &t->side_mouth, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
-    case 5:
-        if (!get_num_in(c, f, &deg, 90.0, 180.0, true, true)) return false;
-        t->corner_angle = deg * DEG;
-        return true;
-    case 6:
-        if (!get_num_in(c, f, &deg, 90.0, 180.0, true, true)) return false;
-        t->side_angle = deg * DEG;
-        return true;
-    case 7: return get_range(c, f, &t->cushion_height, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
-    case 8: return get_range(c, f, &t->cushion_width, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
-    case 9: return get_range(c, f, &t->rail_width, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
-    case 10: return get_range(c, f, &t->pocket_depth, DBL_MIN, SCENE_MAX_TABLE_PART, "m");
-    case 11: return get_albedo(c, f, &t->cloth_color);
-    case 12: return get_albedo(c, f, &t->rail_color);
+    case SK_TABLE_LENGTH: return read_num(c, key, f, &t->length);
+    case SK_TABLE_WIDTH: return read_num(c, key, f, &t->width);
+    case SK_TABLE_CORNER_MOUTH: return read_num(c, key, f, &t->corner_mouth);
+    case SK_TABLE_SIDE_MOUTH: return read_num(c, key, f, &t->side_mouth);
+    case SK_TABLE_CORNER_ANGLE: return read_num(c, key, f, &t->corner_angle);
+    case SK_TABLE_SIDE_ANGLE: return read_num(c, key, f, &t->side_angle);
+    case SK_TABLE_CUSHION_HEIGHT: return read_num(c, key, f, &t->cushion_height);
+    case SK_TABLE_CUSHION_WIDTH: return read_num(c, key, f, &t->cushion_width);
+    case SK_TABLE_RAIL_WIDTH: return read_num(c, key, f, &t->rail_width);
+    case SK_TABLE_POCKET_DEPTH: return read_num(c, key, f, &t->pocket_depth);
+    case SK_TABLE_CLOTH_COLOR: return read_vec3(c, key, f, &t->cloth_color);
+    case SK_TABLE_RAIL_COLOR: return read_vec3(c, key, f, &t->rail_color);
     /* shelves: 0 (the ball drops at the mouth line) to 2.5 in, just beyond WPA's deepest corner
      * shelf (2 1/4 in); table_build() also needs the drop edge in front of the jaws' back ends */
-    case 13: return get_num_in(c, f, &t->corner_shelf, 0.0, TABLE_SHELF_MAX, false, false);
-    case 14: return get_num_in(c, f, &t->side_shelf, 0.0, TABLE_SHELF_MAX, false, false);
-    case 15: return get_hole(c, f, &t->corner_hole, &t->corner_shelf);
-    case 16: return get_hole(c, f, &t->side_hole, &t->side_shelf);
+    case SK_TABLE_CORNER_SHELF: return read_num(c, key, f, &t->corner_shelf);
+    case SK_TABLE_SIDE_SHELF: return read_num(c, key, f, &t->side_shelf);
+    case SK_TABLE_CORNER_HOLE:
+    case SK_TABLE_SIDE_HOLE: h = table_hole(t, key); return walk_sub(c, key, f, hole_pair, &h);
     }
     return false;
-}
-
-static const char *const physics_keys[] = {"g", "mass", "mu_slide", "mu_roll", "spin_decel", "e_ball",
-                                           "mu_ball", "e_cushion", "mu_cushion", "e_table",
-                                           "ball_friction", "ball_friction_fit", "cushion_model", "e_mathavan",
-                                           "mu_mathavan", NULL};
-static const char *const cushion_models[] = {"han", "mathavan", NULL};
-
-/* physics.cushion_model: `han` (Han 2005, e_cushion, mu_cushion) or `mathavan` (Mathavan et al.
- * 2010, e_mathavan, mu_mathavan; Han above SCENE_MATHAVAN_VMAX). */
-static bool get_cushion_model(parse_ctx *c, field f, scene_physics *p)
-{
-    int k;
-    if (!get_word(c, f, cushion_models, &k)) return false;
-    p->cushion_model = k;
-    return true;
-}
-static const char *const ball_friction_models[] = {"speed", "constant", NULL};
-
-/* physics.ball_friction: the ball–ball friction model, `speed` (mu from the slip speed, the
- * default) or `constant` (physics.mu_ball). */
-static bool get_ball_friction(parse_ctx *c, field f, scene_physics *p)
-{
-    int k;
-    if (!get_word(c, f, ball_friction_models, &k)) return false;
-    p->ball_friction = k;
-    return true;
 }
 
 /* physics.ball_friction_fit: [a, b, c] of mu(v) = a + b exp(-c v): a, b >= 0 with a + b (the
@@ -696,27 +683,27 @@ static bool physics_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_physics *p = user;
     switch (key) {
-    case 0: return get_range(c, f, &p->g, SCENE_MIN_G, SCENE_MAX_G, "m/s^2");
-    case 1: return get_range(c, f, &p->mass, SCENE_MIN_MASS, SCENE_MAX_MASS, "kg");
-    case 2: return get_range(c, f, &p->mu_slide, 0.0, SCENE_MAX_MU, "");
-    case 3: return get_range(c, f, &p->mu_roll, 0.0, SCENE_MAX_MU, "");
-    case 4: return get_range(c, f, &p->spin_decel, 0.0, SCENE_MAX_SPIN_DECEL, "rad/s^2");
-    case 5: return get_num_in(c, f, &p->e_ball, 0.0, 1.0, false, false);
-    case 6: return get_range(c, f, &p->mu_ball, 0.0, SCENE_MAX_MU, "");
-    case 7: return get_num_in(c, f, &p->e_cushion, 0.0, 1.0, false, false);
-    case 8: return get_range(c, f, &p->mu_cushion, 0.0, SCENE_MAX_MU, "");
-    case 9: return get_num_in(c, f, &p->e_table, 0.0, 1.0, false, false);
-    case 10: return get_ball_friction(c, f, p);
-    case 11: return get_ball_friction_fit(c, f, p);
-    case 12: return get_cushion_model(c, f, p);
-    case 13: return get_num_in(c, f, &p->e_mathavan, 0.0, 1.0, false, false);
-    case 14: return get_range(c, f, &p->mu_mathavan, 0.0, SCENE_MAX_MU, "");
+    case SK_PHYSICS_G: return read_num(c, key, f, &p->g);
+    case SK_PHYSICS_MASS: return read_num(c, key, f, &p->mass);
+    case SK_PHYSICS_MU_SLIDE: return read_num(c, key, f, &p->mu_slide);
+    case SK_PHYSICS_MU_ROLL: return read_num(c, key, f, &p->mu_roll);
+    case SK_PHYSICS_SPIN_DECEL: return read_num(c, key, f, &p->spin_decel);
+    case SK_PHYSICS_E_BALL: return read_num(c, key, f, &p->e_ball);
+    case SK_PHYSICS_MU_BALL: return read_num(c, key, f, &p->mu_ball);
+    case SK_PHYSICS_E_CUSHION: return read_num(c, key, f, &p->e_cushion);
+    case SK_PHYSICS_MU_CUSHION: return read_num(c, key, f, &p->mu_cushion);
+    case SK_PHYSICS_E_TABLE: return read_num(c, key, f, &p->e_table);
+    /* the ball–ball friction model, `speed` (mu from the slip speed) or `constant` (mu_ball) */
+    case SK_PHYSICS_BALL_FRICTION: return read_word(c, key, f, &p->ball_friction);
+    case SK_PHYSICS_BALL_FRICTION_FIT: return get_ball_friction_fit(c, f, p);
+    /* `han` (Han 2005, e_cushion, mu_cushion) or `mathavan` (Mathavan et al. 2010, e_mathavan,
+     * mu_mathavan; Han above SCENE_MATHAVAN_VMAX) */
+    case SK_PHYSICS_CUSHION_MODEL: return read_word(c, key, f, &p->cushion_model);
+    case SK_PHYSICS_E_MATHAVAN: return read_num(c, key, f, &p->e_mathavan);
+    case SK_PHYSICS_MU_MATHAVAN: return read_num(c, key, f, &p->mu_mathavan);
     }
     return false;
 }
-
-static const char *const rack_keys[] = {"kind", "spot", "gap", "jitter", "seed", NULL};
-static const char *const rack_kinds[] = {"none", "eight", "nine", NULL};
 
 typedef struct {
     scene_rack *rack;
@@ -730,21 +717,21 @@ static bool rack_pair(parse_ctx *c, int key, field f, void *user)
     int k;
     double v[2], seed;
     switch (key) {
-    case 0:
-        if (!get_word(c, f, rack_kinds, &k)) return false;
+    case SK_RACK_KIND:
+        if (!read_word(c, key, f, &k)) return false;
         r->kind = (scene_rack_kind)k;
         return true;
-    case 1:
+    case SK_RACK_SPOT:
         if (get_vec(c, f, v, 2, 0) != 2) return false;
         if (!check_coords(c, f, v, 2, SCENE_MAX_COORD, "m")) return false;
         r->spot_x = v[0];
         r->spot_y = v[1];
         u->spot_given = true;
         return true;
-    case 2: return get_range(c, f, &r->gap, 0.0, SCENE_MAX_GAP, "m");
-    case 3: return get_range(c, f, &r->jitter, 0.0, SCENE_MAX_JITTER, "m");
-    case 4:
-        if (!get_num_in(c, f, &seed, 0.0, 9007199254740992.0, false, false)) return false;
+    case SK_RACK_GAP: return read_num(c, key, f, &r->gap);
+    case SK_RACK_JITTER: return read_num(c, key, f, &r->jitter);
+    case SK_RACK_SEED:
+        if (!read_num(c, key, f, &seed)) return false;
         if (seed != floor(seed)) {
             fail_at(c, f.pos, "%s: expected a whole number", f.name);
             return false;
@@ -754,9 +741,6 @@ static bool rack_pair(parse_ctx *c, int key, field f, void *user)
     }
     return false;
 }
-
-static const char *const shot_keys[] = {"ball", "t", "speed", "aim", "side", "follow", "elevation", "cue", NULL};
-static const char *const cue_keys[] = {"speed", "aim", "elevation", "a", "b", "mass", "end_mass", "tip_e", NULL};
 
 void scene_cue_defaults(scene_cue *cu)
 {
@@ -768,37 +752,51 @@ void scene_cue_defaults(scene_cue *cu)
 static bool cue_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_cue *cu = user;
-    double deg;
     switch (key) {
-    case 0: return get_range(c, f, &cu->speed, 0.0, SCENE_MAX_CUE_SPEED, "m/s");
-    case 1:
-        if (!get_abs(c, f, &deg, SCENE_MAX_ANGLE, "degrees")) return false;
-        cu->aim = deg * DEG;
-        return true;
-    case 2:
-        if (!get_num_in(c, f, &deg, 0.0, 90.0, false, true)) return false;
-        cu->elevation = deg * DEG;
-        return true;
-    case 3: return get_num_in(c, f, &cu->a, -SCENE_CUE_MISCUE, SCENE_CUE_MISCUE, false, false);
-    case 4: return get_num_in(c, f, &cu->b, -SCENE_CUE_MISCUE, SCENE_CUE_MISCUE, false, false);
-    case 5: return get_range(c, f, &cu->mass, SCENE_CUE_MIN_MASS, SCENE_CUE_MAX_MASS, "kg");
-    case 6: return get_num_in(c, f, &cu->end_mass, 0.0, SCENE_CUE_MAX_END_MASS, true, false);
-    case 7: return get_num_in(c, f, &cu->tip_e, 0.0, 1.0, false, false);
+    case SK_CUE_SPEED: return read_num(c, key, f, &cu->speed);
+    case SK_CUE_AIM: return read_num(c, key, f, &cu->aim);
+    case SK_CUE_ELEVATION: return read_num(c, key, f, &cu->elevation);
+    case SK_CUE_A: return read_num(c, key, f, &cu->a);
+    case SK_CUE_B: return read_num(c, key, f, &cu->b);
+    case SK_CUE_MASS: return read_num(c, key, f, &cu->mass);
+    case SK_CUE_END_MASS: return read_num(c, key, f, &cu->end_mass);
+    case SK_CUE_TIP_E: return read_num(c, key, f, &cu->tip_e);
     }
     return false;
 }
 
-/* shot.cue: {speed, aim, elevation, a, b, mass, end_mass, tip_e}; the tip inside the miscue limit
- * (a² + b² at most SCENE_CUE_MISCUE², Alciatore) — beyond it the tip slips off: bad input. */
+/* The tip inside the miscue limit (a² + b² at most SCENE_CUE_MISCUE², Alciatore) — beyond it
+ * the tip slips off: bad input. name and pos: of shot.cue. */
+static bool cue_check(parse_ctx *c, const scene_cue *cu, const char *name, scene_pos pos)
+{
+    if (cu->a * cu->a + cu->b * cu->b > SCENE_CUE_MISCUE * SCENE_CUE_MISCUE) {
+        fail_at(c, pos, "%s: the tip offset (a %g, b %g) lies %.3g ball radii from the centre, beyond the miscue limit %g",
+                name, cu->a, cu->b, sqrt(cu->a * cu->a + cu->b * cu->b), SCENE_CUE_MISCUE);
+        return false;
+    }
+    return true;
+}
+
+/* shot.cue: {speed, aim, elevation, a, b, mass, end_mass, tip_e}, over the cue's defaults. */
 static bool get_cue(parse_ctx *c, field f, scene_cue *cu)
 {
     scene_cue_defaults(cu);
     cu->present = 1;
     cu->pos = f.pos;
-    if (!walk_map(c, f.node, f.name, f.pos, cue_keys, cue_pair, cu)) return false;
-    if (cu->a * cu->a + cu->b * cu->b > SCENE_CUE_MISCUE * SCENE_CUE_MISCUE) {
-        fail_at(c, f.pos, "%s: the tip offset (a %g, b %g) lies %.3g ball radii from the centre, beyond the miscue limit %g",
-                f.name, cu->a, cu->b, sqrt(cu->a * cu->a + cu->b * cu->b), SCENE_CUE_MISCUE);
+    return walk_sub(c, SK_SHOT_CUE, f, cue_pair, cu) && cue_check(c, cu, f.name, f.pos);
+}
+
+/* scene_shot.given: a bit per key of the shot section, by its place in the section's run. */
+#define SHOT_BIT(id) (1u << ((id) - SK_SHOT_BALL))
+#define SHOT_PLAIN (SHOT_BIT(SK_SHOT_SPEED) | SHOT_BIT(SK_SHOT_AIM) | SHOT_BIT(SK_SHOT_SIDE) | SHOT_BIT(SK_SHOT_FOLLOW) | \
+                    SHOT_BIT(SK_SHOT_ELEVATION))
+
+/* Key `key` of the shot given: a cue strike takes none of speed, aim, side, follow, elevation. */
+static bool shot_given(parse_ctx *c, scene_shot *s, int key, scene_pos pos)
+{
+    s->given |= SHOT_BIT(key);
+    if ((s->given & SHOT_BIT(SK_SHOT_CUE)) && (s->given & SHOT_PLAIN)) {
+        fail_at(c, pos, "shot: give either shot.cue or speed, aim, side, follow and elevation, not both");
         return false;
     }
     return true;
@@ -807,46 +805,31 @@ static bool get_cue(parse_ctx *c, field f, scene_cue *cu)
 static bool shot_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_shot *s = user;
-    double deg;
-    s->given |= 1u << key;
-    if ((s->given & (1u << 7)) && (s->given & 0x7cu)) {
-        fail_at(c, f.pos, "shot: give either shot.cue or speed, aim, side, follow and elevation, not both");
-        return false;
-    }
+    if (!shot_given(c, s, key, f.pos)) return false;
     switch (key) {
-    case 0: return get_int(c, f, &s->ball, 0, 15);
-    case 1: return get_range(c, f, &s->t, 0.0, SCENE_MAX_TIME, "s"); /* the world starts at t = 0 */
-    case 2: return get_range(c, f, &s->speed, 0.0, SCENE_MAX_SPEED, "m/s");
-    case 3:
-        if (!get_abs(c, f, &deg, SCENE_MAX_ANGLE, "degrees")) return false;
-        s->aim = deg * DEG;
-        return true;
-    case 4: return get_num_in(c, f, &s->side, -1.0, 1.0, false, false);
-    case 5: return get_num_in(c, f, &s->follow, -1.0, 1.0, false, false);
-    case 6:
-        if (!get_num_in(c, f, &deg, 0.0, 90.0, false, true)) return false;
-        s->elevation = deg * DEG;
-        return true;
-    case 7: return get_cue(c, f, &s->cue);
+    case SK_SHOT_BALL: return read_int(c, key, f, &s->ball);
+    case SK_SHOT_T: return read_num(c, key, f, &s->t);
+    case SK_SHOT_SPEED: return read_num(c, key, f, &s->speed);
+    case SK_SHOT_AIM: return read_num(c, key, f, &s->aim);
+    case SK_SHOT_SIDE: return read_num(c, key, f, &s->side);
+    case SK_SHOT_FOLLOW: return read_num(c, key, f, &s->follow);
+    case SK_SHOT_ELEVATION: return read_num(c, key, f, &s->elevation);
+    case SK_SHOT_CUE: return get_cue(c, f, &s->cue);
     }
     return false;
 }
-
-static const char *const sim_keys[] = {"until", "keyframe_tolerance", NULL};
 
 static bool sim_pair(parse_ctx *c, int key, field f, void *user)
 {
     scene_sim *s = user;
     switch (key) {
-    case 0: return get_range(c, f, &s->until, 0.0, SCENE_MAX_TIME, "s");
-    case 1: return get_range(c, f, &s->keyframe_tolerance, SCENE_MIN_KEY_TOL, SCENE_MAX_KEY_TOL, "m");
+    case SK_SIM_UNTIL: return read_num(c, key, f, &s->until);
+    case SK_SIM_KEYFRAME_TOLERANCE: return read_num(c, key, f, &s->keyframe_tolerance);
     }
     return false;
 }
 
 /* orientation: {axis: [x, y, z], angle: degrees} */
-static const char *const orient_keys[] = {"axis", "angle", NULL};
-
 typedef struct {
     vec3 axis;
     double angle;
@@ -858,20 +841,20 @@ static bool orient_pair(parse_ctx *c, int key, field f, void *user)
 {
     orient_user *o = user;
     switch (key) {
-    case 0:
-        if (!get_point(c, f, &o->axis)) return false;
+    case SK_ORIENT_AXIS:
+        if (!read_vec3(c, key, f, &o->axis)) return false;
         o->has_axis = true;
         o->axis_pos = f.pos;
         return true;
-    case 1: return get_abs(c, f, &o->angle, SCENE_MAX_ANGLE, "degrees");
+    case SK_ORIENT_ANGLE: return read_num(c, key, f, &o->angle);
     }
     return false;
 }
 
-static bool get_orientation(parse_ctx *c, field f, quat *q)
+static bool get_orientation(parse_ctx *c, int key, field f, quat *q)
 {
     orient_user o = {v3(0, 0, 1), 0.0, false, f.pos};
-    if (!walk_map(c, f.node, f.name, f.pos, orient_keys, orient_pair, &o)) return false;
+    if (!walk_sub(c, key, f, orient_pair, &o)) return false;
     if (o.has_axis && v3_len(o.axis) < 1e-12) {
         fail_at(c, o.axis_pos, "%s.axis: must not be the zero vector", f.name);
         return false;
@@ -897,8 +880,6 @@ static bool get_centre(parse_ctx *c, field f, centre *out)
     return true;
 }
 
-static const char *const key_keys[] = {"t", "at", "orientation", NULL};
-
 typedef struct {
     scene_key key;
     centre at;
@@ -909,20 +890,18 @@ static bool key_pair(parse_ctx *c, int key, field f, void *user)
 {
     key_user *k = user;
     switch (key) {
-    case 0:
+    case SK_KEYFRAME_T:
         k->has_t = true;
-        return get_abs(c, f, &k->key.t, SCENE_MAX_TIME, "s");
-    case 1:
+        return read_num(c, key, f, &k->key.t);
+    case SK_KEYFRAME_AT:
         k->has_at = true;
         return get_centre(c, f, &k->at);
-    case 2:
+    case SK_KEYFRAME_ORIENTATION:
         k->has_q = true;
-        return get_orientation(c, f, &k->key.q);
+        return get_orientation(c, key, f, &k->key.q);
     }
     return false;
 }
-
-static const char *const ball_keys[] = {"number", "radius", "at", "orientation", "keyframes", NULL};
 
 typedef struct {
     scene_ball *ball;
@@ -938,17 +917,17 @@ static bool ball_pair(parse_ctx *c, int key, field f, void *user)
 {
     ball_user *b = user;
     switch (key) {
-    case 0:
+    case SK_BALL_NUMBER:
         b->has_number = true;
-        return get_int(c, f, &b->ball->number, 0, 15);
-    case 1: return get_range(c, f, &b->ball->radius, SCENE_MIN_RADIUS, SCENE_MAX_RADIUS, "m");
-    case 2:
+        return read_int(c, key, f, &b->ball->number);
+    case SK_BALL_RADIUS: return read_num(c, key, f, &b->ball->radius);
+    case SK_BALL_AT:
         b->has_at = true;
         return get_centre(c, f, &b->at);
-    case 3:
+    case SK_BALL_ORIENTATION:
         b->has_q = true;
-        return get_orientation(c, f, &b->q);
-    case 4:
+        return get_orientation(c, key, f, &b->q);
+    case SK_BALL_KEYFRAMES:
         if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE || fy_node_sequence_item_count(f.node) < 1) {
             fail_at(c, f.pos, "%s: expected a list of at least one {t, at} keyframe", f.name);
             return false;
@@ -972,7 +951,7 @@ static bool parse_ball(parse_ctx *c, struct fy_node *n, scene_pos pos, scene_bal
     ball->radius = SCENE_BALL_RADIUS;
     ball->number = -1;
     ball->pos = node_pos(n, pos);
-    if (!walk_map(c, n, "ball", pos, ball_keys, ball_pair, &u)) return false;
+    if (!walk_map(c, n, "ball", pos, SEC_BALL, ball_pair, &u)) return false;
     if (!u.has_number) {
         fail_at(c, ball->pos, "ball: missing 'number' (0-15)");
         return false;
@@ -1001,7 +980,7 @@ static bool parse_ball(parse_ctx *c, struct fy_node *n, scene_pos pos, scene_bal
         key_user k = {.key = {.q = u.q}};
         char name[48];
         snprintf(name, sizeof name, "ball %d keyframe %d", ball->number, i + 1);
-        if (!walk_map(c, kn, name, kpos, key_keys, key_pair, &k)) return false;
+        if (!walk_map(c, kn, name, kpos, SEC_KEYFRAME, key_pair, &k)) return false;
         if (!k.has_t || !k.has_at) {
             fail_at(c, kpos, "%s: needs both 't' and 'at'", name);
             return false;
@@ -1035,9 +1014,6 @@ static bool camera_axes_ok(parse_ctx *c, const scene_camera *cam)
     return true;
 }
 
-static const char *const top_keys[] = {"camera", "lights", "environment", "table", "physics", "rack",
-                                       "shot", "sim", "balls", NULL};
-
 typedef struct {
     scene *s;
     bool lights_given;
@@ -1049,14 +1025,14 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
     top_user *u = user;
     scene *s = u->s;
     switch (key) {
-    case 0: {
+    case SK_CAMERA: {
         camera_user cu = {.cam = &s->camera};
         s->camera.pos = f.pos;
-        if (!walk_map(c, f.node, "camera", f.pos, camera_keys, camera_pair, &cu) || !camera_check(c, &cu))
+        if (!walk_map(c, f.node, "camera", f.pos, SEC_CAMERA, camera_pair, &cu) || !camera_check(c, &cu))
             return false;
         return s->camera.preset != SCENE_PRESET_NONE || camera_axes_ok(c, &s->camera);
     }
-    case 1: {
+    case SK_LIGHTS: {
         if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
             fail_at(c, f.pos, "lights: expected a list of lights");
             return false;
@@ -1072,27 +1048,27 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
         while ((ln = fy_node_sequence_iterate(f.node, &it)) != NULL) {
             scene_light *l = &s->lights[s->nlights];
             *l = (scene_light){v3(0, 0, 1.6), 1.2, 0.6, v3(12, 12, 11.5)};
-            if (!walk_map(c, ln, "light", node_pos(ln, f.pos), light_keys, light_pair, l)) return false;
+            if (!walk_map(c, ln, "light", node_pos(ln, f.pos), SEC_LIGHT, light_pair, l)) return false;
             s->nlights++;
         }
         u->lights_given = true;
         return true;
     }
-    case 2: return get_color(c, f, &s->environment);
-    case 3:
+    case SK_ENVIRONMENT: return read_vec3(c, key, f, &s->environment);
+    case SK_TABLE:
         s->table.pos = f.pos;
-        return walk_map(c, f.node, "table", f.pos, table_keys, table_pair, &s->table);
-    case 4: return walk_map(c, f.node, "physics", f.pos, physics_keys, physics_pair, &s->physics);
-    case 5:
+        return walk_map(c, f.node, "table", f.pos, SEC_TABLE, table_pair, &s->table);
+    case SK_PHYSICS: return walk_map(c, f.node, "physics", f.pos, SEC_PHYSICS, physics_pair, &s->physics);
+    case SK_RACK:
         s->rack.pos = f.pos;
         u->rack.rack = &s->rack;
-        return walk_map(c, f.node, "rack", f.pos, rack_keys, rack_pair, &u->rack);
-    case 6:
+        return walk_map(c, f.node, "rack", f.pos, SEC_RACK, rack_pair, &u->rack);
+    case SK_SHOT:
         s->shot.present = 1;
         s->shot.pos = f.pos;
-        return walk_map(c, f.node, "shot", f.pos, shot_keys, shot_pair, &s->shot);
-    case 7: return walk_map(c, f.node, "sim", f.pos, sim_keys, sim_pair, &s->sim);
-    case 8: {
+        return walk_map(c, f.node, "shot", f.pos, SEC_SHOT, shot_pair, &s->shot);
+    case SK_SIM: return walk_map(c, f.node, "sim", f.pos, SEC_SIM, sim_pair, &s->sim);
+    case SK_BALLS: {
         if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
             fail_at(c, f.pos, "balls: expected a list of balls");
             return false;
@@ -1494,7 +1470,7 @@ int scene_load_string(const char *text, size_t len, const char *name, scene *s, 
     struct fy_node *root = y.doc ? fy_document_root(y.doc) : NULL;
     top_user u = {.s = s};
     /* no document, or an empty one: a scene of defaults */
-    bool ok = root ? walk_map(&c, root, "scene", (scene_pos){1, 1}, top_keys, top_pair, &u) : true;
+    bool ok = root ? walk_map(&c, root, "scene", (scene_pos){1, 1}, SEC_SCENE, top_pair, &u) : true;
     if (ok) ok = finish_scene(&c, s, u.rack.spot_given);
     yaml_close(&y);
     return load_result(&c, s, ok, name, err, errlen);
@@ -1532,17 +1508,17 @@ static bool base_pair(parse_ctx *c, int key, field f, void *user)
 {
     base_user *u = user;
     scene_base *b = u->b;
-    if (key == 0) { /* the camera, without the checks that need the job's values too */
+    if (key == SK_CAMERA) { /* the camera, without the checks that need the job's values too */
         camera_user cu = {.cam = &b->raw.camera};
         b->raw.camera.pos = f.pos;
-        if (!walk_map(c, f.node, "camera", f.pos, camera_keys, camera_pair, &cu)) return false;
+        if (!walk_map(c, f.node, "camera", f.pos, SEC_CAMERA, camera_pair, &cu)) return false;
         b->shutter_given = cu.shutter_given, b->fps_given = cu.fps_given;
         b->angle_given = cu.angle_given, b->curve_given = cu.curve_given;
         b->shutter_pos = cu.shutter_pos, b->angle_pos = cu.angle_pos, b->curve_pos = cu.curve_pos;
         return true;
     }
     if (!top_pair(c, key, f, &u->top)) return false;
-    if (key == 8) {
+    if (key == SK_BALLS) {
         void *it = NULL;
         struct fy_node *bn;
         int i = 0;
@@ -1590,7 +1566,7 @@ int scene_base_load(const char *text, size_t len, const char *name, scene_base *
     bool ok = true;
     if (root) {
         base_user u = {.b = b, .top = {.s = &b->raw}};
-        ok = walk_map(&c, root, "scene", (scene_pos){1, 1}, top_keys, base_pair, &u);
+        ok = walk_map(&c, root, "scene", (scene_pos){1, 1}, SEC_SCENE, base_pair, &u);
         b->spot_given = u.top.rack.spot_given;
         if (!ok && !c.failed) snprintf(err, errlen, "%s: %s", name, c.nomem ? "out of memory" : "could not be read");
     }
@@ -1612,21 +1588,15 @@ int scene_base_load(const char *text, size_t len, const char *name, scene_base *
     return 0;
 }
 
-/* What a dotted key is to scene_base_apply. */
+/* What a dotted key is to scene_base_apply: its key in the table, the mapping key it lies under
+ * (a section's key for a top-level section's keys: SK_CAMERA; SK_CAMERA_SENSOR,
+ * SK_TABLE_CORNER_HOLE, SK_SHOT_CUE ... one level down), and for balls.N.KEY the ball. */
 typedef struct {
-    int section;  /* index in top_keys: 0 camera, 3 table, 4 physics, 5 rack, 6 shot, 7 sim, 8 balls */
-    int sub;      /* camera: 12 rolling_shutter.KEY, 14 sensor.KEY, else -1 */
-    int key;      /* index in the (sub)section's key list */
-    int ball;     /* balls: the listed ball */
-    int comp;     /* balls.N.at.K: K, else -1 */
+    int id;   /* the key set (scene_keys[id].doors has SCENE_DOOR_BASE) */
+    int via;  /* the mapping key it lies in, -1 at the top level */
+    int ball; /* balls: the listed ball */
+    int comp; /* balls.N.at.K: K, else -1 */
 } base_key;
-
-static int key_index(const char *const *keys, const char *k, size_t len)
-{
-    for (int i = 0; keys[i]; i++)
-        if (strlen(keys[i]) == len && memcmp(keys[i], k, len) == 0) return i;
-    return -1;
-}
 
 /* A whole number of at most 4 digits, or -1. */
 static int small_index(const char *k, size_t len)
@@ -1640,6 +1610,9 @@ static int small_index(const char *k, size_t len)
     return v;
 }
 
+/* The key a dotted path names, walked down the key table's mappings: every part but the last a
+ * mapping key, the last one a key the base may set (SCENE_DOOR_BASE: a plain value or a flow
+ * list; a mapping or a list of mappings is for the YAML). */
 static bool base_resolve(const scene_base *b, const char *key, base_key *k)
 {
     const char *part[5];
@@ -1656,39 +1629,28 @@ static bool base_resolve(const scene_base *b, const char *key, base_key *k)
         }
         p = dot + 1;
     }
-    *k = (base_key){.section = key_index(top_keys, part[0], plen[0]), .sub = -1, .key = -1, .ball = -1, .comp = -1};
-    if (n < 2) return false;
-    switch (k->section) {
-    case 0:
-        k->key = key_index(camera_keys, part[1], plen[1]);
-        if (k->key == 12 || k->key == 14) {
-            if (n != 3) return false;
-            k->sub = k->key;
-            k->key = key_index(k->sub == 12 ? rolling_keys : sensor_keys, part[2], plen[2]);
-            return k->key >= 0;
-        }
-        return n == 2 && k->key >= 0 && k->key != 11; /* shutter_curve: a mapping or a list of points */
-    case 3: /* corner_hole, side_hole: mappings */
-        k->key = key_index(table_keys, part[1], plen[1]);
-        return n == 2 && k->key >= 0 && k->key != 15 && k->key != 16;
-    case 4: k->key = key_index(physics_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
-    case 5: k->key = key_index(rack_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
-    case 6: /* shot.cue: a mapping */
-        k->key = key_index(shot_keys, part[1], plen[1]);
-        return n == 2 && k->key >= 0 && k->key != 7;
-    case 7: k->key = key_index(sim_keys, part[1], plen[1]); return n == 2 && k->key >= 0;
-    case 8:
+    *k = (base_key){.id = scene_key_find(SEC_SCENE, part[0], plen[0]), .via = -1, .ball = -1, .comp = -1};
+    if (k->id < 0) return false;
+    if (k->id == SK_BALLS) {
         /* balls.N.radius, balls.N.at, balls.N.at.K of a ball placed with `at:` */
+        if (n < 3) return false;
         k->ball = small_index(part[1], plen[1]);
-        if (k->ball < 0 || k->ball >= b->nlisted || b->at_len[k->ball] == 0 || n < 3) return false;
-        k->key = key_index(ball_keys, part[2], plen[2]);
-        if (k->key == 1) return n == 3;
-        if (k->key != 2) return false;
+        if (k->ball < 0 || k->ball >= b->nlisted || b->at_len[k->ball] == 0) return false;
+        k->via = SK_BALLS;
+        k->id = scene_key_find(SEC_BALL, part[2], plen[2]);
+        if (k->id == SK_BALL_RADIUS) return n == 3;
+        if (k->id != SK_BALL_AT) return false;
         if (n == 3) return true;
         k->comp = small_index(part[3], plen[3]);
         return k->comp >= 0 && k->comp < b->at_len[k->ball];
     }
-    return false;
+    for (int i = 1; i < n; i++) {
+        if (scene_keys[k->id].check != SCENE_CHECK_MAP) return false;
+        k->via = k->id;
+        k->id = scene_key_find(scene_keys[k->id].sub, part[i], plen[i]);
+        if (k->id < 0) return false;
+    }
+    return (scene_keys[k->id].doors & SCENE_DOOR_BASE) != 0;
 }
 
 /* A plain scalar the YAML parser reads as the same text it is: a word or a number. */
@@ -1795,41 +1757,48 @@ typedef struct {
     bool touched;
 } base_centre;
 
-static bool base_set(parse_ctx *c, const base_key *k, struct fy_node *v, const char *text, scene *s, camera_user *cu,
-                     rack_user *ru, base_centre *at)
+/* What a job's values set that needs a check after all of them (as the walk checks it when its
+ * mapping ends). */
+typedef struct {
+    bool cue; /* a shot.cue key: the miscue limit */
+} base_after;
+
+static bool base_set(parse_ctx *c, const base_key *k, const char *key, struct fy_node *v, const char *text, scene *s,
+                     camera_user *cu, rack_user *ru, base_centre *at, base_after *after)
 {
     char name[96];
     field f = {v, name, node_pos(v, (scene_pos){1, 1}), v ? NULL : text, v ? 0 : strlen(text)};
-    switch (k->section) {
-    case 0:
-        if (k->sub == 12) {
-            snprintf(name, sizeof name, "camera.rolling_shutter.%s", rolling_keys[k->key]);
-            return rolling_pair(c, k->key, f, &s->camera.rolling);
-        }
-        if (k->sub == 14) {
-            snprintf(name, sizeof name, "camera.sensor.%s", sensor_keys[k->key]);
-            s->camera.sensor.enabled = 1;
-            return sensor_pair(c, k->key, f, &s->camera.sensor);
-        }
-        snprintf(name, sizeof name, "camera.%s", camera_keys[k->key]);
-        return camera_pair(c, k->key, f, cu);
-    case 3: snprintf(name, sizeof name, "table.%s", table_keys[k->key]); return table_pair(c, k->key, f, &s->table);
-    case 4:
-        snprintf(name, sizeof name, "physics.%s", physics_keys[k->key]);
-        return physics_pair(c, k->key, f, &s->physics);
-    case 5: snprintf(name, sizeof name, "rack.%s", rack_keys[k->key]); return rack_pair(c, k->key, f, ru);
-    case 6:
-        snprintf(name, sizeof name, "shot.%s", shot_keys[k->key]);
+    /* the name the walk gives the value: the dotted key ("scene.environment" at the top) */
+    snprintf(name, sizeof name, "%s%s", k->via < 0 ? "scene." : "", key);
+    hole_user h;
+    switch (scene_keys[k->id].section) {
+    case SEC_SCENE: return top_pair(c, k->id, f, &(top_user){.s = s});
+    case SEC_CAMERA: return camera_pair(c, k->id, f, cu);
+    case SEC_ROLLING: return rolling_pair(c, k->id, f, &s->camera.rolling);
+    case SEC_SENSOR: s->camera.sensor.enabled = 1; return sensor_pair(c, k->id, f, &s->camera.sensor);
+    case SEC_TABLE: return table_pair(c, k->id, f, &s->table);
+    case SEC_HOLE: h = table_hole(&s->table, k->via); return hole_pair(c, k->id, f, &h);
+    case SEC_PHYSICS: return physics_pair(c, k->id, f, &s->physics);
+    case SEC_RACK: return rack_pair(c, k->id, f, ru);
+    case SEC_SHOT: s->shot.present = 1; return shot_pair(c, k->id, f, &s->shot);
+    case SEC_CUE: /* as `shot: {cue: {KEY: value}}` written into the base: over the cue's defaults */
         s->shot.present = 1;
-        return shot_pair(c, k->key, f, &s->shot);
-    case 7: snprintf(name, sizeof name, "sim.%s", sim_keys[k->key]); return sim_pair(c, k->key, f, &s->sim);
-    case 8: {
+        if (!shot_given(c, &s->shot, SK_SHOT_CUE, f.pos)) return false;
+        if (!s->shot.cue.present) {
+            scene_cue_defaults(&s->shot.cue);
+            s->shot.cue.present = 1;
+            s->shot.cue.pos = f.pos;
+        }
+        after->cue = true;
+        return cue_pair(c, k->id, f, &s->shot.cue);
+    case SEC_SIM: return sim_pair(c, k->id, f, &s->sim);
+    case SEC_BALL: {
         scene_ball *ball = &s->balls[k->ball];
         base_centre *bc = &at[k->ball];
         bc->touched = true;
-        if (k->key == 1) {
+        if (k->id == SK_BALL_RADIUS) {
             snprintf(name, sizeof name, "ball.radius");
-            return get_range(c, f, &ball->radius, SCENE_MIN_RADIUS, SCENE_MAX_RADIUS, "m");
+            return read_num(c, k->id, f, &ball->radius);
         }
         snprintf(name, sizeof name, "ball.at");
         if (k->comp >= 0) return parse_field(c, f, &bc->v[k->comp]);
@@ -1839,52 +1808,47 @@ static bool base_set(parse_ctx *c, const base_key *k, struct fy_node *v, const c
         bc->n = ce.has_z ? 3 : 2;
         return true;
     }
+    default: break;
     }
     return false;
 }
 
 /* A key a base cannot set because some part of it is no scene key at all (a typo): the parser's
  * message for it, "unknown key 'sped' in shot (known: ...)", into err; false for a key whose
- * names are all known (a key the base cannot set for another reason). */
+ * names are all known (a key the base cannot set for another reason). The walk goes down the
+ * key table's mappings, and into balls.N (a ball's own keys, not below them). */
 static bool base_unknown_key(const char *name, const char *key, char *err, size_t errlen)
 {
-    static const char *const *const by_section[] = {camera_keys, NULL, NULL, table_keys, physics_keys,
-                                                   rack_keys,   shot_keys, sim_keys, NULL};
-    const char *const *keys = top_keys;
+    scene_section sec = SEC_SCENE;
     char section[64] = "scene";
-    for (int depth = 0; keys; depth++) {
+    for (int depth = 0;; depth++) {
         const char *dot = strchr(key, '.');
         size_t len = dot ? (size_t)(dot - key) : strlen(key);
-        int idx = key_index(keys, key, len);
+        int idx = scene_key_find(sec, key, len);
         if (idx < 0) {
-            char list[400] = "";
-            for (int i = 0; keys[i]; i++) {
-                strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
-                strncat(list, keys[i], sizeof list - strlen(list) - 1);
-            }
+            char list[400];
+            scene_key_list(sec, list, sizeof list);
             snprintf(err, errlen, "%s: unknown key '%.*s' in %s (known: %s)", name, (int)(len < 60 ? len : 60), key,
                      section, list);
             return true;
         }
-        if (!dot) return false;
-        const char *const *next = NULL;
-        if (depth == 0 && (size_t)idx < sizeof by_section / sizeof by_section[0]) next = by_section[idx];
-        if (depth == 1 && keys == camera_keys)
-            next = !strcmp(keys[idx], "rolling_shutter") ? rolling_keys : !strcmp(keys[idx], "sensor") ? sensor_keys : NULL;
+        if (!dot || sec == SEC_BALL) return false;
         char sub[64];
-        snprintf(sub, sizeof sub, "%s%s%s", depth ? section : "", depth ? "." : "", keys[idx]);
-        if (depth == 0 && keys[idx] == top_keys[8]) { /* balls.N.KEY */
+        snprintf(sub, sizeof sub, "%s%s%s", depth ? section : "", depth ? "." : "", scene_keys[idx].name);
+        if (idx == SK_BALLS) { /* balls.N.KEY */
             const char *d2 = strchr(dot + 1, '.');
             if (!d2 || small_index(dot + 1, (size_t)(d2 - dot - 1)) < 0) return false;
             snprintf(sub, sizeof sub, "balls.%.*s", (int)(d2 - dot - 1), dot + 1);
             dot = d2;
-            next = ball_keys;
+            sec = SEC_BALL;
+        } else if (scene_keys[idx].check == SCENE_CHECK_MAP) {
+            sec = scene_keys[idx].sub;
+        } else {
+            return false;
         }
         memcpy(section, sub, sizeof section);
-        keys = next;
         key = dot + 1;
     }
-    return false;
 }
 
 int scene_base_apply(const scene_base *b, int n, const char *const *keys, const char *const *values, const char *name,
@@ -1920,6 +1884,7 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
     struct fy_document *doc = ok && n > 0 ? base_doc() : NULL;
     if (ok && n > 0 && !doc) c.nomem = true, ok = false;
     bool unsupported = false;
+    base_after after = {false};
     for (int i = 0; i < n && ok; i++) {
         base_key k;
         struct fy_node *v = NULL;
@@ -1942,7 +1907,7 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
             ok = false;
             break;
         }
-        ok = base_set(&c, &k, v, values[i], s, &cu, &ru, at);
+        ok = base_set(&c, &k, keys[i], v, values[i], s, &cu, &ru, at, &after);
         fy_node_free(v);
     }
     /* the listed balls' centres, as parse_ball makes them: z = radius when `at:` gave x, y */
@@ -1956,6 +1921,7 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
         s->balls[i].keys[0].p = v3(at[i].v[0], at[i].v[1], at[i].n == 3 ? at[i].v[2] : s->balls[i].radius);
     }
     /* what the walk and scene_load_string check after the keys */
+    if (ok && after.cue) ok = cue_check(&c, &s->shot.cue, "shot.cue", s->shot.cue.pos);
     if (ok) ok = camera_check(&c, &cu);
     if (ok && s->camera.preset == SCENE_PRESET_NONE) ok = camera_axes_ok(&c, &s->camera);
     if (ok) ok = finish_scene(&c, s, ru.spot_given);
