@@ -1766,10 +1766,10 @@ typedef struct {
 static bool base_set(parse_ctx *c, const base_key *k, const char *key, struct fy_node *v, const char *text, scene *s,
                      camera_user *cu, rack_user *ru, base_centre *at, base_after *after)
 {
-    char name[96];
-    field f = {v, name, node_pos(v, (scene_pos){1, 1}), v ? NULL : text, v ? 0 : strlen(text)};
-    /* the name the walk gives the value: the dotted key ("scene.environment" at the top) */
-    snprintf(name, sizeof name, "%s%s", k->via < 0 ? "scene." : "", key);
+    char top[96];
+    /* the name the walk gives the value: the dotted key itself ("scene.environment" at the top) */
+    if (k->via < 0) snprintf(top, sizeof top, "scene.%s", key);
+    field f = {v, k->via < 0 ? top : key, node_pos(v, (scene_pos){1, 1}), v ? NULL : text, v ? 0 : strlen(text)};
     hole_user h;
     switch (scene_keys[k->id].section) {
     case SEC_SCENE: return top_pair(c, k->id, f, &(top_user){.s = s});
@@ -1797,10 +1797,10 @@ static bool base_set(parse_ctx *c, const base_key *k, const char *key, struct fy
         base_centre *bc = &at[k->ball];
         bc->touched = true;
         if (k->id == SK_BALL_RADIUS) {
-            snprintf(name, sizeof name, "ball.radius");
+            f.name = "ball.radius";
             return read_num(c, k->id, f, &ball->radius);
         }
-        snprintf(name, sizeof name, "ball.at");
+        f.name = "ball.at";
         if (k->comp >= 0) return parse_field(c, f, &bc->v[k->comp]);
         centre ce;
         if (!get_centre(c, f, &ce)) return false;

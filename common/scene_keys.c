@@ -11,6 +11,7 @@
 #include "scene_keys.h"
 
 #include <float.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -317,8 +318,10 @@ const scene_section_def scene_sections[SEC_COUNT] = {
 int scene_key_find(scene_section sec, const char *name, size_t len)
 {
     const scene_section_def *d = &scene_sections[sec];
-    for (int i = d->first; i <= d->last; i++)
-        if (strlen(scene_keys[i].name) == len && memcmp(scene_keys[i].name, name, len) == 0) return i;
+    for (int i = d->first; i <= d->last; i++) {
+        const char *k = scene_keys[i].name;
+        if (len && k[0] == name[0] && strncmp(k, name, len) == 0 && k[len] == '\0') return i;
+    }
     return -1;
 }
 
@@ -363,8 +366,40 @@ void scene_key_range_text(int id, char *buf, size_t n)
     }
 }
 
-/* Markdown: a row per key, the sections walked depth first from the top (a section under two
- * keys, a hole or an orientation, shows under each). */
+/* The dotted paths, walked depth first from the top (a section under two keys, a hole or an
+ * orientation, listed under each; a list's items as "lights[]"), made once. */
+#define NPATHS_MAX 160
+static scene_key_path paths[NPATHS_MAX];
+static int npaths;
+static pthread_once_t paths_once = PTHREAD_ONCE_INIT;
+
+static void walk_paths(scene_section sec, const char *prefix)
+{
+    const scene_section_def *d = &scene_sections[sec];
+    for (int i = d->first; i <= d->last && npaths < NPATHS_MAX; i++) {
+        const scene_key_def *k = &scene_keys[i];
+        scene_key_path *p = &paths[npaths++];
+        snprintf(p->path, sizeof p->path, "%s%s%s", prefix, prefix[0] ? "." : "", k->name);
+        p->id = i;
+        scene_key_range_text(i, p->value, sizeof p->value);
+        if (k->check == SCENE_CHECK_MAP || k->check == SCENE_CHECK_LIST) {
+            char sub[sizeof p->path + 2];
+            snprintf(sub, sizeof sub, "%s%s", p->path, k->check == SCENE_CHECK_LIST ? "[]" : "");
+            walk_paths(k->sub, sub);
+        }
+    }
+}
+
+static void make_paths(void) { walk_paths(SEC_SCENE, ""); }
+
+int scene_key_paths(const scene_key_path **out)
+{
+    pthread_once(&paths_once, make_paths);
+    *out = paths;
+    return npaths;
+}
+
+/* Markdown: a row per path. */
 typedef struct {
     char *s;
     size_t len, cap;
@@ -399,23 +434,12 @@ static void put(sbuf *b, const char *fmt, ...)
     }
 }
 
-static void rows(sbuf *b, scene_section sec, const char *prefix)
+static void row(sbuf *b, const scene_key_path *p)
 {
-    const scene_section_def *d = &scene_sections[sec];
-    for (int i = d->first; i <= d->last; i++) {
-        const scene_key_def *k = &scene_keys[i];
-        char path[160], range[256];
-        snprintf(path, sizeof path, "%s%s%s", prefix, prefix[0] ? "." : "", k->name);
-        scene_key_range_text(i, range, sizeof range);
-        put(b, "| `%s` | %s | %s | %s | %s%s%s%s |\n", path, range, k->def ? k->def : "", k->doc,
-            (k->doors & SCENE_DOOR_BASE) ? "file, base" : "file", k->flag ? ", `" : "", k->flag ? k->flag : "",
-            k->flag ? "`" : "");
-        if (k->check == SCENE_CHECK_MAP || k->check == SCENE_CHECK_LIST) {
-            char sub[sizeof path + 2];
-            snprintf(sub, sizeof sub, "%s%s", path, k->check == SCENE_CHECK_LIST ? "[]" : "");
-            rows(b, k->sub, sub);
-        }
-    }
+    const scene_key_def *k = &scene_keys[p->id];
+    put(b, "| `%s` | %s | %s | %s | %s%s%s%s |\n", p->path, p->value, k->def ? k->def : "", k->doc,
+        (k->doors & SCENE_DOOR_BASE) ? "file, base" : "file", k->flag ? ", `" : "", k->flag ? k->flag : "",
+        k->flag ? "`" : "");
 }
 
 char *scene_keys_markdown(void)
@@ -424,7 +448,9 @@ char *scene_keys_markdown(void)
     if (!b.s) return NULL;
     b.s[0] = '\0';
     put(&b, "| key | value | default | meaning | doors |\n| --- | --- | --- | --- | --- |\n");
-    rows(&b, SEC_SCENE, "");
+    const scene_key_path *p;
+    int n = scene_key_paths(&p);
+    for (int i = 0; i < n; i++) row(&b, &p[i]);
     if (b.nomem) {
         free(b.s);
         return NULL;

@@ -145,6 +145,15 @@ int scene_key_find(scene_section sec, const char *name, size_t len);
 /* The known keys of a section for the "unknown key" message ("eye, look_at, ..."), into buf. */
 void scene_key_list(scene_section sec, char *buf, size_t n);
 
+/* Every key by its dotted path ("camera.sensor.gain", "table.side_hole.radius", "lights[].size":
+ * a section under two keys is listed under each, a list's items as NAME[]), in table order. */
+typedef struct {
+    char path[64];
+    char value[256]; /* scene_key_range_text */
+    int id;
+} scene_key_path;
+int scene_key_paths(const scene_key_path **out); /* their count; *out is static, thread-safe */
+
 /* The key table of docs/scene-format.md (Markdown, one row per key with its dotted path) into a
  * string to free(); NULL for memory. */
 char *scene_keys_markdown(void);

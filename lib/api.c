@@ -16,6 +16,7 @@
 
 #include "api_internal.h"
 #include "fileio.h"
+#include "scene_keys.h"
 #include "sim.h"
 
 /* ---- status and errors ------------------------------------------------------------------------ */
@@ -187,6 +188,45 @@ BS_API bs_status bs_scene_base_make(const bs_scene_base *b, int n, const char *c
     scene s;
     int rc = scene_base_apply(b->b, n, keys, values, b->name, &s, msg, sizeof msg);
     return scene_out(rc, &s, out, msg, err);
+}
+
+BS_API bs_status bs_scene_load_set(const char *path, int n, const char *const *keys, const char *const *values,
+                                   bs_scene **out, bs_error *err)
+{
+    BS_NEED(out, "bs_scene_load_set", "out");
+    *out = NULL;
+    if (n == 0) return bs_scene_load(path, out, err);
+    bs_scene_base *b = NULL;
+    bs_status st = bs_scene_base_load(path, &b, err);
+    if (st != BS_OK) return st;
+    st = bs_scene_base_make(b, n, keys, values, out, err);
+    bs_scene_base_free(b);
+    if (st == BS_ERR_INPUT && err) {
+        /* a set value's message names no place in the file: "PATH:L:C: msg" -> "PATH: msg" */
+        size_t pl = strlen(path);
+        char *m = err->message;
+        if (!strncmp(m, path, pl) && m[pl] == ':') {
+            char *q = m + pl + 1;
+            int colons = 0;
+            for (char *r = q; *r >= '0' && *r <= '9'; r++)
+                if (r[1] == ':') colons++, r++;
+            for (int k = 0; k < colons; k++) q = strchr(q, ':') + 1;
+            if (colons == 2 && *q == ' ') memmove(m + pl + 1, q, strlen(q) + 1);
+        }
+    }
+    return st;
+}
+
+BS_API int bs_scene_key_get(int i, bs_scene_key *out)
+{
+    const scene_key_path *p;
+    int n = scene_key_paths(&p);
+    if (!out || i < 0 || i >= n) return 0;
+    const scene_key_def *k = &scene_keys[p[i].id];
+    *out = (bs_scene_key){p[i].path,  p[i].value, k->unit ? k->unit : "", k->def ? k->def : "", k->doc,
+                          k->flag ? k->flag : "", (k->doors & SCENE_DOOR_BASE) != 0,
+                          k->check == SCENE_CHECK_MAP || k->check == SCENE_CHECK_LIST};
+    return 1;
 }
 
 BS_API void bs_scene_base_free(bs_scene_base *b)

@@ -60,6 +60,8 @@ static void usage(FILE *f)
             "                       strata shuffled against them) or sobol (Owen-scrambled Sobol over\n"
             "                       pixel position and time jointly) or joint (12x12 strata whose time\n"
             "                       strata form a Latin square: position and time stratified together)\n"
+            "      --set KEY=VALUE  set a scene key (docs/scene-format.md; breakshot-sim --list-keys),\n"
+            "                       as a study varies it: --set camera.sensor.electrons=50\n"
             "  -q, --quiet          no progress on the terminal\n"
             "  -h, --help           this help\n"
             "  -V, --version        the version\n"
@@ -183,6 +185,7 @@ int main(int argc, char **argv)
         {"shutter-angle", required_argument, 0, 'A'}, {"readout", required_argument, 0, 'r'},
         {"no-sensor", no_argument, 0, 'N'},   {"sensor-exr", no_argument, 0, 'E'},
         {"quality", required_argument, 0, 'Q'}, {"video-fps", required_argument, 0, 'W'},
+        {"set", required_argument, 0, 'K'},
         {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
@@ -197,6 +200,10 @@ int main(int argc, char **argv)
     bs_error se;
     double video_fps = NAN;
     int quiet = 0;
+    enum { MAX_SET = 64 };
+    const char *set_keys[MAX_SET], *set_values[MAX_SET];
+    char *set_buf[MAX_SET];
+    int nset = 0;
     int c;
     opterr = 0;
 /* a flag's value through bs_settings_set, its message after the flag's own name */
@@ -238,6 +245,18 @@ int main(int argc, char **argv)
         case 'E': SETTING("sensor_exr", "true"); break;
         case 'P': SETTING("clean_plate", "true"); break;
         case 'q': quiet = 1; break;
+        case 'K': {
+            const char *eq = strchr(optarg, '=');
+            if (!eq || eq == optarg) return bad_usage("--set: '%s' is not KEY=VALUE", optarg);
+            if (nset == MAX_SET) return bad_usage("--set: more than 64 keys set ('%s')", optarg);
+            set_buf[nset] = strdup(optarg);
+            if (!set_buf[nset]) return fprintf(stderr, PROG ": out of memory\n"), 1;
+            set_buf[nset][eq - optarg] = '\0';
+            set_keys[nset] = set_buf[nset];
+            set_values[nset] = set_buf[nset] + (eq - optarg) + 1;
+            nset++;
+            break;
+        }
         case 'h': usage(stdout); return 0;
         case 'V': printf(PROG " %s\n", BREAKSHOT_VERSION); return 0;
         case ':': return bad_usage("option %s needs a value", argv[optind - 1]);
@@ -281,7 +300,9 @@ int main(int argc, char **argv)
         }
     bs_error e;
     bs_scene *s;
-    if (bs_scene_load(scene_path, &s, &e) != BS_OK) {
+    bs_status lrc = bs_scene_load_set(scene_path, nset, set_keys, set_values, &s, &e);
+    for (int i = 0; i < nset; i++) free(set_buf[i]);
+    if (lrc != BS_OK) {
         fprintf(stderr, "breakshot-render: %s\n", e.message);
         return e.status == BS_ERR_NOMEM ? 1 : 2;
     }

@@ -25,6 +25,7 @@
 #include "fileio.h"
 #include "number.h"
 #include "scene.h" /* SCENE_DEFAULT_DT, SCENE_MIN_DT */
+#include "scene_keys.h" /* --list-keys */
 
 #ifndef BREAKSHOT_VERSION
 #define BREAKSHOT_VERSION "unknown"
@@ -35,7 +36,8 @@ static void usage(FILE *fp)
 {
     fprintf(fp,
             "usage: breakshot-sim SCENE -o TRAJ.csv [--events EVENTS.csv] [--final FINAL.csv] [--integrator event|step]\n"
-            "                     [--dt S] [--keyframe-tolerance M] [--until T]\n"
+            "                     [--dt S] [--keyframe-tolerance M] [--until T] [--set KEY=VALUE]...\n"
+            "       breakshot-sim --list-keys\n"
             "\n"
             "Simulate the balls of SCENE (YAML, docs/scene-format.md) and write their keyframes as CSV\n"
             "(ball,t,x,y,z,qw,qx,qy,qz,state).\n"
@@ -50,6 +52,9 @@ static void usage(FILE *fp)
             "  --keyframe-tolerance M     max distance of the interpolated path from the exact one, m\n"
             "                             (default: the scene's sim.keyframe_tolerance, 1e-4)\n"
             "  --until T                  simulate at most until T s (default: the scene's sim.until, 60)\n"
+            "  --set KEY=VALUE            set a scene key (a dotted key of docs/scene-format.md, as a\n"
+            "                             study varies it: --set shot.speed=9 --set physics.cushion_model=mathavan)\n"
+            "  --list-keys                print the table of scene keys (docs/scene-format.md's) and exit\n"
             "  -h, --help                 this help\n"
             "  -V, --version              print the version\n"
             "\n"
@@ -90,6 +95,8 @@ int main(int argc, char **argv)
         {"dt", required_argument, 0, 'd'},
         {"keyframe-tolerance", required_argument, 0, 'k'},
         {"until", required_argument, 0, 'u'},
+        {"set", required_argument, 0, 's'},
+        {"list-keys", no_argument, 0, 'L'},
         {"help", no_argument, 0, 'h'},
         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
@@ -102,6 +109,10 @@ int main(int argc, char **argv)
     /* "-": non-options come back in order (code 1), so every argument is checked in the order the
      * user wrote it; after "--" the rest are scenes */
     const char *scene_path = NULL;
+    enum { MAX_SET = 64 };
+    const char *set_keys[MAX_SET], *set_values[MAX_SET];
+    char *set_buf[MAX_SET];
+    int nset = 0;
     while ((c = getopt_long(argc, argv, "-:o:hV", longopts, NULL)) != -1) {
         switch (c) {
         case 1:
@@ -128,6 +139,25 @@ int main(int argc, char **argv)
         case 'u':
             if (parse_num(optarg, &until, 1)) return bad_usage("--until: '%s' is not a time >= 0 in s", optarg);
             break;
+        case 's': {
+            const char *eq = strchr(optarg, '=');
+            if (!eq || eq == optarg) return bad_usage("--set: '%s' is not KEY=VALUE", optarg);
+            if (nset == MAX_SET) return bad_usage("--set: more than 64 keys set ('%s')", optarg);
+            set_buf[nset] = strdup(optarg);
+            if (!set_buf[nset]) return fprintf(stderr, "breakshot-sim: out of memory\n"), 1;
+            set_buf[nset][eq - optarg] = '\0';
+            set_keys[nset] = set_buf[nset];
+            set_values[nset] = set_buf[nset] + (eq - optarg) + 1;
+            nset++;
+            break;
+        }
+        case 'L': { /* the library's own table (common/scene_keys.c), as docs/scene-format.md holds it */
+            char *md = scene_keys_markdown();
+            if (!md) return fprintf(stderr, "breakshot-sim: out of memory\n"), 1;
+            fputs(md, stdout);
+            free(md);
+            return 0;
+        }
         case 'h': usage(stdout); return 0;
         case 'V': printf("breakshot-sim %s\n", BREAKSHOT_VERSION); return 0;
         case ':': return bad_usage("option %s needs a value", argv[optind - 1]);
@@ -155,7 +185,9 @@ int main(int argc, char **argv)
         }
     bs_error e;
     bs_scene *s;
-    if (bs_scene_load(scene_path, &s, &e) != BS_OK) {
+    bs_status lrc = bs_scene_load_set(scene_path, nset, set_keys, set_values, &s, &e);
+    for (int i = 0; i < nset; i++) free(set_buf[i]);
+    if (lrc != BS_OK) {
         fprintf(stderr, "breakshot-sim: %s\n", e.message);
         return e.status == BS_ERR_NOMEM ? 1 : 2;
     }

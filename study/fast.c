@@ -2,7 +2,8 @@
  * and each job's values set into a copy of it, with the scene parser's own per-key checks.
  *
  * The fast path takes a study only when every varied key and every value it can take is one that
- * bs_scene_base_make sets (shot.*, rack.*, camera.*, sim.*, table.*, physics.*, balls.N.at ... with
+ * bs_scene_base_make sets (the scene keys the library's key table marks `base`: shot.* and
+ * shot.cue.*, rack.*, camera.*, sim.*, table.* and its holes, physics.*, balls.N.at ... with
  * numbers and words); otherwise every job goes through the YAML (st_job_yaml and the parser),
  * and so does any job the fast path refuses, so that its message is the YAML parser's (which
  * names the first bad key in file order). BREAKSHOT_STUDY_YAML=1 in the environment forces the

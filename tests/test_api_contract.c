@@ -429,6 +429,25 @@ static void p_setting_name(void)
     cr_expect_not_null(bs_setting_name(0));
 }
 
+static void p_scene_load_set(void)
+{
+    bs_error e;
+    bs_scene *o;
+    const char *k[1] = {"shot.speed"}, *v[1] = {"1"};
+    expect_input(bs_scene_load_set(fx.scene_path, 1, k, v, NULL, &e), &e, "bs_scene_load_set", "out");
+    cr_expect_eq(bs_scene_load_set(NULL, 1, k, v, &o, &e), BS_ERR_INPUT);
+    cr_expect_eq(bs_scene_load_set(fx.scene_path, 1, NULL, v, &o, &e), BS_ERR_INPUT);
+}
+
+static void p_scene_key_get(void)
+{
+    bs_scene_key k;
+    cr_expect_eq(bs_scene_key_get(0, NULL), 0);
+    cr_expect_eq(bs_scene_key_get(-1, &k), 0);
+    cr_expect_eq(bs_scene_key_get(0, &k), 1);
+    cr_expect_str_eq(k.path, "camera");
+}
+
 static void p_settings_apply(void)
 {
     bs_error e;
@@ -461,6 +480,7 @@ static const probe probes[] = {
     P(traj_event_states), P(event_part_name),      P(traj_write_final),
     P(camera_get),        P(camera_project),       P(camera_row_time),     P(camera_ball_pixel),
     P(settings_none),     P(settings_set),         P(setting_name),        P(settings_apply),
+    P(scene_key_get),     P(scene_load_set),
 };
 #define NPROBES (sizeof probes / sizeof probes[0])
 

@@ -305,3 +305,26 @@ Test(sim_cli, an_output_failing_at_the_end_exits_1_and_writes_nothing)
     cr_assert(!exists("ev.csv"), "the events were written although the trajectory was not");
     cr_assert_eq(count_temporaries(), 0, "temporary files were left behind");
 }
+
+/* --set KEY=VALUE sets a scene key as the scene file does (the library's base scene): the same
+ * trajectory as the key written into the YAML, bytes and all; a bad value or a typo refused with
+ * the parser's message naming the file and the key, nothing written. */
+Test(sim_cli, set_writes_the_trajectory_of_the_key_in_the_file)
+{
+    write_file("plain.yaml", "balls:\n  - {number: 0, at: [-0.5, 0.0]}\n  - {number: 3, at: [0.2, 0.1]}\n");
+    write_file("cue.yaml", "shot:\n  cue: {speed: 3, aim: 12, b: 0.3}\nphysics: {cushion_model: mathavan}\n"
+                           "balls:\n  - {number: 0, at: [-0.5, 0.0]}\n  - {number: 3, at: [0.2, 0.1]}\n");
+    char msg[4096];
+    cr_assert_eq(run("cue.yaml -o a.csv --events a.ev", msg, sizeof msg), 0, "%s", msg);
+    cr_assert_eq(run("plain.yaml -o b.csv --events b.ev --set shot.cue.speed=3 --set shot.cue.aim=12 "
+                     "--set shot.cue.b=0.3 --set physics.cushion_model=mathavan",
+                     msg, sizeof msg),
+                 0, "%s", msg);
+    char cmd[700];
+    snprintf(cmd, sizeof cmd, "cd '%s' && cmp -s a.csv b.csv && cmp -s a.ev b.ev", dir);
+    cr_expect_eq(system(cmd), 0, "--set gives the trajectory and events of the key in the file");
+    expect_bad(good, "bad.yaml --set shot.speed=60", "bad.yaml: shot.speed: must be at most 50 m/s, got 60");
+    expect_bad(good, "bad.yaml --set shot.sped=6", "bad.yaml: unknown key 'sped' in shot (known: ball, t, speed");
+    expect_bad(good, "bad.yaml --set shot.cue.speed=3", "shot: give either shot.cue or speed");
+    expect_bad(good, "bad.yaml --set shot.speed", "--set: 'shot.speed' is not KEY=VALUE");
+}

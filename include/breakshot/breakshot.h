@@ -148,8 +148,9 @@ BS_API bs_scene_info bs_scene_get_info(const bs_scene *s);
  * dotted keys set ("shot.speed" = "3.5", "balls.0.at.1" = "0.05", "camera.eye" = "[0, -1, 2]"),
  * reading each value with the scene parser's own rules, ranges and messages, without writing or
  * parsing YAML again: what a Monte-Carlo loop of shots needs (breakshot-study's jobs are made so).
- * The keys it sets: camera.* (camera.shutter_curve not), table.*, physics.*, rack.*, shot.*,
- * sim.*, and balls.N.radius, balls.N.at, balls.N.at.K of a listed ball placed with `at:`; the
+ * The keys it sets: those bs_scene_key_get marks `base` (camera.* but camera.shutter_curve,
+ * environment, table.* with the holes' radius and setback, physics.*, rack.*, shot.* with
+ * shot.cue.*, sim.*), and balls.N.radius, balls.N.at, balls.N.at.K of a listed ball placed with `at:`; the
  * values: a plain word or number, or a flow list of them ("[a, b]"). bs_scene_base_can_set says
  * whether a key and value are of those (anything else needs the YAML: bs_scene_from_yaml). A base
  * is read-only once made: threads may make scenes of one base at once. */
@@ -170,6 +171,34 @@ BS_API int bs_scene_base_can_set(const bs_scene_base *b, const char *key, const 
 BS_API bs_status bs_scene_base_make(const bs_scene_base *b, int n, const char *const *keys, const char *const *values,
                                     bs_scene **out, bs_error *err);
 BS_API void bs_scene_base_free(bs_scene_base *b);
+
+/* ---- the scene keys --------------------------------------------------------------------------
+ * Every key a scene may hold, from the library's one table of keys (common/scene_keys.c): the
+ * parser, bs_scene_base_make, a study's keys, Python's keywords and the key table of
+ * docs/scene-format.md all come from it. A key in a list's items is named with [] ("lights[].size",
+ * "balls[].radius"; the base sets balls.N.radius); a mapping's keys under it ("camera.sensor.gain"). */
+typedef struct {
+    const char *path;     /* the dotted key: "camera.fov" */
+    const char *value;    /* its form and range as the documentation gives it: "[0.1, 170] degrees" */
+    const char *unit;     /* "m", "s", "degrees", ... or "" */
+    const char *fallback; /* its default as documented, or "" */
+    const char *doc;      /* one line on what it is */
+    const char *flag;     /* a program's flag that overrides it ("--until"), or "" */
+    int base;             /* 1: bs_scene_base_make sets it with a plain value (a study's vary and random
+                           * without YAML, Python's SceneBase, the programs' --set KEY=VALUE) */
+    int mapping;          /* 1: it holds a mapping (or a list of them) of the keys that follow it */
+} bs_scene_key;
+
+/* bs_scene_load with keys[i] set to values[i] (i < n), as bs_scene_base_make sets them (the
+ * programs' --set KEY=VALUE): the same checks and messages, a bad value's message naming the
+ * file and the key ("break.yaml: shot.speed: must be at most 50 m/s, got 60"); n = 0 is
+ * bs_scene_load. */
+BS_API bs_status bs_scene_load_set(const char *path, int n, const char *const *keys, const char *const *values,
+                                   bs_scene **out, bs_error *err);
+
+/* Key i (0 <= i < count) into *out: 1; 0 (out untouched) for another i or out NULL. The strings
+ * are static. */
+BS_API int bs_scene_key_get(int i, bs_scene_key *out);
 
 /* ---- trajectories ------------------------------------------------------------------------- */
 
