@@ -84,11 +84,14 @@ class Scene:
             setattr(self, k, v)
 
     @classmethod
-    def load(cls, path, **overrides):
+    def load(cls, path, keys=None, **overrides):
         """Load and check a scene file; SceneError (FILE:LINE:COL) for a bad one, FileError if it
-        cannot be read."""
+        cannot be read. keys: {dotted scene key: value} set in it as breakshot-sim --set and a
+        study set them (the keys scene_keys() marks `base`; SceneError with the parser's message
+        for a bad value or an unknown key, UnsupportedError for a key that needs the YAML)."""
         out, err = ffi.new("bs_scene **"), new_error()
-        check(lib.bs_scene_load(fspath(path), out, err), err, "scene")
+        n, ks, vs, _keep = _keys_arrays(keys)
+        check(lib.bs_scene_load_set(fspath(path), n, ks, vs, out, err), err, "scene")
         return cls(ffi.gc(out[0], lib.bs_scene_free), overrides)
 
     @classmethod
@@ -251,6 +254,40 @@ def _key_text(v):
     return str(v)
 
 
+@dataclasses.dataclass(frozen=True)
+class SceneKey:
+    """A scene key of the library's one table (bs_scene_key_get; docs/scene-format.md's table)."""
+    path: str      # the dotted key: "camera.fov"; a list's items as "lights[].size"
+    value: str     # its form and range as the documentation gives it: "[0.1, 170] degrees"
+    unit: str      # "m", "s", "degrees", ... or ""
+    default: str   # as documented, or ""
+    doc: str       # one line on what it is
+    flag: str      # a program's flag that overrides it ("--until"), or ""
+    base: bool     # SceneBase.scene, Scene.load(keys=...), a study without YAML and --set set it
+    mapping: bool  # it holds a mapping (or a list of them) of the keys under it
+
+
+def scene_keys():
+    """Every scene key (SceneKey), from the library's table, in its order."""
+    out, k, i = [], ffi.new("bs_scene_key *"), 0
+    while lib.bs_scene_key_get(i, k):
+        out.append(SceneKey(text(k.path), text(k.value), text(k.unit), text(k.fallback), text(k.doc), text(k.flag),
+                            bool(k.base), bool(k.mapping)))
+        i += 1
+    return tuple(out)
+
+
+def _keys_arrays(values):
+    """(n, keys, values, keep) of a {dotted key: value} mapping for the C calls."""
+    items = list((values or {}).items())
+    keep = [ffi.new("char[]", _bytes(k)) for k, _ in items] + [ffi.new("char[]", _key_text(v).encode())
+                                                               for _, v in items]
+    n = len(items)
+    keys = ffi.new("const char *[]", keep[:n]) if n else ffi.NULL
+    vals = ffi.new("const char *[]", keep[n:]) if n else ffi.NULL
+    return n, keys, vals, keep
+
+
 class SceneBase:
     """A scene parsed and checked once, from which Scenes with dotted scene keys set are made
     without YAML: a Monte-Carlo loop's scenes (breakshot-study makes its jobs' so).
@@ -258,8 +295,9 @@ class SceneBase:
         base = breakshot.SceneBase.load("scenes/break.yaml")
         scene = base.scene({"shot.speed": 9.5, "balls.0.at": [-0.9, 0.05], "rack.seed": 7})
 
-    The keys it sets: camera.*, table.*, physics.*, rack.*, shot.*, sim.*, balls.N.radius and
-    balls.N.at(.K) of a ball placed with `at:` (can_set says; anything else needs the YAML:
+    The keys it sets: those scene_keys() marks `base` (camera.*, environment, table.* with the
+    holes' radius and setback, physics.*, rack.*, shot.* with shot.cue.*, sim.*), balls.N.radius
+    and balls.N.at(.K) of a ball placed with `at:` (can_set says; anything else needs the YAML:
     Scene.from_yaml). A value out of its range raises SceneError with the scene parser's message;
     a key the base cannot set raises UnsupportedError.
     """
@@ -287,12 +325,7 @@ class SceneBase:
     def scene(self, values=None, **overrides):
         """The base's scene with `values` ({dotted key: value}) set, as a Scene with these
         attribute overrides (as Scene.load's)."""
-        items = list((values or {}).items())
-        keep = [ffi.new("char[]", _bytes(k)) for k, _ in items] + [ffi.new("char[]", _key_text(v).encode())
-                                                                   for _, v in items]
-        n = len(items)
-        keys = ffi.new("const char *[]", keep[:n]) if n else ffi.NULL
-        vals = ffi.new("const char *[]", keep[n:]) if n else ffi.NULL
+        n, keys, vals, _keep = _keys_arrays(values)
         out, err = ffi.new("bs_scene **"), new_error()
         check(lib.bs_scene_base_make(self._h, n, keys, vals, out, err), err, "scene")
         return Scene(ffi.gc(out[0], lib.bs_scene_free), overrides)
