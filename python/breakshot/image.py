@@ -22,7 +22,7 @@ class Image:
     coverage channel), left_out (the balls a clean plate leaves out). An image from render() also
     remembers what it was rendered with (open, shutter, traj), which measure_streaks starts from."""
 
-    def __init__(self, rgb, coverage=None, balls=(), left_out=(), open=None, shutter=None, traj=None):
+    def __init__(self, rgb, coverage=None, balls=(), left_out=(), open=None, shutter=None, traj=None, readout=None):
         rgb = np.ascontiguousarray(rgb, dtype=np.float32)
         if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.shape[0] < 1 or rgb.shape[1] < 1:
             raise ValueError("rgb must be an H x W x 3 array, not of shape %s" % (rgb.shape,))
@@ -41,6 +41,7 @@ class Image:
         self.rgb, self.coverage, self.balls = rgb, coverage, balls
         self.left_out = tuple(int(b) for b in left_out)
         self.open, self.shutter, self.traj = open, shutter, traj
+        self.readout = readout  # s, the rolling shutter it was rendered with (None: not rendered here)
 
     @property
     def width(self):
@@ -219,7 +220,7 @@ def render(scene, traj=None, *, coverage=True, clean_plate=False, progress=None,
             lib.bs_image_free(img)
         raise failure[0]
     check(status[0], err)
-    return Image._from_c(img, open=rd.open, shutter=rd.shutter, traj=traj)
+    return Image._from_c(img, open=rd.open, shutter=rd.shutter, traj=traj, readout=rd.readout)
 
 
 def render_frames(scene, traj=None, *, frames, coverage=True, clean_plate=False, progress=None, **kw):

@@ -85,6 +85,9 @@ def measure_streaks(image, scene, traj=None, *, plate=None, image_name=None, sce
         if v is None:
             v = getattr(image, key) if getattr(image, key) is not None else getattr(scene, key)
         setattr(kd, key, as_float(key, v))
+    # the rolling shutter the image was rendered with (render(readout=...)), else the scene's
+    if getattr(image, "readout", None) is not None:
+        kd.readout = as_float("readout", image.readout)
     kd.tolerance = as_float("tolerance", scene.setting("tolerance", kw))
     kd.nsamples = as_int("nsamples", scene.setting("nsamples", kw))
     kd.traj = traj._h if traj is not None else ffi.NULL

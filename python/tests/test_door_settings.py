@@ -1,6 +1,7 @@
 """Every render setting through every door (issue 18, item 3): breakshot-render's flag, a study's
-`render:` section and Python's keyword give byte-identical files, for each setting the program
-has. The scene has a shot (every door simulates it), a shutter angle at 30 fps and a sensor, so
+`render:` section and Python's keyword give byte-identical files and byte-identical streak
+reports (breakshot-streak on the program's image, the study's streaks output, Python's
+measure_streaks; the report less the image's file name), for each setting the program has. The scene has a shot (every door simulates it), a shutter angle at 30 fps and a sensor, so
 that fps, the angle, the sensor and the JPEG quality all change the image; each case's images
 must also differ from the defaults' (the setting took effect).
 
@@ -157,4 +158,81 @@ def test_a_study_varying_the_shutter_on_an_angle_base_is_refused_before_any_job(
     r = subprocess.run([program("breakshot-study"), "st.yaml", "-o", "o"], cwd=tmp_path, capture_output=True, text=True)
     assert r.returncode == 2, r.stderr
     assert "st.yaml:3:3: 'camera.shutter' cannot be set on this base" in r.stderr and "not both" in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+# the streak verifier's own flags for the settings that change what it predicts (the exposure
+# and the rolling shutter); the others change the image it measures only
+STREAK_FLAGS = {"open": ["--open", "0.1"], "shutter": ["--shutter", "0.03"], "shutter_angle": ["--shutter-angle", "90"],
+                "fps": ["--fps", "24"], "readout": ["--readout", "0.02"]}
+
+
+def _report(path):
+    """A streak report's bytes less the image's file name (each door names its image its own way)."""
+    text = path.read_text()
+    return "\n".join(l for l in text.split("\n") if not l.startswith('  "image": '))
+
+
+def streak_reports(case, tmp_path, bs):
+    """The streak report (JSON) of each door for one setting: breakshot-render then breakshot-streak
+    on the simulated trajectory, a study's streaks output, Python's render and measure_streaks.
+    A door that refuses gives its message instead."""
+    name, text, value, flags = case if case else (None, None, None, [])
+    d = tmp_path / ("streaks-" + (name or "defaults"))
+    d.mkdir()
+    (d / "s.yaml").write_text(SCENE)
+    run = lambda *a: subprocess.run(list(a), cwd=d, capture_output=True, text=True)
+    assert run(program("breakshot-sim"), "s.yaml", "-o", "t.csv").returncode == 0
+    r = run(program("breakshot-render"), "s.yaml", "--traj", "t.csv", "-o", "p.exr", "--aov", "coverage", "-q", *flags)
+    assert r.returncode == 0, r.stderr
+    r = run(program("breakshot-streak"), "p.exr", "--scene", "s.yaml", "--traj", "t.csv", "--json", "p.json", "-q",
+            "--allow-inconclusive", *STREAK_FLAGS.get(name, []))
+    # a refusal: "breakshot-streak: p.exr: MESSAGE"
+    prog = _report(d / "p.json") if r.returncode in (0, 1) else r.stderr.strip().split(": ", 2)[-1]
+    render = "render:\n  %s: %s\n" % (name, text) if name else ""
+    (d / "st.yaml").write_text("base: s.yaml\n%soutputs: [streaks]\n" % render)
+    r = run(program("breakshot-study"), "st.yaml", "-o", "st", "-q")
+    rep = d / "st/jobs/000000/streaks.json"
+    if rep.exists():
+        study = _report(rep)
+    else:
+        with open(d / "st/manifest.csv", newline="") as f:
+            import csv
+            row = next(csv.DictReader(f))
+        study = row["message"].split("streaks: ", 1)[-1]
+    scene = bs.Scene.load(str(d / "s.yaml"))
+    traj = scene.simulate()
+    kw = {name: value} if name and name not in DEVELOP | {"coverage"} else {}
+    try:
+        img = bs.render(scene, traj, coverage=True, **kw)
+        bs.measure_streaks(img, scene, traj).write(json=str(d / "py.json"), image_name="", scene_name="s.yaml")
+        py = _report(d / "py.json")
+    except bs.Error as e:
+        py = str(e)
+    return prog, study, py
+
+
+@pytest.mark.parametrize("case", [None] + CASES, ids=["defaults"] + [c[0] for c in CASES])
+def test_each_setting_gives_the_same_streak_report_through_each_door(bs, tmp_path, case):
+    prog, study, py = streak_reports(case, tmp_path, bs)
+    name = case[0] if case else "defaults"
+    if name == "size":  # the verifier measures an image of the scene camera's size: refused alike
+        assert prog == "image is 48x27 but the scene camera is 64x36", prog
+    assert prog == study, "%s: program and study differ:\n%s\n----\n%s" % (name, prog, study)
+    assert prog == py, "%s: program and Python differ:\n%s\n----\n%s" % (name, prog, py)
+
+
+def test_a_study_drawing_the_shutter_on_an_angle_base_is_refused_before_any_job(tmp_path):
+    """The same for random draws of camera.shutter, and for camera.shutter_angle on a base that
+    gives camera.shutter: whatever the value, the job's scene would be refused."""
+    (tmp_path / "s.yaml").write_text(SCENE)
+    (tmp_path / "r.yaml").write_text("base: s.yaml\nrandom:\n  count: 3\n  set:\n    camera.shutter: {uniform: [0.01, 0.02]}\n"
+                                     "outputs: [image]\n")
+    r = subprocess.run([program("breakshot-study"), "r.yaml", "-o", "o"], cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 2 and "r.yaml:5:5: 'camera.shutter' cannot be set on this base" in r.stderr, r.stderr
+    assert not (tmp_path / "o").exists()
+    (tmp_path / "t.yaml").write_text(SCENE.replace("  shutter_angle: 180\n", "  shutter: 0.01\n"))
+    (tmp_path / "v.yaml").write_text("base: t.yaml\nvary:\n  camera.shutter_angle: [90, 180]\noutputs: [image]\n")
+    r = subprocess.run([program("breakshot-study"), "v.yaml", "-o", "o"], cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 2 and "v.yaml:3:3: 'camera.shutter_angle' cannot be set on this base" in r.stderr, r.stderr
     assert not (tmp_path / "o").exists()

@@ -38,7 +38,8 @@ static void usage(FILE *f)
             "  --open T           shutter open time, s (default: the scene's)\n"
             "  --shutter S        exposure length, s (default: the scene's)\n"
             "  --shutter-angle A  exposure as a shutter angle, degrees (with --fps or camera.fps)\n"
-            "  --fps F            frames per second for --shutter-angle (default: camera.fps)\n"
+            "  --fps F            frames per second for --shutter-angle and the scene's camera.shutter_angle\n"
+            "                     (default: camera.fps)\n"
             "  --readout S        rolling shutter readout, s (default: camera.rolling_shutter)\n"
             "  --box-shutter      predict with a box shutter whatever camera.shutter_curve says\n"
             "  --json FILE        JSON report\n"
@@ -213,6 +214,9 @@ static int run(int argc, char **argv)
     if (!std::isnan(angle)) {
         if (!std::isnan(shutter)) return bad("%s: give either --shutter or --shutter-angle, not both", image_path);
         d.shutter = scene_shutter_from_angle(angle, std::isnan(fps) ? info.fps : fps);
+    } else if (std::isnan(shutter) && !std::isnan(fps) && info.shutter_angle > 0) {
+        /* the scene's shutter angle at another rate, as breakshot-render's --fps (bs_settings_apply) */
+        d.shutter = scene_shutter_from_angle(info.shutter_angle, fps);
     }
     d.box_shutter = box;
     if (!std::isnan(readout)) d.readout = readout;
