@@ -342,23 +342,23 @@ void scene_key_range_text(int id, char *buf, size_t n)
     const char *u = k->unit ? k->unit : "", *sp = u[0] ? " " : "";
     switch (k->check) {
     case SCENE_CHECK_RANGE:
-        snprintf(buf, n, "%c%g, %g]%s%s", k->lo == DBL_MIN ? '(' : '[', k->lo == DBL_MIN ? 0.0 : k->lo, k->hi, sp, u);
+        snprintf(buf, n, "%c%.16g, %.16g]%s%s", k->lo == DBL_MIN ? '(' : '[', k->lo == DBL_MIN ? 0.0 : k->lo, k->hi, sp, u);
         break;
-    case SCENE_CHECK_ABS: snprintf(buf, n, "within ±%g%s%s", k->hi, sp, u); break;
+    case SCENE_CHECK_ABS: snprintf(buf, n, "within ±%.16g%s%s", k->hi, sp, u); break;
     case SCENE_CHECK_IN:
     case SCENE_CHECK_WHOLE:
-        snprintf(buf, n, "%s%c%g, %g%c%s%s", k->check == SCENE_CHECK_WHOLE ? "whole, " : "", k->lo_open ? '(' : '[',
+        snprintf(buf, n, "%s%c%.16g, %.16g%c%s%s", k->check == SCENE_CHECK_WHOLE ? "whole, " : "", k->lo_open ? '(' : '[',
                  k->lo, k->hi, k->hi_open ? ')' : ']', sp, u);
         if (k->form) snprintf(buf + strlen(buf), n - strlen(buf), ", %s", k->form);
         break;
-    case SCENE_CHECK_INT: snprintf(buf, n, "whole, [%g, %g]%s%s", k->lo, k->hi, sp, u); break;
+    case SCENE_CHECK_INT: snprintf(buf, n, "whole, [%.16g, %.16g]%s%s", k->lo, k->hi, sp, u); break;
     case SCENE_CHECK_WORD:
         buf[0] = '\0';
         for (int i = 0; k->words[i]; i++)
             snprintf(buf + strlen(buf), n - strlen(buf), "%s`%s`", i ? ", " : "", k->words[i]);
         break;
-    case SCENE_CHECK_POINT: snprintf(buf, n, "[x, y, z], each within ±%g m", SCENE_MAX_COORD); break;
-    case SCENE_CHECK_COLOR: snprintf(buf, n, "[r, g, b], each in [0, %g]", SCENE_MAX_RADIANCE); break;
+    case SCENE_CHECK_POINT: snprintf(buf, n, "[x, y, z], each within ±%.16g m", SCENE_MAX_COORD); break;
+    case SCENE_CHECK_COLOR: snprintf(buf, n, "[r, g, b], each in [0, %.16g]", SCENE_MAX_RADIANCE); break;
     case SCENE_CHECK_ALBEDO: snprintf(buf, n, "[r, g, b], each in [0, 1]"); break;
     case SCENE_CHECK_MAP: snprintf(buf, n, "%s", k->form ? k->form : "a mapping of the keys below"); break;
     case SCENE_CHECK_LIST: snprintf(buf, n, "%s", k->form ? k->form : "a list"); break;

@@ -850,9 +850,24 @@ Test(study_cli, fast_path_equals_the_yaml_path)
                                       "  camera.sensor.exposure: [1, 20]\n"
                                       "  shot.elevation: [0, 30]\n"
                                       "outputs: [summary]\n"));
-    const char *names[3] = {"a", "b", "c"};
-    const int njobs[3] = {54, 4, 16};
-    for (int k = 0; k < 3; k++) {
+    /* the keys the fast path sets through the key table since issue 18: a cue strike (over the
+       cue's defaults, the miscue limit after all the values), a pocket's hole, the friction and
+       cushion models */
+    free(tu_write_file(dir, "cue.yaml", "camera:\n  spp: 4\ntable:\n  kind: pool\nsim:\n  until: 20\n"
+                                        "balls:\n  - {number: 0, at: [-0.9, 0.0]}\n  - {number: 1, at: [0.3, 0.1]}\n"));
+    free(tu_write_file(dir, "d.yaml", "base: cue.yaml\n"
+                                      "vary:\n"
+                                      "  shot.cue.speed: [2.5, 30]\n"
+                                      "  shot.cue.a: [0, 0.45]\n"
+                                      "  shot.cue.b: [-0.45]\n"
+                                      "  table.corner_hole.radius: [0.07, 0.2]\n"
+                                      "  physics.cushion_model: [han, mathavan]\n"
+                                      "  physics.ball_friction: [constant]\n"
+                                      "  physics.mu_ball: [0.05]\n"
+                                      "outputs: [summary, traj, events]\n"));
+    const char *names[4] = {"a", "b", "c", "d"};
+    const int njobs[4] = {54, 4, 16, 16};
+    for (int k = 0; k < 4; k++) {
         char *fo = NULL, *yo = NULL;
         int frc = run_out(&fo, "cd '%s' && '%s' %s.yaml -o f%s -t 2 -q --bench-time", dir, bin, names[k], names[k]);
         int yrc = run_out(&yo, "cd '%s' && BREAKSHOT_STUDY_YAML=1 '%s' %s.yaml -o y%s -t 2 -q --bench-time", dir, bin,
