@@ -7,17 +7,19 @@
  *     [t0, t_end] is r + v·τ + ½·a·τ², τ = t − t0 (motion.c). Bodies are updated lazily: only the
  *     balls involved in an event are re-based to the event time.
  *   - sim_param (cold): radius, number, mass-derived constants.
- *   - the event cache: for every ball its own next event (transition, cushion, point, pocket) and
- *     for every pair the time of its next contact (an n×n matrix of absolute times), plus every
- *     ball's best event (the minimum of its own and its row of the matrix). world.c keeps these
- *     consistent: after an event only the rows of the balls involved are recomputed.
+ *   - the event cache: for every ball its own next event (transition, cushion, point, pocket), a
+ *     list of its pairs' finite next contacts (sim_plist: a pair not listed has none cached) and
+ *     its best event (the minimum of its own and its list). world.c keeps these consistent: after
+ *     an event only the lists of the balls involved are recomputed; with many balls the cell
+ *     lists (sim_grid) decide which pairs are predicted when (world.c, "the event cache").
  *   - the recorder (keys.c): per-ball keyframe arrays and the orientation at the last key.
  *
  * Invariant of the cache: for every ball i, own[i] is the earliest own event of i's current
- * segment, pair[i][j] is the earliest contact of i and j within min(own[i].t, own[j].t) (INFINITY
- * if none: a later contact is found again when either ball's own event re-predicts its row), and
- * best[i] is the smallest of own[i] and pair[i][*] under the order (t, type, lower index, higher
- * index).
+ * segment, pair (i, j) is listed with the earliest contact of i and j within min(own[i].t,
+ * own[j].t) if there is one (a later contact is found again when either ball's own event
+ * re-predicts it; with the grid, every pair whose home cells are neighbours is listed if it has
+ * one), and best[i] is the smallest of own[i] and i's list under the order (t, type, lower index,
+ * higher index).
  */
 #ifndef BREAKSHOT_SIM_INTERNAL_H
 #define BREAKSHOT_SIM_INTERNAL_H
@@ -55,6 +57,10 @@
  * approaching now (simultaneous but for rounding; a pair 1 nm apart closing at 1 mm/s is 1 µs
  * away). */
 #define SIM_GROUP_LOOKAHEAD 1e-6 /* s */
+/* Cell lists from this many balls on (world.c); cells of SIM_GRID_CELL times the side of the
+ * area per ball (measured: bench-sim's ball-count rows). */
+#define SIM_GRID_MIN_BALLS 64
+#define SIM_GRID_CELL 0.6
 
 /* A contact of a group solved jointly: slots a, b index the group's arrays of positions,
  * velocities and spins; i, j are the balls (for their radii); lambda is the normal impulse found. */
@@ -85,11 +91,53 @@ typedef struct {
     int number;
 } sim_param;
 
+/* A cell crossing of the grid (world.c): sorts before every event at the same time. */
+#define SIM_XING (-1)
+
 typedef struct {
     double t;   /* s, absolute */
     int type;   /* sim_event_type (SIM_EV_ROLL stands for any transition in the cache) */
     int a, b;   /* ball index; other ball index / segment / vertex / pocket, or -1 */
 } sim_next;
+
+/* The sparse pair cache: ball i's list holds (k, t) for every other ball k whose cached next
+ * contact with i is finite (a pair not listed has none cached). */
+typedef struct {
+    double t;
+    int k;
+} sim_pent;
+
+typedef struct {
+    sim_pent *e;
+    int n, cap;
+} sim_plist;
+
+/* A pair's last collision (chatter detection): time, chatter collisions in a row. */
+typedef struct {
+    double last;
+    int j, chatter;
+} sim_recent;
+
+typedef struct {
+    sim_recent *e;
+    int n, cap;
+} sim_rlist;
+
+/* Cell lists (world.c): square cells of side L in a hash of 2^bits buckets; ball i's home cell
+ * (cx[i], cy[i]) holds it until its centre leaves the cell widened by margin on every side
+ * (at xev[i].t, a crossing: no event of the physics). */
+typedef struct {
+    int on;
+    double L, margin;
+    unsigned mask;          /* buckets - 1 */
+    int *head;              /* buckets: first ball, or -1 */
+    int *next, *prev;       /* n: the bucket's doubly linked list */
+    int *bucket;            /* n: the ball's bucket, or -1 (pocketed: out of the grid) */
+    long *cx, *cy;          /* n: home cell */
+    sim_next *xev;          /* n: next crossing {t, SIM_XING, i, -1} */
+    int *tree, P;           /* tournament tree over the 2n leaves (best[i], xev[i]): 2P nodes */
+    double *tt;             /* 2P: the time of each node's winner */
+} sim_grid;
 
 typedef struct {
     scene_key *keys;
@@ -114,10 +162,17 @@ struct sim_world {
     sim_param *param;       /* n, cold */
     sim_next *own;          /* n */
     sim_next *best;         /* n */
-    double *pair;           /* n * n, absolute contact times */
-    double *pair_last;      /* n * n, time of the pair's last collision (chatter detection) */
-    int *pair_chatter;      /* n * n, chatter collisions of the pair in a row */
+    sim_plist *plist;       /* n, every ball's finite pair contacts (the sparse pair cache) */
+    long *seq;              /* n, order of the balls' last changes (pair_value: who predicts) */
+    double *tpred;          /* n, time of each ball's last change (re-prediction) */
+    long seq_next;
+    sim_rlist *recent;      /* n: ball i's pairs (i, j > i) that collided lately (chatter detection) */
     int *dirty;             /* n, scratch: rows whose best must be rescanned */
+    int *dlist, ndirty;     /* n, the dirty rows */
+    int *mark, mark_gen;    /* n, scratch: candidates seen in this sweep */
+    int *cand;              /* n, scratch: candidate list */
+    sim_pent *soon;         /* n, scratch: a group's contacts cached soon */
+    sim_grid grid;          /* cell lists for many balls (grid.on = 0: every ball is a candidate) */
     int *slot;              /* n, scratch: a ball's slot in the contact group being built, or -1 */
 
     sim_track *track;       /* n, with record_keys */
@@ -135,10 +190,28 @@ struct sim_world {
     sim_stats stats;
 };
 
-/* motion.c */
+/* motion.c (the centre's position and velocity inline: the event finder's hot path) */
 void sim_body_set(const sim_world *w, int i, sim_body *b, double t, vec3 r, vec3 v, vec3 om);
-vec3 sim_body_pos(const sim_body *b, double t);
-vec3 sim_body_vel(const sim_body *b, double t);
+static inline double sim_seg_tau(const sim_body *b, double t)
+{
+    double tau = t - b->t0;
+    double T = b->t_end - b->t0;
+    if (tau > T) tau = T;
+    return tau > 0.0 ? tau : 0.0;
+}
+static inline vec3 sim_body_pos(const sim_body *b, double t)
+{
+    if (b->state == SIM_STATIONARY || b->state == SIM_SPINNING || b->state == SIM_POCKETED) return b->r;
+    double tau = sim_seg_tau(b, t);
+    double h = 0.5 * tau * tau;
+    return v3(b->r.x + b->v.x * tau + b->a.x * h, b->r.y + b->v.y * tau + b->a.y * h, b->r.z);
+}
+static inline vec3 sim_body_vel(const sim_body *b, double t)
+{
+    if (b->state != SIM_SLIDING && b->state != SIM_ROLLING) return v3(0, 0, 0);
+    double tau = sim_seg_tau(b, t);
+    return v3(b->v.x + b->a.x * tau, b->v.y + b->a.y * tau, 0.0);
+}
 vec3 sim_body_spin(const sim_body *b, double t);
 /* Θ(t) − Θ(t0) = ∫ w dt from the segment start, rad */
 vec3 sim_body_turn(const sim_body *b, double t);

@@ -75,28 +75,7 @@ void sim_body_set(const sim_world *w, int i, sim_body *b, double t, vec3 r, vec3
     b->t_end = t + T;
 }
 
-static double seg_tau(const sim_body *b, double t)
-{
-    double tau = t - b->t0;
-    double T = b->t_end - b->t0;
-    if (tau > T) tau = T;
-    return tau > 0.0 ? tau : 0.0;
-}
-
-vec3 sim_body_pos(const sim_body *b, double t)
-{
-    if (b->state == SIM_STATIONARY || b->state == SIM_SPINNING || b->state == SIM_POCKETED) return b->r;
-    double tau = seg_tau(b, t);
-    double h = 0.5 * tau * tau;
-    return v3(b->r.x + b->v.x * tau + b->a.x * h, b->r.y + b->v.y * tau + b->a.y * h, b->r.z);
-}
-
-vec3 sim_body_vel(const sim_body *b, double t)
-{
-    if (b->state != SIM_SLIDING && b->state != SIM_ROLLING) return v3(0, 0, 0);
-    double tau = seg_tau(b, t);
-    return v3(b->v.x + b->a.x * tau, b->v.y + b->a.y * tau, 0.0);
-}
+static double seg_tau(const sim_body *b, double t) { return sim_seg_tau(b, t); }
 
 static double spin_z(const sim_body *b, double tau)
 {

@@ -127,6 +127,9 @@ typedef struct {
     int record_events;          /* keep the event log (the events of sim_get_traj) */
     double keyframe_tolerance;  /* m, max distance of the linearly interpolated path from the exact one */
     int check_invariants;       /* count invariant failures as events are processed (tests, bench) */
+    /* cell lists for the pair predictions (world.c): 0 from SIM_GRID_MIN_BALLS balls on (the
+     * default), 1 always, -1 never; the results are the same to the bit either way */
+    int cell_lists;
 } sim_world_def;
 
 typedef struct sim_world sim_world;

@@ -3,9 +3,10 @@
  * The loop (classic event-driven molecular dynamics, Alder & Wainwright 1959; for pool Leckie &
  * Greenspan 2005): take the earliest event, advance only the balls it involves to its time,
  * resolve it, re-predict only what those balls can do next, repeat. Each ball caches its own next
- * event and the n×n matrix caches every pair's next contact (invariants in internal.h), so an
- * event costs O(n) predictions, most of them rejected by a bound before any root search, and balls
- * at rest cost nothing until something comes their way.
+ * event and its pairs' next contacts (invariants in internal.h), so an event costs the predictions
+ * of its balls against their neighbours (every ball, or with cell lists those of the cells
+ * around), most of them rejected by a bound before any root search, and balls at rest cost
+ * nothing until something comes their way.
  *
  * Determinism and ties: events are ordered by (time, type, lower ball index, higher index).
  * Ball–ball contacts at the same instant are gathered into a connected group and solved jointly
@@ -79,6 +80,36 @@ static int on_shelf(const table_geometry *g, vec3 p, double re)
 
 /* lo <= x <= hi (false for NaN) */
 static int within(double x, double lo, double hi) { return x >= lo && x <= hi; }
+
+static int by_x(const void *a, const void *b)
+{
+    double x = ((const sim_ball_def *)a)->p.x, y = ((const sim_ball_def *)b)->p.x;
+    return (x > y) - (x < y);
+}
+
+/* 1 if two balls of def overlap by the test of sim_check_def, or memory is short (then the full
+ * test decides): a sweep along x over a sorted copy, O(n log n) for a spread-out world. */
+static int any_overlap(const sim_world_def *def)
+{
+    int n = def->nballs;
+    sim_ball_def *s = malloc((size_t)n * sizeof *s);
+    if (!s) return 1;
+    memcpy(s, def->balls, (size_t)n * sizeof *s);
+    qsort(s, (size_t)n, sizeof *s, by_x);
+    double rmax = 0.0;
+    for (int i = 0; i < n; i++) rmax = fmax(rmax, s[i].radius);
+    int found = 0;
+    for (int i = 0; i < n && !found; i++)
+        for (int j = i + 1; j < n && s[j].p.x - s[i].p.x < s[i].radius + rmax && !found; j++) {
+            const sim_ball_def *a = &s[i], *b = &s[j];
+            double dx = a->p.x - b->p.x, dy = a->p.y - b->p.y, dz = a->radius - b->radius;
+            if (fabs(dy) >= a->radius + b->radius) continue;
+            double d = sqrt(dx * dx + dy * dy + dz * dz);
+            found = d < a->radius + b->radius - 1e-9;
+        }
+    free(s);
+    return found;
+}
 
 int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
 {
@@ -189,10 +220,12 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
             }
         }
     }
+    if (def->nballs >= SIM_GRID_MIN_BALLS && !any_overlap(def)) return SIM_OK;
     for (int i = 0; i < def->nballs; i++)
         for (int j = 0; j < i; j++) {
             const sim_ball_def *a = &def->balls[i], *b = &def->balls[j];
             double dx = a->p.x - b->p.x, dy = a->p.y - b->p.y, dz = a->radius - b->radius;
+            if (fabs(dx) >= a->radius + b->radius || fabs(dy) >= a->radius + b->radius) continue; /* d > that */
             double d = sqrt(dx * dx + dy * dy + dz * dz);
             if (d < a->radius + b->radius - 1e-9) {
                 snprintf(err, errlen, "ball %d overlaps ball %d (centres %.6g m apart, radii sum %.6g m)", a->number,
@@ -203,24 +236,255 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
     return SIM_OK;
 }
 
-/* ---- the event cache ------------------------------------------------------------------------- */
+/* ---- the event cache ------------------------------------------------------------------------- *
+ *
+ * The pair cache is sparse: ball i's list (w->plist[i]) holds its finite cached contacts. A pair's
+ * cached contact is a function of the two balls' current segments alone: it is predicted by the
+ * ball that changed last (the larger w->seq; of balls changed together, the first in the order of
+ * repredict), from its side at the time of its change (w->tpred), up to the earlier of their own
+ * events. So a pair may be predicted whenever it is needed, with the same bits as if predicted at
+ * the change (pair_value).
+ *
+ * For many balls (grid.on) a change predicts only the pairs of the balls in the 3 x 3 cells around
+ * the ball's home cell, and a ball that leaves its home cell (widened by grid.margin: a crossing,
+ * processed before every event at the same time and no event itself) predicts the pairs of the
+ * cells that became neighbours (Rapaport, The Art of Molecular Dynamics Simulation, 2004, §14.2:
+ * cell crossings in event-driven dynamics). Two balls whose home cells are not neighbours are more
+ * than L - 2 margin > 2 R_max apart and cannot touch before one of them crosses, so every contact
+ * is cached before its time: the events, their order and every bit of the trajectory are those of
+ * predicting every pair at every change (the cells decide only what is predicted when). A
+ * tournament tree over every ball's best event and next crossing gives the next of them in
+ * O(log n) (grid.tree); without the grid the n best events are scanned. */
 
-static sim_next pair_next(const sim_world *w, int i, int k)
+static double pair_value(sim_world *w, int a, int b, const sim_pair_side *xs)
 {
-    sim_next e = {w->pair[(size_t)i * (size_t)w->n + (size_t)k], SIM_EV_BALL, i < k ? i : k, i < k ? k : i};
+    int x = w->seq[a] > w->seq[b] ? a : b, k = x == a ? b : a;
+    sim_pair_side s;
+    if (!xs || xs->i != x) {
+        sim_pair_side_make(w, x, w->tpred[x], &s);
+        xs = &s;
+    }
+    double tmax = w->own[x].t < w->own[k].t ? w->own[x].t : w->own[k].t;
+    return sim_predict_pair_side(w, xs, k, w->tpred[x], tmax);
+}
+
+static sim_next pair_ev(double t, int i, int k)
+{
+    sim_next e = {t, SIM_EV_BALL, i < k ? i : k, i < k ? k : i};
     return e;
 }
+
+static int plist_push(sim_world *w, int i, int k, double t)
+{
+    sim_plist *l = &w->plist[i];
+    if (l->n == l->cap) {
+        int cap = l->cap ? 2 * l->cap : 4;
+        sim_pent *e = realloc(l->e, (size_t)cap * sizeof *e);
+        if (!e) {
+            w->failed = SIM_NO_MEMORY;
+            return -1;
+        }
+        l->e = e;
+        l->cap = cap;
+    }
+    l->e[l->n++] = (sim_pent){t, k};
+    return 0;
+}
+
+static void plist_remove(sim_world *w, int i, int k)
+{
+    sim_plist *l = &w->plist[i];
+    for (int m = 0; m < l->n; m++)
+        if (l->e[m].k == k) {
+            l->e[m] = l->e[--l->n];
+            return;
+        }
+}
+
+static int plist_has(const sim_world *w, int i, int k)
+{
+    const sim_plist *l = &w->plist[i];
+    for (int m = 0; m < l->n; m++)
+        if (l->e[m].k == k) return 1;
+    return 0;
+}
+
+/* ---- the tournament tree (grid.on) ---- */
+
+static const sim_next sim_none = {SIM_INF, SIM_EV_STRIKE + 1, 1 << 30, 1 << 30};
+
+static const sim_next *leaf_key(const sim_world *w, int leaf)
+{
+    int i = leaf >> 1;
+    if (i >= w->n) return &sim_none;
+    return leaf & 1 ? &w->grid.xev[i] : &w->best[i];
+}
+
+/* node's winner from its children's (the times first, the whole order on a tie) */
+static inline void tree_node(const sim_world *w, int *tr, double *tt, int node)
+{
+    int l = 2 * node, r = l + 1;
+    int right = tt[r] < tt[l] || (tt[r] == tt[l] && sim_next_less(leaf_key(w, tr[r]), leaf_key(w, tr[l])));
+    tr[node] = tr[right ? r : l];
+    tt[node] = tt[right ? r : l];
+}
+
+static void tree_fix(sim_world *w, int leaf)
+{
+    sim_grid *g = &w->grid;
+    if (!g->on) return;
+    int *tr = g->tree;
+    double *tt = g->tt;
+    tt[g->P + leaf] = leaf_key(w, leaf)->t;
+    for (int node = (g->P + leaf) >> 1; node >= 1; node >>= 1) {
+        int was = tr[node];
+        double wast = tt[node];
+        tree_node(w, tr, tt, node);
+        /* a winner other than the leaf, unchanged: so are the nodes above */
+        if (tr[node] == was && was != leaf && tt[node] == wast) break;
+    }
+}
+
+static void tree_build(sim_world *w)
+{
+    sim_grid *g = &w->grid;
+    for (int leaf = 0; leaf < g->P; leaf++) {
+        g->tree[g->P + leaf] = leaf;
+        g->tt[g->P + leaf] = leaf_key(w, leaf)->t;
+    }
+    for (int node = g->P - 1; node >= 1; node--) tree_node(w, g->tree, g->tt, node);
+}
+
+static void best_fix(sim_world *w, int i) { tree_fix(w, 2 * i); }
+
+/* ---- the grid ---- */
+
+static unsigned cell_hash(const sim_grid *g, long cx, long cy)
+{
+    uint64_t h = (uint64_t)cx * 0x9E3779B97F4A7C15ull ^ (uint64_t)cy * 0xC2B2AE3D27D4EB4Full;
+    return (unsigned)(h >> 32) & g->mask;
+}
+
+static void grid_unlink(sim_world *w, int i)
+{
+    sim_grid *g = &w->grid;
+    int bk = g->bucket[i];
+    if (bk < 0) return;
+    if (g->prev[i] >= 0) g->next[g->prev[i]] = g->next[i];
+    else g->head[bk] = g->next[i];
+    if (g->next[i] >= 0) g->prev[g->next[i]] = g->prev[i];
+    g->bucket[i] = -1;
+}
+
+static void grid_link(sim_world *w, int i, long cx, long cy)
+{
+    sim_grid *g = &w->grid;
+    int bk = (int)cell_hash(g, cx, cy);
+    g->cx[i] = cx;
+    g->cy[i] = cy;
+    g->bucket[i] = bk;
+    g->prev[i] = -1;
+    g->next[i] = g->head[bk];
+    if (g->head[bk] >= 0) g->prev[g->head[bk]] = i;
+    g->head[bk] = i;
+}
+
+/* The first τ > 0 at which c0 + c1 τ + c2 τ² (> 0 at τ = 0) is zero, INFINITY if none. */
+static double first_exit(double c0, double c1, double c2)
+{
+    if (c2 == 0.0) return c1 < 0.0 ? -c0 / c1 : SIM_INF;
+    double d = c1 * c1 - 4.0 * c2 * c0;
+    if (d < 0.0) return SIM_INF;
+    double q = -0.5 * (c1 + (c1 < 0.0 ? -sqrt(d) : sqrt(d)));
+    double r1 = q / c2, r2 = q != 0.0 ? c0 / q : SIM_INF;
+    double best = SIM_INF;
+    if (r1 > 0.0 && r1 < best) best = r1;
+    if (r2 > 0.0 && r2 < best) best = r2;
+    return best;
+}
+
+/* Ball i's home cell from its centre at t, and its next crossing after t. */
+static void grid_home(sim_world *w, int i, double t)
+{
+    sim_grid *g = &w->grid;
+    const sim_body *b = &w->body[i];
+    grid_unlink(w, i);
+    g->xev[i] = (sim_next){SIM_INF, SIM_XING, i, -1};
+    if (b->state == SIM_POCKETED) return;
+    vec3 p = sim_body_pos(b, t);
+    long cx = (long)floor(p.x / g->L), cy = (long)floor(p.y / g->L);
+    grid_link(w, i, cx, cy);
+    if (b->state != SIM_SLIDING && b->state != SIM_ROLLING) return;
+    vec3 v = sim_body_vel(b, t);
+    double ax = 0.5 * b->a.x, ay = 0.5 * b->a.y;
+    double lo_x = (double)cx * g->L - g->margin, hi_x = (double)(cx + 1) * g->L + g->margin;
+    double lo_y = (double)cy * g->L - g->margin, hi_y = (double)(cy + 1) * g->L + g->margin;
+    double tau = first_exit(hi_x - p.x, -v.x, -ax);
+    double s = first_exit(p.x - lo_x, v.x, ax);
+    if (s < tau) tau = s;
+    s = first_exit(hi_y - p.y, -v.y, -ay);
+    if (s < tau) tau = s;
+    s = first_exit(p.y - lo_y, v.y, ay);
+    if (s < tau) tau = s;
+    double tc = t + tau;
+    if (tc < b->t_end) g->xev[i].t = tc; /* after its segment the ball stands still */
+}
+
+/* The balls of the cells around (cx, cy) into w->cand (each once, not i), leaving out the cells
+ * around (ox, oy) when skip_old; returns their number. */
+static int grid_candidates(sim_world *w, int i, long cx, long cy, int skip_old, long ox, long oy)
+{
+    sim_grid *g = &w->grid;
+    int nc = 0, gen = ++w->mark_gen;
+    w->mark[i] = gen;
+    for (long dy = -1; dy <= 1; dy++)
+        for (long dx = -1; dx <= 1; dx++) {
+            long x = cx + dx, y = cy + dy;
+            if (skip_old && labs(x - ox) <= 1 && labs(y - oy) <= 1) continue;
+            for (int k = g->head[cell_hash(g, x, y)]; k >= 0; k = g->next[k])
+                if (w->mark[k] != gen) {
+                    w->mark[k] = gen;
+                    w->cand[nc++] = k;
+                }
+        }
+    return nc;
+}
+
+/* ---- the bests ---- */
 
 static void rescan(sim_world *w, int i)
 {
     sim_next best = w->own[i];
-    const double *row = w->pair + (size_t)i * (size_t)w->n;
-    for (int k = 0; k < w->n; k++) {
-        if (k == i || !(row[k] <= best.t)) continue;
-        sim_next e = pair_next(w, i, k);
+    const sim_plist *l = &w->plist[i];
+    for (int m = 0; m < l->n; m++) {
+        if (!(l->e[m].t <= best.t)) continue;
+        sim_next e = pair_ev(l->e[m].t, i, l->e[m].k);
         if (sim_next_less(&e, &best)) best = e;
     }
     w->best[i] = best;
+    best_fix(w, i);
+}
+
+static void set_dirty(sim_world *w, int k)
+{
+    if (!w->dirty[k]) {
+        w->dirty[k] = 1;
+        w->dlist[w->ndirty++] = k;
+    }
+}
+
+/* A new finite contact t of pair (x, k) into both lists and k's best (unless k is dirty). */
+static void pair_add(sim_world *w, int x, int k, double t)
+{
+    if (plist_push(w, x, k, t) || plist_push(w, k, x, t)) return;
+    sim_next *bk = &w->best[k];
+    if (!w->dirty[k] && t <= bk->t) {
+        sim_next e = pair_ev(t, x, k);
+        if (sim_next_less(&e, bk)) {
+            *bk = e;
+            best_fix(w, k);
+        }
+    }
 }
 
 /* Re-predict everything of the balls inv[0..ninv) after they changed at time t. */
@@ -228,11 +492,40 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
 {
     int n = w->n;
     for (int m = 0; m < ninv; m++) w->own[inv[m]] = sim_predict_own(w, inv[m], t);
+    for (int m = ninv - 1; m >= 0; m--) {
+        w->seq[inv[m]] = ++w->seq_next;
+        w->tpred[inv[m]] = t;
+    }
+    /* every cached contact of a changed ball is stale */
+    for (int m = 0; m < ninv; m++) {
+        int x = inv[m];
+        set_dirty(w, x);
+        sim_plist *l = &w->plist[x];
+        for (int q = 0; q < l->n; q++) {
+            int k = l->e[q].k;
+            plist_remove(w, k, x);
+            sim_next *bk = &w->best[k];
+            if (bk->type == SIM_EV_BALL && (bk->a == x || bk->b == x)) set_dirty(w, k);
+        }
+        l->n = 0;
+        if (w->grid.on) grid_home(w, x, t);
+    }
     for (int m = 0; m < ninv; m++) {
         int x = inv[m];
         sim_pair_side xs;
         sim_pair_side_make(w, x, t, &xs);
-        for (int k = 0; k < n; k++) {
+        int nc;
+        const int *cand;
+        if (w->grid.on) {
+            if (w->grid.bucket[x] < 0) continue; /* pocketed: no contacts */
+            nc = grid_candidates(w, x, w->grid.cx[x], w->grid.cy[x], 0, 0, 0);
+            cand = w->cand;
+        } else {
+            nc = n;
+            cand = NULL;
+        }
+        for (int c = 0; c < nc; c++) {
+            int k = cand ? cand[c] : c;
             if (k == x) continue;
             int done = 0;
             for (int q = 0; q < m; q++)
@@ -240,44 +533,150 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
             if (done) continue;
             double tmax = w->own[x].t < w->own[k].t ? w->own[x].t : w->own[k].t;
             double tp = sim_predict_pair_side(w, &xs, k, t, tmax);
-            w->pair[(size_t)x * (size_t)n + (size_t)k] = tp;
-            w->pair[(size_t)k * (size_t)n + (size_t)x] = tp;
-            sim_next *bk = &w->best[k];
-            if (bk->type == SIM_EV_BALL && (bk->a == x || bk->b == x)) {
-                w->dirty[k] = 1;
-            } else if (tp <= bk->t) {
-                sim_next e = pair_next(w, x, k);
-                if (sim_next_less(&e, bk)) *bk = e;
+            if (tp < SIM_INF) pair_add(w, x, k, tp);
+        }
+    }
+    for (int d = 0; d < w->ndirty; d++) {
+        int k = w->dlist[d];
+        w->dirty[k] = 0;
+        rescan(w, k);
+    }
+    w->ndirty = 0;
+    if (w->grid.on)
+        for (int m = 0; m < ninv; m++) tree_fix(w, 2 * inv[m] + 1);
+}
+
+/* Ball i leaves its home cell at its crossing time: the pairs of its new neighbour cells. */
+static void cross(sim_world *w, int i)
+{
+    sim_grid *g = &w->grid;
+    double t = g->xev[i].t;
+    long ox = g->cx[i], oy = g->cy[i];
+    grid_home(w, i, t);
+    tree_fix(w, 2 * i + 1);
+    if (g->bucket[i] < 0) return;
+    int nc = grid_candidates(w, i, g->cx[i], g->cy[i], 1, ox, oy);
+    for (int c = 0; c < nc; c++) {
+        int k = w->cand[c];
+        if (plist_has(w, i, k)) continue;
+        double tp = pair_value(w, i, k, NULL);
+        if (tp < SIM_INF) {
+            pair_add(w, i, k, tp);
+            sim_next *bi = &w->best[i];
+            if (tp <= bi->t) {
+                sim_next e = pair_ev(tp, i, k);
+                if (sim_next_less(&e, bi)) {
+                    *bi = e;
+                    best_fix(w, i);
+                }
             }
         }
     }
-    for (int m = 0; m < ninv; m++) {
-        rescan(w, inv[m]);
-        w->dirty[inv[m]] = 0;
-    }
-    for (int k = 0; k < n; k++)
-        if (w->dirty[k]) {
-            rescan(w, k);
-            w->dirty[k] = 0;
-        }
 }
 
 void sim_cache_init(sim_world *w)
 {
     int n = w->n;
-    for (int i = 0; i < n; i++) w->own[i] = sim_predict_own(w, i, w->t);
     for (int i = 0; i < n; i++) {
-        w->pair[(size_t)i * (size_t)n + (size_t)i] = SIM_INF;
+        w->own[i] = sim_predict_own(w, i, w->t);
+        w->plist[i].n = 0;
+        w->seq[i] = w->seq_next + (n - i); /* a lower index predicts the pair */
+        w->tpred[i] = w->t;
+    }
+    w->seq_next += n;
+    if (w->grid.on) {
+        for (int i = 0; i < n; i++) w->grid.bucket[i] = -1;
+        for (unsigned k = 0; k <= w->grid.mask; k++) w->grid.head[k] = -1;
+        for (int i = 0; i < n; i++) grid_home(w, i, w->t);
+    }
+    for (int i = 0; i < n; i++) {
         sim_pair_side xs;
         sim_pair_side_make(w, i, w->t, &xs);
-        for (int k = i + 1; k < n; k++) {
-            double tmax = w->own[i].t < w->own[k].t ? w->own[i].t : w->own[k].t;
-            double tp = sim_predict_pair_side(w, &xs, k, w->t, tmax);
-            w->pair[(size_t)i * (size_t)n + (size_t)k] = tp;
-            w->pair[(size_t)k * (size_t)n + (size_t)i] = tp;
+        if (w->grid.on) {
+            if (w->grid.bucket[i] < 0) continue;
+            int nc = grid_candidates(w, i, w->grid.cx[i], w->grid.cy[i], 0, 0, 0);
+            for (int c = 0; c < nc; c++) {
+                int k = w->cand[c];
+                if (k < i) continue;
+                double tmax = w->own[i].t < w->own[k].t ? w->own[i].t : w->own[k].t;
+                double tp = sim_predict_pair_side(w, &xs, k, w->t, tmax);
+                if (tp < SIM_INF && (plist_push(w, i, k, tp) || plist_push(w, k, i, tp))) return;
+            }
+        } else {
+            for (int k = i + 1; k < n; k++) {
+                double tmax = w->own[i].t < w->own[k].t ? w->own[i].t : w->own[k].t;
+                double tp = sim_predict_pair_side(w, &xs, k, w->t, tmax);
+                if (tp < SIM_INF && (plist_push(w, i, k, tp) || plist_push(w, k, i, tp))) return;
+            }
         }
     }
-    for (int i = 0; i < n; i++) rescan(w, i);
+    for (int i = 0; i < n; i++) {
+        sim_next best = w->own[i];
+        const sim_plist *l = &w->plist[i];
+        for (int m = 0; m < l->n; m++) {
+            if (!(l->e[m].t <= best.t)) continue;
+            sim_next e = pair_ev(l->e[m].t, i, l->e[m].k);
+            if (sim_next_less(&e, &best)) best = e;
+        }
+        w->best[i] = best;
+    }
+    if (w->grid.on) tree_build(w);
+}
+
+/* The grid of a world of many balls: cells of about the area per ball at the start (at least
+ * 5 R_max, so that L - 2 margin > 2 R_max), a hash of 2^k >= 2n buckets, the tree's leaves. */
+static int grid_init(sim_world *w, const sim_world_def *def)
+{
+    sim_grid *g = &w->grid;
+    int n = def->nballs;
+    double rmax = 0.0, x0 = SIM_INF, x1 = -SIM_INF, y0 = SIM_INF, y1 = -SIM_INF;
+    for (int i = 0; i < n; i++) {
+        const sim_ball_def *b = &def->balls[i];
+        if (b->radius > rmax) rmax = b->radius;
+        x0 = fmin(x0, b->p.x);
+        x1 = fmax(x1, b->p.x);
+        y0 = fmin(y0, b->p.y);
+        y1 = fmax(y1, b->p.y);
+    }
+    double area = (x1 - x0 + 2.0 * rmax) * (y1 - y0 + 2.0 * rmax);
+    g->L = fmax(5.0 * rmax, SIM_GRID_CELL * sqrt(area / n));
+    g->margin = 0.2 * g->L;
+    unsigned nb = 1;
+    while (nb < 2u * (unsigned)n) nb <<= 1;
+    g->mask = nb - 1;
+    g->P = 1;
+    while (g->P < 2 * n) g->P <<= 1;
+    size_t nn = (size_t)n;
+    g->head = malloc(nb * sizeof *g->head);
+    g->next = malloc(nn * sizeof *g->next);
+    g->prev = malloc(nn * sizeof *g->prev);
+    g->bucket = malloc(nn * sizeof *g->bucket);
+    g->cx = malloc(nn * sizeof *g->cx);
+    g->cy = malloc(nn * sizeof *g->cy);
+    g->xev = malloc(nn * sizeof *g->xev);
+    g->tree = malloc(2 * (size_t)g->P * sizeof *g->tree);
+    g->tt = malloc(2 * (size_t)g->P * sizeof *g->tt);
+    if (!g->head || !g->next || !g->prev || !g->bucket || !g->cx || !g->cy || !g->xev || !g->tree || !g->tt) return -1;
+    for (unsigned k = 0; k < nb; k++) g->head[k] = -1;
+    for (int i = 0; i < n; i++) {
+        g->bucket[i] = -1;
+        g->xev[i] = (sim_next){SIM_INF, SIM_XING, i, -1};
+    }
+    g->on = 1;
+    return 0;
+}
+
+static void grid_free(sim_grid *g)
+{
+    free(g->head);
+    free(g->next);
+    free(g->prev);
+    free(g->bucket);
+    free(g->cx);
+    free(g->cy);
+    free(g->xev);
+    free(g->tree);
+    free(g->tt);
 }
 
 /* ---- creation ---------------------------------------------------------------------------------- */
@@ -322,13 +721,20 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->best = calloc(nn, sizeof *w->best);
     w->dirty = calloc(nn, sizeof *w->dirty);
     w->slot = malloc(nn * sizeof *w->slot);
-    w->pair = malloc(nn * nn * sizeof *w->pair);
-    w->pair_last = malloc(nn * nn * sizeof *w->pair_last);
-    if (!w->body || !w->param || !w->own || !w->best || !w->dirty || !w->slot || !w->pair || !w->pair_last) goto oom;
+    w->plist = calloc(nn, sizeof *w->plist);
+    w->seq = calloc(nn, sizeof *w->seq);
+    w->tpred = calloc(nn, sizeof *w->tpred);
+    w->dlist = calloc(nn, sizeof *w->dlist);
+    w->mark = calloc(nn, sizeof *w->mark);
+    w->cand = calloc(nn, sizeof *w->cand);
+    w->soon = calloc(nn, sizeof *w->soon);
+    w->recent = calloc(nn, sizeof *w->recent);
+    if (!w->body || !w->param || !w->own || !w->best || !w->dirty || !w->slot || !w->plist || !w->seq || !w->tpred ||
+        !w->dlist || !w->mark || !w->cand || !w->soon || !w->recent)
+        goto oom;
     for (size_t k = 0; k < nn; k++) w->slot[k] = -1;
-    for (size_t k = 0; k < nn * nn; k++) w->pair_last[k] = -SIM_INF;
-    w->pair_chatter = calloc(nn * nn, sizeof *w->pair_chatter);
-    if (!w->pair_chatter) goto oom;
+    if ((def->cell_lists > 0 || (def->cell_lists == 0 && n >= SIM_GRID_MIN_BALLS)) && n > 0 && grid_init(w, def) != 0)
+        goto oom;
     w->ext2int = calloc(nn, sizeof *w->ext2int);
     w->int2ext = calloc(nn, sizeof *w->int2ext);
     if (!w->ext2int || !w->int2ext) goto oom;
@@ -363,6 +769,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     }
     if (w->failed) goto oom; /* the first keys could not be recorded */
     sim_cache_init(w);
+    if (w->failed) goto oom;
     return w;
 oom:
     snprintf(err, errlen, "out of memory for a world of %d balls", def->nballs);
@@ -380,9 +787,19 @@ void sim_destroy(sim_world *w)
     free(w->best);
     free(w->dirty);
     free(w->slot);
-    free(w->pair);
-    free(w->pair_last);
-    free(w->pair_chatter);
+    if (w->plist)
+        for (int i = 0; i < w->n; i++) free(w->plist[i].e);
+    free(w->plist);
+    free(w->seq);
+    free(w->tpred);
+    free(w->dlist);
+    free(w->mark);
+    free(w->cand);
+    free(w->soon);
+    grid_free(&w->grid);
+    if (w->recent)
+        for (int i = 0; i < w->n; i++) free(w->recent[i].e);
+    free(w->recent);
     free(w->log);
     free(w->log_state);
     free(w->snap);
@@ -475,9 +892,33 @@ void sim_group_order(sim_world *w, int *gb, int ng, sim_contact *c, int nc)
     }
 }
 
+/* The chatter record of pair (i, j), i < j, at t: ball i's list of the pairs that collided less
+ * than SIM_CHATTER_DT ago (an older record acts as none: the chatter test fails and resets it);
+ * a new one {-inf, 0} if none. NULL (w->failed set) if out of memory. */
+static sim_recent *recent_of(sim_world *w, int i, int j, double t)
+{
+    sim_rlist *l = &w->recent[i];
+    for (int m = 0; m < l->n;) {
+        if (l->e[m].j == j) return &l->e[m];
+        if (!(t - l->e[m].last < SIM_CHATTER_DT)) l->e[m] = l->e[--l->n];
+        else m++;
+    }
+    if (l->n == l->cap) {
+        int cap = l->cap ? 2 * l->cap : 4;
+        sim_recent *e = realloc(l->e, (size_t)cap * sizeof *e);
+        if (!e) {
+            w->failed = SIM_NO_MEMORY;
+            return NULL;
+        }
+        l->e = e;
+        l->cap = cap;
+    }
+    l->e[l->n] = (sim_recent){.j = j, .chatter = 0, .last = -SIM_INF};
+    return &l->e[l->n++];
+}
+
 int sim_group_collide(sim_world *w, double t, sim_contact *c, int nc, vec3 *r, vec3 *v, vec3 *om)
 {
-    const int n = w->n;
     int slow[SIM_GROUP_MAX];
     for (int k = 0; k < nc; k++) {
         int a = c[k].a, b = c[k].b;
@@ -499,9 +940,10 @@ int sim_group_collide(sim_world *w, double t, sim_contact *c, int nc, vec3 *r, v
     for (int k = 0; k < nc; k++) {
         if (!(c[k].lambda > 0.0) && !(nimp == 0 && k == 0)) continue;
         int a = c[k].a, b = c[k].b;
-        size_t ij = (size_t)c[k].i * (size_t)n + (size_t)c[k].j;
-        double *last = &w->pair_last[ij];
-        int *chat = &w->pair_chatter[ij];
+        sim_recent *rc = recent_of(w, c[k].i, c[k].j, t);
+        if (!rc) return nimp;
+        double *last = &rc->last;
+        int *chat = &rc->chatter;
         /* (without cloth friction nothing presses a pair together: no chatter) */
         if (!(t - *last < SIM_CHATTER_DT && slow[k] && w->ph.mu_slide > 0.0)) {
             *chat = 0;
@@ -538,24 +980,32 @@ int sim_group_collide(sim_world *w, double t, sim_contact *c, int nc, vec3 *r, v
 static void process_balls(sim_world *w, sim_next e)
 {
     const double t = e.t;
-    const int n = w->n;
     int gb[SIM_GROUP_MAX + 1], ng = 0, nc = 0;
     sim_contact c[SIM_GROUP_MAX];
+    sim_pent *soon = w->soon;
     sim_group_add_ball(w, gb, &ng, e.a);
     sim_group_add_ball(w, gb, &ng, e.b);
     c[nc++] = (sim_contact){.i = e.a, .j = e.b};
     for (int q = 0; q < ng && nc < SIM_GROUP_MAX; q++) {
         int x = gb[q];
-        const double *row = w->pair + (size_t)x * (size_t)n;
         vec3 rx = sim_body_pos(&w->body[x], t), vx = sim_body_vel(&w->body[x], t);
-        for (int k = 0; k < n && nc < SIM_GROUP_MAX; k++) {
-            if (k == x) continue;
+        /* the contacts cached soon, by ball index (the order of discovery of a full scan) */
+        const sim_plist *l = &w->plist[x];
+        int ns = 0;
+        for (int m = 0; m < l->n; m++)
+            if (l->e[m].t <= t + SIM_GROUP_LOOKAHEAD) {
+                sim_pent pe = l->e[m];
+                int p = ns++;
+                for (; p > 0 && soon[p - 1].k > pe.k; p--) soon[p] = soon[p - 1];
+                soon[p] = pe;
+            }
+        for (int s = 0; s < ns && nc < SIM_GROUP_MAX; s++) {
+            int k = soon[s].k;
             int lo = x < k ? x : k, hi = x < k ? k : x, have = 0;
             if (w->slot[k] >= 0)
                 for (int p = 0; p < nc && !have; p++) have = c[p].i == lo && c[p].j == hi;
             if (have) continue;
-            if (!(row[k] <= t + SIM_GROUP_LOOKAHEAD)) continue; /* no contact cached soon */
-            if (!(row[k] == t) && !sim_pair_contact_now(w, x, rx, vx, k, t)) continue;
+            if (!(soon[s].t == t) && !sim_pair_contact_now(w, x, rx, vx, k, t)) continue;
             sim_group_add_ball(w, gb, &ng, k);
             c[nc++] = (sim_contact){.i = lo, .j = hi};
         }
@@ -680,6 +1130,10 @@ static void process(sim_world *w, sim_next e)
 
 static int next_event(const sim_world *w, sim_next *out)
 {
+    if (w->grid.on) {
+        *out = *leaf_key(w, w->grid.tree[1]);
+        return isfinite(out->t);
+    }
     int k = -1;
     for (int i = 0; i < w->n; i++)
         if (k < 0 || sim_next_less(&w->best[i], &w->best[k])) k = i;
@@ -694,6 +1148,11 @@ sim_status sim_run(sim_world *w, double until)
     sim_next e;
     if (w->failed) return (sim_status)w->failed;
     while (next_event(w, &e) && e.t <= until) {
+        if (e.type == SIM_XING) {
+            cross(w, e.a);
+            if (w->failed) return (sim_status)w->failed;
+            continue;
+        }
         if (w->stats.events >= w->max_events) return SIM_EVENT_CAP;
         long nlog0 = w->nlog;
         sim_log_before(w, e.t);

@@ -301,3 +301,90 @@ Test(sim_break, study_job_895533_ends_without_the_event_cap)
     scene_free(&s);
     scene_base_free(base);
 }
+
+/* A run's results as bytes: every logged event (time, type, balls), every key of every ball and
+ * the final state; two runs give the same bits iff these match. */
+static void same_run_bits(sim_world *a, sim_world *b, const char *what)
+{
+    long na, nb;
+    const sim_event *ea = sim_events(a, &na), *eb = sim_events(b, &nb);
+    cr_assert_eq(na, nb, "%s: %ld events against %ld", what, na, nb);
+    for (long m = 0; m < na; m++)
+        cr_assert(memcmp(&ea[m].t, &eb[m].t, sizeof ea[m].t) == 0 && ea[m].type == eb[m].type && ea[m].a == eb[m].a &&
+                      ea[m].b == eb[m].b,
+                  "%s: event %ld differs (%.17g %d %d %d against %.17g %d %d %d)", what, m, ea[m].t, ea[m].type,
+                  ea[m].a, ea[m].b, eb[m].t, eb[m].type, eb[m].a, eb[m].b);
+    for (int i = 0; i < sim_ball_count(a); i++) {
+        long ka, kb;
+        const scene_key *qa = sim_keys(a, i, &ka), *qb = sim_keys(b, i, &kb);
+        cr_assert(ka == kb && memcmp(qa, qb, (size_t)ka * sizeof *qa) == 0, "%s: the keys of ball %d differ", what, i);
+    }
+    cr_assert_eq(sim_state_hash(a), sim_state_hash(b), "%s: final states differ", what);
+}
+
+/* The cell lists (world.c) decide only when a pair is predicted, never what: a world with them
+ * gives the bits of the same world with every pair predicted at every change (the independent,
+ * plain O(n) computation). Many balls spread over a cloth that they leave (crossings far out),
+ * a dense crowd on a large pool table (cushions, groups), and random breaks with cells forced on. */
+Test(sim_break, cell_lists_give_the_bits_of_every_pair_predicted, .timeout = 120)
+{
+    for (int c = 0; c < 2; c++) {
+        int n = c == 0 ? 400 : 300;
+        double L = c == 0 ? 12.7 : 8.0, W = c == 0 ? 6.35 : 4.0;
+        sim_ball_def *bd = calloc((size_t)n, sizeof *bd);
+        int cols = (int)ceil(sqrt(2.0 * n)), rows = (n + cols - 1) / cols;
+        double dx = (L - 0.4) / cols, dy = (W - 0.4) / rows;
+        uint64_t s = 11 + (uint64_t)c;
+        for (int i = 0; i < n; i++) {
+            double sp = 3.0 * tu_rand(&s), an = 2 * PI * tu_rand(&s);
+            bd[i] = tu_ball(i % 16, -0.5 * L + 0.2 + (i % cols + 0.5) * dx, -0.5 * W + 0.2 + (i / cols + 0.5) * dy);
+            bd[i].v = v3(sp * cos(an), sp * sin(an), 0.0);
+        }
+        sim_world *w[2];
+        for (int g = 0; g < 2; g++) {
+            char err[256];
+            sim_world_def def = sim_default_world_def();
+            if (c == 0) {
+                def.table.kind = SCENE_TABLE_CLOTH; /* (unbounded: the table's size does not matter) */
+            } else {
+                def.table.length = L;
+                def.table.width = W;
+            }
+            def.nballs = n;
+            def.balls = bd;
+            def.check_invariants = 1;
+            def.cell_lists = g == 0 ? 1 : -1;
+            w[g] = sim_create(&def, err, sizeof err);
+            cr_assert_not_null(w[g], "%s", err);
+            cr_assert_eq(sim_run(w[g], 600.0), SIM_OK);
+            cr_assert_eq(sim_get_stats(w[g]).invariant_failures, 0);
+        }
+        cr_assert_gt(sim_get_stats(w[0]).collisions, n / 4, "the balls meet");
+        same_run_bits(w[0], w[1], c == 0 ? "cloth" : "pool table");
+        sim_destroy(w[0]);
+        sim_destroy(w[1]);
+        free(bd);
+    }
+    uint64_t s = 77;
+    for (int k = 0; k < 200; k++) {
+        break_params p = random_break(&s);
+        sim_world *w[2];
+        for (int g = 0; g < 2; g++) {
+            char err[256];
+            sim_world_def def = sim_default_world_def();
+            sim_ball_def b[16];
+            def.nballs = tu_break_balls(&def.table, p.gap, p.jitter, p.seed, p.cx, p.cy, b);
+            def.balls = b;
+            def.cell_lists = g == 0 ? 1 : -1;
+            w[g] = sim_create(&def, err, sizeof err);
+            cr_assert_not_null(w[g], "%s", err);
+            sim_strike(w[g], 0, p.speed, p.aim, p.side, p.follow, p.elev, err, sizeof err);
+            sim_run(w[g], 300.0);
+        }
+        char what[64];
+        snprintf(what, sizeof what, "break %d", k);
+        same_run_bits(w[0], w[1], what);
+        sim_destroy(w[0]);
+        sim_destroy(w[1]);
+    }
+}
