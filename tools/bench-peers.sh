@@ -70,7 +70,8 @@ echo "Wall times count what the work got of the loaded machine; CPU times (perf'
 echo "thread) what it cost. The goals are for a quiet machine, so the render's is judged on its CPU"
 echo "time per thread (the process's CPU less that of a small render, which is the start-up and the"
 echo "load of OpenImageIO, over its 2 threads), the process on that plus the small render's CPU (one"
-echo "thread), the start-up on its CPU time."
+echo "thread), the start-up on its CPU time, the cost per event against ball count on the thread's"
+echo "CPU time (a 50 ms run waits for a core far more often than a 0.02 ms one)."
 echo
 echo "| work | Breakshot | peer in the same run | goal | met |"
 echo "| --- | ---: | ---: | ---: | --- |"
@@ -97,8 +98,9 @@ done
 printf '| 15-ball break, bench-sim (median of 2000) | %s ms | FastFiz, pooltool: not packaged for Debian, not run (issue 21: 1.2-1.8 ms, ~100 ms) | <= 0.15 ms | %s |\n' \
     "$brk" "$(awk -v a="$brk" 'BEGIN { print a <= 0.15 ? "yes" : "no" }')"
 r1000=$(awk -F'|' '$2 ~ /^ 1000 / { gsub(/[ x]/, "", $7); print $7 }' "$work/sim.md")
-printf '| cost per event, 1000 balls against 16 (bench-sim, on a cloth) | %sx | | <= 3x | %s |\n' \
-    "$r1000" "$(awk -v a="$r1000" 'BEGIN { print (a != "" && a <= 3) ? "yes" : "no" }')"
+c1000=$(awk -F'|' '$2 ~ /^ 1000 / { gsub(/[ x]/, "", $9); print $9 }' "$work/sim.md")
+printf '| cost per event, 1000 balls against 16 (bench-sim, on a cloth; median of 5) | %sx in CPU time (%sx in wall time) | | <= 3x | %s |\n' \
+    "$c1000" "$r1000" "$(awk -v a="$c1000" 'BEGIN { print (a != "" && a <= 3) ? "yes" : "no" }')"
 both=$(awk -F'|' '/^\| both/ { gsub(/[ ms]/, "", $3); print $3 }' "$work/streak.md")
 printf '| streak analysis of one EXR with its read (bench-streak, in-process) | %s ms | | <= 50 ms | %s |\n' \
     "$both" "$(awk -v a="$both" 'BEGIN { print (a != "" && a <= 50) ? "yes" : "no" }')"

@@ -15,7 +15,9 @@
  *    area of that table scaled by n / 16), random velocities up to 3 m/s, until rest, on a cloth
  *    of their own (`table: {kind: cloth}`: no cushions, so the 1000-ball grid of 20 x 10 m needs no
  *    table beyond the scene's limits of [0.1, 10] m; the same cloth for every row, so that the
- *    rows differ only in the number of balls). Median of 3 runs each, interleaved.
+ *    rows differ only in the number of balls). Median of 3 runs each, interleaved; wall time and
+ *    the thread's CPU time (on a loaded machine a long run waits for a core more often than a
+ *    short one, so the wall-time ratio overstates the cost).
  */
 #include <math.h>
 #include <stdint.h>
@@ -29,6 +31,14 @@
 #include "studies.h"
 
 #define R SCENE_BALL_RADIUS
+
+/* CPU time of this thread, s: what a run cost, whatever share of the loaded machine it got */
+static double thread_cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static double urand(uint64_t *s)
 {
@@ -160,10 +170,10 @@ int main(int argc, char **argv)
     }
 
     /* 3. cost against ball count */
-    printf("\n| balls | grid (cloth) | events | wall time | per event | per event / 16 balls |\n| --- | --- | --- | --- | --- | --- |\n");
-    enum { NCOUNTS = 3, NRUNS = 3 };
+    printf("\n| balls | grid (cloth) | events | wall time | per event | per event / 16 balls | CPU per event | CPU / 16 balls |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    enum { NCOUNTS = 3, NRUNS = 5 };
     const int counts[NCOUNTS] = {16, 100, 1000};
-    double wall[NCOUNTS][NRUNS];
+    double wall[NCOUNTS][NRUNS], cpu[NCOUNTS][NRUNS];
     long nev[NCOUNTS] = {0};
     char errs[NCOUNTS][256] = {{0}};
     double gl[NCOUNTS], gw[NCOUNTS];
@@ -190,27 +200,29 @@ int main(int argc, char **argv)
             }
             def.nballs = n;
             def.balls = b;
-            double t0 = st_now();
+            double t0 = st_now(), c0 = thread_cpu();
             sim_world *w = sim_create(&def, errs[c], sizeof errs[c]);
             if (w) {
                 sim_run(w, 600.0);
                 wall[c][run] = st_now() - t0;
+                cpu[c][run] = thread_cpu() - c0;
                 nev[c] = sim_get_stats(w).events;
                 sim_destroy(w);
             }
             free(b);
         }
-    double per16 = 0.0;
+    double per16 = 0.0, cper16 = 0.0;
     for (int c = 0; c < NCOUNTS; c++) {
         if (errs[c][0]) {
-            printf("| %d | %s | | | | |\n", counts[c], errs[c]);
+            printf("| %d | %s | | | | | | |\n", counts[c], errs[c]);
             continue;
         }
-        double med = st_median(wall[c], NRUNS);
-        double per = med / (double)(nev[c] > 0 ? nev[c] : 1);
-        if (c == 0) per16 = per;
-        printf("| %d | %.2f x %.2f m | %ld | %.3f ms | %.2f us | %.2fx |\n", counts[c], gl[c], gw[c], nev[c], 1e3 * med,
-               1e6 * per, per16 > 0.0 ? per / per16 : 0.0);
+        double med = st_median(wall[c], NRUNS), cmed = st_median(cpu[c], NRUNS);
+        double per = med / (double)(nev[c] > 0 ? nev[c] : 1), cper = cmed / (double)(nev[c] > 0 ? nev[c] : 1);
+        if (c == 0) per16 = per, cper16 = cper;
+        printf("| %d | %.2f x %.2f m | %ld | %.3f ms | %.2f us | %.2fx | %.2f us | %.2fx |\n", counts[c], gl[c], gw[c],
+               nev[c], 1e3 * med, 1e6 * per, per16 > 0.0 ? per / per16 : 0.0, 1e6 * cper,
+               cper16 > 0.0 ? cper / cper16 : 0.0);
     }
     printf("\n");
     return 0;
