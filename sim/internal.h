@@ -135,7 +135,7 @@ typedef struct {
     int *bucket;            /* n: the ball's bucket, or -1 (pocketed: out of the grid) */
     long *cx, *cy;          /* n: home cell */
     sim_next *xev;          /* n: next crossing {t, SIM_XING, i, -1} */
-    int *tree, P;           /* tournament tree over the 2n leaves (best[i], xev[i]): 2P nodes */
+    int *tree, P;           /* tournament tree over the n balls (the earlier of best[i], xev[i]): 2P nodes */
     double *tt;             /* 2P: the time of each node's winner */
 } sim_grid;
 

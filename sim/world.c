@@ -253,7 +253,7 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
  * than L - 2 margin > 2 R_max apart and cannot touch before one of them crosses, so every contact
  * is cached before its time: the events, their order and every bit of the trajectory are those of
  * predicting every pair at every change (the cells decide only what is predicted when). A
- * tournament tree over every ball's best event and next crossing gives the next of them in
+ * tournament tree over the balls (the earlier of each ball's best event and next crossing) gives the next of them in
  * O(log n) (grid.tree); without the grid the n best events are scanned. */
 
 static double pair_value(sim_world *w, int a, int b, const sim_pair_side *xs)
@@ -313,11 +313,11 @@ static int plist_has(const sim_world *w, int i, int k)
 
 static const sim_next sim_none = {SIM_INF, SIM_EV_STRIKE + 1, 1 << 30, 1 << 30};
 
-static const sim_next *leaf_key(const sim_world *w, int leaf)
+/* ball i's leaf: the earlier of its best event and its next crossing */
+static const sim_next *leaf_key(const sim_world *w, int i)
 {
-    int i = leaf >> 1;
     if (i >= w->n) return &sim_none;
-    return leaf & 1 ? &w->grid.xev[i] : &w->best[i];
+    return sim_next_less(&w->grid.xev[i], &w->best[i]) ? &w->grid.xev[i] : &w->best[i];
 }
 
 /* node's winner from its children's (the times first, the whole order on a tie) */
@@ -355,7 +355,7 @@ static void tree_build(sim_world *w)
     for (int node = g->P - 1; node >= 1; node--) tree_node(w, g->tree, g->tt, node);
 }
 
-static void best_fix(sim_world *w, int i) { tree_fix(w, 2 * i); }
+static void best_fix(sim_world *w, int i) { tree_fix(w, i); }
 
 /* ---- the grid ---- */
 
@@ -542,8 +542,6 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
         rescan(w, k);
     }
     w->ndirty = 0;
-    if (w->grid.on)
-        for (int m = 0; m < ninv; m++) tree_fix(w, 2 * inv[m] + 1);
 }
 
 /* Ball i leaves its home cell at its crossing time: the pairs of its new neighbour cells. */
@@ -553,8 +551,10 @@ static void cross(sim_world *w, int i)
     double t = g->xev[i].t;
     long ox = g->cx[i], oy = g->cy[i];
     grid_home(w, i, t);
-    tree_fix(w, 2 * i + 1);
-    if (g->bucket[i] < 0) return;
+    if (g->bucket[i] < 0) {
+        tree_fix(w, i);
+        return;
+    }
     int nc = grid_candidates(w, i, g->cx[i], g->cy[i], 1, ox, oy);
     for (int c = 0; c < nc; c++) {
         int k = w->cand[c];
@@ -565,13 +565,11 @@ static void cross(sim_world *w, int i)
             sim_next *bi = &w->best[i];
             if (tp <= bi->t) {
                 sim_next e = pair_ev(tp, i, k);
-                if (sim_next_less(&e, bi)) {
-                    *bi = e;
-                    best_fix(w, i);
-                }
+                if (sim_next_less(&e, bi)) *bi = e;
             }
         }
     }
+    tree_fix(w, i);
 }
 
 void sim_cache_init(sim_world *w)
@@ -645,7 +643,7 @@ static int grid_init(sim_world *w, const sim_world_def *def)
     while (nb < 2u * (unsigned)n) nb <<= 1;
     g->mask = nb - 1;
     g->P = 1;
-    while (g->P < 2 * n) g->P <<= 1;
+    while (g->P < n) g->P <<= 1;
     size_t nn = (size_t)n;
     g->head = malloc(nb * sizeof *g->head);
     g->next = malloc(nn * sizeof *g->next);
