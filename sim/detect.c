@@ -171,12 +171,14 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
     double sweep = isfinite(T) ? sv * T + 0.5 * sa * T * T : SIM_INF;
     if (!isfinite(T)) T = 1e9; /* frictionless: a far horizon; the table is finite */
     const table_geometry *g = &w->table;
+    double sweep_b = sweep;
     for (int s = 0; s < g->nsegments; s++) {
         const table_segment *sg = &g->segments[s];
         double d0 = sg->n.x * (r.x - sg->a.x) + sg->n.y * (r.y - sg->a.y) - pa->r_eff;
         double d1 = sg->n.x * v.x + sg->n.y * v.y;
         double d2 = 0.5 * (sg->n.x * a.x + sg->n.y * a.y);
         if (d0 - SIM_TOUCH > sweep) continue;   /* too far to reach it */
+        if (d0 - 2.0 * SIM_TOUCH > sweep_b) continue; /* ... before the best so far (see below) */
         if (d1 >= 0.0 && d2 >= 0.0) continue;   /* never closer: sim_first_contact finds no approach */
         double tau;
         if (d0 < -SIM_TOUCH) {
@@ -201,12 +203,21 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         double along = sg->t.x * (rc.x - sg->a.x) + sg->t.y * (rc.y - sg->a.y);
         if (along < 0.0 || along > sg->len) continue;
         sim_next e = {t + tau, SIM_EV_CUSHION, i, s};
-        if (sim_next_less(&e, &best)) best = e;
+        if (sim_next_less(&e, &best)) {
+            best = e;
+            double Tc = best.t - t;
+            sweep_b = Tc < T ? sv * Tc + 0.5 * sa * Tc * Tc : sweep;
+        }
     }
     vec3 B = v, A = v3_scale(a, 0.5);
+    /* A point or pocket the ball cannot reach (by a nanometre) before the best event so far would
+     * be later than it if found: an exact exclusion (the contact polynomial then evaluates
+     * positive over that window by far more than its rounding, so no root could fall inside). */
+    double Tb = best.t - t, reach_b = Tb < T ? sv * Tb + 0.5 * sa * Tb * Tb : sweep;
     for (int k = 0; k < g->nvertices; k++) {
         vec3 C = v3(r.x - g->vertices[k].p.x, r.y - g->vertices[k].p.y, 0.0);
         if (sim_hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > sweep) continue;
+        if (sim_hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > reach_b) continue;
         double c[5];
         distance_quartic(C, B, A, pa->r_eff * pa->r_eff, c);
         double tol = 2.0 * pa->r_eff * SIM_TOUCH;
@@ -214,12 +225,17 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         double tau = sim_first_contact(c, 4, T, tol, 2.0 * pa->r_eff * SIM_V_APPROACH);
         if (!isfinite(tau)) continue;
         sim_next e = {t + tau, SIM_EV_POINT, i, k};
-        if (sim_next_less(&e, &best)) best = e;
+        if (sim_next_less(&e, &best)) {
+            best = e;
+            Tb = best.t - t;
+            reach_b = Tb < T ? sv * Tb + 0.5 * sa * Tb * Tb : sweep;
+        }
     }
     for (int k = 0; k < g->npockets; k++) {
         const table_pocket *p = &g->pockets[k];
         vec3 C = v3(r.x - p->centre.x, r.y - p->centre.y, 0.0);
         if (sim_hypot(C.x, C.y) - p->radius > sweep) continue;
+        if (sim_hypot(C.x, C.y) - p->radius - SIM_TOUCH > reach_b) continue;
         double c[5];
         distance_quartic(C, B, A, p->radius * p->radius, c);
         if (c[0] > 0.0 && bernstein_positive(c, T)) continue;

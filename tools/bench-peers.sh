@@ -138,24 +138,40 @@ untouched (lanes on the camera and cloth rays measured slower: mostly empty). To
 sampler (one shuffle shared by time and light, or a per-pixel pattern from a table), which changes
 the image and so needs its error against a 4096-spp reference measured (docs/tradeoffs.md).
 
-**The 15-ball break.** callgrind of `bs_simulate` on `scenes/studies-break.yaml`: 3.36 M
-instructions before, 3.18 M after (a row's ball motion computed once per row; two exact
-exclusions before the root search); bench-sim before and after, interleaved in one run: median
-0.251 -> 0.238 ms per break (3 runs of 2000 each way). Inclusive: re-predictions after events 66 %, pair predictions
-29 % (the bound test 13 % of it), the first-contact solver 29 % (root isolation by the derivative
-chain 17 %, Newton in the bracket 13 %), own events (cushions, jaw points, pockets) 27 %,
-keyframes 11 %. The solver's time goes to real contacts: the 348 pair predictions that pass the
-Bernstein test; a split Bernstein test rejects few more. It would take fewer re-predictions per
-event (only the pairs whose window changed) and a cheaper first-root solver for the quartic, each
-kept identical to the bit (the 2000-break study's manifests and trajectories are the check).
+**The 15-ball break.** callgrind of 100 breaks as bench-sim makes them (keys off): 2.09 M
+instructions per break on 53dc16d; 1.86 M with the sparse pair cache of 2026-12-24 (no n x n
+matrix to fill, a list of dirty rows instead of a scan of n, the centre's position inline); 1.65 M
+with the own events' exact exclusions (a cushion line, jaw point or pocket that the ball cannot
+reach, by a nanometre, before the best own event found so far is not solved for). Every event, key
+and bit the same (3000 random breaks, the scenes' CSVs). (On 2026-12-23: 3.36 M -> 3.18 M
+instructions of `bs_simulate` on `scenes/studies-break.yaml` with keys, 0.251 -> 0.238 ms.) Where
+the 1.65 M go, inclusive: re-predictions after events 80 %; the pair predictions 39 %; the own
+events (`sim_predict_own`) 34 %; the first-contact solver 31 % (Newton in a bracket 16 %, half of
+it finding the roots of the derivative that split the window into monotone pieces). A split
+Bernstein test on the points and pockets (measured, dropped) rejected almost nothing more (-0.6 %).
+To reach 0.15 ms it would take a first-root solver that stops at the first monotone piece with a
+sign change instead of isolating every root of the derivative first (the later breakpoints can be
+found lazily, in order, so the contact times keep their bits), bounding boxes of a segment's path
+(its ends and each coordinate's vertex) for the points and pockets in place of the radial sweep,
+and the pair predictions' bound test over the 15 partners of a changed ball at once (SIMD lanes
+with a runtime check and a scalar path, the same operations in each lane).
 
-**1000 balls.** perf: pair predictions 43 %, the scan for the next event (in `sim_run`) 10 %,
-`repredict` 6 %. Every event re-predicts its balls against all n balls (the bound test rejects
-almost all, at about 100 ns each with the n x n matrix of 8 MB out of cache) and scans all n best
-events. It would take what event-driven molecular dynamics does: cell lists with cell-crossing
-events, so that a ball's pairs are predicted only in its neighbour cells up to its next crossing; a
-heap or tournament tree of the best events; sparse pair storage. A sweep over each segment's
-bounding box does not prune here: a ball rolling at 3 m/s on this cloth rolls 45 m.
+**1000 balls.** Met in the CPU time of bench-sim's interleaved runs. On 53dc16d every event
+re-predicted its balls against all n (the n x n matrix of 8 MB out of cache) and scanned n best
+events: callgrind 2195 M instructions for the 1000-ball row, 408 k per event, 46.6x the 8.8 k at 16
+balls. Now (2026-12-24) a sparse pair cache, cell lists with crossings and a tournament tree
+(docs/physics.md, "The event loop"): 78.6 M instructions, 14.6 k per event against 7.0 k at 16
+balls (2.1x), every event and bit as before. The wall time still reads about 10x on this machine:
+a 50 ms run waits for a core far more often than a 0.03 ms one. In a hot-cache harness (the same
+world run back to back, best of 5 in thread CPU time) the ratio is 2.2 us against 0.47 us per
+event, 4.7x: at 16 balls everything sits in L1 and the 35 events of a run repeat the same data.
+Where the 1000-ball run goes (perf): pair predictions 22 % (32 per event: 21 at the changes, 4.5
+at each crossing), the event tree 18 %, the cells' candidates 13 %, crossings 13 % (10.6 k
+crossings for 5380 events: the balls roll up to 45 m on this cloth), root solving 10 %. What
+would bring the hot ratio to 3x: fewer crossings (cells sized by the speed of the balls in them,
+or a crossing tested only on the walls the ball moves towards), a flatter event queue (a calendar
+queue, O(1) per event), and the bodies' hot fields (centre, velocity, acceleration, times) in
+arrays of their own for the bound test.
 
 **Start-up.** Met for every program that reads or writes no image (`--version`, `--help`, bad
 input, simulations): the media module (lib/media/media.h) keeps OpenImageIO out until an image is
