@@ -116,8 +116,9 @@ cat <<'TEXT'
 
 ### What the profiles say where a goal is not met
 
-Profiled on 2026-12-23 (callgrind instruction counts, deterministic; perf samples), not re-measured
-by `make bench`:
+Profiled on 2026-12-23 (the render, the start-up, the streak read) and 2026-12-24 (the break,
+1000 balls; 2026-12-24 did not change the render or the streak read) with callgrind instruction
+counts (deterministic) and perf samples, not re-measured by `make bench`:
 
 **The seed render.** callgrind of the pixel loop (a harness rendering the seed at 16 spp on one
 thread with the glyph masks replaced: valgrind cannot load OpenImageIO), instructions per camera
