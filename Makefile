@@ -23,7 +23,7 @@ DEB_PKGS := build-essential pkg-config libopenimageio-dev openimageio-tools libf
             libcriterion-dev libopencv-dev libavutil-dev nlohmann-json3-dev gnuplot-nox fonts-dejavu-core jq \
             python3-cffi python3-numpy python3-pytest python3-opencv python3-venv python3-pip python3-setuptools \
             libopenmpi-dev openmpi-bin \
-            clang libclang-rt-14-dev libomp-14-dev
+            clang libclang-rt-14-dev libomp-14-dev zlib1g-dev
 # What only `make bench` needs (installed by it, not by `make deps` or `make test`): the Embree
 # peer of the rendering benchmark (tools/bench/peer/embree_seed.c).
 BENCH_DEB_PKGS := libembree-dev
@@ -45,7 +45,7 @@ PKGS_C   := libfyaml
 PKG_CFLAGS  = $(shell pkg-config --cflags $(PKGS_C) 2>/dev/null)
 PKG_LIBS    = $(shell pkg-config --libs $(PKGS_C) 2>/dev/null)
 OIIO_CFLAGS = $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
-OIIO_LIBS   = $(shell pkg-config --libs OpenImageIO 2>/dev/null)
+OIIO_LIBS   = $(shell pkg-config --libs OpenImageIO 2>/dev/null) -lz
 # OpenCV's headers are third-party: -isystem, so that -Wconversion and -Wshadow judge our code only
 CV_CFLAGS   = $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4 libavutil 2>/dev/null))
 CV_LIBS     = $(shell pkg-config --libs opencv4 libavutil 2>/dev/null)

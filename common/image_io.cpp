@@ -28,6 +28,7 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 extern "C" {
 #include "fileio.h"
@@ -102,12 +103,104 @@ static uint32_t crc32_update(uint32_t c, const unsigned char *p, size_t n)
     return c;
 }
 
+/* How many bytes the compressed text and colour-profile chunks of one PNG (zTXt, iTXt, iCCP) may
+ * inflate to, all together. libpng keeps each such chunk inflated (up to 8 MB each in Debian's
+ * build, PNG_USER_CHUNK_MALLOC_MAX, and up to 1000 chunks) and OpenImageIO copies each into the
+ * image's metadata, which the library never uses: 100 zTXt chunks of 7.9 MB each, a file of
+ * 0.77 MB, cost 0.9 GB and 20 s. An ICC profile is at most a few MB. */
+static const uint64_t PNG_INFLATED_META_MAX = (uint64_t)16 << 20;
+
+/* One zlib stream of a PNG that the precheck inflates only to count its bytes (into a scratch
+ * buffer), up to a cap: a chunk's compressed text, or the IDAT chunks' image data. */
+struct png_inflater {
+    z_stream z;
+    bool on = false, ended = false, failed = false;
+    uint64_t out = 0, cap = 0;
+    ~png_inflater() { stop(); }
+    bool start(uint64_t c)
+    {
+        memset(&z, 0, sizeof z);
+        out = 0, cap = c, ended = failed = false;
+        on = inflateInit(&z) == Z_OK;
+        return on;
+    }
+    void stop()
+    {
+        if (on) inflateEnd(&z);
+        on = false;
+    }
+    /* feeds n bytes; stops (ended) at the stream's end or once the cap is passed */
+    void feed(const unsigned char *p, size_t n)
+    {
+        static thread_local unsigned char sink[65536];
+        if (!on || ended || failed) return;
+        z.next_in = const_cast<unsigned char *>(p);
+        z.avail_in = (uInt)n;
+        while (z.avail_in > 0 && out <= cap) {
+            z.next_out = sink;
+            z.avail_out = sizeof sink;
+            const int r = inflate(&z, Z_NO_FLUSH);
+            out += sizeof sink - z.avail_out;
+            if (r == Z_STREAM_END) {
+                ended = true;
+                return;
+            }
+            if (r != Z_OK && !(r == Z_BUF_ERROR && z.avail_out == 0)) {
+                failed = true;
+                return;
+            }
+        }
+        if (out > cap) ended = true;
+    }
+};
+
+/* The bytes a PNG's image data inflates to (each row's filter byte and its pixels; the seven
+ * passes of Adam7 when interlaced), from IHDR's fields (PNG specification, 2nd ed., 7.2, 8.2). */
+static uint64_t png_raw_bytes(uint64_t w, uint64_t h, int depth, int colour, int interlace)
+{
+    const uint64_t chans = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1; /* 3: palette */
+    auto rows = [&](uint64_t pw, uint64_t ph) { return pw == 0 || ph == 0 ? 0 : ph * (1 + (pw * chans * (uint64_t)depth + 7) / 8); };
+    if (!interlace) return rows(w, h);
+    static const int x0[7] = {0, 4, 0, 2, 0, 1, 0}, y0[7] = {0, 0, 4, 0, 2, 0, 1}, dx[7] = {8, 8, 4, 4, 2, 2, 1},
+                     dy[7] = {8, 8, 8, 4, 4, 2, 2};
+    uint64_t sum = 0;
+    for (int k = 0; k < 7; k++)
+        sum += rows(w > (uint64_t)x0[k] ? (w - (uint64_t)x0[k] + (uint64_t)dx[k] - 1) / (uint64_t)dx[k] : 0,
+                    h > (uint64_t)y0[k] ? (h - (uint64_t)y0[k] + (uint64_t)dy[k] - 1) / (uint64_t)dy[k] : 0);
+    return sum;
+}
+
+/* Where a compressed text or profile chunk's zlib data starts (after its keyword and fields), or
+ * 0 when the chunk is not compressed; -1 when its fields are malformed. */
+static long png_zdata_offset(const char *type, const unsigned char *d, size_t n)
+{
+    const unsigned char *nul = (const unsigned char *)memchr(d, 0, n);
+    if (!nul) return -1;
+    size_t k = (size_t)(nul - d) + 1; /* after the keyword (or the profile's name) */
+    if (!memcmp(type, "zTXt", 4) || !memcmp(type, "iCCP", 4)) return k + 1 <= n ? (long)(k + 1) : -1;
+    /* iTXt: compression flag, method, language tag\0, translated keyword\0, text */
+    if (k + 2 > n) return -1;
+    if (d[k] == 0) return 0;
+    k += 2;
+    for (int f = 0; f < 2; f++) {
+        nul = (const unsigned char *)memchr(d + k, 0, n - k);
+        if (!nul) return -1;
+        k = (size_t)(nul - d) + 1;
+    }
+    return (long)k;
+}
+
 /* A PNG's chunks are walked before libpng sees them: a chunk whose length runs past the end of
  * the file is refused (a 61-byte file whose tEXt chunk claimed 1.9 GB made libpng allocate 2 GB
  * and spend 6 s before it found the end), and so is an IHDR whose pixels exceed the read limit, a
  * chunk type that is not four letters or a chunk whose CRC is wrong: libpng, as OpenImageIO
  * calls it, prints those errors on stderr itself ("libpng error: ..."), and the library never
- * prints. 0 for a file that is not a PNG or is a sound one, else ST_INPUT with a message. */
+ * prints. The zlib streams are inflated here too, into nothing, each with a byte cap: the
+ * compressed text and profiles (zTXt, iTXt, iCCP) may inflate to PNG_INFLATED_META_MAX in all,
+ * and the image data (IDAT) must hold at least the bytes IHDR declares, without a zlib error,
+ * before anything is allocated for it (a 1 KB file declaring 16384 x 16384 pixels cost 3 GB of
+ * buffers before libpng found the data short, and printed). 0 for a file that is not a PNG or is
+ * a sound one, else ST_INPUT with a message. */
 static int png_precheck(const char *path, char *err, size_t errlen)
 {
     int fd = fileio_open_input(path, "image", err, errlen);
@@ -120,6 +213,9 @@ static int png_precheck(const char *path, char *err, size_t errlen)
         return 0;
     }
     const uint64_t size = (uint64_t)st.st_size;
+    png_inflater idat, meta;
+    uint64_t raw = 0, meta_bytes = 0;
+    bool have_ihdr = false;
     for (uint64_t off = 8; off + 8 <= size;) {
         if (pread(fd, h, 8, (off_t)off) != 8) break;
         const uint64_t len = be32(h);
@@ -140,6 +236,14 @@ static int png_precheck(const char *path, char *err, size_t errlen)
             rc = ST_INPUT;
             break;
         }
+        const bool is_idat = !memcmp(type, "IDAT", 4);
+        const bool zchunk = !memcmp(type, "zTXt", 4) || !memcmp(type, "iTXt", 4) || !memcmp(type, "iCCP", 4);
+        if (is_idat && !have_ihdr) {
+            snprintf(err, errlen, "%s: PNG chunk 'IDAT' at byte %llu comes before the header (IHDR)", path,
+                     (unsigned long long)off);
+            rc = ST_INPUT;
+            break;
+        }
         {
             uint32_t crc = crc32_update(0xffffffffu, h + 4, 4);
             unsigned char buf[65536];
@@ -147,8 +251,22 @@ static int png_precheck(const char *path, char *err, size_t errlen)
                 size_t n = (size_t)std::min<uint64_t>(sizeof buf, len - done);
                 if (pread(fd, buf, n, (off_t)(off + 8 + done)) != (ssize_t)n) break;
                 crc = crc32_update(crc, buf, n);
+                if (is_idat) idat.feed(buf, n);
+                if (zchunk && done == 0) { /* the fields before the zlib data fit the first block */
+                    const long z0 = png_zdata_offset(type, buf, n);
+                    if (z0 < 0) {
+                        snprintf(err, errlen, "%s: PNG chunk '%s' at byte %llu: malformed fields", path, type,
+                                 (unsigned long long)off);
+                        rc = ST_INPUT;
+                        break;
+                    }
+                    if (z0 > 0 && meta.start(PNG_INFLATED_META_MAX - meta_bytes)) meta.feed(buf + z0, n - (size_t)z0);
+                } else if (zchunk && meta.on) {
+                    meta.feed(buf, n);
+                }
                 done += n;
             }
+            if (rc != 0) break;
             unsigned char c4[4];
             if (pread(fd, c4, 4, (off_t)(off + 8 + len)) != 4 || be32(c4) != (crc ^ 0xffffffffu)) {
                 snprintf(err, errlen, "%s: PNG chunk '%s' at byte %llu: CRC error", path, type, (unsigned long long)off);
@@ -156,7 +274,25 @@ static int png_precheck(const char *path, char *err, size_t errlen)
                 break;
             }
         }
-        if (!memcmp(type, "IHDR", 4) && len >= 13 && pread(fd, h + 8, 13, (off_t)(off + 8)) == 13) {
+        if (zchunk && meta.on) {
+            const bool over = meta.out > PNG_INFLATED_META_MAX - meta_bytes;
+            if (over || meta.failed || !meta.ended) {
+                if (over)
+                    snprintf(err, errlen,
+                             "%s: PNG chunk '%s' at byte %llu: the compressed text and profiles inflate to more than "
+                             "%llu MB",
+                             path, type, (unsigned long long)off, (unsigned long long)(PNG_INFLATED_META_MAX >> 20));
+                else
+                    snprintf(err, errlen, "%s: PNG chunk '%s' at byte %llu: its compressed data is damaged", path, type,
+                             (unsigned long long)off);
+                rc = ST_INPUT;
+                break;
+            }
+            meta_bytes += meta.out;
+            meta.stop();
+        }
+        if (!memcmp(type, "IHDR", 4) && len >= 13 && pread(fd, h + 8, 13, (off_t)(off + 8)) == 13 && !have_ihdr) {
+            have_ihdr = true;
             const int depth = h[16], colour = h[17];
             const int chans = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1;
             const double bytes = (double)be32(h + 8) * (double)be32(h + 12) * chans * (depth > 8 ? 2 : 1);
@@ -166,9 +302,26 @@ static int png_precheck(const char *path, char *err, size_t errlen)
                 rc = ST_INPUT;
                 break;
             }
+            raw = png_raw_bytes(be32(h + 8), be32(h + 12), depth, colour, h[20]);
+            if (!idat.start(raw)) {
+                snprintf(err, errlen, "%s: out of memory", path);
+                rc = ST_NOMEM;
+                break;
+            }
+        }
+        if (is_idat && idat.failed) {
+            snprintf(err, errlen, "%s: PNG chunk 'IDAT' at byte %llu: the image data is damaged (zlib: %s)", path,
+                     (unsigned long long)off, idat.z.msg ? idat.z.msg : "invalid data");
+            rc = ST_INPUT;
+            break;
         }
         if (!memcmp(type, "IEND", 4)) break;
         off += 12 + len;
+    }
+    if (rc == 0 && have_ihdr && idat.out < raw) {
+        snprintf(err, errlen, "%s: the PNG's image data ends after %llu of the %llu bytes its header declares", path,
+                 (unsigned long long)idat.out, (unsigned long long)raw);
+        rc = ST_INPUT;
     }
     close(fd);
     return rc;
@@ -179,7 +332,8 @@ static int image_io_read_impl(const char *path, image_io_image *img, char *err, 
     memset(img, 0, sizeof *img);
     if (fileio_check_input(path, "image", err, errlen) != 0) return ST_INPUT;
     set_oiio_limits();
-    if (png_precheck(path, err, errlen) != 0) return ST_INPUT;
+    const int pre = png_precheck(path, err, errlen);
+    if (pre != 0) return pre == ST_NOMEM ? ST_NOMEM : ST_INPUT;
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); /* keep 8-bit colour as stored */
     auto in = OIIO::ImageInput::open(path, &config);

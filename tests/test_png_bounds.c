@@ -1,0 +1,308 @@
+/* test_png_bounds.c — a PNG's zlib streams are bounded before libpng inflates them (issue 22,
+ * item 7): the compressed text and colour profiles (zTXt, iTXt, iCCP) may inflate to 16 MB in
+ * all, and the image data (IDAT) must hold the bytes its header declares. The files are made
+ * here with zlib's own deflate and CRC-32, their sizes from the PNG specification (2nd ed.,
+ * 7.2 scanlines and filter bytes, 8.2 Adam7's seven passes), not from the reader's code. */
+#include <criterion/criterion.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+
+#include "breakshot/breakshot.h"
+#include "testutil.h"
+
+typedef struct {
+    unsigned char *p;
+    size_t n, cap;
+} buf;
+
+static void put(buf *b, const void *d, size_t n)
+{
+    if (b->n + n > b->cap) {
+        b->cap = 2 * (b->n + n) + 64;
+        b->p = realloc(b->p, b->cap);
+        cr_assert_not_null(b->p);
+    }
+    memcpy(b->p + b->n, d, n);
+    b->n += n;
+}
+
+static void put32(buf *b, uint32_t v)
+{
+    unsigned char c[4] = {(unsigned char)(v >> 24), (unsigned char)(v >> 16), (unsigned char)(v >> 8),
+                          (unsigned char)v};
+    put(b, c, 4);
+}
+
+static void chunk(buf *b, const char *type, const unsigned char *d, size_t n)
+{
+    put32(b, (uint32_t)n);
+    put(b, type, 4);
+    if (n) put(b, d, n);
+    uLong crc = crc32(0, (const Bytef *)type, 4);
+    if (n) crc = crc32(crc, d, (uInt)n);
+    put32(b, (uint32_t)crc);
+}
+
+/* the zlib stream of n bytes of the byte c, deflated in 1 MiB blocks */
+static buf deflated(size_t n, unsigned char c)
+{
+    static unsigned char block[1 << 20];
+    memset(block, c, sizeof block);
+    buf out = {0};
+    z_stream z;
+    memset(&z, 0, sizeof z);
+    cr_assert_eq(deflateInit(&z, 9), Z_OK);
+    unsigned char o[1 << 16];
+    for (size_t left = n;;) {
+        size_t k = left < sizeof block ? left : sizeof block;
+        left -= k;
+        z.next_in = block;
+        z.avail_in = (uInt)k;
+        const int flush = left == 0 ? Z_FINISH : Z_NO_FLUSH;
+        int r;
+        do {
+            z.next_out = o;
+            z.avail_out = sizeof o;
+            r = deflate(&z, flush);
+            put(&out, o, sizeof o - z.avail_out);
+        } while (z.avail_out == 0);
+        if (flush == Z_FINISH) {
+            cr_assert_eq(r, Z_STREAM_END);
+            break;
+        }
+    }
+    deflateEnd(&z);
+    return out;
+}
+
+static buf zlib_of(const unsigned char *raw, size_t n)
+{
+    buf out = {0};
+    uLongf len = compressBound(n);
+    out.p = malloc(len);
+    cr_assert_eq(compress2(out.p, &len, raw, n, 9), Z_OK);
+    out.n = out.cap = len;
+    return out;
+}
+
+static void header(buf *b, uint32_t w, uint32_t h, int depth, int colour, int interlace)
+{
+    put(b, "\x89PNG\r\n\x1a\n", 8);
+    unsigned char d[13];
+    for (int k = 0; k < 4; k++) {
+        d[k] = (unsigned char)(w >> (24 - 8 * k));
+        d[4 + k] = (unsigned char)(h >> (24 - 8 * k));
+    }
+    d[8] = (unsigned char)depth, d[9] = (unsigned char)colour, d[10] = 0, d[11] = 0, d[12] = (unsigned char)interlace;
+    chunk(b, "IHDR", d, 13);
+}
+
+/* channel c of pixel (x, y) of the test pattern: 0 or 255, so that its sRGB decoding is exact */
+static unsigned char pattern(int x, int y, int c) { return (x + 2 * y + c) % 3 == 0 ? 255 : 0; }
+
+/* the scanlines of a w x h 8-bit RGB image (filter 0 on each), in Adam7's pass order when
+ * interlaced: pass k takes the pixels x0 + i dx, y0 + j dy (PNG 2nd ed., 8.2) */
+static buf scanlines(int w, int h, int interlace)
+{
+    static const int x0[7] = {0, 4, 0, 2, 0, 1, 0}, y0[7] = {0, 0, 4, 0, 2, 0, 1};
+    static const int dx[7] = {8, 8, 4, 4, 2, 2, 1}, dy[7] = {8, 8, 8, 4, 4, 2, 2};
+    buf raw = {0};
+    const int passes = interlace ? 7 : 1;
+    for (int k = 0; k < passes; k++) {
+        const int ax = interlace ? x0[k] : 0, ay = interlace ? y0[k] : 0;
+        const int sx = interlace ? dx[k] : 1, sy = interlace ? dy[k] : 1;
+        if (ax >= w) continue; /* an empty pass has no scanlines, so no filter bytes */
+        for (int y = ay; y < h; y += sy) {
+            put(&raw, "", 1);
+            for (int x = ax; x < w; x += sx)
+                for (int c = 0; c < 3; c++) {
+                    unsigned char v = pattern(x, y, c);
+                    put(&raw, &v, 1);
+                }
+        }
+    }
+    return raw;
+}
+
+static char *write_png(const char *dir, const char *name, const buf *b)
+{
+    char p[1024];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    FILE *f = fopen(p, "wb");
+    cr_assert_not_null(f);
+    cr_assert_eq(fwrite(b->p, 1, b->n, f), b->n);
+    cr_assert_eq(fclose(f), 0);
+    return strdup(p);
+}
+
+/* a 4 x 4 image (the pattern) with the chunks `extra` between its header and its data */
+static buf small_png(const buf *extra)
+{
+    buf b = {0};
+    header(&b, 4, 4, 8, 2, 0);
+    if (extra && extra->n) put(&b, extra->p, extra->n);
+    buf raw = scanlines(4, 4, 0);
+    buf z = zlib_of(raw.p, raw.n);
+    chunk(&b, "IDAT", z.p, z.n);
+    chunk(&b, "IEND", NULL, 0);
+    free(raw.p);
+    free(z.p);
+    return b;
+}
+
+static void expect_pattern(const bs_image *img, int w, int h)
+{
+    cr_assert_eq(img->width, w);
+    cr_assert_eq(img->height, h);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++)
+            for (int c = 0; c < 3; c++)
+                cr_assert_eq(img->rgb[3 * (y * w + x) + c], pattern(x, y, c) ? 1.0f : 0.0f, "pixel (%d, %d) channel %d",
+                             x, y, c);
+}
+
+/* reads path: BS_OK with the 4 x 4 pattern when want is NULL, else BS_ERR_INPUT with want in the
+ * message */
+static void expect_read(const char *path, const char *want, int w, int h)
+{
+    bs_image img;
+    bs_error e;
+    bs_status s = bs_image_read(path, &img, &e);
+    if (!want) {
+        cr_assert_eq(s, BS_OK, "%s", e.message);
+        expect_pattern(&img, w, h);
+        bs_image_free(&img);
+    } else {
+        cr_assert_eq(s, BS_ERR_INPUT, "%s: status %d, want '%s'", path, s, want);
+        cr_assert(strstr(e.message, want), "%s: want '%s'", e.message, want);
+    }
+}
+
+/* a text or profile chunk: the fields, then the zlib stream z */
+static void text_chunk(buf *b, const char *type, const char *fields, size_t nfields, const buf *z)
+{
+    buf d = {0};
+    put(&d, fields, nfields);
+    if (z) put(&d, z->p, z->n);
+    chunk(b, type, d.p, d.n);
+    free(d.p);
+}
+
+Test(hostile_png, compressed_text_and_profiles_inflate_to_16_mb_in_all)
+{
+    char *dir = tu_tempdir();
+    const size_t MiB = (size_t)1 << 20;
+    buf bomb = deflated(64 * MiB, 0), seven = deflated(7 * MiB, 'a');
+    /* zTXt: keyword\0, method 0; iTXt: keyword\0, flag 1, method 0, language\0, translated\0;
+     * iCCP: name\0, method 0. At byte 33: after the signature (8) and IHDR (25). */
+    struct {
+        const char *type, *fields;
+        size_t nfields;
+    } kinds[] = {{"zTXt", "Comment\0", 9}, {"iTXt", "Comment\0\1\0\0", 12}, {"iCCP", "icc\0", 5}};
+    for (int k = 0; k < 3; k++) {
+        buf extra = {0};
+        text_chunk(&extra, kinds[k].type, kinds[k].fields, kinds[k].nfields, &bomb);
+        buf b = small_png(&extra);
+        char name[32];
+        snprintf(name, sizeof name, "bomb-%s.png", kinds[k].type);
+        char *p = write_png(dir, name, &b);
+        char want[160];
+        snprintf(want, sizeof want, "PNG chunk '%s' at byte 33: the compressed text and profiles inflate to more than 16 MB",
+                 kinds[k].type);
+        expect_read(p, want, 4, 4);
+        free(p), free(b.p), free(extra.p);
+    }
+    /* two zTXt chunks of 7 MiB (14 MiB in all): read; three (21 MiB): the third is refused */
+    buf two = {0}, three = {0};
+    size_t third_at = 33;
+    for (int k = 0; k < 3; k++) {
+        buf one = {0};
+        text_chunk(&one, "zTXt", "Comment\0", 9, &seven);
+        if (k < 2) put(&two, one.p, one.n), third_at += one.n;
+        put(&three, one.p, one.n);
+        free(one.p);
+    }
+    buf b2 = small_png(&two), b3 = small_png(&three);
+    char *p2 = write_png(dir, "two.png", &b2), *p3 = write_png(dir, "three.png", &b3);
+    expect_read(p2, NULL, 4, 4);
+    char want[160];
+    snprintf(want, sizeof want, "PNG chunk 'zTXt' at byte %zu: the compressed text and profiles inflate to more than 16 MB",
+             third_at);
+    expect_read(p3, want, 4, 4);
+    /* an uncompressed iTXt is not inflated; a damaged zlib stream in a zTXt is refused */
+    buf plain = {0}, damaged = {0};
+    text_chunk(&plain, "iTXt", "Comment\0\0\0\0\0plain text", 22, NULL);
+    buf cut = seven;
+    cut.n = seven.n / 2; /* the stream stops in the middle */
+    text_chunk(&damaged, "zTXt", "Comment\0", 9, &cut);
+    buf bp = small_png(&plain), bd = small_png(&damaged);
+    char *pp = write_png(dir, "plain.png", &bp), *pd = write_png(dir, "damaged.png", &bd);
+    expect_read(pp, NULL, 4, 4);
+    expect_read(pd, "PNG chunk 'zTXt' at byte 33: its compressed data is damaged", 4, 4);
+    free(p2), free(p3), free(pp), free(pd), free(b2.p), free(b3.p), free(bp.p), free(bd.p);
+    free(two.p), free(three.p), free(plain.p), free(damaged.p), free(bomb.p), free(seven.p), free(dir);
+}
+
+/* an image of w x h pixels, 8-bit RGB, whose data is the scanlines less `short_by` bytes */
+static char *image_png(const char *dir, const char *name, int w, int h, int interlace, size_t short_by, size_t *raw_n)
+{
+    buf b = {0};
+    header(&b, (uint32_t)w, (uint32_t)h, 8, 2, interlace);
+    buf raw = scanlines(w, h, interlace);
+    *raw_n = raw.n;
+    buf z = zlib_of(raw.p, raw.n - short_by);
+    chunk(&b, "IDAT", z.p, z.n);
+    chunk(&b, "IEND", NULL, 0);
+    char *p = write_png(dir, name, &b);
+    free(raw.p), free(z.p), free(b.p);
+    return p;
+}
+
+Test(hostile_png, image_data_must_hold_what_the_header_declares)
+{
+    char *dir = tu_tempdir();
+    size_t n;
+    char want[200];
+    /* whole images read, plain and interlaced (7 x 5: Adam7's passes 2 and 4 have one column,
+     * 11 x 9 every pass some pixels, 1 x 1 only the first pass) */
+    const int sizes[][2] = {{4, 4}, {7, 5}, {11, 9}, {1, 1}};
+    for (int il = 0; il < 2; il++)
+        for (int k = 0; k < 4; k++) {
+            const int w = sizes[k][0], h = sizes[k][1];
+            char name[64];
+            snprintf(name, sizeof name, "whole-%d-%dx%d.png", il, w, h);
+            char *p = image_png(dir, name, w, h, il, 0, &n);
+            expect_read(p, NULL, w, h);
+            free(p);
+            /* one byte short: refused before libpng, with both counts */
+            snprintf(name, sizeof name, "short-%d-%dx%d.png", il, w, h);
+            p = image_png(dir, name, w, h, il, 1, &n);
+            snprintf(want, sizeof want, "the PNG's image data ends after %zu of the %zu bytes its header declares", n - 1, n);
+            expect_read(p, want, w, h);
+            free(p);
+        }
+    /* 16384 x 16384 pixels declared, 1000 bytes of data: 16384 rows of 1 + 3 * 16384 bytes */
+    buf b = {0};
+    header(&b, 16384, 16384, 8, 2, 0);
+    static unsigned char zeros[1000];
+    buf z = zlib_of(zeros, sizeof zeros);
+    chunk(&b, "IDAT", z.p, z.n);
+    chunk(&b, "IEND", NULL, 0);
+    char *p = write_png(dir, "huge.png", &b);
+    snprintf(want, sizeof want, "the PNG's image data ends after 1000 of the %llu bytes its header declares",
+             16384ULL * (1 + 3 * 16384ULL));
+    expect_read(p, want, 0, 0);
+    free(p), free(z.p);
+    /* a damaged zlib stream (a block of the reserved type 3) */
+    b.n = 0;
+    header(&b, 4, 4, 8, 2, 0);
+    static const unsigned char bad[] = {0x78, 0x9c, 0xff, 0xff, 0xff, 0xff};
+    chunk(&b, "IDAT", bad, sizeof bad);
+    chunk(&b, "IEND", NULL, 0);
+    p = write_png(dir, "bad.png", &b);
+    expect_read(p, "PNG chunk 'IDAT' at byte 33: the image data is damaged", 4, 4);
+    free(p), free(b.p), free(dir);
+}
