@@ -1,11 +1,16 @@
 /* test_survivors.c — direct checks for what issue 22's independent mutants found unguarded: the
  * drop circle of every pocket, checked against its definition (common/table.c: it touches the
  * axis at the shelf depth, has the table's hole radius and takes in both jaws' back ends, its
- * centre on the axis), not only through the balls that fall. */
+ * centre on the axis), not only through the balls that fall; and a study manifest's event counts,
+ * checked against the event list breakshot-sim writes for the same scene. */
 #include <criterion/criterion.h>
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "table.h"
+#include "testutil.h"
 
 static double dist(vec3 a, vec3 b) { return hypot(a.x - b.x, a.y - b.y); }
 
@@ -43,4 +48,86 @@ Test(survivors, drop_circle_centre_from_its_definition)
             cr_assert_lt(dist(p->centre, p->back_b), p->radius, "pocket %d: back end b outside the hole", k);
         }
     }
+}
+
+/* the index of column name in a CSV header line, or -1 */
+static int column(const char *header, const char *name)
+{
+    int k = 0;
+    for (const char *p = header; *p; k++) {
+        const char *e = strpbrk(p, ",\n");
+        size_t n = e ? (size_t)(e - p) : strlen(p);
+        if (n == strlen(name) && !strncmp(p, name, n)) return k;
+        if (!e || *e == '\n') break;
+        p = e + 1;
+    }
+    return -1;
+}
+
+/* field k of a CSV line (no quoted fields), as a long */
+static long field(const char *line, int k)
+{
+    for (int i = 0; i < k; i++) line = strchr(line, ',') + 1;
+    return strtol(line, NULL, 10);
+}
+
+/* A study's manifest says, per job, how many events the simulation processed and how many were
+ * ball-ball collisions, cushion contacts (segments and jaw points) and pockets. Each is counted
+ * here from the event list that breakshot-sim writes for the job's scene, written by hand. */
+Test(survivors, study_manifest_event_counts_are_the_simulators)
+{
+    static const char *scene_fmt = "table:\n  kind: pool\nshot:\n  ball: 0\n  speed: %s\n  aim: %s\nsim:\n  until: 30\n"
+                                   "balls:\n  - {number: 0, at: [-0.6, 0.0]}\n  - {number: 1, at: [0.3, 0.01]}\n"
+                                   "  - {number: 2, at: [0.5, -0.1]}\n";
+    static const char *speeds[] = {"2", "6"}, *aims[] = {"0", "10", "40"};
+    char *dir = tu_tempdir();
+    char text[1024];
+    snprintf(text, sizeof text, scene_fmt, "1", "0");
+    free(tu_write_file(dir, "three.yaml", text));
+    free(tu_write_file(dir, "s.yaml", "base: three.yaml\nvary:\n  shot.speed: [2, 6]\n  shot.aim: [0, 10, 40]\n"
+                                      "outputs: [summary]\n"));
+    char *study = tu_program("breakshot-study"), *sim = tu_program("breakshot-sim");
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' s.yaml -o out", dir, study);
+    char *log = NULL;
+    cr_assert_eq(tu_run(cmd, &log), 0, "%s", log);
+    free(log);
+    snprintf(cmd, sizeof cmd, "%s/out/manifest.csv", dir);
+    char *m = tu_read_file(cmd);
+    cr_assert_not_null(m);
+    const int c_job = column(m, "job"), c_ev = column(m, "sim_events"), c_bb = column(m, "ball_ball"),
+              c_cu = column(m, "cushion"), c_po = column(m, "pocketed");
+    cr_assert(c_job >= 0 && c_ev >= 0 && c_bb >= 0 && c_cu >= 0 && c_po >= 0, "%s", m);
+    int jobs = 0, balls = 0, cushions = 0, pockets = 0;
+    for (const char *row = strchr(m, '\n') + 1; *row; row = strchr(row, '\n') + 1, jobs++) {
+        const long j = field(row, c_job);
+        cr_assert(j >= 0 && j < 6, "%s", row);
+        /* the grid's order: the first key varies slowest (docs/study.md) */
+        snprintf(text, sizeof text, scene_fmt, speeds[j / 3], aims[j % 3]);
+        free(tu_write_file(dir, "job.yaml", text));
+        snprintf(cmd, sizeof cmd, "cd '%s' && '%s' job.yaml -o t.csv --events e.csv", dir, sim);
+        cr_assert_eq(tu_run(cmd, &log), 0, "%s", log);
+        free(log);
+        snprintf(cmd, sizeof cmd, "%s/e.csv", dir);
+        char *ev = tu_read_file(cmd);
+        cr_assert_not_null(ev);
+        long n = 0, bb = 0, cu = 0, po = 0;
+        for (const char *l = strchr(ev, '\n') + 1; *l; l = strchr(l, '\n') + 1) {
+            const char *type = strchr(l, ',') + 1;
+            n++;
+            bb += !strncmp(type, "ball,", 5);
+            cu += !strncmp(type, "cushion,", 8) || !strncmp(type, "point,", 6);
+            po += !strncmp(type, "pocket,", 7);
+        }
+        free(ev);
+        cr_expect_eq(field(row, c_ev), n, "job %ld: sim_events", j);
+        cr_expect_eq(field(row, c_bb), bb, "job %ld: ball_ball", j);
+        cr_expect_eq(field(row, c_cu), cu, "job %ld: cushion", j);
+        cr_expect_eq(field(row, c_po), po, "job %ld: pocketed", j);
+        balls += bb > 0, cushions += cu > 0, pockets += po > 0;
+    }
+    cr_assert_eq(jobs, 6);
+    /* the grid is chosen so that each count is nonzero somewhere and differs between jobs */
+    cr_assert(balls > 0 && balls < 6 && cushions > 0 && pockets > 0 && pockets < 6, "%d %d %d", balls, cushions, pockets);
+    free(m), free(study), free(sim), free(dir);
 }
