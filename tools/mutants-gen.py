@@ -2,12 +2,14 @@
 """mutants-gen.py — generate one-line mutants mechanically, in tools/mutants.txt's format, for
 tools/mutants.sh (`bash tools/mutants.sh --generate [options]`).
 
-    python3 tools/mutants-gen.py [--diff REF] [--sample N] [--seed S] [--under DIR ...]
+    python3 tools/mutants-gen.py [--diff REF] [--sample N | --per-dir N] [--seed S] [--under DIR ...]
 
 --diff REF   every line that `git diff REF` adds or changes in the C, C++ and Python sources
              (the lines a change touches), one mutant per line where an operator applies
 --sample N   plus N lines drawn at random (seeded: the same list for the same tree and seed) from
-             the rest of the files under --under (default common render lib python)
+             the rest of the files under --under (default common render study lib python/breakshot)
+--per-dir N  instead: N lines drawn from each --under folder (a sample spread over the folders,
+             not proportional to their sizes)
 
 The operators, tried in a random order per line, the first that applies taken (so one mutant a
 line): flip a comparison (< <= > >= == !=), flip a sign (+ -), an index off by one ([i] -> [i + 1]),
@@ -29,19 +31,35 @@ TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 EXTS = (".c", ".cpp", ".h", ".py")
 SAMPLED = (".c", ".cpp", ".py")  # a sampled header would rebuild everything: not sampled
 
-# the Criterion suites of each module (MUTANTS_QUICK=1); the first match wins
+# the test suites that cover each file (MUTANTS_QUICK=1): Criterion globs, or "python:" and the
+# pytest files; the first match wins. Chosen from what each test file calls (directly or through
+# a program it runs); a survivor of these is rerun against a wider set before it is called one.
 SUITES = [
     ("common/image_io", "image_io_*/*|hostile_api/*|api_contract/*"),
-    ("common/fileio", "fileio/*|hostile_api/*"),
+    ("common/fileio", "fileio/*|hostile_fifo/*|study_hostile/fifo*"),
     ("common/traj", "traj_*/*|hostile_api/*|api/*"),
     ("common/table", "table_*/*|survivors/*|sim_pocket/*"),
-    ("common/shutter", "camera/*"),
-    ("common/", "scene*/*|hostile*/*|api/*"),
+    ("common/shutter", "camera/*|render_motion/*"),
+    ("common/number", "scene*/*|hostile_numbers/*|hostile_ranges/*"),
+    ("common/", "scene*/*|hostile_bytes/*|hostile_ranges/*|hostile_caps/*|hostile_numbers/*"),
     ("render/sensor", "camera/*"),
     ("render/video", "camera/*|api_contract/*"),
+    ("render/glyphs", "camera/*|render_cli/*"),
     ("render/main", "render_cli/*"),
-    ("render/", "render*/*|camera/*"),
-    ("lib/", "api*/*|hostile_api/*|camera/*"),
+    ("render/sampler", "render_sampler/*|render_image/*"),
+    ("render/balls", "render_texture/*|render_image/*"),
+    ("render/", "render_*/*"),
+    ("lib/api_camera", "camera/*|api/*|api_contract/*"),
+    ("lib/api_streak", "api/*|api_contract/*|hostile_api/*|streak_core/*"),
+    ("lib/media", "image_io_*/*|api_contract/*|camera/*"),
+    ("lib/", "api/*|api_contract/*|hostile_api/*"),
+    ("study/", "study/*|study_cli/*|study_hostile/*|study_truth/*|hostile_study/*"),
+    ("python/breakshot/scene", "python:test_sim.py,test_doors.py,test_door_settings.py,test_errors.py,test_hostile.py"),
+    ("python/breakshot/image", "python:test_render.py,test_camera.py,test_hostile.py"),
+    ("python/breakshot/camera", "python:test_camera.py,test_render.py"),
+    ("python/breakshot/streak", "python:test_streak.py,test_hostile.py"),
+    ("python/breakshot/dataset", "python:test_dataset.py"),
+    ("python/breakshot/errors", "python:test_errors.py,test_hostile.py"),
     ("python/", "python"),
 ]
 
@@ -156,7 +174,8 @@ def main():
     ap.add_argument("--diff")
     ap.add_argument("--sample", type=int, default=0)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--under", nargs="*", default=["common", "render", "lib", "python/breakshot"])
+    ap.add_argument("--per-dir", type=int, default=0)
+    ap.add_argument("--under", nargs="*", default=["common", "render", "study", "lib", "python/breakshot"])
     ap.add_argument("--max", type=int, default=0, help="at most this many of the changed lines (seeded choice)")
     a = ap.parse_args()
     rng = random.Random(a.seed)
@@ -181,9 +200,11 @@ def main():
         rng.shuffle(ok)
         picks = sorted(ok[:a.max])
         seen = set(picks)
-    if a.sample:
+    quota = {}  # folder -> lines still to take from it (--per-dir)
+    if a.sample or a.per_dir:
         pool = []
         for d in a.under:
+            dpool = []
             for root, _, names in os.walk(os.path.join(TOP, d)):
                 for nm in sorted(names):
                     if nm.endswith(SAMPLED):
@@ -191,11 +212,20 @@ def main():
                         with open(os.path.join(TOP, rel), encoding="utf-8", errors="replace") as f:
                             for n, l in enumerate(f, 1):
                                 if (rel, n) not in seen and code_line(l, rel.endswith(".py")):
-                                    pool.append((rel, n))
-        pool.sort()
-        rng.shuffle(pool)
-        picks += pool[:a.sample * 3]  # some lines have no operator or no unique text
-        sample_left = a.sample
+                                    dpool.append((rel, n))
+            dpool.sort()
+            if a.per_dir:
+                rng.shuffle(dpool)
+                quota[d] = a.per_dir
+                pool += dpool  # taken in this order until the quota is met (some lines have no operator)
+            else:
+                pool += dpool
+        if not a.per_dir:
+            pool.sort()
+            rng.shuffle(pool)
+            pool = pool[:a.sample * 3]
+        picks += pool
+        sample_left = a.sample if not a.per_dir else sum(quota.values())
     print("# generated by tools/mutants-gen.py %s" % " ".join(sys.argv[1:]))
     k = 0
     texts = {}
@@ -208,7 +238,10 @@ def main():
             continue
         line = lines[n - 1]
         from_diff = (path, n) in seen
-        if not from_diff and a.sample and sample_left <= 0:
+        folder = next((d for d in a.under if path.startswith(d.rstrip("/") + "/")), None)
+        if not from_diff and a.per_dir and quota.get(folder, 0) <= 0:
+            continue
+        if not from_diff and a.sample and not a.per_dir and sample_left <= 0:
             break
         if not code_line(line, path.endswith(".py")):
             continue
@@ -220,6 +253,8 @@ def main():
         k += 1
         if not from_diff:
             sample_left -= 1
+            if a.per_dir:
+                quota[folder] -= 1
         print("@ g%d %s %s (line %d%s)" % (k, path, r[1], n, ", changed" if from_diff else ", sampled"))
         print("- " + line)
         print("+ " + r[0])

@@ -25,9 +25,17 @@
 #   MUTANTS=1,5,7       run only these ids, in this order (default: all, in the list's order)
 #   MUTANTS_FILTER=GLOB run only the Criterion tests matching GLOB (default: the whole suite)
 #   MUTANTS_QUICK=1     run, per mutant, only the suites its "? GLOB" line names (a quick check
-#                       that the named tests kill it; the full pass runs the whole suite)
+#                       that the named tests kill it; the full pass runs the whole suite);
+#                       "? python:a.py,b.py" runs pytest over those files of python/tests only
+#   MUTANTS_FAILFAST=1  stop a mutant's suite run at its first failing test (Criterion --fail-fast,
+#                       pytest -x): a kill costs less, a survivor the same
+#   MUTANTS_WARM=1      copy the tree's build/ into the scratch copy as well (it must be up to
+#                       date: the unmutated suite checks it), instead of building from nothing
+#   MUTANTS_TARGETS="…" what make builds per mutant (default: build build/bin/breakshot-tests)
 #   MUTANT_TIMEOUT=S    seconds per suite run (default 1800)
 #   MUTANTS_JOBS=N      build and test workers (default 2)
+#   MUTANTS_BASE_JOBS=N, MUTANTS_BASE_TIMEOUT=S   the same for the unmutated run (default
+#                       MUTANTS_JOBS, and 6 times MUTANT_TIMEOUT: it runs the union of the suites)
 #   MUTANTS_OUT=FILE    also write the markdown table there
 # Exit status: 0 when every mutant run was killed, 1 when one survived, was stale or did not
 # build, 2 on bad usage or when the unmutated tree fails.
@@ -85,40 +93,61 @@ mkdir -p "$tree"
 (cd "$top" && git ls-files -co --exclude-standard -z | while IFS= read -r -d '' f; do
     [ -e "$f" ] && printf '%s\0' "$f"
 done | tar --null -T - -cf -) | tar -xf - -C "$tree"
+# the warm build keeps its times (tar does), so make rebuilds only what a mutant touches
+[ -n "${MUTANTS_WARM:-}" ] && [ -d "$top/build" ] && (cd "$top" && tar -cf - build) | tar -xf - -C "$tree"
 echo "mutants: scratch copy in $tree; building" >&2
 
 # WERROR=: a mutant is judged by the suite, not by a warning it may raise (an unused variable)
-build() { nice make -C "$tree" --no-print-directory -j"$jobs" WERROR= build build/bin/breakshot-tests > "$work/build.log" 2>&1; }
-suite() { # [GLOB]; the glob "python" runs pytest over the scratch tree's package
-    if [ "${1:-}" = python ]; then
+read -r -a targets <<< "${MUTANTS_TARGETS:-build build/bin/breakshot-tests}"
+build() { nice make -C "$tree" --no-print-directory -j"$jobs" WERROR= "${targets[@]}" "$@" > "$work/build.log" 2>&1; }
+suite() { # [GLOB]; "python" runs pytest over the scratch tree's package, "python:a.py,b.py" those files
+    local a=${1:-}
+    if [ "$a" = python ] || [ "${a#python:}" != "$a" ]; then
+        local files=(python/tests)
+        [ "${a#python:}" != "$a" ] && IFS=, read -r -a files <<< "${a#python:}" && files=("${files[@]/#/python/tests/}")
         (cd "$tree" && PYTHONPATH=$tree/build/python PYTHONDONTWRITEBYTECODE=1 BREAKSHOT_BIN=$tree/build/bin \
-            BREAKSHOT_TOP=$tree timeout --kill-after=30 "$limit" nice /usr/bin/python3 -m pytest -q -x python/tests) \
+            BREAKSHOT_TOP=$tree timeout --kill-after=30 "$limit" nice /usr/bin/python3 -m pytest -q -x -p no:cacheprovider "${files[@]}") \
             > "$work/suite.log" 2>&1
         return
     fi
     local args=(-j"$jobs") f=${1:-$filter}
+    [ -n "${MUTANTS_FAILFAST:-}" ] && args+=(--fail-fast)
     [ -n "$f" ] && args+=(--filter "$f")
     (cd "$tree" && BREAKSHOT_BIN=$tree/build/bin BREAKSHOT_TOP=$tree \
         timeout --kill-after=30 "$limit" nice build/bin/breakshot-tests "${args[@]}") > "$work/suite.log" 2>&1
 }
 now() { date +%s; }
 
-build || { tail -20 "$work/build.log" >&2; echo "mutants: the unmutated tree does not build" >&2; exit 2; }
+build python || { tail -20 "$work/build.log" >&2; echo "mutants: the unmutated tree does not build" >&2; exit 2; }
 t=$(now)
+pyfiles=""
 if [ -n "${MUTANTS_QUICK:-}" ]; then
     # the union of the selected mutants' suites
     globs=""
     for ((i = 0; i < n; i++)); do
-        selected "${ids[$i]}" && [ -n "${quicks[$i]}" ] && [ "${quicks[$i]}" != python ] && globs+="${globs:+|}${quicks[$i]}"
+        selected "${ids[$i]}" && [ -n "${quicks[$i]}" ] || continue
+        case ${quicks[$i]} in
+        python) pyfiles=all ;;
+        python:*) [ "$pyfiles" = all ] || pyfiles+="${pyfiles:+,}${quicks[$i]#python:}" ;;
+        *) globs+="${globs:+|}${quicks[$i]}" ;;
+        esac
     done
-    [ -n "$globs" ] && filter="@($globs)"
+    # each suite once (Criterion's runner aborts on a long pattern)
+    [ -n "$globs" ] && filter="@($(tr '|' '\n' <<< "$globs" | sort -u | paste -sd'|' -))"
 fi
+mutant_jobs=$jobs mutant_limit=$limit
+jobs=${MUTANTS_BASE_JOBS:-$jobs} limit=${MUTANTS_BASE_TIMEOUT:-$((limit * 6))}
 suite
 rc=$?
+if [ $rc -eq 0 ] && [ -n "$pyfiles" ]; then
+    if [ "$pyfiles" = all ]; then suite python; else suite "python:$(tr , '\n' <<< "$pyfiles" | sort -u | paste -sd, -)"; fi
+    rc=$?
+fi
+jobs=$mutant_jobs limit=$mutant_limit
 filter=${MUTANTS_FILTER:-}
 base_s=$(( $(now) - t ))
 if [ $rc -ne 0 ]; then
-    grep -E '^\[FAIL\]|Synthesis' "$work/suite.log" >&2
+    grep -E '^\[FAIL\]|Synthesis' "$work/suite.log" >&2 || tail -5 "$work/suite.log" >&2
     echo "mutants: the unmutated suite fails (exit $rc); fix it first" >&2
     exit 2
 fi
@@ -157,19 +186,20 @@ for i in "${order[@]}"; do
         else
             cp -p "$path" "$work/orig"
             OLD=${olds[$i]} NEW=${news[$i]} perl -0777 -pi -e 's/\Q$ENV{OLD}\E/$ENV{NEW}/' "$path"
-            if ! build; then
+            case $file in *.py) extra=python ;; *) extra="" ;; esac
+            if ! build $extra; then
                 outcome=build-error
                 killers=$(grep -m1 -E 'error' "$work/build.log" | cut -c1-120)
             else
-                if [ "${quicks[$i]}" = python ]; then
-                    suite python
+                if [ "${quicks[$i]}" = python ] || [ "${quicks[$i]#python:}" != "${quicks[$i]}" ]; then
+                    suite "${quicks[$i]}"
                 elif [ -n "${MUTANTS_QUICK:-}" ] && [ -n "${quicks[$i]}" ]; then
                     suite "@(${quicks[$i]})"
                 else
                     suite
                 fi
                 rc=$?
-                if grep -q 'pattern error\|Tested: 0 ' "$work/suite.log"; then
+                if grep -q 'pattern error\|Tested: 0 \|no tests ran' "$work/suite.log"; then
                     outcome=no-test
                     killers="no test ran: $(grep -m1 'pattern error\|Synthesis' "$work/suite.log")"
                 elif [ $rc -eq 0 ]; then
