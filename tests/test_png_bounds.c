@@ -11,6 +11,7 @@
 #include <zlib.h>
 
 #include "breakshot/breakshot.h"
+#include "image_io.h"
 #include "testutil.h"
 
 typedef struct {
@@ -304,5 +305,21 @@ Test(hostile_png, image_data_must_hold_what_the_header_declares)
     chunk(&b, "IEND", NULL, 0);
     p = write_png(dir, "bad.png", &b);
     expect_read(p, "PNG chunk 'IDAT' at byte 33: the image data is damaged", 4, 4);
+    free(p), free(b.p), free(dir);
+}
+
+/* The read limit counts what one read holds at once: the file's pixels as decoded (w h nc bytes
+ * for 8-bit channels) and the float planes made of them, budgeted at (nc + 3) floats a pixel
+ * (common/image_io.cpp). For a 4 x 4 RGB PNG that is 16 (3 + 6 * 4) = 432 bytes: read at a limit of
+ * 432, refused at 431. (The precheck's estimate from IHDR alone, 3 times 48 bytes, is below.) */
+Test(hostile_png, the_read_limit_counts_the_decoded_pixels_and_their_float_planes)
+{
+    char *dir = tu_tempdir();
+    buf b = small_png(NULL);
+    char *p = write_png(dir, "small.png", &b);
+    image_io_set_read_limit(432);
+    expect_read(p, NULL, 4, 4);
+    image_io_set_read_limit(431);
+    expect_read(p, "image of 3 channels needs more than", 4, 4);
     free(p), free(b.p), free(dir);
 }
