@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "breakshot/breakshot.h"
 #include "table.h"
 #include "testutil.h"
 
@@ -130,4 +131,41 @@ Test(survivors, study_manifest_event_counts_are_the_simulators)
     /* the grid is chosen so that each count is nonzero somewhere and differs between jobs */
     cr_assert(balls > 0 && balls < 6 && cushions > 0 && pockets > 0 && pockets < 6, "%d %d %d", balls, cushions, pockets);
     free(m), free(study), free(sim), free(dir);
+}
+
+/* Generated mutant g70 (lib/api.c, bs_simulate's check of dt flipped) survived the API's suites:
+ * no test ran the step integrator through bs_simulate with a dt it accepts. The smallest dt it
+ * takes (1e-9 s, header) runs 1000 steps in 1 us; at 1e-4 s a straight shot comes to rest within
+ * 1 mm of where the event integrator puts it (the step integrator is first order in dt:
+ * sim_step/cut_shot_converges_at_first_order). */
+Test(survivors, the_step_integrator_runs_through_the_api)
+{
+    static const char *text = "table: {kind: pool}\nshot: {ball: 0, speed: 1.5, aim: 0}\n"
+                              "balls:\n  - {number: 0, at: [-0.6, 0.1]}\n";
+    bs_scene *s;
+    bs_error e;
+    cr_assert_eq(bs_scene_from_yaml(text, (size_t)-1, "x.yaml", &s, &e), BS_OK, "%s", e.message);
+    bs_sim_def d = bs_sim_def_default(s);
+    d.integrator = BS_INTEGRATOR_STEP;
+    d.dt = 1e-9;
+    d.until = 1e-6;
+    bs_traj *t;
+    bs_sim_stats st;
+    cr_assert_eq(bs_simulate(s, &d, &t, &st, &e), BS_OK, "%s", e.message);
+    cr_expect(st.steps >= 999 && st.steps <= 1001, "%ld steps of 1 ns in 1 us", st.steps);
+    bs_traj_free(t);
+    double p[2][3], q[4];
+    for (int k = 0; k < 2; k++) {
+        d = bs_sim_def_default(s);
+        if (k) d.integrator = BS_INTEGRATOR_STEP, d.dt = 1e-4;
+        cr_assert_eq(bs_simulate(s, &d, &t, &st, &e), BS_OK, "%s", e.message);
+        cr_assert(st.at_rest, "integrator %d: the ball comes to rest", k);
+        cr_assert_eq(st.steps > 0, k == 1);
+        cr_assert_eq(bs_traj_pose(t, 0, st.end_time, p[k], q, &e), BS_OK, "%s", e.message);
+        bs_traj_free(t);
+    }
+    cr_expect(hypot(p[1][0] - p[0][0], p[1][1] - p[0][1]) < 1e-3, "step (%g, %g), event (%g, %g)", p[1][0], p[1][1],
+              p[0][0], p[0][1]);
+    cr_expect(hypot(p[0][0] + 0.6, p[0][1] - 0.1) > 0.1, "the ball moved: (%g, %g)", p[0][0], p[0][1]);
+    bs_scene_free(s);
 }
