@@ -36,22 +36,25 @@ SAMPLED = (".c", ".cpp", ".py")  # a sampled header would rebuild everything: no
 # a program it runs); a survivor of these is rerun against a wider set before it is called one.
 SUITES = [
     ("common/image_io", "image_io_*/*|hostile_api/*|api_contract/*"),
-    ("common/fileio", "fileio/*|hostile_fifo/*|study_hostile/fifo*"),
+    ("common/fileio", "fileio/*|hostile_fifo/*|study_hostile/fifo*|api/image_into*"),
     ("common/traj", "traj_*/*|hostile_api/*|api/*"),
     ("common/table", "table_*/*|survivors/*|sim_pocket/*"),
     ("common/shutter", "camera/*|render_motion/*"),
+    ("common/scene", "scene*/*|hostile_bytes/*|hostile_ranges/*|hostile_caps/*|hostile_numbers/*|api/a_base*|"
+                     "study/scene_base*|study_cli/fast_path*"),
     ("common/number", "scene*/*|hostile_numbers/*|hostile_ranges/*"),
     ("common/", "scene*/*|hostile_bytes/*|hostile_ranges/*|hostile_caps/*|hostile_numbers/*"),
     ("render/sensor", "camera/*"),
     ("render/video", "camera/*|api_contract/*"),
     ("render/glyphs", "camera/*|render_cli/*"),
-    ("render/main", "render_cli/*"),
+    ("render/main", "render_cli/*|camera/video*"),
     ("render/sampler", "render_sampler/*|render_image/*"),
     ("render/balls", "render_texture/*|render_image/*"),
     ("render/", "render_*/*"),
+    ("lib/api_view", "api/*|api_contract/*|study_truth/the_public*"),
     ("lib/api_camera", "camera/*|api/*|api_contract/*"),
     ("lib/api_streak", "api/*|api_contract/*|hostile_api/*|streak_core/*"),
-    ("lib/media", "image_io_*/*|api_contract/*|camera/*"),
+    ("lib/media", "image_io_*/*|api_contract/*|camera/*|render_cli/the_image*"),
     ("lib/", "api/*|api_contract/*|hostile_api/*"),
     ("study/", "study/*|study_cli/*|study_hostile/*|study_truth/*|hostile_study/*"),
     ("python/breakshot/scene", "python:test_sim.py,test_doors.py,test_door_settings.py,test_errors.py,test_hostile.py"),
@@ -145,13 +148,16 @@ def op_nudge(line, rng):
 OPS = [op_compare, op_sign, op_index, op_swap, op_drop, op_nudge]
 
 
-def mutate(line, rng):
+def mutate(line, rng, py=False):
+    # only the code, not a trailing comment (lines with string literals are skipped before)
+    cut = min([i for i in (line.find("#") if py else -1, line.find("/*"), line.find("//")) if i >= 0] or [len(line)])
+    code, comment = line[:cut], line[cut:]
     ops = OPS[:]
     rng.shuffle(ops)
     for op in ops:
-        r = op(line, rng)
-        if r and r[0] != line:
-            return r
+        r = op(code, rng)
+        if r and r[0] != code:
+            return r[0] + comment, r[1]
     return None
 
 
@@ -195,7 +201,8 @@ def main():
             with open(os.path.join(TOP, path), encoding="utf-8", errors="replace") as f:
                 lines = f.read().split("\n")
             if n <= len(lines) and code_line(lines[n - 1], path.endswith(".py")) and \
-                    sum(1 for l in lines if lines[n - 1] in l) == 1 and mutate(lines[n - 1], random.Random(n)):
+                    sum(1 for l in lines if lines[n - 1] in l) == 1 and \
+                    mutate(lines[n - 1], random.Random(n), path.endswith(".py")):
                 ok.append((path, n))
         rng.shuffle(ok)
         picks = sorted(ok[:a.max])
@@ -247,7 +254,7 @@ def main():
             continue
         if sum(1 for l in lines if line in l) != 1:  # mutants.sh needs the text once
             continue
-        r = mutate(line, rng)
+        r = mutate(line, rng, path.endswith(".py"))
         if not r:
             continue
         k += 1

@@ -34,6 +34,8 @@
 #   MUTANTS_TARGETS="…" what make builds per mutant (default: build build/bin/breakshot-tests)
 #   MUTANT_TIMEOUT=S    seconds per suite run (default 1800)
 #   MUTANTS_JOBS=N      build and test workers (default 2)
+#   MUTANTS_SKIP_BASE=1 no unmutated run: only for a second worker over the same tree and build
+#                       whose unmutated run another worker has just passed
 #   MUTANTS_BASE_JOBS=N, MUTANTS_BASE_TIMEOUT=S   the same for the unmutated run (default
 #                       MUTANTS_JOBS, and 6 times MUTANT_TIMEOUT: it runs the union of the suites)
 #   MUTANTS_OUT=FILE    also write the markdown table there
@@ -137,9 +139,9 @@ if [ -n "${MUTANTS_QUICK:-}" ]; then
 fi
 mutant_jobs=$jobs mutant_limit=$limit
 jobs=${MUTANTS_BASE_JOBS:-$jobs} limit=${MUTANTS_BASE_TIMEOUT:-$((limit * 6))}
-suite
-rc=$?
-if [ $rc -eq 0 ] && [ -n "$pyfiles" ]; then
+rc=0
+[ -z "${MUTANTS_SKIP_BASE:-}" ] && { suite; rc=$?; }
+if [ $rc -eq 0 ] && [ -n "$pyfiles" ] && [ -z "${MUTANTS_SKIP_BASE:-}" ]; then
     if [ "$pyfiles" = all ]; then suite python; else suite "python:$(tr , '\n' <<< "$pyfiles" | sort -u | paste -sd, -)"; fi
     rc=$?
 fi
