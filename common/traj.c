@@ -38,13 +38,24 @@ static int traj_fail(char *err, size_t errlen, const char *path, int line, int c
     return -1;
 }
 
-static const char *const state_names[TRAJ_NSTATES] = {"stationary", "spinning", "sliding", "rolling", "pocketed"};
-static const char *const event_names[TRAJ_NEVENT_TYPES] = {"ball", "cushion", "point", "pocket",
-                                                           "roll", "spin",    "stop",  "strike"};
+/* The name tables, indexed by the public numbers, which are pinned here: each constant has the
+ * number its table gives it, and the numbers run 0..count-1 (a gap would leave a NULL name). */
+#define TRAJ_PIN_(c, n, name)                                                                 \
+    _Static_assert((c) == (n), #c " is numbered " #n " (include/breakshot/breakshot.h)");    \
+    _Static_assert((n) >= 0 && (n) < TRAJ_NSTATES_OR_TYPES_, #c " lies within its table");
+#define TRAJ_NAME_(c, n, name) [n] = name,
+#define TRAJ_NSTATES_OR_TYPES_ TRAJ_NSTATES
+TRAJ_STATES(TRAJ_PIN_)
+#undef TRAJ_NSTATES_OR_TYPES_
+#define TRAJ_NSTATES_OR_TYPES_ TRAJ_NEVENT_TYPES
+TRAJ_EVENT_TYPES(TRAJ_PIN_)
+_Static_assert(BS_STATE_UNKNOWN == -1, "BS_STATE_UNKNOWN is numbered -1 (include/breakshot/breakshot.h)");
+static const char *const state_names[TRAJ_NSTATES] = {TRAJ_STATES(TRAJ_NAME_)};
+static const char *const event_names[TRAJ_NEVENT_TYPES] = {TRAJ_EVENT_TYPES(TRAJ_NAME_)};
 
 const char *traj_state_name(int state)
 {
-    return state >= 0 && state < TRAJ_NSTATES ? state_names[state] : "unknown";
+    return state >= 0 && state < TRAJ_NSTATES ? state_names[state] : TRAJ_STATE_UNKNOWN_NAME;
 }
 
 const char *traj_event_name(int type)
@@ -121,7 +132,7 @@ int traj_ball_push(traj_ball *b, int *cap, scene_key k, int state)
         scene_key *nk = realloc(b->keys, (size_t)nc * sizeof *nk);
         if (!nk) return ST_NOMEM;
         b->keys = nk;
-        if (b->state || (b->nkeys == 0 && state != TRAJ_STATE_UNKNOWN)) {
+        if (b->state || (b->nkeys == 0 && state != BS_STATE_UNKNOWN)) {
             int *ns = realloc(b->state, (size_t)nc * sizeof *ns);
             if (!ns) return ST_NOMEM;
             b->state = ns;
@@ -138,7 +149,7 @@ static int state_from_name(const char *s, size_t n)
 {
     for (int i = 0; i < TRAJ_NSTATES; i++)
         if (strlen(state_names[i]) == n && strncmp(s, state_names[i], n) == 0) return i;
-    if (n == 7 && strncmp(s, "unknown", 7) == 0) return TRAJ_STATE_UNKNOWN;
+    if (strlen(TRAJ_STATE_UNKNOWN_NAME) == n && strncmp(s, TRAJ_STATE_UNKNOWN_NAME, n) == 0) return BS_STATE_UNKNOWN;
     return -2;
 }
 
@@ -303,7 +314,7 @@ static int traj_read_stream(FILE *fp, const char *path, traj *t, char *err, size
             rc = traj_fail(err, errlen, path, lineno, 1, "more than %ld keyframes", TRAJ_MAX_KEYS);
             goto done;
         }
-        int state = TRAJ_STATE_UNKNOWN;
+        int state = BS_STATE_UNKNOWN;
         if (has_state) {
             /* p is at the end of the ninth field */
             size_t n = *p == ',' ? strcspn(p + 1, ",") : 0;
@@ -357,7 +368,7 @@ int traj_write_csv(FILE *fp, const traj *t)
             const scene_key *s = &b->keys[k];
             if (!counted(&bytes, fprintf(fp, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g%s%s\n", b->number, s->t,
                                          s->p.x, s->p.y, s->p.z, s->q.w, s->q.x, s->q.y, s->q.z, with_state ? "," : "",
-                                         with_state ? traj_state_name(b->state ? b->state[k] : TRAJ_STATE_UNKNOWN) : "")))
+                                         with_state ? traj_state_name(b->state ? b->state[k] : BS_STATE_UNKNOWN) : "")))
                 return -1;
         }
     }
@@ -409,7 +420,7 @@ int traj_write_events_csv(FILE *fp, const traj *t)
     traj_ball_state none;
     for (int c = 0; c < 3; c++) none.r[c] = none.v[c] = none.w[c] = NAN;
     for (long m = 0; m < t->nevents; m++) {
-        const traj_event *e = &t->events[m];
+        const bs_event *e = &t->events[m];
         if (!counted(&bytes, fprintf(fp, "%.17g,%s,%d,%d,%s", e->t, traj_event_name(e->type), e->a, e->b,
                                      traj_part_name(e->type, e->b))))
             return -1;
@@ -433,7 +444,7 @@ static int write_final_csv(void *ctx, int k, FILE *fp)
         const traj_ball *b = &t->balls[i];
         if (b->nkeys < 1) continue;
         const scene_key *s = &b->keys[b->nkeys - 1];
-        int st = b->state ? b->state[b->nkeys - 1] : TRAJ_STATE_UNKNOWN;
+        int st = b->state ? b->state[b->nkeys - 1] : BS_STATE_UNKNOWN;
         if (!counted(&bytes, fprintf(fp, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n", b->number, s->t, s->p.x,
                                      s->p.y, s->p.z, s->q.w, s->q.x, s->q.y, s->q.z, traj_state_name(st))))
             return -1;

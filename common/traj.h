@@ -14,6 +14,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "breakshot/breakshot.h"
 #include "scene.h"
 #include "status.h"
 
@@ -21,12 +22,30 @@
 extern "C" {
 #endif
 
-/* Motion states of keys, numbered as the simulator numbers them (sim_state): the state of the
- * motion that starts at the key. TRAJ_STATE_UNKNOWN for keys that did not come from it. */
-#define TRAJ_STATE_UNKNOWN (-1)
-#define TRAJ_NSTATES 5
-/* Event types as the simulator numbers them (sim_event_type). */
-#define TRAJ_NEVENT_TYPES 8
+/* The motion states of keys (the state of the motion that starts at the key; BS_STATE_UNKNOWN for
+ * keys that did not come from the simulator) and the simulator's event types are the public
+ * header's bs_state and bs_event_type, the one numbering of the simulator, the files, the library
+ * and Python. Their names, written and read in the files and printed everywhere, are these
+ * tables, X(constant, its number in breakshot.h, name): traj.c makes the name tables of them and
+ * pins every number with a static assertion (a change to the public numbering fails to build). */
+#define TRAJ_STATES(X)                      \
+    X(BS_STATE_STATIONARY, 0, "stationary") \
+    X(BS_STATE_SPINNING, 1, "spinning")     \
+    X(BS_STATE_SLIDING, 2, "sliding")       \
+    X(BS_STATE_ROLLING, 3, "rolling")       \
+    X(BS_STATE_POCKETED, 4, "pocketed")
+#define TRAJ_STATE_UNKNOWN_NAME "unknown" /* BS_STATE_UNKNOWN's (and any other number's) */
+#define TRAJ_EVENT_TYPES(X)            \
+    X(BS_EVENT_BALL, 0, "ball")        \
+    X(BS_EVENT_CUSHION, 1, "cushion")  \
+    X(BS_EVENT_POINT, 2, "point")      \
+    X(BS_EVENT_POCKET, 3, "pocket")    \
+    X(BS_EVENT_ROLL, 4, "roll")        \
+    X(BS_EVENT_SPIN, 5, "spin")        \
+    X(BS_EVENT_STOP, 6, "stop")        \
+    X(BS_EVENT_STRIKE, 7, "strike")
+#define TRAJ_COUNT_(c, n, name) +1
+enum { TRAJ_NSTATES = 0 TRAJ_STATES(TRAJ_COUNT_), TRAJ_NEVENT_TYPES = 0 TRAJ_EVENT_TYPES(TRAJ_COUNT_) };
 
 typedef struct {
     int number;
@@ -36,12 +55,9 @@ typedef struct {
     int line;        /* the file's line of this ball's first row (0: not read from a file) */
 } traj_ball;
 
-/* One event of the simulation (the events file: t,type,a,b). */
-typedef struct {
-    double t;   /* s */
-    int type;   /* simulator event type, named by traj_event_name */
-    int a, b;   /* ball number; other ball number, segment, vertex or pocket index, or -1 */
-} traj_event;
+/* The events of a simulation (the events file: t,type,a,b) are bs_event: t (s), type (bs_event_type,
+ * named by traj_event_name), a (ball number), b (other ball number, segment, vertex or pocket
+ * index, or -1). */
 
 /* A ball's state at an instant: centre, velocity, angular velocity (SI). */
 typedef struct {
@@ -61,13 +77,13 @@ typedef struct {
     int nballs;
     traj_ball balls[SCENE_MAX_BALLS];
     long nevents;
-    traj_event *events; /* owned, or NULL */
+    bs_event *events; /* owned, or NULL */
     traj_event_state *event_states; /* owned: nevents states, or NULL (not from a simulation) */
 } traj;
 
-/* "stationary", "spinning", "sliding", "rolling", "pocketed"; "unknown" for anything else. */
+/* The names of TRAJ_STATES; "unknown" for anything else. */
 const char *traj_state_name(int state);
-/* "ball", "cushion", "point", "pocket", "roll", "spin", "stop", "strike"; "?" otherwise. */
+/* The names of TRAJ_EVENT_TYPES; "?" otherwise. */
 const char *traj_event_name(int type);
 /* The name of what an event of this type met (docs/physics.md, "Names of cushions and pockets"):
  * a cushion segment ("foot-rail", "corner-4-jaw-1"...), a pocket point ("side-2-point-1"...) or a

@@ -323,18 +323,12 @@ BS_API const bs_event *bs_traj_events(const bs_traj *h, size_t *n)
 {
     if (n) *n = h ? (size_t)h->t.nevents : 0;
     if (!h || !n) return NULL;
-    /* traj_event and bs_event have the same members in the same order (checked below) */
-    return (const bs_event *)(const void *)h->t.events;
+    return h->t.events; /* the trajectory's own events: bs_event is the one event type */
 }
 
 _Static_assert(BS_MAX_BALLS == SCENE_MAX_BALLS, "one ball limit");
 _Static_assert((long)BS_MAX_TIME == (long)SCENE_MAX_TIME, "one time limit");
 _Static_assert((long)BS_MAX_COORD == (long)SCENE_MAX_COORD, "one coordinate limit");
-_Static_assert(sizeof(bs_event) == sizeof(traj_event), "bs_event mirrors traj_event");
-_Static_assert(offsetof(bs_event, t) == offsetof(traj_event, t), "bs_event mirrors traj_event");
-_Static_assert(offsetof(bs_event, type) == offsetof(traj_event, type), "bs_event mirrors traj_event");
-_Static_assert(offsetof(bs_event, a) == offsetof(traj_event, a), "bs_event mirrors traj_event");
-_Static_assert(offsetof(bs_event, b) == offsetof(traj_event, b), "bs_event mirrors traj_event");
 
 BS_API bs_status bs_traj_from_rows(const bs_key *rows, size_t n, const char *name, bs_traj **out, bs_error *err)
 {
@@ -582,7 +576,7 @@ BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj *
         stats->time_to_rest = (double)NAN;
         if (stats->at_rest) {
             long ne;
-            const sim_event *e = sim_events(w, &ne);
+            const bs_event *e = sim_events(w, &ne);
             double last = 0.0;
             for (long m = 0; m < ne; m++) last = fmax(last, e[m].t);
             stats->time_to_rest = last;

@@ -24,7 +24,7 @@
 
 #include "internal.h"
 
-static int moving(const sim_body *b) { return b->state == SIM_SLIDING || b->state == SIM_ROLLING; }
+static int moving(const sim_body *b) { return b->state == BS_STATE_SLIDING || b->state == BS_STATE_ROLLING; }
 
 /* f > 0 on [0, T] certified by the Bernstein coefficients of the quartic c on [0, T]. */
 static int bernstein_positive(const double *c, double T)
@@ -77,7 +77,7 @@ void sim_pair_side_make(const sim_world *w, int i, double t, sim_pair_side *x)
 {
     const sim_body *bi = &w->body[i];
     x->i = i;
-    x->pocketed = bi->state == SIM_POCKETED;
+    x->pocketed = bi->state == BS_STATE_POCKETED;
     x->moving = moving(bi);
     if (x->pocketed) return;
     x->r = sim_body_pos(bi, t);
@@ -98,7 +98,7 @@ double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, 
 {
     const int i = x->i;
     const sim_body *bi = &w->body[i], *bj = &w->body[j];
-    if (x->pocketed || bj->state == SIM_POCKETED) return SIM_INF;
+    if (x->pocketed || bj->state == BS_STATE_POCKETED) return SIM_INF;
     int mi = x->moving, mj = moving(bj);
     if (!mi && !mj) return SIM_INF;
     double T = t_max - t;
@@ -141,7 +141,7 @@ double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, 
 int sim_pair_contact_now(const sim_world *w, int i, vec3 ri, vec3 vi, int j, double t)
 {
     const sim_body *bi = &w->body[i], *bj = &w->body[j];
-    if (bj->state == SIM_POCKETED || (!moving(bi) && !moving(bj))) return 0;
+    if (bj->state == BS_STATE_POCKETED || (!moving(bi) && !moving(bj))) return 0;
     /* the same operations as sim_predict_pair and sim_first_contact's τ = 0 branch */
     vec3 rj = sim_body_pos(bj, t);
     double Ri = w->param[i].radius, Rj = w->param[j].radius;
@@ -160,8 +160,8 @@ int sim_pair_contact_now(const sim_world *w, int i, vec3 ri, vec3 vi, int j, dou
 sim_next sim_predict_own(const sim_world *w, int i, double t)
 {
     const sim_body *b = &w->body[i];
-    sim_next best = {SIM_INF, SIM_EV_ROLL, i, -1};
-    if (b->state == SIM_POCKETED || b->state == SIM_STATIONARY) return best;
+    sim_next best = {SIM_INF, BS_EVENT_ROLL, i, -1};
+    if (b->state == BS_STATE_POCKETED || b->state == BS_STATE_STATIONARY) return best;
     best.t = b->t_end;
     if (!moving(b) || w->table.kind == SCENE_TABLE_CLOTH) return best;
     const sim_param *pa = &w->param[i];
@@ -200,7 +200,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         vec3 rc = sim_body_pos(b, t + tau);
         double along = sg->t.x * (rc.x - sg->a.x) + sg->t.y * (rc.y - sg->a.y);
         if (along < 0.0 || along > sg->len) continue;
-        sim_next e = {t + tau, SIM_EV_CUSHION, i, s};
+        sim_next e = {t + tau, BS_EVENT_CUSHION, i, s};
         if (sim_next_less(&e, &best)) best = e;
     }
     vec3 B = v, A = v3_scale(a, 0.5);
@@ -213,7 +213,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         if (c[0] > tol && bernstein_positive(c, T)) continue;
         double tau = sim_first_contact(c, 4, T, tol, 2.0 * pa->r_eff * SIM_V_APPROACH);
         if (!isfinite(tau)) continue;
-        sim_next e = {t + tau, SIM_EV_POINT, i, k};
+        sim_next e = {t + tau, BS_EVENT_POINT, i, k};
         if (sim_next_less(&e, &best)) best = e;
     }
     for (int k = 0; k < g->npockets; k++) {
@@ -225,7 +225,7 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
         if (c[0] > 0.0 && bernstein_positive(c, T)) continue;
         double tau = sim_first_contact(c, 4, T, 0.0, 0.0);
         if (!isfinite(tau)) continue;
-        sim_next e = {t + tau, SIM_EV_POCKET, i, k};
+        sim_next e = {t + tau, BS_EVENT_POCKET, i, k};
         if (sim_next_less(&e, &best)) best = e;
     }
     return best;

@@ -74,7 +74,7 @@ typedef struct {
     vec3 alpha;    /* rad/s², constant angular acceleration of w.x, w.y */
     double wz_decel; /* rad/s², deceleration of |w.z| (w.z stops at 0) */
     double reach;  /* m, an upper bound of |r(t) - r| over the segment (INFINITY if unbounded) */
-    int state;     /* sim_state */
+    int state;     /* bs_state */
     int pocket;    /* pocket index while pocketed, else -1 */
 } sim_body;
 
@@ -87,13 +87,13 @@ typedef struct {
 
 typedef struct {
     double t;   /* s, absolute */
-    int type;   /* sim_event_type (SIM_EV_ROLL stands for any transition in the cache) */
+    int type;   /* bs_event_type (BS_EVENT_ROLL stands for any transition in the cache) */
     int a, b;   /* ball index; other ball index / segment / vertex / pocket, or -1 */
 } sim_next;
 
 typedef struct {
     scene_key *keys;
-    int *state;     /* n: the sim_state of the motion that starts at each key */
+    int *state;     /* n: the bs_state of the motion that starts at each key */
     long n, cap;
     quat q;         /* orientation at the last key */
     double t_last;  /* time of the last key */
@@ -121,7 +121,7 @@ struct sim_world {
     int *slot;              /* n, scratch: a ball's slot in the contact group being built, or -1 */
 
     sim_track *track;       /* n, with record_keys */
-    sim_event *log;         /* with record_events */
+    bs_event *log;         /* with record_events */
     sim_event_state *log_state; /* with record_events: nlog states (parallel to log) */
     sim_ball_state *snap;   /* n, scratch: every ball's state just before the event being processed */
     long nlog, caplog;

@@ -97,7 +97,7 @@ void sim_track_close(sim_world *w, int i, double t1, int force)
     double ts = tr->t_last;
     if (!(t1 > ts)) return;
     double tol = w->tolerance;
-    if (b->state == SIM_POCKETED) {
+    if (b->state == BS_STATE_POCKETED) {
         double te = b->t0 + sim_fall_time(w, b);
         if (te > t1) te = t1;
         if (!(te > ts)) return;
@@ -112,11 +112,11 @@ void sim_track_close(sim_world *w, int i, double t1, int force)
             double tk = k == n ? te : ts + (te - ts) * (double)k / (double)n;
             vec3 p;
             sim_pocket_fall(w, b, tk, &p);
-            if (push_key(w, tr, (scene_key){tk, p, tr->q}, SIM_POCKETED) != 0) return;
+            if (push_key(w, tr, (scene_key){tk, p, tr->q}, BS_STATE_POCKETED) != 0) return;
         }
         return;
     }
-    if (b->state == SIM_STATIONARY) return;
+    if (b->state == BS_STATE_STATIONARY) return;
     double te = t1 < b->t_end ? t1 : b->t_end;
     if (!(te > ts)) return;
     double w0 = v3_len(sim_body_spin(b, ts)), w1 = v3_len(sim_body_spin(b, te));
@@ -143,7 +143,7 @@ void sim_log(sim_world *w, double t, int type, int a, int b)
     if (!w->record_events || w->failed) return;
     if (w->nlog == w->caplog) {
         long cap = w->caplog ? 2 * w->caplog : 256;
-        sim_event *nl = realloc(w->log, (size_t)cap * sizeof *nl);
+        bs_event *nl = realloc(w->log, (size_t)cap * sizeof *nl);
         if (!nl) { /* the log would be incomplete: the run stops, reported */
             w->failed = SIM_NO_MEMORY;
             return;
@@ -159,17 +159,17 @@ void sim_log(sim_world *w, double t, int type, int a, int b)
     }
     int na = a >= 0 ? w->param[a].number : -1;
     int nb = b;
-    if (type == SIM_EV_BALL && b >= 0) nb = w->param[b].number;
+    if (type == BS_EVENT_BALL && b >= 0) nb = w->param[b].number;
     const double nan = (double)NAN;
     sim_ball_state none = {v3(nan, nan, nan), v3(nan, nan, nan), v3(nan, nan, nan)};
-    w->log_state[w->nlog] = (sim_event_state){{none, none}, {none, none}, a, type == SIM_EV_BALL ? b : -1};
-    w->log[w->nlog++] = (sim_event){t, (sim_event_type)type, na, nb};
+    w->log_state[w->nlog] = (sim_event_state){{none, none}, {none, none}, a, type == BS_EVENT_BALL ? b : -1};
+    w->log[w->nlog++] = (bs_event){t, (bs_event_type)type, na, nb};
 }
 
 static sim_ball_state body_state(const sim_world *w, int i, double t)
 {
     const sim_body *b = &w->body[i];
-    if (b->state == SIM_POCKETED) return (sim_ball_state){b->r, b->v, b->w};
+    if (b->state == BS_STATE_POCKETED) return (sim_ball_state){b->r, b->v, b->w};
     return (sim_ball_state){sim_body_pos(b, t), sim_body_vel(b, t), sim_body_spin(b, t)};
 }
 

@@ -41,7 +41,7 @@ void sim_body_set(const sim_world *w, int i, sim_body *b, double t, vec3 r, vec3
     double lu = sim_hypot(u.x, u.y), lv = sim_hypot(v.x, v.y);
     double T;
     if (lu > SIM_EPS_SLIP) {
-        b->state = SIM_SLIDING;
+        b->state = BS_STATE_SLIDING;
         vec3 uh = v3(u.x / lu, u.y / lu, 0.0);
         double f = ph->mu_slide * ph->g;
         b->a = v3_scale(uh, -f);
@@ -49,7 +49,7 @@ void sim_body_set(const sim_world *w, int i, sim_body *b, double t, vec3 r, vec3
         T = f > 0.0 ? 2.0 * lu / (7.0 * f) : SIM_INF;
         b->reach = lv * T + 0.5 * f * T * T;
     } else if (lv > SIM_EPS_SPEED) {
-        b->state = SIM_ROLLING;
+        b->state = BS_STATE_ROLLING;
         om.x = -v.y / R; /* the rolling constraint, snapped exactly */
         om.y = v.x / R;
         double f = ph->mu_roll * ph->g;
@@ -62,10 +62,10 @@ void sim_body_set(const sim_world *w, int i, sim_body *b, double t, vec3 r, vec3
         om.x = om.y = 0.0;
         b->reach = 0.0;
         if (fabs(om.z) > SIM_EPS_SPIN) {
-            b->state = SIM_SPINNING;
+            b->state = BS_STATE_SPINNING;
             T = ph->spin_decel > 0.0 ? fabs(om.z) / ph->spin_decel : SIM_INF;
         } else {
-            b->state = SIM_STATIONARY;
+            b->state = BS_STATE_STATIONARY;
             om.z = 0.0;
             T = SIM_INF;
         }
@@ -85,7 +85,7 @@ static double seg_tau(const sim_body *b, double t)
 
 vec3 sim_body_pos(const sim_body *b, double t)
 {
-    if (b->state == SIM_STATIONARY || b->state == SIM_SPINNING || b->state == SIM_POCKETED) return b->r;
+    if (b->state == BS_STATE_STATIONARY || b->state == BS_STATE_SPINNING || b->state == BS_STATE_POCKETED) return b->r;
     double tau = seg_tau(b, t);
     double h = 0.5 * tau * tau;
     return v3(b->r.x + b->v.x * tau + b->a.x * h, b->r.y + b->v.y * tau + b->a.y * h, b->r.z);
@@ -93,7 +93,7 @@ vec3 sim_body_pos(const sim_body *b, double t)
 
 vec3 sim_body_vel(const sim_body *b, double t)
 {
-    if (b->state != SIM_SLIDING && b->state != SIM_ROLLING) return v3(0, 0, 0);
+    if (b->state != BS_STATE_SLIDING && b->state != BS_STATE_ROLLING) return v3(0, 0, 0);
     double tau = seg_tau(b, t);
     return v3(b->v.x + b->a.x * tau, b->v.y + b->a.y * tau, 0.0);
 }
@@ -108,14 +108,14 @@ static double spin_z(const sim_body *b, double tau)
 
 vec3 sim_body_spin(const sim_body *b, double t)
 {
-    if (b->state == SIM_STATIONARY || b->state == SIM_POCKETED) return v3(0, 0, 0);
+    if (b->state == BS_STATE_STATIONARY || b->state == BS_STATE_POCKETED) return v3(0, 0, 0);
     double tau = seg_tau(b, t);
     return v3(b->w.x + b->alpha.x * tau, b->w.y + b->alpha.y * tau, spin_z(b, tau));
 }
 
 vec3 sim_body_turn(const sim_body *b, double t)
 {
-    if (b->state == SIM_STATIONARY || b->state == SIM_POCKETED) return v3(0, 0, 0);
+    if (b->state == BS_STATE_STATIONARY || b->state == BS_STATE_POCKETED) return v3(0, 0, 0);
     double tau = seg_tau(b, t);
     double h = 0.5 * tau * tau;
     double tz = 0.0;

@@ -442,7 +442,7 @@ int sim_cushion_contact(const sim_world *w, int i, double t, vec3 r, vec3 n_in, 
     double vn = v->x * n_in.x + v->y * n_in.y;           /* the rebound, away from the cushion */
     /* back within SIM_CHATTER_DT, and still sliding (so still pressed) when it is back */
     double back = after.t_end - t < SIM_CHATTER_DT ? after.t_end - t : SIM_CHATTER_DT;
-    if (after.state != SIM_SLIDING || !(an < 0.0) || !(2.0 * vn < -an * back)) return 0;
+    if (after.state != BS_STATE_SLIDING || !(an < 0.0) || !(2.0 * vn < -an * back)) return 0;
     /* the cushion takes the normal velocity v_n (the approach speed): the slip across it is then
      * u_n − v_n, which must still point away from the cushion for the cloth to hold the ball there */
     double R = w->param[i].radius;

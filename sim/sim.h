@@ -32,25 +32,12 @@
 #include "traj.h"
 #include "vec.h"
 
-typedef enum {
-    SIM_STATIONARY = 0, /* at rest */
-    SIM_SPINNING = 1,   /* at rest but spinning about the vertical */
-    SIM_SLIDING = 2,    /* the contact point slips on the cloth */
-    SIM_ROLLING = 3,    /* rolling without slipping */
-    SIM_POCKETED = 4    /* fallen into a pocket (out of play) */
-} sim_state;
-
-/* Event types. The order is the tie-break rule for events at the same time (then ball indices). */
-typedef enum {
-    SIM_EV_BALL = 0,    /* ball–ball collision: a, b = ball numbers */
-    SIM_EV_CUSHION = 1, /* ball–cushion segment: b = segment index (table.h) */
-    SIM_EV_POINT = 2,   /* ball hits a pocket point (jaw vertex): b = vertex index */
-    SIM_EV_POCKET = 3,  /* capture: b = pocket index */
-    SIM_EV_ROLL = 4,    /* sliding -> rolling */
-    SIM_EV_SPIN = 5,    /* rolling -> spinning in place */
-    SIM_EV_STOP = 6,    /* -> stationary */
-    SIM_EV_STRIKE = 7   /* the cue strikes ball a */
-} sim_event_type;
+/* The motion states (bs_state: BS_STATE_STATIONARY at rest, BS_STATE_SPINNING at rest but spinning
+ * about the vertical, BS_STATE_SLIDING with the contact point slipping on the cloth,
+ * BS_STATE_ROLLING without slipping, BS_STATE_POCKETED out of play) and the event types
+ * (bs_event_type) are the public header's: one numbering from the simulator to the files and the
+ * library (common/traj.h names them). The event types' order is the tie-break rule for events
+ * at the same time (then ball indices). */
 
 typedef enum {
     SIM_OK = 0,
@@ -87,11 +74,6 @@ typedef struct {
     quat q;        /* initial orientation, ball frame -> world */
 } sim_ball_def;
 
-typedef struct {
-    double t;          /* s */
-    sim_event_type type;
-    int a, b;          /* ball number; other ball number, segment, vertex or pocket index, or -1 */
-} sim_event;
 
 /* The states of an event's balls just before and just after it ([0] ball a, [1] ball b of a
  * ball–ball event; NaN where there is no such ball, and NaN throughout from the fixed-step
@@ -111,7 +93,7 @@ typedef struct {
     vec3 p;        /* m */
     vec3 v;        /* m/s */
     vec3 w;        /* rad/s */
-    sim_state state;
+    bs_state state;
     int pocket;    /* pocket index if pocketed, else -1 */
 } sim_ball_info;
 
@@ -204,11 +186,11 @@ const table_geometry *sim_table(const sim_world *w);
 
 /* The event log (record_events) and the keyframes of ball i (record_keys; closed at the current
  * time first). Pointers stay valid until the world advances or is destroyed. */
-const sim_event *sim_events(const sim_world *w, long *n);
+const bs_event *sim_events(const sim_world *w, long *n);
 /* The n states of those events (see sim_event_state), or NULL when events are not recorded. */
 const sim_event_state *sim_event_states(const sim_world *w, long *n);
 const scene_key *sim_keys(sim_world *w, int i, long *n);
-/* The sim_state of the motion that starts at each of ball i's keys (n as sim_keys gives). */
+/* The bs_state of the motion that starts at each of ball i's keys (n as sim_keys gives). */
 const int *sim_key_states(sim_world *w, int i);
 
 /* The trajectory so far (keys closed at the current time first) into *out: every ball's keys and
@@ -222,8 +204,6 @@ sim_status sim_get_traj(sim_world *w, traj *out, char *err, size_t errlen);
 uint64_t sim_state_hash(const sim_world *w);
 
 /* Name of an event type or a state as written in the CSV files ("ball", "rolling", ...). */
-const char *sim_event_name(sim_event_type t);
-const char *sim_state_name(sim_state s);
 
 /* ---- building a world from a scene --------------------------------------------------------- */
 

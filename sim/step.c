@@ -68,7 +68,7 @@ typedef struct {
 
 typedef struct {
     double tau; /* s after the current time */
-    int type;   /* SIM_EV_BALL, SIM_EV_CUSHION, SIM_EV_POINT or SIM_EV_POCKET */
+    int type;   /* BS_EVENT_BALL, BS_EVENT_CUSHION, BS_EVENT_POINT or BS_EVENT_POCKET */
     int a, b;   /* ball (the lower index for a pair); other ball, segment, vertex or pocket */
 } step_event;
 
@@ -97,12 +97,12 @@ static int skipped(const step_skip *k, int type, int a, int b)
     return 0;
 }
 
-static int active(const sim_body *b) { return b->state != SIM_STATIONARY && b->state != SIM_POCKETED; }
+static int active(const sim_body *b) { return b->state != BS_STATE_STATIONARY && b->state != BS_STATE_POCKETED; }
 
 static double key_spacing(const sim_world *w, const sim_body *b)
 {
-    double la = b->state == SIM_SLIDING ? w->ph.mu_slide * w->ph.g
-                : b->state == SIM_ROLLING ? w->ph.mu_roll * w->ph.g
+    double la = b->state == BS_STATE_SLIDING ? w->ph.mu_slide * w->ph.g
+                : b->state == BS_STATE_ROLLING ? w->ph.mu_roll * w->ph.g
                                           : 0.0;
     return sim_key_spacing(w->tolerance, la, v3_len(b->w));
 }
@@ -274,10 +274,10 @@ static void own_contact(const sim_world *w, const step_ball *b, int i, double T,
         if (d0 - SIM_TOUCH > sweep) continue; /* too far to reach it */
         double c[2] = {d0, sg->n.x * v.x + sg->n.y * v.y};
         double tau = sim_first_contact(c, 1, T, SIM_TOUCH, SIM_V_APPROACH);
-        if (!isfinite(tau) || (skip->n && skipped(skip, SIM_EV_CUSHION, i, s))) continue;
+        if (!isfinite(tau) || (skip->n && skipped(skip, BS_EVENT_CUSHION, i, s))) continue;
         double along = sg->t.x * (r.x + v.x * tau - sg->a.x) + sg->t.y * (r.y + v.y * tau - sg->a.y);
         if (along < 0.0 || along > sg->len) continue;
-        step_event e = {tau, SIM_EV_CUSHION, i, s};
+        step_event e = {tau, BS_EVENT_CUSHION, i, s};
         if (step_less(&e, best)) *best = e;
     }
     double vv = v.x * v.x + v.y * v.y;
@@ -286,8 +286,8 @@ static void own_contact(const sim_world *w, const step_ball *b, int i, double T,
         if (sim_hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > sweep) continue;
         double c[3] = {(C.x * C.x + C.y * C.y) - pa->r_eff * pa->r_eff, 2.0 * (v.x * C.x + v.y * C.y), vv};
         double tau = sim_first_contact(c, 2, T, 2.0 * pa->r_eff * SIM_TOUCH, 2.0 * pa->r_eff * SIM_V_APPROACH);
-        if (!isfinite(tau) || (skip->n && skipped(skip, SIM_EV_POINT, i, k))) continue;
-        step_event e = {tau, SIM_EV_POINT, i, k};
+        if (!isfinite(tau) || (skip->n && skipped(skip, BS_EVENT_POINT, i, k))) continue;
+        step_event e = {tau, BS_EVENT_POINT, i, k};
         if (step_less(&e, best)) *best = e;
     }
     for (int k = 0; k < g->npockets; k++) {
@@ -297,7 +297,7 @@ static void own_contact(const sim_world *w, const step_ball *b, int i, double T,
         double c[3] = {(C.x * C.x + C.y * C.y) - p->radius * p->radius, 2.0 * (v.x * C.x + v.y * C.y), vv};
         double tau = sim_first_contact(c, 2, T, 0.0, 0.0);
         if (!isfinite(tau)) continue;
-        step_event e = {tau, SIM_EV_POCKET, i, k};
+        step_event e = {tau, BS_EVENT_POCKET, i, k};
         if (step_less(&e, best)) *best = e;
     }
 }
@@ -385,7 +385,7 @@ static int step_cushion(sim_world *w, step_ball *sb, int i, int type, int k, dou
     vec3 r = b->r, v, om, n;
     state_at(w, b, i, s, &v, &om);
     double re = w->param[i].r_eff, gap;
-    if (type == SIM_EV_CUSHION) {
+    if (type == BS_EVENT_CUSHION) {
         const table_segment *sg = &w->table.segments[k];
         n = sg->n;
         gap = n.x * (r.x - sg->a.x) + n.y * (r.y - sg->a.y) - re;
@@ -418,7 +418,7 @@ static void step_pocket(sim_world *w, step_ball *sb, int i, int k, double t, dou
     sim_body *bd = &w->body[i];
     if (q) turn(b, &q[i], s);
     b->out = 1;
-    bd->state = SIM_POCKETED;
+    bd->state = BS_STATE_POCKETED;
     bd->pocket = k;
     bd->t0 = t;
     bd->r = b->r;
@@ -428,7 +428,7 @@ static void step_pocket(sim_world *w, step_ball *sb, int i, int k, double t, dou
     bd->alpha = v3(0, 0, 0);
     bd->reach = 0.0;
     bd->t_end = SIM_INF;
-    sim_log(w, t, SIM_EV_POCKET, i, k);
+    sim_log(w, t, BS_EVENT_POCKET, i, k);
     w->stats.pocketed++;
     contact_key(w, sb, i, t, q);
 }
@@ -467,7 +467,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
         for (int i = 0; i < n; i++) {
             const sim_body *bd = &w->body[i];
             step_ball *b = &sb[i];
-            b->out = bd->state == SIM_POCKETED;
+            b->out = bd->state == BS_STATE_POCKETED;
             b->s0 = b->sq = 0.0;
             if (b->out) continue;
             b->r = sim_body_pos(bd, w->t);
@@ -483,7 +483,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
         skip.n = 0;
         for (;;) {
             double T = h - s;
-            step_event best = {SIM_INF, SIM_EV_POCKET + 1, n, n};
+            step_event best = {SIM_INF, BS_EVENT_POCKET + 1, n, n};
             for (int i = 0; i < n; i++) {
                 if (sb[i].out) continue;
                 int mi = moving(&sb[i]);
@@ -491,8 +491,8 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
                 for (int j = i + 1; j < n; j++) {
                     if (sb[j].out || (!mi && !moving(&sb[j]))) continue;
                     double tau = pair_contact(w, sb, i, j, T);
-                    if (!isfinite(tau) || (skip.n && skipped(&skip, SIM_EV_BALL, i, j))) continue;
-                    step_event e = {tau, SIM_EV_BALL, i, j};
+                    if (!isfinite(tau) || (skip.n && skipped(&skip, BS_EVENT_BALL, i, j))) continue;
+                    step_event e = {tau, BS_EVENT_BALL, i, j};
                     if (step_less(&e, &best)) best = e;
                 }
             }
@@ -512,8 +512,8 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
             if (s > h) s = h; /* (rounding) so that a contact's key never follows the step's end */
             double tc = w->t + s;
             int done = 1;
-            if (best.type == SIM_EV_BALL) done = step_balls(w, sb, best.a, best.b, tc, s, h, q);
-            else if (best.type == SIM_EV_POCKET) step_pocket(w, sb, best.a, best.b, tc, s, q);
+            if (best.type == BS_EVENT_BALL) done = step_balls(w, sb, best.a, best.b, tc, s, h, q);
+            else if (best.type == BS_EVENT_POCKET) step_pocket(w, sb, best.a, best.b, tc, s, q);
             else done = step_cushion(w, sb, best.a, best.type, best.b, tc, s, h, q);
             if (done) {
                 w->stats.events++;
@@ -538,7 +538,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
             for (int i = 0; i < n; i++) {
                 sim_body *b = &w->body[i];
                 sim_track *tr = &w->track[i];
-                if (b->state == SIM_POCKETED) {
+                if (b->state == BS_STATE_POCKETED) {
                     sim_track_close(w, i, t, 0);
                     continue;
                 }
@@ -552,7 +552,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
     }
     if (w->record_keys) {
         for (int i = 0; i < n; i++) {
-            if (w->body[i].state == SIM_POCKETED) continue;
+            if (w->body[i].state == BS_STATE_POCKETED) continue;
             if (active(&w->body[i]) && w->track[i].t_last < w->t) {
                 w->track[i].q = q[i];
                 sim_track_key(w, i, w->t, w->body[i].r);
@@ -565,7 +565,7 @@ sim_status sim_step_advance(sim_world *w, double until, double dt)
     /* the event cache must describe the new states if the event integrator continues */
     for (int i = 0; i < n; i++) {
         sim_body *b = &w->body[i];
-        if (b->state != SIM_POCKETED) sim_set_body(w, i, w->t, b->r, b->v, b->w);
+        if (b->state != BS_STATE_POCKETED) sim_set_body(w, i, w->t, b->r, b->v, b->w);
     }
     sim_cache_init(w);
     return status;

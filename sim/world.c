@@ -207,7 +207,7 @@ int sim_check_def(const sim_world_def *def, char *err, size_t errlen)
 
 static sim_next pair_next(const sim_world *w, int i, int k)
 {
-    sim_next e = {w->pair[(size_t)i * (size_t)w->n + (size_t)k], SIM_EV_BALL, i < k ? i : k, i < k ? k : i};
+    sim_next e = {w->pair[(size_t)i * (size_t)w->n + (size_t)k], BS_EVENT_BALL, i < k ? i : k, i < k ? k : i};
     return e;
 }
 
@@ -243,7 +243,7 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
             w->pair[(size_t)x * (size_t)n + (size_t)k] = tp;
             w->pair[(size_t)k * (size_t)n + (size_t)x] = tp;
             sim_next *bk = &w->best[k];
-            if (bk->type == SIM_EV_BALL && (bk->a == x || bk->b == x)) {
+            if (bk->type == BS_EVENT_BALL && (bk->a == x || bk->b == x)) {
                 w->dirty[k] = 1;
             } else if (tp <= bk->t) {
                 sim_next e = pair_next(w, x, k);
@@ -396,7 +396,7 @@ void sim_destroy(sim_world *w)
 static void check_ball(sim_world *w, int i, double t)
 {
     const sim_body *b = &w->body[i];
-    if (b->state == SIM_POCKETED) return;
+    if (b->state == BS_STATE_POCKETED) return;
     vec3 p = sim_body_pos(b, t), v = sim_body_vel(b, t), om = sim_body_spin(b, t);
     if (!fin3(p) || !fin3(v) || !fin3(om)) {
         w->stats.invariant_failures++;
@@ -411,7 +411,7 @@ static void check_ball(sim_world *w, int i, double t)
             if (sim_hypot(p.x - pk->centre.x, p.y - pk->centre.y) < pk->radius - 1e-9) w->stats.invariant_failures++;
         }
     for (int k = 0; k < w->n; k++) {
-        if (k == i || w->body[k].state == SIM_POCKETED) continue;
+        if (k == i || w->body[k].state == BS_STATE_POCKETED) continue;
         /* the centres' distance in 3D (each at z = its radius) against Ri + Rj: the measure of
          * the contact test (detect.c, whose horizontal D is this distance projected) */
         vec3 q = sim_body_pos(&w->body[k], t);
@@ -525,7 +525,7 @@ int sim_group_collide(sim_world *w, double t, sim_contact *c, int nc, vec3 *r, v
             w->stats.chatter++;
         }
         *last = t;
-        sim_log(w, t, SIM_EV_BALL, c[k].i, c[k].j);
+        sim_log(w, t, BS_EVENT_BALL, c[k].i, c[k].j);
         w->stats.collisions++;
     }
     if (nimp > 1) {
@@ -590,7 +590,7 @@ static void process_balls(sim_world *w, sim_next e)
 static void process(sim_world *w, sim_next e)
 {
     double t = e.t;
-    if (e.type == SIM_EV_BALL) {
+    if (e.type == BS_EVENT_BALL) {
         w->t = t;
         w->stats.events++;
         process_balls(w, e);
@@ -604,11 +604,11 @@ static void process(sim_world *w, sim_next e)
     sim_body *b = &w->body[i];
     vec3 r = sim_body_pos(b, t), v = sim_body_vel(b, t), om = sim_body_spin(b, t);
     switch (e.type) {
-    case SIM_EV_CUSHION:
-    case SIM_EV_POINT: {
+    case BS_EVENT_CUSHION:
+    case BS_EVENT_POINT: {
         vec3 n;
         double re = w->param[i].r_eff, gap;
-        if (e.type == SIM_EV_CUSHION) {
+        if (e.type == BS_EVENT_CUSHION) {
             const table_segment *sg = &w->table.segments[e.b];
             n = sg->n;
             gap = n.x * (r.x - sg->a.x) + n.y * (r.y - sg->a.y) - re;
@@ -633,11 +633,11 @@ static void process(sim_world *w, sim_next e)
         if (w->check && sim_body_energy(w, b, t) > e0 * (1.0 + 1e-9) + 1e-12) w->stats.energy_increases++;
         break;
     }
-    case SIM_EV_POCKET:
+    case BS_EVENT_POCKET:
         /* invariant: captured only beyond the mouth line (the drop disc lies behind it) */
         if (w->check && table_mouth_depth(&w->table.pockets[e.b], r) < -1e-9) w->stats.invariant_failures++;
         sim_track_close(w, i, t, 1);
-        b->state = SIM_POCKETED;
+        b->state = BS_STATE_POCKETED;
         b->pocket = e.b;
         b->t0 = t;
         b->r = r;
@@ -648,17 +648,17 @@ static void process(sim_world *w, sim_next e)
         b->reach = 0.0;
         b->t_end = SIM_INF;
         sim_track_key(w, i, t, r);
-        sim_log(w, t, SIM_EV_POCKET, i, e.b);
+        sim_log(w, t, BS_EVENT_POCKET, i, e.b);
         w->stats.pocketed++;
         break;
     default: { /* the end of the current closed form: the next state */
         sim_track_close(w, i, t, 1);
         double R = w->param[i].radius;
         int old = b->state;
-        if (old == SIM_SLIDING) { /* the slip has vanished: roll (snap the constraint exactly) */
+        if (old == BS_STATE_SLIDING) { /* the slip has vanished: roll (snap the constraint exactly) */
             om.x = -v.y / R;
             om.y = v.x / R;
-        } else if (old == SIM_ROLLING) {
+        } else if (old == BS_STATE_ROLLING) {
             v = v3(0, 0, 0);
             om.x = om.y = 0.0;
         } else {
@@ -667,8 +667,8 @@ static void process(sim_world *w, sim_next e)
         }
         sim_set_body(w, i, t, r, v, om);
         sim_track_key(w, i, t, r);
-        int ty = b->state == SIM_ROLLING ? SIM_EV_ROLL : b->state == SIM_SPINNING ? SIM_EV_SPIN : SIM_EV_STOP;
-        if (b->state == SIM_SLIDING) ty = SIM_EV_ROLL; /* unreachable: u = 0 was just imposed */
+        int ty = b->state == BS_STATE_ROLLING ? BS_EVENT_ROLL : b->state == BS_STATE_SPINNING ? BS_EVENT_SPIN : BS_EVENT_STOP;
+        if (b->state == BS_STATE_SLIDING) ty = BS_EVENT_ROLL; /* unreachable: u = 0 was just imposed */
         sim_log(w, t, ty, i, -1);
         break;
     }
@@ -720,7 +720,7 @@ static void set_motion(sim_world *w, int i, vec3 v, vec3 omega)
 {
     double t = w->t;
     sim_body *b = &w->body[i];
-    if (b->state == SIM_POCKETED) return;
+    if (b->state == BS_STATE_POCKETED) return;
     vec3 r = sim_body_pos(b, t);
     sim_track_close(w, i, t, 1);
     sim_set_body(w, i, t, r, v, omega);
@@ -757,7 +757,7 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
         snprintf(err, errlen, "shot: elevation must lie in [0, 90) degrees");
         return SIM_BAD_INPUT;
     }
-    if (w->body[i].state == SIM_POCKETED) {
+    if (w->body[i].state == BS_STATE_POCKETED) {
         snprintf(err, errlen, "shot: ball %d is in a pocket", w->param[i].number);
         return SIM_BAD_INPUT;
     }
@@ -765,7 +765,7 @@ int sim_strike(sim_world *w, int i, double speed, double aim, double side, doubl
     sim_cue_strike(w->param[i].radius, speed, aim, side, follow, elevation, &v, &om);
     long nlog0 = w->nlog;
     sim_log_before(w, w->t);
-    sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
+    sim_log(w, w->t, BS_EVENT_STRIKE, i, -1);
     w->stats.events++;
     set_motion(w, i, v, om);
     sim_log_after(w, w->t, nlog0);
@@ -797,7 +797,7 @@ int sim_strike_cue(sim_world *w, int i, const scene_cue *cu, char *err, size_t e
                  cu->a, cu->b, SCENE_CUE_MISCUE);
         return SIM_BAD_INPUT;
     }
-    if (w->body[i].state == SIM_POCKETED) {
+    if (w->body[i].state == BS_STATE_POCKETED) {
         snprintf(err, errlen, "shot: ball %d is in a pocket", w->param[i].number);
         return SIM_BAD_INPUT;
     }
@@ -820,7 +820,7 @@ int sim_strike_cue(sim_world *w, int i, const scene_cue *cu, char *err, size_t e
     }
     long nlog0 = w->nlog;
     sim_log_before(w, w->t);
-    sim_log(w, w->t, SIM_EV_STRIKE, i, -1);
+    sim_log(w, w->t, BS_EVENT_STRIKE, i, -1);
     w->stats.events++;
     set_motion(w, i, v, om);
     sim_log_after(w, w->t, nlog0);
@@ -842,9 +842,9 @@ static sim_ball_info ball_info(const sim_world *w, int i)
     sim_ball_info o;
     o.number = w->param[i].number;
     o.radius = w->param[i].radius;
-    o.state = (sim_state)b->state;
+    o.state = (bs_state)b->state;
     o.pocket = b->pocket;
-    if (b->state == SIM_POCKETED) {
+    if (b->state == BS_STATE_POCKETED) {
         sim_pocket_fall(w, b, w->t, &o.p);
         o.v = v3(0, 0, 0);
         o.w = v3(0, 0, 0);
@@ -865,11 +865,11 @@ sim_ball_info sim_ball(const sim_world *w, int i)
 int sim_at_rest(const sim_world *w)
 {
     for (int i = 0; i < w->n; i++)
-        if (w->body[i].state != SIM_STATIONARY && w->body[i].state != SIM_POCKETED) return 0;
+        if (w->body[i].state != BS_STATE_STATIONARY && w->body[i].state != BS_STATE_POCKETED) return 0;
     return 1;
 }
 
-const sim_event *sim_events(const sim_world *w, long *n)
+const bs_event *sim_events(const sim_world *w, long *n)
 {
     *n = w->nlog;
     return w->log;
@@ -942,8 +942,7 @@ sim_status sim_get_traj(sim_world *w, traj *out, char *err, size_t errlen)
     if (w->nlog > 0) {
         out->events = malloc((size_t)w->nlog * sizeof *out->events);
         if (!out->events) goto oom;
-        for (long m = 0; m < w->nlog; m++)
-            out->events[m] = (traj_event){w->log[m].t, (int)w->log[m].type, w->log[m].a, w->log[m].b};
+        memcpy(out->events, w->log, (size_t)w->nlog * sizeof *out->events);
         out->nevents = w->nlog;
         out->event_states = malloc((size_t)w->nlog * sizeof *out->event_states);
         if (!out->event_states) goto oom;
@@ -989,10 +988,3 @@ uint64_t sim_state_hash(const sim_world *w)
     return h;
 }
 
-const char *sim_event_name(sim_event_type t) { return traj_event_name((int)t); }
-
-const char *sim_state_name(sim_state s)
-{
-    const char *n = traj_state_name((int)s);
-    return strcmp(n, "unknown") ? n : "?";
-}

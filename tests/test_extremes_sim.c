@@ -122,7 +122,7 @@ Test(extremes_speed, break_at_30_m_per_s)
         expect_invariants(w, "30 m/s break");
         for (int i = 0; i < 16; i++) {
             sim_ball_info bi = sim_ball(w, i);
-            cr_expect(bi.state == SIM_POCKETED || table_inside(sim_table(w), bi.p, 1e-6), "ball %d left the table",
+            cr_expect(bi.state == BS_STATE_POCKETED || table_inside(sim_table(w), bi.p, 1e-6), "ball %d left the table",
                       bi.number);
         }
         sim_destroy(w);

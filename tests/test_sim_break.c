@@ -56,11 +56,11 @@ static void check_world_now(sim_world *w, const char *what)
     for (int i = 0; i < n; i++) {
         sim_ball_info a = sim_ball(w, i);
         cr_assert(isfinite(a.p.x) && isfinite(a.p.y) && isfinite(a.v.x) && isfinite(a.w.z), "%s: NaN", what);
-        if (a.state == SIM_POCKETED) continue;
+        if (a.state == BS_STATE_POCKETED) continue;
         cr_assert(table_in_play(g, a.p, 1e-6), "%s: ball %d off the table at (%g, %g)", what, a.number, a.p.x, a.p.y);
         for (int j = 0; j < i; j++) {
             sim_ball_info b = sim_ball(w, j);
-            if (b.state == SIM_POCKETED) continue;
+            if (b.state == BS_STATE_POCKETED) continue;
             double d = hypot(a.p.x - b.p.x, a.p.y - b.p.y);
             cr_assert_geq(d, a.radius + b.radius - 1e-6, "%s: balls %d and %d overlap by %g m", what, a.number,
                           b.number, a.radius + b.radius - d);
@@ -116,7 +116,7 @@ Test(sim_break, keys_of_a_break_follow_the_rules)
             cr_assert_float_eq(k[m].q.w * k[m].q.w + k[m].q.x * k[m].q.x + k[m].q.y * k[m].q.y + k[m].q.z * k[m].q.z,
                                1.0, 1e-12);
         }
-        if (sim_ball(w, i).state == SIM_POCKETED) {
+        if (sim_ball(w, i).state == BS_STATE_POCKETED) {
             pocketed++;
             cr_assert_float_eq(k[n - 1].p.z, -0.10, 1e-12, "a pocketed ball ends below the bed");
         } else {
@@ -125,7 +125,7 @@ Test(sim_break, keys_of_a_break_follow_the_rules)
     }
     /* every event of a ball has a key at its time */
     long ne;
-    const sim_event *e = sim_events(w, &ne);
+    const bs_event *e = sim_events(w, &ne);
     for (long m = 0; m < ne; m++) {
         int idx = -1;
         for (int i = 0; i < sim_ball_count(w); i++)
@@ -134,7 +134,7 @@ Test(sim_break, keys_of_a_break_follow_the_rules)
         const scene_key *k = sim_keys(w, idx, &n);
         int found = 0;
         for (long q = 0; q < n && !found; q++) found = k[q].t == e[m].t;
-        cr_assert(found, "event %ld (%s at %.17g) has no key", m, sim_event_name(e[m].type), e[m].t);
+        cr_assert(found, "event %ld (%s at %.17g) has no key", m, traj_event_name(e[m].type), e[m].t);
     }
     sim_destroy(w);
 }
@@ -184,7 +184,7 @@ static double kinetic_energy_in_play(const sim_world *w, double m)
     double e = 0.0;
     for (int i = 0; i < sim_ball_count(w); i++) {
         sim_ball_info b = sim_ball(w, i);
-        if (b.state == SIM_POCKETED) continue; /* out of play (and falling: gravity's work is not ours) */
+        if (b.state == BS_STATE_POCKETED) continue; /* out of play (and falling: gravity's work is not ours) */
         e += 0.5 * m * v3_dot(b.v, b.v) + 0.2 * m * b.radius * b.radius * v3_dot(b.w, b.w);
     }
     return e;

@@ -223,8 +223,8 @@ Test(sim_collide, cushion_rebound_follows_han_2005)
             double t_hit = (1.27 - T_R * cos(th) - 0.6) / (v * cos(inc));
             sim_run(w, t_hit + 1e-3);
             long n;
-            const sim_event *e = sim_events(w, &n);
-            cr_assert_eq(e[n - 1].type, SIM_EV_CUSHION);
+            const bs_event *e = sim_events(w, &n);
+            cr_assert_eq(e[n - 1].type, BS_EVENT_CUSHION);
             cr_assert_float_eq(e[n - 1].t, t_hit, 1e-12);
             double vxo, vyo;
             /* in the cushion frame of the +x rail: y along the rail is the world's -y... the frame is
@@ -301,8 +301,8 @@ Test(sim_collide, cushion_rebound_with_spin_follows_han_2005)
         double t_hit = gap / vc.x;
         sim_run(w, t_hit + 1e-4);
         long n;
-        const sim_event *e = sim_events(w, &n);
-        cr_assert_eq(e[n - 1].type, SIM_EV_CUSHION, "case %d", k);
+        const bs_event *e = sim_events(w, &n);
+        cr_assert_eq(e[n - 1].type, BS_EVENT_CUSHION, "case %d", k);
         cr_assert_float_eq(e[n - 1].t, t_hit, 1e-12);
         vec3 dv, dw;
         han_full(vc, wc, ph.e_cushion, ph.mu_cushion, th, ph.mass, &dv, &dw);
@@ -396,9 +396,9 @@ Test(sim_collide, a_ball_pressed_into_a_cushion_rests_on_it_and_rolls_along)
     sim_world *w = rail_world(gap, v0, w0, y0, re);
     cr_assert_eq(sim_run(w, 0.01), SIM_OK);
     long n;
-    const sim_event *ev = sim_events(w, &n);
+    const bs_event *ev = sim_events(w, &n);
     cr_assert_geq(n, 1);
-    cr_assert_eq(ev[0].type, SIM_EV_CUSHION, "the first event is %s", sim_event_name(ev[0].type));
+    cr_assert_eq(ev[0].type, BS_EVENT_CUSHION, "the first event is %s", traj_event_name(ev[0].type));
     const double tc = ev[0].t;
     cr_assert_lt(tc, 1e-3);
     sim_destroy(w);
@@ -418,7 +418,7 @@ Test(sim_collide, a_ball_pressed_into_a_cushion_rests_on_it_and_rolls_along)
     w = rail_world(gap, v0, w0, y0, re);
     cr_assert_eq(sim_run(w, tc), SIM_OK);
     sim_ball_info b = sim_ball(w, 0);
-    cr_assert_eq(b.state, SIM_ROLLING, "state %d after the contact", b.state);
+    cr_assert_eq(b.state, BS_STATE_ROLLING, "state %d after the contact", b.state);
     cr_assert_float_eq(b.v.x, 0.0, 1e-12, "the cushion took the approach speed: v_x %.3g", b.v.x);
     cr_assert_float_eq(b.v.y, vend, 1e-9, "v_y %.17g vs v_t - 2/7 u_t = %.17g", b.v.y, vend);
     cr_assert_float_eq(b.w.x, -vend / R, 1e-6);
@@ -551,9 +551,9 @@ Test(sim_collide, a_pressed_ball_whose_slide_ends_before_it_is_back_rebounds_by_
     sim_world *w = rail_world(1e-10, v0, w0, -0.3, re);
     cr_assert_eq(sim_run(w, 0.0), SIM_OK);
     long n;
-    const sim_event *ev = sim_events(w, &n);
+    const bs_event *ev = sim_events(w, &n);
     cr_assert_eq(n, 1);
-    cr_assert_eq(ev[0].type, SIM_EV_CUSHION);
+    cr_assert_eq(ev[0].type, BS_EVENT_CUSHION);
     cr_assert_eq(ev[0].t, 0.0);
     double vxo, vyo;
     han(v0.x, v0.y, w0.x, w0.y, w0.z, ph.e_cushion, ph.mu_cushion, th, ph.mass, &vxo, &vyo);

@@ -29,12 +29,12 @@ Test(sim_events, ball_event_states_are_the_closed_form)
     sim_world *w = tu_cloth_world(bl, 2, &ph);
     sim_run(w, 1.0);
     long n = 0, ns = 0;
-    const sim_event *ev = sim_events(w, &n);
+    const bs_event *ev = sim_events(w, &n);
     const sim_event_state *st = sim_event_states(w, &ns);
     cr_assert_eq(n, ns);
     int found = 0;
     for (long k = 0; k < n; k++) {
-        if (ev[k].type != SIM_EV_BALL) continue;
+        if (ev[k].type != BS_EVENT_BALL) continue;
         found++;
         const sim_event_state *s = &st[k];
         cr_assert_eq(ev[k].a, 0);
@@ -49,7 +49,7 @@ Test(sim_events, ball_event_states_are_the_closed_form)
     }
     cr_assert_eq(found, 1);
     /* the strike: at rest before, at v after */
-    cr_assert_eq(ev[0].type, SIM_EV_BALL); /* (a ball given a velocity in code has no strike event) */
+    cr_assert_eq(ev[0].type, BS_EVENT_BALL); /* (a ball given a velocity in code has no strike event) */
     sim_destroy(w);
 }
 
@@ -66,7 +66,7 @@ Test(sim_events, cushions_and_pockets_have_names_that_follow_the_table)
     for (int s = 0; s < 6; s++) {
         const table_segment *sg = &g.segments[s];
         vec3 m = v3_lerp(sg->a, sg->b, 0.5);
-        const char *name = traj_part_name(SIM_EV_CUSHION, s);
+        const char *name = traj_part_name(BS_EVENT_CUSHION, s);
         if (fabs(m.x) > 1.0) cr_assert_str_eq(name, m.x < 0 ? "head-rail" : "foot-rail");
         else {
             char want[32];
@@ -79,17 +79,17 @@ Test(sim_events, cushions_and_pockets_have_names_that_follow_the_table)
         char want[32];
         if (p->corner) snprintf(want, sizeof want, "corner-%d", 1 + (p->centre.x > 0) + 2 * (p->centre.y > 0));
         else snprintf(want, sizeof want, "side-%d", 1 + (p->centre.y > 0));
-        cr_assert_str_eq(traj_part_name(SIM_EV_POCKET, k), want);
+        cr_assert_str_eq(traj_part_name(BS_EVENT_POCKET, k), want);
         char jaw[48], pt[48];
         snprintf(jaw, sizeof jaw, "%s-jaw-1", want);
-        cr_assert_str_eq(traj_part_name(SIM_EV_CUSHION, p->jaw_a), jaw);
+        cr_assert_str_eq(traj_part_name(BS_EVENT_CUSHION, p->jaw_a), jaw);
         snprintf(pt, sizeof pt, "%s-point-2", want);
         int vb = -1;
         for (int v = 0; v < g.nvertices; v++)
             if (v3_len(v3_sub(g.vertices[v].p, p->point_b)) < 1e-12) vb = v;
-        cr_assert_str_eq(traj_part_name(SIM_EV_POINT, vb), pt);
+        cr_assert_str_eq(traj_part_name(BS_EVENT_POINT, vb), pt);
     }
-    cr_assert_str_eq(traj_part_name(SIM_EV_ROLL, 0), "");
+    cr_assert_str_eq(traj_part_name(BS_EVENT_ROLL, 0), "");
     /* in a run: a stun shot along +x meets the foot rail, reversing v.x */
     sim_world_def def = sim_default_world_def();
     sim_ball_def b = tu_ball(0, 0.0, 0.1);
@@ -100,10 +100,10 @@ Test(sim_events, cushions_and_pockets_have_names_that_follow_the_table)
     cr_assert_not_null(w, "%s", err);
     sim_run(w, 60.0);
     long n = 0;
-    const sim_event *ev = sim_events(w, &n);
+    const bs_event *ev = sim_events(w, &n);
     const sim_event_state *st = sim_event_states(w, &n);
     int k = 0;
-    while (k < n && ev[k].type != SIM_EV_CUSHION) k++;
+    while (k < n && ev[k].type != BS_EVENT_CUSHION) k++;
     cr_assert_lt(k, n);
     cr_assert_str_eq(traj_part_name((int)ev[k].type, ev[k].b), "foot-rail");
     cr_assert_gt(st[k].before[0].v.x, 0.0);

@@ -9,10 +9,10 @@
 #include "test_sim_util.h"
 
 
-static const sim_event *find_event(sim_world *w, sim_event_type type, int a, int nth)
+static const bs_event *find_event(sim_world *w, int type, int a, int nth)
 {
     long n;
-    const sim_event *e = sim_events(w, &n);
+    const bs_event *e = sim_events(w, &n);
     for (long i = 0; i < n; i++)
         if (e[i].type == type && e[i].a == a && nth-- == 0) return &e[i];
     return NULL;
@@ -27,25 +27,25 @@ Test(sim_motion, stun_shot_slides_then_rolls_at_five_sevenths)
         sim_ball_def b[1] = {tu_ball(0, -1.0, 0.2)};
         b[0].v = v3(v0 * 0.6, v0 * 0.8, 0); /* struck centrally: no spin */
         sim_world *w = tu_cloth_world(b, 1, NULL);
-        cr_assert_eq(sim_ball(w, 0).state, SIM_SLIDING);
+        cr_assert_eq(sim_ball(w, 0).state, BS_STATE_SLIDING);
         double t_roll = 2.0 * v0 / (7.0 * mus * g);
         double d_roll = 12.0 * v0 * v0 / (49.0 * mus * g);
         sim_run(w, t_roll);
-        const sim_event *e = find_event(w, SIM_EV_ROLL, 0, 0);
+        const bs_event *e = find_event(w, BS_EVENT_ROLL, 0, 0);
         cr_assert_not_null(e);
         cr_assert_float_eq(e->t, t_roll, 1e-12 * t_roll);
         sim_ball_info bi = sim_ball(w, 0);
-        cr_assert_eq(bi.state, SIM_ROLLING);
+        cr_assert_eq(bi.state, BS_STATE_ROLLING);
         cr_assert_float_eq(hypot(bi.p.x + 1.0, bi.p.y - 0.2), d_roll, 1e-12 * d_roll);
         cr_assert_float_eq(v3_len(bi.v), 5.0 / 7.0 * v0, 1e-12 * v0);
         /* then it rolls v²/(2 μr g) further and stops after v/(μr g) */
         double v1 = 5.0 / 7.0 * v0;
         sim_run(w, 1e3);
-        e = find_event(w, SIM_EV_STOP, 0, 0);
+        e = find_event(w, BS_EVENT_STOP, 0, 0);
         cr_assert_not_null(e);
         cr_assert_float_eq(e->t, t_roll + v1 / (mur * g), 1e-10 * e->t);
         bi = sim_ball(w, 0);
-        cr_assert_eq(bi.state, SIM_STATIONARY);
+        cr_assert_eq(bi.state, BS_STATE_STATIONARY);
         cr_assert_float_eq(hypot(bi.p.x + 1.0, bi.p.y - 0.2), d_roll + v1 * v1 / (2.0 * mur * g), 1e-10);
         sim_destroy(w);
     }
@@ -70,7 +70,7 @@ Test(sim_motion, stun_shot_spins_up_about_z_cross_v)
         double t = fractions[k] * t_roll;
         sim_run(w, t);
         sim_ball_info bi = sim_ball(w, 0);
-        cr_assert_eq(bi.state, SIM_SLIDING);
+        cr_assert_eq(bi.state, BS_STATE_SLIDING);
         /* z x (cx, cy) = (-cy, cx) */
         cr_expect_float_eq(bi.w.x, -cy * alpha * t, 1e-9 * alpha * t_roll, "t = %g", t);
         cr_expect_float_eq(bi.w.y, cx * alpha * t, 1e-9 * alpha * t_roll, "t = %g", t);
@@ -90,11 +90,11 @@ Test(sim_motion, rolling_ball_stops_after_v2_over_2_mur_g)
         b[0].v = v3(0, -v, 0);
         b[0].w = v3(v / T_R, 0, 0); /* rolling: w = ẑ × v / R */
         sim_world *w = tu_cloth_world(b, 1, NULL);
-        cr_assert_eq(sim_ball(w, 0).state, SIM_ROLLING);
+        cr_assert_eq(sim_ball(w, 0).state, BS_STATE_ROLLING);
         sim_run(w, 1e4);
-        cr_assert_null(find_event(w, SIM_EV_ROLL, 0, 0)); /* never slid */
+        cr_assert_null(find_event(w, BS_EVENT_ROLL, 0, 0)); /* never slid */
         sim_ball_info bi = sim_ball(w, 0);
-        cr_assert_eq(bi.state, SIM_STATIONARY);
+        cr_assert_eq(bi.state, BS_STATE_STATIONARY);
         cr_assert_float_eq(-bi.p.y, v * v / (2.0 * ph.mu_roll * ph.g), 1e-11 * (1 + v * v));
         sim_destroy(w);
     }
@@ -107,11 +107,11 @@ Test(sim_motion, spin_in_place_decays_at_spin_decel)
     sim_ball_def b[1] = {tu_ball(0, 0.0, 0.0)};
     b[0].w = v3(0, 0, -25.0);
     sim_world *w = tu_cloth_world(b, 1, NULL);
-    cr_assert_eq(sim_ball(w, 0).state, SIM_SPINNING);
+    cr_assert_eq(sim_ball(w, 0).state, BS_STATE_SPINNING);
     sim_run(w, 1.0);
     cr_assert_float_eq(sim_ball(w, 0).w.z, -25.0 + ph.spin_decel * 1.0, 1e-12);
     sim_run(w, 100.0);
-    const sim_event *e = find_event(w, SIM_EV_STOP, 0, 0);
+    const bs_event *e = find_event(w, BS_EVENT_STOP, 0, 0);
     cr_assert_not_null(e);
     cr_assert_float_eq(e->t, 25.0 / ph.spin_decel, 1e-12);
     cr_assert_float_eq(sim_ball(w, 0).p.x, 0.0, 0);
@@ -140,7 +140,7 @@ Test(sim_motion, cue_strike_offsets_give_the_textbook_spins)
         cr_assert_float_eq(bi.w.x, cases[k].w_expect.x, 1e-12);
         cr_assert_float_eq(bi.w.y, cases[k].w_expect.y, 1e-12);
         cr_assert_float_eq(bi.w.z, cases[k].w_expect.z, 1e-12);
-        if (k == 0) cr_assert_eq(bi.state, SIM_ROLLING, "natural roll needs no slide");
+        if (k == 0) cr_assert_eq(bi.state, BS_STATE_ROLLING, "natural roll needs no slide");
         sim_destroy(w);
     }
     /* a rotated aim rotates the same spin */
@@ -247,7 +247,7 @@ Test(sim_motion, a_ball_at_rest_has_one_key)
     cr_assert_eq(n, 1);
     sim_keys(w, 0, &n);
     cr_assert_gt(n, 2);
-    cr_assert_eq(sim_key_states(w, 0)[n - 1], SIM_STATIONARY);
+    cr_assert_eq(sim_key_states(w, 0)[n - 1], BS_STATE_STATIONARY);
     sim_destroy(w);
 }
 

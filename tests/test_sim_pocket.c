@@ -88,13 +88,13 @@ Test(sim_pocket, slow_roll_drops_at_the_drop_edge_not_before)
             sim_world *w = world_of(b, 1, &ph, 1);
             cr_assert_eq(sim_run(w, t_drop - 1e-3), SIM_OK);
             sim_ball_info bi = sim_ball(w, 0);
-            cr_assert_eq(bi.state, SIM_ROLLING, "pocket %d, y0 %g: fell before the drop edge", pockets[a], y0);
+            cr_assert_eq(bi.state, BS_STATE_ROLLING, "pocket %d, y0 %g: fell before the drop edge", pockets[a], y0);
             cr_assert_gt(table_mouth_depth(p, bi.p), 0.0, "on the shelf, beyond the mouth");
             cr_assert_eq(sim_run(w, 60.0), SIM_OK);
             long n = 0;
-            const sim_event *ev = sim_events(w, &n);
+            const bs_event *ev = sim_events(w, &n);
             cr_assert_eq(n, 1, "pocket %d, y0 %g: %ld events (no jaw, no cushion)", pockets[a], y0, n);
-            cr_assert_eq(ev[0].type, SIM_EV_POCKET);
+            cr_assert_eq(ev[0].type, BS_EVENT_POCKET);
             cr_assert_eq(ev[0].b, pockets[a]);
             cr_assert_float_eq(ev[0].t, t_drop, 1e-9, "pocket %d, y0 %g: drop at %.12g s, expected %.12g s", pockets[a], y0,
                                ev[0].t, t_drop);
@@ -122,7 +122,7 @@ static vec3 hanger_position(const table_pocket *p, const scene_physics *ph, int 
     vec3 expect = on_axis(p, p->shelf - 0.001, 0.0);
     if (check_sim) {
         cr_assert(sim_at_rest(w));
-        cr_assert_eq(bi.state, SIM_STATIONARY, "the hanger is at rest on the table, not pocketed");
+        cr_assert_eq(bi.state, BS_STATE_STATIONARY, "the hanger is at rest on the table, not pocketed");
         cr_assert_eq(sim_get_stats(w).pocketed, 0);
         cr_assert_float_eq(bi.p.x, expect.x, 1e-9);
         cr_assert_float_eq(bi.p.y, expect.y, 1e-9);
@@ -145,7 +145,7 @@ Test(sim_pocket, a_ball_stopped_1mm_short_of_the_edge_stays)
     sim_ball_def b[2] = {tu_ball(1, h.x, h.y), rolling_ball(0, on_axis(p, -0.3, 0.0), v3_scale(p->axis, 0.5))};
     sim_world *w = world_of(b, 2, &ph, 1);
     cr_assert_eq(sim_run(w, 60.0), SIM_OK);
-    cr_assert_eq(sim_ball(w, 1).state, SIM_POCKETED, "the hanger falls when struck");
+    cr_assert_eq(sim_ball(w, 1).state, BS_STATE_POCKETED, "the hanger falls when struck");
     cr_assert_eq(sim_get_stats(w).invariant_failures, 0);
     sim_destroy(w);
 }
@@ -225,9 +225,9 @@ Test(sim_pocket, a_ball_aimed_at_a_jaw_point_rebounds_by_the_cushion_law)
         sim_world *w = world_of(b, 1, &ph, 1);
         cr_assert_eq(sim_run(w, tc + 1e-4), SIM_OK);
         long ne = 0;
-        const sim_event *ev = sim_events(w, &ne);
+        const bs_event *ev = sim_events(w, &ne);
         cr_assert_eq(ne, 1, "%ld events", ne);
-        cr_assert_eq(ev[0].type, SIM_EV_POINT);
+        cr_assert_eq(ev[0].type, BS_EVENT_POINT);
         cr_assert_eq(ev[0].b, vk);
         cr_assert_float_eq(ev[0].t, tc, 1e-12, "contact at %.15g s", ev[0].t);
         vec3 ve, we;
@@ -266,9 +266,9 @@ Test(sim_pocket, a_ball_on_the_shelf_rebounds_from_the_jaw)
     sim_world *w = world_of(b, 1, &ph, 1);
     cr_assert_eq(sim_run(w, tc + 1e-5), SIM_OK);
     long ne = 0;
-    const sim_event *ev = sim_events(w, &ne);
+    const bs_event *ev = sim_events(w, &ne);
     cr_assert_eq(ne, 1, "%ld events", ne);
-    cr_assert_eq(ev[0].type, SIM_EV_CUSHION);
+    cr_assert_eq(ev[0].type, BS_EVENT_CUSHION);
     cr_assert_eq(ev[0].b, p->jaw_a);
     cr_assert_float_eq(ev[0].t, tc, 1e-12);
     vec3 ve, we;
@@ -335,12 +335,12 @@ static void random_pocket_shot(const table_geometry *g, uint64_t *s, shot_tally 
     cr_assert_eq(st.energy_increases, 0);
     tally->shots++;
     long ne = 0;
-    const sim_event *ev = sim_events(w, &ne);
+    const bs_event *ev = sim_events(w, &ne);
     int jaw_hit[2] = {0, 0};
     for (long j = 0; j < ne; j++) {
-        if (ev[j].type == SIM_EV_POINT) jaw_hit[ev[j].a] = 1;
-        if (ev[j].type == SIM_EV_CUSHION && g->segments[ev[j].b].kind == TABLE_SEG_JAW) jaw_hit[ev[j].a] = 1;
-        if (ev[j].type != SIM_EV_POCKET) continue;
+        if (ev[j].type == BS_EVENT_POINT) jaw_hit[ev[j].a] = 1;
+        if (ev[j].type == BS_EVENT_CUSHION && g->segments[ev[j].b].kind == TABLE_SEG_JAW) jaw_hit[ev[j].a] = 1;
+        if (ev[j].type != BS_EVENT_POCKET) continue;
         tally->captures++;
         const table_pocket *q = &g->pockets[ev[j].b];
         const scene_key *key = key_at(w, ev[j].a, ev[j].t);
@@ -354,12 +354,12 @@ static void random_pocket_shot(const table_geometry *g, uint64_t *s, shot_tally 
     for (int i = 0; i < n; i++) {
         sim_ball_info bi = sim_ball(w, i);
         tally->jaw_hits += jaw_hit[i];
-        if (jaw_hit[i] && bi.state != SIM_POCKETED) tally->rattled_out++;
+        if (jaw_hit[i] && bi.state != BS_STATE_POCKETED) tally->rattled_out++;
         long nk = 0;
         const scene_key *keys = sim_keys(w, i, &nk);
         const int *states = sim_key_states(w, i);
         for (long j = 0; j < nk; j++) {
-            if (states[j] == SIM_POCKETED) break;
+            if (states[j] == BS_STATE_POCKETED) break;
             cr_assert(table_in_play(g, keys[j].p, 1e-6), "shot %ld: ball %d off the slate at (%g, %g)", tally->shots,
                       bi.number, keys[j].p.x, keys[j].p.y);
             int in = table_pocket_at(g, keys[j].p);
@@ -368,7 +368,7 @@ static void random_pocket_shot(const table_geometry *g, uint64_t *s, shot_tally 
                               g->pockets[in].radius - 1e-9, "shot %ld: ball %d inside a drop disc, not captured",
                               tally->shots, bi.number);
         }
-        if (bi.state != SIM_POCKETED && table_throat_at(g, bi.p, 0.0) >= 0) tally->hangers++;
+        if (bi.state != BS_STATE_POCKETED && table_throat_at(g, bi.p, 0.0) >= 0) tally->hangers++;
     }
     sim_destroy(w);
 }
@@ -547,9 +547,9 @@ Test(sim_pocket, a_curving_ball_from_behind_a_jaw_line_still_meets_the_jaw)
     sim_world *w = world_of(b, 1, &ph, 1);
     cr_assert_eq(sim_run(w, tau + 1e-4), SIM_OK);
     long ne = 0;
-    const sim_event *ev = sim_events(w, &ne);
+    const bs_event *ev = sim_events(w, &ne);
     cr_assert_geq(ne, 1);
-    cr_assert_eq(ev[0].type, SIM_EV_CUSHION, "first event: %s", sim_event_name(ev[0].type));
+    cr_assert_eq(ev[0].type, BS_EVENT_CUSHION, "first event: %s", traj_event_name(ev[0].type));
     cr_assert_eq(ev[0].b, p->jaw_b);
     cr_assert_float_eq(ev[0].t, tau, 1e-9, "contact at %.12g s, expected %.12g s", ev[0].t, tau);
     const scene_key *k = key_at(w, 0, ev[0].t);

@@ -26,7 +26,7 @@ static double total_energy(const sim_world *w, double m)
     double e = 0.0;
     for (int i = 0; i < sim_ball_count(w); i++) {
         sim_ball_info b = sim_ball(w, i);
-        if (b.state != SIM_POCKETED) e += ball_energy(&b, m);
+        if (b.state != BS_STATE_POCKETED) e += ball_energy(&b, m);
     }
     return e;
 }
@@ -37,8 +37,8 @@ static double max_position_error(const sim_world *a, const sim_world *b)
     double m = 0.0;
     for (int i = 0; i < sim_ball_count(a); i++) {
         sim_ball_info x = sim_ball(a, i), y = sim_ball(b, i);
-        if ((x.state == SIM_POCKETED) != (y.state == SIM_POCKETED) || x.pocket != y.pocket) return INFINITY;
-        if (x.state == SIM_POCKETED) continue;
+        if ((x.state == BS_STATE_POCKETED) != (y.state == BS_STATE_POCKETED) || x.pocket != y.pocket) return INFINITY;
+        if (x.state == BS_STATE_POCKETED) continue;
         m = fmax(m, v3_len(v3_sub(x.p, y.p)));
     }
     return m;
@@ -74,18 +74,18 @@ static int contact_cmp(const void *x, const void *y)
 static int contacts(const sim_world *w, double until, contact *out, int cap)
 {
     long n = 0;
-    const sim_event *ev = sim_events((sim_world *)w, &n);
+    const bs_event *ev = sim_events((sim_world *)w, &n);
     int m = 0;
     for (long k = 0; k < n && m < cap; k++) {
-        if (ev[k].type > SIM_EV_POCKET || ev[k].t > until) continue;
-        int type = ev[k].type == SIM_EV_POINT ? SIM_EV_CUSHION : (int)ev[k].type;
+        if (ev[k].type > BS_EVENT_POCKET || ev[k].t > until) continue;
+        int type = ev[k].type == BS_EVENT_POINT ? BS_EVENT_CUSHION : (int)ev[k].type;
         int a = ev[k].a, b = ev[k].b;
-        if (type == SIM_EV_BALL && a > b) {
+        if (type == BS_EVENT_BALL && a > b) {
             int x = a;
             a = b;
             b = x;
         }
-        if (type == SIM_EV_CUSHION) b = 0;
+        if (type == BS_EVENT_CUSHION) b = 0;
         out[m++] = (contact){ev[k].t, type, a, b};
     }
     for (int i = 0; i < m;) {
@@ -410,9 +410,9 @@ Test(sim_step, a_fast_ball_does_not_tunnel)
     cr_assert_float_eq(sim_ball(w, 1).v.x, 0.5 * (1 + e) * 20.0, 1e-9);
     cr_assert_float_eq(sim_ball(w, 0).v.x, 0.5 * (1 - e) * 20.0, 1e-9);
     long n = 0;
-    const sim_event *ev = sim_events(w, &n);
+    const bs_event *ev = sim_events(w, &n);
     int k = 0;
-    while (k < n && ev[k].type != SIM_EV_BALL) k++;
+    while (k < n && ev[k].type != BS_EVENT_BALL) k++;
     cr_assert_lt(k, n);
     /* the centres 2R apart: after (0.3 − 2R)/20 s */
     cr_assert_float_eq(ev[k].t, (0.3 - 2 * T_R) / 20.0, 1e-12, "contact at %.17g s", ev[k].t);

@@ -14,7 +14,18 @@ import numpy as np
 from ._native import as_float, as_int, check, ffi, fspath, lib, new_error, text
 from .errors import LimitError
 
-STATES = ("stationary", "spinning", "sliding", "rolling", "pocketed")
+
+
+def _names(name_of, unknown):
+    """The library's names of an enumeration numbered 0, 1, ...: its one name table (the C name
+    function's), up to the first number it does not know (its name for those: `unknown`)."""
+    names = []
+    while text(name_of(len(names))) != unknown:
+        names.append(text(name_of(len(names))))
+    return tuple(names)
+
+
+STATES = _names(lib.bs_state_name, text(lib.bs_state_name(lib.BS_STATE_UNKNOWN)))
 """Names of the keyframe states 0..4 (the `state` column; -1 is unknown)."""
 
 # A trajectory row as numpy sees it: the CSV's columns in the CSV's order, laid over bs_key.
@@ -28,7 +39,7 @@ EVENT_DTYPE = np.dtype([("t", "<f8"), ("type", "U8"), ("a", "<i4"), ("b", "<i4")
 _C_EVENT_DTYPE = np.dtype({"names": ["t", "type", "a", "b"], "formats": ["<f8", "<i4", "<i4", "<i4"],
                            "offsets": [ffi.offsetof("bs_event", f) for f in ("t", "type", "a", "b")],
                            "itemsize": ffi.sizeof("bs_event")})
-EVENT_TYPES = tuple(text(lib.bs_event_name(k)) for k in range(8))
+EVENT_TYPES = _names(lib.bs_event_name, "?")
 """Names of the event types 0..7 (the events CSV's `type`)."""
 
 

@@ -25,7 +25,7 @@
 static void count_events(sim_world *w, long counts[8])
 {
     long n = 0;
-    const sim_event *ev = sim_events(w, &n);
+    const bs_event *ev = sim_events(w, &n);
     memset(counts, 0, 8 * sizeof *counts);
     for (long i = 0; i < n; i++)
         if ((int)ev[i].type >= 0 && (int)ev[i].type < 8) counts[ev[i].type]++;
@@ -99,7 +99,7 @@ int main(int argc, char **argv)
            BREAK_SCENE);
     printf("| event | 9-ft table | cloth |\n| --- | ---: | ---: |\n");
     for (int k = 0; k < 8; k++)
-        printf("| %s | %ld | %ld |\n", sim_event_name((sim_event_type)k), cp[k], cc[k]);
+        printf("| %s | %ld | %ld |\n", traj_event_name((bs_event_type)k), cp[k], cc[k]);
     printf("| all events | %ld | %ld |\n", sp.events, sc.events);
     printf("| pair predictions reaching the polynomial solver | %ld | %ld |\n", sp.predictions, sc.predictions);
     printf("| keyframes recorded | %ld | %ld |\n", kp, kc);
@@ -109,7 +109,7 @@ int main(int argc, char **argv)
            "them the balls roll for metres, and a rolling ball gets a key at least every 81 degrees of\n"
            "turn (every 4 cm of roll: the keyframer keeps each key-to-key rotation under 90 degrees,\n"
            "sim/keys.c), so that slerp between keys shows the turn.\n\n");
-    long cushion_like = cc[SIM_EV_CUSHION] + cc[SIM_EV_POINT] + cc[SIM_EV_POCKET];
+    long cushion_like = cc[BS_EVENT_CUSHION] + cc[BS_EVENT_POINT] + cc[BS_EVENT_POCKET];
     printf("Cushion, point and pocket events on the cloth: %ld%s.\n\n", cushion_like,
            cushion_like == 0 ? " (none, as it must be)" : " — WRONG: a cloth has none");
 

@@ -139,15 +139,15 @@ static int trial(const scene_table *t, int k, vec3 start, vec3 a, double speed, 
     if (!w) return -1;
     sim_run(w, 60.0);
     sim_ball_info bi = sim_ball(w, 0);
-    int in = bi.state == SIM_POCKETED && bi.pocket == k;
+    int in = bi.state == BS_STATE_POCKETED && bi.pocket == k;
     long n = 0;
-    const sim_event *ev = sim_events(w, &n);
+    const bs_event *ev = sim_events(w, &n);
     const table_geometry *g = sim_table(w);
     *touched = 0;
-    for (long j = 0; j < n && ev[j].type != SIM_EV_POCKET; j++) {
-        if (ev[j].type == SIM_EV_POINT && g->vertices[ev[j].b].pocket == k) *touched = 1;
-        else if (ev[j].type == SIM_EV_CUSHION && g->segments[ev[j].b].pocket == k) *touched = 1;
-        else if (ev[j].type == SIM_EV_CUSHION || ev[j].type == SIM_EV_POINT) in = 0; /* a bank, not this pocket's window */
+    for (long j = 0; j < n && ev[j].type != BS_EVENT_POCKET; j++) {
+        if (ev[j].type == BS_EVENT_POINT && g->vertices[ev[j].b].pocket == k) *touched = 1;
+        else if (ev[j].type == BS_EVENT_CUSHION && g->segments[ev[j].b].pocket == k) *touched = 1;
+        else if (ev[j].type == BS_EVENT_CUSHION || ev[j].type == BS_EVENT_POINT) in = 0; /* a bank, not this pocket's window */
     }
     sim_destroy(w);
     return in;
@@ -355,7 +355,7 @@ static void breaks(long n)
         int in = 0;
         for (int i = 0; i < def.nballs; i++) {
             sim_ball_info bi = sim_ball(w, i);
-            if (bi.state != SIM_POCKETED) continue;
+            if (bi.state != BS_STATE_POCKETED) continue;
             if (bi.number == 0) cue += 1;
             else in++;
         }

@@ -57,13 +57,13 @@ typedef struct {
 static int contact_counts(sim_world *w, ev_key *out, int cap)
 {
     long n = 0;
-    const sim_event *ev = sim_events(w, &n);
+    const bs_event *ev = sim_events(w, &n);
     int m = 0;
     for (long i = 0; i < n; i++) {
         int t = (int)ev[i].type;
-        if (t != SIM_EV_BALL && t != SIM_EV_CUSHION && t != SIM_EV_POINT && t != SIM_EV_POCKET) continue;
+        if (t != BS_EVENT_BALL && t != BS_EVENT_CUSHION && t != BS_EVENT_POINT && t != BS_EVENT_POCKET) continue;
         int a = ev[i].a, b = ev[i].b;
-        if (t == SIM_EV_BALL && a > b) {
+        if (t == BS_EVENT_BALL && a > b) {
             int x = a;
             a = b;
             b = x;
@@ -85,15 +85,15 @@ typedef struct {
     int type, a, b;
 } contact_id;
 
-static contact_id contact_of(const sim_event *e)
+static contact_id contact_of(const bs_event *e)
 {
-    contact_id c = {(int)e->type == SIM_EV_POINT ? SIM_EV_CUSHION : (int)e->type, e->a, e->b};
-    if (c.type == SIM_EV_BALL && c.a > c.b) {
+    contact_id c = {(int)e->type == BS_EVENT_POINT ? BS_EVENT_CUSHION : (int)e->type, e->a, e->b};
+    if (c.type == BS_EVENT_BALL && c.a > c.b) {
         int t = c.a;
         c.a = c.b;
         c.b = t;
     }
-    if (c.type == SIM_EV_CUSHION) c.b = 0;
+    if (c.type == BS_EVENT_CUSHION) c.b = 0;
     return c;
 }
 
@@ -109,14 +109,14 @@ static int contact_cmp(const void *p, const void *q)
  * instant but for rounding: the event run may order mirror-image contacts 1e-10 s apart that
  * the step run finds at one instant), sorted; returns their number (at most cap). */
 #define SAME_INSTANT 1e-8
-static int next_instant(const sim_event *e, long n, long *i, contact_id *out, int cap, double *t)
+static int next_instant(const bs_event *e, long n, long *i, contact_id *out, int cap, double *t)
 {
-    while (*i < n && e[*i].type > SIM_EV_POCKET) (*i)++;
+    while (*i < n && e[*i].type > BS_EVENT_POCKET) (*i)++;
     if (*i >= n) return 0;
     *t = e[*i].t;
     int k = 0;
     while (*i < n && e[*i].t <= *t + SAME_INSTANT) {
-        if (e[*i].type <= SIM_EV_POCKET && k < cap) out[k++] = contact_of(&e[*i]);
+        if (e[*i].type <= BS_EVENT_POCKET && k < cap) out[k++] = contact_of(&e[*i]);
         (*i)++;
     }
     qsort(out, (size_t)k, sizeof *out, contact_cmp);
@@ -127,7 +127,7 @@ static int next_instant(const sim_event *e, long n, long *i, contact_id *out, in
 static double first_divergence(sim_world *ref, sim_world *x)
 {
     long nr = 0, nx = 0;
-    const sim_event *er = sim_events(ref, &nr), *ex = sim_events(x, &nx);
+    const bs_event *er = sim_events(ref, &nr), *ex = sim_events(x, &nx);
     long i = 0, j = 0;
     contact_id cr[64], cx[64];
     for (;;) {
@@ -200,22 +200,22 @@ static void study_physics(const char *dir, int ndt, const char *path, const char
         double t = st_now() - a;
         int nx = contact_counts(w, ex, CAP);
         long mb, xb, mc, xc, mp, xp;
-        compare_contacts(er, nr, ex, nx, SIM_EV_BALL, &mb, &xb);
-        compare_contacts(er, nr, ex, nx, SIM_EV_CUSHION, &mc, &xc);
+        compare_contacts(er, nr, ex, nx, BS_EVENT_BALL, &mb, &xb);
+        compare_contacts(er, nr, ex, nx, BS_EVENT_CUSHION, &mc, &xc);
         long mv, xv;
-        compare_contacts(er, nr, ex, nx, SIM_EV_POINT, &mv, &xv);
+        compare_contacts(er, nr, ex, nx, BS_EVENT_POINT, &mv, &xv);
         mc += mv;
         xc += xv;
-        compare_contacts(er, nr, ex, nx, SIM_EV_POCKET, &mp, &xp);
+        compare_contacts(er, nr, ex, nx, BS_EVENT_POCKET, &mp, &xp);
         double emax = 0, esum = 0;
         int np = 0, pocket_diff = 0;
         for (int i = 0; i < sim_ball_count(w); i++) {
             sim_ball_info bs = sim_ball(w, i), be = sim_ball(ref, i);
-            if ((bs.state == SIM_POCKETED) != (be.state == SIM_POCKETED) || bs.pocket != be.pocket) {
+            if ((bs.state == BS_STATE_POCKETED) != (be.state == BS_STATE_POCKETED) || bs.pocket != be.pocket) {
                 pocket_diff++;
                 continue;
             }
-            if (be.state == SIM_POCKETED) continue;
+            if (be.state == BS_STATE_POCKETED) continue;
             double e = v3_len(v3_sub(bs.p, be.p));
             emax = fmax(emax, e);
             esum += e * e;
