@@ -67,7 +67,7 @@ static void centre_on(scene_camera *cam, const vec3 *pts, int n)
 void scene_apply_preset(scene *s)
 {
     scene_camera *cam = &s->camera;
-    if (cam->preset == SCENE_PRESET_NONE) return;
+    if (cam->preset == BS_PRESET_NONE) return;
     const scene_table *t = &s->table;
     double L2 = 0.5 * t->length, W2 = 0.5 * t->width;
     double rim = t->kind == SCENE_TABLE_POOL ? t->cushion_width + t->rail_width : 0.0;
@@ -79,18 +79,18 @@ void scene_apply_preset(scene *s)
     int n = 0;
     double margin = 0.04;
     switch (cam->preset) {
-    case SCENE_PRESET_BROADCAST:
+    case BS_PRESET_BROADCAST:
         eye = v3(0.0, -(Y + 1.55), 2.15);
         look = v3(0.0, -0.04 * Y, 0.0);
         for (int k = 0; k < 4; k++) pts[n++] = v3(k & 1 ? X : -X, k & 2 ? Y : -Y, top);
         break;
-    case SCENE_PRESET_OVERHEAD:
+    case BS_PRESET_OVERHEAD:
         eye = v3(0.0, 0.0, 3.2);
         look = v3(0.0, 0.0, 0.0);
         up = v3(0.0, 1.0, 0.0);
         for (int k = 0; k < 4; k++) pts[n++] = v3(k & 1 ? X : -X, k & 2 ? Y : -Y, top);
         break;
-    case SCENE_PRESET_PLAYER:
+    case BS_PRESET_PLAYER:
         eye = v3(-(X + 0.25), 0.0, 0.70);
         look = v3(0.3 * L2, 0.0, 0.0);
         pts[n++] = v3(X, Y, top);
@@ -99,7 +99,7 @@ void scene_apply_preset(scene *s)
         pts[n++] = v3(-0.5 * L2, -0.6 * W2, 0.0);
         margin = 0.02;
         break;
-    case SCENE_PRESET_RACK: {
+    case BS_PRESET_RACK: {
         double cx = spot_x + 0.06;
         eye = v3(cx, spot_y - 0.95, 0.62);
         look = v3(cx, spot_y, 0.0);
@@ -111,13 +111,13 @@ void scene_apply_preset(scene *s)
         margin = 0.02;
         break;
     }
-    case SCENE_PRESET_NONE: return;
+    case BS_PRESET_NONE: return;
     }
     if (!cam->eye_given) cam->eye = eye;
     if (!cam->up_given) cam->up = up;
     if (!cam->look_at_given) {
         cam->look_at = look;
-        if (cam->preset == SCENE_PRESET_BROADCAST) centre_on(cam, pts, n);
+        if (cam->preset == BS_PRESET_BROADCAST) centre_on(cam, pts, n);
     }
     if (!cam->fov_given) {
         double tn = fit_tan(cam, pts, n, margin);

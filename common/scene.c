@@ -362,7 +362,10 @@ static bool walk_map(parse_ctx *c, struct fy_node *map, const char *section, sce
 static const char *const camera_keys[] = {"eye", "look_at", "up", "fov", "width", "height",
                                           "shutter_open", "shutter", "spp", "fps", "shutter_angle",
                                           "shutter_curve", "rolling_shutter", "preset", "sensor", NULL};
-static const char *const preset_names[] = {"none", "broadcast", "overhead", "player", "rack", NULL};
+#define SCENE_PIN_(c, n, name) _Static_assert((c) == (n), #c " is numbered " #n " (include/breakshot/breakshot.h)");
+SCENE_PRESETS(SCENE_PIN_)
+#define SCENE_NAME_(c, n, name) name,
+static const char *const preset_names[] = {SCENE_PRESETS(SCENE_NAME_) NULL};
 
 /* What the camera section said, for the checks that need all of it. */
 typedef struct {
@@ -384,7 +387,7 @@ static bool get_shutter_curve(parse_ctx *c, field f, shutter_curve *sc)
 {
     memset(sc, 0, sizeof *sc);
     if (f.node && fy_node_get_type(f.node) == FYNT_MAPPING) {
-        sc->kind = SHUTTER_TRAPEZOID;
+        sc->kind = BS_SHUTTER_TRAPEZOID;
         return walk_map(c, f.node, f.name, f.pos, trapezoid_keys, trapezoid_pair, sc);
     }
     if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
@@ -396,7 +399,7 @@ static bool get_shutter_curve(parse_ctx *c, field f, shutter_curve *sc)
         fail_at(c, f.pos, "%s: expected 2 to %d [t, weight] points, got %d", f.name, SHUTTER_MAX_POINTS, n);
         return false;
     }
-    sc->kind = SHUTTER_POINTS;
+    sc->kind = BS_SHUTTER_POINTS;
     void *it = NULL;
     struct fy_node *item;
     double wsum = 0.0;
@@ -427,7 +430,7 @@ static bool get_shutter_curve(parse_ctx *c, field f, shutter_curve *sc)
 }
 
 static const char *const rolling_keys[] = {"readout", "direction", NULL};
-static const char *const rolling_dirs[] = {"top_to_bottom", "bottom_to_top", NULL};
+static const char *const rolling_dirs[] = {SHUTTER_DIRECTIONS(SCENE_NAME_) NULL};
 
 static bool rolling_pair(parse_ctx *c, int key, field f, void *user)
 {
@@ -435,7 +438,7 @@ static bool rolling_pair(parse_ctx *c, int key, field f, void *user)
     int d;
     if (key == 0) return get_num_in(c, f, &r->readout, 0.0, 1.0, false, false);
     if (!get_word(c, f, rolling_dirs, &d)) return false;
-    r->direction = (rolling_direction)d;
+    r->direction = (bs_readout_direction)d;
     return true;
 }
 
@@ -511,7 +514,7 @@ static bool camera_pair(parse_ctx *c, int key, field f, void *user)
     case 12: return walk_map(c, f.node, f.name, f.pos, rolling_keys, rolling_pair, &cam->rolling);
     case 13:
         if (!get_word(c, f, preset_names, &w)) return false;
-        cam->preset = (scene_preset)w;
+        cam->preset = (bs_camera_preset)w;
         return true;
     case 14:
         cam->sensor.enabled = 1;
@@ -1054,7 +1057,7 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
         s->camera.pos = f.pos;
         if (!walk_map(c, f.node, "camera", f.pos, camera_keys, camera_pair, &cu) || !camera_check(c, &cu))
             return false;
-        return s->camera.preset != SCENE_PRESET_NONE || camera_axes_ok(c, &s->camera);
+        return s->camera.preset != BS_PRESET_NONE || camera_axes_ok(c, &s->camera);
     }
     case 1: {
         if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
@@ -1372,7 +1375,7 @@ int scene_load(const char *path, scene *s, char *err, size_t errlen)
 static bool finish_scene(parse_ctx *c, scene *s, bool spot_given)
 {
     if (!expand_rack(c, s, spot_given)) return false;
-    if (s->camera.preset != SCENE_PRESET_NONE) {
+    if (s->camera.preset != BS_PRESET_NONE) {
         scene_apply_preset(s);
         if (!camera_axes_ok(c, &s->camera)) return false;
     }
@@ -1957,7 +1960,7 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
     }
     /* what the walk and scene_load_string check after the keys */
     if (ok) ok = camera_check(&c, &cu);
-    if (ok && s->camera.preset == SCENE_PRESET_NONE) ok = camera_axes_ok(&c, &s->camera);
+    if (ok && s->camera.preset == BS_PRESET_NONE) ok = camera_axes_ok(&c, &s->camera);
     if (ok) ok = finish_scene(&c, s, ru.spot_given);
     int rc = load_result(&c, s, ok, name, err, errlen);
     return rc == ST_INPUT && unsupported ? ST_UNSUPPORTED : rc;

@@ -22,6 +22,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "breakshot/breakshot.h"
 #include "shutter.h"
 #include "status.h"
 #include "vec.h"
@@ -92,13 +93,17 @@ typedef struct {
     scene_pos pos;   /* where the ball is defined */
 } scene_ball;
 
-typedef enum {
-    SCENE_PRESET_NONE = 0,
-    SCENE_PRESET_BROADCAST, /* high behind a long rail: the whole table, as the main TV camera */
-    SCENE_PRESET_OVERHEAD,  /* straight down over the table's centre */
-    SCENE_PRESET_PLAYER,    /* behind the head rail at a player's eye height, down the table */
-    SCENE_PRESET_RACK       /* a close-up of the rack from the side, the cue ball coming in */
-} scene_preset;
+/* camera.preset: the framings (bs_camera_preset, the public header's), their names in the scene
+ * file, X(constant, its number in breakshot.h, name); pinned in scene.c. broadcast: high behind a
+ * long rail, the whole table, as the main TV camera; overhead: straight down over the table's
+ * centre; player: behind the head rail at a player's eye height, down the table; rack: a close-up
+ * of the rack from the side, the cue ball coming in. */
+#define SCENE_PRESETS(X)                   \
+    X(BS_PRESET_NONE, 0, "none")           \
+    X(BS_PRESET_BROADCAST, 1, "broadcast") \
+    X(BS_PRESET_OVERHEAD, 2, "overhead")   \
+    X(BS_PRESET_PLAYER, 3, "player")       \
+    X(BS_PRESET_RACK, 4, "rack")
 
 typedef enum { SCENE_TONE_SRGB = 0, SCENE_TONE_ACES = 1 } scene_tone;
 
@@ -127,7 +132,7 @@ typedef struct {
     double shutter_angle;  /* degrees when given (shutter = angle / 360 / fps), else 0 */
     shutter_curve curve;   /* exposure weight over the open interval */
     rolling_shutter rolling;
-    scene_preset preset;   /* framing computed from the table (eye/look_at/up/fov given win) */
+    bs_camera_preset preset;   /* framing computed from the table (eye/look_at/up/fov given win) */
     int eye_given, look_at_given, up_given, fov_given;
     scene_sensor sensor;
     scene_pos pos;         /* of the camera section (for checks made after parsing) */

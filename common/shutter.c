@@ -12,6 +12,20 @@
 #include <stdio.h>
 #include <string.h>
 
+/* The public numbering, pinned: each constant has the number its table gives it (and the tables
+ * run 0, 1, ...: the scene parser's word lists are indexed by them). */
+#define SHUTTER_PIN_(c, n, name) _Static_assert((c) == (n), #c " is numbered " #n " (include/breakshot/breakshot.h)");
+SHUTTER_CURVES(SHUTTER_PIN_)
+SHUTTER_DIRECTIONS(SHUTTER_PIN_)
+
+const char *shutter_curve_name(bs_shutter_curve kind)
+{
+#define SHUTTER_NAME_(c, n, name) \
+    if ((int)kind == (n)) return name;
+    SHUTTER_CURVES(SHUTTER_NAME_)
+    return "box";
+}
+
 /* Weight of curve c at tau (linear interpolation of the points, 0 outside). */
 static double points_weight(const shutter_curve *c, double tau)
 {
@@ -28,11 +42,11 @@ int shutter_map_make(const shutter_curve *c, double S, shutter_map *m, char *err
 {
     memset(m, 0, sizeof *m);
     m->S = S;
-    if (c->kind == SHUTTER_BOX || !(S > 0.0)) {
+    if (c->kind == BS_SHUTTER_BOX || !(S > 0.0)) {
         m->box = 1;
         return 0;
     }
-    if (c->kind == SHUTTER_TRAPEZOID) {
+    if (c->kind == BS_SHUTTER_TRAPEZOID) {
         double a = c->ramp_open, b = c->ramp_close;
         if (a + b > S * (1.0 + 1e-12)) {
             snprintf(err, errlen,

@@ -25,27 +25,39 @@
 
 #include <stddef.h>
 
+#include "breakshot/breakshot.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define SHUTTER_MAX_POINTS 32
+#define SHUTTER_MAX_POINTS BS_SHUTTER_MAX_POINTS
 
-typedef enum { SHUTTER_BOX = 0, SHUTTER_TRAPEZOID = 1, SHUTTER_POINTS = 2 } shutter_kind;
+/* The curve's kind (bs_shutter_curve) and the readout direction (bs_readout_direction) are the
+ * public header's; their names (camera.shutter_curve's, camera.rolling_shutter.direction's, the
+ * streak JSON's) are these tables, X(constant, its number in breakshot.h, name), pinned in
+ * shutter.c. */
+#define SHUTTER_CURVES(X)                   \
+    X(BS_SHUTTER_BOX, 0, "box")             \
+    X(BS_SHUTTER_TRAPEZOID, 1, "trapezoid") \
+    X(BS_SHUTTER_POINTS, 2, "points")
+#define SHUTTER_DIRECTIONS(X)                       \
+    X(BS_READOUT_TOP_TO_BOTTOM, 0, "top_to_bottom") \
+    X(BS_READOUT_BOTTOM_TO_TOP, 1, "bottom_to_top")
+/* The name of a curve kind ("box" for a number that is none). */
+const char *shutter_curve_name(bs_shutter_curve kind);
 
 typedef struct {
-    shutter_kind kind;
+    bs_shutter_curve kind;
     double ramp_open, ramp_close; /* s, trapezoid: time to open fully and to close */
     int npoints;                  /* points */
     double t[SHUTTER_MAX_POINTS]; /* s since the row opened, strictly increasing */
     double w[SHUTTER_MAX_POINTS]; /* weight >= 0 (any scale) */
 } shutter_curve;
 
-typedef enum { ROLLING_TOP_TO_BOTTOM = 0, ROLLING_BOTTOM_TO_TOP = 1 } rolling_direction;
-
 typedef struct {
     double readout;              /* s from the first row's opening to the last's (0: global) */
-    rolling_direction direction;
+    bs_readout_direction direction;
 } rolling_shutter;
 
 /* A shutter curve compiled for an exposure of S seconds: w piecewise linear over n + 1 knots. */
@@ -72,7 +84,7 @@ double shutter_map_density(const shutter_map *m, double tau);
 static inline double rolling_row_offset(const rolling_shutter *r, int j, int height)
 {
     if (!(r->readout > 0.0)) return 0.0;
-    int row = r->direction == ROLLING_BOTTOM_TO_TOP ? height - 1 - j : j;
+    int row = r->direction == BS_READOUT_BOTTOM_TO_TOP ? height - 1 - j : j;
     return r->readout * (double)row / (double)height;
 }
 
@@ -84,7 +96,7 @@ static inline void rolling_line(const rolling_shutter *r, int height, double *a,
         return;
     }
     double rho = r->readout / (double)height;
-    if (r->direction == ROLLING_BOTTOM_TO_TOP) {
+    if (r->direction == BS_READOUT_BOTTOM_TO_TOP) {
         *a = rho * ((double)height - 0.5);
         *b = -rho;
     } else {

@@ -227,7 +227,7 @@ BS_API bs_status bs_render(const bs_scene *h, const bs_render_def *def, bs_image
     o.seed = d.seed;
     o.threads = d.threads;
     o.coverage = d.coverage != 0;
-    o.sampler = (render_sampler)d.sampler;
+    o.sampler = d.sampler;
     o.rolling.readout = d.readout;
     o.cancel = d.cancel;
     progress_ctx pc = {d.progress, d.progress_user};

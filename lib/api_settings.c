@@ -10,6 +10,7 @@
 
 #include "api_internal.h"
 #include "number.h"
+#include "render.h"
 
 typedef enum { K_TIME, K_LENGTH, K_ANGLE, K_RATE, K_READOUT, K_LONG, K_SIZE, K_SAMPLER, K_BOOL } kind;
 
@@ -95,10 +96,10 @@ BS_API bs_status bs_settings_set(bs_settings *st, const char *name, const char *
         break;
     }
     case K_SAMPLER:
-        l = !strcmp(value, "stratified") ? BS_SAMPLER_STRATIFIED
-            : !strcmp(value, "sobol")    ? BS_SAMPLER_SOBOL
-            : !strcmp(value, "joint")    ? BS_SAMPLER_JOINT
-                                         : -1;
+        l = -1;
+#define SAMPLER_BY_NAME_(c, n, name) \
+    if (!strcmp(value, name)) l = c;
+        RENDER_SAMPLERS(SAMPLER_BY_NAME_)
         bad = l < 0;
         break;
     case K_BOOL:

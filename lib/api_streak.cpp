@@ -13,147 +13,26 @@
 
 namespace {
 
-void geom_out(const streak_geom &g, bs_streak_geom &o)
-{
-    for (int k = 0; k < 2; k++) {
-        o.start_px[k] = g.start[k];
-        o.end_px[k] = g.end[k];
-        o.centroid_px[k] = g.centroid[k];
-    }
-    o.length_px = g.length;
-    o.area_px2 = g.area;
-    for (int k = 0; k < 3; k++) o.cov_px2[k] = g.cov[k];
-    for (int k = 0; k < 4; k++) o.bbox_px[k] = g.bbox[k];
-}
-
-void geom_in(const bs_streak_geom &o, streak_geom &g)
-{
-    for (int k = 0; k < 2; k++) {
-        g.start[k] = o.start_px[k];
-        g.end[k] = o.end_px[k];
-        g.centroid[k] = o.centroid_px[k];
-    }
-    g.length = o.length_px;
-    g.area = o.area_px2;
-    for (int k = 0; k < 3; k++) g.cov[k] = o.cov_px2[k];
-    for (int k = 0; k < 4; k++) g.bbox[k] = o.bbox_px[k];
-}
-
-void method_out(const streak_method &m, bs_streak_method &o)
-{
-    o.applicable = m.applicable;
-    for (int k = 0; k < 2; k++) {
-        o.start_px[k] = m.start[k];
-        o.end_px[k] = m.end[k];
-    }
-    o.length_px = m.length;
-    o.error_px = m.error;
-    o.uncertainty_px = m.sigma;
-}
-
-void method_in(const bs_streak_method &o, streak_method &m)
-{
-    m.applicable = o.applicable;
-    for (int k = 0; k < 2; k++) {
-        m.start[k] = o.start_px[k];
-        m.end[k] = o.end_px[k];
-    }
-    m.length = o.length_px;
-    m.error = o.error_px;
-    m.sigma = o.uncertainty_px;
-}
-
-// The analyser's method names are static strings; the public report holds copies.
-const char *method_name(const char *m)
-{
-    static const char *const names[] = {"crossings", "moments", "profile", "plate_profile", "position", "none"};
-    for (const char *n : names)
-        if (!strcmp(m, n)) return n;
-    return "none";
-}
-
-void report_out(const streak_report &r, bs_streak_report &o)
-{
-    memset(&o, 0, sizeof o);
-    o.width = r.width;
-    o.height = r.height;
-    o.shutter_open_s = r.open;
-    o.shutter_s = r.shutter;
-    o.tolerance_px = r.tolerance;
-    const int st = streak_report_status(&r);
-    o.failed = st == STREAK_STATUS_FAIL;
-    o.status = st == STREAK_STATUS_FAIL ? BS_STREAK_FAILED
-               : st == STREAK_STATUS_VERIFIED ? BS_STREAK_VERIFIED : BS_STREAK_NOTHING_VERIFIED;
-    streak_report_summary(&r, o.summary, sizeof o.summary);
-    o.shutter_curve = static_cast<bs_shutter_curve>(r.curve);
-    o.readout_s = r.readout;
-    o.nballs = r.nballs;
-    for (int i = 0; i < r.nballs; i++) {
-        const streak_result &a = r.balls[i];
-        bs_streak_ball &b = o.balls[i];
-        b.ball = a.ball;
-        geom_out(a.expected, b.expected);
-        geom_out(a.measured, b.measured);
-        snprintf(b.method, sizeof b.method, "%s", a.method ? a.method : "none");
-        snprintf(b.signal, sizeof b.signal, "%s", a.from_plate ? "plate" : "coverage");
-        b.error_px = a.error_px;
-        b.uncertainty_px = a.sigma_px;
-        b.verdict = static_cast<bs_verdict>(a.verdict);
-        snprintf(b.reason, sizeof b.reason, "%s", a.reason);
-        b.flags = a.flags;
-        b.interval_s[0] = a.t0;
-        b.interval_s[1] = a.t1;
-        b.axis[0] = a.axis[0];
-        b.axis[1] = a.axis[1];
-        method_out(a.crossings, b.crossings);
-        method_out(a.moments, b.moments);
-        method_out(a.profile, b.profile);
-        for (int k = 0; k < 2; k++)
-            for (int c = 0; c < 2; c++) b.crossing_px[k][c] = a.cross_pos[k][c];
-        b.visible_fraction = a.visible_fraction;
-    }
-}
-
+// The analyser's report is the public one (tools/streak/streak.h), so a measured report is handed
+// out as it is. A report from the caller is the analyser's again once its text fields are made
+// safe to read: the ball count clamped, the strings NUL-terminated, the method one of the
+// analyser's names ("none" otherwise) and the signal "plate" or "coverage"; the shear, which
+// the public report does not carry, is left out (zero: not applicable).
 void report_in(const bs_streak_report &o, streak_report &r)
 {
     memset(&r, 0, sizeof r);
-    r.width = o.width;
-    r.height = o.height;
-    r.open = o.shutter_open_s;
-    r.shutter = o.shutter_s;
-    r.tolerance = o.tolerance_px;
-    r.curve = o.shutter_curve == BS_SHUTTER_TRAPEZOID ? SHUTTER_TRAPEZOID
-              : o.shutter_curve == BS_SHUTTER_POINTS  ? SHUTTER_POINTS
-                                                      : SHUTTER_BOX;
-    r.readout = o.readout_s;
-    r.nballs = o.nballs < 0 ? 0 : o.nballs > STREAK_MAX_BALLS ? STREAK_MAX_BALLS : o.nballs;
-    for (int i = 0; i < r.nballs; i++) {
-        const bs_streak_ball &b = o.balls[i];
-        streak_result &a = r.balls[i];
-        a.ball = b.ball;
-        geom_in(b.expected, a.expected);
-        geom_in(b.measured, a.measured);
-        char m[sizeof b.method + 1];
-        snprintf(m, sizeof m, "%.*s", (int)sizeof b.method, b.method);
-        a.method = method_name(m);
-        a.from_plate = !strncmp(b.signal, "plate", sizeof b.signal);
-        a.error_px = b.error_px;
-        a.sigma_px = b.uncertainty_px;
-        a.verdict = static_cast<streak_verdict>(b.verdict);
-        static_assert(sizeof a.reason == sizeof b.reason, "the reasons have the same room");
-        memcpy(a.reason, b.reason, sizeof a.reason);
-        a.reason[sizeof a.reason - 1] = 0;
-        a.flags = b.flags;
-        a.t0 = b.interval_s[0];
-        a.t1 = b.interval_s[1];
-        a.axis[0] = b.axis[0];
-        a.axis[1] = b.axis[1];
-        method_in(b.crossings, a.crossings);
-        method_in(b.moments, a.moments);
-        method_in(b.profile, a.profile);
-        for (int k = 0; k < 2; k++)
-            for (int c = 0; c < 2; c++) a.cross_pos[k][c] = b.crossing_px[k][c];
-        a.visible_fraction = b.visible_fraction;
+    r.pub = o;
+    r.pub.nballs = o.nballs < 0 ? 0 : o.nballs > STREAK_MAX_BALLS ? STREAK_MAX_BALLS : o.nballs;
+    for (int i = 0; i < r.pub.nballs; i++) {
+        bs_streak_ball &b = r.pub.balls[i];
+        static const char *const methods[] = {"crossings", "moments", "profile", "plate_profile", "position"};
+        const char *m = "none";
+        for (const char *n : methods)
+            if (!strncmp(b.method, n, sizeof b.method)) m = n;
+        streak_set_method(&b, m);
+        const bool plate = !strncmp(b.signal, "plate", sizeof b.signal);
+        snprintf(b.signal, sizeof b.signal, "%s", plate ? "plate" : "coverage");
+        b.reason[sizeof b.reason - 1] = 0;
     }
 }
 
@@ -198,7 +77,7 @@ bs_status prepare(const bs_scene *h, const bs_image *img, const bs_streak_def *d
         return bs__fail(err, BS_ERR_INPUT, "%s: the rolling shutter readout %g s is not a time in [0, 1] s", name,
                         d.readout);
     p.opt.curve = p.s.camera.curve;
-    if (d.box_shutter) p.opt.curve.kind = SHUTTER_BOX;
+    if (d.box_shutter) p.opt.curve.kind = BS_SHUTTER_BOX;
     p.opt.rolling = p.s.camera.rolling;
     p.opt.rolling.readout = d.readout;
     if (d.plate) {
@@ -232,7 +111,7 @@ BS_API bs_streak_def bs_streak_def_default(const bs_scene *h)
     return d;
 }
 
-BS_API const char *bs_verdict_name(bs_verdict v) { return streak_verdict_name(static_cast<streak_verdict>(v)); }
+BS_API const char *bs_verdict_name(bs_verdict v) { return streak_verdict_name(v); }
 
 BS_API const char *bs_streak_flag_name(unsigned bit) { return streak_flag_name(bit); }
 
@@ -250,7 +129,7 @@ BS_API bs_status bs_measure_streaks(const bs_scene *h, const bs_image *img, cons
         char msg[BS_ERROR_MAX] = "";
         int rc = streak_analyse(&p.s, &p.img, &p.opt, r.get(), msg, sizeof msg);
         if (rc != 0) return bs__fail_code(err, rc, msg);
-        report_out(*r, *rep);
+        *rep = r->pub;
         return bs__ok(err);
     } catch (const std::bad_alloc &) {
         return bs__fail(err, BS_ERR_NOMEM, "out of memory measuring the streaks");

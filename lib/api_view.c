@@ -10,11 +10,6 @@
 #include "camera.h"
 #include "shutter.h"
 
-_Static_assert(BS_SHUTTER_MAX_POINTS == SHUTTER_MAX_POINTS, "bs_camera's curve holds a shutter_curve");
-_Static_assert((int)BS_PRESET_RACK == (int)SCENE_PRESET_RACK && (int)BS_PRESET_BROADCAST == (int)SCENE_PRESET_BROADCAST,
-               "bs_camera_preset numbers scene_preset");
-_Static_assert((int)BS_READOUT_BOTTOM_TO_TOP == (int)ROLLING_BOTTOM_TO_TOP, "bs_readout_direction numbers rolling_direction");
-
 /* The camera_model of c: the one common/camera.h makes for the renderer. */
 static camera_model model_of(const bs_camera *c)
 {
@@ -33,7 +28,8 @@ static rolling_shutter rolling_of(const bs_camera *c)
 {
     rolling_shutter r;
     r.readout = c->readout;
-    r.direction = c->readout_direction == BS_READOUT_BOTTOM_TO_TOP ? ROLLING_BOTTOM_TO_TOP : ROLLING_TOP_TO_BOTTOM;
+    /* a caller's camera: any other number reads top to bottom */
+    r.direction = c->readout_direction == BS_READOUT_BOTTOM_TO_TOP ? BS_READOUT_BOTTOM_TO_TOP : BS_READOUT_TOP_TO_BOTTOM;
     return r;
 }
 
@@ -54,7 +50,7 @@ BS_API bs_status bs_camera_get(const bs_scene *h, const bs_render_def *def, bs_c
         return bs__fail(err, BS_ERR_INPUT, "%s: the rolling shutter readout %g s is not a time in [0, 1] s", name,
                         d.readout);
     const scene_camera *sc = &h->s.camera;
-    out->preset = (bs_camera_preset)sc->preset;
+    out->preset = sc->preset;
     const vec3 *src[3] = {&sc->eye, &sc->look_at, &sc->up};
     double *dst[3] = {out->eye, out->look_at, out->up};
     for (int k = 0; k < 3; k++) {
@@ -82,7 +78,7 @@ BS_API bs_status bs_camera_get(const bs_scene *h, const bs_render_def *def, bs_c
     out->shutter = d.shutter;
     out->fps = sc->fps;
     out->shutter_angle_deg = sc->shutter_angle;
-    out->curve = (bs_shutter_curve)sc->curve.kind;
+    out->curve = sc->curve.kind;
     out->curve_open = sc->curve.ramp_open;
     out->curve_close = sc->curve.ramp_close;
     out->curve_npoints = sc->curve.npoints;
@@ -91,8 +87,7 @@ BS_API bs_status bs_camera_get(const bs_scene *h, const bs_render_def *def, bs_c
         out->curve_w[k] = sc->curve.w[k];
     }
     out->readout = d.readout;
-    out->readout_direction =
-        sc->rolling.direction == ROLLING_BOTTOM_TO_TOP ? BS_READOUT_BOTTOM_TO_TOP : BS_READOUT_TOP_TO_BOTTOM;
+    out->readout_direction = sc->rolling.direction;
     return bs__ok(err);
 }
 

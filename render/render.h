@@ -12,15 +12,19 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "breakshot/breakshot.h"
 #include "scene.h"
 #include "shutter.h"
 
-typedef enum {
-    RENDER_SAMPLER_STRATIFIED = 0, /* jittered n x n pixel strata, time strata shuffled against them */
-    RENDER_SAMPLER_SOBOL = 1,      /* Owen-scrambled Sobol over (x, y, t) jointly */
-    RENDER_SAMPLER_JOINT = 2,      /* n x n strata with time strata from a Latin square: (x, y),
-                                      (x, t), (y, t) all stratified (an orthogonal array) */
-} render_sampler;
+/* The samplers (bs_sampler, the public header's) and their names (breakshot-render's --sampler,
+ * the settings' `sampler`), X(constant, its number in breakshot.h, name); pinned in sampler.c.
+ * stratified: jittered n x n pixel strata, time strata shuffled against them; sobol:
+ * Owen-scrambled Sobol over (x, y, t) jointly; joint: n x n strata with time strata from a Latin
+ * square, (x, y), (x, t), (y, t) all stratified (an orthogonal array). */
+#define RENDER_SAMPLERS(X)                    \
+    X(BS_SAMPLER_STRATIFIED, 0, "stratified") \
+    X(BS_SAMPLER_SOBOL, 1, "sobol")           \
+    X(BS_SAMPLER_JOINT, 2, "joint")
 
 typedef struct {
     int width, height;     /* pixels */
@@ -33,7 +37,7 @@ typedef struct {
      * whole percent and once with 1 at the end */
     void (*progress)(void *user, double fraction);
     void *progress_user;
-    render_sampler sampler;
+    bs_sampler sampler;
     int no_culling;        /* test every object with every ray (for tests of the culling) */
     shutter_curve curve;   /* exposure weight over [0, shutter) (common/shutter.h); box by default */
     rolling_shutter rolling; /* row j opens r(j) / height x readout after open; readout 0: global */

@@ -118,6 +118,6 @@ void rt_sampler_init(void);
 
 /* Fill out[0..n-1] with the samples of one pixel (scratch: RT_SCRATCH_INTS(n) ints). */
 #define RT_SCRATCH_INTS(n) (2 * (n) + 64)
-void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch);
+void rt_pixel_samples(bs_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch);
 
 #endif

@@ -14,6 +14,9 @@
 #include "rng.h"
 #include "rt.h"
 
+#define RENDER_PIN_(c, n, name) _Static_assert((c) == (n), #c " is numbered " #n " (include/breakshot/breakshot.h)");
+RENDER_SAMPLERS(RENDER_PIN_)
+
 void rt_rng_seed(rt_rng *r, uint64_t seed, uint64_t stream)
 {
     r->state = splitmix64_hash(seed ^ splitmix64_hash(stream + 0x632be59bd9b4e019ULL));
@@ -194,13 +197,13 @@ static void joint_samples(int n, int side, rt_rng *rng, rt_sample *out, int *scr
     }
 }
 
-void rt_pixel_samples(render_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch)
+void rt_pixel_samples(bs_sampler kind, int n, rt_rng *rng, rt_sample *out, int *scratch)
 {
-    if (kind == RENDER_SAMPLER_SOBOL) {
+    if (kind == BS_SAMPLER_SOBOL) {
         sobol_samples(n, rng, out);
         return;
     }
-    if (kind == RENDER_SAMPLER_JOINT) {
+    if (kind == BS_SAMPLER_JOINT) {
         int side = (int)floor(sqrt((double)n) + 0.5);
         if (side * side == n) {
             joint_samples(n, side, rng, out, scratch);

@@ -71,10 +71,10 @@ static double overhead_speed(int h, double speed)
     return f * speed / (1.5 - SCENE_BALL_RADIUS);
 }
 
-static const streak_result *ball1(const streak_report *r)
+static const bs_streak_ball *ball1(const streak_report *r)
 {
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == 1) return &r->balls[i];
+    for (int i = 0; i < r->pub.nballs; i++)
+        if (r->pub.balls[i].ball == 1) return &r->pub.balls[i];
     cr_assert_fail("ball 1 not in the report");
     return NULL;
 }
@@ -109,7 +109,7 @@ static void analyse(const char *sc, const char *path, const image_io_image *plat
 Test(camera, trapezoid_inverse_cdf_closed_form)
 {
     const double S = 0.02, a = 0.004, b = 0.006, M = S - 0.5 * (a + b);
-    shutter_curve c = {.kind = SHUTTER_TRAPEZOID, .ramp_open = a, .ramp_close = b};
+    shutter_curve c = {.kind = BS_SHUTTER_TRAPEZOID, .ramp_open = a, .ramp_close = b};
     shutter_map m;
     char err[256];
     cr_assert_eq(shutter_map_make(&c, S, &m, err, sizeof err), 0, "%s", err);
@@ -131,7 +131,7 @@ Test(camera, trapezoid_inverse_cdf_closed_form)
         cr_assert_float_eq(shutter_map_density(&m, want), w / M, 1e-9);
     }
     /* the box is exactly u S */
-    shutter_curve box = {.kind = SHUTTER_BOX};
+    shutter_curve box = {.kind = BS_SHUTTER_BOX};
     cr_assert_eq(shutter_map_make(&box, S, &m, err, sizeof err), 0);
     for (int k = 0; k < 100; k++) cr_assert(shutter_map_time(&m, k / 100.0) == (k / 100.0) * S);
     /* ramps longer than the exposure do not fit */
@@ -170,10 +170,10 @@ Test(camera, keys_ranges_and_errors)
     char err[512];
     cr_assert_eq(scene_load(p, &s, err, sizeof err), 0, "%s", err);
     cr_assert_float_eq(s.camera.shutter, 172.8 / 360.0 / 24.0, 1e-15);
-    cr_assert_eq(s.camera.curve.kind, SHUTTER_POINTS);
+    cr_assert_eq(s.camera.curve.kind, BS_SHUTTER_POINTS);
     cr_assert_eq(s.camera.curve.npoints, 4);
     cr_assert_float_eq(s.camera.rolling.readout, 0.02, 0);
-    cr_assert_eq(s.camera.rolling.direction, ROLLING_BOTTOM_TO_TOP);
+    cr_assert_eq(s.camera.rolling.direction, BS_READOUT_BOTTOM_TO_TOP);
     scene_free(&s);
     free(p);
     free(dir);
@@ -277,22 +277,23 @@ Test(camera, rolling_shutter_shear_matches_closed_form)
     snprintf(path, sizeof path, "%s/rs.exr", dir);
     streak_report *r = malloc(sizeof *r);
     analyse(sc, path, NULL, open, NULL, r);
-    const streak_result *b = ball1(r);
+    const bs_streak_ball *b = ball1(r);
+    const streak_ball_shear *sh = &r->shear[b - r->pub.balls];
     const double shear = overhead_speed(H, u) * readout / H; /* px per row */
-    cr_assert(b->shear.applicable, "%s", b->reason);
-    cr_assert_float_eq(b->shear_expected, shear, 1e-3 * shear, "predicted shear %g, closed form %g",
-                       b->shear_expected, shear);
-    const double sig = b->shear.sigma / (0.5 * 17.0); /* px/px: sigma at the edge over about half the diameter */
-    cr_assert_lt(fabs(b->shear_measured - shear), 3.0 * sig + 0.01, "measured shear %g vs %g (sigma %g)",
-                 b->shear_measured, shear, sig);
+    cr_assert(sh->fit.applicable, "%s", b->reason);
+    cr_assert_float_eq(sh->expected, shear, 1e-3 * shear, "predicted shear %g, closed form %g",
+                       sh->expected, shear);
+    const double sig = sh->fit.uncertainty_px / (0.5 * 17.0); /* px/px: sigma at the edge over about half the diameter */
+    cr_assert_lt(fabs(sh->measured - shear), 3.0 * sig + 0.01, "measured shear %g vs %g (sigma %g)",
+                 sh->measured, shear, sig);
     cr_assert_gt(shear, 10.0 * sig, "the shear is not resolved (%g vs sigma %g)", shear, sig);
-    cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
+    cr_assert_eq(b->verdict, BS_VERDICT_PASS, "%s", b->reason);
     /* a global-shutter model and a readout off by a third both fail */
     const double wrong[2] = {0.0, readout * 4.0 / 3.0};
     for (int k = 0; k < 2; k++) {
         g_readout = wrong[k];
         analyse(sc, path, NULL, open, set_readout, r);
-        cr_assert_eq(ball1(r)->verdict, STREAK_FAIL, "readout %g: %s", wrong[k], ball1(r)->reason);
+        cr_assert_eq(ball1(r)->verdict, BS_VERDICT_FAIL, "readout %g: %s", wrong[k], ball1(r)->reason);
     }
     /* the shear check alone: a readout off by a third, with the rows' times shifted so that the
      * ball's own row (y = H/2 - f 0.01 / Z) is on time, still fails on the shear */
@@ -300,11 +301,12 @@ Test(camera, rolling_shutter_shear_matches_closed_form)
     const double yc = 0.5 * H - overhead_speed(H, 1.0) * 0.01;
     analyse(sc, path, NULL, open - (g_readout - readout) * (yc - 0.5) / H, set_readout, r);
     b = ball1(r);
-    cr_assert_eq(b->verdict, STREAK_FAIL, "%s", b->reason);
-    cr_assert_gt(b->shear.error, 0.5 + 3.0 * b->shear.sigma, "shear off by %g +- %g px", b->shear.error,
-                 b->shear.sigma);
-    cr_assert_leq(b->profile.error, 0.5 + 3.0 * b->profile.sigma, "the profile should not see it: %g +- %g",
-                  b->profile.error, b->profile.sigma);
+    sh = &r->shear[b - r->pub.balls];
+    cr_assert_eq(b->verdict, BS_VERDICT_FAIL, "%s", b->reason);
+    cr_assert_gt(sh->fit.error_px, 0.5 + 3.0 * sh->fit.uncertainty_px, "shear off by %g +- %g px", sh->fit.error_px,
+                 sh->fit.uncertainty_px);
+    cr_assert_leq(b->profile.error_px, 0.5 + 3.0 * b->profile.uncertainty_px, "the profile should not see it: %g +- %g",
+                  b->profile.error_px, b->profile.uncertainty_px);
     free(r);
     free(sc);
     free(dir);
@@ -315,13 +317,13 @@ Test(camera, rolling_shutter_shear_matches_closed_form)
  * rolling_line). Row j opens readout (H - 1 - j) / H after row 0's time: the shear is the opposite
  * of the top-down one, -v readout / H px per row; the analyser predicts and passes it, and the
  * same frame analysed as top_to_bottom fails. Both row clocks against that closed form too. */
-static void top_down(streak_options *o) { o->rolling.direction = ROLLING_TOP_TO_BOTTOM; }
+static void top_down(streak_options *o) { o->rolling.direction = BS_READOUT_TOP_TO_BOTTOM; }
 
 Test(camera, rolling_shutter_bottom_to_top_shear_matches_closed_form)
 {
     for (int d = 0; d < 2; d++) {
         const int Hr = 160;
-        rolling_shutter rs = {.readout = 0.03, .direction = d ? ROLLING_BOTTOM_TO_TOP : ROLLING_TOP_TO_BOTTOM};
+        rolling_shutter rs = {.readout = 0.03, .direction = d ? BS_READOUT_BOTTOM_TO_TOP : BS_READOUT_TOP_TO_BOTTOM};
         double a, b;
         rolling_line(&rs, Hr, &a, &b);
         for (int j = 0; j < Hr; j++) {
@@ -345,17 +347,18 @@ Test(camera, rolling_shutter_bottom_to_top_shear_matches_closed_form)
     snprintf(path, sizeof path, "%s/rs.exr", dir);
     streak_report *r = malloc(sizeof *r);
     analyse(sc, path, NULL, open, NULL, r);
-    const streak_result *b = ball1(r);
+    const bs_streak_ball *b = ball1(r);
+    const streak_ball_shear *sh = &r->shear[b - r->pub.balls];
     const double shear = -overhead_speed(H, u) * readout / H; /* px per row */
-    cr_assert(b->shear.applicable, "%s", b->reason);
-    cr_assert_float_eq(b->shear_expected, shear, 1e-3 * fabs(shear), "predicted shear %g, closed form %g",
-                       b->shear_expected, shear);
-    const double sig = b->shear.sigma / (0.5 * 17.0);
-    cr_assert_lt(fabs(b->shear_measured - shear), 3.0 * sig + 0.01, "measured shear %g vs %g (sigma %g)",
-                 b->shear_measured, shear, sig);
-    cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
+    cr_assert(sh->fit.applicable, "%s", b->reason);
+    cr_assert_float_eq(sh->expected, shear, 1e-3 * fabs(shear), "predicted shear %g, closed form %g",
+                       sh->expected, shear);
+    const double sig = sh->fit.uncertainty_px / (0.5 * 17.0);
+    cr_assert_lt(fabs(sh->measured - shear), 3.0 * sig + 0.01, "measured shear %g vs %g (sigma %g)",
+                 sh->measured, shear, sig);
+    cr_assert_eq(b->verdict, BS_VERDICT_PASS, "%s", b->reason);
     analyse(sc, path, NULL, open, top_down, r);
-    cr_assert_eq(ball1(r)->verdict, STREAK_FAIL, "read as top_to_bottom: %s", ball1(r)->reason);
+    cr_assert_eq(ball1(r)->verdict, BS_VERDICT_FAIL, "read as top_to_bottom: %s", ball1(r)->reason);
     free(r);
     free(sc);
     free(dir);
@@ -363,7 +366,7 @@ Test(camera, rolling_shutter_bottom_to_top_shear_matches_closed_form)
 
 /* ---- (b) a trapezoid shutter --------------------------------------------------------------- */
 
-static void box_model(streak_options *o) { o->curve.kind = SHUTTER_BOX; }
+static void box_model(streak_options *o) { o->curve.kind = BS_SHUTTER_BOX; }
 
 /* Over an exposure S with ramps r at both ends the centre's positions along the path have the
  * variance v^2 ((S/2)^2 + (S/2 - r)^2) / 6 instead of v^2 S^2 / 12: the ramps, measured as the
@@ -394,14 +397,14 @@ Test(camera, trapezoid_ramps_measured_box_model_fails)
     const double v = overhead_speed(H, u);
     const double var_tz = (0.25 * S * S + (0.5 * S - ramp) * (0.5 * S - ramp)) / 6.0, var_box = S * S / 12.0;
     const double want = v * v * (var_tz - var_box); /* px^2, negative: the ramps pull the mass inwards */
-    const double got = ball1(rt)->measured.cov[0] - ball1(rb)->measured.cov[0];
+    const double got = ball1(rt)->measured.cov_px2[0] - ball1(rb)->measured.cov_px2[0];
     cr_assert_float_eq(got, want, 0.03 * fabs(want), "second-moment difference %g px^2, closed form %g", got, want);
     /* soft ends fix the streak less well than hard ones: within 3 sigma, not necessarily a pass */
-    cr_assert_neq(ball1(rt)->verdict, STREAK_FAIL, "%s", ball1(rt)->reason);
-    cr_assert_leq(ball1(rt)->error_px, 3.0 * ball1(rt)->sigma_px, "%s", ball1(rt)->reason);
-    cr_assert_eq(ball1(rb)->verdict, STREAK_PASS, "%s", ball1(rb)->reason);
+    cr_assert_neq(ball1(rt)->verdict, BS_VERDICT_FAIL, "%s", ball1(rt)->reason);
+    cr_assert_leq(ball1(rt)->error_px, 3.0 * ball1(rt)->uncertainty_px, "%s", ball1(rt)->reason);
+    cr_assert_eq(ball1(rb)->verdict, BS_VERDICT_PASS, "%s", ball1(rb)->reason);
     analyse(tz, pt, NULL, -0.5 * S, box_model, rt);
-    cr_assert_eq(ball1(rt)->verdict, STREAK_FAIL, "the box model passed a trapezoid exposure: %s", ball1(rt)->reason);
+    cr_assert_eq(ball1(rt)->verdict, BS_VERDICT_FAIL, "the box model passed a trapezoid exposure: %s", ball1(rt)->reason);
     free(rt);
     free(rb);
     free(tz);
@@ -444,20 +447,20 @@ Test(camera, noisy_jpeg_video_frames_through_the_plate)
         streak_report *r = malloc(sizeof *r);
         const double open = -1.0 / 120.0 + f / 30.0;
         analyse(sc, img, &pl, open, NULL, r);
-        const streak_result *b = ball1(r);
-        cr_assert(b->from_plate && b->profile.applicable, "%s", b->reason);
+        const bs_streak_ball *b = ball1(r);
+        cr_assert(streak_from_plate(b) && b->profile.applicable, "%s", b->reason);
         /* the projection at open and close (the ball crosses y = 0.01 m at 4 m/s) */
         double f_px = 0.5 * H / tan(10.0 * PI / 180.0), z = 1.5 - SCENE_BALL_RADIUS;
         double xs = 0.5 * W + f_px * 4.0 * open / z, xe = 0.5 * W + f_px * 4.0 * (open + 1.0 / 60.0) / z;
-        cr_assert_leq(fabs(b->measured.start[0] - xs), 3.0 * b->sigma_px, "frame %d: start %g vs %g +- %g", f,
-                      b->measured.start[0], xs, b->sigma_px);
-        cr_assert_leq(fabs(b->measured.end[0] - xe), 3.0 * b->sigma_px, "frame %d: end %g vs %g +- %g", f,
-                      b->measured.end[0], xe, b->sigma_px);
-        cr_assert_leq(fabs(b->measured.length - (xe - xs)), 3.0 * b->sigma_px, "frame %d", f);
-        cr_assert_neq(b->verdict, STREAK_FAIL, "frame %d: %s", f, b->reason);
+        cr_assert_leq(fabs(b->measured.start_px[0] - xs), 3.0 * b->uncertainty_px, "frame %d: start %g vs %g +- %g", f,
+                      b->measured.start_px[0], xs, b->uncertainty_px);
+        cr_assert_leq(fabs(b->measured.end_px[0] - xe), 3.0 * b->uncertainty_px, "frame %d: end %g vs %g +- %g", f,
+                      b->measured.end_px[0], xe, b->uncertainty_px);
+        cr_assert_leq(fabs(b->measured.length_px - (xe - xs)), 3.0 * b->uncertainty_px, "frame %d", f);
+        cr_assert_neq(b->verdict, BS_VERDICT_FAIL, "frame %d: %s", f, b->reason);
         g_angle = 90.0;
         analyse(sc, img, &pl, open, set_angle, r);
-        cr_assert_eq(ball1(r)->verdict, STREAK_FAIL, "frame %d checked at 90 degrees: %s", f, ball1(r)->reason);
+        cr_assert_eq(ball1(r)->verdict, BS_VERDICT_FAIL, "frame %d checked at 90 degrees: %s", f, ball1(r)->reason);
         free(r);
         image_io_free(&pl);
     }

@@ -338,7 +338,7 @@ Test(render_image, bit_identical_across_thread_counts)
         render_image_free(&img);
     }
     /* the Sobol and joint samplers too, coverage included */
-    const render_sampler others[2] = {RENDER_SAMPLER_SOBOL, RENDER_SAMPLER_JOINT};
+    const bs_sampler others[2] = {BS_SAMPLER_SOBOL, BS_SAMPLER_JOINT};
     for (int k = 0; k < 2; k++) {
         o.sampler = others[k];
         o.threads = 1;
@@ -354,7 +354,7 @@ Test(render_image, bit_identical_across_thread_counts)
         cr_expect(memcmp(s1.rgb, ref.rgb, sizeof(float) * 3 * 90 * 60) != 0, "sampler %d differs from stratified", k);
         render_image_free(&s1);
     }
-    o.sampler = RENDER_SAMPLER_STRATIFIED;
+    o.sampler = BS_SAMPLER_STRATIFIED;
     /* a different seed gives a different image (the seed is really used) */
     o.seed = 8;
     render_image other = render_or_die(&s, o);
@@ -518,7 +518,7 @@ Test(render_sampler, stratified_fills_every_stratum_once)
     for (uint64_t pix = 0; pix < 20; pix++) {
         rt_rng rng;
         rt_rng_seed(&rng, 1, pix);
-        rt_pixel_samples(RENDER_SAMPLER_STRATIFIED, 144, &rng, smp, scratch);
+        rt_pixel_samples(BS_SAMPLER_STRATIFIED, 144, &rng, smp, scratch);
         int cell[144] = {0}, tcell[144] = {0}, lcell[144] = {0};
         for (int k = 0; k < 144; k++) {
             cr_assert(smp[k].px >= 0 && smp[k].px < 1 && smp[k].t >= 0 && smp[k].t < 1);
@@ -541,7 +541,7 @@ Test(render_sampler, sobol_points_are_a_net)
     for (uint64_t pix = 0; pix < 20; pix++) {
         rt_rng rng;
         rt_rng_seed(&rng, 3, pix);
-        rt_pixel_samples(RENDER_SAMPLER_SOBOL, 64, &rng, smp, scratch);
+        rt_pixel_samples(BS_SAMPLER_SOBOL, 64, &rng, smp, scratch);
         for (int a = 0; a <= 6; a++) {
             int nx = 1 << a, ny = 1 << (6 - a);
             int box[64] = {0}, lbox[64] = {0};
@@ -737,7 +737,7 @@ Test(render_sampler, joint_stratifies_position_and_time_together)
         for (int kind = 0; kind < 2; kind++) {
             rt_rng rng;
             rt_rng_seed(&rng, 5, pix);
-            rt_pixel_samples(kind ? RENDER_SAMPLER_JOINT : RENDER_SAMPLER_STRATIFIED, 144, &rng, smp, scratch);
+            rt_pixel_samples(kind ? BS_SAMPLER_JOINT : BS_SAMPLER_STRATIFIED, 144, &rng, smp, scratch);
             int xy[144] = {0}, t[144] = {0}, xt[144] = {0}, yt[144] = {0}, l[144] = {0};
             for (int k = 0; k < 144; k++) {
                 xy[(int)(smp[k].py * 12) * 12 + (int)(smp[k].px * 12)]++;

@@ -86,16 +86,16 @@ static void frames(const char *dir, const char *traj_path, const char *preset, d
         o.rolling.readout = readout;
         streak_report *r = malloc(sizeof *r);
         cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-        for (int i = 0; i < r->nballs; i++) {
-            const streak_result *b = &r->balls[i];
-            if (b->verdict == STREAK_FAIL) {
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_ball *b = &r->pub.balls[i];
+            if (b->verdict == BS_VERDICT_FAIL) {
                 z->fails++;
                 cr_log_warn("%s seed %d ball %d: %s", preset, seed, b->ball, b->reason);
             }
-            const int moving = !(b->flags & STREAK_FLAG_AT_REST);
-            if (!moving || !(b->sigma_px > 0) || !isfinite(b->error_px)) continue;
+            const int moving = !(b->flags & BS_FLAG_AT_REST);
+            if (!moving || !(b->uncertainty_px > 0) || !isfinite(b->error_px)) continue;
             if (strcmp(b->method, "profile") && strcmp(b->method, "moments") && strcmp(b->method, "crossings")) continue;
-            const double zz = b->error_px / b->sigma_px;
+            const double zz = b->error_px / b->uncertainty_px;
             z->n++;
             z->z2 += zz * zz;
             z->over3 += zz > 3.0;

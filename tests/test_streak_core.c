@@ -112,18 +112,18 @@ Test(streak_core, prediction_follows_the_keyframes)
     double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
     camera_project(&cam, v3(0, 0, SCENE_BALL_RADIUS), &x0, &y0);
     camera_project(&cam, v3(1.5 * 0.3 / 1.1, 0, SCENE_BALL_RADIUS), &x1, &y1);
-    cr_assert_float_eq(p->geom.start[0], x0, 1e-9);
-    cr_assert_float_eq(p->geom.start[1], y0, 1e-9);
-    cr_assert_float_eq(p->geom.end[0], x1, 1e-9);
-    cr_assert_float_eq(p->geom.end[1], y1, 1e-9);
-    cr_assert_float_eq(p->geom.length, hypot(x1 - x0, y1 - y0), 1e-9);
+    cr_assert_float_eq(p->geom.start_px[0], x0, 1e-9);
+    cr_assert_float_eq(p->geom.start_px[1], y0, 1e-9);
+    cr_assert_float_eq(p->geom.end_px[0], x1, 1e-9);
+    cr_assert_float_eq(p->geom.end_px[1], y1, 1e-9);
+    cr_assert_float_eq(p->geom.length_px, hypot(x1 - x0, y1 - y0), 1e-9);
     cr_assert_float_eq(p->moving_fraction, 0.6, 1e-9);
     cr_assert_eq(p->clipped, 0);
     cr_assert_lt(p->max_deviation, 1e-6);
     /* a static ball */
     cr_assert_eq(streak_predict(&s, 5, &o, p, err, sizeof err), 0, "%s", err);
     cr_assert_eq(p->moving_fraction, 0.0);
-    cr_assert_eq(p->geom.length, 0.0);
+    cr_assert_eq(p->geom.length_px, 0.0);
     /* the cue ball enters from the left edge of the frame */
     cr_assert_eq(streak_predict(&s, 0, &o, p, err, sizeof err), 0, "%s", err);
     cr_assert_eq(p->clipped, 1);
@@ -143,22 +143,22 @@ Test(streak_core, seed_scene_streaks_within_half_a_pixel, .timeout = 60)
     streak_report *r = analyse(&s, &img, 0.25);
     cr_assert_eq(streak_report_status(r), 0);
     int conclusive = 0;
-    for (int i = 0; i < r->nballs; i++) {
-        const streak_result *b = &r->balls[i];
-        if (b->verdict != STREAK_INCONCLUSIVE) {
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i];
+        if (b->verdict != BS_VERDICT_INCONCLUSIVE) {
             conclusive++;
             cr_assert_lt(b->error_px, 0.5, "ball %d: %s", b->ball, b->reason);
         }
     }
-    const streak_result *one = &r->balls[1];
-    cr_assert_eq(one->verdict, STREAK_PASS, "1 ball: %s", one->reason);
+    const bs_streak_ball *one = &r->pub.balls[1];
+    cr_assert_eq(one->verdict, BS_VERDICT_PASS, "1 ball: %s", one->reason);
     cr_assert(one->moments.applicable && one->profile.applicable);
-    cr_assert(one->flags & STREAK_FLAG_PARTLY_AT_REST);
-    cr_assert_float_eq(one->measured.length, one->expected.length, 0.5);
+    cr_assert(one->flags & BS_FLAG_PARTLY_AT_REST);
+    cr_assert_float_eq(one->measured.length_px, one->expected.length_px, 0.5);
     /* the cue ball enters from the edge: its start at the moment it is wholly in frame is known
      * only through the plateau height (photometry), so it may be inconclusive but never fails */
-    cr_assert_neq(r->balls[0].verdict, STREAK_FAIL, "cue ball: %s", r->balls[0].reason);
-    cr_assert_str_eq(r->balls[0].method, "profile");
+    cr_assert_neq(r->pub.balls[0].verdict, BS_VERDICT_FAIL, "cue ball: %s", r->pub.balls[0].reason);
+    cr_assert_str_eq(r->pub.balls[0].method, "profile");
     cr_assert_geq(conclusive, 1);
     free(r);
     image_io_free(&img);
@@ -176,18 +176,18 @@ Test(streak_core, constant_velocity_streak_by_crossings, .timeout = 60)
     image_io_image img;
     synth_coverage(&s, 0.0, 0.5, 8, 3, &img);
     streak_report *r = analyse(&s, &img, 0.5);
-    const streak_result *b = &r->balls[0];
-    cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
+    const bs_streak_ball *b = &r->pub.balls[0];
+    cr_assert_eq(b->verdict, BS_VERDICT_PASS, "%s", b->reason);
     cr_assert(b->crossings.applicable && b->moments.applicable && b->profile.applicable);
-    cr_assert_lt(b->crossings.error, 0.5);
-    cr_assert_lt(b->moments.error, 0.5);
-    cr_assert_lt(b->profile.error, 0.5);
+    cr_assert_lt(b->crossings.error_px, 0.5);
+    cr_assert_lt(b->moments.error_px, 0.5);
+    cr_assert_lt(b->profile.error_px, 0.5);
     /* every method states an uncertainty, and the most precise one reports */
-    cr_assert_gt(b->crossings.sigma, 0.0);
-    cr_assert_gt(b->moments.sigma, 0.0);
-    cr_assert_gt(b->profile.sigma, 0.0);
-    cr_assert_leq(b->sigma_px, fmin(b->crossings.sigma, fmin(b->moments.sigma, b->profile.sigma)));
-    cr_assert_gt(b->expected.length, 100.0);
+    cr_assert_gt(b->crossings.uncertainty_px, 0.0);
+    cr_assert_gt(b->moments.uncertainty_px, 0.0);
+    cr_assert_gt(b->profile.uncertainty_px, 0.0);
+    cr_assert_leq(b->uncertainty_px, fmin(b->crossings.uncertainty_px, fmin(b->moments.uncertainty_px, b->profile.uncertainty_px)));
+    cr_assert_gt(b->expected.length_px, 100.0);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -202,19 +202,19 @@ Test(streak_core, wrong_shutter_and_wrong_trajectory_fail, .timeout = 60)
     image_io_image img;
     synth_coverage(&s, 0.0, 0.5, 6, 2, &img);
     streak_report *r = analyse(&s, &img, 0.5);
-    cr_assert_eq(streak_report_status(r), 0, "1 ball: %s", r->balls[1].reason);
+    cr_assert_eq(streak_report_status(r), 0, "1 ball: %s", r->pub.balls[1].reason);
     free(r);
 
     r = analyse(&s, &img, 0.25);
     cr_assert_eq(streak_report_status(r), 1);
-    cr_assert_eq(r->balls[1].verdict, STREAK_FAIL);
+    cr_assert_eq(r->pub.balls[1].verdict, BS_VERDICT_FAIL);
     free(r);
 
     s.balls[1].keys[1].p.x = 1.6;
     r = analyse(&s, &img, 0.5);
     cr_assert_eq(streak_report_status(r), 1);
-    cr_assert_eq(r->balls[1].verdict, STREAK_FAIL, "%s", r->balls[1].reason);
-    cr_assert_gt(r->balls[1].error_px, 5.0);
+    cr_assert_eq(r->pub.balls[1].verdict, BS_VERDICT_FAIL, "%s", r->pub.balls[1].reason);
+    cr_assert_gt(r->pub.balls[1].error_px, 5.0);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -236,11 +236,11 @@ Test(streak_core, bad_input_is_reported)
     /* no coverage channel and no plate: every ball inconclusive, nothing fails, nothing is verified */
     cr_assert_eq(image_io_alloc(&img, 450, 300, 0, NULL, 0), 0);
     cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-    for (int i = 0; i < r->nballs; i++) {
-        cr_assert_eq(r->balls[i].verdict, STREAK_INCONCLUSIVE);
-        cr_assert(r->balls[i].flags & STREAK_FLAG_NOT_FOUND);
+    for (int i = 0; i < r->pub.nballs; i++) {
+        cr_assert_eq(r->pub.balls[i].verdict, BS_VERDICT_INCONCLUSIVE);
+        cr_assert(r->pub.balls[i].flags & BS_FLAG_NOT_FOUND);
     }
-    cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED);
+    cr_assert_eq(streak_report_status(r), BS_STREAK_NOTHING_VERIFIED);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -271,11 +271,11 @@ Test(streak_core, short_streak_moments_include_the_pixel_width, .timeout = 60)
         image_io_image img;
         synth_coverage(&s, 0.0, 0.5, 48, 101u + (unsigned)k, &img);
         streak_report *r = analyse(&s, &img, 0.5);
-        const streak_result *b = &r->balls[0];
+        const bs_streak_ball *b = &r->pub.balls[0];
         cr_assert(b->moments.applicable, "%s", b->reason);
-        cr_assert(b->expected.length > 4.0 && b->expected.length < 6.0, "%.4f px", b->expected.length);
-        mean += b->moments.length / runs;
-        expected = b->expected.length;
+        cr_assert(b->expected.length_px > 4.0 && b->expected.length_px < 6.0, "%.4f px", b->expected.length_px);
+        mean += b->moments.length_px / runs;
+        expected = b->expected.length_px;
         free(r);
         image_io_free(&img);
     }

@@ -55,10 +55,10 @@ static streak_report *analyse(const scene *s, const image_io_image *img, double 
     return r;
 }
 
-static const streak_result *ball(const streak_report *r, int number)
+static const bs_streak_ball *ball(const streak_report *r, int number)
 {
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == number) return &r->balls[i];
+    for (int i = 0; i < r->pub.nballs; i++)
+        if (r->pub.balls[i].ball == number) return &r->pub.balls[i];
     cr_assert_fail("ball %d not in the report", number);
     return NULL;
 }
@@ -78,7 +78,7 @@ static void expect_flag(const scene *s, double shutter, int number, unsigned fla
     image_io_image img;
     synth_coverage(s, 0.0, shutter, 6, 3, &img);
     streak_report *r = analyse(s, &img, shutter);
-    const streak_result *b = ball(r, number);
+    const bs_streak_ball *b = ball(r, number);
     cr_assert(b->flags & flag, "ball %d: flag %s missing: %s", number, streak_flag_name(flag), b->reason);
     if (verdict >= 0)
         cr_assert_eq((int)b->verdict, verdict, "ball %d: %s: %s", number, streak_verdict_name(b->verdict), b->reason);
@@ -95,10 +95,10 @@ Test(streak_flags, clean_streak_has_none_and_passes)
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
     streak_report *r = analyse(&s, &img, 0.1);
-    const streak_result *b = ball(r, 3);
-    cr_assert_eq(b->verdict, STREAK_PASS, "%s", b->reason);
+    const bs_streak_ball *b = ball(r, 3);
+    cr_assert_eq(b->verdict, BS_VERDICT_PASS, "%s", b->reason);
     cr_assert_eq(b->flags, 0u, "flags 0x%x: %s", b->flags, b->reason);
-    cr_assert_eq(streak_report_status(r), STREAK_STATUS_VERIFIED);
+    cr_assert_eq(streak_report_status(r), BS_STREAK_VERIFIED);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -109,7 +109,7 @@ Test(streak_flags, at_rest)
     scene s;
     flag_scene(&s);
     ball_rest(&s, 3, 0.0, 0.0);
-    expect_flag(&s, 0.1, 3, STREAK_FLAG_AT_REST, STREAK_INCONCLUSIVE);
+    expect_flag(&s, 0.1, 3, BS_FLAG_AT_REST, BS_VERDICT_INCONCLUSIVE);
     scene_free(&s);
 }
 
@@ -118,7 +118,7 @@ Test(streak_flags, partly_at_rest)
     scene s;
     flag_scene(&s);
     ball_line(&s, 3, 0.05, -0.10, 0.0, 0.1, 0.10, 0.0); /* rests for the first half */
-    expect_flag(&s, 0.1, 3, STREAK_FLAG_PARTLY_AT_REST, STREAK_PASS);
+    expect_flag(&s, 0.1, 3, BS_FLAG_PARTLY_AT_REST, BS_VERDICT_PASS);
     scene_free(&s);
 }
 
@@ -127,7 +127,7 @@ Test(streak_flags, shorter_than_ball)
     scene s;
     flag_scene(&s);
     ball_line(&s, 3, 0.0, -0.01, 0.0, 0.1, 0.01, 0.0); /* 2 cm: about 4 px, the ball 11 px */
-    expect_flag(&s, 0.1, 3, STREAK_FLAG_SHORT, -1);
+    expect_flag(&s, 0.1, 3, BS_FLAG_SHORT, -1);
     scene_free(&s);
 }
 
@@ -139,11 +139,11 @@ Test(streak_flags, clipped_and_leaves_frame)
     scene s;
     flag_scene(&s);
     ball_line(&s, 3, 0.0, 0.20, 0.0, 0.1, 0.45, 0.0);
-    expect_flag(&s, 0.1, 3, STREAK_FLAG_CLIPPED, STREAK_PASS);
+    expect_flag(&s, 0.1, 3, BS_FLAG_CLIPPED, BS_VERDICT_PASS);
     scene_free(&s);
     flag_scene(&s);
     ball_line(&s, 3, 0.0, 0.36, 0.0, 0.1, 0.70, 0.0); /* starts on the edge (at x = 0.37 m) */
-    expect_flag(&s, 0.1, 3, STREAK_FLAG_LEAVES_FRAME, STREAK_INCONCLUSIVE);
+    expect_flag(&s, 0.1, 3, BS_FLAG_LEAVES_FRAME, BS_VERDICT_INCONCLUSIVE);
     scene_free(&s);
 }
 
@@ -153,7 +153,7 @@ Test(streak_flags, curved)
     flag_scene(&s);
     double t[3] = {0, 0.05, 0.1}, x[3] = {-0.12, 0.0, 0.12}, y[3] = {-0.05, 0.05, -0.05};
     synth_add_ball(&s, 3, 3, t, x, y);
-    expect_flag(&s, 0.1, 3, STREAK_FLAG_CURVED, STREAK_INCONCLUSIVE);
+    expect_flag(&s, 0.1, 3, BS_FLAG_CURVED, BS_VERDICT_INCONCLUSIVE);
     scene_free(&s);
 }
 
@@ -165,7 +165,7 @@ Test(streak_flags, occluded)
     flag_scene(&s);
     ball_rest(&s, 3, 0.0, 0.0);
     ball_line(&s, 5, 0.0, -0.08, 0.065, 0.1, 0.08, 0.065);
-    expect_flag(&s, 0.1, 5, STREAK_FLAG_OCCLUDED, STREAK_INCONCLUSIVE);
+    expect_flag(&s, 0.1, 5, BS_FLAG_OCCLUDED, BS_VERDICT_INCONCLUSIVE);
     scene_free(&s);
 }
 
@@ -181,8 +181,8 @@ Test(streak_flags, saturated)
     /* a moving ball covers a pixel for a fifth of the exposure at most: 6x takes it above 1 */
     for (int k = 0; k < img.width * img.height; k++) c[k] *= 6.0f;
     streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_SATURATED, "%s", ball(r, 3)->reason);
-    cr_assert_eq(ball(r, 3)->verdict, STREAK_INCONCLUSIVE, "%s", ball(r, 3)->reason);
+    cr_assert(ball(r, 3)->flags & BS_FLAG_SATURATED, "%s", ball(r, 3)->reason);
+    cr_assert_eq(ball(r, 3)->verdict, BS_VERDICT_INCONCLUSIVE, "%s", ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -202,8 +202,8 @@ Test(streak_flags, fragmented_and_mass_mismatch)
     for (int j = 0; j < H; j++)
         for (int i = W / 2 - 3; i < W / 2 + 3; i++) c[j * W + i] = 0.0f;
     streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_FRAGMENTED, "%s", ball(r, 3)->reason);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_MASS_MISMATCH, "%s", ball(r, 3)->reason);
+    cr_assert(ball(r, 3)->flags & BS_FLAG_FRAGMENTED, "%s", ball(r, 3)->reason);
+    cr_assert(ball(r, 3)->flags & BS_FLAG_MASS_MISMATCH, "%s", ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     /* 10 % less coverage everywhere: one piece, but too little mass */
@@ -211,8 +211,8 @@ Test(streak_flags, fragmented_and_mass_mismatch)
     c = channel(&img, 3);
     for (int k = 0; k < W * H; k++) c[k] *= 0.9f;
     r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_MASS_MISMATCH, "%s", ball(r, 3)->reason);
-    cr_assert(!(ball(r, 3)->flags & STREAK_FLAG_FRAGMENTED), "%s", ball(r, 3)->reason);
+    cr_assert(ball(r, 3)->flags & BS_FLAG_MASS_MISMATCH, "%s", ball(r, 3)->reason);
+    cr_assert(!(ball(r, 3)->flags & BS_FLAG_FRAGMENTED), "%s", ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -230,12 +230,12 @@ Test(streak_flags, axis_mismatch)
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
     streak_report *r = analyse(&claimed, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_AXIS_MISMATCH, "%s", ball(r, 3)->reason);
-    cr_assert_neq(ball(r, 3)->verdict, STREAK_PASS, "%s", ball(r, 3)->reason);
+    cr_assert(ball(r, 3)->flags & BS_FLAG_AXIS_MISMATCH, "%s", ball(r, 3)->reason);
+    cr_assert_neq(ball(r, 3)->verdict, BS_VERDICT_PASS, "%s", ball(r, 3)->reason);
     free(r);
     /* the same image against its own trajectory: no axis mismatch */
     r = analyse(&s, &img, 0.1);
-    cr_assert(!(ball(r, 3)->flags & STREAK_FLAG_AXIS_MISMATCH), "%s", ball(r, 3)->reason);
+    cr_assert(!(ball(r, 3)->flags & BS_FLAG_AXIS_MISMATCH), "%s", ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
     scene_free(&claimed);
@@ -254,9 +254,9 @@ Test(streak_flags, not_found_without_any_coverage_is_nothing_verified)
     image_io_image img;
     cr_assert_eq(image_io_alloc(&img, 160, 120, 0, NULL, 0), 0);
     streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_NOT_FOUND, "%s", ball(r, 3)->reason);
-    cr_assert_eq(ball(r, 3)->verdict, STREAK_INCONCLUSIVE, "%s", ball(r, 3)->reason);
-    cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED, "5: %s; 6: %s", ball(r, 5)->reason,
+    cr_assert(ball(r, 3)->flags & BS_FLAG_NOT_FOUND, "%s", ball(r, 3)->reason);
+    cr_assert_eq(ball(r, 3)->verdict, BS_VERDICT_INCONCLUSIVE, "%s", ball(r, 3)->reason);
+    cr_assert_eq(streak_report_status(r), BS_STREAK_NOTHING_VERIFIED, "5: %s; 6: %s", ball(r, 5)->reason,
                  ball(r, 6)->reason);
     free(r);
     image_io_free(&img);
@@ -278,11 +278,11 @@ Test(streak_flags, not_found_in_the_frame_fails)
     memset(channel(&img, 4), 0, sizeof(float) * 160 * 120);
     streak_report *r = analyse(&s, &img, 0.1);
     for (int n = 3; n <= 4; n++) {
-        cr_assert_eq(ball(r, n)->verdict, STREAK_FAIL, "ball %d: %s", n, ball(r, n)->reason);
-        cr_assert(ball(r, n)->flags & STREAK_FLAG_NOT_FOUND, "ball %d: %s", n, ball(r, n)->reason);
+        cr_assert_eq(ball(r, n)->verdict, BS_VERDICT_FAIL, "ball %d: %s", n, ball(r, n)->reason);
+        cr_assert(ball(r, n)->flags & BS_FLAG_NOT_FOUND, "ball %d: %s", n, ball(r, n)->reason);
     }
-    cr_assert_eq(ball(r, 5)->verdict, STREAK_PASS, "%s", ball(r, 5)->reason);
-    cr_assert_eq(streak_report_status(r), STREAK_STATUS_FAIL);
+    cr_assert_eq(ball(r, 5)->verdict, BS_VERDICT_PASS, "%s", ball(r, 5)->reason);
+    cr_assert_eq(streak_report_status(r), BS_STREAK_FAILED);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -301,8 +301,8 @@ Test(streak_flags, missing_channel_among_others_fails)
     image_io_image img;
     synth_coverage(&drawn, 0.0, 0.1, 6, 3, &img);
     streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert_eq(ball(r, 3)->verdict, STREAK_FAIL, "%s", ball(r, 3)->reason);
-    cr_assert(ball(r, 3)->flags & STREAK_FLAG_NOT_FOUND, "%s", ball(r, 3)->reason);
+    cr_assert_eq(ball(r, 3)->verdict, BS_VERDICT_FAIL, "%s", ball(r, 3)->reason);
+    cr_assert(ball(r, 3)->flags & BS_FLAG_NOT_FOUND, "%s", ball(r, 3)->reason);
     cr_assert(strstr(ball(r, 3)->reason, "cov.3"), "%s", ball(r, 3)->reason);
     free(r);
     image_io_free(&img);
@@ -325,13 +325,13 @@ Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
     memset(channel(&img, 5), 0, sizeof(float) * 160 * 120);
     memset(channel(&img, 7), 0, sizeof(float) * 160 * 120);
     streak_report *r = analyse(&s, &img, 0.1);
-    cr_assert(ball(r, 5)->flags & STREAK_FLAG_OCCLUDED, "%s", ball(r, 5)->reason);
+    cr_assert(ball(r, 5)->flags & BS_FLAG_OCCLUDED, "%s", ball(r, 5)->reason);
     for (int n = 5; n <= 7; n++) {
-        cr_assert_eq(ball(r, n)->verdict, STREAK_INCONCLUSIVE, "ball %d: %s", n, ball(r, n)->reason);
-        cr_assert(n == 6 || (ball(r, n)->flags & STREAK_FLAG_NOT_FOUND), "ball %d: %s", n, ball(r, n)->reason);
+        cr_assert_eq(ball(r, n)->verdict, BS_VERDICT_INCONCLUSIVE, "ball %d: %s", n, ball(r, n)->reason);
+        cr_assert(n == 6 || (ball(r, n)->flags & BS_FLAG_NOT_FOUND), "ball %d: %s", n, ball(r, n)->reason);
     }
-    cr_assert(ball(r, 6)->flags & STREAK_FLAG_LEAVES_FRAME, "%s", ball(r, 6)->reason);
-    cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED);
+    cr_assert(ball(r, 6)->flags & BS_FLAG_LEAVES_FRAME, "%s", ball(r, 6)->reason);
+    cr_assert_eq(streak_report_status(r), BS_STREAK_NOTHING_VERIFIED);
     free(r);
     image_io_free(&img);
     scene_free(&s);
@@ -342,12 +342,12 @@ Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
  * shutter stated 3 % long), so every method is off by about a pixel; the measurement does not
  * depend on the tolerance, so with each method's error e and sigma s the tolerance can be put
  * just below and just above max(e - 3 s): below, the ball must fail; above, it must not. */
-static bool fails_at(const streak_result *b, double tol)
+static bool fails_at(const bs_streak_ball *b, double tol)
 {
-    const streak_method *ms[3] = {&b->crossings, &b->moments, &b->profile};
+    const bs_streak_method *ms[3] = {&b->crossings, &b->moments, &b->profile};
     bool fail = false;
     for (int q = 0; q < 3; q++)
-        if (ms[q]->applicable) fail |= ms[q]->error > tol + 3.0 * (ms[q]->sigma > 0 ? ms[q]->sigma : tol);
+        if (ms[q]->applicable) fail |= ms[q]->error_px > tol + 3.0 * (ms[q]->uncertainty_px > 0 ? ms[q]->uncertainty_px : tol);
     return fail;
 }
 
@@ -359,20 +359,20 @@ Test(streak_flags, fail_rule_is_tolerance_plus_three_sigma)
     image_io_image img;
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
     streak_report *r = analyse(&s, &img, 0.103);
-    const streak_result *b0 = ball(r, 3);
-    const streak_method *ms[3] = {&b0->crossings, &b0->moments, &b0->profile};
+    const bs_streak_ball *b0 = ball(r, 3);
+    const bs_streak_method *ms[3] = {&b0->crossings, &b0->moments, &b0->profile};
     double edge = -1.0, smin = INFINITY;
     for (int q = 0; q < 3; q++)
-        if (ms[q]->applicable && ms[q]->sigma > 0) {
-            edge = fmax(edge, ms[q]->error - 3.0 * ms[q]->sigma);
-            smin = fmin(smin, ms[q]->sigma);
+        if (ms[q]->applicable && ms[q]->uncertainty_px > 0) {
+            edge = fmax(edge, ms[q]->error_px - 3.0 * ms[q]->uncertainty_px);
+            smin = fmin(smin, ms[q]->uncertainty_px);
         }
     cr_assert_gt(edge, 0.1, "the shifted prediction must put some method past 3 sigma (edge %g px)", edge);
     const double below = edge - 0.25 * smin, above = edge + 0.25 * smin;
     cr_assert(fails_at(b0, below) && !fails_at(b0, above), "the rule of the docs, on the measured numbers");
     /* at the tolerance just below the edge no method is 30 sigma off: a rule of 30 sigma passes it */
     for (int q = 0; q < 3; q++)
-        if (ms[q]->applicable && ms[q]->sigma > 0) cr_assert_lt(ms[q]->error, below + 30.0 * ms[q]->sigma);
+        if (ms[q]->applicable && ms[q]->uncertainty_px > 0) cr_assert_lt(ms[q]->error_px, below + 30.0 * ms[q]->uncertainty_px);
     const double tols[2] = {below, above};
     for (int k = 0; k < 2; k++) {
         streak_options o = streak_default_options();
@@ -382,11 +382,11 @@ Test(streak_flags, fail_rule_is_tolerance_plus_three_sigma)
         streak_report *rk = malloc(sizeof *rk);
         char err[256];
         cr_assert_eq(streak_analyse(&s, &img, &o, rk, err, sizeof err), 0, "%s", err);
-        const streak_result *b = ball(rk, 3);
+        const bs_streak_ball *b = ball(rk, 3);
         if (k == 0)
-            cr_expect_eq(b->verdict, STREAK_FAIL, "tolerance %g px: %s", tols[k], b->reason);
+            cr_expect_eq(b->verdict, BS_VERDICT_FAIL, "tolerance %g px: %s", tols[k], b->reason);
         else
-            cr_expect_neq(b->verdict, STREAK_FAIL, "tolerance %g px: %s", tols[k], b->reason);
+            cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "tolerance %g px: %s", tols[k], b->reason);
         free(rk);
     }
     free(r);

@@ -146,12 +146,12 @@ void close_fixture(fixture *f)
     std::free(f->dir);
 }
 
-const streak_result &result(const streak_report *r, int number)
+const bs_streak_ball &result(const streak_report *r, int number)
 {
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == number) return r->balls[i];
+    for (int i = 0; i < r->pub.nballs; i++)
+        if (r->pub.balls[i].ball == number) return r->pub.balls[i];
     cr_assert_fail("ball %d not in the report", number);
-    return r->balls[0];
+    return r->pub.balls[0];
 }
 
 } // namespace
@@ -187,14 +187,14 @@ Test(streak_outputs, json_fields_match_the_prediction_and_the_analysis)
         /* expected: the prediction, to the last digit JSON keeps */
         const nlohmann::json &e = b["expected"];
         for (int d = 0; d < 2; d++) {
-            cr_assert_float_eq(e["start_px"][(size_t)d].get<double>(), p->geom.start[d], 1e-9, "ball %d", number);
-            cr_assert_float_eq(e["end_px"][(size_t)d].get<double>(), p->geom.end[d], 1e-9, "ball %d", number);
-            cr_assert_float_eq(e["centroid_px"][(size_t)d].get<double>(), p->geom.centroid[d], 1e-9, "ball %d", number);
+            cr_assert_float_eq(e["start_px"][(size_t)d].get<double>(), p->geom.start_px[d], 1e-9, "ball %d", number);
+            cr_assert_float_eq(e["end_px"][(size_t)d].get<double>(), p->geom.end_px[d], 1e-9, "ball %d", number);
+            cr_assert_float_eq(e["centroid_px"][(size_t)d].get<double>(), p->geom.centroid_px[d], 1e-9, "ball %d", number);
         }
-        cr_assert_float_eq(e["length_px"].get<double>(), p->geom.length, 1e-9, "ball %d", number);
-        cr_assert_float_eq(e["area_px2"].get<double>(), p->geom.area, 1e-9 * p->geom.area, "ball %d", number);
+        cr_assert_float_eq(e["length_px"].get<double>(), p->geom.length_px, 1e-9, "ball %d", number);
+        cr_assert_float_eq(e["area_px2"].get<double>(), p->geom.area_px2, 1e-9 * p->geom.area_px2, "ball %d", number);
         /* the analysis as reported */
-        const streak_result &r = result(f.rep, number);
+        const bs_streak_ball &r = result(f.rep, number);
         cr_assert_eq(b["verdict"].get<std::string>(), streak_verdict_name(r.verdict), "ball %d", number);
         cr_assert_eq(b["reason"].get<std::string>(), std::string(r.reason), "ball %d", number);
         cr_assert_eq(b["method"].get<std::string>(), std::string(r.method), "ball %d", number);
@@ -236,7 +236,7 @@ Test(streak_outputs, csv_is_rfc_4180)
     open_fixture(&f);
     /* a reason with a comma, double quotes and a line break must survive as one field */
     const char *nasty = "off by \"2\" px, see\nthe \"overlay\"";
-    std::snprintf(f.rep->balls[1].reason, sizeof f.rep->balls[1].reason, "%s", nasty);
+    std::snprintf(f.rep->pub.balls[1].reason, sizeof f.rep->pub.balls[1].reason, "%s", nasty);
     const std::string path = std::string(f.dir) + "/r.csv";
     char err[256];
     cr_assert_eq(streak_write_csv(path.c_str(), f.rep, err, sizeof err), 0, "%s", err);
@@ -251,14 +251,14 @@ Test(streak_outputs, csv_is_rfc_4180)
     for (size_t k = 1; k < rows.size(); k++) {
         const std::vector<std::string> &row = rows[k];
         cr_assert_eq(row.size(), 18u, "row %zu has %zu fields", k, row.size());
-        const streak_result &r = f.rep->balls[k - 1];
+        const bs_streak_ball &r = f.rep->pub.balls[k - 1];
         cr_assert_eq(std::atoi(row[0].c_str()), r.ball);
         cr_assert_eq(row[1], streak_verdict_name(r.verdict));
         cr_assert_eq(row[16], std::string(r.reason));
         cr_assert_float_eq(std::atof(row[17].c_str()), r.visible_fraction, 5e-5);
         /* expected start x and length, to the 4 decimals written */
-        cr_assert_float_eq(std::atof(row[5].c_str()), r.expected.start[0], 5e-5);
-        cr_assert_float_eq(std::atof(row[9].c_str()), r.expected.length, 5e-5);
+        cr_assert_float_eq(std::atof(row[5].c_str()), r.expected.start_px[0], 5e-5);
+        cr_assert_float_eq(std::atof(row[9].c_str()), r.expected.length_px, 5e-5);
     }
     cr_assert_eq(rows[2][16], std::string(nasty));
     close_fixture(&f);
@@ -294,10 +294,10 @@ Test(streak_outputs, overlay_draws_where_the_prediction_says)
     };
     auto cyan = [](float r, float g, float b) { return r < 140 && g > 150 && b > 200; };
     auto green = [](float r, float g, float b) { return g > 180 && r < 170 && b < 170; };
-    const streak_result &b2 = result(f.rep, 2);
-    const double mx = b2.expected.start[0] + b2.expected.end[0], my = b2.expected.start[1] + b2.expected.end[1];
+    const bs_streak_ball &b2 = result(f.rep, 2);
+    const double mx = b2.expected.start_px[0] + b2.expected.end_px[0], my = b2.expected.start_px[1] + b2.expected.end_px[1];
     cr_assert(near(mx, my, cyan), "no predicted path at the middle of the streak (%g, %g)", mx, my);
-    cr_assert(near(2 * b2.measured.end[0], 2 * b2.measured.end[1], green), "no green mark at the measured end");
+    cr_assert(near(2 * b2.measured.end_px[0], 2 * b2.measured.end_px[1], green), "no green mark at the measured end");
     cr_assert(!near(mx, my - 60, cyan), "cyan where nothing is predicted");
     image_io_free(&o);
     close_fixture(&f);

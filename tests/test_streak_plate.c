@@ -76,10 +76,10 @@ static void read_image(const char *path, image_io_image *img)
     cr_assert_eq(image_io_read(path, img, err, sizeof err), 0, "%s", err);
 }
 
-static const streak_result *find(const streak_report *r, int ball)
+static const bs_streak_ball *find(const streak_report *r, int ball)
 {
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == ball) return &r->balls[i];
+    for (int i = 0; i < r->pub.nballs; i++)
+        if (r->pub.balls[i].ball == ball) return &r->pub.balls[i];
     cr_assert_fail("ball %d not in the report", ball);
     return NULL;
 }
@@ -215,29 +215,29 @@ Test(streak_plate, streak_inside_the_frame_png_and_exr)
         cr_assert(camera_project(&cam, v3(0.15, -0.1, SCENE_BALL_RADIUS), &en[0], &en[1]));
         double len = hypot(en[0] - st[0], en[1] - st[1]);
 
-        const streak_result *b1 = find(r, 1);
-        cr_assert(b1->from_plate, "%s", ext);
+        const bs_streak_ball *b1 = find(r, 1);
+        cr_assert(streak_from_plate(b1), "%s", ext);
         cr_assert_str_eq(b1->method, "plate_profile", "%s: %s", ext, b1->reason);
         cr_assert(b1->profile.applicable, "%s: %s", ext, b1->reason);
-        const double sg = b1->sigma_px;
-        cr_assert_float_eq(b1->expected.length, len, 1e-6);
-        cr_assert_float_eq(b1->measured.length, len, 3.0 * sg, "%s: length %g vs %g +- %g", ext, b1->measured.length,
+        const double sg = b1->uncertainty_px;
+        cr_assert_float_eq(b1->expected.length_px, len, 1e-6);
+        cr_assert_float_eq(b1->measured.length_px, len, 3.0 * sg, "%s: length %g vs %g +- %g", ext, b1->measured.length_px,
                            len, sg);
-        cr_assert_leq(hypot(b1->measured.start[0] - st[0], b1->measured.start[1] - st[1]), 3.0 * sg, "%s", ext);
-        cr_assert_leq(hypot(b1->measured.end[0] - en[0], b1->measured.end[1] - en[1]), 3.0 * sg, "%s", ext);
+        cr_assert_leq(hypot(b1->measured.start_px[0] - st[0], b1->measured.start_px[1] - st[1]), 3.0 * sg, "%s", ext);
+        cr_assert_leq(hypot(b1->measured.end_px[0] - en[0], b1->measured.end_px[1] - en[1]), 3.0 * sg, "%s", ext);
         /* the systematic part alone: 0.03 of the ball's diameter (about 14 px here) */
         cr_assert_geq(sg, 0.03 * 13.0, "%s: sigma %g lacks the systematic term", ext, sg);
-        cr_assert_eq(b1->verdict, STREAK_INCONCLUSIVE, "%s: %s", ext, b1->reason);
+        cr_assert_eq(b1->verdict, BS_VERDICT_INCONCLUSIVE, "%s: %s", ext, b1->reason);
         /* resting balls are in the plate: nothing to measure, never a verdict */
-        cr_assert_eq(find(r, 2)->verdict, STREAK_INCONCLUSIVE);
-        cr_assert(find(r, 2)->flags & STREAK_FLAG_AT_REST);
-        cr_assert_eq(find(r, 3)->verdict, STREAK_INCONCLUSIVE);
-        cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED);
+        cr_assert_eq(find(r, 2)->verdict, BS_VERDICT_INCONCLUSIVE);
+        cr_assert(find(r, 2)->flags & BS_FLAG_AT_REST);
+        cr_assert_eq(find(r, 3)->verdict, BS_VERDICT_INCONCLUSIVE);
+        cr_assert_eq(streak_report_status(r), BS_STREAK_NOTHING_VERIFIED);
 
         /* at a tolerance the method reaches, it passes */
         o.tolerance = 2.0;
         cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-        cr_assert_eq(find(r, 1)->verdict, STREAK_PASS, "%s: %s", ext, find(r, 1)->reason);
+        cr_assert_eq(find(r, 1)->verdict, BS_VERDICT_PASS, "%s: %s", ext, find(r, 1)->reason);
         free(r);
         image_io_free(&img);
         image_io_free(&plate);
@@ -257,7 +257,7 @@ Test(streak_plate, streak_inside_the_frame_png_and_exr)
         o.plate = &plate;
         streak_report *r = malloc(sizeof *r);
         cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-        cr_assert(!find(r, 1)->from_plate);
+        cr_assert(!streak_from_plate(find(r, 1)));
         cr_assert_str_neq(find(r, 1)->method, "plate_profile");
         free(r);
         image_io_free(&img);
@@ -405,17 +405,17 @@ Test(streak_plate, a_ball_predicted_at_rest_but_moving_fails)
 
     /* through the plate */
     streak_report *r = analyse_with(&s, &img, &plate, 0.2);
-    const streak_result *b = find(r, 1);
-    cr_assert_eq(b->verdict, STREAK_FAIL, "%s", b->reason);
-    cr_assert(b->flags & STREAK_FLAG_AT_REST);
+    const bs_streak_ball *b = find(r, 1);
+    cr_assert_eq(b->verdict, BS_VERDICT_FAIL, "%s", b->reason);
+    cr_assert(b->flags & BS_FLAG_AT_REST);
     cr_assert(strstr(b->reason, "predicted at rest"), "%s", b->reason);
     free(r);
     r = analyse_with(&s, &img, &plate, 0.25);
-    for (int i = 0; i < r->nballs; i++) {
-        b = &r->balls[i];
-        cr_assert_neq(b->verdict, STREAK_FAIL, "ball %d: %s", b->ball, b->reason);
+    for (int i = 0; i < r->pub.nballs; i++) {
+        b = &r->pub.balls[i];
+        cr_assert_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
         if (b->ball >= 2) {
-            cr_assert(b->flags & STREAK_FLAG_AT_REST, "ball %d: %s", b->ball, b->reason);
+            cr_assert(b->flags & BS_FLAG_AT_REST, "ball %d: %s", b->ball, b->reason);
             cr_assert(strstr(b->reason, "agree over its silhouette"), "ball %d: %s", b->ball, b->reason);
         }
     }
@@ -423,12 +423,12 @@ Test(streak_plate, a_ball_predicted_at_rest_but_moving_fails)
     /* on the coverage path */
     r = analyse_with(&s, &cov, NULL, 0.2);
     b = find(r, 1);
-    cr_assert_eq(b->verdict, STREAK_FAIL, "%s", b->reason);
+    cr_assert_eq(b->verdict, BS_VERDICT_FAIL, "%s", b->reason);
     cr_assert(strstr(b->reason, "predicted at rest"), "%s", b->reason);
     free(r);
     r = analyse_with(&s, &cov, NULL, 0.25);
-    for (int i = 0; i < r->nballs; i++)
-        cr_assert_neq(r->balls[i].verdict, STREAK_FAIL, "ball %d: %s", r->balls[i].ball, r->balls[i].reason);
+    for (int i = 0; i < r->pub.nballs; i++)
+        cr_assert_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
     free(r);
     image_io_free(&img);
     image_io_free(&plate);

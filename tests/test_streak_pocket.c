@@ -111,10 +111,10 @@ static streak_report *render_and_analyse(pocket_case *c, double open, double shu
     return r;
 }
 
-static const streak_result *ball0(const streak_report *r)
+static const bs_streak_ball *ball0(const streak_report *r)
 {
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == 0) return &r->balls[i];
+    for (int i = 0; i < r->pub.nballs; i++)
+        if (r->pub.balls[i].ball == 0) return &r->pub.balls[i];
     cr_assert_fail("ball 0 not in the report");
     return NULL;
 }
@@ -131,20 +131,20 @@ Test(streak_pocket, a_ball_lying_in_a_pocket_is_hidden)
         pocket_open(&c, presets[q]);
         double cov;
         streak_report *r = render_and_analyse(&c, 1.0, 1.0 / 30, &cov);
-        const streak_result *b = ball0(r);
-        cr_assert_eq(b->verdict, STREAK_HIDDEN, "%s: %s %s", presets[q], streak_verdict_name(b->verdict), b->reason);
-        cr_assert(b->flags & STREAK_FLAG_BELOW_SLATE, "%s: %s", presets[q], b->reason);
-        cr_assert(!(b->flags & STREAK_FLAG_NOT_FOUND), "%s: %s", presets[q], b->reason);
+        const bs_streak_ball *b = ball0(r);
+        cr_assert_eq(b->verdict, BS_VERDICT_HIDDEN, "%s: %s %s", presets[q], streak_verdict_name(b->verdict), b->reason);
+        cr_assert(b->flags & BS_FLAG_BELOW_SLATE, "%s: %s", presets[q], b->reason);
+        cr_assert(!(b->flags & BS_FLAG_NOT_FOUND), "%s: %s", presets[q], b->reason);
         cr_assert(strstr(b->reason, "hidden: below the slate"), "%s", b->reason);
-        cr_assert_neq(streak_report_status(r), STREAK_STATUS_FAIL);
+        cr_assert_neq(streak_report_status(r), BS_STREAK_FAILED);
         /* the predicted part seen through the hole against the renderer's coverage of the ball:
          * the renderer also stops rays at the rails' walls under the slate, which the prediction
          * does not model, so the image may show less (never more) than predicted */
-        const double pred = b->visible_fraction * b->expected.area;
+        const double pred = b->visible_fraction * b->expected.area_px2;
         cr_log_info("%s: visible fraction %.3f, predicted %.2f px^2 seen, image %.2f px^2", presets[q],
                     b->visible_fraction, pred, cov);
         cr_assert(b->visible_fraction >= 0.0 && b->visible_fraction <= 1.0);
-        cr_assert_leq(cov, pred + 0.1 * b->expected.area + 1.0, "%s: image %.2f px^2, predicted %.2f", presets[q], cov,
+        cr_assert_leq(cov, pred + 0.1 * b->expected.area_px2 + 1.0, "%s: image %.2f px^2, predicted %.2f", presets[q], cov,
                       pred);
         if (q == 0) cr_assert_gt(b->visible_fraction, 0.3, "overhead: seen through the hole");
         if (q == 1) cr_assert_lt(cov, 1.0, "broadcast: the rail hides it");
@@ -171,18 +171,18 @@ Test(streak_pocket, a_ball_dropping_into_a_pocket_never_fails)
         for (int k = 0; k < 5; k++) {
             double cov;
             streak_report *r = render_and_analyse(&c, opens[k], 1.0 / 30, &cov);
-            const streak_result *b = ball0(r);
+            const bs_streak_ball *b = ball0(r);
             cr_log_info("%s open %g: %s, visible %.2f: %s", presets[q], opens[k], streak_verdict_name(b->verdict),
                         b->visible_fraction, b->reason);
-            cr_assert_neq(b->verdict, STREAK_FAIL, "%s open %g: %s", presets[q], opens[k], b->reason);
-            cr_assert(!(b->flags & STREAK_FLAG_NOT_FOUND), "%s open %g: %s", presets[q], opens[k], b->reason);
-            if (b->verdict == STREAK_HIDDEN) hidden++;
-            else if (b->flags & STREAK_FLAG_BELOW_SLATE) {
+            cr_assert_neq(b->verdict, BS_VERDICT_FAIL, "%s open %g: %s", presets[q], opens[k], b->reason);
+            cr_assert(!(b->flags & BS_FLAG_NOT_FOUND), "%s open %g: %s", presets[q], opens[k], b->reason);
+            if (b->verdict == BS_VERDICT_HIDDEN) hidden++;
+            else if (b->flags & BS_FLAG_BELOW_SLATE) {
                 partly++;
                 /* start and end refer to the part wholly above the slate, which ends before the
                  * shutter closes */
-                cr_assert_lt(b->t1, opens[k] + 1.0 / 30 - 1e-6, "%s open %g: interval ends at %g", presets[q], opens[k],
-                             b->t1);
+                cr_assert_lt(b->interval_s[1], opens[k] + 1.0 / 30 - 1e-6, "%s open %g: interval ends at %g", presets[q], opens[k],
+                             b->interval_s[1]);
             }
             free(r);
         }

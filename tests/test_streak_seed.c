@@ -59,10 +59,10 @@ static streak_report *analyse(const scene *s, const image_io_image *img, double 
     return r;
 }
 
-static const streak_result *find(const streak_report *r, int ball)
+static const bs_streak_ball *find(const streak_report *r, int ball)
 {
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == ball) return &r->balls[i];
+    for (int i = 0; i < r->pub.nballs; i++)
+        if (r->pub.balls[i].ball == ball) return &r->pub.balls[i];
     cr_assert_fail("ball %d not in the report", ball);
     return NULL;
 }
@@ -77,40 +77,40 @@ static const streak_result *find(const streak_report *r, int ball)
 static void check_common(const streak_report *r)
 {
     int measured = 0, passed = 0, nmoving = 0;
-    for (int i = 0; i < r->nballs; i++) {
-        const streak_result *b = &r->balls[i];
-        cr_assert_neq(b->verdict, STREAK_FAIL, "ball %d: %s", b->ball, b->reason);
-        const int moving = !(b->flags & STREAK_FLAG_AT_REST);
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i];
+        cr_assert_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
+        const int moving = !(b->flags & BS_FLAG_AT_REST);
         nmoving += moving;
         if (moving && strcmp(b->method, "none") != 0) {
             measured++;
-            cr_assert(isfinite(b->error_px) && isfinite(b->sigma_px) && b->sigma_px > 0, "ball %d: %s", b->ball,
+            cr_assert(isfinite(b->error_px) && isfinite(b->uncertainty_px) && b->uncertainty_px > 0, "ball %d: %s", b->ball,
                       b->reason);
-            cr_assert_leq(b->error_px, 4.0 * b->sigma_px, "ball %d: error %.3f px beyond 4 sigma (%.3f px): %s", b->ball,
-                          b->error_px, b->sigma_px, b->reason);
-            cr_assert_leq(b->error_px, 0.5 + 3.0 * b->sigma_px, "ball %d: %s", b->ball, b->reason);
-            cr_assert_float_eq(b->measured.length, b->expected.length, 0.5 + 3.0 * b->sigma_px, "ball %d", b->ball);
+            cr_assert_leq(b->error_px, 4.0 * b->uncertainty_px, "ball %d: error %.3f px beyond 4 sigma (%.3f px): %s", b->ball,
+                          b->error_px, b->uncertainty_px, b->reason);
+            cr_assert_leq(b->error_px, 0.5 + 3.0 * b->uncertainty_px, "ball %d: %s", b->ball, b->reason);
+            cr_assert_float_eq(b->measured.length_px, b->expected.length_px, 0.5 + 3.0 * b->uncertainty_px, "ball %d", b->ball);
         }
-        if (b->verdict == STREAK_PASS) {
+        if (b->verdict == BS_VERDICT_PASS) {
             passed++;
             cr_assert_leq(b->error_px, 0.5, "ball %d: %s", b->ball, b->reason);
-            cr_assert_leq(3.0 * b->sigma_px, 0.5, "ball %d: %s", b->ball, b->reason);
-            cr_assert_float_eq(b->measured.length, b->expected.length, 0.5, "ball %d", b->ball);
+            cr_assert_leq(3.0 * b->uncertainty_px, 0.5, "ball %d: %s", b->ball, b->reason);
+            cr_assert_float_eq(b->measured.length_px, b->expected.length_px, 0.5, "ball %d", b->ball);
         }
         if (b->ball >= 2) {
-            cr_assert_eq(b->verdict, STREAK_INCONCLUSIVE, "ball %d: %s", b->ball, b->reason);
-            cr_assert(b->flags & STREAK_FLAG_AT_REST, "ball %d: %s", b->ball, b->reason);
+            cr_assert_eq(b->verdict, BS_VERDICT_INCONCLUSIVE, "ball %d: %s", b->ball, b->reason);
+            cr_assert(b->flags & BS_FLAG_AT_REST, "ball %d: %s", b->ball, b->reason);
             cr_assert_lt(b->error_px, 0.05, "ball %d position: %s", b->ball, b->reason);
         }
     }
     cr_assert_eq(measured, nmoving, "every moving ball measured");
     cr_assert_geq(nmoving, 1);
-    cr_assert_eq(streak_report_status(r), passed ? STREAK_STATUS_VERIFIED : STREAK_STATUS_NOTHING_VERIFIED);
+    cr_assert_eq(streak_report_status(r), passed ? BS_STREAK_VERIFIED : BS_STREAK_NOTHING_VERIFIED);
 }
 
-static void expect(const streak_report *r, int ball, streak_verdict v, unsigned flag)
+static void expect(const streak_report *r, int ball, bs_verdict v, unsigned flag)
 {
-    const streak_result *b = find(r, ball);
+    const bs_streak_ball *b = find(r, ball);
     cr_assert_eq(b->verdict, v, "ball %d: %s %s", ball, streak_verdict_name(b->verdict), b->reason);
     if (flag) cr_assert(b->flags & flag, "ball %d: flag %s missing: %s", ball, streak_flag_name(flag), b->reason);
 }
@@ -120,9 +120,9 @@ static void expect(const streak_report *r, int ball, streak_verdict v, unsigned 
  * the geometric flag, and no fail (check_common: a pass must also be within 0.5 px). */
 static void expect_clipped(const streak_report *r, int ball)
 {
-    const streak_result *b = find(r, ball);
-    cr_assert(b->flags & STREAK_FLAG_LEAVES_FRAME, "ball %d: flag leaves_frame missing: %s", ball, b->reason);
-    cr_assert_neq(b->verdict, STREAK_FAIL, "ball %d: %s", ball, b->reason);
+    const bs_streak_ball *b = find(r, ball);
+    cr_assert(b->flags & BS_FLAG_LEAVES_FRAME, "ball %d: flag leaves_frame missing: %s", ball, b->reason);
+    cr_assert_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", ball, b->reason);
 }
 
 typedef struct {
@@ -164,8 +164,8 @@ Test(streak_seed, shutter_0_1)
     seed_open(&c, 0.1);
     streak_report *r = analyse(&c.s, &c.img, 0.1);
     check_common(r);
-    expect(r, 0, STREAK_PASS, STREAK_FLAG_CLIPPED);
-    expect(r, 1, STREAK_INCONCLUSIVE, STREAK_FLAG_AT_REST);
+    expect(r, 0, BS_VERDICT_PASS, BS_FLAG_CLIPPED);
+    expect(r, 1, BS_VERDICT_INCONCLUSIVE, BS_FLAG_AT_REST);
     free(r);
     seed_close(&c);
 }
@@ -179,7 +179,7 @@ Test(streak_seed, shutter_0_25)
     streak_report *r = analyse(&c.s, &c.img, 0.25);
     check_common(r);
     expect_clipped(r, 0);
-    expect(r, 1, STREAK_PASS, STREAK_FLAG_PARTLY_AT_REST);
+    expect(r, 1, BS_VERDICT_PASS, BS_FLAG_PARTLY_AT_REST);
     cr_assert(strstr(find(r, 0)->reason, "enters the image"), "%s", find(r, 0)->reason);
     free(r);
     seed_close(&c);
@@ -194,12 +194,12 @@ Test(streak_seed, shutter_0_5_and_the_verifier_fails)
     streak_report *r = analyse(&c.s, &c.img, 0.5);
     check_common(r);
     expect_clipped(r, 0);
-    expect(r, 1, STREAK_PASS, STREAK_FLAG_PARTLY_AT_REST);
+    expect(r, 1, BS_VERDICT_PASS, BS_FLAG_PARTLY_AT_REST);
     free(r);
 
     r = analyse(&c.s, &c.img, 0.25);
     cr_assert_eq(streak_report_status(r), 1);
-    expect(r, 1, STREAK_FAIL, 0);
+    expect(r, 1, BS_VERDICT_FAIL, 0);
     free(r);
 
     /* the scene's own keys as a trajectory pass; the 1 ball's end key moved fails */
@@ -285,11 +285,11 @@ Test(streak_seed, trajectory_with_a_turn_and_a_ball_leaving_the_frame)
     image_io_image img;
     cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
     streak_report *r = analyse(&s, &img, 0.1);
-    expect(r, 0, STREAK_INCONCLUSIVE, STREAK_FLAG_CURVED);
+    expect(r, 0, BS_VERDICT_INCONCLUSIVE, BS_FLAG_CURVED);
     cr_assert(strstr(find(r, 0)->reason, "curved"), "%s", find(r, 0)->reason);
-    expect(r, 1, STREAK_INCONCLUSIVE, STREAK_FLAG_LEAVES_FRAME); /* never wholly inside: geometric */
+    expect(r, 1, BS_VERDICT_INCONCLUSIVE, BS_FLAG_LEAVES_FRAME); /* never wholly inside: geometric */
     cr_assert(strstr(find(r, 1)->reason, "leaves_frame"), "%s", find(r, 1)->reason);
-    expect(r, 2, STREAK_PASS, 0);
+    expect(r, 2, BS_VERDICT_PASS, 0);
     cr_assert_eq(streak_report_status(r), 0);
     free(r);
 

@@ -85,8 +85,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static streak_report rep;
     if (streak_analyse(&s, &img, &opt, &rep, err, sizeof err) == 0) {
         for (int i = 0; i < rep.nballs; i++)
-            if (rep.balls[i].verdict != STREAK_PASS && rep.balls[i].verdict != STREAK_FAIL &&
-                rep.balls[i].verdict != STREAK_INCONCLUSIVE)
+            if (rep.balls[i].verdict != BS_VERDICT_PASS && rep.balls[i].verdict != BS_VERDICT_FAIL &&
+                rep.balls[i].verdict != BS_VERDICT_INCONCLUSIVE)
                 abort();
         (void)streak_report_status(&rep);
     }

@@ -396,14 +396,11 @@ static void study_keyframes(const char *dir, int render)
 
 typedef struct {
     const char *name;
-    render_sampler kind;
+    bs_sampler kind;
 } sampler_def;
 
-static const sampler_def samplers[] = {
-    {"stratified", RENDER_SAMPLER_STRATIFIED},
-    {"sobol", RENDER_SAMPLER_SOBOL},
-    {"joint", RENDER_SAMPLER_JOINT},
-};
+#define SAMPLER_DEF_(c, n, name) {name, c},
+static const sampler_def samplers[] = {RENDER_SAMPLERS(SAMPLER_DEF_)};
 #define NSAMPLERS ((int)(sizeof samplers / sizeof samplers[0]))
 
 static void study_render(const char *dir)

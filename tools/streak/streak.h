@@ -20,6 +20,7 @@
 
 #include <stddef.h>
 
+#include "breakshot/breakshot.h"
 #include "image_io.h"
 
 #ifdef __cplusplus
@@ -60,54 +61,71 @@ typedef struct {
  * tolerance 0.5 px, 1024 samples, no plate. */
 streak_options streak_default_options(void);
 
-/* Hidden: the ball is below the slate (in a pocket) for the whole exposure, so the geometry says
- * there is nothing to see of it, or too little to measure; never a fail, never "not found". */
-typedef enum { STREAK_PASS = 0, STREAK_FAIL = 1, STREAK_INCONCLUSIVE = 2, STREAK_HIDDEN = 3 } streak_verdict;
-
-/* Flags: why a result is what it is. The first group makes a verdict inconclusive whatever
- * the measurement says (the measurement cannot be trusted); the second only turns a pass into
- * "inconclusive" (the measurement is sound but there is too little streak to verify), while a
- * clear mismatch still fails. */
-enum {
-    STREAK_FLAG_OCCLUDED = 1u << 0,     /* another ball covers part of the streak */
-    STREAK_FLAG_CURVED = 1u << 1,       /* centre path bends within the exposure */
-    STREAK_FLAG_LEAVES_FRAME = 1u << 2, /* too little of the path inside the image */
-    STREAK_FLAG_SATURATED = 1u << 3,    /* clipped pixel values where coverage is estimated */
-    STREAK_FLAG_NOT_FOUND = 1u << 4,    /* no coverage for this ball in the image */
-    STREAK_FLAG_SHORT = 1u << 8,        /* path shorter than the ball's diameter */
-    STREAK_FLAG_AT_REST = 1u << 9,      /* ball does not move during the exposure */
-    /* informational */
-    STREAK_FLAG_PARTLY_AT_REST = 1u << 16, /* at rest for part of the exposure */
-    STREAK_FLAG_CLIPPED = 1u << 17,        /* streak touches the image border */
-    STREAK_FLAG_FRAGMENTED = 1u << 18,     /* coverage in more than one connected component */
-    STREAK_FLAG_MASS_MISMATCH = 1u << 19,  /* summed coverage differs from the silhouette area */
-    STREAK_FLAG_AXIS_MISMATCH = 1u << 20,  /* measured axis differs from the predicted one */
-    STREAK_FLAG_BELOW_SLATE = 1u << 21     /* (partly) below the slate, in a pocket, for part of
-                                              the exposure: measured on the rest */
-};
+/* The verdicts (bs_verdict; BS_VERDICT_HIDDEN: the ball is below the slate, in a pocket, for the
+ * whole exposure, so the geometry says there is nothing to see of it, or too little to measure;
+ * never a fail, never "not found"), the flag bits (BS_FLAG_*), the run's status
+ * (bs_streak_status) and the report itself (bs_streak_report, below) are the public header's:
+ * the analyser fills the type the library hands out. Their names are these tables,
+ * X(constant, its number in breakshot.h, name); streak_measure.cpp makes the name functions of
+ * them and pins every number with a static assertion.
+ *
+ * Flags say why a result is what it is. The first group (STREAK_FLAGS_UNRELIABLE) makes a verdict
+ * inconclusive whatever the measurement says (the measurement cannot be trusted); the second
+ * (STREAK_FLAGS_WEAK) only turns a pass into "inconclusive" (the measurement is sound but there
+ * is too little streak to verify), while a clear mismatch still fails; the rest inform. */
+#define STREAK_VERDICTS(X)                        \
+    X(BS_VERDICT_PASS, 0, "pass")                 \
+    X(BS_VERDICT_FAIL, 1, "fail")                 \
+    X(BS_VERDICT_INCONCLUSIVE, 2, "inconclusive") \
+    X(BS_VERDICT_HIDDEN, 3, "hidden")
+#define STREAK_STATUSES(X)                                \
+    X(BS_STREAK_VERIFIED, 0, "verified")                  \
+    X(BS_STREAK_FAILED, 1, "fail")                        \
+    X(BS_STREAK_NOTHING_VERIFIED, 3, "nothing_verified")
+/* occluded: another ball covers part of the streak; curved: the centre path bends within the
+ * exposure; leaves_frame: too little of the path inside the image; saturated: clipped pixel
+ * values where coverage is estimated; not_found: no coverage for this ball in the image;
+ * shorter_than_ball: path shorter than the ball's diameter; at_rest: the ball does not move
+ * during the exposure; partly_at_rest: at rest for part of it; clipped: the streak touches the
+ * image border; fragmented: coverage in more than one connected component; mass_mismatch: the
+ * summed coverage differs from the silhouette area; axis_mismatch: the measured axis differs from
+ * the predicted one; below_slate: (partly) below the slate, in a pocket, for part of the
+ * exposure, measured on the rest. */
+#define STREAK_FLAGS(X)                                   \
+    X(BS_FLAG_OCCLUDED, 1u << 0, "occluded")              \
+    X(BS_FLAG_CURVED, 1u << 1, "curved")                  \
+    X(BS_FLAG_LEAVES_FRAME, 1u << 2, "leaves_frame")      \
+    X(BS_FLAG_SATURATED, 1u << 3, "saturated")            \
+    X(BS_FLAG_NOT_FOUND, 1u << 4, "not_found")            \
+    X(BS_FLAG_SHORT, 1u << 8, "shorter_than_ball")        \
+    X(BS_FLAG_AT_REST, 1u << 9, "at_rest")                \
+    X(BS_FLAG_PARTLY_AT_REST, 1u << 16, "partly_at_rest") \
+    X(BS_FLAG_CLIPPED, 1u << 17, "clipped")               \
+    X(BS_FLAG_FRAGMENTED, 1u << 18, "fragmented")         \
+    X(BS_FLAG_MASS_MISMATCH, 1u << 19, "mass_mismatch")   \
+    X(BS_FLAG_AXIS_MISMATCH, 1u << 20, "axis_mismatch")   \
+    X(BS_FLAG_BELOW_SLATE, 1u << 21, "below_slate")
 #define STREAK_FLAGS_UNRELIABLE 0xffu
 #define STREAK_FLAGS_WEAK 0xff00u
 
 /* Name of one flag bit ("occluded", "curved", ...), or NULL. */
 const char *streak_flag_name(unsigned bit);
-const char *streak_verdict_name(streak_verdict v);
+/* Name of a verdict; "inconclusive" for a number that is none. */
+const char *streak_verdict_name(bs_verdict v);
 
-/* Where the ball's centre was and how its coverage is spread. */
-typedef struct {
-    double start[2], end[2]; /* px, centre at shutter open / close (clipped: see t0, t1) */
-    double length;           /* px, centre path length between start and end */
-    double area;             /* px^2, time-averaged silhouette area = sum of coverage */
-    double centroid[2];      /* px, coverage-weighted centroid */
-    double cov[3];           /* px^2, coverage-weighted covariance xx, xy, yy */
-    double bbox[4];          /* px, x0, y0, x1, y1 of everything the ball covers */
-} streak_geom;
+/* The geometry of a streak is bs_streak_geom (the centre at the start and end of interval_s, px,
+ * clipped: see interval_s; the centre path length; the time-averaged silhouette area = sum of
+ * coverage, px^2; the coverage-weighted centroid and covariance xx, xy, yy; the bbox x0, y0, x1,
+ * y1 of everything the ball covers); a measurement by one method is bs_streak_method (its start,
+ * end and length, px; error_px the max of |d start|, |d end|, |d length|; uncertainty_px its 1
+ * sigma when the method can tell, else 0). */
 
 /* Prediction of one ball over the shutter (all from geometry). */
 typedef struct {
     int ball;             /* ball number */
     int nsamples;         /* instants used (midpoints of equal sub-intervals) */
     double t0, t1;        /* s, the part of the shutter the start/end/length refer to */
-    streak_geom geom;     /* moments of the time-averaged coverage, unclipped */
+    bs_streak_geom geom;     /* moments of the time-averaged coverage, unclipped */
     double diameter;      /* px, mean silhouette extent along the path axis */
     double axis[2];       /* unit direction start -> end (or the silhouette's, at rest) */
     double moving_fraction; /* of the exposure time during which the centre moves */
@@ -143,48 +161,32 @@ int streak_predict(const scene *s, int index, const streak_options *opt, streak_
 int streak_silhouette(const camera_model *cam, const double p[3], double r, double m[2], double q[3],
                       double *area);
 
-/* A measurement by one method. */
-typedef struct {
-    int applicable;
-    double start[2], end[2], length; /* px */
-    double error;                    /* px, max of |d start|, |d end|, |d length| */
-    double sigma;                    /* px, 1-sigma uncertainty when the method can tell (else 0) */
-} streak_method;
+/* One ball's result is bs_streak_ball: method "crossings", "moments", "profile" (the most precise
+ * that applies), "plate_profile" (measured against a clean plate), "position" (at rest) or
+ * "none"; signal "plate" when measured on the image minus the clean plate (no cov.N channel: the
+ * `profile` slot then holds the plate_profile fit), else "coverage"; error_px and uncertainty_px
+ * that method's (the failing method's on a fail); reason the verdict's in words; interval_s the
+ * part of the shutter start and end refer to; visible_fraction of the time-averaged silhouette
+ * predicted not hidden by the slate (1 unless the ball drops into or lies in a pocket). */
+void streak_set_method(bs_streak_ball *r, const char *method); /* one of the names above */
+int streak_from_plate(const bs_streak_ball *r);                /* signal is "plate" */
 
+/* The shear of a streak, which the public report does not carry (the JSON's "shear"): the slope
+ * of its per-row centroid against the row (per-column, for a mostly vertical path), px per px,
+ * predicted and measured; `fit` holds its error and uncertainty in px at the ball's edge (slope
+ * difference x half the diameter). A rolling shutter shears a ball moving at v px/s by
+ * v readout / H per row. */
 typedef struct {
-    int ball;
-    streak_geom expected, measured;
-    const char *method;  /* "crossings", "moments", "profile" (the most precise that applies),
-                            "plate_profile" (measured against a clean plate), "position" (at
-                            rest) or "none" */
-    int from_plate;      /* measured on the image minus the clean plate (no cov.N channel);
-                            the `profile` slot then holds the plate_profile fit */
-    double error_px;     /* px, that method's error (the failing method's on a fail) */
-    double sigma_px;     /* px, its 1-sigma uncertainty */
-    streak_verdict verdict;
-    unsigned flags;
-    char reason[160];    /* human-readable reason for the verdict */
-    streak_method crossings, moments, profile;
-    double axis[2];      /* measured axis (unit) */
-    double cross_pos[2][2]; /* px, the two 50%-of-plateau crossings (when applicable) */
-    double t0, t1;       /* s, interval the start/end refer to */
-    double visible_fraction; /* of the time-averaged silhouette, predicted not hidden by the slate
-                                (1 unless the ball drops into or lies in a pocket) */
-    /* The shear of the streak: the slope of its per-row centroid against the row (per-column,
-     * for a mostly vertical path), px per px, predicted and measured; `shear` holds its error
-     * and sigma in px at the ball's edge (slope difference x half the diameter). A rolling
-     * shutter shears a ball moving at v px/s by v readout / H per row. */
-    double shear_expected, shear_measured;
-    streak_method shear;
-} streak_result;
+    double expected, measured;
+    bs_streak_method fit;
+} streak_ball_shear;
 
+/* The analyser's report: the public one as the library returns it (width, height, shutter_open_s,
+ * shutter_s, tolerance_px, the camera model the prediction used: shutter_curve, readout_s; the
+ * balls; status, failed and summary once streak_analyse is done), and each ball's shear. */
 typedef struct {
-    int nballs;
-    streak_result balls[STREAK_MAX_BALLS];
-    int width, height;
-    double open, shutter, tolerance;
-    shutter_kind curve;  /* the camera model the prediction used */
-    double readout;      /* s */
+    bs_streak_report pub;
+    streak_ball_shear shear[STREAK_MAX_BALLS]; /* parallel to pub.balls */
 } streak_report;
 
 /* Measure every ball of scene s in img and verify it (against opt->plate for the balls img has
@@ -193,15 +195,10 @@ typedef struct {
 int streak_analyse(const scene *s, const image_io_image *img, const streak_options *opt,
                    streak_report *rep, char *err, size_t errlen);
 
-/* The run's outcome, also breakshot-streak's exit status. "Nothing verified" is not "verified":
- * a run in which no moving streak passes (every ball inconclusive or at rest) has a status of its
- * own. */
-enum {
-    STREAK_STATUS_VERIFIED = 0,         /* no fail, and at least one moving streak passes */
-    STREAK_STATUS_FAIL = 1,             /* some ball fails */
-    STREAK_STATUS_NOTHING_VERIFIED = 3  /* no fail, but no moving streak is conclusive */
-};
-int streak_report_status(const streak_report *rep);
+/* The run's outcome, also breakshot-streak's exit status (bs_streak_status). "Nothing verified"
+ * is not "verified": a run in which no moving streak passes (every ball inconclusive or at rest)
+ * has a status of its own. */
+bs_streak_status streak_report_status(const streak_report *rep);
 /* Name of a status: "verified", "fail", "nothing_verified". */
 const char *streak_status_name(int status);
 /* The summary line of a report ("2 pass, 0 fail, 1 inconclusive, 13 at rest: verified"), into

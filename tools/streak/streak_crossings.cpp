@@ -127,13 +127,13 @@ void ellipse_at(const scene *s, const scene_ball *b, double t, double m[2], doub
 void crossings_method(const scene *s, const scene_ball *ball, const streak_prediction &p, const cv::Mat &alpha,
                       const cv::Rect &roi, const double ax[2], const double cm[2], const double cp[2],
                       const fit_out &fit, bool from_plate, unsigned flags, const streak_options *opt,
-                      streak_result *r)
+                      bs_streak_ball *r)
 {
     const double nx[2] = {-ax[1], ax[0]};
     const double ra = 0.5 * p.diameter;
     /* (a box shutter of a global-shutter camera only: the 50% crossings are the ends there) */
-    bool cross_ok = !from_plate && !p.partial && !(flags & STREAK_FLAG_PARTLY_AT_REST) &&
-                    p.geom.length > p.diameter + 2.0 && p.speed_ratio < 1.30 && opt->curve.kind == SHUTTER_BOX &&
+    bool cross_ok = !from_plate && !p.partial && !(flags & BS_FLAG_PARTLY_AT_REST) &&
+                    p.geom.length_px > p.diameter + 2.0 && p.speed_ratio < 1.30 && opt->curve.kind == BS_SHUTTER_BOX &&
                     !(opt->rolling.readout > 0.0);
     profile pr;
     if (cross_ok) pr = make_profile(alpha, cm, ax, roi);
@@ -148,7 +148,7 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
         double hg = mid[mid.size() / 2];
         double us = crossing(pr, 0.5 * hg, (long)first - 1, +1);
         double ue = crossing(pr, 0.5 * hg, (long)last + 1, -1);
-        double plen = p.geom.length - p.diameter; /* plateau length */
+        double plen = p.geom.length_px - p.diameter; /* plateau length */
         double wwin = std::clamp(plen / 3.0, 1.0, 8.0);
         double hs = hg, he = hg;
         for (int it = 0; it < 2 && std::isfinite(us) && std::isfinite(ue); it++) {
@@ -164,21 +164,21 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
             ellipse_at(s, ball, p.t1, m1, c1);
             double off0 = (c0[0] - m0[0]) * ax[0] + (c0[1] - m0[1]) * ax[1];
             double off1 = (c1[0] - m1[0]) * ax[0] + (c1[1] - m1[1]) * ax[1];
-            double n0 = (p.geom.start[0] - cp[0]) * nx[0] + (p.geom.start[1] - cp[1]) * nx[1];
-            double n1 = (p.geom.end[0] - cp[0]) * nx[0] + (p.geom.end[1] - cp[1]) * nx[1];
+            double n0 = (p.geom.start_px[0] - cp[0]) * nx[0] + (p.geom.start_px[1] - cp[1]) * nx[1];
+            double n1 = (p.geom.end_px[0] - cp[0]) * nx[0] + (p.geom.end_px[1] - cp[1]) * nx[1];
             double st[2], en[2];
             for (int d = 0; d < 2; d++) {
                 st[d] = cm[d] + (us + off0) * ax[d] + n0 * nx[d];
                 en[d] = cm[d] + (ue + off1) * ax[d] + n1 * nx[d];
-                r->cross_pos[0][d] = cm[d] + us * ax[d] + n0 * nx[d];
-                r->cross_pos[1][d] = cm[d] + ue * ax[d] + n1 * nx[d];
+                r->crossing_px[0][d] = cm[d] + us * ax[d] + n0 * nx[d];
+                r->crossing_px[1][d] = cm[d] + ue * ax[d] + n1 * nx[d];
             }
             set_method(&r->crossings, st, en, std::hypot(en[0] - st[0], en[1] - st[1]), p.geom);
             if (fit.ok) {
                 /* a crossing moves by the noise of the coverage there over the slope of
                  * the profile: both from the fit's columns around it */
                 double s2[2];
-                const double *cr[2] = {r->cross_pos[0], r->cross_pos[1]};
+                const double *cr[2] = {r->crossing_px[0], r->crossing_px[1]};
                 for (int ee = 0; ee < 2; ee++) {
                     long ic = (long)std::floor(cr[ee][fit.d]) - fit.i0;
                     double rr = 0, sl = 0;
@@ -194,7 +194,7 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
                     double sp = nr ? rr / nr : 0.0, slope = nr ? sl / nr * std::fabs(ax[fit.d]) : 0.0;
                     s2[ee] = slope > 0 ? sp / (slope * slope) : 1e6;
                 }
-                r->crossings.sigma = SIGMA_SCALE * std::sqrt(std::max({s2[0], s2[1], s2[0] + s2[1]}));
+                r->crossings.uncertainty_px = SIGMA_SCALE * std::sqrt(std::max({s2[0], s2[1], s2[0] + s2[1]}));
             }
         }
     }

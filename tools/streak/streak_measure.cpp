@@ -90,78 +90,85 @@ double path_length_px(const streak_prediction &p)
 
 namespace streak_internal {
 
-void set_method(streak_method *m, const double st[2], const double en[2], double len,
-                const streak_geom &e)
+void set_method(bs_streak_method *m, const double st[2], const double en[2], double len,
+                const bs_streak_geom &e)
 {
     m->applicable = 1;
-    m->start[0] = st[0];
-    m->start[1] = st[1];
-    m->end[0] = en[0];
-    m->end[1] = en[1];
-    m->length = len;
-    double ds = std::hypot(st[0] - e.start[0], st[1] - e.start[1]);
-    double de = std::hypot(en[0] - e.end[0], en[1] - e.end[1]);
-    m->error = std::max({ds, de, std::fabs(len - e.length)});
+    m->start_px[0] = st[0];
+    m->start_px[1] = st[1];
+    m->end_px[0] = en[0];
+    m->end_px[1] = en[1];
+    m->length_px = len;
+    double ds = std::hypot(st[0] - e.start_px[0], st[1] - e.start_px[1]);
+    double de = std::hypot(en[0] - e.end_px[0], en[1] - e.end_px[1]);
+    m->error_px = std::max({ds, de, std::fabs(len - e.length_px)});
 }
 
 } // namespace streak_internal
 
 
+/* The public numbering, pinned: each constant has the number (the bit) its table gives it. */
+#define STREAK_PIN_(c, n, name) static_assert((c) == (n), #c " is numbered " #n " (include/breakshot/breakshot.h)");
+STREAK_VERDICTS(STREAK_PIN_)
+STREAK_STATUSES(STREAK_PIN_)
+STREAK_FLAGS(STREAK_PIN_)
+static_assert((STREAK_FLAGS_UNRELIABLE & STREAK_FLAGS_WEAK) == 0, "a flag is of one group");
+
 extern "C" const char *streak_flag_name(unsigned bit)
 {
-    switch (bit) {
-    case STREAK_FLAG_OCCLUDED: return "occluded";
-    case STREAK_FLAG_CURVED: return "curved";
-    case STREAK_FLAG_LEAVES_FRAME: return "leaves_frame";
-    case STREAK_FLAG_SATURATED: return "saturated";
-    case STREAK_FLAG_NOT_FOUND: return "not_found";
-    case STREAK_FLAG_SHORT: return "shorter_than_ball";
-    case STREAK_FLAG_AT_REST: return "at_rest";
-    case STREAK_FLAG_PARTLY_AT_REST: return "partly_at_rest";
-    case STREAK_FLAG_CLIPPED: return "clipped";
-    case STREAK_FLAG_FRAGMENTED: return "fragmented";
-    case STREAK_FLAG_MASS_MISMATCH: return "mass_mismatch";
-    case STREAK_FLAG_AXIS_MISMATCH: return "axis_mismatch";
-    case STREAK_FLAG_BELOW_SLATE: return "below_slate";
-    default: return nullptr;
-    }
+    const long key = (long)bit;
+#define STREAK_NAME_(c, n, name) \
+    if (key == (long)(n)) return name;
+    STREAK_FLAGS(STREAK_NAME_)
+    return nullptr;
 }
 
-extern "C" const char *streak_verdict_name(streak_verdict v)
+extern "C" const char *streak_verdict_name(bs_verdict v)
 {
-    return v == STREAK_PASS ? "pass" : v == STREAK_FAIL ? "fail" : v == STREAK_HIDDEN ? "hidden" : "inconclusive";
+    const long key = (long)v;
+    STREAK_VERDICTS(STREAK_NAME_)
+    return "inconclusive";
 }
 
-extern "C" int streak_report_status(const streak_report *rep)
+extern "C" bs_streak_status streak_report_status(const streak_report *rep)
 {
     bool verified = false;
-    for (int i = 0; i < rep->nballs; i++) {
-        if (rep->balls[i].verdict == STREAK_FAIL) return STREAK_STATUS_FAIL;
+    for (int i = 0; i < rep->pub.nballs; i++) {
+        if (rep->pub.balls[i].verdict == BS_VERDICT_FAIL) return BS_STREAK_FAILED;
         /* a pass is only ever given to a moving streak (a ball at rest is inconclusive) */
-        if (rep->balls[i].verdict == STREAK_PASS && !(rep->balls[i].flags & STREAK_FLAG_AT_REST)) verified = true;
+        if (rep->pub.balls[i].verdict == BS_VERDICT_PASS && !(rep->pub.balls[i].flags & BS_FLAG_AT_REST)) verified = true;
     }
-    return verified ? STREAK_STATUS_VERIFIED : STREAK_STATUS_NOTHING_VERIFIED;
+    return verified ? BS_STREAK_VERIFIED : BS_STREAK_NOTHING_VERIFIED;
 }
 
 extern "C" const char *streak_status_name(int status)
 {
-    return status == STREAK_STATUS_VERIFIED ? "verified" : status == STREAK_STATUS_FAIL ? "fail" : "nothing_verified";
+    const long key = (long)status;
+    STREAK_STATUSES(STREAK_NAME_)
+    return "nothing_verified";
 }
+
+extern "C" void streak_set_method(bs_streak_ball *r, const char *method)
+{
+    snprintf(r->method, sizeof r->method, "%s", method);
+}
+
+extern "C" int streak_from_plate(const bs_streak_ball *r) { return !strcmp(r->signal, "plate"); }
 
 extern "C" void streak_report_summary(const streak_report *rep, char *buf, size_t n)
 {
     int npass = 0, nfail = 0, ninc = 0, nrest = 0, nhid = 0;
-    for (int i = 0; i < rep->nballs; i++) {
-        const streak_result &r = rep->balls[i];
-        if (r.verdict == STREAK_FAIL) nfail++;
-        else if (r.verdict == STREAK_HIDDEN) nhid++;
-        else if (r.flags & STREAK_FLAG_AT_REST) nrest++;
-        else if (r.verdict == STREAK_PASS) npass++;
+    for (int i = 0; i < rep->pub.nballs; i++) {
+        const bs_streak_ball &r = rep->pub.balls[i];
+        if (r.verdict == BS_VERDICT_FAIL) nfail++;
+        else if (r.verdict == BS_VERDICT_HIDDEN) nhid++;
+        else if (r.flags & BS_FLAG_AT_REST) nrest++;
+        else if (r.verdict == BS_VERDICT_PASS) npass++;
         else ninc++;
     }
     const int st = streak_report_status(rep);
-    const char *what = st == STREAK_STATUS_VERIFIED ? "verified: every conclusive streak within tolerance"
-                       : st == STREAK_STATUS_FAIL   ? "FAIL: some ball does not match the trajectory"
+    const char *what = st == BS_STREAK_VERIFIED ? "verified: every conclusive streak within tolerance"
+                       : st == BS_STREAK_FAILED   ? "FAIL: some ball does not match the trajectory"
                                                     : "nothing verified: no moving streak is conclusive";
     /* "N hidden" (balls in a pocket all exposure) only when there are some */
     char hid[32] = "";
@@ -183,7 +190,8 @@ struct ball_run {
     int bi;                       /* the ball's index in the scene */
     const scene_ball *ball;
     const streak_prediction *p;
-    streak_result *r;
+    bs_streak_ball *r;
+    streak_ball_shear *sh;        /* the shear of it, which the public report does not carry */
     bool at_rest;                 /* the centre does not move during the exposure */
     /* what the steps find out, in the order they do */
     unsigned flags = 0;
@@ -196,7 +204,7 @@ struct ball_run {
 
 /* The verdict: the flags and the reason (printf format) go into the result. */
 template <class... A>
-static void finish(streak_result *r, streak_verdict v, unsigned fl, const char *fmt, A... args)
+static void finish(bs_streak_ball *r, bs_verdict v, unsigned fl, const char *fmt, A... args)
 {
     r->flags = fl;
     r->verdict = v;
@@ -204,13 +212,14 @@ static void finish(streak_result *r, streak_verdict v, unsigned fl, const char *
 }
 
 /* What the result holds before anything is measured: the prediction, no method, no error. */
-static void result_begin(streak_result *r, const scene_ball *ball, const streak_prediction &p)
+static void result_begin(bs_streak_ball *r, const scene_ball *ball, const streak_prediction &p)
 {
     r->ball = ball->number;
     r->expected = p.geom;
-    r->t0 = p.t0;
-    r->t1 = p.t1;
-    r->method = "none";
+    r->interval_s[0] = p.t0;
+    r->interval_s[1] = p.t1;
+    streak_set_method(r, "none");
+    snprintf(r->signal, sizeof r->signal, "coverage");
     r->error_px = NAN;
     r->visible_fraction = p.visible_fraction;
 }
@@ -223,16 +232,16 @@ static unsigned prediction_flags(const streak_prediction &p)
 {
     unsigned flags = 0;
     const bool at_rest = p.moving_fraction <= 0.0;
-    if (at_rest) flags |= STREAK_FLAG_AT_REST;
-    else if (p.moving_fraction < 1.0 - 1e-9) flags |= STREAK_FLAG_PARTLY_AT_REST;
-    if (p.geom.length < p.diameter && !at_rest) flags |= STREAK_FLAG_SHORT;
-    if (p.max_deviation > 0.25) flags |= STREAK_FLAG_CURVED;
-    if (p.nbelow > 0) flags |= STREAK_FLAG_BELOW_SLATE;
+    if (at_rest) flags |= BS_FLAG_AT_REST;
+    else if (p.moving_fraction < 1.0 - 1e-9) flags |= BS_FLAG_PARTLY_AT_REST;
+    if (p.geom.length_px < p.diameter && !at_rest) flags |= BS_FLAG_SHORT;
+    if (p.max_deviation > 0.25) flags |= BS_FLAG_CURVED;
+    if (p.nbelow > 0) flags |= BS_FLAG_BELOW_SLATE;
     if (p.clipped) {
-        flags |= STREAK_FLAG_CLIPPED;
+        flags |= BS_FLAG_CLIPPED;
         /* nothing left to measure: the ball is never wholly inside, or it is but does not
          * move while it is */
-        if (p.t1 <= p.t0 || (!at_rest && !(p.geom.length > 0.0))) flags |= STREAK_FLAG_LEAVES_FRAME;
+        if (p.t1 <= p.t0 || (!at_rest && !(p.geom.length_px > 0.0))) flags |= BS_FLAG_LEAVES_FRAME;
     }
     return flags;
 }
@@ -289,7 +298,7 @@ static bool occluded_by(const streak_prediction &p, const streak_prediction &o)
  * reasons quote it). */
 static bool must_be_found(ball_run &b, bool by_plate)
 {
-    if (b.flags & STREAK_FLAG_OCCLUDED) return false;
+    if (b.flags & BS_FLAG_OCCLUDED) return false;
     if (!(b.path > CONTRACT_MIN_PATH_PX) && !(b.at_rest && !by_plate)) return false;
     if (b.visible < 0.0)
         b.visible = cv::sum(b.opt->plate && !b.ps->in_plate[(size_t)b.bi]
@@ -304,7 +313,7 @@ static void coverage_alpha(ball_run &b, const float *cov, cv::Mat &alpha)
 {
     alpha = cv::Mat(b.img->height, b.img->width, CV_32F, const_cast<float *>(cov)).clone();
     cv::max(alpha, 0.0, alpha);
-    if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) b.flags |= STREAK_FLAG_SATURATED;
+    if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) b.flags |= BS_FLAG_SATURATED;
 }
 
 /* The clean-plate path's signal (streak_plate.cpp). A ball at rest all exposure is in the plate
@@ -316,28 +325,28 @@ static bool plate_alpha(ball_run &b, cv::Mat &alpha)
     if (b.ps->in_plate[(size_t)b.bi]) {
         /* at rest all exposure: the plate holds it too, there is no streak to measure; but the
          * plate must then hold it where the image has it (plate_rest_check) */
-        const unsigned fl = b.flags | STREAK_FLAG_AT_REST;
-        b.r->method = "position";
+        const unsigned fl = b.flags | BS_FLAG_AT_REST;
+        streak_set_method(b.r, "position");
         plate_rest_out rc;
         if (!b.p->clipped && !(b.flags & STREAK_FLAGS_UNRELIABLE))
             rc = plate_rest_check(*b.ps, *b.p, b.s->nballs, b.img, b.opt->plate);
         if (rc.ncore < 4) {
-            b.r->method = "none";
-            finish(b.r, STREAK_INCONCLUSIVE, fl,
+            streak_set_method(b.r, "none");
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, fl,
                    "at_rest all exposure: in the plate too, and too little of it clear of the moving balls to "
                    "check its place (no %s channel)", b.chan);
         } else if (b.ps->differ_frac > PLATE_REST_NOISE_FRAC) {
-            finish(b.r, STREAK_INCONCLUSIVE, fl,
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, fl,
                    "at_rest all exposure; its place not checked: image and plate differ at %.0f %% of the pixels "
                    "where nothing moves (a plate of another seed?)",
                    100.0 * b.ps->differ_frac);
         } else if (rc.differ_frac > PLATE_REST_FAIL_FRAC) {
             b.r->error_px = NAN;
-            finish(b.r, STREAK_FAIL, fl,
+            finish(b.r, BS_VERDICT_FAIL, fl,
                    "predicted at rest, but image and clean plate differ over %.0f %% of its silhouette: the plate lacks "
                    "it, so it moves within the exposure", 100.0 * rc.differ_frac);
         } else {
-            finish(b.r, STREAK_INCONCLUSIVE, fl,
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, fl,
                    "at_rest for the whole exposure: no streak; image and plate agree over its silhouette (%.0f %% of "
                    "%d px differ): it rests there", 100.0 * rc.differ_frac, rc.ncore);
         }
@@ -348,7 +357,7 @@ static bool plate_alpha(ball_run &b, cv::Mat &alpha)
         bool any = false;
         const double chi2 = plate_found_chi2(*b.ps, b.bi, &any);
         if (any && chi2 < PLATE_FOUND_CHI2) {
-            finish(b.r, STREAK_FAIL, b.flags | STREAK_FLAG_NOT_FOUND,
+            finish(b.r, BS_VERDICT_FAIL, b.flags | BS_FLAG_NOT_FOUND,
                    "not_found: ball %d is predicted in the frame (%.0f px^2, moving %.1f px); image - plate "
                    "is only noise there (chi^2 %.1f < %.0f)",
                    b.ball->number, b.visible, b.path, chi2, PLATE_FOUND_CHI2);
@@ -367,16 +376,16 @@ static bool ball_signal(ball_run &b, bool any_coverage, cv::Mat &alpha)
     const float *cov = image_io_find_channel(b.img, b.chan);
     if (!cov && !b.opt->plate) {
         if (any_coverage && must_be_found(b, false))
-            finish(b.r, STREAK_FAIL, b.flags | STREAK_FLAG_NOT_FOUND,
+            finish(b.r, BS_VERDICT_FAIL, b.flags | BS_FLAG_NOT_FOUND,
                    "not_found: the image has coverage channels but no %s, and the trajectory puts ball %d in the "
                    "frame (%.0f px^2 of it, moving %.1f px)", b.chan, b.ball->number, b.visible, b.path);
         else
-            finish(b.r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_NOT_FOUND,
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, b.flags | BS_FLAG_NOT_FOUND,
                    "not_found: the image has no %s channel (render with --aov coverage, or give --plate)", b.chan);
         return false;
     }
     b.from_plate = !cov;
-    b.r->from_plate = b.from_plate;
+    if (b.from_plate) snprintf(b.r->signal, sizeof b.r->signal, "plate");
     if (b.from_plate) return plate_alpha(b, alpha);
     coverage_alpha(b, cov, alpha);
     return true;
@@ -402,22 +411,22 @@ static bool find_signal(ball_run &b, const cv::Mat &alpha, cv::Rect &roi)
     int significant = 0;
     for (int c = 1; c < ncomp; c++)
         if (cmass[(size_t)c] >= std::max(1.0, 0.01 * total)) significant++;
-    if (significant > 1 && !b.from_plate) b.flags |= STREAK_FLAG_FRAGMENTED;
+    if (significant > 1 && !b.from_plate) b.flags |= BS_FLAG_FRAGMENTED;
     if (total <= 0.0) {
         const int n = b.ball->number;
         if (must_be_found(b, b.from_plate))
-            finish(b.r, STREAK_FAIL, b.flags | STREAK_FLAG_NOT_FOUND,
+            finish(b.r, BS_VERDICT_FAIL, b.flags | BS_FLAG_NOT_FOUND,
                    "not_found: the trajectory puts ball %d in the frame (%.0f px^2 of it, moving %.1f px) but the "
                    "image has %s", n, b.visible, b.path,
                    b.from_plate ? "no difference from the clean plate there" : "no coverage of it");
-        else if (b.flags & STREAK_FLAG_LEAVES_FRAME) /* as predicted: outside the image */
-            finish(b.r, STREAK_INCONCLUSIVE, b.flags, "leaves_frame: ball %d is outside the image during the exposure",
+        else if (b.flags & BS_FLAG_LEAVES_FRAME) /* as predicted: outside the image */
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, b.flags, "leaves_frame: ball %d is outside the image during the exposure",
                    n);
         else if (b.from_plate)
-            finish(b.r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_NOT_FOUND,
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, b.flags | BS_FLAG_NOT_FOUND,
                    "not_found: the image does not differ from the clean plate where ball %d is predicted", n);
         else
-            finish(b.r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_NOT_FOUND, "not_found: no coverage of ball %d in the image",
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, b.flags | BS_FLAG_NOT_FOUND, "not_found: no coverage of ball %d in the image",
                    n);
         return false;
     }
@@ -433,22 +442,22 @@ static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
 {
     const streak_prediction &p = *b.p;
     moments2 mm = image_moments(alpha);
-    streak_geom *g = &b.r->measured;
-    g->area = mm.m0;
-    g->centroid[0] = mm.cx;
-    g->centroid[1] = mm.cy;
-    g->cov[0] = mm.xx - PIXEL_VAR;
-    g->cov[1] = mm.xy;
-    g->cov[2] = mm.yy - PIXEL_VAR;
-    g->bbox[0] = roi.x;
-    g->bbox[1] = roi.y;
-    g->bbox[2] = roi.x + roi.width;
-    g->bbox[3] = roi.y + roi.height;
-    if (!b.from_plate && !p.partial && std::fabs(mm.m0 - p.geom.area) > 0.03 * p.geom.area)
-        b.flags |= STREAK_FLAG_MASS_MISMATCH;
+    bs_streak_geom *g = &b.r->measured;
+    g->area_px2 = mm.m0;
+    g->centroid_px[0] = mm.cx;
+    g->centroid_px[1] = mm.cy;
+    g->cov_px2[0] = mm.xx - PIXEL_VAR;
+    g->cov_px2[1] = mm.xy;
+    g->cov_px2[2] = mm.yy - PIXEL_VAR;
+    g->bbox_px[0] = roi.x;
+    g->bbox_px[1] = roi.y;
+    g->bbox_px[2] = roi.x + roi.width;
+    g->bbox_px[3] = roi.y + roi.height;
+    if (!b.from_plate && !p.partial && std::fabs(mm.m0 - p.geom.area_px2) > 0.03 * p.geom.area_px2)
+        b.flags |= BS_FLAG_MASS_MISMATCH;
     if (b.from_plate) { /* signal units, not pixels of coverage: no area or spread to report */
-        g->area = NAN;
-        g->cov[0] = g->cov[1] = g->cov[2] = NAN;
+        g->area_px2 = NAN;
+        g->cov_px2[0] = g->cov_px2[1] = g->cov_px2[2] = NAN;
     }
 }
 
@@ -460,19 +469,19 @@ static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
 static double measure_axis(ball_run &b, double ax[2])
 {
     const streak_prediction &p = *b.p;
-    const streak_geom *g = &b.r->measured;
+    const bs_streak_geom *g = &b.r->measured;
     const double *pa = p.axis;
     /* axis: principal direction of the measured covariance when elongated */
-    double tr = g->cov[0] + g->cov[2], dt = g->cov[0] * g->cov[2] - g->cov[1] * g->cov[1];
+    double tr = g->cov_px2[0] + g->cov_px2[2], dt = g->cov_px2[0] * g->cov_px2[2] - g->cov_px2[1] * g->cov_px2[1];
     double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - dt));
     double l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
     ax[0] = pa[0];
     ax[1] = pa[1];
     if (!b.at_rest && !b.from_plate && l1 - l2 > 0.5) {
-        double ex = g->cov[1], ey = l1 - g->cov[0];
+        double ex = g->cov_px2[1], ey = l1 - g->cov_px2[0];
         if (std::hypot(ex, ey) < 1e-12) {
-            ex = l1 - g->cov[2];
-            ey = g->cov[1];
+            ex = l1 - g->cov_px2[2];
+            ey = g->cov_px2[1];
         }
         double nrm = std::hypot(ex, ey);
         ex /= nrm;
@@ -481,11 +490,11 @@ static double measure_axis(ball_run &b, double ax[2])
             ex = -ex;
             ey = -ey;
         }
-        if (std::fabs(ex * pa[1] - ey * pa[0]) > std::sin(2.0 * PI / 180.0)) b.flags |= STREAK_FLAG_AXIS_MISMATCH;
+        if (std::fabs(ex * pa[1] - ey * pa[0]) > std::sin(2.0 * PI / 180.0)) b.flags |= BS_FLAG_AXIS_MISMATCH;
         /* the measured axis only where it is well defined (long streak, not clipped);
          * otherwise the predicted one, which a wrong trajectory cannot exploit: the
          * profile along it then simply disagrees */
-        if (!p.partial && p.geom.length > p.diameter) {
+        if (!p.partial && p.geom.length_px > p.diameter) {
             ax[0] = ex;
             ax[1] = ey;
         }
@@ -503,41 +512,41 @@ static double measure_axis(ball_run &b, double ax[2])
 static void rest_verdict(ball_run &b, const double cm[2], const double cp[2], double l1)
 {
     const streak_prediction &p = *b.p;
-    streak_result *r = b.r;
-    streak_geom *g = &r->measured;
+    bs_streak_ball *r = b.r;
+    bs_streak_geom *g = &r->measured;
     const unsigned flags = b.flags;
     const double tol = b.opt->tolerance;
-    r->method = "position";
+    streak_set_method(r, "position");
     if (b.from_plate) {
-        r->method = "none";
-        finish(r, STREAK_INCONCLUSIVE, flags, "at_rest while in the image: no streak; the plate signal gives no "
+        streak_set_method(r, "none");
+        finish(r, BS_VERDICT_INCONCLUSIVE, flags, "at_rest while in the image: no streak; the plate signal gives no "
                "position check (no %s channel)", b.chan);
         return;
     }
     if (p.clipped || (flags & STREAK_FLAGS_UNRELIABLE)) {
-        finish(r, STREAK_INCONCLUSIVE, flags, "at_rest, %s: no streak to measure",
-               flags_text(flags & ~(unsigned)STREAK_FLAG_AT_REST, STREAK_FLAGS_UNRELIABLE | STREAK_FLAG_CLIPPED).c_str());
+        finish(r, BS_VERDICT_INCONCLUSIVE, flags, "at_rest, %s: no streak to measure",
+               flags_text(flags & ~(unsigned)BS_FLAG_AT_REST, STREAK_FLAGS_UNRELIABLE | BS_FLAG_CLIPPED).c_str());
         return;
     }
     double de = std::hypot(cm[0] - cp[0], cm[1] - cp[1]);
     /* equivalent length of the measured excess second moment (a uniform streak) */
-    double tr_p = p.geom.cov[0] + p.geom.cov[2];
-    double dt_p = p.geom.cov[0] * p.geom.cov[2] - p.geom.cov[1] * p.geom.cov[1];
+    double tr_p = p.geom.cov_px2[0] + p.geom.cov_px2[2];
+    double dt_p = p.geom.cov_px2[0] * p.geom.cov_px2[2] - p.geom.cov_px2[1] * p.geom.cov_px2[1];
     double l1_p = 0.5 * tr_p + std::sqrt(std::max(0.0, 0.25 * tr_p * tr_p - dt_p));
     double ex = std::max(0.0, l1 - l1_p);
     double leq = std::sqrt(12.0 * ex);
     for (int d = 0; d < 2; d++) {
-        g->start[d] = g->end[d] = cm[d] + (p.geom.start[d] - cp[d]);
+        g->start_px[d] = g->end_px[d] = cm[d] + (p.geom.start_px[d] - cp[d]);
     }
-    g->length = leq;
+    g->length_px = leq;
     r->error_px = de;
-    r->sigma_px = REST_POSITION_SIGMA;
+    r->uncertainty_px = REST_POSITION_SIGMA;
     if (de > tol + 3.0 * REST_POSITION_SIGMA)
-        finish(r, STREAK_FAIL, flags, "predicted at rest, but its centre is %.2f px off the predicted position", de);
+        finish(r, BS_VERDICT_FAIL, flags, "predicted at rest, but its centre is %.2f px off the predicted position", de);
     else if (leq > REST_MOTION_PX)
-        finish(r, STREAK_FAIL, flags, "predicted at rest, but its coverage is spread like a %.1f px streak", leq);
+        finish(r, BS_VERDICT_FAIL, flags, "predicted at rest, but its coverage is spread like a %.1f px streak", leq);
     else
-        finish(r, STREAK_INCONCLUSIVE, flags, "at_rest for the whole exposure: no streak to measure "
+        finish(r, BS_VERDICT_INCONCLUSIVE, flags, "at_rest for the whole exposure: no streak to measure "
                "(centre within %.2f px of the predicted position)", de);
 }
 
@@ -547,14 +556,14 @@ static void unreliable_verdict(ball_run &b)
 {
     const unsigned flags = b.flags;
     std::string why = flags_text(flags, STREAK_FLAGS_UNRELIABLE);
-    if (flags & STREAK_FLAG_CURVED)
-        finish(b.r, STREAK_INCONCLUSIVE, flags, "%s: the centre path bends %.2f px off its chord within the exposure",
+    if (flags & BS_FLAG_CURVED)
+        finish(b.r, BS_VERDICT_INCONCLUSIVE, flags, "%s: the centre path bends %.2f px off its chord within the exposure",
                why.c_str(), b.p->max_deviation);
-    else if (flags & STREAK_FLAG_LEAVES_FRAME)
-        finish(b.r, STREAK_INCONCLUSIVE, flags, "%s: the ball is never wholly inside the image while it moves",
+    else if (flags & BS_FLAG_LEAVES_FRAME)
+        finish(b.r, BS_VERDICT_INCONCLUSIVE, flags, "%s: the ball is never wholly inside the image while it moves",
                why.c_str());
     else
-        finish(b.r, STREAK_INCONCLUSIVE, flags, "%s", why.c_str());
+        finish(b.r, BS_VERDICT_INCONCLUSIVE, flags, "%s", why.c_str());
 }
 
 /* Every method that applies, on alpha along ax about the fits' origin cm (cp: the predicted
@@ -566,7 +575,7 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
                             const double cm[2], const double cp[2])
 {
     const streak_prediction &p = *b.p;
-    streak_result *r = b.r;
+    bs_streak_ball *r = b.r;
     const bool from_plate = b.from_plate;
 
     /* ---- profile: the predicted time density fitted to the visible coverage ---- */
@@ -587,13 +596,13 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     if (!from_plate && !p.partial) {
         streak_shear_out sh = streak_shear(alpha, p);
         if (sh.ok) {
-            r->shear_expected = sh.expected;
-            r->shear_measured = sh.measured;
-            r->shear.applicable = 1;
-            r->shear.error = std::fabs(sh.measured - sh.expected) * ra;
-            r->shear.sigma = sh.sigma * ra * SIGMA_SCALE;
-            r->shear.start[0] = r->shear.start[1] = r->shear.end[0] = r->shear.end[1] = NAN;
-            r->shear.length = NAN;
+            b.sh->expected = sh.expected;
+            b.sh->measured = sh.measured;
+            b.sh->fit.applicable = 1;
+            b.sh->fit.error_px = std::fabs(sh.measured - sh.expected) * ra;
+            b.sh->fit.uncertainty_px = sh.sigma * ra * SIGMA_SCALE;
+            b.sh->fit.start_px[0] = b.sh->fit.start_px[1] = b.sh->fit.end_px[0] = b.sh->fit.end_px[1] = NAN;
+            b.sh->fit.length_px = NAN;
         }
     }
 }
@@ -601,8 +610,8 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
 /* Which method reports, and which fails the ball if any. */
 namespace {
 struct method_choice {
-    const streak_method *primary = nullptr; /* reports; null: none has a sigma, none fails */
-    const streak_method *fail_m = nullptr;  /* the first off by more than tolerance + 3 sigma */
+    const bs_streak_method *primary = nullptr; /* reports; null: none has a sigma, none fails */
+    const bs_streak_method *fail_m = nullptr;  /* the first off by more than tolerance + 3 sigma */
     const char *fail_name = nullptr;        /* and its name */
 };
 } // namespace
@@ -613,46 +622,46 @@ struct method_choice {
  * length go into the result. */
 static method_choice choose_method(ball_run &b)
 {
-    streak_result *r = b.r;
+    bs_streak_ball *r = b.r;
     const double tol = b.opt->tolerance;
     method_choice ch;
-    const streak_method *&primary = ch.primary;
+    const bs_streak_method *&primary = ch.primary;
     const char *names[3] = {"crossings", "moments", b.from_plate ? "plate_profile" : "profile"};
-    const streak_method *ms[3] = {&r->crossings, &r->moments, &r->profile};
+    const bs_streak_method *ms[3] = {&r->crossings, &r->moments, &r->profile};
     bool any_fail = false;
     for (int q = 0; q < 3; q++) {
-        const streak_method *m = ms[q];
+        const bs_streak_method *m = ms[q];
         if (!m->applicable) continue;
-        double sg = m->sigma > 0 ? m->sigma : tol;
-        if (m->error > tol + 3.0 * sg && !any_fail) {
+        double sg = m->uncertainty_px > 0 ? m->uncertainty_px : tol;
+        if (m->error_px > tol + 3.0 * sg && !any_fail) {
             any_fail = true;
             ch.fail_name = names[q];
             ch.fail_m = m;
         }
-        if (m->sigma > 0 && (!primary || m->sigma < primary->sigma)) {
+        if (m->uncertainty_px > 0 && (!primary || m->uncertainty_px < primary->uncertainty_px)) {
             primary = m;
-            r->method = names[q];
+            streak_set_method(r, names[q]);
         }
     }
     /* the shear only checks: it has no start or end to report */
-    if (r->shear.applicable && !any_fail && r->shear.error > tol + 3.0 * r->shear.sigma) {
+    if (b.sh->fit.applicable && !any_fail && b.sh->fit.error_px > tol + 3.0 * b.sh->fit.uncertainty_px) {
         any_fail = true;
         ch.fail_name = "shear";
-        ch.fail_m = &r->shear;
+        ch.fail_m = &b.sh->fit;
     }
     if (!primary && any_fail) {
         primary = ch.fail_m;
-        r->method = ch.fail_name;
+        streak_set_method(r, ch.fail_name);
     }
     if (primary) {
-        streak_geom *g = &r->measured;
-        r->error_px = primary->error;
-        r->sigma_px = primary->sigma;
-        g->start[0] = primary->start[0];
-        g->start[1] = primary->start[1];
-        g->end[0] = primary->end[0];
-        g->end[1] = primary->end[1];
-        g->length = primary->length;
+        bs_streak_geom *g = &r->measured;
+        r->error_px = primary->error_px;
+        r->uncertainty_px = primary->uncertainty_px;
+        g->start_px[0] = primary->start_px[0];
+        g->start_px[1] = primary->start_px[1];
+        g->end_px[0] = primary->end_px[0];
+        g->end_px[1] = primary->end_px[1];
+        g->length_px = primary->length_px;
     }
     return ch;
 }
@@ -682,54 +691,54 @@ static void give_verdict(ball_run &b, const method_choice &ch)
 {
     const streak_prediction &p = *b.p;
     const streak_options *opt = b.opt;
-    streak_result *r = b.r;
+    bs_streak_ball *r = b.r;
     const double tol = opt->tolerance;
     const bool from_plate = b.from_plate;
-    const streak_method *primary = ch.primary;
+    const bs_streak_method *primary = ch.primary;
     /* on the plate signal, a streak cut by the image border while the ball moves has a
      * single ramp: with the amplitude free nothing but photometry fixes its length, so no
      * verdict either way (the fit's numbers are still reported) */
     if (from_plate && p.partial && cut_while_moving(p, opt)) {
         const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
         if (p.clipped)
-            finish(r, STREAK_INCONCLUSIVE, b.flags | STREAK_FLAG_LEAVES_FRAME,
+            finish(r, BS_VERDICT_INCONCLUSIVE, b.flags | BS_FLAG_LEAVES_FRAME,
                    "leaves_frame: %s the image while moving; with a free amplitude the visible part does not fix "
                    "the length (plate_profile %.1f px)",
                    enters && leaves ? "enters and leaves" : enters ? "enters" : "leaves",
-                   r->profile.applicable ? r->profile.length : NAN);
+                   r->profile.applicable ? r->profile.length_px : NAN);
         else
-            finish(r, STREAK_INCONCLUSIVE, b.flags,
+            finish(r, BS_VERDICT_INCONCLUSIVE, b.flags,
                    "below_slate: drops into pocket %d while moving; with a free amplitude the part above the slate "
                    "does not fix the length (plate_profile %.1f px)", p.pocket,
-                   r->profile.applicable ? r->profile.length : NAN);
+                   r->profile.applicable ? r->profile.length_px : NAN);
     } else if (ch.fail_m) {
-        r->method = ch.fail_name;
-        r->error_px = ch.fail_m->error;
-        r->sigma_px = ch.fail_m->sigma;
-        finish(r, STREAK_FAIL, b.flags, "off by %.2f +- %.2f px (%s; tolerance %.2f px)", ch.fail_m->error,
-               ch.fail_m->sigma, ch.fail_name, tol);
+        streak_set_method(r, ch.fail_name);
+        r->error_px = ch.fail_m->error_px;
+        r->uncertainty_px = ch.fail_m->uncertainty_px;
+        finish(r, BS_VERDICT_FAIL, b.flags, "off by %.2f +- %.2f px (%s; tolerance %.2f px)", ch.fail_m->error_px,
+               ch.fail_m->uncertainty_px, ch.fail_name, tol);
     } else if (!primary) {
-        finish(r, STREAK_INCONCLUSIVE, b.flags | (p.clipped ? (unsigned)STREAK_FLAG_LEAVES_FRAME : 0u), "%s",
+        finish(r, BS_VERDICT_INCONCLUSIVE, b.flags | (p.clipped ? (unsigned)BS_FLAG_LEAVES_FRAME : 0u), "%s",
                p.clipped ? (from_plate ? "leaves_frame: the plate_profile fit on the visible part failed (with a free "
                                          "amplitude the length needs both ends of the streak, or a rest phase, in the frame)"
                                        : "leaves_frame: the profile fit on the visible part failed (too little of it, or too noisy)")
                          : from_plate ? "the plate_profile fit failed (too noisy, or too little contrast against the plate)"
                                       : "the profile fit failed (too noisy) and no other method applies");
-    } else if (primary->error > tol || 3.0 * primary->sigma > tol) {
+    } else if (primary->error_px > tol || 3.0 * primary->uncertainty_px > tol) {
         /* too imprecise to pass, not clearly wrong */
         const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
         const char *why = "measurement uncertainty";
         if (!p.clipped && p.nbelow > 0) why = "below_slate: drops into a pocket during the exposure";
         if (p.clipped) {
-            b.flags |= STREAK_FLAG_LEAVES_FRAME;
+            b.flags |= BS_FLAG_LEAVES_FRAME;
             why = enters && leaves ? "leaves_frame: enters and leaves the image during the exposure"
                   : enters         ? "leaves_frame: enters the image during the exposure"
                                    : "leaves_frame: leaves the image during the exposure";
         }
-        finish(r, STREAK_INCONCLUSIVE, b.flags, "%s; %s fixes it to +-%.2f px, a verdict needs 3 sigma <= %.2f px (off by %.2f px)",
-               why, r->method, primary->sigma, tol, primary->error);
+        finish(r, BS_VERDICT_INCONCLUSIVE, b.flags, "%s; %s fixes it to +-%.2f px, a verdict needs 3 sigma <= %.2f px (off by %.2f px)",
+               why, r->method, primary->uncertainty_px, tol, primary->error_px);
     } else {
-        finish(r, STREAK_PASS, b.flags, "within %.2f +- %.2f px (%s)", primary->error, primary->sigma, r->method);
+        finish(r, BS_VERDICT_PASS, b.flags, "within %.2f +- %.2f px (%s)", primary->error_px, primary->uncertainty_px, r->method);
     }
 }
 
@@ -746,14 +755,14 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
     if (opt->plate && image_io_check_finite(opt->plate, "plate", err, errlen) != 0) return ST_INPUT;
     const int W = img->width, H = img->height;
     const double tol = opt->tolerance;
-    rep->width = W;
-    rep->height = H;
-    rep->open = opt->open;
-    rep->shutter = opt->shutter;
-    rep->tolerance = tol;
-    rep->curve = opt->curve.kind;
-    rep->readout = opt->rolling.readout;
-    rep->nballs = s->nballs;
+    rep->pub.width = W;
+    rep->pub.height = H;
+    rep->pub.shutter_open_s = opt->open;
+    rep->pub.shutter_s = opt->shutter;
+    rep->pub.tolerance_px = tol;
+    rep->pub.shutter_curve = opt->curve.kind;
+    rep->pub.readout_s = opt->rolling.readout;
+    rep->pub.nballs = s->nballs;
 
     std::vector<ball_ctx> balls((size_t)s->nballs);
     for (int i = 0; i < s->nballs; i++) {
@@ -772,7 +781,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
 
     for (int bi = 0; bi < s->nballs; bi++) {
         const streak_prediction &p = *balls[(size_t)bi].pred;
-        ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->balls[bi], p.moving_fraction <= 0.0};
+        ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->pub.balls[bi], &rep->shear[bi], p.moving_fraction <= 0.0};
         snprintf(b.chan, sizeof b.chan, "cov.%d", b.ball->number);
         result_begin(b.r, b.ball, p);
 
@@ -781,7 +790,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
         b.flags = prediction_flags(p);
         for (int bj = 0; bj < s->nballs; bj++)
             if (bj != bi && occluded_by(p, *balls[(size_t)bj].pred)) {
-                b.flags |= STREAK_FLAG_OCCLUDED;
+                b.flags |= BS_FLAG_OCCLUDED;
                 break;
             }
         b.path = path_length_px(p);
@@ -789,14 +798,14 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
         /* ---- below the slate (in a pocket) all exposure: hidden, its own verdict; partly below
          * and never wholly above it and inside the image while moving: nothing to measure ---- */
         if (p.nbelow == p.nsamples) {
-            finish(b.r, STREAK_HIDDEN, b.flags,
+            finish(b.r, BS_VERDICT_HIDDEN, b.flags,
                    "hidden: below the slate, in pocket %d, for the whole exposure (%.0f %% of its silhouette seen "
                    "through the hole): not measured", p.pocket, 100.0 * p.visible_fraction);
             continue;
         }
         if (p.nbelow > 0 && !(b.flags & STREAK_FLAGS_UNRELIABLE) &&
-            (p.t1 <= p.t0 || (!b.at_rest && !(p.geom.length > 0.0)))) {
-            finish(b.r, STREAK_INCONCLUSIVE, b.flags,
+            (p.t1 <= p.t0 || (!b.at_rest && !(p.geom.length_px > 0.0)))) {
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, b.flags,
                    "below_slate: drops into pocket %d, and never moves while wholly above the slate and inside the "
                    "image", p.pocket);
             continue;
@@ -814,7 +823,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
         const double l1 = measure_axis(b, ax);
         /* origin of the fits: the measured centroid, or on the plate signal (whose centroid is
          * the ball's contrast's, not its coverage's) the predicted one */
-        const double *cp = p.geom.centroid, *cm = b.from_plate ? cp : b.r->measured.centroid;
+        const double *cp = p.geom.centroid_px, *cm = b.from_plate ? cp : b.r->measured.centroid_px;
 
         /* ---- a ball at rest for the whole exposure: no streak; check its position ---- */
         if (b.at_rest) {
@@ -830,6 +839,10 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
         measure_methods(b, alpha, roi, ax, cm, cp);
         give_verdict(b, choose_method(b));
     }
+    /* the run's outcome, as the public report carries it */
+    rep->pub.status = streak_report_status(rep);
+    rep->pub.failed = rep->pub.status == BS_STREAK_FAILED;
+    streak_report_summary(rep, rep->pub.summary, sizeof rep->pub.summary);
     return 0;
 }
 

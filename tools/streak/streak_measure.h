@@ -57,7 +57,7 @@ struct ball_ctx {
 };
 
 /* Method m applies with these ends and length; its error against the expected geometry e. */
-void set_method(streak_method *m, const double st[2], const double en[2], double len, const streak_geom &e);
+void set_method(bs_streak_method *m, const double st[2], const double en[2], double len, const bs_streak_geom &e);
 
 /* ---- profile (streak_profile.cpp) ---- */
 
@@ -112,7 +112,7 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
  * length and their 1-sigma; cm: the fits' origin, cp: the predicted centroid, pc_u: cp's offset
  * along the axis from cm. */
 void profile_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
-                    const double cp[2], double pc_u, bool from_plate, streak_method *out);
+                    const double cp[2], double pc_u, bool from_plate, bs_streak_method *out);
 
 /* ---- moments (streak_moments.cpp) ---- */
 
@@ -124,17 +124,17 @@ moments2 image_moments(const cv::Mat &a);
 
 /* The "moments" method (the whole streak inside the image): g the measured geometry (its cov
  * with Sheppard's correction), sigma from the fit's column residuals when the fit succeeded. */
-void moments_method(const streak_prediction &p, const streak_geom &g, const double ax[2], const double cm[2],
-                    const double cp[2], const fit_out &fit, streak_method *out);
+void moments_method(const streak_prediction &p, const bs_streak_geom &g, const double ax[2], const double cm[2],
+                    const double cp[2], const fit_out &fit, bs_streak_method *out);
 
 /* ---- crossings (streak_crossings.cpp) ---- */
 
 /* The "crossings" method when it applies (a box global shutter, fully moving at constant speed,
- * longer than the ball by 2 px, wholly inside): r->crossings and r->cross_pos. */
+ * longer than the ball by 2 px, wholly inside): r->crossings and r->crossing_px. */
 void crossings_method(const scene *s, const scene_ball *ball, const streak_prediction &p, const cv::Mat &alpha,
                       const cv::Rect &roi, const double ax[2], const double cm[2], const double cp[2],
                       const fit_out &fit, bool from_plate, unsigned flags, const streak_options *opt,
-                      streak_result *r);
+                      bs_streak_ball *r);
 
 /* ---- the clean-plate path (streak_plate.cpp) ---- */
 
@@ -161,7 +161,7 @@ int plate_prepare(const scene *s, const image_io_image *img, const image_io_imag
                   const std::vector<ball_ctx> &balls, plate_state &ps, char *err, size_t errlen);
 
 /* The plate signal of ball bi (a signed number per pixel, zero outside its band) into alpha;
- * raises STREAK_FLAG_SATURATED in flags where the radiance is clipped. */
+ * raises BS_FLAG_SATURATED in flags where the radiance is clipped. */
 void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
                   cv::Mat &alpha, unsigned &flags);
 

@@ -61,8 +61,8 @@ moments2 image_moments(const cv::Mat &a)
     return m;
 }
 
-void moments_method(const streak_prediction &p, const streak_geom &g, const double ax[2], const double cm[2],
-                    const double cp[2], const fit_out &fit, streak_method *out)
+void moments_method(const streak_prediction &p, const bs_streak_geom &g, const double ax[2], const double cm[2],
+                    const double cp[2], const fit_out &fit, bs_streak_method *out)
 {
     const double nx[2] = {-ax[1], ax[0]};
     /* predicted moments along the axis */
@@ -79,7 +79,7 @@ void moments_method(const streak_prediction &p, const streak_geom &g, const doub
     }
     var_c /= sw;
     sil /= sw;
-    double var_m = quad(ax, g.cov[0], g.cov[1], g.cov[2]);
+    double var_m = quad(ax, g.cov_px2[0], g.cov_px2[1], g.cov_px2[2]);
     /* measured position of a predicted point x under stretch k about the centroids */
     auto map = [&](const double x[2], double k, double o[2]) {
         double du = (x[0] - cp[0]) * ax[0] + (x[1] - cp[1]) * ax[1];
@@ -87,12 +87,12 @@ void moments_method(const streak_prediction &p, const streak_geom &g, const doub
         o[0] = cm[0] + k * du * ax[0] + dn * nx[0];
         o[1] = cm[1] + k * du * ax[1] + dn * nx[1];
     };
-    if (!(var_c > 1e-6) || !(p.geom.length >= MOMENTS_MIN_LENGTH_PX)) return;
+    if (!(var_c > 1e-6) || !(p.geom.length_px >= MOMENTS_MIN_LENGTH_PX)) return;
     double k = std::sqrt(std::max(0.0, var_m - sil) / var_c);
     double st[2], en[2];
-    map(p.geom.start, k, st);
-    map(p.geom.end, k, en);
-    set_method(out, st, en, k * p.geom.length, p.geom);
+    map(p.geom.start_px, k, st);
+    map(p.geom.end_px, k, en);
+    set_method(out, st, en, k * p.geom.length_px, p.geom);
     if (fit.ok && k > 0) {
         /* the moments are linear functionals of the coverage; along the dominant
          * direction their noise follows from the column residuals (the spread across
@@ -111,8 +111,8 @@ void moments_method(const streak_prediction &p, const streak_geom &g, const doub
             var += fit.data[q] * x * x;
         }
         var /= M;
-        double du_s = (p.geom.start[0] - cp[0]) * ax[0] + (p.geom.start[1] - cp[1]) * ax[1];
-        double du_e = (p.geom.end[0] - cp[0]) * ax[0] + (p.geom.end[1] - cp[1]) * ax[1];
+        double du_s = (p.geom.start_px[0] - cp[0]) * ax[0] + (p.geom.start_px[1] - cp[1]) * ax[1];
+        double du_e = (p.geom.end_px[0] - cp[0]) * ax[0] + (p.geom.end_px[1] - cp[1]) * ax[1];
         double a2 = ax[d] * ax[d], sig = 0;
         std::vector<double> c(m);
         for (int which = 0; which < 3; which++) {
@@ -122,11 +122,11 @@ void moments_method(const streak_prediction &p, const streak_geom &g, const doub
                 /* dk = dvar / (2 k var_c) at the measured k and at the prediction's k = 1,
                  * the larger (a noisy excess that lengthens k must not shrink its sigma) */
                 double dk = dvar / (2.0 * std::min(k, 1.0) * var_c);
-                c[q] = which == 0 ? p.geom.length * dk : dmu + (which == 1 ? du_s : du_e) * dk;
+                c[q] = which == 0 ? p.geom.length_px * dk : dmu + (which == 1 ? du_s : du_e) * dk;
             }
             sig = std::max(sig, std::sqrt(functional_var(c, fit.colvar)));
         }
-        out->sigma = sig * SIGMA_SCALE;
+        out->uncertainty_px = sig * SIGMA_SCALE;
     }
 }
 

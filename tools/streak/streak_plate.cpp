@@ -393,7 +393,7 @@ void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_imag
                     clip++;
             }
         }
-    if (clip > 0 && clip * 100 > inside) flags |= STREAK_FLAG_SATURATED;
+    if (clip > 0 && clip * 100 > inside) flags |= BS_FLAG_SATURATED;
 }
 
 /* Is the ball there at all? The difference filtered with the predicted coverage w,

@@ -139,9 +139,9 @@ extern "C" streak_options streak_default_options(void)
     o.nsamples = 1024;
     o.plate = nullptr;
     memset(&o.curve, 0, sizeof o.curve);
-    o.curve.kind = SHUTTER_BOX;
+    o.curve.kind = BS_SHUTTER_BOX;
     o.rolling.readout = 0.0;
-    o.rolling.direction = ROLLING_TOP_TO_BOTTOM;
+    o.rolling.direction = BS_READOUT_TOP_TO_BOTTOM;
     return o;
 }
 
@@ -235,14 +235,14 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
             last_in = k;
         }
     }
-    streak_geom *g = &p->geom;
-    g->area = sw / n;
-    g->centroid[0] = sx / sw;
-    g->centroid[1] = sy / sw;
-    g->cov[0] = sxx / sw - g->centroid[0] * g->centroid[0];
-    g->cov[1] = sxy / sw - g->centroid[0] * g->centroid[1];
-    g->cov[2] = syy / sw - g->centroid[1] * g->centroid[1];
-    for (int i = 0; i < 4; i++) g->bbox[i] = bb[i];
+    bs_streak_geom *g = &p->geom;
+    g->area_px2 = sw / n;
+    g->centroid_px[0] = sx / sw;
+    g->centroid_px[1] = sy / sw;
+    g->cov_px2[0] = sxx / sw - g->centroid_px[0] * g->centroid_px[0];
+    g->cov_px2[1] = sxy / sw - g->centroid_px[0] * g->centroid_px[1];
+    g->cov_px2[2] = syy / sw - g->centroid_px[1] * g->centroid_px[1];
+    for (int i = 0; i < 4; i++) g->bbox_px[i] = bb[i];
 
     /* The interval the start/end refer to: the whole shutter, or the part of it in which the
      * silhouette lies wholly inside the image and the ball wholly above the slate. */
@@ -264,8 +264,8 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     p->t1 = t1;
     /* the centre's world times at open and close (its own row's, under a rolling shutter) */
     const double w0 = clk.world(t0), w1 = clk.world(t1);
-    project(&cam, pose_at(b, w0), g->start);
-    project(&cam, pose_at(b, w1), g->end);
+    project(&cam, pose_at(b, w0), g->start_px);
+    project(&cam, pose_at(b, w1), g->end_px);
 
     /* Exact path length and moving time: straight image segments between key times. */
     std::vector<double> ts{w0};
@@ -281,11 +281,11 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         len += std::hypot(c2[0] - a[0], c2[1] - a[1]);
         if (v3_len(v3_sub(pb, pa)) > 1e-12) moving += ts[i + 1] - ts[i];
     }
-    g->length = len;
+    g->length_px = len;
     p->moving_fraction = w1 > w0 ? moving / (w1 - w0) : 0.0;
 
     /* Axis, deviation from the chord, speed variation. */
-    double dx = g->end[0] - g->start[0], dy = g->end[1] - g->start[1];
+    double dx = g->end_px[0] - g->start_px[0], dy = g->end_px[1] - g->start_px[1];
     double chord = std::hypot(dx, dy);
     if (chord > 1e-9) {
         p->axis[0] = dx / chord;
@@ -296,7 +296,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     }
     double dev = 0.0, vmin = 1e300, vmax = 0.0, diam = 0.0;
     for (int k = 0; k < n; k++) {
-        double ox = p->c[k][0] - g->start[0], oy = p->c[k][1] - g->start[1];
+        double ox = p->c[k][0] - g->start_px[0], oy = p->c[k][1] - g->start_px[1];
         if (p->t[k] >= t0 && p->t[k] <= t1)
             dev = std::max(dev, chord > 1e-9 ? std::fabs(ox * p->axis[1] - oy * p->axis[0])
                                              : std::hypot(ox, oy));

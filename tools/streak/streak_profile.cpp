@@ -268,7 +268,7 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
 }
 
 void profile_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
-                    const double cp[2], double pc_u, bool from_plate, streak_method *out)
+                    const double cp[2], double pc_u, bool from_plate, bs_streak_method *out)
 {
     const double nx[2] = {-ax[1], ax[0]};
     auto mapf = [&](const double x[2], double o[2]) {
@@ -279,24 +279,24 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
         o[1] = cm[1] + um * ax[1] + dn * nx[1];
     };
     double st[2], en[2];
-    mapf(p.geom.start, st);
-    mapf(p.geom.end, en);
-    set_method(out, st, en, fit.k * p.geom.length, p.geom);
+    mapf(p.geom.start_px, st);
+    mapf(p.geom.end_px, en);
+    set_method(out, st, en, fit.k * p.geom.length_px, p.geom);
     /* 1-sigma of start, end and length from the fit's covariance */
     /* the larger of the spreads linearised at the fit and at the prediction (cov_pred): near a
      * zero length the first shrinks as noise lengthens the fit */
     const double vk = std::max(fit.cov[2], fit.cov_pred[2]);
-    double sig = p.geom.length * std::sqrt(std::max(0.0, vk));
+    double sig = p.geom.length_px * std::sqrt(std::max(0.0, vk));
     /* on the plate signal: plus the systematic terms (quadrature) */
     const double sys_end = from_plate ? PLATE_SYS_FRAC * p.diameter : 0.0;
     if (from_plate) sig = std::hypot(sig, PLATE_SYS_LEN_FRAC * p.diameter);
-    for (const double *x : {p.geom.start, p.geom.end}) {
+    for (const double *x : {p.geom.start_px, p.geom.end_px}) {
         double dd = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u;
         double se = std::sqrt(std::max({0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2],
                                         fit.cov_pred[0] + 2 * dd * fit.cov_pred[1] + dd * dd * fit.cov_pred[2]}));
         sig = std::max(sig, from_plate ? std::hypot(se, sys_end) : se);
     }
-    out->sigma = sig * SIGMA_SCALE;
+    out->uncertainty_px = sig * SIGMA_SCALE;
 }
 
 } // namespace streak_internal

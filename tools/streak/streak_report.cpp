@@ -151,16 +151,16 @@ class json_out {
     }
 };
 
-void geom_json(json_out &j, const char *key, const streak_geom &g)
+void geom_json(json_out &j, const char *key, const bs_streak_geom &g)
 {
     j.begin_object(key);
-    j.pt("start_px", g.start);
-    j.pt("end_px", g.end);
-    j.num("length_px", g.length);
-    j.num("area_px2", g.area);
-    j.pt("centroid_px", g.centroid);
-    j.nums("cov_px2", g.cov, 3);
-    j.nums("bbox_px", g.bbox, 4);
+    j.pt("start_px", g.start_px);
+    j.pt("end_px", g.end_px);
+    j.num("length_px", g.length_px);
+    j.num("area_px2", g.area_px2);
+    j.pt("centroid_px", g.centroid_px);
+    j.nums("cov_px2", g.cov_px2, 3);
+    j.nums("bbox_px", g.bbox_px, 4);
     j.end_object();
 }
 
@@ -209,20 +209,20 @@ static std::string json_text(const streak_report *rep, const char *image_path, c
     j.str("image", image_path);
     j.str("scene", scene_path);
     j.str("version", BREAKSHOT_VERSION);
-    j.integer("width", rep->width);
-    j.integer("height", rep->height);
-    j.num("shutter_open_s", rep->open);
-    j.num("shutter_s", rep->shutter);
-    j.str("shutter_curve", rep->curve == SHUTTER_TRAPEZOID ? "trapezoid" : rep->curve == SHUTTER_POINTS ? "points" : "box");
-    j.num("readout_s", rep->readout);
-    j.num("tolerance_px", rep->tolerance);
+    j.integer("width", rep->pub.width);
+    j.integer("height", rep->pub.height);
+    j.num("shutter_open_s", rep->pub.shutter_open_s);
+    j.num("shutter_s", rep->pub.shutter_s);
+    j.str("shutter_curve", shutter_curve_name(rep->pub.shutter_curve));
+    j.num("readout_s", rep->pub.readout_s);
+    j.num("tolerance_px", rep->pub.tolerance_px);
     j.str("status", streak_status_name(streak_report_status(rep)));
     char summary[256];
     streak_report_summary(rep, summary, sizeof summary);
     j.str("summary", summary);
     j.begin_array("balls");
-    for (int i = 0; i < rep->nballs; i++) {
-        const streak_result &r = rep->balls[i];
+    for (int i = 0; i < rep->pub.nballs; i++) {
+        const bs_streak_ball &r = rep->pub.balls[i];
         j.begin_object();
         j.integer("ball", r.ball);
         j.str("verdict", streak_verdict_name(r.verdict));
@@ -231,36 +231,37 @@ static std::string json_text(const streak_report *rep, const char *image_path, c
         for (unsigned b = 1; b; b <<= 1)
             if ((r.flags & b) && streak_flag_name(b)) j.str(streak_flag_name(b));
         j.end_array();
-        j.str("method", r.method ? r.method : "none");
-        j.str("signal", r.from_plate ? "plate" : "coverage");
+        j.str("method", r.method);
+        j.str("signal", streak_from_plate(&r) ? "plate" : "coverage");
         j.num("error_px", r.error_px);
-        j.num("uncertainty_px", r.sigma_px);
+        j.num("uncertainty_px", r.uncertainty_px);
         geom_json(j, "expected", r.expected);
         geom_json(j, "measured", r.measured);
-        const double interval[2] = {r.t0, r.t1};
+        const double interval[2] = {r.interval_s[0], r.interval_s[1]};
         j.pt("interval_s", interval);
         j.num("visible_fraction", r.visible_fraction);
         j.pt("axis", r.axis);
         j.begin_object("methods");
-        const char *names[3] = {"crossings", "moments", r.from_plate ? "plate_profile" : "profile"};
-        const streak_method *ms[3] = {&r.crossings, &r.moments, &r.profile};
+        const char *names[3] = {"crossings", "moments", streak_from_plate(&r) ? "plate_profile" : "profile"};
+        const bs_streak_method *ms[3] = {&r.crossings, &r.moments, &r.profile};
         for (int k = 0; k < 3; k++)
             if (ms[k]->applicable) {
                 j.begin_object(names[k]);
-                j.pt("start_px", ms[k]->start);
-                j.pt("end_px", ms[k]->end);
-                j.num("length_px", ms[k]->length);
-                j.num("error_px", ms[k]->error);
-                j.num("uncertainty_px", ms[k]->sigma);
+                j.pt("start_px", ms[k]->start_px);
+                j.pt("end_px", ms[k]->end_px);
+                j.num("length_px", ms[k]->length_px);
+                j.num("error_px", ms[k]->error_px);
+                j.num("uncertainty_px", ms[k]->uncertainty_px);
                 j.end_object();
             }
         j.end_object();
-        if (r.shear.applicable) {
+        const streak_ball_shear &sh = rep->shear[i];
+        if (sh.fit.applicable) {
             j.begin_object("shear");
-            j.num("expected_px_per_px", r.shear_expected);
-            j.num("measured_px_per_px", r.shear_measured);
-            j.num("error_px", r.shear.error);
-            j.num("uncertainty_px", r.shear.sigma);
+            j.num("expected_px_per_px", sh.expected);
+            j.num("measured_px_per_px", sh.measured);
+            j.num("error_px", sh.fit.error_px);
+            j.num("uncertainty_px", sh.fit.uncertainty_px);
             j.end_object();
         }
         j.end_object();
@@ -292,16 +293,16 @@ static std::string csv_text(const streak_report *rep)
                     "exp_end_y,exp_length_px,meas_start_x,meas_start_y,meas_end_x,meas_end_y,"
                     "meas_length_px,flags,reason,visible_fraction\n";
     char line[2048];
-    for (int i = 0; i < rep->nballs; i++) {
-        const streak_result &r = rep->balls[i];
+    for (int i = 0; i < rep->pub.nballs; i++) {
+        const bs_streak_ball &r = rep->pub.balls[i];
         std::string fl;
         for (auto &f : flag_list(r.flags)) fl += (fl.empty() ? "" : ";") + f;
         snprintf(line, sizeof line,
                  "%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%.4f\n",
-                 r.ball, streak_verdict_name(r.verdict), r.method ? r.method : "none", r.error_px,
-                 r.sigma_px, r.expected.start[0], r.expected.start[1], r.expected.end[0],
-                 r.expected.end[1], r.expected.length, r.measured.start[0], r.measured.start[1],
-                 r.measured.end[0], r.measured.end[1], r.measured.length, csv_field(fl).c_str(),
+                 r.ball, streak_verdict_name(r.verdict), r.method, r.error_px,
+                 r.uncertainty_px, r.expected.start_px[0], r.expected.start_px[1], r.expected.end_px[0],
+                 r.expected.end_px[1], r.expected.length_px, r.measured.start_px[0], r.measured.start_px[1],
+                 r.measured.end_px[0], r.measured.end_px[1], r.measured.length_px, csv_field(fl).c_str(),
                  csv_field(r.reason).c_str(), r.visible_fraction);
         s += line;
     }
@@ -326,11 +327,11 @@ extern "C" void streak_print_table(void *fp, const streak_report *rep)
 {
     FILE *f = (FILE *)fp;
     fprintf(f, "ball  verdict       method     expected_px  measured_px  error_px  visible  reason\n");
-    for (int i = 0; i < rep->nballs; i++) {
-        const streak_result &r = rep->balls[i];
+    for (int i = 0; i < rep->pub.nballs; i++) {
+        const bs_streak_ball &r = rep->pub.balls[i];
         fprintf(f, "%4d  %-12s  %-9s  %11.2f  %11.2f  %8.3f  %7.2f  %s\n", r.ball,
-                streak_verdict_name(r.verdict), r.method ? r.method : "none", r.expected.length,
-                r.measured.length, r.error_px, r.visible_fraction, r.reason);
+                streak_verdict_name(r.verdict), r.method, r.expected.length_px,
+                r.measured.length_px, r.error_px, r.visible_fraction, r.reason);
     }
     char summary[256];
     streak_report_summary(rep, summary, sizeof summary);
@@ -352,10 +353,10 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
                 picture.at<cv::Vec3b>(j, i)[2 - c] = (uint8_t)std::lround(v * 255.0f);
             }
         }
-    std::vector<const streak_result *> rows;
-    for (int i = 0; i < rep->nballs; i++)
-        if (!(rep->balls[i].flags & STREAK_FLAG_AT_REST) || rep->balls[i].verdict == STREAK_FAIL)
-            rows.push_back(&rep->balls[i]);
+    std::vector<const bs_streak_ball *> rows;
+    for (int i = 0; i < rep->pub.nballs; i++)
+        if (!(rep->pub.balls[i].flags & BS_FLAG_AT_REST) || rep->pub.balls[i].verdict == BS_VERDICT_FAIL)
+            rows.push_back(&rep->pub.balls[i]);
     const int row_h = 40, panel = 66 + row_h * (int)rows.size() + 8;
     cv::Mat canvas(H * Z + panel, W * Z, CV_8UC3, cv::Scalar(34, 30, 28));
     cv::Mat top = canvas(cv::Rect(0, 0, W * Z, H * Z));
@@ -365,18 +366,18 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
     /* BGR: predicted in cyan; measured in the colour of the verdict */
     const cv::Scalar c_pred(255, 210, 60), c_fail(70, 70, 255), c_pass(110, 230, 110), c_inc(40, 190, 255),
         c_rest(150, 150, 150);
-    auto verdict_colour = [&](const streak_result &r) {
-        return r.verdict == STREAK_PASS ? c_pass : r.verdict == STREAK_FAIL ? c_fail : c_inc;
+    auto verdict_colour = [&](const bs_streak_ball &r) {
+        return r.verdict == BS_VERDICT_PASS ? c_pass : r.verdict == BS_VERDICT_FAIL ? c_fail : c_inc;
     };
 
     std::unique_ptr<streak_prediction> pr(new streak_prediction);
-    for (int bi = 0; bi < rep->nballs; bi++) {
-        const streak_result &r = rep->balls[bi];
+    for (int bi = 0; bi < rep->pub.nballs; bi++) {
+        const bs_streak_ball &r = rep->pub.balls[bi];
         int idx = scene_find_ball(s, r.ball);
         if (idx < 0) continue;
         char e2[128];
         if (streak_predict(s, idx, opt, pr.get(), e2, sizeof e2) != 0) continue;
-        bool at_rest = (r.flags & STREAK_FLAG_AT_REST) != 0;
+        bool at_rest = (r.flags & BS_FLAG_AT_REST) != 0;
         /* measured contour of the coverage (alpha > 0.05) */
         char chan[32];
         snprintf(chan, sizeof chan, "cov.%d", r.ball);
@@ -405,7 +406,7 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         for (int e = 0; e < 2; e++) {
             int k = e == 0 ? 0 : pr->nsamples - 1;
             for (int kk = 0; kk < pr->nsamples; kk++)
-                if ((e == 0 && pr->t[kk] >= r.t0) || (e == 1 && pr->t[kk] <= r.t1)) {
+                if ((e == 0 && pr->t[kk] >= r.interval_s[0]) || (e == 1 && pr->t[kk] <= r.interval_s[1])) {
                     k = kk;
                     if (e == 0) break;
                 }
@@ -419,30 +420,30 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
             if (at_rest) break;
         }
         if (!at_rest) {
-            cv::line(top, P(r.expected.start[0], r.expected.start[1]), P(r.expected.end[0], r.expected.end[1]), c_pred, 1, cv::LINE_AA, SH);
-            cv::circle(top, P(r.expected.start[0], r.expected.start[1]), 3 << SH, c_pred, 1, cv::LINE_AA, SH);
-            cv::circle(top, P(r.expected.end[0], r.expected.end[1]), 3 << SH, c_pred, cv::FILLED, cv::LINE_AA, SH);
-            if (r.method && std::string(r.method) != "none") {
+            cv::line(top, P(r.expected.start_px[0], r.expected.start_px[1]), P(r.expected.end_px[0], r.expected.end_px[1]), c_pred, 1, cv::LINE_AA, SH);
+            cv::circle(top, P(r.expected.start_px[0], r.expected.start_px[1]), 3 << SH, c_pred, 1, cv::LINE_AA, SH);
+            cv::circle(top, P(r.expected.end_px[0], r.expected.end_px[1]), 3 << SH, c_pred, cv::FILLED, cv::LINE_AA, SH);
+            if (std::string(r.method) != "none") {
                 /* measured axis through the centroid, measured start/end marks */
-                double L = 0.5 * (r.measured.bbox[2] - r.measured.bbox[0] + r.measured.bbox[3] - r.measured.bbox[1]);
-                const double *c = r.measured.centroid, *a = r.axis;
+                double L = 0.5 * (r.measured.bbox_px[2] - r.measured.bbox_px[0] + r.measured.bbox_px[3] - r.measured.bbox_px[1]);
+                const double *c = r.measured.centroid_px, *a = r.axis;
                 (void)L;
                 (void)c;
                 (void)a;
-                for (const double *x : {r.measured.start, r.measured.end})
+                for (const double *x : {r.measured.start_px, r.measured.end_px})
                     cv::drawMarker(top, cv::Point((int)std::lround(x[0] * Z), (int)std::lround(x[1] * Z)), verdict_colour(r),
                                    cv::MARKER_CROSS, 13, 2, cv::LINE_AA);
             }
             if (r.crossings.applicable)
                 for (int e = 0; e < 2; e++) {
-                    const double *x = r.cross_pos[e], *a = r.axis;
+                    const double *x = r.crossing_px[e], *a = r.axis;
                     double t = 8.0;
                     cv::line(top, P(x[0] - a[1] * t, x[1] + a[0] * t), P(x[0] + a[1] * t, x[1] - a[0] * t), verdict_colour(r), 1, cv::LINE_AA, SH);
                 }
         }
         /* label: the ball number above the ball (at rest: small and grey) */
-        double lx = at_rest ? r.expected.centroid[0] : r.expected.end[0];
-        double ly = r.expected.bbox[1] - 4;
+        double lx = at_rest ? r.expected.centroid_px[0] : r.expected.end_px[0];
+        double ly = r.expected.bbox_px[1] - 4;
         std::string lab = std::to_string(r.ball);
         double fs = at_rest ? 0.45 : 0.6;
         int base;
@@ -460,12 +461,12 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         return t;
     };
     int npass = 0, nfail = 0, ninc = 0, nrest = 0, nhid = 0;
-    for (int i = 0; i < rep->nballs; i++) {
-        const streak_result &r = rep->balls[i];
-        if (r.verdict == STREAK_HIDDEN) nhid++;
-        else if ((r.flags & STREAK_FLAG_AT_REST) && r.verdict != STREAK_FAIL) nrest++;
-        else if (r.verdict == STREAK_PASS) npass++;
-        else if (r.verdict == STREAK_FAIL) nfail++;
+    for (int i = 0; i < rep->pub.nballs; i++) {
+        const bs_streak_ball &r = rep->pub.balls[i];
+        if (r.verdict == BS_VERDICT_HIDDEN) nhid++;
+        else if ((r.flags & BS_FLAG_AT_REST) && r.verdict != BS_VERDICT_FAIL) nrest++;
+        else if (r.verdict == BS_VERDICT_PASS) npass++;
+        else if (r.verdict == BS_VERDICT_FAIL) nfail++;
         else ninc++;
     }
     int y = H * Z + 26;
@@ -474,21 +475,22 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         /* the settings, and the run's outcome at the right in the colour of a verdict */
         const int st = streak_report_status(rep);
         int base;
-        const char *word = st == STREAK_STATUS_VERIFIED ? "VERIFIED" : st == STREAK_STATUS_FAIL ? "FAIL" : "NOTHING VERIFIED";
+        const char *word = st == BS_STREAK_VERIFIED ? "VERIFIED" : st == BS_STREAK_FAILED ? "FAIL" : "NOTHING VERIFIED";
         const int ww = cv::getTextSize(word, F, 0.55, 2, &base).width;
-        snprintf(line, sizeof line, "shutter %.3g s from %.3g s   tolerance %.2f px", rep->shutter, rep->open, rep->tolerance);
+        snprintf(line, sizeof line, "shutter %.3g s from %.3g s   tolerance %.2f px", rep->pub.shutter_s, rep->pub.shutter_open_s, rep->pub.tolerance_px);
         cv::putText(canvas, fit_text(line, 0.55, W * Z - ww - 36), cv::Point(10, y), F, 0.55, cv::Scalar(235, 235, 235), 1,
                     cv::LINE_AA);
         cv::putText(canvas, word, cv::Point(W * Z - 10 - ww, y), F, 0.55,
-                    st == STREAK_STATUS_VERIFIED ? c_pass : st == STREAK_STATUS_FAIL ? c_fail : c_inc, 2, cv::LINE_AA);
+                    st == BS_STREAK_VERIFIED ? c_pass : st == BS_STREAK_FAILED ? c_fail : c_inc, 2, cv::LINE_AA);
     }
     y += 22;
     {
         /* the counts on a line of their own */
         int x = 10;
         const struct { int n; const char *what; cv::Scalar c; } parts[] = {
-            {npass, "pass", c_pass}, {nfail, "fail", c_fail}, {ninc, "inconclusive", c_inc}, {nrest, "at rest", c_rest},
-            {nhid, "hidden", c_rest}};
+            {npass, streak_verdict_name(BS_VERDICT_PASS), c_pass}, {nfail, streak_verdict_name(BS_VERDICT_FAIL), c_fail},
+            {ninc, streak_verdict_name(BS_VERDICT_INCONCLUSIVE), c_inc}, {nrest, "at rest", c_rest},
+            {nhid, streak_verdict_name(BS_VERDICT_HIDDEN), c_rest}};
         for (const auto &pt : parts) {
             if (pt.n == 0 && pt.what == parts[4].what) continue; /* "hidden" only when some are */
             snprintf(line, sizeof line, "%d %s", pt.n, pt.what);
@@ -499,21 +501,21 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         }
     }
     cv::line(canvas, cv::Point(10, y + 10), cv::Point(W * Z - 10, y + 10), cv::Scalar(80, 80, 80), 1);
-    for (const streak_result *r : rows) {
+    for (const bs_streak_ball *r : rows) {
         y += row_h;
         cv::Scalar vc = verdict_colour(*r);
         /* badge */
-        const char *vn = r->verdict == STREAK_PASS ? "PASS" : r->verdict == STREAK_FAIL ? "FAIL"
-                         : r->verdict == STREAK_HIDDEN ? "HIDDEN" : "INCONCLUSIVE";
+        const char *vn = r->verdict == BS_VERDICT_PASS ? "PASS" : r->verdict == BS_VERDICT_FAIL ? "FAIL"
+                         : r->verdict == BS_VERDICT_HIDDEN ? "HIDDEN" : "INCONCLUSIVE";
         int base;
         cv::Size ts = cv::getTextSize(vn, F, 0.45, 1, &base);
         cv::rectangle(canvas, cv::Rect(10, y - 16, 112, 22), vc, cv::FILLED);
         cv::putText(canvas, vn, cv::Point(10 + (112 - ts.width) / 2, y), F, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
         if (std::isfinite(r->error_px))
             snprintf(line, sizeof line, "ball %d   %.2f px expected   %.2f measured   off by %.2f +- %.2f px   %s",
-                     r->ball, r->expected.length, r->measured.length, r->error_px, r->sigma_px, r->method ? r->method : "none");
+                     r->ball, r->expected.length_px, r->measured.length_px, r->error_px, r->uncertainty_px, r->method);
         else
-            snprintf(line, sizeof line, "ball %d   length %.2f px expected, not measured", r->ball, r->expected.length);
+            snprintf(line, sizeof line, "ball %d   length %.2f px expected, not measured", r->ball, r->expected.length_px);
         cv::putText(canvas, fit_text(line, 0.55, W * Z - 150), cv::Point(134, y), F, 0.55, cv::Scalar(240, 240, 240), 1,
                     cv::LINE_AA);
         cv::putText(canvas, fit_text(r->reason, 0.45, W * Z - 150), cv::Point(134, y + 17), F, 0.45, vc, 1, cv::LINE_AA);
