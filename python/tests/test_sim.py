@@ -201,3 +201,12 @@ def test_side_and_follow_reach_the_simulator_as_themselves(bs):
     t_roll = roll_event(follow)
     assert t_roll == pytest.approx(2 * 0.25 * v0 / (7 * MU_S * G), rel=1e-9)
     assert follow.stats.time_to_rest == pytest.approx(t_roll + 7.5 / 7 * v0 / (MU_R * G), rel=1e-9)
+
+
+def test_state_and_event_names_are_the_documented_ones_in_their_numbering(bs):
+    # docs/api.md and docs/physics.md "Events": the `state` column's numbers and the events' types,
+    # which the package takes from the library's one name table
+    assert bs.STATES == ("stationary", "spinning", "sliding", "rolling", "pocketed")
+    assert bs.EVENT_TYPES == ("ball", "cushion", "point", "pocket", "roll", "spin", "stop", "strike")
+    assert [getattr(bs._native.lib, "BS_STATE_" + n.upper()) for n in bs.STATES] == list(range(5))
+    assert [getattr(bs._native.lib, "BS_EVENT_" + n.upper()) for n in bs.EVENT_TYPES] == list(range(8))
