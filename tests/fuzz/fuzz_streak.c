@@ -84,9 +84,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     static streak_report rep;
     if (streak_analyse(&s, &img, &opt, &rep, err, sizeof err) == 0) {
-        for (int i = 0; i < rep.nballs; i++)
-            if (rep.balls[i].verdict != BS_VERDICT_PASS && rep.balls[i].verdict != BS_VERDICT_FAIL &&
-                rep.balls[i].verdict != BS_VERDICT_INCONCLUSIVE)
+        for (int i = 0; i < rep.pub.nballs; i++)
+            if (rep.pub.balls[i].verdict != BS_VERDICT_PASS && rep.pub.balls[i].verdict != BS_VERDICT_FAIL &&
+                rep.pub.balls[i].verdict != BS_VERDICT_INCONCLUSIVE)
                 abort();
         (void)streak_report_status(&rep);
     }
