@@ -163,7 +163,7 @@ void sim_log(sim_world *w, double t, int type, int a, int b)
     const double nan = (double)NAN;
     sim_ball_state none = {v3(nan, nan, nan), v3(nan, nan, nan), v3(nan, nan, nan)};
     w->log_state[w->nlog] = (sim_event_state){{none, none}, {none, none}, a, type == BS_EVENT_BALL ? b : -1};
-    w->log[w->nlog++] = (bs_event){t, (bs_event_type)type, na, nb};
+    w->log[w->nlog++] = (bs_event){t, type, na, nb};
 }
 
 static sim_ball_state body_state(const sim_world *w, int i, double t)

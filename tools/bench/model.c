@@ -99,7 +99,7 @@ int main(int argc, char **argv)
            BREAK_SCENE);
     printf("| event | 9-ft table | cloth |\n| --- | ---: | ---: |\n");
     for (int k = 0; k < 8; k++)
-        printf("| %s | %ld | %ld |\n", traj_event_name((bs_event_type)k), cp[k], cc[k]);
+        printf("| %s | %ld | %ld |\n", traj_event_name(k), cp[k], cc[k]);
     printf("| all events | %ld | %ld |\n", sp.events, sc.events);
     printf("| pair predictions reaching the polynomial solver | %ld | %ld |\n", sp.predictions, sc.predictions);
     printf("| keyframes recorded | %ld | %ld |\n", kp, kc);
