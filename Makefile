@@ -76,13 +76,14 @@ LIBFLAGS := -fPIC -fvisibility=hidden -DBS_BUILDING_LIBRARY
 # The layers (README, "Layout"): each folder is compiled with only the include paths its layer may
 # see, so that a backward include (the simulator including the renderer, a program including a
 # module's internals) does not build; `make check-layers` proves it.  A file's folder picks its
-# list; a folder without one sees nothing of the project (state its layer here first).
-INCS_common       := -Icommon
-INCS_sim          := -Isim -Icommon
-INCS_render       := -Irender -Icommon
-INCS_streak       := -Istreak -Icommon
+# list; a folder without one sees nothing of the project (state its layer here first).  Every
+# layer may see include/ (the public types, declared once there and used inside).
+INCS_common       := -Icommon -Iinclude
+INCS_sim          := -Isim -Icommon -Iinclude
+INCS_render       := -Irender -Icommon -Iinclude
+INCS_streak       := -Istreak -Icommon -Iinclude
 INCS_lib          := -Iinclude -Ilib -Isim -Irender -Istreak -Icommon
-INCS_lib/media    := -Ilib/media -Irender -Icommon
+INCS_lib/media    := -Ilib/media -Irender -Icommon -Iinclude
 INCS_tools/sim    := -Iinclude -Icommon
 INCS_tools/render := -Iinclude -Icommon
 INCS_tools/streak := -Iinclude -Icommon -Ilib/media
@@ -381,10 +382,10 @@ check-clang:
 # compile.  Also: every folder with C or C++ sources has its layer's paths (INCS_folder), and no
 # source reaches around them with an #include "../...".  Cheap (a front-end run per probe).
 LAYER_PROBES := common:sim.h:scene.h common:render.h:vec.h common:streak.h:shutter.h \
-                common:breakshot/breakshot.h:fileio.h \
-                sim:render.h:sim.h sim:streak.h:internal.h sim:api_internal.h:traj.h sim:breakshot/breakshot.h:table.h \
-                render:sim.h:rt.h render:streak.h:sensor.h render:breakshot/breakshot.h:camera.h \
-                streak:render.h:streak.h streak:sim.h:camera.h streak:breakshot/breakshot.h:image_io.h \
+                common:api_internal.h:breakshot/breakshot.h \
+                sim:render.h:sim.h sim:streak.h:internal.h sim:api_internal.h:traj.h sim:study.h:breakshot/breakshot.h \
+                render:sim.h:rt.h render:streak.h:sensor.h render:api_internal.h:breakshot/breakshot.h \
+                streak:render.h:streak.h streak:sim.h:camera.h streak:api_internal.h:breakshot/breakshot.h \
                 lib:study.h:api_internal.h lib/media:sim.h:media.h lib/media:streak.h:video.h \
                 tools/sim:sim.h:breakshot/breakshot.h tools/sim:api_internal.h:fileio.h \
                 tools/render:rt.h:breakshot/breakshot.h tools/render:render.h:number.h \

@@ -420,7 +420,7 @@ static bool get_shutter_curve(parse_ctx *c, field f, shutter_curve *sc)
 {
     memset(sc, 0, sizeof *sc);
     if (f.node && fy_node_get_type(f.node) == FYNT_MAPPING) {
-        sc->kind = SHUTTER_TRAPEZOID;
+        sc->kind = BS_SHUTTER_TRAPEZOID;
         return walk_sub(c, SK_CAMERA_SHUTTER_CURVE, f, trapezoid_pair, sc);
     }
     if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
@@ -432,7 +432,7 @@ static bool get_shutter_curve(parse_ctx *c, field f, shutter_curve *sc)
         fail_at(c, f.pos, "%s: expected 2 to %d [t, weight] points, got %d", f.name, SHUTTER_MAX_POINTS, n);
         return false;
     }
-    sc->kind = SHUTTER_POINTS;
+    sc->kind = BS_SHUTTER_POINTS;
     void *it = NULL;
     struct fy_node *item;
     double wsum = 0.0;
@@ -470,7 +470,7 @@ static bool rolling_pair(parse_ctx *c, int key, field f, void *user)
     case SK_ROLLING_READOUT: return read_num(c, key, f, &r->readout);
     case SK_ROLLING_DIRECTION:
         if (!read_word(c, key, f, &d)) return false;
-        r->direction = (rolling_direction)d;
+        r->direction = (bs_readout_direction)d;
         return true;
     }
     return false;
@@ -541,7 +541,7 @@ static bool camera_pair(parse_ctx *c, int key, field f, void *user)
     case SK_CAMERA_ROLLING_SHUTTER: return walk_sub(c, key, f, rolling_pair, &cam->rolling);
     case SK_CAMERA_PRESET:
         if (!read_word(c, key, f, &w)) return false;
-        cam->preset = (scene_preset)w;
+        cam->preset = (bs_camera_preset)w;
         return true;
     case SK_CAMERA_SENSOR:
         cam->sensor.enabled = 1;
@@ -1030,7 +1030,7 @@ static bool top_pair(parse_ctx *c, int key, field f, void *user)
         s->camera.pos = f.pos;
         if (!walk_map(c, f.node, "camera", f.pos, SEC_CAMERA, camera_pair, &cu) || !camera_check(c, &cu))
             return false;
-        return s->camera.preset != SCENE_PRESET_NONE || camera_axes_ok(c, &s->camera);
+        return s->camera.preset != BS_PRESET_NONE || camera_axes_ok(c, &s->camera);
     }
     case SK_LIGHTS: {
         if (!f.node || fy_node_get_type(f.node) != FYNT_SEQUENCE) {
@@ -1348,7 +1348,7 @@ int scene_load(const char *path, scene *s, char *err, size_t errlen)
 static bool finish_scene(parse_ctx *c, scene *s, bool spot_given)
 {
     if (!expand_rack(c, s, spot_given)) return false;
-    if (s->camera.preset != SCENE_PRESET_NONE) {
+    if (s->camera.preset != BS_PRESET_NONE) {
         scene_apply_preset(s);
         if (!camera_axes_ok(c, &s->camera)) return false;
     }
@@ -1923,7 +1923,7 @@ int scene_base_apply(const scene_base *b, int n, const char *const *keys, const 
     /* what the walk and scene_load_string check after the keys */
     if (ok && after.cue) ok = cue_check(&c, &s->shot.cue, "shot.cue", s->shot.cue.pos);
     if (ok) ok = camera_check(&c, &cu);
-    if (ok && s->camera.preset == SCENE_PRESET_NONE) ok = camera_axes_ok(&c, &s->camera);
+    if (ok && s->camera.preset == BS_PRESET_NONE) ok = camera_axes_ok(&c, &s->camera);
     if (ok) ok = finish_scene(&c, s, ru.spot_given);
     int rc = load_result(&c, s, ok, name, err, errlen);
     return rc == ST_INPUT && unsupported ? ST_UNSUPPORTED : rc;

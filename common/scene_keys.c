@@ -20,8 +20,14 @@
 #include "scene.h"
 #include "table.h"
 
-static const char *const preset_words[] = {"none", "broadcast", "overhead", "player", "rack", NULL};
-static const char *const rolling_words[] = {"top_to_bottom", "bottom_to_top", NULL};
+/* The camera presets and readout directions named and numbered by their one tables (scene.h,
+ * shutter.h): a word's place in its list is its public number, pinned here. */
+#define SK_PIN_(c, n, name) _Static_assert((c) == (n), #c " is numbered " #n " (include/breakshot/breakshot.h)");
+#define SK_NAME_(c, n, name) name,
+SCENE_PRESETS(SK_PIN_)
+SHUTTER_DIRECTIONS(SK_PIN_)
+static const char *const preset_words[] = {SCENE_PRESETS(SK_NAME_) NULL};
+static const char *const rolling_words[] = {SHUTTER_DIRECTIONS(SK_NAME_) NULL};
 static const char *const tone_words[] = {"srgb", "aces", NULL};
 static const char *const bool_words[] = {"false", "true", NULL};
 static const char *const table_words[] = {"pool", "cloth", NULL};

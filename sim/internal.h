@@ -80,7 +80,7 @@ typedef struct {
     vec3 alpha;    /* rad/s², constant angular acceleration of w.x, w.y */
     double wz_decel; /* rad/s², deceleration of |w.z| (w.z stops at 0) */
     double reach;  /* m, an upper bound of |r(t) - r| over the segment (INFINITY if unbounded) */
-    int state;     /* sim_state */
+    int state;     /* bs_state */
     int pocket;    /* pocket index while pocketed, else -1 */
 } sim_body;
 
@@ -96,7 +96,7 @@ typedef struct {
 
 typedef struct {
     double t;   /* s, absolute */
-    int type;   /* sim_event_type (SIM_EV_ROLL stands for any transition in the cache) */
+    int type;   /* bs_event_type (BS_EVENT_ROLL stands for any transition in the cache) */
     int a, b;   /* ball index; other ball index / segment / vertex / pocket, or -1 */
 } sim_next;
 
@@ -141,7 +141,7 @@ typedef struct {
 
 typedef struct {
     scene_key *keys;
-    int *state;     /* n: the sim_state of the motion that starts at each key */
+    int *state;     /* n: the bs_state of the motion that starts at each key */
     long n, cap;
     quat q;         /* orientation at the last key */
     double t_last;  /* time of the last key */
@@ -176,7 +176,7 @@ struct sim_world {
     int *slot;              /* n, scratch: a ball's slot in the contact group being built, or -1 */
 
     sim_track *track;       /* n, with record_keys */
-    sim_event *log;         /* with record_events */
+    bs_event *log;         /* with record_events */
     sim_event_state *log_state; /* with record_events: nlog states (parallel to log) */
     sim_ball_state *snap;   /* n, scratch: every ball's state just before the event being processed */
     long nlog, caplog;
@@ -201,14 +201,14 @@ static inline double sim_seg_tau(const sim_body *b, double t)
 }
 static inline vec3 sim_body_pos(const sim_body *b, double t)
 {
-    if (b->state == SIM_STATIONARY || b->state == SIM_SPINNING || b->state == SIM_POCKETED) return b->r;
+    if (b->state == BS_STATE_STATIONARY || b->state == BS_STATE_SPINNING || b->state == BS_STATE_POCKETED) return b->r;
     double tau = sim_seg_tau(b, t);
     double h = 0.5 * tau * tau;
     return v3(b->r.x + b->v.x * tau + b->a.x * h, b->r.y + b->v.y * tau + b->a.y * h, b->r.z);
 }
 static inline vec3 sim_body_vel(const sim_body *b, double t)
 {
-    if (b->state != SIM_SLIDING && b->state != SIM_ROLLING) return v3(0, 0, 0);
+    if (b->state != BS_STATE_SLIDING && b->state != BS_STATE_ROLLING) return v3(0, 0, 0);
     double tau = sim_seg_tau(b, t);
     return v3(b->v.x + b->a.x * tau, b->v.y + b->a.y * tau, 0.0);
 }

@@ -296,10 +296,10 @@ streak_report *tu_streak_analyse(const scene *s, const image_io_image *img, doub
     return r;
 }
 
-const streak_result *tu_streak_ball(const streak_report *r, int number)
+const bs_streak_ball *tu_streak_ball(const streak_report *r, int number)
 {
-    for (int i = 0; i < r->nballs; i++)
-        if (r->balls[i].ball == number) return &r->balls[i];
+    for (int i = 0; i < r->pub.nballs; i++)
+        if (r->pub.balls[i].ball == number) return &r->pub.balls[i];
     cr_assert_fail("ball %d not in the report", number);
     return NULL;
 }

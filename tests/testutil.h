@@ -85,6 +85,6 @@ double tu_coverage_sum(const render_image *img, int channel, double *cx, double 
  * asserted to succeed; the report is malloc'd (free it). */
 streak_report *tu_streak_analyse(const scene *s, const image_io_image *img, double shutter);
 /* The result of ball `number` in r, asserted present. */
-const streak_result *tu_streak_ball(const streak_report *r, int number);
+const bs_streak_ball *tu_streak_ball(const streak_report *r, int number);
 
 #endif
