@@ -1133,7 +1133,7 @@ void scene_physics_defaults(scene_physics *p)
         .mu_ball_c = 1.088,
         .e_cushion = 0.85,
         .mu_cushion = 0.2,
-        .cushion_model = SCENE_CUSHION_HAN,
+        .cushion_model = SCENE_CUSHION_MATHAVAN, /* Han 2005 above SCENE_MATHAVAN_VMAX */
         /* Mathavan, Jackson, Parkin 2010's fitted values */
         .e_mathavan = 0.98,
         .mu_mathavan = 0.14,

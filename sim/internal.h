@@ -173,6 +173,11 @@ int sim_resolve_group(const sim_world *w, double e, const vec3 *r, vec3 *v, vec3
 /* One pair (a group of one contact). */
 void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3 rj, vec3 *vi, vec3 *wi, vec3 *vj, vec3 *wj);
 void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om);
+/* Mathavan 2010's cushion integrated in `steps` midpoint steps per phase (SIM_MATHAVAN_STEPS in
+ * sim_resolve_cushion); returns 1 when Mathavan's law was used, 0 for Han's (the model, the
+ * validity limit or the energy guard). */
+#define SIM_MATHAVAN_STEPS 10
+int sim_resolve_cushion_steps(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om, int steps);
 /* A cushion contact of ball i at t (centre r): Han's impulse, or a resting contact when the cloth
  * presses the ball into the cushion and the rebound would return within SIM_CHATTER_DT (1). */
 int sim_cushion_contact(const sim_world *w, int i, double t, vec3 r, vec3 n_in, vec3 *v, vec3 *om);

@@ -281,11 +281,14 @@ void sim_resolve_balls(const sim_world *w, int i, int j, double e, vec3 ri, vec3
  *     (2MR/5) dω_z = μw cos φ cos θ dP
  * and the work of the normal force dW = v_y cos θ dP. Compression runs until v_y = 0 (work W_c);
  * restitution until the normal force has given back e²·W_c (energetic restitution). Integrated
- * with the midpoint rule in MATHAVAN_STEPS steps of P per phase (the last one cut to land on the
- * end). A slip that vanishes is chattered about zero by the steps (the discrete image of sticking);
- * should that ever give the ball more energy than it had, Han's impulse is used instead (the guard
- * is counted nowhere: it was not seen in the tests). Returns 0 when the ball does not approach. */
-#define MATHAVAN_STEPS 200
+ * with the midpoint rule in SIM_MATHAVAN_STEPS steps of P per phase (the last one cut to land on
+ * the end). A slip that vanishes is chattered about zero by the steps (the discrete image of
+ * sticking), which makes the scheme first order in the step wherever a slip stops or reverses
+ * (measured against 10^4 steps per phase: the error halves as the steps double; with 10 steps at
+ * most 2.4 % of the approach speed over random contacts, 0.17 % on average; tested in
+ * sim_collide/mathavan_converges_to_ten_thousand_steps). Should a result ever give the ball more
+ * energy than it had, Han's impulse is used instead (not seen in the tests). Returns 0 when the
+ * ball does not approach. */
 
 typedef struct {
     double vx, vy, wx, wy, wz;
@@ -295,9 +298,11 @@ static mv_state mv_rate(mv_state s, double M, double R, double st, double ct, do
 {
     double sx = s.vx + s.wy * R * st - s.wz * R * ct, sy = -s.vy * st + s.wx * R;
     double cx = s.vx - s.wy * R, cy = s.vy + s.wx * R;
-    double ls = sim_hypot(sx, sy), lc = sim_hypot(cx, cy);
-    double cp = ls > 0.0 ? sx / ls : 0.0, sp = ls > 0.0 ? sy / ls : 0.0;   /* cos φ, sin φ */
-    double cq = lc > 0.0 ? cx / lc : 0.0, sq = lc > 0.0 ? cy / lc : 0.0;   /* cos φ', sin φ' */
+    double ls = sqrt(sx * sx + sy * sy), lc = sqrt(cx * cx + cy * cy);
+    /* a slip below SIM_EPS_SLIP has no direction (no friction in that evaluation): a rolling
+     * ball's cloth slip is zero, also when an integrator leaves it at rounding level */
+    double cp = ls > SIM_EPS_SLIP ? sx / ls : 0.0, sp = ls > SIM_EPS_SLIP ? sy / ls : 0.0; /* cos φ, sin φ */
+    double cq = lc > SIM_EPS_SLIP ? cx / lc : 0.0, sq = lc > SIM_EPS_SLIP ? cy / lc : 0.0; /* cos φ', sin φ' */
     double nc = st + muw * sp * ct;                                          /* dN/dP */
     double k = 5.0 / (2.0 * M * R);
     return (mv_state){-(muw * cp + mus * cq * nc) / M, -(ct - muw * st * sp + mus * sq * nc) / M,
@@ -318,7 +323,7 @@ static mv_state mv_step(mv_state s, double h, double M, double R, double st, dou
     return mv_add(s, mv_rate(mid, M, R, st, ct, mus, muw), h);
 }
 
-static int mathavan_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om)
+static int mathavan_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om, int steps)
 {
     const sim_param *pa = &w->param[i];
     const double M = w->ph.mass, R = pa->radius, st = pa->sin_th, ct = pa->cos_th;
@@ -327,8 +332,8 @@ static int mathavan_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 
     mv_state s = {v3_dot(*v, x), v3_dot(*v, y), v3_dot(*om, x), v3_dot(*om, y), om->z};
     if (!(s.vy > 0.0)) return 0;
     /* compression: until v_y = 0 (the normal impulse it takes is about M v_y / cos θ) */
-    double h = M * s.vy / (ct * MATHAVAN_STEPS), wc = 0.0, dw;
-    for (int k = 0; k < 4 * MATHAVAN_STEPS && s.vy > 0.0; k++) {
+    double h = M * s.vy / (ct * steps), wc = 0.0, dw;
+    for (int k = 0; k < 4 * steps && s.vy > 0.0; k++) {
         mv_state n = mv_step(s, h, M, R, st, ct, mus, muw, &dw);
         if (n.vy <= 0.0) { /* the last step, cut where v_y reaches 0 (linear in the step) */
             double f = s.vy / (s.vy - n.vy);
@@ -343,10 +348,13 @@ static int mathavan_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 
     }
     /* restitution: until the normal force has given back e² W_c */
     double target = e * e * wc, wr = 0.0;
-    for (int k = 0; k < 8 * MATHAVAN_STEPS && wr < target; k++) {
+    for (int k = 0; k < 8 * steps && wr < target; k++) {
         mv_state n = mv_step(s, h, M, R, st, ct, mus, muw, &dw);
         if (wr - dw >= target) { /* (dw < 0 here: v_y < 0) the last step, cut to the remaining work */
-            double f = (target - wr) / -dw;
+            /* a midpoint step of f·h does the work −ct f h (v_y + f h r/2), r = dv_y/dP at its
+             * start: quadratic in f (the work of the first step from v_y = 0 is ∝ f²) */
+            double rem = target - wr, A = -0.5 * ct * h * h * mv_rate(s, M, R, st, ct, mus, muw).vy, B = -ct * h * s.vy;
+            double f = A > 0.0 ? 2.0 * rem / (B + sqrt(B * B + 4.0 * A * rem)) : rem / -dw;
             n = mv_step(s, f * h, M, R, st, ct, mus, muw, &dw);
             s = n;
             wr = target;
@@ -363,22 +371,28 @@ static int mathavan_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 
 
 static void han_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om);
 
-void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om)
+int sim_resolve_cushion_steps(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om, int steps)
 {
     double vn = -(v->x * n_in.x + v->y * n_in.y); /* approach speed, horizontal */
     if (w->ph.cushion_model == SCENE_CUSHION_MATHAVAN && vn > 0.0 && vn <= SCENE_MATHAVAN_VMAX) {
         const double m = w->ph.mass, R = w->param[i].radius, I = 0.4 * m * R * R;
         double e0 = 0.5 * m * (v->x * v->x + v->y * v->y) + 0.5 * I * v3_dot(*om, *om);
         vec3 v1 = *v, w1 = *om;
-        mathavan_cushion(w, i, n_in, &v1, &w1);
+        mathavan_cushion(w, i, n_in, &v1, &w1, steps);
         double e1 = 0.5 * m * (v1.x * v1.x + v1.y * v1.y) + 0.5 * I * v3_dot(w1, w1);
         if (isfinite(e1) && e1 <= e0 && (v1.x * n_in.x + v1.y * n_in.y) >= 0.0) {
             *v = v1;
             *om = w1;
-            return;
+            return 1;
         }
     }
     han_cushion(w, i, n_in, v, om);
+    return 0;
+}
+
+void sim_resolve_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om)
+{
+    sim_resolve_cushion_steps(w, i, n_in, v, om, SIM_MATHAVAN_STEPS);
 }
 
 static void han_cushion(const sim_world *w, int i, vec3 n_in, vec3 *v, vec3 *om)

@@ -280,14 +280,15 @@ Test(sim_break, study_job_895533_ends_without_the_event_cap)
     cr_assert_eq(scene_base_load(text, len, path, &base, err, sizeof err), 0, "%s", err);
     const char *keys[] = {"sim.until", "balls.0.at.0", "balls.0.at.1", "shot.speed", "shot.aim", "shot.side",
                           "shot.follow", "shot.elevation", "rack.gap", "rack.jitter", "rack.seed",
-                          "physics.ball_friction"};
-    /* the job ran with the constant ball friction of its time: that model reproduces its push into
-     * the rail (with the speed-dependent one the balls take other paths) */
+                          "physics.ball_friction", "physics.cushion_model"};
+    /* the job ran with the constant ball friction and Han's cushion of its time: those models
+     * reproduce its push into the rail (with the speed-dependent friction or Mathavan's cushion
+     * the balls take other paths) */
     const char *vals[] = {"300", "-1.121126574564955", "-0.03456094435925176", "10.085197967179285",
                           "3.0103672610166976", "0.12602215274869916", "0.3278454330899009", "0", "0", "0", "2",
-                          "constant"};
+                          "constant", "han"};
     scene s;
-    cr_assert_eq(scene_base_apply(base, 12, keys, vals, "job 895533", &s, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(scene_base_apply(base, 13, keys, vals, "job 895533", &s, err, sizeof err), 0, "%s", err);
     sim_world *w = NULL;
     sim_status st = sim_run_scene(&s, SIM_INTEGRATOR_EVENT, 0.0, -1.0, -1.0, &w, err, sizeof err);
     cr_assert_not_null(w);

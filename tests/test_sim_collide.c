@@ -216,6 +216,7 @@ Test(sim_collide, cushion_rebound_follows_han_2005)
             b[0].v = v3(v * cos(inc), v * sin(inc), 0); /* towards the +x end rail (x into the cushion) */
             sim_world_def def = sim_default_world_def();
             def.physics = ph;
+            def.physics.cushion_model = SCENE_CUSHION_HAN; /* the expectations are Han 2005's */
             def.nballs = 1;
             def.balls = b;
             sim_world *w = sim_create(&def, err, sizeof err);
@@ -293,6 +294,7 @@ Test(sim_collide, cushion_rebound_with_spin_follows_han_2005)
         b[0].w = side_rail ? v3(-wc.y, wc.x, wc.z) : wc;
         sim_world_def def = sim_default_world_def();
         def.physics = ph;
+        def.physics.cushion_model = SCENE_CUSHION_HAN; /* the expectations are Han 2005's */
         def.nballs = 1;
         def.balls = b;
         sim_world *w = sim_create(&def, err, sizeof err);
@@ -375,6 +377,7 @@ static sim_world *rail_world(double gap, vec3 v, vec3 om, double y0, double re)
     b[0].v = v;
     b[0].w = om;
     sim_world_def def = sim_default_world_def();
+    def.physics.cushion_model = SCENE_CUSHION_HAN; /* the expectations are Han 2005's */
     def.nballs = 1;
     def.balls = b;
     def.check_invariants = 1;
@@ -509,6 +512,7 @@ Test(sim_collide, a_ball_spun_into_a_dead_cushion_comes_to_rest_on_it)
         b[0].w = w0;
         sim_world_def def = sim_default_world_def();
         def.physics = ph;
+        def.physics.cushion_model = SCENE_CUSHION_HAN; /* the expectations are Han 2005's */
         def.nballs = 1;
         def.balls = b;
         def.check_invariants = 1;
@@ -660,5 +664,115 @@ Test(sim_collide, mathavan_rolling_ball_and_its_limit)
     w->ph.cushion_model = SCENE_CUSHION_HAN;
     sim_resolve_cushion(w, 0, v3(0, -1, 0), &vh, &wh);
     cr_assert(vm.x == vh.x && vm.y == vh.y && wm.x == wh.x && wm.y == wh.y && wm.z == wh.z);
+    sim_destroy(w);
+}
+
+/* The step count: the default (SIM_MATHAVAN_STEPS midpoint steps per phase) against 10^4 steps per
+ * phase on 300 random contacts (rolling balls, rolling with side spin, random spin in all three
+ * components; normal speed 0.05–2.5 m/s, tangential up to ±3 m/s). The scheme is first order
+ * where a slip stops or reverses (the chatter of a vanished slip), so the bound is stated, not
+ * tight: the velocity and R·ω differ by at most 3 % of the approach speed and by 0.3 % on average
+ * (measured 2.4 % and 0.17 % with 10 steps); and the error falls with more steps. */
+Test(sim_collide, mathavan_converges_to_ten_thousand_steps)
+{
+    sim_world *w = mathavan_world(0.14, 0.2);
+    const double R = T_R;
+    uint64_t s = 21;
+    double maxe = 0.0, sum = 0.0, maxe40 = 0.0;
+    const int n = 300;
+    for (int k = 0; k < n; k++) {
+        double vn = 0.05 + 2.45 * tu_rand(&s), vt = 6 * tu_rand(&s) - 3;
+        vec3 v = v3(vt, vn, 0), om;
+        if (k % 2) om = v3(-vn / R, vt / R, k % 4 == 1 ? 200 * tu_rand(&s) - 100 : 0.0);
+        else om = v3(400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200, 400 * tu_rand(&s) - 200);
+        vec3 va = v, wa = om, vr = v, wr = om, v4 = v, w4 = om;
+        cr_assert_eq(sim_resolve_cushion_steps(w, 0, v3(0, -1, 0), &vr, &wr, 10000), 1);
+        sim_resolve_cushion(w, 0, v3(0, -1, 0), &va, &wa);
+        sim_resolve_cushion_steps(w, 0, v3(0, -1, 0), &v4, &w4, 4 * SIM_MATHAVAN_STEPS);
+        double sp = v3_len(v);
+        double ev = fmax(v3_len(v3_sub(va, vr)), R * v3_len(v3_sub(wa, wr))) / sp;
+        double e4 = fmax(v3_len(v3_sub(v4, vr)), R * v3_len(v3_sub(w4, wr))) / sp;
+        maxe = fmax(maxe, ev);
+        maxe40 = fmax(maxe40, e4);
+        sum += ev;
+    }
+    cr_log_info("Mathavan, %d steps per phase against 10^4: max %.3g, mean %.3g of the speed; %d steps: max %.3g",
+                SIM_MATHAVAN_STEPS, maxe, sum / n, 4 * SIM_MATHAVAN_STEPS, maxe40);
+    cr_assert_lt(maxe, 0.03, "max %g", maxe);
+    cr_assert_lt(sum / n, 0.003, "mean %g", sum / n);
+    cr_assert_lt(maxe40, 0.5 * maxe, "4x the steps: %g against %g", maxe40, maxe);
+    sim_destroy(w);
+}
+
+/* Against pooltool's implementation of the same model (ekiefl/pooltool,
+ * physics/resolve/ball_cushion/mathavan_2010/model.py: Euler steps in P, a vanished slip's angle
+ * atan2(0, 0) = 0), its formulas re-run outside this project in plain Python with 2·10^5 steps of
+ * at least 1e-9 N·s per phase (e 0.98, μw 0.14, μs 0.2, m 0.170097 kg, R 0.028575 m, nose
+ * 0.635·2R): 1 and 2 m/s at 0–75° of incidence, each rolling, stun and rolling with side spin
+ * ω_z = 2v/R. Columns: speed, incidence (deg), kind (0 roll, 1 stun, 2 side), then pooltool's
+ * v_x, v_y, ω_x, ω_y, ω_z after, in the cushion frame (ŷ into the cushion, x̂ = ŷ × ẑ). The
+ * implementations agree to 10^4 steps within 2e-4 of the speed; at the default step count
+ * within the convergence bound above. */
+static const double pooltool_mathavan[][8] = {
+    {1.0, 0, 0, -1.2303592925985988e-08, -0.95992249220424497, -8.5945796187908385, 1.2172422716086646e-06, -1.0675804369783543e-07},
+    {1.0, 0, 1, -6.355000488746811e-10, -0.88976249408770758, -5.4447639103776222, 6.3216901237944513e-08, -5.7753399830211522e-09},
+    {1.0, 0, 2, 0.26217610316677425, -0.97249817705866726, -16.387111806841627, 6.6824475222041366, 47.534627082282285},
+    {1.0, 15, 0, 0.16607284672909717, -0.93121985899375104, -8.4349558784243559, 6.7239919810288464, 7.9210958992293223},
+    {1.0, 15, 1, 0.14280211517775754, -0.86243544176834552, -5.805388636956244, 2.4031590736502983, 5.8734885404396735},
+    {1.0, 15, 2, 0.50321798054104105, -0.93885342508130398, -14.81554850624501, 15.276924147595091, 49.064866514430143},
+    {1.0, 30, 0, 0.3438893581647523, -0.84138996857762172, -8.610993596200192, 13.570123509771685, 13.332706545318812},
+    {1.0, 30, 1, 0.2948425622006936, -0.78101690317115813, -4.7877034406677783, 2.7513784613048795, 11.522218704103135},
+    {1.0, 30, 2, 0.71290463438588114, -0.84150481825050594, -12.645443224045255, 22.90913490456019, 51.766542301270874},
+    {1.0, 45, 0, 0.54215084917170697, -0.68687352464790785, -9.5140655637240812, 20.561711546094237, 14.113692017260266},
+    {1.0, 45, 1, 0.45836713717844996, -0.65485793688816718, -1.6513685445529684, 1.6884554418873514, 15.218911994539059},
+    {1.0, 45, 2, 0.87963029251848779, -0.68704410034538121, -10.197661559885304, 29.12924829513652, 55.224215133221001},
+    {1.0, 60, 0, 0.73159303950161814, -0.48651425557520217, -8.6265667117668574, 26.876520286074555, 11.517888445421065},
+    {1.0, 60, 1, 0.67282714336362448, -0.47606038833234104, -0.11995289282249202, 1.2349721123546793, 11.878635565827819},
+    {1.0, 60, 2, 0.9925035323245972, -0.4859850505723558, -7.66564404843459, 33.5256421589675, 59.161730206561856},
+    {1.0, 75, 0, 0.89087512782169387, -0.25264706287339528, -5.4428089860716877, 31.880135870758618, 6.4361207954161408},
+    {1.0, 75, 1, 0.8636699255664928, -0.25047860050835691, 0.0014122878541567518, 0.72345432999982573, 6.2341935919067151},
+    {1.0, 75, 2, 1.0376351080960615, -0.25206578507422195, -4.7814595975546759, 35.635911260223914, 63.845237331006622},
+    {2.0, 0, 0, -2.4607188785115845e-08, -1.9198429801450299, -17.189146973198945, 2.4344848230739166e-06, -2.135161050142818e-07},
+    {2.0, 0, 1, -3.3262109322008216e-09, -1.7795230824982824, -10.889456309018307, 3.3087765511573014e-07, -3.0228184361637484e-08},
+    {2.0, 0, 2, 0.52435185058197786, -1.9449941099497472, -32.774235277600908, 13.364885901506646, 95.069284693511875},
+    {2.0, 15, 0, 0.33214568849059428, -1.8624379794258528, -16.869876485464985, 13.447984465224851, 15.842191746483682},
+    {2.0, 15, 1, 0.28560417857547993, -1.7248691210556162, -11.610737645171723, 4.8063231528607284, 11.746976720470554},
+    {2.0, 15, 2, 1.0064356254978994, -1.8777047636755333, -29.631107865441582, 30.553839679736189, 98.129761820203697},
+    {2.0, 30, 0, 0.68777902319987783, -1.6827783077182283, -17.221993192395722, 27.140254792806207, 26.665386842409475},
+    {2.0, 30, 1, 0.58968509463212226, -1.5620323863899648, -9.5753979120501267, 5.5027598331803, 23.044437176147273},
+    {2.0, 30, 2, 1.4258089965367853, -1.6830079634224036, -25.290895156060955, 45.818262827071415, 103.53310795352347},
+    {2.0, 45, 0, 1.0843018829375004, -1.3737459382652908, -19.028136903693341, 41.123427816702147, 28.227368208374148},
+    {2.0, 45, 1, 0.91673431220943868, -1.3097149243151518, -3.3027273218758091, 3.3769086498656273, 30.437823171961476},
+    {2.0, 45, 2, 1.7592604031063286, -1.3740870859859187, -20.395328921965188, 58.258491925588238, 110.44844587056612},
+    {2.0, 60, 0, 1.4631861672892119, -0.97302794845123231, -17.253136347839838, 53.75304284245636, 23.035769313542644},
+    {2.0, 60, 1, 1.3456543899341906, -0.95212025655898425, -0.23990490723472288, 2.4699435350948873, 23.757264808726362},
+    {2.0, 60, 2, 1.9850069747228605, -0.97196954208765907, -15.3312910048368, 67.051282009268988, 118.32346812831297},
+    {2.0, 75, 0, 1.7817502789273989, -0.50529397294384548, -10.885618768839201, 63.760272340499867, 12.872239592263863},
+    {2.0, 75, 1, 1.7273398821730059, -0.50095705267890445, 0.0028245095854596415, 1.4469084190953589, 12.468385307547701},
+    {2.0, 75, 2, 2.0752701927222206, -0.50413141873382072, -9.5629199825756732, 71.27182191664285, 127.69047667655397}
+};
+
+Test(sim_collide, mathavan_agrees_with_pooltools_implementation)
+{
+    sim_world *w = mathavan_world(0.14, 0.2);
+    const double R = T_R;
+    double max4 = 0.0, maxd = 0.0;
+    for (size_t k = 0; k < sizeof pooltool_mathavan / sizeof pooltool_mathavan[0]; k++) {
+        const double *c = pooltool_mathavan[k];
+        double sp = c[0], a = c[1] * PI / 180;
+        vec3 v = v3(sp * sin(a), sp * cos(a), 0);
+        vec3 om = c[2] == 1 ? v3(0, 0, 0) : v3(-v.y / R, v.x / R, c[2] == 2 ? 2 * sp / R : 0.0);
+        vec3 vf = v, wf = om, vd = v, wd = om;
+        sim_resolve_cushion_steps(w, 0, v3(0, -1, 0), &vf, &wf, 10000);
+        sim_resolve_cushion(w, 0, v3(0, -1, 0), &vd, &wd);
+        vec3 pv = v3(c[3], c[4], 0), pw = v3(c[5], c[6], c[7]);
+        double d4 = fmax(v3_len(v3_sub(vf, pv)), R * v3_len(v3_sub(wf, pw))) / sp;
+        double dd = fmax(v3_len(v3_sub(vd, pv)), R * v3_len(v3_sub(wd, pw))) / sp;
+        cr_assert_lt(d4, 2e-4, "case %zu (%g m/s, %g deg, kind %g): %g of the speed at 10^4 steps", k, c[0], c[1], c[2], d4);
+        cr_assert_lt(dd, 0.03, "case %zu: %g of the speed at the default steps", k, dd);
+        max4 = fmax(max4, d4);
+        maxd = fmax(maxd, dd);
+    }
+    cr_log_info("against pooltool's formulas: max %.3g (10^4 steps), %.3g (default) of the speed", max4, maxd);
     sim_destroy(w);
 }

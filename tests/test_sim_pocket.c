@@ -206,6 +206,7 @@ Test(sim_pocket, a_ball_aimed_at_a_jaw_point_rebounds_by_the_cushion_law)
     scene_table tab;
     table_defaults(&tab);
     scene_physics ph = frictionless_cloth();
+    ph.cushion_model = SCENE_CUSHION_HAN; /* the expectations are Han 2005's */
     double th = asin((tab.cushion_height - T_R) / T_R), re = T_R * cos(th);
     const table_pocket *p = &g.pockets[5];
     int vk = -1;
@@ -253,6 +254,7 @@ Test(sim_pocket, a_ball_on_the_shelf_rebounds_from_the_jaw)
     scene_table tab;
     table_defaults(&tab);
     scene_physics ph = frictionless_cloth();
+    ph.cushion_model = SCENE_CUSHION_HAN; /* the expectations are Han 2005's */
     double th = asin((tab.cushion_height - T_R) / T_R), re = T_R * cos(th);
     const table_pocket *p = &g.pockets[5];
     const table_segment *jaw = &g.segments[p->jaw_a];

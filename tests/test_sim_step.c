@@ -117,16 +117,22 @@ static double assert_same_contacts(const sim_world *ref, const sim_world *x, dou
 }
 
 /* A pool-table world (the default 9-ft table) with the given balls, ball 0 struck. */
-static sim_world *pool_world(sim_ball_def *b, int n, double speed, double aim)
+static sim_world *pool_world_with(sim_ball_def *b, int n, double speed, double aim, scene_cushion_model cushion)
 {
     char err[512];
     sim_world_def def = sim_default_world_def();
+    def.physics.cushion_model = cushion;
     def.nballs = n;
     def.balls = b;
     sim_world *w = sim_create(&def, err, sizeof err);
     cr_assert_not_null(w, "%s", err);
     cr_assert_eq(sim_strike(w, 0, speed, aim, 0.0, 0.0, 0.0, err, sizeof err), SIM_OK, "%s", err);
     return w;
+}
+
+static sim_world *pool_world(sim_ball_def *b, int n, double speed, double aim)
+{
+    return pool_world_with(b, n, speed, aim, SCENE_CUSHION_MATHAVAN);
 }
 
 static sim_world *run_world(sim_world *w, double dt, double until)
@@ -226,18 +232,29 @@ Test(sim_step, break_converges_early_and_keeps_the_contacts)
 Test(sim_step, whole_break_has_the_event_solutions_contacts)
 {
     /* the same break to rest at dt = 1e-4 s: the same contacts in the same order as the event
-     * solution, every ball within 5 cm of where the event solution leaves it */
+     * solution, every ball within 5 cm of where the event solution leaves it. With Han's cushion
+     * (the default until issue 20) to rest; with Mathavan's (the default) the first 2.5 s (62
+     * contacts): after that the two solutions part, at dt = 1e-4 and at 1e-5 s alike (a contact
+     * of the cue ball 9 ms apart at 2.67 s, then 0.13 s at 2.86 s), the break's sensitivity to
+     * its state growing the integrator's error over a livelier cushion's longer run (docs/physics.md,
+     * "Fixed-step integrator"). */
     scene_table tab;
     table_defaults(&tab);
     sim_ball_def b[16];
     int n = tu_break_balls(&tab, 0.0, 0.0, 0, -0.9, 0.0, b);
-    sim_world *ref = run_world(pool_world(b, n, 11.0, 0.0), 0.0, 60.0);
-    sim_world *w = run_world(pool_world(b, n, 11.0, 0.0), 1e-4, 60.0);
+    sim_world *ref = run_world(pool_world_with(b, n, 11.0, 0.0, SCENE_CUSHION_HAN), 0.0, 60.0);
+    sim_world *w = run_world(pool_world_with(b, n, 11.0, 0.0, SCENE_CUSHION_HAN), 1e-4, 60.0);
     cr_assert(sim_at_rest(ref) && sim_at_rest(w));
     assert_same_contacts(ref, w, 60.0, "whole break");
     double e = max_position_error(ref, w);
     cr_log_info("whole break at dt 1e-4: final error %.3g m", e);
     cr_assert_lt(e, 0.05);
+    sim_destroy(ref);
+    sim_destroy(w);
+    ref = run_world(pool_world(b, n, 11.0, 0.0), 0.0, 2.5);
+    w = run_world(pool_world(b, n, 11.0, 0.0), 1e-4, 2.5);
+    double wt = assert_same_contacts(ref, w, 2.5, "break to 2.5 s (Mathavan)");
+    cr_assert_lt(wt, 0.02, "a contact %.3g s off (measured 0.0125 s)", wt);
     sim_destroy(ref);
     sim_destroy(w);
 }
