@@ -487,8 +487,66 @@ BS_API bs_sim_def bs_sim_def_default(const bs_scene *h)
                        .side = s->shot.side,
                        .follow = s->shot.follow,
                        .elevation_deg = s->shot.elevation / DEG};
+    const scene_cue *cu = &s->shot.cue;
+    d.shot.cue = (bs_cue){.present = cu->present,
+                          .speed = cu->speed,
+                          .aim_deg = cu->aim / DEG,
+                          .elevation_deg = cu->elevation / DEG,
+                          .a = cu->a,
+                          .b = cu->b,
+                          .mass = cu->mass,
+                          .end_mass = cu->end_mass,
+                          .tip_e = cu->tip_e};
+    if (!cu->present) { /* the scene's cue constants, for a caller who sets one up */
+        scene_cue c0;
+        scene_cue_defaults(&c0);
+        d.shot.cue.mass = c0.mass;
+        d.shot.cue.end_mass = c0.end_mass;
+        d.shot.cue.tip_e = c0.tip_e;
+    }
     d.max_events = 0;
     return d;
+}
+
+/* A def's cue into the scene's: the scene file's ranges (common/scene.c, cue_pair / get_cue); the
+ * scene's angles kept bit for bit when the def's are the ones bs_sim_def_default gave. */
+static int cue_from_def(const scene *s, const bs_cue *d, scene_cue *out, char *msg, size_t n)
+{
+    const scene_cue *c0 = &s->shot.cue;
+    if (!d->present) {
+        out->present = 0;
+        return 0;
+    }
+    if (!(d->speed >= 0.0 && d->speed <= SCENE_MAX_CUE_SPEED))
+        return snprintf(msg, n, "shot.cue: the speed %g m/s is not a speed in [0, %g] m/s", d->speed, SCENE_MAX_CUE_SPEED), -1;
+    if (!(fabs(d->aim_deg) <= SCENE_MAX_ANGLE))
+        return snprintf(msg, n, "shot.cue: the aim %g degrees is not an angle within +-%g degrees", d->aim_deg,
+                        SCENE_MAX_ANGLE), -1;
+    if (!(d->elevation_deg >= 0.0 && d->elevation_deg < 90.0))
+        return snprintf(msg, n, "shot.cue: the elevation %g degrees is not in [0, 90)", d->elevation_deg), -1;
+    if (!(fabs(d->a) <= SCENE_CUE_MISCUE && fabs(d->b) <= SCENE_CUE_MISCUE &&
+          d->a * d->a + d->b * d->b <= SCENE_CUE_MISCUE * SCENE_CUE_MISCUE))
+        return snprintf(msg, n, "shot.cue: the tip offset (a %g, b %g) lies beyond the miscue limit %g", d->a, d->b,
+                        SCENE_CUE_MISCUE), -1;
+    if (!(d->mass >= SCENE_CUE_MIN_MASS && d->mass <= SCENE_CUE_MAX_MASS))
+        return snprintf(msg, n, "shot.cue: the mass %g kg is not in [%g, %g] kg", d->mass, SCENE_CUE_MIN_MASS,
+                        SCENE_CUE_MAX_MASS), -1;
+    if (!(d->end_mass > 0.0 && d->end_mass <= SCENE_CUE_MAX_END_MASS))
+        return snprintf(msg, n, "shot.cue: the end mass %g kg is not in (0, %g] kg", d->end_mass, SCENE_CUE_MAX_END_MASS), -1;
+    if (!(d->tip_e >= 0.0 && d->tip_e <= 1.0))
+        return snprintf(msg, n, "shot.cue: the tip restitution %g is not in [0, 1]", d->tip_e), -1;
+    *out = (scene_cue){.present = 1,
+                       .speed = d->speed,
+                       .aim = c0->present && d->aim_deg == c0->aim / DEG ? c0->aim : d->aim_deg * DEG,
+                       .elevation = c0->present && d->elevation_deg == c0->elevation / DEG ? c0->elevation
+                                                                                           : d->elevation_deg * DEG,
+                       .a = d->a,
+                       .b = d->b,
+                       .mass = d->mass,
+                       .end_mass = d->end_mass,
+                       .tip_e = d->tip_e,
+                       .pos = c0->present ? c0->pos : (scene_pos){1, 1}};
+    return 0;
 }
 
 /* A def's shot into the scene's; the scene's own shot is kept bit for bit when the def's
@@ -524,7 +582,7 @@ static int shot_from_def(const scene *s, const bs_shot *d, scene_shot *out, char
         out->elevation = d->elevation_deg * DEG;
         out->pos = (scene_pos){1, 1};
     }
-    return 0;
+    return cue_from_def(s, &d->cue, &out->cue, msg, n);
 }
 
 BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj **out, bs_sim_stats *stats,

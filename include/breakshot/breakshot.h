@@ -282,6 +282,20 @@ BS_API bs_status bs_traj_write_final(const bs_traj *t, const char *path, bs_erro
 
 typedef enum { BS_INTEGRATOR_EVENT = 0, BS_INTEGRATOR_STEP = 1 } bs_integrator;
 
+/* A strike by the cue as pooltool defines it (the scene's `shot.cue:`; docs/physics.md, "Cue";
+ * ranges as in docs/scene-format.md). */
+typedef struct {
+    int present;          /* 0: the shot is the ball-speed shot of bs_shot's other fields */
+    double speed;         /* m/s, V0: the cue's speed at impact, [0, 25] */
+    double aim_deg;       /* the cue's direction, degrees from +x counter-clockwise */
+    double elevation_deg; /* cue elevation above horizontal, degrees, [0, 90) */
+    double a;             /* tip offset, ball radii, POSITIVE LEFT of centre (pooltool's a) */
+    double b;             /* tip offset above centre, ball radii; sqrt(a^2 + b^2) <= 0.5 (miscue) */
+    double mass;          /* kg, the cue's mass, [0.1, 2] */
+    double end_mass;      /* kg, the shaft's end mass (squirt), (0, 0.1] */
+    double tip_e;         /* restitution of the tip, [0, 1] */
+} bs_cue;
+
 /* The cue shot (the scene's `shot:`; same ranges as the scene file, docs/scene-format.md). */
 typedef struct {
     int present;          /* 0: no shot, the balls keep their initial state */
@@ -292,6 +306,7 @@ typedef struct {
     double side;          /* tip offset right of centre, fraction of R, (-1, 1) */
     double follow;        /* tip offset above centre (> 0 follow, < 0 draw), fraction of R, (-1, 1) */
     double elevation_deg; /* cue elevation above horizontal, degrees, [0, 90) */
+    bs_cue cue;           /* cue.present: the strike is this cue's (speed..elevation_deg unused) */
 } bs_shot;
 
 typedef struct {

@@ -14,14 +14,14 @@ from .camera import Camera
 from .errors import (CancelledError, Error, FileError, InputError, LimitError, OutOfMemory, SceneError,
                      TrajectoryError, UnsupportedError)
 from .image import SAMPLERS, Image, read_image, render, render_frames, write_image
-from .scene import EVENT_DTYPE, EVENT_TYPES, KEY_DTYPE, STATES, Scene, SceneBase, Shot, SimStats, Trajectory
+from .scene import EVENT_DTYPE, EVENT_TYPES, KEY_DTYPE, STATES, Cue, Scene, SceneBase, Shot, SimStats, Trajectory
 from .streak import StreakReport, measure_streaks
 from . import dataset
 
 __version__ = _ffi.string(_lib.bs_version()).decode()
 library_version = __version__
 
-__all__ = ["dataset", "Camera", "Scene", "SceneBase", "Shot", "SimStats", "Trajectory", "Image", "StreakReport", "render", "render_frames", "measure_streaks",
+__all__ = ["dataset", "Camera", "Cue", "Scene", "SceneBase", "Shot", "SimStats", "Trajectory", "Image", "StreakReport", "render", "render_frames", "measure_streaks",
            "read_image", "write_image", "Error", "InputError", "SceneError", "TrajectoryError", "FileError",
            "OutOfMemory", "LimitError", "UnsupportedError", "CancelledError", "STATES", "EVENT_TYPES", "SAMPLERS",
            "KEY_DTYPE", "EVENT_DTYPE", "LIBRARY_PATH"]

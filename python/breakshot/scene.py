@@ -33,8 +33,24 @@ EVENT_TYPES = tuple(text(lib.bs_event_name(k)) for k in range(8))
 
 
 @dataclasses.dataclass
+class Cue:
+    """A strike by the cue as pooltool defines it (the scene's `shot.cue:`; docs/physics.md, "Cue"):
+    the ball's speed and spin follow from the cue-ball impulse. a is POSITIVE LEFT of centre
+    (pooltool's convention), b above it, both in ball radii, sqrt(a^2 + b^2) <= 0.5."""
+    speed: float = 0.0      # m/s, V0: the cue's speed at impact, [0, 25]
+    aim: float = 0.0        # degrees counter-clockwise from +x
+    elevation: float = 0.0  # cue elevation, degrees, [0, 90)
+    a: float = 0.0          # tip offset left of centre, ball radii
+    b: float = 0.0          # tip offset above centre, ball radii
+    mass: float = 0.567     # kg, the cue's mass
+    end_mass: float = 0.170097 / 30.0  # kg, the shaft's end mass (squirt)
+    tip_e: float = 0.75     # restitution of the tip
+
+
+@dataclasses.dataclass
 class Shot:
-    """The cue shot (the scene's `shot:`): units and ranges as in docs/scene-format.md."""
+    """The cue shot (the scene's `shot:`): units and ranges as in docs/scene-format.md. With cue
+    (a Cue) the strike is the cue's and speed, aim, side, follow, elevation are not used."""
     ball: int = 0
     t: float = 0.0          # s, time of the strike
     speed: float = 0.0      # m/s, ball speed just after the strike
@@ -42,8 +58,10 @@ class Shot:
     side: float = 0.0       # tip offset right of centre, fraction of R, (-1, 1)
     follow: float = 0.0     # tip offset above centre, fraction of R, (-1, 1)
     elevation: float = 0.0  # cue elevation, degrees, [0, 90)
+    cue: "Cue | None" = None
 
 
+_CUE_FIELDS = ("speed", "aim", "elevation", "a", "b", "mass", "end_mass", "tip_e")
 _SHOT_FIELDS = ("ball", "speed", "aim", "side", "follow", "elevation")
 _SIM_KEYS = {"until", "keyframe_tolerance", "integrator", "dt", "max_events", "shot"} | set(_SHOT_FIELDS)
 _RENDER_KEYS = {"size", "width", "height", "spp", "open", "shutter", "seed", "threads", "sampler", "readout",
@@ -142,7 +160,9 @@ class Scene:
             sh = lib.bs_sim_def_default(self._h).shot
             if not sh.present:
                 return None
-            return Shot(sh.ball, sh.t, sh.speed, sh.aim_deg, sh.side, sh.follow, sh.elevation_deg)
+            c = sh.cue
+            cue = Cue(c.speed, c.aim_deg, c.elevation_deg, c.a, c.b, c.mass, c.end_mass, c.tip_e) if c.present else None
+            return Shot(sh.ball, sh.t, sh.speed, sh.aim_deg, sh.side, sh.follow, sh.elevation_deg, cue)
         if key in ("tolerance", "nsamples"):
             kd = lib.bs_streak_def_default(self._h)
             return kd.tolerance if key == "tolerance" else kd.nsamples
@@ -230,6 +250,16 @@ class Scene:
             sd.shot.side = as_float("shot.side", shot.side)
             sd.shot.follow = as_float("shot.follow", shot.follow)
             sd.shot.elevation_deg = as_float("shot.elevation", shot.elevation)
+            cue = shot.cue
+            if isinstance(cue, dict):
+                cue = Cue(**cue)
+            sd.shot.cue.present = 0 if cue is None else 1
+            if cue is not None:
+                sd.shot.cue.speed = as_float("shot.cue.speed", cue.speed)
+                sd.shot.cue.aim_deg = as_float("shot.cue.aim", cue.aim)
+                sd.shot.cue.elevation_deg = as_float("shot.cue.elevation", cue.elevation)
+                for k in ("a", "b", "mass", "end_mass", "tip_e"):
+                    setattr(sd.shot.cue, k, as_float("shot.cue." + k, getattr(cue, k)))
         out, stats, err = ffi.new("bs_traj **"), ffi.new("bs_sim_stats *"), new_error()
         st = lib.bs_simulate(self._h, sd, out, stats, err)
         traj = Trajectory(ffi.gc(out[0], lib.bs_traj_free), SimStats._from_c(stats)) if out[0] != ffi.NULL else None

@@ -51,3 +51,29 @@ def test_a_typo_in_a_base_key_is_an_unknown_key(bs):
         base.scene({"shot.sped": 3})
     with pytest.raises(bs.UnsupportedError):
         base.scene({"camera.shutter_curve": 3})
+
+
+def test_a_cue_shot_shows_its_cue_and_simulates_as_the_file(bs):
+    """A scene with shot.cue shows the cue in Scene.shot (pooltool's convention: a > 0 left of
+    centre), and simulating that shot as shown is simulating the file. The spin about z just after
+    the strike from the impulse written out here (docs/physics.md, "Cue"): a level cue along d hits
+    at Q = R(-a s + b u - c d), s = d x z, so (Q x J)_z = -a R J and w_z = -5/2 a (J/m) / R, with
+    J/m = (1 + e) V0 / (1 + m/M + 5/2 (a^2 + b^2)); a = 0 gives none."""
+    import re
+    from conftest import scene_text
+    text = re.sub(r"shot:\n(  .*\n)+", "shot:\n  ball: 0\n  cue: {speed: 3, aim: 0, a: 0.3, b: 0.1}\n",
+                  scene_text("break.yaml"))
+    s = bs.Scene.from_yaml(text)
+    sh = s.shot
+    assert sh.cue == bs.Cue(3.0, 0.0, 0.0, 0.3, 0.1, 0.567, 0.170097 / 30.0, 0.75)
+    a = s.simulate()
+    assert np.array_equal(a.keys, s.simulate(shot=sh).keys)
+    R, m, M, e = 0.028575, 0.170097, 0.567, 0.75
+    for tip_a in (0.3, 0.0):
+        t = s.simulate(shot=bs.Shot(0, cue=bs.Cue(3.0, 0.0, 0.0, tip_a, 0.1)))
+        st = t.event_states()
+        strike = st[st["type"] == "strike"][0]
+        jm = (1 + e) * 3.0 / (1 + m / M + 2.5 * (tip_a ** 2 + 0.1 ** 2))
+        assert abs(strike["a_wz_after"] - (-2.5 * tip_a * jm / R)) < 1e-9
+    with pytest.raises(bs.InputError):
+        s.simulate(shot=bs.Shot(0, cue=bs.Cue(3.0, 0.0, 0.0, 0.4, 0.4)))  # beyond the miscue limit
