@@ -174,10 +174,18 @@ shrinks fast, as its mouth seen along the path narrows as the cosine of the angl
 cut 14° into the throat, closes it further; the corner pocket, whose approaches end at 45° (along
 the rail), keeps half. On real tables the jaws' facing rubber and the 12–15° back-draft of the
 pocket (WPA's vertical pocket angle) soak up part of a jaw's rebound; here jaws are rigid
-cushions with Han's law and a vertical face, which sends a ball that hits the far jaw at a shallow
-angle back out, so the corner's size falls more than players report. Faster balls are accepted
+cushions with the default cushion law (Mathavan et al. 2010's, restitution 0.98, below 2.5 m/s of
+normal speed; Han 2005's above) and a vertical face, which sends a ball that hits the far jaw at a
+shallow angle back out, so the corner's size falls more than players report. Faster balls are accepted
 slightly less (3 m/s against 0.5 m/s): a jaw's rebound sends a fast ball back out where a slow one
 loses its speed on the shelf and drops.
+
+Not yet compared: these sizes against the effective target sizes of Alciatore's TP 3.5 / TP 3.6
+(slow shots, the same mouths, holes and shelves; their formulas are transcribed in the public
+repository jrauser/pool). Those are geometric (a ball that touches a point or a wall is followed
+by reflection until it reaches the hole or is turned away; the corner's also count a ball banked
+in off the rail, which the windows here exclude), so the comparison must evaluate TP's piecewise
+formulas at these angles; it has not been made.
 MD
 } > "$tmpdoc"
 mkdir -p "$(dirname "$doc")"
