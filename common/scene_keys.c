@@ -212,10 +212,10 @@ const scene_key_def scene_keys[SK_COUNT] = {
     [SK_PHYSICS_BALL_FRICTION_FIT] = {KEY(SEC_PHYSICS, "ball_friction_fit"),
                                       OTHER("[a, b, c]: a, b ≥ 0, a + b ≤ 2; c in [0, 100] s/m"), ANY_DOOR,
                                       .def = "[0.00995, 0.108, 1.088]", .doc = "a, b, c of the `speed` model"},
-    [SK_PHYSICS_CUSHION_MODEL] = {KEY(SEC_PHYSICS, "cushion_model"), WORD(cushion_words), ANY_DOOR, .def = "han",
-                                  .doc = "`han` (Han 2005's rigid impulse) or `mathavan` (Mathavan et al. 2010's "
-                                         "impulse integrated through compression and restitution; Han's above "
-                                         "2.5 m/s of normal approach speed)"},
+    [SK_PHYSICS_CUSHION_MODEL] = {KEY(SEC_PHYSICS, "cushion_model"), WORD(cushion_words), ANY_DOOR, .def = "mathavan",
+                                  .doc = "`mathavan` (Mathavan et al. 2010's impulse integrated through compression "
+                                         "and restitution; Han's above 2.5 m/s of normal approach speed) or `han` "
+                                         "(Han 2005's rigid impulse everywhere)"},
     [SK_PHYSICS_E_MATHAVAN] = {KEY(SEC_PHYSICS, "e_mathavan"), IN(0.0, 1.0, 0, 0), ANY_DOOR, .def = "0.98",
                                .doc = "Mathavan's restitution (their fitted value)"},
     [SK_PHYSICS_MU_MATHAVAN] = {KEY(SEC_PHYSICS, "mu_mathavan"), RANGE(0.0, SCENE_MAX_MU, ""), ANY_DOOR, .def = "0.14",
