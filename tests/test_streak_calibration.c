@@ -135,3 +135,71 @@ Test(streak_calibration, short_streaks_at_small_size_and_low_spp)
     }
     free(dir);
 }
+
+/* A ball a few pixels across at 4 spp: its row sums can be fitted exactly by a wrong stretch,
+ * and the residuals then say the noise is nil. The break at 160x90, 4 spp, the overhead preset,
+ * 90 deg from 0.6 s with a 1/60 s rolling shutter read bottom to top: ball 9 (a 0.37 px streak
+ * of a 4 px ball) had row sums 1, 2.75, 2.75, 1 matched to 0.005 by a stretch of 4, a residual
+ * scale c = 0.0002 (about 1/600 of its neighbours'), and failed as "off by 1.11 +- 0.13 px" in
+ * three of four seeds. The column variances' scale is now bounded below by the sampler's
+ * (coverage_noise_floor: the image's samples per pixel read off its coverage). Asserted: no ball
+ * fails in those frames. */
+Test(streak_calibration, a_few_rows_fitted_exactly_keep_the_samplers_noise)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512], cmd[4096];
+    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
+    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
+    run_ok(cmd);
+    free(sim);
+    free(scene_path);
+    char *path = tu_top("scenes/break-broadcast.yaml");
+    char *text = tu_read_file(path);
+    cr_assert_not_null(text, "%s", path);
+    free(path);
+    static char out[16384];
+    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n"), *p = strstr(text, "  preset: broadcast\n"),
+         *spp = strstr(text, "  spp: 16\n");
+    cr_assert(p && w && h && spp && p < w && w < h && h < spp, "break-broadcast camera lines not found");
+    snprintf(out, sizeof out,
+             "%.*s  preset: overhead\n%.*s  width: 160\n  height: 90\n%.*s  spp: 4\n"
+             "  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n%s",
+             (int)(p - text), text, (int)(w - (p + 20)), p + 20, (int)(spp - (h + 14)), h + 14, spp + 10);
+    free(text);
+    char *sc = tu_write_file(dir, "b.yaml", out);
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    const double open = 0.6, shutter = 90.0 / 360.0 / 30.0;
+    char *bin = tu_program("breakshot-render");
+    const int seeds[3] = {2, 3, 6};
+    for (int q = 0; q < 3; q++) {
+        char image[512];
+        snprintf(image, sizeof image, "%s/f.exr", dir);
+        snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 4 --seed %d --aov coverage -q",
+                 bin, sc, traj_path, image, open, shutter, seeds[q]);
+        run_ok(cmd);
+        image_io_image img;
+        cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+        streak_options o = streak_default_options();
+        o.open = open;
+        o.shutter = shutter;
+        o.rolling = s.camera.rolling;
+        streak_report *r = malloc(sizeof *r);
+        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+        for (int i = 0; i < r->nballs; i++)
+            cr_expect_neq(r->balls[i].verdict, STREAK_FAIL, "seed %d, ball %d: %s", seeds[q], r->balls[i].ball,
+                          r->balls[i].reason);
+        free(r);
+        image_io_free(&img);
+    }
+    free(bin);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}

@@ -310,8 +310,11 @@ Test(streak_flags, missing_channel_among_others_fails)
     scene_free(&s);
 }
 
-/* Not found, but not required to be: behind a nearer ball (occluded), moving less than a pixel,
- * or predicted wholly outside the image. None of these fails. */
+/* Not found, but not required to be: behind a nearer ball (occluded), or predicted wholly
+ * outside the image. Neither fails. A ball moving less than a pixel is required on coverage (its
+ * coverage is there whether it moves or not): its channel empty fails, as a resting one's does
+ * (it was inconclusive before; the power scan of tests/test_streak_scan.c found the render without
+ * a ball that passed there not failed). */
 Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
 {
     scene s;
@@ -326,12 +329,21 @@ Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
     memset(channel(&img, 7), 0, sizeof(float) * 160 * 120);
     streak_report *r = analyse(&s, &img, 0.1);
     cr_assert(ball(r, 5)->flags & STREAK_FLAG_OCCLUDED, "%s", ball(r, 5)->reason);
-    for (int n = 5; n <= 7; n++) {
+    for (int n = 5; n <= 6; n++) {
         cr_assert_eq(ball(r, n)->verdict, STREAK_INCONCLUSIVE, "ball %d: %s", n, ball(r, n)->reason);
         cr_assert(n == 6 || (ball(r, n)->flags & STREAK_FLAG_NOT_FOUND), "ball %d: %s", n, ball(r, n)->reason);
     }
     cr_assert(ball(r, 6)->flags & STREAK_FLAG_LEAVES_FRAME, "%s", ball(r, 6)->reason);
-    cr_assert_eq(streak_report_status(r), STREAK_STATUS_NOTHING_VERIFIED);
+    cr_assert_eq(ball(r, 7)->verdict, STREAK_FAIL, "%s", ball(r, 7)->reason);
+    cr_assert(ball(r, 7)->flags & STREAK_FLAG_NOT_FOUND, "%s", ball(r, 7)->reason);
+    free(r);
+    image_io_free(&img);
+    /* without the sub-pixel one emptied: nothing fails */
+    synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
+    memset(channel(&img, 5), 0, sizeof(float) * 160 * 120);
+    r = analyse(&s, &img, 0.1);
+    cr_assert_neq(ball(r, 7)->verdict, STREAK_FAIL, "%s", ball(r, 7)->reason);
+    cr_assert_neq(streak_report_status(r), STREAK_STATUS_FAIL);
     free(r);
     image_io_free(&img);
     scene_free(&s);

@@ -191,6 +191,7 @@ struct ball_run {
     double path = 0.0;            /* px, the projected centre's path over the whole shutter */
     double visible = -1.0;        /* px^2 of predicted coverage inside the image (< 0: not yet) */
     char chan[32] = {0};          /* the coverage channel's name, "cov.N" */
+    double c_floor = 0.0;         /* the sampler's least column-variance scale (coverage_noise_floor) */
 };
 } // namespace
 
@@ -290,7 +291,10 @@ static bool occluded_by(const streak_prediction &p, const streak_prediction &o)
 static bool must_be_found(ball_run &b, bool by_plate)
 {
     if (b.flags & STREAK_FLAG_OCCLUDED) return false;
-    if (!(b.path > CONTRACT_MIN_PATH_PX) && !(b.at_rest && !by_plate)) return false;
+    /* through a plate only a ball that moves is in the difference; coverage shows every ball,
+     * moving or not (a ball moving under a pixel passed there, and its channel emptied was only
+     * inconclusive, which the power scan found: tests/test_streak_scan.c) */
+    if (by_plate && !(b.path > CONTRACT_MIN_PATH_PX)) return false;
     if (b.visible < 0.0)
         b.visible = cv::sum(b.opt->plate && !b.ps->in_plate[(size_t)b.bi]
                                 ? b.ps->rasters[(size_t)b.bi].cov
@@ -574,7 +578,7 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
     fit_out fit;
     if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u);
-    else fit = marginal_fit(alpha, p, ax, cm, pc_u);
+    else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor);
     if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
 
     /* ---- moments (whole streak in the image) ---- */
@@ -769,11 +773,13 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
     bool any_coverage = false; /* the image carries the renderer's coverage of some ball */
     for (int i = 0; i < img->nextra && !any_coverage; i++)
         any_coverage = strncmp(img->extra[i].name, "cov.", 4) == 0;
+    const double c_floor = any_coverage ? coverage_noise_floor(coverage_samples(img)) : 0.0;
 
     for (int bi = 0; bi < s->nballs; bi++) {
         const streak_prediction &p = *balls[(size_t)bi].pred;
         ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->balls[bi], p.moving_fraction <= 0.0};
         snprintf(b.chan, sizeof b.chan, "cov.%d", b.ball->number);
+        b.c_floor = c_floor;
         result_begin(b.r, b.ball, p);
 
         /* ---- flags: from the prediction, and whether a nearer ball hides this one at some

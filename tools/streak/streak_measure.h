@@ -32,6 +32,8 @@ constexpr double SIGMA_SCALE = 1.0;
  * as a 2.0 +- 0.46 px streak on the break), so below this many px the moments say nothing of a
  * length (as for a ball at rest, streak_measure.cpp) and the method does not apply. */
 constexpr double MOMENTS_MIN_LENGTH_PX = 2.0;
+/* The most samples per pixel coverage_samples looks for (a 64 x 64 stratified pixel). */
+constexpr int STREAK_MAX_COVERAGE_SAMPLES = 4096;
 
 /* Plate path constants (see streak_plate.cpp). */
 constexpr double PLATE_BAND_PX = 3.0;
@@ -104,9 +106,25 @@ double semi_cdf(double v, double h);
 double semi_pdf(double v, double h);
 
 /* The fit on the coverage alpha along axis ax about the origin o (the measured centroid), the
- * predicted centre's offset mu along the axis. */
+ * predicted centre's offset mu along the axis. c_floor: the least scale of the column variances
+ * (v_i = c u_i) the sampler allows, from the samples per pixel (coverage_noise_floor); 0: none. */
 fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2], const double o[2],
-                     double mu);
+                     double mu, double c_floor);
+
+/* The samples per pixel N of a renderer's coverage (every value a multiple of 1 / N: the
+ * fraction of a pixel's N samples that hit the ball), read off the image's cov.N channels; 0 when
+ * they are not such fractions (another renderer, a filtered or resampled image) or hold no
+ * partial pixel. */
+int coverage_samples(const image_io_image *img);
+
+/* The least scale c of the column variances v_i = c u_i, u_i = sum of a (1 - a) over the column,
+ * for N samples per pixel (0: unknown, no floor). Binomial sampling gives c = 1 / N; a stratified
+ * sampler less: on a still edge only the ~2 sqrt(N) strata the edge cuts vary, c ~ N^-1.5, and the
+ * break's fits give a median c of 0.7-0.9 N^-1.5 at 4-16 spp (a median of a chi^2 with 2 degrees
+ * of freedom, 0.69 of its mean). A ball's own c has as few degrees of freedom as it has
+ * informative columns less two, and falls below a quarter of the true one with probability 0.22
+ * at 2 of them: the floor is that quarter, 0.25 N^-1.5 (docs/streak.md, "Method"). */
+double coverage_noise_floor(int nsamples);
 
 /* The "profile" (or, on the plate signal, "plate_profile") method from a successful fit: ends,
  * length and their 1-sigma; cm: the fits' origin, cp: the predicted centroid, pc_u: cp's offset

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <vector>
+#include <cstring>
 
 namespace streak_internal {
 
@@ -111,7 +112,7 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
  * o), is moved to b + k (u_s - mu) along the axis; Gauss-Newton on (b, k) with the analytic
  * Jacobian, starting from the prediction itself (b = mu, k = 1). */
 fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2],
-                     const double o[2], double mu)
+                     const double o[2], double mu, double c_floor)
 {
     fit_out f;
     profile_frame pf;
@@ -221,7 +222,12 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
         uh += pf.vsums[q] * std::max(0.0, 1.0 - h);
     }
     const bool modelled = uh > 0.0 && rr > 0.0;
-    const double c = modelled ? rr / uh : 0.0;
+    /* c from the residuals has as many degrees of freedom as there are informative columns less
+     * the two parameters: for a ball a few pixels across, at few samples per pixel, that is 1-3,
+     * and quantised column sums can then be fitted exactly (the break at 160x90 and 4 spp: row
+     * sums 1, 2.75, 2.75, 1 of a 0.37 px streak matched to 0.005 by a stretch of 4, c = 0.0002,
+     * "off by 1.11 +- 0.13 px", a false fail). The sampler's own variance bounds c from below. */
+    const double c = modelled ? std::max(rr / uh, c_floor) : 0.0;
     const double hc1 = (double)m / (double)(m - 2);
     auto column_var = [&](size_t q) { return modelled ? c * pf.vsums[q] : f.resid[q] * f.resid[q] * hc1; };
     auto sandwich = [&](double e11, double e12, double e22, double out[3]) {
@@ -297,6 +303,49 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
         sig = std::max(sig, from_plate ? std::hypot(se, sys_end) : se);
     }
     out->sigma = sig * SIGMA_SCALE;
+}
+
+} // namespace streak_internal
+
+namespace streak_internal {
+
+int coverage_samples(const image_io_image *img)
+{
+    const size_t np = (size_t)img->width * (size_t)img->height;
+    float vmin = 2.0f;
+    bool any = false;
+    for (int c = 0; c < img->nextra; c++) {
+        if (std::strncmp(img->extra[c].name, "cov.", 4) != 0) continue;
+        const float *v = img->extra[c].data;
+        for (size_t i = 0; i < np; i++)
+            if (v[i] > 0.0f && v[i] < 1.0f) {
+                vmin = std::min(vmin, v[i]);
+                any = true;
+            }
+    }
+    if (!any) return 0;
+    /* the smallest partial value is 1 / N where some pixel has a single hit, else a multiple:
+     * the least N that makes every value a whole number of samples */
+    const int n0 = (int)std::lround(1.0 / (double)vmin);
+    for (int n = std::max(1, n0); n <= STREAK_MAX_COVERAGE_SAMPLES; n += std::max(1, n0)) {
+        bool whole = true;
+        for (int c = 0; c < img->nextra && whole; c++) {
+            if (std::strncmp(img->extra[c].name, "cov.", 4) != 0) continue;
+            const float *v = img->extra[c].data;
+            for (size_t i = 0; i < np && whole; i++) {
+                if (!(v[i] > 0.0f && v[i] < 1.0f)) continue;
+                const double h = (double)v[i] * n;
+                whole = std::fabs(h - std::round(h)) <= 1e-4 * n;
+            }
+        }
+        if (whole) return n;
+    }
+    return 0;
+}
+
+double coverage_noise_floor(int nsamples)
+{
+    return nsamples > 0 ? 0.25 * std::pow((double)nsamples, -1.5) : 0.0;
 }
 
 } // namespace streak_internal
