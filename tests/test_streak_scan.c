@@ -1,0 +1,501 @@
+/* test_streak_scan.c — the reduced verifier scan of `make test` (issue 19, "Done when"): correct
+ * renders, each checked once with the inputs it was rendered with and again with wrong ones.
+ *
+ * Renders (breakshot-render --aov coverage): the break (scenes/break-broadcast.yaml with the
+ * trajectory of breakshot-sim scenes/break.yaml) at 160x90 and 320x180 over 4-144 spp, cycling
+ * through the broadcast and overhead presets, shutter angles 45-360 deg at 30 fps, open times
+ * 0.05-2 s across the break, a box or a trapezoid shutter curve, and a global shutter or a 1/60 s
+ * rolling shutter read top to bottom or bottom to top; plus the cue ball rolled into a corner
+ * pocket (the scene of test_streak_pocket.c), frames from before the drop to the ball lying in it.
+ *
+ * Asserted, on the correct inputs (every frame is right by construction):
+ *   - no ball fails (a fail is a false fail);
+ *   - calibration: z = error / stated sigma over the balls measured while moving (the reporting
+ *     method: profile, moments or crossings), pooled into groups of cells (one per test); in each
+ *     group with at least CAL_MIN_N (80) values the RMS of z within [0.8, 1.25] (issue 19, item 2).
+ *     The statistical allowance: for n normal z the RMS has a relative spread of 1 / sqrt(2 n),
+ *     8 % at n = 80 and 6 % at 150 (the groups hold 80-150); these z are not normal (near a zero
+ *     length the error is one-sided, the sigma itself is estimated from 8-40 columns), so their
+ *     RMS is known to about 10 %, and the interval is 2-2.5 of those spreads either side of 1.
+ *     |z| > 3 for at most 2 % per group (0.3 % for a normal z; 2 % allows 1-3 values in 80-150).
+ *     The renders are seeded: the figures are the same on every run (in the last: RMS z 0.83-1.02,
+ *     z > 3 for 0-1.2 %).
+ * and on the wrong inputs (power, issue 19, item 3): shutter -5 %, +5 %, -10 %, +10 %, open time
+ * off by 2 ms, the rolling direction reversed, the trajectory shifted by 1 mm along x, a ball
+ * missing (its coverage channel zeroed: the render without it). For each ball, d = how far the
+ * wrong prediction lies from the right one (the largest of |d start|, |d end|, |d length|, and of
+ * the predicted shear's change at the ball's edge), which is what the measurement then sees as its
+ * error. A wrong check is *conclusive* when some ball, measured under the wrong input by a method
+ * with an uncertainty, has d > tolerance + 7 sigma (the fail threshold tolerance + 3 sigma plus
+ * 4 sigma of noise): each such check must fail. A missing ball that the contract requires
+ * (correctly it passed) must fail. And no ball passes with d > tolerance + 4 sigma (a wrong pass).
+ *
+ * At these sizes the shutter +-5 % and the 1 mm shift move no streak by more than the tolerance
+ * (streaks of a few pixels): they are checked for wrong passes only (`make verifier-scan` has the
+ * larger sizes). Seen to fail with the rule it guards broken (see the commit): the sandwich at the
+ * prediction (cov_pred) left out of the sigma (4 of the 6 break tests: RMS z 1.31-1.84, a false
+ * fail); the rolling shutter's shear left out of the prediction (rolling_shutter_shear_at_640x360).
+ */
+#include <criterion/criterion.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "streak/streak.h"
+#include "testutil.h"
+#include "traj.h"
+
+#define CAL_MIN_N 80
+#define NWRONG 8
+
+static void run_ok(const char *cmd)
+{
+    char *log = NULL;
+    int rc = tu_run(cmd, &log);
+    cr_assert_eq(rc, 0, "%s\n%s", cmd, log ? log : "");
+    free(log);
+}
+
+/* base with the camera's width, height, preset (if it names one) replaced, and a shutter curve
+ * and a rolling shutter added after its `  spp:` line. */
+static char *scene_variant(const char *dir, const char *base, int w, int h, const char *preset, double ramp,
+                           double readout, int bottom_to_top)
+{
+    static char out[32768];
+    size_t n = 0;
+    const char *p = base;
+    while (*p) {
+        const char *e = strchr(p, '\n');
+        size_t len = e ? (size_t)(e - p) + 1 : strlen(p);
+        char line[512];
+        if (!strncmp(p, "  width: ", 9)) snprintf(line, sizeof line, "  width: %d\n", w);
+        else if (!strncmp(p, "  height: ", 10)) snprintf(line, sizeof line, "  height: %d\n", h);
+        else if (!strncmp(p, "  preset: ", 10)) snprintf(line, sizeof line, "  preset: %s\n", preset);
+        else snprintf(line, sizeof line, "%.*s", (int)len, p);
+        n += (size_t)snprintf(out + n, sizeof out - n, "%s", line);
+        if (!strncmp(p, "  spp: ", 7)) {
+            if (ramp > 0) n += (size_t)snprintf(out + n, sizeof out - n, "  shutter_curve: {open: %.17g, close: %.17g}\n", ramp, ramp);
+            if (readout > 0)
+                n += (size_t)snprintf(out + n, sizeof out - n, "  rolling_shutter: {readout: %.17g, direction: %s}\n",
+                                      readout, bottom_to_top ? "bottom_to_top" : "top_to_bottom");
+        }
+        cr_assert_lt(n, sizeof out - 1, "scene too long");
+        p += len;
+    }
+    return tu_write_file(dir, "scene.yaml", out);
+}
+
+typedef struct {
+    const char *name;
+    int n, n3;
+    double z2;
+} group;
+
+typedef struct {
+    const char *name;
+    int checks, conclusive, failed, missed, wrong_pass, detectable_balls, failed_balls;
+} wrong_stats;
+
+typedef struct {
+    int renders, verdicts, wrong_verdicts, fails, hidden, below;
+    group g[8];
+    int ng;
+    wrong_stats w[NWRONG];
+} scan;
+
+static const char *const WRONG_NAME[NWRONG] = {"shutter -5 %", "shutter +5 %",  "shutter -10 %", "shutter +10 %",
+                                              "open +-2 ms",  "rolling reversed", "shifted 1 mm", "ball missing"};
+
+static int group_of(scan *sc, const char *name)
+{
+    for (int i = 0; i < sc->ng; i++)
+        if (!strcmp(sc->g[i].name, name)) return i;
+    cr_assert_lt(sc->ng, 8);
+    sc->g[sc->ng].name = name;
+    return sc->ng++;
+}
+
+static int measured_moving(const streak_result *b)
+{
+    if ((b->flags & STREAK_FLAG_AT_REST) || !(b->sigma_px > 0) || !isfinite(b->error_px)) return 0;
+    return !strcmp(b->method, "profile") || !strcmp(b->method, "moments") || !strcmp(b->method, "crossings");
+}
+
+/* Whether ball i's wrong prediction lies further than tol + k sigma from the right one (rr: the
+ * right report, rw: the wrong one): d is the largest of |d start|, |d end|, |d length| and of the
+ * predicted shear's change at the ball's edge, which the measurement then sees as its error. */
+static int detectable(const streak_report *rr, const streak_report *rw, int i, double tol, double k)
+{
+    const streak_result *right = &rr->balls[i], *wrong = &rw->balls[i];
+    if (!measured_moving(wrong) || (wrong->flags & STREAK_FLAGS_UNRELIABLE)) return 0;
+    /* a streak cut by the frame or the slate: its ends refer to a part of the exposure that
+     * differs between the two, not comparable */
+    if (fabs(right->t0 - rr->open) > 1e-9 || fabs(right->t1 - (rr->open + rr->shutter)) > 1e-9) return 0;
+    if (fabs(wrong->t0 - rw->open) > 1e-9 || fabs(wrong->t1 - (rw->open + rw->shutter)) > 1e-9) return 0;
+    const streak_geom *a = &right->expected, *e = &wrong->expected;
+    double d = fabs(a->length - e->length);
+    d = fmax(d, hypot(a->start[0] - e->start[0], a->start[1] - e->start[1]));
+    d = fmax(d, hypot(a->end[0] - e->end[0], a->end[1] - e->end[1]));
+    if (d > tol + k * wrong->sigma_px) return 1;
+    const double dm = fabs(wrong->shear_measured - wrong->shear_expected);
+    if (wrong->shear.applicable && right->shear.applicable && wrong->shear.sigma > 0 && dm > 1e-12) {
+        /* the shear's error is the slope difference times half the diameter (streak.h) */
+        const double ds = fabs(wrong->shear_expected - right->shear_expected) * wrong->shear.error / dm;
+        if (ds > tol + k * wrong->shear.sigma) return 1;
+    }
+    return 0;
+}
+
+static streak_report *analyse(const scene *s, const image_io_image *img, const streak_options *o)
+{
+    streak_report *r = malloc(sizeof *r);
+    cr_assert_not_null(r);
+    char err[512];
+    cr_assert_eq(streak_analyse(s, img, o, r, err, sizeof err), 0, "%s", err);
+    return r;
+}
+
+static int any_fail(const streak_report *r)
+{
+    for (int i = 0; i < r->nballs; i++)
+        if (r->balls[i].verdict == STREAK_FAIL) return 1;
+    return 0;
+}
+
+/* One frame: render, the correct check, the wrong ones. */
+static void frame(scan *sc, const char *dir, const char *base, const char *traj_path, int w, int h, int spp,
+                  const char *preset, double open, double shutter, double ramp, double readout, int btt, int seed,
+                  const char *gname, const char *label)
+{
+    char *scp = scene_variant(dir, base, w, h, preset, ramp, readout, btt);
+    char *bin = tu_program("breakshot-render");
+    char image[512], cmd[4096], err[512];
+    snprintf(image, sizeof image, "%s/f.exr", dir);
+    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp %d --seed %d --aov coverage -q",
+             bin, scp, traj_path, image, open, shutter, spp, seed);
+    run_ok(cmd);
+    free(bin);
+    sc->renders++;
+    scene s;
+    cr_assert_eq(scene_load(scp, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    image_io_image img;
+    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    o.curve = s.camera.curve;
+    o.rolling = s.camera.rolling;
+    const double tol = o.tolerance;
+    streak_report *r = analyse(&s, &img, &o);
+    group *g = &sc->g[group_of(sc, gname)];
+    for (int i = 0; i < r->nballs; i++) {
+        const streak_result *b = &r->balls[i];
+        sc->verdicts++;
+        sc->hidden += b->verdict == STREAK_HIDDEN;
+        sc->below += (b->flags & STREAK_FLAG_BELOW_SLATE) != 0;
+        if (b->verdict == STREAK_FAIL) {
+            sc->fails++;
+            cr_log_error("false fail: %s, ball %d: %s", label, b->ball, b->reason);
+        }
+        if (!measured_moving(b)) continue;
+        const double z = b->error_px / b->sigma_px;
+        g->n++;
+        g->z2 += z * z;
+        g->n3 += z > 3.0;
+    }
+    /* the wrong checks */
+    for (int q = 0; q < NWRONG; q++) {
+        streak_options ow = o;
+        int missing = -1;
+        float *saved = NULL;
+        switch (q) {
+        case 0: ow.shutter = shutter * 0.95; break;
+        case 1: ow.shutter = shutter * 1.05; break;
+        case 2: ow.shutter = shutter * 0.90; break;
+        case 3: ow.shutter = shutter * 1.10; break;
+        case 4: ow.open = open + (seed % 2 ? 0.002 : -0.002); break;
+        case 5:
+            if (!(readout > 0)) continue;
+            ow.rolling.direction = btt ? ROLLING_TOP_TO_BOTTOM : ROLLING_BOTTOM_TO_TOP;
+            break;
+        case 6:
+            for (int i = 0; i < s.nballs; i++)
+                for (int k = 0; k < s.balls[i].nkeys; k++) s.balls[i].keys[k].p.x += 0.001;
+            break;
+        case 7: {
+            /* the ball whose correct verdict is a pass with the longest predicted streak */
+            double best = 0;
+            for (int i = 0; i < r->nballs; i++)
+                if (r->balls[i].verdict == STREAK_PASS && r->balls[i].expected.length > best) {
+                    best = r->balls[i].expected.length;
+                    missing = i;
+                }
+            if (missing < 0) continue;
+            char cname[32];
+            snprintf(cname, sizeof cname, "cov.%d", r->balls[missing].ball);
+            for (int c = 0; c < img.nextra; c++)
+                if (!strcmp(img.extra[c].name, cname)) {
+                    size_t np = (size_t)img.width * (size_t)img.height;
+                    saved = malloc(np * sizeof *saved);
+                    memcpy(saved, img.extra[c].data, np * sizeof *saved);
+                    memset(img.extra[c].data, 0, np * sizeof *saved);
+                }
+            cr_assert_not_null(saved, "%s: no %s channel", label, cname);
+            break;
+        }
+        }
+        wrong_stats *ws = &sc->w[q];
+        ws->name = WRONG_NAME[q];
+        streak_report *rw = analyse(&s, &img, &ow);
+        sc->wrong_verdicts += rw->nballs;
+        int conclusive = 0;
+        if (missing >= 0) {
+            conclusive = 1;
+            ws->detectable_balls++;
+            ws->failed_balls += rw->balls[missing].verdict == STREAK_FAIL;
+        } else {
+            for (int i = 0; i < rw->nballs; i++) {
+                const streak_result *bw = &rw->balls[i];
+                if (detectable(r, rw, i, tol, 7.0)) {
+                    conclusive = 1;
+                    ws->detectable_balls++;
+                    ws->failed_balls += bw->verdict == STREAK_FAIL;
+                }
+                if (bw->verdict == STREAK_PASS && detectable(r, rw, i, tol, 4.0)) {
+                    ws->wrong_pass++;
+                    cr_log_error("wrong pass: %s, %s, ball %d: %s", label, WRONG_NAME[q], bw->ball, bw->reason);
+                }
+            }
+        }
+        ws->checks++;
+        if (conclusive) {
+            ws->conclusive++;
+            if (any_fail(rw)) ws->failed++;
+            else {
+                ws->missed++;
+                cr_log_error("missed: %s, %s", label, WRONG_NAME[q]);
+            }
+        }
+        free(rw);
+        if (q == 6)
+            for (int i = 0; i < s.nballs; i++)
+                for (int k = 0; k < s.balls[i].nkeys; k++) s.balls[i].keys[k].p.x -= 0.001;
+        if (saved) {
+            char cname[32];
+            snprintf(cname, sizeof cname, "cov.%d", r->balls[missing].ball);
+            for (int c = 0; c < img.nextra; c++)
+                if (!strcmp(img.extra[c].name, cname))
+                    memcpy(img.extra[c].data, saved, (size_t)img.width * (size_t)img.height * sizeof *saved);
+            free(saved);
+        }
+    }
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(scp);
+}
+
+typedef struct {
+    char *dir, *traj_break, *traj_pocket, *break_text;
+} scan_inputs;
+
+static const char POCKET[] = "camera:\n"
+                             "  preset: overhead\n"
+                             "  width: 320\n"
+                             "  height: 180\n"
+                             "  spp: 8\n"
+                             "table:\n"
+                             "  kind: pool\n"
+                             "shot:\n"
+                             "  ball: 0\n"
+                             "  speed: 1.2\n"
+                             "  aim: 45\n"
+                             "sim:\n"
+                             "  until: 10\n"
+                             "balls:\n"
+                             "  - {number: 0, at: [0.9, 0.265]}\n"
+                             "  - {number: 5, at: [-0.5, -0.2]}\n";
+
+static void inputs_open(scan_inputs *in, int pocket)
+{
+    char cmd[4096];
+    in->dir = tu_tempdir();
+    char *sim = tu_program("breakshot-sim");
+    if (pocket) {
+        in->traj_pocket = malloc(512);
+        snprintf(in->traj_pocket, 512, "%s/pocket.csv", in->dir);
+        char *pp = tu_write_file(in->dir, "pocket.yaml", POCKET);
+        snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, pp, in->traj_pocket);
+        run_ok(cmd);
+        free(pp);
+    } else {
+        in->traj_break = malloc(512);
+        snprintf(in->traj_break, 512, "%s/break.csv", in->dir);
+        char *bpath = tu_top("scenes/break.yaml");
+        snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, in->traj_break);
+        run_ok(cmd);
+        free(bpath);
+        char *bb = tu_top("scenes/break-broadcast.yaml");
+        in->break_text = tu_read_file(bb);
+        cr_assert_not_null(in->break_text, "%s", bb);
+        free(bb);
+    }
+    free(sim);
+}
+
+static void inputs_close(scan_inputs *in)
+{
+    free(in->traj_break);
+    free(in->traj_pocket);
+    free(in->break_text);
+    free(in->dir);
+}
+
+/* Under the sanitizers (BREAKSHOT_ASAN) a quarter of the frames: the calibration groups are then
+ * too small to be asserted, the false fails and the power still are. */
+static int asan(void) { return getenv("BREAKSHOT_ASAN") != NULL; }
+
+/* The assertions over what a test scanned (see the file comment). */
+static void scan_assert(const scan *sc, int min_verdicts)
+{
+    cr_log_info("%d renders, %d verdicts on the right inputs (%d false fails, %d hidden, %d below the slate), %d on "
+                "wrong ones", sc->renders, sc->verdicts, sc->fails, sc->hidden, sc->below, sc->wrong_verdicts);
+    cr_expect_eq(sc->fails, 0, "%d false fails (the log names them)", sc->fails);
+    if (!asan()) cr_expect_geq(sc->verdicts, min_verdicts, "the scan's size: %d verdicts", sc->verdicts);
+    for (int i = 0; i < sc->ng; i++) {
+        const group *g = &sc->g[i];
+        const double rms = g->n ? sqrt(g->z2 / g->n) : -1.0, f3 = g->n ? (double)g->n3 / g->n : -1.0;
+        cr_log_info("calibration %s: n %d, RMS z %.3f, z > 3 for %.1f %%", g->name, g->n, rms, 100 * f3);
+        if (g->n < CAL_MIN_N) continue;
+        cr_expect(rms >= 0.8 && rms <= 1.25, "%s: RMS z %.3f over %d not in [0.8, 1.25]", g->name, rms, g->n);
+        cr_expect_leq(f3, 0.02, "%s: z > 3 for %.1f %% of %d", g->name, 100 * f3, g->n);
+    }
+    for (int q = 0; q < NWRONG; q++) {
+        const wrong_stats *w = &sc->w[q];
+        if (!w->name) continue;
+        cr_log_info("power %s: %d checks, %d conclusive, %d failed, %d missed; balls detectable %d, failed %d; "
+                    "wrong passes %d",
+                    w->name, w->checks, w->conclusive, w->failed, w->missed, w->detectable_balls, w->failed_balls,
+                    w->wrong_pass);
+        cr_expect_eq(w->missed, 0, "%s: %d conclusive wrong checks not failed", w->name, w->missed);
+        cr_expect_eq(w->wrong_pass, 0, "%s: %d balls passed though off by more than tolerance + 4 sigma", w->name,
+                     w->wrong_pass);
+    }
+}
+
+/* The break at one size over the spps given, nframes renders each (see the file comment for the
+ * cycle of presets, angles, open times, curves and rolling shutters). */
+static void break_cells(int w, int h, const int *spps, int nspp, int nframes, const char *gname, int min_verdicts)
+{
+    scan_inputs in = {0};
+    inputs_open(&in, 0);
+    static const char *const presets[2] = {"broadcast", "overhead"};
+    static const double angles[5] = {90, 180, 360, 270, 45};
+    static const double opens[6] = {0.05, 0.12, 0.3, 0.6, 1.0, 2.0};
+    scan *sc = calloc(1, sizeof *sc);
+    for (int c = 0; c < nspp; c++)
+        for (int k = 0; k < (asan() ? (nframes + 3) / 4 : nframes); k++) {
+            const char *preset = presets[k % 2];
+            const double angle = angles[k % 5], open = opens[(k + spps[c]) % 6], shutter = angle / 360.0 / 30.0;
+            const int roll = (k / 2) % 3; /* none, top to bottom, bottom to top */
+            const double ramp = k % 4 == 3 ? 0.2 * shutter : 0.0;
+            char label[256];
+            snprintf(label, sizeof label, "break %dx%d %d spp %s %g deg open %g%s%s seed %d", w, h, spps[c], preset,
+                     angle, open, ramp > 0 ? " trapezoid" : "",
+                     roll == 0 ? "" : roll == 1 ? " rolling down" : " rolling up", k + 1);
+            frame(sc, in.dir, in.break_text, in.traj_break, w, h, spps[c], preset, open, shutter, ramp,
+                  roll ? 1.0 / 60 : 0.0, roll == 2, k + 1, gname, label);
+        }
+    scan_assert(sc, min_verdicts);
+    free(sc);
+    inputs_close(&in);
+}
+
+/* The tests (about 75 s of CPU together in the optimised build, 110 renders, 1550 verdicts on the
+ * right inputs and 11000 on wrong ones); each under the runner's 300 s on a loaded machine. */
+TestSuite(streak_scan);
+
+Test(streak_scan, break_160x90_at_4_and_8_spp)
+{
+    const int spp[2] = {4, 8};
+    break_cells(160, 90, spp, 2, 12, "160x90, 4-8 spp", 300);
+}
+
+Test(streak_scan, break_160x90_at_16_and_64_spp)
+{
+    const int spp[2] = {16, 64};
+    break_cells(160, 90, spp, 2, 10, "160x90, 16-64 spp", 300);
+}
+
+Test(streak_scan, break_160x90_at_144_spp)
+{
+    const int spp[1] = {144};
+    break_cells(160, 90, spp, 1, 12, "160x90, 144 spp", 180);
+}
+
+Test(streak_scan, break_320x180_at_4_and_8_spp)
+{
+    const int spp[2] = {4, 8};
+    break_cells(320, 180, spp, 2, 10, "320x180, 4-8 spp", 300);
+}
+
+Test(streak_scan, break_320x180_at_16_and_64_spp_and_640x360_at_16)
+{
+    const int spp[2] = {16, 64};
+    break_cells(320, 180, spp, 2, 7, "320x180, 16-64 spp", 200);
+    const int spp640[1] = {16};
+    break_cells(640, 360, spp640, 1, 6, "640x360, 16 spp", 90);
+}
+
+/* the cue ball rolling into the corner pocket, dropping, lying in it */
+Test(streak_scan, a_ball_rolling_into_a_pocket)
+{
+    scan_inputs in = {0};
+    inputs_open(&in, 1);
+    static const char *const presets[2] = {"broadcast", "overhead"};
+    static const double popen[6] = {0.45, 0.54, 0.555, 0.58, 0.62, 0.9};
+    scan *sc = calloc(1, sizeof *sc);
+    for (int k = 0; k < 12; k += asan() ? 4 : 1) {
+        const char *preset = presets[k % 2];
+        char label[256];
+        snprintf(label, sizeof label, "pocket 320x180 16 spp %s open %g seed %d", preset, popen[k / 2], k + 1);
+        frame(sc, in.dir, POCKET, in.traj_pocket, 320, 180, 16, preset, popen[k / 2], 1.0 / 30, 0.0,
+              k % 4 == 1 ? 1.0 / 60 : 0.0, 0, k + 1, "pocket", label);
+    }
+    cr_expect_gt(sc->hidden, 0, "no ball hidden in the pocket");
+    cr_expect_gt(sc->below, 0, "no ball dropping into the pocket");
+    scan_assert(sc, 24);
+    free(sc);
+    inputs_close(&in);
+}
+
+/* A rolling shutter that shears: the fast cue ball and the rack's first movers at 640x360, 16 spp,
+ * a 1/30 s readout (the whole frame time) read either way, 180-360 deg from 0.05-0.12 s. The
+ * prediction shears each instant's silhouette by v_x readout / H per row (streak_predict.cpp); at
+ * the small sizes above that shear is a fraction of a pixel across a ball and this test is what
+ * sees it. */
+Test(streak_scan, rolling_shutter_shear_at_640x360)
+{
+    scan_inputs in = {0};
+    inputs_open(&in, 0);
+    static const double opens[2] = {0.05, 0.12}, angles[2] = {360, 180};
+    scan *sc = calloc(1, sizeof *sc);
+    for (int k = 0; k < 8; k += asan() ? 4 : 1) {
+        const char *preset = k % 2 ? "overhead" : "broadcast";
+        const double open = opens[(k / 2) % 2], angle = angles[k / 4], shutter = angle / 360.0 / 30.0;
+        char label[256];
+        snprintf(label, sizeof label, "break 640x360 16 spp %s %g deg open %g rolling 1/30 s %s", preset, angle, open,
+                 k % 4 < 2 ? "down" : "up");
+        frame(sc, in.dir, in.break_text, in.traj_break, 640, 360, 16, preset, open, shutter, 0.0, 1.0 / 30,
+              (k / 2) % 2, k + 1, "640x360, 16 spp, rolling 1/30 s", label);
+    }
+    scan_assert(sc, 120);
+    free(sc);
+    inputs_close(&in);
+}
