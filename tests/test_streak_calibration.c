@@ -203,3 +203,60 @@ Test(streak_calibration, a_few_rows_fitted_exactly_keep_the_samplers_noise)
     free(sc);
     free(dir);
 }
+
+/* A streak shorter than the ball whose measured excess second moment is nil: the break at
+ * 1920x1080, 4 spp, the broadcast preset, 90 deg from 1.0 s, seed 1: ball 10's 2.5 px streak of a
+ * 60 px ball. Its moments gave k = 0 (a length of 0) without a sigma, so they acted as the
+ * sigma-less gross check and failed the correct ball by its whole length ("off by 2.53 +- 0.00 px
+ * (moments)", docs/verifier-scan.md); their sigma is now taken at the prediction's k = 1 there.
+ * Asserted: no ball fails. */
+Test(streak_calibration, a_nil_excess_second_moment_keeps_its_noise)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512], cmd[4096];
+    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
+    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
+    run_ok(cmd);
+    free(sim);
+    free(scene_path);
+    char *path = tu_top("scenes/break-broadcast.yaml");
+    char *text = tu_read_file(path);
+    cr_assert_not_null(text, "%s", path);
+    free(path);
+    static char out[16384];
+    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n");
+    cr_assert(w && h && w < h, "break-broadcast camera lines not found");
+    snprintf(out, sizeof out, "%.*s  width: 1920\n  height: 1080\n%s", (int)(w - text), text, h + 14);
+    free(text);
+    char *sc = tu_write_file(dir, "b.yaml", out);
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    const double open = 1.0, shutter = 90.0 / 360.0 / 30.0;
+    char *bin = tu_program("breakshot-render");
+    char image[512];
+    snprintf(image, sizeof image, "%s/f.exr", dir);
+    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 4 --seed 1 --aov coverage -q", bin,
+             sc, traj_path, image, open, shutter);
+    run_ok(cmd);
+    free(bin);
+    image_io_image img;
+    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    streak_report *r = malloc(sizeof *r);
+    cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    for (int i = 0; i < r->nballs; i++)
+        cr_expect_neq(r->balls[i].verdict, STREAK_FAIL, "ball %d: %s", r->balls[i].ball, r->balls[i].reason);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}

@@ -159,10 +159,12 @@ the trapezoid curve (frames 3-6 of the cycle): those are in `make test`'s reduce
 (tests/test_streak_scan.c: 160x90-640x360, both rolling directions at 1/60 s and 1/30 s,
 trapezoids, a pocket, a render without a ball), which `SCAN_FRAMES=6` brings here too.
 
-Open, measured in the run of 2026-12-24: the one false fail above is a 1920x1080, 4 spp ball whose
-profile fit failed, so the moments had no uncertainty and acted as the cross-check for gross
-errors (fail beyond 4 x the tolerance); its streak is shorter than the ball, where the moments'
-length comes from the excess second moment, too noisy at 4 spp for that check. At low spp the
+The one false fail of the run of 2026-12-24 02:56 UTC (a 1920x1080, 4 spp ball, a 2.5 px streak of
+a 60 px ball) is fixed since: noise had taken its whole excess second moment, so the moments read
+a length of 0 without an uncertainty and acted as the sigma-less cross-check for gross errors
+(fail beyond 4 x the tolerance); their sigma is now taken at the prediction's stretch there
+(tools/streak/streak_moments.cpp; streak_calibration/a_nil_excess_second_moment_keeps_its_noise
+renders that frame). A run after that commit shows it. At low spp the
 stated sigma is conservative (RMS z 0.36-0.66 at 4-16 spp below 640x360: the larger of the two
 sandwiches and the residual scale that includes the fit's misfit), so few balls pass there; the
 conclusive rate at 450x300 and 144 spp rests on 2 eligible balls in this run (an earlier 3-frame

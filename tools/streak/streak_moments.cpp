@@ -93,7 +93,12 @@ void moments_method(const streak_prediction &p, const streak_geom &g, const doub
     map(p.geom.start, k, st);
     map(p.geom.end, k, en);
     set_method(out, st, en, k * p.geom.length, p.geom);
-    if (fit.ok && k > 0) {
+    /* a measured excess of zero (k = 0: noise took the whole excess, as at 4 spp on a 2.5 px
+     * streak of a 60 px ball at 1920x1080) still has the noise of the excess: its sigma is taken
+     * at the prediction's k = 1. Without it the moments had no sigma there, acted as the
+     * sigma-less gross check (fail beyond 4 x the tolerance) and failed a correct ball by its
+     * whole length (docs/verifier-scan.md). */
+    if (fit.ok) {
         /* the moments are linear functionals of the coverage; along the dominant
          * direction their noise follows from the column residuals (the spread across
          * the axis adds little) */
@@ -121,7 +126,7 @@ void moments_method(const streak_prediction &p, const streak_geom &g, const doub
                 double dvar = (x * x - var) / M / a2, dmu = x / M / std::fabs(ax[d]);
                 /* dk = dvar / (2 k var_c) at the measured k and at the prediction's k = 1,
                  * the larger (a noisy excess that lengthens k must not shrink its sigma) */
-                double dk = dvar / (2.0 * std::min(k, 1.0) * var_c);
+                double dk = dvar / (2.0 * (k > 0 ? std::min(k, 1.0) : 1.0) * var_c);
                 c[q] = which == 0 ? p.geom.length * dk : dmu + (which == 1 ? du_s : du_e) * dk;
             }
             sig = std::max(sig, std::sqrt(functional_var(c, fit.colvar)));
