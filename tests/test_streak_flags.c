@@ -279,8 +279,11 @@ Test(streak_flags, missing_channel_among_others_fails)
     scene_free(&s);
 }
 
-/* Not found, but not required to be: behind a nearer ball (occluded), moving less than a pixel,
- * or predicted wholly outside the image. None of these fails. */
+/* Not found, but not required to be: behind a nearer ball (occluded), or predicted wholly
+ * outside the image. Neither fails. A ball moving less than a pixel is required on coverage (its
+ * coverage is there whether it moves or not): its channel empty fails, as a resting one's does
+ * (it was inconclusive before; the power scan of tests/test_streak_scan.c found the render without
+ * a ball that passed there not failed). */
 Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
 {
     scene s;
@@ -295,12 +298,21 @@ Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
     memset(channel(&img, 7), 0, sizeof(float) * 160 * 120);
     streak_report *r = tu_streak_analyse(&s, &img, 0.1);
     cr_assert(tu_streak_ball(r, 5)->flags & BS_FLAG_OCCLUDED, "%s", tu_streak_ball(r, 5)->reason);
-    for (int n = 5; n <= 7; n++) {
+    for (int n = 5; n <= 6; n++) {
         cr_assert_eq(tu_streak_ball(r, n)->verdict, BS_VERDICT_INCONCLUSIVE, "ball %d: %s", n, tu_streak_ball(r, n)->reason);
         cr_assert(n == 6 || (tu_streak_ball(r, n)->flags & BS_FLAG_NOT_FOUND), "ball %d: %s", n, tu_streak_ball(r, n)->reason);
     }
     cr_assert(tu_streak_ball(r, 6)->flags & BS_FLAG_LEAVES_FRAME, "%s", tu_streak_ball(r, 6)->reason);
-    cr_assert_eq(streak_report_status(r), BS_STREAK_NOTHING_VERIFIED);
+    cr_assert_eq(tu_streak_ball(r, 7)->verdict, BS_VERDICT_FAIL, "%s", tu_streak_ball(r, 7)->reason);
+    cr_assert(tu_streak_ball(r, 7)->flags & BS_FLAG_NOT_FOUND, "%s", tu_streak_ball(r, 7)->reason);
+    free(r);
+    image_io_free(&img);
+    /* without the sub-pixel one emptied: nothing fails */
+    synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
+    memset(channel(&img, 5), 0, sizeof(float) * 160 * 120);
+    r = tu_streak_analyse(&s, &img, 0.1);
+    cr_assert_neq(tu_streak_ball(r, 7)->verdict, BS_VERDICT_FAIL, "%s", tu_streak_ball(r, 7)->reason);
+    cr_assert_neq(streak_report_status(r), BS_STREAK_FAILED);
     free(r);
     image_io_free(&img);
     scene_free(&s);
