@@ -249,12 +249,10 @@ static int write_frame_file(void *ctx, int k, const char *tmp, char *why, size_t
 
 static void json_camera(tbuf *b, const bs_camera *c, const bs_scene *s, int sensor_used, int quality)
 {
-    static const char *const presets[] = {"none", "broadcast", "overhead", "player", "rack"};
-    static const char *const curves[] = {"box", "trapezoid", "points"};
-    const int pr = (int)c->preset >= 0 && (int)c->preset <= 4 ? (int)c->preset : 0;
-    const int cu = (int)c->curve >= 0 && (int)c->curve <= 2 ? (int)c->curve : 0;
+    const char *preset = bs_camera_preset_name(c->preset), *curve = bs_shutter_curve_name(c->curve);
+    const char *direction = bs_readout_direction_name(c->readout_direction);
     tb_printf(b, "  \"camera\": {\n    \"preset\": \"%s\",\n    \"width\": %d,\n    \"height\": %d,\n    \"K\": [",
-              presets[pr], c->width, c->height);
+              preset ? preset : "none", c->width, c->height);
     for (int r = 0; r < 3; r++) {
         if (r) tb_printf(b, ", ");
         tb_vec(b, c->K[r], 3);
@@ -281,7 +279,7 @@ static void json_camera(tbuf *b, const bs_camera *c, const bs_scene *s, int sens
     tb_num(b, c->shutter);
     tb_printf(b, ",\n    \"fps\": ");
     tb_num(b, c->fps);
-    tb_printf(b, ",\n    \"shutter_curve\": {\"kind\": \"%s\"", curves[cu]);
+    tb_printf(b, ",\n    \"shutter_curve\": {\"kind\": \"%s\"", curve ? curve : "box");
     if (c->curve == BS_SHUTTER_TRAPEZOID) {
         tb_printf(b, ", \"open_s\": ");
         tb_num(b, c->curve_open);
@@ -298,8 +296,7 @@ static void json_camera(tbuf *b, const bs_camera *c, const bs_scene *s, int sens
     }
     tb_printf(b, "},\n    \"readout_s\": ");
     tb_num(b, c->readout);
-    tb_printf(b, ",\n    \"readout_direction\": \"%s\",\n    \"sensor\": ",
-              c->readout_direction == BS_READOUT_BOTTOM_TO_TOP ? "bottom_to_top" : "top_to_bottom");
+    tb_printf(b, ",\n    \"readout_direction\": \"%s\",\n    \"sensor\": ", direction ? direction : "top_to_bottom");
     const scene_sensor *se = &s->s.camera.sensor;
     if (!sensor_used) {
         tb_printf(b, "{\"enabled\": false, \"quality\": %d}\n  },\n", quality);
@@ -555,7 +552,7 @@ BS_API bs_status bs_dataset_write_frame(const bs_scene *s, const bs_render_def *
     tb_printf(&js, "],\n  \"mask_values\": \"ball number + 1 where that ball's coverage is the pixel's largest and at least 1/2; 0 elsewhere\",\n");
     tb_printf(&js, "  \"render\": {\"spp\": %d, \"seed\": %llu, \"sampler\": \"%s\", \"clean_plate\": %s},\n", rd->spp,
               (unsigned long long)rd->seed,
-              rd->sampler == BS_SAMPLER_SOBOL ? "sobol" : rd->sampler == BS_SAMPLER_JOINT ? "joint" : "stratified",
+              bs_sampler_name(rd->sampler) ? bs_sampler_name(rd->sampler) : "stratified",
               rd->clean_plate ? "true" : "false");
     json_camera(&js, &cam, s, sensor_used, quality);
     tb_printf(&js, "  \"verifier\": ");

@@ -8,6 +8,8 @@
 
 #include "api_internal.h"
 #include "camera.h"
+#include "render.h"
+#include "scene.h"
 #include "shutter.h"
 
 /* The camera_model of c: the one common/camera.h makes for the renderer. */
@@ -145,4 +147,35 @@ BS_API bs_status bs_camera_ball_pixel(const bs_camera *c, const bs_scene *h, con
     if (depth) *depth = z;
     if (world_t) *world_t = w;
     return bs__ok(err);
+}
+
+/* ---- the names of the camera's and the renderer's enumerations, from their one tables
+ * (SCENE_PRESETS in scene.h, SHUTTER_CURVES and SHUTTER_DIRECTIONS in shutter.h, RENDER_SAMPLERS
+ * in render.h) ---- */
+
+#define BS_NAME_CASE_(c, n, name) \
+    case c: return name;
+
+BS_API const char *bs_camera_preset_name(bs_camera_preset p)
+{
+    switch (p) { SCENE_PRESETS(BS_NAME_CASE_) }
+    return NULL;
+}
+
+BS_API const char *bs_shutter_curve_name(bs_shutter_curve c)
+{
+    switch (c) { SHUTTER_CURVES(BS_NAME_CASE_) }
+    return NULL;
+}
+
+BS_API const char *bs_readout_direction_name(bs_readout_direction d)
+{
+    switch (d) { SHUTTER_DIRECTIONS(BS_NAME_CASE_) }
+    return NULL;
+}
+
+BS_API const char *bs_sampler_name(bs_sampler s)
+{
+    switch (s) { RENDER_SAMPLERS(BS_NAME_CASE_) }
+    return NULL;
 }

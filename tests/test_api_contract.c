@@ -116,6 +116,10 @@ static void p_scene_base_make(void)
 
 static void p_scene_base_free(void) { bs_scene_base_free(NULL); }
 static void p_state_name(void) { cr_expect_not_null(bs_state_name((bs_state)99)); }
+static void p_camera_preset_name(void) { cr_expect_null(bs_camera_preset_name((bs_camera_preset)99)); }
+static void p_shutter_curve_name(void) { cr_expect_null(bs_shutter_curve_name((bs_shutter_curve)99)); }
+static void p_readout_direction_name(void) { cr_expect_null(bs_readout_direction_name((bs_readout_direction)99)); }
+static void p_sampler_name(void) { cr_expect_null(bs_sampler_name((bs_sampler)99)); }
 static void p_event_name(void) { cr_expect_not_null(bs_event_name((bs_event_type)99)); }
 static void p_traj_row_count(void) { cr_expect_eq(bs_traj_row_count(NULL), 0); }
 
@@ -526,6 +530,7 @@ static const probe probes[] = {
     P(dataset_write_frame), P(dataset_coco_new),   P(dataset_coco_add),    P(dataset_coco_write),
     P(dataset_coco_free),
     P(scene_key_get),     P(scene_load_set),
+    P(camera_preset_name), P(shutter_curve_name), P(readout_direction_name), P(sampler_name),
 };
 #define NPROBES (sizeof probes / sizeof probes[0])
 

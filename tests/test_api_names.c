@@ -85,6 +85,36 @@ Test(api_names, verdicts_and_report_statuses_are_numbered_and_named_as_documente
 
 /* The reader takes back the names the writer writes: a file with every state by name (unknown
  * last: a ball whose first key has no state keeps none). */
+/* The camera's and the renderer's names, as docs/scene-format.md and docs/camera.md give them,
+ * each list ending where the function says NULL (Python builds its lists that way). */
+static void expect_names(const char *(*name)(int), const char *const *want, const char *what)
+{
+    int n = 0;
+    for (; want[n]; n++) cr_expect_str_eq(name(n), want[n], "%s %d", what, n);
+    cr_expect_null(name(n), "%s: one past the last has no name", what);
+    cr_expect_null(name(-1), "%s: -1 has no name", what);
+}
+static const char *preset_name(int i) { return bs_camera_preset_name((bs_camera_preset)i); }
+static const char *curve_name(int i) { return bs_shutter_curve_name((bs_shutter_curve)i); }
+static const char *direction_name(int i) { return bs_readout_direction_name((bs_readout_direction)i); }
+static const char *sampler_name(int i) { return bs_sampler_name((bs_sampler)i); }
+
+Test(api_names, camera_and_sampler_names_are_numbered_as_documented)
+{
+    static const char *const presets[] = {"none", "broadcast", "overhead", "player", "rack", NULL};
+    static const char *const curves[] = {"box", "trapezoid", "points", NULL};
+    static const char *const directions[] = {"top_to_bottom", "bottom_to_top", NULL};
+    static const char *const samplers[] = {"stratified", "sobol", "joint", NULL};
+    cr_expect_eq(BS_PRESET_RACK, 4);
+    cr_expect_eq(BS_SHUTTER_POINTS, 2);
+    cr_expect_eq(BS_READOUT_BOTTOM_TO_TOP, 1);
+    cr_expect_eq(BS_SAMPLER_JOINT, 2);
+    expect_names(preset_name, presets, "preset");
+    expect_names(curve_name, curves, "shutter curve");
+    expect_names(direction_name, directions, "readout direction");
+    expect_names(sampler_name, samplers, "sampler");
+}
+
 Test(api_names, the_trajectory_reader_reads_every_state_name_the_writer_writes)
 {
     char *dir = tu_tempdir();

@@ -415,6 +415,10 @@ typedef enum {
     BS_SAMPLER_JOINT = 2       /* n x n strata whose time strata form a Latin square */
 } bs_sampler;
 
+/* "stratified", "sobol", "joint" (the names --sampler and the settings take); NULL for a number that
+ * is none, so that 0, 1, ... until NULL lists them. */
+BS_API const char *bs_sampler_name(bs_sampler s);
+
 typedef struct {
     int width, height;     /* px, 1..65536 (default the scene camera's) */
     int spp;               /* samples per pixel, 1..1048576 (default the scene's) */
@@ -576,6 +580,9 @@ typedef struct {
 /* The exposure's weight over the shutter (camera.shutter_curve; docs/camera.md). */
 typedef enum { BS_SHUTTER_BOX = 0, BS_SHUTTER_TRAPEZOID = 1, BS_SHUTTER_POINTS = 2 } bs_shutter_curve;
 
+/* "box", "trapezoid", "points" (the JSON's shutter_curve kind); NULL for a number that is none. */
+BS_API const char *bs_shutter_curve_name(bs_shutter_curve c);
+
 /* The outcome of a whole report (the JSON's "status"; breakshot-streak's exit status). */
 typedef enum {
     BS_STREAK_VERIFIED = 0,        /* "verified": no ball fails and some moving streak passes */
@@ -650,6 +657,11 @@ typedef enum {
 } bs_camera_preset;
 
 typedef enum { BS_READOUT_TOP_TO_BOTTOM = 0, BS_READOUT_BOTTOM_TO_TOP = 1 } bs_readout_direction;
+
+/* "none", "broadcast", "overhead", "player", "rack" (camera.preset) and "top_to_bottom",
+ * "bottom_to_top" (rolling_shutter.direction); NULL for a number that is none. */
+BS_API const char *bs_camera_preset_name(bs_camera_preset p);
+BS_API const char *bs_readout_direction_name(bs_readout_direction d);
 
 typedef struct {
     bs_camera_preset preset;  /* the framing the scene asked for (its eye etc. are below) */

@@ -86,3 +86,14 @@ def fspath(p, what="path"):
 
 def text(ptr):
     return ffi.string(ptr).decode("utf-8", "replace") if ptr != ffi.NULL else None
+
+
+def names_until_null(name_of):
+    """The names of an enumeration numbered 0, 1, ... from the library's one name table (its C
+    name function), up to the first number it gives NULL for."""
+    names = []
+    while True:
+        p = name_of(len(names))
+        if p == ffi.NULL:
+            return tuple(names)
+        names.append(ffi.string(p).decode())

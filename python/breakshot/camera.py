@@ -14,11 +14,12 @@ point P at C = R P + t, its pixel (K C) / C_z. For OpenCV (pixel centres at inte
 """
 import numpy as np
 
-from ._native import check, ffi, lib, new_error
+from ._native import check, ffi, lib, names_until_null, new_error
 
-PRESETS = ("none", "broadcast", "overhead", "player", "rack")
-CURVES = ("box", "trapezoid", "points")
-DIRECTIONS = ("top_to_bottom", "bottom_to_top")
+# the library's names, by number (camera.preset, shutter_curve kinds, rolling_shutter.direction)
+PRESETS = names_until_null(lib.bs_camera_preset_name)
+CURVES = names_until_null(lib.bs_shutter_curve_name)
+DIRECTIONS = names_until_null(lib.bs_readout_direction_name)
 
 
 class Camera:

@@ -10,11 +10,12 @@ import threading
 
 import numpy as np
 
-from ._native import as_float, as_int, check, ffi, fspath, lib, new_error
+from ._native import as_float, as_int, check, ffi, fspath, lib, names_until_null, new_error
 from .errors import error_from_status
 from .scene import _RENDER_KEYS, _SETTINGS, _size
 
-SAMPLERS = {"stratified": 0, "sobol": 1, "joint": 2}
+SAMPLERS = {name: i for i, name in enumerate(names_until_null(lib.bs_sampler_name))}
+"""The samplers by name, with their numbers (the library's --sampler names)."""
 
 
 class Image:

@@ -210,3 +210,14 @@ def test_state_and_event_names_are_the_documented_ones_in_their_numbering(bs):
     assert bs.EVENT_TYPES == ("ball", "cushion", "point", "pocket", "roll", "spin", "stop", "strike")
     assert [getattr(bs._native.lib, "BS_STATE_" + n.upper()) for n in bs.STATES] == list(range(5))
     assert [getattr(bs._native.lib, "BS_EVENT_" + n.upper()) for n in bs.EVENT_TYPES] == list(range(8))
+
+
+def test_camera_and_sampler_names_are_the_librarys_in_their_numbering(bs):
+    # docs/scene-format.md and docs/camera.md: the package's lists come from the library's tables
+    from breakshot import camera, image
+    assert camera.PRESETS == ("none", "broadcast", "overhead", "player", "rack")
+    assert camera.CURVES == ("box", "trapezoid", "points")
+    assert camera.DIRECTIONS == ("top_to_bottom", "bottom_to_top")
+    assert image.SAMPLERS == {"stratified": 0, "sobol": 1, "joint": 2}
+    assert [getattr(bs._native.lib, "BS_PRESET_" + n.upper()) for n in camera.PRESETS] == list(range(5))
+    assert [getattr(bs._native.lib, "BS_SAMPLER_" + n.upper()) for n in image.SAMPLERS] == list(range(3))

@@ -158,12 +158,10 @@ static void sb_vec(sbuf *b, const char *key, const double *v, int n)
 /* The camera of the render, as bs_camera_get resolved it (docs/study.md, truth.json). */
 static void truth_camera(sbuf *b, const bs_camera *c)
 {
-    static const char *const presets[] = {"none", "broadcast", "overhead", "player", "rack"};
-    static const char *const curves[] = {"box", "trapezoid", "points"};
     char a1[32], a2[32];
-    int pr = (int)c->preset >= 0 && (int)c->preset <= 4 ? (int)c->preset : 0;
-    int cu = (int)c->curve >= 0 && (int)c->curve <= 2 ? (int)c->curve : 0;
-    sb_printf(b, "  \"camera\": {\n    \"preset\": \"%s\",\n    ", presets[pr]);
+    const char *preset = bs_camera_preset_name(c->preset), *curve = bs_shutter_curve_name(c->curve);
+    const char *direction = bs_readout_direction_name(c->readout_direction);
+    sb_printf(b, "  \"camera\": {\n    \"preset\": \"%s\",\n    ", preset ? preset : "none");
     sb_vec(b, "eye_m", c->eye, 3);
     sb_printf(b, ",\n    ");
     sb_vec(b, "look_at_m", c->look_at, 3);
@@ -186,7 +184,7 @@ static void truth_camera(sbuf *b, const bs_camera *c)
     sb_printf(b, ",\n    \"pixel_centre\": \"pixel (i, j) spans [i, i + 1) x [j, j + 1), its centre at (i + 0.5, j + 0.5)\",\n");
     sb_printf(b, "    \"axes\": \"world to camera: C = R P + t; x right, y down, z forward\",\n");
     sb_printf(b, "    \"shutter_open_s\": %s,\n    \"shutter_s\": %s,\n", g17(c->shutter_open, a1), g17(c->shutter, a2));
-    sb_printf(b, "    \"shutter_curve\": {\"kind\": \"%s\"", curves[cu]);
+    sb_printf(b, "    \"shutter_curve\": {\"kind\": \"%s\"", curve ? curve : "box");
     if (c->curve == BS_SHUTTER_TRAPEZOID)
         sb_printf(b, ", \"open_s\": %s, \"close_s\": %s", g17(c->curve_open, a1), g17(c->curve_close, a2));
     if (c->curve == BS_SHUTTER_POINTS) {
@@ -196,7 +194,7 @@ static void truth_camera(sbuf *b, const bs_camera *c)
         sb_printf(b, "]");
     }
     sb_printf(b, "},\n    \"readout_s\": %s,\n    \"readout_direction\": \"%s\"\n  },\n", g17(c->readout, a1),
-              c->readout_direction == BS_READOUT_BOTTOM_TO_TOP ? "bottom_to_top" : "top_to_bottom");
+              direction ? direction : "top_to_bottom");
 }
 
 static int write_truth(const char *path, const st_study *s, long j, const bs_scene *sc, const bs_traj *t,
