@@ -207,7 +207,7 @@ Test(dataset, a_study_writes_a_coco_dataset_that_independent_readers_take)
                 int best = 0;
                 for (int k = 1; k < 3; k++)
                     if (c[k] > c[best]) best = k;
-                const int want = c[best] >= 0.5f ? cb[best].get<int>() + 1 : 0;
+                const int want = c[best] >= 0.5f ? cb[(size_t)best].get<int>() + 1 : 0;
                 cr_assert_eq((int)mask.at<uint16_t>(y, x), want, "job %ld pixel (%d, %d)", j, x, y);
                 visible += want != 0;
             }

@@ -121,7 +121,7 @@ static sim_world *pool_world_with(sim_ball_def *b, int n, double speed, double a
 {
     char err[512];
     sim_world_def def = sim_default_world_def();
-    def.physics.cushion_model = cushion;
+    def.physics.cushion_model = (int)cushion;
     def.nballs = n;
     def.balls = b;
     sim_world *w = sim_create(&def, err, sizeof err);
