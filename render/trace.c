@@ -289,6 +289,13 @@ static int prism_hit(const rt_prism *p, vec3 o, vec3 d, double smax, double *s, 
 /* Is bed point (x, y) in a pocket's hole: the physics' drop disc (table_pocket_at, the region a
  * ball's centre falls in), so the renderer draws the slate, shelves included, exactly where a ball
  * can rest. */
+/* Is a rail prism's face with normal n at (x, y) one of its outer faces (vertical, facing away
+ * from the table's centre: the apron and the frame's ends)? A pocket's hole is cut through the
+ * rail's top and its inner walls only; the hole's disc may reach past the rail's outer edge (a
+ * corner's or a side's published hole behind a narrow rail), and a face cut there would show a
+ * slot down the apron to the floor. */
+static int rail_outer_face(vec3 n, double x, double y) { return fabs(n.z) < 0.5 && n.x * x + n.y * y > 0.0; }
+
 static int in_pocket(const rt_ctx *c, double x, double y)
 {
     if (fabs(y) < c->pocket_free_y) return 0; /* most bed hits: exact, no circle test */
@@ -394,9 +401,11 @@ static void intersect(const rt_ctx *c, vec3 o, vec3 d, double t, uint32_t mask, 
             smax = s;
             hit->s = s;
             hit->kind = HIT_PRISM;
-            /* the pocket's opening through the rail (the drop disc cut through it, top and walls
-             * alike): its dark inside */
-            if (p->holes && in_pocket(c, o.x + d.x * s, o.y + d.y * s)) hit->kind = HIT_POCKET;
+            /* the pocket's opening through the rail (the drop disc cut through its top and its
+             * inner walls): its dark inside; the rail's outer face (the apron) is not cut, even
+             * where the disc reaches past it */
+            const double hx = o.x + d.x * s, hy = o.y + d.y * s;
+            if (p->holes && !rail_outer_face(n, hx, hy) && in_pocket(c, hx, hy)) hit->kind = HIT_POCKET;
             hit->prism = i;
             hit->n = n;
         }
@@ -484,7 +493,8 @@ static int segment_blocked_prism(const rt_ctx *c, vec3 o, vec3 w, uint32_t pmask
         double s;
         vec3 n;
         if (!prism_hit(p, o, w, 1.0, &s, &n)) continue;
-        if (p->holes && in_pocket(c, o.x + w.x * s, o.y + w.y * s)) continue;
+        const double hx = o.x + w.x * s, hy = o.y + w.y * s;
+        if (p->holes && !rail_outer_face(n, hx, hy) && in_pocket(c, hx, hy)) continue;
         return 1;
     }
     return 0;

@@ -596,6 +596,47 @@ Test(render_table, pocket_cushion_and_bed_where_the_geometry_says)
     scene_free(&s);
 }
 
+/* The apron under a side pocket is wood, not the pocket: the side pocket's published hole (3 in
+ * behind a 0.1875 in setback) reaches past the default rail's outer edge, and the hole is cut
+ * through the rail's top and inner walls only. A camera in front of the -y side looks
+ * horizontally at the apron 0.1 m below the slate: the pixel straight below the side pocket's
+ * centre has the colour of the apron 0.4 m along the rail, in the same light. */
+Test(render_table, the_apron_under_a_side_pocket_is_not_cut)
+{
+    scene s;
+    tu_scene(&s, 120, 80, 4);
+    s.table.kind = SCENE_TABLE_POOL;
+    table_geometry g;
+    char err[256];
+    cr_assert_eq(table_build(&s.table, &g, err, sizeof err), 0, "%s", err);
+    const table_pocket *p = NULL;
+    for (int i = 0; i < g.npockets; i++)
+        if (!g.pockets[i].corner && g.pockets[i].centre.y < 0) p = &g.pockets[i];
+    cr_assert_not_null(p, "the -y side pocket");
+    const double face = -(g.half_width + s.table.cushion_width + s.table.rail_width); /* the apron's y */
+    cr_assert_gt(p->radius - (p->centre.y - face), 0.0, "the hole reaches past the rail's outer edge (else this tests nothing)");
+    s.camera.eye = v3(p->centre.x, face - 1.0, -0.1);
+    s.camera.look_at = v3(p->centre.x, face, -0.1);
+    s.camera.up = v3(0, 0, 1);
+    s.camera.fov = 40.0 * PI / 180.0;
+    s.nlights = 1;
+    s.lights[0] = (scene_light){v3(p->centre.x, face - 1.0, 0.5), 0.4, 0.4, v3(10, 10, 10)};
+    render_opts o = render_default_opts(&s);
+    o.shutter = 0;
+    render_image img = render_or_die(&s, o);
+    camera_model m = camera_make(&s.camera);
+    double x, y, x2, y2;
+    cr_assert(camera_project(&m, v3(p->centre.x, face, -0.1), &x, &y));
+    cr_assert(camera_project(&m, v3(p->centre.x + 0.4, face, -0.1), &x2, &y2));
+    const float *a = &img.rgb[3 * ((int)y * 120 + (int)x)], *b = &img.rgb[3 * ((int)y2 * 120 + (int)x2)];
+    cr_expect(b[0] + b[1] + b[2] > 0.05f, "the apron is lit: %g %g %g", (double)b[0], (double)b[1], (double)b[2]);
+    for (int k = 0; k < 3; k++)
+        cr_expect(fabsf(a[k] - b[k]) <= 0.25f * b[k] + 1e-3f, "channel %d under the pocket %g, along the rail %g", k,
+                  (double)a[k], (double)b[k]);
+    render_image_free(&img);
+    scene_free(&s);
+}
+
 /* A cushion shadows the cloth in front of it when the light is behind it: a small light beyond the
  * long rail, low over the table, lights the bed only where the segment to it clears the
  * cushion's top edge at the nose line and the rail's inner top edge. By similar triangles, a bed
