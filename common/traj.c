@@ -396,14 +396,12 @@ const char *traj_part_name(int type, int b)
 }
 
 /* One ball's state columns: empty for NaN (no state). */
-static int state_cols(FILE *fp, long *bytes, const traj_ball_state *s)
+static int state_cols(FILE *fp, long *bytes, const double s[9])
 {
-    const double *x[3] = {s->r, s->v, s->w};
-    for (int k = 0; k < 3; k++)
-        for (int c = 0; c < 3; c++) {
-            int ok = isnan(x[k][c]) ? counted(bytes, fprintf(fp, ",")) : counted(bytes, fprintf(fp, ",%.17g", x[k][c]));
-            if (!ok) return 0;
-        }
+    for (int c = 0; c < 9; c++) {
+        int ok = isnan(s[c]) ? counted(bytes, fprintf(fp, ",")) : counted(bytes, fprintf(fp, ",%.17g", s[c]));
+        if (!ok) return 0;
+    }
     return 1;
 }
 
@@ -417,17 +415,17 @@ int traj_write_events_csv(FILE *fp, const traj *t)
         for (int k = 0; k < 2; k++)
             for (int c = 0; c < 9; c++) counted(&bytes, fprintf(fp, ",%s_%s_%s", who[p], q[c], when[k]));
     counted(&bytes, fprintf(fp, "\n"));
-    traj_ball_state none;
-    for (int c = 0; c < 3; c++) none.r[c] = none.v[c] = none.w[c] = NAN;
+    double none[9];
+    for (int c = 0; c < 9; c++) none[c] = NAN;
     for (long m = 0; m < t->nevents; m++) {
         const bs_event *e = &t->events[m];
         if (!counted(&bytes, fprintf(fp, "%.17g,%s,%d,%d,%s", e->t, traj_event_name(e->type), e->a, e->b,
                                      traj_part_name(e->type, e->b))))
             return -1;
-        const traj_event_state *s = t->event_states ? &t->event_states[m] : NULL;
+        const bs_event_state *s = t->event_states ? &t->event_states[m] : NULL;
         for (int p = 0; p < 2; p++) {
-            if (!state_cols(fp, &bytes, s ? &s->before[p] : &none)) return -1;
-            if (!state_cols(fp, &bytes, s ? &s->after[p] : &none)) return -1;
+            if (!state_cols(fp, &bytes, s ? s->before[p] : none)) return -1;
+            if (!state_cols(fp, &bytes, s ? s->after[p] : none)) return -1;
         }
         if (!counted(&bytes, fprintf(fp, "\n"))) return -1;
     }

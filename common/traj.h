@@ -59,17 +59,9 @@ typedef struct {
  * named by traj_event_name), a (ball number), b (other ball number, segment, vertex or pocket
  * index, or -1). */
 
-/* A ball's state at an instant: centre, velocity, angular velocity (SI). */
-typedef struct {
-    double r[3], v[3], w[3];
-} traj_ball_state;
-
-/* The states of an event's balls just before and just after it: [0] ball a, [1] ball b (a
- * ball–ball event only; NaN otherwise, and NaN throughout where the integrator does not record
- * them: the fixed-step one). */
-typedef struct {
-    traj_ball_state before[2], after[2];
-} traj_event_state;
+/* The states of an event's balls just before and just after it are bs_event_state: [0] ball a,
+ * [1] ball b (a ball–ball event only; NaN otherwise, and NaN throughout where the integrator does
+ * not record them: the fixed-step one), 9 numbers each: centre, velocity, angular velocity (SI). */
 
 /* The one trajectory type: every ball's keyframes (balls in the order they were added: the
  * simulator's is by ball number) and, from a simulation, its events. */
@@ -78,7 +70,7 @@ typedef struct {
     traj_ball balls[SCENE_MAX_BALLS];
     long nevents;
     bs_event *events; /* owned, or NULL */
-    traj_event_state *event_states; /* owned: nevents states, or NULL (not from a simulation) */
+    bs_event_state *event_states; /* owned: nevents states, or NULL (not from a simulation) */
 } traj;
 
 /* The names of TRAJ_STATES; "unknown" for anything else. */

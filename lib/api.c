@@ -706,15 +706,12 @@ BS_API bs_status bs_simulate(const bs_scene *h, const bs_sim_def *def, bs_traj *
 
 /* ---- events with states, the final state (issue 20) ------------------------------------------- */
 
-_Static_assert(sizeof(bs_event_state) == sizeof(traj_event_state), "bs_event_state mirrors traj_event_state");
-_Static_assert(sizeof(traj_ball_state) == 9 * sizeof(double), "a ball state is 9 doubles");
-
 BS_API const bs_event_state *bs_traj_event_states(const bs_traj *h, size_t *n)
 {
     if (n) *n = 0;
     if (!h || !h->t.event_states) return NULL;
     if (n) *n = (size_t)h->t.nevents;
-    return (const bs_event_state *)(const void *)h->t.event_states;
+    return h->t.event_states;
 }
 
 BS_API const char *bs_event_part_name(bs_event_type type, int b) { return traj_part_name((int)type, b); }

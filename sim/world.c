@@ -1406,11 +1406,11 @@ sim_status sim_get_traj(sim_world *w, traj *out, char *err, size_t errlen)
         for (long m = 0; m < w->nlog; m++)
             for (int p = 0; p < 2; p++) {
                 const sim_ball_state *x[2] = {&w->log_state[m].before[p], &w->log_state[m].after[p]};
-                traj_ball_state *y[2] = {&out->event_states[m].before[p], &out->event_states[m].after[p]};
+                double *y[2] = {out->event_states[m].before[p], out->event_states[m].after[p]};
                 for (int k = 0; k < 2; k++) {
-                    const vec3 *src[3] = {&x[k]->r, &x[k]->v, &x[k]->w};
-                    double *dst[3] = {y[k]->r, y[k]->v, y[k]->w};
-                    for (int c = 0; c < 3; c++) dst[c][0] = src[c]->x, dst[c][1] = src[c]->y, dst[c][2] = src[c]->z;
+                    const vec3 *src[3] = {&x[k]->r, &x[k]->v, &x[k]->w}; /* x, y, z, vx, ..., wz */
+                    for (int c = 0; c < 3; c++)
+                        y[k][3 * c] = src[c]->x, y[k][3 * c + 1] = src[c]->y, y[k][3 * c + 2] = src[c]->z;
                 }
             }
     }
