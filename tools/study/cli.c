@@ -256,7 +256,11 @@ static int run_jobs(run_state *rs)
 {
     pthread_t *th = calloc((size_t)rs->nthreads, sizeof *th), coord;
     worker_arg *wa = calloc((size_t)rs->nthreads, sizeof *wa);
-    if (!th || !wa) return -1;
+    if (!th || !wa) {
+        free(th);
+        free(wa);
+        return -1;
+    }
     int have_coord = rs->mpi && rs->rank == 0 && rs->nranks > 1;
     if (have_coord) pthread_create(&coord, NULL, coordinator, rs);
     for (int i = 0; i < rs->nthreads; i++) {
@@ -683,14 +687,17 @@ int study_main(int argc, char **argv)
     if (mpi) MPI_Allreduce(MPI_IN_PLACE, &rs.total_workers, 1, MPI_LONG, MPI_SUM, MPI_COMM_WORLD);
     if (rs.total_workers < 1) rs.total_workers = 1;
     double t0 = now();
-    run_jobs(&rs);
+    const int ran = run_jobs(&rs); /* -1: no memory for the workers, no job run */
     double wall = now() - t0;
     int jerr = atomic_load(&rs.journal_error);
     if (mpi) {
         int mine = jerr;
         MPI_Reduce(&mine, &jerr, 1, MPI_INT, MPI_MAX, 0, MPI_COMM_WORLD);
     }
-    if (rank == 0) {
+    if (rank == 0 && ran != 0) {
+        fprintf(stderr, "breakshot-study: out of memory for %d worker threads; run again with --resume\n", threads);
+        code = 1;
+    } else if (rank == 0) {
         if (noop) {
             printf("coordinator: %ld jobs handed out in %.3f s (%.0f jobs/s), %ld chunk requests (%.0f requests/s), %d ranks x %d threads\n",
                    npending, wall, (double)npending / wall, rs.requests, (double)rs.requests / wall, nranks, threads);
