@@ -194,6 +194,155 @@ double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, 
     return isfinite(tau) ? t + tau : SIM_INF;
 }
 
+/* ---- the pair bound test over a row, in lanes ---- */
+
+void sim_lanes_set(sim_world *w, int i)
+{
+    sim_lanes *L = &w->lanes;
+    const sim_body *b = &w->body[i];
+    int mv = moving(b);
+    L->rx[i] = b->r.x;
+    L->ry[i] = b->r.y;
+    L->vx[i] = mv ? b->v.x : 0.0;
+    L->vy[i] = mv ? b->v.y : 0.0;
+    L->ax[i] = mv ? b->a.x : 0.0;
+    L->ay[i] = mv ? b->a.y : 0.0;
+    L->t0[i] = b->t0;
+    L->len[i] = b->t_end - b->t0; /* as sim_seg_tau */
+    L->la[i] = mv ? v3_len(b->a) : 0.0;
+    L->reach[i] = b->reach;
+    L->radius[i] = w->param[i].radius;
+    L->own_t[i] = w->own[i].t;
+    L->mov[i] = mv ? 1.0 : 0.0;
+    L->out[i] = b->state == BS_STATE_POCKETED ? 1.0 : 0.0;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define SIM_HAVE_AVX2 1
+#endif
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef double v4du __attribute__((vector_size(32), aligned(8)));
+typedef long long v4i __attribute__((vector_size(32)));
+typedef double v2d __attribute__((vector_size(16)));
+typedef double v2du __attribute__((vector_size(16), aligned(8)));
+typedef long long v2i __attribute__((vector_size(16)));
+
+/* The lanes of sim_predict_pair_side's bound test, operation for operation (a ball at rest of
+ * the row has velocity and acceleration zero, so its position r + 0 τ + 0 h is r as
+ * sim_body_pos's): written once and compiled twice, W lanes of type VD at a time: 2 for the
+ * generic target (SSE2 on x86-64), 4 for AVX2; SQRTV (correctly rounded square roots) and MASKV
+ * (the lanes' signs as bits) per target. */
+#define LD(p) (*(const VDU *)(p))
+#define SEL(m, a, b) ((VD)(((m) & (VI)(a)) | (~(m) & (VI)(b))))
+#define KEEP_BODY                                                                                              \
+    {                                                                                                          \
+        const sim_lanes *L = &w->lanes;                                                                        \
+        const int i = x->i;                                                                                    \
+        const double Ri = w->param[i].radius, ot = w->own[i].t;                                                \
+        const VD tv = BR(t), rix = BR(x->r.x), riy = BR(x->r.y), ri = BR(Ri), oti = BR(ot);                   \
+        const VD reach_i = BR(w->body[i].reach), lvi = BR(x->len_v), lai = BR(x->len_a);                      \
+        const VD zero = BR(0.0), half = BR(0.5), two = BR(2.0), touch = BR(SIM_TOUCH), slack = BR(1e-9);     \
+        const long long mi = x->moving ? -1 : 0;                                                               \
+        const VI movi = BR(mi);                                                                                \
+        uint64_t keep = 0;                                                                                     \
+        for (int k = 0; k < L->n4; k += W) {                                                                   \
+            VD own = LD(L->own_t + k);                                                                         \
+            VD T = SEL(oti < own, oti, own) - tv; /* t_max - t */                                              \
+            VD tau = tv - LD(L->t0 + k), len = LD(L->len + k);                                                 \
+            tau = SEL(tau > len, len, tau);                                                                    \
+            tau = SEL(tau > zero, tau, zero);                                                                  \
+            VD h = half * tau * tau;                                                                           \
+            VD vx = LD(L->vx + k), vy = LD(L->vy + k), ax = LD(L->ax + k), ay = LD(L->ay + k);                 \
+            VD rx = LD(L->rx + k) + vx * tau + ax * h, ry = LD(L->ry + k) + vy * tau + ay * h;                 \
+            VD ux = vx + ax * tau, uy = vy + ay * tau;                                                         \
+            VD lv = ux * ux + uy * uy;                                                                         \
+            SQRTV(&lv);                                                                                        \
+            VD Rk = LD(L->radius + k), sp = ri + Rk, sm = ri - Rk;                                             \
+            VD D = sp * sp - sm * sm;                                                                          \
+            SQRTV(&D);                                                                                         \
+            VD cx = rix - rx, cy = riy - ry;                                                                   \
+            VD dist2 = cx * cx + cy * cy;                                                                      \
+            VD sweep = two * (reach_i + LD(L->reach + k));                                                     \
+            VD s = (lvi + lv) * T + half * (lai + LD(L->la + k)) * T * T;                                      \
+            sweep = SEL(s < sweep, s, sweep); /* s is not below sweep where T is infinite */                  \
+            VD lim = D + sweep + touch, lim2 = lim * lim;                                                      \
+            VI ok = (LD(L->out + k) == zero) & (movi | (LD(L->mov + k) != zero)) & (T >= zero) &               \
+                    ~(dist2 > lim2 + lim2 * slack);                                                            \
+            keep |= (uint64_t)MASKV(ok) << k;                                                                  \
+        }                                                                                                      \
+        return keep;                                                                                           \
+    }
+
+#define VD v2d
+#define VDU v2du
+#define VI v2i
+#define W 2
+#define BR(x) {(x), (x)}
+#ifdef SIM_HAVE_AVX2 /* x86-64: SSE2 */
+static inline void sqrt2_base(v2d *v) { *v = (v2d)_mm_sqrt_pd((__m128d)*v); }
+static inline unsigned mask2_base(v2i m) { return (unsigned)_mm_movemask_pd((__m128d)m); }
+#else
+static inline void sqrt2_base(v2d *v)
+{
+    (*v)[0] = sqrt((*v)[0]);
+    (*v)[1] = sqrt((*v)[1]);
+}
+static inline unsigned mask2_base(v2i m) { return (unsigned)((m[0] & 1) | (m[1] & 2)); }
+#endif
+#define SQRTV sqrt2_base
+#define MASKV mask2_base
+static uint64_t keep_base(const sim_world *w, const sim_pair_side *x, double t) KEEP_BODY
+#undef SQRTV
+#undef MASKV
+#undef VD
+#undef VDU
+#undef VI
+#undef W
+#undef BR
+#ifdef SIM_HAVE_AVX2
+#define VD v4d
+#define VDU v4du
+#define VI v4i
+#define W 4
+#define BR(x) {(x), (x), (x), (x)}
+__attribute__((target("avx2"))) static inline void sqrt4_avx2(v4d *v) { *v = (v4d)_mm256_sqrt_pd((__m256d)*v); }
+__attribute__((target("avx2"))) static inline unsigned mask4_avx2(v4i m)
+{
+    return (unsigned)_mm256_movemask_pd((__m256d)m);
+}
+#define SQRTV sqrt4_avx2
+#define MASKV mask4_avx2
+__attribute__((target("avx2"))) static uint64_t keep_avx2(const sim_world *w, const sim_pair_side *x, double t) KEEP_BODY
+#undef SQRTV
+#undef MASKV
+#undef VD
+#undef VDU
+#undef VI
+#undef W
+#undef BR
+#endif
+
+int sim_lanes_avx2(void)
+{
+#ifdef SIM_HAVE_AVX2
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") ? 1 : 0;
+#else
+    return 0;
+#endif
+}
+
+uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int avx2)
+{
+#ifdef SIM_HAVE_AVX2
+    if (avx2) return keep_avx2(w, x, t);
+#endif
+    (void)avx2;
+    return keep_base(w, x, t);
+}
+
 int sim_pair_contact_now(const sim_world *w, int i, vec3 ri, vec3 vi, int j, double t)
 {
     const sim_body *bi = &w->body[i], *bj = &w->body[j];

@@ -139,6 +139,21 @@ typedef struct {
     double *tt;             /* 2P: the time of each node's winner */
 } sim_grid;
 
+/* The bodies' motion in arrays of their own (SoA), for the pair bound test over a whole row in
+ * lanes (detect.c, sim_pair_keep): without the grid and for at most SIM_LANES_MAX balls. Row k is
+ * ball k's segment as sim_body_pos and sim_body_vel read it (velocity and acceleration zero unless
+ * it moves) and its own event's time; world.c sets the rows of the balls that changed at every
+ * re-prediction (sim_lanes_set). Padded to a multiple of 4 with rows that are out. */
+#define SIM_LANES_MAX 64
+typedef struct {
+    int on, avx2, n4;
+    double *rx, *ry, *vx, *vy, *ax, *ay; /* m, m/s, m/s² at t0 */
+    double *t0, *len;                    /* s: segment start, t_end - t0 */
+    double *la, *reach, *radius, *own_t; /* |a| (0 unless moving), m, m, s */
+    double *mov, *out;                   /* 1 if moving / pocketed or padding, else 0 */
+    double *mem;
+} sim_lanes;
+
 typedef struct {
     scene_key *keys;
     int *state;     /* n: the bs_state of the motion that starts at each key */
@@ -173,6 +188,7 @@ struct sim_world {
     int *cand;              /* n, scratch: candidate list */
     sim_pent *soon;         /* n, scratch: a group's contacts cached soon */
     sim_grid grid;          /* cell lists for many balls (grid.on = 0: every ball is a candidate) */
+    sim_lanes lanes;        /* the bodies in arrays of their own (lanes.on: no grid, n <= SIM_LANES_MAX) */
     int *slot;              /* n, scratch: a ball's slot in the contact group being built, or -1 */
 
     sim_track *track;       /* n, with record_keys */
@@ -232,6 +248,16 @@ typedef struct {
 } sim_pair_side;
 void sim_pair_side_make(const sim_world *w, int i, double t, sim_pair_side *x);
 double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, double t, double t_max);
+/* The pair bound test of sim_predict_pair_side (states, window, the distance bound) for ball
+ * x->i against every ball k of the lanes at once: bit k is clear only where
+ * sim_predict_pair_side(w, x, k, t, min(own[x->i].t, own[k].t)) returns INFINITY at its bound
+ * test (the same operations in every lane, and a margin of 1e-9 on the distance bound, so that a
+ * pair the exact test keeps is always kept). avx2: the AVX2 lanes (only where the CPU has them),
+ * else the generic ones; the same bits either way. x->i's row and the rows of the others must be
+ * current (sim_lanes_set). */
+uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int avx2);
+void sim_lanes_set(sim_world *w, int i); /* row i from body[i], param[i], own[i] */
+int sim_lanes_avx2(void);                /* 1 if this CPU runs the AVX2 lanes */
 sim_next sim_predict_own(const sim_world *w, int i, double t);
 /* 1 if balls i (not pocketed; centre ri and velocity vi at t) and j touch and approach at t by
  * the test that makes the event finder report a contact at τ = 0 (so a group gathers exactly what

@@ -510,10 +510,25 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
         l->n = 0;
         if (w->grid.on) grid_home(w, x, t);
     }
+    if (w->lanes.on)
+        for (int m = 0; m < ninv; m++) sim_lanes_set(w, inv[m]);
     for (int m = 0; m < ninv; m++) {
         int x = inv[m];
         sim_pair_side xs;
         sim_pair_side_make(w, x, t, &xs);
+        if (w->lanes.on) {
+            /* the bound test over the row in lanes; the pairs it keeps, in index order as below */
+            uint64_t keep = xs.pocketed ? 0 : sim_pair_keep(w, &xs, t, w->lanes.avx2);
+            keep &= ~(1ull << x);
+            for (int q = 0; q < m; q++) keep &= ~(1ull << inv[q]);
+            for (; keep; keep &= keep - 1) {
+                int k = __builtin_ctzll(keep);
+                double tmax = w->own[x].t < w->own[k].t ? w->own[x].t : w->own[k].t;
+                double tp = sim_predict_pair_side(w, &xs, k, t, tmax);
+                if (tp < SIM_INF) pair_add(w, x, k, tp);
+            }
+            continue;
+        }
         int nc;
         const int *cand;
         if (w->grid.on) {
@@ -582,6 +597,8 @@ void sim_cache_init(sim_world *w)
         w->tpred[i] = w->t;
     }
     w->seq_next += n;
+    if (w->lanes.on)
+        for (int i = 0; i < n; i++) sim_lanes_set(w, i);
     if (w->grid.on) {
         for (int i = 0; i < n; i++) w->grid.bucket[i] = -1;
         for (unsigned k = 0; k <= w->grid.mask; k++) w->grid.head[k] = -1;
@@ -694,6 +711,23 @@ void sim_set_body(sim_world *w, int i, double t, vec3 r, vec3 v, vec3 om)
     sim_body_set(w, i, &w->body[i], t, r, v, om);
 }
 
+/* The bodies' rows of the lanes (sim_lanes): 14 arrays of n rounded up to 4, the padding out. */
+static int lanes_init(sim_world *w)
+{
+    sim_lanes *L = &w->lanes;
+    int n4 = (w->n + 3) & ~3;
+    L->mem = calloc(14 * (size_t)n4, sizeof *L->mem);
+    if (!L->mem) return -1;
+    double **col[14] = {&L->rx, &L->ry, &L->vx, &L->vy, &L->ax, &L->ay, &L->t0,
+                        &L->len, &L->la, &L->reach, &L->radius, &L->own_t, &L->mov, &L->out};
+    for (int c = 0; c < 14; c++) *col[c] = L->mem + (size_t)c * (size_t)n4;
+    for (int k = w->n; k < n4; k++) L->out[k] = 1.0;
+    L->n4 = n4;
+    L->avx2 = sim_lanes_avx2();
+    L->on = 1;
+    return 0;
+}
+
 sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
 {
     if (sim_check_def(def, err, errlen) != SIM_OK) return NULL;
@@ -733,6 +767,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     for (size_t k = 0; k < nn; k++) w->slot[k] = -1;
     if ((def->cell_lists > 0 || (def->cell_lists == 0 && n >= SIM_GRID_MIN_BALLS)) && n > 0 && grid_init(w, def) != 0)
         goto oom;
+    if (!w->grid.on && n > 0 && n <= SIM_LANES_MAX && lanes_init(w) != 0) goto oom;
     w->ext2int = calloc(nn, sizeof *w->ext2int);
     w->int2ext = calloc(nn, sizeof *w->int2ext);
     if (!w->ext2int || !w->int2ext) goto oom;
@@ -795,6 +830,7 @@ void sim_destroy(sim_world *w)
     free(w->cand);
     free(w->soon);
     grid_free(&w->grid);
+    free(w->lanes.mem);
     if (w->recent)
         for (int i = 0; i < w->n; i++) free(w->recent[i].e);
     free(w->recent);
