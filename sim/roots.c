@@ -169,11 +169,111 @@ int sim_poly_roots(const double *c, int deg, double lo, double hi, double *roots
     return n;
 }
 
+/* The real roots of the cubic d on [lo, hi] one at a time, ascending: sim_poly_roots(d, 3, lo,
+ * hi, ...) taken apart (the same pieces of d' found at once, then each piece's root solved only
+ * when asked for), so that the caller stops solving once it has what it needs: the same roots,
+ * the same bits. d[3] != 0. */
+typedef struct {
+    const double *d;
+    double bp[6], fa, last;
+    int nb, i, n;
+} cubic_roots;
+
+static void cubic_roots_start(cubic_roots *g, const double *d, double lo, double hi)
+{
+    g->d = d;
+    g->nb = monotone_pieces(d, 3, lo, hi, g->bp);
+    g->fa = horner(d, 3, g->bp[0]);
+    g->i = 0;
+    g->n = 0;
+    g->last = 0.0;
+}
+
+static int cubic_roots_next(cubic_roots *g, double *out)
+{
+    while (g->i + 1 < g->nb) {
+        double a = g->bp[g->i], b = g->bp[g->i + 1];
+        double fb = horner(g->d, 3, b);
+        double x = 0.0;
+        int found = 0;
+        if (g->fa == 0.0) {
+            x = a;
+            found = 1;
+        } else if (fb == 0.0) {
+            x = b;
+            found = g->i + 2 == g->nb; /* an interior breakpoint root is reported by the next piece */
+        } else if ((g->fa > 0.0) != (fb > 0.0)) {
+            x = bracket_solve_deg(g->d, 3, a, b, g->fa);
+            found = 1;
+        }
+        g->fa = fb;
+        g->i++;
+        if (found && (g->n == 0 || x > g->last)) {
+            g->last = x;
+            g->n++;
+            *out = x;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* One monotone piece [a, b] of f with fa = f(a), fb = f(b) (sim_first_contact's loop): 1 and
+ * the contact time in *tau if it holds the contact, else 0 (the caller goes on to the next piece). */
+static inline __attribute__((always_inline)) int contact_in_piece(const double *c, int deg, double a, double b,
+                                                                  double fa, double fb, double tol, double *tau)
+{
+    if (fb < fa) { /* decreasing: the bodies approach */
+        if (fa > 0.0) {
+            if (fb <= 0.0) {
+                *tau = bracket_solve(c, deg, a, b, fa);
+                return 1;
+            }
+        } else {
+            /* overlapping (by rounding) where they start to approach, with f' = 0 there: an
+             * event at a would change nothing and come back; wait until f has fallen by tol */
+            double target = fa - tol;
+            if (fb <= target) {
+                double s[5];
+                for (int k = 0; k <= deg; k++) s[k] = c[k];
+                s[0] -= target;
+                *tau = bracket_solve(s, deg, a, b, fa - target);
+                return 1;
+            }
+        }
+    }
+    return 0;
+}
+
 double sim_first_contact(const double *c, int deg, double hi, double tol, double tol_rate)
 {
     while (deg > 0 && c[deg] == 0.0) deg--;
     if (deg == 0 || !(hi >= 0.0)) return SIM_INF;
     if (c[0] <= tol && c[1] < -tol_rate) return 0.0; /* touching and approaching now */
+    if (deg == 4) {
+        /* the pieces one at a time, each breakpoint (a root of f') solved only when the pieces
+         * before it held no contact: the pieces, breakpoints and contact of the loop below */
+        double d[4];
+        for (int k = 1; k <= 4; k++) d[k - 1] = (double)k * c[k];
+        cubic_roots g;
+        cubic_roots_start(&g, d, 0.0, hi);
+        double a = 0.0, fa = horner(c, 4, 0.0);
+        for (;;) {
+            double b = hi, r;
+            int more = 0;
+            while (cubic_roots_next(&g, &r))
+                if (r > a && r < hi) {
+                    b = r;
+                    more = 1;
+                    break;
+                }
+            double fb = horner(c, 4, b), tau;
+            if (contact_in_piece(c, 4, a, b, fa, fb, tol, &tau)) return tau;
+            if (!more) return SIM_INF;
+            fa = fb;
+            a = b;
+        }
+    }
     double bp[6];
     int nb = deg == 1 ? 2 : monotone_pieces(c, deg, 0.0, hi, bp);
     if (deg == 1) {
@@ -183,22 +283,8 @@ double sim_first_contact(const double *c, int deg, double hi, double tol, double
     double fa = horner(c, deg, 0.0);
     for (int i = 0; i + 1 < nb; i++) {
         double a = bp[i], b = bp[i + 1];
-        double fb = horner(c, deg, b);
-        if (fb < fa) { /* decreasing: the bodies approach */
-            if (fa > 0.0) {
-                if (fb <= 0.0) return bracket_solve(c, deg, a, b, fa);
-            } else {
-                /* overlapping (by rounding) where they start to approach, with f' = 0 there: an
-                 * event at a would change nothing and come back; wait until f has fallen by tol */
-                double target = fa - tol;
-                if (fb <= target) {
-                    double s[5];
-                    for (int k = 0; k <= deg; k++) s[k] = c[k];
-                    s[0] -= target;
-                    return bracket_solve(s, deg, a, b, fa - target);
-                }
-            }
-        }
+        double fb = horner(c, deg, b), tau;
+        if (contact_in_piece(c, deg, a, b, fa, fb, tol, &tau)) return tau;
         fa = fb;
     }
     return SIM_INF;

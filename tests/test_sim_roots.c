@@ -148,3 +148,48 @@ Test(sim_roots, rolling_side_by_side_is_no_collision)
     cr_assert(sim_at_rest(w));
     sim_destroy(w);
 }
+
+/* Quartics of true degree 4 with four known roots (the path on which sim_first_contact finds the
+ * breakpoints one at a time): the contact is the first root in (0, hi] at which f falls through
+ * zero, known from the roots and the sign of the leading coefficient (k > 0: f falls through r0
+ * and r2; k < 0: through r1 and r3), or none. */
+Test(sim_roots, first_contact_of_quartics_with_known_roots)
+{
+    uint64_t s = 777;
+    int found = 0, none = 0, later = 0; /* later: a contact with roots on both sides of 0 */
+    for (int n = 0; n < 20000; n++) {
+        double r[4], c[5];
+        for (int i = 0; i < 4; i++) r[i] = tu_rand(&s) * 2.0 - 0.5;
+        for (int i = 1; i < 4; i++)
+            for (int j = i; j > 0 && r[j] < r[j - 1]; j--) {
+                double tmp = r[j];
+                r[j] = r[j - 1];
+                r[j - 1] = tmp;
+            }
+        double minsep = 1;
+        for (int i = 1; i < 4; i++) minsep = fmin(minsep, r[i] - r[i - 1]);
+        if (minsep < 1e-3 || fabs(r[0]) < 1e-3 || fabs(r[1]) < 1e-3 || fabs(r[2]) < 1e-3 || fabs(r[3]) < 1e-3)
+            continue;
+        double k = tu_rand(&s) < 0.5 ? -2.0 : 5.0, hi = 1.5 * tu_rand(&s);
+        from_roots(r, 4, k, c);
+        if (!(c[0] > 1e-6)) continue; /* apart at 0 */
+        double want = INFINITY;
+        for (int i = k > 0 ? 0 : 1; i < 4; i += 2)
+            if (r[i] > 0.0 && r[i] <= hi) {
+                want = r[i];
+                break;
+            }
+        double got = sim_first_contact(c, 4, hi, 1e-15, 0.0);
+        if (isinf(want)) {
+            cr_assert(isinf(got), "case %d: no contact expected, got %.17g", n, got);
+            none++;
+        } else {
+            cr_assert_float_eq(got, want, 1e-9, "case %d: %.17g, want %.17g", n, got, want);
+            found++;
+            later += r[0] < 0.0; /* a maximum of f between the roots on either side of 0: often in (0, want) */
+        }
+    }
+    cr_assert_gt(found, 1000);
+    cr_assert_gt(none, 1000);
+    cr_assert_gt(later, 500);
+}
