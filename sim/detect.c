@@ -21,6 +21,7 @@
  * but non-colliding pairs without a root search.
  */
 #include <math.h>
+#include <string.h>
 
 #include "internal.h"
 
@@ -48,19 +49,18 @@ static int bernstein_positive_split(const double *c, double T)
 {
     double c1 = c[1] * T, c2 = c[2] * T * T, c3 = c[3] * T * T * T, c4 = c[4] * T * T * T * T;
     double m = 1e-12 * (fabs(c[0]) + fabs(c1) + fabs(c2) + fabs(c3) + fabs(c4));
-    double b[5] = {c[0], c[0] + 0.25 * c1, c[0] + 0.5 * c1 + c2 / 6.0, c[0] + 0.75 * c1 + 0.5 * c2 + 0.25 * c3,
-                   c[0] + c1 + c2 + c3 + c4};
-    /* de Casteljau at 1/2: the left half's coefficients l[0..4], the right's r[0..4] */
-    double l[5], r[5], q[5];
-    for (int k = 0; k < 5; k++) q[k] = b[k];
-    for (int k = 0; k < 5; k++) {
-        l[k] = q[0];
-        r[4 - k] = q[4 - k];
-        for (int j = 0; j + k < 4; j++) q[j] = 0.5 * (q[j] + q[j + 1]);
-    }
-    for (int k = 0; k < 5; k++)
-        if (!(l[k] > m) || !(r[k] > m)) return 0;
-    return 1;
+    double b0 = c[0], b1 = c[0] + 0.25 * c1, b2 = c[0] + 0.5 * c1 + c2 / 6.0, b3 = c[0] + 0.75 * c1 + 0.5 * c2 + 0.25 * c3,
+           b4 = c[0] + c1 + c2 + c3 + c4;
+    /* de Casteljau at 1/2, level by level: the left half's coefficients are the first of each
+     * level (b0, q0, p0, s0, u), the right's the last (b4, q3, p2, s1, u) */
+    if (!(b0 > m) || !(b4 > m)) return 0;
+    double q0 = 0.5 * (b0 + b1), q1 = 0.5 * (b1 + b2), q2 = 0.5 * (b2 + b3), q3 = 0.5 * (b3 + b4);
+    if (!(q0 > m) || !(q3 > m)) return 0;
+    double p0 = 0.5 * (q0 + q1), p1 = 0.5 * (q1 + q2), p2 = 0.5 * (q2 + q3);
+    if (!(p0 > m) || !(p2 > m)) return 0;
+    double s0 = 0.5 * (p0 + p1), s1 = 0.5 * (p1 + p2);
+    if (!(s0 > m) || !(s1 > m)) return 0;
+    return 0.5 * (s0 + s1) > m;
 }
 
 /* The end of the window past which a contact would come strictly after best_t (the best own
@@ -362,6 +362,122 @@ int sim_pair_contact_now(const sim_world *w, int i, vec3 ri, vec3 vi, int j, dou
     return c1 < -(2.0 * D * SIM_V_APPROACH);
 }
 
+/* ---- the own predictions' first tests over the whole table, in lanes ---- */
+
+void sim_table_lanes_set(sim_world *w)
+{
+    sim_table_lanes *L = &w->tlanes;
+    const table_geometry *g = &w->table;
+    memset(L, 0, sizeof *L);
+    for (int s = 0; s < g->nsegments; s++) {
+        L->sax[s] = g->segments[s].a.x;
+        L->say[s] = g->segments[s].a.y;
+        L->snx[s] = g->segments[s].n.x;
+        L->sny[s] = g->segments[s].n.y;
+    }
+    for (int k = 0; k < g->nvertices; k++) {
+        L->px[k] = g->vertices[k].p.x;
+        L->py[k] = g->vertices[k].p.y;
+    }
+    for (int k = 0; k < g->npockets; k++) {
+        L->cx[k] = g->pockets[k].centre.x;
+        L->cy[k] = g->pockets[k].centre.y;
+        L->rad[k] = g->pockets[k].radius;
+    }
+    L->avx2 = sim_lanes_avx2();
+}
+
+/* A moving ball's first, state-free tests against every segment, jaw point and pocket
+ * (sim_predict_own's, operation for operation): a bit per object that passes them, and each
+ * segment's distance polynomial d0 + d1 τ + d2 τ². */
+typedef struct {
+    double d0[SIM_TSEG], d1[SIM_TSEG], d2[SIM_TSEG];
+    uint32_t seg, vert, pock;
+} own_lanes;
+
+#define OWN_BODY                                                                                               \
+    {                                                                                                          \
+        const sim_table_lanes *L = &w->tlanes;                                                                 \
+        const VD rx = BR(r.x), ry = BR(r.y), vx = BR(v.x), vy = BR(v.y), ax = BR(a.x), ay = BR(a.y);           \
+        const VD reff = BR(r_eff), sw = BR(sweep), touch = BR(SIM_TOUCH), zero = BR(0.0), half = BR(0.5);      \
+        uint32_t m = 0;                                                                                        \
+        for (int k = 0; k < SIM_TSEG; k += W) {                                                                \
+            VD nx = LD(L->snx + k), ny = LD(L->sny + k);                                                       \
+            VD d0 = nx * (rx - LD(L->sax + k)) + ny * (ry - LD(L->say + k)) - reff;                            \
+            VD d1 = nx * vx + ny * vy;                                                                         \
+            VD d2 = half * (nx * ax + ny * ay);                                                                \
+            *(VDU *)(o->d0 + k) = d0;                                                                          \
+            *(VDU *)(o->d1 + k) = d1;                                                                          \
+            *(VDU *)(o->d2 + k) = d2;                                                                          \
+            VI out = (d0 - touch > sw) | ((d1 >= zero) & (d2 >= zero));                                        \
+            m |= MASKV(~out) << k;                                                                             \
+        }                                                                                                      \
+        o->seg = m;                                                                                            \
+        m = 0;                                                                                                 \
+        for (int k = 0; k < SIM_TVERT; k += W) {                                                               \
+            VD cx = rx - LD(L->px + k), cy = ry - LD(L->py + k);                                               \
+            VD h = cx * cx + cy * cy;                                                                          \
+            SQRTV(&h);                                                                                         \
+            m |= MASKV(~(h - reff - touch > sw)) << k;                                                         \
+        }                                                                                                      \
+        o->vert = m;                                                                                           \
+        m = 0;                                                                                                 \
+        for (int k = 0; k < SIM_TPOCK; k += W) {                                                               \
+            VD cx = rx - LD(L->cx + k), cy = ry - LD(L->cy + k);                                               \
+            VD h = cx * cx + cy * cy;                                                                          \
+            SQRTV(&h);                                                                                         \
+            m |= MASKV(~(h - LD(L->rad + k) > sw)) << k;                                                       \
+        }                                                                                                      \
+        o->pock = m;                                                                                           \
+    }
+
+#define VD v2d
+#define VDU v2du
+#define VI v2i
+#define W 2
+#define BR(x) {(x), (x)}
+#define SQRTV sqrt2_base
+#define MASKV mask2_base
+static void own_base(const sim_world *w, vec3 r, vec3 v, vec3 a, double r_eff, double sweep, own_lanes *o) OWN_BODY
+#undef SQRTV
+#undef MASKV
+#undef VD
+#undef VDU
+#undef VI
+#undef W
+#undef BR
+#ifdef SIM_HAVE_AVX2
+#define VD v4d
+#define VDU v4du
+#define VI v4i
+#define W 4
+#define BR(x) {(x), (x), (x), (x)}
+#define SQRTV sqrt4_avx2
+#define MASKV mask4_avx2
+__attribute__((target("avx2"))) static void own_avx2(const sim_world *w, vec3 r, vec3 v, vec3 a, double r_eff,
+                                                     double sweep, own_lanes *o) OWN_BODY
+#undef SQRTV
+#undef MASKV
+#undef VD
+#undef VDU
+#undef VI
+#undef W
+#undef BR
+#endif
+
+static void own_tests(const sim_world *w, vec3 r, vec3 v, vec3 a, double r_eff, double sweep, own_lanes *o)
+{
+    const table_geometry *g = &w->table;
+#ifdef SIM_HAVE_AVX2
+    if (w->tlanes.avx2) own_avx2(w, r, v, a, r_eff, sweep, o);
+    else
+#endif
+        own_base(w, r, v, a, r_eff, sweep, o);
+    o->seg &= (1u << g->nsegments) - 1u;
+    o->vert &= (1u << g->nvertices) - 1u;
+    o->pock &= (1u << g->npockets) - 1u;
+}
+
 sim_next sim_predict_own(const sim_world *w, int i, double t)
 {
     const sim_body *b = &w->body[i];
@@ -376,15 +492,16 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
     double sweep = isfinite(T) ? sv * T + 0.5 * sa * T * T : SIM_INF;
     if (!isfinite(T)) T = 1e9; /* frictionless: a far horizon; the table is finite */
     const table_geometry *g = &w->table;
+    /* the state-free first tests over the whole table at once (own_tests): a segment too far to
+     * reach, or never closer (sim_first_contact finds no approach); a point or pocket too far */
+    own_lanes ol;
+    own_tests(w, r, v, a, pa->r_eff, sweep, &ol);
     double sweep_b = sweep;
-    for (int s = 0; s < g->nsegments; s++) {
+    for (uint32_t ms = ol.seg; ms; ms &= ms - 1) {
+        int s = __builtin_ctz(ms);
         const table_segment *sg = &g->segments[s];
-        double d0 = sg->n.x * (r.x - sg->a.x) + sg->n.y * (r.y - sg->a.y) - pa->r_eff;
-        double d1 = sg->n.x * v.x + sg->n.y * v.y;
-        double d2 = 0.5 * (sg->n.x * a.x + sg->n.y * a.y);
-        if (d0 - SIM_TOUCH > sweep) continue;   /* too far to reach it */
-        if (d0 - 2.0 * SIM_TOUCH > sweep_b) continue; /* ... before the best so far (see below) */
-        if (d1 >= 0.0 && d2 >= 0.0) continue;   /* never closer: sim_first_contact finds no approach */
+        double d0 = ol.d0[s], d1 = ol.d1[s], d2 = ol.d2[s];
+        if (d0 - 2.0 * SIM_TOUCH > sweep_b) continue; /* too far to reach it before the best so far (see below) */
         double tau;
         if (d0 < -SIM_TOUCH) {
             /* behind the segment's line (beyond rounding: the other side of a jaw, whose line runs
@@ -423,9 +540,9 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
      * be later than it if found: an exact exclusion (the contact polynomial then evaluates
      * positive over that window by far more than its rounding, so no root could fall inside). */
     double Tb = best.t - t, reach_b = Tb < T ? sv * Tb + 0.5 * sa * Tb * Tb : sweep;
-    for (int k = 0; k < g->nvertices; k++) {
+    for (uint32_t mv = ol.vert; mv; mv &= mv - 1) {
+        int k = __builtin_ctz(mv);
         vec3 C = v3(r.x - g->vertices[k].p.x, r.y - g->vertices[k].p.y, 0.0);
-        if (sim_hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > sweep) continue;
         if (sim_hypot(C.x, C.y) - pa->r_eff - SIM_TOUCH > reach_b) continue;
         double c[5];
         distance_quartic(C, B, A, pa->r_eff * pa->r_eff, c);
@@ -441,10 +558,10 @@ sim_next sim_predict_own(const sim_world *w, int i, double t)
             reach_b = Tb < T ? sv * Tb + 0.5 * sa * Tb * Tb : sweep;
         }
     }
-    for (int k = 0; k < g->npockets; k++) {
+    for (uint32_t mp = ol.pock; mp; mp &= mp - 1) {
+        int k = __builtin_ctz(mp);
         const table_pocket *p = &g->pockets[k];
         vec3 C = v3(r.x - p->centre.x, r.y - p->centre.y, 0.0);
-        if (sim_hypot(C.x, C.y) - p->radius > sweep) continue;
         if (sim_hypot(C.x, C.y) - p->radius - SIM_TOUCH > reach_b) continue;
         double c[5];
         distance_quartic(C, B, A, p->radius * p->radius, c);

@@ -154,6 +154,19 @@ typedef struct {
     double *mem;
 } sim_lanes;
 
+/* The table's segments, jaw points and pockets in arrays of their own for the own predictions'
+ * first tests in lanes (detect.c, sim_predict_own), padded to a multiple of 4; set at creation. */
+#define SIM_PAD4(n) (((n) + 3) & ~3)
+#define SIM_TSEG SIM_PAD4(TABLE_MAX_SEGMENTS)
+#define SIM_TVERT SIM_PAD4(TABLE_MAX_VERTICES)
+#define SIM_TPOCK SIM_PAD4(TABLE_MAX_POCKETS)
+typedef struct {
+    double sax[SIM_TSEG], say[SIM_TSEG], snx[SIM_TSEG], sny[SIM_TSEG]; /* segments: start a, normal n */
+    double px[SIM_TVERT], py[SIM_TVERT];                               /* jaw points */
+    double cx[SIM_TPOCK], cy[SIM_TPOCK], rad[SIM_TPOCK];               /* pockets: drop circle */
+    int avx2;                                  /* the AVX2 lanes (sim_lanes_avx2) */
+} sim_table_lanes;
+
 typedef struct {
     scene_key *keys;
     int *state;     /* n: the bs_state of the motion that starts at each key */
@@ -189,6 +202,7 @@ struct sim_world {
     sim_pent *soon;         /* n, scratch: a group's contacts cached soon */
     sim_grid grid;          /* cell lists for many balls (grid.on = 0: every ball is a candidate) */
     sim_lanes lanes;        /* the bodies in arrays of their own (lanes.on: no grid, n <= SIM_LANES_MAX) */
+    sim_table_lanes tlanes; /* the table in arrays of their own */
     int *slot;              /* n, scratch: a ball's slot in the contact group being built, or -1 */
 
     sim_track *track;       /* n, with record_keys */
@@ -258,6 +272,7 @@ double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, 
 uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int avx2);
 void sim_lanes_set(sim_world *w, int i); /* row i from body[i], param[i], own[i] */
 int sim_lanes_avx2(void);                /* 1 if this CPU runs the AVX2 lanes */
+void sim_table_lanes_set(sim_world *w);  /* w->tlanes from w->table */
 sim_next sim_predict_own(const sim_world *w, int i, double t);
 /* 1 if balls i (not pocketed; centre ri and velocity vi at t) and j touch and approach at t by
  * the test that makes the event finder report a contact at τ = 0 (so a group gathers exactly what

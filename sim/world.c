@@ -738,6 +738,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->t = def->t0;
     w->ph = def->physics;
     table_build(&def->table, &w->table, err, errlen);
+    sim_table_lanes_set(w);
     w->depth = def->table.pocket_depth;
     w->tolerance = def->keyframe_tolerance;
     w->max_events = def->max_events > 0 ? def->max_events : 100000 + 5000L * n;

@@ -1,9 +1,10 @@
 /* test_sim_lanes.c — the pair bound test in lanes (detect.c, sim_pair_keep) against the exact
  * prediction it stands in front of: every pair whose contact sim_predict_pair_side finds is kept,
- * every pair dropped is one the exact prediction finds no contact for, the generic and the AVX2
- * lanes give the same bits, and the test does drop pairs (it is not trivially true). */
+ * the generic and the AVX2 lanes give the same bits, and the test does drop pairs (it is not
+ * trivially true); whole breaks on either kind of lanes, the own predictions' included. */
 #include <criterion/criterion.h>
 #include <math.h>
+#include <string.h>
 
 #include "internal.h"
 #include "test_sim_util.h"
@@ -62,4 +63,47 @@ Test(sim_lanes, bound_lanes_keep_every_pair_the_exact_prediction_finds)
     cr_assert_gt(contacts, 100);
     cr_assert_gt(dropped, kept / 4, "the lanes drop %ld pairs, keep %ld", dropped, kept);
     cr_assert_gt(pocketed, 0);
+}
+
+/* The generic lanes (2 wide) and the AVX2 lanes (4 wide) of the pair bound test and of the own
+ * predictions' first tests: the same events, times and final states for whole breaks (this
+ * machine runs the AVX2 ones by default, so the generic ones are otherwise not exercised here). */
+Test(sim_lanes, generic_and_avx2_lanes_give_the_same_breaks)
+{
+    if (!sim_lanes_avx2()) cr_skip_test("no AVX2 on this CPU");
+    for (int run = 0; run < 30; run++) {
+        uint64_t s = 0xD1B54A32D192ED03ull * ((uint64_t)run + 1u);
+        uint64_t h[2];
+        long nev[2];
+        double speed = 1.0 + 15.0 * tu_rand(&s), aim = 0.2 * (2.0 * tu_rand(&s) - 1.0);
+        double side = 0.3 * tu_rand(&s) - 0.15, follow = 0.3 * tu_rand(&s) - 0.15, cx = -0.64 - 0.5 * tu_rand(&s);
+        for (int path = 0; path < 2; path++) {
+            sim_world_def def = sim_default_world_def();
+            sim_ball_def b[16];
+            def.nballs = tu_break_balls(&def.table, run % 2 ? 0.0 : 0.001, 0.0, (uint64_t)run + 1, cx, 0.0, b);
+            def.balls = b;
+            def.record_keys = 0;
+            def.record_events = 1;
+            char err[256];
+            sim_world *w = sim_create(&def, err, sizeof err);
+            cr_assert(w, "%s", err);
+            w->lanes.avx2 = w->tlanes.avx2 = path;
+            cr_assert_eq(sim_strike(w, 0, speed, aim, side, follow, 0.0, err, sizeof err), 0);
+            cr_assert_eq(sim_run(w, 60.0), SIM_OK);
+            long n;
+            const bs_event *ev = sim_events(w, &n);
+            uint64_t x = sim_state_hash(w);
+            for (long m = 0; m < n; m++) {
+                uint64_t tb;
+                memcpy(&tb, &ev[m].t, sizeof tb);
+                x = (x ^ tb ^ ((uint64_t)(uint32_t)ev[m].type << 40) ^ ((uint64_t)(uint32_t)ev[m].a << 20) ^
+                     (uint64_t)(uint32_t)ev[m].b) * 0x100000001b3ull;
+            }
+            h[path] = x;
+            nev[path] = n;
+            sim_destroy(w);
+        }
+        cr_assert_eq(nev[0], nev[1], "run %d: %ld events generic, %ld AVX2", run, nev[0], nev[1]);
+        cr_assert_eq(h[0], h[1], "run %d: the events or final states differ", run);
+    }
 }
