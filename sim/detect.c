@@ -150,6 +150,10 @@ double sim_predict_pair(const sim_world *w, int i, int j, double t, double t_max
     return sim_predict_pair_side(w, &x, j, t, t_max);
 }
 
+static inline __attribute__((always_inline)) double pair_tail(const sim_world *w, const sim_pair_side *x,
+                                                              const sim_body *bj, double t, double T, vec3 rj,
+                                                              vec3 vj, vec3 aj, double D2, double D, double dist2);
+
 double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, double t, double t_max)
 {
     const int i = x->i;
@@ -160,8 +164,8 @@ double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, 
     double T = t_max - t;
     if (!(T >= 0.0)) return SIM_INF;
     vec3 ri = x->r, rj = sim_body_pos(bj, t);
-    vec3 vi = x->v, vj = sim_body_vel(bj, t);
-    vec3 ai = x->a, aj = mj ? bj->a : v3(0, 0, 0);
+    vec3 vj = sim_body_vel(bj, t);
+    vec3 aj = mj ? bj->a : v3(0, 0, 0);
     double Ri = w->param[i].radius, Rj = w->param[j].radius;
     double D2 = (Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj); /* horizontal, centres at z = R */
     double D = sqrt(D2);
@@ -174,6 +178,28 @@ double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, 
     }
     double lim = D + sweep + SIM_TOUCH;
     if (dist2 > lim * lim) return SIM_INF;
+    return pair_tail(w, x, bj, t, T, rj, vj, aj, D2, D, dist2);
+}
+
+double sim_predict_pair_kept(const sim_world *w, const sim_pair_side *x, int j, double t, const sim_pair_row *row)
+{
+    if (row->dist2[j] > row->lim2[j]) return SIM_INF; /* the bound test, on the lanes' values */
+    const sim_body *bj = &w->body[j];
+    int mj = moving(bj);
+    double Ri = w->param[x->i].radius, Rj = w->param[j].radius;
+    double D2 = (Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj);
+    return pair_tail(w, x, bj, t, row->T[j], sim_body_pos(bj, t), sim_body_vel(bj, t), mj ? bj->a : v3(0, 0, 0), D2,
+                     row->D[j], row->dist2[j]);
+}
+
+/* sim_predict_pair_side past its bound test: the distance quartic, its Bernstein tests, the root. */
+static inline __attribute__((always_inline)) double pair_tail(const sim_world *w, const sim_pair_side *x,
+                                                              const sim_body *bj, double t, double T, vec3 rj,
+                                                              vec3 vj, vec3 aj, double D2, double D, double dist2)
+{
+    const sim_body *bi = &w->body[x->i];
+    vec3 ri = x->r, vi = x->v, ai = x->a;
+    vec3 C = v3(ri.x - rj.x, ri.y - rj.y, 0.0);
     double dist = sqrt(dist2);
     vec3 B = v3(vi.x - vj.x, vi.y - vj.y, 0.0);
     vec3 A = v3(0.5 * (ai.x - aj.x), 0.5 * (ai.y - aj.y), 0.0);
@@ -268,6 +294,10 @@ typedef long long v2i __attribute__((vector_size(16)));
             VD s = (lvi + lv) * T + half * (lai + LD(L->la + k)) * T * T;                                      \
             sweep = SEL(s < sweep, s, sweep); /* s is not below sweep where T is infinite */                  \
             VD lim = D + sweep + touch, lim2 = lim * lim;                                                      \
+            *(VDU *)(row->T + k) = T;                                                                          \
+            *(VDU *)(row->D + k) = D;                                                                          \
+            *(VDU *)(row->dist2 + k) = dist2;                                                                  \
+            *(VDU *)(row->lim2 + k) = lim2;                                                                    \
             VI ok = (LD(L->out + k) == zero) & (movi | (LD(L->mov + k) != zero)) & (T >= zero) &               \
                     ~(dist2 > lim2 + lim2 * slack);                                                            \
             keep |= (uint64_t)MASKV(ok) << k;                                                                  \
@@ -293,7 +323,7 @@ static inline unsigned mask2_base(v2i m) { return (unsigned)((m[0] & 1) | (m[1] 
 #endif
 #define SQRTV sqrt2_base
 #define MASKV mask2_base
-static uint64_t keep_base(const sim_world *w, const sim_pair_side *x, double t) KEEP_BODY
+static uint64_t keep_base(const sim_world *w, const sim_pair_side *x, double t, sim_pair_row *row) KEEP_BODY
 #undef SQRTV
 #undef MASKV
 #undef VD
@@ -314,7 +344,8 @@ __attribute__((target("avx2"))) static inline unsigned mask4_avx2(v4i m)
 }
 #define SQRTV sqrt4_avx2
 #define MASKV mask4_avx2
-__attribute__((target("avx2"))) static uint64_t keep_avx2(const sim_world *w, const sim_pair_side *x, double t) KEEP_BODY
+__attribute__((target("avx2"))) static uint64_t keep_avx2(const sim_world *w, const sim_pair_side *x, double t,
+                                                         sim_pair_row *row) KEEP_BODY
 #undef SQRTV
 #undef MASKV
 #undef VD
@@ -334,13 +365,13 @@ int sim_lanes_avx2(void)
 #endif
 }
 
-uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int avx2)
+uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int avx2, sim_pair_row *row)
 {
 #ifdef SIM_HAVE_AVX2
-    if (avx2) return keep_avx2(w, x, t);
+    if (avx2) return keep_avx2(w, x, t, row);
 #endif
     (void)avx2;
-    return keep_base(w, x, t);
+    return keep_base(w, x, t, row);
 }
 
 int sim_pair_contact_now(const sim_world *w, int i, vec3 ri, vec3 vi, int j, double t)

@@ -269,7 +269,15 @@ double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, 
  * pair the exact test keeps is always kept). avx2: the AVX2 lanes (only where the CPU has them),
  * else the generic ones; the same bits either way. x->i's row and the rows of the others must be
  * current (sim_lanes_set). */
-uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int avx2);
+typedef struct {
+    double T[SIM_LANES_MAX], D[SIM_LANES_MAX], dist2[SIM_LANES_MAX], lim2[SIM_LANES_MAX];
+} sim_pair_row;
+uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int avx2, sim_pair_row *row);
+/* sim_predict_pair_side(w, x, j, t, min(own[x->i].t, own[j].t)) to the bit for a pair that
+ * sim_pair_keep kept, from the lanes' values in row (the window T, the contact distance D, the
+ * squared distance and its bound: the same operations as the scalar test, so the same bits),
+ * without making the bound test again. */
+double sim_predict_pair_kept(const sim_world *w, const sim_pair_side *x, int j, double t, const sim_pair_row *row);
 void sim_lanes_set(sim_world *w, int i); /* row i from body[i], param[i], own[i] */
 int sim_lanes_avx2(void);                /* 1 if this CPU runs the AVX2 lanes */
 void sim_table_lanes_set(sim_world *w);  /* w->tlanes from w->table */

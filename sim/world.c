@@ -518,13 +518,13 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
         sim_pair_side_make(w, x, t, &xs);
         if (w->lanes.on) {
             /* the bound test over the row in lanes; the pairs it keeps, in index order as below */
-            uint64_t keep = xs.pocketed ? 0 : sim_pair_keep(w, &xs, t, w->lanes.avx2);
+            sim_pair_row row;
+            uint64_t keep = xs.pocketed ? 0 : sim_pair_keep(w, &xs, t, w->lanes.avx2, &row);
             keep &= ~(1ull << x);
             for (int q = 0; q < m; q++) keep &= ~(1ull << inv[q]);
             for (; keep; keep &= keep - 1) {
                 int k = __builtin_ctzll(keep);
-                double tmax = w->own[x].t < w->own[k].t ? w->own[x].t : w->own[k].t;
-                double tp = sim_predict_pair_side(w, &xs, k, t, tmax);
+                double tp = sim_predict_pair_kept(w, &xs, k, t, &row);
                 if (tp < SIM_INF) pair_add(w, x, k, tp);
             }
             continue;

@@ -1,5 +1,6 @@
 /* test_sim_lanes.c — the pair bound test in lanes (detect.c, sim_pair_keep) against the exact
- * prediction it stands in front of: every pair whose contact sim_predict_pair_side finds is kept,
+ * prediction it stands in front of: every pair whose contact sim_predict_pair_side finds is kept
+ * and its contact found again from the lanes' values (sim_predict_pair_kept) to the bit,
  * the generic and the AVX2 lanes give the same bits, and the test does drop pairs (it is not
  * trivially true); whole breaks on either kind of lanes, the own predictions' included. */
 #include <criterion/criterion.h>
@@ -40,8 +41,9 @@ Test(sim_lanes, bound_lanes_keep_every_pair_the_exact_prediction_finds)
                     pocketed++;
                     continue;
                 }
-                uint64_t keep = sim_pair_keep(w, &xs, t, 0);
-                if (avx2) cr_assert_eq(sim_pair_keep(w, &xs, t, 1), keep, "the AVX2 lanes differ from the generic");
+                sim_pair_row row, row2;
+                uint64_t keep = sim_pair_keep(w, &xs, t, 0, &row);
+                if (avx2) cr_assert_eq(sim_pair_keep(w, &xs, t, 1, &row2), keep, "the AVX2 lanes differ from the generic");
                 cr_assert_eq(keep >> w->n, 0, "a padding row kept");
                 for (int k = 0; k < w->n; k++) {
                     if (k == x) continue;
@@ -52,6 +54,11 @@ Test(sim_lanes, bound_lanes_keep_every_pair_the_exact_prediction_finds)
                         contacts++;
                         cr_assert(kk, "run %d t %.6f: pair (%d, %d) has a contact at %.9f but was dropped", run, t, x,
                                   k, tp);
+                    }
+                    if (kk) { /* from the lanes' values: the exact prediction's bits */
+                        double tk = sim_predict_pair_kept(w, &xs, k, t, &row);
+                        cr_assert(tk == tp || (isinf(tk) && isinf(tp)), "pair (%d, %d): %.17g, exact %.17g", x, k, tk, tp);
+                        if (avx2) cr_assert(sim_predict_pair_kept(w, &xs, k, t, &row2) == tk || isinf(tk));
                     }
                     kept += kk;
                     dropped += !kk;
