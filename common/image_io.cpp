@@ -347,16 +347,89 @@ static int32_t le32s(const unsigned char *p)
     return (int32_t)((uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24);
 }
 
-/* An OpenEXR file's headers are walked before OpenEXR sees them (the OpenEXR file layout:
- * magic 76 2f 31 01, a version word whose bit 12 marks a multi-part file, then per part a list
- * of attributes, each a NUL-terminated name and type and a 32-bit little-endian size, closed by
- * an empty name; a multi-part file's list of headers is closed by an empty header). An attribute
- * whose size is negative or runs past the end of the file is refused: OpenEXR allocates what the
- * size says before it reads (a 5 KB file whose attribute claimed 1.6 GB, found by the image
- * fuzzer), and so is a part whose dataWindow and channel list exceed the read limit. 0 for a file
- * that is not an OpenEXR or whose headers are sound, else ST_INPUT with a message. */
-static int exr_precheck(const char *path, char *err, size_t errlen)
+/* The value's size an OpenEXR attribute of a type OpenEXR parses must have (the OpenEXR file
+ * layout, as OpenEXRCore 3.1 reads each type): a fixed size, or -1 for the types of variable size
+ * (checked by exr_value_ok), or 0 for a type OpenEXR does not know (kept as opaque bytes). */
+static int exr_fixed_size(const char *type)
 {
+    static const struct {
+        const char *type;
+        int size;
+    } t[] = {{"box2i", 16},  {"box2f", 16},     {"chromaticities", 32}, {"compression", 1}, {"double", 8},
+             {"envmap", 1},  {"float", 4},      {"int", 4},             {"keycode", 28},    {"lineOrder", 1},
+             {"m33f", 36},   {"m33d", 72},      {"m44f", 64},           {"m44d", 128},      {"rational", 8},
+             {"tiledesc", 9}, {"timecode", 8},  {"v2i", 8},             {"v2f", 8},         {"v2d", 16},
+             {"v3i", 12},    {"v3f", 12},       {"v3d", 24},            {"chlist", -1},     {"floatvector", -1},
+             {"preview", -1}, {"string", -1},   {"stringvector", -1}};
+    for (const auto &e : t)
+        if (!strcmp(type, e.type)) return e.size;
+    return 0;
+}
+
+/* Whether a value of a variable-size type is whole as OpenEXR reads it; NULL when it is, else why
+ * not. A channel list: each channel a name of 1 to maxlen bytes and its NUL, its pixel type (0
+ * uint, 1 half, 2 float), pLinear (0 or 1) and 3 reserved bytes, x and y sampling (at least 1; here
+ * at most OpenImageIO's 65536 a side), no name twice, the list's closing NUL its last byte. A
+ * string vector: strings of a 32-bit length and that many bytes, filling the value exactly. A
+ * preview: a width and height and 4 bytes a pixel, exactly. A float vector: 4 bytes a float. */
+static const char *exr_value_ok(const char *type, const std::vector<unsigned char> &c, size_t maxlen, int *nch)
+{
+    const size_t n = c.size();
+    if (!strcmp(type, "floatvector")) return n % 4 ? "its size is not a whole number of floats" : NULL;
+    if (!strcmp(type, "preview")) {
+        if (n < 8) return "it is shorter than its width and height";
+        const uint64_t w = (uint32_t)le32s(c.data()), h = (uint32_t)le32s(c.data() + 4);
+        return w * h == 0 || 8 + 4 * w * h != (uint64_t)n ? "its size is not 8 + 4 bytes a pixel of its width and height"
+                                                           : NULL;
+    }
+    if (!strcmp(type, "stringvector")) {
+        for (size_t k = 0; k < n;) {
+            if (n - k < 4) return "a string's length runs past its end";
+            const int32_t len = le32s(c.data() + k);
+            if (len < 0 || (uint64_t)len > n - k - 4) return "a string runs past its end";
+            k += 4 + (size_t)len;
+        }
+        return NULL;
+    }
+    if (strcmp(type, "chlist") != 0) return NULL; /* a string: any bytes */
+    std::vector<std::string> names;
+    for (size_t k = 0;;) {
+        if (k >= n) return "it has no end";
+        if (c[k] == 0) return k + 1 == n ? NULL : "bytes follow its end";
+        const unsigned char *z = (const unsigned char *)memchr(c.data() + k, 0, n - k);
+        if (!z || (size_t)(z - (c.data() + k)) > maxlen || (size_t)(z - c.data()) + 17 > n)
+            return "a channel runs past its end";
+        const unsigned char *f = z + 1;
+        const int32_t pt = le32s(f), xs = le32s(f + 8), ys = le32s(f + 12);
+        if (pt < 0 || pt > 2) return "a channel's pixel type is not 0, 1 or 2";
+        if (f[4] > 1) return "a channel's pLinear is not 0 or 1";
+        if (xs < 1 || ys < 1 || xs > 65536 || ys > 65536) return "a channel's sampling is not in [1, 65536]";
+        std::string name((const char *)c.data() + k, (size_t)(z - (c.data() + k)));
+        if (std::find(names.begin(), names.end(), name) != names.end()) return "a channel's name comes twice";
+        names.push_back(name);
+        k = (size_t)(z - c.data()) + 17;
+        if (nch) (*nch)++;
+    }
+}
+
+/* An OpenEXR file's headers are walked before OpenEXR sees them (the OpenEXR file layout:
+ * magic 76 2f 31 01, a version word whose bit 10 allows names of 255 bytes instead of 31 and whose
+ * bit 12 marks a multi-part file, then per part a list of attributes, each a NUL-terminated name
+ * and type and a 32-bit little-endian size, closed by an empty name; a multi-part file's list of
+ * headers is closed by an empty header). OpenEXRCore, as OpenImageIO opens it, reads an attribute
+ * by its type and goes on after one it cannot parse from wherever that parse stopped, inside the
+ * value, where any 4 bytes may be read as the next attribute's size (a 252-byte file found by the
+ * image fuzzer: a channel list named 'chennels' whose channels ran past its size, after which a
+ * "size" of 1.6 GB was allocated). So every attribute must be whole for its type, as OpenEXR
+ * parses it (exr_fixed_size, exr_value_ok), and the walk here is then the walk OpenEXR makes. An
+ * attribute whose size is negative or runs past the end of the file is refused (OpenEXR allocates
+ * what the size says before it reads), a name given twice in a header (OpenEXR would read the
+ * second into the first), and a part whose dataWindow and channel list exceed the read limit. 0
+ * for a file that is not an OpenEXR or whose headers are sound (*is_exr then says which), else
+ * ST_INPUT with a message. */
+static int exr_precheck(const char *path, bool *is_exr, char *err, size_t errlen)
+{
+    *is_exr = false;
     int fd = fileio_open_input(path, "image", err, errlen);
     if (fd < 0) return fd;
     struct stat st;
@@ -365,14 +438,17 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
         close(fd);
         return 0;
     }
+    *is_exr = true;
     const uint64_t size = (uint64_t)st.st_size;
     const bool multipart = (le32s(h + 4) & 0x1000) != 0;
+    const size_t maxlen = (le32s(h + 4) & 0x400) ? 255 : 31;
     int rc = 0;
     uint64_t off = 8;
     for (int part = 0; rc == 0 && part < 65536; part++) {
         unsigned char a[520];
         int64_t w = -1, hh = -1;
         int nch = 0;
+        std::vector<std::string> seen;
         for (int attr = 0; rc == 0; attr++) {
             const ssize_t got = pread(fd, a, sizeof a, (off_t)off);
             if (got <= 0) {
@@ -387,9 +463,12 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
             }
             const unsigned char *n0 = (const unsigned char *)memchr(a, 0, (size_t)got);
             const unsigned char *t0 = n0 ? (const unsigned char *)memchr(n0 + 1, 0, (size_t)(a + got - n0 - 1)) : NULL;
-            if (!n0 || !t0 || n0 - a > 255 || t0 - n0 - 1 > 255 || t0 + 5 > a + got) {
-                snprintf(err, errlen, "%s: OpenEXR attribute at byte %llu: its name or type is not terminated", path,
-                         (unsigned long long)off);
+            if (!n0 || !t0 || (size_t)(n0 - a) > maxlen || t0 == n0 + 1 || (size_t)(t0 - n0 - 1) > maxlen ||
+                t0 + 5 > a + got) {
+                snprintf(err, errlen,
+                         "%s: OpenEXR attribute at byte %llu: its name or type is empty, longer than %zu bytes or not "
+                         "terminated",
+                         path, (unsigned long long)off, maxlen);
                 rc = ST_INPUT;
                 break;
             }
@@ -406,45 +485,33 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
                 rc = ST_INPUT;
                 break;
             }
-            if (!strcmp(name, "dataWindow") && !strcmp(type, "box2i") && len == 16) {
+            if (std::find(seen.begin(), seen.end(), name) != seen.end()) {
+                snprintf(err, errlen, "%s: OpenEXR attribute '%s' at byte %llu: a second attribute of that name", path,
+                         shown, (unsigned long long)off);
+                rc = ST_INPUT;
+                break;
+            }
+            seen.push_back(name);
+            const int fixed = exr_fixed_size(type);
+            const char *why = NULL;
+            if (fixed > 0 && len != fixed) {
+                why = "its size is not its type's";
+            } else if (fixed < 0) {
+                std::vector<unsigned char> c((size_t)len);
+                if (len > 0 && pread(fd, c.data(), (size_t)len, (off_t)value) != (ssize_t)len) why = "it cannot be read";
+                else why = exr_value_ok(type, c, maxlen, !strcmp(name, "channels") ? &nch : NULL);
+            } else if (!strcmp(name, "dataWindow") && !strcmp(type, "box2i")) {
                 unsigned char b[16];
                 if (pread(fd, b, 16, (off_t)value) == 16) {
                     w = (int64_t)le32s(b + 8) - le32s(b) + 1;
                     hh = (int64_t)le32s(b + 12) - le32s(b + 4) + 1;
                 }
-            } else if (!strcmp(name, "channels") && !strcmp(type, "chlist")) {
-                /* each channel: a NUL-terminated name of 1-255 bytes, then its pixel type (0 uint, 1
-                 * half, 2 float), pLinear and 3 reserved bytes, x and y sampling (at least 1; here
-                 * at most OpenImageIO's 65536 a side); the list ends with a NUL inside the value */
-                std::vector<unsigned char> c((size_t)len);
-                const char *why = len > 0 && pread(fd, c.data(), (size_t)len, (off_t)value) == (ssize_t)len
-                                      ? NULL
-                                      : "it is empty";
-                size_t k = 0;
-                while (!why) {
-                    if (k >= c.size()) {
-                        why = "it has no end";
-                        break;
-                    }
-                    if (c[k] == 0) break;
-                    const unsigned char *z = (const unsigned char *)memchr(c.data() + k, 0, c.size() - k);
-                    if (!z || z - (c.data() + k) > 255 || (size_t)(z - c.data()) + 17 > c.size()) {
-                        why = "a channel runs past its end";
-                        break;
-                    }
-                    const unsigned char *f = z + 1;
-                    const int32_t pt = le32s(f), xs = le32s(f + 8), ys = le32s(f + 12);
-                    if (pt < 0 || pt > 2) why = "a channel's pixel type is not 0, 1 or 2";
-                    else if (xs < 1 || ys < 1 || xs > 65536 || ys > 65536) why = "a channel's sampling is not in [1, 65536]";
-                    k = (size_t)(z - c.data()) + 17;
-                    nch++;
-                }
-                if (why) {
-                    snprintf(err, errlen, "%s: OpenEXR attribute 'channels' at byte %llu: %s", path,
-                             (unsigned long long)off, why);
-                    rc = ST_INPUT;
-                    break;
-                }
+            }
+            if (why) {
+                snprintf(err, errlen, "%s: OpenEXR attribute '%s' at byte %llu, a %.31s: %s", path, shown,
+                         (unsigned long long)off, type, why);
+                rc = ST_INPUT;
+                break;
             }
             off = value + (uint64_t)len;
         }
@@ -458,16 +525,33 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
     return rc;
 }
 
+/* OpenImageIO 2.4.7's OpenEXR reader tells OpenEXR the file's size as its IOProxy's tell(), the
+ * position, 0 when it opens: OpenEXR then takes the size as unknown and its own checks of what a
+ * header claims against the file (an attribute, a string of a vector, a preview, the chunk table)
+ * are off. An OpenEXR is opened through this proxy, whose tell() is the file's size; that reader
+ * reads only by offset (pread), so the position serves nothing else. */
+class exr_sized_file final : public OIIO::Filesystem::IOFile {
+public:
+    explicit exr_sized_file(const std::string &p) : IOFile(p, OIIO::Filesystem::IOProxy::Read) {}
+    int64_t tell() override { return (int64_t)size(); }
+};
+
 static int image_io_read_impl(const char *path, image_io_image *img, char *err, size_t errlen)
 {
     memset(img, 0, sizeof *img);
     if (fileio_check_input(path, "image", err, errlen) != 0) return ST_INPUT;
     set_oiio_limits();
+    bool is_exr = false;
     int pre = png_precheck(path, err, errlen);
-    if (pre == 0) pre = exr_precheck(path, err, errlen);
+    if (pre == 0) pre = exr_precheck(path, &is_exr, err, errlen);
     if (pre != 0) return pre == ST_NOMEM ? ST_NOMEM : ST_INPUT;
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); /* keep 8-bit colour as stored */
+    std::unique_ptr<exr_sized_file> exr_io(is_exr ? new exr_sized_file(path) : nullptr); /* outlives `in` */
+    OIIO::Filesystem::IOProxy *proxy = exr_io.get();
+    /* through the configuration: OpenImageIO 2.4.7's open() does not use its proxy argument when a
+     * configuration is given */
+    if (proxy) config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
     auto in = OIIO::ImageInput::open(path, &config);
     if (!in) {
         set_err(err, errlen, std::string(path) + ": cannot read image: " + tidy(OIIO::geterror()));

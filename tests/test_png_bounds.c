@@ -443,3 +443,245 @@ Test(hostile_exr, a_header_that_claims_more_than_the_file_is_refused_before_open
     expect_read(bad, "a channel's sampling is not in [1, 65536]", 0, 0);
     free(dir);
 }
+
+/* A small OpenEXR the library wrote (3 x 2, RGB, one part of scanlines), read into d. */
+static size_t written_exr(const char *dir, unsigned char *d, size_t cap)
+{
+    float rgb[2 * 3 * 3] = {0};
+    bs_image a = {.width = 3, .height = 2, .rgb = rgb};
+    char path[600];
+    snprintf(path, sizeof path, "%s/a.exr", dir);
+    bs_error e;
+    cr_assert_eq(bs_image_write(path, &a, &e), BS_OK, "%s", e.message);
+    FILE *f = fopen(path, "rb");
+    cr_assert_not_null(f);
+    const size_t n = fread(d, 1, cap, f);
+    fclose(f);
+    return n;
+}
+
+/* d (n bytes, one part of scanlines) with the attribute attr (m bytes: name, NUL, type, NUL,
+ * 32-bit size, value) put first in its header, written as dir/name; the offsets of its chunk
+ * table (which follows the header and ends where the first chunk starts) are moved on by m, so
+ * that the file is whole apart from what attr holds. Returns the path (free it). */
+static char *exr_with(const char *dir, const char *name, const unsigned char *d, size_t n, const void *attr, size_t m)
+{
+    size_t end = 8;
+    while (d[end]) { /* the header's end, as the file layout gives it */
+        const size_t nl = strlen((const char *)d + end), tl = strlen((const char *)d + end + nl + 1);
+        const size_t at = end + nl + 1 + tl + 1;
+        end = at + 4 + (size_t)((uint32_t)d[at] | (uint32_t)d[at + 1] << 8 | (uint32_t)d[at + 2] << 16 |
+                                (uint32_t)d[at + 3] << 24);
+    }
+    const size_t table = end + 1;
+    uint64_t first = 0;
+    for (int k = 7; k >= 0; k--) first = first << 8 | d[table + (size_t)k];
+    unsigned char *p = malloc(n + m);
+    memcpy(p, d, 8);
+    memcpy(p + 8, attr, m);
+    memcpy(p + 8 + m, d + 8, n - 8);
+    for (size_t c = 0; c < (first - table) / 8; c++) {
+        unsigned char *o = p + m + table + 8 * c;
+        uint64_t v = 0;
+        for (int k = 7; k >= 0; k--) v = v << 8 | o[k];
+        v += m;
+        for (int k = 0; k < 8; k++) o[k] = (unsigned char)(v >> (8 * k));
+    }
+    char *path = malloc(strlen(dir) + strlen(name) + 2);
+    sprintf(path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "wb");
+    cr_assert_not_null(f);
+    fwrite(p, 1, n + m, f);
+    fclose(f);
+    free(p);
+    return path;
+}
+
+/* an attribute's bytes: name, type, the 32-bit size of the value, the value */
+static size_t exr_attr(unsigned char *out, const char *name, const char *type, const void *value, size_t len)
+{
+    size_t k = 0;
+    memcpy(out + k, name, strlen(name) + 1), k += strlen(name) + 1;
+    memcpy(out + k, type, strlen(type) + 1), k += strlen(type) + 1;
+    for (int b = 0; b < 4; b++) out[k++] = (unsigned char)((uint32_t)len >> (8 * b));
+    memcpy(out + k, value, len);
+    return k + len;
+}
+
+/* a channel list's entry: name, pixel type, pLinear and 3 reserved bytes, x and y sampling */
+static size_t exr_channel(unsigned char *out, const char *name, int type, int plinear, int xs, int ys)
+{
+    size_t k = strlen(name) + 1;
+    memcpy(out, name, k);
+    const int32_t f[4] = {type, plinear, xs, ys};
+    for (int i = 0; i < 4; i++)
+        for (int b = 0; b < 4; b++) out[k++] = (unsigned char)((uint32_t)f[i] >> (8 * b));
+    return k;
+}
+
+/* OpenEXRCore, as OpenImageIO opens it, reads each attribute by its type and goes on after one
+ * it cannot parse from wherever that parse stopped, inside the value: the image fuzzer's 252-byte
+ * file (corpus/image/finding-d9a5b19a7b23b19d) had a channel list named 'chennels' whose channels
+ * ran past its size, after which 4 bytes of it were read as a size and 1.6 GB allocated. Every
+ * attribute of a type OpenEXR parses must be whole for that type, and is refused before OpenEXR
+ * sees it otherwise; a well-formed attribute of the same kinds still reads. */
+Test(hostile_exr, an_attribute_openexr_cannot_parse_is_refused_before_openexr)
+{
+    char *dir = tu_tempdir();
+    unsigned char d[65536], a[1024], v[512];
+    const size_t n = written_exr(dir, d, sizeof d);
+    bs_image img;
+    bs_error e;
+
+    /* well formed: a string, a second channel list, a string vector, a float vector, a preview */
+    size_t m = exr_attr(a, "note", "string", "hi", 2), k = exr_channel(v, "A", 2, 0, 1, 1);
+    v[k++] = 0;
+    m += exr_attr(a + m, "chennels", "chlist", v, k);
+    m += exr_attr(a + m, "names", "stringvector", "\2\0\0\0hi\0\0\0\0", 10);
+    m += exr_attr(a + m, "floats", "floatvector", "\0\0\0\0\0\0\x80\x3f", 8);
+    m += exr_attr(a + m, "thumb", "preview", "\1\0\0\0\1\0\0\0\1\2\3\4", 12);
+    char *p = exr_with(dir, "sound.exr", d, n, a, m);
+    cr_expect_eq(bs_image_read(p, &img, &e), BS_OK, "%s", e.message);
+    bs_image_free(&img);
+    free(p);
+
+    struct {
+        const char *file, *want;
+    } bad[13] = {{"runs.exr", "runs.exr: OpenEXR attribute 'chennels' at byte 8, a chlist: a channel runs past its end"},
+                 {"v2f.exr", "v2f.exr: OpenEXR attribute 'zz' at byte 8, a v2f: its size is not its type's"},
+                 {"twice.exr", "twice.exr: OpenEXR attribute 'note' at byte 26: a second attribute of that name"},
+                 {"notype.exr", "notype.exr: OpenEXR attribute at byte 8: its name or type is empty"},
+                 {"long.exr", "long.exr: OpenEXR attribute at byte 8: its name or type is empty, longer than 31"},
+                 {"strings.exr", "strings.exr: OpenEXR attribute 'names' at byte 8, a stringvector: a string runs past"},
+                 {"preview.exr", "preview.exr: OpenEXR attribute 'thumb' at byte 8, a preview: its size is not 8 + 4"},
+                 {"after.exr", "after.exr: OpenEXR attribute 'chennels' at byte 8, a chlist: bytes follow its end"},
+                 {"dup.exr", "dup.exr: OpenEXR attribute 'chennels' at byte 8, a chlist: a channel's name comes twice"},
+                 {"linear.exr", "linear.exr: OpenEXR attribute 'chennels' at byte 8, a chlist: a channel's pLinear is not"},
+                 {"floats.exr", "floats.exr: OpenEXR attribute 'floats' at byte 8, a floatvector: its size is not a whole"},
+                 {"int.exr", "int.exr: OpenEXR attribute 'n' at byte 8, a int: its size is not its type's"},
+                 {"short.exr", "short.exr: OpenEXR attribute 'chennels' at byte 8, a chlist: a channel runs past its end"}};
+    for (int c = 0; c < 13; c++) {
+        m = 0;
+        switch (c) {
+        case 0: /* the fuzzer's kind: the channel's 16 bytes run past the list's size */
+            k = exr_channel(v, "B", 2, 0, 1, 1);
+            m = exr_attr(a, "chennels", "chlist", v, k - 6);
+            break;
+        case 1: m = exr_attr(a, "zz", "v2f", "\0\0\0\0", 4); break;
+        case 2:
+            m = exr_attr(a, "note", "string", "hi", 2);
+            m += exr_attr(a + m, "note", "string", "ho", 2);
+            break;
+        case 3: m = exr_attr(a, "note", "", "hi", 2); break;
+        case 4: m = exr_attr(a, "a_name_of_thirty_two_bytes_long_", "string", "hi", 2); break;
+        case 5: m = exr_attr(a, "names", "stringvector", "\3\0\0\0hi", 6); break;
+        case 6: m = exr_attr(a, "thumb", "preview", "\1\0\0\0\1\0\0\0", 8); break;
+        case 7:
+            k = exr_channel(v, "A", 2, 0, 1, 1);
+            v[k++] = 0, v[k++] = 'x';
+            m = exr_attr(a, "chennels", "chlist", v, k);
+            break;
+        case 8:
+            k = exr_channel(v, "A", 2, 0, 1, 1);
+            k += exr_channel(v + k, "A", 2, 0, 1, 1);
+            v[k++] = 0;
+            m = exr_attr(a, "chennels", "chlist", v, k);
+            break;
+        case 9:
+            k = exr_channel(v, "A", 2, 2, 1, 1);
+            v[k++] = 0;
+            m = exr_attr(a, "chennels", "chlist", v, k);
+            break;
+        case 10: m = exr_attr(a, "floats", "floatvector", "\0\0\0\0\0\0", 6); break;
+        case 11: m = exr_attr(a, "n", "int", "\0\0\0\0\0", 5); break;
+        case 12: /* a channel name that runs to the list's end with no NUL inside it */
+            m = exr_attr(a, "chennels", "chlist", "ABCDEFGH", 8);
+            break;
+        }
+        p = exr_with(dir, bad[c].file, d, n, a, m);
+        expect_read(p, bad[c].want, 0, 0);
+        free(p);
+    }
+
+    /* the fuzzer's two files: the list named 'chennels'; then (the campaign restarted) a list
+     * named 'channels' whose closing NUL follows its first channel, 80 bytes before its end, after which
+     * OpenEXR read the rest as attributes and allocated 1.6 GB */
+    char *fz = tu_top("tests/fuzz/corpus/image/finding-d9a5b19a7b23b19d");
+    expect_read(fz, "finding-d9a5b19a7b23b19d: OpenEXR attribute 'chennels' at byte 27, a chlist: ", 0, 0);
+    free(fz);
+    fz = tu_top("tests/fuzz/corpus/image/finding-be7e0e01c118621c");
+    expect_read(fz, "finding-be7e0e01c118621c: OpenEXR attribute 'channels' at byte 27, a chlist: bytes follow its end", 0,
+                0);
+    free(fz), free(dir);
+}
+
+/* The process's largest address space so far (VmPeak) or its present one (VmSize), in bytes. */
+static double vm_bytes(const char *key)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    cr_assert_not_null(f);
+    char line[256];
+    double kb = -1;
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, key, strlen(key))) kb = atof(line + strlen(key) + 1);
+    fclose(f);
+    cr_assert_geq(kb, 0, "no %s in /proc/self/status", key);
+    return kb * 1024.0;
+}
+
+/* OpenImageIO 2.4.7 tells OpenEXR the file's size as its position (0), so OpenEXR's own checks of
+ * what a header claims against the file are off: a 424-byte tiled file of 3500 x 3500 pixels in
+ * 1 x 1 tiles with ripmap levels (49 million tiles) made OpenEXR allocate its 391 MB chunk table,
+ * again for each row of tiles it tried. OpenEXR is now told the size and refuses the table; the
+ * read still fails (no tile is there) without the table's memory: the address space grows by the
+ * float planes the read holds (147 MB) and the reader's threads, less than the table. */
+Test(hostile_exr, openexr_is_told_the_files_size)
+{
+    char *dir = tu_tempdir();
+    unsigned char d[65536], t[65536];
+    written_exr(dir, d, sizeof d);
+    bs_image img;
+    bs_error e;
+    char path[600];
+    snprintf(path, sizeof path, "%s/a.exr", dir);
+    cr_assert_eq(bs_image_read(path, &img, &e), BS_OK, "%s", e.message); /* the libraries loaded, their threads up */
+    bs_image_free(&img);
+
+    /* the same header as tiles: the version's bit 9, the windows 3500 x 3500, a tiledesc of 1 x 1
+     * tiles in ripmap levels (mode 2); the chunk table and the chunks are not there */
+    memcpy(t, d, 8);
+    t[5] |= 0x02;
+    size_t k = 8, off = 8;
+    while (d[off]) {
+        const size_t nl = strlen((const char *)d + off), tl = strlen((const char *)d + off + nl + 1);
+        const size_t at = off + nl + 1 + tl + 1;
+        const size_t len = (size_t)((uint32_t)d[at] | (uint32_t)d[at + 1] << 8 | (uint32_t)d[at + 2] << 16 |
+                                    (uint32_t)d[at + 3] << 24);
+        memcpy(t + k, d + off, at + 4 + len - off);
+        if (!strcmp((const char *)d + off, "dataWindow") || !strcmp((const char *)d + off, "displayWindow")) {
+            const unsigned char win[16] = {0, 0, 0, 0, 0, 0, 0, 0, 0xab, 0x0d, 0, 0, 0xab, 0x0d, 0, 0}; /* 0 to 3499 */
+            memcpy(t + k + (at + 4 - off), win, 16);
+        }
+        k += at + 4 + len - off;
+        off = at + 4 + len;
+    }
+    k += exr_attr(t + k, "tiles", "tiledesc", "\1\0\0\0\1\0\0\0\2", 9);
+    t[k++] = 0;
+    memset(t + k, 0, 64), k += 64;
+    snprintf(path, sizeof path, "%s/tiles.exr", dir);
+    FILE *f = fopen(path, "wb");
+    cr_assert_not_null(f);
+    fwrite(t, 1, k, f);
+    fclose(f);
+
+    /* the chunk table: 8 bytes a tile, (3500 + 1750 + ... + 1)^2 = 6993^2 tiles over the levels */
+    double per_axis = 0;
+    for (int s = 3500; s >= 1; s /= 2) per_axis += s;
+    const double table = 8.0 * per_axis * per_axis;
+    const double before = vm_bytes("VmSize:");
+    cr_expect_neq(bs_image_read(path, &img, &e), BS_OK, "a file without its tiles was read");
+    const double grew = vm_bytes("VmPeak:") - before;
+    cr_expect_lt(grew, table, "reading a %zu-byte file took %.0f MB of address space (the chunk table is %.0f MB)", k,
+                 grew / 1e6, table / 1e6);
+    free(dir);
+}
