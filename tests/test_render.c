@@ -9,6 +9,7 @@
 #include "render.h"
 #include "rng.h"
 #include "rt.h"
+#include "shading.h"
 #include "testutil.h"
 #include "traj.h"
 
@@ -863,4 +864,35 @@ Test(render_coat, fresnel_reflectance_closed_forms)
     }
     /* the coat's own index, 1.55: 4.65 % at normal incidence */
     cr_expect_float_eq(rt_fresnel_dielectric(1.0, 1.55), (0.55 / 2.55) * (0.55 / 2.55), 1e-15);
+}
+
+/* The number's ink between texels is the bilinear mix of the four texels around it (texel
+ * centres at (i + 0.5) / size across the disc, v up): a mask of 4 x 4 texels whose two top rows
+ * are paper (0) and two bottom rows ink (1), read through rt_ball_albedo at the disc's centre
+ * column (u = 0, halfway between columns 1 and 2) at v = 0.5 (texel row 0.5: halfway between
+ * rows 0 and 1, both paper) and v = 0 (row 1.5: halfway between paper and ink), against the
+ * white and black of the disc mixed by hand. */
+Test(render_texture, the_number_is_the_bilinear_mix_of_its_mask)
+{
+    float mask[16];
+    for (int i = 0; i < 16; i++) mask[i] = i >= 8 ? 1.0f : 0.0f; /* rows 2 and 3 ink */
+    rt_glyphs g = {.size = 4};
+    g.mask[3] = mask;
+    scene s;
+    tu_scene(&s, 8, 8, 1);
+    tu_ball_static(&s, 3, v3(0, 0, R));
+    rt_ball b;
+    rt_balls_prepare(&s, 0, 0, &b);
+    const double sd = sin(27.0 * PI / 180.0);
+    const vec3 white = shading_ball_colour(0), black = v3(0.004, 0.004, 0.004);
+    const double vs[2] = {0.5, 0.0}, ink[2] = {0.0, 0.5};
+    for (int k = 0; k < 2; k++) {
+        const double z = sd * vs[k];
+        vec3 a = rt_ball_albedo(&b, &g, v3(0.0, -sqrt(1.0 - z * z), z));
+        vec3 want = v3_lerp(white, black, ink[k]);
+        cr_expect(fabs(a.x - want.x) < 1e-12 && fabs(a.y - want.y) < 1e-12 && fabs(a.z - want.z) < 1e-12,
+                  "v = %g: albedo %.6f %.6f %.6f, the mix of ink %g is %.6f %.6f %.6f", vs[k], a.x, a.y, a.z, ink[k],
+                  want.x, want.y, want.z);
+    }
+    scene_free(&s);
 }
