@@ -548,6 +548,39 @@ Test(study_cli, identical_across_threads_ranks_and_shards)
     free(dir);
 }
 
+/* A merge whose shards are on another filesystem than -o (a tmpfs under /dev/shm): a file cannot
+ * be hard-linked across filesystems (EXDEV), so each job file is copied; the merged study equals
+ * the single run, file for file, and its files are copies (one link each), not links to the
+ * shards'. Skipped where /dev/shm is missing or the same filesystem as the test's folder. */
+Test(study_cli, merge_copies_the_files_it_cannot_link)
+{
+    char *dir = tu_tempdir();
+    char shm[] = "/dev/shm/breakshot-merge-XXXXXX";
+    struct stat a, b;
+    if (!mkdtemp(shm)) cr_skip_test("no /dev/shm here");
+    if (stat(dir, &a) != 0 || stat(shm, &b) != 0 || a.st_dev == b.st_dev) {
+        rmdir(shm);
+        cr_skip_test("/dev/shm is the test folder's filesystem");
+    }
+    free(tu_write_file(dir, "three.yaml", TU_SCENE3));
+    free(tu_write_file(dir, "s.yaml", STUDY24));
+    cr_assert_eq(run("cd '%s' && '%s' s.yaml -o t1 -q", dir, bin), 1);
+    for (int k = 0; k < 3; k++)
+        cr_assert_eq(run("cd '%s' && '%s' s.yaml -o '%s/shard%d' --shard %d/3 -q", dir, bin, shm, k, k), 1);
+    cr_expect_eq(run("cd '%s' && '%s' --merge '%s/shard0' '%s/shard1' '%s/shard2' -o merged -q", dir, bin, shm, shm, shm),
+                 1);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/t1", dir);
+    char *ref = manifest_less_wall(path), *refo = outputs_listing(path);
+    cr_assert_not_null(ref);
+    expect_study_equals(dir, "merged", ref, refo, "the merge across filesystems");
+    char *listing = NULL;
+    cr_assert_eq(tu_runf(&listing, "cd '%s/merged' && find jobs -type f -links +1", dir), 0);
+    cr_expect_str_eq(listing, "", "files of the merge are links: %s", listing);
+    cr_expect_eq(tu_runf(NULL, "rm -rf '%s'", shm), 0);
+    free(listing), free(ref), free(refo), free(dir);
+}
+
 /* kill -9 at a job's outputs (before its journal line), after its journal line, from outside
  * while two threads run; a torn journal line and a damaged output: --resume ends with the same
  * manifest and outputs as an uninterrupted run, and runs only what it must. */
