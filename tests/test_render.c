@@ -517,6 +517,40 @@ Test(render_sampler, stratified_fills_every_stratum_once)
     }
 }
 
+/* Stratified, a count that is not a square (2, 3, 5, 8, 12): the rooks pattern, a Latin hypercube
+ * in each pair — one sample in each of the n columns and each of the n rows of the pixel, in each
+ * of the n time strata, in each of the n light strata of u and of v — and the sampler writes only
+ * its RT_SCRATCH_INTS(n) ints of scratch (the 64 ints on either side are left as they were). */
+Test(render_sampler, a_count_that_is_not_a_square_gets_the_rooks_pattern)
+{
+    static const int counts[5] = {2, 3, 5, 8, 12};
+    enum { GUARD = 64 };
+    for (int c = 0; c < 5; c++) {
+        const int n = counts[c], ns = RT_SCRATCH_INTS(n);
+        rt_sample smp[12];
+        int buf[GUARD + RT_SCRATCH_INTS(12) + GUARD];
+        for (int i = 0; i < GUARD + ns + GUARD; i++) buf[i] = -12345;
+        rt_rng rng;
+        rt_rng_seed(&rng, 3, (uint64_t)n);
+        rt_pixel_samples(BS_SAMPLER_STRATIFIED, n, &rng, smp, buf + GUARD);
+        int touched = 0;
+        for (int i = 0; i < GUARD; i++) touched += (buf[i] != -12345) + (buf[GUARD + ns + i] != -12345);
+        cr_expect_eq(touched, 0, "%d samples: %d ints outside the scratch were written", n, touched);
+        int col[12] = {0}, row[12] = {0}, ts[12] = {0}, lu[12] = {0}, lv[12] = {0};
+        for (int k = 0; k < n; k++) {
+            const double v[5] = {smp[k].px, smp[k].py, smp[k].t, smp[k].lu, smp[k].lv};
+            int *h[5] = {col, row, ts, lu, lv};
+            for (int d = 0; d < 5; d++) {
+                cr_assert(v[d] >= 0.0 && v[d] < 1.0, "%d samples: sample %d, value %d is %g", n, k, d, v[d]);
+                h[d][(int)(v[d] * n)]++;
+            }
+        }
+        for (int i = 0; i < n; i++)
+            cr_expect(col[i] == 1 && row[i] == 1 && ts[i] == 1 && lu[i] == 1 && lv[i] == 1,
+                      "%d samples, stratum %d: %d %d %d %d %d", n, i, col[i], row[i], ts[i], lu[i], lv[i]);
+    }
+}
+
 /* The stratified sampler's definition (sampler.c), written out one SplitMix64 draw at a time in
  * its order: the positions (two 32-bit halves of a draw each, cell k = r side + q), a Fisher-Yates
  * shuffle of the time strata (an index from each half of a draw, the high half first, i from n - 1
