@@ -27,7 +27,7 @@ import re
 import subprocess
 import sys
 
-TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))  # tools/scripts/ -> the tree
 EXTS = (".c", ".cpp", ".h", ".py")
 SAMPLED = (".c", ".cpp", ".py")  # a sampled header would rebuild everything: not sampled
 
@@ -83,6 +83,30 @@ def code_line(line, py):
     if py:
         return not s.startswith(("#", "import ", "from ", "def ", "class ", "@"))
     return not s.startswith(("//", "/*", "*", "#")) and "'" not in s
+
+
+def string_lines(lines):
+    """The 1-based numbers of a Python file's lines inside a triple-quoted string (a docstring's
+    text is no code: its lines hold no quote of their own for code_line to see)."""
+    inside, out = None, set()
+    for n, l in enumerate(lines, 1):
+        k = 0
+        while True:
+            if inside:
+                j = l.find(inside, k)
+                if j < 0:
+                    out.add(n)
+                    break
+                out.add(n)
+                inside, k = None, j + 3
+            else:
+                hits = [(l.find(q, k), q) for q in ('"""', "'''") if l.find(q, k) >= 0]
+                if not hits:
+                    break
+                j, q = min(hits)
+                out.add(n)
+                inside, k = q, j + 3
+    return out
 
 
 def op_compare(line, rng):
@@ -217,9 +241,11 @@ def main():
                     if nm.endswith(SAMPLED):
                         rel = os.path.relpath(os.path.join(root, nm), TOP)
                         with open(os.path.join(TOP, rel), encoding="utf-8", errors="replace") as f:
-                            for n, l in enumerate(f, 1):
-                                if (rel, n) not in seen and code_line(l, rel.endswith(".py")):
-                                    dpool.append((rel, n))
+                            flines = f.read().split("\n")
+                        strs = string_lines(flines) if rel.endswith(".py") else set()
+                        for n, l in enumerate(flines, 1):
+                            if (rel, n) not in seen and n not in strs and code_line(l, rel.endswith(".py")):
+                                dpool.append((rel, n))
             dpool.sort()
             if a.per_dir:
                 rng.shuffle(dpool)
@@ -250,7 +276,7 @@ def main():
             continue
         if not from_diff and a.sample and not a.per_dir and sample_left <= 0:
             break
-        if not code_line(line, path.endswith(".py")):
+        if not code_line(line, path.endswith(".py")) or (path.endswith(".py") and n in string_lines(lines)):
             continue
         if sum(1 for l in lines if line in l) != 1:  # mutants.sh needs the text once
             continue
