@@ -846,6 +846,59 @@ Test(render_table, culling_changes_nothing)
     free(brk);
 }
 
+/* The same under cameras whose image axes are not the table's: the tile masks come from the
+ * projected corners of each swept box, and seen obliquely every corner counts (along the table,
+ * straight down or from the side, two opposite corners give nearly the bounds of all eight, and
+ * the tiles' margin hides the rest). Five views of the break at 0.14 s (the balls moving fast):
+ * from a corner of the table high up, low across a diagonal, rolled 30 degrees about the view,
+ * and two close-ups of the rack (rolled, and low from the foot end) where a ball spans tens of
+ * pixels. */
+Test(render_table, culling_changes_nothing_under_oblique_cameras)
+{
+    char *dir = tu_tempdir();
+    char *sim = tu_program("breakshot-sim"), *brk = tu_top("scenes/break.yaml");
+    char csv[600], cmd[2000];
+    snprintf(csv, sizeof csv, "%s/break.csv", dir);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' -o '%s'", sim, brk, csv);
+    cr_assert_eq(tu_run(cmd, NULL), 0);
+    scene s;
+    char err[1024];
+    cr_assert_eq(scene_load(brk, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(csv, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, csv, err, sizeof err), 0, "%s", err);
+    const vec3 eyes[5] = {v3(-1.9, -1.3, 1.6), v3(1.7, -1.1, 0.35), v3(0.0, -1.8, 1.2), v3(0.3, -0.5, 0.3), v3(1.1, 0.4, 0.25)};
+    const vec3 looks[5] = {v3(0.5, 0.2, 0.0), v3(0.2, 0.15, 0.0), v3(0.4, 0.0, 0.0), v3(0.75, 0.0, 0.0), v3(0.6, 0.0, 0.0)};
+    const vec3 ups[5] = {v3(0, 0, 1), v3(0, 0, 1), v3(0.5, 0.0, 0.866), v3(0.3, 0, 0.95), v3(0, 0, 1)};
+    for (int k = 0; k < 5; k++) {
+        s.camera.eye = eyes[k];
+        s.camera.look_at = looks[k];
+        s.camera.up = ups[k];
+        s.camera.fov = k < 3 ? 0.9 : 0.7;
+        render_opts o = render_default_opts(&s);
+        o.width = 160;
+        o.height = 100;
+        o.spp = 4;
+        o.open = 0.14;
+        o.shutter = 0.02;
+        o.coverage = 1;
+        render_image a = render_or_die(&s, o);
+        o.no_culling = 1;
+        render_image b = render_or_die(&s, o);
+        cr_expect(memcmp(a.rgb, b.rgb, sizeof(float) * 3 * 160 * 100) == 0, "view %d: culled and unculled differ", k);
+        cr_expect(memcmp(a.cov, b.cov, sizeof(float) * 160 * 100 * (size_t)a.ncov) == 0, "view %d: coverage", k);
+        render_image_free(&a);
+        render_image_free(&b);
+    }
+    traj_free(&t);
+    scene_free(&s);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    tu_run(cmd, NULL);
+    free(dir);
+    free(sim);
+    free(brk);
+}
+
 /* Joint, 144 spp: (x, y) in 12 x 12 cells, t in 144 strata, and also (x, t) and (y, t) in
  * 12 x 12 cells, one sample each — what plain stratification does not give. */
 Test(render_sampler, joint_stratifies_position_and_time_together)
