@@ -97,6 +97,31 @@ Test(render_pose, window_pose_equals_scene_pose)
     }
 }
 
+/* The swept box of a ball whose path turns inside the window holds the ball at the turn: keys at
+ * 0, 1 and 2 s along a V, (0, 0) -> (0.5, 0.5) -> (1, 0), seen in [0.5, 1.5]; the centres at the
+ * window's ends are (0.25, 0.25) and (0.75, 0.25), and the box must reach the key at 1 s, half a
+ * metre up, radius included (a cushion's rebound inside the shutter, drawn large). */
+Test(render_pose, the_swept_box_holds_the_ball_where_its_path_turns)
+{
+    scene s;
+    scene_defaults(&s);
+    scene_ball *sb = tu_ball_add(&s, 3, 3);
+    for (int j = 0; j < 3; j++) {
+        sb->keys[j].t = j;
+        sb->keys[j].p = v3(0.5 * j, j == 1 ? 0.5 : 0.0, R);
+    }
+    rt_ball b;
+    rt_balls_prepare(&s, 0.5, 1.5, &b);
+    for (int i = 0; i <= 100; i++) {
+        const double t = 0.5 + i / 100.0, u = t <= 1.0 ? t : 2.0 - t;
+        const vec3 p = v3(0.5 * t, 0.5 * u, R); /* the V by hand */
+        cr_expect(p.x - R >= b.bmin.x && p.x + R <= b.bmax.x && p.y - R >= b.bmin.y && p.y + R <= b.bmax.y,
+                  "t = %g: the ball at (%g, %g) is outside the box [%g, %g] x [%g, %g]", t, p.x, p.y, b.bmin.x,
+                  b.bmax.x, b.bmin.y, b.bmax.y);
+    }
+    scene_free(&s);
+}
+
 Test(render_pose, rest_outside_the_window_costs_no_interpolation)
 {
     scene s;
