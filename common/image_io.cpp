@@ -412,15 +412,20 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
                     w = (int64_t)le32s(b + 8) - le32s(b) + 1;
                     hh = (int64_t)le32s(b + 12) - le32s(b + 4) + 1;
                 }
-            } else if (!strcmp(name, "channels") && !strcmp(type, "chlist")) {
-                /* each channel: a NUL-terminated name of 1-255 bytes, then its pixel type (0 uint, 1
-                 * half, 2 float), pLinear and 3 reserved bytes, x and y sampling (at least 1; here
-                 * at most OpenImageIO's 65536 a side); the list ends with a NUL inside the value */
+            } else if (!strcmp(type, "chlist")) {
+                /* every attribute of type chlist, whatever its name: OpenEXRCore unpacks (and sizes
+                 * its buffers from) a chlist by its type, so a list under another name is as
+                 * dangerous (the image fuzzer's third artefact: a "chennels" list whose y sampling
+                 * 1660944384 made OpenEXRCore allocate 1.6 GB). Each channel: a NUL-terminated
+                 * name of 1-255 bytes, then its pixel type (0 uint, 1 half, 2 float), pLinear and
+                 * 3 reserved bytes, x and y sampling (at least 1; here at most OpenImageIO's 65536
+                 * a side); the list ends with a NUL inside the value */
                 std::vector<unsigned char> c((size_t)len);
                 const char *why = len > 0 && pread(fd, c.data(), (size_t)len, (off_t)value) == (ssize_t)len
                                       ? NULL
                                       : "it is empty";
                 size_t k = 0;
+                int here = 0;
                 while (!why) {
                     if (k >= c.size()) {
                         why = "it has no end";
@@ -437,10 +442,11 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
                     if (pt < 0 || pt > 2) why = "a channel's pixel type is not 0, 1 or 2";
                     else if (xs < 1 || ys < 1 || xs > 65536 || ys > 65536) why = "a channel's sampling is not in [1, 65536]";
                     k = (size_t)(z - c.data()) + 17;
-                    nch++;
+                    here++;
                 }
+                if (here > nch) nch = here;
                 if (why) {
-                    snprintf(err, errlen, "%s: OpenEXR attribute 'channels' at byte %llu: %s", path,
+                    snprintf(err, errlen, "%s: OpenEXR attribute '%s' at byte %llu: %s", path, shown,
                              (unsigned long long)off, why);
                     rc = ST_INPUT;
                     break;

@@ -441,5 +441,15 @@ Test(hostile_exr, a_header_that_claims_more_than_the_file_is_refused_before_open
     fclose(f);
     expect_read(bad, "sampling.exr: OpenEXR attribute 'channels' at byte", 0, 0);
     expect_read(bad, "a channel's sampling is not in [1, 65536]", 0, 0);
+
+    /* the same list under another name (the fuzzer's third artefact: OpenEXRCore unpacks a
+     * chlist by its type, and a "chennels" list with that sampling made it allocate 1.6 GB) */
+    memcpy(p + ch - strlen("chlist") - 1 - strlen("channels") - 1, "chennels", strlen("chennels"));
+    snprintf(bad, sizeof bad, "%s/renamed.exr", dir);
+    f = fopen(bad, "wb");
+    fwrite(p, 1, n, f);
+    fclose(f);
+    expect_read(bad, "renamed.exr: OpenEXR attribute 'chennels' at byte", 0, 0);
+    expect_read(bad, "a channel's sampling is not in [1, 65536]", 0, 0);
     free(dir);
 }
