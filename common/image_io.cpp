@@ -372,6 +372,7 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
     for (int part = 0; rc == 0 && part < 65536; part++) {
         unsigned char a[520];
         int64_t w = -1, hh = -1;
+        bool dw = false;
         int nch = 0;
         for (int attr = 0; rc == 0; attr++) {
             const ssize_t got = pread(fd, a, sizeof a, (off_t)off);
@@ -406,8 +407,15 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
                 rc = ST_INPUT;
                 break;
             }
-            if (!strcmp(name, "dataWindow") && !strcmp(type, "box2i") && len == 16) {
+            if (!strcmp(name, "dataWindow")) {
+                if (strcmp(type, "box2i") != 0 || len != 16) {
+                    snprintf(err, errlen, "%s: OpenEXR attribute 'dataWindow' at byte %llu is not a box2i of 16 bytes",
+                             path, (unsigned long long)off);
+                    rc = ST_INPUT;
+                    break;
+                }
                 unsigned char b[16];
+                dw = true;
                 if (pread(fd, b, 16, (off_t)value) == 16) {
                     w = (int64_t)le32s(b + 8) - le32s(b) + 1;
                     hh = (int64_t)le32s(b + 12) - le32s(b + 4) + 1;
@@ -418,8 +426,10 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
                  * dangerous (the image fuzzer's third artefact: a "chennels" list whose y sampling
                  * 1660944384 made OpenEXRCore allocate 1.6 GB). Each channel: a NUL-terminated
                  * name of 1-255 bytes, then its pixel type (0 uint, 1 half, 2 float), pLinear and
-                 * 3 reserved bytes, x and y sampling (at least 1; here at most OpenImageIO's 65536
-                 * a side); the list ends with a NUL inside the value */
+                 * 3 reserved bytes, x and y sampling (1 here: OpenImageIO reads no subsampled
+                 * channel, and OpenEXRCore sized a buffer of 1.6 GB from a sampling of 294 x 256
+                 * with no dataWindow, the fuzzer's fourth artefact); the list ends with a NUL
+                 * inside the value */
                 std::vector<unsigned char> c((size_t)len);
                 const char *why = len > 0 && pread(fd, c.data(), (size_t)len, (off_t)value) == (ssize_t)len
                                       ? NULL
@@ -440,11 +450,11 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
                     const unsigned char *f = z + 1;
                     const int32_t pt = le32s(f), xs = le32s(f + 8), ys = le32s(f + 12);
                     if (pt < 0 || pt > 2) why = "a channel's pixel type is not 0, 1 or 2";
-                    else if (xs < 1 || ys < 1 || xs > 65536 || ys > 65536) why = "a channel's sampling is not in [1, 65536]";
+                    else if (xs != 1 || ys != 1) why = "a channel's sampling is not 1 (subsampled channels are not read)";
                     k = (size_t)(z - c.data()) + 17;
                     here++;
                 }
-                if (here > nch) nch = here;
+                if (!strcmp(name, "channels")) nch = here; /* the list the pixels are read by */
                 if (why) {
                     snprintf(err, errlen, "%s: OpenEXR attribute '%s' at byte %llu: %s", path, shown,
                              (unsigned long long)off, why);
@@ -454,7 +464,15 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
             }
             off = value + (uint64_t)len;
         }
-        if (rc == 0 && w > 0 && hh > 0 && nch > 0)
+        /* the header's two required attributes that size its pixels (OpenEXR's file layout:
+         * every part has them; OpenEXRCore allocated before it found them missing) */
+        if (rc == 0 && (w < 1 || hh < 1 || nch < 1)) {
+            snprintf(err, errlen, "%s: the OpenEXR header%s has %s", path, multipart ? " of a part" : "",
+                     nch < 1 ? "no 'channels' list with a channel" : !dw ? "no 'dataWindow'"
+                                                                       : "an empty or inverted 'dataWindow'");
+            rc = ST_INPUT;
+        }
+        if (rc == 0)
             rc = read_budget(path, (double)w, (double)hh, nch, 4.0 * nch, err, errlen);
         if (rc != 0 || !multipart) break;
         unsigned char z;

@@ -440,7 +440,7 @@ Test(hostile_exr, a_header_that_claims_more_than_the_file_is_refused_before_open
     fwrite(p, 1, n, f);
     fclose(f);
     expect_read(bad, "sampling.exr: OpenEXR attribute 'channels' at byte", 0, 0);
-    expect_read(bad, "a channel's sampling is not in [1, 65536]", 0, 0);
+    expect_read(bad, "a channel's sampling is not 1 (subsampled channels are not read)", 0, 0);
 
     /* the same list under another name (the fuzzer's third artefact: OpenEXRCore unpacks a
      * chlist by its type, and a "chennels" list with that sampling made it allocate 1.6 GB) */
@@ -450,6 +450,33 @@ Test(hostile_exr, a_header_that_claims_more_than_the_file_is_refused_before_open
     fwrite(p, 1, n, f);
     fclose(f);
     expect_read(bad, "renamed.exr: OpenEXR attribute 'chennels' at byte", 0, 0);
-    expect_read(bad, "a channel's sampling is not in [1, 65536]", 0, 0);
+    expect_read(bad, "a channel's sampling is not 1 (subsampled channels are not read)", 0, 0);
+
+    /* a sampling of 2 in x, which OpenImageIO does not read (the fuzzer's fourth artefact had
+     * 294 x 256 and no dataWindow: OpenEXRCore sized a 1.6 GB buffer from them) */
+    memcpy(p, d, n);
+    p[first + 8] = 2;
+    snprintf(bad, sizeof bad, "%s/subsampled.exr", dir);
+    f = fopen(bad, "wb");
+    fwrite(p, 1, n, f);
+    fclose(f);
+    expect_read(bad, "subsampled.exr: OpenEXR attribute 'channels' at byte", 0, 0);
+    expect_read(bad, "a channel's sampling is not 1", 0, 0);
+
+    /* no dataWindow (renamed), and no channels (renamed): the two attributes every header has */
+    memcpy(p, d, n);
+    memcpy(p + dw - strlen("box2i") - 1 - strlen("dataWindow") - 1, "dataWindoX", strlen("dataWindoX"));
+    snprintf(bad, sizeof bad, "%s/nowindow.exr", dir);
+    f = fopen(bad, "wb");
+    fwrite(p, 1, n, f);
+    fclose(f);
+    expect_read(bad, "nowindow.exr: the OpenEXR header has no 'dataWindow'", 0, 0);
+    memcpy(p, d, n);
+    memcpy(p + ch - strlen("chlist") - 1 - strlen("channels") - 1, "channelX", strlen("channelX"));
+    snprintf(bad, sizeof bad, "%s/nochannels.exr", dir);
+    f = fopen(bad, "wb");
+    fwrite(p, 1, n, f);
+    fclose(f);
+    expect_read(bad, "nochannels.exr: the OpenEXR header has no 'channels' list", 0, 0);
     free(dir);
 }
