@@ -368,8 +368,8 @@ static int exr_fixed_size(const char *type)
 
 /* Whether a value of a variable-size type is whole as OpenEXR reads it; NULL when it is, else why
  * not. A channel list: each channel a name of 1 to maxlen bytes and its NUL, its pixel type (0
- * uint, 1 half, 2 float), pLinear (0 or 1) and 3 reserved bytes, x and y sampling (at least 1; here
- * at most OpenImageIO's 65536 a side), no name twice, the list's closing NUL its last byte. A
+ * uint, 1 half, 2 float), pLinear (0 or 1) and 3 reserved bytes, x and y sampling (1 here:
+ * OpenImageIO reads no subsampled channel), no name twice, the list's closing NUL its last byte. A
  * string vector: strings of a 32-bit length and that many bytes, filling the value exactly. A
  * preview: a width and height and 4 bytes a pixel, exactly. A float vector: 4 bytes a float. */
 static const char *exr_value_ok(const char *type, const std::vector<unsigned char> &c, size_t maxlen, int *nch)
@@ -403,7 +403,7 @@ static const char *exr_value_ok(const char *type, const std::vector<unsigned cha
         const int32_t pt = le32s(f), xs = le32s(f + 8), ys = le32s(f + 12);
         if (pt < 0 || pt > 2) return "a channel's pixel type is not 0, 1 or 2";
         if (f[4] > 1) return "a channel's pLinear is not 0 or 1";
-        if (xs < 1 || ys < 1 || xs > 65536 || ys > 65536) return "a channel's sampling is not in [1, 65536]";
+        if (xs != 1 || ys != 1) return "a channel's sampling is not 1 (subsampled channels are not read)";
         std::string name((const char *)c.data() + k, (size_t)(z - (c.data() + k)));
         if (std::find(names.begin(), names.end(), name) != names.end()) return "a channel's name comes twice";
         names.push_back(name);
@@ -447,6 +447,7 @@ static int exr_precheck(const char *path, bool *is_exr, char *err, size_t errlen
     for (int part = 0; rc == 0 && part < 65536; part++) {
         unsigned char a[520];
         int64_t w = -1, hh = -1;
+        bool dw = false;
         int nch = 0;
         std::vector<std::string> seen;
         for (int attr = 0; rc == 0; attr++) {
@@ -492,6 +493,12 @@ static int exr_precheck(const char *path, bool *is_exr, char *err, size_t errlen
                 break;
             }
             seen.push_back(name);
+            if (!strcmp(name, "dataWindow") && (strcmp(type, "box2i") != 0 || len != 16)) {
+                snprintf(err, errlen, "%s: OpenEXR attribute 'dataWindow' at byte %llu is not a box2i of 16 bytes", path,
+                         (unsigned long long)off);
+                rc = ST_INPUT;
+                break;
+            }
             const int fixed = exr_fixed_size(type);
             const char *why = NULL;
             if (fixed > 0 && len != fixed) {
@@ -500,8 +507,9 @@ static int exr_precheck(const char *path, bool *is_exr, char *err, size_t errlen
                 std::vector<unsigned char> c((size_t)len);
                 if (len > 0 && pread(fd, c.data(), (size_t)len, (off_t)value) != (ssize_t)len) why = "it cannot be read";
                 else why = exr_value_ok(type, c, maxlen, !strcmp(name, "channels") ? &nch : NULL);
-            } else if (!strcmp(name, "dataWindow") && !strcmp(type, "box2i")) {
+            } else if (!strcmp(name, "dataWindow")) { /* a box2i of 16 bytes (above) */
                 unsigned char b[16];
+                dw = true;
                 if (pread(fd, b, 16, (off_t)value) == 16) {
                     w = (int64_t)le32s(b + 8) - le32s(b) + 1;
                     hh = (int64_t)le32s(b + 12) - le32s(b + 4) + 1;
@@ -515,7 +523,15 @@ static int exr_precheck(const char *path, bool *is_exr, char *err, size_t errlen
             }
             off = value + (uint64_t)len;
         }
-        if (rc == 0 && w > 0 && hh > 0 && nch > 0)
+        /* the header's two required attributes that size its pixels (OpenEXR's file layout:
+         * every part has them; OpenEXR refuses a header without them only once it has read it all) */
+        if (rc == 0 && (w < 1 || hh < 1 || nch < 1)) {
+            snprintf(err, errlen, "%s: the OpenEXR header%s has %s", path, multipart ? " of a part" : "",
+                     nch < 1 ? "no 'channels' list with a channel" : !dw ? "no 'dataWindow'"
+                                                                       : "an empty or inverted 'dataWindow'");
+            rc = ST_INPUT;
+        }
+        if (rc == 0)
             rc = read_budget(path, (double)w, (double)hh, nch, 4.0 * nch, err, errlen);
         if (rc != 0 || !multipart) break;
         unsigned char z;

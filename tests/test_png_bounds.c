@@ -440,7 +440,44 @@ Test(hostile_exr, a_header_that_claims_more_than_the_file_is_refused_before_open
     fwrite(p, 1, n, f);
     fclose(f);
     expect_read(bad, "sampling.exr: OpenEXR attribute 'channels' at byte", 0, 0);
-    expect_read(bad, "a channel's sampling is not in [1, 65536]", 0, 0);
+    expect_read(bad, "a channel's sampling is not 1 (subsampled channels are not read)", 0, 0);
+
+    /* the same list under another name (the fuzzer's third artefact: OpenEXRCore unpacks a
+     * chlist by its type, and a "chennels" list with that sampling made it allocate 1.6 GB) */
+    memcpy(p + ch - strlen("chlist") - 1 - strlen("channels") - 1, "chennels", strlen("chennels"));
+    snprintf(bad, sizeof bad, "%s/renamed.exr", dir);
+    f = fopen(bad, "wb");
+    fwrite(p, 1, n, f);
+    fclose(f);
+    expect_read(bad, "renamed.exr: OpenEXR attribute 'chennels' at byte", 0, 0);
+    expect_read(bad, "a channel's sampling is not 1 (subsampled channels are not read)", 0, 0);
+
+    /* a sampling of 2 in x, which OpenImageIO does not read (the fuzzer's fourth artefact had
+     * 294 x 256 and no dataWindow: OpenEXRCore sized a 1.6 GB buffer from them) */
+    memcpy(p, d, n);
+    p[first + 8] = 2;
+    snprintf(bad, sizeof bad, "%s/subsampled.exr", dir);
+    f = fopen(bad, "wb");
+    fwrite(p, 1, n, f);
+    fclose(f);
+    expect_read(bad, "subsampled.exr: OpenEXR attribute 'channels' at byte", 0, 0);
+    expect_read(bad, "a channel's sampling is not 1", 0, 0);
+
+    /* no dataWindow (renamed), and no channels (renamed): the two attributes every header has */
+    memcpy(p, d, n);
+    memcpy(p + dw - strlen("box2i") - 1 - strlen("dataWindow") - 1, "dataWindoX", strlen("dataWindoX"));
+    snprintf(bad, sizeof bad, "%s/nowindow.exr", dir);
+    f = fopen(bad, "wb");
+    fwrite(p, 1, n, f);
+    fclose(f);
+    expect_read(bad, "nowindow.exr: the OpenEXR header has no 'dataWindow'", 0, 0);
+    memcpy(p, d, n);
+    memcpy(p + ch - strlen("chlist") - 1 - strlen("channels") - 1, "channelX", strlen("channelX"));
+    snprintf(bad, sizeof bad, "%s/nochannels.exr", dir);
+    f = fopen(bad, "wb");
+    fwrite(p, 1, n, f);
+    fclose(f);
+    expect_read(bad, "nochannels.exr: the OpenEXR header has no 'channels' list", 0, 0);
     free(dir);
 }
 
@@ -604,13 +641,18 @@ Test(hostile_exr, an_attribute_openexr_cannot_parse_is_refused_before_openexr)
     }
 
     /* the fuzzer's two files: the list named 'chennels'; then (the campaign restarted) a list
-     * named 'channels' whose closing NUL follows its first channel, 80 bytes before its end, after which
-     * OpenEXR read the rest as attributes and allocated 1.6 GB */
+     * named 'channels' whose closing NUL follows its first channel (sampled 294 x 256), 80 bytes
+     * before its end, after which OpenEXR read the rest as attributes ('G', of an empty type, 1.6
+     * GB); and the same early end with a channel sampled 1, made by hand, which a walk that only
+     * checked the sampling let through (corpus/image/exr-list-ends-early-1.6GB) */
     char *fz = tu_top("tests/fuzz/corpus/image/finding-d9a5b19a7b23b19d");
     expect_read(fz, "finding-d9a5b19a7b23b19d: OpenEXR attribute 'chennels' at byte 27, a chlist: ", 0, 0);
     free(fz);
     fz = tu_top("tests/fuzz/corpus/image/finding-be7e0e01c118621c");
-    expect_read(fz, "finding-be7e0e01c118621c: OpenEXR attribute 'channels' at byte 27, a chlist: bytes follow its end", 0,
+    expect_read(fz, "finding-be7e0e01c118621c: OpenEXR attribute 'channels' at byte 27, a chlist: ", 0, 0);
+    free(fz);
+    fz = tu_top("tests/fuzz/corpus/image/exr-list-ends-early-1.6GB");
+    expect_read(fz, "exr-list-ends-early-1.6GB: OpenEXR attribute 'chennels' at byte 8, a chlist: bytes follow its end", 0,
                 0);
     free(fz), free(dir);
 }
