@@ -342,6 +342,55 @@ static int png_precheck(const char *path, char *err, size_t errlen)
     return rc;
 }
 
+/* A WebP's canvas is bounded by the read limit before OpenImageIO sees the file: its WebP reader
+ * (2.4.7) allocates the decoded canvas, width x height x 3 or 4 bytes, from the header before it
+ * decodes anything, and it is tried on any file OpenImageIO does not recognise otherwise, so a
+ * 28-byte lossless bitstream claiming 12663 x 10245 pixels cost 389 MB (the image fuzzer). The
+ * header, as libwebp reads it (the WebP container and bitstream specifications): either a RIFF
+ * container ("RIFF", size, "WEBP") whose first chunk is VP8X (flags, 3 reserved bytes, canvas
+ * width - 1 and height - 1 in 24 bits each), VP8L or "VP8 ", or such a bitstream without the
+ * container; VP8L: the signature 0x2f, then width - 1 and height - 1 in 14 bits each of a 32-bit
+ * little-endian word; VP8 (lossy): a 3-byte frame tag, the start code 9d 01 2a, then width and
+ * height in the low 14 bits of two 16-bit words. 0 for a file that is none of these or fits,
+ * else ST_INPUT with read_budget's message (3 channels, the fewest a WebP decodes to). */
+static int webp_precheck(const char *path, char *err, size_t errlen)
+{
+    int fd = fileio_open_input(path, "image", err, errlen);
+    if (fd < 0) return fd;
+    unsigned char h[40] = {0};
+    const ssize_t got = pread(fd, h, sizeof h, 0);
+    close(fd);
+    if (got < 10) return 0;
+    const unsigned char *b = h; /* the bitstream or the first chunk's data */
+    const char *kind = NULL;    /* "VP8X", "VP8L" or "VP8 " */
+    if (got >= 30 && !memcmp(h, "RIFF", 4) && !memcmp(h + 8, "WEBP", 4)) {
+        static const char *const kinds[3] = {"VP8X", "VP8L", "VP8 "};
+        for (const char *k : kinds)
+            if (!memcmp(h + 12, k, 4)) kind = k;
+        b = h + 20;
+    } else if (h[0] == 0x2f) {
+        kind = "VP8L";
+    } else if (h[3] == 0x9d && h[4] == 0x01 && h[5] == 0x2a) {
+        kind = "VP8 ";
+    }
+    if (!kind) return 0;
+    double w, hh;
+    if (!strcmp(kind, "VP8X")) {
+        w = 1.0 + (double)(b[4] | b[5] << 8 | b[6] << 16);
+        hh = 1.0 + (double)(b[7] | b[8] << 8 | b[9] << 16);
+    } else if (!strcmp(kind, "VP8L")) {
+        if (b[0] != 0x2f) return 0;
+        const uint32_t v = (uint32_t)b[1] | (uint32_t)b[2] << 8 | (uint32_t)b[3] << 16 | (uint32_t)b[4] << 24;
+        w = 1.0 + (double)(v & 0x3fff);
+        hh = 1.0 + (double)((v >> 14) & 0x3fff);
+    } else {
+        if (b[3] != 0x9d || b[4] != 0x01 || b[5] != 0x2a) return 0;
+        w = (double)((b[6] | b[7] << 8) & 0x3fff);
+        hh = (double)((b[8] | b[9] << 8) & 0x3fff);
+    }
+    return read_budget(path, w, hh, 3, 3.0, err, errlen);
+}
+
 static int32_t le32s(const unsigned char *p)
 {
     return (int32_t)((uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24);
@@ -560,6 +609,7 @@ static int image_io_read_impl(const char *path, image_io_image *img, char *err, 
     bool is_exr = false;
     int pre = png_precheck(path, err, errlen);
     if (pre == 0) pre = exr_precheck(path, &is_exr, err, errlen);
+    if (pre == 0 && !is_exr) pre = webp_precheck(path, err, errlen);
     if (pre != 0) return pre == ST_NOMEM ? ST_NOMEM : ST_INPUT;
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); /* keep 8-bit colour as stored */

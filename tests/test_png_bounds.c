@@ -727,3 +727,45 @@ Test(hostile_exr, openexr_is_told_the_files_size)
                  grew / 1e6, table / 1e6);
     free(dir);
 }
+
+/* A WebP's canvas is bounded by the read limit before OpenImageIO opens it: its WebP reader
+ * allocates the decoded canvas from the header, and tries any file no other reader takes. The
+ * image fuzzer's 28-byte file (corpus/image/finding-cb535bb3a29a4d9d, a lossless bitstream
+ * without its container) claims 12663 x 10245 pixels, 389 MB of RGB; at the harness's 256 MB
+ * limit it is refused by its header, and so are the same canvas in a RIFF container as VP8L and
+ * as VP8X, and a lossy VP8 frame of 16383 x 16383, written here from the WebP specifications. */
+Test(hostile_webp, a_canvas_over_the_read_limit_is_refused_before_openimageio)
+{
+    image_io_set_read_limit((size_t)256 << 20);
+    char *fz = tu_top("tests/fuzz/corpus/image/finding-cb535bb3a29a4d9d");
+    const char *want = "a 12663x10245 image of 3 channels needs more than the 268 MB an image may take";
+    /* refused by its header, not after OpenImageIO has made the canvas (whose size our check of
+     * the opened image would refuse with the same message): the address space grows by less */
+    const double before = vm_bytes("VmSize:");
+    expect_read(fz, want, 0, 0);
+    const double grew = vm_bytes("VmPeak:") - before, canvas = 12663.0 * 10245.0 * 3.0;
+    cr_expect_lt(grew, canvas, "reading 28 bytes took %.0f MB of address space (the canvas is %.0f MB)", grew / 1e6,
+                 canvas / 1e6);
+    free(fz);
+    char *dir = tu_tempdir();
+    /* VP8L: 0x2f, then (w - 1) | (h - 1) << 14 little-endian: 12662 | 10244 << 14 */
+    const uint32_t v = 12662u | 10244u << 14;
+    unsigned char l[5] = {0x2f, (unsigned char)v, (unsigned char)(v >> 8), (unsigned char)(v >> 16),
+                          (unsigned char)(v >> 24)};
+    unsigned char riff[64] = "RIFF\0\0\0\0WEBPVP8L";
+    riff[4] = 36, riff[16] = 24;
+    memcpy(riff + 20, l, 5);
+    char *p = write_png(dir, "vp8l.webp", &(buf){.p = riff, .n = 44});
+    expect_read(p, want, 0, 0);
+    free(p);
+    unsigned char x[64] = "RIFF\0\0\0\0WEBPVP8X";
+    x[4] = 36, x[16] = 10;
+    x[24] = 12662 & 0xff, x[25] = 12662 >> 8, x[27] = 10244 & 0xff, x[28] = 10244 >> 8;
+    p = write_png(dir, "vp8x.webp", &(buf){.p = x, .n = 44});
+    expect_read(p, want, 0, 0);
+    free(p);
+    unsigned char k[64] = {0x10, 0x02, 0x00, 0x9d, 0x01, 0x2a, 0xff, 0x3f, 0xff, 0x3f};
+    p = write_png(dir, "vp8.webp", &(buf){.p = k, .n = 40});
+    expect_read(p, "a 16383x16383 image of 3 channels needs more than the 268 MB", 0, 0);
+    free(p), free(dir);
+}
