@@ -338,6 +338,12 @@ static int png_precheck(const char *path, char *err, size_t errlen)
                  (unsigned long long)idat.out, (unsigned long long)raw);
         rc = ST_INPUT;
     }
+    /* a signature without a header: libpng, probed by OpenImageIO, prints its "hit end of file"
+     * (a 10-byte file of the image fuzzer's corpus) */
+    if (rc == 0 && !have_ihdr) {
+        snprintf(err, errlen, "%s: the PNG has no header (IHDR)", path);
+        rc = ST_INPUT;
+    }
     close(fd);
     return rc;
 }

@@ -769,3 +769,23 @@ Test(hostile_webp, a_canvas_over_the_read_limit_is_refused_before_openimageio)
     expect_read(p, "a 16383x16383 image of 3 channels needs more than the 268 MB", 0, 0);
     free(p), free(dir);
 }
+
+/* A PNG signature and nothing after it (10 bytes of the image fuzzer's corpus) is refused as a
+ * PNG without its header, and nothing is printed: before, OpenImageIO probed it and libpng wrote
+ * "libpng error: ... Read error: hit end of file" on stderr. Through breakshot-streak: exit 2,
+ * the message, no word from libpng. */
+Test(hostile_png, a_signature_without_a_header_is_refused_silently)
+{
+    char *dir = tu_tempdir();
+    buf b = {0};
+    put(&b, "\x89PNG\r\n\x1a\n;\xdd", 10);
+    char *p = write_png(dir, "sig.png", &b);
+    expect_read(p, "sig.png: the PNG has no header (IHDR)", 0, 0);
+    char *scn = tu_top("scenes/seed-motion-blur.yaml"), *out = NULL, args[4096];
+    snprintf(args, sizeof args, "%s --scene %s", p, scn);
+    const int rc = tu_run_program("breakshot-streak", args, &out);
+    cr_expect_eq(rc, 2, "exit %d: %s", rc, out ? out : "");
+    cr_expect(out && strstr(out, "the PNG has no header (IHDR)"), "%s", out ? out : "");
+    cr_expect(out && !strstr(out, "libpng"), "libpng printed: %s", out ? out : "");
+    free(out), free(scn), free(p), free(b.p), free(dir);
+}
