@@ -9,6 +9,7 @@
 #include "render.h"
 #include "rng.h"
 #include "rt.h"
+#include "shading.h"
 #include "testutil.h"
 #include "traj.h"
 
@@ -94,6 +95,31 @@ Test(render_pose, window_pose_equals_scene_pose)
                 cr_expect(p1.x == k[j].p.x && p1.y == k[j].p.y, "key %d in window %zu", j, w);
         }
     }
+}
+
+/* The swept box of a ball whose path turns inside the window holds the ball at the turn: keys at
+ * 0, 1 and 2 s along a V, (0, 0) -> (0.5, 0.5) -> (1, 0), seen in [0.5, 1.5]; the centres at the
+ * window's ends are (0.25, 0.25) and (0.75, 0.25), and the box must reach the key at 1 s, half a
+ * metre up, radius included (a cushion's rebound inside the shutter, drawn large). */
+Test(render_pose, the_swept_box_holds_the_ball_where_its_path_turns)
+{
+    scene s;
+    scene_defaults(&s);
+    scene_ball *sb = tu_ball_add(&s, 3, 3);
+    for (int j = 0; j < 3; j++) {
+        sb->keys[j].t = j;
+        sb->keys[j].p = v3(0.5 * j, j == 1 ? 0.5 : 0.0, R);
+    }
+    rt_ball b;
+    rt_balls_prepare(&s, 0.5, 1.5, &b);
+    for (int i = 0; i <= 100; i++) {
+        const double t = 0.5 + i / 100.0, u = t <= 1.0 ? t : 2.0 - t;
+        const vec3 p = v3(0.5 * t, 0.5 * u, R); /* the V by hand */
+        cr_expect(p.x - R >= b.bmin.x && p.x + R <= b.bmax.x && p.y - R >= b.bmin.y && p.y + R <= b.bmax.y,
+                  "t = %g: the ball at (%g, %g) is outside the box [%g, %g] x [%g, %g]", t, p.x, p.y, b.bmin.x,
+                  b.bmax.x, b.bmin.y, b.bmax.y);
+    }
+    scene_free(&s);
 }
 
 Test(render_pose, rest_outside_the_window_costs_no_interpolation)
@@ -516,6 +542,40 @@ Test(render_sampler, stratified_fills_every_stratum_once)
     }
 }
 
+/* Stratified, a count that is not a square (2, 3, 5, 8, 12): the rooks pattern, a Latin hypercube
+ * in each pair — one sample in each of the n columns and each of the n rows of the pixel, in each
+ * of the n time strata, in each of the n light strata of u and of v — and the sampler writes only
+ * its RT_SCRATCH_INTS(n) ints of scratch (the 64 ints on either side are left as they were). */
+Test(render_sampler, a_count_that_is_not_a_square_gets_the_rooks_pattern)
+{
+    static const int counts[5] = {2, 3, 5, 8, 12};
+    enum { GUARD = 64 };
+    for (int c = 0; c < 5; c++) {
+        const int n = counts[c], ns = RT_SCRATCH_INTS(n);
+        rt_sample smp[12];
+        int buf[GUARD + RT_SCRATCH_INTS(12) + GUARD];
+        for (int i = 0; i < GUARD + ns + GUARD; i++) buf[i] = -12345;
+        rt_rng rng;
+        rt_rng_seed(&rng, 3, (uint64_t)n);
+        rt_pixel_samples(BS_SAMPLER_STRATIFIED, n, &rng, smp, buf + GUARD);
+        int touched = 0;
+        for (int i = 0; i < GUARD; i++) touched += (buf[i] != -12345) + (buf[GUARD + ns + i] != -12345);
+        cr_expect_eq(touched, 0, "%d samples: %d ints outside the scratch were written", n, touched);
+        int col[12] = {0}, row[12] = {0}, ts[12] = {0}, lu[12] = {0}, lv[12] = {0};
+        for (int k = 0; k < n; k++) {
+            const double v[5] = {smp[k].px, smp[k].py, smp[k].t, smp[k].lu, smp[k].lv};
+            int *h[5] = {col, row, ts, lu, lv};
+            for (int d = 0; d < 5; d++) {
+                cr_assert(v[d] >= 0.0 && v[d] < 1.0, "%d samples: sample %d, value %d is %g", n, k, d, v[d]);
+                h[d][(int)(v[d] * n)]++;
+            }
+        }
+        for (int i = 0; i < n; i++)
+            cr_expect(col[i] == 1 && row[i] == 1 && ts[i] == 1 && lu[i] == 1 && lv[i] == 1,
+                      "%d samples, stratum %d: %d %d %d %d %d", n, i, col[i], row[i], ts[i], lu[i], lv[i]);
+    }
+}
+
 /* The stratified sampler's definition (sampler.c), written out one SplitMix64 draw at a time in
  * its order: the positions (two 32-bit halves of a draw each, cell k = r side + q), a Fisher-Yates
  * shuffle of the time strata (an index from each half of a draw, the high half first, i from n - 1
@@ -811,6 +871,59 @@ Test(render_table, culling_changes_nothing)
     free(brk);
 }
 
+/* The same under cameras whose image axes are not the table's: the tile masks come from the
+ * projected corners of each swept box, and seen obliquely every corner counts (along the table,
+ * straight down or from the side, two opposite corners give nearly the bounds of all eight, and
+ * the tiles' margin hides the rest). Five views of the break at 0.14 s (the balls moving fast):
+ * from a corner of the table high up, low across a diagonal, rolled 30 degrees about the view,
+ * and two close-ups of the rack (rolled, and low from the foot end) where a ball spans tens of
+ * pixels. */
+Test(render_table, culling_changes_nothing_under_oblique_cameras)
+{
+    char *dir = tu_tempdir();
+    char *sim = tu_program("breakshot-sim"), *brk = tu_top("scenes/break.yaml");
+    char csv[600], cmd[2000];
+    snprintf(csv, sizeof csv, "%s/break.csv", dir);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' -o '%s'", sim, brk, csv);
+    cr_assert_eq(tu_run(cmd, NULL), 0);
+    scene s;
+    char err[1024];
+    cr_assert_eq(scene_load(brk, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(csv, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, csv, err, sizeof err), 0, "%s", err);
+    const vec3 eyes[5] = {v3(-1.9, -1.3, 1.6), v3(1.7, -1.1, 0.35), v3(0.0, -1.8, 1.2), v3(0.3, -0.5, 0.3), v3(1.1, 0.4, 0.25)};
+    const vec3 looks[5] = {v3(0.5, 0.2, 0.0), v3(0.2, 0.15, 0.0), v3(0.4, 0.0, 0.0), v3(0.75, 0.0, 0.0), v3(0.6, 0.0, 0.0)};
+    const vec3 ups[5] = {v3(0, 0, 1), v3(0, 0, 1), v3(0.5, 0.0, 0.866), v3(0.3, 0, 0.95), v3(0, 0, 1)};
+    for (int k = 0; k < 5; k++) {
+        s.camera.eye = eyes[k];
+        s.camera.look_at = looks[k];
+        s.camera.up = ups[k];
+        s.camera.fov = k < 3 ? 0.9 : 0.7;
+        render_opts o = render_default_opts(&s);
+        o.width = 160;
+        o.height = 100;
+        o.spp = 4;
+        o.open = 0.14;
+        o.shutter = 0.02;
+        o.coverage = 1;
+        render_image a = render_or_die(&s, o);
+        o.no_culling = 1;
+        render_image b = render_or_die(&s, o);
+        cr_expect(memcmp(a.rgb, b.rgb, sizeof(float) * 3 * 160 * 100) == 0, "view %d: culled and unculled differ", k);
+        cr_expect(memcmp(a.cov, b.cov, sizeof(float) * 160 * 100 * (size_t)a.ncov) == 0, "view %d: coverage", k);
+        render_image_free(&a);
+        render_image_free(&b);
+    }
+    traj_free(&t);
+    scene_free(&s);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    tu_run(cmd, NULL);
+    free(dir);
+    free(sim);
+    free(brk);
+}
+
 /* Joint, 144 spp: (x, y) in 12 x 12 cells, t in 144 strata, and also (x, t) and (y, t) in
  * 12 x 12 cells, one sample each — what plain stratification does not give. */
 Test(render_sampler, joint_stratifies_position_and_time_together)
@@ -863,4 +976,35 @@ Test(render_coat, fresnel_reflectance_closed_forms)
     }
     /* the coat's own index, 1.55: 4.65 % at normal incidence */
     cr_expect_float_eq(rt_fresnel_dielectric(1.0, 1.55), (0.55 / 2.55) * (0.55 / 2.55), 1e-15);
+}
+
+/* The number's ink between texels is the bilinear mix of the four texels around it (texel
+ * centres at (i + 0.5) / size across the disc, v up): a mask of 4 x 4 texels whose two top rows
+ * are paper (0) and two bottom rows ink (1), read through rt_ball_albedo at the disc's centre
+ * column (u = 0, halfway between columns 1 and 2) at v = 0.5 (texel row 0.5: halfway between
+ * rows 0 and 1, both paper) and v = 0 (row 1.5: halfway between paper and ink), against the
+ * white and black of the disc mixed by hand. */
+Test(render_texture, the_number_is_the_bilinear_mix_of_its_mask)
+{
+    float mask[16];
+    for (int i = 0; i < 16; i++) mask[i] = i >= 8 ? 1.0f : 0.0f; /* rows 2 and 3 ink */
+    rt_glyphs g = {.size = 4};
+    g.mask[3] = mask;
+    scene s;
+    tu_scene(&s, 8, 8, 1);
+    tu_ball_static(&s, 3, v3(0, 0, R));
+    rt_ball b;
+    rt_balls_prepare(&s, 0, 0, &b);
+    const double sd = sin(27.0 * PI / 180.0);
+    const vec3 white = shading_ball_colour(0), black = v3(0.004, 0.004, 0.004);
+    const double vs[2] = {0.5, 0.0}, ink[2] = {0.0, 0.5};
+    for (int k = 0; k < 2; k++) {
+        const double z = sd * vs[k];
+        vec3 a = rt_ball_albedo(&b, &g, v3(0.0, -sqrt(1.0 - z * z), z));
+        vec3 want = v3_lerp(white, black, ink[k]);
+        cr_expect(fabs(a.x - want.x) < 1e-12 && fabs(a.y - want.y) < 1e-12 && fabs(a.z - want.z) < 1e-12,
+                  "v = %g: albedo %.6f %.6f %.6f, the mix of ink %g is %.6f %.6f %.6f", vs[k], a.x, a.y, a.z, ink[k],
+                  want.x, want.y, want.z);
+    }
+    scene_free(&s);
 }

@@ -27,7 +27,7 @@ import re
 import subprocess
 import sys
 
-TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))  # tools/scripts/ -> the tree
 EXTS = (".c", ".cpp", ".h", ".py")
 SAMPLED = (".c", ".cpp", ".py")  # a sampled header would rebuild everything: not sampled
 
@@ -41,7 +41,8 @@ SUITES = [
     ("common/table", "table_*/*|survivors/*|sim_pocket/*"),
     ("common/shutter", "camera/*|render_motion/*"),
     ("common/scene", "scene*/*|hostile_bytes/*|hostile_ranges/*|hostile_caps/*|hostile_numbers/*|api/a_base*|"
-                     "study/scene_base*|study_cli/fast_path*"),
+                     "study/scene_base*|study_cli/fast_path*|camera/broadcast*"),
+    ("common/presets", "scene*/*|camera/broadcast*|study_truth/every_preset*"),
     ("common/number", "scene*/*|hostile_numbers/*|hostile_ranges/*"),
     ("common/", "scene*/*|hostile_bytes/*|hostile_ranges/*|hostile_caps/*|hostile_numbers/*"),
     ("render/sensor", "camera/*"),
@@ -49,12 +50,13 @@ SUITES = [
     ("render/glyphs", "camera/*|render_cli/*"),
     ("tools/render/main", "render_cli/*|camera/video*"),
     ("render/sampler", "render_sampler/*|render_image/*"),
-    ("render/balls", "render_texture/*|render_image/*"),
+    ("render/balls", "render_texture/*|render_image/*|render_pose/*|render_table/culling*"),
     ("render/", "render_*/*"),
     ("lib/api_view", "api/*|api_contract/*|study_truth/the_public*"),
     ("lib/api_camera", "camera/*|api/*|api_contract/*"),
     ("lib/api_streak", "api/*|api_contract/*|hostile_api/*|streak_core/*"),
-    ("lib/media", "image_io_*/*|api_contract/*|camera/*|render_cli/the_image*"),
+    ("lib/media", "image_io_*/*|api_contract/*|camera/*|render_cli/the_image*|streak_cli/*"),
+    ("lib/api_render", "api/*|api_contract/*|hostile_api/*|render_cli/sampler*"),
     ("lib/", "api/*|api_contract/*|hostile_api/*"),
     ("tools/study/", "study/*|study_cli/*|study_hostile/*|study_truth/*|hostile_study/*"),
     ("python/breakshot/scene", "python:test_sim.py,test_doors.py,test_door_settings.py,test_errors.py,test_hostile.py"),
@@ -83,6 +85,30 @@ def code_line(line, py):
     if py:
         return not s.startswith(("#", "import ", "from ", "def ", "class ", "@"))
     return not s.startswith(("//", "/*", "*", "#")) and "'" not in s
+
+
+def string_lines(lines):
+    """The 1-based numbers of a Python file's lines inside a triple-quoted string (a docstring's
+    text is no code: its lines hold no quote of their own for code_line to see)."""
+    inside, out = None, set()
+    for n, l in enumerate(lines, 1):
+        k = 0
+        while True:
+            if inside:
+                j = l.find(inside, k)
+                if j < 0:
+                    out.add(n)
+                    break
+                out.add(n)
+                inside, k = None, j + 3
+            else:
+                hits = [(l.find(q, k), q) for q in ('"""', "'''") if l.find(q, k) >= 0]
+                if not hits:
+                    break
+                j, q = min(hits)
+                out.add(n)
+                inside, k = q, j + 3
+    return out
 
 
 def op_compare(line, rng):
@@ -217,9 +243,11 @@ def main():
                     if nm.endswith(SAMPLED):
                         rel = os.path.relpath(os.path.join(root, nm), TOP)
                         with open(os.path.join(TOP, rel), encoding="utf-8", errors="replace") as f:
-                            for n, l in enumerate(f, 1):
-                                if (rel, n) not in seen and code_line(l, rel.endswith(".py")):
-                                    dpool.append((rel, n))
+                            flines = f.read().split("\n")
+                        strs = string_lines(flines) if rel.endswith(".py") else set()
+                        for n, l in enumerate(flines, 1):
+                            if (rel, n) not in seen and n not in strs and code_line(l, rel.endswith(".py")):
+                                dpool.append((rel, n))
             dpool.sort()
             if a.per_dir:
                 rng.shuffle(dpool)
@@ -250,7 +278,7 @@ def main():
             continue
         if not from_diff and a.sample and not a.per_dir and sample_left <= 0:
             break
-        if not code_line(line, path.endswith(".py")):
+        if not code_line(line, path.endswith(".py")) or (path.endswith(".py") and n in string_lines(lines)):
             continue
         if sum(1 for l in lines if line in l) != 1:  # mutants.sh needs the text once
             continue
