@@ -148,10 +148,17 @@ typedef struct {
     double depth[STREAK_MAX_SAMPLES];   /* distance of the centre from the eye, m */
     double vis[STREAK_MAX_SAMPLES];     /* fraction of the silhouette the slate does not hide */
     unsigned char below[STREAK_MAX_SAMPLES]; /* some of the ball under the bed plane */
+    /* Behind the camera: instants at which the ball is not wholly in front of the eye plane, so
+     * outside the frame (the streak is clipped there). Such an instant is a stand-in at
+     * (STREAK_BEHIND_PX, STREAK_BEHIND_PX) with no area, visibility 0 and an infinite depth. */
+    int nbehind;
+    unsigned char behind[STREAK_MAX_SAMPLES];
 } streak_prediction;
+#define STREAK_BEHIND_PX (-1e6)
 
 /* Project ball `index` of scene s over [opt->open, opt->open + opt->shutter]. Returns 0, or -1
- * with a message (ball behind the camera). */
+ * with a message (a shutter curve or table that cannot be built). A ball behind the camera at
+ * some instants is outside the frame then (nbehind, behind[]), not an error. */
 int streak_predict(const scene *s, int index, const streak_options *opt, streak_prediction *p,
                    char *err, size_t errlen);
 
@@ -191,7 +198,7 @@ typedef struct {
 
 /* Measure every ball of scene s in img and verify it (against opt->plate for the balls img has
  * no cov.N channel for). Returns 0 (report filled), or -1 with a message for bad input (size
- * differs from the scene camera, a plate of another size, a ball behind the camera). */
+ * differs from the scene camera, a plate of another size). */
 int streak_analyse(const scene *s, const image_io_image *img, const streak_options *opt,
                    streak_report *rep, char *err, size_t errlen);
 

@@ -423,6 +423,13 @@ static bool find_signal(ball_run &b, const cv::Mat &alpha, cv::Rect &roi)
                    "not_found: the trajectory puts ball %d in the frame (%.0f px^2 of it, moving %.1f px) but the "
                    "image has %s", n, b.visible, b.path,
                    b.from_plate ? "no difference from the clean plate there" : "no coverage of it");
+        else if ((b.flags & BS_FLAG_LEAVES_FRAME) && b.p->nbehind > 0) /* as predicted: behind the camera */
+            finish(b.r, BS_VERDICT_INCONCLUSIVE, b.flags,
+                   b.p->nbehind == b.p->nsamples
+                       ? "leaves_frame: ball %d is behind the camera for the whole exposure (%.0f %%)"
+                       : "leaves_frame: ball %d is behind the camera for %.0f %% of the exposure and outside the image "
+                         "for the rest",
+                   n, 100.0 * b.p->nbehind / b.p->nsamples);
         else if (b.flags & BS_FLAG_LEAVES_FRAME) /* as predicted: outside the image */
             finish(b.r, BS_VERDICT_INCONCLUSIVE, b.flags, "leaves_frame: ball %d is outside the image during the exposure",
                    n);
@@ -563,6 +570,10 @@ static void unreliable_verdict(ball_run &b)
     if (flags & BS_FLAG_CURVED)
         finish(b.r, BS_VERDICT_INCONCLUSIVE, flags, "%s: the centre path bends %.2f px off its chord within the exposure",
                why.c_str(), b.p->max_deviation);
+    else if ((flags & BS_FLAG_LEAVES_FRAME) && b.p->nbehind > 0)
+        finish(b.r, BS_VERDICT_INCONCLUSIVE, flags,
+               "%s: behind the camera for %.0f %% of the exposure, never wholly inside the image while it moves",
+               why.c_str(), 100.0 * b.p->nbehind / b.p->nsamples);
     else if (flags & BS_FLAG_LEAVES_FRAME)
         finish(b.r, BS_VERDICT_INCONCLUSIVE, flags, "%s: the ball is never wholly inside the image while it moves",
                why.c_str());

@@ -91,6 +91,12 @@ bool project(const camera_model *cam, vec3 p, double out[2])
     return camera_project(cam, p, &out[0], &out[1]) != 0;
 }
 
+/* The projection, or the stand-in off the image for a point behind the camera. */
+void project_or_behind(const camera_model *cam, vec3 p, double out[2])
+{
+    if (!project(cam, p, out)) out[0] = out[1] = STREAK_BEHIND_PX;
+}
+
 /* The rolling shutter exposes image row y at open + tau + ra + rb y; the centre's own row sets
  * the world time of instant tau (camera_ball_time of common/camera.h, the one definition the
  * library's bs_camera_ball_pixel uses too). */
@@ -163,6 +169,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     table_geometry tg;
     if (table_build(&s->table, &tg, err, errlen) != 0) return -1;
     p->nbelow = 0;
+    p->nbehind = 0;
     p->pocket = -1;
     double vis_sum = 0.0;
 
@@ -178,11 +185,27 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         vec3 P = pose_at(b, w);
         double pc[3] = {P.x, P.y, P.z};
         double A;
+        p->t[k] = t;
         if (!project(&cam, P, p->c[k]) ||
             streak_silhouette(&cam, pc, b->radius, p->m[k], p->q[k], &A) != 0) {
-            snprintf(err, errlen, "ball %d is not in front of the camera at t = %g s", b->number, w);
-            return -1;
+            /* Not wholly in front of the eye plane: behind the camera (or reaching past its
+             * plane), so outside the frame — a pinhole's image of a point at 90 degrees or more
+             * off the axis is at infinity. The instant is a stand-in off the image (no area,
+             * no coverage, infinitely deep: it hides nothing and nothing hides it), which makes
+             * the streak clipped there, measured on its part in the frame like any other. */
+            p->behind[k] = 1;
+            p->nbehind++;
+            p->c[k][0] = p->c[k][1] = p->m[k][0] = p->m[k][1] = STREAK_BEHIND_PX;
+            p->q[k][0] = p->q[k][2] = 1.0;
+            p->q[k][1] = 0.0;
+            p->area[k] = 0.0;
+            p->depth[k] = HUGE_VAL;
+            p->vis[k] = 0.0;
+            p->below[k] = 0;
+            p->clipped = 1;
+            continue;
         }
+        p->behind[k] = 0;
         /* below the slate: how much of the (unsheared) silhouette the slate leaves seen */
         bool below = false;
         p->vis[k] = P.z < b->radius - BELOW_EPS ? slate_visible_fraction(&cam, &tg, P, b->radius, p->m[k], p->q[k], &below)
@@ -196,9 +219,8 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
              * E(w): the ellipse mapped through A^-1, A = [[1, -rb v_x], [0, 1 - rb v_y]], about c
              * — a shear of rb v_x per row (v readout / H) and a stretch 1 / (1 - rb v_y). */
             double h = 1e-4, ca[2] = {0, 0}, cb[2] = {0, 0};
-            project(&cam, pose_at(b, w - h), ca);
-            project(&cam, pose_at(b, w + h), cb);
-            double vx = (cb[0] - ca[0]) / (2 * h), vy = (cb[1] - ca[1]) / (2 * h);
+            const bool both = project(&cam, pose_at(b, w - h), ca) && project(&cam, pose_at(b, w + h), cb);
+            double vx = both ? (cb[0] - ca[0]) / (2 * h) : 0.0, vy = both ? (cb[1] - ca[1]) / (2 * h) : 0.0;
             double g = 1.0 / (1.0 - clk.rb * vy), beta = clk.rb * vx * g;
             const double *c = p->c[k];
             double dm0 = p->m[k][0] - c[0], dm1 = p->m[k][1] - c[1];
@@ -211,7 +233,6 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
             p->q[k][2] = g * g * q2;
             A *= std::fabs(g);
         }
-        p->t[k] = t;
         p->area[k] = A;
         p->depth[k] = v3_len(v3_sub(P, cam.eye));
         const double *m = p->m[k], *q = p->q[k];
@@ -236,6 +257,12 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         }
     }
     bs_streak_geom *g = &p->geom;
+    if (!(sw > 0.0)) { /* behind the camera all exposure: nothing of it in the frame */
+        sw = 1.0;
+        sx = sy = STREAK_BEHIND_PX;
+        sxx = syy = sxy = STREAK_BEHIND_PX * STREAK_BEHIND_PX;
+        bb[0] = bb[1] = bb[2] = bb[3] = STREAK_BEHIND_PX;
+    }
     g->area_px2 = sw / n;
     g->centroid_px[0] = sx / sw;
     g->centroid_px[1] = sy / sw;
@@ -264,8 +291,8 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     p->t1 = t1;
     /* the centre's world times at open and close (its own row's, under a rolling shutter) */
     const double w0 = clk.world(t0), w1 = clk.world(t1);
-    project(&cam, pose_at(b, w0), g->start_px);
-    project(&cam, pose_at(b, w1), g->end_px);
+    project_or_behind(&cam, pose_at(b, w0), g->start_px);
+    project_or_behind(&cam, pose_at(b, w1), g->end_px);
 
     /* Exact path length and moving time: straight image segments between key times. */
     std::vector<double> ts{w0};
@@ -276,9 +303,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     for (size_t i = 0; i + 1 < ts.size(); i++) {
         double a[2] = {0, 0}, c2[2] = {0, 0};
         vec3 pa = pose_at(b, ts[i]), pb = pose_at(b, ts[i + 1]);
-        project(&cam, pa, a);
-        project(&cam, pb, c2);
-        len += std::hypot(c2[0] - a[0], c2[1] - a[1]);
+        if (project(&cam, pa, a) && project(&cam, pb, c2)) len += std::hypot(c2[0] - a[0], c2[1] - a[1]);
         if (v3_len(v3_sub(pb, pa)) > 1e-12) moving += ts[i + 1] - ts[i];
     }
     g->length_px = len;
@@ -295,7 +320,9 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         p->axis[1] = 0.0;
     }
     double dev = 0.0, vmin = 1e300, vmax = 0.0, diam = 0.0;
+    int ndiam = 0;
     for (int k = 0; k < n; k++) {
+        if (p->behind[k]) continue;
         double ox = p->c[k][0] - g->start_px[0], oy = p->c[k][1] - g->start_px[1];
         if (p->t[k] >= t0 && p->t[k] <= t1)
             dev = std::max(dev, chord > 1e-9 ? std::fabs(ox * p->axis[1] - oy * p->axis[0])
@@ -303,13 +330,12 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         const double *q = p->q[k];
         const double *a = p->axis;
         diam += 2.0 * std::sqrt(a[0] * a[0] * q[0] + 2.0 * a[0] * a[1] * q[1] + a[1] * a[1] * q[2]);
+        ndiam++;
         if (S > 0.0 && p->t[k] >= t0 && p->t[k] <= t1) {
             double h = 0.25 * S / n, u[2] = {0, 0}, w[2] = {0, 0};
             const double wk = clk.world(p->t[k]);
             vec3 pa = pose_at(b, wk - h), pb = pose_at(b, wk + h);
-            if (v3_len(v3_sub(pb, pa)) > 1e-12) {
-                project(&cam, pa, u);
-                project(&cam, pb, w);
+            if (v3_len(v3_sub(pb, pa)) > 1e-12 && project(&cam, pa, u) && project(&cam, pb, w)) {
                 double v = std::hypot(w[0] - u[0], w[1] - u[1]) / (2.0 * h);
                 vmin = std::min(vmin, v);
                 vmax = std::max(vmax, v);
@@ -317,7 +343,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         }
     }
     p->max_deviation = dev;
-    p->diameter = diam / n;
+    p->diameter = ndiam ? diam / ndiam : 0.0;
     p->speed_ratio = vmax > 0.0 && vmin > 0.0 ? vmax / vmin : 1.0;
     return 0;
 }

@@ -41,7 +41,9 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
     pf.w.assign((size_t)n, 0.0);
     std::vector<double> &hw = pf.hw;
     double lo = 1e300, hi = -1e300;
+    int last_front = -1;
     for (int s = 0; s < n; s++) {
+        if (p.behind[s]) continue;
         double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
         pf.us[(size_t)s] = rx * ax[0] + ry * ax[1];
         pf.ns[(size_t)s] = rx * nx[0] + ry * nx[1];
@@ -49,6 +51,24 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
         pf.w[(size_t)s] = p.area[s] / n;
         lo = std::min(lo, p.m[s][d] - hw[(size_t)s]);
         hi = std::max(hi, p.m[s][d] + hw[(size_t)s]);
+        last_front = s;
+    }
+    if (last_front < 0) return false; /* behind the camera all exposure */
+    /* an instant behind the camera (streak_predict's stand-in off the image) weighs nothing: it
+     * takes the place of the last instant in front before it (the first one, before any), so
+     * that its stand-in position enters neither the fitted columns nor the fits' span */
+    int first_front = 0;
+    while (p.behind[first_front]) first_front++;
+    for (int s = 0, near = first_front; s < n; s++) {
+        if (!p.behind[s]) {
+            near = s;
+            continue;
+        }
+        const size_t u = (size_t)s, t = (size_t)near;
+        pf.us[u] = pf.us[t];
+        pf.ns[u] = pf.ns[t];
+        hw[u] = hw[t];
+        pf.w[u] = 0.0;
     }
     int c0 = std::max(0, (int)std::floor(lo) - 2), c1 = std::min(nd - 1, (int)std::ceil(hi) + 2);
     if (c1 - c0 < 4) return false;
@@ -56,6 +76,7 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
     for (int s = 0; s < n; s++) {
         /* an instant whose band leaves the image, or at which the ball is (partly) below the
          * slate (its column footprint is not the semi-ellipse), leaves its columns out */
+        if (p.behind[s]) continue; /* off the image: no column of it */
         double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
         if (!p.below[s] && p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
         int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);

@@ -208,3 +208,41 @@ Test(streak_cli, nothing_verified_exits_3)
     buf[n] = 0;
     cr_expect(strstr(buf, "\"status\": \"nothing_verified\""), "%s", buf);
 }
+
+/* A ball that passes behind the camera is outside the frame for that part of the exposure, not
+ * bad input: an explicit camera 12 cm above the cloth looking along the table, a ball rolling
+ * towards it and under it (in the frame at the shutter's opening, behind the eye plane before it
+ * closes), one rolling and one resting behind it all exposure, and a ball at rest in the frame.
+ * Before, the analysis stopped ("ball 1 is not in front of the camera", exit 2); now every ball
+ * has a verdict, none fails, and the ones behind the camera say so. */
+Test(streak_cli, a_ball_behind_the_camera_is_outside_the_frame)
+{
+    char arg[1400], path[512];
+    char *scn = tu_write_file(g_dir, "behind.yaml",
+                              "camera:\n  eye: [0, -0.45, 0.12]\n  look_at: [0, 0.5, 0]\n  up: [0, 0, 1]\n  fov: 40\n"
+                              "  width: 240\n  height: 160\n  shutter_open: 0.2\n  shutter: 0.5\n  spp: 16\n"
+                              "table:\n  kind: cloth\n"
+                              "balls:\n"
+                              "  - number: 1\n    keyframes:\n      - {t: 0.0, at: [0.02, 0.4]}\n"
+                              "      - {t: 1.0, at: [0.02, -0.8]}\n"
+                              "  - number: 2\n    keyframes:\n      - {t: 0.0, at: [-0.1, -0.7]}\n"
+                              "      - {t: 1.0, at: [-0.1, -1.1]}\n"
+                              "  - {number: 3, at: [0.12, -0.75]}\n"
+                              "  - {number: 4, at: [-0.08, 0.3]}\n");
+    snprintf(arg, sizeof arg, "%s -o %s/behind.exr --aov coverage -q", scn, g_dir);
+    cr_assert_eq(run("breakshot-render %s", arg), 0, "%s", g_out);
+    snprintf(arg, sizeof arg, "%s/behind.exr --scene %s --json %s/b.json --allow-inconclusive", g_dir, scn, g_dir);
+    cr_assert_eq(run("breakshot-streak %s", arg), 0, "%s", g_out);
+    snprintf(path, sizeof path, "%s/b.json", g_dir);
+    char *json = tu_read_file(path);
+    cr_assert_not_null(json);
+    cr_expect(strstr(json, "\"status\": \"nothing_verified\"") || strstr(json, "\"status\": \"verified\""), "%s", json);
+    cr_expect_null(strstr(json, "\"verdict\": \"fail\""), "%s", json);
+    /* ball 1: in the frame, then under the camera: a streak cut by the frame */
+    cr_expect(strstr(g_out, "leaves_frame"), "%s", g_out);
+    /* balls 2 and 3: behind the camera all exposure */
+    const char *p2 = strstr(json, "behind the camera for the whole exposure");
+    cr_expect(p2 && strstr(p2 + 1, "behind the camera for the whole exposure"), "%s", json);
+    free(json);
+    free(scn);
+}

@@ -479,9 +479,9 @@ Test(streak_scan, an_explicit_camera_at_the_frame_edge_and_1024_spp)
     scan_inputs in = {0};
     inputs_open(&in, 0);
     static const double angles[5] = {90, 180, 360, 270, 45};
-    /* not 1.0-1.4 s: ball 5 then passes behind this camera, which stops the analysis ("not in
-     * front of the camera", an error, not a verdict: open, docs/streak.md) */
-    static const double opens[6] = {0.05, 0.12, 0.3, 0.6, 2.0, 0.3};
+    /* 1.0 and 1.2 s: ball 5 then passes under and behind this camera (outside the frame for
+     * those instants; it stopped the analysis, "not in front of the camera", before) */
+    static const double opens[6] = {0.05, 0.12, 0.3, 0.6, 1.0, 1.2};
     scan *sc = calloc(1, sizeof *sc);
     for (int k = 0; k < (asan() ? 2 : 8); k++) {
         const int w = k < 6 ? 320 : 160, h = k < 6 ? 180 : 90, spp = k < 6 ? 16 : 1024;
