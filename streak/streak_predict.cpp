@@ -97,6 +97,94 @@ void project_or_behind(const camera_model *cam, vec3 p, double out[2])
     if (!project(cam, p, out)) out[0] = out[1] = STREAK_BEHIND_PX;
 }
 
+/* Polygon moments about the origin: area (signed), centroid, central second moments xx, xy, yy. */
+struct poly_moments {
+    double a = 0, cx = 0, cy = 0, sxx = 0, sxy = 0, syy = 0;
+};
+poly_moments polygon_moments(const double (*v)[2], int nv)
+{
+    double a = 0, sx = 0, sy = 0, ixx = 0, ixy = 0, iyy = 0;
+    for (int i = 0; i < nv; i++) {
+        const double *u = v[i], *w = v[(i + 1) % nv];
+        const double cr = u[0] * w[1] - w[0] * u[1];
+        a += cr;
+        sx += (u[0] + w[0]) * cr;
+        sy += (u[1] + w[1]) * cr;
+        ixx += (u[0] * u[0] + u[0] * w[0] + w[0] * w[0]) * cr;
+        iyy += (u[1] * u[1] + u[1] * w[1] + w[1] * w[1]) * cr;
+        ixy += (u[0] * w[1] + 2 * u[0] * u[1] + 2 * w[0] * w[1] + w[0] * u[1]) * cr;
+    }
+    poly_moments m;
+    m.a = 0.5 * a;
+    m.cx = sx / (3.0 * a);
+    m.cy = sy / (3.0 * a);
+    m.sxx = ixx / (6.0 * a) - m.cx * m.cx;
+    m.syy = iyy / (6.0 * a) - m.cy * m.cy;
+    m.sxy = ixy / (12.0 * a) - m.cx * m.cy;
+    return m;
+}
+
+/* Under a rolling shutter each silhouette point is seen at its own row's time: a point x is
+ * covered at instant tau when x lies in E(w + rb (x_y - c_y)), E(t) the silhouette at world time
+ * t, c the projected centre and w its time (camera_ball_time). To first order in the time offset
+ * delta, E(w + delta) = {m + m' delta + (L + L' delta) z : |z| <= 1} with m the silhouette's centre,
+ * L L^T = Q its shape (Cholesky) and ' the time derivatives (from the silhouettes at w -+ h): the
+ * ellipse moves with its own centre's velocity and grows or shrinks as the ball nears or leaves
+ * the camera. The boundary point of direction z solves x = m + L z + delta (m' + L' z) with
+ * delta = rb (x_y - c_y), linear in x_y: delta = rb (m_y - c_y + (L z)_y) / (1 - rb (m' + L' z)_y).
+ * The region is then described by the moments of that boundary (NB points), taken as the
+ * difference from the same polygon without the rolling shutter added to the exact ellipse's (so
+ * the polygon's own error cancels): centre, second moments and area of the sheared silhouette.
+ * Before, only the projected centre's velocity entered (a shear rb v_x per row and a stretch
+ * 1 / (1 - rb v_y) about c, which is the same region for a silhouette that keeps its size and
+ * moves with c): under the explicit camera close on the rack (450x300, 1/60 s readout), balls
+ * 80 px across coming at the camera put their coverage's centroid 0.06-0.12 px off the prediction
+ * along y, the sign with the readout's direction, at sigma 0.015-0.025 px (z up to 7). */
+constexpr int ROLL_NB = 64;
+void rolling_silhouette(const camera_model *cam, const scene_ball *b, double w, double rb, const double c[2],
+                        double m[2], double q[3], double *area)
+{
+    const double h = 1e-4;
+    double ma[2], qa[3], mb[2], qb[3], aa, ab;
+    const vec3 Pa = pose_at(b, w - h), Pb = pose_at(b, w + h);
+    const double pa[3] = {Pa.x, Pa.y, Pa.z}, pb[3] = {Pb.x, Pb.y, Pb.z};
+    const bool ok = streak_silhouette(cam, pa, b->radius, ma, qa, &aa) == 0 &&
+                    streak_silhouette(cam, pb, b->radius, mb, qb, &ab) == 0;
+    auto chol = [](const double *Q, double L[3]) { /* L = [[l0, 0], [l1, l2]] */
+        L[0] = std::sqrt(Q[0]);
+        L[1] = Q[1] / L[0];
+        L[2] = std::sqrt(std::max(0.0, Q[2] - L[1] * L[1]));
+    };
+    double L[3], La[3], Lb[3], Ld[3] = {0, 0, 0}, md[2] = {0, 0};
+    chol(q, L);
+    if (ok) {
+        chol(qa, La);
+        chol(qb, Lb);
+        for (int i = 0; i < 3; i++) Ld[i] = (Lb[i] - La[i]) / (2 * h);
+        md[0] = (mb[0] - ma[0]) / (2 * h);
+        md[1] = (mb[1] - ma[1]) / (2 * h);
+    }
+    double vr[ROLL_NB][2], vu[ROLL_NB][2];
+    const double dy = m[1] - c[1];
+    for (int j = 0; j < ROLL_NB; j++) {
+        const double th = 2.0 * PI * j / ROLL_NB, z0 = std::cos(th), z1 = std::sin(th);
+        const double lz0 = L[0] * z0, lz1 = L[1] * z0 + L[2] * z1;
+        const double w0 = md[0] + Ld[0] * z0, w1 = md[1] + Ld[1] * z0 + Ld[2] * z1;
+        const double delta = rb * (dy + lz1) / (1.0 - rb * w1);
+        vu[j][0] = lz0;
+        vu[j][1] = lz1;
+        vr[j][0] = lz0 + delta * w0;
+        vr[j][1] = lz1 + delta * w1;
+    }
+    const poly_moments r = polygon_moments(vr, ROLL_NB), u = polygon_moments(vu, ROLL_NB);
+    m[0] += r.cx - u.cx;
+    m[1] += r.cy - u.cy;
+    q[0] += 4.0 * (r.sxx - u.sxx);
+    q[1] += 4.0 * (r.sxy - u.sxy);
+    q[2] += 4.0 * (r.syy - u.syy);
+    *area *= std::fabs(r.a / u.a);
+}
+
 /* The rolling shutter exposes image row y at open + tau + ra + rb y; the centre's own row sets
  * the world time of instant tau (camera_ball_time of common/camera.h, the one definition the
  * library's bs_camera_ball_pixel uses too). */
@@ -212,27 +300,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
                                                 : 1.0;
         p->below[k] = below;
         if (p->below[k] && p->nbelow++ == 0) p->pocket = table_pocket_at(&tg, P);
-        if (clk.rb != 0.0) {
-            /* Each silhouette point at its own row's time: a point u is covered at instant t
-             * when u lies in E(w + rb (u_y - c_y)), c the centre, w its time. To first order in
-             * the time offset E moves with the image velocity v, so u - rb v (u_y - c_y) lies in
-             * E(w): the ellipse mapped through A^-1, A = [[1, -rb v_x], [0, 1 - rb v_y]], about c
-             * — a shear of rb v_x per row (v readout / H) and a stretch 1 / (1 - rb v_y). */
-            double h = 1e-4, ca[2] = {0, 0}, cb[2] = {0, 0};
-            const bool both = project(&cam, pose_at(b, w - h), ca) && project(&cam, pose_at(b, w + h), cb);
-            double vx = both ? (cb[0] - ca[0]) / (2 * h) : 0.0, vy = both ? (cb[1] - ca[1]) / (2 * h) : 0.0;
-            double g = 1.0 / (1.0 - clk.rb * vy), beta = clk.rb * vx * g;
-            const double *c = p->c[k];
-            double dm0 = p->m[k][0] - c[0], dm1 = p->m[k][1] - c[1];
-            p->m[k][0] = c[0] + dm0 + beta * dm1;
-            p->m[k][1] = c[1] + g * dm1;
-            double q0 = p->q[k][0], q1 = p->q[k][1], q2 = p->q[k][2];
-            /* Q' = M Q M^T with M = [[1, beta], [0, g]] */
-            p->q[k][0] = q0 + 2 * beta * q1 + beta * beta * q2;
-            p->q[k][1] = g * (q1 + beta * q2);
-            p->q[k][2] = g * g * q2;
-            A *= std::fabs(g);
-        }
+        if (clk.rb != 0.0) rolling_silhouette(&cam, b, w, clk.rb, p->c[k], p->m[k], p->q[k], &A);
         p->area[k] = A;
         p->depth[k] = v3_len(v3_sub(P, cam.eye));
         const double *m = p->m[k], *q = p->q[k];

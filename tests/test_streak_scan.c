@@ -546,3 +546,63 @@ Test(streak_scan, rolling_shutter_shear_at_640x360)
     free(sc);
     inputs_close(&in);
 }
+
+/* A rolling shutter on balls coming at the camera: the explicit camera close on the rack at
+ * 450x300 and 64 spp, 360 deg from 0.15 s, a 1/60 s readout read either way. Balls 9 and 11, about
+ * 80 px across, run towards the camera at some 1000 px/s: over the readout's 4.6 ms across a ball
+ * its silhouette grows as well as moves, and each row sees it at its own time. The prediction's
+ * rolling silhouette must follow both (streak_predict.cpp, rolling_silhouette): the coverage's
+ * centroid within 0.04 px of the predicted one (with only the centre's velocity, a shear and a
+ * stretch about it, 0.06-0.12 px off along y, the sign with the readout's direction: z up to 7),
+ * and no ball fails. */
+Test(streak_scan, a_rolling_shutter_on_balls_coming_at_the_camera)
+{
+    scan_inputs in = {0};
+    inputs_open(&in, 0);
+    int checked = 0;
+    for (int btt = 0; btt < 2; btt++) {
+        char *scp = scene_variant(in.dir, in.break_text, 450, 300, "explicit", 0.0, 1.0 / 60, btt);
+        char *bin = tu_program("breakshot-render");
+        char image[512], cmd[4096], err[512];
+        const double open = 0.15, shutter = 1.0 / 30;
+        snprintf(image, sizeof image, "%s/r.exr", in.dir);
+        snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 64 --seed 3 --aov coverage -q",
+                 bin, scp, in.traj_break, image, open, shutter);
+        run_ok(cmd);
+        free(bin);
+        scene s;
+        cr_assert_eq(scene_load(scp, &s, err, sizeof err), 0, "%s", err);
+        traj t;
+        cr_assert_eq(traj_read(in.traj_break, &t, err, sizeof err), 0, "%s", err);
+        cr_assert_eq(traj_apply(&s, &t, in.traj_break, err, sizeof err), 0, "%s", err);
+        traj_free(&t);
+        image_io_image img;
+        cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+        streak_options o = streak_default_options();
+        o.open = open;
+        o.shutter = shutter;
+        o.curve = s.camera.curve;
+        o.rolling = s.camera.rolling;
+        streak_report *r = analyse(&s, &img, &o, btt ? "rolling up" : "rolling down");
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_ball *b = &r->pub.balls[i];
+            cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
+            if (b->ball != 9 && b->ball != 11) continue;
+            cr_assert(measured_moving(b), "ball %d not measured: %s", b->ball, b->reason);
+            const double dx = b->measured.centroid_px[0] - b->expected.centroid_px[0],
+                         dy = b->measured.centroid_px[1] - b->expected.centroid_px[1];
+            cr_log_info("rolling %s, ball %d: centroid off by (%.3f, %.3f) px; %s", btt ? "up" : "down", b->ball, dx, dy,
+                        b->reason);
+            cr_expect_leq(hypot(dx, dy), 0.04, "rolling %s, ball %d: centroid off by (%.3f, %.3f) px", btt ? "up" : "down",
+                          b->ball, dx, dy);
+            cr_expect_leq(b->error_px, 3.0 * b->uncertainty_px, "ball %d: %s", b->ball, b->reason);
+            checked++;
+        }
+        free(r);
+        image_io_free(&img);
+        scene_free(&s);
+        free(scp);
+    }
+    cr_expect_eq(checked, 4);
+    inputs_close(&in);
+}
