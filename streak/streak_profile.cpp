@@ -298,9 +298,17 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
                     const double cp[2], double pc_u, bool from_plate, bs_streak_method *out)
 {
     const double nx[2] = {-ax[1], ax[0]};
+    /* Across the axis the streak's place is the measured centroid's (plus each point's predicted
+     * offset from the predicted centroid). Not for a streak cut by the frame or the slate: the
+     * measured centroid is then the visible part's and the predicted one the whole streak's, which
+     * differ across the axis as much as the cut is oblique (the explicit camera at 320x180: ball 13
+     * leaving the frame's right edge, its visible centroid 1.0 px across the axis from the whole
+     * one's, a false fail "off by 1.02 +- 0.05 px"); there the place across the axis is the
+     * prediction's, and only the fit along it is measured. */
+    const double cross = p.partial ? (cp[0] - cm[0]) * nx[0] + (cp[1] - cm[1]) * nx[1] : 0.0;
     auto mapf = [&](const double x[2], double o[2]) {
         double u = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1];
-        double dn = (x[0] - cp[0]) * nx[0] + (x[1] - cp[1]) * nx[1];
+        double dn = (x[0] - cp[0]) * nx[0] + (x[1] - cp[1]) * nx[1] + cross;
         double um = fit.b + fit.k * (u - pc_u);
         o[0] = cm[0] + um * ax[0] + dn * nx[0];
         o[1] = cm[1] + um * ax[1] + dn * nx[1];

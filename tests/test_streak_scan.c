@@ -606,3 +606,54 @@ Test(streak_scan, a_rolling_shutter_on_balls_coming_at_the_camera)
     cr_expect_eq(checked, 4);
     inputs_close(&in);
 }
+
+/* Streaks cut by the frame: the explicit camera at 320x180 and 16 spp, 360 deg from 0.15 s, a
+ * 1/60 s readout read bottom to top. Ball 13 leaves the frame's right edge and ball 0 its left
+ * (both clipped, measured on what is wholly inside). Across the axis a clipped streak's place
+ * cannot come from the measured centroid, which is the visible part's (profile_method): with it,
+ * ball 13 failed by 1.02 +- 0.05 px (its visible centroid 1.0 px across the axis from the whole
+ * streak's) and ball 0 read 0.75 px off. No ball fails, and each clipped ball measured with a
+ * sigma is within 3 sigma of the prediction. */
+Test(streak_scan, streaks_cut_by_the_frame_are_placed_across_the_axis_by_the_prediction)
+{
+    scan_inputs in = {0};
+    inputs_open(&in, 0);
+    char *scp = scene_variant(in.dir, in.break_text, 320, 180, "explicit", 0.0, 1.0 / 60, 1);
+    char *bin = tu_program("breakshot-render");
+    char image[512], cmd[4096], err[512];
+    const double open = 0.15, shutter = 1.0 / 30;
+    snprintf(image, sizeof image, "%s/c.exr", in.dir);
+    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 16 --seed 3 --aov coverage -q", bin,
+             scp, in.traj_break, image, open, shutter);
+    run_ok(cmd);
+    free(bin);
+    scene s;
+    cr_assert_eq(scene_load(scp, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(in.traj_break, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, in.traj_break, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    image_io_image img;
+    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    o.curve = s.camera.curve;
+    o.rolling = s.camera.rolling;
+    streak_report *r = analyse(&s, &img, &o, "explicit, cut by the frame");
+    int clipped = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i];
+        cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
+        if (!(b->flags & BS_FLAG_CLIPPED) || !measured_moving(b)) continue;
+        cr_log_info("ball %d (clipped): %s", b->ball, b->reason);
+        cr_expect_leq(b->error_px, 3.0 * b->uncertainty_px, "ball %d: %s", b->ball, b->reason);
+        clipped++;
+    }
+    cr_expect_geq(clipped, 2, "clipped balls measured: %d", clipped);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(scp);
+    inputs_close(&in);
+}
