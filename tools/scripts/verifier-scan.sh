@@ -7,7 +7,7 @@
 # The break (scenes/break-broadcast.yaml with the trajectory breakshot-sim gives scenes/break.yaml)
 # is rendered with --aov coverage over a list of cells (image size x spp); within each cell the
 # renders cycle through the cameras (broadcast, overhead, explicit), shutter angles (45-360 deg at 30 fps),
-# open times across the break, a box or a trapezoid shutter curve, and the rolling shutter (none,
+# open times across the break (most in its first half second), a box or a trapezoid shutter curve, and the rolling shutter (none,
 # 1/60 s top to bottom, 1/60 s bottom to top). Every frame is correct by construction, so every
 # `fail` is a false fail. For each ball measured while moving (a method with an uncertainty),
 # z = error / stated sigma; a cell reports the false fails, the RMS of z and the fraction with
@@ -22,12 +22,15 @@
 # rack's balls at its edges) and plate:SIZE:SPP:ELECTRONS:QUALITY (the clean-plate path: an 8-bit
 # image through the sensor model with ELECTRONS photo-electrons at a linear 1, PNG for QUALITY 0
 # else JPEG at that quality, and a clean plate rendered with another sensor seed; FRAMES
-# (default 2) as a sixth field; no wrong checks). The default is sized for a shared 2-core machine under load (about 30 min at
-# nice 19 at a load of 20: 75 s per frame and its 7 wrong checks): more frames where a frame is
-# cheap, few at 1024 spp and 1920x1080; each cell's RMS z is given with its interval.
-# SCAN_FRAMES_SCALE multiplies every cell's frames (at least 1); SCAN_POWER=0 leaves out the
-# wrong checks.
+# (default 2) as a sixth field; no wrong checks). The default (6380 renders, 102080 ball verdicts
+# on the right inputs) puts many frames where a frame is cheap, few at 1024 spp and 1920x1080;
+# each cell's RMS z is given with its interval.
+# SCAN_FRAMES_SCALE multiplies every cell's frames (a fraction too; at least 1 each); SCAN_POWER=0
+# leaves out the wrong checks, SCAN_POWER_EVERY=N (4) makes them on every N-th frame of a coverage
+# cell; SCAN_JOBS (2) cells run at a time; SCAN_TIME_LIMIT (7200 s) stops starting frames after it
+# (the document then says the scan is partial).
 set -euo pipefail
+renice -n 19 $$ > /dev/null 2>&1 || true # a long campaign on a shared machine (BRIEF: nice 19)
 [ $# -eq 2 ] || { echo "usage: bash tools/scripts/verifier-scan.sh BIN_DIR docs/verifier-scan.md" >&2; exit 2; }
 bin=$1
 doc=$2
@@ -36,27 +39,33 @@ for p in breakshot-sim breakshot-render breakshot-streak; do
     [ -x "$bin/$p" ] || { echo "verifier-scan: $bin/$p is not built" >&2; exit 2; }
 done
 command -v gnuplot > /dev/null || { echo "verifier-scan: gnuplot is missing (make deps)" >&2; exit 2; }
-cells=(${SCAN_CELLS:-450x300:144:3 160x90:4:2 320x180:4:2 160x90:16:2 320x180:16:2 160x90:144:1 160x90:1024:1 \
-    640x360:16:1 1920x1080:4:1 plate:450x300:16:20:0:1 plate:450x300:16:100000:0:1 plate:450x300:16:1000:50:1 \
-    plate:450x300:16:1000:100:1})
+# The default cells: 6380 renders, 102080 ball verdicts on the right inputs (cheap cells many
+# frames; the wrong checks on every SCAN_POWER_EVERY-th frame; see docs/verifier-scan.md for the
+# time a run took).
+cells=(${SCAN_CELLS:-450x300:144:400 160x90:4:2000 320x180:4:900 160x90:16:1500 320x180:16:700 160x90:144:400 \
+    160x90:1024:60 640x360:16:300 1920x1080:4:40 plate:450x300:16:20:0:20 plate:450x300:16:100000:0:20 \
+    plate:450x300:16:1000:50:20 plate:450x300:16:1000:100:20})
 fscale=${SCAN_FRAMES_SCALE:-1}
 power=${SCAN_POWER:-1}
+power_every=${SCAN_POWER_EVERY:-4}
+njobs=${SCAN_JOBS:-2}
+limit=${SCAN_TIME_LIMIT:-7200}
 presets=(broadcast overhead explicit)
 angles=(90 180 360 270 45 180)
-opens=(0.05 0.12 0.3 0.6 1.0 2.0)
+# open times across the break, most of them early, while many balls move (the cue ball meets the
+# rack at 0.136 s; by 1 s most balls have slowed, by 2 s most rest)
+opens=(0.15 0.2 0.25 0.3 0.35 0.4 0.5 0.6 0.8 1.0 1.2 2.0)
 dirs=(none top_to_bottom bottom_to_top)
 mkdir -p "$figdir"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 T0=$(date +%s)
+deadline=$(( T0 + limit ))
 "$bin/breakshot-sim" scenes/break.yaml -o "$work/break.csv" > /dev/null
 # the trajectory shifted by 1 mm along x (the CSV's third column)
 awk -F, -v OFS=, 'NR == 1 { print; next } { $3 = sprintf("%.17g", $3 + 0.001); print }' "$work/break.csv" > "$work/shifted.csv"
 rows=$work/rows.txt   # size spp preset angle open roll ball verdict method error sigma flags exp_length
 power_rows=$work/power.txt # size spp wrong conclusive failed
-: > "$rows"
-: > "$power_rows"
-nrenders=0
 # scene FILE W H PRESET RAMP DIR [SENSOR]: the break's camera at that size, preset (explicit: a
 # camera of its own, eye/look_at/fov, close on the rack), curve, rolling shutter and sensor
 scene() {
@@ -68,21 +77,27 @@ scene() {
     sed -e "s/^  width: .*/  width: $2/" -e "s/^  height: .*/  height: $3/" -e "s/^  preset: .*/$cam/" \
         -e "s/^  spp: .*/&$ex/" scenes/break-broadcast.yaml > "$1"
 }
-# check CSV SCENE TRAJ OPEN SHUTTER [IMAGE PLATE]: breakshot-streak's CSV of the image (default the
-# coverage render i.exr), through a clean plate if one is given; its exit status echoed
+# check CSV SCENE TRAJ OPEN SHUTTER IMAGE [PLATE]: breakshot-streak's CSV of the image, through a
+# clean plate if one is given; its exit status echoed (an exit above 1 stops the scan)
 check() {
-    local rc=0 img=${6:-$work/i.exr} pl=()
+    local rc=0 img=$6 pl=()
     [ -n "${7:-}" ] && pl=(--plate "$7")
     "$bin/breakshot-streak" "$img" "${pl[@]}" --scene "$2" --traj "$3" --open "$4" --shutter "$5" --csv "$1" -q \
         --allow-inconclusive 2> /dev/null || rc=$?
-    [ $rc -le 1 ] || { echo "verifier-scan: breakshot-streak exit $rc" >&2; exit 1; }
+    [ $rc -le 1 ] || { echo "verifier-scan: breakshot-streak exit $rc on $img (open $4, shutter $5)" >&2; return 1; }
     echo $rc
 }
-ci=0
-for cell in "${cells[@]}"; do
-    ci=$(( ci + 1 ))
+# run_cell CI CELL: the cell's frames, into $work/cCI/ (rows, power, power-balls, renders, planned);
+# "done" written at the end. Frames stop being started at the deadline (SCAN_TIME_LIMIT).
+run_cell() {
+    local ci=$1 cell=$2 cw=$work/c$1
+    mkdir -p "$cw"
+    : > "$cw/rows"
+    : > "$cw/power"
+    : > "$cw/power-balls"
+    local -a f
     IFS=: read -r -a f <<< "$cell"
-    plate=0
+    local plate=0 size spp electrons quality nframes ext label
     if [ "${f[0]}" = plate ]; then
         plate=1 size=${f[1]} spp=${f[2]} electrons=${f[3]} quality=${f[4]} nframes=${f[5]:-2}
         ext=png
@@ -91,46 +106,48 @@ for cell in "${cells[@]}"; do
     else
         size=${f[0]} spp=${f[1]} nframes=${f[2]:-6} label=$size
     fi
-    nframes=$(( nframes * fscale ))
-    [ "$nframes" -ge 1 ] || nframes=1
-    w=${size%x*}
-    h=${size#*x}
+    nframes=$(awk -v n="$nframes" -v f="$fscale" 'BEGIN { n = int(n * f + 0.5); print n < 1 ? 1 : n }')
+    echo "$nframes" > "$cw/planned"
+    local w=${size%x*} h=${size#*x} nrend=0 k
     echo "== $label, $spp spp: $nframes frames" >&2
     for k in $(seq 0 $(( nframes - 1 ))); do
-        preset=${presets[$(( (k + ci - 1) % 3 ))]}
-        angle=${angles[$(( k % ${#angles[@]} ))]}
-        open=${opens[$(( (k + spp) % ${#opens[@]} ))]}
-        roll=${dirs[$(( (k + 2 * ci - 2) % 3 ))]}
+        [ "$(date +%s)" -lt "$deadline" ] || break
+        local preset=${presets[$(( (k + ci - 1) % 3 ))]}
+        local angle=${angles[$(( k % ${#angles[@]} ))]}
+        local open=${opens[$(( (k + spp + k / ${#opens[@]}) % ${#opens[@]} ))]}
+        local roll=${dirs[$(( (k + 2 * ci - 2) % 3 ))]}
+        local sh ramp=0 sc=$cw/scene.yaml
         sh=$(awk -v a="$angle" 'BEGIN { printf "%.17g", a / 360 / 30 }')
-        ramp=0
         [ $(( k % 4 )) -eq 3 ] && ramp=$(awk -v s="$sh" 'BEGIN { printf "%.17g", 0.2 * s }')
-        sc=$work/scene.yaml
         if [ $plate = 1 ]; then
             scene "$sc" "$w" "$h" "$preset" "$ramp" "$roll" "electrons: $electrons, seed: $(( 2 * k + 1 ))"
-            scene "$work/plate.yaml" "$w" "$h" "$preset" "$ramp" "$roll" "electrons: $electrons, seed: $(( 2 * k + 2 ))"
-            q=()
+            scene "$cw/plate.yaml" "$w" "$h" "$preset" "$ramp" "$roll" "electrons: $electrons, seed: $(( 2 * k + 2 ))"
+            local q=() what wsc cp
             [ "$quality" != 0 ] && q=(--quality "$quality")
             for what in i p; do
                 wsc=$sc cp=()
-                [ $what = p ] && wsc=$work/plate.yaml cp=(--clean-plate)
-                "$bin/breakshot-render" "$wsc" --traj "$work/break.csv" -o "$work/$what.$ext" --open "$open" --shutter "$sh" \
+                [ $what = p ] && wsc=$cw/plate.yaml cp=(--clean-plate)
+                "$bin/breakshot-render" "$wsc" --traj "$work/break.csv" -o "$cw/$what.$ext" --open "$open" --shutter "$sh" \
                     --spp "$spp" --seed $(( k + 1 )) "${q[@]}" "${cp[@]}" -q
             done
-            nrenders=$(( nrenders + 1 ))
-            check "$work/r.csv" "$sc" "$work/break.csv" "$open" "$sh" "$work/i.$ext" "$work/p.$ext" > /dev/null
+            nrend=$(( nrend + 1 ))
+            check "$cw/r.csv" "$sc" "$work/break.csv" "$open" "$sh" "$cw/i.$ext" "$cw/p.$ext" > /dev/null || return 1
         else
             scene "$sc" "$w" "$h" "$preset" "$ramp" "$roll"
-            "$bin/breakshot-render" "$sc" --traj "$work/break.csv" -o "$work/i.exr" --open "$open" --shutter "$sh" \
+            "$bin/breakshot-render" "$sc" --traj "$work/break.csv" -o "$cw/i.exr" --open "$open" --shutter "$sh" \
                 --spp "$spp" --seed $(( k + 1 )) --aov coverage -q
-            nrenders=$(( nrenders + 1 ))
-            check "$work/r.csv" "$sc" "$work/break.csv" "$open" "$sh" > /dev/null
+            nrend=$(( nrend + 1 ))
+            check "$cw/r.csv" "$sc" "$work/break.csv" "$open" "$sh" "$cw/i.exr" > /dev/null || return 1
         fi
+        echo "$nrend" > "$cw/renders"
         awk -F, -v c="$label $spp $preset $angle $open $roll" \
-            'NR > 1 { print c, $1, $2, $3, $4, $5, ($16 == "" ? "-" : $16), $10 }' "$work/r.csv" >> "$rows"
+            'NR > 1 { print c, $1, $2, $3, $4, $5, ($16 == "" ? "-" : $16), $10 }' "$cw/r.csv" >> "$cw/rows"
         [ $plate = 0 ] || continue
         [ "$power" = 1 ] || continue
+        [ $(( k % power_every )) -eq 0 ] || continue
+        local wrong
         for wrong in s-5 s+5 s-10 s+10 open roll shift; do
-            wsc=$sc wtraj=$work/break.csv wopen=$open wsh=$sh
+            local wsc=$sc wtraj=$work/break.csv wopen=$open wsh=$sh rc
             case $wrong in
             s-5) wsh=$(awk -v s="$sh" 'BEGIN { printf "%.17g", 0.95 * s }') ;;
             s+5) wsh=$(awk -v s="$sh" 'BEGIN { printf "%.17g", 1.05 * s }') ;;
@@ -139,12 +156,12 @@ for cell in "${cells[@]}"; do
             open) wopen=$(awk -v o="$open" -v k="$k" 'BEGIN { printf "%.17g", o + (k % 2 ? -0.002 : 0.002) }') ;;
             roll)
                 [ "$roll" != none ] || continue
-                wsc=$work/wrong.yaml
+                wsc=$cw/wrong.yaml
                 scene "$wsc" "$w" "$h" "$preset" "$ramp" \
                     "$([ "$roll" = top_to_bottom ] && echo bottom_to_top || echo top_to_bottom)" ;;
             shift) wtraj=$work/shifted.csv ;;
             esac
-            rc=$(check "$work/w.csv" "$wsc" "$wtraj" "$wopen" "$wsh")
+            rc=$(check "$cw/w.csv" "$wsc" "$wtraj" "$wopen" "$wsh" "$cw/i.exr") || return 1
             # conclusive: a ball measured under the wrong input (a method with a sigma, no
             # unreliable flag, its streak not cut by the frame or the slate) whose predicted
             # ends or length moved by more than tolerance + 7 sigma; echo "d sigma verdict" of each
@@ -162,9 +179,27 @@ for cell in "${cells[@]}"; do
                     if ($2 == "pass" && d > 0.5 + 4 * $5) wp++
                     printf "%s ball %s %.6g %.6g %s %.6g\n", c, $1, d, $5, $2, e[$1, 10] > "/dev/stderr"
                 }
-                END { print c, conc + 0, wp + 0 }' "$work/r.csv" "$work/w.csv" >> "$power_rows" 2>> "$work/power-balls.txt"
+                END { print c, conc + 0, wp + 0 }' "$cw/r.csv" "$cw/w.csv" >> "$cw/power" 2>> "$cw/power-balls"
         done
     done
+    echo done > "$cw/done"
+}
+ci=0
+for cell in "${cells[@]}"; do
+    ci=$(( ci + 1 ))
+    while [ "$(jobs -rp | wc -l)" -ge "$njobs" ]; do wait -n || true; done
+    run_cell "$ci" "$cell" &
+done
+wait
+: > "$rows"
+: > "$power_rows"
+nrenders=0 nplanned=0
+for c in $(seq 1 "$ci"); do
+    [ -f "$work/c$c/done" ] || { echo "verifier-scan: cell ${cells[$(( c - 1 ))]} stopped (see above)" >&2; exit 1; }
+    cat "$work/c$c/rows" >> "$rows"
+    cat "$work/c$c/power" >> "$power_rows"
+    nrenders=$(( nrenders + $(cat "$work/c$c/renders" 2> /dev/null || echo 0) ))
+    nplanned=$(( nplanned + $(cat "$work/c$c/planned") ))
 done
 elapsed=$(( $(date +%s) - T0 ))
 
@@ -172,13 +207,12 @@ cat > "$work/scope.md" <<'SCOPE'
 
 ## What this scan does not cover yet
 
-Issue 19 asks for at least 10^5 ball verdicts; a 30-minute run on the shared machine gives a few
-thousand (`SCAN_FRAMES_SCALE` scales every cell). The pockets (a ball rolling in, dropping, lying
-in the hole) and the render without a ball are in `make test`'s reduced scan
-(tests/test_streak_scan.c), not here. The plate cells are checked on the correct inputs only
-(no wrong checks); the plate path's false fails are issue 19, item 5 (docs/streak.md, "Against a
-clean plate"). Sensor noise and JPEG do not reach the coverage path: the coverage channels are
-the renderer's sample counts, written before the sensor.
+The pockets (a ball rolling in, dropping, lying in the hole) and the render without a ball are in
+`make test`'s reduced scan (tests/test_streak_scan.c), not here. The plate cells are checked on the
+correct inputs only (no wrong checks); the plate path's false fails are issue 19, item 5
+(docs/streak.md, "Against a clean plate"). Sensor noise and JPEG do not reach the coverage path:
+the coverage channels are the renderer's sample counts, written before the sensor. The verdicts
+counted are those on the right inputs; the wrong checks' verdicts (power) come on top.
 SCOPE
 
 # ---- the plot: the smallest detectable error, tolerance + 3 sigma, against the streak length ----
@@ -206,14 +240,17 @@ GP
 fi
 
 # ---- the document ---------------------------------------------------------------------------------
-python3 - "$rows" "$power_rows" "$doc" "$elapsed" "$nrenders" "${cells[*]}, frames x $fscale" "$figdir" <<'PY'
+python3 - "$rows" "$power_rows" "$doc" "$elapsed" "$nrenders" "${cells[*]}, frames x $fscale" "$figdir" "$nplanned" \
+    "$power_every" "$njobs" "$limit" <<'PY'
 import math, sys, time, os, collections
-rows_path, power_path, doc, elapsed, nrenders, cells_text, figdir = sys.argv[1:8]
-elapsed, nrenders = int(elapsed), int(nrenders)
+rows_path, power_path, doc, elapsed, nrenders, cells_text, figdir, nplanned, power_every, njobs, limit = sys.argv[1:12]
+elapsed, nrenders, nplanned = int(elapsed), int(nrenders), int(nplanned)
 rows = [l.split() for l in open(rows_path) if l.strip()]
 # size spp preset angle open roll ball verdict method error sigma flags exp_length
 cells = collections.OrderedDict()
-UNUSABLE = ("occluded", "curved", "leaves_frame", "saturated", "not_found", "below_slate")
+# not in the conclusive rate's population: occluded, cut by the frame (clipped: some of it
+# outside the frame at some instant), curved, saturated, not found, below the slate
+UNUSABLE = ("occluded", "curved", "leaves_frame", "saturated", "not_found", "below_slate", "clipped")
 for r in rows:
     size, spp = r[0], int(r[1])
     verdict, method, err, sig, flags = r[7], r[8], r[9], r[10], r[11].split(";")
@@ -256,14 +293,19 @@ WRONG = {"s-5": "shutter -5 %", "s+5": "shutter +5 %", "s-10": "shutter -10 %", 
          "open": "open time +-2 ms", "roll": "rolling direction reversed", "shift": "trajectory 1 mm along x"}
 with open(doc, "w") as f:
     f.write("# Verifier scan: false fails, calibration and power on correct renders (measured)\n\n")
-    f.write("Written by `make verifier-scan` (tools/scripts/verifier-scan.sh) on %s in %d s at nice 19; machine: %d cores, shared.\n\n"
-            % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), elapsed, os.cpu_count()))
+    f.write("Written by `make verifier-scan` (tools/scripts/verifier-scan.sh) on %s in %d s at nice 19, %s cells at a time;"
+            " machine: %d cores, shared.\n\n"
+            % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), elapsed, njobs, os.cpu_count()))
+    if nrenders < nplanned:
+        f.write("**This run is a partial scan**: %d of the %d planned renders, stopped at its time limit (SCAN_TIME_LIMIT,"
+                " %s s); every cell's first frames, in order.\n\n" % (nrenders, nplanned, limit))
     f.write("The break (scenes/break-broadcast.yaml, trajectory from `breakshot-sim scenes/break.yaml`). A cell is an\n"
             "image size and spp with a number of frames (SCAN_CELLS; this run: %s). Frame k (from 0)\n"
             "of the c-th cell (from 0) has the camera (k + c) mod 3: the broadcast preset, the overhead preset, or an explicit camera\n"
             "(eye [0.25, -0.62, 0.62], look_at [0.74, 0.03, 0], fov 13 deg: close on the rack, whose balls the frame\n"
             "cuts at its edges, in a crowd, occluding each other); the shutter angle 90, 180, 360, 270, 45, 180 deg at\n"
-            "30 fps; open times 0.05-2 s across the break; a trapezoid shutter curve at k mod 4 = 3, a box otherwise;\n"
+            "30 fps; open times 0.15-2 s across the break, most of them in its first half second, while many balls move\n"
+            "(0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 2.0 s); a trapezoid shutter curve at k mod 4 = 3, a box otherwise;\n"
             "the rolling shutter (1/60 s readout) (k + 2c) mod 3: none, top to bottom, bottom to top\n"
             "(in this run: %s). The coverage cells are rendered with `--aov coverage` and measured on\n"
             "it; the `plate` cells (the clean-plate path) are an 8-bit image through the sensor model\n"
@@ -271,15 +313,22 @@ with open(doc, "w") as f:
             "quality) with a clean plate rendered with another sensor seed. %d renders, %d ball verdicts. Every frame\n"
             "is correct: each `fail` is a false fail. *z* = error / stated sigma for every ball measured while moving\n"
             "(a method with an uncertainty), whatever its verdict. *Conclusive*: of the balls that move, unoccluded,\n"
-            "not cut by the frame and above the slate, the fraction that gets a verdict (pass or fail).\n\n"
-            % (cells_text, ", ".join(sorted(set(r[5] for r in rows))), nrenders, nverd))
+            "wholly in the frame all exposure (not `clipped`), not curved and above the slate, the fraction that gets a\n"
+            "verdict (pass or fail). The wrong checks (power, below) are made on every %s-th frame of a coverage cell.\n\n"
+            % (cells_text, ", ".join(sorted(set(r[5] for r in rows))), nrenders, nverd, power_every))
     for path, sel in (("coverage path", lambda k: "plate" not in k), ("plate path", lambda k: "plate" in k)):
         cs = [c for (size, spp), c in cells.items() if sel(size)]
         if not cs: continue
         pz = [z for c in cs for z, _ in c["z"]]
-        f.write("**%s: %d false fails in %d verdicts.** Over its %d measured moving balls: RMS z = %.2f, z > 3 for %.1f %%.\n\n"
+        el, co = sum(c["elig"] for c in cs), sum(c["concl"] for c in cs)
+        f.write("**%s: %d false fails in %d verdicts.** Over its %d measured moving balls: RMS z = %.2f, z > 3 for %.1f %%;"
+                " conclusive %d of %d (%.1f %%).\n\n"
                 % (path.capitalize(), sum(c["fail"] for c in cs), sum(c["n"] for c in cs), len(pz), rms(pz),
-                   100.0 * sum(1 for z in pz if z > 3) / max(1, len(pz))))
+                   100.0 * sum(1 for z in pz if z > 3) / max(1, len(pz)), co, el, 100.0 * co / max(1, el)))
+    goal = cells.get(("450x300", 144))
+    if goal and goal["elig"]:
+        f.write("**Issue 19's conclusive rate** (coverage path, 450x300, 144 spp; goal at least 90 %%): %d of %d, %.1f %%.\n\n"
+                % (goal["concl"], goal["elig"], 100.0 * goal["concl"] / goal["elig"]))
     f.write("*RMS z* with its 95 % interval: for n values of a normal z the RMS has a relative standard error of\n"
             "1/sqrt(2n), so the interval is RMS x (1 +- 1.96/sqrt(2n)); *calibrated*: `ok` where that interval meets\n"
             "[0.8, 1.25] and z > 3 is at most 0.3 % (or one value, where n < 333), `low` (sigma conservative) where the\n"
