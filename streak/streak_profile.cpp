@@ -41,7 +41,9 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
     pf.w.assign((size_t)n, 0.0);
     std::vector<double> &hw = pf.hw;
     double lo = 1e300, hi = -1e300;
+    int last_front = -1;
     for (int s = 0; s < n; s++) {
+        if (p.behind[s]) continue;
         double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
         pf.us[(size_t)s] = rx * ax[0] + ry * ax[1];
         pf.ns[(size_t)s] = rx * nx[0] + ry * nx[1];
@@ -49,6 +51,24 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
         pf.w[(size_t)s] = p.area[s] / n;
         lo = std::min(lo, p.m[s][d] - hw[(size_t)s]);
         hi = std::max(hi, p.m[s][d] + hw[(size_t)s]);
+        last_front = s;
+    }
+    if (last_front < 0) return false; /* behind the camera all exposure */
+    /* an instant behind the camera (streak_predict's stand-in off the image) weighs nothing: it
+     * takes the place of the last instant in front before it (the first one, before any), so
+     * that its stand-in position enters neither the fitted columns nor the fits' span */
+    int first_front = 0;
+    while (p.behind[first_front]) first_front++;
+    for (int s = 0, near = first_front; s < n; s++) {
+        if (!p.behind[s]) {
+            near = s;
+            continue;
+        }
+        const size_t u = (size_t)s, t = (size_t)near;
+        pf.us[u] = pf.us[t];
+        pf.ns[u] = pf.ns[t];
+        hw[u] = hw[t];
+        pf.w[u] = 0.0;
     }
     int c0 = std::max(0, (int)std::floor(lo) - 2), c1 = std::min(nd - 1, (int)std::ceil(hi) + 2);
     if (c1 - c0 < 4) return false;
@@ -56,6 +76,7 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
     for (int s = 0; s < n; s++) {
         /* an instant whose band leaves the image, or at which the ball is (partly) below the
          * slate (its column footprint is not the semi-ellipse), leaves its columns out */
+        if (p.behind[s]) continue; /* off the image: no column of it */
         double he = std::sqrt(e == 0 ? p.q[s][0] : p.q[s][2]);
         if (!p.below[s] && p.m[s][e] - he - 2.0 >= 0.0 && p.m[s][e] + he + 2.0 <= ne) continue;
         int a = std::max(c0, (int)std::floor(p.m[s][d] - hw[(size_t)s]) - 2);
@@ -277,9 +298,17 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
                     const double cp[2], double pc_u, bool from_plate, bs_streak_method *out)
 {
     const double nx[2] = {-ax[1], ax[0]};
+    /* Across the axis the streak's place is the measured centroid's (plus each point's predicted
+     * offset from the predicted centroid). Not for a streak cut by the frame or the slate: the
+     * measured centroid is then the visible part's and the predicted one the whole streak's, which
+     * differ across the axis as much as the cut is oblique (the explicit camera at 320x180: ball 13
+     * leaving the frame's right edge, its visible centroid 1.0 px across the axis from the whole
+     * one's, a false fail "off by 1.02 +- 0.05 px"); there the place across the axis is the
+     * prediction's, and only the fit along it is measured. */
+    const double cross = p.partial ? (cp[0] - cm[0]) * nx[0] + (cp[1] - cm[1]) * nx[1] : 0.0;
     auto mapf = [&](const double x[2], double o[2]) {
         double u = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1];
-        double dn = (x[0] - cp[0]) * nx[0] + (x[1] - cp[1]) * nx[1];
+        double dn = (x[0] - cp[0]) * nx[0] + (x[1] - cp[1]) * nx[1] + cross;
         double um = fit.b + fit.k * (u - pc_u);
         o[0] = cm[0] + um * ax[0] + dn * nx[0];
         o[1] = cm[1] + um * ax[1] + dn * nx[1];

@@ -479,9 +479,9 @@ Test(streak_scan, an_explicit_camera_at_the_frame_edge_and_1024_spp)
     scan_inputs in = {0};
     inputs_open(&in, 0);
     static const double angles[5] = {90, 180, 360, 270, 45};
-    /* not 1.0-1.4 s: ball 5 then passes behind this camera, which stops the analysis ("not in
-     * front of the camera", an error, not a verdict: open, docs/streak.md) */
-    static const double opens[6] = {0.05, 0.12, 0.3, 0.6, 2.0, 0.3};
+    /* 1.0 and 1.2 s: ball 5 then passes under and behind this camera (outside the frame for
+     * those instants; it stopped the analysis, "not in front of the camera", before) */
+    static const double opens[6] = {0.05, 0.12, 0.3, 0.6, 1.0, 1.2};
     scan *sc = calloc(1, sizeof *sc);
     for (int k = 0; k < (asan() ? 2 : 8); k++) {
         const int w = k < 6 ? 320 : 160, h = k < 6 ? 180 : 90, spp = k < 6 ? 16 : 1024;
@@ -544,5 +544,116 @@ Test(streak_scan, rolling_shutter_shear_at_640x360)
     }
     scan_assert(sc, 120);
     free(sc);
+    inputs_close(&in);
+}
+
+/* A rolling shutter on balls coming at the camera: the explicit camera close on the rack at
+ * 450x300 and 64 spp, 360 deg from 0.15 s, a 1/60 s readout read either way. Balls 9 and 11, about
+ * 80 px across, run towards the camera at some 1000 px/s: over the readout's 4.6 ms across a ball
+ * its silhouette grows as well as moves, and each row sees it at its own time. The prediction's
+ * rolling silhouette must follow both (streak_predict.cpp, rolling_silhouette): the coverage's
+ * centroid within 0.04 px of the predicted one (with only the centre's velocity, a shear and a
+ * stretch about it, 0.06-0.12 px off along y, the sign with the readout's direction: z up to 7),
+ * and no ball fails. */
+Test(streak_scan, a_rolling_shutter_on_balls_coming_at_the_camera)
+{
+    scan_inputs in = {0};
+    inputs_open(&in, 0);
+    int checked = 0;
+    for (int btt = 0; btt < 2; btt++) {
+        char *scp = scene_variant(in.dir, in.break_text, 450, 300, "explicit", 0.0, 1.0 / 60, btt);
+        char *bin = tu_program("breakshot-render");
+        char image[512], cmd[4096], err[512];
+        const double open = 0.15, shutter = 1.0 / 30;
+        snprintf(image, sizeof image, "%s/r.exr", in.dir);
+        snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 64 --seed 3 --aov coverage -q",
+                 bin, scp, in.traj_break, image, open, shutter);
+        run_ok(cmd);
+        free(bin);
+        scene s;
+        cr_assert_eq(scene_load(scp, &s, err, sizeof err), 0, "%s", err);
+        traj t;
+        cr_assert_eq(traj_read(in.traj_break, &t, err, sizeof err), 0, "%s", err);
+        cr_assert_eq(traj_apply(&s, &t, in.traj_break, err, sizeof err), 0, "%s", err);
+        traj_free(&t);
+        image_io_image img;
+        cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+        streak_options o = streak_default_options();
+        o.open = open;
+        o.shutter = shutter;
+        o.curve = s.camera.curve;
+        o.rolling = s.camera.rolling;
+        streak_report *r = analyse(&s, &img, &o, btt ? "rolling up" : "rolling down");
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_ball *b = &r->pub.balls[i];
+            cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
+            if (b->ball != 9 && b->ball != 11) continue;
+            cr_assert(measured_moving(b), "ball %d not measured: %s", b->ball, b->reason);
+            const double dx = b->measured.centroid_px[0] - b->expected.centroid_px[0],
+                         dy = b->measured.centroid_px[1] - b->expected.centroid_px[1];
+            cr_log_info("rolling %s, ball %d: centroid off by (%.3f, %.3f) px; %s", btt ? "up" : "down", b->ball, dx, dy,
+                        b->reason);
+            cr_expect_leq(hypot(dx, dy), 0.04, "rolling %s, ball %d: centroid off by (%.3f, %.3f) px", btt ? "up" : "down",
+                          b->ball, dx, dy);
+            cr_expect_leq(b->error_px, 3.0 * b->uncertainty_px, "ball %d: %s", b->ball, b->reason);
+            checked++;
+        }
+        free(r);
+        image_io_free(&img);
+        scene_free(&s);
+        free(scp);
+    }
+    cr_expect_eq(checked, 4);
+    inputs_close(&in);
+}
+
+/* Streaks cut by the frame: the explicit camera at 320x180 and 16 spp, 360 deg from 0.15 s, a
+ * 1/60 s readout read bottom to top. Ball 13 leaves the frame's right edge and ball 0 its left
+ * (both clipped, measured on what is wholly inside). Across the axis a clipped streak's place
+ * cannot come from the measured centroid, which is the visible part's (profile_method): with it,
+ * ball 13 failed by 1.02 +- 0.05 px (its visible centroid 1.0 px across the axis from the whole
+ * streak's) and ball 0 read 0.75 px off. No ball fails, and each clipped ball measured with a
+ * sigma is within 3 sigma of the prediction. */
+Test(streak_scan, streaks_cut_by_the_frame_are_placed_across_the_axis_by_the_prediction)
+{
+    scan_inputs in = {0};
+    inputs_open(&in, 0);
+    char *scp = scene_variant(in.dir, in.break_text, 320, 180, "explicit", 0.0, 1.0 / 60, 1);
+    char *bin = tu_program("breakshot-render");
+    char image[512], cmd[4096], err[512];
+    const double open = 0.15, shutter = 1.0 / 30;
+    snprintf(image, sizeof image, "%s/c.exr", in.dir);
+    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 16 --seed 3 --aov coverage -q", bin,
+             scp, in.traj_break, image, open, shutter);
+    run_ok(cmd);
+    free(bin);
+    scene s;
+    cr_assert_eq(scene_load(scp, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(in.traj_break, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, in.traj_break, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    image_io_image img;
+    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    o.curve = s.camera.curve;
+    o.rolling = s.camera.rolling;
+    streak_report *r = analyse(&s, &img, &o, "explicit, cut by the frame");
+    int clipped = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i];
+        cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
+        if (!(b->flags & BS_FLAG_CLIPPED) || !measured_moving(b)) continue;
+        cr_log_info("ball %d (clipped): %s", b->ball, b->reason);
+        cr_expect_leq(b->error_px, 3.0 * b->uncertainty_px, "ball %d: %s", b->ball, b->reason);
+        clipped++;
+    }
+    cr_expect_geq(clipped, 2, "clipped balls measured: %d", clipped);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(scp);
     inputs_close(&in);
 }
