@@ -218,19 +218,11 @@ static long png_zdata_offset(const char *type, const unsigned char *d, size_t n)
  * and the image data (IDAT) must hold at least the bytes IHDR declares, without a zlib error,
  * before anything is allocated for it (a 1 KB file declaring 16384 x 16384 pixels cost 3 GB of
  * buffers before libpng found the data short, and printed). 0 for a file that is not a PNG or is
- * a sound one, else ST_INPUT with a message. */
-static int png_precheck(const char *path, char *err, size_t errlen)
+ * a sound one, else ST_INPUT with a message (called by image_precheck below on the open file). */
+static int png_precheck(int fd, uint64_t size, const char *path, char *err, size_t errlen)
 {
-    int fd = fileio_open_input(path, "image", err, errlen);
-    if (fd < 0) return fd;
-    struct stat st;
     unsigned char h[29];
     int rc = 0;
-    if (fstat(fd, &st) != 0 || pread(fd, h, 8, 0) != 8 || memcmp(h, "\x89PNG\r\n\x1a\n", 8) != 0) {
-        close(fd);
-        return 0;
-    }
-    const uint64_t size = (uint64_t)st.st_size;
     png_inflater idat, meta;
     uint64_t raw = 0, meta_bytes = 0;
     bool have_ihdr = false;
@@ -338,7 +330,6 @@ static int png_precheck(const char *path, char *err, size_t errlen)
                  (unsigned long long)idat.out, (unsigned long long)raw);
         rc = ST_INPUT;
     }
-    close(fd);
     return rc;
 }
 
@@ -355,17 +346,8 @@ static int32_t le32s(const unsigned char *p)
  * size says before it reads (a 5 KB file whose attribute claimed 1.6 GB, found by the image
  * fuzzer), and so is a part whose dataWindow and channel list exceed the read limit. 0 for a file
  * that is not an OpenEXR or whose headers are sound, else ST_INPUT with a message. */
-static int exr_precheck(const char *path, char *err, size_t errlen)
+static int exr_precheck(int fd, uint64_t size, const unsigned char h[8], const char *path, char *err, size_t errlen)
 {
-    int fd = fileio_open_input(path, "image", err, errlen);
-    if (fd < 0) return fd;
-    struct stat st;
-    unsigned char h[8];
-    if (fstat(fd, &st) != 0 || pread(fd, h, 8, 0) != 8 || memcmp(h, "\x76\x2f\x31\x01", 4) != 0) {
-        close(fd);
-        return 0;
-    }
-    const uint64_t size = (uint64_t)st.st_size;
     const bool multipart = (le32s(h + 4) & 0x1000) != 0;
     int rc = 0;
     uint64_t off = 8;
@@ -454,6 +436,23 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
         unsigned char z;
         if (pread(fd, &z, 1, (off_t)off) != 1 || z == 0) break; /* the empty header: no more parts */
     }
+    return rc;
+}
+
+/* The file opened once (a regular file, as fileio_open_input has it) and its first bytes read: a
+ * PNG or an OpenEXR goes through its own precheck above on that descriptor, any other format
+ * straight to OpenImageIO. 0, or the status of fileio_open_input or of the precheck. */
+static int image_precheck(const char *path, char *err, size_t errlen)
+{
+    const int fd = fileio_open_input(path, "image", err, errlen);
+    if (fd < 0) return fd;
+    struct stat st;
+    unsigned char h[8];
+    int rc = 0;
+    if (fstat(fd, &st) == 0 && pread(fd, h, 8, 0) == 8) {
+        if (!memcmp(h, "\x89PNG\r\n\x1a\n", 8)) rc = png_precheck(fd, (uint64_t)st.st_size, path, err, errlen);
+        else if (!memcmp(h, "\x76\x2f\x31\x01", 4)) rc = exr_precheck(fd, (uint64_t)st.st_size, h, path, err, errlen);
+    }
     close(fd);
     return rc;
 }
@@ -461,10 +460,8 @@ static int exr_precheck(const char *path, char *err, size_t errlen)
 static int image_io_read_impl(const char *path, image_io_image *img, char *err, size_t errlen)
 {
     memset(img, 0, sizeof *img);
-    if (fileio_check_input(path, "image", err, errlen) != 0) return ST_INPUT;
     set_oiio_limits();
-    int pre = png_precheck(path, err, errlen);
-    if (pre == 0) pre = exr_precheck(path, err, errlen);
+    const int pre = image_precheck(path, err, errlen); /* also: a regular file, opened without blocking */
     if (pre != 0) return pre == ST_NOMEM ? ST_NOMEM : ST_INPUT;
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); /* keep 8-bit colour as stored */
