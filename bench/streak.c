@@ -56,6 +56,7 @@ int main(int argc, char **argv)
         }
         size_t npix = (size_t)img.width * (size_t)img.height;
         image_io_channel ch[SCENE_MAX_BALLS];
+        memset(ch, 0, sizeof ch); /* a stride of 0: planes */
         float *planes = malloc(npix * (size_t)img.ncov * sizeof *planes);
         for (int b = 0; b < img.ncov; b++) {
             snprintf(ch[b].name, sizeof ch[b].name, "cov.%d", img.cov_ball[b]);

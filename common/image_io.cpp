@@ -457,7 +457,52 @@ static int image_precheck(const char *path, char *err, size_t errlen)
     return rc;
 }
 
-static int image_io_read_impl(const char *path, image_io_image *img, char *err, size_t errlen)
+/* Names in natural order: runs of digits compared as numbers (cov.2 before cov.10), ties by strcmp. */
+static bool natural_less(const std::string &a, const std::string &b)
+{
+    size_t i = 0, j = 0;
+    while (i < a.size() && j < b.size()) {
+        if (isdigit((unsigned char)a[i]) && isdigit((unsigned char)b[j])) {
+            size_t i1 = i, j1 = j;
+            while (i1 < a.size() && a[i1] == '0') i1++;
+            while (j1 < b.size() && b[j1] == '0') j1++;
+            size_t i2 = i1, j2 = j1;
+            while (i2 < a.size() && isdigit((unsigned char)a[i2])) i2++;
+            while (j2 < b.size() && isdigit((unsigned char)b[j2])) j2++;
+            if (i2 - i1 != j2 - j1) return i2 - i1 < j2 - j1;
+            const int c = a.compare(i1, i2 - i1, b, j1, j2 - j1);
+            if (c != 0) return c < 0;
+            i = i2, j = j2;
+        } else {
+            if (a[i] != b[j]) return (unsigned char)a[i] < (unsigned char)b[j];
+            i++, j++;
+        }
+    }
+    if (i < a.size() || j < b.size()) return j < b.size() && i >= a.size();
+    return a < b;
+}
+
+/* Are all n floats finite (an exponent not all ones)? */
+static bool band_finite(const float *v, size_t n)
+{
+    unsigned bad = 0;
+    for (size_t k = 0; k < n; k++) {
+        uint32_t u;
+        memcpy(&u, &v[k], sizeof u);
+        bad |= (u & 0x7f800000u) == 0x7f800000u;
+    }
+    return !bad;
+}
+
+/* image_io_read (prefix NULL: every channel, extras as planes, alpha kept) and
+ * image_io_read_interleaved (prefix: the extras so named, side by side in one block, no alpha).
+ * The file is decoded a band of rows at a time (BAND_ROWS, a multiple of every OpenEXR
+ * compression's lines per chunk: 1, 16, 32) into one small buffer, each band spread at once into
+ * RGB, alpha and the extras while it is in cache; a tiled file is decoded whole. *nonfinite: the
+ * interleaved read met a value that is not finite (then img is freed and the caller reads again
+ * the plain way for the message). */
+static int read_impl(const char *path, const char *prefix, image_io_image *img, bool *nonfinite, char *err,
+                     size_t errlen)
 {
     memset(img, 0, sizeof *img);
     set_oiio_limits();
@@ -498,89 +543,143 @@ static int image_io_read_impl(const char *path, image_io_image *img, char *err, 
         }
         ch_r = ch_g = ch_b = ch_y;
     }
-
-    size_t npix = (size_t)w * (size_t)h;
-    /* the decoder writes every value: no zero-filled std::vector (a pass over 10 MB of fresh memory) */
-    std::unique_ptr<float[]> buf;
-    std::unique_ptr<uint8_t[]> buf8;
-    bool ok;
-    if (as_u8) {
-        buf8.reset(new uint8_t[npix * (size_t)nc]);
-        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, buf8.get());
-    } else {
-        buf.reset(new float[npix * (size_t)nc]);
-        /* a file whose every channel is float is read as it is stored (TypeDesc::UNKNOWN, the file's
-         * own type: the same bits); asking for FLOAT would take OpenImageIO's path of a temporary
-         * buffer and a conversion pass, 24 ms more of the seed EXR's read */
-        bool all_float = spec.format == OIIO::TypeDesc::FLOAT;
-        for (const OIIO::TypeDesc &t : spec.channelformats) all_float = all_float && t == OIIO::TypeDesc::FLOAT;
-        ok = in->read_image(0, 0, 0, nc, all_float ? OIIO::TypeDesc::UNKNOWN : OIIO::TypeDesc::FLOAT, buf.get());
-    }
-    if (!ok) {
-        set_err(err, errlen, std::string(path) + ": cannot read pixels: " + tidy(in->geterror()));
-        return -1;
-    }
-    in->close();
-
-    int arc = image_io_alloc(img, w, h, ch_a >= 0, err, errlen);
-    if (arc != 0) return arc;
-    float lut[256];
-    for (int i = 0; i < 256; i++) lut[i] = image_io_srgb_to_linear((float)i / 255.0f);
-    auto colour = [&](size_t p, int c) -> float {
-        size_t k = p * (size_t)nc + (size_t)c;
-        if (as_u8) return lut[buf8[k]];
-        return linear ? buf[k] : image_io_srgb_to_linear(buf[k]);
-    };
-    auto raw = [&](size_t p, int c) -> float {
-        size_t k = p * (size_t)nc + (size_t)c;
-        return as_u8 ? (float)buf8[k] / 255.0f : buf[k];
-    };
-    if (linear && !as_u8) { /* float: RGB as it is, in one pass */
-        const float *src = buf.get();
-        for (size_t p = 0; p < npix; p++, src += nc) {
-            img->rgb[3 * p + 0] = src[ch_r];
-            img->rgb[3 * p + 1] = src[ch_g];
-            img->rgb[3 * p + 2] = src[ch_b];
-        }
-    } else {
-        for (size_t p = 0; p < npix; p++) {
-            img->rgb[3 * p + 0] = colour(p, ch_r);
-            img->rgb[3 * p + 1] = colour(p, ch_g);
-            img->rgb[3 * p + 2] = colour(p, ch_b);
-        }
-    }
-    if (ch_a >= 0)
-        for (size_t p = 0; p < npix; p++) img->alpha[p] = raw(p, ch_a);
-    std::vector<float *> planes((size_t)nc, nullptr);
+    /* the extra channels, their names checked in the file's order (every one, kept or not) */
+    std::vector<int> keep;
     for (int c = 0; c < nc; c++) {
         if (c == ch_r || c == ch_g || c == ch_b || c == ch_a || c == ch_y) continue;
         const std::string &n = spec.channelnames[(size_t)c];
-        const bool bad_name = n.empty() || n.size() >= IMAGE_IO_NAME_MAX || image_io_find_channel(img, n.c_str());
-        float *plane = bad_name ? nullptr : image_io_add_channel(img, n.c_str());
-        if (!plane) {
-            image_io_free(img);
-            if (!bad_name) {
-                set_err(err, errlen, std::string(path) + ": out of memory");
-                return ST_NOMEM;
-            }
+        bool dup = false;
+        for (int k : keep) dup = dup || spec.channelnames[(size_t)k] == n;
+        for (int k = 0; k < c && !dup; k++) /* one not kept of the same name */
+            dup = k != ch_r && k != ch_g && k != ch_b && k != ch_a && k != ch_y && spec.channelnames[(size_t)k] == n;
+        if (n.empty() || n.size() >= IMAGE_IO_NAME_MAX || dup) {
             set_err(err, errlen, std::string(path) + ": bad or duplicate channel name '" + n + "'");
             return -1;
         }
-        planes[(size_t)c] = plane;
+        if (!prefix || n.compare(0, strlen(prefix), prefix) == 0) keep.push_back(c);
     }
-    /* the extra planes out of the interleaved pixels a block of pixels at a time, so that the
-     * block's source stays in cache while each plane takes its part (one strided pass over the
-     * whole buffer per plane read it from memory 16 times) */
-    const size_t block = 512;
-    for (size_t p0 = 0; p0 < npix; p0 += block) {
-        const size_t p1 = std::min(npix, p0 + block);
-        for (int c = 0; c < nc; c++) {
-            float *plane = planes[(size_t)c];
-            if (!plane) continue;
-            for (size_t p = p0; p < p1; p++) plane[p] = raw(p, c);
+    if (prefix)
+        std::stable_sort(keep.begin(), keep.end(),
+                         [&](int a, int b) { return natural_less(spec.channelnames[(size_t)a], spec.channelnames[(size_t)b]); });
+
+    const size_t npix = (size_t)w * (size_t)h, nk = keep.size();
+    /* every value below is written by the spreading: malloc, not calloc (no pass over fresh memory) */
+    auto oom = [&]() {
+        image_io_free(img);
+        set_err(err, errlen, std::string(path) + ": out of memory");
+        return ST_NOMEM;
+    };
+    img->width = w;
+    img->height = h;
+    img->rgb = (float *)malloc(3 * npix * sizeof(float));
+    if (!img->rgb) return oom();
+    const bool with_alpha = ch_a >= 0 && !prefix;
+    if (with_alpha && !(img->alpha = (float *)malloc(npix * sizeof(float)))) return oom();
+    if (nk) {
+        img->extra = (image_io_channel *)calloc(nk, sizeof(image_io_channel));
+        if (!img->extra) return oom();
+        if (prefix && !(img->extra_block = (float *)malloc(npix * nk * sizeof(float)))) return oom();
+        for (size_t k = 0; k < nk; k++) {
+            image_io_channel *c = &img->extra[k];
+            snprintf(c->name, sizeof c->name, "%s", spec.channelnames[(size_t)keep[k]].c_str());
+            c->data = prefix ? img->extra_block + k : (float *)malloc(npix * sizeof(float));
+            c->stride = prefix ? nk : 1;
+            img->nextra = (int)k + 1;
+            if (!c->data) return oom();
         }
     }
+
+    /* a file whose every channel is float is read as it is stored (TypeDesc::UNKNOWN, the file's own
+     * type: the same bits); asking for FLOAT would take OpenImageIO's path of a temporary buffer and
+     * a conversion pass, 24 ms more of the seed EXR's read */
+    bool all_float = spec.format == OIIO::TypeDesc::FLOAT;
+    for (const OIIO::TypeDesc &t : spec.channelformats) all_float = all_float && t == OIIO::TypeDesc::FLOAT;
+    const OIIO::TypeDesc type = as_u8 ? OIIO::TypeDesc::UINT8 : all_float ? OIIO::TypeDesc::UNKNOWN : OIIO::TypeDesc::FLOAT;
+    const size_t vsize = as_u8 ? 1 : sizeof(float);
+    enum { BAND_ROWS = 32 };
+    const int band = spec.tile_width > 0 ? h : std::min(h, (int)BAND_ROWS);
+    std::unique_ptr<unsigned char[]> scratch(new unsigned char[(size_t)band * (size_t)w * (size_t)nc * vsize]);
+    const float *buf = (const float *)scratch.get();
+    const uint8_t *buf8 = scratch.get();
+    float lut[256];
+    for (int i = 0; i < 256; i++) lut[i] = image_io_srgb_to_linear((float)i / 255.0f);
+    auto colour = [&](size_t k) -> float { return as_u8 ? lut[buf8[k]] : linear ? buf[k] : image_io_srgb_to_linear(buf[k]); };
+    auto raw = [&](size_t k) -> float { return as_u8 ? (float)buf8[k] / 255.0f : buf[k]; };
+    for (int y0 = 0; y0 < h; y0 += band) {
+        const int y1 = std::min(h, y0 + band);
+        const bool ok = spec.tile_width > 0 ? in->read_image(0, 0, 0, nc, type, scratch.get())
+                                            : in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, spec.z, 0, nc, type,
+                                                                 scratch.get());
+        if (!ok) {
+            image_io_free(img);
+            set_err(err, errlen, std::string(path) + ": cannot read pixels: " + tidy(in->geterror()));
+            return -1;
+        }
+        const size_t p0 = (size_t)y0 * (size_t)w, n = (size_t)(y1 - y0) * (size_t)w;
+        if (prefix && !as_u8 && !band_finite(buf, n * (size_t)nc)) {
+            image_io_free(img);
+            *nonfinite = true;
+            return ST_INPUT;
+        }
+        float *rgb = img->rgb + 3 * p0;
+        if (linear && !as_u8) { /* float: RGB as it is */
+            const float *src = buf;
+            for (size_t p = 0; p < n; p++, src += nc) {
+                rgb[3 * p + 0] = src[ch_r];
+                rgb[3 * p + 1] = src[ch_g];
+                rgb[3 * p + 2] = src[ch_b];
+            }
+        } else {
+            for (size_t p = 0; p < n; p++) {
+                const size_t k = p * (size_t)nc;
+                rgb[3 * p + 0] = colour(k + (size_t)ch_r);
+                rgb[3 * p + 1] = colour(k + (size_t)ch_g);
+                rgb[3 * p + 2] = colour(k + (size_t)ch_b);
+            }
+        }
+        if (with_alpha)
+            for (size_t p = 0; p < n; p++) img->alpha[p0 + p] = raw(p * (size_t)nc + (size_t)ch_a);
+        if (prefix) { /* pixel by pixel: the block's pixel is one run of nk values */
+            float *dst = img->extra_block + p0 * nk;
+            for (size_t p = 0; p < n; p++, dst += nk)
+                for (size_t k = 0; k < nk; k++) dst[k] = raw(p * (size_t)nc + (size_t)keep[k]);
+        } else { /* plane by plane over the band (in cache) */
+            for (size_t k = 0; k < nk; k++) {
+                float *plane = img->extra[k].data + p0;
+                const size_t c = (size_t)keep[k];
+                for (size_t p = 0; p < n; p++) plane[p] = raw(p * (size_t)nc + c);
+            }
+        }
+    }
+    in->close();
     return 0;
+}
+
+static int image_io_read_impl(const char *path, image_io_image *img, char *err, size_t errlen)
+{
+    bool nonfinite = false;
+    return read_impl(path, nullptr, img, &nonfinite, err, errlen);
+}
+
+static int image_io_read_interleaved_impl(const char *path, const char *prefix, image_io_image *img, char *err,
+                                          size_t errlen)
+{
+    bool nonfinite = false;
+    int rc = read_impl(path, prefix ? prefix : "", img, &nonfinite, err, errlen);
+    if (rc == 0 || !nonfinite) return rc;
+    /* a value that is not finite somewhere: the message of the plain read's check, which names the
+     * first such value in its own order (RGB, alpha, the extras as the file has them) */
+    image_io_image all;
+    rc = read_impl(path, nullptr, &all, &nonfinite, err, errlen);
+    if (rc == 0) {
+        rc = image_io_check_finite(&all, path, err, errlen);
+        image_io_free(&all);
+        if (rc == 0) { /* cannot be: the same values; said rather than passed */
+            set_err(err, errlen, std::string(path) + ": a value that is not finite");
+            rc = ST_INPUT;
+        }
+    }
+    return rc;
 }
 
 /* lib/media/media.h: this build has the image code linked in, there is nothing to load */
@@ -592,6 +691,18 @@ extern "C" int image_io_read(const char *path, image_io_image *img, char *err, s
     /* no C++ exception crosses the C interface: std::vector and std::string throw bad_alloc */
     try {
         return image_io_read_impl(path, img, err, errlen);
+    } catch (const std::bad_alloc &) {
+        image_io_free(img);
+        set_err(err, errlen, std::string(path ? path : "image") + ": out of memory");
+        return ST_NOMEM;
+    }
+}
+
+extern "C" int image_io_read_interleaved(const char *path, const char *prefix, image_io_image *img, char *err,
+                                         size_t errlen)
+{
+    try {
+        return image_io_read_interleaved_impl(path, prefix, img, err, errlen);
     } catch (const std::bad_alloc &) {
         image_io_free(img);
         set_err(err, errlen, std::string(path ? path : "image") + ": out of memory");
@@ -743,7 +854,7 @@ static int image_io_write_file_impl(const char *path, const image_io_image *img,
             o[2] = img->rgb[3 * p + 2];
             int k = 3;
             if (alpha) o[k++] = img->alpha[p];
-            for (int i = 0; i < nextra; i++) o[k++] = img->extra[i].data[p];
+            for (int i = 0; i < nextra; i++) o[k++] = image_io_value(&img->extra[i], p);
         }
     } else {
         bbuf.resize(npix * (size_t)nc);

@@ -41,7 +41,8 @@ extern "C" {
 
 typedef struct {
     char name[IMAGE_IO_NAME_MAX]; /* e.g. "cov.3" */
-    float *data;                  /* width * height floats, row-major, row 0 at the top */
+    float *data;                  /* width * height values, row-major, row 0 at the top: pixel p's at */
+    size_t stride;                /* data[p * stride]; 0 is 1, a plane (an interleaved block: > 1) */
 } image_io_channel;
 
 typedef struct {
@@ -50,7 +51,15 @@ typedef struct {
     float *alpha;            /* width * height, or NULL when there is no alpha */
     int nextra;              /* number of extra planes */
     image_io_channel *extra; /* nextra named planes */
+    float *extra_block;      /* NULL, or the one block the extras are views into (interleaved, from
+                                image_io_read_interleaved): image_io_free frees it, not each data */
 } image_io_image;
+
+/* Pixel p's value of channel c. */
+static inline float image_io_value(const image_io_channel *c, size_t p)
+{
+    return c->data[p * (c->stride > 1 ? c->stride : 1)];
+}
 
 /* Allocate a zero-filled image (with an alpha plane if with_alpha). Free with image_io_free(). */
 int image_io_alloc(image_io_image *img, int width, int height, int with_alpha, char *err,
@@ -60,8 +69,12 @@ int image_io_alloc(image_io_image *img, int width, int height, int with_alpha, c
  * returns the plane (owned by img) or NULL if out of memory, name is empty, too long or taken. */
 float *image_io_add_channel(image_io_image *img, const char *name);
 
-/* The extra plane called name, or NULL. */
+/* The extra plane called name, or NULL (of a channel with a stride, its first value: see
+ * image_io_channel_named). */
 const float *image_io_find_channel(const image_io_image *img, const char *name);
+
+/* The extra channel called name, or NULL. */
+const image_io_channel *image_io_channel_named(const image_io_image *img, const char *name);
 
 /* Read any file OpenImageIO can read (first subimage) into linear float, see the rule above.
  * The path is first opened without blocking and must be a regular file (a FIFO is refused, never
@@ -69,6 +82,17 @@ const float *image_io_find_channel(const image_io_image *img, const char *name);
  * Channels named R, G, B, A (or Y for grey) fill rgb/alpha; every other channel becomes an
  * extra plane under its file name. */
 int image_io_read(const char *path, image_io_image *img, char *err, size_t errlen);
+
+/* Read as image_io_read does (the same checks, the same values), but into one layout, for a
+ * reader that wants the extra channels of each pixel side by side (the streak analyser's
+ * bs_image): only the extra channels whose names begin with prefix are kept, as views into one
+ * block of width * height * n floats (img->extra_block; extra[k].data = block + k, stride n),
+ * in natural order of their names (digits compared as numbers: cov.2 before cov.10); alpha is
+ * not kept. A value that is not finite in any channel of the file, kept or not, is ST_INPUT
+ * with the message image_io_check_finite gives on what image_io_read reads. The file is decoded
+ * a band of rows at a time into a small buffer and each band spread into RGB and the block at
+ * once: no buffer of the whole file's pixels. */
+int image_io_read_interleaved(const char *path, const char *prefix, image_io_image *img, char *err, size_t errlen);
 
 /* The most bytes one image_io_read may decode into (the file's pixels plus the float copy),
  * default 4 GiB (the renderer's largest image); larger images are refused from their header, and

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <string>
 
@@ -71,6 +72,7 @@ extern "C" float *image_io_add_channel(image_io_image *img, const char *name)
     memset(c->name, 0, sizeof c->name);
     memcpy(c->name, name, strlen(name));
     c->data = plane;
+    c->stride = 1;
     return plane;
 }
 
@@ -81,9 +83,46 @@ extern "C" const float *image_io_find_channel(const image_io_image *img, const c
     return nullptr;
 }
 
+extern "C" const image_io_channel *image_io_channel_named(const image_io_image *img, const char *name)
+{
+    for (int i = 0; i < img->nextra; i++)
+        if (strcmp(img->extra[i].name, name) == 0) return &img->extra[i];
+    return nullptr;
+}
+
+/* Are all n values finite (bits: an exponent not all ones)? */
+static bool all_finite(const float *v, size_t n)
+{
+    unsigned bad = 0;
+    for (size_t k = 0; k < n; k++) {
+        uint32_t u;
+        memcpy(&u, &v[k], sizeof u);
+        bad |= (u & 0x7f800000u) == 0x7f800000u;
+    }
+    return !bad;
+}
+
 extern "C" int image_io_check_finite(const image_io_image *img, const char *name, char *err, size_t errlen)
 {
     const size_t npix = (size_t)img->width * (size_t)img->height;
+    /* the common case first, in one pass over each buffer as it lies in memory (an interleaved
+     * block once, not once per channel); only a value that is not finite takes the search below,
+     * channel by channel, for the first one in the order the message has always named */
+    bool clean = (!img->rgb || all_finite(img->rgb, 3 * npix)) && (!img->alpha || all_finite(img->alpha, npix));
+    bool block = img->nextra > 1; /* the extras side by side in one block of nextra values a pixel */
+    for (int i = 0; i < img->nextra && block; i++)
+        block = img->extra[i].data == img->extra[0].data + i && img->extra[i].stride == (size_t)img->nextra;
+    if (clean && block) clean = all_finite(img->extra[0].data, npix * (size_t)img->nextra);
+    else
+        for (int i = 0; i < img->nextra && clean; i++) {
+            const image_io_channel *c = &img->extra[i];
+            if (c->stride > 1) {
+                for (size_t p = 0; p < npix && clean; p++) clean = std::isfinite(c->data[p * c->stride]);
+            } else {
+                clean = all_finite(c->data, npix);
+            }
+        }
+    if (clean) return 0;
     auto bad = [&](size_t p, const char *chan, float v) {
         if (err && errlen)
             snprintf(err, errlen, "%s: pixel (%zu, %zu) of channel %s is %s: not a finite value", name,
@@ -98,8 +137,10 @@ extern "C" int image_io_check_finite(const image_io_image *img, const char *name
         for (size_t p = 0; p < npix; p++)
             if (!std::isfinite(img->alpha[p])) return bad(p, "A", img->alpha[p]);
     for (int i = 0; i < img->nextra; i++)
-        for (size_t p = 0; p < npix; p++)
-            if (!std::isfinite(img->extra[i].data[p])) return bad(p, img->extra[i].name, img->extra[i].data[p]);
+        for (size_t p = 0; p < npix; p++) {
+            const float v = image_io_value(&img->extra[i], p);
+            if (!std::isfinite(v)) return bad(p, img->extra[i].name, v);
+        }
     return 0;
 }
 
@@ -108,7 +149,9 @@ extern "C" void image_io_free(image_io_image *img)
     if (!img) return;
     free(img->rgb);
     free(img->alpha);
-    for (int i = 0; i < img->nextra; i++) free(img->extra[i].data);
+    if (img->extra_block) free(img->extra_block);
+    else
+        for (int i = 0; i < img->nextra; i++) free(img->extra[i].data);
     free(img->extra);
     memset(img, 0, sizeof *img);
 }

@@ -36,9 +36,6 @@ bs_status bs__image_check(const bs_image *img, const char *name, bs_error *err)
     return BS_OK;
 }
 
-/* pixels per block when coverage planes are interleaved or split: 512 px of 16 channels, 32 KB */
-enum { COV_BLOCK = 512 };
-
 int bs__to_image_io(const bs_image *img, int with_cov, image_io_image *io, image_io_channel *chans, float **planes)
 {
     memset(io, 0, sizeof *io);
@@ -47,22 +44,11 @@ int bs__to_image_io(const bs_image *img, int with_cov, image_io_image *io, image
     io->height = img->height;
     io->rgb = img->rgb;
     if (!with_cov || img->ncov == 0) return 0;
-    size_t npix = (size_t)img->width * (size_t)img->height;
-    *planes = malloc(npix * (size_t)img->ncov * sizeof **planes);
-    if (!*planes) return ST_NOMEM;
-    const size_t nc = (size_t)img->ncov;
+    /* views into the caller's interleaved coverage (a stride of ncov values): no copy */
     for (int k = 0; k < img->ncov; k++) {
         snprintf(chans[k].name, sizeof chans[k].name, "cov.%d", img->cov_ball[k]);
-        chans[k].data = *planes + npix * (size_t)k;
-    }
-    /* a block of pixels at a time, all planes (the block's interleaved source stays in cache) */
-    for (size_t p0 = 0; p0 < npix; p0 += COV_BLOCK) {
-        const size_t p1 = p0 + COV_BLOCK < npix ? p0 + COV_BLOCK : npix;
-        for (size_t k = 0; k < nc; k++) {
-            float *dst = chans[k].data;
-            const float *src = img->cov + k;
-            for (size_t p = p0; p < p1; p++) dst[p] = src[p * nc];
-        }
+        chans[k].data = img->cov + k;
+        chans[k].stride = (size_t)img->ncov;
     }
     io->nextra = img->ncov;
     io->extra = chans;
@@ -99,56 +85,69 @@ BS_API bs_status bs_image_read(const char *path, bs_image *img, bs_error *err)
     if (!path) return bs__fail(err, BS_ERR_INPUT, "bs_image_read: no path");
     image_io_image io;
     char msg[BS_ERROR_MAX] = "";
-    int rc = image_io_read(path, &io, msg, sizeof msg);
-    if (rc == 0 && (rc = image_io_check_finite(&io, path, msg, sizeof msg)) != 0) image_io_free(&io);
+    /* RGB and the cov.* channels only, the coverage already interleaved in ball order (natural order of
+     * the names) in one block that becomes img->cov; every channel's values checked finite */
+    int rc = image_io_read_interleaved(path, "cov.", &io, msg, sizeof msg);
     if (rc != 0) return bs__fail_code(err, rc, msg);
-    int ncov = 0, idx[BS_MAX_BALLS];
-    for (int i = 0; i < io.nextra; i++) {
-        const char *nm = io.extra[i].name;
-        if (strncmp(nm, "cov.", 4) != 0) continue;
+    /* the names checked in the order an OpenEXR file keeps them (by name), as before the channels
+     * were read side by side: the first bad one is the one named */
+    const int nord = io.nextra;
+    int *order = nord ? malloc((size_t)nord * sizeof *order) : NULL;
+    if (nord && !order) {
+        image_io_free(&io);
+        return bs__fail(err, BS_ERR_NOMEM, "%s: out of memory", path);
+    }
+    for (int i = 0; i < nord; i++) { /* insertion by strcmp (a few channels) */
+        int j = i;
+        for (; j > 0 && strcmp(io.extra[order[j - 1]].name, io.extra[i].name) > 0; j--) order[j] = order[j - 1];
+        order[j] = i;
+    }
+    long nums[BS_MAX_BALLS + 1];
+    for (int j = 0; j < nord; j++) {
+        const char *nm = io.extra[order[j]].name;
         char *end;
         long num = strtol(nm + 4, &end, 10);
         int dup = 0;
-        for (int k = 0; k < ncov; k++) dup |= img->cov_ball[k] == num;
+        for (int k = 0; k < j; k++) dup |= nums[k] == num;
         if (end == nm + 4 || *end || num < 0 || num >= BS_MAX_BALLS || dup) {
+            free(order);
             image_io_free(&io);
             return bs__fail(err, BS_ERR_INPUT, "%s: channel '%s' names no ball (cov.N with N a ball number 0-15)", path, nm);
         }
-        img->cov_ball[ncov] = (int)num;
-        idx[ncov++] = i;
+        nums[j] = num; /* j < 16 here: a 17th valid name repeats one of 16 ball numbers */
     }
-    /* channels by ball number (a file keeps them in its own order: EXR sorts them by name) */
-    for (int i = 1; i < ncov; i++)
-        for (int j = i; j > 0 && img->cov_ball[j - 1] > img->cov_ball[j]; j--) {
-            int b = img->cov_ball[j], x = idx[j];
-            img->cov_ball[j] = img->cov_ball[j - 1];
-            idx[j] = idx[j - 1];
-            img->cov_ball[j - 1] = b;
-            idx[j - 1] = x;
-        }
-    size_t npix = (size_t)io.width * (size_t)io.height;
+    free(order);
+    const int ncov = io.nextra;
+    int idx[BS_MAX_BALLS];
+    for (int k = 0; k < ncov; k++) { /* by ball number; the natural order of the names is that already */
+        const int num = (int)strtol(io.extra[k].name + 4, NULL, 10);
+        int j = k;
+        for (; j > 0 && img->cov_ball[j - 1] > num; j--) img->cov_ball[j] = img->cov_ball[j - 1], idx[j] = idx[j - 1];
+        img->cov_ball[j] = num;
+        idx[j] = k;
+    }
+    int in_order = 1;
+    for (int k = 0; k < ncov; k++) in_order &= idx[k] == k;
+    const size_t npix = (size_t)io.width * (size_t)io.height;
     img->width = io.width;
     img->height = io.height;
     img->rgb = io.rgb; /* taken over: malloc'd by image_io */
     io.rgb = NULL;
-    if (ncov) {
+    if (ncov && in_order) { /* the block is bs_image's coverage as it is: taken over */
+        img->cov = io.extra_block;
+        io.extra_block = NULL;
+        io.nextra = 0;
+    } else if (ncov) { /* a name such as cov.+3 that natural order puts elsewhere: reordered */
         img->cov = malloc(npix * (size_t)ncov * sizeof *img->cov);
         if (!img->cov) {
             image_io_free(&io);
             bs_image_free(img);
             return bs__fail(err, BS_ERR_NOMEM, "%s: out of memory", path);
         }
-        const size_t nc = (size_t)ncov;
-        for (size_t p0 = 0; p0 < npix; p0 += COV_BLOCK) { /* in blocks, as bs__to_image_io */
-            const size_t p1 = p0 + COV_BLOCK < npix ? p0 + COV_BLOCK : npix;
-            for (size_t k = 0; k < nc; k++) {
-                const float *src = io.extra[idx[k]].data;
-                float *dst = img->cov + k;
-                for (size_t p = p0; p < p1; p++) dst[p * nc] = src[p];
-            }
-        }
-        img->ncov = ncov;
+        for (size_t p = 0; p < npix; p++)
+            for (int k = 0; k < ncov; k++) img->cov[p * (size_t)ncov + (size_t)k] = image_io_value(&io.extra[idx[k]], p);
     }
+    img->ncov = ncov;
     image_io_free(&io);
     return bs__ok(err);
 }

@@ -313,9 +313,9 @@ static bool must_be_found(ball_run &b, bool by_plate)
 
 /* The coverage path's signal: the renderer's coverage of the ball, clamped at 0; above 1 (with
  * 1e-5 for the float sums) the ball is saturated. */
-static void coverage_alpha(ball_run &b, const float *cov, cv::Mat &alpha)
+static void coverage_alpha(ball_run &b, const image_io_channel *cov, cv::Mat &alpha)
 {
-    alpha = cv::Mat(b.img->height, b.img->width, CV_32F, const_cast<float *>(cov)).clone();
+    alpha = coverage_copy(cov, b.img->width, b.img->height);
     cv::max(alpha, 0.0, alpha);
     if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) b.flags |= BS_FLAG_SATURATED;
 }
@@ -377,7 +377,7 @@ static bool plate_alpha(ball_run &b, cv::Mat &alpha)
  * given. */
 static bool ball_signal(ball_run &b, bool any_coverage, cv::Mat &alpha)
 {
-    const float *cov = image_io_find_channel(b.img, b.chan);
+    const image_io_channel *cov = image_io_channel_named(b.img, b.chan);
     if (!cov && !b.opt->plate) {
         if (any_coverage && must_be_found(b, false))
             finish(b.r, BS_VERDICT_FAIL, b.flags | BS_FLAG_NOT_FOUND,

@@ -119,6 +119,10 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
  * partial pixel. */
 int coverage_samples(const image_io_image *img);
 
+/* Channel c of a W x H image as a CV_32F matrix of its own (a copy: of a plane, or gathered from
+ * an interleaved block, a bs_image's coverage, by its stride). */
+cv::Mat coverage_copy(const image_io_channel *c, int W, int H);
+
 /* The least scale c of the column variances v_i = c u_i, u_i = sum of a (1 - a) over the column,
  * for N samples per pixel (0: unknown, no floor). Binomial sampling gives c = 1 / N; a stratified
  * sampler less: on a still edge only the ~2 sqrt(N) strata the edge cuts vary, c ~ N^-1.5, and the

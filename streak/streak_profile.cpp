@@ -309,17 +309,32 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
 
 namespace streak_internal {
 
+cv::Mat coverage_copy(const image_io_channel *c, int W, int H)
+{
+    const size_t st = c->stride > 1 ? c->stride : 1;
+    if (st == 1) return cv::Mat(H, W, CV_32F, const_cast<float *>(c->data)).clone();
+    cv::Mat m(H, W, CV_32F);
+    float *dst = m.ptr<float>(0);
+    const float *src = c->data;
+    const size_t np = (size_t)W * (size_t)H;
+    for (size_t p = 0; p < np; p++) dst[p] = src[p * st];
+    return m;
+}
+
 int coverage_samples(const image_io_image *img)
 {
     const size_t np = (size_t)img->width * (size_t)img->height;
     float vmin = 2.0f;
     bool any = false;
+    /* the channels' values as they lie in memory (an interleaved block: each pixel's once); the
+     * order does not change a minimum */
     for (int c = 0; c < img->nextra; c++) {
         if (std::strncmp(img->extra[c].name, "cov.", 4) != 0) continue;
+        const size_t st = img->extra[c].stride > 1 ? img->extra[c].stride : 1;
         const float *v = img->extra[c].data;
         for (size_t i = 0; i < np; i++)
-            if (v[i] > 0.0f && v[i] < 1.0f) {
-                vmin = std::min(vmin, v[i]);
+            if (v[i * st] > 0.0f && v[i * st] < 1.0f) {
+                vmin = std::min(vmin, v[i * st]);
                 any = true;
             }
     }
@@ -331,10 +346,11 @@ int coverage_samples(const image_io_image *img)
         bool whole = true;
         for (int c = 0; c < img->nextra && whole; c++) {
             if (std::strncmp(img->extra[c].name, "cov.", 4) != 0) continue;
+            const size_t st = img->extra[c].stride > 1 ? img->extra[c].stride : 1;
             const float *v = img->extra[c].data;
             for (size_t i = 0; i < np && whole; i++) {
-                if (!(v[i] > 0.0f && v[i] < 1.0f)) continue;
-                const double h = (double)v[i] * n;
+                if (!(v[i * st] > 0.0f && v[i * st] < 1.0f)) continue;
+                const double h = (double)v[i * st] * n;
                 whole = std::fabs(h - std::round(h)) <= 1e-4 * n;
             }
         }

@@ -3,6 +3,7 @@
  * common/image_io.h), so a failed run leaves no partial output.
  */
 #include "streak.h"
+#include "streak_measure.h" /* coverage_copy */
 
 #include <algorithm>
 #include <cmath>
@@ -381,8 +382,8 @@ extern "C" int streak_write_overlay(const char *path, const scene *s, const imag
         /* measured contour of the coverage (alpha > 0.05) */
         char chan[32];
         snprintf(chan, sizeof chan, "cov.%d", r.ball);
-        if (const float *cov = image_io_find_channel(img, chan)) {
-            cv::Mat a(H, W, CV_32F, const_cast<float *>(cov));
+        if (const image_io_channel *cov = image_io_channel_named(img, chan)) {
+            const cv::Mat a = streak_internal::coverage_copy(cov, W, H);
             /* outline of the coverage, smoothed (5x5) against sampling noise, at 40 % of its median
              * level (a long exposure spreads a ball thin: 0.05 would lose it) */
             cv::Mat sm;

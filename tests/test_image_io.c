@@ -307,3 +307,105 @@ Test(image_io_, channel_names_are_checked)
     cr_assert_eq(image_io_alloc(&z, 0, 3, 0, err, sizeof err), -1);
     cr_assert_null(z.rgb);
 }
+
+/* The one-layout read (image_io_read_interleaved): only the channels named with the prefix, side
+ * by side in one block in natural order (cov.2 before cov.10, where an EXR keeps cov.10 first),
+ * the same values as written, over more rows than one decoded band (32) so that every band lands
+ * at its own rows; image_io_read of the same file gives the same values as planes. */
+Test(image_io_, interleaved_read_keeps_the_prefixed_channels_side_by_side_in_natural_order)
+{
+    enum { W = 5, H = 37, N = W * H };
+    image_io_image a, b, c;
+    cr_assert_eq(image_io_alloc(&a, W, H, 1, NULL, 0), 0);
+    float *c10 = image_io_add_channel(&a, "cov.10"), *c2 = image_io_add_channel(&a, "cov.2");
+    float *c0 = image_io_add_channel(&a, "cov.0"), *z = image_io_add_channel(&a, "Z");
+    cr_assert(c10 && c2 && c0 && z);
+    for (int p = 0; p < N; p++) {
+        a.rgb[3 * p] = (float)p;
+        a.rgb[3 * p + 1] = -(float)p;
+        a.rgb[3 * p + 2] = 0.5f * (float)p;
+        a.alpha[p] = 0.25f;
+        c0[p] = (float)p + 0.125f;
+        c2[p] = (float)p + 0.25f;
+        c10[p] = (float)p + 0.5f;
+        z[p] = 1000.0f + (float)p;
+    }
+    char err[512];
+    const char *path = in_dir("i.exr");
+    cr_assert_eq(image_io_write(path, &a, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(image_io_read_interleaved(path, "cov.", &b, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(b.width, W);
+    cr_assert_eq(b.height, H);
+    cr_assert_null(b.alpha, "alpha is not kept");
+    cr_assert_eq(b.nextra, 3, "only the cov.* channels, not Z");
+    cr_assert_not_null(b.extra_block);
+    static const char *const names[3] = {"cov.0", "cov.2", "cov.10"};
+    static const float frac[3] = {0.125f, 0.25f, 0.5f};
+    for (int k = 0; k < 3; k++) {
+        cr_assert_str_eq(b.extra[k].name, names[k]);
+        cr_assert_eq(b.extra[k].data, b.extra_block + k);
+        cr_assert_eq(b.extra[k].stride, 3);
+    }
+    for (int p = 0; p < N; p++) {
+        cr_assert_eq(b.rgb[3 * p], (float)p, "R of pixel %d", p);
+        cr_assert_eq(b.rgb[3 * p + 1], -(float)p);
+        cr_assert_eq(b.rgb[3 * p + 2], 0.5f * (float)p);
+        for (int k = 0; k < 3; k++)
+            cr_assert_eq(b.extra_block[3 * p + k], (float)p + frac[k], "pixel %d, %s", p, names[k]);
+    }
+    cr_assert_eq(image_io_read(path, &c, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(c.nextra, 4);
+    cr_assert_not_null(c.alpha);
+    const float *r0 = image_io_find_channel(&c, "cov.0"), *r10 = image_io_find_channel(&c, "cov.10"),
+                *rz = image_io_find_channel(&c, "Z");
+    cr_assert(r0 && r10 && rz);
+    for (int p = 0; p < N; p++) {
+        cr_assert_eq(r0[p], (float)p + 0.125f, "pixel %d", p);
+        cr_assert_eq(r10[p], (float)p + 0.5f, "pixel %d", p);
+        cr_assert_eq(rz[p], 1000.0f + (float)p, "pixel %d", p);
+        cr_assert_eq(c.alpha[p], 0.25f);
+        cr_assert_eq(c.rgb[3 * p], (float)p);
+    }
+    image_io_free(&b);
+    image_io_free(&c);
+    /* a NaN in a channel the interleaved read does not keep (Z, pixel (3, 36), the last band) is
+     * still bad input, named as the plain read's check names it */
+    z[36 * W + 3] = NAN;
+    cr_assert_eq(image_io_write(path, &a, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(image_io_read_interleaved(path, "cov.", &b, err, sizeof err), ST_INPUT);
+    char want[600];
+    snprintf(want, sizeof want, "%s: pixel (3, 36) of channel Z is nan: not a finite value", path);
+    cr_assert_str_eq(err, want);
+    cr_assert_null(b.rgb);
+    image_io_free(&a);
+}
+
+/* image_io_check_finite on channels that are views into one interleaved block (a bs_image's
+ * coverage): the value that is not finite is found whichever channel and pixel holds it, and
+ * named by its own channel and pixel. */
+Test(image_io_, finite_check_finds_a_bad_value_in_an_interleaved_block)
+{
+    enum { W = 4, H = 3, N = W * H, K = 3 };
+    float rgb[3 * N], block[K * N];
+    for (int i = 0; i < 3 * N; i++) rgb[i] = 0.5f;
+    image_io_channel ch[K];
+    memset(ch, 0, sizeof ch);
+    for (int k = 0; k < K; k++) {
+        snprintf(ch[k].name, sizeof ch[k].name, "cov.%d", 4 + k);
+        ch[k].data = block + k;
+        ch[k].stride = K;
+    }
+    image_io_image img = {.width = W, .height = H, .rgb = rgb, .nextra = K, .extra = ch};
+    for (int bad = 0; bad < K * N; bad++) {
+        for (int i = 0; i < K * N; i++) block[i] = 0.25f;
+        block[bad] = INFINITY;
+        char err[256], want[256];
+        cr_assert_eq(image_io_check_finite(&img, "img", err, sizeof err), ST_INPUT, "value %d", bad);
+        const int p = bad / K;
+        snprintf(want, sizeof want, "img: pixel (%d, %d) of channel cov.%d is infinite: not a finite value", p % W,
+                 p / W, 4 + bad % K);
+        cr_assert_str_eq(err, want);
+    }
+    for (int i = 0; i < K * N; i++) block[i] = 0.25f;
+    cr_assert_eq(image_io_check_finite(&img, "img", NULL, 0), 0);
+}

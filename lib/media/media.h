@@ -32,7 +32,7 @@
 extern "C" {
 #endif
 
-#define MEDIA_ABI 3
+#define MEDIA_ABI 4
 #define MEDIA_SONAME "libbreakshot-media.so.0"
 #define MEDIA_SYMBOL "breakshot_media_v1"
 
@@ -49,6 +49,7 @@ typedef struct {
     const char *(*video_codec)(const video_writer *v);
     int (*image_io_write8_file)(const char *path, int w, int h, const uint8_t *rgb8, int quality, char *err, size_t errlen);
     int (*image_io_write16_file)(const char *path, int w, int h, const uint16_t *grey16, char *err, size_t errlen);
+    int (*image_io_read_interleaved)(const char *path, const char *prefix, image_io_image *img, char *err, size_t errlen);
 } media_table;
 
 #ifdef __cplusplus

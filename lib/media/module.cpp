@@ -8,7 +8,7 @@ namespace {
 const media_table table = {
     MEDIA_ABI,           image_io_read, image_io_write_file, rt_glyphs_make, rt_glyphs_free, rt_glyphs_get,
     video_open,          video_frame,   video_close,         video_codec,    image_io_write8_file,
-    image_io_write16_file,
+    image_io_write16_file, image_io_read_interleaved,
 };
 
 } // namespace

@@ -108,6 +108,14 @@ int image_io_read(const char *path, image_io_image *img, char *err, size_t errle
     return m ? m->image_io_read(path, img, err, errlen) : rc;
 }
 
+int image_io_read_interleaved(const char *path, const char *prefix, image_io_image *img, char *err, size_t errlen)
+{
+    memset(img, 0, sizeof *img);
+    int rc;
+    const media_table *m = media(&rc, err, errlen);
+    return m ? m->image_io_read_interleaved(path, prefix, img, err, errlen) : rc;
+}
+
 int image_io_write_file(const char *path, const image_io_image *img, char *err, size_t errlen)
 {
     int rc;
