@@ -26,6 +26,7 @@
 #include <cerrno>
 #include <mutex>
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -494,6 +495,20 @@ static bool band_finite(const float *v, size_t n)
     return !bad;
 }
 
+/* A buffer of n bytes that free() releases. One of several MB is aligned to 2 MB and asked to be
+ * backed by transparent huge pages (where the kernel has them on madvise): its first touch then
+ * faults once per 2 MB rather than once per 4 KB page, and on these virtual machines a fault of
+ * fresh memory cost more than decoding into it (docs/benchmarks.md, "The streak read"). */
+static void *big_alloc(size_t n)
+{
+    const size_t huge = (size_t)2 << 20;
+    if (n < 2 * huge) return malloc(n);
+    void *p = nullptr;
+    if (posix_memalign(&p, huge, n) != 0) return nullptr;
+    madvise(p, n / huge * huge, MADV_HUGEPAGE); /* advice: on failure the pages are small ones */
+    return p;
+}
+
 /* image_io_read (prefix NULL: every channel, extras as planes, alpha kept) and
  * image_io_read_interleaved (prefix: the extras so named, side by side in one block, no alpha).
  * The file is decoded a band of rows at a time (BAND_ROWS, a multiple of every OpenEXR
@@ -571,18 +586,18 @@ static int read_impl(const char *path, const char *prefix, image_io_image *img, 
     };
     img->width = w;
     img->height = h;
-    img->rgb = (float *)malloc(3 * npix * sizeof(float));
+    img->rgb = (float *)big_alloc(3 * npix * sizeof(float));
     if (!img->rgb) return oom();
     const bool with_alpha = ch_a >= 0 && !prefix;
     if (with_alpha && !(img->alpha = (float *)malloc(npix * sizeof(float)))) return oom();
     if (nk) {
         img->extra = (image_io_channel *)calloc(nk, sizeof(image_io_channel));
         if (!img->extra) return oom();
-        if (prefix && !(img->extra_block = (float *)malloc(npix * nk * sizeof(float)))) return oom();
+        if (prefix && !(img->extra_block = (float *)big_alloc(npix * nk * sizeof(float)))) return oom();
         for (size_t k = 0; k < nk; k++) {
             image_io_channel *c = &img->extra[k];
             snprintf(c->name, sizeof c->name, "%s", spec.channelnames[(size_t)keep[k]].c_str());
-            c->data = prefix ? img->extra_block + k : (float *)malloc(npix * sizeof(float));
+            c->data = prefix ? img->extra_block + k : (float *)big_alloc(npix * sizeof(float));
             c->stride = prefix ? nk : 1;
             img->nextra = (int)k + 1;
             if (!c->data) return oom();
