@@ -408,8 +408,9 @@ static bool find_signal(ball_run &b, const cv::Mat &alpha, cv::Rect &roi)
     cv::Mat labels, stats, cents;
     int ncomp = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
     std::vector<double> cmass((size_t)ncomp, 0.0);
-    for (int j = 0; j < H; j++)
-        for (int i = 0; i < W; i++) cmass[(size_t)labels.at<int>(j, i)] += alpha.at<float>(j, i);
+    for (int j = 0; j < H; j++) /* the background (label 0) is never summed: its pixels skipped */
+        for (int i = 0; i < W; i++)
+            if (const int l = labels.at<int>(j, i)) cmass[(size_t)l] += alpha.at<float>(j, i);
     double total = 0;
     for (int c = 1; c < ncomp; c++) total += cmass[(size_t)c];
     int significant = 0;
