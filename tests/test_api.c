@@ -15,6 +15,7 @@
 
 #include "breakshot/breakshot.h"
 #include "glyphs.h"
+#include "image_io.h"
 #include "scene.h"
 #include "testutil.h"
 
@@ -428,6 +429,39 @@ Test(api, images_round_trip_through_exr_with_coverage)
     cr_expect(memcmp(b.cov, cov, sizeof cov) == 0);
     bs_image_free(&b);
     cr_expect_eq(bs_image_read("/nonexistent/a.exr", &b, &e), BS_ERR_INPUT);
+    unlink(path);
+    rmdir(dir);
+    free(dir);
+}
+
+/* bs_image_read keeps the coverage in ball order whatever the channels' names look like: "cov.+3"
+ * names ball 3 (strtol reads the sign), which the natural order of the names puts before cov.2, so
+ * the block the reader made is reordered, not taken over as it is. */
+Test(api, coverage_comes_in_ball_order_even_when_the_names_sort_otherwise)
+{
+    image_io_image a;
+    cr_assert_eq(image_io_alloc(&a, 3, 2, 0, NULL, 0), 0);
+    float *c2 = image_io_add_channel(&a, "cov.2"), *c3 = image_io_add_channel(&a, "cov.+3");
+    cr_assert(c2 && c3);
+    for (int p = 0; p < 6; p++) {
+        c2[p] = 0.25f + (float)p;
+        c3[p] = 0.5f + (float)p;
+    }
+    char *dir = tu_tempdir();
+    char path[600], msg[512];
+    snprintf(path, sizeof path, "%s/o.exr", dir);
+    cr_assert_eq(image_io_write(path, &a, msg, sizeof msg), 0, "%s", msg);
+    bs_image b;
+    bs_error e;
+    cr_assert_eq(bs_image_read(path, &b, &e), BS_OK, "%s", e.message);
+    cr_assert_eq(b.ncov, 2);
+    cr_expect(b.cov_ball[0] == 2 && b.cov_ball[1] == 3, "%d %d", b.cov_ball[0], b.cov_ball[1]);
+    for (int p = 0; p < 6; p++) {
+        cr_expect_eq(b.cov[2 * p], 0.25f + (float)p, "ball 2 at pixel %d", p);
+        cr_expect_eq(b.cov[2 * p + 1], 0.5f + (float)p, "ball 3 at pixel %d", p);
+    }
+    bs_image_free(&b);
+    image_io_free(&a);
     unlink(path);
     rmdir(dir);
     free(dir);
