@@ -313,9 +313,9 @@ static bool must_be_found(ball_run &b, bool by_plate)
 
 /* The coverage path's signal: the renderer's coverage of the ball, clamped at 0; above 1 (with
  * 1e-5 for the float sums) the ball is saturated. */
-static void coverage_alpha(ball_run &b, const float *cov, cv::Mat &alpha)
+static void coverage_alpha(ball_run &b, const image_io_channel *cov, cv::Mat &alpha)
 {
-    alpha = cv::Mat(b.img->height, b.img->width, CV_32F, const_cast<float *>(cov)).clone();
+    alpha = coverage_copy(cov, b.img->width, b.img->height);
     cv::max(alpha, 0.0, alpha);
     if (cv::checkRange(alpha, true, nullptr, 0.0, 1.0 + 1e-5) == false) b.flags |= BS_FLAG_SATURATED;
 }
@@ -377,7 +377,7 @@ static bool plate_alpha(ball_run &b, cv::Mat &alpha)
  * given. */
 static bool ball_signal(ball_run &b, bool any_coverage, cv::Mat &alpha)
 {
-    const float *cov = image_io_find_channel(b.img, b.chan);
+    const image_io_channel *cov = image_io_channel_named(b.img, b.chan);
     if (!cov && !b.opt->plate) {
         if (any_coverage && must_be_found(b, false))
             finish(b.r, BS_VERDICT_FAIL, b.flags | BS_FLAG_NOT_FOUND,
@@ -408,8 +408,9 @@ static bool find_signal(ball_run &b, const cv::Mat &alpha, cv::Rect &roi)
     cv::Mat labels, stats, cents;
     int ncomp = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
     std::vector<double> cmass((size_t)ncomp, 0.0);
-    for (int j = 0; j < H; j++)
-        for (int i = 0; i < W; i++) cmass[(size_t)labels.at<int>(j, i)] += alpha.at<float>(j, i);
+    for (int j = 0; j < H; j++) /* the background (label 0) is never summed: its pixels skipped */
+        for (int i = 0; i < W; i++)
+            if (const int l = labels.at<int>(j, i)) cmass[(size_t)l] += alpha.at<float>(j, i);
     double total = 0;
     for (int c = 1; c < ncomp; c++) total += cmass[(size_t)c];
     int significant = 0;
