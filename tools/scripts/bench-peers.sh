@@ -185,51 +185,66 @@ instructions per break on 53dc16d; 1.86 M with the sparse pair cache of 2026-12-
 own events' exact exclusions (counted by earlier sessions). With issue 20's models, counted as
 instructions of `sim_create` + `sim_strike` + `sim_run` + `sim_destroy` inclusive (the rack's
 generation left out) in a harness that runs bench-sim's break loop and links only the simulator:
-**1.781 M per break on 9da7509, 1.407 M now (x 0.790)**, every event, event state, key and final
-state the same to the bit (3000 random breaks of bench-sim's generator and 100 bench breaks hashed;
-the CSVs of `scenes/break*.yaml`, `studies-break`, `studies-cut` compared with cmp). Where they go
-(self instructions per break, grouped by function):
+1.781 M per break on 9da7509, 1.407 M on b11d63e, **1.067 M now (x 0.758 against b11d63e; 1.266
+M on a CPU without AVX2, the generic lanes)**, every event, event state, key and final state the
+same to the bit (3000 random breaks of bench-sim's generator and 100 bench breaks hashed, with
+the AVX2 and with the generic lanes; the CSVs of `scenes/break*.yaml` compared with cmp). Where
+they go (self instructions per break, grouped by function):
 
-| work | 9da7509 | now |
-| --- | ---: | ---: |
-| pair predictions (bound test, distance quartic, Bernstein tests) | 542 k | 511 k |
-| own predictions (cushion segments, jaw points, pockets) | 213 k | 273 k |
-| root finding (`sim_first_contact`, the derivative's roots, the Newton bracket) | 544 k | 213 k |
-| event cache and queue (`repredict`, rescans, pair lists, next event) | 182 k | 168 k |
-| Mathavan's cushion integration (23 contacts per break) | 149 k | 91 k |
-| ball–ball groups and their resolution | 66 k | 66 k |
-| motion segments (`sim_body_set`) | 26 k | 26 k |
-| world creation and the strike (checks, table, first predictions) | 21 k | 21 k |
-| allocation (`calloc` at creation, pair lists growing) | 18 k | 18 k |
-| keyframing and the event log (off: the calls only) | 5 k | 5 k |
+| work | 9da7509 | b11d63e | now |
+| --- | ---: | ---: | ---: |
+| pair predictions (bound test in lanes, distance quartic, Bernstein tests) | 542 k | 511 k | 302 k |
+| own predictions (cushion segments, jaw points, pockets) | 213 k | 273 k | 218 k |
+| root finding (`sim_first_contact`, the derivative's roots, the Newton bracket) | 544 k | 213 k | 189 k |
+| event cache and queue (`repredict`, rescans, pair lists, next event) | 182 k | 168 k | 111 k |
+| Mathavan's cushion integration (23 contacts per break) | 149 k | 91 k | 91 k |
+| ball–ball groups and their resolution | 66 k | 66 k | 66 k |
+| motion segments (`sim_body_set`) | 26 k | 26 k | 27 k |
+| world creation and the strike (checks, table, first predictions) | 21 k | 21 k | 18 k |
+| allocation (`calloc` at creation, pair lists growing) | 18 k | 18 k | 29 k |
+| keyframing and the event log (off: the calls only) | 5 k | 5 k | 5 k |
 
-What changed (four commits on 2026-12-24): a cushion segment's quadratic is solved only if its
-distance is not certified positive up to the best own event so far and the centre does not stay
-outside the segment over that window (of 649 line solves per break, 221 found a contact that was
-thrown away: later than the best, or off the segment; now 96 solves); the jaw points' and pockets'
-quartics get the same window test; the Newton bracket and Horner's rule are written out for degrees
-2–4 (loop control was half of the solver's instructions); Mathavan's steps are inlined (the state
-had gone through the stack); the next event is found by its time first, the whole order only on a
-tie. Each is an exact exclusion or the same operations in the same order. bench-sim side by side
-(machine: 2 cores, AMD EPYC), 3 interleaved runs of 2000 breaks each under a load average of 20–21:
-9da7509 0.249–0.252 ms (median 0.251), now 0.199–0.206 ms (0.204), x 0.81 (pair by pair 0.79–0.83);
-the harness, 5 interleaved pairs of 2000 breaks under a load of 21–23: 0.242–0.251 -> 0.198–0.203 ms
-(x 0.80–0.84). The 0.199 ms of a quieter machine would be about 0.16 ms. **The goal of 0.15 ms is
-not met.** Tried and dropped (instructions per break against the kept version): Bernstein splits to
-2 and 3 levels for the pair quartics (+0.8 %, +1.2 %: the pairs left are grazing), every partner's
-side of the pair prediction made once per event (+4.6 %, +7.3 % made lazily: the call and the stores
-cost more than the repeated positions), a bound test without square roots before the exact one (+1.2
-%, no change in time), the cushion's moving-away test before its distance (+1.0 %). What 0.15 ms
-would take (about 1.2 M instructions, or fewer cycles per instruction): the pair predictions are now
-more than a third of the work (36 %), 2583 per break of which about 1500 end before the quartic (the
-states, the distance bound) after about 100 instructions each: that test over the 15 partners of a
-changed ball at once, with the bodies' centre, velocity, acceleration and reach in arrays of their
-own (SIMD lanes with a runtime check and a scalar path, the same operations in each lane); the
-derivative's roots found lazily, in order, so that a contact in the first monotone piece does not
-pay for the others' (the same bits); the own prediction's segments, jaw points and pockets tested
-against the reach of the path by pocket groups. Mathavan's cushion with fewer steps would change the
-trajectory (its error at 10 steps is up to 2.4 % of the approach speed, docs/physics.md), so it is
-not a way to the same bits.
+(The now column's last three rows are grouped slightly differently: `memset`, `free` and
+`sim_destroy` counted with allocation and keyframing; b11d63e by that grouping: 31 k, 17 k, 9 k.)
+
+What changed from 9da7509 to b11d63e (four commits of 2026-12-24): a cushion segment's quadratic is solved only
+if its distance is not certified positive up to the best own event so far and the centre does not
+stay outside the segment over that window (of 649 line solves per break, 221 found a contact that
+was thrown away; now 96 solves); the jaw points' and pockets' quartics get the same window test;
+the Newton bracket and Horner's rule are written out for degrees 2–4; Mathavan's steps are
+inlined; the next event is found by its time first, the whole order only on a tie (bench-sim
+0.251 -> 0.204 ms median under a load of 20–21).
+
+What changed since b11d63e (issue 21 item 3, four commits of 2026-12-24): (1) the bodies' segments
+are kept in arrays of their own (`sim_lanes`: centre, velocity, acceleration, |a|, reach, radius,
+segment start and length, own event time, flags; SoA, rows set at each re-prediction), and the
+pair bound test of a changed ball runs over its whole row at once in SIMD lanes (4 with AVX2,
+chosen at run time by `__builtin_cpu_supports`, the function compiled with a target attribute;
+2 with SSE2 otherwise; one body for both, written with GCC's vector extensions, the operations
+of the scalar test in the same order in each lane): 174 rows per break replace 2703 calls, and
+only the 1058 pairs kept go on, with the lanes' window, distances and bound, to the quartic
+(1.407 -> 1.237 M, then -64 k more when the kept pairs stopped repeating the bound test); (2)
+the quartic's monotone pieces are walked as the roots of its derivative are found, so a contact
+in an early piece does not pay for the later roots (-23 k); (3) a moving ball's first tests
+against the table's 18 segments, 12 jaw points and 6 pockets (distance polynomials, too far over
+the whole window, never closer) run in the same kind of lanes over the table in arrays of its
+own, and the loops visit only what passes (-54 k); the split Bernstein certificate is written
+out level by level (-30 k). Each keeps the same operations in the same order or skips only what
+the scalar test skipped. bench-sim `--repeat 2000`, b11d63e and this build interleaved, 5 pairs
+under a load average of 9 on 2 cores (AMD EPYC): **0.189–0.194 ms (median 0.193) -> 0.144–0.147
+ms (0.146), x 0.75–0.76 pair by pair: the goal of 0.15 ms is met** in these runs (the 0.185 ms of
+the quiet `make bench` run above would be about 0.14 ms; not re-measured by `make bench`).
+
+What is left, by the profile above: 187 pairs per break still reach the root finder (692
+instructions each, 129 k; the own events' solves 61 k more: the derivative's closed-form pieces
+and the Newton brackets); the kept pairs' positions, quartic and Bernstein tests (about 175
+instructions each); the own predictions' window tests and line solves (96 per break); Mathavan's 10 midpoint
+steps per phase, which cannot change without changing the trajectory (its error at 10 steps is
+up to 2.4 % of the approach speed, docs/physics.md). Tried and dropped earlier (instructions per
+break against the version then kept): Bernstein splits to 2 and 3 levels for the pair quartics
+(+0.8 %, +1.2 %: the pairs left are grazing), every partner's side of the pair prediction made
+once per event (+4.6 %, +7.3 % made lazily), a bound test without square roots before the exact
+one (+1.2 %), the cushion's moving-away test before its distance (+1.0 %).
 
 **1000 balls.** Met in the CPU time of bench-sim's interleaved runs. On 53dc16d every event
 re-predicted its balls against all n (the n x n matrix of 8 MB out of cache) and scanned n best
@@ -269,14 +284,39 @@ measured slower with the C++ decoder and were dropped). The pixels, reports
 and verdicts are the same to the bit. In-process CPU of read + analysis (bench-streak through the
 library, medians of 25, load 15-18): 179 and 183 -> 112 and 110 ms (x 0.61); the read 138-143 ->
 75 ms. As a process (breakshot-streak on the seed's EXR, median of 9, interleaved): 0.640 ->
-0.584 s of CPU, about 0.40 s of which is the load of OpenImageIO. What is left of the read's
+0.584 s of CPU, about 0.40 s of which is the load of OpenImageIO. What was left of the read's
 75 ms: the decode itself about 12 ms (measured alone, the buffers warm); the page faults of fresh
 memory, which on these virtual machines cost about 14 ms per 10 MB buffer (the decoder's output,
 the planes, bs_image's interleaved coverage, the analyser's planes: four of them per image); the
-copies between the three layouts. To reach 50 ms it would take one layout from file to analyser
-(the analyser reading bs_image's interleaved coverage, or the decoder writing straight into it:
-an interface change of the media module and the analyser), and the analysis itself (35 ms of CPU
-under this load, 19 ms on a quiet machine) would then have to fit in what remains. The load of
+copies between the three layouts. **One layout, 2026-12-24 (issue 21 item 4):** the file is
+decoded a band of 32 rows at a time into one small buffer (no buffer of the whole file) and each
+band spread at once into RGB and bs_image's interleaved coverage (`image_io_read_interleaved`, a
+new entry of the media module's table, ABI 4: only RGB and the `cov.*` channels kept, in ball
+order, every channel still checked finite); the analyser reads that block where it lies
+(channels with a stride: `bs_measure_streaks` and the writes copy no planes), each ball's channel
+gathered once into the matrix it worked on anyway; nothing is zero-filled before it is written,
+and a buffer of several MB is aligned to 2 MB and given `madvise(MADV_HUGEPAGE)` (transparent huge
+pages are on `madvise` here), so its first touch faults once per 2 MB. One fresh buffer of
+coverage per image instead of four, and the image file opened once before OpenImageIO opens it
+(was three opens: the regular-file check and the PNG and OpenEXR prechecks). Reports, CSV,
+tables, overlays and exit statuses of breakshot-streak on the seed's five EXRs, the break's EXR
+and a PNG with a clean plate are the same to the bit. bench-streak (9 rounds, CPU medians, the
+builds run alternately, load average 11-13): read 72-77 -> 15-17 ms, analysis 33-35 -> 27-31 ms,
+both 105-114 -> 42-48 ms (x 0.41); with fresh memory for every allocation
+(`MALLOC_MMAP_THRESHOLD_=131072`, what one process pays) the read 100 -> 48 ms with one layout
+and -> 25 ms with huge pages. As a process (median of 7, interleaved): 556 -> 465 ms of CPU, 22 805
+-> 14 290 page faults. The analysis re-profiled then (perf, the five EXRs read and
+analysed in a loop): 8 % of all samples in one line of `find_signal`, the sum of alpha per
+connected component over every pixel of the frame, whose store into the background's entry (label
+0, never used) chained each pixel's addition to the one before; the background skipped, the analysis
+went 28.2 / 27.7 / 28.6 -> 21.5 / 22.5 / 22.6 ms of CPU (x 0.79, the same sums in the same order).
+All of it, bench-streak of 25 rounds (125 analyses) against main's in the same session, load
+10-14: read 68.7 -> 16.8 ms, analysis 31.6 -> 21.0 ms, both 101.1 -> 38.0 ms of CPU (x 0.38; the
+table's row).
+What is left of it: each ball's full-frame matrices (its coverage gathered from the block, the
+support mask, OpenCV's connected components: about 6 % of the samples), the prediction
+(`streak_predict`, `streak_silhouette`, about 5 %) and the fits, which a region around the
+predicted streak would shrink. The load of
 OpenImageIO (about 0.35-0.40 s of CPU, 88 % of it the dynamic linker's symbol lookup over 260
 libraries, 7 % GDCM's dictionary built by a constructor of a library OpenImageIO's OpenCV videoio
 pulls in) barely moves with lazy binding: 173 of the 258 libraries, libOpenImageIO among them,
