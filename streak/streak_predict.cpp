@@ -166,8 +166,15 @@ void rolling_silhouette(const camera_model *cam, const scene_ball *b, double w, 
     }
     double vr[ROLL_NB][2], vu[ROLL_NB][2];
     const double dy = m[1] - c[1];
+    /* the polygon's vertices on a circle of radius rho: a regular N-gon inscribed in the unit circle
+     * has a second moment per axis (2 + cos(2 pi / N)) / 12 of its area against the disc's 1 / 4, so
+     * the moments the rolling shutter adds (a shear, linear in them) would come out short by that
+     * ratio (0.16 % at N = 64: the predicted shear of a ball crossing an overhead frame 0.11 % below
+     * the closed form, camera/rolling_shutter_shear_matches_closed_form); on radius rho the
+     * polygon's second moments are the ellipse's */
+    const double rho = std::sqrt(3.0 / (2.0 + std::cos(2.0 * PI / ROLL_NB)));
     for (int j = 0; j < ROLL_NB; j++) {
-        const double th = 2.0 * PI * j / ROLL_NB, z0 = std::cos(th), z1 = std::sin(th);
+        const double th = 2.0 * PI * j / ROLL_NB, z0 = rho * std::cos(th), z1 = rho * std::sin(th);
         const double lz0 = L[0] * z0, lz1 = L[1] * z0 + L[2] * z1;
         const double w0 = md[0] + Ld[0] * z0, w1 = md[1] + Ld[1] * z0 + Ld[2] * z1;
         const double delta = rb * (dy + lz1) / (1.0 - rb * w1);
