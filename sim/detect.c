@@ -183,13 +183,19 @@ double sim_predict_pair_side(const sim_world *w, const sim_pair_side *x, int j, 
 
 double sim_predict_pair_kept(const sim_world *w, const sim_pair_side *x, int j, double t, const sim_pair_row *row)
 {
-    if (row->dist2[j] > row->lim2[j]) return SIM_INF; /* the bound test, on the lanes' values */
+    return sim_predict_pair_kept_at(w, x, j, j, t, row);
+}
+
+double sim_predict_pair_kept_at(const sim_world *w, const sim_pair_side *x, int j, int c, double t,
+                                const sim_pair_row *row)
+{
+    if (row->dist2[c] > row->lim2[c]) return SIM_INF; /* the bound test, on the lanes' values */
     const sim_body *bj = &w->body[j];
     int mj = moving(bj);
     double Ri = w->param[x->i].radius, Rj = w->param[j].radius;
     double D2 = (Ri + Rj) * (Ri + Rj) - (Ri - Rj) * (Ri - Rj);
-    return pair_tail(w, x, bj, t, row->T[j], sim_body_pos(bj, t), sim_body_vel(bj, t), mj ? bj->a : v3(0, 0, 0), D2,
-                     row->D[j], row->dist2[j]);
+    return pair_tail(w, x, bj, t, row->T[c], sim_body_pos(bj, t), sim_body_vel(bj, t), mj ? bj->a : v3(0, 0, 0), D2,
+                     row->D[c], row->dist2[c]);
 }
 
 /* sim_predict_pair_side past its bound test: the distance quartic, its Bernstein tests, the root. */
@@ -264,7 +270,6 @@ typedef long long v2i __attribute__((vector_size(16)));
 #define SEL(m, a, b) ((VD)(((m) & (VI)(a)) | (~(m) & (VI)(b))))
 #define KEEP_BODY                                                                                              \
     {                                                                                                          \
-        const sim_lanes *L = &w->lanes;                                                                        \
         const int i = x->i;                                                                                    \
         const double Ri = w->param[i].radius, ot = w->own[i].t;                                                \
         const VD tv = BR(t), rix = BR(x->r.x), riy = BR(x->r.y), ri = BR(Ri), oti = BR(ot);                   \
@@ -273,32 +278,32 @@ typedef long long v2i __attribute__((vector_size(16)));
         const long long mi = x->moving ? -1 : 0;                                                               \
         const VI movi = BR(mi);                                                                                \
         uint64_t keep = 0;                                                                                     \
-        for (int k = 0; k < L->n4; k += W) {                                                                   \
-            VD own = LD(L->own_t + k);                                                                         \
+        for (int k = 0; k < NK; k += W     ) {                                                                   \
+            VD own = LK(L->own_t);                                                                         \
             VD T = SEL(oti < own, oti, own) - tv; /* t_max - t */                                              \
-            VD tau = tv - LD(L->t0 + k), len = LD(L->len + k);                                                 \
+            VD tau = tv - LK(L->t0), len = LK(L->len);                                                 \
             tau = SEL(tau > len, len, tau);                                                                    \
             tau = SEL(tau > zero, tau, zero);                                                                  \
             VD h = half * tau * tau;                                                                           \
-            VD vx = LD(L->vx + k), vy = LD(L->vy + k), ax = LD(L->ax + k), ay = LD(L->ay + k);                 \
-            VD rx = LD(L->rx + k) + vx * tau + ax * h, ry = LD(L->ry + k) + vy * tau + ay * h;                 \
+            VD vx = LK(L->vx), vy = LK(L->vy), ax = LK(L->ax), ay = LK(L->ay);                 \
+            VD rx = LK(L->rx) + vx * tau + ax * h, ry = LK(L->ry) + vy * tau + ay * h;                 \
             VD ux = vx + ax * tau, uy = vy + ay * tau;                                                         \
             VD lv = ux * ux + uy * uy;                                                                         \
             SQRTV(&lv);                                                                                        \
-            VD Rk = LD(L->radius + k), sp = ri + Rk, sm = ri - Rk;                                             \
+            VD Rk = LK(L->radius), sp = ri + Rk, sm = ri - Rk;                                             \
             VD D = sp * sp - sm * sm;                                                                          \
             SQRTV(&D);                                                                                         \
             VD cx = rix - rx, cy = riy - ry;                                                                   \
             VD dist2 = cx * cx + cy * cy;                                                                      \
-            VD sweep = two * (reach_i + LD(L->reach + k));                                                     \
-            VD s = (lvi + lv) * T + half * (lai + LD(L->la + k)) * T * T;                                      \
+            VD sweep = two * (reach_i + LK(L->reach));                                                     \
+            VD s = (lvi + lv) * T + half * (lai + LK(L->la)) * T * T;                                      \
             sweep = SEL(s < sweep, s, sweep); /* s is not below sweep where T is infinite */                  \
             VD lim = D + sweep + touch, lim2 = lim * lim;                                                      \
             *(VDU *)(row->T + k) = T;                                                                          \
             *(VDU *)(row->D + k) = D;                                                                          \
             *(VDU *)(row->dist2 + k) = dist2;                                                                  \
             *(VDU *)(row->lim2 + k) = lim2;                                                                    \
-            VI ok = (LD(L->out + k) == zero) & (movi | (LD(L->mov + k) != zero)) & (T >= zero) &               \
+            VI ok = (LK(L->out) == zero) & (movi | (LK(L->mov) != zero)) & (T >= zero) &               \
                     ~(dist2 > lim2 + lim2 * slack);                                                            \
             keep |= (uint64_t)MASKV(ok) << k;                                                                  \
         }                                                                                                      \
@@ -323,7 +328,18 @@ static inline unsigned mask2_base(v2i m) { return (unsigned)((m[0] & 1) | (m[1] 
 #endif
 #define SQRTV sqrt2_base
 #define MASKV mask2_base
-static uint64_t keep_base(const sim_world *w, const sim_pair_side *x, double t, sim_pair_row *row) KEEP_BODY
+#define LK(p) LD((p) + k)
+#define NK L->n4
+static uint64_t keep_base(const sim_world *w, const sim_lanes *L, const sim_pair_side *x, double t, sim_pair_row *row)
+    KEEP_BODY
+#undef LK
+#undef NK
+#define LK(p) ((VD){(p)[ix[k]], (p)[ix[k + 1]]})
+#define NK nk
+static uint64_t keepg_base(const sim_world *w, const sim_lanes *L, const sim_pair_side *x, double t, const int *ix,
+                           int nk, sim_pair_row *row) KEEP_BODY
+#undef LK
+#undef NK
 #undef SQRTV
 #undef MASKV
 #undef VD
@@ -344,8 +360,19 @@ __attribute__((target("avx2"))) static inline unsigned mask4_avx2(v4i m)
 }
 #define SQRTV sqrt4_avx2
 #define MASKV mask4_avx2
-__attribute__((target("avx2"))) static uint64_t keep_avx2(const sim_world *w, const sim_pair_side *x, double t,
-                                                         sim_pair_row *row) KEEP_BODY
+#define LK(p) LD((p) + k)
+#define NK L->n4
+__attribute__((target("avx2"))) static uint64_t keep_avx2(const sim_world *w, const sim_lanes *L, const sim_pair_side *x,
+                                                         double t, sim_pair_row *row) KEEP_BODY
+#undef LK
+#undef NK
+#define LK(p) ((VD){(p)[ix[k]], (p)[ix[k + 1]], (p)[ix[k + 2]], (p)[ix[k + 3]]})
+#define NK nk
+__attribute__((target("avx2"))) static uint64_t keepg_avx2(const sim_world *w, const sim_lanes *L,
+                                                          const sim_pair_side *x, double t, const int *ix, int nk,
+                                                          sim_pair_row *row) KEEP_BODY
+#undef LK
+#undef NK
 #undef SQRTV
 #undef MASKV
 #undef VD
@@ -368,10 +395,23 @@ int sim_lanes_avx2(void)
 uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int avx2, sim_pair_row *row)
 {
 #ifdef SIM_HAVE_AVX2
-    if (avx2) return keep_avx2(w, x, t, row);
+    if (avx2) return keep_avx2(w, &w->lanes, x, t, row);
 #endif
     (void)avx2;
-    return keep_base(w, x, t, row);
+    return keep_base(w, &w->lanes, x, t, row);
+}
+
+uint64_t sim_pair_keep_cand(const sim_world *w, const sim_pair_side *x, double t, int *cand, int nc, int avx2,
+                            sim_pair_row *row)
+{
+    /* the lanes read the candidates' rows where they are; the padding up to 4 reads a row that is out */
+    int nk = (nc + 3) & ~3;
+    for (int c = nc; c < nk; c++) cand[c] = w->lanes.pad;
+#ifdef SIM_HAVE_AVX2
+    if (avx2) return keepg_avx2(w, &w->lanes, x, t, cand, nk, row);
+#endif
+    (void)avx2;
+    return keepg_base(w, &w->lanes, x, t, cand, nk, row);
 }
 
 int sim_pair_contact_now(const sim_world *w, int i, vec3 ri, vec3 vi, int j, double t)

@@ -140,13 +140,14 @@ typedef struct {
 } sim_grid;
 
 /* The bodies' motion in arrays of their own (SoA), for the pair bound test over a whole row in
- * lanes (detect.c, sim_pair_keep): without the grid and for at most SIM_LANES_MAX balls. Row k is
+ * lanes (detect.c, sim_pair_keep): without the grid for at most SIM_LANES_MAX balls, and with the
+ * grid for the cell lists' candidates of a changed ball (sim_pair_keep_cand). Row k is
  * ball k's segment as sim_body_pos and sim_body_vel read it (velocity and acceleration zero unless
  * it moves) and its own event's time; world.c sets the rows of the balls that changed at every
- * re-prediction (sim_lanes_set). Padded to a multiple of 4 with rows that are out. */
+ * re-prediction (sim_lanes_set). Padded to a multiple of 4, and 4 rows more, with rows that are out. */
 #define SIM_LANES_MAX 64
 typedef struct {
-    int on, avx2, n4;
+    int on, avx2, n4, pad; /* pad: a row that is out (past n4) */
     double *rx, *ry, *vx, *vy, *ax, *ay; /* m, m/s, m/s² at t0 */
     double *t0, *len;                    /* s: segment start, t_end - t0 */
     double *la, *reach, *radius, *own_t; /* |a| (0 unless moving), m, m, s */
@@ -201,7 +202,7 @@ struct sim_world {
     int *cand;              /* n, scratch: candidate list */
     sim_pent *soon;         /* n, scratch: a group's contacts cached soon */
     sim_grid grid;          /* cell lists for many balls (grid.on = 0: every ball is a candidate) */
-    sim_lanes lanes;        /* the bodies in arrays of their own (lanes.on: no grid, n <= SIM_LANES_MAX) */
+    sim_lanes lanes;        /* the bodies in arrays of their own (lanes.on: the grid, or n <= SIM_LANES_MAX) */
     sim_table_lanes tlanes; /* the table in arrays of their own */
     int *slot;              /* n, scratch: a ball's slot in the contact group being built, or -1 */
 
@@ -278,6 +279,15 @@ uint64_t sim_pair_keep(const sim_world *w, const sim_pair_side *x, double t, int
  * squared distance and its bound: the same operations as the scalar test, so the same bits),
  * without making the bound test again. */
 double sim_predict_pair_kept(const sim_world *w, const sim_pair_side *x, int j, double t, const sim_pair_row *row);
+/* sim_pair_keep over the balls cand[0..nc) alone (nc <= SIM_LANES_MAX; with the grid: the cell lists'
+ * candidates), each lane reading its ball's row: bit c is ball cand[c]'s, row's entry c its
+ * values; the same decisions as sim_pair_keep's. cand has room for nc rounded up to 4 (the
+ * padding is set to lanes.pad, a row that is out). sim_predict_pair_kept_at(w, x, j, c, t, row) is
+ * sim_predict_pair_kept for ball j from row's entry c. */
+uint64_t sim_pair_keep_cand(const sim_world *w, const sim_pair_side *x, double t, int *cand, int nc, int avx2,
+                            sim_pair_row *row);
+double sim_predict_pair_kept_at(const sim_world *w, const sim_pair_side *x, int j, int c, double t,
+                                const sim_pair_row *row);
 void sim_lanes_set(sim_world *w, int i); /* row i from body[i], param[i], own[i] */
 int sim_lanes_avx2(void);                /* 1 if this CPU runs the AVX2 lanes */
 void sim_table_lanes_set(sim_world *w);  /* w->tlanes from w->table */

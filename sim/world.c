@@ -432,7 +432,8 @@ static void grid_home(sim_world *w, int i, double t)
 
 /* The balls of the cells around (cx, cy) into w->cand (each once, not i), leaving out the cells
  * around (ox, oy) when skip_old; returns their number. */
-static int grid_candidates(sim_world *w, int i, long cx, long cy, int skip_old, long ox, long oy)
+static inline __attribute__((always_inline)) int grid_candidates(sim_world *w, int i, long cx, long cy, int skip_old,
+                                                                  long ox, long oy)
 {
     sim_grid *g = &w->grid;
     int nc = 0, gen = ++w->mark_gen;
@@ -516,7 +517,7 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
         int x = inv[m];
         sim_pair_side xs;
         sim_pair_side_make(w, x, t, &xs);
-        if (w->lanes.on) {
+        if (w->lanes.on && !w->grid.on) {
             /* the bound test over the row in lanes; the pairs it keeps, in index order as below */
             sim_pair_row row;
             uint64_t keep = xs.pocketed ? 0 : sim_pair_keep(w, &xs, t, w->lanes.avx2, &row);
@@ -535,6 +536,21 @@ static void repredict(sim_world *w, const int *inv, int ninv, double t)
             if (w->grid.bucket[x] < 0) continue; /* pocketed: no contacts */
             nc = grid_candidates(w, x, w->grid.cx[x], w->grid.cy[x], 0, 0, 0);
             cand = w->cand;
+            if (w->lanes.on && nc <= SIM_LANES_MAX) {
+                /* the bound test over the candidates in lanes; the pairs it keeps, in their order */
+                sim_pair_row row;
+                uint64_t keep = sim_pair_keep_cand(w, &xs, t, w->cand, nc, w->lanes.avx2, &row);
+                for (; keep; keep &= keep - 1) {
+                    int c = __builtin_ctzll(keep), k = cand[c];
+                    int done = 0;
+                    for (int q = 0; q < m; q++)
+                        if (inv[q] == k) done = 1;
+                    if (done) continue;
+                    double tp = sim_predict_pair_kept_at(w, &xs, k, c, t, &row);
+                    if (tp < SIM_INF) pair_add(w, x, k, tp);
+                }
+                continue;
+            }
         } else {
             nc = n;
             cand = NULL;
@@ -711,18 +727,19 @@ void sim_set_body(sim_world *w, int i, double t, vec3 r, vec3 v, vec3 om)
     sim_body_set(w, i, &w->body[i], t, r, v, om);
 }
 
-/* The bodies' rows of the lanes (sim_lanes): 14 arrays of n rounded up to 4, the padding out. */
+/* The bodies' rows of the lanes (sim_lanes): 14 arrays of n rounded up to 4 and 4 more, the padding out. */
 static int lanes_init(sim_world *w)
 {
     sim_lanes *L = &w->lanes;
-    int n4 = (w->n + 3) & ~3;
-    L->mem = calloc(14 * (size_t)n4, sizeof *L->mem);
+    int n4 = (w->n + 3) & ~3, stride = n4 + 4;
+    L->mem = calloc(14 * (size_t)stride, sizeof *L->mem);
     if (!L->mem) return -1;
     double **col[14] = {&L->rx, &L->ry, &L->vx, &L->vy, &L->ax, &L->ay, &L->t0,
                         &L->len, &L->la, &L->reach, &L->radius, &L->own_t, &L->mov, &L->out};
-    for (int c = 0; c < 14; c++) *col[c] = L->mem + (size_t)c * (size_t)n4;
-    for (int k = w->n; k < n4; k++) L->out[k] = 1.0;
+    for (int c = 0; c < 14; c++) *col[c] = L->mem + (size_t)c * (size_t)stride;
+    for (int k = w->n; k < stride; k++) L->out[k] = 1.0;
     L->n4 = n4;
+    L->pad = n4;
     L->avx2 = sim_lanes_avx2();
     L->on = 1;
     return 0;
@@ -759,7 +776,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     w->tpred = calloc(nn, sizeof *w->tpred);
     w->dlist = calloc(nn, sizeof *w->dlist);
     w->mark = calloc(nn, sizeof *w->mark);
-    w->cand = calloc(nn, sizeof *w->cand);
+    w->cand = calloc(nn + 4, sizeof *w->cand); /* + the lanes' padding (sim_pair_keep_cand) */
     w->soon = calloc(nn, sizeof *w->soon);
     w->recent = calloc(nn, sizeof *w->recent);
     if (!w->body || !w->param || !w->own || !w->best || !w->dirty || !w->slot || !w->plist || !w->seq || !w->tpred ||
@@ -768,7 +785,7 @@ sim_world *sim_create(const sim_world_def *def, char *err, size_t errlen)
     for (size_t k = 0; k < nn; k++) w->slot[k] = -1;
     if ((def->cell_lists > 0 || (def->cell_lists == 0 && n >= SIM_GRID_MIN_BALLS)) && n > 0 && grid_init(w, def) != 0)
         goto oom;
-    if (!w->grid.on && n > 0 && n <= SIM_LANES_MAX && lanes_init(w) != 0) goto oom;
+    if (n > 0 && (w->grid.on || n <= SIM_LANES_MAX) && lanes_init(w) != 0) goto oom;
     w->ext2int = calloc(nn, sizeof *w->ext2int);
     w->int2ext = calloc(nn, sizeof *w->int2ext);
     if (!w->ext2int || !w->int2ext) goto oom;

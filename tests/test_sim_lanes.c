@@ -114,3 +114,85 @@ Test(sim_lanes, generic_and_avx2_lanes_give_the_same_breaks)
         cr_assert_eq(h[0], h[1], "run %d: the events or final states differ", run);
     }
 }
+
+/* With the grid (a world of many balls on a cloth) the lanes read the rows of a list of
+ * candidates (sim_pair_keep_cand): for lists of balls in any order, every pair whose contact
+ * sim_predict_pair_side finds is kept and found again to the bit from the lanes' values
+ * (sim_predict_pair_kept_at), the generic and AVX2 lanes agree, the padding is never kept, and
+ * pairs are dropped. */
+Test(sim_lanes, candidate_lanes_keep_every_pair_the_exact_prediction_finds)
+{
+    long kept = 0, dropped = 0, contacts = 0;
+    int avx2 = sim_lanes_avx2();
+    for (int run = 0; run < 6; run++) {
+        uint64_t s = 0xA0761D6478BD642Full * ((uint64_t)run + 1u);
+        int n = 150 + 50 * run;
+        double scale = sqrt((double)n / 16.0) * (0.6 + 0.3 * tu_rand(&s));
+        sim_world_def def = sim_default_world_def();
+        double L = def.table.length * scale, W = def.table.width * scale;
+        def.table.kind = SCENE_TABLE_CLOTH;
+        def.record_keys = def.record_events = 0;
+        sim_ball_def *b = calloc((size_t)n, sizeof *b);
+        cr_assert(b);
+        int cols = (int)ceil(sqrt(2.0 * n)), rows = (n + cols - 1) / cols;
+        double dx = (L - 0.4) / cols, dy = (W - 0.4) / rows;
+        for (int i = 0; i < n; i++) {
+            double sp = 4.0 * tu_rand(&s), an = 6.283185307179586 * tu_rand(&s);
+            b[i] = (sim_ball_def){.number = i, .radius = SCENE_BALL_RADIUS,
+                                  .p = {-0.5 * L + 0.2 + (i % cols + 0.5) * dx, -0.5 * W + 0.2 + (i / cols + 0.5) * dy,
+                                        SCENE_BALL_RADIUS},
+                                  .v = {sp * cos(an), sp * sin(an), 0},
+                                  .q = {1, 0, 0, 0}};
+        }
+        def.nballs = n;
+        def.balls = b;
+        char err[256];
+        sim_world *w = sim_create(&def, err, sizeof err);
+        cr_assert(w, "%s", err);
+        cr_assert(w->grid.on && w->lanes.on);
+        for (int stop = 0; stop < 6; stop++) {
+            sim_run(w, 0.01 + 0.3 * stop * stop * tu_rand(&s));
+            double t = sim_time(w);
+            for (int x = 0; x < w->n; x++) {
+                sim_pair_side xs;
+                sim_pair_side_make(w, x, t, &xs);
+                if (xs.pocketed) continue;
+                /* candidates: 1 to 64 balls other than x, from a random start, stepping through */
+                int cand[SIM_LANES_MAX + 4], cand2[SIM_LANES_MAX + 4];
+                int nc = 1 + (int)(64.0 * tu_rand(&s)) % 64, k0 = (int)(n * tu_rand(&s)), st = 1 + (int)(7 * tu_rand(&s));
+                int m = 0;
+                for (int c = 0; m < nc && c < n; c++) {
+                    int k = (k0 + c * st) % n;
+                    if (k != x) cand[m++] = k;
+                }
+                nc = m;
+                memcpy(cand2, cand, sizeof cand);
+                sim_pair_row row, row2;
+                uint64_t keep = sim_pair_keep_cand(w, &xs, t, cand, nc, 0, &row);
+                if (avx2) cr_assert_eq(sim_pair_keep_cand(w, &xs, t, cand2, nc, 1, &row2), keep, "the AVX2 lanes differ");
+                cr_assert(nc == 64 || keep >> nc == 0, "a padding lane kept");
+                for (int c = 0; c < nc; c++) {
+                    int k = cand[c];
+                    double tmax = w->own[x].t < w->own[k].t ? w->own[x].t : w->own[k].t;
+                    double tp = sim_predict_pair_side(w, &xs, k, t, tmax);
+                    int kk = (int)(keep >> c & 1);
+                    if (tp < SIM_INF) {
+                        contacts++;
+                        cr_assert(kk, "run %d t %.6f: pair (%d, %d) has a contact at %.9f but was dropped", run, t, x, k,
+                                  tp);
+                    }
+                    if (kk) {
+                        double tk = sim_predict_pair_kept_at(w, &xs, k, c, t, &row);
+                        cr_assert(tk == tp || (isinf(tk) && isinf(tp)), "pair (%d, %d): %.17g, exact %.17g", x, k, tk, tp);
+                    }
+                    kept += kk;
+                    dropped += !kk;
+                }
+            }
+        }
+        sim_destroy(w);
+        free(b);
+    }
+    cr_assert_gt(contacts, 20, "%ld contacts", contacts);
+    cr_assert_gt(dropped, kept / 4, "the lanes drop %ld pairs, keep %ld", dropped, kept);
+}

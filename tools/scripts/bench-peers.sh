@@ -246,7 +246,8 @@ break against the version then kept): Bernstein splits to 2 and 3 levels for the
 once per event (+4.6 %, +7.3 % made lazily), a bound test without square roots before the exact
 one (+1.2 %), the cushion's moving-away test before its distance (+1.0 %).
 
-**1000 balls.** Met in the CPU time of bench-sim's interleaved runs. On 53dc16d every event
+**1000 balls.** Met in the CPU time of bench-sim's interleaved runs until the 16-ball run got the
+lanes (1bd2209: 3.10x). On 53dc16d every event
 re-predicted its balls against all n (the n x n matrix of 8 MB out of cache) and scanned n best
 events: callgrind 2195 M instructions for the 1000-ball row, 408 k per event, 46.6x the 8.8 k at 16
 balls. Now (2026-12-24) a sparse pair cache, cell lists with crossings and a tournament tree
@@ -261,7 +262,16 @@ crossings for 5380 events: the balls roll up to 45 m on this cloth), root solvin
 would bring the hot ratio to 3x: fewer crossings (cells sized by the speed of the balls in them,
 or a crossing tested only on the walls the ball moves towards), a flatter event queue (a calendar
 queue, O(1) per event), and the bodies' hot fields (centre, velocity, acceleration, times) in
-arrays of their own for the bound test.
+arrays of their own for the bound test. The last is done for a changed ball's cell-list
+candidates (grid branch, 2026-12-24): the lanes of the 16-ball run read the candidates' rows in
+place (sim_pair_keep_cand; the exact prediction only for the pairs kept), and the candidates'
+walk is inlined at each call: callgrind of the 1000-ball run (sim_create and sim_run) 70.1 M ->
+65.3 M instructions, 13.0 k -> 12.1 k per event (x 0.93); bench-sim, 5 interleaved pairs of
+1bd2209 and the branch under a load of 1.8 on 2 cores: CPU per event medians 2.05 -> 1.96 us
+(x 0.96), 3.37x -> 3.33x the 16-ball run in that session. The same events, states, keys and
+final states to the bit (the 100- and 1000-ball rows, 200 random cell-list worlds, 3000 random
+breaks; AVX2 and generic lanes). The crossings' pairs stay one at a time (each is predicted from
+the side of the ball that changed last, so they share no row).
 
 **Start-up.** Met for every program that reads or writes no image (`--version`, `--help`, bad
 input, simulations): the media module (lib/media/media.h) keeps OpenImageIO out until an image is
