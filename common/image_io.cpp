@@ -659,11 +659,11 @@ static void *big_alloc(size_t n)
 
 /* image_io_read (prefix NULL: every channel, extras as planes, alpha kept) and
  * image_io_read_interleaved (prefix: the extras so named, side by side in one block, no alpha).
- * The file is decoded a band of rows at a time (BAND_ROWS, a multiple of every OpenEXR
+ * A scanline OpenEXR is decoded a band of rows at a time (BAND_ROWS, a multiple of every OpenEXR
  * compression's lines per chunk: 1, 16, 32) into one small buffer, each band spread at once into
- * RGB, alpha and the extras while it is in cache; a tiled file is decoded whole. *nonfinite: the
- * interleaved read met a value that is not finite (then img is freed and the caller reads again
- * the plain way for the message). */
+ * RGB, alpha and the extras while it is in cache; a tiled OpenEXR and any other format are
+ * decoded whole. *nonfinite: the interleaved read met a value that is not finite (then img is
+ * freed and the caller reads again the plain way for the message). */
 static int read_impl(const char *path, const char *prefix, image_io_image *img, bool *nonfinite, char *err,
                      size_t errlen)
 {
@@ -766,7 +766,11 @@ static int read_impl(const char *path, const char *prefix, image_io_image *img, 
     const OIIO::TypeDesc type = as_u8 ? OIIO::TypeDesc::UINT8 : all_float ? OIIO::TypeDesc::UNKNOWN : OIIO::TypeDesc::FLOAT;
     const size_t vsize = as_u8 ? 1 : sizeof(float);
     enum { BAND_ROWS = 32 };
-    const int band = spec.tile_width > 0 ? h : std::min(h, (int)BAND_ROWS);
+    /* bands for an OpenEXR only: OpenImageIO's other readers (JPEG, for one) allocate a buffer of
+     * the whole image on every read_scanlines call, so a 54 x 65296 JPEG of 707 bytes read in bands
+     * cost 2040 such buffers (the image fuzzer's timeout: 135 s under ASan, which fills each freed
+     * one); they are read whole, as before the bands */
+    const int band = spec.tile_width > 0 || !is_exr ? h : std::min(h, (int)BAND_ROWS);
     std::unique_ptr<unsigned char[]> scratch(new unsigned char[(size_t)band * (size_t)w * (size_t)nc * vsize]);
     const float *buf = (const float *)scratch.get();
     const uint8_t *buf8 = scratch.get();
