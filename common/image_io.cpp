@@ -727,9 +727,12 @@ static int read_impl(const char *path, const char *prefix, image_io_image *img, 
         }
         if (!prefix || n.compare(0, strlen(prefix), prefix) == 0) keep.push_back(c);
     }
+    /* the names are distinct (above) and natural_less is a total order on them, so std::sort's order
+     * is the only one; not std::stable_sort, whose buffer is a nothrow allocation it silently does
+     * without (make test-fault: its failure must be an out-of-memory exit) */
     if (prefix)
-        std::stable_sort(keep.begin(), keep.end(),
-                         [&](int a, int b) { return natural_less(spec.channelnames[(size_t)a], spec.channelnames[(size_t)b]); });
+        std::sort(keep.begin(), keep.end(),
+                  [&](int a, int b) { return natural_less(spec.channelnames[(size_t)a], spec.channelnames[(size_t)b]); });
 
     const size_t npix = (size_t)w * (size_t)h, nk = keep.size();
     /* every value below is written by the spreading: malloc, not calloc (no pass over fresh memory) */
