@@ -631,18 +631,6 @@ static bool natural_less(const std::string &a, const std::string &b)
     return a < b;
 }
 
-/* Are all n floats finite (an exponent not all ones)? */
-static bool band_finite(const float *v, size_t n)
-{
-    unsigned bad = 0;
-    for (size_t k = 0; k < n; k++) {
-        uint32_t u;
-        memcpy(&u, &v[k], sizeof u);
-        bad |= (u & 0x7f800000u) == 0x7f800000u;
-    }
-    return !bad;
-}
-
 /* A buffer of n bytes that free() releases. One of several MB is aligned to 2 MB and asked to be
  * backed by transparent huge pages (where the kernel has them on madvise): its first touch then
  * faults once per 2 MB rather than once per 4 KB page, and on these virtual machines a fault of
@@ -792,7 +780,7 @@ static int read_impl(const char *path, const char *prefix, image_io_image *img, 
             return -1;
         }
         const size_t p0 = (size_t)y0 * (size_t)w, n = (size_t)(y1 - y0) * (size_t)w;
-        if (prefix && !as_u8 && !band_finite(buf, n * (size_t)nc)) {
+        if (prefix && !as_u8 && !image_io_all_finite(buf, n * (size_t)nc)) {
             image_io_free(img);
             *nonfinite = true;
             return ST_INPUT;

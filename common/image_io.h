@@ -26,8 +26,22 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "status.h"
+
+/* Are all n floats finite (their bits: an exponent not all ones)? One pass without branches; the
+ * reader's bands and the in-memory image's check both use it. */
+static inline int image_io_all_finite(const float *v, size_t n)
+{
+    unsigned bad = 0;
+    for (size_t k = 0; k < n; k++) {
+        uint32_t u;
+        memcpy(&u, &v[k], sizeof u);
+        bad |= (unsigned)((u & 0x7f800000u) == 0x7f800000u);
+    }
+    return !bad;
+}
 
 #ifdef __cplusplus
 extern "C" {

@@ -90,36 +90,25 @@ extern "C" const image_io_channel *image_io_channel_named(const image_io_image *
     return nullptr;
 }
 
-/* Are all n values finite (bits: an exponent not all ones)? */
-static bool all_finite(const float *v, size_t n)
-{
-    unsigned bad = 0;
-    for (size_t k = 0; k < n; k++) {
-        uint32_t u;
-        memcpy(&u, &v[k], sizeof u);
-        bad |= (u & 0x7f800000u) == 0x7f800000u;
-    }
-    return !bad;
-}
-
 extern "C" int image_io_check_finite(const image_io_image *img, const char *name, char *err, size_t errlen)
 {
     const size_t npix = (size_t)img->width * (size_t)img->height;
     /* the common case first, in one pass over each buffer as it lies in memory (an interleaved
      * block once, not once per channel); only a value that is not finite takes the search below,
      * channel by channel, for the first one in the order the message has always named */
-    bool clean = (!img->rgb || all_finite(img->rgb, 3 * npix)) && (!img->alpha || all_finite(img->alpha, npix));
+    bool clean = (!img->rgb || image_io_all_finite(img->rgb, 3 * npix)) &&
+                 (!img->alpha || image_io_all_finite(img->alpha, npix));
     bool block = img->nextra > 1; /* the extras side by side in one block of nextra values a pixel */
     for (int i = 0; i < img->nextra && block; i++)
         block = img->extra[i].data == img->extra[0].data + i && img->extra[i].stride == (size_t)img->nextra;
-    if (clean && block) clean = all_finite(img->extra[0].data, npix * (size_t)img->nextra);
+    if (clean && block) clean = image_io_all_finite(img->extra[0].data, npix * (size_t)img->nextra);
     else
         for (int i = 0; i < img->nextra && clean; i++) {
             const image_io_channel *c = &img->extra[i];
             if (c->stride > 1) {
                 for (size_t p = 0; p < npix && clean; p++) clean = std::isfinite(c->data[p * c->stride]);
             } else {
-                clean = all_finite(c->data, npix);
+                clean = image_io_all_finite(c->data, npix);
             }
         }
     if (clean) return 0;
