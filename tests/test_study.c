@@ -552,16 +552,20 @@ Test(study_cli, identical_across_threads_ranks_and_shards)
  * be hard-linked across filesystems (EXDEV), so each job file is copied; the merged study equals
  * the single run, file for file, and its files are copies (one link each), not links to the
  * shards'. Skipped where /dev/shm is missing or the same filesystem as the test's folder. */
-Test(study_cli, merge_copies_the_files_it_cannot_link)
+static char merge_shm[] = "/dev/shm/breakshot-merge-XXXXXX";
+/* the tmpfs folder goes whatever the test's end: a failed assertion ends the test early */
+static void remove_merge_shm(void)
+{
+    if (strcmp(merge_shm + strlen(merge_shm) - 6, "XXXXXX") != 0) tu_runf(NULL, "rm -rf '%s'", merge_shm);
+}
+Test(study_cli, merge_copies_the_files_it_cannot_link, .fini = remove_merge_shm)
 {
     char *dir = tu_tempdir();
-    char shm[] = "/dev/shm/breakshot-merge-XXXXXX";
+    char *shm = merge_shm;
     struct stat a, b;
     if (!mkdtemp(shm)) cr_skip_test("no /dev/shm here");
-    if (stat(dir, &a) != 0 || stat(shm, &b) != 0 || a.st_dev == b.st_dev) {
-        rmdir(shm);
+    if (stat(dir, &a) != 0 || stat(shm, &b) != 0 || a.st_dev == b.st_dev)
         cr_skip_test("/dev/shm is the test folder's filesystem");
-    }
     free(tu_write_file(dir, "three.yaml", TU_SCENE3));
     free(tu_write_file(dir, "s.yaml", STUDY24));
     cr_assert_eq(run("cd '%s' && '%s' s.yaml -o t1 -q", dir, bin), 1);
@@ -577,7 +581,6 @@ Test(study_cli, merge_copies_the_files_it_cannot_link)
     char *listing = NULL;
     cr_assert_eq(tu_runf(&listing, "cd '%s/merged' && find jobs -type f -links +1", dir), 0);
     cr_expect_str_eq(listing, "", "files of the merge are links: %s", listing);
-    cr_expect_eq(tu_runf(NULL, "rm -rf '%s'", shm), 0);
     free(listing), free(ref), free(refo), free(dir);
 }
 
