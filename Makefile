@@ -537,7 +537,7 @@ streak-accuracy: deps
 	@bash tools/scripts/streak-accuracy.sh $(BUILD)/bin docs/streak-accuracy.md
 verifier-scan: deps
 	@$(MAKE) --no-print-directory build
-	@bash tools/scripts/verifier-scan.sh $(BUILD)/bin docs/verifier-scan.md
+	@PYTHON=$(PYTHON) bash tools/scripts/verifier-scan.sh $(BUILD)/bin docs/verifier-scan.md
 
 # Not part of `make test`: it rebuilds and runs the release suite once per mutant, in a scratch
 # copy of the tree (tools/scripts/mutants.sh).

@@ -4,31 +4,46 @@
 #
 #   bash tools/scripts/verifier-scan.sh BIN_DIR docs/verifier-scan.md
 #
-# The break (scenes/break-broadcast.yaml with the trajectory breakshot-sim gives scenes/break.yaml)
-# is rendered with --aov coverage over a list of cells (image size x spp); within each cell the
-# renders cycle through the cameras (broadcast, overhead, explicit), shutter angles (45-360 deg at 30 fps),
-# open times across the break (most in its first half second), a box or a trapezoid shutter curve, and the rolling shutter (none,
-# 1/60 s top to bottom, 1/60 s bottom to top). Every frame is correct by construction, so every
-# `fail` is a false fail. For each ball measured while moving (a method with an uncertainty),
-# z = error / stated sigma; a cell reports the false fails, the RMS of z and the fraction with
-# z > 3 (the error is the analyser's: the largest of |d start|, |d end|, |d length| of its
-# reporting method, and sigma its own for that largest term), and the conclusive rate.
-# Power: each render is checked again with wrong inputs (shutter -5, +5, -10, +10 %, open time
-# +-2 ms, rolling direction reversed, trajectory 1 mm along x); a wrong check is conclusive when
-# some ball, measured by a method with an uncertainty, is predicted further than tolerance +
-# 7 sigma from where the right inputs put it; each conclusive wrong check must fail.
-# Cells: SCAN_CELLS, a list of SIZE:SPP:FRAMES (renders per cell; within a cell the renders cycle
-# through the broadcast, overhead and an explicit camera close on the rack, whose frame cuts the
-# rack's balls at its edges) and plate:SIZE:SPP:ELECTRONS:QUALITY (the clean-plate path: an 8-bit
-# image through the sensor model with ELECTRONS photo-electrons at a linear 1, PNG for QUALITY 0
-# else JPEG at that quality, and a clean plate rendered with another sensor seed; FRAMES
-# (default 2) as a sixth field; no wrong checks). The default (6380 renders, 102080 ball verdicts
-# on the right inputs) puts many frames where a frame is cheap, few at 1024 spp and 1920x1080;
-# each cell's RMS z is given with its interval.
+# The break (scenes/break-broadcast.yaml with the trajectory of scenes/break.yaml's shot) is
+# rendered over a list of cells (image size x spp); within each cell the renders cycle through the
+# cameras (broadcast, overhead, explicit), shutter angles (45-360 deg at 30 fps), open times across
+# the break (most in its first half second), a box or a trapezoid shutter curve, and the rolling
+# shutter (none, 1/60 s top to bottom, 1/60 s bottom to top). Every frame is correct by
+# construction, so every `fail` is a false fail. For each ball measured while moving (a method with
+# an uncertainty), z = error / stated sigma; a cell reports the false fails, the RMS of z and the
+# fraction with z > 3 (the error is the analyser's: the largest of |d start|, |d end|, |d length| of
+# its reporting method, and sigma its own for that largest term), and the conclusive rate.
+# Power: every SCAN_POWER_EVERY-th render is checked again with wrong inputs (shutter -5, +5, -10,
+# +10 %, open time +-2 ms, rolling direction reversed, trajectory 1 mm along x, and on the coverage
+# path a ball missing: its coverage channel emptied); a wrong check is conclusive when some ball,
+# measured by a method with an uncertainty, is predicted further than tolerance + 7 sigma from
+# where the right inputs put it; each conclusive wrong check must fail.
+# Cells: SCAN_CELLS, a list of SIZE:SPP:FRAMES (the coverage path: --aov coverage; renders per
+# cell; within a cell the renders cycle through the broadcast, overhead and an explicit camera close
+# on the rack, whose frame cuts the rack's balls at its edges) and plate:SIZE:SPP:ELECTRONS:QUALITY
+# (the clean-plate path: an 8-bit image through the sensor model with ELECTRONS photo-electrons at a
+# linear 1, PNG for QUALITY 0 else JPEG at that quality, written and read back as the programs do,
+# and a clean plate rendered with another sensor seed; FRAMES (default 2) as a sixth field); either
+# prefixed by pocket: (pocket:SIZE:SPP:FRAMES, pocket:plate:...): the cue ball rolled into a corner
+# pocket (the scene of tests/test_streak_pocket.c), broadcast and overhead, opening while it rolls
+# in, drops through the slate's hole and lies in the pocket. The default (7360 renders, 104040 ball
+# verdicts on the right inputs) puts many frames where a frame is cheap, few at 1024 spp and
+# 1920x1080; each cell's RMS z is given with its interval.
 # SCAN_FRAMES_SCALE multiplies every cell's frames (a fraction too; at least 1 each); SCAN_POWER=0
-# leaves out the wrong checks, SCAN_POWER_EVERY=N (4) makes them on every N-th frame of a coverage
-# cell; SCAN_JOBS (2) cells run at a time; SCAN_TIME_LIMIT (7200 s) stops starting frames after it
-# (the document then says the scan is partial).
+# leaves out the wrong checks, SCAN_POWER_EVERY=N (4) makes them on every N-th frame of a cell;
+# SCAN_JOBS (2) frames run at a time (threads, each render on one); SCAN_TIME_LIMIT (7200 s) stops
+# starting frames after it (the document then says the scan is partial; the frames are started in
+# the order of their fraction through their cell, so each cell has its first ones); SCAN_ROWS=PREFIX
+# keeps the raw rows (PREFIX.rows, PREFIX.power). On a terminal the driver shows its progress.
+#
+# How: tools/scripts/verifier-scan.py does every frame in one process through the Python package
+# (build/python; PYTHON, default /usr/bin/python3, with numpy): the scenes parsed once per camera
+# variant, the break simulated once, each coverage image rendered and measured in memory with the
+# right and the wrong inputs. SCAN_DRIVER=programs runs the same frames as before it, one
+# breakshot-render and one breakshot-streak process per render and per check (each loading
+# OpenImageIO, ~0.35 s, and the scene; coverage and plate cells only, no wrong checks on the plate,
+# no ball missing): on the same cells both give the same rows (the commit that brought the driver
+# compared them).
 set -euo pipefail
 renice -n 19 $$ > /dev/null 2>&1 || true # a long campaign on a shared machine (BRIEF: nice 19)
 [ $# -eq 2 ] || { echo "usage: bash tools/scripts/verifier-scan.sh BIN_DIR docs/verifier-scan.md" >&2; exit 2; }
@@ -39,12 +54,18 @@ for p in breakshot-sim breakshot-render breakshot-streak; do
     [ -x "$bin/$p" ] || { echo "verifier-scan: $bin/$p is not built" >&2; exit 2; }
 done
 command -v gnuplot > /dev/null || { echo "verifier-scan: gnuplot is missing (make deps)" >&2; exit 2; }
-# The default cells: 6380 renders, 102080 ball verdicts on the right inputs (cheap cells many
+py=${PYTHON:-/usr/bin/python3}
+if [ "${SCAN_DRIVER:-library}" != programs ]; then
+    [ -f "$bin/../python/breakshot/__init__.py" ] || { echo "verifier-scan: $bin/../python has no breakshot package (make build)" >&2; exit 2; }
+    "$py" -c 'import numpy' 2> /dev/null || { echo "verifier-scan: $py has no numpy (make deps; or set PYTHON=)" >&2; exit 2; }
+fi
+# The default cells: 7360 renders, 104040 ball verdicts on the right inputs (cheap cells many
 # frames; the wrong checks on every SCAN_POWER_EVERY-th frame; see docs/verifier-scan.md for the
 # time a run took).
 cells=(${SCAN_CELLS:-450x300:144:400 160x90:4:2000 320x180:4:900 160x90:16:1500 320x180:16:700 160x90:144:400 \
     160x90:1024:60 640x360:16:300 1920x1080:4:40 plate:450x300:16:20:0:20 plate:450x300:16:100000:0:20 \
-    plate:450x300:16:1000:50:20 plate:450x300:16:1000:100:20})
+    plate:450x300:16:1000:50:20 plate:450x300:16:1000:100:20 pocket:320x180:16:300 pocket:160x90:4:600 \
+    pocket:plate:320x180:16:1000:0:40 pocket:plate:320x180:16:1000:50:40})
 fscale=${SCAN_FRAMES_SCALE:-1}
 power=${SCAN_POWER:-1}
 power_every=${SCAN_POWER_EVERY:-4}
@@ -61,11 +82,16 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 T0=$(date +%s)
 deadline=$(( T0 + limit ))
+rows=$work/rows.txt   # size spp preset angle open roll ball verdict method error sigma flags exp_length
+power_rows=$work/power.txt # size spp wrong rc conclusive wrong_passes
+if [ "${SCAN_DRIVER:-library}" = programs ]; then
+# ---- the programs, a process per render and per check (kept to compare the driver with) -------
+for cell in "${cells[@]}"; do
+    case $cell in pocket:*) echo "verifier-scan: SCAN_DRIVER=programs has no pocket cells (set SCAN_CELLS)" >&2; exit 2 ;; esac
+done
 "$bin/breakshot-sim" scenes/break.yaml -o "$work/break.csv" > /dev/null
 # the trajectory shifted by 1 mm along x (the CSV's third column)
 awk -F, -v OFS=, 'NR == 1 { print; next } { $3 = sprintf("%.17g", $3 + 0.001); print }' "$work/break.csv" > "$work/shifted.csv"
-rows=$work/rows.txt   # size spp preset angle open roll ball verdict method error sigma flags exp_length
-power_rows=$work/power.txt # size spp wrong conclusive failed
 # scene FILE W H PRESET RAMP DIR [SENSOR]: the break's camera at that size, preset (explicit: a
 # camera of its own, eye/look_at/fov, close on the rack), curve, rolling shutter and sensor
 scene() {
@@ -201,18 +227,30 @@ for c in $(seq 1 "$ci"); do
     nrenders=$(( nrenders + $(cat "$work/c$c/renders" 2> /dev/null || echo 0) ))
     nplanned=$(( nplanned + $(cat "$work/c$c/planned") ))
 done
+else
+# ---- the driver: every frame in one process through the library (tools/scripts/verifier-scan.py) --
+PYTHONPATH="$bin/../python${PYTHONPATH:+:$PYTHONPATH}" SCAN_DEADLINE=$deadline SCAN_FRAMES_SCALE=$fscale \
+    SCAN_POWER=$power SCAN_POWER_EVERY=$power_every SCAN_JOBS=$njobs \
+    "$py" tools/scripts/verifier-scan.py "$work" "${cells[@]}" || exit 1
+read -r nrenders nplanned < "$work/counts.txt"
+fi
+if [ -n "${SCAN_ROWS:-}" ]; then cp "$rows" "$SCAN_ROWS.rows"; cp "$power_rows" "$SCAN_ROWS.power"; fi
 elapsed=$(( $(date +%s) - T0 ))
 
 cat > "$work/scope.md" <<'SCOPE'
 
 ## What this scan does not cover yet
 
-The pockets (a ball rolling in, dropping, lying in the hole) and the render without a ball are in
-`make test`'s reduced scan (tests/test_streak_scan.c), not here. The plate cells are checked on the
-correct inputs only (no wrong checks); the plate path's false fails are issue 19, item 5
-(docs/streak.md, "Against a clean plate"). Sensor noise and JPEG do not reach the coverage path:
-the coverage channels are the renderer's sample counts, written before the sensor. The verdicts
-counted are those on the right inputs; the wrong checks' verdicts (power) come on top.
+The pockets are one scene: the cue ball rolled into a corner pocket (the `pocket:` cells, the
+scene of tests/test_streak_pocket.c, the broadcast and overhead presets), rolling in, dropping
+through the slate's hole and lying in it, on the coverage and the plate path; not the side
+pockets, not several balls dropping in one frame, not the explicit camera (the break itself pockets
+no ball). The render without a ball (`a ball missing`) is made on the coverage path only, by
+emptying a coverage channel; through a plate it needs the image rendered without the ball, which
+`make test` does not do either. The plate path's false fails are issue 19, item 5 (docs/streak.md,
+"Against a clean plate"). Sensor noise and JPEG do not reach the coverage path: the coverage
+channels are the renderer's sample counts, written before the sensor. The verdicts counted are
+those on the right inputs; the wrong checks' verdicts (power) come on top.
 SCOPE
 
 # ---- the plot: the smallest detectable error, tolerance + 3 sigma, against the streak length ----
@@ -241,9 +279,9 @@ fi
 
 # ---- the document ---------------------------------------------------------------------------------
 python3 - "$rows" "$power_rows" "$doc" "$elapsed" "$nrenders" "${cells[*]}, frames x $fscale" "$figdir" "$nplanned" \
-    "$power_every" "$njobs" "$limit" <<'PY'
+    "$power_every" "$njobs" "$limit" "$work/cpu.txt" <<'PY'
 import math, sys, time, os, collections
-rows_path, power_path, doc, elapsed, nrenders, cells_text, figdir, nplanned, power_every, njobs, limit = sys.argv[1:12]
+rows_path, power_path, doc, elapsed, nrenders, cells_text, figdir, nplanned, power_every, njobs, limit, cpu_path = sys.argv[1:13]
 elapsed, nrenders, nplanned = int(elapsed), int(nrenders), int(nplanned)
 rows = [l.split() for l in open(rows_path) if l.strip()]
 # size spp preset angle open roll ball verdict method error sigma flags exp_length
@@ -277,7 +315,7 @@ for l in open(power_path):
     p = l.split()
     if len(p) < 6: continue
     size, spp, wrong, rc, conc, wp = p[0], p[1], p[2], int(p[3]), int(p[4]), int(p[5])
-    w = power.setdefault(wrong, {"checks": 0, "conc": 0, "failed": 0, "missed": [], "wp": 0, "anyfail": 0})
+    w = power.setdefault(("plate" if "plate" in size else "coverage", wrong), {"checks": 0, "conc": 0, "failed": 0, "missed": [], "wp": 0, "anyfail": 0})
     w["checks"] += 1
     w["anyfail"] += rc == 1
     w["wp"] += wp
@@ -290,10 +328,11 @@ nfail = sum(c["fail"] for c in cells.values())
 nverd = sum(c["n"] for c in cells.values())
 def rms(v): return math.sqrt(sum(x * x for x in v) / len(v)) if v else float("nan")
 WRONG = {"s-5": "shutter -5 %", "s+5": "shutter +5 %", "s-10": "shutter -10 %", "s+10": "shutter +10 %",
-         "open": "open time +-2 ms", "roll": "rolling direction reversed", "shift": "trajectory 1 mm along x"}
+         "open": "open time +-2 ms", "roll": "rolling direction reversed", "shift": "trajectory 1 mm along x",
+         "missing": "a ball missing"}
 with open(doc, "w") as f:
     f.write("# Verifier scan: false fails, calibration and power on correct renders (measured)\n\n")
-    f.write("Written by `make verifier-scan` (tools/scripts/verifier-scan.sh) on %s in %d s at nice 19, %s cells at a time;"
+    f.write("Written by `make verifier-scan` (tools/scripts/verifier-scan.sh) on %s in %d s at nice 19, %s frames at a time;"
             " machine: %d cores, shared.\n\n"
             % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), elapsed, njobs, os.cpu_count()))
     if nrenders < nplanned:
@@ -310,11 +349,16 @@ with open(doc, "w") as f:
             "(in this run: %s). The coverage cells are rendered with `--aov coverage` and measured on\n"
             "it; the `plate` cells (the clean-plate path) are an 8-bit image through the sensor model\n"
             "(camera.sensor: that many photo-electrons at a linear 1, read noise 3 e-, sRGB, PNG or JPEG at that\n"
-            "quality) with a clean plate rendered with another sensor seed. %d renders, %d ball verdicts. Every frame\n"
+            "quality, written and read back as breakshot-render and breakshot-streak do) with a clean plate rendered with\n"
+            "another sensor seed. The `pocket` cells: a scene of its own (tests/test_streak_pocket.c), the cue ball rolled\n"
+            "into the (+x, +y) corner pocket, the broadcast or overhead preset (k + c) mod 2, open times 0.45-1.5 s while it\n"
+            "rolls in (captured at 0.549 s), drops through the slate's hole (until 0.711 s) and lies in the pocket. Every\n"
+            "frame is rendered and checked in one process through the library (tools/scripts/verifier-scan.py).\n"
+            "%d renders, %d ball verdicts. Every frame\n"
             "is correct: each `fail` is a false fail. *z* = error / stated sigma for every ball measured while moving\n"
             "(a method with an uncertainty), whatever its verdict. *Conclusive*: of the balls that move, unoccluded,\n"
             "wholly in the frame all exposure (not `clipped`), not curved and above the slate, the fraction that gets a\n"
-            "verdict (pass or fail). The wrong checks (power, below) are made on every %s-th frame of a coverage cell.\n\n"
+            "verdict (pass or fail). The wrong checks (power, below) are made on every %s-th frame of a cell.\n\n"
             % (cells_text, ", ".join(sorted(set(r[5] for r in rows))), nrenders, nverd, power_every))
     for path, sel in (("coverage path", lambda k: "plate" not in k), ("plate path", lambda k: "plate" in k)):
         cs = [c for (size, spp), c in cells.items() if sel(size)]
@@ -361,13 +405,15 @@ with open(doc, "w") as f:
                 "uncertainty (no unreliable flag, its streak not cut by the frame or the slate), is predicted further\n"
                 "than tolerance + 7 sigma (the fail threshold tolerance + 3 sigma, plus 4 sigma of noise) from where the\n"
                 "right inputs put it (start, end, length); each conclusive check must fail. A *wrong pass* is a ball\n"
-                "passed though predicted further than tolerance + 4 sigma from the right place. (The render without a\n"
-                "ball, the seventh wrong input of issue 19, needs a channel emptied, which `make test` does:\n"
-                "tests/test_streak_scan.c.)\n\n")
-        f.write("| wrong input | checks | any ball fails | conclusive | conclusive and failed | missed | wrong passes |\n")
-        f.write("| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n")
-        for k, w in power.items():
-            f.write("| %s | %d | %d | %d | %d | %s | %d |\n" % (WRONG.get(k, k), w["checks"], w["anyfail"], w["conc"], w["failed"],
+                "passed though predicted further than tolerance + 4 sigma from the right place. *A ball missing* (the\n"
+                "render without a ball, the seventh wrong input of issue 19; the coverage path only): the coverage\n"
+                "channel of the ball that passed with the longest predicted streak emptied, as tests/test_streak_scan.c\n"
+                "does; every such check is conclusive, and a wrong pass is that ball passed.\n\n")
+        f.write("| wrong input | path | checks | any ball fails | conclusive | conclusive and failed | missed | wrong passes |\n")
+        f.write("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n")
+        order = list(WRONG)
+        for (path, k), w in sorted(power.items(), key=lambda kv: (kv[0][0] != "coverage", order.index(kv[0][1]) if kv[0][1] in order else len(order))):
+            f.write("| %s | %s | %d | %d | %d | %d | %s | %d |\n" % (WRONG.get(k, k), path, w["checks"], w["anyfail"], w["conc"], w["failed"],
                     ("**%d** (%s)" % (len(w["missed"]), ", ".join(w["missed"][:5]))) if w["missed"] else "0", w["wp"]))
     if os.path.exists(os.path.join(figdir, "detectable.png")):
         f.write("\n## The smallest detectable error\n\n"
@@ -380,6 +426,23 @@ with open(doc, "w") as f:
         f.write("\nThe largest z (size spp preset angle open rolling ball: verdict, method, error / sigma px, flags):\n\n")
         for z, r in worst:
             f.write("- z = %.1f: %s %s %s %s° open %s rolling %s, ball %s: %s, %s, %s / %s, %s\n" % tuple([z] + r[:12]))
+    if os.path.exists(cpu_path):
+        cpu = [l.split() for l in open(cpu_path) if l.strip()]
+        f.write("\n## Time\n\n"
+                "CPU seconds of the driver's threads per cell (`time.thread_time`: the render, with a plate cell's\n"
+                "8-bit files written and read back, and the checks, right and wrong), and what the same cells take at\n"
+                "SCAN_FRAMES_SCALE=1 at this run's CPU per frame:\n\n"
+                "| cell | spp | frames | render (s) | checks (s) | s per frame | frames at scale 1 | projected (s) |\n"
+                "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n")
+        tot = proj = 0.0
+        for label, spp, n, cr, cc, nfull in cpu:
+            n, cr, cc, nfull = int(n), float(cr), float(cc), int(nfull)
+            per = (cr + cc) / n if n else float("nan")
+            tot += cr + cc
+            proj += per * nfull if n else 0.0
+            f.write("| %s | %s | %d | %.1f | %.1f | %.3f | %d | %.0f |\n" % (label, spp, n, cr, cc, per, nfull, per * nfull))
+        f.write("\nIn all %.0f s of CPU in %d s on %s threads; at scale 1 about %.0f s of CPU (%.1f h on %s free cores).\n"
+                % (tot, elapsed, njobs, proj, proj / 3600.0 / max(1, int(njobs)), njobs))
     f.write(open(os.path.join(os.path.dirname(rows_path), "scope.md")).read())
 PY
 echo "verifier-scan: wrote $doc ($nrenders renders, ${elapsed} s)" >&2
