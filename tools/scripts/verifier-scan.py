@@ -58,6 +58,16 @@ balls:
   - {number: 0, at: [0.9, 0.265]}
   - {number: 5, at: [-0.5, -0.2]}
 """
+# the side cells: the cue ball struck straight at the 9 ball, which it drives into the (0, +y) side
+# pocket (the collision at 0.169 s, the 9 captured at 0.468 s, fallen by 0.630 s), then rolls
+# after it and stops short of the pocket at 2.43 s; the 5 ball at rest
+SIDE_OPENS = ("0.12", "0.16", "0.17", "0.2", "0.3", "0.42", "0.45", "0.46", "0.47", "0.48", "0.5", "0.55", "0.6",
+              "0.8", "2.5")
+SIDE_SCENE = POCKET_SCENE.replace("  speed: 1.2\n  aim: 45", "  speed: 1.6\n  aim: 90").replace(
+    "  - {number: 0, at: [0.9, 0.265]}", "  - {number: 0, at: [0.0, 0.05]}\n  - {number: 9, at: [0.0, 0.35]}")
+# cell prefix: (scene text, presets, open times)
+SCENES = {"": (None, PRESETS, OPENS), "pocket": (POCKET_SCENE, POCKET_PRESETS, POCKET_OPENS),
+          "side": (SIDE_SCENE, POCKET_PRESETS, SIDE_OPENS)}
 EXPLICIT = "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13"
 READOUT = "0.016666666666666666"  # 1/60 s
 WRONG = ("s-5", "s+5", "s-10", "s+10", "open", "roll", "shift", "missing")
@@ -154,7 +164,7 @@ class Cell:
     def __init__(self, index, spec, fscale):
         self.index, self.spec = index, spec
         f = spec.split(":")
-        self.pocket = f[0] == "pocket"
+        self.pocket = f[0] if f[0] in SCENES else ""  # the scene: "" the break, else a pocket scene's
         if self.pocket:
             f = f[1:]
         self.plate = f[0] == "plate"
@@ -169,8 +179,10 @@ class Cell:
             nframes = int(f[2]) if len(f) > 2 else 6
             self.label = self.size
         if self.pocket:
-            self.label = "pocket," + self.label
+            self.label = self.pocket + "," + self.label
         self.w, self.h = (int(x) for x in self.size.split("x"))
+        if min(self.w, self.h, self.spp, nframes) < 1 or (self.plate and self.quality not in range(101)):
+            raise ValueError(spec)
         # awk's int(n * f + 0.5), at least 1
         self.nframes = max(1, int(nframes * fscale + 0.5))
         self.nframes_full = max(1, nframes)  # at SCAN_FRAMES_SCALE=1
@@ -183,8 +195,10 @@ class Scan:
         with open("scenes/break-broadcast.yaml") as f:
             self.break_text = f.read()
         # the trajectories, simulated once (breakshot-sim's: the same library call, the same keys)
-        self.traj = {False: breakshot.Scene.load("scenes/break.yaml").simulate(),
-                     True: breakshot.Scene.from_yaml(POCKET_SCENE, name="pocket.yaml").simulate()}
+        self.traj = {"": breakshot.Scene.load("scenes/break.yaml").simulate()}
+        for name, (text, _, _) in SCENES.items():
+            if text:
+                self.traj[name] = breakshot.Scene.from_yaml(text, name=name + ".yaml").simulate()
         self.shifted = {}
         for p, t in self.traj.items():
             keys = t.keys.copy()
@@ -198,7 +212,7 @@ class Scan:
         with self.lock:
             s = self.scenes.get(key)
         if s is None:
-            s = breakshot.Scene.from_yaml(scene_text(POCKET_SCENE if pocket else self.break_text, *args),
+            s = breakshot.Scene.from_yaml(scene_text(SCENES[pocket][0] or self.break_text, *args),
                                           name="scene.yaml")
             with self.lock:
                 self.scenes[key] = s
@@ -208,12 +222,8 @@ class Scan:
         """One frame: render, the right check, the wrong checks; (rows, power lines)."""
         c = cell.index
         cpu0 = time.thread_time()
-        if cell.pocket:
-            preset = POCKET_PRESETS[(k + c) % 2]
-            opens = POCKET_OPENS
-        else:
-            preset = PRESETS[(k + c) % 3]
-            opens = OPENS
+        _, presets, opens = SCENES[cell.pocket]
+        preset = presets[(k + c) % len(presets)]
         angle = ANGLES[k % len(ANGLES)]
         open_s = opens[(k + cell.spp + k // len(opens)) % len(opens)]
         roll = DIRS[(k + 2 * c) % 3]
@@ -364,6 +374,13 @@ def main():
         sys.stderr.write("usage: verifier-scan.py WORK CELL...\n")
         return 2
     env = os.environ
+    for spec in sys.argv[2:]:
+        try:
+            Cell(0, spec, 1.0)
+        except (ValueError, IndexError):
+            sys.stderr.write("verifier-scan: bad cell '%s' (SIZE:SPP:FRAMES or plate:SIZE:SPP:ELECTRONS:QUALITY[:FRAMES],"
+                             " either after pocket: or side:)\n" % spec)
+            return 2
     scan = Scan(sys.argv[1], sys.argv[2:], float(env.get("SCAN_FRAMES_SCALE", "1")), env.get("SCAN_POWER", "1") == "1",
                 int(env.get("SCAN_POWER_EVERY", "4")), int(env.get("SCAN_JOBS", "2")),
                 float(env.get("SCAN_DEADLINE", time.time() + 7200)))

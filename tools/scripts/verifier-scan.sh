@@ -25,10 +25,11 @@
 # linear 1, PNG for QUALITY 0 else JPEG at that quality, written and read back as the programs do,
 # and a clean plate rendered with another sensor seed; FRAMES (default 2) as a sixth field); either
 # prefixed by pocket: (pocket:SIZE:SPP:FRAMES, pocket:plate:...): the cue ball rolled into a corner
-# pocket (the scene of tests/test_streak_pocket.c), broadcast and overhead, opening while it rolls
-# in, drops through the slate's hole and lies in the pocket. The default (7360 renders, 104040 ball
-# verdicts on the right inputs) puts many frames where a frame is cheap, few at 1024 spp and
-# 1920x1080; each cell's RMS z is given with its interval.
+# pocket (the scene of tests/test_streak_pocket.c), or side: the cue ball driving the 9 ball into a
+# side pocket and rolling after it; broadcast and overhead, opening while a ball rolls in, drops
+# through the slate's hole and lies in the pocket. The default (8300 renders, 106860 ball verdicts
+# on the right inputs) puts many frames where a frame is cheap, few at 1024 spp and 1920x1080; each
+# cell's RMS z is given with its interval.
 # SCAN_FRAMES_SCALE multiplies every cell's frames (a fraction too; at least 1 each); SCAN_POWER=0
 # leaves out the wrong checks, SCAN_POWER_EVERY=N (4) makes them on every N-th frame of a cell;
 # SCAN_JOBS (2) frames run at a time (threads, each render on one); SCAN_TIME_LIMIT (7200 s) stops
@@ -39,44 +40,41 @@
 # How: tools/scripts/verifier-scan.py does every frame in one process through the Python package
 # (build/python; PYTHON, default /usr/bin/python3, with numpy): the scenes parsed once per camera
 # variant, the break simulated once, each coverage image rendered and measured in memory with the
-# right and the wrong inputs. SCAN_DRIVER=programs runs the same frames as before it, one
-# breakshot-render and one breakshot-streak process per render and per check (each loading
-# OpenImageIO, ~0.35 s, and the scene; coverage and plate cells only, no wrong checks on the plate,
-# no ball missing): on the same cells both give the same rows (the commit that brought the driver
-# compared them).
+# right and the wrong inputs. Before it the scan ran a breakshot-render and a breakshot-streak
+# process per render and per check (~25,000 for the default, each loading OpenImageIO, ~0.35 s, and
+# the scene); on the same cells the two give the same rows (compared: commit b3bb61a, whose
+# SCAN_DRIVER=programs still runs the old pipeline, and the commit after it).
+#
+# Time (2026-12-24, 2 shared cores, nice 19, load 3-6): a twentieth of the default
+# (SCAN_FRAMES_SCALE=0.05; 415 renders, 5343 verdicts, with the pocket cells, the plate's wrong
+# checks and a ball missing) took 244 s of wall, 154 s of CPU; the old pipeline on its 319
+# renders, same build, 1198 s of wall (941 s in the run docs/verifier-scan.md holds) and 699 s of
+# CPU (the driver's threads spent 146 s on those 319 frames: 4.8x less). The whole default, by
+# that run's time section: about 3030 s of CPU, about 26 min on 2 free cores, 80 min at that run's
+# share of the machine (0.63 of a core); the old pipeline's would have been about 14000 s of CPU.
 set -euo pipefail
 renice -n 19 $$ > /dev/null 2>&1 || true # a long campaign on a shared machine (BRIEF: nice 19)
 [ $# -eq 2 ] || { echo "usage: bash tools/scripts/verifier-scan.sh BIN_DIR docs/verifier-scan.md" >&2; exit 2; }
 bin=$1
 doc=$2
 figdir=${doc%.md}
-for p in breakshot-sim breakshot-render breakshot-streak; do
-    [ -x "$bin/$p" ] || { echo "verifier-scan: $bin/$p is not built" >&2; exit 2; }
-done
 command -v gnuplot > /dev/null || { echo "verifier-scan: gnuplot is missing (make deps)" >&2; exit 2; }
 py=${PYTHON:-/usr/bin/python3}
-if [ "${SCAN_DRIVER:-library}" != programs ]; then
-    [ -f "$bin/../python/breakshot/__init__.py" ] || { echo "verifier-scan: $bin/../python has no breakshot package (make build)" >&2; exit 2; }
-    "$py" -c 'import numpy' 2> /dev/null || { echo "verifier-scan: $py has no numpy (make deps; or set PYTHON=)" >&2; exit 2; }
-fi
-# The default cells: 7360 renders, 104040 ball verdicts on the right inputs (cheap cells many
+[ -f "$bin/../python/breakshot/__init__.py" ] || { echo "verifier-scan: $bin/../python has no breakshot package (make build)" >&2; exit 2; }
+"$py" -c 'import numpy' 2> /dev/null || { echo "verifier-scan: $py has no numpy (make deps; or set PYTHON=)" >&2; exit 2; }
+# The default cells: 8300 renders, 106860 ball verdicts on the right inputs (cheap cells many
 # frames; the wrong checks on every SCAN_POWER_EVERY-th frame; see docs/verifier-scan.md for the
 # time a run took).
 cells=(${SCAN_CELLS:-450x300:144:400 160x90:4:2000 320x180:4:900 160x90:16:1500 320x180:16:700 160x90:144:400 \
     160x90:1024:60 640x360:16:300 1920x1080:4:40 plate:450x300:16:20:0:20 plate:450x300:16:100000:0:20 \
     plate:450x300:16:1000:50:20 plate:450x300:16:1000:100:20 pocket:320x180:16:300 pocket:160x90:4:600 \
-    pocket:plate:320x180:16:1000:0:40 pocket:plate:320x180:16:1000:50:40})
+    side:320x180:16:300 side:160x90:4:600 pocket:plate:320x180:16:1000:0:40 pocket:plate:320x180:16:1000:50:40 \
+    side:plate:320x180:16:1000:0:40})
 fscale=${SCAN_FRAMES_SCALE:-1}
 power=${SCAN_POWER:-1}
 power_every=${SCAN_POWER_EVERY:-4}
 njobs=${SCAN_JOBS:-2}
 limit=${SCAN_TIME_LIMIT:-7200}
-presets=(broadcast overhead explicit)
-angles=(90 180 360 270 45 180)
-# open times across the break, most of them early, while many balls move (the cue ball meets the
-# rack at 0.136 s; by 1 s most balls have slowed, by 2 s most rest)
-opens=(0.15 0.2 0.25 0.3 0.35 0.4 0.5 0.6 0.8 1.0 1.2 2.0)
-dirs=(none top_to_bottom bottom_to_top)
 mkdir -p "$figdir"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -84,156 +82,11 @@ T0=$(date +%s)
 deadline=$(( T0 + limit ))
 rows=$work/rows.txt   # size spp preset angle open roll ball verdict method error sigma flags exp_length
 power_rows=$work/power.txt # size spp wrong rc conclusive wrong_passes
-if [ "${SCAN_DRIVER:-library}" = programs ]; then
-# ---- the programs, a process per render and per check (kept to compare the driver with) -------
-for cell in "${cells[@]}"; do
-    case $cell in pocket:*) echo "verifier-scan: SCAN_DRIVER=programs has no pocket cells (set SCAN_CELLS)" >&2; exit 2 ;; esac
-done
-"$bin/breakshot-sim" scenes/break.yaml -o "$work/break.csv" > /dev/null
-# the trajectory shifted by 1 mm along x (the CSV's third column)
-awk -F, -v OFS=, 'NR == 1 { print; next } { $3 = sprintf("%.17g", $3 + 0.001); print }' "$work/break.csv" > "$work/shifted.csv"
-# scene FILE W H PRESET RAMP DIR [SENSOR]: the break's camera at that size, preset (explicit: a
-# camera of its own, eye/look_at/fov, close on the rack), curve, rolling shutter and sensor
-scene() {
-    local ex="" cam="  preset: $4"
-    [ "$5" != 0 ] && ex="$ex\\n  shutter_curve: {open: $5, close: $5}"
-    [ "$6" != none ] && ex="$ex\\n  rolling_shutter: {readout: 0.016666666666666666, direction: $6}"
-    [ -n "${7:-}" ] && ex="$ex\\n  sensor: {$7}"
-    [ "$4" = explicit ] && cam="  eye: [0.25, -0.62, 0.62]\\n  look_at: [0.74, 0.03, 0]\\n  fov: 13"
-    sed -e "s/^  width: .*/  width: $2/" -e "s/^  height: .*/  height: $3/" -e "s/^  preset: .*/$cam/" \
-        -e "s/^  spp: .*/&$ex/" scenes/break-broadcast.yaml > "$1"
-}
-# check CSV SCENE TRAJ OPEN SHUTTER IMAGE [PLATE]: breakshot-streak's CSV of the image, through a
-# clean plate if one is given; its exit status echoed (an exit above 1 stops the scan)
-check() {
-    local rc=0 img=$6 pl=()
-    [ -n "${7:-}" ] && pl=(--plate "$7")
-    "$bin/breakshot-streak" "$img" "${pl[@]}" --scene "$2" --traj "$3" --open "$4" --shutter "$5" --csv "$1" -q \
-        --allow-inconclusive 2> /dev/null || rc=$?
-    [ $rc -le 1 ] || { echo "verifier-scan: breakshot-streak exit $rc on $img (open $4, shutter $5)" >&2; return 1; }
-    echo $rc
-}
-# run_cell CI CELL: the cell's frames, into $work/cCI/ (rows, power, power-balls, renders, planned);
-# "done" written at the end. Frames stop being started at the deadline (SCAN_TIME_LIMIT).
-run_cell() {
-    local ci=$1 cell=$2 cw=$work/c$1
-    mkdir -p "$cw"
-    : > "$cw/rows"
-    : > "$cw/power"
-    : > "$cw/power-balls"
-    local -a f
-    IFS=: read -r -a f <<< "$cell"
-    local plate=0 size spp electrons quality nframes ext label
-    if [ "${f[0]}" = plate ]; then
-        plate=1 size=${f[1]} spp=${f[2]} electrons=${f[3]} quality=${f[4]} nframes=${f[5]:-2}
-        ext=png
-        [ "$quality" != 0 ] && ext=jpg
-        label="$size,plate,$electrons-e,$([ "$quality" = 0 ] && echo png || echo "jpeg-$quality")"
-    else
-        size=${f[0]} spp=${f[1]} nframes=${f[2]:-6} label=$size
-    fi
-    nframes=$(awk -v n="$nframes" -v f="$fscale" 'BEGIN { n = int(n * f + 0.5); print n < 1 ? 1 : n }')
-    echo "$nframes" > "$cw/planned"
-    local w=${size%x*} h=${size#*x} nrend=0 k
-    echo "== $label, $spp spp: $nframes frames" >&2
-    for k in $(seq 0 $(( nframes - 1 ))); do
-        [ "$(date +%s)" -lt "$deadline" ] || break
-        local preset=${presets[$(( (k + ci - 1) % 3 ))]}
-        local angle=${angles[$(( k % ${#angles[@]} ))]}
-        local open=${opens[$(( (k + spp + k / ${#opens[@]}) % ${#opens[@]} ))]}
-        local roll=${dirs[$(( (k + 2 * ci - 2) % 3 ))]}
-        local sh ramp=0 sc=$cw/scene.yaml
-        sh=$(awk -v a="$angle" 'BEGIN { printf "%.17g", a / 360 / 30 }')
-        [ $(( k % 4 )) -eq 3 ] && ramp=$(awk -v s="$sh" 'BEGIN { printf "%.17g", 0.2 * s }')
-        if [ $plate = 1 ]; then
-            scene "$sc" "$w" "$h" "$preset" "$ramp" "$roll" "electrons: $electrons, seed: $(( 2 * k + 1 ))"
-            scene "$cw/plate.yaml" "$w" "$h" "$preset" "$ramp" "$roll" "electrons: $electrons, seed: $(( 2 * k + 2 ))"
-            local q=() what wsc cp
-            [ "$quality" != 0 ] && q=(--quality "$quality")
-            for what in i p; do
-                wsc=$sc cp=()
-                [ $what = p ] && wsc=$cw/plate.yaml cp=(--clean-plate)
-                "$bin/breakshot-render" "$wsc" --traj "$work/break.csv" -o "$cw/$what.$ext" --open "$open" --shutter "$sh" \
-                    --spp "$spp" --seed $(( k + 1 )) "${q[@]}" "${cp[@]}" -q
-            done
-            nrend=$(( nrend + 1 ))
-            check "$cw/r.csv" "$sc" "$work/break.csv" "$open" "$sh" "$cw/i.$ext" "$cw/p.$ext" > /dev/null || return 1
-        else
-            scene "$sc" "$w" "$h" "$preset" "$ramp" "$roll"
-            "$bin/breakshot-render" "$sc" --traj "$work/break.csv" -o "$cw/i.exr" --open "$open" --shutter "$sh" \
-                --spp "$spp" --seed $(( k + 1 )) --aov coverage -q
-            nrend=$(( nrend + 1 ))
-            check "$cw/r.csv" "$sc" "$work/break.csv" "$open" "$sh" "$cw/i.exr" > /dev/null || return 1
-        fi
-        echo "$nrend" > "$cw/renders"
-        awk -F, -v c="$label $spp $preset $angle $open $roll" \
-            'NR > 1 { print c, $1, $2, $3, $4, $5, ($16 == "" ? "-" : $16), $10 }' "$cw/r.csv" >> "$cw/rows"
-        [ $plate = 0 ] || continue
-        [ "$power" = 1 ] || continue
-        [ $(( k % power_every )) -eq 0 ] || continue
-        local wrong
-        for wrong in s-5 s+5 s-10 s+10 open roll shift; do
-            local wsc=$sc wtraj=$work/break.csv wopen=$open wsh=$sh rc
-            case $wrong in
-            s-5) wsh=$(awk -v s="$sh" 'BEGIN { printf "%.17g", 0.95 * s }') ;;
-            s+5) wsh=$(awk -v s="$sh" 'BEGIN { printf "%.17g", 1.05 * s }') ;;
-            s-10) wsh=$(awk -v s="$sh" 'BEGIN { printf "%.17g", 0.9 * s }') ;;
-            s+10) wsh=$(awk -v s="$sh" 'BEGIN { printf "%.17g", 1.1 * s }') ;;
-            open) wopen=$(awk -v o="$open" -v k="$k" 'BEGIN { printf "%.17g", o + (k % 2 ? -0.002 : 0.002) }') ;;
-            roll)
-                [ "$roll" != none ] || continue
-                wsc=$cw/wrong.yaml
-                scene "$wsc" "$w" "$h" "$preset" "$ramp" \
-                    "$([ "$roll" = top_to_bottom ] && echo bottom_to_top || echo top_to_bottom)" ;;
-            shift) wtraj=$work/shifted.csv ;;
-            esac
-            rc=$(check "$cw/w.csv" "$wsc" "$wtraj" "$wopen" "$wsh" "$cw/i.exr") || return 1
-            # conclusive: a ball measured under the wrong input (a method with a sigma, no
-            # unreliable flag, its streak not cut by the frame or the slate) whose predicted
-            # ends or length moved by more than tolerance + 7 sigma; echo "d sigma verdict" of each
-            # measured ball too (the smallest detectable error)
-            awk -F, -v c="$label $spp $wrong $rc" '
-                function unusable(f) { return f ~ /occluded|curved|leaves_frame|saturated|not_found|clipped|below_slate/ || (f ~ /at_rest/ && f !~ /partly_at_rest/) }
-                FNR == 1 { next }
-                NR == FNR { for (i = 6; i <= 10; i++) e[$1, i] = $i; next }
-                {
-                    if (unusable($16) || $3 == "none" || $3 == "position" || !($5 > 0)) next
-                    d = $10 - e[$1, 10]; if (d < 0) d = -d
-                    s = sqrt(($6 - e[$1, 6]) ^ 2 + ($7 - e[$1, 7]) ^ 2); if (s > d) d = s
-                    s = sqrt(($8 - e[$1, 8]) ^ 2 + ($9 - e[$1, 9]) ^ 2); if (s > d) d = s
-                    if (d > 0.5 + 7 * $5) conc = 1
-                    if ($2 == "pass" && d > 0.5 + 4 * $5) wp++
-                    printf "%s ball %s %.6g %.6g %s %.6g\n", c, $1, d, $5, $2, e[$1, 10] > "/dev/stderr"
-                }
-                END { print c, conc + 0, wp + 0 }' "$cw/r.csv" "$cw/w.csv" >> "$cw/power" 2>> "$cw/power-balls"
-        done
-    done
-    echo done > "$cw/done"
-}
-ci=0
-for cell in "${cells[@]}"; do
-    ci=$(( ci + 1 ))
-    while [ "$(jobs -rp | wc -l)" -ge "$njobs" ]; do wait -n || true; done
-    run_cell "$ci" "$cell" &
-done
-wait
-: > "$rows"
-: > "$power_rows"
-nrenders=0 nplanned=0
-for c in $(seq 1 "$ci"); do
-    [ -f "$work/c$c/done" ] || { echo "verifier-scan: cell ${cells[$(( c - 1 ))]} stopped (see above)" >&2; exit 1; }
-    cat "$work/c$c/rows" >> "$rows"
-    cat "$work/c$c/power" >> "$power_rows"
-    nrenders=$(( nrenders + $(cat "$work/c$c/renders" 2> /dev/null || echo 0) ))
-    nplanned=$(( nplanned + $(cat "$work/c$c/planned") ))
-done
-else
 # ---- the driver: every frame in one process through the library (tools/scripts/verifier-scan.py) --
 PYTHONPATH="$bin/../python${PYTHONPATH:+:$PYTHONPATH}" SCAN_DEADLINE=$deadline SCAN_FRAMES_SCALE=$fscale \
     SCAN_POWER=$power SCAN_POWER_EVERY=$power_every SCAN_JOBS=$njobs \
-    "$py" tools/scripts/verifier-scan.py "$work" "${cells[@]}" || exit 1
+    "$py" tools/scripts/verifier-scan.py "$work" "${cells[@]}" || exit $?
 read -r nrenders nplanned < "$work/counts.txt"
-fi
 if [ -n "${SCAN_ROWS:-}" ]; then cp "$rows" "$SCAN_ROWS.rows"; cp "$power_rows" "$SCAN_ROWS.power"; fi
 elapsed=$(( $(date +%s) - T0 ))
 
@@ -241,16 +94,17 @@ cat > "$work/scope.md" <<'SCOPE'
 
 ## What this scan does not cover yet
 
-The pockets are one scene: the cue ball rolled into a corner pocket (the `pocket:` cells, the
-scene of tests/test_streak_pocket.c, the broadcast and overhead presets), rolling in, dropping
-through the slate's hole and lying in it, on the coverage and the plate path; not the side
-pockets, not several balls dropping in one frame, not the explicit camera (the break itself pockets
-no ball). The render without a ball (`a ball missing`) is made on the coverage path only, by
-emptying a coverage channel; through a plate it needs the image rendered without the ball, which
-`make test` does not do either. The plate path's false fails are issue 19, item 5 (docs/streak.md,
-"Against a clean plate"). Sensor noise and JPEG do not reach the coverage path: the coverage
-channels are the renderer's sample counts, written before the sensor. The verdicts counted are
-those on the right inputs; the wrong checks' verdicts (power) come on top.
+The pockets are two scenes, on the coverage and the plate path, under the broadcast and overhead
+presets: the cue ball rolled into a corner pocket (the `pocket` cells, the scene of
+tests/test_streak_pocket.c) and the cue ball driving the 9 ball into a side pocket (`side`), each
+ball rolling in, dropping through the slate's hole and lying in it; not several balls dropping in
+one frame, not a pocket in a crowd, not the explicit camera (the break itself pockets no ball).
+The render without a ball (`a ball missing`) is made on the coverage path only, by emptying a
+coverage channel; through a plate it needs the image rendered without the ball, which `make test`
+does not do either. The plate path's false fails are issue 19, item 5 (docs/streak.md, "Against a
+clean plate"). Sensor noise and JPEG do not reach the coverage path: the coverage channels are the
+renderer's sample counts, written before the sensor. The verdicts counted are those on the right
+inputs; the wrong checks' verdicts (power) come on top.
 SCOPE
 
 # ---- the plot: the smallest detectable error, tolerance + 3 sigma, against the streak length ----
@@ -352,7 +206,9 @@ with open(doc, "w") as f:
             "quality, written and read back as breakshot-render and breakshot-streak do) with a clean plate rendered with\n"
             "another sensor seed. The `pocket` cells: a scene of its own (tests/test_streak_pocket.c), the cue ball rolled\n"
             "into the (+x, +y) corner pocket, the broadcast or overhead preset (k + c) mod 2, open times 0.45-1.5 s while it\n"
-            "rolls in (captured at 0.549 s), drops through the slate's hole (until 0.711 s) and lies in the pocket. Every\n"
+            "rolls in (captured at 0.549 s), drops through the slate's hole (until 0.711 s) and lies in the pocket; the\n"
+            "`side` cells: the cue ball struck at the 9 ball (0.169 s), which drops into the (0, +y) side pocket (0.468-0.630\n"
+            "s) while the cue ball rolls after it and stops short of it (2.43 s), open times 0.12-2.5 s. Every\n"
             "frame is rendered and checked in one process through the library (tools/scripts/verifier-scan.py).\n"
             "%d renders, %d ball verdicts. Every frame\n"
             "is correct: each `fail` is a false fail. *z* = error / stated sigma for every ball measured while moving\n"
