@@ -43,7 +43,8 @@
 # right and the wrong inputs. Before it the scan ran a breakshot-render and a breakshot-streak
 # process per render and per check (~25,000 for the default, each loading OpenImageIO, ~0.35 s, and
 # the scene); on the same cells the two give the same rows (compared: commit b3bb61a, whose
-# SCAN_DRIVER=programs still runs the old pipeline, and the commit after it).
+# SCAN_DRIVER=programs still runs the old pipeline, and the commit after it); make test-python
+# keeps it so on two frames (python/tests/test_verifier_scan.py: the programs against the driver).
 #
 # Time (2026-12-24, 2 shared cores, nice 19, load 3-6): a twentieth of the default
 # (SCAN_FRAMES_SCALE=0.05; 415 renders, 5343 verdicts, with the pocket cells, the plate's wrong
