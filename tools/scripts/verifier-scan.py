@@ -6,9 +6,12 @@
 tools/scripts/verifier-scan.sh runs it and writes the report from what it leaves in WORK:
 rows.txt (a line per ball verdict on the right inputs: size spp preset angle open roll ball verdict
 method error sigma flags exp_length), power.txt (a line per wrong check: size spp wrong rc
-conclusive wrong_passes), counts.txt (renders done, renders planned). The knobs come from the
-environment as the script documents them: SCAN_FRAMES_SCALE, SCAN_POWER, SCAN_POWER_EVERY,
-SCAN_JOBS, SCAN_DEADLINE (the epoch second after which no frame is started).
+conclusive wrong_passes), counts.txt (renders done, renders planned), times.txt (a line per frame:
+its CPU seconds rendering and checking) and cpu.txt (per cell, for the report's time section).
+The cells are the script's (SIZE:SPP:FRAMES, plate:..., after pocket: or side: the two pocket
+scenes below). The knobs come from the environment as the script documents them:
+SCAN_FRAMES_SCALE, SCAN_POWER, SCAN_POWER_EVERY, SCAN_JOBS, SCAN_DEADLINE (the epoch second
+after which no frame is started).
 
 What it does is what the shell pipeline of breakshot-sim, breakshot-render and breakshot-streak
 did, frame by frame (the same scene text, seeds, settings and CSV rules, so the same rows: the
