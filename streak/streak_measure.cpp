@@ -200,6 +200,8 @@ struct ball_run {
     double visible = -1.0;        /* px^2 of predicted coverage inside the image (< 0: not yet) */
     char chan[32] = {0};          /* the coverage channel's name, "cov.N" */
     double c_floor = 0.0;         /* the sampler's least column-variance scale (coverage_noise_floor) */
+    bs_streak_method mid{};       /* through a plate, a streak shorter than the ball: its midpoint (plate_method) */
+    plate_trust trust{};          /* through a plate, why the fit cannot be trusted (plate_fit) */
 };
 } // namespace
 
@@ -304,6 +306,9 @@ static bool must_be_found(ball_run &b, bool by_plate)
      * moving or not (a ball moving under a pixel passed there, and its channel emptied was only
      * inconclusive, which the power scan found: tests/test_streak_scan.c) */
     if (by_plate && !(b.path > CONTRACT_MIN_PATH_PX)) return false;
+    /* nor one whose contrast against the cloth lies in spots (a ball of the cloth's colour: its disc
+     * and highlights), which need not stand out of a noisy difference (the 6 ball at 20 e-) */
+    if (by_plate && b.ps->shade[(size_t)b.bi].ok && b.ps->shade[(size_t)b.bi].spread < PLATE_MIN_SPREAD) return false;
     if (b.visible < 0.0)
         b.visible = cv::sum(b.opt->plate && !b.ps->in_plate[(size_t)b.bi]
                                 ? b.ps->rasters[(size_t)b.bi].cov
@@ -598,9 +603,10 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     double ra = 0.5 * p.diameter;
     double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
     fit_out fit;
-    if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u, &b.ps->shade[(size_t)b.bi]);
+    if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u, &b.ps->shade[(size_t)b.bi], &b.trust);
     else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor);
-    if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
+    if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, &r->profile, &b.mid);
+    else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
 
     /* ---- moments (whole streak in the image) ---- */
     if (!from_plate && !p.partial) moments_method(p, r->measured, ax, cm, cp, fit, &r->moments);
@@ -665,6 +671,12 @@ static method_choice choose_method(ball_run &b)
         ch.fail_name = "shear";
         ch.fail_m = &b.sh->fit;
     }
+    /* through a plate, a streak shorter than the ball: the midpoint of its ends checks on its own */
+    if (b.mid.applicable && !any_fail && b.mid.error_px > tol + 3.0 * b.mid.uncertainty_px) {
+        any_fail = true;
+        ch.fail_name = "plate_profile";
+        ch.fail_m = &b.mid;
+    }
     if (!primary && any_fail) {
         primary = ch.fail_m;
         streak_set_method(r, ch.fail_name);
@@ -727,12 +739,29 @@ static void give_verdict(ball_run &b, const method_choice &ch)
                    "below_slate: drops into pocket %d while moving; with a free amplitude the part above the slate "
                    "does not fix the length (plate_profile %.1f px)", p.pocket,
                    r->profile.applicable ? r->profile.length_px : NAN);
+    } else if (from_plate && (b.trust.spots || b.trust.negative) && primary) {
+        /* the plate signal's footprint is not the ball's silhouette: the fit's numbers are reported,
+         * no verdict either way (docs/streak.md, "Against a clean plate") */
+        if (b.trust.spots)
+            finish(r, BS_VERDICT_INCONCLUSIVE, b.flags,
+                   "contrast in spots: spread over %.2g of its silhouette (contrast model; < %.2g), not its footprint "
+                   "(plate_profile off by %.3g +- %.3g px)",
+                   b.trust.spread, PLATE_MIN_SPREAD, primary->error_px, primary->uncertainty_px);
+        else
+            finish(r, BS_VERDICT_INCONCLUSIVE, b.flags,
+                   "the fitted footprint is negative at its rim or centre: its width traded for length (plate_profile "
+                   "off by %.3g +- %.3g px)", primary->error_px, primary->uncertainty_px);
+        /* and no sigma is stated for it: the ball is not measured (the fit stays in r->profile) */
+        streak_set_method(r, "none");
+        r->error_px = NAN;
+        r->uncertainty_px = 0.0;
     } else if (ch.fail_m) {
         streak_set_method(r, ch.fail_name);
         r->error_px = ch.fail_m->error_px;
         r->uncertainty_px = ch.fail_m->uncertainty_px;
-        finish(r, BS_VERDICT_FAIL, b.flags, "off by %.2f +- %.2f px (%s; tolerance %.2f px)", ch.fail_m->error_px,
-               ch.fail_m->uncertainty_px, ch.fail_name, tol);
+        finish(r, BS_VERDICT_FAIL, b.flags, "off by %.2f +- %.2f px (%s%s; tolerance %.2f px)", ch.fail_m->error_px,
+               ch.fail_m->uncertainty_px, ch.fail_name, ch.fail_m == &b.mid ? ", the midpoint of start and end" : "",
+               tol);
     } else if (!primary) {
         finish(r, BS_VERDICT_INCONCLUSIVE, b.flags | (p.clipped ? (unsigned)BS_FLAG_LEAVES_FRAME : 0u), "%s",
                p.clipped ? (from_plate ? "leaves_frame: the plate_profile fit on the visible part failed (with a free "

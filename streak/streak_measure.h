@@ -55,6 +55,14 @@ constexpr double PLATE_REST_NOISE_FRAC = 0.05;  /* beyond it where nothing moves
  * (docs/streak.md). Kept: */
 constexpr double PLATE_SYS_FRAC = 0.03; /* of the ball's diameter, 1 sigma, start and end */
 constexpr double PLATE_SYS_LEN_FRAC = 0.03; /* and the length */
+/* A streak shorter than the ball: its column profile is the footprint widened by the motion (its
+ * second moment the footprint's plus L^2 / 12), and the plate signal's footprint is not known to
+ * better than this fraction of a uniform disc's variance D^2 / 16 (plate_method). */
+constexpr double PLATE_FOOTPRINT_VAR_FRAC = 1.0 / 3.0;
+/* The contrast model's spread of a ball's contrast over its silhouette (shade_offsets.spread: 1
+ * for a contrast uniform over it) below which the footprint is not the silhouette's: a ball of
+ * the cloth's colour, whose contrast is its number disc and highlights (plate_fit). */
+constexpr double PLATE_MIN_SPREAD = 0.4;
 
 struct ball_ctx {
     std::unique_ptr<streak_prediction> pred;
@@ -171,6 +179,7 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
 struct shade_offsets {
     bool ok = false;
     std::vector<double> dx, dy;
+    double spread = 0; /* (sum w)^2 / (n sum w^2) over the silhouette's points, mean over the instants */
 };
 shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_prediction &p);
 
@@ -218,8 +227,20 @@ double plate_found_chi2(const plate_state &ps, int bi, bool *any);
 
 /* The predicted time density fitted to the plate signal with a free amplitude, each instant's
  * footprint moved by its contrast centroid's offset (off; NULL or not ok: none). */
+struct plate_trust {
+    bool spots = false;    /* the contrast model's spread below PLATE_MIN_SPREAD (spread: its value) */
+    double spread = 0;
+    bool negative = false; /* a streak longer than the ball fitted with a footprint negative somewhere */
+};
 fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2], double mu,
-                  const shade_offsets *off);
+                  const shade_offsets *off, plate_trust *trust);
+
+/* The "plate_profile" method from a successful plate fit (profile_method with the plate's
+ * systematic terms) and, for a streak predicted shorter than the ball, the footprint's width in
+ * its sigma and the midpoint of start and end checked on its own (mid: applicable, error, sigma;
+ * not applicable otherwise). */
+void plate_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
+                  const double cp[2], double pc_u, bs_streak_method *out, bs_streak_method *mid);
 
 } // namespace streak_internal
 

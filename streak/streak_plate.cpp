@@ -93,7 +93,9 @@ namespace {
 
 struct plate_fit_out {
     fit_out f;
-    double a0 = 0, a1 = 0;
+    double a0 = 0, a1 = 0, b0 = 0;
+    bool spots = false, negative = false;
+    double spread = 0;
 };
 
 /* The predicted time density fitted to the column (row) sums of the plate signal, with a free
@@ -103,6 +105,10 @@ plate_fit_out plate_fit_amp(const cv::Mat &sig, const streak_prediction &p, cons
 {
     plate_fit_out out;
     fit_out &f = out.f;
+    if (off && off->ok && off->spread < PLATE_MIN_SPREAD) {
+        out.spots = true;
+        out.spread = off->spread;
+    }
     profile_frame pf;
     const bool usable = profile_frame_make(sig, p, ax, o, pf);
     f.d = pf.d;
@@ -264,15 +270,65 @@ plate_fit_out plate_fit_amp(const cv::Mat &sig, const streak_prediction &p, cons
     f.ok = true;
     out.a0 = a0;
     out.a1 = a1;
+    out.b0 = x[4];
+    /* the footprint a0 s + b0 s^3 (s = sqrt(1 - x^2) in [0, 1]) is non-negative everywhere iff a0 >= 0
+     * and a0 + b0 >= 0. A streak longer than the ball fitted with one negative at its rim or centre
+     * has traded the footprint's width against the stretch: on the scan's plate cells such fits were
+     * 2-8 px long on 8-26 px streaks at sigma 0.3-0.45 px (8 false fails of 11); the others 1 of 14 */
+    out.negative = !flat && (a0 < 0 || a0 + x[4] < 0);
     return out;
 }
 
 } // namespace
 
 fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2], double mu,
-                  const shade_offsets *off)
+                  const shade_offsets *off, plate_trust *trust)
 {
-    return plate_fit_amp(sig, p, ax, o, mu, off).f;
+    plate_fit_out r = plate_fit_amp(sig, p, ax, o, mu, off);
+    trust->spots = r.spots;
+    trust->spread = r.spread;
+    trust->negative = r.f.ok && r.negative;
+    return r.f;
+}
+
+/* A streak shorter than the ball (docs/streak.md, "Streaks shorter than the ball"). Its column
+ * profile is the ball's footprint widened by the motion: the profile's second moment is the
+ * footprint's plus k^2 L^2 / 12, so the fit reads the length off a width, and the plate signal's
+ * footprint (the ball's contrast against the cloth: its shading, highlights, number disc, a rim
+ * reflecting the cloth) is not the fit's two kernels. An error dF in the footprint's variance
+ * moves L^2 by 12 dF; with dF = PLATE_FOOTPRINT_VAR_FRAC of a uniform disc's D^2 / 16 (a third:
+ * D^2 / 4 in L^2), L is known only to sqrt(L^2 + D^2 / 4) - L, D / 2 at L -> 0. That term goes
+ * into the stated sigma (start, end and length move with it; it is what the method can say of
+ * them). What a width does not move is the midpoint of start and end, the profile's centre: a
+ * footprint symmetric about its (modelled) contrast centroid widens both ramps alike. So the
+ * midpoint is checked on its own, with the fit's sigma of it and the systematic term of the
+ * ends: a wrong exposure whose streak's centre lies elsewhere still fails (a 180 degree frame
+ * checked as 90 degrees: the centre a quarter of the streak off). */
+void plate_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
+                  const double cp[2], double pc_u, bs_streak_method *out, bs_streak_method *mid)
+{
+    profile_method(fit, p, ax, cm, cp, pc_u, true, out);
+    *mid = bs_streak_method();
+    const double L = p.geom.length_px, D = p.diameter;
+    if (!(L < D)) return;
+    const double dl2 = 12.0 * PLATE_FOOTPRINT_VAR_FRAC * D * D / 16.0;
+    out->uncertainty_px = std::hypot(out->uncertainty_px, SIGMA_SCALE * (std::sqrt(L * L + dl2) - L));
+    double em[2], mm[2];
+    for (int c = 0; c < 2; c++) {
+        em[c] = 0.5 * (p.geom.start_px[c] + p.geom.end_px[c]);
+        mm[c] = 0.5 * (out->start_px[c] + out->end_px[c]);
+    }
+    const double dd = (em[0] - cm[0]) * ax[0] + (em[1] - cm[1]) * ax[1] - pc_u;
+    const double vm = std::max(0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2]);
+    const double sys = PLATE_SYS_FRAC * D;
+    mid->applicable = 1;
+    mid->start_px[0] = out->start_px[0];
+    mid->start_px[1] = out->start_px[1];
+    mid->end_px[0] = out->end_px[0];
+    mid->end_px[1] = out->end_px[1];
+    mid->length_px = out->length_px;
+    mid->error_px = std::hypot(mm[0] - em[0], mm[1] - em[1]);
+    mid->uncertainty_px = SIGMA_SCALE * std::sqrt(vm + sys * sys);
 }
 
 int plate_prepare(const scene *s, const image_io_image *img, const image_io_image *plate,

@@ -175,14 +175,16 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
     mean = v3_scale(mean, 1.0 / mn);
     std::vector<double> ox((size_t)ni, 0.0), oy((size_t)ni, 0.0);
     for (int j = 0; j < ni; j++) {
-        double sw = 0, sx = 0, sy = 0;
+        double sw = 0, sx = 0, sy = 0, sw2 = 0;
         for (const pt &e : pts[(size_t)j]) {
             const double w = v3_dot(mean, e.l);
             sw += w;
+            sw2 += w * w;
             sx += w * e.x;
             sy += w * e.y;
         }
         if (!(std::fabs(sw) > 0)) return out;
+        out.spread += sw * sw / ((double)pts[(size_t)j].size() * sw2) / ni;
         ox[(size_t)j] = sx / sw - mx[(size_t)j];
         oy[(size_t)j] = sy / sw - my[(size_t)j];
     }

@@ -600,3 +600,100 @@ Test(streak_plate, an_image_not_rendered_by_breakshot_is_measured)
     image_io_free(&cov);
     scene_free(&s);
 }
+
+/* Two frames of the scan's plate cells (make verifier-scan: the break under the overhead preset at
+ * 450x300 and 16 spp, 270 degrees with a trapezoid shutter curve, a 1/60 s rolling shutter read
+ * bottom to top, an 8-bit PNG through the sensor at 1e5 electrons, its clean plate with another
+ * sensor seed), each a false fail of one of the plate path's rules for what it cannot measure
+ * (docs/streak.md, "Streaks shorter than the ball", "What the plate path does not trust"):
+ *   - open 0.8 s: the 1 ball (0.5 px) and the 12 ball (8.4 px, of a ball about 9 px across),
+ *     streaks shorter than the ball, failed by 2.26 +- 0.30 and 3.58 +- 0.45 px without the
+ *     footprint's width in their sigma; the green 6 ball, whose contrast against the green cloth
+ *     is its disc and highlights, by 2.15 +- 0.31 px at its midpoint without the spread rule;
+ *   - open 0.6 s: the 5 and 12 balls (10.4 and 10.2 px, longer than the ball), fitted with a
+ *     footprint negative at its rim as 18.5 and 17.6 px, failed by 8.07 +- 0.45 and 7.40 +- 0.43 px
+ *     without the negative-footprint rule.
+ * No correct ball may fail; some are measured. */
+static char *scan_plate_scene(const char *dir, const char *name, int sensor_seed)
+{
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    const char *cam_old = "  preset: broadcast\n  width: 640\n  height: 360\n", *spp_old = "  spp: 16\n";
+    char *a = strstr(text, cam_old), *b = strstr(text, spp_old);
+    cr_assert(a && b && a < b, "scenes/break-broadcast.yaml has changed its camera block");
+    char *out = malloc(strlen(text) + 1024);
+    *a = '\0';
+    *b = '\0';
+    sprintf(out,
+            "%s  preset: overhead\n  width: 450\n  height: 300\n%s  spp: 16\n"
+            "  shutter_curve: {open: 0.005000000000000001, close: 0.005000000000000001}\n"
+            "  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n"
+            "  sensor: {electrons: 100000, seed: %d}\n%s",
+            text, a + strlen(cam_old), sensor_seed, b + strlen(spp_old));
+    char *path = tu_write_file(dir, name, out);
+    free(out);
+    free(text);
+    return path;
+}
+
+Test(streak_plate, short_and_degenerate_fits_of_the_scans_plate_cells_never_fail, .timeout = 600)
+{
+    char *dir = tu_tempdir();
+    char *sim = tu_program("breakshot-sim"), *bpath = tu_top("scenes/break.yaml");
+    char traj_path[512], cmd[4096], err[512];
+    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
+    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    const double shutter = 270.0 / 360.0 / 30.0;
+    const struct {
+        double open;
+        int seed;
+    } frames[2] = {{0.8, 15}, {0.6, 3}}; /* the scan's frames 15 and 3 of its second plate cell */
+    int measured = 0;
+    for (int f = 0; f < 2; f++) {
+        char *isc = scan_plate_scene(dir, "i.yaml", 2 * frames[f].seed + 1);
+        char *psc = scan_plate_scene(dir, "p.yaml", 2 * frames[f].seed + 2);
+        for (int w = 0; w < 2; w++) {
+            snprintf(cmd, sizeof cmd, "%s --traj %s -o %s/%s.png --open %.17g --shutter %.17g --spp 16 --seed %d %s -q",
+                     w ? psc : isc, traj_path, dir, w ? "p" : "i", frames[f].open, shutter, frames[f].seed + 1,
+                     w ? "--clean-plate" : "");
+            tu_render_ok(cmd);
+        }
+        scene s;
+        cr_assert_eq(scene_load(isc, &s, err, sizeof err), 0, "%s", err);
+        traj t;
+        cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+        cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
+        traj_free(&t);
+        char a[512], b[512];
+        snprintf(a, sizeof a, "%s/i.png", dir);
+        snprintf(b, sizeof b, "%s/p.png", dir);
+        image_io_image img, plate;
+        read_image(a, &img);
+        read_image(b, &plate);
+        streak_options o = streak_default_options();
+        o.open = frames[f].open;
+        o.shutter = shutter;
+        o.curve = s.camera.curve;
+        o.rolling = s.camera.rolling;
+        o.plate = &plate;
+        streak_report *r = malloc(sizeof *r);
+        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_ball *bb = &r->pub.balls[i];
+            cr_log_info("open %.2f s: ball %d %s %.3f +- %.3f (%s)", frames[f].open, bb->ball,
+                        bs_verdict_name(bb->verdict), bb->error_px, bb->uncertainty_px, bb->reason);
+            cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "open %.2f s: ball %d: %s", frames[f].open, bb->ball, bb->reason);
+            if (!strcmp(bb->method, "plate_profile")) measured++;
+        }
+        free(r);
+        image_io_free(&img);
+        image_io_free(&plate);
+        scene_free(&s);
+        free(isc);
+        free(psc);
+    }
+    cr_assert_geq(measured, 10, "only %d plate_profile results", measured);
+    free(sim);
+    free(bpath);
+    remove_dir(dir);
+}
