@@ -309,6 +309,8 @@ static bool must_be_found(ball_run &b, bool by_plate)
     /* nor one whose contrast against the cloth lies in spots (a ball of the cloth's colour: its disc
      * and highlights), which need not stand out of a noisy difference (the 6 ball at 20 e-) */
     if (by_plate && b.ps->shade[(size_t)b.bi].ok && b.ps->shade[(size_t)b.bi].spread < PLATE_MIN_SPREAD) return false;
+    /* nor one whose contrast the model predicts would not stand out of the difference's noise */
+    if (by_plate && plate_expected_chi2(*b.ps, b.s, b.bi) < PLATE_FOUND_PRED_CHI2) return false;
     if (b.visible < 0.0)
         b.visible = cv::sum(b.opt->plate && !b.ps->in_plate[(size_t)b.bi]
                                 ? b.ps->rasters[(size_t)b.bi].cov

@@ -38,6 +38,10 @@ constexpr int STREAK_MAX_COVERAGE_SAMPLES = 4096;
 /* Plate path constants (see streak_plate.cpp). */
 constexpr double PLATE_BAND_PX = 3.0;
 constexpr double PLATE_FOUND_CHI2 = 25.0; /* below it, the ball is not in image - plate */
+/* A moving ball must be found through a plate only where the contrast model predicts its chi^2
+ * at least this (a noncentral chi^2_3 of noncentrality 100 falls below 25 with probability
+ * under 1e-4): a ball whose contrast would not stand out of the noise need not (plate_expected_chi2). */
+constexpr double PLATE_FOUND_PRED_CHI2 = 100.0;
 /* A ball predicted at rest all exposure is in the plate (the plate leaves out only the balls that
  * move), so where its silhouette is, image and plate are the same render of the same ball: they
  * differ only by what the moving balls add (their shadows and reflections on it) and, for a plate
@@ -180,6 +184,7 @@ struct shade_offsets {
     bool ok = false;
     std::vector<double> dx, dy;
     double spread = 0; /* (sum w)^2 / (n sum w^2) over the silhouette's points, mean over the instants */
+    double contrast[3] = {0, 0, 0}; /* the mean projected radiance over the silhouette, linear RGB */
 };
 shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_prediction &p);
 
@@ -224,6 +229,11 @@ plate_rest_out plate_rest_check(const plate_state &ps, const streak_prediction &
 /* chi^2 (3 degrees of freedom) of image - plate filtered with ball bi's predicted coverage
  * against the plate noise; *any: whether the filter saw any difference at all. */
 double plate_found_chi2(const plate_state &ps, int bi, bool *any);
+
+/* The chi^2 of plate_found_chi2 that the contrast model predicts for ball bi (its mean projected
+ * radiance over the predicted coverage, scaled by the scene sensor's exposure and gain where they
+ * lower it), against the same noise; HUGE_VAL without a model. */
+double plate_expected_chi2(const plate_state &ps, const scene *s, int bi);
 
 /* The predicted time density fitted to the plate signal with a free amplitude, each instant's
  * footprint moved by its contrast centroid's offset (off; NULL or not ok: none). */

@@ -501,4 +501,23 @@ double plate_found_chi2(const plate_state &ps, int bi, bool *any_out)
     return chi2;
 }
 
+double plate_expected_chi2(const plate_state &ps, const scene *s, int bi)
+{
+    const shade_offsets &sh = ps.shade[(size_t)bi];
+    if (!sh.ok) return HUGE_VAL;
+    const cv::Mat &cov = ps.rasters[(size_t)bi].cov;
+    const double w2 = cv::norm(cov, cv::NORM_L2SQR);
+    /* a PNG through the sensor is scaled by 2^exposure x gain, an EXR is not: the smaller */
+    const double g = s->camera.sensor.enabled
+                         ? std::min(1.0, std::exp2(s->camera.sensor.exposure) * s->camera.sensor.gain)
+                         : 1.0;
+    double chi2 = 0;
+    for (int c = 0; c < 3; c++) {
+        const double t = g * sh.contrast[c];
+        if (ps.noise_var[c] > 0) chi2 += t * t * w2 / ps.noise_var[c];
+        else if (t != 0.0) return HUGE_VAL;
+    }
+    return chi2;
+}
+
 } // namespace streak_internal

@@ -172,6 +172,11 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
     }
     const double mn = v3_len(mean);
     if (!(mn > 0)) return out;
+    size_t npt = 0;
+    for (const auto &v : pts) npt += v.size();
+    out.contrast[0] = mean.x / (double)npt;
+    out.contrast[1] = mean.y / (double)npt;
+    out.contrast[2] = mean.z / (double)npt;
     mean = v3_scale(mean, 1.0 / mn);
     std::vector<double> ox((size_t)ni, 0.0), oy((size_t)ni, 0.0);
     for (int j = 0; j < ni; j++) {

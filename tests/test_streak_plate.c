@@ -612,9 +612,14 @@ Test(streak_plate, an_image_not_rendered_by_breakshot_is_measured)
  *     is its disc and highlights, by 2.15 +- 0.31 px at its midpoint without the spread rule;
  *   - open 0.6 s: the 5 and 12 balls (10.4 and 10.2 px, longer than the ball), fitted with a
  *     footprint negative at its rim as 18.5 and 17.6 px, failed by 8.07 +- 0.45 and 7.40 +- 0.43 px
- *     without the negative-footprint rule.
+ *     without the negative-footprint rule;
+ *   - the first plate cell's frame 19 (20 electrons, 180 degrees from 0.15 s, read top to bottom):
+ *     the 6 ball, whose contrast the model predicts to stand out of this noise at chi^2 < 100,
+ *     failed not_found (chi^2 < 25 through the plate) without the rule that such a ball need not
+ *     be found.
  * No correct ball may fail; some are measured. */
-static char *scan_plate_scene(const char *dir, const char *name, int sensor_seed)
+static char *scan_plate_scene(const char *dir, const char *name, double ramp, const char *direction, int electrons,
+                              int sensor_seed)
 {
     char *text = tu_read_top("scenes/break-broadcast.yaml");
     const char *cam_old = "  preset: broadcast\n  width: 640\n  height: 360\n", *spp_old = "  spp: 16\n";
@@ -625,10 +630,10 @@ static char *scan_plate_scene(const char *dir, const char *name, int sensor_seed
     *b = '\0';
     sprintf(out,
             "%s  preset: overhead\n  width: 450\n  height: 300\n%s  spp: 16\n"
-            "  shutter_curve: {open: 0.005000000000000001, close: 0.005000000000000001}\n"
-            "  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n"
-            "  sensor: {electrons: 100000, seed: %d}\n%s",
-            text, a + strlen(cam_old), sensor_seed, b + strlen(spp_old));
+            "  shutter_curve: {open: %.17g, close: %.17g}\n"
+            "  rolling_shutter: {readout: 0.016666666666666666, direction: %s}\n"
+            "  sensor: {electrons: %d, seed: %d}\n%s",
+            text, a + strlen(cam_old), ramp, ramp, direction, electrons, sensor_seed, b + strlen(spp_old));
     char *path = tu_write_file(dir, name, out);
     free(out);
     free(text);
@@ -643,15 +648,19 @@ Test(streak_plate, short_and_degenerate_fits_of_the_scans_plate_cells_never_fail
     snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
     snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
     cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
-    const double shutter = 270.0 / 360.0 / 30.0;
+    /* the scan's frames 15 and 3 of its second plate cell, 19 of its first */
     const struct {
-        double open;
-        int seed;
-    } frames[2] = {{0.8, 15}, {0.6, 3}}; /* the scan's frames 15 and 3 of its second plate cell */
+        double open, shutter;
+        const char *direction;
+        int electrons, seed;
+    } frames[3] = {{0.8, 270.0 / 360.0 / 30.0, "bottom_to_top", 100000, 15},
+                   {0.6, 270.0 / 360.0 / 30.0, "bottom_to_top", 100000, 3},
+                   {0.15, 180.0 / 360.0 / 30.0, "top_to_bottom", 20, 19}};
     int measured = 0;
-    for (int f = 0; f < 2; f++) {
-        char *isc = scan_plate_scene(dir, "i.yaml", 2 * frames[f].seed + 1);
-        char *psc = scan_plate_scene(dir, "p.yaml", 2 * frames[f].seed + 2);
+    for (int f = 0; f < 3; f++) {
+        const double shutter = frames[f].shutter, ramp = 0.2 * shutter;
+        char *isc = scan_plate_scene(dir, "i.yaml", ramp, frames[f].direction, frames[f].electrons, 2 * frames[f].seed + 1);
+        char *psc = scan_plate_scene(dir, "p.yaml", ramp, frames[f].direction, frames[f].electrons, 2 * frames[f].seed + 2);
         for (int w = 0; w < 2; w++) {
             snprintf(cmd, sizeof cmd, "%s --traj %s -o %s/%s.png --open %.17g --shutter %.17g --spp 16 --seed %d %s -q",
                      w ? psc : isc, traj_path, dir, w ? "p" : "i", frames[f].open, shutter, frames[f].seed + 1,
