@@ -38,6 +38,10 @@ constexpr int STREAK_MAX_COVERAGE_SAMPLES = 4096;
 /* Plate path constants (see streak_plate.cpp). */
 constexpr double PLATE_BAND_PX = 3.0;
 constexpr double PLATE_FOUND_CHI2 = 25.0; /* below it, the ball is not in image - plate */
+/* A moving ball must be found through a plate only where the contrast model predicts its chi^2
+ * at least this (a noncentral chi^2_3 of noncentrality 100 falls below 25 with probability
+ * under 1e-4): a ball whose contrast would not stand out of the noise need not (plate_expected_chi2). */
+constexpr double PLATE_FOUND_PRED_CHI2 = 100.0;
 /* A ball predicted at rest all exposure is in the plate (the plate leaves out only the balls that
  * move), so where its silhouette is, image and plate are the same render of the same ball: they
  * differ only by what the moving balls add (their shadows and reflections on it) and, for a plate
@@ -55,6 +59,14 @@ constexpr double PLATE_REST_NOISE_FRAC = 0.05;  /* beyond it where nothing moves
  * (docs/streak.md). Kept: */
 constexpr double PLATE_SYS_FRAC = 0.03; /* of the ball's diameter, 1 sigma, start and end */
 constexpr double PLATE_SYS_LEN_FRAC = 0.03; /* and the length */
+/* A streak shorter than the ball: its column profile is the footprint widened by the motion (its
+ * second moment the footprint's plus L^2 / 12), and the plate signal's footprint is not known to
+ * better than this fraction of a uniform disc's variance D^2 / 16 (plate_method). */
+constexpr double PLATE_FOOTPRINT_VAR_FRAC = 1.0 / 3.0;
+/* The contrast model's spread of a ball's contrast over its silhouette (shade_offsets.spread: 1
+ * for a contrast uniform over it) below which the footprint is not the silhouette's: a ball of
+ * the cloth's colour, whose contrast is its number disc and highlights (plate_fit). */
+constexpr double PLATE_MIN_SPREAD = 0.4;
 
 struct ball_ctx {
     std::unique_ptr<streak_prediction> pred;
@@ -171,6 +183,8 @@ void crossings_method(const scene *s, const scene_ball *ball, const streak_predi
 struct shade_offsets {
     bool ok = false;
     std::vector<double> dx, dy;
+    double spread = 0; /* (sum w)^2 / (n sum w^2) over the silhouette's points, mean over the instants */
+    double contrast[3] = {0, 0, 0}; /* the mean projected radiance over the silhouette, linear RGB */
 };
 shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_prediction &p);
 
@@ -216,10 +230,27 @@ plate_rest_out plate_rest_check(const plate_state &ps, const streak_prediction &
  * against the plate noise; *any: whether the filter saw any difference at all. */
 double plate_found_chi2(const plate_state &ps, int bi, bool *any);
 
+/* The chi^2 of plate_found_chi2 that the contrast model predicts for ball bi (its mean projected
+ * radiance over the predicted coverage, scaled by the scene sensor's exposure and gain where they
+ * lower it), against the same noise; HUGE_VAL without a model. */
+double plate_expected_chi2(const plate_state &ps, const scene *s, int bi);
+
 /* The predicted time density fitted to the plate signal with a free amplitude, each instant's
  * footprint moved by its contrast centroid's offset (off; NULL or not ok: none). */
+struct plate_trust {
+    bool spots = false;    /* the contrast model's spread below PLATE_MIN_SPREAD (spread: its value) */
+    double spread = 0;
+    bool negative = false; /* a streak longer than the ball fitted with a footprint negative somewhere */
+};
 fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2], double mu,
-                  const shade_offsets *off);
+                  const shade_offsets *off, plate_trust *trust);
+
+/* The "plate_profile" method from a successful plate fit (profile_method with the plate's
+ * systematic terms) and, for a streak predicted shorter than the ball, the footprint's width in
+ * its sigma and the midpoint of start and end checked on its own (mid: applicable, error, sigma;
+ * not applicable otherwise). */
+void plate_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
+                  const double cp[2], double pc_u, bs_streak_method *out, bs_streak_method *mid);
 
 } // namespace streak_internal
 

@@ -172,17 +172,24 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
     }
     const double mn = v3_len(mean);
     if (!(mn > 0)) return out;
+    size_t npt = 0;
+    for (const auto &v : pts) npt += v.size();
+    out.contrast[0] = mean.x / (double)npt;
+    out.contrast[1] = mean.y / (double)npt;
+    out.contrast[2] = mean.z / (double)npt;
     mean = v3_scale(mean, 1.0 / mn);
     std::vector<double> ox((size_t)ni, 0.0), oy((size_t)ni, 0.0);
     for (int j = 0; j < ni; j++) {
-        double sw = 0, sx = 0, sy = 0;
+        double sw = 0, sx = 0, sy = 0, sw2 = 0;
         for (const pt &e : pts[(size_t)j]) {
             const double w = v3_dot(mean, e.l);
             sw += w;
+            sw2 += w * w;
             sx += w * e.x;
             sy += w * e.y;
         }
         if (!(std::fabs(sw) > 0)) return out;
+        out.spread += sw * sw / ((double)pts[(size_t)j].size() * sw2) / ni;
         ox[(size_t)j] = sx / sw - mx[(size_t)j];
         oy[(size_t)j] = sy / sw - my[(size_t)j];
     }
