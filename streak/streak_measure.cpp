@@ -55,12 +55,23 @@ using namespace streak_internal;
 namespace {
 
 /* A ball at rest: its centroid is known to better than 0.05 px (seed scene, 16-256 spp: RMS
- * 0.001-0.006 px). Its excess second moment is not a usable length: it aliases with the
- * sub-pixel position (+-0.015 px^2, i.e. +-0.4 px of equivalent length, at 144 spp) and picks up
- * noise (up to 1.3 px equivalent at 16 spp), so only a spread like a streak of more than 2 px
- * counts as motion. */
+ * 0.001-0.006 px). Its excess second moment (measured over predicted, along the measured
+ * principal direction) has two errors: the coverage's sampling noise, whose variance is
+ * second_moment_noise times the sampler's scale (coverage_noise_scale: N^-1.5 for N samples per
+ * pixel), and the pixel grid's aliasing of a disc's sharp rim, which Sheppard's 1/12 px^2 does not
+ * remove: measured on exact (48 x 48 supersampled) pixel coverage of discs of radius r = 2-15 px at
+ * 30 random sub-pixel centres each, its standard deviation is 0.025, 0.014, 0.012, 0.010, 0.009 px^2
+ * at r = 2, 4, 8, 11, 15, i.e. REST_ALIAS_PX2 / sqrt(r). A spread counts as motion when the excess
+ * exceeds that of a streak as long as the tolerance (tol^2 / 12) by REST_MOTION_SIGMAS of its
+ * sigma: the excess is taken along the larger of two noisy principal moments (biased up by about
+ * 0.56 sigma on a round ball), and at 4 spp its tail is not normal (the break's ball 15 under the
+ * explicit camera at 160x90, 30 render seeds: z up to 3.6 at the N^-1.5 scale). Where the samples
+ * per pixel are not known (coverage that is not a fraction of samples) the noise has no model and
+ * the fixed REST_MOTION_PX of before is used. */
 constexpr double REST_POSITION_SIGMA = 0.05;
 constexpr double REST_MOTION_PX = MOMENTS_MIN_LENGTH_PX;
+constexpr double REST_ALIAS_PX2 = 0.035;
+constexpr double REST_MOTION_SIGMAS = 5.0;
 /* The contract (docs/streak.md): a ball whose projected centre moves more than this during the
  * exposure, and of whose predicted coverage at least this much falls inside the image, must be
  * found in it (unless occluded). */
@@ -200,6 +211,7 @@ struct ball_run {
     double visible = -1.0;        /* px^2 of predicted coverage inside the image (< 0: not yet) */
     char chan[32] = {0};          /* the coverage channel's name, "cov.N" */
     double c_floor = 0.0;         /* the sampler's least column-variance scale (coverage_noise_floor) */
+    int spp = 0;                  /* the coverage's samples per pixel (coverage_samples; 0: unknown) */
 };
 } // namespace
 
@@ -518,10 +530,11 @@ static double measure_axis(ball_run &b, double ax[2])
 
 /* A ball at rest for the whole exposure: no streak; check its position. The measured centroid cm
  * must be within tolerance + 3 x REST_POSITION_SIGMA of the predicted cp, and the excess of the
- * measured larger second moment l1 over the predicted one no spread like a streak of more than
- * REST_MOTION_PX; otherwise inconclusive "at_rest". The plate signal gives no position, and a
+ * measured larger second moment l1 over the predicted one within tol^2 / 12 + REST_MOTION_SIGMAS
+ * of its noise (sampling and aliasing, above; without a model of the sampling, no spread like a
+ * streak of more than REST_MOTION_PX); otherwise inconclusive "at_rest". The plate signal gives no position, and a
  * clipped or unreliable ball no check. */
-static void rest_verdict(ball_run &b, const double cm[2], const double cp[2], double l1)
+static void rest_verdict(ball_run &b, const cv::Mat &alpha, const double cm[2], const double cp[2], double l1)
 {
     const streak_prediction &p = *b.p;
     bs_streak_ball *r = b.r;
@@ -547,6 +560,20 @@ static void rest_verdict(ball_run &b, const double cm[2], const double cp[2], do
     double l1_p = 0.5 * tr_p + std::sqrt(std::max(0.0, 0.25 * tr_p * tr_p - dt_p));
     double ex = std::max(0.0, l1 - l1_p);
     double leq = std::sqrt(12.0 * ex);
+    /* the largest equivalent length the noise allows: the excess's sigma along the measured
+     * principal direction e (the eigenvector of l1; any direction for a round one) */
+    double motion_px = REST_MOTION_PX;
+    if (b.spp > 0) {
+        const double *cv = g->cov_px2;
+        double e[2] = {cv[1], l1 - cv[0]};
+        if (std::hypot(e[0], e[1]) < 1e-12) e[0] = l1 - cv[2], e[1] = cv[1];
+        const double en = std::hypot(e[0], e[1]);
+        if (en > 0) e[0] /= en, e[1] /= en;
+        else e[0] = 1, e[1] = 0;
+        const double v = coverage_noise_scale(b.spp) * second_moment_noise(alpha, cm, e, l1 + PIXEL_VAR);
+        const double alias = REST_ALIAS_PX2 / std::sqrt(std::max(0.5 * p.diameter, 1.0));
+        motion_px = std::sqrt(12.0 * (tol * tol / 12.0 + REST_MOTION_SIGMAS * std::sqrt(v + alias * alias)));
+    }
     for (int d = 0; d < 2; d++) {
         g->start_px[d] = g->end_px[d] = cm[d] + (p.geom.start_px[d] - cp[d]);
     }
@@ -555,11 +582,13 @@ static void rest_verdict(ball_run &b, const double cm[2], const double cp[2], do
     r->uncertainty_px = REST_POSITION_SIGMA;
     if (de > tol + 3.0 * REST_POSITION_SIGMA)
         finish(r, BS_VERDICT_FAIL, flags, "predicted at rest, but its centre is %.2f px off the predicted position", de);
-    else if (leq > REST_MOTION_PX)
-        finish(r, BS_VERDICT_FAIL, flags, "predicted at rest, but its coverage is spread like a %.1f px streak", leq);
+    else if (leq > motion_px)
+        finish(r, BS_VERDICT_FAIL, flags, "predicted at rest, but its coverage is spread like a %.2f px streak (its "
+               "noise allows %.2f px)", leq, motion_px);
     else
         finish(r, BS_VERDICT_INCONCLUSIVE, flags, "at_rest for the whole exposure: no streak to measure "
-               "(centre within %.2f px of the predicted position)", de);
+               "(centre within %.2f px of the predicted position; spread %.2f px, noise allows %.2f)", de, leq,
+               motion_px);
 }
 
 /* A moving ball with an unreliable flag (occluded, curved, leaves_frame, saturated, not_found) is
@@ -794,13 +823,15 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
     bool any_coverage = false; /* the image carries the renderer's coverage of some ball */
     for (int i = 0; i < img->nextra && !any_coverage; i++)
         any_coverage = strncmp(img->extra[i].name, "cov.", 4) == 0;
-    const double c_floor = any_coverage ? coverage_noise_floor(coverage_samples(img)) : 0.0;
+    const int cov_spp = any_coverage ? coverage_samples(img) : 0;
+    const double c_floor = coverage_noise_floor(cov_spp);
 
     for (int bi = 0; bi < s->nballs; bi++) {
         const streak_prediction &p = *balls[(size_t)bi].pred;
         ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->pub.balls[bi], &rep->shear[bi], p.moving_fraction <= 0.0};
         snprintf(b.chan, sizeof b.chan, "cov.%d", b.ball->number);
         b.c_floor = c_floor;
+        b.spp = cov_spp;
         result_begin(b.r, b.ball, p);
 
         /* ---- flags: from the prediction, and whether a nearer ball hides this one at some
@@ -845,7 +876,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
 
         /* ---- a ball at rest for the whole exposure: no streak; check its position ---- */
         if (b.at_rest) {
-            rest_verdict(b, cm, cp, l1);
+            rest_verdict(b, alpha, cm, cp, l1);
             continue;
         }
         if (b.flags & STREAK_FLAGS_UNRELIABLE) {

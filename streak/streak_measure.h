@@ -131,6 +131,9 @@ cv::Mat coverage_copy(const image_io_channel *c, int W, int H);
  * informative columns less two, and falls below a quarter of the true one with probability 0.22
  * at 2 of them: the floor is that quarter, 0.25 N^-1.5 (docs/streak.md, "Method"). */
 double coverage_noise_floor(int nsamples);
+/* The model scale itself, N^-1.5 (0 for N = 0): what a pixel's coverage variance is, per unit of
+ * its a (1 - a), on a still edge under the stratified sampler. */
+double coverage_noise_scale(int nsamples);
 
 /* The "profile" (or, on the plate signal, "plate_profile") method from a successful fit: ends,
  * length and their 1-sigma; cm: the fits' origin, cp: the predicted centroid, pc_u: cp's offset
@@ -145,6 +148,12 @@ struct moments2 {
 };
 /* Sum, centroid and covariance of a CV_32F image (pixel (i, j) at (i + 0.5, j + 0.5)). */
 moments2 image_moments(const cv::Mat &a);
+
+/* The variance of the second moment S (about the centroid c, along the unit direction e) of a
+ * CV_32F coverage a per unit scale of the pixels' variances, c_scale a (1 - a) each (independent
+ * pixels): sum over the pixels of a (1 - a) ((u - mu)^2 - S)^2 / M^2, M the coverage's sum. To
+ * first order the centroid's own noise does not enter (the moment is taken about it). */
+double second_moment_noise(const cv::Mat &a, const double c[2], const double e[2], double S);
 
 /* The "moments" method (the whole streak inside the image): g the measured geometry (its cov
  * with Sheppard's correction), sigma from the fit's column residuals when the fit succeeded. */

@@ -61,6 +61,22 @@ moments2 image_moments(const cv::Mat &a)
     return m;
 }
 
+double second_moment_noise(const cv::Mat &a, const double c[2], const double e[2], double S)
+{
+    double M = 0, v = 0;
+    for (int j = 0; j < a.rows; j++) {
+        const float *row = a.ptr<float>(j);
+        for (int i = 0; i < a.cols; i++) {
+            const double x = std::clamp((double)row[i], 0.0, 1.0);
+            M += row[i];
+            if (!(x > 0.0 && x < 1.0)) continue;
+            const double u = (i + 0.5 - c[0]) * e[0] + (j + 0.5 - c[1]) * e[1], w = u * u - S;
+            v += x * (1.0 - x) * w * w;
+        }
+    }
+    return M > 0 ? v / (M * M) : 0.0;
+}
+
 void moments_method(const streak_prediction &p, const bs_streak_geom &g, const double ax[2], const double cm[2],
                     const double cp[2], const fit_out &fit, bs_streak_method *out)
 {

@@ -388,9 +388,14 @@ int coverage_samples(const image_io_image *img)
     return 0;
 }
 
+double coverage_noise_scale(int nsamples)
+{
+    return nsamples > 0 ? std::pow((double)nsamples, -1.5) : 0.0;
+}
+
 double coverage_noise_floor(int nsamples)
 {
-    return nsamples > 0 ? 0.25 * std::pow((double)nsamples, -1.5) : 0.0;
+    return 0.25 * coverage_noise_scale(nsamples);
 }
 
 } // namespace streak_internal

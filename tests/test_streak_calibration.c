@@ -255,3 +255,68 @@ Test(streak_calibration, a_nil_excess_second_moment_keeps_its_noise)
     free(sc);
     free(dir);
 }
+
+/* A ball at rest whose spread is only its coverage's noise: the break under the explicit camera of
+ * make verifier-scan (eye [0.25, -0.62, 0.62], look_at [0.74, 0.03, 0], fov 13 deg) at 160x90 and
+ * 4 spp, 180 deg at 30 fps from 2.0 s with a trapezoid shutter curve (0.2 of the shutter), seed 8:
+ * ball 15, about 22 px across and at rest, has an excess second moment of 0.55 px^2 (a 2.6 px
+ * "streak") at a sampling sigma of 0.15 px^2. The fixed 2 px of before failed it ("predicted at
+ * rest, but its coverage is spread like a 2.6 px streak", the scan's one coverage false fail of
+ * 2026-12-24); the threshold from its noise allows about 3.1 px. Asserted: at rest, not a fail,
+ * and no ball fails. */
+Test(streak_calibration, a_ball_at_rest_is_spread_as_its_noise_allows)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512], cmd[4096];
+    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
+    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
+    run_ok(cmd);
+    free(sim);
+    free(scene_path);
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    static char out[16384];
+    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n"), *p = strstr(text, "  preset: broadcast\n"),
+         *spp = strstr(text, "  spp: 16\n");
+    cr_assert(p && w && h && spp && p < w && w < h && h < spp, "break-broadcast camera lines not found");
+    const double open = 2.0, shutter = 180.0 / 360.0 / 30.0;
+    snprintf(out, sizeof out,
+             "%.*s  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n%.*s  width: 160\n  height: 90\n"
+             "%.*s  spp: 4\n  shutter_curve: {open: %.17g, close: %.17g}\n%s",
+             (int)(p - text), text, (int)(w - (p + 20)), p + 20, (int)(spp - (h + 14)), h + 14, 0.2 * shutter,
+             0.2 * shutter, spp + 10);
+    free(text);
+    char *sc = tu_write_file(dir, "b.yaml", out);
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    char *bin = tu_program("breakshot-render");
+    char image[512];
+    snprintf(image, sizeof image, "%s/f.exr", dir);
+    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 4 --seed 8 --aov coverage -q", bin,
+             sc, traj_path, image, open, shutter);
+    run_ok(cmd);
+    free(bin);
+    image_io_image img;
+    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    o.curve = s.camera.curve;
+    streak_report *r = malloc(sizeof *r);
+    cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    const bs_streak_ball *b = tu_streak_ball(r, 15);
+    cr_assert(b->flags & BS_FLAG_AT_REST, "%s", b->reason);
+    cr_assert(b->measured.length_px > 2.0, "the case of the scan: spread like %g px", b->measured.length_px);
+    for (int i = 0; i < r->pub.nballs; i++)
+        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}

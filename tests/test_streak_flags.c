@@ -374,3 +374,36 @@ Test(streak_flags, fail_rule_is_tolerance_plus_three_sigma)
     image_io_free(&img);
     scene_free(&s);
 }
+
+/* A ball predicted at rest whose coverage is spread like a streak moves: its centroid can be right
+ * (a motion symmetric about the resting place) and only the spread tells. The 3 ball running
+ * 8 mm (about 1.5 px) through its predicted resting place at constant speed, rasterised at 36
+ * samples per pixel, checked against the scene with it at rest there: the excess second moment
+ * (about 1.5^2 / 12 px^2) is far beyond its noise at 36 spp, a fail. With the fixed 2 px of before
+ * (REST_MOTION_PX whatever the noise) it was only inconclusive; held still, it is inconclusive. */
+Test(streak_flags, a_ball_predicted_at_rest_but_spread_fails)
+{
+    scene moving, resting;
+    tu_scene_near_camera(&moving);
+    ball_line(&moving, 3, 0.0, -0.004, 0.0, 0.1, 0.004, 0.0);
+    tu_scene_near_camera(&resting);
+    ball_rest(&resting, 3, 0.0, 0.0);
+    image_io_image img;
+    synth_coverage(&moving, 0.0, 0.1, 6, 3, &img);
+    streak_report *r = tu_streak_analyse(&resting, &img, 0.1);
+    const bs_streak_ball *b = tu_streak_ball(r, 3);
+    cr_assert(b->flags & BS_FLAG_AT_REST, "%s", b->reason);
+    cr_assert_eq(b->verdict, BS_VERDICT_FAIL, "%s", b->reason);
+    cr_assert(strstr(b->reason, "spread like"), "%s", b->reason);
+    cr_assert(b->measured.length_px > 1.0 && b->measured.length_px < 2.0, "spread like %g px", b->measured.length_px);
+    free(r);
+    image_io_free(&img);
+    synth_coverage(&resting, 0.0, 0.1, 6, 3, &img);
+    r = tu_streak_analyse(&resting, &img, 0.1);
+    b = tu_streak_ball(r, 3);
+    cr_assert_eq(b->verdict, BS_VERDICT_INCONCLUSIVE, "%s", b->reason);
+    free(r);
+    image_io_free(&img);
+    scene_free(&moving);
+    scene_free(&resting);
+}
