@@ -72,6 +72,9 @@ constexpr double REST_POSITION_SIGMA = 0.05;
 constexpr double REST_MOTION_PX = MOMENTS_MIN_LENGTH_PX;
 constexpr double REST_ALIAS_PX2 = 0.035;
 constexpr double REST_MOTION_SIGMAS = 5.0;
+/* The weight, in columns, of the image's pooled column-variance scale against a ball's own
+ * (streak_analyse_impl, after the balls' loop). */
+constexpr double COVERAGE_POOL_DOF = 3.0;
 /* The contract (docs/streak.md): a ball whose projected centre moves more than this during the
  * exposure, and of whose predicted coverage at least this much falls inside the image, must be
  * found in it (unless occluded). */
@@ -212,6 +215,10 @@ struct ball_run {
     char chan[32] = {0};          /* the coverage channel's name, "cov.N" */
     double c_floor = 0.0;         /* the sampler's least column-variance scale (coverage_noise_floor) */
     int spp = 0;                  /* the coverage's samples per pixel (coverage_samples; 0: unknown) */
+    /* the profile fit's column-variance scale as its sigmas used it (0: none, or not modelled),
+     * its parts sum r^2 and sum u (1 - h), and its degrees of freedom (columns less 2) */
+    double fit_c = 0.0, fit_rr = 0.0, fit_uh = 0.0;
+    int fit_nu = 0;
 };
 } // namespace
 
@@ -630,6 +637,12 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u, &b.ps->shade[(size_t)b.bi]);
     else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor);
     if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
+    if (fit.ok && !from_plate && fit.c > 0.0) { /* for the image's pooled scale (streak_analyse_impl) */
+        b.fit_c = fit.c;
+        b.fit_rr = fit.c_rr;
+        b.fit_uh = fit.c_uh;
+        b.fit_nu = std::max(0, fit.i1 - fit.i0 + 1 - 2);
+    }
 
     /* ---- moments (whole streak in the image) ---- */
     if (!from_plate && !p.partial) moments_method(p, r->measured, ax, cm, cp, fit, &r->moments);
@@ -826,6 +839,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
     const int cov_spp = any_coverage ? coverage_samples(img) : 0;
     const double c_floor = coverage_noise_floor(cov_spp);
 
+    std::vector<ball_run> measured; /* the balls whose coverage fit has a modelled scale */
     for (int bi = 0; bi < s->nballs; bi++) {
         const streak_prediction &p = *balls[(size_t)bi].pred;
         ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->pub.balls[bi], &rep->shear[bi], p.moving_fraction <= 0.0};
@@ -887,6 +901,33 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
         /* ---- the methods, the choice of the reporting one, the verdict ---- */
         measure_methods(b, alpha, roi, ax, cm, cp);
         give_verdict(b, choose_method(b));
+        if (b.fit_c > 0.0) measured.push_back(b);
+    }
+    /* The column-variance scale c of each ball's coverage fit, estimated from its own residuals,
+     * has as many degrees of freedom as it has columns less two: for balls a few pixels across
+     * that is a handful, and the sigma it gives is itself off by a factor of 2 from seed to seed
+     * (the break at 160x90 and 1024 spp: one 0.86 px streak's sigma 0.006-0.027 px over four
+     * seeds, its error 0.013-0.056). The image's other balls have the same sampler and samples per
+     * pixel: their residuals pooled, sum r^2 / sum u (1 - h), are the prior the ball's own estimate
+     * is combined with, weighted as COVERAGE_POOL_DOF columns (a scaled inverse chi^2 prior's
+     * posterior mean), c = (nu c_own + nu0 c_pool) / (nu + nu0), floored as before. Every sigma
+     * that comes from the fit's column variances (profile, moments, crossings) scales as sqrt(c),
+     * so each is rescaled and the verdict given again. */
+    if (!measured.empty()) {
+        double prr = 0.0, puh = 0.0;
+        for (const ball_run &b : measured) {
+            prr += b.fit_rr;
+            puh += b.fit_uh;
+        }
+        const double c_pool = puh > 0.0 ? prr / puh : 0.0;
+        for (ball_run &b : measured) {
+            const double own = b.fit_rr / b.fit_uh, nu = (double)b.fit_nu;
+            const double c = std::max((nu * own + COVERAGE_POOL_DOF * c_pool) / (nu + COVERAGE_POOL_DOF), b.c_floor);
+            const double sc = std::sqrt(c / b.fit_c);
+            for (bs_streak_method *m : {&b.r->profile, &b.r->moments, &b.r->crossings})
+                if (m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc;
+            give_verdict(b, choose_method(b));
+        }
     }
     /* the run's outcome, as the public report carries it */
     rep->pub.status = streak_report_status(rep);

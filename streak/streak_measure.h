@@ -84,6 +84,8 @@ struct fit_out {
     /* the variance of each fitted column's sum (streak_profile.cpp: modelled from its partial
      * coverage, scaled by the pooled residuals; the plate fit: the residual squared) */
     std::vector<double> colvar;
+    /* the pooled scale's parts (coverage fit): sum r_i^2, sum u_i (1 - h_i), and the scale used */
+    double c_rr = 0, c_uh = 0, c = 0;
 };
 
 /* What both profile fits (coverage and plate) start from: the dominant image direction d of the

@@ -249,6 +249,9 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
      * sums 1, 2.75, 2.75, 1 of a 0.37 px streak matched to 0.005 by a stretch of 4, c = 0.0002,
      * "off by 1.11 +- 0.13 px", a false fail). The sampler's own variance bounds c from below. */
     const double c = modelled ? std::max(rr / uh, c_floor) : 0.0;
+    f.c_rr = rr;
+    f.c_uh = uh;
+    f.c = c;
     const double hc1 = (double)m / (double)(m - 2);
     auto column_var = [&](size_t q) { return modelled ? c * pf.vsums[q] : f.resid[q] * f.resid[q] * hc1; };
     auto sandwich = [&](double e11, double e12, double e22, double out[3]) {

@@ -320,3 +320,67 @@ Test(streak_calibration, a_ball_at_rest_is_spread_as_its_noise_allows)
     free(sc);
     free(dir);
 }
+
+/* A ball's column-variance scale pooled with the image's: the break under the broadcast preset at
+ * 160x90 and 1024 spp, 270 deg at 30 fps from 0.2 s, seed 10 (a frame of make verifier-scan's
+ * 160x90, 1024 spp cell). Ball 9, about 3 px across, runs 0.86 px: its own residuals, a handful
+ * of columns, gave a scale that made its sigma 0.0057 px for an error of 0.056 px (z = 9.8; over
+ * four seeds its sigma was 0.006-0.027 px and its error 0.013-0.056 px). With the image's pooled
+ * scale as a prior of 3 columns its sigma is 0.0175 px. Asserted: no fail, and every ball measured
+ * while moving within 4 sigma of the trajectory. */
+Test(streak_calibration, a_balls_column_noise_is_pooled_with_the_images)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512], cmd[4096];
+    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
+    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
+    run_ok(cmd);
+    free(sim);
+    free(scene_path);
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    static char out[16384];
+    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n");
+    cr_assert(w && h && w < h, "break-broadcast camera lines not found");
+    snprintf(out, sizeof out, "%.*s  width: 160\n  height: 90\n%s", (int)(w - text), text, h + 14);
+    free(text);
+    char *sc = tu_write_file(dir, "b.yaml", out);
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    const double open = 0.2, shutter = 270.0 / 360.0 / 30.0;
+    char *bin = tu_program("breakshot-render");
+    char image[512];
+    snprintf(image, sizeof image, "%s/f.exr", dir);
+    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 1024 --seed 10 --aov coverage -q",
+             bin, sc, traj_path, image, open, shutter);
+    run_ok(cmd);
+    free(bin);
+    image_io_image img;
+    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    streak_report *r = malloc(sizeof *r);
+    cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    int n = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i];
+        cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
+        if ((b->flags & BS_FLAG_AT_REST) || !(b->uncertainty_px > 0) || !isfinite(b->error_px)) continue;
+        if (strcmp(b->method, "profile") && strcmp(b->method, "moments") && strcmp(b->method, "crossings")) continue;
+        n++;
+        cr_expect_leq(b->error_px, 4.0 * b->uncertainty_px, "ball %d: %s off by %.4f +- %.4f px", b->ball, b->method,
+                      b->error_px, b->uncertainty_px);
+    }
+    cr_assert_geq(n, 5, "the frame's moving balls are measured (%d)", n);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
