@@ -33,19 +33,75 @@ static void run_ok(const char *cmd)
     free(log);
 }
 
-/* scenes/break-broadcast.yaml at 320x180 with the preset given. */
-static char *small_break(const char *dir, const char *preset)
+/* The break's trajectory, breakshot-sim scenes/break.yaml, into DIR/break.csv (path in traj_path). */
+static void break_traj(const char *dir, char *traj_path, size_t n)
+{
+    snprintf(traj_path, n, "%s/break.csv", dir);
+    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml"), cmd[2048];
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
+    run_ok(cmd);
+    free(sim);
+    free(scene_path);
+}
+
+/* scenes/break-broadcast.yaml with its camera edited as make verifier-scan edits it: the preset
+ * line replaced by `camera` (NULL: kept), the size WxH, the spp line replaced by `spp_lines` (NULL:
+ * kept; the curve and rolling shutter go after it), written to DIR/b.yaml and loaded into *s with
+ * the trajectory applied; the scene file's path. */
+static char *break_scene(const char *dir, const char *traj_path, const char *camera, int w, int h,
+                         const char *spp_lines, scene *s)
 {
     char *text = tu_read_top("scenes/break-broadcast.yaml");
     static char out[16384];
-    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n"), *p = strstr(text, "  preset: broadcast\n");
-    cr_assert(p && w && h && p < w && w < h, "break-broadcast camera lines not found");
-    snprintf(out, sizeof out, "%.*s  preset: %s\n%.*s  width: 320\n  height: 180\n%s", (int)(p - text), text, preset,
-             (int)(w - (p + 20)), p + 20, h + 14);
+    char *p = strstr(text, "  preset: broadcast\n"), *wl = strstr(text, "  width: 640\n"),
+         *hl = strstr(text, "  height: 360\n"), *sl = strstr(text, "  spp: 16\n");
+    cr_assert(p && wl && hl && sl && p < wl && wl < hl && hl < sl, "break-broadcast camera lines not found");
+    snprintf(out, sizeof out, "%.*s%s%.*s  width: %d\n  height: %d\n%.*s%s%s", (int)(p - text), text,
+             camera ? camera : "  preset: broadcast\n", (int)(wl - (p + 20)), p + 20, w, h, (int)(sl - (hl + 14)),
+             hl + 14, spp_lines ? spp_lines : "  spp: 16\n", sl + 10);
     free(text);
-    char name[64];
-    snprintf(name, sizeof name, "break-%s.yaml", preset);
-    return tu_write_file(dir, name, out);
+    char *sc = tu_write_file(dir, "b.yaml", out);
+    char err[512];
+    cr_assert_eq(scene_load(sc, s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    return sc;
+}
+
+/* breakshot-render's coverage of scene file sc (DIR/f.exr) from open over shutter at spp and seed,
+ * analysed with the scene's shutter curve and rolling shutter: the report (the caller frees it). */
+static streak_report *render_analyse(const char *dir, const char *sc, const char *traj_path, const scene *s, double open,
+                                     double shutter, int spp, int seed)
+{
+    char *bin = tu_program("breakshot-render");
+    char image[512], cmd[4096], err[512];
+    snprintf(image, sizeof image, "%s/f.exr", dir);
+    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp %d --seed %d --aov coverage -q",
+             bin, sc, traj_path, image, open, shutter, spp, seed);
+    run_ok(cmd);
+    free(bin);
+    image_io_image img;
+    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    o.curve = s->camera.curve;
+    o.rolling = s->camera.rolling;
+    streak_report *r = malloc(sizeof *r);
+    cr_assert_not_null(r);
+    cr_assert_eq(streak_analyse(s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    image_io_free(&img);
+    return r;
+}
+
+/* No ball of the report fails. */
+static void expect_no_fail(const streak_report *r, const char *what)
+{
+    for (int i = 0; i < r->pub.nballs; i++)
+        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "%s, ball %d: %s", what, r->pub.balls[i].ball,
+                      r->pub.balls[i].reason);
 }
 
 typedef struct {
@@ -56,14 +112,10 @@ typedef struct {
 static void frames(const char *dir, const char *traj_path, const char *preset, double open, double angle,
                    double readout, int nseeds, zstats *z)
 {
-    char *sc = small_break(dir, preset);
+    char cam[64], err[512];
+    snprintf(cam, sizeof cam, "  preset: %s\n", preset);
     scene s;
-    char err[512];
-    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
+    char *sc = break_scene(dir, traj_path, cam, 320, 180, NULL, &s);
     const double shutter = angle / 360.0 / 30.0;
     char *bin = tu_program("breakshot-render");
     for (int seed = 1; seed <= nseeds; seed++) {
@@ -108,13 +160,8 @@ TestSuite(streak_calibration, .timeout = 300);
 Test(streak_calibration, short_streaks_at_small_size_and_low_spp)
 {
     char *dir = tu_tempdir();
-    char traj_path[512], cmd[2048];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
-    run_ok(cmd);
-    free(sim);
-    free(scene_path);
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
     const char *name[2] = {"broadcast", "overhead"};
     zstats z[2] = {{0}, {0}};
     frames(dir, traj_path, name[0], 0.3, 90, 1.0 / 60, 8, &z[0]);
@@ -142,58 +189,20 @@ Test(streak_calibration, short_streaks_at_small_size_and_low_spp)
 Test(streak_calibration, a_few_rows_fitted_exactly_keep_the_samplers_noise)
 {
     char *dir = tu_tempdir();
-    char traj_path[512], cmd[4096];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
-    run_ok(cmd);
-    free(sim);
-    free(scene_path);
-    char *path = tu_top("scenes/break-broadcast.yaml");
-    char *text = tu_read_file(path);
-    cr_assert_not_null(text, "%s", path);
-    free(path);
-    static char out[16384];
-    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n"), *p = strstr(text, "  preset: broadcast\n"),
-         *spp = strstr(text, "  spp: 16\n");
-    cr_assert(p && w && h && spp && p < w && w < h && h < spp, "break-broadcast camera lines not found");
-    snprintf(out, sizeof out,
-             "%.*s  preset: overhead\n%.*s  width: 160\n  height: 90\n%.*s  spp: 4\n"
-             "  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n%s",
-             (int)(p - text), text, (int)(w - (p + 20)), p + 20, (int)(spp - (h + 14)), h + 14, spp + 10);
-    free(text);
-    char *sc = tu_write_file(dir, "b.yaml", out);
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char err[512];
-    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
+    char *sc = break_scene(dir, traj_path, "  preset: overhead\n", 160, 90,
+                           "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n", &s);
     const double open = 0.6, shutter = 90.0 / 360.0 / 30.0;
-    char *bin = tu_program("breakshot-render");
     const int seeds[3] = {2, 3, 6};
     for (int q = 0; q < 3; q++) {
-        char image[512];
-        snprintf(image, sizeof image, "%s/f.exr", dir);
-        snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 4 --seed %d --aov coverage -q",
-                 bin, sc, traj_path, image, open, shutter, seeds[q]);
-        run_ok(cmd);
-        image_io_image img;
-        cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
-        streak_options o = streak_default_options();
-        o.open = open;
-        o.shutter = shutter;
-        o.rolling = s.camera.rolling;
-        streak_report *r = malloc(sizeof *r);
-        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-        for (int i = 0; i < r->pub.nballs; i++)
-            cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "seed %d, ball %d: %s", seeds[q], r->pub.balls[i].ball,
-                          r->pub.balls[i].reason);
+        streak_report *r = render_analyse(dir, sc, traj_path, &s, open, shutter, 4, seeds[q]);
+        char what[32];
+        snprintf(what, sizeof what, "seed %d", seeds[q]);
+        expect_no_fail(r, what);
         free(r);
-        image_io_free(&img);
     }
-    free(bin);
     scene_free(&s);
     free(sc);
     free(dir);
@@ -208,49 +217,13 @@ Test(streak_calibration, a_few_rows_fitted_exactly_keep_the_samplers_noise)
 Test(streak_calibration, a_nil_excess_second_moment_keeps_its_noise)
 {
     char *dir = tu_tempdir();
-    char traj_path[512], cmd[4096];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
-    run_ok(cmd);
-    free(sim);
-    free(scene_path);
-    char *path = tu_top("scenes/break-broadcast.yaml");
-    char *text = tu_read_file(path);
-    cr_assert_not_null(text, "%s", path);
-    free(path);
-    static char out[16384];
-    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n");
-    cr_assert(w && h && w < h, "break-broadcast camera lines not found");
-    snprintf(out, sizeof out, "%.*s  width: 1920\n  height: 1080\n%s", (int)(w - text), text, h + 14);
-    free(text);
-    char *sc = tu_write_file(dir, "b.yaml", out);
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char err[512];
-    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
-    const double open = 1.0, shutter = 90.0 / 360.0 / 30.0;
-    char *bin = tu_program("breakshot-render");
-    char image[512];
-    snprintf(image, sizeof image, "%s/f.exr", dir);
-    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 4 --seed 1 --aov coverage -q", bin,
-             sc, traj_path, image, open, shutter);
-    run_ok(cmd);
-    free(bin);
-    image_io_image img;
-    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
-    streak_options o = streak_default_options();
-    o.open = open;
-    o.shutter = shutter;
-    streak_report *r = malloc(sizeof *r);
-    cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-    for (int i = 0; i < r->pub.nballs; i++)
-        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    char *sc = break_scene(dir, traj_path, NULL, 1920, 1080, NULL, &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 1.0, 90.0 / 360.0 / 30.0, 4, 1);
+    expect_no_fail(r, "1920x1080, 4 spp");
     free(r);
-    image_io_free(&img);
     scene_free(&s);
     free(sc);
     free(dir);
@@ -267,55 +240,20 @@ Test(streak_calibration, a_nil_excess_second_moment_keeps_its_noise)
 Test(streak_calibration, a_ball_at_rest_is_spread_as_its_noise_allows)
 {
     char *dir = tu_tempdir();
-    char traj_path[512], cmd[4096];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
-    run_ok(cmd);
-    free(sim);
-    free(scene_path);
-    char *text = tu_read_top("scenes/break-broadcast.yaml");
-    static char out[16384];
-    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n"), *p = strstr(text, "  preset: broadcast\n"),
-         *spp = strstr(text, "  spp: 16\n");
-    cr_assert(p && w && h && spp && p < w && w < h && h < spp, "break-broadcast camera lines not found");
+    char traj_path[512], spp_lines[256];
+    break_traj(dir, traj_path, sizeof traj_path);
     const double open = 2.0, shutter = 180.0 / 360.0 / 30.0;
-    snprintf(out, sizeof out,
-             "%.*s  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n%.*s  width: 160\n  height: 90\n"
-             "%.*s  spp: 4\n  shutter_curve: {open: %.17g, close: %.17g}\n%s",
-             (int)(p - text), text, (int)(w - (p + 20)), p + 20, (int)(spp - (h + 14)), h + 14, 0.2 * shutter,
-             0.2 * shutter, spp + 10);
-    free(text);
-    char *sc = tu_write_file(dir, "b.yaml", out);
+    snprintf(spp_lines, sizeof spp_lines, "  spp: 4\n  shutter_curve: {open: %.17g, close: %.17g}\n", 0.2 * shutter,
+             0.2 * shutter);
     scene s;
-    char err[512];
-    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
-    char *bin = tu_program("breakshot-render");
-    char image[512];
-    snprintf(image, sizeof image, "%s/f.exr", dir);
-    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 4 --seed 8 --aov coverage -q", bin,
-             sc, traj_path, image, open, shutter);
-    run_ok(cmd);
-    free(bin);
-    image_io_image img;
-    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
-    streak_options o = streak_default_options();
-    o.open = open;
-    o.shutter = shutter;
-    o.curve = s.camera.curve;
-    streak_report *r = malloc(sizeof *r);
-    cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    char *sc = break_scene(dir, traj_path, "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n", 160, 90,
+                           spp_lines, &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, open, shutter, 4, 8);
     const bs_streak_ball *b = tu_streak_ball(r, 15);
     cr_assert(b->flags & BS_FLAG_AT_REST, "%s", b->reason);
     cr_assert(b->measured.length_px > 2.0, "the case of the scan: spread like %g px", b->measured.length_px);
-    for (int i = 0; i < r->pub.nballs; i++)
-        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    expect_no_fail(r, "explicit camera, 160x90, 4 spp");
     free(r);
-    image_io_free(&img);
     scene_free(&s);
     free(sc);
     free(dir);
@@ -331,42 +269,11 @@ Test(streak_calibration, a_ball_at_rest_is_spread_as_its_noise_allows)
 Test(streak_calibration, a_balls_column_noise_is_pooled_with_the_images)
 {
     char *dir = tu_tempdir();
-    char traj_path[512], cmd[4096];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml");
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
-    run_ok(cmd);
-    free(sim);
-    free(scene_path);
-    char *text = tu_read_top("scenes/break-broadcast.yaml");
-    static char out[16384];
-    char *w = strstr(text, "  width: 640\n"), *h = strstr(text, "  height: 360\n");
-    cr_assert(w && h && w < h, "break-broadcast camera lines not found");
-    snprintf(out, sizeof out, "%.*s  width: 160\n  height: 90\n%s", (int)(w - text), text, h + 14);
-    free(text);
-    char *sc = tu_write_file(dir, "b.yaml", out);
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char err[512];
-    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(&s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
-    const double open = 0.2, shutter = 270.0 / 360.0 / 30.0;
-    char *bin = tu_program("breakshot-render");
-    char image[512];
-    snprintf(image, sizeof image, "%s/f.exr", dir);
-    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp 1024 --seed 10 --aov coverage -q",
-             bin, sc, traj_path, image, open, shutter);
-    run_ok(cmd);
-    free(bin);
-    image_io_image img;
-    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
-    streak_options o = streak_default_options();
-    o.open = open;
-    o.shutter = shutter;
-    streak_report *r = malloc(sizeof *r);
-    cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    char *sc = break_scene(dir, traj_path, NULL, 160, 90, NULL, &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.2, 270.0 / 360.0 / 30.0, 1024, 10);
     int n = 0;
     for (int i = 0; i < r->pub.nballs; i++) {
         const bs_streak_ball *b = &r->pub.balls[i];
@@ -379,7 +286,6 @@ Test(streak_calibration, a_balls_column_noise_is_pooled_with_the_images)
     }
     cr_assert_geq(n, 5, "the frame's moving balls are measured (%d)", n);
     free(r);
-    image_io_free(&img);
     scene_free(&s);
     free(sc);
     free(dir);
