@@ -8,9 +8,10 @@
  * of them (a normal error: 0.3 %; these balls' errors are not normal near a zero length, and 8
  * seeds of the same few balls know an RMS to no better than about 10-15 %). The lower bound was
  * 0.75 on the break of the constant ball friction; with the speed-dependent friction and the
- * published pocket holes (issue 20) the broadcast frames give RMS z 0.74 over 76 results (the
- * overhead ones 1.02 over 114): there the stated sigma is about 25 % too large, a conservative
- * error this test tolerates and docs/verifier-scan.md lists as open. The upper bound is what
+ * published pocket holes (issue 20) the broadcast frames gave RMS z 0.74 over 76 results (the
+ * overhead ones 1.02 over 114), and with each ball's column-variance scale pooled with the
+ * image's (2026-12-24) 0.66 over 75 (0.96 over 115): there the stated sigma is about a third too
+ * large, a conservative error this test tolerates and docs/verifier-scan.md lists as open. The upper bound is what
  * guards the bug: an understated sigma fails correct renders. With the sigma of before (each column's own squared residual
  * as its variance, the Jacobian at the fit only) RMS z was 2.05 and 1.87, z > 3 7.8 % and 7.1 %,
  * and 6 balls failed in 48 such frames. */
