@@ -4,6 +4,7 @@
  * here with zlib's own deflate and CRC-32, their sizes from the PNG specification (2nd ed.,
  * 7.2 scanlines and filter bytes, 8.2 Adam7's seven passes), not from the reader's code. */
 #include <criterion/criterion.h>
+#include <malloc.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -657,6 +658,16 @@ Test(hostile_exr, an_attribute_openexr_cannot_parse_is_refused_before_openexr)
     free(fz), free(dir);
 }
 
+/* One malloc arena for every thread of the test's process: glibc gives a thread that finds the
+ * arenas busy an arena of its own, 64 MB of address space reserved at once, so a reader whose
+ * threads happen to contend grows the address space by 64 MB a thread. A test of what a read
+ * allocates measures that, not the scheduling: once 4 such arenas took the growth of the tiled
+ * file below to 431 MB, over its 391 MB chunk table, on a correct reader. */
+static void one_arena(void)
+{
+    (void)mallopt(M_ARENA_MAX, 1); /* 0 under ASan, whose allocator has no such arenas */
+}
+
 /* The process's largest address space so far (VmPeak) or its present one (VmSize), in bytes. */
 static double vm_bytes(const char *key)
 {
@@ -679,6 +690,7 @@ static double vm_bytes(const char *key)
  * float planes the read holds (147 MB) and the reader's threads, less than the table. */
 Test(hostile_exr, openexr_is_told_the_files_size)
 {
+    one_arena();
     char *dir = tu_tempdir();
     unsigned char d[65536], t[65536];
     written_exr(dir, d, sizeof d);
@@ -736,6 +748,7 @@ Test(hostile_exr, openexr_is_told_the_files_size)
  * as VP8X, and a lossy VP8 frame of 16383 x 16383, written here from the WebP specifications. */
 Test(hostile_webp, a_canvas_over_the_read_limit_is_refused_before_openimageio)
 {
+    one_arena();
     image_io_set_read_limit((size_t)256 << 20);
     char *fz = tu_top("tests/fuzz/corpus/image/finding-cb535bb3a29a4d9d");
     const char *want = "a 12663x10245 image of 3 channels needs more than the 268 MB an image may take";
