@@ -127,7 +127,7 @@ set xlabel 'predicted streak length (px)'
 set ylabel 'tolerance + 3 sigma (px)'
 set logscale xy
 set grid
-set key top left
+set key bottom left box opaque
 plot $plots
 GP
 fi
