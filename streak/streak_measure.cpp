@@ -221,6 +221,17 @@ struct ball_run {
      * its parts sum r^2 and sum u (1 - h), and its degrees of freedom (columns less 2) */
     double fit_c = 0.0, fit_rr = 0.0, fit_uh = 0.0;
     int fit_nu = 0;
+    /* the coverage profile's sigmas as measure_methods left them (x SIGMA_SCALE; 0: none): the
+     * stated one, the largest term of the fit's covariance it was made from, and the parts of that
+     * covariance the interval rule needs (give_verdict, interval_pass) */
+    double prof_sig0 = 0.0, prof_sig_fit = 0.0;
+    double prof_sig_len[2] = {0.0, 0.0}; /* the length's, linearised at the fit and at the prediction */
+    double prof_sig_b = 0.0;             /* the shift's */
+    double prof_db = 0.0;                /* the fitted shift less the prediction's (px along the axis) */
+    double prof_d[2] = {0.0, 0.0};       /* the predicted start and end, px along the axis from the fit's origin */
+    double prof_ax[2] = {0.0, 0.0};      /* the axis */
+    bool prof_pinned = false;            /* its stretch held at k = 0 (fit_out::pinned): it fails no ball */
+    double prof_infl = 1.0;              /* and its stated sigma raised by this for the one-sided length */
 };
 } // namespace
 
@@ -645,18 +656,53 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor);
     if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, &r->profile, &b.mid);
     else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
-    if (fit.ok && !from_plate && fit.c > 0.0) { /* for the image's pooled scale (streak_analyse_impl) */
+    if (fit.ok && !from_plate && r->profile.applicable && r->profile.uncertainty_px > 0.0) {
+        auto along = [&](const double x[2]) { return (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u; };
+        double sig_fit = 0.0; /* profile_method's largest term (the length or an end) */
+        for (const double *x : {p.geom.start_px, p.geom.end_px}) {
+            const double dd = along(x);
+            sig_fit = std::max(sig_fit, std::sqrt(std::max({0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2],
+                                                            fit.cov_pred[0] + 2 * dd * fit.cov_pred[1] + dd * dd * fit.cov_pred[2]})));
+        }
+        const double lf = p.geom.length_px * std::sqrt(std::max(0.0, fit.cov[2]));
+        const double lq = p.geom.length_px * std::sqrt(std::max(0.0, fit.cov_pred[2]));
+        b.prof_sig0 = r->profile.uncertainty_px;
+        if (fit.pinned) {
+            /* held at k = 0 the length is 0 and its interval [0, sqrt(3 sigma_s)], sigma_s = 2 Lp
+             * sigma_L the noise of L^2 at the prediction (interval_pass): stated as a third of it
+             * where that is more than the linear sigma (which about a zero length says nothing) */
+            const double ss = 2.0 * p.geom.length_px * SIGMA_SCALE * p.geom.length_px * std::sqrt(std::max(0.0, fit.cov_pred[2]));
+            r->profile.uncertainty_px = std::max(r->profile.uncertainty_px, std::sqrt(ss / 3.0));
+            b.prof_infl = r->profile.uncertainty_px / b.prof_sig0;
+        }
+        b.prof_sig_fit = SIGMA_SCALE * std::max({sig_fit, lf, lq});
+        b.prof_sig_len[0] = SIGMA_SCALE * lf;
+        b.prof_sig_len[1] = SIGMA_SCALE * lq;
+        b.prof_sig_b = SIGMA_SCALE * std::sqrt(std::max({0.0, fit.cov[0], fit.cov_pred[0]}));
+        b.prof_db = fit.b - pc_u;
+        b.prof_d[0] = along(p.geom.start_px);
+        b.prof_d[1] = along(p.geom.end_px);
+        b.prof_ax[0] = ax[0];
+        b.prof_ax[1] = ax[1];
+    }
+    b.prof_pinned = fit.ok && fit.pinned;
+    if (fit.ok && !from_plate && fit.c > 0.0 && !fit.pinned) { /* for the image's pooled scale (streak_analyse_impl) */
         b.fit_c = fit.c;
         b.fit_rr = fit.c_rr;
         b.fit_uh = fit.c_uh;
         b.fit_nu = std::max(0, fit.i1 - fit.i0 + 1 - 2);
     }
 
+    /* the other methods take the fit's column variances as they were before the bound: a fit held
+     * at k = 0 is not given to them (it failed there) */
+    const fit_out unfit;
+    const fit_out &fo = fit.pinned ? unfit : fit;
+
     /* ---- moments (whole streak in the image) ---- */
-    if (!from_plate && !p.partial) moments_method(p, r->measured, ax, cm, cp, fit, &r->moments);
+    if (!from_plate && !p.partial) moments_method(p, r->measured, ax, cm, cp, fo, &r->moments);
 
     /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
-    crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fit, from_plate, b.flags, b.opt, r);
+    crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fo, from_plate, b.flags, b.opt, r);
 
     /* ---- shear (streak_camera.cpp): what a rolling shutter does to a moving ball ---- */
     if (!from_plate && !p.partial) {
@@ -699,7 +745,9 @@ static method_choice choose_method(ball_run &b)
         const bs_streak_method *m = ms[q];
         if (!m->applicable) continue;
         double sg = m->uncertainty_px > 0 ? m->uncertainty_px : tol;
-        if (m->error_px > tol + 3.0 * sg && !any_fail) {
+        /* held at its bound the profile only bounds the length from above: no fail from it */
+        const bool pinned = m == &r->profile && b.prof_pinned;
+        if (m->error_px > tol + 3.0 * sg && !any_fail && !pinned) {
             any_fail = true;
             ch.fail_name = names[q];
             ch.fail_m = m;
@@ -755,6 +803,61 @@ static bool cut_while_moving(const streak_prediction &p, const streak_options *o
     return cut_moving;
 }
 
+/* A pass by the 3-sigma intervals of the coverage profile's length and ends, where the rule "within
+ * tolerance and 3 sigma <= tolerance" cannot decide: mostly sub-pixel streaks, whose length's
+ * sigma linearised about a near-zero length is large though the column sums measure it well.
+ * - The length. For a streak shorter than the ball the column profile sees the length through its
+ *   square (the profile's variance grows by k^2 L^2 / 12; docs/streak.md), so the fit's noise is
+ *   that of L^2: sigma_s = 2 max(L sigma_fit, Lp sigma_pred), the length's sigma from the fit's
+ *   covariance linearised at the fit (at L) and at the prediction (at Lp), each times its own
+ *   length (d L^2 = 2 L dL). A length is not negative: the interval of its noise part is
+ *   [sqrt(max(0, L^2 - 3 sigma_s)), sqrt(L^2 + 3 sigma_s)]. What the stated sigma holds beyond the
+ *   fit's covariance (systematic terms: x^2 = stated^2 - the fit's largest term^2, times the
+ *   pooled rescaling since) is taken linear in L and added to both ends (3 x): a systematic does
+ *   not shrink as L^2's noise does, so a sigma raised elsewhere passes fewer balls, never more.
+ *   A streak as long as the ball or longer: [max(0, L - 3 sigma), L + 3 sigma], the stated sigma.
+ * - The ends, which no bound at zero holds: the profile maps every predicted point u (along the
+ *   axis, from the fit's origin) to b + k u, so an end's error along the axis is db + (k - 1) d,
+ *   d its distance from the origin: each end lies within |across| + |db| + 3 sigma_b +
+ *   |d| max|k - 1| of its predicted place, k over the length's interval (k = L / Lp), sigma_b
+ *   the shift's from the same covariance plus x in quadrature, across its measured offset across
+ *   the axis (the two 3-sigma bounds added: conservative whatever their correlation).
+ * Pass when the length's interval lies within Lp +- tolerance and the ends' bound within the
+ * tolerance (ISO 14253-1's conformance: the measurement's interval inside the tolerance zone);
+ * *lo, *hi the length's interval, *ends the ends' bound. */
+static bool interval_pass(const ball_run &b, const bs_streak_method *m, double *lo, double *hi, double *ends)
+{
+    const bs_streak_ball *r = b.r;
+    const double tol = b.opt->tolerance;
+    if (b.from_plate || b.p->partial || m != &r->profile || !(b.prof_sig0 > 0.0) || !(m->uncertainty_px > 0.0)) return false;
+    const double sg = m->uncertainty_px, lp = r->expected.length_px, lm = m->length_px;
+    if (!std::isfinite(lm) || !std::isfinite(sg) || !(lm >= 0.0)) return false;
+    const double f = sg / (b.prof_sig0 * b.prof_infl); /* the pooled scale's rescaling since measure_methods */
+    const double x = f * std::sqrt(std::max(0.0, b.prof_sig0 * b.prof_sig0 - b.prof_sig_fit * b.prof_sig_fit));
+    if (std::max(lp, lm) < b.p->diameter) {
+        const double ss = 2.0 * f * std::max(lm * b.prof_sig_len[0], lp * b.prof_sig_len[1]);
+        *lo = std::max(0.0, std::sqrt(std::max(0.0, lm * lm - 3.0 * ss)) - 3.0 * x);
+        *hi = std::sqrt(lm * lm + 3.0 * ss) + 3.0 * x;
+    } else {
+        *lo = std::max(0.0, lm - 3.0 * sg);
+        *hi = lm + 3.0 * sg;
+    }
+    const double dl = std::max(*hi - lp, lp - *lo);
+    if (!(lp > 0.0)) return false;
+    /* the stretch's range, and each end's worst place: its measured offset across the axis, the
+     * shift's 3-sigma bound and the stretch's range times the end's distance from the fit's origin */
+    const double kr = std::max(std::fabs(*lo / lp - 1.0), std::fabs(*hi / lp - 1.0));
+    const double sb = std::hypot(f * b.prof_sig_b, x);
+    const double nx[2] = {-b.prof_ax[1], b.prof_ax[0]};
+    *ends = 0.0;
+    for (int q = 0; q < 2; q++) {
+        const double *me = q ? m->end_px : m->start_px, *ex = q ? r->expected.end_px : r->expected.start_px;
+        const double across = std::fabs((me[0] - ex[0]) * nx[0] + (me[1] - ex[1]) * nx[1]);
+        *ends = std::max(*ends, across + std::fabs(b.prof_db) + 3.0 * sb + std::fabs(b.prof_d[q]) * kr);
+    }
+    return dl <= tol && *ends <= tol;
+}
+
 /* The verdict of a measured moving ball: fail when some method is off by more than tolerance +
  * 3 sigma, pass when the reporting one is within the tolerance with 3 sigma <= tolerance,
  * otherwise inconclusive with the reason (no method has a sigma, too imprecise, and on the plate
@@ -767,6 +870,7 @@ static void give_verdict(ball_run &b, const method_choice &ch)
     const double tol = opt->tolerance;
     const bool from_plate = b.from_plate;
     const bs_streak_method *primary = ch.primary;
+    double ilo = 0.0, ihi = 0.0, iends = 0.0; /* interval_pass's */
     /* on the plate signal, a streak cut by the image border while the ball moves has a
      * single ramp: with the amplitude free nothing but photometry fixes its length, so no
      * verdict either way (the fit's numbers are still reported) */
@@ -813,6 +917,10 @@ static void give_verdict(ball_run &b, const method_choice &ch)
                                        : "leaves_frame: the profile fit on the visible part failed (too little of it, or too noisy)")
                          : from_plate ? "the plate_profile fit failed (too noisy, or too little contrast against the plate)"
                                       : "the profile fit failed (too noisy) and no other method applies");
+    } else if ((primary->error_px > tol || 3.0 * primary->uncertainty_px > tol) &&
+               interval_pass(b, primary, &ilo, &ihi, &iends)) {
+        finish(r, BS_VERDICT_PASS, b.flags, "within the tolerance at 3 sigma: length in [%.2f, %.2f] px (predicted %.2f), "
+               "ends within %.2f px (%s, +-%.2f px)", ilo, ihi, p.geom.length_px, iends, r->method, primary->uncertainty_px);
     } else if (primary->error_px > tol || 3.0 * primary->uncertainty_px > tol) {
         /* too imprecise to pass, not clearly wrong */
         const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;

@@ -90,6 +90,10 @@ struct fit_out {
      * that lengthens the fit shrinks its own sigma (a 0.1 px streak read as 1.08 +- 0.06 px).
      * Zero when not computed (the plate fit). */
     double cov_pred[3] = {0, 0, 0};
+    /* the stretch held at its bound k = 0 (a streak shorter than the ball whose profile noise
+     * narrows below the ball's at rest; marginal_fit): the spread of k is the prediction's, and the
+     * result only bounds the length from above (give_verdict's interval rule; it fails no ball) */
+    bool pinned = false;
     int i0 = 0, i1 = -1;             /* the fitted columns (rows) */
     std::vector<double> data, model, resid; /* per fitted column (row), index i - i0 */
     std::vector<double> slope;       /* d model / d position, per px */

@@ -180,6 +180,12 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
     for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
     double a11 = 0, a12 = 0, a22 = 0;
     bool converged = false;
+    /* A streak shorter than the ball: its stretch is bounded at k = 0. Noise that narrows such a
+     * profile below the ball's at rest asks for k^2 < 0; a streak of zero length is a legal answer
+     * and a negative one is not, so the fit then holds k = 0 and fits the shift alone (at k = 0 the
+     * model's slope in k vanishes by symmetry: the shift is the only free parameter there). */
+    const bool short_streak = p.geom.length_px < p.diameter;
+    bool pinned = false;
     double damp = 1.0, prev_db = 0, prev_dk = 0;
     for (int it = 0; it < 60; it++) {
         model(b, k, true);
@@ -193,20 +199,40 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
             r1 += jb[q] * r;
             r2 += jk[q] * r;
         }
-        double det = a11 * a22 - a12 * a12;
-        if (!(det > 1e-12 * a11 * a22)) return f;
-        double db = (a22 * r1 - a12 * r2) / det, dk = (a11 * r2 - a12 * r1) / det;
+        double db, dk;
+        if (pinned) {
+            if (!(a11 > 0.0)) return f;
+            db = r1 / a11;
+            dk = 0.0;
+        } else {
+            double det = a11 * a22 - a12 * a12;
+            if (!(det > 1e-12 * a11 * a22)) return f;
+            db = (a22 * r1 - a12 * r2) / det;
+            dk = (a11 * r2 - a12 * r1) / det;
+        }
         /* damp large steps (the model is only locally linear) and steps that reverse the
          * previous one */
         double step = std::max(std::fabs(db), std::fabs(dk) * span);
         if (it > 0 && db * prev_db + dk * prev_dk * span * span < 0) damp *= 0.5;
         else damp = std::min(1.0, 2.0 * damp);
         double scale = std::min(damp, 2.0 / std::max(step, 1e-300));
+        const double k_prev = k;
         b += scale * db;
         k += scale * dk;
         prev_db = db;
         prev_dk = dk;
-        if (!std::isfinite(b) || !std::isfinite(k) || k <= 0) return f;
+        if (!std::isfinite(b) || !std::isfinite(k)) return f;
+        if (k <= 0) {
+            if (!short_streak) return f;
+            /* towards the bound by halves (a long step from k = 1 is not yet the bound's answer);
+             * held there once the stretch is a hundredth of a pixel */
+            if (k_prev * p.geom.length_px > 0.01) {
+                k = 0.5 * k_prev;
+                continue;
+            }
+            k = 0.0;
+            pinned = true;
+        }
         /* the model is piecewise in the instants' column spans, so the iteration can cycle at
          * the 1e-4 px scale: a thousandth of a pixel is converged */
         if (step < 1e-3) {
@@ -235,7 +261,8 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
      * seed to seed, and smallest where the error was largest. Without any partial coverage in the
      * fitted columns (u = 0) the HC1 form is used. */
     double det = a11 * a22 - a12 * a12;
-    double i11 = a22 / det, i12 = -a12 / det, i22 = a11 / det;
+    /* held at k = 0, the shift alone was fitted: its leverage and variance are the 1-parameter ones */
+    double i11 = pinned ? 1.0 / a11 : a22 / det, i12 = pinned ? 0.0 : -a12 / det, i22 = pinned ? 0.0 : a11 / det;
     double rr = 0, uh = 0;
     for (size_t q = 0; q < m; q++) {
         const double h = jb[q] * (i11 * jb[q] + i12 * jk[q]) + jk[q] * (i12 * jb[q] + i22 * jk[q]);
@@ -291,8 +318,15 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
         model(b, k, true); /* leave the fit's Jacobian, as before */
         f.model = model_fit;
     }
+    /* held at k = 0 the fit's own sandwich has no k: the stretch's spread is the prediction's */
+    if (pinned) {
+        f.cov[0] = std::max(f.cov[0], f.cov_pred[0]);
+        f.cov[1] = f.cov_pred[1];
+        f.cov[2] = f.cov_pred[2];
+    }
     f.b = b;
     f.k = k;
+    f.pinned = pinned;
     f.ok = true;
     return f;
 }

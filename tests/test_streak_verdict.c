@@ -1,0 +1,215 @@
+/* test_streak_verdict.c — the verdict by the 3-sigma intervals (issue 19, item 3: the conclusive
+ * rate of sub-pixel streaks; streak_measure.cpp, interval_pass, and the profile's stretch bounded at
+ * k = 0, marginal_fit). A length cannot be negative: a streak predicted shorter than the tolerance
+ * passes when the upper end of its length's interval lies within predicted + tolerance and its ends'
+ * worst places within the tolerance, though 3 sigma of the linearised length exceeds the tolerance.
+ * The frames are make verifier-scan's: the break (scenes/break-broadcast.yaml, the trajectory of
+ * breakshot-sim scenes/break.yaml) rendered with breakshot-render's coverage; the trajectory is
+ * right, so every fail on the right inputs is false and a ball's true length is the one predicted
+ * from the right inputs (the projection of the simulated path: geometry, not the verifier's
+ * reading). */
+#include <criterion/criterion.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "streak.h"
+#include "testutil.h"
+#include "traj.h"
+
+static void run_ok(const char *cmd)
+{
+    char *log = NULL;
+    int rc = tu_run(cmd, &log);
+    cr_assert_eq(rc, 0, "%s\n%s", cmd, log ? log : "");
+    free(log);
+}
+
+/* The break's trajectory, breakshot-sim scenes/break.yaml, into DIR/break.csv (path in traj_path). */
+static void break_traj(const char *dir, char *traj_path, size_t n)
+{
+    snprintf(traj_path, n, "%s/break.csv", dir);
+    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml"), cmd[2048];
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
+    run_ok(cmd);
+    free(sim);
+    free(scene_path);
+}
+
+/* scenes/break-broadcast.yaml at WxH and spp (plus `extra` camera lines after the spp line: a
+ * rolling shutter), written to DIR/b.yaml and loaded into *s with the trajectory applied; the
+ * scene file's path. */
+static char *break_scene(const char *dir, const char *traj_path, int w, int h, int spp, const char *extra, scene *s)
+{
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    static char out[16384];
+    char *wl = strstr(text, "  width: 640\n"), *hl = strstr(text, "  height: 360\n"), *sl = strstr(text, "  spp: 16\n");
+    cr_assert(wl && hl && sl && wl < hl && hl < sl, "break-broadcast camera lines not found");
+    snprintf(out, sizeof out, "%.*s  width: %d\n  height: %d\n%.*s  spp: %d\n%s%s", (int)(wl - text), text, w, h,
+             (int)(sl - (hl + 14)), hl + 14, spp, extra, sl + 10);
+    free(text);
+    char *sc = tu_write_file(dir, "b.yaml", out);
+    char err[512];
+    cr_assert_eq(scene_load(sc, s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    return sc;
+}
+
+/* breakshot-render's coverage of scene file sc (DIR/f.exr) from open over shutter at spp and seed,
+ * into *img (the caller frees it). */
+static void render(const char *dir, const char *sc, const char *traj_path, double open, double shutter, int spp,
+                   int seed, image_io_image *img)
+{
+    char *bin = tu_program("breakshot-render");
+    char image[512], cmd[4096], err[512];
+    snprintf(image, sizeof image, "%s/f.exr", dir);
+    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp %d --seed %d --aov coverage -q",
+             bin, sc, traj_path, image, open, shutter, spp, seed);
+    run_ok(cmd);
+    free(bin);
+    cr_assert_eq(image_io_read(image, img, err, sizeof err), 0, "%s", err);
+}
+
+/* The report of img analysed with the scene's rolling shutter, from open over shutter (the caller
+ * frees it). */
+static streak_report *analyse(const scene *s, const image_io_image *img, double open, double shutter)
+{
+    char err[512];
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    o.curve = s->camera.curve;
+    o.rolling = s->camera.rolling;
+    streak_report *r = malloc(sizeof *r);
+    cr_assert_not_null(r);
+    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
+    return r;
+}
+
+/* The scan's frame 6 of 450x300 at 144 spp: broadcast, 90 deg at 30 fps from 0.5 s, no rolling
+ * shutter, render seed 7. */
+static const double F_OPEN = 0.5, F_SHUTTER = 90.0 / 360.0 / 30.0;
+
+/* Balls 1, 7 and 8 run 0.17, 0.03 and 0.03 px. Noise narrows their column profiles below the ball's
+ * at rest, so the unbounded stretch asked for k <= 0 and the fit failed ("the profile fit failed
+ * (too noisy)": inconclusive, 3 of the frame's 9 inconclusive moving balls). Held at k = 0 the
+ * length reads 0, its interval is [0, sqrt(3 sigma_s)] with sigma_s the noise of L^2, and with the
+ * predicted length under the tolerance that lies within predicted +- tolerance: pass, though
+ * 3 sigma of the length (the old rule's 3 sigma <= tolerance) is 0.7-1.0 px. Asserted: those three
+ * pass with a zero length and a stated 3 sigma over the tolerance, their predicted length (the
+ * truth) within their interval's upper end; no ball fails (ball 10, 0.65 px, also held at k = 0,
+ * stays inconclusive: its interval reaches below predicted - tolerance). */
+Test(streak_verdict, a_sub_pixel_streak_passes_by_its_interval, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = break_scene(dir, traj_path, 450, 300, 144, "", &s);
+    image_io_image img;
+    render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
+    streak_report *r = analyse(&s, &img, F_OPEN, F_SHUTTER);
+    const double tol = r->pub.tolerance_px;
+    for (int i = 0; i < r->pub.nballs; i++)
+        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    const int held[3] = {1, 7, 8};
+    for (int q = 0; q < 3; q++) {
+        const bs_streak_ball *b = tu_streak_ball(r, held[q]);
+        cr_assert(b->expected.length_px < tol, "ball %d: predicted %.3f px", b->ball, b->expected.length_px);
+        cr_expect_eq(b->verdict, BS_VERDICT_PASS, "ball %d: %s", b->ball, b->reason);
+        cr_expect_str_eq(b->method, "profile", "ball %d", b->ball);
+        cr_expect_eq(b->profile.length_px, 0.0, "ball %d: held at k = 0, length %.3f", b->ball, b->profile.length_px);
+        cr_expect_gt(3.0 * b->uncertainty_px, tol, "ball %d: the old rule could pass it (+-%.3f px)", b->ball,
+                     b->uncertainty_px);
+        double lo, hi, pred, ends;
+        cr_assert_eq(sscanf(strstr(b->reason, "length in ") ? strstr(b->reason, "length in ") : "", "length in [%lf, %lf] px "
+                            "(predicted %lf), ends within %lf", &lo, &hi, &pred, &ends), 4, "ball %d: %s", b->ball, b->reason);
+        cr_expect(lo <= b->expected.length_px && b->expected.length_px <= hi, "ball %d: %.3f px outside [%.3f, %.3f]",
+                  b->ball, b->expected.length_px, lo, hi);
+        cr_expect_leq(hi, b->expected.length_px + tol, "ball %d", b->ball);
+        cr_expect_leq(ends, tol, "ball %d", b->ball);
+    }
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* The same render checked with a quarter of the shutter (a wrong input): the streaks shorter than
+ * the ball of 3.23, 2.44 and 1.21 px (balls 5, 12, 13 on the right inputs) are predicted 0.81, 0.61
+ * and 0.31 px, the last under the tolerance, where the interval rule passes what the bound at zero
+ * allows. Asserted: those three still fail, and every ball that passes by the interval rule ("at 3
+ * sigma") has its true length (the right inputs' prediction) within the tolerance of the wrong
+ * prediction — what its pass claims. */
+Test(streak_verdict, a_wrong_shutter_on_a_short_streak_still_fails, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = break_scene(dir, traj_path, 450, 300, 144, "", &s);
+    image_io_image img;
+    render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
+    streak_report *right = analyse(&s, &img, F_OPEN, F_SHUTTER);
+    streak_report *r = analyse(&s, &img, F_OPEN, 0.25 * F_SHUTTER);
+    const double tol = r->pub.tolerance_px;
+    const int longer[3] = {5, 12, 13};
+    for (int q = 0; q < 3; q++) {
+        const bs_streak_ball *b = tu_streak_ball(r, longer[q]), *t = tu_streak_ball(right, longer[q]);
+        cr_assert_gt(t->expected.length_px - b->expected.length_px, 0.5, "ball %d: %.3f against %.3f px", b->ball,
+                     t->expected.length_px, b->expected.length_px);
+        cr_assert(t->flags & BS_FLAG_SHORT, "ball %d: a streak shorter than the ball", b->ball);
+        cr_expect_eq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
+    }
+    int nint = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i], *t = tu_streak_ball(right, b->ball);
+        if (b->verdict != BS_VERDICT_PASS || !strstr(b->reason, "at 3 sigma")) continue;
+        nint++;
+        cr_expect_leq(fabs(t->expected.length_px - b->expected.length_px), tol, "ball %d: true %.3f px, predicted %.3f: %s",
+                      b->ball, t->expected.length_px, b->expected.length_px, b->reason);
+    }
+    cr_log_info("%d balls pass by the interval rule under the wrong shutter", nint);
+    free(r);
+    free(right);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* Held at k = 0 the profile fails no ball: the scan's frame 20 of 160x90 at 4 spp (broadcast,
+ * 360 deg at 30 fps from 0.2 s, a 1/60 s rolling shutter read top to bottom, render seed 21): the cue
+ * ball's 2.11 px streak (mass_mismatch; about 3 px across) fits at the bound as "off by 2.11 +- 0.46
+ * px", beyond tolerance + 3 sigma; the unbounded fit failed there and left it inconclusive, and a
+ * bound that fails made it the false fail of the first attempt (docs/streak.md). Asserted: no ball
+ * fails. */
+Test(streak_verdict, a_stretch_held_at_zero_fails_no_ball, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = break_scene(dir, traj_path, 160, 90, 4,
+                           "  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    image_io_image img;
+    const double open = 0.2, shutter = 360.0 / 360.0 / 30.0;
+    render(dir, sc, traj_path, open, shutter, 4, 21, &img);
+    streak_report *r = analyse(&s, &img, open, shutter);
+    for (int i = 0; i < r->pub.nballs; i++)
+        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    const bs_streak_ball *b = tu_streak_ball(r, 0);
+    cr_expect_str_eq(b->method, "profile", "%s", b->reason);
+    cr_expect_eq(b->profile.length_px, 0.0, "the case: held at k = 0 (%s)", b->reason);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
