@@ -17,6 +17,7 @@
  * then encoded with the exact sRGB curve (IEC 61966-2-1).
  */
 #include "sensor.h"
+#include "sensor_tone.h"
 
 #include <math.h>
 
@@ -101,15 +102,7 @@ double sensor_normal(uint64_t key)
     return normal_stream(&r);
 }
 
-double sensor_tone(scene_tone tone, double v)
-{
-    if (!(v > 0.0)) return 0.0;
-    if (tone == SCENE_TONE_ACES) {
-        double x = 0.6 * v;
-        v = x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14);
-    }
-    return v < 1.0 ? v : 1.0;
-}
+double sensor_tone(scene_tone tone, double v) { return sensor_tone_curve(tone, v); }
 
 /* as common/image_io.cpp encodes 8-bit files, so that the sensor's "srgb" without noise and the
  * plain path give the same bytes */

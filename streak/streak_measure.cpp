@@ -783,10 +783,17 @@ static void give_verdict(ball_run &b, const method_choice &ch)
                    "below_slate: drops into pocket %d while moving; with a free amplitude the part above the slate "
                    "does not fix the length (plate_profile %.1f px)", p.pocket,
                    r->profile.applicable ? r->profile.length_px : NAN);
-    } else if (from_plate && (b.trust.spots || b.trust.negative) && primary) {
+    } else if (from_plate && (b.trust.spots || b.trust.negative || b.ps->off_cloth[(size_t)b.bi] > PLATE_MAX_OFF_CLOTH) &&
+               primary) {
         /* the plate signal's footprint is not the ball's silhouette: the fit's numbers are reported,
          * no verdict either way (docs/streak.md, "Against a clean plate") */
-        if (b.trust.spots)
+        if (b.ps->off_cloth[(size_t)b.bi] > PLATE_MAX_OFF_CLOTH)
+            finish(r, BS_VERDICT_INCONCLUSIVE, b.flags,
+                   "no cloth behind %.0f %% of it (a pocket's hole, a rail; > %.0f %%), the contrast model's "
+                   "background (plate_profile off by %.3g +- %.3g px)",
+                   100.0 * b.ps->off_cloth[(size_t)b.bi], 100.0 * PLATE_MAX_OFF_CLOTH, primary->error_px,
+                   primary->uncertainty_px);
+        else if (b.trust.spots)
             finish(r, BS_VERDICT_INCONCLUSIVE, b.flags,
                    "contrast in spots: spread over %.2g of its silhouette (contrast model; < %.2g), not its footprint "
                    "(plate_profile off by %.3g +- %.3g px)",

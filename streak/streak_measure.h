@@ -67,6 +67,10 @@ constexpr double PLATE_FOOTPRINT_VAR_FRAC = 1.0 / 3.0;
  * for a contrast uniform over it) below which the footprint is not the silhouette's: a ball of
  * the cloth's colour, whose contrast is its number disc and highlights (plate_fit). */
 constexpr double PLATE_MIN_SPREAD = 0.4;
+/* Above this fraction of its silhouette with no cloth behind it (a pocket's hole, the rails),
+ * a ball's contrast against the plate is not the contrast model's (against the cloth): no verdict
+ * through the plate (docs/streak.md, "Against a clean plate") */
+constexpr double PLATE_MAX_OFF_CLOTH = 0.05;
 
 struct ball_ctx {
     std::unique_ptr<streak_prediction> pred;
@@ -217,6 +221,9 @@ struct plate_state {
     /* where no moving ball can be, the fraction of pixels at which image and plate differ by more
      * than PLATE_REST_REL_DIFF of their radiance (0 for a plate rendered with the image's seed) */
     double differ_frac = 0;
+    /* of each moving ball, the fraction of its silhouette (over the exposure) behind which the
+     * camera sees no cloth: a pocket's hole, the rails or beyond the table (plate_off_cloth) */
+    std::vector<double> off_cloth;
 };
 /* 0, or -1 with a message when the plate's size is not the image's. */
 int plate_prepare(const scene *s, const image_io_image *img, const image_io_image *plate,

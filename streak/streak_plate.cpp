@@ -31,6 +31,10 @@
  * The constants are in streak_measure.h. */
 #include "streak_measure.h"
 
+extern "C" {
+#include "table.h"
+}
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -331,6 +335,45 @@ void plate_method(const fit_out &fit, const streak_prediction &p, const double a
     mid->uncertainty_px = SIGMA_SCALE * std::sqrt(vm + sys * sys);
 }
 
+/* The fraction of a ball's silhouette, over the exposure, behind which the camera sees no cloth.
+ * The plate signal there is the ball against what the plate shows behind it; the contrast model
+ * (streak_shade.cpp) has the ball against the cloth, and the projection orthogonal to the plate's
+ * colour removes a shadow on the cloth only. A ray through a point of the silhouette, continued
+ * past the ball, meets the bed plane (z = 0) where table_slate_at() (the renderer's own test)
+ * finds the slate and table_inside() the playing area within the nose lines, or it sees no cloth:
+ * a pocket's hole, a cushion or rail, or it never comes down to the bed. PLATE_OFF_CLOTH_INSTANTS
+ * instants of the exposure, 8 x 16 points of equal area on each silhouette (radial and angular
+ * strata of the ellipse). */
+constexpr int PLATE_OFF_CLOTH_INSTANTS = 17;
+static double plate_off_cloth(const scene *s, const table_geometry &tg, const streak_prediction &p)
+{
+    const camera_model cam = camera_make(&s->camera);
+    const int n = p.nsamples, ni = std::min(n, PLATE_OFF_CLOTH_INSTANTS);
+    long off = 0, all = 0;
+    for (int j = 0; j < ni; j++) {
+        const int k = ni > 1 ? (int)std::lround((double)j * (n - 1) / (ni - 1)) : 0;
+        if (p.behind[k]) continue;
+        const double *m = p.m[k], *q = p.q[k];
+        if (!(q[0] > 0)) continue;
+        const double l00 = std::sqrt(q[0]), l10 = q[1] / l00, l11 = std::sqrt(std::max(0.0, q[2] - l10 * l10));
+        for (int a = 0; a < 8; a++)
+            for (int c = 0; c < 16; c++) {
+                const double r = std::sqrt((a + 0.5) / 8), t = 2.0 * PI * (c + 0.5 * (a & 1) + 0.5) / 16;
+                const double ux = r * std::cos(t), uy = r * std::sin(t);
+                const vec3 d = camera_dir(&cam, m[0] + l00 * ux, m[1] + l10 * ux + l11 * uy);
+                all++;
+                if (!(d.z < 0)) {
+                    off++;
+                    continue;
+                }
+                const double u = -cam.eye.z / d.z;
+                const vec3 Q = v3_add(cam.eye, v3_scale(d, u));
+                if (!table_slate_at(&tg, Q) || !table_inside(&tg, Q, 0.0)) off++;
+            }
+    }
+    return all > 0 ? (double)off / (double)all : 0.0;
+}
+
 int plate_prepare(const scene *s, const image_io_image *img, const image_io_image *plate,
                   const std::vector<ball_ctx> &balls, plate_state &ps, char *err, size_t errlen)
 {
@@ -373,6 +416,13 @@ int plate_prepare(const scene *s, const image_io_image *img, const image_io_imag
     }
     for (int i = 0; i < s->nballs; i++)
         if (!in_plate[(size_t)i]) ps.shade[(size_t)i] = shade_contrast_offsets(s, i, *balls[(size_t)i].pred);
+    ps.off_cloth.assign((size_t)s->nballs, 0.0);
+    {
+        table_geometry tg;
+        if (table_build(&s->table, &tg, err, errlen) != 0) return -1;
+        for (int i = 0; i < s->nballs; i++)
+            if (!in_plate[(size_t)i]) ps.off_cloth[(size_t)i] = plate_off_cloth(s, tg, *balls[(size_t)i].pred);
+    }
     /* the noise of image - plate per colour channel, where no moving ball can be: for the
      * test whether a moving ball is in the image at all */
     double n = 0;

@@ -19,8 +19,15 @@
  *   L = (1 - F) albedo (E + env) + F L_mirror,
  *   E = sum over the lights of radiance cs cl A / (d^2 π d^2) over 4 x 4 points of each light,
  *   F the Fresnel reflectance of the coat, L_mirror the light hit by the mirror ray, else the
- *   cloth it meets (lit the same way, shadowed by the ball itself), else the environment. */
+ *   cloth it meets (lit the same way, shadowed by the ball itself), else the environment.
+ * With a sensor in the scene, where the offsets come from is what the 8-bit frame holds: ball and
+ * cloth through the sensor without its noise (gain 2^exposure L clipped at the full well, the tone
+ * curve; `sensed`), the difference projected as above. A ball brighter than the full well is a
+ * flat disc there, its contrast centred on its silhouette. The contrast's size (for the predicted
+ * chi^2, which applies the sensor's scale itself) and its spread (the "spots" rule, PLATE_MIN_SPREAD,
+ * measured on it) stay those of the radiance. */
 #include "streak_measure.h"
+#include "sensor_tone.h"
 
 #include <algorithm>
 #include <cmath>
@@ -107,6 +114,18 @@ vec3 mirror_radiance(const shade_ctx &c, vec3 x, vec3 r, vec3 P, double R)
 
 } // namespace
 
+/* What the scene's sensor makes of a radiance in the 8-bit frame, decoded to linear (docs/camera.md,
+ * "Sensor", without the noise): v = gain 2^exposure L per channel, clipped at the full well
+ * (gain full_well / electrons), through the tone curve. A ball brighter than the full well is a
+ * flat disc in the frame: its contrast's centroid is then its silhouette's, not towards the
+ * lights (the break at 10^5 e-, full well 10^4: everything above 0.1 of full scale clips). */
+static vec3 sensed(const scene_sensor &z, vec3 L)
+{
+    const double g = std::exp2(z.exposure) * z.gain, top = z.gain * z.full_well / z.electrons;
+    auto f = [&](double x) { return sensor_tone_curve(z.tone, std::min(g * x, top)); };
+    return v3(f(L.x), f(L.y), f(L.z));
+}
+
 shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_prediction &p)
 {
     shade_offsets out;
@@ -117,6 +136,7 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
     const scene_ball *b = &s->balls[index];
     const camera_model cam = camera_make(&s->camera);
     const shade_ctx c{s, s->environment};
+    const scene_sensor &z = s->camera.sensor;
     const double R = b->radius;
     const int ni = std::min(n, SHADE_INSTANTS);
     std::vector<int> ks((size_t)ni);
@@ -126,11 +146,11 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
      * signal's is */
     struct pt {
         double x, y;
-        vec3 l;
+        vec3 l, lr; /* what the frame holds; the radiance before the sensor */
     };
     std::vector<std::vector<pt>> pts((size_t)ni);
     std::vector<double> mx((size_t)ni), my((size_t)ni);
-    vec3 mean = v3(0, 0, 0);
+    vec3 mean = v3(0, 0, 0), raw = v3(0, 0, 0);
     for (int j = 0; j < ni; j++) {
         const int k = ks[(size_t)j];
         vec3 P;
@@ -143,6 +163,10 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
         my[(size_t)j] = m[1];
         /* the cloth's colour where the ball stands, without the ball (as in the plate) */
         vec3 u = v3_mul(s->table.cloth_color, v3_add(irradiance(c, v3(P.x, P.y, 0.0), v3(0, 0, 1), nullptr, 0), c.env));
+        const vec3 u_img = sensed(z, u);
+        vec3 u_raw = u;
+        if (v3_len(u_raw) > 0) u_raw = v3_scale(u_raw, 1.0 / v3_len(u_raw));
+        if (z.enabled) u = u_img;
         const double un = v3_len(u);
         if (un > 0) u = v3_scale(u, 1.0 / un);
         const double hx = std::sqrt(Q[0]), hy = std::sqrt(Q[2]);
@@ -165,8 +189,13 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
                 vec3 L = v3_scale(v3_mul(alb, v3_add(irradiance(c, X, nn, nullptr, 0), c.env)), 1.0 - F);
                 vec3 r = v3_add(d, v3_scale(nn, 2.0 * cos_o));
                 L = v3_add(L, v3_scale(mirror_radiance(c, X, r, P, R), F));
+                /* the radiance for the contrast's size (plate_expected_chi2 scales it itself), and
+                 * what the frame holds, for where the contrast lies */
+                const vec3 Lr = v3_sub(L, v3_scale(u_raw, v3_dot(L, u_raw)));
+                raw = v3_add(raw, Lr);
+                if (z.enabled) L = v3_sub(sensed(z, L), u_img);
                 L = v3_sub(L, v3_scale(u, v3_dot(L, u)));
-                pts[(size_t)j].push_back(pt{x, y, L});
+                pts[(size_t)j].push_back(pt{x, y, L, Lr});
                 mean = v3_add(mean, L);
             }
     }
@@ -174,22 +203,25 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
     if (!(mn > 0)) return out;
     size_t npt = 0;
     for (const auto &v : pts) npt += v.size();
-    out.contrast[0] = mean.x / (double)npt;
-    out.contrast[1] = mean.y / (double)npt;
-    out.contrast[2] = mean.z / (double)npt;
+    out.contrast[0] = raw.x / (double)npt;
+    out.contrast[1] = raw.y / (double)npt;
+    out.contrast[2] = raw.z / (double)npt;
     mean = v3_scale(mean, 1.0 / mn);
+    const double rn = v3_len(raw);
+    const vec3 rdir = rn > 0 ? v3_scale(raw, 1.0 / rn) : mean;
     std::vector<double> ox((size_t)ni, 0.0), oy((size_t)ni, 0.0);
     for (int j = 0; j < ni; j++) {
-        double sw = 0, sx = 0, sy = 0, sw2 = 0;
+        double sw = 0, sx = 0, sy = 0, rw = 0, rw2 = 0;
         for (const pt &e : pts[(size_t)j]) {
-            const double w = v3_dot(mean, e.l);
+            const double w = v3_dot(mean, e.l), wr = v3_dot(rdir, e.lr);
             sw += w;
-            sw2 += w * w;
             sx += w * e.x;
             sy += w * e.y;
+            rw += wr;
+            rw2 += wr * wr;
         }
         if (!(std::fabs(sw) > 0)) return out;
-        out.spread += sw * sw / ((double)pts[(size_t)j].size() * sw2) / ni;
+        if (rw2 > 0) out.spread += rw * rw / ((double)pts[(size_t)j].size() * rw2) / ni;
         ox[(size_t)j] = sx / sw - mx[(size_t)j];
         oy[(size_t)j] = sy / sw - my[(size_t)j];
     }

@@ -706,3 +706,146 @@ Test(streak_plate, short_and_degenerate_fits_of_the_scans_plate_cells_never_fail
     free(bpath);
     remove_dir(dir);
 }
+
+/* text with the block `from` replaced by `to` (both present once), in a new string */
+static char *replace_once(const char *text, const char *from, const char *to)
+{
+    const char *a = strstr(text, from);
+    cr_assert(a, "the scene text has changed: no \"%s\"", from);
+    char *out = malloc(strlen(text) + strlen(to) + 1);
+    sprintf(out, "%.*s%s%s", (int)(a - text), text, to, a + strlen(from));
+    return out;
+}
+
+/* One frame of the scan's plate cells (tools/scripts/verifier-scan.py): the scene texts of the
+ * image and of the plate (their sensor seeds differ) rendered at 16 spp with render seed `seed`
+ * over the trajectory, the plate with --clean-plate, both as PNG; the report of the image against
+ * the plate (*s: the image's scene, to free). */
+static streak_report *plate_frame(const char *dir, const char *itext, const char *ptext, const char *traj_path,
+                                  double open, double shutter, int seed, scene *s)
+{
+    char cmd[4096], err[512], a[512], b[512];
+    char *isc = tu_write_file(dir, "i.yaml", itext), *psc = tu_write_file(dir, "p.yaml", ptext);
+    for (int w = 0; w < 2; w++) {
+        snprintf(cmd, sizeof cmd, "%s --traj %s -o %s/%s.png --open %.17g --shutter %.17g --spp 16 --seed %d %s -q",
+                 w ? psc : isc, traj_path, dir, w ? "p" : "i", open, shutter, seed, w ? "--clean-plate" : "");
+        tu_render_ok(cmd);
+    }
+    cr_assert_eq(scene_load(isc, s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    snprintf(a, sizeof a, "%s/i.png", dir);
+    snprintf(b, sizeof b, "%s/p.png", dir);
+    image_io_image img, plate;
+    read_image(a, &img);
+    read_image(b, &plate);
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    o.curve = s->camera.curve;
+    o.rolling = s->camera.rolling;
+    o.plate = &plate;
+    streak_report *r = malloc(sizeof *r);
+    cr_assert_eq(streak_analyse(s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    image_io_free(&img);
+    image_io_free(&plate);
+    free(isc);
+    free(psc);
+    return r;
+}
+
+/* The scan's 10^5 e- plate cell, its frame 19 (the explicit close camera on the rack at 0.15 s,
+ * 180 degrees, shutter ramps of 0.2 of the shutter, sensor seeds 39 and 40, render seed 20). The
+ * sensor's full well (10^4 e-, the default) is a tenth of the 10^5 e- at a value of 1, so every
+ * ball clips at 0.1 of full scale (code 89; docs/camera.md, "Sensor"): in the frame a ball is a
+ * flat disc, its contrast centred on its silhouette, not towards the two lights as the contrast
+ * model puts it for the radiance. Modelled with the radiance through the sensor, no ball fails;
+ * the contrast model of the radiance alone put the midpoints of the rack's balls 9 and 11
+ * (17.7 and 15.8 px streaks of balls 41 px across) 11.3 +- 2.5 px and 11.1 +- 2.4 px off. */
+Test(streak_plate, a_ball_the_sensor_clips_is_a_flat_disc_to_the_contrast_model, .timeout = 600)
+{
+    char *dir = tu_tempdir();
+    char *sim = tu_program("breakshot-sim"), *bpath = tu_top("scenes/break.yaml");
+    char traj_path[512], cmd[4096], extra[512];
+    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
+    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    const double shutter = 180.0 / 360.0 / 30.0, ramp = 0.2 * shutter;
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    char *cam = replace_once(text, "  preset: broadcast\n  width: 640\n  height: 360\n",
+                             "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n  width: 450\n"
+                             "  height: 300\n");
+    char *texts[2];
+    for (int w = 0; w < 2; w++) {
+        snprintf(extra, sizeof extra, "  spp: 16\n  shutter_curve: {open: %.17g, close: %.17g}\n"
+                 "  sensor: {electrons: 100000, seed: %d}\n", ramp, ramp, w ? 40 : 39);
+        texts[w] = replace_once(cam, "  spp: 16\n", extra);
+    }
+    scene s;
+    streak_report *r = plate_frame(dir, texts[0], texts[1], traj_path, 0.15, shutter, 20, &s);
+    int measured = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *bb = &r->pub.balls[i];
+        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
+                    bb->uncertainty_px, bb->reason);
+        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
+        if ((bb->ball == 9 || bb->ball == 11) && bb->profile.applicable) measured++;
+    }
+    /* and the two were measured through the plate (not left out for another reason) */
+    cr_expect_eq(measured, 2, "balls 9 and 11: %d plate_profile results", measured);
+    free(r);
+    scene_free(&s);
+    for (int w = 0; w < 2; w++) free(texts[w]);
+    free(cam);
+    free(text);
+    free(sim);
+    free(bpath);
+    remove_dir(dir);
+}
+
+/* The scan's pocket plate cell (PNG at 1000 e-), its frame 36: the cue ball, captured by the
+ * (+x, +y) corner pocket at 0.549 s (its centre inside the drop circle), falling, seen by the
+ * overhead preset over 0.58 s + 1/120 s, a rolling shutter top to bottom over 1/60 s, sensor seeds
+ * 73 and 74, render seed 37. Behind its silhouette the camera sees the pocket's hole, not the
+ * cloth: the plate there is black, and the ball's contrast against it is not the contrast model's
+ * against the cloth. Through the plate it gets no verdict ("no cloth behind N % of it"); measured
+ * as if on the cloth its 0.25 px streak's midpoint was 1.36 +- 0.25 px off, a fail. */
+Test(streak_plate, a_ball_over_a_pockets_hole_gets_no_verdict_through_the_plate, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char *sim = tu_program("breakshot-sim");
+    char text[2048], cmd[4096], extra[512], traj_path[512];
+    snprintf(text, sizeof text, TU_POCKET_SHOT_FMT, "overhead");
+    char *shot = tu_write_file(dir, "shot.yaml", text);
+    snprintf(traj_path, sizeof traj_path, "%s/shot.csv", dir);
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, shot, traj_path);
+    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    char *texts[2];
+    for (int w = 0; w < 2; w++) {
+        snprintf(extra, sizeof extra, "  spp: 8\n  rolling_shutter: {readout: 0.016666666666666666, direction: "
+                 "top_to_bottom}\n  sensor: {electrons: 1000, seed: %d}\n", w ? 74 : 73);
+        texts[w] = replace_once(text, "  spp: 8\n", extra);
+    }
+    scene s;
+    streak_report *r = plate_frame(dir, texts[0], texts[1], traj_path, 0.58, 90.0 / 360.0 / 30.0, 37, &s);
+    int seen = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *bb = &r->pub.balls[i];
+        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
+                    bb->uncertainty_px, bb->reason);
+        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
+        if (bb->ball != 0) continue;
+        seen = 1;
+        cr_expect_eq(bb->verdict, BS_VERDICT_INCONCLUSIVE, "%s", bb->reason);
+        cr_expect(strstr(bb->reason, "no cloth behind") != NULL, "%s", bb->reason);
+    }
+    cr_expect(seen, "no cue ball in the report");
+    free(r);
+    scene_free(&s);
+    for (int w = 0; w < 2; w++) free(texts[w]);
+    free(shot);
+    free(sim);
+    remove_dir(dir);
+}
