@@ -756,14 +756,18 @@ static streak_report *plate_frame(const char *dir, const char *itext, const char
     return r;
 }
 
-/* The scan's 10^5 e- plate cell, its frame 19 (the explicit close camera on the rack at 0.15 s,
- * 180 degrees, shutter ramps of 0.2 of the shutter, sensor seeds 39 and 40, render seed 20). The
- * sensor's full well (10^4 e-, the default) is a tenth of the 10^5 e- at a value of 1, so every
- * ball clips at 0.1 of full scale (code 89; docs/camera.md, "Sensor"): in the frame a ball is a
- * flat disc, its contrast centred on its silhouette, not towards the two lights as the contrast
- * model puts it for the radiance. Modelled with the radiance through the sensor, no ball fails;
- * the contrast model of the radiance alone put the midpoints of the rack's balls 9 and 11
- * (17.7 and 15.8 px streaks of balls 41 px across) 11.3 +- 2.5 px and 11.1 +- 2.4 px off. */
+/* The scan's 10^5 e- plate cell (its cell index 10 in the default scan): the sensor's full well
+ * (10^4 e-, the default) is a tenth of the 10^5 e- at a value of 1, so every ball clips at 0.1 of
+ * full scale (code 89; docs/camera.md, "Sensor"): in the frame a ball is a flat disc, its
+ * contrast centred on its silhouette, not towards the two lights as the contrast model puts it
+ * for the radiance. Frame 19: the explicit close camera on the rack at 0.15 s, 180 degrees,
+ * shutter ramps of 0.2 of the shutter, sensor seeds 39 and 40, render seed 20; the contrast model
+ * of the radiance alone put the midpoints of the rack's balls 9 and 11 (17.7 and 15.8 px streaks
+ * of balls 41 px across) 11.3 +- 2.5 px and 11.1 +- 2.4 px off. Frame 9: the overhead preset at
+ * 0.2 s, 270 degrees, rolling bottom to top, seeds 19 and 20, render seed 10, where the green 6
+ * ball's contrast lies in spots (its disc and highlights; the spread of the radiance's contrast
+ * below 0.4): measured, its 7 px streak was 5.65 +- 1.42 px off. Modelled with the radiance
+ * through the sensor and the spread of the radiance, no ball fails. */
 Test(streak_plate, a_ball_the_sensor_clips_is_a_flat_disc_to_the_contrast_model, .timeout = 600)
 {
     char *dir = tu_tempdir();
@@ -772,33 +776,44 @@ Test(streak_plate, a_ball_the_sensor_clips_is_a_flat_disc_to_the_contrast_model,
     snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
     snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
     cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
-    const double shutter = 180.0 / 360.0 / 30.0, ramp = 0.2 * shutter;
     char *text = tu_read_top("scenes/break-broadcast.yaml");
-    char *cam = replace_once(text, "  preset: broadcast\n  width: 640\n  height: 360\n",
-                             "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n  width: 450\n"
-                             "  height: 300\n");
-    char *texts[2];
-    for (int w = 0; w < 2; w++) {
-        snprintf(extra, sizeof extra, "  spp: 16\n  shutter_curve: {open: %.17g, close: %.17g}\n"
-                 "  sensor: {electrons: 100000, seed: %d}\n", ramp, ramp, w ? 40 : 39);
-        texts[w] = replace_once(cam, "  spp: 16\n", extra);
-    }
-    scene s;
-    streak_report *r = plate_frame(dir, texts[0], texts[1], traj_path, 0.15, shutter, 20, &s);
+    const struct {
+        const char *camera, *rolling;
+        double open, angle;
+        int ramp, k;
+    } frames[2] = {{"  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n  width: 450\n  height: 300\n",
+                    "", 0.15, 180.0, 1, 19},
+                   {"  preset: overhead\n  width: 450\n  height: 300\n",
+                    "  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n", 0.2, 270.0, 0, 9}};
     int measured = 0;
-    for (int i = 0; i < r->pub.nballs; i++) {
-        const bs_streak_ball *bb = &r->pub.balls[i];
-        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
-                    bb->uncertainty_px, bb->reason);
-        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
-        if ((bb->ball == 9 || bb->ball == 11) && bb->profile.applicable) measured++;
+    for (int f = 0; f < 2; f++) {
+        const double shutter = frames[f].angle / 360.0 / 30.0, ramp = 0.2 * shutter;
+        const int k = frames[f].k;
+        char *cam = replace_once(text, "  preset: broadcast\n  width: 640\n  height: 360\n", frames[f].camera);
+        char *texts[2];
+        for (int w = 0; w < 2; w++) {
+            char curve[256] = "";
+            if (frames[f].ramp) snprintf(curve, sizeof curve, "  shutter_curve: {open: %.17g, close: %.17g}\n", ramp, ramp);
+            snprintf(extra, sizeof extra, "  spp: 16\n%s%s  sensor: {electrons: 100000, seed: %d}\n", curve,
+                     frames[f].rolling, 2 * k + 1 + w);
+            texts[w] = replace_once(cam, "  spp: 16\n", extra);
+        }
+        scene s;
+        streak_report *r = plate_frame(dir, texts[0], texts[1], traj_path, frames[f].open, shutter, k + 1, &s);
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_ball *bb = &r->pub.balls[i];
+            cr_log_info("frame %d: ball %d %s %.3f +- %.3f (%s)", k, bb->ball, bs_verdict_name(bb->verdict),
+                        bb->error_px, bb->uncertainty_px, bb->reason);
+            cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "frame %d: ball %d: %s", k, bb->ball, bb->reason);
+            if (k == 19 && (bb->ball == 9 || bb->ball == 11) && bb->profile.applicable) measured++;
+        }
+        free(r);
+        scene_free(&s);
+        for (int w = 0; w < 2; w++) free(texts[w]);
+        free(cam);
     }
-    /* and the two were measured through the plate (not left out for another reason) */
+    /* and frame 19's two were measured through the plate (not left out for another reason) */
     cr_expect_eq(measured, 2, "balls 9 and 11: %d plate_profile results", measured);
-    free(r);
-    scene_free(&s);
-    for (int w = 0; w < 2; w++) free(texts[w]);
-    free(cam);
     free(text);
     free(sim);
     free(bpath);
