@@ -24,6 +24,9 @@
  *     lights), which shifts start and end together; streak_shade.cpp predicts each instant's
  *     offset from the scene's lights and the ball's colours, and the fit moves the footprint by it;
  *   - a streak shorter than the ball: its contrast slope A1 is held at 0 (see plate_fit_amp).
+ *   - background: the contrast model has the ball against the cloth; a ball with more than
+ *     PLATE_MAX_OFF_CLOTH of its silhouette in front of something else (a pocket's hole, a rail:
+ *     plate_off_cloth, from the camera and the table's geometry) gets no verdict.
  * What does not drop out: the ball's contrast is not spread over its silhouette like coverage
  * (its column footprint is not a semi-ellipse), and neighbours' shadows, reflections and shared
  * band pixels are not modelled. That is the systematic term PLATE_SYS_FRAC (docs/streak.md),
