@@ -19,7 +19,8 @@
  *              1/12 px^2 (Sheppard). Along the axis the streak is the predicted one stretched by
  *              k about its centroid, var = k^2 V + s2 (V: centres' variance, s2: the
  *              silhouette's own); for constant velocity L = sqrt(12 (lambda1 - s2)). Sigma: the
- *              moments as linear functionals of the column sums, through the same residuals.
+ *              moments as linear functionals of the pixels, their variances from the predicted
+ *              coverage at the same scale (at least the sampler's), k's interval from E's.
  *   crossings  (fully moving at constant speed, L > D + 2 px, inside) the coverage projected on
  *              the axis (each pixel spread over its square's footprint, 0.25 px bins) is a
  *              trapezoid; its 50%-of-local-plateau crossings are the silhouette centre at open
@@ -653,7 +654,9 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     }
 
     /* ---- moments (whole streak in the image) ---- */
-    if (!from_plate && !p.partial) moments_method(p, r->measured, ax, cm, cp, fit, &r->moments);
+    if (!from_plate && !p.partial)
+        moments_method(p, r->measured, ax, cm, cp, fit, b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0, alpha.cols,
+                       alpha.rows, &r->moments);
 
     /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
     crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fit, from_plate, b.flags, b.opt, r);
@@ -955,8 +958,12 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
             const double own = b.fit_rr / b.fit_uh, nu = (double)b.fit_nu;
             const double c = std::max((nu * own + COVERAGE_POOL_DOF * c_pool) / (nu + COVERAGE_POOL_DOF), b.c_floor);
             const double sc = std::sqrt(c / b.fit_c);
-            for (bs_streak_method *m : {&b.r->profile, &b.r->moments, &b.r->crossings})
+            for (bs_streak_method *m : {&b.r->profile, &b.r->crossings})
                 if (m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc;
+            /* the moments' scale is at least the sampler's (moments_method) */
+            const double cmod = b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0;
+            if (b.r->moments.applicable && b.r->moments.uncertainty_px > 0.0)
+                b.r->moments.uncertainty_px *= std::sqrt(std::max(c, cmod) / std::max(b.fit_c, cmod));
             give_verdict(b, choose_method(b));
         }
     }
