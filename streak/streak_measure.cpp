@@ -643,7 +643,7 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     fit_out fit;
     if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u, &b.ps->shade[(size_t)b.bi], &b.trust);
     else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor);
-    if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, &r->profile, &b.mid);
+    if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, b.trust, &r->profile, &b.mid);
     else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
     if (fit.ok && !from_plate && fit.c > 0.0) { /* for the image's pooled scale (streak_analyse_impl) */
         b.fit_c = fit.c;

@@ -199,6 +199,9 @@ struct shade_offsets {
     bool ok = false;
     std::vector<double> dx, dy;
     double spread = 0; /* (sum w)^2 / (n sum w^2) over the silhouette's points, mean over the instants */
+    /* the fraction of the silhouette's points whose radiance the scene's sensor clips (in some
+     * channel) at full coverage: there the frame is not linear in the ball's coverage */
+    double clipped = 0;
     double contrast[3] = {0, 0, 0}; /* the mean projected radiance over the silhouette, linear RGB */
 };
 shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_prediction &p);
@@ -259,6 +262,7 @@ struct plate_trust {
     bool spots = false;    /* the contrast model's spread below PLATE_MIN_SPREAD (spread: its value) */
     double spread = 0;
     bool negative = false; /* a streak longer than the ball fitted with a footprint negative somewhere */
+    double clipped = 0;    /* shade_offsets::clipped of the ball */
 };
 fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2], double mu,
                   const shade_offsets *off, plate_trust *trust);
@@ -268,7 +272,8 @@ fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double a
  * its sigma and the midpoint of start and end checked on its own (mid: applicable, error, sigma;
  * not applicable otherwise). */
 void plate_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
-                  const double cp[2], double pc_u, bs_streak_method *out, bs_streak_method *mid);
+                  const double cp[2], double pc_u, const plate_trust &trust, bs_streak_method *out,
+                  bs_streak_method *mid);
 
 } // namespace streak_internal
 

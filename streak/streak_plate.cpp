@@ -295,6 +295,7 @@ fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double a
     trust->spots = r.spots;
     trust->spread = r.spread;
     trust->negative = r.f.ok && r.negative;
+    trust->clipped = off && off->ok ? off->clipped : 0.0;
     return r.f;
 }
 
@@ -312,11 +313,22 @@ fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double a
  * ends: a wrong exposure whose streak's centre lies elsewhere still fails (a 180 degree frame
  * checked as 90 degrees: the centre a quarter of the streak off). */
 void plate_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
-                  const double cp[2], double pc_u, bs_streak_method *out, bs_streak_method *mid)
+                  const double cp[2], double pc_u, const plate_trust &trust, bs_streak_method *out,
+                  bs_streak_method *mid)
 {
     profile_method(fit, p, ax, cm, cp, pc_u, true, out);
     *mid = bs_streak_method();
     const double L = p.geom.length_px, D = p.diameter;
+    /* A ball the sensor clips: at a pixel the frame holds min(alpha L_ball + (1 - alpha) L_cloth,
+     * full well), not a signal linear in the coverage alpha; where the ball is brighter than the
+     * full well, a pixel it covers partly is full already, so the ramps at the streak's ends (alpha
+     * from 0 to 1 over the ball's diameter) read as full from further out: each end moves outwards
+     * by up to D / 2 (all of the ball far beyond the full well). Not modelled in the fit: its
+     * uncertainty, uniform over [0, D / 2] times the clipped fraction of the silhouette, goes into
+     * the stated sigma of start, end and length (the break at 10^5 e-: ball 5, 11 px, both ends
+     * 1.4 px out; the cue ball 4 px off). */
+    const double clip_sd = trust.clipped * 0.5 * D / std::sqrt(3.0);
+    out->uncertainty_px = std::hypot(out->uncertainty_px, SIGMA_SCALE * clip_sd);
     if (!(L < D)) return;
     const double dl2 = 12.0 * PLATE_FOOTPRINT_VAR_FRAC * D * D / 16.0;
     out->uncertainty_px = std::hypot(out->uncertainty_px, SIGMA_SCALE * (std::sqrt(L * L + dl2) - L));

@@ -151,6 +151,7 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
     std::vector<std::vector<pt>> pts((size_t)ni);
     std::vector<double> mx((size_t)ni), my((size_t)ni);
     vec3 mean = v3(0, 0, 0), raw = v3(0, 0, 0);
+    long nclip = 0;
     for (int j = 0; j < ni; j++) {
         const int k = ks[(size_t)j];
         vec3 P;
@@ -193,7 +194,11 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
                  * what the frame holds, for where the contrast lies */
                 const vec3 Lr = v3_sub(L, v3_scale(u_raw, v3_dot(L, u_raw)));
                 raw = v3_add(raw, Lr);
-                if (z.enabled) L = v3_sub(sensed(z, L), u_img);
+                if (z.enabled) {
+                    const double g = std::exp2(z.exposure) * z.gain, top = z.gain * z.full_well / z.electrons;
+                    nclip += g * std::max(L.x, std::max(L.y, L.z)) > top;
+                    L = v3_sub(sensed(z, L), u_img);
+                }
                 L = v3_sub(L, v3_scale(u, v3_dot(L, u)));
                 pts[(size_t)j].push_back(pt{x, y, L, Lr});
                 mean = v3_add(mean, L);
@@ -203,6 +208,7 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
     if (!(mn > 0)) return out;
     size_t npt = 0;
     for (const auto &v : pts) npt += v.size();
+    out.clipped = npt > 0 ? (double)nclip / (double)npt : 0.0;
     out.contrast[0] = raw.x / (double)npt;
     out.contrast[1] = raw.y / (double)npt;
     out.contrast[2] = raw.z / (double)npt;

@@ -763,11 +763,17 @@ static streak_report *plate_frame(const char *dir, const char *itext, const char
  * for the radiance. Frame 19: the explicit close camera on the rack at 0.15 s, 180 degrees,
  * shutter ramps of 0.2 of the shutter, sensor seeds 39 and 40, render seed 20; the contrast model
  * of the radiance alone put the midpoints of the rack's balls 9 and 11 (17.7 and 15.8 px streaks
- * of balls 41 px across) 11.3 +- 2.5 px and 11.1 +- 2.4 px off. Frame 9: the overhead preset at
- * 0.2 s, 270 degrees, rolling bottom to top, seeds 19 and 20, render seed 10, where the green 6
- * ball's contrast lies in spots (its disc and highlights; the spread of the radiance's contrast
- * below 0.4): measured, its 7 px streak was 5.65 +- 1.42 px off. Modelled with the radiance
- * through the sensor and the spread of the radiance, no ball fails. */
+ * of balls 41 px across) 11.3 +- 2.5 px and 11.1 +- 2.4 px off. And frame 2 of the 20 e- cell
+ * (index 9; sensor seeds 5 and 6, render seed 3: the explicit camera at 0.5 s, 360 degrees,
+ * rolling bottom to top), where the black 8 ball's contrast lies in spots (its disc and
+ * highlights; the spread of the radiance's contrast below 0.4): measured, its 1.1 px streak's
+ * midpoint was 7.94 +- 2.43 px off. Frames 8 and 14: the broadcast
+ * preset, 360 degrees, rolling top to bottom, at 0.15 s (the cue ball, a 6.3 px streak) and 0.6 s
+ * (ball 5, 11.1 px): the sensor's clipping is not linear in the coverage, a partly covered pixel
+ * of a ball brighter than the full well is full, so the streak's ends read further out (ball 5:
+ * 14.1 px, both ends 1.4 px out); without that in the sigma they were 4.07 +- 1.04 px and
+ * 3.02 +- 0.44 px off. Modelled with the radiance through the sensor, the spread of the radiance
+ * and the clipping's term in the sigma, no ball fails. */
 Test(streak_plate, a_ball_the_sensor_clips_is_a_flat_disc_to_the_contrast_model, .timeout = 600)
 {
     char *dir = tu_tempdir();
@@ -780,13 +786,19 @@ Test(streak_plate, a_ball_the_sensor_clips_is_a_flat_disc_to_the_contrast_model,
     const struct {
         const char *camera, *rolling;
         double open, angle;
-        int ramp, k;
-    } frames[2] = {{"  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n  width: 450\n  height: 300\n",
-                    "", 0.15, 180.0, 1, 19},
-                   {"  preset: overhead\n  width: 450\n  height: 300\n",
-                    "  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n", 0.2, 270.0, 0, 9}};
+        int ramp, k, electrons;
+    } frames[4] = {{"  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n  width: 450\n  height: 300\n",
+                    "", 0.15, 180.0, 1, 19, 100000},
+                   {"  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n  width: 450\n  height: 300\n",
+                    "  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n", 0.5, 360.0, 0, 2, 20},
+                   {"  preset: broadcast\n  width: 450\n  height: 300\n",
+                    "  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", 0.15, 360.0, 0, 8,
+                    100000},
+                   {"  preset: broadcast\n  width: 450\n  height: 300\n",
+                    "  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", 0.6, 360.0, 0, 14,
+                    100000}};
     int measured = 0;
-    for (int f = 0; f < 2; f++) {
+    for (int f = 0; f < 4; f++) {
         const double shutter = frames[f].angle / 360.0 / 30.0, ramp = 0.2 * shutter;
         const int k = frames[f].k;
         char *cam = replace_once(text, "  preset: broadcast\n  width: 640\n  height: 360\n", frames[f].camera);
@@ -794,8 +806,8 @@ Test(streak_plate, a_ball_the_sensor_clips_is_a_flat_disc_to_the_contrast_model,
         for (int w = 0; w < 2; w++) {
             char curve[256] = "";
             if (frames[f].ramp) snprintf(curve, sizeof curve, "  shutter_curve: {open: %.17g, close: %.17g}\n", ramp, ramp);
-            snprintf(extra, sizeof extra, "  spp: 16\n%s%s  sensor: {electrons: 100000, seed: %d}\n", curve,
-                     frames[f].rolling, 2 * k + 1 + w);
+            snprintf(extra, sizeof extra, "  spp: 16\n%s%s  sensor: {electrons: %d, seed: %d}\n", curve,
+                     frames[f].rolling, frames[f].electrons, 2 * k + 1 + w);
             texts[w] = replace_once(cam, "  spp: 16\n", extra);
         }
         scene s;
