@@ -82,6 +82,15 @@ def g17(x):
     return "%.17g" % x
 
 
+def sensor_keys(electrons, seed):
+    """A plate cell's camera.sensor keys: ELECTRONS photo-electrons at a linear 1 and a full well
+    that holds them (at least the default 10^4 e-): with the default well a 10^5 e- frame would
+    saturate at a linear 0.1, every moving ball a flat disc: a cell of overexposure, not of low
+    noise (the sensor clips as a real one does; tests/test_streak_plate.c checks the clipped
+    frames)."""
+    return "electrons: %s, full_well: %s, seed: %d" % (electrons, g17(max(1e4, float(electrons))), seed)
+
+
 def scene_text(base, w, h, preset, ramp, roll, sensor=None):
     """The base scene with the camera's size, preset (explicit: a camera of its own), shutter curve,
     rolling shutter and sensor, as the shell's sed made it."""
@@ -236,8 +245,8 @@ class Scan:
         traj = self.traj[cell.pocket]
         common = (cell.w, cell.h, preset, ramp)
         if cell.plate:
-            sc = self.scene(cell.pocket, *common, roll, "electrons: %s, seed: %d" % (cell.electrons, 2 * k + 1))
-            pl = self.scene(cell.pocket, *common, roll, "electrons: %s, seed: %d" % (cell.electrons, 2 * k + 2))
+            sc = self.scene(cell.pocket, *common, roll, sensor_keys(cell.electrons, 2 * k + 1))
+            pl = self.scene(cell.pocket, *common, roll, sensor_keys(cell.electrons, 2 * k + 2))
             q = cell.quality or None
             paths = []
             for what, s, clean in (("i", sc, False), ("p", pl, True)):
@@ -281,7 +290,7 @@ class Scan:
                     continue
                 back = "bottom_to_top" if roll == "top_to_bottom" else "top_to_bottom"
                 if cell.plate:
-                    ws = self.scene(cell.pocket, *common, back, "electrons: %s, seed: %d" % (cell.electrons, 2 * k + 1))
+                    ws = self.scene(cell.pocket, *common, back, sensor_keys(cell.electrons, 2 * k + 1))
                 else:
                     ws = self.scene(cell.pocket, *common, back)
             elif wrong == "shift":

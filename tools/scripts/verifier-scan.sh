@@ -21,7 +21,7 @@
 # Cells: SCAN_CELLS, a list of SIZE:SPP:FRAMES (the coverage path: --aov coverage; renders per
 # cell; within a cell the renders cycle through the broadcast, overhead and an explicit camera close
 # on the rack, whose frame cuts the rack's balls at its edges) and plate:SIZE:SPP:ELECTRONS:QUALITY
-# (the clean-plate path: an 8-bit image through the sensor model with ELECTRONS photo-electrons at a
+# (the clean-plate path: an 8-bit image through the sensor model with ELECTRONS photo-electrons (and a full well of as many, at least 10^4) at a
 # linear 1, PNG for QUALITY 0 else JPEG at that quality, written and read back as the programs do,
 # and a clean plate rendered with another sensor seed; FRAMES (default 2) as a sixth field); either
 # prefixed by pocket: (pocket:SIZE:SPP:FRAMES, pocket:plate:...): the cue ball rolled into a corner
@@ -203,7 +203,7 @@ with open(doc, "w") as f:
             "the rolling shutter (1/60 s readout) (k + 2c) mod 3: none, top to bottom, bottom to top\n"
             "(in this run: %s). The coverage cells are rendered with `--aov coverage` and measured on\n"
             "it; the `plate` cells (the clean-plate path) are an 8-bit image through the sensor model\n"
-            "(camera.sensor: that many photo-electrons at a linear 1, read noise 3 e-, sRGB, PNG or JPEG at that\n"
+            "(camera.sensor: that many photo-electrons at a linear 1, a full well of as many (at least 10^4), read noise 3 e-, sRGB, PNG or JPEG at that\n"
             "quality, written and read back as breakshot-render and breakshot-streak do) with a clean plate rendered with\n"
             "another sensor seed. The `pocket` cells: a scene of its own (tests/test_streak_pocket.c), the cue ball rolled\n"
             "into the (+x, +y) corner pocket, the broadcast or overhead preset (k + c) mod 2, open times 0.45-1.5 s while it\n"
