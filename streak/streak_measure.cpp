@@ -69,6 +69,24 @@ namespace {
  * per pixel are not known (coverage that is not a fraction of samples) the noise has no model and
  * the fixed REST_MOTION_PX of before is used. */
 constexpr double REST_POSITION_SIGMA = 0.05;
+/* The at-rest centroid's sampling noise. A pixel's coverage is the fraction of its N samples that
+ * hit the ball; on a still rim only the strata the edge cuts vary, about 1.27 sqrt(N) of the N
+ * (a straight edge of random direction crosses |cos| + |sin| = 4 / pi sqrt(N) strata), each a
+ * Bernoulli of mean p with variance p (1 - p) / N^2 (mean 1/6 over a uniform p), so the pixel's
+ * variance is 1.27 N^-1.5 / 6 where its mean a (1 - a) is 1/6 (a uniform over the rim): v = kappa
+ * N^-1.5 a (1 - a), kappa = 4 / pi = 1.27 (the coverage scale of coverage_noise_scale; the profile
+ * fits' pooled c is 1-4 N^-1.5 on moving balls). The centroid's variance is then, per axis,
+ * sum v_i (x_i - cm)^2 / M^2; the error being the 2-D distance, its stated sigma is the RMS of that
+ * distance, the square root of the two axes' variances summed (then E z^2 = 1 and a normal pair
+ * leaves exp(-9) = 0.01 % beyond 3 sigma). Plus the pixel grid's aliasing of the rim, which moves
+ * the coverage-weighted centroid off the disc's centre: on exact (64 x 64 supersampled) coverage
+ * of discs at 40 random sub-pixel centres each, RMS 0.022, 0.0077, 0.0029, 0.0011 px at r = 1, 2,
+ * 4, 8 px, i.e. REST_ALIAS_CENTRE_PX r^-1.5. And the mass the prediction misses (rest_verdict).
+ * Before, a constant 0.05 px: at 4 spp at 160x90 a 3 px ball's centroid spreads 0.1 px (the
+ * pocket and side cells: 10 % beyond 3 sigma; now the break at 8 s, 160x90, 4 spp, 8 seeds, 112
+ * positions: RMS z 0.95, before 2.50). */
+constexpr double REST_EDGE_KAPPA = 4.0 / PI;
+constexpr double REST_ALIAS_CENTRE_PX = 0.022;
 constexpr double REST_MOTION_PX = MOMENTS_MIN_LENGTH_PX;
 constexpr double REST_ALIAS_PX2 = 0.035;
 constexpr double REST_MOTION_SIGMAS = 5.0;
@@ -221,6 +239,7 @@ struct ball_run {
      * its parts sum r^2 and sum u (1 - h), and its degrees of freedom (columns less 2) */
     double fit_c = 0.0, fit_rr = 0.0, fit_uh = 0.0;
     int fit_nu = 0;
+    double prof_sig[2] = {0.0, 0.0}; /* the profile's sigma from the fit's and the prediction's linearisation */
 };
 } // namespace
 
@@ -542,8 +561,29 @@ static double measure_axis(ball_run &b, double ax[2])
     return l1;
 }
 
+/* sum over the partial pixels of a (1 - a) |x - c|^2 over (sum a)^2: the centroid's variance (both
+ * axes summed) per unit of the pixels' variance scale; *u: the sum of a (1 - a) (the mass's) */
+static double centroid_noise(const cv::Mat &a, const double c[2], double *u)
+{
+    double M = 0, v = 0;
+    *u = 0.0;
+    for (int j = 0; j < a.rows; j++) {
+        const float *row = a.ptr<float>(j);
+        for (int i = 0; i < a.cols; i++) {
+            const double x = std::clamp((double)row[i], 0.0, 1.0);
+            M += row[i];
+            if (!(x > 0.0 && x < 1.0)) continue;
+            const double dx = i + 0.5 - c[0], dy = j + 0.5 - c[1];
+            v += x * (1.0 - x) * (dx * dx + dy * dy);
+            *u += x * (1.0 - x);
+        }
+    }
+    return M > 0 ? v / (M * M) : 0.0;
+}
+
 /* A ball at rest for the whole exposure: no streak; check its position. The measured centroid cm
- * must be within tolerance + 3 x REST_POSITION_SIGMA of the predicted cp, and the excess of the
+ * must be within tolerance + 3 sigma of the predicted cp (sigma: the centroid's sampling noise,
+ * aliasing and hidden mass, REST_EDGE_KAPPA above; REST_POSITION_SIGMA without a known N), and the excess of the
  * measured larger second moment l1 over the predicted one within tol^2 / 12 + REST_MOTION_SIGMAS
  * of its noise (sampling and aliasing, above; without a model of the sampling, no spread like a
  * streak of more than REST_MOTION_PX); otherwise inconclusive "at_rest". The plate signal gives no position, and a
@@ -592,9 +632,28 @@ static void rest_verdict(ball_run &b, const cv::Mat &alpha, const double cm[2], 
         g->start_px[d] = g->end_px[d] = cm[d] + (p.geom.start_px[d] - cp[d]);
     }
     g->length_px = leq;
+    /* the centroid's sigma: sampling noise and aliasing (above); without a model of the sampling
+     * the fixed REST_POSITION_SIGMA */
+    double pos_sigma = REST_POSITION_SIGMA;
+    if (b.spp > 0) {
+        const double al = REST_ALIAS_CENTRE_PX * std::pow(std::max(0.5 * p.diameter, 1.0), -1.5);
+        const double scale = REST_EDGE_KAPPA * coverage_noise_scale(b.spp);
+        double um = 0.0;
+        const double vc = scale * centroid_noise(alpha, cm, &um);
+        /* coverage missing from (or added to) the predicted silhouette beyond its noise:
+         * something the prediction does not know hides part of the ball (a cushion's edge); mass
+         * dA missing at the rim, at most a radius from the centre, moves the centroid by up to
+         * dA r / M. dA^2 less the mass's noise variance (scale sum a (1 - a)) estimates dA^2 (the
+         * break at 8 s, broadcast, 160x90, 4 spp: ball 9 at 5.5-5.75 of 6.83 px^2, its centre
+         * 0.24 px off on average over 8 seeds at a sampling sigma of 0.1 px) */
+        const double M = g->area_px2, dA = M - p.geom.area_px2;
+        const double dA2 = std::max(0.0, dA * dA - scale * um);
+        const double hid = M > 0.0 ? std::sqrt(dA2) * 0.5 * p.diameter / M : 0.0;
+        pos_sigma = std::sqrt(vc + al * al + hid * hid);
+    }
     r->error_px = de;
-    r->uncertainty_px = REST_POSITION_SIGMA;
-    if (de > tol + 3.0 * REST_POSITION_SIGMA)
+    r->uncertainty_px = pos_sigma;
+    if (de > tol + 3.0 * pos_sigma)
         finish(r, BS_VERDICT_FAIL, flags, "predicted at rest, but its centre is %.2f px off the predicted position", de);
     else if (leq > motion_px)
         finish(r, BS_VERDICT_FAIL, flags, "predicted at rest, but its coverage is spread like a %.2f px streak (its "
@@ -644,7 +703,7 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u, &b.ps->shade[(size_t)b.bi], &b.trust);
     else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor);
     if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, &r->profile, &b.mid);
-    else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile);
+    else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile, b.prof_sig);
     if (fit.ok && !from_plate && fit.c > 0.0) { /* for the image's pooled scale (streak_analyse_impl) */
         b.fit_c = fit.c;
         b.fit_rr = fit.c_rr;
@@ -943,7 +1002,20 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
      * is combined with, weighted as COVERAGE_POOL_DOF columns (a scaled inverse chi^2 prior's
      * posterior mean), c = (nu c_own + nu0 c_pool) / (nu + nu0), floored as before. Every sigma
      * that comes from the fit's column variances (profile, moments, crossings) scales as sqrt(c),
-     * so each is rescaled and the verdict given again. */
+     * so each is rescaled and the verdict given again.
+     * An error over a scale estimated with nu + nu0 degrees of freedom is Student's t, not normal
+     * (the posterior predictive of the scaled inverse chi^2), and the balls' scales differ more
+     * than their chi^2 allows (the break at 450x300/144 spp and 160x90/1024 spp, 23 frames, 421
+     * fits: the variance of c_own / c_pool is 1.16, 0.43, 0.21 at nu = 5-9, 10-15, 16-39 against
+     * chi^2's 0.27, 0.15, 0.09), so the pool is no stronger a prior than its 3 columns. At nu + nu0 =
+     * 16 t puts 0.85 % beyond 3 (a normal 0.27 %): the scan's profile tails, 0.35-1.9 % of the
+     * conclusive balls beyond 3 sigma, short streaks of a ball 3-9 px across with 7-15 columns,
+     * whose errors at 4096 spp are within 0.015 px (no systematic of the model; docs/streak.md).
+     * The profile's sigma is therefore the t's: its 3-sigma interval covers what a normal's does,
+     * sigma x t_nu^-1(Phi(3)) / 3 (t_sigma_factor; 1.18 at 16, 1.32 at 10), for the sigma
+     * linearised at the fit; the one linearised at the prediction, the larger for a sub-pixel
+     * streak, where it overstates the spread (docs/streak.md: RMS z 0.6-0.7 at 4-8 spp), is kept
+     * as it is: the stated sigma is the larger of the two. */
     if (!measured.empty()) {
         double prr = 0.0, puh = 0.0;
         for (const ball_run &b : measured) {
@@ -957,6 +1029,11 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
             const double sc = std::sqrt(c / b.fit_c);
             for (bs_streak_method *m : {&b.r->profile, &b.r->moments, &b.r->crossings})
                 if (m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc;
+            /* the profile's: the 3-sigma interval of Student's t with the scale's nu + nu0 degrees
+             * of freedom (above) */
+            if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0)
+                b.r->profile.uncertainty_px =
+                    sc * std::max(b.prof_sig[0] * t_sigma_factor(nu + COVERAGE_POOL_DOF), b.prof_sig[1]);
             give_verdict(b, choose_method(b));
         }
     }

@@ -148,12 +148,17 @@ double coverage_noise_floor(int nsamples);
 /* The model scale itself, N^-1.5 (0 for N = 0): what a pixel's coverage variance is, per unit of
  * its a (1 - a), on a still edge under the stratified sampler. */
 double coverage_noise_scale(int nsamples);
+/* t_nu^-1(Phi(3)) / 3: how much wider the 3-sigma interval of an error over a scale estimated
+ * with nu degrees of freedom (Student's t) is than a normal error's; 1 as nu grows, HUGE_VAL at
+ * nu <= 0 */
+double t_sigma_factor(double nu);
 
 /* The "profile" (or, on the plate signal, "plate_profile") method from a successful fit: ends,
  * length and their 1-sigma; cm: the fits' origin, cp: the predicted centroid, pc_u: cp's offset
  * along the axis from cm. */
 void profile_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
-                    const double cp[2], double pc_u, bool from_plate, bs_streak_method *out);
+                    const double cp[2], double pc_u, bool from_plate, bs_streak_method *out,
+                    double sig_split[2] = nullptr);
 
 /* ---- moments (streak_moments.cpp) ---- */
 

@@ -298,7 +298,7 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
 }
 
 void profile_method(const fit_out &fit, const streak_prediction &p, const double ax[2], const double cm[2],
-                    const double cp[2], double pc_u, bool from_plate, bs_streak_method *out)
+                    const double cp[2], double pc_u, bool from_plate, bs_streak_method *out, double sig_split[2])
 {
     const double nx[2] = {-ax[1], ax[0]};
     /* Across the axis the streak's place is the measured centroid's (plus each point's predicted
@@ -325,16 +325,26 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
      * zero length the first shrinks as noise lengthens the fit */
     const double vk = std::max(fit.cov[2], fit.cov_pred[2]);
     double sig = p.geom.length_px * std::sqrt(std::max(0.0, vk));
+    /* the same from each linearisation alone (for the t interval of the pooled scale) */
+    double sf = p.geom.length_px * std::sqrt(std::max(0.0, fit.cov[2]));
+    double sp = p.geom.length_px * std::sqrt(std::max(0.0, fit.cov_pred[2]));
     /* on the plate signal: plus the systematic terms (quadrature) */
     const double sys_end = from_plate ? PLATE_SYS_FRAC * p.diameter : 0.0;
     if (from_plate) sig = std::hypot(sig, PLATE_SYS_LEN_FRAC * p.diameter);
     for (const double *x : {p.geom.start_px, p.geom.end_px}) {
         double dd = (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u;
-        double se = std::sqrt(std::max({0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2],
-                                        fit.cov_pred[0] + 2 * dd * fit.cov_pred[1] + dd * dd * fit.cov_pred[2]}));
+        const double ef = std::sqrt(std::max(0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2]));
+        const double ep = std::sqrt(std::max(0.0, fit.cov_pred[0] + 2 * dd * fit.cov_pred[1] + dd * dd * fit.cov_pred[2]));
+        const double se = std::max(ef, ep);
         sig = std::max(sig, from_plate ? std::hypot(se, sys_end) : se);
+        sf = std::max(sf, ef);
+        sp = std::max(sp, ep);
     }
     out->uncertainty_px = sig * SIGMA_SCALE;
+    if (sig_split) {
+        sig_split[0] = sf * SIGMA_SCALE;
+        sig_split[1] = sp * SIGMA_SCALE;
+    }
 }
 
 } // namespace streak_internal
@@ -389,6 +399,39 @@ int coverage_samples(const image_io_image *img)
         if (whole) return n;
     }
     return 0;
+}
+
+/* Student's t density with nu degrees of freedom at x (the t of a normal error over a scale
+ * estimated with nu degrees of freedom) */
+static double t_density(double x, double nu, double lnorm)
+{
+    return std::exp(lnorm - 0.5 * (nu + 1.0) * std::log1p(x * x / nu));
+}
+
+double t_sigma_factor(double nu)
+{
+    if (!(nu > 0.0)) return HUGE_VAL;
+    if (nu > 1e6) return 1.0;
+    /* P(|Z| <= 3) of a normal Z, halved: the two-sided 3-sigma coverage 0.99730 */
+    const double half = 0.5 * std::erf(3.0 / std::sqrt(2.0));
+    const double lnorm = std::lgamma(0.5 * (nu + 1.0)) - std::lgamma(0.5 * nu) - 0.5 * std::log(nu * PI);
+    /* F(t) - 1/2 = int_0^t density, Simpson's rule on [0, t] in 2048 parts (the density is smooth
+     * on the scale 1; t = 236 at nu = 1); Newton on t from 3 */
+    auto cdf_half = [&](double t) {
+        const int m = 2048;
+        const double h = t / m;
+        double acc = t_density(0.0, nu, lnorm) + t_density(t, nu, lnorm);
+        for (int i = 1; i < m; i++) acc += (i & 1 ? 4.0 : 2.0) * t_density(i * h, nu, lnorm);
+        return acc * h / 3.0;
+    };
+    double t = 3.0;
+    for (int it = 0; it < 100; it++) {
+        const double f = cdf_half(t) - half, step = f / t_density(t, nu, lnorm);
+        /* F is concave on t > 0: Newton from below stays below the root */
+        t = std::max(3.0, t - step);
+        if (std::fabs(step) < 1e-10 * t) break;
+    }
+    return t / 3.0;
 }
 
 double coverage_noise_scale(int nsamples)

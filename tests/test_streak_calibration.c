@@ -4,13 +4,15 @@
  * correct frames by "1.08 +- 0.06 px": the broadcast preset, 90 deg at 30 fps from 0.3 s with a
  * 1/60 s rolling shutter, and the overhead preset, 180 deg from 0.6 s; 8 render seeds each. Every
  * ball measured while moving gives z = error / stated sigma (the error against the trajectory,
- * which is right). Asserted: no fail, the RMS of z within [0.65, 1.3] and z > 3 for at most 5 %
+ * which is right). Asserted: no fail, the RMS of z within [0.6, 1.3] and z > 3 for at most 5 %
  * of them (a normal error: 0.3 %; these balls' errors are not normal near a zero length, and 8
  * seeds of the same few balls know an RMS to no better than about 10-15 %). The lower bound was
  * 0.75 on the break of the constant ball friction; with the speed-dependent friction and the
  * published pocket holes (issue 20) the broadcast frames gave RMS z 0.74 over 76 results (the
  * overhead ones 1.02 over 114), and with each ball's column-variance scale pooled with the
- * image's (2026-12-24) 0.66 over 75 (0.96 over 115): there the stated sigma is about a third too
+ * image's (2026-12-24) 0.66 over 75 (0.96 over 115), and with the profile's sigma at the fit widened
+ * to Student's t interval of the pooled scale's degrees of freedom (t_sigma_factor) 0.65 over 75
+ * (0.86 over 115), so the lower bound is 0.6: there the stated sigma is about a third too
  * large, a conservative error this test tolerates and docs/verifier-scan.md lists as open. The upper bound is what
  * guards the bug: an understated sigma fails correct renders. With the sigma of before (each column's own squared residual
  * as its variance, the Jacobian at the fit only) RMS z was 2.05 and 1.87, z > 3 7.8 % and 7.1 %,
@@ -173,7 +175,7 @@ Test(streak_calibration, short_streaks_at_small_size_and_low_spp)
                     100 * f3, z[q].fails);
         cr_assert_geq(z[q].n, 50, "%s: too few measured balls", name[q]);
         cr_expect_eq(z[q].fails, 0, "%s: %d false fails", name[q], z[q].fails);
-        cr_expect(rms >= 0.65 && rms <= 1.3, "%s: RMS z %.2f", name[q], rms);
+        cr_expect(rms >= 0.6 && rms <= 1.3, "%s: RMS z %.2f", name[q], rms);
         cr_expect_leq(f3, 0.05, "%s: z > 3 for %.1f %%", name[q], 100 * f3);
     }
     free(dir);
@@ -284,6 +286,74 @@ Test(streak_calibration, a_balls_column_noise_is_pooled_with_the_images)
         n++;
         cr_expect_leq(b->error_px, 4.0 * b->uncertainty_px, "ball %d: %s off by %.4f +- %.4f px", b->ball, b->method,
                       b->error_px, b->uncertainty_px);
+    }
+    cr_assert_geq(n, 5, "the frame's moving balls are measured (%d)", n);
+    free(r);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* The at-rest centroid's sigma from the coverage's sampling noise (streak_measure.cpp,
+ * REST_EDGE_KAPPA): the break at 2 s, when most balls lie still, under the broadcast preset at
+ * 160x90 and 4 spp, 8 render seeds. Every ball at rest gives z = |measured - predicted centre| /
+ * stated sigma; the sigma is the RMS of that 2-D distance, so E z^2 = 1 and a normal pair leaves
+ * 0.01 % beyond 3. Asserted: RMS z within [0.7, 1.35] and no z beyond 3 (without the hidden mass
+ * term, ball 9, a cushion hiding 16-20 % of it, is 3.4 sigma off at seed 5). With the constant
+ * 0.05 px of before, RMS z 2.1 and z > 3 for 10 % at 160x90 and 4 spp (make verifier-scan's
+ * pocket and side cells, where a 3 px ball's centroid spreads 0.1 px). */
+Test(streak_calibration, a_ball_at_rest_states_its_centroids_sampling_noise)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = break_scene(dir, traj_path, NULL, 160, 90, "  spp: 4\n", &s);
+    int n = 0;
+    double z2 = 0.0, zmax = 0.0;
+    for (int seed = 1; seed <= 8; seed++) {
+        streak_report *r = render_analyse(dir, sc, traj_path, &s, 8.0, 180.0 / 360.0 / 30.0, 4, seed);
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_ball *b = &r->pub.balls[i];
+            if (strcmp(b->method, "position") || !(b->uncertainty_px > 0) || !isfinite(b->error_px)) continue;
+            const double z = b->error_px / b->uncertainty_px;
+            n++;
+            z2 += z * z;
+            if (z > zmax) zmax = z;
+            if (z > 3.0) cr_log_warn("seed %d ball %d: %.3f +- %.3f px (%s; flags %#x, visible %.3f, area %.2f of %.2f px2)", seed, b->ball, b->error_px, b->uncertainty_px, b->reason, b->flags, b->visible_fraction, b->measured.area_px2, b->expected.area_px2);
+        }
+        free(r);
+    }
+    const double rms = n ? sqrt(z2 / n) : (double)NAN;
+    cr_log_info("balls at rest, 160x90, 4 spp: %d positions, RMS z %.3f, largest %.2f", n, rms, zmax);
+    cr_assert_geq(n, 40, "the balls at rest are checked (%d)", n);
+    cr_expect(rms >= 0.7 && rms <= 1.35, "RMS z %.3f over %d", rms, n);
+    cr_expect_leq(zmax, 3.0, "largest z %.2f", zmax);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* The profile's sigma over a scale of few degrees of freedom is Student's t's (streak_measure.cpp,
+ * after the balls' loop; t_sigma_factor): the frame of a_balls_column_noise_is_pooled_with_the_images,
+ * where ball 9 (3 px across, a 0.86 px streak, 7 columns less two, pooled with 3) read 0.056 +-
+ * 0.0175 px, 3.2 sigma, with the normal's interval. Asserted: every ball measured by its profile
+ * while moving is within 3 sigma of the trajectory. */
+Test(streak_calibration, a_short_streaks_profile_sigma_is_students)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = break_scene(dir, traj_path, NULL, 160, 90, NULL, &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.2, 270.0 / 360.0 / 30.0, 1024, 10);
+    int n = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i];
+        if ((b->flags & BS_FLAG_AT_REST) || !b->profile.applicable || !(b->profile.uncertainty_px > 0)) continue;
+        n++;
+        cr_expect_leq(b->profile.error_px, 3.0 * b->profile.uncertainty_px, "ball %d: profile off by %.4f +- %.4f px",
+                      b->ball, b->profile.error_px, b->profile.uncertainty_px);
     }
     cr_assert_geq(n, 5, "the frame's moving balls are measured (%d)", n);
     free(r);
