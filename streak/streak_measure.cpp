@@ -19,7 +19,8 @@
  *              1/12 px^2 (Sheppard). Along the axis the streak is the predicted one stretched by
  *              k about its centroid, var = k^2 V + s2 (V: centres' variance, s2: the
  *              silhouette's own); for constant velocity L = sqrt(12 (lambda1 - s2)). Sigma: the
- *              moments as linear functionals of the column sums, through the same residuals.
+ *              moments as linear functionals of the pixels, their variances from the predicted
+ *              coverage at the same scale, k's interval from E's.
  *   crossings  (fully moving at constant speed, L > D + 2 px, inside) the coverage projected on
  *              the axis (each pixel spread over its square's footprint, 0.25 px bins) is a
  *              trapezoid; its 50%-of-local-plateau crossings are the silhouette centre at open
@@ -653,7 +654,9 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     }
 
     /* ---- moments (whole streak in the image) ---- */
-    if (!from_plate && !p.partial) moments_method(p, r->measured, ax, cm, cp, fit, &r->moments);
+    if (!from_plate && !p.partial)
+        moments_method(p, r->measured, ax, cm, cp, fit, b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0, alpha.cols,
+                       alpha.rows, &r->moments);
 
     /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
     crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fit, from_plate, b.flags, b.opt, r);

@@ -1,8 +1,9 @@
 /* streak_moments.cpp — the image moments of a ball's coverage and the "moments" method (the
  * whole streak inside): along the axis the streak is the predicted one stretched by k about its
  * centroid, var = k^2 V + s2 (V: the centres' variance, s2: the silhouette's own), so
- * k = sqrt((var - s2) / V); its sigma: the moments as linear functionals of the column sums,
- * through the profile fit's residuals (streak_profile.cpp).
+ * k = sqrt((var - s2) / V); its sigma: the moments as linear functionals of the pixels'
+ * coverage, each pixel's variance from the predicted coverage at the fit's column-variance scale
+ * (streak_profile.cpp), and k's interval mapped from the excess's.
  */
 #include "streak_measure.h"
 
@@ -17,14 +18,6 @@ namespace {
 double quad(const double a[2], double xx, double xy, double yy)
 {
     return a[0] * a[0] * xx + 2 * a[0] * a[1] * xy + a[1] * a[1] * yy;
-}
-
-/* Variance of a linear functional sum_i c_i r_i of independent column residuals. */
-double functional_var(const std::vector<double> &c, const std::vector<double> &colvar)
-{
-    double v = 0;
-    for (size_t i = 0; i < colvar.size(); i++) v += c[i] * c[i] * colvar[i];
-    return v;
 }
 
 } // namespace
@@ -78,7 +71,7 @@ double second_moment_noise(const cv::Mat &a, const double c[2], const double e[2
 }
 
 void moments_method(const streak_prediction &p, const bs_streak_geom &g, const double ax[2], const double cm[2],
-                    const double cp[2], const fit_out &fit, bs_streak_method *out)
+                    const double cp[2], const fit_out &fit, double c_model, int W, int H, bs_streak_method *out)
 {
     const double nx[2] = {-ax[1], ax[0]};
     /* predicted moments along the axis */
@@ -109,46 +102,73 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
     map(p.geom.start_px, k, st);
     map(p.geom.end_px, k, en);
     set_method(out, st, en, k * p.geom.length_px, p.geom);
-    /* a measured excess of zero (k = 0: noise took the whole excess, as at 4 spp on a 2.5 px
-     * streak of a 60 px ball at 1920x1080) still has the noise of the excess: its sigma is taken
-     * at the prediction's k = 1. Without it the moments had no sigma there, acted as the
-     * sigma-less gross check (fail beyond 4 x the tolerance) and failed a correct ball by its
-     * whole length (docs/verifier-scan.md). */
-    if (fit.ok) {
-        /* the moments are linear functionals of the coverage; along the dominant
-         * direction their noise follows from the column residuals (the spread across
-         * the axis adds little) */
-        const size_t m = fit.resid.size();
-        const int d = fit.d;
-        double M = 0, mu = 0, var = 0;
-        for (size_t q = 0; q < m; q++) {
-            double x = fit.i0 + (double)q + 0.5;
-            M += fit.data[q];
-            mu += fit.data[q] * x;
+    /* sigma. The moments are linear functionals of the pixels' coverage, pixels independent:
+     * var(a_i) = c a_i (1 - a_i), c the fit's column-variance scale (pooled with the image's
+     * afterwards, streak_analyse_impl) or, where the fit failed, the sampler's own
+     * (c_model: coverage_noise_scale; 0 where the samples per pixel are not known, then no
+     * sigma). a_i is the predicted coverage (raster_prediction), not the measured: the measured
+     * a (1 - a) is 0 wherever the noise left a pixel empty, so a frame whose faint ends came
+     * out empty (a short, compact streak, often mass_mismatch) stated its smallest sigma
+     * exactly when its second moment was furthest off. The break at 160x90 and 4 spp, the cue
+     * ball's 2.1 px streak (open 0.2 s, 360 degrees, rolling top to bottom) over 300 render
+     * seeds: its measured second moment along the axis spreads 0.149 px^2; the pixels'
+     * variances (across the seeds) through the linear functional give 0.161; the measured
+     * a (1 - a) at N^-1.5 gave a z RMS 1.81 (14 beyond 3, the stated sigma anticorrelated
+     * with the error, -0.24), the predicted coverage's 1.06 (4). The test is of the
+     * trajectory: its sigma is the spread if it is right. Not bounded below by the sampler's
+     * N^-1.5, though the moments weigh the streak's ends (u^2), the ball's moving edges, whose
+     * pixels vary more than its still sides (320x180, 4 spp, overhead, 360 deg from 0.35 s,
+     * ball 5's 11.3 px streak over 60 seeds: the pixels' variance over their a (1 - a) is
+     * 0.70 N^-1.5 over the whole ball, 0.99 N^-1.5 weighted as the second moment weighs them):
+     * with that bound the moments' z beyond 3 went from 1.0 and 0.6 % to 0 at 160x90 and 320x180,
+     * 4 spp, but streak_scan's 160x90 group at 4-8 spp read RMS z 0.69, below its 0.7. */
+    const double c_scale = fit.ok && fit.c > 0.0 ? fit.c : c_model;
+    if (!(c_scale > 0.0) || !(p.geom.area_px2 > 0.0)) return;
+    const plate_raster pr = raster_prediction(p, W, H);
+    /* linearised about the prediction: its area, centroid and spread along the axis */
+    const double M = p.geom.area_px2, var_raw = quad(ax, p.geom.cov_px2[0], p.geom.cov_px2[1], p.geom.cov_px2[2]) + PIXEL_VAR;
+    /* the predicted coverage lies within its bounding box (its silhouettes' 1 px edge) */
+    const int i0 = std::max(0, (int)std::floor(p.geom.bbox_px[0]) - 2), i1 = std::min(W, (int)std::ceil(p.geom.bbox_px[2]) + 2);
+    const int j0 = std::max(0, (int)std::floor(p.geom.bbox_px[1]) - 2), j1 = std::min(H, (int)std::ceil(p.geom.bbox_px[3]) + 2);
+    /* the excess E = var_m - s2 is near normal; k = sqrt(E / V) is not near k = 0 (noise that
+     * takes the whole excess reads a length 0, and dk/dE = 1 / (2 k V) is infinite there). Its
+     * 1-sigma interval is E's mapped through the root, [sqrt(max(0, E - sE) / V),
+     * sqrt((E + sE) / V)]: sigma_k its side towards the prediction's k = 1 (the one the check
+     * compares against), and at least the slope at k = 1 (a noisy excess that lengthens k must
+     * not shrink its sigma). The ends: along the
+     * axis the centroid's functional plus their offset times that of k, dk = gk dE; across it
+     * the centroid's (an end's error is its distance, both components: its sigma the RMS of
+     * that distance). */
+    double vE = 0;
+    for (int j = j0; j < j1; j++) {
+        const float *row = pr.cov.ptr<float>(j);
+        for (int i = i0; i < i1; i++) {
+            const double ap = std::clamp((double)row[i], 0.0, 1.0);
+            if (!(ap > 0.0 && ap < 1.0)) continue;
+            const double u = (i + 0.5 - cp[0]) * ax[0] + (j + 0.5 - cp[1]) * ax[1], w = (u * u - var_raw) / M;
+            vE += c_scale * ap * (1.0 - ap) * w * w;
         }
-        mu /= M;
-        for (size_t q = 0; q < m; q++) {
-            double x = fit.i0 + (double)q + 0.5 - mu;
-            var += fit.data[q] * x * x;
-        }
-        var /= M;
-        double du_s = (p.geom.start_px[0] - cp[0]) * ax[0] + (p.geom.start_px[1] - cp[1]) * ax[1];
-        double du_e = (p.geom.end_px[0] - cp[0]) * ax[0] + (p.geom.end_px[1] - cp[1]) * ax[1];
-        double a2 = ax[d] * ax[d], sig = 0;
-        std::vector<double> c(m);
-        for (int which = 0; which < 3; which++) {
-            for (size_t q = 0; q < m; q++) {
-                double x = fit.i0 + (double)q + 0.5 - mu;
-                double dvar = (x * x - var) / M / a2, dmu = x / M / std::fabs(ax[d]);
-                /* dk = dvar / (2 k var_c) at the measured k and at the prediction's k = 1,
-                 * the larger (a noisy excess that lengthens k must not shrink its sigma) */
-                double dk = dvar / (2.0 * (k > 0 ? std::min(k, 1.0) : 1.0) * var_c);
-                c[q] = which == 0 ? p.geom.length_px * dk : dmu + (which == 1 ? du_s : du_e) * dk;
-            }
-            sig = std::max(sig, std::sqrt(functional_var(c, fit.colvar)));
-        }
-        out->uncertainty_px = sig * SIGMA_SCALE;
     }
+    const double sE = std::sqrt(vE), E = var_m - sil;
+    const double k_lo = std::sqrt(std::max(0.0, E - sE) / var_c), k_hi = std::sqrt(std::max(0.0, E + sE) / var_c);
+    const double sk = std::max(k < 1.0 ? k_hi - k : k - k_lo, sE / (2.0 * var_c));
+    const double gk = sE > 0.0 ? sk / sE : 0.0;
+    const double du_s = (p.geom.start_px[0] - cp[0]) * ax[0] + (p.geom.start_px[1] - cp[1]) * ax[1];
+    const double du_e = (p.geom.end_px[0] - cp[0]) * ax[0] + (p.geom.end_px[1] - cp[1]) * ax[1];
+    double v_s = 0, v_e = 0;
+    for (int j = j0; j < j1; j++) {
+        const float *row = pr.cov.ptr<float>(j);
+        for (int i = i0; i < i1; i++) {
+            const double ap = std::clamp((double)row[i], 0.0, 1.0);
+            if (!(ap > 0.0 && ap < 1.0)) continue;
+            const double u = (i + 0.5 - cp[0]) * ax[0] + (j + 0.5 - cp[1]) * ax[1];
+            const double n = (i + 0.5 - cp[0]) * nx[0] + (j + 0.5 - cp[1]) * nx[1];
+            const double dk = gk * (u * u - var_raw) / M, dmu = u / M, dn = n / M, v = c_scale * ap * (1.0 - ap);
+            v_s += ((dmu + du_s * dk) * (dmu + du_s * dk) + dn * dn) * v;
+            v_e += ((dmu + du_e * dk) * (dmu + du_e * dk) + dn * dn) * v;
+        }
+    }
+    out->uncertainty_px = std::max({p.geom.length_px * sk, std::sqrt(v_s), std::sqrt(v_e)}) * SIGMA_SCALE;
 }
 
 } // namespace streak_internal

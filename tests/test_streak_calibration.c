@@ -291,3 +291,81 @@ Test(streak_calibration, a_balls_column_noise_is_pooled_with_the_images)
     free(sc);
     free(dir);
 }
+
+/* The moments' sigma where noise takes the whole excess second moment: the break at 160x90 and
+ * 4 spp, broadcast, 360 deg at 30 fps from 0.2 s, a 1/60 s rolling shutter read top to bottom,
+ * render seed 309 (frame 308 of make verifier-scan's 160x90, 4 spp cell). The cue ball, about
+ * 2.5 px across, runs 2.11 px; its coverage sums to 4.0 of the predicted 5.08 px^2 (the streak's
+ * faint ends came out empty), its second moment along the axis is the silhouette's alone, and the
+ * moments read a length 0. Their sigma, the slope at k = 1 through the measured pixels' a (1 - a),
+ * was 0.26 px: "off by 2.11 +- 0.26 px (moments)", a false fail. The spread of that second moment
+ * over 300 seeds is 0.149 px^2 (0.161 from the pixels' own spreads through the linear functional),
+ * i.e. a length 0 is 2.5 sigma from the predicted excess of 0.372 px^2 (L^2 / 12), and mapped
+ * through the root (the interval [0, sqrt(sE / V)] of k at E = 0) the moments now read 0 +- 1.62
+ * px: no verdict. Asserted: ball 0 is not failed, and its moments' error is within 3 of their
+ * sigma. */
+Test(streak_calibration, a_length_of_zero_from_a_noisy_excess_is_within_its_sigma)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = break_scene(dir, traj_path, NULL, 160, 90,
+                           "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.2, 1.0 / 30.0, 4, 309);
+    const bs_streak_ball *b = tu_streak_ball(r, 0);
+    cr_assert(b->moments.applicable, "the moments measure ball 0: %s", b->reason);
+    cr_assert(b->moments.length_px < 0.5, "the case: a length %.3f px from the moments", b->moments.length_px);
+    cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "ball 0: %s", b->reason);
+    cr_expect_leq(b->moments.error_px, 3.0 * b->moments.uncertainty_px, "moments off by %.3f +- %.3f px",
+                  b->moments.error_px, b->moments.uncertainty_px);
+    expect_no_fail(r, "160x90, 4 spp, seed 309");
+    free(r);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* The moments' sigma over render seeds: the frame above, seeds 1-24. Every moments result with a
+ * sigma (balls 0 and 13, 2.1 and 2.8 px streaks) gives z = error / sigma, against the trajectory,
+ * which is right. With the pixels' variances from the measured coverage (0 where a pixel came out
+ * empty, so the sigma was smallest where the faint ends were lost) the ball 0 z RMS was 1.44 over
+ * 300 seeds, 9 beyond 3 and 2 fails; from the predicted coverage, with k's interval, 1.01, 1, no
+ * fail. Here, before: RMS 1.62 over 46, 3 beyond 3.5; now 1.16 over 48, none. Asserted: RMS z within
+ * [0.6, 1.25] (24 seeds of two balls know an RMS to about 10-15 %), none beyond 3.5, no fail. */
+Test(streak_calibration, the_moments_sigma_is_the_predicted_coverages_spread)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = break_scene(dir, traj_path, NULL, 160, 90,
+                           "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    int n = 0, over = 0;
+    double z2 = 0;
+    for (int seed = 1; seed <= 24; seed++) {
+        streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.2, 1.0 / 30.0, 4, seed);
+        char what[32];
+        snprintf(what, sizeof what, "seed %d", seed);
+        expect_no_fail(r, what);
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_method *m = &r->pub.balls[i].moments;
+            if (!m->applicable || !(m->uncertainty_px > 0) || !isfinite(m->error_px)) continue;
+            const double z = m->error_px / m->uncertainty_px;
+            n++;
+            z2 += z * z;
+            over += z > 3.5;
+            if (z > 3.0) cr_log_warn("seed %d ball %d: moments off by %.3f +- %.3f px", seed, r->pub.balls[i].ball,
+                                     m->error_px, m->uncertainty_px);
+        }
+        free(r);
+    }
+    const double rms = sqrt(z2 / n);
+    cr_log_info("moments: %d results, RMS z %.2f, %d beyond 3.5", n, rms, over);
+    cr_assert_geq(n, 30, "too few moments results (%d)", n);
+    cr_expect(rms >= 0.6 && rms <= 1.25, "moments RMS z %.2f over %d", rms, n);
+    cr_expect_eq(over, 0, "%d moments results beyond 3.5 sigma", over);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
