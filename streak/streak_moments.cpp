@@ -3,7 +3,7 @@
  * centroid, var = k^2 V + s2 (V: the centres' variance, s2: the silhouette's own), so
  * k = sqrt((var - s2) / V); its sigma: the moments as linear functionals of the pixels'
  * coverage, each pixel's variance from the predicted coverage at the fit's column-variance scale
- * (streak_profile.cpp), at least the sampler's, and k's interval mapped from the excess's.
+ * (streak_profile.cpp), and k's interval mapped from the excess's.
  */
 #include "streak_measure.h"
 
@@ -115,13 +115,14 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
      * variances (across the seeds) through the linear functional give 0.161; the measured
      * a (1 - a) at N^-1.5 gave a z RMS 1.81 (14 beyond 3, the stated sigma anticorrelated
      * with the error, -0.24), the predicted coverage's 1.06 (4). The test is of the
-     * trajectory: its sigma is the spread if it is right. The scale is at least the sampler's
-     * N^-1.5: the fit's (pooled) c weighs every column alike, the moments weigh the streak's ends
-     * (u^2), where the ball's moving edges are, and their pixels vary more than its still sides
-     * (320x180, 4 spp, overhead, 360 deg from 0.35 s, ball 5's 11.3 px streak over 60 seeds:
-     * the pixels' variance over their a (1 - a) is 0.70 N^-1.5 over the whole ball, 0.99 N^-1.5
-     * weighted as the second moment weighs them; the cue ball above 1.1 N^-1.5). */
-    const double c_scale = fit.ok && fit.c > 0.0 ? std::max(fit.c, c_model) : c_model;
+     * trajectory: its sigma is the spread if it is right. Not bounded below by the sampler's
+     * N^-1.5, though the moments weigh the streak's ends (u^2), the ball's moving edges, whose
+     * pixels vary more than its still sides (320x180, 4 spp, overhead, 360 deg from 0.35 s,
+     * ball 5's 11.3 px streak over 60 seeds: the pixels' variance over their a (1 - a) is
+     * 0.70 N^-1.5 over the whole ball, 0.99 N^-1.5 weighted as the second moment weighs them):
+     * with that bound the moments' z beyond 3 went from 1.0 and 0.6 % to 0 at 160x90 and 320x180,
+     * 4 spp, but streak_scan's 160x90 group at 4-8 spp read RMS z 0.69, below its 0.7. */
+    const double c_scale = fit.ok && fit.c > 0.0 ? fit.c : c_model;
     if (!(c_scale > 0.0) || !(p.geom.area_px2 > 0.0)) return;
     const plate_raster pr = raster_prediction(p, W, H);
     /* linearised about the prediction: its area, centroid and spread along the axis */
@@ -132,8 +133,9 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
     /* the excess E = var_m - s2 is near normal; k = sqrt(E / V) is not near k = 0 (noise that
      * takes the whole excess reads a length 0, and dk/dE = 1 / (2 k V) is infinite there). Its
      * 1-sigma interval is E's mapped through the root, [sqrt(max(0, E - sE) / V),
-     * sqrt((E + sE) / V)]: sigma_k the wider side, and at least the slope at the prediction's
-     * k = 1 (a noisy excess that lengthens k must not shrink its sigma). The ends: along the
+     * sqrt((E + sE) / V)]: sigma_k its side towards the prediction's k = 1 (the one the check
+     * compares against), and at least the slope at k = 1 (a noisy excess that lengthens k must
+     * not shrink its sigma). The ends: along the
      * axis the centroid's functional plus their offset times that of k, dk = gk dE; across it
      * the centroid's (an end's error is its distance, both components: its sigma the RMS of
      * that distance). */
@@ -149,7 +151,7 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
     }
     const double sE = std::sqrt(vE), E = var_m - sil;
     const double k_lo = std::sqrt(std::max(0.0, E - sE) / var_c), k_hi = std::sqrt(std::max(0.0, E + sE) / var_c);
-    const double sk = std::max({k_hi - k, k - k_lo, sE / (2.0 * var_c)});
+    const double sk = std::max(k < 1.0 ? k_hi - k : k - k_lo, sE / (2.0 * var_c));
     const double gk = sE > 0.0 ? sk / sE : 0.0;
     const double du_s = (p.geom.start_px[0] - cp[0]) * ax[0] + (p.geom.start_px[1] - cp[1]) * ax[1];
     const double du_e = (p.geom.end_px[0] - cp[0]) * ax[0] + (p.geom.end_px[1] - cp[1]) * ax[1];

@@ -332,8 +332,8 @@ Test(streak_calibration, a_length_of_zero_from_a_noisy_excess_is_within_its_sigm
  * sigma (balls 0 and 13, 2.1 and 2.8 px streaks) gives z = error / sigma, against the trajectory,
  * which is right. With the pixels' variances from the measured coverage (0 where a pixel came out
  * empty, so the sigma was smallest where the faint ends were lost) the ball 0 z RMS was 1.44 over
- * 300 seeds, 9 beyond 3 and 2 fails; from the predicted coverage, with k's interval, 0.71, none,
- * no fail. Here, before: RMS 1.62 over 46, 3 beyond 3.5; now 0.85 over 48. Asserted: RMS z within
+ * 300 seeds, 9 beyond 3 and 2 fails; from the predicted coverage, with k's interval, 1.01, 1, no
+ * fail. Here, before: RMS 1.62 over 46, 3 beyond 3.5; now 1.16 over 48, none. Asserted: RMS z within
  * [0.6, 1.25] (24 seeds of two balls know an RMS to about 10-15 %), none beyond 3.5, no fail. */
 Test(streak_calibration, the_moments_sigma_is_the_predicted_coverages_spread)
 {
