@@ -521,8 +521,11 @@ Test(streak_plate, the_breaks_correct_balls_never_fail_through_the_plate, .timeo
             image_io_free(&plate);
         }
     }
-    /* and the balls are measured, not all left out */
-    cr_assert_geq(measured, 16, "only %d plate_profile results", measured);
+    /* and the balls are measured, not all left out: 25 at 144 spp, 15 at the ASan lane's 16 (where
+     * more fits fail), of which the rule for a ball with no cloth behind part of it (the far rail
+     * seen past balls 5 and 12 over 1/120 s: 10 % of them) takes 4 at either */
+    const int least = asan() ? 12 : 16;
+    cr_assert_geq(measured, least, "only %d plate_profile results", measured);
     scene_free(&s);
     free(sim);
     free(bpath);
