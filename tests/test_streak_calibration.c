@@ -25,68 +25,18 @@
 #include <string.h>
 
 #include "streak.h"
+#include "test_break_util.h"
 #include "testutil.h"
 #include "traj.h"
-
-static void run_ok(const char *cmd)
-{
-    char *log = NULL;
-    int rc = tu_run(cmd, &log);
-    cr_assert_eq(rc, 0, "%s\n%s", cmd, log ? log : "");
-    free(log);
-}
-
-/* The break's trajectory, breakshot-sim scenes/break.yaml, into DIR/break.csv (path in traj_path). */
-static void break_traj(const char *dir, char *traj_path, size_t n)
-{
-    snprintf(traj_path, n, "%s/break.csv", dir);
-    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml"), cmd[2048];
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
-    run_ok(cmd);
-    free(sim);
-    free(scene_path);
-}
-
-/* scenes/break-broadcast.yaml with its camera edited as make verifier-scan edits it: the preset
- * line replaced by `camera` (NULL: kept), the size WxH, the spp line replaced by `spp_lines` (NULL:
- * kept; the curve and rolling shutter go after it), written to DIR/b.yaml and loaded into *s with
- * the trajectory applied; the scene file's path. */
-static char *break_scene(const char *dir, const char *traj_path, const char *camera, int w, int h,
-                         const char *spp_lines, scene *s)
-{
-    char *text = tu_read_top("scenes/break-broadcast.yaml");
-    static char out[16384];
-    char *p = strstr(text, "  preset: broadcast\n"), *wl = strstr(text, "  width: 640\n"),
-         *hl = strstr(text, "  height: 360\n"), *sl = strstr(text, "  spp: 16\n");
-    cr_assert(p && wl && hl && sl && p < wl && wl < hl && hl < sl, "break-broadcast camera lines not found");
-    snprintf(out, sizeof out, "%.*s%s%.*s  width: %d\n  height: %d\n%.*s%s%s", (int)(p - text), text,
-             camera ? camera : "  preset: broadcast\n", (int)(wl - (p + 20)), p + 20, w, h, (int)(sl - (hl + 14)),
-             hl + 14, spp_lines ? spp_lines : "  spp: 16\n", sl + 10);
-    free(text);
-    char *sc = tu_write_file(dir, "b.yaml", out);
-    char err[512];
-    cr_assert_eq(scene_load(sc, s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
-    return sc;
-}
 
 /* breakshot-render's coverage of scene file sc (DIR/f.exr) from open over shutter at spp and seed,
  * analysed with the scene's shutter curve and rolling shutter: the report (the caller frees it). */
 static streak_report *render_analyse(const char *dir, const char *sc, const char *traj_path, const scene *s, double open,
                                      double shutter, int spp, int seed)
 {
-    char *bin = tu_program("breakshot-render");
-    char image[512], cmd[4096], err[512];
-    snprintf(image, sizeof image, "%s/f.exr", dir);
-    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp %d --seed %d --aov coverage -q",
-             bin, sc, traj_path, image, open, shutter, spp, seed);
-    run_ok(cmd);
-    free(bin);
+    char err[512];
     image_io_image img;
-    cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
+    tu_break_render(dir, sc, traj_path, open, shutter, spp, seed, &img);
     streak_options o = streak_default_options();
     o.open = open;
     o.shutter = shutter;
@@ -118,7 +68,7 @@ static void frames(const char *dir, const char *traj_path, const char *preset, d
     char cam[64], err[512];
     snprintf(cam, sizeof cam, "  preset: %s\n", preset);
     scene s;
-    char *sc = break_scene(dir, traj_path, cam, 320, 180, NULL, &s);
+    char *sc = tu_break_scene(dir, traj_path, cam, 320, 180, NULL, &s);
     const double shutter = angle / 360.0 / 30.0;
     char *bin = tu_program("breakshot-render");
     for (int seed = 1; seed <= nseeds; seed++) {
@@ -127,7 +77,7 @@ static void frames(const char *dir, const char *traj_path, const char *preset, d
         snprintf(cmd, sizeof cmd,
                  "%s %s --traj %s -o %s --open %.17g --shutter %.17g --readout %.17g --spp 8 --seed %d --aov coverage -q",
                  bin, sc, traj_path, image, open, shutter, readout, seed);
-        run_ok(cmd);
+        tu_run_ok(cmd);
         image_io_image img;
         cr_assert_eq(image_io_read(image, &img, err, sizeof err), 0, "%s", err);
         streak_options o = streak_default_options();
@@ -164,7 +114,7 @@ Test(streak_calibration, short_streaks_at_small_size_and_low_spp)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     const char *name[2] = {"broadcast", "overhead"};
     zstats z[2] = {{0}, {0}};
     frames(dir, traj_path, name[0], 0.3, 90, 1.0 / 60, 8, &z[0]);
@@ -193,9 +143,9 @@ Test(streak_calibration, a_few_rows_fitted_exactly_keep_the_samplers_noise)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, "  preset: overhead\n", 160, 90,
+    char *sc = tu_break_scene(dir, traj_path, "  preset: overhead\n", 160, 90,
                            "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: bottom_to_top}\n", &s);
     const double open = 0.6, shutter = 90.0 / 360.0 / 30.0;
     const int seeds[3] = {2, 3, 6};
@@ -221,9 +171,9 @@ Test(streak_calibration, a_nil_excess_second_moment_keeps_its_noise)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, NULL, 1920, 1080, NULL, &s);
+    char *sc = tu_break_scene(dir, traj_path, NULL, 1920, 1080, NULL, &s);
     streak_report *r = render_analyse(dir, sc, traj_path, &s, 1.0, 90.0 / 360.0 / 30.0, 4, 1);
     expect_no_fail(r, "1920x1080, 4 spp");
     free(r);
@@ -244,12 +194,12 @@ Test(streak_calibration, a_ball_at_rest_is_spread_as_its_noise_allows)
 {
     char *dir = tu_tempdir();
     char traj_path[512], spp_lines[256];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     const double open = 2.0, shutter = 180.0 / 360.0 / 30.0;
     snprintf(spp_lines, sizeof spp_lines, "  spp: 4\n  shutter_curve: {open: %.17g, close: %.17g}\n", 0.2 * shutter,
              0.2 * shutter);
     scene s;
-    char *sc = break_scene(dir, traj_path, "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n", 160, 90,
+    char *sc = tu_break_scene(dir, traj_path, "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n", 160, 90,
                            spp_lines, &s);
     streak_report *r = render_analyse(dir, sc, traj_path, &s, open, shutter, 4, 8);
     const bs_streak_ball *b = tu_streak_ball(r, 15);
@@ -273,9 +223,9 @@ Test(streak_calibration, a_balls_column_noise_is_pooled_with_the_images)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, NULL, 160, 90, NULL, &s);
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90, NULL, &s);
     streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.2, 270.0 / 360.0 / 30.0, 1024, 10);
     int n = 0;
     for (int i = 0; i < r->pub.nballs; i++) {
@@ -310,9 +260,9 @@ Test(streak_calibration, a_length_of_zero_from_a_noisy_excess_is_within_its_sigm
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, NULL, 160, 90,
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
                            "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
     streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.2, 1.0 / 30.0, 4, 309);
     const bs_streak_ball *b = tu_streak_ball(r, 0);
@@ -339,9 +289,9 @@ Test(streak_calibration, the_moments_sigma_is_the_predicted_coverages_spread)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, NULL, 160, 90,
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
                            "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
     int n = 0, over = 0;
     double z2 = 0;
@@ -384,9 +334,9 @@ Test(streak_calibration, a_ball_at_rest_states_its_centroids_sampling_noise)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, NULL, 160, 90, "  spp: 4\n", &s);
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90, "  spp: 4\n", &s);
     int n = 0;
     double z2 = 0.0, zmax = 0.0;
     for (int seed = 1; seed <= 8; seed++) {
@@ -421,9 +371,9 @@ Test(streak_calibration, a_short_streaks_profile_sigma_is_students)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, NULL, 160, 90, NULL, &s);
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90, NULL, &s);
     streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.2, 270.0 / 360.0 / 30.0, 1024, 10);
     int n = 0;
     for (int i = 0; i < r->pub.nballs; i++) {

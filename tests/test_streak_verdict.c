@@ -16,64 +16,9 @@
 #include <string.h>
 
 #include "streak.h"
+#include "test_break_util.h"
 #include "testutil.h"
 #include "traj.h"
-
-static void run_ok(const char *cmd)
-{
-    char *log = NULL;
-    int rc = tu_run(cmd, &log);
-    cr_assert_eq(rc, 0, "%s\n%s", cmd, log ? log : "");
-    free(log);
-}
-
-/* The break's trajectory, breakshot-sim scenes/break.yaml, into DIR/break.csv (path in traj_path). */
-static void break_traj(const char *dir, char *traj_path, size_t n)
-{
-    snprintf(traj_path, n, "%s/break.csv", dir);
-    char *sim = tu_program("breakshot-sim"), *scene_path = tu_top("scenes/break.yaml"), cmd[2048];
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, scene_path, traj_path);
-    run_ok(cmd);
-    free(sim);
-    free(scene_path);
-}
-
-/* scenes/break-broadcast.yaml at WxH and spp (plus `extra` camera lines after the spp line: a
- * rolling shutter), written to DIR/b.yaml and loaded into *s with the trajectory applied; the
- * scene file's path. */
-static char *break_scene(const char *dir, const char *traj_path, int w, int h, int spp, const char *extra, scene *s)
-{
-    char *text = tu_read_top("scenes/break-broadcast.yaml");
-    static char out[16384];
-    char *wl = strstr(text, "  width: 640\n"), *hl = strstr(text, "  height: 360\n"), *sl = strstr(text, "  spp: 16\n");
-    cr_assert(wl && hl && sl && wl < hl && hl < sl, "break-broadcast camera lines not found");
-    snprintf(out, sizeof out, "%.*s  width: %d\n  height: %d\n%.*s  spp: %d\n%s%s", (int)(wl - text), text, w, h,
-             (int)(sl - (hl + 14)), hl + 14, spp, extra, sl + 10);
-    free(text);
-    char *sc = tu_write_file(dir, "b.yaml", out);
-    char err[512];
-    cr_assert_eq(scene_load(sc, s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
-    return sc;
-}
-
-/* breakshot-render's coverage of scene file sc (DIR/f.exr) from open over shutter at spp and seed,
- * into *img (the caller frees it). */
-static void render(const char *dir, const char *sc, const char *traj_path, double open, double shutter, int spp,
-                   int seed, image_io_image *img)
-{
-    char *bin = tu_program("breakshot-render");
-    char image[512], cmd[4096], err[512];
-    snprintf(image, sizeof image, "%s/f.exr", dir);
-    snprintf(cmd, sizeof cmd, "%s %s --traj %s -o %s --open %.17g --shutter %.17g --spp %d --seed %d --aov coverage -q",
-             bin, sc, traj_path, image, open, shutter, spp, seed);
-    run_ok(cmd);
-    free(bin);
-    cr_assert_eq(image_io_read(image, img, err, sizeof err), 0, "%s", err);
-}
 
 /* The report of img analysed with the scene's rolling shutter, from open over shutter (the caller
  * frees it). */
@@ -108,11 +53,11 @@ Test(streak_verdict, a_sub_pixel_streak_passes_by_its_interval, .timeout = 300)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, 450, 300, 144, "", &s);
+    char *sc = tu_break_scene(dir, traj_path, NULL, 450, 300, "  spp: 144\n", &s);
     image_io_image img;
-    render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
+    tu_break_render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
     streak_report *r = analyse(&s, &img, F_OPEN, F_SHUTTER);
     const double tol = r->pub.tolerance_px;
     for (int i = 0; i < r->pub.nballs; i++)
@@ -151,11 +96,11 @@ Test(streak_verdict, a_wrong_shutter_on_a_short_streak_still_fails, .timeout = 3
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, 450, 300, 144, "", &s);
+    char *sc = tu_break_scene(dir, traj_path, NULL, 450, 300, "  spp: 144\n", &s);
     image_io_image img;
-    render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
+    tu_break_render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
     streak_report *right = analyse(&s, &img, F_OPEN, F_SHUTTER);
     streak_report *r = analyse(&s, &img, F_OPEN, 0.25 * F_SHUTTER);
     const double tol = r->pub.tolerance_px;
@@ -194,13 +139,13 @@ Test(streak_verdict, a_stretch_held_at_zero_fails_no_ball, .timeout = 300)
 {
     char *dir = tu_tempdir();
     char traj_path[512];
-    break_traj(dir, traj_path, sizeof traj_path);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = break_scene(dir, traj_path, 160, 90, 4,
-                           "  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
+                           "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
     image_io_image img;
     const double open = 0.2, shutter = 360.0 / 360.0 / 30.0;
-    render(dir, sc, traj_path, open, shutter, 4, 21, &img);
+    tu_break_render(dir, sc, traj_path, open, shutter, 4, 21, &img);
     streak_report *r = analyse(&s, &img, open, shutter);
     for (int i = 0; i < r->pub.nballs; i++)
         cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);

@@ -1,0 +1,26 @@
+/* test_break_util.h — the break's frames as make verifier-scan makes them, for the streak suites
+ * that check the verifier on them (test_streak_calibration.c, test_streak_verdict.c). */
+#ifndef BREAKSHOT_TEST_BREAK_UTIL_H
+#define BREAKSHOT_TEST_BREAK_UTIL_H
+
+#include <stddef.h>
+
+#include "image_io.h"
+#include "scene.h"
+
+/* Run cmd; assert exit 0 (its output in the message otherwise). */
+void tu_run_ok(const char *cmd);
+/* The break's trajectory, breakshot-sim scenes/break.yaml, into DIR/break.csv (path in traj_path). */
+void tu_break_traj(const char *dir, char *traj_path, size_t n);
+/* scenes/break-broadcast.yaml with its camera edited as make verifier-scan edits it: the preset
+ * line replaced by `camera` (NULL: kept), the size WxH, the spp line replaced by `spp_lines` (NULL:
+ * kept; the curve and rolling shutter go after it), written to DIR/b.yaml and loaded into *s with
+ * the trajectory applied; the scene file's path (the caller frees it). */
+char *tu_break_scene(const char *dir, const char *traj_path, const char *camera, int w, int h, const char *spp_lines,
+                     scene *s);
+/* breakshot-render's coverage of scene file sc (DIR/f.exr) from open over shutter at spp and seed,
+ * into *img (the caller frees it). */
+void tu_break_render(const char *dir, const char *sc, const char *traj_path, double open, double shutter, int spp,
+                     int seed, image_io_image *img);
+
+#endif
