@@ -1147,13 +1147,16 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
         for (ball_run &b : measured) {
             const double own = b.fit_rr / b.fit_uh, nu = (double)b.fit_nu;
             const double c = std::max((nu * own + COVERAGE_POOL_DOF * c_pool) / (nu + COVERAGE_POOL_DOF), b.c_floor);
-            const double sc = std::sqrt(c / b.fit_c);
-            for (bs_streak_method *m : {&b.r->profile, &b.r->moments, &b.r->crossings})
-                if (m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc;
+            const double sc = std::sqrt(c / b.fit_c), tf = t_sigma_factor(nu + COVERAGE_POOL_DOF);
+            /* the moments' and the crossings' sigma are the pooled scale's through and through
+             * (their pixels' variances c a (1 - a)): Student's t as a whole. Before, the moments
+             * had sqrt(c / c_fit) only: over the whole scan (docs/verifier-scan.md, 25cb88a) their
+             * RMS z was 1.10-1.37 and z > 3 for 1.0-2.0 % at 16-1024 spp, t's at nu = 10-16 */
+            for (bs_streak_method *m : {&b.r->moments, &b.r->crossings})
+                if (m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc * tf;
             /* the profile's: the 3-sigma interval of Student's t with the scale's nu + nu0 degrees
-             * of freedom (above) */
+             * of freedom (above), for its sigma linearised at the fit */
             if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0) {
-                const double tf = t_sigma_factor(nu + COVERAGE_POOL_DOF);
                 b.r->profile.uncertainty_px = sc * std::max(b.prof_sig[0] * tf, b.prof_sig[1]);
                 b.prof_f[0] = sc * tf;
                 b.prof_f[1] = sc;
