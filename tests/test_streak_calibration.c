@@ -389,3 +389,48 @@ Test(streak_calibration, a_short_streaks_profile_sigma_is_students)
     free(sc);
     free(dir);
 }
+
+/* The moments' sigma over the pooled scale is Student's t's too (streak_measure.cpp, after the
+ * balls' loop: the moments' and crossings' sigma times t_sigma_factor). make verifier-scan's
+ * 160x90 144 spp frame 5 (the overhead preset, 180 deg at 30 fps from 0.4 s, render seed 6):
+ * ball 5's 2.4 px streak read 0.119 +- 0.036 px by its moments, 3.3 sigma, with the normal's
+ * interval (the whole scan on 25cb88a: the moments' RMS z 1.10-1.37, z > 3 for 1.0-2.0 % at
+ * 16-1024 spp). Over render seeds 1-16 of that frame, asserted: every moments result of a
+ * moving ball within 3 sigma of the trajectory, and their RMS z at most 1.3 (a normal's over 32
+ * values: 1 +- 0.13). Measured: RMS z 1.14 over 32, none beyond 3; with the moments' sigma scaled
+ * by sqrt(c / c_fit) alone, 1.40 and seed 6's ball 5 beyond 3 (both assertions fail). The same
+ * 16 seeds under the sanitizers: the test is of the sigma, not of the memory. */
+Test(streak_calibration, the_moments_sigma_is_students)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, "  preset: overhead\n", 160, 90, NULL, &s);
+    int n = 0, over = 0;
+    double z2 = 0.0;
+    for (int seed = 1; seed <= 16; seed++) {
+        streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.4, 180.0 / 360.0 / 30.0, 144, seed);
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_ball *b = &r->pub.balls[i];
+            const bs_streak_method *m = &b->moments;
+            if ((b->flags & BS_FLAG_AT_REST) || !m->applicable || !(m->uncertainty_px > 0) || !isfinite(m->error_px)) continue;
+            const double z = m->error_px / m->uncertainty_px;
+            n++;
+            z2 += z * z;
+            if (z > 3.0) {
+                over++;
+                cr_log_warn("seed %d ball %d: moments off by %.4f +- %.4f px", seed, b->ball, m->error_px, m->uncertainty_px);
+            }
+        }
+        free(r);
+    }
+    const double rms = n ? sqrt(z2 / n) : (double)NAN;
+    cr_log_info("moments, 160x90, 144 spp: %d results, RMS z %.3f, %d beyond 3", n, rms, over);
+    cr_assert_geq(n, 16, "the frame's moving balls are measured by their moments (%d)", n);
+    cr_expect_eq(over, 0, "%d moments results beyond 3 sigma", over);
+    cr_expect_leq(rms, 1.3, "moments RMS z %.3f over %d", rms, n);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
