@@ -935,7 +935,7 @@ static void give_verdict(ball_run &b, const method_choice &ch)
     const double tol = opt->tolerance;
     const bool from_plate = b.from_plate;
     const bs_streak_method *primary = ch.primary;
-    double ilo = 0.0, ihi = 0.0, iends = 0.0; /* interval_pass's */
+    double ilo = NAN, ihi = NAN, iends = NAN; /* interval_pass's (NaN: not computed) */
     /* on the plate signal, a streak cut by the image border while the ball moves has a
      * single ramp: with the amplitude free nothing but photometry fixes its length, so no
      * verdict either way (the fit's numbers are still reported) */
@@ -1004,8 +1004,14 @@ static void give_verdict(ball_run &b, const method_choice &ch)
                   : enters         ? "leaves_frame: enters the image during the exposure"
                                    : "leaves_frame: leaves the image during the exposure";
         }
-        finish(r, BS_VERDICT_INCONCLUSIVE, b.flags, "%s; %s fixes it to +-%.2f px, a verdict needs 3 sigma <= %.2f px (off by %.2f px)",
-               why, r->method, primary->uncertainty_px, tol, primary->error_px);
+        /* where interval_pass weighed it, its intervals say which side is not inside the tolerance
+         * (the length's lower end where the noise of L^2 reaches zero, its upper end, or an end) */
+        if (std::isfinite(ilo) && std::isfinite(ihi) && std::isfinite(iends) && !p.clipped && p.nbelow == 0)
+            finish(r, BS_VERDICT_INCONCLUSIVE, b.flags, "measurement uncertainty; profile's 3-sigma length [%.2f, %.2f] px "
+                   "(predicted %.2f), ends within %.2f px: not inside the tolerance %.2f px", ilo, ihi, p.geom.length_px, iends, tol);
+        else
+            finish(r, BS_VERDICT_INCONCLUSIVE, b.flags, "%s; %s fixes it to +-%.2f px, a verdict needs 3 sigma <= %.2f px (off by %.2f px)",
+                   why, r->method, primary->uncertainty_px, tol, primary->error_px);
     } else {
         finish(r, BS_VERDICT_PASS, b.flags, "within %.2f +- %.2f px (%s)", primary->error_px, primary->uncertainty_px, r->method);
     }

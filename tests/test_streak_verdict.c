@@ -158,3 +158,53 @@ Test(streak_verdict, a_stretch_held_at_zero_fails_no_ball, .timeout = 300)
     free(sc);
     free(dir);
 }
+
+/* The other side of the interval rule: a streak predicted longer than the tolerance whose length's
+ * interval reaches below predicted - tolerance must not pass, whatever its upper end and ends: its
+ * true length may be more than the tolerance short. The scan's frame 6 of 450x300 at 144 spp (as
+ * above): ball 10 runs 0.65 px and is held at k = 0 (a fitted length of 0, so L^2's interval
+ * reaches 0 for any noise: a zero length is 0.65 px short of the prediction), ball 4 runs 0.53 px,
+ * fitted 0.24 px with L^2's 3-sigma interval reaching 0 (the noise of L^2 there, about 0.1 px^2,
+ * against 0.24^2 = 0.056 px^2). Both have their upper end within predicted + tolerance and their
+ * ends within the tolerance (0.30 and 0.38 px): only the lower end keeps them from a pass.
+ * Asserted: both inconclusive, the reason's interval [lo, hi] starting below the true length (the
+ * prediction) and below predicted - tolerance (ball 10's at 0), the upper end and the ends inside
+ * the tolerance. (Not asserted: the truth below the upper end. Ball 10's [0, 0.62] px misses its
+ * 0.65 px, L^2 3.35 of its sigma_s short: over the 1044 sub-ball profile results of the scan's first
+ * 120 frames at 450x300, 4 lie beyond 3 sigma_s on that side, a normal's 1.4; docs/streak.md.) */
+Test(streak_verdict, a_length_interval_short_of_the_tolerance_is_inconclusive, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, NULL, 450, 300, "  spp: 144\n", &s);
+    image_io_image img;
+    tu_break_render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
+    streak_report *r = analyse(&s, &img, F_OPEN, F_SHUTTER);
+    const double tol = r->pub.tolerance_px;
+    const int shy[2] = {10, 4};
+    for (int q = 0; q < 2; q++) {
+        const bs_streak_ball *b = tu_streak_ball(r, shy[q]);
+        const double lp = b->expected.length_px;
+        cr_assert(lp > tol && (b->flags & BS_FLAG_SHORT), "ball %d: predicted %.3f px", b->ball, lp);
+        cr_expect_eq(b->verdict, BS_VERDICT_INCONCLUSIVE, "ball %d: %s", b->ball, b->reason);
+        cr_expect_str_eq(b->method, "profile", "ball %d", b->ball);
+        if (q == 0) cr_expect_eq(b->profile.length_px, 0.0, "ball 10: held at k = 0 (%s)", b->reason);
+        const char *at = strstr(b->reason, "length [");
+        double lo, hi, pred, ends;
+        const int got = sscanf(at ? at : "", "length [%lf, %lf] px (predicted %lf), ends within %lf", &lo, &hi, &pred, &ends);
+        cr_expect_eq(got, 4, "ball %d: %s", b->ball, b->reason);
+        if (got != 4) continue;
+        cr_expect_leq(lo, lp, "ball %d: %.3f px below [%.3f, %.3f]", b->ball, lp, lo, hi);
+        cr_expect_lt(lo, lp - tol, "ball %d: [%.3f, %.3f]", b->ball, lo, hi);
+        if (q == 0) cr_expect_eq(lo, 0.0, "ball 10: held at k = 0, its interval reaches 0");
+        cr_expect_leq(hi, lp + tol, "ball %d: the case: only the lower end blocks", b->ball);
+        cr_expect_leq(ends, tol, "ball %d: the case: only the lower end blocks", b->ball);
+    }
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
