@@ -747,11 +747,12 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
         b.prof_ax[1] = ax[1];
     }
     b.prof_pinned = fit.ok && fit.pinned;
-    if (fit.ok && !from_plate && fit.c > 0.0 && !fit.pinned) { /* for the image's pooled scale (streak_analyse_impl) */
+    if (fit.ok && !from_plate && fit.c > 0.0) { /* for the image's pooled scale (streak_analyse_impl) */
         b.fit_c = fit.c;
         b.fit_rr = fit.c_rr;
         b.fit_uh = fit.c_uh;
-        b.fit_nu = std::max(0, fit.i1 - fit.i0 + 1 - 2);
+        /* held at k = 0 the shift alone was fitted: one parameter less */
+        b.fit_nu = std::max(0, fit.i1 - fit.i0 + 1 - (fit.pinned ? 1 : 2));
     }
 
     /* the other methods take the fit's column variances as they were before the bound: a fit held
@@ -1136,10 +1137,17 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
      * sigma x t_nu^-1(Phi(3)) / 3 (t_sigma_factor; 1.18 at 16, 1.32 at 10), for the sigma
      * linearised at the fit; the one linearised at the prediction, the larger for a sub-pixel
      * streak, where it overstates the spread (docs/streak.md: RMS z 0.6-0.7 at 4-8 spp), is kept
-     * as it is: the stated sigma is the larger of the two. */
+     * as it is: the stated sigma is the larger of the two.
+     * A fit held at k = 0 (marginal_fit: the columns of a streak shorter than the ball read
+     * narrower than the ball at rest) takes the pool too, on its whole length interval (its own
+     * scale alone, from the 3-5 partial columns of a ball 3 px across, gave 5 of the 9 profile
+     * results beyond 3 sigma of the whole scan's 160x90, 1024 spp cell, e.g. a scale 28 times the
+     * pool's below it); it gives nothing to the pool (residuals of a fit at its bound), and its
+     * moments and crossings, not fitted on its columns, are left as they are. */
     if (!measured.empty()) {
         double prr = 0.0, puh = 0.0;
         for (const ball_run &b : measured) {
+            if (b.prof_pinned) continue; /* it takes the pool, gives nothing to it (below) */
             prr += b.fit_rr;
             puh += b.fit_uh;
         }
@@ -1153,13 +1161,21 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
              * had sqrt(c / c_fit) only: over the whole scan (docs/verifier-scan.md, 25cb88a) their
              * RMS z was 1.10-1.37 and z > 3 for 1.0-2.0 % at 16-1024 spp, t's at nu = 10-16 */
             for (bs_streak_method *m : {&b.r->moments, &b.r->crossings})
-                if (m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc * tf;
+                if (!b.prof_pinned && m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc * tf;
             /* the profile's: the 3-sigma interval of Student's t with the scale's nu + nu0 degrees
              * of freedom (above), for its sigma linearised at the fit */
-            if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0) {
+            if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0 && !b.prof_pinned) {
                 b.r->profile.uncertainty_px = sc * std::max(b.prof_sig[0] * tf, b.prof_sig[1]);
                 b.prof_f[0] = sc * tf;
                 b.prof_f[1] = sc;
+            } else if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0) {
+                /* held at k = 0 the fit's spread is the prediction's (marginal_fit), and so is the
+                 * length's interval [0, sqrt(3 sigma_s)] (measure_methods), sigma_s = 2 Lp sigma_L
+                 * the noise of L^2 linearised at the prediction, linear in the column noise: both
+                 * take the pooled scale, sc, and as the prediction's linearisation above, not t */
+                const double lp = b.p->geom.length_px, ss = 2.0 * lp * b.prof_sig_len[1] * sc;
+                b.r->profile.uncertainty_px = std::max(sc * std::max(b.prof_sig[0], b.prof_sig[1]), std::sqrt(ss / 3.0));
+                b.prof_f[0] = b.prof_f[1] = sc;
             }
             give_verdict(b, choose_method(b));
         }

@@ -389,3 +389,46 @@ Test(streak_calibration, a_short_streaks_profile_sigma_is_students)
     free(sc);
     free(dir);
 }
+
+/* The profile's sigma of a frame of make verifier-scan's 160x90, 1024 spp cell, rendered as the
+ * scan renders it: every ball measured by its profile while moving within 3 sigma (the share a
+ * normal leaves beyond is 0.3 %, and these are the scan's tail balls). */
+static void profile_within_3_sigma(double open, double angle, int seed, int tail_ball)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90, NULL, &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, open, angle / 360.0 / 30.0, 1024, seed);
+    int n = 0, tail = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i];
+        cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "ball %d: %s", b->ball, b->reason);
+        if ((b->flags & BS_FLAG_AT_REST) || !b->profile.applicable || !(b->profile.uncertainty_px > 0)) continue;
+        n++;
+        tail += b->ball == tail_ball;
+        cr_expect_leq(b->profile.error_px, 3.0 * b->profile.uncertainty_px, "ball %d: profile off by %.4f +- %.4f px",
+                      b->ball, b->profile.error_px, b->profile.uncertainty_px);
+    }
+    cr_assert_geq(n, 5, "the frame's moving balls are measured (%d)", n);
+    cr_assert_eq(tail, 1, "ball %d is measured by its profile", tail_ball);
+    free(r);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* A profile held at k = 0 takes the image's pooled scale as the others do
+ * (streak_measure.cpp, after the balls' loop): frame 48 of the scan's 160x90, 1024 spp cell (the
+ * broadcast preset, 90 deg at 30 fps from 0.8 s, render seed 49). Ball 10, 3 px across, runs
+ * 0.245 px; its column sums narrower than the ball at rest held the fit at k = 0, and with its own
+ * scale (4.8e-6 against the image's 1.35e-4, from its 4 partial columns) its length's interval
+ * [0, sqrt(3 sigma_s)] left the predicted length out, "0.2449 +- 0.0604 px", z 4.05. Over render
+ * seeds 1-8 (independent renders of the same frame) its measured L^2 has mean 0.064 px^2 (the
+ * prediction's 0.060) and spread 0.032 px^2: L^2 = 0 is 1.9 of its spreads below the prediction,
+ * not 4 (now 0.2449 +- 0.0916 px, z 2.7); at 4096 spp it reads 0.19-0.26 px. */
+Test(streak_calibration, a_profile_held_at_zero_length_takes_the_pooled_scale)
+{
+    profile_within_3_sigma(0.8, 90.0, 49, 10);
+}
