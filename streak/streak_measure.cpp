@@ -254,6 +254,7 @@ struct ball_run {
     /* what the image's pooled scale did to those two since (streak_analyse_impl): sqrt(c / c_own)
      * times Student's factor for the fit's, sqrt(c / c_own) for the prediction's; 1 before it */
     double prof_f[2] = {1.0, 1.0};
+    bool shear_pooled = false;           /* the shear's sigma is the fit's scale's (rescaled with it) */
 };
 } // namespace
 
@@ -767,9 +768,13 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
     crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fo, from_plate, b.flags, b.opt, r);
 
-    /* ---- shear (streak_camera.cpp): what a rolling shutter does to a moving ball ---- */
+    /* ---- shear (streak_camera.cpp): what a rolling shutter does to a moving ball; its sigma
+     * from the pixels' variances at the fit's column-variance scale (pooled afterwards, as the
+     * moments'), or the sampler's where the fit failed ---- */
     if (!from_plate && !p.partial) {
-        streak_shear_out sh = streak_shear(alpha, p);
+        const double c_sh = fo.ok && fo.c > 0.0 ? fo.c : b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0;
+        streak_shear_out sh = streak_shear(alpha, p, raster_prediction(p, alpha.cols, alpha.rows).cov, c_sh);
+        b.shear_pooled = sh.ok && sh.modelled && fo.ok && fo.c > 0.0;
         if (sh.ok) {
             b.sh->expected = sh.expected;
             b.sh->measured = sh.measured;
@@ -1154,6 +1159,8 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
              * RMS z was 1.10-1.37 and z > 3 for 1.0-2.0 % at 16-1024 spp, t's at nu = 10-16 */
             for (bs_streak_method *m : {&b.r->moments, &b.r->crossings})
                 if (m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc * tf;
+            /* and the shear's, from the same pixels' variances (streak_camera.cpp) */
+            if (b.shear_pooled && b.sh->fit.applicable) b.sh->fit.uncertainty_px *= sc * tf;
             /* the profile's: the 3-sigma interval of Student's t with the scale's nu + nu0 degrees
              * of freedom (above), for its sigma linearised at the fit */
             if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0) {
