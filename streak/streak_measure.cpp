@@ -508,7 +508,8 @@ static bool find_signal(ball_run &b, const cv::Mat &alpha, cv::Rect &roi)
 
 /* The measured geometry from the image moments of alpha: its sum, centroid and covariance less
  * the pixel's own 1/12 px^2 (Sheppard), and the support's bounding box. On coverage of a ball
- * wholly inside, a sum more than 3 % off the predicted area is mass_mismatch. On the plate signal
+ * wholly inside, a sum off the predicted area by more than 3 sigma of its sampling noise (and more
+ * than 3 %) is mass_mismatch. On the plate signal
  * (signal units, not pixels of coverage) no area or spread is reported. */
 static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &roi)
 {
@@ -525,8 +526,27 @@ static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     g->bbox_px[1] = roi.y;
     g->bbox_px[2] = roi.x + roi.width;
     g->bbox_px[3] = roi.y + roi.height;
-    if (!b.from_plate && !p.partial && std::fabs(mm.m0 - p.geom.area_px2) > 0.03 * p.geom.area_px2)
-        b.flags |= BS_FLAG_MASS_MISMATCH;
+    if (!b.from_plate && !p.partial) {
+        /* more than its noise: the sum's variance is the pixels', kappa N^-1.5 a (1 - a) each over
+         * the predicted coverage (REST_EDGE_KAPPA; the break at 160x90 and 320x180, 4 spp, 90-249
+         * render seeds, 32 balls: the sum's variance over N^-1.5 sum a (1 - a) is 0.6-1.6), and at
+         * least 3 % (the prediction's own); before, 3 % alone, which the noise at 4 spp exceeds on
+         * about half the balls a few pixels across (the sum's sd 0.4-0.5 px^2 of 4-6 px^2) */
+        double tol_m = 0.03 * p.geom.area_px2;
+        if (b.spp > 0) {
+            const cv::Mat pc = raster_prediction(p, alpha.cols, alpha.rows).cov;
+            double u = 0.0;
+            for (int j = 0; j < pc.rows; j++) {
+                const float *row = pc.ptr<float>(j);
+                for (int i = 0; i < pc.cols; i++) {
+                    const double a = std::clamp((double)row[i], 0.0, 1.0);
+                    u += a * (1.0 - a);
+                }
+            }
+            tol_m = std::max(tol_m, 3.0 * std::sqrt(REST_EDGE_KAPPA * coverage_noise_scale(b.spp) * u));
+        }
+        if (std::fabs(mm.m0 - p.geom.area_px2) > tol_m) b.flags |= BS_FLAG_MASS_MISMATCH;
+    }
     if (b.from_plate) { /* signal units, not pixels of coverage: no area or spread to report */
         g->area_px2 = NAN;
         g->cov_px2[0] = g->cov_px2[1] = g->cov_px2[2] = NAN;

@@ -105,3 +105,45 @@ Test(streak_shear, the_predicted_slope_weighs_each_row_by_its_area, .timeout = 3
     free(dir);
 }
 
+/* mass_mismatch is the coverage's sum off the predicted area by more than its noise. The scan's
+ * frame 335 of 160x90 at 4 spp (cell 1): broadcast, 180 deg at 30 fps from 0.5 s, a trapezoid
+ * shutter curve (ramps of a fifth of the exposure), a 1/60 s rolling shutter read top to bottom,
+ * render seed 336. Its balls are 2.4-2.8 px across (4.4-6.2 px^2): over 90 other render seeds
+ * (1000-1089) each ball's coverage sum spreads 0.36-0.56 px^2 (sd), 7-10 % of it, so the fixed 3 %
+ * flagged 10 of the frame's 16 balls (the cue ball: 4.75 of 5.03 px^2, 0.6 of its spread).
+ * Asserted: no unoccluded ball whose sum is within 3 x 0.36 px^2 of its predicted area is
+ * flagged, among them the cue ball at more than 3 % (a sum short of a synthetic streak's by a
+ * gap or by 10 %, well beyond its noise, is still flagged: streak_flags/fragmented_and_mass_mismatch). */
+Test(streak_shear, mass_mismatch_is_beyond_the_sums_noise, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
+                              "  spp: 4\n  shutter_curve: {open: 0.0033333333333333335, close: 0.0033333333333333335}\n"
+                              "  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n",
+                              &s);
+    image_io_image img;
+    const double open = 0.5, shutter = 180.0 / 360.0 / 30.0;
+    tu_break_render(dir, sc, traj_path, open, shutter, 4, 336, &img);
+    streak_report *r = analyse(&s, &img, open, shutter);
+    const bs_streak_ball *cue = tu_streak_ball(r, 0);
+    cr_assert_gt(fabs(cue->measured.area_px2 - cue->expected.area_px2), 0.03 * cue->expected.area_px2,
+                 "the case: %.2f of %.2f px^2", cue->measured.area_px2, cue->expected.area_px2);
+    int nquiet = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *b = &r->pub.balls[i];
+        const double dm = fabs(b->measured.area_px2 - b->expected.area_px2);
+        if (b->flags & BS_FLAG_OCCLUDED || !(dm < 3.0 * 0.36)) continue;
+        nquiet++;
+        cr_expect(!(b->flags & BS_FLAG_MASS_MISMATCH), "ball %d: %.2f of %.2f px^2 flagged mass_mismatch", b->ball,
+                  b->measured.area_px2, b->expected.area_px2);
+    }
+    cr_expect_geq(nquiet, 10, "%d unoccluded balls within their noise", nquiet);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
