@@ -254,6 +254,7 @@ struct ball_run {
     /* what the image's pooled scale did to those two since (streak_analyse_impl): sqrt(c / c_own)
      * times Student's factor for the fit's, sqrt(c / c_own) for the prediction's; 1 before it */
     double prof_f[2] = {1.0, 1.0};
+    bool shear_pooled = false;           /* the shear's sigma is the fit's scale's (rescaled with it) */
 };
 } // namespace
 
@@ -507,7 +508,8 @@ static bool find_signal(ball_run &b, const cv::Mat &alpha, cv::Rect &roi)
 
 /* The measured geometry from the image moments of alpha: its sum, centroid and covariance less
  * the pixel's own 1/12 px^2 (Sheppard), and the support's bounding box. On coverage of a ball
- * wholly inside, a sum more than 3 % off the predicted area is mass_mismatch. On the plate signal
+ * wholly inside, a sum off the predicted area by more than 3 sigma of its sampling noise (and more
+ * than 3 %) is mass_mismatch. On the plate signal
  * (signal units, not pixels of coverage) no area or spread is reported. */
 static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &roi)
 {
@@ -524,8 +526,27 @@ static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     g->bbox_px[1] = roi.y;
     g->bbox_px[2] = roi.x + roi.width;
     g->bbox_px[3] = roi.y + roi.height;
-    if (!b.from_plate && !p.partial && std::fabs(mm.m0 - p.geom.area_px2) > 0.03 * p.geom.area_px2)
-        b.flags |= BS_FLAG_MASS_MISMATCH;
+    if (!b.from_plate && !p.partial) {
+        /* more than its noise: the sum's variance is the pixels', kappa N^-1.5 a (1 - a) each over
+         * the predicted coverage (REST_EDGE_KAPPA; the break at 160x90 and 320x180, 4 spp, 90-249
+         * render seeds, 32 balls: the sum's variance over N^-1.5 sum a (1 - a) is 0.6-1.6), and at
+         * least 3 % (the prediction's own); before, 3 % alone, which the noise at 4 spp exceeds on
+         * about half the balls a few pixels across (the sum's sd 0.4-0.5 px^2 of 4-6 px^2) */
+        double tol_m = 0.03 * p.geom.area_px2;
+        if (b.spp > 0) {
+            const cv::Mat pc = raster_prediction(p, alpha.cols, alpha.rows).cov;
+            double u = 0.0;
+            for (int j = 0; j < pc.rows; j++) {
+                const float *row = pc.ptr<float>(j);
+                for (int i = 0; i < pc.cols; i++) {
+                    const double a = std::clamp((double)row[i], 0.0, 1.0);
+                    u += a * (1.0 - a);
+                }
+            }
+            tol_m = std::max(tol_m, 3.0 * std::sqrt(REST_EDGE_KAPPA * coverage_noise_scale(b.spp) * u));
+        }
+        if (std::fabs(mm.m0 - p.geom.area_px2) > tol_m) b.flags |= BS_FLAG_MASS_MISMATCH;
+    }
     if (b.from_plate) { /* signal units, not pixels of coverage: no area or spread to report */
         g->area_px2 = NAN;
         g->cov_px2[0] = g->cov_px2[1] = g->cov_px2[2] = NAN;
@@ -768,9 +789,13 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
     crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fo, from_plate, b.flags, b.opt, r);
 
-    /* ---- shear (streak_camera.cpp): what a rolling shutter does to a moving ball ---- */
+    /* ---- shear (streak_camera.cpp): what a rolling shutter does to a moving ball; its sigma
+     * from the pixels' variances at the fit's column-variance scale (pooled afterwards, as the
+     * moments'), or the sampler's where the fit failed ---- */
     if (!from_plate && !p.partial) {
-        streak_shear_out sh = streak_shear(alpha, p);
+        const double c_sh = fo.ok && fo.c > 0.0 ? fo.c : b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0;
+        streak_shear_out sh = streak_shear(alpha, p, raster_prediction(p, alpha.cols, alpha.rows).cov, c_sh);
+        b.shear_pooled = sh.ok && sh.modelled && fo.ok && fo.c > 0.0;
         if (sh.ok) {
             b.sh->expected = sh.expected;
             b.sh->measured = sh.measured;
@@ -1168,6 +1193,8 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
              * RMS z was 1.10-1.37 and z > 3 for 1.0-2.0 % at 16-1024 spp, t's at nu = 10-16 */
             for (bs_streak_method *m : {&b.r->moments, &b.r->crossings})
                 if (!b.prof_pinned && m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc * tf;
+            /* and the shear's, from the same pixels' variances (streak_camera.cpp) */
+            if (b.shear_pooled && b.sh->fit.applicable) b.sh->fit.uncertainty_px *= sc * tf;
             /* the profile's: the 3-sigma interval of Student's t with the scale's nu + nu0 degrees
              * of freedom (above), for its sigma linearised at the fit */
             if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0 && !b.prof_pinned) {
