@@ -62,3 +62,17 @@ void tu_break_render(const char *dir, const char *sc, const char *traj_path, dou
     free(bin);
     cr_assert_eq(image_io_read(image, img, err, sizeof err), 0, "%s", err);
 }
+
+streak_report *tu_break_analyse(const scene *s, const image_io_image *img, double open, double shutter)
+{
+    char err[512];
+    streak_options o = streak_default_options();
+    o.open = open;
+    o.shutter = shutter;
+    o.curve = s->camera.curve;
+    o.rolling = s->camera.rolling;
+    streak_report *r = malloc(sizeof *r);
+    cr_assert_not_null(r);
+    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
+    return r;
+}

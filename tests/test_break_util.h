@@ -1,5 +1,6 @@
 /* test_break_util.h — the break's frames as make verifier-scan makes them, for the streak suites
- * that check the verifier on them (test_streak_calibration.c, test_streak_verdict.c). */
+ * that check the verifier on them (test_streak_calibration.c, test_streak_verdict.c,
+ * test_streak_shear.c). */
 #ifndef BREAKSHOT_TEST_BREAK_UTIL_H
 #define BREAKSHOT_TEST_BREAK_UTIL_H
 
@@ -7,6 +8,7 @@
 
 #include "image_io.h"
 #include "scene.h"
+#include "streak.h"
 
 /* Run cmd; assert exit 0 (its output in the message otherwise). */
 void tu_run_ok(const char *cmd);
@@ -22,5 +24,8 @@ char *tu_break_scene(const char *dir, const char *traj_path, const char *camera,
  * into *img (the caller frees it). */
 void tu_break_render(const char *dir, const char *sc, const char *traj_path, double open, double shutter, int spp,
                      int seed, image_io_image *img);
+/* img analysed from open over shutter with the scene's shutter curve and rolling shutter, the
+ * other options the defaults: the report (the caller frees it). */
+streak_report *tu_break_analyse(const scene *s, const image_io_image *img, double open, double shutter);
 
 #endif

@@ -34,17 +34,9 @@
 static streak_report *render_analyse(const char *dir, const char *sc, const char *traj_path, const scene *s, double open,
                                      double shutter, int spp, int seed)
 {
-    char err[512];
     image_io_image img;
     tu_break_render(dir, sc, traj_path, open, shutter, spp, seed, &img);
-    streak_options o = streak_default_options();
-    o.open = open;
-    o.shutter = shutter;
-    o.curve = s->camera.curve;
-    o.rolling = s->camera.rolling;
-    streak_report *r = malloc(sizeof *r);
-    cr_assert_not_null(r);
-    cr_assert_eq(streak_analyse(s, &img, &o, r, err, sizeof err), 0, "%s", err);
+    streak_report *r = tu_break_analyse(s, &img, open, shutter);
     image_io_free(&img);
     return r;
 }

@@ -14,22 +14,6 @@
 #include "test_break_util.h"
 #include "testutil.h"
 
-/* The report of img analysed with the scene's camera model, from open over shutter (the caller
- * frees it). */
-static streak_report *analyse(const scene *s, const image_io_image *img, double open, double shutter)
-{
-    char err[512];
-    streak_options o = streak_default_options();
-    o.open = open;
-    o.shutter = shutter;
-    o.curve = s->camera.curve;
-    o.rolling = s->camera.rolling;
-    streak_report *r = malloc(sizeof *r);
-    cr_assert_not_null(r);
-    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
-    return r;
-}
-
 /* The scan's frame 761 of 320x180 at 4 spp (cell 2): overhead, 180 deg at 30 fps from 0.15 s, a
  * box global shutter, render seed 762. Ball 5's 10.1 px diagonal streak (about 6 px across) read
  * "off by 1.03 +- 0.08 px (shear)", a false fail of the whole scan: the sigma was the residuals'
@@ -49,7 +33,7 @@ Test(streak_shear, a_diagonal_streak_at_4_spp_states_its_spread, .timeout = 300)
     image_io_image img;
     const double open = 0.15, shutter = 180.0 / 360.0 / 30.0;
     tu_break_render(dir, sc, traj_path, open, shutter, 4, 762, &img);
-    streak_report *r = analyse(&s, &img, open, shutter);
+    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
     for (int i = 0; i < r->pub.nballs; i++)
         cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
     const bs_streak_ball *b = tu_streak_ball(r, 5);
@@ -86,7 +70,7 @@ Test(streak_shear, the_predicted_slope_weighs_each_row_by_its_area, .timeout = 3
     image_io_image img;
     const double open = 0.15, shutter = 180.0 / 360.0 / 30.0;
     tu_break_render(dir, sc, traj_path, open, shutter, 1024, 1, &img);
-    streak_report *r = analyse(&s, &img, open, shutter);
+    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
     double toward = 0.0;
     const int diag[2] = {5, 12};
     for (int q = 0; q < 2; q++) {
@@ -127,7 +111,7 @@ Test(streak_shear, mass_mismatch_is_beyond_the_sums_noise, .timeout = 300)
     image_io_image img;
     const double open = 0.5, shutter = 180.0 / 360.0 / 30.0;
     tu_break_render(dir, sc, traj_path, open, shutter, 4, 336, &img);
-    streak_report *r = analyse(&s, &img, open, shutter);
+    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
     const bs_streak_ball *cue = tu_streak_ball(r, 0);
     cr_assert_gt(fabs(cue->measured.area_px2 - cue->expected.area_px2), 0.03 * cue->expected.area_px2,
                  "the case: %.2f of %.2f px^2", cue->measured.area_px2, cue->expected.area_px2);

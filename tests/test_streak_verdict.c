@@ -20,22 +20,6 @@
 #include "testutil.h"
 #include "traj.h"
 
-/* The report of img analysed with the scene's rolling shutter, from open over shutter (the caller
- * frees it). */
-static streak_report *analyse(const scene *s, const image_io_image *img, double open, double shutter)
-{
-    char err[512];
-    streak_options o = streak_default_options();
-    o.open = open;
-    o.shutter = shutter;
-    o.curve = s->camera.curve;
-    o.rolling = s->camera.rolling;
-    streak_report *r = malloc(sizeof *r);
-    cr_assert_not_null(r);
-    cr_assert_eq(streak_analyse(s, img, &o, r, err, sizeof err), 0, "%s", err);
-    return r;
-}
-
 /* The scan's frame 6 of 450x300 at 144 spp: broadcast, 90 deg at 30 fps from 0.5 s, no rolling
  * shutter, render seed 7. */
 static const double F_OPEN = 0.5, F_SHUTTER = 90.0 / 360.0 / 30.0;
@@ -58,7 +42,7 @@ Test(streak_verdict, a_sub_pixel_streak_passes_by_its_interval, .timeout = 300)
     char *sc = tu_break_scene(dir, traj_path, NULL, 450, 300, "  spp: 144\n", &s);
     image_io_image img;
     tu_break_render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
-    streak_report *r = analyse(&s, &img, F_OPEN, F_SHUTTER);
+    streak_report *r = tu_break_analyse(&s, &img, F_OPEN, F_SHUTTER);
     const double tol = r->pub.tolerance_px;
     for (int i = 0; i < r->pub.nballs; i++)
         cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
@@ -101,8 +85,8 @@ Test(streak_verdict, a_wrong_shutter_on_a_short_streak_still_fails, .timeout = 3
     char *sc = tu_break_scene(dir, traj_path, NULL, 450, 300, "  spp: 144\n", &s);
     image_io_image img;
     tu_break_render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
-    streak_report *right = analyse(&s, &img, F_OPEN, F_SHUTTER);
-    streak_report *r = analyse(&s, &img, F_OPEN, 0.25 * F_SHUTTER);
+    streak_report *right = tu_break_analyse(&s, &img, F_OPEN, F_SHUTTER);
+    streak_report *r = tu_break_analyse(&s, &img, F_OPEN, 0.25 * F_SHUTTER);
     const double tol = r->pub.tolerance_px;
     const int longer[3] = {5, 12, 13};
     for (int q = 0; q < 3; q++) {
@@ -146,7 +130,7 @@ Test(streak_verdict, a_stretch_held_at_zero_fails_no_ball, .timeout = 300)
     image_io_image img;
     const double open = 0.2, shutter = 360.0 / 360.0 / 30.0;
     tu_break_render(dir, sc, traj_path, open, shutter, 4, 21, &img);
-    streak_report *r = analyse(&s, &img, open, shutter);
+    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
     for (int i = 0; i < r->pub.nballs; i++)
         cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
     const bs_streak_ball *b = tu_streak_ball(r, 0);
@@ -181,7 +165,7 @@ Test(streak_verdict, a_length_interval_short_of_the_tolerance_is_inconclusive, .
     char *sc = tu_break_scene(dir, traj_path, NULL, 450, 300, "  spp: 144\n", &s);
     image_io_image img;
     tu_break_render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
-    streak_report *r = analyse(&s, &img, F_OPEN, F_SHUTTER);
+    streak_report *r = tu_break_analyse(&s, &img, F_OPEN, F_SHUTTER);
     const double tol = r->pub.tolerance_px;
     const int shy[2] = {10, 4};
     for (int q = 0; q < 2; q++) {
