@@ -567,7 +567,8 @@ typedef struct {
 typedef struct {
     int ball;
     bs_streak_geom expected, measured;
-    char method[16];       /* "profile", "moments", "crossings", "plate_profile", "position", "none" */
+    char method[16];       /* "profile", "moments", "crossings", "plate_profile", "position", "shear" (a fail by
+                              the rolling-shutter shear check), "none" */
     char signal[16];       /* "coverage" or "plate" */
     double error_px;
     double uncertainty_px;

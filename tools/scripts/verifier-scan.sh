@@ -147,7 +147,7 @@ UNUSABLE = ("occluded", "curved", "leaves_frame", "saturated", "not_found", "bel
 for r in rows:
     size, spp = r[0], int(r[1])
     verdict, method, err, sig, flags = r[7], r[8], r[9], r[10], r[11].split(";")
-    c = cells.setdefault((size, spp), {"n": 0, "fail": 0, "pass": 0, "hidden": 0, "z": [], "fails": [], "elig": 0, "concl": 0})
+    c = cells.setdefault((size, spp), {"n": 0, "fail": 0, "pass": 0, "hidden": 0, "z": [], "fails": [], "elig": 0, "concl": 0, "zc": []})
     c["n"] += 1
     if verdict == "fail":
         c["fail"] += 1
@@ -165,6 +165,7 @@ for r in rows:
         continue
     if not at_rest and method in ("profile", "moments", "crossings", "plate_profile") and s > 0 and math.isfinite(e) and math.isfinite(s):
         c["z"].append((e / s, r))
+        if verdict in ("pass", "fail"): c["zc"].append(e / s)
 power = collections.OrderedDict()
 for l in open(power_path):
     p = l.split()
@@ -233,9 +234,11 @@ with open(doc, "w") as f:
     f.write("*RMS z* with its 95 % interval: for n values of a normal z the RMS has a relative standard error of\n"
             "1/sqrt(2n), so the interval is RMS x (1 +- 1.96/sqrt(2n)); *calibrated*: `ok` where that interval meets\n"
             "[0.8, 1.25] and z > 3 is at most 0.3 % (or one value, where n < 333), `low` (sigma conservative) where the\n"
-            "interval lies below 0.8, `HIGH` (sigma overconfident) above 1.25 or with more z > 3.\n\n")
-    f.write("| cell | spp | verdicts | pass | fail | hidden | measured moving | RMS z [95 % CI] | calibrated | z > 3 | median z | conclusive |\n")
-    f.write("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: |\n")
+            "interval lies below 0.8, `HIGH` (sigma overconfident) above 1.25 or with more z > 3. *z > 3, conclusive*: the same\n"
+            "over the results that got a verdict (pass or fail), issue 19's own population for its 0.3 % (the label uses\n"
+            "every measured moving ball, the stricter).\n\n")
+    f.write("| cell | spp | verdicts | pass | fail | hidden | measured moving | RMS z [95 % CI] | calibrated | z > 3 | z > 3, conclusive | median z | conclusive |\n")
+    f.write("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: |\n")
     for (size, spp), c in cells.items():
         zs = sorted(z for z, _ in c["z"])
         med = zs[len(zs) // 2] if zs else float("nan")
@@ -246,9 +249,10 @@ with open(doc, "w") as f:
             cal = "HIGH" if r * (1 - e) > 1.25 or n3 > max(1, 0.003 * len(zs)) else "low" if r * (1 + e) < 0.8 else "ok"
         else:
             ci, cal = "-", "-"
-        f.write("| %s | %d | %d | %d | %s | %d | %d | %s | %s | %.1f %% | %.2f | %s |\n" % (
+        nc3 = sum(1 for z in c["zc"] if z > 3)
+        f.write("| %s | %d | %d | %d | %s | %d | %d | %s | %s | %.1f %% | %s | %.2f | %s |\n" % (
             size, spp, c["n"], c["pass"], ("**%d**" % c["fail"]) if c["fail"] else "0", c["hidden"], len(zs), ci, cal,
-            100.0 * n3 / max(1, len(zs)), med,
+            100.0 * n3 / max(1, len(zs)), ("%.1f %% of %d" % (100.0 * nc3 / len(c["zc"]), len(c["zc"]))) if c["zc"] else "-", med,
             ("%.0f %% of %d" % (100.0 * c["concl"] / c["elig"], c["elig"])) if c["elig"] else "-"))
     fails = [r for c in cells.values() for r in c["fails"]]
     if fails:
