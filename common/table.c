@@ -122,6 +122,8 @@ int table_build(const scene_table *t, table_geometry *g, char *err, size_t errle
     g->half_length = 0.5 * t->length;
     g->half_width = 0.5 * t->width;
     g->cushion_height = t->cushion_height;
+    g->cushion_top = t->cushion_height * 1.15;
+    g->rail_top = g->cushion_top + 0.004;
     g->bed_half_length = g->half_length + t->cushion_width;
     g->bed_half_width = g->half_width + t->cushion_width;
     if (t->kind == SCENE_TABLE_CLOTH) return 0;

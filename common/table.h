@@ -84,6 +84,10 @@ typedef struct {
     scene_table_kind kind;
     double half_length, half_width; /* m, the nose lines are x = ±half_length, y = ±half_width */
     double cushion_height;          /* m, nose height above the bed */
+    /* m, the drawn cushion's top (its top slopes up behind the nose, the rubber's furthest point)
+     * and the wooden rails' (both above the bed): what hides the lower part of a ball near a
+     * cushion from a low camera (the renderer draws them, the streak prediction allows for them) */
+    double cushion_top, rail_top;
     /* m, half extents of the slate (the bed under the cushions, out to the rails): the nose lines
      * plus cushion_width. What a ray crossing the bed plane meets there is table_slate_at(). */
     double bed_half_length, bed_half_width;

@@ -872,7 +872,7 @@ static int build_table(rt_ctx *c, char *err, size_t errlen)
     if (table_build(t, &c->tg, err, errlen) != 0) return -1;
     const table_geometry *g = &c->tg;
     double L2 = g->half_length, W2 = g->half_width, cw = t->cushion_width, rw = t->rail_width;
-    double top = t->cushion_height * 1.15;
+    double top = g->cushion_top;
     vec3 cushion = v3_scale(t->cloth_color, 0.85);
     for (int i = 0; i < g->nsegments; i++) {
         const table_segment *s = &g->segments[i];
@@ -883,7 +883,7 @@ static int build_table(rt_ctx *c, char *err, size_t errlen)
         add_prism(c, quad, 4, 0.0, top, cushion, 0);
     }
     /* the rails: a frame of four boxes outside the cushions, cut by the drop discs */
-    double X = L2 + cw, Y = W2 + cw, rtop = top + 0.004;
+    double X = L2 + cw, Y = W2 + cw, rtop = g->rail_top;
     vec3 wood = t->rail_color;
     vec3 b0[4] = {v3(-X - rw, -Y - rw, 0), v3(X + rw, -Y - rw, 0), v3(X + rw, -Y, 0), v3(-X - rw, -Y, 0)};
     vec3 b1[4] = {v3(-X - rw, Y, 0), v3(X + rw, Y, 0), v3(X + rw, Y + rw, 0), v3(-X - rw, Y + rw, 0)};

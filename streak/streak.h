@@ -139,6 +139,9 @@ typedef struct {
     int pocket;              /* the pocket of the first of them (its centre's drop disc), or -1 */
     double visible_fraction; /* time-averaged silhouette area not hidden by the slate / all of it */
     int partial;             /* clipped, or nbelow > 0: start/end refer to a part of the exposure */
+    /* time-averaged fraction of the silhouette area that a cushion or a rail (common/table.h's
+     * cushion_top, rail_top) hides from the camera: the coverage lacks it (not modelled) */
+    double table_hidden;
     /* per-instant samples, for profiles and drawings */
     double t[STREAK_MAX_SAMPLES];
     double c[STREAK_MAX_SAMPLES][2];    /* projected centre, px */

@@ -781,8 +781,14 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     const fit_out unfit;
     const fit_out &fo = fit.pinned ? unfit : fit;
 
-    /* ---- moments (whole streak in the image) ---- */
-    if (!from_plate && !p.partial)
+    /* ---- moments (whole streak in the image, none of it behind a cushion or rail: the moments
+     * weigh the rim most, u^2, and the coverage lacks the hidden part, which the prediction's
+     * moments do not. The break at 640x360 and 16 spp, broadcast, 360 deg from 0.3 s, rolling top
+     * to bottom: ball 5's 22.3 px streak runs along the near cushion, which hides 2.8 % of its
+     * silhouette (its coverage at 1024 spp sums to 111.1 px^2 of the predicted 114.3); its
+     * second moment along the axis reads short, the length 0.6-0.8 px short at a sigma of
+     * 0.16-0.18 over the scan's four seeds of that frame (z 3.6-4.8) ---- */
+    if (!from_plate && !p.partial && !(p.table_hidden > 0.0))
         moments_method(p, r->measured, ax, cm, cp, fo, b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0, alpha.cols,
                        alpha.rows, &r->moments);
 

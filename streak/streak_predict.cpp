@@ -78,6 +78,54 @@ double slate_visible_fraction(const camera_model *cam, const table_geometry *tg,
     return all ? (double)seen / all : 0.0;
 }
 
+/* The fraction of a silhouette (centre P, radius R; ellipse m, q, sampled as slate_visible_fraction
+ * does) that the table's cushions or rails hide: the ray from the eye to the point where it first
+ * meets the sphere passes, on its way, through the inner face of a cushion (the vertical plane of a
+ * rail segment's nose line, from the bed up to cushion_top, over the segment's extent) or of the
+ * wooden rail behind it (cushion_width further out, up to rail_top), the prisms the renderer draws
+ * (render/trace.c build_table). The rays are straight lines descending from the eye, so where one
+ * crosses a face above its top it passes over the whole prism. */
+double table_hidden_fraction(const camera_model *cam, const table_geometry *tg, double cushion_width, vec3 P,
+                             double R, const double m[2], const double q[3])
+{
+    const double l00 = std::sqrt(q[0]), l10 = q[1] / l00, l11 = std::sqrt(std::max(0.0, q[2] - l10 * l10));
+    int hidden = 0, all = 0;
+    const vec3 E = cam->eye;
+    for (int i = 0; i < VIS_N; i++) {
+        const double r = std::sqrt((i + 0.5) / VIS_N);
+        for (int j = 0; j < VIS_N; j++) {
+            const double a = 2.0 * PI * (j + 0.5 * (i & 1) + 0.5) / VIS_N;
+            const double ux = r * std::cos(a), uy = r * std::sin(a);
+            const vec3 d = camera_dir(cam, m[0] + l00 * ux, m[1] + l10 * ux + l11 * uy);
+            const vec3 oc = v3_sub(E, P);
+            const double A = v3_dot(d, d), B = v3_dot(oc, d), C = v3_dot(oc, oc) - R * R;
+            const double disc = B * B - A * C;
+            if (!(disc >= 0.0)) continue;
+            all++;
+            const vec3 h = v3_add(E, v3_scale(d, (-B - std::sqrt(disc)) / A));
+            bool hid = false;
+            for (int k = 0; k < tg->nsegments && !hid; k++) {
+                const table_segment *sg = &tg->segments[k];
+                if (sg->kind != TABLE_SEG_RAIL) continue;
+                for (int face = 0; face < 2 && !hid; face++) {
+                    /* the face's plane: the nose line, or the rail's inner side cushion_width behind it */
+                    const vec3 o = face ? v3_sub(sg->a, v3_scale(sg->n, cushion_width)) : sg->a;
+                    const double top = face ? tg->rail_top : tg->cushion_top;
+                    const double de = v3_dot(sg->n, v3_sub(E, o)), dh = v3_dot(sg->n, v3_sub(h, o));
+                    if (!(de < 0.0 && dh > 0.0)) continue; /* the face is not between the eye and the point */
+                    const vec3 X = v3_add(E, v3_scale(v3_sub(h, E), de / (de - dh)));
+                    const double along = v3_dot(sg->t, v3_sub(X, o));
+                    /* the rail's face runs on past the nose segment's ends (to the pockets' drop discs) */
+                    const double ext = face ? cushion_width : 0.0;
+                    hid = X.z < top && along >= -ext && along <= sg->len + ext;
+                }
+            }
+            hidden += hid;
+        }
+    }
+    return all ? (double)hidden / all : 0.0;
+}
+
 vec3 pose_at(const scene_ball *b, double t)
 {
     vec3 p;
@@ -266,7 +314,9 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     p->nbelow = 0;
     p->nbehind = 0;
     p->pocket = -1;
-    double vis_sum = 0.0;
+    double vis_sum = 0.0, hid_sum = 0.0, hid_w = 0.0;
+    /* how much of the ball a cushion or rail hides (table_hidden_fraction), on about 64 of the instants */
+    const int hid_step = std::max(1, n / 64);
 
     double sw = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0;
     double bb[4] = {1e300, 1e300, -1e300, -1e300};
@@ -307,6 +357,10 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
                                                 : 1.0;
         p->below[k] = below;
         if (p->below[k] && p->nbelow++ == 0) p->pocket = table_pocket_at(&tg, P);
+        if (s->table.kind == SCENE_TABLE_POOL && k % hid_step == 0) {
+            hid_sum += A * table_hidden_fraction(&cam, &tg, s->table.cushion_width, P, b->radius, p->m[k], p->q[k]);
+            hid_w += A;
+        }
         if (clk.rb != 0.0) rolling_silhouette(&cam, b, w, clk.rb, p->c[k], p->m[k], p->q[k], &A);
         p->area[k] = A;
         p->depth[k] = v3_len(v3_sub(P, cam.eye));
@@ -349,6 +403,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     /* The interval the start/end refer to: the whole shutter, or the part of it in which the
      * silhouette lies wholly inside the image and the ball wholly above the slate. */
     p->visible_fraction = sw > 0.0 ? vis_sum / sw : 0.0;
+    p->table_hidden = hid_w > 0.0 ? hid_sum / hid_w : 0.0;
     p->partial = p->clipped || p->nbelow > 0;
     double t0 = t_open, t1 = t_open + S;
     if (p->partial) {
