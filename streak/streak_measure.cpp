@@ -255,7 +255,19 @@ struct ball_run {
      * times Student's factor for the fit's, sqrt(c / c_own) for the prediction's; 1 before it */
     double prof_f[2] = {1.0, 1.0};
     bool shear_pooled = false;           /* the shear's sigma is the fit's scale's (rescaled with it) */
+    cv::Mat pred = cv::Mat();            /* the predicted coverage, once (ball_pred) */
 };
+
+/* The ball's predicted coverage (raster_prediction at the image's size), rasterised once for the
+ * steps that use it (the contract's visible part, the sum's noise, the moments' and the shear's
+ * sigmas): the plate path's raster where it has one, which is the same. */
+const cv::Mat &ball_pred(ball_run &b)
+{
+    if (b.pred.empty())
+        b.pred = b.opt->plate && !b.ps->in_plate[(size_t)b.bi] ? b.ps->rasters[(size_t)b.bi].cov
+                                                                : raster_prediction(*b.p, b.img->width, b.img->height).cov;
+    return b.pred;
+}
 } // namespace
 
 /* The verdict: the flags and the reason (printf format) go into the result. */
@@ -365,9 +377,7 @@ static bool must_be_found(ball_run &b, bool by_plate)
     /* nor one whose contrast the model predicts would not stand out of the difference's noise */
     if (by_plate && plate_expected_chi2(*b.ps, b.s, b.bi) < PLATE_FOUND_PRED_CHI2) return false;
     if (b.visible < 0.0)
-        b.visible = cv::sum(b.opt->plate && !b.ps->in_plate[(size_t)b.bi]
-                                ? b.ps->rasters[(size_t)b.bi].cov
-                                : raster_prediction(*b.p, b.img->width, b.img->height).cov)[0];
+        b.visible = cv::sum(ball_pred(b))[0];
     return b.visible >= CONTRACT_MIN_VISIBLE_PX2;
 }
 
@@ -534,11 +544,15 @@ static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
          * about half the balls a few pixels across (the sum's sd 0.4-0.5 px^2 of 4-6 px^2) */
         double tol_m = 0.03 * p.geom.area_px2;
         if (b.spp > 0) {
-            const cv::Mat pc = raster_prediction(p, alpha.cols, alpha.rows).cov;
+            const cv::Mat &pc = ball_pred(b);
+            /* over the predicted coverage's bounding box (its silhouettes' 1 px edge), which holds
+             * every nonzero term of the image's sum */
+            const int i0 = std::max(0, (int)std::floor(p.geom.bbox_px[0]) - 2), i1 = std::min(pc.cols, (int)std::ceil(p.geom.bbox_px[2]) + 2);
+            const int j0 = std::max(0, (int)std::floor(p.geom.bbox_px[1]) - 2), j1 = std::min(pc.rows, (int)std::ceil(p.geom.bbox_px[3]) + 2);
             double u = 0.0;
-            for (int j = 0; j < pc.rows; j++) {
+            for (int j = j0; j < j1; j++) {
                 const float *row = pc.ptr<float>(j);
-                for (int i = 0; i < pc.cols; i++) {
+                for (int i = i0; i < i1; i++) {
                     const double a = std::clamp((double)row[i], 0.0, 1.0);
                     u += a * (1.0 - a);
                 }
@@ -789,8 +803,8 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
      * second moment along the axis reads short, the length 0.6-0.8 px short at a sigma of
      * 0.16-0.18 over the scan's four seeds of that frame (z 3.6-4.8) ---- */
     if (!from_plate && !p.partial && !(p.table_hidden > 0.0))
-        moments_method(p, r->measured, ax, cm, cp, fo, b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0, alpha.cols,
-                       alpha.rows, &r->moments);
+        moments_method(p, r->measured, ax, cm, cp, fo, b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0, ball_pred(b),
+                       &r->moments);
 
     /* ---- crossings (fully moving at constant speed, longer than the ball, in frame) ---- */
     crossings_method(b.s, b.ball, p, alpha, roi, ax, cm, cp, fo, from_plate, b.flags, b.opt, r);
@@ -800,7 +814,7 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
      * moments'), or the sampler's where the fit failed ---- */
     if (!from_plate && !p.partial) {
         const double c_sh = fo.ok && fo.c > 0.0 ? fo.c : b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0;
-        streak_shear_out sh = streak_shear(alpha, p, raster_prediction(p, alpha.cols, alpha.rows).cov, c_sh);
+        streak_shear_out sh = streak_shear(alpha, p, ball_pred(b), c_sh);
         b.shear_pooled = sh.ok && sh.modelled && fo.ok && fo.c > 0.0;
         if (sh.ok) {
             b.sh->expected = sh.expected;
@@ -1149,6 +1163,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
 
         /* ---- the methods, the choice of the reporting one, the verdict ---- */
         measure_methods(b, alpha, roi, ax, cm, cp);
+        b.pred.release(); /* its last use: the balls kept for the pooled scale need no image each */
         give_verdict(b, choose_method(b));
         if (b.fit_c > 0.0) measured.push_back(b);
     }

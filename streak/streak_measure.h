@@ -185,9 +185,9 @@ double second_moment_noise(const cv::Mat &a, const double c[2], const double e[2
 /* The "moments" method (the whole streak inside the image): g the measured geometry (its cov
  * with Sheppard's correction); sigma from the predicted coverage's pixel variances at the fit's
  * column-variance scale, or at c_model (the sampler's, 0 when unknown) where the fit failed;
- * W x H the image. */
+ * pred the predicted coverage (raster_prediction of p, the image's size). */
 void moments_method(const streak_prediction &p, const bs_streak_geom &g, const double ax[2], const double cm[2],
-                    const double cp[2], const fit_out &fit, double c_model, int W, int H, bs_streak_method *out);
+                    const double cp[2], const fit_out &fit, double c_model, const cv::Mat &pred, bs_streak_method *out);
 
 /* ---- crossings (streak_crossings.cpp) ---- */
 

@@ -71,8 +71,9 @@ double second_moment_noise(const cv::Mat &a, const double c[2], const double e[2
 }
 
 void moments_method(const streak_prediction &p, const bs_streak_geom &g, const double ax[2], const double cm[2],
-                    const double cp[2], const fit_out &fit, double c_model, int W, int H, bs_streak_method *out)
+                    const double cp[2], const fit_out &fit, double c_model, const cv::Mat &pred, bs_streak_method *out)
 {
+    const int W = pred.cols, H = pred.rows;
     const double nx[2] = {-ax[1], ax[0]};
     /* predicted moments along the axis */
     double sw = 0, su = 0;
@@ -124,7 +125,6 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
      * 4 spp, but streak_scan's 160x90 group at 4-8 spp read RMS z 0.69, below its 0.7. */
     const double c_scale = fit.ok && fit.c > 0.0 ? fit.c : c_model;
     if (!(c_scale > 0.0) || !(p.geom.area_px2 > 0.0)) return;
-    const plate_raster pr = raster_prediction(p, W, H);
     /* linearised about the prediction: its area, centroid and spread along the axis */
     const double M = p.geom.area_px2, var_raw = quad(ax, p.geom.cov_px2[0], p.geom.cov_px2[1], p.geom.cov_px2[2]) + PIXEL_VAR;
     /* the predicted coverage lies within its bounding box (its silhouettes' 1 px edge) */
@@ -141,7 +141,7 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
      * that distance). */
     double vE = 0;
     for (int j = j0; j < j1; j++) {
-        const float *row = pr.cov.ptr<float>(j);
+        const float *row = pred.ptr<float>(j);
         for (int i = i0; i < i1; i++) {
             const double ap = std::clamp((double)row[i], 0.0, 1.0);
             if (!(ap > 0.0 && ap < 1.0)) continue;
@@ -157,7 +157,7 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
     const double du_e = (p.geom.end_px[0] - cp[0]) * ax[0] + (p.geom.end_px[1] - cp[1]) * ax[1];
     double v_s = 0, v_e = 0;
     for (int j = j0; j < j1; j++) {
-        const float *row = pr.cov.ptr<float>(j);
+        const float *row = pred.ptr<float>(j);
         for (int i = i0; i < i1; i++) {
             const double ap = std::clamp((double)row[i], 0.0, 1.0);
             if (!(ap > 0.0 && ap < 1.0)) continue;
