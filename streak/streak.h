@@ -142,6 +142,7 @@ typedef struct {
     /* time-averaged fraction of the silhouette area that a cushion or a rail (common/table.h's
      * cushion_top, rail_top) hides from the camera: the coverage lacks it (not modelled) */
     double table_hidden;
+    double table_hidden_c[2], table_hidden_cov[3]; /* the hidden part's centroid and covariance, px (0: none) */
     /* per-instant samples, for profiles and drawings */
     double t[STREAK_MAX_SAMPLES];
     double c[STREAK_MAX_SAMPLES][2];    /* projected centre, px */

@@ -519,7 +519,7 @@ static bool find_signal(ball_run &b, const cv::Mat &alpha, cv::Rect &roi)
 /* The measured geometry from the image moments of alpha: its sum, centroid and covariance less
  * the pixel's own 1/12 px^2 (Sheppard), and the support's bounding box. On coverage of a ball
  * wholly inside, a sum off the predicted area by more than 3 sigma of its sampling noise (and more
- * than 3 %) is mass_mismatch. On the plate signal
+ * than 3 %) is mass_mismatch (against the part no cushion or rail hides). On the plate signal
  * (signal units, not pixels of coverage) no area or spread is reported. */
 static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &roi)
 {
@@ -559,7 +559,8 @@ static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
             }
             tol_m = std::max(tol_m, 3.0 * std::sqrt(REST_EDGE_KAPPA * coverage_noise_scale(b.spp) * u));
         }
-        if (std::fabs(mm.m0 - p.geom.area_px2) > tol_m) b.flags |= BS_FLAG_MASS_MISMATCH;
+        /* against the part a cushion or rail leaves seen (streak_prediction.table_hidden) */
+        if (std::fabs(mm.m0 - p.geom.area_px2 * (1.0 - p.table_hidden)) > tol_m) b.flags |= BS_FLAG_MASS_MISMATCH;
     }
     if (b.from_plate) { /* signal units, not pixels of coverage: no area or spread to report */
         g->area_px2 = NAN;
@@ -795,14 +796,10 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     const fit_out unfit;
     const fit_out &fo = fit.pinned ? unfit : fit;
 
-    /* ---- moments (whole streak in the image, none of it behind a cushion or rail: the moments
-     * weigh the rim most, u^2, and the coverage lacks the hidden part, which the prediction's
-     * moments do not. The break at 640x360 and 16 spp, broadcast, 360 deg from 0.3 s, rolling top
-     * to bottom: ball 5's 22.3 px streak runs along the near cushion, which hides 2.8 % of its
-     * silhouette (its coverage at 1024 spp sums to 111.1 px^2 of the predicted 114.3); its
-     * second moment along the axis reads short, the length 0.6-0.8 px short at a sigma of
-     * 0.16-0.18 over the scan's four seeds of that frame (z 3.6-4.8) ---- */
-    if (!from_plate && !p.partial && !(p.table_hidden > 0.0))
+    /* ---- moments (whole streak in the image, at most MOMENTS_MAX_HIDDEN of it behind a cushion
+     * or rail: the coverage lacks the hidden part, and the moments compare with the visible
+     * part's; streak_moments.cpp) ---- */
+    if (!from_plate && !p.partial && p.table_hidden <= MOMENTS_MAX_HIDDEN)
         moments_method(p, r->measured, ax, cm, cp, fo, b.spp > 0 ? coverage_noise_scale(b.spp) : 0.0, ball_pred(b),
                        &r->moments);
 

@@ -32,6 +32,10 @@ constexpr double SIGMA_SCALE = 1.0;
  * as a 2.0 +- 0.46 px streak on the break), so below this many px the moments say nothing of a
  * length (as for a ball at rest, streak_measure.cpp) and the method does not apply. */
 constexpr double MOMENTS_MIN_LENGTH_PX = 2.0;
+/* The largest part of a ball's silhouette (time-averaged) a cushion or rail may hide for the
+ * moments: they compare with the visible part's moments (streak_moments.cpp), which the
+ * prediction samples on 16 x 16 points of each silhouette; beyond a quarter hidden not applied. */
+constexpr double MOMENTS_MAX_HIDDEN = 0.25;
 /* The most samples per pixel coverage_samples looks for (a 64 x 64 stratified pixel). */
 constexpr int STREAK_MAX_COVERAGE_SAMPLES = 4096;
 

@@ -3,7 +3,9 @@
  * centroid, var = k^2 V + s2 (V: the centres' variance, s2: the silhouette's own), so
  * k = sqrt((var - s2) / V); its sigma: the moments as linear functionals of the pixels'
  * coverage, each pixel's variance from the predicted coverage at the fit's column-variance scale
- * (streak_profile.cpp), and k's interval mapped from the excess's.
+ * (streak_profile.cpp), and k's interval mapped from the excess's. What a cushion or rail hides
+ * (streak_prediction.table_hidden) the coverage lacks: the moments are compared with the visible
+ * part's (moments_method).
  */
 #include "streak_measure.h"
 
@@ -71,9 +73,26 @@ double second_moment_noise(const cv::Mat &a, const double c[2], const double e[2
 }
 
 void moments_method(const streak_prediction &p, const bs_streak_geom &g, const double ax[2], const double cm[2],
-                    const double cp[2], const fit_out &fit, double c_model, const cv::Mat &pred, bs_streak_method *out)
+                    const double cp_all[2], const fit_out &fit, double c_model, const cv::Mat &pred, bs_streak_method *out)
 {
     const int W = pred.cols, H = pred.rows;
+    /* The part of the silhouette a cushion or rail hides (streak_prediction.table_hidden, its
+     * centroid and covariance): the coverage lacks it, so what the measured moments are compared
+     * with is the visible part's: its centroid cp, and along the axis its variance less the whole
+     * streak's, dv, which the stretch model var = k^2 V + s2 + dv carries at k = 1 (the hidden
+     * part is where the cushion is, not stretched with the streak). The break at 640x360, 16 spp,
+     * broadcast, 360 deg from 0.3 s, rolling top to bottom: ball 5's 22.3 px streak along the near
+     * cushion, 2.6 % of it hidden, read 0.61-0.82 px short at sigma 0.16-0.18 without it. */
+    const double M_all = p.geom.area_px2, Mh = p.table_hidden * M_all, Mv = M_all - Mh;
+    double cp[2] = {cp_all[0], cp_all[1]}, dv = 0.0;
+    if (Mh > 0.0 && Mv > 0.0) {
+        const double v_all = quad(ax, p.geom.cov_px2[0], p.geom.cov_px2[1], p.geom.cov_px2[2]);
+        const double dh = (p.table_hidden_c[0] - cp_all[0]) * ax[0] + (p.table_hidden_c[1] - cp_all[1]) * ax[1];
+        const double vh = quad(ax, p.table_hidden_cov[0], p.table_hidden_cov[1], p.table_hidden_cov[2]);
+        const double mean_v = -Mh * dh / Mv; /* the visible part's mean along the axis, from cp_all's */
+        dv = (M_all * v_all - Mh * (vh + dh * dh)) / Mv - mean_v * mean_v - v_all;
+        for (int d = 0; d < 2; d++) cp[d] = (M_all * cp_all[d] - Mh * p.table_hidden_c[d]) / Mv;
+    }
     const double nx[2] = {-ax[1], ax[0]};
     /* predicted moments along the axis */
     double sw = 0, su = 0;
@@ -98,7 +117,7 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
         o[1] = cm[1] + k * du * ax[1] + dn * nx[1];
     };
     if (!(var_c > 1e-6) || !(p.geom.length_px >= MOMENTS_MIN_LENGTH_PX)) return;
-    double k = std::sqrt(std::max(0.0, var_m - sil) / var_c);
+    double k = std::sqrt(std::max(0.0, var_m - sil - dv) / var_c);
     double st[2], en[2];
     map(p.geom.start_px, k, st);
     map(p.geom.end_px, k, en);
@@ -126,7 +145,7 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
     const double c_scale = fit.ok && fit.c > 0.0 ? fit.c : c_model;
     if (!(c_scale > 0.0) || !(p.geom.area_px2 > 0.0)) return;
     /* linearised about the prediction: its area, centroid and spread along the axis */
-    const double M = p.geom.area_px2, var_raw = quad(ax, p.geom.cov_px2[0], p.geom.cov_px2[1], p.geom.cov_px2[2]) + PIXEL_VAR;
+    const double M = Mv, var_raw = quad(ax, p.geom.cov_px2[0], p.geom.cov_px2[1], p.geom.cov_px2[2]) + dv + PIXEL_VAR;
     /* the predicted coverage lies within its bounding box (its silhouettes' 1 px edge) */
     const int i0 = std::max(0, (int)std::floor(p.geom.bbox_px[0]) - 2), i1 = std::min(W, (int)std::ceil(p.geom.bbox_px[2]) + 2);
     const int j0 = std::max(0, (int)std::floor(p.geom.bbox_px[1]) - 2), j1 = std::min(H, (int)std::ceil(p.geom.bbox_px[3]) + 2);
@@ -149,7 +168,7 @@ void moments_method(const streak_prediction &p, const bs_streak_geom &g, const d
             vE += c_scale * ap * (1.0 - ap) * w * w;
         }
     }
-    const double sE = std::sqrt(vE), E = var_m - sil;
+    const double sE = std::sqrt(vE), E = var_m - sil - dv;
     const double k_lo = std::sqrt(std::max(0.0, E - sE) / var_c), k_hi = std::sqrt(std::max(0.0, E + sE) / var_c);
     const double sk = std::max(k < 1.0 ? k_hi - k : k - k_lo, sE / (2.0 * var_c));
     const double gk = sE > 0.0 ? sk / sE : 0.0;

@@ -86,7 +86,7 @@ double slate_visible_fraction(const camera_model *cam, const table_geometry *tg,
  * (render/trace.c build_table). The rays are straight lines descending from the eye, so where one
  * crosses a face above its top it passes over the whole prism. */
 double table_hidden_fraction(const camera_model *cam, const table_geometry *tg, double cushion_width, vec3 P,
-                             double R, const double m[2], const double q[3])
+                             double R, const double m[2], const double q[3], double hs[5])
 {
     const double l00 = std::sqrt(q[0]), l10 = q[1] / l00, l11 = std::sqrt(std::max(0.0, q[2] - l10 * l10));
     int hidden = 0, all = 0;
@@ -121,8 +121,17 @@ double table_hidden_fraction(const camera_model *cam, const table_geometry *tg, 
                 }
             }
             hidden += hid;
+            if (hid) { /* the hidden points' sums, about the silhouette's centre: x, y, xx, xy, yy */
+                const double px = l00 * ux, py = l10 * ux + l11 * uy;
+                hs[0] += px;
+                hs[1] += py;
+                hs[2] += px * px;
+                hs[3] += px * py;
+                hs[4] += py * py;
+            }
         }
     }
+    for (int i = 0; i < 5 && all; i++) hs[i] /= all;
     return all ? (double)hidden / all : 0.0;
 }
 
@@ -314,7 +323,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     p->nbelow = 0;
     p->nbehind = 0;
     p->pocket = -1;
-    double vis_sum = 0.0, hid_sum = 0.0, hid_w = 0.0;
+    double vis_sum = 0.0, hid_sum = 0.0, hid_w = 0.0, hid_m[5] = {0, 0, 0, 0, 0};
     /* how much of the ball a cushion or rail hides (table_hidden_fraction), on about 64 of the instants */
     const int hid_step = std::max(1, n / 64);
 
@@ -358,8 +367,18 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         p->below[k] = below;
         if (p->below[k] && p->nbelow++ == 0) p->pocket = table_pocket_at(&tg, P);
         if (s->table.kind == SCENE_TABLE_POOL && k % hid_step == 0) {
-            hid_sum += A * table_hidden_fraction(&cam, &tg, s->table.cushion_width, P, b->radius, p->m[k], p->q[k]);
+            double hs[5] = {0, 0, 0, 0, 0};
+            const double f = table_hidden_fraction(&cam, &tg, s->table.cushion_width, P, b->radius, p->m[k], p->q[k], hs);
+            hid_sum += A * f;
             hid_w += A;
+            if (f > 0.0) { /* per unit of the silhouette's area, about the image's origin */
+                const double *mk = p->m[k];
+                hid_m[0] += A * (hs[0] + f * mk[0]);
+                hid_m[1] += A * (hs[1] + f * mk[1]);
+                hid_m[2] += A * (hs[2] + 2.0 * mk[0] * hs[0] + f * mk[0] * mk[0]);
+                hid_m[3] += A * (hs[3] + mk[0] * hs[1] + mk[1] * hs[0] + f * mk[0] * mk[1]);
+                hid_m[4] += A * (hs[4] + 2.0 * mk[1] * hs[1] + f * mk[1] * mk[1]);
+            }
         }
         if (clk.rb != 0.0) rolling_silhouette(&cam, b, w, clk.rb, p->c[k], p->m[k], p->q[k], &A);
         p->area[k] = A;
@@ -404,6 +423,16 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
      * silhouette lies wholly inside the image and the ball wholly above the slate. */
     p->visible_fraction = sw > 0.0 ? vis_sum / sw : 0.0;
     p->table_hidden = hid_w > 0.0 ? hid_sum / hid_w : 0.0;
+    p->table_hidden_c[0] = p->table_hidden_c[1] = 0.0;
+    p->table_hidden_cov[0] = p->table_hidden_cov[1] = p->table_hidden_cov[2] = 0.0;
+    if (hid_sum > 0.0) {
+        const double cx = hid_m[0] / hid_sum, cy = hid_m[1] / hid_sum;
+        p->table_hidden_c[0] = cx;
+        p->table_hidden_c[1] = cy;
+        p->table_hidden_cov[0] = hid_m[2] / hid_sum - cx * cx;
+        p->table_hidden_cov[1] = hid_m[3] / hid_sum - cx * cy;
+        p->table_hidden_cov[2] = hid_m[4] / hid_sum - cy * cy;
+    }
     p->partial = p->clipped || p->nbelow > 0;
     double t0 = t_open, t1 = t_open + S;
     if (p->partial) {

@@ -10,8 +10,8 @@
  * fraction (streak_prediction.table_hidden, from the camera and the table's geometry) is the
  * coverage's deficit, 1 - sum of coverage / predicted area: ball 5's 2.6 % against 2.9 % (within
  * 0.5 %; the other balls' deficits are 0.0-0.4 % at 256 spp, one 0.9 %), every other ball moving in
- * the frame that no ball hides 0 and its deficit within 1 %; and the moments
- * method is not applied to ball 5, but is to ball 12 (a 20 px streak in the open). */
+ * the frame that no ball hides 0 and its deficit within 1 %; and the moments, compared with the
+ * visible part's predicted moments, measure ball 5's length without the bias. */
 #include <criterion/criterion.h>
 
 #include <math.h>
@@ -64,16 +64,52 @@ Test(streak_hidden, cushion_hides_what_the_coverage_lacks, .timeout = 300)
     cr_expect(hid12 == 0.0, "ball 12 in the open: %.4f hidden", hid12);
     free(r);
     image_io_free(&img);
-    /* the scan's frame: 16 spp, seed 45 (frame 44's) */
-    tu_break_render(dir, sc, traj_path, open, shutter, 16, 45, &img);
-    r = tu_break_analyse(&s, &img, open, shutter);
-    const bs_streak_ball *b5 = tu_streak_ball(r, 5), *b12 = tu_streak_ball(r, 12);
-    cr_expect(!b5->moments.applicable, "ball 5, partly behind the cushion: moments applied (error %.3f +- %.3f px)",
-              b5->moments.error_px, b5->moments.uncertainty_px);
-    cr_expect(b12->moments.applicable && b12->moments.uncertainty_px > 0.0, "ball 12: moments not applied");
-    free(r);
-    image_io_free(&img);
     free(p);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* The scan's frame itself (640x360, 16 spp) over render seeds 1-8: ball 5's moments against the
+ * trajectory, which is right. Without the hidden part's correction (streak_moments.cpp) its length
+ * read 0.63 px short on average over seeds 1-30 (every seed 0.4-0.85 px short, sigma 0.18: RMS z
+ * 4.0, 29 of 30 beyond 3); with it 0.08 px short (RMS z 0.88, none beyond 3). Asserted: the mean
+ * signed length error within 0.25 px of 0 and the RMS of z below 2; ball 12 (in the open, no
+ * correction) the same. */
+Test(streak_hidden, moments_compare_with_the_visible_part, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, NULL, 640, 360,
+                              "  spp: 16\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n",
+                              &s);
+    const double open = 0.3, shutter = 1.0 / 30.0;
+    const int nseeds = 8, balls[2] = {5, 12};
+    double dl[2] = {0, 0}, z2[2] = {0, 0};
+    int n[2] = {0, 0};
+    for (int seed = 1; seed <= nseeds; seed++) {
+        image_io_image img;
+        tu_break_render(dir, sc, traj_path, open, shutter, 16, seed, &img);
+        streak_report *r = tu_break_analyse(&s, &img, open, shutter);
+        for (int i = 0; i < 2; i++) {
+            const bs_streak_ball *b = tu_streak_ball(r, balls[i]);
+            cr_expect(b->moments.applicable && b->moments.uncertainty_px > 0.0, "seed %d, ball %d: no moments", seed,
+                      balls[i]);
+            if (!(b->moments.applicable && b->moments.uncertainty_px > 0.0)) continue;
+            dl[i] += b->moments.length_px - b->expected.length_px;
+            z2[i] += pow(b->moments.error_px / b->moments.uncertainty_px, 2);
+            n[i]++;
+        }
+        free(r);
+        image_io_free(&img);
+    }
+    for (int i = 0; i < 2; i++) {
+        cr_assert_eq(n[i], nseeds, "ball %d: moments on %d of %d seeds", balls[i], n[i], nseeds);
+        cr_expect(fabs(dl[i] / n[i]) < 0.25, "ball %d: the moments' length off by %.3f px on average", balls[i], dl[i] / n[i]);
+        cr_expect(sqrt(z2[i] / n[i]) < 2.0, "ball %d: RMS z %.2f over %d seeds", balls[i], sqrt(z2[i] / n[i]), n[i]);
+    }
     scene_free(&s);
     free(sc);
     free(dir);
