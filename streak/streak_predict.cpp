@@ -88,9 +88,25 @@ double slate_visible_fraction(const camera_model *cam, const table_geometry *tg,
 double table_hidden_fraction(const camera_model *cam, const table_geometry *tg, double cushion_width, vec3 P,
                              double R, const double m[2], const double q[3], double hs[5])
 {
+    const vec3 E = cam->eye;
+    /* first, whether any face can hide a point of the sphere at all: a ray from the eye (above the
+     * ball) to a point h of it (h.z >= P.z - R, within R of P across the face's plane) crosses the
+     * plane no lower than E.z - (E.z - P.z + R) |de| / (|de| + dP - R) */
+    bool maybe = !(E.z > P.z + R);
+    for (int k = 0; k < tg->nsegments && !maybe; k++) {
+        const table_segment *sg = &tg->segments[k];
+        if (sg->kind != TABLE_SEG_RAIL) continue;
+        for (int face = 0; face < 2 && !maybe; face++) {
+            const vec3 o = face ? v3_sub(sg->a, v3_scale(sg->n, cushion_width)) : sg->a;
+            const double top = face ? tg->rail_top : tg->cushion_top;
+            const double de = v3_dot(sg->n, v3_sub(E, o)), dP = v3_dot(sg->n, v3_sub(P, o));
+            if (!(de < 0.0) || !(dP + R > 0.0)) continue; /* the eye inside, or the ball wholly outside */
+            maybe = !(dP - R > 0.0) || !(E.z - (E.z - P.z + R) * -de / (-de + dP - R) >= top);
+        }
+    }
+    if (!maybe) return 0.0;
     const double l00 = std::sqrt(q[0]), l10 = q[1] / l00, l11 = std::sqrt(std::max(0.0, q[2] - l10 * l10));
     int hidden = 0, all = 0;
-    const vec3 E = cam->eye;
     for (int i = 0; i < VIS_N; i++) {
         const double r = std::sqrt((i + 0.5) / VIS_N);
         for (int j = 0; j < VIS_N; j++) {
