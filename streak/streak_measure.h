@@ -32,6 +32,10 @@ constexpr double SIGMA_SCALE = 1.0;
  * as a 2.0 +- 0.46 px streak on the break), so below this many px the moments say nothing of a
  * length (as for a ball at rest, streak_measure.cpp) and the method does not apply. */
 constexpr double MOMENTS_MIN_LENGTH_PX = 2.0;
+/* The largest part of a ball's silhouette (time-averaged) a cushion or rail may hide for the
+ * moments: they compare with the visible part's moments (streak_moments.cpp), which the
+ * prediction samples on 16 x 16 points of each silhouette; beyond a quarter hidden not applied. */
+constexpr double MOMENTS_MAX_HIDDEN = 0.25;
 /* The most samples per pixel coverage_samples looks for (a 64 x 64 stratified pixel). */
 constexpr int STREAK_MAX_COVERAGE_SAMPLES = 4096;
 
@@ -185,9 +189,9 @@ double second_moment_noise(const cv::Mat &a, const double c[2], const double e[2
 /* The "moments" method (the whole streak inside the image): g the measured geometry (its cov
  * with Sheppard's correction); sigma from the predicted coverage's pixel variances at the fit's
  * column-variance scale, or at c_model (the sampler's, 0 when unknown) where the fit failed;
- * W x H the image. */
+ * pred the predicted coverage (raster_prediction of p, the image's size). */
 void moments_method(const streak_prediction &p, const bs_streak_geom &g, const double ax[2], const double cm[2],
-                    const double cp[2], const fit_out &fit, double c_model, int W, int H, bs_streak_method *out);
+                    const double cp[2], const fit_out &fit, double c_model, const cv::Mat &pred, bs_streak_method *out);
 
 /* ---- crossings (streak_crossings.cpp) ---- */
 
