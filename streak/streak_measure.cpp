@@ -250,6 +250,7 @@ struct ball_run {
     double prof_d[2] = {0.0, 0.0};       /* the predicted start and end, px along the axis from the fit's origin */
     double prof_ax[2] = {0.0, 0.0};      /* the axis */
     bool prof_pinned = false;            /* its stretch held at k = 0 (fit_out::pinned): it fails no ball */
+    double prof_s_hat = NAN, prof_sig_s = 0.0; /* its L^2 unconstrained and that one's sigma (fit_out::s_hat) */
     double prof_sig[2] = {0.0, 0.0}; /* the profile's sigma from the fit's and the prediction's linearisation */
     /* what the image's pooled scale did to those two since (streak_analyse_impl): sqrt(c / c_own)
      * times Student's factor for the fit's, sqrt(c / c_own) for the prediction's; 1 before it */
@@ -768,6 +769,10 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
         b.prof_ax[1] = ax[1];
     }
     b.prof_pinned = fit.ok && fit.pinned;
+    if (b.prof_pinned && std::isfinite(fit.s_hat) && fit.s_var > 0.0) {
+        b.prof_s_hat = fit.s_hat;
+        b.prof_sig_s = SIGMA_SCALE * std::sqrt(fit.s_var);
+    }
     if (fit.ok && !from_plate && fit.c > 0.0) { /* for the image's pooled scale (streak_analyse_impl) */
         b.fit_c = fit.c;
         b.fit_rr = fit.c_rr;
@@ -892,6 +897,33 @@ static bool cut_while_moving(const streak_prediction &p, const streak_options *o
     return cut_moving;
 }
 
+/* A coverage profile fit held at k = 0 (marginal_fit: the columns of a streak shorter than the
+ * ball read narrower than the ball at rest): its L^2 estimated without the bound, s_hat (may be
+ * negative), into *s, and *ss raised to that estimate's sigma (the pooled scale's rescaling as for
+ * the prediction's linearisation). The interval of L is then Neyman's about s_hat,
+ * [sqrt(max(0, s_hat - 3 sigma_s)), sqrt(max(0, s_hat + 3 sigma_s))]: for the true L^2 = s it
+ * misses s on each side with s_hat's tail beyond 3 sigma, as the interval about a fitted L^2 does;
+ * the held L = 0 and [0, sqrt(3 sigma_s)] instead made the upper end as wide at s_hat = -2 sigma_s
+ * as at 0. sigma_s is s_hat's sandwich on the pooled scale times Student's factor of the pool's
+ * degrees of freedom (as the fit's linearisation there; without it (s_hat - Lp^2) / sigma_s over
+ * the 606 sub-ball fits of the scan's first 63 frames at 450x300/144 spp had RMS 1.14, with it
+ * 0.99), and at least the prediction's linearisation *ss. Where s_hat + 3 sigma_s < 0 no length
+ * >= 0 fits within 3 sigma: a misfit, no pass. False where the fit was not held (or the estimate
+ * was not made): *s, *ss unchanged. square_sigma: the noise of L^2 from the fit's linearisations
+ * (interval_pass, below), sigma_s = 2 max(L sigma_fit, Lp sigma_pred). */
+static double square_sigma(const ball_run &b, double lm)
+{
+    return 2.0 * std::max(lm * b.prof_f[0] * b.prof_sig_len[0], b.r->expected.length_px * b.prof_f[1] * b.prof_sig_len[1]);
+}
+
+static bool held_square(const ball_run &b, double *s, double *ss)
+{
+    if (!b.prof_pinned || !std::isfinite(b.prof_s_hat) || !(b.prof_sig_s > 0.0)) return false;
+    *s = b.prof_s_hat;
+    *ss = std::max(*ss, t_sigma_factor(b.fit_nu + COVERAGE_POOL_DOF) * b.prof_f[1] * b.prof_sig_s);
+    return true;
+}
+
 /* A pass by the 3-sigma intervals of the coverage profile's length and ends, where the rule "within
  * tolerance and 3 sigma <= tolerance" cannot decide: mostly sub-pixel streaks, whose length's
  * sigma linearised about a near-zero length is large though the column sums measure it well.
@@ -926,9 +958,12 @@ static bool interval_pass(const ball_run &b, const bs_streak_method *m, double *
     const double f0 = b.prof_f[0], f1 = b.prof_f[1], f = std::max(f0, f1);
     const double x = f * std::sqrt(std::max(0.0, b.prof_sig0 * b.prof_sig0 - b.prof_sig_fit * b.prof_sig_fit));
     if (std::max(lp, lm) < b.p->diameter) {
-        const double ss = 2.0 * std::max(lm * f0 * b.prof_sig_len[0], lp * f1 * b.prof_sig_len[1]);
-        *lo = std::max(0.0, std::sqrt(std::max(0.0, lm * lm - 3.0 * ss)) - 3.0 * x);
-        *hi = std::sqrt(lm * lm + 3.0 * ss) + 3.0 * x;
+        double sh = lm * lm, ss = square_sigma(b, lm);
+        /* held at k = 0 the fitted L = 0 says only that L^2 wanted to be negative: the interval is
+         * the one about its unconstrained estimate (held_square) */
+        if (held_square(b, &sh, &ss) && sh + 3.0 * ss < 0.0) return false;
+        *lo = std::max(0.0, std::sqrt(std::max(0.0, sh - 3.0 * ss)) - 3.0 * x);
+        *hi = std::sqrt(std::max(0.0, sh + 3.0 * ss)) + 3.0 * x;
     } else {
         *lo = std::max(0.0, lm - 3.0 * sg);
         *hi = lm + 3.0 * sg;
@@ -962,6 +997,14 @@ static void give_verdict(ball_run &b, const method_choice &ch)
     const bool from_plate = b.from_plate;
     const bs_streak_method *primary = ch.primary;
     double ilo = NAN, ihi = NAN, iends = NAN; /* interval_pass's (NaN: not computed) */
+    /* a profile held at k = 0: its unconstrained L^2 (held_square), for the reason */
+    double hs = NAN, hss = square_sigma(b, r->profile.length_px);
+    std::string held;
+    if (primary == &r->profile && held_square(b, &hs, &hss)) {
+        char buf[96];
+        snprintf(buf, sizeof buf, "; held at k = 0, L^2 %.3g +- %.3g px^2", hs, hss);
+        held = buf;
+    }
     /* on the plate signal, a streak cut by the image border while the ball moves has a
      * single ramp: with the amplitude free nothing but photometry fixes its length, so no
      * verdict either way (the fit's numbers are still reported) */
@@ -1018,7 +1061,8 @@ static void give_verdict(ball_run &b, const method_choice &ch)
     } else if ((primary->error_px > tol || 3.0 * primary->uncertainty_px > tol) &&
                interval_pass(b, primary, &ilo, &ihi, &iends)) {
         finish(r, BS_VERDICT_PASS, b.flags, "within the tolerance at 3 sigma: length in [%.2f, %.2f] px (predicted %.2f), "
-               "ends within %.2f px (%s, +-%.2f px)", ilo, ihi, p.geom.length_px, iends, r->method, primary->uncertainty_px);
+               "ends within %.2f px (%s, +-%.2f px%s)", ilo, ihi, p.geom.length_px, iends, r->method, primary->uncertainty_px,
+               held.c_str());
     } else if (primary->error_px > tol || 3.0 * primary->uncertainty_px > tol) {
         /* too imprecise to pass, not clearly wrong */
         const bool enters = p.t0 > opt->open + 1e-12, leaves = p.t1 < opt->open + opt->shutter - 1e-12;
@@ -1034,7 +1078,11 @@ static void give_verdict(ball_run &b, const method_choice &ch)
          * (the length's lower end where the noise of L^2 reaches zero, its upper end, or an end) */
         if (std::isfinite(ilo) && std::isfinite(ihi) && std::isfinite(iends) && !p.clipped && p.nbelow == 0)
             finish(r, BS_VERDICT_INCONCLUSIVE, b.flags, "measurement uncertainty; profile's 3-sigma length [%.2f, %.2f] px "
-                   "(predicted %.2f), ends within %.2f px: not inside the tolerance %.2f px", ilo, ihi, p.geom.length_px, iends, tol);
+                   "(predicted %.2f), ends within %.2f px: not inside the tolerance %.2f px%s", ilo, ihi, p.geom.length_px,
+                   iends, tol, held.c_str());
+        else if (!held.empty() && hs + 3.0 * hss < 0.0 && !p.clipped && p.nbelow == 0)
+            finish(r, BS_VERDICT_INCONCLUSIVE, b.flags, "misfit: the profile held at k = 0 reads L^2 %.3g +- %.3g px^2, "
+                   "no length >= 0 within 3 sigma (predicted %.2f px)", hs, hss, p.geom.length_px);
         else
             finish(r, BS_VERDICT_INCONCLUSIVE, b.flags, "%s; %s fixes it to +-%.2f px, a verdict needs 3 sigma <= %.2f px (off by %.2f px)",
                    why, r->method, primary->uncertainty_px, tol, primary->error_px);

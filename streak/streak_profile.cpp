@@ -328,6 +328,42 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
     f.k = k;
     f.pinned = pinned;
     f.ok = true;
+    /* A streak shorter than the ball: its squared length s = k^2 Lp^2 unconstrained (s_hat, may be
+     * negative; give_verdict's interval for a fit held at k = 0). The column profile is linear in s
+     * to first order (its variance grows by s / 12; docs/streak.md), so one Gauss-Newton step in
+     * (b, s) from (b, s = 0), with the slope in s the secant (M(b, k = 1) - M(b, k = 0)) / Lp^2 (at
+     * k = 0 the slope in k vanishes), is s's least-squares estimate on the line through the held
+     * answer and the prediction; its variance is the same sandwich, the same column variances. */
+    if (short_streak && p.geom.length_px > 0.0) {
+        const std::vector<double> model_fit = f.model;
+        const double lp2 = p.geom.length_px * p.geom.length_px;
+        model(b, 1.0, false);
+        const std::vector<double> m1 = f.model;
+        model(b, 0.0, true);
+        double s11 = 0, s12 = 0, s22 = 0, g1 = 0, g2 = 0;
+        std::vector<double> js(m);
+        for (size_t q = 0; q < m; q++) {
+            js[q] = (m1[q] - f.model[q]) / lp2;
+            const double r = f.data[q] - f.model[q];
+            s11 += jb[q] * jb[q];
+            s12 += jb[q] * js[q];
+            s22 += js[q] * js[q];
+            g1 += jb[q] * r;
+            g2 += js[q] * r;
+        }
+        const double sd = s11 * s22 - s12 * s12;
+        if (sd > 1e-12 * s11 * s22) {
+            double vs = 0;
+            for (size_t q = 0; q < m; q++) {
+                const double cq = (-s12 * jb[q] + s11 * js[q]) / sd;
+                vs += cq * cq * column_var(q);
+            }
+            f.s_hat = (s11 * g2 - s12 * g1) / sd;
+            f.s_var = vs;
+        }
+        model(b, k, true); /* leave the fit's model and Jacobian, as before */
+        f.model = model_fit;
+    }
     return f;
 }
 

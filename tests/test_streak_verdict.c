@@ -192,3 +192,54 @@ Test(streak_verdict, a_length_interval_short_of_the_tolerance_is_inconclusive, .
     free(sc);
     free(dir);
 }
+
+/* A fit held at k = 0 bounds the length from its unconstrained L^2 (held_square, streak_measure.cpp):
+ * the scan's frame 40 of 450x300 at 144 spp (the overhead preset, 45 deg at 30 fps from 0.6 s, a
+ * 1/60 s rolling shutter read top to bottom, render seed 41). Ball 7 runs 0.016 px; its columns read
+ * narrower than the ball at rest, the fit holds k = 0, and one Gauss-Newton step in s = L^2 from there
+ * reads L^2 about -0.1 px^2 with sigma_s about 0.08 px^2. The held interval [0, sqrt(3 sigma_s)]
+ * (about 0.48 px) put the ends' bound, which grows with the upper end (the stretch over the
+ * interval, k up to 30 here, times the end's distance from the fit's origin), past the tolerance
+ * (0.51 px): inconclusive. Neyman's upper end about the unconstrained estimate,
+ * sqrt(max(0, s_hat + 3 sigma_s)) (about 0.36 px), misses the true L^2 only when s_hat lies more
+ * than 3 sigma_s below it, as any 3-sigma interval does. Asserted: the ball passes with a zero
+ * fitted length, its reason's s_hat negative, the upper end a tenth of a pixel or more below
+ * sqrt(3 sigma_s), within predicted + tolerance and above the true length (the prediction from
+ * the right inputs), the ends within the tolerance, and no ball of the frame fails. */
+Test(streak_verdict, a_held_fit_bounds_its_length_from_the_unconstrained_square, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, "  preset: overhead\n", 450, 300,
+                              "  spp: 144\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    image_io_image img;
+    const double open = 0.6, shutter = 45.0 / 360.0 / 30.0;
+    tu_break_render(dir, sc, traj_path, open, shutter, 144, 41, &img);
+    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
+    const double tol = r->pub.tolerance_px;
+    for (int i = 0; i < r->pub.nballs; i++)
+        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    const bs_streak_ball *b = tu_streak_ball(r, 7);
+    const double lp = b->expected.length_px;
+    cr_assert(lp < tol && (b->flags & BS_FLAG_SHORT), "predicted %.3f px", lp);
+    cr_expect_str_eq(b->method, "profile", "%s", b->reason);
+    cr_expect_eq(b->profile.length_px, 0.0, "the case: held at k = 0 (%s)", b->reason);
+    cr_expect_eq(b->verdict, BS_VERDICT_PASS, "%s", b->reason);
+    const char *at = strstr(b->reason, "length in "), *hk = strstr(b->reason, "held at k = 0, L^2 ");
+    double lo, hi, pred, ends, sh, ss;
+    cr_assert_eq(sscanf(at ? at : "", "length in [%lf, %lf] px (predicted %lf), ends within %lf", &lo, &hi, &pred, &ends), 4,
+                 "%s", b->reason);
+    cr_assert_eq(sscanf(hk ? hk : "", "held at k = 0, L^2 %lf +- %lf px^2", &sh, &ss), 2, "%s", b->reason);
+    cr_expect_lt(sh, 0.0, "the unconstrained L^2 is negative (held at the bound)");
+    cr_expect_gt(sqrt(3.0 * ss) - hi, 0.1, "[%.3f, %.3f] px against the held [0, %.3f]", lo, hi, sqrt(3.0 * ss));
+    cr_expect_leq(hi, lp + tol, "[%.3f, %.3f] px", lo, hi);
+    cr_expect(lo <= lp && lp <= hi, "the true %.3f px outside [%.3f, %.3f]", lp, lo, hi);
+    cr_expect_leq(ends, tol, "ends within %.3f px", ends);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
