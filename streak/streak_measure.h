@@ -106,9 +106,9 @@ struct fit_out {
     std::vector<double> colvar;
     /* the pooled scale's parts (coverage fit): sum r_i^2, sum u_i (1 - h_i), and the scale used */
     double c_rr = 0, c_uh = 0, c = 0;
-    /* a streak shorter than the ball (coverage fit): its squared length s = L^2 (px^2) estimated
-     * without the bound k >= 0, one Gauss-Newton step in (b, s) from k = 0, and its variance (the
-     * same sandwich); NaN and 0 where not computed */
+    /* held at k = 0 (coverage fit): the squared length s = L^2 (px^2) estimated without the bound
+     * k >= 0, one Gauss-Newton step in (b, s) from k = 0, and its variance (the same sandwich); NaN
+     * and 0 where not computed */
     double s_hat = NAN, s_var = 0;
 };
 

@@ -328,13 +328,13 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
     f.k = k;
     f.pinned = pinned;
     f.ok = true;
-    /* A streak shorter than the ball: its squared length s = k^2 Lp^2 unconstrained (s_hat, may be
-     * negative; give_verdict's interval for a fit held at k = 0). The column profile is linear in s
-     * to first order (its variance grows by s / 12; docs/streak.md), so one Gauss-Newton step in
+    /* Held at k = 0: the squared length s = k^2 Lp^2 without the bound (s_hat, may be negative;
+     * the length's interval of interval_pass, streak_measure.cpp). The column profile is linear in
+     * s to first order (its variance grows by s / 12; docs/streak.md), so one Gauss-Newton step in
      * (b, s) from (b, s = 0), with the slope in s the secant (M(b, k = 1) - M(b, k = 0)) / Lp^2 (at
      * k = 0 the slope in k vanishes), is s's least-squares estimate on the line through the held
      * answer and the prediction; its variance is the same sandwich, the same column variances. */
-    if (short_streak && p.geom.length_px > 0.0) {
+    if (pinned && p.geom.length_px > 0.0) {
         const std::vector<double> model_fit = f.model;
         const double lp2 = p.geom.length_px * p.geom.length_px;
         model(b, 1.0, false);
