@@ -94,6 +94,9 @@ constexpr double REST_MOTION_SIGMAS = 5.0;
 /* The weight, in columns, of the image's pooled column-variance scale against a ball's own
  * (streak_analyse_impl, after the balls' loop). */
 constexpr double COVERAGE_POOL_DOF = 3.0;
+/* The same where the column variances' shape is the sampler's (column_sampling_var): the other
+ * balls' informative degrees of freedom, up to this many. */
+constexpr double COVERAGE_POOL_DOF_SHAPE = 40.0;
 /* The contract (docs/streak.md): a ball whose projected centre moves more than this during the
  * exposure, and of whose predicted coverage at least this much falls inside the image, must be
  * found in it (unless occluded). */
@@ -240,6 +243,7 @@ struct ball_run {
      * its parts sum r^2 and sum u (1 - h), and its degrees of freedom (columns less 2) */
     double fit_c = 0.0, fit_rr = 0.0, fit_uh = 0.0;
     int fit_nu = 0;
+    bool fit_shape = false; /* the fit's column variances are the sampler's (fit_out::sampler_shape) */
     /* the coverage profile's sigmas as measure_methods left them (x SIGMA_SCALE; 0: none): the
      * stated one, the largest term of the fit's covariance it was made from, and the parts of that
      * covariance the interval rule needs (give_verdict, interval_pass) */
@@ -736,7 +740,7 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
     fit_out fit;
     if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u, &b.ps->shade[(size_t)b.bi], &b.trust);
-    else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor);
+    else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor, b.spp);
     if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, b.trust, &r->profile, &b.mid);
     else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile, b.prof_sig);
     if (fit.ok && !from_plate && r->profile.applicable && r->profile.uncertainty_px > 0.0) {
@@ -769,11 +773,13 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     }
     b.prof_pinned = fit.ok && fit.pinned;
     if (fit.ok && !from_plate && fit.c > 0.0) { /* for the image's pooled scale (streak_analyse_impl) */
-        b.fit_c = fit.c;
+        b.fit_c = fit.c_shape;
         b.fit_rr = fit.c_rr;
         b.fit_uh = fit.c_uh;
-        /* held at k = 0 the shift alone was fitted: one parameter less */
-        b.fit_nu = std::max(0, fit.i1 - fit.i0 + 1 - (fit.pinned ? 1 : 2));
+        /* held at k = 0 the shift alone was fitted: one parameter less; only the columns whose
+         * sum can vary count */
+        b.fit_nu = std::max(0, fit.informative - (fit.pinned ? 1 : 2));
+        b.fit_shape = fit.sampler_shape;
     }
 
     /* the other methods take the fit's column variances as they were before the bound: a fit held
@@ -1176,17 +1182,29 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
      * pool's below it); it gives nothing to the pool (residuals of a fit at its bound), and its
      * moments and crossings, not fitted on its columns, are left as they are. */
     if (!measured.empty()) {
-        double prr = 0.0, puh = 0.0;
+        /* two pools: the fits whose column variances are the sampler's (their scale c ~ 1) and
+         * those of the single scale of a (1 - a) (the same image has one kind, from its N) */
+        double prr[2] = {0.0, 0.0}, puh[2] = {0.0, 0.0}, pnu[2] = {0.0, 0.0};
         for (const ball_run &b : measured) {
             if (b.prof_pinned) continue; /* it takes the pool, gives nothing to it (below) */
-            prr += b.fit_rr;
-            puh += b.fit_uh;
+            prr[b.fit_shape] += b.fit_rr;
+            puh[b.fit_shape] += b.fit_uh;
+            pnu[b.fit_shape] += b.fit_nu;
         }
-        const double c_pool = puh > 0.0 ? prr / puh : 0.0;
         for (ball_run &b : measured) {
+            const int kind = b.fit_shape;
+            const double c_pool = puh[kind] > 0.0 ? prr[kind] / puh[kind] : 0.0;
             const double own = b.fit_rr / b.fit_uh, nu = (double)b.fit_nu;
-            const double c = std::max((nu * own + COVERAGE_POOL_DOF * c_pool) / (nu + COVERAGE_POOL_DOF), b.c_floor);
-            const double sc = std::sqrt(c / b.fit_c), tf = t_sigma_factor(nu + COVERAGE_POOL_DOF);
+            /* with the sampler's shape the balls' scales are one scale (the seeds' column variance
+             * over the model's 0.98-1.00, tests/test_streak_colvar.cpp): the pool weighs as the
+             * other balls' informative columns, up to COVERAGE_POOL_DOF_SHAPE; with the single
+             * scale, whose balls differ more than their chi^2 allows, as COVERAGE_POOL_DOF */
+            const double others = pnu[kind] - (b.prof_pinned ? 0.0 : nu);
+            const double nu0 = kind ? std::max(COVERAGE_POOL_DOF, std::min(others, COVERAGE_POOL_DOF_SHAPE))
+                                    : COVERAGE_POOL_DOF;
+            const double floor_c = kind ? COVERAGE_SCALE_FLOOR : b.c_floor;
+            const double c = std::max((nu * own + nu0 * c_pool) / (nu + nu0), floor_c);
+            const double sc = std::sqrt(c / b.fit_c), tf = t_sigma_factor(nu + nu0);
             /* the moments' and the crossings' sigma are the pooled scale's through and through
              * (their pixels' variances c a (1 - a)): Student's t as a whole. Before, the moments
              * had sqrt(c / c_fit) only: over the whole scan (docs/verifier-scan.md, 25cb88a) their

@@ -106,6 +106,13 @@ struct fit_out {
     std::vector<double> colvar;
     /* the pooled scale's parts (coverage fit): sum r_i^2, sum u_i (1 - h_i), and the scale used */
     double c_rr = 0, c_uh = 0, c = 0;
+    /* the scale of the column variances' own shape (v_i = c_shape g_i: g_i the stratified sampler's
+     * variance of column sum i, column_sampling_var, c_shape ~ 1; where the samples per pixel are
+     * not known g_i = u_i and c_shape = c), and the columns whose sum can vary (g_i > 2 % of the
+     * largest): the scale's degrees of freedom are those less the fitted parameters */
+    double c_shape = 0;
+    int informative = 0;
+    bool sampler_shape = false; /* g_i is column_sampling_var's (else u_i) */
 };
 
 /* What both profile fits (coverage and plate) start from: the dominant image direction d of the
@@ -129,11 +136,19 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
 double semi_cdf(double v, double h);
 double semi_pdf(double v, double h);
 
+/* The least scale of the column variances in units of the stratified sampler's own variance
+ * (column_sampling_var), for the same reason as coverage_noise_floor's quarter: a scale from a
+ * handful of informative columns falls below a quarter of the true one with probability 0.22 at
+ * 2 of them. */
+constexpr double COVERAGE_SCALE_FLOOR = 0.25;
+
 /* The fit on the coverage alpha along axis ax about the origin o (the measured centroid), the
  * predicted centre's offset mu along the axis. c_floor: the least scale of the column variances
- * (v_i = c u_i) the sampler allows, from the samples per pixel (coverage_noise_floor); 0: none. */
+ * (v_i = c u_i) the sampler allows, from the samples per pixel (coverage_noise_floor); 0: none.
+ * nsamples: the coverage's samples per pixel (0: unknown); known, the column variances' shape is
+ * the stratified sampler's (column_sampling_var) and their scale's floor COVERAGE_SCALE_FLOOR. */
 fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2], const double o[2],
-                     double mu, double c_floor);
+                     double mu, double c_floor, int nsamples);
 
 /* The samples per pixel N of a renderer's coverage (every value a multiple of 1 / N: the
  * fraction of a pixel's N samples that hit the ball), read off the image's cov.N channels; 0 when

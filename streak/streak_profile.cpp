@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <vector>
+#include <cstdint>
 #include <cstring>
 
 namespace streak_internal {
@@ -120,6 +121,127 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
     return true;
 }
 
+/* The sampling variance of each fitted column's sum under the renderer's stratified sampler
+ * (render/sampler.c, BS_SAMPLER_STRATIFIED), from the geometry of the fitted streak (the
+ * prediction's instants moved as the fit moved them). For N = n^2 samples a pixel's samples are
+ * n x n jittered cells of the pixel (cell j), each given one of N time strata (l) by a random
+ * permutation shuffled against the cells, uniform inside both; the light sample does not touch
+ * the coverage. With F_jl the mean coverage over cell j and time stratum l, the estimate
+ * a = (1/N) sum_j f(x_j, t_pi(j)) has, conditioning on the permutation (the variance of a random
+ * assignment sum, sum_j F_j,pi(j): sum_jl d_jl^2 / (N - 1), d the doubly centred F, as in the
+ * permutation test, e.g. Lehmann, "Nonparametrics", 1975, appendix),
+ *   Var a = N^-3 sum_jl F_jl (1 - F_jl) + sum_jl d_jl^2 / (N^2 (N - 1)).
+ * The first part is the jitter's: on a still edge only the ~n L cells it cuts vary, each as
+ * p (1 - p), which over the edge's offset averages to L / (6 n) for any orientation (1/6
+ * axis-aligned, 0.1650 at 45 degrees): N^-1.5 L / 6, L the edge's length in the pixel. The second
+ * is position and time's interaction, which a random permutation leaves unstratified: for N large
+ * about I / N, I = a - E_x f_x^2 - E_t f_t^2 + a^2 (f_x the time-averaged coverage at a point, f_t
+ * the area fraction at an instant), 0 on a still edge, a (1 - a) / 3 for an edge that sweeps the
+ * pixel at constant speed over the exposure, about delta / 6 for a still edge moved by delta px.
+ * So a pixel on a still rim varies as N^-1.5 and one in the swept band as N^-1: no one scale of
+ * a (1 - a) fits both. Computed cell by cell and stratum by stratum on an 8 x 8 grid of points
+ * per pixel (G / n x G / n per cell) and T / N instants per stratum, for N = 1, 4, 16 (n divides
+ * 8). Measured over render seeds of one frame (tests/test_streak_colvar.cpp): the seeds' variance
+ * of the column sums over this model's, 0.98 at 4 spp and 1.00 at 16 spp. Its limit for large N,
+ * (I + the time-averaged coverage's variance within a cell) / N, read 0.72 of the seeds' variance at
+ * 144 spp (not understood yet, docs/streak.md): other N (and N not a square: the rooks pattern)
+ * keep the single scale of a (1 - a), an empty result. */
+static std::vector<double> column_sampling_var(const streak_prediction &p, const double ax[2], const double o[2],
+                                               const profile_frame &pf, double mu, double b, double k, int N,
+                                               int W, int H)
+{
+    constexpr int G = 8;
+    const int side = (int)std::lround(std::sqrt((double)std::max(N, 0)));
+    const int n = p.nsamples;
+    /* instants: at least two per px of the path, a whole number per time stratum */
+    const int T0 = std::clamp((int)std::ceil(2.0 * p.geom.length_px) + 16, 32, n);
+    const int T = N > 0 ? ((T0 + N - 1) / N) * N : 0;
+    if (N <= 0 || side * side != N || side > 4 || G % side != 0 || T > n) return {};
+    const int d = pf.d;
+    const size_t m = (size_t)(pf.i1 - pf.i0 + 1);
+    std::vector<double> out(m, 0.0);
+    const double nx[2] = {-ax[1], ax[0]};
+    /* the rectangle of pixels: the fitted columns, across them the band */
+    double lo = 1e300, hi = -1e300;
+    for (int s = 0; s < n; s++) {
+        if (p.behind[s]) continue;
+        const double he = std::sqrt(d == 0 ? p.q[s][2] : p.q[s][0]);
+        lo = std::min(lo, p.m[s][1 - d] - he);
+        hi = std::max(hi, p.m[s][1 - d] + he);
+    }
+    const int ne = d == 0 ? H : W;
+    const int e0 = std::max(0, (int)std::floor(lo) - 3), e1 = std::min(ne - 1, (int)std::ceil(hi) + 3);
+    if (e1 < e0) return out;
+    const int ce = e1 - e0 + 1, NC = N * N, cw = G / side;
+    const size_t R = m * (size_t)ce;
+    /* per pixel: the points' hits per (cell, stratum), and the instants that cover it whole */
+    std::vector<uint16_t> cjl(R * (size_t)NC, 0), fl(R * (size_t)N, 0);
+    std::vector<char> touched(R, 0);
+    for (int t = 0; t < T; t++) {
+        const int s = (int)(((double)t + 0.5) * n / T), l = t * N / T;
+        if (p.behind[s]) continue;
+        const double ud = b + k * (pf.us[(size_t)s] - mu);
+        const double cx = o[0] + ud * ax[0] + pf.ns[(size_t)s] * nx[0];
+        const double cy = o[1] + ud * ax[1] + pf.ns[(size_t)s] * nx[1];
+        const double q0 = p.q[s][0], q1 = p.q[s][1], q2 = p.q[s][2], det = q0 * q2 - q1 * q1;
+        if (!(det > 0.0)) continue;
+        const double i00 = q2 / det, i01 = -q1 / det, i11 = q0 / det;
+        const double c[2] = {cx, cy}, hwx = std::sqrt(q0), hwy = std::sqrt(q2);
+        const double hd = d == 0 ? hwx : hwy, he = d == 0 ? hwy : hwx;
+        const int a0 = std::max(pf.i0, (int)std::floor(c[d] - hd) - 1), a1 = std::min(pf.i1, (int)std::ceil(c[d] + hd) + 1);
+        const int b0 = std::max(e0, (int)std::floor(c[1 - d] - he) - 1), b1 = std::min(e1, (int)std::ceil(c[1 - d] + he) + 1);
+        for (int ia = a0; ia <= a1; ia++)
+            for (int ib = b0; ib <= b1; ib++) {
+                const size_t r = (size_t)(ia - pf.i0) * (size_t)ce + (size_t)(ib - e0);
+                const double px = d == 0 ? ia : ib, py = d == 0 ? ib : ia;
+                const double dx = px + 0.5 - cx, dy = py + 0.5 - cy;
+                const double gx = i00 * dx + i01 * dy, gy = i01 * dx + i11 * dy;
+                const double gn = std::hypot(gx, gy), rr = std::sqrt(dx * gx + dy * gy);
+                /* signed distance to the rim (> 0 outside), exact for a circle */
+                const double dist = gn > 0.0 ? (rr - 1.0) * rr / gn : -1e300;
+                if (dist > 1.0) continue;
+                touched[r] = 1;
+                if (dist < -1.0) {
+                    fl[r * (size_t)N + (size_t)l]++;
+                    continue;
+                }
+                uint16_t *h = &cjl[r * (size_t)NC];
+                for (int v = 0; v < G; v++)
+                    for (int u = 0; u < G; u++) {
+                        const double ex = px + (u + 0.5) / G - cx, ey = py + (v + 0.5) / G - cy;
+                        if (ex * (i00 * ex + i01 * ey) + ey * (i01 * ex + i11 * ey) <= 1.0)
+                            h[((v / cw) * side + u / cw) * N + l]++;
+                    }
+            }
+    }
+    const double per = (double)(cw * cw) * (T / N), nn = (double)N;
+    std::vector<double> F((size_t)NC), Fj((size_t)N), Fl((size_t)N);
+    for (size_t r = 0; r < R; r++) {
+        if (!touched[r]) continue;
+        double within = 0.0, all = 0.0;
+        std::fill(Fj.begin(), Fj.end(), 0.0);
+        std::fill(Fl.begin(), Fl.end(), 0.0);
+        for (int j = 0; j < N; j++)
+            for (int l = 0; l < N; l++) {
+                const size_t q = (size_t)(j * N + l);
+                const double v = (cjl[r * (size_t)NC + q] + (double)fl[r * (size_t)N + (size_t)l] * cw * cw) / per;
+                F[q] = v;
+                within += v * (1.0 - v);
+                Fj[(size_t)j] += v / nn;
+                Fl[(size_t)l] += v / nn;
+                all += v / (nn * nn);
+            }
+        double dd = 0.0;
+        for (int j = 0; j < N; j++)
+            for (int l = 0; l < N; l++) {
+                const double e = F[(size_t)(j * N + l)] - Fj[(size_t)j] - Fl[(size_t)l] + all;
+                dd += e * e;
+            }
+        out[r / (size_t)ce] += within / (nn * nn * nn) + (N > 1 ? dd / (nn * nn * (nn - 1.0)) : 0.0);
+    }
+    return out;
+}
+
 /* Marginal of the coverage along the dominant image direction of the axis: sums over whole
  * columns (rows). A column sum integrates the true coverage over the column's strip exactly,
  * whatever the streak's angle, so its expectation is the integral over [i, i+1) of the
@@ -133,7 +255,7 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
  * o), is moved to b + k (u_s - mu) along the axis; Gauss-Newton on (b, k) with the analytic
  * Jacobian, starting from the prediction itself (b = mu, k = 1). */
 fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2],
-                     const double o[2], double mu, double c_floor)
+                     const double o[2], double mu, double c_floor, int nsamples)
 {
     fit_out f;
     profile_frame pf;
@@ -263,24 +385,45 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
     double det = a11 * a22 - a12 * a12;
     /* held at k = 0, the shift alone was fitted: its leverage and variance are the 1-parameter ones */
     double i11 = pinned ? 1.0 / a11 : a22 / det, i12 = pinned ? 0.0 : -a12 / det, i22 = pinned ? 0.0 : a11 / det;
-    double rr = 0, uh = 0;
+    /* the column variances' shape: the stratified sampler's variance of each column sum at the
+     * fitted geometry (column_sampling_var), c ~ 1; where N is not known, sum a (1 - a) (c ~ N^-1.5
+     * on still edges, see coverage_noise_floor) */
+    const std::vector<double> gv = column_sampling_var(p, ax, o, pf, mu, b, k, nsamples, alpha.cols, alpha.rows);
+    const bool geometric = !gv.empty();
+    const std::vector<double> &shape = geometric ? gv : pf.vsums;
+    double rr = 0, uh = 0, smax = 0;
+    for (size_t q = 0; q < m; q++) smax = std::max(smax, shape[q]);
+    int informative = 0;
     for (size_t q = 0; q < m; q++) {
         const double h = jb[q] * (i11 * jb[q] + i12 * jk[q]) + jk[q] * (i12 * jb[q] + i22 * jk[q]);
         rr += f.resid[q] * f.resid[q];
-        uh += pf.vsums[q] * std::max(0.0, 1.0 - h);
+        uh += shape[q] * std::max(0.0, 1.0 - h);
+        /* a column whose sum can vary (the margins about the band, empty, cannot): what gives the
+         * scale its degrees of freedom */
+        if (shape[q] > 0.02 * smax) informative++;
     }
+    /* the single scale of before keeps its degrees of freedom of before (every fitted column) */
+    f.informative = geometric ? informative : (int)m;
+    f.sampler_shape = geometric;
     const bool modelled = uh > 0.0 && rr > 0.0;
     /* c from the residuals has as many degrees of freedom as there are informative columns less
      * the two parameters: for a ball a few pixels across, at few samples per pixel, that is 1-3,
      * and quantised column sums can then be fitted exactly (the break at 160x90 and 4 spp: row
      * sums 1, 2.75, 2.75, 1 of a 0.37 px streak matched to 0.005 by a stretch of 4, c = 0.0002,
      * "off by 1.11 +- 0.13 px", a false fail). The sampler's own variance bounds c from below. */
-    const double c = modelled ? std::max(rr / uh, c_floor) : 0.0;
+    const double c = modelled ? std::max(rr / uh, geometric ? COVERAGE_SCALE_FLOOR : c_floor) : 0.0;
     f.c_rr = rr;
     f.c_uh = uh;
-    f.c = c;
+    f.c_shape = c;
+    /* c as the scale of a pixel's a (1 - a), which the moments and the shear take */
+    double su = 0, sg = 0;
+    for (size_t q = 0; q < m; q++) {
+        su += pf.vsums[q];
+        sg += shape[q];
+    }
+    f.c = geometric ? (su > 0.0 ? c * sg / su : 0.0) : c;
     const double hc1 = (double)m / (double)(m - 2);
-    auto column_var = [&](size_t q) { return modelled ? c * pf.vsums[q] : f.resid[q] * f.resid[q] * hc1; };
+    auto column_var = [&](size_t q) { return modelled ? c * shape[q] : f.resid[q] * f.resid[q] * hc1; };
     auto sandwich = [&](double e11, double e12, double e22, double out[3]) {
         double vbb = 0, vbk = 0, vkk = 0;
         for (size_t q = 0; q < m; q++) {
