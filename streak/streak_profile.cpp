@@ -381,7 +381,9 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
      * 1-degree-of-freedom estimate of each v_i into sigma, with the leverage ignored: with the
      * 8-12 columns of a short streak at small size that sigma was itself off by a factor 2 from
      * seed to seed, and smallest where the error was largest. Without any partial coverage in the
-     * fitted columns (u = 0) the HC1 form is used. */
+     * fitted columns (u = 0) the HC1 form is used. Where the samples per pixel allow it
+     * (column_sampling_var: N = 1, 4, 16) u_i is replaced by g_i, the stratified sampler's own
+     * variance of column sum i, and c ~ 1. */
     double det = a11 * a22 - a12 * a12;
     /* held at k = 0, the shift alone was fitted: its leverage and variance are the 1-parameter ones */
     double i11 = pinned ? 1.0 / a11 : a22 / det, i12 = pinned ? 0.0 : -a12 / det, i22 = pinned ? 0.0 : a11 / det;
