@@ -255,6 +255,7 @@ struct ball_run {
     double prof_ax[2] = {0.0, 0.0};      /* the axis */
     bool prof_pinned = false;            /* its stretch held at k = 0 (fit_out::pinned): it fails no ball */
     double prof_s_hat = NAN, prof_sig_s = 0.0; /* its L^2 unconstrained and that one's sigma (fit_out::s_hat) */
+    double pool_dof = 0.0; /* the pooled scale's degrees of freedom, nu + nu0 (0 before the pool) */
     double prof_sig[2] = {0.0, 0.0}; /* the profile's sigma from the fit's and the prediction's linearisation */
     /* what the image's pooled scale did to those two since (streak_analyse_impl): sqrt(c / c_own)
      * times Student's factor for the fit's, sqrt(c / c_own) for the prediction's; 1 before it */
@@ -943,7 +944,9 @@ static bool held_square(const ball_run &b, double *s, double *ss)
 {
     if (!b.prof_pinned || !std::isfinite(b.prof_s_hat) || !(b.prof_sig_s > 0.0)) return false;
     *s = b.prof_s_hat;
-    *ss = std::max(*ss, t_sigma_factor(b.fit_nu + COVERAGE_POOL_DOF) * b.prof_f[1] * b.prof_sig_s);
+    /* Student's factor of the pooled scale's degrees of freedom (the pool's own, once pooled) */
+    const double dof = b.pool_dof > 0.0 ? b.pool_dof : b.fit_nu + COVERAGE_POOL_DOF;
+    *ss = std::max(*ss, t_sigma_factor(dof) * b.prof_f[1] * b.prof_sig_s);
     return true;
 }
 
@@ -1271,6 +1274,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
             const double floor_c = kind ? COVERAGE_SCALE_FLOOR : b.c_floor;
             const double c = std::max((nu * own + nu0 * c_pool) / (nu + nu0), floor_c);
             const double sc = std::sqrt(c / b.fit_c), tf = t_sigma_factor(nu + nu0);
+            b.pool_dof = nu + nu0;
             /* the moments' and the crossings' sigma are the pooled scale's through and through
              * (their pixels' variances c a (1 - a)): Student's t as a whole. Before, the moments
              * had sqrt(c / c_fit) only: over the whole scan (docs/verifier-scan.md, 25cb88a) their
