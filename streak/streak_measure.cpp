@@ -236,8 +236,9 @@ struct ball_run {
     bs_streak_method mid{};       /* through a plate, a streak shorter than the ball: its midpoint (plate_method) */
     plate_trust trust{};          /* through a plate, why the fit cannot be trusted (plate_fit) */
     int spp = 0;                  /* the coverage's samples per pixel (coverage_samples; 0: unknown) */
+    double mass_sd = 0.0;         /* the sampling spread of the coverage's total, predicted (0: unknown) */
     /* the profile fit's column-variance scale as its sigmas used it (0: none, or not modelled),
-     * its parts sum r^2 and sum u (1 - h), and its degrees of freedom (columns less 2) */
+     * its parts sum r^2 and sum u (1 - h), and its degrees of freedom (columns less parameters) */
     double fit_c = 0.0, fit_rr = 0.0, fit_uh = 0.0;
     int fit_nu = 0;
     /* the coverage profile's sigmas as measure_methods left them (x SIGMA_SCALE; 0: none): the
@@ -543,7 +544,8 @@ static void measure_moments(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
                     u += a * (1.0 - a);
                 }
             }
-            tol_m = std::max(tol_m, 3.0 * std::sqrt(REST_EDGE_KAPPA * coverage_noise_scale(b.spp) * u));
+            b.mass_sd = std::sqrt(REST_EDGE_KAPPA * coverage_noise_scale(b.spp) * u);
+            tol_m = std::max(tol_m, 3.0 * b.mass_sd);
         }
         if (std::fabs(mm.m0 - p.geom.area_px2) > tol_m) b.flags |= BS_FLAG_MASS_MISMATCH;
     }
@@ -736,7 +738,7 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     double pc_u = (cp[0] - cm[0]) * ax[0] + (cp[1] - cm[1]) * ax[1];
     fit_out fit;
     if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u, &b.ps->shade[(size_t)b.bi], &b.trust);
-    else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor);
+    else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor, b.mass_sd);
     if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, b.trust, &r->profile, &b.mid);
     else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile, b.prof_sig);
     if (fit.ok && !from_plate && r->profile.applicable && r->profile.uncertainty_px > 0.0) {
@@ -772,8 +774,8 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
         b.fit_c = fit.c;
         b.fit_rr = fit.c_rr;
         b.fit_uh = fit.c_uh;
-        /* held at k = 0 the shift alone was fitted: one parameter less */
-        b.fit_nu = std::max(0, fit.i1 - fit.i0 + 1 - (fit.pinned ? 1 : 2));
+        /* the columns less the fitted parameters (held at k = 0: the stretch not among them) */
+        b.fit_nu = std::max(0, fit.i1 - fit.i0 + 1 - fit.npar);
     }
 
     /* the other methods take the fit's column variances as they were before the bound: a fit held

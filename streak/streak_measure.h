@@ -86,6 +86,8 @@ struct fit_out {
     bool ok = false;
     int d = 0;                       /* 0: column sums (mostly horizontal axis), 1: row sums */
     double b = 0, k = 1;             /* shift (px along the axis) and stretch of the centres */
+    double a = 1;                    /* the amplitude: a scale on the predicted mass (1 where held) */
+    int npar = 2;                    /* the parameters fitted (b, k, and a where free; b, a at k = 0) */
     double cov[3] = {0, 0, 0};       /* var b, cov(b, k), var k: heteroscedasticity-robust */
     /* the same sandwich with the Jacobian taken at the prediction (k = 1) instead of the fit: the
      * spread of the estimate if the trajectory is right. For a streak shorter than the ball the
@@ -131,9 +133,11 @@ double semi_pdf(double v, double h);
 
 /* The fit on the coverage alpha along axis ax about the origin o (the measured centroid), the
  * predicted centre's offset mu along the axis. c_floor: the least scale of the column variances
- * (v_i = c u_i) the sampler allows, from the samples per pixel (coverage_noise_floor); 0: none. */
+ * (v_i = c u_i) the sampler allows, from the samples per pixel (coverage_noise_floor); 0: none.
+ * mass_sd: the sampling spread of the coverage's total the prediction expects (0: unknown), which
+ * decides whether the amplitude is fitted (streak_profile.cpp, amp_free). */
 fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2], const double o[2],
-                     double mu, double c_floor);
+                     double mu, double c_floor, double mass_sd);
 
 /* The samples per pixel N of a renderer's coverage (every value a multiple of 1 / N: the
  * fraction of a pixel's N samples that hit the ball), read off the image's cov.N channels; 0 when

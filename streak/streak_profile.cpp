@@ -130,10 +130,14 @@ bool profile_frame_make(const cv::Mat &img, const streak_prediction &p, const do
  * dropping into a pocket, keep only what is wholly visible).
  *
  * Model: instant s of the prediction, centre u_s along the axis (about the measured centroid
- * o), is moved to b + k (u_s - mu) along the axis; Gauss-Newton on (b, k) with the analytic
- * Jacobian, starting from the prediction itself (b = mu, k = 1). */
+ * o), is moved to b + k (u_s - mu) along the axis, and the whole scaled by the amplitude a (a
+ * scale on the predicted mass, fitted where amp_free says below, else held at 1); Gauss-Newton on
+ * (b, k, a) with the analytic Jacobian (the model is linear in a: its column is the model at a = 1),
+ * starting from the prediction itself (b = mu, k = 1, a = 1). The amplitude is a third parameter of
+ * the same iteration rather than profiled out (a = m.d / m.m at each (b, k)): the two give the same
+ * fit, and the 3 x 3 normal matrix gives the covariance and the leverages of all three directly. */
 fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2],
-                     const double o[2], double mu, double c_floor)
+                     const double o[2], double mu, double c_floor, double mass_sd)
 {
     fit_out f;
     profile_frame pf;
@@ -176,52 +180,113 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
             }
         }
     };
-    double b = mu, k = 1.0, span = 1.0;
+    double b = mu, k = 1.0, a = 1.0, span = 1.0;
     for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
-    double a11 = 0, a12 = 0, a22 = 0;
-    bool converged = false;
     /* A streak shorter than the ball: its stretch is bounded at k = 0. Noise that narrows such a
      * profile below the ball's at rest asks for k^2 < 0; a streak of zero length is a legal answer
-     * and a negative one is not, so the fit then holds k = 0 and fits the shift alone (at k = 0 the
-     * model's slope in k vanishes by symmetry: the shift is the only free parameter there). */
+     * and a negative one is not, so the fit then holds k = 0 and fits the shift (and the
+     * amplitude) alone (at k = 0 the model's slope in k vanishes by symmetry). */
     const bool short_streak = p.geom.length_px < p.diameter;
+    /* Whether the amplitude is fitted. The true mass is the predicted area times the exposure
+     * exactly, but the coverage's total carries the sampling noise of every partial pixel, and with
+     * the mass held a total short by its noise can only be matched by a lower, wider profile. For a
+     * streak shorter than the ball the length is read from the width of a profile the ball itself
+     * mostly makes, which moves with its squared length: the held fit's stretch answers a relative
+     * change e of the whole data by dk = e (J^T J)^-1 J^T m in its k row (J, m at the prediction).
+     * Where the total's predicted spread (mass_sd, the pixels' kappa N^-1.5 a (1 - a) over the
+     * predicted coverage, streak_measure.cpp) moves k by more than 1/2, i.e. L^2 by more than L^2
+     * itself, the held fit's length is mostly a reading of the mass's noise and its linearised sigma
+     * means nothing: make verifier-scan's 160x90, 4 spp frame 335, ball 0, 2.5 px across, a 0.77 px
+     * streak, its total's spread 0.44 of 5.03 px^2 (dk / de about -27, 2.3 for a 1-sigma total):
+     * over 200 render seeds the held fit's mean length was 1.5-1.8 px where the total was 4.5-5.0
+     * px^2 and 0.74-0.82 px where it was 5.25-5.75, and the scan's one coverage false fail, "off by
+     * 1.34 +- 0.27 px". There the amplitude is fitted: the length is the profile's shape alone
+     * (coverage scaled by any factor reads the same length), at the price of the mass's
+     * information. Elsewhere the mass's share of the length is the sandwich's to carry, and the
+     * mass is held: fitting the amplitude on every streak shorter than the ball made the sigma at
+     * the prediction 5 % larger (median of 245 such fits at 450x300, 144 spp and 640x360, 16 spp)
+     * and failed a 2.1 px streak of a 2.5 px ball at 160x90, 4 spp whose faint ends came out empty
+     * in 3 of 60 seeds, where the held mass reads them back (dk / de -1.3; docs/streak.md). A
+     * streak cut by the frame or the slate keeps it held: with an end cut off, the visible plateau's
+     * height is what fixes the stretch. */
+    bool amp_free = false;
+    if (short_streak && !p.partial && mass_sd > 0.0) {
+        model(mu, 1.0, true);
+        double h11 = 0, h12 = 0, h22 = 0, g1 = 0, g2 = 0, mass = 0;
+        for (size_t q = 0; q < m; q++) {
+            h11 += jb[q] * jb[q];
+            h12 += jb[q] * jk[q];
+            h22 += jk[q] * jk[q];
+            g1 += jb[q] * f.model[q];
+            g2 += jk[q] * f.model[q];
+            mass += f.model[q];
+        }
+        const double hd = h11 * h22 - h12 * h12;
+        if (hd > 1e-12 * h11 * h22 && mass > 0.0) {
+            const double dk_de = (h11 * g2 - h12 * g1) / hd; /* the stretch per relative change of the data */
+            amp_free = std::fabs(dk_de) * mass_sd / mass > 0.5;
+        }
+    }
     bool pinned = false;
-    double damp = 1.0, prev_db = 0, prev_dk = 0;
+    typedef cv::Matx<double, 3, 3> mat3;
+    typedef cv::Vec<double, 3> vec3;
+    /* the parameters' columns of the Jacobian at column q: (b, k, a), the model a m_q(b, k) */
+    auto jrow = [&](size_t q, double aa) { return vec3(aa * jb[q], aa * jk[q], f.model[q]); };
+    /* the normal matrix of the free parameters (a held one: its row and column the identity's) */
+    auto active = [&](int u) { return u == 0 || (u == 1 && !pinned) || (u == 2 && amp_free); };
+    auto normal = [&](double aa, mat3 &A) {
+        A = mat3::zeros();
+        for (size_t q = 0; q < m; q++) {
+            const vec3 J = jrow(q, aa);
+            for (int u = 0; u < 3; u++)
+                for (int v = 0; v < 3; v++)
+                    if (active(u) && active(v)) A(u, v) += J[u] * J[v];
+        }
+        for (int u = 0; u < 3; u++)
+            if (!active(u)) A(u, u) = 1.0;
+    };
+    /* A^-1 of the free parameters, zero in a held one's row and column; false when A is singular
+     * at the scale of its diagonal */
+    auto inverse = [&](const mat3 &A, mat3 &Ai) {
+        const double det = cv::determinant(A);
+        if (!(det > 1e-12 * A(0, 0) * A(1, 1) * A(2, 2))) return false;
+        Ai = A.inv(cv::DECOMP_LU);
+        for (int u = 0; u < 3; u++)
+            for (int v = 0; v < 3; v++)
+                if (!active(u) || !active(v)) Ai(u, v) = 0.0;
+        return true;
+    };
+    mat3 Ai;
+    bool converged = false;
+    double damp = 1.0, prev_db = 0, prev_dk = 0, prev_da = 0;
     for (int it = 0; it < 60; it++) {
         model(b, k, true);
-        double r1 = 0, r2 = 0;
-        a11 = a12 = a22 = 0;
+        mat3 A;
+        normal(a, A);
+        vec3 g(0, 0, 0);
         for (size_t q = 0; q < m; q++) {
-            double r = f.data[q] - f.model[q];
-            a11 += jb[q] * jb[q];
-            a12 += jb[q] * jk[q];
-            a22 += jk[q] * jk[q];
-            r1 += jb[q] * r;
-            r2 += jk[q] * r;
+            const vec3 J = jrow(q, a);
+            const double r = f.data[q] - a * f.model[q];
+            for (int u = 0; u < 3; u++)
+                if (active(u)) g[u] += J[u] * r;
         }
-        double db, dk;
-        if (pinned) {
-            if (!(a11 > 0.0)) return f;
-            db = r1 / a11;
-            dk = 0.0;
-        } else {
-            double det = a11 * a22 - a12 * a12;
-            if (!(det > 1e-12 * a11 * a22)) return f;
-            db = (a22 * r1 - a12 * r2) / det;
-            dk = (a11 * r2 - a12 * r1) / det;
-        }
+        if (!inverse(A, Ai)) return f;
+        const vec3 dx = Ai * g;
+        const double db = dx[0], dk = dx[1], da = dx[2];
         /* damp large steps (the model is only locally linear) and steps that reverse the
-         * previous one */
-        double step = std::max(std::fabs(db), std::fabs(dk) * span);
-        if (it > 0 && db * prev_db + dk * prev_dk * span * span < 0) damp *= 0.5;
+         * previous one; the amplitude's step counts as its relative change of every column */
+        double step = std::max({std::fabs(db), std::fabs(dk) * span, std::fabs(da)});
+        if (it > 0 && db * prev_db + dk * prev_dk * span * span + da * prev_da < 0) damp *= 0.5;
         else damp = std::min(1.0, 2.0 * damp);
         double scale = std::min(damp, 2.0 / std::max(step, 1e-300));
         const double k_prev = k;
         b += scale * db;
         k += scale * dk;
+        a += scale * da;
         prev_db = db;
         prev_dk = dk;
-        if (!std::isfinite(b) || !std::isfinite(k)) return f;
+        prev_da = da;
+        if (!std::isfinite(b) || !std::isfinite(k) || !(a > 0.0)) return f;
         if (k <= 0) {
             if (!short_streak) return f;
             /* towards the bound by halves (a long step from k = 1 is not yet the bound's answer);
@@ -240,13 +305,23 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
             break;
         }
     }
-    if (!converged) return f;
+    const int npar = 1 + (pinned ? 0 : 1) + (amp_free ? 1 : 0);
+    if (!converged || m <= (size_t)npar) return f;
     model(b, k, true);
+    {
+        mat3 A;
+        normal(a, A);
+        if (!inverse(A, Ai)) return f;
+    }
+    /* the Jacobian's rows at the fit, before f.model takes the amplitude */
+    std::vector<vec3> J(m);
+    for (size_t q = 0; q < m; q++) J[q] = jrow(q, a);
     f.resid.resize(m);
     f.slope.resize(m);
     for (size_t q = 0; q < m; q++) {
+        f.model[q] *= a;
         f.resid[q] = f.data[q] - f.model[q];
-        f.slope[q] = -jb[q] / ax[d];
+        f.slope[q] = -a * jb[q] / ax[d];
     }
     /* The variance of the fit: the sandwich (J^T J)^-1 (sum_i J_i J_i^T v_i) (J^T J)^-1, columns
      * independent, v_i the variance of column sum i. A column's sum is a sum of pixels' coverage,
@@ -259,19 +334,17 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
      * 1-degree-of-freedom estimate of each v_i into sigma, with the leverage ignored: with the
      * 8-12 columns of a short streak at small size that sigma was itself off by a factor 2 from
      * seed to seed, and smallest where the error was largest. Without any partial coverage in the
-     * fitted columns (u = 0) the HC1 form is used. */
-    double det = a11 * a22 - a12 * a12;
-    /* held at k = 0, the shift alone was fitted: its leverage and variance are the 1-parameter ones */
-    double i11 = pinned ? 1.0 / a11 : a22 / det, i12 = pinned ? 0.0 : -a12 / det, i22 = pinned ? 0.0 : a11 / det;
+     * fitted columns (u = 0) the HC1 form is used. The leverages are those of the npar fitted
+     * parameters (the shift alone held at k = 0, the amplitude where it is free). */
     double rr = 0, uh = 0;
     for (size_t q = 0; q < m; q++) {
-        const double h = jb[q] * (i11 * jb[q] + i12 * jk[q]) + jk[q] * (i12 * jb[q] + i22 * jk[q]);
+        const double h = J[q].dot(Ai * J[q]);
         rr += f.resid[q] * f.resid[q];
         uh += pf.vsums[q] * std::max(0.0, 1.0 - h);
     }
     const bool modelled = uh > 0.0 && rr > 0.0;
     /* c from the residuals has as many degrees of freedom as there are informative columns less
-     * the two parameters: for a ball a few pixels across, at few samples per pixel, that is 1-3,
+     * the fitted parameters: for a ball a few pixels across, at few samples per pixel, that is 1-3,
      * and quantised column sums can then be fitted exactly (the break at 160x90 and 4 spp: row
      * sums 1, 2.75, 2.75, 1 of a 0.37 px streak matched to 0.005 by a stretch of 4, c = 0.0002,
      * "off by 1.11 +- 0.13 px", a false fail). The sampler's own variance bounds c from below. */
@@ -279,42 +352,39 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
     f.c_rr = rr;
     f.c_uh = uh;
     f.c = c;
-    const double hc1 = (double)m / (double)(m - 2);
+    f.npar = npar;
+    const double hc1 = (double)m / (double)(m - (size_t)npar);
     auto column_var = [&](size_t q) { return modelled ? c * pf.vsums[q] : f.resid[q] * f.resid[q] * hc1; };
-    auto sandwich = [&](double e11, double e12, double e22, double out[3]) {
-        double vbb = 0, vbk = 0, vkk = 0;
-        for (size_t q = 0; q < m; q++) {
-            double cb = e11 * jb[q] + e12 * jk[q], ck = e12 * jb[q] + e22 * jk[q];
-            double v = column_var(q);
-            vbb += cb * cb * v;
-            vbk += cb * ck * v;
-            vkk += ck * ck * v;
-        }
-        out[0] = vbb;
-        out[1] = vbk;
-        out[2] = vkk;
+    /* (b, k) of Ei (sum_q J_q J_q^T v_q) Ei into out: var b, cov(b, k), var k */
+    auto sandwich = [&](const mat3 &Ei, const std::vector<vec3> &Jr, double out[3]) {
+        mat3 meat = mat3::zeros();
+        for (size_t q = 0; q < m; q++) meat += Jr[q] * Jr[q].t() * column_var(q);
+        const mat3 V = Ei * meat * Ei;
+        out[0] = V(0, 0);
+        out[1] = V(0, 1);
+        out[2] = V(1, 1);
     };
-    sandwich(i11, i12, i22, f.cov);
+    sandwich(Ai, J, f.cov);
     f.colvar.resize(m);
     for (size_t q = 0; q < m; q++) f.colvar[q] = column_var(q);
-    /* and at the prediction: the Jacobian at (b, k = 1), the same column variances */
+    /* and at the prediction: the Jacobian at (b, k = 1, a = 1), the same column variances and
+     * the same free parameters (the stretch free: the prediction is no bound) */
     {
         const std::vector<double> model_fit = f.model;
+        const bool pinned_fit = pinned;
+        pinned = false;
         model(b, 1.0, true);
-        f.model = model_fit;
-        double p11 = 0, p12 = 0, p22 = 0;
-        for (size_t q = 0; q < m; q++) {
-            p11 += jb[q] * jb[q];
-            p12 += jb[q] * jk[q];
-            p22 += jk[q] * jk[q];
-        }
-        const double pd = p11 * p22 - p12 * p12;
-        if (pd > 1e-12 * p11 * p22) {
-            sandwich(p22 / pd, -p12 / pd, p11 / pd, f.cov_pred);
+        std::vector<vec3> Jp(m);
+        for (size_t q = 0; q < m; q++) Jp[q] = jrow(q, 1.0);
+        mat3 A, Pi;
+        normal(1.0, A);
+        if (inverse(A, Pi)) {
+            sandwich(Pi, Jp, f.cov_pred);
         } else {
             f.cov_pred[0] = f.cov_pred[2] = HUGE_VAL; /* the prediction does not fix the length */
             f.cov_pred[1] = 0;
         }
+        pinned = pinned_fit;
         model(b, k, true); /* leave the fit's Jacobian, as before */
         f.model = model_fit;
     }
@@ -326,6 +396,7 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
     }
     f.b = b;
     f.k = k;
+    f.a = a;
     f.pinned = pinned;
     f.ok = true;
     return f;

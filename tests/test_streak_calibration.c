@@ -469,3 +469,100 @@ Test(streak_calibration, the_moments_sigma_is_students)
     free(sc);
     free(dir);
 }
+
+/* make verifier-scan's 160x90, 4 spp frame 335 (cell 1): the broadcast preset, 180 deg at 30 fps
+ * from 0.5 s, a 1/60 s rolling shutter read top to bottom, the trapezoid shutter curve (0.2 of the
+ * shutter); the scene file into *s (the caller frees the path) */
+static char *scan_frame_335(const char *dir, const char *traj_path, scene *s)
+{
+    const double shutter = 180.0 / 360.0 / 30.0;
+    char spp_lines[256];
+    snprintf(spp_lines, sizeof spp_lines,
+             "  spp: 4\n  shutter_curve: {open: %.17g, close: %.17g}\n"
+             "  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n",
+             0.2 * shutter, 0.2 * shutter);
+    return tu_break_scene(dir, traj_path, NULL, 160, 90, spp_lines, s);
+}
+
+/* The profile fits its amplitude, a scale on the predicted mass, where the mass's sampling noise
+ * alone would move the squared length by more than itself (marginal_fit): a column-sum total
+ * short by its noise must not read as a longer streak. The model a m_i(b, k) is linear in a, so
+ * least squares on coverage scaled by any factor f returns the same shift and stretch and f times
+ * the amplitude: the length does not move (to the fit's convergence, 1e-3 px). The frame above at
+ * 4 spp, render seed 336 (the scan's false fail), every ball's coverage times 0.8 (its values then
+ * multiples of 1/5: read as 5 spp, where ball 0's amplitude is still fitted). Asserted: ball 0's
+ * profile reads the same length to 0.005 px, and does not fail. With the mass held it read 2.11
+ * px ("off by 1.34 +- 0.27 px", a fail) and 2.98 px scaled; fitted, 1.80 px both (1.03 +- 2.18 px,
+ * inconclusive; the true length 0.77 px). */
+Test(streak_calibration, a_short_streaks_profile_does_not_read_its_mass)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = scan_frame_335(dir, traj_path, &s);
+    const double open = 0.5, shutter = 180.0 / 360.0 / 30.0;
+    image_io_image img;
+    tu_break_render(dir, sc, traj_path, open, shutter, 4, 336, &img);
+    streak_report *r0 = tu_break_analyse(&s, &img, open, shutter);
+    const size_t np = (size_t)img.width * (size_t)img.height;
+    for (int c = 0; c < img.nextra; c++) {
+        if (strncmp(img.extra[c].name, "cov.", 4)) continue;
+        const size_t st = img.extra[c].stride > 1 ? img.extra[c].stride : 1;
+        for (size_t p = 0; p < np; p++) img.extra[c].data[p * st] *= 0.8f;
+    }
+    streak_report *r1 = tu_break_analyse(&s, &img, open, shutter);
+    const bs_streak_ball *a = tu_streak_ball(r0, 0), *b = tu_streak_ball(r1, 0);
+    cr_assert(a->profile.applicable && b->profile.applicable, "ball 0 is measured by its profile: %s; %s", a->reason,
+              b->reason);
+    cr_expect(fabs(b->profile.length_px - a->profile.length_px) <= 0.005,
+              "ball 0: the profile reads %.4f px, %.4f px with the coverage scaled by 0.8 (predicted %.4f px)",
+              a->profile.length_px, b->profile.length_px, a->expected.length_px);
+    cr_expect_neq(a->verdict, BS_VERDICT_FAIL, "ball 0: %s", a->reason);
+    free(r0);
+    free(r1);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* The scan's one coverage false fail of 2026-12-24 (docs/verifier-scan.md on 46ab9fc): the frame
+ * above at 4 spp, render seed 336: ball 0, 3.3 px across, a 0.77 px streak, its coverage summing to
+ * 4.75 of the predicted 5.03 px^2; with the mass held at the prediction its profile read 2.11 px,
+ * "off by 1.34 +- 0.27 px". Over render seeds 1-200 of that frame the held fit's length followed
+ * the total (the mean length 1.5-1.8 px where the total was 4.5-5.0 px^2, 0.74-0.82 px where it
+ * was 5.25-5.75), 2 fails (seeds 188, 336) and 4 profile results beyond 3 sigma; with the
+ * amplitude fitted, none of either (seed 1072 failed too: now 1.80 px, 1.03 +- 1.97 px,
+ * inconclusive). Asserted over seeds 1-16, 188, 336 and 1072: no ball fails and ball 0's profile
+ * is within 3 sigma of the trajectory. */
+Test(streak_calibration, a_mass_short_by_its_noise_is_not_a_longer_streak)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = scan_frame_335(dir, traj_path, &s);
+    int seeds[19], ns = 0, nprof = 0;
+    for (int q = 1; q <= 16; q++) seeds[ns++] = q;
+    seeds[ns++] = 188;
+    seeds[ns++] = 336;
+    seeds[ns++] = 1072;
+    for (int q = 0; q < ns; q++) {
+        streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.5, 180.0 / 360.0 / 30.0, 4, seeds[q]);
+        char what[32];
+        snprintf(what, sizeof what, "seed %d", seeds[q]);
+        expect_no_fail(r, what);
+        const bs_streak_method *m = &tu_streak_ball(r, 0)->profile;
+        if (m->applicable && m->uncertainty_px > 0 && isfinite(m->error_px)) {
+            nprof++;
+            cr_expect_leq(m->error_px, 3.0 * m->uncertainty_px, "seed %d: ball 0's profile off by %.3f +- %.3f px",
+                          seeds[q], m->error_px, m->uncertainty_px);
+        }
+        free(r);
+    }
+    cr_assert_geq(nprof, 14, "ball 0 is measured by its profile (%d of %d seeds)", nprof, ns);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
