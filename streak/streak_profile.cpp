@@ -297,6 +297,15 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
             }
             k = 0.0;
             pinned = true;
+            /* held at the bound the amplitude is held too, as the fit was before it was ever free:
+             * there the length is the interval [0, sqrt(3 sigma_s)] of the prediction's sandwich,
+             * and (b, a) fitted the 3-4 partial columns of a ball 2-3 px across almost exactly, its
+             * own scale (weighed by its columns in the pool) at the sampler's floor: make
+             * verifier-scan at SCAN_FRAMES_SCALE=0.1, such fits' sigma fell by up to 4x (160x90,
+             * 4 spp, frame 110, ball 11: 0.43 -> 0.10 px for a 0.79 px streak read 0), 5 results
+             * beyond 3 sigma more at 160x90, 4 and 16 spp */
+            amp_free = false;
+            a = 1.0;
         }
         /* the model is piecewise in the instants' column spans, so the iteration can cycle at
          * the 1e-4 px scale: a thousandth of a pixel is converged */

@@ -566,3 +566,29 @@ Test(streak_calibration, a_mass_short_by_its_noise_is_not_a_longer_streak)
     free(sc);
     free(dir);
 }
+
+/* A profile held at k = 0 holds its amplitude too (marginal_fit): make verifier-scan's 160x90,
+ * 4 spp frame 110 (the broadcast preset, 360 deg at 30 fps from 0.3 s, a 1/60 s rolling shutter
+ * read top to bottom, render seed 111). Ball 11's 0.79 px streak reads 0 at the bound; with the
+ * shift and the amplitude free there, they fitted its few partial columns almost exactly, its own
+ * column-variance scale fell to the sampler's floor and its sigma from 0.44 to 0.098 px (z 8.0).
+ * Asserted: its profile is within 3 sigma of the trajectory, and no ball fails. */
+Test(streak_calibration, a_profile_at_zero_length_holds_its_amplitude)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
+                              "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.3, 1.0 / 30.0, 4, 111);
+    const bs_streak_method *m = &tu_streak_ball(r, 11)->profile;
+    cr_assert(m->applicable && m->uncertainty_px > 0, "ball 11 is measured by its profile");
+    cr_expect_leq(m->error_px, 3.0 * m->uncertainty_px, "ball 11: profile off by %.3f +- %.3f px (length %.3f)", m->error_px,
+                  m->uncertainty_px, m->length_px);
+    expect_no_fail(r, "160x90, 4 spp, frame 110");
+    free(r);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
