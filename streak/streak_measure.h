@@ -90,6 +90,8 @@ struct fit_out {
     bool ok = false;
     int d = 0;                       /* 0: column sums (mostly horizontal axis), 1: row sums */
     double b = 0, k = 1;             /* shift (px along the axis) and stretch of the centres */
+    double a = 1;                    /* the amplitude: a scale on the predicted mass (1 where held) */
+    int npar = 2;                    /* the parameters fitted (b, k, and a where free; b, a at k = 0) */
     double cov[3] = {0, 0, 0};       /* var b, cov(b, k), var k: heteroscedasticity-robust */
     /* the same sandwich with the Jacobian taken at the prediction (k = 1) instead of the fit: the
      * spread of the estimate if the trajectory is right. For a streak shorter than the ball the
@@ -154,9 +156,11 @@ constexpr double COVERAGE_SCALE_FLOOR = 0.25;
  * predicted centre's offset mu along the axis. c_floor: the least scale of the column variances
  * (v_i = c u_i) the sampler allows, from the samples per pixel (coverage_noise_floor); 0: none.
  * nsamples: the coverage's samples per pixel (0: unknown); known, the column variances' shape is
- * the stratified sampler's (column_sampling_var) and their scale's floor COVERAGE_SCALE_FLOOR. */
+ * the stratified sampler's (column_sampling_var) and their scale's floor COVERAGE_SCALE_FLOOR.
+ * mass_sd: the sampling spread of the coverage's total the prediction expects (0: unknown), which
+ * decides whether the amplitude is fitted (streak_profile.cpp, amp_free). */
 fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2], const double o[2],
-                     double mu, double c_floor, int nsamples);
+                     double mu, double c_floor, int nsamples, double mass_sd);
 
 /* The samples per pixel N of a renderer's coverage (every value a multiple of 1 / N: the
  * fraction of a pixel's N samples that hit the ball), read off the image's cov.N channels; 0 when

@@ -70,7 +70,7 @@ double variance_ratio(int spp, int nseeds, double open, double angle)
             cv::Mat alpha = streak_internal::coverage_copy(ch, img.width, img.height);
             const double dx = p.geom.end_px[0] - p.geom.start_px[0], dy = p.geom.end_px[1] - p.geom.start_px[1];
             const double len = std::hypot(dx, dy), ax[2] = {dx / len, dy / len};
-            const fit_out f = streak_internal::marginal_fit(alpha, p, ax, p.geom.centroid_px, 0.0, 0.0, spp);
+            const fit_out f = streak_internal::marginal_fit(alpha, p, ax, p.geom.centroid_px, 0.0, 0.0, spp, 0.0);
             if (!f.ok || !(f.c_shape > 0.0)) continue;
             for (int i = f.i0; i <= f.i1; i++) {
                 column_acc &a = acc[{b, i}];
