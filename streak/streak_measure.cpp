@@ -1264,8 +1264,10 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
         }
         for (ball_run &b : measured) {
             const int kind = b.fit_shape;
-            const double c_pool = puh[kind] > 0.0 ? prr[kind] / puh[kind] : 0.0;
-            const double own = b.fit_rr / b.fit_uh, nu = (double)b.fit_nu;
+            /* a fit with no residual degrees of freedom (marginal_fit's exact fit) has its model's
+             * scale, fit_c, and no residuals to weigh: nu = 0 */
+            const double own = b.fit_uh > 0.0 ? b.fit_rr / b.fit_uh : b.fit_c, nu = (double)b.fit_nu;
+            const double c_pool = puh[kind] > 0.0 ? prr[kind] / puh[kind] : own;
             /* with the sampler's shape the balls' scales are one scale (the seeds' column variance
              * over the model's 0.98-1.00, tests/test_streak_colvar.cpp): the pool weighs as the
              * other balls' informative columns, up to COVERAGE_POOL_DOF_SHAPE; with the single

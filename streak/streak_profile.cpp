@@ -489,13 +489,24 @@ fit_out marginal_fit(const cv::Mat &alpha, const streak_prediction &p, const dou
     /* the single scale of before keeps its degrees of freedom of before (every fitted column) */
     f.informative = geometric ? informative : (int)m;
     f.sampler_shape = geometric;
-    const bool modelled = uh > 0.0 && rr > 0.0;
+    /* A fit with as many parameters as columns that can vary (b, k and the amplitude on the 3
+     * partial columns of a ball 2.8 px across at 4 spp: the break at 160x90, frame 602 of the
+     * scan's cell, ball 2) matches its data exactly: every leverage is 1, sum u (1 - h) = 0 and
+     * the residuals are rounding (1e-21), and the HC1 form of them stated sigma 1.4e-8 px, "off by
+     * 0.81 +- 0.00 px", a false fail (4 in the whole scan). Its residuals then say nothing of the
+     * scale: it is the model's own, 1 with the sampler's shape (its variance, not a shape) and the
+     * sampler's floor c_floor with the single scale, and the image's pool (streak_analyse_impl)
+     * weighs it with no degrees of freedom of its own. */
+    bool exact = false;
+    for (size_t q = 0; q < m && !(uh > 0.0) && (geometric || c_floor > 0.0); q++) exact = exact || shape[q] > 0.0;
+    const bool modelled = (uh > 0.0 && rr > 0.0) || exact;
     /* c from the residuals has as many degrees of freedom as there are informative columns less
      * the fitted parameters: for a ball a few pixels across, at few samples per pixel, that is 1-3,
      * and quantised column sums can then be fitted exactly (the break at 160x90 and 4 spp: row
      * sums 1, 2.75, 2.75, 1 of a 0.37 px streak matched to 0.005 by a stretch of 4, c = 0.0002,
      * "off by 1.11 +- 0.13 px", a false fail). The sampler's own variance bounds c from below. */
-    const double c = modelled ? std::max(rr / uh, geometric ? COVERAGE_SCALE_FLOOR : c_floor) : 0.0;
+    const double c_least = geometric ? COVERAGE_SCALE_FLOOR : c_floor;
+    const double c = exact ? (geometric ? 1.0 : c_floor) : modelled ? std::max(rr / uh, c_least) : 0.0;
     f.c_rr = rr;
     f.c_uh = uh;
     f.c_shape = c;

@@ -592,3 +592,34 @@ Test(streak_calibration, a_profile_at_zero_length_holds_its_amplitude)
     free(sc);
     free(dir);
 }
+
+/* A profile fit with as many parameters as columns that can vary: the break at 160x90 and 4 spp,
+ * the scan's frame 602 of that cell (the broadcast preset, 360 deg at 30 fps from 0.8 s, a 1/60 s
+ * rolling shutter read top to bottom, render seed 603). Ball 2, 2.8 px across, a 0.84 px streak:
+ * shift, stretch and amplitude fitted its 3 partial columns exactly (sums 0.5, 2, 1.25), the
+ * residuals were rounding and their HC1 form stated a sigma of 1.4e-8 px: "off by 0.81 +- 0.00
+ * px", a false fail. Coverage quantised in quarters of a pixel on 3 columns cannot fix a length
+ * to a hundredth of a pixel; the sigma is the sampler's variance's (marginal_fit). Asserted: the
+ * ball does not fail, its profile's sigma is at least 0.01 px and its error within 3 sigma. */
+Test(streak_calibration, an_exactly_determined_fit_takes_the_samplers_variance)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
+                              "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.8, 1.0 / 30.0, 4, 603);
+    const bs_streak_ball *b = tu_streak_ball(r, 2);
+    const bs_streak_method *m = &b->profile;
+    cr_assert(m->applicable, "ball 2 is measured by its profile");
+    cr_expect_geq(m->uncertainty_px, 0.01, "ball 2: profile sigma %.3g px", m->uncertainty_px);
+    cr_expect_leq(m->error_px, 3.0 * m->uncertainty_px, "ball 2: profile off by %.3f +- %.3f px", m->error_px,
+                  m->uncertainty_px);
+    cr_expect_neq(b->verdict, BS_VERDICT_FAIL, "ball 2: %s", b->reason);
+    expect_no_fail(r, "160x90, 4 spp, frame 602");
+    free(r);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
