@@ -43,6 +43,22 @@ namespace {
 constexpr int VIS_N = 16;
 constexpr double BELOW_EPS = 1e-7; /* m: a centre this far under its radius may be below the slate */
 
+/* Point (ux, uy) of the unit disc on the silhouette ellipse m + L u (L the Cholesky factor
+ * l00, l10, l11 of q): the ray d from the eye through it and where it first meets the sphere
+ * (centre P, radius R), *h; false where it misses (the outline's own rounding). */
+static bool silhouette_hit(const camera_model *cam, vec3 P, double R, const double m[2], double l00, double l10,
+                           double l11, double ux, double uy, vec3 *d, vec3 *h)
+{
+    *d = camera_dir(cam, m[0] + l00 * ux, m[1] + l10 * ux + l11 * uy);
+    /* nearest root of |eye + s d - P|^2 = R^2 */
+    const vec3 oc = v3_sub(cam->eye, P);
+    const double A = v3_dot(*d, *d), B = v3_dot(oc, *d), C = v3_dot(oc, oc) - R * R;
+    const double disc = B * B - A * C;
+    if (!(disc >= 0.0)) return false;
+    *h = v3_add(cam->eye, v3_scale(*d, (-B - std::sqrt(disc)) / A));
+    return true;
+}
+
 double slate_visible_fraction(const camera_model *cam, const table_geometry *tg, vec3 P, double R,
                               const double m[2], const double q[3], bool *below)
 {
@@ -56,14 +72,8 @@ double slate_visible_fraction(const camera_model *cam, const table_geometry *tg,
         for (int j = 0; j < nj; j++) {
             const double a = 2.0 * PI * (j + 0.5 * (i & 1) + 0.5) / nj;
             const double ux = r * std::cos(a), uy = r * std::sin(a);
-            const vec3 d = camera_dir(cam, m[0] + l00 * ux, m[1] + l10 * ux + l11 * uy);
-            /* nearest root of |eye + s d - P|^2 = R^2 */
-            const vec3 oc = v3_sub(cam->eye, P);
-            const double A = v3_dot(d, d), B = v3_dot(oc, d), C = v3_dot(oc, oc) - R * R;
-            const double disc = B * B - A * C;
-            if (!(disc >= 0.0)) continue; /* the outline's own rounding */
-            const double sh = (-B - std::sqrt(disc)) / A;
-            const vec3 h = v3_add(cam->eye, v3_scale(d, sh));
+            vec3 d, h;
+            if (!silhouette_hit(cam, P, R, m, l00, l10, l11, ux, uy, &d, &h)) continue;
             if (h.z < 0.0) *below = true;
             if (outline) continue;
             all++;
@@ -76,6 +86,16 @@ double slate_visible_fraction(const camera_model *cam, const table_geometry *tg,
         }
     }
     return all ? (double)seen / all : 0.0;
+}
+
+/* A rail segment's face that can hide a ball: the nose line's vertical plane up to the cushion's
+ * top (face 0), or the wooden rail's inner side cushion_width behind it up to the rail's (face 1);
+ * *o a point of its plane at the bed. */
+static void rail_face(const table_geometry *tg, const table_segment *sg, int face, double cushion_width, vec3 *o,
+                      double *top)
+{
+    *o = face ? v3_sub(sg->a, v3_scale(sg->n, cushion_width)) : sg->a;
+    *top = face ? tg->rail_top : tg->cushion_top;
 }
 
 /* The fraction of a silhouette (centre P, radius R; ellipse m, q, sampled as slate_visible_fraction
@@ -97,8 +117,9 @@ double table_hidden_fraction(const camera_model *cam, const table_geometry *tg, 
         const table_segment *sg = &tg->segments[k];
         if (sg->kind != TABLE_SEG_RAIL) continue;
         for (int face = 0; face < 2 && !maybe; face++) {
-            const vec3 o = face ? v3_sub(sg->a, v3_scale(sg->n, cushion_width)) : sg->a;
-            const double top = face ? tg->rail_top : tg->cushion_top;
+            vec3 o;
+            double top;
+            rail_face(tg, sg, face, cushion_width, &o, &top);
             const double de = v3_dot(sg->n, v3_sub(E, o)), dP = v3_dot(sg->n, v3_sub(P, o));
             if (!(de < 0.0) || !(dP + R > 0.0)) continue; /* the eye inside, or the ball wholly outside */
             maybe = !(dP - R > 0.0) || !(E.z - (E.z - P.z + R) * -de / (-de + dP - R) >= top);
@@ -112,21 +133,17 @@ double table_hidden_fraction(const camera_model *cam, const table_geometry *tg, 
         for (int j = 0; j < VIS_N; j++) {
             const double a = 2.0 * PI * (j + 0.5 * (i & 1) + 0.5) / VIS_N;
             const double ux = r * std::cos(a), uy = r * std::sin(a);
-            const vec3 d = camera_dir(cam, m[0] + l00 * ux, m[1] + l10 * ux + l11 * uy);
-            const vec3 oc = v3_sub(E, P);
-            const double A = v3_dot(d, d), B = v3_dot(oc, d), C = v3_dot(oc, oc) - R * R;
-            const double disc = B * B - A * C;
-            if (!(disc >= 0.0)) continue;
+            vec3 d, h;
+            if (!silhouette_hit(cam, P, R, m, l00, l10, l11, ux, uy, &d, &h)) continue;
             all++;
-            const vec3 h = v3_add(E, v3_scale(d, (-B - std::sqrt(disc)) / A));
             bool hid = false;
             for (int k = 0; k < tg->nsegments && !hid; k++) {
                 const table_segment *sg = &tg->segments[k];
                 if (sg->kind != TABLE_SEG_RAIL) continue;
                 for (int face = 0; face < 2 && !hid; face++) {
-                    /* the face's plane: the nose line, or the rail's inner side cushion_width behind it */
-                    const vec3 o = face ? v3_sub(sg->a, v3_scale(sg->n, cushion_width)) : sg->a;
-                    const double top = face ? tg->rail_top : tg->cushion_top;
+                    vec3 o;
+                    double top;
+                    rail_face(tg, sg, face, cushion_width, &o, &top);
                     const double de = v3_dot(sg->n, v3_sub(E, o)), dh = v3_dot(sg->n, v3_sub(h, o));
                     if (!(de < 0.0 && dh > 0.0)) continue; /* the face is not between the eye and the point */
                     const vec3 X = v3_add(E, v3_scale(v3_sub(h, E), de / (de - dh)));
