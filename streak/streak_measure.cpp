@@ -238,6 +238,7 @@ struct ball_run {
     double c_floor = 0.0;         /* the sampler's least column-variance scale (coverage_noise_floor) */
     bs_streak_method mid{};       /* through a plate, a streak shorter than the ball: its midpoint (plate_method) */
     plate_trust trust{};          /* through a plate, why the fit cannot be trusted (plate_fit) */
+    double pcolour[3] = {0, 0, 0}; /* through a plate, the signal's colour (plate_signal) */
     int spp = 0;                  /* the coverage's samples per pixel (coverage_samples; 0: unknown) */
     double mass_sd = 0.0;         /* the sampling spread of the coverage's total, predicted (0: unknown) */
     /* the profile fit's column-variance scale as its sigmas used it (0: none, or not modelled),
@@ -433,7 +434,7 @@ static bool plate_alpha(ball_run &b, cv::Mat &alpha)
         }
         return false;
     }
-    plate_signal(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.flags);
+    plate_signal(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.flags, b.pcolour);
     if (must_be_found(b, true)) {
         bool any = false;
         const double chi2 = plate_found_chi2(*b.ps, b.bi, &any);
@@ -761,6 +762,20 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     if (from_plate) fit = plate_fit(alpha, p, ax, cm, pc_u, &b.ps->shade[(size_t)b.bi], &b.trust);
     else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor, b.spp, b.mass_sd);
     if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, b.trust, &r->profile, &b.mid);
+    /* the forward model (plate_fwd_fit): where it applies, its (b, k) and sandwich sigma replace
+     * plate_profile's, without the footprint's systematic and width terms it does not have */
+    if (from_plate) {
+        const shade_field fld = shade_contrast_field(b.s, b.bi, p);
+        plate_fwd_diag dg;
+        const fit_out f2 = plate_fwd_fit(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.pcolour, fld, p, ax,
+                                         cm, pc_u, &dg);
+        if (f2.ok && dg.npix >= PLATE_FWD_MIN_FITTED * dg.nband && std::fabs(dg.g - 1.0) <= PLATE_FWD_MAX_GAIN_DEV &&
+            !(b.trust.clipped > 0.0)) {
+            profile_method(f2, p, ax, cm, cp, pc_u, false, &r->profile, nullptr);
+            b.mid = bs_streak_method();
+            b.trust.negative = false;
+        }
+    }
     else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile, b.prof_sig);
     if (fit.ok && !from_plate && r->profile.applicable && r->profile.uncertainty_px > 0.0) {
         auto along = [&](const double x[2]) { return (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u; };

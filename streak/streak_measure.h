@@ -244,6 +244,30 @@ struct shade_offsets {
 };
 shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_prediction &p);
 
+/* The plate forward model's contrast field (streak_shade.cpp): per modelled instant (ks: its
+ * sample), a G x G grid of the projected radiance over the box [c - h, c + h] of the silhouette. */
+struct shade_field {
+    bool ok = false;
+    int G = 0;
+    std::vector<int> ks;
+    std::vector<double> cx, cy, hx, hy;
+    std::vector<vec3> f; /* instant-major, row-major G x G */
+};
+shade_field shade_contrast_field(const scene *s, int index, const streak_prediction &p);
+
+/* What the forward fit found besides (b, k): the gain g on the model's contrast and its sigma,
+ * the RMS residual, the pixels fitted and the band's (the rest: in another moving ball's band, or
+ * clipped in an 8-bit file). */
+struct plate_fwd_diag {
+    double g = 0, rms = 0, sig_g = 0;
+    int npix = 0, nband = 0;
+};
+/* The forward fit replaces the plate_profile's numbers where the ball is alone in its band (at
+ * least PLATE_FWD_MIN_FITTED of its band's pixels fitted) and the model's contrast is the frame's
+ * (|g - 1| <= PLATE_FWD_MAX_GAIN_DEV), and the sensor clips none of it (docs/streak.md). */
+constexpr double PLATE_FWD_MIN_FITTED = 0.95;
+constexpr double PLATE_FWD_MAX_GAIN_DEV = 0.1;
+
 struct plate_raster {
     cv::Mat cov;  /* CV_32F, approximate predicted coverage (1-px linear edge) */
     cv::Mat band; /* CV_8U, within PLATE_BAND_PX of some instant's silhouette */
@@ -273,7 +297,7 @@ int plate_prepare(const scene *s, const image_io_image *img, const image_io_imag
 /* The plate signal of ball bi (a signed number per pixel, zero outside its band) into alpha;
  * raises BS_FLAG_SATURATED in flags where the radiance is clipped. */
 void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
-                  cv::Mat &alpha, unsigned &flags);
+                  cv::Mat &alpha, unsigned &flags, double *colour_out = nullptr);
 
 /* Ball bi, predicted at rest all exposure: over its core (pixels its predicted silhouette covers
  * wholly, outside every moving ball's band) the fraction of pixels at which image and plate differ
@@ -304,6 +328,10 @@ struct plate_trust {
 };
 fit_out plate_fit(const cv::Mat &sig, const streak_prediction &p, const double ax[2], const double o[2], double mu,
                   const shade_offsets *off, plate_trust *trust);
+fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
+                      const cv::Mat &alpha, const double colour[3],
+                      const shade_field &fld, const streak_prediction &p, const double ax[2], const double o[2],
+                      double mu, plate_fwd_diag *diag);
 
 /* The "plate_profile" method from a successful plate fit (profile_method with the plate's
  * systematic terms) and, for a streak predicted shorter than the ball, the footprint's width in

@@ -27,6 +27,9 @@
  *   - background: the contrast model has the ball against the cloth; a ball with more than
  *     PLATE_MAX_OFF_CLOTH of its silhouette in front of something else (a pocket's hole, a rail:
  *     plate_off_cloth, from the camera and the table's geometry) gets no verdict.
+ *   - forward model (plate_fwd_fit, at the end): for a ball alone in its band whose contrast the
+ *     model gets right, the plate signal is predicted pixel by pixel from the contrast model's
+ *     shading and fitted in b, k and a gain; its numbers then replace the profile fit's.
  * What does not drop out: the ball's contrast is not spread over its silhouette like coverage
  * (its column footprint is not a semi-ellipse), and neighbours' shadows, reflections and shared
  * band pixels are not modelled. That is the systematic term PLATE_SYS_FRAC (docs/streak.md),
@@ -489,7 +492,7 @@ plate_rest_out plate_rest_check(const plate_state &ps, const streak_prediction &
 }
 
 void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
-                  cv::Mat &alpha, unsigned &flags)
+                  cv::Mat &alpha, unsigned &flags, double *colour_out)
 {
     const int W = img->width, H = img->height;
     const cv::Mat &dperp = ps.dperp;
@@ -517,6 +520,8 @@ void plate_signal(const plate_state &ps, int bi, int nballs, const image_io_imag
         }
     double cn = std::sqrt(colour.dot(colour));
     if (cn > 0) colour /= cn;
+    if (colour_out)
+        for (int c = 0; c < 3; c++) colour_out[c] = colour[c];
     long clip = 0, inside = 0;
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
@@ -583,6 +588,212 @@ double plate_expected_chi2(const plate_state &ps, const scene *s, int bi)
         else if (t != 0.0) return HUGE_VAL;
     }
     return chi2;
+}
+
+} // namespace streak_internal
+
+namespace streak_internal {
+
+/* The plate forward model (docs/streak.md, "Against a clean plate", "The forward model"): the
+ * plate signal of each pixel predicted as g sum_s w_s (the integral over the pixel of the contrast
+ * field of the modelled instant nearest s, shade_contrast_field, moved with the fitted centre of s,
+ * b + k (u_s - mu) along the axis), w_s = 1 / n the instants' weight; b, k and the gain g fitted
+ * to the signal over the ball's band pixels that no other moving ball's band reaches and that an
+ * 8-bit file does not clip, by Gauss-Newton (the field's pixel integrals exact for a field
+ * constant over its cells: bilinear reads of its summed-area table; d/db by central differences
+ * of 0.1 px). The covariance of (b, k) is the heteroscedasticity-robust sandwich on the pixels'
+ * residuals. The model has no footprint to fit: where it is right the ends come from where the
+ * contrast field's rims must be, and g (1 where the model's radiance is the frame's) is a check
+ * of it (plate_fwd_applies). */
+fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_image *img, const image_io_image *plate,
+                      const cv::Mat &alpha, const double colour[3],
+                      const shade_field &fld, const streak_prediction &p, const double ax[2], const double o[2],
+                      double mu, plate_fwd_diag *diag)
+{
+    fit_out f;
+    if (!fld.ok) return f;
+    const int n = p.nsamples, G = fld.G;
+    for (int s = 0; s < n; s++)
+        if (p.below[s]) return f;
+    const int W = alpha.cols, H = alpha.rows;
+    const plate_raster &rb = ps.rasters[(size_t)bi];
+    /* the fitted pixels */
+    int x0 = W, x1 = -1, y0 = H, y1 = -1;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++)
+            if (rb.band.at<uint8_t>(j, i)) {
+                x0 = std::min(x0, i);
+                x1 = std::max(x1, i);
+                y0 = std::min(y0, j);
+                y1 = std::max(y1, j);
+            }
+    if (x1 < x0) return f;
+    const int RW = x1 - x0 + 1, RH = y1 - y0 + 1;
+    std::vector<char> use((size_t)RW * RH, 0);
+    std::vector<double> data((size_t)RW * RH, 0.0);
+    int nband = 0;
+    for (int j = y0; j <= y1; j++)
+        for (int i = x0; i <= x1; i++) {
+            if (!rb.band.at<uint8_t>(j, i)) continue;
+            nband++;
+            bool other = false;
+            for (int b2 = 0; b2 < nballs && !other; b2++)
+                other = b2 != bi && !ps.in_plate[(size_t)b2] && ps.rasters[(size_t)b2].band.at<uint8_t>(j, i);
+            if (other) continue;
+            /* full scale of an 8-bit file: the pixel is clipped, not linear in the ball's signal */
+            const size_t px = (size_t)j * (size_t)W + (size_t)i;
+            const float *ia = &img->rgb[3 * px], *pa = &plate->rgb[3 * px];
+            if (ia[0] == 1.0f || ia[1] == 1.0f || ia[2] == 1.0f || pa[0] == 1.0f || pa[1] == 1.0f || pa[2] == 1.0f) continue;
+            const size_t q = (size_t)(j - y0) * RW + (size_t)(i - x0);
+            use[q] = 1;
+            data[q] = alpha.at<float>(j, i);
+        }
+    /* each modelled instant's summed-area table of its field read along the signal's colour */
+    const int ni = (int)fld.ks.size();
+    std::vector<double> sat((size_t)ni * (G + 1) * (G + 1), 0.0);
+    for (int jn = 0; jn < ni; jn++) {
+        double *S = &sat[(size_t)jn * (G + 1) * (G + 1)];
+        const vec3 *fj = &fld.f[(size_t)jn * G * G];
+        for (int gy = 0; gy < G; gy++)
+            for (int gx = 0; gx < G; gx++) {
+                const vec3 &v = fj[(size_t)gy * G + gx];
+                const double val = colour[0] * v.x + colour[1] * v.y + colour[2] * v.z;
+                S[(size_t)(gy + 1) * (G + 1) + gx + 1] = val + S[(size_t)gy * (G + 1) + gx + 1] +
+                                                         S[(size_t)(gy + 1) * (G + 1) + gx] - S[(size_t)gy * (G + 1) + gx];
+            }
+    }
+    auto S_at = [&](const double *S, double X, double Y) {
+        X = std::clamp(X, 0.0, (double)G);
+        Y = std::clamp(Y, 0.0, (double)G);
+        int ix = std::min((int)X, G - 1), iy = std::min((int)Y, G - 1);
+        double fx = X - ix, fy = Y - iy;
+        const double a = S[(size_t)iy * (G + 1) + ix], bq = S[(size_t)iy * (G + 1) + ix + 1];
+        const double c = S[(size_t)(iy + 1) * (G + 1) + ix], d = S[(size_t)(iy + 1) * (G + 1) + ix + 1];
+        return a + fx * (bq - a) + fy * (c - a) + fx * fy * (d - c - bq + a);
+    };
+    std::vector<int> inst((size_t)n);
+    for (int s = 0; s < n; s++) {
+        int best = 0;
+        for (int jn = 1; jn < ni; jn++)
+            if (std::abs(fld.ks[(size_t)jn] - s) < std::abs(fld.ks[(size_t)best] - s)) best = jn;
+        inst[(size_t)s] = best;
+    }
+    const double nx[2] = {-ax[1], ax[0]};
+    std::vector<double> us((size_t)n), ns((size_t)n);
+    for (int s = 0; s < n; s++) {
+        const double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
+        us[(size_t)s] = rx * ax[0] + ry * ax[1];
+        ns[(size_t)s] = rx * nx[0] + ry * nx[1];
+    }
+    const size_t NPX = (size_t)RW * RH;
+    std::vector<double> I0(NPX), Ib(NPX), Ik(NPX);
+    constexpr double HD = 0.1;
+    auto model = [&](double b, double k) {
+        std::fill(I0.begin(), I0.end(), 0.0);
+        std::fill(Ib.begin(), Ib.end(), 0.0);
+        std::fill(Ik.begin(), Ik.end(), 0.0);
+        for (int s = 0; s < n; s++) {
+            if (p.behind[s]) continue;
+            const int jn = inst[(size_t)s];
+            const double *S = &sat[(size_t)jn * (G + 1) * (G + 1)];
+            const double hx = fld.hx[(size_t)jn], hy = fld.hy[(size_t)jn];
+            const double ud = b + k * (us[(size_t)s] - mu);
+            const double cx = o[0] + ud * ax[0] + ns[(size_t)s] * nx[0], cy = o[1] + ud * ax[1] + ns[(size_t)s] * nx[1];
+            const double sx = G / (2 * hx), sy = G / (2 * hy), ca = 1.0 / (sx * sy), w = 1.0 / n;
+            const int i0 = std::max(x0, (int)std::floor(cx - hx - HD)), i1 = std::min(x1, (int)std::floor(cx + hx + HD));
+            const int j0 = std::max(y0, (int)std::floor(cy - hy - HD)), j1 = std::min(y1, (int)std::floor(cy + hy + HD));
+            for (int j = j0; j <= j1; j++)
+                for (int i = i0; i <= i1; i++) {
+                    const size_t q = (size_t)(j - y0) * RW + (size_t)(i - x0);
+                    if (!use[q]) continue;
+                    auto rect = [&](double ox, double oy) {
+                        const double X0 = (i - (ox - hx)) * sx, X1 = X0 + sx, Y0 = (j - (oy - hy)) * sy, Y1 = Y0 + sy;
+                        return (S_at(S, X1, Y1) - S_at(S, X0, Y1) - S_at(S, X1, Y0) + S_at(S, X0, Y0)) * ca;
+                    };
+                    const double v = rect(cx, cy);
+                    const double dv = (rect(cx + HD * ax[0], cy + HD * ax[1]) - rect(cx - HD * ax[0], cy - HD * ax[1])) / (2 * HD);
+                    I0[q] += w * v;
+                    Ib[q] += w * dv;
+                    Ik[q] += w * dv * (us[(size_t)s] - mu);
+                }
+        }
+    };
+    double b = mu, k = 1.0, g = 1.0;
+    model(b, k);
+    {
+        double sc = 0, cc = 0;
+        for (size_t q = 0; q < NPX; q++)
+            if (use[q]) {
+                sc += data[q] * I0[q];
+                cc += I0[q] * I0[q];
+            }
+        if (!(cc > 0) || !(sc > 0)) return f;
+        g = sc / cc;
+    }
+    typedef cv::Matx<double, 3, 3> m3;
+    typedef cv::Vec<double, 3> v3d;
+    bool converged = false;
+    double span = 1.0;
+    for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
+    for (int it = 0; it < 40; it++) {
+        model(b, k);
+        m3 A = m3::zeros();
+        v3d r3 = v3d::all(0.0);
+        for (size_t q = 0; q < NPX; q++) {
+            if (!use[q]) continue;
+            const v3d J(g * Ib[q], g * Ik[q], I0[q]);
+            const double r = data[q] - g * I0[q];
+            A += J * J.t();
+            r3 += J * r;
+        }
+        cv::Matx<double, 3, 1> dx;
+        if (!cv::solve(A, cv::Matx<double, 3, 1>(r3[0], r3[1], r3[2]), dx, cv::DECOMP_CHOLESKY)) return f;
+        double step = std::max(std::fabs(dx(0)), std::fabs(dx(1)) * span);
+        double scale = std::min(1.0, 2.0 / std::max(step, 1e-300));
+        b += scale * dx(0);
+        k += scale * dx(1);
+        g += scale * dx(2);
+        if (!std::isfinite(b) || !std::isfinite(k) || !(k > 0)) return f;
+        if (step < 1e-4) {
+            converged = true;
+            break;
+        }
+    }
+    if (!converged) return f;
+    model(b, k);
+    m3 A = m3::zeros(), meat = m3::zeros();
+    size_t m = 0;
+    double rr = 0;
+    for (int j = 0; j < RH; j++)
+        for (int i = 0; i < RW; i++) {
+            const size_t q = (size_t)j * RW + i;
+            if (!use[q]) continue;
+            const v3d J(g * Ib[q], g * Ik[q], I0[q]);
+            const double r = data[q] - g * I0[q];
+            A += J * J.t();
+            meat += J * J.t() * (r * r);
+            rr += r * r;
+            m++;
+        }
+    cv::Matx<double, 3, 3> Ai;
+    if (cv::invert(A, Ai, cv::DECOMP_CHOLESKY) == 0 || m <= 3) return f;
+    const double dof = (double)m / (double)(m - 3);
+    m3 V = Ai * meat * Ai * dof;
+    f.ok = true;
+    f.b = b;
+    f.k = k;
+    f.npar = 3;
+    f.cov[0] = V(0, 0);
+    f.cov[1] = V(0, 1);
+    f.cov[2] = V(1, 1);
+    if (diag) {
+        diag->g = g;
+        diag->npix = (int)m;
+        diag->nband = nband;
+        diag->sig_g = std::sqrt(std::max(0.0, V(2, 2)));
+        diag->rms = std::sqrt(rr / (double)m);
+    }
+    return f;
 }
 
 } // namespace streak_internal

@@ -245,3 +245,85 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
 }
 
 } // namespace streak_internal
+
+namespace streak_internal {
+
+/* The contrast field of the plate forward model (plate_fwd_fit, streak_plate.cpp): at
+ * SHADE_FIELD_INSTANTS instants of the exposure, the ball's radiance projected orthogonally to the
+ * cloth's colour under it (what the frame holds: through the sensor where the scene has one), on a
+ * G x G grid of cells over the silhouette's bounding box (zero where the cell's centre misses the
+ * sphere). */
+constexpr int SHADE_FIELD_INSTANTS = 65;
+constexpr double SHADE_FIELD_CELL_PX = 0.3;
+
+shade_field shade_contrast_field(const scene *s, int index, const streak_prediction &p)
+{
+    shade_field out;
+    const int n = p.nsamples;
+    if (n < 1) return out;
+    const scene_ball *b = &s->balls[index];
+    const camera_model cam = camera_make(&s->camera);
+    const shade_ctx c{s, s->environment};
+    const scene_sensor &z = s->camera.sensor;
+    const double R = b->radius;
+    const int ni = std::min(n, SHADE_FIELD_INSTANTS);
+    out.ks.resize((size_t)ni);
+    for (int j = 0; j < ni; j++) out.ks[(size_t)j] = ni > 1 ? (int)std::lround((double)j * (n - 1) / (ni - 1)) : 0;
+    double hmax = 0;
+    for (int k = 0; k < n; k++) hmax = std::max(hmax, std::sqrt(std::max(p.q[k][0], p.q[k][2])));
+    const int G = std::clamp((int)std::ceil(2.0 * hmax / SHADE_FIELD_CELL_PX), 8, 192);
+    out.G = G;
+    out.cx.resize((size_t)ni);
+    out.cy.resize((size_t)ni);
+    out.hx.resize((size_t)ni);
+    out.hy.resize((size_t)ni);
+    out.f.assign((size_t)ni * (size_t)G * (size_t)G, v3(0, 0, 0));
+    for (int j = 0; j < ni; j++) {
+        const int k = out.ks[(size_t)j];
+        vec3 P;
+        quat q;
+        scene_ball_pose(b, p.t[k], &P, &q);
+        const double pc[3] = {P.x, P.y, P.z};
+        double m[2], Q[3], A;
+        if (streak_silhouette(&cam, pc, R, m, Q, &A) != 0) return out;
+        vec3 u = v3_mul(s->table.cloth_color, v3_add(irradiance(c, v3(P.x, P.y, 0.0), v3(0, 0, 1), nullptr, 0), c.env));
+        const vec3 u_img = sensed(z, u);
+        if (z.enabled) u = u_img;
+        const double un = v3_len(u);
+        if (un > 0) u = v3_scale(u, 1.0 / un);
+        /* a margin of a cell beyond the silhouette's half-widths */
+        const double hx = std::sqrt(Q[0]) * (1.0 + 2.0 / G), hy = std::sqrt(Q[2]) * (1.0 + 2.0 / G);
+        out.cx[(size_t)j] = m[0];
+        out.cy[(size_t)j] = m[1];
+        out.hx[(size_t)j] = hx;
+        out.hy[(size_t)j] = hy;
+        const quat qc = q_conj(q);
+        vec3 *fj = &out.f[(size_t)j * (size_t)G * (size_t)G];
+        for (int gy = 0; gy < G; gy++)
+            for (int gx = 0; gx < G; gx++) {
+                const double x = m[0] + hx * (2.0 * (gx + 0.5) / G - 1.0);
+                const double y = m[1] + hy * (2.0 * (gy + 0.5) / G - 1.0);
+                vec3 d = v3_norm(camera_dir(&cam, x, y));
+                vec3 oc = v3_sub(cam.eye, P);
+                double B = v3_dot(oc, d), C = v3_dot(oc, oc) - R * R, disc = B * B - C;
+                if (!(disc > 0)) continue;
+                const double t = -B - std::sqrt(disc);
+                if (!(t > 0)) continue;
+                vec3 X = v3_add(cam.eye, v3_scale(d, t));
+                vec3 nn = v3_scale(v3_sub(X, P), 1.0 / R);
+                const double cos_o = -v3_dot(nn, d);
+                const double F = shading_fresnel_dielectric(cos_o, SHADING_BALL_IOR);
+                vec3 alb = ball_albedo(b->number, q_rotate(qc, nn));
+                vec3 L = v3_scale(v3_mul(alb, v3_add(irradiance(c, X, nn, nullptr, 0), c.env)), 1.0 - F);
+                vec3 r = v3_add(d, v3_scale(nn, 2.0 * cos_o));
+                L = v3_add(L, v3_scale(mirror_radiance(c, X, r, P, R), F));
+                if (z.enabled) L = v3_sub(sensed(z, L), u_img);
+                L = v3_sub(L, v3_scale(u, v3_dot(L, u)));
+                fj[(size_t)gy * (size_t)G + (size_t)gx] = L;
+            }
+    }
+    out.ok = true;
+    return out;
+}
+
+} // namespace streak_internal

@@ -5,9 +5,9 @@
  * of the code: the plate is the render of the scene without the balls whose centre moves in the
  * shutter (byte for byte the render of a scene file that lacks them); a streak wholly inside the
  * frame is measured within 3 sigma of the length, start and end the camera projection gives; a
- * wrong claimed shutter fails through the plate path; the stated uncertainty never lets the
- * method pass at 0.5 px what it cannot fix (its systematic term alone, 0.03 of the ball's
- * diameter, exceeds 0.5 / 3 px here); bad plates exit 2 and write nothing.
+ * wrong claimed shutter fails through the plate path; a ball alone in its band is measured by the
+ * forward model of its contrast within 1.5x of the coverage path's sigma on the same render;
+ * bad plates exit 2 and write nothing.
  *
  * Renders are small (the seed camera at 225x150 or less, 16-64 spp) so that each test takes a
  * few seconds, and fewer samples under the sanitizers (BREAKSHOT_ASAN).
@@ -163,6 +163,24 @@ Test(streak_plate, streak_inside_the_frame_png_and_exr)
     char err[512];
     cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
 
+    /* the coverage path's sigma of ball 1 on the same render (its coverage channels) */
+    double sg_cov = 0.0;
+    {
+        char a[512];
+        snprintf(a, sizeof a, "%s/cov.exr", dir);
+        image_io_image img;
+        read_image(a, &img);
+        streak_options o = streak_default_options();
+        o.open = 0.0;
+        o.shutter = 0.5;
+        streak_report *r = malloc(sizeof *r);
+        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
+        sg_cov = tu_streak_ball(r, 1)->uncertainty_px;
+        cr_assert_gt(sg_cov, 0.0, "%s", tu_streak_ball(r, 1)->reason);
+        free(r);
+        image_io_free(&img);
+    }
+
     for (int fmt = 0; fmt < 2; fmt++) {
         const char *ext = fmt ? "exr" : "png";
         char a[512], b[512];
@@ -195,19 +213,18 @@ Test(streak_plate, streak_inside_the_frame_png_and_exr)
                            len, sg);
         cr_assert_leq(hypot(b1->measured.start_px[0] - st[0], b1->measured.start_px[1] - st[1]), 3.0 * sg, "%s", ext);
         cr_assert_leq(hypot(b1->measured.end_px[0] - en[0], b1->measured.end_px[1] - en[1]), 3.0 * sg, "%s", ext);
-        /* the systematic part alone: 0.03 of the ball's diameter (about 14 px here) */
-        cr_assert_geq(sg, 0.03 * 13.0, "%s: sigma %g lacks the systematic term", ext, sg);
-        cr_assert_eq(b1->verdict, BS_VERDICT_INCONCLUSIVE, "%s: %s", ext, b1->reason);
+        /* alone in its band, its contrast the model's: the forward model (plate_fwd_fit) measures
+         * it, its sigma the residuals' sandwich, within 1.5x of the coverage path's (issue 19; 1.1x
+         * measured at 64 spp; plate_profile's, with its 0.03 D systematic, was 5x) */
+        cr_log_info("%s: plate sigma %.3f px, coverage path's %.3f px (%.2fx)", ext, sg, sg_cov, sg / sg_cov);
+        cr_assert_leq(sg, 1.5 * sg_cov, "%s: sigma %g, the coverage path's %g", ext, sg, sg_cov);
+        cr_assert_eq(b1->verdict, BS_VERDICT_PASS, "%s: %s", ext, b1->reason);
         /* resting balls are in the plate: nothing to measure, never a verdict */
         cr_assert_eq(tu_streak_ball(r, 2)->verdict, BS_VERDICT_INCONCLUSIVE);
         cr_assert(tu_streak_ball(r, 2)->flags & BS_FLAG_AT_REST);
         cr_assert_eq(tu_streak_ball(r, 3)->verdict, BS_VERDICT_INCONCLUSIVE);
-        cr_assert_eq(streak_report_status(r), BS_STREAK_NOTHING_VERIFIED);
+        cr_assert_eq(streak_report_status(r), BS_STREAK_VERIFIED);
 
-        /* at a tolerance the method reaches, it passes */
-        o.tolerance = 2.0;
-        cr_assert_eq(streak_analyse(&s, &img, &o, r, err, sizeof err), 0, "%s", err);
-        cr_assert_eq(tu_streak_ball(r, 1)->verdict, BS_VERDICT_PASS, "%s: %s", ext, tu_streak_ball(r, 1)->reason);
         free(r);
         image_io_free(&img);
         image_io_free(&plate);
@@ -266,7 +283,9 @@ Test(streak_plate, wrong_shutter_fails_through_the_plate)
     snprintf(args, sizeof args, "%s/img.png --plate %s/plate.png --scene %s --shutter 0.5 --json %s/ok.json", dir, dir, sc,
              dir);
     int rc = tu_run_program("breakshot-streak", args, &log);
-    cr_assert_eq(rc, 3, "nothing verified at 0.5 px through the plate: %s", log);
+    /* the 1 ball alone in its band: the forward model passes it at 0.5 px (plate_profile, with its
+     * 0.03 D systematic, left it inconclusive: exit 3) */
+    cr_assert_eq(rc, 0, "verified at 0.5 px through the plate: %s", log);
     cr_assert(strstr(log, "plate_profile"), "%s", log);
     free(log);
     snprintf(args, sizeof args, "%s/img.png --plate %s/plate.png --scene %s --shutter 0.25 --json %s/bad.json", dir, dir,
@@ -514,6 +533,14 @@ Test(streak_plate, the_breaks_correct_balls_never_fail_through_the_plate, .timeo
                             bs_verdict_name(bb->verdict), bb->error_px, bb->uncertainty_px, bb->reason);
                 cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "%.2f s + %.4f s %s: ball %d: %s", cells[c][0], cells[c][1],
                               ext, bb->ball, bb->reason);
+                /* a correct ball measured with a stated sigma is within 3 sigma of its prediction: the
+                 * forward model (plate_fwd_fit) is taken only for a ball alone in its band; the rack's
+                 * balls, sharing theirs, have neighbours' shadows and reflections in the pixels it would
+                 * fit (ball 2 through the PNG over 1/120 s, 30 of its 135 band pixels left: 0.69 +- 0.18
+                 * px without the rule's PLATE_FWD_MIN_FITTED) */
+                if (!strcmp(bb->method, "plate_profile") && bb->uncertainty_px > 0.0 && isfinite(bb->error_px))
+                    cr_expect_leq(bb->error_px, 3.0 * bb->uncertainty_px, "%.2f s + %.4f s %s: ball %d off by %.3f +- %.3f px",
+                                  cells[c][0], cells[c][1], ext, bb->ball, bb->error_px, bb->uncertainty_px);
                 if (!strcmp(bb->method, "plate_profile")) measured++;
             }
             free(r);
@@ -877,5 +904,59 @@ Test(streak_plate, a_ball_over_a_pockets_hole_gets_no_verdict_through_the_plate,
     for (int w = 0; w < 2; w++) free(texts[w]);
     free(shot);
     free(sim);
+    remove_dir(dir);
+}
+
+/* The forward model (plate_fwd_fit) is taken only where the model's contrast is the frame's: its
+ * fitted gain g within PLATE_FWD_MAX_GAIN_DEV of 1. The seed scene rendered for 0.25 s (450x300,
+ * 144 spp, PNG) and analysed with a scene that calls the moving ball the 9 (a white ball with a
+ * yellow band) where the render has the 1 (solid yellow), and the resting 9 the 1: the geometry is
+ * right, the contrast model is not. Without the gain's rule the forward model measured the 9 ball
+ * 0.58 +- 0.19 px off (beyond 3 sigma; through the EXR 0.55 +- 0.19); with it plate_profile keeps
+ * the ball, inconclusive. */
+Test(streak_plate, a_ball_whose_contrast_the_model_gets_wrong_keeps_plate_profile, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char *path = tu_top("scenes/seed-motion-blur.yaml");
+    const int spp = asan() ? 16 : 144;
+    char args[2048];
+    snprintf(args, sizeof args, "%s -o %s/img.png --shutter 0.25 --spp %d --seed 1 -q", path, dir, spp);
+    tu_render_ok(args);
+    snprintf(args, sizeof args, "%s -o %s/plate.png --shutter 0.25 --spp %d --seed 1 --clean-plate -q", path, dir, spp);
+    tu_render_ok(args);
+    FILE *f = fopen(path, "rb");
+    cr_assert_not_null(f);
+    static char text[16384];
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = 0;
+    char *t1 = replace_once(text, "  - number: 1\n", "  - number: 9\n");
+    char *t2 = replace_once(t1, "{number: 9, ", "{number: 1, ");
+    char *sc = tu_write_file(dir, "swapped.yaml", t2);
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(sc, &s, err, sizeof err), 0, "%s", err);
+    char a[512], b[512];
+    snprintf(a, sizeof a, "%s/img.png", dir);
+    snprintf(b, sizeof b, "%s/plate.png", dir);
+    image_io_image img, plate;
+    read_image(a, &img);
+    read_image(b, &plate);
+    streak_report *r = analyse_with(&s, &img, &plate, 0.25);
+    const bs_streak_ball *b9 = tu_streak_ball(r, 9);
+    cr_log_info("ball 9: %s %.3f +- %.3f (%s)", bs_verdict_name(b9->verdict), b9->error_px, b9->uncertainty_px,
+                b9->reason);
+    cr_assert_neq(b9->verdict, BS_VERDICT_FAIL, "%s", b9->reason);
+    if (b9->uncertainty_px > 0.0 && isfinite(b9->error_px))
+        cr_assert_leq(b9->error_px, 3.0 * b9->uncertainty_px, "ball 9 off by %.3f +- %.3f px", b9->error_px,
+                      b9->uncertainty_px);
+    free(r);
+    image_io_free(&img);
+    image_io_free(&plate);
+    scene_free(&s);
+    free(t1);
+    free(t2);
+    free(sc);
+    free(path);
     remove_dir(dir);
 }
