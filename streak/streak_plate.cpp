@@ -629,8 +629,9 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
             }
     if (x1 < x0) return f;
     const int RW = x1 - x0 + 1, RH = y1 - y0 + 1;
-    std::vector<char> use((size_t)RW * RH, 0);
-    std::vector<double> data((size_t)RW * RH, 0.0);
+    const size_t RWz = (size_t)RW;
+    std::vector<char> use(RWz * (size_t)RH, 0);
+    std::vector<double> data(RWz * (size_t)RH, 0.0);
     int nband = 0;
     for (int j = y0; j <= y1; j++)
         for (int i = x0; i <= x1; i++) {
@@ -644,22 +645,23 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
             const size_t px = (size_t)j * (size_t)W + (size_t)i;
             const float *ia = &img->rgb[3 * px], *pa = &plate->rgb[3 * px];
             if (ia[0] == 1.0f || ia[1] == 1.0f || ia[2] == 1.0f || pa[0] == 1.0f || pa[1] == 1.0f || pa[2] == 1.0f) continue;
-            const size_t q = (size_t)(j - y0) * RW + (size_t)(i - x0);
+            const size_t q = (size_t)(j - y0) * RWz + (size_t)(i - x0);
             use[q] = 1;
             data[q] = alpha.at<float>(j, i);
         }
     /* each modelled instant's summed-area table of its field read along the signal's colour */
     const int ni = (int)fld.ks.size();
-    std::vector<double> sat((size_t)ni * (G + 1) * (G + 1), 0.0);
+    const size_t Gz = (size_t)G, G1 = Gz + 1;
+    auto sat_at = [&](int y, int x) { return (size_t)y * G1 + (size_t)x; };
+    std::vector<double> sat((size_t)ni * G1 * G1, 0.0);
     for (int jn = 0; jn < ni; jn++) {
-        double *S = &sat[(size_t)jn * (G + 1) * (G + 1)];
-        const vec3 *fj = &fld.f[(size_t)jn * G * G];
+        double *S = &sat[(size_t)jn * G1 * G1];
+        const vec3 *fj = &fld.f[(size_t)jn * Gz * Gz];
         for (int gy = 0; gy < G; gy++)
             for (int gx = 0; gx < G; gx++) {
-                const vec3 &v = fj[(size_t)gy * G + gx];
+                const vec3 &v = fj[(size_t)gy * Gz + (size_t)gx];
                 const double val = colour[0] * v.x + colour[1] * v.y + colour[2] * v.z;
-                S[(size_t)(gy + 1) * (G + 1) + gx + 1] = val + S[(size_t)gy * (G + 1) + gx + 1] +
-                                                         S[(size_t)(gy + 1) * (G + 1) + gx] - S[(size_t)gy * (G + 1) + gx];
+                S[sat_at(gy + 1, gx + 1)] = val + S[sat_at(gy, gx + 1)] + S[sat_at(gy + 1, gx)] - S[sat_at(gy, gx)];
             }
     }
     auto S_at = [&](const double *S, double X, double Y) {
@@ -667,8 +669,8 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
         Y = std::clamp(Y, 0.0, (double)G);
         int ix = std::min((int)X, G - 1), iy = std::min((int)Y, G - 1);
         double fx = X - ix, fy = Y - iy;
-        const double a = S[(size_t)iy * (G + 1) + ix], bq = S[(size_t)iy * (G + 1) + ix + 1];
-        const double c = S[(size_t)(iy + 1) * (G + 1) + ix], d = S[(size_t)(iy + 1) * (G + 1) + ix + 1];
+        const double a = S[sat_at(iy, ix)], bq = S[sat_at(iy, ix + 1)];
+        const double c = S[sat_at(iy + 1, ix)], d = S[sat_at(iy + 1, ix + 1)];
         return a + fx * (bq - a) + fy * (c - a) + fx * fy * (d - c - bq + a);
     };
     std::vector<int> inst((size_t)n);
@@ -685,7 +687,7 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
         us[(size_t)s] = rx * ax[0] + ry * ax[1];
         ns[(size_t)s] = rx * nx[0] + ry * nx[1];
     }
-    const size_t NPX = (size_t)RW * RH;
+    const size_t NPX = RWz * (size_t)RH;
     std::vector<double> I0(NPX), Ib(NPX), Ik(NPX);
     constexpr double HD = 0.1;
     auto model = [&](double b, double k) {
@@ -695,7 +697,7 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
         for (int s = 0; s < n; s++) {
             if (p.behind[s]) continue;
             const int jn = inst[(size_t)s];
-            const double *S = &sat[(size_t)jn * (G + 1) * (G + 1)];
+            const double *S = &sat[(size_t)jn * G1 * G1];
             const double hx = fld.hx[(size_t)jn], hy = fld.hy[(size_t)jn];
             const double ud = b + k * (us[(size_t)s] - mu);
             const double cx = o[0] + ud * ax[0] + ns[(size_t)s] * nx[0], cy = o[1] + ud * ax[1] + ns[(size_t)s] * nx[1];
@@ -704,7 +706,7 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
             const int j0 = std::max(y0, (int)std::floor(cy - hy - HD)), j1 = std::min(y1, (int)std::floor(cy + hy + HD));
             for (int j = j0; j <= j1; j++)
                 for (int i = i0; i <= i1; i++) {
-                    const size_t q = (size_t)(j - y0) * RW + (size_t)(i - x0);
+                    const size_t q = (size_t)(j - y0) * RWz + (size_t)(i - x0);
                     if (!use[q]) continue;
                     auto rect = [&](double ox, double oy) {
                         const double X0 = (i - (ox - hx)) * sx, X1 = X0 + sx, Y0 = (j - (oy - hy)) * sy, Y1 = Y0 + sy;
@@ -766,7 +768,7 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
     double rr = 0;
     for (int j = 0; j < RH; j++)
         for (int i = 0; i < RW; i++) {
-            const size_t q = (size_t)j * RW + i;
+            const size_t q = (size_t)j * RWz + (size_t)i;
             if (!use[q]) continue;
             const v3d J(g * Ib[q], g * Ik[q], I0[q]);
             const double r = data[q] - g * I0[q];
