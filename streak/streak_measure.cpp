@@ -251,6 +251,7 @@ struct ball_run {
     double prof_sig0 = 0.0, prof_sig_fit = 0.0;
     double prof_sig_len[2] = {0.0, 0.0}; /* the length's, linearised at the fit and at the prediction */
     double prof_sig_b = 0.0;             /* the shift's */
+    double prof_rho = 0.0;               /* the shift's and the stretch's correlation (the prediction's sandwich) */
     double prof_db = 0.0;                /* the fitted shift less the prediction's (px along the axis) */
     double prof_d[2] = {0.0, 0.0};       /* the predicted start and end, px along the axis from the fit's origin */
     double prof_ax[2] = {0.0, 0.0};      /* the axis */
@@ -784,6 +785,8 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
         b.prof_sig_len[0] = SIGMA_SCALE * lf;
         b.prof_sig_len[1] = SIGMA_SCALE * lq;
         b.prof_sig_b = SIGMA_SCALE * std::sqrt(std::max({0.0, fit.cov[0], fit.cov_pred[0]}));
+        if (fit.cov_pred[0] > 0.0 && fit.cov_pred[2] > 0.0 && std::isfinite(fit.cov_pred[0] * fit.cov_pred[2]))
+            b.prof_rho = std::clamp(fit.cov_pred[1] / std::sqrt(fit.cov_pred[0] * fit.cov_pred[2]), -1.0, 1.0);
         b.prof_db = fit.b - pc_u;
         b.prof_d[0] = along(p.geom.start_px);
         b.prof_d[1] = along(p.geom.end_px);
@@ -848,6 +851,9 @@ struct method_choice {
 };
 } // namespace
 
+static bool short_profile(const ball_run &b, const bs_streak_method *m);
+static bool interval_fail(const ball_run &b, const bs_streak_method *m);
+
 /* Every applicable method must agree with the trajectory; the most precise one decides a pass and
  * gives the reported numbers. A method without an uncertainty estimate (the fit failed) is only a
  * cross-check for gross errors. The reported method's name, error, sigma and measured ends and
@@ -867,7 +873,9 @@ static method_choice choose_method(ball_run &b)
         double sg = m->uncertainty_px > 0 ? m->uncertainty_px : tol;
         /* held at its bound the profile only bounds the length from above: no fail from it */
         const bool pinned = m == &r->profile && b.prof_pinned;
-        if (m->error_px > tol + 3.0 * sg && !any_fail && !pinned) {
+        /* a streak shorter than the ball: on its intervals about L^2 (interval_fail) */
+        const bool off = short_profile(b, m) ? interval_fail(b, m) : m->error_px > tol + 3.0 * sg;
+        if (off && !any_fail && !pinned) {
             any_fail = true;
             ch.fail_name = names[q];
             ch.fail_m = m;
@@ -950,6 +958,76 @@ static bool held_square(const ball_run &b, double *s, double *ss)
     const double dof = b.pool_dof > 0.0 ? b.pool_dof : b.fit_nu + COVERAGE_POOL_DOF;
     *ss = std::max(*ss, t_sigma_factor(dof) * b.prof_f[1] * b.prof_sig_s);
     return true;
+}
+
+/* The stated sigma of a coverage profile streak shorter than the ball (NaN where it does not apply:
+ * the plate signal, a streak cut by the frame or the slate, a streak or fit as long as the ball), on
+ * the pooled scale sc with Student's factor tf. Its column sums measure L^2 (the profile's variance
+ * grows by k^2 L^2 / 12), with noise sigma_s = 2 max(L sigma_fit, Lp sigma_pred) (square_sigma; held
+ * at k = 0, at least its unconstrained estimate's, held_square), and the length read is
+ * L_hat = sqrt(max(0, L^2 + e)): the sigma is the RMS of L_hat - Lp the measurement model predicts
+ * at the truth (square_root_rms), sigma_s / 2 Lp for Lp^2 >> sigma_s and sqrt(sigma_s / sqrt(2 pi))
+ * at Lp -> 0. Before, the larger of sigma_s / 2 L at the fitted L (which grows without bound as the
+ * fit's L -> 0) and sigma_s / 2 Lp, and held at k = 0 sqrt(sigma_s / 3): RMS z 0.55-0.77 in the
+ * scan's 4-16 spp cells (docs/streak.md). The ends move with the shift b and half the length's
+ * change (an end at d along the axis from the fit's origin is off by db + (d / Lp) dL): their
+ * sigma is the shift's and the length's with the prediction's correlation. The stated sigma is
+ * the largest of the length's and the ends', as profile_method's. */
+static double short_profile_sigma(const ball_run &b, double sc, double tf)
+{
+    const bs_streak_ball *r = b.r;
+    if (b.from_plate || b.p->partial || !r->profile.applicable) return NAN;
+    const double lp = r->expected.length_px, lm = r->profile.length_px;
+    if (!(lp > 0.0) || !std::isfinite(lm) || !(std::max(lp, lm) < b.p->diameter)) return NAN;
+    double ss = 2.0 * sc * tf * std::max(lm * b.prof_sig_len[0], lp * b.prof_sig_len[1]);
+    if (b.prof_pinned && b.prof_sig_s > 0.0) ss = std::max(ss, sc * tf * b.prof_sig_s);
+    if (!(ss > 0.0) || !std::isfinite(ss)) return NAN;
+    const double sl = square_root_rms(lp, ss), sb = sc * tf * b.prof_sig_b;
+    double sig = sl;
+    for (int q = 0; q < 2; q++) {
+        const double w = b.prof_d[q] / lp;
+        sig = std::max(sig, std::sqrt(std::max(0.0, sb * sb + 2.0 * w * b.prof_rho * sb * sl + w * w * sl * sl)));
+    }
+    return sig;
+}
+
+/* Whether the coverage profile's result is of a streak shorter than the ball that short_profile_sigma
+ * (and the interval rules) weigh through its square. */
+static bool short_profile(const ball_run &b, const bs_streak_method *m)
+{
+    const bs_streak_ball *r = b.r;
+    if (b.from_plate || b.p->partial || m != &r->profile || !(m->uncertainty_px > 0.0)) return false;
+    const double lp = r->expected.length_px, lm = m->length_px;
+    return lp > 0.0 && std::isfinite(lm) && lm >= 0.0 && std::max(lp, lm) < b.p->diameter;
+}
+
+/* A fail of a streak shorter than the ball (short_profile), the mirror of interval_pass: the
+ * measurement wholly outside the tolerance at 3 sigma. The length is read through its square, so
+ * its 3-sigma interval is the one about L^2, [sqrt(max(0, L^2 - 3 sigma_s)), sqrt(L^2 + 3 sigma_s)]
+ * (interval_pass's, its systematic x added), and the length fails when that interval lies wholly
+ * outside Lp +- tolerance. The ends, linear in the shift and the stretch (an end at d from the
+ * fit's origin is off by db + (d / Lp) dL along the axis), keep the rule "off by more than
+ * tolerance + 3 sigma", sigma the stated one (short_profile_sigma: the largest of the length's
+ * RMS and the ends'). With that stated sigma, far smaller than the linearisation at a small fitted
+ * L, "off by more than tolerance + 3 sigma" on the length failed a correct ball (the scan's
+ * 160x90, 4 spp frame 154, the explicit camera, ball 2: its 1.47 px streak read 0.11 px, L^2 3.2
+ * sigma_s below Lp^2, "off by 1.36 +- 0.23 px"), whose interval [0, 1.33] px reaches Lp - tol. A
+ * bound on the ends from the shift's 3-sigma range and the length's interval taken apart was tried
+ * and not kept: at 1 spp the shift's own sigma is several times too small and it failed a correct
+ * ball (96x54, 1 spp, ball 5, off by 1.16 +- 0.30 px) that the ends' stated sigma does not. */
+static bool interval_fail(const ball_run &b, const bs_streak_method *m)
+{
+    const bs_streak_ball *r = b.r;
+    const double tol = b.opt->tolerance, lp = r->expected.length_px, lm = m->length_px;
+    const double f = std::max(b.prof_f[0], b.prof_f[1]);
+    const double x = f * std::sqrt(std::max(0.0, b.prof_sig0 * b.prof_sig0 - b.prof_sig_fit * b.prof_sig_fit));
+    const double ss = square_sigma(b, lm), sh = lm * lm;
+    const double lo = std::max(0.0, std::sqrt(std::max(0.0, sh - 3.0 * ss)) - 3.0 * x);
+    const double hi = std::sqrt(std::max(0.0, sh + 3.0 * ss)) + 3.0 * x;
+    if (lo > lp + tol || hi < lp - tol) return true;
+    const double ds = std::hypot(m->start_px[0] - r->expected.start_px[0], m->start_px[1] - r->expected.start_px[1]);
+    const double de = std::hypot(m->end_px[0] - r->expected.end_px[0], m->end_px[1] - r->expected.end_px[1]);
+    return std::max(ds, de) > tol + 3.0 * m->uncertainty_px;
 }
 
 /* A pass by the 3-sigma intervals of the coverage profile's length and ends, where the rule "within
@@ -1245,7 +1323,8 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
      * sigma x t_nu^-1(Phi(3)) / 3 (t_sigma_factor; 1.18 at 16, 1.32 at 10), for the sigma
      * linearised at the fit; the one linearised at the prediction, the larger for a sub-pixel
      * streak, where it overstates the spread (docs/streak.md: RMS z 0.6-0.7 at 4-8 spp), is kept
-     * as it is: the stated sigma is the larger of the two.
+     * as it is: the stated sigma is the larger of the two; but a streak shorter than the ball
+     * states the RMS of its square's model (short_profile_sigma), Student's factor on its sigma_s.
      * A fit held at k = 0 (marginal_fit: the columns of a streak shorter than the ball read
      * narrower than the ball at rest) takes the pool too, on its whole length interval (its own
      * scale alone, from the 3-5 partial columns of a ball 3 px across, gave 5 of the 9 profile
@@ -1289,7 +1368,13 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
             if (b.shear_pooled && b.sh->fit.applicable) b.sh->fit.uncertainty_px *= sc * tf;
             /* the profile's: the 3-sigma interval of Student's t with the scale's nu + nu0 degrees
              * of freedom (above), for its sigma linearised at the fit */
-            if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0 && !b.prof_pinned) {
+            const double short_sig = short_profile_sigma(b, sc, tf);
+            if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0 && std::isfinite(short_sig) && !b.prof_pinned) {
+                /* shorter than the ball: the RMS of the length read off its square */
+                b.r->profile.uncertainty_px = short_sig;
+                b.prof_f[0] = sc * tf;
+                b.prof_f[1] = sc;
+            } else if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0 && !b.prof_pinned) {
                 b.r->profile.uncertainty_px = sc * std::max(b.prof_sig[0] * tf, b.prof_sig[1]);
                 b.prof_f[0] = sc * tf;
                 b.prof_f[1] = sc;
@@ -1300,6 +1385,15 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
                  * take the pooled scale, sc, and as the prediction's linearisation above, not t */
                 const double lp = b.p->geom.length_px, ss = 2.0 * lp * b.prof_sig_len[1] * sc;
                 b.r->profile.uncertainty_px = std::max(sc * std::max(b.prof_sig[0], b.prof_sig[1]), std::sqrt(ss / 3.0));
+                /* shorter than the ball, at least the RMS of its square's model (short_profile_sigma),
+                 * but not less than a third of its interval: the RMS is over every reading, and
+                 * held at k = 0 the reading is L_hat = 0, off by all of Lp, which the model gives
+                 * probability Phi(-Lp^2 / sigma_s): at Lp^2 = 2 sigma_s, 2.3 % of the readings at
+                 * 3.5 RMS. With the RMS alone the scan's profile results beyond 3 sigma at 4-16 spp
+                 * were mostly these (0.07-0.29 % -> 0.21-1.14 % of a cell, 320x180/16: 9 of 12
+                 * held at k = 0; docs/streak.md); a third of [0, sqrt(3 sigma_s)] puts L_hat = 0
+                 * beyond 3 sigma only where Lp^2 > 3 sigma_s, Phi(-3) of the readings */
+                if (std::isfinite(short_sig)) b.r->profile.uncertainty_px = std::max(b.r->profile.uncertainty_px, short_sig);
                 b.prof_f[0] = b.prof_f[1] = sc;
             }
             give_verdict(b, choose_method(b));

@@ -187,6 +187,11 @@ double coverage_noise_scale(int nsamples);
  * with nu degrees of freedom (Student's t) is than a normal error's; 1 as nu grows, HUGE_VAL at
  * nu <= 0 */
 double t_sigma_factor(double nu);
+/* The RMS error of a length read off its square (a coverage profile streak shorter than the ball,
+ * whose column sums measure L^2): sqrt(E[(sqrt(max(0, lp^2 + e)) - lp)^2]) for e ~ N(0, ss^2).
+ * ss / (2 lp) where lp^2 >> ss (the linearisation at lp), sqrt(ss / sqrt(2 pi)) at lp = 0; 0 for
+ * ss <= 0 */
+double square_root_rms(double lp, double ss);
 
 /* The "profile" (or, on the plate signal, "plate_profile") method from a successful fit: ends,
  * length and their 1-sigma; cm: the fits' origin, cp: the predicted centroid, pc_u: cp's offset

@@ -742,6 +742,29 @@ double t_sigma_factor(double nu)
     return t / 3.0;
 }
 
+double square_root_rms(double lp, double ss)
+{
+    if (!(ss > 0.0) || !std::isfinite(ss) || !std::isfinite(lp)) return 0.0;
+    lp = std::fabs(lp);
+    /* in units of ss: m = lp^2 / ss, L_hat^2 / ss = max(0, m + w), w ~ N(0, 1); the mean square
+     * error over ss is g(m) = m Phi(-m) (w < -m: L_hat = 0, off by lp) + the integral over
+     * L_hat > 0, in t = L_hat / sqrt(ss) (w = t^2 - m, dw = 2 t dt), of (t - sqrt m)^2 2 t phi(t^2 - m):
+     * smooth in t, and nil (below e^-72) outside |t^2 - m| <= 12 */
+    const double m = lp * lp / ss;
+    if (m > 1e6) return ss / (2.0 * lp); /* the next term is 15 / (16 m^2) of it */
+    const double r = std::sqrt(m), t0 = std::sqrt(std::max(0.0, m - 12.0)), t1 = std::sqrt(m + 12.0);
+    const int n = 2048;
+    const double h = (t1 - t0) / n;
+    auto f = [&](double t) {
+        const double w = t * t - m;
+        return (t - r) * (t - r) * 2.0 * t * std::exp(-0.5 * w * w);
+    };
+    double acc = f(t0) + f(t1);
+    for (int i = 1; i < n; i++) acc += (i & 1 ? 4.0 : 2.0) * f(t0 + i * h);
+    const double g = m * 0.5 * std::erfc(m / std::sqrt(2.0)) + acc * h / 3.0 / std::sqrt(2.0 * PI);
+    return std::sqrt(ss * g);
+}
+
 double coverage_noise_scale(int nsamples)
 {
     return nsamples > 0 ? std::pow((double)nsamples, -1.5) : 0.0;

@@ -623,3 +623,119 @@ Test(streak_calibration, an_exactly_determined_fit_takes_the_samplers_variance)
     free(sc);
     free(dir);
 }
+
+/* The profile's sigma of a streak shorter than the ball is the RMS of the error its measurement
+ * model predicts (streak_measure.cpp, short_profile_sigma): the column sums measure L^2, the
+ * length read is sqrt(max(0, L^2 + e)), and the sigma is the RMS of that less the predicted length
+ * (square_root_rms; test_streak_tails.cpp checks it against the integral). The break at 160x90 and
+ * 4 spp, the broadcast preset, 180 deg at 30 fps from 0.5 s and the overhead preset, 90 deg from
+ * 0.3 s, render seeds 1-24 each (independent renders of the same frames): every profile result of
+ * a moving ball flagged shorter_than_ball gives z = error / stated sigma. Asserted: no fail, and the
+ * RMS of z within [0.8, 1.25] (issue 19's band; over 200-400 values the RMS of a normal z is known
+ * to 5 %, and these, a dozen balls seen 24 times, to about 10 %), at most 1 % beyond 3. With the
+ * sigma of before (the larger of the linearisations at the fitted and at the predicted length,
+ * sqrt(sigma_s / 3) held at k = 0) the RMS read about 0.65, below the band. */
+static void short_profile_z(const char *dir, const char *traj_path, const char *preset, double open, double angle,
+                            int nseeds, zstats *z)
+{
+    char cam[64];
+    snprintf(cam, sizeof cam, "  preset: %s\n", preset);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, cam, 160, 90, NULL, &s);
+    for (int seed = 1; seed <= nseeds; seed++) {
+        streak_report *r = render_analyse(dir, sc, traj_path, &s, open, angle / 360.0 / 30.0, 4, seed);
+        for (int i = 0; i < r->pub.nballs; i++) {
+            const bs_streak_ball *b = &r->pub.balls[i];
+            if (b->verdict == BS_VERDICT_FAIL) {
+                z->fails++;
+                cr_log_warn("%s seed %d ball %d: %s", preset, seed, b->ball, b->reason);
+            }
+            if ((b->flags & BS_FLAG_AT_REST) || !(b->flags & BS_FLAG_SHORT) || strcmp(b->method, "profile") ||
+                !(b->uncertainty_px > 0) || !isfinite(b->error_px))
+                continue;
+            const double zz = b->error_px / b->uncertainty_px;
+            z->n++;
+            z->z2 += zz * zz;
+            z->over3 += zz > 3.0;
+        }
+        free(r);
+    }
+    scene_free(&s);
+    free(sc);
+}
+
+Test(streak_calibration, a_short_streaks_sigma_is_the_rms_of_its_squares_model)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    zstats z = {0};
+    short_profile_z(dir, traj_path, "broadcast", 0.5, 180.0, 24, &z);
+    short_profile_z(dir, traj_path, "overhead", 0.3, 90.0, 24, &z);
+    const double rms = sqrt(z.z2 / z.n), f3 = (double)z.over3 / z.n;
+    cr_log_info("short profile results: %d, RMS z %.3f, z > 3 for %.2f %%, %d fails", z.n, rms, 100 * f3, z.fails);
+    cr_assert_geq(z.n, 150, "too few short profile results (%d)", z.n);
+    cr_expect_eq(z.fails, 0, "%d false fails", z.fails);
+    cr_expect(rms >= 0.8 && rms <= 1.25, "RMS z %.3f over %d", rms, z.n);
+    cr_expect_leq(f3, 0.01, "z > 3 for %.2f %%", 100 * f3);
+    free(dir);
+}
+
+/* A streak shorter than the ball fails on its intervals about L^2 (streak_measure.cpp,
+ * interval_fail), the mirror of the pass rule: its length's 3-sigma interval
+ * [sqrt(max(0, L^2 - 3 sigma_s)), sqrt(L^2 + 3 sigma_s)] wholly outside Lp +- tolerance, or an end
+ * beyond the tolerance over the shift's and the stretch's 3-sigma ranges. Frame 154 of make
+ * verifier-scan's 160x90, 4 spp cell: the explicit camera, 45 deg at 30 fps from 0.25 s, a global
+ * shutter, render seed 155. Ball 2's 1.47 px streak read 0.11 px (L^2 3.2 of its sigma_s below
+ * Lp^2): with the stated sigma the RMS of the length's error (0.23 px) the rule "off by more than
+ * tolerance + 3 sigma" failed it, "off by 1.36 +- 0.23 px", though its interval [0, 1.43] px
+ * reaches Lp - tolerance. Asserted: ball 2 measured by its profile, no ball fails. */
+Test(streak_calibration, a_short_streak_fails_only_outside_its_squares_interval)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13\n", 160, 90,
+                              NULL, &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.25, 45.0 / 360.0 / 30.0, 4, 155);
+    const bs_streak_ball *b = tu_streak_ball(r, 2);
+    cr_log_info("ball 2: %s", b->reason);
+    cr_assert(b->flags & BS_FLAG_SHORT, "ball 2 is shorter than the ball: %s", b->reason);
+    cr_assert_str_eq(b->method, "profile", "ball 2: %s", b->reason);
+    expect_no_fail(r, "explicit camera, 160x90, 4 spp, frame 154");
+    free(r);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* A profile held at k = 0 (its columns narrower than the ball at rest: L^2 read below 0) states at
+ * least a third of its length's interval [0, sqrt(3 sigma_s)], not only the RMS of its square's
+ * model (streak_measure.cpp, after the balls' loop): the reading L_hat = 0 is off by all of Lp,
+ * and the model gives it probability Phi(-Lp^2 / sigma_s), at Lp^2 = 2 sigma_s 2.3 % of the
+ * readings at 3.5 times the RMS. Frame 4 of make verifier-scan's 450x300, 144 spp cell (the
+ * overhead preset, 45 deg at 30 fps from 0.35 s, a 1/60 s rolling shutter read top to bottom,
+ * render seed 5): ball 11's 0.46 px streak is held at k = 0, L^2 -0.0096 +- 0.111 px^2 (Lp^2 0.21);
+ * with the RMS alone "0.4578 +- 0.1423 px", z 3.2, now +- 0.1744 px, z 2.6. Asserted: ball 11
+ * held at k = 0, within 3 sigma, and no ball fails. */
+Test(streak_calibration, a_profile_held_at_zero_length_keeps_a_third_of_its_interval)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, "  preset: overhead\n", 450, 300,
+                              "  spp: 144\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.35, 45.0 / 360.0 / 30.0, 144, 5);
+    const bs_streak_ball *b = tu_streak_ball(r, 11);
+    cr_log_info("ball 11: %s (%.4f +- %.4f px)", b->reason, b->error_px, b->uncertainty_px);
+    cr_assert_str_eq(b->method, "profile", "ball 11: %s", b->reason);
+    cr_assert_eq(b->profile.length_px, 0.0, "ball 11 is held at k = 0 (its length read 0): %s", b->reason);
+    cr_expect_leq(b->error_px, 3.0 * b->uncertainty_px, "ball 11: off by %.4f +- %.4f px", b->error_px, b->uncertainty_px);
+    expect_no_fail(r, "overhead, 450x300, 144 spp, frame 4");
+    free(r);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}

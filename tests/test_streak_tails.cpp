@@ -5,6 +5,7 @@
  * Cornish-Fisher expansion at large nu (Abramowitz & Stegun 26.7.5). */
 #include <criterion/criterion.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "streak_measure.h"
@@ -43,4 +44,38 @@ Test(streak_tails, t_sigma_factor_is_students_quantile)
     }
     cr_expect_eq(t_sigma_factor(1e7), 1.0);
     cr_expect(std::isinf(t_sigma_factor(0.0)));
+}
+
+/* square_root_rms, the stated sigma of a coverage profile streak shorter than the ball (its column
+ * sums measure L^2; docs/streak.md): the RMS of sqrt(max(0, Lp^2 + e)) - Lp for e ~ N(0, ss^2),
+ * against the expectation summed directly over e (the midpoint rule on [-12 ss, 12 ss] in 400,000
+ * parts, the normal's density normalised on the same grid), and its two limits: ss / 2 Lp where
+ * Lp^2 >> ss (the linearisation at Lp), sqrt(ss / sqrt(2 pi)) at Lp = 0 (E[max(0, e)] =
+ * ss / sqrt(2 pi)). */
+Test(streak_tails, a_length_read_off_its_square_has_the_rms_of_its_model)
+{
+    using streak_internal::square_root_rms;
+    for (double ss : {0.02, 0.3, 1.0, 4.0})
+        for (double lp : {0.0, 0.05, 0.2, 0.5, 0.8, 1.0, 1.5, 3.0, 10.0}) {
+            const int n = 400000;
+            const double h = 24.0 * ss / n;
+            double acc = 0.0, w = 0.0;
+            for (int i = 0; i < n; i++) {
+                const double e = -12.0 * ss + (i + 0.5) * h, ph = std::exp(-0.5 * e * e / (ss * ss));
+                const double l = std::sqrt(std::max(0.0, lp * lp + e));
+                acc += (l - lp) * (l - lp) * ph;
+                w += ph;
+            }
+            const double brute = std::sqrt(acc / w), got = square_root_rms(lp, ss);
+            cr_expect_float_eq(got, brute, 1e-6 * brute, "Lp %g, ss %g: %.9g, summed over e %.9g", lp, ss, got, brute);
+        }
+    const double z = square_root_rms(0.0, 0.5), z0 = std::sqrt(0.5 / std::sqrt(2.0 * M_PI));
+    cr_expect_float_eq(z, z0, 1e-9 * z0, "Lp 0: %.12g, sqrt(ss / sqrt(2 pi)) %.12g", z, z0);
+    for (double lp : {30.0, 300.0, 3000.0}) {
+        const double ss = 0.5, lin = ss / (2.0 * lp), got = square_root_rms(lp, ss);
+        /* the next term of the expansion: 15 ss^2 / (16 lp^4) of it */
+        cr_expect_float_eq(got, lin, 2.0 * ss * ss / std::pow(lp, 4.0) * lin + 1e-12 * lin, "Lp %g: %.12g, ss / 2 Lp %.12g", lp,
+                           got, lin);
+    }
+    cr_expect_eq(square_root_rms(1.0, 0.0), 0.0);
 }
