@@ -23,11 +23,12 @@
  *     |z| > 3 for at most 2 % per group (0.3 % for a normal z; 2 % allows 1-3 values in 80-150).
  *     The renders are seeded: the figures are the same on every run (in the last: RMS z 0.83-1.02,
  *     z > 3 for 0-1.2 %, with Han's cushion; with Mathavan's, the default since, the break's
- *     trajectory differs and the 320x180 group at 4-8 spp reads 0.78).  The lower bound is
- *     CAL_RMS_LO = 0.7, not 0.8: at 4-8 spp the stated sigma is known to be conservative (it takes
- *     the larger of two sandwiches and the fit's misfit; issue 19, item 2, open), which overstates
- *     the uncertainty by up to 1.3x but never claims a precision the measurement lacks; the upper
- *     bound, the one that guards against an overconfident sigma, stays 1.25.
+ *     trajectory differs and the 320x180 group at 4-8 spp reads 0.78).  The lower bound was 0.7
+ *     while the stated sigma of a streak shorter than the ball was the larger of the linearisations
+ *     at the fitted and the predicted length (conservative at 4-8 spp); since it is the RMS of its
+ *     square's model (streak_measure.cpp, short_profile_sigma) the groups read 0.81-0.97 (160x90
+ *     4-8 spp 0.85, 320x180 4-8 spp 0.81, 144 spp 0.81; z > 3 for 0-0.7 %), and it is 0.8 (with
+ *     the sigma of before the two 4-8 spp groups read 0.72 and 0.72 and fail it).
  * and on the wrong inputs (power, issue 19, item 3): shutter -5 %, +5 %, -10 %, +10 %, open time
  * off by 2 ms, the rolling direction reversed, the trajectory shifted by 1 mm along x, a ball
  * missing (its coverage channel zeroed: the render without it). For each ball, d = how far the
@@ -56,7 +57,7 @@
 #include "traj.h"
 
 #define CAL_MIN_N 80
-#define CAL_RMS_LO 0.7 /* see the file comment: the conservative sigma at low spp */
+#define CAL_RMS_LO 0.8
 #define CAL_RMS_HI 1.25
 #define NWRONG 8
 
