@@ -770,8 +770,13 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
         plate_fwd_diag dg;
         const fit_out f2 = plate_fwd_fit(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.pcolour, fld, p, ax,
                                          cm, pc_u, &dg);
-        if (f2.ok && dg.npix >= PLATE_FWD_MIN_FITTED * dg.nband && std::fabs(dg.g - 1.0) <= PLATE_FWD_MAX_GAIN_DEV &&
-            !(b.trust.clipped > 0.0)) {
+        /* not through the sensor model: there the model's contrast is not the frame's (the scan's
+         * plate cells, 8-bit through the sensor at 20-10^5 e-: g 0.39-1.5), and within the gain
+         * rule it was wrong too (the whole scan on 64ebf5e, JPEG 50 at 1000 e-, the overhead preset
+         * at 0.3 s over 1/60 s, frame 11 of that cell, ball 5: g 0.915, 1.73 +- 0.25 px, a false
+         * fail); measured and calibrated on renders without it only (docs/streak.md) */
+        if (f2.ok && !b.s->camera.sensor.enabled && dg.npix >= PLATE_FWD_MIN_FITTED * dg.nband &&
+            std::fabs(dg.g - 1.0) <= PLATE_FWD_MAX_GAIN_DEV && !(b.trust.clipped > 0.0)) {
             profile_method(f2, p, ax, cm, cp, pc_u, false, &r->profile, nullptr);
             b.mid = bs_streak_method();
             b.trust.negative = false;

@@ -758,14 +758,16 @@ static char *replace_once(const char *text, const char *from, const char *to)
  * image and of the plate (their sensor seeds differ) rendered at 16 spp with render seed `seed`
  * over the trajectory, the plate with --clean-plate, both as PNG; the report of the image against
  * the plate (*s: the image's scene, to free). */
-static streak_report *plate_frame(const char *dir, const char *itext, const char *ptext, const char *traj_path,
-                                  double open, double shutter, int seed, scene *s)
+static streak_report *plate_frame_q(const char *dir, const char *itext, const char *ptext, const char *traj_path,
+                                    double open, double shutter, int seed, int quality, scene *s)
 {
-    char cmd[4096], err[512], a[512], b[512];
+    char cmd[4096], err[512], a[512], b[512], q[32] = "";
+    const char *ext = quality ? "jpg" : "png";
+    if (quality) snprintf(q, sizeof q, "--quality %d", quality);
     char *isc = tu_write_file(dir, "i.yaml", itext), *psc = tu_write_file(dir, "p.yaml", ptext);
     for (int w = 0; w < 2; w++) {
-        snprintf(cmd, sizeof cmd, "%s --traj %s -o %s/%s.png --open %.17g --shutter %.17g --spp 16 --seed %d %s -q",
-                 w ? psc : isc, traj_path, dir, w ? "p" : "i", open, shutter, seed, w ? "--clean-plate" : "");
+        snprintf(cmd, sizeof cmd, "%s --traj %s -o %s/%s.%s --open %.17g --shutter %.17g --spp 16 --seed %d %s %s -q",
+                 w ? psc : isc, traj_path, dir, w ? "p" : "i", ext, open, shutter, seed, w ? "--clean-plate" : "", q);
         tu_render_ok(cmd);
     }
     cr_assert_eq(scene_load(isc, s, err, sizeof err), 0, "%s", err);
@@ -773,8 +775,8 @@ static streak_report *plate_frame(const char *dir, const char *itext, const char
     cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
     cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
     traj_free(&t);
-    snprintf(a, sizeof a, "%s/i.png", dir);
-    snprintf(b, sizeof b, "%s/p.png", dir);
+    snprintf(a, sizeof a, "%s/i.%s", dir, ext);
+    snprintf(b, sizeof b, "%s/p.%s", dir, ext);
     image_io_image img, plate;
     read_image(a, &img);
     read_image(b, &plate);
@@ -791,6 +793,12 @@ static streak_report *plate_frame(const char *dir, const char *itext, const char
     free(isc);
     free(psc);
     return r;
+}
+
+static streak_report *plate_frame(const char *dir, const char *itext, const char *ptext, const char *traj_path,
+                                  double open, double shutter, int seed, scene *s)
+{
+    return plate_frame_q(dir, itext, ptext, traj_path, open, shutter, seed, 0, s);
 }
 
 /* The scan's 10^5 e- plate cell (its cell index 10 in the default scan): the sensor's full well
@@ -965,5 +973,53 @@ Test(streak_plate, a_ball_whose_contrast_the_model_gets_wrong_keeps_plate_profil
     free(t2);
     free(sc);
     free(path);
+    remove_dir(dir);
+}
+
+/* The forward model is not used through the sensor model. The whole verifier scan on 64ebf5e
+ * failed a correct ball through it: the scan's JPEG-50 plate cell at 1000 e- (its cell index 11),
+ * frame 11: the overhead preset at 450x300 and 16 spp, 180 degrees at 30 fps from 0.3 s with the
+ * trapezoid shutter curve (ramps of 0.2 of the shutter), no rolling shutter, sensor seeds 23 and 24,
+ * render seed 12. Ball 5, alone in its band (316 of 316 pixels), fitted with a gain of 0.915 (within
+ * the gain rule's 10 %), was off by 1.73 +- 0.25 px: the model's contrast through the sensor (tone
+ * curve, 8 bits, JPEG) is not the frame's. Asserted: no ball of the frame fails. */
+Test(streak_plate, the_forward_model_is_not_used_through_the_sensor, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char *sim = tu_program("breakshot-sim"), *bpath = tu_top("scenes/break.yaml");
+    char traj_path[512], cmd[4096], extra[512];
+    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
+    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    const double shutter = 180.0 / 360.0 / 30.0, ramp = 0.2 * shutter;
+    const int k = 11;
+    char *cam = replace_once(text, "  preset: broadcast\n  width: 640\n  height: 360\n",
+                             "  preset: overhead\n  width: 450\n  height: 300\n");
+    char *texts[2];
+    for (int w = 0; w < 2; w++) {
+        snprintf(extra, sizeof extra,
+                 "  spp: 16\n  shutter_curve: {open: %.17g, close: %.17g}\n"
+                 "  sensor: {electrons: 1000, full_well: 10000, seed: %d}\n", ramp, ramp, 2 * k + 1 + w);
+        texts[w] = replace_once(cam, "  spp: 16\n", extra);
+    }
+    scene s;
+    streak_report *r = plate_frame_q(dir, texts[0], texts[1], traj_path, 0.3, shutter, k + 1, 50, &s);
+    int five = 0;
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *bb = &r->pub.balls[i];
+        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
+                    bb->uncertainty_px, bb->reason);
+        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
+        five += bb->ball == 5 && bb->profile.applicable;
+    }
+    cr_expect_eq(five, 1, "ball 5 is measured through the plate");
+    free(r);
+    scene_free(&s);
+    for (int w = 0; w < 2; w++) free(texts[w]);
+    free(cam);
+    free(text);
+    free(sim);
+    free(bpath);
     remove_dir(dir);
 }
