@@ -764,8 +764,9 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor, b.spp, b.mass_sd);
     if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, b.trust, &r->profile, &b.mid);
     /* the forward model (plate_fwd_fit): where it applies, its (b, k) and sandwich sigma replace
-     * plate_profile's, without the footprint's systematic and width terms it does not have */
-    if (from_plate) {
+     * plate_profile's, without the footprint's systematic and width terms it does not have; not
+     * made through the sensor model, where it is not used (below) */
+    if (from_plate && !b.s->camera.sensor.enabled) {
         const shade_field fld = shade_contrast_field(b.s, b.bi, p);
         plate_fwd_diag dg;
         const fit_out f2 = plate_fwd_fit(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.pcolour, fld, p, ax,
@@ -775,14 +776,15 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
          * rule it was wrong too (the whole scan on 64ebf5e, JPEG 50 at 1000 e-, the overhead preset
          * at 0.3 s over 1/60 s, frame 11 of that cell, ball 5: g 0.915, 1.73 +- 0.25 px, a false
          * fail); measured and calibrated on renders without it only (docs/streak.md) */
-        if (f2.ok && !b.s->camera.sensor.enabled && dg.npix >= PLATE_FWD_MIN_FITTED * dg.nband &&
+        if (f2.ok && dg.npix >= PLATE_FWD_MIN_FITTED * dg.nband &&
             std::fabs(dg.g - 1.0) <= PLATE_FWD_MAX_GAIN_DEV && !(b.trust.clipped > 0.0)) {
             profile_method(f2, p, ax, cm, cp, pc_u, false, &r->profile, nullptr);
             b.mid = bs_streak_method();
             b.trust.negative = false;
         }
+    } else if (fit.ok && !from_plate) {
+        profile_method(fit, p, ax, cm, cp, pc_u, false, &r->profile, b.prof_sig);
     }
-    else if (fit.ok) profile_method(fit, p, ax, cm, cp, pc_u, from_plate, &r->profile, b.prof_sig);
     if (fit.ok && !from_plate && r->profile.applicable && r->profile.uncertainty_px > 0.0) {
         auto along = [&](const double x[2]) { return (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u; };
         double sig_fit = 0.0; /* profile_method's largest term (the length or an end) */
