@@ -126,6 +126,36 @@ static vec3 sensed(const scene_sensor &z, vec3 L)
     return v3(f(L.x), f(L.y), f(L.z));
 }
 
+/* The radiance the camera sees where the ray through image point (x, y) first meets ball `number`
+ * (centre P, radius R, qc the conjugate of its orientation): (1 - F) albedo (E + environment) + F x
+ * what the mirror ray meets, as the renderer shades it (common/shading.h); false where the ray
+ * misses the ball. */
+static bool ball_point_radiance(const shade_ctx &c, const camera_model &cam, int number, vec3 P, double R, quat qc,
+                                double x, double y, vec3 *out)
+{
+    vec3 d = v3_norm(camera_dir(&cam, x, y));
+    vec3 oc = v3_sub(cam.eye, P);
+    double B = v3_dot(oc, d), C = v3_dot(oc, oc) - R * R, disc = B * B - C;
+    if (!(disc > 0)) return false;
+    const double t = -B - std::sqrt(disc);
+    if (!(t > 0)) return false;
+    vec3 X = v3_add(cam.eye, v3_scale(d, t));
+    vec3 nn = v3_scale(v3_sub(X, P), 1.0 / R);
+    const double cos_o = -v3_dot(nn, d);
+    const double F = shading_fresnel_dielectric(cos_o, SHADING_BALL_IOR);
+    vec3 alb = ball_albedo(number, q_rotate(qc, nn));
+    vec3 L = v3_scale(v3_mul(alb, v3_add(irradiance(c, X, nn, nullptr, 0), c.env)), 1.0 - F);
+    vec3 r = v3_add(d, v3_scale(nn, 2.0 * cos_o));
+    *out = v3_add(L, v3_scale(mirror_radiance(c, X, r, P, R), F));
+    return true;
+}
+
+/* The cloth's radiance where a ball centred at P stands, without the ball (as in the plate). */
+static vec3 cloth_under(const shade_ctx &c, vec3 P)
+{
+    return v3_mul(c.s->table.cloth_color, v3_add(irradiance(c, v3(P.x, P.y, 0.0), v3(0, 0, 1), nullptr, 0), c.env));
+}
+
 shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_prediction &p)
 {
     shade_offsets out;
@@ -163,7 +193,7 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
         mx[(size_t)j] = m[0];
         my[(size_t)j] = m[1];
         /* the cloth's colour where the ball stands, without the ball (as in the plate) */
-        vec3 u = v3_mul(s->table.cloth_color, v3_add(irradiance(c, v3(P.x, P.y, 0.0), v3(0, 0, 1), nullptr, 0), c.env));
+        vec3 u = cloth_under(c, P);
         const vec3 u_img = sensed(z, u);
         vec3 u_raw = u;
         if (v3_len(u_raw) > 0) u_raw = v3_scale(u_raw, 1.0 / v3_len(u_raw));
@@ -176,20 +206,8 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
             for (int gx = 0; gx < SHADE_GRID; gx++) {
                 const double x = m[0] + hx * (2.0 * (gx + 0.5) / SHADE_GRID - 1.0);
                 const double y = m[1] + hy * (2.0 * (gy + 0.5) / SHADE_GRID - 1.0);
-                vec3 d = v3_norm(camera_dir(&cam, x, y));
-                vec3 oc = v3_sub(cam.eye, P);
-                double B = v3_dot(oc, d), C = v3_dot(oc, oc) - R * R, disc = B * B - C;
-                if (!(disc > 0)) continue;
-                const double t = -B - std::sqrt(disc);
-                if (!(t > 0)) continue;
-                vec3 X = v3_add(cam.eye, v3_scale(d, t));
-                vec3 nn = v3_scale(v3_sub(X, P), 1.0 / R);
-                const double cos_o = -v3_dot(nn, d);
-                const double F = shading_fresnel_dielectric(cos_o, SHADING_BALL_IOR);
-                vec3 alb = ball_albedo(b->number, q_rotate(qc, nn));
-                vec3 L = v3_scale(v3_mul(alb, v3_add(irradiance(c, X, nn, nullptr, 0), c.env)), 1.0 - F);
-                vec3 r = v3_add(d, v3_scale(nn, 2.0 * cos_o));
-                L = v3_add(L, v3_scale(mirror_radiance(c, X, r, P, R), F));
+                vec3 L;
+                if (!ball_point_radiance(c, cam, b->number, P, R, qc, x, y, &L)) continue;
                 /* the radiance for the contrast's size (plate_expected_chi2 scales it itself), and
                  * what the frame holds, for where the contrast lies */
                 const vec3 Lr = v3_sub(L, v3_scale(u_raw, v3_dot(L, u_raw)));
@@ -286,7 +304,7 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
         const double pc[3] = {P.x, P.y, P.z};
         double m[2], Q[3], A;
         if (streak_silhouette(&cam, pc, R, m, Q, &A) != 0) return out;
-        vec3 u = v3_mul(s->table.cloth_color, v3_add(irradiance(c, v3(P.x, P.y, 0.0), v3(0, 0, 1), nullptr, 0), c.env));
+        vec3 u = cloth_under(c, P);
         const vec3 u_img = sensed(z, u);
         if (z.enabled) u = u_img;
         const double un = v3_len(u);
@@ -303,20 +321,8 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
             for (int gx = 0; gx < G; gx++) {
                 const double x = m[0] + hx * (2.0 * (gx + 0.5) / G - 1.0);
                 const double y = m[1] + hy * (2.0 * (gy + 0.5) / G - 1.0);
-                vec3 d = v3_norm(camera_dir(&cam, x, y));
-                vec3 oc = v3_sub(cam.eye, P);
-                double B = v3_dot(oc, d), C = v3_dot(oc, oc) - R * R, disc = B * B - C;
-                if (!(disc > 0)) continue;
-                const double t = -B - std::sqrt(disc);
-                if (!(t > 0)) continue;
-                vec3 X = v3_add(cam.eye, v3_scale(d, t));
-                vec3 nn = v3_scale(v3_sub(X, P), 1.0 / R);
-                const double cos_o = -v3_dot(nn, d);
-                const double F = shading_fresnel_dielectric(cos_o, SHADING_BALL_IOR);
-                vec3 alb = ball_albedo(b->number, q_rotate(qc, nn));
-                vec3 L = v3_scale(v3_mul(alb, v3_add(irradiance(c, X, nn, nullptr, 0), c.env)), 1.0 - F);
-                vec3 r = v3_add(d, v3_scale(nn, 2.0 * cos_o));
-                L = v3_add(L, v3_scale(mirror_radiance(c, X, r, P, R), F));
+                vec3 L;
+                if (!ball_point_radiance(c, cam, b->number, P, R, qc, x, y, &L)) continue;
                 if (z.enabled) L = v3_sub(sensed(z, L), u_img);
                 L = v3_sub(L, v3_scale(u, v3_dot(L, u)));
                 fj[(size_t)gy * (size_t)G + (size_t)gx] = L;
