@@ -23,6 +23,7 @@
 #include "streak.h"
 #include "testutil.h"
 #include "srgb.h"
+#include "test_break_util.h"
 #include "test_streak_synth.h"
 #include "traj.h"
 
@@ -495,11 +496,9 @@ Test(streak_plate, the_contrast_model_takes_the_lights_offset)
 Test(streak_plate, the_breaks_correct_balls_never_fail_through_the_plate, .timeout = 600)
 {
     char *dir = tu_tempdir();
-    char *sim = tu_program("breakshot-sim"), *bpath = tu_top("scenes/break.yaml");
+    char *bpath = tu_top("scenes/break.yaml");
     char traj_path[512], cmd[4096];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
-    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
     char err[512];
     cr_assert_eq(scene_load(bpath, &s, err, sizeof err), 0, "%s", err);
@@ -561,7 +560,6 @@ Test(streak_plate, the_breaks_correct_balls_never_fail_through_the_plate, .timeo
     const int least = asan() ? 12 : 16;
     cr_assert_geq(measured, least, "only %d plate_profile results", measured);
     scene_free(&s);
-    free(sim);
     free(bpath);
     remove_dir(dir);
 }
@@ -680,11 +678,8 @@ static char *scan_plate_scene(const char *dir, const char *name, double ramp, co
 Test(streak_plate, short_and_degenerate_fits_of_the_scans_plate_cells_never_fail, .timeout = 600)
 {
     char *dir = tu_tempdir();
-    char *sim = tu_program("breakshot-sim"), *bpath = tu_top("scenes/break.yaml");
     char traj_path[512], cmd[4096], err[512];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
-    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     /* the scan's frames 15 and 3 of its second plate cell, 19 of its first */
     const struct {
         double open, shutter;
@@ -739,8 +734,6 @@ Test(streak_plate, short_and_degenerate_fits_of_the_scans_plate_cells_never_fail
         free(psc);
     }
     cr_assert_geq(measured, 10, "only %d plate_profile results", measured);
-    free(sim);
-    free(bpath);
     remove_dir(dir);
 }
 
@@ -822,11 +815,8 @@ static streak_report *plate_frame(const char *dir, const char *itext, const char
 Test(streak_plate, a_ball_the_sensor_clips_is_a_flat_disc_to_the_contrast_model, .timeout = 600)
 {
     char *dir = tu_tempdir();
-    char *sim = tu_program("breakshot-sim"), *bpath = tu_top("scenes/break.yaml");
-    char traj_path[512], cmd[4096], extra[512];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
-    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    char traj_path[512], extra[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     char *text = tu_read_top("scenes/break-broadcast.yaml");
     const struct {
         const char *camera, *rolling;
@@ -872,8 +862,6 @@ Test(streak_plate, a_ball_the_sensor_clips_is_a_flat_disc_to_the_contrast_model,
     /* and frame 19's two were measured through the plate (not left out for another reason) */
     cr_expect_eq(measured, 2, "balls 9 and 11: %d plate_profile results", measured);
     free(text);
-    free(sim);
-    free(bpath);
     remove_dir(dir);
 }
 
@@ -986,11 +974,8 @@ Test(streak_plate, a_ball_whose_contrast_the_model_gets_wrong_keeps_plate_profil
 Test(streak_plate, the_forward_model_is_not_used_through_the_sensor, .timeout = 300)
 {
     char *dir = tu_tempdir();
-    char *sim = tu_program("breakshot-sim"), *bpath = tu_top("scenes/break.yaml");
-    char traj_path[512], cmd[4096], extra[512];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
-    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    char traj_path[512], extra[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     char *text = tu_read_top("scenes/break-broadcast.yaml");
     const double shutter = 180.0 / 360.0 / 30.0, ramp = 0.2 * shutter;
     const int k = 11;
@@ -1019,7 +1004,5 @@ Test(streak_plate, the_forward_model_is_not_used_through_the_sensor, .timeout = 
     for (int w = 0; w < 2; w++) free(texts[w]);
     free(cam);
     free(text);
-    free(sim);
-    free(bpath);
     remove_dir(dir);
 }
