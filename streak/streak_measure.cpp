@@ -97,6 +97,15 @@ constexpr double COVERAGE_POOL_DOF = 3.0;
 /* The same where the column variances' shape is the sampler's (column_sampling_var): the other
  * balls' informative degrees of freedom, up to this many. */
 constexpr double COVERAGE_POOL_DOF_SHAPE = 40.0;
+/* The weight, in columns, of the sampler's model scale (c = 1 where the column variances' shape is
+ * the sampler's, column_sampling_var: its variance, not a shape) in each fit's scale, beside the
+ * ball's own and the image's pool. The model is exact for the stratified sampler (the seeds'
+ * column variance over the model 0.97-1.03 on the break's frames at 4 and 16 spp; per ball
+ * 0.78-1.07 at 4 spp, 0.59-1.34 at 16, a spread of about 0.2: a chi^2's of some 50 degrees of
+ * freedom, so 40 is the weaker side of it); a ball with no other fit in its image (the pocket
+ * scene: the cue ball and a ball at rest) had only its own 1-3 columns and the pool's 3, which was
+ * itself, and Student's factor 1.6-2.2 on its sigma (docs/streak.md). */
+constexpr double COVERAGE_MODEL_DOF = 40.0;
 /* The contract (docs/streak.md): a ball whose projected centre moves more than this during the
  * exposure, and of whose predicted coverage at least this much falls inside the image, must be
  * found in it (unless occluded). */
@@ -1377,9 +1386,13 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
             const double nu0 = kind ? std::max(COVERAGE_POOL_DOF, std::min(others, COVERAGE_POOL_DOF_SHAPE))
                                     : COVERAGE_POOL_DOF;
             const double floor_c = kind ? COVERAGE_SCALE_FLOOR : b.c_floor;
-            const double c = std::max((nu * own + nu0 * c_pool) / (nu + nu0), floor_c);
-            const double sc = std::sqrt(c / b.fit_c), tf = t_sigma_factor(nu + nu0);
-            b.pool_dof = nu + nu0;
+            /* with the sampler's shape its model's own scale, 1, is a prior too, worth
+             * COVERAGE_MODEL_DOF columns: a ball alone in its image (the pocket scenes) has no
+             * other fit to pool with, and its own c 1-3 degrees of freedom */
+            const double nm = kind ? COVERAGE_MODEL_DOF : 0.0;
+            const double c = std::max((nu * own + nu0 * c_pool + nm * 1.0) / (nu + nu0 + nm), floor_c);
+            const double sc = std::sqrt(c / b.fit_c), tf = t_sigma_factor(nu + nu0 + nm);
+            b.pool_dof = nu + nu0 + nm;
             /* the moments' and the crossings' sigma are the pooled scale's through and through
              * (their pixels' variances c a (1 - a)): Student's t as a whole. Before, the moments
              * had sqrt(c / c_fit) only: over the whole scan (docs/verifier-scan.md, 25cb88a) their
@@ -1414,8 +1427,12 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
                  * 3.5 RMS. With the RMS alone the scan's profile results beyond 3 sigma at 4-16 spp
                  * were mostly these (0.07-0.29 % -> 0.21-1.14 % of a cell, 320x180/16: 9 of 12
                  * held at k = 0; docs/streak.md); a third of [0, sqrt(3 sigma_s)] puts L_hat = 0
-                 * beyond 3 sigma only where Lp^2 > 3 sigma_s, Phi(-3) of the readings */
-                if (std::isfinite(short_sig)) b.r->profile.uncertainty_px = std::max(b.r->profile.uncertainty_px, short_sig);
+                 * beyond 3 sigma only where Lp^2 > 3 sigma_s, Phi(-3) of the readings. And not the
+                 * linear sigma above: for a sub-pixel streak the length's linearised at the
+                 * prediction is sigma_s / 2 Lp, without bound as Lp -> 0 (the side scene at 160x90
+                 * and 4 spp: 2-70 px stated on streaks of 0.01-0.25 px, z ~ 0.1 on 196 held fits),
+                 * which the unheld fits' sigma left for the RMS of the same model (2026-12-25) */
+                if (std::isfinite(short_sig)) b.r->profile.uncertainty_px = std::max(std::sqrt(ss / 3.0), short_sig);
                 b.prof_f[0] = b.prof_f[1] = sc;
             }
             give_verdict(b, choose_method(b));

@@ -739,3 +739,84 @@ Test(streak_calibration, a_profile_held_at_zero_length_keeps_a_third_of_its_inte
     free(sc);
     free(dir);
 }
+
+/* The pocket scene of make verifier-scan's pocket cells (TU_POCKET_SHOT_FMT at 160x90; the cue
+ * ball rolling into the corner pocket, ball 5 at rest) under `preset`, its trajectory simulated
+ * into DIR/pocket.csv and applied: the scene file's path (the caller frees it). */
+static char *pocket_scene(const char *dir, const char *preset, char *traj_path, size_t n, scene *s)
+{
+    char text[2048], err[512], cmd[2048];
+    snprintf(text, sizeof text, TU_POCKET_SHOT_FMT, preset);
+    char *w = strstr(text, "width: 320"), *h = strstr(text, "height: 180");
+    cr_assert(w && h, "the pocket shot's camera size");
+    memcpy(w, "width: 160", 10);
+    memcpy(h, "height:  90", 11);
+    char *sc = tu_write_file(dir, "pocket.yaml", text);
+    snprintf(traj_path, n, "%s/pocket.csv", dir);
+    char *sim = tu_program("breakshot-sim");
+    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, sc, traj_path);
+    tu_run_ok(cmd);
+    free(sim);
+    cr_assert_eq(scene_load(sc, s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+    return sc;
+}
+
+/* A ball alone in its image at few spp: the pocket scene at 160x90 and 4 spp, whose only moving
+ * ball (the cue ball, 2-3 px across, a 0.4-0.75 px streak, shorter than the ball) has no other
+ * fit to pool its column-variance scale with, and 1-3 informative columns of its own. Before, its
+ * scale was its own c with the pool's weight of 3 columns (the pool being its own residuals), and
+ * the profile's sigma Student's factor at nu + 3 = 4-6 (1.6-2.2): the scan's pocket cell read RMS
+ * z 0.69 (231 values), the side cell 0.72 (630). Now (streak_measure.cpp, after the balls' loop)
+ * the sampler's model scale, 1 with the column variances' shape the sampler's, is a prior worth
+ * COVERAGE_MODEL_DOF columns, and a fit held at k = 0 of a streak shorter than the ball states the
+ * RMS of its square's model (and a third of its interval), not the length's sigma linearised at
+ * the prediction, which grows as 1 / Lp. Over render seeds 1-16 of four frames (the overhead
+ * preset 180 deg from 0.5 and 0.545 s, the broadcast 360 deg from 0.5 and 0.53 s; a global
+ * shutter) asserted: no fail, the short profile results' RMS z within [0.8, 1.25], z > 3 for at
+ * most 1 % of them. */
+Test(streak_calibration, a_ball_alone_at_few_spp_takes_the_samplers_scale)
+{
+    char *dir = tu_tempdir();
+    zstats z = {0};
+    const struct {
+        const char *preset;
+        double open, angle;
+    } fr[] = {{"overhead", 0.5, 180.0}, {"overhead", 0.545, 180.0}, {"broadcast", 0.5, 360.0}, {"broadcast", 0.53, 360.0}};
+    for (size_t f = 0; f < sizeof fr / sizeof fr[0]; f++) {
+        char traj_path[512];
+        scene s;
+        char *sc = pocket_scene(dir, fr[f].preset, traj_path, sizeof traj_path, &s);
+        const double shutter = fr[f].angle / 360.0 / 30.0;
+        for (int seed = 1; seed <= 16; seed++) {
+            streak_report *r = render_analyse(dir, sc, traj_path, &s, fr[f].open, shutter, 4, seed);
+            for (int i = 0; i < r->pub.nballs; i++) {
+                const bs_streak_ball *b = &r->pub.balls[i];
+                if (b->verdict == BS_VERDICT_FAIL) {
+                    z.fails++;
+                    cr_log_warn("%s %g s seed %d ball %d: %s", fr[f].preset, fr[f].open, seed, b->ball, b->reason);
+                }
+                if ((b->flags & BS_FLAG_AT_REST) || !(b->flags & BS_FLAG_SHORT) || strcmp(b->method, "profile") ||
+                    !(b->uncertainty_px > 0) || !isfinite(b->error_px))
+                    continue;
+                const double zz = b->error_px / b->uncertainty_px;
+                z.n++;
+                z.z2 += zz * zz;
+                z.over3 += zz > 3.0;
+            }
+            free(r);
+        }
+        scene_free(&s);
+        free(sc);
+    }
+    const double rms = sqrt(z.z2 / z.n), f3 = (double)z.over3 / z.n;
+    cr_log_info("short profile results: %d, RMS z %.3f, z > 3 for %.2f %%, %d fails", z.n, rms, 100 * f3, z.fails);
+    cr_assert_geq(z.n, 40, "too few short profile results (%d)", z.n);
+    cr_expect_eq(z.fails, 0, "%d false fails", z.fails);
+    cr_expect(rms >= 0.8 && rms <= 1.25, "RMS z %.3f over %d", rms, z.n);
+    cr_expect_leq(f3, 0.01, "z > 3 for %.2f %%", 100 * f3);
+    free(dir);
+}

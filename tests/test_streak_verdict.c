@@ -29,10 +29,14 @@ static const double F_OPEN = 0.5, F_SHUTTER = 90.0 / 360.0 / 30.0;
  * (too noisy)": inconclusive, 3 of the frame's 9 inconclusive moving balls). Held at k = 0 the
  * length reads 0, its interval is [0, sqrt(3 sigma_s)] with sigma_s the noise of L^2, and with the
  * predicted length under the tolerance that lies within predicted +- tolerance: pass, though
- * 3 sigma of the length (the old rule's 3 sigma <= tolerance) is 0.7-1.0 px. Asserted: those three
- * pass with a zero length and a stated 3 sigma over the tolerance, their predicted length (the
- * truth) within their interval's upper end; no ball fails (ball 10, 0.65 px, also held at k = 0,
- * stays inconclusive: its interval reaches below predicted - tolerance). */
+ * 3 sigma of the length (the old rule's 3 sigma <= tolerance) is 0.7-1.0 px. Since a held fit of a
+ * streak shorter than the ball no longer states the length's sigma linearised at the prediction
+ * (sigma_s / 2 Lp, without bound as Lp -> 0; streak_measure.cpp, 2026-12-25), ball 7 states
+ * 0.095 px and ball 8 0.078 px (the RMS of the square's model, at least a third of the interval)
+ * and they pass by the old rule as well. Asserted: the three pass with a zero length, their
+ * predicted length (the truth) within 3 sigma; ball 1 with a stated 3 sigma over the tolerance,
+ * by its interval, the truth within the interval's upper end; no ball fails (ball 10, 0.65 px,
+ * also held at k = 0, stays inconclusive: its interval reaches below predicted - tolerance). */
 Test(streak_verdict, a_sub_pixel_streak_passes_by_its_interval, .timeout = 300)
 {
     char *dir = tu_tempdir();
@@ -53,6 +57,8 @@ Test(streak_verdict, a_sub_pixel_streak_passes_by_its_interval, .timeout = 300)
         cr_expect_eq(b->verdict, BS_VERDICT_PASS, "ball %d: %s", b->ball, b->reason);
         cr_expect_str_eq(b->method, "profile", "ball %d", b->ball);
         cr_expect_eq(b->profile.length_px, 0.0, "ball %d: held at k = 0, length %.3f", b->ball, b->profile.length_px);
+        cr_expect_leq(b->expected.length_px, 3.0 * b->uncertainty_px, "ball %d: %s", b->ball, b->reason);
+        if (held[q] != 1) continue;
         cr_expect_gt(3.0 * b->uncertainty_px, tol, "ball %d: the old rule could pass it (+-%.3f px)", b->ball,
                      b->uncertainty_px);
         double lo, hi, pred, ends;
