@@ -88,6 +88,8 @@ def sensor_keys(electrons, seed):
     saturate at a linear 0.1, every moving ball a flat disc: a cell of overexposure, not of low
     noise (the sensor clips as a real one does; tests/test_streak_plate.c checks the clipped
     frames)."""
+    if electrons == "none":  # no sensor: the renderer's radiance written as it is (sRGB for 8 bits)
+        return None
     return "electrons: %s, full_well: %s, seed: %d" % (electrons, g17(max(1e4, float(electrons))), seed)
 
 
@@ -184,8 +186,8 @@ class Cell:
             self.size, self.spp, self.electrons, self.quality = f[1], int(f[2]), f[3], int(f[4])
             nframes = int(f[5]) if len(f) > 5 else 2
             self.ext = "jpg" if self.quality else "png"
-            self.label = "%s,plate,%s-e,%s" % (self.size, self.electrons,
-                                               "jpeg-%d" % self.quality if self.quality else "png")
+            self.label = "%s,plate,%s,%s" % (self.size, "no-sensor" if self.electrons == "none" else self.electrons + "-e",
+                                             "jpeg-%d" % self.quality if self.quality else "png")
         else:
             self.size, self.spp = f[0], int(f[1])
             nframes = int(f[2]) if len(f) > 2 else 6
@@ -195,6 +197,8 @@ class Cell:
         self.w, self.h = (int(x) for x in self.size.split("x"))
         if min(self.w, self.h, self.spp, nframes) < 1 or (self.plate and self.quality not in range(101)):
             raise ValueError(spec)
+        if self.plate and self.electrons != "none":
+            float(self.electrons)
         # awk's int(n * f + 0.5), at least 1
         self.nframes = max(1, int(nframes * fscale + 0.5))
         self.nframes_full = max(1, nframes)  # at SCAN_FRAMES_SCALE=1

@@ -23,7 +23,9 @@
 # on the rack, whose frame cuts the rack's balls at its edges) and plate:SIZE:SPP:ELECTRONS:QUALITY
 # (the clean-plate path: an 8-bit image through the sensor model with ELECTRONS photo-electrons (and a full well of as many, at least 10^4) at a
 # linear 1, PNG for QUALITY 0 else JPEG at that quality, written and read back as the programs do,
-# and a clean plate rendered with another sensor seed; FRAMES (default 2) as a sixth field); either
+# and a clean plate rendered with another sensor seed; ELECTRONS `none`: no sensor, the radiance
+# written as it is, image and plate of the same render seed, the plate path's forward model's case;
+# FRAMES (default 2) as a sixth field); either
 # prefixed by pocket: (pocket:SIZE:SPP:FRAMES, pocket:plate:...): the cue ball rolled into a corner
 # pocket (the scene of tests/test_streak_pocket.c), or side: the cue ball driving the 9 ball into a
 # side pocket and rolling after it; broadcast and overhead, opening while a ball rolls in, drops
@@ -70,7 +72,7 @@ cells=(${SCAN_CELLS:-450x300:144:400 160x90:4:2000 320x180:4:900 160x90:16:1500 
     160x90:1024:60 640x360:16:300 1920x1080:4:40 plate:450x300:16:20:0:20 plate:450x300:16:100000:0:20 \
     plate:450x300:16:1000:50:20 plate:450x300:16:1000:100:20 pocket:320x180:16:300 pocket:160x90:4:600 \
     side:320x180:16:300 side:160x90:4:600 pocket:plate:320x180:16:1000:0:40 pocket:plate:320x180:16:1000:50:40 \
-    side:plate:320x180:16:1000:0:40})
+    side:plate:320x180:16:1000:0:40 plate:450x300:16:none:0:20})
 fscale=${SCAN_FRAMES_SCALE:-1}
 power=${SCAN_POWER:-1}
 power_every=${SCAN_POWER_EVERY:-4}
@@ -206,7 +208,8 @@ with open(doc, "w") as f:
             "it; the `plate` cells (the clean-plate path) are an 8-bit image through the sensor model\n"
             "(camera.sensor: that many photo-electrons at a linear 1, a full well of as many (at least 10^4), read noise 3 e-, sRGB, PNG or JPEG at that\n"
             "quality, written and read back as breakshot-render and breakshot-streak do) with a clean plate rendered with\n"
-            "another sensor seed. The `pocket` cells: a scene of its own (tests/test_streak_pocket.c), the cue ball rolled\n"
+            "another sensor seed (ELECTRONS `none`: no sensor, the renderer's radiance in an 8-bit sRGB file, image and\n"
+            "plate of the same render seed: the plate path's forward model, which is not used through the sensor). The `pocket` cells: a scene of its own (tests/test_streak_pocket.c), the cue ball rolled\n"
             "into the (+x, +y) corner pocket, the broadcast or overhead preset (k + c) mod 2, open times 0.45-1.5 s while it\n"
             "rolls in (captured at 0.549 s), drops through the slate's hole (until 0.711 s) and lies in the pocket; the\n"
             "`side` cells: the cue ball struck at the 9 ball (0.169 s), which drops into the (0, +y) side pocket (0.468-0.630\n"
