@@ -1017,11 +1017,9 @@ Test(streak_plate, the_forward_model_is_not_used_through_the_sensor, .timeout = 
 Test(streak_plate, a_crowds_balls_are_fitted_together_through_the_plate, .timeout = 600)
 {
     char *dir = tu_tempdir();
-    char *sim = tu_program("breakshot-sim"), *bpath = tu_top("scenes/break.yaml");
+    char *bpath = tu_top("scenes/break.yaml");
     char traj_path[512], cmd[4096];
-    snprintf(traj_path, sizeof traj_path, "%s/break.csv", dir);
-    snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, bpath, traj_path);
-    cr_assert_eq(tu_run(cmd, NULL), 0, "%s", cmd);
+    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
     char err[512];
     cr_assert_eq(scene_load(bpath, &s, err, sizeof err), 0, "%s", err);
@@ -1182,7 +1180,6 @@ Test(streak_plate, a_crowds_balls_are_fitted_together_through_the_plate, .timeou
         free(cam);
         free(text);
     }
-    free(sim);
     free(bpath);
     remove_dir(dir);
 }
