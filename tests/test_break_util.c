@@ -28,6 +28,16 @@ void tu_break_traj(const char *dir, char *traj_path, size_t n)
     free(scene_path);
 }
 
+void tu_load_with_traj(const char *scene_path, const char *traj_path, scene *s)
+{
+    char err[512];
+    cr_assert_eq(scene_load(scene_path, s, err, sizeof err), 0, "%s", err);
+    traj t;
+    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
+    traj_free(&t);
+}
+
 char *tu_break_scene(const char *dir, const char *traj_path, const char *camera, int w, int h, const char *spp_lines,
                      scene *s)
 {
@@ -41,12 +51,7 @@ char *tu_break_scene(const char *dir, const char *traj_path, const char *camera,
              hl + 14, spp_lines ? spp_lines : "  spp: 16\n", sl + 10);
     free(text);
     char *sc = tu_write_file(dir, "b.yaml", out);
-    char err[512];
-    cr_assert_eq(scene_load(sc, s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
+    tu_load_with_traj(sc, traj_path, s);
     return sc;
 }
 

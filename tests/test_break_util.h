@@ -14,6 +14,8 @@
 void tu_run_ok(const char *cmd);
 /* The break's trajectory, breakshot-sim scenes/break.yaml, into DIR/break.csv (path in traj_path). */
 void tu_break_traj(const char *dir, char *traj_path, size_t n);
+/* Scene file scene_path loaded into *s with the trajectory traj_path applied (asserted). */
+void tu_load_with_traj(const char *scene_path, const char *traj_path, scene *s);
 /* scenes/break-broadcast.yaml with its camera edited as make verifier-scan edits it: the preset
  * line replaced by `camera` (NULL: kept), the size WxH, the spp line replaced by `spp_lines` (NULL:
  * kept; the curve and rolling shutter go after it), written to DIR/b.yaml and loaded into *s with

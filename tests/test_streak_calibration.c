@@ -635,20 +635,18 @@ Test(streak_calibration, an_exactly_determined_fit_takes_the_samplers_variance)
  * to 5 %, and these, a dozen balls seen 24 times, to about 10 %), at most 1 % beyond 3. With the
  * sigma of before (the larger of the linearisations at the fitted and at the predicted length,
  * sqrt(sigma_s / 3) held at k = 0) the RMS read about 0.65, below the band. */
-static void short_profile_z(const char *dir, const char *traj_path, const char *preset, double open, double angle,
-                            int nseeds, zstats *z)
+/* The short profile results of `nseeds` renders (seeds 1..nseeds) of scene file sc at 4 spp from
+ * open over shutter into *z, and every fail counted (what: the frame, for the log). */
+static void short_profile_seeds(const char *dir, const char *sc, const char *traj_path, const scene *s, double open,
+                                double shutter, int nseeds, const char *what, zstats *z)
 {
-    char cam[64];
-    snprintf(cam, sizeof cam, "  preset: %s\n", preset);
-    scene s;
-    char *sc = tu_break_scene(dir, traj_path, cam, 160, 90, NULL, &s);
     for (int seed = 1; seed <= nseeds; seed++) {
-        streak_report *r = render_analyse(dir, sc, traj_path, &s, open, angle / 360.0 / 30.0, 4, seed);
+        streak_report *r = render_analyse(dir, sc, traj_path, s, open, shutter, 4, seed);
         for (int i = 0; i < r->pub.nballs; i++) {
             const bs_streak_ball *b = &r->pub.balls[i];
             if (b->verdict == BS_VERDICT_FAIL) {
                 z->fails++;
-                cr_log_warn("%s seed %d ball %d: %s", preset, seed, b->ball, b->reason);
+                cr_log_warn("%s seed %d ball %d: %s", what, seed, b->ball, b->reason);
             }
             if ((b->flags & BS_FLAG_AT_REST) || !(b->flags & BS_FLAG_SHORT) || strcmp(b->method, "profile") ||
                 !(b->uncertainty_px > 0) || !isfinite(b->error_px))
@@ -660,8 +658,30 @@ static void short_profile_z(const char *dir, const char *traj_path, const char *
         }
         free(r);
     }
+}
+
+static void short_profile_z(const char *dir, const char *traj_path, const char *preset, double open, double angle,
+                            int nseeds, zstats *z)
+{
+    char cam[64];
+    snprintf(cam, sizeof cam, "  preset: %s\n", preset);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, cam, 160, 90, NULL, &s);
+    short_profile_seeds(dir, sc, traj_path, &s, open, angle / 360.0 / 30.0, nseeds, preset, z);
     scene_free(&s);
     free(sc);
+}
+
+/* At least `least` short profile results, no fail, their RMS z within [0.8, 1.25] and z > 3 for
+ * at most 1 % of them. */
+static void expect_short_calibrated(const zstats *z, int least)
+{
+    const double rms = sqrt(z->z2 / z->n), f3 = (double)z->over3 / z->n;
+    cr_log_info("short profile results: %d, RMS z %.3f, z > 3 for %.2f %%, %d fails", z->n, rms, 100 * f3, z->fails);
+    cr_assert_geq(z->n, least, "too few short profile results (%d)", z->n);
+    cr_expect_eq(z->fails, 0, "%d false fails", z->fails);
+    cr_expect(rms >= 0.8 && rms <= 1.25, "RMS z %.3f over %d", rms, z->n);
+    cr_expect_leq(f3, 0.01, "z > 3 for %.2f %%", 100 * f3);
 }
 
 Test(streak_calibration, a_short_streaks_sigma_is_the_rms_of_its_squares_model)
@@ -672,12 +692,7 @@ Test(streak_calibration, a_short_streaks_sigma_is_the_rms_of_its_squares_model)
     zstats z = {0};
     short_profile_z(dir, traj_path, "broadcast", 0.5, 180.0, 24, &z);
     short_profile_z(dir, traj_path, "overhead", 0.3, 90.0, 24, &z);
-    const double rms = sqrt(z.z2 / z.n), f3 = (double)z.over3 / z.n;
-    cr_log_info("short profile results: %d, RMS z %.3f, z > 3 for %.2f %%, %d fails", z.n, rms, 100 * f3, z.fails);
-    cr_assert_geq(z.n, 150, "too few short profile results (%d)", z.n);
-    cr_expect_eq(z.fails, 0, "%d false fails", z.fails);
-    cr_expect(rms >= 0.8 && rms <= 1.25, "RMS z %.3f over %d", rms, z.n);
-    cr_expect_leq(f3, 0.01, "z > 3 for %.2f %%", 100 * f3);
+    expect_short_calibrated(&z, 150);
     free(dir);
 }
 
@@ -745,7 +760,7 @@ Test(streak_calibration, a_profile_held_at_zero_length_keeps_a_third_of_its_inte
  * into DIR/pocket.csv and applied: the scene file's path (the caller frees it). */
 static char *pocket_scene(const char *dir, const char *preset, char *traj_path, size_t n, scene *s)
 {
-    char text[2048], err[512], cmd[2048];
+    char text[2048], cmd[2048];
     snprintf(text, sizeof text, TU_POCKET_SHOT_FMT, preset);
     char *w = strstr(text, "width: 320"), *h = strstr(text, "height: 180");
     cr_assert(w && h, "the pocket shot's camera size");
@@ -757,11 +772,7 @@ static char *pocket_scene(const char *dir, const char *preset, char *traj_path, 
     snprintf(cmd, sizeof cmd, "%s %s -o %s", sim, sc, traj_path);
     tu_run_ok(cmd);
     free(sim);
-    cr_assert_eq(scene_load(sc, s, err, sizeof err), 0, "%s", err);
-    traj t;
-    cr_assert_eq(traj_read(traj_path, &t, err, sizeof err), 0, "%s", err);
-    cr_assert_eq(traj_apply(s, &t, traj_path, err, sizeof err), 0, "%s", err);
-    traj_free(&t);
+    tu_load_with_traj(sc, traj_path, s);
     return sc;
 }
 
@@ -790,33 +801,12 @@ Test(streak_calibration, a_ball_alone_at_few_spp_takes_the_samplers_scale)
         char traj_path[512];
         scene s;
         char *sc = pocket_scene(dir, fr[f].preset, traj_path, sizeof traj_path, &s);
-        const double shutter = fr[f].angle / 360.0 / 30.0;
-        for (int seed = 1; seed <= 16; seed++) {
-            streak_report *r = render_analyse(dir, sc, traj_path, &s, fr[f].open, shutter, 4, seed);
-            for (int i = 0; i < r->pub.nballs; i++) {
-                const bs_streak_ball *b = &r->pub.balls[i];
-                if (b->verdict == BS_VERDICT_FAIL) {
-                    z.fails++;
-                    cr_log_warn("%s %g s seed %d ball %d: %s", fr[f].preset, fr[f].open, seed, b->ball, b->reason);
-                }
-                if ((b->flags & BS_FLAG_AT_REST) || !(b->flags & BS_FLAG_SHORT) || strcmp(b->method, "profile") ||
-                    !(b->uncertainty_px > 0) || !isfinite(b->error_px))
-                    continue;
-                const double zz = b->error_px / b->uncertainty_px;
-                z.n++;
-                z.z2 += zz * zz;
-                z.over3 += zz > 3.0;
-            }
-            free(r);
-        }
+        char what[64];
+        snprintf(what, sizeof what, "%s %g s", fr[f].preset, fr[f].open);
+        short_profile_seeds(dir, sc, traj_path, &s, fr[f].open, fr[f].angle / 360.0 / 30.0, 16, what, &z);
         scene_free(&s);
         free(sc);
     }
-    const double rms = sqrt(z.z2 / z.n), f3 = (double)z.over3 / z.n;
-    cr_log_info("short profile results: %d, RMS z %.3f, z > 3 for %.2f %%, %d fails", z.n, rms, 100 * f3, z.fails);
-    cr_assert_geq(z.n, 40, "too few short profile results (%d)", z.n);
-    cr_expect_eq(z.fails, 0, "%d false fails", z.fails);
-    cr_expect(rms >= 0.8 && rms <= 1.25, "RMS z %.3f over %d", rms, z.n);
-    cr_expect_leq(f3, 0.01, "z > 3 for %.2f %%", 100 * f3);
+    expect_short_calibrated(&z, 40);
     free(dir);
 }
