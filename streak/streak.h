@@ -144,7 +144,13 @@ typedef struct {
     double table_hidden;
     double table_hidden_c[2], table_hidden_cov[3]; /* the hidden part's centroid and covariance, px (0: none) */
     /* per-instant samples, for profiles and drawings */
-    double t[STREAK_MAX_SAMPLES];
+    double t[STREAK_MAX_SAMPLES];       /* s, the instant on the shutter's clock (row 0's, rolling) */
+    /* s, the world time the ball is seen at in instant k: t[k] under a global shutter, its centre's
+     * row's time under a rolling one (camera_ball_time of common/camera.h) */
+    double w[STREAK_MAX_SAMPLES];
+    /* a rolling shutter's seconds per image row (rolling_line's b of common/shutter.h, signed;
+     * 0 without one): image row y is seen row_s (y - c[k][1]) after w[k] */
+    double row_s;
     double c[STREAK_MAX_SAMPLES][2];    /* projected centre, px */
     double m[STREAK_MAX_SAMPLES][2];    /* silhouette ellipse centre, px */
     double q[STREAK_MAX_SAMPLES][3];    /* ellipse shape Q (xx, xy, yy): (x-m)^T Q^-1 (x-m) <= 1 */

@@ -781,6 +781,33 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
     if (cv::invert(A, Ai, cv::DECOMP_CHOLESKY) == 0 || m <= 3) return f;
     const double dof = (double)m / (double)(m - 3);
     m3 V = Ai * meat * Ai * dof;
+    /* and linearised at the prediction's stretch (k = 1, the fit's b and g, the fit's residuals),
+     * as the coverage path's profile does (cov_pred; profile_method states the larger): for a
+     * streak much shorter than the ball the signal depends on the length at second order, and
+     * noise that lengthens the fit shrinks the spread linearised there (the scan's no-sensor cell,
+     * frame 16 without its rolling shutter, render seed 1017: the overhead preset at 1.0 s over
+     * 1/240 s, ball 4's 0.31 px streak "off by 1.60 +- 0.21 px", a false fail) */
+    std::vector<double> res(NPX, 0.0);
+    for (size_t q = 0; q < NPX; q++)
+        if (use[q]) res[q] = data[q] - g * I0[q];
+    model(b, 1.0);
+    m3 Ap = m3::zeros(), meat_p = m3::zeros();
+    for (size_t q = 0; q < NPX; q++) {
+        if (!use[q]) continue;
+        const v3d J(g * Ib[q], g * Ik[q], I0[q]);
+        Ap += J * J.t();
+        meat_p += J * J.t() * (res[q] * res[q]);
+    }
+    cv::Matx<double, 3, 3> Pi;
+    if (cv::invert(Ap, Pi, cv::DECOMP_CHOLESKY) != 0) {
+        const m3 Vp = Pi * meat_p * Pi * dof;
+        f.cov_pred[0] = Vp(0, 0);
+        f.cov_pred[1] = Vp(0, 1);
+        f.cov_pred[2] = Vp(1, 1);
+    } else {
+        f.cov_pred[0] = f.cov_pred[2] = HUGE_VAL; /* the prediction does not fix the length */
+        f.cov_pred[1] = 0;
+    }
     f.ok = true;
     f.b = b;
     f.k = k;

@@ -351,6 +351,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
     clk.cam = &cam;
     clk.b = b;
     rolling_line(&opt->rolling, cam.height, &clk.ra, &clk.rb);
+    p->row_s = clk.rb;
     table_geometry tg;
     if (table_build(&s->table, &tg, err, errlen) != 0) return -1;
     p->nbelow = 0;
@@ -373,6 +374,7 @@ extern "C" int streak_predict(const scene *s, int index, const streak_options *o
         double pc[3] = {P.x, P.y, P.z};
         double A;
         p->t[k] = t;
+        p->w[k] = w;
         if (!project(&cam, P, p->c[k]) ||
             streak_silhouette(&cam, pc, b->radius, p->m[k], p->q[k], &A) != 0) {
             /* Not wholly in front of the eye plane: behind the camera (or reaching past its

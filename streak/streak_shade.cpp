@@ -186,7 +186,7 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
         const int k = ks[(size_t)j];
         vec3 P;
         quat q;
-        scene_ball_pose(b, p.t[k], &P, &q);
+        scene_ball_pose(b, p.w[k], &P, &q);
         const double pc[3] = {P.x, P.y, P.z};
         double m[2], Q[3], A;
         if (streak_silhouette(&cam, pc, R, m, Q, &A) != 0) return out;
@@ -300,7 +300,7 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
         const int k = out.ks[(size_t)j];
         vec3 P;
         quat q;
-        scene_ball_pose(b, p.t[k], &P, &q);
+        scene_ball_pose(b, p.w[k], &P, &q);
         const double pc[3] = {P.x, P.y, P.z};
         double m[2], Q[3], A;
         if (streak_silhouette(&cam, pc, R, m, Q, &A) != 0) return out;
@@ -309,24 +309,43 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
         if (z.enabled) u = u_img;
         const double un = v3_len(u);
         if (un > 0) u = v3_scale(u, 1.0 / un);
+        /* Under a rolling shutter image row y is seen p.row_s (y - c_y) after the instant's world
+         * time: the field is the frame's image of the ball, each grid row the ball posed at its own
+         * time (its position and its spin: a shear of the silhouette and of the number on it), over
+         * the box of the prediction's sheared silhouette (p.m, p.q: rolling_silhouette), half a
+         * pixel wider. Without one, p.m and p.q are this silhouette's and every row the instant's. */
+        const bool rolling = p.row_s != 0.0;
+        if (rolling) {
+            m[0] = p.m[k][0];
+            m[1] = p.m[k][1];
+            Q[0] = p.q[k][0];
+            Q[2] = p.q[k][2];
+        }
         /* a margin of a cell beyond the silhouette's half-widths */
-        const double hx = std::sqrt(Q[0]) * (1.0 + 2.0 / G), hy = std::sqrt(Q[2]) * (1.0 + 2.0 / G);
+        const double pad = rolling ? 0.5 : 0.0;
+        const double hx = std::sqrt(Q[0]) * (1.0 + 2.0 / G) + pad, hy = std::sqrt(Q[2]) * (1.0 + 2.0 / G) + pad;
         out.cx[(size_t)j] = m[0];
         out.cy[(size_t)j] = m[1];
         out.hx[(size_t)j] = hx;
         out.hy[(size_t)j] = hy;
-        const quat qc = q_conj(q);
+        quat qc = q_conj(q);
         vec3 *fj = &out.f[(size_t)j * (size_t)G * (size_t)G];
-        for (int gy = 0; gy < G; gy++)
+        for (int gy = 0; gy < G; gy++) {
+            const double y = m[1] + hy * (2.0 * (gy + 0.5) / G - 1.0);
+            if (rolling) {
+                quat qr;
+                scene_ball_pose(b, p.w[k] + p.row_s * (y - p.c[k][1]), &P, &qr);
+                qc = q_conj(qr);
+            }
             for (int gx = 0; gx < G; gx++) {
                 const double x = m[0] + hx * (2.0 * (gx + 0.5) / G - 1.0);
-                const double y = m[1] + hy * (2.0 * (gy + 0.5) / G - 1.0);
                 vec3 L;
                 if (!ball_point_radiance(c, cam, b->number, P, R, qc, x, y, &L)) continue;
                 if (z.enabled) L = v3_sub(sensed(z, L), u_img);
                 L = v3_sub(L, v3_scale(u, v3_dot(L, u)));
                 fj[(size_t)gy * (size_t)G + (size_t)gx] = L;
             }
+        }
     }
     out.ok = true;
     return out;

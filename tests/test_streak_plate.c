@@ -1006,3 +1006,94 @@ Test(streak_plate, the_forward_model_is_not_used_through_the_sensor, .timeout = 
     free(text);
     remove_dir(dir);
 }
+
+/* A frame of the scan's no-sensor plate cell (tools/scripts/verifier-scan.py, ELECTRONS `none`):
+ * the break at 450x300 and 16 spp through `camera` (a preset's line or the explicit camera's
+ * block), a box shutter of `angle` degrees at 30 fps from `open`, the rolling shutter `direction`
+ * (1/60 s readout; NULL: none), no sensor model; image and clean plate of render seed `seed`, 8-bit
+ * sRGB PNGs. The report (*s: the image's scene, to free). */
+static streak_report *nosensor_frame(const char *dir, const char *traj_path, const char *camera, double angle,
+                                     double open, const char *direction, int seed, scene *s)
+{
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    char cam[512], spp[256] = "  spp: 16\n";
+    snprintf(cam, sizeof cam, "%s\n  width: 450\n  height: 300\n", camera);
+    if (direction)
+        snprintf(spp, sizeof spp, "  spp: 16\n  rolling_shutter: {readout: 0.016666666666666666, direction: %s}\n",
+                 direction);
+    char *a = replace_once(text, "  preset: broadcast\n  width: 640\n  height: 360\n", cam);
+    char *b = replace_once(a, "  spp: 16\n", spp);
+    streak_report *r = plate_frame(dir, b, b, traj_path, open, angle / 360.0 / 30.0, seed, s);
+    free(b);
+    free(a);
+    free(text);
+    return r;
+}
+
+static const bs_streak_ball *report_ball(const streak_report *r, int number)
+{
+    for (int i = 0; i < r->pub.nballs; i++)
+        if (r->pub.balls[i].ball == number) return &r->pub.balls[i];
+    return NULL;
+}
+
+/* Under a rolling shutter image row y is seen row_s (y - c_y) after the world time of the ball's
+ * centre, and the forward model's contrast field is the ball posed row by row at those times (the
+ * silhouette's shear and the number's spin), from the instant's world time (streak_prediction.w),
+ * not from the shutter clock's row-0 time (p.t). The scan's no-sensor cell, frame 5: the explicit
+ * camera close on the rack, 180 degrees from 1.0 s, read bottom to top (row 0 read 1/60 s after
+ * the last), render seed 6; ball 7, a 5.6 px streak of a ball 40 px across, alone in its band.
+ * With the fields posed at p.t (up to 17 ms early) it read 0.267 +- 0.076 px off (z 3.5; over
+ * render seeds 6 + 1000 j, j = 0-7: mean error 0.27 px, RMS z 3.75); posed at each row's world
+ * time 0.025 +- 0.077 px (those seeds: 0.053 px, RMS z 1.03); at the world time without the rows'
+ * own times 0.284 +- 0.076 px. Asserted: ball 7 measured through the plate, within 2 sigma and
+ * 0.15 px, and no ball fails. */
+Test(streak_plate, the_forward_model_sees_each_row_of_a_rolling_shutter_at_its_time, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    streak_report *r = nosensor_frame(dir, traj_path, "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13",
+                                      180.0, 1.0, "bottom_to_top", 6, &s);
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *bb = &r->pub.balls[i];
+        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
+                    bb->uncertainty_px, bb->reason);
+        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
+    }
+    const bs_streak_ball *b7 = report_ball(r, 7);
+    cr_assert(b7 && b7->profile.applicable && b7->uncertainty_px > 0.0, "ball 7 is measured through the plate");
+    cr_expect_leq(b7->error_px, 2.0 * b7->uncertainty_px, "ball 7 off by %.3f +- %.3f px", b7->error_px,
+                  b7->uncertainty_px);
+    cr_expect_leq(b7->error_px, 0.15, "ball 7 off by %.3f +- %.3f px", b7->error_px, b7->uncertainty_px);
+    free(r);
+    scene_free(&s);
+    remove_dir(dir);
+}
+
+/* A streak much shorter than the ball depends on its length at second order, so noise that
+ * lengthens the forward fit shrinks the spread linearised at the fit; its sigma is the larger of
+ * that and the spread at the prediction's stretch (cov_pred, as on the coverage path). The scan's
+ * no-sensor cell's frame 16 without its rolling shutter: the overhead preset, 45 degrees from
+ * 1.0 s, render seed 1017; ball 4's 0.31 px streak read "off by 1.60 +- 0.21 px", a false fail,
+ * with the fit's spread alone; with the prediction's, 1.60 +- 1.01 px, inconclusive. */
+Test(streak_plate, a_short_streak_through_the_forward_model_takes_the_predictions_spread, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    streak_report *r = nosensor_frame(dir, traj_path, "  preset: overhead", 45.0, 1.0, NULL, 1017, &s);
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *bb = &r->pub.balls[i];
+        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
+                    bb->uncertainty_px, bb->reason);
+        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
+    }
+    const bs_streak_ball *b4 = report_ball(r, 4);
+    cr_assert(b4 && b4->profile.applicable && b4->uncertainty_px > 0.0, "ball 4 is measured through the plate");
+    free(r);
+    scene_free(&s);
+    remove_dir(dir);
+}
