@@ -116,7 +116,7 @@ RENDER_CXX := $(wildcard render/*.cpp)
 TOOLS_CXX  := $(wildcard streak/*.cpp)
 API_SRC    := $(wildcard lib/*.c) $(wildcard lib/*.cpp)
 # the code that calls OpenImageIO or OpenCV's video writer: the media module (lib/media/media.h)
-MEDIA_SRC  := common/image_io.cpp render/glyphs.cpp render/video.cpp
+MEDIA_SRC  := common/image_io.cpp common/glyphs.cpp render/video.cpp
 MEDIA_SO   := libbreakshot-media.so.0
 # everything libbreakshot.a and libbreakshot.so hold
 LIB_SRC    := $(COMMON_C) $(COMMON_CXX) $(SIM_C) $(RENDER_C) $(RENDER_CXX) $(TOOLS_CXX) $(API_SRC)

@@ -50,6 +50,8 @@ static inline vec3 shading_ball_colour(int i)
 #define SHADING_DISC_COS 0.89100652418836786 /* cos 27° */
 #define SHADING_DISC_SIN 0.45399049973954675 /* sin 27° */
 #define SHADING_BAND_SIN 0.57357643635104609 /* sin 35° */
+/* the numbers' ink on a disc (common/glyphs.h's masks), linear, in each channel */
+#define SHADING_INK_ALBEDO 0.004
 
 /* Irradiance / π at a point from one point of a rectangular area light of sides sx, sy facing
  * down, at offset w from it (d2 = |w|^2): cs = n.w with the surface normal n, cl = w.z with the

@@ -75,26 +75,6 @@ void rt_balls_prepare(const scene *s, double t0, double t1, rt_ball *out)
     }
 }
 
-static double glyph_lookup(const rt_glyphs *g, int number, double u, double v)
-{
-    /* u, v in [-1, 1] across the disc, v up; texel centres at (i + 0.5) / size */
-    const float *m = g->mask[number];
-    if (!m) return 0.0;
-    int n = g->size;
-    double x = (0.5 + 0.5 * u) * n - 0.5, y = (0.5 - 0.5 * v) * n - 0.5;
-    int ix = (int)floor(x), iy = (int)floor(y);
-    double fx = x - ix, fy = y - iy;
-    double acc = 0.0;
-    for (int dy = 0; dy < 2; dy++)
-        for (int dx = 0; dx < 2; dx++) {
-            int xx = ix + dx, yy = iy + dy;
-            if (xx < 0 || yy < 0 || xx >= n || yy >= n) continue;
-            double w = (dx ? fx : 1.0 - fx) * (dy ? fy : 1.0 - fy);
-            acc += w * (double)m[yy * n + xx];
-        }
-    return acc;
-}
-
 vec3 rt_ball_albedo(const rt_ball *b, const rt_glyphs *g, vec3 d)
 {
     static const double cos_disc = SHADING_DISC_COS, sin_disc = SHADING_DISC_SIN, sin_band = SHADING_BAND_SIN;
@@ -103,9 +83,9 @@ vec3 rt_ball_albedo(const rt_ball *b, const rt_glyphs *g, vec3 d)
     if (b->number == 0) return b->albedo_base;
     if (fabs(d.y) > cos_disc) {
         double u = d.y < 0.0 ? d.x : -d.x; /* the reader's right, see the file comment */
-        double ink = glyph_lookup(g, b->number, u / sin_disc, d.z / sin_disc);
+        double ink = rt_glyph_ink(g, b->number, u / sin_disc, d.z / sin_disc);
         vec3 white = shading_ball_colour(0);
-        vec3 black = v3(0.004, 0.004, 0.004);
+        vec3 black = v3(SHADING_INK_ALBEDO, SHADING_INK_ALBEDO, SHADING_INK_ALBEDO);
         return v3_lerp(white, black, ink > 1.0 ? 1.0 : ink);
     }
     if (b->stripe) return fabs(d.z) < sin_band ? b->albedo_band : b->albedo_base;

@@ -1097,3 +1097,36 @@ Test(streak_plate, a_short_streak_through_the_forward_model_takes_the_prediction
     scene_free(&s);
     remove_dir(dir);
 }
+
+/* The forward model's contrast field shades each disc with its number's ink as the renderer draws
+ * it (common/glyphs.h's masks, rt_glyph_ink), not a white disc. The scan's no-sensor cell, frame
+ * 17: the explicit camera close on the rack, 180 degrees from 1.2 s, read bottom to top, render
+ * seed 18; ball 7 (maroon, its white disc and black 7 towards the camera), a 5.8 px streak of a
+ * ball 40 px across, alone in its band. With white discs it read 0.211 +- 0.070 px off (over
+ * render seeds 18 + 1000 j, j = 0-3: 0.11-0.23 px, z 1.5-3.2; at 144 spp 0.19-0.22 px at sigma
+ * 0.035, z 5-6, and 0.05-0.08 px when rendered without the ink); with the ink 0.061 +- 0.051 px
+ * (j = 0-7: mean 0.057 px, RMS z 1.24; at 144 spp 0.04-0.07 px at sigma 0.023). Asserted: ball 7
+ * within 2 sigma and 0.12 px, no ball fails. */
+Test(streak_plate, the_forward_model_shades_the_numbers_ink, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    streak_report *r = nosensor_frame(dir, traj_path, "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13",
+                                      180.0, 1.2, "bottom_to_top", 18, &s);
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *bb = &r->pub.balls[i];
+        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
+                    bb->uncertainty_px, bb->reason);
+        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
+    }
+    const bs_streak_ball *b7 = report_ball(r, 7);
+    cr_assert(b7 && b7->profile.applicable && b7->uncertainty_px > 0.0, "ball 7 is measured through the plate");
+    cr_expect_leq(b7->error_px, 2.0 * b7->uncertainty_px, "ball 7 off by %.3f +- %.3f px", b7->error_px,
+                  b7->uncertainty_px);
+    cr_expect_leq(b7->error_px, 0.12, "ball 7 off by %.3f +- %.3f px", b7->error_px, b7->uncertainty_px);
+    free(r);
+    scene_free(&s);
+    remove_dir(dir);
+}

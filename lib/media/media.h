@@ -4,7 +4,7 @@
  * OpenVDB, OpenCV videoio and what those need) and is bound at load time (BIND_NOW): loading it
  * costs a process about 0.3 s of CPU, 80 % of it the dynamic linker's symbol lookup
  * (docs/benchmarks.md, "start-up"). So the code that calls OpenImageIO or OpenCV's video writer —
- * common/image_io.cpp, render/glyphs.cpp, render/video.cpp — is linked into its own shared object,
+ * common/image_io.cpp, common/glyphs.cpp, render/video.cpp — is linked into its own shared object,
  * libbreakshot-media.so.0 (next to libbreakshot.so; found through the caller's RUNPATH), and the
  * programs and libbreakshot.so link lib/media/stub.c instead: functions of the same names that load
  * the module on their first call and forward to it. A run that reads or writes no image file and

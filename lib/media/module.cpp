@@ -1,5 +1,5 @@
 /* module.cpp — the media module's one export (lib/media/media.h): the table of the real functions
- * of common/image_io.cpp, render/glyphs.cpp and render/video.cpp, which are linked into
+ * of common/image_io.cpp, common/glyphs.cpp and render/video.cpp, which are linked into
  * libbreakshot-media.so.0 with hidden visibility. */
 #include "media.h"
 

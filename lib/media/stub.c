@@ -1,5 +1,5 @@
 /* stub.c — the programs' and libbreakshot.so's side of the media module (media.h): functions named
- * as in common/image_io.h, render/glyphs.h and render/video.h that load libbreakshot-media.so.0 on
+ * as in common/image_io.h, common/glyphs.h and render/video.h that load libbreakshot-media.so.0 on
  * the first call that needs it (once per process, under a lock) and forward to it.
  *
  * The module is looked up by its soname through the dynamic loader, which searches the RUNPATH of

@@ -2,10 +2,13 @@
  *
  * rt_glyphs_make() draws the numbers 1..15 (6 and 9 underlined, as on real balls) centred in
  * square single-channel masks, size x size texels, row 0 at the top, 1 where there is ink.
+ * rt_glyph_ink() reads a mask as the renderer textures a ball's disc with it (render/balls.c) and
+ * the streak verifier's forward model shades it (streak/streak_shade.cpp): one definition.
  */
 #ifndef BREAKSHOT_GLYPHS_H
 #define BREAKSHOT_GLYPHS_H
 
+#include <math.h>
 #include <stddef.h>
 
 #include "scene.h"
@@ -30,6 +33,28 @@ void rt_glyphs_free(rt_glyphs *g);
  * rt_glyphs_make's code in *code (code may be NULL) and the reason in err if they could not be
  * made. Out of memory is tried again on the next call; any other failure is final. */
 const rt_glyphs *rt_glyphs_get(int *code, char *err, size_t errlen);
+
+/* The ink of ball `number`'s glyph at (u, v) in [-1, 1] across its disc, v up (bilinear between
+ * texel centres at (i + 0.5) / size; 0 outside the mask and for a number without a glyph); may
+ * exceed 1 by rounding: callers clamp. */
+static inline double rt_glyph_ink(const rt_glyphs *g, int number, double u, double v)
+{
+    const float *m = number > 0 && number < SCENE_MAX_BALLS ? g->mask[number] : NULL;
+    if (!m) return 0.0;
+    int n = g->size;
+    double x = (0.5 + 0.5 * u) * n - 0.5, y = (0.5 - 0.5 * v) * n - 0.5;
+    int ix = (int)floor(x), iy = (int)floor(y);
+    double fx = x - ix, fy = y - iy;
+    double acc = 0.0;
+    for (int dy = 0; dy < 2; dy++)
+        for (int dx = 0; dx < 2; dx++) {
+            int xx = ix + dx, yy = iy + dy;
+            if (xx < 0 || yy < 0 || xx >= n || yy >= n) continue;
+            double w = (dx ? fx : 1.0 - fx) * (dy ? fy : 1.0 - fy);
+            acc += w * (double)m[yy * n + xx];
+        }
+    return acc;
+}
 
 #ifdef __cplusplus
 }
