@@ -270,9 +270,14 @@ namespace streak_internal {
  * SHADE_FIELD_INSTANTS instants of the exposure, the ball's radiance projected orthogonally to the
  * cloth's colour under it (what the frame holds: through the sensor where the scene has one), on a
  * G x G grid of cells over the silhouette's bounding box (zero where the cell's centre misses the
- * sphere). */
+ * sphere). The cells are 0.2 px: at 0.3 px the model of a ball alone (the seed's 1 ball as a
+ * white ball without a number, 576 spp, 0.25 s from rest) read its streak's end 0.053 px long on
+ * average over six render seeds at sigma 0.040, and the same with each cell the mean of 2 x 2 or
+ * 4 x 4 points of it (0.04 px); at 0.22 px and below within 0.01 px of the truth (between 0.25 and
+ * 0.4 px it varies irregularly, 0 to 0.056 px, like aliasing with the pixel grid; docs/streak.md,
+ * "The field's cells"). A silhouette over 38 px across (G's cap of 192) gets coarser cells. */
 constexpr int SHADE_FIELD_INSTANTS = 65;
-constexpr double SHADE_FIELD_CELL_PX = 0.3;
+constexpr double SHADE_FIELD_CELL_PX = 0.2;
 
 shade_field shade_contrast_field(const scene *s, int index, const streak_prediction &p)
 {

@@ -1006,3 +1006,53 @@ Test(streak_plate, the_forward_model_is_not_used_through_the_sensor, .timeout = 
     free(text);
     remove_dir(dir);
 }
+
+/* The forward model's contrast field is fine enough (SHADE_FIELD_CELL_PX): the seed's 1 ball on
+ * its own as a white ball without a number (the seed camera on a plain cloth, at rest until 0.2 s,
+ * then 33.7 px to the right by 0.25 s), rendered for 0.25 s at 450x300 and 576 spp with render
+ * seeds 1-3, EXR, against the clean plate of each seed. Its end through the plate must be where
+ * the trajectory puts it on average over the seeds: within 0.025 px (each seed's sigma about
+ * 0.03 px). With 0.3 px cells the end read 0.056 px long on average (0.057, 0.053, 0.058); with
+ * 0.2 px cells -0.008. Under the ASan lane (16 spp) the ball is only required not to fail. */
+Test(streak_plate, the_forward_models_field_puts_the_streaks_end_where_it_is, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char *path = write_scene(dir, "alone.yaml", 450, 300,
+                             "  - number: 0\n    keyframes:\n      - {t: 0.2, at: [0, 0]}\n      - {t: 1.3, at: [1.5, 0]}\n");
+    scene s;
+    char err[512];
+    cr_assert_eq(scene_load(path, &s, err, sizeof err), 0, "%s", err);
+    const int spp = asan() ? 16 : 576, nseed = asan() ? 1 : 3;
+    double sum = 0.0;
+    for (int seed = 1; seed <= nseed; seed++) {
+        char args[2048], a[512], b[512];
+        snprintf(a, sizeof a, "%s/img%d.exr", dir, seed);
+        snprintf(b, sizeof b, "%s/plate%d.exr", dir, seed);
+        snprintf(args, sizeof args, "%s -o %s --shutter 0.25 --spp %d --seed %d -q", path, a, spp, seed);
+        tu_render_ok(args);
+        snprintf(args, sizeof args, "%s -o %s --shutter 0.25 --spp %d --seed %d --clean-plate -q", path, b, spp, seed);
+        tu_render_ok(args);
+        image_io_image img, plate;
+        read_image(a, &img);
+        read_image(b, &plate);
+        streak_report *r = analyse_with(&s, &img, &plate, 0.25);
+        const bs_streak_ball *b0 = tu_streak_ball(r, 0);
+        const double de = b0->measured.end_px[0] - b0->expected.end_px[0];
+        cr_log_info("seed %d: %s, end %+.3f px, %.3f +- %.3f px (%s)", seed, bs_verdict_name(b0->verdict), de,
+                    b0->error_px, b0->uncertainty_px, b0->reason);
+        cr_assert_neq(b0->verdict, BS_VERDICT_FAIL, "%s", b0->reason);
+        if (!asan()) {
+            cr_assert_eq(b0->verdict, BS_VERDICT_PASS, "%s", b0->reason);
+            cr_assert_lt(b0->uncertainty_px, 0.05, "sigma %.3f px", b0->uncertainty_px);
+        }
+        sum += de;
+        free(r);
+        image_io_free(&img);
+        image_io_free(&plate);
+    }
+    if (!asan())
+        cr_assert_leq(fabs(sum / nseed), 0.025, "the end read %+.3f px off on average over %d seeds", sum / nseed, nseed);
+    scene_free(&s);
+    free(path);
+    remove_dir(dir);
+}
