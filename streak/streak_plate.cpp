@@ -799,3 +799,383 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
 }
 
 } // namespace streak_internal
+
+namespace streak_internal {
+
+/* The forward model of a crowd (docs/streak.md, "The forward model of a crowd"): ball mem[0] and
+ * the moving neighbours whose bands overlap its band, fitted together on the union of their bands.
+ * Each member's plate signal is its forward model (plate_fwd_fit's, with its own b, k and g); the
+ * image less the plate is the sum of the members' contributions wherever their silhouettes never
+ * cover the same pixel at the same instant (the time-integrated radiances add), so every pixel
+ * within a pixel of two members' silhouettes at some instant is left out (there one hides the
+ * other and the sum is wrong), as is every pixel in the band of a moving ball outside the set and
+ * every pixel an 8-bit file clips. The data is the image less the plate projected off the plate's
+ * colour (dperp) read along mem[0]'s signal colour, each member's field read along the same colour.
+ * A member whose predicted path is under a pixel has its stretch held at 1. The covariance is the
+ * sandwich over the fitted pixels; mem[0]'s (b, k) block is returned. */
+fit_out plate_fwd_joint_fit(const plate_state &ps, int nballs, const image_io_image *img, const image_io_image *plate,
+                            const double colour[3], const std::vector<fwd_member> &mem0, plate_fwd_diag *diag)
+{
+    fit_out f;
+    if (mem0.empty()) return f;
+    std::vector<fwd_member> mem;
+    for (size_t a = 0; a < mem0.size(); a++) {
+        const fwd_member &m = mem0[a];
+        bool ok = m.fld && m.fld->ok;
+        for (int s = 0; ok && s < m.p->nsamples; s++) ok = !m.p->below[s];
+        if (!ok && a == 0) return f;
+        if (ok) mem.push_back(m);
+    }
+  for (;;) {
+    const size_t M = mem.size();
+    const int W = ps.dperp.cols, H = ps.dperp.rows;
+    std::vector<char> inset((size_t)nballs, 0);
+    for (const fwd_member &m : mem) inset[(size_t)m.bi] = 1;
+    int x0 = W, x1 = -1, y0 = H, y1 = -1;
+    for (const fwd_member &m : mem) {
+        const cv::Mat &band = ps.rasters[(size_t)m.bi].band;
+        for (int j = 0; j < H; j++)
+            for (int i = 0; i < W; i++)
+                if (band.at<uint8_t>(j, i)) {
+                    x0 = std::min(x0, i);
+                    x1 = std::max(x1, i);
+                    y0 = std::min(y0, j);
+                    y1 = std::max(y1, j);
+                }
+    }
+    if (x1 < x0) return f;
+    const int RW = x1 - x0 + 1, RH = y1 - y0 + 1;
+    const size_t RWz = (size_t)RW, NPX = RWz * (size_t)RH;
+    /* where two members' silhouettes (their bounding discs, a pixel wider) meet at an instant */
+    std::vector<char> occl(NPX, 0);
+    {
+        const int n = mem[0].p->nsamples;
+        for (size_t a = 0; a < M; a++)
+            for (size_t c = a + 1; c < M; c++) {
+                const streak_prediction &pa = *mem[a].p, &pc = *mem[c].p;
+                const int nn = std::min(n, std::min(pa.nsamples, pc.nsamples));
+                for (int s = 0; s < nn; s++) {
+                    if (pa.behind[s] || pc.behind[s]) continue;
+                    const double ra = std::sqrt(std::max(pa.q[s][0], pa.q[s][2])) + 1.0;
+                    const double rc = std::sqrt(std::max(pc.q[s][0], pc.q[s][2])) + 1.0;
+                    const double dx = pa.m[s][0] - pc.m[s][0], dy = pa.m[s][1] - pc.m[s][1];
+                    if (!(std::hypot(dx, dy) < ra + rc)) continue;
+                    const int i0 = std::max(x0, (int)std::floor(std::max(pa.m[s][0] - ra, pc.m[s][0] - rc)));
+                    const int i1 = std::min(x1, (int)std::floor(std::min(pa.m[s][0] + ra, pc.m[s][0] + rc)));
+                    const int j0 = std::max(y0, (int)std::floor(std::max(pa.m[s][1] - ra, pc.m[s][1] - rc)));
+                    const int j1 = std::min(y1, (int)std::floor(std::min(pa.m[s][1] + ra, pc.m[s][1] + rc)));
+                    for (int j = j0; j <= j1; j++)
+                        for (int i = i0; i <= i1; i++) {
+                            const double px = i + 0.5, py = j + 0.5;
+                            /* the pixel's square within ra (rc) of the centre: its centre within r + 0.71 */
+                            if (std::hypot(px - pa.m[s][0], py - pa.m[s][1]) < ra + 0.71 &&
+                                std::hypot(px - pc.m[s][0], py - pc.m[s][1]) < rc + 0.71)
+                                occl[(size_t)(j - y0) * RWz + (size_t)(i - x0)] = 1;
+                        }
+                }
+            }
+    }
+    /* a moving ball outside the set (left out of it, below): its predicted coverage a pixel wider */
+    std::vector<cv::Mat> outer;
+    for (int b2 = 0; b2 < nballs; b2++) {
+        if (ps.in_plate[(size_t)b2] || inset[(size_t)b2]) continue;
+        cv::Mat m8 = ps.rasters[(size_t)b2].cov > 0.0f, d8;
+        cv::dilate(m8, d8, cv::Mat::ones(3, 3, CV_8U));
+        outer.push_back(d8);
+    }
+    std::vector<char> use(NPX, 0);
+    std::vector<double> data(NPX, 0.0);
+    const cv::Mat &band0 = ps.rasters[(size_t)mem[0].bi].band;
+    int nband = 0, nown = 0, nocc = 0;
+    for (int j = y0; j <= y1; j++)
+        for (int i = x0; i <= x1; i++) {
+            const size_t q = (size_t)(j - y0) * RWz + (size_t)(i - x0);
+            const bool own = band0.at<uint8_t>(j, i) != 0;
+            if (own) nband++;
+            bool inunion = false, outsider = false;
+            for (int b2 = 0; b2 < nballs; b2++)
+                if (inset[(size_t)b2] && ps.rasters[(size_t)b2].band.at<uint8_t>(j, i)) inunion = true;
+            for (const cv::Mat &d8 : outer) outsider = outsider || d8.at<uint8_t>(j, i) != 0;
+            if (!inunion || outsider) continue;
+            if (occl[q]) {
+                if (own) nocc++;
+                continue;
+            }
+            const size_t px = (size_t)j * (size_t)W + (size_t)i;
+            const float *ia = &img->rgb[3 * px], *pa = &plate->rgb[3 * px];
+            if (ia[0] == 1.0f || ia[1] == 1.0f || ia[2] == 1.0f || pa[0] == 1.0f || pa[1] == 1.0f || pa[2] == 1.0f) continue;
+            use[q] = 1;
+            const cv::Vec3f &dv = ps.dperp.at<cv::Vec3f>(j, i);
+            data[q] = colour[0] * dv[0] + colour[1] * dv[1] + colour[2] * dv[2];
+            if (own) nown++;
+        }
+    /* a neighbour with under PLATE_CROWD_MIN_NB_FITTED of its predicted coverage's pixels fitted is left out of the set
+     * (its band's pixels with it) and the pixels chosen again */
+    {
+        size_t drop = 0;
+        for (size_t a = 1; a < M && !drop; a++) {
+            const cv::Mat &cv = ps.rasters[(size_t)mem[a].bi].cov;
+            int nb = 0, nu = 0;
+            for (int j = y0; j <= y1; j++)
+                for (int i = x0; i <= x1; i++)
+                    if (cv.at<float>(j, i) > 0.0f) {
+                        nb++;
+                        nu += use[(size_t)(j - y0) * RWz + (size_t)(i - x0)] ? 1 : 0;
+                    }
+            if (nu < PLATE_CROWD_MIN_NB_PX) drop = a;
+            else if (nu < PLATE_CROWD_MIN_NB_FITTED * nb) mem[a].hold_k = true;
+        }
+        if (drop) {
+            mem.erase(mem.begin() + (long)drop);
+            continue;
+        }
+    }
+    /* each member's summed-area tables along the colour, its instants, its path coordinates */
+    struct mstate {
+        std::vector<double> sat, us, ns;
+        std::vector<int> inst;
+        std::vector<double> I0, Ib, Ik;
+    };
+    std::vector<mstate> st(M);
+    for (size_t a = 0; a < M; a++) {
+        const shade_field &fld = *mem[a].fld;
+        const streak_prediction &p = *mem[a].p;
+        const int G = fld.G, ni = (int)fld.ks.size(), n = p.nsamples;
+        const size_t Gz = (size_t)G, G1 = Gz + 1;
+        mstate &m = st[a];
+        m.sat.assign((size_t)ni * G1 * G1, 0.0);
+        for (int jn = 0; jn < ni; jn++) {
+            double *S = &m.sat[(size_t)jn * G1 * G1];
+            const vec3 *fj = &fld.f[(size_t)jn * Gz * Gz];
+            for (int gy = 0; gy < G; gy++)
+                for (int gx = 0; gx < G; gx++) {
+                    const vec3 &v = fj[(size_t)gy * Gz + (size_t)gx];
+                    const double val = colour[0] * v.x + colour[1] * v.y + colour[2] * v.z;
+                    S[(size_t)(gy + 1) * G1 + (size_t)(gx + 1)] =
+                        val + S[(size_t)gy * G1 + (size_t)(gx + 1)] + S[(size_t)(gy + 1) * G1 + (size_t)gx] - S[(size_t)gy * G1 + (size_t)gx];
+                }
+        }
+        m.inst.resize((size_t)n);
+        for (int s = 0; s < n; s++) {
+            int best = 0;
+            for (int jn = 1; jn < ni; jn++)
+                if (std::abs(fld.ks[(size_t)jn] - s) < std::abs(fld.ks[(size_t)best] - s)) best = jn;
+            m.inst[(size_t)s] = best;
+        }
+        const double *ax = mem[a].ax, *o = mem[a].o;
+        const double nx[2] = {-ax[1], ax[0]};
+        m.us.resize((size_t)n);
+        m.ns.resize((size_t)n);
+        for (int s = 0; s < n; s++) {
+            const double rx = p.m[s][0] - o[0], ry = p.m[s][1] - o[1];
+            m.us[(size_t)s] = rx * ax[0] + ry * ax[1];
+            m.ns[(size_t)s] = rx * nx[0] + ry * nx[1];
+        }
+        m.I0.assign(NPX, 0.0);
+        m.Ib.assign(NPX, 0.0);
+        m.Ik.assign(NPX, 0.0);
+    }
+    constexpr double HD = 0.1;
+    auto model = [&](size_t a, double b, double k) {
+        const shade_field &fld = *mem[a].fld;
+        const streak_prediction &p = *mem[a].p;
+        mstate &m = st[a];
+        const int G = fld.G, n = p.nsamples;
+        const size_t G1 = (size_t)G + 1;
+        const double *ax = mem[a].ax, *o = mem[a].o;
+        const double nx[2] = {-ax[1], ax[0]}, mu = mem[a].mu;
+        std::fill(m.I0.begin(), m.I0.end(), 0.0);
+        std::fill(m.Ib.begin(), m.Ib.end(), 0.0);
+        std::fill(m.Ik.begin(), m.Ik.end(), 0.0);
+        auto S_at = [&](const double *S, double X, double Y) {
+            X = std::clamp(X, 0.0, (double)G);
+            Y = std::clamp(Y, 0.0, (double)G);
+            int ix = std::min((int)X, G - 1), iy = std::min((int)Y, G - 1);
+            double fx = X - ix, fy = Y - iy;
+            const double a0 = S[(size_t)iy * G1 + (size_t)ix], bq = S[(size_t)iy * G1 + (size_t)(ix + 1)];
+            const double c = S[(size_t)(iy + 1) * G1 + (size_t)ix], d = S[(size_t)(iy + 1) * G1 + (size_t)(ix + 1)];
+            return a0 + fx * (bq - a0) + fy * (c - a0) + fx * fy * (d - c - bq + a0);
+        };
+        for (int s = 0; s < n; s++) {
+            if (p.behind[s]) continue;
+            const int jn = m.inst[(size_t)s];
+            const double *S = &m.sat[(size_t)jn * G1 * G1];
+            const double hx = fld.hx[(size_t)jn], hy = fld.hy[(size_t)jn];
+            const double ud = b + k * (m.us[(size_t)s] - mu);
+            const double cx = o[0] + ud * ax[0] + m.ns[(size_t)s] * nx[0], cy = o[1] + ud * ax[1] + m.ns[(size_t)s] * nx[1];
+            const double sx = G / (2 * hx), sy = G / (2 * hy), ca = 1.0 / (sx * sy), w = 1.0 / n;
+            const int i0 = std::max(x0, (int)std::floor(cx - hx - HD)), i1 = std::min(x1, (int)std::floor(cx + hx + HD));
+            const int j0 = std::max(y0, (int)std::floor(cy - hy - HD)), j1 = std::min(y1, (int)std::floor(cy + hy + HD));
+            for (int j = j0; j <= j1; j++)
+                for (int i = i0; i <= i1; i++) {
+                    const size_t q = (size_t)(j - y0) * RWz + (size_t)(i - x0);
+                    if (!use[q]) continue;
+                    auto rect = [&](double ox, double oy) {
+                        const double X0 = (i - (ox - hx)) * sx, X1 = X0 + sx, Y0 = (j - (oy - hy)) * sy, Y1 = Y0 + sy;
+                        return (S_at(S, X1, Y1) - S_at(S, X0, Y1) - S_at(S, X1, Y0) + S_at(S, X0, Y0)) * ca;
+                    };
+                    const double v = rect(cx, cy);
+                    const double dv = (rect(cx + HD * ax[0], cy + HD * ax[1]) - rect(cx - HD * ax[0], cy - HD * ax[1])) / (2 * HD);
+                    m.I0[q] += w * v;
+                    m.Ib[q] += w * dv;
+                    m.Ik[q] += w * dv * (m.us[(size_t)s] - mu);
+                }
+        }
+    };
+    /* the parameters: per member b, (k), g */
+    std::vector<int> pb(M), pk(M), pg(M);
+    int NP = 0;
+    for (size_t a = 0; a < M; a++) {
+        pb[a] = NP++;
+        pk[a] = mem[a].hold_k ? -1 : NP++;
+        pg[a] = NP++;
+    }
+    std::vector<double> B(M), K(M, 1.0), Gn(M, 1.0);
+    for (size_t a = 0; a < M; a++) B[a] = mem[a].mu;
+    for (size_t a = 0; a < M; a++) model(a, B[a], K[a]);
+    {
+        /* the gains by linear least squares at the prediction */
+        cv::Mat A = cv::Mat::zeros((int)M, (int)M, CV_64F), r = cv::Mat::zeros((int)M, 1, CV_64F), x;
+        for (size_t q = 0; q < NPX; q++) {
+            if (!use[q]) continue;
+            for (size_t a = 0; a < M; a++) {
+                r.at<double>((int)a) += st[a].I0[q] * data[q];
+                for (size_t c = 0; c < M; c++) A.at<double>((int)a, (int)c) += st[a].I0[q] * st[c].I0[q];
+            }
+        }
+        if (!cv::solve(A, r, x, cv::DECOMP_CHOLESKY)) return f;
+        for (size_t a = 0; a < M; a++) Gn[a] = x.at<double>((int)a);
+        if (!(Gn[0] > 0)) return f;
+    }
+    std::vector<double> span(M, 1.0);
+    for (size_t a = 0; a < M; a++)
+        for (double u : st[a].us) span[a] = std::max(span[a], std::fabs(u - mem[a].mu));
+    auto jac = [&](size_t q, std::vector<double> &J, double &pred) {
+        std::fill(J.begin(), J.end(), 0.0);
+        pred = 0;
+        for (size_t a = 0; a < M; a++) {
+            J[(size_t)pb[a]] = Gn[a] * st[a].Ib[q];
+            if (pk[a] >= 0) J[(size_t)pk[a]] = Gn[a] * st[a].Ik[q];
+            J[(size_t)pg[a]] = st[a].I0[q];
+            pred += Gn[a] * st[a].I0[q];
+        }
+    };
+    std::vector<double> J((size_t)NP);
+    bool converged = false;
+    size_t restart = 0;
+    for (int it = 0; it < 40; it++) {
+        if (it > 0)
+            for (size_t a = 0; a < M; a++) model(a, B[a], K[a]);
+        cv::Mat A = cv::Mat::zeros(NP, NP, CV_64F), r = cv::Mat::zeros(NP, 1, CV_64F), dx;
+        for (size_t q = 0; q < NPX; q++) {
+            if (!use[q]) continue;
+            double pred;
+            jac(q, J, pred);
+            const double res = data[q] - pred;
+            for (int u = 0; u < NP; u++) {
+                if (J[(size_t)u] == 0.0) continue;
+                r.at<double>(u) += J[(size_t)u] * res;
+                for (int v = 0; v < NP; v++) A.at<double>(u, v) += J[(size_t)u] * J[(size_t)v];
+            }
+        }
+        if (!cv::solve(A, r, dx, cv::DECOMP_CHOLESKY)) return f;
+        double step = 0;
+        for (size_t a = 0; a < M; a++) {
+            step = std::max(step, std::fabs(dx.at<double>(pb[a])));
+            if (pk[a] >= 0) step = std::max(step, std::fabs(dx.at<double>(pk[a])) * span[a]);
+        }
+        const double scale = std::min(1.0, 2.0 / std::max(step, 1e-300));
+        for (size_t a = 0; a < M; a++) {
+            B[a] += scale * dx.at<double>(pb[a]);
+            if (pk[a] >= 0) K[a] += scale * dx.at<double>(pk[a]);
+            Gn[a] += scale * dx.at<double>(pg[a]);
+            if (a > 0 && !(K[a] > 0) && !mem[a].hold_k) {
+                restart = a;
+                break;
+            }
+            if (!std::isfinite(B[a]) || !std::isfinite(K[a]) || !(K[a] > 0)) return f;
+        }
+        if (restart) break;
+        if (step < 1e-4) {
+            converged = true;
+            break;
+        }
+    }
+    if (restart) {
+        /* a neighbour's stretch run to zero: held at 1, the fit made again */
+        mem[restart].hold_k = true;
+        continue;
+    }
+    if (!converged) return f;
+    for (size_t a = 0; a < M; a++) model(a, B[a], K[a]);
+    cv::Mat A = cv::Mat::zeros(NP, NP, CV_64F), meat = cv::Mat::zeros(NP, NP, CV_64F);
+    std::vector<double> resid(NPX, 0.0);
+    size_t m = 0;
+    double rr = 0;
+    for (size_t q = 0; q < NPX; q++) {
+        if (!use[q]) continue;
+        double pred;
+        jac(q, J, pred);
+        const double res = data[q] - pred;
+        for (int u = 0; u < NP; u++)
+            for (int v = 0; v < NP; v++) {
+                A.at<double>(u, v) += J[(size_t)u] * J[(size_t)v];
+                meat.at<double>(u, v) += J[(size_t)u] * J[(size_t)v] * res * res;
+            }
+        rr += res * res;
+        resid[q] = res;
+        m++;
+    }
+    cv::Mat Ai;
+    if (m <= (size_t)NP || cv::invert(A, Ai, cv::DECOMP_CHOLESKY) == 0) return f;
+    const double dof = (double)m / (double)(m - (size_t)NP);
+    const cv::Mat V = Ai * meat * Ai * dof;
+    if (pk[0] < 0) return f;
+    /* the same sandwich with the ball's Jacobian at its prediction (b = mu, k = 1), the residuals
+     * the fit's (cov_pred; profile_method states the larger): for a streak shorter than the ball
+     * the signal depends on the length at second order, and noise that lengthens the fit shrinks
+     * the sigma linearised there (the scan's no-sensor plate cell, frame 16: ball 10, a 0.37 px
+     * streak fitted 5.2x long, 1.59 +- 0.34 px) */
+    {
+        model(0, mem[0].mu, 1.0);
+        cv::Mat Ap = cv::Mat::zeros(NP, NP, CV_64F), meatp = cv::Mat::zeros(NP, NP, CV_64F), Api;
+        for (size_t q = 0; q < NPX; q++) {
+            if (!use[q]) continue;
+            double pred;
+            jac(q, J, pred);
+            for (int u = 0; u < NP; u++)
+                for (int v = 0; v < NP; v++) {
+                    Ap.at<double>(u, v) += J[(size_t)u] * J[(size_t)v];
+                    meatp.at<double>(u, v) += J[(size_t)u] * J[(size_t)v] * resid[q] * resid[q];
+                }
+        }
+        if (cv::invert(Ap, Api, cv::DECOMP_CHOLESKY) != 0) {
+            const cv::Mat Vp = Api * meatp * Api * dof;
+            f.cov_pred[0] = Vp.at<double>(pb[0], pb[0]);
+            f.cov_pred[1] = Vp.at<double>(pb[0], pk[0]);
+            f.cov_pred[2] = Vp.at<double>(pk[0], pk[0]);
+        } else {
+            f.cov_pred[0] = f.cov_pred[2] = HUGE_VAL; /* the prediction does not fix the length */
+        }
+    }
+    f.ok = true;
+    f.b = B[0];
+    f.k = K[0];
+    f.npar = NP;
+    f.cov[0] = V.at<double>(pb[0], pb[0]);
+    f.cov[1] = V.at<double>(pb[0], pk[0]);
+    f.cov[2] = V.at<double>(pk[0], pk[0]);
+    if (diag) {
+        diag->g = Gn[0];
+        diag->npix = nown;
+        diag->nband = nband;
+        diag->nocc = nocc;
+        diag->sig_g = std::sqrt(std::max(0.0, V.at<double>(pg[0], pg[0])));
+        diag->rms = std::sqrt(rr / (double)m);
+        diag->members = (int)M;
+    }
+    return f;
+  }
+}
+
+} // namespace streak_internal
