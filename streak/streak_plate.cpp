@@ -594,6 +594,66 @@ double plate_expected_chi2(const plate_state &ps, const scene *s, int bi)
 
 namespace streak_internal {
 
+/* A crowd's forward fit's noise variance per pixel (docs/streak.md, "The forward model of a
+ * crowd", its noise): v = c0 + c1 a + c2 a (1 - a) + c3 m^2, a the pixel's predicted coverage (the
+ * crowd's members' summed, at most 1) and m its predicted plate signal: the cloth's noise, the
+ * balls' shading sampled where they cover the pixel, the silhouettes' edges sampled in position
+ * and time where they cover it in part, and a radiance's sampling noise growing with it. The
+ * c >= 0 are the least-squares fit (over every subset of the four terms, the best with none
+ * negative) to the fitted pixels' squared residuals each divided by 1 - h, h its leverage (the
+ * residual of a pixel the fit leans on is smaller than its noise). The sandwich's meat takes v
+ * in place of each pixel's own squared residual: a short streak's stretch rests on a few rim
+ * pixels (an effective 2-7 of them for the break's rack at 16 spp), whose own squared residuals
+ * make a sigma that scatters threefold from one render seed to the next. */
+static void fwd_noise_model(const std::vector<char> &use, const std::vector<double> &r2h, const std::vector<double> &cov,
+                            const std::vector<double> &sig, std::vector<double> &v)
+{
+    constexpr int T = 4;
+    const size_t N = use.size();
+    auto basis = [&](size_t q, int t) {
+        return t == 0 ? 1.0 : t == 1 ? cov[q] : t == 2 ? cov[q] * (1.0 - cov[q]) : sig[q] * sig[q];
+    };
+    typedef cv::Matx<double, T, T> mT;
+    typedef cv::Vec<double, T> vT;
+    double best = HUGE_VAL;
+    vT cb = vT::all(0.0);
+    for (int set = 1; set < (1 << T); set++) {
+        mT AT = mT::zeros();
+        vT rT = vT::all(0.0);
+        for (size_t q = 0; q < N; q++) {
+            if (!use[q]) continue;
+            for (int t = 0; t < T; t++) {
+                if (!(set >> t & 1)) continue;
+                rT[t] += basis(q, t) * r2h[q];
+                for (int t2 = 0; t2 < T; t2++)
+                    if (set >> t2 & 1) AT(t, t2) += basis(q, t) * basis(q, t2);
+            }
+        }
+        for (int t = 0; t < T; t++)
+            if (!(set >> t & 1)) AT(t, t) = 1.0;
+        cv::Matx<double, T, 1> c;
+        if (!cv::solve(AT, cv::Matx<double, T, 1>(rT.val), c, cv::DECOMP_CHOLESKY)) continue;
+        bool neg = false;
+        for (int t = 0; t < T; t++) neg = neg || c(t) < 0;
+        if (neg) continue;
+        double sse = 0;
+        for (size_t q = 0; q < N; q++) {
+            if (!use[q]) continue;
+            double m = 0;
+            for (int t = 0; t < T; t++) m += c(t) * basis(q, t);
+            sse += (r2h[q] - m) * (r2h[q] - m);
+        }
+        if (sse < best) {
+            best = sse;
+            for (int t = 0; t < T; t++) cb[t] = c(t);
+        }
+    }
+    v.assign(N, 0.0);
+    for (size_t q = 0; q < N; q++)
+        if (use[q])
+            for (int t = 0; t < T; t++) v[q] += cb[t] * basis(q, t);
+}
+
 /* The plate forward model (docs/streak.md, "Against a clean plate", "The forward model"): the
  * plate signal of each pixel predicted as g sum_s w_s (the integral over the pixel of the contrast
  * field of the modelled instant nearest s, shade_contrast_field, moved with the fitted centre of s,
@@ -1118,18 +1178,44 @@ fit_out plate_fwd_joint_fit(const plate_state &ps, int nballs, const image_io_im
         jac(q, J, pred);
         const double res = data[q] - pred;
         for (int u = 0; u < NP; u++)
-            for (int v = 0; v < NP; v++) {
-                A.at<double>(u, v) += J[(size_t)u] * J[(size_t)v];
-                meat.at<double>(u, v) += J[(size_t)u] * J[(size_t)v] * res * res;
-            }
+            for (int v = 0; v < NP; v++) A.at<double>(u, v) += J[(size_t)u] * J[(size_t)v];
         rr += res * res;
         resid[q] = res;
         m++;
     }
     cv::Mat Ai;
     if (m <= (size_t)NP || cv::invert(A, Ai, cv::DECOMP_CHOLESKY) == 0) return f;
-    const double dof = (double)m / (double)(m - (size_t)NP);
-    const cv::Mat V = Ai * meat * Ai * dof;
+    /* the sandwich with the noise model's variances (fwd_noise_model), the coverage the members' summed */
+    std::vector<double> nv;
+    {
+        std::vector<double> r2h(NPX, 0.0), cov(NPX, 0.0), sig(NPX, 0.0);
+        for (int j = 0; j < RH; j++)
+            for (int i = 0; i < RW; i++) {
+                const size_t q = (size_t)j * RWz + (size_t)i;
+                if (!use[q]) continue;
+                double pred;
+                jac(q, J, pred);
+                double h = 0;
+                for (int u = 0; u < NP; u++) {
+                    if (J[(size_t)u] == 0.0) continue;
+                    for (int v = 0; v < NP; v++) h += J[(size_t)u] * Ai.at<double>(u, v) * J[(size_t)v];
+                }
+                r2h[q] = resid[q] * resid[q] / std::max(1e-3, 1.0 - h);
+                double a = 0;
+                for (size_t c = 0; c < M; c++) a += ps.rasters[(size_t)mem[c].bi].cov.at<float>(j + y0, i + x0);
+                cov[q] = std::min(1.0, a);
+                sig[q] = pred;
+            }
+        fwd_noise_model(use, r2h, cov, sig, nv);
+    }
+    for (size_t q = 0; q < NPX; q++) {
+        if (!use[q]) continue;
+        double pred;
+        jac(q, J, pred);
+        for (int u = 0; u < NP; u++)
+            for (int v = 0; v < NP; v++) meat.at<double>(u, v) += J[(size_t)u] * J[(size_t)v] * nv[q];
+    }
+    const cv::Mat V = Ai * meat * Ai;
     if (pk[0] < 0) return f;
     /* the same sandwich with the ball's Jacobian at its prediction (b = mu, k = 1), the residuals
      * the fit's (cov_pred; profile_method states the larger): for a streak shorter than the ball
@@ -1146,11 +1232,11 @@ fit_out plate_fwd_joint_fit(const plate_state &ps, int nballs, const image_io_im
             for (int u = 0; u < NP; u++)
                 for (int v = 0; v < NP; v++) {
                     Ap.at<double>(u, v) += J[(size_t)u] * J[(size_t)v];
-                    meatp.at<double>(u, v) += J[(size_t)u] * J[(size_t)v] * resid[q] * resid[q];
+                    meatp.at<double>(u, v) += J[(size_t)u] * J[(size_t)v] * nv[q];
                 }
         }
         if (cv::invert(Ap, Api, cv::DECOMP_CHOLESKY) != 0) {
-            const cv::Mat Vp = Api * meatp * Api * dof;
+            const cv::Mat Vp = Api * meatp * Api;
             f.cov_pred[0] = Vp.at<double>(pb[0], pb[0]);
             f.cov_pred[1] = Vp.at<double>(pb[0], pk[0]);
             f.cov_pred[2] = Vp.at<double>(pk[0], pk[0]);

@@ -1072,10 +1072,12 @@ Test(streak_plate, a_crowds_balls_are_fitted_together_through_the_plate, .timeou
         const bs_streak_ball *bp = tu_streak_ball(r, num), *bc = tu_streak_ball(rc, num);
         cr_assert(streak_from_plate(bp));
         cr_assert(!streak_from_plate(bc));
-        cr_assert_eq(bc->verdict, BS_VERDICT_PASS, "coverage path, ball %d: %s", num, bc->reason);
         cr_log_info("ball %d: plate sigma %.3f px, the coverage path's %.3f px (%.2fx)", num, bp->uncertainty_px,
                     bc->uncertainty_px, bp->uncertainty_px / bc->uncertainty_px);
-        if (asan()) continue; /* 16 spp: the ratio and the pass are held at 144 */
+        /* 16 spp: the ratio and the passes are held at 144 (there the coverage path's reference is
+         * itself inconclusive: ball 9 at 16 spp, 3 sigma above the tolerance) */
+        if (asan()) continue;
+        cr_assert_eq(bc->verdict, BS_VERDICT_PASS, "coverage path, ball %d: %s", num, bc->reason);
         cr_expect(bp->uncertainty_px > 0.0 && isfinite(bp->error_px), "ball %d measured: %s", num, bp->reason);
         if (num == 2) {
             cr_expect_eq(bp->verdict, BS_VERDICT_PASS, "ball %d: %s", num, bp->reason);
