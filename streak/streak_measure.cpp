@@ -274,19 +274,7 @@ struct ball_run {
     double prof_f[2] = {1.0, 1.0};
     bool shear_pooled = false;           /* the shear's sigma is the fit's scale's (rescaled with it) */
     cv::Mat pred = cv::Mat();            /* the predicted coverage, once (ball_pred) */
-    /* every ball's prediction, and the forward model's contrast fields, computed once each
-     * (shade_field_of): a crowd's fit needs its neighbours' */
-    const std::vector<ball_ctx> *balls = nullptr;
-    std::vector<std::unique_ptr<shade_field>> *fields = nullptr;
 };
-
-/* Ball bj's contrast field (shade_contrast_field), computed on first use. */
-static const shade_field &shade_field_of(ball_run &b, int bj)
-{
-    std::unique_ptr<shade_field> &f = (*b.fields)[(size_t)bj];
-    if (!f) f.reset(new shade_field(shade_contrast_field(b.s, bj, *(*b.balls)[(size_t)bj].pred)));
-    return *f;
-}
 
 /* The ball's predicted coverage (raster_prediction at the image's size), rasterised once for the
  * steps that use it (the contract's visible part, the sum's noise, the moments' and the shear's
@@ -788,7 +776,7 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
      * plate_profile's, without the footprint's systematic and width terms it does not have; not
      * made through the sensor model, where it is not used (below) */
     if (from_plate && !b.s->camera.sensor.enabled) {
-        const shade_field &fld = shade_field_of(b, b.bi);
+        const shade_field fld = shade_contrast_field(b.s, b.bi, p);
         plate_fwd_diag dg;
         const fit_out f2 = plate_fwd_fit(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.pcolour, fld, p, ax,
                                          cm, pc_u, &dg);
@@ -802,59 +790,6 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
             profile_method(f2, p, ax, cm, cp, pc_u, false, &r->profile, nullptr);
             b.mid = bs_streak_method();
             b.trust.negative = false;
-        } else if (dg.nband > 0 && dg.npix < PLATE_FWD_MIN_FITTED * dg.nband && !(b.trust.clipped > 0.0)) {
-            /* in a crowd: the ball and its moving neighbours fitted together (plate_fwd_joint_fit) */
-            std::vector<fwd_member> mem(1);
-            mem[0].bi = b.bi;
-            mem[0].p = &p;
-            mem[0].fld = &fld;
-            mem[0].ax[0] = ax[0];
-            mem[0].ax[1] = ax[1];
-            mem[0].o[0] = cm[0];
-            mem[0].o[1] = cm[1];
-            mem[0].mu = pc_u;
-            /* the crowd: the moving balls whose bands reach the ball's, and theirs, and so on */
-            std::vector<int> crowd(1, b.bi);
-            std::vector<char> seen((size_t)b.s->nballs, 0);
-            seen[(size_t)b.bi] = 1;
-            for (size_t c = 0; c < crowd.size(); c++) {
-                const cv::Mat &bc = b.ps->rasters[(size_t)crowd[c]].band;
-                for (int bj = 0; bj < b.s->nballs; bj++) {
-                    if (seen[(size_t)bj] || b.ps->in_plate[(size_t)bj]) continue;
-                    cv::Mat both;
-                    cv::bitwise_and(bc, b.ps->rasters[(size_t)bj].band, both);
-                    if (cv::countNonZero(both) == 0) continue;
-                    seen[(size_t)bj] = 1;
-                    crowd.push_back(bj);
-                }
-            }
-            for (size_t c = 1; c < crowd.size(); c++) {
-                const int bj = crowd[c];
-                const streak_prediction &pj = *(*b.balls)[(size_t)bj].pred;
-                fwd_member m;
-                m.bi = bj;
-                m.p = &pj;
-                m.fld = &shade_field_of(b, bj);
-                const double dx = pj.geom.end_px[0] - pj.geom.start_px[0], dy = pj.geom.end_px[1] - pj.geom.start_px[1];
-                const double dl = std::hypot(dx, dy);
-                if (dl > 0) {
-                    m.ax[0] = dx / dl;
-                    m.ax[1] = dy / dl;
-                }
-                m.o[0] = pj.geom.centroid_px[0];
-                m.o[1] = pj.geom.centroid_px[1];
-                m.mu = 0;
-                m.hold_k = !(pj.geom.length_px >= 1.0);
-                mem.push_back(m);
-            }
-            plate_fwd_diag dj;
-            const fit_out f3 = plate_fwd_joint_fit(*b.ps, b.s->nballs, b.img, b.opt->plate, b.pcolour, mem, &dj);
-            /* its contrast the frame's (the ball's own gain, as for a ball alone) */
-            if (f3.ok && std::fabs(dj.g - 1.0) <= PLATE_FWD_MAX_GAIN_DEV) {
-                profile_method(f3, p, ax, cm, cp, pc_u, false, &r->profile, nullptr);
-                b.mid = bs_streak_method();
-                b.trust.negative = false;
-            }
         }
     } else if (fit.ok && !from_plate) {
         profile_method(fit, p, ax, cm, cp, pc_u, false, &r->profile, b.prof_sig);
@@ -1332,13 +1267,10 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
     const int cov_spp = any_coverage ? coverage_samples(img) : 0;
     const double c_floor = coverage_noise_floor(cov_spp);
 
-    std::vector<std::unique_ptr<shade_field>> fields((size_t)s->nballs);
     std::vector<ball_run> measured; /* the balls whose coverage fit has a modelled scale */
     for (int bi = 0; bi < s->nballs; bi++) {
         const streak_prediction &p = *balls[(size_t)bi].pred;
         ball_run b = {s, img, opt, &ps, bi, &s->balls[bi], &p, &rep->pub.balls[bi], &rep->shear[bi], p.moving_fraction <= 0.0};
-        b.balls = &balls;
-        b.fields = &fields;
         snprintf(b.chan, sizeof b.chan, "cov.%d", b.ball->number);
         b.c_floor = c_floor;
         b.spp = cov_spp;

@@ -266,22 +266,12 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
 struct plate_fwd_diag {
     double g = 0, rms = 0, sig_g = 0;
     int npix = 0, nband = 0;
-    /* plate_fwd_joint_fit: the ball's band pixels left out where two members' silhouettes meet,
-     * and the members fitted */
-    int nocc = 0, members = 1;
 };
 /* The forward fit replaces the plate_profile's numbers where the ball is alone in its band (at
  * least PLATE_FWD_MIN_FITTED of its band's pixels fitted) and the model's contrast is the frame's
  * (|g - 1| <= PLATE_FWD_MAX_GAIN_DEV), and the sensor clips none of it (docs/streak.md). */
 constexpr double PLATE_FWD_MIN_FITTED = 0.95;
 constexpr double PLATE_FWD_MAX_GAIN_DEV = 0.1;
-/* A ball sharing its band with moving neighbours (under PLATE_FWD_MIN_FITTED of it its own) is
- * fitted with them (plate_fwd_joint_fit) and that fit replaces them where its gain is within
- * PLATE_FWD_MAX_GAIN_DEV. A neighbour with under PLATE_CROWD_MIN_NB_FITTED of its predicted
- * coverage's pixels fitted (the rest hidden behind or hiding another member) has its stretch held
- * at 1, and one with under PLATE_CROWD_MIN_NB_PX of them is left out of the fit. */
-constexpr double PLATE_CROWD_MIN_NB_FITTED = 0.25;
-constexpr int PLATE_CROWD_MIN_NB_PX = 10;
 
 struct plate_raster {
     cv::Mat cov;  /* CV_32F, approximate predicted coverage (1-px linear edge) */
@@ -347,20 +337,6 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
                       const cv::Mat &alpha, const double colour[3],
                       const shade_field &fld, const streak_prediction &p, const double ax[2], const double o[2],
                       double mu, plate_fwd_diag *diag);
-
-/* A member of a crowd's forward fit (plate_fwd_joint_fit): the ball, its prediction and contrast
- * field, its axis, the fit's origin and the prediction's centre along the axis; hold_k: its stretch
- * held at 1 (a path under a pixel). */
-struct fwd_member {
-    int bi = 0;
-    const streak_prediction *p = nullptr;
-    const shade_field *fld = nullptr;
-    double ax[2] = {1, 0}, o[2] = {0, 0};
-    double mu = 0;
-    bool hold_k = false;
-};
-fit_out plate_fwd_joint_fit(const plate_state &ps, int nballs, const image_io_image *img, const image_io_image *plate,
-                            const double colour[3], const std::vector<fwd_member> &mem, plate_fwd_diag *diag);
 
 /* The "plate_profile" method from a successful plate fit (profile_method with the plate's
  * systematic terms) and, for a streak predicted shorter than the ball, the footprint's width in
