@@ -29,7 +29,7 @@
 # prefixed by pocket: (pocket:SIZE:SPP:FRAMES, pocket:plate:...): the cue ball rolled into a corner
 # pocket (the scene of tests/test_streak_pocket.c), or side: the cue ball driving the 9 ball into a
 # side pocket and rolling after it; broadcast and overhead, opening while a ball rolls in, drops
-# through the slate's hole and lies in the pocket. The default (8300 renders, 106860 ball verdicts
+# through the slate's hole and lies in the pocket. The default (8320 renders, 107180 ball verdicts
 # on the right inputs) puts many frames where a frame is cheap, few at 1024 spp and 1920x1080; each
 # cell's RMS z is given with its interval.
 # SCAN_FRAMES_SCALE multiplies every cell's frames (a fraction too; at least 1 each); SCAN_POWER=0
@@ -65,7 +65,7 @@ command -v gnuplot > /dev/null || { echo "verifier-scan: gnuplot is missing (mak
 py=${PYTHON:-/usr/bin/python3}
 [ -f "$bin/../python/breakshot/__init__.py" ] || { echo "verifier-scan: $bin/../python has no breakshot package (make build)" >&2; exit 2; }
 "$py" -c 'import numpy' 2> /dev/null || { echo "verifier-scan: $py has no numpy (make deps; or set PYTHON=)" >&2; exit 2; }
-# The default cells: 8300 renders, 106860 ball verdicts on the right inputs (cheap cells many
+# The default cells: 8320 renders, 107180 ball verdicts on the right inputs (cheap cells many
 # frames; the wrong checks on every SCAN_POWER_EVERY-th frame; see docs/verifier-scan.md for the
 # time a run took).
 cells=(${SCAN_CELLS:-450x300:144:400 160x90:4:2000 320x180:4:900 160x90:16:1500 320x180:16:700 160x90:144:400 \
