@@ -766,12 +766,14 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
     m3 A = m3::zeros(), meat = m3::zeros();
     size_t m = 0;
     double rr = 0;
+    std::vector<double> res(NPX, 0.0); /* the fit's residuals, for the prediction's sandwich too */
     for (int j = 0; j < RH; j++)
         for (int i = 0; i < RW; i++) {
             const size_t q = (size_t)j * RWz + (size_t)i;
             if (!use[q]) continue;
             const v3d J(g * Ib[q], g * Ik[q], I0[q]);
             const double r = data[q] - g * I0[q];
+            res[q] = r;
             A += J * J.t();
             meat += J * J.t() * (r * r);
             rr += r * r;
@@ -787,9 +789,6 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
      * noise that lengthens the fit shrinks the spread linearised there (the scan's no-sensor cell,
      * frame 16 without its rolling shutter, render seed 1017: the overhead preset at 1.0 s over
      * 1/240 s, ball 4's 0.31 px streak "off by 1.60 +- 0.21 px", a false fail) */
-    std::vector<double> res(NPX, 0.0);
-    for (size_t q = 0; q < NPX; q++)
-        if (use[q]) res[q] = data[q] - g * I0[q];
     model(b, 1.0);
     m3 Ap = m3::zeros(), meat_p = m3::zeros();
     for (size_t q = 0; q < NPX; q++) {

@@ -1030,12 +1030,36 @@ static streak_report *nosensor_frame(const char *dir, const char *traj_path, con
     return r;
 }
 
-static const bs_streak_ball *report_ball(const streak_report *r, int number)
+/* The no-sensor frame's report (nosensor_frame) checked: no ball fails, ball `number` is measured
+ * through the plate and, where `bound` > 0, within 2 sigma and `bound` px (INFINITY: 2 sigma only). */
+static void expect_nosensor_ball(const char *camera, double angle, double open, const char *direction, int seed,
+                                 int number, double bound)
 {
-    for (int i = 0; i < r->pub.nballs; i++)
-        if (r->pub.balls[i].ball == number) return &r->pub.balls[i];
-    return NULL;
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    streak_report *r = nosensor_frame(dir, traj_path, camera, angle, open, direction, seed, &s);
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *bb = &r->pub.balls[i];
+        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
+                    bb->uncertainty_px, bb->reason);
+        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
+    }
+    const bs_streak_ball *b = tu_streak_ball(r, number);
+    cr_assert(b && b->profile.applicable && b->uncertainty_px > 0.0, "ball %d is measured through the plate", number);
+    if (bound > 0.0) {
+        cr_expect_leq(b->error_px, 2.0 * b->uncertainty_px, "ball %d off by %.3f +- %.3f px", number, b->error_px,
+                      b->uncertainty_px);
+        if (isfinite(bound))
+            cr_expect_leq(b->error_px, bound, "ball %d off by %.3f +- %.3f px", number, b->error_px, b->uncertainty_px);
+    }
+    free(r);
+    scene_free(&s);
+    remove_dir(dir);
 }
+
+static const char *k_explicit_camera = "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13";
 
 /* Under a rolling shutter image row y is seen row_s (y - c_y) after the world time of the ball's
  * centre, and the forward model's contrast field is the ball posed row by row at those times (the
@@ -1050,26 +1074,7 @@ static const bs_streak_ball *report_ball(const streak_report *r, int number)
  * 0.15 px, and no ball fails. */
 Test(streak_plate, the_forward_model_sees_each_row_of_a_rolling_shutter_at_its_time, .timeout = 300)
 {
-    char *dir = tu_tempdir();
-    char traj_path[512];
-    tu_break_traj(dir, traj_path, sizeof traj_path);
-    scene s;
-    streak_report *r = nosensor_frame(dir, traj_path, "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13",
-                                      180.0, 1.0, "bottom_to_top", 6, &s);
-    for (int i = 0; i < r->pub.nballs; i++) {
-        const bs_streak_ball *bb = &r->pub.balls[i];
-        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
-                    bb->uncertainty_px, bb->reason);
-        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
-    }
-    const bs_streak_ball *b7 = report_ball(r, 7);
-    cr_assert(b7 && b7->profile.applicable && b7->uncertainty_px > 0.0, "ball 7 is measured through the plate");
-    cr_expect_leq(b7->error_px, 2.0 * b7->uncertainty_px, "ball 7 off by %.3f +- %.3f px", b7->error_px,
-                  b7->uncertainty_px);
-    cr_expect_leq(b7->error_px, 0.15, "ball 7 off by %.3f +- %.3f px", b7->error_px, b7->uncertainty_px);
-    free(r);
-    scene_free(&s);
-    remove_dir(dir);
+    expect_nosensor_ball(k_explicit_camera, 180.0, 1.0, "bottom_to_top", 6, 7, 0.15);
 }
 
 /* A streak much shorter than the ball depends on its length at second order, so noise that
@@ -1077,25 +1082,12 @@ Test(streak_plate, the_forward_model_sees_each_row_of_a_rolling_shutter_at_its_t
  * that and the spread at the prediction's stretch (cov_pred, as on the coverage path). The scan's
  * no-sensor cell's frame 16 without its rolling shutter: the overhead preset, 45 degrees from
  * 1.0 s, render seed 1017; ball 4's 0.31 px streak read "off by 1.60 +- 0.21 px", a false fail,
- * with the fit's spread alone; with the prediction's, 1.60 +- 1.01 px, inconclusive. */
+ * with the fit's spread alone before the field's 0.2 px cells and the numbers' ink; on this tree
+ * 0.765 +- 0.223 px (z 3.4) with it alone, 0.765 +- 0.722 px with the prediction's. Asserted: no
+ * ball fails, ball 4 within 2 sigma. */
 Test(streak_plate, a_short_streak_through_the_forward_model_takes_the_predictions_spread, .timeout = 300)
 {
-    char *dir = tu_tempdir();
-    char traj_path[512];
-    tu_break_traj(dir, traj_path, sizeof traj_path);
-    scene s;
-    streak_report *r = nosensor_frame(dir, traj_path, "  preset: overhead", 45.0, 1.0, NULL, 1017, &s);
-    for (int i = 0; i < r->pub.nballs; i++) {
-        const bs_streak_ball *bb = &r->pub.balls[i];
-        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
-                    bb->uncertainty_px, bb->reason);
-        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
-    }
-    const bs_streak_ball *b4 = report_ball(r, 4);
-    cr_assert(b4 && b4->profile.applicable && b4->uncertainty_px > 0.0, "ball 4 is measured through the plate");
-    free(r);
-    scene_free(&s);
-    remove_dir(dir);
+    expect_nosensor_ball("  preset: overhead", 45.0, 1.0, NULL, 1017, 4, INFINITY);
 }
 
 /* The forward model's contrast field shades each disc with its number's ink as the renderer draws
@@ -1109,26 +1101,7 @@ Test(streak_plate, a_short_streak_through_the_forward_model_takes_the_prediction
  * within 2 sigma and 0.12 px, no ball fails. */
 Test(streak_plate, the_forward_model_shades_the_numbers_ink, .timeout = 300)
 {
-    char *dir = tu_tempdir();
-    char traj_path[512];
-    tu_break_traj(dir, traj_path, sizeof traj_path);
-    scene s;
-    streak_report *r = nosensor_frame(dir, traj_path, "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13",
-                                      180.0, 1.2, "bottom_to_top", 18, &s);
-    for (int i = 0; i < r->pub.nballs; i++) {
-        const bs_streak_ball *bb = &r->pub.balls[i];
-        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
-                    bb->uncertainty_px, bb->reason);
-        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
-    }
-    const bs_streak_ball *b7 = report_ball(r, 7);
-    cr_assert(b7 && b7->profile.applicable && b7->uncertainty_px > 0.0, "ball 7 is measured through the plate");
-    cr_expect_leq(b7->error_px, 2.0 * b7->uncertainty_px, "ball 7 off by %.3f +- %.3f px", b7->error_px,
-                  b7->uncertainty_px);
-    cr_expect_leq(b7->error_px, 0.12, "ball 7 off by %.3f +- %.3f px", b7->error_px, b7->uncertainty_px);
-    free(r);
-    scene_free(&s);
-    remove_dir(dir);
+    expect_nosensor_ball(k_explicit_camera, 180.0, 1.2, "bottom_to_top", 18, 7, 0.12);
 }
 
 /* The forward model's contrast field is fine enough (SHADE_FIELD_CELL_PX): the seed's 1 ball on
