@@ -27,8 +27,10 @@
  *              and close, shifted by the predicted centre-to-ellipse offset.
  *
  * A method's error is the largest of |d start|, |d end| and |d length|. Any method off by more
- * than tolerance + 3 sigma fails the ball; the most precise one reports and passes it when its
- * error is within the tolerance and 3 sigma <= tolerance; otherwise inconclusive with the reason.
+ * than tolerance + z_m sigma fails the ball, z_m the family-wise threshold of the m checks that
+ * apply to it (fail_sigmas: 3 for one, 3.2-3.5 for two to five; the ball's false-fail risk that of
+ * one 3-sigma check); the most precise one reports and passes it when its error is within the
+ * tolerance and 3 sigma <= tolerance; otherwise inconclusive with the reason.
  * A ball at rest all exposure has no streak: inconclusive "at_rest", but its position is checked.
  *
  * This file drives the analysis of each ball (flags, the contract, the measured geometry, the
@@ -877,13 +879,38 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
 namespace {
 struct method_choice {
     const bs_streak_method *primary = nullptr; /* reports; null: none has a sigma, none fails */
-    const bs_streak_method *fail_m = nullptr;  /* the first off by more than tolerance + 3 sigma */
+    const bs_streak_method *fail_m = nullptr;  /* the first off by more than tolerance + z sigma */
     const char *fail_name = nullptr;        /* and its name */
+    int nchecks = 0;                        /* the checks that applied (fail_sigmas) */
+    double z = 3.0;                         /* and their threshold */
 };
 } // namespace
 
+/* The threshold, in sigmas, of each of a ball's m checks (the methods, the shear, the plate
+ * midpoint), such that the m together fail a correct ball no more often than one check at 3 sigma
+ * does (a normal's two tails, 2 Phi(-3) = 0.27 %): m 2 Phi(-z) = 2 Phi(-3) (Bonferroni's bound,
+ * which holds whatever the checks' correlation; they measure one streak and are correlated, so the
+ * family's risk is less). z = 3 for one check, 3.205 for two, 3.320 for three, 3.399 for four,
+ * 3.460 for five. Each 3-sigma check alone had the ball's risk grow with its number of checks:
+ * the whole scan on a846c04 failed the correct ball 12 of the 160x90, 4 spp cell's frame 1664 (its
+ * 3.5 px streak read 0.92 px long by the profile, 2.59 +- 0.68 px off, 3.07 sigma beyond the
+ * tolerance) that its moments read 0.92 +- 0.60 px off; over 200 render seeds of that frame the
+ * profile's error over its sigma had RMS 1.05, so it was a tail the 105,300 verdicts make likely
+ * (docs/streak.md). */
+static double fail_sigmas(int m)
+{
+    if (m <= 1) return 3.0;
+    const double a = std::erfc(3.0 / std::sqrt(2.0)) / m; /* each check's two-tailed risk */
+    double lo = 3.0, hi = 8.0;
+    for (int i = 0; i < 60; i++) {
+        const double z = 0.5 * (lo + hi);
+        (std::erfc(z / std::sqrt(2.0)) > a ? lo : hi) = z;
+    }
+    return 0.5 * (lo + hi);
+}
+
 static bool short_profile(const ball_run &b, const bs_streak_method *m);
-static bool interval_fail(const ball_run &b, const bs_streak_method *m);
+static bool interval_fail(const ball_run &b, const bs_streak_method *m, double z);
 
 /* Every applicable method must agree with the trajectory; the most precise one decides a pass and
  * gives the reported numbers. A method without an uncertainty estimate (the fit failed) is only a
@@ -898,6 +925,10 @@ static method_choice choose_method(ball_run &b)
     const char *names[3] = {"crossings", "moments", b.from_plate ? "plate_profile" : "profile"};
     const bs_streak_method *ms[3] = {&r->crossings, &r->moments, &r->profile};
     bool any_fail = false;
+    /* the checks that apply, and each one's threshold (fail_sigmas) */
+    for (int q = 0; q < 3; q++) ch.nchecks += ms[q]->applicable ? 1 : 0;
+    ch.nchecks += (b.sh->fit.applicable ? 1 : 0) + (b.mid.applicable ? 1 : 0);
+    const double z = ch.z = fail_sigmas(ch.nchecks);
     for (int q = 0; q < 3; q++) {
         const bs_streak_method *m = ms[q];
         if (!m->applicable) continue;
@@ -905,7 +936,7 @@ static method_choice choose_method(ball_run &b)
         /* held at its bound the profile only bounds the length from above: no fail from it */
         const bool pinned = m == &r->profile && b.prof_pinned;
         /* a streak shorter than the ball: on its intervals about L^2 (interval_fail) */
-        const bool off = short_profile(b, m) ? interval_fail(b, m) : m->error_px > tol + 3.0 * sg;
+        const bool off = short_profile(b, m) ? interval_fail(b, m, z) : m->error_px > tol + z * sg;
         if (off && !any_fail && !pinned) {
             any_fail = true;
             ch.fail_name = names[q];
@@ -917,13 +948,13 @@ static method_choice choose_method(ball_run &b)
         }
     }
     /* the shear only checks: it has no start or end to report */
-    if (b.sh->fit.applicable && !any_fail && b.sh->fit.error_px > tol + 3.0 * b.sh->fit.uncertainty_px) {
+    if (b.sh->fit.applicable && !any_fail && b.sh->fit.error_px > tol + z * b.sh->fit.uncertainty_px) {
         any_fail = true;
         ch.fail_name = "shear";
         ch.fail_m = &b.sh->fit;
     }
     /* through a plate, a streak shorter than the ball: the midpoint of its ends checks on its own */
-    if (b.mid.applicable && !any_fail && b.mid.error_px > tol + 3.0 * b.mid.uncertainty_px) {
+    if (b.mid.applicable && !any_fail && b.mid.error_px > tol + z * b.mid.uncertainty_px) {
         any_fail = true;
         ch.fail_name = "plate_profile";
         ch.fail_m = &b.mid;
@@ -1033,7 +1064,8 @@ static bool short_profile(const ball_run &b, const bs_streak_method *m)
 }
 
 /* A fail of a streak shorter than the ball (short_profile), the mirror of interval_pass: the
- * measurement wholly outside the tolerance at 3 sigma. The length is read through its square, so
+ * measurement wholly outside the tolerance at z sigma (the ball's checks' threshold, fail_sigmas;
+ * 3 where it is the only check, and "3" below reads z). The length is read through its square, so
  * its 3-sigma interval is the one about L^2, [sqrt(max(0, L^2 - 3 sigma_s)), sqrt(L^2 + 3 sigma_s)]
  * (interval_pass's, its systematic x added), and the length fails when that interval lies wholly
  * outside Lp +- tolerance. The ends, linear in the shift and the stretch (an end at d from the
@@ -1046,19 +1078,19 @@ static bool short_profile(const ball_run &b, const bs_streak_method *m)
  * bound on the ends from the shift's 3-sigma range and the length's interval taken apart was tried
  * and not kept: at 1 spp the shift's own sigma is several times too small and it failed a correct
  * ball (96x54, 1 spp, ball 5, off by 1.16 +- 0.30 px) that the ends' stated sigma does not. */
-static bool interval_fail(const ball_run &b, const bs_streak_method *m)
+static bool interval_fail(const ball_run &b, const bs_streak_method *m, double z)
 {
     const bs_streak_ball *r = b.r;
     const double tol = b.opt->tolerance, lp = r->expected.length_px, lm = m->length_px;
     const double f = std::max(b.prof_f[0], b.prof_f[1]);
     const double x = f * std::sqrt(std::max(0.0, b.prof_sig0 * b.prof_sig0 - b.prof_sig_fit * b.prof_sig_fit));
     const double ss = square_sigma(b, lm), sh = lm * lm;
-    const double lo = std::max(0.0, std::sqrt(std::max(0.0, sh - 3.0 * ss)) - 3.0 * x);
-    const double hi = std::sqrt(std::max(0.0, sh + 3.0 * ss)) + 3.0 * x;
+    const double lo = std::max(0.0, std::sqrt(std::max(0.0, sh - z * ss)) - z * x);
+    const double hi = std::sqrt(std::max(0.0, sh + z * ss)) + z * x;
     if (lo > lp + tol || hi < lp - tol) return true;
     const double ds = std::hypot(m->start_px[0] - r->expected.start_px[0], m->start_px[1] - r->expected.start_px[1]);
     const double de = std::hypot(m->end_px[0] - r->expected.end_px[0], m->end_px[1] - r->expected.end_px[1]);
-    return std::max(ds, de) > tol + 3.0 * m->uncertainty_px;
+    return std::max(ds, de) > tol + z * m->uncertainty_px;
 }
 
 /* A pass by the 3-sigma intervals of the coverage profile's length and ends, where the rule "within
@@ -1185,9 +1217,21 @@ static void give_verdict(ball_run &b, const method_choice &ch)
         streak_set_method(r, ch.fail_name);
         r->error_px = ch.fail_m->error_px;
         r->uncertainty_px = ch.fail_m->uncertainty_px;
-        finish(r, BS_VERDICT_FAIL, b.flags, "off by %.2f +- %.2f px (%s%s; tolerance %.2f px)", ch.fail_m->error_px,
+        /* the result's measured ends and length are the failing method's, whose error it states
+         * (choose_method gave it the reporting one's); the shear has none, and keeps those */
+        if (std::isfinite(ch.fail_m->length_px)) {
+            bs_streak_geom *g = &r->measured;
+            for (int d = 0; d < 2; d++) {
+                g->start_px[d] = ch.fail_m->start_px[d];
+                g->end_px[d] = ch.fail_m->end_px[d];
+            }
+            g->length_px = ch.fail_m->length_px;
+        }
+        char thr[64] = "";
+        if (ch.nchecks > 1) snprintf(thr, sizeof thr, "; %.2f sigma for %d checks", ch.z, ch.nchecks);
+        finish(r, BS_VERDICT_FAIL, b.flags, "off by %.2f +- %.2f px (%s%s; tolerance %.2f px%s)", ch.fail_m->error_px,
                ch.fail_m->uncertainty_px, ch.fail_name, ch.fail_m == &b.mid ? ", the midpoint of start and end" : "",
-               tol);
+               tol, thr);
     } else if (!primary) {
         finish(r, BS_VERDICT_INCONCLUSIVE, b.flags | (p.clipped ? (unsigned)BS_FLAG_LEAVES_FRAME : 0u), "%s",
                p.clipped ? (from_plate ? "leaves_frame: the plate_profile fit on the visible part failed (with a free "

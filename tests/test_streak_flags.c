@@ -319,16 +319,37 @@ Test(streak_flags, not_found_where_it_need_not_be_is_inconclusive)
 }
 
 /* The fail rule at its boundary (docs/streak.md, "Verdicts": fail when some method is off by more
- * than tolerance + 3 sigma). A clean streak is checked against a prediction 3 % too long (the
- * shutter stated 3 % long), so every method is off by about a pixel; the measurement does not
- * depend on the tolerance, so with each method's error e and sigma s the tolerance can be put
- * just below and just above max(e - 3 s): below, the ball must fail; above, it must not. */
-static bool fails_at(const bs_streak_ball *b, double tol)
+ * than tolerance + z sigma, z the threshold of the ball's m checks, m 2 Phi(-z) = 2 Phi(-3)). A clean
+ * streak is checked against a prediction 3 % too long (the shutter stated 3 % long), so every
+ * method is off by about a pixel; the measurement does not depend on the tolerance, so with each
+ * method's error e and sigma s the tolerance can be put just below and just above max(e - z s):
+ * below, the ball must fail; above, it must not. z is computed here from erfc by bisection. */
+static double checks_z(int m)
+{
+    if (m <= 1) return 3.0;
+    const double a = erfc(3.0 / sqrt(2.0)) / m;
+    double lo = 0.0, hi = 10.0;
+    while (hi - lo > 1e-12) {
+        const double z = 0.5 * (lo + hi);
+        if (erfc(z / sqrt(2.0)) > a) lo = z;
+        else hi = z;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* the checks of the ball of index i: its applicable methods and its shear */
+static int nchecks(const streak_report *r, int i)
+{
+    const bs_streak_ball *b = &r->pub.balls[i];
+    return b->crossings.applicable + b->moments.applicable + b->profile.applicable + r->shear[i].fit.applicable;
+}
+
+static bool fails_at(const bs_streak_ball *b, double tol, double z)
 {
     const bs_streak_method *ms[3] = {&b->crossings, &b->moments, &b->profile};
     bool fail = false;
     for (int q = 0; q < 3; q++)
-        if (ms[q]->applicable) fail |= ms[q]->error_px > tol + 3.0 * (ms[q]->uncertainty_px > 0 ? ms[q]->uncertainty_px : tol);
+        if (ms[q]->applicable) fail |= ms[q]->error_px > tol + z * (ms[q]->uncertainty_px > 0 ? ms[q]->uncertainty_px : tol);
     return fail;
 }
 
@@ -341,16 +362,19 @@ Test(streak_flags, fail_rule_is_tolerance_plus_three_sigma)
     synth_coverage(&s, 0.0, 0.1, 6, 3, &img);
     streak_report *r = tu_streak_analyse(&s, &img, 0.103);
     const bs_streak_ball *b0 = tu_streak_ball(r, 3);
+    const int m = nchecks(r, (int)(b0 - r->pub.balls));
+    const double z = checks_z(m);
+    cr_assert_geq(m, 3, "the case: several checks apply (%d)", m);
     const bs_streak_method *ms[3] = {&b0->crossings, &b0->moments, &b0->profile};
     double edge = -1.0, smin = INFINITY;
     for (int q = 0; q < 3; q++)
         if (ms[q]->applicable && ms[q]->uncertainty_px > 0) {
-            edge = fmax(edge, ms[q]->error_px - 3.0 * ms[q]->uncertainty_px);
+            edge = fmax(edge, ms[q]->error_px - z * ms[q]->uncertainty_px);
             smin = fmin(smin, ms[q]->uncertainty_px);
         }
-    cr_assert_gt(edge, 0.1, "the shifted prediction must put some method past 3 sigma (edge %g px)", edge);
+    cr_assert_gt(edge, 0.1, "the shifted prediction must put some method past z sigma (edge %g px)", edge);
     const double below = edge - 0.25 * smin, above = edge + 0.25 * smin;
-    cr_assert(fails_at(b0, below) && !fails_at(b0, above), "the rule of the docs, on the measured numbers");
+    cr_assert(fails_at(b0, below, z) && !fails_at(b0, above, z), "the rule of the docs, on the measured numbers");
     /* at the tolerance just below the edge no method is 30 sigma off: a rule of 30 sigma passes it */
     for (int q = 0; q < 3; q++)
         if (ms[q]->applicable && ms[q]->uncertainty_px > 0) cr_assert_lt(ms[q]->error_px, below + 30.0 * ms[q]->uncertainty_px);

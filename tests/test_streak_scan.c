@@ -35,8 +35,8 @@
  * wrong prediction lies from the right one (the largest of |d start|, |d end|, |d length|, and of
  * the predicted shear's change at the ball's edge), which is what the measurement then sees as its
  * error. A wrong check is *conclusive* when some ball, measured under the wrong input by a method
- * with an uncertainty, has d > tolerance + 7 sigma (the fail threshold tolerance + 3 sigma plus
- * 4 sigma of noise): each such check must fail. A missing ball that the contract requires
+ * with an uncertainty, has d > tolerance + 7 sigma (the fail threshold tolerance + z sigma, z 3-3.46
+ * for one to five checks, plus at least 3.5 sigma of noise): each such check must fail. A missing ball that the contract requires
  * (correctly it passed) must fail. And no ball passes with d > tolerance + 4 sigma (a wrong pass).
  *
  * At these sizes the shutter +-5 % and the 1 mm shift move no streak by more than the tolerance

@@ -249,3 +249,63 @@ Test(streak_verdict, a_held_fit_bounds_its_length_from_the_unconstrained_square,
     free(sc);
     free(dir);
 }
+
+/* A ball's checks together fail it no more often than one 3-sigma check (fail_sigmas,
+ * streak_measure.cpp): the whole scan's frame 1664 of 160x90 at 4 spp (broadcast, 360 deg at 30
+ * fps from 0.5 s, a 1/60 s rolling shutter read top to bottom, render seed 1665). Ball 12, about
+ * 1.1 px across, runs 3.5 px; the noise of 4 samples heaps its coverage in the middle of the
+ * streak and the profile reads it 0.92 px long, 2.59 +- 0.68 px off: beyond tolerance + 3 sigma
+ * (2.53 px), the false fail of that scan, while its moments read it 0.92 +- 0.60 px off. The
+ * frame's profile errors for that ball over 200 render seeds had RMS 1.05 sigma: a tail of its
+ * noise, which each of a ball's two or three checks drew on. Asserted: no ball of the frame fails;
+ * ball 12 is the case (its profile off by more than tolerance + 3 sigma and applicable beside
+ * its moments); the same render checked with a 10 % longer shutter still fails a ball (the
+ * threshold in its reason, z for m checks, m 2 Phi(-z) = 2 Phi(-3) computed here with erfc). */
+Test(streak_verdict, a_balls_checks_share_one_checks_false_fail_risk, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
+                              "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    image_io_image img;
+    const double open = 0.5, shutter = 360.0 / 360.0 / 30.0;
+    tu_break_render(dir, sc, traj_path, open, shutter, 4, 1665, &img);
+    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
+    const double tol = r->pub.tolerance_px;
+    for (int i = 0; i < r->pub.nballs; i++)
+        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    const bs_streak_ball *b = tu_streak_ball(r, 12);
+    cr_assert(b->profile.applicable && b->moments.applicable, "ball 12: profile and moments apply (%s)", b->reason);
+    cr_expect_gt(b->profile.error_px, tol + 3.0 * b->profile.uncertainty_px, "the case: the profile %.3f +- %.3f px",
+                 b->profile.error_px, b->profile.uncertainty_px);
+    cr_expect_gt(b->expected.length_px, 3.0, "the case: a streak longer than the ball (%.3f px)", b->expected.length_px);
+    streak_report *w = tu_break_analyse(&s, &img, open, 1.1 * shutter);
+    int nfail = 0, nz = 0;
+    for (int i = 0; i < w->pub.nballs; i++) {
+        const bs_streak_ball *f = &w->pub.balls[i];
+        if (f->verdict != BS_VERDICT_FAIL) continue;
+        nfail++;
+        const char *at = strstr(f->reason, " sigma for ");
+        if (!at) continue;
+        while (at > f->reason && at[-1] != ' ') at--;
+        double z;
+        int m;
+        cr_assert_eq(sscanf(at, "%lf sigma for %d checks", &z, &m), 2, "ball %d: %s", f->ball, f->reason);
+        cr_expect_gt(m, 1, "ball %d", f->ball);
+        nz++;
+        /* printed to 2 decimals: within 0.005 of the root of m erfc(z / sqrt 2) = erfc(3 / sqrt 2) */
+        const double a = erfc(3.0 / sqrt(2.0));
+        cr_expect(m * erfc((z - 0.005) / sqrt(2.0)) > a && m * erfc((z + 0.005) / sqrt(2.0)) < a,
+                  "ball %d: %.2f sigma for %d checks", f->ball, z, m);
+    }
+    cr_expect_gt(nfail, 0, "a 10 %% longer shutter fails some ball of the frame");
+    cr_expect_gt(nz, 0, "some fail states its checks' threshold");
+    free(w);
+    free(r);
+    image_io_free(&img);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}

@@ -267,7 +267,8 @@ with open(doc, "w") as f:
         f.write("\n## Power: the same renders checked with wrong inputs\n\n"
                 "A wrong check is *conclusive* when some ball, measured under the wrong input by a method with an\n"
                 "uncertainty (no unreliable flag, its streak not cut by the frame or the slate), is predicted further\n"
-                "than tolerance + 7 sigma (the fail threshold tolerance + 3 sigma, plus 4 sigma of noise) from where the\n"
+                "than tolerance + 7 sigma (the fail threshold tolerance + z sigma, z 3-3.46 for one to five checks, plus\n"
+                "at least 3.5 sigma of noise) from where the\n"
                 "right inputs put it (start, end, length); each conclusive check must fail. A *wrong pass* is a ball\n"
                 "passed though predicted further than tolerance + 4 sigma from the right place. *A ball missing* (the\n"
                 "render without a ball, the seventh wrong input of issue 19; the coverage path only): the coverage\n"
@@ -281,8 +282,9 @@ with open(doc, "w") as f:
                     ("**%d** (%s)" % (len(w["missed"]), ", ".join(w["missed"][:5]))) if w["missed"] else "0", w["wp"]))
     if os.path.exists(os.path.join(figdir, "detectable.png")):
         f.write("\n## The smallest detectable error\n\n"
-                "A ball fails when its error exceeds tolerance + 3 sigma, so that is the error it detects with 50 %%\n"
-                "probability (tolerance + 5 sigma: 97.7 %%). Per measured moving ball of the scan, against its\n"
+                "A ball fails when its error exceeds tolerance + z sigma, z = 3 for a single check and up to 3.46 for\n"
+                "five (docs/streak.md, \"Verdicts\"), so that is the error it detects with 50 %%\n"
+                "probability (2 sigma more: 97.7 %%); the plot shows tolerance + 3 sigma, the least of it. Per measured moving ball of the scan, against its\n"
                 "predicted streak length, by spp:\n\n![smallest detectable error](%s/detectable.png)\n"
                 % os.path.basename(figdir))
     worst = sorted(((z, r) for c in cells.values() for z, r in c["z"]), key=lambda t: -t[0])[:15]
