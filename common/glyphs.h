@@ -3,7 +3,8 @@
  * rt_glyphs_make() draws the numbers 1..15 (6 and 9 underlined, as on real balls) centred in
  * square single-channel masks, size x size texels, row 0 at the top, 1 where there is ink.
  * rt_glyph_ink() reads a mask as the renderer textures a ball's disc with it (render/balls.c) and
- * the streak verifier's forward model shades it (streak/streak_shade.cpp): one definition.
+ * the streak verifier's forward model shades it (streak/streak_shade.cpp); rt_ball_albedo_at()
+ * is the whole surface (body, band, discs and their ink) for both: one definition.
  */
 #ifndef BREAKSHOT_GLYPHS_H
 #define BREAKSHOT_GLYPHS_H
@@ -12,6 +13,7 @@
 #include <stddef.h>
 
 #include "scene.h"
+#include "shading.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -54,6 +56,40 @@ static inline double rt_glyph_ink(const rt_glyphs *g, int number, double u, doub
             acc += w * (double)m[yy * n + xx];
         }
     return acc;
+}
+
+/* A ball's linear colours: its body (white for the cue ball and the stripes), a stripe's band, and
+ * the white of the discs under its number (common/shading.h's set). */
+typedef struct {
+    vec3 base, band, white;
+} rt_ball_palette;
+
+static inline rt_ball_palette rt_ball_palette_of(int number)
+{
+    const int n8 = number == 0 ? 0 : number > 8 ? number - 8 : number;
+    rt_ball_palette p;
+    p.base = shading_ball_colour(number > 8 ? 0 : n8);
+    p.band = shading_ball_colour(n8);
+    p.white = shading_ball_colour(0);
+    return p;
+}
+
+/* The albedo of ball `number` (palette p, rt_ball_palette_of) at the unit direction d of its own
+ * frame (docs/scene-format.md's layout, common/shading.h): the number discs about -y and +y, white
+ * under the glyph's ink (g NULL: no ink), the number reading the right way round from outside
+ * (u the reader's right); a stripe ball's band within SHADING_BAND_SIN of the equator of z; the
+ * cue ball white all over. */
+static inline vec3 rt_ball_albedo_at(const rt_ball_palette *p, const rt_glyphs *g, int number, vec3 d)
+{
+    if (number == 0) return p->base;
+    if (fabs(d.y) > SHADING_DISC_COS) {
+        if (!g) return p->white;
+        const double u = d.y < 0.0 ? d.x : -d.x;
+        const double ink = rt_glyph_ink(g, number, u / SHADING_DISC_SIN, d.z / SHADING_DISC_SIN);
+        return v3_lerp(p->white, v3(SHADING_INK_ALBEDO, SHADING_INK_ALBEDO, SHADING_INK_ALBEDO), ink > 1.0 ? 1.0 : ink);
+    }
+    if (number > 8) return fabs(d.z) < SHADING_BAND_SIN ? p->band : p->base;
+    return p->base;
 }
 
 #ifdef __cplusplus

@@ -4,16 +4,14 @@
  * centred on -y and +y, a stripe ball's band runs round the equator of z. A number reads the right
  * way round from outside on both discs: looking at the -y disc (from -y, z up) the reader's right
  * is +x; looking at the +y disc it is -x. Getting this mirror right is what the seed's 13 ball
- * did not.
+ * did not. The layout and its colours are common/glyphs.h's rt_ball_albedo_at (the streak
+ * verifier's forward model shades the same surface).
  */
 #include <math.h>
 #include <string.h>
 
 #include "rt.h"
 #include "shading.h"
-
-#define DISC_ANGLE (27.0 * PI / 180.0) /* angular radius of a number disc */
-#define BAND_ANGLE (35.0 * PI / 180.0) /* half-height of a stripe's band, as latitude */
 
 void rt_balls_prepare(const scene *s, double t0, double t1, rt_ball *out)
 {
@@ -68,26 +66,11 @@ void rt_balls_prepare(const scene *s, double t0, double t1, rt_ball *out)
         b->bc = v3_scale(v3_add(lo_p, hi_p), 0.5);
         double br = v3_len(v3_sub(hi_p, lo_p)) * 0.5 + b->r;
         b->br2 = br * br * (1.0 + 1e-12);
-        int n8 = b->number == 0 ? 0 : (b->number > 8 ? b->number - 8 : b->number);
-        b->stripe = b->number > 8;
-        b->albedo_base = shading_ball_colour(b->stripe ? 0 : n8);
-        b->albedo_band = shading_ball_colour(n8);
+        b->pal = rt_ball_palette_of(b->number);
     }
 }
 
 vec3 rt_ball_albedo(const rt_ball *b, const rt_glyphs *g, vec3 d)
 {
-    static const double cos_disc = SHADING_DISC_COS, sin_disc = SHADING_DISC_SIN, sin_band = SHADING_BAND_SIN;
-    (void)DISC_ANGLE;
-    (void)BAND_ANGLE;
-    if (b->number == 0) return b->albedo_base;
-    if (fabs(d.y) > cos_disc) {
-        double u = d.y < 0.0 ? d.x : -d.x; /* the reader's right, see the file comment */
-        double ink = rt_glyph_ink(g, b->number, u / sin_disc, d.z / sin_disc);
-        vec3 white = shading_ball_colour(0);
-        vec3 black = v3(SHADING_INK_ALBEDO, SHADING_INK_ALBEDO, SHADING_INK_ALBEDO);
-        return v3_lerp(white, black, ink > 1.0 ? 1.0 : ink);
-    }
-    if (b->stripe) return fabs(d.z) < sin_band ? b->albedo_band : b->albedo_base;
-    return b->albedo_base;
+    return rt_ball_albedo_at(&b->pal, g, b->number, d);
 }

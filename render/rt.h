@@ -31,9 +31,7 @@ typedef struct {
     vec3 bmin, bmax;   /* box around the swept ball */
     vec3 bc;           /* bounding sphere of the swept ball */
     double br2;
-    vec3 albedo_base;  /* linear colour of the ball's solid part */
-    vec3 albedo_band;  /* colour of a stripe ball's band */
-    int stripe;
+    rt_ball_palette pal; /* its linear colours (common/glyphs.h) */
 } rt_ball;
 
 /* Centre and, when q != NULL, orientation of ball b at time t (scene_ball_pose semantics). */

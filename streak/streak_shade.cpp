@@ -49,6 +49,7 @@ struct shade_ctx {
     const scene *s;
     vec3 env;
     const rt_glyphs *glyphs = nullptr; /* the numbers' ink on the discs (NULL: white discs) */
+    rt_ball_palette pal{};             /* the ball's colours (rt_ball_palette_of) */
 };
 
 /* Irradiance / π at p with normal n from every light; with sphere (c, r) given, the light points
@@ -79,23 +80,6 @@ vec3 irradiance(const shade_ctx &c, vec3 p, vec3 n, const vec3 *sc, double sr)
             }
     }
     return sum;
-}
-
-/* The ball's albedo at the outward normal nl in its own frame (render/balls.c's layout; the
- * number's ink from the renderer's glyphs where they are given, else the disc is white). */
-vec3 ball_albedo(int number, vec3 nl, const rt_glyphs *g)
-{
-    if (number == 0) return shading_ball_colour(0);
-    if (std::fabs(nl.y) > SHADING_DISC_COS) {
-        if (!g) return shading_ball_colour(0);
-        const double u = nl.y < 0.0 ? nl.x : -nl.x; /* the reader's right, as render/balls.c reads it */
-        const double ink = rt_glyph_ink(g, number, u / SHADING_DISC_SIN, nl.z / SHADING_DISC_SIN);
-        return v3_lerp(shading_ball_colour(0), v3(SHADING_INK_ALBEDO, SHADING_INK_ALBEDO, SHADING_INK_ALBEDO),
-                       ink > 1.0 ? 1.0 : ink);
-    }
-    const int n8 = number > 8 ? number - 8 : number;
-    if (number > 8) return std::fabs(nl.z) < SHADING_BAND_SIN ? shading_ball_colour(n8) : shading_ball_colour(0);
-    return shading_ball_colour(n8);
 }
 
 /* Radiance seen along the mirror direction r from x on the ball centred at P (radius R). */
@@ -152,7 +136,7 @@ static bool ball_point_radiance(const shade_ctx &c, const camera_model &cam, int
     vec3 nn = v3_scale(v3_sub(X, P), 1.0 / R);
     const double cos_o = -v3_dot(nn, d);
     const double F = shading_fresnel_dielectric(cos_o, SHADING_BALL_IOR);
-    vec3 alb = ball_albedo(number, q_rotate(qc, nn), c.glyphs);
+    vec3 alb = rt_ball_albedo_at(&c.pal, c.glyphs, number, q_rotate(qc, nn));
     vec3 L = v3_scale(v3_mul(alb, v3_add(irradiance(c, X, nn, nullptr, 0), c.env)), 1.0 - F);
     vec3 r = v3_add(d, v3_scale(nn, 2.0 * cos_o));
     *out = v3_add(L, v3_scale(mirror_radiance(c, X, r, P, R), F));
@@ -174,7 +158,7 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
     if (n < 1 || s->nlights < 1) return out;
     const scene_ball *b = &s->balls[index];
     const camera_model cam = camera_make(&s->camera);
-    const shade_ctx c{s, s->environment};
+    const shade_ctx c{s, s->environment, nullptr, rt_ball_palette_of(s->balls[index].number)};
     const scene_sensor &z = s->camera.sensor;
     const double R = b->radius;
     const int ni = std::min(n, SHADE_INSTANTS);
@@ -299,7 +283,7 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
      * a ball 40 px across shows its number's asymmetric ink, which moved the fit of a white disc
      * 0.2 px (the scan's no-sensor cell, docs/streak.md) */
     char gerr[256];
-    const shade_ctx c{s, s->environment, rt_glyphs_get(nullptr, gerr, sizeof gerr)};
+    const shade_ctx c{s, s->environment, rt_glyphs_get(nullptr, gerr, sizeof gerr), rt_ball_palette_of(s->balls[index].number)};
     const scene_sensor &z = s->camera.sensor;
     const double R = b->radius;
     const int ni = std::min(n, SHADE_FIELD_INSTANTS);
