@@ -9,6 +9,7 @@
  */
 #include "image_io.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -652,6 +653,19 @@ static void *big_alloc(size_t n)
  * RGB, alpha and the extras while it is in cache; a tiled OpenEXR and any other format are
  * decoded whole. *nonfinite: the interleaved read met a value that is not finite (then img is
  * freed and the caller reads again the plain way for the message). */
+/* Whether a file's coding loses information beyond its bit depth: JPEG (chroma subsampled, DCT
+ * coefficients quantised), JPEG 2000 and HEIF (lossy as usually written), WebP (taken as lossy: its
+ * lossless mode is not told apart), and an OpenEXR compressed with DWAA/DWAB, B44/B44A or PXR24. */
+static bool lossy_coding(const char *format, const OIIO::ImageSpec &spec)
+{
+    const std::string f = format ? format : "";
+    if (f == "jpeg" || f == "jpeg2000" || f == "heif" || f == "webp") return true;
+    if (f != "openexr") return false;
+    std::string c = spec.get_string_attribute("compression");
+    for (char &ch : c) ch = (char)std::tolower((unsigned char)ch);
+    return c.rfind("dwa", 0) == 0 || c.rfind("b44", 0) == 0 || c == "pxr24";
+}
+
 static int read_impl(const char *path, const char *prefix, image_io_image *img, bool *nonfinite, char *err,
                      size_t errlen)
 {
@@ -673,6 +687,7 @@ static int read_impl(const char *path, const char *prefix, image_io_image *img, 
         return -1;
     }
     const OIIO::ImageSpec spec = in->spec();
+    img->lossy = lossy_coding(in->format_name(), spec) ? 1 : 0;
     const int w = spec.width, h = spec.height, nc = spec.nchannels;
     if (w <= 0 || h <= 0 || nc <= 0 || spec.depth > 1) {
         set_err(err, errlen, std::string(path) + ": unsupported image layout");

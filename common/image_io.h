@@ -67,6 +67,8 @@ typedef struct {
     image_io_channel *extra; /* nextra named planes */
     float *extra_block;      /* NULL, or the one block the extras are views into (interleaved, from
                                 image_io_read_interleaved): image_io_free frees it, not each data */
+    int lossy;               /* read from a lossy coding (image_io_read: JPEG, JPEG 2000, HEIF, WebP, an
+                                OpenEXR with DWA, B44 or PXR24 compression) */
 } image_io_image;
 
 /* Pixel p's value of channel c. */

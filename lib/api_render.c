@@ -43,6 +43,7 @@ int bs__to_image_io(const bs_image *img, int with_cov, image_io_image *io, image
     io->width = img->width;
     io->height = img->height;
     io->rgb = img->rgb;
+    io->lossy = img->lossy != 0;
     if (!with_cov || img->ncov == 0) return 0;
     /* views into the caller's interleaved coverage (a stride of ncov values): no copy */
     for (int k = 0; k < img->ncov; k++) {
@@ -131,6 +132,7 @@ BS_API bs_status bs_image_read(const char *path, bs_image *img, bs_error *err)
     const size_t npix = (size_t)io.width * (size_t)io.height;
     img->width = io.width;
     img->height = io.height;
+    img->lossy = io.lossy;
     img->rgb = io.rgb; /* taken over: malloc'd by image_io */
     io.rgb = NULL;
     if (ncov && in_order) { /* the block is bs_image's coverage as it is: taken over */

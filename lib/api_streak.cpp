@@ -87,6 +87,7 @@ bs_status prepare(const bs_scene *h, const bs_image *img, const bs_streak_def *d
         p.plate.width = d.plate->width;
         p.plate.height = d.plate->height;
         p.plate.rgb = d.plate->rgb;
+        p.plate.lossy = d.plate->lossy != 0;
         p.opt.plate = &p.plate;
     }
     return BS_OK;

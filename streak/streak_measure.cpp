@@ -775,18 +775,21 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     else fit = marginal_fit(alpha, p, ax, cm, pc_u, b.c_floor, b.spp, b.mass_sd);
     if (fit.ok && from_plate) plate_method(fit, p, ax, cm, cp, pc_u, b.trust, &r->profile, &b.mid);
     /* the forward model (plate_fwd_fit): where it applies, its (b, k) and sandwich sigma replace
-     * plate_profile's, without the footprint's systematic and width terms it does not have; not
-     * made through the sensor model, where it is not used (below) */
-    if (from_plate && !b.s->camera.sensor.enabled) {
+     * plate_profile's, without the footprint's systematic and width terms it does not have. Not
+     * on a lossy image or plate (image_io_image.lossy: a JPEG's chroma, in which the signal lies
+     * orthogonal to the cloth's colour, is subsampled and quantised): the scan's 1000 e- cells
+     * through the sensor fitted gains of 0.5-1.1 at JPEG quality 50 and 0.8-1.0 at 100 (PNG at
+     * 10^5 e-: 0.97-1.03, as without a sensor), and at quality 50 failed 3 correct balls of 20
+     * frames within the gain rule (frame 11, ball 5: 1.73 +- 0.28 px; docs/streak.md) */
+    if (from_plate && !b.img->lossy && !(b.opt->plate && b.opt->plate->lossy)) {
         const shade_field fld = shade_contrast_field(b.s, b.bi, p);
         plate_fwd_diag dg;
         const fit_out f2 = plate_fwd_fit(*b.ps, b.bi, b.s->nballs, b.img, b.opt->plate, alpha, b.pcolour, fld, p, ax,
                                          cm, pc_u, &dg);
-        /* not through the sensor model: there the model's contrast is not the frame's (the scan's
-         * plate cells, 8-bit through the sensor at 20-10^5 e-: g 0.39-1.5), and within the gain
-         * rule it was wrong too (the whole scan on 64ebf5e, JPEG 50 at 1000 e-, the overhead preset
-         * at 0.3 s over 1/60 s, frame 11 of that cell, ball 5: g 0.915, 1.73 +- 0.25 px, a false
-         * fail); measured and calibrated on renders without it only (docs/streak.md) */
+        /* through the sensor the field is linear and the fit applies the tone curve after the
+         * instants' sum (shade_field.linear): the frame holds the tone of each pixel's whole
+         * exposure, not the sum of its instants' tones (they differ where the curve bends: the
+         * ACES curve, the full well) */
         if (f2.ok && dg.npix >= PLATE_FWD_MIN_FITTED * dg.nband &&
             std::fabs(dg.g - 1.0) <= PLATE_FWD_MAX_GAIN_DEV && !(b.trust.clipped > 0.0)) {
             profile_method(f2, p, ax, cm, cp, pc_u, false, &r->profile, nullptr);

@@ -257,6 +257,13 @@ struct shade_field {
     std::vector<int> ks;
     std::vector<double> cx, cy, hx, hy;
     std::vector<vec3> f; /* instant-major, row-major G x G */
+    /* through the scene's sensor: f is the ball's radiance less the cloth's under it, linear and
+     * scaled by the exposure (2^exposure gain: the sensor's v per unit radiance), which the frame
+     * holds as tone(min(v, top)) of the pixel's whole exposure (plate_fwd_fit); without a sensor,
+     * f is the contrast as the frame holds it, orthogonal to the cloth's colour */
+    bool linear = false;
+    scene_tone tone = SCENE_TONE_SRGB;
+    double top = 0.0; /* the full well's v, gain full_well / electrons */
 };
 shade_field shade_contrast_field(const scene *s, int index, const streak_prediction &p);
 
@@ -284,6 +291,7 @@ plate_raster raster_prediction(const streak_prediction &p, int W, int H);
  * can be. Without a plate: every ball "in the plate", nothing else. */
 struct plate_state {
     cv::Mat dperp;
+    cv::Mat pu; /* the unit colour of the 5 x 5 blurred plate, along which dperp has no part (0: none) */
     std::vector<plate_raster> rasters;
     std::vector<char> in_plate;
     std::vector<shade_offsets> shade; /* of each ball the plate lacks (shade_contrast_offsets) */

@@ -36,6 +36,7 @@
  * added in quadrature.
  * The constants are in streak_measure.h. */
 #include "streak_measure.h"
+#include "sensor_tone.h"
 
 extern "C" {
 #include "table.h"
@@ -412,13 +413,15 @@ int plate_prepare(const scene *s, const image_io_image *img, const image_io_imag
     cv::Mat Pb;
     cv::blur(P, Pb, cv::Size(5, 5));
     dperp = I - P;
+    ps.pu = cv::Mat::zeros(H, W, CV_32FC3);
     for (int j = 0; j < H; j++) {
-        cv::Vec3f *dr = dperp.ptr<cv::Vec3f>(j);
+        cv::Vec3f *dr = dperp.ptr<cv::Vec3f>(j), *ur = ps.pu.ptr<cv::Vec3f>(j);
         const cv::Vec3f *pr = Pb.ptr<cv::Vec3f>(j);
         for (int i = 0; i < W; i++) {
             double pn = std::sqrt((double)pr[i].dot(pr[i]));
             if (!(pn > 1e-6)) continue;
             cv::Vec3d u(pr[i][0] / pn, pr[i][1] / pn, pr[i][2] / pn), dv(dr[i][0], dr[i][1], dr[i][2]);
+            ur[i] = cv::Vec3f((float)u[0], (float)u[1], (float)u[2]);
             double a = dv.dot(u);
             dr[i] = cv::Vec3f((float)(dv[0] - a * u[0]), (float)(dv[1] - a * u[1]), (float)(dv[2] - a * u[2]));
         }
@@ -649,19 +652,44 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
             use[q] = 1;
             data[q] = alpha.at<float>(j, i);
         }
-    /* each modelled instant's summed-area table of its field read along the signal's colour */
-    const int ni = (int)fld.ks.size();
-    const size_t Gz = (size_t)G, G1 = Gz + 1;
+    /* each modelled instant's summed-area table of its field read along the signal's colour or,
+     * through the sensor (fld.linear), one per channel of the linear contrast */
+    const int ni = (int)fld.ks.size(), NC = fld.linear ? 3 : 1;
+    const size_t Gz = (size_t)G, G1 = Gz + 1, NCz = (size_t)NC;
     auto sat_at = [&](int y, int x) { return (size_t)y * G1 + (size_t)x; };
-    std::vector<double> sat((size_t)ni * G1 * G1, 0.0);
+    std::vector<double> sat((size_t)ni * NCz * G1 * G1, 0.0);
     for (int jn = 0; jn < ni; jn++) {
-        double *S = &sat[(size_t)jn * G1 * G1];
         const vec3 *fj = &fld.f[(size_t)jn * Gz * Gz];
-        for (int gy = 0; gy < G; gy++)
-            for (int gx = 0; gx < G; gx++) {
-                const vec3 &v = fj[(size_t)gy * Gz + (size_t)gx];
-                const double val = colour[0] * v.x + colour[1] * v.y + colour[2] * v.z;
-                S[sat_at(gy + 1, gx + 1)] = val + S[sat_at(gy, gx + 1)] + S[sat_at(gy + 1, gx)] - S[sat_at(gy, gx)];
+        for (int ch = 0; ch < NC; ch++) {
+            double *S = &sat[((size_t)jn * NCz + (size_t)ch) * G1 * G1];
+            for (int gy = 0; gy < G; gy++)
+                for (int gx = 0; gx < G; gx++) {
+                    const vec3 &v = fj[(size_t)gy * Gz + (size_t)gx];
+                    const double val = NC == 1 ? colour[0] * v.x + colour[1] * v.y + colour[2] * v.z
+                                               : ch == 0 ? v.x : ch == 1 ? v.y : v.z;
+                    S[sat_at(gy + 1, gx + 1)] = val + S[sat_at(gy, gx + 1)] + S[sat_at(gy + 1, gx)] - S[sat_at(gy, gx)];
+                }
+        }
+    }
+    /* through the sensor, each fitted pixel's operating point: the plate's linear value x_c =
+     * tone^-1(plate_c) per channel (the cloth there at the sensor's scale), and the signal's
+     * direction v = colour less its part along the blurred plate's colour (plate_signal's
+     * projection: the signal is v . (image - plate)) */
+    std::vector<double> xop, vop;
+    if (NC == 3) {
+        xop.assign(RWz * (size_t)RH * 3, 0.0);
+        vop.assign(RWz * (size_t)RH * 3, 0.0);
+        for (int j = y0; j <= y1; j++)
+            for (int i = x0; i <= x1; i++) {
+                const size_t q = (size_t)(j - y0) * RWz + (size_t)(i - x0);
+                if (!use[q]) continue;
+                const float *pa = &plate->rgb[3 * ((size_t)j * (size_t)W + (size_t)i)];
+                const cv::Vec3f &u = ps.pu.at<cv::Vec3f>(j, i);
+                const double cu = colour[0] * u[0] + colour[1] * u[1] + colour[2] * u[2];
+                for (int ch = 0; ch < 3; ch++) {
+                    xop[3 * q + (size_t)ch] = sensor_tone_inverse(fld.tone, (double)pa[ch]);
+                    vop[3 * q + (size_t)ch] = colour[ch] - cu * u[ch];
+                }
             }
     }
     auto S_at = [&](const double *S, double X, double Y) {
@@ -688,7 +716,7 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
         ns[(size_t)s] = rx * nx[0] + ry * nx[1];
     }
     const size_t NPX = RWz * (size_t)RH;
-    std::vector<double> I0(NPX), Ib(NPX), Ik(NPX);
+    std::vector<double> I0(NPX * NCz), Ib(NPX * NCz), Ik(NPX * NCz);
     constexpr double HD = 0.1;
     auto model = [&](double b, double k) {
         std::fill(I0.begin(), I0.end(), 0.0);
@@ -697,7 +725,6 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
         for (int s = 0; s < n; s++) {
             if (p.behind[s]) continue;
             const int jn = inst[(size_t)s];
-            const double *S = &sat[(size_t)jn * G1 * G1];
             const double hx = fld.hx[(size_t)jn], hy = fld.hy[(size_t)jn];
             const double ud = b + k * (us[(size_t)s] - mu);
             const double cx = o[0] + ud * ax[0] + ns[(size_t)s] * nx[0], cy = o[1] + ud * ax[1] + ns[(size_t)s] * nx[1];
@@ -708,32 +735,60 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
                 for (int i = i0; i <= i1; i++) {
                     const size_t q = (size_t)(j - y0) * RWz + (size_t)(i - x0);
                     if (!use[q]) continue;
-                    auto rect = [&](double ox, double oy) {
-                        const double X0 = (i - (ox - hx)) * sx, X1 = X0 + sx, Y0 = (j - (oy - hy)) * sy, Y1 = Y0 + sy;
-                        return (S_at(S, X1, Y1) - S_at(S, X0, Y1) - S_at(S, X1, Y0) + S_at(S, X0, Y0)) * ca;
-                    };
-                    const double v = rect(cx, cy);
-                    const double dv = (rect(cx + HD * ax[0], cy + HD * ax[1]) - rect(cx - HD * ax[0], cy - HD * ax[1])) / (2 * HD);
-                    I0[q] += w * v;
-                    Ib[q] += w * dv;
-                    Ik[q] += w * dv * (us[(size_t)s] - mu);
+                    for (int ch = 0; ch < NC; ch++) {
+                        const double *S = &sat[((size_t)jn * NCz + (size_t)ch) * G1 * G1];
+                        auto rect = [&](double ox, double oy) {
+                            const double X0 = (i - (ox - hx)) * sx, X1 = X0 + sx, Y0 = (j - (oy - hy)) * sy, Y1 = Y0 + sy;
+                            return (S_at(S, X1, Y1) - S_at(S, X0, Y1) - S_at(S, X1, Y0) + S_at(S, X0, Y0)) * ca;
+                        };
+                        const double v = rect(cx, cy);
+                        const double dv =
+                            (rect(cx + HD * ax[0], cy + HD * ax[1]) - rect(cx - HD * ax[0], cy - HD * ax[1])) / (2 * HD);
+                        const size_t qc = q * NCz + (size_t)ch;
+                        I0[qc] += w * v;
+                        Ib[qc] += w * dv;
+                        Ik[qc] += w * dv * (us[(size_t)s] - mu);
+                    }
                 }
         }
+    };
+    typedef cv::Matx<double, 3, 3> m3;
+    typedef cv::Vec<double, 3> v3d;
+    /* pixel q's predicted signal at gain g and its derivatives in (b, k, g) (the model's last
+     * (b, k)): g I0 without a sensor; through it sum_c v_c (tone(min(x_c + g I0_c, top)) - tone(x_c)),
+     * the derivatives through the tone curve's slope (0 where the full well clips) */
+    auto eval = [&](size_t q, double gg, v3d &J) {
+        if (NC == 1) {
+            J = v3d(gg * Ib[q], gg * Ik[q], I0[q]);
+            return gg * I0[q];
+        }
+        double pred = 0.0;
+        J = v3d::all(0.0);
+        for (int ch = 0; ch < 3; ch++) {
+            const size_t qc = 3 * q + (size_t)ch;
+            const double x = xop[qc], y = std::min(x + gg * I0[qc], fld.top);
+            const double t = sensor_tone_curve(fld.tone, y) - sensor_tone_curve(fld.tone, x);
+            const double sl = y < fld.top ? sensor_tone_slope(fld.tone, y) : 0.0, vs = vop[qc] * sl;
+            pred += vop[qc] * t;
+            J += v3d(vs * gg * Ib[qc], vs * gg * Ik[qc], vs * I0[qc]);
+        }
+        return pred;
     };
     double b = mu, k = 1.0, g = 1.0;
     model(b, k);
     {
+        /* the gain's start: least squares on the model linearised at g = 0 (exact without a sensor) */
         double sc = 0, cc = 0;
+        v3d J;
         for (size_t q = 0; q < NPX; q++)
             if (use[q]) {
-                sc += data[q] * I0[q];
-                cc += I0[q] * I0[q];
+                eval(q, 0.0, J);
+                sc += data[q] * J[2];
+                cc += J[2] * J[2];
             }
         if (!(cc > 0) || !(sc > 0)) return f;
         g = sc / cc;
     }
-    typedef cv::Matx<double, 3, 3> m3;
-    typedef cv::Vec<double, 3> v3d;
     bool converged = false;
     double span = 1.0;
     for (int s = 0; s < n; s++) span = std::max(span, std::fabs(us[(size_t)s] - mu));
@@ -743,8 +798,8 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
         v3d r3 = v3d::all(0.0);
         for (size_t q = 0; q < NPX; q++) {
             if (!use[q]) continue;
-            const v3d J(g * Ib[q], g * Ik[q], I0[q]);
-            const double r = data[q] - g * I0[q];
+            v3d J;
+            const double r = data[q] - eval(q, g, J);
             A += J * J.t();
             r3 += J * r;
         }
@@ -771,8 +826,8 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
         for (int i = 0; i < RW; i++) {
             const size_t q = (size_t)j * RWz + (size_t)i;
             if (!use[q]) continue;
-            const v3d J(g * Ib[q], g * Ik[q], I0[q]);
-            const double r = data[q] - g * I0[q];
+            v3d J;
+            const double r = data[q] - eval(q, g, J);
             res[q] = r;
             A += J * J.t();
             meat += J * J.t() * (r * r);
@@ -793,7 +848,8 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
     m3 Ap = m3::zeros(), meat_p = m3::zeros();
     for (size_t q = 0; q < NPX; q++) {
         if (!use[q]) continue;
-        const v3d J(g * Ib[q], g * Ik[q], I0[q]);
+        v3d J;
+        eval(q, g, J);
         Ap += J * J.t();
         meat_p += J * J.t() * (res[q] * res[q]);
     }

@@ -261,7 +261,9 @@ namespace streak_internal {
 
 /* The contrast field of the plate forward model (plate_fwd_fit, streak_plate.cpp): at
  * SHADE_FIELD_INSTANTS instants of the exposure, the ball's radiance projected orthogonally to the
- * cloth's colour under it (what the frame holds: through the sensor where the scene has one), on a
+ * cloth's colour under it (what the frame holds) or, through the scene's sensor, less the cloth's
+ * radiance and at the sensor's scale (shade_field.linear: the frame holds the tone of a pixel's
+ * whole exposure, not the instants' tones, so the fit applies the curve after their sum), on a
  * G x G grid of cells over the silhouette's bounding box (zero where the cell's centre misses the
  * sphere). The cells are 0.2 px: at 0.3 px the model of a ball alone (the seed's 1 ball as a
  * white ball without a number, 576 spp, 0.25 s from rest) read its streak's end 0.053 px long on
@@ -287,6 +289,12 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
     const scene_sensor &z = s->camera.sensor;
     const double R = b->radius;
     const int ni = std::min(n, SHADE_FIELD_INSTANTS);
+    /* through the sensor: the linear contrast at the sensor's scale, which plate_fwd_fit takes
+     * through its tone curve after the instants' sum (sensed()'s v and top) */
+    const double gs = std::exp2(z.exposure) * z.gain;
+    out.linear = z.enabled != 0;
+    out.tone = z.tone;
+    out.top = z.enabled ? z.gain * z.full_well / z.electrons : 0.0;
     out.ks.resize((size_t)ni);
     for (int j = 0; j < ni; j++) out.ks[(size_t)j] = ni > 1 ? (int)std::lround((double)j * (n - 1) / (ni - 1)) : 0;
     double hmax = 0;
@@ -307,8 +315,7 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
         double m[2], Q[3], A;
         if (streak_silhouette(&cam, pc, R, m, Q, &A) != 0) return out;
         vec3 u = cloth_under(c, P);
-        const vec3 u_img = sensed(z, u);
-        if (z.enabled) u = u_img;
+        const vec3 u_lin = u;
         const double un = v3_len(u);
         if (un > 0) u = v3_scale(u, 1.0 / un);
         /* Under a rolling shutter image row y is seen p.row_s (y - c_y) after the instant's world
@@ -343,8 +350,8 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
                 const double x = m[0] + hx * (2.0 * (gx + 0.5) / G - 1.0);
                 vec3 L;
                 if (!ball_point_radiance(c, cam, b->number, P, R, qc, x, y, &L)) continue;
-                if (z.enabled) L = v3_sub(sensed(z, L), u_img);
-                L = v3_sub(L, v3_scale(u, v3_dot(L, u)));
+                if (z.enabled) L = v3_scale(v3_sub(L, u_lin), gs);
+                else L = v3_sub(L, v3_scale(u, v3_dot(L, u)));
                 fj[(size_t)gy * (size_t)G + (size_t)gx] = L;
             }
         }

@@ -19,6 +19,7 @@
 #include "camera.h"
 #include "image_io.h"
 #include "sensor.h"
+#include "sensor_tone.h"
 #include "shutter.h"
 #include "streak.h"
 #include "testutil.h"
@@ -581,6 +582,32 @@ Test(camera, sensor_noise_statistics_flat_field)
     free(lin);
     free(o8);
     free(o8b);
+}
+
+/* The tone curve's inverse and slope (common/sensor_tone.h), which the plate forward model takes
+ * through the sensor: the inverse returns v with tone(v) = t across [0, 1) for both curves (the
+ * ACES fit's quadratic root in both of its forms, t below and above 0.03 / 0.59), and the slope is
+ * the curve's central difference; at and beyond the clip the slope is 0. */
+Test(camera, sensor_tone_inverse_and_slope)
+{
+    const scene_tone tones[2] = {SCENE_TONE_SRGB, SCENE_TONE_ACES};
+    for (int k = 0; k < 2; k++) {
+        for (int i = 1; i < 1000; i++) {
+            const double t = i / 1000.0, v = sensor_tone_inverse(tones[k], t);
+            cr_assert_float_eq(sensor_tone_curve(tones[k], v), t, 1e-13, "tone %d: t %.3f, v %.17g", k, t, v);
+        }
+        const double vclip = sensor_tone_inverse(tones[k], 1.0);
+        for (int i = 1; i < 400; i++) {
+            const double v = vclip * i / 400.0, h = 1e-6 * v;
+            const double fd = (sensor_tone_curve(tones[k], v + h) - sensor_tone_curve(tones[k], v - h)) / (2.0 * h);
+            cr_assert_float_eq(sensor_tone_slope(tones[k], v), fd, 1e-6 * fmax(1.0, fd), "tone %d: v %.6f", k, v);
+        }
+        cr_assert_eq(sensor_tone_slope(tones[k], 1.01 * vclip), 0.0, "tone %d: clipped", k);
+        cr_assert_eq(sensor_tone_inverse(tones[k], 0.0), 0.0);
+    }
+    /* the ACES fit below its linear term's sign change: t = 0.01 (x small, the cancelling form) */
+    const double x = 0.6 * sensor_tone_inverse(SCENE_TONE_ACES, 0.01);
+    cr_assert_float_eq(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.01, 1e-15);
 }
 
 /* ---- presets and the video ---------------------------------------------------------------- */

@@ -13,6 +13,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "breakshot/breakshot.h"
 #include "image_io.h"
 
 static char g_dir[256];
@@ -210,6 +211,34 @@ Test(image_io_, jpeg_flat_colour_survives)
     cr_assert_float_eq(b.rgb[3 * 100 + 2], srgb_decode_ref(63), 0.003);
     image_io_free(&a);
     image_io_free(&b);
+}
+
+/* A file's coding says whether it lost information (image_io_image.lossy, which the streak
+ * analyser's plate forward model heeds): a JPEG is lossy, a PNG, a PPM and an OpenEXR (its default
+ * compression) are not; each read through both readers, and bs_image_read carries it. */
+Test(image_io_, a_jpeg_reads_as_lossy_and_lossless_files_do_not)
+{
+    image_io_image a;
+    cr_assert_eq(image_io_alloc(&a, 8, 8, 0, NULL, 0), 0);
+    for (int p = 0; p < 64; p++) a.rgb[3 * p] = a.rgb[3 * p + 1] = a.rgb[3 * p + 2] = (float)p / 64.0f;
+    const char *names[4] = {"l.jpg", "l.png", "l.ppm", "l.exr"};
+    char err[512];
+    for (int k = 0; k < 4; k++) {
+        cr_assert_eq(image_io_write(in_dir(names[k]), &a, err, sizeof err), 0, "%s", err);
+        image_io_image b, c;
+        cr_assert_eq(image_io_read(in_dir(names[k]), &b, err, sizeof err), 0, "%s", err);
+        cr_assert_eq(image_io_read_interleaved(in_dir(names[k]), "cov.", &c, err, sizeof err), 0, "%s", err);
+        cr_expect_eq(b.lossy, k == 0, "%s: lossy %d", names[k], b.lossy);
+        cr_expect_eq(c.lossy, k == 0, "%s (interleaved): lossy %d", names[k], c.lossy);
+        bs_image bi;
+        bs_error e;
+        cr_assert_eq(bs_image_read(in_dir(names[k]), &bi, &e), BS_OK, "%s", e.message);
+        cr_expect_eq(bi.lossy, k == 0, "%s (bs_image_read): lossy %d", names[k], bi.lossy);
+        bs_image_free(&bi);
+        image_io_free(&b);
+        image_io_free(&c);
+    }
+    image_io_free(&a);
 }
 
 /* A grey file (bytes written here) is replicated into R, G and B and decoded from sRGB. */

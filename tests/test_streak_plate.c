@@ -773,6 +773,8 @@ static streak_report *plate_frame_q(const char *dir, const char *itext, const ch
     image_io_image img, plate;
     read_image(a, &img);
     read_image(b, &plate);
+    cr_assert(img.lossy == (quality != 0) && plate.lossy == (quality != 0), "%s: lossy %d, %s: lossy %d", a, img.lossy,
+              b, plate.lossy);
     streak_options o = streak_default_options();
     o.open = open;
     o.shutter = shutter;
@@ -964,14 +966,17 @@ Test(streak_plate, a_ball_whose_contrast_the_model_gets_wrong_keeps_plate_profil
     remove_dir(dir);
 }
 
-/* The forward model is not used through the sensor model. The whole verifier scan on 64ebf5e
- * failed a correct ball through it: the scan's JPEG-50 plate cell at 1000 e- (its cell index 11),
- * frame 11: the overhead preset at 450x300 and 16 spp, 180 degrees at 30 fps from 0.3 s with the
- * trapezoid shutter curve (ramps of 0.2 of the shutter), no rolling shutter, sensor seeds 23 and 24,
- * render seed 12. Ball 5, alone in its band (316 of 316 pixels), fitted with a gain of 0.915 (within
- * the gain rule's 10 %), was off by 1.73 +- 0.25 px: the model's contrast through the sensor (tone
- * curve, 8 bits, JPEG) is not the frame's. Asserted: no ball of the frame fails. */
-Test(streak_plate, the_forward_model_is_not_used_through_the_sensor, .timeout = 300)
+/* The forward model is not used on a lossy frame (image_io_image.lossy, bs_image.lossy): a JPEG's
+ * chroma, in which the plate signal lies (orthogonal to the cloth's colour), is subsampled and
+ * quantised, which the model does not model. The whole verifier scan on 64ebf5e failed a correct
+ * ball through it: the scan's JPEG-50 plate cell at 1000 e- (its cell index 11), frame 11: the
+ * overhead preset at 450x300 and 16 spp, 180 degrees at 30 fps from 0.3 s with the trapezoid
+ * shutter curve (ramps of 0.2 of the shutter), no rolling shutter, sensor seeds 23 and 24, render
+ * seed 12. Ball 5, alone in its band (316 of 316 pixels), fitted with a gain of 0.915 (within the
+ * gain rule's 10 %), was off by 1.73 +- 0.25 px; with the sensor's tone applied after the
+ * instants' sum (shade_field.linear), 1.73 +- 0.28 px: the error is the JPEG's. Asserted: the
+ * image and the plate read as lossy, no ball of the frame fails, ball 5 is measured. */
+Test(streak_plate, the_forward_model_is_not_used_on_a_lossy_frame, .timeout = 300)
 {
     char *dir = tu_tempdir();
     char traj_path[512], extra[512];
@@ -1060,6 +1065,49 @@ static void expect_nosensor_ball(const char *camera, double angle, double open, 
 }
 
 static const char *k_explicit_camera = "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13";
+
+/* Through the sensor, on a lossless frame, the forward model applies: its field is the ball's linear
+ * contrast at the sensor's scale and the fit applies the tone curve to each pixel's whole exposure
+ * (shade_field.linear, plate_fwd_fit). A frame of the scan's 10^5 e- plate cell (full well 10^5
+ * e-): the explicit camera close on the rack at 450x300 and 16 spp, 45 degrees at 30 fps from
+ * 0.8 s, no rolling shutter, sensor seeds 9 and 10, render seed 5, PNG. Ball 7, a 1.5 px streak of
+ * a ball 40 px across: through plate_profile (the forward model kept off through the sensor, as
+ * before) 2.28 +- 37.2 px, inconclusive; through the forward model 0.020 +- 0.089 px, a pass (over that cell's 20 frames
+ * the fitted gains of the PNG frames lie within 0.97-1.03 but for a few, as without a sensor).
+ * Asserted: no ball fails; ball 7 passes within 2 sigma with a sigma under 0.3 px. */
+Test(streak_plate, the_forward_model_takes_the_sensor_on_a_lossless_frame, .timeout = 300)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512], cam[512], extra[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    char *text = tu_read_top("scenes/break-broadcast.yaml");
+    snprintf(cam, sizeof cam, "%s\n  width: 450\n  height: 300\n", k_explicit_camera);
+    char *c = replace_once(text, "  preset: broadcast\n  width: 640\n  height: 360\n", cam);
+    char *texts[2];
+    for (int w = 0; w < 2; w++) {
+        snprintf(extra, sizeof extra, "  spp: 16\n  sensor: {electrons: 100000, full_well: 100000, seed: %d}\n", 9 + w);
+        texts[w] = replace_once(c, "  spp: 16\n", extra);
+    }
+    scene s;
+    streak_report *r = plate_frame(dir, texts[0], texts[1], traj_path, 0.8, 45.0 / 360.0 / 30.0, 5, &s);
+    for (int i = 0; i < r->pub.nballs; i++) {
+        const bs_streak_ball *bb = &r->pub.balls[i];
+        cr_log_info("ball %d %s %.3f +- %.3f (%s)", bb->ball, bs_verdict_name(bb->verdict), bb->error_px,
+                    bb->uncertainty_px, bb->reason);
+        cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
+    }
+    const bs_streak_ball *b = tu_streak_ball(r, 7);
+    cr_expect_eq(b->verdict, BS_VERDICT_PASS, "ball 7: %s", b->reason);
+    cr_expect_lt(b->uncertainty_px, 0.3, "ball 7: %s", b->reason);
+    cr_expect_leq(b->error_px, 2.0 * b->uncertainty_px, "ball 7: %s", b->reason);
+    free(r);
+    scene_free(&s);
+    for (int w = 0; w < 2; w++) free(texts[w]);
+    free(c);
+    free(text);
+    remove_dir(dir);
+}
+
 
 /* Under a rolling shutter image row y is seen row_s (y - c_y) after the world time of the ball's
  * centre, and the forward model's contrast field is the ball posed row by row at those times (the

@@ -396,6 +396,9 @@ typedef struct {
     float *cov;                    /* width * height * ncov, or NULL */
     int nleft_out;                 /* a clean plate: the balls left out of it */
     int left_out[BS_MAX_BALLS];
+    int lossy;                     /* 1: decoded from a lossy file (JPEG; bs_image_read sets it), whose
+                                      chroma is subsampled and quantised: measured through a plate, such
+                                      an image (or plate) is not given the forward model (docs/streak.md) */
 } bs_image;
 
 /* Read any image OpenImageIO reads: float files are linear, 8/16-bit files are decoded from sRGB;

@@ -20,10 +20,12 @@ SAMPLERS = {name: i for i, name in enumerate(names_until_null(lib.bs_sampler_nam
 
 class Image:
     """rgb (H, W, 3) float32, coverage (H, W, N) float32 or None, balls (the ball number of each
-    coverage channel), left_out (the balls a clean plate leaves out). An image from render() also
+    coverage channel), left_out (the balls a clean plate leaves out), lossy (read from a lossy file:
+    a JPEG; measured through a plate it gets no forward model, docs/streak.md). An image from render() also
     remembers what it was rendered with (open, shutter, traj), which measure_streaks starts from."""
 
-    def __init__(self, rgb, coverage=None, balls=(), left_out=(), open=None, shutter=None, traj=None, readout=None):
+    def __init__(self, rgb, coverage=None, balls=(), left_out=(), open=None, shutter=None, traj=None, readout=None,
+                 lossy=False):
         rgb = np.ascontiguousarray(rgb, dtype=np.float32)
         if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.shape[0] < 1 or rgb.shape[1] < 1:
             raise ValueError("rgb must be an H x W x 3 array, not of shape %s" % (rgb.shape,))
@@ -41,6 +43,7 @@ class Image:
             raise ValueError("balls given without coverage")
         self.rgb, self.coverage, self.balls = rgb, coverage, balls
         self.left_out = tuple(int(b) for b in left_out)
+        self.lossy = bool(lossy)
         self.open, self.shutter, self.traj = open, shutter, traj
         self.readout = readout  # s, the rolling shutter it was rendered with (None: not rendered here)
 
@@ -78,6 +81,7 @@ class Image:
         c.nleft_out = len(v.left_out)
         for k, b in enumerate(v.left_out):
             c.left_out[k] = b
+        c.lossy = 1 if self.lossy else 0
         return c, v
 
     @classmethod
@@ -91,9 +95,10 @@ class Image:
                 cov = np.frombuffer(ffi.buffer(c.cov, h * w * n * 4), dtype=np.float32).reshape(h, w, n).copy()
             balls = [c.cov_ball[k] for k in range(n)]
             left = [c.left_out[k] for k in range(c.nleft_out)]
+            lossy = bool(c.lossy)
         finally:
             lib.bs_image_free(c)
-        return cls(rgb, cov, balls, left, **meta)
+        return cls(rgb, cov, balls, left, lossy=lossy, **meta)
 
 
 _INT_SETTINGS = {"spp", "threads", "seed", "frames", "quality"}

@@ -128,6 +128,13 @@ def test_image_files_round_trip(bs, seed_small, tmp_path):
         x = np.clip(x, 0, 1)
         return np.where(x <= 0.0031308, 12.92 * x, 1.055 * x ** (1 / 2.4) - 0.055)
     assert np.abs(srgb(p.rgb) - srgb(img.rgb)).max() <= 0.5 / 255 + 1e-6
+    # a file's coding: a JPEG reads as lossy (the plate's forward model leaves it out), PNG and EXR
+    # do not; the flag travels into the library with the image (bs_image.lossy)
+    jpg = tmp_path / "a.jpg"
+    bs.write_image(jpg, img)
+    assert bs.read_image(jpg).lossy and not p.lossy and not back.lossy and not img.lossy
+    c, _ = bs.read_image(jpg)._c()
+    assert c.lossy == 1 and bs.Image(p.rgb)._c()[0].lossy == 0
     # a folder that does not exist: BS_ERR_IO (FileError), as breakshot.h promises, naming the folder
     with pytest.raises(bs.FileError, match="no-such-dir/x.exr: no such folder: .*no-such-dir$") as e:
         bs.write_image(tmp_path / "no-such-dir" / "x.exr", img)
