@@ -1066,16 +1066,11 @@ static void expect_nosensor_ball(const char *camera, double angle, double open, 
 
 static const char *k_explicit_camera = "  eye: [0.25, -0.62, 0.62]\n  look_at: [0.74, 0.03, 0]\n  fov: 13";
 
-/* Through the sensor, on a lossless frame, the forward model applies: its field is the ball's linear
- * contrast at the sensor's scale and the fit applies the tone curve to each pixel's whole exposure
- * (shade_field.linear, plate_fwd_fit). A frame of the scan's 10^5 e- plate cell (full well 10^5
- * e-): the explicit camera close on the rack at 450x300 and 16 spp, 45 degrees at 30 fps from
- * 0.8 s, no rolling shutter, sensor seeds 9 and 10, render seed 5, PNG. Ball 7, a 1.5 px streak of
- * a ball 40 px across: through plate_profile (the forward model kept off through the sensor, as
- * before) 2.28 +- 37.2 px, inconclusive; through the forward model 0.020 +- 0.089 px, a pass (over that cell's 20 frames
- * the fitted gains of the PNG frames lie within 0.97-1.03 but for a few, as without a sensor).
- * Asserted: no ball fails; ball 7 passes within 2 sigma with a sigma under 0.3 px. */
-Test(streak_plate, the_forward_model_takes_the_sensor_on_a_lossless_frame, .timeout = 300)
+/* The explicit camera close on the rack at 450x300 and 16 spp, 45 degrees at 30 fps from 0.8 s, no
+ * rolling shutter, through camera.sensor `sensor` (its seed keys after it: 9 for the image, 10 for
+ * the plate), render seed 5, PNG: no ball fails, and ball 7 (a 1.5 px streak of a ball 40 px
+ * across) passes within 2 sigma with a sigma under 0.3 px, which only the forward model gives it. */
+static void expect_sensor_forward_ball(const char *sensor)
 {
     char *dir = tu_tempdir();
     char traj_path[512], cam[512], extra[512];
@@ -1085,7 +1080,7 @@ Test(streak_plate, the_forward_model_takes_the_sensor_on_a_lossless_frame, .time
     char *c = replace_once(text, "  preset: broadcast\n  width: 640\n  height: 360\n", cam);
     char *texts[2];
     for (int w = 0; w < 2; w++) {
-        snprintf(extra, sizeof extra, "  spp: 16\n  sensor: {electrons: 100000, full_well: 100000, seed: %d}\n", 9 + w);
+        snprintf(extra, sizeof extra, "  spp: 16\n  sensor: {%s, seed: %d}\n", sensor, 9 + w);
         texts[w] = replace_once(c, "  spp: 16\n", extra);
     }
     scene s;
@@ -1097,15 +1092,37 @@ Test(streak_plate, the_forward_model_takes_the_sensor_on_a_lossless_frame, .time
         cr_expect_neq(bb->verdict, BS_VERDICT_FAIL, "ball %d: %s", bb->ball, bb->reason);
     }
     const bs_streak_ball *b = tu_streak_ball(r, 7);
-    cr_expect_eq(b->verdict, BS_VERDICT_PASS, "ball 7: %s", b->reason);
-    cr_expect_lt(b->uncertainty_px, 0.3, "ball 7: %s", b->reason);
-    cr_expect_leq(b->error_px, 2.0 * b->uncertainty_px, "ball 7: %s", b->reason);
+    cr_expect_eq(b->verdict, BS_VERDICT_PASS, "%s: ball 7: %s", sensor, b->reason);
+    cr_expect_lt(b->uncertainty_px, 0.3, "%s: ball 7: %s", sensor, b->reason);
+    cr_expect_leq(b->error_px, 2.0 * b->uncertainty_px, "%s: ball 7: %s", sensor, b->reason);
     free(r);
     scene_free(&s);
     for (int w = 0; w < 2; w++) free(texts[w]);
     free(c);
     free(text);
     remove_dir(dir);
+}
+
+/* Through the sensor, on a lossless frame, the forward model applies: its field is the ball's linear
+ * contrast at the sensor's scale and the fit applies the tone curve to each pixel's whole exposure
+ * (shade_field.linear, plate_fwd_fit). A frame of the scan's 10^5 e- plate cell (full well 10^5
+ * e-; expect_sensor_forward_ball), its frame 4 in a run of the seven plate cells alone. Ball 7:
+ * through plate_profile (the forward model kept off through the sensor, as before) 2.28 +- 37.2 px,
+ * inconclusive; through the forward model 0.020 +- 0.089 px, a pass (over that cell's 20 frames the
+ * fitted gains of the PNG frames lie within 0.97-1.03 but for a few, as without a sensor). */
+Test(streak_plate, the_forward_model_takes_the_sensor_on_a_lossless_frame, .timeout = 300)
+{
+    expect_sensor_forward_ball("electrons: 100000, full_well: 100000");
+}
+
+/* The same frame through the ACES tone curve at 1000 e- (the default full well): the curve bends,
+ * so the model's contrast is the frame's only through it. Ball 7 passes 0.003 +- 0.102 px (render
+ * seeds 5, 11, 17 with sensor seeds 2k - 1, 2k: 0.003 +- 0.102, 0.162 +- 0.119, 0.080 +- 0.095 px);
+ * with the curve left out of the fit (the signal taken as g I, linear) the gain leaves the gain
+ * rule's 10 % and ball 7 is plate_profile's, sigma over 0.5 px, inconclusive, on all three. */
+Test(streak_plate, the_forward_model_fits_through_the_sensors_tone_curve, .timeout = 300)
+{
+    expect_sensor_forward_ball("electrons: 1000, tone: aces");
 }
 
 
