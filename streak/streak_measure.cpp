@@ -893,7 +893,7 @@ struct method_choice {
  * midpoint), such that the m together fail a correct ball no more often than one check at 3 sigma
  * does (a normal's two tails, 2 Phi(-3) = 0.27 %): m 2 Phi(-z) = 2 Phi(-3) (Bonferroni's bound,
  * which holds whatever the checks' correlation; they measure one streak and are correlated, so the
- * family's risk is less). z = 3 for one check, 3.205 for two, 3.320 for three, 3.399 for four,
+ * family's risk is less). z = 3 for one check, 3.205 for two, 3.320 for three, 3.400 for four,
  * 3.460 for five. Each 3-sigma check alone had the ball's risk grow with its number of checks:
  * the whole scan on a846c04 failed the correct ball 12 of the 160x90, 4 spp cell's frame 1664 (its
  * 3.5 px streak read 0.92 px long by the profile, 2.59 +- 0.68 px off, 3.07 sigma beyond the
