@@ -1,6 +1,7 @@
 /* sensor_tone.h — the sensor's tone curves (docs/camera.md, "Sensor"), the one definition: the
  * renderer develops 8-bit frames with it (render/sensor.c) and the streak analyser reads from it
- * the code value at which a frame is clipped (streak/streak_plate.cpp). */
+ * the code value at which a frame is clipped (streak/streak_plate.cpp), and its forward model the
+ * frame's values through the sensor (streak/streak_shade.cpp, streak_plate.cpp). */
 #ifndef BREAKSHOT_SENSOR_TONE_H
 #define BREAKSHOT_SENSOR_TONE_H
 
@@ -19,6 +20,12 @@ static inline double sensor_tone_curve(scene_tone tone, double v)
     }
     return v < 1.0 ? v : 1.0;
 }
+
+/* The sensor's noise-free value v per unit of linear radiance, 2^exposure gain (docs/camera.md,
+ * "Sensor": v = gain N / electrons, N's mean L 2^exposure electrons), and the v at which the full
+ * well clips, gain full_well / electrons. */
+static inline double sensor_value_scale(const scene_sensor *z) { return exp2(z->exposure) * z->gain; }
+static inline double sensor_value_top(const scene_sensor *z) { return z->gain * z->full_well / z->electrons; }
 
 /* The tone curve's slope d tone / dv at v (0 where it clips, and for v <= 0). */
 static inline double sensor_tone_slope(scene_tone tone, double v)

@@ -582,7 +582,7 @@ double plate_expected_chi2(const plate_state &ps, const scene *s, int bi)
     const double w2 = cv::norm(cov, cv::NORM_L2SQR);
     /* a PNG through the sensor is scaled by 2^exposure x gain, an EXR is not: the smaller */
     const double g = s->camera.sensor.enabled
-                         ? std::min(1.0, std::exp2(s->camera.sensor.exposure) * s->camera.sensor.gain)
+                         ? std::min(1.0, sensor_value_scale(&s->camera.sensor))
                          : 1.0;
     double chi2 = 0;
     for (int c = 0; c < 3; c++) {
@@ -675,9 +675,10 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
      * tone^-1(plate_c) per channel (the cloth there at the sensor's scale), and the signal's
      * direction v = colour less its part along the blurred plate's colour (plate_signal's
      * projection: the signal is v . (image - plate)) */
-    std::vector<double> xop, vop;
+    std::vector<double> xop, txop, vop; /* x_c, tone(x_c), v_c */
     if (NC == 3) {
         xop.assign(RWz * (size_t)RH * 3, 0.0);
+        txop.assign(RWz * (size_t)RH * 3, 0.0);
         vop.assign(RWz * (size_t)RH * 3, 0.0);
         for (int j = y0; j <= y1; j++)
             for (int i = x0; i <= x1; i++) {
@@ -688,6 +689,7 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
                 const double cu = colour[0] * u[0] + colour[1] * u[1] + colour[2] * u[2];
                 for (int ch = 0; ch < 3; ch++) {
                     xop[3 * q + (size_t)ch] = sensor_tone_inverse(fld.tone, (double)pa[ch]);
+                    txop[3 * q + (size_t)ch] = sensor_tone_curve(fld.tone, xop[3 * q + (size_t)ch]);
                     vop[3 * q + (size_t)ch] = colour[ch] - cu * u[ch];
                 }
             }
@@ -767,7 +769,7 @@ fit_out plate_fwd_fit(const plate_state &ps, int bi, int nballs, const image_io_
         for (int ch = 0; ch < 3; ch++) {
             const size_t qc = 3 * q + (size_t)ch;
             const double x = xop[qc], y = std::min(x + gg * I0[qc], fld.top);
-            const double t = sensor_tone_curve(fld.tone, y) - sensor_tone_curve(fld.tone, x);
+            const double t = sensor_tone_curve(fld.tone, y) - txop[qc];
             const double sl = y < fld.top ? sensor_tone_slope(fld.tone, y) : 0.0, vs = vop[qc] * sl;
             pred += vop[qc] * t;
             J += v3d(vs * gg * Ib[qc], vs * gg * Ik[qc], vs * I0[qc]);

@@ -114,7 +114,7 @@ vec3 mirror_radiance(const shade_ctx &c, vec3 x, vec3 r, vec3 P, double R)
  * lights (the break at 10^5 e-, full well 10^4: everything above 0.1 of full scale clips). */
 static vec3 sensed(const scene_sensor &z, vec3 L)
 {
-    const double g = std::exp2(z.exposure) * z.gain, top = z.gain * z.full_well / z.electrons;
+    const double g = sensor_value_scale(&z), top = sensor_value_top(&z);
     auto f = [&](double x) { return sensor_tone_curve(z.tone, std::min(g * x, top)); };
     return v3(f(L.x), f(L.y), f(L.z));
 }
@@ -206,7 +206,7 @@ shade_offsets shade_contrast_offsets(const scene *s, int index, const streak_pre
                 const vec3 Lr = v3_sub(L, v3_scale(u_raw, v3_dot(L, u_raw)));
                 raw = v3_add(raw, Lr);
                 if (z.enabled) {
-                    const double g = std::exp2(z.exposure) * z.gain, top = z.gain * z.full_well / z.electrons;
+                    const double g = sensor_value_scale(&z), top = sensor_value_top(&z);
                     nclip += g * std::max(L.x, std::max(L.y, L.z)) > top;
                     L = v3_sub(sensed(z, L), u_img);
                 }
@@ -291,10 +291,10 @@ shade_field shade_contrast_field(const scene *s, int index, const streak_predict
     const int ni = std::min(n, SHADE_FIELD_INSTANTS);
     /* through the sensor: the linear contrast at the sensor's scale, which plate_fwd_fit takes
      * through its tone curve after the instants' sum (sensed()'s v and top) */
-    const double gs = std::exp2(z.exposure) * z.gain;
+    const double gs = sensor_value_scale(&z);
     out.linear = z.enabled != 0;
     out.tone = z.tone;
-    out.top = z.enabled ? z.gain * z.full_well / z.electrons : 0.0;
+    out.top = z.enabled ? sensor_value_top(&z) : 0.0;
     out.ks.resize((size_t)ni);
     for (int j = 0; j < ni; j++) out.ks[(size_t)j] = ni > 1 ? (int)std::lround((double)j * (n - 1) / (ni - 1)) : 0;
     double hmax = 0;

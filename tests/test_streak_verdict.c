@@ -119,6 +119,26 @@ Test(streak_verdict, a_wrong_shutter_on_a_short_streak_still_fails, .timeout = 3
     free(dir);
 }
 
+/* A frame of the scan's 160x90, 4 spp cell with its 1/60 s rolling shutter read top to bottom (the
+ * broadcast preset, 360 degrees at 30 fps from `open`, render seed `seed`): its report, no ball
+ * failing (each fail named), the scene in *s and the image in *img (the caller frees both). */
+static const double ROLL_SHUTTER = 360.0 / 360.0 / 30.0;
+static streak_report *rolling_160x90_frame(double open, int seed, scene *s, image_io_image *img)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
+                              "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", s);
+    tu_break_render(dir, sc, traj_path, open, ROLL_SHUTTER, 4, seed, img);
+    streak_report *r = tu_break_analyse(s, img, open, ROLL_SHUTTER);
+    for (int i = 0; i < r->pub.nballs; i++)
+        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    free(sc);
+    free(dir);
+    return r;
+}
+
 /* Held at k = 0 the profile fails no ball: the scan's frame 20 of 160x90 at 4 spp (broadcast,
  * 360 deg at 30 fps from 0.2 s, a 1/60 s rolling shutter read top to bottom, render seed 21): the cue
  * ball's 2.11 px streak (mass_mismatch; about 3 px across) fits at the bound as "off by 2.11 +- 0.46
@@ -127,26 +147,15 @@ Test(streak_verdict, a_wrong_shutter_on_a_short_streak_still_fails, .timeout = 3
  * fails. */
 Test(streak_verdict, a_stretch_held_at_zero_fails_no_ball, .timeout = 300)
 {
-    char *dir = tu_tempdir();
-    char traj_path[512];
-    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
-                           "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
     image_io_image img;
-    const double open = 0.2, shutter = 360.0 / 360.0 / 30.0;
-    tu_break_render(dir, sc, traj_path, open, shutter, 4, 21, &img);
-    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
-    for (int i = 0; i < r->pub.nballs; i++)
-        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
+    streak_report *r = rolling_160x90_frame(0.2, 21, &s, &img);
     const bs_streak_ball *b = tu_streak_ball(r, 0);
     cr_expect_str_eq(b->method, "profile", "%s", b->reason);
     cr_expect_eq(b->profile.length_px, 0.0, "the case: held at k = 0 (%s)", b->reason);
     free(r);
     image_io_free(&img);
     scene_free(&s);
-    free(sc);
-    free(dir);
 }
 
 /* The other side of the interval rule: a streak predicted longer than the tolerance whose length's
@@ -263,25 +272,17 @@ Test(streak_verdict, a_held_fit_bounds_its_length_from_the_unconstrained_square,
  * threshold in its reason, z for m checks, m 2 Phi(-z) = 2 Phi(-3) computed here with erfc). */
 Test(streak_verdict, a_balls_checks_share_one_checks_false_fail_risk, .timeout = 300)
 {
-    char *dir = tu_tempdir();
-    char traj_path[512];
-    tu_break_traj(dir, traj_path, sizeof traj_path);
     scene s;
-    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90,
-                              "  spp: 4\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
     image_io_image img;
-    const double open = 0.5, shutter = 360.0 / 360.0 / 30.0;
-    tu_break_render(dir, sc, traj_path, open, shutter, 4, 1665, &img);
-    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
+    const double open = 0.5;
+    streak_report *r = rolling_160x90_frame(open, 1665, &s, &img);
     const double tol = r->pub.tolerance_px;
-    for (int i = 0; i < r->pub.nballs; i++)
-        cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
     const bs_streak_ball *b = tu_streak_ball(r, 12);
     cr_assert(b->profile.applicable && b->moments.applicable, "ball 12: profile and moments apply (%s)", b->reason);
     cr_expect_gt(b->profile.error_px, tol + 3.0 * b->profile.uncertainty_px, "the case: the profile %.3f +- %.3f px",
                  b->profile.error_px, b->profile.uncertainty_px);
     cr_expect_gt(b->expected.length_px, 3.0, "the case: a streak longer than the ball (%.3f px)", b->expected.length_px);
-    streak_report *w = tu_break_analyse(&s, &img, open, 1.1 * shutter);
+    streak_report *w = tu_break_analyse(&s, &img, open, 1.1 * ROLL_SHUTTER);
     int nfail = 0, nz = 0;
     for (int i = 0; i < w->pub.nballs; i++) {
         const bs_streak_ball *f = &w->pub.balls[i];
@@ -306,6 +307,4 @@ Test(streak_verdict, a_balls_checks_share_one_checks_false_fail_risk, .timeout =
     free(r);
     image_io_free(&img);
     scene_free(&s);
-    free(sc);
-    free(dir);
 }
