@@ -55,6 +55,9 @@ typedef struct {
      * shutter exposes image row y at open + a + b y. Defaults: box, global shutter. */
     shutter_curve curve;
     rolling_shutter rolling;
+    /* For tests of the column fit's rules on frames the 2-D fit of a short streak
+     * (streak_rim.cpp) would measure: every streak through its column sums. Default 0. */
+    int columns_only;
 } streak_options;
 
 /* Defaults: open/shutter from nothing (0, 0.5 — callers take them from the scene camera),

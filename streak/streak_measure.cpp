@@ -275,6 +275,11 @@ struct ball_run {
      * times Student's factor for the fit's, sqrt(c / c_own) for the prediction's; 1 before it */
     double prof_f[2] = {1.0, 1.0};
     bool shear_pooled = false;           /* the shear's sigma is the fit's scale's (rescaled with it) */
+    /* the profile's numbers are the 2-D fit's (rim_fit): its sigma is the sampler's, not the pool's;
+     * rim_c its residuals' chi^2 per degree of freedom */
+    bool rim = false;
+    double rim_c = 0.0;
+    bool fit_pinned = false; /* the column fit held at k = 0 (prof_pinned is the profile's, rim or not) */
     cv::Mat pred = cv::Mat();            /* the predicted coverage, once (ball_pred) */
 };
 
@@ -760,6 +765,8 @@ static void unreliable_verdict(ball_run &b)
  * moments (coverage, whole streak inside), the crossings and, on coverage wholly inside, the
  * shear (streak_camera.cpp): its error is the difference of the slopes (px per px) times the
  * ball's radius, what it moves the top of the ball against its centre. */
+static double short_profile_sigma(const ball_run &b, double sc, double tf);
+
 static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &roi, const double ax[2],
                             const double cm[2], const double cp[2])
 {
@@ -799,40 +806,85 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
     } else if (fit.ok && !from_plate) {
         profile_method(fit, p, ax, cm, cp, pc_u, false, &r->profile, b.prof_sig);
     }
-    if (fit.ok && !from_plate && r->profile.applicable && r->profile.uncertainty_px > 0.0) {
-        auto along = [&](const double x[2]) { return (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pc_u; };
+    /* a streak shorter than the ball at 16-4096 spp: the same time density fitted to its pixels
+     * (streak_rim.cpp), whose (b, s) replace the column fit's in the profile's numbers; the column
+     * fit stays the moments', the crossings' and the shear's noise scale (fo below) */
+    fit_out fr;
+    double pr_u = pc_u; /* the fit's predicted centroid along the axis from cm */
+    if (!from_plate && !b.opt->columns_only && rim_applies(p, b.spp)) {
+        const rim_out rm = rim_fit(alpha, p, ax, b.spp);
+        if (rm.ok) {
+            const double lp = p.geom.length_px, l2 = lp * lp;
+            pr_u = (rm.cp[0] - cm[0]) * ax[0] + (rm.cp[1] - cm[1]) * ax[1];
+            fr.ok = true;
+            fr.npar = 3;
+            fr.b = pr_u + rm.b;
+            fr.pinned = !(rm.s > 0.0);
+            fr.k = fr.pinned ? 0.0 : std::sqrt(rm.s) / lp;
+            /* (b, s) to (b, k): ds = 2 k lp^2 dk, at the fit and at the prediction (k = 1) */
+            fr.cov_pred[0] = rm.cov_pred[0];
+            fr.cov_pred[1] = rm.cov_pred[2] / (2.0 * l2);
+            fr.cov_pred[2] = rm.cov_pred[8] / (4.0 * l2 * l2);
+            if (fr.pinned) {
+                for (int q = 0; q < 3; q++) fr.cov[q] = fr.cov_pred[q];
+            } else {
+                const double g = 2.0 * fr.k * l2;
+                fr.cov[0] = rm.cov[0];
+                fr.cov[1] = rm.cov[2] / g;
+                fr.cov[2] = rm.cov[8] / (g * g);
+            }
+            fr.s_hat = rm.s;
+            fr.s_var = rm.cov[8];
+            b.rim = true;
+            b.rim_c = rm.c_hat;
+            profile_method(fr, p, ax, cm, cp, pr_u, false, &r->profile, b.prof_sig);
+        }
+    }
+    const fit_out &pfit = b.rim ? fr : fit;
+    if (pfit.ok && !from_plate && r->profile.applicable && r->profile.uncertainty_px > 0.0) {
+        auto along = [&](const double x[2]) { return (x[0] - cm[0]) * ax[0] + (x[1] - cm[1]) * ax[1] - pr_u; };
         double sig_fit = 0.0; /* profile_method's largest term (the length or an end) */
         for (const double *x : {p.geom.start_px, p.geom.end_px}) {
             const double dd = along(x);
-            sig_fit = std::max(sig_fit, std::sqrt(std::max({0.0, fit.cov[0] + 2 * dd * fit.cov[1] + dd * dd * fit.cov[2],
-                                                            fit.cov_pred[0] + 2 * dd * fit.cov_pred[1] + dd * dd * fit.cov_pred[2]})));
+            sig_fit = std::max(sig_fit, std::sqrt(std::max({0.0, pfit.cov[0] + 2 * dd * pfit.cov[1] + dd * dd * pfit.cov[2],
+                                                            pfit.cov_pred[0] + 2 * dd * pfit.cov_pred[1] + dd * dd * pfit.cov_pred[2]})));
         }
-        const double lf = p.geom.length_px * std::sqrt(std::max(0.0, fit.cov[2]));
-        const double lq = p.geom.length_px * std::sqrt(std::max(0.0, fit.cov_pred[2]));
+        const double lf = p.geom.length_px * std::sqrt(std::max(0.0, pfit.cov[2]));
+        const double lq = p.geom.length_px * std::sqrt(std::max(0.0, pfit.cov_pred[2]));
         b.prof_sig0 = r->profile.uncertainty_px;
-        if (fit.pinned) {
+        if (pfit.pinned) {
             /* held at k = 0 the length is 0 and its interval [0, sqrt(3 sigma_s)], sigma_s = 2 Lp
              * sigma_L the noise of L^2 at the prediction (interval_pass): stated as a third of it
              * where that is more than the linear sigma (which about a zero length says nothing) */
-            const double ss = 2.0 * p.geom.length_px * SIGMA_SCALE * p.geom.length_px * std::sqrt(std::max(0.0, fit.cov_pred[2]));
+            const double ss = 2.0 * p.geom.length_px * SIGMA_SCALE * p.geom.length_px * std::sqrt(std::max(0.0, pfit.cov_pred[2]));
             r->profile.uncertainty_px = std::max(r->profile.uncertainty_px, std::sqrt(ss / 3.0));
         }
         b.prof_sig_fit = SIGMA_SCALE * std::max({sig_fit, lf, lq});
         b.prof_sig_len[0] = SIGMA_SCALE * lf;
         b.prof_sig_len[1] = SIGMA_SCALE * lq;
-        b.prof_sig_b = SIGMA_SCALE * std::sqrt(std::max({0.0, fit.cov[0], fit.cov_pred[0]}));
-        if (fit.cov_pred[0] > 0.0 && fit.cov_pred[2] > 0.0 && std::isfinite(fit.cov_pred[0] * fit.cov_pred[2]))
-            b.prof_rho = std::clamp(fit.cov_pred[1] / std::sqrt(fit.cov_pred[0] * fit.cov_pred[2]), -1.0, 1.0);
-        b.prof_db = fit.b - pc_u;
+        b.prof_sig_b = SIGMA_SCALE * std::sqrt(std::max({0.0, pfit.cov[0], pfit.cov_pred[0]}));
+        if (pfit.cov_pred[0] > 0.0 && pfit.cov_pred[2] > 0.0 && std::isfinite(pfit.cov_pred[0] * pfit.cov_pred[2]))
+            b.prof_rho = std::clamp(pfit.cov_pred[1] / std::sqrt(pfit.cov_pred[0] * pfit.cov_pred[2]), -1.0, 1.0);
+        b.prof_db = pfit.b - pr_u;
         b.prof_d[0] = along(p.geom.start_px);
         b.prof_d[1] = along(p.geom.end_px);
         b.prof_ax[0] = ax[0];
         b.prof_ax[1] = ax[1];
     }
-    b.prof_pinned = fit.ok && fit.pinned;
-    if (b.prof_pinned && std::isfinite(fit.s_hat) && fit.s_var > 0.0) {
-        b.prof_s_hat = fit.s_hat;
-        b.prof_sig_s = SIGMA_SCALE * std::sqrt(fit.s_var);
+    b.prof_pinned = pfit.ok && pfit.pinned;
+    b.fit_pinned = fit.ok && fit.pinned;
+    if (b.prof_pinned && std::isfinite(pfit.s_hat) && pfit.s_var > 0.0) {
+        b.prof_s_hat = pfit.s_hat;
+        b.prof_sig_s = SIGMA_SCALE * std::sqrt(pfit.s_var);
+    }
+    /* the 2-D fit's sigma is the sampler's variance's (c = 1, or its chi^2 where larger), which
+     * the image's pooled scale does not rescale: the RMS of the length read off its square now,
+     * at least a third of its interval held at k = 0 (as the column fit's, streak_analyse_impl) */
+    if (b.rim && r->profile.applicable) {
+        const double ss = 2.0 * p.geom.length_px * b.prof_sig_len[1];
+        double sg = short_profile_sigma(b, 1.0, 1.0);
+        if (b.prof_pinned) sg = std::isfinite(sg) ? std::max(std::sqrt(ss / 3.0), sg) : std::sqrt(ss / 3.0);
+        if (std::isfinite(sg) && sg > 0.0) r->profile.uncertainty_px = sg;
     }
     if (fit.ok && !from_plate && fit.c > 0.0) { /* for the image's pooled scale (streak_analyse_impl) */
         b.fit_c = fit.c_shape;
@@ -1021,7 +1073,8 @@ static bool held_square(const ball_run &b, double *s, double *ss)
     *s = b.prof_s_hat;
     /* Student's factor of the pooled scale's degrees of freedom (the pool's own, once pooled) */
     const double dof = b.pool_dof > 0.0 ? b.pool_dof : b.fit_nu + COVERAGE_POOL_DOF;
-    *ss = std::max(*ss, t_sigma_factor(dof) * b.prof_f[1] * b.prof_sig_s);
+    /* the 2-D fit's sigma is the sampler's variance's: no scale estimated, no Student's factor */
+    *ss = std::max(*ss, (b.rim ? 1.0 : t_sigma_factor(dof)) * b.prof_f[1] * b.prof_sig_s);
     return true;
 }
 
@@ -1414,7 +1467,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
          * those of the single scale of a (1 - a) (the same image has one kind, from its N) */
         double prr[2] = {0.0, 0.0}, puh[2] = {0.0, 0.0}, pnu[2] = {0.0, 0.0};
         for (const ball_run &b : measured) {
-            if (b.prof_pinned) continue; /* it takes the pool, gives nothing to it (below) */
+            if (b.fit_pinned) continue; /* it takes the pool, gives nothing to it (below) */
             prr[b.fit_shape] += b.fit_rr;
             puh[b.fit_shape] += b.fit_uh;
             pnu[b.fit_shape] += b.fit_nu;
@@ -1429,7 +1482,7 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
              * over the model's 0.98-1.00, tests/test_streak_colvar.cpp): the pool weighs as the
              * other balls' informative columns, up to COVERAGE_POOL_DOF_SHAPE; with the single
              * scale, whose balls differ more than their chi^2 allows, as COVERAGE_POOL_DOF */
-            const double others = pnu[kind] - (b.prof_pinned ? 0.0 : nu);
+            const double others = pnu[kind] - (b.fit_pinned ? 0.0 : nu);
             const double nu0 = kind ? std::max(COVERAGE_POOL_DOF, std::min(others, COVERAGE_POOL_DOF_SHAPE))
                                     : COVERAGE_POOL_DOF;
             const double floor_c = kind ? COVERAGE_SCALE_FLOOR : b.c_floor;
@@ -1445,13 +1498,15 @@ static int streak_analyse_impl(const scene *s, const image_io_image *img, const 
              * had sqrt(c / c_fit) only: over the whole scan (docs/verifier-scan.md, 25cb88a) their
              * RMS z was 1.10-1.37 and z > 3 for 1.0-2.0 % at 16-1024 spp, t's at nu = 10-16 */
             for (bs_streak_method *m : {&b.r->moments, &b.r->crossings})
-                if (!b.prof_pinned && m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc * tf;
+                if (!b.fit_pinned && m->applicable && m->uncertainty_px > 0.0) m->uncertainty_px *= sc * tf;
             /* and the shear's, from the same pixels' variances (streak_camera.cpp) */
             if (b.shear_pooled && b.sh->fit.applicable) b.sh->fit.uncertainty_px *= sc * tf;
             /* the profile's: the 3-sigma interval of Student's t with the scale's nu + nu0 degrees
              * of freedom (above), for its sigma linearised at the fit */
             const double short_sig = short_profile_sigma(b, sc, tf);
-            if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0 && std::isfinite(short_sig) && !b.prof_pinned) {
+            if (b.rim) {
+                /* the 2-D fit's: as measure_methods stated it */
+            } else if (b.r->profile.applicable && b.r->profile.uncertainty_px > 0.0 && std::isfinite(short_sig) && !b.prof_pinned) {
                 /* shorter than the ball: the RMS of the length read off its square */
                 b.r->profile.uncertainty_px = short_sig;
                 b.prof_f[0] = sc * tf;

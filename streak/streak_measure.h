@@ -200,6 +200,48 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
                     const double cp[2], double pc_u, bool from_plate, bs_streak_method *out,
                     double sig_split[2] = nullptr);
 
+/* ---- the short streak's pixels (streak_rim.cpp) ---- */
+
+/* The 2-D fit of a streak shorter than the ball applies from this many samples per pixel (a
+ * square: the stratified sampler's n x n cells) up to RIM_MAX_SIDE^2: its pixel variance model is
+ * within 3-5.5 % of the exact sum at 16 spp (above it: conservative), 0.4-1 % at 64 spp. */
+constexpr int RIM_MIN_SAMPLES = 16;
+constexpr int RIM_MAX_SIDE = 64;
+constexpr size_t RIM_MAX_PIXELS = 40000; /* the fitted box, at most (a 200 x 200 px ball) */
+
+/* What the 2-D fit found: the shift b along the axis and n across it (px, from the instants' mean
+ * centre cp), the squared length s (px^2; negative where the noise narrowed the streak below the
+ * ball at rest), their covariance at the fit and at the prediction ((b, n, s) row-major), the
+ * residuals' chi^2 per degree of freedom against the sampler's variance (c_hat) and the scale the
+ * covariances carry, max(1, c_hat), and the pixels whose coverage can vary. */
+struct rim_out {
+    bool ok = false;
+    double b = 0, n = 0, s = 0;
+    double cov[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    double cov_pred[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    double c_hat = 0, c = 0;
+    int informative = 0;
+    double cp[2] = {0, 0};
+};
+/* Whether the 2-D fit applies to p at N samples per pixel: a streak predicted shorter than the ball
+ * (its length > 0), wholly in the image, above the slate, nothing of it behind a cushion or the
+ * camera, N a square in [RIM_MIN_SAMPLES, RIM_MAX_SIDE^2]. */
+bool rim_applies(const streak_prediction &p, int nsamples);
+/* The fit on the coverage alpha (not ok where it does not apply, or does not converge). */
+rim_out rim_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2], int nsamples);
+
+/* For tests: the exact area of the ellipse (x - m)^T q^-1 (x - m) <= 1 inside the unit pixel
+ * [x, x + 1] x [y, y + 1]; and the 2-D fit's model of ball index at its prediction, each fitted
+ * pixel's expected coverage a and its variance under the stratified sampler at N samples (the box
+ * x0, y0, w x h, row-major; not ok where the fit does not apply). */
+double rim_ellipse_pixel_area(const double m[2], const double q[3], double x, double y);
+struct rim_pixels {
+    bool ok = false;
+    int x0 = 0, y0 = 0, w = 0, h = 0;
+    std::vector<double> a, var;
+};
+rim_pixels rim_predicted_pixels(const streak_prediction &p, const double ax[2], int N, int W, int H);
+
 /* ---- moments (streak_moments.cpp) ---- */
 
 struct moments2 {

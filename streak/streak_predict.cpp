@@ -333,6 +333,7 @@ extern "C" streak_options streak_default_options(void)
     o.curve.kind = BS_SHUTTER_BOX;
     o.rolling.readout = 0.0;
     o.rolling.direction = BS_READOUT_TOP_TO_BOTTOM;
+    o.columns_only = 0;
     return o;
 }
 

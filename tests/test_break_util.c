@@ -70,8 +70,15 @@ void tu_break_render(const char *dir, const char *sc, const char *traj_path, dou
 
 streak_report *tu_break_analyse(const scene *s, const image_io_image *img, double open, double shutter)
 {
+    return tu_break_analyse_columns(s, img, open, shutter, 0);
+}
+
+streak_report *tu_break_analyse_columns(const scene *s, const image_io_image *img, double open, double shutter,
+                                        int columns_only)
+{
     char err[512];
     streak_options o = streak_default_options();
+    o.columns_only = columns_only;
     o.open = open;
     o.shutter = shutter;
     o.curve = s->camera.curve;

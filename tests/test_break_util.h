@@ -29,5 +29,9 @@ void tu_break_render(const char *dir, const char *sc, const char *traj_path, dou
 /* img analysed from open over shutter with the scene's shutter curve and rolling shutter, the
  * other options the defaults: the report (the caller frees it). */
 streak_report *tu_break_analyse(const scene *s, const image_io_image *img, double open, double shutter);
+/* The same, every streak measured by its column sums where columns_only (streak_options: the
+ * column fit's rules on frames whose short streaks the 2-D fit would measure). */
+streak_report *tu_break_analyse_columns(const scene *s, const image_io_image *img, double open, double shutter,
+                                        int columns_only);
 
 #endif

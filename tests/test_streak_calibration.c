@@ -31,14 +31,20 @@
 
 /* breakshot-render's coverage of scene file sc (DIR/f.exr) from open over shutter at spp and seed,
  * analysed with the scene's shutter curve and rolling shutter: the report (the caller frees it). */
-static streak_report *render_analyse(const char *dir, const char *sc, const char *traj_path, const scene *s, double open,
-                                     double shutter, int spp, int seed)
+static streak_report *render_analyse_columns(const char *dir, const char *sc, const char *traj_path, const scene *s,
+                                             double open, double shutter, int spp, int seed, int columns_only)
 {
     image_io_image img;
     tu_break_render(dir, sc, traj_path, open, shutter, spp, seed, &img);
-    streak_report *r = tu_break_analyse(s, &img, open, shutter);
+    streak_report *r = tu_break_analyse_columns(s, &img, open, shutter, columns_only);
     image_io_free(&img);
     return r;
+}
+
+static streak_report *render_analyse(const char *dir, const char *sc, const char *traj_path, const scene *s, double open,
+                                     double shutter, int spp, int seed)
+{
+    return render_analyse_columns(dir, sc, traj_path, s, open, shutter, spp, seed, 0);
 }
 
 /* No ball of the report fails. */
@@ -733,7 +739,10 @@ Test(streak_calibration, a_short_streak_fails_only_outside_its_squares_interval)
  * overhead preset, 45 deg at 30 fps from 0.35 s, a 1/60 s rolling shutter read top to bottom,
  * render seed 5): ball 11's 0.46 px streak is held at k = 0, L^2 -0.0096 +- 0.111 px^2 (Lp^2 0.21);
  * with the RMS alone "0.4578 +- 0.1423 px", z 3.2, now +- 0.1744 px, z 2.6. Asserted: ball 11
- * held at k = 0, within 3 sigma, and no ball fails. */
+ * held at k = 0, within 3 sigma, and no ball fails. That frame's short streaks are now the 2-D
+ * fit's (streak_rim.cpp: ball 11 within 0.03 +- 0.04 px), so it is analysed with the column fit
+ * alone (streak_options.columns_only), as 1-9 spp are; the 2-D fit's own held case is the next
+ * test. */
 Test(streak_calibration, a_profile_held_at_zero_length_keeps_a_third_of_its_interval)
 {
     char *dir = tu_tempdir();
@@ -742,13 +751,43 @@ Test(streak_calibration, a_profile_held_at_zero_length_keeps_a_third_of_its_inte
     scene s;
     char *sc = tu_break_scene(dir, traj_path, "  preset: overhead\n", 450, 300,
                               "  spp: 144\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
-    streak_report *r = render_analyse(dir, sc, traj_path, &s, 0.35, 45.0 / 360.0 / 30.0, 144, 5);
+    streak_report *r = render_analyse_columns(dir, sc, traj_path, &s, 0.35, 45.0 / 360.0 / 30.0, 144, 5, 1);
     const bs_streak_ball *b = tu_streak_ball(r, 11);
     cr_log_info("ball 11: %s (%.4f +- %.4f px)", b->reason, b->error_px, b->uncertainty_px);
     cr_assert_str_eq(b->method, "profile", "ball 11: %s", b->reason);
     cr_assert_eq(b->profile.length_px, 0.0, "ball 11 is held at k = 0 (its length read 0): %s", b->reason);
     cr_expect_leq(b->error_px, 3.0 * b->uncertainty_px, "ball 11: off by %.4f +- %.4f px", b->error_px, b->uncertainty_px);
     expect_no_fail(r, "overhead, 450x300, 144 spp, frame 4");
+    free(r);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
+
+/* The 2-D fit held at s <= 0 (streak_rim.cpp: the squared length read below 0) states at least a
+ * third of its interval [0, sqrt(3 sigma_s)] too (streak_measure.cpp, measure_methods), sigma_s its
+ * L^2's at the prediction. Frame 10 of make verifier-scan's 450x300, 144 spp cell (the overhead
+ * preset, 45 deg at 30 fps from 1.2 s, a 1/60 s rolling shutter read top to bottom, render seed
+ * 11): ball 14's 0.185 px streak reads L^2 -0.004 px^2 (Lp^2 0.034, sigma_s 0.010 px^2), a reading
+ * 3.7 sigma_s short (a tail: its chi^2 per degree of freedom 1.74 over 26, within the model's
+ * 3-sigma range 1.83). L_hat = 0 is off by all of Lp: the RMS of the square's model alone (about
+ * 0.045 px) puts it 4.1 sigma out, a third of the interval (0.0588 px) 3.15 sigma. Asserted: ball
+ * 14 held (length 0), measured by the profile, off by at most 3.2 sigma, no ball fails. */
+Test(streak_calibration, a_pixel_fit_held_at_zero_length_keeps_a_third_of_its_interval)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, "  preset: overhead\n", 450, 300,
+                              "  spp: 144\n  rolling_shutter: {readout: 0.016666666666666666, direction: top_to_bottom}\n", &s);
+    streak_report *r = render_analyse(dir, sc, traj_path, &s, 1.2, 45.0 / 360.0 / 30.0, 144, 11);
+    const bs_streak_ball *b = tu_streak_ball(r, 14);
+    cr_log_info("ball 14: %s (%.4f +- %.4f px)", b->reason, b->error_px, b->uncertainty_px);
+    cr_assert_str_eq(b->method, "profile", "ball 14: %s", b->reason);
+    cr_assert_eq(b->profile.length_px, 0.0, "ball 14 is held at its bound (its length read 0): %s", b->reason);
+    cr_expect_leq(b->error_px, 3.2 * b->uncertainty_px, "ball 14: off by %.4f +- %.4f px", b->error_px, b->uncertainty_px);
+    expect_no_fail(r, "overhead, 450x300, 144 spp, frame 10");
     free(r);
     scene_free(&s);
     free(sc);

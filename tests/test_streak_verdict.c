@@ -7,7 +7,13 @@
  * breakshot-sim scenes/break.yaml) rendered with breakshot-render's coverage; the trajectory is
  * right, so every fail on the right inputs is false and a ball's true length is the one predicted
  * from the right inputs (the projection of the simulated path: geometry, not the verifier's
- * reading). */
+ * reading).
+ *
+ * Since the 2-D fit of a short streak (streak/streak_rim.cpp, 16-4096 spp) the frames at 144 spp
+ * below measure those streaks on their pixels, 3-6 times more precisely, and they pass by the plain
+ * rule; the tests of the column fit's rules (the interval pass, the held fit's square, the
+ * interval's lower end) analyse them with the column fit alone (streak_options.columns_only),
+ * which is what 1-9 spp and N not a square get. */
 #include <criterion/criterion.h>
 
 #include <math.h>
@@ -46,7 +52,7 @@ Test(streak_verdict, a_sub_pixel_streak_passes_by_its_interval, .timeout = 300)
     char *sc = tu_break_scene(dir, traj_path, NULL, 450, 300, "  spp: 144\n", &s);
     image_io_image img;
     tu_break_render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
-    streak_report *r = tu_break_analyse(&s, &img, F_OPEN, F_SHUTTER);
+    streak_report *r = tu_break_analyse_columns(&s, &img, F_OPEN, F_SHUTTER, 1);
     const double tol = r->pub.tolerance_px;
     for (int i = 0; i < r->pub.nballs; i++)
         cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
@@ -180,7 +186,7 @@ Test(streak_verdict, a_length_interval_short_of_the_tolerance_is_inconclusive, .
     char *sc = tu_break_scene(dir, traj_path, NULL, 450, 300, "  spp: 144\n", &s);
     image_io_image img;
     tu_break_render(dir, sc, traj_path, F_OPEN, F_SHUTTER, 144, 7, &img);
-    streak_report *r = tu_break_analyse(&s, &img, F_OPEN, F_SHUTTER);
+    streak_report *r = tu_break_analyse_columns(&s, &img, F_OPEN, F_SHUTTER, 1);
     const double tol = r->pub.tolerance_px;
     const int shy[2] = {10, 4};
     for (int q = 0; q < 2; q++) {
@@ -232,7 +238,7 @@ Test(streak_verdict, a_held_fit_bounds_its_length_from_the_unconstrained_square,
     image_io_image img;
     const double open = 0.6, shutter = 45.0 / 360.0 / 30.0;
     tu_break_render(dir, sc, traj_path, open, shutter, 144, 41, &img);
-    streak_report *r = tu_break_analyse(&s, &img, open, shutter);
+    streak_report *r = tu_break_analyse_columns(&s, &img, open, shutter, 1);
     const double tol = r->pub.tolerance_px;
     for (int i = 0; i < r->pub.nballs; i++)
         cr_expect_neq(r->pub.balls[i].verdict, BS_VERDICT_FAIL, "ball %d: %s", r->pub.balls[i].ball, r->pub.balls[i].reason);
