@@ -770,9 +770,9 @@ Test(streak_calibration, a_profile_held_at_zero_length_keeps_a_third_of_its_inte
  * preset, 45 deg at 30 fps from 1.2 s, a 1/60 s rolling shutter read top to bottom, render seed
  * 11): ball 14's 0.185 px streak reads L^2 -0.004 px^2 (Lp^2 0.034, sigma_s 0.010 px^2), a reading
  * 3.7 sigma_s short (a tail: its chi^2 per degree of freedom 1.74 over 26, within the model's
- * 3-sigma range 1.83). L_hat = 0 is off by all of Lp: the RMS of the square's model alone (about
- * 0.045 px) puts it 4.1 sigma out, a third of the interval (0.0588 px) 3.15 sigma. Asserted: ball
- * 14 held (length 0), measured by the profile, off by at most 3.2 sigma, no ball fails. */
+ * 3-sigma range 1.83). L_hat = 0 is off by all of Lp: the RMS of the square's model alone
+ * (0.0506 px) puts it 3.66 sigma out, a third of the interval (0.0588 px) 3.15 sigma. Asserted:
+ * ball 14 held (length 0), measured by the profile, off by at most 3.2 sigma, no ball fails. */
 Test(streak_calibration, a_pixel_fit_held_at_zero_length_keeps_a_third_of_its_interval)
 {
     char *dir = tu_tempdir();

@@ -313,3 +313,76 @@ Test(streak_rim, a_rolling_shutters_silhouettes_are_sheared_once, .timeout = 600
     free(r);
     frame_close(f);
 }
+
+/* The 2-D fit's scale: the sampler's variance (c = 1) unless the residuals reject it, chi^2 per
+ * degree of freedom beyond 1 + 3 sqrt(2 / nu) (streak_rim.cpp). Fed a coverage that is the model's
+ * own plus normal noise of the model's variance (a fixed generator; several draws, among them
+ * those whose chi^2 per degree of freedom exceeds 1 by chance), the fit keeps c = 1; fed noise of
+ * four times the variance, it takes the residuals' scale (c = c_hat: 2.5-6.2 over 12 draws of about
+ * 30 pixels whose coverage varies).
+ * Against c = max(1, c_hat), which the draws above 1 tell apart (at 16 spp on balls 3-6 px across
+ * it inflated 60 % of the sigmas by chance: RMS z 0.72-0.77 on L^2), and against c = 1 always. The
+ * ball: the break at 160x90 from 1.0 s over 360 deg, the first ball the 2-D fit applies to (its
+ * coverage synthetic, no other ball in it). */
+Test(streak_rim, the_fits_scale_is_the_samplers_unless_the_residuals_reject_it)
+{
+    char *dir = tu_tempdir();
+    char traj_path[512], err[512];
+    tu_break_traj(dir, traj_path, sizeof traj_path);
+    scene s;
+    char *sc = tu_break_scene(dir, traj_path, NULL, 160, 90, "  spp: 144\n", &s);
+    streak_options o = streak_default_options();
+    o.open = 1.0;
+    o.shutter = 1.0 / 30.0;
+    streak_prediction *p = static_cast<streak_prediction *>(std::malloc(sizeof(streak_prediction)));
+    rim_pixels m;
+    double ax[2] = {1, 0};
+    for (int b = 0; b < s.nballs && !m.ok; b++) {
+        cr_assert_eq(streak_predict(&s, b, &o, p, err, sizeof err), 0, "%s", err);
+        const double dx = p->geom.end_px[0] - p->geom.start_px[0], dy = p->geom.end_px[1] - p->geom.start_px[1];
+        const double len = std::hypot(dx, dy);
+        if (!(len > 0.0)) continue;
+        ax[0] = dx / len;
+        ax[1] = dy / len;
+        m = rim_predicted_pixels(*p, ax, 144, 160, 90);
+    }
+    cr_assert(m.ok, "a ball the 2-D fit applies to");
+    unsigned long long st = 88172645463325252ull;
+    auto normal = [&st]() {
+        auto u = [&st]() {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            return ((double)(st >> 11) + 0.5) / 9007199254740992.0;
+        };
+        const double a = u(), b = u();
+        return std::sqrt(-2.0 * std::log(a)) * std::cos(6.283185307179586 * b);
+    };
+    int above = 0;
+    for (int draw = 0; draw < 12; draw++) {
+        for (double scale : {1.0, 4.0}) {
+            cv::Mat alpha(90, 160, CV_32F, cv::Scalar(0.0f));
+            for (int j = 0; j < m.h; j++)
+                for (int i = 0; i < m.w; i++) {
+                    const size_t q = (size_t)j * (size_t)m.w + (size_t)i;
+                    alpha.at<float>(m.y0 + j, m.x0 + i) = (float)(m.a[q] + std::sqrt(scale * m.var[q]) * normal());
+                }
+            const streak_internal::rim_out r = streak_internal::rim_fit(alpha, *p, ax, 144);
+            cr_assert(r.ok, "draw %d, noise x %.0f: the fit converges", draw, scale);
+            if (scale == 1.0) {
+                above += r.c_hat > 1.0;
+                cr_expect_eq(r.c, 1.0, "draw %d, the model's noise: c %.3f (c_hat %.3f over %d pixels)", draw, r.c, r.c_hat,
+                             r.informative);
+            } else {
+                cr_expect_eq(r.c, r.c_hat, "draw %d, 4 x the model's noise: c %.3f, c_hat %.3f", draw, r.c, r.c_hat);
+                cr_expect(r.c_hat > 1.8 && r.c_hat < 8.0, "draw %d, 4 x the model's noise: c_hat %.3f", draw, r.c_hat);
+            }
+        }
+    }
+    cr_log_info("the model's noise: c_hat above 1 in %d of 12 draws", above);
+    cr_assert_geq(above, 2, "the case: draws with c_hat above 1 by chance (%d)", above);
+    std::free(p);
+    scene_free(&s);
+    free(sc);
+    free(dir);
+}
