@@ -188,6 +188,7 @@ std::vector<double> pixel_var(const rim_frame &f, double b, double n, double k, 
     std::vector<double> var(np, 0.0);
     std::vector<float> fx((size_t)NP);
     std::vector<int> cell((size_t)N);
+    std::vector<char> corner((size_t)(side + 1) * (size_t)(side + 1));
     /* the strata: T instants, each of N strata holding T / N of them when T >= N (T a multiple of
      * N then), else each instant stands for its own */
     const bool grouped = f.T >= N && f.T % N == 0;
@@ -214,16 +215,42 @@ std::vector<double> pixel_var(const rim_frame &f, double b, double n, double k, 
                     continue;
                 }
                 std::fill(cell.begin(), cell.end(), 0);
-                for (int gy = 0; gy < G; gy++) {
-                    const double y = py + (gy + 0.5) / G;
-                    const int cy = gy / P;
-                    float *fr = fx.data() + (size_t)gy * (size_t)G;
-                    for (int gx = 0; gx < G; gx++)
-                        if (ell_inside(e, px + (gx + 0.5) / G, y)) {
-                            fr[gx] += 1.0f;
-                            cell[(size_t)(cy * side + gx / P)]++;
+                /* cell by cell: one whose corners are all inside is wholly inside (the ellipse is
+                 * convex); one whose centre lies further outside than its half-diagonal over the
+                 * minor semi-axis (in the unit disc's coordinates) has no point inside; the others
+                 * point by point. The same points' verdicts as testing every point */
+                for (int cy = 0; cy <= side; cy++)
+                    for (int cx = 0; cx <= side; cx++)
+                        corner[(size_t)(cy * (side + 1) + cx)] = ell_inside(e, px + (double)cx / side, py + (double)cy / side);
+                const double lmin = 0.5 * (e.q0 + e.q2) - std::sqrt(0.25 * (e.q0 - e.q2) * (e.q0 - e.q2) + e.q1 * e.q1);
+                const double reach = lmin > 0.0 ? 1.0 + 0.70710678118654752 / side / std::sqrt(lmin) : HUGE_VAL;
+                for (int cy = 0; cy < side; cy++)
+                    for (int cx = 0; cx < side; cx++) {
+                        const size_t k0 = (size_t)(cy * (side + 1) + cx);
+                        const bool c00 = corner[k0], c10 = corner[k0 + 1], c01 = corner[k0 + (size_t)side + 1],
+                                   c11 = corner[k0 + (size_t)side + 2];
+                        const size_t ci = (size_t)(cy * side + cx);
+                        if (c00 && c10 && c01 && c11) {
+                            cell[ci] = P * P;
+                            for (int gy = cy * P; gy < (cy + 1) * P; gy++)
+                                for (int gx = cx * P; gx < (cx + 1) * P; gx++) fx[(size_t)gy * (size_t)G + (size_t)gx] += 1.0f;
+                            continue;
                         }
-                }
+                        if (!c00 && !c10 && !c01 && !c11) {
+                            const double dx = px + (cx + 0.5) / side - e.mx, dy = py + (cy + 0.5) / side - e.my;
+                            const double zx = e.i00 * dx, zy = e.i10 * dx + e.i11 * dy;
+                            if (std::sqrt(zx * zx + zy * zy) > reach) continue;
+                        }
+                        for (int gy = cy * P; gy < (cy + 1) * P; gy++) {
+                            const double y = py + (gy + 0.5) / G;
+                            float *fr = fx.data() + (size_t)gy * (size_t)G;
+                            for (int gx = cx * P; gx < (cx + 1) * P; gx++)
+                                if (ell_inside(e, px + (gx + 0.5) / G, y)) {
+                                    fr[gx] += 1.0f;
+                                    cell[ci]++;
+                                }
+                        }
+                    }
                 for (int c = 0; c < N; c++) {
                     const double F = (double)cell[(size_t)c] / (P * P);
                     J += F * (1.0 - F);
