@@ -275,10 +275,8 @@ struct ball_run {
      * times Student's factor for the fit's, sqrt(c / c_own) for the prediction's; 1 before it */
     double prof_f[2] = {1.0, 1.0};
     bool shear_pooled = false;           /* the shear's sigma is the fit's scale's (rescaled with it) */
-    /* the profile's numbers are the 2-D fit's (rim_fit): its sigma is the sampler's, not the pool's;
-     * rim_c its residuals' chi^2 per degree of freedom */
+    /* the profile's numbers are the 2-D fit's (rim_fit): its sigma is the sampler's, not the pool's */
     bool rim = false;
-    double rim_c = 0.0;
     bool fit_pinned = false; /* the column fit held at k = 0 (prof_pinned is the profile's, rim or not) */
     cv::Mat pred = cv::Mat();            /* the predicted coverage, once (ball_pred) */
 };
@@ -836,7 +834,6 @@ static void measure_methods(ball_run &b, const cv::Mat &alpha, const cv::Rect &r
             fr.s_hat = rm.s;
             fr.s_var = rm.cov[8];
             b.rim = true;
-            b.rim_c = rm.c_hat;
             profile_method(fr, p, ax, cm, cp, pr_u, false, &r->profile, b.prof_sig);
         }
     }

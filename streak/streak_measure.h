@@ -203,10 +203,9 @@ void profile_method(const fit_out &fit, const streak_prediction &p, const double
 /* ---- the short streak's pixels (streak_rim.cpp) ---- */
 
 /* The 2-D fit of a streak shorter than the ball applies from this many samples per pixel (a
- * square: the stratified sampler's n x n cells) up to RIM_MAX_SIDE^2: its pixel variance model is
- * within 3-5.5 % of the exact sum at 16 spp (above it: conservative), 0.4-1 % at 64 spp. */
+ * square: the stratified sampler's n x n cells) up to STREAK_MAX_COVERAGE_SAMPLES: its pixel
+ * variance matches the renders' at 16 and 144 spp (tests/test_streak_rim.cpp). */
 constexpr int RIM_MIN_SAMPLES = 16;
-constexpr int RIM_MAX_SIDE = 64;
 constexpr size_t RIM_MAX_PIXELS = 40000; /* the fitted box, at most (a 200 x 200 px ball) */
 
 /* What the 2-D fit found: the shift b along the axis and n across it (px, from the instants' mean
@@ -225,7 +224,7 @@ struct rim_out {
 };
 /* Whether the 2-D fit applies to p at N samples per pixel: a streak predicted shorter than the ball
  * (its length > 0), wholly in the image, above the slate, nothing of it behind a cushion or the
- * camera, N a square in [RIM_MIN_SAMPLES, RIM_MAX_SIDE^2]. */
+ * camera, N a square in [RIM_MIN_SAMPLES, STREAK_MAX_COVERAGE_SAMPLES]. */
 bool rim_applies(const streak_prediction &p, int nsamples);
 /* The fit on the coverage alpha (not ok where it does not apply, or does not converge). */
 rim_out rim_fit(const cv::Mat &alpha, const streak_prediction &p, const double ax[2], int nsamples);

@@ -278,27 +278,12 @@ std::vector<double> pixel_var(const rim_frame &f, double b, double n, double k, 
     return var;
 }
 
-/* the solve of the 3 x 3 symmetric positive definite system M x = r; false when singular */
-bool solve3(const double M[9], const double r[3], double x[3], double inv[9])
-{
-    const double a = M[0], b = M[1], c = M[2], d = M[4], e = M[5], g = M[8];
-    const double A = d * g - e * e, B = -(b * g - c * e), C = b * e - c * d;
-    const double det = a * A + b * B + c * C;
-    if (!(std::fabs(det) > 1e-300) || !std::isfinite(det)) return false;
-    const double D = a * g - c * c, E = -(a * e - b * c), F = a * d - b * b;
-    const double iv[9] = {A / det, B / det, C / det, B / det, D / det, E / det, C / det, E / det, F / det};
-    for (int q = 0; q < 9; q++) inv[q] = iv[q];
-    if (r && x)
-        for (int q = 0; q < 3; q++) x[q] = iv[3 * q] * r[0] + iv[3 * q + 1] * r[1] + iv[3 * q + 2] * r[2];
-    return true;
-}
-
 } // namespace
 
 bool rim_applies(const streak_prediction &p, int nsamples)
 {
     const int side = (int)std::lround(std::sqrt((double)std::max(nsamples, 0)));
-    if (nsamples < RIM_MIN_SAMPLES || side * side != nsamples || side > RIM_MAX_SIDE) return false;
+    if (nsamples < RIM_MIN_SAMPLES || side * side != nsamples || nsamples > STREAK_MAX_COVERAGE_SAMPLES) return false;
     const double lp = p.geom.length_px;
     return !p.partial && p.nbehind == 0 && p.nbelow == 0 && !(p.table_hidden > 0.0) && lp > 0.0 && lp < p.diameter;
 }
@@ -405,13 +390,20 @@ rim_out rim_fit(const cv::Mat &alpha, const streak_prediction &p, const double a
         jac[2].resize(np);
         for (size_t q = 0; q < np; q++) jac[2][q] = (m1[q] - base[q]) / hs;
     };
-    auto normal = [&](const std::vector<double> &w, double M[9]) {
-        for (int q = 0; q < 9; q++) M[q] = 0.0;
+    auto normal = [&](const std::vector<double> &w) {
+        cv::Matx33d M = cv::Matx33d::zeros();
         for (size_t i = 0; i < np; i++) {
-            const double g[3] = {jac[0][i], jac[1][i], jac[2][i]};
-            for (int r = 0; r < 3; r++)
-                for (int c = 0; c < 3; c++) M[3 * r + c] += w[i] * g[r] * g[c];
+            const cv::Vec3d g(jac[0][i], jac[1][i], jac[2][i]);
+            M += w[i] * (g * g.t());
         }
+        return M;
+    };
+    /* (J^T W J)^-1 times the scale, row-major into out (false where singular) */
+    auto covariance = [&](const std::vector<double> &w, double c, double out9[9]) {
+        cv::Matx33d inv;
+        if (cv::invert(normal(w), inv, cv::DECOMP_CHOLESKY) == 0) return false;
+        for (int q = 0; q < 9; q++) out9[q] = c * inv.val[q];
+        return true;
     };
     double par[3] = {0.0, 0.0, s_pred};
     std::vector<double> w;
@@ -424,15 +416,12 @@ rim_out rim_fit(const cv::Mat &alpha, const streak_prediction &p, const double a
         for (int it = 0; it < 30; it++) {
             model_s(f, par[0], par[1], par[2], m0, tmp);
             jacobian(par[0], par[1], par[2], m0);
-            double M[9], inv[9], r[3] = {0, 0, 0}, dx[3];
-            normal(w, M);
+            cv::Vec3d r(0.0, 0.0, 0.0), dx;
             for (size_t i = 0; i < np; i++) {
                 const double e = w[i] * (data[i] - m0[i]);
-                r[0] += jac[0][i] * e;
-                r[1] += jac[1][i] * e;
-                r[2] += jac[2][i] * e;
+                r += e * cv::Vec3d(jac[0][i], jac[1][i], jac[2][i]);
             }
-            if (!solve3(M, r, dx, inv)) break;
+            if (!cv::solve(normal(w), r, dx, cv::DECOMP_CHOLESKY)) break;
             /* a step no longer than 1 px in the shift and the ball's diameter squared in s */
             const double step = std::max({1.0, std::fabs(dx[0]), std::fabs(dx[1]),
                                         std::fabs(dx[2]) / std::max(p.diameter * p.diameter, 1.0)});
@@ -463,16 +452,11 @@ rim_out rim_fit(const cv::Mat &alpha, const streak_prediction &p, const double a
     const double c_hat = chi2 / dof;
     const double c = c_hat > 1.0 + 3.0 * std::sqrt(2.0 / dof) ? c_hat : 1.0;
     jacobian(par[0], par[1], par[2], m0);
-    double M[9], inv[9];
-    normal(w, M);
-    if (!solve3(M, nullptr, nullptr, inv)) return out;
-    for (int q = 0; q < 9; q++) out.cov[q] = c * inv[q];
+    if (!covariance(w, c, out.cov)) return out;
     /* at the prediction */
     model_s(f, 0.0, 0.0, s_pred, m0, tmp);
     jacobian(0.0, 0.0, s_pred, m0);
-    normal(w, M);
-    if (!solve3(M, nullptr, nullptr, inv)) return out;
-    for (int q = 0; q < 9; q++) out.cov_pred[q] = c * inv[q];
+    if (!covariance(w, c, out.cov_pred)) return out;
     out.b = par[0];
     out.n = par[1];
     out.s = par[2];
